@@ -1,0 +1,51 @@
+# trajlib: a library server for robot behaviours (policies from stored trajectories, Stolle 2008).
+cmake_minimum_required(VERSION 3.25)
+project(trajlib VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo)
+endif()
+
+# Every executable lands in build/bin/.
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+option(TRAJLIB_WERROR "Treat warnings in trajlib's own targets as errors" OFF)
+option(TRAJLIB_BUILD_TESTS "Build the unit and integration tests" ON)
+option(TRAJLIB_BUILD_BENCH "Build the benchmarks (tests/bench)" ON)
+
+# One find_package per dependency.
+find_package(CycloneDDS REQUIRED)
+find_package(Protobuf REQUIRED)
+find_package(SQLite3 REQUIRED)
+find_package(Eigen3 REQUIRED NO_MODULE)
+find_package(nanoflann REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(Threads REQUIRED)
+if(TRAJLIB_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+endif()
+
+# Warnings on our targets only (generated code and third-party headers are left alone).
+function(trajlib_warnings target)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wno-missing-field-initializers)
+  if(TRAJLIB_WERROR)
+    target_compile_options(${target} PRIVATE -Werror)
+  endif()
+endfunction()
+
+add_subdirectory(idl)
+add_subdirectory(storage)
+add_subdirectory(drivers)
+add_subdirectory(server)
+add_subdirectory(clients)
+
+if(TRAJLIB_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

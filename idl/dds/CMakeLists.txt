@@ -1,0 +1,20 @@
+# trajlib_dds: the DDS types generated from ../trajlib.idl and the C++ layer over Cyclone's C API
+# (RAII entities, QoS, request/reply). May depend on: trajlib_records (Status), CycloneDDS.
+idlc_generate(TARGET trajlib_dds_types FILES ${PROJECT_SOURCE_DIR}/idl/trajlib.idl)
+
+add_library(trajlib_dds STATIC
+  dds_status.cc
+  dds_status.h
+  entity.cc
+  entity.h
+  participant.cc
+  participant.h
+  qos.cc
+  qos.h
+  rpc.cc
+  rpc_client.h
+  rpc_server.h
+  services.h
+)
+target_link_libraries(trajlib_dds PUBLIC trajlib_dds_types trajlib_records CycloneDDS::ddsc Threads::Threads)
+trajlib_warnings(trajlib_dds)

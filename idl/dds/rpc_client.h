@@ -1,0 +1,221 @@
+// The client half of trajlib's request/reply over DDS: one typed caller per service.
+#pragma once
+
+#include <dds/dds.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <memory>
+#include <random>
+#include <string>
+
+#include "idl/dds/dds_status.h"
+#include "idl/dds/entity.h"
+#include "idl/dds/qos.h"
+#include "idl/status.h"
+
+namespace trajlib::dds {
+
+/// How long a call may take and how it retries.
+struct CallOptions {
+  /// The whole call, all attempts included.
+  std::chrono::nanoseconds deadline = std::chrono::seconds(5);
+  /// The first attempt waits this long for its reply before the request is sent again with the
+  /// same request_id; each further attempt waits twice as long as the one before.
+  std::chrono::nanoseconds first_attempt = std::chrono::milliseconds(200);
+};
+
+/// A random, non-zero 64-bit client id (DESIGN.md: "random per client process").
+uint64_t RandomClientId();
+
+/// Calls service S (see services.h) of a trajlib server.
+///
+/// Routing: the reply topic of this client carries a filter that admits only replies whose
+/// client_id is this client's, so its reader never holds another client's replies (Cyclone
+/// applies the filter before a sample enters the reader's history). replies_taken() and
+/// foreign_replies() count what reached the reader, to measure that.
+///
+/// Retries: a call re-sends its request with the same request_id until a reply with that
+/// request_id arrives or the deadline passes; the server applies a mutation once per
+/// (client_id, request_id). Replies to earlier request_ids (late answers to retries) are
+/// dropped.
+///
+/// Thread-compatible: one thread calls at a time. Several clients, each in its own thread,
+/// may share a participant. Not movable (the topic filter points at it).
+template <typename S>
+class RpcClient {
+ public:
+  using Request = typename S::Request;
+  using Reply = typename S::Reply;
+
+  RpcClient(const RpcClient&) = delete;
+  RpcClient& operator=(const RpcClient&) = delete;
+  RpcClient(RpcClient&&) = delete;
+  RpcClient& operator=(RpcClient&&) = delete;
+  ~RpcClient() = default;
+
+  /// Creates the topics, the request writer and the filtered reply reader on `participant`.
+  /// `client_id` 0 picks a random one.
+  static StatusOr<std::unique_ptr<RpcClient>> Create(dds_entity_t participant,
+                                                     uint64_t client_id = 0);
+
+  /// Waits until a server's request reader and reply writer are both matched.
+  /// kDeadlineExceeded when none appears within `timeout`.
+  Status WaitForServer(std::chrono::nanoseconds timeout);
+
+  /// Sends `*request` (its client_id and request_id are set here) and waits for the reply,
+  /// which is taken into `*reply` (whose sequence buffers are reused or reallocated).
+  /// Returns kDeadlineExceeded if no reply came in time; a DDS failure names the call. The
+  /// server's verdict is in reply->status, not in the returned Status.
+  Status Call(Request* request, Reply* reply, const CallOptions& options = {});
+
+  uint64_t client_id() const { return client_id_; }
+  /// Samples taken by this client's reply reader, its own and (never, if routing works) others'.
+  uint64_t replies_taken() const { return replies_taken_; }
+  /// Replies taken whose client_id was another client's.
+  uint64_t foreign_replies() const { return foreign_replies_; }
+  /// Replies to an earlier request_id, dropped.
+  uint64_t stale_replies() const { return stale_replies_; }
+  /// Requests sent again after an attempt timed out.
+  uint64_t retries() const { return retries_; }
+
+ private:
+  RpcClient() = default;
+  static bool AcceptReply(const void* sample, void* arg) {
+    return static_cast<const Reply*>(sample)->client_id ==
+           static_cast<const RpcClient*>(arg)->client_id_;
+  }
+
+  uint64_t client_id_ = 0;
+  uint64_t next_request_id_ = 0;
+  uint64_t replies_taken_ = 0;
+  uint64_t foreign_replies_ = 0;
+  uint64_t stale_replies_ = 0;
+  uint64_t retries_ = 0;
+  Entity request_topic_;
+  Entity reply_topic_;
+  Entity writer_;
+  Entity reader_;
+  Entity read_condition_;
+  Entity waitset_;
+};
+
+// ---- implementation ---------------------------------------------------------------------------
+
+template <typename S>
+StatusOr<std::unique_ptr<RpcClient<S>>> RpcClient<S>::Create(dds_entity_t participant,
+                                                             uint64_t client_id) {
+  std::unique_ptr<RpcClient> c(new RpcClient());
+  c->client_id_ = client_id != 0 ? client_id : RandomClientId();
+  // Request ids start at a random point so that a restarted process that happened to draw the
+  // same client id is not mistaken for a retry.
+  c->next_request_id_ = RandomClientId() >> 16;
+  QosPtr qos = RequestReplyQos();
+  TRAJLIB_ASSIGN_OR_RETURN(c->request_topic_,
+                           MakeEntity(dds_create_topic(participant, S::RequestDescriptor(),
+                                                       S::kRequestTopic, qos.get(), nullptr),
+                                      "dds_create_topic(request)"));
+  TRAJLIB_ASSIGN_OR_RETURN(c->reply_topic_,
+                           MakeEntity(dds_create_topic(participant, S::ReplyDescriptor(),
+                                                       S::kReplyTopic, qos.get(), nullptr),
+                                      "dds_create_topic(reply)"));
+  dds_topic_filter filter{};
+  filter.mode = DDS_TOPIC_FILTER_SAMPLE_ARG;
+  filter.f.sample_arg = &RpcClient::AcceptReply;
+  filter.arg = c.get();
+  TRAJLIB_RETURN_IF_ERROR(FromDds(dds_set_topic_filter_extended(c->reply_topic_.get(), &filter),
+                                  "dds_set_topic_filter_extended"));
+  TRAJLIB_ASSIGN_OR_RETURN(
+      c->writer_,
+      MakeEntity(dds_create_writer(participant, c->request_topic_.get(), qos.get(), nullptr),
+                 "dds_create_writer(request)"));
+  TRAJLIB_ASSIGN_OR_RETURN(
+      c->reader_,
+      MakeEntity(dds_create_reader(participant, c->reply_topic_.get(), qos.get(), nullptr),
+                 "dds_create_reader(reply)"));
+  TRAJLIB_ASSIGN_OR_RETURN(c->read_condition_,
+                           MakeEntity(dds_create_readcondition(c->reader_.get(), DDS_ANY_STATE),
+                                      "dds_create_readcondition"));
+  TRAJLIB_ASSIGN_OR_RETURN(c->waitset_,
+                           MakeEntity(dds_create_waitset(participant), "dds_create_waitset"));
+  TRAJLIB_RETURN_IF_ERROR(FromDds(
+      dds_waitset_attach(c->waitset_.get(), c->read_condition_.get(), 0), "dds_waitset_attach"));
+  return c;
+}
+
+template <typename S>
+Status RpcClient<S>::WaitForServer(std::chrono::nanoseconds timeout) {
+  TRAJLIB_RETURN_IF_ERROR(FromDds(
+      dds_set_status_mask(writer_.get(), DDS_PUBLICATION_MATCHED_STATUS), "dds_set_status_mask"));
+  TRAJLIB_RETURN_IF_ERROR(FromDds(
+      dds_set_status_mask(reader_.get(), DDS_SUBSCRIPTION_MATCHED_STATUS), "dds_set_status_mask"));
+  TRAJLIB_ASSIGN_OR_RETURN(
+      Entity ws,
+      MakeEntity(dds_create_waitset(dds_get_participant(writer_.get())), "dds_create_waitset"));
+  TRAJLIB_RETURN_IF_ERROR(
+      FromDds(dds_waitset_attach(ws.get(), writer_.get(), 1), "dds_waitset_attach"));
+  TRAJLIB_RETURN_IF_ERROR(
+      FromDds(dds_waitset_attach(ws.get(), reader_.get(), 2), "dds_waitset_attach"));
+  const dds_time_t deadline = dds_time() + timeout.count();
+  for (;;) {
+    dds_publication_matched_status_t pub{};
+    dds_subscription_matched_status_t sub{};
+    TRAJLIB_RETURN_IF_ERROR(FromDds(dds_get_publication_matched_status(writer_.get(), &pub),
+                                    "dds_get_publication_matched_status"));
+    TRAJLIB_RETURN_IF_ERROR(FromDds(dds_get_subscription_matched_status(reader_.get(), &sub),
+                                    "dds_get_subscription_matched_status"));
+    if (pub.current_count > 0 && sub.current_count > 0) return Status::Ok();
+    const dds_time_t now = dds_time();
+    if (now >= deadline) {
+      return Status::DeadlineExceeded(std::string("no trajlib server answers on ") +
+                                      S::kRequestTopic +
+                                      " (is trajlib-server running on this "
+                                      "DDS domain?)");
+    }
+    const dds_return_t rc = dds_waitset_wait_until(ws.get(), nullptr, 0, deadline);
+    if (rc < 0) return FromDds(rc, "dds_waitset_wait_until");
+  }
+}
+
+template <typename S>
+Status RpcClient<S>::Call(Request* request, Reply* reply, const CallOptions& options) {
+  request->client_id = client_id_;
+  request->request_id = ++next_request_id_;
+  const dds_time_t deadline = dds_time() + options.deadline.count();
+  dds_duration_t attempt = options.first_attempt.count();
+  for (bool first = true;; first = false) {
+    if (!first) ++retries_;
+    TRAJLIB_RETURN_IF_ERROR(FromDds(dds_write(writer_.get(), request), "dds_write(request)"));
+    const dds_time_t attempt_end = std::min<dds_time_t>(deadline, dds_time() + attempt);
+    attempt *= 2;
+    for (;;) {
+      void* buffers[1] = {reply};
+      dds_sample_info_t info;
+      dds_return_t n = dds_take(read_condition_.get(), buffers, &info, 1, 1);
+      if (n < 0) return FromDds(n, "dds_take(reply)");
+      if (n == 1) {
+        if (!info.valid_data) continue;
+        ++replies_taken_;
+        if (reply->client_id != client_id_) {
+          ++foreign_replies_;
+          continue;
+        }
+        if (reply->request_id != request->request_id) {
+          ++stale_replies_;
+          continue;
+        }
+        return Status::Ok();
+      }
+      if (dds_time() >= attempt_end) break;
+      const dds_return_t rc = dds_waitset_wait_until(waitset_.get(), nullptr, 0, attempt_end);
+      if (rc < 0) return FromDds(rc, "dds_waitset_wait_until");
+    }
+    if (dds_time() >= deadline) {
+      return Status::DeadlineExceeded(std::string("no reply on ") + S::kReplyTopic + " within " +
+                                      std::to_string(options.deadline.count() / 1000000) + " ms");
+    }
+  }
+}
+
+}  // namespace trajlib::dds

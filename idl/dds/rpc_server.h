@@ -1,0 +1,271 @@
+// The server half of trajlib's request/reply over DDS: one typed responder per service.
+#pragma once
+
+#include <dds/dds.h>
+
+#include <atomic>
+#include <cstdint>
+#include <deque>
+#include <exception>
+#include <functional>
+#include <list>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <unordered_map>
+#include <utility>
+
+#include "idl/dds/dds_status.h"
+#include "idl/dds/entity.h"
+#include "idl/dds/qos.h"
+#include "idl/status.h"
+
+namespace trajlib::dds {
+
+/// Writes `status` into the status and error fields every reply type has.
+template <typename Reply>
+void SetReplyStatus(Reply* reply, const Status& status) {
+  reply->status = static_cast<int32_t>(status.code());
+  CopyString(reply->error, status.message());
+}
+
+/// Remembers the replies to recent mutations per client, so that a retried request is answered
+/// with its first answer instead of being applied again. Bounded: `per_client` replies for each
+/// of at most `clients` clients (the least recently active is forgotten first).
+/// Not thread-safe; RpcServer uses it from its worker thread only.
+template <typename Reply>
+class ReplyCache {
+ public:
+  ReplyCache(size_t clients, size_t per_client) : max_clients_(clients), per_client_(per_client) {}
+
+  /// The cached reply to (client, request), or nullptr.
+  const Reply* Find(uint64_t client, uint64_t request) {
+    auto it = index_.find(client);
+    if (it == index_.end()) return nullptr;
+    lru_.splice(lru_.begin(), lru_, it->second);
+    for (auto& [id, sample] : it->second->replies) {
+      if (id == request) return sample->get();
+    }
+    return nullptr;
+  }
+
+  void Insert(uint64_t client, uint64_t request, std::unique_ptr<Sample<Reply>> reply) {
+    auto it = index_.find(client);
+    if (it == index_.end()) {
+      lru_.push_front(Entry{client, {}});
+      it = index_.emplace(client, lru_.begin()).first;
+      if (index_.size() > max_clients_) {
+        index_.erase(lru_.back().client);
+        lru_.pop_back();
+      }
+    } else {
+      lru_.splice(lru_.begin(), lru_, it->second);
+    }
+    auto& replies = it->second->replies;
+    replies.emplace_back(request, std::move(reply));
+    if (replies.size() > per_client_) replies.pop_front();
+  }
+
+ private:
+  struct Entry {
+    uint64_t client;
+    std::deque<std::pair<uint64_t, std::unique_ptr<Sample<Reply>>>> replies;
+  };
+  size_t max_clients_;
+  size_t per_client_;
+  std::list<Entry> lru_;
+  std::unordered_map<uint64_t, typename std::list<Entry>::iterator> index_;
+};
+
+/// Answers requests of service S (see services.h).
+///
+/// Two modes:
+/// - kInline: the handler runs in Cyclone's data-available listener, on the thread that
+///   delivered the request, and the reply is written from there: no thread hand-off, no
+///   allocation by this class. For the policy hot path. The handler must be quick and must
+///   not block; it is never called concurrently with itself.
+/// - kWorker: a thread of this server takes requests from a waitset and runs the handler, so a
+///   slow handler (store writes) never holds up DDS delivery. Mutations (S::IsMutation) are
+///   de-duplicated: a retried (client_id, request_id) is answered with the cached first reply.
+///
+/// The handler gets the request and a reply whose client_id and request_id are set by the
+/// server; it sets every other field. In kInline mode the reply sample is reused between
+/// calls (its sequence buffers keep their capacity). An exception escaping the handler becomes
+/// a kInternal reply. Destruction stops taking requests and waits for the handler in progress.
+template <typename S>
+class RpcServer {
+ public:
+  using Request = typename S::Request;
+  using Reply = typename S::Reply;
+  using Handler = std::function<void(const Request&, Reply*)>;
+  enum class Mode { kInline, kWorker };
+
+  RpcServer(const RpcServer&) = delete;
+  RpcServer& operator=(const RpcServer&) = delete;
+  RpcServer(RpcServer&&) = delete;
+  RpcServer& operator=(RpcServer&&) = delete;
+  ~RpcServer() { Stop(); }
+
+  static StatusOr<std::unique_ptr<RpcServer>> Create(dds_entity_t participant, Mode mode,
+                                                     Handler handler);
+
+  /// Stops answering; returns when the request in hand (if any) has been answered.
+  void Stop();
+
+  uint64_t handled() const { return handled_.load(std::memory_order_relaxed); }
+  uint64_t duplicates() const { return duplicates_.load(std::memory_order_relaxed); }
+
+ private:
+  RpcServer() : request_(S::RequestDescriptor()), reply_(S::ReplyDescriptor()), cache_(4096, 16) {}
+  static void OnDataAvailable(dds_entity_t reader, void* arg);
+  void ServeInline(dds_entity_t reader);
+  void WorkerLoop();
+  void HandleOne(const Request& request, Reply* reply);
+
+  Mode mode_ = Mode::kInline;
+  Handler handler_;
+  Entity request_topic_;
+  Entity reply_topic_;
+  Entity writer_;
+  Entity reader_;
+  Entity read_condition_;
+  Entity stop_condition_;
+  Entity waitset_;
+  std::thread worker_;
+  std::once_flag stopped_;
+  Sample<Request> request_;  // kInline only
+  Sample<Reply> reply_;      // kInline only
+  ReplyCache<Reply> cache_;  // kWorker only
+  std::atomic<uint64_t> handled_{0};
+  std::atomic<uint64_t> duplicates_{0};
+};
+
+// ---- implementation ---------------------------------------------------------------------------
+
+template <typename S>
+StatusOr<std::unique_ptr<RpcServer<S>>> RpcServer<S>::Create(dds_entity_t participant, Mode mode,
+                                                             Handler handler) {
+  std::unique_ptr<RpcServer> s(new RpcServer());
+  s->mode_ = mode;
+  s->handler_ = std::move(handler);
+  QosPtr qos = RequestReplyQos();
+  TRAJLIB_ASSIGN_OR_RETURN(s->request_topic_,
+                           MakeEntity(dds_create_topic(participant, S::RequestDescriptor(),
+                                                       S::kRequestTopic, qos.get(), nullptr),
+                                      "dds_create_topic(request)"));
+  TRAJLIB_ASSIGN_OR_RETURN(s->reply_topic_,
+                           MakeEntity(dds_create_topic(participant, S::ReplyDescriptor(),
+                                                       S::kReplyTopic, qos.get(), nullptr),
+                                      "dds_create_topic(reply)"));
+  TRAJLIB_ASSIGN_OR_RETURN(
+      s->writer_,
+      MakeEntity(dds_create_writer(participant, s->reply_topic_.get(), qos.get(), nullptr),
+                 "dds_create_writer(reply)"));
+  if (mode == Mode::kInline) {
+    dds_listener_t* listener = dds_create_listener(s.get());
+    dds_lset_data_available(listener, &RpcServer::OnDataAvailable);
+    dds_entity_t reader =
+        dds_create_reader(participant, s->request_topic_.get(), qos.get(), listener);
+    dds_delete_listener(listener);
+    // The listener is attached from the reader's creation on: no request can slip past it.
+    TRAJLIB_ASSIGN_OR_RETURN(s->reader_, MakeEntity(reader, "dds_create_reader(request)"));
+    return s;
+  }
+  TRAJLIB_ASSIGN_OR_RETURN(
+      s->reader_,
+      MakeEntity(dds_create_reader(participant, s->request_topic_.get(), qos.get(), nullptr),
+                 "dds_create_reader(request)"));
+  TRAJLIB_ASSIGN_OR_RETURN(s->read_condition_,
+                           MakeEntity(dds_create_readcondition(s->reader_.get(), DDS_ANY_STATE),
+                                      "dds_create_readcondition"));
+  TRAJLIB_ASSIGN_OR_RETURN(s->stop_condition_, MakeEntity(dds_create_guardcondition(participant),
+                                                          "dds_create_guardcondition"));
+  TRAJLIB_ASSIGN_OR_RETURN(s->waitset_,
+                           MakeEntity(dds_create_waitset(participant), "dds_create_waitset"));
+  TRAJLIB_RETURN_IF_ERROR(FromDds(
+      dds_waitset_attach(s->waitset_.get(), s->read_condition_.get(), 0), "dds_waitset_attach"));
+  TRAJLIB_RETURN_IF_ERROR(FromDds(
+      dds_waitset_attach(s->waitset_.get(), s->stop_condition_.get(), 1), "dds_waitset_attach"));
+  s->worker_ = std::thread([srv = s.get()] { srv->WorkerLoop(); });
+  return s;
+}
+
+template <typename S>
+void RpcServer<S>::Stop() {
+  std::call_once(stopped_, [this] {
+    if (worker_.joinable()) {
+      (void)dds_set_guardcondition(stop_condition_.get(), true);
+      worker_.join();
+    }
+    // Deleting the reader waits for a listener call in progress.
+    reader_.Reset();
+  });
+}
+
+template <typename S>
+void RpcServer<S>::HandleOne(const Request& request, Reply* reply) {
+  reply->client_id = request.client_id;
+  reply->request_id = request.request_id;
+  try {
+    handler_(request, reply);
+  } catch (const std::exception& e) {
+    SetReplyStatus(reply, Status::Internal(std::string("unexpected exception: ") + e.what()));
+  } catch (...) {
+    SetReplyStatus(reply, Status::Internal("unexpected exception"));
+  }
+  reply->client_id = request.client_id;
+  reply->request_id = request.request_id;
+  handled_.fetch_add(1, std::memory_order_relaxed);
+}
+
+template <typename S>
+void RpcServer<S>::OnDataAvailable(dds_entity_t reader, void* arg) {
+  static_cast<RpcServer*>(arg)->ServeInline(reader);
+}
+
+template <typename S>
+void RpcServer<S>::ServeInline(dds_entity_t reader) {
+  for (;;) {
+    void* buffers[1] = {request_.get()};
+    dds_sample_info_t info;
+    const dds_return_t n = dds_take(reader, buffers, &info, 1, 1);
+    if (n <= 0) return;
+    if (!info.valid_data) continue;
+    HandleOne(*request_, reply_.get());
+    // A failed write (the client vanished) is the client's loss; the server goes on.
+    (void)dds_write(writer_.get(), reply_.get());
+  }
+}
+
+template <typename S>
+void RpcServer<S>::WorkerLoop() {
+  for (;;) {
+    for (;;) {
+      bool stop = false;
+      if (dds_read_guardcondition(stop_condition_.get(), &stop) == 0 && stop) return;
+      Sample<Request> request(S::RequestDescriptor());
+      void* buffers[1] = {request.get()};
+      dds_sample_info_t info;
+      const dds_return_t n = dds_take(read_condition_.get(), buffers, &info, 1, 1);
+      if (n <= 0) break;
+      if (!info.valid_data) continue;
+      const bool mutation = S::IsMutation(*request);
+      if (mutation) {
+        if (const Reply* cached = cache_.Find(request->client_id, request->request_id)) {
+          duplicates_.fetch_add(1, std::memory_order_relaxed);
+          (void)dds_write(writer_.get(), cached);
+          continue;
+        }
+      }
+      auto reply = std::make_unique<Sample<Reply>>(S::ReplyDescriptor());
+      HandleOne(*request, reply->get());
+      (void)dds_write(writer_.get(), reply->get());
+      if (mutation) cache_.Insert(request->client_id, request->request_id, std::move(reply));
+    }
+    const dds_return_t rc = dds_waitset_wait(waitset_.get(), nullptr, 0, DDS_INFINITY);
+    if (rc < 0) return;
+  }
+}
+
+}  // namespace trajlib::dds

@@ -1,0 +1,37 @@
+// The SQLite implementation of Store: one database file, WAL, durable acknowledged mutations.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "storage/store.h"
+
+namespace trajlib::storage {
+
+struct SqliteOptions {
+  /// Create the file (and its parent directory) when it does not exist.
+  bool create_if_missing = true;
+  /// Open read-only (the CLI inspecting a store a server is writing). Mutations then fail with
+  /// kFailedPrecondition.
+  bool read_only = false;
+  /// How long a call waits for another process's write lock before failing with kUnavailable.
+  int busy_timeout_ms = 5000;
+};
+
+/// Opens (and creates or migrates) the SQLite store at `path`.
+///
+/// The database is in WAL mode so that readers in other processes never block the writer nor
+/// see half a transaction; `synchronous=FULL`, so a mutation that returned ok survives a power
+/// loss. The schema version is kept in `PRAGMA user_version`; opening an older file migrates
+/// it in one transaction, opening a newer one fails with kFailedPrecondition. Each trajectory
+/// is one row holding its records::Trajectory bytes and a checksum of them.
+///
+/// Errors: kIo when the file cannot be opened or is not a database, kFailedPrecondition for a
+/// schema from a newer trajlib, kDataLoss when `PRAGMA quick_check` finds damage.
+StatusOr<std::unique_ptr<Store>> OpenSqliteStore(const std::string& path,
+                                                 const SqliteOptions& options = {});
+
+/// The schema version this build writes.
+inline constexpr int kSqliteSchemaVersion = 1;
+
+}  // namespace trajlib::storage

@@ -1,0 +1,93 @@
+// The persistent store of trajectory and behaviour libraries: the interface every backend meets.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "idl/status.h"
+#include "records.pb.h"
+
+namespace trajlib::storage {
+
+/// A library's name must be 1..64 bytes of [A-Za-z0-9._-], not starting with '.' or '-'.
+/// Returns kInvalidArgument naming the offending byte or the length otherwise.
+Status ValidateLibraryName(std::string_view name);
+
+/// Checks a trajectory against the dimensions of its library: state_dim and action_dim match,
+/// states/actions hold whole segments, discounts/penalties are empty or one per segment and
+/// non-negative, every number finite, at least one segment. kInvalidArgument says what is wrong.
+Status ValidateTrajectory(const records::Trajectory& t, uint32_t state_dim, uint32_t action_dim);
+
+/// Checks a library record: valid name, robot known, state_dim/action_dim positive and at most
+/// 64, metric weights empty or one finite positive value per state coordinate, group_size
+/// dividing state_dim.
+Status ValidateLibrary(const records::Library& library);
+
+/// A change of one segment's discount and penalty (trial feedback, thesis 3.3.1 / 3.4.2).
+struct SegmentChange {
+  uint64_t trajectory = 0;
+  uint32_t index = 0;  ///< position of the segment within its trajectory
+  double discount = 0;
+  double penalty = 0;
+};
+
+/// The persistent store of libraries.
+///
+/// Every mutation is one transaction: it is applied whole or not at all, bumps the library's
+/// version by one, and is durable when it returns ok. Readers see one consistent version of a
+/// library (never half a mutation). Several Store objects, in this or other processes, may open
+/// the same store; one of them may write while the others read (a CLI beside the server).
+///
+/// A stored record that fails its checksum or does not parse is reported as kDataLoss naming
+/// the library and trajectory; it never crashes the caller.
+///
+/// Thread-safety: a Store object may be used from several threads; calls are serialised.
+class Store {
+ public:
+  Store() = default;
+  Store(const Store&) = delete;
+  Store& operator=(const Store&) = delete;
+  virtual ~Store() = default;
+
+  /// Creates an empty library. `library.version` is ignored and set to 1, `created_unix_ms` to
+  /// now when 0. Returns the stored record. kAlreadyExists if the name is taken,
+  /// kInvalidArgument if ValidateLibrary fails.
+  virtual StatusOr<records::Library> CreateLibrary(const records::Library& library) = 0;
+
+  /// All libraries with their trajectory and pair counts, sorted by name.
+  virtual StatusOr<std::vector<records::LibrarySummary>> ListLibraries() = 0;
+
+  /// One library's summary. kNotFound if there is none of that name.
+  virtual StatusOr<records::LibrarySummary> GetLibrary(std::string_view name) = 0;
+
+  /// A library and all its trajectories (ordered by id) as of one version. kNotFound,
+  /// kDataLoss for a corrupt record.
+  virtual StatusOr<records::LibraryFile> LoadLibrary(std::string_view name) = 0;
+
+  /// Deletes a library and its trajectories. kNotFound if there is none of that name.
+  virtual Status DeleteLibrary(std::string_view name) = 0;
+
+  /// Appends trajectories; their ids are assigned (next free ids, in order) and written back
+  /// into `*trajectories`. Each is checked with ValidateTrajectory first; one bad trajectory
+  /// rejects the whole call (kInvalidArgument naming its position). Returns the new version.
+  virtual StatusOr<uint64_t> AddTrajectories(std::string_view library,
+                                             std::vector<records::Trajectory>* trajectories) = 0;
+
+  /// Stores a whole library file as library `file.library().name()`: a new library, or, with
+  /// `replace`, one that replaces an existing library of that name (its version continues from
+  /// the old one). Trajectory ids in the file are kept when they are unique and non-zero,
+  /// otherwise renumbered 1, 2, .... kAlreadyExists without `replace`. Returns the new version.
+  virtual StatusOr<uint64_t> ImportLibrary(const records::LibraryFile& file, bool replace) = 0;
+
+  /// Sets discount and penalty of existing segments. kNotFound naming the first segment that
+  /// does not exist (and nothing is changed). Returns the new version.
+  virtual StatusOr<uint64_t> UpdateSegments(std::string_view library,
+                                            const std::vector<SegmentChange>& changes) = 0;
+
+  /// Where the store lives (a file path for SQLite), for logs and status replies.
+  virtual std::string Describe() const = 0;
+};
+
+}  // namespace trajlib::storage

@@ -1,0 +1,5 @@
+add_subdirectory(idl)
+add_subdirectory(storage)
+add_subdirectory(core)
+add_subdirectory(service)
+add_subdirectory(clients)

@@ -1,0 +1,189 @@
+// Tests of the request/reply layer over real Cyclone DDS, in one process on a private domain.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <chrono>
+#include <thread>
+#include <vector>
+
+#include "idl/dds/participant.h"
+#include "idl/dds/rpc_client.h"
+#include "idl/dds/rpc_server.h"
+#include "idl/dds/services.h"
+#include "tests/support/dds_env.h"
+
+namespace trajlib::dds {
+namespace {
+
+using namespace std::chrono_literals;
+
+class RpcTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    trajlib::testing::UseLoopbackProfile();
+    auto p = CreateParticipant(trajlib::testing::PrivateDomainId());
+    ASSERT_TRUE(p.ok()) << p.status().ToString();
+    server_participant_ = std::move(p).value();
+    auto q = CreateParticipant(trajlib::testing::PrivateDomainId());
+    ASSERT_TRUE(q.ok()) << q.status().ToString();
+    client_participant_ = std::move(q).value();
+  }
+  Entity server_participant_;
+  Entity client_participant_;
+};
+
+TEST_F(RpcTest, CallGetsItsReply) {
+  auto server = RpcServer<StatusService>::Create(
+      server_participant_.get(), RpcServer<StatusService>::Mode::kWorker,
+      [](const trajlib_StatusRequest&, trajlib_StatusReply* rep) {
+        SetReplyStatus(rep, Status::Ok());
+        rep->libraries = 7;
+        rep->uptime_s = 1.5;
+      });
+  ASSERT_TRUE(server.ok()) << server.status().ToString();
+  auto client = RpcClient<StatusService>::Create(client_participant_.get());
+  ASSERT_TRUE(client.ok()) << client.status().ToString();
+  ASSERT_TRUE((*client)->WaitForServer(5s).ok());
+  Sample<trajlib_StatusRequest> req(&trajlib_StatusRequest_desc);
+  Sample<trajlib_StatusReply> rep(&trajlib_StatusReply_desc);
+  Status s = (*client)->Call(req.get(), rep.get());
+  ASSERT_TRUE(s.ok()) << s.ToString();
+  EXPECT_EQ(rep->status, 0);
+  EXPECT_EQ(rep->libraries, 7u);
+  EXPECT_EQ(rep->client_id, (*client)->client_id());
+  EXPECT_EQ(rep->request_id, req->request_id);
+}
+
+TEST_F(RpcTest, NoServerIsDeadlineExceeded) {
+  auto client = RpcClient<StatusService>::Create(client_participant_.get());
+  ASSERT_TRUE(client.ok());
+  EXPECT_EQ((*client)->WaitForServer(200ms).code(), StatusCode::kDeadlineExceeded);
+  Sample<trajlib_StatusRequest> req(&trajlib_StatusRequest_desc);
+  Sample<trajlib_StatusReply> rep(&trajlib_StatusReply_desc);
+  CallOptions opts;
+  opts.deadline = 300ms;
+  opts.first_attempt = 50ms;
+  EXPECT_EQ((*client)->Call(req.get(), rep.get(), opts).code(), StatusCode::kDeadlineExceeded);
+  EXPECT_GE((*client)->retries(), 1u);
+}
+
+// 16 clients call concurrently; each must get exactly its own replies, never another's.
+TEST_F(RpcTest, RepliesReachOnlyTheirRequester) {
+  auto server = RpcServer<PolicyService>::Create(
+      server_participant_.get(), RpcServer<PolicyService>::Mode::kInline,
+      [](const trajlib_PolicyRequest& req, trajlib_PolicyReply* rep) {
+        SetReplyStatus(rep, Status::Ok());
+        AssignSequence(rep->action, req.state._buffer, req.state._length);
+        rep->segment = req.request_id;
+        rep->distance = 0;
+      });
+  ASSERT_TRUE(server.ok()) << server.status().ToString();
+  constexpr int kClients = 16;
+  constexpr int kCalls = 100;
+  std::vector<std::unique_ptr<RpcClient<PolicyService>>> clients;
+  for (int i = 0; i < kClients; ++i) {
+    auto c = RpcClient<PolicyService>::Create(client_participant_.get());
+    ASSERT_TRUE(c.ok()) << c.status().ToString();
+    ASSERT_TRUE((*c)->WaitForServer(5s).ok());
+    clients.push_back(std::move(c).value());
+  }
+  std::atomic<int> wrong{0};
+  std::atomic<int> failed{0};
+  std::vector<std::thread> threads;
+  for (int i = 0; i < kClients; ++i) {
+    threads.emplace_back([&, i] {
+      Sample<trajlib_PolicyRequest> req(&trajlib_PolicyRequest_desc);
+      Sample<trajlib_PolicyReply> rep(&trajlib_PolicyReply_desc);
+      for (int k = 0; k < kCalls; ++k) {
+        const double state[2] = {static_cast<double>(i), static_cast<double>(k)};
+        AssignSequence(req->state, state, 2);
+        if (!clients[i]->Call(req.get(), rep.get()).ok()) {
+          ++failed;
+          continue;
+        }
+        if (rep->action._length != 2 || rep->action._buffer[0] != i ||
+            rep->action._buffer[1] != k) {
+          ++wrong;
+        }
+      }
+    });
+  }
+  for (auto& t : threads) t.join();
+  EXPECT_EQ(failed.load(), 0);
+  EXPECT_EQ(wrong.load(), 0);
+  for (auto& c : clients) {
+    EXPECT_EQ(c->foreign_replies(), 0u);
+    // Deliveries per client: its own replies only (plus, rarely, a late answer to a retry).
+    EXPECT_EQ(c->replies_taken(), kCalls + c->stale_replies());
+  }
+}
+
+// A retried mutation is applied once: the first attempt's reply is held back longer than the
+// client's first attempt, so the client sends the request again.
+TEST_F(RpcTest, RetriedMutationIsAppliedOnce) {
+  std::atomic<int> applied{0};
+  auto server = RpcServer<FeedbackService>::Create(
+      server_participant_.get(), RpcServer<FeedbackService>::Mode::kWorker,
+      [&](const trajlib_FeedbackRequest&, trajlib_FeedbackReply* rep) {
+        const int n = ++applied;
+        std::this_thread::sleep_for(150ms);
+        SetReplyStatus(rep, Status::Ok());
+        rep->updated = static_cast<uint32_t>(n);
+      });
+  ASSERT_TRUE(server.ok());
+  auto client = RpcClient<FeedbackService>::Create(client_participant_.get());
+  ASSERT_TRUE(client.ok());
+  ASSERT_TRUE((*client)->WaitForServer(5s).ok());
+  Sample<trajlib_FeedbackRequest> req(&trajlib_FeedbackRequest_desc);
+  Sample<trajlib_FeedbackReply> rep(&trajlib_FeedbackReply_desc);
+  CallOptions opts;
+  opts.first_attempt = 20ms;
+  ASSERT_TRUE((*client)->Call(req.get(), rep.get(), opts).ok());
+  EXPECT_EQ(rep->updated, 1u);
+  EXPECT_GE((*client)->retries(), 1u);
+  // Let the duplicates that were queued behind the first attempt be answered from the cache.
+  std::this_thread::sleep_for(300ms);
+  EXPECT_EQ(applied.load(), 1);
+  EXPECT_GE((*server)->duplicates(), 1u);
+  // A new request is applied again.
+  ASSERT_TRUE((*client)->Call(req.get(), rep.get()).ok());
+  EXPECT_EQ(applied.load(), 2);
+}
+
+TEST_F(RpcTest, HandlerExceptionBecomesInternalReply) {
+  auto server = RpcServer<StatusService>::Create(
+      server_participant_.get(), RpcServer<StatusService>::Mode::kInline,
+      [](const trajlib_StatusRequest&, trajlib_StatusReply*) { throw std::runtime_error("boom"); });
+  ASSERT_TRUE(server.ok());
+  auto client = RpcClient<StatusService>::Create(client_participant_.get());
+  ASSERT_TRUE(client.ok());
+  ASSERT_TRUE((*client)->WaitForServer(5s).ok());
+  Sample<trajlib_StatusRequest> req(&trajlib_StatusRequest_desc);
+  Sample<trajlib_StatusReply> rep(&trajlib_StatusReply_desc);
+  ASSERT_TRUE((*client)->Call(req.get(), rep.get()).ok());
+  EXPECT_EQ(rep->status, static_cast<int32_t>(StatusCode::kInternal));
+  EXPECT_NE(std::string(rep->error).find("boom"), std::string::npos);
+}
+
+TEST(ReplyCacheTest, BoundedPerClientAndClients) {
+  ReplyCache<trajlib_FeedbackReply> cache(2, 2);
+  auto make = [](uint32_t n) {
+    auto s = std::make_unique<Sample<trajlib_FeedbackReply>>(&trajlib_FeedbackReply_desc);
+    (*s)->updated = n;
+    return s;
+  };
+  cache.Insert(1, 10, make(10));
+  cache.Insert(1, 11, make(11));
+  cache.Insert(1, 12, make(12));  // evicts (1, 10)
+  EXPECT_EQ(cache.Find(1, 10), nullptr);
+  ASSERT_NE(cache.Find(1, 12), nullptr);
+  EXPECT_EQ(cache.Find(1, 12)->updated, 12u);
+  cache.Insert(2, 5, make(5));
+  cache.Insert(3, 6, make(6));  // evicts client 1, the least recently used
+  EXPECT_EQ(cache.Find(1, 11), nullptr);
+  EXPECT_NE(cache.Find(2, 5), nullptr);
+  EXPECT_NE(cache.Find(3, 6), nullptr);
+}
+
+}  // namespace
+}  // namespace trajlib::dds
