@@ -1,1 +1,1 @@
-# (filled in as the component lands)
+trajlib_test(core_tests SOURCES metric_test.cc policy_library_test.cc LIBS trajlib_core)

@@ -1,0 +1,115 @@
+// A library in memory as a nearest-neighbour policy: state -> action of the closest stored state.
+#pragma once
+
+#include <array>
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <mutex>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "idl/status.h"
+#include "records.pb.h"
+#include "server/core/metric.h"
+#include "server/core/segment_block.h"
+
+namespace trajlib::core {
+
+/// The answer of a policy query.
+struct PolicyAnswer {
+  std::array<double, kMaxDim> action{};
+  uint32_t action_dim = 0;
+  uint64_t segment = 0;  ///< id of the answering segment (segment_id.h)
+  double distance = 0;   ///< its effective distance: metric * (1 + discount) + penalty
+};
+
+/// Discount and penalty of one segment (thesis 3.3.1, 3.4.2).
+struct SegmentFactors {
+  uint64_t segment = 0;
+  double discount = 0;
+  double penalty = 0;
+};
+
+/// Tuning of how appended trajectories are indexed.
+struct PolicyLibraryOptions {
+  /// Appended segments go to a small "delta" kd-tree, rebuilt on each append; when it holds
+  /// more than max(min_merge, base / merge_ratio) segments it is merged into the base tree.
+  size_t min_merge = 4096;
+  size_t merge_ratio = 8;
+};
+
+/// One library's policy (thesis 3.1, 3.3.1): the action of the stored state closest to the
+/// query under the library's metric, each segment's distance raised by its discount and
+/// penalty.
+///
+/// Thread-safety: Query and the accessors may be called from any number of threads at once,
+/// also while one writer calls Append or SetSegments; they take no lock and allocate nothing.
+/// Writers are serialised by an internal mutex. A query sees either the library before an
+/// append or after it, never part of it. Writers build new kd-trees in their own thread and
+/// publish them with one atomic pointer swap, so queries keep flowing while trajectories are
+/// added.
+class PolicyLibrary {
+ public:
+  PolicyLibrary(const PolicyLibrary&) = delete;
+  PolicyLibrary& operator=(const PolicyLibrary&) = delete;
+  PolicyLibrary(PolicyLibrary&&) = delete;
+  PolicyLibrary& operator=(PolicyLibrary&&) = delete;
+  ~PolicyLibrary();
+
+  /// Builds the policy of a stored library. kInvalidArgument for a bad metric or a trajectory
+  /// whose dimensions do not match the library's.
+  static StatusOr<std::unique_ptr<PolicyLibrary>> Build(const records::LibraryFile& file,
+                                                        const PolicyLibraryOptions& options = {});
+
+  /// The action for `state`. kInvalidArgument when state has the wrong dimension or a
+  /// non-finite number (the message names it); kFailedPrecondition when the library is empty.
+  Status Query(std::span<const double> state, PolicyAnswer* answer) const;
+  /// The same answer by a linear scan over every segment (for tests and benchmarks).
+  Status QueryLinear(std::span<const double> state, PolicyAnswer* answer) const;
+
+  /// Adds stored trajectories (ids assigned by the store) and sets the library version.
+  /// kInvalidArgument, and nothing added, if one does not fit the library's dimensions.
+  Status Append(const std::vector<records::Trajectory>& trajectories, uint64_t version);
+
+  /// The current factors of a segment; kNotFound if there is no such segment.
+  StatusOr<SegmentFactors> GetSegment(uint64_t segment) const;
+  /// Sets factors of existing segments and the library version. kNotFound, and nothing
+  /// changed, if one does not exist.
+  Status SetSegments(std::span<const SegmentFactors> changes, uint64_t version);
+
+  /// The library record (its version is the one of the last applied mutation).
+  records::Library info() const;
+  const std::string& name() const { return name_; }
+  records::Robot robot() const { return robot_; }
+  uint32_t state_dim() const { return metric_.dim(); }
+  uint32_t action_dim() const { return action_dim_; }
+  uint64_t version() const;
+  size_t pairs() const;
+  size_t trajectories() const;
+
+ private:
+  struct Snapshot {
+    std::shared_ptr<SegmentBlock> base;
+    std::shared_ptr<SegmentBlock> delta;
+    size_t trajectories = 0;
+    uint64_t version = 0;
+    size_t pairs() const { return base->size() + delta->size(); }
+  };
+  PolicyLibrary() = default;
+  Status CheckState(std::span<const double> state) const;
+  void Answer(const Nearest& best, PolicyAnswer* answer) const;
+  Status AddColumns(const records::Trajectory& t, SegmentColumns* columns) const;
+
+  std::string name_;
+  records::Robot robot_ = records::ROBOT_UNSPECIFIED;
+  records::Library info_;  // guarded by writer_ (version comes from the snapshot)
+  Metric metric_;
+  uint32_t action_dim_ = 0;
+  PolicyLibraryOptions options_;
+  std::atomic<std::shared_ptr<const Snapshot>> snapshot_;
+  mutable std::mutex writer_;
+};
+
+}  // namespace trajlib::core
