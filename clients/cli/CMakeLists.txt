@@ -1,1 +1,13 @@
-# (filled in as the component lands)
+# trajlib_cli (library files) and the `trajlib` command line.
+# May depend on: trajlib_client, trajlib_records, CLI11, nlohmann_json.
+add_library(trajlib_cli STATIC
+  library_file.cc
+  library_file.h
+)
+target_link_libraries(trajlib_cli PUBLIC trajlib_records)
+trajlib_warnings(trajlib_cli)
+
+add_executable(trajlib trajlib_main.cc)
+target_link_libraries(trajlib PRIVATE trajlib_cli trajlib_client trajlib_dds CLI11::CLI11
+                                      nlohmann_json::nlohmann_json)
+trajlib_warnings(trajlib)

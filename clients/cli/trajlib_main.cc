@@ -1,0 +1,296 @@
+// trajlib: the command line to a trajlib server (status, libraries, import/export, queries).
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "clients/cli/library_file.h"
+#include "clients/common/client.h"
+#include "idl/dds/participant.h"
+
+namespace {
+
+using json = nlohmann::json;
+using trajlib::Status;
+using trajlib::StatusOr;
+using trajlib::client::Client;
+
+const char* RobotName(trajlib::records::Robot r) {
+  switch (r) {
+    case trajlib::records::ROBOT_MAZE:
+      return "maze";
+    case trajlib::records::ROBOT_DOG:
+      return "dog";
+    default:
+      return "unknown";
+  }
+}
+
+json SummaryJson(const trajlib::records::LibrarySummary& s) {
+  return json{{"name", s.library().name()},       {"robot", RobotName(s.library().robot())},
+              {"kind", s.library().kind()},       {"version", s.library().version()},
+              {"trajectories", s.trajectories()}, {"pairs", s.pairs()}};
+}
+
+std::string FormatTime(int64_t unix_ms) {
+  if (unix_ms == 0) return "-";
+  const std::time_t t = static_cast<std::time_t>(unix_ms / 1000);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%d %H:%M:%S UTC", std::gmtime(&t));
+  return buf;
+}
+
+StatusOr<std::vector<double>> ParseState(const std::string& text) {
+  std::vector<double> state;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    try {
+      size_t used = 0;
+      const double v = std::stod(item, &used);
+      if (used != item.size()) throw std::invalid_argument(item);
+      state.push_back(v);
+    } catch (const std::exception&) {
+      return Status::InvalidArgument("--state: '" + item + "' is not a number");
+    }
+  }
+  if (state.empty()) return Status::InvalidArgument("--state is empty");
+  return state;
+}
+
+int Fail(const Status& s) {
+  std::fprintf(stderr, "trajlib: %s\n", s.ToString().c_str());
+  return 1;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "trajlib: inspect and change the libraries of a trajlib server, and query its "
+      "policies.\nExit status 0 on success; otherwise 1 and one line on stderr."};
+  app.require_subcommand(1);
+  trajlib::client::ClientOptions options;
+  bool as_json = false;
+  std::string config;
+  double timeout_s = 10;
+  app.add_option("--domain", options.domain, "DDS domain id of the server")->capture_default_str();
+  app.add_option("--config", config, "Cyclone DDS XML configuration (default: $CYCLONEDDS_URI)");
+  app.add_option("--timeout", timeout_s, "seconds to wait for the server")->capture_default_str();
+  app.add_flag("--json", as_json, "print one JSON document on stdout");
+
+  auto* status_cmd = app.add_subcommand("status", "server version, libraries, uptime");
+  auto* ls_cmd = app.add_subcommand("ls", "list the libraries");
+  std::string name;
+  auto* show_cmd = app.add_subcommand("show", "one library in detail");
+  show_cmd->add_option("NAME", name, "library")->required();
+  auto* rm_cmd = app.add_subcommand("rm", "delete a library");
+  rm_cmd->add_option("NAME", name, "library")->required();
+  std::string file, robot;
+  bool replace = false;
+  auto* import_cmd = app.add_subcommand(
+      "import",
+      "store a library file (protobuf as `export` writes it, or a maze CSV with the "
+      "header trajectory,x,y,dx,dy,fx,fy)");
+  import_cmd->add_option("FILE", file, "library file")->required()->check(CLI::ExistingFile);
+  import_cmd->add_option("--name", name, "library name")->required();
+  import_cmd->add_option("--robot", robot, "maze or dog")
+      ->required()
+      ->check(CLI::IsMember({"maze", "dog"}));
+  import_cmd->add_flag("--replace", replace, "replace a library of that name");
+  std::string out;
+  auto* export_cmd = app.add_subcommand("export", "write a library to a file");
+  export_cmd->add_option("NAME", name, "library")->required();
+  export_cmd->add_option("-o,--output", out, "file to write")->required();
+  std::string state_text;
+  auto* query_cmd = app.add_subcommand("query", "ask a library's policy for the action in a state");
+  query_cmd->add_option("NAME", name, "library")->required();
+  query_cmd->add_option("--state", state_text, "comma-separated state, e.g. 0.1,0.2,0,0")
+      ->required()
+      ->allow_extra_args(false);
+  CLI11_PARSE(app, argc, argv);
+
+  if (!config.empty()) {
+    const Status st = trajlib::dds::UseConfigFile(config);
+    if (!st.ok()) return Fail(st);
+  }
+  if (!(timeout_s > 0) || !std::isfinite(timeout_s)) {
+    return Fail(Status::InvalidArgument("--timeout must be positive"));
+  }
+  options.connect_timeout = std::chrono::milliseconds(static_cast<int64_t>(timeout_s * 1000));
+  options.call_timeout = options.connect_timeout * 3;
+
+  // Parse local input before touching the network: a malformed file never reaches the server.
+  trajlib::records::LibraryFile to_import;
+  std::vector<double> state;
+  if (*import_cmd) {
+    auto f = trajlib::cli::ReadLibraryFile(file);
+    if (!f.ok()) return Fail(f.status());
+    to_import = std::move(f).value();
+    const auto r = robot == "maze" ? trajlib::records::ROBOT_MAZE : trajlib::records::ROBOT_DOG;
+    if (to_import.library().robot() != trajlib::records::ROBOT_UNSPECIFIED &&
+        to_import.library().robot() != r) {
+      return Fail(Status::InvalidArgument(file + " holds a " +
+                                          RobotName(to_import.library().robot()) +
+                                          " library, not a " + robot + " one"));
+    }
+    to_import.mutable_library()->set_robot(r);
+    to_import.mutable_library()->set_name(name);
+    if (to_import.library().description().empty()) {
+      to_import.mutable_library()->set_description("imported from " + file);
+    }
+  }
+  if (*query_cmd) {
+    auto s = ParseState(state_text);
+    if (!s.ok()) return Fail(s.status());
+    state = std::move(s).value();
+  }
+
+  auto connected = Client::Connect(options);
+  if (!connected.ok()) return Fail(connected.status());
+  Client& client = **connected;
+
+  if (*status_cmd) {
+    auto s = client.GetStatus();
+    if (!s.ok()) return Fail(s.status());
+    if (as_json) {
+      std::cout << json{{"version", s->server_version},
+                        {"libraries", s->libraries},
+                        {"uptime_s", s->uptime_s},
+                        {"policy_queries", s->policy_queries},
+                        {"store", s->store}}
+                       .dump()
+                << "\n";
+    } else {
+      std::printf("%s on %s\n%u libraries, up %.1f s, %llu policy queries answered\n",
+                  s->server_version.c_str(), s->store.c_str(), s->libraries, s->uptime_s,
+                  static_cast<unsigned long long>(s->policy_queries));
+    }
+    return 0;
+  }
+  if (*ls_cmd) {
+    auto list = client.ListLibraries();
+    if (!list.ok()) return Fail(list.status());
+    if (as_json) {
+      json arr = json::array();
+      for (const auto& s : *list) arr.push_back(SummaryJson(s));
+      std::cout << arr.dump() << "\n";
+    } else {
+      std::printf("%-32s %-6s %-12s %8s %12s %12s\n", "NAME", "ROBOT", "KIND", "VERSION",
+                  "TRAJECTORIES", "PAIRS");
+      for (const auto& s : *list) {
+        std::printf("%-32s %-6s %-12s %8llu %12llu %12llu\n", s.library().name().c_str(),
+                    RobotName(s.library().robot()), s.library().kind().c_str(),
+                    static_cast<unsigned long long>(s.library().version()),
+                    static_cast<unsigned long long>(s.trajectories()),
+                    static_cast<unsigned long long>(s.pairs()));
+      }
+      if (list->empty()) std::printf("(no libraries)\n");
+    }
+    return 0;
+  }
+  if (*show_cmd) {
+    auto s = client.GetLibrary(name);
+    if (!s.ok()) return Fail(s.status());
+    const auto& lib = s->library();
+    std::vector<double> weights(lib.metric().weights().begin(), lib.metric().weights().end());
+    if (as_json) {
+      json j = SummaryJson(*s);
+      j["environment_id"] = lib.environment_id();
+      j["description"] = lib.description();
+      j["created_unix_ms"] = lib.created_unix_ms();
+      j["state_dim"] = lib.state_dim();
+      j["action_dim"] = lib.action_dim();
+      j["metric"] = json{{"weights", weights}, {"group_size", lib.metric().group_size()}};
+      std::cout << j.dump() << "\n";
+    } else {
+      std::printf(
+          "library      %s\nrobot        %s\nkind         %s\nversion      %llu\n"
+          "trajectories %llu\npairs        %llu\nstate/action %u/%u\n",
+          lib.name().c_str(), RobotName(lib.robot()), lib.kind().c_str(),
+          static_cast<unsigned long long>(lib.version()),
+          static_cast<unsigned long long>(s->trajectories()),
+          static_cast<unsigned long long>(s->pairs()), lib.state_dim(), lib.action_dim());
+      std::printf("metric       weights");
+      for (double w : weights) std::printf(" %g", w);
+      std::printf(", groups of %u\nenvironment  %s\ncreated      %s\ndescription  %s\n",
+                  lib.metric().group_size(),
+                  lib.environment_id().empty() ? "-" : lib.environment_id().c_str(),
+                  FormatTime(lib.created_unix_ms()).c_str(), lib.description().c_str());
+    }
+    return 0;
+  }
+  if (*rm_cmd) {
+    const Status st = client.DeleteLibrary(name);
+    if (!st.ok()) return Fail(st);
+    if (as_json) {
+      std::cout << json{{"deleted", name}}.dump() << "\n";
+    } else {
+      std::printf("deleted %s\n", name.c_str());
+    }
+    return 0;
+  }
+  if (*import_cmd) {
+    size_t pairs = 0;
+    for (const auto& t : to_import.trajectories()) {
+      pairs += t.state_dim() == 0 ? 0 : static_cast<size_t>(t.states_size()) / t.state_dim();
+    }
+    auto v = client.ImportLibrary(to_import, replace);
+    if (!v.ok()) return Fail(v.status());
+    if (as_json) {
+      std::cout << json{{"name", name},
+                        {"version", *v},
+                        {"trajectories", to_import.trajectories_size()},
+                        {"pairs", pairs}}
+                       .dump()
+                << "\n";
+    } else {
+      std::printf("imported %s: %d trajectories, %zu pairs, version %llu\n", name.c_str(),
+                  to_import.trajectories_size(), pairs, static_cast<unsigned long long>(*v));
+    }
+    return 0;
+  }
+  if (*export_cmd) {
+    auto f = client.ExportLibrary(name);
+    if (!f.ok()) return Fail(f.status());
+    const Status st = trajlib::cli::WriteLibraryFile(*f, out);
+    if (!st.ok()) return Fail(st);
+    if (as_json) {
+      std::cout << json{{"name", name},
+                        {"file", out},
+                        {"version", f->library().version()},
+                        {"trajectories", f->trajectories_size()}}
+                       .dump()
+                << "\n";
+    } else {
+      std::printf("exported %s (version %llu, %d trajectories) to %s\n", name.c_str(),
+                  static_cast<unsigned long long>(f->library().version()), f->trajectories_size(),
+                  out.c_str());
+    }
+    return 0;
+  }
+  if (*query_cmd) {
+    auto r = client.Query(name, state);
+    if (!r.ok()) return Fail(r.status());
+    if (as_json) {
+      std::cout
+          << json{{"action", r->action}, {"segment", r->segment}, {"distance", r->distance}}.dump()
+          << "\n";
+    } else {
+      std::printf("action");
+      for (double a : r->action) std::printf(" %g", a);
+      std::printf("\nsegment %llu (trajectory %llu, step %llu), distance %g\n",
+                  static_cast<unsigned long long>(r->segment),
+                  static_cast<unsigned long long>(r->segment >> 32),
+                  static_cast<unsigned long long>(r->segment & 0xffffffffu), r->distance);
+    }
+    return 0;
+  }
+  return 0;
+}

@@ -1,0 +1,249 @@
+// Typed calls to a trajlib server over DDS.
+#include "clients/common/client.h"
+
+#include <string>
+
+#include "idl/dds/participant.h"
+#include "idl/dds/rpc_client.h"
+#include "idl/dds/services.h"
+
+namespace trajlib::client {
+namespace {
+
+using dds::AssignSequence;
+using dds::RpcClient;
+using dds::Sample;
+
+constexpr size_t kMaxName = 64;
+constexpr size_t kMaxPayload = 67108864;
+
+Status CheckName(std::string_view name) {
+  if (name.empty()) return Status::InvalidArgument("library name is empty");
+  if (name.size() > kMaxName) {
+    return Status::InvalidArgument("library name has " + std::to_string(name.size()) +
+                                   " bytes; at most 64");
+  }
+  return Status::Ok();
+}
+
+template <typename Reply>
+Status ReplyStatus(const Reply& rep) {
+  if (rep.status == 0) return Status::Ok();
+  return Status(static_cast<StatusCode>(rep.status), std::string(dds::ViewString(rep.error)));
+}
+
+template <typename Seq>
+Status SetPayload(const google::protobuf::MessageLite& msg, Seq* seq) {
+  std::string bytes;
+  if (!msg.SerializeToString(&bytes)) return Status::Internal("serialising the request failed");
+  if (bytes.size() > kMaxPayload) {
+    return Status::ResourceExhausted("the request would be " + std::to_string(bytes.size()) +
+                                     " bytes; the wire carries at most 64 MiB");
+  }
+  AssignSequence(*seq, reinterpret_cast<const uint8_t*>(bytes.data()),
+                 static_cast<uint32_t>(bytes.size()));
+  return Status::Ok();
+}
+
+template <typename Seq>
+bool ParsePayload(const Seq& seq, google::protobuf::MessageLite* msg) {
+  return msg->ParseFromArray(seq._buffer, static_cast<int>(seq._length));
+}
+
+int32_t RobotToWire(records::Robot robot) {
+  switch (robot) {
+    case records::ROBOT_MAZE:
+      return trajlib_RobotMaze;
+    case records::ROBOT_DOG:
+      return trajlib_RobotDog;
+    default:
+      return 0;
+  }
+}
+
+}  // namespace
+
+struct Client::Impl {
+  ClientOptions options;
+  uint64_t client_id = 0;
+  dds::Entity participant;
+  std::unique_ptr<RpcClient<dds::PolicyService>> policy;
+  std::unique_ptr<RpcClient<dds::StatusService>> status;
+  std::unique_ptr<RpcClient<dds::LibraryService>> library;
+  std::unique_ptr<RpcClient<dds::TrajectoriesService>> trajectories;
+  std::unique_ptr<RpcClient<dds::FeedbackService>> feedback;
+
+  template <typename S>
+  StatusOr<RpcClient<S>*> Endpoint(std::unique_ptr<RpcClient<S>>* slot) {
+    if (*slot == nullptr) {
+      TRAJLIB_ASSIGN_OR_RETURN(auto c, RpcClient<S>::Create(participant.get(), client_id));
+      TRAJLIB_RETURN_IF_ERROR(c->WaitForServer(options.connect_timeout));
+      *slot = std::move(c);
+    }
+    return slot->get();
+  }
+
+  template <typename S>
+  Status Call(std::unique_ptr<RpcClient<S>>* slot, typename S::Request* req,
+              typename S::Reply* rep) {
+    TRAJLIB_ASSIGN_OR_RETURN(RpcClient<S> * c, Endpoint(slot));
+    dds::CallOptions call;
+    call.deadline = options.call_timeout;
+    call.first_attempt = options.first_attempt;
+    TRAJLIB_RETURN_IF_ERROR(c->Call(req, rep, call));
+    return ReplyStatus(*rep);
+  }
+
+  Status LibraryCall(Sample<trajlib_LibraryRequest>* req, Sample<trajlib_LibraryReply>* rep) {
+    return Call(&library, req->get(), rep->get());
+  }
+};
+
+Client::Client(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+Client::~Client() = default;
+
+StatusOr<std::unique_ptr<Client>> Client::Connect(const ClientOptions& options) {
+  auto impl = std::make_unique<Impl>();
+  impl->options = options;
+  impl->client_id = dds::RandomClientId();
+  TRAJLIB_ASSIGN_OR_RETURN(impl->participant, dds::CreateParticipant(options.domain));
+  return std::unique_ptr<Client>(new Client(std::move(impl)));
+}
+
+uint64_t Client::client_id() const { return impl_->client_id; }
+
+StatusOr<ServerStatus> Client::GetStatus() {
+  Sample<trajlib_StatusRequest> req(&trajlib_StatusRequest_desc);
+  Sample<trajlib_StatusReply> rep(&trajlib_StatusReply_desc);
+  TRAJLIB_RETURN_IF_ERROR(impl_->Call(&impl_->status, req.get(), rep.get()));
+  ServerStatus s;
+  s.server_version = std::string(dds::ViewString(rep->server_version));
+  s.libraries = rep->libraries;
+  s.uptime_s = rep->uptime_s;
+  s.policy_queries = rep->policy_queries;
+  s.store = std::string(dds::ViewString(rep->store));
+  return s;
+}
+
+StatusOr<std::vector<records::LibrarySummary>> Client::ListLibraries() {
+  Sample<trajlib_LibraryRequest> req(&trajlib_LibraryRequest_desc);
+  Sample<trajlib_LibraryReply> rep(&trajlib_LibraryReply_desc);
+  req->op = trajlib_LibraryList;
+  TRAJLIB_RETURN_IF_ERROR(impl_->LibraryCall(&req, &rep));
+  records::LibraryList list;
+  if (!ParsePayload(rep->payload, &list)) return Status::DataLoss("unreadable library list");
+  return std::vector<records::LibrarySummary>(list.libraries().begin(), list.libraries().end());
+}
+
+StatusOr<records::LibrarySummary> Client::GetLibrary(std::string_view name) {
+  TRAJLIB_RETURN_IF_ERROR(CheckName(name));
+  Sample<trajlib_LibraryRequest> req(&trajlib_LibraryRequest_desc);
+  Sample<trajlib_LibraryReply> rep(&trajlib_LibraryReply_desc);
+  req->op = trajlib_LibraryGet;
+  dds::CopyString(req->name, name);
+  TRAJLIB_RETURN_IF_ERROR(impl_->LibraryCall(&req, &rep));
+  records::LibrarySummary s;
+  if (!ParsePayload(rep->payload, &s)) return Status::DataLoss("unreadable library summary");
+  return s;
+}
+
+StatusOr<uint64_t> Client::CreateLibrary(const records::Library& library) {
+  TRAJLIB_RETURN_IF_ERROR(CheckName(library.name()));
+  Sample<trajlib_LibraryRequest> req(&trajlib_LibraryRequest_desc);
+  Sample<trajlib_LibraryReply> rep(&trajlib_LibraryReply_desc);
+  req->op = trajlib_LibraryCreate;
+  dds::CopyString(req->name, library.name());
+  req->robot = RobotToWire(library.robot());
+  if (!dds::CopyString(req->kind, library.kind()) ||
+      !dds::CopyString(req->environment_id, library.environment_id()) ||
+      !dds::CopyString(req->description, library.description())) {
+    return Status::InvalidArgument("kind, environment id or description is too long");
+  }
+  if (library.metric().weights_size() > 64) return Status::InvalidArgument("too many weights");
+  AssignSequence(req->weights, library.metric().weights().data(),
+                 static_cast<uint32_t>(library.metric().weights_size()));
+  req->group_size = library.metric().group_size();
+  TRAJLIB_RETURN_IF_ERROR(impl_->LibraryCall(&req, &rep));
+  return rep->version;
+}
+
+Status Client::DeleteLibrary(std::string_view name) {
+  TRAJLIB_RETURN_IF_ERROR(CheckName(name));
+  Sample<trajlib_LibraryRequest> req(&trajlib_LibraryRequest_desc);
+  Sample<trajlib_LibraryReply> rep(&trajlib_LibraryReply_desc);
+  req->op = trajlib_LibraryDelete;
+  dds::CopyString(req->name, name);
+  return impl_->LibraryCall(&req, &rep);
+}
+
+StatusOr<uint64_t> Client::ImportLibrary(const records::LibraryFile& file, bool replace) {
+  TRAJLIB_RETURN_IF_ERROR(CheckName(file.library().name()));
+  Sample<trajlib_LibraryRequest> req(&trajlib_LibraryRequest_desc);
+  Sample<trajlib_LibraryReply> rep(&trajlib_LibraryReply_desc);
+  req->op = trajlib_LibraryImport;
+  dds::CopyString(req->name, file.library().name());
+  req->robot = RobotToWire(file.library().robot());
+  req->replace = replace;
+  TRAJLIB_RETURN_IF_ERROR(SetPayload(file, &req->payload));
+  TRAJLIB_RETURN_IF_ERROR(impl_->LibraryCall(&req, &rep));
+  return rep->version;
+}
+
+StatusOr<records::LibraryFile> Client::ExportLibrary(std::string_view name) {
+  TRAJLIB_RETURN_IF_ERROR(CheckName(name));
+  Sample<trajlib_LibraryRequest> req(&trajlib_LibraryRequest_desc);
+  Sample<trajlib_LibraryReply> rep(&trajlib_LibraryReply_desc);
+  req->op = trajlib_LibraryExport;
+  dds::CopyString(req->name, name);
+  TRAJLIB_RETURN_IF_ERROR(impl_->LibraryCall(&req, &rep));
+  records::LibraryFile file;
+  if (!ParsePayload(rep->payload, &file)) return Status::DataLoss("unreadable library file");
+  return file;
+}
+
+StatusOr<AddResult> Client::AddTrajectories(std::string_view library,
+                                            const std::vector<records::Trajectory>& trajectories) {
+  TRAJLIB_RETURN_IF_ERROR(CheckName(library));
+  Sample<trajlib_AddTrajectoriesRequest> req(&trajlib_AddTrajectoriesRequest_desc);
+  Sample<trajlib_AddTrajectoriesReply> rep(&trajlib_AddTrajectoriesReply_desc);
+  dds::CopyString(req->library, library);
+  records::TrajectoryList list;
+  for (const records::Trajectory& t : trajectories) *list.add_trajectories() = t;
+  TRAJLIB_RETURN_IF_ERROR(SetPayload(list, &req->trajectories));
+  TRAJLIB_RETURN_IF_ERROR(impl_->Call(&impl_->trajectories, req.get(), rep.get()));
+  AddResult r;
+  r.version = rep->version;
+  r.ids.assign(rep->ids._buffer, rep->ids._buffer + rep->ids._length);
+  return r;
+}
+
+StatusOr<uint32_t> Client::Feedback(std::string_view library, std::span<const uint64_t> segments,
+                                    Outcome outcome, double discount_step) {
+  TRAJLIB_RETURN_IF_ERROR(CheckName(library));
+  if (segments.size() > 65536) return Status::InvalidArgument("at most 65536 segments");
+  Sample<trajlib_FeedbackRequest> req(&trajlib_FeedbackRequest_desc);
+  Sample<trajlib_FeedbackReply> rep(&trajlib_FeedbackReply_desc);
+  dds::CopyString(req->library, library);
+  AssignSequence(req->segments, segments.data(), static_cast<uint32_t>(segments.size()));
+  req->outcome = static_cast<int32_t>(outcome);
+  req->discount_step = discount_step;
+  TRAJLIB_RETURN_IF_ERROR(impl_->Call(&impl_->feedback, req.get(), rep.get()));
+  return rep->updated;
+}
+
+StatusOr<PolicyResult> Client::Query(std::string_view library, std::span<const double> state) {
+  TRAJLIB_RETURN_IF_ERROR(CheckName(library));
+  if (state.size() > 64) return Status::InvalidArgument("a state has at most 64 numbers");
+  Sample<trajlib_PolicyRequest> req(&trajlib_PolicyRequest_desc);
+  Sample<trajlib_PolicyReply> rep(&trajlib_PolicyReply_desc);
+  dds::CopyString(req->library, library);
+  AssignSequence(req->state, state.data(), static_cast<uint32_t>(state.size()));
+  TRAJLIB_RETURN_IF_ERROR(impl_->Call(&impl_->policy, req.get(), rep.get()));
+  PolicyResult r;
+  r.action.assign(rep->action._buffer, rep->action._buffer + rep->action._length);
+  r.segment = rep->segment;
+  r.distance = rep->distance;
+  return r;
+}
+
+}  // namespace trajlib::client

@@ -1,0 +1,92 @@
+// Typed calls to a trajlib server over DDS, with deadlines and retries: what the CLI, the robot
+// clients and the tests use.
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "idl/status.h"
+#include "records.pb.h"
+
+namespace trajlib::client {
+
+struct ClientOptions {
+  uint32_t domain = 0;
+  /// How long to wait for a server to appear on the domain, per service, at its first use.
+  std::chrono::nanoseconds connect_timeout = std::chrono::seconds(5);
+  /// Deadline of each call, retries included.
+  std::chrono::nanoseconds call_timeout = std::chrono::seconds(10);
+  /// The first attempt of a call waits this long before the request is sent again.
+  std::chrono::nanoseconds first_attempt = std::chrono::milliseconds(500);
+};
+
+struct ServerStatus {
+  std::string server_version;
+  uint32_t libraries = 0;
+  double uptime_s = 0;
+  uint64_t policy_queries = 0;
+  std::string store;
+};
+
+struct PolicyResult {
+  std::vector<double> action;
+  uint64_t segment = 0;
+  double distance = 0;
+};
+
+struct AddResult {
+  uint64_t version = 0;
+  std::vector<uint64_t> ids;
+};
+
+enum class Outcome : int32_t { kSuccess = 0, kFailure = 1, kStall = 2 };
+
+/// A connection to the trajlib server on one DDS domain.
+///
+/// Every call returns the server's verdict as a Status: its code is the reply's status code
+/// and its message the reply's error. kDeadlineExceeded when no server answered in time,
+/// kInvalidArgument for arguments the wire cannot carry (checked before sending).
+/// Endpoints of a service are created at its first use. Thread-compatible: one thread at a
+/// time (make one Client per thread).
+class Client {
+ public:
+  Client(const Client&) = delete;
+  Client& operator=(const Client&) = delete;
+  ~Client();
+
+  /// Creates the DDS participant. Uses CYCLONEDDS_URI for the Cyclone configuration.
+  static StatusOr<std::unique_ptr<Client>> Connect(const ClientOptions& options);
+
+  StatusOr<ServerStatus> GetStatus();
+  StatusOr<std::vector<records::LibrarySummary>> ListLibraries();
+  StatusOr<records::LibrarySummary> GetLibrary(std::string_view name);
+  /// Creates an empty library; metric weights empty means the robot's default. Returns the
+  /// version.
+  StatusOr<uint64_t> CreateLibrary(const records::Library& library);
+  Status DeleteLibrary(std::string_view name);
+  /// Stores a whole library (its name and robot from file.library()). Returns the version.
+  StatusOr<uint64_t> ImportLibrary(const records::LibraryFile& file, bool replace);
+  StatusOr<records::LibraryFile> ExportLibrary(std::string_view name);
+  StatusOr<AddResult> AddTrajectories(std::string_view library,
+                                      const std::vector<records::Trajectory>& trajectories);
+  /// Reports how a trial that used `segments` ended; discount_step 0 is the server's default.
+  /// Returns the number of segments discounted.
+  StatusOr<uint32_t> Feedback(std::string_view library, std::span<const uint64_t> segments,
+                              Outcome outcome, double discount_step = 0);
+  /// The policy's action for `state`.
+  StatusOr<PolicyResult> Query(std::string_view library, std::span<const double> state);
+
+  uint64_t client_id() const;
+
+ private:
+  struct Impl;
+  explicit Client(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace trajlib::client

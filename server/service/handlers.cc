@@ -1,0 +1,393 @@
+// The server's request handlers.
+#include "server/service/handlers.h"
+
+#include <spdlog/spdlog.h>
+
+#include <cmath>
+#include <span>
+#include <string>
+#include <unordered_set>
+#include <vector>
+
+#include "idl/dds/entity.h"
+#include "idl/dds/rpc_server.h"
+#include "server/core/metric.h"
+#include "server/core/segment_id.h"
+
+namespace trajlib::service {
+namespace {
+
+using dds::AssignSequence;
+using dds::SetReplyStatus;
+using dds::ViewString;
+
+constexpr const char* kServerVersion = "trajlib 0.1.0";
+
+template <typename Seq>
+bool ParsePayload(const Seq& seq, google::protobuf::MessageLite* msg) {
+  return msg->ParseFromArray(seq._buffer, static_cast<int>(seq._length));
+}
+
+template <typename Seq>
+Status SetPayload(const google::protobuf::MessageLite& msg, Seq* seq) {
+  std::string bytes;
+  if (!msg.SerializeToString(&bytes)) return Status::Internal("serialising the reply failed");
+  constexpr size_t kMaxPayload = 67108864;  // the bound of payload in trajlib.idl
+  if (bytes.size() > kMaxPayload) {
+    return Status::ResourceExhausted("the reply would be " + std::to_string(bytes.size()) +
+                                     " bytes; the wire carries at most 64 MiB");
+  }
+  AssignSequence(*seq, reinterpret_cast<const uint8_t*>(bytes.data()),
+                 static_cast<uint32_t>(bytes.size()));
+  return Status::Ok();
+}
+
+records::Robot RobotFromWire(int32_t robot) {
+  switch (robot) {
+    case trajlib_RobotMaze:
+      return records::ROBOT_MAZE;
+    case trajlib_RobotDog:
+      return records::ROBOT_DOG;
+    default:
+      return records::ROBOT_UNSPECIFIED;
+  }
+}
+
+int64_t NowUnixMs() {
+  return std::chrono::duration_cast<std::chrono::milliseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+}  // namespace
+
+Handlers::Handlers(storage::Store* store, LibraryRegistry* registry, HandlerOptions options)
+    : store_(store), registry_(registry), options_(options) {}
+
+size_t Handlers::LoadAll() {
+  auto list = store_->ListLibraries();
+  if (!list.ok()) {
+    spdlog::error("listing the libraries of {} failed: {}", store_->Describe(),
+                  list.status().ToString());
+    return 0;
+  }
+  size_t loaded = 0;
+  for (const records::LibrarySummary& s : *list) {
+    const Status st = Reload(s.library().name());
+    if (st.ok()) {
+      ++loaded;
+      spdlog::info("loaded library '{}' ({} trajectories, {} pairs, version {})",
+                   s.library().name(), s.trajectories(), s.pairs(), s.library().version());
+    } else {
+      spdlog::error("library '{}' not loaded: {}", s.library().name(), st.ToString());
+    }
+  }
+  return loaded;
+}
+
+Status Handlers::Reload(const std::string& name) {
+  auto file = store_->LoadLibrary(name);
+  if (!file.ok()) {
+    registry_->PutLoadError(name, file.status());
+    return file.status();
+  }
+  auto lib = core::PolicyLibrary::Build(*file);
+  if (!lib.ok()) {
+    registry_->PutLoadError(name, lib.status());
+    return lib.status();
+  }
+  registry_->Put(std::shared_ptr<core::PolicyLibrary>(std::move(lib).value()));
+  return Status::Ok();
+}
+
+StatusOr<std::shared_ptr<core::PolicyLibrary>> Handlers::Loaded(std::string_view name) const {
+  if (auto lib = registry_->Find(name)) return lib;
+  const Status why = registry_->LoadError(name);
+  if (!why.ok()) {
+    return Status::NotFound("library '" + std::string(name) +
+                            "' could not be loaded: " + why.ToString());
+  }
+  return Status::NotFound("no library '" + std::string(name) + "'");
+}
+
+// ---- policy (hot path) ------------------------------------------------------------------------
+
+void Handlers::HandlePolicy(const trajlib_PolicyRequest& req, trajlib_PolicyReply* rep) {
+  policy_queries_.fetch_add(1, std::memory_order_relaxed);
+  rep->action._length = 0;
+  rep->segment = 0;
+  rep->distance = 0;
+  const std::string_view name = ViewString(req.library);
+  const std::shared_ptr<core::PolicyLibrary> lib = registry_->Find(name);
+  if (lib == nullptr) {
+    SetReplyStatus(rep, Loaded(name).status());
+    return;
+  }
+  core::PolicyAnswer answer;
+  const Status st =
+      lib->Query(std::span<const double>(req.state._buffer, req.state._length), &answer);
+  if (!st.ok()) {
+    SetReplyStatus(rep, st);
+    return;
+  }
+  AssignSequence(rep->action, answer.action.data(), answer.action_dim);
+  rep->segment = answer.segment;
+  rep->distance = answer.distance;
+  rep->status = trajlib_StatusOk;
+  rep->error[0] = '\0';
+}
+
+// ---- status -----------------------------------------------------------------------------------
+
+void Handlers::HandleStatus(const trajlib_StatusRequest&, trajlib_StatusReply* rep) {
+  SetReplyStatus(rep, Status::Ok());
+  dds::CopyString(rep->server_version, kServerVersion);
+  rep->libraries = static_cast<uint32_t>(registry_->size());
+  rep->uptime_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count();
+  rep->policy_queries = policy_queries();
+  dds::CopyString(rep->store, store_->Describe());
+}
+
+// ---- libraries --------------------------------------------------------------------------------
+
+void Handlers::HandleLibrary(const trajlib_LibraryRequest& req, trajlib_LibraryReply* rep) {
+  rep->version = 0;
+  rep->payload._length = 0;
+  Status st;
+  switch (req.op) {
+    case trajlib_LibraryCreate:
+      st = Create(req, rep);
+      break;
+    case trajlib_LibraryList:
+      st = List(rep);
+      break;
+    case trajlib_LibraryGet:
+      st = Get(req, rep);
+      break;
+    case trajlib_LibraryDelete:
+      st = Delete(req, rep);
+      break;
+    case trajlib_LibraryImport:
+      st = Import(req, rep);
+      break;
+    case trajlib_LibraryExport:
+      st = Export(req, rep);
+      break;
+    default:
+      st = Status::InvalidArgument("unknown library op " + std::to_string(req.op));
+      break;
+  }
+  if (!st.ok()) {
+    rep->payload._length = 0;
+    spdlog::warn("library op {} on '{}' from client {:016x}: {}", req.op, ViewString(req.name),
+                 req.client_id, st.ToString());
+  }
+  SetReplyStatus(rep, st);
+}
+
+Status Handlers::Create(const trajlib_LibraryRequest& req, trajlib_LibraryReply* rep) {
+  records::Library lib;
+  lib.set_name(std::string(ViewString(req.name)));
+  TRAJLIB_RETURN_IF_ERROR(storage::ValidateLibraryName(lib.name()));
+  const records::Robot robot = RobotFromWire(req.robot);
+  if (robot == records::ROBOT_UNSPECIFIED) {
+    return Status::InvalidArgument("robot " + std::to_string(req.robot) +
+                                   " is neither maze (1) nor dog (2)");
+  }
+  lib.set_robot(robot);
+  lib.set_kind(req.kind[0] == '\0' ? "trajectory" : std::string(ViewString(req.kind)));
+  lib.set_environment_id(std::string(ViewString(req.environment_id)));
+  lib.set_description(std::string(ViewString(req.description)));
+  lib.set_state_dim(core::StateDim(robot));
+  lib.set_action_dim(core::ActionDim(robot));
+  if (req.weights._length == 0) {
+    *lib.mutable_metric() = core::DefaultMetric(robot);
+  } else {
+    for (uint32_t i = 0; i < req.weights._length; ++i)
+      lib.mutable_metric()->add_weights(req.weights._buffer[i]);
+    lib.mutable_metric()->set_group_size(req.group_size);
+  }
+  TRAJLIB_RETURN_IF_ERROR(core::Metric::Make(lib.metric(), lib.state_dim()).status());
+  lib.set_created_unix_ms(NowUnixMs());
+  std::lock_guard<std::mutex> lock(mutations_);
+  TRAJLIB_ASSIGN_OR_RETURN(records::Library stored, store_->CreateLibrary(lib));
+  records::LibraryFile file;
+  *file.mutable_library() = stored;
+  TRAJLIB_ASSIGN_OR_RETURN(auto policy, core::PolicyLibrary::Build(file));
+  registry_->Put(std::shared_ptr<core::PolicyLibrary>(std::move(policy)));
+  rep->version = stored.version();
+  spdlog::info("created library '{}' ({})", stored.name(),
+               robot == records::ROBOT_MAZE ? "maze" : "dog");
+  return Status::Ok();
+}
+
+Status Handlers::List(trajlib_LibraryReply* rep) {
+  TRAJLIB_ASSIGN_OR_RETURN(std::vector<records::LibrarySummary> all, store_->ListLibraries());
+  records::LibraryList list;
+  for (records::LibrarySummary& s : all) *list.add_libraries() = std::move(s);
+  return SetPayload(list, &rep->payload);
+}
+
+Status Handlers::Get(const trajlib_LibraryRequest& req, trajlib_LibraryReply* rep) {
+  const std::string name(ViewString(req.name));
+  TRAJLIB_RETURN_IF_ERROR(storage::ValidateLibraryName(name));
+  TRAJLIB_ASSIGN_OR_RETURN(records::LibrarySummary s, store_->GetLibrary(name));
+  rep->version = s.library().version();
+  return SetPayload(s, &rep->payload);
+}
+
+Status Handlers::Delete(const trajlib_LibraryRequest& req, trajlib_LibraryReply*) {
+  const std::string name(ViewString(req.name));
+  TRAJLIB_RETURN_IF_ERROR(storage::ValidateLibraryName(name));
+  std::lock_guard<std::mutex> lock(mutations_);
+  TRAJLIB_RETURN_IF_ERROR(store_->DeleteLibrary(name));
+  registry_->Erase(name);
+  spdlog::info("deleted library '{}'", name);
+  return Status::Ok();
+}
+
+Status Handlers::Import(const trajlib_LibraryRequest& req, trajlib_LibraryReply* rep) {
+  records::LibraryFile file;
+  if (!ParsePayload(req.payload, &file)) {
+    return Status::InvalidArgument(
+        "the payload is not a trajlib library file (records.LibraryFile)");
+  }
+  if (req.name[0] != '\0') file.mutable_library()->set_name(std::string(ViewString(req.name)));
+  if (req.robot != 0) {
+    const records::Robot robot = RobotFromWire(req.robot);
+    if (robot == records::ROBOT_UNSPECIFIED) {
+      return Status::InvalidArgument("robot " + std::to_string(req.robot) +
+                                     " is neither maze (1) nor dog (2)");
+    }
+    if (file.library().robot() != records::ROBOT_UNSPECIFIED && file.library().robot() != robot) {
+      return Status::InvalidArgument("the file holds a library of another robot");
+    }
+    file.mutable_library()->set_robot(robot);
+  }
+  records::Library* lib = file.mutable_library();
+  if (lib->state_dim() == 0) lib->set_state_dim(core::StateDim(lib->robot()));
+  if (lib->action_dim() == 0) lib->set_action_dim(core::ActionDim(lib->robot()));
+  if (lib->metric().weights_size() == 0) *lib->mutable_metric() = core::DefaultMetric(lib->robot());
+  if (lib->kind().empty()) lib->set_kind("trajectory");
+  if (lib->created_unix_ms() == 0) lib->set_created_unix_ms(NowUnixMs());
+  // Dimensions must be the robot's: the policy query checks states against them.
+  if (lib->state_dim() != core::StateDim(lib->robot()) ||
+      lib->action_dim() != core::ActionDim(lib->robot())) {
+    return Status::InvalidArgument(
+        "a library of this robot has states of " + std::to_string(core::StateDim(lib->robot())) +
+        " and actions of " + std::to_string(core::ActionDim(lib->robot())) + " numbers");
+  }
+  TRAJLIB_RETURN_IF_ERROR(storage::ValidateLibrary(*lib));
+  TRAJLIB_RETURN_IF_ERROR(core::Metric::Make(lib->metric(), lib->state_dim()).status());
+  std::lock_guard<std::mutex> lock(mutations_);
+  TRAJLIB_ASSIGN_OR_RETURN(uint64_t version, store_->ImportLibrary(file, req.replace));
+  rep->version = version;
+  const Status loaded = Reload(lib->name());
+  if (!loaded.ok()) {
+    spdlog::error("library '{}' imported but not loaded: {}", lib->name(), loaded.ToString());
+    return loaded.WithContext("imported, but loading it failed");
+  }
+  spdlog::info("imported library '{}' ({} trajectories, version {})", lib->name(),
+               file.trajectories_size(), version);
+  return Status::Ok();
+}
+
+Status Handlers::Export(const trajlib_LibraryRequest& req, trajlib_LibraryReply* rep) {
+  const std::string name(ViewString(req.name));
+  TRAJLIB_RETURN_IF_ERROR(storage::ValidateLibraryName(name));
+  TRAJLIB_ASSIGN_OR_RETURN(records::LibraryFile file, store_->LoadLibrary(name));
+  rep->version = file.library().version();
+  return SetPayload(file, &rep->payload);
+}
+
+// ---- trajectories -----------------------------------------------------------------------------
+
+void Handlers::HandleAddTrajectories(const trajlib_AddTrajectoriesRequest& req,
+                                     trajlib_AddTrajectoriesReply* rep) {
+  rep->version = 0;
+  rep->ids._length = 0;
+  const Status st = AddTrajectories(req, rep);
+  if (!st.ok()) {
+    rep->ids._length = 0;
+    spdlog::warn("add trajectories to '{}': {}", ViewString(req.library), st.ToString());
+  }
+  SetReplyStatus(rep, st);
+}
+
+Status Handlers::AddTrajectories(const trajlib_AddTrajectoriesRequest& req,
+                                 trajlib_AddTrajectoriesReply* rep) {
+  TRAJLIB_ASSIGN_OR_RETURN(auto lib, Loaded(ViewString(req.library)));
+  records::TrajectoryList list;
+  if (!ParsePayload(req.trajectories, &list)) {
+    return Status::InvalidArgument("the payload is not a records.TrajectoryList");
+  }
+  if (list.trajectories_size() == 0) return Status::InvalidArgument("no trajectories to add");
+  if (list.trajectories_size() > 65536) {
+    return Status::InvalidArgument("at most 65536 trajectories per request");
+  }
+  std::vector<records::Trajectory> trajectories(list.trajectories().begin(),
+                                                list.trajectories().end());
+  for (records::Trajectory& t : trajectories) {
+    if (t.origin() == records::ORIGIN_UNSPECIFIED) t.set_origin(records::ORIGIN_DEMONSTRATION);
+  }
+  std::lock_guard<std::mutex> lock(mutations_);
+  TRAJLIB_ASSIGN_OR_RETURN(uint64_t version, store_->AddTrajectories(lib->name(), &trajectories));
+  const Status appended = lib->Append(trajectories, version);
+  if (!appended.ok()) {
+    // The store has them; rebuild memory from the store rather than serve a stale library.
+    spdlog::error("appending to '{}' in memory failed ({}); reloading it", lib->name(),
+                  appended.ToString());
+    TRAJLIB_RETURN_IF_ERROR(Reload(lib->name()));
+  }
+  std::vector<uint64_t> ids;
+  ids.reserve(trajectories.size());
+  for (const records::Trajectory& t : trajectories) ids.push_back(t.id());
+  AssignSequence(rep->ids, ids.data(), static_cast<uint32_t>(ids.size()));
+  rep->version = version;
+  return Status::Ok();
+}
+
+// ---- trial feedback ---------------------------------------------------------------------------
+
+void Handlers::HandleFeedback(const trajlib_FeedbackRequest& req, trajlib_FeedbackReply* rep) {
+  rep->version = 0;
+  rep->updated = 0;
+  const Status st = Feedback(req, rep);
+  if (!st.ok()) spdlog::warn("feedback on '{}': {}", ViewString(req.library), st.ToString());
+  SetReplyStatus(rep, st);
+}
+
+Status Handlers::Feedback(const trajlib_FeedbackRequest& req, trajlib_FeedbackReply* rep) {
+  TRAJLIB_ASSIGN_OR_RETURN(auto lib, Loaded(ViewString(req.library)));
+  if (req.outcome != trajlib_OutcomeSuccess && req.outcome != trajlib_OutcomeFailure &&
+      req.outcome != trajlib_OutcomeStall) {
+    return Status::InvalidArgument("outcome " + std::to_string(req.outcome) +
+                                   " is not success (0), failure (1) or stall (2)");
+  }
+  if (!std::isfinite(req.discount_step) || req.discount_step < 0 || req.discount_step > 1e6) {
+    return Status::InvalidArgument("discount_step must be finite and in 0..1e6");
+  }
+  rep->version = lib->version();
+  if (req.outcome == trajlib_OutcomeSuccess || req.segments._length == 0) return Status::Ok();
+  const double step = req.discount_step > 0 ? req.discount_step : options_.default_discount_step;
+  std::lock_guard<std::mutex> lock(mutations_);
+  std::unordered_set<uint64_t> seen;
+  std::vector<core::SegmentFactors> changes;
+  std::vector<storage::SegmentChange> stored;
+  for (uint32_t i = 0; i < req.segments._length; ++i) {
+    const uint64_t id = req.segments._buffer[i];
+    if (!seen.insert(id).second) continue;
+    TRAJLIB_ASSIGN_OR_RETURN(core::SegmentFactors f, lib->GetSegment(id));
+    f.discount += step;
+    changes.push_back(f);
+    stored.push_back({core::SegmentTrajectory(id), core::SegmentIndex(id), f.discount, f.penalty});
+  }
+  TRAJLIB_ASSIGN_OR_RETURN(uint64_t version, store_->UpdateSegments(lib->name(), stored));
+  TRAJLIB_RETURN_IF_ERROR(lib->SetSegments(changes, version));
+  rep->version = version;
+  rep->updated = static_cast<uint32_t>(changes.size());
+  return Status::Ok();
+}
+
+}  // namespace trajlib::service

@@ -1,0 +1,60 @@
+// trajlib-server: the long-running library server.
+#include <signal.h>
+#include <spdlog/spdlog.h>
+
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <string>
+
+#include "idl/dds/participant.h"
+#include "server/service/server.h"
+
+int main(int argc, char** argv) {
+  trajlib::service::ServerOptions options;
+  std::string config;
+  std::string log_level = "info";
+  CLI::App app{
+      "trajlib-server: stores trajectory libraries and answers policy queries over DDS.\n"
+      "Serves trajlib/{policy,status,library,trajectories,feedback}/request on one DDS domain."};
+  app.add_option("--store", options.store_path, "SQLite store file (created when missing)")
+      ->capture_default_str();
+  app.add_option("--domain", options.domain, "DDS domain id")->capture_default_str();
+  app.add_option("--config", config,
+                 "Cyclone DDS XML configuration file (default: $CYCLONEDDS_URI, else Cyclone's "
+                 "defaults)");
+  app.add_option("--discount-step", options.handlers.default_discount_step,
+                 "discount added to a segment used in a failed trial")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--log-level", log_level, "trace, debug, info, warn, error")
+      ->capture_default_str();
+  CLI11_PARSE(app, argc, argv);
+
+  spdlog::set_level(spdlog::level::from_str(log_level));
+  spdlog::set_pattern("%Y-%m-%d %H:%M:%S.%e %^%l%$ trajlib-server: %v");
+  if (!config.empty()) {
+    const trajlib::Status st = trajlib::dds::UseConfigFile(config);
+    if (!st.ok()) {
+      std::fprintf(stderr, "trajlib-server: %s\n", st.message().c_str());
+      return 2;
+    }
+  }
+  // SIGINT and SIGTERM are taken by sigwait below; block them before any thread starts so that
+  // no DDS thread receives them.
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGINT);
+  sigaddset(&signals, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+
+  auto server = trajlib::service::Server::Start(options);
+  if (!server.ok()) {
+    std::fprintf(stderr, "trajlib-server: %s\n", server.status().ToString().c_str());
+    return 1;
+  }
+  int sig = 0;
+  sigwait(&signals, &sig);
+  spdlog::info("{} received: finishing requests in hand", sig == SIGINT ? "SIGINT" : "SIGTERM");
+  (*server)->Stop();
+  return 0;
+}
