@@ -1,0 +1,465 @@
+// Integration tests: a real trajlib-server process on a temporary store and a private DDS
+// domain, driven through the typed client, raw DDS endpoints and the trajlib CLI.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "clients/common/client.h"
+#include "idl/dds/participant.h"
+#include "idl/dds/rpc_client.h"
+#include "idl/dds/services.h"
+#include "tests/support/server_process.h"
+
+namespace trajlib {
+namespace {
+
+using client::Client;
+using client::ClientOptions;
+using testing::ServerProcess;
+using testing::TempDir;
+
+// The thesis metric, written out here independently of server/core so that the server is
+// checked against the definition rather than against itself.
+double MazeDistance(const double* a, const double* b) {
+  const double w[4] = {100, 100, 10, 10};
+  double s = 0;
+  for (int i = 0; i < 4; ++i) s += (w[i] * (a[i] - b[i])) * (w[i] * (a[i] - b[i]));
+  return std::sqrt(s);
+}
+double DogDistance(const double* a, const double* b) {
+  double s = 0;
+  for (int f = 0; f < 4; ++f) {
+    double q = 0;
+    for (int k = 0; k < 3; ++k) q += (a[3 * f + k] - b[3 * f + k]) * (a[3 * f + k] - b[3 * f + k]);
+    s += std::sqrt(q);
+  }
+  return s;
+}
+
+records::LibraryFile RandomMazeLibrary(const std::string& name, int trajectories, int per,
+                                       uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> pos(0, 0.3), vel(-0.1, 0.1), act(-0.007, 0.007);
+  records::LibraryFile file;
+  file.mutable_library()->set_name(name);
+  file.mutable_library()->set_robot(records::ROBOT_MAZE);
+  for (int k = 0; k < trajectories; ++k) {
+    records::Trajectory* t = file.add_trajectories();
+    t->set_state_dim(4);
+    t->set_action_dim(2);
+    t->set_origin(records::ORIGIN_PLANNER);
+    for (int i = 0; i < per; ++i) {
+      for (double v : {pos(rng), pos(rng), vel(rng), vel(rng)}) t->add_states(v);
+      for (double v : {act(rng), act(rng)}) t->add_actions(v);
+    }
+  }
+  return file;
+}
+
+struct Brute {
+  uint64_t segment = 0;
+  double distance = std::numeric_limits<double>::infinity();
+  std::vector<double> action;
+};
+
+Brute BruteForce(const records::LibraryFile& stored, const double* q, bool dog) {
+  Brute best;
+  for (const records::Trajectory& t : stored.trajectories()) {
+    const int dim = static_cast<int>(t.state_dim());
+    const int n = t.states_size() / dim;
+    for (int i = 0; i < n; ++i) {
+      const double d0 = dog ? DogDistance(q, t.states().data() + i * dim)
+                            : MazeDistance(q, t.states().data() + i * dim);
+      const double disc = t.discounts_size() ? t.discounts(i) : 0.0;
+      const double pen = t.penalties_size() ? t.penalties(i) : 0.0;
+      const double d = d0 * (1 + disc) + pen;
+      if (d < best.distance) {
+        best.distance = d;
+        best.segment = (t.id() << 32) | static_cast<uint64_t>(i);
+        best.action.assign(t.actions().begin() + i * t.action_dim(),
+                           t.actions().begin() + (i + 1) * t.action_dim());
+      }
+    }
+  }
+  return best;
+}
+
+class ServerTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    testing::UseLoopbackProfile();
+    domain_ = testing::PrivateDomainId();
+    store_ = dir_.path() + "/store.db";
+    log_ = dir_.path() + "/server.log";
+    server_ = std::make_unique<ServerProcess>(store_, domain_, log_);
+    ASSERT_TRUE(server_->Start());
+    ClientOptions opts;
+    opts.domain = domain_;
+    auto c = Client::Connect(opts);
+    ASSERT_TRUE(c.ok()) << c.status().ToString();
+    client_ = std::move(c).value();
+  }
+  void TearDown() override {
+    client_.reset();
+    if (server_ != nullptr && server_->running()) {
+      EXPECT_EQ(server_->Stop(SIGTERM), 0);
+    }
+    if (HasFailure()) {
+      std::ifstream log(log_);
+      std::printf("---- server log ----\n%s\n",
+                  std::string(std::istreambuf_iterator<char>(log), {}).c_str());
+    }
+  }
+  void Restart() {
+    client_.reset();
+    ASSERT_EQ(server_->Stop(SIGTERM), 0);
+    ASSERT_TRUE(server_->Start());
+    ClientOptions opts;
+    opts.domain = domain_;
+    auto c = Client::Connect(opts);
+    ASSERT_TRUE(c.ok());
+    client_ = std::move(c).value();
+  }
+  // A good query still answers: the server survived whatever came before.
+  void ExpectServing(const std::string& lib) {
+    const std::vector<double> s = {0.1, 0.1, 0, 0};
+    auto r = client_->Query(lib, s);
+    ASSERT_TRUE(r.ok()) << r.status().ToString();
+    EXPECT_EQ(r->action.size(), 2u);
+  }
+
+  TempDir dir_;
+  uint32_t domain_ = 0;
+  std::string store_;
+  std::string log_;
+  std::unique_ptr<ServerProcess> server_;
+  std::unique_ptr<Client> client_;
+};
+
+TEST_F(ServerTest, QueriesEqualBruteForceAndSurviveRestart) {
+  auto v = client_->ImportLibrary(RandomMazeLibrary("maze-a", 40, 100, 1), false);
+  ASSERT_TRUE(v.ok()) << v.status().ToString();
+  EXPECT_EQ(*v, 1u);
+  auto stored = client_->ExportLibrary("maze-a");
+  ASSERT_TRUE(stored.ok());
+  ASSERT_EQ(stored->trajectories_size(), 40);
+  std::mt19937_64 rng(2);
+  std::uniform_real_distribution<double> pos(-0.02, 0.32), vel(-0.12, 0.12);
+  std::vector<std::vector<double>> queries;
+  std::vector<client::PolicyResult> first;
+  for (int q = 0; q < 300; ++q) {
+    queries.push_back({pos(rng), pos(rng), vel(rng), vel(rng)});
+    auto r = client_->Query("maze-a", queries.back());
+    ASSERT_TRUE(r.ok()) << r.status().ToString();
+    const Brute b = BruteForce(*stored, queries.back().data(), false);
+    ASSERT_NEAR(r->distance, b.distance, 1e-9);
+    EXPECT_EQ(r->segment, b.segment);
+    EXPECT_EQ(r->action, b.action);
+    first.push_back(*r);
+  }
+  Restart();
+  auto list = client_->ListLibraries();
+  ASSERT_TRUE(list.ok());
+  ASSERT_EQ(list->size(), 1u);
+  EXPECT_EQ((*list)[0].pairs(), 4000u);
+  EXPECT_EQ((*list)[0].library().version(), 1u);
+  for (size_t q = 0; q < queries.size(); ++q) {
+    auto r = client_->Query("maze-a", queries[q]);
+    ASSERT_TRUE(r.ok());
+    EXPECT_EQ(r->segment, first[q].segment);
+    EXPECT_EQ(r->distance, first[q].distance);
+  }
+}
+
+TEST_F(ServerTest, BadQueriesGetErrorsAndTheServerKeepsServing) {
+  ASSERT_TRUE(client_->ImportLibrary(RandomMazeLibrary("good", 5, 20, 3), false).ok());
+  records::Library empty;
+  empty.set_name("empty");
+  empty.set_robot(records::ROBOT_MAZE);
+  ASSERT_TRUE(client_->CreateLibrary(empty).ok());
+
+  const double nan = std::nan("");
+  const double inf = std::numeric_limits<double>::infinity();
+  struct Case {
+    std::string lib;
+    std::vector<double> state;
+    StatusCode code;
+  } cases[] = {
+      {"good", {nan, 0, 0, 0}, StatusCode::kInvalidArgument},
+      {"good", {0, inf, 0, 0}, StatusCode::kInvalidArgument},
+      {"good", {0, 0, -inf, 0}, StatusCode::kInvalidArgument},
+      {"good", {0, 0, 0}, StatusCode::kInvalidArgument},
+      {"good", {}, StatusCode::kInvalidArgument},
+      {"good", std::vector<double>(12, 0.0), StatusCode::kInvalidArgument},
+      {"missing", {0, 0, 0, 0}, StatusCode::kNotFound},
+      {std::string(64, 'x'), {0, 0, 0, 0}, StatusCode::kNotFound},
+      {"empty", {0, 0, 0, 0}, StatusCode::kFailedPrecondition},
+  };
+  for (const Case& c : cases) {
+    auto r = client_->Query(c.lib, c.state);
+    EXPECT_EQ(r.status().code(), c.code) << c.lib << ": " << r.status().ToString();
+    EXPECT_FALSE(r.status().message().empty());
+    ExpectServing("good");
+  }
+  // Over-long strings cannot be put on the wire: the client refuses them before sending.
+  EXPECT_EQ(client_->Query(std::string(65, 'x'), std::vector<double>{0, 0, 0, 0}).status().code(),
+            StatusCode::kInvalidArgument);
+  EXPECT_EQ(client_->Query("good", std::vector<double>(65, 0.0)).status().code(),
+            StatusCode::kInvalidArgument);
+  ExpectServing("good");
+}
+
+TEST_F(ServerTest, MalformedRequestsChangeNothing) {
+  ASSERT_TRUE(client_->ImportLibrary(RandomMazeLibrary("keep", 3, 10, 4), false).ok());
+  auto before = client_->GetLibrary("keep");
+  ASSERT_TRUE(before.ok());
+
+  // Raw endpoints, to send what the typed client would never send.
+  auto participant = dds::CreateParticipant(domain_);
+  ASSERT_TRUE(participant.ok());
+  auto lib_rpc = dds::RpcClient<dds::LibraryService>::Create(participant->get());
+  ASSERT_TRUE(lib_rpc.ok());
+  ASSERT_TRUE((*lib_rpc)->WaitForServer(std::chrono::seconds(5)).ok());
+  dds::Sample<trajlib_LibraryRequest> req(&trajlib_LibraryRequest_desc);
+  dds::Sample<trajlib_LibraryReply> rep(&trajlib_LibraryReply_desc);
+  // Garbage instead of a library file.
+  req->op = trajlib_LibraryImport;
+  dds::CopyString(req->name, "keep");
+  req->replace = true;
+  const uint8_t junk[] = {0xff, 0xff, 0xff, 0xff, 0x0f, 0x01, 0x02};
+  dds::AssignSequence(req->payload, junk, sizeof junk);
+  ASSERT_TRUE((*lib_rpc)->Call(req.get(), rep.get()).ok());
+  EXPECT_EQ(rep->status, trajlib_StatusInvalidArgument) << rep->error;
+  // An unknown op, a bad robot, a bad name.
+  req->op = 99;
+  ASSERT_TRUE((*lib_rpc)->Call(req.get(), rep.get()).ok());
+  EXPECT_EQ(rep->status, trajlib_StatusInvalidArgument);
+  req->op = trajlib_LibraryCreate;
+  dds::CopyString(req->name, "new-lib");
+  req->robot = 7;
+  ASSERT_TRUE((*lib_rpc)->Call(req.get(), rep.get()).ok());
+  EXPECT_EQ(rep->status, trajlib_StatusInvalidArgument);
+  req->robot = trajlib_RobotMaze;
+  dds::CopyString(req->name, "bad name!");
+  ASSERT_TRUE((*lib_rpc)->Call(req.get(), rep.get()).ok());
+  EXPECT_EQ(rep->status, trajlib_StatusInvalidArgument);
+  // A trajectory with a NaN, another of the wrong dimension.
+  records::Trajectory t;
+  t.set_state_dim(4);
+  t.set_action_dim(2);
+  for (double v : {0.0, 0.0, std::nan(""), 0.0}) t.add_states(v);
+  for (double v : {0.0, 0.0}) t.add_actions(v);
+  EXPECT_EQ(client_->AddTrajectories("keep", {t}).status().code(), StatusCode::kInvalidArgument);
+  t.set_state_dim(3);
+  EXPECT_EQ(client_->AddTrajectories("keep", {t}).status().code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(client_->AddTrajectories("missing", {t}).status().code(), StatusCode::kNotFound);
+  // Feedback on a segment that does not exist, with an unknown outcome, with a NaN step.
+  const uint64_t missing[] = {(99ull << 32) | 0};
+  EXPECT_EQ(client_->Feedback("keep", missing, client::Outcome::kFailure).status().code(),
+            StatusCode::kNotFound);
+  const uint64_t real[] = {(1ull << 32) | 0};
+  EXPECT_EQ(client_->Feedback("keep", real, static_cast<client::Outcome>(5)).status().code(),
+            StatusCode::kInvalidArgument);
+  EXPECT_EQ(
+      client_->Feedback("keep", real, client::Outcome::kFailure, std::nan("")).status().code(),
+      StatusCode::kInvalidArgument);
+  EXPECT_EQ(client_->DeleteLibrary("missing").code(), StatusCode::kNotFound);
+
+  auto after = client_->GetLibrary("keep");
+  ASSERT_TRUE(after.ok());
+  EXPECT_EQ(after->library().version(), before->library().version());
+  EXPECT_EQ(after->pairs(), before->pairs());
+  auto list = client_->ListLibraries();
+  ASSERT_TRUE(list.ok());
+  EXPECT_EQ(list->size(), 1u);
+  ExpectServing("keep");
+}
+
+TEST_F(ServerTest, AddedTrajectoriesAndDiscountsAreServedAndPersist) {
+  records::Library lib;
+  lib.set_name("grow");
+  lib.set_robot(records::ROBOT_MAZE);
+  ASSERT_TRUE(client_->CreateLibrary(lib).ok());
+  records::Trajectory t;
+  t.set_state_dim(4);
+  t.set_action_dim(2);
+  // Two segments 1 cm and 1.5 cm from the origin.
+  for (double v : {0.01, 0.0, 0.0, 0.0, -0.015, 0.0, 0.0, 0.0}) t.add_states(v);
+  for (double v : {0.001, 0.0, 0.002, 0.0}) t.add_actions(v);
+  auto added = client_->AddTrajectories("grow", {t});
+  ASSERT_TRUE(added.ok()) << added.status().ToString();
+  ASSERT_EQ(added->ids.size(), 1u);
+  const uint64_t id = added->ids[0];
+  const std::vector<double> origin = {0, 0, 0, 0};
+  auto r = client_->Query("grow", origin);
+  ASSERT_TRUE(r.ok());
+  EXPECT_EQ(r->segment, id << 32);
+  EXPECT_NEAR(r->distance, 1.0, 1e-9);
+  // A failed trial that used the near segment discounts it (default step 0.5: 1.0 -> 1.5).
+  // With 1.5 for both, the server's answer may be either; a second failure settles it.
+  const uint64_t used[] = {id << 32};
+  auto n = client_->Feedback("grow", used, client::Outcome::kFailure);
+  ASSERT_TRUE(n.ok()) << n.status().ToString();
+  EXPECT_EQ(*n, 1u);
+  ASSERT_TRUE(client_->Feedback("grow", used, client::Outcome::kStall).ok());
+  r = client_->Query("grow", origin);
+  ASSERT_TRUE(r.ok());
+  EXPECT_EQ(r->segment, (id << 32) | 1);
+  EXPECT_NEAR(r->distance, 1.5, 1e-9);
+  // A success changes nothing.
+  auto s = client_->Feedback("grow", used, client::Outcome::kSuccess);
+  ASSERT_TRUE(s.ok());
+  EXPECT_EQ(*s, 0u);
+  Restart();
+  r = client_->Query("grow", origin);
+  ASSERT_TRUE(r.ok());
+  EXPECT_EQ(r->segment, (id << 32) | 1);
+  auto info = client_->GetLibrary("grow");
+  ASSERT_TRUE(info.ok());
+  EXPECT_EQ(info->library().version(), 4u);  // create, add, two discounts
+}
+
+TEST_F(ServerTest, DogLibraryUsesTheSumOfFootDistances) {
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(-0.2, 0.2);
+  records::LibraryFile file;
+  file.mutable_library()->set_name("dog-steps");
+  file.mutable_library()->set_robot(records::ROBOT_DOG);
+  for (int k = 0; k < 10; ++k) {
+    records::Trajectory* t = file.add_trajectories();
+    t->set_state_dim(12);
+    t->set_action_dim(12);
+    for (int i = 0; i < 30; ++i) {
+      for (int d = 0; d < 12; ++d) t->add_states(u(rng));
+      for (int d = 0; d < 12; ++d) t->add_actions(u(rng));
+    }
+  }
+  ASSERT_TRUE(client_->ImportLibrary(file, false).ok());
+  auto stored = client_->ExportLibrary("dog-steps");
+  ASSERT_TRUE(stored.ok());
+  for (int q = 0; q < 100; ++q) {
+    std::vector<double> s(12);
+    for (double& x : s) x = u(rng);
+    auto r = client_->Query("dog-steps", s);
+    ASSERT_TRUE(r.ok()) << r.status().ToString();
+    const Brute b = BruteForce(*stored, s.data(), true);
+    ASSERT_NEAR(r->distance, b.distance, 1e-9);
+    EXPECT_EQ(r->segment, b.segment);
+  }
+  EXPECT_EQ(client_->Query("dog-steps", std::vector<double>{0, 0, 0, 0}).status().code(),
+            StatusCode::kInvalidArgument);
+}
+
+// ---- the trajlib CLI against the same server --------------------------------------------------
+
+struct CliRun {
+  int code;
+  std::string out;
+  std::string err;
+};
+
+CliRun RunCli(const std::string& dir, const std::string& args) {
+  const std::string out = dir + "/cli.out", err = dir + "/cli.err";
+  const std::string cmd = testing::BinDir() + "/trajlib " + args + " >" + out + " 2>" + err;
+  const int status = std::system(cmd.c_str());
+  auto slurp = [](const std::string& p) {
+    std::ifstream f(p);
+    return std::string(std::istreambuf_iterator<char>(f), {});
+  };
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(out), slurp(err)};
+}
+
+TEST_F(ServerTest, CliImportsCsvAndPrintsJson) {
+  const std::string d = "--domain " + std::to_string(domain_) + " ";
+  {
+    std::ofstream csv(dir_.path() + "/lib.csv");
+    csv << "trajectory,x,y,dx,dy,fx,fy\n"
+           "a,0.00,0.00,0.0,0.0,0.001,0.000\n"
+           "a,0.01,0.00,0.1,0.0,0.002,0.000\n"
+           "b,0.10,0.10,0.0,0.0,0.000,-0.003\n";
+  }
+  CliRun r =
+      RunCli(dir_.path(), d + "import " + dir_.path() + "/lib.csv --name csvlib --robot maze");
+  ASSERT_EQ(r.code, 0) << r.err;
+  r = RunCli(dir_.path(), d + "--json ls");
+  ASSERT_EQ(r.code, 0) << r.err;
+  auto ls = nlohmann::json::parse(r.out);
+  ASSERT_EQ(ls.size(), 1u);
+  EXPECT_EQ(ls[0]["name"], "csvlib");
+  EXPECT_EQ(ls[0]["robot"], "maze");
+  EXPECT_EQ(ls[0]["trajectories"], 2);
+  EXPECT_EQ(ls[0]["pairs"], 3);
+  r = RunCli(dir_.path(), d + "--json query csvlib --state 0.011,0,0.1,0");
+  ASSERT_EQ(r.code, 0) << r.err;
+  auto q = nlohmann::json::parse(r.out);
+  EXPECT_EQ(q["action"], nlohmann::json({0.002, 0.0}));
+  EXPECT_EQ(q["segment"], (1ull << 32) | 1);
+  EXPECT_NEAR(q["distance"].get<double>(), 0.1, 1e-9);
+  r = RunCli(dir_.path(), d + "--json status");
+  ASSERT_EQ(r.code, 0) << r.err;
+  auto st = nlohmann::json::parse(r.out);
+  EXPECT_EQ(st["libraries"], 1);
+  EXPECT_TRUE(st.contains("version"));
+  EXPECT_TRUE(st.contains("uptime_s"));
+  r = RunCli(dir_.path(), d + "--json show csvlib");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(r.out)["metric"]["weights"], nlohmann::json({100, 100, 10, 10}));
+
+  // Export, then import the exported file under another name: the same pairs.
+  r = RunCli(dir_.path(), d + "export csvlib -o " + dir_.path() + "/lib.pb");
+  ASSERT_EQ(r.code, 0) << r.err;
+  r = RunCli(dir_.path(), d + "--json import " + dir_.path() + "/lib.pb --name copy --robot maze");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(r.out)["pairs"], 3);
+  r = RunCli(dir_.path(), d + "rm copy");
+  ASSERT_EQ(r.code, 0) << r.err;
+}
+
+TEST_F(ServerTest, CliRejectsMalformedFilesWithTheLineAndChangesNothing) {
+  const std::string d = "--domain " + std::to_string(domain_) + " ";
+  const std::pair<std::string, std::string> bad[] = {
+      {"trajectory,x,y,dx,dy,fx,fy\n1,0,0,0,0,0\n", "line 2: expected 7 fields, found 6"},
+      {"trajectory,x,y,dx,dy,fx,fy\n1,0,0,0,0,0,0\n1,0,abc,0,0,0,0\n",
+       "line 3: y 'abc' is not a number"},
+      {"trajectory,x,y,dx,dy,fx,fy\n1,0,0,nan,0,0,0\n", "line 2: dx is not finite"},
+      {"trajectory,x,y,vx,vy,fx,fy\n", "line 1: the header must be"},
+      {"trajectory,x,y,dx,dy,fx,fy\n1,0,0,0,0,0,0\n2,0,0,0,0,0,0\n1,0,0,0,0,0,0\n",
+       "line 4: trajectory '1' continues"},
+  };
+  for (const auto& [text, expected] : bad) {
+    {
+      std::ofstream csv(dir_.path() + "/bad.csv");
+      csv << text;
+    }
+    CliRun r =
+        RunCli(dir_.path(), d + "import " + dir_.path() + "/bad.csv --name bad --robot maze");
+    EXPECT_EQ(r.code, 1);
+    EXPECT_NE(r.err.find(expected), std::string::npos) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  }
+  {
+    std::ofstream junk(dir_.path() + "/junk.pb", std::ios::binary);
+    junk << "\xff\xff\xff\xff\x0f garbage";
+  }
+  CliRun r = RunCli(dir_.path(), d + "import " + dir_.path() + "/junk.pb --name bad --robot maze");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("not a trajlib library file"), std::string::npos) << r.err;
+  r = RunCli(dir_.path(), d + "query nothing --state 1,2,3,4");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("NOT_FOUND"), std::string::npos) << r.err;
+  r = RunCli(dir_.path(), d + "query nothing --state 1,x");
+  EXPECT_EQ(r.code, 1);
+  auto list = client_->ListLibraries();
+  ASSERT_TRUE(list.ok());
+  EXPECT_TRUE(list->empty());
+}
+
+}  // namespace
+}  // namespace trajlib

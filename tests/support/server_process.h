@@ -1,0 +1,94 @@
+// Test support: a real trajlib-server process on a temporary store and a private DDS domain.
+#pragma once
+
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "tests/support/dds_env.h"
+
+extern char** environ;
+
+namespace trajlib::testing {
+
+/// A temporary folder removed on destruction.
+class TempDir {
+ public:
+  TempDir() {
+    std::string tmpl = (std::filesystem::temp_directory_path() / "trajlib-test-XXXXXX").string();
+    path_ = mkdtemp(tmpl.data());
+  }
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+  ~TempDir() {
+    std::error_code ec;
+    std::filesystem::remove_all(path_, ec);
+  }
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+};
+
+/// Runs `args` (args[0] a path) with stdout and stderr sent to `log`; returns the pid or -1.
+inline pid_t Spawn(const std::vector<std::string>& args, const std::string& log) {
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+  posix_spawn_file_actions_adddup2(&actions, 1, 2);
+  std::vector<char*> argv;
+  for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  pid_t pid = -1;
+  if (posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ) != 0) pid = -1;
+  posix_spawn_file_actions_destroy(&actions);
+  return pid;
+}
+
+/// A trajlib-server child process. Stop() sends a signal and returns the exit code.
+class ServerProcess {
+ public:
+  ServerProcess(std::string store, uint32_t domain, std::string log)
+      : store_(std::move(store)), domain_(domain), log_(std::move(log)) {}
+  ServerProcess(const ServerProcess&) = delete;
+  ServerProcess& operator=(const ServerProcess&) = delete;
+  ~ServerProcess() {
+    if (pid_ > 0) Stop(SIGKILL);
+  }
+
+  bool Start() {
+    UseLoopbackProfile();
+    pid_ = Spawn({BinDir() + "/trajlib-server", "--store", store_, "--domain",
+                  std::to_string(domain_), "--log-level", "debug"},
+                 log_);
+    return pid_ > 0;
+  }
+
+  /// Sends `sig` and waits; returns the exit status (128 + signal if killed by one).
+  int Stop(int sig = SIGTERM) {
+    if (pid_ <= 0) return -1;
+    kill(pid_, sig);
+    int status = 0;
+    waitpid(pid_, &status, 0);
+    pid_ = -1;
+    return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  }
+
+  bool running() const { return pid_ > 0 && waitpid(pid_, nullptr, WNOHANG) == 0; }
+
+ private:
+  std::string store_;
+  uint32_t domain_;
+  std::string log_;
+  pid_t pid_ = -1;
+};
+
+}  // namespace trajlib::testing
