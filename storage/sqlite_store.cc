@@ -1,0 +1,832 @@
+// The SQLite Store: one database file in WAL mode, one transaction per call, checksummed rows.
+#include "storage/sqlite_store.h"
+
+#include <sqlite3.h>
+
+#include <algorithm>
+#include <charconv>
+#include <chrono>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <iterator>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <string_view>
+#include <system_error>
+#include <unordered_map>
+#include <unordered_set>
+#include <utility>
+#include <vector>
+
+namespace trajlib::storage {
+namespace {
+
+// One schema migration: `sql` takes a file from user_version i (its index in kMigrations) to
+// i + 1. Steps are only ever appended: files in the field were made by the released ones.
+struct Migration {
+  const char* description;
+  const char* sql;
+};
+
+constexpr Migration kMigrations[] = {
+    {"create libraries and trajectories", R"sql(
+CREATE TABLE libraries (
+  name TEXT PRIMARY KEY NOT NULL,
+  version INTEGER NOT NULL,
+  checksum INTEGER NOT NULL,  -- FNV-1a 64 of record, as a signed integer
+  record BLOB NOT NULL,       -- records::Library; its version field is this row's version
+  next_trajectory_id INTEGER NOT NULL
+);
+-- pairs and checksum come before record so that counting pairs never reads the blob's
+-- overflow pages.
+CREATE TABLE trajectories (
+  library TEXT NOT NULL REFERENCES libraries(name) ON DELETE CASCADE,
+  id INTEGER NOT NULL,
+  pairs INTEGER NOT NULL,
+  checksum INTEGER NOT NULL,
+  record BLOB NOT NULL,       -- records::Trajectory
+  PRIMARY KEY (library, id)
+);
+)sql"},
+};
+static_assert(std::size(kMigrations) == kSqliteSchemaVersion, "one migration per schema version");
+
+// Trajectory ids must fit the upper half of a segment id (server/core/segment_id.h, which
+// storage may not include).
+constexpr uint64_t kMaxTrajectoryId = 0xffffffffu;
+
+constexpr char kBeginRead[] = "BEGIN";
+// IMMEDIATE takes the write lock before the first read, so two writers never both read a
+// version and then fail to upgrade their snapshot.
+constexpr char kBeginWrite[] = "BEGIN IMMEDIATE";
+constexpr char kCommit[] = "COMMIT";
+constexpr char kRollback[] = "ROLLBACK";
+constexpr char kSelectLibrary[] =
+    "SELECT version, checksum, record, next_trajectory_id FROM libraries WHERE name = ?1";
+constexpr char kSelectLibraryVersion[] = "SELECT version FROM libraries WHERE name = ?1";
+constexpr char kSelectAllLibraries[] =
+    "SELECT l.name, l.version, l.checksum, l.record,"
+    " (SELECT count(*) FROM trajectories t WHERE t.library = l.name),"
+    " (SELECT coalesce(sum(t.pairs), 0) FROM trajectories t WHERE t.library = l.name)"
+    " FROM libraries l ORDER BY l.name";
+constexpr char kCountTrajectories[] =
+    "SELECT count(*), coalesce(sum(pairs), 0) FROM trajectories WHERE library = ?1";
+constexpr char kInsertLibrary[] =
+    "INSERT INTO libraries (name, version, checksum, record, next_trajectory_id)"
+    " VALUES (?1, ?2, ?3, ?4, ?5)";
+constexpr char kUpdateLibrary[] =
+    "UPDATE libraries SET version = ?2, checksum = ?3, record = ?4, next_trajectory_id = ?5"
+    " WHERE name = ?1";
+constexpr char kDeleteLibrary[] = "DELETE FROM libraries WHERE name = ?1";
+constexpr char kDeleteTrajectories[] = "DELETE FROM trajectories WHERE library = ?1";
+constexpr char kSelectTrajectories[] =
+    "SELECT id, checksum, record FROM trajectories WHERE library = ?1 ORDER BY id";
+constexpr char kSelectTrajectory[] =
+    "SELECT checksum, record FROM trajectories WHERE library = ?1 AND id = ?2";
+constexpr char kInsertTrajectory[] =
+    "INSERT INTO trajectories (library, id, pairs, checksum, record) VALUES (?1, ?2, ?3, ?4, ?5)";
+constexpr char kUpdateTrajectory[] =
+    "UPDATE trajectories SET checksum = ?3, record = ?4 WHERE library = ?1 AND id = ?2";
+
+struct DbCloser {
+  void operator()(sqlite3* db) const { sqlite3_close_v2(db); }
+};
+using DbPtr = std::unique_ptr<sqlite3, DbCloser>;
+
+struct StmtFinalizer {
+  void operator()(sqlite3_stmt* stmt) const { sqlite3_finalize(stmt); }
+};
+using StmtPtr = std::unique_ptr<sqlite3_stmt, StmtFinalizer>;
+
+// 64-bit FNV-1a: cheap, and enough to tell a damaged row from a good one (not an adversary).
+uint64_t Fnv1a64(std::string_view bytes) {
+  uint64_t h = 0xcbf29ce484222325u;
+  for (char c : bytes) {
+    h ^= static_cast<unsigned char>(c);
+    h *= 0x100000001b3u;
+  }
+  return h;
+}
+
+int64_t Checksum(std::string_view bytes) { return static_cast<int64_t>(Fnv1a64(bytes)); }
+
+// Shortest text that reads back as `v`.
+std::string FormatDouble(double v) {
+  if (std::isnan(v)) return "NaN";
+  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+  char buf[32];
+  const auto result = std::to_chars(buf, buf + sizeof(buf), v);
+  return std::string(buf, result.ptr);
+}
+
+int64_t NowUnixMs() {
+  using std::chrono::duration_cast;
+  using std::chrono::milliseconds;
+  return duration_cast<milliseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
+
+StatusCode CodeOf(int rc) {
+  switch (rc & 0xff) {
+    case SQLITE_BUSY:
+    case SQLITE_LOCKED:
+      return StatusCode::kUnavailable;
+    case SQLITE_CORRUPT:
+      return StatusCode::kDataLoss;
+    case SQLITE_IOERR:
+    case SQLITE_CANTOPEN:
+    case SQLITE_FULL:
+    case SQLITE_PERM:
+    case SQLITE_READONLY:
+    case SQLITE_NOTADB:
+    case SQLITE_NOLFS:
+    case SQLITE_PROTOCOL:
+      return StatusCode::kIo;
+    case SQLITE_TOOBIG:
+    case SQLITE_NOMEM:
+      return StatusCode::kResourceExhausted;
+    default:
+      return StatusCode::kInternal;
+  }
+}
+
+uint64_t SegmentCount(const records::Trajectory& t) {
+  return t.state_dim() == 0 ? 0 : static_cast<uint64_t>(t.states_size()) / t.state_dim();
+}
+
+std::string LibraryContext(std::string_view library) {
+  return "library '" + std::string(library) + "'";
+}
+
+// One use of a (cached) prepared statement. Resets it when destroyed, so that a SELECT that was
+// not stepped to its end does not keep a read snapshot open between calls.
+class Query {
+ public:
+  explicit Query(sqlite3_stmt* stmt) : stmt_(stmt) {}
+  Query(const Query&) = delete;
+  Query& operator=(const Query&) = delete;
+  Query(Query&& other) noexcept
+      : stmt_(std::exchange(other.stmt_, nullptr)), bind_rc_(other.bind_rc_) {}
+  Query& operator=(Query&&) = delete;
+  ~Query() {
+    if (stmt_ != nullptr) {
+      sqlite3_reset(stmt_);
+      sqlite3_clear_bindings(stmt_);
+    }
+  }
+
+  // A failed bind is kept and returned by the next Step, so call sites bind without checks.
+  Query& Bind(int index, int64_t value) {
+    Keep(sqlite3_bind_int64(stmt_, index, value));
+    return *this;
+  }
+  Query& BindText(int index, std::string_view text) {
+    Keep(
+        sqlite3_bind_text64(stmt_, index, text.data(), text.size(), SQLITE_TRANSIENT, SQLITE_UTF8));
+    return *this;
+  }
+  // Not copied: `blob` must stay alive until the last Step.
+  Query& BindBlob(int index, std::string_view blob) {
+    Keep(sqlite3_bind_blob64(stmt_, index, blob.data(), blob.size(), SQLITE_STATIC));
+    return *this;
+  }
+
+  int Step() { return bind_rc_ != SQLITE_OK ? bind_rc_ : sqlite3_step(stmt_); }
+
+  int64_t Int(int column) const { return sqlite3_column_int64(stmt_, column); }
+  std::string_view Text(int column) const {
+    const auto* p = reinterpret_cast<const char*>(sqlite3_column_text(stmt_, column));
+    const int n = sqlite3_column_bytes(stmt_, column);
+    return p == nullptr ? std::string_view() : std::string_view(p, static_cast<size_t>(n));
+  }
+  std::string_view Blob(int column) const {
+    const auto* p = static_cast<const char*>(sqlite3_column_blob(stmt_, column));
+    const int n = sqlite3_column_bytes(stmt_, column);
+    return p == nullptr ? std::string_view() : std::string_view(p, static_cast<size_t>(n));
+  }
+
+ private:
+  void Keep(int rc) {
+    if (bind_rc_ == SQLITE_OK) bind_rc_ = rc;
+  }
+
+  sqlite3_stmt* stmt_;
+  int bind_rc_ = SQLITE_OK;
+};
+
+struct LibraryRow {
+  records::Library record;  // version set from the row's version column
+  int64_t next_trajectory_id = 1;
+};
+
+// Thread-safety: the connection is opened with SQLITE_OPEN_NOMUTEX and every public call holds
+// mu_ for its whole duration, which serialises calls and keeps sqlite3_errmsg meaningful (it is
+// per connection). Other connections (other Store objects, other processes) coordinate through
+// SQLite's file locks and the WAL.
+class SqliteStore final : public Store {
+ public:
+  SqliteStore(std::string path, bool read_only, DbPtr db)
+      : path_(std::move(path)), read_only_(read_only), db_(std::move(db)) {}
+  SqliteStore(const SqliteStore&) = delete;
+  SqliteStore& operator=(const SqliteStore&) = delete;
+  ~SqliteStore() override = default;
+
+  // Sets the connection up and brings the schema to kSqliteSchemaVersion.
+  Status Initialize(const SqliteOptions& options);
+
+  StatusOr<records::Library> CreateLibrary(const records::Library& library) override;
+  StatusOr<std::vector<records::LibrarySummary>> ListLibraries() override;
+  StatusOr<records::LibrarySummary> GetLibrary(std::string_view name) override;
+  StatusOr<records::LibraryFile> LoadLibrary(std::string_view name) override;
+  Status DeleteLibrary(std::string_view name) override;
+  StatusOr<uint64_t> AddTrajectories(std::string_view library,
+                                     std::vector<records::Trajectory>* trajectories) override;
+  StatusOr<uint64_t> ImportLibrary(const records::LibraryFile& file, bool replace) override;
+  StatusOr<uint64_t> UpdateSegments(std::string_view library,
+                                    const std::vector<SegmentChange>& changes) override;
+  std::string Describe() const override { return "sqlite:" + path_; }
+
+ private:
+  // Runs `body` inside a transaction: committed when it returns ok, rolled back otherwise (and
+  // when it throws, e.g. std::bad_alloc from protobuf).
+  template <typename Body>
+  auto InTransaction(bool write, Body&& body) -> decltype(body());
+
+  Status Error(int rc, std::string_view what) const;
+  Status CheckWritable() const;
+  StatusOr<Query> Prepare(const char* sql);
+  // Runs a statement that returns no rows of interest.
+  Status Exec(const char* sql, std::string_view what);
+  // Runs a single-row query (PRAGMAs) and returns its first column.
+  StatusOr<int64_t> QueryInt(const char* sql, std::string_view what);
+  StatusOr<bool> Step(Query& query, std::string_view what);
+  Status StepDone(Query& query, std::string_view what);
+  void RollbackQuietly();
+
+  Status CheckIntegrity();
+  Status Migrate(int from_version);
+
+  StatusOr<LibraryRow> ReadLibrary(std::string_view name);
+  Status WriteLibrary(const char* sql, const records::Library& record, int64_t next_id);
+  StatusOr<records::Trajectory> ReadTrajectory(std::string_view library, uint64_t id);
+  Status InsertTrajectory(std::string_view library, const records::Trajectory& t);
+  Status UpdateTrajectory(std::string_view library, const records::Trajectory& t);
+
+  const std::string path_;
+  const bool read_only_;
+  std::mutex mu_;
+  DbPtr db_;
+  // Declared after db_ so the statements are finalised before the connection closes.
+  std::unordered_map<const char*, StmtPtr> statements_;
+};
+
+Status SqliteStore::Error(int rc, std::string_view what) const {
+  // errmsg describes the connection's last failure, which is rc unless rc came from a bind.
+  const char* message =
+      sqlite3_extended_errcode(db_.get()) == rc ? sqlite3_errmsg(db_.get()) : sqlite3_errstr(rc);
+  return Status(CodeOf(rc), Describe() + ": " + std::string(what) + ": " + message);
+}
+
+Status SqliteStore::CheckWritable() const {
+  if (read_only_) return Status::FailedPrecondition("store opened read-only: " + Describe());
+  return Status::Ok();
+}
+
+StatusOr<Query> SqliteStore::Prepare(const char* sql) {
+  auto it = statements_.find(sql);
+  if (it == statements_.end()) {
+    sqlite3_stmt* raw = nullptr;
+    const int rc = sqlite3_prepare_v3(db_.get(), sql, -1, SQLITE_PREPARE_PERSISTENT, &raw, nullptr);
+    StmtPtr stmt(raw);
+    if (rc != SQLITE_OK) return Error(rc, std::string("preparing \"") + sql + "\"");
+    it = statements_.emplace(sql, std::move(stmt)).first;
+  }
+  // Two live Query objects on one statement would reset each other.
+  if (sqlite3_stmt_busy(it->second.get())) {
+    return Status::Internal(Describe() + ": statement in use twice: " + sql);
+  }
+  return Query(it->second.get());
+}
+
+StatusOr<bool> SqliteStore::Step(Query& query, std::string_view what) {
+  const int rc = query.Step();
+  if (rc == SQLITE_ROW) return true;
+  if (rc == SQLITE_DONE) return false;
+  return Error(rc, what);
+}
+
+Status SqliteStore::StepDone(Query& query, std::string_view what) {
+  while (true) {
+    TRAJLIB_ASSIGN_OR_RETURN(const bool row, Step(query, what));
+    if (!row) return Status::Ok();
+  }
+}
+
+Status SqliteStore::Exec(const char* sql, std::string_view what) {
+  TRAJLIB_ASSIGN_OR_RETURN(Query query, Prepare(sql));
+  return StepDone(query, what);
+}
+
+StatusOr<int64_t> SqliteStore::QueryInt(const char* sql, std::string_view what) {
+  TRAJLIB_ASSIGN_OR_RETURN(Query query, Prepare(sql));
+  TRAJLIB_ASSIGN_OR_RETURN(const bool row, Step(query, what));
+  if (!row) return Status::Internal(Describe() + ": " + std::string(what) + ": no result");
+  return query.Int(0);
+}
+
+void SqliteStore::RollbackQuietly() {
+  // SQLite already rolled back on some errors (SQLITE_FULL, SQLITE_IOERR); then there is
+  // nothing left to do. A failing ROLLBACK leaves nothing better to report than the first error.
+  if (sqlite3_get_autocommit(db_.get()) == 0) (void)Exec(kRollback, "ROLLBACK");
+}
+
+template <typename Body>
+auto SqliteStore::InTransaction(bool write, Body&& body) -> decltype(body()) {
+  TRAJLIB_RETURN_IF_ERROR(Exec(write ? kBeginWrite : kBeginRead, write ? kBeginWrite : kBeginRead));
+  struct RollbackUnlessCommitted {
+    SqliteStore* store;
+    bool committed = false;
+    ~RollbackUnlessCommitted() {
+      if (!committed) store->RollbackQuietly();
+    }
+  } guard{this};
+  auto result = body();
+  if (!result.ok()) return result;
+  TRAJLIB_RETURN_IF_ERROR(Exec(kCommit, "COMMIT"));
+  guard.committed = true;
+  return result;
+}
+
+Status SqliteStore::Initialize(const SqliteOptions& options) {
+  sqlite3_extended_result_codes(db_.get(), 1);
+  sqlite3_busy_timeout(db_.get(), std::max(0, options.busy_timeout_ms));
+  // The first statement that reads the file (sqlite3_open_v2 itself reads nothing), so a file
+  // that is not a database fails here, as kIo naming the path. Not cached: it runs once.
+  const int probe_rc =
+      sqlite3_exec(db_.get(), "SELECT count(*) FROM sqlite_master", nullptr, nullptr, nullptr);
+  if (probe_rc != SQLITE_OK) return Error(probe_rc, "cannot read the file as a database");
+  if (!read_only_) {
+    // Persistent in the file; a read-only connection uses whatever mode the writer set.
+    TRAJLIB_ASSIGN_OR_RETURN(Query query, Prepare("PRAGMA journal_mode=WAL"));
+    TRAJLIB_ASSIGN_OR_RETURN(const bool row, Step(query, "PRAGMA journal_mode=WAL"));
+    const std::string mode(row ? query.Text(0) : std::string_view());
+    if (mode != "wal") {
+      return Status::Io(Describe() + ": cannot switch to WAL journal mode (it is '" + mode +
+                        "'); is the file on a local file system?");
+    }
+  }
+  TRAJLIB_RETURN_IF_ERROR(Exec("PRAGMA synchronous=FULL", "PRAGMA synchronous=FULL"));
+  TRAJLIB_RETURN_IF_ERROR(Exec("PRAGMA foreign_keys=ON", "PRAGMA foreign_keys=ON"));
+  TRAJLIB_RETURN_IF_ERROR(CheckIntegrity());
+
+  TRAJLIB_ASSIGN_OR_RETURN(const int64_t version,
+                           QueryInt("PRAGMA user_version", "PRAGMA user_version"));
+  if (version > kSqliteSchemaVersion) {
+    return Status::FailedPrecondition(
+        Describe() + ": schema version " + std::to_string(version) + " is newer than version " +
+        std::to_string(kSqliteSchemaVersion) + " of this trajlib; open it with a newer trajlib");
+  }
+  if (version < 0) {
+    return Status::FailedPrecondition(Describe() + ": unknown schema version " +
+                                      std::to_string(version));
+  }
+  if (version < kSqliteSchemaVersion) {
+    if (read_only_) {
+      return Status::FailedPrecondition(
+          Describe() + ": schema version " + std::to_string(version) + " needs migrating to " +
+          std::to_string(kSqliteSchemaVersion) + ", which a read-only store cannot do");
+    }
+    TRAJLIB_RETURN_IF_ERROR(Migrate(static_cast<int>(version)));
+  }
+  return Status::Ok();
+}
+
+Status SqliteStore::CheckIntegrity() {
+  TRAJLIB_ASSIGN_OR_RETURN(const int64_t pages, QueryInt("PRAGMA page_count", "PRAGMA page_count"));
+  if (pages == 0) return Status::Ok();
+  TRAJLIB_ASSIGN_OR_RETURN(Query query, Prepare("PRAGMA quick_check(10)"));
+  std::string problems;
+  while (true) {
+    TRAJLIB_ASSIGN_OR_RETURN(const bool row, Step(query, "PRAGMA quick_check"));
+    if (!row) break;
+    const std::string_view line = query.Text(0);
+    if (line == "ok") continue;
+    if (!problems.empty()) problems += "; ";
+    // One message per line keeps the status a single log line.
+    for (char c : line) problems += c == '\n' ? ' ' : c;
+  }
+  if (!problems.empty()) {
+    return Status::DataLoss(Describe() + ": PRAGMA quick_check found damage: " + problems);
+  }
+  return Status::Ok();
+}
+
+Status SqliteStore::Migrate(int from_version) {
+  return InTransaction(true, [&]() -> Status {
+    // Another process may have migrated between our check and BEGIN IMMEDIATE.
+    TRAJLIB_ASSIGN_OR_RETURN(const int64_t version,
+                             QueryInt("PRAGMA user_version", "PRAGMA user_version"));
+    if (version < from_version || version > kSqliteSchemaVersion) {
+      return Status::FailedPrecondition(Describe() + ": schema version changed from " +
+                                        std::to_string(from_version) + " to " +
+                                        std::to_string(version) + " while opening");
+    }
+    for (auto v = static_cast<size_t>(version); v < std::size(kMigrations); ++v) {
+      // sqlite3_exec because a step holds several statements; not cached, it runs once.
+      const int rc = sqlite3_exec(db_.get(), kMigrations[v].sql, nullptr, nullptr, nullptr);
+      if (rc != SQLITE_OK) {
+        return Error(rc, "migrating schema version " + std::to_string(v) + " to " +
+                             std::to_string(v + 1) + " (" + kMigrations[v].description + ")");
+      }
+    }
+    const std::string set_version = "PRAGMA user_version = " + std::to_string(kSqliteSchemaVersion);
+    const int rc = sqlite3_exec(db_.get(), set_version.c_str(), nullptr, nullptr, nullptr);
+    if (rc != SQLITE_OK) return Error(rc, set_version);
+    return Status::Ok();
+  });
+}
+
+StatusOr<LibraryRow> SqliteStore::ReadLibrary(std::string_view name) {
+  TRAJLIB_ASSIGN_OR_RETURN(Query query, Prepare(kSelectLibrary));
+  query.BindText(1, name);
+  TRAJLIB_ASSIGN_OR_RETURN(const bool row, Step(query, "reading library"));
+  if (!row) return Status::NotFound(LibraryContext(name) + " does not exist");
+  const std::string_view blob = query.Blob(2);
+  if (Checksum(blob) != query.Int(1)) {
+    return Status::DataLoss(LibraryContext(name) + ": library record checksum mismatch");
+  }
+  LibraryRow result;
+  if (!result.record.ParseFromArray(blob.data(), static_cast<int>(blob.size()))) {
+    return Status::DataLoss(LibraryContext(name) + ": library record does not parse");
+  }
+  if (result.record.name() != name) {
+    return Status::DataLoss(LibraryContext(name) + ": library record is named '" +
+                            result.record.name() + "'");
+  }
+  result.record.set_version(static_cast<uint64_t>(query.Int(0)));
+  result.next_trajectory_id = query.Int(3);
+  return result;
+}
+
+Status SqliteStore::WriteLibrary(const char* sql, const records::Library& record, int64_t next_id) {
+  std::string blob;
+  if (!record.SerializeToString(&blob)) {
+    return Status::ResourceExhausted(LibraryContext(record.name()) + ": record too large");
+  }
+  TRAJLIB_ASSIGN_OR_RETURN(Query query, Prepare(sql));
+  query.BindText(1, record.name())
+      .Bind(2, static_cast<int64_t>(record.version()))
+      .Bind(3, Checksum(blob))
+      .BindBlob(4, blob)
+      .Bind(5, next_id);
+  return StepDone(query, "writing library '" + record.name() + "'");
+}
+
+StatusOr<records::Trajectory> SqliteStore::ReadTrajectory(std::string_view library, uint64_t id) {
+  const std::string context = LibraryContext(library) + " trajectory " + std::to_string(id);
+  // Larger ids are never stored, and would not survive the cast to int64 below.
+  if (id > kMaxTrajectoryId) return Status::NotFound(context + " does not exist");
+  TRAJLIB_ASSIGN_OR_RETURN(Query query, Prepare(kSelectTrajectory));
+  query.BindText(1, library).Bind(2, static_cast<int64_t>(id));
+  TRAJLIB_ASSIGN_OR_RETURN(const bool row, Step(query, "reading " + context));
+  if (!row) return Status::NotFound(context + " does not exist");
+  const std::string_view blob = query.Blob(1);
+  if (Checksum(blob) != query.Int(0)) return Status::DataLoss(context + ": checksum mismatch");
+  records::Trajectory t;
+  if (!t.ParseFromArray(blob.data(), static_cast<int>(blob.size())) || t.id() != id) {
+    return Status::DataLoss(context + ": does not parse");
+  }
+  return t;
+}
+
+Status SqliteStore::InsertTrajectory(std::string_view library, const records::Trajectory& t) {
+  std::string blob;
+  if (!t.SerializeToString(&blob)) {
+    return Status::ResourceExhausted(LibraryContext(library) + " trajectory " +
+                                     std::to_string(t.id()) + ": record too large");
+  }
+  TRAJLIB_ASSIGN_OR_RETURN(Query query, Prepare(kInsertTrajectory));
+  query.BindText(1, library)
+      .Bind(2, static_cast<int64_t>(t.id()))
+      .Bind(3, static_cast<int64_t>(SegmentCount(t)))
+      .Bind(4, Checksum(blob))
+      .BindBlob(5, blob);
+  return StepDone(query, "writing trajectory " + std::to_string(t.id()));
+}
+
+Status SqliteStore::UpdateTrajectory(std::string_view library, const records::Trajectory& t) {
+  std::string blob;
+  if (!t.SerializeToString(&blob)) {
+    return Status::ResourceExhausted(LibraryContext(library) + " trajectory " +
+                                     std::to_string(t.id()) + ": record too large");
+  }
+  TRAJLIB_ASSIGN_OR_RETURN(Query query, Prepare(kUpdateTrajectory));
+  query.BindText(1, library)
+      .Bind(2, static_cast<int64_t>(t.id()))
+      .Bind(3, Checksum(blob))
+      .BindBlob(4, blob);
+  return StepDone(query, "writing trajectory " + std::to_string(t.id()));
+}
+
+StatusOr<records::Library> SqliteStore::CreateLibrary(const records::Library& library) {
+  std::lock_guard<std::mutex> lock(mu_);
+  TRAJLIB_RETURN_IF_ERROR(CheckWritable());
+  TRAJLIB_RETURN_IF_ERROR(ValidateLibrary(library));
+  records::Library record = library;
+  record.set_version(1);
+  if (record.created_unix_ms() == 0) record.set_created_unix_ms(NowUnixMs());
+  return InTransaction(true, [&]() -> StatusOr<records::Library> {
+    TRAJLIB_ASSIGN_OR_RETURN(Query query, Prepare(kSelectLibraryVersion));
+    query.BindText(1, record.name());
+    TRAJLIB_ASSIGN_OR_RETURN(const bool exists, Step(query, "reading library"));
+    if (exists) return Status::AlreadyExists(LibraryContext(record.name()) + " already exists");
+    TRAJLIB_RETURN_IF_ERROR(WriteLibrary(kInsertLibrary, record, 1));
+    return record;
+  });
+}
+
+StatusOr<std::vector<records::LibrarySummary>> SqliteStore::ListLibraries() {
+  std::lock_guard<std::mutex> lock(mu_);
+  return InTransaction(false, [&]() -> StatusOr<std::vector<records::LibrarySummary>> {
+    std::vector<records::LibrarySummary> result;
+    TRAJLIB_ASSIGN_OR_RETURN(Query query, Prepare(kSelectAllLibraries));
+    while (true) {
+      TRAJLIB_ASSIGN_OR_RETURN(const bool row, Step(query, "listing libraries"));
+      if (!row) break;
+      const std::string name(query.Text(0));
+      const std::string_view blob = query.Blob(3);
+      if (Checksum(blob) != query.Int(2)) {
+        return Status::DataLoss(LibraryContext(name) + ": library record checksum mismatch");
+      }
+      records::LibrarySummary& summary = result.emplace_back();
+      if (!summary.mutable_library()->ParseFromArray(blob.data(), static_cast<int>(blob.size())) ||
+          summary.library().name() != name) {
+        return Status::DataLoss(LibraryContext(name) + ": library record does not parse");
+      }
+      summary.mutable_library()->set_version(static_cast<uint64_t>(query.Int(1)));
+      summary.set_trajectories(static_cast<uint64_t>(query.Int(4)));
+      summary.set_pairs(static_cast<uint64_t>(query.Int(5)));
+    }
+    return result;
+  });
+}
+
+StatusOr<records::LibrarySummary> SqliteStore::GetLibrary(std::string_view name) {
+  TRAJLIB_RETURN_IF_ERROR(ValidateLibraryName(name));
+  std::lock_guard<std::mutex> lock(mu_);
+  return InTransaction(false, [&]() -> StatusOr<records::LibrarySummary> {
+    TRAJLIB_ASSIGN_OR_RETURN(LibraryRow row, ReadLibrary(name));
+    TRAJLIB_ASSIGN_OR_RETURN(Query query, Prepare(kCountTrajectories));
+    query.BindText(1, name);
+    TRAJLIB_ASSIGN_OR_RETURN(const bool found, Step(query, "counting trajectories"));
+    records::LibrarySummary summary;
+    *summary.mutable_library() = std::move(row.record);
+    if (found) {
+      summary.set_trajectories(static_cast<uint64_t>(query.Int(0)));
+      summary.set_pairs(static_cast<uint64_t>(query.Int(1)));
+    }
+    return summary;
+  });
+}
+
+StatusOr<records::LibraryFile> SqliteStore::LoadLibrary(std::string_view name) {
+  TRAJLIB_RETURN_IF_ERROR(ValidateLibraryName(name));
+  std::lock_guard<std::mutex> lock(mu_);
+  return InTransaction(false, [&]() -> StatusOr<records::LibraryFile> {
+    records::LibraryFile file;
+    TRAJLIB_ASSIGN_OR_RETURN(LibraryRow row, ReadLibrary(name));
+    *file.mutable_library() = std::move(row.record);
+    TRAJLIB_ASSIGN_OR_RETURN(Query query, Prepare(kSelectTrajectories));
+    query.BindText(1, name);
+    while (true) {
+      TRAJLIB_ASSIGN_OR_RETURN(const bool more, Step(query, "loading trajectories"));
+      if (!more) break;
+      const int64_t id = query.Int(0);
+      const std::string context = LibraryContext(name) + " trajectory " + std::to_string(id);
+      const std::string_view blob = query.Blob(2);
+      if (Checksum(blob) != query.Int(1)) {
+        return Status::DataLoss(context + ": checksum mismatch");
+      }
+      records::Trajectory* t = file.add_trajectories();
+      if (!t->ParseFromArray(blob.data(), static_cast<int>(blob.size())) ||
+          t->id() != static_cast<uint64_t>(id)) {
+        return Status::DataLoss(context + ": does not parse");
+      }
+    }
+    return file;
+  });
+}
+
+Status SqliteStore::DeleteLibrary(std::string_view name) {
+  TRAJLIB_RETURN_IF_ERROR(ValidateLibraryName(name));
+  std::lock_guard<std::mutex> lock(mu_);
+  TRAJLIB_RETURN_IF_ERROR(CheckWritable());
+  return InTransaction(true, [&]() -> Status {
+    // The foreign key cascades too; deleting explicitly does not depend on the pragma.
+    TRAJLIB_ASSIGN_OR_RETURN(Query trajectories, Prepare(kDeleteTrajectories));
+    trajectories.BindText(1, name);
+    TRAJLIB_RETURN_IF_ERROR(StepDone(trajectories, "deleting trajectories"));
+    TRAJLIB_ASSIGN_OR_RETURN(Query library, Prepare(kDeleteLibrary));
+    library.BindText(1, name);
+    TRAJLIB_RETURN_IF_ERROR(StepDone(library, "deleting library"));
+    if (sqlite3_changes64(db_.get()) == 0) {
+      return Status::NotFound(LibraryContext(name) + " does not exist");
+    }
+    return Status::Ok();
+  });
+}
+
+StatusOr<uint64_t> SqliteStore::AddTrajectories(std::string_view library,
+                                                std::vector<records::Trajectory>* trajectories) {
+  if (trajectories == nullptr) return Status::InvalidArgument("trajectories is null");
+  TRAJLIB_RETURN_IF_ERROR(ValidateLibraryName(library));
+  std::lock_guard<std::mutex> lock(mu_);
+  TRAJLIB_RETURN_IF_ERROR(CheckWritable());
+  // The caller's vector is written only after the commit.
+  std::vector<records::Trajectory> stored = *trajectories;
+  TRAJLIB_ASSIGN_OR_RETURN(
+      const uint64_t version, InTransaction(true, [&]() -> StatusOr<uint64_t> {
+        TRAJLIB_ASSIGN_OR_RETURN(LibraryRow row, ReadLibrary(library));
+        const records::Library& lib = row.record;
+        for (size_t i = 0; i < stored.size(); ++i) {
+          TRAJLIB_RETURN_IF_ERROR(ValidateTrajectory(stored[i], lib.state_dim(), lib.action_dim())
+                                      .WithContext("trajectory " + std::to_string(i)));
+        }
+        const auto first_id = static_cast<uint64_t>(row.next_trajectory_id);
+        if (!stored.empty() && first_id + stored.size() - 1 > kMaxTrajectoryId) {
+          return Status::ResourceExhausted(LibraryContext(library) +
+                                           " has run out of trajectory ids");
+        }
+        const int64_t now = NowUnixMs();
+        for (size_t i = 0; i < stored.size(); ++i) {
+          stored[i].set_id(first_id + i);
+          if (stored[i].created_unix_ms() == 0) stored[i].set_created_unix_ms(now);
+          TRAJLIB_RETURN_IF_ERROR(InsertTrajectory(library, stored[i]));
+        }
+        row.record.set_version(row.record.version() + 1);
+        TRAJLIB_RETURN_IF_ERROR(WriteLibrary(kUpdateLibrary, row.record,
+                                             static_cast<int64_t>(first_id + stored.size())));
+        return row.record.version();
+      }));
+  for (size_t i = 0; i < stored.size(); ++i) {
+    (*trajectories)[i].set_id(stored[i].id());
+    (*trajectories)[i].set_created_unix_ms(stored[i].created_unix_ms());
+  }
+  return version;
+}
+
+StatusOr<uint64_t> SqliteStore::ImportLibrary(const records::LibraryFile& file, bool replace) {
+  std::lock_guard<std::mutex> lock(mu_);
+  TRAJLIB_RETURN_IF_ERROR(CheckWritable());
+  const records::Library& library = file.library();
+  TRAJLIB_RETURN_IF_ERROR(ValidateLibrary(library));
+  for (int i = 0; i < file.trajectories_size(); ++i) {
+    TRAJLIB_RETURN_IF_ERROR(
+        ValidateTrajectory(file.trajectories(i), library.state_dim(), library.action_dim())
+            .WithContext("trajectory " + std::to_string(i)));
+  }
+  // The file's ids are kept only if all of them can be: renumbering some would collide.
+  bool keep_ids = true;
+  uint64_t max_id = 0;
+  std::unordered_set<uint64_t> seen;
+  for (const records::Trajectory& t : file.trajectories()) {
+    if (t.id() == 0 || t.id() > kMaxTrajectoryId || !seen.insert(t.id()).second) {
+      keep_ids = false;
+      break;
+    }
+    max_id = std::max(max_id, t.id());
+  }
+  if (!keep_ids) max_id = static_cast<uint64_t>(file.trajectories_size());
+
+  return InTransaction(true, [&]() -> StatusOr<uint64_t> {
+    // Only the version column of an old library is read, so a library whose record is damaged
+    // can still be replaced.
+    TRAJLIB_ASSIGN_OR_RETURN(Query existing, Prepare(kSelectLibraryVersion));
+    existing.BindText(1, library.name());
+    TRAJLIB_ASSIGN_OR_RETURN(const bool exists, Step(existing, "reading library"));
+    uint64_t version = 1;
+    if (exists) {
+      if (!replace) {
+        return Status::AlreadyExists(LibraryContext(library.name()) +
+                                     " already exists; import with replace to overwrite it");
+      }
+      version = static_cast<uint64_t>(existing.Int(0)) + 1;
+      TRAJLIB_ASSIGN_OR_RETURN(Query trajectories, Prepare(kDeleteTrajectories));
+      trajectories.BindText(1, library.name());
+      TRAJLIB_RETURN_IF_ERROR(StepDone(trajectories, "deleting old trajectories"));
+    }
+    records::Library record = library;
+    record.set_version(version);
+    if (record.created_unix_ms() == 0) record.set_created_unix_ms(NowUnixMs());
+    TRAJLIB_RETURN_IF_ERROR(WriteLibrary(exists ? kUpdateLibrary : kInsertLibrary, record,
+                                         static_cast<int64_t>(max_id + 1)));
+    const int64_t now = NowUnixMs();
+    for (int i = 0; i < file.trajectories_size(); ++i) {
+      records::Trajectory t = file.trajectories(i);
+      if (!keep_ids) t.set_id(static_cast<uint64_t>(i) + 1);
+      if (t.created_unix_ms() == 0) t.set_created_unix_ms(now);
+      TRAJLIB_RETURN_IF_ERROR(InsertTrajectory(library.name(), t));
+    }
+    return version;
+  });
+}
+
+StatusOr<uint64_t> SqliteStore::UpdateSegments(std::string_view library,
+                                               const std::vector<SegmentChange>& changes) {
+  TRAJLIB_RETURN_IF_ERROR(ValidateLibraryName(library));
+  std::lock_guard<std::mutex> lock(mu_);
+  TRAJLIB_RETURN_IF_ERROR(CheckWritable());
+  for (size_t i = 0; i < changes.size(); ++i) {
+    const SegmentChange& c = changes[i];
+    const std::string context = "change " + std::to_string(i) + " (trajectory " +
+                                std::to_string(c.trajectory) + " segment " +
+                                std::to_string(c.index) + ")";
+    if (!std::isfinite(c.discount) || c.discount < 0) {
+      return Status::InvalidArgument(context + ": discount is " + FormatDouble(c.discount) +
+                                     "; must be finite and >= 0");
+    }
+    if (!std::isfinite(c.penalty) || c.penalty < 0) {
+      return Status::InvalidArgument(context + ": penalty is " + FormatDouble(c.penalty) +
+                                     "; must be finite and >= 0");
+    }
+  }
+  return InTransaction(true, [&]() -> StatusOr<uint64_t> {
+    TRAJLIB_ASSIGN_OR_RETURN(LibraryRow row, ReadLibrary(library));
+    // Ordered, so rows are rewritten in id order whatever the order of the changes.
+    std::map<uint64_t, records::Trajectory> touched;
+    for (const SegmentChange& c : changes) {
+      auto it = touched.find(c.trajectory);
+      if (it == touched.end()) {
+        TRAJLIB_ASSIGN_OR_RETURN(records::Trajectory t, ReadTrajectory(library, c.trajectory));
+        it = touched.emplace(c.trajectory, std::move(t)).first;
+      }
+      records::Trajectory& t = it->second;
+      const uint64_t segments = SegmentCount(t);
+      if (c.index >= segments) {
+        return Status::NotFound(LibraryContext(library) + " trajectory " +
+                                std::to_string(c.trajectory) + " has no segment " +
+                                std::to_string(c.index) + " (it has " + std::to_string(segments) +
+                                ")");
+      }
+      if (t.discounts_size() == 0) t.mutable_discounts()->Resize(static_cast<int>(segments), 0.0);
+      if (t.penalties_size() == 0) t.mutable_penalties()->Resize(static_cast<int>(segments), 0.0);
+      if (static_cast<uint64_t>(t.discounts_size()) != segments ||
+          static_cast<uint64_t>(t.penalties_size()) != segments) {
+        return Status::DataLoss(LibraryContext(library) + " trajectory " +
+                                std::to_string(c.trajectory) +
+                                ": stored discounts/penalties do not match its segments");
+      }
+      t.set_discounts(static_cast<int>(c.index), c.discount);
+      t.set_penalties(static_cast<int>(c.index), c.penalty);
+    }
+    for (const auto& [id, t] : touched) TRAJLIB_RETURN_IF_ERROR(UpdateTrajectory(library, t));
+    row.record.set_version(row.record.version() + 1);
+    TRAJLIB_RETURN_IF_ERROR(WriteLibrary(kUpdateLibrary, row.record, row.next_trajectory_id));
+    return row.record.version();
+  });
+}
+
+}  // namespace
+
+StatusOr<std::unique_ptr<Store>> OpenSqliteStore(const std::string& path,
+                                                 const SqliteOptions& options) {
+  if (path.empty()) return Status::InvalidArgument("sqlite store path is empty");
+  std::error_code ec;
+  const bool exists = std::filesystem::exists(path, ec);
+  if (ec) return Status::Io("sqlite:" + path + ": " + ec.message());
+  if (!exists) {
+    if (!options.create_if_missing || options.read_only) {
+      return Status::NotFound("sqlite:" + path + ": store does not exist");
+    }
+    const std::filesystem::path parent = std::filesystem::path(path).parent_path();
+    if (!parent.empty()) {
+      std::filesystem::create_directories(parent, ec);
+      if (ec) {
+        return Status::Io("sqlite:" + path + ": cannot create directory '" + parent.string() +
+                          "': " + ec.message());
+      }
+    }
+  }
+  int flags = SQLITE_OPEN_NOMUTEX;
+  if (options.read_only) {
+    flags |= SQLITE_OPEN_READONLY;
+  } else {
+    flags |= SQLITE_OPEN_READWRITE;
+    if (options.create_if_missing) flags |= SQLITE_OPEN_CREATE;
+  }
+  sqlite3* raw = nullptr;
+  const int rc = sqlite3_open_v2(path.c_str(), &raw, flags, nullptr);
+  DbPtr db(raw);  // owned even on failure: sqlite3_open_v2 allocates a handle for the message
+  if (rc != SQLITE_OK) {
+    return Status::Io("sqlite:" + path + ": cannot open: " +
+                      (raw != nullptr ? sqlite3_errmsg(raw) : sqlite3_errstr(rc)));
+  }
+  auto store = std::make_unique<SqliteStore>(path, options.read_only, std::move(db));
+  TRAJLIB_RETURN_IF_ERROR(store->Initialize(options));
+  return std::unique_ptr<Store>(std::move(store));
+}
+
+}  // namespace trajlib::storage

@@ -1,0 +1,191 @@
+// Validation of library names, library records and trajectories before anything is stored.
+#include <charconv>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <string_view>
+
+#include "storage/store.h"
+
+namespace trajlib::storage {
+namespace {
+
+constexpr size_t kMaxNameBytes = 64;
+constexpr uint32_t kMaxDim = 64;
+
+bool IsNameByte(char c) {
+  return (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '.' ||
+         c == '_' || c == '-';
+}
+
+std::string Hex(unsigned char c) {
+  constexpr char kDigits[] = "0123456789abcdef";
+  return {'0', 'x', kDigits[c >> 4], kDigits[c & 0xf]};
+}
+
+// A rejected name is echoed back in the message, so bytes a terminal or log would mangle are
+// escaped.
+std::string Printable(std::string_view s) {
+  std::string out;
+  for (char c : s) {
+    const auto u = static_cast<unsigned char>(c);
+    if (u >= 0x20 && u < 0x7f) {
+      out += c;
+    } else {
+      out += "\\x";
+      out += Hex(u).substr(2);
+    }
+  }
+  return out;
+}
+
+// Shortest text that reads back as `v`, so the message shows exactly the value that was sent.
+std::string FormatDouble(double v) {
+  if (std::isnan(v)) return "NaN";
+  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+  char buf[32];
+  const auto result = std::to_chars(buf, buf + sizeof(buf), v);
+  return std::string(buf, result.ptr);
+}
+
+template <typename Values>
+Status CheckFinite(const Values& values, std::string_view field) {
+  for (int i = 0; i < values.size(); ++i) {
+    if (!std::isfinite(values[i])) {
+      return Status::InvalidArgument(std::string(field) + "[" + std::to_string(i) + "] is " +
+                                     FormatDouble(values[i]));
+    }
+  }
+  return Status::Ok();
+}
+
+template <typename Values>
+Status CheckNonNegative(const Values& values, std::string_view field) {
+  TRAJLIB_RETURN_IF_ERROR(CheckFinite(values, field));
+  for (int i = 0; i < values.size(); ++i) {
+    if (values[i] < 0) {
+      return Status::InvalidArgument(std::string(field) + "[" + std::to_string(i) + "] is " +
+                                     FormatDouble(values[i]) + "; must be >= 0");
+    }
+  }
+  return Status::Ok();
+}
+
+// discounts and penalties are optional as a whole (empty means all zero) but never partial.
+Status CheckPerSegment(int size, uint64_t segments, std::string_view field) {
+  if (size != 0 && static_cast<uint64_t>(size) != segments) {
+    return Status::InvalidArgument(std::string(field) + " has " + std::to_string(size) +
+                                   " values but the trajectory has " + std::to_string(segments) +
+                                   " segments; give one per segment or none");
+  }
+  return Status::Ok();
+}
+
+Status CheckDim(uint32_t dim, std::string_view field) {
+  if (dim == 0 || dim > kMaxDim) {
+    return Status::InvalidArgument(std::string(field) + " is " + std::to_string(dim) +
+                                   "; must be 1.." + std::to_string(kMaxDim));
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
+Status ValidateLibraryName(std::string_view name) {
+  if (name.empty()) return Status::InvalidArgument("library name is empty");
+  if (name.size() > kMaxNameBytes) {
+    return Status::InvalidArgument("library name has " + std::to_string(name.size()) +
+                                   " bytes; at most " + std::to_string(kMaxNameBytes));
+  }
+  for (size_t i = 0; i < name.size(); ++i) {
+    if (!IsNameByte(name[i])) {
+      return Status::InvalidArgument("library name '" + Printable(name) + "' has byte " +
+                                     Hex(static_cast<unsigned char>(name[i])) + " at position " +
+                                     std::to_string(i) + "; allowed are A-Z a-z 0-9 . _ -");
+    }
+  }
+  if (name[0] == '.' || name[0] == '-') {
+    return Status::InvalidArgument("library name '" + std::string(name) + "' starts with '" +
+                                   name[0] + "'");
+  }
+  return Status::Ok();
+}
+
+Status ValidateTrajectory(const records::Trajectory& t, uint32_t state_dim, uint32_t action_dim) {
+  // Guards the divisions below; a library record that passed ValidateLibrary never has 0.
+  if (state_dim == 0 || action_dim == 0) {
+    return Status::InvalidArgument("library state_dim " + std::to_string(state_dim) +
+                                   " and action_dim " + std::to_string(action_dim) +
+                                   " must be positive");
+  }
+  if (t.state_dim() != state_dim) {
+    return Status::InvalidArgument("state_dim is " + std::to_string(state_dim) +
+                                   " but trajectory has " + std::to_string(t.state_dim()));
+  }
+  if (t.action_dim() != action_dim) {
+    return Status::InvalidArgument("action_dim is " + std::to_string(action_dim) +
+                                   " but trajectory has " + std::to_string(t.action_dim()));
+  }
+  const auto states = static_cast<uint64_t>(t.states_size());
+  if (states % state_dim != 0) {
+    return Status::InvalidArgument("states has " + std::to_string(states) +
+                                   " values, not a whole number of segments of state_dim " +
+                                   std::to_string(state_dim));
+  }
+  const uint64_t segments = states / state_dim;
+  if (segments == 0) return Status::InvalidArgument("trajectory has no segments");
+  const auto actions = static_cast<uint64_t>(t.actions_size());
+  if (actions != segments * action_dim) {
+    return Status::InvalidArgument("actions has " + std::to_string(actions) + " values but " +
+                                   std::to_string(segments) + " segments of action_dim " +
+                                   std::to_string(action_dim) + " need " +
+                                   std::to_string(segments * action_dim));
+  }
+  TRAJLIB_RETURN_IF_ERROR(CheckPerSegment(t.discounts_size(), segments, "discounts"));
+  TRAJLIB_RETURN_IF_ERROR(CheckPerSegment(t.penalties_size(), segments, "penalties"));
+  TRAJLIB_RETURN_IF_ERROR(CheckFinite(t.states(), "states"));
+  TRAJLIB_RETURN_IF_ERROR(CheckFinite(t.actions(), "actions"));
+  TRAJLIB_RETURN_IF_ERROR(CheckNonNegative(t.discounts(), "discounts"));
+  TRAJLIB_RETURN_IF_ERROR(CheckNonNegative(t.penalties(), "penalties"));
+  return Status::Ok();
+}
+
+Status ValidateLibrary(const records::Library& library) {
+  TRAJLIB_RETURN_IF_ERROR(ValidateLibraryName(library.name()));
+  const std::string context = "library '" + library.name() + "'";
+  if (library.robot() != records::ROBOT_MAZE && library.robot() != records::ROBOT_DOG) {
+    // An open proto3 enum may carry a number with no name.
+    std::string robot = records::Robot_Name(library.robot());
+    if (robot.empty()) robot = std::to_string(static_cast<int>(library.robot()));
+    return Status::InvalidArgument(context + ": robot " + robot +
+                                   " is not supported; use ROBOT_MAZE or ROBOT_DOG");
+  }
+  TRAJLIB_RETURN_IF_ERROR(CheckDim(library.state_dim(), "state_dim").WithContext(context));
+  TRAJLIB_RETURN_IF_ERROR(CheckDim(library.action_dim(), "action_dim").WithContext(context));
+  const records::Metric& metric = library.metric();
+  if (metric.weights_size() != 0) {
+    if (static_cast<uint32_t>(metric.weights_size()) != library.state_dim()) {
+      return Status::InvalidArgument(
+          context + ": metric has " + std::to_string(metric.weights_size()) +
+          " weights but state_dim is " + std::to_string(library.state_dim()) +
+          "; give one per state coordinate or none");
+    }
+    for (int i = 0; i < metric.weights_size(); ++i) {
+      const double w = metric.weights(i);
+      if (!std::isfinite(w) || w <= 0) {
+        return Status::InvalidArgument(context + ": metric weights[" + std::to_string(i) + "] is " +
+                                       FormatDouble(w) + "; must be finite and > 0");
+      }
+    }
+  }
+  // group_size 0 means one group of all coordinates.
+  if (metric.group_size() != 0 && library.state_dim() % metric.group_size() != 0) {
+    return Status::InvalidArgument(
+        context + ": metric group_size " + std::to_string(metric.group_size()) +
+        " does not divide state_dim " + std::to_string(library.state_dim()));
+  }
+  return Status::Ok();
+}
+
+}  // namespace trajlib::storage

@@ -1,0 +1,231 @@
+// Tests of storage/validate.cc: library names, library records and trajectories.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "storage/store.h"
+
+namespace trajlib::storage {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+testing::AssertionResult IsInvalid(const Status& status, const std::string& text) {
+  if (status.code() != StatusCode::kInvalidArgument) {
+    return testing::AssertionFailure() << "expected INVALID_ARGUMENT, got " << status.ToString();
+  }
+  if (status.message().find(text) == std::string::npos) {
+    return testing::AssertionFailure()
+           << "message '" << status.message() << "' does not contain '" << text << "'";
+  }
+  return testing::AssertionSuccess();
+}
+
+records::Library MazeLibrary() {
+  records::Library library;
+  library.set_name("maze-1");
+  library.set_robot(records::ROBOT_MAZE);
+  library.set_kind("trajectory");
+  library.set_state_dim(4);
+  library.set_action_dim(2);
+  for (double w : {100.0, 100.0, 10.0, 10.0}) library.mutable_metric()->add_weights(w);
+  return library;
+}
+
+records::Trajectory MazeTrajectory(int segments) {
+  records::Trajectory t;
+  t.set_state_dim(4);
+  t.set_action_dim(2);
+  for (int i = 0; i < segments * 4; ++i) t.add_states(0.25 * i);
+  for (int i = 0; i < segments * 2; ++i) t.add_actions(-0.5 * i);
+  return t;
+}
+
+TEST(ValidateLibraryNameTest, AcceptsAllowedBytes) {
+  EXPECT_TRUE(ValidateLibraryName("a").ok());
+  EXPECT_TRUE(ValidateLibraryName("Maze_2008.v1-final").ok());
+  EXPECT_TRUE(ValidateLibraryName("_x").ok());
+  EXPECT_TRUE(ValidateLibraryName("0").ok());
+  EXPECT_TRUE(ValidateLibraryName(std::string(64, 'z')).ok());
+}
+
+TEST(ValidateLibraryNameTest, RejectsEmptyAndLong) {
+  EXPECT_TRUE(IsInvalid(ValidateLibraryName(""), "library name is empty"));
+  EXPECT_TRUE(IsInvalid(ValidateLibraryName(std::string(65, 'a')),
+                        "library name has 65 bytes; at most 64"));
+  EXPECT_TRUE(IsInvalid(ValidateLibraryName(std::string(70, 'a')),
+                        "library name has 70 bytes; at most 64"));
+}
+
+TEST(ValidateLibraryNameTest, RejectsBadBytesNamingThem) {
+  EXPECT_TRUE(IsInvalid(ValidateLibraryName("abc def"), "byte 0x20 at position 3"));
+  EXPECT_TRUE(IsInvalid(ValidateLibraryName("a/b"), "byte 0x2f at position 1"));
+  EXPECT_TRUE(IsInvalid(ValidateLibraryName("caf\xc3\xa9"), "byte 0xc3 at position 3"));
+  // The name is echoed with unprintable bytes escaped.
+  EXPECT_TRUE(IsInvalid(ValidateLibraryName(std::string("a\0b", 3)), "'a\\x00b'"));
+  EXPECT_TRUE(IsInvalid(ValidateLibraryName("x\n"), "'x\\x0a'"));
+}
+
+TEST(ValidateLibraryNameTest, RejectsLeadingDotOrDash) {
+  EXPECT_TRUE(IsInvalid(ValidateLibraryName(".hidden"), "starts with '.'"));
+  EXPECT_TRUE(IsInvalid(ValidateLibraryName("-rf"), "starts with '-'"));
+  EXPECT_TRUE(IsInvalid(ValidateLibraryName(".."), "starts with '.'"));
+}
+
+TEST(ValidateTrajectoryTest, AcceptsWholeSegments) {
+  EXPECT_TRUE(ValidateTrajectory(MazeTrajectory(1), 4, 2).ok());
+  records::Trajectory t = MazeTrajectory(3);
+  for (double d : {0.0, 0.5, 2.0}) t.add_discounts(d);
+  for (double p : {1.0, 0.0, 0.0}) t.add_penalties(p);
+  EXPECT_TRUE(ValidateTrajectory(t, 4, 2).ok());
+}
+
+TEST(ValidateTrajectoryTest, RejectsWrongDimensions) {
+  records::Trajectory t = MazeTrajectory(2);
+  t.set_state_dim(12);
+  EXPECT_TRUE(IsInvalid(ValidateTrajectory(t, 4, 2), "state_dim is 4 but trajectory has 12"));
+  t = MazeTrajectory(2);
+  t.set_action_dim(3);
+  EXPECT_TRUE(IsInvalid(ValidateTrajectory(t, 4, 2), "action_dim is 2 but trajectory has 3"));
+  // A library with no dimensions cannot hold anything (and must not divide by zero).
+  EXPECT_TRUE(IsInvalid(ValidateTrajectory(MazeTrajectory(1), 0, 2), "must be positive"));
+  EXPECT_TRUE(IsInvalid(ValidateTrajectory(MazeTrajectory(1), 4, 0), "must be positive"));
+}
+
+TEST(ValidateTrajectoryTest, RejectsPartialSegments) {
+  records::Trajectory t = MazeTrajectory(2);
+  t.add_states(1.0);
+  EXPECT_TRUE(IsInvalid(ValidateTrajectory(t, 4, 2),
+                        "states has 9 values, not a whole number of segments of state_dim 4"));
+  t = MazeTrajectory(2);
+  t.add_actions(1.0);
+  EXPECT_TRUE(IsInvalid(ValidateTrajectory(t, 4, 2),
+                        "actions has 5 values but 2 segments of action_dim 2 need 4"));
+  t = MazeTrajectory(2);
+  t.mutable_actions()->RemoveLast();
+  EXPECT_TRUE(IsInvalid(ValidateTrajectory(t, 4, 2), "actions has 3 values"));
+}
+
+TEST(ValidateTrajectoryTest, RejectsEmpty) {
+  EXPECT_TRUE(IsInvalid(ValidateTrajectory(MazeTrajectory(0), 4, 2), "no segments"));
+}
+
+TEST(ValidateTrajectoryTest, RejectsPartialDiscountsAndPenalties) {
+  records::Trajectory t = MazeTrajectory(3);
+  t.add_discounts(0.1);
+  t.add_discounts(0.1);
+  EXPECT_TRUE(IsInvalid(ValidateTrajectory(t, 4, 2),
+                        "discounts has 2 values but the trajectory has 3 segments"));
+  t = MazeTrajectory(3);
+  for (int i = 0; i < 4; ++i) t.add_penalties(0);
+  EXPECT_TRUE(IsInvalid(ValidateTrajectory(t, 4, 2),
+                        "penalties has 4 values but the trajectory has 3 segments"));
+}
+
+TEST(ValidateTrajectoryTest, RejectsNonFiniteNamingTheIndex) {
+  records::Trajectory t = MazeTrajectory(5);
+  t.set_states(17, kNaN);
+  EXPECT_TRUE(IsInvalid(ValidateTrajectory(t, 4, 2), "states[17] is NaN"));
+  t = MazeTrajectory(5);
+  t.set_states(0, -kInf);
+  EXPECT_TRUE(IsInvalid(ValidateTrajectory(t, 4, 2), "states[0] is -inf"));
+  t = MazeTrajectory(5);
+  t.set_actions(9, kInf);
+  EXPECT_TRUE(IsInvalid(ValidateTrajectory(t, 4, 2), "actions[9] is inf"));
+  t = MazeTrajectory(2);
+  t.add_discounts(0);
+  t.add_discounts(kInf);
+  EXPECT_TRUE(IsInvalid(ValidateTrajectory(t, 4, 2), "discounts[1] is inf"));
+  t = MazeTrajectory(2);
+  t.add_penalties(kNaN);
+  t.add_penalties(0);
+  EXPECT_TRUE(IsInvalid(ValidateTrajectory(t, 4, 2), "penalties[0] is NaN"));
+}
+
+TEST(ValidateTrajectoryTest, RejectsNegativeDiscountOrPenalty) {
+  records::Trajectory t = MazeTrajectory(3);
+  for (double d : {0.0, 0.0, -0.5}) t.add_discounts(d);
+  EXPECT_TRUE(IsInvalid(ValidateTrajectory(t, 4, 2), "discounts[2] is -0.5; must be >= 0"));
+  t = MazeTrajectory(3);
+  for (double p : {0.0, -1e-300, 0.0}) t.add_penalties(p);
+  EXPECT_TRUE(IsInvalid(ValidateTrajectory(t, 4, 2), "penalties[1] is -1e-300; must be >= 0"));
+}
+
+TEST(ValidateLibraryTest, AcceptsMazeAndDog) {
+  EXPECT_TRUE(ValidateLibrary(MazeLibrary()).ok());
+  records::Library dog;
+  dog.set_name("dog");
+  dog.set_robot(records::ROBOT_DOG);
+  dog.set_state_dim(12);
+  dog.set_action_dim(12);
+  for (int i = 0; i < 12; ++i) dog.mutable_metric()->add_weights(1.0);
+  dog.mutable_metric()->set_group_size(3);
+  EXPECT_TRUE(ValidateLibrary(dog).ok());
+  // No weights and group_size 0 mean unit weights, one group.
+  records::Library plain = MazeLibrary();
+  plain.clear_metric();
+  EXPECT_TRUE(ValidateLibrary(plain).ok());
+}
+
+TEST(ValidateLibraryTest, RejectsBadName) {
+  records::Library library = MazeLibrary();
+  library.set_name("");
+  EXPECT_TRUE(IsInvalid(ValidateLibrary(library), "library name is empty"));
+  library.set_name("a b");
+  EXPECT_TRUE(IsInvalid(ValidateLibrary(library), "0x20"));
+}
+
+TEST(ValidateLibraryTest, RejectsUnknownRobot) {
+  records::Library library = MazeLibrary();
+  library.set_robot(records::ROBOT_UNSPECIFIED);
+  EXPECT_TRUE(IsInvalid(ValidateLibrary(library),
+                        "library 'maze-1': robot ROBOT_UNSPECIFIED is not supported"));
+  library.set_robot(static_cast<records::Robot>(7));
+  EXPECT_TRUE(IsInvalid(ValidateLibrary(library), "robot 7 is not supported"));
+}
+
+TEST(ValidateLibraryTest, RejectsDimensionsOutOfRange) {
+  records::Library library = MazeLibrary();
+  library.clear_metric();
+  library.set_state_dim(0);
+  EXPECT_TRUE(IsInvalid(ValidateLibrary(library), "state_dim is 0; must be 1..64"));
+  library.set_state_dim(65);
+  EXPECT_TRUE(IsInvalid(ValidateLibrary(library), "state_dim is 65; must be 1..64"));
+  library.set_state_dim(64);
+  EXPECT_TRUE(ValidateLibrary(library).ok());
+  library.set_action_dim(0);
+  EXPECT_TRUE(IsInvalid(ValidateLibrary(library), "action_dim is 0; must be 1..64"));
+  library.set_action_dim(1000);
+  EXPECT_TRUE(IsInvalid(ValidateLibrary(library), "action_dim is 1000; must be 1..64"));
+}
+
+TEST(ValidateLibraryTest, RejectsBadWeights) {
+  records::Library library = MazeLibrary();
+  library.mutable_metric()->add_weights(1.0);
+  EXPECT_TRUE(IsInvalid(ValidateLibrary(library), "metric has 5 weights but state_dim is 4"));
+  for (double bad : {0.0, -1.0, kNaN, kInf}) {
+    library = MazeLibrary();
+    library.mutable_metric()->set_weights(2, bad);
+    EXPECT_TRUE(IsInvalid(ValidateLibrary(library), "metric weights[2] is")) << bad;
+    EXPECT_TRUE(IsInvalid(ValidateLibrary(library), "must be finite and > 0")) << bad;
+  }
+}
+
+TEST(ValidateLibraryTest, RejectsGroupSizeNotDividingStateDim) {
+  records::Library library = MazeLibrary();
+  library.mutable_metric()->set_group_size(3);
+  EXPECT_TRUE(
+      IsInvalid(ValidateLibrary(library), "metric group_size 3 does not divide state_dim 4"));
+  library.mutable_metric()->set_group_size(2);
+  EXPECT_TRUE(ValidateLibrary(library).ok());
+  library.mutable_metric()->set_group_size(4);
+  EXPECT_TRUE(ValidateLibrary(library).ok());
+  library.mutable_metric()->set_group_size(8);
+  EXPECT_TRUE(IsInvalid(ValidateLibrary(library), "group_size 8 does not divide"));
+}
+
+}  // namespace
+}  // namespace trajlib::storage
