@@ -16,5 +16,9 @@ add_library(trajlib_dds STATIC
   rpc_server.h
   services.h
 )
-target_link_libraries(trajlib_dds PUBLIC trajlib_dds_types trajlib_records CycloneDDS::ddsc Threads::Threads)
+# idlc's target is an INTERFACE library carrying the generated trajlib.c: linked PRIVATE so that
+# it is compiled once, here, and not again in every target that uses trajlib_dds.
+target_link_libraries(trajlib_dds PUBLIC trajlib_records CycloneDDS::ddsc Threads::Threads
+                                  PRIVATE trajlib_dds_types)
+target_include_directories(trajlib_dds PUBLIC ${CMAKE_CURRENT_BINARY_DIR})
 trajlib_warnings(trajlib_dds)

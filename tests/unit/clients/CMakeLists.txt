@@ -1,1 +1,1 @@
-# (filled in as the component lands)
+trajlib_test(clients_tests SOURCES library_file_test.cc LIBS trajlib_cli)

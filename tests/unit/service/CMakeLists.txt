@@ -1,1 +1,2 @@
-# (filled in as the component lands)
+trajlib_test(service_tests SOURCES handlers_test.cc library_registry_test.cc
+             LIBS trajlib_service SQLite::SQLite3)

@@ -1,0 +1,213 @@
+// Tests of the request handlers, called directly with wire samples on a real SQLite store.
+#include "server/service/handlers.h"
+
+#include <gtest/gtest.h>
+#include <sqlite3.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <new>
+#include <string>
+
+#include "idl/dds/entity.h"
+#include "server/core/segment_id.h"
+#include "storage/sqlite_store.h"
+#include "tests/support/server_process.h"
+
+// Counts operator new calls of the current thread, to show the policy path allocates nothing.
+// (GCC cannot see that the replaced new and delete below are a matching malloc/free pair.)
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+namespace {
+thread_local size_t g_allocations = 0;
+}
+void* operator new(size_t n) {
+  ++g_allocations;
+  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, size_t) noexcept { std::free(p); }
+
+namespace trajlib::service {
+namespace {
+
+using dds::Sample;
+
+class HandlersTest : public ::testing::Test {
+ protected:
+  void SetUp() override { Open(); }
+  void Open() {
+    handlers_.reset();
+    registry_ = std::make_unique<LibraryRegistry>();
+    auto s = storage::OpenSqliteStore(dir_.path() + "/store.db");
+    ASSERT_TRUE(s.ok()) << s.status().ToString();
+    store_ = std::move(s).value();
+    handlers_ = std::make_unique<Handlers>(store_.get(), registry_.get(), HandlerOptions{});
+    handlers_->LoadAll();
+  }
+
+  // Imports a maze library of `n` trajectories of 10 pairs along x through the handler.
+  int32_t Import(const std::string& name, int n) {
+    records::LibraryFile file;
+    file.mutable_library()->set_robot(records::ROBOT_MAZE);
+    for (int k = 0; k < n; ++k) {
+      records::Trajectory* t = file.add_trajectories();
+      t->set_state_dim(4);
+      t->set_action_dim(2);
+      for (int i = 0; i < 10; ++i) {
+        for (double v : {0.01 * i, 0.01 * k, 0.0, 0.0}) t->add_states(v);
+        for (double v : {0.001 * i, 0.001 * k}) t->add_actions(v);
+      }
+    }
+    const std::string bytes = file.SerializeAsString();
+    Sample<trajlib_LibraryRequest> req(&trajlib_LibraryRequest_desc);
+    Sample<trajlib_LibraryReply> rep(&trajlib_LibraryReply_desc);
+    req->op = trajlib_LibraryImport;
+    dds::CopyString(req->name, name);
+    req->robot = trajlib_RobotMaze;
+    dds::AssignSequence(req->payload, reinterpret_cast<const uint8_t*>(bytes.data()),
+                        static_cast<uint32_t>(bytes.size()));
+    handlers_->HandleLibrary(*req, rep.get());
+    return rep->status;
+  }
+
+  trajlib::testing::TempDir dir_;
+  std::unique_ptr<storage::Store> store_;
+  std::unique_ptr<LibraryRegistry> registry_;
+  std::unique_ptr<Handlers> handlers_;
+};
+
+TEST_F(HandlersTest, PolicyQueryAllocatesNothing) {
+  ASSERT_EQ(Import("lib", 20), trajlib_StatusOk);
+  Sample<trajlib_PolicyRequest> req(&trajlib_PolicyRequest_desc);
+  Sample<trajlib_PolicyReply> rep(&trajlib_PolicyReply_desc);
+  dds::CopyString(req->library, "lib");
+  const double state[4] = {0.051, 0.07, 0.0, 0.0};
+  dds::AssignSequence(req->state, state, 4);
+  handlers_->HandlePolicy(*req, rep.get());  // warm: the reply's action buffer is sized once
+  ASSERT_EQ(rep->status, trajlib_StatusOk) << rep->error;
+  const size_t before = g_allocations;
+  for (int i = 0; i < 1000; ++i) {
+    req->state._buffer[0] = 0.0001 * i;
+    handlers_->HandlePolicy(*req, rep.get());
+  }
+  EXPECT_EQ(g_allocations - before, 0u);
+  EXPECT_EQ(rep->status, trajlib_StatusOk);
+  EXPECT_EQ(rep->action._length, 2u);
+  EXPECT_EQ(core::SegmentTrajectory(rep->segment), 8u);  // y = 0.07 is trajectory k = 7, id 8
+  EXPECT_EQ(handlers_->policy_queries(), 1001u);
+}
+
+TEST_F(HandlersTest, PolicyErrorsNameTheProblem) {
+  ASSERT_EQ(Import("lib", 2), trajlib_StatusOk);
+  Sample<trajlib_PolicyRequest> req(&trajlib_PolicyRequest_desc);
+  Sample<trajlib_PolicyReply> rep(&trajlib_PolicyReply_desc);
+  dds::CopyString(req->library, "lib");
+  const double bad[4] = {0, std::nan(""), 0, 0};
+  dds::AssignSequence(req->state, bad, 4);
+  handlers_->HandlePolicy(*req, rep.get());
+  EXPECT_EQ(rep->status, trajlib_StatusInvalidArgument);
+  EXPECT_STREQ(rep->error, "state[1] is NaN");
+  EXPECT_EQ(rep->action._length, 0u);
+  dds::AssignSequence(req->state, bad, 2);
+  handlers_->HandlePolicy(*req, rep.get());
+  EXPECT_EQ(rep->status, trajlib_StatusInvalidArgument);
+  dds::CopyString(req->library, "nope");
+  handlers_->HandlePolicy(*req, rep.get());
+  EXPECT_EQ(rep->status, trajlib_StatusNotFound);
+  EXPECT_STREQ(rep->error, "no library 'nope'");
+}
+
+TEST_F(HandlersTest, ImportValidatesRobotAndPayload) {
+  records::LibraryFile dog;
+  dog.mutable_library()->set_robot(records::ROBOT_DOG);
+  const std::string bytes = dog.SerializeAsString();
+  Sample<trajlib_LibraryRequest> req(&trajlib_LibraryRequest_desc);
+  Sample<trajlib_LibraryReply> rep(&trajlib_LibraryReply_desc);
+  req->op = trajlib_LibraryImport;
+  dds::CopyString(req->name, "x");
+  req->robot = trajlib_RobotMaze;  // the file says dog
+  dds::AssignSequence(req->payload, reinterpret_cast<const uint8_t*>(bytes.data()),
+                      static_cast<uint32_t>(bytes.size()));
+  handlers_->HandleLibrary(*req, rep.get());
+  EXPECT_EQ(rep->status, trajlib_StatusInvalidArgument);
+  req->robot = 3;
+  handlers_->HandleLibrary(*req, rep.get());
+  EXPECT_EQ(rep->status, trajlib_StatusInvalidArgument);
+  req->op = 0;
+  handlers_->HandleLibrary(*req, rep.get());
+  EXPECT_EQ(rep->status, trajlib_StatusInvalidArgument);
+  EXPECT_EQ(std::string(rep->error), "unknown library op 0");
+  EXPECT_EQ(registry_->size(), 0u);
+  EXPECT_TRUE(store_->ListLibraries()->empty());
+}
+
+TEST_F(HandlersTest, ImportTwiceNeedsReplace) {
+  ASSERT_EQ(Import("lib", 2), trajlib_StatusOk);
+  EXPECT_EQ(Import("lib", 3), trajlib_StatusAlreadyExists);
+  EXPECT_EQ(registry_->Find("lib")->trajectories(), 2u);
+}
+
+TEST_F(HandlersTest, FeedbackDiscountsEachUsedSegmentOnce) {
+  ASSERT_EQ(Import("lib", 2), trajlib_StatusOk);
+  Sample<trajlib_FeedbackRequest> req(&trajlib_FeedbackRequest_desc);
+  Sample<trajlib_FeedbackReply> rep(&trajlib_FeedbackReply_desc);
+  dds::CopyString(req->library, "lib");
+  const uint64_t used[] = {core::SegmentId(1, 3), core::SegmentId(1, 3), core::SegmentId(2, 0)};
+  dds::AssignSequence(req->segments, used, 3);
+  req->outcome = trajlib_OutcomeFailure;
+  req->discount_step = 0.25;
+  handlers_->HandleFeedback(*req, rep.get());
+  ASSERT_EQ(rep->status, trajlib_StatusOk) << rep->error;
+  EXPECT_EQ(rep->updated, 2u);
+  auto lib = registry_->Find("lib");
+  EXPECT_EQ(lib->GetSegment(core::SegmentId(1, 3))->discount, 0.25);
+  EXPECT_EQ(lib->GetSegment(core::SegmentId(2, 0))->discount, 0.25);
+  EXPECT_EQ(lib->GetSegment(core::SegmentId(2, 1))->discount, 0.0);
+  // The store has the same discounts: a fresh server loads them.
+  Open();
+  EXPECT_EQ(registry_->Find("lib")->GetSegment(core::SegmentId(1, 3))->discount, 0.25);
+  EXPECT_EQ(registry_->Find("lib")->version(), 2u);
+}
+
+TEST_F(HandlersTest, CorruptLibraryIsReportedAndTheOthersLoad) {
+  ASSERT_EQ(Import("good", 2), trajlib_StatusOk);
+  ASSERT_EQ(Import("bad", 2), trajlib_StatusOk);
+  handlers_.reset();
+  store_.reset();
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open((dir_.path() + "/store.db").c_str(), &db), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(db, "UPDATE trajectories SET record = x'00ff00ff' WHERE library = 'bad'",
+                         nullptr, nullptr, nullptr),
+            SQLITE_OK);
+  sqlite3_close(db);
+  Open();
+  EXPECT_NE(registry_->Find("good"), nullptr);
+  EXPECT_EQ(registry_->Find("bad"), nullptr);
+  Sample<trajlib_PolicyRequest> req(&trajlib_PolicyRequest_desc);
+  Sample<trajlib_PolicyReply> rep(&trajlib_PolicyReply_desc);
+  dds::CopyString(req->library, "bad");
+  const double s[4] = {0, 0, 0, 0};
+  dds::AssignSequence(req->state, s, 4);
+  handlers_->HandlePolicy(*req, rep.get());
+  EXPECT_EQ(rep->status, trajlib_StatusNotFound);
+  EXPECT_NE(std::string(rep->error).find("DATA_LOSS"), std::string::npos) << rep->error;
+  dds::CopyString(req->library, "good");
+  handlers_->HandlePolicy(*req, rep.get());
+  EXPECT_EQ(rep->status, trajlib_StatusOk);
+}
+
+TEST_F(HandlersTest, StatusReportsLibrariesAndQueries) {
+  ASSERT_EQ(Import("lib", 1), trajlib_StatusOk);
+  Sample<trajlib_StatusRequest> req(&trajlib_StatusRequest_desc);
+  Sample<trajlib_StatusReply> rep(&trajlib_StatusReply_desc);
+  handlers_->HandleStatus(*req, rep.get());
+  EXPECT_EQ(rep->status, trajlib_StatusOk);
+  EXPECT_EQ(rep->libraries, 1u);
+  EXPECT_GE(rep->uptime_s, 0.0);
+  EXPECT_NE(std::string(rep->store).find("store.db"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace trajlib::service
