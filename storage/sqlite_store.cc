@@ -558,13 +558,17 @@ StatusOr<std::vector<records::LibrarySummary>> SqliteStore::ListLibraries() {
       if (!row) break;
       const std::string name(query.Text(0));
       const std::string_view blob = query.Blob(3);
-      if (Checksum(blob) != query.Int(2)) {
-        return Status::DataLoss(LibraryContext(name) + ": library record checksum mismatch");
-      }
       records::LibrarySummary& summary = result.emplace_back();
-      if (!summary.mutable_library()->ParseFromArray(blob.data(), static_cast<int>(blob.size())) ||
-          summary.library().name() != name) {
-        return Status::DataLoss(LibraryContext(name) + ": library record does not parse");
+      if (Checksum(blob) != query.Int(2)) {
+        summary.set_error(LibraryContext(name) + ": library record checksum mismatch");
+      } else if (!summary.mutable_library()->ParseFromArray(blob.data(),
+                                                            static_cast<int>(blob.size())) ||
+                 summary.library().name() != name) {
+        summary.set_error(LibraryContext(name) + ": library record does not parse");
+      }
+      if (!summary.error().empty()) {
+        summary.mutable_library()->Clear();
+        summary.mutable_library()->set_name(name);
       }
       summary.mutable_library()->set_version(static_cast<uint64_t>(query.Int(1)));
       summary.set_trajectories(static_cast<uint64_t>(query.Int(4)));

@@ -56,7 +56,9 @@ class Store {
   /// kInvalidArgument if ValidateLibrary fails.
   virtual StatusOr<records::Library> CreateLibrary(const records::Library& library) = 0;
 
-  /// All libraries with their trajectory and pair counts, sorted by name.
+  /// All libraries with their trajectory and pair counts, sorted by name. A library whose
+  /// record is damaged is listed too, with only its name, version and counts, and `error`
+  /// saying what is wrong, so that one damaged record hides nothing else.
   virtual StatusOr<std::vector<records::LibrarySummary>> ListLibraries() = 0;
 
   /// One library's summary. kNotFound if there is none of that name.

@@ -179,7 +179,11 @@ int main(int argc, char** argv) {
     if (!list.ok()) return Fail(list.status());
     if (as_json) {
       json arr = json::array();
-      for (const auto& s : *list) arr.push_back(SummaryJson(s));
+      for (const auto& s : *list) {
+        json j = SummaryJson(s);
+        if (!s.error().empty()) j["error"] = s.error();
+        arr.push_back(j);
+      }
       std::cout << arr.dump() << "\n";
     } else {
       std::printf("%-32s %-6s %-12s %8s %12s %12s\n", "NAME", "ROBOT", "KIND", "VERSION",
@@ -190,6 +194,7 @@ int main(int argc, char** argv) {
                     static_cast<unsigned long long>(s.library().version()),
                     static_cast<unsigned long long>(s.trajectories()),
                     static_cast<unsigned long long>(s.pairs()));
+        if (!s.error().empty()) std::printf("  ^ DAMAGED: %s\n", s.error().c_str());
       }
       if (list->empty()) std::printf("(no libraries)\n");
     }

@@ -73,6 +73,11 @@ size_t Handlers::LoadAll() {
   }
   size_t loaded = 0;
   for (const records::LibrarySummary& s : *list) {
+    if (!s.error().empty()) {
+      registry_->PutLoadError(s.library().name(), Status::DataLoss(s.error()));
+      spdlog::error("library '{}' not loaded: {}", s.library().name(), s.error());
+      continue;
+    }
     const Status st = Reload(s.library().name());
     if (st.ok()) {
       ++loaded;

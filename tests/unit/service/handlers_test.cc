@@ -174,6 +174,7 @@ TEST_F(HandlersTest, FeedbackDiscountsEachUsedSegmentOnce) {
 TEST_F(HandlersTest, CorruptLibraryIsReportedAndTheOthersLoad) {
   ASSERT_EQ(Import("good", 2), trajlib_StatusOk);
   ASSERT_EQ(Import("bad", 2), trajlib_StatusOk);
+  ASSERT_EQ(Import("bad-record", 2), trajlib_StatusOk);
   handlers_.reset();
   store_.reset();
   sqlite3* db = nullptr;
@@ -181,10 +182,15 @@ TEST_F(HandlersTest, CorruptLibraryIsReportedAndTheOthersLoad) {
   ASSERT_EQ(sqlite3_exec(db, "UPDATE trajectories SET record = x'00ff00ff' WHERE library = 'bad'",
                          nullptr, nullptr, nullptr),
             SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(db, "UPDATE libraries SET record = x'0102' WHERE name = 'bad-record'",
+                         nullptr, nullptr, nullptr),
+            SQLITE_OK);
   sqlite3_close(db);
   Open();
   EXPECT_NE(registry_->Find("good"), nullptr);
   EXPECT_EQ(registry_->Find("bad"), nullptr);
+  EXPECT_EQ(registry_->Find("bad-record"), nullptr);
+  EXPECT_EQ(registry_->LoadError("bad-record").code(), StatusCode::kDataLoss);
   Sample<trajlib_PolicyRequest> req(&trajlib_PolicyRequest_desc);
   Sample<trajlib_PolicyReply> rep(&trajlib_PolicyReply_desc);
   dds::CopyString(req->library, "bad");

@@ -739,7 +739,16 @@ TEST_F(SqliteStoreTest, CorruptLibraryRecordIsDataLossAndReplaceRecovers) {
   EXPECT_TRUE(HasError(store->GetLibrary("bad").status(), StatusCode::kDataLoss,
                        "library 'bad': library record checksum mismatch"));
   EXPECT_TRUE(HasError(store->LoadLibrary("bad").status(), StatusCode::kDataLoss, "library 'bad'"));
-  EXPECT_TRUE(HasError(store->ListLibraries().status(), StatusCode::kDataLoss, "library 'bad'"));
+  Fill(*store, "fine", {1});
+  auto list = store->ListLibraries();  // the damaged record is listed with its error
+  ASSERT_TRUE(list.ok()) << list.status().ToString();
+  ASSERT_EQ(list->size(), 2u);
+  EXPECT_EQ((*list)[0].library().name(), "bad");
+  EXPECT_NE((*list)[0].error().find("library 'bad': library record checksum mismatch"),
+            std::string::npos);
+  EXPECT_EQ((*list)[0].trajectories(), 1u);
+  EXPECT_EQ((*list)[1].library().name(), "fine");
+  EXPECT_TRUE((*list)[1].error().empty());
   std::vector<records::Trajectory> ts = {MazeTrajectory(1)};
   EXPECT_EQ(store->AddTrajectories("bad", &ts).status().code(), StatusCode::kDataLoss);
 
