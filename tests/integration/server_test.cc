@@ -2,6 +2,7 @@
 // domain, driven through the typed client, raw DDS endpoints and the trajlib CLI.
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -9,6 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <random>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "clients/common/client.h"
@@ -355,6 +357,45 @@ TEST_F(ServerTest, DogLibraryUsesTheSumOfFootDistances) {
   }
   EXPECT_EQ(client_->Query("dog-steps", std::vector<double>{0, 0, 0, 0}).status().code(),
             StatusCode::kInvalidArgument);
+}
+
+// SIGTERM while mutations stream in: the server exits 0, and every acknowledged mutation is
+// there after a restart (at most the one in flight when the signal came may be there too).
+TEST_F(ServerTest, SigtermKeepsEveryAcknowledgedMutation) {
+  records::Library lib;
+  lib.set_name("busy");
+  lib.set_robot(records::ROBOT_MAZE);
+  ASSERT_TRUE(client_->CreateLibrary(lib).ok());
+  ClientOptions opts;
+  opts.domain = domain_;
+  opts.call_timeout = std::chrono::seconds(2);
+  auto writer = Client::Connect(opts);
+  ASSERT_TRUE(writer.ok());
+  std::atomic<int> acknowledged{0};
+  std::thread adder([&] {
+    records::Trajectory t;
+    t.set_state_dim(4);
+    t.set_action_dim(2);
+    for (int i = 0; i < 200; ++i) {
+      for (double v : {0.001 * i, 0.0, 0.0, 0.0}) t.add_states(v);
+      for (double v : {0.0, 0.0}) t.add_actions(v);
+    }
+    for (;;) {
+      if (!(*writer)->AddTrajectories("busy", {t}).ok()) return;
+      ++acknowledged;
+    }
+  });
+  while (acknowledged.load() < 20) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  server_->Signal(SIGTERM);
+  EXPECT_EQ(server_->Wait(), 0);
+  adder.join();
+  const int acked = acknowledged.load();
+  ASSERT_TRUE(server_->Start());
+  auto info = client_->GetLibrary("busy");
+  ASSERT_TRUE(info.ok()) << info.status().ToString();
+  EXPECT_GE(info->trajectories(), static_cast<uint64_t>(acked));
+  EXPECT_LE(info->trajectories(), static_cast<uint64_t>(acked) + 1);
+  EXPECT_EQ(info->pairs(), info->trajectories() * 200);
 }
 
 // ---- the trajlib CLI against the same server --------------------------------------------------

@@ -74,8 +74,15 @@ class ServerProcess {
 
   /// Sends `sig` and waits; returns the exit status (128 + signal if killed by one).
   int Stop(int sig = SIGTERM) {
+    Signal(sig);
+    return Wait();
+  }
+  void Signal(int sig) {
+    if (pid_ > 0) kill(pid_, sig);
+  }
+  /// Waits for the process to end; returns its exit status as Stop does.
+  int Wait() {
     if (pid_ <= 0) return -1;
-    kill(pid_, sig);
     int status = 0;
     waitpid(pid_, &status, 0);
     pid_ = -1;
