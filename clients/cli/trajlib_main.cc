@@ -76,6 +76,7 @@ int main(int argc, char** argv) {
       "trajlib: inspect and change the libraries of a trajlib server, and query its "
       "policies.\nExit status 0 on success; otherwise 1 and one line on stderr."};
   app.require_subcommand(1);
+  app.fallthrough();  // global options (--json, --domain, ...) may follow the subcommand
   trajlib::client::ClientOptions options;
   bool as_json = false;
   std::string config;
