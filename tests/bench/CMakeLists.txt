@@ -1,1 +1,39 @@
-# (filled in as the component lands)
+# Benchmarks (not tests: never registered with ctest). Built into build/bin/ beside
+# trajlib-server, which bench-policy-query and bench-library-append start.
+
+# Seeded maze libraries, latency statistics, child processes and temporary folders.
+add_library(trajlib_bench_support STATIC bench_support.cc bench_support.h)
+target_link_libraries(trajlib_bench_support PUBLIC trajlib_core trajlib_records Threads::Threads)
+target_include_directories(trajlib_bench_support PUBLIC ${PROJECT_SOURCE_DIR})
+target_compile_definitions(trajlib_bench_support PRIVATE TRAJLIB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+trajlib_warnings(trajlib_bench_support)
+
+# trajlib_bench(NAME SOURCES a.cc LIBS lib1 lib2): one benchmark executable in build/bin/.
+function(trajlib_bench name)
+  cmake_parse_arguments(B "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${B_SOURCES})
+  target_link_libraries(${name} PRIVATE trajlib_bench_support ${B_LIBS} CLI11::CLI11
+                                        nlohmann_json::nlohmann_json)
+  trajlib_warnings(${name})
+endfunction()
+
+trajlib_bench(bench-policy-query SOURCES bench_policy_query.cc
+              LIBS trajlib_core trajlib_storage trajlib_dds)
+add_dependencies(bench-policy-query trajlib-server)
+
+trajlib_bench(bench-library-append SOURCES bench_library_append.cc
+              LIBS trajlib_core trajlib_storage trajlib_dds trajlib_client)
+add_dependencies(bench-library-append trajlib-server)
+
+# nanoflann against FLANN (Debian libflann-dev, what PCL's KdTreeFLANN wraps); only when FLANN
+# is installed.
+find_package(PkgConfig QUIET)
+if(PkgConfig_FOUND)
+  pkg_check_modules(FLANN QUIET IMPORTED_TARGET flann)
+endif()
+if(FLANN_FOUND)
+  trajlib_bench(bench-kdtree SOURCES bench_kdtree.cc
+                LIBS trajlib_core PkgConfig::FLANN nanoflann::nanoflann)
+else()
+  message(STATUS "FLANN not found (pkg-config flann): bench-kdtree is not built")
+endif()

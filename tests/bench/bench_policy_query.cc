@@ -1,0 +1,885 @@
+// bench-policy-query: policy-query round trips through a real trajlib-server over Cyclone DDS,
+// compared with ddsperf ping/pong, and the in-process kd-tree query against a linear scan.
+#include <dds/dds.h>
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cinttypes>
+#include <cstdio>
+#include <cstring>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <random>
+#include <regex>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "idl/dds/participant.h"
+#include "idl/dds/rpc_client.h"
+#include "idl/dds/services.h"
+#include "server/core/policy_library.h"
+#include "storage/sqlite_store.h"
+#include "tests/bench/bench_support.h"
+
+namespace trajlib::bench {
+namespace {
+
+using json = nlohmann::ordered_json;
+using PolicyClient = dds::RpcClient<dds::PolicyService>;
+using namespace std::chrono_literals;
+
+struct Options {
+  double seconds = 3;
+  bool quick = false;
+  bool json = false;
+  uint64_t seed = 20080801;
+  uint32_t domain = 0;
+  uint32_t ddsperf_domain = 0;
+  std::string server;
+  std::string ddsperf = "/usr/bin/ddsperf";
+  bool skip_ddsperf = false;
+  std::vector<std::string> only;  // case names to run; empty: all
+};
+
+/// One case of the DDS measurement: how many clients, at what rate (0: flat out).
+struct Case {
+  std::string name;
+  int clients;
+  double rate_hz;
+  /// Diagnostic: meanwhile another thread connects a fresh client, calls once and deletes it,
+  /// every 100 ms (robots coming and going).
+  bool churn = false;
+};
+
+/// What the first calls of freshly connected clients cost (WaitForServer returned already).
+struct ConnectResult {
+  int clients = 0;
+  double wait_for_server_ms = 0;  // all clients, one after the other
+  LatencySummary first_call;      // each client's first call
+  LatencySummary first_100;       // each client's first 100 calls
+  uint64_t over_50ms = 0;         // calls among those that took longer than 50 ms
+};
+
+struct LibrarySetup {
+  std::string name;
+  size_t pairs = 0;
+  size_t trajectories = 0;
+  uint64_t seed = 0;
+  double generate_s = 0;
+  double import_s = 0;
+  double build_s = 0;
+};
+
+struct InProcessResult {
+  std::string library;
+  size_t pairs = 0;
+  uint64_t tree_queries = 0;
+  double tree_ns = 0;
+  uint64_t linear_queries = 0;
+  double linear_ns = 0;
+  uint64_t mismatches = 0;  // tree and linear answers at different distances
+  double speedup() const { return tree_ns > 0 ? linear_ns / tree_ns : 0; }
+};
+
+struct DdsperfResult {
+  std::string mode;
+  bool ok = false;
+  std::string note;
+  int intervals = 0;
+  uint64_t count = 0;
+  // Round trips. ddsperf prints half of each round trip ((t_pong_taken - t_ping_sent) / 2 in
+  // process_pong of ddsperf.c, a one-way estimate); these are its figures doubled, so that they
+  // measure what a policy call measures.
+  double mean_us = 0, p50_us = 0, p90_us = 0, p99_us = 0, max_us = 0;
+  uint64_t all_round_trips = 0;  // every interval, the first included
+  double ping_cpu_us = 0;        // CPU per round trip of the ping and the pong process
+  double pong_cpu_us = 0;
+};
+
+struct ClientResult {
+  uint64_t calls = 0;         // measured calls (after warm-up)
+  uint64_t calls_total = 0;   // warm-up included
+  uint64_t lost = 0;          // calls that ended in kDeadlineExceeded
+  uint64_t errors = 0;        // replies with a non-zero status, or other call failures
+  uint64_t missed_slots = 0;  // paced clients: periods skipped because a call overran
+  uint64_t replies_taken = 0, foreign = 0, stale = 0, retries = 0;
+  std::string first_error;
+  std::vector<uint32_t> latencies_ns;
+};
+
+struct CaseResult {
+  std::string library;
+  size_t pairs = 0;
+  Case c;
+  uint64_t churned = 0;       // clients connected and deleted meanwhile
+  double server_cpu_us = -1;  // CPU per call (warm-up included) of the server process
+  double bench_cpu_us = 0;    // and of this process (its clients)
+  uint64_t calls_over_50ms = 0;
+  double window_s = 0;
+  LatencySummary latency;
+  double throughput = 0;
+  uint64_t calls = 0, lost = 0, errors = 0, missed_slots = 0, retries = 0, stale = 0;
+  uint64_t taken_min = 0, taken_max = 0, foreign_max = 0;
+  std::vector<ClientResult> clients;  // latencies cleared
+  std::string first_error;
+};
+
+// ---- setup --------------------------------------------------------------------------------------
+
+std::string SizeName(size_t pairs) {
+  if (pairs >= 1000000 && pairs % 1000000 == 0) return std::to_string(pairs / 1000000) + "m";
+  if (pairs >= 1000 && pairs % 1000 == 0) return std::to_string(pairs / 1000) + "k";
+  return std::to_string(pairs);
+}
+
+void CheckInterrupted() {
+  if (Interrupted()) throw std::runtime_error("interrupted");
+}
+
+InProcessResult MeasureInProcess(const core::PolicyLibrary& lib, double seconds, uint64_t seed) {
+  InProcessResult r;
+  r.library = lib.name();
+  r.pairs = lib.pairs();
+  std::mt19937_64 rng(seed);
+  const std::vector<MazeState> states = RandomMazeStates(rng, 4096);
+  core::PolicyAnswer answer;
+  uint64_t sink = 0;
+  auto query = [&](size_t i, bool linear) {
+    const std::span<const double> s(states[i % states.size()].v, 4);
+    const Status st = linear ? lib.QueryLinear(s, &answer) : lib.Query(s, &answer);
+    if (!st.ok()) throw std::runtime_error("in-process query: " + st.ToString());
+    sink += answer.segment;
+  };
+  for (size_t i = 0; i < 1000; ++i) query(i, false);  // warm the caches
+  auto start = Clock::now();
+  size_t i = 0;
+  do {
+    for (size_t k = 0; k < 1024; ++k) query(i++, false);
+  } while (SecondsSince(start) < seconds);
+  r.tree_ns = SecondsSince(start) * 1e9 / static_cast<double>(i);
+  r.tree_queries = i;
+  start = Clock::now();
+  i = 0;
+  do {
+    query(i++, true);
+  } while (SecondsSince(start) < seconds || i < 5);
+  r.linear_ns = SecondsSince(start) * 1e9 / static_cast<double>(i);
+  r.linear_queries = i;
+  // Exactness check on the states just scanned (outside the timings).
+  for (size_t k = 0; k < i; ++k) {
+    const std::span<const double> s(states[k % states.size()].v, 4);
+    core::PolicyAnswer tree, linear;
+    if (!lib.Query(s, &tree).ok() || !lib.QueryLinear(s, &linear).ok() ||
+        std::abs(tree.distance - linear.distance) > 1e-9) {
+      ++r.mismatches;
+    }
+  }
+  if (sink == 42) std::fputc(' ', stderr);  // keeps the answers observable
+  return r;
+}
+
+// ---- ddsperf ------------------------------------------------------------------------------------
+
+/// Runs `ddsperf pong` and `ddsperf ping <ping_args>` on `domain` and summarises the ping side.
+DdsperfResult RunDdsperf(const Options& opt, uint32_t domain, int seconds,
+                         const std::vector<std::string>& ping_args) {
+  DdsperfResult r;
+  r.mode = "ping";
+  for (const std::string& a : ping_args) r.mode += " " + a;
+  if (ping_args.empty()) r.mode += " listener";
+  if (access(opt.ddsperf.c_str(), X_OK) != 0) {
+    r.note = opt.ddsperf + " is not executable (package cyclonedds-tools)";
+    return r;
+  }
+  const int devnull = open("/dev/null", O_WRONLY | O_CLOEXEC);
+  std::string text;
+  {
+    CapturePipe pipe;
+    ChildProcess pong = ChildProcess::Spawn(
+        {opt.ddsperf, "-D", std::to_string(seconds + 1), "-i", std::to_string(domain), "pong"},
+        devnull);
+    std::vector<std::string> args = {
+        opt.ddsperf, "-D", std::to_string(seconds), "-i", std::to_string(domain), "ping"};
+    args.insert(args.end(), ping_args.begin(), ping_args.end());
+    ChildProcess ping = ChildProcess::Spawn(args, pipe.write_fd());
+    pipe.CloseWriteEnd();
+    ping.Wait(std::chrono::seconds(seconds + 15));
+    pong.Stop();
+    text = pipe.Take();
+    r.ping_cpu_us = ping.cpu_seconds() * 1e6;
+    r.pong_cpu_us = pong.cpu_seconds() * 1e6;
+  }
+  if (devnull >= 0) close(devnull);
+  // "[2760] 2.000  vm:2749 size 12 mean 18.831us min 11.046us 50% 17.378us 90% 19.297us
+  //  99% 45.490us max 1112.352us cnt 26395"
+  static const std::regex line(
+      R"(size \d+ mean ([0-9.]+)us min [0-9.]+us 50% ([0-9.]+)us 90% ([0-9.]+)us )"
+      R"(99% ([0-9.]+)us max ([0-9.]+)us cnt (\d+))");
+  struct Interval {
+    double mean, p50, p90, p99, max;
+    uint64_t cnt;
+  };
+  std::vector<Interval> all;
+  std::istringstream in(text);
+  for (std::string l; std::getline(in, l);) {
+    std::smatch m;
+    if (!std::regex_search(l, m, line)) continue;
+    all.push_back({std::stod(m[1]), std::stod(m[2]), std::stod(m[3]), std::stod(m[4]),
+                   std::stod(m[5]), std::stoull(m[6])});
+  }
+  if (all.empty()) {
+    r.note = "no latency lines in ddsperf's output";
+    return r;
+  }
+  for (const Interval& i : all) r.all_round_trips += i.cnt;
+  if (r.all_round_trips > 0) {
+    r.ping_cpu_us /= static_cast<double>(r.all_round_trips);
+    r.pong_cpu_us /= static_cast<double>(r.all_round_trips);
+  }
+  // The first interval holds discovery and warm-up; leave it out when there are others.
+  if (all.size() > 2) all.erase(all.begin());
+  double w = 0;
+  for (const Interval& i : all) {
+    const double c = static_cast<double>(i.cnt);
+    r.mean_us += i.mean * c;
+    r.p50_us += i.p50 * c;
+    r.p90_us += i.p90 * c;
+    r.p99_us += i.p99 * c;
+    r.max_us = std::max(r.max_us, i.max);
+    r.count += i.cnt;
+    w += c;
+  }
+  if (w > 0) {
+    r.mean_us *= 2 / w;
+    r.p50_us *= 2 / w;
+    r.p90_us *= 2 / w;
+    r.p99_us *= 2 / w;
+  }
+  r.max_us *= 2;
+  r.intervals = static_cast<int>(all.size());
+  r.ok = r.count > 0;
+  if (!r.ok) r.note = "ddsperf reported no round trips";
+  return r;
+}
+
+// ---- policy queries over DDS --------------------------------------------------------------------
+
+void RunClient(PolicyClient* client, const std::string& library, double rate_hz,
+               Clock::duration phase, Clock::time_point start, Clock::time_point measure_from,
+               Clock::time_point end, uint64_t seed, ClientResult* out) {
+  dds::Sample<trajlib_PolicyRequest> req(&trajlib_PolicyRequest_desc);
+  dds::Sample<trajlib_PolicyReply> rep(&trajlib_PolicyReply_desc);
+  dds::CopyString(req->library, library);
+  std::mt19937_64 rng(seed);
+  const std::vector<MazeState> states = RandomMazeStates(rng, 4096);
+  dds::AssignSequence(req->state, states[0].v, 4);
+  dds::CallOptions call;
+  call.deadline = 2s;
+  call.first_attempt = 500ms;
+  const uint64_t taken0 = client->replies_taken(), foreign0 = client->foreign_replies();
+  const uint64_t stale0 = client->stale_replies(), retries0 = client->retries();
+  const auto period = rate_hz > 0 ? std::chrono::duration_cast<Clock::duration>(
+                                        std::chrono::duration<double>(1.0 / rate_hz))
+                                  : Clock::duration::zero();
+  std::this_thread::sleep_until(start);
+  Clock::time_point next = start + phase;
+  for (size_t i = 0; !Interrupted(); ++i) {
+    if (rate_hz > 0) {
+      std::this_thread::sleep_until(next);
+      next += period;
+      // A robot that overran its period skips the missed ticks instead of bursting.
+      const auto now = Clock::now();
+      while (next <= now) {
+        next += period;
+        ++out->missed_slots;
+      }
+    }
+    std::memcpy(req->state._buffer, states[i % states.size()].v, sizeof(double) * 4);
+    req->state._length = 4;
+    const auto t0 = Clock::now();
+    if (t0 >= end) break;
+    const Status st = client->Call(req.get(), rep.get(), call);
+    const auto t1 = Clock::now();
+    ++out->calls_total;
+    if (t0 < measure_from) continue;
+    ++out->calls;
+    const int64_t ns = std::chrono::duration_cast<std::chrono::nanoseconds>(t1 - t0).count();
+    out->latencies_ns.push_back(static_cast<uint32_t>(std::min<int64_t>(ns, UINT32_MAX)));
+    if (!st.ok()) {
+      if (st.code() == StatusCode::kDeadlineExceeded) {
+        ++out->lost;
+      } else {
+        ++out->errors;
+      }
+      if (out->first_error.empty()) out->first_error = st.ToString();
+    } else if (rep->status != 0) {
+      ++out->errors;
+      if (out->first_error.empty()) {
+        out->first_error = "reply status " + std::to_string(rep->status) + ": " +
+                           std::string(dds::ViewString(rep->error));
+      }
+    }
+  }
+  out->replies_taken = client->replies_taken() - taken0;
+  out->foreign = client->foreign_replies() - foreign0;
+  out->stale = client->stale_replies() - stale0;
+  out->retries = client->retries() - retries0;
+}
+
+/// Creates `n` policy clients on `participant` and waits until the server matches each.
+std::vector<std::unique_ptr<PolicyClient>> MakeClients(dds_entity_t participant, int n) {
+  std::vector<std::unique_ptr<PolicyClient>> clients;
+  for (int k = 0; k < n; ++k) {
+    auto c = PolicyClient::Create(participant);
+    if (!c.ok()) throw std::runtime_error(c.status().ToString());
+    clients.push_back(std::move(c).value());
+  }
+  for (auto& c : clients) {
+    const Status st = c->WaitForServer(10s);
+    if (!st.ok()) throw std::runtime_error(st.ToString());
+  }
+  return clients;
+}
+
+/// The first 100 calls of each client, one client after the other.
+ConnectResult MeasureFirstCalls(const std::vector<std::unique_ptr<PolicyClient>>& clients,
+                                const std::string& library, double wait_ms) {
+  ConnectResult r;
+  r.clients = static_cast<int>(clients.size());
+  r.wait_for_server_ms = wait_ms;
+  std::vector<uint32_t> first, all;
+  dds::Sample<trajlib_PolicyRequest> req(&trajlib_PolicyRequest_desc);
+  dds::Sample<trajlib_PolicyReply> rep(&trajlib_PolicyReply_desc);
+  dds::CopyString(req->library, library);
+  std::mt19937_64 rng(7);
+  const std::vector<MazeState> states = RandomMazeStates(rng, 100);
+  for (const auto& c : clients) {
+    for (size_t i = 0; i < states.size(); ++i) {
+      dds::AssignSequence(req->state, states[i].v, 4);
+      const auto t0 = Clock::now();
+      const Status st = c->Call(req.get(), rep.get());
+      const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - t0);
+      if (!st.ok() || rep->status != 0) throw std::runtime_error("first calls: " + st.ToString());
+      const auto v = static_cast<uint32_t>(std::min<int64_t>(ns.count(), UINT32_MAX));
+      if (i == 0) first.push_back(v);
+      all.push_back(v);
+      if (ns > 50ms) ++r.over_50ms;
+    }
+  }
+  r.first_call = Summarise(&first);
+  r.first_100 = Summarise(&all);
+  return r;
+}
+
+CaseResult RunCase(pid_t server, dds_entity_t participant,
+                   const std::vector<std::unique_ptr<PolicyClient>>& clients,
+                   const LibrarySetup& lib, const Case& c, double seconds, uint64_t seed) {
+  CaseResult r;
+  r.library = lib.name;
+  r.pairs = lib.pairs;
+  r.c = c;
+  r.clients.resize(static_cast<size_t>(c.clients));
+  // Room for every latency up front: flat-out clients stay well below 150k calls/s.
+  const double expect = c.rate_hz > 0 ? c.rate_hz * seconds * 1.2 : 150000.0 * seconds;
+  for (ClientResult& cr : r.clients) cr.latencies_ns.reserve(static_cast<size_t>(expect));
+  const double warmup = std::min(0.5, std::max(0.1, seconds / 5));
+  const auto start = Clock::now() + 50ms;
+  const auto measure_from =
+      start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(warmup));
+  const auto end = measure_from + std::chrono::duration_cast<Clock::duration>(
+                                      std::chrono::duration<double>(seconds));
+  std::mt19937_64 rng(seed);
+  std::vector<std::thread> threads;
+  const double server_cpu0 = ProcessCpuSeconds(server);
+  const double bench_cpu0 = SelfCpuSeconds();
+  for (int k = 0; k < c.clients; ++k) {
+    // Paced clients start at spread phases, as unsynchronised robots would.
+    const auto phase =
+        c.rate_hz > 0 ? std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(
+                            std::uniform_real_distribution<double>(0, 1.0 / c.rate_hz)(rng)))
+                      : Clock::duration::zero();
+    threads.emplace_back(RunClient, clients[static_cast<size_t>(k)].get(), lib.name, c.rate_hz,
+                         phase, start, measure_from, end, rng(),
+                         &r.clients[static_cast<size_t>(k)]);
+  }
+  std::atomic<bool> stop_churn{false};
+  std::thread churn;
+  if (c.churn) {
+    churn = std::thread([&] {
+      dds::Sample<trajlib_PolicyRequest> req(&trajlib_PolicyRequest_desc);
+      dds::Sample<trajlib_PolicyReply> rep(&trajlib_PolicyReply_desc);
+      dds::CopyString(req->library, lib.name);
+      const double state[4] = {0.1, 0.1, 0, 0};
+      dds::AssignSequence(req->state, state, 4);
+      std::this_thread::sleep_until(start);
+      while (!stop_churn.load() && !Interrupted()) {
+        auto fresh = PolicyClient::Create(participant);
+        if (fresh.ok() && (*fresh)->WaitForServer(5s).ok()) {
+          (void)(*fresh)->Call(req.get(), rep.get());
+        }
+        fresh = Status::Cancelled("deleted");  // deletes the client's DDS endpoints
+        ++r.churned;
+        std::this_thread::sleep_for(100ms);
+      }
+    });
+  }
+  for (std::thread& t : threads) t.join();
+  stop_churn = true;
+  if (churn.joinable()) churn.join();
+  const double server_cpu = ProcessCpuSeconds(server) - server_cpu0;
+  const double bench_cpu = SelfCpuSeconds() - bench_cpu0;
+  r.window_s = seconds;
+  std::vector<uint32_t> all;
+  r.taken_min = UINT64_MAX;
+  for (ClientResult& cr : r.clients) {
+    all.insert(all.end(), cr.latencies_ns.begin(), cr.latencies_ns.end());
+    cr.latencies_ns = {};
+    r.calls += cr.calls;
+    r.lost += cr.lost;
+    r.errors += cr.errors;
+    r.missed_slots += cr.missed_slots;
+    r.retries += cr.retries;
+    r.stale += cr.stale;
+    r.taken_min = std::min(r.taken_min, cr.replies_taken);
+    r.taken_max = std::max(r.taken_max, cr.replies_taken);
+    r.foreign_max = std::max(r.foreign_max, cr.foreign);
+    if (r.first_error.empty()) r.first_error = cr.first_error;
+  }
+  uint64_t calls_total = 0;
+  for (const ClientResult& cr : r.clients) calls_total += cr.calls_total;
+  if (calls_total > 0) {
+    if (server_cpu0 >= 0) r.server_cpu_us = server_cpu * 1e6 / static_cast<double>(calls_total);
+    r.bench_cpu_us = bench_cpu * 1e6 / static_cast<double>(calls_total);
+  }
+  for (uint32_t ns : all) r.calls_over_50ms += ns > 50'000'000 ? 1 : 0;
+  r.latency = Summarise(&all);
+  r.throughput = static_cast<double>(r.calls) / seconds;
+  return r;
+}
+
+// ---- output -------------------------------------------------------------------------------------
+
+json ToJson(const LatencySummary& s) {
+  return {{"count", s.count},         {"mean_us", s.mean_ns / 1e3}, {"p50_us", s.p50_ns / 1e3},
+          {"p90_us", s.p90_ns / 1e3}, {"p99_us", s.p99_ns / 1e3},   {"p999_us", s.p999_ns / 1e3},
+          {"max_us", s.max_ns / 1e3}};
+}
+
+json ToJson(const DdsperfResult& d) {
+  json j = {{"mode", d.mode}, {"ok", d.ok}};
+  if (!d.note.empty()) j["note"] = d.note;
+  if (d.ok) {
+    j["intervals"] = d.intervals;
+    j["ping_cpu_us_per_round_trip"] = d.ping_cpu_us;
+    j["pong_cpu_us_per_round_trip"] = d.pong_cpu_us;
+    j["round_trips"] = d.count;
+    // Round trips: twice what ddsperf prints (it prints half a round trip).
+    j["round_trip_mean_us"] = d.mean_us;
+    j["round_trip_p50_us"] = d.p50_us;
+    j["round_trip_p90_us"] = d.p90_us;
+    j["round_trip_p99_us"] = d.p99_us;
+    j["round_trip_max_us"] = d.max_us;
+    j["printed_p50_us"] = d.p50_us / 2;
+    j["printed_p99_us"] = d.p99_us / 2;
+  }
+  return j;
+}
+
+int Run(const Options& opt) {
+  const Clock::time_point t_begin = Clock::now();
+  FILE* out = opt.json ? stderr : stdout;
+  const std::string uri = UseLoopbackProfile();
+  const MachineInfo machine = Machine();
+  const uint32_t domain = opt.domain != 0 ? opt.domain : PrivateDomainId();
+  const uint32_t perf_domain = opt.ddsperf_domain != 0 ? opt.ddsperf_domain : domain + 1;
+  if (perf_domain == domain) throw std::runtime_error("ddsperf needs a domain of its own");
+  const double seconds = opt.quick ? 0.5 : opt.seconds;
+  const std::vector<size_t> sizes =
+      opt.quick ? std::vector<size_t>{1000} : std::vector<size_t>{1000, 100000, 1000000};
+  const std::string server_path =
+      opt.server.empty() ? (SelfDir() / "trajlib-server").string() : opt.server;
+  if (access(server_path.c_str(), X_OK) != 0) {
+    throw std::runtime_error(server_path + " is not executable (build target trajlib-server)");
+  }
+
+  std::fprintf(out, "bench-policy-query: seed %" PRIu64 ", %.2f s per case%s\n", opt.seed, seconds,
+               opt.quick ? " (quick)" : "");
+  std::fprintf(out, "machine: %u cpus, %s, %s\n", machine.nproc, machine.cpu.c_str(),
+               machine.kernel.c_str());
+  std::fprintf(out, "CYCLONEDDS_URI=%s\nserver domain %u, ddsperf domain %u\n\n", uri.c_str(),
+               domain, perf_domain);
+
+  // ---- store and in-process figures
+  TempDir tmp("trajlib-bench-query-");
+  const std::string store_path = (tmp.path() / "store.db").string();
+  std::vector<LibrarySetup> libs;
+  std::vector<InProcessResult> in_process;
+  {
+    auto store = storage::OpenSqliteStore(store_path);
+    if (!store.ok()) throw std::runtime_error(store.status().ToString());
+    for (size_t k = 0; k < sizes.size(); ++k) {
+      LibrarySetup s;
+      s.name = "maze-" + SizeName(sizes[k]);
+      s.seed = opt.seed + k;
+      std::fprintf(stderr, "generating %s (%zu pairs, seed %" PRIu64 ")...\n", s.name.c_str(),
+                   sizes[k], s.seed);
+      auto t = Clock::now();
+      records::LibraryFile file = RandomMazeLibrary(s.name, sizes[k], s.seed);
+      s.generate_s = SecondsSince(t);
+      s.pairs = sizes[k];
+      s.trajectories = static_cast<size_t>(file.trajectories_size());
+      t = Clock::now();
+      auto version = (*store)->ImportLibrary(file, false);
+      if (!version.ok()) throw std::runtime_error("import: " + version.status().ToString());
+      s.import_s = SecondsSince(t);
+      CheckInterrupted();
+      t = Clock::now();
+      auto lib = core::PolicyLibrary::Build(file);
+      if (!lib.ok()) throw std::runtime_error("build: " + lib.status().ToString());
+      s.build_s = SecondsSince(t);
+      file.Clear();
+      std::fprintf(stderr, "measuring %s in process...\n", s.name.c_str());
+      in_process.push_back(MeasureInProcess(**lib, opt.quick ? 0.1 : 0.5, opt.seed ^ 0x51ULL));
+      libs.push_back(s);
+      CheckInterrupted();
+    }
+  }
+
+  // ---- the server
+  std::fprintf(stderr, "starting %s on domain %u...\n", server_path.c_str(), domain);
+  auto t_server = Clock::now();
+  // The server's log (spdlog writes to stdout) goes to our stderr, keeping stdout for results.
+  ChildProcess server = ChildProcess::Spawn({server_path, "--store", store_path, "--domain",
+                                             std::to_string(domain), "--log-level", "warn"},
+                                            2);
+  auto participant = dds::CreateParticipant(domain);
+  if (!participant.ok()) throw std::runtime_error(participant.status().ToString());
+  {
+    auto probe = PolicyClient::Create(participant->get());
+    if (!probe.ok()) throw std::runtime_error(probe.status().ToString());
+    for (;;) {
+      if ((*probe)->WaitForServer(200ms).ok()) break;
+      CheckInterrupted();
+      if (!server.Alive()) {
+        throw std::runtime_error("trajlib-server exited (wait status " +
+                                 std::to_string(server.status()) + ") before it answered");
+      }
+      if (SecondsSince(t_server) > 180) throw std::runtime_error("trajlib-server did not appear");
+    }
+  }
+  const double server_ready_s = SecondsSince(t_server);
+  // One query per library proves it is loaded before anything is timed.
+  // The clients of every case: made once, as long-running robots would be. Cases use the first
+  // N of them.
+  constexpr int kMaxClients = 16;
+  const auto t_clients = Clock::now();
+  std::vector<std::unique_ptr<PolicyClient>> clients = MakeClients(participant->get(), kMaxClients);
+  const double wait_ms = SecondsSince(t_clients) * 1e3;
+  for (const LibrarySetup& s : libs) {
+    dds::Sample<trajlib_PolicyRequest> req(&trajlib_PolicyRequest_desc);
+    dds::Sample<trajlib_PolicyReply> rep(&trajlib_PolicyReply_desc);
+    dds::CopyString(req->library, s.name);
+    const double state[4] = {0.1, 0.1, 0, 0};
+    dds::AssignSequence(req->state, state, 4);
+    const Status st = clients[0]->Call(req.get(), rep.get());
+    if (!st.ok() || rep->status != 0) {
+      throw std::runtime_error("first query on " + s.name + " failed: " + st.ToString() + " / " +
+                               std::string(dds::ViewString(rep->error)));
+    }
+  }
+  std::fprintf(stderr, "server ready after %.2f s\n", server_ready_s);
+  const ConnectResult connect = MeasureFirstCalls(clients, libs.front().name, wait_ms);
+  // Then every client flat out for a moment, so that no case pays for the others' start.
+  RunCase(server.pid(), participant->get(), clients, libs.front(), {"warm-up", kMaxClients, 0}, 0.5,
+          opt.seed);
+
+  // ---- ddsperf, while our server idles
+  std::vector<DdsperfResult> perf;
+  if (!opt.skip_ddsperf) {
+    const int perf_seconds = opt.quick ? 3 : std::max(4, static_cast<int>(seconds) + 2);
+    std::fprintf(stderr, "ddsperf ping/pong on domain %u for %d s...\n", perf_domain, perf_seconds);
+    // The reference of the targets: ping and pong both answer in their listeners. Then, for
+    // the reader of the figures, a ping that waits on a waitset as RpcClient does, and one at
+    // 100 Hz as a paced robot.
+    perf.push_back(RunDdsperf(opt, perf_domain, perf_seconds, {}));
+    CheckInterrupted();
+    if (!opt.quick) {
+      for (const std::vector<std::string>& args :
+           {std::vector<std::string>{"waitset"}, std::vector<std::string>{"100Hz", "waitset"}}) {
+        std::fprintf(stderr, "ddsperf ping %s / pong for %d s...\n", args[0].c_str(), perf_seconds);
+        perf.push_back(RunDdsperf(opt, perf_domain, perf_seconds, args));
+        CheckInterrupted();
+      }
+    }
+  }
+
+  // ---- policy queries over DDS
+  const std::vector<Case> cases = {
+      {"1 flat out", 1, 0}, {"4 flat out", 4, 0}, {"16 @ 100 Hz", 16, 100}, {"16 flat out", 16, 0}};
+  std::vector<CaseResult> results;
+  for (const LibrarySetup& s : libs) {
+    std::vector<Case> these = cases;
+    // Diagnostic on the first library: the 4 clients again while other clients come and go.
+    if (&s == &libs.front()) these.push_back({"4 + churn", 4, 0, true});
+    for (const Case& c : these) {
+      if (!opt.only.empty() &&
+          std::find(opt.only.begin(), opt.only.end(), c.name) == opt.only.end()) {
+        continue;
+      }
+      std::fprintf(stderr, "%s: %s...\n", s.name.c_str(), c.name.c_str());
+      results.push_back(RunCase(server.pid(), participant->get(), clients, s, c, seconds,
+                                opt.seed ^ (results.size() + 1) * 7919));
+      CheckInterrupted();
+    }
+  }
+  clients.clear();
+  participant->Reset();
+  const int server_status = server.Stop();
+  const bool server_clean = WIFEXITED(server_status) && WEXITSTATUS(server_status) == 0;
+
+  // ---- report
+  std::fprintf(out, "setup\n");
+  std::fprintf(out, "  %-10s %9s %7s %10s %9s %9s\n", "library", "pairs", "trajs", "generate",
+               "import", "build");
+  for (const LibrarySetup& s : libs) {
+    std::fprintf(out, "  %-10s %9zu %7zu %8.2f s %7.2f s %7.2f s\n", s.name.c_str(), s.pairs,
+                 s.trajectories, s.generate_s, s.import_s, s.build_s);
+  }
+  std::fprintf(out, "  server: up and answering %.2f s after start (loads every library)\n",
+               server_ready_s);
+  std::fprintf(out,
+               "  %d fresh clients: matched in %.1f ms; first call p50 %.1f us max %.1f us; "
+               "first 100 calls each: p50 %.1f us p99 %.1f us max %.1f us, %" PRIu64
+               " over 50 ms\n\n",
+               connect.clients, connect.wait_for_server_ms, connect.first_call.p50_ns / 1e3,
+               connect.first_call.max_ns / 1e3, connect.first_100.p50_ns / 1e3,
+               connect.first_100.p99_ns / 1e3, connect.first_100.max_ns / 1e3, connect.over_50ms);
+
+  std::fprintf(out, "in-process PolicyLibrary, 1 thread (target: speed-up >= 100x at 100k)\n");
+  std::fprintf(out, "  %-10s %9s %12s %14s %10s %10s\n", "library", "pairs", "Query ns",
+               "QueryLinear ns", "speed-up", "mismatch");
+  for (const InProcessResult& r : in_process) {
+    std::fprintf(out, "  %-10s %9zu %12.0f %14.0f %9.0fx %10" PRIu64 "\n", r.library.c_str(),
+                 r.pairs, r.tree_ns, r.linear_ns, r.speedup(), r.mismatches);
+  }
+  std::fprintf(out, "\n");
+
+  if (!perf.empty()) {
+    std::fprintf(out,
+                 "ddsperf ping/pong round trips (ddsperf prints half a round trip; these are "
+                 "doubled)\n");
+  }
+  for (const DdsperfResult& d : perf) {
+    if (d.ok) {
+      std::fprintf(out,
+                   "  %-22s p50 %7.1f us  p90 %7.1f us  p99 %7.1f us  max %8.1f us  "
+                   "(%" PRIu64 " round trips; CPU per round trip: ping %.1f us, pong %.1f us)\n",
+                   d.mode.c_str(), d.p50_us, d.p90_us, d.p99_us, d.max_us, d.count, d.ping_cpu_us,
+                   d.pong_cpu_us);
+    } else {
+      std::fprintf(out, "  %s: %s\n", d.mode.c_str(), d.note.c_str());
+    }
+  }
+  if (!perf.empty()) std::fprintf(out, "\n");
+
+  std::fprintf(out, "policy queries over DDS (1 bench process, 1 participant, server process)\n");
+  std::fprintf(out, "  %-10s %-12s %8s %8s %8s %9s %10s %5s %5s %7s %15s %7s %8s %8s\n", "library",
+               "case", "p50 us", "p90 us", "p99 us", "max us", "queries/s", "lost", "err",
+               "retries", "taken/client", "foreign", "srv cpu", "cli cpu");
+  for (const CaseResult& r : results) {
+    char taken[40];
+    std::snprintf(taken, sizeof(taken), "%" PRIu64 "..%" PRIu64, r.taken_min, r.taken_max);
+    std::fprintf(out,
+                 "  %-10s %-12s %8.1f %8.1f %8.1f %9.1f %10.0f %5" PRIu64 " %5" PRIu64 " %7" PRIu64
+                 " %15s %7" PRIu64 " %8.1f %8.1f\n",
+                 r.library.c_str(), r.c.name.c_str(), r.latency.p50_ns / 1e3,
+                 r.latency.p90_ns / 1e3, r.latency.p99_ns / 1e3, r.latency.max_ns / 1e3,
+                 r.throughput, r.lost, r.errors, r.retries, taken, r.foreign_max, r.server_cpu_us,
+                 r.bench_cpu_us);
+  }
+  for (const CaseResult& r : results) {
+    if (!r.first_error.empty()) {
+      std::fprintf(out, "  first error in %s %s: %s\n", r.library.c_str(), r.c.name.c_str(),
+                   r.first_error.c_str());
+    }
+    if (r.c.churn || r.calls_over_50ms > 0) {
+      std::fprintf(out,
+                   "  %s %s: %" PRIu64 " calls over 50 ms; %" PRIu64
+                   " clients connected and deleted meanwhile\n",
+                   r.library.c_str(), r.c.name.c_str(), r.calls_over_50ms, r.churned);
+    }
+    if (r.missed_slots > 0) {
+      std::fprintf(out, "  %s %s: %" PRIu64 " paced periods skipped (a call overran 10 ms)\n",
+                   r.library.c_str(), r.c.name.c_str(), r.missed_slots);
+    }
+  }
+  std::fprintf(out,
+               "  (taken/client: replies taken by each client's reader over the case, "
+               "warm-up included; foreign: max over clients, must be 0;\n"
+               "   srv/cli cpu: CPU time per call of the server process and of this process, "
+               "in us)\n\n");
+
+  json ratios = json::array();
+  const DdsperfResult* ref = !perf.empty() && perf[0].ok ? &perf[0] : nullptr;
+  if (ref != nullptr) {
+    std::fprintf(out, "1 client vs ddsperf (%s; targets p50 <= 1.5x, p99 <= 2x)\n",
+                 ref->mode.c_str());
+    for (const CaseResult& r : results) {
+      if (r.c.clients != 1) continue;
+      const double p50 = r.latency.p50_ns / 1e3 / ref->p50_us;
+      const double p99 = r.latency.p99_ns / 1e3 / ref->p99_us;
+      json j = {{"library", r.library},
+                {"p50_ratio", p50},
+                {"p99_ratio", p99},
+                {"p50_met", p50 <= 1.5},
+                {"p99_met", p99 <= 2.0}};
+      std::fprintf(out, "  %-10s p50 %.2fx %-6s p99 %.2fx %-6s", r.library.c_str(), p50,
+                   p50 <= 1.5 ? "(ok)" : "(MISS)", p99, p99 <= 2.0 ? "(ok)" : "(MISS)");
+      if (perf.size() > 1 && perf[1].ok) {
+        j["vs_waitset_ping"] = {{"p50_ratio", r.latency.p50_ns / 1e3 / perf[1].p50_us},
+                                {"p99_ratio", r.latency.p99_ns / 1e3 / perf[1].p99_us}};
+        std::fprintf(out, "   vs waitset ping: p50 %.2fx p99 %.2fx",
+                     r.latency.p50_ns / 1e3 / perf[1].p50_us,
+                     r.latency.p99_ns / 1e3 / perf[1].p99_us);
+      }
+      std::fprintf(out, "\n");
+      ratios.push_back(j);
+    }
+  }
+  std::fprintf(out, "\nserver stopped %s; total run %.1f s\n",
+               server_clean ? "cleanly" : "with a non-zero status", SecondsSince(t_begin));
+
+  if (opt.json) {
+    json j;
+    j["bench"] = "policy-query";
+    j["seed"] = opt.seed;
+    j["machine"] = {{"nproc", machine.nproc},
+                    {"cpu", machine.cpu},
+                    {"kernel", machine.kernel},
+                    {"host", machine.host}};
+    j["config"] = {
+        {"seconds_per_case", seconds},   {"quick", opt.quick},    {"domain", domain},
+        {"ddsperf_domain", perf_domain}, {"cyclonedds_uri", uri}, {"call_deadline_s", 2.0},
+        {"first_attempt_s", 0.5}};
+    json setup = json::array();
+    for (const LibrarySetup& s : libs) {
+      setup.push_back({{"library", s.name},
+                       {"pairs", s.pairs},
+                       {"trajectories", s.trajectories},
+                       {"seed", s.seed},
+                       {"generate_s", s.generate_s},
+                       {"import_s", s.import_s},
+                       {"build_s", s.build_s}});
+    }
+    j["setup"] = {{"libraries", setup}, {"server_ready_s", server_ready_s}};
+    j["connect"] = {{"clients", connect.clients},
+                    {"wait_for_server_ms", connect.wait_for_server_ms},
+                    {"first_call", ToJson(connect.first_call)},
+                    {"first_100_calls", ToJson(connect.first_100)},
+                    {"calls_over_50ms", connect.over_50ms}};
+    json ip = json::array();
+    for (const InProcessResult& r : in_process) {
+      ip.push_back({{"library", r.library},
+                    {"pairs", r.pairs},
+                    {"query_ns", r.tree_ns},
+                    {"query_count", r.tree_queries},
+                    {"linear_ns", r.linear_ns},
+                    {"linear_count", r.linear_queries},
+                    {"speedup", r.speedup()},
+                    {"mismatches", r.mismatches}});
+    }
+    j["in_process"] = ip;
+    json dp = json::array();
+    for (const DdsperfResult& d : perf) dp.push_back(ToJson(d));
+    j["ddsperf"] = dp;
+    json dds_cases = json::array();
+    for (const CaseResult& r : results) {
+      json per_client = json::array();
+      for (const ClientResult& cr : r.clients) {
+        per_client.push_back({{"calls", cr.calls},
+                              {"calls_total", cr.calls_total},
+                              {"replies_taken", cr.replies_taken},
+                              {"foreign_replies", cr.foreign},
+                              {"stale_replies", cr.stale},
+                              {"retries", cr.retries},
+                              {"lost", cr.lost},
+                              {"errors", cr.errors}});
+      }
+      json cj = {{"library", r.library},
+                 {"pairs", r.pairs},
+                 {"case", r.c.name},
+                 {"clients", r.c.clients},
+                 {"rate_hz", r.c.rate_hz},
+                 {"window_s", r.window_s},
+                 {"latency", ToJson(r.latency)},
+                 {"throughput_qps", r.throughput},
+                 {"calls", r.calls},
+                 {"lost", r.lost},
+                 {"errors", r.errors},
+                 {"retries", r.retries},
+                 {"stale_replies", r.stale},
+                 {"missed_slots", r.missed_slots},
+                 {"churn", r.c.churn},
+                 {"churned_clients", r.churned},
+                 {"calls_over_50ms", r.calls_over_50ms},
+                 {"server_cpu_us_per_call", r.server_cpu_us},
+                 {"bench_cpu_us_per_call", r.bench_cpu_us},
+                 {"replies_taken_min", r.taken_min},
+                 {"replies_taken_max", r.taken_max},
+                 {"foreign_replies_max", r.foreign_max},
+                 {"per_client", per_client}};
+      if (!r.first_error.empty()) cj["first_error"] = r.first_error;
+      dds_cases.push_back(cj);
+    }
+    j["dds"] = dds_cases;
+    j["ratios_vs_ddsperf"] = ratios;
+    j["server_exit_clean"] = server_clean;
+    j["total_s"] = SecondsSince(t_begin);
+    std::printf("%s\n", j.dump(2).c_str());
+  }
+  return 0;
+}
+
+}  // namespace
+}  // namespace trajlib::bench
+
+int main(int argc, char** argv) {
+  trajlib::bench::Options opt;
+  CLI::App app{
+      "bench-policy-query: policy-query round trips through a real trajlib-server over DDS "
+      "(1, 4, 16@100Hz and 16 clients), ddsperf ping/pong as the reference, and the in-process "
+      "kd-tree against a linear scan, on seeded maze libraries of 1k, 100k and 1M pairs."};
+  app.add_option("--seconds", opt.seconds, "measured seconds per DDS case")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  app.add_flag("--quick", opt.quick, "smoke run: 0.5 s per case, the 1k library only");
+  app.add_flag("--json", opt.json, "print one JSON document on stdout (the table goes to stderr)");
+  app.add_option("--seed", opt.seed, "seed of the libraries and query states")
+      ->capture_default_str();
+  app.add_option("--domain", opt.domain, "DDS domain of the server (default: from the pid)")
+      ->check(CLI::Range(1, 230));
+  app.add_option("--ddsperf-domain", opt.ddsperf_domain,
+                 "DDS domain of ddsperf (default: server domain + 1)")
+      ->check(CLI::Range(1, 230));
+  app.add_option("--server", opt.server, "trajlib-server executable (default: beside this one)");
+  app.add_option("--ddsperf", opt.ddsperf, "ddsperf executable")->capture_default_str();
+  app.add_flag("--no-ddsperf", opt.skip_ddsperf, "skip the ddsperf reference");
+  app.add_option("--only", opt.only,
+                 "run only the DDS cases of these names (\"1 flat out\", \"4 flat out\", "
+                 "\"16 @ 100 Hz\", \"16 flat out\", \"4 + churn\"), e.g. for profiling");
+  CLI11_PARSE(app, argc, argv);
+  trajlib::bench::InstallInterruptHandler();
+  try {
+    return trajlib::bench::Run(opt);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "bench-policy-query: %s\n", e.what());
+    return 1;
+  }
+}
