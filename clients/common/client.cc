@@ -2,6 +2,7 @@
 #include "clients/common/client.h"
 
 #include <string>
+#include <type_traits>
 
 #include "idl/dds/participant.h"
 #include "idl/dds/rpc_client.h"

@@ -23,6 +23,10 @@ struct ClientOptions {
   std::chrono::nanoseconds call_timeout = std::chrono::seconds(10);
   /// The first attempt of a call waits this long before the request is sent again.
   std::chrono::nanoseconds first_attempt = std::chrono::milliseconds(500);
+  /// Policy queries poll this long for their reply before blocking (dds::CallOptions::spin):
+  /// lower latency for a robot whose control loop owns a core; leave 0 when many clients share
+  /// few cores.
+  std::chrono::nanoseconds policy_spin = std::chrono::nanoseconds(0);
 };
 
 struct ServerStatus {

@@ -9,6 +9,7 @@
 #include <memory>
 #include <random>
 #include <string>
+#include <thread>
 
 #include "idl/dds/dds_status.h"
 #include "idl/dds/entity.h"
@@ -24,6 +25,10 @@ struct CallOptions {
   /// The first attempt waits this long for its reply before the request is sent again with the
   /// same request_id; each further attempt waits twice as long as the one before.
   std::chrono::nanoseconds first_attempt = std::chrono::milliseconds(200);
+  /// After sending, poll for the reply this long (yielding the CPU between polls) before
+  /// blocking in a waitset. Saves the thread wake-up on a fast reply (about 15 us here) at the
+  /// cost of CPU; meant for a robot's control loop. 0: block at once.
+  std::chrono::nanoseconds spin = std::chrono::nanoseconds(0);
 };
 
 /// A random, non-zero 64-bit client id (DESIGN.md: "random per client process").
@@ -188,6 +193,8 @@ Status RpcClient<S>::Call(Request* request, Reply* reply, const CallOptions& opt
     if (!first) ++retries_;
     TRAJLIB_RETURN_IF_ERROR(FromDds(dds_write(writer_.get(), request), "dds_write(request)"));
     const dds_time_t attempt_end = std::min<dds_time_t>(deadline, dds_time() + attempt);
+    const dds_time_t spin_end =
+        std::min<dds_time_t>(attempt_end, dds_time() + options.spin.count());
     attempt *= 2;
     for (;;) {
       void* buffers[1] = {reply};
@@ -207,7 +214,12 @@ Status RpcClient<S>::Call(Request* request, Reply* reply, const CallOptions& opt
         }
         return Status::Ok();
       }
-      if (dds_time() >= attempt_end) break;
+      const dds_time_t now = dds_time();
+      if (now >= attempt_end) break;
+      if (now < spin_end) {
+        std::this_thread::yield();
+        continue;
+      }
       const dds_return_t rc = dds_waitset_wait_until(waitset_.get(), nullptr, 0, attempt_end);
       if (rc < 0) return FromDds(rc, "dds_waitset_wait_until");
     }

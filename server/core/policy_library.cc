@@ -168,8 +168,17 @@ Status PolicyLibrary::Append(const std::vector<records::Trajectory>& trajectorie
     snap->base = old->base;
     snap->delta = SegmentBlock::Build(&metric_, action_dim_, std::move(delta));
   }
-  snapshot_.store(std::move(snap), std::memory_order_release);
+  Publish(std::move(snap));
   return Status::Ok();
+}
+
+void PolicyLibrary::Publish(std::shared_ptr<const Snapshot> next) {
+  std::shared_ptr<const Snapshot> old =
+      snapshot_.exchange(std::move(next), std::memory_order_acq_rel);
+  // A query that loaded `old` may still hold it; if it dropped the last reference it would free
+  // the old trees inside the query. Keep it here instead and free, now, those no query holds.
+  retired_.push_back(std::move(old));
+  std::erase_if(retired_, [](const auto& s) { return s.use_count() == 1; });
 }
 
 StatusOr<SegmentFactors> PolicyLibrary::GetSegment(uint64_t segment) const {
@@ -212,7 +221,7 @@ Status PolicyLibrary::SetSegments(std::span<const SegmentFactors> changes, uint6
   }
   auto snap = std::make_shared<Snapshot>(*old);
   snap->version = version;
-  snapshot_.store(std::move(snap), std::memory_order_release);
+  Publish(std::move(snap));
   return Status::Ok();
 }
 

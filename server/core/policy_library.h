@@ -101,6 +101,8 @@ class PolicyLibrary {
   Status CheckState(std::span<const double> state) const;
   void Answer(const Nearest& best, PolicyAnswer* answer) const;
   Status AddColumns(const records::Trajectory& t, SegmentColumns* columns) const;
+  /// Publishes `next` and retires the snapshot it replaces. Requires writer_.
+  void Publish(std::shared_ptr<const Snapshot> next);
 
   std::string name_;
   records::Robot robot_ = records::ROBOT_UNSPECIFIED;
@@ -109,6 +111,9 @@ class PolicyLibrary {
   uint32_t action_dim_ = 0;
   PolicyLibraryOptions options_;
   std::atomic<std::shared_ptr<const Snapshot>> snapshot_;
+  // Replaced snapshots, kept until no query holds them, so that freeing their trees happens in
+  // a writer's thread and never inside a query (guarded by writer_).
+  std::vector<std::shared_ptr<const Snapshot>> retired_;
   mutable std::mutex writer_;
 };
 

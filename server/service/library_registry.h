@@ -46,7 +46,14 @@ class LibraryRegistry {
   };
   using Map =
       std::unordered_map<std::string, std::shared_ptr<core::PolicyLibrary>, Hash, std::equal_to<>>;
+  /// Publishes `next`; keeps replaced libraries until no query holds them. Requires mutex_.
+  void Publish(std::shared_ptr<const Map> next, std::shared_ptr<core::PolicyLibrary> replaced);
+
   std::atomic<std::shared_ptr<const Map>> map_;
+  // Libraries taken out of the map, kept until no query holds them so that a library is never
+  // destroyed inside a policy query (guarded by mutex_).
+  std::vector<std::shared_ptr<core::PolicyLibrary>> retired_;
+  std::vector<std::shared_ptr<const Map>> retired_maps_;
   std::map<std::string, Status, std::less<>> load_errors_;  // guarded by mutex_
   mutable std::mutex mutex_;
 };

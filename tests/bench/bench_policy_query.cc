@@ -46,6 +46,7 @@ struct Options {
   std::string ddsperf = "/usr/bin/ddsperf";
   bool skip_ddsperf = false;
   std::vector<std::string> only;  // case names to run; empty: all
+  double spin_us = 0;             // CallOptions::spin of the query clients
 };
 
 /// One case of the DDS measurement: how many clients, at what rate (0: flat out).
@@ -271,6 +272,8 @@ DdsperfResult RunDdsperf(const Options& opt, uint32_t domain, int seconds,
 
 // ---- policy queries over DDS --------------------------------------------------------------------
 
+double g_spin_us = 0;  // set from --spin-us before the clients start
+
 void RunClient(PolicyClient* client, const std::string& library, double rate_hz,
                Clock::duration phase, Clock::time_point start, Clock::time_point measure_from,
                Clock::time_point end, uint64_t seed, ClientResult* out) {
@@ -283,6 +286,7 @@ void RunClient(PolicyClient* client, const std::string& library, double rate_hz,
   dds::CallOptions call;
   call.deadline = 2s;
   call.first_attempt = 500ms;
+  call.spin = std::chrono::nanoseconds(static_cast<int64_t>(g_spin_us * 1000));
   const uint64_t taken0 = client->replies_taken(), foreign0 = client->foreign_replies();
   const uint64_t stale0 = client->stale_replies(), retries0 = client->retries();
   const auto period = rate_hz > 0 ? std::chrono::duration_cast<Clock::duration>(
@@ -767,7 +771,7 @@ int Run(const Options& opt) {
     j["config"] = {
         {"seconds_per_case", seconds},   {"quick", opt.quick},    {"domain", domain},
         {"ddsperf_domain", perf_domain}, {"cyclonedds_uri", uri}, {"call_deadline_s", 2.0},
-        {"first_attempt_s", 0.5}};
+        {"first_attempt_s", 0.5},        {"spin_us", g_spin_us}};
     json setup = json::array();
     for (const LibrarySetup& s : libs) {
       setup.push_back({{"library", s.name},
@@ -871,10 +875,14 @@ int main(int argc, char** argv) {
   app.add_option("--server", opt.server, "trajlib-server executable (default: beside this one)");
   app.add_option("--ddsperf", opt.ddsperf, "ddsperf executable")->capture_default_str();
   app.add_flag("--no-ddsperf", opt.skip_ddsperf, "skip the ddsperf reference");
+  app.add_option("--spin-us", opt.spin_us,
+                 "clients poll this long for a reply before blocking (CallOptions::spin)")
+      ->capture_default_str();
   app.add_option("--only", opt.only,
                  "run only the DDS cases of these names (\"1 flat out\", \"4 flat out\", "
                  "\"16 @ 100 Hz\", \"16 flat out\", \"4 + churn\"), e.g. for profiling");
   CLI11_PARSE(app, argc, argv);
+  trajlib::bench::g_spin_us = opt.spin_us;
   trajlib::bench::InstallInterruptHandler();
   try {
     return trajlib::bench::Run(opt);
