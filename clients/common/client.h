@@ -26,7 +26,7 @@ struct ClientOptions {
   /// Policy queries poll this long for their reply before blocking (dds::CallOptions::spin):
   /// lower latency for a robot whose control loop owns a core; leave 0 when many clients share
   /// few cores.
-  std::chrono::nanoseconds policy_spin = std::chrono::nanoseconds(0);
+  std::chrono::nanoseconds policy_spin = std::chrono::microseconds(100);
 };
 
 struct ServerStatus {
