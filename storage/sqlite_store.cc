@@ -114,15 +114,6 @@ uint64_t Fnv1a64(std::string_view bytes) {
 
 int64_t Checksum(std::string_view bytes) { return static_cast<int64_t>(Fnv1a64(bytes)); }
 
-// Shortest text that reads back as `v`.
-std::string FormatDouble(double v) {
-  if (std::isnan(v)) return "NaN";
-  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
-  char buf[32];
-  const auto result = std::to_chars(buf, buf + sizeof(buf), v);
-  return std::string(buf, result.ptr);
-}
-
 int64_t NowUnixMs() {
   using std::chrono::duration_cast;
   using std::chrono::milliseconds;

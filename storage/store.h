@@ -25,6 +25,10 @@ Status ValidateTrajectory(const records::Trajectory& t, uint32_t state_dim, uint
 /// dividing state_dim.
 Status ValidateLibrary(const records::Library& library);
 
+/// Shortest text that reads back as `v` ("NaN", "inf" for those), for error messages that
+/// show exactly the value that was sent.
+std::string FormatDouble(double v);
+
 /// A change of one segment's discount and penalty (trial feedback, thesis 3.3.1 / 3.4.2).
 struct SegmentChange {
   uint64_t trajectory = 0;

@@ -40,15 +40,6 @@ std::string Printable(std::string_view s) {
   return out;
 }
 
-// Shortest text that reads back as `v`, so the message shows exactly the value that was sent.
-std::string FormatDouble(double v) {
-  if (std::isnan(v)) return "NaN";
-  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
-  char buf[32];
-  const auto result = std::to_chars(buf, buf + sizeof(buf), v);
-  return std::string(buf, result.ptr);
-}
-
 template <typename Values>
 Status CheckFinite(const Values& values, std::string_view field) {
   for (int i = 0; i < values.size(); ++i) {
@@ -91,6 +82,15 @@ Status CheckDim(uint32_t dim, std::string_view field) {
 }
 
 }  // namespace
+
+// Shortest text that reads back as `v`, so the message shows exactly the value that was sent.
+std::string FormatDouble(double v) {
+  if (std::isnan(v)) return "NaN";
+  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+  char buf[32];
+  const auto result = std::to_chars(buf, buf + sizeof(buf), v);
+  return std::string(buf, result.ptr);
+}
 
 Status ValidateLibraryName(std::string_view name) {
   if (name.empty()) return Status::InvalidArgument("library name is empty");

@@ -5,6 +5,7 @@
 #include <type_traits>
 
 #include "idl/dds/participant.h"
+#include "idl/dds/payload.h"
 #include "idl/dds/rpc_client.h"
 #include "idl/dds/services.h"
 
@@ -12,11 +13,12 @@ namespace trajlib::client {
 namespace {
 
 using dds::AssignSequence;
+using dds::ParsePayload;
 using dds::RpcClient;
 using dds::Sample;
+using dds::SetPayload;
 
 constexpr size_t kMaxName = 64;
-constexpr size_t kMaxPayload = 67108864;
 
 Status CheckName(std::string_view name) {
   if (name.empty()) return Status::InvalidArgument("library name is empty");
@@ -31,24 +33,6 @@ template <typename Reply>
 Status ReplyStatus(const Reply& rep) {
   if (rep.status == 0) return Status::Ok();
   return Status(static_cast<StatusCode>(rep.status), std::string(dds::ViewString(rep.error)));
-}
-
-template <typename Seq>
-Status SetPayload(const google::protobuf::MessageLite& msg, Seq* seq) {
-  std::string bytes;
-  if (!msg.SerializeToString(&bytes)) return Status::Internal("serialising the request failed");
-  if (bytes.size() > kMaxPayload) {
-    return Status::ResourceExhausted("the request would be " + std::to_string(bytes.size()) +
-                                     " bytes; the wire carries at most 64 MiB");
-  }
-  AssignSequence(*seq, reinterpret_cast<const uint8_t*>(bytes.data()),
-                 static_cast<uint32_t>(bytes.size()));
-  return Status::Ok();
-}
-
-template <typename Seq>
-bool ParsePayload(const Seq& seq, google::protobuf::MessageLite* msg) {
-  return msg->ParseFromArray(seq._buffer, static_cast<int>(seq._length));
 }
 
 int32_t RobotToWire(records::Robot robot) {

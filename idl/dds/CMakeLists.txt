@@ -12,6 +12,7 @@ add_library(trajlib_dds STATIC
   qos.cc
   qos.h
   rpc.cc
+  payload.h
   rpc_client.h
   rpc_server.h
   services.h

@@ -102,28 +102,29 @@ void PolicyLibrary::Answer(const Nearest& best, PolicyAnswer* answer) const {
 }
 
 Status PolicyLibrary::Query(std::span<const double> state, PolicyAnswer* answer) const {
-  TRAJLIB_RETURN_IF_ERROR(CheckState(state));
-  const std::shared_ptr<const Snapshot> snap = snapshot_.load(std::memory_order_acquire);
-  if (snap->pairs() == 0) return Status::FailedPrecondition("library '" + name_ + "' is empty");
-  std::array<double, kMaxDim> scaled;
-  metric_.Scale(state.data(), scaled.data());
-  Nearest best;
-  snap->base->Search(scaled.data(), &best);
-  snap->delta->Search(scaled.data(), &best);
-  if (best.block == nullptr) return Status::Internal("kd-tree search found no segment");
-  Answer(best, answer);
-  return Status::Ok();
+  return Search(state, /*linear=*/false, answer);
 }
 
 Status PolicyLibrary::QueryLinear(std::span<const double> state, PolicyAnswer* answer) const {
+  return Search(state, /*linear=*/true, answer);
+}
+
+Status PolicyLibrary::Search(std::span<const double> state, bool linear,
+                             PolicyAnswer* answer) const {
   TRAJLIB_RETURN_IF_ERROR(CheckState(state));
   const std::shared_ptr<const Snapshot> snap = snapshot_.load(std::memory_order_acquire);
   if (snap->pairs() == 0) return Status::FailedPrecondition("library '" + name_ + "' is empty");
   std::array<double, kMaxDim> scaled;
   metric_.Scale(state.data(), scaled.data());
   Nearest best;
-  snap->base->SearchLinear(scaled.data(), &best);
-  snap->delta->SearchLinear(scaled.data(), &best);
+  for (const SegmentBlock* block : {snap->base.get(), snap->delta.get()}) {
+    if (linear) {
+      block->SearchLinear(scaled.data(), &best);
+    } else {
+      block->Search(scaled.data(), &best);
+    }
+  }
+  if (best.block == nullptr) return Status::Internal("kd-tree search found no segment");
   Answer(best, answer);
   return Status::Ok();
 }
@@ -150,21 +151,13 @@ Status PolicyLibrary::Append(const std::vector<records::Trajectory>& trajectorie
     SegmentColumns all;
     old->base->AppendTo(&all);
     old->delta->AppendTo(&all);
-    all.points.insert(all.points.end(), added.points.begin(), added.points.end());
-    all.actions.insert(all.actions.end(), added.actions.begin(), added.actions.end());
-    all.ids.insert(all.ids.end(), added.ids.begin(), added.ids.end());
-    all.discounts.insert(all.discounts.end(), added.discounts.begin(), added.discounts.end());
-    all.penalties.insert(all.penalties.end(), added.penalties.begin(), added.penalties.end());
+    all.Append(added);
     snap->base = SegmentBlock::Build(&metric_, action_dim_, std::move(all));
     snap->delta = SegmentBlock::Build(&metric_, action_dim_, {});
   } else {
     SegmentColumns delta;
     old->delta->AppendTo(&delta);
-    delta.points.insert(delta.points.end(), added.points.begin(), added.points.end());
-    delta.actions.insert(delta.actions.end(), added.actions.begin(), added.actions.end());
-    delta.ids.insert(delta.ids.end(), added.ids.begin(), added.ids.end());
-    delta.discounts.insert(delta.discounts.end(), added.discounts.begin(), added.discounts.end());
-    delta.penalties.insert(delta.penalties.end(), added.penalties.begin(), added.penalties.end());
+    delta.Append(added);
     snap->base = old->base;
     snap->delta = SegmentBlock::Build(&metric_, action_dim_, std::move(delta));
   }

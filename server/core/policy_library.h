@@ -99,6 +99,7 @@ class PolicyLibrary {
   };
   PolicyLibrary() = default;
   Status CheckState(std::span<const double> state) const;
+  Status Search(std::span<const double> state, bool linear, PolicyAnswer* answer) const;
   void Answer(const Nearest& best, PolicyAnswer* answer) const;
   Status AddColumns(const records::Trajectory& t, SegmentColumns* columns) const;
   /// Publishes `next` and retires the snapshot it replaces. Requires writer_.

@@ -19,6 +19,14 @@ struct SegmentColumns {
   std::vector<double> discounts;
   std::vector<double> penalties;
   size_t size() const { return ids.size(); }
+  /// Appends every column of `other`.
+  void Append(const SegmentColumns& other) {
+    points.insert(points.end(), other.points.begin(), other.points.end());
+    actions.insert(actions.end(), other.actions.begin(), other.actions.end());
+    ids.insert(ids.end(), other.ids.begin(), other.ids.end());
+    discounts.insert(discounts.end(), other.discounts.begin(), other.discounts.end());
+    penalties.insert(penalties.end(), other.penalties.begin(), other.penalties.end());
+  }
 };
 
 /// The best segment found so far by a search.

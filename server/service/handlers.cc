@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "idl/dds/entity.h"
+#include "idl/dds/payload.h"
 #include "idl/dds/rpc_server.h"
 #include "server/core/metric.h"
 #include "server/core/segment_id.h"
@@ -18,29 +19,12 @@ namespace trajlib::service {
 namespace {
 
 using dds::AssignSequence;
+using dds::ParsePayload;
+using dds::SetPayload;
 using dds::SetReplyStatus;
 using dds::ViewString;
 
 constexpr const char* kServerVersion = "trajlib 0.1.0";
-
-template <typename Seq>
-bool ParsePayload(const Seq& seq, google::protobuf::MessageLite* msg) {
-  return msg->ParseFromArray(seq._buffer, static_cast<int>(seq._length));
-}
-
-template <typename Seq>
-Status SetPayload(const google::protobuf::MessageLite& msg, Seq* seq) {
-  std::string bytes;
-  if (!msg.SerializeToString(&bytes)) return Status::Internal("serialising the reply failed");
-  constexpr size_t kMaxPayload = 67108864;  // the bound of payload in trajlib.idl
-  if (bytes.size() > kMaxPayload) {
-    return Status::ResourceExhausted("the reply would be " + std::to_string(bytes.size()) +
-                                     " bytes; the wire carries at most 64 MiB");
-  }
-  AssignSequence(*seq, reinterpret_cast<const uint8_t*>(bytes.data()),
-                 static_cast<uint32_t>(bytes.size()));
-  return Status::Ok();
-}
 
 records::Robot RobotFromWire(int32_t robot) {
   switch (robot) {
