@@ -1,1 +1,2 @@
-# drivers/: robot worlds (maze/, dog/). Added by the marble maze and LittleDog issues.
+# drivers/: robot worlds. maze/ now; dog/ with the LittleDog issue.
+add_subdirectory(maze)

@@ -1,0 +1,63 @@
+// The A* trajectory planner of thesis 3.3.1: inflated heuristic from the configuration-space
+// distance, hole-distance costs, state-space pruning bins and the action multiplier.
+#pragma once
+
+#include <vector>
+
+#include "drivers/maze/cspace_grid.h"
+#include "drivers/maze/simulator.h"
+#include "server/maze/planner.h"
+
+namespace trajlib::maze {
+
+struct AStarParams {
+  /// Forces per axis: -max, -max + resolution, ..., max (3.3.1: +-0.007 N at 0.0035 N, 25
+  /// actions in all).
+  double max_force = 0.007;
+  double force_resolution = 0.0035;
+  /// Cost of one control period ("constant cost per time step").
+  double step_cost = 1.0;
+  /// Added per period: hole_cost / d^2, d the distance (m) from the marble's centre to the
+  /// nearest hole's rim, at least 1 mm. 1e-4 makes 1 cm from a hole cost one extra period.
+  double hole_cost = 1e-4;
+  /// The heuristic (periods to the goal: distance through free space / distance per period)
+  /// is multiplied by this; > 1 is the inflated heuristic of 3.3.1. The thesis gives no value;
+  /// on brio-8-holes 5 plans in 0.02 s with the multiplier (50 expansions), where 2 runs out
+  /// of an 8 s budget because deep nodes' multipliers make each expansion long.
+  double heuristic_weight = 5.0;
+  /// Distance the marble covers towards the goal in one period, for the heuristic (m); 0:
+  /// from the simulator, the distance covered at 0.25 m/s under full force.
+  double distance_per_period = 0.0;
+  /// Pruning bins (fig 3.2): 3 mm in position, 12.5 mm/s in velocity.
+  double position_bin = 0.003;
+  double velocity_bin = 0.0125;
+  /// The action multiplier: a node expanded with multiplier k applies each action k times;
+  /// its children get k + 1; when none of a node's children leads on, it is expanded again
+  /// with k / 2.
+  bool action_multiplier = true;
+};
+
+/// A* over the noiseless simulator. Thread-safe: Plan keeps its search state on its stack.
+class AStarPlanner final : public MazePlanner {
+ public:
+  /// `model` and `grid` must outlive the planner.
+  AStarPlanner(const MazeSimulator* model, const CSpaceGrid* grid, const AStarParams& params);
+
+  PlanResult Plan(const MazeState& from, const PlannerLimits& limits) const override;
+  std::string name() const override { return "astar"; }
+  const AStarParams& params() const { return params_; }
+
+  /// The heuristic: estimated periods to the goal from `p`, already weighted.
+  double Heuristic(const Eigen::Vector2d& p) const;
+  /// The cost of one period ending at `p`.
+  double StepCost(const Eigen::Vector2d& p) const;
+
+ private:
+  const MazeSimulator* model_;
+  const CSpaceGrid* grid_;
+  AStarParams params_;
+  std::vector<Eigen::Vector2d> actions_;
+  double distance_per_period_;
+};
+
+}  // namespace trajlib::maze

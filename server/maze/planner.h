@@ -1,0 +1,58 @@
+// Trajectory planners for the marble maze: the interface every planner meets, OMPL-style.
+#pragma once
+
+#include <Eigen/Core>
+#include <chrono>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "drivers/maze/simulator.h"
+
+namespace trajlib::maze {
+
+/// How a planning request ended (named after ompl::base::PlannerStatus).
+enum class PlannerStatus {
+  kExactSolution,  ///< a trajectory that reaches the goal in the model
+  kTimeout,        ///< the time or expansion budget ran out first
+  kInfeasible,     ///< the search space was exhausted: no plan from this state
+  kInvalidStart,   ///< the start is not a state the marble can be in (NaN, in a wall or hole)
+};
+
+const char* PlannerStatusName(PlannerStatus status);
+
+/// One control period of a plan: the state and the force applied in it.
+struct PlannedStep {
+  MazeState state;
+  Eigen::Vector2d action = Eigen::Vector2d::Zero();
+};
+
+struct PlanResult {
+  PlannerStatus status = PlannerStatus::kInfeasible;
+  std::string message;             ///< why, for statuses other than kExactSolution
+  std::vector<PlannedStep> steps;  ///< from the start; the state after the last step is the goal
+  MazeState final_state;
+  uint64_t expansions = 0;  ///< search nodes expanded
+  double seconds = 0;
+};
+
+/// Budget of one request.
+struct PlannerLimits {
+  std::chrono::duration<double> time = std::chrono::seconds(5);
+  uint64_t max_expansions = 500000;
+};
+
+/// Plans a trajectory from a state to the layout's goal on a model (the noiseless simulator).
+/// Plan may be called from several threads at once on one planner.
+class MazePlanner {
+ public:
+  MazePlanner() = default;
+  MazePlanner(const MazePlanner&) = delete;
+  MazePlanner& operator=(const MazePlanner&) = delete;
+  virtual ~MazePlanner() = default;
+
+  virtual PlanResult Plan(const MazeState& from, const PlannerLimits& limits) const = 0;
+  virtual std::string name() const = 0;
+};
+
+}  // namespace trajlib::maze

@@ -1,0 +1,155 @@
+// Tests of the A* planner: plans reach the goal in the noiseless simulator, the action
+// multiplier, and every documented status.
+#include "server/maze/astar_planner.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "drivers/maze/layout.h"
+#include "tests/support/dds_env.h"
+
+namespace trajlib::maze {
+namespace {
+
+// A 0.2 x 0.12 m board: start bottom left, goal top right, a wall in between that forces a
+// detour, and a hole beside the direct line.
+Layout SmallMaze() {
+  Layout l;
+  l.name = "small";
+  l.width = 0.2;
+  l.height = 0.12;
+  l.ball_radius = 0.00635;
+  l.wall_radius = 0.0025;
+  l.walls.push_back({Eigen::Vector2d(0.1, 0.0), Eigen::Vector2d(0.1, 0.08)});
+  l.holes.push_back({Eigen::Vector2d(0.05, 0.07), 0.0075});
+  l.start = Eigen::Vector2d(0.03, 0.02);
+  l.goal_center = Eigen::Vector2d(0.17, 0.02);
+  l.goal_radius = 0.008;
+  return l;
+}
+
+MazeState AtRest(const Eigen::Vector2d& p) {
+  MazeState s;
+  s.position = p;
+  return s;
+}
+
+// Replays a plan's actions from its start in the simulator; true if the last step reaches
+// the goal and no earlier step ends the trial.
+bool ReachesGoal(const MazeSimulator& sim, const PlanResult& plan) {
+  if (plan.steps.empty()) return false;
+  MazeState s = plan.steps.front().state;
+  for (size_t i = 0; i < plan.steps.size(); ++i) {
+    const StepResult r = sim.Step(s, plan.steps[i].action);
+    if (r.event == MazeEvent::kGoal) return i + 1 == plan.steps.size();
+    if (r.event == MazeEvent::kHole) return false;
+    s = r.state;
+  }
+  return false;
+}
+
+TEST(AStarPlannerTest, PlansReachTheGoalWithAndWithoutTheMultiplier) {
+  const Layout layout = SmallMaze();
+  const MazeSimulator sim(layout, SimParams{});
+  const CSpaceGrid grid(layout);
+  for (bool multiplier : {true, false}) {
+    AStarParams params;
+    params.action_multiplier = multiplier;
+    const AStarPlanner planner(&sim, &grid, params);
+    const PlanResult plan = planner.Plan(AtRest(layout.start), {});
+    ASSERT_EQ(plan.status, PlannerStatus::kExactSolution) << plan.message;
+    EXPECT_TRUE(ReachesGoal(sim, plan)) << "multiplier " << multiplier;
+    EXPECT_GT(plan.expansions, 0u);
+    // The plan goes round the wall's free end (y > 0.08).
+    double max_y = 0;
+    for (const PlannedStep& s : plan.steps) max_y = std::max(max_y, s.state.position.y());
+    EXPECT_GT(max_y, 0.08);
+  }
+}
+
+TEST(AStarPlannerTest, ActionsAreTheTwentyFiveOfTheThesis) {
+  const Layout layout = SmallMaze();
+  const MazeSimulator sim(layout, SimParams{});
+  const CSpaceGrid grid(layout);
+  const AStarPlanner planner(&sim, &grid, AStarParams{});
+  const PlanResult plan = planner.Plan(AtRest(layout.start), {});
+  ASSERT_EQ(plan.status, PlannerStatus::kExactSolution);
+  for (const PlannedStep& s : plan.steps) {
+    for (double f : {s.action.x(), s.action.y()}) {
+      EXPECT_LE(std::abs(f), 0.007 + 1e-12);
+      EXPECT_NEAR(std::remainder(f, 0.0035), 0.0, 1e-12);
+    }
+  }
+}
+
+TEST(AStarPlannerTest, CostsGrowNearHoles) {
+  const Layout layout = SmallMaze();
+  const MazeSimulator sim(layout, SimParams{});
+  const CSpaceGrid grid(layout);
+  const AStarPlanner planner(&sim, &grid, AStarParams{});
+  const double near = planner.StepCost(Eigen::Vector2d(0.05, 0.0875));  // 1 cm from the rim
+  const double far = planner.StepCost(Eigen::Vector2d(0.18, 0.1));
+  EXPECT_NEAR(near, 2.0, 1e-9);
+  EXPECT_LT(far, 1.1);
+  EXPECT_GT(planner.Heuristic(layout.start), planner.Heuristic(Eigen::Vector2d(0.15, 0.1)));
+}
+
+TEST(AStarPlannerTest, ImpossibleStartsAreRejected) {
+  const Layout layout = SmallMaze();
+  const MazeSimulator sim(layout, SimParams{});
+  const CSpaceGrid grid(layout);
+  const AStarPlanner planner(&sim, &grid, AStarParams{});
+  EXPECT_EQ(planner.Plan(AtRest(Eigen::Vector2d(NAN, 0.02)), {}).status,
+            PlannerStatus::kInvalidStart);
+  EXPECT_EQ(planner.Plan(AtRest(Eigen::Vector2d(0.1, 0.04)), {}).status,
+            PlannerStatus::kInvalidStart);  // in the wall
+  EXPECT_EQ(planner.Plan(AtRest(Eigen::Vector2d(0.05, 0.07)), {}).status,
+            PlannerStatus::kInvalidStart);  // in the hole
+  EXPECT_EQ(planner.Plan(AtRest(Eigen::Vector2d(0.3, 0.02)), {}).status,
+            PlannerStatus::kInvalidStart);  // off the board
+  MazeState fast = AtRest(layout.start);
+  fast.velocity.x() = INFINITY;
+  const PlanResult r = planner.Plan(fast, {});
+  EXPECT_EQ(r.status, PlannerStatus::kInvalidStart);
+  EXPECT_FALSE(r.message.empty());
+}
+
+TEST(AStarPlannerTest, WalledOffGoalIsInfeasibleAndBudgetsTimeOut) {
+  Layout layout = SmallMaze();
+  layout.walls.push_back({Eigen::Vector2d(0.1, 0.08), Eigen::Vector2d(0.1, 0.12)});
+  const MazeSimulator sim(layout, SimParams{});
+  const CSpaceGrid grid(layout);
+  const AStarPlanner planner(&sim, &grid, AStarParams{});
+  EXPECT_EQ(planner.Plan(AtRest(layout.start), {}).status, PlannerStatus::kInfeasible);
+
+  const Layout open = SmallMaze();
+  const MazeSimulator sim2(open, SimParams{});
+  const CSpaceGrid grid2(open);
+  const AStarPlanner planner2(&sim2, &grid2, AStarParams{});
+  PlannerLimits tiny;
+  tiny.max_expansions = 3;
+  EXPECT_EQ(planner2.Plan(AtRest(open.start), tiny).status, PlannerStatus::kTimeout);
+}
+
+TEST(AStarPlannerTest, PlansOnTheBrioBoards) {
+  // brio-40-holes does not load as measured (see LayoutTest.BrioBoardsAsMeasured).
+  for (const char* file : {"brio-8-holes.json"}) {
+    auto layout = LoadLayout(trajlib::testing::SourceDir() + "/drivers/maze/data/" + file);
+    ASSERT_TRUE(layout.ok()) << layout.status().ToString();
+    const MazeSimulator sim(*layout, SimParams{});
+    const CSpaceGrid grid(*layout);
+    const AStarPlanner planner(&sim, &grid, AStarParams{});
+    PlannerLimits limits;
+    limits.time = std::chrono::seconds(20);
+    const PlanResult plan = planner.Plan(AtRest(layout->start), limits);
+    ASSERT_EQ(plan.status, PlannerStatus::kExactSolution) << file << ": " << plan.message;
+    EXPECT_TRUE(ReachesGoal(sim, plan)) << file;
+    std::printf("%s: %zu steps (%.1f s of marble time), %llu expansions, %.2f s\n", file,
+                plan.steps.size(), plan.steps.size() / 30.0,
+                static_cast<unsigned long long>(plan.expansions), plan.seconds);
+  }
+}
+
+}  // namespace
+}  // namespace trajlib::maze
