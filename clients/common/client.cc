@@ -57,6 +57,7 @@ struct Client::Impl {
   std::unique_ptr<RpcClient<dds::LibraryService>> library;
   std::unique_ptr<RpcClient<dds::TrajectoriesService>> trajectories;
   std::unique_ptr<RpcClient<dds::FeedbackService>> feedback;
+  std::unique_ptr<RpcClient<dds::GrowService>> grow;
 
   template <typename S>
   StatusOr<RpcClient<S>*> Endpoint(std::unique_ptr<RpcClient<S>>* slot) {
@@ -148,6 +149,11 @@ StatusOr<uint64_t> Client::CreateLibrary(const records::Library& library) {
   AssignSequence(req->weights, library.metric().weights().data(),
                  static_cast<uint32_t>(library.metric().weights_size()));
   req->group_size = library.metric().group_size();
+  if (!library.environment().empty()) {
+    records::Library extra;
+    extra.set_environment(library.environment());
+    TRAJLIB_RETURN_IF_ERROR(SetPayload(extra, &req->payload));
+  }
   TRAJLIB_RETURN_IF_ERROR(impl_->LibraryCall(&req, &rep));
   return rep->version;
 }
@@ -214,6 +220,30 @@ StatusOr<uint32_t> Client::Feedback(std::string_view library, std::span<const ui
   req->discount_step = discount_step;
   TRAJLIB_RETURN_IF_ERROR(impl_->Call(&impl_->feedback, req.get(), rep.get()));
   return rep->updated;
+}
+
+StatusOr<GrowResult> Client::Grow(std::string_view library, GrowMode mode,
+                                  std::span<const double> states, uint32_t extra, uint64_t seed,
+                                  double time_limit_s) {
+  TRAJLIB_RETURN_IF_ERROR(CheckName(library));
+  if (states.size() > 4096) return Status::InvalidArgument("at most 1024 states (4096 numbers)");
+  Sample<trajlib_GrowRequest> req(&trajlib_GrowRequest_desc);
+  Sample<trajlib_GrowReply> rep(&trajlib_GrowReply_desc);
+  dds::CopyString(req->library, library);
+  req->mode = static_cast<int32_t>(mode);
+  AssignSequence(req->states, states.data(), static_cast<uint32_t>(states.size()));
+  req->extra = extra;
+  req->seed = seed;
+  req->time_limit_s = time_limit_s;
+  TRAJLIB_RETURN_IF_ERROR(impl_->Call(&impl_->grow, req.get(), rep.get()));
+  GrowResult r;
+  r.version = rep->version;
+  r.added = rep->added;
+  r.tried = rep->tried;
+  r.planner_status = std::string(dds::ViewString(rep->planner_status));
+  r.pairs = rep->pairs;
+  r.planning_s = rep->planning_s;
+  return r;
 }
 
 StatusOr<PolicyResult> Client::Query(std::string_view library, std::span<const double> state) {

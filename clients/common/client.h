@@ -23,6 +23,9 @@ struct ClientOptions {
   std::chrono::nanoseconds call_timeout = std::chrono::seconds(10);
   /// The first attempt of a call waits this long before the request is sent again.
   std::chrono::nanoseconds first_attempt = std::chrono::milliseconds(500);
+  /// Deadline of a growth request (planning can take a while); it is sent again only after
+  /// half of it.
+  std::chrono::nanoseconds grow_timeout = std::chrono::seconds(300);
   /// Policy queries poll this long for their reply before blocking (dds::CallOptions::spin):
   /// lower latency for a robot whose control loop owns a core; leave 0 when many clients share
   /// few cores.
@@ -50,6 +53,21 @@ struct AddResult {
 
 enum class Outcome : int32_t { kSuccess = 0, kFailure = 1, kStall = 2 };
 
+/// How the server grows a library (trajlib.idl GrowRequest).
+enum class GrowMode : int32_t {
+  kInitial = 1,  ///< from the layout's start, then `extra` more from states near that path
+  kFrom = 2,     ///< from the given states in order, until one admits a plan (backing up)
+};
+
+struct GrowResult {
+  uint64_t version = 0;
+  uint32_t added = 0;  ///< trajectories added
+  uint32_t tried = 0;  ///< plans attempted
+  std::string planner_status;
+  uint64_t pairs = 0;  ///< of the library afterwards
+  double planning_s = 0;
+};
+
 /// A connection to the trajlib server on one DDS domain.
 ///
 /// Every call returns the server's verdict as a Status: its code is the reply's status code
@@ -69,7 +87,8 @@ class Client {
   StatusOr<ServerStatus> GetStatus();
   StatusOr<std::vector<records::LibrarySummary>> ListLibraries();
   StatusOr<records::LibrarySummary> GetLibrary(std::string_view name);
-  /// Creates an empty library; metric weights empty means the robot's default. Returns the
+  /// Creates an empty library; metric weights empty means the robot's default; `environment`
+  /// (a maze layout's JSON) is stored with it so that the server can plan for it. Returns the
   /// version.
   StatusOr<uint64_t> CreateLibrary(const records::Library& library);
   Status DeleteLibrary(std::string_view name);
@@ -82,6 +101,11 @@ class Client {
   /// Returns the number of segments discounted.
   StatusOr<uint32_t> Feedback(std::string_view library, std::span<const uint64_t> segments,
                               Outcome outcome, double discount_step = 0);
+  /// Asks the server to plan trajectories and add them (thesis 3.3.1). `states` holds maze
+  /// states, 4 numbers each (kFrom); `extra` and `seed` are for kInitial; time_limit_s per plan
+  /// (0: the server's default). kFailedPrecondition when the library has no environment.
+  StatusOr<GrowResult> Grow(std::string_view library, GrowMode mode, std::span<const double> states,
+                            uint32_t extra = 0, uint64_t seed = 0, double time_limit_s = 0);
   /// The policy's action for `state`.
   StatusOr<PolicyResult> Query(std::string_view library, std::span<const double> state);
 

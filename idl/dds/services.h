@@ -30,6 +30,8 @@ TRAJLIB_SERVICE(LibraryService, LibraryRequest, LibraryReply, "library",
 /// Adding trajectories to a library.
 TRAJLIB_SERVICE(TrajectoriesService, AddTrajectoriesRequest, AddTrajectoriesReply, "trajectories",
                 true)
+/// Library growth: planning new trajectories on the server.
+TRAJLIB_SERVICE(GrowService, GrowRequest, GrowReply, "grow", true)
 /// Trial feedback: discounts of the segments a trial used.
 TRAJLIB_SERVICE(FeedbackService, FeedbackRequest, FeedbackReply, "feedback", true)
 

@@ -1,9 +1,11 @@
 # trajlib_maze_planning: marble maze planners (A* of thesis 3.3.1; OMPL's control planners to
-# come). May depend on: trajlib_maze_driver. No DDS, no SQLite.
+# come) and library growth. May depend on: trajlib_maze_driver, trajlib_records. No DDS, no SQLite.
 add_library(trajlib_maze_planning STATIC
   astar_planner.cc
   astar_planner.h
+  library_growth.cc
+  library_growth.h
   planner.h
 )
-target_link_libraries(trajlib_maze_planning PUBLIC trajlib_maze_driver)
+target_link_libraries(trajlib_maze_planning PUBLIC trajlib_maze_driver trajlib_records)
 trajlib_warnings(trajlib_maze_planning)

@@ -1,5 +1,5 @@
 # trajlib_service: DDS handlers (wire <-> core <-> storage) and the trajlib-server executable.
-# May depend on: trajlib_dds, trajlib_storage, trajlib_core, spdlog.
+# May depend on: trajlib_dds, trajlib_storage, trajlib_core, trajlib_maze_planning, spdlog.
 add_library(trajlib_service STATIC
   handlers.cc
   handlers.h
@@ -9,7 +9,7 @@ add_library(trajlib_service STATIC
   server.h
 )
 target_link_libraries(trajlib_service
-  PUBLIC trajlib_dds trajlib_storage trajlib_core
+  PUBLIC trajlib_dds trajlib_storage trajlib_core trajlib_maze_planning
   PRIVATE spdlog::spdlog)
 trajlib_warnings(trajlib_service)
 

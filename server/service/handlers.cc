@@ -14,6 +14,7 @@
 #include "idl/dds/rpc_server.h"
 #include "server/core/metric.h"
 #include "server/core/segment_id.h"
+#include "server/maze/library_growth.h"
 
 namespace trajlib::service {
 namespace {
@@ -198,6 +199,17 @@ Status Handlers::Create(const trajlib_LibraryRequest& req, trajlib_LibraryReply*
     lib.mutable_metric()->set_group_size(req.group_size);
   }
   TRAJLIB_RETURN_IF_ERROR(core::Metric::Make(lib.metric(), lib.state_dim()).status());
+  if (req.payload._length > 0) {
+    records::Library extra;
+    if (!ParsePayload(req.payload, &extra)) {
+      return Status::InvalidArgument("the payload is not a records.Library");
+    }
+    lib.set_environment(extra.environment());
+  }
+  if (robot == records::ROBOT_MAZE && !lib.environment().empty()) {
+    // Reject a layout the server could not plan for now, not at the first growth request.
+    TRAJLIB_RETURN_IF_ERROR(maze::MazeGrower::Create(lib.environment()).status());
+  }
   lib.set_created_unix_ms(NowUnixMs());
   std::lock_guard<std::mutex> lock(mutations_);
   TRAJLIB_ASSIGN_OR_RETURN(records::Library stored, store_->CreateLibrary(lib));
@@ -320,20 +332,103 @@ Status Handlers::AddTrajectories(const trajlib_AddTrajectoriesRequest& req,
   for (records::Trajectory& t : trajectories) {
     if (t.origin() == records::ORIGIN_UNSPECIFIED) t.set_origin(records::ORIGIN_DEMONSTRATION);
   }
+  TRAJLIB_ASSIGN_OR_RETURN(uint64_t version, Append(lib.get(), &trajectories));
+  std::vector<uint64_t> ids;
+  ids.reserve(trajectories.size());
+  for (const records::Trajectory& t : trajectories) ids.push_back(t.id());
+  AssignSequence(rep->ids, ids.data(), static_cast<uint32_t>(ids.size()));
+  rep->version = version;
+  return Status::Ok();
+}
+
+StatusOr<uint64_t> Handlers::Append(core::PolicyLibrary* lib,
+                                    std::vector<records::Trajectory>* trajectories) {
   std::lock_guard<std::mutex> lock(mutations_);
-  TRAJLIB_ASSIGN_OR_RETURN(uint64_t version, store_->AddTrajectories(lib->name(), &trajectories));
-  const Status appended = lib->Append(trajectories, version);
+  TRAJLIB_ASSIGN_OR_RETURN(uint64_t version, store_->AddTrajectories(lib->name(), trajectories));
+  const Status appended = lib->Append(*trajectories, version);
   if (!appended.ok()) {
     // The store has them; rebuild memory from the store rather than serve a stale library.
     spdlog::error("appending to '{}' in memory failed ({}); reloading it", lib->name(),
                   appended.ToString());
     TRAJLIB_RETURN_IF_ERROR(Reload(lib->name()));
   }
-  std::vector<uint64_t> ids;
-  ids.reserve(trajectories.size());
-  for (const records::Trajectory& t : trajectories) ids.push_back(t.id());
-  AssignSequence(rep->ids, ids.data(), static_cast<uint32_t>(ids.size()));
-  rep->version = version;
+  return version;
+}
+
+// ---- library growth ---------------------------------------------------------------------------
+
+StatusOr<std::shared_ptr<const maze::MazeGrower>> Handlers::Grower(const core::PolicyLibrary& lib) {
+  const records::Library info = lib.info();
+  if (info.robot() != records::ROBOT_MAZE) {
+    return Status::FailedPrecondition("library '" + lib.name() +
+                                      "' is not a maze library: growth plans maze trajectories");
+  }
+  if (info.environment().empty()) {
+    return Status::FailedPrecondition("library '" + lib.name() +
+                                      "' has no maze layout to plan in (create it with one)");
+  }
+  std::lock_guard<std::mutex> lock(growers_mutex_);
+  auto it = growers_.find(info.environment());
+  if (it != growers_.end()) return it->second;
+  TRAJLIB_ASSIGN_OR_RETURN(auto grower, maze::MazeGrower::Create(info.environment()));
+  std::shared_ptr<const maze::MazeGrower> shared(std::move(grower));
+  growers_.emplace(info.environment(), shared);
+  return shared;
+}
+
+void Handlers::HandleGrow(const trajlib_GrowRequest& req, trajlib_GrowReply* rep) {
+  rep->version = 0;
+  rep->added = 0;
+  rep->tried = 0;
+  rep->pairs = 0;
+  rep->planning_s = 0;
+  rep->planner_status[0] = '\0';
+  const Status st = Grow(req, rep);
+  if (!st.ok()) spdlog::warn("grow '{}': {}", ViewString(req.library), st.ToString());
+  SetReplyStatus(rep, st);
+}
+
+Status Handlers::Grow(const trajlib_GrowRequest& req, trajlib_GrowReply* rep) {
+  TRAJLIB_ASSIGN_OR_RETURN(auto lib, Loaded(ViewString(req.library)));
+  if (!std::isfinite(req.time_limit_s) || req.time_limit_s < 0 || req.time_limit_s > 3600) {
+    return Status::InvalidArgument("time_limit_s must be in 0..3600");
+  }
+  if (req.extra > 1000) return Status::InvalidArgument("extra is at most 1000");
+  for (uint32_t i = 0; i < req.states._length; ++i) {
+    if (!std::isfinite(req.states._buffer[i])) {
+      return Status::InvalidArgument("states[" + std::to_string(i) + "] is not finite");
+    }
+  }
+  TRAJLIB_ASSIGN_OR_RETURN(auto grower, Grower(*lib));
+  maze::PlannerLimits limits;
+  limits.time = std::chrono::duration<double>(req.time_limit_s > 0 ? req.time_limit_s
+                                                                   : options_.default_plan_time_s);
+  StatusOr<maze::GrowthReport> report = Status::InvalidArgument("unknown growth mode");
+  switch (req.mode) {
+    case trajlib_GrowInitial:
+      report = grower->Initial(req.extra, req.seed, limits);
+      break;
+    case trajlib_GrowFrom:
+      if (req.states._length == 0) return Status::InvalidArgument("no states to plan from");
+      report =
+          grower->From(std::span<const double>(req.states._buffer, req.states._length), limits);
+      break;
+    default:
+      return Status::InvalidArgument("mode " + std::to_string(req.mode) +
+                                     " is neither initial (1) nor from (2)");
+  }
+  if (!report.ok()) return report.status();
+  rep->tried = report->tried;
+  rep->planning_s = report->planning_s;
+  dds::CopyString(rep->planner_status, maze::PlannerStatusName(report->last_status));
+  rep->version = lib->version();
+  if (!report->trajectories.empty()) {
+    TRAJLIB_ASSIGN_OR_RETURN(rep->version, Append(lib.get(), &report->trajectories));
+  }
+  rep->added = static_cast<uint32_t>(report->trajectories.size());
+  rep->pairs = lib->pairs();
+  spdlog::info("grew '{}': {} trajectories from {} plans in {:.2f} s ({} pairs)", lib->name(),
+               rep->added, rep->tried, rep->planning_s, rep->pairs);
   return Status::Ok();
 }
 

@@ -4,13 +4,20 @@
 #include <atomic>
 #include <chrono>
 #include <cstdint>
+#include <map>
+#include <memory>
 #include <mutex>
 #include <string>
+#include <vector>
 
 #include "idl/dds/services.h"
 #include "idl/status.h"
 #include "server/service/library_registry.h"
 #include "storage/store.h"
+
+namespace trajlib::maze {
+class MazeGrower;
+}
 
 namespace trajlib::service {
 
@@ -19,6 +26,8 @@ struct HandlerOptions {
   /// The distance of a segment is multiplied by (1 + discount), so 0.5 makes a segment that led
   /// to one failure count as 1.5 times as far.
   double default_discount_step = 0.5;
+  /// Time limit of one plan in a growth request, when the request gives 0 (s).
+  double default_plan_time_s = 10.0;
 };
 
 /// Turns requests into store mutations, in-memory library updates and replies.
@@ -49,6 +58,9 @@ class Handlers {
   void HandleAddTrajectories(const trajlib_AddTrajectoriesRequest& req,
                              trajlib_AddTrajectoriesReply* rep);
   void HandleFeedback(const trajlib_FeedbackRequest& req, trajlib_FeedbackReply* rep);
+  /// Plans new trajectories (thesis 3.3.1) outside the mutation lock, so that other mutations
+  /// and queries go on while it plans; then adds them like HandleAddTrajectories.
+  void HandleGrow(const trajlib_GrowRequest& req, trajlib_GrowReply* rep);
 
   uint64_t policy_queries() const { return policy_queries_.load(std::memory_order_relaxed); }
 
@@ -62,6 +74,11 @@ class Handlers {
   Status AddTrajectories(const trajlib_AddTrajectoriesRequest& req,
                          trajlib_AddTrajectoriesReply* rep);
   Status Feedback(const trajlib_FeedbackRequest& req, trajlib_FeedbackReply* rep);
+  Status Grow(const trajlib_GrowRequest& req, trajlib_GrowReply* rep);
+  /// The planning context of a maze library, built from its environment once and kept.
+  StatusOr<std::shared_ptr<const maze::MazeGrower>> Grower(const core::PolicyLibrary& lib);
+  /// Stores trajectories and appends them to the library in memory; their ids are set.
+  StatusOr<uint64_t> Append(core::PolicyLibrary* lib, std::vector<records::Trajectory>* ts);
   /// The loaded library of that name; kNotFound (with the load error, if it failed to load).
   StatusOr<std::shared_ptr<core::PolicyLibrary>> Loaded(std::string_view name) const;
   /// (Re)loads one library from the store into memory.
@@ -71,6 +88,8 @@ class Handlers {
   LibraryRegistry* registry_;
   HandlerOptions options_;
   std::mutex mutations_;
+  std::mutex growers_mutex_;
+  std::map<std::string, std::shared_ptr<const maze::MazeGrower>> growers_;  // by environment
   std::atomic<uint64_t> policy_queries_{0};
   std::chrono::steady_clock::time_point started_ = std::chrono::steady_clock::now();
 };

@@ -20,6 +20,7 @@ struct Server::Impl {
   std::unique_ptr<dds::RpcServer<dds::LibraryService>> library;
   std::unique_ptr<dds::RpcServer<dds::TrajectoriesService>> trajectories;
   std::unique_ptr<dds::RpcServer<dds::FeedbackService>> feedback;
+  std::unique_ptr<dds::RpcServer<dds::GrowService>> grow;
   bool stopped = false;
 };
 
@@ -55,6 +56,10 @@ StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& options) {
                            dds::RpcServer<dds::FeedbackService>::Create(
                                p, dds::RpcServer<dds::FeedbackService>::Mode::kWorker,
                                [h](const auto& req, auto* rep) { h->HandleFeedback(req, rep); }));
+  TRAJLIB_ASSIGN_OR_RETURN(impl->grow,
+                           dds::RpcServer<dds::GrowService>::Create(
+                               p, dds::RpcServer<dds::GrowService>::Mode::kWorker,
+                               [h](const auto& req, auto* rep) { h->HandleGrow(req, rep); }));
   spdlog::info("serving {} on DDS domain {}: {} libraries loaded", impl->store->Describe(),
                options.domain, loaded);
   return std::unique_ptr<Server>(new Server(std::move(impl)));
@@ -68,6 +73,7 @@ void Server::Stop() {
   impl_->library.reset();
   impl_->trajectories.reset();
   impl_->feedback.reset();
+  impl_->grow.reset();
   impl_->status.reset();
   impl_->policy.reset();
   impl_->participant.Reset();

@@ -398,6 +398,54 @@ TEST_F(ServerTest, SigtermKeepsEveryAcknowledgedMutation) {
   EXPECT_EQ(info->pairs(), info->trajectories() * 200);
 }
 
+TEST_F(ServerTest, GrowthPlansOnTheServerAndServesThePlans) {
+  std::ifstream f(testing::SourceDir() + "/drivers/maze/data/brio-8-holes.json");
+  const std::string layout((std::istreambuf_iterator<char>(f)), {});
+  records::Library lib;
+  lib.set_name("grown");
+  lib.set_robot(records::ROBOT_MAZE);
+  lib.set_environment(layout);
+  lib.set_environment_id("brio-8-holes");
+  ASSERT_TRUE(client_->CreateLibrary(lib).ok());
+  auto grown = client_->Grow("grown", client::GrowMode::kInitial, {}, 2, 7);
+  ASSERT_TRUE(grown.ok()) << grown.status().ToString();
+  EXPECT_GE(grown->added, 1u);
+  EXPECT_GT(grown->pairs, 0u);
+  EXPECT_EQ(grown->planner_status.empty(), false);
+  // The first trajectory starts at the layout's start: a query there answers from it.
+  const std::vector<double> start = {0.1405, 0.222, 0, 0};
+  auto r = client_->Query("grown", start);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  EXPECT_EQ(r->segment >> 32, 1u);
+  EXPECT_NEAR(r->distance, 0.0, 1e-9);
+  // Backing up: a state in a hole is skipped, the next one planned from.
+  const std::vector<double> states = {0.0315, 0.1865, 0, 0, 0.1405, 0.222, 0, 0};
+  auto from = client_->Grow("grown", client::GrowMode::kFrom, states);
+  ASSERT_TRUE(from.ok()) << from.status().ToString();
+  EXPECT_EQ(from->added, 1u);
+  EXPECT_GT(from->pairs, grown->pairs);
+  // Errors: no layout, not a maze library, bad states, unknown mode.
+  records::Library bare;
+  bare.set_name("bare");
+  bare.set_robot(records::ROBOT_MAZE);
+  ASSERT_TRUE(client_->CreateLibrary(bare).ok());
+  EXPECT_EQ(client_->Grow("bare", client::GrowMode::kInitial, {}).status().code(),
+            StatusCode::kFailedPrecondition);
+  EXPECT_EQ(client_->Grow("grown", client::GrowMode::kFrom, std::vector<double>{NAN, 0, 0, 0})
+                .status()
+                .code(),
+            StatusCode::kInvalidArgument);
+  EXPECT_EQ(client_->Grow("grown", client::GrowMode::kFrom, {}).status().code(),
+            StatusCode::kInvalidArgument);
+  EXPECT_EQ(client_->Grow("grown", static_cast<client::GrowMode>(9), {}).status().code(),
+            StatusCode::kInvalidArgument);
+  records::Library bad = bare;
+  bad.set_name("bad-layout");
+  bad.set_environment("{\"name\": 1}");
+  EXPECT_EQ(client_->CreateLibrary(bad).status().code(), StatusCode::kInvalidArgument);
+  ExpectServing("grown");
+}
+
 // ---- the trajlib CLI against the same server --------------------------------------------------
 
 struct CliRun {

@@ -6,3 +6,4 @@ trajlib_test(maze_layout_tests
 # The simulator (thesis 1.2.1) and the A* planner (3.3.1).
 trajlib_test(maze_sim_tests SOURCES simulator_test.cc LIBS trajlib_maze_driver)
 trajlib_test(maze_planner_tests SOURCES astar_planner_test.cc LIBS trajlib_maze_planning)
+trajlib_test(maze_growth_tests SOURCES library_growth_test.cc LIBS trajlib_maze_planning)

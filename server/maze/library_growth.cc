@@ -1,0 +1,95 @@
+// Growing a maze trajectory library (thesis 3.3.1).
+#include "server/maze/library_growth.h"
+
+#include <random>
+
+namespace trajlib::maze {
+
+MazeGrower::MazeGrower(Layout layout, const AStarParams& params)
+    : layout_(std::move(layout)),
+      model_(layout_, SimParams{}),
+      grid_(layout_),
+      planner_(&model_, &grid_, params) {}
+
+StatusOr<std::unique_ptr<MazeGrower>> MazeGrower::Create(const std::string& layout_json,
+                                                         const AStarParams& params) {
+  TRAJLIB_ASSIGN_OR_RETURN(Layout layout, ParseLayout(layout_json, "the library's layout"));
+  return std::unique_ptr<MazeGrower>(new MazeGrower(std::move(layout), params));
+}
+
+records::Trajectory MazeGrower::ToTrajectory(const PlanResult& plan) const {
+  records::Trajectory t;
+  t.set_origin(records::ORIGIN_PLANNER);
+  t.set_state_dim(4);
+  t.set_action_dim(2);
+  t.set_note(planner_.name() + " on " + layout_.name);
+  for (const PlannedStep& s : plan.steps) {
+    for (double v :
+         {s.state.position.x(), s.state.position.y(), s.state.velocity.x(), s.state.velocity.y()}) {
+      t.add_states(v);
+    }
+    t.add_actions(s.action.x());
+    t.add_actions(s.action.y());
+  }
+  return t;
+}
+
+StatusOr<GrowthReport> MazeGrower::Initial(uint32_t extra, uint64_t seed,
+                                           const PlannerLimits& limits) const {
+  GrowthReport report;
+  MazeState start;
+  start.position = layout_.start;
+  const PlanResult first = planner_.Plan(start, limits);
+  ++report.tried;
+  report.planning_s += first.seconds;
+  report.last_status = first.status;
+  if (first.status != PlannerStatus::kExactSolution) {
+    return Status::FailedPrecondition(std::string("no plan from the start: ") +
+                                      PlannerStatusName(first.status) + ": " + first.message);
+  }
+  report.trajectories.push_back(ToTrajectory(first));
+  std::mt19937_64 rng(seed);
+  std::uniform_int_distribution<size_t> pick(0, first.steps.size() - 1);
+  std::uniform_real_distribution<double> dp(-0.01, 0.01), dv(-0.05, 0.05);
+  // A bounded number of draws: near-path states in walls or holes are drawn again.
+  for (uint32_t draws = 0; report.trajectories.size() < extra + 1u && draws < 20 * (extra + 1u);
+       ++draws) {
+    MazeState s = first.steps[pick(rng)].state;
+    s.position += Eigen::Vector2d(dp(rng), dp(rng));
+    s.velocity += Eigen::Vector2d(dv(rng), dv(rng));
+    if (!grid_.FreeAt(s.position)) continue;
+    const PlanResult plan = planner_.Plan(s, limits);
+    ++report.tried;
+    report.planning_s += plan.seconds;
+    report.last_status = plan.status;
+    if (plan.status == PlannerStatus::kExactSolution)
+      report.trajectories.push_back(ToTrajectory(plan));
+  }
+  return report;
+}
+
+StatusOr<GrowthReport> MazeGrower::From(std::span<const double> states,
+                                        const PlannerLimits& limits) const {
+  if (states.size() % 4 != 0) {
+    return Status::InvalidArgument("states hold " + std::to_string(states.size()) +
+                                   " numbers; maze states have 4 each");
+  }
+  GrowthReport report;
+  for (size_t i = 0; i + 4 <= states.size(); i += 4) {
+    MazeState s;
+    s.position = Eigen::Vector2d(states[i], states[i + 1]);
+    s.velocity = Eigen::Vector2d(states[i + 2], states[i + 3]);
+    const PlanResult plan = planner_.Plan(s, limits);
+    report.planning_s += plan.seconds;
+    report.last_status = plan.status;
+    if (plan.status == PlannerStatus::kInvalidStart) continue;
+    ++report.tried;
+    if (plan.status == PlannerStatus::kExactSolution) {
+      report.trajectories.push_back(ToTrajectory(plan));
+      break;
+    }
+  }
+  return report;
+}
+
+}  // namespace trajlib::maze

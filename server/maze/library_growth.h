@@ -1,0 +1,66 @@
+// Growing a maze trajectory library (thesis 3.3.1): which states to plan from, and turning the
+// plans into stored trajectories.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "drivers/maze/cspace_grid.h"
+#include "drivers/maze/layout.h"
+#include "drivers/maze/simulator.h"
+#include "idl/status.h"
+#include "records.pb.h"
+#include "server/maze/astar_planner.h"
+
+namespace trajlib::maze {
+
+/// What one growth request did.
+struct GrowthReport {
+  std::vector<records::Trajectory> trajectories;  ///< to add (ids unset)
+  uint32_t tried = 0;                             ///< plans attempted
+  PlannerStatus last_status = PlannerStatus::kInfeasible;
+  double planning_s = 0;
+};
+
+/// The planning side of one maze: its layout, the noiseless simulator as the model, the
+/// configuration-space grid and the A* planner. Immutable once built; Initial and From may run
+/// from several threads at once.
+class MazeGrower {
+ public:
+  MazeGrower(const MazeGrower&) = delete;
+  MazeGrower& operator=(const MazeGrower&) = delete;
+
+  /// Builds the grower for a layout given as JSON (records.Library.environment).
+  /// kInvalidArgument when the layout does not parse or validate.
+  static StatusOr<std::unique_ptr<MazeGrower>> Create(const std::string& layout_json,
+                                                      const AStarParams& params = {});
+
+  /// An initial trajectory from the layout's start (at rest), then `extra` more from random
+  /// states near that first path (within 1 cm and 0.05 m/s of one of its states, in free
+  /// space), seeded. kFailedPrecondition when no plan from the start is found.
+  StatusOr<GrowthReport> Initial(uint32_t extra, uint64_t seed, const PlannerLimits& limits) const;
+
+  /// Plans from `states` (x, y, dx, dy each) in order and returns the first plan found: a stall
+  /// sends the state it stalled in, a failed trial its last states, latest first, so planning
+  /// backs up to earlier states until one admits a plan. A state that is impossible (NaN, in a
+  /// wall or a hole) is skipped. The report holds no trajectory when none admits a plan.
+  StatusOr<GrowthReport> From(std::span<const double> states, const PlannerLimits& limits) const;
+
+  const Layout& layout() const { return layout_; }
+  const MazeSimulator& model() const { return model_; }
+  const CSpaceGrid& grid() const { return grid_; }
+
+ private:
+  MazeGrower(Layout layout, const AStarParams& params);
+  records::Trajectory ToTrajectory(const PlanResult& plan) const;
+
+  Layout layout_;
+  MazeSimulator model_;
+  CSpaceGrid grid_;
+  AStarPlanner planner_;
+};
+
+}  // namespace trajlib::maze

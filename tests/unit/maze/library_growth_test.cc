@@ -1,0 +1,78 @@
+// Tests of maze library growth: the initial trajectories, planning from a stall, backing up
+// after a failure, and turning plans into trajectory records.
+#include "server/maze/library_growth.h"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <sstream>
+
+#include "tests/support/dds_env.h"
+
+namespace trajlib::maze {
+namespace {
+
+std::string BrioEight() {
+  std::ifstream f(trajlib::testing::SourceDir() + "/drivers/maze/data/brio-8-holes.json");
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+TEST(MazeGrowerTest, InitialPlansFromTheStartAndNearItsPath) {
+  auto grower = MazeGrower::Create(BrioEight());
+  ASSERT_TRUE(grower.ok()) << grower.status().ToString();
+  PlannerLimits limits;
+  limits.time = std::chrono::seconds(10);
+  auto report = (*grower)->Initial(3, 42, limits);
+  ASSERT_TRUE(report.ok()) << report.status().ToString();
+  ASSERT_GE(report->trajectories.size(), 2u);
+  EXPECT_LE(report->trajectories.size(), 4u);
+  EXPECT_GE(report->tried, report->trajectories.size());
+  const records::Trajectory& first = report->trajectories[0];
+  EXPECT_EQ(first.origin(), records::ORIGIN_PLANNER);
+  EXPECT_EQ(first.state_dim(), 4u);
+  EXPECT_EQ(first.action_dim(), 2u);
+  EXPECT_EQ(first.states_size() / 4, first.actions_size() / 2);
+  // It starts at the layout's start, at rest.
+  EXPECT_DOUBLE_EQ(first.states(0), (*grower)->layout().start.x());
+  EXPECT_DOUBLE_EQ(first.states(1), (*grower)->layout().start.y());
+  EXPECT_EQ(first.states(2), 0.0);
+  // The same seed gives the same trajectories.
+  auto again = (*grower)->Initial(3, 42, limits);
+  ASSERT_TRUE(again.ok());
+  ASSERT_EQ(again->trajectories.size(), report->trajectories.size());
+  EXPECT_EQ(again->trajectories.back().states_size(), report->trajectories.back().states_size());
+}
+
+TEST(MazeGrowerTest, FromBacksUpPastImpossibleStates) {
+  auto grower = MazeGrower::Create(BrioEight());
+  ASSERT_TRUE(grower.ok());
+  const Layout& l = (*grower)->layout();
+  // Latest first: inside a hole (impossible), NaN (impossible), then a good state.
+  const std::vector<double> states = {
+      l.holes[0].center.x(), l.holes[0].center.y(), 0, 0, NAN, 0.1, 0, 0,
+      l.start.x(),           l.start.y(),           0, 0};
+  PlannerLimits limits;
+  limits.time = std::chrono::seconds(10);
+  auto report = (*grower)->From(states, limits);
+  ASSERT_TRUE(report.ok()) << report.status().ToString();
+  ASSERT_EQ(report->trajectories.size(), 1u);
+  EXPECT_EQ(report->tried, 1u);  // the impossible ones are skipped, not counted as plans
+  EXPECT_DOUBLE_EQ(report->trajectories[0].states(0), l.start.x());
+  EXPECT_EQ((*grower)->From(std::vector<double>{1, 2, 3}, limits).status().code(),
+            StatusCode::kInvalidArgument);
+  auto none = (*grower)->From(
+      std::vector<double>{l.holes[1].center.x(), l.holes[1].center.y(), 0, 0}, limits);
+  ASSERT_TRUE(none.ok());
+  EXPECT_TRUE(none->trajectories.empty());
+  EXPECT_EQ(none->last_status, PlannerStatus::kInvalidStart);
+}
+
+TEST(MazeGrowerTest, BadLayoutIsRejected) {
+  EXPECT_EQ(MazeGrower::Create("{").status().code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(MazeGrower::Create("{}").status().code(), StatusCode::kInvalidArgument);
+}
+
+}  // namespace
+}  // namespace trajlib::maze
