@@ -37,3 +37,7 @@ if(FLANN_FOUND)
 else()
   message(STATUS "FLANN not found (pkg-config flann): bench-kdtree is not built")
 endif()
+
+# A* with and without the action multiplier (thesis 3.3.1).
+trajlib_bench(bench-maze-planner SOURCES bench_maze_planner.cc LIBS trajlib_maze_planning)
+target_compile_definitions(bench-maze-planner PRIVATE TRAJLIB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

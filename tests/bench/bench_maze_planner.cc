@@ -1,0 +1,149 @@
+// bench-maze-planner: the A* planner of thesis 3.3.1 with and without the action multiplier, on
+// the same start states (node expansions, time, plan length).
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <cstdio>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "drivers/maze/cspace_grid.h"
+#include "drivers/maze/layout.h"
+#include "drivers/maze/simulator.h"
+#include "server/maze/astar_planner.h"
+#include "tests/bench/bench_support.h"
+
+namespace {
+
+using namespace trajlib::maze;
+
+struct Run {
+  bool solved = false;
+  uint64_t expansions = 0;
+  double seconds = 0;
+  size_t steps = 0;
+};
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string maze = std::string(TRAJLIB_SOURCE_DIR) + "/drivers/maze/data/brio-8-holes.json";
+  int queries = 20;
+  uint64_t seed = 20080331;
+  double time_limit = 20;
+  double weight = 5.0;
+  bool as_json = false;
+  CLI::App app{
+      "bench-maze-planner: A* (thesis 3.3.1) with and without the action multiplier on "
+      "the same start states: the layout's start and random free states at rest."};
+  app.add_option("--maze", maze, "layout file")->capture_default_str();
+  app.add_option("--queries", queries, "start states (the first is the layout's start)")
+      ->capture_default_str();
+  app.add_option("--seed", seed, "seed of the random start states")->capture_default_str();
+  app.add_option("--time-limit", time_limit, "seconds per plan")->capture_default_str();
+  app.add_option("--weight", weight, "heuristic weight")->capture_default_str();
+  app.add_flag("--json", as_json, "print one JSON document");
+  CLI11_PARSE(app, argc, argv);
+
+  auto layout = LoadLayout(maze);
+  if (!layout.ok()) {
+    std::fprintf(stderr, "bench-maze-planner: %s\n", layout.status().ToString().c_str());
+    return 1;
+  }
+  const MazeSimulator model(*layout, SimParams{});
+  const CSpaceGrid grid(*layout);
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> ux(0, layout->width), uy(0, layout->height);
+  std::vector<MazeState> starts;
+  MazeState s0;
+  s0.position = layout->start;
+  starts.push_back(s0);
+  while (static_cast<int>(starts.size()) < queries) {
+    MazeState s;
+    s.position = Eigen::Vector2d(ux(rng), uy(rng));
+    if (grid.FreeAt(s.position) && std::isfinite(grid.DistanceToGoal(s.position))) {
+      starts.push_back(s);
+    }
+  }
+  PlannerLimits limits;
+  limits.time = std::chrono::duration<double>(time_limit);
+  limits.max_expansions = 5000000;
+
+  std::vector<Run> with(starts.size()), without(starts.size());
+  for (int mode = 0; mode < 2; ++mode) {
+    AStarParams params;
+    params.heuristic_weight = weight;
+    params.action_multiplier = mode == 0;
+    const AStarPlanner planner(&model, &grid, params);
+    for (size_t i = 0; i < starts.size(); ++i) {
+      const PlanResult r = planner.Plan(starts[i], limits);
+      Run& run = mode == 0 ? with[i] : without[i];
+      run.solved = r.status == PlannerStatus::kExactSolution;
+      run.expansions = r.expansions;
+      run.seconds = r.seconds;
+      run.steps = r.steps.size();
+      if (!as_json) {
+        std::fprintf(stderr, "%s multiplier, start %zu: %s, %llu expansions, %.3f s, %zu steps\n",
+                     mode == 0 ? "with" : "without", i, PlannerStatusName(r.status),
+                     static_cast<unsigned long long>(r.expansions), r.seconds, r.steps.size());
+      }
+    }
+  }
+  // Ratios over the starts both variants solved.
+  std::vector<double> expansion_ratio, time_ratio, length_ratio;
+  uint64_t exp_with = 0, exp_without = 0;
+  int solved_with = 0, solved_without = 0, both = 0;
+  for (size_t i = 0; i < starts.size(); ++i) {
+    solved_with += with[i].solved;
+    solved_without += without[i].solved;
+    if (!with[i].solved || !without[i].solved) continue;
+    ++both;
+    exp_with += with[i].expansions;
+    exp_without += without[i].expansions;
+    expansion_ratio.push_back(static_cast<double>(without[i].expansions) /
+                              std::max<uint64_t>(1, with[i].expansions));
+    time_ratio.push_back(without[i].seconds / std::max(1e-9, with[i].seconds));
+    length_ratio.push_back(static_cast<double>(with[i].steps) /
+                           std::max<size_t>(1, without[i].steps));
+  }
+  const double total_ratio = exp_with > 0 ? static_cast<double>(exp_without) / exp_with : 0;
+  const trajlib::bench::MachineInfo machine = trajlib::bench::Machine();
+  if (as_json) {
+    nlohmann::json j = {{"maze", layout->name},
+                        {"queries", starts.size()},
+                        {"seed", seed},
+                        {"heuristic_weight", weight},
+                        {"solved_with_multiplier", solved_with},
+                        {"solved_without_multiplier", solved_without},
+                        {"solved_by_both", both},
+                        {"multiplier_expansion_ratio", total_ratio},
+                        {"median_expansion_ratio", Median(expansion_ratio)},
+                        {"median_time_ratio", Median(time_ratio)},
+                        {"median_plan_length_ratio", Median(length_ratio)},
+                        {"machine", machine.cpu},
+                        {"ompl", "not yet implemented (SST, RRT come with the OMPL planners)"}};
+    std::cout << j.dump(2) << "\n";
+  } else {
+    std::printf("bench-maze-planner: %s, %zu starts (seed %llu), heuristic weight %.1f\n",
+                layout->name.c_str(), starts.size(), static_cast<unsigned long long>(seed), weight);
+    std::printf("machine: %u cpus, %s, %s\n", machine.nproc, machine.cpu.c_str(),
+                machine.kernel.c_str());
+    std::printf("solved: %d with the multiplier, %d without, %d by both\n", solved_with,
+                solved_without, both);
+    std::printf("node expansions without / with the multiplier: %.1fx in total, %.1fx median\n",
+                total_ratio, Median(expansion_ratio));
+    std::printf(
+        "planning time without / with: %.1fx median; plan length with / without: %.2fx "
+        "median\n",
+        Median(time_ratio), Median(length_ratio));
+  }
+  return 0;
+}
