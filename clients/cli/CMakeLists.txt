@@ -1,10 +1,12 @@
 # trajlib_cli (library files) and the `trajlib` command line.
-# May depend on: trajlib_client, trajlib_records, CLI11, nlohmann_json.
+# May depend on: trajlib_client, trajlib_records, trajlib_maze_driver, Cairo, CLI11, nlohmann_json.
 add_library(trajlib_cli STATIC
   library_file.cc
   library_file.h
+  render.cc
+  render.h
 )
-target_link_libraries(trajlib_cli PUBLIC trajlib_records)
+target_link_libraries(trajlib_cli PUBLIC trajlib_records trajlib_maze_driver PRIVATE PkgConfig::CAIRO)
 trajlib_warnings(trajlib_cli)
 
 add_executable(trajlib trajlib_main.cc)

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "clients/cli/library_file.h"
+#include "clients/cli/render.h"
 #include "clients/common/client.h"
 #include "idl/dds/participant.h"
 
@@ -115,6 +116,14 @@ int main(int argc, char** argv) {
   query_cmd->add_option("--state", state_text, "comma-separated state, e.g. 0.1,0.2,0,0")
       ->required()
       ->allow_extra_args(false);
+  std::string maze_file;
+  auto* render_cmd = app.add_subcommand(
+      "render", "draw a maze library: the board, every trajectory and its actions (PNG or SVG)");
+  render_cmd->add_option("NAME", name, "library")->required();
+  render_cmd->add_option("-o,--output", out, "picture to write (.png or .svg)")->required();
+  render_cmd
+      ->add_option("--maze", maze_file, "layout file (default: the layout stored with the library)")
+      ->check(CLI::ExistingFile);
   CLI11_PARSE(app, argc, argv);
 
   if (!config.empty()) {
@@ -277,6 +286,28 @@ int main(int argc, char** argv) {
     } else {
       std::printf("exported %s (version %llu, %d trajectories) to %s\n", name.c_str(),
                   static_cast<unsigned long long>(f->library().version()), f->trajectories_size(),
+                  out.c_str());
+    }
+    return 0;
+  }
+  if (*render_cmd) {
+    auto f = client.ExportLibrary(name);
+    if (!f.ok()) return Fail(f.status());
+    StatusOr<trajlib::maze::Layout> layout =
+        !maze_file.empty() ? trajlib::maze::LoadLayout(maze_file)
+        : f->library().environment().empty()
+            ? StatusOr<trajlib::maze::Layout>(Status::FailedPrecondition(
+                  "library '" + name + "' has no layout stored; give one with --maze FILE"))
+            : trajlib::maze::ParseLayout(f->library().environment(), "the library's layout");
+    if (!layout.ok()) return Fail(layout.status());
+    const Status st = trajlib::cli::RenderMazeLibrary(*layout, *f, out);
+    if (!st.ok()) return Fail(st);
+    if (as_json) {
+      std::cout
+          << json{{"name", name}, {"file", out}, {"trajectories", f->trajectories_size()}}.dump()
+          << "\n";
+    } else {
+      std::printf("drew %s (%d trajectories) to %s\n", name.c_str(), f->trajectories_size(),
                   out.c_str());
     }
     return 0;

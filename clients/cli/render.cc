@@ -1,0 +1,144 @@
+// Pictures of maze libraries with Cairo.
+#include "clients/cli/render.h"
+
+#include <cairo-svg.h>
+#include <cairo.h>
+
+#include <cmath>
+#include <memory>
+
+namespace trajlib::cli {
+namespace {
+
+bool EndsWith(const std::string& s, const std::string& suffix) {
+  return s.size() >= suffix.size() &&
+         s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+// Distinct, readable colours for successive trajectories.
+void TrajectoryColour(cairo_t* cr, int i) {
+  static const double kColours[][3] = {{0.85, 0.10, 0.10}, {0.10, 0.35, 0.85}, {0.05, 0.55, 0.20},
+                                       {0.60, 0.20, 0.70}, {0.90, 0.50, 0.00}, {0.00, 0.60, 0.60},
+                                       {0.55, 0.35, 0.15}, {0.85, 0.20, 0.55}};
+  const double* c = kColours[i % 8];
+  cairo_set_source_rgb(cr, c[0], c[1], c[2]);
+}
+
+void Draw(cairo_t* cr, const maze::Layout& layout, const records::LibraryFile& library,
+          const RenderOptions& o, double margin) {
+  // Board coordinates: metres, y up.
+  cairo_translate(cr, margin, margin + layout.height * o.pixels_per_metre);
+  cairo_scale(cr, o.pixels_per_metre, -o.pixels_per_metre);
+  cairo_set_source_rgb(cr, 0.93, 0.85, 0.68);  // wood
+  cairo_rectangle(cr, 0, 0, layout.width, layout.height);
+  cairo_fill(cr);
+  cairo_set_line_cap(cr, CAIRO_LINE_CAP_ROUND);
+  cairo_set_source_rgb(cr, 0.35, 0.22, 0.10);
+  cairo_set_line_width(cr, 2 * layout.wall_radius);
+  for (const maze::Wall& w : layout.walls) {
+    cairo_move_to(cr, w.a.x(), w.a.y());
+    cairo_line_to(cr, w.b.x(), w.b.y());
+    cairo_stroke(cr);
+  }
+  cairo_rectangle(cr, 0, 0, layout.width, layout.height);
+  cairo_stroke(cr);
+  cairo_set_source_rgb(cr, 0.05, 0.05, 0.05);
+  for (const maze::Hole& h : layout.holes) {
+    cairo_arc(cr, h.center.x(), h.center.y(), h.radius, 0, 2 * M_PI);
+    cairo_fill(cr);
+  }
+  cairo_set_source_rgba(cr, 0.1, 0.7, 0.2, 0.7);
+  cairo_arc(cr, layout.goal_center.x(), layout.goal_center.y(), layout.goal_radius, 0, 2 * M_PI);
+  cairo_fill(cr);
+  cairo_set_source_rgba(cr, 0.1, 0.2, 0.9, 0.8);
+  cairo_arc(cr, layout.start.x(), layout.start.y(), layout.ball_radius, 0, 2 * M_PI);
+  cairo_fill(cr);
+
+  const double thin = 1.0 / o.pixels_per_metre;
+  for (int k = 0; k < library.trajectories_size(); ++k) {
+    const records::Trajectory& t = library.trajectories(k);
+    if (t.state_dim() != 4 || t.action_dim() != 2) continue;
+    const int n = t.states_size() / 4;
+    TrajectoryColour(cr, k);
+    cairo_set_line_width(cr, 2.5 * thin);
+    for (int i = 0; i < n; ++i) {
+      const double x = t.states(4 * i), y = t.states(4 * i + 1);
+      if (i == 0) {
+        cairo_move_to(cr, x, y);
+      } else {
+        cairo_line_to(cr, x, y);
+      }
+    }
+    cairo_stroke(cr);
+    cairo_set_line_width(cr, 1.2 * thin);
+    for (int i = 0; i < n; i += std::max(1, o.arrow_every)) {
+      const double x = t.states(4 * i), y = t.states(4 * i + 1);
+      const double ax = t.actions(2 * i) * o.metres_per_newton;
+      const double ay = t.actions(2 * i + 1) * o.metres_per_newton;
+      const double len = std::hypot(ax, ay);
+      if (len == 0) continue;
+      cairo_move_to(cr, x, y);
+      cairo_line_to(cr, x + ax, y + ay);
+      // Arrow head.
+      const double hx = -ax / len * 0.0025, hy = -ay / len * 0.0025;
+      cairo_move_to(cr, x + ax, y + ay);
+      cairo_line_to(cr, x + ax + hx * 0.9 - hy * 0.5, y + ay + hy * 0.9 + hx * 0.5);
+      cairo_move_to(cr, x + ax, y + ay);
+      cairo_line_to(cr, x + ax + hx * 0.9 + hy * 0.5, y + ay + hy * 0.9 - hx * 0.5);
+      cairo_stroke(cr);
+    }
+  }
+}
+
+}  // namespace
+
+Status RenderMazeLibrary(const maze::Layout& layout, const records::LibraryFile& library,
+                         const std::string& path, const RenderOptions& o) {
+  if (library.library().robot() != records::ROBOT_MAZE) {
+    return Status::InvalidArgument("only maze libraries can be drawn so far");
+  }
+  const bool png = EndsWith(path, ".png"), svg = EndsWith(path, ".svg");
+  if (!png && !svg) return Status::InvalidArgument("'" + path + "': write .png or .svg");
+  const double margin = 20;
+  const double w = layout.width * o.pixels_per_metre + 2 * margin;
+  const double h = layout.height * o.pixels_per_metre + 2 * margin + 24;
+  cairo_surface_t* surface =
+      png ? cairo_image_surface_create(CAIRO_FORMAT_ARGB32, static_cast<int>(w),
+                                       static_cast<int>(h))
+          : cairo_svg_surface_create(path.c_str(), w, h);
+  std::unique_ptr<cairo_surface_t, decltype(&cairo_surface_destroy)> s(surface,
+                                                                       &cairo_surface_destroy);
+  if (cairo_surface_status(surface) != CAIRO_STATUS_SUCCESS) {
+    return Status::Io("cannot create '" + path +
+                      "': " + cairo_status_to_string(cairo_surface_status(surface)));
+  }
+  cairo_t* cr = cairo_create(surface);
+  cairo_set_source_rgb(cr, 1, 1, 1);
+  cairo_paint(cr);
+  // Caption: library, size.
+  size_t pairs = 0;
+  for (const auto& t : library.trajectories()) pairs += t.states_size() / 4;
+  const std::string caption = library.library().name() + " on " + layout.name + ": " +
+                              std::to_string(library.trajectories_size()) + " trajectories, " +
+                              std::to_string(pairs) + " state/action pairs";
+  cairo_set_source_rgb(cr, 0, 0, 0);
+  cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
+  cairo_set_font_size(cr, 14);
+  cairo_move_to(cr, margin, h - 10);
+  cairo_show_text(cr, caption.c_str());
+  cairo_save(cr);
+  Draw(cr, layout, library, o, margin);
+  cairo_restore(cr);
+  cairo_destroy(cr);
+  cairo_surface_flush(surface);
+  if (png && cairo_surface_write_to_png(surface, path.c_str()) != CAIRO_STATUS_SUCCESS) {
+    return Status::Io("cannot write '" + path + "'");
+  }
+  cairo_surface_finish(surface);
+  if (cairo_surface_status(surface) != CAIRO_STATUS_SUCCESS) {
+    return Status::Io("cannot write '" + path + "'");
+  }
+  return Status::Ok();
+}
+
+}  // namespace trajlib::cli

@@ -1,0 +1,25 @@
+// Pictures of maze libraries (thesis fig 3.5): the board with every trajectory and its actions.
+#pragma once
+
+#include <string>
+
+#include "drivers/maze/layout.h"
+#include "idl/status.h"
+#include "records.pb.h"
+
+namespace trajlib::cli {
+
+struct RenderOptions {
+  double pixels_per_metre = 3000;  ///< 0.276 m board -> 828 px
+  int arrow_every = 5;             ///< draw the action of every n-th state
+  double metres_per_newton = 2.0;  ///< arrow length: 0.007 N -> 14 mm
+};
+
+/// Draws `layout` (walls, holes, start, goal) with the trajectories of `library` as coloured
+/// paths and their actions as arrows, to `path`: PNG when it ends in ".png", SVG when it ends
+/// in ".svg". kInvalidArgument for another extension or a library that is not a maze one, kIo
+/// when the file cannot be written.
+Status RenderMazeLibrary(const maze::Layout& layout, const records::LibraryFile& library,
+                         const std::string& path, const RenderOptions& options = {});
+
+}  // namespace trajlib::cli
