@@ -76,6 +76,12 @@ struct Client::Impl {
     dds::CallOptions call;
     call.deadline = options.call_timeout;
     call.first_attempt = options.first_attempt;
+    if constexpr (std::is_same_v<S, dds::PolicyService>) call.spin = options.policy_spin;
+    if constexpr (std::is_same_v<S, dds::GrowService>) {
+      // Planning takes long: wait for it instead of re-sending the request every attempt.
+      call.deadline = options.grow_timeout;
+      call.first_attempt = options.grow_timeout / 2;
+    }
     TRAJLIB_RETURN_IF_ERROR(c->Call(req, rep, call));
     return ReplyStatus(*rep);
   }

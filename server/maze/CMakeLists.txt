@@ -5,7 +5,12 @@ add_library(trajlib_maze_planning STATIC
   astar_planner.h
   library_growth.cc
   library_growth.h
+  ompl_planner.cc
+  ompl_planner.h
   planner.h
 )
-target_link_libraries(trajlib_maze_planning PUBLIC trajlib_maze_driver trajlib_records)
+# OMPL's headers stay inside ompl_planner.cc.
+target_include_directories(trajlib_maze_planning SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})
+target_link_libraries(trajlib_maze_planning PUBLIC trajlib_maze_driver trajlib_records
+                                            PRIVATE ${OMPL_LIBRARIES})
 trajlib_warnings(trajlib_maze_planning)

@@ -2,3 +2,6 @@
 trajlib_test(integration_tests SOURCES server_test.cc
              LIBS trajlib_client trajlib_dds nlohmann_json::nlohmann_json)
 add_dependencies(integration_tests trajlib-server trajlib)
+trajlib_test(maze_integration_tests SOURCES maze_test.cc
+             LIBS trajlib_maze_client trajlib_client nlohmann_json::nlohmann_json)
+add_dependencies(maze_integration_tests trajlib-server trajlib-maze)

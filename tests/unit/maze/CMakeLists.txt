@@ -7,3 +7,4 @@ trajlib_test(maze_layout_tests
 trajlib_test(maze_sim_tests SOURCES simulator_test.cc LIBS trajlib_maze_driver)
 trajlib_test(maze_planner_tests SOURCES astar_planner_test.cc LIBS trajlib_maze_planning)
 trajlib_test(maze_growth_tests SOURCES library_growth_test.cc LIBS trajlib_maze_planning)
+trajlib_test(maze_ompl_tests SOURCES ompl_planner_test.cc LIBS trajlib_maze_planning)

@@ -1,0 +1,279 @@
+// The marble-maze trial loop: policy queries, stall detection, feedback and growth requests.
+#include "clients/maze/maze_run.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <thread>
+#include <unordered_set>
+#include <utility>
+
+namespace trajlib::maze_client {
+namespace {
+
+using client::GrowMode;
+using client::Outcome;
+
+std::string Format(const char* fmt, auto... args) {
+  char buf[512];
+  std::snprintf(buf, sizeof buf, fmt, args...);
+  return buf;
+}
+
+std::string DescribeGrowth(const client::GrowResult& g) {
+  return Format("%u trajector%s added from %u plan%s (%s, %.2f s), %llu pairs", g.added,
+                g.added == 1 ? "y" : "ies", g.tried, g.tried == 1 ? "" : "s",
+                g.planner_status.empty() ? "-" : g.planner_status.c_str(), g.planning_s,
+                static_cast<unsigned long long>(g.pairs));
+}
+
+}  // namespace
+
+const char* TrialEndName(TrialEnd end) {
+  switch (end) {
+    case TrialEnd::kGoal:
+      return "goal";
+    case TrialEnd::kHole:
+      return "hole";
+    case TrialEnd::kTimeout:
+      return "timeout";
+  }
+  return "?";
+}
+
+uint64_t StartSeed(uint64_t seed, int index) {
+  // SplitMix64 of (seed, index): neighbouring starts and neighbouring seeds get unrelated
+  // streams, which seed + index would not give a Mersenne Twister's first draws.
+  uint64_t z = seed + 0x9E3779B97F4A7C15ull * (static_cast<uint64_t>(index) + 1);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+
+std::vector<int> SuccessesPer10(const std::vector<StartResult>& results) {
+  std::vector<int> blocks;
+  for (size_t b = 0; b + 10 <= results.size(); b += 10) {
+    int n = 0;
+    for (size_t i = b; i < b + 10; ++i) n += results[i].success ? 1 : 0;
+    blocks.push_back(n);
+  }
+  return blocks;
+}
+
+std::vector<uint64_t> Distinct(const std::vector<uint64_t>& ids) {
+  std::vector<uint64_t> out;
+  std::unordered_set<uint64_t> seen;
+  for (uint64_t id : ids) {
+    if (seen.insert(id).second) out.push_back(id);
+  }
+  return out;
+}
+
+MazeRun::MazeRun(client::Client& client, const maze::Layout& layout, RunOptions options,
+                 EventSink events)
+    : client_(client),
+      layout_(layout),
+      options_(std::move(options)),
+      events_(std::move(events)),
+      grid_(layout) {}
+
+void MazeRun::Event(const std::string& line) const {
+  if (events_ != nullptr) events_(line);
+}
+
+StatusOr<PrepareResult> MazeRun::Prepare() {
+  PrepareResult r;
+  auto existing = client_.GetLibrary(options_.library);
+  if (!existing.ok() && existing.status().IsNotFound()) {
+    records::Library lib;
+    lib.set_name(options_.library);
+    lib.set_robot(records::ROBOT_MAZE);
+    lib.set_kind("trajectory");
+    lib.set_environment_id(layout_.name);
+    lib.set_environment(maze::LayoutToJson(layout_));
+    lib.set_description("trajlib-maze on " + layout_.name);
+    auto created = client_.CreateLibrary(lib);
+    // Another client may have created it in between; then it is used like any existing one.
+    if (!created.ok() && created.status().code() != StatusCode::kAlreadyExists) {
+      return created.status().WithContext("creating library '" + options_.library + "'");
+    }
+    r.created = created.ok();
+    if (r.created) Event("created library '" + options_.library + "' for " + layout_.name);
+    existing = client_.GetLibrary(options_.library);
+  }
+  if (!existing.ok()) return existing.status();
+  const records::Library& info = existing->library();
+  if (info.robot() != records::ROBOT_MAZE) {
+    return Status::FailedPrecondition("library '" + options_.library + "' is not a maze library");
+  }
+  // A library planned for another board would steer the marble by walls that are not there.
+  if (!info.environment_id().empty() && info.environment_id() != layout_.name) {
+    return Status::FailedPrecondition("library '" + options_.library + "' was made for maze '" +
+                                      info.environment_id() + "', not '" + layout_.name + "'");
+  }
+  if (existing->pairs() == 0) {
+    Event(Format("library '%s' is empty: planning the initial trajectory and %u more (seed %llu)",
+                 options_.library.c_str(), options_.extra,
+                 static_cast<unsigned long long>(options_.seed)));
+    auto grown = client_.Grow(options_.library, GrowMode::kInitial, {}, options_.extra,
+                              options_.seed, options_.plan_time_s);
+    if (!grown.ok()) return grown.status().WithContext("initial growth");
+    r.initial_growth = true;
+    r.grow = *grown;
+    Event("initial growth: " + DescribeGrowth(*grown));
+    existing = client_.GetLibrary(options_.library);
+    if (!existing.ok()) return existing.status();
+    if (existing->pairs() == 0) {
+      return Status::FailedPrecondition("library '" + options_.library +
+                                        "' is still empty after the initial growth");
+    }
+  }
+  r.summary = *existing;
+  return r;
+}
+
+double MazeRun::Progress(const Eigen::Vector2d& position) {
+  const double d = grid_.InterpolatedDistanceToGoal(position);
+  if (std::isfinite(d)) last_progress_ = d;
+  return last_progress_;
+}
+
+Status MazeRun::GrowFrom(const std::vector<double>& states, const char* why, StartResult* result) {
+  if (!options_.growth || states.empty()) return Status::Ok();
+  auto grown = client_.Grow(options_.library, GrowMode::kFrom, states, 0, 0, options_.plan_time_s);
+  if (!grown.ok()) {
+    // Planning outlasted the client's deadline; the server still finishes and adds the plan,
+    // so the trial goes on and the next queries may already use it.
+    if (grown.status().code() == StatusCode::kDeadlineExceeded) {
+      ++result->growth_timeouts;
+      Event(Format("start %d: growth after %s got no answer in time: %s", result->index, why,
+                   grown.status().ToString().c_str()));
+      return Status::Ok();
+    }
+    return grown.status().WithContext(std::string("growth after ") + why);
+  }
+  result->added += grown->added;
+  Event(Format("start %d: growth after %s from %zu state%s: %s", result->index, why,
+               states.size() / 4, states.size() == 4 ? "" : "s", DescribeGrowth(*grown).c_str()));
+  return Status::Ok();
+}
+
+Status MazeRun::SendFeedback(const std::vector<uint64_t>& segments, Outcome outcome,
+                             const char* why, StartResult* result) {
+  if (!options_.feedback || segments.empty()) return Status::Ok();
+  auto updated = client_.Feedback(options_.library, segments, outcome);
+  if (!updated.ok()) return updated.status().WithContext(std::string("feedback on ") + why);
+  result->discounted += *updated;
+  if (outcome != Outcome::kSuccess) {
+    Event(Format("start %d: %s at step %d: %u of %zu segments discounted", result->index, why,
+                 result->steps, *updated, segments.size()));
+  }
+  return Status::Ok();
+}
+
+StatusOr<StartResult> MazeRun::RunStart(int index, maze::MazeDriver& driver) {
+  StartResult result;
+  result.index = index;
+  maze::MazeState start;
+  start.position = layout_.start;
+  maze::MazeState state = driver.Reset(start);
+  last_progress_ = grid_.InterpolatedDistanceToGoal(layout_.start);
+
+  // Per query k: the state it was made in (4 numbers), the segment that answered and the
+  // progress measure there. Kept for the whole trial: at most max_steps entries.
+  std::vector<double> states;
+  std::vector<uint64_t> segments;
+  std::vector<double> progress;
+  states.reserve(4 * static_cast<size_t>(options_.max_steps));
+  segments.reserve(options_.max_steps);
+  progress.reserve(options_.max_steps + 1);
+  size_t window_start = 0;  // first query of the current stall window
+
+  const auto period = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+      std::chrono::duration<double>(driver.period()));
+  auto next_tick = std::chrono::steady_clock::now();
+  maze::StepResult step;
+  for (;;) {
+    const double s[4] = {state.position.x(), state.position.y(), state.velocity.x(),
+                         state.velocity.y()};
+    progress.push_back(Progress(state.position));
+    const size_t k = segments.size();
+    // Stall (3.3.1): the marble has stopped making progress through the maze, e.g. pushed into
+    // a corner; a path from where it is covers that state.
+    if (options_.stall_steps > 0 && k - window_start >= static_cast<size_t>(options_.stall_steps) &&
+        progress[k - options_.stall_steps] - progress[k] < options_.stall_progress) {
+      ++result.stalls;
+      const std::vector<uint64_t> used(segments.begin() + window_start, segments.end());
+      TRAJLIB_RETURN_IF_ERROR(SendFeedback(Distinct(used), Outcome::kStall, "stall", &result));
+      TRAJLIB_RETURN_IF_ERROR(GrowFrom(std::vector<double>(s, s + 4), "stall", &result));
+      window_start = k;
+    }
+    if (result.steps >= options_.max_steps) {
+      result.end = TrialEnd::kTimeout;
+      break;
+    }
+
+    auto reply = client_.Query(options_.library, s);
+    if (!reply.ok()) {
+      return reply.status().WithContext(Format("policy query at step %d", result.steps));
+    }
+    if (reply->action.size() != 2 || !std::isfinite(reply->action[0]) ||
+        !std::isfinite(reply->action[1])) {
+      return Status::Internal(
+          Format("the policy answered %zu numbers at step %d, not a finite (fx, fy)",
+                 reply->action.size(), result.steps));
+    }
+    states.insert(states.end(), s, s + 4);
+    segments.push_back(reply->segment);
+
+    if (options_.realtime) {
+      // After a pause (growth) the next period starts now: a real marble does not wait either,
+      // and catching up in a burst of steps would not be 30 Hz.
+      next_tick = std::max(next_tick + period, std::chrono::steady_clock::now());
+      std::this_thread::sleep_until(next_tick);
+    }
+    step = driver.Step(Eigen::Vector2d(reply->action[0], reply->action[1]));
+    ++result.steps;
+    state = step.state;
+    if (step.event == maze::MazeEvent::kGoal) {
+      result.end = TrialEnd::kGoal;
+      break;
+    }
+    if (step.event == maze::MazeEvent::kHole) {
+      result.end = TrialEnd::kHole;
+      result.hole = step.hole;
+      break;
+    }
+  }
+  result.success = result.end == TrialEnd::kGoal;
+  result.final_distance = Progress(state.position);
+
+  if (result.success) {
+    // Nothing to discount; the server learns which segments made it.
+    TRAJLIB_RETURN_IF_ERROR(
+        SendFeedback(Distinct(segments), Outcome::kSuccess, "success", &result));
+  } else {
+    const size_t n = segments.size();
+    const size_t from =
+        n > static_cast<size_t>(options_.failure_steps) ? n - options_.failure_steps : 0;
+    const std::vector<uint64_t> used(segments.begin() + from, segments.end());
+    TRAJLIB_RETURN_IF_ERROR(
+        SendFeedback(Distinct(used), Outcome::kFailure, TrialEndName(result.end), &result));
+    // The last states before the failure, latest first: where no plan exists (the fall was
+    // already certain) the server backs up to earlier ones.
+    std::vector<double> backup;
+    for (size_t i = n; i > from; i -= std::min<size_t>(options_.backup_stride, i - from)) {
+      backup.insert(backup.end(), states.begin() + 4 * (i - 1), states.begin() + 4 * i);
+    }
+    TRAJLIB_RETURN_IF_ERROR(GrowFrom(backup, TrialEndName(result.end), &result));
+  }
+
+  auto info = client_.GetLibrary(options_.library);
+  if (!info.ok()) return info.status();
+  result.library_trajectories = info->trajectories();
+  result.library_pairs = info->pairs();
+  return result;
+}
+
+}  // namespace trajlib::maze_client

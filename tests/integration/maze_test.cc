@@ -1,0 +1,206 @@
+// Integration tests of the marble-maze client: the trial loop and trajlib-maze against a real
+// trajlib-server process on a temporary store and a private DDS domain.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "clients/common/client.h"
+#include "clients/maze/maze_run.h"
+#include "drivers/maze/layout.h"
+#include "drivers/maze/simulator.h"
+#include "tests/support/server_process.h"
+
+namespace trajlib {
+namespace {
+
+using client::Client;
+using client::ClientOptions;
+using testing::ServerProcess;
+using testing::TempDir;
+
+std::string Brio8() { return testing::SourceDir() + "/drivers/maze/data/brio-8-holes.json"; }
+
+std::string Slurp(const std::string& path) {
+  std::ifstream f(path);
+  return std::string(std::istreambuf_iterator<char>(f), {});
+}
+
+struct MazeCliRun {
+  int code;
+  std::string out;
+  std::string err;
+};
+
+MazeCliRun RunMaze(const std::string& dir, const std::string& args) {
+  const std::string out = dir + "/maze.out", err = dir + "/maze.err";
+  const std::string cmd = testing::BinDir() + "/trajlib-maze " + args + " >" + out + " 2>" + err;
+  const int status = std::system(cmd.c_str());
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, Slurp(out), Slurp(err)};
+}
+
+int Lines(const std::string& s) { return static_cast<int>(std::count(s.begin(), s.end(), '\n')); }
+
+class MazeTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    testing::UseLoopbackProfile();
+    domain_ = testing::PrivateDomainId();
+    log_ = dir_.path() + "/server.log";
+    server_ = std::make_unique<ServerProcess>(dir_.path() + "/store.db", domain_, log_);
+    ASSERT_TRUE(server_->Start());
+    ClientOptions opts;
+    opts.domain = domain_;
+    auto c = Client::Connect(opts);
+    ASSERT_TRUE(c.ok()) << c.status().ToString();
+    client_ = std::move(c).value();
+    auto layout = maze::LoadLayout(Brio8());
+    ASSERT_TRUE(layout.ok()) << layout.status().ToString();
+    layout_ = *layout;
+  }
+  void TearDown() override {
+    client_.reset();
+    if (server_ != nullptr && server_->running()) {
+      EXPECT_EQ(server_->Stop(SIGTERM), 0);
+    }
+    if (HasFailure()) std::printf("---- server log ----\n%s\n", Slurp(log_).c_str());
+  }
+
+  TempDir dir_;
+  uint32_t domain_ = 0;
+  std::string log_;
+  std::unique_ptr<ServerProcess> server_;
+  std::unique_ptr<Client> client_;
+  maze::Layout layout_;
+};
+
+// The noiseless simulator is the server's planning model, so following the initial plan from
+// the layout's start reaches the goal; the library is created with the layout to plan in.
+TEST_F(MazeTest, InProcessRunCreatesTheLibraryGrowsItAndSucceedsWithoutNoise) {
+  maze_client::RunOptions options;
+  options.library = "brio8";
+  options.extra = 1;
+  options.seed = 7;
+  options.plan_time_s = 5;
+  std::vector<std::string> events;
+  maze_client::MazeRun run(*client_, layout_, options,
+                           [&](const std::string& line) { events.push_back(line); });
+  auto prepared = run.Prepare();
+  ASSERT_TRUE(prepared.ok()) << prepared.status().ToString();
+  EXPECT_TRUE(prepared->created);
+  EXPECT_TRUE(prepared->initial_growth);
+  EXPECT_GE(prepared->grow.added, 1u);
+  EXPECT_GT(prepared->summary.pairs(), 0u);
+  EXPECT_EQ(prepared->grow.pairs, prepared->summary.pairs());
+
+  auto info = client_->GetLibrary("brio8");
+  ASSERT_TRUE(info.ok()) << info.status().ToString();
+  EXPECT_EQ(info->library().robot(), records::ROBOT_MAZE);
+  EXPECT_EQ(info->library().kind(), "trajectory");
+  EXPECT_EQ(info->library().environment_id(), "brio-8-holes");
+  EXPECT_EQ(info->library().environment(), maze::LayoutToJson(layout_));
+
+  maze::SimParams params;  // noise 0
+  std::vector<maze_client::StartResult> results;
+  for (int i = 0; i < 3; ++i) {
+    maze::SimulatorDriver sim(layout_, params, maze_client::StartSeed(options.seed, i));
+    auto r = run.RunStart(i, sim);
+    ASSERT_TRUE(r.ok()) << r.status().ToString();
+    EXPECT_EQ(r->index, i);
+    EXPECT_GT(r->steps, 0);
+    EXPECT_GE(r->library_pairs, prepared->summary.pairs());
+    results.push_back(*r);
+  }
+  EXPECT_TRUE(results[0].success) << maze_client::TrialEndName(results[0].end) << " after "
+                                  << results[0].steps << " steps";
+  EXPECT_EQ(results[0].end, maze_client::TrialEnd::kGoal);
+  EXPECT_NEAR(results[0].final_distance, 0, 0.03);
+
+  // A second run on the same library uses it as it is: no creation, no initial growth.
+  maze_client::MazeRun again(*client_, layout_, options);
+  auto second = again.Prepare();
+  ASSERT_TRUE(second.ok()) << second.status().ToString();
+  EXPECT_FALSE(second->created);
+  EXPECT_FALSE(second->initial_growth);
+
+  // A library made for another board is refused rather than followed.
+  maze::Layout other = layout_;
+  other.name = "another-board";
+  maze_client::MazeRun wrong(*client_, other, options);
+  auto refused = wrong.Prepare();
+  ASSERT_FALSE(refused.ok());
+  EXPECT_EQ(refused.status().code(), StatusCode::kFailedPrecondition);
+  EXPECT_NE(refused.status().message().find("brio-8-holes"), std::string::npos);
+}
+
+TEST_F(MazeTest, ExecutablePrintsOneJsonDocument) {
+  const MazeCliRun r =
+      RunMaze(dir_.path(), "--domain " + std::to_string(domain_) + " --maze " + Brio8() +
+                               " --library cli8 --starts 3 --noise 0.005 --seed 3 "
+                               "--extra 0 --plan-time 5 --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  nlohmann::json doc;
+  ASSERT_NO_THROW(doc = nlohmann::json::parse(r.out)) << r.out;
+  ASSERT_TRUE(doc["starts"].is_array());
+  ASSERT_EQ(doc["starts"].size(), 3u);
+  for (int i = 0; i < 3; ++i) {
+    const auto& s = doc["starts"][i];
+    EXPECT_EQ(s["index"], i);
+    EXPECT_TRUE(s["success"].is_boolean());
+    EXPECT_GT(s["steps"].get<int>(), 0);
+    EXPECT_GT(s["library_pairs"].get<int>(), 0);
+  }
+  EXPECT_TRUE(doc["successes_per_10"].is_array());
+  EXPECT_TRUE(doc["successes_per_10"].empty());  // no complete block of 10 starts
+  EXPECT_EQ(doc["noise"], 0.005);
+  EXPECT_EQ(doc["seed"], 3);
+  EXPECT_EQ(doc["maze"], "brio-8-holes");
+  EXPECT_TRUE(doc["library_created"].get<bool>());
+  EXPECT_GE(doc["initial_growth"]["added"].get<int>(), 1);
+
+  auto info = client_->GetLibrary("cli8");
+  ASSERT_TRUE(info.ok()) << info.status().ToString();
+  EXPECT_EQ(info->library().environment_id(), "brio-8-holes");
+  EXPECT_EQ(info->pairs(), doc["starts"][2]["library_pairs"].get<uint64_t>());
+}
+
+// Local mistakes are reported before any server is asked, as one line naming the culprit.
+TEST(MazeCliTest, BadInputGivesOneLineErrors) {
+  TempDir dir;
+  const std::string missing = dir.path() + "/no-such-maze.json";
+  MazeCliRun r = RunMaze(dir.path(), "--maze " + missing + " --library x");
+  EXPECT_NE(r.code, 0);
+  EXPECT_EQ(Lines(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find("trajlib-maze: "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find(missing), std::string::npos) << r.err;
+  EXPECT_TRUE(r.out.empty()) << r.out;
+
+  const std::string bad = dir.path() + "/bad-maze.json";
+  {
+    std::ofstream f(bad);
+    f << "{\"name\": \"broken\", \"board\": {\"width\": \"wide\"}}";
+  }
+  r = RunMaze(dir.path(), "--maze " + bad + " --library x --json");
+  EXPECT_NE(r.code, 0);
+  EXPECT_EQ(Lines(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find(bad), std::string::npos) << r.err;
+  EXPECT_TRUE(r.out.empty()) << r.out;
+
+  r = RunMaze(dir.path(), "--maze " + Brio8() + " --library x --driver hardware");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(Lines(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find("not built yet"), std::string::npos) << r.err;
+
+  r = RunMaze(dir.path(), "--maze " + Brio8() + " --library x --noise -1");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("--noise"), std::string::npos) << r.err;
+}
+
+}  // namespace
+}  // namespace trajlib
