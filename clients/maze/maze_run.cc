@@ -204,7 +204,9 @@ StatusOr<StartResult> MazeRun::RunStart(int index, maze::MazeDriver& driver) {
     if (options_.stall_steps > 0 && k - window_start >= static_cast<size_t>(options_.stall_steps) &&
         progress[k - options_.stall_steps] - progress[k] < options_.stall_progress) {
       ++result.stalls;
-      const std::vector<uint64_t> used(segments.begin() + window_start, segments.end());
+      // The segments that led up to the stall: those of the window without progress.
+      const size_t from = std::max(window_start, k - static_cast<size_t>(options_.stall_steps));
+      const std::vector<uint64_t> used(segments.begin() + from, segments.end());
       TRAJLIB_RETURN_IF_ERROR(SendFeedback(Distinct(used), Outcome::kStall, "stall", &result));
       TRAJLIB_RETURN_IF_ERROR(GrowFrom(std::vector<double>(s, s + 4), "stall", &result));
       window_start = k;
