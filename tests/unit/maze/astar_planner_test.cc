@@ -8,9 +8,12 @@
 
 #include "drivers/maze/layout.h"
 #include "tests/support/dds_env.h"
+#include "tests/support/maze_plans.h"
 
 namespace trajlib::maze {
 namespace {
+
+using trajlib::testing::ReachesGoal;
 
 // A 0.2 x 0.12 m board: start bottom left, goal top right, a wall in between that forces a
 // detour, and a hole beside the direct line.
@@ -33,20 +36,6 @@ MazeState AtRest(const Eigen::Vector2d& p) {
   MazeState s;
   s.position = p;
   return s;
-}
-
-// Replays a plan's actions from its start in the simulator; true if the last step reaches
-// the goal and no earlier step ends the trial.
-bool ReachesGoal(const MazeSimulator& sim, const PlanResult& plan) {
-  if (plan.steps.empty()) return false;
-  MazeState s = plan.steps.front().state;
-  for (size_t i = 0; i < plan.steps.size(); ++i) {
-    const StepResult r = sim.Step(s, plan.steps[i].action);
-    if (r.event == MazeEvent::kGoal) return i + 1 == plan.steps.size();
-    if (r.event == MazeEvent::kHole) return false;
-    s = r.state;
-  }
-  return false;
 }
 
 TEST(AStarPlannerTest, PlansReachTheGoalWithAndWithoutTheMultiplier) {

@@ -8,8 +8,12 @@
 #include <cstdio>
 #include <string>
 
+#include "tests/support/maze_plans.h"
+
 namespace trajlib::maze {
 namespace {
+
+using trajlib::testing::ReachesGoal;
 
 // An open 0.2 x 0.12 m board with one wall to go round.
 Layout SmallMaze() {
@@ -24,18 +28,6 @@ Layout SmallMaze() {
   l.goal_center = Eigen::Vector2d(0.17, 0.02);
   l.goal_radius = 0.01;
   return l;
-}
-
-bool ReachesGoal(const MazeSimulator& sim, const PlanResult& plan) {
-  if (plan.steps.empty()) return false;
-  MazeState s = plan.steps.front().state;
-  for (size_t i = 0; i < plan.steps.size(); ++i) {
-    const StepResult r = sim.Step(s, plan.steps[i].action);
-    if (r.event == MazeEvent::kGoal) return i + 1 == plan.steps.size();
-    if (r.event == MazeEvent::kHole) return false;
-    s = r.state;
-  }
-  return false;
 }
 
 TEST(OmplPlannerTest, SstAndRrtReachTheGoal) {
