@@ -4,6 +4,7 @@
 #include <cairo-svg.h>
 #include <cairo.h>
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 
@@ -138,6 +139,81 @@ Status RenderMazeLibrary(const maze::Layout& layout, const records::LibraryFile&
   if (cairo_surface_status(surface) != CAIRO_STATUS_SUCCESS) {
     return Status::Io("cannot write '" + path + "'");
   }
+  return Status::Ok();
+}
+
+Status RenderLearningCurves(const std::vector<std::vector<bool>>& sequences,
+                            const std::string& title, const std::string& path) {
+  const bool png = EndsWith(path, ".png"), svg = EndsWith(path, ".svg");
+  if (!png && !svg) return Status::InvalidArgument("'" + path + "': write .png or .svg");
+  size_t n = 0;
+  for (const auto& s : sequences) n = std::max(n, s.size());
+  if (n == 0) return Status::InvalidArgument("no starts to draw");
+  const double w = 720, h = 380, left = 60, right = 20, top = 40, bottom = 50;
+  cairo_surface_t* surface =
+      png ? cairo_image_surface_create(CAIRO_FORMAT_ARGB32, static_cast<int>(w),
+                                       static_cast<int>(h))
+          : cairo_svg_surface_create(path.c_str(), w, h);
+  std::unique_ptr<cairo_surface_t, decltype(&cairo_surface_destroy)> guard(surface,
+                                                                           &cairo_surface_destroy);
+  if (cairo_surface_status(surface) != CAIRO_STATUS_SUCCESS) {
+    return Status::Io("cannot create '" + path + "'");
+  }
+  cairo_t* cr = cairo_create(surface);
+  cairo_set_source_rgb(cr, 1, 1, 1);
+  cairo_paint(cr);
+  const double pw = w - left - right, ph = h - top - bottom;
+  auto X = [&](double i) { return left + pw * i / std::max<double>(1, n); };
+  auto Y = [&](double v) { return top + ph * (1 - v / 10.0); };
+  cairo_set_source_rgb(cr, 0.85, 0.85, 0.85);
+  cairo_set_line_width(cr, 1);
+  for (int v = 0; v <= 10; v += 2) {
+    cairo_move_to(cr, left, Y(v));
+    cairo_line_to(cr, left + pw, Y(v));
+  }
+  cairo_stroke(cr);
+  cairo_set_source_rgb(cr, 0, 0, 0);
+  cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
+  cairo_set_font_size(cr, 12);
+  for (int v = 0; v <= 10; v += 2) {
+    cairo_move_to(cr, left - 22, Y(v) + 4);
+    cairo_show_text(cr, std::to_string(v).c_str());
+  }
+  for (size_t i = 0; i <= n; i += std::max<size_t>(10, n / 10)) {
+    cairo_move_to(cr, X(static_cast<double>(i)) - 8, h - bottom + 18);
+    cairo_show_text(cr, std::to_string(i).c_str());
+  }
+  cairo_move_to(cr, left + pw / 2 - 40, h - 12);
+  cairo_show_text(cr, "number of starts");
+  cairo_move_to(cr, 8, top - 12);
+  cairo_show_text(cr, "successes in the last 10 starts");
+  cairo_set_font_size(cr, 14);
+  cairo_move_to(cr, left + 150, 20);
+  cairo_show_text(cr, title.c_str());
+  cairo_set_line_width(cr, 2);
+  for (size_t k = 0; k < sequences.size(); ++k) {
+    TrajectoryColour(cr, static_cast<int>(k));
+    const auto& s = sequences[k];
+    int window = 0;
+    for (size_t i = 0; i < s.size(); ++i) {
+      window += s[i] ? 1 : 0;
+      if (i >= 10) window -= s[i - 10] ? 1 : 0;
+      if (i + 1 < 10) continue;  // the first full window ends at start 10
+      const double x = X(static_cast<double>(i + 1)), y = Y(window);
+      if (i + 1 == 10) {
+        cairo_move_to(cr, x, y);
+      } else {
+        cairo_line_to(cr, x, y);
+      }
+    }
+    cairo_stroke(cr);
+  }
+  cairo_destroy(cr);
+  cairo_surface_flush(surface);
+  if (png && cairo_surface_write_to_png(surface, path.c_str()) != CAIRO_STATUS_SUCCESS) {
+    return Status::Io("cannot write '" + path + "'");
+  }
+  cairo_surface_finish(surface);
   return Status::Ok();
 }
 

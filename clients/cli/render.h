@@ -2,6 +2,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "drivers/maze/layout.h"
 #include "idl/status.h"
@@ -21,5 +22,10 @@ struct RenderOptions {
 /// when the file cannot be written.
 Status RenderMazeLibrary(const maze::Layout& layout, const records::LibraryFile& library,
                          const std::string& path, const RenderOptions& options = {});
+
+/// Learning curves (thesis fig 3.4): for each sequence of starts, the number of successes among
+/// the 10 starts up to each start, against the start's number. PNG or SVG by extension.
+Status RenderLearningCurves(const std::vector<std::vector<bool>>& sequences,
+                            const std::string& title, const std::string& path);
 
 }  // namespace trajlib::cli
