@@ -125,7 +125,7 @@ int main(int argc, char** argv) {
   if (domain >= 0) {
     options.domain = static_cast<uint32_t>(domain);
   } else {
-    options.domain = 100 + static_cast<uint32_t>(getpid() % 100);
+    options.domain = 201 + static_cast<uint32_t>(getpid() % 18);  // tests use 1..200
     if (!own.Start(options.domain)) return Fail(Status::Unavailable("cannot start trajlib-server"));
   }
   auto client = trajlib::client::Client::Connect(options);

@@ -1,6 +1,8 @@
 // Test support: a private DDS domain per test process, on the project's loopback profile.
 #pragma once
 
+#include <fcntl.h>
+#include <sys/file.h>
 #include <unistd.h>
 
 #include <cstdint>
@@ -28,7 +30,23 @@ inline void UseLoopbackProfile() {
 }
 
 /// A DDS domain id of this test process's own, so that tests running in parallel never see
-/// each other's servers: derived from the process id, in 1..200.
-inline uint32_t PrivateDomainId() { return 1 + static_cast<uint32_t>(getpid() % 200); }
+/// each other's servers: the first id in 1..200, starting from one derived from the process id,
+/// whose lock file (/tmp/trajlib-test-domain-N.lock) this process can take. The lock is held
+/// until the process exits; ids from the process id alone collide when ctest runs many short
+/// processes side by side.
+inline uint32_t PrivateDomainId() {
+  static const uint32_t domain = [] {
+    for (uint32_t i = 0; i < 200; ++i) {
+      const uint32_t d = 1 + static_cast<uint32_t>((getpid() + i) % 200);
+      const std::string path = "/tmp/trajlib-test-domain-" + std::to_string(d) + ".lock";
+      const int fd = open(path.c_str(), O_CREAT | O_RDWR | O_CLOEXEC, 0666);
+      if (fd < 0) continue;
+      if (flock(fd, LOCK_EX | LOCK_NB) == 0) return d;  // fd stays open: the lock is ours
+      close(fd);
+    }
+    return 1 + static_cast<uint32_t>(getpid() % 200);
+  }();
+  return domain;
+}
 
 }  // namespace trajlib::testing
