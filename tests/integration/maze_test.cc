@@ -27,22 +27,11 @@ using testing::TempDir;
 
 std::string Brio8() { return testing::SourceDir() + "/drivers/maze/data/brio-8-holes.json"; }
 
-std::string Slurp(const std::string& path) {
-  std::ifstream f(path);
-  return std::string(std::istreambuf_iterator<char>(f), {});
-}
+using testing::ProgramRun;
+using testing::Slurp;
 
-struct MazeCliRun {
-  int code;
-  std::string out;
-  std::string err;
-};
-
-MazeCliRun RunMaze(const std::string& dir, const std::string& args) {
-  const std::string out = dir + "/maze.out", err = dir + "/maze.err";
-  const std::string cmd = testing::BinDir() + "/trajlib-maze " + args + " >" + out + " 2>" + err;
-  const int status = std::system(cmd.c_str());
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, Slurp(out), Slurp(err)};
+ProgramRun RunMaze(const std::string& dir, const std::string& args) {
+  return testing::RunProgram(dir, "trajlib-maze", args);
 }
 
 int Lines(const std::string& s) { return static_cast<int>(std::count(s.begin(), s.end(), '\n')); }
@@ -140,7 +129,7 @@ TEST_F(MazeTest, InProcessRunCreatesTheLibraryGrowsItAndSucceedsWithoutNoise) {
 }
 
 TEST_F(MazeTest, ExecutablePrintsOneJsonDocument) {
-  const MazeCliRun r =
+  const ProgramRun r =
       RunMaze(dir_.path(), "--domain " + std::to_string(domain_) + " --maze " + Brio8() +
                                " --library cli8 --starts 3 --noise 0.005 --seed 3 "
                                "--extra 0 --plan-time 5 --json");
@@ -174,7 +163,7 @@ TEST_F(MazeTest, ExecutablePrintsOneJsonDocument) {
 TEST(MazeCliTest, BadInputGivesOneLineErrors) {
   TempDir dir;
   const std::string missing = dir.path() + "/no-such-maze.json";
-  MazeCliRun r = RunMaze(dir.path(), "--maze " + missing + " --library x");
+  ProgramRun r = RunMaze(dir.path(), "--maze " + missing + " --library x");
   EXPECT_NE(r.code, 0);
   EXPECT_EQ(Lines(r.err), 1) << r.err;
   EXPECT_NE(r.err.find("trajlib-maze: "), std::string::npos) << r.err;

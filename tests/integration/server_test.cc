@@ -113,11 +113,7 @@ class ServerTest : public ::testing::Test {
     if (server_ != nullptr && server_->running()) {
       EXPECT_EQ(server_->Stop(SIGTERM), 0);
     }
-    if (HasFailure()) {
-      std::ifstream log(log_);
-      std::printf("---- server log ----\n%s\n",
-                  std::string(std::istreambuf_iterator<char>(log), {}).c_str());
-    }
+    if (HasFailure()) std::printf("---- server log ----\n%s\n", testing::Slurp(log_).c_str());
   }
   void Restart() {
     client_.reset();
@@ -448,21 +444,10 @@ TEST_F(ServerTest, GrowthPlansOnTheServerAndServesThePlans) {
 
 // ---- the trajlib CLI against the same server --------------------------------------------------
 
-struct CliRun {
-  int code;
-  std::string out;
-  std::string err;
-};
+using testing::ProgramRun;
 
-CliRun RunCli(const std::string& dir, const std::string& args) {
-  const std::string out = dir + "/cli.out", err = dir + "/cli.err";
-  const std::string cmd = testing::BinDir() + "/trajlib " + args + " >" + out + " 2>" + err;
-  const int status = std::system(cmd.c_str());
-  auto slurp = [](const std::string& p) {
-    std::ifstream f(p);
-    return std::string(std::istreambuf_iterator<char>(f), {});
-  };
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(out), slurp(err)};
+ProgramRun RunCli(const std::string& dir, const std::string& args) {
+  return testing::RunProgram(dir, "trajlib", args);
 }
 
 TEST_F(ServerTest, CliImportsCsvAndPrintsJson) {
@@ -474,7 +459,7 @@ TEST_F(ServerTest, CliImportsCsvAndPrintsJson) {
            "a,0.01,0.00,0.1,0.0,0.002,0.000\n"
            "b,0.10,0.10,0.0,0.0,0.000,-0.003\n";
   }
-  CliRun r =
+  ProgramRun r =
       RunCli(dir_.path(), d + "import " + dir_.path() + "/lib.csv --name csvlib --robot maze");
   ASSERT_EQ(r.code, 0) << r.err;
   r = RunCli(dir_.path(), d + "--json ls");
@@ -527,7 +512,7 @@ TEST_F(ServerTest, CliRejectsMalformedFilesWithTheLineAndChangesNothing) {
       std::ofstream csv(dir_.path() + "/bad.csv");
       csv << text;
     }
-    CliRun r =
+    ProgramRun r =
         RunCli(dir_.path(), d + "import " + dir_.path() + "/bad.csv --name bad --robot maze");
     EXPECT_EQ(r.code, 1);
     EXPECT_NE(r.err.find(expected), std::string::npos) << r.err;
@@ -537,7 +522,8 @@ TEST_F(ServerTest, CliRejectsMalformedFilesWithTheLineAndChangesNothing) {
     std::ofstream junk(dir_.path() + "/junk.pb", std::ios::binary);
     junk << "\xff\xff\xff\xff\x0f garbage";
   }
-  CliRun r = RunCli(dir_.path(), d + "import " + dir_.path() + "/junk.pb --name bad --robot maze");
+  ProgramRun r =
+      RunCli(dir_.path(), d + "import " + dir_.path() + "/junk.pb --name bad --robot maze");
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.err.find("not a trajlib library file"), std::string::npos) << r.err;
   r = RunCli(dir_.path(), d + "query nothing --state 1,2,3,4");

@@ -8,7 +8,10 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <string>
 #include <thread>
 #include <vector>
@@ -51,6 +54,28 @@ inline pid_t Spawn(const std::vector<std::string>& args, const std::string& log)
   if (posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ) != 0) pid = -1;
   posix_spawn_file_actions_destroy(&actions);
   return pid;
+}
+
+/// The whole text of a file ("" when it cannot be read).
+inline std::string Slurp(const std::string& path) {
+  std::ifstream f(path);
+  return std::string(std::istreambuf_iterator<char>(f), {});
+}
+
+/// What a finished program left: its exit code (-1 if a signal ended it), stdout and stderr.
+struct ProgramRun {
+  int code;
+  std::string out;
+  std::string err;
+};
+
+/// Runs `BinDir()/program args` through the shell, its output captured in files under `dir`.
+inline ProgramRun RunProgram(const std::string& dir, const std::string& program,
+                             const std::string& args) {
+  const std::string out = dir + "/" + program + ".out", err = dir + "/" + program + ".err";
+  const std::string cmd = BinDir() + "/" + program + " " + args + " >" + out + " 2>" + err;
+  const int status = std::system(cmd.c_str());
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, Slurp(out), Slurp(err)};
 }
 
 /// A trajlib-server child process. Stop() sends a signal and returns the exit code.
