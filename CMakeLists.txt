@@ -30,6 +30,9 @@ find_package(nlohmann_json REQUIRED)
 find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)  # pictures (trajlib render)
+find_package(mujoco REQUIRED)  # LittleDog world, maze hardware stand-in
+find_package(fcl REQUIRED)     # LittleDog virtual bumpers (appendix E)
+find_package(PCL 1.12 REQUIRED COMPONENTS common io filters kdtree)  # terrain scans
 if(TRAJLIB_BUILD_TESTS)
   find_package(GTest REQUIRED)
 endif()

@@ -1,2 +1,10 @@
-# drivers/: robot worlds. maze/ now; dog/ with the LittleDog issue.
+# drivers/: robot worlds.
+#   maze/      marble model, layouts, simulator (trajlib_maze_driver)
+#   maze/rig/  the MuJoCo hardware stand-in of the maze (trajlib_maze_rig)
+#   dog/       LittleDog model, kinematics, terrains (trajlib_dog)
+#   dog/sim/   the MuJoCo LittleDog world, step execution and controllers (trajlib_dog_sim)
+# MuJoCo, PCL and FCL headers stay inside the .cc files of the targets that need them.
 add_subdirectory(maze)
+add_subdirectory(maze/rig)
+add_subdirectory(dog)
+add_subdirectory(dog/sim)

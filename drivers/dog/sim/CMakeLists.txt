@@ -1,0 +1,1 @@
+# drivers/dog/sim: filled in by its issue's work (see the folder README).

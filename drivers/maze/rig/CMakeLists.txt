@@ -1,0 +1,1 @@
+# drivers/maze/rig: filled in by its issue's work (see the folder README).

@@ -1,0 +1,1 @@
+# server/maze/dp: filled in by its issue's work (see the folder README).

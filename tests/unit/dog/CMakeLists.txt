@@ -1,0 +1,1 @@
+# tests/unit/dog: filled in by its issue's work (see the folder README).

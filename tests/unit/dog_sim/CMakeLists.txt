@@ -1,0 +1,1 @@
+# tests/unit/dog_sim: filled in by its issue's work.

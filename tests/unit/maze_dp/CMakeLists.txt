@@ -1,0 +1,1 @@
+# tests/unit/maze_dp: filled in by its issue's work (see the folder README).

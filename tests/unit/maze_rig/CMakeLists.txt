@@ -1,0 +1,1 @@
+# tests/unit/maze_rig: filled in by its issue's work.
