@@ -1,5 +1,6 @@
 # trajlib_cli (library files) and the `trajlib` command line.
-# May depend on: trajlib_client, trajlib_records, trajlib_maze_driver, Cairo, CLI11, nlohmann_json.
+# May depend on: trajlib_client, trajlib_records, trajlib_maze_driver, trajlib_dog, Cairo, CLI11,
+# nlohmann_json.
 add_library(trajlib_cli STATIC
   library_file.cc
   library_file.h
@@ -9,7 +10,7 @@ add_library(trajlib_cli STATIC
 target_link_libraries(trajlib_cli PUBLIC trajlib_records trajlib_maze_driver PRIVATE PkgConfig::CAIRO)
 trajlib_warnings(trajlib_cli)
 
-add_executable(trajlib trajlib_main.cc)
-target_link_libraries(trajlib PRIVATE trajlib_cli trajlib_client trajlib_dds CLI11::CLI11
+add_executable(trajlib trajlib_main.cc terrain_command.cc terrain_command.h)
+target_link_libraries(trajlib PRIVATE trajlib_cli trajlib_client trajlib_dds trajlib_dog CLI11::CLI11
                                       nlohmann_json::nlohmann_json)
 trajlib_warnings(trajlib)

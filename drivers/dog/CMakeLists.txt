@@ -1,1 +1,20 @@
-# drivers/dog: filled in by its issue's work (see the folder README).
+# trajlib_dog: the LittleDog model and kinematics, heightmaps, terrain generators and point-cloud
+# import/export (thesis 1.2.2, 3.4.1, appendix A.1). May depend on: trajlib_records (Status),
+# Eigen; PCL privately, and only in point_cloud_io.cc. No DDS, no SQLite, no MuJoCo.
+add_library(trajlib_dog STATIC
+  heightmap.cc
+  heightmap.h
+  kinematics.cc
+  kinematics.h
+  model.h
+  point_cloud_io.cc
+  point_cloud_io.h
+  terrain_generators.cc
+  terrain_generators.h
+)
+target_link_libraries(trajlib_dog
+  PUBLIC trajlib_records Eigen3::Eigen
+  PRIVATE pcl_common pcl_io pcl_filters pcl_kdtree)
+target_include_directories(trajlib_dog SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+target_compile_definitions(trajlib_dog PRIVATE ${PCL_DEFINITIONS})
+trajlib_warnings(trajlib_dog)

@@ -1,0 +1,46 @@
+// `trajlib terrain generate`: writes a generated LittleDog terrain course as a PCD file.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include "idl/status.h"
+
+namespace CLI {
+class App;
+}  // namespace CLI
+
+namespace trajlib::cli {
+
+/// The arguments of `trajlib terrain generate`.
+struct TerrainGenerateArgs {
+  std::string kind;              ///< flat|modular-rocks|truncated-rocks|slopes|gap|barrier
+  int boards = 3;                ///< boards along +x
+  std::optional<uint64_t> seed;  ///< drawn from std::random_device (and printed) when absent
+  double resolution = 0.005;     ///< m
+  std::string output;            ///< the .pcd file to write
+};
+
+/// What a run produced, for printing.
+struct TerrainGenerateResult {
+  uint64_t seed = 0;
+  std::string summary;  ///< one line: kind, boards, size, nodes, height range, file
+  double size_x = 0, size_y = 0, min_height = 0, max_height = 0;
+  int nx = 0, ny = 0;
+};
+
+/// Generates the terrain and writes it. Needs no server. kInvalidArgument for a bad kind,
+/// board count or resolution, or an output name not ending in .pcd; the errors of
+/// dog::GenerateTerrain and dog::SaveHeightmapPcd otherwise.
+StatusOr<TerrainGenerateResult> RunTerrainGenerate(const TerrainGenerateArgs& args);
+
+/// Adds the `terrain` subcommand (with its `generate` subcommand) to `app`, filling `args`;
+/// returns the `terrain` subcommand so the caller can test whether it was chosen.
+CLI::App* AddTerrainCommand(CLI::App& app, TerrainGenerateArgs* args);
+
+/// Runs the chosen terrain subcommand: prints "seed K" and the summary line on stdout (or one
+/// JSON document with `as_json`), errors as one line on stderr. Returns the exit status.
+int RunTerrainCommand(const TerrainGenerateArgs& args, bool as_json);
+
+}  // namespace trajlib::cli

@@ -1,0 +1,170 @@
+// Tests of LittleDog leg kinematics: FK of the home pose, IK∘FK, Jacobians, limits, errors.
+#include "drivers/dog/kinematics.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+namespace trajlib::dog {
+namespace {
+
+Eigen::Vector3d RandomAngles(Leg leg, std::mt19937_64& rng) {
+  Eigen::Vector3d q;
+  for (int j = 0; j < kJointsPerLeg; ++j) {
+    const JointLimit lim = Limit(leg, static_cast<Joint>(j));
+    q[j] = std::uniform_real_distribution<double>(lim.lower, lim.upper)(rng);
+  }
+  return q;
+}
+
+// The published trunk height, 0.146 m, is rounded to the millimetre; the model's own numbers
+// give 0.14563 m, so the tolerance is half a millimetre (the rounding of the published figure).
+TEST(DogKinematicsTest, HomePoseStandsAtThePublishedTrunkHeight) {
+  for (Leg leg : kAllLegs) {
+    const Eigen::Vector3d foot = FootPosition(leg, HomeAngles(leg));
+    EXPECT_NEAR(-foot.z() + kFootRadius, kHomeTrunkHeight, 5e-4) << LegName(leg);
+  }
+}
+
+TEST(DogKinematicsTest, HomePoseSplaysFeetOutwardsAndIsSymmetric) {
+  const Eigen::Vector3d fl = FootPosition(kFL, HomeAngles(kFL));
+  const Eigen::Vector3d fr = FootPosition(kFR, HomeAngles(kFR));
+  const Eigen::Vector3d hl = FootPosition(kHL, HomeAngles(kHL));
+  const Eigen::Vector3d hr = FootPosition(kHR, HomeAngles(kHR));
+  // Outwards of the pitch joint (hip y + 0.0236).
+  EXPECT_GT(fl.y(), kHipY + kPitchOffsetY + 0.01);
+  EXPECT_NEAR(fr.y(), -fl.y(), 1e-12);
+  EXPECT_NEAR(hl.x(), -fl.x(), 1e-12);
+  EXPECT_NEAR(hr.z(), fl.z(), 1e-12);
+  // Front feet stand behind their hips, hind feet ahead of theirs (knees bent towards the body
+  // centre line of the leg pairs as the signs dictate).
+  EXPECT_LT(fl.x(), kHipX);
+  EXPECT_GT(hl.x(), -kHipX);
+}
+
+TEST(DogKinematicsTest, LegPointsChainHasTheLinkLengths) {
+  for (Leg leg : kAllLegs) {
+    const LegPoints p = LegPointsInTrunk(leg, HomeAngles(leg));
+    EXPECT_NEAR((p.pitch - p.hip).norm(), kPitchOffsetY, 1e-12);
+    EXPECT_NEAR((p.knee - p.pitch).norm(), kUpperLegLength, 1e-12);
+    EXPECT_NEAR((p.foot - p.knee).norm(), FootOffset(leg).norm(), 1e-12);
+  }
+}
+
+TEST(DogKinematicsTest, InverseOfForwardIsIdentityInsideTheLimits) {
+  std::mt19937_64 rng(20080501);
+  for (Leg leg : kAllLegs) {
+    int exact = 0;
+    for (int i = 0; i < 2000; ++i) {
+      const Eigen::Vector3d q = RandomAngles(leg, rng);
+      const Eigen::Vector3d foot = FootPosition(leg, q);
+      // q is one of all the solutions.
+      const auto all = InverseKinematicsAll(leg, foot);
+      bool found = false;
+      for (const auto& s : all) found = found || (s - q).norm() < 1e-7;
+      EXPECT_TRUE(found) << LegName(leg) << " q=" << q.transpose();
+      // The branch IK reaches the same foot position within the limits.
+      auto sol = InverseKinematics(leg, foot, BranchOf(leg, q[2]));
+      ASSERT_TRUE(sol.ok()) << LegName(leg) << " q=" << q.transpose() << " "
+                            << sol.status().ToString();
+      EXPECT_TRUE(WithinLimits(leg, *sol));
+      EXPECT_LT((FootPosition(leg, *sol) - foot).norm(), 1e-9);
+      if ((*sol - q).norm() < 1e-7) ++exact;
+    }
+    // Only the rare poses with two valid roll solutions may come back as the other one.
+    EXPECT_GT(exact, 1900) << LegName(leg);
+  }
+}
+
+TEST(DogKinematicsTest, InverseKinematicsReturnsTheHomePose) {
+  for (Leg leg : kAllLegs) {
+    auto q = InverseKinematics(leg, FootPosition(leg, HomeAngles(leg)));
+    ASSERT_TRUE(q.ok()) << q.status().ToString();
+    EXPECT_LT((*q - HomeAngles(leg)).norm(), 1e-10) << LegName(leg);
+    EXPECT_EQ(BranchOf(leg, HomeAngles(leg)[2]), KneeBranch::kHome);
+  }
+  EXPECT_NEAR(KneeStraight(kFL), -0.2628, 1e-4);
+  EXPECT_NEAR(KneeStraight(kHR), 0.2628, 1e-4);
+}
+
+TEST(DogKinematicsTest, WorldFrameUsesTheTrunkPose) {
+  Eigen::Isometry3d trunk = Eigen::Isometry3d::Identity();
+  trunk.translate(Eigen::Vector3d(0.3, -0.2, 0.15));
+  trunk.rotate(Eigen::AngleAxisd(0.4, Eigen::Vector3d(0.2, 0.3, 1).normalized()));
+  const Vector12d q = HomeJointAngles();
+  const Vector12d feet = FootPositions(trunk, q);
+  for (Leg leg : kAllLegs) {
+    const Eigen::Vector3d qi = q.segment<3>(JointIndex(leg, kHipRoll));
+    EXPECT_LT((Eigen::Vector3d(feet.segment<3>(3 * leg)) - trunk * FootPosition(leg, qi)).norm(),
+              1e-12);
+  }
+  auto back = InverseKinematics(trunk, feet);
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  EXPECT_LT((*back - q).norm(), 1e-9);
+}
+
+TEST(DogKinematicsTest, JacobianMatchesFiniteDifferences) {
+  std::mt19937_64 rng(7);
+  Eigen::Isometry3d trunk = Eigen::Isometry3d::Identity();
+  trunk.rotate(Eigen::AngleAxisd(0.7, Eigen::Vector3d::UnitZ()));
+  for (Leg leg : kAllLegs) {
+    for (int i = 0; i < 50; ++i) {
+      const Eigen::Vector3d q = RandomAngles(leg, rng);
+      const Eigen::Matrix3d j = FootJacobian(leg, q);
+      const Eigen::Matrix3d jw = FootJacobian(trunk, leg, q);
+      constexpr double h = 1e-6;
+      for (int k = 0; k < 3; ++k) {
+        Eigen::Vector3d dq = Eigen::Vector3d::Zero();
+        dq[k] = h;
+        const Eigen::Vector3d fd =
+            (FootPosition(leg, q + dq) - FootPosition(leg, q - dq)) / (2 * h);
+        EXPECT_LT((j.col(k) - fd).norm(), 1e-8) << LegName(leg) << " joint " << k;
+        const Eigen::Vector3d fdw =
+            (FootPosition(trunk, leg, q + dq) - FootPosition(trunk, leg, q - dq)) / (2 * h);
+        EXPECT_LT((jw.col(k) - fdw).norm(), 1e-8);
+      }
+    }
+  }
+}
+
+TEST(DogKinematicsTest, UnreachablePointsAreErrors) {
+  const Eigen::Vector3d hip = HipPosition(kFL);
+  // Far below the hip.
+  auto far = InverseKinematics(kFL, hip + Eigen::Vector3d(0, 0.0236, -0.5));
+  ASSERT_FALSE(far.ok());
+  EXPECT_EQ(far.status().code(), StatusCode::kFailedPrecondition);
+  EXPECT_NE(far.status().message().find("FL"), std::string::npos);
+  EXPECT_NE(far.status().message().find("reachable"), std::string::npos);
+  // On the roll axis.
+  auto axis = InverseKinematics(kHR, HipPosition(kHR) + Eigen::Vector3d(0.05, 0, 0));
+  ASSERT_FALSE(axis.ok());
+  EXPECT_NE(axis.status().message().find("roll axis"), std::string::npos);
+  // Too close to the pitch axis (knee folded beyond its reach).
+  auto close = InverseKinematics(kFR, HipPosition(kFR) + Eigen::Vector3d(0, -0.0236, -0.01));
+  ASSERT_FALSE(close.ok());
+  // Reachable in space but only with the roll far beyond ±0.6 (foot out to the side).
+  auto side = InverseKinematics(kFL, hip + Eigen::Vector3d(0, 0.12, -0.01));
+  ASSERT_FALSE(side.ok());
+  EXPECT_NE(side.status().message().find("joint limit"), std::string::npos);
+  EXPECT_TRUE(InverseKinematicsAll(kFL, hip + Eigen::Vector3d(0, 0.0236, -0.5)).empty());
+  // Not a number.
+  auto nan = InverseKinematics(kHL, Eigen::Vector3d(std::nan(""), 0, 0));
+  ASSERT_FALSE(nan.ok());
+  EXPECT_EQ(nan.status().code(), StatusCode::kInvalidArgument);
+}
+
+TEST(DogKinematicsTest, JointLimitChecksNameTheJoint) {
+  EXPECT_TRUE(CheckJointLimits(HomeJointAngles()).ok());
+  Vector12d q = HomeJointAngles();
+  q[JointIndex(kHL, kKnee)] = -1.5;  // hind knee lower limit is −1.0
+  const Status s = CheckJointLimits(q);
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.message().find("HL knee"), std::string::npos) << s.message();
+  EXPECT_FALSE(WithinLimits(kFL, Eigen::Vector3d(0.7, 0, -1)));
+  EXPECT_TRUE(WithinLimits(kFL, Eigen::Vector3d(0.61, 0, -1), 0.02));
+  EXPECT_EQ(ClampToLimits(kFR, Eigen::Vector3d(-1, 3, 2)), Eigen::Vector3d(-0.6, 2.4, 1.0));
+}
+
+}  // namespace
+}  // namespace trajlib::dog
