@@ -25,11 +25,14 @@ void TrajectoryColour(cairo_t* cr, int i) {
   cairo_set_source_rgb(cr, c[0], c[1], c[2]);
 }
 
-void Draw(cairo_t* cr, const maze::Layout& layout, const records::LibraryFile& library,
-          const RenderOptions& o, double margin) {
-  // Board coordinates: metres, y up.
+// Board coordinates from here on: metres, y up, the board's lower-left corner at `margin` px.
+void BoardTransform(cairo_t* cr, const maze::Layout& layout, const RenderOptions& o,
+                    double margin) {
   cairo_translate(cr, margin, margin + layout.height * o.pixels_per_metre);
   cairo_scale(cr, o.pixels_per_metre, -o.pixels_per_metre);
+}
+
+void DrawBoard(cairo_t* cr, const maze::Layout& layout) {
   cairo_set_source_rgb(cr, 0.93, 0.85, 0.68);  // wood
   cairo_rectangle(cr, 0, 0, layout.width, layout.height);
   cairo_fill(cr);
@@ -54,14 +57,40 @@ void Draw(cairo_t* cr, const maze::Layout& layout, const records::LibraryFile& l
   cairo_set_source_rgba(cr, 0.1, 0.2, 0.9, 0.8);
   cairo_arc(cr, layout.start.x(), layout.start.y(), layout.ball_radius, 0, 2 * M_PI);
   cairo_fill(cr);
+}
 
+// An action arrow from (x, y): the force (fx, fy) scaled to metres; stroked in the current
+// source and line width.
+void Arrow(cairo_t* cr, double x, double y, double fx, double fy, const RenderOptions& o) {
+  const double ax = fx * o.metres_per_newton, ay = fy * o.metres_per_newton;
+  const double len = std::hypot(ax, ay);
+  if (len == 0) return;
+  cairo_move_to(cr, x, y);
+  cairo_line_to(cr, x + ax, y + ay);
+  const double hx = -ax / len * 0.0025, hy = -ay / len * 0.0025;
+  cairo_move_to(cr, x + ax, y + ay);
+  cairo_line_to(cr, x + ax + hx * 0.9 - hy * 0.5, y + ay + hy * 0.9 + hx * 0.5);
+  cairo_move_to(cr, x + ax, y + ay);
+  cairo_line_to(cr, x + ax + hx * 0.9 + hy * 0.5, y + ay + hy * 0.9 - hx * 0.5);
+  cairo_stroke(cr);
+}
+
+// The library's trajectories: coloured with their action arrows, or (faded) thin grey paths
+// only, as the backdrop of a trace.
+void DrawTrajectories(cairo_t* cr, const records::LibraryFile& library, const RenderOptions& o,
+                      bool faded) {
   const double thin = 1.0 / o.pixels_per_metre;
   for (int k = 0; k < library.trajectories_size(); ++k) {
     const records::Trajectory& t = library.trajectories(k);
     if (t.state_dim() != 4 || t.action_dim() != 2) continue;
     const int n = t.states_size() / 4;
-    TrajectoryColour(cr, k);
-    cairo_set_line_width(cr, 2.5 * thin);
+    if (faded) {
+      cairo_set_source_rgba(cr, 0.3, 0.3, 0.3, 0.35);
+      cairo_set_line_width(cr, 1.0 * thin);
+    } else {
+      TrajectoryColour(cr, k);
+      cairo_set_line_width(cr, 2.5 * thin);
+    }
     for (int i = 0; i < n; ++i) {
       const double x = t.states(4 * i), y = t.states(4 * i + 1);
       if (i == 0) {
@@ -71,33 +100,32 @@ void Draw(cairo_t* cr, const maze::Layout& layout, const records::LibraryFile& l
       }
     }
     cairo_stroke(cr);
+    if (faded) continue;
     cairo_set_line_width(cr, 1.2 * thin);
     for (int i = 0; i < n; i += std::max(1, o.arrow_every)) {
-      const double x = t.states(4 * i), y = t.states(4 * i + 1);
-      const double ax = t.actions(2 * i) * o.metres_per_newton;
-      const double ay = t.actions(2 * i + 1) * o.metres_per_newton;
-      const double len = std::hypot(ax, ay);
-      if (len == 0) continue;
-      cairo_move_to(cr, x, y);
-      cairo_line_to(cr, x + ax, y + ay);
-      // Arrow head.
-      const double hx = -ax / len * 0.0025, hy = -ay / len * 0.0025;
-      cairo_move_to(cr, x + ax, y + ay);
-      cairo_line_to(cr, x + ax + hx * 0.9 - hy * 0.5, y + ay + hy * 0.9 + hx * 0.5);
-      cairo_move_to(cr, x + ax, y + ay);
-      cairo_line_to(cr, x + ax + hx * 0.9 + hy * 0.5, y + ay + hy * 0.9 - hx * 0.5);
-      cairo_stroke(cr);
+      Arrow(cr, t.states(4 * i), t.states(4 * i + 1), t.actions(2 * i), t.actions(2 * i + 1), o);
     }
   }
 }
 
-}  // namespace
-
-Status RenderMazeLibrary(const maze::Layout& layout, const records::LibraryFile& library,
-                         const std::string& path, const RenderOptions& o) {
-  if (library.library().robot() != records::ROBOT_MAZE) {
-    return Status::InvalidArgument("only maze libraries can be drawn so far");
+// The position of segment `id` (trajectory id << 32 | step) in `library`, if it has it.
+bool SegmentPosition(const records::LibraryFile& library, uint64_t id, double* x, double* y) {
+  const uint64_t traj = id >> 32, step = id & 0xffffffffu;
+  for (const records::Trajectory& t : library.trajectories()) {
+    if (t.id() != traj || t.state_dim() != 4) continue;
+    if (4 * step + 1 >= static_cast<uint64_t>(t.states_size())) return false;
+    *x = t.states(static_cast<int>(4 * step));
+    *y = t.states(static_cast<int>(4 * step + 1));
+    return true;
   }
+  return false;
+}
+
+// Creates the PNG or SVG surface for `path`, paints white, writes `caption` at the bottom,
+// calls `draw` in board coordinates and writes the file.
+template <typename DrawFn>
+Status WritePicture(const maze::Layout& layout, const std::string& path, const std::string& caption,
+                    const RenderOptions& o, DrawFn draw) {
   const bool png = EndsWith(path, ".png"), svg = EndsWith(path, ".svg");
   if (!png && !svg) return Status::InvalidArgument("'" + path + "': write .png or .svg");
   const double margin = 20;
@@ -116,19 +144,14 @@ Status RenderMazeLibrary(const maze::Layout& layout, const records::LibraryFile&
   cairo_t* cr = cairo_create(surface);
   cairo_set_source_rgb(cr, 1, 1, 1);
   cairo_paint(cr);
-  // Caption: library, size.
-  size_t pairs = 0;
-  for (const auto& t : library.trajectories()) pairs += t.states_size() / 4;
-  const std::string caption = library.library().name() + " on " + layout.name + ": " +
-                              std::to_string(library.trajectories_size()) + " trajectories, " +
-                              std::to_string(pairs) + " state/action pairs";
   cairo_set_source_rgb(cr, 0, 0, 0);
   cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
   cairo_set_font_size(cr, 14);
   cairo_move_to(cr, margin, h - 10);
   cairo_show_text(cr, caption.c_str());
   cairo_save(cr);
-  Draw(cr, layout, library, o, margin);
+  BoardTransform(cr, layout, o, margin);
+  draw(cr);
   cairo_restore(cr);
   cairo_destroy(cr);
   cairo_surface_flush(surface);
@@ -140,6 +163,71 @@ Status RenderMazeLibrary(const maze::Layout& layout, const records::LibraryFile&
     return Status::Io("cannot write '" + path + "'");
   }
   return Status::Ok();
+}
+
+}  // namespace
+
+Status RenderMazeLibrary(const maze::Layout& layout, const records::LibraryFile& library,
+                         const std::string& path, const RenderOptions& o) {
+  if (library.library().robot() != records::ROBOT_MAZE) {
+    return Status::InvalidArgument("only maze libraries can be drawn so far");
+  }
+  size_t pairs = 0;
+  for (const auto& t : library.trajectories()) pairs += t.states_size() / 4;
+  std::string caption = library.library().name();
+  caption.append(" on ").append(layout.name).append(": ");
+  caption.append(std::to_string(library.trajectories_size())).append(" trajectories, ");
+  caption.append(std::to_string(pairs)).append(" state/action pairs");
+  return WritePicture(layout, path, caption, o, [&](cairo_t* cr) {
+    DrawBoard(cr, layout);
+    DrawTrajectories(cr, library, o, /*faded=*/false);
+  });
+}
+
+Status RenderMazeTrace(const maze::Layout& layout, const records::LibraryFile& library,
+                       const maze::TrialTrace& trace, const std::string& path,
+                       const RenderOptions& o) {
+  if (library.library().robot() != records::ROBOT_MAZE) {
+    return Status::InvalidArgument("only maze libraries can be drawn so far");
+  }
+  if (trace.steps.empty()) return Status::InvalidArgument("the trace has no steps");
+  std::string caption = "start " + std::to_string(trace.index);
+  caption.append(" (").append(trace.end).append(", ");
+  caption.append(std::to_string(trace.steps.size())).append(" steps) with ");
+  caption.append(library.library().name()).append(": ");
+  caption.append(std::to_string(library.trajectories_size())).append(" trajectories");
+  return WritePicture(layout, path, caption, o, [&](cairo_t* cr) {
+    const double thin = 1.0 / o.pixels_per_metre;
+    DrawBoard(cr, layout);
+    DrawTrajectories(cr, library, o, /*faded=*/true);
+    // Which library state answered: a thin orange line from the marble to it.
+    cairo_set_source_rgba(cr, 0.95, 0.55, 0.0, 0.8);
+    cairo_set_line_width(cr, 1.0 * thin);
+    for (const maze::TraceStep& s : trace.steps) {
+      double x = 0, y = 0;
+      if (!SegmentPosition(library, s.segment, &x, &y)) continue;
+      cairo_move_to(cr, s.state[0], s.state[1]);
+      cairo_line_to(cr, x, y);
+      cairo_stroke(cr);
+    }
+    // The marble's path, and the action used in every period.
+    cairo_set_source_rgb(cr, 0.1, 0.25, 0.85);
+    cairo_set_line_width(cr, 2.0 * thin);
+    for (size_t i = 0; i < trace.steps.size(); ++i) {
+      const auto& st = trace.steps[i].state;
+      if (i == 0) {
+        cairo_move_to(cr, st[0], st[1]);
+      } else {
+        cairo_line_to(cr, st[0], st[1]);
+      }
+    }
+    cairo_stroke(cr);
+    cairo_set_source_rgb(cr, 0.8, 0.05, 0.05);
+    cairo_set_line_width(cr, 1.0 * thin);
+    for (const maze::TraceStep& s : trace.steps) {
+      Arrow(cr, s.state[0], s.state[1], s.action[0], s.action[1], o);
+    }
+  });
 }
 
 Status RenderLearningCurves(const std::vector<std::vector<bool>>& sequences,

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "drivers/maze/layout.h"
+#include "drivers/maze/trace.h"
 #include "idl/status.h"
 #include "records.pb.h"
 
@@ -22,6 +23,15 @@ struct RenderOptions {
 /// when the file cannot be written.
 Status RenderMazeLibrary(const maze::Layout& layout, const records::LibraryFile& library,
                          const std::string& path, const RenderOptions& options = {});
+
+/// One trial drawn as thesis fig 3.7: the board, the library's trajectories as a faded
+/// backdrop, the marble's path, the action used in every period (red arrows) and a line from
+/// the marble to the library state whose action it was (orange). kInvalidArgument for a trace
+/// without steps, a library that is not a maze one or another extension; kIo when the file
+/// cannot be written.
+Status RenderMazeTrace(const maze::Layout& layout, const records::LibraryFile& library,
+                       const maze::TrialTrace& trace, const std::string& path,
+                       const RenderOptions& options = {});
 
 /// Learning curves (thesis fig 3.4): for each sequence of starts, the number of successes among
 /// the 10 starts up to each start, against the start's number. PNG or SVG by extension.

@@ -12,6 +12,7 @@
 
 #include "clients/cli/library_file.h"
 #include "clients/cli/render.h"
+#include "clients/cli/terrain_command.h"
 #include "clients/common/client.h"
 #include "idl/dds/participant.h"
 
@@ -124,7 +125,19 @@ int main(int argc, char** argv) {
   render_cmd
       ->add_option("--maze", maze_file, "layout file (default: the layout stored with the library)")
       ->check(CLI::ExistingFile);
+  std::string trace_file;
+  int trace_start = -1;
+  render_cmd
+      ->add_option("--trace", trace_file,
+                   "draw one trial of `trajlib-maze --trace FILE` over the library (fig 3.7)")
+      ->check(CLI::ExistingFile);
+  render_cmd->add_option("--start", trace_start,
+                         "with --trace: the start to draw (its index; default the last)");
+  trajlib::cli::TerrainGenerateArgs terrain_args;
+  auto* terrain_cmd = trajlib::cli::AddTerrainCommand(app, &terrain_args);
   CLI11_PARSE(app, argc, argv);
+  // Local commands: no server, no DDS.
+  if (*terrain_cmd) return trajlib::cli::RunTerrainCommand(terrain_args, as_json);
 
   if (!config.empty()) {
     const Status st = trajlib::dds::UseConfigFile(config);
@@ -300,6 +313,38 @@ int main(int argc, char** argv) {
                   "library '" + name + "' has no layout stored; give one with --maze FILE"))
             : trajlib::maze::ParseLayout(f->library().environment(), "the library's layout");
     if (!layout.ok()) return Fail(layout.status());
+    if (!trace_file.empty()) {
+      auto traces = trajlib::maze::ReadTraceFile(trace_file);
+      if (!traces.ok()) return Fail(traces.status());
+      if (traces->empty()) return Fail(Status::InvalidArgument(trace_file + " holds no trials"));
+      const trajlib::maze::TrialTrace* chosen = &traces->back();
+      if (trace_start >= 0) {
+        chosen = nullptr;
+        for (const auto& t : *traces) {
+          if (t.index == trace_start) chosen = &t;
+        }
+        if (chosen == nullptr) {
+          return Fail(
+              Status::NotFound(trace_file + " has no start " + std::to_string(trace_start)));
+        }
+      }
+      const Status st = trajlib::cli::RenderMazeTrace(*layout, *f, *chosen, out);
+      if (!st.ok()) return Fail(st);
+      if (as_json) {
+        std::cout << json{{"name", name},
+                          {"file", out},
+                          {"start", chosen->index},
+                          {"end", chosen->end},
+                          {"steps", chosen->steps.size()}}
+                         .dump()
+                  << "\n";
+      } else {
+        std::printf("drew start %d of %s (%s, %zu steps) over %s to %s\n", chosen->index,
+                    trace_file.c_str(), chosen->end.c_str(), chosen->steps.size(), name.c_str(),
+                    out.c_str());
+      }
+      return 0;
+    }
     const Status st = trajlib::cli::RenderMazeLibrary(*layout, *f, out);
     if (!st.ok()) return Fail(st);
     if (as_json) {

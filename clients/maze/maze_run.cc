@@ -139,9 +139,10 @@ double MazeRun::Progress(const Eigen::Vector2d& position) {
   return last_progress_;
 }
 
-Status MazeRun::GrowFrom(const std::vector<double>& states, const char* why, StartResult* result) {
+Status MazeRun::GrowFrom(const std::vector<double>& states, uint32_t extra, const char* why,
+                         StartResult* result) {
   if (!options_.growth || states.empty()) return Status::Ok();
-  auto grown = client_.Grow(options_.library, GrowMode::kFrom, states, 0, 0, options_.plan_time_s);
+  auto grown = client_.Grow(options_.library, GrowMode::kFrom, states, extra, 0, options_.plan_time_s);
   if (!grown.ok()) {
     // Planning outlasted the client's deadline; the server still finishes and adds the plan,
     // so the trial goes on and the next queries may already use it.
@@ -175,6 +176,12 @@ Status MazeRun::SendFeedback(const std::vector<uint64_t>& segments, Outcome outc
 StatusOr<StartResult> MazeRun::RunStart(int index, maze::MazeDriver& driver) {
   StartResult result;
   result.index = index;
+  if (options_.trace) {
+    result.trace.maze = layout_.name;
+    result.trace.library = options_.library;
+    result.trace.index = index;
+    result.trace.steps.reserve(options_.max_steps);
+  }
   maze::MazeState start;
   start.position = layout_.start;
   maze::MazeState state = driver.Reset(start);
@@ -208,7 +215,7 @@ StatusOr<StartResult> MazeRun::RunStart(int index, maze::MazeDriver& driver) {
       const size_t from = std::max(window_start, k - static_cast<size_t>(options_.stall_steps));
       const std::vector<uint64_t> used(segments.begin() + from, segments.end());
       TRAJLIB_RETURN_IF_ERROR(SendFeedback(Distinct(used), Outcome::kStall, "stall", &result));
-      TRAJLIB_RETURN_IF_ERROR(GrowFrom(std::vector<double>(s, s + 4), "stall", &result));
+      TRAJLIB_RETURN_IF_ERROR(GrowFrom(std::vector<double>(s, s + 4), 0, "stall", &result));
       window_start = k;
     }
     if (result.steps >= options_.max_steps) {
@@ -228,6 +235,12 @@ StatusOr<StartResult> MazeRun::RunStart(int index, maze::MazeDriver& driver) {
     }
     states.insert(states.end(), s, s + 4);
     segments.push_back(reply->segment);
+    if (options_.trace) {
+      result.trace.steps.push_back({{s[0], s[1], s[2], s[3]},
+                                    {reply->action[0], reply->action[1]},
+                                    reply->segment,
+                                    reply->distance});
+    }
 
     if (options_.realtime) {
       // After a pause (growth) the next period starts now: a real marble does not wait either,
@@ -249,6 +262,7 @@ StatusOr<StartResult> MazeRun::RunStart(int index, maze::MazeDriver& driver) {
     }
   }
   result.success = result.end == TrialEnd::kGoal;
+  result.trace.end = TrialEndName(result.end);
   result.final_distance = Progress(state.position);
 
   if (result.success) {
@@ -259,7 +273,9 @@ StatusOr<StartResult> MazeRun::RunStart(int index, maze::MazeDriver& driver) {
     const size_t n = segments.size();
     const size_t from =
         n > static_cast<size_t>(options_.failure_steps) ? n - options_.failure_steps : 0;
-    const std::vector<uint64_t> used(segments.begin() + from, segments.end());
+    const size_t discount_from =
+        n > static_cast<size_t>(options_.discount_steps) ? n - options_.discount_steps : 0;
+    const std::vector<uint64_t> used(segments.begin() + discount_from, segments.end());
     TRAJLIB_RETURN_IF_ERROR(
         SendFeedback(Distinct(used), Outcome::kFailure, TrialEndName(result.end), &result));
     // The last states before the failure, latest first: where no plan exists (the fall was
@@ -268,7 +284,7 @@ StatusOr<StartResult> MazeRun::RunStart(int index, maze::MazeDriver& driver) {
     for (size_t i = n; i > from; i -= std::min<size_t>(options_.backup_stride, i - from)) {
       backup.insert(backup.end(), states.begin() + 4 * (i - 1), states.begin() + 4 * i);
     }
-    TRAJLIB_RETURN_IF_ERROR(GrowFrom(backup, TrialEndName(result.end), &result));
+    TRAJLIB_RETURN_IF_ERROR(GrowFrom(backup, options_.failure_extra, TrialEndName(result.end), &result));
   }
 
   auto info = client_.GetLibrary(options_.library);

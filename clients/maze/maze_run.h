@@ -11,6 +11,7 @@
 #include "drivers/maze/cspace_grid.h"
 #include "drivers/maze/layout.h"
 #include "drivers/maze/simulator.h"
+#include "drivers/maze/trace.h"
 #include "idl/status.h"
 #include "records.pb.h"
 
@@ -48,10 +49,18 @@ struct RunOptions {
   /// `stall_steps` steps (1 s at 30 Hz; 5 mm). stall_steps 0: no stall detection.
   int stall_steps = 30;
   double stall_progress = 0.005;
-  /// After a failure, the segments of the last `failure_steps` steps are discounted and growth
-  /// is asked from every `backup_stride`-th of those states, latest first.
+  /// After a failure, growth is asked from every `backup_stride`-th state of the last
+  /// `failure_steps` steps, latest first, and the segments of the last `discount_steps` steps are
+  /// discounted. 20 (0.67 s): the segments that led into the failure, not those of the
+  /// approach that most trials share (discounting 2 s of them measured 8.0 against 8.4
+  /// successes per 10 on brio-8-holes, README "Results").
   int failure_steps = 60;
+  int discount_steps = 20;
+  /// After a failure, plans asked for beyond the first (from states further back).
+  uint32_t failure_extra = 0;
   int backup_stride = 3;
+  /// Keep every period's state, action and segment in StartResult::trace (fig 3.7).
+  bool trace = false;
 };
 
 /// How a trial ended.
@@ -80,6 +89,8 @@ struct StartResult {
   double final_distance = 0;
   uint64_t library_trajectories = 0;  ///< of the library after this start
   uint64_t library_pairs = 0;
+  /// With RunOptions::trace: the trial period by period (maze and library filled in).
+  maze::TrialTrace trace;
 };
 
 /// What Prepare found and did.
@@ -123,7 +134,8 @@ class MazeRun {
   /// when the marble's cell has none (so that a blocked cell reads as no progress).
   double Progress(const Eigen::Vector2d& position);
   /// Asks for growth from `states` (4 numbers each); counts a timeout instead of failing.
-  Status GrowFrom(const std::vector<double>& states, const char* why, StartResult* result);
+  Status GrowFrom(const std::vector<double>& states, uint32_t extra, const char* why,
+                  StartResult* result);
   Status SendFeedback(const std::vector<uint64_t>& segments, client::Outcome outcome,
                       const char* why, StartResult* result);
   void Event(const std::string& line) const;

@@ -10,6 +10,8 @@ add_library(trajlib_maze_driver STATIC
   maze_generator.h
   simulator.cc
   simulator.h
+  trace.cc
+  trace.h
 )
 target_link_libraries(trajlib_maze_driver
   PUBLIC trajlib_records Eigen3::Eigen

@@ -1,6 +1,6 @@
 # The maze world's layouts, configuration-space grid and random mazes.
 trajlib_test(maze_layout_tests
-  SOURCES layout_test.cc cspace_grid_test.cc maze_generator_test.cc
+  SOURCES layout_test.cc cspace_grid_test.cc maze_generator_test.cc trace_test.cc
   LIBS trajlib_maze_driver nlohmann_json::nlohmann_json)
 
 # The simulator (thesis 1.2.1) and the A* planner (3.3.1).

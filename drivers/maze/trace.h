@@ -1,0 +1,44 @@
+// Trial traces of the marble maze: the state, the action the policy chose and the library
+// segment it came from at every control period (thesis fig 3.7), and their JSON file format.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "idl/status.h"
+
+namespace trajlib::maze {
+
+/// One control period of a trial.
+struct TraceStep {
+  std::array<double, 4> state{};   ///< (x, y, dx, dy) as the driver reported it
+  std::array<double, 2> action{};  ///< (fx, fy) applied, N
+  uint64_t segment = 0;            ///< the library segment that answered (trajectory << 32 | step)
+  double distance = 0;             ///< its effective distance from the state
+};
+
+/// One trial (one start) of a run.
+struct TrialTrace {
+  std::string maze;     ///< the layout's name
+  std::string library;  ///< the library that was queried
+  int index = 0;        ///< the start's number in the run
+  std::string end;      ///< "goal", "hole" or "timeout"
+  std::vector<TraceStep> steps;
+};
+
+/// The traces of a run as one JSON document:
+/// {"traces": [{"maze", "library", "index", "end", "steps": [{"s": [x,y,dx,dy], "a": [fx,fy],
+/// "segment": id, "d": distance}, ...]}, ...]}.
+std::string TracesToJson(const std::vector<TrialTrace>& traces);
+
+/// Parses TracesToJson's format (`source` names it in errors): kInvalidArgument naming the
+/// field for a missing, mistyped or non-finite value.
+StatusOr<std::vector<TrialTrace>> ParseTraces(std::string_view json_text, std::string_view source);
+
+/// Reads and parses a trace file; kNotFound / kIo when it cannot be read.
+StatusOr<std::vector<TrialTrace>> ReadTraceFile(const std::string& path);
+
+}  // namespace trajlib::maze
