@@ -54,6 +54,7 @@ AStarPlanner::AStarPlanner(const MazeSimulator* model, const CSpaceGrid* grid,
       actions_.emplace_back(i * params_.force_resolution, j * params_.force_resolution);
     }
   }
+  walls_ = model_->layout().AllWalls();
   distance_per_period_ = params_.distance_per_period > 0
                              ? params_.distance_per_period
                              : model_->MaxDistancePerPeriod(params_.max_force, 0.25);
@@ -69,7 +70,17 @@ double AStarPlanner::StepCost(const Eigen::Vector2d& p) const {
     nearest = std::min(nearest, (p - hole.center).norm() - hole.radius);
   }
   const double d = std::max(nearest, 0.001);
-  return params_.step_cost + (std::isinf(nearest) ? 0.0 : params_.hole_cost / (d * d));
+  double cost = params_.step_cost + (std::isinf(nearest) ? 0.0 : params_.hole_cost / (d * d));
+  if (params_.wall_cost > 0) {
+    const Layout& layout = model_->layout();
+    double clearance = std::numeric_limits<double>::infinity();
+    for (const Wall& w : walls_) {
+      clearance = std::min(clearance, DistanceToSegment(p, w.a, w.b) - layout.ContactDistance(w));
+    }
+    const double c = std::max(clearance, 0.001);
+    cost += params_.wall_cost / (c * c);
+  }
+  return cost;
 }
 
 PlanResult AStarPlanner::Plan(const MazeState& from, const PlannerLimits& limits) const {

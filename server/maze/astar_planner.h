@@ -18,13 +18,22 @@ struct AStarParams {
   /// Cost of one control period ("constant cost per time step").
   double step_cost = 1.0;
   /// Added per period: hole_cost / d^2, d the distance (m) from the marble's centre to the
-  /// nearest hole's rim, at least 1 mm. 1e-4 makes 1 cm from a hole cost one extra period.
-  double hole_cost = 1e-4;
+  /// nearest hole's rim, at least 1 mm. 1e-3 makes 1 cm from a hole cost ten extra periods;
+  /// the thesis gives no value. Measured on brio-8-holes (exp-maze-learning, 2 x 100 starts):
+  /// 1e-4 6.8, 3e-4 6.9, 1e-3 8.0 successes per 10 (with heuristic_weight 15, which 1e-3 needs
+  /// to plan from the start within 10 s).
+  double hole_cost = 1e-3;
+  /// Added per period: wall_cost / c^2, c the clearance (m) between the marble and the nearest
+  /// wall (distance beyond contact), at least 1 mm. Not in the thesis (0 turns it off): plans
+  /// that graze walls and round wall ends at contact are the fastest, and the least robust,
+  /// since a millimetre decides whether and where the marble bounces.
+  double wall_cost = 0.0;
   /// The heuristic (periods to the goal: distance through free space / distance per period)
-  /// is multiplied by this; > 1 is the inflated heuristic of 3.3.1. The thesis gives no value;
-  /// on brio-8-holes 5 plans in 0.02 s with the multiplier (50 expansions), where 2 runs out
-  /// of an 8 s budget because deep nodes' multipliers make each expansion long.
-  double heuristic_weight = 5.0;
+  /// is multiplied by this; > 1 is the inflated heuristic of 3.3.1. The thesis gives no value.
+  /// With hole_cost 1e-4, 5 planned brio-8-holes in 0.02 s with the multiplier, where 2 ran
+  /// out of an 8 s budget; with hole_cost 1e-3 the hole costs outweigh a heuristic of 5 and the
+  /// plan from the start takes over 10 s, so 15.
+  double heuristic_weight = 15.0;
   /// Distance the marble covers towards the goal in one period, for the heuristic (m); 0:
   /// from the simulator, the distance covered at 0.25 m/s under full force.
   double distance_per_period = 0.0;
@@ -57,6 +66,7 @@ class AStarPlanner final : public MazePlanner {
   const CSpaceGrid* grid_;
   AStarParams params_;
   std::vector<Eigen::Vector2d> actions_;
+  std::vector<Wall> walls_;  // the layout's walls and edges, for wall_cost
   double distance_per_period_;
 };
 

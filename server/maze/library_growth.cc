@@ -69,7 +69,7 @@ StatusOr<GrowthReport> MazeGrower::Initial(uint32_t extra, uint64_t seed,
 }
 
 StatusOr<GrowthReport> MazeGrower::From(std::span<const double> states,
-                                        const PlannerLimits& limits) const {
+                                        const PlannerLimits& limits, uint32_t extra) const {
   if (states.size() % 4 != 0) {
     return Status::InvalidArgument("states hold " + std::to_string(states.size()) +
                                    " numbers; maze states have 4 each");
@@ -86,7 +86,7 @@ StatusOr<GrowthReport> MazeGrower::From(std::span<const double> states,
     ++report.tried;
     if (plan.status == PlannerStatus::kExactSolution) {
       report.trajectories.push_back(ToTrajectory(plan));
-      break;
+      if (report.trajectories.size() > extra) break;
     }
   }
   return report;

@@ -46,8 +46,11 @@ class MazeGrower {
   /// Plans from `states` (x, y, dx, dy each) in order and returns the first plan found: a stall
   /// sends the state it stalled in, a failed trial its last states, latest first, so planning
   /// backs up to earlier states until one admits a plan. A state that is impossible (NaN, in a
-  /// wall or a hole) is skipped. The report holds no trajectory when none admits a plan.
-  StatusOr<GrowthReport> From(std::span<const double> states, const PlannerLimits& limits) const;
+  /// wall or a hole) is skipped. The report holds no trajectory when none admits a plan. With
+  /// `extra` > 0, planning goes on along the later (earlier in time) states after the first plan
+  /// until `extra` more are found, so that one failure covers more of the way that led to it.
+  StatusOr<GrowthReport> From(std::span<const double> states, const PlannerLimits& limits,
+                              uint32_t extra = 0) const;
 
   const Layout& layout() const { return layout_; }
   const MazeSimulator& model() const { return model_; }

@@ -370,7 +370,8 @@ StatusOr<std::shared_ptr<const maze::MazeGrower>> Handlers::Grower(const core::P
   std::lock_guard<std::mutex> lock(growers_mutex_);
   auto it = growers_.find(info.environment());
   if (it != growers_.end()) return it->second;
-  TRAJLIB_ASSIGN_OR_RETURN(auto grower, maze::MazeGrower::Create(info.environment()));
+  TRAJLIB_ASSIGN_OR_RETURN(auto grower,
+                           maze::MazeGrower::Create(info.environment(), options_.astar));
   std::shared_ptr<const maze::MazeGrower> shared(std::move(grower));
   growers_.emplace(info.environment(), shared);
   return shared;
@@ -411,7 +412,8 @@ Status Handlers::Grow(const trajlib_GrowRequest& req, trajlib_GrowReply* rep) {
     case trajlib_GrowFrom:
       if (req.states._length == 0) return Status::InvalidArgument("no states to plan from");
       report =
-          grower->From(std::span<const double>(req.states._buffer, req.states._length), limits);
+          grower->From(std::span<const double>(req.states._buffer, req.states._length), limits,
+                       req.extra);
       break;
     default:
       return Status::InvalidArgument("mode " + std::to_string(req.mode) +

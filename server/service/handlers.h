@@ -12,6 +12,7 @@
 
 #include "idl/dds/services.h"
 #include "idl/status.h"
+#include "server/maze/astar_planner.h"
 #include "server/service/library_registry.h"
 #include "storage/store.h"
 
@@ -28,6 +29,8 @@ struct HandlerOptions {
   double default_discount_step = 0.5;
   /// Time limit of one plan in a growth request, when the request gives 0 (s).
   double default_plan_time_s = 10.0;
+  /// The A* planner's parameters for maze growth (thesis 3.3.1 defaults).
+  maze::AStarParams astar;
 };
 
 /// Turns requests into store mutations, in-memory library updates and replies.

@@ -26,6 +26,24 @@ int main(int argc, char** argv) {
                  "discount added to a segment used in a failed trial")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
+  app.add_option("--plan-time", options.handlers.default_plan_time_s,
+                 "time limit of one maze plan when a growth request gives none (s)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.01, 3600.0));
+  app.add_option("--hole-cost", options.handlers.astar.hole_cost,
+                 "A*: cost added per period, divided by the squared distance (m) to the nearest "
+                 "hole's rim (thesis 3.3.1)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--wall-cost", options.handlers.astar.wall_cost,
+                 "A*: cost added per period, divided by the squared clearance (m) to the nearest "
+                 "wall (not in the thesis; 0: off)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--heuristic-weight", options.handlers.astar.heuristic_weight,
+                 "A*: inflation of the heuristic (1: admissible)")
+      ->capture_default_str()
+      ->check(CLI::Range(1.0, 100.0));
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error")
       ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
