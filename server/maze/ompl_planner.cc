@@ -11,6 +11,7 @@
 #include <ompl/util/RandomNumbers.h>
 
 #include <chrono>
+#include <mutex>
 #include <cmath>
 #include <mutex>
 
@@ -153,7 +154,11 @@ PlanResult OmplPlanner::Plan(const MazeState& from, const PlannerLimits& limits)
   ob::PlannerPtr planner = MakePlanner(options_.planner, si);
   for (const auto& [key, value] : options_.params) planner->params().setParam(key, value);
   ss->setPlanner(planner);
-  ompl::RNG::setSeed(options_.seed);
+  // OMPL's seed is process-wide and takes effect only before its first random number: the
+  // first planner's seed seeds the process, and later plans continue that stream (OMPL prints
+  // an error for every later setSeed).
+  static std::once_flag seeded;
+  std::call_once(seeded, [this] { ompl::RNG::setSeed(options_.seed); });
   ss->setup();
   // RRT stops at its first exact plan; SST records its solution only when its time is up.
   const ob::PlannerStatus status = ss->solve(limits.time.count());

@@ -25,6 +25,7 @@ struct OmplPlannerOptions {
   unsigned max_periods = 10;
   /// Velocity bounds of the state space (m/s).
   double max_speed = 0.6;
+  /// OMPL seeds once per process: the first planner created in a process sets it.
   uint64_t seed = 1;
 };
 

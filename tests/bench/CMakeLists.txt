@@ -25,19 +25,13 @@ trajlib_bench(bench-library-append SOURCES bench_library_append.cc
               LIBS trajlib_core trajlib_storage trajlib_dds trajlib_client)
 add_dependencies(bench-library-append trajlib-server)
 
-# nanoflann against FLANN (Debian libflann-dev, what PCL's KdTreeFLANN wraps); only when FLANN
-# is installed.
-find_package(PkgConfig QUIET)
-if(PkgConfig_FOUND)
-  pkg_check_modules(FLANN QUIET IMPORTED_TARGET flann)
-endif()
-if(FLANN_FOUND)
+# nanoflann against FLANN (Debian libflann-dev, what PCL's KdTreeFLANN wraps): the FLANN::FLANN
+# target comes with find_package(PCL) at the top level. (A pkg_check_modules(FLANN ...) here
+# would cache FLANN_LIBRARIES with pkg-config's bare -lhdf5, which PCL's FindFLANN then picks
+# up on the next configure and every PCL user fails to link.)
+if(TARGET FLANN::FLANN)
   trajlib_bench(bench-kdtree SOURCES bench_kdtree.cc
-                LIBS trajlib_core PkgConfig::FLANN nanoflann::nanoflann)
+                LIBS trajlib_core FLANN::FLANN nanoflann::nanoflann)
 else()
-  message(STATUS "FLANN not found (pkg-config flann): bench-kdtree is not built")
+  message(STATUS "FLANN::FLANN not found (with PCL): bench-kdtree is not built")
 endif()
-
-# A* with and without the action multiplier (thesis 3.3.1).
-trajlib_bench(bench-maze-planner SOURCES bench_maze_planner.cc LIBS trajlib_maze_planning)
-target_compile_definitions(bench-maze-planner PRIVATE TRAJLIB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

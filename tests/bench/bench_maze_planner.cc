@@ -1,7 +1,9 @@
 // bench-maze-planner: the A* planner of thesis 3.3.1 with and without the action multiplier, on
-// the same start states (node expansions, time, plan length).
+// the same start states (node expansions, time, plan length); then A* against OMPL's SST and RRT
+// on the first of those starts (success, time, steps to the goal).
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -13,6 +15,7 @@
 #include "drivers/maze/layout.h"
 #include "drivers/maze/simulator.h"
 #include "server/maze/astar_planner.h"
+#include "server/maze/ompl_planner.h"
 #include "tests/bench/bench_support.h"
 
 namespace {
@@ -39,8 +42,10 @@ int main(int argc, char** argv) {
   int queries = 20;
   uint64_t seed = 20080331;
   double time_limit = 20;
-  double weight = 5.0;
+  double weight = trajlib::maze::AStarParams{}.heuristic_weight;
   bool as_json = false;
+  int ompl_queries = 5;
+  double ompl_time = 5;
   CLI::App app{
       "bench-maze-planner: A* (thesis 3.3.1) with and without the action multiplier on "
       "the same start states: the layout's start and random free states at rest."};
@@ -51,6 +56,12 @@ int main(int argc, char** argv) {
   app.add_option("--time-limit", time_limit, "seconds per plan")->capture_default_str();
   app.add_option("--weight", weight, "heuristic weight")->capture_default_str();
   app.add_flag("--json", as_json, "print one JSON document");
+  app.add_option("--ompl-queries", ompl_queries,
+                 "starts (the first of the A* ones) planned with SST and RRT too; 0: none")
+      ->capture_default_str();
+  app.add_option("--ompl-time", ompl_time,
+                 "OMPL time limit per plan (s); SST spends all of it improving its plan")
+      ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
 
   auto layout = LoadLayout(maze);
@@ -97,6 +108,53 @@ int main(int argc, char** argv) {
       }
     }
   }
+  // A* (with the multiplier, as above) against OMPL's control planners on the same starts.
+  struct Row {
+    std::string planner;
+    int solved = 0;
+    double seconds = 0;  // total over the solved starts
+    size_t steps = 0;    // total over the solved starts
+  };
+  std::vector<Row> rows;
+  const size_t n_ompl = std::min(starts.size(), static_cast<size_t>(std::max(0, ompl_queries)));
+  if (n_ompl > 0) {
+    Row astar{"astar"};
+    for (size_t i = 0; i < n_ompl; ++i) {
+      if (!with[i].solved) continue;
+      ++astar.solved;
+      astar.seconds += with[i].seconds;
+      astar.steps += with[i].steps;
+    }
+    rows.push_back(astar);
+    for (const char* name : {"sst", "rrt"}) {
+      OmplPlannerOptions o;
+      o.planner = name;
+      o.seed = seed;
+      auto planner = OmplPlanner::Create(&model, &grid, o);
+      if (!planner.ok()) {
+        std::fprintf(stderr, "bench-maze-planner: %s\n", planner.status().ToString().c_str());
+        return 1;
+      }
+      PlannerLimits ompl_limits;
+      ompl_limits.time = std::chrono::duration<double>(ompl_time);
+      Row row{name};
+      for (size_t i = 0; i < n_ompl; ++i) {
+        const PlanResult r = (*planner)->Plan(starts[i], ompl_limits);
+        const bool solved = r.status == PlannerStatus::kExactSolution;
+        if (!as_json) {
+          std::fprintf(stderr, "%s, start %zu: %s, %.3f s, %zu steps\n", name, i,
+                       PlannerStatusName(r.status), r.seconds, r.steps.size());
+        }
+        if (!solved) continue;
+        ++row.solved;
+        row.seconds += r.seconds;
+        row.steps += r.steps.size();
+      }
+      rows.push_back(row);
+    }
+  }
+  auto mean = [](double total, int n) { return n > 0 ? total / n : 0.0; };
+
   // Ratios over the starts both variants solved.
   std::vector<double> expansion_ratio, time_ratio, length_ratio;
   uint64_t exp_with = 0, exp_without = 0;
@@ -129,7 +187,15 @@ int main(int argc, char** argv) {
                         {"median_time_ratio", Median(time_ratio)},
                         {"median_plan_length_ratio", Median(length_ratio)},
                         {"machine", machine.cpu},
-                        {"ompl", "not yet implemented (SST, RRT come with the OMPL planners)"}};
+                        {"ompl_queries", n_ompl},
+                        {"ompl_time_limit_s", ompl_time}};
+    nlohmann::json planners = nlohmann::json::object();
+    for (const Row& r : rows) {
+      planners[r.planner] = {{"solved", r.solved},
+                             {"mean_seconds", mean(r.seconds, r.solved)},
+                             {"mean_steps", mean(static_cast<double>(r.steps), r.solved)}};
+    }
+    j["planners"] = planners;
     std::cout << j.dump(2) << "\n";
   } else {
     std::printf("bench-maze-planner: %s, %zu starts (seed %llu), heuristic weight %.1f\n",
@@ -144,6 +210,14 @@ int main(int argc, char** argv) {
         "planning time without / with: %.1fx median; plan length with / without: %.2fx "
         "median\n",
         Median(time_ratio), Median(length_ratio));
+    if (!rows.empty()) {
+      std::printf("on the first %zu starts (OMPL limit %.1f s per plan):\n", n_ompl, ompl_time);
+      std::printf("  %-6s %7s %11s %11s\n", "", "solved", "mean s", "mean steps");
+      for (const Row& r : rows) {
+        std::printf("  %-6s %4d/%zu %11.3f %11.0f\n", r.planner.c_str(), r.solved, n_ompl,
+                    mean(r.seconds, r.solved), mean(static_cast<double>(r.steps), r.solved));
+      }
+    }
   }
   return 0;
 }
