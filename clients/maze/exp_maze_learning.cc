@@ -9,8 +9,10 @@
 
 #include <CLI/CLI.hpp>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <iostream>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -19,6 +21,7 @@
 #include "clients/common/client.h"
 #include "clients/maze/maze_run.h"
 #include "drivers/maze/layout.h"
+#include "drivers/maze/rig/maze_rig.h"
 #include "drivers/maze/simulator.h"
 #include "idl/dds/participant.h"
 
@@ -90,7 +93,7 @@ int main(int argc, char** argv) {
   int64_t domain = -1;
   bool as_json = false, feedback = true;
   uint32_t extra = 5;
-  std::string plot;
+  std::string plot, driver = "sim";
   CLI::App app{
       "exp-maze-learning: learning curves of growing trajectory libraries (thesis fig "
       "3.4): K sequences of N starts, each with a fresh library."};
@@ -98,7 +101,13 @@ int main(int argc, char** argv) {
   app.add_option("--starts", starts, "starts per sequence")->capture_default_str();
   app.add_option("--sequences", sequences, "sequences, each with a fresh library")
       ->capture_default_str();
-  app.add_option("--noise", noise, "force noise, N per m/s of speed")->capture_default_str();
+  app.add_option("--noise", noise, "force noise, N per m/s of speed (the sim driver's)")
+      ->capture_default_str();
+  app.add_option("--driver", driver,
+                 "sim (the 1.2.1 simulator) or hardware (the MuJoCo stand-in of the physical rig, "
+                 "default options; its camera noise is seeded per start)")
+      ->check(CLI::IsMember({"sim", "hardware"}))
+      ->capture_default_str();
   app.add_option("--seed", seed, "seed (sequence k uses seed + k)")->capture_default_str();
   app.add_option("--extra", extra, "initial trajectories near the first path")
       ->capture_default_str();
@@ -141,15 +150,23 @@ int main(int argc, char** argv) {
     params.noise = noise;
     std::vector<mc::StartResult> results;
     for (int i = 0; i < n; ++i) {
-      trajlib::maze::SimulatorDriver driver(*layout, params, mc::StartSeed(s, i));
-      TRAJLIB_ASSIGN_OR_RETURN(mc::StartResult r, run.RunStart(i, driver));
+      std::unique_ptr<trajlib::maze::MazeDriver> d;
+      if (driver == "hardware") {
+        trajlib::maze::rig::RigOptions o;
+        o.camera.seed = mc::StartSeed(s, i);
+        TRAJLIB_ASSIGN_OR_RETURN(d, trajlib::maze::rig::MazeRig::Create(*layout, o));
+      } else {
+        d = std::make_unique<trajlib::maze::SimulatorDriver>(*layout, params, mc::StartSeed(s, i));
+      }
+      TRAJLIB_ASSIGN_OR_RETURN(mc::StartResult r, run.RunStart(i, *d));
       results.push_back(r);
     }
     return results;
   };
 
-  nlohmann::json out = {{"maze", layout->name}, {"starts", starts},     {"noise", noise},
-                        {"seed", seed},         {"feedback", feedback}, {"extra", extra}};
+  nlohmann::json out = {{"maze", layout->name}, {"driver", driver}, {"starts", starts},
+                        {"noise", noise},       {"seed", seed},     {"feedback", feedback},
+                        {"extra", extra}};
   std::vector<std::vector<bool>> curves;
   double later = 0;
   int later_n = 0;

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -13,7 +14,9 @@
 #include "clients/common/client.h"
 #include "clients/maze/maze_run.h"
 #include "drivers/maze/layout.h"
+#include "drivers/maze/rig/maze_rig.h"
 #include "drivers/maze/simulator.h"
+#include "drivers/maze/trace.h"
 #include "idl/dds/participant.h"
 
 namespace {
@@ -73,7 +76,7 @@ int main(int argc, char** argv) {
       "and, unless --no-growth, ask the server to plan new trajectories (thesis 3.3.1). The "
       "library is created for the layout if it does not exist, and grown from the start if it "
       "is empty.\nExit status 0 when the run completed (whatever its successes); 1 and one "
-      "line on stderr on an error; 2 for a driver that is not built."};
+      "line on stderr on an error."};
   std::string maze_file, config, driver = "sim";
   trajlib::maze_client::RunOptions run;
   trajlib::client::ClientOptions options;
@@ -96,8 +99,30 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--seed", run.seed, "seed of the noise and of the initial growth")
       ->capture_default_str();
-  app.add_option("--driver", driver, "sim (the 1.2.1 simulator) or hardware (MuJoCo stand-in)")
+  app.add_option("--driver", driver,
+                 "sim (the 1.2.1 simulator) or hardware (the MuJoCo stand-in of the physical "
+                 "rig: rolling marble, speed-limited servos, 30 Hz camera; --noise does not "
+                 "apply to it)")
       ->check(CLI::IsMember({"sim", "hardware"}))
+      ->capture_default_str();
+  trajlib::maze::rig::RigOptions rig;
+  std::string conversion = "sliding";
+  app.add_option("--rig-latency", rig.camera.latency, "hardware: camera latency, s")
+      ->capture_default_str();
+  app.add_option("--rig-camera-noise", rig.camera.noise,
+                 "hardware: camera position noise, standard deviation per axis, m")
+      ->capture_default_str();
+  app.add_option("--rig-servo-speed", rig.servo_speed, "hardware: largest tilt speed, rad/s")
+      ->capture_default_str();
+  app.add_option("--rig-servo-acceleration", rig.servo_acceleration,
+                 "hardware: largest tilt acceleration, rad/s^2")
+      ->capture_default_str();
+  app.add_flag("--rig-compensate-latency", rig.compensate_latency,
+               "hardware: report the camera's position extrapolated by velocity * latency");
+  app.add_option("--rig-conversion", conversion,
+                 "hardware: force to tilt as a rolling ball ((5/7) m g sin) or as the sliding "
+                 "block (m g sin)")
+      ->check(CLI::IsMember({"rolling", "sliding"}))
       ->capture_default_str();
   app.add_option("--extra", run.extra,
                  "trajectories from random states near the first path when the library is "
@@ -117,12 +142,17 @@ int main(int argc, char** argv) {
   app.add_option("--plan-time", run.plan_time_s, "time limit per plan, s (0: the server's)")
       ->capture_default_str();
   app.add_flag("--realtime", run.realtime, "pace the loop at the driver's period (1/30 s)");
+  std::string trace_file;
+  app.add_option("--trace", trace_file,
+                 "write every start's states, actions and library segments to this JSON file "
+                 "(draw one with `trajlib render LIBRARY --trace FILE`)");
   app.add_flag("--json", as_json, "print only one JSON document on stdout");
   app.add_flag("-v,--verbose", verbose,
                "with --json, report stalls, feedback and growth on stderr as they happen");
   CLI11_PARSE(app, argc, argv);
   run.growth = !no_growth;
   run.feedback = !no_feedback;
+  run.trace = !trace_file.empty();
 
   // Local input first: a bad file or flag never reaches the server.
   if (starts < 1) return Fail("--starts must be at least 1");
@@ -138,8 +168,12 @@ int main(int argc, char** argv) {
   }
   auto layout = trajlib::maze::LoadLayout(maze_file);
   if (!layout.ok()) return Fail("--maze: " + layout.status().message());
-  if (driver == "hardware")
-    return Fail("--driver hardware: the hardware stand-in is not built yet", 2);
+  rig.conversion = conversion == "sliding" ? trajlib::maze::rig::TiltConversion::kSlidingBlock
+                                           : trajlib::maze::rig::TiltConversion::kRollingBall;
+  if (driver == "hardware") {
+    const Status st = trajlib::maze::rig::ValidateRigOptions(rig);
+    if (!st.ok()) return Fail(st);
+  }
   if (!config.empty()) {
     const Status st = trajlib::dds::UseConfigFile(config);
     if (!st.ok()) return Fail(st);
@@ -161,10 +195,21 @@ int main(int argc, char** argv) {
   MazeRun maze_run(**connected, *layout, run, events);
 
   if (!as_json) {
-    std::printf("trajlib-maze: %s, library '%s', %d start%s, noise %g N per m/s, seed %llu%s%s\n",
-                layout->name.c_str(), run.library.c_str(), starts, starts == 1 ? "" : "s", noise,
-                static_cast<unsigned long long>(run.seed), run.growth ? "" : ", no growth",
-                run.feedback ? "" : ", no feedback");
+    std::string what;
+    if (driver == "sim") {
+      char buf[64];
+      std::snprintf(buf, sizeof buf, "noise %g N per m/s", noise);
+      what.append(buf);
+    } else {
+      char buf[128];
+      std::snprintf(buf, sizeof buf, "hardware stand-in (latency %g s, camera noise %g m, %s)",
+                    rig.camera.latency, rig.camera.noise, conversion.c_str());
+      what.append(buf);
+    }
+    std::printf("trajlib-maze: %s, library '%s', %d start%s, %s, seed %llu%s%s\n",
+                layout->name.c_str(), run.library.c_str(), starts, starts == 1 ? "" : "s",
+                what.c_str(), static_cast<unsigned long long>(run.seed),
+                run.growth ? "" : ", no growth", run.feedback ? "" : ", no feedback");
     std::fflush(stdout);
   }
   auto prepared = maze_run.Prepare();
@@ -183,8 +228,19 @@ int main(int argc, char** argv) {
   int successes = 0;
   for (int i = 0; i < starts; ++i) {
     const uint64_t seed = trajlib::maze_client::StartSeed(run.seed, i);
-    trajlib::maze::SimulatorDriver sim(*layout, params, seed);
-    auto r = maze_run.RunStart(i, sim);
+    // Each start has its own driver: the simulator's force noise or the stand-in's camera
+    // noise seeded from the start's seed.
+    std::unique_ptr<trajlib::maze::MazeDriver> start_driver;
+    if (driver == "hardware") {
+      trajlib::maze::rig::RigOptions o = rig;
+      o.camera.seed = seed;
+      auto made = trajlib::maze::rig::MazeRig::Create(*layout, o);
+      if (!made.ok()) return Fail(made.status().WithContext("--driver hardware"));
+      start_driver = std::move(*made);
+    } else {
+      start_driver = std::make_unique<trajlib::maze::SimulatorDriver>(*layout, params, seed);
+    }
+    auto r = maze_run.RunStart(i, *start_driver);
     if (!r.ok()) return Fail(r.status().WithContext("start " + std::to_string(i)));
     successes += r->success ? 1 : 0;
     start_docs.push_back(StartJson(*r, seed));
@@ -204,6 +260,13 @@ int main(int argc, char** argv) {
       std::fflush(stdout);
     }
   }
+  if (!trace_file.empty()) {
+    std::vector<trajlib::maze::TrialTrace> traces;
+    for (const StartResult& r : results) traces.push_back(r.trace);
+    std::ofstream out(trace_file, std::ios::binary | std::ios::trunc);
+    out << trajlib::maze::TracesToJson(traces) << "\n";
+    if (!out.flush()) return Fail(trajlib::Status::Io(trace_file + ": cannot be written"));
+  }
   const std::vector<int> per10 = trajlib::maze_client::SuccessesPer10(results);
   if (as_json) {
     json doc{
@@ -214,6 +277,7 @@ int main(int argc, char** argv) {
         {"library", run.library},
         {"library_created", prepared->created},
         {"noise", noise},
+        {"driver", driver},
         {"seed", run.seed},
         {"growth", run.growth},
         {"feedback", run.feedback},
@@ -221,6 +285,12 @@ int main(int argc, char** argv) {
         {"max_steps", run.max_steps},
         // Following the first trajectories only: the baseline the library has to beat.
         {"baseline", !run.growth && !run.feedback && prepared->initial_growth && run.extra == 0}};
+    if (driver == "hardware") {
+      doc["rig"] =
+          json{{"latency", rig.camera.latency},  {"camera_noise", rig.camera.noise},
+               {"conversion", conversion},       {"compensate_latency", rig.compensate_latency},
+               {"servo_speed", rig.servo_speed}, {"servo_acceleration", rig.servo_acceleration}};
+    }
     if (prepared->initial_growth) {
       doc["initial_growth"] = json{{"added", prepared->grow.added},
                                    {"tried", prepared->grow.tried},

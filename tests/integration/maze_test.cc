@@ -181,10 +181,11 @@ TEST(MazeCliTest, BadInputGivesOneLineErrors) {
   EXPECT_NE(r.err.find(bad), std::string::npos) << r.err;
   EXPECT_TRUE(r.out.empty()) << r.out;
 
-  r = RunMaze(dir.path(), "--maze " + Brio8() + " --library x --driver hardware");
-  EXPECT_EQ(r.code, 2);
+  r = RunMaze(dir.path(), "--maze " + Brio8() + " --library x --driver hardware --rig-latency -1");
+  EXPECT_EQ(r.code, 1);
   EXPECT_EQ(Lines(r.err), 1) << r.err;
-  EXPECT_NE(r.err.find("not built yet"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("latency"), std::string::npos) << r.err;
+  EXPECT_TRUE(r.out.empty()) << r.out;
 
   r = RunMaze(dir.path(), "--maze " + Brio8() + " --library x --noise -1");
   EXPECT_EQ(r.code, 1);
