@@ -142,7 +142,8 @@ double MazeRun::Progress(const Eigen::Vector2d& position) {
 Status MazeRun::GrowFrom(const std::vector<double>& states, uint32_t extra, const char* why,
                          StartResult* result) {
   if (!options_.growth || states.empty()) return Status::Ok();
-  auto grown = client_.Grow(options_.library, GrowMode::kFrom, states, extra, 0, options_.plan_time_s);
+  auto grown =
+      client_.Grow(options_.library, GrowMode::kFrom, states, extra, 0, options_.plan_time_s);
   if (!grown.ok()) {
     // Planning outlasted the client's deadline; the server still finishes and adds the plan,
     // so the trial goes on and the next queries may already use it.
@@ -284,7 +285,8 @@ StatusOr<StartResult> MazeRun::RunStart(int index, maze::MazeDriver& driver) {
     for (size_t i = n; i > from; i -= std::min<size_t>(options_.backup_stride, i - from)) {
       backup.insert(backup.end(), states.begin() + 4 * (i - 1), states.begin() + 4 * i);
     }
-    TRAJLIB_RETURN_IF_ERROR(GrowFrom(backup, options_.failure_extra, TrialEndName(result.end), &result));
+    TRAJLIB_RETURN_IF_ERROR(
+        GrowFrom(backup, options_.failure_extra, TrialEndName(result.end), &result));
   }
 
   auto info = client_.GetLibrary(options_.library);
