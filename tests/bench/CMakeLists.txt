@@ -35,3 +35,7 @@ if(TARGET FLANN::FLANN)
 else()
   message(STATUS "FLANN::FLANN not found (with PCL): bench-kdtree is not built")
 endif()
+
+# A* with and without the action multiplier (thesis 3.3.1), and against OMPL's SST and RRT.
+trajlib_bench(bench-maze-planner SOURCES bench_maze_planner.cc LIBS trajlib_maze_planning)
+target_compile_definitions(bench-maze-planner PRIVATE TRAJLIB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

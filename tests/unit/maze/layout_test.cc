@@ -131,6 +131,19 @@ TEST(LayoutTest, BrioBoardsAsMeasured) {
   }
 }
 
+// The maze B the experiments use: brio-40-holes with 1 mm walls, every other value the same.
+TEST(LayoutTest, BrioFortyHolesThinIsMazeBWithThinWalls) {
+  const StatusOr<Layout> thin = LoadLayout(DataFile("brio-40-holes-thin.json"));
+  ASSERT_TRUE(thin.ok()) << thin.status().ToString();
+  EXPECT_TRUE(GoalReachableFromStart(*thin));
+  EXPECT_EQ(thin->wall_radius, 0.0005);
+  json measured = ReadJsonFile(DataFile("brio-40-holes.json"));
+  json derived = ReadJsonFile(DataFile("brio-40-holes-thin.json"));
+  for (const char* field : {"board", "ball_radius", "walls", "holes", "start", "goal"}) {
+    EXPECT_EQ(derived[field], measured[field]) << field;
+  }
+}
+
 TEST(LayoutTest, BrioEightHolesValues) {
   json j = ReadJsonFile(DataFile("brio-8-holes.json"));
   j["wall_radius"] = 0.0005;  // see BrioBoardsAsMeasured
