@@ -44,6 +44,7 @@ int main(int argc, char** argv) {
   double time_limit = 20;
   double weight = trajlib::maze::AStarParams{}.heuristic_weight;
   bool as_json = false;
+  double hole_cost = trajlib::maze::AStarParams{}.hole_cost;
   int ompl_queries = 5;
   double ompl_time = 5;
   CLI::App app{
@@ -56,6 +57,8 @@ int main(int argc, char** argv) {
   app.add_option("--time-limit", time_limit, "seconds per plan")->capture_default_str();
   app.add_option("--weight", weight, "heuristic weight")->capture_default_str();
   app.add_flag("--json", as_json, "print one JSON document");
+  app.add_option("--hole-cost", hole_cost, "A* hole cost (per period, / squared distance)")
+      ->capture_default_str();
   app.add_option("--ompl-queries", ompl_queries,
                  "starts (the first of the A* ones) planned with SST and RRT too; 0: none")
       ->capture_default_str();
@@ -92,6 +95,7 @@ int main(int argc, char** argv) {
   for (int mode = 0; mode < 2; ++mode) {
     AStarParams params;
     params.heuristic_weight = weight;
+    params.hole_cost = hole_cost;
     params.action_multiplier = mode == 0;
     const AStarPlanner planner(&model, &grid, params);
     for (size_t i = 0; i < starts.size(); ++i) {
@@ -179,6 +183,7 @@ int main(int argc, char** argv) {
                         {"queries", starts.size()},
                         {"seed", seed},
                         {"heuristic_weight", weight},
+                        {"hole_cost", hole_cost},
                         {"solved_with_multiplier", solved_with},
                         {"solved_without_multiplier", solved_without},
                         {"solved_by_both", both},
