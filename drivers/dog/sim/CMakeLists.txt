@@ -1,1 +1,24 @@
-# drivers/dog/sim: filled in by its issue's work (see the folder README).
+# trajlib_dog_sim: the MuJoCo LittleDog world (MJCF model, servos, motion capture, contacts,
+# disturbances), step execution and its controllers (thesis 1.2.2, appendices A–E).
+# May depend on: trajlib_dog, trajlib_records (Status), Eigen; MuJoCo and FCL privately (only
+# in .cc files). No DDS, no SQLite.
+add_library(trajlib_dog_sim STATIC
+  crawl_gait.cc
+  crawl_gait.h
+  dog_world.cc
+  dog_world.h
+  mjcf_model.cc
+  mjcf_model.h
+  step_execution.cc
+  step_execution.h
+  step_geometry.cc
+  step_geometry.h
+  virtual_bumpers.cc
+  virtual_bumpers.h
+  walk_run.cc
+  walk_run.h
+)
+target_link_libraries(trajlib_dog_sim
+  PUBLIC trajlib_dog trajlib_records Eigen3::Eigen
+  PRIVATE mujoco::mujoco fcl)
+trajlib_warnings(trajlib_dog_sim)

@@ -1,0 +1,291 @@
+// Appendix A step execution and the appendix C body controller (see step_execution.h).
+#include "drivers/dog/sim/step_execution.h"
+
+#include <algorithm>
+#include <cmath>
+#include <utility>
+
+#include "drivers/dog/kinematics.h"
+
+namespace trajlib::dog::sim {
+namespace {
+
+double Smooth(double x) {
+  x = std::clamp(x, 0.0, 1.0);
+  return x * x * (3 - 2 * x);
+}
+
+double Fraction(const Eigen::Vector2d& from, const Eigen::Vector2d& reached,
+                const Eigen::Vector2d& to) {
+  const double full = (to - from).norm();
+  return full < 1e-9 ? 1.0 : std::clamp((reached - from).norm() / full, 0.0, 1.0);
+}
+
+// k of the way from `a` to `b` (position lerp, orientation slerp).
+Eigen::Isometry3d Interpolate(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b, double k) {
+  Eigen::Isometry3d p = Eigen::Isometry3d::Identity();
+  p.translation() = a.translation() + k * (b.translation() - a.translation());
+  p.linear() = Eigen::Quaterniond(a.linear())
+                   .slerp(k, Eigen::Quaterniond(b.linear()))
+                   .normalized()
+                   .toRotationMatrix();
+  return p;
+}
+
+}  // namespace
+
+Eigen::Vector3d FootholdOn(const Heightmap& terrain, double x, double y) {
+  return {x, y, terrain.Height(x, y) + kFootRadius};
+}
+
+StepExecutor::StepExecutor(const Heightmap& terrain, const StepParams& params)
+    : terrain_(terrain), params_(params) {}
+
+void StepExecutor::Start(const Eigen::Isometry3d& trunk, const Vector12d& feet,
+                         std::vector<Footstep> steps) {
+  steps_ = std::move(steps);
+  index_ = 0;
+  footholds_ = feet;
+  desired_feet_ = feet;
+  desired_ = trunk;
+  commanded_ = trunk;
+  reach_drop_ = 0;
+  bumper_lift_ = 0;
+  bumper_turn_.setZero();
+  integrators_.setZero();
+  ik_failures_ = 0;
+  slowed_total_ = 0;
+  for (Leg leg : kAllLegs) {
+    StatusOr<Eigen::Vector3d> q =
+        InverseKinematics(leg, trunk.inverse() * Eigen::Vector3d(feet.segment<3>(3 * leg)));
+    command_.segment<3>(3 * leg) = q.ok() ? *q : HomeAngles(leg);
+  }
+  if (steps_.empty()) {
+    phase_ = StepPhase::kDone;
+    return;
+  }
+  PlanStep();
+}
+
+void StepExecutor::PlanStep() {
+  const Footstep& step = steps_[index_];
+  const Leg leg = step.leg;
+  b0_ = desired_.translation();
+  q0_ = Eigen::Quaterniond(desired_.linear()).normalized();
+  const std::array<Eigen::Vector2d, 3> tri = SupportTriangle(footholds_, leg);
+
+  // B1 and B1': into the support triangle by the margin.
+  const Eigen::Vector2d b1 = WeightedSupportPoint(footholds_, leg, params_.weights);
+  const Eigen::Vector2d b1p = EnterTriangle(b0_.head<2>(), b1, tri, params_.margin);
+  q1p_ = q0_.slerp(Fraction(b0_.head<2>(), b1p, b1), BodyOrientation(footholds_, leg));
+
+  // B2 (the next step's B1, or the middle of the four feet after the last step) and B2'.
+  Vector12d after = footholds_;
+  after.segment<3>(3 * leg) = step.target;
+  Eigen::Vector2d b2;
+  Eigen::Quaterniond q2;
+  if (index_ + 1 < static_cast<int>(steps_.size())) {
+    const Leg next = steps_[index_ + 1].leg;
+    b2 = WeightedSupportPoint(after, next, params_.weights);
+    q2 = BodyOrientation(after, next);
+  } else {
+    b2 = Eigen::Vector2d::Zero();
+    for (Leg l : kAllLegs) b2 += 0.25 * after.segment<2>(3 * l);
+    q2 = BodyOrientation(after, leg);
+  }
+  const Eigen::Vector2d b2p = StayInTriangle(b1p, b2, tri, params_.margin);
+  q2p_ = q1p_.slerp(Fraction(b1p, b2p, b2), q2);
+
+  b1p_ << b1p, BodyHeight(terrain_, b1p, q1p_, params_.nominal_height);
+  b2p_ << b2p, BodyHeight(terrain_, b2p, q2p_, params_.nominal_height);
+
+  flight_ =
+      FlightTrajectory(terrain_, footholds_.segment<3>(3 * leg), step.target, params_.clearance);
+  stance_time_ = std::max({params_.min_stance_time, (b1p_ - b0_).norm() / params_.max_body_speed,
+                           q0_.angularDistance(q1p_) / params_.max_body_rotation});
+  flight_time_ = std::max({params_.min_flight_time, 1.5 * flight_.length() / params_.max_foot_speed,
+                           (b2p_ - b1p_).norm() / params_.max_body_speed,
+                           q1p_.angularDistance(q2p_) / params_.max_body_rotation});
+  clock_ = 0;
+  slowed_ = 0;
+  waited_ = 0;
+  flight_integrator_.setZero();
+  phase_ = StepPhase::kStance;
+}
+
+Vector12d StepExecutor::Update(const Eigen::Isometry3d& measured_trunk,
+                               const Vector12d& measured_joints, double dt) {
+  if (phase_ != StepPhase::kDone) {
+    const Footstep& step = steps_[index_];
+    const double total = stance_time_ + flight_time_;
+    double rate = 1.0;
+    if (phase_ == StepPhase::kFlight && slowed_ < params_.max_slowdown) {
+      const double u = Smooth((clock_ - stance_time_) / flight_time_);
+      const Eigen::Vector3d actual =
+          FootPosition(measured_trunk, step.leg, measured_joints.segment<3>(3 * step.leg));
+      const Eigen::Vector3d wanted = flight_.Position(u);
+      const bool low = actual.z() < wanted.z() - params_.low_tolerance;
+      const bool off = u >= flight_.descent_start() &&
+                       (actual.head<2>() - step.target.head<2>()).norm() > params_.target_tolerance;
+      if (low || off) {
+        rate = params_.slow_rate;
+        slowed_ += dt;
+        slowed_total_ += dt;
+      }
+    }
+    const bool may_lift = SupportMargin(measured_trunk.translation().head<2>(), footholds_,
+                                        step.leg) >= params_.lift_margin ||
+                          waited_ >= params_.max_stance_wait;
+    if (phase_ == StepPhase::kStance && clock_ + dt >= stance_time_ && !may_lift) {
+      // Hold at the end of the stance phase until the body has arrived.
+      clock_ = std::max(clock_, stance_time_ - 1e-9);
+      waited_ += dt;
+      slowed_total_ += dt;
+    } else {
+      clock_ += rate * dt;
+    }
+    if (phase_ == StepPhase::kStance && clock_ >= stance_time_) phase_ = StepPhase::kFlight;
+    if (clock_ >= total) {
+      footholds_.segment<3>(3 * step.leg) = step.target;
+      ++index_;
+      if (index_ >= static_cast<int>(steps_.size())) {
+        phase_ = StepPhase::kDone;
+        desired_.translation() = b2p_;
+        desired_.linear() = q2p_.toRotationMatrix();
+      } else {
+        desired_.translation() = b2p_;
+        desired_.linear() = q2p_.toRotationMatrix();
+        PlanStep();
+      }
+    }
+  }
+
+  // Desired body pose and feet at the clock.
+  desired_feet_ = footholds_;
+  int flight_leg = -1;
+  if (phase_ != StepPhase::kDone) {
+    const double t1 = stance_time_, t2 = stance_time_ + flight_time_;
+    desired_.translation() = BodyPath(b0_, b1p_, b2p_, t1, t2, clock_);
+    const Eigen::Quaterniond q = clock_ <= t1
+                                     ? q0_.slerp(Smooth(t1 > 0 ? clock_ / t1 : 1.0), q1p_)
+                                     : q1p_.slerp(Smooth((clock_ - t1) / flight_time_), q2p_);
+    desired_.linear() = q.normalized().toRotationMatrix();
+    if (phase_ == StepPhase::kFlight) {
+      flight_leg = steps_[index_].leg;
+      desired_feet_.segment<3>(3 * flight_leg) =
+          flight_.Position(Smooth((clock_ - t1) / flight_time_));
+    }
+  }
+
+  // Appendix E: bumper spheres at the last commanded pose and joint angles push the body up and
+  // turn it.
+  if (bumpers_ != nullptr) {
+    const BumperForce f =
+        bumpers_->Evaluate(BumperSpheres(commanded_, command_), commanded_.translation());
+    bumper_lift_ =
+        std::clamp(params_.bumper_decay * bumper_lift_ + params_.bumper_lift_gain * f.force.z(),
+                   0.0, params_.bumper_max_lift);
+    bumper_turn_ = params_.bumper_decay * bumper_turn_ + params_.bumper_turn_gain * f.torque;
+    if (bumper_turn_.norm() > params_.bumper_max_turn) {
+      bumper_turn_ *= params_.bumper_max_turn / bumper_turn_.norm();
+    }
+  }
+  // The flight foot follows the body's modifications (so the bumpers can lift it out of
+  // collision) except while it descends onto its target, where it blends back to them.
+  double flight_blend = 0;
+  if (flight_leg >= 0) {
+    const double u = Smooth((clock_ - stance_time_) / flight_time_);
+    const double d = flight_.descent_start();
+    flight_blend = d < 1 ? std::clamp((u - d) / (1 - d), 0.0, 1.0) : 1.0;
+  }
+
+  // Reachability: the smallest drop (from the recovering previous one) at which every foot
+  // is within reach; if none is, the deepest.
+  auto local_targets = [&](const Eigen::Isometry3d& base, const Eigen::Isometry3d& modified) {
+    std::array<Eigen::Vector3d, kNumLegs> t;
+    const Eigen::Isometry3d inv = modified.inverse();
+    for (Leg leg : kAllLegs) {
+      const Eigen::Vector3d x = desired_feet_.segment<3>(3 * leg);
+      if (leg == flight_leg) {
+        t[leg] = Interpolate(base, modified, flight_blend).inverse() * x + flight_integrator_;
+      } else {
+        t[leg] = inv * x;
+      }
+      t[leg] += integrators_.segment<3>(3 * leg);
+    }
+    return t;
+  };
+  double drop = std::max(0.0, reach_drop_ - params_.reach_recovery * dt);
+  std::array<Eigen::Vector3d, kNumLegs> targets;
+  std::array<StatusOr<Eigen::Vector3d>, kNumLegs> solutions = {
+      Status::Internal("unset"), Status::Internal("unset"), Status::Internal("unset"),
+      Status::Internal("unset")};
+  for (;;) {
+    Eigen::Isometry3d base = desired_;
+    base.translation().z() -= drop;
+    commanded_ = base;
+    commanded_.translation().z() += bumper_lift_;
+    if (bumper_turn_.norm() > 1e-12) {
+      commanded_.linear() =
+          Eigen::AngleAxisd(bumper_turn_.norm(), bumper_turn_.normalized()).toRotationMatrix() *
+          commanded_.linear();
+    }
+    targets = local_targets(base, commanded_);
+    bool all = true;
+    for (Leg leg : kAllLegs) {
+      solutions[leg] = InverseKinematics(leg, targets[leg]);
+      all = all && solutions[leg].ok();
+    }
+    if (all || drop >= params_.max_reach_drop) break;
+    drop = std::min(params_.max_reach_drop, drop + 0.005);
+  }
+  reach_drop_ = drop;
+
+  // Appendix C: integrate, per stance foot, the difference between where the foot is in an
+  // intermediate pose k of the way to the desired one and where it is in the measured pose.
+  if (params_.body_gain > 0) {
+    const Eigen::Isometry3d mid = Interpolate(measured_trunk, commanded_, params_.body_gain);
+    const Eigen::Isometry3d mid_inv = mid.inverse();
+    for (Leg leg : kAllLegs) {
+      auto integ = integrators_.segment<3>(3 * leg);
+      if (leg == flight_leg) {
+        integ *= params_.integrator_decay;
+        continue;
+      }
+      const Eigen::Vector3d local = FootPosition(leg, measured_joints.segment<3>(3 * leg));
+      const Eigen::Vector3d global = measured_trunk * local;
+      integ += mid_inv * global - local;
+      const double n = integ.norm();
+      if (n > params_.integrator_limit) integ *= params_.integrator_limit / n;
+    }
+  }
+
+  // Appendix D: the flight foot's global error under the measured body pose.
+  if (flight_leg >= 0 && params_.flight_foot_gain > 0) {
+    const Leg leg = static_cast<Leg>(flight_leg);
+    const Eigen::Vector3d target = desired_feet_.segment<3>(3 * leg);
+    const Eigen::Vector3d x_new = measured_trunk.inverse() * target;
+    const Eigen::Vector3d e = targets[leg] - x_new;
+    const Eigen::Matrix3d r = measured_trunk.linear();
+    Eigen::Vector3d step_world = r * (-params_.flight_foot_gain * e);
+    if (step_world.z() < 0) {
+      const Eigen::Vector3d i_world = r * flight_integrator_;
+      const bool shrinks = std::abs(i_world.z() + step_world.z()) < std::abs(i_world.z());
+      if (!shrinks) step_world.z() = 0;
+    }
+    flight_integrator_ += r.transpose() * step_world;
+    const double n = flight_integrator_.norm();
+    if (n > params_.integrator_limit) flight_integrator_ *= params_.integrator_limit / n;
+  }
+
+  for (Leg leg : kAllLegs) {
+    if (solutions[leg].ok()) {
+      command_.segment<3>(3 * leg) = *solutions[leg];
+    } else {
+      ++ik_failures_;
+    }
+  }
+  return command_;
+}
+
+}  // namespace trajlib::dog::sim

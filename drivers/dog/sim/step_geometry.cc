@@ -1,0 +1,256 @@
+// Appendix A step-execution geometry (see step_geometry.h).
+#include "drivers/dog/sim/step_geometry.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace trajlib::dog::sim {
+namespace {
+
+Eigen::Vector2d Xy(const Vector12d& feet, Leg leg) { return feet.segment<2>(3 * leg); }
+Eigen::Vector3d Xyz(const Vector12d& feet, Leg leg) { return feet.segment<3>(3 * leg); }
+
+double Cross(const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  return a.x() * b.y() - a.y() * b.x();
+}
+
+double Margin(const Eigen::Vector2d& p, const std::array<Eigen::Vector2d, 3>& t) {
+  return TriangleMargin(p, t[0], t[1], t[2]);
+}
+
+// First s in [lo, hi] with f(s) >= m, given f(lo) < m <= f(hi) (bisection, 0.01 mm).
+template <typename F>
+double FirstAbove(F f, double lo, double hi, double m) {
+  for (int i = 0; i < 60 && hi - lo > 1e-9; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (f(mid) >= m ? hi : lo) = mid;
+  }
+  return hi;
+}
+
+}  // namespace
+
+SupportLegs SupportOf(Leg flight) {
+  switch (flight) {
+    case kFL:
+      return {kHL, kFR, kHR};
+    case kFR:
+      return {kHR, kFL, kHL};
+    case kHL:
+      return {kFL, kHR, kFR};
+    case kHR:
+    default:
+      return {kFR, kHL, kFL};
+  }
+}
+
+double TriangleMargin(const Eigen::Vector2d& p, const Eigen::Vector2d& a, const Eigen::Vector2d& b,
+                      const Eigen::Vector2d& c) {
+  const double area2 = Cross(b - a, c - a);
+  if (std::abs(area2) < 1e-12) return -(p - (a + b + c) / 3).norm();
+  const std::array<Eigen::Vector2d, 3> v =
+      area2 > 0 ? std::array<Eigen::Vector2d, 3>{a, b, c} : std::array<Eigen::Vector2d, 3>{a, c, b};
+  double m = 1e300;
+  for (int i = 0; i < 3; ++i) {
+    const Eigen::Vector2d& u = v[i];
+    const Eigen::Vector2d& w = v[(i + 1) % 3];
+    m = std::min(m, Cross(w - u, p - u) / (w - u).norm());
+  }
+  return m;
+}
+
+std::array<Eigen::Vector2d, 3> SupportTriangle(const Vector12d& feet, Leg flight) {
+  const SupportLegs s = SupportOf(flight);
+  return {Xy(feet, s.single), Xy(feet, s.action), Xy(feet, s.non_action)};
+}
+
+double SupportMargin(const Eigen::Vector2d& p, const Vector12d& feet, Leg flight) {
+  return Margin(p, SupportTriangle(feet, flight));
+}
+
+Eigen::Vector2d WeightedSupportPoint(const Vector12d& feet, Leg flight,
+                                     const BodyTargetWeights& w) {
+  const SupportLegs s = SupportOf(flight);
+  const double total = w.single + w.action + w.non_action;
+  return (w.single * Xy(feet, s.single) + w.action * Xy(feet, s.action) +
+          w.non_action * Xy(feet, s.non_action)) /
+         total;
+}
+
+Eigen::Vector2d Incentre(const std::array<Eigen::Vector2d, 3>& t) {
+  const double a = (t[1] - t[2]).norm(), b = (t[2] - t[0]).norm(), c = (t[0] - t[1]).norm();
+  const double p = a + b + c;
+  if (p < 1e-12) return t[0];
+  return (a * t[0] + b * t[1] + c * t[2]) / p;
+}
+
+Eigen::Vector2d EnterTriangle(const Eigen::Vector2d& from, const Eigen::Vector2d& to,
+                              const std::array<Eigen::Vector2d, 3>& triangle, double margin) {
+  if (Margin(from, triangle) >= margin) return from;
+  auto along = [&](const Eigen::Vector2d& end) {
+    return [&, end](double s) { return Margin(from + s * (end - from), triangle); };
+  };
+  // The margin along a segment is concave (a minimum of linear functions): find its maximum by
+  // ternary search, then the first crossing before it by bisection.
+  auto f = along(to);
+  double lo = 0, hi = 1;
+  for (int i = 0; i < 100; ++i) {
+    const double m1 = lo + (hi - lo) / 3, m2 = hi - (hi - lo) / 3;
+    if (f(m1) < f(m2)) {
+      lo = m1;
+    } else {
+      hi = m2;
+    }
+  }
+  const double best = 0.5 * (lo + hi);
+  if (f(best) >= margin) {
+    const double s = FirstAbove(f, 0.0, best, margin);
+    return from + s * (to - from);
+  }
+  const Eigen::Vector2d centre = Incentre(triangle);
+  auto g = along(centre);
+  if (g(1.0) < margin) return centre;
+  const double s = FirstAbove(g, 0.0, 1.0, margin);
+  return from + s * (centre - from);
+}
+
+Eigen::Vector2d StayInTriangle(const Eigen::Vector2d& from, const Eigen::Vector2d& to,
+                               const std::array<Eigen::Vector2d, 3>& triangle, double margin) {
+  if (Margin(from, triangle) < margin) return from;
+  if (Margin(to, triangle) >= margin) return to;
+  // The set of s with margin >= m is an interval containing 0 and not 1: bisect its end.
+  double lo = 0, hi = 1;
+  for (int i = 0; i < 60 && hi - lo > 1e-9; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (Margin(from + mid * (to - from), triangle) >= margin ? lo : hi) = mid;
+  }
+  return from + lo * (to - from);
+}
+
+Eigen::Quaterniond BodyOrientation(const Vector12d& feet, Leg flight) {
+  const Eigen::Vector3d hind = 0.5 * (Xyz(feet, kHL) + Xyz(feet, kHR));
+  const Eigen::Vector3d front = 0.5 * (Xyz(feet, kFL) + Xyz(feet, kFR));
+  Eigen::Vector3d x = front - hind;
+  if (x.norm() < 1e-9) x = Eigen::Vector3d::UnitX();
+  x.normalize();
+  const Eigen::Vector3d single = Xyz(feet, SupportOf(flight).single);
+  const Eigen::Vector3d closest = hind + x * (single - hind).dot(x);
+  Eigen::Vector3d y = closest - single;
+  y.z() *= 0.5;  // against body roll
+  y -= x * y.dot(x);
+  if (y.norm() < 1e-9) y = Eigen::Vector3d::UnitZ().cross(x);
+  y.normalize();
+  Eigen::Vector3d z = x.cross(y);
+  if (z.z() < 0) {
+    y = -y;
+    z = -z;
+  }
+  Eigen::Matrix3d r;
+  r.col(0) = x;
+  r.col(1) = y;
+  r.col(2) = z;
+  return Eigen::Quaterniond(r).normalized();
+}
+
+double BodyHeight(const Heightmap& terrain, const Eigen::Vector2d& xy,
+                  const Eigen::Quaterniond& orientation, double nominal_height) {
+  const Eigen::Matrix3d r = orientation.toRotationMatrix();
+  double sum = 0;
+  int n = 0;
+  for (const auto& [dx, dy] : {std::pair{0.0, 0.0}, std::pair{0.1, 0.05}, std::pair{0.1, -0.05},
+                               std::pair{-0.1, 0.05}, std::pair{-0.1, -0.05}}) {
+    const Eigen::Vector3d p = r * Eigen::Vector3d(dx, dy, 0);
+    sum += terrain.Height(xy.x() + p.x(), xy.y() + p.y());
+    ++n;
+  }
+  return sum / n + nominal_height;
+}
+
+std::vector<Eigen::Vector2d> UpperHull(const std::vector<Eigen::Vector2d>& points) {
+  std::vector<Eigen::Vector2d> hull;
+  for (const Eigen::Vector2d& p : points) {
+    while (hull.size() >= 2 &&
+           Cross(hull[hull.size() - 1] - hull[hull.size() - 2], p - hull[hull.size() - 2]) >= 0) {
+      hull.pop_back();
+    }
+    hull.push_back(p);
+  }
+  return hull;
+}
+
+FlightTrajectory::FlightTrajectory(const Heightmap& terrain, const Eigen::Vector3d& start,
+                                   const Eigen::Vector3d& target, double clearance,
+                                   double sample_step) {
+  const Eigen::Vector2d a = start.head<2>(), b = target.head<2>();
+  const double len = (b - a).norm();
+  std::vector<Eigen::Vector2d> profile;  // (s, foot-centre height resting on the terrain)
+  const int n = std::max(1, static_cast<int>(std::ceil(len / sample_step)));
+  for (int i = 0; i <= n; ++i) {
+    const double s = len * i / n;
+    const Eigen::Vector2d xy = len > 0 ? Eigen::Vector2d(a + (b - a) * (s / len)) : a;
+    double z = terrain.Height(xy) + kFootRadius;
+    if (i == 0) z = std::max(z, start.z());
+    if (i == n) z = std::max(z, target.z());
+    profile.emplace_back(s, z);
+  }
+  points_.push_back(start);
+  for (const Eigen::Vector2d& v : UpperHull(profile)) {
+    const Eigen::Vector2d xy = len > 0 ? Eigen::Vector2d(a + (b - a) * (v.x() / len)) : a;
+    points_.emplace_back(xy.x(), xy.y(), v.y() + clearance);
+  }
+  points_.push_back(target);
+  // Drop repeated points (a zero-length step lifts straight up and down).
+  std::vector<Eigen::Vector3d> unique;
+  for (const Eigen::Vector3d& p : points_) {
+    if (unique.empty() || (p - unique.back()).norm() > 1e-6) unique.push_back(p);
+  }
+  points_ = std::move(unique);
+  knots_.assign(points_.size(), 0.0);
+  for (std::size_t i = 1; i < points_.size(); ++i) {
+    knots_[i] = knots_[i - 1] + (points_[i] - points_[i - 1]).norm();
+  }
+  length_ = knots_.back();
+  if (length_ > 0) {
+    for (double& k : knots_) k /= length_;
+  }
+  descent_u_ = points_.size() >= 2 ? knots_[points_.size() - 2] : 0.0;
+}
+
+Eigen::Vector3d FlightTrajectory::Position(double u) const {
+  if (points_.empty()) return Eigen::Vector3d::Zero();
+  if (points_.size() == 1 || length_ <= 0) return points_.front();
+  u = std::clamp(u, 0.0, 1.0);
+  const std::size_t last = points_.size() - 1;
+  std::size_t i = 0;
+  while (i + 1 < last && knots_[i + 1] < u) ++i;
+  auto tangent = [&](std::size_t k) -> Eigen::Vector3d {
+    const std::size_t lo = k == 0 ? 0 : k - 1, hi = k == last ? last : k + 1;
+    return (points_[hi] - points_[lo]) / (knots_[hi] - knots_[lo]);
+  };
+  const double dt = knots_[i + 1] - knots_[i];
+  const double t = dt > 0 ? (u - knots_[i]) / dt : 0.0;
+  const double t2 = t * t, t3 = t2 * t;
+  return (2 * t3 - 3 * t2 + 1) * points_[i] + (t3 - 2 * t2 + t) * dt * tangent(i) +
+         (-2 * t3 + 3 * t2) * points_[i + 1] + (t3 - t2) * dt * tangent(i + 1);
+}
+
+Eigen::Vector3d BodyPath(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1,
+                         const Eigen::Vector3d& p2, double t1, double t2, double t) {
+  auto hermite = [](const Eigen::Vector3d& a, const Eigen::Vector3d& va, const Eigen::Vector3d& b,
+                    const Eigen::Vector3d& vb, double d, double s) -> Eigen::Vector3d {
+    const double s2 = s * s, s3 = s2 * s;
+    return (2 * s3 - 3 * s2 + 1) * a + (s3 - 2 * s2 + s) * d * va + (-2 * s3 + 3 * s2) * b +
+           (s3 - s2) * d * vb;
+  };
+  if (t2 <= 0) return p2;
+  t = std::clamp(t, 0.0, t2);
+  const Eigen::Vector3d zero = Eigen::Vector3d::Zero();
+  const Eigen::Vector3d v1 = (p2 - p0) / t2;
+  if (t1 <= 0) return hermite(p0, zero, p2, zero, t2, t / t2);
+  if (t <= t1) return hermite(p0, zero, p1, v1, t1, t / t1);
+  const double d = t2 - t1;
+  if (d <= 0) return p2;
+  return hermite(p1, v1, p2, zero, d, (t - t1) / d);
+}
+
+}  // namespace trajlib::dog::sim

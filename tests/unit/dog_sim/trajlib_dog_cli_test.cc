@@ -1,0 +1,92 @@
+// Tests of the `trajlib-dog walk` command line: JSON result, steps files, records, errors.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
+namespace {
+
+struct Output {
+  int status = -1;
+  std::string out;
+};
+
+// Runs the trajlib-dog binary with `args`, capturing stdout.
+Output RunDog(const std::string& args) {
+  std::string cmd(TRAJLIB_BIN_DIR);
+  cmd.append("/trajlib-dog ");
+  cmd.append(args);
+  cmd.append(" 2>/dev/null");
+  Output o;
+  FILE* p = popen(cmd.c_str(), "r");
+  if (p == nullptr) return o;
+  char buf[4096];
+  std::size_t n;
+  while ((n = fread(buf, 1, sizeof buf, p)) > 0) o.out.append(buf, n);
+  const int rc = pclose(p);
+  o.status = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+  return o;
+}
+
+std::string Temp(const char* name) {
+  std::string path(testing::TempDir());
+  path.append("/");
+  path.append(name);
+  return path;
+}
+
+TEST(TrajlibDogCliTest, WalkPrintsTheResultAsJsonAndRecordsTheRun) {
+  const std::string rec = Temp("dog_walk_record.csv");
+  std::string args("walk --terrain flat --distance 0.1 --seed 4 --json --record ");
+  args.append(rec);
+  const Output o = RunDog(args);
+  ASSERT_EQ(o.status, 0) << o.out;
+  const nlohmann::json j = nlohmann::json::parse(o.out);
+  EXPECT_TRUE(j.at("reached").get<bool>());
+  EXPECT_FALSE(j.at("fell").get<bool>());
+  EXPECT_EQ(j.at("steps").get<int>(), 4);
+  EXPECT_GT(j.at("time_s").get<double>(), 0.5);
+  EXPECT_LT(j.at("max_foot_error_m").get<double>(), 0.02);
+  std::ifstream in(rec);
+  std::string header, line;
+  ASSERT_TRUE(std::getline(in, header));
+  EXPECT_EQ(header.rfind("t,x,y,z,qw,qx,qy,qz,FL_hip_roll,", 0), 0u);
+  int rows = 0, cols = 0;
+  while (std::getline(in, line)) {
+    ++rows;
+    cols = 1;
+    for (char c : line) cols += c == ',';
+  }
+  EXPECT_EQ(cols, 8 + 12 + 4);
+  EXPECT_GT(rows, 50);
+  std::remove(rec.c_str());
+}
+
+TEST(TrajlibDogCliTest, WalkFollowsAStepsFile) {
+  const std::string steps = Temp("dog_steps.json");
+  // Home feet stand at x = +-0.0667, y = +-0.0736 around the trunk at the origin.
+  std::ofstream(steps) << R"({"steps": [{"leg": "FL", "x": 0.12, "y": 0.0736},
+                                        {"leg": "HR", "x": -0.01, "y": -0.0736}]})";
+  std::string args("walk --terrain flat --steps ");
+  args.append(steps);
+  args.append(" --json --ideal");
+  const Output o = RunDog(args);
+  ASSERT_EQ(o.status, 0) << o.out;
+  const nlohmann::json j = nlohmann::json::parse(o.out);
+  EXPECT_TRUE(j.at("reached").get<bool>());
+  EXPECT_EQ(j.at("steps").get<int>(), 2);
+  std::ofstream(steps) << R"([{"leg": "XX", "x": 0.1, "y": 0.0}])";
+  EXPECT_EQ(RunDog(args).status, 1);
+  std::remove(steps.c_str());
+}
+
+TEST(TrajlibDogCliTest, BadArgumentsFail) {
+  EXPECT_EQ(RunDog("walk --terrain flat").status, 1);
+  EXPECT_NE(RunDog("walk --terrain /nonexistent.pcd --distance 0.1").status, 0);
+}
+
+}  // namespace
