@@ -1,4 +1,5 @@
 add_subdirectory(core)
 add_subdirectory(maze)
 add_subdirectory(maze/dp)
+add_subdirectory(dog)
 add_subdirectory(service)

@@ -39,3 +39,6 @@ endif()
 # A* with and without the action multiplier (thesis 3.3.1), and against OMPL's SST and RRT.
 trajlib_bench(bench-maze-planner SOURCES bench_maze_planner.cc LIBS trajlib_maze_planning)
 target_compile_definitions(bench-maze-planner PRIVATE TRAJLIB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# The LittleDog footstep planner (server/dog) on seeded generated terrains.
+trajlib_bench(bench-footstep-planner SOURCES bench_footstep_planner.cc LIBS trajlib_dog_planning)

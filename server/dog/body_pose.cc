@@ -1,0 +1,103 @@
+// The trunk pose implied by a stance and IK reachability (see body_pose.h).
+#include "server/dog/body_pose.h"
+
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+#include "drivers/dog/kinematics.h"
+
+namespace trajlib::dog {
+
+Eigen::Quaterniond StanceOrientation(const Stance& stance) {
+  const Eigen::Vector3d front = 0.5 * (stance.foot(kFL) + stance.foot(kFR));
+  const Eigen::Vector3d hind = 0.5 * (stance.foot(kHL) + stance.foot(kHR));
+  const Eigen::Vector3d left = 0.5 * (stance.foot(kFL) + stance.foot(kHL));
+  const Eigen::Vector3d right = 0.5 * (stance.foot(kFR) + stance.foot(kHR));
+  Eigen::Vector3d x = front - hind;
+  if (!(x.norm() > 1e-9) || !x.allFinite()) x = Eigen::Vector3d::UnitX();
+  x.normalize();
+  Eigen::Vector3d y = left - right;
+  y.z() *= 0.5;
+  y -= y.dot(x) * x;
+  if (!(y.norm() > 1e-9) || !y.allFinite()) {
+    y = Eigen::Vector3d::UnitZ().cross(x);
+    if (!(y.norm() > 1e-9)) y = Eigen::Vector3d::UnitY();
+  }
+  y.normalize();
+  Eigen::Vector3d z = x.cross(y);
+  if (z.z() < 0) {
+    y = -y;
+    z = -z;
+  }
+  Eigen::Matrix3d r;
+  r.col(0) = x;
+  r.col(1) = y;
+  r.col(2) = z;
+  return Eigen::Quaterniond(r).normalized();
+}
+
+Eigen::Isometry3d BodyPoseAt(const Heightmap& terrain, const Stance& stance,
+                             const Eigen::Vector2d& xy, const BodyPoseParams& params) {
+  const Eigen::Quaterniond q = StanceOrientation(stance);
+  const Eigen::Matrix3d r = q.toRotationMatrix();
+  const Eigen::Vector2d ax = r.col(0).head<2>();
+  const Eigen::Vector2d ay = r.col(1).head<2>();
+  double sum = terrain.Height(xy);
+  for (double sx : {-1.0, 1.0}) {
+    for (double sy : {-1.0, 1.0}) {
+      sum += terrain.Height(xy + sx * params.half_length * ax + sy * params.half_width * ay);
+    }
+  }
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  pose.linear() = r;
+  pose.translation() << xy.x(), xy.y(), sum / 5.0 + params.nominal_height;
+  return pose;
+}
+
+Eigen::Isometry3d ImpliedBodyPose(const Heightmap& terrain, const Stance& stance,
+                                  const BodyPoseParams& params) {
+  return BodyPoseAt(terrain, stance, Centroid(stance).head<2>(), params);
+}
+
+Eigen::Vector3d NominalFoot(Leg leg) { return FootPosition(leg, HomeAngles(leg)); }
+
+namespace {
+
+// Ok, or why `foot` is not reachable.
+Status Reach(const Eigen::Isometry3d& trunk, Leg leg, const Eigen::Vector3d& foot,
+             const BodyPoseParams& params) {
+  const Eigen::Vector3d local = trunk.inverse() * foot;
+  const StatusOr<Eigen::Vector3d> q = InverseKinematics(leg, local, KneeBranch::kHome);
+  if (!q.ok()) return q.status();
+  const double extension = (LegPointsInTrunk(leg, *q).pitch - local).norm();
+  if (extension > params.max_leg_extension) {
+    char buf[128];
+    std::snprintf(buf, sizeof(buf), "leg stretched to %.4f m from the pitch joint (limit %.4f m)",
+                  extension, params.max_leg_extension);
+    return Status::FailedPrecondition(buf);
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
+bool Reachable(const Eigen::Isometry3d& trunk, Leg leg, const Eigen::Vector3d& foot,
+               const BodyPoseParams& params) {
+  return Reach(trunk, leg, foot, params).ok();
+}
+
+Status CheckReachable(const Eigen::Isometry3d& trunk, const Stance& stance,
+                      const BodyPoseParams& params) {
+  for (Leg leg : kAllLegs) {
+    const Status s = Reach(trunk, leg, stance.foot(leg), params);
+    if (!s.ok()) {
+      std::string context(LegName(leg));
+      context.append(" out of reach");
+      return Status::FailedPrecondition(s.WithContext(context).message());
+    }
+  }
+  return Status::Ok();
+}
+
+}  // namespace trajlib::dog

@@ -1,0 +1,503 @@
+// ARA* footstep planner over stance states (see footstep_planner.h).
+#include "server/dog/footstep_planner.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <functional>
+#include <limits>
+#include <queue>
+#include <stdexcept>
+#include <string>
+#include <unordered_map>
+#include <utility>
+
+namespace trajlib::dog {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+using Clock = std::chrono::steady_clock;
+
+double Seconds(Clock::time_point since) {
+  return std::chrono::duration<double>(Clock::now() - since).count();
+}
+
+double WrapAngle(double a) { return std::atan2(std::sin(a), std::cos(a)); }
+
+int PhaseOf(Leg leg) {
+  for (int i = 0; i < kNumLegs; ++i) {
+    if (kCrawlOrder[i] == leg) return i;
+  }
+  return 0;
+}
+
+// Appendix A.2's body target B1 while `flight` swings: a weighted mean of the support feet. The
+// "single" leg is the other leg on the flight leg's side, the "action" leg the flight leg's
+// partner across (front with front), the "non-action" leg the diagonal one.
+Eigen::Vector2d WeightedSupportPoint(const Stance& s, Leg flight, const FootstepPlannerParams& p) {
+  const Leg single = static_cast<Leg>(IsFront(flight) ? (IsLeft(flight) ? kHL : kHR)
+                                                      : (IsLeft(flight) ? kFL : kFR));
+  const Leg action = static_cast<Leg>(IsFront(flight) ? (IsLeft(flight) ? kFR : kFL)
+                                                      : (IsLeft(flight) ? kHR : kHL));
+  const Leg non_action = Diagonal(flight);
+  const double sum = p.single_weight + p.action_weight + p.non_action_weight;
+  return (p.single_weight * s.foot_xy(single) + p.action_weight * s.foot_xy(action) +
+          p.non_action_weight * s.foot_xy(non_action)) /
+         sum;
+}
+
+// A search state: the quantised feet and the phase (index into kCrawlOrder of the next leg).
+struct Key {
+  std::array<int32_t, 2 * kNumLegs> cells{};
+  int32_t phase = 0;
+  friend bool operator==(const Key& a, const Key& b) {
+    return a.phase == b.phase && a.cells == b.cells;
+  }
+};
+
+struct KeyHash {
+  std::size_t operator()(const Key& k) const {
+    uint64_t h = 1469598103934665603ull ^ static_cast<uint64_t>(k.phase);
+    for (int32_t c : k.cells) {
+      h ^= static_cast<uint64_t>(static_cast<uint32_t>(c));
+      h *= 1099511628211ull;
+    }
+    return static_cast<std::size_t>(h ^ (h >> 29));
+  }
+};
+
+struct Node {
+  Stance stance;
+  int phase = 0;
+  double g = kInf;
+  double h = 0;
+  double distance = 0;  // centroid to the goal region, m (0 inside)
+  int parent = -1;
+  Step step;           // from the parent
+  int closed_in = -1;  // the search (epsilon) in which it was expanded
+  bool open = false;
+  bool incons = false;
+};
+
+struct OpenEntry {
+  double f;
+  double g;
+  int node;
+  friend bool operator>(const OpenEntry& a, const OpenEntry& b) {
+    if (a.f != b.f) return a.f > b.f;
+    return a.g < b.g;  // ties: deeper first
+  }
+};
+
+void Require(bool ok, const char* what) {
+  if (!ok) {
+    std::string m("FootstepPlanner: ");
+    m.append(what);
+    throw std::invalid_argument(m);
+  }
+}
+
+std::string Cm(double metres) {
+  char buf[48];
+  std::snprintf(buf, sizeof(buf), "%.1f cm", 100.0 * metres);
+  return buf;
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+
+FootstepPlanner::FootstepPlanner(Heightmap terrain, const FootstepPlannerParams& params)
+    : terrain_(std::move(terrain)),
+      params_(params),
+      cost_(
+          [this] {
+            const Status valid = terrain_.Validate("FootstepPlanner terrain");
+            if (!valid.ok()) throw std::invalid_argument(valid.ToString());
+            return &terrain_;
+          }(),
+          params.foothold) {
+  const FootstepPlannerParams& p = params_;
+  Require(p.lattice > 0 && std::isfinite(p.lattice), "lattice must be positive");
+  Require(p.forward >= 0 && p.backward >= 0 && p.lateral >= 0, "windows must not be negative");
+  Require(p.max_step_length > 0, "max_step_length must be positive");
+  Require(p.step_cost > 0, "step_cost must be positive");
+  Require(p.initial_epsilon >= 1 && p.epsilon_decrement > 0, "epsilons must be >= 1, > 0");
+  Require(p.start_height_tolerance > 0 && p.min_progress >= 0, "tolerances must be positive");
+  Require(p.single_weight >= 0 && p.action_weight >= 0 && p.non_action_weight >= 0 &&
+              p.single_weight + p.action_weight + p.non_action_weight > 0,
+          "support weights must be >= 0 and not all 0");
+  Require(p.safety.min_inradius >= 0 && p.safety.max_diagonal > 0, "safety limits");
+
+  lx0_ = static_cast<int>(std::ceil(terrain_.x0() / p.lattice - 1e-9));
+  ly0_ = static_cast<int>(std::ceil(terrain_.y0() / p.lattice - 1e-9));
+  lnx_ = std::max(0, static_cast<int>(std::floor(terrain_.x_max() / p.lattice + 1e-9)) - lx0_ + 1);
+  lny_ = std::max(0, static_cast<int>(std::floor(terrain_.y_max() / p.lattice + 1e-9)) - ly0_ + 1);
+  lattice_cost_.resize(static_cast<std::size_t>(lnx_) * static_cast<std::size_t>(lny_));
+  for (int j = 0; j < lny_; ++j) {
+    for (int i = 0; i < lnx_; ++i) {
+      lattice_cost_[static_cast<std::size_t>(j) * lnx_ + i] =
+          cost_.Cost((lx0_ + i) * p.lattice, (ly0_ + j) * p.lattice);
+    }
+  }
+}
+
+double FootstepPlanner::LatticeCost(double x, double y) const {
+  if (!std::isfinite(x) || !std::isfinite(y)) return FootholdCost::kForbidden;
+  const int i = static_cast<int>(std::lround(x / params_.lattice)) - lx0_;
+  const int j = static_cast<int>(std::lround(y / params_.lattice)) - ly0_;
+  if (i < 0 || j < 0 || i >= lnx_ || j >= lny_) return FootholdCost::kForbidden;
+  return lattice_cost_[static_cast<std::size_t>(j) * lnx_ + i];
+}
+
+Eigen::Vector3d FootstepPlanner::FootholdAt(double x, double y) const {
+  return {x, y, terrain_.Height(x, y) + kFootRadius};
+}
+
+// ---------------------------------------------------------------------------------------------
+
+// The state of one Plan call.
+class FootstepPlanner::Search {
+ public:
+  Search(const FootstepPlanner& planner, const FootstepRequest& request,
+         const FootstepPlannerLimits& limits)
+      : pl_(planner), p_(planner.params_), req_(request), limits_(limits) {}
+
+  FootstepPlan Run();
+
+ private:
+  Key KeyOf(const Stance& s, int phase) const {
+    Key k;
+    k.phase = phase;
+    for (Leg leg : kAllLegs) {
+      k.cells[2 * leg] = static_cast<int32_t>(std::lround(s.foot(leg).x() / p_.lattice));
+      k.cells[2 * leg + 1] = static_cast<int32_t>(std::lround(s.foot(leg).y() / p_.lattice));
+    }
+    return k;
+  }
+  double GoalDistance(const Stance& s) const {
+    const double d = (Centroid(s).head<2>() - req_.goal.center).norm();
+    return std::max(0.0, d - req_.goal.radius);
+  }
+  double Heuristic(double distance) const {
+    return distance / (0.25 * p_.max_step_length) * p_.step_cost;
+  }
+  Status CheckStart() const;
+  void Expand(int index);
+  void Reach(const Stance& s, int phase, const Step& step, double cost, int parent);
+  void Push(int index) {
+    Node& n = nodes_[index];
+    n.open = true;
+    open_.push({n.g + epsilon_ * n.h, n.g, index});
+  }
+  bool OutOfBudget() {
+    if (expansions_ >= limits_.max_expansions) return true;
+    return Clock::now() - started_ >= limits_.time;
+  }
+  void Record(int goal_index);
+  FootstepPlan Finish(PlannerStatus status, std::string message);
+  void Extract(int index, FootstepPlan* plan) const;
+
+  const FootstepPlanner& pl_;
+  const FootstepPlannerParams& p_;
+  const FootstepRequest& req_;
+  const FootstepPlannerLimits& limits_;
+  Clock::time_point started_ = Clock::now();
+
+  std::vector<Node> nodes_;
+  std::unordered_map<Key, int, KeyHash> index_;
+  std::priority_queue<OpenEntry, std::vector<OpenEntry>, std::greater<OpenEntry>> open_;
+  std::vector<int> incons_;
+  double epsilon_ = 1;
+  int search_ = 0;
+  uint64_t expansions_ = 0;
+  int best_goal_ = -1;  // the cheapest goal state reached
+  double best_goal_g_ = kInf;
+  double best_epsilon_ = 0;  // bound of the best plan
+  int closest_ = -1;         // the state nearest the goal, for kApproximateSolution
+  std::vector<PlanImprovement> improvements_;
+};
+
+Status FootstepPlanner::Search::CheckStart() const {
+  const Stance& s = req_.start;
+  for (Leg leg : kAllLegs) {
+    const Eigen::Vector3d f = s.foot(leg);
+    std::string name(LegName(leg));
+    if (!f.allFinite()) {
+      name.append(" has a non-finite coordinate");
+      return Status::InvalidArgument(name);
+    }
+    if (!pl_.terrain_.Contains(f.x(), f.y())) {
+      name.append(" is off the terrain");
+      return Status::InvalidArgument(name);
+    }
+    const double above = f.z() - (pl_.terrain_.Height(f.x(), f.y()) + kFootRadius);
+    if (std::abs(above) > p_.start_height_tolerance) {
+      name.append(above > 0 ? " is in the air, " : " is in the ground, ");
+      name.append(Cm(std::abs(above)));
+      name.append(above > 0 ? " above" : " below");
+      name.append(" resting on the terrain");
+      return Status::InvalidArgument(name);
+    }
+  }
+  return CheckReachable(ImpliedBodyPose(pl_.terrain_, s, p_.body), s, p_.body);
+}
+
+void FootstepPlanner::Search::Reach(const Stance& s, int phase, const Step& step, double cost,
+                                    int parent) {
+  const double g = (parent >= 0 ? nodes_[parent].g : 0.0) + cost;
+  const Key key = KeyOf(s, phase);
+  auto [it, inserted] = index_.try_emplace(key, static_cast<int>(nodes_.size()));
+  if (inserted) {
+    Node n;
+    n.stance = s;
+    n.phase = phase;
+    n.distance = GoalDistance(s);
+    n.h = Heuristic(n.distance);
+    nodes_.push_back(n);
+  }
+  const int index = it->second;
+  Node& n = nodes_[index];
+  if (!(g < n.g)) return;
+  n.g = g;
+  n.parent = parent;
+  n.step = step;
+  n.stance = s;  // the representative of the cell is the cheapest way into it
+  if (closest_ < 0 || n.distance < nodes_[closest_].distance ||
+      (n.distance == nodes_[closest_].distance && g < nodes_[closest_].g)) {
+    closest_ = index;
+  }
+  if (n.distance <= 0) {  // goal states are not expanded
+    if (g < best_goal_g_) Record(index);
+    return;
+  }
+  if (n.closed_in == search_) {
+    if (!n.incons) {
+      n.incons = true;
+      incons_.push_back(index);
+    }
+  } else {
+    Push(index);
+  }
+}
+
+void FootstepPlanner::Search::Record(int goal_index) {
+  best_goal_ = goal_index;
+  best_goal_g_ = nodes_[goal_index].g;
+  best_epsilon_ = epsilon_;
+  int steps = 0;
+  for (int i = goal_index; nodes_[i].parent >= 0; i = nodes_[i].parent) ++steps;
+  improvements_.push_back({expansions_, Seconds(started_), best_goal_g_, epsilon_, steps});
+}
+
+void FootstepPlanner::Search::Expand(int index) {
+  ++expansions_;
+  const Stance s = nodes_[index].stance;  // copy: nodes_ grows below
+  const int phase = nodes_[index].phase;
+  const Leg leg = kCrawlOrder[phase];
+  const int next_phase = (phase + 1) % kNumLegs;
+  const Leg next_leg = kCrawlOrder[next_phase];
+  const Heightmap& terrain = pl_.terrain_;
+
+  // While the foot swings, the body is near B1 of this step: the support feet must reach.
+  const Eigen::Isometry3d swing = BodyPoseAt(terrain, s, WeightedSupportPoint(s, leg, p_), p_.body);
+  for (Leg support : kAllLegs) {
+    if (support != leg && !Reachable(swing, support, s.foot(support), p_.body)) return;
+  }
+
+  // The candidate window: around the foot's home place under the current body, along a heading
+  // turned from the body's towards the goal.
+  const Eigen::Isometry3d body = ImpliedBodyPose(terrain, s, p_.body);
+  const Eigen::Vector2d centre = body.translation().head<2>();
+  const Eigen::Vector2d body_x = body.linear().col(0).head<2>();
+  const double yaw = std::atan2(body_x.y(), body_x.x());
+  const Eigen::Vector2d to_goal = req_.goal.center - centre;
+  double heading = yaw;
+  if (to_goal.norm() > 1e-6) {
+    const double turn = WrapAngle(std::atan2(to_goal.y(), to_goal.x()) - yaw);
+    heading = yaw + std::clamp(turn, -p_.max_turn, p_.max_turn);
+  }
+  const Eigen::Vector2d u(std::cos(heading), std::sin(heading));
+  const Eigen::Vector2d v(-u.y(), u.x());
+  const Eigen::Vector2d nominal = (body * NominalFoot(leg)).head<2>();
+  const Eigen::Vector3d from = s.foot(leg);
+
+  const double reach = std::max({p_.forward, p_.backward}) + p_.lateral;
+  const double d = p_.lattice;
+  const int i0 = static_cast<int>(std::floor((nominal.x() - reach) / d));
+  const int i1 = static_cast<int>(std::ceil((nominal.x() + reach) / d));
+  const int j0 = static_cast<int>(std::floor((nominal.y() - reach) / d));
+  const int j1 = static_cast<int>(std::ceil((nominal.y() + reach) / d));
+
+  auto try_target = [&](const Eigen::Vector3d& target, double foothold_cost) {
+    if ((target.head<2>() - from.head<2>()).norm() > p_.max_step_length) return;
+    const Step step{leg, from, target};
+    if (!CheckStep(s, step, p_.safety).safe()) return;
+    const Stance after = Apply(s, step);
+    const Eigen::Isometry3d post = ImpliedBodyPose(terrain, after, p_.body);
+    for (Leg l : kAllLegs) {
+      if (!Reachable(post, l, after.foot(l), p_.body)) return;
+    }
+    const Eigen::Isometry3d next =
+        BodyPoseAt(terrain, after, WeightedSupportPoint(after, next_leg, p_), p_.body);
+    if (!Reachable(next, leg, target, p_.body)) return;
+    Reach(after, next_phase, step, p_.step_cost + foothold_cost, index);
+  };
+
+  for (int j = j0; j <= j1; ++j) {
+    for (int i = i0; i <= i1; ++i) {
+      const Eigen::Vector2d q(i * d, j * d);
+      const double along = (q - nominal).dot(u);
+      const double across = (q - nominal).dot(v);
+      if (along > p_.forward || along < -p_.backward || std::abs(across) > p_.lateral) continue;
+      const double c = pl_.LatticeCost(q.x(), q.y());
+      if (!std::isfinite(c)) continue;
+      try_target(pl_.FootholdAt(q.x(), q.y()), c);
+    }
+  }
+  if (p_.step_in_place) {
+    const double c = pl_.cost_.Cost(from.x(), from.y());
+    if (std::isfinite(c)) try_target(from, c);
+  }
+}
+
+void FootstepPlanner::Search::Extract(int index, FootstepPlan* plan) const {
+  std::vector<int> chain;
+  for (int i = index; i >= 0; i = nodes_[i].parent) chain.push_back(i);
+  std::reverse(chain.begin(), chain.end());
+  plan->stances.clear();
+  plan->steps.clear();
+  plan->stances.push_back(req_.start);
+  for (std::size_t k = 1; k < chain.size(); ++k) {
+    plan->steps.push_back(nodes_[chain[k]].step);
+    plan->stances.push_back(nodes_[chain[k]].stance);
+  }
+  plan->cost = nodes_[index].g;
+  plan->goal_distance = nodes_[index].distance;
+}
+
+FootstepPlan FootstepPlanner::Search::Finish(PlannerStatus status, std::string message) {
+  FootstepPlan plan;
+  plan.status = status;
+  plan.message = std::move(message);
+  if (status == PlannerStatus::kExactSolution && best_goal_ >= 0) {
+    Extract(best_goal_, &plan);
+    plan.epsilon = best_epsilon_;
+  } else if (status == PlannerStatus::kApproximateSolution && closest_ >= 0) {
+    Extract(closest_, &plan);
+    plan.epsilon = epsilon_;
+  } else if (status == PlannerStatus::kExactSolution) {  // the start is in the goal
+    plan.stances.push_back(req_.start);
+    plan.epsilon = 1;
+  }
+  plan.expansions = expansions_;
+  plan.searches = search_ + (nodes_.empty() ? 0 : 1);
+  plan.seconds = Seconds(started_);
+  plan.improvements = std::move(improvements_);
+  return plan;
+}
+
+FootstepPlan FootstepPlanner::Search::Run() {
+  const GoalRegion& goal = req_.goal;
+  if (!goal.center.allFinite() || !std::isfinite(goal.radius) || !(goal.radius > 0)) {
+    return Finish(PlannerStatus::kInvalidGoal, "goal centre not finite or radius not positive");
+  }
+  if (const Status start = CheckStart(); !start.ok()) {
+    std::string m("start stance: ");
+    m.append(start.message());
+    return Finish(PlannerStatus::kInvalidStart, std::move(m));
+  }
+  const double start_distance = GoalDistance(req_.start);
+  if (start_distance <= 0) return Finish(PlannerStatus::kExactSolution, "");
+  // The goal region must overlap the terrain (the centroid lies within the feet's hull).
+  const Heightmap& t = pl_.terrain_;
+  const double gx = std::clamp(goal.center.x(), t.x0(), t.x_max());
+  const double gy = std::clamp(goal.center.y(), t.y0(), t.y_max());
+  if ((Eigen::Vector2d(gx, gy) - goal.center).norm() > goal.radius) {
+    return Finish(PlannerStatus::kInfeasible, "the goal region lies off the terrain");
+  }
+
+  epsilon_ = p_.initial_epsilon;
+  if (req_.first_leg.has_value()) {
+    Reach(req_.start, PhaseOf(*req_.first_leg), Step{}, 0.0, -1);
+  } else {
+    for (int phase = 0; phase < kNumLegs; ++phase) Reach(req_.start, phase, Step{}, 0.0, -1);
+  }
+  const int start_closest = closest_;
+  bool out_of_budget = false;
+  for (;;) {
+    // ImprovePath: expand until no open state could lead to a cheaper goal at this epsilon.
+    while (!open_.empty()) {
+      const OpenEntry top = open_.top();
+      Node& n = nodes_[top.node];
+      if (top.g != n.g || n.closed_in == search_ || !n.open) {
+        open_.pop();
+        continue;
+      }
+      if (best_goal_g_ <= top.f) break;
+      if (OutOfBudget()) {
+        out_of_budget = true;
+        break;
+      }
+      open_.pop();
+      n.open = false;
+      n.closed_in = search_;
+      Expand(top.node);
+    }
+    if (out_of_budget) break;
+    if (best_goal_ < 0) break;  // exhausted without a plan
+    best_epsilon_ = std::min(best_epsilon_, epsilon_);
+    if (epsilon_ <= 1.0) break;
+    // Next search: smaller epsilon, OPEN ∪ INCONS re-keyed, CLOSED emptied.
+    epsilon_ = std::max(1.0, epsilon_ - p_.epsilon_decrement);
+    ++search_;
+    std::vector<int> again;
+    while (!open_.empty()) {
+      const int i = open_.top().node;
+      open_.pop();
+      if (nodes_[i].open) {  // once per state: the heap may hold stale duplicates
+        nodes_[i].open = false;
+        again.push_back(i);
+      }
+    }
+    for (int i : incons_) {
+      nodes_[i].incons = false;
+      if (!nodes_[i].open) again.push_back(i);
+    }
+    incons_.clear();
+    for (int i : again) Push(i);
+  }
+
+  if (best_goal_ >= 0) {
+    std::string m;
+    if (out_of_budget && best_epsilon_ > 1.0) {
+      char buf[96];
+      std::snprintf(buf, sizeof(buf), "budget ran out; plan within %.2f of optimal", best_epsilon_);
+      m = buf;
+    }
+    return Finish(PlannerStatus::kExactSolution, std::move(m));
+  }
+  const bool progress = closest_ >= 0 && closest_ != start_closest &&
+                        nodes_[closest_].distance <= start_distance - p_.min_progress;
+  if (!out_of_budget) {
+    return Finish(PlannerStatus::kInfeasible,
+                  "no safe, reachable footholds lead into the goal region");
+  }
+  if (progress) {
+    std::string m("budget ran out; plan ends ");
+    m.append(Cm(nodes_[closest_].distance));
+    m.append(" from the goal region");
+    return Finish(PlannerStatus::kApproximateSolution, std::move(m));
+  }
+  return Finish(PlannerStatus::kTimeout, "budget ran out before any progress towards the goal");
+}
+
+FootstepPlan FootstepPlanner::Plan(const FootstepRequest& request,
+                                   const FootstepPlannerLimits& limits) const {
+  Search search(*this, request, limits);
+  return search.Run();
+}
+
+}  // namespace trajlib::dog

@@ -1,0 +1,152 @@
+// The footstep planner of thesis 3.4.1 (the thesis used an external one, [10]): ARA* over stance
+// states with the fixed crawl order, footholds on a lattice, IK reachability and the safety
+// monitor as constraints, foothold costs from the heightmap.
+#pragma once
+
+#include <Eigen/Core>
+#include <chrono>
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include "drivers/dog/heightmap.h"
+#include "server/dog/body_pose.h"
+#include "server/dog/foothold_cost.h"
+#include "server/dog/footstep_plan.h"
+#include "server/dog/safety_monitor.h"
+#include "server/dog/stance.h"
+
+namespace trajlib::dog {
+
+/// Where the dog should go: the horizontal centroid of its four feet within `radius` of
+/// `center` (world frame, m).
+struct GoalRegion {
+  Eigen::Vector2d center = Eigen::Vector2d::Zero();
+  double radius = 0.05;
+};
+
+/// One planning request.
+struct FootstepRequest {
+  Stance start;  ///< foot centres, each resting on the terrain
+  GoalRegion goal;
+  /// The leg to move first; the rest follow kCrawlOrder. Unset: any leg may begin (the search
+  /// starts from all four phases at once) — the client that knows which leg moved last sets it.
+  std::optional<Leg> first_leg;
+};
+
+/// Budget of one request: whichever runs out first. Tests use max_expansions (deterministic);
+/// the server uses time.
+struct FootstepPlannerLimits {
+  std::chrono::duration<double> time = std::chrono::seconds(1);
+  uint64_t max_expansions = 1000000;
+};
+
+/// Parameters of the search. Lengths in m. The thesis gives none of these ([10] is external);
+/// each default says where it comes from.
+struct FootstepPlannerParams {
+  FootholdCostParams foothold;
+  SafetyLimits safety;  ///< 3.4.1's 4 cm and 36 cm, as hard constraints on every step
+  BodyPoseParams body;
+  /// Spacing of the world-aligned lattice on which footholds lie; also the resolution at which
+  /// stances count as the same search state.
+  double lattice = 0.02;
+  /// The candidate window of the moving foot, around its home place under the body pose implied
+  /// by the current stance, along the heading (forward/backward) and across it (lateral). The
+  /// home-pose reach on flat ground is −5.4…+12.2 cm along the body (front feet; mirrored for
+  /// hind ones) and ±5 cm inwards, so the window covers what IK allows.
+  double forward = 0.12;
+  double backward = 0.05;
+  double lateral = 0.04;
+  /// The window's heading turns from the body's towards the goal by at most this (rad).
+  double max_turn = 0.35;
+  /// Largest horizontal length of one step. Also the heuristic's bound: one step moves the body
+  /// centroid at most max_step_length / 4, so h = distance / (max_step_length / 4) · step_cost is
+  /// admissible.
+  double max_step_length = 0.2;
+  /// Whether a foot may be put down where it is (a step in place, as the thesis's planner did when
+  /// a foot could not move forward): it lets the crawl order go on.
+  bool step_in_place = true;
+  /// Cost of one step; the foothold cost of its target is added.
+  double step_cost = 1.0;
+  /// ARA*: the first search inflates the heuristic by initial_epsilon, each next one by
+  /// epsilon_decrement less, down to 1. The admissible heuristic underestimates a crawl's steps
+  /// about twofold, so a large first inflation: measured 0.6 m from the start of seeded courses
+  /// (seeds 1-3, 1 s), initial 3 found no plan on 3 of 12 rocks/slopes/barrier runs and its first
+  /// plan after 0.03-0.6 s; 10 found a first plan on 11 of 12 in 1-20 ms (one 150 ms) and had
+  /// improved it to epsilon 2-3.5 by 1 s.
+  double initial_epsilon = 10.0;
+  double epsilon_decrement = 0.5;
+  /// A start foot may be this far above or below resting on the terrain (m); more is
+  /// kInvalidStart ("in the air" / "in the ground").
+  double start_height_tolerance = 0.02;
+  /// A plan that stops short must end at least this much closer to the goal than the start to be
+  /// kApproximateSolution rather than kTimeout.
+  double min_progress = 0.01;
+  /// Weights of the body target B1 inside the support triangle while a foot swings (appendix A.2,
+  /// the same leaning towards the "action" leg as drivers/dog/sim): the support feet must be
+  /// reachable from there, and the target from the next step's B1.
+  double single_weight = 0.3;
+  double action_weight = 0.4;
+  double non_action_weight = 0.3;
+};
+
+/// ARA* (Likhachev, Gordon, Thrun 2003) over stance states: a state is the four feet, quantised
+/// to the lattice, and the leg to move next in kCrawlOrder. From a state, the next leg may land on
+/// every lattice point of its candidate window (and in place) for which
+///   - the foothold cost is finite (slope, roughness, edges: FootholdCost),
+///   - the step is no longer than max_step_length,
+///   - the safety monitor passes it (CheckStep with params.safety),
+///   - all four feet are reachable (Reachable) from the body pose the new stance implies
+///     (ImpliedBodyPose), the three support feet from the body at B1 of the step, and the target
+///     from the body at B1 of the probable next step.
+/// The first search runs with the heuristic inflated by initial_epsilon; when it finds a plan,
+/// the next search reuses its states with a smaller inflation, and so on to 1, until the budget
+/// runs out: the best plan so far is returned (anytime), with the bound it was found under.
+///
+/// Holds a copy of the terrain and the foothold cost of every lattice point on it, computed in
+/// the constructor (one FootholdCost query per lattice point). Plan is const and keeps its search
+/// on its stack: several threads may plan on one planner at once.
+class FootstepPlanner {
+ public:
+  FootstepPlanner(const FootstepPlanner&) = delete;
+  FootstepPlanner& operator=(const FootstepPlanner&) = delete;
+  FootstepPlanner(FootstepPlanner&&) = delete;
+  FootstepPlanner& operator=(FootstepPlanner&&) = delete;
+
+  /// @throws std::invalid_argument if the terrain does not Validate(), or a parameter is out of
+  /// range (lattice, windows, max_step_length, step_cost or tolerances not positive, epsilons
+  /// below 1 or a decrement not positive).
+  FootstepPlanner(Heightmap terrain, const FootstepPlannerParams& params = {});
+
+  /// Plans from request.start into request.goal. Statuses: kInvalidStart (a foot not finite, off
+  /// the terrain, more than start_height_tolerance from resting on it, or out of reach from the
+  /// implied body pose — the message names the leg), kInvalidGoal, kExactSolution (also when the
+  /// start is already in the goal: no steps), kApproximateSolution, kTimeout, kInfeasible (also,
+  /// at once, when the goal region does not meet the terrain). Never throws on a request.
+  FootstepPlan Plan(const FootstepRequest& request, const FootstepPlannerLimits& limits = {}) const;
+
+  /// The foothold cost at lattice point (x, y) as the planner sees it (the cached value at the
+  /// nearest lattice point; kForbidden off the terrain).
+  double LatticeCost(double x, double y) const;
+  /// The foot centre resting on the terrain at (x, y): terrain height + kFootRadius.
+  Eigen::Vector3d FootholdAt(double x, double y) const;
+
+  const Heightmap& terrain() const { return terrain_; }
+  const FootstepPlannerParams& params() const { return params_; }
+  const FootholdCost& foothold_cost() const { return cost_; }
+
+ private:
+  class Search;
+
+  Heightmap terrain_;
+  FootstepPlannerParams params_;
+  FootholdCost cost_;
+  // Lattice points (ix, iy) at (ix * lattice, iy * lattice), ix in [lx0_, lx0_ + lnx_).
+  int lx0_ = 0;
+  int ly0_ = 0;
+  int lnx_ = 0;
+  int lny_ = 0;
+  std::vector<double> lattice_cost_;  // row-major, x fastest
+};
+
+}  // namespace trajlib::dog

@@ -1,0 +1,329 @@
+// Tests of server/dog/footstep_planner.h: plans respect the monitor, IK and the terrain; the
+// anytime answer; the statuses. Budgets are expansion counts, never wall-clock.
+#include "server/dog/footstep_planner.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <stdexcept>
+
+#include "drivers/dog/terrain_generators.h"
+
+namespace trajlib::dog {
+namespace {
+
+// The home stance with the trunk over (x, y), heading +x, feet resting on the terrain.
+Stance HomeStance(const Heightmap& terrain, double x, double y) {
+  Stance s;
+  for (Leg leg : kAllLegs) {
+    const Eigen::Vector3d n = NominalFoot(leg);
+    s.set_foot(leg, {x + n.x(), y + n.y(), terrain.Height(x + n.x(), y + n.y()) + kFootRadius});
+  }
+  return s;
+}
+
+FootstepPlannerLimits Expansions(uint64_t n) {
+  FootstepPlannerLimits limits;
+  limits.time = std::chrono::seconds(120);  // never the binding limit in these tests
+  limits.max_expansions = n;
+  return limits;
+}
+
+FootstepRequest Forward(const Heightmap& terrain, double distance) {
+  const Eigen::Vector2d start = CourseStart();
+  FootstepRequest request;
+  request.start = HomeStance(terrain, start.x(), start.y());
+  request.goal.center = start + Eigen::Vector2d(distance, 0.0);
+  request.goal.radius = 0.05;
+  request.first_leg = kFL;
+  return request;
+}
+
+Heightmap Generate(TerrainKind kind, uint64_t seed) {
+  StatusOr<Heightmap> t = GenerateTerrain(kind, seed);
+  EXPECT_TRUE(t.ok()) << t.status().ToString();
+  return *t;
+}
+
+// Every step follows the crawl, starts where the foot is, lands resting on the terrain, passes
+// the safety monitor, and leaves a stance whose implied body reaches all four feet.
+void ExpectPlanIsExecutable(const FootstepPlanner& planner, const FootstepPlan& plan) {
+  ASSERT_EQ(plan.stances.size(), plan.steps.size() + 1);
+  for (std::size_t i = 0; i < plan.steps.size(); ++i) {
+    const Step& step = plan.steps[i];
+    const Stance& before = plan.stances[i];
+    const Stance& after = plan.stances[i + 1];
+    SCOPED_TRACE(testing::Message() << "step " << i << " " << LegName(step.leg));
+    if (i > 0) {
+      EXPECT_EQ(step.leg, NextInCrawl(plan.steps[i - 1].leg));
+    }
+    EXPECT_TRUE(step.from.isApprox(before.foot(step.leg)));
+    EXPECT_EQ(after, Apply(before, step));
+    EXPECT_NEAR(step.to.z(), planner.terrain().Height(step.to.x(), step.to.y()) + kFootRadius,
+                1e-9);
+    EXPECT_LE((step.to - step.from).head<2>().norm(), planner.params().max_step_length + 1e-9);
+    const SafetyVerdict verdict = CheckStep(before, step, planner.params().safety);
+    EXPECT_TRUE(verdict.safe()) << verdict.ToString();
+    const Eigen::Isometry3d body = ImpliedBodyPose(planner.terrain(), after);
+    const Status reach = CheckReachable(body, after, planner.params().body);
+    EXPECT_TRUE(reach.ok()) << reach.ToString();
+    EXPECT_TRUE(std::isfinite(planner.foothold_cost().Cost(step.to.x(), step.to.y())));
+  }
+}
+
+TEST(FootstepPlannerTest, FlatPlanReachesTheGoalWithSafeReachableSteps) {
+  const FootstepPlanner planner(Generate(TerrainKind::kFlat, 1));
+  const FootstepRequest request = Forward(planner.terrain(), 0.4);
+  const FootstepPlan plan = planner.Plan(request, Expansions(2000));
+  ASSERT_EQ(plan.status, PlannerStatus::kExactSolution) << plan.message;
+  ASSERT_FALSE(plan.steps.empty());
+  EXPECT_EQ(plan.steps.front().leg, kFL);
+  EXPECT_EQ(plan.goal_distance, 0.0);
+  const Eigen::Vector2d end = Centroid(plan.stances.back()).head<2>();
+  EXPECT_LE((end - request.goal.center).norm(), request.goal.radius + 1e-9);
+  EXPECT_EQ(plan.stances.front(), request.start);
+  // 0.4 m at most 5 cm of centroid per step: at least 8 steps; cost is steps on flat ground.
+  EXPECT_GE(plan.steps.size(), 8u);
+  EXPECT_NEAR(plan.cost, static_cast<double>(plan.steps.size()), 1e-9);
+  EXPECT_GE(plan.epsilon, 1.0);
+  EXPECT_LE(plan.expansions, 2000u);
+  ExpectPlanIsExecutable(planner, plan);
+}
+
+TEST(FootstepPlannerTest, ReachesADiagonalGoal) {
+  const FootstepPlanner planner(Generate(TerrainKind::kFlat, 1));
+  FootstepRequest request = Forward(planner.terrain(), 0.3);
+  request.goal.center.y() += 0.15;
+  const FootstepPlan plan = planner.Plan(request, Expansions(2000));
+  ASSERT_EQ(plan.status, PlannerStatus::kExactSolution) << plan.message;
+  ExpectPlanIsExecutable(planner, plan);
+  EXPECT_GT(Centroid(plan.stances.back()).y(), Centroid(request.start).y() + 0.09);
+}
+
+TEST(FootstepPlannerTest, HonoursTheFirstLegOrPicksOne) {
+  const FootstepPlanner planner(Generate(TerrainKind::kFlat, 1));
+  FootstepRequest request = Forward(planner.terrain(), 0.2);
+  request.first_leg = kHR;
+  const FootstepPlan hr = planner.Plan(request, Expansions(2000));
+  ASSERT_EQ(hr.status, PlannerStatus::kExactSolution) << hr.message;
+  EXPECT_EQ(hr.steps.front().leg, kHR);
+  ExpectPlanIsExecutable(planner, hr);
+  request.first_leg.reset();
+  const FootstepPlan any = planner.Plan(request, Expansions(2000));
+  ASSERT_EQ(any.status, PlannerStatus::kExactSolution) << any.message;
+  ExpectPlanIsExecutable(planner, any);
+}
+
+TEST(FootstepPlannerTest, NoFootholdLandsInTheGap) {
+  // The generated gap (12-16 cm) is meant to be too wide to step across; whatever the planner
+  // returns, no foot is put into the trench or on its rim.
+  const Heightmap gap = Generate(TerrainKind::kGap, 1);
+  const FootstepPlanner planner(gap);
+  const FootstepPlan plan = planner.Plan(Forward(gap, 0.6), Expansions(3000));
+  EXPECT_NE(plan.status, PlannerStatus::kInvalidStart);
+  EXPECT_FALSE(plan.steps.empty());  // it walks up to the gap at least
+  ExpectPlanIsExecutable(planner, plan);
+  for (const Step& step : plan.steps) {
+    EXPECT_GT(gap.Height(step.to.x(), step.to.y()), -0.01) << step.to.transpose();
+    // No node within 2 cm of the foot lies in the trench either.
+    for (double dx : {-0.02, 0.0, 0.02}) {
+      EXPECT_GT(gap.Height(step.to.x() + dx, step.to.y()), -0.01) << step.to.transpose();
+    }
+  }
+}
+
+TEST(FootstepPlannerTest, StepsAcrossANarrowTrenchWithoutTouchingIt) {
+  // A hand-made 6 cm trench, 0.2 m deep, 0.25 m ahead of the start: crossable.
+  Heightmap map = Generate(TerrainKind::kFlat, 1);
+  const double x_trench = CourseStart().x() + 0.25;
+  for (int iy = 0; iy < map.ny(); ++iy) {
+    for (int ix = 0; ix < map.nx(); ++ix) {
+      if (std::abs(map.NodePosition(ix, iy).x() - x_trench) <= 0.03) map.at(ix, iy) = -0.2;
+    }
+  }
+  const FootstepPlanner planner(map);
+  const FootstepPlan plan = planner.Plan(Forward(map, 0.5), Expansions(5000));
+  ASSERT_EQ(plan.status, PlannerStatus::kExactSolution) << plan.message;
+  ExpectPlanIsExecutable(planner, plan);
+  for (const Step& step : plan.steps) {
+    EXPECT_GT(std::abs(step.to.x() - x_trench), 0.03 + 0.02) << step.to.transpose();
+  }
+  for (Leg leg : kAllLegs) EXPECT_GT(plan.stances.back().foot(leg).x(), x_trench);
+}
+
+TEST(FootstepPlannerTest, FootholdsOnRocksAvoidSteepCells) {
+  const Heightmap rocks = Generate(TerrainKind::kModularRocks, 1);
+  const FootstepPlanner planner(rocks);
+  const FootstepPlan plan = planner.Plan(Forward(rocks, 0.6), Expansions(3000));
+  ASSERT_EQ(plan.status, PlannerStatus::kExactSolution) << plan.message;
+  ExpectPlanIsExecutable(planner, plan);
+  const double max_slope = planner.params().foothold.max_slope;
+  int on_rock = 0;
+  for (const Step& step : plan.steps) {
+    const FootholdFeatures f = planner.foothold_cost().Features(step.to.x(), step.to.y());
+    EXPECT_LE(f.slope, max_slope) << step.to.transpose();
+    EXPECT_LE(f.edge_height, planner.params().foothold.max_edge_height);
+    // The heightmap's own normal (one-cell differences) agrees within a few degrees.
+    const double normal_slope = std::acos(rocks.Normal(step.to.x(), step.to.y()).z());
+    EXPECT_LE(normal_slope, max_slope + 0.1) << step.to.transpose();
+    if (rocks.Height(step.to.x(), step.to.y()) > 0.005) ++on_rock;
+  }
+  // The board is packed with rocks: some footholds are on them (the test is not vacuous).
+  EXPECT_GT(on_rock, 0);
+}
+
+TEST(FootstepPlannerTest, AnytimeAnswerImprovesOrStaysWithMoreBudget) {
+  const Heightmap rocks = Generate(TerrainKind::kModularRocks, 2);
+  const FootstepPlanner planner(rocks);
+  const FootstepRequest request = Forward(rocks, 0.6);
+  double previous_cost = std::numeric_limits<double>::infinity();
+  double previous_epsilon = std::numeric_limits<double>::infinity();
+  for (uint64_t budget : {500u, 2000u, 6000u}) {
+    const FootstepPlan plan = planner.Plan(request, Expansions(budget));
+    ASSERT_EQ(plan.status, PlannerStatus::kExactSolution) << budget << ": " << plan.message;
+    EXPECT_LE(plan.cost, previous_cost + 1e-9) << budget;
+    EXPECT_LE(plan.epsilon, previous_epsilon) << budget;
+    ASSERT_FALSE(plan.improvements.empty());
+    for (std::size_t i = 1; i < plan.improvements.size(); ++i) {
+      EXPECT_LT(plan.improvements[i].cost, plan.improvements[i - 1].cost);
+      EXPECT_LE(plan.improvements[i].epsilon, plan.improvements[i - 1].epsilon);
+    }
+    EXPECT_NEAR(plan.improvements.back().cost, plan.cost, 1e-9);
+    previous_cost = plan.cost;
+    previous_epsilon = plan.epsilon;
+  }
+  // The same budget gives the same plan.
+  EXPECT_EQ(planner.Plan(request, Expansions(2000)).cost,
+            planner.Plan(request, Expansions(2000)).cost);
+}
+
+TEST(FootstepPlannerTest, ImpossibleStartsAreInvalid) {
+  const FootstepPlanner planner(Generate(TerrainKind::kFlat, 1));
+  const FootstepRequest good = Forward(planner.terrain(), 0.4);
+
+  FootstepRequest nan = good;
+  nan.start.feet[4] = std::nan("");
+  FootstepPlan plan = planner.Plan(nan, Expansions(100));
+  EXPECT_EQ(plan.status, PlannerStatus::kInvalidStart);
+  EXPECT_NE(plan.message.find("FR has a non-finite coordinate"), std::string::npos) << plan.message;
+  EXPECT_TRUE(plan.steps.empty());
+  EXPECT_EQ(plan.expansions, 0u);
+
+  FootstepRequest air = good;
+  air.start.feet[3 * kHL + 2] += 0.05;
+  plan = planner.Plan(air, Expansions(100));
+  EXPECT_EQ(plan.status, PlannerStatus::kInvalidStart);
+  EXPECT_NE(plan.message.find("HL is in the air, 5.0 cm"), std::string::npos) << plan.message;
+
+  FootstepRequest off = good;
+  off.start.feet[3 * kFL + 1] = 5.0;
+  plan = planner.Plan(off, Expansions(100));
+  EXPECT_EQ(plan.status, PlannerStatus::kInvalidStart);
+  EXPECT_NE(plan.message.find("FL is off the terrain"), std::string::npos) << plan.message;
+
+  FootstepRequest far = good;
+  far.start.feet[3 * kFL] += 0.3;
+  plan = planner.Plan(far, Expansions(100));
+  EXPECT_EQ(plan.status, PlannerStatus::kInvalidStart);
+  EXPECT_NE(plan.message.find("out of reach"), std::string::npos) << plan.message;
+}
+
+TEST(FootstepPlannerTest, MalformedGoalIsInvalidAndAGoalAlreadyReachedNeedsNoSteps) {
+  const FootstepPlanner planner(Generate(TerrainKind::kFlat, 1));
+  FootstepRequest request = Forward(planner.terrain(), 0.4);
+  request.goal.radius = 0;
+  EXPECT_EQ(planner.Plan(request, Expansions(100)).status, PlannerStatus::kInvalidGoal);
+  request.goal.radius = 0.05;
+  request.goal.center.x() = std::nan("");
+  EXPECT_EQ(planner.Plan(request, Expansions(100)).status, PlannerStatus::kInvalidGoal);
+
+  request.goal.center = Centroid(request.start).head<2>();
+  const FootstepPlan here = planner.Plan(request, Expansions(100));
+  EXPECT_EQ(here.status, PlannerStatus::kExactSolution);
+  EXPECT_TRUE(here.steps.empty());
+  ASSERT_EQ(here.stances.size(), 1u);
+  EXPECT_EQ(here.stances[0], request.start);
+}
+
+TEST(FootstepPlannerTest, GoalOffTheTerrainIsInfeasible) {
+  const FootstepPlanner planner(Generate(TerrainKind::kFlat, 1));
+  FootstepRequest request = Forward(planner.terrain(), 0.4);
+  request.goal.center = {0.5, 3.0};
+  const FootstepPlan plan = planner.Plan(request, Expansions(1000));
+  EXPECT_EQ(plan.status, PlannerStatus::kInfeasible);
+  EXPECT_EQ(plan.expansions, 0u);
+}
+
+TEST(FootstepPlannerTest, StandingOnIsolatedPadsIsInfeasible) {
+  // Each foot on a 4 cm pad over a 0.2 m pit: every foothold is on or near an edge, so no step
+  // exists and the search space is exhausted at once.
+  Heightmap map(0.0, -0.3, 0.005, 121, 121, -0.2);
+  const Eigen::Vector2d centre(0.3, 0.0);
+  Stance start;
+  for (Leg leg : kAllLegs) {
+    const Eigen::Vector2d p = centre + NominalFoot(leg).head<2>();
+    for (int iy = 0; iy < map.ny(); ++iy) {
+      for (int ix = 0; ix < map.nx(); ++ix) {
+        if ((map.NodePosition(ix, iy) - p).cwiseAbs().maxCoeff() <= 0.02) map.at(ix, iy) = 0.0;
+      }
+    }
+    start.set_foot(leg, {p.x(), p.y(), kFootRadius});
+  }
+  const FootstepPlanner planner(map);
+  FootstepRequest request;
+  request.start = start;
+  request.goal.center = centre + Eigen::Vector2d(0.2, 0.0);
+  const FootstepPlan plan = planner.Plan(request, Expansions(100000));
+  EXPECT_EQ(plan.status, PlannerStatus::kInfeasible) << plan.message;
+  EXPECT_TRUE(plan.steps.empty());
+  EXPECT_LT(plan.expansions, 100000u);
+}
+
+TEST(FootstepPlannerTest, GoalBeyondAWidePitIsNotReached) {
+  // A 0.5 m pit across the course: the planner can only walk up to its rim.
+  Heightmap map = Generate(TerrainKind::kFlat, 1);
+  const double x0 = CourseStart().x() + 0.25;
+  for (int iy = 0; iy < map.ny(); ++iy) {
+    for (int ix = 0; ix < map.nx(); ++ix) {
+      const double x = map.NodePosition(ix, iy).x();
+      if (x >= x0 && x <= x0 + 0.5) map.at(ix, iy) = -0.3;
+    }
+  }
+  const FootstepPlanner planner(map);
+  const FootstepPlan plan = planner.Plan(Forward(map, 0.9), Expansions(1500));
+  EXPECT_NE(plan.status, PlannerStatus::kExactSolution);
+  EXPECT_TRUE(plan.status == PlannerStatus::kApproximateSolution ||
+              plan.status == PlannerStatus::kTimeout || plan.status == PlannerStatus::kInfeasible)
+      << PlannerStatusName(plan.status);
+  EXPECT_FALSE(plan.steps.empty());
+  ExpectPlanIsExecutable(planner, plan);
+  for (const Step& step : plan.steps) EXPECT_LT(step.to.x(), x0);
+  if (plan.status == PlannerStatus::kApproximateSolution) {
+    EXPECT_GT(plan.goal_distance, 0.0);
+  }
+}
+
+TEST(FootstepPlannerTest, BadParametersThrow) {
+  const Heightmap flat = Generate(TerrainKind::kFlat, 1);
+  FootstepPlannerParams params;
+  params.lattice = 0;
+  EXPECT_THROW(FootstepPlanner(flat, params), std::invalid_argument);
+  params = {};
+  params.initial_epsilon = 0.5;
+  EXPECT_THROW(FootstepPlanner(flat, params), std::invalid_argument);
+  Heightmap bad = flat;
+  bad.mutable_heights()[3] = std::nan("");
+  EXPECT_THROW(FootstepPlanner{bad}, std::invalid_argument);
+}
+
+TEST(FootstepPlannerTest, StatusNames) {
+  EXPECT_STREQ(PlannerStatusName(PlannerStatus::kExactSolution), "EXACT_SOLUTION");
+  EXPECT_STREQ(PlannerStatusName(PlannerStatus::kApproximateSolution), "APPROXIMATE_SOLUTION");
+  EXPECT_STREQ(PlannerStatusName(PlannerStatus::kTimeout), "TIMEOUT");
+  EXPECT_STREQ(PlannerStatusName(PlannerStatus::kInfeasible), "INFEASIBLE");
+  EXPECT_STREQ(PlannerStatusName(PlannerStatus::kInvalidStart), "INVALID_START");
+  EXPECT_STREQ(PlannerStatusName(PlannerStatus::kInvalidGoal), "INVALID_GOAL");
+}
+
+}  // namespace
+}  // namespace trajlib::dog
