@@ -52,6 +52,17 @@ CREATE TABLE trajectories (
   PRIMARY KEY (library, id)
 );
 )sql"},
+    {"create observations", R"sql(
+-- Observed transitions for model update (thesis 3.3.2): one row per recorded batch.
+CREATE TABLE observations (
+  library TEXT NOT NULL REFERENCES libraries(name) ON DELETE CASCADE,
+  id INTEGER NOT NULL,        -- 1, 2, ... per library, in the order recorded
+  count INTEGER NOT NULL,     -- observations in the batch
+  checksum INTEGER NOT NULL,
+  record BLOB NOT NULL,       -- records::ObservationBatch
+  PRIMARY KEY (library, id)
+);
+)sql"},
 };
 static_assert(std::size(kMigrations) == kSqliteSchemaVersion, "one migration per schema version");
 
@@ -71,10 +82,18 @@ constexpr char kSelectLibraryVersion[] = "SELECT version FROM libraries WHERE na
 constexpr char kSelectAllLibraries[] =
     "SELECT l.name, l.version, l.checksum, l.record,"
     " (SELECT count(*) FROM trajectories t WHERE t.library = l.name),"
-    " (SELECT coalesce(sum(t.pairs), 0) FROM trajectories t WHERE t.library = l.name)"
+    " (SELECT coalesce(sum(t.pairs), 0) FROM trajectories t WHERE t.library = l.name),"
+    " (SELECT coalesce(sum(o.count), 0) FROM observations o WHERE o.library = l.name)"
     " FROM libraries l ORDER BY l.name";
 constexpr char kCountTrajectories[] =
     "SELECT count(*), coalesce(sum(pairs), 0) FROM trajectories WHERE library = ?1";
+constexpr char kCountObservations[] =
+    "SELECT coalesce(sum(count), 0), coalesce(max(id), 0) FROM observations WHERE library = ?1";
+constexpr char kSelectObservations[] =
+    "SELECT id, checksum, record FROM observations WHERE library = ?1 ORDER BY id";
+constexpr char kInsertObservations[] =
+    "INSERT INTO observations (library, id, count, checksum, record) VALUES (?1, ?2, ?3, ?4, ?5)";
+constexpr char kDeleteObservations[] = "DELETE FROM observations WHERE library = ?1";
 constexpr char kInsertLibrary[] =
     "INSERT INTO libraries (name, version, checksum, record, next_trajectory_id)"
     " VALUES (?1, ?2, ?3, ?4, ?5)";
@@ -208,6 +227,24 @@ class Query {
   int bind_rc_ = SQLITE_OK;
 };
 
+Status ValidateSegmentChanges(const std::vector<SegmentChange>& changes) {
+  for (size_t i = 0; i < changes.size(); ++i) {
+    const SegmentChange& c = changes[i];
+    const std::string context = "change " + std::to_string(i) + " (trajectory " +
+                                std::to_string(c.trajectory) + " segment " +
+                                std::to_string(c.index) + ")";
+    if (!std::isfinite(c.discount) || c.discount < 0) {
+      return Status::InvalidArgument(context + ": discount is " + FormatDouble(c.discount) +
+                                     "; must be finite and >= 0");
+    }
+    if (!std::isfinite(c.penalty) || c.penalty < 0) {
+      return Status::InvalidArgument(context + ": penalty is " + FormatDouble(c.penalty) +
+                                     "; must be finite and >= 0");
+    }
+  }
+  return Status::Ok();
+}
+
 struct LibraryRow {
   records::Library record;  // version set from the row's version column
   int64_t next_trajectory_id = 1;
@@ -238,6 +275,10 @@ class SqliteStore final : public Store {
   StatusOr<uint64_t> ImportLibrary(const records::LibraryFile& file, bool replace) override;
   StatusOr<uint64_t> UpdateSegments(std::string_view library,
                                     const std::vector<SegmentChange>& changes) override;
+  StatusOr<uint64_t> RecordFeedback(std::string_view library,
+                                    const std::vector<SegmentChange>& changes,
+                                    std::span<const double> observations) override;
+  StatusOr<std::vector<double>> LoadObservations(std::string_view library) override;
   std::string Describe() const override { return "sqlite:" + path_; }
 
  private:
@@ -265,6 +306,11 @@ class SqliteStore final : public Store {
   StatusOr<records::Trajectory> ReadTrajectory(std::string_view library, uint64_t id);
   Status InsertTrajectory(std::string_view library, const records::Trajectory& t);
   Status UpdateTrajectory(std::string_view library, const records::Trajectory& t);
+  // Within a write transaction: the segment changes of UpdateSegments (validated already).
+  Status ApplySegmentChanges(std::string_view library, const std::vector<SegmentChange>& changes);
+  // Within a write transaction: appends one batch of observations (validated already).
+  Status InsertObservations(const records::Library& library, std::span<const double> values);
+  Status DeleteObservations(std::string_view library);
 
   const std::string path_;
   const bool read_only_;
@@ -564,6 +610,7 @@ StatusOr<std::vector<records::LibrarySummary>> SqliteStore::ListLibraries() {
       summary.mutable_library()->set_version(static_cast<uint64_t>(query.Int(1)));
       summary.set_trajectories(static_cast<uint64_t>(query.Int(4)));
       summary.set_pairs(static_cast<uint64_t>(query.Int(5)));
+      summary.set_observations(static_cast<uint64_t>(query.Int(6)));
     }
     return result;
   });
@@ -583,6 +630,10 @@ StatusOr<records::LibrarySummary> SqliteStore::GetLibrary(std::string_view name)
       summary.set_trajectories(static_cast<uint64_t>(query.Int(0)));
       summary.set_pairs(static_cast<uint64_t>(query.Int(1)));
     }
+    TRAJLIB_ASSIGN_OR_RETURN(Query observations, Prepare(kCountObservations));
+    observations.BindText(1, name);
+    TRAJLIB_ASSIGN_OR_RETURN(const bool counted, Step(observations, "counting observations"));
+    if (counted) summary.set_observations(static_cast<uint64_t>(observations.Int(0)));
     return summary;
   });
 }
@@ -624,6 +675,7 @@ Status SqliteStore::DeleteLibrary(std::string_view name) {
     TRAJLIB_ASSIGN_OR_RETURN(Query trajectories, Prepare(kDeleteTrajectories));
     trajectories.BindText(1, name);
     TRAJLIB_RETURN_IF_ERROR(StepDone(trajectories, "deleting trajectories"));
+    TRAJLIB_RETURN_IF_ERROR(DeleteObservations(name));
     TRAJLIB_ASSIGN_OR_RETURN(Query library, Prepare(kDeleteLibrary));
     library.BindText(1, name);
     TRAJLIB_RETURN_IF_ERROR(StepDone(library, "deleting library"));
@@ -712,6 +764,8 @@ StatusOr<uint64_t> SqliteStore::ImportLibrary(const records::LibraryFile& file, 
       TRAJLIB_ASSIGN_OR_RETURN(Query trajectories, Prepare(kDeleteTrajectories));
       trajectories.BindText(1, library.name());
       TRAJLIB_RETURN_IF_ERROR(StepDone(trajectories, "deleting old trajectories"));
+      // The replaced library's observations were made with it; they go with it.
+      TRAJLIB_RETURN_IF_ERROR(DeleteObservations(library.name()));
     }
     records::Library record = library;
     record.set_version(version);
@@ -732,55 +786,137 @@ StatusOr<uint64_t> SqliteStore::ImportLibrary(const records::LibraryFile& file, 
 StatusOr<uint64_t> SqliteStore::UpdateSegments(std::string_view library,
                                                const std::vector<SegmentChange>& changes) {
   TRAJLIB_RETURN_IF_ERROR(ValidateLibraryName(library));
+  TRAJLIB_RETURN_IF_ERROR(ValidateSegmentChanges(changes));
   std::lock_guard<std::mutex> lock(mu_);
   TRAJLIB_RETURN_IF_ERROR(CheckWritable());
-  for (size_t i = 0; i < changes.size(); ++i) {
-    const SegmentChange& c = changes[i];
-    const std::string context = "change " + std::to_string(i) + " (trajectory " +
-                                std::to_string(c.trajectory) + " segment " +
-                                std::to_string(c.index) + ")";
-    if (!std::isfinite(c.discount) || c.discount < 0) {
-      return Status::InvalidArgument(context + ": discount is " + FormatDouble(c.discount) +
-                                     "; must be finite and >= 0");
-    }
-    if (!std::isfinite(c.penalty) || c.penalty < 0) {
-      return Status::InvalidArgument(context + ": penalty is " + FormatDouble(c.penalty) +
-                                     "; must be finite and >= 0");
-    }
-  }
   return InTransaction(true, [&]() -> StatusOr<uint64_t> {
     TRAJLIB_ASSIGN_OR_RETURN(LibraryRow row, ReadLibrary(library));
-    // Ordered, so rows are rewritten in id order whatever the order of the changes.
-    std::map<uint64_t, records::Trajectory> touched;
-    for (const SegmentChange& c : changes) {
-      auto it = touched.find(c.trajectory);
-      if (it == touched.end()) {
-        TRAJLIB_ASSIGN_OR_RETURN(records::Trajectory t, ReadTrajectory(library, c.trajectory));
-        it = touched.emplace(c.trajectory, std::move(t)).first;
-      }
-      records::Trajectory& t = it->second;
-      const uint64_t segments = SegmentCount(t);
-      if (c.index >= segments) {
-        return Status::NotFound(LibraryContext(library) + " trajectory " +
-                                std::to_string(c.trajectory) + " has no segment " +
-                                std::to_string(c.index) + " (it has " + std::to_string(segments) +
-                                ")");
-      }
-      if (t.discounts_size() == 0) t.mutable_discounts()->Resize(static_cast<int>(segments), 0.0);
-      if (t.penalties_size() == 0) t.mutable_penalties()->Resize(static_cast<int>(segments), 0.0);
-      if (static_cast<uint64_t>(t.discounts_size()) != segments ||
-          static_cast<uint64_t>(t.penalties_size()) != segments) {
-        return Status::DataLoss(LibraryContext(library) + " trajectory " +
-                                std::to_string(c.trajectory) +
-                                ": stored discounts/penalties do not match its segments");
-      }
-      t.set_discounts(static_cast<int>(c.index), c.discount);
-      t.set_penalties(static_cast<int>(c.index), c.penalty);
-    }
-    for (const auto& [id, t] : touched) TRAJLIB_RETURN_IF_ERROR(UpdateTrajectory(library, t));
+    TRAJLIB_RETURN_IF_ERROR(ApplySegmentChanges(library, changes));
     row.record.set_version(row.record.version() + 1);
     TRAJLIB_RETURN_IF_ERROR(WriteLibrary(kUpdateLibrary, row.record, row.next_trajectory_id));
     return row.record.version();
+  });
+}
+
+Status SqliteStore::ApplySegmentChanges(std::string_view library,
+                                        const std::vector<SegmentChange>& changes) {
+  // Ordered, so rows are rewritten in id order whatever the order of the changes.
+  std::map<uint64_t, records::Trajectory> touched;
+  for (const SegmentChange& c : changes) {
+    auto it = touched.find(c.trajectory);
+    if (it == touched.end()) {
+      TRAJLIB_ASSIGN_OR_RETURN(records::Trajectory t, ReadTrajectory(library, c.trajectory));
+      it = touched.emplace(c.trajectory, std::move(t)).first;
+    }
+    records::Trajectory& t = it->second;
+    const uint64_t segments = SegmentCount(t);
+    if (c.index >= segments) {
+      return Status::NotFound(LibraryContext(library) + " trajectory " +
+                              std::to_string(c.trajectory) + " has no segment " +
+                              std::to_string(c.index) + " (it has " + std::to_string(segments) +
+                              ")");
+    }
+    if (t.discounts_size() == 0) t.mutable_discounts()->Resize(static_cast<int>(segments), 0.0);
+    if (t.penalties_size() == 0) t.mutable_penalties()->Resize(static_cast<int>(segments), 0.0);
+    if (static_cast<uint64_t>(t.discounts_size()) != segments ||
+        static_cast<uint64_t>(t.penalties_size()) != segments) {
+      return Status::DataLoss(LibraryContext(library) + " trajectory " +
+                              std::to_string(c.trajectory) +
+                              ": stored discounts/penalties do not match its segments");
+    }
+    t.set_discounts(static_cast<int>(c.index), c.discount);
+    t.set_penalties(static_cast<int>(c.index), c.penalty);
+  }
+  for (const auto& [id, t] : touched) TRAJLIB_RETURN_IF_ERROR(UpdateTrajectory(library, t));
+  return Status::Ok();
+}
+
+Status SqliteStore::InsertObservations(const records::Library& library,
+                                       std::span<const double> values) {
+  TRAJLIB_ASSIGN_OR_RETURN(Query count, Prepare(kCountObservations));
+  count.BindText(1, library.name());
+  TRAJLIB_ASSIGN_OR_RETURN(const bool row, Step(count, "counting observations"));
+  const int64_t id = (row ? count.Int(1) : 0) + 1;
+  records::ObservationBatch batch;
+  const uint32_t width = ObservationWidth(library);
+  batch.set_width(width);
+  batch.set_created_unix_ms(NowUnixMs());
+  batch.mutable_values()->Add(values.begin(), values.end());
+  std::string blob;
+  if (!batch.SerializeToString(&blob)) {
+    return Status::ResourceExhausted(LibraryContext(library.name()) +
+                                     ": observation batch too large");
+  }
+  TRAJLIB_ASSIGN_OR_RETURN(Query insert, Prepare(kInsertObservations));
+  insert.BindText(1, library.name())
+      .Bind(2, id)
+      .Bind(3, static_cast<int64_t>(values.size() / width))
+      .Bind(4, Checksum(blob))
+      .BindBlob(5, blob);
+  return StepDone(insert, "writing observation batch " + std::to_string(id));
+}
+
+Status SqliteStore::DeleteObservations(std::string_view library) {
+  TRAJLIB_ASSIGN_OR_RETURN(Query query, Prepare(kDeleteObservations));
+  query.BindText(1, library);
+  return StepDone(query, "deleting observations");
+}
+
+StatusOr<uint64_t> SqliteStore::RecordFeedback(std::string_view library,
+                                               const std::vector<SegmentChange>& changes,
+                                               std::span<const double> observations) {
+  TRAJLIB_RETURN_IF_ERROR(ValidateLibraryName(library));
+  TRAJLIB_RETURN_IF_ERROR(ValidateSegmentChanges(changes));
+  for (size_t i = 0; i < observations.size(); ++i) {
+    if (!std::isfinite(observations[i])) {
+      return Status::InvalidArgument("observations[" + std::to_string(i) + "] is " +
+                                     FormatDouble(observations[i]) + "; must be finite");
+    }
+  }
+  std::lock_guard<std::mutex> lock(mu_);
+  TRAJLIB_RETURN_IF_ERROR(CheckWritable());
+  return InTransaction(true, [&]() -> StatusOr<uint64_t> {
+    TRAJLIB_ASSIGN_OR_RETURN(LibraryRow row, ReadLibrary(library));
+    const uint32_t width = ObservationWidth(row.record);
+    if (width == 0 || observations.size() % width != 0) {
+      return Status::InvalidArgument("observations hold " + std::to_string(observations.size()) +
+                                     " numbers; " + LibraryContext(library) + " observes " +
+                                     std::to_string(width) +
+                                     " per transition (state, action, next state)");
+    }
+    TRAJLIB_RETURN_IF_ERROR(ApplySegmentChanges(library, changes));
+    if (!observations.empty())
+      TRAJLIB_RETURN_IF_ERROR(InsertObservations(row.record, observations));
+    row.record.set_version(row.record.version() + 1);
+    TRAJLIB_RETURN_IF_ERROR(WriteLibrary(kUpdateLibrary, row.record, row.next_trajectory_id));
+    return row.record.version();
+  });
+}
+
+StatusOr<std::vector<double>> SqliteStore::LoadObservations(std::string_view library) {
+  TRAJLIB_RETURN_IF_ERROR(ValidateLibraryName(library));
+  std::lock_guard<std::mutex> lock(mu_);
+  return InTransaction(false, [&]() -> StatusOr<std::vector<double>> {
+    TRAJLIB_ASSIGN_OR_RETURN(LibraryRow row, ReadLibrary(library));
+    const uint32_t width = ObservationWidth(row.record);
+    std::vector<double> values;
+    TRAJLIB_ASSIGN_OR_RETURN(Query query, Prepare(kSelectObservations));
+    query.BindText(1, library);
+    while (true) {
+      TRAJLIB_ASSIGN_OR_RETURN(const bool more, Step(query, "loading observations"));
+      if (!more) break;
+      const std::string context =
+          LibraryContext(library) + " observation batch " + std::to_string(query.Int(0));
+      const std::string_view blob = query.Blob(2);
+      if (Checksum(blob) != query.Int(1)) return Status::DataLoss(context + ": checksum mismatch");
+      records::ObservationBatch batch;
+      if (!batch.ParseFromArray(blob.data(), static_cast<int>(blob.size())) ||
+          batch.width() != width || width == 0 || batch.values_size() % width != 0) {
+        return Status::DataLoss(context + ": does not parse");
+      }
+      values.insert(values.end(), batch.values().begin(), batch.values().end());
+    }
+    return values;
   });
 }
 

@@ -24,7 +24,8 @@ struct SqliteOptions {
 /// see half a transaction; `synchronous=FULL`, so a mutation that returned ok survives a power
 /// loss. The schema version is kept in `PRAGMA user_version`; opening an older file migrates
 /// it in one transaction, opening a newer one fails with kFailedPrecondition. Each trajectory
-/// is one row holding its records::Trajectory bytes and a checksum of them.
+/// is one row holding its records::Trajectory bytes and a checksum of them; so is each batch of
+/// observations (records::ObservationBatch, one per RecordFeedback).
 ///
 /// Errors: kIo when the file cannot be opened or is not a database, kFailedPrecondition for a
 /// schema from a newer trajlib, kDataLoss when `PRAGMA quick_check` finds damage.
@@ -32,6 +33,7 @@ StatusOr<std::unique_ptr<Store>> OpenSqliteStore(const std::string& path,
                                                  const SqliteOptions& options = {});
 
 /// The schema version this build writes.
-inline constexpr int kSqliteSchemaVersion = 1;
+/// 1: libraries and trajectories; 2: observations (model update).
+inline constexpr int kSqliteSchemaVersion = 2;
 
 }  // namespace trajlib::storage

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cstdint>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -24,6 +25,10 @@ Status ValidateTrajectory(const records::Trajectory& t, uint32_t state_dim, uint
 /// 64, metric weights empty or one finite positive value per state coordinate, group_size
 /// dividing state_dim.
 Status ValidateLibrary(const records::Library& library);
+
+/// Numbers per observed transition of a library (model update, thesis 3.3.2): the state, the
+/// action and the next state, 2 * state_dim + action_dim (10 for the maze).
+uint32_t ObservationWidth(const records::Library& library);
 
 /// Shortest text that reads back as `v` ("NaN", "inf" for those), for error messages that
 /// show exactly the value that was sent.
@@ -60,8 +65,8 @@ class Store {
   /// kInvalidArgument if ValidateLibrary fails.
   virtual StatusOr<records::Library> CreateLibrary(const records::Library& library) = 0;
 
-  /// All libraries with their trajectory and pair counts, sorted by name. A library whose
-  /// record is damaged is listed too, with only its name, version and counts, and `error`
+  /// All libraries with their trajectory, pair and observation counts, sorted by name. A library
+  /// whose record is damaged is listed too, with only its name, version and counts, and `error`
   /// saying what is wrong, so that one damaged record hides nothing else.
   virtual StatusOr<std::vector<records::LibrarySummary>> ListLibraries() = 0;
 
@@ -91,6 +96,20 @@ class Store {
   /// does not exist (and nothing is changed). Returns the new version.
   virtual StatusOr<uint64_t> UpdateSegments(std::string_view library,
                                             const std::vector<SegmentChange>& changes) = 0;
+
+  /// Trial feedback in one transaction: sets discount and penalty of existing segments as
+  /// UpdateSegments does, and appends `observations` (observed transitions for model update,
+  /// thesis 3.3.2; ObservationWidth numbers each, every one finite) to the library's. Either
+  /// may be empty. kInvalidArgument for observations of the wrong size or a non-finite number,
+  /// kNotFound as UpdateSegments; nothing is changed then. Returns the new version.
+  virtual StatusOr<uint64_t> RecordFeedback(std::string_view library,
+                                            const std::vector<SegmentChange>& changes,
+                                            std::span<const double> observations) = 0;
+
+  /// All observations of a library, in the order they were recorded, ObservationWidth numbers
+  /// each (empty when there are none). kNotFound, kDataLoss naming a damaged batch. Deleting
+  /// or replacing (import) a library deletes its observations; export does not carry them.
+  virtual StatusOr<std::vector<double>> LoadObservations(std::string_view library) = 0;
 
   /// Where the store lives (a file path for SQLite), for logs and status replies.
   virtual std::string Describe() const = 0;

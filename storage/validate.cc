@@ -92,6 +92,10 @@ std::string FormatDouble(double v) {
   return std::string(buf, result.ptr);
 }
 
+uint32_t ObservationWidth(const records::Library& library) {
+  return 2 * library.state_dim() + library.action_dim();
+}
+
 Status ValidateLibraryName(std::string_view name) {
   if (name.empty()) return Status::InvalidArgument("library name is empty");
   if (name.size() > kMaxNameBytes) {

@@ -216,21 +216,41 @@ StatusOr<AddResult> Client::AddTrajectories(std::string_view library,
 
 StatusOr<uint32_t> Client::Feedback(std::string_view library, std::span<const uint64_t> segments,
                                     Outcome outcome, double discount_step) {
+  TRAJLIB_ASSIGN_OR_RETURN(FeedbackResult r,
+                           Feedback(library, segments, outcome, {}, discount_step));
+  return r.updated;
+}
+
+StatusOr<FeedbackResult> Client::Feedback(std::string_view library,
+                                          std::span<const uint64_t> segments, Outcome outcome,
+                                          std::span<const double> observations,
+                                          double discount_step) {
   TRAJLIB_RETURN_IF_ERROR(CheckName(library));
   if (segments.size() > 65536) return Status::InvalidArgument("at most 65536 segments");
+  if (observations.size() > kMaxFeedbackObservationNumbers) {
+    return Status::InvalidArgument("at most " + std::to_string(kMaxFeedbackObservationNumbers) +
+                                   " observation numbers per feedback request");
+  }
   Sample<trajlib_FeedbackRequest> req(&trajlib_FeedbackRequest_desc);
   Sample<trajlib_FeedbackReply> rep(&trajlib_FeedbackReply_desc);
   dds::CopyString(req->library, library);
   AssignSequence(req->segments, segments.data(), static_cast<uint32_t>(segments.size()));
+  AssignSequence(req->observations, observations.data(),
+                 static_cast<uint32_t>(observations.size()));
   req->outcome = static_cast<int32_t>(outcome);
   req->discount_step = discount_step;
   TRAJLIB_RETURN_IF_ERROR(impl_->Call(&impl_->feedback, req.get(), rep.get()));
-  return rep->updated;
+  FeedbackResult r;
+  r.version = rep->version;
+  r.updated = rep->updated;
+  r.observed = rep->observed;
+  r.observations = rep->observations;
+  return r;
 }
 
 StatusOr<GrowResult> Client::Grow(std::string_view library, GrowMode mode,
                                   std::span<const double> states, uint32_t extra, uint64_t seed,
-                                  double time_limit_s) {
+                                  double time_limit_s, bool model_update) {
   TRAJLIB_RETURN_IF_ERROR(CheckName(library));
   if (states.size() > 4096) return Status::InvalidArgument("at most 1024 states (4096 numbers)");
   Sample<trajlib_GrowRequest> req(&trajlib_GrowRequest_desc);
@@ -241,6 +261,7 @@ StatusOr<GrowResult> Client::Grow(std::string_view library, GrowMode mode,
   req->extra = extra;
   req->seed = seed;
   req->time_limit_s = time_limit_s;
+  req->model_update = model_update;
   TRAJLIB_RETURN_IF_ERROR(impl_->Call(&impl_->grow, req.get(), rep.get()));
   GrowResult r;
   r.version = rep->version;
@@ -249,6 +270,8 @@ StatusOr<GrowResult> Client::Grow(std::string_view library, GrowMode mode,
   r.planner_status = std::string(dds::ViewString(rep->planner_status));
   r.pairs = rep->pairs;
   r.planning_s = rep->planning_s;
+  r.model_observations = rep->model_observations;
+  r.model_steps = rep->model_steps;
   return r;
 }
 

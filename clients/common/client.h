@@ -66,7 +66,19 @@ struct GrowResult {
   std::string planner_status;
   uint64_t pairs = 0;  ///< of the library afterwards
   double planning_s = 0;
+  uint64_t model_observations = 0;  ///< with model update: observed transitions planned on
+  uint64_t model_steps = 0;         ///< with model update: model steps taken from them
 };
+
+struct FeedbackResult {
+  uint64_t version = 0;
+  uint32_t updated = 0;       ///< distinct segments discounted
+  uint32_t observed = 0;      ///< transitions stored from this call
+  uint64_t observations = 0;  ///< the library's stored transitions afterwards
+};
+
+/// Observed transitions one feedback request carries at most (trajlib.idl: 65536 numbers).
+inline constexpr size_t kMaxFeedbackObservationNumbers = 65536;
 
 /// A connection to the trajlib server on one DDS domain.
 ///
@@ -101,11 +113,19 @@ class Client {
   /// Returns the number of segments discounted.
   StatusOr<uint32_t> Feedback(std::string_view library, std::span<const uint64_t> segments,
                               Outcome outcome, double discount_step = 0);
+  /// As above, and stores `observations` with the library for model update (thesis 3.3.2):
+  /// transitions observed in the trial, each state, action and next state (maze: 10 numbers),
+  /// at most kMaxFeedbackObservationNumbers numbers per call.
+  StatusOr<FeedbackResult> Feedback(std::string_view library, std::span<const uint64_t> segments,
+                                    Outcome outcome, std::span<const double> observations,
+                                    double discount_step = 0);
   /// Asks the server to plan trajectories and add them (thesis 3.3.1). `states` holds maze
   /// states, 4 numbers each (kFrom); `extra` and `seed` are for kInitial; time_limit_s per plan
   /// (0: the server's default). kFailedPrecondition when the library has no environment.
+  /// `model_update`: plan on the simulator corrected by the library's observed transitions.
   StatusOr<GrowResult> Grow(std::string_view library, GrowMode mode, std::span<const double> states,
-                            uint32_t extra = 0, uint64_t seed = 0, double time_limit_s = 0);
+                            uint32_t extra = 0, uint64_t seed = 0, double time_limit_s = 0,
+                            bool model_update = false);
   /// The policy's action for `state`.
   StatusOr<PolicyResult> Query(std::string_view library, std::span<const double> state);
 

@@ -91,7 +91,7 @@ int main(int argc, char** argv) {
   double noise = mc::kDefaultNoise;
   uint64_t seed = 1;
   int64_t domain = -1;
-  bool as_json = false, feedback = true;
+  bool as_json = false, feedback = true, model_update = false;
   uint32_t extra = 5;
   std::string plot, driver = "sim";
   CLI::App app{
@@ -115,6 +115,9 @@ int main(int argc, char** argv) {
                  "starts following only the first trajectory (no growth, no feedback); 0: skip")
       ->capture_default_str();
   app.add_flag("!--no-feedback", feedback, "do not discount the segments of failed trials");
+  app.add_flag("--model-update", model_update,
+               "send each trial's observed (state, action, next state) with its feedback and grow "
+               "on the simulator corrected by them (thesis 3.3.2)");
   app.add_option("--domain", domain, "DDS domain of a running server (default: start one)");
   app.add_option("--plot", plot, "learning curves picture (.png or .svg)");
   app.add_flag("--json", as_json, "print one JSON document");
@@ -164,9 +167,10 @@ int main(int argc, char** argv) {
     return results;
   };
 
-  nlohmann::json out = {{"maze", layout->name}, {"driver", driver}, {"starts", starts},
-                        {"noise", noise},       {"seed", seed},     {"feedback", feedback},
-                        {"extra", extra}};
+  nlohmann::json out = {{"maze", layout->name}, {"driver", driver},
+                        {"starts", starts},     {"noise", noise},
+                        {"seed", seed},         {"feedback", feedback},
+                        {"extra", extra},       {"model_update", model_update}};
   std::vector<std::vector<bool>> curves;
   double later = 0;
   int later_n = 0;
@@ -176,6 +180,7 @@ int main(int argc, char** argv) {
     ro.seed = seed + static_cast<uint64_t>(k);
     ro.extra = extra;
     ro.feedback = feedback;
+    ro.model_update = model_update;
     auto results = run_sequence(ro.library, starts, ro, ro.seed);
     if (!results.ok()) return Fail(results.status().WithContext("sequence " + std::to_string(k)));
     std::vector<bool> success;

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <span>
 #include <thread>
 #include <unordered_set>
 #include <utility>
@@ -117,7 +118,7 @@ StatusOr<PrepareResult> MazeRun::Prepare() {
                  options_.library.c_str(), options_.extra,
                  static_cast<unsigned long long>(options_.seed)));
     auto grown = client_.Grow(options_.library, GrowMode::kInitial, {}, options_.extra,
-                              options_.seed, options_.plan_time_s);
+                              options_.seed, options_.plan_time_s, options_.model_update);
     if (!grown.ok()) return grown.status().WithContext("initial growth");
     r.initial_growth = true;
     r.grow = *grown;
@@ -142,8 +143,8 @@ double MazeRun::Progress(const Eigen::Vector2d& position) {
 Status MazeRun::GrowFrom(const std::vector<double>& states, uint32_t extra, const char* why,
                          StartResult* result) {
   if (!options_.growth || states.empty()) return Status::Ok();
-  auto grown =
-      client_.Grow(options_.library, GrowMode::kFrom, states, extra, 0, options_.plan_time_s);
+  auto grown = client_.Grow(options_.library, GrowMode::kFrom, states, extra, 0,
+                            options_.plan_time_s, options_.model_update);
   if (!grown.ok()) {
     // Planning outlasted the client's deadline; the server still finishes and adds the plan,
     // so the trial goes on and the next queries may already use it.
@@ -156,6 +157,13 @@ Status MazeRun::GrowFrom(const std::vector<double>& states, uint32_t extra, cons
     return grown.status().WithContext(std::string("growth after ") + why);
   }
   result->added += grown->added;
+  result->model_steps += grown->model_steps;
+  if (options_.model_update) {
+    Event(
+        Format("start %d: growth planned on %llu observed transitions (%llu model steps from them)",
+               result->index, static_cast<unsigned long long>(grown->model_observations),
+               static_cast<unsigned long long>(grown->model_steps)));
+  }
   Event(Format("start %d: growth after %s from %zu state%s: %s", result->index, why,
                states.size() / 4, states.size() == 4 ? "" : "s", DescribeGrowth(*grown).c_str()));
   return Status::Ok();
@@ -163,13 +171,35 @@ Status MazeRun::GrowFrom(const std::vector<double>& states, uint32_t extra, cons
 
 Status MazeRun::SendFeedback(const std::vector<uint64_t>& segments, Outcome outcome,
                              const char* why, StartResult* result) {
-  if (!options_.feedback || segments.empty()) return Status::Ok();
-  auto updated = client_.Feedback(options_.library, segments, outcome);
-  if (!updated.ok()) return updated.status().WithContext(std::string("feedback on ") + why);
-  result->discounted += *updated;
-  if (outcome != Outcome::kSuccess) {
-    Event(Format("start %d: %s at step %d: %u of %zu segments discounted", result->index, why,
-                 result->steps, *updated, segments.size()));
+  const std::vector<uint64_t> none;
+  const std::vector<uint64_t>& used = options_.feedback ? segments : none;
+  std::span<const double> pending;
+  if (options_.model_update)
+    pending = std::span<const double>(observations_).subspan(observations_sent_);
+  if (used.empty() && pending.empty()) return Status::Ok();
+  // Whole transitions per request; the segments go with the first.
+  constexpr size_t kChunk = client::kMaxFeedbackObservationNumbers -
+                            client::kMaxFeedbackObservationNumbers % maze::kObservationWidth;
+  bool first = true;
+  while (first || !pending.empty()) {
+    const size_t n = std::min(pending.size(), kChunk);
+    auto sent = client_.Feedback(
+        options_.library, first ? std::span<const uint64_t>(used) : std::span<const uint64_t>(),
+        outcome, pending.first(n));
+    if (!sent.ok()) return sent.status().WithContext(std::string("feedback on ") + why);
+    result->discounted += sent->updated;
+    result->observed += sent->observed;
+    observations_sent_ += n;
+    pending = pending.subspan(n);
+    if (first && outcome != Outcome::kSuccess && !used.empty()) {
+      Event(Format("start %d: %s at step %d: %u of %zu segments discounted", result->index, why,
+                   result->steps, sent->updated, used.size()));
+    }
+    if (n > 0) {
+      Event(Format("start %d: %u observed transitions stored (%llu in the library)", result->index,
+                   sent->observed, static_cast<unsigned long long>(sent->observations)));
+    }
+    first = false;
   }
   return Status::Ok();
 }
@@ -186,6 +216,11 @@ StatusOr<StartResult> MazeRun::RunStart(int index, maze::MazeDriver& driver) {
   maze::MazeState start;
   start.position = layout_.start;
   maze::MazeState state = driver.Reset(start);
+  observations_.clear();
+  observations_sent_ = 0;
+  if (options_.model_update) {
+    observations_.reserve(maze::kObservationWidth * static_cast<size_t>(options_.max_steps));
+  }
   last_progress_ = grid_.InterpolatedDistanceToGoal(layout_.start);
 
   // Per query k: the state it was made in (4 numbers), the segment that answered and the
@@ -252,6 +287,15 @@ StatusOr<StartResult> MazeRun::RunStart(int index, maze::MazeDriver& driver) {
     step = driver.Step(Eigen::Vector2d(reply->action[0], reply->action[1]));
     ++result.steps;
     state = step.state;
+    if (options_.model_update && step.event == maze::MazeEvent::kNone) {
+      observations_.insert(observations_.end(), s, s + 4);
+      observations_.push_back(reply->action[0]);
+      observations_.push_back(reply->action[1]);
+      for (double v :
+           {state.position.x(), state.position.y(), state.velocity.x(), state.velocity.y()}) {
+        observations_.push_back(v);
+      }
+    }
     if (step.event == maze::MazeEvent::kGoal) {
       result.end = TrialEnd::kGoal;
       break;

@@ -61,6 +61,11 @@ struct RunOptions {
   int backup_stride = 3;
   /// Keep every period's state, action and segment in StartResult::trace (fig 3.7).
   bool trace = false;
+  /// Model update (thesis 3.3.2): send each period's observed (state, action, next state) with
+  /// the trial's feedback (even with `feedback` off, then without segments), and ask growth to
+  /// plan on the simulator corrected by them. Periods that end in a hole or the goal are not
+  /// sent: they end no state change the planner could use.
+  bool model_update = false;
 };
 
 /// How a trial ended.
@@ -81,9 +86,11 @@ struct StartResult {
   int hole = -1;  ///< the hole's index in the layout, for kHole
   int steps = 0;  ///< control periods until the end
   int stalls = 0;
-  uint32_t added = 0;       ///< trajectories the server added on this start's requests
-  uint32_t discounted = 0;  ///< segments the server discounted on this start's feedback
-  int growth_timeouts = 0;  ///< growth requests that got no answer in time (they may land later)
+  uint32_t added = 0;        ///< trajectories the server added on this start's requests
+  uint32_t discounted = 0;   ///< segments the server discounted on this start's feedback
+  uint32_t observed = 0;     ///< with model update: transitions the server stored from this start
+  uint64_t model_steps = 0;  ///< with model update: planner steps taken from observed changes
+  int growth_timeouts = 0;   ///< growth requests that got no answer in time (they may land later)
   /// Distance to the goal through free space at the end (m); in a hole, where the field has
   /// none, the last value before it.
   double final_distance = 0;
@@ -136,6 +143,8 @@ class MazeRun {
   /// Asks for growth from `states` (4 numbers each); counts a timeout instead of failing.
   Status GrowFrom(const std::vector<double>& states, uint32_t extra, const char* why,
                   StartResult* result);
+  /// Reports the segments (with RunOptions::feedback) and the observations not sent yet (with
+  /// RunOptions::model_update), in as many requests as the wire needs.
   Status SendFeedback(const std::vector<uint64_t>& segments, client::Outcome outcome,
                       const char* why, StartResult* result);
   void Event(const std::string& line) const;
@@ -146,6 +155,10 @@ class MazeRun {
   EventSink events_;
   maze::CSpaceGrid grid_;
   double last_progress_ = 0;
+  // This start's observed transitions (maze::kObservationWidth numbers each), and how many
+  // numbers of them have been sent.
+  std::vector<double> observations_;
+  size_t observations_sent_ = 0;
 };
 
 /// The seed of start `index`'s noise generator, derived from the run's seed so that every start

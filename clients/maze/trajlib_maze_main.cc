@@ -59,6 +59,8 @@ json StartJson(const StartResult& r, uint64_t seed) {
               {"stalls", r.stalls},
               {"added", r.added},
               {"discounted", r.discounted},
+              {"observed", r.observed},
+              {"model_steps", r.model_steps},
               {"growth_timeouts", r.growth_timeouts},
               {"final_distance", r.final_distance},
               {"library_trajectories", r.library_trajectories},
@@ -142,6 +144,10 @@ int main(int argc, char** argv) {
   app.add_option("--plan-time", run.plan_time_s, "time limit per plan, s (0: the server's)")
       ->capture_default_str();
   app.add_flag("--realtime", run.realtime, "pace the loop at the driver's period (1/30 s)");
+  app.add_flag("--model-update", run.model_update,
+               "model update (thesis 3.3.2): send each trial's observed (state, action, next "
+               "state) with its feedback, and ask growth to plan on the simulator corrected by "
+               "the library's observations");
   std::string trace_file;
   app.add_option("--trace", trace_file,
                  "write every start's states, actions and library segments to this JSON file "
@@ -206,10 +212,11 @@ int main(int argc, char** argv) {
                     rig.camera.latency, rig.camera.noise, conversion.c_str());
       what.append(buf);
     }
-    std::printf("trajlib-maze: %s, library '%s', %d start%s, %s, seed %llu%s%s\n",
+    std::printf("trajlib-maze: %s, library '%s', %d start%s, %s, seed %llu%s%s%s\n",
                 layout->name.c_str(), run.library.c_str(), starts, starts == 1 ? "" : "s",
                 what.c_str(), static_cast<unsigned long long>(run.seed),
-                run.growth ? "" : ", no growth", run.feedback ? "" : ", no feedback");
+                run.growth ? "" : ", no growth", run.feedback ? "" : ", no feedback",
+                run.model_update ? ", model update" : "");
     std::fflush(stdout);
   }
   auto prepared = maze_run.Prepare();
@@ -281,6 +288,7 @@ int main(int argc, char** argv) {
         {"seed", run.seed},
         {"growth", run.growth},
         {"feedback", run.feedback},
+        {"model_update", run.model_update},
         {"extra", run.extra},
         {"max_steps", run.max_steps},
         // Following the first trajectories only: the baseline the library has to beat.

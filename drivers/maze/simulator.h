@@ -47,6 +47,35 @@ struct StepResult {
   int wall_hits = 0;  ///< collisions during the period
 };
 
+/// Numbers per observed transition of the marble (model update, thesis 3.3.2): state (x, y, dx,
+/// dy), action (fx, fy), state one period later (x', y', dx', dy'), in that order. The client,
+/// the wire, the store and the server's UpdatedModel use this layout.
+inline constexpr int kObservationWidth = 10;
+
+/// A one-period model of the marble on one layout: what the planners plan with. The noiseless
+/// MazeSimulator is one; server/maze/updated_model.h corrects it with observed state changes
+/// (thesis 3.3.2, model update). Step must be deterministic, and safe to call from several
+/// threads at once.
+class MazeModel {
+ public:
+  virtual ~MazeModel() = default;
+
+  /// Advances `state` by one period under `force` (N, per axis), without noise.
+  virtual StepResult Step(const MazeState& state, const Eigen::Vector2d& force) const = 0;
+  virtual const Layout& layout() const = 0;
+  /// The control period, s.
+  virtual double period() const = 0;
+  /// The largest distance a marble starting at rest covers in one period under `max_force`
+  /// (friction included), for the A* heuristic's steps-to-go estimate.
+  virtual double MaxDistancePerPeriod(double max_force, double speed) const = 0;
+
+ protected:
+  // Copyable through the implementations only (the simulator is a value type).
+  MazeModel() = default;
+  MazeModel(const MazeModel&) = default;
+  MazeModel& operator=(const MazeModel&) = default;
+};
+
 /// Simulates one marble on one layout. Collisions are found by intersecting the marble's swept
 /// path (per integration step, the chord from its position before to its position after) with
 /// every wall inflated by Layout::ContactDistance, so no speed can tunnel through a wall; at a hit
@@ -56,20 +85,23 @@ struct StepResult {
 ///
 /// Step is const and deterministic for a given noise generator: the planner uses one simulator
 /// from several threads, each with its own generator (or none, for the noiseless model).
-class MazeSimulator {
+class MazeSimulator : public MazeModel {
  public:
   MazeSimulator(const Layout& layout, const SimParams& params);
 
   /// Advances `state` by one period under `force` (N, per axis). `noise_rng` draws the force
   /// noise when params().noise > 0; nullptr simulates without noise.
   StepResult Step(const MazeState& state, const Eigen::Vector2d& force,
-                  std::mt19937_64* noise_rng = nullptr) const;
+                  std::mt19937_64* noise_rng) const;
+  /// The model's step: Step(state, force, nullptr), without noise.
+  StepResult Step(const MazeState& state, const Eigen::Vector2d& force) const override {
+    return Step(state, force, nullptr);
+  }
 
-  const Layout& layout() const { return layout_; }
+  const Layout& layout() const override { return layout_; }
   const SimParams& params() const { return params_; }
-  /// The largest distance a marble starting at rest covers in one period under `max_force`
-  /// (friction included), for the A* heuristic's steps-to-go estimate.
-  double MaxDistancePerPeriod(double max_force, double speed) const;
+  double period() const override { return params_.period; }
+  double MaxDistancePerPeriod(double max_force, double speed) const override;
 
  private:
   struct Segment {

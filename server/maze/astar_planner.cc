@@ -45,7 +45,7 @@ const char* PlannerStatusName(PlannerStatus status) {
   return "UNKNOWN";
 }
 
-AStarPlanner::AStarPlanner(const MazeSimulator* model, const CSpaceGrid* grid,
+AStarPlanner::AStarPlanner(const MazeModel* model, const CSpaceGrid* grid,
                            const AStarParams& params)
     : model_(model), grid_(grid), params_(params) {
   const int n = static_cast<int>(std::lround(params_.max_force / params_.force_resolution));

@@ -46,11 +46,12 @@ struct AStarParams {
   bool action_multiplier = true;
 };
 
-/// A* over the noiseless simulator. Thread-safe: Plan keeps its search state on its stack.
+/// A* over a model: the noiseless simulator, or the simulator corrected by observed state
+/// changes (UpdatedModel). Thread-safe: Plan keeps its search state on its stack.
 class AStarPlanner final : public MazePlanner {
  public:
   /// `model` and `grid` must outlive the planner.
-  AStarPlanner(const MazeSimulator* model, const CSpaceGrid* grid, const AStarParams& params);
+  AStarPlanner(const MazeModel* model, const CSpaceGrid* grid, const AStarParams& params);
 
   PlanResult Plan(const MazeState& from, const PlannerLimits& limits) const override;
   std::string name() const override { return "astar"; }
@@ -62,7 +63,7 @@ class AStarPlanner final : public MazePlanner {
   double StepCost(const Eigen::Vector2d& p) const;
 
  private:
-  const MazeSimulator* model_;
+  const MazeModel* model_;
   const CSpaceGrid* grid_;
   AStarParams params_;
   std::vector<Eigen::Vector2d> actions_;

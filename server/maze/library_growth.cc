@@ -9,7 +9,15 @@ MazeGrower::MazeGrower(Layout layout, const AStarParams& params)
     : layout_(std::move(layout)),
       model_(layout_, SimParams{}),
       grid_(layout_),
+      params_(params),
       planner_(&model_, &grid_, params) {}
+
+const AStarPlanner& MazeGrower::PlannerFor(const MazeModel* model,
+                                           std::unique_ptr<AStarPlanner>* own) const {
+  if (model == nullptr) return planner_;
+  *own = std::make_unique<AStarPlanner>(model, &grid_, params_);
+  return **own;
+}
 
 StatusOr<std::unique_ptr<MazeGrower>> MazeGrower::Create(const std::string& layout_json,
                                                          const AStarParams& params) {
@@ -17,12 +25,15 @@ StatusOr<std::unique_ptr<MazeGrower>> MazeGrower::Create(const std::string& layo
   return std::unique_ptr<MazeGrower>(new MazeGrower(std::move(layout), params));
 }
 
-records::Trajectory MazeGrower::ToTrajectory(const PlanResult& plan) const {
+records::Trajectory MazeGrower::ToTrajectory(const PlanResult& plan, const MazeModel* model) const {
   records::Trajectory t;
   t.set_origin(records::ORIGIN_PLANNER);
   t.set_state_dim(4);
   t.set_action_dim(2);
-  t.set_note(planner_.name() + " on " + layout_.name);
+  std::string note = planner_.name();
+  note.append(model != nullptr ? " on the updated model of " : " on ");
+  note.append(layout_.name);
+  t.set_note(note);
   for (const PlannedStep& s : plan.steps) {
     for (double v :
          {s.state.position.x(), s.state.position.y(), s.state.velocity.x(), s.state.velocity.y()}) {
@@ -35,11 +46,14 @@ records::Trajectory MazeGrower::ToTrajectory(const PlanResult& plan) const {
 }
 
 StatusOr<GrowthReport> MazeGrower::Initial(uint32_t extra, uint64_t seed,
-                                           const PlannerLimits& limits) const {
+                                           const PlannerLimits& limits,
+                                           const MazeModel* model) const {
+  std::unique_ptr<AStarPlanner> own;
+  const AStarPlanner& planner = PlannerFor(model, &own);
   GrowthReport report;
   MazeState start;
   start.position = layout_.start;
-  const PlanResult first = planner_.Plan(start, limits);
+  const PlanResult first = planner.Plan(start, limits);
   ++report.tried;
   report.planning_s += first.seconds;
   report.last_status = first.status;
@@ -47,7 +61,7 @@ StatusOr<GrowthReport> MazeGrower::Initial(uint32_t extra, uint64_t seed,
     return Status::FailedPrecondition(std::string("no plan from the start: ") +
                                       PlannerStatusName(first.status) + ": " + first.message);
   }
-  report.trajectories.push_back(ToTrajectory(first));
+  report.trajectories.push_back(ToTrajectory(first, model));
   std::mt19937_64 rng(seed);
   std::uniform_int_distribution<size_t> pick(0, first.steps.size() - 1);
   std::uniform_real_distribution<double> dp(-0.01, 0.01), dv(-0.05, 0.05);
@@ -58,18 +72,20 @@ StatusOr<GrowthReport> MazeGrower::Initial(uint32_t extra, uint64_t seed,
     s.position += Eigen::Vector2d(dp(rng), dp(rng));
     s.velocity += Eigen::Vector2d(dv(rng), dv(rng));
     if (!grid_.FreeAt(s.position)) continue;
-    const PlanResult plan = planner_.Plan(s, limits);
+    const PlanResult plan = planner.Plan(s, limits);
     ++report.tried;
     report.planning_s += plan.seconds;
     report.last_status = plan.status;
     if (plan.status == PlannerStatus::kExactSolution)
-      report.trajectories.push_back(ToTrajectory(plan));
+      report.trajectories.push_back(ToTrajectory(plan, model));
   }
   return report;
 }
 
-StatusOr<GrowthReport> MazeGrower::From(std::span<const double> states,
-                                        const PlannerLimits& limits, uint32_t extra) const {
+StatusOr<GrowthReport> MazeGrower::From(std::span<const double> states, const PlannerLimits& limits,
+                                        uint32_t extra, const MazeModel* model) const {
+  std::unique_ptr<AStarPlanner> own;
+  const AStarPlanner& planner = PlannerFor(model, &own);
   if (states.size() % 4 != 0) {
     return Status::InvalidArgument("states hold " + std::to_string(states.size()) +
                                    " numbers; maze states have 4 each");
@@ -79,13 +95,13 @@ StatusOr<GrowthReport> MazeGrower::From(std::span<const double> states,
     MazeState s;
     s.position = Eigen::Vector2d(states[i], states[i + 1]);
     s.velocity = Eigen::Vector2d(states[i + 2], states[i + 3]);
-    const PlanResult plan = planner_.Plan(s, limits);
+    const PlanResult plan = planner.Plan(s, limits);
     report.planning_s += plan.seconds;
     report.last_status = plan.status;
     if (plan.status == PlannerStatus::kInvalidStart) continue;
     ++report.tried;
     if (plan.status == PlannerStatus::kExactSolution) {
-      report.trajectories.push_back(ToTrajectory(plan));
+      report.trajectories.push_back(ToTrajectory(plan, model));
       if (report.trajectories.size() > extra) break;
     }
   }

@@ -41,7 +41,11 @@ class MazeGrower {
   /// An initial trajectory from the layout's start (at rest), then `extra` more from random
   /// states near that first path (within 1 cm and 0.05 m/s of one of its states, in free
   /// space), seeded. kFailedPrecondition when no plan from the start is found.
-  StatusOr<GrowthReport> Initial(uint32_t extra, uint64_t seed, const PlannerLimits& limits) const;
+  ///
+  /// `model` (Initial and From): what to plan on instead of the noiseless simulator, e.g. an
+  /// UpdatedModel over model(); nullptr plans on model(). It must be of this layout.
+  StatusOr<GrowthReport> Initial(uint32_t extra, uint64_t seed, const PlannerLimits& limits,
+                                 const MazeModel* model = nullptr) const;
 
   /// Plans from `states` (x, y, dx, dy each) in order and returns the first plan found: a stall
   /// sends the state it stalled in, a failed trial its last states, latest first, so planning
@@ -50,7 +54,7 @@ class MazeGrower {
   /// `extra` > 0, planning goes on along the later (earlier in time) states after the first plan
   /// until `extra` more are found, so that one failure covers more of the way that led to it.
   StatusOr<GrowthReport> From(std::span<const double> states, const PlannerLimits& limits,
-                              uint32_t extra = 0) const;
+                              uint32_t extra = 0, const MazeModel* model = nullptr) const;
 
   const Layout& layout() const { return layout_; }
   const MazeSimulator& model() const { return model_; }
@@ -58,11 +62,14 @@ class MazeGrower {
 
  private:
   MazeGrower(Layout layout, const AStarParams& params);
-  records::Trajectory ToTrajectory(const PlanResult& plan) const;
+  records::Trajectory ToTrajectory(const PlanResult& plan, const MazeModel* model) const;
+  /// The planner on `model`: planner_ for nullptr, otherwise one made for the call (cheap).
+  const AStarPlanner& PlannerFor(const MazeModel* model, std::unique_ptr<AStarPlanner>* own) const;
 
   Layout layout_;
   MazeSimulator model_;
   CSpaceGrid grid_;
+  AStarParams params_;
   AStarPlanner planner_;
 };
 

@@ -11,7 +11,6 @@
 #include <ompl/util/RandomNumbers.h>
 
 #include <chrono>
-#include <mutex>
 #include <cmath>
 #include <mutex>
 
@@ -52,7 +51,7 @@ class GoalZone : public ob::GoalRegion {
   double radius_;
 };
 
-std::shared_ptr<oc::SimpleSetup> MakeSetup(const MazeSimulator* model, const CSpaceGrid* grid,
+std::shared_ptr<oc::SimpleSetup> MakeSetup(const MazeModel* model, const CSpaceGrid* grid,
                                            const OmplPlannerOptions& o) {
   const Layout& l = model->layout();
   auto space = std::make_shared<ob::RealVectorStateSpace>(4);
@@ -83,8 +82,7 @@ std::shared_ptr<oc::SimpleSetup> MakeSetup(const MazeSimulator* model, const CSp
       [model](const ob::State* from, const oc::Control* c, double duration, ob::State* to) {
         const double* u = c->as<oc::RealVectorControlSpace::ControlType>()->values;
         MazeState s = FromOmpl(from);
-        const int periods =
-            std::max(1, static_cast<int>(std::lround(duration / model->params().period)));
+        const int periods = std::max(1, static_cast<int>(std::lround(duration / model->period())));
         for (int i = 0; i < periods; ++i) {
           const StepResult r = model->Step(s, Eigen::Vector2d(u[0], u[1]));
           s = r.state;
@@ -97,7 +95,7 @@ std::shared_ptr<oc::SimpleSetup> MakeSetup(const MazeSimulator* model, const CSp
         ToOmpl(s, to);
       });
   const oc::SpaceInformationPtr& si = ss->getSpaceInformation();
-  si->setPropagationStepSize(model->params().period);
+  si->setPropagationStepSize(model->period());
   si->setMinMaxControlDuration(1, o.max_periods);
   si->setStateValidityCheckingResolution(0.01);
   return ss;
@@ -113,7 +111,7 @@ std::once_flag quiet_once;
 
 }  // namespace
 
-StatusOr<std::unique_ptr<OmplPlanner>> OmplPlanner::Create(const MazeSimulator* model,
+StatusOr<std::unique_ptr<OmplPlanner>> OmplPlanner::Create(const MazeModel* model,
                                                            const CSpaceGrid* grid,
                                                            const OmplPlannerOptions& options) {
   std::call_once(quiet_once, [] { ompl::msg::setLogLevel(ompl::msg::LOG_WARN); });
@@ -170,8 +168,8 @@ PlanResult OmplPlanner::Plan(const MazeState& from, const PlannerLimits& limits)
     MazeState s = from;
     for (size_t i = 0; i < path.getControlCount(); ++i) {
       const double* u = path.getControl(i)->as<oc::RealVectorControlSpace::ControlType>()->values;
-      const int periods = std::max(
-          1, static_cast<int>(std::lround(path.getControlDuration(i) / model_->params().period)));
+      const int periods =
+          std::max(1, static_cast<int>(std::lround(path.getControlDuration(i) / model_->period())));
       bool reached = false;
       for (int k = 0; k < periods && !reached; ++k) {
         result.steps.push_back({s, Eigen::Vector2d(u[0], u[1])});

@@ -36,7 +36,7 @@ struct OmplPlannerOptions {
 class OmplPlanner final : public MazePlanner {
  public:
   /// kInvalidArgument for an unknown planner name or parameter.
-  static StatusOr<std::unique_ptr<OmplPlanner>> Create(const MazeSimulator* model,
+  static StatusOr<std::unique_ptr<OmplPlanner>> Create(const MazeModel* model,
                                                        const CSpaceGrid* grid,
                                                        const OmplPlannerOptions& options);
 
@@ -44,9 +44,9 @@ class OmplPlanner final : public MazePlanner {
   std::string name() const override { return options_.planner; }
 
  private:
-  OmplPlanner(const MazeSimulator* model, const CSpaceGrid* grid, OmplPlannerOptions options)
+  OmplPlanner(const MazeModel* model, const CSpaceGrid* grid, OmplPlannerOptions options)
       : model_(model), grid_(grid), options_(std::move(options)) {}
-  const MazeSimulator* model_;
+  const MazeModel* model_;
   const CSpaceGrid* grid_;
   OmplPlannerOptions options_;
 };

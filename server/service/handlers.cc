@@ -86,8 +86,33 @@ Status Handlers::Reload(const std::string& name) {
     registry_->PutLoadError(name, lib.status());
     return lib.status();
   }
+  auto observations = store_->LoadObservations(name);
+  if (!observations.ok()) {
+    // The library itself serves; growth with model update plans on the simulator alone.
+    spdlog::error("observations of library '{}' not loaded: {}", name,
+                  observations.status().ToString());
+    observations = std::vector<double>();
+  }
+  SetObservations(name, std::make_shared<const std::vector<double>>(std::move(*observations)));
   registry_->Put(std::shared_ptr<core::PolicyLibrary>(std::move(lib).value()));
   return Status::Ok();
+}
+
+std::shared_ptr<const std::vector<double>> Handlers::Observations(const std::string& name) const {
+  std::lock_guard<std::mutex> lock(observations_mutex_);
+  auto it = observations_.find(name);
+  if (it != observations_.end()) return it->second;
+  return std::make_shared<const std::vector<double>>();
+}
+
+void Handlers::SetObservations(const std::string& name,
+                               std::shared_ptr<const std::vector<double>> observations) {
+  std::lock_guard<std::mutex> lock(observations_mutex_);
+  if (observations == nullptr || observations->empty()) {
+    observations_.erase(name);
+  } else {
+    observations_[name] = std::move(observations);
+  }
 }
 
 StatusOr<std::shared_ptr<core::PolicyLibrary>> Handlers::Loaded(std::string_view name) const {
@@ -216,6 +241,7 @@ Status Handlers::Create(const trajlib_LibraryRequest& req, trajlib_LibraryReply*
   records::LibraryFile file;
   *file.mutable_library() = stored;
   TRAJLIB_ASSIGN_OR_RETURN(auto policy, core::PolicyLibrary::Build(file));
+  SetObservations(stored.name(), nullptr);
   registry_->Put(std::shared_ptr<core::PolicyLibrary>(std::move(policy)));
   rep->version = stored.version();
   spdlog::info("created library '{}' ({})", stored.name(),
@@ -244,6 +270,7 @@ Status Handlers::Delete(const trajlib_LibraryRequest& req, trajlib_LibraryReply*
   std::lock_guard<std::mutex> lock(mutations_);
   TRAJLIB_RETURN_IF_ERROR(store_->DeleteLibrary(name));
   registry_->Erase(name);
+  SetObservations(name, nullptr);
   spdlog::info("deleted library '{}'", name);
   return Status::Ok();
 }
@@ -384,6 +411,8 @@ void Handlers::HandleGrow(const trajlib_GrowRequest& req, trajlib_GrowReply* rep
   rep->pairs = 0;
   rep->planning_s = 0;
   rep->planner_status[0] = '\0';
+  rep->model_observations = 0;
+  rep->model_steps = 0;
   const Status st = Grow(req, rep);
   if (!st.ok()) spdlog::warn("grow '{}': {}", ViewString(req.library), st.ToString());
   SetReplyStatus(rep, st);
@@ -404,16 +433,23 @@ Status Handlers::Grow(const trajlib_GrowRequest& req, trajlib_GrowReply* rep) {
   maze::PlannerLimits limits;
   limits.time = std::chrono::duration<double>(req.time_limit_s > 0 ? req.time_limit_s
                                                                    : options_.default_plan_time_s);
+  std::unique_ptr<maze::UpdatedModel> updated;
+  if (req.model_update) {
+    const std::shared_ptr<const std::vector<double>> observed = Observations(lib->name());
+    if (!observed->empty()) {
+      TRAJLIB_ASSIGN_OR_RETURN(
+          updated, maze::UpdatedModel::Create(&grower->model(), *observed, options_.model_update));
+    }
+  }
   StatusOr<maze::GrowthReport> report = Status::InvalidArgument("unknown growth mode");
   switch (req.mode) {
     case trajlib_GrowInitial:
-      report = grower->Initial(req.extra, req.seed, limits);
+      report = grower->Initial(req.extra, req.seed, limits, updated.get());
       break;
     case trajlib_GrowFrom:
       if (req.states._length == 0) return Status::InvalidArgument("no states to plan from");
-      report =
-          grower->From(std::span<const double>(req.states._buffer, req.states._length), limits,
-                       req.extra);
+      report = grower->From(std::span<const double>(req.states._buffer, req.states._length), limits,
+                            req.extra, updated.get());
       break;
     default:
       return Status::InvalidArgument("mode " + std::to_string(req.mode) +
@@ -429,8 +465,17 @@ Status Handlers::Grow(const trajlib_GrowRequest& req, trajlib_GrowReply* rep) {
   }
   rep->added = static_cast<uint32_t>(report->trajectories.size());
   rep->pairs = lib->pairs();
-  spdlog::info("grew '{}': {} trajectories from {} plans in {:.2f} s ({} pairs)", lib->name(),
-               rep->added, rep->tried, rep->planning_s, rep->pairs);
+  if (updated != nullptr) {
+    rep->model_observations = updated->size();
+    rep->model_steps = updated->observed_steps();
+  }
+  spdlog::info("grew '{}': {} trajectories from {} plans in {:.2f} s ({} pairs){}", lib->name(),
+               rep->added, rep->tried, rep->planning_s, rep->pairs,
+               updated == nullptr
+                   ? std::string()
+                   : fmt::format("; model update over {} observations, {} of {} steps observed",
+                                 updated->size(), updated->observed_steps(),
+                                 updated->observed_steps() + updated->simulated_steps()));
   return Status::Ok();
 }
 
@@ -439,6 +484,8 @@ Status Handlers::Grow(const trajlib_GrowRequest& req, trajlib_GrowReply* rep) {
 void Handlers::HandleFeedback(const trajlib_FeedbackRequest& req, trajlib_FeedbackReply* rep) {
   rep->version = 0;
   rep->updated = 0;
+  rep->observed = 0;
+  rep->observations = 0;
   const Status st = Feedback(req, rep);
   if (!st.ok()) spdlog::warn("feedback on '{}': {}", ViewString(req.library), st.ToString());
   SetReplyStatus(rep, st);
@@ -454,14 +501,37 @@ Status Handlers::Feedback(const trajlib_FeedbackRequest& req, trajlib_FeedbackRe
   if (!std::isfinite(req.discount_step) || req.discount_step < 0 || req.discount_step > 1e6) {
     return Status::InvalidArgument("discount_step must be finite and in 0..1e6");
   }
+  const std::span<const double> observed(req.observations._buffer, req.observations._length);
+  const uint32_t width = storage::ObservationWidth(lib->info());
+  if (width == 0 || observed.size() % width != 0) {
+    return Status::InvalidArgument("observations hold " + std::to_string(observed.size()) +
+                                   " numbers; a transition of this library has " +
+                                   std::to_string(width) + " (state, action, next state)");
+  }
+  for (size_t i = 0; i < observed.size(); ++i) {
+    if (!std::isfinite(observed[i])) {
+      return Status::InvalidArgument("observations[" + std::to_string(i) + "] (transition " +
+                                     std::to_string(i / width) + ") is " +
+                                     storage::FormatDouble(observed[i]) + "; must be finite");
+    }
+  }
   rep->version = lib->version();
-  if (req.outcome == trajlib_OutcomeSuccess || req.segments._length == 0) return Status::Ok();
+  rep->observations = Observations(lib->name())->size() / width;
+  const bool discount = req.outcome != trajlib_OutcomeSuccess && req.segments._length > 0;
+  if (!discount && observed.empty()) return Status::Ok();
   const double step = req.discount_step > 0 ? req.discount_step : options_.default_discount_step;
   std::lock_guard<std::mutex> lock(mutations_);
+  const std::shared_ptr<const std::vector<double>> before = Observations(lib->name());
+  const uint64_t total = (before->size() + observed.size()) / width;
+  if (total > options_.max_observations) {
+    return Status::ResourceExhausted("library '" + lib->name() + "' would hold " +
+                                     std::to_string(total) + " observations; at most " +
+                                     std::to_string(options_.max_observations));
+  }
   std::unordered_set<uint64_t> seen;
   std::vector<core::SegmentFactors> changes;
   std::vector<storage::SegmentChange> stored;
-  for (uint32_t i = 0; i < req.segments._length; ++i) {
+  for (uint32_t i = 0; discount && i < req.segments._length; ++i) {
     const uint64_t id = req.segments._buffer[i];
     if (!seen.insert(id).second) continue;
     TRAJLIB_ASSIGN_OR_RETURN(core::SegmentFactors f, lib->GetSegment(id));
@@ -469,10 +539,19 @@ Status Handlers::Feedback(const trajlib_FeedbackRequest& req, trajlib_FeedbackRe
     changes.push_back(f);
     stored.push_back({core::SegmentTrajectory(id), core::SegmentIndex(id), f.discount, f.penalty});
   }
-  TRAJLIB_ASSIGN_OR_RETURN(uint64_t version, store_->UpdateSegments(lib->name(), stored));
+  TRAJLIB_ASSIGN_OR_RETURN(uint64_t version, store_->RecordFeedback(lib->name(), stored, observed));
   TRAJLIB_RETURN_IF_ERROR(lib->SetSegments(changes, version));
+  if (!observed.empty()) {
+    auto after = std::make_shared<std::vector<double>>();
+    after->reserve(before->size() + observed.size());
+    after->insert(after->end(), before->begin(), before->end());
+    after->insert(after->end(), observed.begin(), observed.end());
+    SetObservations(lib->name(), std::move(after));
+  }
   rep->version = version;
   rep->updated = static_cast<uint32_t>(changes.size());
+  rep->observed = static_cast<uint32_t>(observed.size() / width);
+  rep->observations = total;
   return Status::Ok();
 }
 

@@ -13,6 +13,7 @@
 #include "idl/dds/services.h"
 #include "idl/status.h"
 #include "server/maze/astar_planner.h"
+#include "server/maze/updated_model.h"
 #include "server/service/library_registry.h"
 #include "storage/store.h"
 
@@ -31,6 +32,11 @@ struct HandlerOptions {
   double default_plan_time_s = 10.0;
   /// The A* planner's parameters for maze growth (thesis 3.3.1 defaults).
   maze::AStarParams astar;
+  /// The look-up of model update (thesis 3.3.2 defaults), for growth with model_update.
+  maze::ModelUpdateParams model_update;
+  /// Observed transitions kept per library at most (10 doubles each for the maze: 80 MB at the
+  /// default); feedback that would exceed it is refused with kResourceExhausted.
+  uint64_t max_observations = 1000000;
 };
 
 /// Turns requests into store mutations, in-memory library updates and replies.
@@ -40,6 +46,11 @@ struct HandlerOptions {
 /// nothing a request carries can crash the server or change the store when it is rejected.
 /// Mutations are applied to the store first (durable, one transaction) and then to the
 /// in-memory library, under one mutex so that both see mutations in the same order.
+///
+/// Observed transitions (model update, thesis 3.3.2) arrive with feedback, are stored with the
+/// discounts in one transaction, and kept in memory per library; a growth request with
+/// model_update plans on an UpdatedModel over them (built for the request: a k-d tree over at
+/// most max_observations points takes well under the seconds a plan takes).
 ///
 /// Thread-safety: HandlePolicy may run concurrently with every other handler; it takes no lock
 /// and allocates nothing unless it answers an error. The other handlers may run concurrently
@@ -84,8 +95,11 @@ class Handlers {
   StatusOr<uint64_t> Append(core::PolicyLibrary* lib, std::vector<records::Trajectory>* ts);
   /// The loaded library of that name; kNotFound (with the load error, if it failed to load).
   StatusOr<std::shared_ptr<core::PolicyLibrary>> Loaded(std::string_view name) const;
-  /// (Re)loads one library from the store into memory.
+  /// (Re)loads one library, and its observations, from the store into memory.
   Status Reload(const std::string& name);
+  /// The observations of a library in memory (empty when it has none).
+  std::shared_ptr<const std::vector<double>> Observations(const std::string& name) const;
+  void SetObservations(const std::string& name, std::shared_ptr<const std::vector<double>> o);
 
   storage::Store* store_;
   LibraryRegistry* registry_;
@@ -93,6 +107,9 @@ class Handlers {
   std::mutex mutations_;
   std::mutex growers_mutex_;
   std::map<std::string, std::shared_ptr<const maze::MazeGrower>> growers_;  // by environment
+  mutable std::mutex observations_mutex_;
+  // By library name; written under mutations_ after the store (copy on write).
+  std::map<std::string, std::shared_ptr<const std::vector<double>>> observations_;
   std::atomic<uint64_t> policy_queries_{0};
   std::chrono::steady_clock::time_point started_ = std::chrono::steady_clock::now();
 };

@@ -128,6 +128,72 @@ TEST_F(MazeTest, InProcessRunCreatesTheLibraryGrowsItAndSucceedsWithoutNoise) {
   EXPECT_NE(refused.status().message().find("brio-8-holes"), std::string::npos);
 }
 
+// Model update (thesis 3.3.2) end to end: a trial's observed transitions reach the server with
+// its feedback, are stored, survive a server restart, and growth with model update plans on
+// them (the first of them is the start at rest under the library's first action, which A*
+// tries from the start).
+TEST_F(MazeTest, ObservationsArrivePersistAndGrowthPlansOnThem) {
+  maze_client::RunOptions options;
+  options.library = "observed8";
+  options.extra = 0;
+  options.seed = 5;
+  options.plan_time_s = 5;
+  options.growth = false;  // keep the trial short: its feedback is what is tested
+  options.model_update = true;
+  maze_client::MazeRun run(*client_, layout_, options);
+  auto prepared = run.Prepare();
+  ASSERT_TRUE(prepared.ok()) << prepared.status().ToString();
+  maze::SimParams params;  // noise 0: the planned trajectory is followed to the goal
+  maze::SimulatorDriver sim(layout_, params, 1);
+  auto r = run.RunStart(0, sim);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  ASSERT_GT(r->steps, 1);
+  // Every period is an observed transition but one that ends at the goal or in a hole.
+  EXPECT_EQ(r->observed, static_cast<uint32_t>(
+                             r->end == maze_client::TrialEnd::kTimeout ? r->steps : r->steps - 1));
+  auto info = client_->GetLibrary("observed8");
+  ASSERT_TRUE(info.ok()) << info.status().ToString();
+  EXPECT_EQ(info->observations(), r->observed);
+
+  // A malformed request is refused with a reason and stores nothing.
+  const std::vector<double> partial(13, 0.01);
+  auto refused = client_->Feedback("observed8", {}, client::Outcome::kSuccess, partial);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_EQ(refused.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(refused.status().message().find("13 numbers"), std::string::npos)
+      << refused.status().ToString();
+
+  // Restart the server on the same store.
+  client_.reset();
+  ASSERT_EQ(server_->Stop(SIGTERM), 0);
+  server_ = std::make_unique<ServerProcess>(dir_.path() + "/store.db", domain_, log_);
+  ASSERT_TRUE(server_->Start());
+  ClientOptions opts;
+  opts.domain = domain_;
+  auto c = Client::Connect(opts);
+  ASSERT_TRUE(c.ok()) << c.status().ToString();
+  client_ = std::move(c).value();
+  info = client_->GetLibrary("observed8");
+  ASSERT_TRUE(info.ok()) << info.status().ToString();
+  EXPECT_EQ(info->observations(), r->observed);
+
+  const double start[4] = {layout_.start.x(), layout_.start.y(), 0, 0};
+  auto plain = client_->Grow("observed8", client::GrowMode::kFrom, start, 0, 0, 30, false);
+  ASSERT_TRUE(plain.ok()) << plain.status().ToString();
+  EXPECT_EQ(plain->model_observations, 0u);
+  EXPECT_EQ(plain->model_steps, 0u);
+  auto updated = client_->Grow("observed8", client::GrowMode::kFrom, start, 0, 0, 30, true);
+  ASSERT_TRUE(updated.ok()) << updated.status().ToString();
+  EXPECT_EQ(updated->model_observations, r->observed);
+  EXPECT_GT(updated->model_steps, 0u);
+  EXPECT_EQ(updated->added, 1u) << updated->planner_status;
+  auto file = client_->ExportLibrary("observed8");
+  ASSERT_TRUE(file.ok()) << file.status().ToString();
+  ASSERT_GE(file->trajectories_size(), 1);
+  EXPECT_NE(file->trajectories(file->trajectories_size() - 1).note().find("updated model"),
+            std::string::npos);
+}
+
 TEST_F(MazeTest, ExecutablePrintsOneJsonDocument) {
   const ProgramRun r =
       RunMaze(dir_.path(), "--domain " + std::to_string(domain_) + " --maze " + Brio8() +

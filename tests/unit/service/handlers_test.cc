@@ -9,6 +9,9 @@
 #include <filesystem>
 #include <new>
 #include <string>
+#include <tuple>
+#include <utility>
+#include <vector>
 
 #include "idl/dds/entity.h"
 #include "server/core/segment_id.h"
@@ -169,6 +172,99 @@ TEST_F(HandlersTest, FeedbackDiscountsEachUsedSegmentOnce) {
   Open();
   EXPECT_EQ(registry_->Find("lib")->GetSegment(core::SegmentId(1, 3))->discount, 0.25);
   EXPECT_EQ(registry_->Find("lib")->version(), 2u);
+}
+
+// Model update (thesis 3.3.2): observed transitions arrive with feedback, are stored with the
+// discounts in one version, and are what a restarted server holds in memory.
+TEST_F(HandlersTest, FeedbackStoresObservationsAcrossRestarts) {
+  ASSERT_EQ(Import("lib", 2), trajlib_StatusOk);
+  Sample<trajlib_FeedbackRequest> req(&trajlib_FeedbackRequest_desc);
+  Sample<trajlib_FeedbackReply> rep(&trajlib_FeedbackReply_desc);
+  dds::CopyString(req->library, "lib");
+  const uint64_t used[] = {core::SegmentId(1, 3)};
+  dds::AssignSequence(req->segments, used, 1);
+  req->outcome = trajlib_OutcomeFailure;
+  std::vector<double> observed;
+  for (int i = 0; i < 30; ++i) observed.push_back(0.001 * i);
+  dds::AssignSequence(req->observations, observed.data(), 30);
+  handlers_->HandleFeedback(*req, rep.get());
+  ASSERT_EQ(rep->status, trajlib_StatusOk) << rep->error;
+  EXPECT_EQ(rep->updated, 1u);
+  EXPECT_EQ(rep->observed, 3u);
+  EXPECT_EQ(rep->observations, 3u);
+  EXPECT_EQ(rep->version, 2u);  // discounts and observations: one mutation
+  auto stored = store_->LoadObservations("lib");
+  ASSERT_TRUE(stored.ok()) << stored.status().ToString();
+  EXPECT_EQ(*stored, observed);
+
+  // A success with observations stores them and discounts nothing.
+  Open();
+  Sample<trajlib_FeedbackRequest> more(&trajlib_FeedbackRequest_desc);
+  Sample<trajlib_FeedbackReply> more_rep(&trajlib_FeedbackReply_desc);
+  dds::CopyString(more->library, "lib");
+  dds::AssignSequence(more->segments, used, 1);
+  more->outcome = trajlib_OutcomeSuccess;
+  dds::AssignSequence(more->observations, observed.data(), 10);
+  handlers_->HandleFeedback(*more, more_rep.get());
+  ASSERT_EQ(more_rep->status, trajlib_StatusOk) << more_rep->error;
+  EXPECT_EQ(more_rep->updated, 0u);
+  EXPECT_EQ(more_rep->observed, 1u);
+  EXPECT_EQ(more_rep->observations, 4u);  // the restarted server loaded the first three
+  EXPECT_EQ(registry_->Find("lib")->version(), 3u);
+
+  // Deleting the library deletes what was observed with it.
+  Sample<trajlib_LibraryRequest> del(&trajlib_LibraryRequest_desc);
+  Sample<trajlib_LibraryReply> del_rep(&trajlib_LibraryReply_desc);
+  del->op = trajlib_LibraryDelete;
+  dds::CopyString(del->name, "lib");
+  handlers_->HandleLibrary(*del, del_rep.get());
+  ASSERT_EQ(del_rep->status, trajlib_StatusOk) << del_rep->error;
+  ASSERT_EQ(Import("lib", 1), trajlib_StatusOk);
+  handlers_->HandleFeedback(*more, more_rep.get());
+  ASSERT_EQ(more_rep->status, trajlib_StatusOk) << more_rep->error;
+  EXPECT_EQ(more_rep->observations, 1u);
+}
+
+TEST_F(HandlersTest, MalformedObservationsAreRejectedAndChangeNothing) {
+  ASSERT_EQ(Import("lib", 2), trajlib_StatusOk);
+  const uint64_t used[] = {core::SegmentId(1, 3)};
+  auto send = [&](const std::vector<double>& observed) {
+    Sample<trajlib_FeedbackRequest> req(&trajlib_FeedbackRequest_desc);
+    Sample<trajlib_FeedbackReply> rep(&trajlib_FeedbackReply_desc);
+    dds::CopyString(req->library, "lib");
+    dds::AssignSequence(req->segments, used, 1);
+    req->outcome = trajlib_OutcomeFailure;
+    dds::AssignSequence(req->observations, observed.data(), static_cast<uint32_t>(observed.size()));
+    handlers_->HandleFeedback(*req, rep.get());
+    EXPECT_EQ(rep->updated, 0u);
+    EXPECT_EQ(rep->observed, 0u);
+    return std::make_pair(rep->status, std::string(dds::ViewString(rep->error)));
+  };
+  std::vector<double> partial(13, 0.01);
+  auto [code, error] = send(partial);
+  EXPECT_EQ(code, trajlib_StatusInvalidArgument);
+  EXPECT_NE(error.find("observations hold 13 numbers; a transition of this library has 10"),
+            std::string::npos)
+      << error;
+  std::vector<double> nan(20, 0.01);
+  nan[17] = NAN;
+  std::tie(code, error) = send(nan);
+  EXPECT_EQ(code, trajlib_StatusInvalidArgument);
+  EXPECT_NE(error.find("observations[17] (transition 1) is NaN"), std::string::npos) << error;
+  std::vector<double> inf(10, 0.01);
+  inf[0] = INFINITY;
+  std::tie(code, error) = send(inf);
+  EXPECT_EQ(code, trajlib_StatusInvalidArgument);
+  // Nothing changed: no discount, no version, no observation, in memory and in the store.
+  auto lib = registry_->Find("lib");
+  EXPECT_EQ(lib->GetSegment(core::SegmentId(1, 3))->discount, 0.0);
+  EXPECT_EQ(lib->version(), 1u);
+  auto stored = store_->LoadObservations("lib");
+  ASSERT_TRUE(stored.ok());
+  EXPECT_TRUE(stored->empty());
+  auto summary = store_->GetLibrary("lib");
+  ASSERT_TRUE(summary.ok());
+  EXPECT_EQ(summary->library().version(), 1u);
 }
 
 TEST_F(HandlersTest, CorruptLibraryIsReportedAndTheOthersLoad) {

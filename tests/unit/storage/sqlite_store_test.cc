@@ -605,7 +605,8 @@ TEST_F(SqliteStoreTest, NewerSchemaIsRefused) {
   }
   auto store = OpenSqliteStore(path_);
   EXPECT_TRUE(HasError(store.status(), StatusCode::kFailedPrecondition, "schema version 99"));
-  EXPECT_TRUE(HasError(store.status(), StatusCode::kFailedPrecondition, "newer than version 1"));
+  EXPECT_TRUE(HasError(store.status(), StatusCode::kFailedPrecondition,
+                       "newer than version " + std::to_string(kSqliteSchemaVersion)));
   SqliteOptions read_only;
   read_only.read_only = true;
   EXPECT_EQ(OpenSqliteStore(path_, read_only).status().code(), StatusCode::kFailedPrecondition);
@@ -617,14 +618,16 @@ TEST_F(SqliteStoreTest, MigratesEmptyDatabase) {
   { std::ofstream(path_, std::ios::binary); }  // an empty file is an empty database
   SqliteOptions read_only;
   read_only.read_only = true;
-  EXPECT_TRUE(HasError(OpenSqliteStore(path_, read_only).status(), StatusCode::kFailedPrecondition,
-                       "schema version 0 needs migrating to 1"));
+  EXPECT_TRUE(
+      HasError(OpenSqliteStore(path_, read_only).status(), StatusCode::kFailedPrecondition,
+               "schema version 0 needs migrating to " + std::to_string(kSqliteSchemaVersion)));
   auto store = Open();
   ASSERT_NE(store, nullptr);
   Fill(*store, "maze", {1});
   RawDb raw(path_);
-  EXPECT_EQ(raw.Int("PRAGMA user_version"), 1);
+  EXPECT_EQ(raw.Int("PRAGMA user_version"), kSqliteSchemaVersion);
   EXPECT_EQ(raw.Int("SELECT count(*) FROM trajectories"), 1);
+  EXPECT_EQ(raw.Int("SELECT count(*) FROM observations"), 0);
 }
 
 TEST_F(SqliteStoreTest, FailedMigrationIsRolledBack) {
@@ -1009,6 +1012,145 @@ TEST_F(SqliteStoreTest, ConcurrentCallsOnOneObjectAndTwoWriters) {
   for (int i = 0; i < file->trajectories_size(); ++i) {
     EXPECT_EQ(file->trajectories(i).id(), static_cast<uint64_t>(i) + 1);
   }
+}
+
+// ---- observations (model update, thesis 3.3.2) -------------------------------------------------
+
+// `n` maze transitions (10 numbers each), told apart by `base`.
+std::vector<double> Observations(int n, double base = 0) {
+  std::vector<double> o;
+  for (int i = 0; i < n * 10; ++i) o.push_back(base + 0.001 * i);
+  return o;
+}
+
+TEST_F(SqliteStoreTest, RecordFeedbackStoresObservationsWithTheDiscountsInOneVersion) {
+  auto store = Open();
+  ASSERT_NE(store, nullptr);
+  Fill(*store, "maze", {3});
+  Fill(*store, "other", {1});
+  EXPECT_EQ(ObservationWidth(MazeLibrary("x")), 10u);
+  const std::vector<double> first = Observations(2), second = Observations(3, 7);
+  auto v = store->RecordFeedback("maze", {{1, 1, 0.5, 0}}, first);
+  ASSERT_TRUE(v.ok()) << v.status().ToString();
+  EXPECT_EQ(*v, 3u);  // created 1, trajectories 2, feedback 3
+  v = store->RecordFeedback("maze", {}, second);
+  ASSERT_TRUE(v.ok()) << v.status().ToString();
+  EXPECT_EQ(*v, 4u);
+  std::vector<double> all = first;
+  all.insert(all.end(), second.begin(), second.end());
+  auto loaded = store->LoadObservations("maze");
+  ASSERT_TRUE(loaded.ok()) << loaded.status().ToString();
+  EXPECT_EQ(*loaded, all);
+  auto none = store->LoadObservations("other");
+  ASSERT_TRUE(none.ok());
+  EXPECT_TRUE(none->empty());
+  auto file = store->LoadLibrary("maze");
+  ASSERT_TRUE(file.ok());
+  EXPECT_EQ(file->trajectories(0).discounts(1), 0.5);
+  auto summary = store->GetLibrary("maze");
+  ASSERT_TRUE(summary.ok());
+  EXPECT_EQ(summary->observations(), 5u);
+  auto list = store->ListLibraries();
+  ASSERT_TRUE(list.ok());
+  ASSERT_EQ(list->size(), 2u);
+  EXPECT_EQ((*list)[0].observations(), 5u);
+  EXPECT_EQ((*list)[1].observations(), 0u);
+
+  // They survive closing the store, and reopening read-only reads them.
+  store.reset();
+  SqliteOptions read_only;
+  read_only.read_only = true;
+  auto reopened = Open(read_only);
+  ASSERT_NE(reopened, nullptr);
+  loaded = reopened->LoadObservations("maze");
+  ASSERT_TRUE(loaded.ok()) << loaded.status().ToString();
+  EXPECT_EQ(*loaded, all);
+  EXPECT_EQ(reopened->RecordFeedback("maze", {}, first).status().code(),
+            StatusCode::kFailedPrecondition);
+}
+
+TEST_F(SqliteStoreTest, MalformedObservationsChangeNothing) {
+  auto store = Open();
+  ASSERT_NE(store, nullptr);
+  Fill(*store, "maze", {3});
+  std::vector<double> partial = Observations(1);
+  partial.resize(13, 0.0);
+  EXPECT_TRUE(HasError(store->RecordFeedback("maze", {{1, 0, 1, 0}}, partial).status(),
+                       StatusCode::kInvalidArgument, "observations hold 13 numbers"));
+  std::vector<double> nan = Observations(2);
+  nan[14] = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_TRUE(HasError(store->RecordFeedback("maze", {{1, 0, 1, 0}}, nan).status(),
+                       StatusCode::kInvalidArgument, "observations[14] is NaN"));
+  // A missing segment rejects the observations that came with it: one transaction.
+  EXPECT_TRUE(HasError(store->RecordFeedback("maze", {{1, 9, 1, 0}}, Observations(2)).status(),
+                       StatusCode::kNotFound, "has no segment 9"));
+  EXPECT_TRUE(HasError(store->RecordFeedback("nope", {}, Observations(1)).status(),
+                       StatusCode::kNotFound, "library 'nope'"));
+  auto summary = store->GetLibrary("maze");
+  ASSERT_TRUE(summary.ok());
+  EXPECT_EQ(summary->library().version(), 2u);
+  EXPECT_EQ(summary->observations(), 0u);
+  auto file = store->LoadLibrary("maze");
+  ASSERT_TRUE(file.ok());
+  EXPECT_EQ(file->trajectories(0).discounts_size(), 0);
+}
+
+TEST_F(SqliteStoreTest, MigratesVersionOneFileKeepingItsLibraries) {
+  {
+    auto store = Open();
+    ASSERT_NE(store, nullptr);
+    Fill(*store, "maze", {2, 3});
+  }
+  {
+    // What a version 1 trajlib left: no observations table.
+    RawDb raw(path_);
+    raw.Exec("DROP TABLE observations");
+    raw.Exec("PRAGMA user_version = 1");
+  }
+  auto store = Open();
+  ASSERT_NE(store, nullptr);
+  {
+    RawDb raw(path_);
+    EXPECT_EQ(raw.Int("PRAGMA user_version"), 2);
+  }
+  auto file = store->LoadLibrary("maze");
+  ASSERT_TRUE(file.ok()) << file.status().ToString();
+  EXPECT_EQ(file->trajectories_size(), 2);
+  auto none = store->LoadObservations("maze");
+  ASSERT_TRUE(none.ok()) << none.status().ToString();
+  EXPECT_TRUE(none->empty());
+  ASSERT_TRUE(store->RecordFeedback("maze", {}, Observations(4)).ok());
+  auto loaded = store->LoadObservations("maze");
+  ASSERT_TRUE(loaded.ok());
+  EXPECT_EQ(loaded->size(), 40u);
+}
+
+TEST_F(SqliteStoreTest, DeleteAndReplaceDropObservationsAndDamageIsDataLoss) {
+  auto store = Open();
+  ASSERT_NE(store, nullptr);
+  Fill(*store, "maze", {2});
+  Fill(*store, "kept", {2});
+  ASSERT_TRUE(store->RecordFeedback("maze", {}, Observations(2)).ok());
+  ASSERT_TRUE(store->RecordFeedback("kept", {}, Observations(1)).ok());
+  ASSERT_TRUE(store->RecordFeedback("kept", {}, Observations(1, 3)).ok());
+  {
+    RawDb raw(path_);
+    raw.Exec("UPDATE observations SET record = x'00ff' WHERE library = 'kept' AND id = 2");
+  }
+  EXPECT_TRUE(HasError(store->LoadObservations("kept").status(), StatusCode::kDataLoss,
+                       "library 'kept' observation batch 2: checksum mismatch"));
+  // Replacing a library replaces what was observed with it.
+  auto file = store->LoadLibrary("maze");
+  ASSERT_TRUE(file.ok());
+  ASSERT_TRUE(store->ImportLibrary(*file, true).ok());
+  auto loaded = store->LoadObservations("maze");
+  ASSERT_TRUE(loaded.ok());
+  EXPECT_TRUE(loaded->empty());
+  ASSERT_TRUE(store->RecordFeedback("maze", {}, Observations(1)).ok());
+  ASSERT_TRUE(store->DeleteLibrary("maze").ok());
+  RawDb raw(path_);
+  EXPECT_EQ(raw.Int("SELECT count(*) FROM observations WHERE library = 'maze'"), 0);
+  EXPECT_EQ(raw.Int("SELECT count(*) FROM observations WHERE library = 'kept'"), 2);
 }
 
 }  // namespace
