@@ -236,6 +236,7 @@ int main(int argc, char** argv) {
       j["state_dim"] = lib.state_dim();
       j["action_dim"] = lib.action_dim();
       j["metric"] = json{{"weights", weights}, {"group_size", lib.metric().group_size()}};
+      j["observations"] = s->observations();
       std::cout << j.dump() << "\n";
     } else {
       std::printf(
@@ -251,6 +252,10 @@ int main(int argc, char** argv) {
                   lib.metric().group_size(),
                   lib.environment_id().empty() ? "-" : lib.environment_id().c_str(),
                   FormatTime(lib.created_unix_ms()).c_str(), lib.description().c_str());
+      if (s->observations() > 0) {
+        std::printf("observations %llu (state, action, state change) triplets for model update\n",
+                    static_cast<unsigned long long>(s->observations()));
+      }
     }
     return 0;
   }

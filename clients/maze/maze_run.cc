@@ -307,7 +307,7 @@ StatusOr<StartResult> MazeRun::RunStart(int index, maze::MazeDriver& driver) {
     }
   }
   result.success = result.end == TrialEnd::kGoal;
-  result.trace.end = TrialEndName(result.end);
+  result.trace.end = std::string(TrialEndName(result.end));
   result.final_distance = Progress(state.position);
 
   if (result.success) {

@@ -87,8 +87,8 @@ TEST(RenderTest, TraceDrawsTheMarblesPathOverTheLibrary) {
   // by the library's step i.
   maze::TrialTrace trace;
   trace.maze = layout->name;
-  trace.library = "pic";
-  trace.end = "timeout";
+  trace.library = std::string("pic");
+  trace.end = std::string("timeout");
   for (int i = 0; i < 20; ++i) {
     trace.steps.push_back(
         {{0.14 - 0.005 * i, 0.215, -0.1, 0.0}, {0.0, 0.0}, (3ull << 32) | i, 0.7});

@@ -8,10 +8,11 @@ namespace {
 
 TrialTrace Sample() {
   TrialTrace t;
-  t.maze = "brio-8-holes";
-  t.library = "a";
+  // Strings by construction: GCC 12's -Wrestrict misfires on assigning literals to strings.
+  t.maze = std::string("brio-8-holes");
+  t.library = std::string("a");
   t.index = 7;
-  t.end = "hole";
+  t.end = std::string("hole");
   t.steps.push_back({{0.14, 0.22, 0.0, 0.0}, {-0.007, 0.0035}, (3ull << 32) | 5, 0.25});
   t.steps.push_back({{0.139, 0.22, -0.03, 0.001}, {-0.007, 0.0}, (3ull << 32) | 6, 0.125});
   return t;
