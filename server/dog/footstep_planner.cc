@@ -48,6 +48,21 @@ Eigen::Vector2d WeightedSupportPoint(const Stance& s, Leg flight, const Footstep
          sum;
 }
 
+// B2' of appendix A: the point of the segment from `from` towards `to` as far as it stays
+// `margin` inside `t` (`from` when it is not that deep inside itself; the same rule as
+// drivers/dog/sim's StayInTriangle).
+Eigen::Vector2d StayInTriangle(const Eigen::Vector2d& from, const Eigen::Vector2d& to,
+                               const Triangle2d& t, double margin) {
+  if (TriangleMargin(from, t) < margin) return from;
+  if (TriangleMargin(to, t) >= margin) return to;
+  double lo = 0, hi = 1;
+  for (int i = 0; i < 40 && hi - lo > 1e-6; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (TriangleMargin(from + mid * (to - from), t) >= margin ? lo : hi) = mid;
+  }
+  return from + lo * (to - from);
+}
+
 // A search state: the quantised feet and the phase (index into kCrawlOrder of the next leg).
 struct Key {
   std::array<int32_t, 2 * kNumLegs> cells{};
@@ -126,6 +141,10 @@ FootstepPlanner::FootstepPlanner(Heightmap terrain, const FootstepPlannerParams&
   Require(p.step_cost > 0, "step_cost must be positive");
   Require(p.initial_epsilon >= 1 && p.epsilon_decrement > 0, "epsilons must be >= 1, > 0");
   Require(p.start_height_tolerance > 0 && p.min_progress >= 0, "tolerances must be positive");
+  Require(p.body_margin >= 0 && std::isfinite(p.body_margin), "body_margin must not be negative");
+  Require(p.swing_clearance >= 0 && std::isfinite(p.swing_clearance) && p.swing_sample > 0 &&
+              std::isfinite(p.swing_sample),
+          "swing_clearance must not be negative, swing_sample must be positive");
   Require(p.single_weight >= 0 && p.action_weight >= 0 && p.non_action_weight >= 0 &&
               p.single_weight + p.action_weight + p.non_action_weight > 0,
           "support weights must be >= 0 and not all 0");
@@ -302,7 +321,9 @@ void FootstepPlanner::Search::Expand(int index) {
   const Heightmap& terrain = pl_.terrain_;
 
   // While the foot swings, the body is near B1 of this step: the support feet must reach.
-  const Eigen::Isometry3d swing = BodyPoseAt(terrain, s, WeightedSupportPoint(s, leg, p_), p_.body);
+  const Eigen::Vector2d b1 = WeightedSupportPoint(s, leg, p_);
+  const Eigen::Isometry3d swing = BodyPoseAt(terrain, s, b1, p_.body);
+  const Triangle2d support_triangle = SupportTriangle(s, leg);
   for (Leg support : kAllLegs) {
     if (support != leg && !Reachable(swing, support, s.foot(support), p_.body)) return;
   }
@@ -340,9 +361,36 @@ void FootstepPlanner::Search::Expand(int index) {
     for (Leg l : kAllLegs) {
       if (!Reachable(post, l, after.foot(l), p_.body)) return;
     }
-    const Eigen::Isometry3d next =
-        BodyPoseAt(terrain, after, WeightedSupportPoint(after, next_leg, p_), p_.body);
+    const Eigen::Vector2d b2 = WeightedSupportPoint(after, next_leg, p_);
+    const Eigen::Isometry3d next = BodyPoseAt(terrain, after, b2, p_.body);
     if (!Reachable(next, leg, target, p_.body)) return;
+    // The flight path (see swing_clearance): up from `from`, over the profile's highest point,
+    // down onto the target.
+    const Eigen::Vector3d lift(0, 0, p_.swing_clearance);
+    if (!Reachable(swing, leg, from + lift, p_.body)) return;
+    // Where the body stops while the foot swings (B2'): the set-down point must reach from there.
+    const Eigen::Vector2d b2p = StayInTriangle(b1, b2, support_triangle, p_.body_margin);
+    const Eigen::Isometry3d land = BodyPoseAt(terrain, after, b2p, p_.body);
+    if (!Reachable(land, leg, target, p_.body)) return;
+    if (!Reachable(land, leg, target + lift, p_.body)) return;
+    const Eigen::Vector2d a = from.head<2>(), b = target.head<2>();
+    const int n = std::max(1, static_cast<int>(std::ceil((b - a).norm() / p_.swing_sample)));
+    double top = std::max(from.z(), target.z());
+    double top_t = from.z() >= target.z() ? 0.0 : 1.0;
+    for (int k = 1; k < n; ++k) {
+      const double t = static_cast<double>(k) / n;
+      const double z = terrain.Height(a + t * (b - a)) + kFootRadius;
+      if (z > top) {
+        top = z;
+        top_t = t;
+      }
+    }
+    if (top_t > 0 && top_t < 1) {
+      const Eigen::Vector2d at = a + top_t * (b - a);
+      const Eigen::Vector2d body_at = b1 + top_t * (b2p - b1);
+      const Eigen::Isometry3d mid = BodyPoseAt(terrain, after, body_at, p_.body);
+      if (!Reachable(mid, leg, Eigen::Vector3d(at.x(), at.y(), top) + lift, p_.body)) return;
+    }
     Reach(after, next_phase, step, p_.step_cost + foothold_cost, index);
   };
 

@@ -88,6 +88,21 @@ struct FootstepPlannerParams {
   double single_weight = 0.3;
   double action_weight = 0.4;
   double non_action_weight = 0.3;
+  /// The flight foot's path as drivers/dog/sim flies it: straight up by swing_clearance, over
+  /// the terrain's profile between the footholds at that clearance, down onto the target (the
+  /// sim's StepParams::clearance, 2.5 cm). Its lift-off point must be reachable from the body at
+  /// B1 of the step, its highest point from the body on the way from B1 to the next step's B1,
+  /// and its point above the target from the next step's B1. Without this a plan could ask a
+  /// hind foot far behind the body to lift over a rock it cannot reach over, and the executor
+  /// then dropped or toppled the body (measured on seeded modular rocks, exp-dog-rocks).
+  double swing_clearance = 0.025;
+  /// Spacing (m) at which the terrain profile under the flight path is sampled (the sim's 5 mm).
+  double swing_sample = 0.005;
+  /// While the foot swings, the executor moves the body from B1 towards the next step's B1 only
+  /// as far as it stays this far inside the current support triangle (B2' of appendix A, the
+  /// sim's StepParams::margin, 2 cm): the set-down point is checked from there, not from the
+  /// next step's B1, which often lies outside the triangle.
+  double body_margin = 0.02;
 };
 
 /// ARA* (Likhachev, Gordon, Thrun 2003) over stance states: a state is the four feet, quantised
@@ -98,7 +113,10 @@ struct FootstepPlannerParams {
 ///   - the safety monitor passes it (CheckStep with params.safety),
 ///   - all four feet are reachable (Reachable) from the body pose the new stance implies
 ///     (ImpliedBodyPose), the three support feet from the body at B1 of the step, and the target
-///     from the body at B1 of the probable next step.
+///     from the body at B1 of the probable next step and from B2' (where the body stops on its
+///     way there while the foot swings, see body_margin),
+///   - the flight path is reachable: its lift-off, highest and set-down points at
+///     swing_clearance over the terrain profile (see swing_clearance).
 /// The first search runs with the heuristic inflated by initial_epsilon; when it finds a plan,
 /// the next search reuses its states with a smaller inflation, and so on to 1, until the budget
 /// runs out: the best plan so far is returned (anytime), with the bound it was found under.
@@ -114,8 +132,9 @@ class FootstepPlanner {
   FootstepPlanner& operator=(FootstepPlanner&&) = delete;
 
   /// @throws std::invalid_argument if the terrain does not Validate(), or a parameter is out of
-  /// range (lattice, windows, max_step_length, step_cost or tolerances not positive, epsilons
-  /// below 1 or a decrement not positive).
+  /// range (lattice, windows, max_step_length, step_cost, tolerances or swing_sample not
+  /// positive, swing_clearance or body_margin negative, epsilons below 1 or a decrement not
+  /// positive).
   FootstepPlanner(Heightmap terrain, const FootstepPlannerParams& params = {});
 
   /// Plans from request.start into request.goal. Statuses: kInvalidStart (a foot not finite, off

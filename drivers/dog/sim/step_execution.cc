@@ -200,7 +200,7 @@ Vector12d StepExecutor::Update(const Eigen::Isometry3d& measured_trunk,
   }
 
   // Reachability: the smallest drop (from the recovering previous one) at which every foot
-  // is within reach; if none is, the deepest.
+  // is within reach; if none is, the deepest this command may go to (rate-bounded).
   auto local_targets = [&](const Eigen::Isometry3d& base, const Eigen::Isometry3d& modified) {
     std::array<Eigen::Vector3d, kNumLegs> t;
     const Eigen::Isometry3d inv = modified.inverse();
@@ -216,6 +216,8 @@ Vector12d StepExecutor::Update(const Eigen::Isometry3d& measured_trunk,
     return t;
   };
   double drop = std::max(0.0, reach_drop_ - params_.reach_recovery * dt);
+  const double deepest =
+      std::min(params_.max_reach_drop, reach_drop_ + params_.reach_drop_rate * dt);
   std::array<Eigen::Vector3d, kNumLegs> targets;
   std::array<StatusOr<Eigen::Vector3d>, kNumLegs> solutions = {
       Status::Internal("unset"), Status::Internal("unset"), Status::Internal("unset"),
@@ -236,8 +238,8 @@ Vector12d StepExecutor::Update(const Eigen::Isometry3d& measured_trunk,
       solutions[leg] = InverseKinematics(leg, targets[leg]);
       all = all && solutions[leg].ok();
     }
-    if (all || drop >= params_.max_reach_drop) break;
-    drop = std::min(params_.max_reach_drop, drop + 0.005);
+    if (all || drop >= deepest) break;
+    drop = std::min(deepest, drop + 0.005);
   }
   reach_drop_ = drop;
 

@@ -4,6 +4,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <limits>
 #include <memory>
 #include <vector>
 
@@ -65,8 +66,14 @@ struct StepParams {
   double flight_foot_gain = 0.1;
   /// Reachability (a simple form of appendix E's reachability forces, restricted to z like its
   /// bumper forces): when a foot target is out of the leg's reach, the commanded body is lowered
-  /// in 5 mm steps up to `max_reach_drop` m; the drop recovers at `reach_recovery` m/s.
+  /// in 5 mm steps up to `max_reach_drop` m; the drop recovers at `reach_recovery` m/s and
+  /// grows at most at `reach_drop_rate` m/s. Unbounded by default: the blind crawl needs the
+  /// whole drop at once to keep every command reachable. A bound (0.1 m/s) keeps a flight foot
+  /// that leaves its reach from dropping the body by 4 cm within one command, which unloads
+  /// every stance foot at once (the trunk falls into the lowered pose); the failing leg keeps
+  /// its previous command meanwhile.
   double max_reach_drop = 0.04;
+  double reach_drop_rate = std::numeric_limits<double>::infinity();
   double reach_recovery = 0.02;
   /// Appendix E virtual bumpers (only with SetBumpers): per command the body's z offset becomes
   /// `bumper_decay` × itself + `bumper_lift_gain` × the summed bumper force's z, and its

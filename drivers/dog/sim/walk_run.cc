@@ -54,6 +54,7 @@ WalkResult RunWalk(DogWorld& world, const std::vector<Footstep>& steps,
   r.time_s = world.time() - t0;
   r.steps = executor.step_index();
   r.ik_failures = executor.ik_failures();
+  r.foot_errors_m = errors;
   if (!errors.empty()) {
     r.max_foot_error_m = *std::max_element(errors.begin(), errors.end());
     std::nth_element(errors.begin(), errors.begin() + errors.size() / 2, errors.end());

@@ -40,6 +40,9 @@ struct WalkResult {
   /// Largest distance between a landed foot centre and its target, measured when its step ends.
   double max_foot_error_m = 0;
   double median_foot_error_m = 0;
+  /// Per completed step, in step order: the distance (m) between the landed foot centre and its
+  /// target when the step ended (the numbers behind the max and the median).
+  std::vector<double> foot_errors_m;
   int ik_failures = 0;
   double cpu_s = 0;  ///< processor time of the run (for the real-time factor)
 };
