@@ -61,8 +61,7 @@ TEST(RenderTest, RefusesWhatItCannotDraw) {
 }
 
 // The colour of the PNG's pixel at board position (x, y) (metres), as 0..255 RGB.
-std::array<int, 3> PixelAt(const std::string& png, const maze::Layout& layout, double x,
-                           double y) {
+std::array<int, 3> PixelAt(const std::string& png, const maze::Layout& layout, double x, double y) {
   cairo_surface_t* s = cairo_image_surface_create_from_png(png.c_str());
   EXPECT_EQ(cairo_surface_status(s), CAIRO_STATUS_SUCCESS);
   const RenderOptions o;
