@@ -1,1 +1,32 @@
-# server/maze/dp: filled in by its issue's work (see the folder README).
+# trajlib_maze_dp: value-function policies for the marble maze and their transfer between mazes
+# through local features (thesis ch. 2). May depend on: trajlib_maze_driver, trajlib_records,
+# Eigen, nanoflann. No DDS, no SQLite.
+add_library(trajlib_maze_dp STATIC
+  local_features.cc
+  local_features.h
+  maze_mdp.cc
+  maze_mdp.h
+  policy_classifier.cc
+  policy_classifier.h
+  policy_iteration.cc
+  policy_iteration.h
+  transfer.cc
+  transfer.h
+  transfer_experiment.cc
+  transfer_experiment.h
+  trial.cc
+  trial.h
+  value_grid.cc
+  value_grid.h
+  value_iteration.cc
+  value_iteration.h
+)
+target_link_libraries(trajlib_maze_dp PUBLIC trajlib_maze_driver trajlib_records Eigen3::Eigen
+                                             nanoflann::nanoflann)
+trajlib_warnings(trajlib_maze_dp)
+
+# exp-dp-transfer: the experiments of thesis 2.4 (relative computation against training mazes).
+add_executable(exp-dp-transfer exp_dp_transfer_main.cc)
+target_link_libraries(exp-dp-transfer PRIVATE trajlib_maze_dp CLI11::CLI11
+                                              nlohmann_json::nlohmann_json)
+trajlib_warnings(exp-dp-transfer)

@@ -1,1 +1,7 @@
-# tests/unit/maze_dp: filled in by its issue's work (see the folder README).
+# Dynamic programming, local features, the classifier, policy iteration and the transfer
+# experiment (thesis ch. 2).
+trajlib_test(maze_dp_tests
+  SOURCES local_features_test.cc maze_mdp_test.cc policy_classifier_test.cc
+          policy_iteration_test.cc transfer_experiment_test.cc transfer_test.cc trial_test.cc
+          value_grid_test.cc value_iteration_test.cc test_mazes.h
+  LIBS trajlib_maze_dp)

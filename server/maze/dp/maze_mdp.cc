@@ -1,0 +1,79 @@
+// The marble maze MDP: actions, rewards and the precomputed transition table.
+#include "server/maze/dp/maze_mdp.h"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace trajlib::maze::dp {
+namespace {
+
+SimParams ModelParams(const DpParams& p) {
+  if (!std::isfinite(p.period) || p.period <= 0 || p.substeps < 1) {
+    throw std::invalid_argument("MazeMdp: period and substeps must be positive");
+  }
+  SimParams s;
+  s.period = p.period;
+  s.substeps = p.substeps;
+  s.friction = p.friction;
+  s.noise = 0.0;
+  return s;
+}
+
+uint16_t Quantize(float f) {
+  const float q = std::round(f * 65535.0f);
+  return static_cast<uint16_t>(q < 0 ? 0 : (q > 65535.0f ? 65535.0f : q));
+}
+
+}  // namespace
+
+std::vector<Eigen::Vector2d> MakeActions(double max_force, int levels) {
+  if (levels < 3 || levels % 2 == 0) {
+    throw std::invalid_argument("MakeActions: levels must be odd and at least 3");
+  }
+  if (!std::isfinite(max_force) || max_force <= 0) {
+    throw std::invalid_argument("MakeActions: max_force must be positive");
+  }
+  std::vector<Eigen::Vector2d> out;
+  out.emplace_back(0.0, 0.0);
+  const int half = levels / 2;
+  for (int i = -half; i <= half; ++i) {
+    for (int j = -half; j <= half; ++j) {
+      if (i == 0 && j == 0) continue;
+      out.emplace_back(max_force * i / half, max_force * j / half);
+    }
+  }
+  return out;
+}
+
+MazeMdp::MazeMdp(const Layout& layout, const DpParams& params)
+    : params_(params),
+      grid_(layout.width, layout.height, params.grid),
+      sim_(layout, ModelParams(params)),
+      actions_(MakeActions(params.max_force, params.action_levels)) {
+  const size_t n = grid_.size();
+  const int na = num_actions();
+  transitions_.resize(n * static_cast<size_t>(na));
+  for (uint32_t s = 0; s < n; ++s) {
+    const MazeState state = grid_.StateOf(s);
+    for (int a = 0; a < na; ++a) {
+      transitions_[static_cast<size_t>(s) * na + a] = Simulate(state, a);
+    }
+  }
+}
+
+Transition MazeMdp::Simulate(const MazeState& s, int a) const {
+  const StepResult r = sim_.Step(s, actions_[static_cast<size_t>(a)]);
+  Transition t;
+  if (r.event == MazeEvent::kGoal) {
+    t.base = Transition::kGoal;
+  } else if (r.event == MazeEvent::kHole) {
+    t.base = Transition::kHole;
+  } else {
+    const Interpolant w = grid_.Locate(r.state);
+    t.base = w.base;
+    for (int d = 0; d < 4; ++d) t.frac[d] = Quantize(w.frac[static_cast<size_t>(d)]);
+  }
+  return t;
+}
+
+}  // namespace trajlib::maze::dp
