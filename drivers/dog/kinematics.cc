@@ -278,4 +278,26 @@ Eigen::Vector3d ClampToLimits(Leg leg, const Eigen::Vector3d& q) {
   return c;
 }
 
+Eigen::Quaterniond UprightFrame(Eigen::Vector3d x, Eigen::Vector3d y) {
+  if (!(x.norm() > 1e-9) || !x.allFinite()) x = Eigen::Vector3d::UnitX();
+  x.normalize();
+  y.z() *= 0.5;
+  y -= y.dot(x) * x;
+  if (!(y.norm() > 1e-9) || !y.allFinite()) {
+    y = Eigen::Vector3d::UnitZ().cross(x);
+    if (!(y.norm() > 1e-9)) y = Eigen::Vector3d::UnitY();
+  }
+  y.normalize();
+  Eigen::Vector3d z = x.cross(y);
+  if (z.z() < 0) {
+    y = -y;
+    z = -z;
+  }
+  Eigen::Matrix3d r;
+  r.col(0) = x;
+  r.col(1) = y;
+  r.col(2) = z;
+  return Eigen::Quaterniond(r).normalized();
+}
+
 }  // namespace trajlib::dog

@@ -86,4 +86,10 @@ Status CheckJointLimits(const Vector12d& q, double tolerance = 0.0);
 /// `q` with every angle clamped into its limits.
 Eigen::Vector3d ClampToLimits(Leg leg, const Eigen::Vector3d& q);
 
+/// The upright trunk frame (appendix A.2) from a forward direction `x` (hind feet to front
+/// feet) and a sideways one `y` (to the left): x normalised; y with its z halved (against body
+/// roll), made orthogonal to x and normalised; z = x × y, and y and z flipped when z points
+/// down. Degenerate inputs fall back to +x and z-up × x.
+Eigen::Quaterniond UprightFrame(Eigen::Vector3d x, Eigen::Vector3d y);
+
 }  // namespace trajlib::dog

@@ -14,27 +14,7 @@ Eigen::Quaterniond StanceOrientation(const Stance& stance) {
   const Eigen::Vector3d hind = 0.5 * (stance.foot(kHL) + stance.foot(kHR));
   const Eigen::Vector3d left = 0.5 * (stance.foot(kFL) + stance.foot(kHL));
   const Eigen::Vector3d right = 0.5 * (stance.foot(kFR) + stance.foot(kHR));
-  Eigen::Vector3d x = front - hind;
-  if (!(x.norm() > 1e-9) || !x.allFinite()) x = Eigen::Vector3d::UnitX();
-  x.normalize();
-  Eigen::Vector3d y = left - right;
-  y.z() *= 0.5;
-  y -= y.dot(x) * x;
-  if (!(y.norm() > 1e-9) || !y.allFinite()) {
-    y = Eigen::Vector3d::UnitZ().cross(x);
-    if (!(y.norm() > 1e-9)) y = Eigen::Vector3d::UnitY();
-  }
-  y.normalize();
-  Eigen::Vector3d z = x.cross(y);
-  if (z.z() < 0) {
-    y = -y;
-    z = -z;
-  }
-  Eigen::Matrix3d r;
-  r.col(0) = x;
-  r.col(1) = y;
-  r.col(2) = z;
-  return Eigen::Quaterniond(r).normalized();
+  return UprightFrame(front - hind, left - right);
 }
 
 Eigen::Isometry3d BodyPoseAt(const Heightmap& terrain, const Stance& stance,

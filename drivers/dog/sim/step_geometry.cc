@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "drivers/dog/kinematics.h"
+
 namespace trajlib::dog::sim {
 namespace {
 
@@ -135,21 +137,7 @@ Eigen::Quaterniond BodyOrientation(const Vector12d& feet, Leg flight) {
   x.normalize();
   const Eigen::Vector3d single = Xyz(feet, SupportOf(flight).single);
   const Eigen::Vector3d closest = hind + x * (single - hind).dot(x);
-  Eigen::Vector3d y = closest - single;
-  y.z() *= 0.5;  // against body roll
-  y -= x * y.dot(x);
-  if (y.norm() < 1e-9) y = Eigen::Vector3d::UnitZ().cross(x);
-  y.normalize();
-  Eigen::Vector3d z = x.cross(y);
-  if (z.z() < 0) {
-    y = -y;
-    z = -z;
-  }
-  Eigen::Matrix3d r;
-  r.col(0) = x;
-  r.col(1) = y;
-  r.col(2) = z;
-  return Eigen::Quaterniond(r).normalized();
+  return UprightFrame(x, closest - single);
 }
 
 double BodyHeight(const Heightmap& terrain, const Eigen::Vector2d& xy,

@@ -166,5 +166,24 @@ TEST(DogKinematicsTest, JointLimitChecksNameTheJoint) {
   EXPECT_EQ(ClampToLimits(kFR, Eigen::Vector3d(-1, 3, 2)), Eigen::Vector3d(-0.6, 2.4, 1.0));
 }
 
+TEST(DogKinematicsTest, UprightFrameIsOrthonormalAndUpright) {
+  const Eigen::Quaterniond level = UprightFrame(Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY());
+  EXPECT_TRUE(level.toRotationMatrix().isApprox(Eigen::Matrix3d::Identity(), 1e-12));
+  // Nose up by 0.1 rad, y given the wrong way round: x keeps the pitch, z stays up.
+  const Eigen::Vector3d x(std::cos(0.1), 0, std::sin(0.1));
+  const Eigen::Matrix3d r = UprightFrame(3 * x, -Eigen::Vector3d::UnitY()).toRotationMatrix();
+  EXPECT_TRUE(r.col(0).isApprox(x, 1e-12));
+  EXPECT_GT(r.col(2).z(), 0.9);
+  EXPECT_TRUE((r.transpose() * r).isApprox(Eigen::Matrix3d::Identity(), 1e-12));
+  // A sideways vector that leans is counted at half its height (against body roll).
+  const Eigen::Matrix3d rolled =
+      UprightFrame(Eigen::Vector3d::UnitX(), Eigen::Vector3d(0, 1, 0.2)).toRotationMatrix();
+  EXPECT_NEAR(std::atan2(rolled.col(1).z(), rolled.col(1).y()), std::atan(0.1), 1e-12);
+  // Degenerate input falls back to the level frame.
+  const Eigen::Matrix3d fallback =
+      UprightFrame(Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()).toRotationMatrix();
+  EXPECT_TRUE(fallback.isApprox(Eigen::Matrix3d::Identity(), 1e-12));
+}
+
 }  // namespace
 }  // namespace trajlib::dog
