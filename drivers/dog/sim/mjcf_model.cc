@@ -142,8 +142,12 @@ StatusOr<std::string> BuildMjcf(const Heightmap& terrain, const MjcfOptions& opt
     << "  <compiler angle=\"radian\" inertiafromgeom=\"false\"/>\n"
     << "  <option timestep=\"" << options.timestep
     << "\" gravity=\"0 0 -9.81\" integrator=\"Euler\" cone=\"elliptic\" impratio=\"" << ct.impratio
-    << "\" noslip_iterations=\"" << ct.noslip_iterations << "\"/>\n"
-    << "  <size njmax=\"200\" nconmax=\"100\"/>\n"
+    << "\" noslip_iterations=\"" << ct.noslip_iterations
+    << "\"/>\n"
+    // Ball feet on a heightfield make several contacts each (one per nearby prism), and a
+    // full constraint buffer silently drops contacts (MuJoCo 2.2 logs it to MUJOCO_LOG.TXT):
+    // 200 was exceeded on rocks.
+    << "  <size njmax=\"2000\" nconmax=\"500\"/>\n"
     << "  <default>\n"
     << "    <geom contype=\"1\" conaffinity=\"0\" condim=\"3\" solref=\"" << ct.solref_timeconst
     << ' ' << ct.solref_dampratio << "\"/>\n"
