@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "server/dog/stance.h"
+#include "drivers/dog/stance.h"
 
 namespace trajlib::dog {
 

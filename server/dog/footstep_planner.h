@@ -10,11 +10,11 @@
 #include <vector>
 
 #include "drivers/dog/heightmap.h"
-#include "server/dog/body_pose.h"
+#include "drivers/dog/body_pose.h"
 #include "server/dog/foothold_cost.h"
 #include "server/dog/footstep_plan.h"
-#include "server/dog/safety_monitor.h"
-#include "server/dog/stance.h"
+#include "drivers/dog/safety_monitor.h"
+#include "drivers/dog/stance.h"
 
 namespace trajlib::dog {
 

@@ -1,6 +1,8 @@
-# The LittleDog model, kinematics and heightmaps (drivers/dog).
+# The LittleDog model, kinematics, heightmaps, stance geometry, safety monitor and body pose
+# (drivers/dog).
 trajlib_test(dog_model_tests
-  SOURCES model_test.cc kinematics_test.cc heightmap_test.cc
+  SOURCES model_test.cc kinematics_test.cc heightmap_test.cc stance_test.cc safety_monitor_test.cc
+          body_pose_test.cc
   LIBS trajlib_dog)
 
 # The terrain generators (flat, rocks, slopes, gap, barrier).

@@ -5,7 +5,7 @@
 #include <string>
 #include <string_view>
 
-#include "server/dog/stance.h"
+#include "drivers/dog/stance.h"
 
 namespace trajlib::dog {
 

@@ -1,5 +1,5 @@
-// Tests of server/dog/safety_monitor.h on hand-made stances.
-#include "server/dog/safety_monitor.h"
+// Tests of drivers/dog/safety_monitor.h on hand-made stances.
+#include "drivers/dog/safety_monitor.h"
 
 #include <gtest/gtest.h>
 

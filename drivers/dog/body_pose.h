@@ -7,7 +7,7 @@
 
 #include "drivers/dog/heightmap.h"
 #include "idl/status.h"
-#include "server/dog/stance.h"
+#include "drivers/dog/stance.h"
 
 namespace trajlib::dog {
 

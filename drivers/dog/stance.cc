@@ -1,5 +1,5 @@
 // Stance geometry (see stance.h).
-#include "server/dog/stance.h"
+#include "drivers/dog/stance.h"
 
 #include <algorithm>
 #include <cmath>

@@ -1,5 +1,5 @@
-// Tests of server/dog/stance.h.
-#include "server/dog/stance.h"
+// Tests of drivers/dog/stance.h.
+#include "drivers/dog/stance.h"
 
 #include <gtest/gtest.h>
 

@@ -1,5 +1,5 @@
 // The safety monitor of thesis 3.4.1 (see safety_monitor.h).
-#include "server/dog/safety_monitor.h"
+#include "drivers/dog/safety_monitor.h"
 
 #include <cmath>
 #include <cstdio>

@@ -1,5 +1,5 @@
 // The trunk pose implied by a stance and IK reachability (see body_pose.h).
-#include "server/dog/body_pose.h"
+#include "drivers/dog/body_pose.h"
 
 #include <cmath>
 #include <cstdio>

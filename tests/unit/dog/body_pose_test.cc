@@ -1,5 +1,5 @@
-// Tests of server/dog/body_pose.h.
-#include "server/dog/body_pose.h"
+// Tests of drivers/dog/body_pose.h.
+#include "drivers/dog/body_pose.h"
 
 #include <gtest/gtest.h>
 
