@@ -63,6 +63,22 @@ CREATE TABLE observations (
   PRIMARY KEY (library, id)
 );
 )sql"},
+    {"create terrains", R"sql(
+-- Terrains (thesis 3.4): the heightmaps the dog's step libraries are planned on. Everything a
+-- listing reads comes before record, so listing never reads the heights' overflow pages.
+CREATE TABLE terrains (
+  name TEXT PRIMARY KEY NOT NULL,
+  checksum INTEGER NOT NULL,          -- FNV-1a 64 of record, as a signed integer
+  nx INTEGER NOT NULL,
+  ny INTEGER NOT NULL,
+  min_height REAL NOT NULL,
+  max_height REAL NOT NULL,
+  summary_checksum INTEGER NOT NULL,  -- FNV-1a 64 of summary
+  summary BLOB NOT NULL,              -- records::TerrainSummary, error empty
+  record_bytes INTEGER NOT NULL,      -- size of record as written, checked by listings
+  record BLOB NOT NULL                -- records::Terrain
+);
+)sql"},
 };
 static_assert(std::size(kMigrations) == kSqliteSchemaVersion, "one migration per schema version");
 
@@ -110,6 +126,21 @@ constexpr char kInsertTrajectory[] =
     "INSERT INTO trajectories (library, id, pairs, checksum, record) VALUES (?1, ?2, ?3, ?4, ?5)";
 constexpr char kUpdateTrajectory[] =
     "UPDATE trajectories SET checksum = ?3, record = ?4 WHERE library = ?1 AND id = ?2";
+constexpr char kSelectLibraryRecords[] =
+    "SELECT name, checksum, record FROM libraries ORDER BY name";
+constexpr char kSelectTerrainExists[] = "SELECT 1 FROM terrains WHERE name = ?1";
+// length(record) reads the size from the row header, not the blob.
+constexpr char kSelectAllTerrains[] =
+    "SELECT name, nx, ny, min_height, max_height, summary_checksum, summary, record_bytes,"
+    " length(record) FROM terrains ORDER BY name";
+constexpr char kSelectTerrain[] = "SELECT checksum, record FROM terrains WHERE name = ?1";
+constexpr char kInsertTerrain[] =
+    "INSERT INTO terrains (name, checksum, nx, ny, min_height, max_height, summary_checksum,"
+    " summary, record_bytes, record) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10)";
+constexpr char kUpdateTerrain[] =
+    "UPDATE terrains SET checksum = ?2, nx = ?3, ny = ?4, min_height = ?5, max_height = ?6,"
+    " summary_checksum = ?7, summary = ?8, record_bytes = ?9, record = ?10 WHERE name = ?1";
+constexpr char kDeleteTerrain[] = "DELETE FROM terrains WHERE name = ?1";
 
 struct DbCloser {
   void operator()(sqlite3* db) const { sqlite3_close_v2(db); }
@@ -171,6 +202,30 @@ std::string LibraryContext(std::string_view library) {
   return "library '" + std::string(library) + "'";
 }
 
+std::string TerrainContext(std::string_view terrain) {
+  return "terrain '" + std::string(terrain) + "'";
+}
+
+// What a listing shows of a terrain: everything but the heights.
+records::TerrainSummary SummarizeTerrain(const records::Terrain& t) {
+  records::TerrainSummary summary;
+  summary.set_name(t.name());
+  summary.set_x0(t.x0());
+  summary.set_y0(t.y0());
+  summary.set_resolution(t.resolution());
+  summary.set_nx(t.nx());
+  summary.set_ny(t.ny());
+  if (!t.heights().empty()) {
+    const auto [lo, hi] = std::minmax_element(t.heights().begin(), t.heights().end());
+    summary.set_min_height(*lo);
+    summary.set_max_height(*hi);
+  }
+  summary.set_source(t.source());
+  summary.set_description(t.description());
+  summary.set_created_unix_ms(t.created_unix_ms());
+  return summary;
+}
+
 // One use of a (cached) prepared statement. Resets it when destroyed, so that a SELECT that was
 // not stepped to its end does not keep a read snapshot open between calls.
 class Query {
@@ -193,6 +248,10 @@ class Query {
     Keep(sqlite3_bind_int64(stmt_, index, value));
     return *this;
   }
+  Query& BindDouble(int index, double value) {
+    Keep(sqlite3_bind_double(stmt_, index, value));
+    return *this;
+  }
   Query& BindText(int index, std::string_view text) {
     Keep(
         sqlite3_bind_text64(stmt_, index, text.data(), text.size(), SQLITE_TRANSIENT, SQLITE_UTF8));
@@ -207,6 +266,7 @@ class Query {
   int Step() { return bind_rc_ != SQLITE_OK ? bind_rc_ : sqlite3_step(stmt_); }
 
   int64_t Int(int column) const { return sqlite3_column_int64(stmt_, column); }
+  double Double(int column) const { return sqlite3_column_double(stmt_, column); }
   std::string_view Text(int column) const {
     const auto* p = reinterpret_cast<const char*>(sqlite3_column_text(stmt_, column));
     const int n = sqlite3_column_bytes(stmt_, column);
@@ -279,6 +339,11 @@ class SqliteStore final : public Store {
                                     const std::vector<SegmentChange>& changes,
                                     std::span<const double> observations) override;
   StatusOr<std::vector<double>> LoadObservations(std::string_view library) override;
+  StatusOr<records::TerrainSummary> PutTerrain(const records::Terrain& terrain,
+                                               bool replace) override;
+  StatusOr<std::vector<records::TerrainSummary>> ListTerrains() override;
+  StatusOr<records::Terrain> LoadTerrain(std::string_view name) override;
+  Status DeleteTerrain(std::string_view name) override;
   std::string Describe() const override { return "sqlite:" + path_; }
 
  private:
@@ -311,6 +376,10 @@ class SqliteStore final : public Store {
   // Within a write transaction: appends one batch of observations (validated already).
   Status InsertObservations(const records::Library& library, std::span<const double> values);
   Status DeleteObservations(std::string_view library);
+  // Within a write transaction: inserts or updates (by `sql`) a terrain's row.
+  Status WriteTerrain(const char* sql, const records::Terrain& record);
+  // Within a transaction: kFailedPrecondition when a dog library was planned on `terrain`.
+  Status CheckTerrainUnused(std::string_view terrain);
 
   const std::string path_;
   const bool read_only_;
@@ -917,6 +986,153 @@ StatusOr<std::vector<double>> SqliteStore::LoadObservations(std::string_view lib
       values.insert(values.end(), batch.values().begin(), batch.values().end());
     }
     return values;
+  });
+}
+
+Status SqliteStore::WriteTerrain(const char* sql, const records::Terrain& record) {
+  const std::string context = TerrainContext(record.name());
+  std::string blob;
+  if (!record.SerializeToString(&blob)) {
+    return Status::ResourceExhausted(context + ": record too large");
+  }
+  const records::TerrainSummary summary = SummarizeTerrain(record);
+  std::string summary_blob;
+  if (!summary.SerializeToString(&summary_blob)) {
+    return Status::ResourceExhausted(context + ": summary too large");
+  }
+  TRAJLIB_ASSIGN_OR_RETURN(Query query, Prepare(sql));
+  query.BindText(1, record.name())
+      .Bind(2, Checksum(blob))
+      .Bind(3, static_cast<int64_t>(record.nx()))
+      .Bind(4, static_cast<int64_t>(record.ny()))
+      .BindDouble(5, summary.min_height())
+      .BindDouble(6, summary.max_height())
+      .Bind(7, Checksum(summary_blob))
+      .BindBlob(8, summary_blob)
+      .Bind(9, static_cast<int64_t>(blob.size()))
+      .BindBlob(10, blob);
+  return StepDone(query, "writing " + context);
+}
+
+Status SqliteStore::CheckTerrainUnused(std::string_view terrain) {
+  TRAJLIB_ASSIGN_OR_RETURN(Query query, Prepare(kSelectLibraryRecords));
+  while (true) {
+    TRAJLIB_ASSIGN_OR_RETURN(const bool row, Step(query, "reading libraries"));
+    if (!row) return Status::Ok();
+    const std::string_view name = query.Text(0);
+    const std::string_view blob = query.Blob(2);
+    records::Library library;
+    // A library we cannot read might have been planned on the terrain; deleting it then could
+    // lose the ground that library's steps were planned for.
+    if (Checksum(blob) != query.Int(1) ||
+        !library.ParseFromArray(blob.data(), static_cast<int>(blob.size()))) {
+      return Status::DataLoss(LibraryContext(name) + ": library record is damaged, so whether it " +
+                              "was planned on " + TerrainContext(terrain) +
+                              " is unknown; delete or re-import the library first");
+    }
+    if (library.robot() == records::ROBOT_DOG && library.environment_id() == terrain) {
+      return Status::FailedPrecondition(TerrainContext(terrain) + " is the environment of " +
+                                        LibraryContext(name) +
+                                        "; delete or re-import the library first");
+    }
+  }
+}
+
+StatusOr<records::TerrainSummary> SqliteStore::PutTerrain(const records::Terrain& terrain,
+                                                          bool replace) {
+  std::lock_guard<std::mutex> lock(mu_);
+  TRAJLIB_RETURN_IF_ERROR(CheckWritable());
+  TRAJLIB_RETURN_IF_ERROR(ValidateTerrain(terrain));
+  records::Terrain record = terrain;
+  if (record.created_unix_ms() == 0) record.set_created_unix_ms(NowUnixMs());
+  return InTransaction(true, [&]() -> StatusOr<records::TerrainSummary> {
+    // Only the key is read, so a terrain whose record is damaged can still be replaced.
+    TRAJLIB_ASSIGN_OR_RETURN(Query existing, Prepare(kSelectTerrainExists));
+    existing.BindText(1, record.name());
+    TRAJLIB_ASSIGN_OR_RETURN(const bool exists, Step(existing, "reading terrain"));
+    if (exists && !replace) {
+      return Status::AlreadyExists(TerrainContext(record.name()) +
+                                   " already exists; put it with replace to overwrite it");
+    }
+    TRAJLIB_RETURN_IF_ERROR(WriteTerrain(exists ? kUpdateTerrain : kInsertTerrain, record));
+    return SummarizeTerrain(record);
+  });
+}
+
+StatusOr<std::vector<records::TerrainSummary>> SqliteStore::ListTerrains() {
+  std::lock_guard<std::mutex> lock(mu_);
+  return InTransaction(false, [&]() -> StatusOr<std::vector<records::TerrainSummary>> {
+    std::vector<records::TerrainSummary> result;
+    TRAJLIB_ASSIGN_OR_RETURN(Query query, Prepare(kSelectAllTerrains));
+    while (true) {
+      TRAJLIB_ASSIGN_OR_RETURN(const bool row, Step(query, "listing terrains"));
+      if (!row) break;
+      const std::string name(query.Text(0));
+      const std::string context = TerrainContext(name);
+      const std::string_view blob = query.Blob(6);
+      records::TerrainSummary& summary = result.emplace_back();
+      std::string error;
+      if (Checksum(blob) != query.Int(5)) {
+        error = context + ": summary checksum mismatch";
+      } else if (!summary.ParseFromArray(blob.data(), static_cast<int>(blob.size())) ||
+                 summary.name() != name) {
+        error = context + ": summary does not parse";
+      }
+      if (!error.empty()) {
+        // What the plain columns still say.
+        summary.Clear();
+        summary.set_name(name);
+        summary.set_nx(static_cast<uint32_t>(query.Int(1)));
+        summary.set_ny(static_cast<uint32_t>(query.Int(2)));
+        summary.set_min_height(query.Double(3));
+        summary.set_max_height(query.Double(4));
+      } else if (query.Int(8) != query.Int(7)) {
+        error = context + ": record has " + std::to_string(query.Int(8)) + " bytes, " +
+                std::to_string(query.Int(7)) + " were written";
+      }
+      summary.set_error(error);
+    }
+    return result;
+  });
+}
+
+StatusOr<records::Terrain> SqliteStore::LoadTerrain(std::string_view name) {
+  TRAJLIB_RETURN_IF_ERROR(ValidateTerrainName(name));
+  std::lock_guard<std::mutex> lock(mu_);
+  return InTransaction(false, [&]() -> StatusOr<records::Terrain> {
+    const std::string context = TerrainContext(name);
+    TRAJLIB_ASSIGN_OR_RETURN(Query query, Prepare(kSelectTerrain));
+    query.BindText(1, name);
+    TRAJLIB_ASSIGN_OR_RETURN(const bool row, Step(query, "reading " + context));
+    if (!row) return Status::NotFound(context + " does not exist");
+    const std::string_view blob = query.Blob(1);
+    if (Checksum(blob) != query.Int(0)) return Status::DataLoss(context + ": checksum mismatch");
+    records::Terrain t;
+    if (!t.ParseFromArray(blob.data(), static_cast<int>(blob.size())) || t.name() != name) {
+      return Status::DataLoss(context + ": does not parse");
+    }
+    // Bytes that parse may still not be a terrain anyone can plan on.
+    const Status valid = ValidateTerrain(t);
+    if (!valid.ok()) {
+      return Status::DataLoss(context + ": stored record is invalid: " + valid.message());
+    }
+    return t;
+  });
+}
+
+Status SqliteStore::DeleteTerrain(std::string_view name) {
+  TRAJLIB_RETURN_IF_ERROR(ValidateTerrainName(name));
+  std::lock_guard<std::mutex> lock(mu_);
+  TRAJLIB_RETURN_IF_ERROR(CheckWritable());
+  return InTransaction(true, [&]() -> Status {
+    TRAJLIB_ASSIGN_OR_RETURN(Query existing, Prepare(kSelectTerrainExists));
+    existing.BindText(1, name);
+    TRAJLIB_ASSIGN_OR_RETURN(const bool exists, Step(existing, "reading terrain"));
+    if (!exists) return Status::NotFound(TerrainContext(name) + " does not exist");
+    TRAJLIB_RETURN_IF_ERROR(CheckTerrainUnused(name));
+    TRAJLIB_ASSIGN_OR_RETURN(Query query, Prepare(kDeleteTerrain));
+    query.BindText(1, name);
+    return StepDone(query, "deleting " + TerrainContext(name));
   });
 }
 

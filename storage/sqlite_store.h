@@ -25,7 +25,9 @@ struct SqliteOptions {
 /// loss. The schema version is kept in `PRAGMA user_version`; opening an older file migrates
 /// it in one transaction, opening a newer one fails with kFailedPrecondition. Each trajectory
 /// is one row holding its records::Trajectory bytes and a checksum of them; so is each batch of
-/// observations (records::ObservationBatch, one per RecordFeedback).
+/// observations (records::ObservationBatch, one per RecordFeedback). Each terrain is one row
+/// holding its records::Terrain bytes and, so that listing never reads the heights, its
+/// records::TerrainSummary bytes, each with a checksum.
 ///
 /// Errors: kIo when the file cannot be opened or is not a database, kFailedPrecondition for a
 /// schema from a newer trajlib, kDataLoss when `PRAGMA quick_check` finds damage.
@@ -33,7 +35,7 @@ StatusOr<std::unique_ptr<Store>> OpenSqliteStore(const std::string& path,
                                                  const SqliteOptions& options = {});
 
 /// The schema version this build writes.
-/// 1: libraries and trajectories; 2: observations (model update).
-inline constexpr int kSqliteSchemaVersion = 2;
+/// 1: libraries and trajectories; 2: observations (model update); 3: terrains.
+inline constexpr int kSqliteSchemaVersion = 3;
 
 }  // namespace trajlib::storage

@@ -1,4 +1,5 @@
-// The persistent store of trajectory and behaviour libraries: the interface every backend meets.
+// The persistent store of trajectory and behaviour libraries and the terrains they are planned on:
+// the interface every backend meets.
 #pragma once
 
 #include <cstdint>
@@ -16,6 +17,11 @@ namespace trajlib::storage {
 /// Returns kInvalidArgument naming the offending byte or the length otherwise.
 Status ValidateLibraryName(std::string_view name);
 
+/// A terrain's name follows the rules of a library name (ValidateLibraryName); the message says
+/// "terrain name". Terrains and libraries have separate names: a library and a terrain may share
+/// one (a dog library's environment_id names its terrain).
+Status ValidateTerrainName(std::string_view name);
+
 /// Checks a trajectory against the dimensions of its library: state_dim and action_dim match,
 /// states/actions hold whole segments, discounts/penalties are empty or one per segment and
 /// non-negative, every number finite, at least one segment. kInvalidArgument says what is wrong.
@@ -25,6 +31,17 @@ Status ValidateTrajectory(const records::Trajectory& t, uint32_t state_dim, uint
 /// 64, metric weights empty or one finite positive value per state coordinate, group_size
 /// dividing state_dim.
 Status ValidateLibrary(const records::Library& library);
+
+/// Most nodes a terrain may have: 16 million, 64 MB of heights (4000 x 4000 nodes; a 3-board
+/// course at 5 mm has 361 x 121).
+inline constexpr uint64_t kMaxTerrainNodes = 16'000'000;
+
+/// Checks a terrain record (thesis 3.4, drivers/dog/heightmap.h): valid name (ValidateTerrainName),
+/// resolution finite and in (0, 1] m, x0 and y0 finite, nx and ny at least 2 with nx * ny at most
+/// kMaxTerrainNodes, heights holding exactly nx * ny values, every one finite.
+/// kInvalidArgument says what is wrong, naming the first bad index ("heights[1234] is not
+/// finite").
+Status ValidateTerrain(const records::Terrain& terrain);
 
 /// Numbers per observed transition of a library (model update, thesis 3.3.2): the state, the
 /// action and the next state, 2 * state_dim + action_dim (10 for the maze).
@@ -42,15 +59,16 @@ struct SegmentChange {
   double penalty = 0;
 };
 
-/// The persistent store of libraries.
+/// The persistent store of libraries and terrains.
 ///
-/// Every mutation is one transaction: it is applied whole or not at all, bumps the library's
-/// version by one, and is durable when it returns ok. Readers see one consistent version of a
+/// Every mutation is one transaction: it is applied whole or not at all, and is durable when it
+/// returns ok. A mutation of a library bumps that library's version by one; terrains have no
+/// version (a replaced terrain is simply replaced). Readers see one consistent version of a
 /// library (never half a mutation). Several Store objects, in this or other processes, may open
 /// the same store; one of them may write while the others read (a CLI beside the server).
 ///
 /// A stored record that fails its checksum or does not parse is reported as kDataLoss naming
-/// the library and trajectory; it never crashes the caller.
+/// the library and trajectory, or the terrain; it never crashes the caller.
 ///
 /// Thread-safety: a Store object may be used from several threads; calls are serialised.
 class Store {
@@ -110,6 +128,32 @@ class Store {
   /// each (empty when there are none). kNotFound, kDataLoss naming a damaged batch. Deleting
   /// or replacing (import) a library deletes its observations; export does not carry them.
   virtual StatusOr<std::vector<double>> LoadObservations(std::string_view library) = 0;
+
+  /// Stores a terrain (thesis 3.4: the server plans on the ground the robot walks on) under
+  /// `terrain.name()`: a new one, or, with `replace`, one that replaces the terrain of that name
+  /// (also when the old record is damaged). `created_unix_ms` is set to now when 0. Returns the
+  /// stored terrain's summary. kInvalidArgument if ValidateTerrain fails, kAlreadyExists if the
+  /// name is taken and `replace` is false; nothing is changed then.
+  virtual StatusOr<records::TerrainSummary> PutTerrain(const records::Terrain& terrain,
+                                                       bool replace) = 0;
+
+  /// Summaries of all terrains, sorted by name, without reading their heights. A terrain whose
+  /// stored record is damaged is listed too, with `error` saying what is wrong and whatever of
+  /// its summary could still be read, so that one damaged record hides nothing else. Listing
+  /// does not read the heights, so it finds a record of the wrong size but not one damaged in
+  /// place; LoadTerrain checks the whole record.
+  virtual StatusOr<std::vector<records::TerrainSummary>> ListTerrains() = 0;
+
+  /// One terrain with its heights. kInvalidArgument for a bad name, kNotFound if there is none
+  /// of that name, kDataLoss naming the terrain when its record fails its checksum or does not
+  /// parse.
+  virtual StatusOr<records::Terrain> LoadTerrain(std::string_view name) = 0;
+
+  /// Deletes a terrain. kNotFound if there is none of that name. kFailedPrecondition naming the
+  /// library when a ROBOT_DOG library's environment_id is `name` (a step library was planned on
+  /// it), kDataLoss naming the library when a library record is too damaged to tell; nothing
+  /// is deleted then. Delete or re-import the library first.
+  virtual Status DeleteTerrain(std::string_view name) = 0;
 
   /// Where the store lives (a file path for SQLite), for logs and status replies.
   virtual std::string Describe() const = 0;

@@ -1,4 +1,4 @@
-// Validation of library names, library records and trajectories before anything is stored.
+// Validation of names, library records, trajectories and terrains before anything is stored.
 #include <charconv>
 #include <cmath>
 #include <cstddef>
@@ -13,6 +13,8 @@ namespace {
 
 constexpr size_t kMaxNameBytes = 64;
 constexpr uint32_t kMaxDim = 64;
+// m; a coarser grid says nothing about where a foot lands.
+constexpr double kMaxTerrainResolution = 1.0;
 
 bool IsNameByte(char c) {
   return (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '.' ||
@@ -81,6 +83,27 @@ Status CheckDim(uint32_t dim, std::string_view field) {
   return Status::Ok();
 }
 
+// The rules of ValidateLibraryName; `what` ("library name") starts every message.
+Status ValidateName(std::string_view name, std::string_view what) {
+  if (name.empty()) return Status::InvalidArgument(std::string(what) + " is empty");
+  if (name.size() > kMaxNameBytes) {
+    return Status::InvalidArgument(std::string(what) + " has " + std::to_string(name.size()) +
+                                   " bytes; at most " + std::to_string(kMaxNameBytes));
+  }
+  for (size_t i = 0; i < name.size(); ++i) {
+    if (!IsNameByte(name[i])) {
+      return Status::InvalidArgument(std::string(what) + " '" + Printable(name) + "' has byte " +
+                                     Hex(static_cast<unsigned char>(name[i])) + " at position " +
+                                     std::to_string(i) + "; allowed are A-Z a-z 0-9 . _ -");
+    }
+  }
+  if (name[0] == '.' || name[0] == '-') {
+    return Status::InvalidArgument(std::string(what) + " '" + std::string(name) +
+                                   "' starts with '" + name[0] + "'");
+  }
+  return Status::Ok();
+}
+
 }  // namespace
 
 // Shortest text that reads back as `v`, so the message shows exactly the value that was sent.
@@ -96,25 +119,9 @@ uint32_t ObservationWidth(const records::Library& library) {
   return 2 * library.state_dim() + library.action_dim();
 }
 
-Status ValidateLibraryName(std::string_view name) {
-  if (name.empty()) return Status::InvalidArgument("library name is empty");
-  if (name.size() > kMaxNameBytes) {
-    return Status::InvalidArgument("library name has " + std::to_string(name.size()) +
-                                   " bytes; at most " + std::to_string(kMaxNameBytes));
-  }
-  for (size_t i = 0; i < name.size(); ++i) {
-    if (!IsNameByte(name[i])) {
-      return Status::InvalidArgument("library name '" + Printable(name) + "' has byte " +
-                                     Hex(static_cast<unsigned char>(name[i])) + " at position " +
-                                     std::to_string(i) + "; allowed are A-Z a-z 0-9 . _ -");
-    }
-  }
-  if (name[0] == '.' || name[0] == '-') {
-    return Status::InvalidArgument("library name '" + std::string(name) + "' starts with '" +
-                                   name[0] + "'");
-  }
-  return Status::Ok();
-}
+Status ValidateLibraryName(std::string_view name) { return ValidateName(name, "library name"); }
+
+Status ValidateTerrainName(std::string_view name) { return ValidateName(name, "terrain name"); }
 
 Status ValidateTrajectory(const records::Trajectory& t, uint32_t state_dim, uint32_t action_dim) {
   // Guards the divisions below; a library record that passed ValidateLibrary never has 0.
@@ -188,6 +195,44 @@ Status ValidateLibrary(const records::Library& library) {
     return Status::InvalidArgument(
         context + ": metric group_size " + std::to_string(metric.group_size()) +
         " does not divide state_dim " + std::to_string(library.state_dim()));
+  }
+  return Status::Ok();
+}
+
+Status ValidateTerrain(const records::Terrain& terrain) {
+  TRAJLIB_RETURN_IF_ERROR(ValidateTerrainName(terrain.name()));
+  const std::string context = "terrain '" + terrain.name() + "'";
+  auto bad = [&](const std::string& what) {
+    return Status::InvalidArgument(context + ": " + what);
+  };
+  const double resolution = terrain.resolution();
+  if (!std::isfinite(resolution) || !(resolution > 0) || resolution > kMaxTerrainResolution) {
+    return bad("resolution is " + FormatDouble(resolution) + "; must be finite and in (0, " +
+               FormatDouble(kMaxTerrainResolution) + "] m");
+  }
+  if (!std::isfinite(terrain.x0())) {
+    return bad("x0 is not finite (" + FormatDouble(terrain.x0()) + ")");
+  }
+  if (!std::isfinite(terrain.y0())) {
+    return bad("y0 is not finite (" + FormatDouble(terrain.y0()) + ")");
+  }
+  if (terrain.nx() < 2) return bad("nx is " + std::to_string(terrain.nx()) + "; must be >= 2");
+  if (terrain.ny() < 2) return bad("ny is " + std::to_string(terrain.ny()) + "; must be >= 2");
+  const uint64_t nodes = static_cast<uint64_t>(terrain.nx()) * terrain.ny();
+  if (nodes > kMaxTerrainNodes) {
+    return bad("nx * ny is " + std::to_string(nodes) + " nodes; at most " +
+               std::to_string(kMaxTerrainNodes));
+  }
+  const auto heights = static_cast<uint64_t>(terrain.heights_size());
+  if (heights != nodes) {
+    return bad("heights has " + std::to_string(heights) + " values but nx * ny is " +
+               std::to_string(nodes));
+  }
+  for (int i = 0; i < terrain.heights_size(); ++i) {
+    if (!std::isfinite(terrain.heights(i))) {
+      return bad("heights[" + std::to_string(i) + "] is not finite (" +
+                 FormatDouble(terrain.heights(i)) + ")");
+    }
   }
   return Status::Ok();
 }

@@ -628,6 +628,7 @@ TEST_F(SqliteStoreTest, MigratesEmptyDatabase) {
   EXPECT_EQ(raw.Int("PRAGMA user_version"), kSqliteSchemaVersion);
   EXPECT_EQ(raw.Int("SELECT count(*) FROM trajectories"), 1);
   EXPECT_EQ(raw.Int("SELECT count(*) FROM observations"), 0);
+  EXPECT_EQ(raw.Int("SELECT count(*) FROM terrains"), 0);
 }
 
 TEST_F(SqliteStoreTest, FailedMigrationIsRolledBack) {
@@ -1102,8 +1103,9 @@ TEST_F(SqliteStoreTest, MigratesVersionOneFileKeepingItsLibraries) {
     Fill(*store, "maze", {2, 3});
   }
   {
-    // What a version 1 trajlib left: no observations table.
+    // What a version 1 trajlib left: no observations or terrains table.
     RawDb raw(path_);
+    raw.Exec("DROP TABLE terrains");
     raw.Exec("DROP TABLE observations");
     raw.Exec("PRAGMA user_version = 1");
   }
@@ -1111,7 +1113,7 @@ TEST_F(SqliteStoreTest, MigratesVersionOneFileKeepingItsLibraries) {
   ASSERT_NE(store, nullptr);
   {
     RawDb raw(path_);
-    EXPECT_EQ(raw.Int("PRAGMA user_version"), 2);
+    EXPECT_EQ(raw.Int("PRAGMA user_version"), kSqliteSchemaVersion);
   }
   auto file = store->LoadLibrary("maze");
   ASSERT_TRUE(file.ok()) << file.status().ToString();
@@ -1151,6 +1153,325 @@ TEST_F(SqliteStoreTest, DeleteAndReplaceDropObservationsAndDamageIsDataLoss) {
   RawDb raw(path_);
   EXPECT_EQ(raw.Int("SELECT count(*) FROM observations WHERE library = 'maze'"), 0);
   EXPECT_EQ(raw.Int("SELECT count(*) FROM observations WHERE library = 'kept'"), 2);
+}
+
+// A small terrain whose heights depend on `base`, so that terrains are told apart.
+records::Terrain TestTerrain(const std::string& name, uint32_t nx = 6, uint32_t ny = 4,
+                             float base = 0) {
+  records::Terrain t;
+  t.set_name(name);
+  t.set_x0(-0.1);
+  t.set_y0(0.25);
+  t.set_resolution(0.005);
+  t.set_nx(nx);
+  t.set_ny(ny);
+  for (uint32_t i = 0; i < nx * ny; ++i)
+    t.add_heights(base + 0.01f * static_cast<float>(i) - 0.02f);
+  t.set_source("generated modular-rocks seed 3");
+  t.set_description("test terrain");
+  return t;
+}
+
+records::Library DogLibrary(const std::string& name, const std::string& terrain) {
+  records::Library library;
+  library.set_name(name);
+  library.set_robot(records::ROBOT_DOG);
+  library.set_kind("step");
+  library.set_environment_id(terrain);
+  library.set_state_dim(12);
+  library.set_action_dim(12);
+  return library;
+}
+
+TEST_F(SqliteStoreTest, TerrainPutListLoadDelete) {
+  auto store = Open();
+  ASSERT_NE(store, nullptr);
+  const records::Terrain rocks = TestTerrain("rocks");
+  auto put = store->PutTerrain(rocks, /*replace=*/false);
+  ASSERT_TRUE(put.ok()) << put.status().ToString();
+  EXPECT_EQ(put->name(), "rocks");
+  EXPECT_EQ(put->x0(), -0.1);
+  EXPECT_EQ(put->y0(), 0.25);
+  EXPECT_EQ(put->resolution(), 0.005);
+  EXPECT_EQ(put->nx(), 6u);
+  EXPECT_EQ(put->ny(), 4u);
+  EXPECT_EQ(put->min_height(), rocks.heights(0));
+  EXPECT_EQ(put->max_height(), rocks.heights(23));
+  EXPECT_EQ(put->source(), "generated modular-rocks seed 3");
+  EXPECT_EQ(put->description(), "test terrain");
+  EXPECT_GT(put->created_unix_ms(), 1600000000000);
+  EXPECT_TRUE(put->error().empty());
+  records::Terrain flat = TestTerrain("flat", 3, 2, 1.0f);
+  flat.set_created_unix_ms(12345);  // a given creation time is kept
+  ASSERT_TRUE(store->PutTerrain(flat, false).ok());
+
+  auto list = store->ListTerrains();
+  ASSERT_TRUE(list.ok()) << list.status().ToString();
+  ASSERT_EQ(list->size(), 2u);
+  EXPECT_EQ((*list)[0].name(), "flat");
+  EXPECT_EQ((*list)[0].created_unix_ms(), 12345);
+  EXPECT_EQ((*list)[0].nx(), 3u);
+  EXPECT_EQ((*list)[1].SerializeAsString(), put->SerializeAsString());
+
+  auto loaded = store->LoadTerrain("rocks");
+  ASSERT_TRUE(loaded.ok()) << loaded.status().ToString();
+  records::Terrain expected = rocks;
+  expected.set_created_unix_ms(put->created_unix_ms());
+  EXPECT_EQ(loaded->SerializeAsString(), expected.SerializeAsString());
+  // Terrains and libraries have separate names; libraries are untouched.
+  auto libraries = store->ListLibraries();
+  ASSERT_TRUE(libraries.ok());
+  EXPECT_TRUE(libraries->empty());
+
+  ASSERT_TRUE(store->DeleteTerrain("rocks").ok());
+  EXPECT_TRUE(HasError(store->LoadTerrain("rocks").status(), StatusCode::kNotFound,
+                       "terrain 'rocks' does not exist"));
+  EXPECT_TRUE(HasError(store->DeleteTerrain("rocks"), StatusCode::kNotFound,
+                       "terrain 'rocks' does not exist"));
+  list = store->ListTerrains();
+  ASSERT_TRUE(list.ok());
+  ASSERT_EQ(list->size(), 1u);
+  EXPECT_EQ((*list)[0].name(), "flat");
+  EXPECT_TRUE(HasError(store->LoadTerrain("a b").status(), StatusCode::kInvalidArgument,
+                       "terrain name 'a b' has byte 0x20"));
+  EXPECT_TRUE(
+      HasError(store->DeleteTerrain(""), StatusCode::kInvalidArgument, "terrain name is empty"));
+}
+
+TEST_F(SqliteStoreTest, PutExistingTerrainNeedsReplace) {
+  auto store = Open();
+  ASSERT_NE(store, nullptr);
+  auto first = store->PutTerrain(TestTerrain("rocks"), false);
+  ASSERT_TRUE(first.ok()) << first.status().ToString();
+  const records::Terrain other = TestTerrain("rocks", 5, 5, 2.0f);
+  EXPECT_TRUE(HasError(store->PutTerrain(other, false).status(), StatusCode::kAlreadyExists,
+                       "terrain 'rocks' already exists"));
+  auto unchanged = store->LoadTerrain("rocks");
+  ASSERT_TRUE(unchanged.ok());
+  EXPECT_EQ(unchanged->nx(), 6u);
+  EXPECT_EQ(unchanged->created_unix_ms(), first->created_unix_ms());
+
+  auto replaced = store->PutTerrain(other, /*replace=*/true);
+  ASSERT_TRUE(replaced.ok()) << replaced.status().ToString();
+  EXPECT_EQ(replaced->nx(), 5u);
+  EXPECT_FLOAT_EQ(replaced->min_height(), 1.98f);
+  auto loaded = store->LoadTerrain("rocks");
+  ASSERT_TRUE(loaded.ok()) << loaded.status().ToString();
+  EXPECT_EQ(loaded->heights_size(), 25);
+  EXPECT_EQ(loaded->heights(0), other.heights(0));
+  auto list = store->ListTerrains();
+  ASSERT_TRUE(list.ok());
+  ASSERT_EQ(list->size(), 1u);
+  EXPECT_EQ((*list)[0].SerializeAsString(), replaced->SerializeAsString());
+  // replace also creates.
+  ASSERT_TRUE(store->PutTerrain(TestTerrain("new"), true).ok());
+}
+
+TEST_F(SqliteStoreTest, InvalidTerrainIsRejectedAndStoreUnchanged) {
+  auto store = Open();
+  ASSERT_NE(store, nullptr);
+  ASSERT_TRUE(store->PutTerrain(TestTerrain("rocks"), false).ok());
+  const std::string before = store->LoadTerrain("rocks")->SerializeAsString();
+
+  records::Terrain nan = TestTerrain("rocks", 6, 4, 5.0f);
+  nan.set_heights(13, std::numeric_limits<float>::quiet_NaN());
+  EXPECT_TRUE(HasError(store->PutTerrain(nan, true).status(), StatusCode::kInvalidArgument,
+                       "terrain 'rocks': heights[13] is not finite"));
+  records::Terrain short_heights = TestTerrain("other");
+  short_heights.mutable_heights()->RemoveLast();
+  EXPECT_TRUE(HasError(store->PutTerrain(short_heights, false).status(),
+                       StatusCode::kInvalidArgument, "heights has 23 values but nx * ny is 24"));
+  records::Terrain coarse = TestTerrain("other");
+  coarse.set_resolution(2);
+  EXPECT_TRUE(HasError(store->PutTerrain(coarse, false).status(), StatusCode::kInvalidArgument,
+                       "resolution is 2"));
+  EXPECT_TRUE(HasError(store->PutTerrain(TestTerrain("-rf"), false).status(),
+                       StatusCode::kInvalidArgument, "terrain name '-rf' starts with '-'"));
+
+  auto loaded = store->LoadTerrain("rocks");
+  ASSERT_TRUE(loaded.ok());
+  EXPECT_EQ(loaded->SerializeAsString(), before);
+  auto list = store->ListTerrains();
+  ASSERT_TRUE(list.ok());
+  EXPECT_EQ(list->size(), 1u);
+  RawDb raw(path_);
+  EXPECT_EQ(raw.Int("SELECT count(*) FROM terrains"), 1);
+}
+
+TEST_F(SqliteStoreTest, DeleteTerrainRefusedWhileADogLibraryWasPlannedOnIt) {
+  auto store = Open();
+  ASSERT_NE(store, nullptr);
+  ASSERT_TRUE(store->PutTerrain(TestTerrain("rocks"), false).ok());
+  ASSERT_TRUE(store->PutTerrain(TestTerrain("slopes"), false).ok());
+  ASSERT_TRUE(store->CreateLibrary(DogLibrary("steps", "rocks")).ok());
+  // A maze library's environment_id names a maze layout, even when it is spelled the same.
+  records::Library maze = MazeLibrary("maze");
+  maze.set_environment_id("slopes");
+  ASSERT_TRUE(store->CreateLibrary(maze).ok());
+
+  EXPECT_TRUE(HasError(store->DeleteTerrain("rocks"), StatusCode::kFailedPrecondition,
+                       "terrain 'rocks' is the environment of library 'steps'"));
+  EXPECT_TRUE(store->LoadTerrain("rocks").ok());
+  ASSERT_TRUE(store->DeleteTerrain("slopes").ok());
+
+  // A library record that cannot be read might name the terrain: refuse.
+  ASSERT_TRUE(store->DeleteLibrary("steps").ok());
+  ASSERT_TRUE(store->CreateLibrary(DogLibrary("damaged", "elsewhere")).ok());
+  {
+    RawDb raw(path_);
+    raw.Exec("UPDATE libraries SET record = x'0102' WHERE name = 'damaged'");
+  }
+  EXPECT_TRUE(HasError(store->DeleteTerrain("rocks"), StatusCode::kDataLoss,
+                       "library 'damaged': library record is damaged"));
+  EXPECT_TRUE(store->LoadTerrain("rocks").ok());
+  ASSERT_TRUE(store->DeleteLibrary("damaged").ok());
+  ASSERT_TRUE(store->DeleteTerrain("rocks").ok());
+  auto list = store->ListTerrains();
+  ASSERT_TRUE(list.ok());
+  EXPECT_TRUE(list->empty());
+}
+
+TEST_F(SqliteStoreTest, CorruptTerrainIsDataLossAndListedWithError) {
+  auto store = Open();
+  ASSERT_NE(store, nullptr);
+  ASSERT_TRUE(store->PutTerrain(TestTerrain("bad"), false).ok());
+  ASSERT_TRUE(store->PutTerrain(TestTerrain("good"), false).ok());
+  {
+    RawDb raw(path_);
+    raw.Exec("UPDATE terrains SET record = x'00ff' WHERE name = 'bad'");
+  }
+  EXPECT_TRUE(HasError(store->LoadTerrain("bad").status(), StatusCode::kDataLoss,
+                       "terrain 'bad': checksum mismatch"));
+  EXPECT_TRUE(store->LoadTerrain("good").ok());
+  auto list = store->ListTerrains();
+  ASSERT_TRUE(list.ok()) << list.status().ToString();
+  ASSERT_EQ(list->size(), 2u);
+  EXPECT_EQ((*list)[0].name(), "bad");
+  EXPECT_TRUE(HasError(Status(StatusCode::kDataLoss, (*list)[0].error()), StatusCode::kDataLoss,
+                       "terrain 'bad': record has 2 bytes"));
+  EXPECT_EQ((*list)[0].nx(), 6u);  // the summary itself is intact
+  EXPECT_EQ((*list)[0].source(), "generated modular-rocks seed 3");
+  EXPECT_EQ((*list)[1].name(), "good");
+  EXPECT_TRUE((*list)[1].error().empty());
+
+  // Bytes that match their checksum but are no Terrain.
+  {
+    RawDb raw(path_);
+    raw.Exec("UPDATE terrains SET checksum = " +
+             std::to_string(Fnv1a64(std::string("\x00\xff", 2))) + " WHERE name = 'bad'");
+  }
+  EXPECT_TRUE(HasError(store->LoadTerrain("bad").status(), StatusCode::kDataLoss,
+                       "terrain 'bad': does not parse"));
+  // A well-formed record of another terrain is damage too.
+  const std::string bytes = TestTerrain("good").SerializeAsString();
+  {
+    RawDb raw(path_);
+    raw.Exec("UPDATE terrains SET record = x'" + Hex(bytes) +
+             "', checksum = " + std::to_string(Fnv1a64(bytes)) + " WHERE name = 'bad'");
+  }
+  EXPECT_TRUE(HasError(store->LoadTerrain("bad").status(), StatusCode::kDataLoss, "terrain 'bad'"));
+  // So is one that parses but is no grid.
+  records::Terrain no_grid = TestTerrain("bad");
+  no_grid.mutable_heights()->RemoveLast();
+  const std::string no_grid_bytes = no_grid.SerializeAsString();
+  {
+    RawDb raw(path_);
+    raw.Exec("UPDATE terrains SET record = x'" + Hex(no_grid_bytes) +
+             "', checksum = " + std::to_string(Fnv1a64(no_grid_bytes)) + " WHERE name = 'bad'");
+  }
+  EXPECT_TRUE(HasError(store->LoadTerrain("bad").status(), StatusCode::kDataLoss,
+                       "terrain 'bad': stored record is invalid: terrain 'bad': heights has 23"));
+
+  // A damaged summary: the listing still shows what the plain columns hold.
+  {
+    RawDb raw(path_);
+    raw.Exec("UPDATE terrains SET summary = x'0102' WHERE name = 'good'");
+  }
+  list = store->ListTerrains();
+  ASSERT_TRUE(list.ok()) << list.status().ToString();
+  ASSERT_EQ(list->size(), 2u);
+  EXPECT_NE((*list)[1].error().find("terrain 'good': summary checksum mismatch"), std::string::npos)
+      << (*list)[1].error();
+  EXPECT_EQ((*list)[1].name(), "good");
+  EXPECT_EQ((*list)[1].nx(), 6u);
+  EXPECT_EQ((*list)[1].ny(), 4u);
+  EXPECT_FLOAT_EQ((*list)[1].max_height(), 0.21f);
+  EXPECT_TRUE((*list)[1].source().empty());
+
+  // Replacing recovers a damaged terrain.
+  ASSERT_TRUE(store->PutTerrain(TestTerrain("bad"), true).ok());
+  ASSERT_TRUE(store->LoadTerrain("bad").ok());
+  list = store->ListTerrains();
+  ASSERT_TRUE(list.ok());
+  EXPECT_TRUE((*list)[0].error().empty());
+}
+
+TEST_F(SqliteStoreTest, TerrainPersistsAcrossReopenAndReadOnlyStoresCannotChangeIt) {
+  std::string before;
+  {
+    auto store = Open();
+    ASSERT_NE(store, nullptr);
+    ASSERT_TRUE(store->PutTerrain(TestTerrain("rocks", 40, 30), false).ok());
+    auto loaded = store->LoadTerrain("rocks");
+    ASSERT_TRUE(loaded.ok());
+    before = loaded->SerializeAsString();
+  }
+  {
+    auto store = Open();
+    ASSERT_NE(store, nullptr);
+    auto loaded = store->LoadTerrain("rocks");
+    ASSERT_TRUE(loaded.ok()) << loaded.status().ToString();
+    EXPECT_EQ(loaded->SerializeAsString(), before);
+  }
+  SqliteOptions options;
+  options.read_only = true;
+  auto store = Open(options);
+  ASSERT_NE(store, nullptr);
+  auto list = store->ListTerrains();
+  ASSERT_TRUE(list.ok()) << list.status().ToString();
+  EXPECT_EQ(list->size(), 1u);
+  ASSERT_TRUE(store->LoadTerrain("rocks").ok());
+  const std::string refused = "store opened read-only";
+  EXPECT_TRUE(HasError(store->PutTerrain(TestTerrain("new"), false).status(),
+                       StatusCode::kFailedPrecondition, refused));
+  EXPECT_TRUE(HasError(store->DeleteTerrain("rocks"), StatusCode::kFailedPrecondition, refused));
+}
+
+TEST_F(SqliteStoreTest, MigratesVersionTwoFileAddingTerrains) {
+  {
+    auto store = Open();
+    ASSERT_NE(store, nullptr);
+    Fill(*store, "maze", {2, 3});
+    ASSERT_TRUE(store->RecordFeedback("maze", {}, Observations(2)).ok());
+  }
+  {
+    // What a version 2 trajlib left: no terrains table.
+    RawDb raw(path_);
+    raw.Exec("DROP TABLE terrains");
+    raw.Exec("PRAGMA user_version = 2");
+  }
+  SqliteOptions read_only;
+  read_only.read_only = true;
+  EXPECT_TRUE(HasError(OpenSqliteStore(path_, read_only).status(), StatusCode::kFailedPrecondition,
+                       "schema version 2 needs migrating to 3"));
+  auto store = Open();
+  ASSERT_NE(store, nullptr);
+  {
+    RawDb raw(path_);
+    EXPECT_EQ(raw.Int("PRAGMA user_version"), 3);
+    EXPECT_EQ(raw.Int("SELECT count(*) FROM sqlite_master WHERE name = 'terrains'"), 1);
+  }
+  auto file = store->LoadLibrary("maze");
+  ASSERT_TRUE(file.ok()) << file.status().ToString();
+  EXPECT_EQ(file->trajectories_size(), 2);
+  auto observations = store->LoadObservations("maze");
+  ASSERT_TRUE(observations.ok());
+  EXPECT_EQ(observations->size(), 20u);
+  auto none = store->ListTerrains();
+  ASSERT_TRUE(none.ok()) << none.status().ToString();
+  EXPECT_TRUE(none->empty());
+  ASSERT_TRUE(store->PutTerrain(TestTerrain("rocks"), false).ok());
+  EXPECT_TRUE(store->LoadTerrain("rocks").ok());
 }
 
 }  // namespace

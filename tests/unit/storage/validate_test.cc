@@ -1,4 +1,4 @@
-// Tests of storage/validate.cc: library names, library records and trajectories.
+// Tests of storage/validate.cc: names, library records, trajectories and terrains.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -225,6 +225,94 @@ TEST(ValidateLibraryTest, RejectsGroupSizeNotDividingStateDim) {
   EXPECT_TRUE(ValidateLibrary(library).ok());
   library.mutable_metric()->set_group_size(8);
   EXPECT_TRUE(IsInvalid(ValidateLibrary(library), "group_size 8 does not divide"));
+}
+
+records::Terrain Terrain(uint32_t nx = 4, uint32_t ny = 3) {
+  records::Terrain t;
+  t.set_name("rocks-3");
+  t.set_x0(-0.5);
+  t.set_y0(0.25);
+  t.set_resolution(0.005);
+  t.set_nx(nx);
+  t.set_ny(ny);
+  for (uint32_t i = 0; i < nx * ny; ++i) t.add_heights(0.01f * static_cast<float>(i));
+  return t;
+}
+
+TEST(ValidateTerrainTest, AcceptsAGrid) {
+  EXPECT_TRUE(ValidateTerrain(Terrain()).ok());
+  EXPECT_TRUE(ValidateTerrain(Terrain(2, 2)).ok());
+  records::Terrain t = Terrain();
+  t.set_resolution(1.0);  // the coarsest allowed
+  EXPECT_TRUE(ValidateTerrain(t).ok());
+  EXPECT_TRUE(ValidateTerrainName("flat.v2").ok());
+}
+
+TEST(ValidateTerrainTest, RejectsBadNameSayingTerrain) {
+  EXPECT_TRUE(IsInvalid(ValidateTerrainName(""), "terrain name is empty"));
+  EXPECT_TRUE(IsInvalid(ValidateTerrainName(std::string(65, 'a')),
+                        "terrain name has 65 bytes; at most 64"));
+  records::Terrain t = Terrain();
+  t.set_name("rocks 3");
+  EXPECT_TRUE(IsInvalid(ValidateTerrain(t), "terrain name 'rocks 3' has byte 0x20 at position 5"));
+  t.set_name(".rocks");
+  EXPECT_TRUE(IsInvalid(ValidateTerrain(t), "terrain name '.rocks' starts with '.'"));
+  // Library names still say library.
+  EXPECT_TRUE(IsInvalid(ValidateLibraryName(""), "library name is empty"));
+}
+
+TEST(ValidateTerrainTest, RejectsResolutionOutOfRange) {
+  for (double bad : {0.0, -0.005, 1.5, kNaN, kInf}) {
+    records::Terrain t = Terrain();
+    t.set_resolution(bad);
+    EXPECT_TRUE(IsInvalid(ValidateTerrain(t), "terrain 'rocks-3': resolution is ")) << bad;
+    EXPECT_TRUE(IsInvalid(ValidateTerrain(t), "must be finite and in (0, 1] m")) << bad;
+  }
+  records::Terrain t = Terrain();
+  t.set_resolution(1.5);
+  EXPECT_TRUE(IsInvalid(ValidateTerrain(t), "resolution is 1.5"));
+}
+
+TEST(ValidateTerrainTest, RejectsNonFiniteOrigin) {
+  records::Terrain t = Terrain();
+  t.set_x0(kNaN);
+  EXPECT_TRUE(IsInvalid(ValidateTerrain(t), "x0 is not finite (NaN)"));
+  t = Terrain();
+  t.set_y0(-kInf);
+  EXPECT_TRUE(IsInvalid(ValidateTerrain(t), "y0 is not finite (-inf)"));
+}
+
+TEST(ValidateTerrainTest, RejectsSmallOrHugeGrids) {
+  EXPECT_TRUE(IsInvalid(ValidateTerrain(Terrain(1, 3)), "nx is 1; must be >= 2"));
+  EXPECT_TRUE(IsInvalid(ValidateTerrain(Terrain(3, 0)), "ny is 0; must be >= 2"));
+  // Checked before the heights, so no 64 MB are needed to test it.
+  records::Terrain t = Terrain();
+  t.set_nx(4001);
+  t.set_ny(4000);
+  EXPECT_TRUE(IsInvalid(ValidateTerrain(t), "nx * ny is 16004000 nodes; at most 16000000"));
+  t.set_nx(0xffffffffu);
+  t.set_ny(0xffffffffu);  // the product does not wrap around
+  EXPECT_TRUE(IsInvalid(ValidateTerrain(t), "nx * ny is 18446744065119617025 nodes"));
+}
+
+TEST(ValidateTerrainTest, RejectsHeightsNotMatchingTheGrid) {
+  records::Terrain t = Terrain();
+  t.mutable_heights()->RemoveLast();
+  EXPECT_TRUE(IsInvalid(ValidateTerrain(t), "heights has 11 values but nx * ny is 12"));
+  t = Terrain();
+  t.add_heights(0);
+  EXPECT_TRUE(IsInvalid(ValidateTerrain(t), "heights has 13 values but nx * ny is 12"));
+}
+
+TEST(ValidateTerrainTest, RejectsNonFiniteHeightsNamingTheFirst) {
+  records::Terrain t = Terrain(40, 40);
+  t.set_heights(1234, std::numeric_limits<float>::quiet_NaN());
+  t.set_heights(1500, std::numeric_limits<float>::infinity());
+  EXPECT_TRUE(
+      IsInvalid(ValidateTerrain(t), "terrain 'rocks-3': heights[1234] is not finite (NaN)"));
+  t = Terrain();
+  t.set_heights(0, -std::numeric_limits<float>::infinity());
+  EXPECT_TRUE(IsInvalid(ValidateTerrain(t), "heights[0] is not finite (-inf)"));
 }
 
 }  // namespace
