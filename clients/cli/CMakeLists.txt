@@ -1,16 +1,22 @@
-# trajlib_cli (library files) and the `trajlib` command line.
+# trajlib_cli (library files, maze and dog pictures) and the `trajlib` command line.
 # May depend on: trajlib_client, trajlib_records, trajlib_maze_driver, trajlib_dog, Cairo, CLI11,
 # nlohmann_json.
 add_library(trajlib_cli STATIC
+  dog_render.cc
+  dog_render.h
   library_file.cc
   library_file.h
+  picture.cc
+  picture.h
   render.cc
   render.h
 )
-target_link_libraries(trajlib_cli PUBLIC trajlib_records trajlib_maze_driver PRIVATE PkgConfig::CAIRO)
+target_link_libraries(trajlib_cli PUBLIC trajlib_records trajlib_maze_driver trajlib_dog
+                                  PRIVATE PkgConfig::CAIRO)
 trajlib_warnings(trajlib_cli)
 
-add_executable(trajlib trajlib_main.cc terrain_command.cc terrain_command.h)
+add_executable(trajlib trajlib_main.cc dog_render_command.cc dog_render_command.h
+                       terrain_command.cc terrain_command.h)
 target_link_libraries(trajlib PRIVATE trajlib_cli trajlib_client trajlib_dds trajlib_dog CLI11::CLI11
                                       nlohmann_json::nlohmann_json)
 trajlib_warnings(trajlib)

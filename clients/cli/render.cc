@@ -8,13 +8,10 @@
 #include <cmath>
 #include <memory>
 
+#include "clients/cli/picture.h"
+
 namespace trajlib::cli {
 namespace {
-
-bool EndsWith(const std::string& s, const std::string& suffix) {
-  return s.size() >= suffix.size() &&
-         s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
-}
 
 // Distinct, readable colours for successive trajectories.
 void TrajectoryColour(cairo_t* cr, int i) {
@@ -121,48 +118,24 @@ bool SegmentPosition(const records::LibraryFile& library, uint64_t id, double* x
   return false;
 }
 
-// Creates the PNG or SVG surface for `path`, paints white, writes `caption` at the bottom,
-// calls `draw` in board coordinates and writes the file.
+// The board picture for `path`: `caption` at the bottom, `draw` called in board coordinates.
 template <typename DrawFn>
-Status WritePicture(const maze::Layout& layout, const std::string& path, const std::string& caption,
-                    const RenderOptions& o, DrawFn draw) {
-  const bool png = EndsWith(path, ".png"), svg = EndsWith(path, ".svg");
-  if (!png && !svg) return Status::InvalidArgument("'" + path + "': write .png or .svg");
+Status WriteBoardPicture(const maze::Layout& layout, const std::string& path,
+                         const std::string& caption, const RenderOptions& o, DrawFn draw) {
   const double margin = 20;
   const double w = layout.width * o.pixels_per_metre + 2 * margin;
   const double h = layout.height * o.pixels_per_metre + 2 * margin + 24;
-  cairo_surface_t* surface =
-      png ? cairo_image_surface_create(CAIRO_FORMAT_ARGB32, static_cast<int>(w),
-                                       static_cast<int>(h))
-          : cairo_svg_surface_create(path.c_str(), w, h);
-  std::unique_ptr<cairo_surface_t, decltype(&cairo_surface_destroy)> s(surface,
-                                                                       &cairo_surface_destroy);
-  if (cairo_surface_status(surface) != CAIRO_STATUS_SUCCESS) {
-    return Status::Io("cannot create '" + path +
-                      "': " + cairo_status_to_string(cairo_surface_status(surface)));
-  }
-  cairo_t* cr = cairo_create(surface);
-  cairo_set_source_rgb(cr, 1, 1, 1);
-  cairo_paint(cr);
-  cairo_set_source_rgb(cr, 0, 0, 0);
-  cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
-  cairo_set_font_size(cr, 14);
-  cairo_move_to(cr, margin, h - 10);
-  cairo_show_text(cr, caption.c_str());
-  cairo_save(cr);
-  BoardTransform(cr, layout, o, margin);
-  draw(cr);
-  cairo_restore(cr);
-  cairo_destroy(cr);
-  cairo_surface_flush(surface);
-  if (png && cairo_surface_write_to_png(surface, path.c_str()) != CAIRO_STATUS_SUCCESS) {
-    return Status::Io("cannot write '" + path + "'");
-  }
-  cairo_surface_finish(surface);
-  if (cairo_surface_status(surface) != CAIRO_STATUS_SUCCESS) {
-    return Status::Io("cannot write '" + path + "'");
-  }
-  return Status::Ok();
+  return WritePicture(path, w, h, [&](cairo_t* cr) {
+    cairo_set_source_rgb(cr, 0, 0, 0);
+    cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
+    cairo_set_font_size(cr, 14);
+    cairo_move_to(cr, margin, h - 10);
+    cairo_show_text(cr, caption.c_str());
+    cairo_save(cr);
+    BoardTransform(cr, layout, o, margin);
+    draw(cr);
+    cairo_restore(cr);
+  });
 }
 
 }  // namespace
@@ -178,7 +151,7 @@ Status RenderMazeLibrary(const maze::Layout& layout, const records::LibraryFile&
   caption.append(" on ").append(layout.name).append(": ");
   caption.append(std::to_string(library.trajectories_size())).append(" trajectories, ");
   caption.append(std::to_string(pairs)).append(" state/action pairs");
-  return WritePicture(layout, path, caption, o, [&](cairo_t* cr) {
+  return WriteBoardPicture(layout, path, caption, o, [&](cairo_t* cr) {
     DrawBoard(cr, layout);
     DrawTrajectories(cr, library, o, /*faded=*/false);
   });
@@ -196,7 +169,7 @@ Status RenderMazeTrace(const maze::Layout& layout, const records::LibraryFile& l
   caption.append(std::to_string(trace.steps.size())).append(" steps) with ");
   caption.append(library.library().name()).append(": ");
   caption.append(std::to_string(library.trajectories_size())).append(" trajectories");
-  return WritePicture(layout, path, caption, o, [&](cairo_t* cr) {
+  return WriteBoardPicture(layout, path, caption, o, [&](cairo_t* cr) {
     const double thin = 1.0 / o.pixels_per_metre;
     DrawBoard(cr, layout);
     DrawTrajectories(cr, library, o, /*faded=*/true);

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "clients/cli/dog_render_command.h"
 #include "clients/cli/library_file.h"
 #include "clients/cli/render.h"
 #include "clients/cli/terrain_command.h"
@@ -119,25 +120,43 @@ int main(int argc, char** argv) {
       ->allow_extra_args(false);
   std::string maze_file;
   auto* render_cmd = app.add_subcommand(
-      "render", "draw a maze library: the board, every trajectory and its actions (PNG or SVG)");
-  render_cmd->add_option("NAME", name, "library")->required();
+      "render",
+      "draw a maze library: the board, every trajectory and its actions; or, with "
+      "--terrain-file, a dog terrain with a step library and a run (PNG or SVG)");
+  auto* render_name =
+      render_cmd->add_option("NAME", name, "maze library (needed without --terrain-file)");
   render_cmd->add_option("-o,--output", out, "picture to write (.png or .svg)")->required();
-  render_cmd
-      ->add_option("--maze", maze_file, "layout file (default: the layout stored with the library)")
-      ->check(CLI::ExistingFile);
+  auto* render_maze = render_cmd
+                          ->add_option("--maze", maze_file,
+                                       "layout file (default: the layout stored with the library)")
+                          ->check(CLI::ExistingFile);
   std::string trace_file;
   int trace_start = -1;
-  render_cmd
-      ->add_option("--trace", trace_file,
-                   "draw one trial of `trajlib-maze --trace FILE` over the library (fig 3.7)")
-      ->check(CLI::ExistingFile);
-  render_cmd->add_option("--start", trace_start,
-                         "with --trace: the start to draw (its index; default the last)");
+  auto* render_trace =
+      render_cmd
+          ->add_option("--trace", trace_file,
+                       "draw one trial of `trajlib-maze --trace FILE` over the library (fig 3.7)")
+          ->check(CLI::ExistingFile);
+  auto* render_start = render_cmd->add_option(
+      "--start", trace_start, "with --trace: the start to draw (its index; default the last)");
+  trajlib::cli::DogRenderArgs dog_render;
+  trajlib::cli::AddDogRenderOptions(render_cmd, &dog_render)
+      ->excludes(render_name)
+      ->excludes(render_maze)
+      ->excludes(render_trace)
+      ->excludes(render_start);
   trajlib::cli::TerrainGenerateArgs terrain_args;
   auto* terrain_cmd = trajlib::cli::AddTerrainCommand(app, &terrain_args);
   CLI11_PARSE(app, argc, argv);
   // Local commands: no server, no DDS.
   if (*terrain_cmd) return trajlib::cli::RunTerrainCommand(terrain_args, as_json);
+  if (*render_cmd && !dog_render.terrain_file.empty()) {
+    return trajlib::cli::RunDogRenderCommand(dog_render, out, as_json);
+  }
+  if (*render_cmd && name.empty()) {
+    return Fail(Status::InvalidArgument(
+        "render: give a maze library NAME, or --terrain-file FILE for a dog picture"));
+  }
 
   if (!config.empty()) {
     const Status st = trajlib::dds::UseConfigFile(config);

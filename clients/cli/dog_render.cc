@@ -1,0 +1,643 @@
+// Pictures of LittleDog terrains, step libraries and runs with Cairo (see dog_render.h).
+#include "clients/cli/dog_render.h"
+
+#include <cairo.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <memory>
+#include <vector>
+
+#include "clients/cli/picture.h"
+#include "drivers/dog/model.h"
+
+namespace trajlib::cli {
+namespace {
+
+// Layout, in pixels.
+constexpr double kMapLeft = 52;       // room for the y tick labels
+constexpr double kMapTop = 40;        // below the title line
+constexpr double kMargin = 16;        // right and bottom
+constexpr double kBarGap = 18;        // map to colour bar
+constexpr double kBarWidth = 14;      // colour bar
+constexpr double kBarLabels = 64;     // "-12.5 mm" to the right of the bar
+constexpr double kMinBarHeight = 80;  // the colour bar of a narrow terrain is taller than it
+constexpr double kTickRow = 26;       // x tick labels below the map
+constexpr double kLegendRow = 22;
+constexpr double kMinWidth = 440;
+constexpr double kMaxPixels = 16000;  // a generous bound well inside Cairo's 32767
+constexpr double kTitleFont = 14, kSmallFont = 11;
+
+struct Rgb {
+  double r, g, b;
+};
+
+// Red FL, green FR, yellow HL, blue HR: saturated, so that they stand out on the muted ramp.
+constexpr std::array<Rgb, dog::kNumLegs> kLegColours = {
+    {{0.90, 0.08, 0.08}, {0.00, 0.70, 0.12}, {1.00, 0.84, 0.00}, {0.08, 0.30, 0.98}}};
+constexpr Rgb kGoalColour = {0.05, 0.55, 0.20};
+constexpr Rgb kPlannedColour = {0.80, 0.00, 0.80};
+
+void SetColour(cairo_t* cr, const Rgb& c, double alpha = 1) {
+  cairo_set_source_rgba(cr, c.r, c.g, c.b, alpha);
+}
+
+// The height ramp, low to high: light grey ground, tan, brown. Muted and without red, green,
+// yellow or blue hues, so the leg colours read on it; hill shading darkens it further.
+Rgb Ramp(double t) {
+  static constexpr Rgb kStops[] = {
+      {0.93, 0.93, 0.90}, {0.82, 0.76, 0.62}, {0.64, 0.50, 0.35}, {0.42, 0.29, 0.19}};
+  const double s = std::clamp(t, 0.0, 1.0) * 3;
+  const int i = std::min(2, static_cast<int>(s));
+  const double f = s - i;
+  const Rgb& a = kStops[i];
+  const Rgb& b = kStops[i + 1];
+  return {a.r + f * (b.r - a.r), a.g + f * (b.g - a.g), a.b + f * (b.b - a.b)};
+}
+
+uint32_t Byte(double v) {
+  return static_cast<uint32_t>(std::lround(std::clamp(v, 0.0, 1.0) * 255));
+}
+
+// World (m) to picture (px): the map's top-left corner is (x_min, y_max).
+struct Frame {
+  double x_min = 0, y_max = 0, ppm = 0;
+  double width = 0, height = 0;  // of the map, px
+  Eigen::Vector2d Px(double x, double y) const {
+    return {kMapLeft + (x - x_min) * ppm, kMapTop + (y_max - y) * ppm};
+  }
+};
+
+Frame MakeFrame(const dog::Heightmap& t, const DogPictureOptions& o) {
+  Frame f;
+  f.x_min = t.x0() - t.resolution() / 2;
+  f.y_max = t.y_max() + t.resolution() / 2;
+  f.ppm = o.pixels_per_metre;
+  f.width = t.nx() * t.resolution() * o.pixels_per_metre;
+  f.height = t.ny() * t.resolution() * o.pixels_per_metre;
+  return f;
+}
+
+using Surface = std::unique_ptr<cairo_surface_t, decltype(&cairo_surface_destroy)>;
+
+// One pixel per node, row 0 the largest y: the ramp colour of the node's height, times a
+// Lambert shade of its normal lit from the upper left (azimuth 135° from +x, 45° up) and
+// scaled so that level ground keeps its ramp colour.
+Surface ShadedRelief(const dog::Heightmap& t) {
+  Surface img(cairo_image_surface_create(CAIRO_FORMAT_RGB24, t.nx(), t.ny()),
+              &cairo_surface_destroy);
+  if (cairo_surface_status(img.get()) != CAIRO_STATUS_SUCCESS) return img;
+  cairo_surface_flush(img.get());
+  unsigned char* data = cairo_image_surface_get_data(img.get());
+  const int stride = cairo_image_surface_get_stride(img.get());
+  const double lo = t.MinHeight(), range = t.MaxHeight() - lo;
+  const Eigen::Vector3d light = Eigen::Vector3d(-1, 1, std::sqrt(2.0)).normalized();
+  for (int iy = 0; iy < t.ny(); ++iy) {
+    auto* row = reinterpret_cast<uint32_t*>(data + static_cast<size_t>(t.ny() - 1 - iy) * stride);
+    for (int ix = 0; ix < t.nx(); ++ix) {
+      const Eigen::Vector2d p = t.NodePosition(ix, iy);
+      const Rgb c = Ramp(range > 1e-9 ? (t.at(ix, iy) - lo) / range : 0.0);
+      const double lambert = std::max(0.0, t.Normal(p.x(), p.y()).dot(light));
+      const double shade = 0.35 + 0.65 * lambert / light.z();
+      row[ix] = Byte(c.r * shade) << 16 | Byte(c.g * shade) << 8 | Byte(c.b * shade);
+    }
+  }
+  cairo_surface_mark_dirty(img.get());
+  return img;
+}
+
+// ---- Marks, in pixels; the legend draws them with the same functions. ----
+
+// A foot cross on `c`: "+" or, `turned`, "×"; each arm `half` px from the centre, in the
+// leg's colour over a dark outline so that it reads on light and dark ground alike.
+void Cross(cairo_t* cr, const Eigen::Vector2d& c, double half, bool turned, const Rgb& colour) {
+  const double a = turned ? half * M_SQRT1_2 : half;
+  auto path = [&] {
+    if (turned) {
+      cairo_move_to(cr, c.x() - a, c.y() - a);
+      cairo_line_to(cr, c.x() + a, c.y() + a);
+      cairo_move_to(cr, c.x() - a, c.y() + a);
+      cairo_line_to(cr, c.x() + a, c.y() - a);
+    } else {
+      cairo_move_to(cr, c.x() - a, c.y());
+      cairo_line_to(cr, c.x() + a, c.y());
+      cairo_move_to(cr, c.x(), c.y() - a);
+      cairo_line_to(cr, c.x(), c.y() + a);
+    }
+  };
+  cairo_set_line_cap(cr, CAIRO_LINE_CAP_ROUND);
+  cairo_set_source_rgba(cr, 0.08, 0.08, 0.08, 0.85);
+  cairo_set_line_width(cr, 4.2);
+  path();
+  cairo_stroke(cr);
+  SetColour(cr, colour);
+  cairo_set_line_width(cr, 2.2);
+  path();
+  cairo_stroke(cr);
+}
+
+void SlowedRing(cairo_t* cr, const Eigen::Vector2d& c, double half) {
+  cairo_set_source_rgb(cr, 0, 0, 0);
+  cairo_set_line_width(cr, 1.4);
+  cairo_new_sub_path(cr);
+  cairo_arc(cr, c.x(), c.y(), half + 3.5, 0, 2 * M_PI);
+  cairo_stroke(cr);
+}
+
+void PlannedBox(cairo_t* cr, const Eigen::Vector2d& c, double half) {
+  const double s = half + 6;
+  SetColour(cr, kPlannedColour);
+  cairo_set_line_width(cr, 1.6);
+  cairo_rectangle(cr, c.x() - s, c.y() - s, 2 * s, 2 * s);
+  cairo_stroke(cr);
+}
+
+// The start: a white disc with a black rim and a line along the heading (yaw from +x).
+void StartMark(cairo_t* cr, const Eigen::Vector2d& c, double yaw) {
+  cairo_set_line_cap(cr, CAIRO_LINE_CAP_ROUND);
+  cairo_set_source_rgb(cr, 0, 0, 0);
+  cairo_set_line_width(cr, 2);
+  cairo_move_to(cr, c.x(), c.y());
+  cairo_line_to(cr, c.x() + 14 * std::cos(yaw), c.y() - 14 * std::sin(yaw));
+  cairo_stroke(cr);
+  cairo_new_sub_path(cr);
+  cairo_arc(cr, c.x(), c.y(), 5, 0, 2 * M_PI);
+  cairo_set_source_rgb(cr, 1, 1, 1);
+  cairo_fill_preserve(cr);
+  cairo_set_source_rgb(cr, 0, 0, 0);
+  cairo_set_line_width(cr, 1.5);
+  cairo_stroke(cr);
+}
+
+void GoalMark(cairo_t* cr, const Eigen::Vector2d& c, double radius_px) {
+  cairo_new_sub_path(cr);
+  cairo_arc(cr, c.x(), c.y(), std::max(3.0, radius_px), 0, 2 * M_PI);
+  SetColour(cr, kGoalColour, 0.18);
+  cairo_fill_preserve(cr);
+  SetColour(cr, kGoalColour);
+  cairo_set_line_width(cr, 2);
+  cairo_stroke(cr);
+}
+
+void CentroidStyle(cairo_t* cr) {
+  cairo_set_source_rgba(cr, 0.10, 0.10, 0.10, 0.45);
+  cairo_set_line_width(cr, 1.3);
+}
+
+void BodyPathStyle(cairo_t* cr) {
+  cairo_set_source_rgb(cr, 0, 0, 0);
+  cairo_set_line_width(cr, 1.8);
+  cairo_set_line_join(cr, CAIRO_LINE_JOIN_ROUND);
+}
+
+// ---- Validation. ----
+
+Status ValidateLibrary(const records::LibraryFile& lib) {
+  const records::Library& l = lib.library();
+  if (l.robot() != records::ROBOT_DOG || l.state_dim() != 12 || l.action_dim() != 4) {
+    std::string m("library '");
+    m.append(l.name()).append(
+        "' is not a dog step library (robot dog, state_dim 12, action_dim 4;");
+    m.append(" it has state_dim ").append(std::to_string(l.state_dim()));
+    m.append(", action_dim ").append(std::to_string(l.action_dim())).append(")");
+    return Status::InvalidArgument(std::move(m));
+  }
+  for (int k = 0; k < lib.trajectories_size(); ++k) {
+    const records::Trajectory& t = lib.trajectories(k);
+    std::string at("library '");
+    at.append(l.name()).append("' trajectory ").append(std::to_string(k));
+    at.append(" (id ").append(std::to_string(t.id())).append(")");
+    const int n = t.states_size() / 12;
+    if (t.state_dim() != 12 || t.action_dim() != 4 || t.states_size() != 12 * n ||
+        t.actions_size() != 4 * n) {
+      return Status::InvalidArgument(at + ": not 12 state and 4 action numbers per step");
+    }
+    for (double v : t.states()) {
+      if (!std::isfinite(v)) return Status::InvalidArgument(at + ": a state is not finite");
+    }
+    for (int i = 0; i < n; ++i) {
+      const double leg = t.actions(4 * i);
+      if (!(leg >= 0 && leg <= 3 && leg == std::floor(leg))) {
+        return Status::InvalidArgument(at + " step " + std::to_string(i) +
+                                       ": the leg index is not 0..3 (FL FR HL HR)");
+      }
+      for (int j = 1; j < 4; ++j) {
+        if (!std::isfinite(t.actions(4 * i + j))) {
+          return Status::InvalidArgument(at + " step " + std::to_string(i) +
+                                         ": the target is not finite");
+        }
+      }
+    }
+  }
+  return Status::Ok();
+}
+
+Status ValidateRun(const dog::DogRunTrace& run) {
+  if (!run.start.allFinite()) return Status::InvalidArgument("run: the start is not finite");
+  for (size_t i = 0; i < run.body.size(); ++i) {
+    if (!run.body[i].position.allFinite()) {
+      return Status::InvalidArgument("run: body[" + std::to_string(i) + "] is not finite");
+    }
+  }
+  for (size_t i = 0; i < run.steps.size(); ++i) {
+    const dog::DogRunTrace::TakenStep& s = run.steps[i];
+    if (static_cast<int>(s.leg) < 0 || static_cast<int>(s.leg) >= dog::kNumLegs) {
+      return Status::InvalidArgument("run: steps[" + std::to_string(i) +
+                                     "].leg is not 0..3 (FL FR HL HR)");
+    }
+    if (!s.landed.allFinite()) {
+      return Status::InvalidArgument("run: steps[" + std::to_string(i) + "].landed is not finite");
+    }
+  }
+  return Status::Ok();
+}
+
+// ---- Text. ----
+
+void Font(cairo_t* cr, double size) {
+  cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
+  cairo_set_font_size(cr, size);
+}
+
+double TextWidth(cairo_t* cr, const std::string& s) {
+  cairo_text_extents_t e;
+  cairo_text_extents(cr, s.c_str(), &e);
+  return e.x_advance;
+}
+
+void Text(cairo_t* cr, double x, double y, const std::string& s) {
+  cairo_move_to(cr, x, y);
+  cairo_show_text(cr, s.c_str());
+}
+
+std::string Format(const char* format, double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, format, v + 0.0);  // + 0.0: no "-0"
+  return buf;
+}
+
+// The title line: `title`, then what the library holds, then how the run went.
+std::string TitleLine(const std::string& title, const records::LibraryFile* library,
+                      const dog::DogRunTrace* run) {
+  std::vector<std::string> parts;
+  if (!title.empty()) parts.push_back(title);
+  if (library != nullptr) {
+    size_t steps = 0;
+    for (const records::Trajectory& t : library->trajectories()) steps += t.states_size() / 12;
+    std::string p("library ");
+    p.append(library->library().name().empty() ? "(unnamed)" : library->library().name());
+    p.append(": ").append(std::to_string(library->trajectories_size())).append(" plans, ");
+    p.append(std::to_string(steps)).append(" steps");
+    parts.push_back(std::move(p));
+  }
+  if (run != nullptr) {
+    std::string p("run (");
+    p.append(run->mode.empty() ? "?" : run->mode).append(", seed ");
+    p.append(std::to_string(run->seed)).append("): ");
+    p.append(run->reached ? "reached the goal" : run->fell ? "fell" : "did not reach the goal");
+    p.append(" after ").append(Format("%.1f", run->execution_time_s)).append(" s, ");
+    p.append(std::to_string(run->steps.size())).append(" steps, ");
+    p.append(std::to_string(run->plan_seconds.size())).append(" plans");
+    parts.push_back(std::move(p));
+  }
+  std::string line;
+  for (size_t i = 0; i < parts.size(); ++i) {
+    if (i > 0) line.append(" | ");
+    line.append(parts[i]);
+  }
+  return line;
+}
+
+// ---- Legend. ----
+
+enum class Mark {
+  kLegSwatch,
+  kPlus,
+  kTimes,
+  kCentroids,
+  kBodyPath,
+  kSlowed,
+  kPlanned,
+  kStart,
+  kGoal,
+  kNone
+};
+
+struct LegendItem {
+  Mark mark;
+  std::string label;
+  Rgb colour{0.45, 0.45, 0.45};
+};
+
+constexpr double kSymbolWidth = 24, kItemGap = 16;
+
+std::vector<LegendItem> LegendItems(bool library, bool run, bool goal) {
+  std::vector<LegendItem> items;
+  if (library || run) {
+    for (dog::Leg leg : dog::kAllLegs) {
+      items.push_back({Mark::kLegSwatch, std::string(dog::LegName(leg)), kLegColours[leg]});
+    }
+  }
+  if (library) {
+    items.push_back({Mark::kPlus, std::string("step target (library)")});
+    items.push_back({Mark::kCentroids, std::string("plan body centroids")});
+  }
+  if (run) {
+    items.push_back({Mark::kTimes, std::string("landed foot (run)")});
+    items.push_back({Mark::kBodyPath, std::string("body path")});
+    items.push_back({Mark::kSlowed, std::string("slowed")});
+    items.push_back({Mark::kPlanned, std::string("planned from")});
+    items.push_back({Mark::kStart, std::string("start")});
+  }
+  if (goal) items.push_back({Mark::kGoal, std::string("goal")});
+  items.push_back({Mark::kNone, std::string("axes: x right, y up (m)")});
+  return items;
+}
+
+void LegendMark(cairo_t* cr, const LegendItem& item, const Eigen::Vector2d& c, double half) {
+  switch (item.mark) {
+    case Mark::kLegSwatch:
+      cairo_rectangle(cr, c.x() - 6, c.y() - 6, 12, 12);
+      SetColour(cr, item.colour);
+      cairo_fill_preserve(cr);
+      cairo_set_source_rgb(cr, 0.1, 0.1, 0.1);
+      cairo_set_line_width(cr, 1);
+      cairo_stroke(cr);
+      break;
+    case Mark::kPlus:
+    case Mark::kTimes:
+      Cross(cr, c, half, item.mark == Mark::kTimes, item.colour);
+      break;
+    case Mark::kCentroids:
+    case Mark::kBodyPath:
+      if (item.mark == Mark::kCentroids) {
+        CentroidStyle(cr);
+      } else {
+        BodyPathStyle(cr);
+      }
+      cairo_move_to(cr, c.x() - 10, c.y() + 3);
+      cairo_line_to(cr, c.x(), c.y() - 3);
+      cairo_line_to(cr, c.x() + 10, c.y() + 1);
+      cairo_stroke(cr);
+      break;
+    case Mark::kSlowed:
+      Cross(cr, c, half, true, item.colour);
+      SlowedRing(cr, c, half);
+      break;
+    case Mark::kPlanned:
+      Cross(cr, c, half, true, item.colour);
+      PlannedBox(cr, c, half);
+      break;
+    case Mark::kStart:
+      StartMark(cr, {c.x() - 4, c.y()}, 0);
+      break;
+    case Mark::kGoal:
+      GoalMark(cr, c, 7);
+      break;
+    case Mark::kNone:
+      break;
+  }
+}
+
+// The legend's items laid out in rows from `left`, wrapping before `right`: the position of
+// each item's mark centre, relative to the first row's centre line.
+std::vector<Eigen::Vector2d> LayOutLegend(cairo_t* cr, const std::vector<LegendItem>& items,
+                                          double left, double right, int* rows) {
+  std::vector<Eigen::Vector2d> at;
+  double x = left;
+  int row = 0;
+  for (const LegendItem& item : items) {
+    const double symbol = item.mark == Mark::kNone ? 0 : kSymbolWidth;
+    const double w = symbol + TextWidth(cr, item.label) + kItemGap;
+    if (x > left && x + w - kItemGap > right) {
+      x = left;
+      ++row;
+    }
+    at.push_back({x + symbol / 2, row * kLegendRow});
+    x += w;
+  }
+  *rows = items.empty() ? 0 : row + 1;
+  return at;
+}
+
+// ---- The map. ----
+
+void DrawTerrain(cairo_t* cr, const dog::Heightmap& t, const Frame& f, cairo_surface_t* relief) {
+  cairo_save(cr);
+  cairo_rectangle(cr, kMapLeft, kMapTop, f.width, f.height);
+  cairo_clip(cr);
+  cairo_translate(cr, kMapLeft, kMapTop);
+  cairo_scale(cr, f.width / t.nx(), f.height / t.ny());
+  cairo_set_source_surface(cr, relief, 0, 0);
+  cairo_pattern_set_extend(cairo_get_source(cr), CAIRO_EXTEND_PAD);
+  cairo_pattern_set_filter(cairo_get_source(cr), CAIRO_FILTER_BILINEAR);
+  cairo_paint(cr);
+  cairo_restore(cr);
+  cairo_set_source_rgb(cr, 0.3, 0.3, 0.3);
+  cairo_set_line_width(cr, 1);
+  cairo_rectangle(cr, kMapLeft - 0.5, kMapTop - 0.5, f.width + 1, f.height + 1);
+  cairo_stroke(cr);
+}
+
+// Ticks every 0.05, 0.1, 0.2, 0.5, 1, 2 or 5 m: the finest at least 60 px apart.
+void DrawAxes(cairo_t* cr, const dog::Heightmap& t, const Frame& f) {
+  double step = 5;
+  for (double s : {0.05, 0.1, 0.2, 0.5, 1.0, 2.0, 5.0}) {
+    if (s * f.ppm >= 60) {
+      step = s;
+      break;
+    }
+  }
+  const char* format = step >= 1 ? "%.0f" : step >= 0.1 ? "%.1f" : "%.2f";
+  const double x_max = f.x_min + t.nx() * t.resolution();
+  const double y_min = f.y_max - t.ny() * t.resolution();
+  Font(cr, kSmallFont);
+  cairo_set_source_rgb(cr, 0.2, 0.2, 0.2);
+  cairo_set_line_width(cr, 1);
+  for (double k = std::ceil(f.x_min / step - 1e-9); k * step <= x_max + 1e-9; ++k) {
+    const Eigen::Vector2d p = f.Px(k * step, f.y_max);
+    cairo_move_to(cr, std::round(p.x()) + 0.5, kMapTop + f.height);
+    cairo_line_to(cr, std::round(p.x()) + 0.5, kMapTop + f.height + 4);
+    cairo_stroke(cr);
+    const std::string label = Format(format, k * step);
+    Text(cr, p.x() - TextWidth(cr, label) / 2, kMapTop + f.height + 16, label);
+  }
+  for (double k = std::ceil(y_min / step - 1e-9); k * step <= f.y_max + 1e-9; ++k) {
+    const Eigen::Vector2d p = f.Px(f.x_min, k * step);
+    cairo_move_to(cr, kMapLeft - 4, std::round(p.y()) + 0.5);
+    cairo_line_to(cr, kMapLeft, std::round(p.y()) + 0.5);
+    cairo_stroke(cr);
+    const std::string label = Format(format, k * step);
+    Text(cr, kMapLeft - 7 - TextWidth(cr, label), p.y() + 4, label);
+  }
+}
+
+// The ramp from the lowest (bottom) to the highest node (top), labelled in mm; level terrain
+// gets one swatch and one label.
+void DrawColourBar(cairo_t* cr, const dog::Heightmap& t, const Frame& f, double bar_height) {
+  const double x = kMapLeft + f.width + kBarGap, top = kMapTop, bottom = kMapTop + bar_height;
+  const double lo = t.MinHeight() * 1000, hi = t.MaxHeight() * 1000;
+  const bool level = hi - lo <= 1e-6;
+  cairo_pattern_t* ramp = cairo_pattern_create_linear(0, bottom, 0, top);
+  for (int i = 0; i <= 10; ++i) {
+    const Rgb c = Ramp(level ? 0.0 : i / 10.0);
+    cairo_pattern_add_color_stop_rgb(ramp, i / 10.0, c.r, c.g, c.b);
+  }
+  cairo_rectangle(cr, x, top, kBarWidth, bar_height);
+  cairo_set_source(cr, ramp);
+  cairo_fill_preserve(cr);
+  cairo_pattern_destroy(ramp);
+  cairo_set_source_rgb(cr, 0.3, 0.3, 0.3);
+  cairo_set_line_width(cr, 1);
+  cairo_stroke(cr);
+  const char* format = hi - lo >= 10 ? "%.0f mm" : "%.1f mm";
+  Font(cr, kSmallFont);
+  for (int i = level ? 1 : 0; i <= (level ? 1 : 2); ++i) {
+    const double y = bottom - i * bar_height / 2;
+    cairo_move_to(cr, x + kBarWidth, std::round(y) + 0.5);
+    cairo_line_to(cr, x + kBarWidth + 4, std::round(y) + 0.5);
+    cairo_stroke(cr);
+    Text(cr, x + kBarWidth + 7, y + 4, Format(format, lo + i * (hi - lo) / 2));
+  }
+  Text(cr, x - 2, bottom + 16, "height");
+}
+
+void DrawLibrary(cairo_t* cr, const records::LibraryFile& library, const Frame& f, double half) {
+  // The plans' body centroids first, under the crosses.
+  for (const records::Trajectory& t : library.trajectories()) {
+    const int n = t.states_size() / 12;
+    CentroidStyle(cr);
+    for (int i = 0; i < n; ++i) {
+      double cx = 0, cy = 0;
+      for (int leg = 0; leg < dog::kNumLegs; ++leg) {
+        cx += t.states(12 * i + 3 * leg) / dog::kNumLegs;
+        cy += t.states(12 * i + 3 * leg + 1) / dog::kNumLegs;
+      }
+      const Eigen::Vector2d p = f.Px(cx, cy);
+      if (i == 0) {
+        cairo_move_to(cr, p.x(), p.y());
+      } else {
+        cairo_line_to(cr, p.x(), p.y());
+      }
+    }
+    cairo_stroke(cr);
+  }
+  for (const records::Trajectory& t : library.trajectories()) {
+    for (int i = 0; i < t.actions_size() / 4; ++i) {
+      const int leg = static_cast<int>(t.actions(4 * i));
+      Cross(cr, f.Px(t.actions(4 * i + 1), t.actions(4 * i + 2)), half, false, kLegColours[leg]);
+    }
+  }
+}
+
+void DrawRun(cairo_t* cr, const dog::DogRunTrace& run, const Frame& f, double half) {
+  BodyPathStyle(cr);
+  for (size_t i = 0; i < run.body.size(); ++i) {
+    const Eigen::Vector2d p = f.Px(run.body[i].position.x(), run.body[i].position.y());
+    if (i == 0) {
+      cairo_move_to(cr, p.x(), p.y());
+    } else {
+      cairo_line_to(cr, p.x(), p.y());
+    }
+  }
+  cairo_stroke(cr);
+  for (const dog::DogRunTrace::TakenStep& s : run.steps) {
+    const Eigen::Vector2d p = f.Px(s.landed.x(), s.landed.y());
+    Cross(cr, p, half, true, kLegColours[s.leg]);
+    if (s.slowed) SlowedRing(cr, p, half);
+    if (s.planned) PlannedBox(cr, p, half);
+  }
+  StartMark(cr, f.Px(run.start.x(), run.start.y()), run.start.z());
+}
+
+}  // namespace
+
+Eigen::Vector2d DogPicturePixel(const dog::Heightmap& terrain, const Eigen::Vector2d& xy,
+                                const DogPictureOptions& options) {
+  return MakeFrame(terrain, options).Px(xy.x(), xy.y());
+}
+
+Status RenderDogPicture(const dog::Heightmap& terrain, const records::LibraryFile* library,
+                        const dog::DogRunTrace* run, const std::optional<Eigen::Vector2d>& goal,
+                        double goal_radius, const std::string& title, const std::string& path,
+                        const DogPictureOptions& o) {
+  TRAJLIB_RETURN_IF_ERROR(CheckPictureExtension(path));
+  if (terrain.empty()) return Status::InvalidArgument("the terrain is empty");
+  TRAJLIB_RETURN_IF_ERROR(terrain.Validate("terrain"));
+  if (!(o.pixels_per_metre > 0) || !std::isfinite(o.pixels_per_metre) || !(o.cross_size_m > 0) ||
+      !std::isfinite(o.cross_size_m)) {
+    return Status::InvalidArgument("pixels_per_metre and cross_size_m must be positive");
+  }
+  if (library != nullptr) TRAJLIB_RETURN_IF_ERROR(ValidateLibrary(*library));
+  if (run != nullptr) TRAJLIB_RETURN_IF_ERROR(ValidateRun(*run));
+  if (goal.has_value() && !goal->allFinite()) {
+    return Status::InvalidArgument("the goal is not finite");
+  }
+  if (!(goal_radius >= 0) || !std::isfinite(goal_radius)) {
+    return Status::InvalidArgument("the goal radius must be finite and >= 0");
+  }
+  const Frame f = MakeFrame(terrain, o);
+  const double bar_height = std::max(f.height, kMinBarHeight);
+  const double width = std::max(kMinWidth, kMapLeft + f.width + kBarGap + kBarWidth + kBarLabels);
+  if (f.width > kMaxPixels || f.height > kMaxPixels) {
+    return Status::InvalidArgument("the picture would be " + std::to_string(std::lround(f.width)) +
+                                   " x " + std::to_string(std::lround(f.height)) +
+                                   " px; lower pixels_per_metre");
+  }
+
+  // Lay the legend out on a scratch surface first: its rows decide the picture's height.
+  const std::vector<LegendItem> items =
+      LegendItems(library != nullptr, run != nullptr, goal.has_value());
+  Surface scratch(cairo_image_surface_create(CAIRO_FORMAT_ARGB32, 1, 1), &cairo_surface_destroy);
+  cairo_t* measure = cairo_create(scratch.get());
+  Font(measure, kSmallFont + 1);
+  int rows = 0;
+  const std::vector<Eigen::Vector2d> at =
+      LayOutLegend(measure, items, kMapLeft, width - kMargin, &rows);
+  const std::string line = TitleLine(title, library, run);
+  Font(measure, kTitleFont);
+  const double title_width = TextWidth(measure, line);
+  cairo_destroy(measure);
+  const double legend_top = kMapTop + std::max(f.height + kTickRow, bar_height + 22) + 12;
+  const double height = legend_top + rows * kLegendRow + kMargin;
+
+  Surface relief = ShadedRelief(terrain);
+  if (cairo_surface_status(relief.get()) != CAIRO_STATUS_SUCCESS) {
+    return Status::InvalidArgument("the terrain is too large to draw (" +
+                                   std::to_string(terrain.nx()) + " x " +
+                                   std::to_string(terrain.ny()) + " nodes)");
+  }
+  const double half = std::max(3.0, o.cross_size_m * o.pixels_per_metre / 2);
+  return WritePicture(path, width, height, [&](cairo_t* cr) {
+    // The title, shrunk to fit the width.
+    const double room = width - 2 * kMargin;
+    Font(cr, std::max(8.0, std::min(kTitleFont, kTitleFont * room / std::max(1.0, title_width))));
+    cairo_set_source_rgb(cr, 0, 0, 0);
+    Text(cr, kMargin, 24, line);
+
+    DrawTerrain(cr, terrain, f, relief.get());
+    DrawAxes(cr, terrain, f);
+    DrawColourBar(cr, terrain, f, bar_height);
+    cairo_save(cr);
+    cairo_rectangle(cr, kMapLeft, kMapTop, f.width, f.height);
+    cairo_clip(cr);
+    if (library != nullptr) DrawLibrary(cr, *library, f, half);
+    if (goal.has_value()) GoalMark(cr, f.Px(goal->x(), goal->y()), goal_radius * f.ppm);
+    if (run != nullptr) DrawRun(cr, *run, f, half);
+    cairo_restore(cr);
+
+    Font(cr, kSmallFont + 1);
+    for (size_t i = 0; i < items.size(); ++i) {
+      const Eigen::Vector2d c(at[i].x(), legend_top + kLegendRow / 2 + at[i].y());
+      LegendMark(cr, items[i], c, half);
+      const double text_x = items[i].mark == Mark::kNone ? c.x() : c.x() + kSymbolWidth / 2;
+      cairo_set_source_rgb(cr, 0, 0, 0);
+      Text(cr, text_x, c.y() + 4, items[i].label);
+    }
+  });
+}
+
+}  // namespace trajlib::cli

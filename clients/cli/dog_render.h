@@ -1,0 +1,56 @@
+// Pictures of LittleDog terrains with a step library and a run over them (thesis fig 1.6, 3.9).
+#pragma once
+
+#include <Eigen/Core>
+#include <optional>
+#include <string>
+
+#include "drivers/dog/heightmap.h"
+#include "drivers/dog/run_trace.h"
+#include "idl/status.h"
+#include "records.pb.h"
+
+namespace trajlib::cli {
+
+struct DogPictureOptions {
+  double pixels_per_metre = 800;  ///< a 0.6 m board -> 480 px; > 0
+  double cross_size_m = 0.012;    ///< span of a foot cross, end to end (m); > 0
+};
+
+/// Thesis fig 1.6 / 3.9, written to `path`: PNG when it ends in ".png", SVG when it ends in
+/// ".svg". Seen from above, world frame, x to the right and y up:
+///  - `terrain` as a shaded heightmap (a height colour ramp with hill shading from the
+///    normals, light from the upper left) with a colour bar giving the height range in mm and
+///    axis ticks in m;
+///  - with `library` (a step library: robot dog, state_dim 12 = the four foot centres FL FR HL
+///    HR at the start of the step, action_dim 4 = leg index 0..3 and the target x, y, z of the
+///    moving foot centre; each trajectory one footstep plan): every step's target as a "+"
+///    cross coloured by its leg (red FL, green FR, yellow HL, blue HR), and faint lines joining
+///    each plan's consecutive body centroids (the mean of the 4 feet of each step's state);
+///  - with `run`: the trunk's path as a black line, each executed step's landed foot centre as
+///    a "×" cross in its leg's colour, slowed steps circled in black, steps the planner was
+///    invoked from boxed in magenta, and the start (a white disc with its heading);
+///  - with `goal`: a green circle of `goal_radius` (m) around it (the run's goal is not drawn
+///    unless passed here);
+///  - a legend of what is drawn, and a title line: `title` (e.g. the terrain's name) followed
+///    by the library's name and its numbers of plans and steps, and the run's outcome (reached
+///    or fell, time, steps, planner invocations).
+/// `library` and `run` may be null. kInvalidArgument for an empty or invalid terrain
+/// (Heightmap::Validate), a library that is not robot dog with state_dim 12 and action_dim 4,
+/// a trajectory in it of other dimensions or sizes, a leg index that is not an integer in
+/// 0..3 or a non-finite number in it; a run with a leg outside 0..3 or a non-finite position;
+/// a non-finite goal, a negative or non-finite goal_radius, bad options, a terrain that would
+/// be drawn wider or taller than 16000 px, or an extension other than .png / .svg. kIo when the
+/// file cannot be written; nothing is written on any error but kIo.
+Status RenderDogPicture(const dog::Heightmap& terrain, const records::LibraryFile* library,
+                        const dog::DogRunTrace* run, const std::optional<Eigen::Vector2d>& goal,
+                        double goal_radius, const std::string& title, const std::string& path,
+                        const DogPictureOptions& options = {});
+
+/// Where the world point `xy` (m) of `terrain` lands in RenderDogPicture's picture, in pixels
+/// from its top-left corner (x right, y down). The terrain covers its cells: from half a cell
+/// before node (0, 0) to half a cell beyond the last node, in x and y.
+Eigen::Vector2d DogPicturePixel(const dog::Heightmap& terrain, const Eigen::Vector2d& xy,
+                                const DogPictureOptions& options = {});
+
+}  // namespace trajlib::cli

@@ -1,0 +1,129 @@
+// `trajlib render --terrain-file` (see dog_render_command.h).
+#include "clients/cli/dog_render_command.h"
+
+#include <CLI/CLI.hpp>
+#include <Eigen/Core>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "clients/cli/dog_render.h"
+#include "clients/cli/library_file.h"
+#include "clients/cli/picture.h"
+#include "drivers/dog/point_cloud_io.h"
+#include "drivers/dog/run_trace.h"
+
+namespace trajlib::cli {
+namespace {
+
+constexpr double kDefaultGoalRadius = 0.05;  // server/dog/rocks_crossing.h's
+
+StatusOr<Eigen::Vector2d> ParseGoal(const std::string& text) {
+  Eigen::Vector2d goal;
+  const char* p = text.c_str();
+  for (int i = 0; i < 2; ++i) {
+    char* end = nullptr;
+    goal[i] = std::strtod(p, &end);
+    const char expected = i == 0 ? ',' : '\0';
+    if (end == p || *end != expected || !std::isfinite(goal[i])) {
+      return Status::InvalidArgument("--goal: '" + text + "' is not x,y (two numbers, m)");
+    }
+    p = end + 1;
+  }
+  return goal;
+}
+
+}  // namespace
+
+CLI::Option* AddDogRenderOptions(CLI::App* render, DogRenderArgs* args) {
+  CLI::Option* terrain = render->add_option(
+      "--terrain-file", args->terrain_file,
+      "dog picture (fig 1.6 / 3.9) of this terrain (.pcd or .ply), no server needed");
+  render
+      ->add_option("--library-file", args->library_file,
+                   "with --terrain-file: a step library file (as `trajlib export` writes it)")
+      ->needs(terrain);
+  render->add_option("--run", args->run_file, "with --terrain-file: a `trajlib-dog run` trace")
+      ->needs(terrain);
+  render->add_option("--goal", args->goal, "with --terrain-file: goal x,y in m (default the run's)")
+      ->needs(terrain);
+  render
+      ->add_option("--goal-radius", args->goal_radius,
+                   "with --terrain-file: goal radius in m (default the run's, else 0.05)")
+      ->needs(terrain);
+  return terrain;
+}
+
+StatusOr<DogRenderResult> RunDogRender(const DogRenderArgs& args, const std::string& output) {
+  // Refuse a bad goal or picture name before the (slow) terrain import.
+  std::optional<Eigen::Vector2d> goal;
+  if (!args.goal.empty()) {
+    TRAJLIB_ASSIGN_OR_RETURN(goal, ParseGoal(args.goal));
+  }
+  TRAJLIB_RETURN_IF_ERROR(CheckPictureExtension(output));
+  TRAJLIB_ASSIGN_OR_RETURN(const dog::PointCloudImport terrain,
+                           dog::ImportPointCloud(args.terrain_file));
+  std::optional<records::LibraryFile> library;
+  if (!args.library_file.empty()) {
+    TRAJLIB_ASSIGN_OR_RETURN(library, ReadLibraryFile(args.library_file));
+  }
+  std::optional<dog::DogRunTrace> run;
+  if (!args.run_file.empty()) {
+    TRAJLIB_ASSIGN_OR_RETURN(run, dog::ReadDogRunTrace(args.run_file));
+  }
+  if (!goal.has_value() && run.has_value()) goal = run->goal;
+  const double radius = args.goal_radius.has_value() ? *args.goal_radius
+                        : run.has_value()            ? run->goal_radius
+                                                     : kDefaultGoalRadius;
+  const std::string title = std::filesystem::path(args.terrain_file).stem().string();
+  const Status drawn =
+      RenderDogPicture(terrain.map, library.has_value() ? &*library : nullptr,
+                       run.has_value() ? &*run : nullptr, goal, radius, title, output);
+  if (!drawn.ok()) {
+    // A library error is about the library file: say which.
+    return library.has_value() && drawn.message().rfind("library", 0) == 0
+               ? drawn.WithContext(args.library_file)
+               : drawn;
+  }
+  DogRenderResult r;
+  r.nx = terrain.map.nx();
+  r.ny = terrain.map.ny();
+  r.plans = library.has_value() ? library->trajectories_size() : 0;
+  r.run_steps = run.has_value() ? run->steps.size() : 0;
+  r.summary.append("drew ").append(args.terrain_file);
+  if (library.has_value()) {
+    r.summary.append(" with ").append(args.library_file);
+    r.summary.append(" (").append(std::to_string(r.plans)).append(" plans)");
+  }
+  if (run.has_value()) {
+    r.summary.append(library.has_value() ? " and " : " with ").append(args.run_file);
+    r.summary.append(" (").append(std::to_string(r.run_steps)).append(" steps)");
+  }
+  r.summary.append(" to ").append(output);
+  return r;
+}
+
+int RunDogRenderCommand(const DogRenderArgs& args, const std::string& output, bool as_json) {
+  auto r = RunDogRender(args, output);
+  if (!r.ok()) {
+    std::fprintf(stderr, "trajlib: %s\n", r.status().ToString().c_str());
+    return 1;
+  }
+  if (as_json) {
+    std::cout << nlohmann::json{{"file", output},
+                                {"terrain", args.terrain_file},
+                                {"nodes", {r->nx, r->ny}},
+                                {"plans", r->plans},
+                                {"run_steps", r->run_steps}}
+                     .dump()
+              << "\n";
+  } else {
+    std::cout << r->summary << "\n";
+  }
+  return 0;
+}
+
+}  // namespace trajlib::cli

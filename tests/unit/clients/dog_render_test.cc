@@ -1,0 +1,168 @@
+// Tests of LittleDog pictures: a generated terrain with a step library and a run, drawn and
+// read back; bad requests are refused.
+#include "clients/cli/dog_render.h"
+
+#include <cairo.h>
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <limits>
+#include <vector>
+
+#include "drivers/dog/model.h"
+#include "drivers/dog/terrain_generators.h"
+#include "tests/support/dog_steps.h"
+#include "tests/support/server_process.h"
+
+namespace trajlib::cli {
+namespace {
+
+using dog::Leg;
+using trajlib::testing::ShortRun;
+using trajlib::testing::TwoPlanLibrary;
+
+dog::Heightmap Rocks() {
+  dog::TerrainOptions o;
+  o.boards = 1;
+  auto map = dog::GenerateTerrain(dog::TerrainKind::kModularRocks, 11, o);
+  EXPECT_TRUE(map.ok()) << map.status().ToString();
+  return std::move(map).value();
+}
+
+// A PNG read back: ARGB pixels, row by row.
+struct Picture {
+  int width = 0, height = 0;
+  // The RGB colour (0..255) of the pixel holding picture point `px`; -1s outside the picture.
+  std::array<int, 3> At(const Eigen::Vector2d& px) const {
+    if (!(px.x() >= 0 && px.y() >= 0 && px.x() < width && px.y() < height)) return {-1, -1, -1};
+    const auto x = static_cast<size_t>(std::floor(px.x())),
+               y = static_cast<size_t>(std::floor(px.y()));
+    const uint32_t argb = pixels[y * static_cast<size_t>(width) + x];
+    return {static_cast<int>((argb >> 16) & 0xff), static_cast<int>((argb >> 8) & 0xff),
+            static_cast<int>(argb & 0xff)};
+  }
+  std::vector<uint32_t> pixels;
+};
+
+Picture ReadPng(const std::string& path) {
+  Picture p;
+  cairo_surface_t* s = cairo_image_surface_create_from_png(path.c_str());
+  EXPECT_EQ(cairo_surface_status(s), CAIRO_STATUS_SUCCESS) << path;
+  if (cairo_surface_status(s) == CAIRO_STATUS_SUCCESS) {
+    cairo_surface_flush(s);
+    p.width = cairo_image_surface_get_width(s);
+    p.height = cairo_image_surface_get_height(s);
+    const int stride = cairo_image_surface_get_stride(s);
+    const unsigned char* data = cairo_image_surface_get_data(s);
+    for (int y = 0; y < p.height; ++y) {
+      const auto* row = reinterpret_cast<const uint32_t*>(data + static_cast<size_t>(y) * stride);
+      p.pixels.insert(p.pixels.end(), row, row + p.width);
+    }
+  }
+  cairo_surface_destroy(s);
+  return p;
+}
+
+TEST(DogRenderTest, DrawsLegColouredTargetsOverTheTerrain) {
+  const dog::Heightmap map = Rocks();
+  const records::LibraryFile lib = TwoPlanLibrary(map);
+  const dog::DogRunTrace run = ShortRun();
+  trajlib::testing::TempDir dir;
+  const std::string png = dir.path() + "/dog.png";
+  const Status st =
+      RenderDogPicture(map, &lib, &run, run.goal, run.goal_radius, "modular-rocks 11", png);
+  ASSERT_TRUE(st.ok()) << st.ToString();
+  const Picture pic = ReadPng(png);
+  ASSERT_FALSE(pic.pixels.empty());
+  // The whole 0.605 m terrain at 800 px/m (484 px) fits, with its colour bar and legend, and
+  // not much more.
+  const Eigen::Vector2d corner = DogPicturePixel(map, {map.x_max(), map.y0()});
+  EXPECT_NEAR(DogPicturePixel(map, {map.x0(), map.y_max()}).x() + 480, corner.x(), 5);
+  EXPECT_GT(pic.width, corner.x() + 60);
+  EXPECT_LT(pic.width, corner.x() + 200);
+  EXPECT_GT(pic.height, corner.y() + 40);
+  EXPECT_LT(pic.height, corner.y() + 200);
+
+  const auto fl = pic.At(DogPicturePixel(map, {0.32, 0.075}));  // plan 1's first FL target
+  EXPECT_GT(fl[0], 170);
+  EXPECT_LT(fl[1], 90);
+  EXPECT_LT(fl[2], 90);
+  const auto hr = pic.At(DogPicturePixel(map, {0.19, 0.125}));  // plan 2's first HR target
+  EXPECT_GT(hr[2], 170);
+  EXPECT_LT(hr[0], 90);
+  const auto hl = pic.At(DogPicturePixel(map, {0.05, -0.125}));  // the run's HL step, yellow
+  EXPECT_GT(hl[0], 200);
+  EXPECT_GT(hl[1], 170);
+  EXPECT_LT(hl[2], 90);
+  // Between the plans, nothing is drawn on the terrain: its ramp colours are greys and browns,
+  // never a saturated red or blue.
+  const auto ground = pic.At(DogPicturePixel(map, {0.32, 0.035}));
+  EXPECT_LT(std::abs(ground[0] - ground[2]), 120);
+  EXPECT_FALSE(ground[0] > 170 && ground[1] < 90);
+
+  // SVG too, and a bare terrain.
+  const std::string svg = dir.path() + "/dog.svg";
+  ASSERT_TRUE(RenderDogPicture(map, nullptr, nullptr, std::nullopt, 0, "rocks", svg).ok());
+  std::ifstream in(svg);
+  const std::string text((std::istreambuf_iterator<char>(in)), {});
+  EXPECT_NE(text.find("<svg"), std::string::npos);
+}
+
+TEST(DogRenderTest, RefusesWhatItCannotDraw) {
+  const dog::Heightmap map = Rocks();
+  const records::LibraryFile good = TwoPlanLibrary(map);
+  trajlib::testing::TempDir dir;
+  const std::string png = dir.path() + "/dog.png";
+  auto code = [&](const dog::Heightmap& m, const records::LibraryFile* lib,
+                  const dog::DogRunTrace* run, const std::string& path, double radius = 0.05) {
+    return RenderDogPicture(m, lib, run, Eigen::Vector2d(0.5, 0), radius, "t", path).code();
+  };
+  EXPECT_EQ(code(dog::Heightmap(), nullptr, nullptr, png), StatusCode::kInvalidArgument);
+  EXPECT_EQ(code(map, &good, nullptr, dir.path() + "/dog.jpg"), StatusCode::kInvalidArgument);
+  EXPECT_EQ(code(map, &good, nullptr, dir.path() + "/no/such/dog.png"), StatusCode::kIo);
+  EXPECT_EQ(code(map, nullptr, nullptr, png, -1), StatusCode::kInvalidArgument);
+
+  records::LibraryFile lib = good;
+  lib.mutable_library()->set_robot(records::ROBOT_MAZE);
+  EXPECT_EQ(code(map, &lib, nullptr, png), StatusCode::kInvalidArgument);
+  lib = good;
+  lib.mutable_library()->set_action_dim(2);
+  EXPECT_EQ(code(map, &lib, nullptr, png), StatusCode::kInvalidArgument);
+  lib = good;
+  lib.mutable_library()->set_state_dim(4);
+  EXPECT_EQ(code(map, &lib, nullptr, png), StatusCode::kInvalidArgument);
+  lib = good;
+  lib.mutable_trajectories(1)->add_states(0.1);  // no longer 12 numbers per step
+  EXPECT_EQ(code(map, &lib, nullptr, png), StatusCode::kInvalidArgument);
+  for (double leg : {4.0, -1.0, 1.5, std::numeric_limits<double>::quiet_NaN()}) {
+    lib = good;
+    lib.mutable_trajectories(1)->set_actions(8, leg);  // step 2's leg
+    const Status st = RenderDogPicture(map, &lib, nullptr, std::nullopt, 0, "t", png);
+    EXPECT_EQ(st.code(), StatusCode::kInvalidArgument) << leg;
+    EXPECT_NE(st.message().find("leg"), std::string::npos) << st.message();
+  }
+
+  dog::DogRunTrace run = ShortRun();
+  run.steps[2].leg = static_cast<Leg>(7);
+  EXPECT_EQ(code(map, nullptr, &run, png), StatusCode::kInvalidArgument);
+  run = ShortRun();
+  run.body[3].position.x() = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(code(map, nullptr, &run, png), StatusCode::kInvalidArgument);
+
+  DogPictureOptions o;
+  o.pixels_per_metre = 0;
+  EXPECT_EQ(RenderDogPicture(map, nullptr, nullptr, std::nullopt, 0, "t", png, o).code(),
+            StatusCode::kInvalidArgument);
+  o.pixels_per_metre = 1e6;  // 605 km of pixels
+  EXPECT_EQ(RenderDogPicture(map, nullptr, nullptr, std::nullopt, 0, "t", png, o).code(),
+            StatusCode::kInvalidArgument);
+  EXPECT_FALSE(std::filesystem::exists(png));  // nothing was written for a refused request
+}
+
+}  // namespace
+}  // namespace trajlib::cli
