@@ -58,6 +58,8 @@ struct Client::Impl {
   std::unique_ptr<RpcClient<dds::TrajectoriesService>> trajectories;
   std::unique_ptr<RpcClient<dds::FeedbackService>> feedback;
   std::unique_ptr<RpcClient<dds::GrowService>> grow;
+  std::unique_ptr<RpcClient<dds::TerrainService>> terrain;
+  std::unique_ptr<RpcClient<dds::FootstepService>> footstep;
 
   template <typename S>
   StatusOr<RpcClient<S>*> Endpoint(std::unique_ptr<RpcClient<S>>* slot) {
@@ -77,7 +79,7 @@ struct Client::Impl {
     call.deadline = options.call_timeout;
     call.first_attempt = options.first_attempt;
     if constexpr (std::is_same_v<S, dds::PolicyService>) call.spin = options.policy_spin;
-    if constexpr (std::is_same_v<S, dds::GrowService>) {
+    if constexpr (std::is_same_v<S, dds::GrowService> || std::is_same_v<S, dds::FootstepService>) {
       // Planning takes long: wait for it instead of re-sending the request every attempt.
       call.deadline = options.grow_timeout;
       call.first_attempt = options.grow_timeout / 2;
@@ -273,6 +275,95 @@ StatusOr<GrowResult> Client::Grow(std::string_view library, GrowMode mode,
   r.model_observations = rep->model_observations;
   r.model_steps = rep->model_steps;
   return r;
+}
+
+StatusOr<double> Client::PenalizeRepeated(std::string_view library, uint64_t segment,
+                                          std::span<const double> state) {
+  TRAJLIB_RETURN_IF_ERROR(CheckName(library));
+  if (state.size() > 64) return Status::InvalidArgument("a state has at most 64 numbers");
+  Sample<trajlib_FeedbackRequest> req(&trajlib_FeedbackRequest_desc);
+  Sample<trajlib_FeedbackReply> rep(&trajlib_FeedbackReply_desc);
+  dds::CopyString(req->library, library);
+  AssignSequence(req->segments, &segment, 1);
+  AssignSequence(req->state, state.data(), static_cast<uint32_t>(state.size()));
+  req->outcome = trajlib_OutcomeRepeated;
+  TRAJLIB_RETURN_IF_ERROR(impl_->Call(&impl_->feedback, req.get(), rep.get()));
+  return rep->penalty;
+}
+
+StatusOr<FootstepResult> Client::PlanFootsteps(std::string_view library,
+                                               const FootstepQuery& query) {
+  TRAJLIB_RETURN_IF_ERROR(CheckName(library));
+  if (query.start.size() != 12) {
+    return Status::InvalidArgument("a start stance has 12 numbers, not " +
+                                   std::to_string(query.start.size()));
+  }
+  Sample<trajlib_FootstepRequest> req(&trajlib_FootstepRequest_desc);
+  Sample<trajlib_FootstepReply> rep(&trajlib_FootstepReply_desc);
+  dds::CopyString(req->library, library);
+  AssignSequence(req->start, query.start.data(), 12);
+  req->goal_x = query.goal_x;
+  req->goal_y = query.goal_y;
+  req->goal_radius = query.goal_radius;
+  req->first_leg = query.first_leg;
+  req->time_limit_s = query.time_limit_s;
+  req->max_slope = query.max_slope;
+  req->add = query.add;
+  TRAJLIB_RETURN_IF_ERROR(impl_->Call(&impl_->footstep, req.get(), rep.get()));
+  FootstepResult r;
+  r.planner_status = std::string(dds::ViewString(rep->planner_status));
+  r.message = std::string(dds::ViewString(rep->message));
+  r.steps.assign(rep->steps._buffer, rep->steps._buffer + rep->steps._length);
+  r.trajectory = rep->trajectory;
+  r.version = rep->version;
+  r.planning_s = rep->planning_s;
+  r.cost = rep->cost;
+  r.epsilon = rep->epsilon;
+  r.goal_distance = rep->goal_distance;
+  r.expansions = rep->expansions;
+  return r;
+}
+
+StatusOr<std::vector<records::TerrainSummary>> Client::ListTerrains() {
+  Sample<trajlib_TerrainRequest> req(&trajlib_TerrainRequest_desc);
+  Sample<trajlib_TerrainReply> rep(&trajlib_TerrainReply_desc);
+  req->op = trajlib_TerrainList;
+  TRAJLIB_RETURN_IF_ERROR(impl_->Call(&impl_->terrain, req.get(), rep.get()));
+  records::TerrainList list;
+  if (!ParsePayload(rep->payload, &list)) return Status::DataLoss("unreadable terrain list");
+  return std::vector<records::TerrainSummary>(list.terrains().begin(), list.terrains().end());
+}
+
+StatusOr<records::Terrain> Client::GetTerrain(std::string_view name) {
+  TRAJLIB_RETURN_IF_ERROR(CheckName(name));
+  Sample<trajlib_TerrainRequest> req(&trajlib_TerrainRequest_desc);
+  Sample<trajlib_TerrainReply> rep(&trajlib_TerrainReply_desc);
+  req->op = trajlib_TerrainGet;
+  dds::CopyString(req->name, name);
+  TRAJLIB_RETURN_IF_ERROR(impl_->Call(&impl_->terrain, req.get(), rep.get()));
+  records::Terrain t;
+  if (!ParsePayload(rep->payload, &t)) return Status::DataLoss("unreadable terrain");
+  return t;
+}
+
+Status Client::ImportTerrain(const records::Terrain& terrain, bool replace) {
+  TRAJLIB_RETURN_IF_ERROR(CheckName(terrain.name()));
+  Sample<trajlib_TerrainRequest> req(&trajlib_TerrainRequest_desc);
+  Sample<trajlib_TerrainReply> rep(&trajlib_TerrainReply_desc);
+  req->op = trajlib_TerrainImport;
+  dds::CopyString(req->name, terrain.name());
+  req->replace = replace;
+  TRAJLIB_RETURN_IF_ERROR(SetPayload(terrain, &req->payload));
+  return impl_->Call(&impl_->terrain, req.get(), rep.get());
+}
+
+Status Client::DeleteTerrain(std::string_view name) {
+  TRAJLIB_RETURN_IF_ERROR(CheckName(name));
+  Sample<trajlib_TerrainRequest> req(&trajlib_TerrainRequest_desc);
+  Sample<trajlib_TerrainReply> rep(&trajlib_TerrainReply_desc);
+  req->op = trajlib_TerrainDelete;
+  dds::CopyString(req->name, name);
+  return impl_->Call(&impl_->terrain, req.get(), rep.get());
 }
 
 StatusOr<PolicyResult> Client::Query(std::string_view library, std::span<const double> state) {

@@ -51,7 +51,7 @@ struct AddResult {
   std::vector<uint64_t> ids;
 };
 
-enum class Outcome : int32_t { kSuccess = 0, kFailure = 1, kStall = 2 };
+enum class Outcome : int32_t { kSuccess = 0, kFailure = 1, kStall = 2, kRepeated = 3 };
 
 /// How the server grows a library (trajlib.idl GrowRequest).
 enum class GrowMode : int32_t {
@@ -75,6 +75,31 @@ struct FeedbackResult {
   uint32_t updated = 0;       ///< distinct segments discounted
   uint32_t observed = 0;      ///< transitions stored from this call
   uint64_t observations = 0;  ///< the library's stored transitions afterwards
+};
+
+/// A footstep planning request (trajlib.idl FootstepRequest).
+struct FootstepQuery {
+  std::vector<double> start;  ///< 12 numbers: foot centres FL FR HL HR, x y z each
+  double goal_x = 0;
+  double goal_y = 0;
+  double goal_radius = 0;   ///< m; 0: 0.05
+  int first_leg = -1;       ///< 0..3 moves first; -1 any
+  double time_limit_s = 0;  ///< 0: the server's default
+  double max_slope = 0;     ///< rad; 0: the server's default
+  bool add = false;         ///< add the plan to the library
+};
+
+struct FootstepResult {
+  std::string planner_status;  ///< EXACT_SOLUTION, APPROXIMATE_SOLUTION, TIMEOUT, ...
+  std::string message;
+  std::vector<double> steps;  ///< 4 per step: leg, target x y z
+  uint64_t trajectory = 0;    ///< id of the added trajectory (0 when not added)
+  uint64_t version = 0;
+  double planning_s = 0;
+  double cost = 0;
+  double epsilon = 0;
+  double goal_distance = 0;
+  uint64_t expansions = 0;
 };
 
 /// Observed transitions one feedback request carries at most (trajlib.idl: 65536 numbers).
@@ -126,6 +151,23 @@ class Client {
   StatusOr<GrowResult> Grow(std::string_view library, GrowMode mode, std::span<const double> states,
                             uint32_t extra = 0, uint64_t seed = 0, double time_limit_s = 0,
                             bool model_update = false);
+  /// Thesis 3.4.2: `segment` was chosen too often in one trial, the last time from `state`; the
+  /// server raises its penalty so that a query from `state` answers the second-best segment.
+  /// Returns the segment's new penalty. kFailedPrecondition when there is no other segment.
+  StatusOr<double> PenalizeRepeated(std::string_view library, uint64_t segment,
+                                    std::span<const double> state);
+  /// Plans footsteps on the terrain of a dog step library (thesis 3.4.1), and with query.add adds
+  /// the plan to it. kInvalidArgument with the planner's reason for a start it cannot stand in.
+  StatusOr<FootstepResult> PlanFootsteps(std::string_view library, const FootstepQuery& query);
+
+  /// Terrains in the store (thesis 3.4).
+  StatusOr<std::vector<records::TerrainSummary>> ListTerrains();
+  StatusOr<records::Terrain> GetTerrain(std::string_view name);
+  /// Stores `terrain` under terrain.name(); kAlreadyExists without `replace`.
+  Status ImportTerrain(const records::Terrain& terrain, bool replace);
+  /// kFailedPrecondition while a dog library names the terrain.
+  Status DeleteTerrain(std::string_view name);
+
   /// The policy's action for `state`.
   StatusOr<PolicyResult> Query(std::string_view library, std::span<const double> state);
 

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "clients/dog/run_command.h"
 #include "drivers/dog/heightmap.h"
 #include "drivers/dog/model.h"
 #include "drivers/dog/point_cloud_io.h"
@@ -122,9 +123,13 @@ int main(int argc, char** argv) {
   CLI::App app{
       "trajlib-dog: the LittleDog client.\n"
       "`walk` executes footsteps on a terrain in the MuJoCo LittleDog world with the step "
-      "execution of thesis appendix A (no server needed). Exit status 0 when the walk ran "
-      "(whether or not it arrived: see \"reached\"); 1 and one line on stderr on an error."};
+      "execution of thesis appendix A (no server needed). `run` crosses a terrain stored on the "
+      "server with a step library or a single replanned plan (thesis 3.4). Exit status 0 when "
+      "the walk ran (whether or not it arrived: see \"reached\"); 1 and one line on stderr on "
+      "an error."};
   app.require_subcommand(1);
+  trajlib::dog::RunCommandArgs run_args;
+  CLI::App* run = trajlib::dog::AddRunCommand(app, &run_args);
   CLI::App* walk = app.add_subcommand("walk", "execute a footstep sequence in the simulator");
   std::string terrain_arg, steps_file, record_file;
   double distance = 0;
@@ -149,6 +154,7 @@ int main(int argc, char** argv) {
   walk->add_option("--record", record_file, "write the run as a CSV time series");
   walk->add_flag("--json", as_json, "print the result as one JSON object");
   CLI11_PARSE(app, argc, argv);
+  if (*run) return trajlib::dog::RunRunCommand(run_args);
   if (steps_file.empty() && !(distance > 0))
     return Fail("walk needs --steps FILE or --distance D > 0");
 

@@ -1,10 +1,6 @@
 // exp-maze-learning: thesis fig 3.4. K sequences of N starts, each with a fresh library that
 // grows from experience, against a trajlib-server (its own on a temporary store unless --domain
 // names a running one); successes per 10 starts, library size, the baseline, and the plot.
-#include <fcntl.h>
-#include <signal.h>
-#include <spawn.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
@@ -19,54 +15,16 @@
 
 #include "clients/cli/render.h"
 #include "clients/common/client.h"
+#include "clients/common/own_server.h"
 #include "clients/maze/maze_run.h"
 #include "drivers/maze/layout.h"
 #include "drivers/maze/rig/maze_rig.h"
 #include "drivers/maze/simulator.h"
-#include "idl/dds/participant.h"
-
-extern char** environ;
 
 namespace {
 
 using trajlib::Status;
 namespace mc = trajlib::maze_client;
-
-/// A trajlib-server child on a temporary store; stopped (SIGTERM) and removed on destruction.
-class OwnServer {
- public:
-  bool Start(uint32_t domain) {
-    char tmpl[] = "/tmp/exp-maze-learning-XXXXXX";
-    if (mkdtemp(tmpl) == nullptr) return false;
-    dir_ = tmpl;
-    const std::string exe =
-        std::filesystem::read_symlink("/proc/self/exe").parent_path() / "trajlib-server";
-    const std::string store = dir_ + "/store.db", log = dir_ + "/server.log";
-    const std::string dom = std::to_string(domain);
-    std::vector<std::string> args = {exe, "--store", store, "--domain", dom};
-    std::vector<char*> argv;
-    for (std::string& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    posix_spawn_file_actions_t fa;
-    posix_spawn_file_actions_init(&fa);
-    posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    posix_spawn_file_actions_adddup2(&fa, 1, 2);
-    const int rc = posix_spawn(&pid_, exe.c_str(), &fa, nullptr, argv.data(), environ);
-    posix_spawn_file_actions_destroy(&fa);
-    return rc == 0;
-  }
-  ~OwnServer() {
-    if (pid_ > 0) {
-      kill(pid_, SIGTERM);
-      waitpid(pid_, nullptr, 0);
-    }
-    if (!dir_.empty()) std::filesystem::remove_all(dir_);
-  }
-
- private:
-  pid_t pid_ = -1;
-  std::string dir_;
-};
 
 int Fail(const Status& s) {
   std::fprintf(stderr, "exp-maze-learning: %s\n", s.ToString().c_str());
@@ -126,19 +84,15 @@ int main(int argc, char** argv) {
   auto layout = trajlib::maze::LoadLayout(maze_file);
   if (!layout.ok()) return Fail(layout.status());
   if (plot.empty()) plot = "var/exp-maze-learning-" + layout->name + ".png";
-  if (std::getenv("CYCLONEDDS_URI") == nullptr) {
-    const std::string profile =
-        std::filesystem::read_symlink("/proc/self/exe").parent_path().parent_path().parent_path() /
-        "deploy/cyclonedds-loopback.xml";
-    if (std::filesystem::exists(profile)) (void)trajlib::dds::UseConfigFile(profile);
-  }
-  OwnServer own;
+  trajlib::client::UseLoopbackProfileIfUnset();
+  trajlib::client::OwnServer own;
   trajlib::client::ClientOptions options;
   if (domain >= 0) {
     options.domain = static_cast<uint32_t>(domain);
   } else {
-    options.domain = 201 + static_cast<uint32_t>(getpid() % 18);  // tests use 1..200
-    if (!own.Start(options.domain)) return Fail(Status::Unavailable("cannot start trajlib-server"));
+    options.domain = trajlib::client::ExperimentDomain();
+    const Status started = own.Start("exp-maze-learning", options.domain);
+    if (!started.ok()) return Fail(started);
   }
   auto client = trajlib::client::Client::Connect(options);
   if (!client.ok()) return Fail(client.status());

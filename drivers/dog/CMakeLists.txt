@@ -1,7 +1,9 @@
 # trajlib_dog: the LittleDog model and kinematics, stance geometry, the safety monitor and body
-# pose of thesis 3.4.1 / A.2, heightmaps, terrain generators and point-cloud import/export
-# (thesis 1.2.2, appendix A.1). May depend on: trajlib_records (Status),
-# Eigen; PCL privately, and only in point_cloud_io.cc. No DDS, no SQLite, no MuJoCo.
+# pose of thesis 3.4.1 / A.2, heightmaps, terrain generators, step and terrain records (what
+# the store keeps), point-cloud import/export (thesis 1.2.2, appendix A.1) and the run traces
+# of `trajlib-dog run`. May depend on: trajlib_records (Status, records.proto), Eigen; PCL
+# privately, and only in point_cloud_io.cc; nlohmann_json privately (run_trace.cc). No DDS, no
+# SQLite, no MuJoCo.
 add_library(trajlib_dog STATIC
   body_pose.cc
   body_pose.h
@@ -12,16 +14,22 @@ add_library(trajlib_dog STATIC
   model.h
   point_cloud_io.cc
   point_cloud_io.h
+  run_trace.cc
+  run_trace.h
   safety_monitor.cc
   safety_monitor.h
   stance.cc
   stance.h
+  step_record.cc
+  step_record.h
+  terrain_record.cc
+  terrain_record.h
   terrain_generators.cc
   terrain_generators.h
 )
 target_link_libraries(trajlib_dog
   PUBLIC trajlib_records Eigen3::Eigen
-  PRIVATE pcl_common pcl_io pcl_filters pcl_kdtree)
+  PRIVATE pcl_common pcl_io pcl_filters pcl_kdtree nlohmann_json::nlohmann_json)
 target_include_directories(trajlib_dog SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_compile_definitions(trajlib_dog PRIVATE ${PCL_DEFINITIONS})
 trajlib_warnings(trajlib_dog)

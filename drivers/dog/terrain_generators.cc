@@ -251,4 +251,17 @@ StatusOr<Heightmap> GenerateTerrain(TerrainKind kind, uint64_t seed,
   return map;
 }
 
+StatusOr<Heightmap> AppendRunout(const Heightmap& course, double length) {
+  if (!(length >= 0) || !std::isfinite(length)) {
+    return Status::InvalidArgument("runout must be finite and not negative");
+  }
+  const int extra = static_cast<int>(std::lround(length / course.resolution()));
+  Heightmap out(course.x0(), course.y0(), course.resolution(), course.nx() + extra, course.ny(),
+                0.0);
+  for (int iy = 0; iy < course.ny(); ++iy) {
+    for (int ix = 0; ix < course.nx(); ++ix) out.at(ix, iy) = course.at(ix, iy);
+  }
+  return out;
+}
+
 }  // namespace trajlib::dog

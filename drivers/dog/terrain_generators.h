@@ -47,6 +47,11 @@ struct TerrainOptions {
 StatusOr<Heightmap> GenerateTerrain(TerrainKind kind, uint64_t seed,
                                     const TerrainOptions& options = {});
 
+/// `course` with `length` m of flat ground (z = 0, the level of the boards' edges) appended
+/// along +x, so that a goal can lie beyond the last board with every foot on the terrain.
+/// kInvalidArgument for a negative or non-finite length.
+StatusOr<Heightmap> AppendRunout(const Heightmap& course, double length);
+
 /// Where the trunk should stand at the start of a course: the middle of the start area,
 /// (start_length / 2, 0).
 Eigen::Vector2d CourseStart(const TerrainOptions& options = {});

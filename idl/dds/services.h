@@ -34,6 +34,11 @@ TRAJLIB_SERVICE(TrajectoriesService, AddTrajectoriesRequest, AddTrajectoriesRepl
 TRAJLIB_SERVICE(GrowService, GrowRequest, GrowReply, "grow", true)
 /// Trial feedback: discounts of the segments a trial used.
 TRAJLIB_SERVICE(FeedbackService, FeedbackRequest, FeedbackReply, "feedback", true)
+/// Terrains in the store: import and delete mutate.
+TRAJLIB_SERVICE(TerrainService, TerrainRequest, TerrainReply, "terrain",
+                (r.op == trajlib_TerrainImport || r.op == trajlib_TerrainDelete))
+/// Footstep planning for the dog; a mutation when the plan joins the library.
+TRAJLIB_SERVICE(FootstepService, FootstepRequest, FootstepReply, "footstep", r.add)
 
 #undef TRAJLIB_SERVICE
 

@@ -66,7 +66,7 @@ uint32_t ActionDim(records::Robot robot) {
     case records::ROBOT_MAZE:
       return 2;
     case records::ROBOT_DOG:
-      return 12;
+      return 4;
     default:
       return 0;
   }

@@ -63,8 +63,9 @@ class Metric {
 /// dog: the sum of the Euclidean distances of the four feet, weights 1, groups of 3 (3.4.2).
 records::Metric DefaultMetric(records::Robot robot);
 
-/// State and action dimensions of a robot: maze 4 and 2, dog 12 and 12 (the target foot
-/// positions of a step; the dog issue refines the step action). 0 for an unknown robot.
+/// State and action dimensions of a robot: maze 4 and 2; dog 12 (the four foot centres at the
+/// start of a step) and 4 (a step: the moving leg's index in Leg order FL FR HL HR, then its
+/// target foot centre x y z; drivers/dog/step_record.h). 0 for an unknown robot.
 uint32_t StateDim(records::Robot robot);
 uint32_t ActionDim(records::Robot robot);
 

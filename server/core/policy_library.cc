@@ -129,6 +129,41 @@ Status PolicyLibrary::Search(std::span<const double> state, bool linear,
   return Status::Ok();
 }
 
+Status PolicyLibrary::QueryExcluding(std::span<const double> state, uint64_t excluded,
+                                     PolicyAnswer* answer) const {
+  TRAJLIB_RETURN_IF_ERROR(CheckState(state));
+  const std::shared_ptr<const Snapshot> snap = snapshot_.load(std::memory_order_acquire);
+  std::array<double, kMaxDim> scaled;
+  metric_.Scale(state.data(), scaled.data());
+  Nearest best;
+  for (const SegmentBlock* block : {snap->base.get(), snap->delta.get()}) {
+    for (size_t i = 0; i < block->size(); ++i) {
+      if (block->id(i) == excluded) continue;
+      const double d = block->EffectiveDistance(i, scaled.data());
+      if (d < best.distance) best = {d, block, static_cast<uint32_t>(i)};
+    }
+  }
+  if (best.block == nullptr) {
+    return Status::FailedPrecondition("library '" + name_ + "' has no segment besides " +
+                                      std::to_string(excluded));
+  }
+  Answer(best, answer);
+  return Status::Ok();
+}
+
+StatusOr<double> PolicyLibrary::SegmentDistance(std::span<const double> state,
+                                                uint64_t segment) const {
+  TRAJLIB_RETURN_IF_ERROR(CheckState(state));
+  const std::shared_ptr<const Snapshot> snap = snapshot_.load(std::memory_order_acquire);
+  std::array<double, kMaxDim> scaled;
+  metric_.Scale(state.data(), scaled.data());
+  for (const SegmentBlock* block : {snap->base.get(), snap->delta.get()}) {
+    const int64_t i = block->Find(segment);
+    if (i >= 0) return block->EffectiveDistance(static_cast<size_t>(i), scaled.data());
+  }
+  return Status::NotFound("library '" + name_ + "' has no segment " + std::to_string(segment));
+}
+
 Status PolicyLibrary::Append(const std::vector<records::Trajectory>& trajectories,
                              uint64_t version) {
   std::lock_guard<std::mutex> lock(writer_);

@@ -69,6 +69,15 @@ class PolicyLibrary {
   /// The same answer by a linear scan over every segment (for tests and benchmarks).
   Status QueryLinear(std::span<const double> state, PolicyAnswer* answer) const;
 
+  /// The closest segment to `state` other than `excluded` (the second-best step of thesis 3.4.2
+  /// when `excluded` is the best), by a linear scan: for mutations, not for the hot path.
+  /// kInvalidArgument as Query; kFailedPrecondition when the library holds no other segment.
+  Status QueryExcluding(std::span<const double> state, uint64_t excluded,
+                        PolicyAnswer* answer) const;
+  /// The effective distance of `segment` from `state` (metric, discount and penalty applied).
+  /// kInvalidArgument as Query; kNotFound when there is no such segment.
+  StatusOr<double> SegmentDistance(std::span<const double> state, uint64_t segment) const;
+
   /// Adds stored trajectories (ids assigned by the store) and sets the library version.
   /// kInvalidArgument, and nothing added, if one does not fit the library's dimensions.
   Status Append(const std::vector<records::Trajectory>& trajectories, uint64_t version);

@@ -7,20 +7,9 @@
 namespace trajlib::dog {
 
 StatusOr<Heightmap> CrossingCourse(uint64_t seed, const CrossingOptions& options) {
-  if (!(options.runout >= 0) || !std::isfinite(options.runout)) {
-    return Status::InvalidArgument("runout must be finite and not negative");
-  }
   StatusOr<Heightmap> board = GenerateTerrain(options.kind, seed, options.terrain);
   if (!board.ok()) return board.status();
-  const Heightmap& b = *board;
-  const int extra = static_cast<int>(std::lround(options.runout / b.resolution()));
-  if (extra == 0) return board;
-  const int nx = b.nx() + extra;
-  Heightmap course(b.x0(), b.y0(), b.resolution(), nx, b.ny(), 0.0);
-  for (int iy = 0; iy < b.ny(); ++iy) {
-    for (int ix = 0; ix < b.nx(); ++ix) course.at(ix, iy) = b.at(ix, iy);
-  }
-  return course;
+  return AppendRunout(*board, options.runout);
 }
 
 std::vector<sim::Footstep> ToFootsteps(const FootstepPlan& plan) {

@@ -1,6 +1,8 @@
 # trajlib_service: DDS handlers (wire <-> core <-> storage) and the trajlib-server executable.
-# May depend on: trajlib_dds, trajlib_storage, trajlib_core, trajlib_maze_planning, spdlog.
+# May depend on: trajlib_dds, trajlib_storage, trajlib_core, trajlib_maze_planning,
+# trajlib_dog_planning, spdlog.
 add_library(trajlib_service STATIC
+  dog_handlers.cc
   handlers.cc
   handlers.h
   library_registry.cc
@@ -9,7 +11,7 @@ add_library(trajlib_service STATIC
   server.h
 )
 target_link_libraries(trajlib_service
-  PUBLIC trajlib_dds trajlib_storage trajlib_core trajlib_maze_planning
+  PUBLIC trajlib_dds trajlib_storage trajlib_core trajlib_maze_planning trajlib_dog_planning
   PRIVATE spdlog::spdlog)
 trajlib_warnings(trajlib_service)
 

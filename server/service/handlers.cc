@@ -486,6 +486,7 @@ void Handlers::HandleFeedback(const trajlib_FeedbackRequest& req, trajlib_Feedba
   rep->updated = 0;
   rep->observed = 0;
   rep->observations = 0;
+  rep->penalty = 0;
   const Status st = Feedback(req, rep);
   if (!st.ok()) spdlog::warn("feedback on '{}': {}", ViewString(req.library), st.ToString());
   SetReplyStatus(rep, st);
@@ -493,10 +494,11 @@ void Handlers::HandleFeedback(const trajlib_FeedbackRequest& req, trajlib_Feedba
 
 Status Handlers::Feedback(const trajlib_FeedbackRequest& req, trajlib_FeedbackReply* rep) {
   TRAJLIB_ASSIGN_OR_RETURN(auto lib, Loaded(ViewString(req.library)));
+  if (req.outcome == trajlib_OutcomeRepeated) return PenalizeRepeated(lib.get(), req, rep);
   if (req.outcome != trajlib_OutcomeSuccess && req.outcome != trajlib_OutcomeFailure &&
       req.outcome != trajlib_OutcomeStall) {
     return Status::InvalidArgument("outcome " + std::to_string(req.outcome) +
-                                   " is not success (0), failure (1) or stall (2)");
+                                   " is not success (0), failure (1), stall (2) or repeated (3)");
   }
   if (!std::isfinite(req.discount_step) || req.discount_step < 0 || req.discount_step > 1e6) {
     return Status::InvalidArgument("discount_step must be finite and in 0..1e6");

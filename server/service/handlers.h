@@ -20,6 +20,9 @@
 namespace trajlib::maze {
 class MazeGrower;
 }
+namespace trajlib::dog {
+class FootstepPlanner;
+}
 
 namespace trajlib::service {
 
@@ -37,6 +40,15 @@ struct HandlerOptions {
   /// Observed transitions kept per library at most (10 doubles each for the maze: 80 MB at the
   /// default); feedback that would exceed it is refused with kResourceExhausted.
   uint64_t max_observations = 1000000;
+  /// Time limit of one footstep plan when the request gives 0 (s): the ARA* footstep planner
+  /// returns its best plan when it runs out (thesis 3.4.1).
+  double default_footstep_time_s = 1.0;
+  /// Largest foothold slope the footstep planner accepts when the request gives 0 (rad): 20°,
+  /// measured on seeded rocks courses (exp-dog-rocks, issue 5) where steeper footholds slipped.
+  double default_max_slope = 0.35;
+  /// A repeated step's penalty is raised to this much (m of summed foot distance) beyond what
+  /// makes the second-best step win from the same stance (thesis 3.4.2).
+  double repeat_penalty_margin = 0.001;
 };
 
 /// Turns requests into store mutations, in-memory library updates and replies.
@@ -75,6 +87,11 @@ class Handlers {
   /// Plans new trajectories (thesis 3.3.1) outside the mutation lock, so that other mutations
   /// and queries go on while it plans; then adds them like HandleAddTrajectories.
   void HandleGrow(const trajlib_GrowRequest& req, trajlib_GrowReply* rep);
+  /// Terrains in the store (dog_handlers.cc).
+  void HandleTerrain(const trajlib_TerrainRequest& req, trajlib_TerrainReply* rep);
+  /// Plans footsteps on a step library's terrain (thesis 3.4.1) outside the mutation lock and,
+  /// when asked, adds the plan to the library (3.4.2) (dog_handlers.cc).
+  void HandleFootstep(const trajlib_FootstepRequest& req, trajlib_FootstepReply* rep);
 
   uint64_t policy_queries() const { return policy_queries_.load(std::memory_order_relaxed); }
 
@@ -89,6 +106,16 @@ class Handlers {
                          trajlib_AddTrajectoriesReply* rep);
   Status Feedback(const trajlib_FeedbackRequest& req, trajlib_FeedbackReply* rep);
   Status Grow(const trajlib_GrowRequest& req, trajlib_GrowReply* rep);
+  Status Terrain(const trajlib_TerrainRequest& req, trajlib_TerrainReply* rep);
+  Status Footstep(const trajlib_FootstepRequest& req, trajlib_FootstepReply* rep);
+  /// Feedback with OutcomeRepeated: the penalty that makes the second-best segment win.
+  Status PenalizeRepeated(core::PolicyLibrary* lib, const trajlib_FeedbackRequest& req,
+                          trajlib_FeedbackReply* rep);
+  /// The footstep planner of a terrain, built from the store once per terrain and maximum slope
+  /// and kept until the terrain is replaced or deleted.
+  StatusOr<std::shared_ptr<const dog::FootstepPlanner>> FootstepPlannerFor(
+      const std::string& terrain, double max_slope);
+  void ForgetPlanners(const std::string& terrain);
   /// The planning context of a maze library, built from its environment once and kept.
   StatusOr<std::shared_ptr<const maze::MazeGrower>> Grower(const core::PolicyLibrary& lib);
   /// Stores trajectories and appends them to the library in memory; their ids are set.
@@ -107,6 +134,9 @@ class Handlers {
   std::mutex mutations_;
   std::mutex growers_mutex_;
   std::map<std::string, std::shared_ptr<const maze::MazeGrower>> growers_;  // by environment
+  std::mutex planners_mutex_;
+  // By terrain name and maximum slope.
+  std::map<std::pair<std::string, double>, std::shared_ptr<const dog::FootstepPlanner>> planners_;
   mutable std::mutex observations_mutex_;
   // By library name; written under mutations_ after the store (copy on write).
   std::map<std::string, std::shared_ptr<const std::vector<double>>> observations_;

@@ -21,6 +21,8 @@ struct Server::Impl {
   std::unique_ptr<dds::RpcServer<dds::TrajectoriesService>> trajectories;
   std::unique_ptr<dds::RpcServer<dds::FeedbackService>> feedback;
   std::unique_ptr<dds::RpcServer<dds::GrowService>> grow;
+  std::unique_ptr<dds::RpcServer<dds::TerrainService>> terrain;
+  std::unique_ptr<dds::RpcServer<dds::FootstepService>> footstep;
   bool stopped = false;
 };
 
@@ -60,6 +62,14 @@ StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& options) {
                            dds::RpcServer<dds::GrowService>::Create(
                                p, dds::RpcServer<dds::GrowService>::Mode::kWorker,
                                [h](const auto& req, auto* rep) { h->HandleGrow(req, rep); }));
+  TRAJLIB_ASSIGN_OR_RETURN(impl->terrain,
+                           dds::RpcServer<dds::TerrainService>::Create(
+                               p, dds::RpcServer<dds::TerrainService>::Mode::kWorker,
+                               [h](const auto& req, auto* rep) { h->HandleTerrain(req, rep); }));
+  TRAJLIB_ASSIGN_OR_RETURN(impl->footstep,
+                           dds::RpcServer<dds::FootstepService>::Create(
+                               p, dds::RpcServer<dds::FootstepService>::Mode::kWorker,
+                               [h](const auto& req, auto* rep) { h->HandleFootstep(req, rep); }));
   spdlog::info("serving {} on DDS domain {}: {} libraries loaded", impl->store->Describe(),
                options.domain, loaded);
   return std::unique_ptr<Server>(new Server(std::move(impl)));
@@ -74,6 +84,8 @@ void Server::Stop() {
   impl_->trajectories.reset();
   impl_->feedback.reset();
   impl_->grow.reset();
+  impl_->terrain.reset();
+  impl_->footstep.reset();
   impl_->status.reset();
   impl_->policy.reset();
   impl_->participant.Reset();

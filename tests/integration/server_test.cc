@@ -333,10 +333,10 @@ TEST_F(ServerTest, DogLibraryUsesTheSumOfFootDistances) {
   for (int k = 0; k < 10; ++k) {
     records::Trajectory* t = file.add_trajectories();
     t->set_state_dim(12);
-    t->set_action_dim(12);
+    t->set_action_dim(4);
     for (int i = 0; i < 30; ++i) {
       for (int d = 0; d < 12; ++d) t->add_states(u(rng));
-      for (int d = 0; d < 12; ++d) t->add_actions(u(rng));
+      for (int d = 0; d < 4; ++d) t->add_actions(u(rng));
     }
   }
   ASSERT_TRUE(client_->ImportLibrary(file, false).ok());

@@ -67,9 +67,20 @@ void StepExecutor::Start(const Eigen::Isometry3d& trunk, const Vector12d& feet,
   PlanStep();
 }
 
+void StepExecutor::Continue(std::vector<Footstep> steps) {
+  steps_.resize(static_cast<size_t>(index_));
+  steps_.insert(steps_.end(), steps.begin(), steps.end());
+  if (index_ >= static_cast<int>(steps_.size())) {
+    phase_ = StepPhase::kDone;
+    return;
+  }
+  PlanStep();
+}
+
 void StepExecutor::PlanStep() {
   const Footstep& step = steps_[index_];
   const Leg leg = step.leg;
+  const double speed = step.speed > 0 && step.speed <= 1 ? step.speed : 1.0;
   b0_ = desired_.translation();
   q0_ = Eigen::Quaterniond(desired_.linear()).normalized();
   const std::array<Eigen::Vector2d, 3> tri = SupportTriangle(footholds_, leg);
@@ -102,10 +113,12 @@ void StepExecutor::PlanStep() {
   flight_ =
       FlightTrajectory(terrain_, footholds_.segment<3>(3 * leg), step.target, params_.clearance);
   stance_time_ = std::max({params_.min_stance_time, (b1p_ - b0_).norm() / params_.max_body_speed,
-                           q0_.angularDistance(q1p_) / params_.max_body_rotation});
+                           q0_.angularDistance(q1p_) / params_.max_body_rotation}) /
+                 speed;
   flight_time_ = std::max({params_.min_flight_time, 1.5 * flight_.length() / params_.max_foot_speed,
                            (b2p_ - b1p_).norm() / params_.max_body_speed,
-                           q1p_.angularDistance(q2p_) / params_.max_body_rotation});
+                           q1p_.angularDistance(q2p_) / params_.max_body_rotation}) /
+                 speed;
   clock_ = 0;
   slowed_ = 0;
   waited_ = 0;

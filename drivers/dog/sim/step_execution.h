@@ -19,6 +19,9 @@ namespace trajlib::dog::sim {
 struct Footstep {
   Leg leg = kFL;
   Eigen::Vector3d target = Eigen::Vector3d::Zero();
+  /// Fraction (0, 1] of the maximum body and foot speeds this step runs at; its phases take
+  /// 1 / speed as long (thesis 3.4.2 slows down a step that was chosen again).
+  double speed = 1.0;
 };
 
 /// The foot-centre target for a foot resting on the terrain at (x, y): one foot radius above it.
@@ -119,6 +122,14 @@ class StepExecutor {
   /// Starts executing `steps` from the measured state: `trunk` (trunk to world) and the foot
   /// centres `feet` (12 numbers, leg order, world frame), which become the held footholds.
   void Start(const Eigen::Isometry3d& trunk, const Vector12d& feet, std::vector<Footstep> steps);
+
+  /// Replaces the steps not yet completed with `steps`, keeping what the executor holds: the
+  /// footholds, the body pose it is at, the body controller's integrators, the reach drop and
+  /// the bumper offsets. Meant for a robot-side client that decides after every step what comes
+  /// next (thesis 3.4.2): call it when step_index() has just advanced (or when done); the first
+  /// of `steps` is then planned from the current desired body pose, so the body does not jump.
+  /// Steps with a speed outside (0, 1] run at full speed.
+  void Continue(std::vector<Footstep> steps);
 
   /// One command period of `dt` s: reads the measured trunk pose and joint angles, advances the
   /// step clock (slowed as documented) and returns the 12 desired joint angles. When a leg's

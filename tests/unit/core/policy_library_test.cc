@@ -6,6 +6,7 @@
 
 #include <atomic>
 #include <cmath>
+#include <limits>
 #include <random>
 #include <thread>
 #include <vector>
@@ -249,6 +250,71 @@ TEST(PolicyLibraryTest, DocumentedErrors) {
   records::LibraryFile partial = RandomLibrary(records::ROBOT_MAZE, 1, 3, 16);
   partial.mutable_trajectories(0)->add_states(1.0);
   EXPECT_EQ(PolicyLibrary::Build(partial).status().code(), StatusCode::kInvalidArgument);
+}
+
+}  // namespace
+}  // namespace trajlib::core
+
+namespace trajlib::core {
+namespace {
+
+// Thesis 3.4.2's second-best step: the closest segment other than the excluded one, by the sum
+// of the four foot distances, computed here by brute force.
+TEST(PolicyLibraryTest, QueryExcludingGivesTheSecondBestByTheSumOfFootDistances) {
+  const records::LibraryFile file = RandomLibrary(records::ROBOT_DOG, 5, 40, 11);
+  auto lib = PolicyLibrary::Build(file);
+  ASSERT_TRUE(lib.ok());
+  std::mt19937_64 rng(12);
+  for (int q = 0; q < 200; ++q) {
+    const std::vector<double> s = RandomState(rng, records::ROBOT_DOG);
+    PolicyAnswer best;
+    ASSERT_TRUE((*lib)->Query(s, &best).ok());
+    double want = std::numeric_limits<double>::infinity();
+    uint64_t want_id = 0;
+    for (const records::Trajectory& t : file.trajectories()) {
+      for (int i = 0; i < t.states_size() / 12; ++i) {
+        const uint64_t id = SegmentId(t.id(), static_cast<uint32_t>(i));
+        if (id == best.segment) continue;
+        double d = 0;
+        for (int f = 0; f < 4; ++f) {
+          double sq = 0;
+          for (int k = 0; k < 3; ++k) {
+            const double e = t.states(i * 12 + 3 * f + k) - s[3 * f + k];
+            sq += e * e;
+          }
+          d += std::sqrt(sq);
+        }
+        if (d < want) want = d, want_id = id;
+      }
+    }
+    PolicyAnswer second;
+    ASSERT_TRUE((*lib)->QueryExcluding(s, best.segment, &second).ok());
+    EXPECT_NEAR(second.distance, want, 1e-12);
+    EXPECT_EQ(second.segment, want_id);
+    EXPECT_GE(second.distance, best.distance);
+    auto d = (*lib)->SegmentDistance(s, best.segment);
+    ASSERT_TRUE(d.ok());
+    EXPECT_NEAR(*d, best.distance, 1e-12);
+  }
+}
+
+TEST(PolicyLibraryTest, QueryExcludingTheOnlySegmentIsAFailedPrecondition) {
+  records::LibraryFile file;
+  *file.mutable_library() = MakeInfo(records::ROBOT_DOG);
+  records::Trajectory* t = file.add_trajectories();
+  t->set_id(1);
+  t->set_state_dim(12);
+  t->set_action_dim(4);
+  for (int d = 0; d < 12; ++d) t->add_states(0.1 * d);
+  for (int d = 0; d < 4; ++d) t->add_actions(0.0);
+  auto lib = PolicyLibrary::Build(file);
+  ASSERT_TRUE(lib.ok());
+  const std::vector<double> s(12, 0.0);
+  PolicyAnswer a;
+  EXPECT_EQ((*lib)->QueryExcluding(s, SegmentId(1, 0), &a).code(), StatusCode::kFailedPrecondition);
+  EXPECT_EQ((*lib)->SegmentDistance(s, SegmentId(2, 0)).status().code(), StatusCode::kNotFound);
+  EXPECT_EQ((*lib)->SegmentDistance(std::vector<double>(3, 0.0), SegmentId(1, 0)).status().code(),
+            StatusCode::kInvalidArgument);
 }
 
 }  // namespace

@@ -182,5 +182,56 @@ TEST(DogStepExecutionTest, NoStepsIsDoneAtOnce) {
   EXPECT_LT((q - HomeJointAngles()).cwiseAbs().maxCoeff(), 1e-6);
 }
 
+// A client that decides after every step (thesis 3.4.2) gives the executor one step and the
+// probable next at a time; the body's desired path must then be the same as with the whole
+// sequence at once (Continue plans from where the body is), and slowed steps take longer.
+TEST(DogStepExecutionTest, ContinuingStepByStepFollowsTheSameBodyPath) {
+  const Heightmap flat(-0.5, -0.5, 0.01, 251, 101, 0.0);
+  const Start start = HomeOn(flat, 0, 0);
+  const std::vector<Footstep> steps = CrawlSteps(flat, start.feet, 0.3);
+  ASSERT_GE(steps.size(), 8u);
+
+  StepExecutor whole(flat, Perfect());
+  std::vector<Eigen::Vector3d> path;
+  RunPerfect(whole, start, steps, [&](const StepExecutor& ex, const Vector12d&) {
+    path.push_back(ex.desired_trunk().translation());
+  });
+
+  StepExecutor piecewise(flat, Perfect());
+  piecewise.Start(start.trunk, start.feet, {});
+  Vector12d q = HomeJointAngles();
+  Eigen::Isometry3d trunk = start.trunk;
+  std::vector<Eigen::Vector3d> stepped;
+  for (size_t i = 0; i < steps.size(); ++i) {
+    std::vector<Footstep> next = {steps[i]};
+    if (i + 1 < steps.size()) next.push_back(steps[i + 1]);
+    piecewise.Continue(next);
+    const int index = piecewise.step_index();
+    int ticks = 0;
+    while (piecewise.step_index() == index && ticks++ < 5000) {
+      q = piecewise.Update(trunk, q, 0.01);
+      trunk = piecewise.desired_trunk();
+      stepped.push_back(trunk.translation());
+    }
+    ASSERT_EQ(piecewise.step_index(), index + 1) << "step " << i;
+    EXPECT_TRUE(piecewise.footholds().segment<3>(3 * steps[i].leg).isApprox(steps[i].target));
+  }
+  // The same number of periods and the same body path, to numerical noise.
+  ASSERT_NEAR(static_cast<double>(stepped.size()), static_cast<double>(path.size()), 2.0);
+  double worst = 0;
+  for (size_t k = 0; k < std::min(path.size(), stepped.size()); ++k) {
+    worst = std::max(worst, (path[k] - stepped[k]).norm());
+  }
+  EXPECT_LT(worst, 1e-3);
+
+  // A step at 0.5 of the speeds takes about twice as long.
+  StepExecutor slow(flat, Perfect());
+  std::vector<Footstep> halved = steps;
+  for (Footstep& f : halved) f.speed = 0.5;
+  const int slow_ticks =
+      RunPerfect(slow, start, halved, [](const StepExecutor&, const Vector12d&) {});
+  EXPECT_GT(slow_ticks, 1.8 * static_cast<double>(path.size()));
+}
+
 }  // namespace
 }  // namespace trajlib::dog::sim

@@ -1,0 +1,69 @@
+// A trajlib-server child process (see own_server.h).
+#include "clients/common/own_server.h"
+
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+
+#include "idl/dds/participant.h"
+
+extern char** environ;
+
+namespace trajlib::client {
+
+Status OwnServer::Start(const std::string& tag, uint32_t domain,
+                        const std::vector<std::string>& extra) {
+  std::string pattern = "/tmp/" + tag + "-XXXXXX";
+  if (mkdtemp(pattern.data()) == nullptr) {
+    return Status::Unavailable("cannot make a temporary directory " + pattern);
+  }
+  dir_ = pattern;
+  const std::string exe =
+      std::filesystem::read_symlink("/proc/self/exe").parent_path() / "trajlib-server";
+  const std::string store = dir_ + "/store.db";
+  log_ = dir_ + "/server.log";
+  std::vector<std::string> args = {exe, "--store", store, "--domain", std::to_string(domain)};
+  args.insert(args.end(), extra.begin(), extra.end());
+  std::vector<char*> argv;
+  for (std::string& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, 1, log_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_adddup2(&fa, 1, 2);
+  const int rc = posix_spawn(&pid_, exe.c_str(), &fa, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&fa);
+  if (rc != 0) {
+    pid_ = -1;
+    return Status::Unavailable("cannot start " + exe);
+  }
+  return Status::Ok();
+}
+
+OwnServer::~OwnServer() {
+  if (pid_ > 0) {
+    kill(pid_, SIGTERM);
+    waitpid(pid_, nullptr, 0);
+  }
+  if (!dir_.empty()) {
+    std::error_code ignored;
+    std::filesystem::remove_all(dir_, ignored);
+  }
+}
+
+void UseLoopbackProfileIfUnset() {
+  if (std::getenv("CYCLONEDDS_URI") != nullptr) return;
+  const std::filesystem::path profile =
+      std::filesystem::read_symlink("/proc/self/exe").parent_path().parent_path().parent_path() /
+      "deploy/cyclonedds-loopback.xml";
+  if (std::filesystem::exists(profile)) (void)dds::UseConfigFile(profile.string());
+}
+
+uint32_t ExperimentDomain() { return 201 + static_cast<uint32_t>(getpid() % 18); }
+
+}  // namespace trajlib::client

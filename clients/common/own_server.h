@@ -1,0 +1,44 @@
+// A trajlib-server child process on a temporary store, for experiment programs that bring
+// their own server (exp-maze-learning, exp-dog-table31).
+#pragma once
+
+#include <sys/types.h>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "idl/status.h"
+
+namespace trajlib::client {
+
+/// Starts build/bin/trajlib-server (beside the running executable) on a fresh store in a
+/// temporary directory; on destruction stops it (SIGTERM, then waits) and removes the directory.
+/// Its log goes to log_path(). Not copyable.
+class OwnServer {
+ public:
+  OwnServer() = default;
+  OwnServer(const OwnServer&) = delete;
+  OwnServer& operator=(const OwnServer&) = delete;
+  ~OwnServer();
+
+  /// `tag` names the temporary directory (/tmp/<tag>-XXXXXX); `extra` are more server flags.
+  /// kUnavailable when the directory or the process cannot be made.
+  Status Start(const std::string& tag, uint32_t domain, const std::vector<std::string>& extra = {});
+  const std::string& log_path() const { return log_; }
+
+ private:
+  pid_t pid_ = -1;
+  std::string dir_;
+  std::string log_;
+};
+
+/// Unless CYCLONEDDS_URI is set, points Cyclone at deploy/cyclonedds-loopback.xml of the source
+/// tree the running executable was built in (build/bin/<exe>), when that file exists.
+void UseLoopbackProfileIfUnset();
+
+/// A DDS domain for an experiment's own server: 201..218 by process id (tests use 1..200, the
+/// demo 220).
+uint32_t ExperimentDomain();
+
+}  // namespace trajlib::client

@@ -1,0 +1,300 @@
+// One LittleDog run through the server (see dog_run.h).
+#include "clients/dog/dog_run.h"
+
+#include <cmath>
+#include <ctime>
+#include <deque>
+#include <map>
+#include <memory>
+#include <optional>
+#include <span>
+#include <utility>
+#include <vector>
+
+#include "drivers/dog/body_pose.h"
+#include "drivers/dog/sim/virtual_bumpers.h"
+#include "drivers/dog/step_record.h"
+
+namespace trajlib::dog {
+namespace {
+
+// Segment ids as the server makes them (server/core/segment_id.h): trajectory << 32 | index.
+uint64_t SegmentTrajectory(uint64_t segment) { return segment >> 32; }
+uint64_t SegmentIndex(uint64_t segment) { return segment & 0xffffffffu; }
+
+std::span<const double> Numbers(const Stance& s) {
+  return std::span<const double>(s.feet.data(), kStepStateDim);
+}
+
+bool AtGoal(const Stance& s, const Eigen::Vector2d& goal, double radius) {
+  return (Centroid(s).head<2>() - goal).norm() <= radius;
+}
+
+double Yaw(const Eigen::Isometry3d& pose) {
+  const Eigen::Matrix3d r = pose.linear();
+  return std::atan2(r(1, 0), r(0, 0));
+}
+
+// Whether `step` may be taken from the measured stance: no longer than the planner's steps,
+// the safety monitor of 3.4.1, and every foot reachable from the body pose the stance after the
+// step implies. `why` says what failed.
+bool Acceptable(const Heightmap& terrain, const Stance& measured, const Step& step,
+                const DogRunOptions& o, std::string* why) {
+  const double move = (step.to.head<2>() - measured.foot_xy(step.leg)).norm();
+  if (move > o.max_step_length) {
+    *why = "unreachable: the foot would move " + std::to_string(move) + " m";
+    return false;
+  }
+  const SafetyVerdict verdict = CheckStep(measured, step, o.safety);
+  if (!verdict.safe()) {
+    *why = verdict.ToString();
+    return false;
+  }
+  const Stance after = Apply(measured, step);
+  const Status reach = CheckReachable(ImpliedBodyPose(terrain, after), after);
+  if (!reach.ok()) {
+    *why = "unreachable: " + reach.message();
+    return false;
+  }
+  return true;
+}
+
+std::vector<Step> StepsOf(const std::vector<double>& numbers, const Stance& start) {
+  std::vector<Step> steps;
+  Stance stance = start;
+  for (size_t i = 0; i + kStepActionDim <= numbers.size(); i += kStepActionDim) {
+    StatusOr<Step> s = StepFromAction(std::span<const double>(&numbers[i], kStepActionDim), stance);
+    if (!s.ok()) break;  // the server sends well-formed steps
+    steps.push_back(*s);
+    stance = Apply(stance, *s);
+  }
+  return steps;
+}
+
+}  // namespace
+
+const char* RunModeName(RunMode mode) {
+  return mode == RunMode::kSequential ? "sequential" : "library";
+}
+
+StatusOr<RunMode> ParseRunMode(const std::string& name) {
+  if (name == "sequential") return RunMode::kSequential;
+  if (name == "library") return RunMode::kLibrary;
+  return Status::InvalidArgument("unknown mode '" + name + "' (sequential, library)");
+}
+
+StatusOr<DogRunResult> RunDog(client::Client& client, sim::DogWorld& world,
+                              const DogRunOptions& o) {
+  const std::clock_t c0 = std::clock();
+  TRAJLIB_ASSIGN_OR_RETURN(records::LibrarySummary summary, client.GetLibrary(o.library));
+  if (summary.library().robot() != records::ROBOT_DOG ||
+      summary.library().action_dim() != static_cast<uint32_t>(kStepActionDim)) {
+    return Status::FailedPrecondition("library '" + o.library + "' is not a dog step library");
+  }
+  const bool library_mode = o.mode == RunMode::kLibrary;
+  DogRunResult r;
+  DogRunTrace& trace = r.trace;
+  trace.terrain = o.terrain;
+  trace.library = o.library;
+  trace.mode = RunModeName(o.mode);
+  trace.seed = world.options().seed;
+  const Eigen::Isometry3d start_pose = world.TrueTrunk().pose;
+  trace.start = {start_pose.translation().x(), start_pose.translation().y(), Yaw(start_pose)};
+  trace.goal = o.goal;
+  trace.goal_radius = o.goal_radius;
+
+  while (world.time() < o.settle_time - 1e-9) world.Step();
+  const double t0 = world.time();
+  const double dt = world.command_period();
+  const Heightmap& terrain = world.terrain();
+  sim::StepExecutor executor(terrain, o.step);
+  if (o.bumpers) {
+    StatusOr<sim::VirtualBumpers> vb = sim::VirtualBumpers::Create(terrain);
+    if (vb.ok()) executor.SetBumpers(std::make_shared<const sim::VirtualBumpers>(std::move(*vb)));
+  }
+  executor.Start(world.Trunk().pose, world.FootPositions(), {});
+  double next_sample = 0;
+  auto sample = [&] {
+    if (!o.record_trace || world.time() - t0 < next_sample - 1e-9) return;
+    const Eigen::Isometry3d pose = world.TrueTrunk().pose;
+    trace.body.push_back({world.time() - t0, pose.translation(), Yaw(pose)});
+    next_sample += 0.1;
+  };
+  sample();
+
+  std::vector<Step> plan;  // the last plan the server returned
+  size_t plan_next = 0;    // sequential: the plan's next step
+  std::deque<uint64_t> recent;
+  std::map<uint64_t, int> chosen;
+  uint64_t previous = 0;
+  Leg last_leg = kHL;  // so that the first step is FL's, the crawl's first
+
+  // One planner invocation from `stance`: true when a plan with steps came back.
+  auto invoke_planner = [&](const Stance& stance) -> StatusOr<bool> {
+    if (r.planner_invocations >= o.max_invocations) return false;
+    client::FootstepQuery q;
+    q.start.assign(stance.feet.data(), stance.feet.data() + kStepStateDim);
+    q.goal_x = o.goal.x();
+    q.goal_y = o.goal.y();
+    q.goal_radius = o.goal_radius;
+    q.first_leg = NextInCrawl(last_leg);
+    q.time_limit_s = o.plan_time_s;
+    q.max_slope = o.max_slope;
+    q.add = library_mode;
+    StatusOr<client::FootstepResult> res = client.PlanFootsteps(o.library, q);
+    if (!res.ok()) {
+      // The first plan is from the start the caller chose: its rejection is the caller's
+      // error. Later ones come from where the run led; that ends the run.
+      if (r.planner_invocations == 0) return res.status();
+      r.end = "no-plan: " + res.status().ToString();
+      return false;
+    }
+    ++r.planner_invocations;
+    r.planning_time_s += res->planning_s;
+    trace.plan_seconds.push_back(res->planning_s);
+    plan = StepsOf(res->steps, stance);
+    plan_next = 0;
+    if (plan.empty()) r.end = "no-plan: " + res->planner_status + " " + res->message;
+    return !plan.empty();
+  };
+
+  while (true) {
+    const Stance measured(world.FootPositions());
+    if (world.fallen()) {
+      r.end = "fell";
+      break;
+    }
+    if (AtGoal(measured, o.goal, o.goal_radius)) {
+      r.end = "goal";
+      break;
+    }
+    if (r.steps >= o.max_steps) {
+      r.end = "step-limit";
+      break;
+    }
+    if (world.time() - t0 >= o.time_limit_s) {
+      r.end = "time-limit";
+      break;
+    }
+
+    // Choose the step: from the library (or the plan), planning when there is none acceptable.
+    std::optional<Step> step;
+    uint64_t segment = 0;
+    bool planned = false;
+    bool rejected = false;
+    for (int attempt = 0; attempt < 2 && !step; ++attempt) {
+      std::optional<Step> candidate;
+      if (library_mode) {
+        StatusOr<client::PolicyResult> q = client.Query(o.library, Numbers(measured));
+        if (q.ok()) {
+          StatusOr<Step> s = StepFromAction(q->action, measured);
+          if (!s.ok()) return s.status().WithContext("library '" + o.library + "'");
+          candidate = *s;
+          segment = q->segment;
+        } else if (q.status().code() != StatusCode::kFailedPrecondition) {
+          return q.status();  // an empty library is FailedPrecondition: plan
+        }
+      } else if (plan_next < plan.size()) {
+        candidate = plan[plan_next];
+        candidate->from = measured.foot(candidate->leg);
+      }
+      std::string why;
+      if (candidate && Acceptable(terrain, measured, *candidate, o, &why)) {
+        step = candidate;
+        break;
+      }
+      if (candidate && !rejected) {
+        ++r.unsafe;
+        rejected = true;
+      }
+      if (attempt == 1) break;
+      TRAJLIB_ASSIGN_OR_RETURN(bool got, invoke_planner(measured));
+      if (!got) break;
+      planned = true;
+    }
+    if (!step && planned && !plan.empty()) {
+      // The planner checked its first step from exactly this stance; take it even where the
+      // client's own check, on measured feet, disagrees at the margin.
+      step = plan.front();
+      segment = 0;
+      plan_next = 0;
+    }
+    if (!step) {
+      if (r.end.empty()) r.end = "no-plan";
+      break;
+    }
+
+    // 3.4.2: slow down a step chosen again among the last few; penalise one chosen too often.
+    bool slowed = false;
+    bool skipped_ahead = false;
+    if (library_mode && segment != 0) {
+      for (uint64_t s : recent) slowed = slowed || s == segment;
+      if (++chosen[segment] > o.max_repeats) {
+        StatusOr<double> p = client.PenalizeRepeated(o.library, segment, Numbers(measured));
+        if (p.ok()) {
+          ++r.penalties;
+          chosen[segment] = 0;
+        }
+      }
+      if (previous != 0 && SegmentTrajectory(previous) == SegmentTrajectory(segment) &&
+          SegmentIndex(segment) > SegmentIndex(previous) + 1) {
+        r.steps_skipped += static_cast<int>(SegmentIndex(segment) - SegmentIndex(previous) - 1);
+        skipped_ahead = true;
+      }
+      recent.push_back(segment);
+      while (static_cast<int>(recent.size()) > o.recent_steps) recent.pop_front();
+      previous = segment;
+    }
+    if (slowed) ++r.slowed;
+
+    // The probable next step shapes the body's path (B2 of appendix A).
+    std::vector<sim::Footstep> steps = {{step->leg, step->to, slowed ? o.slow_speed : 1.0}};
+    const Stance after = Apply(measured, *step);
+    if (library_mode) {
+      StatusOr<client::PolicyResult> q = client.Query(o.library, Numbers(after));
+      if (q.ok()) {
+        StatusOr<Step> next = StepFromAction(q->action, after);
+        if (next.ok() && next->leg != step->leg) steps.push_back({next->leg, next->to});
+      }
+    } else if (plan_next + 1 < plan.size()) {
+      steps.push_back({plan[plan_next + 1].leg, plan[plan_next + 1].to});
+    }
+
+    executor.Continue(std::move(steps));
+    const int index = executor.step_index();
+    const double began = world.time();
+    while (executor.step_index() == index && !world.fallen() &&
+           world.time() - began < o.step_timeout_s) {
+      world.SetDesiredJoints(executor.Update(world.Trunk().pose, world.JointAngles(), dt));
+      world.Step();
+      sample();
+    }
+    if (executor.step_index() == index) {
+      r.end = world.fallen() ? "fell" : "step-timeout";
+      break;
+    }
+    ++r.steps;
+    if (!library_mode) ++plan_next;
+    last_leg = step->leg;
+    DogRunTrace::TakenStep taken;
+    taken.time = world.time() - t0;
+    taken.leg = step->leg;
+    taken.target = step->to;
+    taken.landed = world.FootPositions().segment<3>(3 * step->leg);
+    taken.segment = segment;
+    taken.slowed = slowed;
+    taken.planned = planned;
+    taken.skipped_ahead = skipped_ahead;
+    trace.steps.push_back(taken);
+  }
+  r.fell = world.fallen();
+  r.reached = r.end == "goal" && !r.fell;
+  r.execution_time_s = world.time() - t0;
+  trace.reached = r.reached;
+  trace.fell = r.fell;
+  trace.execution_time_s = r.execution_time_s;
+  r.cpu_s = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
+  return r;
+}
+
+}  // namespace trajlib::dog

@@ -1,0 +1,90 @@
+// One LittleDog run over a terrain through the server (thesis 3.4): the robot-side loop behind
+// `trajlib-dog run` and exp-dog-table31.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <string>
+
+#include "clients/common/client.h"
+#include "drivers/dog/run_trace.h"
+#include "drivers/dog/safety_monitor.h"
+#include "drivers/dog/sim/dog_world.h"
+#include "drivers/dog/sim/step_execution.h"
+#include "idl/status.h"
+
+namespace trajlib::dog {
+
+/// How the next step is chosen (thesis 3.4.3).
+enum class RunMode {
+  /// The baseline: one plan from the server, executed step by step; replanned when the safety
+  /// monitor objects to the next step or the plan ends short of the goal.
+  kSequential,
+  /// The step library (3.4.2): after every step the policy query on the library with the four
+  /// measured feet; the server plans (and the plan joins the library) only when the chosen step
+  /// is unsafe or unreachable, or the library is empty.
+  kLibrary,
+};
+
+/// "sequential" / "library".
+const char* RunModeName(RunMode mode);
+StatusOr<RunMode> ParseRunMode(const std::string& name);
+
+struct DogRunOptions {
+  RunMode mode = RunMode::kLibrary;
+  std::string library;  ///< step library on the server (both modes plan on its terrain)
+  std::string terrain;  ///< the terrain's name in the store (for the trace)
+  Eigen::Vector2d goal = Eigen::Vector2d::Zero();
+  double goal_radius = 0.05;  ///< m; the feet's centroid within it counts as arrived
+  /// Per planner invocation (s; 0: the server's default) and the steepest foothold (rad; 0: the
+  /// server's default).
+  double plan_time_s = 0;
+  double max_slope = 0;
+  /// 3.4.2 slow-down: a step chosen again while it is among the last `recent_steps` taken runs
+  /// at `slow_speed` of the maximum speeds.
+  int recent_steps = 4;
+  double slow_speed = 0.6;
+  /// 3.4.2 penalty: a step chosen more than `max_repeats` times in one run gets a penalty on
+  /// the server so that the second-best step is taken from there next time.
+  int max_repeats = 2;
+  /// The run gives up after this many steps, planner invocations or simulated seconds.
+  int max_steps = 300;
+  int max_invocations = 40;
+  double time_limit_s = 300;
+  /// A single step that has not completed after this long (s) ends the run.
+  double step_timeout_s = 20;
+  /// The longest horizontal move (m) of a foot the client accepts from the library: beyond it
+  /// the step counts as unreachable (the footstep planner's max_step_length).
+  double max_step_length = 0.2;
+  SafetyLimits safety;  ///< the monitor of 3.4.1
+  sim::StepParams step;
+  bool bumpers = true;        ///< appendix E virtual bumpers
+  double settle_time = 0.2;   ///< s standing before the first step
+  bool record_trace = false;  ///< fill DogRunResult::trace.body (every 0.1 s)
+};
+
+struct DogRunResult {
+  bool reached = false;
+  bool fell = false;
+  std::string end;  ///< "goal", "fell", "no-plan", "step-timeout", "step-limit", "time-limit", ...
+  int planner_invocations = 0;
+  double planning_time_s = 0;   ///< the server's planning time, summed
+  double execution_time_s = 0;  ///< simulated time from the first step to the end
+  int steps = 0;                ///< steps executed
+  int steps_skipped = 0;        ///< library: steps of a plan jumped over (3.4.3)
+  int unsafe = 0;               ///< steps the monitor (or reachability) rejected
+  int slowed = 0;               ///< steps executed slowly (chosen again among the last few)
+  int penalties = 0;            ///< steps penalised for being chosen too often
+  double cpu_s = 0;
+  DogRunTrace trace;  ///< steps always; body samples with record_trace
+};
+
+/// Runs the dog in `world` (Reset at the start already) from where it stands to the goal,
+/// asking `client` for steps as options.mode says. Errors only for what makes the run
+/// meaningless: the server unreachable, an unknown library or one that is not a dog step
+/// library, a start the planner rejects (its reason). A run that falls, times out or finds no
+/// plan is a result, with `end` saying which.
+StatusOr<DogRunResult> RunDog(client::Client& client, sim::DogWorld& world,
+                              const DogRunOptions& options);
+
+}  // namespace trajlib::dog

@@ -1,0 +1,211 @@
+// `trajlib-dog run` (see run_command.h).
+#include "clients/dog/run_command.h"
+
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <utility>
+
+#include "clients/common/client.h"
+#include "clients/dog/dog_run.h"
+#include "drivers/dog/point_cloud_io.h"
+#include "drivers/dog/terrain_record.h"
+#include "idl/dds/participant.h"
+
+namespace trajlib::dog {
+namespace {
+
+using json = nlohmann::json;
+
+int Fail(const Status& s) {
+  std::string line = s.ToString();
+  for (char& c : line) {
+    if (c == '\n' || c == '\r') c = ' ';
+  }
+  std::fprintf(stderr, "trajlib-dog: %s\n", line.c_str());
+  return 1;
+}
+
+// True when two heightmaps are the same grid with heights within 1 mm.
+bool SameTerrain(const Heightmap& a, const Heightmap& b) {
+  if (a.nx() != b.nx() || a.ny() != b.ny() || std::abs(a.resolution() - b.resolution()) > 1e-9 ||
+      std::abs(a.x0() - b.x0()) > 1e-6 || std::abs(a.y0() - b.y0()) > 1e-6) {
+    return false;
+  }
+  for (size_t i = 0; i < a.heights().size(); ++i) {
+    if (std::abs(a.heights()[i] - b.heights()[i]) > 1e-3) return false;
+  }
+  return true;
+}
+
+// The terrain to walk on: the stored one, checked against --terrain-file when given; a file
+// whose terrain the store lacks is imported first.
+StatusOr<Heightmap> TerrainFor(client::Client& client, const RunCommandArgs& a) {
+  std::optional<Heightmap> from_file;
+  if (!a.terrain_file.empty()) {
+    TRAJLIB_ASSIGN_OR_RETURN(PointCloudImport imported, ImportPointCloud(a.terrain_file));
+    from_file = std::move(imported.map);
+  }
+  StatusOr<records::Terrain> stored = client.GetTerrain(a.terrain);
+  if (!stored.ok() && stored.status().code() == StatusCode::kNotFound && from_file) {
+    records::Terrain t = TerrainToRecord(*from_file, a.terrain, a.terrain_file);
+    TRAJLIB_RETURN_IF_ERROR(client.ImportTerrain(t, false));
+    std::fprintf(stderr, "trajlib-dog: imported %s as terrain '%s'\n", a.terrain_file.c_str(),
+                 a.terrain.c_str());
+    return *from_file;
+  }
+  if (!stored.ok()) return stored.status();
+  TRAJLIB_ASSIGN_OR_RETURN(Heightmap map, TerrainFromRecord(*stored));
+  if (from_file && !SameTerrain(*from_file, map)) {
+    return Status::FailedPrecondition(a.terrain_file + " is not the stored terrain '" + a.terrain +
+                                      "' (import it with --replace, or drop one)");
+  }
+  return map;
+}
+
+// The step library: created on the terrain when missing.
+Status EnsureLibrary(client::Client& client, const RunCommandArgs& a) {
+  StatusOr<records::LibrarySummary> got = client.GetLibrary(a.library);
+  if (got.ok()) {
+    if (got->library().environment_id() != a.terrain) {
+      return Status::FailedPrecondition("library '" + a.library + "' is for terrain '" +
+                                        got->library().environment_id() + "', not '" + a.terrain +
+                                        "'");
+    }
+    return Status::Ok();
+  }
+  if (got.status().code() != StatusCode::kNotFound) return got.status();
+  records::Library lib;
+  lib.set_name(a.library);
+  lib.set_robot(records::ROBOT_DOG);
+  lib.set_kind("step");
+  lib.set_environment_id(a.terrain);
+  lib.set_description("LittleDog steps on " + a.terrain + " (trajlib-dog run)");
+  StatusOr<uint64_t> made = client.CreateLibrary(lib);
+  if (!made.ok()) return made.status();
+  std::fprintf(stderr, "trajlib-dog: created step library '%s' on terrain '%s'\n",
+               a.library.c_str(), a.terrain.c_str());
+  return Status::Ok();
+}
+
+}  // namespace
+
+CLI::App* AddRunCommand(CLI::App& app, RunCommandArgs* a) {
+  CLI::App* run = app.add_subcommand(
+      "run",
+      "cross a stored terrain through the server: after each step ask for the next (library "
+      "mode) or follow one plan (sequential), check it with the safety monitor, replan when it "
+      "objects, execute it in the MuJoCo world");
+  run->add_option("--domain", a->domain, "DDS domain id of the server")->capture_default_str();
+  run->add_option("--config", a->config,
+                  "Cyclone DDS XML configuration (default: $CYCLONEDDS_URI)");
+  run->add_option("--terrain", a->terrain, "terrain name in the store")->required();
+  run->add_option("--terrain-file", a->terrain_file,
+                  "the terrain as PCD/PLY: checked against the stored one, imported when the "
+                  "store has none of that name");
+  run->add_option("--start", a->start, "trunk start x,y,yaw (default: 0.15 m into the terrain)")
+      ->delimiter(',')
+      ->expected(3);
+  run->add_option("--goal", a->goal, "goal x,y of the feet's centroid")
+      ->delimiter(',')
+      ->expected(2)
+      ->required();
+  run->add_option("--goal-radius", a->goal_radius, "m")->capture_default_str();
+  run->add_option("--mode", a->mode, "sequential | library")->capture_default_str();
+  run->add_option("--library", a->library, "step library (created on the terrain when missing)")
+      ->required();
+  run->add_option("--seed", a->seed, "seed of the disturbances")->capture_default_str();
+  run->add_flag("--slip", a->slip, "also seeded foot slips");
+  run->add_flag("--ideal", a->ideal, "no disturbances at all");
+  run->add_flag("--no-bumpers", a->no_bumpers, "without the appendix E virtual bumpers");
+  run->add_option("--plan-time", a->plan_time_s, "s per planner invocation (0: the server's)");
+  run->add_option("--max-slope", a->max_slope, "steepest foothold, rad (0: the server's)");
+  run->add_option("--time-limit", a->time_limit_s, "simulated seconds before giving up")
+      ->capture_default_str();
+  run->add_option("--trace", a->trace_file, "write the run (body path, steps) as JSON");
+  run->add_flag("--json", a->json, "print the result as one JSON object");
+  return run;
+}
+
+int RunRunCommand(const RunCommandArgs& a) {
+  StatusOr<RunMode> mode = ParseRunMode(a.mode);
+  if (!mode.ok()) return Fail(mode.status());
+  if (!a.config.empty()) {
+    const Status st = dds::UseConfigFile(a.config);
+    if (!st.ok()) return Fail(st);
+  }
+  client::ClientOptions co;
+  co.domain = a.domain;
+  StatusOr<std::unique_ptr<client::Client>> client = client::Client::Connect(co);
+  if (!client.ok()) return Fail(client.status());
+  StatusOr<Heightmap> terrain = TerrainFor(**client, a);
+  if (!terrain.ok()) return Fail(terrain.status());
+  const Status lib = EnsureLibrary(**client, a);
+  if (!lib.ok()) return Fail(lib);
+
+  sim::WorldOptions wo;
+  wo.seed = a.seed;
+  wo.disturbances.servo_noise = !a.ideal;
+  wo.disturbances.mocap_noise = !a.ideal;
+  wo.disturbances.foot_slip = a.slip && !a.ideal;
+  StatusOr<sim::DogWorld> world = sim::DogWorld::Create(*terrain, wo);
+  if (!world.ok()) return Fail(world.status());
+  double sx = terrain->x0() + 0.15, sy = 0.5 * (terrain->y0() + terrain->y_max()), yaw = 0;
+  if (a.start.size() == 3) {
+    sx = a.start[0];
+    sy = a.start[1];
+    yaw = a.start[2];
+  }
+  world->Reset(sx, sy, yaw);
+
+  DogRunOptions o;
+  o.mode = *mode;
+  o.library = a.library;
+  o.terrain = a.terrain;
+  o.goal = {a.goal[0], a.goal[1]};
+  o.goal_radius = a.goal_radius;
+  o.plan_time_s = a.plan_time_s;
+  o.max_slope = a.max_slope;
+  o.time_limit_s = a.time_limit_s;
+  o.bumpers = !a.no_bumpers;
+  o.step.reach_drop_rate = 0.1;  // exp-dog-rocks: a bounded drop keeps the stance feet loaded
+  o.record_trace = !a.trace_file.empty();
+  std::fprintf(stderr, "trajlib-dog: seed %llu, %s mode on '%s'\n",
+               static_cast<unsigned long long>(a.seed), RunModeName(*mode), a.library.c_str());
+  StatusOr<DogRunResult> r = RunDog(**client, *world, o);
+  if (!r.ok()) return Fail(r.status());
+  if (!a.trace_file.empty()) {
+    const Status st = WriteDogRunTrace(r->trace, a.trace_file);
+    if (!st.ok()) return Fail(st);
+  }
+  if (a.json) {
+    json j{{"reached", r->reached},
+           {"fell", r->fell},
+           {"planner_invocations", r->planner_invocations},
+           {"planning_time_s", r->planning_time_s},
+           {"execution_time_s", r->execution_time_s},
+           {"steps", r->steps},
+           {"steps_skipped", r->steps_skipped},
+           {"end", r->end},
+           {"unsafe", r->unsafe},
+           {"slowed", r->slowed},
+           {"penalties", r->penalties},
+           {"mode", RunModeName(*mode)},
+           {"library", a.library},
+           {"seed", a.seed},
+           {"cpu_s", r->cpu_s}};
+    std::cout << j.dump() << std::endl;
+  } else {
+    std::printf(
+        "%s after %.1f s: %d steps (%d skipped, %d slowed, %d penalised), %d planner "
+        "invocations (%.2f s planning), %d steps rejected by the monitor\n",
+        r->reached ? "reached the goal" : r->end.c_str(), r->execution_time_s, r->steps,
+        r->steps_skipped, r->slowed, r->penalties, r->planner_invocations, r->planning_time_s,
+        r->unsafe);
+  }
+  return 0;
+}
+
+}  // namespace trajlib::dog

@@ -1,0 +1,180 @@
+// Integration tests of the LittleDog client (thesis 3.4): a real trajlib-server process on a
+// temporary store, terrains uploaded over DDS, and short runs of the robot-side loop in the
+// MuJoCo world, in library and sequential mode, and through `trajlib-dog run`.
+#include <gtest/gtest.h>
+
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "clients/common/client.h"
+#include "clients/dog/dog_run.h"
+#include "drivers/dog/point_cloud_io.h"
+#include "drivers/dog/run_trace.h"
+#include "drivers/dog/sim/dog_world.h"
+#include "drivers/dog/terrain_record.h"
+#include "tests/support/server_process.h"
+
+namespace trajlib {
+namespace {
+
+using client::Client;
+using client::ClientOptions;
+using testing::ServerProcess;
+using testing::TempDir;
+namespace sim = dog::sim;
+
+class DogTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    testing::UseLoopbackProfile();
+    domain_ = testing::PrivateDomainId();
+    server_ = std::make_unique<ServerProcess>(dir_.path() + "/store.db", domain_,
+                                              dir_.path() + "/server.log");
+    ASSERT_TRUE(server_->Start());
+    ClientOptions opts;
+    opts.domain = domain_;
+    auto c = Client::Connect(opts);
+    ASSERT_TRUE(c.ok()) << c.status().ToString();
+    client_ = std::move(c).value();
+    // 1.2 m x 0.6 m of flat ground at 1 cm.
+    terrain_ = dog::Heightmap(0.0, -0.3, 0.01, 121, 61, 0.0);
+    ASSERT_TRUE(client_->ImportTerrain(dog::TerrainToRecord(terrain_, "flat", "test"), false).ok());
+    records::Library lib;
+    lib.set_name("steps");
+    lib.set_robot(records::ROBOT_DOG);
+    lib.set_kind("step");
+    lib.set_environment_id("flat");
+    ASSERT_TRUE(client_->CreateLibrary(lib).ok());
+  }
+  void TearDown() override {
+    client_.reset();
+    if (server_ != nullptr && server_->running()) {
+      EXPECT_EQ(server_->Stop(SIGTERM), 0);
+    }
+  }
+
+  StatusOr<dog::DogRunResult> Run(dog::RunMode mode, uint64_t seed, double y = 0) {
+    sim::WorldOptions wo;
+    wo.seed = seed;
+    wo.disturbances.servo_noise = true;
+    wo.disturbances.mocap_noise = true;
+    StatusOr<sim::DogWorld> world = sim::DogWorld::Create(terrain_, wo);
+    if (!world.ok()) return world.status();
+    world->Reset(0.2, y, 0.0);
+    dog::DogRunOptions o;
+    o.mode = mode;
+    o.library = "steps";
+    o.terrain = "flat";
+    o.goal = {0.5, 0.0};
+    o.plan_time_s = 2;
+    o.bumpers = false;
+    o.record_trace = true;
+    return dog::RunDog(*client_, *world, o);
+  }
+
+  TempDir dir_;
+  uint32_t domain_ = 0;
+  std::unique_ptr<ServerProcess> server_;
+  std::unique_ptr<Client> client_;
+  dog::Heightmap terrain_;
+};
+
+// The measured point of thesis 3.4.2 in miniature: the first run plans and its plan joins the
+// library; a second run from (almost) the same start is served by the library alone.
+TEST_F(DogTest, ALibraryRunReusesTheStepsOfAnEarlierRun) {
+  auto first = Run(dog::RunMode::kLibrary, 1);
+  ASSERT_TRUE(first.ok()) << first.status().ToString();
+  EXPECT_TRUE(first->reached) << first->end;
+  EXPECT_GE(first->planner_invocations, 1);
+  EXPECT_GE(first->steps, 6);
+  ASSERT_EQ(first->trace.steps.size(), static_cast<size_t>(first->steps));
+  EXPECT_TRUE(first->trace.steps.front().planned);
+  EXPECT_FALSE(first->trace.body.empty());
+  auto summary = client_->GetLibrary("steps");
+  ASSERT_TRUE(summary.ok());
+  EXPECT_EQ(summary->trajectories(), static_cast<uint64_t>(first->planner_invocations));
+
+  auto second = Run(dog::RunMode::kLibrary, 2, 0.005);
+  ASSERT_TRUE(second.ok()) << second.status().ToString();
+  EXPECT_TRUE(second->reached) << second->end;
+  EXPECT_EQ(second->planner_invocations, 0);
+  for (const auto& s : second->trace.steps) EXPECT_NE(s.segment, 0u);
+}
+
+TEST_F(DogTest, ASequentialRunPlansOnceAndAddsNothing) {
+  auto r = Run(dog::RunMode::kSequential, 3);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  EXPECT_TRUE(r->reached) << r->end;
+  EXPECT_GE(r->planner_invocations, 1);
+  EXPECT_GT(r->planning_time_s, 0.0);
+  auto summary = client_->GetLibrary("steps");
+  ASSERT_TRUE(summary.ok());
+  EXPECT_EQ(summary->trajectories(), 0u);
+}
+
+TEST_F(DogTest, TerrainsAndBadPlanningRequestsOverTheWire) {
+  auto list = client_->ListTerrains();
+  ASSERT_TRUE(list.ok()) << list.status().ToString();
+  ASSERT_EQ(list->size(), 1u);
+  EXPECT_EQ((*list)[0].name(), "flat");
+  auto got = client_->GetTerrain("flat");
+  ASSERT_TRUE(got.ok());
+  EXPECT_EQ(got->nx(), 121u);
+  EXPECT_EQ(client_->DeleteTerrain("flat").code(), StatusCode::kFailedPrecondition);
+
+  client::FootstepQuery q;
+  q.start.assign(12, 0.0);  // every foot at the origin, in the ground: not a stance
+  q.goal_x = 0.5;
+  auto bad = client_->PlanFootsteps("steps", q);
+  EXPECT_EQ(bad.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(bad.status().message().find("INVALID_START"), std::string::npos)
+      << bad.status().ToString();
+  q.start.assign(11, 0.0);
+  EXPECT_EQ(client_->PlanFootsteps("steps", q).status().code(), StatusCode::kInvalidArgument);
+  // The server keeps serving.
+  EXPECT_TRUE(client_->GetStatus().ok());
+}
+
+TEST_F(DogTest, TrajlibDogRunCrossesAStoredTerrainAndWritesItsTrace) {
+  const std::string pcd = dir_.path() + "/flat.pcd";
+  ASSERT_TRUE(dog::SaveHeightmapPcd(terrain_, pcd).ok());
+  const std::string trace = dir_.path() + "/run.json";
+  const testing::ProgramRun run = testing::RunProgram(
+      dir_.path(), "trajlib-dog",
+      "run --domain " + std::to_string(domain_) + " --terrain flat2 --terrain-file " + pcd +
+          " --start 0.2,0,0 --goal 0.45,0 --mode library --library steps2 --seed 4 "
+          "--no-bumpers --trace " +
+          trace + " --json");
+  ASSERT_EQ(run.code, 0) << run.err;
+  const nlohmann::json j = nlohmann::json::parse(run.out);
+  for (const char* k : {"reached", "fell", "planner_invocations", "planning_time_s",
+                        "execution_time_s", "steps", "steps_skipped"}) {
+    EXPECT_TRUE(j.contains(k)) << k;
+  }
+  EXPECT_TRUE(j["reached"].get<bool>()) << run.out;
+  auto t = dog::ReadDogRunTrace(trace);
+  ASSERT_TRUE(t.ok()) << t.status().ToString();
+  EXPECT_EQ(t->library, "steps2");
+  EXPECT_EQ(static_cast<int>(t->steps.size()), j["steps"].get<int>());
+  // The file's terrain was imported and the library created on it.
+  auto lib = client_->GetLibrary("steps2");
+  ASSERT_TRUE(lib.ok());
+  EXPECT_EQ(lib->library().environment_id(), "flat2");
+
+  // A terrain file that is not the stored terrain is refused.
+  dog::Heightmap other = terrain_;
+  for (int iy = 20; iy < 40; ++iy) {
+    for (int ix = 60; ix < 80; ++ix) other.at(ix, iy) = 0.02;  // a 20 cm block, 2 cm high
+  }
+  ASSERT_TRUE(dog::SaveHeightmapPcd(other, pcd).ok());
+  const testing::ProgramRun refused = testing::RunProgram(
+      dir_.path(), "trajlib-dog",
+      "run --domain " + std::to_string(domain_) + " --terrain flat2 --terrain-file " + pcd +
+          " --goal 0.45,0 --library steps2");
+  EXPECT_EQ(refused.code, 1);
+  EXPECT_NE(refused.err.find("not the stored terrain"), std::string::npos) << refused.err;
+}
+
+}  // namespace
+}  // namespace trajlib

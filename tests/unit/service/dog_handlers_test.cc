@@ -1,0 +1,280 @@
+// Tests of the dog handlers (server/service/dog_handlers.cc), called directly with wire samples
+// on a real SQLite store: terrains, footstep planning into a step library, repeated-step
+// penalties, and the errors of bad requests (which change nothing).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "drivers/dog/body_pose.h"
+#include "drivers/dog/step_record.h"
+#include "drivers/dog/terrain_record.h"
+#include "idl/dds/entity.h"
+#include "idl/dds/payload.h"
+#include "server/service/handlers.h"
+#include "storage/sqlite_store.h"
+#include "tests/support/server_process.h"
+
+namespace trajlib::service {
+namespace {
+
+using dds::Sample;
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+class DogHandlersTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    auto s = storage::OpenSqliteStore(dir_.path() + "/store.db");
+    ASSERT_TRUE(s.ok()) << s.status().ToString();
+    store_ = std::move(s).value();
+    handlers_ = std::make_unique<Handlers>(store_.get(), &registry_, HandlerOptions{});
+    handlers_->LoadAll();
+    // 1.2 m x 0.6 m of flat ground at 1 cm.
+    terrain_ = dog::Heightmap(0.0, -0.3, 0.01, 121, 61, 0.0);
+    ASSERT_EQ(TerrainOp(trajlib_TerrainImport, "flat", &terrain_), trajlib_StatusOk);
+    ASSERT_EQ(CreateStepLibrary("steps", "flat"), trajlib_StatusOk);
+  }
+
+  int32_t TerrainOp(int32_t op, const std::string& name, const dog::Heightmap* map = nullptr,
+                    bool replace = false, records::TerrainList* list = nullptr) {
+    Sample<trajlib_TerrainRequest> req(&trajlib_TerrainRequest_desc);
+    Sample<trajlib_TerrainReply> rep(&trajlib_TerrainReply_desc);
+    req->op = op;
+    dds::CopyString(req->name, name);
+    req->replace = replace;
+    if (map != nullptr) {
+      EXPECT_TRUE(dds::SetPayload(dog::TerrainToRecord(*map, name, "test"), &req->payload).ok());
+    }
+    handlers_->HandleTerrain(*req, rep.get());
+    if (list != nullptr) {
+      EXPECT_TRUE(dds::ParsePayload(rep->payload, list));
+    }
+    last_error_ = std::string(dds::ViewString(rep->error));
+    return rep->status;
+  }
+
+  int32_t CreateStepLibrary(const std::string& name, const std::string& terrain) {
+    Sample<trajlib_LibraryRequest> req(&trajlib_LibraryRequest_desc);
+    Sample<trajlib_LibraryReply> rep(&trajlib_LibraryReply_desc);
+    req->op = trajlib_LibraryCreate;
+    dds::CopyString(req->name, name);
+    req->robot = trajlib_RobotDog;
+    dds::CopyString(req->kind, "step");
+    dds::CopyString(req->environment_id, terrain);
+    handlers_->HandleLibrary(*req, rep.get());
+    return rep->status;
+  }
+
+  // The home stance with the trunk over (x, y), feet resting on the flat terrain.
+  static std::vector<double> Home(double x, double y) {
+    std::vector<double> feet;
+    for (dog::Leg leg : dog::kAllLegs) {
+      const Eigen::Vector3d n = dog::NominalFoot(leg);
+      for (double v : {x + n.x(), y + n.y(), dog::kFootRadius}) feet.push_back(v);
+    }
+    return feet;
+  }
+
+  struct Plan {
+    int32_t status = -1;
+    std::string error;
+    std::string planner_status;
+    std::vector<double> steps;
+    uint64_t trajectory = 0;
+    uint64_t version = 0;
+  };
+  Plan PlanSteps(const std::vector<double>& start, double goal_x, bool add,
+                 const std::string& library = "steps") {
+    Sample<trajlib_FootstepRequest> req(&trajlib_FootstepRequest_desc);
+    Sample<trajlib_FootstepReply> rep(&trajlib_FootstepReply_desc);
+    dds::CopyString(req->library, library);
+    dds::AssignSequence(req->start, start.data(), static_cast<uint32_t>(start.size()));
+    req->goal_x = goal_x;
+    req->goal_y = 0;
+    req->goal_radius = 0.05;
+    req->first_leg = 0;
+    req->time_limit_s = 1;
+    req->add = add;
+    handlers_->HandleFootstep(*req, rep.get());
+    Plan p;
+    p.status = rep->status;
+    p.error = std::string(dds::ViewString(rep->error));
+    p.planner_status = std::string(dds::ViewString(rep->planner_status));
+    p.steps.assign(rep->steps._buffer, rep->steps._buffer + rep->steps._length);
+    p.trajectory = rep->trajectory;
+    p.version = rep->version;
+    return p;
+  }
+
+  void Query(const std::vector<double>& state, trajlib_PolicyReply* rep) {
+    Sample<trajlib_PolicyRequest> req(&trajlib_PolicyRequest_desc);
+    dds::CopyString(req->library, "steps");
+    dds::AssignSequence(req->state, state.data(), static_cast<uint32_t>(state.size()));
+    handlers_->HandlePolicy(*req, rep);
+  }
+
+  trajlib::testing::TempDir dir_;
+  std::unique_ptr<storage::Store> store_;
+  LibraryRegistry registry_;
+  std::unique_ptr<Handlers> handlers_;
+  dog::Heightmap terrain_;
+  std::string last_error_;
+};
+
+TEST_F(DogHandlersTest, TerrainsAreStoredListedAndProtectedWhileALibraryUsesThem) {
+  records::TerrainList list;
+  ASSERT_EQ(TerrainOp(trajlib_TerrainList, "", nullptr, false, &list), trajlib_StatusOk);
+  ASSERT_EQ(list.terrains_size(), 1);
+  EXPECT_EQ(list.terrains(0).name(), "flat");
+  EXPECT_EQ(list.terrains(0).nx(), 121u);
+  EXPECT_EQ(TerrainOp(trajlib_TerrainImport, "flat", &terrain_), trajlib_StatusAlreadyExists);
+  EXPECT_EQ(TerrainOp(trajlib_TerrainDelete, "flat"), trajlib_StatusFailedPrecondition);
+  EXPECT_NE(last_error_.find("steps"), std::string::npos) << last_error_;
+  EXPECT_EQ(TerrainOp(trajlib_TerrainGet, "nope"), trajlib_StatusNotFound);
+  EXPECT_EQ(TerrainOp(77, "flat"), trajlib_StatusInvalidArgument);
+}
+
+TEST_F(DogHandlersTest, AMalformedTerrainIsRejectedAndNothingIsStored) {
+  dog::Heightmap bad = terrain_;
+  bad.at(3, 4) = kNaN;
+  EXPECT_EQ(TerrainOp(trajlib_TerrainImport, "bad", &bad), trajlib_StatusInvalidArgument);
+  Sample<trajlib_TerrainRequest> req(&trajlib_TerrainRequest_desc);
+  Sample<trajlib_TerrainReply> rep(&trajlib_TerrainReply_desc);
+  req->op = trajlib_TerrainImport;
+  dds::CopyString(req->name, "junk");
+  const uint8_t junk[] = {0xff, 0xff, 0xff};
+  dds::AssignSequence(req->payload, junk, 3);
+  handlers_->HandleTerrain(*req, rep.get());
+  EXPECT_EQ(rep->status, trajlib_StatusInvalidArgument);
+  records::TerrainList list;
+  ASSERT_EQ(TerrainOp(trajlib_TerrainList, "", nullptr, false, &list), trajlib_StatusOk);
+  EXPECT_EQ(list.terrains_size(), 1);
+}
+
+TEST_F(DogHandlersTest, APlanJoinsTheLibraryAndItsFirstStepAnswersTheStart) {
+  const std::vector<double> start = Home(0.2, 0.0);
+  const Plan p = PlanSteps(start, 0.45, /*add=*/true);
+  ASSERT_EQ(p.status, trajlib_StatusOk) << p.error;
+  EXPECT_EQ(p.planner_status, "EXACT_SOLUTION");
+  ASSERT_GE(p.steps.size(), 8u);
+  ASSERT_EQ(p.steps.size() % 4, 0u);
+  EXPECT_EQ(p.trajectory, 1u);
+  EXPECT_EQ(p.steps[0], 0.0);  // FL first, as asked
+
+  Sample<trajlib_PolicyReply> rep(&trajlib_PolicyReply_desc);
+  Query(start, rep.get());
+  ASSERT_EQ(rep->status, trajlib_StatusOk);
+  EXPECT_EQ(rep->segment, (uint64_t{1} << 32) | 0);
+  EXPECT_NEAR(rep->distance, 0.0, 1e-12);
+  ASSERT_EQ(rep->action._length, 4u);
+  for (int i = 0; i < 4; ++i) EXPECT_DOUBLE_EQ(rep->action._buffer[i], p.steps[i]);
+
+  // Stored: the library reloads from the store with the same step.
+  auto file = store_->LoadLibrary("steps");
+  ASSERT_TRUE(file.ok());
+  ASSERT_EQ(file->trajectories_size(), 1);
+  auto stored = dog::TrajectorySteps(file->trajectories(0));
+  ASSERT_TRUE(stored.ok()) << stored.status().ToString();
+  EXPECT_EQ(stored->steps.size(), p.steps.size() / 4);
+
+  // Without add nothing joins.
+  const Plan q = PlanSteps(start, 0.45, /*add=*/false);
+  ASSERT_EQ(q.status, trajlib_StatusOk);
+  EXPECT_EQ(q.trajectory, 0u);
+  EXPECT_EQ(q.version, p.version);
+}
+
+TEST_F(DogHandlersTest, ImpossibleStartsGetAClearErrorAndChangeNothing) {
+  std::vector<double> nan = Home(0.2, 0.0);
+  nan[4] = kNaN;
+  Plan p = PlanSteps(nan, 0.45, true);
+  EXPECT_EQ(p.status, trajlib_StatusInvalidArgument);
+  EXPECT_NE(p.error.find("start[4]"), std::string::npos) << p.error;
+
+  p = PlanSteps(Home(5.0, 0.0), 5.3, true);  // off the terrain
+  EXPECT_EQ(p.status, trajlib_StatusInvalidArgument);
+  EXPECT_NE(p.error.find("INVALID_START"), std::string::npos) << p.error;
+
+  std::vector<double> stretched = Home(0.2, 0.0);
+  stretched[0] += 0.25;  // FL far ahead of its hip
+  p = PlanSteps(stretched, 0.45, true);
+  EXPECT_EQ(p.status, trajlib_StatusInvalidArgument);
+  EXPECT_NE(p.error.find("FL"), std::string::npos) << p.error;
+
+  std::vector<double> floating = Home(0.2, 0.0);
+  floating[2] += 0.1;  // FL in the air
+  p = PlanSteps(floating, 0.45, true);
+  EXPECT_EQ(p.status, trajlib_StatusInvalidArgument);
+
+  p = PlanSteps(std::vector<double>(11, 0.0), 0.45, true);
+  EXPECT_EQ(p.status, trajlib_StatusInvalidArgument);
+
+  p = PlanSteps(Home(0.2, 0.0), 0.45, true, "nope");
+  EXPECT_EQ(p.status, trajlib_StatusNotFound);
+
+  auto summary = store_->GetLibrary("steps");
+  ASSERT_TRUE(summary.ok());
+  EXPECT_EQ(summary->trajectories(), 0u);
+  EXPECT_EQ(summary->library().version(), 1u);
+}
+
+TEST_F(DogHandlersTest, PlanningNeedsAStepLibraryOnAStoredTerrain) {
+  ASSERT_EQ(CreateStepLibrary("lost", "no-such-terrain"), trajlib_StatusOk);
+  Plan p = PlanSteps(Home(0.2, 0.0), 0.45, true, "lost");
+  EXPECT_EQ(p.status, trajlib_StatusFailedPrecondition);
+  EXPECT_NE(p.error.find("no-such-terrain"), std::string::npos) << p.error;
+}
+
+TEST_F(DogHandlersTest, ARepeatedStepIsPenalisedSoThatTheSecondBestAnswersNext) {
+  const std::vector<double> start = Home(0.2, 0.0);
+  ASSERT_EQ(PlanSteps(start, 0.45, true).status, trajlib_StatusOk);
+  ASSERT_EQ(PlanSteps(Home(0.22, 0.01), 0.45, true).status, trajlib_StatusOk);
+  Sample<trajlib_PolicyReply> first(&trajlib_PolicyReply_desc);
+  Query(start, first.get());
+  ASSERT_EQ(first->status, trajlib_StatusOk);
+  const uint64_t best = first->segment;
+
+  Sample<trajlib_FeedbackRequest> req(&trajlib_FeedbackRequest_desc);
+  Sample<trajlib_FeedbackReply> rep(&trajlib_FeedbackReply_desc);
+  dds::CopyString(req->library, "steps");
+  req->outcome = trajlib_OutcomeRepeated;
+  dds::AssignSequence(req->segments, &best, 1);
+  dds::AssignSequence(req->state, start.data(), 12);
+  handlers_->HandleFeedback(*req, rep.get());
+  ASSERT_EQ(rep->status, trajlib_StatusOk) << dds::ViewString(rep->error);
+  EXPECT_GT(rep->penalty, 0.0);
+
+  Sample<trajlib_PolicyReply> again(&trajlib_PolicyReply_desc);
+  Query(start, again.get());
+  ASSERT_EQ(again->status, trajlib_StatusOk);
+  EXPECT_NE(again->segment, best);
+  // The penalty is stored: a new server on the same store answers the same.
+  auto file = store_->LoadLibrary("steps");
+  ASSERT_TRUE(file.ok());
+  double stored = 0;
+  for (const auto& t : file->trajectories()) {
+    if (t.id() == (best >> 32) && t.penalties_size() > 0) {
+      stored = t.penalties(static_cast<int>(best & 0xffffffffu));
+    }
+  }
+  EXPECT_DOUBLE_EQ(stored, rep->penalty);
+
+  // Two segments or a NaN state: rejected, nothing changes.
+  const uint64_t two[] = {best, best + 1};
+  dds::AssignSequence(req->segments, two, 2);
+  handlers_->HandleFeedback(*req, rep.get());
+  EXPECT_EQ(rep->status, trajlib_StatusInvalidArgument);
+  std::vector<double> bad = start;
+  bad[0] = kNaN;
+  dds::AssignSequence(req->segments, &best, 1);
+  dds::AssignSequence(req->state, bad.data(), 12);
+  handlers_->HandleFeedback(*req, rep.get());
+  EXPECT_EQ(rep->status, trajlib_StatusInvalidArgument);
+}
+
+}  // namespace
+}  // namespace trajlib::service
