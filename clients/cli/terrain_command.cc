@@ -30,7 +30,9 @@ StatusOr<TerrainGenerateResult> RunTerrainGenerate(const TerrainGenerateArgs& ar
   dog::TerrainOptions options;
   options.boards = args.boards;
   options.resolution = args.resolution;
-  TRAJLIB_ASSIGN_OR_RETURN(const dog::Heightmap map, dog::GenerateTerrain(kind, r.seed, options));
+  TRAJLIB_ASSIGN_OR_RETURN(const dog::Heightmap boards,
+                           dog::GenerateTerrain(kind, r.seed, options));
+  TRAJLIB_ASSIGN_OR_RETURN(const dog::Heightmap map, dog::AppendRunout(boards, args.runout));
   TRAJLIB_RETURN_IF_ERROR(dog::SaveHeightmapPcd(map, out));
   r.size_x = map.size_x();
   r.size_y = map.size_y();
@@ -59,6 +61,9 @@ CLI::App* AddTerrainCommand(CLI::App& app, TerrainGenerateArgs* args) {
   gen->add_option("--boards", args->boards, "boards along +x (1..8)")->capture_default_str();
   gen->add_option("--seed", args->seed, "random seed (default: drawn and printed)");
   gen->add_option("--resolution", args->resolution, "grid spacing in m")->capture_default_str();
+  gen->add_option("--runout", args->runout,
+                  "m of flat ground after the last board, so that a goal beyond it has room")
+      ->capture_default_str();
   gen->add_option("-o,--output", args->output, "PCD file to write")->required();
   return terrain;
 }

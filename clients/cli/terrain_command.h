@@ -19,6 +19,7 @@ struct TerrainGenerateArgs {
   int boards = 3;                ///< boards along +x
   std::optional<uint64_t> seed;  ///< drawn from std::random_device (and printed) when absent
   double resolution = 0.005;     ///< m
+  double runout = 0;             ///< m of flat ground appended after the last board
   std::string output;            ///< the .pcd file to write
 };
 

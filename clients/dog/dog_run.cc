@@ -137,7 +137,10 @@ StatusOr<DogRunResult> RunDog(client::Client& client, sim::DogWorld& world,
     q.goal_x = o.goal.x();
     q.goal_y = o.goal.y();
     q.goal_radius = o.goal_radius;
-    q.first_leg = NextInCrawl(last_leg);
+    // The crawl order is fixed, but where the measured stance begins it is the planner's
+    // choice: after a slip the leg next in order may have no safe step at all.
+    q.first_leg =
+        r.planner_invocations == 0 && r.steps == 0 ? static_cast<int>(NextInCrawl(last_leg)) : -1;
     q.time_limit_s = o.plan_time_s;
     q.max_slope = o.max_slope;
     q.add = library_mode;
@@ -145,7 +148,7 @@ StatusOr<DogRunResult> RunDog(client::Client& client, sim::DogWorld& world,
     if (!res.ok()) {
       // The first plan is from the start the caller chose: its rejection is the caller's
       // error. Later ones come from where the run led; that ends the run.
-      if (r.planner_invocations == 0) return res.status();
+      if (r.planner_invocations == 0 && r.steps == 0) return res.status();
       r.end = "no-plan: " + res.status().ToString();
       return false;
     }
@@ -205,6 +208,8 @@ StatusOr<DogRunResult> RunDog(client::Client& client, sim::DogWorld& world,
       }
       if (candidate && !rejected) {
         ++r.unsafe;
+        r.rejections.push_back("step " + std::to_string(r.steps) + " " +
+                               std::string(LegName(candidate->leg)) + ": " + why);
         rejected = true;
       }
       if (attempt == 1) break;

@@ -5,6 +5,7 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "clients/common/client.h"
 #include "drivers/dog/run_trace.h"
@@ -73,6 +74,7 @@ struct DogRunResult {
   int steps = 0;                ///< steps executed
   int steps_skipped = 0;        ///< library: steps of a plan jumped over (3.4.3)
   int unsafe = 0;               ///< steps the monitor (or reachability) rejected
+  std::vector<std::string> rejections;  ///< why, one line each (SafetyVerdict::ToString, ...)
   int slowed = 0;               ///< steps executed slowly (chosen again among the last few)
   int penalties = 0;            ///< steps penalised for being chosen too often
   double cpu_s = 0;

@@ -95,7 +95,7 @@ int main(int argc, char** argv) {
   int64_t domain = -1;
   uint64_t terrain_seed = 1, seed = 1;
   int boards = 2;
-  double plan_time = 1.0;
+  double plan_time = 1.0, slip_rate = 0.1;
   bool as_json = false, no_slip = false;
   std::string sets_arg = "abcd", picture = "var/exp-dog-table31-library.png";
   app.add_option("--domain", domain, "DDS domain of a running server (default: start one)");
@@ -107,6 +107,9 @@ int main(int argc, char** argv) {
   app.add_option("--sets", sets_arg, "which start sets to run (letters of a, b, c, d)")
       ->capture_default_str();
   app.add_flag("--no-slip", no_slip, "without seeded foot slips (servo and mocap noise only)");
+  app.add_option("--slip-rate", slip_rate,
+                 "foot slips per second (a push or a loss of friction on one stance foot)")
+      ->capture_default_str();
   app.add_option("--picture", picture,
                  "the final library of the last set on its terrain (fig 3.9); '' for none")
       ->capture_default_str();
@@ -135,9 +138,10 @@ int main(int argc, char** argv) {
   std::FILE* out = as_json ? stderr : stdout;
   std::fprintf(out,
                "exp-dog-table31: terrain seed %llu, run seeds from %llu, %d boards, %.2f s per "
-               "plan, foot slip %s, goal (%.2f, 0)\n",
+               "plan, foot slips %s/s, goal (%.2f, 0)\n",
                static_cast<unsigned long long>(terrain_seed), static_cast<unsigned long long>(seed),
-               boards, plan_time, no_slip ? "off" : "on", goal.x());
+               boards, plan_time, no_slip ? "0" : std::to_string(slip_rate).substr(0, 4).c_str(),
+               goal.x());
   const std::string tag = std::to_string(getpid());
   int set_index = 0;
   for (const StartSet& set : Sets()) {
@@ -180,6 +184,7 @@ int main(int argc, char** argv) {
         wo.disturbances.servo_noise = true;
         wo.disturbances.mocap_noise = true;
         wo.disturbances.foot_slip = !no_slip;
+        wo.disturbances.slip_rate = slip_rate;
         StatusOr<sim::DogWorld> world = sim::DogWorld::Create(*terrain, wo);
         if (!world.ok()) return Fail(world.status());
         world->Reset(set.starts[i].x, set.starts[i].y, set.starts[i].yaw);
@@ -228,6 +233,7 @@ int main(int argc, char** argv) {
                     {"steps", x.steps},
                     {"steps_skipped", x.steps_skipped},
                     {"unsafe", x.unsafe},
+                    {"rejections", x.rejections},
                     {"slowed", x.slowed},
                     {"penalties", x.penalties}};
       };

@@ -41,7 +41,7 @@ struct FootstepPlan {
   std::vector<Step> steps;
   /// stances[0] is the start, stances[i + 1] the stance after steps[i]; empty when steps is.
   std::vector<Stance> stances;
-  double cost = 0;  ///< Σ over steps of step_cost + foothold cost of the target
+  double cost = 0;  ///< Σ over steps of step_cost + foothold cost of the target + support cost
   /// The suboptimality bound of the plan returned: the inflation of the last ARA* search that
   /// completed with it (1 for optimal within the discretisation); 0 without a plan.
   double epsilon = 0;

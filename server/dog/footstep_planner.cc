@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <functional>
 #include <limits>
+#include <numbers>
 #include <queue>
 #include <stdexcept>
 #include <string>
@@ -149,6 +150,8 @@ FootstepPlanner::FootstepPlanner(Heightmap terrain, const FootstepPlannerParams&
               p.single_weight + p.action_weight + p.non_action_weight > 0,
           "support weights must be >= 0 and not all 0");
   Require(p.safety.min_inradius >= 0 && p.safety.max_diagonal > 0, "safety limits");
+  Require(p.preferred_inradius >= 0 && p.support_weight >= 0 && std::isfinite(p.support_weight),
+          "preferred_inradius and support_weight must not be negative");
 
   lx0_ = static_cast<int>(std::ceil(terrain_.x0() / p.lattice - 1e-9));
   ly0_ = static_cast<int>(std::ceil(terrain_.y0() / p.lattice - 1e-9));
@@ -252,7 +255,17 @@ Status FootstepPlanner::Search::CheckStart() const {
       name.append(" is off the terrain");
       return Status::InvalidArgument(name);
     }
-    const double above = f.z() - (pl_.terrain_.Height(f.x(), f.y()) + kFootRadius);
+    // The terrain under the ball: its lowest and highest point within the foot radius.
+    double low = pl_.terrain_.Height(f.x(), f.y()), high = low;
+    for (int i = 0; i < 8; ++i) {
+      const double a = i * std::numbers::pi / 4;
+      const double h =
+          pl_.terrain_.Height(f.x() + kFootRadius * std::cos(a), f.y() + kFootRadius * std::sin(a));
+      low = std::min(low, h);
+      high = std::max(high, h);
+    }
+    const double z = f.z() - kFootRadius;
+    const double above = z > high ? z - high : (z < low ? z - low : 0.0);
     if (std::abs(above) > p_.start_height_tolerance) {
       name.append(above > 0 ? " is in the air, " : " is in the ground, ");
       name.append(Cm(std::abs(above)));
@@ -355,7 +368,10 @@ void FootstepPlanner::Search::Expand(int index) {
   auto try_target = [&](const Eigen::Vector3d& target, double foothold_cost) {
     if ((target.head<2>() - from.head<2>()).norm() > p_.max_step_length) return;
     const Step step{leg, from, target};
-    if (!CheckStep(s, step, p_.safety).safe()) return;
+    const SafetyVerdict verdict = CheckStep(s, step, p_.safety);
+    if (!verdict.safe()) return;
+    const double support_cost =
+        p_.support_weight * std::max(0.0, p_.preferred_inradius - verdict.next_inradius) / 0.01;
     const Stance after = Apply(s, step);
     const Eigen::Isometry3d post = ImpliedBodyPose(terrain, after, p_.body);
     for (Leg l : kAllLegs) {
@@ -391,7 +407,7 @@ void FootstepPlanner::Search::Expand(int index) {
       const Eigen::Isometry3d mid = BodyPoseAt(terrain, after, body_at, p_.body);
       if (!Reachable(mid, leg, Eigen::Vector3d(at.x(), at.y(), top) + lift, p_.body)) return;
     }
-    Reach(after, next_phase, step, p_.step_cost + foothold_cost, index);
+    Reach(after, next_phase, step, p_.step_cost + foothold_cost + support_cost, index);
   };
 
   for (int j = j0; j <= j1; ++j) {

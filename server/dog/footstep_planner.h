@@ -46,6 +46,15 @@ struct FootstepPlannerLimits {
 struct FootstepPlannerParams {
   FootholdCostParams foothold;
   SafetyLimits safety;  ///< 3.4.1's 4 cm and 36 cm, as hard constraints on every step
+  /// A soft preference for support beyond the monitor's limit: a step whose next support
+  /// triangle (the monitor's "probable next step", after this one) has an in-circle radius below
+  /// `preferred_inradius` costs `support_weight` more per centimetre it lacks. The robot's monitor
+  /// checks the hard limit on the measured feet, which land a few millimetres off their targets;
+  /// plans that sit on the limit had their steps rejected by a millimetre (exp-dog-table31 on
+  /// rocks: 2-5 rejections per crossing at 0.0393-0.0399 m). The home stance gives 0.041 m, so a
+  /// hard margin would forbid the first step.
+  double preferred_inradius = 0.045;
+  double support_weight = 1.0;
   BodyPoseParams body;
   /// Spacing of the world-aligned lattice on which footholds lie; also the resolution at which
   /// stances count as the same search state.
@@ -77,7 +86,9 @@ struct FootstepPlannerParams {
   double initial_epsilon = 10.0;
   double epsilon_decrement = 0.5;
   /// A start foot may be this far above or below resting on the terrain (m); more is
-  /// kInvalidStart ("in the air" / "in the ground").
+  /// kInvalidStart ("in the air" / "in the ground"). Resting means on any terrain point under
+  /// the foot ball: a foot measured on a rock's edge stands higher than the ground at its
+  /// centre, by up to the rock's height.
   double start_height_tolerance = 0.02;
   /// A plan that stops short must end at least this much closer to the goal than the start to be
   /// kApproximateSolution rather than kTimeout.

@@ -82,9 +82,17 @@ TEST(FootstepPlannerTest, FlatPlanReachesTheGoalWithSafeReachableSteps) {
   const Eigen::Vector2d end = Centroid(plan.stances.back()).head<2>();
   EXPECT_LE((end - request.goal.center).norm(), request.goal.radius + 1e-9);
   EXPECT_EQ(plan.stances.front(), request.start);
-  // 0.4 m at most 5 cm of centroid per step: at least 8 steps; cost is steps on flat ground.
+  // 0.4 m at most 5 cm of centroid per step: at least 8 steps; on flat ground the cost is one
+  // per step plus the support cost of next in-circles below the preferred radius.
   EXPECT_GE(plan.steps.size(), 8u);
-  EXPECT_NEAR(plan.cost, static_cast<double>(plan.steps.size()), 1e-9);
+  const FootstepPlannerParams& p = planner.params();
+  double cost = 0;
+  for (std::size_t i = 0; i < plan.steps.size(); ++i) {
+    const SafetyVerdict v = CheckStep(plan.stances[i], plan.steps[i], p.safety);
+    cost += p.step_cost +
+            p.support_weight * std::max(0.0, p.preferred_inradius - v.next_inradius) / 0.01;
+  }
+  EXPECT_NEAR(plan.cost, cost, 1e-9);
   EXPECT_GE(plan.epsilon, 1.0);
   EXPECT_LE(plan.expansions, 2000u);
   ExpectPlanIsExecutable(planner, plan);
