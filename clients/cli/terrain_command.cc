@@ -1,4 +1,4 @@
-// `trajlib terrain generate` (see terrain_command.h).
+// `trajlib terrain generate|import|ls|rm` (see terrain_command.h).
 #include "clients/cli/terrain_command.h"
 
 #include <CLI/CLI.hpp>
@@ -7,8 +7,10 @@
 #include <nlohmann/json.hpp>
 #include <random>
 
+#include "clients/common/client.h"
 #include "drivers/dog/point_cloud_io.h"
 #include "drivers/dog/terrain_generators.h"
+#include "drivers/dog/terrain_record.h"
 
 namespace trajlib::cli {
 
@@ -50,7 +52,8 @@ StatusOr<TerrainGenerateResult> RunTerrainGenerate(const TerrainGenerateArgs& ar
 }
 
 CLI::App* AddTerrainCommand(CLI::App& app, TerrainGenerateArgs* args) {
-  CLI::App* terrain = app.add_subcommand("terrain", "LittleDog terrains (no server needed)");
+  CLI::App* terrain = app.add_subcommand(
+      "terrain", "LittleDog terrains: generate one (no server needed), import, list, delete");
   terrain->require_subcommand(1);
   CLI::App* gen = terrain->add_subcommand(
       "generate", "write a seeded terrain course (boards of 0.6 x 0.6 m along +x) as PCD");
@@ -65,7 +68,103 @@ CLI::App* AddTerrainCommand(CLI::App& app, TerrainGenerateArgs* args) {
                   "m of flat ground after the last board, so that a goal beyond it has room")
       ->capture_default_str();
   gen->add_option("-o,--output", args->output, "PCD file to write")->required();
+  args->generate_cmd = gen;
+
+  CLI::App* imp = terrain->add_subcommand(
+      "import", "store a terrain scan (PCD or PLY point cloud) in the server's store");
+  imp->add_option("FILE", args->file, "point cloud (.pcd, .ply)")->required();
+  imp->add_option("--name", args->name, "terrain name")->required();
+  imp->add_option("--resolution", args->resolution, "heightmap grid spacing in m")
+      ->capture_default_str();
+  imp->add_flag("--replace", args->replace, "replace a terrain of that name");
+  args->import_cmd = imp;
+  args->ls_cmd = terrain->add_subcommand("ls", "list the terrains in the server's store");
+  CLI::App* rm = terrain->add_subcommand("rm", "delete a terrain no dog library uses");
+  rm->add_option("NAME", args->name, "terrain")->required();
+  args->rm_cmd = rm;
   return terrain;
+}
+
+bool TerrainCommandNeedsServer(const TerrainGenerateArgs& args) {
+  return (args.import_cmd != nullptr && *args.import_cmd) ||
+         (args.ls_cmd != nullptr && *args.ls_cmd) || (args.rm_cmd != nullptr && *args.rm_cmd);
+}
+
+void PrintTerrains(const std::vector<records::TerrainSummary>& terrains) {
+  std::printf("%-32s %9s %9s %8s %17s  %s\n", "TERRAIN", "NODES", "SIZE m", "RES mm", "HEIGHTS mm",
+              "SOURCE");
+  for (const records::TerrainSummary& t : terrains) {
+    char nodes[32], size[32], heights[40];
+    std::snprintf(nodes, sizeof nodes, "%ux%u", t.nx(), t.ny());
+    std::snprintf(size, sizeof size, "%.2fx%.2f", (t.nx() - 1) * t.resolution(),
+                  (t.ny() - 1) * t.resolution());
+    std::snprintf(heights, sizeof heights, "%.1f..%.1f", 1000 * t.min_height(),
+                  1000 * t.max_height());
+    std::printf("%-32s %9s %9s %8.1f %17s  %s\n", t.name().c_str(), nodes, size,
+                1000 * t.resolution(), heights, t.source().c_str());
+    if (!t.error().empty()) std::printf("  ^ DAMAGED: %s\n", t.error().c_str());
+  }
+  if (terrains.empty()) std::printf("(no terrains)\n");
+}
+
+int RunTerrainServerCommand(const TerrainGenerateArgs& args, client::Client& client, bool as_json) {
+  auto fail = [](const Status& s) {
+    std::fprintf(stderr, "trajlib: %s\n", s.ToString().c_str());
+    return 1;
+  };
+  if (*args.ls_cmd) {
+    auto list = client.ListTerrains();
+    if (!list.ok()) return fail(list.status());
+    if (as_json) {
+      nlohmann::json arr = nlohmann::json::array();
+      for (const records::TerrainSummary& t : *list) {
+        nlohmann::json j{{"name", t.name()},
+                         {"nodes", {t.nx(), t.ny()}},
+                         {"origin_m", {t.x0(), t.y0()}},
+                         {"resolution_m", t.resolution()},
+                         {"height_range_m", {t.min_height(), t.max_height()}},
+                         {"source", t.source()},
+                         {"created_unix_ms", t.created_unix_ms()}};
+        if (!t.error().empty()) j["error"] = t.error();
+        arr.push_back(j);
+      }
+      std::cout << arr.dump() << "\n";
+    } else {
+      PrintTerrains(*list);
+    }
+    return 0;
+  }
+  if (*args.rm_cmd) {
+    const Status st = client.DeleteTerrain(args.name);
+    if (!st.ok()) return fail(st);
+    if (!as_json) std::printf("deleted terrain '%s'\n", args.name.c_str());
+    return 0;
+  }
+  dog::RasterOptions raster;
+  raster.resolution = args.resolution;
+  StatusOr<dog::PointCloudImport> imported = dog::ImportPointCloud(args.file, raster);
+  if (!imported.ok()) return fail(imported.status());
+  const records::Terrain record = dog::TerrainToRecord(imported->map, args.name, args.file);
+  const Status st = client.ImportTerrain(record, args.replace);
+  if (!st.ok()) return fail(st);
+  const dog::Heightmap& m = imported->map;
+  if (as_json) {
+    std::cout << nlohmann::json{{"name", args.name},
+                                {"nodes", {m.nx(), m.ny()}},
+                                {"resolution_m", m.resolution()},
+                                {"points", imported->points},
+                                {"filled_cells", imported->filled_cells},
+                                {"outliers", imported->outliers}}
+                     .dump()
+              << "\n";
+  } else {
+    std::printf(
+        "stored terrain '%s': %d x %d nodes at %.4f m (%.2f x %.2f m) from %zu points, %zu "
+        "cells filled, %zu outliers removed\n",
+        args.name.c_str(), m.nx(), m.ny(), m.resolution(), m.size_x(), m.size_y(), imported->points,
+        imported->filled_cells, imported->outliers);
+  }
+  return 0;
 }
 
 int RunTerrainCommand(const TerrainGenerateArgs& args, bool as_json) {

@@ -90,7 +90,8 @@ int main(int argc, char** argv) {
   app.add_flag("--json", as_json, "print one JSON document on stdout");
 
   auto* status_cmd = app.add_subcommand("status", "server version, libraries, uptime");
-  auto* ls_cmd = app.add_subcommand("ls", "list the libraries");
+  auto* ls_cmd = app.add_subcommand(
+      "ls", "list the libraries (and, without --json, the terrains: see `terrain ls`)");
   std::string name;
   auto* show_cmd = app.add_subcommand("show", "one library in detail");
   show_cmd->add_option("NAME", name, "library")->required();
@@ -149,7 +150,9 @@ int main(int argc, char** argv) {
   auto* terrain_cmd = trajlib::cli::AddTerrainCommand(app, &terrain_args);
   CLI11_PARSE(app, argc, argv);
   // Local commands: no server, no DDS.
-  if (*terrain_cmd) return trajlib::cli::RunTerrainCommand(terrain_args, as_json);
+  if (*terrain_cmd && !trajlib::cli::TerrainCommandNeedsServer(terrain_args)) {
+    return trajlib::cli::RunTerrainCommand(terrain_args, as_json);
+  }
   if (*render_cmd && !dog_render.terrain_file.empty()) {
     return trajlib::cli::RunDogRenderCommand(dog_render, out, as_json);
   }
@@ -198,6 +201,7 @@ int main(int argc, char** argv) {
   if (!connected.ok()) return Fail(connected.status());
   Client& client = **connected;
 
+  if (*terrain_cmd) return trajlib::cli::RunTerrainServerCommand(terrain_args, client, as_json);
   if (*status_cmd) {
     auto s = client.GetStatus();
     if (!s.ok()) return Fail(s.status());
@@ -239,6 +243,10 @@ int main(int argc, char** argv) {
         if (!s.error().empty()) std::printf("  ^ DAMAGED: %s\n", s.error().c_str());
       }
       if (list->empty()) std::printf("(no libraries)\n");
+      auto terrains = client.ListTerrains();
+      if (!terrains.ok()) return Fail(terrains.status());
+      std::printf("\n");
+      trajlib::cli::PrintTerrains(*terrains);
     }
     return 0;
   }

@@ -50,8 +50,17 @@ bool Acceptable(const Heightmap& terrain, const Stance& measured, const Step& st
     *why = verdict.ToString();
     return false;
   }
+  // The new foothold within the planner's conservative reach; the feet that stay where they
+  // are (measured) within the leg's physical reach.
   const Stance after = Apply(measured, step);
-  const Status reach = CheckReachable(ImpliedBodyPose(terrain, after), after);
+  const Eigen::Isometry3d body = ImpliedBodyPose(terrain, after);
+  if (!Reachable(body, step.leg, step.to)) {
+    *why = "unreachable: the " + std::string(LegName(step.leg)) + " target from the body";
+    return false;
+  }
+  BodyPoseParams standing;
+  standing.max_leg_extension = o.standing_leg_extension;
+  const Status reach = CheckReachable(body, after, standing);
   if (!reach.ok()) {
     *why = "unreachable: " + reach.message();
     return false;
@@ -278,6 +287,22 @@ StatusOr<DogRunResult> RunDog(client::Client& client, sim::DogWorld& world,
       r.end = world.fallen() ? "fell" : "step-timeout";
       break;
     }
+    const double landed = world.time();
+    auto all_down = [&] {
+      for (bool c : world.FootContacts()) {
+        if (!c) return false;
+      }
+      return true;
+    };
+    // Hold the pose (not the probable next step's stance phase, which may lift its foot) while
+    // waiting.
+    if (!all_down()) executor.Continue({});
+    while (!all_down() && !world.fallen() && world.time() - landed < o.contact_wait_s) {
+      world.SetDesiredJoints(executor.Update(world.Trunk().pose, world.JointAngles(), dt));
+      world.Step();
+      sample();
+    }
+    r.contact_wait_s += world.time() - landed;
     ++r.steps;
     if (!library_mode) ++plan_next;
     last_leg = step->leg;

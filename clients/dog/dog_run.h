@@ -54,9 +54,17 @@ struct DogRunOptions {
   double time_limit_s = 300;
   /// A single step that has not completed after this long (s) ends the run.
   double step_timeout_s = 20;
+  /// After a step the four feet are measured once all are in contact, or after this long (s):
+  /// a foot still in the air (landed late, or lifted by a tilt) is no stance to look up or plan
+  /// from.
+  double contact_wait_s = 0.5;
   /// The longest horizontal move (m) of a foot the client accepts from the library: beyond it
   /// the step counts as unreachable (the footstep planner's max_step_length).
   double max_step_length = 0.2;
+  /// Reachability of a step: its target within the planner's reach (BodyPoseParams), the three
+  /// feet that stay within this distance (m) of their pitch joints (nearly a straight leg, as
+  /// the planner accepts for a measured start).
+  double standing_leg_extension = 0.175;
   SafetyLimits safety;  ///< the monitor of 3.4.1
   sim::StepParams step;
   bool bumpers = true;        ///< appendix E virtual bumpers
@@ -69,14 +77,15 @@ struct DogRunResult {
   bool fell = false;
   std::string end;  ///< "goal", "fell", "no-plan", "step-timeout", "step-limit", "time-limit", ...
   int planner_invocations = 0;
-  double planning_time_s = 0;   ///< the server's planning time, summed
-  double execution_time_s = 0;  ///< simulated time from the first step to the end
-  int steps = 0;                ///< steps executed
-  int steps_skipped = 0;        ///< library: steps of a plan jumped over (3.4.3)
-  int unsafe = 0;               ///< steps the monitor (or reachability) rejected
+  double planning_time_s = 0;           ///< the server's planning time, summed
+  double execution_time_s = 0;          ///< simulated time from the first step to the end
+  int steps = 0;                        ///< steps executed
+  int steps_skipped = 0;                ///< library: steps of a plan jumped over (3.4.3)
+  int unsafe = 0;                       ///< steps the monitor (or reachability) rejected
   std::vector<std::string> rejections;  ///< why, one line each (SafetyVerdict::ToString, ...)
-  int slowed = 0;               ///< steps executed slowly (chosen again among the last few)
-  int penalties = 0;            ///< steps penalised for being chosen too often
+  int slowed = 0;                       ///< steps executed slowly (chosen again among the last few)
+  int penalties = 0;                    ///< steps penalised for being chosen too often
+  double contact_wait_s = 0;            ///< time spent waiting for all feet to touch down, summed
   double cpu_s = 0;
   DogRunTrace trace;  ///< steps always; body samples with record_trace
 };

@@ -94,7 +94,7 @@ int main(int argc, char** argv) {
       "invocations and execution times per start and summed, and the planning time."};
   int64_t domain = -1;
   uint64_t terrain_seed = 1, seed = 1;
-  int boards = 2;
+  int boards = 2, repeats = 1;
   double plan_time = 1.0, slip_rate = 0.1;
   bool as_json = false, no_slip = false;
   std::string sets_arg = "abcd", picture = "var/exp-dog-table31-library.png";
@@ -103,6 +103,10 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--seed", seed, "base seed of the runs' disturbances")->capture_default_str();
   app.add_option("--boards", boards, "terrain boards per course")->capture_default_str();
+  app.add_option("--repeats", repeats,
+                 "repetitions of every set with other run seeds, each with a fresh library")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 20));
   app.add_option("--plan-time", plan_time, "s per planner invocation")->capture_default_str();
   app.add_option("--sets", sets_arg, "which start sets to run (letters of a, b, c, d)")
       ->capture_default_str();
@@ -159,58 +163,65 @@ int main(int argc, char** argv) {
                                  std::to_string(terrain_seed)),
         /*replace=*/true);
     if (!imported.ok()) return Fail(imported);
-    const std::string library = "t31-" + set.name + "-" + tag;
-    (void)c.DeleteLibrary(library);
-    trajlib::records::Library lib;
-    lib.set_name(library);
-    lib.set_robot(trajlib::records::ROBOT_DOG);
-    lib.set_kind("step");
-    lib.set_environment_id(terrain_name);
-    lib.set_description("exp-dog-table31 set " + set.name);
-    if (StatusOr<uint64_t> made = c.CreateLibrary(lib); !made.ok()) return Fail(made.status());
-
-    std::fprintf(out, "\n(%s) %s: %zu starts\n", set.name.c_str(), set.label.c_str(),
-                 set.starts.size());
+    std::fprintf(out, "\n(%s) %s: %zu starts x %d\n", set.name.c_str(), set.label.c_str(),
+                 set.starts.size(), repeats);
     std::fprintf(out,
                  "start   sequential: plans  exec s  end         library: plans  exec s  "
                  "end         skipped slowed penalised\n");
     std::vector<RunRow> rows;
     dog::DogRunResult last_library;
-    for (size_t i = 0; i < set.starts.size(); ++i) {
-      RunRow row;
-      for (dog::RunMode mode : {dog::RunMode::kSequential, dog::RunMode::kLibrary}) {
-        sim::WorldOptions wo;
-        wo.seed = seed + 100 * static_cast<uint64_t>(set_index) + i;
-        wo.disturbances.servo_noise = true;
-        wo.disturbances.mocap_noise = true;
-        wo.disturbances.foot_slip = !no_slip;
-        wo.disturbances.slip_rate = slip_rate;
-        StatusOr<sim::DogWorld> world = sim::DogWorld::Create(*terrain, wo);
-        if (!world.ok()) return Fail(world.status());
-        world->Reset(set.starts[i].x, set.starts[i].y, set.starts[i].yaw);
-        dog::DogRunOptions o;
-        o.mode = mode;
-        o.library = library;
-        o.terrain = terrain_name;
-        o.goal = goal;
-        o.plan_time_s = plan_time;
-        o.step.reach_drop_rate = 0.1;  // as exp-dog-rocks and trajlib-dog run
-        o.record_trace = mode == dog::RunMode::kLibrary;
-        StatusOr<dog::DogRunResult> r = dog::RunDog(c, *world, o);
-        if (!r.ok()) return Fail(r.status());
-        (mode == dog::RunMode::kSequential ? row.sequential : row.library) = *r;
+    std::string library;
+    for (int rep = 0; rep < repeats; ++rep) {
+      // A fresh library per repetition, carried over from start to start within it.
+      library = "t31-" + set.name + "-" + std::to_string(rep) + "-" + tag;
+      (void)c.DeleteLibrary(library);
+      trajlib::records::Library lib;
+      lib.set_name(library);
+      lib.set_robot(trajlib::records::ROBOT_DOG);
+      lib.set_kind("step");
+      lib.set_environment_id(terrain_name);
+      lib.set_description("exp-dog-table31 set " + set.name);
+      if (StatusOr<uint64_t> made = c.CreateLibrary(lib); !made.ok()) return Fail(made.status());
+      for (size_t i = 0; i < set.starts.size(); ++i) {
+        RunRow row;
+        for (dog::RunMode mode : {dog::RunMode::kSequential, dog::RunMode::kLibrary}) {
+          sim::WorldOptions wo;
+          wo.seed =
+              seed + 1000 * static_cast<uint64_t>(rep) + 100 * static_cast<uint64_t>(set_index) + i;
+          wo.disturbances.servo_noise = true;
+          wo.disturbances.mocap_noise = true;
+          wo.disturbances.foot_slip = !no_slip;
+          wo.disturbances.slip_rate = slip_rate;
+          StatusOr<sim::DogWorld> world = sim::DogWorld::Create(*terrain, wo);
+          if (!world.ok()) return Fail(world.status());
+          world->Reset(set.starts[i].x, set.starts[i].y, set.starts[i].yaw);
+          dog::DogRunOptions o;
+          o.mode = mode;
+          o.library = library;
+          o.terrain = terrain_name;
+          o.goal = goal;
+          o.plan_time_s = plan_time;
+          o.step.reach_drop_rate = 0.1;  // as exp-dog-rocks and trajlib-dog run
+          o.record_trace = mode == dog::RunMode::kLibrary;
+          StatusOr<dog::DogRunResult> r = dog::RunDog(c, *world, o);
+          if (!r.ok()) return Fail(r.status());
+          (mode == dog::RunMode::kSequential ? row.sequential : row.library) = *r;
+        }
+        std::fprintf(out, "%3d.%zu %17d %7.1f  %-11s %14d %7.1f  %-11s %7d %6d %9d\n", rep + 1,
+                     i + 1, row.sequential.planner_invocations, row.sequential.execution_time_s,
+                     row.sequential.end.substr(0, 11).c_str(), row.library.planner_invocations,
+                     row.library.execution_time_s, row.library.end.substr(0, 11).c_str(),
+                     row.library.steps_skipped, row.library.slowed, row.library.penalties);
+        std::fflush(out);
+        last_library = row.library;
+        rows.push_back(std::move(row));
       }
-      std::fprintf(out, "%5zu %17d %7.1f  %-11s %14d %7.1f  %-11s %7d %6d %9d\n", i + 1,
-                   row.sequential.planner_invocations, row.sequential.execution_time_s,
-                   row.sequential.end.substr(0, 11).c_str(), row.library.planner_invocations,
-                   row.library.execution_time_s, row.library.end.substr(0, 11).c_str(),
-                   row.library.steps_skipped, row.library.slowed, row.library.penalties);
-      std::fflush(out);
-      last_library = row.library;
-      rows.push_back(std::move(row));
     }
     int inv_seq = 0, inv_lib = 0, fell_seq = 0, fell_lib = 0, reached_seq = 0, reached_lib = 0;
     double t_seq = 0, t_lib = 0, plan_seq = 0, plan_lib = 0;
+    // Starts where both modes reached the goal (the thesis excluded runs that fell).
+    int both = 0, both_inv_seq = 0, both_inv_lib = 0;
+    double both_t_seq = 0, both_t_lib = 0;
     json starts = json::array();
     for (const RunRow& r : rows) {
       inv_seq += r.sequential.planner_invocations;
@@ -223,6 +234,13 @@ int main(int argc, char** argv) {
       fell_lib += r.library.fell ? 1 : 0;
       reached_seq += r.sequential.reached ? 1 : 0;
       reached_lib += r.library.reached ? 1 : 0;
+      if (r.sequential.reached && r.library.reached) {
+        ++both;
+        both_inv_seq += r.sequential.planner_invocations;
+        both_inv_lib += r.library.planner_invocations;
+        both_t_seq += r.sequential.execution_time_s;
+        both_t_lib += r.library.execution_time_s;
+      }
       auto one = [](const dog::DogRunResult& x) {
         return json{{"planner_invocations", x.planner_invocations},
                     {"execution_time_s", x.execution_time_s},
@@ -235,7 +253,8 @@ int main(int argc, char** argv) {
                     {"unsafe", x.unsafe},
                     {"rejections", x.rejections},
                     {"slowed", x.slowed},
-                    {"penalties", x.penalties}};
+                    {"penalties", x.penalties},
+                    {"contact_wait_s", x.contact_wait_s}};
       };
       starts.push_back({{"sequential", one(r.sequential)}, {"library", one(r.library)}});
     }
@@ -246,6 +265,12 @@ int main(int argc, char** argv) {
                  "%.1f s sequential, %.1f s library; falls %d / %d\n",
                  inv_seq > 0 ? static_cast<double>(inv_lib) / inv_seq : 0.0,
                  t_seq > 0 ? t_lib / t_seq : 0.0, plan_seq, plan_lib, fell_seq, fell_lib);
+    std::fprintf(out,
+                 "  on the %d starts both modes crossed: invocations %d / %d = %.2f, execution "
+                 "time %.1f / %.1f s = %.2f\n",
+                 both, both_inv_lib, both_inv_seq,
+                 both_inv_seq > 0 ? static_cast<double>(both_inv_lib) / both_inv_seq : 0.0,
+                 both_t_lib, both_t_seq, both_t_seq > 0 ? both_t_lib / both_t_seq : 0.0);
     sets_json.push_back({{"set", set.name},
                          {"terrain", set.label},
                          {"terrain_kind", dog::TerrainKindName(set.kind)},
@@ -260,6 +285,11 @@ int main(int argc, char** argv) {
                          {"reached_library", reached_lib},
                          {"fell_sequential", fell_seq},
                          {"fell_library", fell_lib},
+                         {"both_reached", both},
+                         {"both_invocations_sequential", both_inv_seq},
+                         {"both_invocations_library", both_inv_lib},
+                         {"both_execution_time_sequential_s", both_t_seq},
+                         {"both_execution_time_library_s", both_t_lib},
                          {"per_start", starts}});
 
     if (!picture.empty() && set.name == std::string(1, sets_arg.back())) {
@@ -268,8 +298,8 @@ int main(int argc, char** argv) {
       const std::filesystem::path p(picture);
       if (p.has_parent_path()) std::filesystem::create_directories(p.parent_path());
       const std::string title = "table 3.1 (" + set.name + ") " + set.label +
-                                ": the library after " + std::to_string(rows.size()) + " starts, " +
-                                std::to_string(file->trajectories_size()) + " plans";
+                                ": the library after " + std::to_string(set.starts.size()) +
+                                " starts, " + std::to_string(file->trajectories_size()) + " plans";
       const Status drawn =
           trajlib::cli::RenderDogPicture(*terrain, &*file, nullptr, goal, 0.05, title, picture);
       if (!drawn.ok()) return Fail(drawn);

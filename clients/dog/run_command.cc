@@ -118,6 +118,8 @@ CLI::App* AddRunCommand(CLI::App& app, RunCommandArgs* a) {
       ->required();
   run->add_option("--seed", a->seed, "seed of the disturbances")->capture_default_str();
   run->add_flag("--slip", a->slip, "also seeded foot slips");
+  run->add_option("--slip-rate", a->slip_rate, "with --slip: slips per second")
+      ->capture_default_str();
   run->add_flag("--ideal", a->ideal, "no disturbances at all");
   run->add_flag("--no-bumpers", a->no_bumpers, "without the appendix E virtual bumpers");
   run->add_option("--plan-time", a->plan_time_s, "s per planner invocation (0: the server's)");
@@ -150,6 +152,7 @@ int RunRunCommand(const RunCommandArgs& a) {
   wo.disturbances.servo_noise = !a.ideal;
   wo.disturbances.mocap_noise = !a.ideal;
   wo.disturbances.foot_slip = a.slip && !a.ideal;
+  wo.disturbances.slip_rate = a.slip_rate;
   StatusOr<sim::DogWorld> world = sim::DogWorld::Create(*terrain, wo);
   if (!world.ok()) return Fail(world.status());
   double sx = terrain->x0() + 0.15, sy = 0.5 * (terrain->y0() + terrain->y_max()), yaw = 0;

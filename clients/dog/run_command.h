@@ -20,6 +20,7 @@ struct RunCommandArgs {
   std::string library;
   uint64_t seed = 1;
   bool slip = false;
+  double slip_rate = 0.5;  ///< with slip: foot slips per second
   bool ideal = false;
   bool no_bumpers = false;
   double plan_time_s = 0;

@@ -140,7 +140,10 @@ Status PolicyLibrary::QueryExcluding(std::span<const double> state, uint64_t exc
     for (size_t i = 0; i < block->size(); ++i) {
       if (block->id(i) == excluded) continue;
       const double d = block->EffectiveDistance(i, scaled.data());
-      if (d < best.distance) best = {d, block, static_cast<uint32_t>(i)};
+      if (d < best.distance || (d == best.distance && best.block != nullptr &&
+                                block->id(i) > best.block->id(best.index))) {
+        best = {d, block, static_cast<uint32_t>(i)};
+      }
     }
   }
   if (best.block == nullptr) {

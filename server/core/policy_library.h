@@ -42,7 +42,10 @@ struct PolicyLibraryOptions {
 
 /// One library's policy (thesis 3.1, 3.3.1): the action of the stored state closest to the
 /// query under the library's metric, each segment's distance raised by its discount and
-/// penalty.
+/// penalty. Of segments at the same distance the one with the larger id answers: the later
+/// segment of a trajectory, so that a dog stance equal to the states before and after a step in
+/// place is answered by the step after it — the library skips steps in place (thesis 3.4.3)
+/// instead of repeating them.
 ///
 /// Thread-safety: Query and the accessors may be called from any number of threads at once,
 /// also while one writer calls Append or SetSegments; they take no lock and allocate nothing.

@@ -20,6 +20,21 @@ struct PointCloud {
   }
 };
 
+/// Whether segment `i` of `block` at effective distance `eff` answers before `best`: closer, or
+/// as close with a larger id (see PolicyLibrary).
+bool Better(const SegmentBlock& block, size_t i, double eff, const Nearest& best) {
+  if (eff != best.distance) return eff < best.distance;
+  return best.block == nullptr || block.id(i) > best.block->id(best.index);
+}
+
+/// The squared bound below which nanoflann offers points: just above the best distance, so that
+/// ties reach addPoint (nanoflann offers only points strictly closer than worstDist()).
+double BoundSq(double distance) {
+  return std::isinf(distance)
+             ? distance
+             : std::nextafter(distance * distance, std::numeric_limits<double>::infinity());
+}
+
 /// A nanoflann result set that keeps the one segment with the smallest effective distance.
 /// nanoflann hands it squared Euclidean distances of scaled states, a lower bound of the
 /// effective distance (metric >= Euclidean, discount and penalty only add); reporting the best
@@ -36,7 +51,7 @@ class EffectiveNearest {
         metric_(metric),
         query_(query),
         best_(best),
-        bound_sq_(std::isinf(best->distance) ? best->distance : best->distance * best->distance) {}
+        bound_sq_(BoundSq(best->distance)) {}
 
   size_t size() const { return found_ ? 1 : 0; }
   bool full() const { return true; }
@@ -44,11 +59,11 @@ class EffectiveNearest {
     const double d =
         metric_.single_group() ? std::sqrt(dist_sq) : metric_.Distance(query_, block_.point(index));
     const double eff = d * (1.0 + block_.discount(index)) + block_.penalty(index);
-    if (eff < best_->distance) {
+    if (Better(block_, index, eff, *best_)) {
       best_->distance = eff;
       best_->block = &block_;
       best_->index = index;
-      bound_sq_ = eff * eff;
+      bound_sq_ = BoundSq(eff);
       found_ = true;
     }
     return true;
@@ -150,7 +165,7 @@ void SegmentBlock::Search(const double* scaled_query, Nearest* best) const {
 void SegmentBlock::SearchLinear(const double* scaled_query, Nearest* best) const {
   for (size_t i = 0; i < size(); ++i) {
     const double eff = EffectiveDistance(i, scaled_query);
-    if (eff < best->distance) {
+    if (Better(*this, i, eff, *best)) {
       best->distance = eff;
       best->block = this;
       best->index = static_cast<uint32_t>(i);

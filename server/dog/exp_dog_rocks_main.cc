@@ -72,6 +72,10 @@ int main(int argc, char** argv) {
   app.add_option("--max-slope", max_slope,
                  "planner: steepest foothold (rad; default 0.35 on rocks, else the planner's)");
   app.add_option("--slope-weight", slope_weight, "planner: weight of the slope cost");
+  double support_weight = dog::FootstepPlannerParams{}.support_weight;
+  app.add_option("--support-weight", support_weight,
+                 "planner: cost per cm of next in-circle below the preferred 4.5 cm")
+      ->capture_default_str();
   // The executor settings that crossed most (seeds 1-10, 2 boards: 6/10 with neither, 7/10
   // with the bounded reach drop, 8/10 with the bumpers as well).
   double drop_rate = 0.1;
@@ -101,6 +105,7 @@ int main(int argc, char** argv) {
   if (max_slope <= 0) max_slope = rocks ? kRockMaxSlope : options_default_slope();
   options.planner.foothold.max_slope = max_slope;
   options.planner.foothold.slope_weight = slope_weight;
+  options.planner.support_weight = support_weight;
 
   const double course_end = boards * options.terrain.board_size;
   std::fprintf(stderr,

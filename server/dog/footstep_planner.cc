@@ -141,7 +141,9 @@ FootstepPlanner::FootstepPlanner(Heightmap terrain, const FootstepPlannerParams&
   Require(p.max_step_length > 0, "max_step_length must be positive");
   Require(p.step_cost > 0, "step_cost must be positive");
   Require(p.initial_epsilon >= 1 && p.epsilon_decrement > 0, "epsilons must be >= 1, > 0");
-  Require(p.start_height_tolerance > 0 && p.min_progress >= 0, "tolerances must be positive");
+  Require(p.start_height_tolerance > 0 && p.start_air_tolerance > 0 && p.min_progress >= 0 &&
+              p.start_leg_extension > 0,
+          "tolerances must be positive");
   Require(p.body_margin >= 0 && std::isfinite(p.body_margin), "body_margin must not be negative");
   Require(p.swing_clearance >= 0 && std::isfinite(p.swing_clearance) && p.swing_sample > 0 &&
               std::isfinite(p.swing_sample),
@@ -266,7 +268,7 @@ Status FootstepPlanner::Search::CheckStart() const {
     }
     const double z = f.z() - kFootRadius;
     const double above = z > high ? z - high : (z < low ? z - low : 0.0);
-    if (std::abs(above) > p_.start_height_tolerance) {
+    if (above > p_.start_air_tolerance || -above > p_.start_height_tolerance) {
       name.append(above > 0 ? " is in the air, " : " is in the ground, ");
       name.append(Cm(std::abs(above)));
       name.append(above > 0 ? " above" : " below");
@@ -274,7 +276,9 @@ Status FootstepPlanner::Search::CheckStart() const {
       return Status::InvalidArgument(name);
     }
   }
-  return CheckReachable(ImpliedBodyPose(pl_.terrain_, s, p_.body), s, p_.body);
+  BodyPoseParams standing = p_.body;
+  standing.max_leg_extension = std::max(p_.body.max_leg_extension, p_.start_leg_extension);
+  return CheckReachable(ImpliedBodyPose(pl_.terrain_, s, p_.body), s, standing);
 }
 
 void FootstepPlanner::Search::Reach(const Stance& s, int phase, const Step& step, double cost,

@@ -9,12 +9,12 @@
 #include <optional>
 #include <vector>
 
-#include "drivers/dog/heightmap.h"
 #include "drivers/dog/body_pose.h"
-#include "server/dog/foothold_cost.h"
-#include "server/dog/footstep_plan.h"
+#include "drivers/dog/heightmap.h"
 #include "drivers/dog/safety_monitor.h"
 #include "drivers/dog/stance.h"
+#include "server/dog/foothold_cost.h"
+#include "server/dog/footstep_plan.h"
 
 namespace trajlib::dog {
 
@@ -48,13 +48,14 @@ struct FootstepPlannerParams {
   SafetyLimits safety;  ///< 3.4.1's 4 cm and 36 cm, as hard constraints on every step
   /// A soft preference for support beyond the monitor's limit: a step whose next support
   /// triangle (the monitor's "probable next step", after this one) has an in-circle radius below
-  /// `preferred_inradius` costs `support_weight` more per centimetre it lacks. The robot's monitor
-  /// checks the hard limit on the measured feet, which land a few millimetres off their targets;
-  /// plans that sit on the limit had their steps rejected by a millimetre (exp-dog-table31 on
-  /// rocks: 2-5 rejections per crossing at 0.0393-0.0399 m). The home stance gives 0.041 m, so a
-  /// hard margin would forbid the first step.
+  /// `preferred_inradius` costs `support_weight` more per centimetre it lacks. Off by default:
+  /// plans on the 4 cm limit have steps the robot's monitor rejects on the measured feet by a
+  /// millimetre (exp-dog-table31: 2-5 per crossing at 0.0393-0.0399 m with weight 0, about 1
+  /// with weight 1), but the wider stances the cost buys were harder to execute: exp-dog-rocks
+  /// --seeds 10 --boards 2 crossed 9/10 with weight 0, 5/10 with 0.3 and 7/10 with 1. The home
+  /// stance gives 0.041 m, so a hard margin would forbid the first step.
   double preferred_inradius = 0.045;
-  double support_weight = 1.0;
+  double support_weight = 0.0;
   BodyPoseParams body;
   /// Spacing of the world-aligned lattice on which footholds lie; also the resolution at which
   /// stances count as the same search state.
@@ -85,11 +86,17 @@ struct FootstepPlannerParams {
   /// improved it to epsilon 2-3.5 by 1 s.
   double initial_epsilon = 10.0;
   double epsilon_decrement = 0.5;
-  /// A start foot may be this far above or below resting on the terrain (m); more is
-  /// kInvalidStart ("in the air" / "in the ground"). Resting means on any terrain point under
-  /// the foot ball: a foot measured on a rock's edge stands higher than the ground at its
-  /// centre, by up to the rock's height.
+  /// A start foot may be this far below (m) resting on the terrain, or start_air_tolerance
+  /// above it; more is kInvalidStart ("in the ground" / "in the air"). Resting means on any
+  /// terrain point under the foot ball. The start is a measured stance: a foot pressed against
+  /// a rock's side stands higher than the ground at its centre (exp-dog-table31 replanned from
+  /// feet 2-5 cm "in the air" that were in contact), so the air tolerance is wider.
   double start_height_tolerance = 0.02;
+  double start_air_tolerance = 0.05;
+  /// The start's feet count as reachable up to this distance (m) from their pitch joints: the
+  /// robot stands there, so up to nearly a straight leg (0.1771 m), while new footholds keep
+  /// to body.max_leg_extension (0.165 m; measured stances were refused at 0.1656-0.167 m).
+  double start_leg_extension = 0.175;
   /// A plan that stops short must end at least this much closer to the goal than the start to be
   /// kApproximateSolution rather than kTimeout.
   double min_progress = 0.01;

@@ -8,4 +8,4 @@ add_dependencies(maze_integration_tests trajlib-server trajlib-maze)
 # The LittleDog client: runs in the MuJoCo world through the server (thesis 3.4).
 trajlib_test(dog_integration_tests SOURCES dog_test.cc
              LIBS trajlib_dog_client trajlib_client nlohmann_json::nlohmann_json)
-add_dependencies(dog_integration_tests trajlib-server trajlib-dog)
+add_dependencies(dog_integration_tests trajlib-server trajlib-dog trajlib)

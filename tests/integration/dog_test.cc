@@ -3,6 +3,7 @@
 // MuJoCo world, in library and sequential mode, and through `trajlib-dog run`.
 #include <gtest/gtest.h>
 
+#include <fstream>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -174,6 +175,42 @@ TEST_F(DogTest, TrajlibDogRunCrossesAStoredTerrainAndWritesItsTrace) {
           " --goal 0.45,0 --library steps2");
   EXPECT_EQ(refused.code, 1);
   EXPECT_NE(refused.err.find("not the stored terrain"), std::string::npos) << refused.err;
+}
+
+TEST_F(DogTest, TrajlibTerrainImportListsAndDeletesTerrains) {
+  const std::string pcd = dir_.path() + "/scan.pcd";
+  ASSERT_TRUE(dog::SaveHeightmapPcd(terrain_, pcd).ok());
+  const std::string dom = " --domain " + std::to_string(domain_);
+  testing::ProgramRun r =
+      testing::RunProgram(dir_.path(), "trajlib", "terrain import " + pcd + " --name scan" + dom);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("stored terrain 'scan'"), std::string::npos) << r.out;
+  r = testing::RunProgram(dir_.path(), "trajlib", "terrain import " + pcd + " --name scan" + dom);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("ALREADY_EXISTS"), std::string::npos) << r.err;
+  r = testing::RunProgram(dir_.path(), "trajlib", "terrain ls --json" + dom);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json list = nlohmann::json::parse(r.out);
+  ASSERT_EQ(list.size(), 2u);  // flat (the fixture's) and scan
+  EXPECT_EQ(list[1]["name"], "scan");
+  r = testing::RunProgram(dir_.path(), "trajlib", "ls" + dom);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("steps"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("scan"), std::string::npos) << r.out;
+  // A file that is not a point cloud never reaches the store.
+  const std::string junk = dir_.path() + "/junk.pcd";
+  { std::ofstream(junk) << "not a point cloud\n"; }
+  r = testing::RunProgram(dir_.path(), "trajlib", "terrain import " + junk + " --name junk" + dom);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("junk.pcd"), std::string::npos) << r.err;
+  r = testing::RunProgram(dir_.path(), "trajlib", "terrain rm scan" + dom);
+  EXPECT_EQ(r.code, 0) << r.err;
+  r = testing::RunProgram(dir_.path(), "trajlib", "terrain rm flat" + dom);  // "steps" uses it
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("steps"), std::string::npos) << r.err;
+  auto left = client_->ListTerrains();
+  ASSERT_TRUE(left.ok());
+  EXPECT_EQ(left->size(), 1u);
 }
 
 }  // namespace

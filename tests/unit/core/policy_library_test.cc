@@ -319,3 +319,39 @@ TEST(PolicyLibraryTest, QueryExcludingTheOnlySegmentIsAFailedPrecondition) {
 
 }  // namespace
 }  // namespace trajlib::core
+
+namespace trajlib::core {
+namespace {
+
+// A step in place leaves the stance as it was: the segment before it and the one after it hold
+// the same state. The later one answers, so the library skips the step in place (3.4.3).
+TEST(PolicyLibraryTest, OfEquallyCloseSegmentsTheLaterAnswers) {
+  records::LibraryFile file;
+  *file.mutable_library() = MakeInfo(records::ROBOT_DOG);
+  for (uint64_t id : {1, 2}) {
+    records::Trajectory* t = file.add_trajectories();
+    t->set_id(id);
+    t->set_state_dim(12);
+    t->set_action_dim(4);
+    for (int i = 0; i < 3; ++i) {
+      // Segments 0 and 1 share their state; segment 2 is elsewhere.
+      for (int d = 0; d < 12; ++d) t->add_states(i == 2 ? 1.0 + d : 0.01 * d + 0.001 * id);
+      for (int d = 0; d < 4; ++d) t->add_actions(static_cast<double>(i));
+    }
+  }
+  auto lib = PolicyLibrary::Build(file);
+  ASSERT_TRUE(lib.ok());
+  std::vector<double> s(12);
+  for (int d = 0; d < 12; ++d) s[d] = 0.01 * d + 0.001;  // exactly trajectory 1's states 0, 1
+  PolicyAnswer tree, linear, excluding;
+  ASSERT_TRUE((*lib)->Query(s, &tree).ok());
+  ASSERT_TRUE((*lib)->QueryLinear(s, &linear).ok());
+  EXPECT_EQ(tree.segment, SegmentId(1, 1));
+  EXPECT_EQ(linear.segment, SegmentId(1, 1));
+  EXPECT_EQ(tree.distance, 0.0);
+  ASSERT_TRUE((*lib)->QueryExcluding(s, SegmentId(1, 1), &excluding).ok());
+  EXPECT_EQ(excluding.segment, SegmentId(1, 0));
+}
+
+}  // namespace
+}  // namespace trajlib::core

@@ -72,7 +72,9 @@ void ExpectPlanIsExecutable(const FootstepPlanner& planner, const FootstepPlan& 
 }
 
 TEST(FootstepPlannerTest, FlatPlanReachesTheGoalWithSafeReachableSteps) {
-  const FootstepPlanner planner(Generate(TerrainKind::kFlat, 1));
+  FootstepPlannerParams params;
+  params.support_weight = 1.0;  // off by default; its cost is checked below
+  const FootstepPlanner planner(Generate(TerrainKind::kFlat, 1), params);
   const FootstepRequest request = Forward(planner.terrain(), 0.4);
   const FootstepPlan plan = planner.Plan(request, Expansions(2000));
   ASSERT_EQ(plan.status, PlannerStatus::kExactSolution) << plan.message;
@@ -218,10 +220,18 @@ TEST(FootstepPlannerTest, ImpossibleStartsAreInvalid) {
   EXPECT_EQ(plan.expansions, 0u);
 
   FootstepRequest air = good;
-  air.start.feet[3 * kHL + 2] += 0.05;
+  air.start.feet[3 * kHL + 2] += 0.08;
   plan = planner.Plan(air, Expansions(100));
   EXPECT_EQ(plan.status, PlannerStatus::kInvalidStart);
-  EXPECT_NE(plan.message.find("HL is in the air, 5.0 cm"), std::string::npos) << plan.message;
+  EXPECT_NE(plan.message.find("HL is in the air, 8.0 cm"), std::string::npos) << plan.message;
+  // Within the wider tolerance above (a measured foot against a rock's side), but not below.
+  air.start.feet[3 * kHL + 2] -= 0.05;
+  EXPECT_NE(planner.Plan(air, Expansions(100)).status, PlannerStatus::kInvalidStart);
+  FootstepRequest ground = good;
+  ground.start.feet[3 * kHL + 2] -= 0.03;
+  plan = planner.Plan(ground, Expansions(100));
+  EXPECT_EQ(plan.status, PlannerStatus::kInvalidStart);
+  EXPECT_NE(plan.message.find("HL is in the ground, 3.0 cm"), std::string::npos) << plan.message;
 
   FootstepRequest off = good;
   off.start.feet[3 * kFL + 1] = 5.0;
