@@ -26,6 +26,7 @@ FootholdFeatures FootholdCost::Features(double x, double y) const {
   if (!std::isfinite(x) || !std::isfinite(y) || !map.Contains(x, y)) return f;
   f.on_terrain = true;
   f.height = map.Height(x, y);
+  f.border = std::min({x - map.x0(), map.x_max() - x, y - map.y0(), map.y_max() - y});
 
   // Least-squares plane h = a + b dx + c dy over the nodes within plane_radius (always at least
   // the nearest node and its neighbours, so that coarse maps still give a slope).
@@ -78,8 +79,8 @@ FootholdFeatures FootholdCost::Features(double x, double y) const {
 }
 
 double FootholdCost::CostOf(const FootholdFeatures& f) const {
-  if (!f.on_terrain) return kForbidden;
   const FootholdCostParams& p = params_;
+  if (!f.on_terrain || f.border < p.edge_radius) return kForbidden;
   if (!(f.slope <= p.max_slope) || !(f.roughness <= p.max_roughness) ||
       !(f.edge_height <= p.max_edge_height)) {
     return kForbidden;

@@ -16,7 +16,14 @@ struct FootholdCostParams {
   /// touches within a foot radius of its centre, plus ~0.5 cm of placement error.
   double plane_radius = 0.015;
   /// Radius (m) of the disc searched for edges: foot radius plus the ~2 cm by which a foot may
-  /// land away from its target in the step execution.
+  /// land away from its target in the step execution. The heightmap's own boundary counts as an
+  /// edge too: a foothold closer to it than edge_radius is forbidden, since what lies beyond is
+  /// unknown (drivers/dog/sim puts a floor plane below the map's lowest point there, so a ramp
+  /// or rock running over a side of the course is a cliff). Measured on kSlopes (exp-dog-rocks,
+  /// seeds 1-10, 2 boards): without it every plan walked along the -y side, a front foot landed
+  /// on the last row of nodes (y = -0.30 m, 4-5 cm up the ramp), slid off the side and the dog
+  /// tipped over it: 2/10 crossed. With it the plans keep 4 cm from the sides: 8/10 (one fell,
+  /// and seed 3 found no exact plan within the 20000 expansions; modular rocks 6/10 from 5/10).
   double edge_radius = 0.03;
   /// Above these the foothold is forbidden (infinite cost). Slope: angle of the fitted plane to
   /// the horizontal (30°, above the 25° ramps of kSlopes); roughness: RMS residual of the fit;
@@ -40,6 +47,7 @@ struct FootholdFeatures {
   double slope = 0;         ///< rad
   double roughness = 0;     ///< m
   double edge_height = 0;   ///< m
+  double border = 0;        ///< m, distance from (x, y) to the nearest side of the heightmap
 };
 
 /// Foothold features and costs on one heightmap. Holds a pointer to the heightmap, which must
@@ -62,8 +70,8 @@ class FootholdCost {
 
   /// The features at (x, y) (world frame, m).
   FootholdFeatures Features(double x, double y) const;
-  /// The weighted cost of Features(x, y); kForbidden off the terrain or when a feature exceeds
-  /// its maximum.
+  /// The weighted cost of Features(x, y); kForbidden off the terrain, within edge_radius of its
+  /// boundary, or when a feature exceeds its maximum.
   double Cost(double x, double y) const;
   /// The cost of given features (the same rule as Cost).
   double CostOf(const FootholdFeatures& f) const;

@@ -88,21 +88,19 @@ void StepExecutor::PlanStep() {
   // B1 and B1': into the support triangle by the margin.
   const Eigen::Vector2d b1 = WeightedSupportPoint(footholds_, leg, params_.weights);
   const Eigen::Vector2d b1p = EnterTriangle(b0_.head<2>(), b1, tri, params_.margin);
-  q1p_ = q0_.slerp(Fraction(b0_.head<2>(), b1p, b1), BodyOrientation(footholds_, leg));
+  q1p_ = q0_.slerp(Fraction(b0_.head<2>(), b1p, b1), BodyOrientation(footholds_));
 
   // B2 (the next step's B1, or the middle of the four feet after the last step) and B2'.
   Vector12d after = footholds_;
   after.segment<3>(3 * leg) = step.target;
   Eigen::Vector2d b2;
-  Eigen::Quaterniond q2;
+  const Eigen::Quaterniond q2 = BodyOrientation(after);
   if (index_ + 1 < static_cast<int>(steps_.size())) {
     const Leg next = steps_[index_ + 1].leg;
     b2 = WeightedSupportPoint(after, next, params_.weights);
-    q2 = BodyOrientation(after, next);
   } else {
     b2 = Eigen::Vector2d::Zero();
     for (Leg l : kAllLegs) b2 += 0.25 * after.segment<2>(3 * l);
-    q2 = BodyOrientation(after, leg);
   }
   const Eigen::Vector2d b2p = StayInTriangle(b1p, b2, tri, params_.margin);
   q2p_ = q1p_.slerp(Fraction(b1p, b2p, b2), q2);

@@ -4,13 +4,14 @@
 #include <algorithm>
 #include <cmath>
 
+#include "drivers/dog/body_pose.h"
 #include "drivers/dog/kinematics.h"
+#include "drivers/dog/stance.h"
 
 namespace trajlib::dog::sim {
 namespace {
 
 Eigen::Vector2d Xy(const Vector12d& feet, Leg leg) { return feet.segment<2>(3 * leg); }
-Eigen::Vector3d Xyz(const Vector12d& feet, Leg leg) { return feet.segment<3>(3 * leg); }
 
 double Cross(const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
   return a.x() * b.y() - a.y() * b.x();
@@ -129,15 +130,8 @@ Eigen::Vector2d StayInTriangle(const Eigen::Vector2d& from, const Eigen::Vector2
   return from + lo * (to - from);
 }
 
-Eigen::Quaterniond BodyOrientation(const Vector12d& feet, Leg flight) {
-  const Eigen::Vector3d hind = 0.5 * (Xyz(feet, kHL) + Xyz(feet, kHR));
-  const Eigen::Vector3d front = 0.5 * (Xyz(feet, kFL) + Xyz(feet, kFR));
-  Eigen::Vector3d x = front - hind;
-  if (x.norm() < 1e-9) x = Eigen::Vector3d::UnitX();
-  x.normalize();
-  const Eigen::Vector3d single = Xyz(feet, SupportOf(flight).single);
-  const Eigen::Vector3d closest = hind + x * (single - hind).dot(x);
-  return UprightFrame(x, closest - single);
+Eigen::Quaterniond BodyOrientation(const Vector12d& feet) {
+  return StanceOrientation(Stance(feet));
 }
 
 double BodyHeight(const Heightmap& terrain, const Eigen::Vector2d& xy,

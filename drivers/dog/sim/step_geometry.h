@@ -67,11 +67,18 @@ std::array<Eigen::Vector2d, 3> SupportTriangle(const Vector12d& feet, Leg flight
 /// The incentre of a triangle (the point furthest inside).
 Eigen::Vector2d Incentre(const std::array<Eigen::Vector2d, 3>& t);
 
-/// The body orientation of A.2 for feet at `feet` while `flight` swings (its entry is where that
-/// foot stands or will stand): x along the line from the centroid of the hind feet to that of
-/// the front feet; y from the single foot towards its closest point on that line, with its z
-/// component halved against body roll, negated when needed for z to point up; orthonormalised.
-Eigen::Quaterniond BodyOrientation(const Vector12d& feet, Leg flight);
+/// The body orientation of A.2 for feet at `feet` (each entry where that foot stands or will
+/// stand): drivers/dog's StanceOrientation, the body model the footstep planner (server/dog)
+/// checks reachability with — x from the centroid of the hind feet to that of the front feet, y
+/// from the centroid of the right feet to that of the left feet with its z halved against body
+/// roll; orthonormalised, z up. The executor used A.2's y from the flight leg's "single" foot
+/// towards that line instead; on uneven stances that rolls the body differently from the
+/// planner's model (6.7° against 3.3° on kSlopes seed 1, feet at the foot of a ramp), a hind
+/// foot the planner had checked reachable for its lift-off then hit the hip-roll limit, the
+/// reach drop lowered the body 3.4 cm and the dog fell. With the planner's model exp-dog-rocks
+/// (seeds 1-10, 2 boards) crossed slopes 9/10 instead of 8/10 (no falls instead of one) and
+/// modular rocks 7/10 instead of 6/10.
+Eigen::Quaterniond BodyOrientation(const Vector12d& feet);
 
 /// The desired trunk height: the mean terrain height under the trunk centre and the four
 /// corners of a 0.2 x 0.1 m rectangle around it in the body frame (`orientation` at `xy`), plus

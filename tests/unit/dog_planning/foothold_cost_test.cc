@@ -110,6 +110,20 @@ TEST(FootholdCostTest, OffTheTerrainOrNotFiniteIsForbidden) {
   EXPECT_EQ(cost.Cost(std::nan(""), 0.2), FootholdCost::kForbidden);
 }
 
+TEST(FootholdCostTest, NearTheMapBoundaryIsForbidden) {
+  // What lies beyond the map is unknown (in the simulator a floor below it): within the 3 cm
+  // edge radius of any side a foothold is forbidden, even on flat ground.
+  const Heightmap map = Flat();
+  const FootholdCost cost(&map);
+  EXPECT_EQ(cost.Cost(0.2, 0.0), FootholdCost::kForbidden);
+  EXPECT_EQ(cost.Cost(0.2, 0.39), FootholdCost::kForbidden);
+  EXPECT_EQ(cost.Cost(0.02, 0.2), FootholdCost::kForbidden);
+  EXPECT_EQ(cost.Cost(0.385, 0.2), FootholdCost::kForbidden);
+  EXPECT_NEAR(cost.Features(0.02, 0.3).border, 0.02, 1e-12);
+  EXPECT_EQ(cost.Cost(0.2, 0.03), 0.0);
+  EXPECT_EQ(cost.Cost(0.37, 0.2), 0.0);
+}
+
 TEST(FootholdCostTest, WeightsScaleTheCost) {
   const Heightmap map = Ramp(15.0 * M_PI / 180.0);
   FootholdCostParams params;

@@ -7,7 +7,9 @@
 #include <cmath>
 #include <random>
 
+#include "drivers/dog/body_pose.h"
 #include "drivers/dog/kinematics.h"
+#include "drivers/dog/stance.h"
 #include "drivers/dog/terrain_generators.h"
 
 namespace trajlib::dog::sim {
@@ -82,9 +84,7 @@ TEST(DogStepGeometryTest, WeightedSupportPointOfEqualWeightsIsTheCentroid) {
 
 TEST(DogStepGeometryTest, BodyOrientationFollowsTheFeet) {
   const Vector12d feet = HomeFeet();
-  for (Leg leg : kAllLegs) {
-    EXPECT_LT(BodyOrientation(feet, leg).angularDistance(Eigen::Quaterniond::Identity()), 1e-9);
-  }
+  EXPECT_LT(BodyOrientation(feet).angularDistance(Eigen::Quaterniond::Identity()), 1e-9);
   // Feet rotated by a yaw of 0.4 and pitched (front feet 3 cm higher).
   const Eigen::Matrix3d yaw = Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   Vector12d turned;
@@ -92,11 +92,15 @@ TEST(DogStepGeometryTest, BodyOrientationFollowsTheFeet) {
     turned.segment<3>(3 * leg) = yaw * feet.segment<3>(3 * leg);
     if (IsFront(leg)) turned[3 * leg + 2] += 0.03;
   }
-  const Eigen::Matrix3d r = BodyOrientation(turned, kFL).toRotationMatrix();
+  const Eigen::Matrix3d r = BodyOrientation(turned).toRotationMatrix();
   EXPECT_NEAR(std::atan2(r(1, 0), r(0, 0)), 0.4, 1e-9);
   const double span = (feet.segment<2>(3 * kFL) - feet.segment<2>(3 * kHL)).norm();
   EXPECT_NEAR(std::asin(r(2, 0)), std::atan2(0.03, span), 1e-9);  // nose up
   EXPECT_GT(r(2, 2), 0.9);
+  // On an uneven stance the body is the footstep planner's model (one foot 3 cm up).
+  Vector12d uneven = feet;
+  uneven[3 * kFL + 2] += 0.03;
+  EXPECT_LT(BodyOrientation(uneven).angularDistance(StanceOrientation(Stance(uneven))), 1e-12);
 }
 
 TEST(DogStepGeometryTest, BodyHeightIsTerrainPlusNominal) {
