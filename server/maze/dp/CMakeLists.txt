@@ -1,7 +1,10 @@
 # trajlib_maze_dp: value-function policies for the marble maze and their transfer between mazes
-# through local features (thesis ch. 2). May depend on: trajlib_maze_driver, trajlib_records,
-# Eigen, nanoflann. No DDS, no SQLite.
+# through local features (thesis ch. 2), and solved policies as value-policy libraries. May depend
+# on: trajlib_maze_driver, trajlib_records, trajlib_core (the metric), Eigen, nanoflann. No DDS,
+# no SQLite.
 add_library(trajlib_maze_dp STATIC
+  dp_library.cc
+  dp_library.h
   local_features.cc
   local_features.h
   maze_mdp.cc
@@ -22,7 +25,7 @@ add_library(trajlib_maze_dp STATIC
   value_iteration.h
 )
 target_link_libraries(trajlib_maze_dp PUBLIC trajlib_maze_driver trajlib_records Eigen3::Eigen
-                                             nanoflann::nanoflann)
+                                             nanoflann::nanoflann PRIVATE trajlib_core)
 trajlib_warnings(trajlib_maze_dp)
 
 # exp-dp-transfer: the experiments of thesis 2.4 (relative computation against training mazes).
@@ -30,3 +33,9 @@ add_executable(exp-dp-transfer exp_dp_transfer_main.cc)
 target_link_libraries(exp-dp-transfer PRIVATE trajlib_maze_dp CLI11::CLI11
                                               nlohmann_json::nlohmann_json)
 trajlib_warnings(exp-dp-transfer)
+
+# exp-dp-library: one maze solved by value iteration, written as a value-policy library file.
+add_executable(exp-dp-library exp_dp_library_main.cc)
+target_link_libraries(exp-dp-library PRIVATE trajlib_maze_dp CLI11::CLI11
+                                             nlohmann_json::nlohmann_json)
+trajlib_warnings(exp-dp-library)
