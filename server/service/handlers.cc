@@ -394,6 +394,11 @@ StatusOr<std::shared_ptr<const maze::MazeGrower>> Handlers::Grower(const core::P
     return Status::FailedPrecondition("library '" + lib.name() +
                                       "' has no maze layout to plan in (create it with one)");
   }
+  if (info.kind() == "value-policy") {
+    return Status::FailedPrecondition("library '" + lib.name() +
+                                      "' is a value-function policy (exp-dp-library): growth "
+                                      "would mix planned trajectories into it");
+  }
   std::lock_guard<std::mutex> lock(growers_mutex_);
   auto it = growers_.find(info.environment());
   if (it != growers_.end()) return it->second;

@@ -276,5 +276,39 @@ TEST_F(DogHandlersTest, ARepeatedStepIsPenalisedSoThatTheSecondBestAnswersNext) 
   EXPECT_EQ(rep->status, trajlib_StatusInvalidArgument);
 }
 
+// A value-function policy (exp-dp-library) is served, never grown: planned trajectories would mix
+// into the DP policy.
+TEST_F(DogHandlersTest, AValuePolicyLibraryIsNotGrown) {
+  records::LibraryFile file;
+  file.mutable_library()->set_name("dp");
+  file.mutable_library()->set_robot(records::ROBOT_MAZE);
+  file.mutable_library()->set_kind("value-policy");
+  file.mutable_library()->set_environment("{\"name\": \"some maze\"}");
+  records::Trajectory* t = file.add_trajectories();
+  t->set_state_dim(4);
+  t->set_action_dim(2);
+  for (double v : {0.1, 0.1, 0.0, 0.0}) t->add_states(v);
+  for (double v : {0.001, 0.0}) t->add_actions(v);
+  const std::string bytes = file.SerializeAsString();
+  Sample<trajlib_LibraryRequest> lreq(&trajlib_LibraryRequest_desc);
+  Sample<trajlib_LibraryReply> lrep(&trajlib_LibraryReply_desc);
+  lreq->op = trajlib_LibraryImport;
+  dds::CopyString(lreq->name, "dp");
+  lreq->robot = trajlib_RobotMaze;
+  dds::AssignSequence(lreq->payload, reinterpret_cast<const uint8_t*>(bytes.data()),
+                      static_cast<uint32_t>(bytes.size()));
+  handlers_->HandleLibrary(*lreq, lrep.get());
+  ASSERT_EQ(lrep->status, trajlib_StatusOk) << dds::ViewString(lrep->error);
+
+  Sample<trajlib_GrowRequest> req(&trajlib_GrowRequest_desc);
+  Sample<trajlib_GrowReply> rep(&trajlib_GrowReply_desc);
+  dds::CopyString(req->library, "dp");
+  req->mode = trajlib_GrowInitial;
+  handlers_->HandleGrow(*req, rep.get());
+  EXPECT_EQ(rep->status, trajlib_StatusFailedPrecondition);
+  EXPECT_NE(std::string(dds::ViewString(rep->error)).find("value-function policy"),
+            std::string::npos);
+}
+
 }  // namespace
 }  // namespace trajlib::service
