@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <filesystem>
 
+#include "clients/common/client.h"
 #include "idl/dds/participant.h"
 
 extern char** environ;
@@ -65,5 +66,18 @@ void UseLoopbackProfileIfUnset() {
 }
 
 uint32_t ExperimentDomain() { return 201 + static_cast<uint32_t>(getpid() % 18); }
+
+StatusOr<std::unique_ptr<Client>> ConnectOrStart(int64_t domain, const std::string& tag,
+                                                 OwnServer* own) {
+  UseLoopbackProfileIfUnset();
+  ClientOptions options;
+  if (domain >= 0) {
+    options.domain = static_cast<uint32_t>(domain);
+  } else {
+    options.domain = ExperimentDomain();
+    TRAJLIB_RETURN_IF_ERROR(own->Start(tag, options.domain));
+  }
+  return Client::Connect(options);
+}
 
 }  // namespace trajlib::client

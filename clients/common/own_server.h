@@ -5,6 +5,7 @@
 #include <sys/types.h>
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -40,5 +41,13 @@ void UseLoopbackProfileIfUnset();
 /// A DDS domain for an experiment's own server: 201..218 by process id (tests use 1..200, the
 /// demo 220).
 uint32_t ExperimentDomain();
+
+class Client;
+
+/// What an experiment program does to find its server: with `domain` >= 0 it connects to the
+/// server running there; otherwise it starts `own` (tagged `tag`) on ExperimentDomain() and
+/// connects to that. Uses the loopback profile unless CYCLONEDDS_URI is set.
+StatusOr<std::unique_ptr<Client>> ConnectOrStart(int64_t domain, const std::string& tag,
+                                                 OwnServer* own);
 
 }  // namespace trajlib::client

@@ -120,17 +120,8 @@ int main(int argc, char** argv) {
   app.add_flag("--json", as_json, "print the results as one JSON object");
   CLI11_PARSE(app, argc, argv);
 
-  trajlib::client::UseLoopbackProfileIfUnset();
   trajlib::client::OwnServer own;
-  trajlib::client::ClientOptions options;
-  if (domain >= 0) {
-    options.domain = static_cast<uint32_t>(domain);
-  } else {
-    options.domain = trajlib::client::ExperimentDomain();
-    const Status started = own.Start("exp-dog-table31", options.domain);
-    if (!started.ok()) return Fail(started);
-  }
-  auto client = trajlib::client::Client::Connect(options);
+  auto client = trajlib::client::ConnectOrStart(domain, "exp-dog-table31", &own);
   if (!client.ok()) return Fail(client.status());
   trajlib::client::Client& c = **client;
 

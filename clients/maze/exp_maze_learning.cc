@@ -84,17 +84,8 @@ int main(int argc, char** argv) {
   auto layout = trajlib::maze::LoadLayout(maze_file);
   if (!layout.ok()) return Fail(layout.status());
   if (plot.empty()) plot = "var/exp-maze-learning-" + layout->name + ".png";
-  trajlib::client::UseLoopbackProfileIfUnset();
   trajlib::client::OwnServer own;
-  trajlib::client::ClientOptions options;
-  if (domain >= 0) {
-    options.domain = static_cast<uint32_t>(domain);
-  } else {
-    options.domain = trajlib::client::ExperimentDomain();
-    const Status started = own.Start("exp-maze-learning", options.domain);
-    if (!started.ok()) return Fail(started);
-  }
-  auto client = trajlib::client::Client::Connect(options);
+  auto client = trajlib::client::ConnectOrStart(domain, "exp-maze-learning", &own);
   if (!client.ok()) return Fail(client.status());
 
   const std::string tag = "exp-" + std::to_string(getpid());
