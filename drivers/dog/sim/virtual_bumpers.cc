@@ -7,7 +7,9 @@
 #include <fcl/narrowphase/collision_object.h>
 #include <fcl/narrowphase/distance.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <utility>
 
 #include "drivers/dog/kinematics.h"
@@ -29,6 +31,7 @@ std::vector<Bumper> BumperSpheres(const Eigen::Isometry3d& trunk, const Vector12
 
 struct VirtualBumpers::Impl {
   Heightmap terrain;
+  double max_height = 0;  // terrain.MaxHeight(), which scans every node
   std::shared_ptr<fcl::BVHModel<fcl::OBBRSSd>> mesh;
   std::unique_ptr<fcl::CollisionObjectd> object;
 };
@@ -63,6 +66,7 @@ StatusOr<VirtualBumpers> VirtualBumpers::Create(const Heightmap& terrain) {
   }
   auto impl = std::make_unique<Impl>();
   impl->terrain = terrain;
+  impl->max_height = terrain.MaxHeight();
   impl->mesh = std::make_shared<fcl::BVHModel<fcl::OBBRSSd>>();
   impl->mesh->beginModel(static_cast<int>(triangles.size()), static_cast<int>(vertices.size()));
   impl->mesh->addSubModel(vertices, triangles);
@@ -71,11 +75,36 @@ StatusOr<VirtualBumpers> VirtualBumpers::Create(const Heightmap& terrain) {
   return VirtualBumpers(std::move(impl));
 }
 
+namespace {
+
+// The highest terrain node of the cells under the disk of radius r around (x, y): the mesh's
+// triangles there lie below it, so a sphere whose bottom is above it cannot touch the terrain
+// (points outside the grid are clamped into it, as Heightmap::Height does).
+double LocalMaxHeight(const Heightmap& t, double x, double y, double r) {
+  const double res = t.resolution();
+  const int ix0 = std::clamp(static_cast<int>(std::floor((x - r - t.x0()) / res)), 0, t.nx() - 1);
+  const int ix1 = std::clamp(static_cast<int>(std::ceil((x + r - t.x0()) / res)), 0, t.nx() - 1);
+  const int iy0 = std::clamp(static_cast<int>(std::floor((y - r - t.y0()) / res)), 0, t.ny() - 1);
+  const int iy1 = std::clamp(static_cast<int>(std::ceil((y + r - t.y0()) / res)), 0, t.ny() - 1);
+  double top = -std::numeric_limits<double>::infinity();
+  for (int iy = iy0; iy <= iy1; ++iy) {
+    for (int ix = ix0; ix <= ix1; ++ix) top = std::max(top, t.at(ix, iy));
+  }
+  return top;
+}
+
+}  // namespace
+
 double VirtualBumpers::Penetration(const Bumper& b, Eigen::Vector3d* direction) const {
-  // Bounded query: nothing to do when the sphere is above the terrain's highest point;
-  // otherwise the distance from its centre (a tiny sphere) to the mesh, with the closest point.
+  // Bounded query: nothing to do when the sphere is above the terrain's highest point, or the
+  // highest point under it; otherwise the distance from its centre (a tiny sphere) to the mesh,
+  // with the closest point. (Measured with perf on exp-dog-rocks: rescanning the heightmap for
+  // its maximum per sphere took a quarter of the run.)
   const Heightmap& t = impl_->terrain;
-  if (b.centre.z() - b.radius > t.MaxHeight() + 1e-6) return 0;
+  if (b.centre.z() - b.radius > impl_->max_height + 1e-6) return 0;
+  if (b.centre.z() - b.radius > LocalMaxHeight(t, b.centre.x(), b.centre.y(), b.radius) + 1e-6) {
+    return 0;
+  }
   const double under = t.Height(b.centre.x(), b.centre.y());
   constexpr double kProbe = 1e-5;
   auto point = std::make_shared<fcl::Sphered>(kProbe);
