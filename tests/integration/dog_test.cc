@@ -99,11 +99,18 @@ TEST_F(DogTest, ALibraryRunReusesTheStepsOfAnEarlierRun) {
   auto second = Run(dog::RunMode::kLibrary, 2, 0.005);
   ASSERT_TRUE(second.ok()) << second.status().ToString();
   EXPECT_TRUE(second->reached) << second->end;
-  EXPECT_EQ(second->planner_invocations, 0);
-  for (const auto& s : second->trace.steps) EXPECT_NE(s.segment, 0u);
+  // Most of the second run's steps come from the first run's plans. (Not all: the monitor may
+  // reject a step on the measured feet, and the plan from there joins the library.)
+  const uint64_t earlier = summary->trajectories();
+  int reused = 0;
+  for (const auto& s : second->trace.steps) {
+    if (s.segment != 0 && (s.segment >> 32) <= earlier) ++reused;
+  }
+  EXPECT_GE(reused, static_cast<int>(0.8 * second->steps)) << reused << " of " << second->steps;
+  EXPECT_LE(second->planner_invocations, first->planner_invocations);
 }
 
-TEST_F(DogTest, ASequentialRunPlansOnceAndAddsNothing) {
+TEST_F(DogTest, ASequentialRunAddsNothingToTheLibrary) {
   auto r = Run(dog::RunMode::kSequential, 3);
   ASSERT_TRUE(r.ok()) << r.status().ToString();
   EXPECT_TRUE(r->reached) << r->end;
