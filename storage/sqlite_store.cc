@@ -22,6 +22,8 @@
 #include <utility>
 #include <vector>
 
+#include "idl/segment_id.h"
+
 namespace trajlib::storage {
 namespace {
 
@@ -81,10 +83,6 @@ CREATE TABLE terrains (
 )sql"},
 };
 static_assert(std::size(kMigrations) == kSqliteSchemaVersion, "one migration per schema version");
-
-// Trajectory ids must fit the upper half of a segment id (server/core/segment_id.h, which
-// storage may not include).
-constexpr uint64_t kMaxTrajectoryId = 0xffffffffu;
 
 constexpr char kBeginRead[] = "BEGIN";
 // IMMEDIATE takes the write lock before the first read, so two writers never both read a

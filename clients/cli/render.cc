@@ -9,6 +9,7 @@
 #include <memory>
 
 #include "clients/cli/picture.h"
+#include "idl/segment_id.h"
 
 namespace trajlib::cli {
 namespace {
@@ -107,7 +108,7 @@ void DrawTrajectories(cairo_t* cr, const records::LibraryFile& library, const Re
 
 // The position of segment `id` (trajectory id << 32 | step) in `library`, if it has it.
 bool SegmentPosition(const records::LibraryFile& library, uint64_t id, double* x, double* y) {
-  const uint64_t traj = id >> 32, step = id & 0xffffffffu;
+  const uint64_t traj = SegmentTrajectory(id), step = SegmentIndex(id);
   for (const records::Trajectory& t : library.trajectories()) {
     if (t.id() != traj || t.state_dim() != 4) continue;
     if (4 * step + 1 >= static_cast<uint64_t>(t.states_size())) return false;

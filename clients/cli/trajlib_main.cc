@@ -16,6 +16,7 @@
 #include "clients/cli/terrain_command.h"
 #include "clients/common/client.h"
 #include "idl/dds/participant.h"
+#include "idl/segment_id.h"
 
 namespace {
 
@@ -401,8 +402,8 @@ int main(int argc, char** argv) {
       for (double a : r->action) std::printf(" %g", a);
       std::printf("\nsegment %llu (trajectory %llu, step %llu), distance %g\n",
                   static_cast<unsigned long long>(r->segment),
-                  static_cast<unsigned long long>(r->segment >> 32),
-                  static_cast<unsigned long long>(r->segment & 0xffffffffu), r->distance);
+                  static_cast<unsigned long long>(trajlib::SegmentTrajectory(r->segment)),
+                  static_cast<unsigned long long>(trajlib::SegmentIndex(r->segment)), r->distance);
     }
     return 0;
   }

@@ -14,13 +14,10 @@
 #include "drivers/dog/body_pose.h"
 #include "drivers/dog/sim/virtual_bumpers.h"
 #include "drivers/dog/step_record.h"
+#include "idl/segment_id.h"
 
 namespace trajlib::dog {
 namespace {
-
-// Segment ids as the server makes them (server/core/segment_id.h): trajectory << 32 | index.
-uint64_t SegmentTrajectory(uint64_t segment) { return segment >> 32; }
-uint64_t SegmentIndex(uint64_t segment) { return segment & 0xffffffffu; }
 
 std::span<const double> Numbers(const Stance& s) {
   return std::span<const double>(s.feet.data(), kStepStateDim);

@@ -20,6 +20,7 @@
 #include "clients/common/client.h"
 #include "clients/common/own_server.h"
 #include "clients/dog/dog_run.h"
+#include "clients/dog/dog_run_json.h"
 #include "drivers/dog/sim/dog_world.h"
 #include "drivers/dog/terrain_generators.h"
 #include "drivers/dog/terrain_record.h"
@@ -232,22 +233,8 @@ int main(int argc, char** argv) {
         both_t_seq += r.sequential.execution_time_s;
         both_t_lib += r.library.execution_time_s;
       }
-      auto one = [](const dog::DogRunResult& x) {
-        return json{{"planner_invocations", x.planner_invocations},
-                    {"execution_time_s", x.execution_time_s},
-                    {"planning_time_s", x.planning_time_s},
-                    {"reached", x.reached},
-                    {"fell", x.fell},
-                    {"end", x.end},
-                    {"steps", x.steps},
-                    {"steps_skipped", x.steps_skipped},
-                    {"unsafe", x.unsafe},
-                    {"rejections", x.rejections},
-                    {"slowed", x.slowed},
-                    {"penalties", x.penalties},
-                    {"contact_wait_s", x.contact_wait_s}};
-      };
-      starts.push_back({{"sequential", one(r.sequential)}, {"library", one(r.library)}});
+      starts.push_back({{"sequential", dog::DogRunResultJson(r.sequential)},
+                        {"library", dog::DogRunResultJson(r.library)}});
     }
     std::fprintf(out, "  sum %17d %7.1f  %d/%zu reached %8d %7.1f  %d/%zu reached\n", inv_seq,
                  t_seq, reached_seq, rows.size(), inv_lib, t_lib, reached_lib, rows.size());

@@ -10,6 +10,7 @@
 
 #include "clients/common/client.h"
 #include "clients/dog/dog_run.h"
+#include "clients/dog/dog_run_json.h"
 #include "drivers/dog/point_cloud_io.h"
 #include "drivers/dog/terrain_record.h"
 #include "idl/dds/participant.h"
@@ -184,21 +185,10 @@ int RunRunCommand(const RunCommandArgs& a) {
     if (!st.ok()) return Fail(st);
   }
   if (a.json) {
-    json j{{"reached", r->reached},
-           {"fell", r->fell},
-           {"planner_invocations", r->planner_invocations},
-           {"planning_time_s", r->planning_time_s},
-           {"execution_time_s", r->execution_time_s},
-           {"steps", r->steps},
-           {"steps_skipped", r->steps_skipped},
-           {"end", r->end},
-           {"unsafe", r->unsafe},
-           {"slowed", r->slowed},
-           {"penalties", r->penalties},
-           {"mode", RunModeName(*mode)},
-           {"library", a.library},
-           {"seed", a.seed},
-           {"cpu_s", r->cpu_s}};
+    json j = DogRunResultJson(*r);
+    j["mode"] = RunModeName(*mode);
+    j["library"] = a.library;
+    j["seed"] = a.seed;
     std::cout << j.dump() << std::endl;
   } else {
     std::printf(

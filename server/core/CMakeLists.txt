@@ -7,7 +7,6 @@ add_library(trajlib_core STATIC
   policy_library.h
   segment_block.cc
   segment_block.h
-  segment_id.h
 )
 target_link_libraries(trajlib_core PUBLIC trajlib_records PRIVATE nanoflann::nanoflann)
 trajlib_warnings(trajlib_core)

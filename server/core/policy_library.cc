@@ -5,7 +5,7 @@
 #include <cmath>
 #include <string>
 
-#include "server/core/segment_id.h"
+#include "idl/segment_id.h"
 
 namespace trajlib::core {
 

@@ -13,7 +13,7 @@
 #include "idl/dds/entity.h"
 #include "idl/dds/payload.h"
 #include "idl/dds/rpc_server.h"
-#include "server/core/segment_id.h"
+#include "idl/segment_id.h"
 #include "server/dog/footstep_planner.h"
 #include "server/service/handlers.h"
 
@@ -251,9 +251,8 @@ Status Handlers::PenalizeRepeated(core::PolicyLibrary* lib, const trajlib_Feedba
   TRAJLIB_RETURN_IF_ERROR(lib->QueryExcluding(state, segment, &second));
   factors.penalty += std::max(0.0, second.distance - distance) + options_.repeat_penalty_margin;
   std::lock_guard<std::mutex> lock(mutations_);
-  const std::vector<storage::SegmentChange> stored = {{core::SegmentTrajectory(segment),
-                                                       core::SegmentIndex(segment),
-                                                       factors.discount, factors.penalty}};
+  const std::vector<storage::SegmentChange> stored = {
+      {SegmentTrajectory(segment), SegmentIndex(segment), factors.discount, factors.penalty}};
   TRAJLIB_ASSIGN_OR_RETURN(uint64_t version, store_->RecordFeedback(lib->name(), stored, {}));
   TRAJLIB_RETURN_IF_ERROR(lib->SetSegments(std::span(&factors, 1), version));
   rep->version = version;

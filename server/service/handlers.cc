@@ -12,8 +12,8 @@
 #include "idl/dds/entity.h"
 #include "idl/dds/payload.h"
 #include "idl/dds/rpc_server.h"
+#include "idl/segment_id.h"
 #include "server/core/metric.h"
-#include "server/core/segment_id.h"
 #include "server/maze/library_growth.h"
 
 namespace trajlib::service {
@@ -544,7 +544,7 @@ Status Handlers::Feedback(const trajlib_FeedbackRequest& req, trajlib_FeedbackRe
     TRAJLIB_ASSIGN_OR_RETURN(core::SegmentFactors f, lib->GetSegment(id));
     f.discount += step;
     changes.push_back(f);
-    stored.push_back({core::SegmentTrajectory(id), core::SegmentIndex(id), f.discount, f.penalty});
+    stored.push_back({SegmentTrajectory(id), SegmentIndex(id), f.discount, f.penalty});
   }
   TRAJLIB_ASSIGN_OR_RETURN(uint64_t version, store_->RecordFeedback(lib->name(), stored, observed));
   TRAJLIB_RETURN_IF_ERROR(lib->SetSegments(changes, version));

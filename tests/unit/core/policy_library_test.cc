@@ -11,7 +11,7 @@
 #include <thread>
 #include <vector>
 
-#include "server/core/segment_id.h"
+#include "idl/segment_id.h"
 
 namespace trajlib::core {
 namespace {

@@ -7,9 +7,9 @@
 #include <memory>
 #include <vector>
 
+#include "idl/segment_id.h"
 #include "server/core/metric.h"
 #include "server/core/policy_library.h"
-#include "server/core/segment_id.h"
 #include "server/maze/dp/trial.h"
 #include "server/maze/dp/value_iteration.h"
 #include "storage/store.h"

@@ -14,7 +14,7 @@
 #include <vector>
 
 #include "idl/dds/entity.h"
-#include "server/core/segment_id.h"
+#include "idl/segment_id.h"
 #include "storage/sqlite_store.h"
 #include "tests/support/server_process.h"
 
@@ -98,7 +98,7 @@ TEST_F(HandlersTest, PolicyQueryAllocatesNothing) {
   EXPECT_EQ(g_allocations - before, 0u);
   EXPECT_EQ(rep->status, trajlib_StatusOk);
   EXPECT_EQ(rep->action._length, 2u);
-  EXPECT_EQ(core::SegmentTrajectory(rep->segment), 8u);  // y = 0.07 is trajectory k = 7, id 8
+  EXPECT_EQ(SegmentTrajectory(rep->segment), 8u);  // y = 0.07 is trajectory k = 7, id 8
   EXPECT_EQ(handlers_->policy_queries(), 1001u);
 }
 
@@ -157,7 +157,7 @@ TEST_F(HandlersTest, FeedbackDiscountsEachUsedSegmentOnce) {
   Sample<trajlib_FeedbackRequest> req(&trajlib_FeedbackRequest_desc);
   Sample<trajlib_FeedbackReply> rep(&trajlib_FeedbackReply_desc);
   dds::CopyString(req->library, "lib");
-  const uint64_t used[] = {core::SegmentId(1, 3), core::SegmentId(1, 3), core::SegmentId(2, 0)};
+  const uint64_t used[] = {SegmentId(1, 3), SegmentId(1, 3), SegmentId(2, 0)};
   dds::AssignSequence(req->segments, used, 3);
   req->outcome = trajlib_OutcomeFailure;
   req->discount_step = 0.25;
@@ -165,12 +165,12 @@ TEST_F(HandlersTest, FeedbackDiscountsEachUsedSegmentOnce) {
   ASSERT_EQ(rep->status, trajlib_StatusOk) << rep->error;
   EXPECT_EQ(rep->updated, 2u);
   auto lib = registry_->Find("lib");
-  EXPECT_EQ(lib->GetSegment(core::SegmentId(1, 3))->discount, 0.25);
-  EXPECT_EQ(lib->GetSegment(core::SegmentId(2, 0))->discount, 0.25);
-  EXPECT_EQ(lib->GetSegment(core::SegmentId(2, 1))->discount, 0.0);
+  EXPECT_EQ(lib->GetSegment(SegmentId(1, 3))->discount, 0.25);
+  EXPECT_EQ(lib->GetSegment(SegmentId(2, 0))->discount, 0.25);
+  EXPECT_EQ(lib->GetSegment(SegmentId(2, 1))->discount, 0.0);
   // The store has the same discounts: a fresh server loads them.
   Open();
-  EXPECT_EQ(registry_->Find("lib")->GetSegment(core::SegmentId(1, 3))->discount, 0.25);
+  EXPECT_EQ(registry_->Find("lib")->GetSegment(SegmentId(1, 3))->discount, 0.25);
   EXPECT_EQ(registry_->Find("lib")->version(), 2u);
 }
 
@@ -181,7 +181,7 @@ TEST_F(HandlersTest, FeedbackStoresObservationsAcrossRestarts) {
   Sample<trajlib_FeedbackRequest> req(&trajlib_FeedbackRequest_desc);
   Sample<trajlib_FeedbackReply> rep(&trajlib_FeedbackReply_desc);
   dds::CopyString(req->library, "lib");
-  const uint64_t used[] = {core::SegmentId(1, 3)};
+  const uint64_t used[] = {SegmentId(1, 3)};
   dds::AssignSequence(req->segments, used, 1);
   req->outcome = trajlib_OutcomeFailure;
   std::vector<double> observed;
@@ -227,7 +227,7 @@ TEST_F(HandlersTest, FeedbackStoresObservationsAcrossRestarts) {
 
 TEST_F(HandlersTest, MalformedObservationsAreRejectedAndChangeNothing) {
   ASSERT_EQ(Import("lib", 2), trajlib_StatusOk);
-  const uint64_t used[] = {core::SegmentId(1, 3)};
+  const uint64_t used[] = {SegmentId(1, 3)};
   auto send = [&](const std::vector<double>& observed) {
     Sample<trajlib_FeedbackRequest> req(&trajlib_FeedbackRequest_desc);
     Sample<trajlib_FeedbackReply> rep(&trajlib_FeedbackReply_desc);
@@ -257,7 +257,7 @@ TEST_F(HandlersTest, MalformedObservationsAreRejectedAndChangeNothing) {
   EXPECT_EQ(code, trajlib_StatusInvalidArgument);
   // Nothing changed: no discount, no version, no observation, in memory and in the store.
   auto lib = registry_->Find("lib");
-  EXPECT_EQ(lib->GetSegment(core::SegmentId(1, 3))->discount, 0.0);
+  EXPECT_EQ(lib->GetSegment(SegmentId(1, 3))->discount, 0.0);
   EXPECT_EQ(lib->version(), 1u);
   auto stored = store_->LoadObservations("lib");
   ASSERT_TRUE(stored.ok());
