@@ -11,6 +11,8 @@ add_library(trajlib_dds STATIC
   participant.h
   qos.cc
   qos.h
+  reply_routes.cc
+  reply_routes.h
   rpc.cc
   payload.h
   rpc_client.h

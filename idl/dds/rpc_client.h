@@ -14,6 +14,7 @@
 #include "idl/dds/dds_status.h"
 #include "idl/dds/entity.h"
 #include "idl/dds/qos.h"
+#include "idl/dds/reply_routes.h"
 #include "idl/status.h"
 
 namespace trajlib::dds {
@@ -39,7 +40,10 @@ uint64_t RandomClientId();
 /// Routing: the reply topic of this client carries a filter that admits only replies whose
 /// client_id is this client's, so its reader never holds another client's replies (Cyclone
 /// applies the filter before a sample enters the reader's history). replies_taken() and
-/// foreign_replies() count what reached the reader, to measure that.
+/// foreign_replies() count what reached the reader, to measure that. The reader is in the
+/// default partition and in ReplyPartition(client_id), where a trajlib server gives it a reply
+/// writer of its own, so that other clients' replies do not even reach this process (see
+/// reply_routes.h).
 ///
 /// Retries: a call re-sends its request with the same request_id until a reply with that
 /// request_id arrives or the deadline passes; the server applies a mutation once per
@@ -65,8 +69,9 @@ class RpcClient {
   static StatusOr<std::unique_ptr<RpcClient>> Create(dds_entity_t participant,
                                                      uint64_t client_id = 0);
 
-  /// Waits until a server's request reader and reply writer are both matched.
-  /// kDeadlineExceeded when none appears within `timeout`.
+  /// Waits until a server's request reader and reply writer are both matched, and then (up to
+  /// 0.5 s more, within `timeout`) for the server's reply route to this client.
+  /// kDeadlineExceeded when no server appears within `timeout`.
   Status WaitForServer(std::chrono::nanoseconds timeout);
 
   /// Sends `*request` (its client_id and request_id are set here) and waits for the reply,
@@ -101,6 +106,7 @@ class RpcClient {
   Entity request_topic_;
   Entity reply_topic_;
   Entity writer_;
+  Entity subscriber_;
   Entity reader_;
   Entity read_condition_;
   Entity waitset_;
@@ -135,9 +141,17 @@ StatusOr<std::unique_ptr<RpcClient<S>>> RpcClient<S>::Create(dds_entity_t partic
       c->writer_,
       MakeEntity(dds_create_writer(participant, c->request_topic_.get(), qos.get(), nullptr),
                  "dds_create_writer(request)"));
+  // Partition is a subscriber's QoS: the reply reader gets a subscriber of its own.
+  QosPtr sub_qos(dds_create_qos());
+  const std::string partition = ReplyPartition(c->client_id_);
+  const char* partitions[2] = {"", partition.c_str()};
+  dds_qset_partition(sub_qos.get(), 2, partitions);
+  TRAJLIB_ASSIGN_OR_RETURN(c->subscriber_,
+                           MakeEntity(dds_create_subscriber(participant, sub_qos.get(), nullptr),
+                                      "dds_create_subscriber(reply)"));
   TRAJLIB_ASSIGN_OR_RETURN(
       c->reader_,
-      MakeEntity(dds_create_reader(participant, c->reply_topic_.get(), qos.get(), nullptr),
+      MakeEntity(dds_create_reader(c->subscriber_.get(), c->reply_topic_.get(), qos.get(), nullptr),
                  "dds_create_reader(reply)"));
   TRAJLIB_ASSIGN_OR_RETURN(c->read_condition_,
                            MakeEntity(dds_create_readcondition(c->reader_.get(), DDS_ANY_STATE),
@@ -163,6 +177,7 @@ Status RpcClient<S>::WaitForServer(std::chrono::nanoseconds timeout) {
   TRAJLIB_RETURN_IF_ERROR(
       FromDds(dds_waitset_attach(ws.get(), reader_.get(), 2), "dds_waitset_attach"));
   const dds_time_t deadline = dds_time() + timeout.count();
+  dds_time_t matched_at = 0;
   for (;;) {
     dds_publication_matched_status_t pub{};
     dds_subscription_matched_status_t sub{};
@@ -170,8 +185,19 @@ Status RpcClient<S>::WaitForServer(std::chrono::nanoseconds timeout) {
                                     "dds_get_publication_matched_status"));
     TRAJLIB_RETURN_IF_ERROR(FromDds(dds_get_subscription_matched_status(reader_.get(), &sub),
                                     "dds_get_subscription_matched_status"));
-    if (pub.current_count > 0 && sub.current_count > 0) return Status::Ok();
     const dds_time_t now = dds_time();
+    if (pub.current_count > 0 && sub.current_count > 0) {
+      // Matched. A trajlib server then gives this client a reply writer of its own within
+      // milliseconds; wait a little for it so that the first replies do not go to every client
+      // (a server that makes no routes costs this wait once).
+      if (matched_at == 0) matched_at = now;
+      if (HasOwnReplyRoute(reader_.get(), client_id_) || now >= deadline ||
+          now - matched_at >= DDS_MSECS(500)) {
+        return Status::Ok();
+      }
+      dds_sleepfor(DDS_MSECS(1));
+      continue;
+    }
     if (now >= deadline) {
       return Status::DeadlineExceeded(std::string("no trajlib server answers on ") +
                                       S::kRequestTopic +

@@ -19,6 +19,7 @@
 #include "idl/dds/dds_status.h"
 #include "idl/dds/entity.h"
 #include "idl/dds/qos.h"
+#include "idl/dds/reply_routes.h"
 #include "idl/status.h"
 
 namespace trajlib::dds {
@@ -89,6 +90,9 @@ class ReplyCache {
 ///   slow handler (store writes) never holds up DDS delivery. Mutations (S::IsMutation) are
 ///   de-duplicated: a retried (client_id, request_id) is answered with the cached first reply.
 ///
+/// Replies go to their requester only: through a writer of its own once ReplyRoutes has made
+/// one, through the shared writer until then (see reply_routes.h).
+///
 /// The handler gets the request and a reply whose client_id and request_id are set by the
 /// server; it sets every other field. In kInline mode the reply sample is reused between
 /// calls (its sequence buffers keep their capacity). An exception escaping the handler becomes
@@ -115,6 +119,8 @@ class RpcServer {
 
   uint64_t handled() const { return handled_.load(std::memory_order_relaxed); }
   uint64_t duplicates() const { return duplicates_.load(std::memory_order_relaxed); }
+  /// Clients answered through a writer of their own.
+  size_t routed_clients() const { return routes_->routes(); }
 
  private:
   RpcServer() : request_(S::RequestDescriptor()), reply_(S::ReplyDescriptor()), cache_(4096, 16) {}
@@ -132,6 +138,7 @@ class RpcServer {
   Entity read_condition_;
   Entity stop_condition_;
   Entity waitset_;
+  std::unique_ptr<ReplyRoutes> routes_;
   std::thread worker_;
   std::once_flag stopped_;
   Sample<Request> request_;  // kInline only
@@ -162,6 +169,8 @@ StatusOr<std::unique_ptr<RpcServer<S>>> RpcServer<S>::Create(dds_entity_t partic
       s->writer_,
       MakeEntity(dds_create_writer(participant, s->reply_topic_.get(), qos.get(), nullptr),
                  "dds_create_writer(reply)"));
+  TRAJLIB_ASSIGN_OR_RETURN(s->routes_, ReplyRoutes::Create(participant, s->reply_topic_.get(),
+                                                           S::kReplyTopic, s->writer_.get()));
   if (mode == Mode::kInline) {
     dds_listener_t* listener = dds_create_listener(s.get());
     dds_lset_data_available(listener, &RpcServer::OnDataAvailable);
@@ -234,7 +243,7 @@ void RpcServer<S>::ServeInline(dds_entity_t reader) {
     if (!info.valid_data) continue;
     HandleOne(*request_, reply_.get());
     // A failed write (the client vanished) is the client's loss; the server goes on.
-    (void)dds_write(writer_.get(), reply_.get());
+    (void)dds_write(routes_->Writer(reply_->client_id), reply_.get());
   }
 }
 
@@ -254,13 +263,13 @@ void RpcServer<S>::WorkerLoop() {
       if (mutation) {
         if (const Reply* cached = cache_.Find(request->client_id, request->request_id)) {
           duplicates_.fetch_add(1, std::memory_order_relaxed);
-          (void)dds_write(writer_.get(), cached);
+          (void)dds_write(routes_->Writer(cached->client_id), cached);
           continue;
         }
       }
       auto reply = std::make_unique<Sample<Reply>>(S::ReplyDescriptor());
       HandleOne(*request, reply->get());
-      (void)dds_write(writer_.get(), reply->get());
+      (void)dds_write(routes_->Writer((*reply)->client_id), reply->get());
       if (mutation) cache_.Insert(request->client_id, request->request_id, std::move(reply));
     }
     const dds_return_t rc = dds_waitset_wait(waitset_.get(), nullptr, 0, DDS_INFINITY);

@@ -11,6 +11,7 @@
 #include <cinttypes>
 #include <cstdio>
 #include <cstring>
+#include <fstream>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <random>
@@ -35,6 +36,16 @@ using json = nlohmann::ordered_json;
 using PolicyClient = dds::RpcClient<dds::PolicyService>;
 using namespace std::chrono_literals;
 
+/// What a client process is told (hidden --worker-* options); times on the steady clock,
+/// which Linux shares between processes.
+struct WorkerOptions {
+  std::string out;  // where the worker writes its ClientResult as JSON
+  std::string library;
+  double rate_hz = 0;
+  int64_t phase_ns = 0, start_ns = 0, measure_from_ns = 0, end_ns = 0;
+  uint64_t seed = 0;
+};
+
 struct Options {
   double seconds = 3;
   bool quick = false;
@@ -47,6 +58,7 @@ struct Options {
   bool skip_ddsperf = false;
   std::vector<std::string> only;  // case names to run; empty: all
   double spin_us = 0;             // CallOptions::spin of the query clients
+  WorkerOptions worker;           // set: run as one client process of a case
 };
 
 /// One case of the DDS measurement: how many clients, at what rate (0: flat out).
@@ -57,6 +69,9 @@ struct Case {
   /// Diagnostic: meanwhile another thread connects a fresh client, calls once and deletes it,
   /// every 100 ms (robots coming and going).
   bool churn = false;
+  /// Each client in a process of its own (this program re-run with --worker-out), each with
+  /// its own DDS participant, as robots are; otherwise client threads share one participant.
+  bool processes = false;
 };
 
 /// What the first calls of freshly connected clients cost (WaitForServer returned already).
@@ -382,7 +397,127 @@ ConnectResult MeasureFirstCalls(const std::vector<std::unique_ptr<PolicyClient>>
   return r;
 }
 
-CaseResult RunCase(pid_t server, dds_entity_t participant,
+json ToJson(const ClientResult& r) {
+  return {{"calls", r.calls},
+          {"calls_total", r.calls_total},
+          {"lost", r.lost},
+          {"errors", r.errors},
+          {"missed_slots", r.missed_slots},
+          {"replies_taken", r.replies_taken},
+          {"foreign", r.foreign},
+          {"stale", r.stale},
+          {"retries", r.retries},
+          {"first_error", r.first_error},
+          {"latencies_ns", r.latencies_ns}};
+}
+
+ClientResult ClientResultFromJson(const json& j) {
+  ClientResult r;
+  r.calls = j.at("calls");
+  r.calls_total = j.at("calls_total");
+  r.lost = j.at("lost");
+  r.errors = j.at("errors");
+  r.missed_slots = j.at("missed_slots");
+  r.replies_taken = j.at("replies_taken");
+  r.foreign = j.at("foreign");
+  r.stale = j.at("stale");
+  r.retries = j.at("retries");
+  r.first_error = j.at("first_error");
+  r.latencies_ns = j.at("latencies_ns").get<std::vector<uint32_t>>();
+  return r;
+}
+
+Clock::time_point FromNs(int64_t ns) {
+  return Clock::time_point(
+      std::chrono::duration_cast<Clock::duration>(std::chrono::nanoseconds(ns)));
+}
+
+int64_t ToNs(Clock::time_point t) {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(t.time_since_epoch()).count();
+}
+
+/// One client process of a case: its own participant and client, matched before the start.
+int RunWorker(const Options& opt) {
+  const WorkerOptions& w = opt.worker;
+  (void)UseLoopbackProfile();
+  auto participant = dds::CreateParticipant(opt.domain);
+  if (!participant.ok()) throw std::runtime_error(participant.status().ToString());
+  auto client = PolicyClient::Create(participant->get());
+  if (!client.ok()) throw std::runtime_error(client.status().ToString());
+  const Status st = (*client)->WaitForServer(
+      std::chrono::duration_cast<std::chrono::milliseconds>(FromNs(w.start_ns) - Clock::now()));
+  if (!st.ok()) throw std::runtime_error("no server before the case's start: " + st.ToString());
+  ClientResult r;
+  const double expect = w.rate_hz > 0
+                            ? w.rate_hz * 1e-9 * static_cast<double>(w.end_ns - w.start_ns) * 1.2
+                            : 20000.0 * 1e-9 * static_cast<double>(w.end_ns - w.start_ns);
+  r.latencies_ns.reserve(static_cast<size_t>(expect));
+  RunClient(client->get(), w.library, w.rate_hz, std::chrono::nanoseconds(w.phase_ns),
+            FromNs(w.start_ns), FromNs(w.measure_from_ns), FromNs(w.end_ns), w.seed, &r);
+  FILE* f = std::fopen(w.out.c_str(), "w");
+  if (f == nullptr) throw std::runtime_error("cannot write " + w.out);
+  const std::string text = ToJson(r).dump();
+  const bool written = std::fwrite(text.data(), 1, text.size(), f) == text.size();
+  if (std::fclose(f) != 0 || !written) throw std::runtime_error("cannot write " + w.out);
+  return 0;
+}
+
+/// The clients of case `c` as processes (see Case::processes); fills r->clients.
+void RunClientProcesses(const Options& opt, uint32_t domain, const LibrarySetup& lib, const Case& c,
+                        Clock::time_point start, Clock::time_point measure_from,
+                        Clock::time_point end, std::mt19937_64& rng, CaseResult* r,
+                        double* clients_cpu_s) {
+  TempDir tmp("trajlib-bench-workers-");
+  std::vector<ChildProcess> workers;
+  std::vector<std::string> outs;
+  const std::string self = (SelfDir() / "bench-policy-query").string();
+  for (int k = 0; k < c.clients; ++k) {
+    const int64_t phase =
+        c.rate_hz > 0
+            ? static_cast<int64_t>(std::uniform_real_distribution<double>(0, 1e9 / c.rate_hz)(rng))
+            : 0;
+    outs.push_back((tmp.path() / ("client-" + std::to_string(k) + ".json")).string());
+    char spin[32];
+    std::snprintf(spin, sizeof(spin), "%g", opt.spin_us);
+    workers.push_back(ChildProcess::Spawn({self,
+                                           "--domain",
+                                           std::to_string(domain),
+                                           "--spin-us",
+                                           spin,
+                                           "--worker-out",
+                                           outs.back(),
+                                           "--worker-library",
+                                           lib.name,
+                                           "--worker-rate",
+                                           std::to_string(c.rate_hz),
+                                           "--worker-phase-ns",
+                                           std::to_string(phase),
+                                           "--worker-start-ns",
+                                           std::to_string(ToNs(start)),
+                                           "--worker-measure-from-ns",
+                                           std::to_string(ToNs(measure_from)),
+                                           "--worker-end-ns",
+                                           std::to_string(ToNs(end)),
+                                           "--worker-seed",
+                                           std::to_string(rng())},
+                                          2));
+  }
+  const auto timeout = std::chrono::duration_cast<std::chrono::milliseconds>(end - Clock::now()) +
+                       std::chrono::seconds(30);
+  *clients_cpu_s = 0;
+  for (size_t k = 0; k < workers.size(); ++k) {
+    const int status = workers[k].Wait(timeout);
+    *clients_cpu_s += workers[k].cpu_seconds();
+    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+      throw std::runtime_error("client process " + std::to_string(k) + " failed (wait status " +
+                               std::to_string(status) + ")");
+    }
+    std::ifstream in(outs[k]);
+    r->clients[k] = ClientResultFromJson(json::parse(in));
+  }
+}
+
+CaseResult RunCase(const Options& opt, uint32_t domain, pid_t server, dds_entity_t participant,
                    const std::vector<std::unique_ptr<PolicyClient>>& clients,
                    const LibrarySetup& lib, const Case& c, double seconds, uint64_t seed) {
   CaseResult r;
@@ -394,7 +529,8 @@ CaseResult RunCase(pid_t server, dds_entity_t participant,
   const double expect = c.rate_hz > 0 ? c.rate_hz * seconds * 1.2 : 150000.0 * seconds;
   for (ClientResult& cr : r.clients) cr.latencies_ns.reserve(static_cast<size_t>(expect));
   const double warmup = std::min(0.5, std::max(0.1, seconds / 5));
-  const auto start = Clock::now() + 50ms;
+  // Client processes need time to start, discover the server and be matched by it.
+  const auto start = Clock::now() + (c.processes ? 2000ms + 250ms * c.clients : 50ms);
   const auto measure_from =
       start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(warmup));
   const auto end = measure_from + std::chrono::duration_cast<Clock::duration>(
@@ -403,7 +539,11 @@ CaseResult RunCase(pid_t server, dds_entity_t participant,
   std::vector<std::thread> threads;
   const double server_cpu0 = ProcessCpuSeconds(server);
   const double bench_cpu0 = SelfCpuSeconds();
-  for (int k = 0; k < c.clients; ++k) {
+  double clients_cpu_s = 0;  // client processes
+  if (c.processes) {
+    RunClientProcesses(opt, domain, lib, c, start, measure_from, end, rng, &r, &clients_cpu_s);
+  }
+  for (int k = 0; !c.processes && k < c.clients; ++k) {
     // Paced clients start at spread phases, as unsynchronised robots would.
     const auto phase =
         c.rate_hz > 0 ? std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(
@@ -438,7 +578,7 @@ CaseResult RunCase(pid_t server, dds_entity_t participant,
   stop_churn = true;
   if (churn.joinable()) churn.join();
   const double server_cpu = ProcessCpuSeconds(server) - server_cpu0;
-  const double bench_cpu = SelfCpuSeconds() - bench_cpu0;
+  const double bench_cpu = SelfCpuSeconds() - bench_cpu0 + clients_cpu_s;
   r.window_s = seconds;
   std::vector<uint32_t> all;
   r.taken_min = UINT64_MAX;
@@ -601,8 +741,8 @@ int Run(const Options& opt) {
   std::fprintf(stderr, "server ready after %.2f s\n", server_ready_s);
   const ConnectResult connect = MeasureFirstCalls(clients, libs.front().name, wait_ms);
   // Then every client flat out for a moment, so that no case pays for the others' start.
-  RunCase(server.pid(), participant->get(), clients, libs.front(), {"warm-up", kMaxClients, 0}, 0.5,
-          opt.seed);
+  RunCase(opt, domain, server.pid(), participant->get(), clients, libs.front(),
+          {"warm-up", kMaxClients, 0}, 0.5, opt.seed);
 
   // ---- ddsperf, while our server idles
   std::vector<DdsperfResult> perf;
@@ -625,8 +765,12 @@ int Run(const Options& opt) {
   }
 
   // ---- policy queries over DDS
-  const std::vector<Case> cases = {
-      {"1 flat out", 1, 0}, {"4 flat out", 4, 0}, {"16 @ 100 Hz", 16, 100}, {"16 flat out", 16, 0}};
+  const std::vector<Case> cases = {{"1 flat out", 1, 0},
+                                   {"4 flat out", 4, 0},
+                                   {"16 @ 100 Hz", 16, 100},
+                                   {"16 flat out", 16, 0},
+                                   {"16 procs @ 100 Hz", 16, 100, false, true},
+                                   {"16 procs flat out", 16, 0, false, true}};
   std::vector<CaseResult> results;
   for (const LibrarySetup& s : libs) {
     std::vector<Case> these = cases;
@@ -638,8 +782,8 @@ int Run(const Options& opt) {
         continue;
       }
       std::fprintf(stderr, "%s: %s...\n", s.name.c_str(), c.name.c_str());
-      results.push_back(RunCase(server.pid(), participant->get(), clients, s, c, seconds,
-                                opt.seed ^ (results.size() + 1) * 7919));
+      results.push_back(RunCase(opt, domain, server.pid(), participant->get(), clients, s, c,
+                                seconds, opt.seed ^ (results.size() + 1) * 7919));
       CheckInterrupted();
     }
   }
@@ -693,7 +837,9 @@ int Run(const Options& opt) {
   }
   if (!perf.empty()) std::fprintf(out, "\n");
 
-  std::fprintf(out, "policy queries over DDS (1 bench process, 1 participant, server process)\n");
+  std::fprintf(out,
+               "policy queries over DDS (server process; client threads on one participant in "
+               "this process, or \"procs\": a process and participant per client)\n");
   std::fprintf(out, "  %-10s %-12s %8s %8s %8s %9s %10s %5s %5s %7s %15s %7s %8s %8s\n", "library",
                "case", "p50 us", "p90 us", "p99 us", "max us", "queries/s", "lost", "err",
                "retries", "taken/client", "foreign", "srv cpu", "cli cpu");
@@ -880,12 +1026,23 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--only", opt.only,
                  "run only the DDS cases of these names (\"1 flat out\", \"4 flat out\", "
-                 "\"16 @ 100 Hz\", \"16 flat out\", \"4 + churn\"), e.g. for profiling");
+                 "\"16 @ 100 Hz\", \"16 flat out\", \"16 procs @ 100 Hz\", \"16 procs flat "
+                 "out\", \"4 + churn\"), e.g. for profiling");
+  // One client process of a "procs" case (the program starts itself with these).
+  auto& w = opt.worker;
+  app.add_option("--worker-out", w.out)->group("");
+  app.add_option("--worker-library", w.library)->group("");
+  app.add_option("--worker-rate", w.rate_hz)->group("");
+  app.add_option("--worker-phase-ns", w.phase_ns)->group("");
+  app.add_option("--worker-start-ns", w.start_ns)->group("");
+  app.add_option("--worker-measure-from-ns", w.measure_from_ns)->group("");
+  app.add_option("--worker-end-ns", w.end_ns)->group("");
+  app.add_option("--worker-seed", w.seed)->group("");
   CLI11_PARSE(app, argc, argv);
   trajlib::bench::g_spin_us = opt.spin_us;
   trajlib::bench::InstallInterruptHandler();
   try {
-    return trajlib::bench::Run(opt);
+    return opt.worker.out.empty() ? trajlib::bench::Run(opt) : trajlib::bench::RunWorker(opt);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "bench-policy-query: %s\n", e.what());
     return 1;

@@ -7,6 +7,8 @@
 #include <vector>
 
 #include "idl/dds/participant.h"
+#include "idl/dds/qos.h"
+#include "idl/dds/reply_routes.h"
 #include "idl/dds/rpc_client.h"
 #include "idl/dds/rpc_server.h"
 #include "idl/dds/services.h"
@@ -163,6 +165,110 @@ TEST_F(RpcTest, HandlerExceptionBecomesInternalReply) {
   ASSERT_TRUE((*client)->Call(req.get(), rep.get()).ok());
   EXPECT_EQ(rep->status, static_cast<int32_t>(StatusCode::kInternal));
   EXPECT_NE(std::string(rep->error).find("boom"), std::string::npos);
+}
+
+TEST(ReplyPartitionTest, NamesAndParsesClientIds) {
+  EXPECT_EQ(ReplyPartition(0x1234abcdULL), "trajlib.client.000000001234abcd");
+  EXPECT_EQ(ClientIdOfReplyPartition(ReplyPartition(0xfedcba9876543210ULL)), 0xfedcba9876543210ULL);
+  EXPECT_EQ(ClientIdOfReplyPartition(""), 0u);
+  EXPECT_EQ(ClientIdOfReplyPartition("trajlib.client.1234"), 0u);               // too short
+  EXPECT_EQ(ClientIdOfReplyPartition("trajlib.client.000000001234ABCD"), 0u);   // upper case
+  EXPECT_EQ(ClientIdOfReplyPartition("trajlib.client.000000001234abcdx"), 0u);  // too long
+  EXPECT_EQ(ClientIdOfReplyPartition("trajlib.cliene.000000001234abcd"), 0u);
+}
+
+// Samples on the policy reply topic as a reader of another DDS stack would see them: default
+// partition, no filter. Also sends requests under its own client id, without a route.
+class PlainPolicyPeer {
+ public:
+  explicit PlainPolicyPeer(dds_entity_t participant) {
+    QosPtr qos = RequestReplyQos();
+    request_topic_ = Entity(dds_create_topic(participant, &trajlib_PolicyRequest_desc,
+                                             PolicyService::kRequestTopic, qos.get(), nullptr));
+    reply_topic_ = Entity(dds_create_topic(participant, &trajlib_PolicyReply_desc,
+                                           PolicyService::kReplyTopic, qos.get(), nullptr));
+    writer_ = Entity(dds_create_writer(participant, request_topic_.get(), qos.get(), nullptr));
+    reader_ = Entity(dds_create_reader(participant, reply_topic_.get(), qos.get(), nullptr));
+  }
+  bool ok() const { return writer_.valid() && reader_.valid(); }
+  void Send(uint64_t client_id, uint64_t request_id) {
+    Sample<trajlib_PolicyRequest> req(&trajlib_PolicyRequest_desc);
+    req->client_id = client_id;
+    req->request_id = request_id;
+    (void)dds_write(writer_.get(), req.get());
+  }
+  /// Takes everything that arrived; returns the client ids of the replies.
+  std::vector<uint64_t> Take() {
+    std::vector<uint64_t> ids;
+    for (;;) {
+      Sample<trajlib_PolicyReply> rep(&trajlib_PolicyReply_desc);
+      void* buffers[1] = {rep.get()};
+      dds_sample_info_t info;
+      if (dds_take(reader_.get(), buffers, &info, 1, 1) != 1) break;
+      if (info.valid_data) ids.push_back(rep->client_id);
+    }
+    return ids;
+  }
+
+ private:
+  Entity request_topic_, reply_topic_, writer_, reader_;
+};
+
+// Each trajlib client gets a reply writer of its own, so its replies are not sent to the other
+// readers of the reply topic; a client without a route (another stack) is still answered, and
+// a client that goes away loses its route.
+TEST_F(RpcTest, EachClientGetsAReplyRouteOfItsOwn) {
+  auto server = RpcServer<PolicyService>::Create(
+      server_participant_.get(), RpcServer<PolicyService>::Mode::kInline,
+      [](const trajlib_PolicyRequest&, trajlib_PolicyReply* rep) {
+        SetReplyStatus(rep, Status::Ok());
+      });
+  ASSERT_TRUE(server.ok()) << server.status().ToString();
+  auto peer_participant = CreateParticipant(trajlib::testing::PrivateDomainId());
+  ASSERT_TRUE(peer_participant.ok());
+  PlainPolicyPeer peer(peer_participant->get());
+  ASSERT_TRUE(peer.ok());
+  auto other_participant = CreateParticipant(trajlib::testing::PrivateDomainId());
+  ASSERT_TRUE(other_participant.ok());
+  auto a = RpcClient<PolicyService>::Create(client_participant_.get());
+  auto b = RpcClient<PolicyService>::Create(other_participant->get());
+  ASSERT_TRUE(a.ok() && b.ok());
+  ASSERT_TRUE((*a)->WaitForServer(5s).ok());
+  ASSERT_TRUE((*b)->WaitForServer(5s).ok());
+  Sample<trajlib_PolicyRequest> req(&trajlib_PolicyRequest_desc);
+  Sample<trajlib_PolicyReply> rep(&trajlib_PolicyReply_desc);
+  ASSERT_TRUE((*a)->Call(req.get(), rep.get()).ok());
+  ASSERT_TRUE((*b)->Call(req.get(), rep.get()).ok());
+  EXPECT_EQ((*server)->routed_clients(), 2u);
+
+  // Once routed, the clients' replies no longer reach a plain reader of the topic.
+  std::this_thread::sleep_for(100ms);
+  (void)peer.Take();
+  for (int i = 0; i < 20; ++i) {
+    ASSERT_TRUE((*a)->Call(req.get(), rep.get()).ok());
+    ASSERT_TRUE((*b)->Call(req.get(), rep.get()).ok());
+  }
+  // The peer's own request is answered through the shared writer.
+  constexpr uint64_t kPeerId = 0x5eed;
+  peer.Send(kPeerId, 1);
+  std::vector<uint64_t> seen;
+  for (int i = 0; i < 200 && seen.empty(); ++i) {
+    std::this_thread::sleep_for(10ms);
+    seen = peer.Take();
+  }
+  EXPECT_EQ(seen, std::vector<uint64_t>{kPeerId});
+  EXPECT_EQ((*a)->foreign_replies(), 0u);
+
+  // b goes away: its route is dropped (the server takes the change in on its next reply).
+  b = Status::Cancelled("gone");
+  other_participant->Reset();
+  bool dropped = false;
+  for (int i = 0; i < 500 && !dropped; ++i) {
+    ASSERT_TRUE((*a)->Call(req.get(), rep.get()).ok());
+    dropped = (*server)->routed_clients() == 1;
+    if (!dropped) std::this_thread::sleep_for(10ms);
+  }
+  EXPECT_TRUE(dropped);
 }
 
 TEST(ReplyCacheTest, BoundedPerClientAndClients) {

@@ -1,0 +1,223 @@
+// Per-client reply writers (see reply_routes.h).
+#include "idl/dds/reply_routes.h"
+
+#include <cinttypes>
+#include <cstdio>
+#include <cstring>
+#include <utility>
+
+#include "idl/dds/dds_status.h"
+#include "idl/dds/qos.h"
+
+namespace trajlib::dds {
+namespace {
+
+constexpr std::string_view kPrefix = "trajlib.client.";
+
+}  // namespace
+
+std::string ReplyPartition(uint64_t client_id) {
+  char hex[17];
+  std::snprintf(hex, sizeof(hex), "%016" PRIx64, client_id);
+  std::string name(kPrefix);
+  name.append(hex, 16);
+  return name;
+}
+
+uint64_t ClientIdOfReplyPartition(std::string_view partition) {
+  if (partition.size() != kPrefix.size() + 16 || partition.substr(0, kPrefix.size()) != kPrefix) {
+    return 0;
+  }
+  uint64_t id = 0;
+  for (const char c : partition.substr(kPrefix.size())) {
+    uint64_t digit = 0;
+    if (c >= '0' && c <= '9') {
+      digit = static_cast<uint64_t>(c - '0');
+    } else if (c >= 'a' && c <= 'f') {
+      digit = static_cast<uint64_t>(c - 'a' + 10);
+    } else {
+      return 0;
+    }
+    id = id << 4 | digit;
+  }
+  return id;
+}
+
+bool HasOwnReplyRoute(dds_entity_t reply_reader, uint64_t client_id) {
+  dds_instance_handle_t writers[64];
+  const dds_return_t n = dds_get_matched_publications(reply_reader, writers, 64);
+  for (dds_return_t i = 0; i < n && i < 64; ++i) {
+    dds_builtintopic_endpoint_t* ep = dds_get_matched_publication_data(reply_reader, writers[i]);
+    if (ep == nullptr) continue;
+    uint32_t np = 0;
+    char** ps = nullptr;
+    bool own = false;
+    if (ep->qos != nullptr && dds_qget_partition(ep->qos, &np, &ps)) {
+      for (uint32_t k = 0; k < np; ++k) {
+        own |= ClientIdOfReplyPartition(ps[k]) == client_id;
+        dds_free(ps[k]);
+      }
+      dds_free(ps);
+    }
+    dds_builtintopic_free_endpoint(ep);
+    if (own) return true;
+  }
+  return false;
+}
+
+StatusOr<std::unique_ptr<ReplyRoutes>> ReplyRoutes::Create(dds_entity_t participant,
+                                                           dds_entity_t reply_topic,
+                                                           std::string topic_name,
+                                                           dds_entity_t shared_writer,
+                                                           size_t max_routes) {
+  std::unique_ptr<ReplyRoutes> r(new ReplyRoutes());
+  r->participant_ = participant;
+  r->reply_topic_ = reply_topic;
+  r->topic_name_ = std::move(topic_name);
+  r->shared_writer_ = shared_writer;
+  r->max_routes_ = max_routes;
+  r->routes_.reserve(64);
+  TRAJLIB_ASSIGN_OR_RETURN(
+      r->builtin_reader_,
+      MakeEntity(
+          dds_create_reader(participant, DDS_BUILTIN_TOPIC_DCPSSUBSCRIPTION, nullptr, nullptr),
+          "dds_create_reader(DCPSSubscription)"));
+  TRAJLIB_ASSIGN_OR_RETURN(
+      r->read_condition_,
+      MakeEntity(dds_create_readcondition(r->builtin_reader_.get(), DDS_ANY_STATE),
+                 "dds_create_readcondition(DCPSSubscription)"));
+  TRAJLIB_ASSIGN_OR_RETURN(r->stop_condition_, MakeEntity(dds_create_guardcondition(participant),
+                                                          "dds_create_guardcondition"));
+  TRAJLIB_ASSIGN_OR_RETURN(r->waitset_,
+                           MakeEntity(dds_create_waitset(participant), "dds_create_waitset"));
+  TRAJLIB_RETURN_IF_ERROR(FromDds(
+      dds_waitset_attach(r->waitset_.get(), r->read_condition_.get(), 0), "dds_waitset_attach"));
+  TRAJLIB_RETURN_IF_ERROR(FromDds(
+      dds_waitset_attach(r->waitset_.get(), r->stop_condition_.get(), 1), "dds_waitset_attach"));
+  r->thread_ = std::thread([p = r.get()] { p->Loop(); });
+  return r;
+}
+
+ReplyRoutes::~ReplyRoutes() {
+  if (thread_.joinable()) {
+    (void)dds_set_guardcondition(stop_condition_.get(), true);
+    thread_.join();
+  }
+  // The serving thread has stopped (its RpcServer stops before destroying this); the Route
+  // and retired_ publishers delete their writers.
+}
+
+void ReplyRoutes::TakeUpdates() {
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    taken_.swap(updates_);
+    applied_ = published_;
+    pending_.store(false, std::memory_order_relaxed);
+  }
+  for (const Update& u : taken_) {
+    if (u.writer != 0) {
+      routes_[u.client] = u.writer;
+    } else {
+      routes_.erase(u.client);
+    }
+  }
+  taken_.clear();
+  routes_size_.store(routes_.size(), std::memory_order_relaxed);
+}
+
+void ReplyRoutes::Publish(Update update) {
+  std::lock_guard<std::mutex> lock(mu_);
+  updates_.push_back(update);
+  ++published_;
+  pending_.store(true, std::memory_order_release);
+}
+
+void ReplyRoutes::Loop() {
+  for (;;) {
+    bool stop = false;
+    if (dds_read_guardcondition(stop_condition_.get(), &stop) == 0 && stop) return;
+    OnSubscriptions();
+    CheckMatches();
+    // Poll quickly while a fresh writer waits for its match; otherwise wake on discovery.
+    bool waiting = false;
+    const int64_t now = dds_time();
+    for (const auto& [handle, route] : by_instance_) {
+      waiting |= !route.published && now - route.created_ns < DDS_SECS(10);
+    }
+    (void)dds_waitset_wait(waitset_.get(), nullptr, 0, waiting ? DDS_MSECS(1) : DDS_SECS(1));
+  }
+}
+
+void ReplyRoutes::OnSubscriptions() {
+  constexpr int kBatch = 16;
+  for (;;) {
+    void* samples[kBatch] = {};
+    dds_sample_info_t infos[kBatch];
+    const dds_return_t n =
+        dds_take(builtin_reader_.get(), samples, infos, kBatch, static_cast<uint32_t>(kBatch));
+    if (n <= 0) return;
+    for (dds_return_t i = 0; i < n; ++i) {
+      const dds_sample_info_t& info = infos[i];
+      const auto it = by_instance_.find(info.instance_handle);
+      if (info.instance_state != DDS_IST_ALIVE) {
+        // The reader is gone: drop its route (the writer goes once the serving thread knows).
+        if (it == by_instance_.end()) continue;
+        if (it->second.published) {
+          Publish({it->second.client, 0});
+          std::lock_guard<std::mutex> lock(mu_);
+          retired_.emplace_back(published_, std::move(it->second.publisher));
+        }
+        by_instance_.erase(it);
+        continue;
+      }
+      if (!info.valid_data || it != by_instance_.end()) continue;
+      const auto* ep = static_cast<const dds_builtintopic_endpoint_t*>(samples[i]);
+      if (ep->topic_name == nullptr || topic_name_ != ep->topic_name) continue;
+      uint32_t np = 0;
+      char** ps = nullptr;
+      uint64_t client = 0;
+      if (ep->qos != nullptr && dds_qget_partition(ep->qos, &np, &ps)) {
+        for (uint32_t k = 0; k < np; ++k) {
+          if (client == 0) client = ClientIdOfReplyPartition(ps[k]);
+          dds_free(ps[k]);
+        }
+        dds_free(ps);
+      }
+      if (client == 0 || by_instance_.size() >= max_routes_) continue;
+      QosPtr pub_qos(dds_create_qos());
+      const std::string partition = ReplyPartition(client);
+      dds_qset_partition1(pub_qos.get(), partition.c_str());
+      Route route;
+      route.client = client;
+      route.created_ns = dds_time();
+      route.publisher = Entity(dds_create_publisher(participant_, pub_qos.get(), nullptr));
+      if (!route.publisher.valid()) continue;
+      route.writer =
+          dds_create_writer(route.publisher.get(), reply_topic_, RequestReplyQos().get(), nullptr);
+      if (route.writer <= 0) continue;  // the publisher goes with `route`
+      by_instance_.emplace(info.instance_handle, std::move(route));
+    }
+    (void)dds_return_loan(builtin_reader_.get(), samples, n);
+  }
+}
+
+void ReplyRoutes::CheckMatches() {
+  for (auto& [handle, route] : by_instance_) {
+    if (route.published) continue;
+    dds_publication_matched_status_t st{};
+    if (dds_get_publication_matched_status(route.writer, &st) == 0 && st.current_count > 0) {
+      Publish({route.client, route.writer});
+      route.published = true;
+    }
+  }
+  std::vector<Entity> done;  // deleted outside the lock: a writer's deletion may linger
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    for (auto& [number, publisher] : retired_) {
+      if (number <= applied_) done.push_back(std::move(publisher));
+    }
+    std::erase_if(retired_, [](const auto& r) { return !r.second.valid(); });
+  }
+}
+
+}  // namespace trajlib::dds
