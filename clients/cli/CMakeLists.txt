@@ -10,9 +10,11 @@ add_library(trajlib_cli STATIC
   picture.h
   render.cc
   render.h
+  transfer_plot.cc
+  transfer_plot.h
 )
 target_link_libraries(trajlib_cli PUBLIC trajlib_records trajlib_maze_driver trajlib_dog
-                                  PRIVATE PkgConfig::CAIRO)
+                                  PRIVATE PkgConfig::CAIRO nlohmann_json::nlohmann_json)
 trajlib_warnings(trajlib_cli)
 
 add_executable(trajlib trajlib_main.cc dog_render_command.cc dog_render_command.h

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <ctime>
+#include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -12,8 +13,10 @@
 
 #include "clients/cli/dog_render_command.h"
 #include "clients/cli/library_file.h"
+#include "clients/cli/picture.h"
 #include "clients/cli/render.h"
 #include "clients/cli/terrain_command.h"
+#include "clients/cli/transfer_plot.h"
 #include "clients/common/client.h"
 #include "idl/dds/participant.h"
 #include "idl/segment_id.h"
@@ -71,6 +74,43 @@ StatusOr<std::vector<double>> ParseState(const std::string& text) {
 int Fail(const Status& s) {
   std::fprintf(stderr, "trajlib: %s\n", s.ToString().c_str());
   return 1;
+}
+
+/// `trajlib render --transfer-results FILE... -o PICTURE`: figs 2.4-2.7, no server needed.
+int RenderTransfer(const std::vector<std::string>& files, const std::vector<std::string>& labels,
+                   const std::string& title, const std::string& out, bool as_json) {
+  if (!labels.empty() && labels.size() != files.size()) {
+    return Fail(Status::InvalidArgument("render: give one --label per --transfer-results file (" +
+                                        std::to_string(files.size()) + " files, " +
+                                        std::to_string(labels.size()) + " labels)"));
+  }
+  if (const Status st = trajlib::cli::CheckPictureExtension(out); !st.ok()) return Fail(st);
+  std::vector<trajlib::cli::TransferCurve> curves;
+  for (size_t i = 0; i < files.size(); ++i) {
+    std::ifstream in(files[i]);
+    std::stringstream text;
+    text << in.rdbuf();
+    if (!in) return Fail(Status::Io("cannot read '" + files[i] + "'"));
+    auto c = trajlib::cli::TransferCurvesFromJson(text.str(), files[i], files.size() == 1,
+                                                  labels.empty() ? "" : labels[i]);
+    if (!c.ok()) return Fail(c.status());
+    curves.insert(curves.end(), c->begin(), c->end());
+  }
+  if (const Status st = trajlib::cli::RenderTransferCurves(curves, title, out); !st.ok()) {
+    return Fail(st);
+  }
+  if (as_json) {
+    json j = {{"file", out}, {"curves", json::array()}};
+    for (const auto& c : curves) {
+      json points = json::object();
+      for (const auto& [n, v] : c.relative) points[std::to_string(n)] = v;
+      j["curves"].push_back({{"label", c.label}, {"relative_computation", points}});
+    }
+    std::printf("%s\n", j.dump().c_str());
+  } else {
+    std::printf("wrote %s (%zu curves)\n", out.c_str(), curves.size());
+  }
+  return 0;
 }
 
 }  // namespace
@@ -142,11 +182,31 @@ int main(int argc, char** argv) {
   auto* render_start = render_cmd->add_option(
       "--start", trace_start, "with --trace: the start to draw (its index; default the last)");
   trajlib::cli::DogRenderArgs dog_render;
-  trajlib::cli::AddDogRenderOptions(render_cmd, &dog_render)
-      ->excludes(render_name)
+  auto* render_dog = trajlib::cli::AddDogRenderOptions(render_cmd, &dog_render);
+  render_dog->excludes(render_name)
       ->excludes(render_maze)
       ->excludes(render_trace)
       ->excludes(render_start);
+  std::vector<std::string> transfer_files, transfer_labels;
+  std::string transfer_title = "Transfer of value-function policies (thesis fig 2.4)";
+  auto* render_transfer =
+      render_cmd
+          ->add_option("--transfer-results", transfer_files,
+                       "draw relative computation against training mazes (figs 2.4-2.7) from "
+                       "these `exp-dp-transfer --json` documents; one file: each training "
+                       "sequence and their mean")
+          ->check(CLI::ExistingFile)
+          ->excludes(render_name)
+          ->excludes(render_maze)
+          ->excludes(render_trace)
+          ->excludes(render_start)
+          ->excludes(render_dog);
+  render_cmd
+      ->add_option("--label", transfer_labels,
+                   "with --transfer-results: one legend label per file (default: its settings)")
+      ->needs(render_transfer);
+  render_cmd->add_option("--title", transfer_title, "with --transfer-results: the title")
+      ->needs(render_transfer);
   trajlib::cli::TerrainGenerateArgs terrain_args;
   auto* terrain_cmd = trajlib::cli::AddTerrainCommand(app, &terrain_args);
   CLI11_PARSE(app, argc, argv);
@@ -156,6 +216,9 @@ int main(int argc, char** argv) {
   }
   if (*render_cmd && !dog_render.terrain_file.empty()) {
     return trajlib::cli::RunDogRenderCommand(dog_render, out, as_json);
+  }
+  if (*render_cmd && !transfer_files.empty()) {
+    return RenderTransfer(transfer_files, transfer_labels, transfer_title, out, as_json);
   }
   if (*render_cmd && name.empty()) {
     return Fail(Status::InvalidArgument(

@@ -5,3 +5,7 @@ trajlib_test(clients_tests SOURCES library_file_test.cc render_test.cc dog_rende
 trajlib_test(clients_dog_render_command_tests SOURCES dog_render_command_test.cc
              LIBS trajlib_cli)
 add_dependencies(clients_dog_render_command_tests trajlib)
+
+# Figs 2.4-2.7 (clients/cli/transfer_plot.h) and `trajlib render --transfer-results`.
+trajlib_test(clients_transfer_plot_tests SOURCES transfer_plot_test.cc LIBS trajlib_cli)
+add_dependencies(clients_transfer_plot_tests trajlib)

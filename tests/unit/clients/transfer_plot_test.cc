@@ -1,0 +1,97 @@
+// Tests of the figs 2.4-2.7 pictures (clients/cli/transfer_plot.h) and of `trajlib render
+// --transfer-results`, run as the built program (no server).
+#include "clients/cli/transfer_plot.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "tests/support/server_process.h"
+
+namespace trajlib::cli {
+namespace {
+
+using trajlib::testing::RunProgram;
+using trajlib::testing::TempDir;
+
+constexpr const char* kTwoSequences = R"({
+  "relative_computation": {"1": 0.3, "2": 0.2, "10": 0.1},
+  "relative_computation_by_sequence": {"1": {"1": 0.4, "2": 0.25, "10": 0.1},
+                                       "2": {"1": 0.2, "2": 0.15, "10": 0.1}},
+  "description": "goal", "actions": 25, "full_update_fraction": 0.01})";
+
+TEST(TransferPlotTest, ReadsSequencesAndTheirMean) {
+  auto curves = TransferCurvesFromJson(kTwoSequences, "a.json", /*per_sequence=*/true);
+  ASSERT_TRUE(curves.ok()) << curves.status().ToString();
+  ASSERT_EQ(curves->size(), 3u);
+  EXPECT_EQ((*curves)[0].label, "training sequence 1");
+  EXPECT_DOUBLE_EQ((*curves)[0].relative.at(2), 0.25);
+  EXPECT_EQ((*curves)[2].label, "mean of the sequences");
+  // Keys are numbers of mazes, in numeric order (10 after 2).
+  EXPECT_EQ((*curves)[2].relative.rbegin()->first, 10);
+  EXPECT_DOUBLE_EQ((*curves)[2].relative.at(10), 0.1);
+}
+
+TEST(TransferPlotTest, MeanOnlyIsLabelledBySettingsOrByTheCaller) {
+  auto curves = TransferCurvesFromJson(kTwoSequences, "a.json", /*per_sequence=*/false);
+  ASSERT_TRUE(curves.ok());
+  ASSERT_EQ(curves->size(), 1u);
+  EXPECT_EQ((*curves)[0].label, "goal-aligned, 25 actions, 1 % full updates");
+  auto named = TransferCurvesFromJson(kTwoSequences, "a.json", false, "mine");
+  ASSERT_TRUE(named.ok());
+  EXPECT_EQ((*named)[0].label, "mine");
+}
+
+TEST(TransferPlotTest, RefusesWhatIsNotAResult) {
+  for (const char* bad :
+       {"not json", "{}", R"({"relative_computation": []})", R"({"relative_computation": {}})",
+        R"({"relative_computation": {"one": 0.2}})", R"({"relative_computation": {"0": 0.2}})",
+        R"({"relative_computation": {"1": "x"}})", R"({"relative_computation": {"1": -0.5}})"}) {
+    auto c = TransferCurvesFromJson(bad, "bad.json", true);
+    ASSERT_FALSE(c.ok()) << bad;
+    EXPECT_EQ(c.status().code(), StatusCode::kInvalidArgument) << bad;
+    EXPECT_NE(c.status().message().find("bad.json"), std::string::npos) << c.status().message();
+  }
+}
+
+TEST(TransferPlotTest, DrawsPngAndSvgAndRefusesNothingToDraw) {
+  TempDir dir;
+  auto curves = TransferCurvesFromJson(kTwoSequences, "a.json", true);
+  ASSERT_TRUE(curves.ok());
+  const std::string png = dir.path() + "/f.png", svg = dir.path() + "/f.svg";
+  ASSERT_TRUE(RenderTransferCurves(*curves, "t", png).ok());
+  ASSERT_TRUE(RenderTransferCurves(*curves, "t", svg).ok());
+  EXPECT_GT(std::filesystem::file_size(png), 5000u);
+  EXPECT_GT(std::filesystem::file_size(svg), 1000u);
+  EXPECT_EQ(RenderTransferCurves({}, "t", png).code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(RenderTransferCurves(*curves, "t", dir.path() + "/f.jpg").code(),
+            StatusCode::kInvalidArgument);
+}
+
+TEST(TransferPlotTest, CommandDrawsFilesWithLabelsAndNamesABadFile) {
+  TempDir dir;
+  const std::string a = dir.path() + "/a.json", bad = dir.path() + "/bad.json";
+  std::ofstream(a) << kTwoSequences;
+  std::ofstream(bad) << "{\"relative_computation\": {\"1\": \"x\"}}";
+  const std::string png = dir.path() + "/fig.png";
+  auto run = RunProgram(dir.path(), "trajlib",
+                        "render --transfer-results " + a + " " + a +
+                            " --label one --label two -o " + png + " --json");
+  ASSERT_EQ(run.code, 0) << run.err;
+  EXPECT_NE(run.out.find("\"label\":\"two\""), std::string::npos) << run.out;
+  EXPECT_TRUE(std::filesystem::exists(png));
+  auto wrong = RunProgram(dir.path(), "trajlib",
+                          "render --transfer-results " + bad + " -o " + dir.path() + "/x.png");
+  EXPECT_NE(wrong.code, 0);
+  EXPECT_NE(wrong.err.find("bad.json"), std::string::npos) << wrong.err;
+  EXPECT_FALSE(std::filesystem::exists(dir.path() + "/x.png"));
+  auto labels = RunProgram(dir.path(), "trajlib",
+                           "render --transfer-results " + a + " --label x --label y -o " + png);
+  EXPECT_NE(labels.code, 0);
+  EXPECT_NE(labels.err.find("one --label per"), std::string::npos) << labels.err;
+}
+
+}  // namespace
+}  // namespace trajlib::cli
