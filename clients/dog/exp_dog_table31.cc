@@ -21,6 +21,7 @@
 #include "clients/common/own_server.h"
 #include "clients/dog/dog_run.h"
 #include "clients/dog/dog_run_json.h"
+#include "drivers/dog/run_trace.h"
 #include "drivers/dog/sim/dog_world.h"
 #include "drivers/dog/terrain_generators.h"
 #include "drivers/dog/terrain_record.h"
@@ -98,7 +99,7 @@ int main(int argc, char** argv) {
   int boards = 2, repeats = 1;
   double plan_time = 1.0, slip_rate = 0.1;
   bool as_json = false, no_slip = false;
-  std::string sets_arg = "abcd", picture = "var/exp-dog-table31-library.png";
+  std::string sets_arg = "abcd", picture = "var/exp-dog-table31-library.png", trace_dir;
   app.add_option("--domain", domain, "DDS domain of a running server (default: start one)");
   app.add_option("--terrain-seed", terrain_seed, "seed of the generated terrains")
       ->capture_default_str();
@@ -118,8 +119,17 @@ int main(int argc, char** argv) {
   app.add_option("--picture", picture,
                  "the final library of the last set on its terrain (fig 3.9); '' for none")
       ->capture_default_str();
+  app.add_option(
+      "--trace-dir", trace_dir,
+      "write every run's trace (steps, segments, body path) to DIR/SET-REP-START-MODE.json, "
+      "for `trajlib render --run`");
   app.add_flag("--json", as_json, "print the results as one JSON object");
   CLI11_PARSE(app, argc, argv);
+  if (!trace_dir.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(trace_dir, ec);
+    if (ec) return Fail(Status::Io("--trace-dir '" + trace_dir + "': " + ec.message()));
+  }
 
   trajlib::client::OwnServer own;
   auto client = trajlib::client::ConnectOrStart(domain, "exp-dog-table31", &own);
@@ -194,9 +204,15 @@ int main(int argc, char** argv) {
           o.goal = goal;
           o.plan_time_s = plan_time;
           o.step.reach_drop_rate = 0.1;  // as exp-dog-rocks and trajlib-dog run
-          o.record_trace = mode == dog::RunMode::kLibrary;
+          o.record_trace = mode == dog::RunMode::kLibrary || !trace_dir.empty();
           StatusOr<dog::DogRunResult> r = dog::RunDog(c, *world, o);
           if (!r.ok()) return Fail(r.status());
+          if (!trace_dir.empty()) {
+            const std::string path = trace_dir + "/" + set.name + "-" + std::to_string(rep + 1) +
+                                     "-" + std::to_string(i + 1) + "-" + dog::RunModeName(mode) +
+                                     ".json";
+            if (Status st = dog::WriteDogRunTrace(r->trace, path); !st.ok()) return Fail(st);
+          }
           (mode == dog::RunMode::kSequential ? row.sequential : row.library) = *r;
         }
         std::fprintf(out, "%3d.%zu %17d %7.1f  %-11s %14d %7.1f  %-11s %7d %6d %9d\n", rep + 1,

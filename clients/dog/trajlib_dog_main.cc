@@ -225,7 +225,10 @@ int main(int argc, char** argv) {
            {"final_trunk", {end.x(), end.y(), end.z()}},
            {"seed", seed},
            {"cpu_s", r.cpu_s},
-           {"realtime_factor", speed}};
+           {"realtime_factor", speed},
+           {"stepping_realtime_factor",
+            r.cpu_s - r.setup_cpu_s > 0 ? (r.time_s + wo.settle_time) / (r.cpu_s - r.setup_cpu_s)
+                                        : 0.0}};
     std::cout << j.dump() << std::endl;
   } else {
     std::printf(

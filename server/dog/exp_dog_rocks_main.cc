@@ -117,31 +117,35 @@ int main(int argc, char** argv) {
   json rows = json::array();
   std::vector<double> all_errors;
   int crossed = 0, fell = 0;
-  double sim_total = 0, cpu_total = 0;
+  double sim_total = 0, cpu_total = 0, setup_total = 0;
   for (int seed = 1; seed <= seeds; ++seed) {
     trajlib::StatusOr<dog::CrossingResult> r = dog::RunCrossing(seed, options);
     if (!r.ok()) return Fail(r.status().ToString());
     const dog::sim::WalkResult& w = r->walk;
     const double sim_s = w.time_s + options.walk.settle_time;
     const double rtf = w.cpu_s > 0 ? sim_s / w.cpu_s : 0.0;
+    const double loop_cpu = w.cpu_s - w.setup_cpu_s;
+    const double stepping_rtf = loop_cpu > 0 ? sim_s / loop_cpu : 0.0;
     if (r->crossed()) ++crossed;
     if (w.fell) ++fell;
     if (r->executed) {
       sim_total += sim_s;
       cpu_total += w.cpu_s;
+      setup_total += w.setup_cpu_s;
     }
     all_errors.insert(all_errors.end(), w.foot_errors_m.begin(), w.foot_errors_m.end());
     std::fprintf(stderr,
                  "exp-dog-rocks: seed %d: plan %s, %zu steps (%.2f s, eps %.1f); %s after %.1f s "
-                 "sim, %d/%zu steps, foot error median %.4f max %.4f m, %.0fx real time\n",
+                 "sim, %d/%zu steps, foot error median %.4f max %.4f m, %.0fx real time (%.0fx "
+                 "stepping, bumper mesh %.2f s)\n",
                  seed, dog::PlannerStatusName(r->plan.status), r->plan.steps.size(),
                  r->plan.seconds, r->plan.epsilon,
                  !r->executed ? "not executed"
                  : w.reached  ? "reached"
                  : w.fell     ? "FELL"
                               : "stopped",
-                 w.time_s, w.steps, r->steps.size(), w.median_foot_error_m, w.max_foot_error_m,
-                 rtf);
+                 w.time_s, w.steps, r->steps.size(), w.median_foot_error_m, w.max_foot_error_m, rtf,
+                 stepping_rtf, w.setup_cpu_s);
     rows.push_back({{"seed", seed},
                     {"plan_status", dog::PlannerStatusName(r->plan.status)},
                     {"planned_steps", r->plan.steps.size()},
@@ -153,7 +157,9 @@ int main(int argc, char** argv) {
                     {"sim_time_s", w.time_s},
                     {"median_foot_error_m", w.median_foot_error_m},
                     {"max_foot_error_m", w.max_foot_error_m},
-                    {"realtime_factor", rtf}});
+                    {"realtime_factor", rtf},
+                    {"stepping_realtime_factor", stepping_rtf},
+                    {"setup_cpu_s", w.setup_cpu_s}});
     if (static_cast<std::uint64_t>(seed) == write_seed) {
       if (!steps_file.empty()) {
         std::ofstream out(steps_file);
@@ -170,6 +176,8 @@ int main(int argc, char** argv) {
   const double max_all =
       all_errors.empty() ? 0.0 : *std::max_element(all_errors.begin(), all_errors.end());
   const double rtf_all = cpu_total > 0 ? sim_total / cpu_total : 0.0;
+  const double stepping_all =
+      cpu_total - setup_total > 0 ? sim_total / (cpu_total - setup_total) : 0.0;
   if (as_json) {
     json j{{"terrain_kind", kind_name},
            {"boards", boards},
@@ -184,7 +192,8 @@ int main(int argc, char** argv) {
            {"runs", seeds},
            {"median_foot_error_m", median_all},
            {"max_foot_error_m", max_all},
-           {"realtime_factor", rtf_all}};
+           {"realtime_factor", rtf_all},
+           {"stepping_realtime_factor", stepping_all}};
     std::cout << j.dump() << std::endl;
   } else {
     std::printf("given sequence = footstep planner output, fixed before execution\n");
@@ -199,8 +208,9 @@ int main(int argc, char** argv) {
     }
     std::printf(
         "crossed without falling: %d/%d (fell %d); foot error over all steps: median %.4f m, "
-        "max %.4f m; %.0fx real time\n",
-        crossed, seeds, fell, median_all, max_all, rtf_all);
+        "max %.4f m; %.0fx real time (%.0fx stepping, without building the bumpers' terrain "
+        "mesh)\n",
+        crossed, seeds, fell, median_all, max_all, rtf_all, stepping_all);
   }
   return 0;
 }

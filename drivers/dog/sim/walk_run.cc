@@ -24,17 +24,18 @@ WalkSample Sample(const DogWorld& world, double t0) {
 
 WalkResult RunWalk(DogWorld& world, const std::vector<Footstep>& steps,
                    const WalkOptions& options) {
-  const std::clock_t c0 = std::clock();
   WalkResult r;
   const double dt = world.command_period();
-  while (world.time() < options.settle_time - 1e-9) world.Step();
-  const double t0 = world.time();
+  const std::clock_t c0 = std::clock();
   StepExecutor executor(world.terrain(), options.step);
   if (options.bumpers) {
     StatusOr<VirtualBumpers> vb = VirtualBumpers::Create(world.terrain());
     // The world was built from the same terrain, so it is valid.
     if (vb.ok()) executor.SetBumpers(std::make_shared<const VirtualBumpers>(std::move(vb).value()));
   }
+  r.setup_cpu_s = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
+  while (world.time() < options.settle_time - 1e-9) world.Step();
+  const double t0 = world.time();
   executor.Start(world.Trunk().pose, world.FootPositions(), steps);
   std::vector<double> errors;
   int seen = 0;

@@ -44,7 +44,12 @@ struct WalkResult {
   /// target when the step ended (the numbers behind the max and the median).
   std::vector<double> foot_errors_m;
   int ik_failures = 0;
-  double cpu_s = 0;  ///< processor time of the run (for the real-time factor)
+  /// Processor time of the run: settling, the bumpers' terrain mesh (built once per run) and
+  /// every step of the simulation and the executor.
+  double cpu_s = 0;
+  /// Of cpu_s, the one-time part: building the virtual bumpers' terrain mesh. cpu_s − setup_cpu_s
+  /// is the simulation's own speed (the stepping loop).
+  double setup_cpu_s = 0;
 };
 
 /// Settles `world` (which should just have been Reset), then executes `steps` until they are
