@@ -95,7 +95,9 @@ void AddRocks(Rng& rng, bool truncated, double bx0, double bx1, double y0, doubl
 // than ~0.47 (25°).
 void AddSlopes(Rng& rng, double bx0, double bx1, Heightmap* map) {
   constexpr double kSection = 0.2;
-  const int sections = std::max(1, static_cast<int>(std::lround((bx1 - bx0) / kSection)));
+  // At least two sections: one alone has only its two zero ends (a flat board). The 1e-9
+  // keeps 0.3 / 0.2 = 1.4999... of the first board's sloped part rounding to 2.
+  const int sections = std::max(2, static_cast<int>(std::lround((bx1 - bx0) / kSection + 1e-9)));
   const double len = (bx1 - bx0) / sections;
   const double scale = std::min(1.0, len / kSection);
   std::vector<double> a(sections + 1, 0.0), b(sections + 1, 0.0);

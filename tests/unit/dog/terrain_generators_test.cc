@@ -152,6 +152,27 @@ TEST(TerrainGeneratorsTest, SlopesAreContinuous) {
   }
 }
 
+// Every board has its ramps, the first one too (after the flat start area): 0.3 m / 0.2 m is
+// 1.4999... in floating point, which once rounded to a single section, flat at both ends.
+TEST(TerrainGeneratorsTest, EverySlopesBoardRises) {
+  const TerrainOptions o;
+  for (uint64_t seed = 0; seed < 5; ++seed) {
+    const Heightmap m = Make(TerrainKind::kSlopes, seed, 3);
+    for (int board = 0; board < 3; ++board) {
+      const double x0 = std::max(board * o.board_size, o.start_length);
+      const double x1 = (board + 1) * o.board_size;
+      double top = 0;
+      for (int iy = 0; iy < m.ny(); ++iy) {
+        for (int ix = 0; ix < m.nx(); ++ix) {
+          const double x = m.NodePosition(ix, iy).x();
+          if (x > x0 && x < x1) top = std::max(top, m.at(ix, iy));
+        }
+      }
+      EXPECT_GT(top, 0.01) << "seed " << seed << " board " << board;
+    }
+  }
+}
+
 TEST(TerrainGeneratorsTest, BadOptionsAreErrors) {
   TerrainOptions o;
   o.boards = 0;
