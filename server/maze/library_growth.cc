@@ -5,9 +5,9 @@
 
 namespace trajlib::maze {
 
-MazeGrower::MazeGrower(Layout layout, const AStarParams& params)
+MazeGrower::MazeGrower(Layout layout, const AStarParams& params, const SimParams& sim)
     : layout_(std::move(layout)),
-      model_(layout_, SimParams{}),
+      model_(layout_, sim),
       grid_(layout_),
       params_(params),
       planner_(&model_, &grid_, params) {}
@@ -20,9 +20,10 @@ const AStarPlanner& MazeGrower::PlannerFor(const MazeModel* model,
 }
 
 StatusOr<std::unique_ptr<MazeGrower>> MazeGrower::Create(const std::string& layout_json,
-                                                         const AStarParams& params) {
+                                                         const AStarParams& params,
+                                                         const SimParams& sim) {
   TRAJLIB_ASSIGN_OR_RETURN(Layout layout, ParseLayout(layout_json, "the library's layout"));
-  return std::unique_ptr<MazeGrower>(new MazeGrower(std::move(layout), params));
+  return std::unique_ptr<MazeGrower>(new MazeGrower(std::move(layout), params, sim));
 }
 
 records::Trajectory MazeGrower::ToTrajectory(const PlanResult& plan, const MazeModel* model) const {

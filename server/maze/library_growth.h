@@ -28,6 +28,10 @@ struct GrowthReport {
 /// The planning side of one maze: its layout, the noiseless simulator as the model, the
 /// configuration-space grid and the A* planner. Immutable once built; Initial and From may run
 /// from several threads at once.
+///
+/// The model's physics are `sim` (default: the driver's SimParams, the world of trajlib-maze);
+/// other worlds, e.g. the ch. 2 DP world of exp-maze-compare, pass their own. Its noise is
+/// ignored: the model steps without noise.
 class MazeGrower {
  public:
   MazeGrower(const MazeGrower&) = delete;
@@ -36,7 +40,8 @@ class MazeGrower {
   /// Builds the grower for a layout given as JSON (records.Library.environment).
   /// kInvalidArgument when the layout does not parse or validate.
   static StatusOr<std::unique_ptr<MazeGrower>> Create(const std::string& layout_json,
-                                                      const AStarParams& params = {});
+                                                      const AStarParams& params = {},
+                                                      const SimParams& sim = {});
 
   /// An initial trajectory from the layout's start (at rest), then `extra` more from random
   /// states near that first path (within 1 cm and 0.05 m/s of one of its states, in free
@@ -61,7 +66,7 @@ class MazeGrower {
   const CSpaceGrid& grid() const { return grid_; }
 
  private:
-  MazeGrower(Layout layout, const AStarParams& params);
+  MazeGrower(Layout layout, const AStarParams& params, const SimParams& sim);
   records::Trajectory ToTrajectory(const PlanResult& plan, const MazeModel* model) const;
   /// The planner on `model`: planner_ for nullptr, otherwise one made for the call (cheap).
   const AStarPlanner& PlannerFor(const MazeModel* model, std::unique_ptr<AStarPlanner>* own) const;

@@ -3,9 +3,9 @@
 
 #include <chrono>
 #include <memory>
-#include <random>
 #include <string>
 
+#include "server/maze/dp/maze_pools.h"
 #include "server/maze/dp/policy_classifier.h"
 #include "server/maze/dp/transfer.h"
 #include "server/maze/dp/value_iteration.h"
@@ -17,18 +17,6 @@ using Clock = std::chrono::steady_clock;
 
 double Seconds(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double>(b - a).count();
-}
-
-StatusOr<std::vector<Layout>> MakePool(std::mt19937_64* rng, int count,
-                                       const GeneratorOptions& options) {
-  std::vector<Layout> pool;
-  for (int i = 0; i < count; ++i) {
-    StatusOr<Layout> l = Status::Internal("no maze");
-    for (int attempt = 0; attempt < 20 && !l.ok(); ++attempt) l = GenerateMaze((*rng)(), options);
-    if (!l.ok()) return l.status();
-    pool.push_back(std::move(l).value());
-  }
-  return pool;
 }
 
 void Progress(const ExperimentOptions& o, const std::string& line) {
@@ -76,9 +64,10 @@ StatusOr<ExperimentResult> RunTransferExperiment(const ExperimentOptions& o) {
   for (int k : o.sequences) {
     if (k < 1) return Status::InvalidArgument("transfer experiment: sequences are 1-based");
   }
-  std::mt19937_64 rng(o.seed);
-  TRAJLIB_ASSIGN_OR_RETURN(std::vector<Layout> train_pool, MakePool(&rng, o.train_pool, o.maze));
-  TRAJLIB_ASSIGN_OR_RETURN(std::vector<Layout> test_pool, MakePool(&rng, o.test_pool, o.maze));
+  TRAJLIB_ASSIGN_OR_RETURN(MazePools pools,
+                           MakeMazePools(o.seed, o.train_pool, o.test_pool, o.maze));
+  const std::vector<Layout>& train_pool = pools.train;
+  const std::vector<Layout>& test_pool = pools.test;
   ExperimentResult result;
   double precompute = 0, vi_time = 0, gpi_time = 0;
   int precomputed = 0;

@@ -89,7 +89,7 @@ struct ExperimentResult {
   int unsolved_transfer = 0;
 };
 
-/// Generates the pools (GenerateMaze with seeds drawn from options.seed), solves the training
+/// Generates the pools (MakeMazePools from options.seed), solves the training
 /// mazes a sequence needs by value iteration, and for every test maze measures value
 /// iteration from scratch and transfer with 1 … train training mazes per sequence.
 /// kInvalidArgument for counts out of range (train > train_pool, test > test_pool, a sequence

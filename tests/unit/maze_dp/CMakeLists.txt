@@ -5,3 +5,9 @@ trajlib_test(maze_dp_tests
           policy_iteration_test.cc transfer_experiment_test.cc transfer_test.cc trial_test.cc
           value_grid_test.cc value_iteration_test.cc test_mazes.h
   LIBS trajlib_maze_dp trajlib_core trajlib_storage)
+
+# The comparison of value iteration, transfer and trajectory libraries (issue 4): a target of its
+# own, since it plans with A* and runs many trials.
+trajlib_test(maze_dp_compare_tests
+  SOURCES compare_experiment_test.cc
+  LIBS trajlib_maze_dp)
