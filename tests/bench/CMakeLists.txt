@@ -42,3 +42,7 @@ target_compile_definitions(bench-maze-planner PRIVATE TRAJLIB_SOURCE_DIR="${PROJ
 
 # The LittleDog footstep planner (server/dog) on seeded generated terrains.
 trajlib_bench(bench-footstep-planner SOURCES bench_footstep_planner.cc LIBS trajlib_dog_planning)
+
+# The machine's floor under bench-policy-query's many-process case: paced UDP round trips of N
+# client processes to one echo process over loopback, no DDS.
+trajlib_bench(bench-udp-floor SOURCES bench_udp_floor.cc)
