@@ -238,9 +238,13 @@ StatusOr<DogWorld> DogWorld::Create(const Heightmap& terrain, const WorldOptions
   if (options.physics_steps_per_command < 1) {
     return Status::InvalidArgument("physics_steps_per_command must be >= 1");
   }
-  StatusOr<HfieldLayout> hf = MakeHfield(terrain, options.model.hfield_base);
+  // MuJoCo collides with a heightfield of at most options.model.hfield_resolution spacing; the
+  // world's terrain() stays the map it was given.
+  if (Status s = terrain.Validate("terrain"); !s.ok()) return s;
+  const Heightmap physics = PhysicsTerrain(terrain, options.model.hfield_resolution);
+  StatusOr<HfieldLayout> hf = MakeHfield(physics, options.model.hfield_base);
   if (!hf.ok()) return hf.status();
-  StatusOr<std::string> xml = BuildMjcf(terrain, options.model);
+  StatusOr<std::string> xml = BuildMjcf(physics, options.model);
   if (!xml.ok()) return xml.status();
   StatusOr<mjModel*> loaded = LoadFromString(*xml);
   if (!loaded.ok()) return loaded.status();

@@ -96,6 +96,19 @@ std::string FootGeomName(dog::Leg leg) {
   return s;
 }
 
+Heightmap PhysicsTerrain(const Heightmap& terrain, double resolution) {
+  if (!(resolution > 0) || terrain.resolution() <= 0) return terrain;
+  int k = static_cast<int>(std::floor(resolution / terrain.resolution() + 1e-9));
+  while (k > 1 && ((terrain.nx() - 1) % k != 0 || (terrain.ny() - 1) % k != 0)) --k;
+  if (k <= 1) return terrain;
+  const int nx = (terrain.nx() - 1) / k + 1, ny = (terrain.ny() - 1) / k + 1;
+  Heightmap coarse(terrain.x0(), terrain.y0(), k * terrain.resolution(), nx, ny);
+  for (int iy = 0; iy < ny; ++iy) {
+    for (int ix = 0; ix < nx; ++ix) coarse.at(ix, iy) = terrain.at(k * ix, k * iy);
+  }
+  return coarse;
+}
+
 StatusOr<HfieldLayout> MakeHfield(const Heightmap& terrain, double base) {
   if (Status s = terrain.Validate("terrain"); !s.ok()) return s;
   if (terrain.nx() < 2 || terrain.ny() < 2) {
@@ -133,6 +146,9 @@ StatusOr<std::string> BuildMjcf(const Heightmap& terrain, const MjcfOptions& opt
     return Status::InvalidArgument(
         "MJCF options: timestep, gains, limits and contact parameters "
         "must be positive");
+  }
+  if (!(options.hfield_resolution >= 0) || !std::isfinite(options.hfield_resolution)) {
+    return Status::InvalidArgument("MJCF options: hfield_resolution must be finite and >= 0");
   }
 
   std::ostringstream o;

@@ -56,7 +56,22 @@ struct MjcfOptions {
   ContactParams contact;
   /// Depth of the hfield's solid base below its lowest point (m); MuJoCo needs it > 0.
   double hfield_base = 0.05;
+  /// Node spacing (m) of the heightfield MuJoCo collides with (see PhysicsTerrain): a finer
+  /// terrain is sampled at every k-th node. MuJoCo tests each heightfield prism under a foot or
+  /// link with libccd, which dominated the stepping on rocks. Measured with exp-dog-rocks
+  /// --seeds 10 --boards 2 on 5 mm courses: 1 cm physics 21.7× real time (26.5× stepping),
+  /// 5 mm 12.9× (14.7×), both 9 of 10 crossed, median foot error 1.67 against 1.61 mm. The
+  /// ball foot's diameter is 2 cm, so 1 cm still resolves what it stands on. 0: the terrain's
+  /// own spacing.
+  double hfield_resolution = 0.01;
 };
+
+/// The heightmap the physics uses for `terrain` (DogWorld: the planner and the executor keep
+/// the terrain itself): every k-th node, k the largest integer with k · terrain.resolution() <=
+/// `resolution` that divides both nx − 1 and ny − 1, so that the grid keeps its extent and its
+/// nodes are terrain nodes. `terrain` itself when k is 1 (resolution <= 0, or the terrain at least
+/// that coarse).
+Heightmap PhysicsTerrain(const Heightmap& terrain, double resolution);
 
 /// How a Heightmap lands in a MuJoCo hfield. Heightmap node (ix, iy) is hfield row iy, column
 /// ix (MuJoCo rows run along +y, columns along +x, data row-major, exactly the Heightmap's

@@ -53,6 +53,23 @@ TEST(DogWorldTest, TrunkHeightFollowsTheTerrainUnderIt) {
   EXPECT_NEAR(std::atan2(heading.y(), heading.x()), 0.5, 0.02);
 }
 
+// MuJoCo collides with the terrain at MjcfOptions::hfield_resolution; the world's terrain() is
+// the map it was given.
+TEST(DogWorldTest, PhysicsHeightfieldIsCoarserThanAFineMap) {
+  const Heightmap fine(-0.5, -0.3, 0.005, 201, 121, 0.0);
+  StatusOr<DogWorld> w = DogWorld::Create(fine);
+  ASSERT_TRUE(w.ok()) << w.status().ToString();
+  EXPECT_NE(w->mjcf().find("nrow=\"61\" ncol=\"101\""), std::string::npos);
+  EXPECT_EQ(w->terrain().nx(), 201);
+  WorldOptions o;
+  o.model.hfield_resolution = 0;
+  StatusOr<DogWorld> exact = DogWorld::Create(fine, o);
+  ASSERT_TRUE(exact.ok());
+  EXPECT_NE(exact->mjcf().find("nrow=\"121\" ncol=\"201\""), std::string::npos);
+  o.model.hfield_resolution = -1;
+  EXPECT_TRUE(DogWorld::Create(fine, o).status().IsInvalidArgument());
+}
+
 TEST(DogWorldTest, RejectsBadTerrain) {
   EXPECT_TRUE(DogWorld::Create(Heightmap(0, 0, 0.01, 1, 1)).status().IsInvalidArgument());
   WorldOptions o;

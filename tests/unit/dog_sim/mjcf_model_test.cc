@@ -49,6 +49,35 @@ std::unique_ptr<mjModel, ModelDeleter> Load(const Heightmap& terrain) {
   return m;
 }
 
+// The physics heightfield of a fine terrain: every k-th node, the same extent, the nodes
+// terrain nodes; a terrain it cannot subsample evenly, or one coarse enough, stays as it is.
+TEST(DogMjcfTest, PhysicsTerrainSubsamplesFineTerrains) {
+  Heightmap fine(0.1, -0.3, 0.005, 301, 121);
+  for (int iy = 0; iy < fine.ny(); ++iy) {
+    for (int ix = 0; ix < fine.nx(); ++ix) fine.at(ix, iy) = 0.001 * ix + 0.01 * std::sin(iy);
+  }
+  const Heightmap coarse = PhysicsTerrain(fine, 0.01);
+  EXPECT_EQ(coarse.nx(), 151);
+  EXPECT_EQ(coarse.ny(), 61);
+  EXPECT_DOUBLE_EQ(coarse.resolution(), 0.01);
+  EXPECT_DOUBLE_EQ(coarse.x0(), fine.x0());
+  EXPECT_DOUBLE_EQ(coarse.y0(), fine.y0());
+  EXPECT_NEAR(coarse.size_x(), fine.size_x(), 1e-12);
+  EXPECT_NEAR(coarse.size_y(), fine.size_y(), 1e-12);
+  for (int iy = 0; iy < coarse.ny(); iy += 7) {
+    for (int ix = 0; ix < coarse.nx(); ix += 5) {
+      EXPECT_EQ(coarse.at(ix, iy), fine.at(2 * ix, 2 * iy)) << ix << " " << iy;
+    }
+  }
+  // 0.015 m: every 3rd node (3 divides 300 and 120); 0.012 m: every 2nd (2.4 rounds down).
+  EXPECT_EQ(PhysicsTerrain(fine, 0.015).nx(), 101);
+  EXPECT_EQ(PhysicsTerrain(fine, 0.012).nx(), 151);
+  EXPECT_EQ(PhysicsTerrain(fine, 0).nx(), 301);      // off
+  EXPECT_EQ(PhysicsTerrain(fine, 0.004).nx(), 301);  // the terrain is coarse enough
+  const Heightmap odd(0, 0, 0.005, 300, 121);        // 299 cells: no k > 1 divides them evenly
+  EXPECT_EQ(PhysicsTerrain(odd, 0.01).nx(), 300);
+}
+
 TEST(DogMjcfTest, HfieldLayoutMatchesTheHeightmap) {
   const Heightmap h = Ramp();
   StatusOr<HfieldLayout> hf = MakeHfield(h, 0.05);
