@@ -119,6 +119,10 @@ CLI::App* AddRunCommand(CLI::App& app, RunCommandArgs* a) {
       ->required();
   run->add_option("--seed", a->seed, "seed of the disturbances")->capture_default_str();
   run->add_flag("--slip", a->slip, "also seeded foot slips");
+  run->add_option("--physics-resolution", a->physics_resolution,
+                  "spacing of MuJoCo's heightfield, m (0: the terrain's own)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   run->add_option("--slip-rate", a->slip_rate, "with --slip: slips per second")
       ->capture_default_str();
   run->add_flag("--ideal", a->ideal, "no disturbances at all");
@@ -154,6 +158,7 @@ int RunRunCommand(const RunCommandArgs& a) {
   wo.disturbances.mocap_noise = !a.ideal;
   wo.disturbances.foot_slip = a.slip && !a.ideal;
   wo.disturbances.slip_rate = a.slip_rate;
+  wo.model.hfield_resolution = a.physics_resolution;
   StatusOr<sim::DogWorld> world = sim::DogWorld::Create(*terrain, wo);
   if (!world.ok()) return Fail(world.status());
   double sx = terrain->x0() + 0.15, sy = 0.5 * (terrain->y0() + terrain->y_max()), yaw = 0;

@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "drivers/dog/sim/mjcf_model.h"
+
 namespace trajlib::dog {
 
 struct RunCommandArgs {
@@ -21,6 +23,8 @@ struct RunCommandArgs {
   uint64_t seed = 1;
   bool slip = false;
   double slip_rate = 0.5;  ///< with slip: foot slips per second
+  /// Spacing of MuJoCo's heightfield (m; 0: the terrain's own), sim::MjcfOptions.
+  double physics_resolution = sim::MjcfOptions{}.hfield_resolution;
   bool ideal = false;
   bool no_bumpers = false;
   double plan_time_s = 0;

@@ -145,6 +145,11 @@ int main(int argc, char** argv) {
                                     "walk this far along +x with the crawl FL, HR, FR, HL (m)");
   steps_opt->excludes(dist_opt);
   walk->add_option("--seed", seed, "seed of the disturbances (servo and motion-capture noise)");
+  double physics_resolution = sim::MjcfOptions{}.hfield_resolution;
+  walk->add_option("--physics-resolution", physics_resolution,
+                   "spacing of MuJoCo's heightfield, m (0: the terrain's own)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   walk->add_flag("--slip", slip, "also seeded foot slips (friction loss, pushes on stance feet)");
   walk->add_flag("--ideal", ideal, "no disturbances at all");
   walk->add_flag("--bumpers", bumpers, "appendix E collision avoidance (virtual bumpers)");
@@ -178,6 +183,7 @@ int main(int argc, char** argv) {
   options.disturbances.servo_noise = !ideal;
   options.disturbances.mocap_noise = !ideal;
   options.disturbances.foot_slip = slip && !ideal;
+  options.model.hfield_resolution = physics_resolution;
   StatusOr<sim::DogWorld> world = sim::DogWorld::Create(terrain, options);
   if (!world.ok()) return Fail(world.status());
   world->Reset(sx, sy, 0.0);

@@ -89,12 +89,17 @@ int main(int argc, char** argv) {
   app.add_option("--write-terrain", terrain_file,
                  "write the course of --write-seed as PCD (for trajlib-dog walk --terrain)");
   app.add_option("--write-seed", write_seed, "the seed --write-steps/--write-terrain write");
+  double physics_resolution = trajlib::dog::sim::MjcfOptions{}.hfield_resolution;
+  app.add_option("--physics-resolution", physics_resolution,
+                 "spacing of MuJoCo's heightfield, m (0: the course's own 5 mm)")
+      ->capture_default_str();
   app.add_flag("--json", as_json, "print the results as one JSON object");
   CLI11_PARSE(app, argc, argv);
 
   trajlib::StatusOr<dog::TerrainKind> kind = dog::ParseTerrainKind(kind_name);
   if (!kind.ok()) return Fail(kind.status().ToString());
   dog::CrossingOptions options;
+  options.physics_resolution = physics_resolution;
   options.kind = *kind;
   options.terrain.boards = boards;
   options.limits.max_expansions = expansions;

@@ -27,6 +27,7 @@ StatusOr<CrossingResult> RunCrossing(uint64_t seed, const CrossingOptions& optio
   r.course = std::move(course).value();
 
   sim::WorldOptions wo;
+  wo.model.hfield_resolution = options.physics_resolution;
   wo.seed = seed;
   wo.disturbances = options.disturbances;
   StatusOr<sim::DogWorld> world = sim::DogWorld::Create(r.course, wo);

@@ -33,6 +33,8 @@ struct CrossingOptions {
   /// seeded by the crossing's seed, no foot slip.
   sim::Disturbances disturbances = DefaultDisturbances();
   sim::WalkOptions walk;
+  /// Spacing of MuJoCo's heightfield (sim::MjcfOptions::hfield_resolution; 0: the course's).
+  double physics_resolution = sim::MjcfOptions{}.hfield_resolution;
 
   static FootstepPlannerLimits DefaultLimits() {
     FootstepPlannerLimits l;
