@@ -218,7 +218,8 @@ int main(int argc, char** argv) {
     record.close();
     if (!record) return Fail(record_file + std::string(": write failed"));
   }
-  const double speed = r.cpu_s > 0 ? (r.time_s + wo.settle_time) / r.cpu_s : 0.0;
+  const double sim_s = r.time_s + wo.settle_time;
+  const double speed = sim::RealtimeFactor(sim_s, r.cpu_s);
   const Eigen::Vector3d end = world->TrueTrunk().pose.translation();
   if (as_json) {
     json j{{"reached", r.reached},
@@ -232,9 +233,7 @@ int main(int argc, char** argv) {
            {"seed", seed},
            {"cpu_s", r.cpu_s},
            {"realtime_factor", speed},
-           {"stepping_realtime_factor",
-            r.cpu_s - r.setup_cpu_s > 0 ? (r.time_s + wo.settle_time) / (r.cpu_s - r.setup_cpu_s)
-                                        : 0.0}};
+           {"stepping_realtime_factor", sim::RealtimeFactor(sim_s, r.cpu_s - r.setup_cpu_s)}};
     std::cout << j.dump() << std::endl;
   } else {
     std::printf(

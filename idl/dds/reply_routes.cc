@@ -14,6 +14,21 @@ namespace {
 
 constexpr std::string_view kPrefix = "trajlib.client.";
 
+/// The client id of the first ReplyPartition among an endpoint's partitions; 0 if none.
+uint64_t ClientIdOfEndpoint(const dds_builtintopic_endpoint_t& ep) {
+  uint32_t np = 0;
+  char** ps = nullptr;
+  uint64_t client = 0;
+  if (ep.qos != nullptr && dds_qget_partition(ep.qos, &np, &ps)) {
+    for (uint32_t k = 0; k < np; ++k) {
+      if (client == 0) client = ClientIdOfReplyPartition(ps[k]);
+      dds_free(ps[k]);
+    }
+    dds_free(ps);
+  }
+  return client;
+}
+
 }  // namespace
 
 std::string ReplyPartition(uint64_t client_id) {
@@ -49,16 +64,7 @@ bool HasOwnReplyRoute(dds_entity_t reply_reader, uint64_t client_id) {
   for (dds_return_t i = 0; i < n && i < 64; ++i) {
     dds_builtintopic_endpoint_t* ep = dds_get_matched_publication_data(reply_reader, writers[i]);
     if (ep == nullptr) continue;
-    uint32_t np = 0;
-    char** ps = nullptr;
-    bool own = false;
-    if (ep->qos != nullptr && dds_qget_partition(ep->qos, &np, &ps)) {
-      for (uint32_t k = 0; k < np; ++k) {
-        own |= ClientIdOfReplyPartition(ps[k]) == client_id;
-        dds_free(ps[k]);
-      }
-      dds_free(ps);
-    }
+    const bool own = ClientIdOfEndpoint(*ep) == client_id;
     dds_builtintopic_free_endpoint(ep);
     if (own) return true;
   }
@@ -173,16 +179,7 @@ void ReplyRoutes::OnSubscriptions() {
       if (!info.valid_data || it != by_instance_.end()) continue;
       const auto* ep = static_cast<const dds_builtintopic_endpoint_t*>(samples[i]);
       if (ep->topic_name == nullptr || topic_name_ != ep->topic_name) continue;
-      uint32_t np = 0;
-      char** ps = nullptr;
-      uint64_t client = 0;
-      if (ep->qos != nullptr && dds_qget_partition(ep->qos, &np, &ps)) {
-        for (uint32_t k = 0; k < np; ++k) {
-          if (client == 0) client = ClientIdOfReplyPartition(ps[k]);
-          dds_free(ps[k]);
-        }
-        dds_free(ps);
-      }
+      const uint64_t client = ClientIdOfEndpoint(*ep);
       if (client == 0 || by_instance_.size() >= max_routes_) continue;
       QosPtr pub_qos(dds_create_qos());
       const std::string partition = ReplyPartition(client);

@@ -128,9 +128,8 @@ int main(int argc, char** argv) {
     if (!r.ok()) return Fail(r.status().ToString());
     const dog::sim::WalkResult& w = r->walk;
     const double sim_s = w.time_s + options.walk.settle_time;
-    const double rtf = w.cpu_s > 0 ? sim_s / w.cpu_s : 0.0;
-    const double loop_cpu = w.cpu_s - w.setup_cpu_s;
-    const double stepping_rtf = loop_cpu > 0 ? sim_s / loop_cpu : 0.0;
+    const double rtf = dog::sim::RealtimeFactor(sim_s, w.cpu_s);
+    const double stepping_rtf = dog::sim::RealtimeFactor(sim_s, w.cpu_s - w.setup_cpu_s);
     if (r->crossed()) ++crossed;
     if (w.fell) ++fell;
     if (r->executed) {
@@ -180,9 +179,8 @@ int main(int argc, char** argv) {
   const double median_all = Median(all_errors);
   const double max_all =
       all_errors.empty() ? 0.0 : *std::max_element(all_errors.begin(), all_errors.end());
-  const double rtf_all = cpu_total > 0 ? sim_total / cpu_total : 0.0;
-  const double stepping_all =
-      cpu_total - setup_total > 0 ? sim_total / (cpu_total - setup_total) : 0.0;
+  const double rtf_all = dog::sim::RealtimeFactor(sim_total, cpu_total);
+  const double stepping_all = dog::sim::RealtimeFactor(sim_total, cpu_total - setup_total);
   if (as_json) {
     json j{{"terrain_kind", kind_name},
            {"boards", boards},

@@ -52,6 +52,9 @@ struct WalkResult {
   double setup_cpu_s = 0;
 };
 
+/// Simulated seconds per processor second; 0 when no processor time was measured.
+inline double RealtimeFactor(double sim_s, double cpu_s) { return cpu_s > 0 ? sim_s / cpu_s : 0.0; }
+
 /// Settles `world` (which should just have been Reset), then executes `steps` until they are
 /// done, the dog falls, or the time limit passes. `world` is advanced, not reset.
 WalkResult RunWalk(DogWorld& world, const std::vector<Footstep>& steps,
