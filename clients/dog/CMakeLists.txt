@@ -7,6 +7,8 @@ add_library(trajlib_dog_client STATIC
   dog_run.cc
   dog_run.h
   dog_run_json.h
+  step_repeats.cc
+  step_repeats.h
 )
 target_link_libraries(trajlib_dog_client PUBLIC trajlib_client trajlib_dog_sim trajlib_dog)
 trajlib_warnings(trajlib_dog_client)

@@ -3,14 +3,14 @@
 
 #include <cmath>
 #include <ctime>
-#include <deque>
-#include <map>
 #include <memory>
 #include <optional>
 #include <span>
+#include <string>
 #include <utility>
 #include <vector>
 
+#include "clients/dog/step_repeats.h"
 #include "drivers/dog/body_pose.h"
 #include "drivers/dog/sim/virtual_bumpers.h"
 #include "drivers/dog/step_record.h"
@@ -130,10 +130,15 @@ StatusOr<DogRunResult> RunDog(client::Client& client, sim::DogWorld& world,
 
   std::vector<Step> plan;  // the last plan the server returned
   size_t plan_next = 0;    // sequential: the plan's next step
-  std::deque<uint64_t> recent;
-  std::map<uint64_t, int> chosen;
-  uint64_t previous = 0;
-  Leg last_leg = kHL;  // so that the first step is FL's, the crawl's first
+  StepRepeatParams repeat_params;
+  repeat_params.recent_steps = o.recent_steps;
+  repeat_params.max_repeats = o.max_repeats;
+  repeat_params.min_move = o.min_library_move;
+  StepRepeats repeats(repeat_params);
+  uint64_t plan_trajectory = 0;  // library mode: the last plan's trajectory in the library
+  uint64_t executing = 0;        // the library segment of the step last begun (0: none)
+  Stance executing_from;         // the stance it was chosen from
+  Leg last_leg = kHL;            // so that the first step is FL's, the crawl's first
 
   // One planner invocation from `stance`: true when a plan with steps came back.
   auto invoke_planner = [&](const Stance& stance) -> StatusOr<bool> {
@@ -162,6 +167,7 @@ StatusOr<DogRunResult> RunDog(client::Client& client, sim::DogWorld& world,
     r.planning_time_s += res->planning_s;
     trace.plan_seconds.push_back(res->planning_s);
     plan = StepsOf(res->steps, stance);
+    plan_trajectory = res->trajectory;
     plan_next = 0;
     if (plan.empty()) r.end = "no-plan: " + res->planner_status + " " + res->message;
     return !plan.empty();
@@ -208,7 +214,8 @@ StatusOr<DogRunResult> RunDog(client::Client& client, sim::DogWorld& world,
         candidate->from = measured.foot(candidate->leg);
       }
       std::string why;
-      if (candidate && Acceptable(terrain, measured, *candidate, o, &why)) {
+      if (candidate && library_mode) why = repeats.Refusal(*candidate, segment, measured);
+      if (candidate && why.empty() && Acceptable(terrain, measured, *candidate, o, &why)) {
         step = candidate;
         break;
       }
@@ -227,7 +234,7 @@ StatusOr<DogRunResult> RunDog(client::Client& client, sim::DogWorld& world,
       // The planner checked its first step from exactly this stance; take it even where the
       // client's own check, on measured feet, disagrees at the margin.
       step = plan.front();
-      segment = 0;
+      segment = library_mode && plan_trajectory != 0 ? SegmentId(plan_trajectory, 0) : 0;
       plan_next = 0;
     }
     if (!step) {
@@ -239,22 +246,14 @@ StatusOr<DogRunResult> RunDog(client::Client& client, sim::DogWorld& world,
     bool slowed = false;
     bool skipped_ahead = false;
     if (library_mode && segment != 0) {
-      for (uint64_t s : recent) slowed = slowed || s == segment;
-      if (++chosen[segment] > o.max_repeats) {
+      const StepRepeatDecision d = repeats.Take(*step, segment);
+      slowed = d.slow;
+      if (d.penalize) {
         StatusOr<double> p = client.PenalizeRepeated(o.library, segment, Numbers(measured));
-        if (p.ok()) {
-          ++r.penalties;
-          chosen[segment] = 0;
-        }
+        if (p.ok()) ++r.penalties;
       }
-      if (previous != 0 && SegmentTrajectory(previous) == SegmentTrajectory(segment) &&
-          SegmentIndex(segment) > SegmentIndex(previous) + 1) {
-        r.steps_skipped += static_cast<int>(SegmentIndex(segment) - SegmentIndex(previous) - 1);
-        skipped_ahead = true;
-      }
-      recent.push_back(segment);
-      while (static_cast<int>(recent.size()) > o.recent_steps) recent.pop_front();
-      previous = segment;
+      r.steps_skipped += d.skipped;
+      skipped_ahead = d.skipped > 0;
     }
     if (slowed) ++r.slowed;
 
@@ -271,6 +270,8 @@ StatusOr<DogRunResult> RunDog(client::Client& client, sim::DogWorld& world,
       steps.push_back({plan[plan_next + 1].leg, plan[plan_next + 1].to});
     }
 
+    executing = library_mode ? segment : 0;
+    executing_from = measured;
     executor.Continue(std::move(steps));
     const int index = executor.step_index();
     const double began = world.time();
@@ -316,6 +317,12 @@ StatusOr<DogRunResult> RunDog(client::Client& client, sim::DogWorld& world,
   }
   r.fell = world.fallen();
   r.reached = r.end == "goal" && !r.fell;
+  // A library step the robot fell on is penalised as one chosen too often (3.4.2): from where
+  // it was chosen the second-best is taken next time, so later runs do not fall the same way.
+  if (library_mode && r.fell && o.penalize_falls && executing != 0) {
+    StatusOr<double> p = client.PenalizeRepeated(o.library, executing, Numbers(executing_from));
+    if (p.ok()) r.fall_penalized = executing;
+  }
   r.execution_time_s = world.time() - t0;
   trace.reached = r.reached;
   trace.fell = r.fell;

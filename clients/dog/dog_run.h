@@ -42,12 +42,21 @@ struct DogRunOptions {
   double plan_time_s = 0;
   double max_slope = 0;
   /// 3.4.2 slow-down: a step chosen again while it is among the last `recent_steps` taken runs
-  /// at `slow_speed` of the maximum speeds.
+  /// at `slow_speed` of the maximum speeds. A step is its leg and foothold (to 1 cm), whichever
+  /// plan it came from.
   int recent_steps = 4;
   double slow_speed = 0.6;
   /// 3.4.2 penalty: a step chosen more than `max_repeats` times in one run gets a penalty on
-  /// the server so that the second-best step is taken from there next time.
+  /// the server so that the second-best step is taken from there next time. When that step
+  /// comes back anyway (another plan's, to the same foothold) the foot is stuck: the client
+  /// plans from where it stands.
   int max_repeats = 2;
+  /// A library step that would move its foot less than this (m) makes no progress unless it is
+  /// the next step of the plan being followed (a step in place): the client plans instead.
+  double min_library_move = 0.005;
+  /// When the robot falls during a library step, that step gets the same penalty from the stance
+  /// it was chosen from, so that later runs take the second-best there (or plan).
+  bool penalize_falls = true;
   /// The run gives up after this many steps, planner invocations or simulated seconds.
   int max_steps = 300;
   int max_invocations = 40;
@@ -77,14 +86,15 @@ struct DogRunResult {
   bool fell = false;
   std::string end;  ///< "goal", "fell", "no-plan", "step-timeout", "step-limit", "time-limit", ...
   int planner_invocations = 0;
-  double planning_time_s = 0;           ///< the server's planning time, summed
-  double execution_time_s = 0;          ///< simulated time from the first step to the end
-  int steps = 0;                        ///< steps executed
-  int steps_skipped = 0;                ///< library: steps of a plan jumped over (3.4.3)
-  int unsafe = 0;                       ///< steps the monitor (or reachability) rejected
+  double planning_time_s = 0;   ///< the server's planning time, summed
+  double execution_time_s = 0;  ///< simulated time from the first step to the end
+  int steps = 0;                ///< steps executed
+  int steps_skipped = 0;        ///< library: steps of a plan jumped over (3.4.3)
+  int unsafe = 0;  ///< steps rejected: the monitor, reachability, or (library) no progress
   std::vector<std::string> rejections;  ///< why, one line each (SafetyVerdict::ToString, ...)
   int slowed = 0;                       ///< steps executed slowly (chosen again among the last few)
   int penalties = 0;                    ///< steps penalised for being chosen too often
+  uint64_t fall_penalized = 0;          ///< the library step penalised for a fall (0: none)
   double contact_wait_s = 0;            ///< time spent waiting for all feet to touch down, summed
   double cpu_s = 0;
   DogRunTrace trace;  ///< steps always; body samples with record_trace

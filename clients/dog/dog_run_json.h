@@ -9,8 +9,8 @@
 namespace trajlib::dog {
 
 /// {"reached", "fell", "planner_invocations", "planning_time_s", "execution_time_s", "steps",
-/// "steps_skipped", "end", "unsafe", "rejections", "slowed", "penalties", "contact_wait_s",
-/// "cpu_s"} (the trace is not included).
+/// "steps_skipped", "end", "unsafe", "rejections", "slowed", "penalties", "fall_penalized",
+/// "contact_wait_s", "cpu_s"} (the trace is not included).
 inline nlohmann::json DogRunResultJson(const DogRunResult& r) {
   return nlohmann::json{{"reached", r.reached},
                         {"fell", r.fell},
@@ -24,6 +24,7 @@ inline nlohmann::json DogRunResultJson(const DogRunResult& r) {
                         {"rejections", r.rejections},
                         {"slowed", r.slowed},
                         {"penalties", r.penalties},
+                        {"fall_penalized", r.fall_penalized},
                         {"contact_wait_s", r.contact_wait_s},
                         {"cpu_s", r.cpu_s}};
 }

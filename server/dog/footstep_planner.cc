@@ -152,6 +152,8 @@ FootstepPlanner::FootstepPlanner(Heightmap terrain, const FootstepPlannerParams&
               p.single_weight + p.action_weight + p.non_action_weight > 0,
           "support weights must be >= 0 and not all 0");
   Require(p.safety.min_inradius >= 0 && p.safety.max_diagonal > 0, "safety limits");
+  Require(p.safety_margin >= 0 && p.safety_margin < p.safety.max_diagonal,
+          "safety_margin must not be negative");
   Require(p.preferred_inradius >= 0 && p.support_weight >= 0 && std::isfinite(p.support_weight),
           "preferred_inradius and support_weight must not be negative");
 
@@ -374,6 +376,10 @@ void FootstepPlanner::Search::Expand(int index) {
     const Step step{leg, from, target};
     const SafetyVerdict verdict = CheckStep(s, step, p_.safety);
     if (!verdict.safe()) return;
+    if (verdict.next_inradius < p_.safety.min_inradius + p_.safety_margin ||
+        verdict.diagonal > p_.safety.max_diagonal - p_.safety_margin) {
+      return;
+    }
     const double support_cost =
         p_.support_weight * std::max(0.0, p_.preferred_inradius - verdict.next_inradius) / 0.01;
     const Stance after = Apply(s, step);

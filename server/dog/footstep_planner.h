@@ -46,6 +46,18 @@ struct FootstepPlannerLimits {
 struct FootstepPlannerParams {
   FootholdCostParams foothold;
   SafetyLimits safety;  ///< 3.4.1's 4 cm and 36 cm, as hard constraints on every step
+  /// The support the plan itself creates keeps this much (m) inside the monitor's limits: every
+  /// step's next support triangle (the monitor's "probable next step", after this one) has an
+  /// in-circle radius of at least safety.min_inradius + safety_margin, and the flight foot ends
+  /// at most safety.max_diagonal - safety_margin from its diagonal partner. Only the first
+  /// step's own support, which the start gives, is held to the plain limit. The robot's monitor
+  /// checks the measured feet, which land about 1.6 mm from their targets: with no margin, plans
+  /// sat on the limit and exp-dog-table31 (1 s plans, 1 cm physics) saw 304 rejections, 89 % of
+  /// them within 2 mm of it (0.038-0.040 m in-circles, 0.360-0.362 m diagonals) — nearly every
+  /// sequential replan. exp-dog-rocks --seeds 10 --boards 2 with 0 / 2 / 3 mm: modular rocks
+  /// 9 / 10 / 9 of 10 crossed, truncated 9 / 10 / 9, slopes 10 / 9 / 9 (3 mm: one course's
+  /// plan needed 104 steps).
+  double safety_margin = 0.002;
   /// A soft preference for support beyond the monitor's limit: a step whose next support
   /// triangle (the monitor's "probable next step", after this one) has an in-circle radius below
   /// `preferred_inradius` costs `support_weight` more per centimetre it lacks. Off by default:
@@ -128,7 +140,8 @@ struct FootstepPlannerParams {
 /// every lattice point of its candidate window (and in place) for which
 ///   - the foothold cost is finite (slope, roughness, edges: FootholdCost),
 ///   - the step is no longer than max_step_length,
-///   - the safety monitor passes it (CheckStep with params.safety),
+///   - the safety monitor passes it (CheckStep with params.safety) with safety_margin to spare on
+///     the support it creates,
 ///   - all four feet are reachable (Reachable) from the body pose the new stance implies
 ///     (ImpliedBodyPose), the three support feet from the body at B1 of the step, and the target
 ///     from the body at B1 of the probable next step and from B2' (where the body stops on its

@@ -14,6 +14,7 @@
 #include "drivers/dog/run_trace.h"
 #include "drivers/dog/sim/dog_world.h"
 #include "drivers/dog/terrain_record.h"
+#include "idl/segment_id.h"
 #include "tests/support/server_process.h"
 
 namespace trajlib {
@@ -55,11 +56,19 @@ class DogTest : public ::testing::Test {
     }
   }
 
-  StatusOr<dog::DogRunResult> Run(dog::RunMode mode, uint64_t seed, double y = 0) {
+  StatusOr<dog::DogRunResult> Run(dog::RunMode mode, uint64_t seed, double y = 0,
+                                  double push_n = 0) {
     sim::WorldOptions wo;
     wo.seed = seed;
     wo.disturbances.servo_noise = true;
     wo.disturbances.mocap_noise = true;
+    if (push_n > 0) {  // shoves on the stance feet, hard enough to topple the robot
+      wo.disturbances.foot_slip = true;
+      wo.disturbances.slip_rate = 2.0;
+      wo.disturbances.slip_push_probability = 1.0;
+      wo.disturbances.slip_push_force = push_n;
+      wo.disturbances.slip_duration = 0.5;
+    }
     StatusOr<sim::DogWorld> world = sim::DogWorld::Create(terrain_, wo);
     if (!world.ok()) return world.status();
     world->Reset(0.2, y, 0.0);
@@ -108,6 +117,40 @@ TEST_F(DogTest, ALibraryRunReusesTheStepsOfAnEarlierRun) {
   }
   EXPECT_GE(reused, static_cast<int>(0.8 * second->steps)) << reused << " of " << second->steps;
   EXPECT_LE(second->planner_invocations, first->planner_invocations);
+}
+
+// A library step the robot fell on is penalised from the stance it was chosen at (as one chosen
+// too often, 3.4.2), so the next run does not walk into the same fall.
+TEST_F(DogTest, ALibraryStepTheRobotFellOnIsPenalised) {
+  auto first = Run(dog::RunMode::kLibrary, 1);
+  ASSERT_TRUE(first.ok()) << first.status().ToString();
+  ASSERT_TRUE(first->reached) << first->end;
+  auto before = client_->ExportLibrary("steps");
+  ASSERT_TRUE(before.ok()) << before.status().ToString();
+  auto penalised = [](const records::LibraryFile& f) {
+    int n = 0;
+    for (const auto& t : f.trajectories()) {
+      for (double p : t.penalties()) n += p > 0 ? 1 : 0;
+    }
+    return n;
+  };
+  ASSERT_EQ(penalised(*before), 0);
+
+  auto shoved = Run(dog::RunMode::kLibrary, 5, 0.0, 15.0);
+  ASSERT_TRUE(shoved.ok()) << shoved.status().ToString();
+  ASSERT_TRUE(shoved->fell) << shoved->end;
+  ASSERT_NE(shoved->fall_penalized, 0u) << "fell on a planned step, not a library one";
+  auto after = client_->ExportLibrary("steps");
+  ASSERT_TRUE(after.ok()) << after.status().ToString();
+  EXPECT_EQ(penalised(*after), shoved->penalties + 1);
+  double penalty = 0;
+  for (const auto& t : after->trajectories()) {
+    const int index = static_cast<int>(SegmentIndex(shoved->fall_penalized));
+    if (t.id() == SegmentTrajectory(shoved->fall_penalized) && index < t.penalties_size()) {
+      penalty = t.penalties(index);
+    }
+  }
+  EXPECT_GT(penalty, 0.0);
 }
 
 TEST_F(DogTest, ASequentialRunAddsNothingToTheLibrary) {

@@ -9,3 +9,6 @@ add_dependencies(clients_dog_render_command_tests trajlib)
 # Figs 2.4-2.7 (clients/cli/transfer_plot.h) and `trajlib render --transfer-results`.
 trajlib_test(clients_transfer_plot_tests SOURCES transfer_plot_test.cc LIBS trajlib_cli)
 add_dependencies(clients_transfer_plot_tests trajlib)
+
+# The step library's repeat rules (clients/dog/step_repeats.h).
+trajlib_test(clients_dog_repeat_tests SOURCES step_repeats_test.cc LIBS trajlib_dog_client)

@@ -4,7 +4,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include "drivers/dog/terrain_generators.h"
@@ -64,6 +66,14 @@ void ExpectPlanIsExecutable(const FootstepPlanner& planner, const FootstepPlan& 
     EXPECT_LE((step.to - step.from).head<2>().norm(), planner.params().max_step_length + 1e-9);
     const SafetyVerdict verdict = CheckStep(before, step, planner.params().safety);
     EXPECT_TRUE(verdict.safe()) << verdict.ToString();
+    // The support the plan creates keeps the margin; only the start's own may not.
+    const SafetyLimits& limits = planner.params().safety;
+    const double margin = planner.params().safety_margin;
+    EXPECT_GE(verdict.next_inradius, limits.min_inradius + margin - 1e-12) << verdict.ToString();
+    EXPECT_LE(verdict.diagonal, limits.max_diagonal - margin + 1e-12) << verdict.ToString();
+    if (i > 0) {
+      EXPECT_GE(verdict.inradius, limits.min_inradius + margin - 1e-12) << verdict.ToString();
+    }
     const Eigen::Isometry3d body = ImpliedBodyPose(planner.terrain(), after);
     const Status reach = CheckReachable(body, after, planner.params().body);
     EXPECT_TRUE(reach.ok()) << reach.ToString();
@@ -180,6 +190,30 @@ TEST(FootstepPlannerTest, FootholdsOnRocksAvoidSteepCells) {
   }
   // The board is packed with rocks: some footholds are on them (the test is not vacuous).
   EXPECT_GT(on_rock, 0);
+}
+
+// Without the margin the plans sit on the monitor's limits (which is why it exists: measured
+// feet land a millimetre or two off and the monitor then objects); with it none comes closer.
+TEST(FootstepPlannerTest, PlansKeepTheSafetyMarginOnTheSupportTheyCreate) {
+  const Heightmap rocks = Generate(TerrainKind::kModularRocks, 1);
+  auto closest = [&](double margin) {
+    FootstepPlannerParams params;
+    params.safety_margin = margin;
+    const FootstepPlanner planner(rocks, params);
+    const FootstepPlan plan = planner.Plan(Forward(rocks, 0.6), Expansions(3000));
+    EXPECT_EQ(plan.status, PlannerStatus::kExactSolution) << margin << ": " << plan.message;
+    ExpectPlanIsExecutable(planner, plan);
+    double closest = std::numeric_limits<double>::infinity();
+    for (std::size_t i = 0; i < plan.steps.size(); ++i) {
+      const SafetyVerdict v = CheckStep(plan.stances[i], plan.steps[i], params.safety);
+      closest = std::min({closest, v.next_inradius - params.safety.min_inradius,
+                          params.safety.max_diagonal - v.diagonal});
+    }
+    return closest;
+  };
+  EXPECT_LT(closest(0.0), 0.002);
+  EXPECT_GE(closest(0.002), 0.002 - 1e-12);
+  EXPECT_GE(closest(0.004), 0.004 - 1e-12);
 }
 
 TEST(FootstepPlannerTest, AnytimeAnswerImprovesOrStaysWithMoreBudget) {
@@ -328,6 +362,9 @@ TEST(FootstepPlannerTest, BadParametersThrow) {
   EXPECT_THROW(FootstepPlanner(flat, params), std::invalid_argument);
   params = {};
   params.initial_epsilon = 0.5;
+  EXPECT_THROW(FootstepPlanner(flat, params), std::invalid_argument);
+  params = {};
+  params.safety_margin = -0.001;
   EXPECT_THROW(FootstepPlanner(flat, params), std::invalid_argument);
   Heightmap bad = flat;
   bad.mutable_heights()[3] = std::nan("");
