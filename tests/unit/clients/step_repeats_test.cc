@@ -5,18 +5,12 @@
 #include <gtest/gtest.h>
 
 #include "idl/segment_id.h"
+#include "tests/support/dog_stances.h"
 
 namespace trajlib::dog {
 namespace {
 
-Stance Standing() {
-  Stance s;
-  s.set_foot(kFL, {0.10, 0.07, 0.0});
-  s.set_foot(kFR, {0.10, -0.07, 0.0});
-  s.set_foot(kHL, {-0.10, 0.07, 0.0});
-  s.set_foot(kHR, {-0.10, -0.07, 0.0});
-  return s;
-}
+Stance Standing() { return testing::RectangleStance(0.10, 0.07); }
 
 Step Move(const Stance& s, Leg leg, double dx, double dy = 0) {
   return {leg, s.foot(leg), s.foot(leg) + Eigen::Vector3d(dx, dy, 0)};

@@ -5,19 +5,14 @@
 
 #include <cmath>
 
+#include "tests/support/dog_stances.h"
+
 namespace trajlib::dog {
 namespace {
 
 // Feet on the corners of a 0.2 m × 0.15 m rectangle: every support triangle is a right
 // triangle with legs 0.2 and 0.15 (hypotenuse 0.25), in-radius (0.2 + 0.15 − 0.25) / 2 = 0.05.
-Stance Rectangle() {
-  Stance s;
-  s.set_foot(kFL, {0.1, 0.075, 0.01});
-  s.set_foot(kFR, {0.1, -0.075, 0.01});
-  s.set_foot(kHL, {-0.1, 0.075, 0.01});
-  s.set_foot(kHR, {-0.1, -0.075, 0.01});
-  return s;
-}
+Stance Rectangle() { return testing::RectangleStance(0.1, 0.075, 0.01); }
 
 Step StepTo(const Stance& s, Leg leg, double x, double y, double z = 0.01) {
   return {leg, s.foot(leg), {x, y, z}};

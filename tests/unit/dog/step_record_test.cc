@@ -6,17 +6,12 @@
 #include <limits>
 #include <vector>
 
+#include "tests/support/dog_stances.h"
+
 namespace trajlib::dog {
 namespace {
 
-Stance Square() {
-  Stance s;
-  s.set_foot(kFL, {0.1, 0.07, 0.01});
-  s.set_foot(kFR, {0.1, -0.07, 0.01});
-  s.set_foot(kHL, {-0.1, 0.07, 0.01});
-  s.set_foot(kHR, {-0.1, -0.07, 0.01});
-  return s;
-}
+Stance Square() { return testing::RectangleStance(0.1, 0.07, 0.01); }
 
 TEST(StepRecordTest, AStepRoundTripsThroughItsAction) {
   const Stance s = Square();
