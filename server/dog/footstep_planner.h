@@ -60,12 +60,13 @@ struct FootstepPlannerParams {
   double safety_margin = 0.002;
   /// A soft preference for support beyond the monitor's limit: a step whose next support
   /// triangle (the monitor's "probable next step", after this one) has an in-circle radius below
-  /// `preferred_inradius` costs `support_weight` more per centimetre it lacks. Off by default:
-  /// plans on the 4 cm limit have steps the robot's monitor rejects on the measured feet by a
-  /// millimetre (exp-dog-table31: 2-5 per crossing at 0.0393-0.0399 m with weight 0, about 1
-  /// with weight 1), but the wider stances the cost buys were harder to execute: exp-dog-rocks
-  /// --seeds 10 --boards 2 crossed 9/10 with weight 0, 5/10 with 0.3 and 7/10 with 1. The home
-  /// stance gives 0.041 m, so a hard margin would forbid the first step.
+  /// `preferred_inradius` costs `support_weight` more per centimetre it lacks. Off by default;
+  /// safety_margin does its job. Measured before the margin existed: the cost cut the monitor's
+  /// millimetre rejections (exp-dog-table31: 2-5 per crossing at 0.0393-0.0399 m with weight 0,
+  /// about 1 with weight 1), but the wider stances it buys were harder to execute:
+  /// exp-dog-rocks --seeds 10 --boards 2 crossed 9/10 with weight 0, 5/10 with 0.3 and 7/10
+  /// with 1. (The home stance gives 0.041 m, which is why the margin leaves the start's own
+  /// support to the plain limit.)
   double preferred_inradius = 0.045;
   double support_weight = 0.0;
   BodyPoseParams body;
