@@ -23,7 +23,8 @@ enum class RunMode {
   kSequential,
   /// The step library (3.4.2): after every step the policy query on the library with the four
   /// measured feet; the server plans (and the plan joins the library) only when the chosen step
-  /// is unsafe or unreachable, or the library is empty.
+  /// is unsafe or unreachable, gets the robot nowhere (StepRepeats::Refusal), or the library is
+  /// empty.
   kLibrary,
 };
 
