@@ -6,26 +6,18 @@
 
 #include "server/maze/dp/compare_report.h"
 #include "server/maze/dp/maze_pools.h"
+#include "tests/unit/maze_dp/small_mazes.h"
 
 namespace trajlib::maze::dp {
 namespace {
 
 CompareOptions Reduced() {
   CompareOptions o;
-  o.seed = 3;
+  testing::UseSmallMazes(&o);
   o.train_pool = 2;
   o.test_pool = 2;
   o.train = 1;
   o.test = 2;
-  o.maze.width = 0.12;
-  o.maze.height = 0.08;
-  o.maze.walls = 3;
-  o.maze.holes = 2;
-  o.dp.grid.position = 0.004;
-  o.protocol.first_trial = 60;
-  o.protocol.trial_every = 20;
-  o.protocol.max_sweeps = 300;
-  o.train_sweeps = 150;
   o.trials = 4;
   // Noise at which the first plan of both small mazes fails its first trial, so that the
   // library grows.

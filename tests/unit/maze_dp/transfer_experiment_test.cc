@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/unit/maze_dp/small_mazes.h"
+
 namespace trajlib::maze::dp {
 namespace {
 
@@ -35,21 +37,12 @@ TEST(SolveProtocolTest, TrialsOnScheduleUntilSolved) {
 
 TEST(TransferExperimentTest, ReducedExperimentRuns) {
   ExperimentOptions o;
-  o.seed = 3;
+  testing::UseSmallMazes(&o);
   o.train_pool = 2;
   o.test_pool = 1;
   o.train = 2;
   o.test = 1;
   o.sequences = {1};
-  o.maze.width = 0.12;
-  o.maze.height = 0.08;
-  o.maze.walls = 3;
-  o.maze.holes = 2;
-  o.dp.grid.position = 0.004;
-  o.protocol.first_trial = 60;
-  o.protocol.trial_every = 20;
-  o.protocol.max_sweeps = 300;
-  o.train_sweeps = 150;
   const auto r = RunTransferExperiment(o);
   ASSERT_TRUE(r.ok()) << r.status().message();
   ASSERT_EQ(r->tests.size(), 1u);
