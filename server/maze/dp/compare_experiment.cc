@@ -29,10 +29,6 @@ double Seconds(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double>(b - a).count();
 }
 
-void Progress(const CompareOptions& o, const std::string& line) {
-  if (o.progress != nullptr) *o.progress << line << std::endl;
-}
-
 std::string Fixed(double v, int digits) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.*f", digits, v);
@@ -279,9 +275,9 @@ StatusOr<CompareResult> RunCompareExperiment(const CompareOptions& o) {
     const LocalFeatures features(l, o.features);
     const LocalPairs pairs = DescribeSolvedMaze(mdp, features, vi.policy(), vi.value());
     AddPairs(pairs, &classifier);
-    Progress(o, "train maze " + std::to_string(j) + ": " + (r.solved ? "solved" : "UNSOLVED") +
-                    " after " + std::to_string(r.sweeps) + " sweeps; " +
-                    std::to_string(pairs.size()) + " pairs");
+    o.Report("train maze " + std::to_string(j) + ": " + (r.solved ? "solved" : "UNSOLVED") +
+             " after " + std::to_string(r.sweeps) + " sweeps; " + std::to_string(pairs.size()) +
+             " pairs");
   }
   classifier.Build();
   result.classifier_pairs = classifier.size();
@@ -304,8 +300,7 @@ StatusOr<CompareResult> RunCompareExperiment(const CompareOptions& o) {
       SolveTimed(mdp, &vi, o.protocol, &m.value_iteration);
       m.value_iteration.noisy = RunNoisy(mdp, GreedyPolicy(mdp, vi.value().values), o);
     }
-    Progress(o,
-             "test maze " + std::to_string(t) + ": value iteration " + DpLine(m.value_iteration));
+    o.Report("test maze " + std::to_string(t) + ": value iteration " + DpLine(m.value_iteration));
 
     // Transfer-initialised policy iteration: the test maze's description and initial policy
     // count towards its time, the classifier (training) does not.
@@ -320,7 +315,7 @@ StatusOr<CompareResult> RunCompareExperiment(const CompareOptions& o) {
       SolveTimed(mdp, &pi, o.protocol, &m.transfer);
       m.transfer.noisy = RunNoisy(mdp, GreedyPolicy(mdp, pi.value().values), o);
     }
-    Progress(o, "test maze " + std::to_string(t) + ": transfer " + DpLine(m.transfer));
+    o.Report("test maze " + std::to_string(t) + ": transfer " + DpLine(m.transfer));
 
     TRAJLIB_ASSIGN_OR_RETURN(m.library, RunLibrary(mdp, o, &m.grower_seconds));
     const LibraryRun& lr = m.library;
@@ -346,7 +341,7 @@ StatusOr<CompareResult> RunCompareExperiment(const CompareOptions& o) {
       line.append(", first plan alone ");
       line.append(Rate(lr.single));
     }
-    Progress(o, line);
+    o.Report(line);
     result.mazes.push_back(std::move(m));
   }
   return result;

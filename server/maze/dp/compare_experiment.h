@@ -31,23 +31,12 @@ namespace trajlib::maze::dp {
 /// at 5 s (1 with heuristic weight 30).
 AStarParams CompareAStarParams(const DpParams& dp);
 
-struct CompareOptions {
-  uint64_t seed = 1;
-  /// The pools (MakeMazePools): the same sizes as exp-dp-transfer's, so that test maze i is the
-  /// same maze for the same seed. The test pool is enlarged to `test` when that is larger
-  /// (later test mazes do not change earlier ones).
-  int train_pool = 30;
-  int test_pool = 10;
+/// The pools have exp-dp-transfer's sizes, so that test maze i is the same maze for the same
+/// seed; the test pool is enlarged to `test` when that is larger (later test mazes do not
+/// change earlier ones).
+struct CompareOptions : MazePoolOptions {
   int train = 5;  ///< training mazes for transfer: the first of the training pool
   int test = 10;  ///< test mazes: the first of the test pool
-  GeneratorOptions maze;
-  DpParams dp;
-  FeatureParams features;
-  GpiOptions gpi;
-  /// The solve protocol of 2.4 (its trial noiseless) for value iteration and transfer.
-  SolveProtocol protocol;
-  /// Value-iteration sweeps of a training maze in all (see ExperimentOptions::train_sweeps).
-  int train_sweeps = 400;
   /// Force noise of the robustness trials (SimParams::noise, N per m/s) and of the library's
   /// trials, and their count: trial k (1-based) has noise seed k.
   double noise = 0.003;
@@ -71,7 +60,6 @@ struct CompareOptions {
   /// 0.1 s), and adds the first plan found.
   int failure_steps = 120;
   int backup_stride = 6;
-  std::ostream* progress = nullptr;  ///< progress lines, when set
 };
 
 /// Successes of a frozen policy over a series of noisy trials.

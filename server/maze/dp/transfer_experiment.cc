@@ -19,10 +19,6 @@ double Seconds(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double>(b - a).count();
 }
 
-void Progress(const ExperimentOptions& o, const std::string& line) {
-  if (o.progress != nullptr) *o.progress << line << std::endl;
-}
-
 std::string EndName(const TrialResult& t) {
   std::string s;
   s.append(t.end == MazeEvent::kGoal ? "goal" : (t.end == MazeEvent::kHole ? "hole" : "timeout"));
@@ -55,6 +51,10 @@ SolveResult SolveByProtocol(const std::function<uint64_t()>& sweep,
     }
   }
   return out;
+}
+
+void MazePoolOptions::Report(const std::string& line) const {
+  if (progress != nullptr) *progress << line << std::endl;
 }
 
 StatusOr<ExperimentResult> RunTransferExperiment(const ExperimentOptions& o) {
@@ -110,9 +110,9 @@ StatusOr<ExperimentResult> RunTransferExperiment(const ExperimentOptions& o) {
       while (vi.sweeps() < o.train_sweeps) vi.Sweep();
       const LocalFeatures features(train_pool[static_cast<size_t>(m)], o.features);
       pairs[m] = DescribeSolvedMaze(*mdp, features, vi.policy(), vi.value(), o.goal_valued_only);
-      Progress(o, "train maze " + std::to_string(m) + ": " + (r.solved ? "solved" : "UNSOLVED") +
-                      " after " + std::to_string(r.sweeps) + " sweeps; " +
-                      std::to_string(pairs[m].size()) + " pairs");
+      o.Report("train maze " + std::to_string(m) + ": " + (r.solved ? "solved" : "UNSOLVED") +
+               " after " + std::to_string(r.sweeps) + " sweeps; " +
+               std::to_string(pairs[m].size()) + " pairs");
     }
   }
 
@@ -130,10 +130,10 @@ StatusOr<ExperimentResult> RunTransferExperiment(const ExperimentOptions& o) {
     result.tests.push_back(tr);
     const LocalFeatures features(l, o.features);
     descriptions.push_back(DescribeMaze(*test_mdps.back(), features));
-    Progress(o, "test maze " + std::to_string(t) + ": value iteration " +
-                    (tr.scratch.solved ? "solved" : "UNSOLVED") + " after " +
-                    std::to_string(tr.scratch.sweeps) + " sweeps, " +
-                    std::to_string(tr.scratch.backups) + " backups");
+    o.Report("test maze " + std::to_string(t) + ": value iteration " +
+             (tr.scratch.solved ? "solved" : "UNSOLVED") + " after " +
+             std::to_string(tr.scratch.sweeps) + " sweeps, " + std::to_string(tr.scratch.backups) +
+             " backups");
   }
 
   // Transfer: per sequence, classifiers over the first n training mazes.
@@ -177,13 +177,13 @@ StatusOr<ExperimentResult> RunTransferExperiment(const ExperimentOptions& o) {
         sum += rel;
         size_t goal_valued = 0;
         for (float f : pi.value().from_goal) goal_valued += f >= 0.5f ? 1 : 0;
-        Progress(o, "sequence " + std::to_string(k) + ", " + std::to_string(n) +
-                        " training mazes, test maze " + std::to_string(t) + ": " +
-                        (r.solved ? "solved" : "UNSOLVED") + " after " + std::to_string(r.sweeps) +
-                        " sweeps, relative " + Num(rel) + " (goal-valued states " +
-                        std::to_string(goal_valued) + ", full updates accepted " +
-                        std::to_string(pi.accepted()) + "/" + std::to_string(pi.attempted()) +
-                        ", last trial " + EndName(r.trial) + ")");
+        o.Report("sequence " + std::to_string(k) + ", " + std::to_string(n) +
+                 " training mazes, test maze " + std::to_string(t) + ": " +
+                 (r.solved ? "solved" : "UNSOLVED") + " after " + std::to_string(r.sweeps) +
+                 " sweeps, relative " + Num(rel) + " (goal-valued states " +
+                 std::to_string(goal_valued) + ", full updates accepted " +
+                 std::to_string(pi.accepted()) + "/" + std::to_string(pi.attempted()) +
+                 ", last trial " + EndName(r.trial) + ")");
       }
       result.relative_by_sequence[k][n] = sum / o.test;
     }

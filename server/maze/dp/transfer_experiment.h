@@ -7,6 +7,7 @@
 #include <functional>
 #include <map>
 #include <ostream>
+#include <string>
 #include <vector>
 
 #include "drivers/maze/maze_generator.h"
@@ -39,25 +40,35 @@ SolveResult SolveByProtocol(const std::function<uint64_t()>& sweep,
                             const std::function<TrialResult()>& trial,
                             const SolveProtocol& protocol);
 
-struct ExperimentOptions {
+/// What every ch. 2 experiment over maze pools sets (exp-dp-transfer's ExperimentOptions,
+/// exp-maze-compare's CompareOptions): the pools (MakeMazePools), the DP world, the local
+/// features and policy iteration, the solve protocol, and how training mazes are solved.
+struct MazePoolOptions {
   uint64_t seed = 1;
   int train_pool = 30;  ///< training mazes generated
   int test_pool = 10;   ///< test mazes generated
-  int train = 15;       ///< classifiers with 1 … train training mazes are measured
-  int test = 10;        ///< test mazes used (the first of the pool)
-  /// Training sequences to run, 1-based: sequence k takes the pool from maze (k−1)·15 on
-  /// (cyclically), so the thesis's two sequences use disjoint halves of the 30 mazes.
-  std::vector<int> sequences = {1, 2};
   GeneratorOptions maze;
   DpParams dp;
   FeatureParams features;
   GpiOptions gpi;
+  /// The solve protocol of 2.4 (its trial noiseless) for value iteration and transfer.
   SolveProtocol protocol;
   /// Value-iteration sweeps for a training maze: it is solved by the protocol and then swept
   /// up to this many sweeps in all, so that its policy is settled before it is described.
   int train_sweeps = 400;
-  bool goal_valued_only = true;      ///< see DescribeSolvedMaze
   std::ostream* progress = nullptr;  ///< progress lines, when set
+
+  /// Writes `line` and a newline to progress, when set.
+  void Report(const std::string& line) const;
+};
+
+struct ExperimentOptions : MazePoolOptions {
+  int train = 15;  ///< classifiers with 1 … train training mazes are measured
+  int test = 10;   ///< test mazes used (the first of the pool)
+  /// Training sequences to run, 1-based: sequence k takes the pool from maze (k−1)·15 on
+  /// (cyclically), so the thesis's two sequences use disjoint halves of the 30 mazes.
+  std::vector<int> sequences = {1, 2};
+  bool goal_valued_only = true;  ///< see DescribeSolvedMaze
 };
 
 struct TestMazeResult {

@@ -2,13 +2,13 @@
 // reduced experiment to seconds.
 #pragma once
 
+#include "server/maze/dp/transfer_experiment.h"
+
 namespace trajlib::maze::dp::testing {
 
-/// Sets the fields exp-dp-transfer's ExperimentOptions and exp-maze-compare's CompareOptions
-/// share: seed 3, 12 × 8 cm mazes with 3 walls and 2 holes on a 4 mm grid, first trial after 60
+/// Seed 3, 12 × 8 cm mazes with 3 walls and 2 holes on a 4 mm grid, first trial after 60
 /// sweeps then every 20 up to 300, training mazes swept 150 times.
-template <class Options>
-void UseSmallMazes(Options* o) {
+inline void UseSmallMazes(MazePoolOptions* o) {
   o->seed = 3;
   o->maze.width = 0.12;
   o->maze.height = 0.08;
