@@ -96,8 +96,12 @@ struct FootstepPlannerParams {
   /// about twofold, so a large first inflation: measured 0.6 m from the start of seeded courses
   /// (seeds 1-3, 1 s), initial 3 found no plan on 3 of 12 rocks/slopes/barrier runs and its first
   /// plan after 0.03-0.6 s; 10 found a first plan on 11 of 12 in 1-20 ms (one 150 ms) and had
-  /// improved it to epsilon 2-3.5 by 1 s.
-  double initial_epsilon = 10.0;
+  /// improved it to epsilon 2-3.5 by 1 s. On the 2-board slopes courses (exp-dog-rocks, 14,000
+  /// expansions, about a second) 10 ended with 76 / 53 steps / no exact plan on seeds 1-3, 5
+  /// with 49 / 53 / 68: the greedier search wanders over the ramps and has no time left to
+  /// improve. With 5, bench-footstep-planner's first plans come after 4-7 ms on every board
+  /// kind, and exp-dog-table31's slopes set needs half the planner invocations (0.79 → 0.50).
+  double initial_epsilon = 5.0;
   double epsilon_decrement = 0.5;
   /// A start foot may be this far below (m) resting on the terrain, or start_air_tolerance
   /// above it; more is kInvalidStart ("in the ground" / "in the air"). Resting means on any

@@ -174,7 +174,7 @@ TEST(FootstepPlannerTest, StepsAcrossANarrowTrenchWithoutTouchingIt) {
 TEST(FootstepPlannerTest, FootholdsOnRocksAvoidSteepCells) {
   const Heightmap rocks = Generate(TerrainKind::kModularRocks, 1);
   const FootstepPlanner planner(rocks);
-  const FootstepPlan plan = planner.Plan(Forward(rocks, 0.6), Expansions(3000));
+  const FootstepPlan plan = planner.Plan(Forward(rocks, 0.6), Expansions(10000));
   ASSERT_EQ(plan.status, PlannerStatus::kExactSolution) << plan.message;
   ExpectPlanIsExecutable(planner, plan);
   const double max_slope = planner.params().foothold.max_slope;
@@ -200,7 +200,7 @@ TEST(FootstepPlannerTest, PlansKeepTheSafetyMarginOnTheSupportTheyCreate) {
     FootstepPlannerParams params;
     params.safety_margin = margin;
     const FootstepPlanner planner(rocks, params);
-    const FootstepPlan plan = planner.Plan(Forward(rocks, 0.6), Expansions(3000));
+    const FootstepPlan plan = planner.Plan(Forward(rocks, 0.6), Expansions(10000));
     EXPECT_EQ(plan.status, PlannerStatus::kExactSolution) << margin << ": " << plan.message;
     ExpectPlanIsExecutable(planner, plan);
     double closest = std::numeric_limits<double>::infinity();
