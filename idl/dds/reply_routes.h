@@ -41,9 +41,9 @@ bool HasOwnReplyRoute(dds_entity_t reply_reader, uint64_t client_id);
 /// clients — go through the shared writer in the default partition, as before. A client whose
 /// reader disappears loses its writer.
 ///
-/// Thread-safety: Writer() is called by one thread at a time (the RpcServer's listener or
-/// worker). It takes no lock and allocates only when it takes in routes the route thread made
-/// (one atomic load tells it whether there are any).
+/// Thread-safety: Writer() is called by one thread at a time (the RpcServer's listener, or its
+/// worker threads under the server's mutex). It takes no lock and allocates only when it takes in
+/// routes the route thread made (one atomic load tells it whether there are any).
 class ReplyRoutes {
  public:
   ReplyRoutes(const ReplyRoutes&) = delete;

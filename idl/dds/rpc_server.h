@@ -4,6 +4,7 @@
 #include <dds/dds.h>
 
 #include <atomic>
+#include <condition_variable>
 #include <cstdint>
 #include <deque>
 #include <exception>
@@ -14,7 +15,9 @@
 #include <string>
 #include <thread>
 #include <unordered_map>
+#include <unordered_set>
 #include <utility>
+#include <vector>
 
 #include "idl/dds/dds_status.h"
 #include "idl/dds/entity.h"
@@ -34,7 +37,7 @@ void SetReplyStatus(Reply* reply, const Status& status) {
 /// Remembers the replies to recent mutations per client, so that a retried request is answered
 /// with its first answer instead of being applied again. Bounded: `per_client` replies for each
 /// of at most `clients` clients (the least recently active is forgotten first).
-/// Not thread-safe; RpcServer uses it from its worker thread only.
+/// Not thread-safe; RpcServer guards it with its mutex.
 template <typename Reply>
 class ReplyCache {
  public:
@@ -89,6 +92,11 @@ class ReplyCache {
 /// - kWorker: a thread of this server takes requests from a waitset and runs the handler, so a
 ///   slow handler (store writes) never holds up DDS delivery. Mutations (S::IsMutation) are
 ///   de-duplicated: a retried (client_id, request_id) is answered with the cached first reply.
+///   With `workers` > 1 (long jobs: planners), that thread hands each request to one of
+///   `workers` handler threads, so that many clients' jobs run at once; the handler must then
+///   be thread-safe. A request retried while its first copy is still being handled is dropped:
+///   the first copy's reply answers it. At Stop, requests still queued are dropped unanswered
+///   (never applied), the ones being handled are finished.
 ///
 /// Replies go to their requester only: through a writer of its own once ReplyRoutes has made
 /// one, through the shared writer until then (see reply_routes.h).
@@ -111,13 +119,15 @@ class RpcServer {
   RpcServer& operator=(RpcServer&&) = delete;
   ~RpcServer() { Stop(); }
 
+  /// `workers`: handler threads in kWorker mode (at least 1); ignored in kInline mode.
   static StatusOr<std::unique_ptr<RpcServer>> Create(dds_entity_t participant, Mode mode,
-                                                     Handler handler);
+                                                     Handler handler, size_t workers = 1);
 
   /// Stops answering; returns when the request in hand (if any) has been answered.
   void Stop();
 
   uint64_t handled() const { return handled_.load(std::memory_order_relaxed); }
+  /// Retried requests answered from the cache or dropped because their first copy was in hand.
   uint64_t duplicates() const { return duplicates_.load(std::memory_order_relaxed); }
   /// Clients answered through a writer of their own.
   size_t routed_clients() const { return routes_->routes(); }
@@ -127,7 +137,19 @@ class RpcServer {
   static void OnDataAvailable(dds_entity_t reader, void* arg);
   void ServeInline(dds_entity_t reader);
   void WorkerLoop();
+  void PoolLoop();
   void HandleOne(const Request& request, Reply* reply);
+  /// Handles a request taken by the worker thread and writes its reply.
+  void Serve(std::unique_ptr<Sample<Request>> request);
+  /// Writes `reply` to its requester. Requires mutex_.
+  void WriteLocked(const Reply* reply) {
+    (void)dds_write(routes_->Writer(reply->client_id), reply);
+  }
+
+  using Key = std::pair<uint64_t, uint64_t>;  // (client_id, request_id)
+  struct KeyHash {
+    size_t operator()(const Key& k) const { return std::hash<uint64_t>()(k.first * 31 + k.second); }
+  };
 
   Mode mode_ = Mode::kInline;
   Handler handler_;
@@ -138,12 +160,19 @@ class RpcServer {
   Entity read_condition_;
   Entity stop_condition_;
   Entity waitset_;
-  std::unique_ptr<ReplyRoutes> routes_;
+  std::unique_ptr<ReplyRoutes> routes_;  // kWorker: guarded by mutex_
   std::thread worker_;
+  std::vector<std::thread> pool_;  // kWorker with workers > 1
   std::once_flag stopped_;
   Sample<Request> request_;  // kInline only
   Sample<Reply> reply_;      // kInline only
-  ReplyCache<Reply> cache_;  // kWorker only
+  // kWorker: the reply cache, the requests being handled and the pool's queue.
+  mutable std::mutex mutex_;
+  std::condition_variable queued_;
+  ReplyCache<Reply> cache_;                             // guarded by mutex_
+  std::unordered_set<Key, KeyHash> in_hand_;            // guarded by mutex_ (pool only)
+  std::deque<std::unique_ptr<Sample<Request>>> queue_;  // guarded by mutex_
+  bool stopping_ = false;                               // guarded by mutex_
   std::atomic<uint64_t> handled_{0};
   std::atomic<uint64_t> duplicates_{0};
 };
@@ -152,7 +181,8 @@ class RpcServer {
 
 template <typename S>
 StatusOr<std::unique_ptr<RpcServer<S>>> RpcServer<S>::Create(dds_entity_t participant, Mode mode,
-                                                             Handler handler) {
+                                                             Handler handler, size_t workers) {
+  if (workers == 0) return Status::InvalidArgument("an RpcServer needs at least one worker");
   std::unique_ptr<RpcServer> s(new RpcServer());
   s->mode_ = mode;
   s->handler_ = std::move(handler);
@@ -196,6 +226,10 @@ StatusOr<std::unique_ptr<RpcServer<S>>> RpcServer<S>::Create(dds_entity_t partic
       dds_waitset_attach(s->waitset_.get(), s->read_condition_.get(), 0), "dds_waitset_attach"));
   TRAJLIB_RETURN_IF_ERROR(FromDds(
       dds_waitset_attach(s->waitset_.get(), s->stop_condition_.get(), 1), "dds_waitset_attach"));
+  if (workers > 1) {
+    for (size_t k = 0; k < workers; ++k)
+      s->pool_.emplace_back([srv = s.get()] { srv->PoolLoop(); });
+  }
   s->worker_ = std::thread([srv = s.get()] { srv->WorkerLoop(); });
   return s;
 }
@@ -207,6 +241,13 @@ void RpcServer<S>::Stop() {
       (void)dds_set_guardcondition(stop_condition_.get(), true);
       worker_.join();
     }
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      stopping_ = true;
+      queue_.clear();  // never started, so never applied nor acknowledged
+    }
+    queued_.notify_all();
+    for (std::thread& t : pool_) t.join();
     // Deleting the reader waits for a listener call in progress.
     reader_.Reset();
   });
@@ -253,28 +294,65 @@ void RpcServer<S>::WorkerLoop() {
     for (;;) {
       bool stop = false;
       if (dds_read_guardcondition(stop_condition_.get(), &stop) == 0 && stop) return;
-      Sample<Request> request(S::RequestDescriptor());
-      void* buffers[1] = {request.get()};
+      auto request = std::make_unique<Sample<Request>>(S::RequestDescriptor());
+      void* buffers[1] = {request->get()};
       dds_sample_info_t info;
       const dds_return_t n = dds_take(read_condition_.get(), buffers, &info, 1, 1);
       if (n <= 0) break;
       if (!info.valid_data) continue;
-      const bool mutation = S::IsMutation(*request);
-      if (mutation) {
-        if (const Reply* cached = cache_.Find(request->client_id, request->request_id)) {
-          duplicates_.fetch_add(1, std::memory_order_relaxed);
-          (void)dds_write(routes_->Writer(cached->client_id), cached);
-          continue;
+      const Key key((*request)->client_id, (*request)->request_id);
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        if (S::IsMutation(**request)) {
+          if (const Reply* cached = cache_.Find(key.first, key.second)) {
+            duplicates_.fetch_add(1, std::memory_order_relaxed);
+            WriteLocked(cached);
+            continue;
+          }
+        }
+        if (!pool_.empty()) {
+          if (!in_hand_.insert(key).second) {
+            duplicates_.fetch_add(1, std::memory_order_relaxed);  // its first copy answers it
+            continue;
+          }
+          queue_.push_back(std::move(request));
         }
       }
-      auto reply = std::make_unique<Sample<Reply>>(S::ReplyDescriptor());
-      HandleOne(*request, reply->get());
-      (void)dds_write(routes_->Writer((*reply)->client_id), reply->get());
-      if (mutation) cache_.Insert(request->client_id, request->request_id, std::move(reply));
+      if (pool_.empty()) {
+        Serve(std::move(request));
+      } else {
+        queued_.notify_one();
+      }
     }
     const dds_return_t rc = dds_waitset_wait(waitset_.get(), nullptr, 0, DDS_INFINITY);
     if (rc < 0) return;
   }
+}
+
+template <typename S>
+void RpcServer<S>::PoolLoop() {
+  for (;;) {
+    std::unique_ptr<Sample<Request>> request;
+    {
+      std::unique_lock<std::mutex> lock(mutex_);
+      queued_.wait(lock, [this] { return stopping_ || !queue_.empty(); });
+      if (stopping_) return;
+      request = std::move(queue_.front());
+      queue_.pop_front();
+    }
+    Serve(std::move(request));
+  }
+}
+
+template <typename S>
+void RpcServer<S>::Serve(std::unique_ptr<Sample<Request>> request) {
+  auto reply = std::make_unique<Sample<Reply>>(S::ReplyDescriptor());
+  HandleOne(**request, reply->get());
+  const Key key((*request)->client_id, (*request)->request_id);
+  std::lock_guard<std::mutex> lock(mutex_);
+  WriteLocked(reply->get());
+  in_hand_.erase(key);
+  if (S::IsMutation(**request)) cache_.Insert(key.first, key.second, std::move(reply));
 }
 
 }  // namespace trajlib::dds

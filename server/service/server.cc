@@ -3,6 +3,8 @@
 
 #include <spdlog/spdlog.h>
 
+#include <thread>
+
 #include "idl/dds/participant.h"
 #include "idl/dds/rpc_server.h"
 #include "idl/dds/services.h"
@@ -27,6 +29,11 @@ struct Server::Impl {
 };
 
 Server::Server(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+size_t ServerOptions::DefaultPlannerThreads() {
+  const unsigned cores = std::thread::hardware_concurrency();
+  return cores > 2 ? cores - 1 : 1;
+}
+
 Server::~Server() { Stop(); }
 
 StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& options) {
@@ -58,10 +65,11 @@ StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& options) {
                            dds::RpcServer<dds::FeedbackService>::Create(
                                p, dds::RpcServer<dds::FeedbackService>::Mode::kWorker,
                                [h](const auto& req, auto* rep) { h->HandleFeedback(req, rep); }));
-  TRAJLIB_ASSIGN_OR_RETURN(impl->grow,
-                           dds::RpcServer<dds::GrowService>::Create(
-                               p, dds::RpcServer<dds::GrowService>::Mode::kWorker,
-                               [h](const auto& req, auto* rep) { h->HandleGrow(req, rep); }));
+  TRAJLIB_ASSIGN_OR_RETURN(
+      impl->grow,
+      dds::RpcServer<dds::GrowService>::Create(
+          p, dds::RpcServer<dds::GrowService>::Mode::kWorker,
+          [h](const auto& req, auto* rep) { h->HandleGrow(req, rep); }, options.planner_threads));
   TRAJLIB_ASSIGN_OR_RETURN(impl->terrain,
                            dds::RpcServer<dds::TerrainService>::Create(
                                p, dds::RpcServer<dds::TerrainService>::Mode::kWorker,
@@ -69,9 +77,11 @@ StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& options) {
   TRAJLIB_ASSIGN_OR_RETURN(impl->footstep,
                            dds::RpcServer<dds::FootstepService>::Create(
                                p, dds::RpcServer<dds::FootstepService>::Mode::kWorker,
-                               [h](const auto& req, auto* rep) { h->HandleFootstep(req, rep); }));
-  spdlog::info("serving {} on DDS domain {}: {} libraries loaded", impl->store->Describe(),
-               options.domain, loaded);
+                               [h](const auto& req, auto* rep) { h->HandleFootstep(req, rep); },
+                               options.planner_threads));
+  spdlog::info("serving {} on DDS domain {}: {} libraries loaded, {} planner thread{} per service",
+               impl->store->Describe(), options.domain, loaded, options.planner_threads,
+               options.planner_threads == 1 ? "" : "s");
   return std::unique_ptr<Server>(new Server(std::move(impl)));
 }
 

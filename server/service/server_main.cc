@@ -22,6 +22,11 @@ int main(int argc, char** argv) {
   app.add_option("--config", config,
                  "Cyclone DDS XML configuration file (default: $CYCLONEDDS_URI, else Cyclone's "
                  "defaults)");
+  app.add_option("--planner-threads", options.planner_threads,
+                 "threads each planning service (maze growth, footstep plans) runs requests on "
+                 "at once (default: one per core but one)")
+      ->capture_default_str()
+      ->check(CLI::Range(size_t{1}, size_t{64}));
   app.add_option("--discount-step", options.handlers.default_discount_step,
                  "discount added to a segment used in a failed trial")
       ->capture_default_str()

@@ -57,6 +57,7 @@ struct Options {
   std::string ddsperf = "/usr/bin/ddsperf";
   bool skip_ddsperf = false;
   std::vector<std::string> only;  // case names to run; empty: all
+  std::vector<size_t> pairs;      // library sizes; empty: the default set
   double spin_us = 0;             // CallOptions::spin of the query clients
   WorkerOptions worker;           // set: run as one client process of a case
 };
@@ -645,8 +646,9 @@ int Run(const Options& opt) {
   const uint32_t perf_domain = opt.ddsperf_domain != 0 ? opt.ddsperf_domain : domain + 1;
   if (perf_domain == domain) throw std::runtime_error("ddsperf needs a domain of its own");
   const double seconds = opt.quick ? 0.5 : opt.seconds;
-  const std::vector<size_t> sizes =
+  std::vector<size_t> sizes =
       opt.quick ? std::vector<size_t>{1000} : std::vector<size_t>{1000, 100000, 1000000};
+  if (!opt.pairs.empty()) sizes = opt.pairs;
   const std::string server_path =
       opt.server.empty() ? (SelfDir() / "trajlib-server").string() : opt.server;
   if (access(server_path.c_str(), X_OK) != 0) {
@@ -1024,6 +1026,9 @@ int main(int argc, char** argv) {
   app.add_option("--spin-us", opt.spin_us,
                  "clients poll this long for a reply before blocking (CallOptions::spin)")
       ->capture_default_str();
+  app.add_option("--pairs", opt.pairs,
+                 "library sizes to run (default 1000 100000 1000000; 1000 with --quick)")
+      ->check(CLI::Range(size_t{1}, size_t{10000000}));
   app.add_option("--only", opt.only,
                  "run only the DDS cases of these names (\"1 flat out\", \"4 flat out\", "
                  "\"16 @ 100 Hz\", \"16 flat out\", \"16 procs @ 100 Hz\", \"16 procs flat "

@@ -1,8 +1,11 @@
 // Tests of the request/reply layer over real Cyclone DDS, in one process on a private domain.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <condition_variable>
+#include <mutex>
 #include <thread>
 #include <vector>
 
@@ -121,35 +124,179 @@ TEST_F(RpcTest, RepliesReachOnlyTheirRequester) {
 }
 
 // A retried mutation is applied once: the first attempt's reply is held back longer than the
-// client's first attempt, so the client sends the request again.
+// client's first attempt, so the client sends the request again. With one worker the retries
+// queued behind the first attempt are answered from the reply cache; with two they are dropped
+// while the first is in hand.
 TEST_F(RpcTest, RetriedMutationIsAppliedOnce) {
-  std::atomic<int> applied{0};
-  auto server = RpcServer<FeedbackService>::Create(
-      server_participant_.get(), RpcServer<FeedbackService>::Mode::kWorker,
-      [&](const trajlib_FeedbackRequest&, trajlib_FeedbackReply* rep) {
-        const int n = ++applied;
-        std::this_thread::sleep_for(150ms);
-        SetReplyStatus(rep, Status::Ok());
-        rep->updated = static_cast<uint32_t>(n);
+  for (const size_t workers : {size_t{1}, size_t{2}}) {
+    SCOPED_TRACE("workers " + std::to_string(workers));
+    std::atomic<int> applied{0};
+    auto server = RpcServer<FeedbackService>::Create(
+        server_participant_.get(), RpcServer<FeedbackService>::Mode::kWorker,
+        [&](const trajlib_FeedbackRequest&, trajlib_FeedbackReply* rep) {
+          const int n = ++applied;
+          std::this_thread::sleep_for(150ms);
+          SetReplyStatus(rep, Status::Ok());
+          rep->updated = static_cast<uint32_t>(n);
+        },
+        workers);
+    ASSERT_TRUE(server.ok());
+    auto client = RpcClient<FeedbackService>::Create(client_participant_.get());
+    ASSERT_TRUE(client.ok());
+    ASSERT_TRUE((*client)->WaitForServer(5s).ok());
+    Sample<trajlib_FeedbackRequest> req(&trajlib_FeedbackRequest_desc);
+    Sample<trajlib_FeedbackReply> rep(&trajlib_FeedbackReply_desc);
+    CallOptions opts;
+    opts.first_attempt = 20ms;
+    ASSERT_TRUE((*client)->Call(req.get(), rep.get(), opts).ok());
+    EXPECT_EQ(rep->updated, 1u);
+    EXPECT_GE((*client)->retries(), 1u);
+    // Let the duplicates that were queued behind the first attempt be answered from the cache.
+    std::this_thread::sleep_for(300ms);
+    EXPECT_EQ(applied.load(), 1);
+    EXPECT_GE((*server)->duplicates(), 1u);
+    // A new request is applied again.
+    ASSERT_TRUE((*client)->Call(req.get(), rep.get()).ok());
+    EXPECT_EQ(applied.load(), 2);
+  }
+}
+
+// Counts the handler calls inside at once; each waits (up to `patience`) until two have been
+// inside together.
+struct Overlap {
+  std::mutex mutex;
+  std::condition_variable changed;
+  int inside = 0;
+  int most = 0;
+  std::chrono::milliseconds patience{0};
+
+  void Enter() {
+    std::unique_lock<std::mutex> lock(mutex);
+    most = std::max(most, ++inside);
+    changed.notify_all();
+    changed.wait_for(lock, patience, [this] { return most >= 2; });
+    --inside;
+  }
+};
+
+// Two clients' long jobs at once: with two workers both handlers run together; with one, the
+// second waits for the first.
+TEST_F(RpcTest, WorkersHandleRequestsConcurrently) {
+  for (const size_t workers : {size_t{2}, size_t{1}}) {
+    SCOPED_TRACE("workers " + std::to_string(workers));
+    Overlap overlap;
+    overlap.patience = workers > 1 ? 5000ms : 300ms;
+    auto server = RpcServer<StatusService>::Create(
+        server_participant_.get(), RpcServer<StatusService>::Mode::kWorker,
+        [&](const trajlib_StatusRequest&, trajlib_StatusReply* rep) {
+          overlap.Enter();
+          SetReplyStatus(rep, Status::Ok());
+        },
+        workers);
+    ASSERT_TRUE(server.ok()) << server.status().ToString();
+    std::vector<std::unique_ptr<RpcClient<StatusService>>> clients;
+    for (int k = 0; k < 2; ++k) {
+      auto c = RpcClient<StatusService>::Create(client_participant_.get());
+      ASSERT_TRUE(c.ok());
+      ASSERT_TRUE((*c)->WaitForServer(5s).ok());
+      clients.push_back(std::move(c).value());
+    }
+    std::atomic<int> answered{0};
+    std::vector<std::thread> threads;
+    for (auto& c : clients) {
+      threads.emplace_back([&answered, client = c.get()] {
+        Sample<trajlib_StatusRequest> req(&trajlib_StatusRequest_desc);
+        Sample<trajlib_StatusReply> rep(&trajlib_StatusReply_desc);
+        CallOptions opts;
+        opts.first_attempt = 10s;  // no retries: each handler call is one client's request
+        opts.deadline = 10s;
+        if (client->Call(req.get(), rep.get(), opts).ok() && rep->status == 0) ++answered;
       });
+    }
+    for (std::thread& t : threads) t.join();
+    EXPECT_EQ(answered.load(), 2);
+    EXPECT_EQ(overlap.most, static_cast<int>(workers));
+    EXPECT_EQ((*server)->handled(), 2u);
+  }
+}
+
+// With several workers, a request retried while its first copy is being handled is not handled
+// again, mutation or not; the first copy's reply answers the client.
+TEST_F(RpcTest, RetryOfARequestInHandIsNotHandledTwice) {
+  std::atomic<int> calls{0};
+  auto server = RpcServer<StatusService>::Create(
+      server_participant_.get(), RpcServer<StatusService>::Mode::kWorker,
+      [&](const trajlib_StatusRequest&, trajlib_StatusReply* rep) {
+        rep->libraries = static_cast<uint32_t>(++calls);
+        std::this_thread::sleep_for(200ms);
+        SetReplyStatus(rep, Status::Ok());
+      },
+      3);
   ASSERT_TRUE(server.ok());
-  auto client = RpcClient<FeedbackService>::Create(client_participant_.get());
+  auto client = RpcClient<StatusService>::Create(client_participant_.get());
   ASSERT_TRUE(client.ok());
   ASSERT_TRUE((*client)->WaitForServer(5s).ok());
-  Sample<trajlib_FeedbackRequest> req(&trajlib_FeedbackRequest_desc);
-  Sample<trajlib_FeedbackReply> rep(&trajlib_FeedbackReply_desc);
+  Sample<trajlib_StatusRequest> req(&trajlib_StatusRequest_desc);
+  Sample<trajlib_StatusReply> rep(&trajlib_StatusReply_desc);
   CallOptions opts;
-  opts.first_attempt = 20ms;
+  opts.first_attempt = 20ms;  // 20, 40, 80 ms: three retries while the first copy is in hand
   ASSERT_TRUE((*client)->Call(req.get(), rep.get(), opts).ok());
-  EXPECT_EQ(rep->updated, 1u);
-  EXPECT_GE((*client)->retries(), 1u);
-  // Let the duplicates that were queued behind the first attempt be answered from the cache.
-  std::this_thread::sleep_for(300ms);
-  EXPECT_EQ(applied.load(), 1);
-  EXPECT_GE((*server)->duplicates(), 1u);
-  // A new request is applied again.
-  ASSERT_TRUE((*client)->Call(req.get(), rep.get()).ok());
-  EXPECT_EQ(applied.load(), 2);
+  EXPECT_EQ(rep->libraries, 1u);
+  EXPECT_GE((*client)->retries(), 2u);
+  std::this_thread::sleep_for(100ms);
+  EXPECT_EQ(calls.load(), 1);
+  EXPECT_GE((*server)->duplicates(), 2u);
+}
+
+// Stop with a pool: the request in hand is finished, the queued ones are dropped unhandled.
+TEST_F(RpcTest, StopFinishesRequestsInHandAndDropsQueuedOnes) {
+  std::atomic<int> started{0}, finished{0};
+  auto server = RpcServer<StatusService>::Create(
+      server_participant_.get(), RpcServer<StatusService>::Mode::kWorker,
+      [&](const trajlib_StatusRequest&, trajlib_StatusReply* rep) {
+        ++started;
+        std::this_thread::sleep_for(300ms);
+        ++finished;
+        SetReplyStatus(rep, Status::Ok());
+      },
+      2);
+  ASSERT_TRUE(server.ok());
+  std::vector<std::unique_ptr<RpcClient<StatusService>>> clients;
+  for (int k = 0; k < 5; ++k) {
+    auto c = RpcClient<StatusService>::Create(client_participant_.get());
+    ASSERT_TRUE(c.ok());
+    ASSERT_TRUE((*c)->WaitForServer(5s).ok());
+    clients.push_back(std::move(c).value());
+  }
+  std::vector<std::thread> threads;
+  for (auto& c : clients) {
+    threads.emplace_back([client = c.get()] {
+      Sample<trajlib_StatusRequest> req(&trajlib_StatusRequest_desc);
+      Sample<trajlib_StatusReply> rep(&trajlib_StatusReply_desc);
+      CallOptions opts;
+      opts.first_attempt = 5s;
+      opts.deadline = 1s;
+      (void)client->Call(req.get(), rep.get(), opts);
+    });
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  while (started.load() < 2 && std::chrono::steady_clock::now() - t0 < 5s) {
+    std::this_thread::sleep_for(5ms);
+  }
+  ASSERT_EQ(started.load(), 2);  // two workers busy, three requests queued
+  (*server)->Stop();
+  EXPECT_EQ(started.load(), 2);
+  EXPECT_EQ(finished.load(), 2);
+  for (std::thread& t : threads) t.join();
+  EXPECT_EQ(started.load(), 2);
+}
+
+TEST_F(RpcTest, ZeroWorkersIsAnError) {
+  auto server = RpcServer<StatusService>::Create(
+      server_participant_.get(), RpcServer<StatusService>::Mode::kWorker,
+      [](const trajlib_StatusRequest&, trajlib_StatusReply*) {}, 0);
+  ASSERT_FALSE(server.ok());
+  EXPECT_EQ(server.status().code(), StatusCode::kInvalidArgument);
 }
 
 TEST_F(RpcTest, HandlerExceptionBecomesInternalReply) {
