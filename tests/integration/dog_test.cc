@@ -7,6 +7,8 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <thread>
+#include <vector>
 
 #include "clients/common/client.h"
 #include "clients/dog/dog_run.h"
@@ -31,8 +33,11 @@ class DogTest : public ::testing::Test {
   void SetUp() override {
     testing::UseLoopbackProfile();
     domain_ = testing::PrivateDomainId();
+    // Two planner threads: the footstep service's handler pool runs in every test here (the
+    // default on a 2-core machine is one).
     server_ = std::make_unique<ServerProcess>(dir_.path() + "/store.db", domain_,
-                                              dir_.path() + "/server.log");
+                                              dir_.path() + "/server.log",
+                                              std::vector<std::string>{"--planner-threads", "2"});
     ASSERT_TRUE(server_->Start());
     ClientOptions opts;
     opts.domain = domain_;
@@ -162,6 +167,49 @@ TEST_F(DogTest, ASequentialRunAddsNothingToTheLibrary) {
   auto summary = client_->GetLibrary("steps");
   ASSERT_TRUE(summary.ok());
   EXPECT_EQ(summary->trajectories(), 0u);
+}
+
+// Two robots ask for footstep plans at once: the server plans them on its two planner threads
+// (the fixture starts it with --planner-threads 2) and both plans join the library.
+TEST_F(DogTest, TwoRobotsPlanAtOnceAndBothPlansJoinTheLibrary) {
+  auto stance_at = [](double x, double y) {
+    std::vector<double> feet;
+    for (const dog::Leg leg : dog::kAllLegs) {
+      feet.insert(feet.end(), {x + 0.1 * dog::FrontSign(leg), y + 0.075 * dog::LeftSign(leg),
+                               dog::kFootRadius});
+    }
+    return feet;
+  };
+  std::vector<StatusOr<client::FootstepResult>> results(2, Status::Internal("not run"));
+  std::vector<std::thread> robots;
+  for (int k = 0; k < 2; ++k) {
+    robots.emplace_back([&, k] {
+      ClientOptions opts;
+      opts.domain = domain_;
+      auto c = Client::Connect(opts);
+      if (!c.ok()) {
+        results[k] = c.status();
+        return;
+      }
+      client::FootstepQuery q;
+      q.start = stance_at(0.2, k == 0 ? -0.05 : 0.05);
+      q.goal_x = 0.6;
+      q.time_limit_s = 0.5;
+      q.add = true;
+      results[k] = (*c)->PlanFootsteps("steps", q);
+    });
+  }
+  for (std::thread& t : robots) t.join();
+  for (int k = 0; k < 2; ++k) {
+    ASSERT_TRUE(results[k].ok()) << "robot " << k << ": " << results[k].status().ToString();
+    EXPECT_EQ(results[k]->planner_status, "EXACT_SOLUTION") << "robot " << k;
+    EXPECT_GT(results[k]->steps.size(), 0u);
+    EXPECT_NE(results[k]->trajectory, 0u);
+  }
+  EXPECT_NE(results[0]->trajectory, results[1]->trajectory);
+  auto summary = client_->GetLibrary("steps");
+  ASSERT_TRUE(summary.ok());
+  EXPECT_EQ(summary->trajectories(), 2u);
 }
 
 TEST_F(DogTest, TerrainsAndBadPlanningRequestsOverTheWire) {

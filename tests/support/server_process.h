@@ -81,8 +81,10 @@ inline ProgramRun RunProgram(const std::string& dir, const std::string& program,
 /// A trajlib-server child process. Stop() sends a signal and returns the exit code.
 class ServerProcess {
  public:
-  ServerProcess(std::string store, uint32_t domain, std::string log)
-      : store_(std::move(store)), domain_(domain), log_(std::move(log)) {}
+  /// `extra`: more trajlib-server flags.
+  ServerProcess(std::string store, uint32_t domain, std::string log,
+                std::vector<std::string> extra = {})
+      : store_(std::move(store)), domain_(domain), log_(std::move(log)), extra_(std::move(extra)) {}
   ServerProcess(const ServerProcess&) = delete;
   ServerProcess& operator=(const ServerProcess&) = delete;
   ~ServerProcess() {
@@ -91,9 +93,11 @@ class ServerProcess {
 
   bool Start() {
     UseLoopbackProfile();
-    pid_ = Spawn({BinDir() + "/trajlib-server", "--store", store_, "--domain",
-                  std::to_string(domain_), "--log-level", "debug"},
-                 log_);
+    std::vector<std::string> args = {
+        BinDir() + "/trajlib-server", "--store",     store_, "--domain",
+        std::to_string(domain_),      "--log-level", "debug"};
+    args.insert(args.end(), extra_.begin(), extra_.end());
+    pid_ = Spawn(args, log_);
     return pid_ > 0;
   }
 
@@ -120,6 +124,7 @@ class ServerProcess {
   std::string store_;
   uint32_t domain_;
   std::string log_;
+  std::vector<std::string> extra_;
   pid_t pid_ = -1;
 };
 
