@@ -68,14 +68,20 @@ void UseLoopbackProfileIfUnset() {
 uint32_t ExperimentDomain() { return 201 + static_cast<uint32_t>(getpid() % 18); }
 
 StatusOr<std::unique_ptr<Client>> ConnectOrStart(int64_t domain, const std::string& tag,
-                                                 OwnServer* own) {
+                                                 OwnServer* own,
+                                                 const std::vector<std::string>& server_flags) {
   UseLoopbackProfileIfUnset();
   ClientOptions options;
   if (domain >= 0) {
+    if (!server_flags.empty()) {
+      return Status::InvalidArgument(
+          "server flags are for the experiment's own server; the one on --domain runs with its "
+          "own");
+    }
     options.domain = static_cast<uint32_t>(domain);
   } else {
     options.domain = ExperimentDomain();
-    TRAJLIB_RETURN_IF_ERROR(own->Start(tag, options.domain));
+    TRAJLIB_RETURN_IF_ERROR(own->Start(tag, options.domain, server_flags));
   }
   return Client::Connect(options);
 }

@@ -46,8 +46,10 @@ class Client;
 
 /// What an experiment program does to find its server: with `domain` >= 0 it connects to the
 /// server running there; otherwise it starts `own` (tagged `tag`) on ExperimentDomain() and
-/// connects to that. Uses the loopback profile unless CYCLONEDDS_URI is set.
+/// connects to that, with `server_flags` (kInvalidArgument with a `domain`). Uses the loopback
+/// profile unless CYCLONEDDS_URI is set.
 StatusOr<std::unique_ptr<Client>> ConnectOrStart(int64_t domain, const std::string& tag,
-                                                 OwnServer* own);
+                                                 OwnServer* own,
+                                                 const std::vector<std::string>& server_flags = {});
 
 }  // namespace trajlib::client

@@ -78,6 +78,11 @@ int main(int argc, char** argv) {
                "on the simulator corrected by them (thesis 3.3.2)");
   app.add_option("--domain", domain, "DDS domain of a running server (default: start one)");
   app.add_option("--plot", plot, "learning curves picture (.png or .svg)");
+  std::vector<std::string> server_flags;
+  app.add_option(
+      "--server-flag", server_flags,
+      "a flag for the program's own trajlib-server, e.g. --server-flag=--hole-cost-speed "
+      "--server-flag=0.15 (repeatable; not with --domain)");
   app.add_flag("--json", as_json, "print one JSON document");
   CLI11_PARSE(app, argc, argv);
 
@@ -85,7 +90,7 @@ int main(int argc, char** argv) {
   if (!layout.ok()) return Fail(layout.status());
   if (plot.empty()) plot = "var/exp-maze-learning-" + layout->name + ".png";
   trajlib::client::OwnServer own;
-  auto client = trajlib::client::ConnectOrStart(domain, "exp-maze-learning", &own);
+  auto client = trajlib::client::ConnectOrStart(domain, "exp-maze-learning", &own, server_flags);
   if (!client.ok()) return Fail(client.status());
 
   const std::string tag = "exp-" + std::to_string(getpid());

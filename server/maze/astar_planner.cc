@@ -64,13 +64,16 @@ double AStarPlanner::Heuristic(const Eigen::Vector2d& p) const {
   return params_.heuristic_weight * grid_->InterpolatedDistanceToGoal(p) / distance_per_period_;
 }
 
-double AStarPlanner::StepCost(const Eigen::Vector2d& p) const {
+double AStarPlanner::StepCost(const Eigen::Vector2d& p, const Eigen::Vector2d& v) const {
   double nearest = std::numeric_limits<double>::infinity();
   for (const Hole& hole : model_->layout().holes) {
     nearest = std::min(nearest, (p - hole.center).norm() - hole.radius);
   }
   const double d = std::max(nearest, 0.001);
-  double cost = params_.step_cost + (std::isinf(nearest) ? 0.0 : params_.hole_cost / (d * d));
+  const double speed_factor =
+      params_.hole_cost_speed > 0 ? v.norm() / params_.hole_cost_speed : 1.0;
+  double cost =
+      params_.step_cost + (std::isinf(nearest) ? 0.0 : speed_factor * params_.hole_cost / (d * d));
   if (params_.wall_cost > 0) {
     const Layout& layout = model_->layout();
     double clearance = std::numeric_limits<double>::infinity();
@@ -178,7 +181,7 @@ PlanResult AStarPlanner::Plan(const MazeState& from, const PlannerLimits& limits
       for (; applied < k; ++applied) {
         const StepResult r = model_->Step(s, action);
         s = r.state;
-        g += StepCost(s.position);
+        g += StepCost(s.position, s.velocity);
         if (r.event == MazeEvent::kHole) {
           lost = true;
           break;

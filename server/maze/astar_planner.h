@@ -23,6 +23,15 @@ struct AStarParams {
   /// 1e-4 6.8, 3e-4 6.9, 1e-3 8.0 successes per 10 (with heuristic_weight 15, which 1e-3 needs
   /// to plan from the start within 10 s).
   double hole_cost = 1e-3;
+  /// When > 0 (m/s), the hole cost of a period is scaled by the marble's speed over this, so
+  /// that it is a cost per distance travelled near a hole rather than per time spent there.
+  /// Not in the thesis (0, the default, is its per-period cost): a per-period cost rewards
+  /// rushing past a hole, while the force noise (SimParams::noise, 1.2.1) grows with speed, so
+  /// the fastest pass is the least robust. Measured on brio-8-holes (exp-maze-learning against
+  /// trajlib-server --hole-cost-speed V, mean successes per 10 over starts 11-100, 10 sequences
+  /// of 100): off 7.6, 0.1 8.6, 0.15 8.8, 0.2 8.3 (6 sequences: 0.3 8.2); at 0.07 and below the
+  /// plan from the start takes longer than the 10 s limit.
+  double hole_cost_speed = 0.0;
   /// Added per period: wall_cost / c^2, c the clearance (m) between the marble and the nearest
   /// wall (distance beyond contact), at least 1 mm. Not in the thesis (0 turns it off): plans
   /// that graze walls and round wall ends at contact are the fastest, and the least robust,
@@ -59,8 +68,10 @@ class AStarPlanner final : public MazePlanner {
 
   /// The heuristic: estimated periods to the goal from `p`, already weighted.
   double Heuristic(const Eigen::Vector2d& p) const;
-  /// The cost of one period ending at `p`.
-  double StepCost(const Eigen::Vector2d& p) const;
+  /// The cost of one period ending at `p` with velocity `v` (v matters only with
+  /// hole_cost_speed).
+  double StepCost(const Eigen::Vector2d& p,
+                  const Eigen::Vector2d& v = Eigen::Vector2d::Zero()) const;
 
  private:
   const MazeModel* model_;

@@ -40,6 +40,12 @@ int main(int argc, char** argv) {
                  "hole's rim (thesis 3.3.1)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
+  app.add_option("--hole-cost-speed", options.handlers.astar.hole_cost_speed,
+                 "A*: scale each period's hole cost by the marble's speed over this (m/s), a cost "
+                 "per distance near a hole instead of per time (not in the thesis; 0: off; 0.15 "
+                 "measured best on brio-8-holes)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   app.add_option("--wall-cost", options.handlers.astar.wall_cost,
                  "A*: cost added per period, divided by the squared clearance (m) to the nearest "
                  "wall (not in the thesis; 0: off)")

@@ -86,6 +86,26 @@ TEST(AStarPlannerTest, CostsGrowNearHoles) {
   EXPECT_GT(planner.Heuristic(layout.start), planner.Heuristic(Eigen::Vector2d(0.15, 0.1)));
 }
 
+// With hole_cost_speed the hole cost of a period is proportional to the speed: none at rest,
+// the per-period cost at the reference speed, twice that at twice the speed.
+TEST(AStarPlannerTest, HoleCostPerDistanceScalesWithSpeedOnlyWhenOn) {
+  const Layout layout = SmallMaze();
+  const MazeSimulator sim(layout, SimParams{});
+  const CSpaceGrid grid(layout);
+  AStarParams per_period;
+  AStarParams per_distance = per_period;
+  per_distance.hole_cost_speed = 0.15;
+  const AStarPlanner a(&sim, &grid, per_period), b(&sim, &grid, per_distance);
+  const Eigen::Vector2d p(0.05, 0.0875);  // 1 cm from a hole's rim
+  const double hole = per_period.hole_cost / (0.01 * 0.01);
+  const Eigen::Vector2d slow(0.0, 0.0), ref(0.09, 0.12), fast(0.18, -0.24);  // 0, 0.15, 0.3 m/s
+  EXPECT_NEAR(a.StepCost(p, slow), per_period.step_cost + hole, 1e-9);
+  EXPECT_NEAR(a.StepCost(p, fast), per_period.step_cost + hole, 1e-9);
+  EXPECT_NEAR(b.StepCost(p, slow), per_period.step_cost, 1e-9);
+  EXPECT_NEAR(b.StepCost(p, ref), per_period.step_cost + hole, 1e-9);
+  EXPECT_NEAR(b.StepCost(p, fast), per_period.step_cost + 2 * hole, 1e-9);
+}
+
 TEST(AStarPlannerTest, WallCostGrowsWithNearnessToWallsOnlyWhenOn) {
   const Layout layout = SmallMaze();
   const MazeSimulator sim(layout, SimParams{});
