@@ -123,7 +123,8 @@ class RpcServer {
   static StatusOr<std::unique_ptr<RpcServer>> Create(dds_entity_t participant, Mode mode,
                                                      Handler handler, size_t workers = 1);
 
-  /// Stops answering; returns when the request in hand (if any) has been answered.
+  /// Stops answering; returns when the requests in hand (if any) have been answered. Requests
+  /// queued for the worker pool and not begun are dropped.
   void Stop();
 
   uint64_t handled() const { return handled_.load(std::memory_order_relaxed); }
