@@ -70,8 +70,7 @@ class AStarPlanner final : public MazePlanner {
   double Heuristic(const Eigen::Vector2d& p) const;
   /// The cost of one period ending at `p` with velocity `v` (v matters only with
   /// hole_cost_speed).
-  double StepCost(const Eigen::Vector2d& p,
-                  const Eigen::Vector2d& v = Eigen::Vector2d::Zero()) const;
+  double StepCost(const Eigen::Vector2d& p, const Eigen::Vector2d& v) const;
 
  private:
   const MazeModel* model_;

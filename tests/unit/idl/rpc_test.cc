@@ -33,6 +33,16 @@ class RpcTest : public ::testing::Test {
     ASSERT_TRUE(q.ok()) << q.status().ToString();
     client_participant_ = std::move(q).value();
   }
+  /// `n` status clients on the client participant, each matched with the server.
+  void ConnectStatusClients(int n, std::vector<std::unique_ptr<RpcClient<StatusService>>>* out) {
+    for (int k = 0; k < n; ++k) {
+      auto c = RpcClient<StatusService>::Create(client_participant_.get());
+      ASSERT_TRUE(c.ok());
+      ASSERT_TRUE((*c)->WaitForServer(5s).ok());
+      out->push_back(std::move(c).value());
+    }
+  }
+
   Entity server_participant_;
   Entity client_participant_;
 };
@@ -195,12 +205,7 @@ TEST_F(RpcTest, WorkersHandleRequestsConcurrently) {
         workers);
     ASSERT_TRUE(server.ok()) << server.status().ToString();
     std::vector<std::unique_ptr<RpcClient<StatusService>>> clients;
-    for (int k = 0; k < 2; ++k) {
-      auto c = RpcClient<StatusService>::Create(client_participant_.get());
-      ASSERT_TRUE(c.ok());
-      ASSERT_TRUE((*c)->WaitForServer(5s).ok());
-      clients.push_back(std::move(c).value());
-    }
+    ASSERT_NO_FATAL_FAILURE(ConnectStatusClients(2, &clients));
     std::atomic<int> answered{0};
     std::vector<std::thread> threads;
     for (auto& c : clients) {
@@ -262,12 +267,7 @@ TEST_F(RpcTest, StopFinishesRequestsInHandAndDropsQueuedOnes) {
       2);
   ASSERT_TRUE(server.ok());
   std::vector<std::unique_ptr<RpcClient<StatusService>>> clients;
-  for (int k = 0; k < 5; ++k) {
-    auto c = RpcClient<StatusService>::Create(client_participant_.get());
-    ASSERT_TRUE(c.ok());
-    ASSERT_TRUE((*c)->WaitForServer(5s).ok());
-    clients.push_back(std::move(c).value());
-  }
+  ASSERT_NO_FATAL_FAILURE(ConnectStatusClients(5, &clients));
   std::vector<std::thread> threads;
   for (auto& c : clients) {
     threads.emplace_back([client = c.get()] {

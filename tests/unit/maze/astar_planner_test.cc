@@ -78,8 +78,9 @@ TEST(AStarPlannerTest, CostsGrowNearHoles) {
   const CSpaceGrid grid(layout);
   const AStarParams params;
   const AStarPlanner planner(&sim, &grid, params);
-  const double near = planner.StepCost(Eigen::Vector2d(0.05, 0.0875));  // 1 cm from the rim
-  const double far = planner.StepCost(Eigen::Vector2d(0.18, 0.1));
+  const double near = planner.StepCost(Eigen::Vector2d(0.05, 0.0875),
+                                       Eigen::Vector2d::Zero());  // 1 cm from the rim
+  const double far = planner.StepCost(Eigen::Vector2d(0.18, 0.1), Eigen::Vector2d::Zero());
   EXPECT_NEAR(near, params.step_cost + params.hole_cost / (0.01 * 0.01), 1e-9);
   EXPECT_GT(near, far);
   EXPECT_LT(far, params.step_cost + params.hole_cost / (0.05 * 0.05));
@@ -117,11 +118,13 @@ TEST(AStarPlannerTest, WallCostGrowsWithNearnessToWallsOnlyWhenOn) {
   const AStarPlanner without(&sim, &grid, off), with(&sim, &grid, on);
   // 1 cm of clearance above the bottom edge (contact at ball_radius), far from other walls.
   const Eigen::Vector2d p(0.18, layout.ball_radius + 0.01);
-  EXPECT_DOUBLE_EQ(without.StepCost(p), off.step_cost);
-  EXPECT_GT(with.StepCost(p), off.step_cost);
-  EXPECT_LE(with.StepCost(p), off.step_cost + on.wall_cost / (0.01 * 0.01) + 1e-9);
+  EXPECT_DOUBLE_EQ(without.StepCost(p, Eigen::Vector2d::Zero()), off.step_cost);
+  EXPECT_GT(with.StepCost(p, Eigen::Vector2d::Zero()), off.step_cost);
+  EXPECT_LE(with.StepCost(p, Eigen::Vector2d::Zero()),
+            off.step_cost + on.wall_cost / (0.01 * 0.01) + 1e-9);
   const Eigen::Vector2d closer(0.18, layout.ball_radius + 0.003);
-  EXPECT_GT(with.StepCost(closer), with.StepCost(p));
+  EXPECT_GT(with.StepCost(closer, Eigen::Vector2d::Zero()),
+            with.StepCost(p, Eigen::Vector2d::Zero()));
 }
 
 TEST(AStarPlannerTest, ImpossibleStartsAreRejected) {
