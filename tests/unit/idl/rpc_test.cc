@@ -384,8 +384,16 @@ TEST_F(RpcTest, EachClientGetsAReplyRouteOfItsOwn) {
   ASSERT_TRUE((*b)->WaitForServer(5s).ok());
   Sample<trajlib_PolicyRequest> req(&trajlib_PolicyRequest_desc);
   Sample<trajlib_PolicyReply> rep(&trajlib_PolicyReply_desc);
-  ASSERT_TRUE((*a)->Call(req.get(), rep.get()).ok());
-  ASSERT_TRUE((*b)->Call(req.get(), rep.get()).ok());
+  // WaitForServer waits at most 500 ms for a client's route (a server of another kind makes
+  // none); on a loaded machine the route can come later, and the serving thread takes it in at
+  // its next reply. So call until both are routed, for up to 5 s.
+  const auto give_up = std::chrono::steady_clock::now() + 5s;
+  for (;;) {
+    ASSERT_TRUE((*a)->Call(req.get(), rep.get()).ok());
+    ASSERT_TRUE((*b)->Call(req.get(), rep.get()).ok());
+    if ((*server)->routed_clients() >= 2u || std::chrono::steady_clock::now() >= give_up) break;
+    std::this_thread::sleep_for(10ms);
+  }
   EXPECT_EQ((*server)->routed_clients(), 2u);
 
   // Once routed, the clients' replies no longer reach a plain reader of the topic.
