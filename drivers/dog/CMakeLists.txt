@@ -7,6 +7,8 @@
 add_library(trajlib_dog STATIC
   body_pose.cc
   body_pose.h
+  flight_path.cc
+  flight_path.h
   heightmap.cc
   heightmap.h
   kinematics.cc

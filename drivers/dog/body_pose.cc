@@ -19,8 +19,12 @@ Eigen::Quaterniond StanceOrientation(const Stance& stance) {
 
 Eigen::Isometry3d BodyPoseAt(const Heightmap& terrain, const Stance& stance,
                              const Eigen::Vector2d& xy, const BodyPoseParams& params) {
-  const Eigen::Quaterniond q = StanceOrientation(stance);
-  const Eigen::Matrix3d r = q.toRotationMatrix();
+  return BodyPoseAt(terrain, StanceOrientation(stance), xy, params);
+}
+
+Eigen::Isometry3d BodyPoseAt(const Heightmap& terrain, const Eigen::Quaterniond& orientation,
+                             const Eigen::Vector2d& xy, const BodyPoseParams& params) {
+  const Eigen::Matrix3d r = orientation.toRotationMatrix();
   const Eigen::Vector2d ax = r.col(0).head<2>();
   const Eigen::Vector2d ay = r.col(1).head<2>();
   double sum = terrain.Height(xy);
@@ -50,6 +54,16 @@ Status Reach(const Eigen::Isometry3d& trunk, Leg leg, const Eigen::Vector3d& foo
   const Eigen::Vector3d local = trunk.inverse() * foot;
   const StatusOr<Eigen::Vector3d> q = InverseKinematics(leg, local, KneeBranch::kHome);
   if (!q.ok()) return q.status();
+  if (params.hip_roll_margin > 0) {
+    const JointLimit roll = Limit(leg, kHipRoll);
+    if ((*q)[kHipRoll] < roll.lower + params.hip_roll_margin ||
+        (*q)[kHipRoll] > roll.upper - params.hip_roll_margin) {
+      char buf[128];
+      std::snprintf(buf, sizeof(buf), "hip roll %.3f rad within %.3f rad of its limits",
+                    (*q)[kHipRoll], params.hip_roll_margin);
+      return Status::FailedPrecondition(buf);
+    }
+  }
   const double extension = (LegPointsInTrunk(leg, *q).pitch - local).norm();
   if (extension > params.max_leg_extension) {
     char buf[128];

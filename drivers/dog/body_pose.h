@@ -6,8 +6,8 @@
 #include <Eigen/Geometry>
 
 #include "drivers/dog/heightmap.h"
-#include "idl/status.h"
 #include "drivers/dog/stance.h"
+#include "idl/status.h"
 
 namespace trajlib::dog {
 
@@ -23,6 +23,9 @@ struct BodyPoseParams {
   /// below the 0.1771 m of a straight leg, so that the body can move inside the support
   /// triangle during a step without stretching a leg straight.
   double max_leg_extension = 0.165;
+  /// Hip roll (rad) kept in reserve from the joint's ±0.6 limit: a foot needing more counts as
+  /// out of reach. 0 accepts the whole range.
+  double hip_roll_margin = 0.0;
 };
 
 /// The trunk orientation implied by the feet, after A.2 but independent of the flight leg: x
@@ -36,6 +39,9 @@ Eigen::Quaterniond StanceOrientation(const Stance& stance);
 /// params' rectangle, plus nominal_height. Pure and thread-safe.
 Eigen::Isometry3d BodyPoseAt(const Heightmap& terrain, const Stance& stance,
                              const Eigen::Vector2d& xy, const BodyPoseParams& params = {});
+/// The same with the orientation given (for a body turning between two stances' orientations).
+Eigen::Isometry3d BodyPoseAt(const Heightmap& terrain, const Eigen::Quaterniond& orientation,
+                             const Eigen::Vector2d& xy, const BodyPoseParams& params = {});
 /// BodyPoseAt the horizontal centroid of the four feet: the body pose "estimated from the feet".
 Eigen::Isometry3d ImpliedBodyPose(const Heightmap& terrain, const Stance& stance,
                                   const BodyPoseParams& params = {});
@@ -45,7 +51,8 @@ Eigen::Isometry3d ImpliedBodyPose(const Heightmap& terrain, const Stance& stance
 Eigen::Vector3d NominalFoot(Leg leg);
 
 /// True when the foot centre `foot` (world frame) of `leg` has a home-branch IK solution within
-/// the joint limits from `trunk`, with the pitch joint at most params.max_leg_extension away.
+/// the joint limits (the hip roll params.hip_roll_margin inside them) from `trunk`, with the
+/// pitch joint at most params.max_leg_extension away.
 bool Reachable(const Eigen::Isometry3d& trunk, Leg leg, const Eigen::Vector3d& foot,
                const BodyPoseParams& params = {});
 /// Ok when every foot of `stance` is Reachable from `trunk`; otherwise kFailedPrecondition

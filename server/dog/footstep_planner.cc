@@ -13,6 +13,8 @@
 #include <unordered_map>
 #include <utility>
 
+#include "drivers/dog/flight_path.h"
+
 namespace trajlib::dog {
 
 namespace {
@@ -148,6 +150,8 @@ FootstepPlanner::FootstepPlanner(Heightmap terrain, const FootstepPlannerParams&
   Require(p.swing_clearance >= 0 && std::isfinite(p.swing_clearance) && p.swing_sample > 0 &&
               std::isfinite(p.swing_sample),
           "swing_clearance must not be negative, swing_sample must be positive");
+  Require(p.swing_roll_margin >= 0 && p.swing_roll_margin < 0.6,
+          "swing_roll_margin must be in [0, 0.6) rad");
   Require(p.single_weight >= 0 && p.action_weight >= 0 && p.non_action_weight >= 0 &&
               p.single_weight + p.action_weight + p.non_action_weight > 0,
           "support weights must be >= 0 and not all 0");
@@ -371,6 +375,8 @@ void FootstepPlanner::Search::Expand(int index) {
   const int j0 = static_cast<int>(std::floor((nominal.y() - reach) / d));
   const int j1 = static_cast<int>(std::ceil((nominal.y() + reach) / d));
 
+  BodyPoseParams swing_reach = p_.body;
+  swing_reach.hip_roll_margin = p_.swing_roll_margin;
   auto try_target = [&](const Eigen::Vector3d& target, double foothold_cost) {
     if ((target.head<2>() - from.head<2>()).norm() > p_.max_step_length) return;
     const Step step{leg, from, target};
@@ -393,29 +399,39 @@ void FootstepPlanner::Search::Expand(int index) {
     // The flight path (see swing_clearance): up from `from`, over the profile's highest point,
     // down onto the target.
     const Eigen::Vector3d lift(0, 0, p_.swing_clearance);
-    if (!Reachable(swing, leg, from + lift, p_.body)) return;
+    if (!Reachable(swing, leg, from + lift, swing_reach)) return;
     // Where the body stops while the foot swings (B2'): the set-down point must reach from there.
     const Eigen::Vector2d b2p = StayInTriangle(b1, b2, support_triangle, p_.body_margin);
     const Eigen::Isometry3d land = BodyPoseAt(terrain, after, b2p, p_.body);
     if (!Reachable(land, leg, target, p_.body)) return;
-    if (!Reachable(land, leg, target + lift, p_.body)) return;
-    const Eigen::Vector2d a = from.head<2>(), b = target.head<2>();
-    const int n = std::max(1, static_cast<int>(std::ceil((b - a).norm() / p_.swing_sample)));
-    double top = std::max(from.z(), target.z());
-    double top_t = from.z() >= target.z() ? 0.0 : 1.0;
-    for (int k = 1; k < n; ++k) {
-      const double t = static_cast<double>(k) / n;
-      const double z = terrain.Height(a + t * (b - a)) + kFootRadius;
-      if (z > top) {
-        top = z;
-        top_t = t;
-      }
-    }
-    if (top_t > 0 && top_t < 1) {
-      const Eigen::Vector2d at = a + top_t * (b - a);
-      const Eigen::Vector2d body_at = b1 + top_t * (b2p - b1);
-      const Eigen::Isometry3d mid = BodyPoseAt(terrain, after, body_at, p_.body);
-      if (!Reachable(mid, leg, Eigen::Vector3d(at.x(), at.y(), top) + lift, p_.body)) return;
+    if (!Reachable(land, leg, target + lift, swing_reach)) return;
+    // The path between, as the executor flies it (FlightPathPoints: clearance over the
+    // terrain's upper hull): every control point between the two checked above and the middle
+    // of every segment. The executor moves the foot along the path by chord length and the body
+    // from B1 to B2' and its orientation from the stance before the step towards the one after
+    // it (as far as B2' is towards B2) by the same fraction; the path is checked from that body.
+    // Checking only the highest point let a plan through whose hind foot, rising towards a
+    // rock, met its hip-roll limit on the way while the body turned (the demo's course).
+    const std::vector<Eigen::Vector3d> path =
+        FlightPathPoints(terrain, from, target, p_.swing_clearance, p_.swing_sample);
+    double path_length = 0;
+    for (size_t k = 1; k < path.size(); ++k) path_length += (path[k] - path[k - 1]).norm();
+    const Eigen::Quaterniond q_before = StanceOrientation(s), q_after = StanceOrientation(after);
+    const double turn = (b2 - b1).norm() > 1e-9 ? (b2p - b1).norm() / (b2 - b1).norm() : 1.0;
+    auto reach_at = [&](const Eigen::Vector3d& x, double flown) {
+      const double u = path_length > 0 ? flown / path_length : 0.0;
+      const Eigen::Isometry3d at = BodyPoseAt(terrain, q_before.slerp(u * turn, q_after),
+                                              b1 + u * (b2p - b1), p_.body);
+      return Reachable(at, leg, x, swing_reach);
+    };
+    // path = from, from + lift, (hull points), target + lift, target when the ends are the
+    // hull's; the first and last two are checked above.
+    double flown = (path.size() > 1 ? (path[1] - path[0]).norm() : 0.0);
+    for (size_t k = 1; k + 2 < path.size(); ++k) {
+      if (k > 1 && !reach_at(path[k], flown)) return;
+      const double segment = (path[k + 1] - path[k]).norm();
+      if (!reach_at(0.5 * (path[k] + path[k + 1]), flown + 0.5 * segment)) return;
+      flown += segment;
     }
     Reach(after, next_phase, step, p_.step_cost + foothold_cost + support_cost, index);
   };

@@ -126,11 +126,15 @@ struct FootstepPlannerParams {
   /// The flight foot's path as drivers/dog/sim flies it: straight up by swing_clearance, over
   /// the terrain's profile between the footholds at that clearance, down onto the target (the
   /// sim's StepParams::clearance, 2.5 cm). Its lift-off point must be reachable from the body at
-  /// B1 of the step, its highest point from the body on the way from B1 to the next step's B1,
-  /// and its point above the target from the next step's B1. Without this a plan could ask a
+  /// B1 of the step, the path's points from the body on the way from B1 to B2' (see the class
+  /// comment), and its point above the target from B2'. Without this a plan could ask a
   /// hind foot far behind the body to lift over a rock it cannot reach over, and the executor
   /// then dropped or toppled the body (measured on seeded modular rocks, exp-dog-rocks).
   double swing_clearance = 0.025;
+  /// Hip roll (rad) the flight path's points must keep from the joint's limits
+  /// (BodyPoseParams::hip_roll_margin), against the executor's body differing from this model
+  /// of it while the foot swings.
+  double swing_roll_margin = 0.05;
   /// Spacing (m) at which the terrain profile under the flight path is sampled (the sim's 5 mm).
   double swing_sample = 0.005;
   /// While the foot swings, the executor moves the body from B1 towards the next step's B1 only
@@ -151,8 +155,12 @@ struct FootstepPlannerParams {
 ///     (ImpliedBodyPose), the three support feet from the body at B1 of the step, and the target
 ///     from the body at B1 of the probable next step and from B2' (where the body stops on its
 ///     way there while the foot swings, see body_margin),
-///   - the flight path is reachable: its lift-off, highest and set-down points at
-///     swing_clearance over the terrain profile (see swing_clearance).
+///   - the flight path is reachable with swing_roll_margin of hip roll to spare: its
+///     lift-off point from B1, its set-down point from B2', and between them every point of
+///     the path the executor flies (FlightPathPoints, swing_clearance over the terrain's upper
+///     hull, and the middle of each segment) from the body moving from B1 to B2' and turning
+///     from the stance before the step towards the one after it by the fraction of the path
+///     flown.
 /// The first search runs with the heuristic inflated by initial_epsilon; when it finds a plan,
 /// the next search reuses its states with a smaller inflation, and so on to 1, until the budget
 /// runs out: the best plan so far is returned (anytime), with the bound it was found under.

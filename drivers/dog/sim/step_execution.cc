@@ -233,9 +233,11 @@ Vector12d StepExecutor::Update(const Eigen::Isometry3d& measured_trunk,
   std::array<StatusOr<Eigen::Vector3d>, kNumLegs> solutions = {
       Status::Internal("unset"), Status::Internal("unset"), Status::Internal("unset"),
       Status::Internal("unset")};
-  for (;;) {
+  // Solves every leg at `d`; true when the legs that count (all, or all but the flight leg)
+  // are within reach.
+  auto solve_at = [&](double d, bool with_flight) {
     Eigen::Isometry3d base = desired_;
-    base.translation().z() -= drop;
+    base.translation().z() -= d;
     commanded_ = base;
     commanded_.translation().z() += bumper_lift_;
     if (bumper_turn_.norm() > 1e-12) {
@@ -247,10 +249,38 @@ Vector12d StepExecutor::Update(const Eigen::Isometry3d& measured_trunk,
     bool all = true;
     for (Leg leg : kAllLegs) {
       solutions[leg] = InverseKinematics(leg, targets[leg]);
-      all = all && solutions[leg].ok();
+      if (with_flight || leg != flight_leg) all = all && solutions[leg].ok();
     }
-    if (all || drop >= deepest) break;
-    drop = std::min(deepest, drop + 0.005);
+    return all;
+  };
+  const double first = drop;
+  while (!solve_at(drop, true) && drop < deepest) drop = std::min(deepest, drop + 0.005);
+  if (flight_leg >= 0 && !solutions[flight_leg].ok()) {
+    // Not even the deepest drop brings the flight foot's path point within reach (a hip-roll
+    // limit, or a point too close to the hip, which lowering makes worse): the drop is then
+    // only for the stance feet, and the flight foot goes as far towards the point as it can.
+    drop = first;
+    while (!solve_at(drop, false) && drop < deepest) drop = std::min(deepest, drop + 0.005);
+    const Leg leg = static_cast<Leg>(flight_leg);
+    if (!solutions[leg].ok()) {
+      const Eigen::Vector3d held = FootPosition(leg, command_.segment<3>(3 * leg));
+      StatusOr<Eigen::Vector3d> best = Status::FailedPrecondition("unreachable");
+      double lo = 0, hi = 1;
+      for (int i = 0; i < 12; ++i) {
+        const double mid = 0.5 * (lo + hi);
+        StatusOr<Eigen::Vector3d> q = InverseKinematics(leg, held + mid * (targets[leg] - held));
+        if (q.ok()) {
+          lo = mid;
+          best = std::move(q);
+        } else {
+          hi = mid;
+        }
+      }
+      if (best.ok()) {
+        solutions[leg] = std::move(best);
+        ++ik_failures_;  // short of the path, counted as a failure of it
+      }
+    }
   }
   reach_drop_ = drop;
 

@@ -132,9 +132,13 @@ class StepExecutor {
   void Continue(std::vector<Footstep> steps);
 
   /// One command period of `dt` s: reads the measured trunk pose and joint angles, advances the
-  /// step clock (slowed as documented) and returns the 12 desired joint angles. When a leg's
-  /// target is out of reach its previous command is kept (counted in ik_failures()). After the
-  /// last step the final pose is held.
+  /// step clock (slowed as documented) and returns the 12 desired joint angles. The body is
+  /// lowered (reach drop) as far as needed for every foot to be within reach; when not even
+  /// max_reach_drop brings the flight foot's path point within reach (a hip-roll limit, which
+  /// lowering makes worse), the drop serves only the stance feet and the flight foot is sent to
+  /// the furthest point towards its path point the leg reaches. A stance leg out of reach keeps
+  /// its previous command. Both count in ik_failures(). After the last step the final pose is
+  /// held.
   Vector12d Update(const Eigen::Isometry3d& measured_trunk, const Vector12d& measured_joints,
                    double dt);
 

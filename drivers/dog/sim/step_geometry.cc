@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "drivers/dog/body_pose.h"
+#include "drivers/dog/flight_path.h"
 #include "drivers/dog/kinematics.h"
 #include "drivers/dog/stance.h"
 
@@ -148,45 +149,10 @@ double BodyHeight(const Heightmap& terrain, const Eigen::Vector2d& xy,
   return sum / n + nominal_height;
 }
 
-std::vector<Eigen::Vector2d> UpperHull(const std::vector<Eigen::Vector2d>& points) {
-  std::vector<Eigen::Vector2d> hull;
-  for (const Eigen::Vector2d& p : points) {
-    while (hull.size() >= 2 &&
-           Cross(hull[hull.size() - 1] - hull[hull.size() - 2], p - hull[hull.size() - 2]) >= 0) {
-      hull.pop_back();
-    }
-    hull.push_back(p);
-  }
-  return hull;
-}
-
 FlightTrajectory::FlightTrajectory(const Heightmap& terrain, const Eigen::Vector3d& start,
                                    const Eigen::Vector3d& target, double clearance,
                                    double sample_step) {
-  const Eigen::Vector2d a = start.head<2>(), b = target.head<2>();
-  const double len = (b - a).norm();
-  std::vector<Eigen::Vector2d> profile;  // (s, foot-centre height resting on the terrain)
-  const int n = std::max(1, static_cast<int>(std::ceil(len / sample_step)));
-  for (int i = 0; i <= n; ++i) {
-    const double s = len * i / n;
-    const Eigen::Vector2d xy = len > 0 ? Eigen::Vector2d(a + (b - a) * (s / len)) : a;
-    double z = terrain.Height(xy) + kFootRadius;
-    if (i == 0) z = std::max(z, start.z());
-    if (i == n) z = std::max(z, target.z());
-    profile.emplace_back(s, z);
-  }
-  points_.push_back(start);
-  for (const Eigen::Vector2d& v : UpperHull(profile)) {
-    const Eigen::Vector2d xy = len > 0 ? Eigen::Vector2d(a + (b - a) * (v.x() / len)) : a;
-    points_.emplace_back(xy.x(), xy.y(), v.y() + clearance);
-  }
-  points_.push_back(target);
-  // Drop repeated points (a zero-length step lifts straight up and down).
-  std::vector<Eigen::Vector3d> unique;
-  for (const Eigen::Vector3d& p : points_) {
-    if (unique.empty() || (p - unique.back()).norm() > 1e-6) unique.push_back(p);
-  }
-  points_ = std::move(unique);
+  points_ = FlightPathPoints(terrain, start, target, clearance, sample_step);
   knots_.assign(points_.size(), 0.0);
   for (std::size_t i = 1; i < points_.size(); ++i) {
     knots_[i] = knots_[i - 1] + (points_[i] - points_[i - 1]).norm();

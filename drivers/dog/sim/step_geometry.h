@@ -8,6 +8,7 @@
 #include <array>
 #include <vector>
 
+#include "drivers/dog/flight_path.h"
 #include "drivers/dog/heightmap.h"
 #include "drivers/dog/model.h"
 
@@ -86,15 +87,12 @@ Eigen::Quaterniond BodyOrientation(const Vector12d& feet);
 double BodyHeight(const Heightmap& terrain, const Eigen::Vector2d& xy,
                   const Eigen::Quaterniond& orientation, double nominal_height);
 
-/// The upper 1-D convex hull of points (s, z) with increasing s: the vertices, in order, of the
-/// smallest concave piecewise-linear function above all of them. Input must be sorted by s.
-std::vector<Eigen::Vector2d> UpperHull(const std::vector<Eigen::Vector2d>& points);
-
 /// A flight-foot trajectory (A.2): a cubic (Catmull-Rom) spline, parametrised by chord length,
-/// from the start foot centre up to `clearance` above it, along points `clearance` above the
-/// upper convex hull of the terrain (foot centres resting on it, sampled every `sample_step`
-/// along the straight horizontal path), down to `clearance` above the target and onto the
-/// target. Position(u) for u in [0, 1]; u = 0 is the start, 1 the target.
+/// through drivers/dog's FlightPathPoints: from the start foot centre up to `clearance` above
+/// it, along points `clearance` above the upper convex hull of the terrain (foot centres resting
+/// on it, sampled every `sample_step` along the straight horizontal path), down to `clearance`
+/// above the target and onto the target. Position(u) for u in [0, 1]; u = 0 is the start, 1 the
+/// target.
 class FlightTrajectory {
  public:
   FlightTrajectory() = default;

@@ -1,8 +1,8 @@
-# The LittleDog model, kinematics, heightmaps, stance geometry, safety monitor, body pose, step
-# and terrain records, run traces (drivers/dog).
+# The LittleDog model, kinematics, heightmaps, stance geometry, safety monitor, body pose, flight
+# path, step and terrain records, run traces (drivers/dog).
 trajlib_test(dog_model_tests
   SOURCES model_test.cc kinematics_test.cc heightmap_test.cc stance_test.cc safety_monitor_test.cc
-          body_pose_test.cc step_record_test.cc terrain_record_test.cc run_trace_test.cc
+          body_pose_test.cc flight_path_test.cc step_record_test.cc terrain_record_test.cc run_trace_test.cc
   LIBS trajlib_dog nlohmann_json::nlohmann_json)
 
 # The terrain generators (flat, rocks, slopes, gap, barrier).

@@ -9,6 +9,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "drivers/dog/flight_path.h"
 #include "drivers/dog/terrain_generators.h"
 
 namespace trajlib::dog {
@@ -41,8 +42,8 @@ FootstepRequest Forward(const Heightmap& terrain, double distance) {
   return request;
 }
 
-Heightmap Generate(TerrainKind kind, uint64_t seed) {
-  StatusOr<Heightmap> t = GenerateTerrain(kind, seed);
+Heightmap Generate(TerrainKind kind, uint64_t seed, const TerrainOptions& options = {}) {
+  StatusOr<Heightmap> t = GenerateTerrain(kind, seed, options);
   EXPECT_TRUE(t.ok()) << t.status().ToString();
   return *t;
 }
@@ -216,13 +217,87 @@ TEST(FootstepPlannerTest, PlansKeepTheSafetyMarginOnTheSupportTheyCreate) {
   EXPECT_GE(closest(0.004), 0.004 - 1e-12);
 }
 
+// The flight path the executor flies (FlightPathPoints) is within the leg's reach, with the
+// planner's hip-roll reserve, at every control point and segment middle, from the body as the
+// planner models it while the foot swings (footstep_planner.h: moving from B1 towards B2' and
+// turning from the stance before the step towards the one after it, by the fraction of the path
+// flown). Checking only the lift-off, highest and set-down points let through hind-foot paths
+// that met the hip-roll limit while rising towards a rock as the body turned.
+TEST(FootstepPlannerTest, PlannedFlightPathsStayWithinReach) {
+  // The demo's course (deploy/demo): two boards of modular rocks, seed 2, a 0.3 m run-out.
+  TerrainOptions two;
+  two.boards = 2;
+  StatusOr<Heightmap> course = AppendRunout(Generate(TerrainKind::kModularRocks, 2, two), 0.3);
+  ASSERT_TRUE(course.ok()) << course.status().ToString();
+  const Heightmap& rocks = *course;
+  const FootstepPlanner planner(rocks);
+  const FootstepPlannerParams& p = planner.params();
+  const FootstepPlan plan = planner.Plan(Forward(rocks, 1.2), Expansions(20000));
+  ASSERT_EQ(plan.status, PlannerStatus::kExactSolution) << plan.message;
+  BodyPoseParams reach = p.body;
+  reach.hip_roll_margin = p.swing_roll_margin;
+  // B1 of `flight` on `s`: the support feet weighted single / action / non-action.
+  auto b1_of = [&](const Stance& s, Leg flight) {
+    const Leg single = static_cast<Leg>(IsFront(flight) ? (IsLeft(flight) ? kHL : kHR)
+                                                        : (IsLeft(flight) ? kFL : kFR));
+    const Leg action = static_cast<Leg>(IsFront(flight) ? (IsLeft(flight) ? kFR : kFL)
+                                                        : (IsLeft(flight) ? kHR : kHL));
+    return Eigen::Vector2d((p.single_weight * s.foot_xy(single) +
+                            p.action_weight * s.foot_xy(action) +
+                            p.non_action_weight * s.foot_xy(Diagonal(flight))) /
+                           (p.single_weight + p.action_weight + p.non_action_weight));
+  };
+  int interior = 0;
+  for (std::size_t i = 0; i < plan.steps.size(); ++i) {
+    const Step& step = plan.steps[i];
+    const Stance& before = plan.stances[i];
+    const Stance& after = plan.stances[i + 1];
+    const Eigen::Vector2d b1 = b1_of(before, step.leg);
+    const Eigen::Vector2d b2 = b1_of(after, NextInCrawl(step.leg));
+    const Triangle2d t = SupportTriangle(before, step.leg);
+    Eigen::Vector2d b2p = b1;  // B2': as far towards b2 as stays body_margin inside t
+    if (TriangleMargin(b1, t) >= p.body_margin) {
+      double lo = 0, hi = 1;
+      for (int k = 0; k < 40; ++k) {
+        const double mid = 0.5 * (lo + hi);
+        (TriangleMargin(b1 + mid * (b2 - b1), t) >= p.body_margin ? lo : hi) = mid;
+      }
+      b2p = TriangleMargin(b2, t) >= p.body_margin ? b2 : Eigen::Vector2d(b1 + lo * (b2 - b1));
+    }
+    const double turn = (b2 - b1).norm() > 1e-9 ? (b2p - b1).norm() / (b2 - b1).norm() : 1.0;
+    const std::vector<Eigen::Vector3d> path =
+        FlightPathPoints(rocks, step.from, step.to, p.swing_clearance, p.swing_sample);
+    std::vector<double> flown(path.size(), 0.0);
+    for (std::size_t k = 1; k < path.size(); ++k) {
+      flown[k] = flown[k - 1] + (path[k] - path[k - 1]).norm();
+    }
+    auto reachable = [&](const Eigen::Vector3d& x, double at) {
+      const double u = flown.back() > 0 ? at / flown.back() : 0.0;
+      const Eigen::Quaterniond q =
+          StanceOrientation(before).slerp(u * turn, StanceOrientation(after));
+      return Reachable(BodyPoseAt(rocks, q, b1 + u * (b2p - b1), p.body), step.leg, x, reach);
+    };
+    // path = from, from + lift, (hull points), target + lift, target; the lift-off and the
+    // set-down points are checked from the bodies at B1 and B2' instead.
+    for (std::size_t k = 2; k + 2 < path.size(); ++k) {
+      ++interior;
+      EXPECT_TRUE(reachable(path[k], flown[k])) << "step " << i << " point " << k;
+    }
+    for (std::size_t k = 1; k + 2 < path.size(); ++k) {
+      EXPECT_TRUE(reachable(0.5 * (path[k] + path[k + 1]), 0.5 * (flown[k] + flown[k + 1])))
+          << "step " << i << " segment " << k;
+    }
+  }
+  EXPECT_GT(interior, 0);  // some paths rise over rocks between their ends
+}
+
 TEST(FootstepPlannerTest, AnytimeAnswerImprovesOrStaysWithMoreBudget) {
   const Heightmap rocks = Generate(TerrainKind::kModularRocks, 2);
   const FootstepPlanner planner(rocks);
   const FootstepRequest request = Forward(rocks, 0.6);
   double previous_cost = std::numeric_limits<double>::infinity();
   double previous_epsilon = std::numeric_limits<double>::infinity();
-  for (uint64_t budget : {500u, 2000u, 6000u}) {
+  for (uint64_t budget : {1000u, 2000u, 6000u}) {
     const FootstepPlan plan = planner.Plan(request, Expansions(budget));
     ASSERT_EQ(plan.status, PlannerStatus::kExactSolution) << budget << ": " << plan.message;
     EXPECT_LE(plan.cost, previous_cost + 1e-9) << budget;

@@ -110,6 +110,36 @@ TEST(DogStepExecutionTest, FlightFeetStayAboveTheTerrainAndCommandsReachTheFeet)
   EXPECT_EQ(ex.ik_failures(), 0);
 }
 
+// A foot sent 5 cm further out than its home place: at the top of its path its hip roll runs
+// out, which lowering the body only makes worse. The body is lowered only as far as that helps
+// (before, it went down the whole 4 cm and the foot, holding its last command meanwhile, was
+// pressed to the ground and dragged), and the foot follows its path as closely as the leg
+// allows, then lands on its target.
+TEST(DogStepExecutionTest, AFlightFootOutOfHipRollReachKeepsTheBodyUpAndStaysNearItsPath) {
+  const Heightmap flat(-0.5, -0.5, 0.005, 201, 201, 0.0);
+  const Start start = HomeOn(flat, 0, 0);
+  Eigen::Vector3d target = start.feet.segment<3>(3 * kHL);
+  target += Eigen::Vector3d(0.04, 0.05, 0);
+  StepExecutor ex(flat, Perfect());
+  int out_of_reach = 0;
+  double max_drop = 0, max_off_path = 0;
+  RunPerfect(ex, start, {{kHL, target}}, [&](const StepExecutor& e, const Vector12d& q) {
+    if (e.phase() != StepPhase::kFlight) return;
+    const Eigen::Vector3d want = e.desired_foot(kHL);
+    if (!InverseKinematics(e.desired_trunk(), kHL, want).ok()) ++out_of_reach;
+    max_drop = std::max(max_drop, e.reach_drop());
+    const Eigen::Vector3d fk = FootPosition(e.desired_trunk(), kHL, q.segment<3>(3 * kHL));
+    max_off_path = std::max(max_off_path, (fk - want).norm());
+  });
+  ASSERT_TRUE(ex.done());
+  EXPECT_GT(out_of_reach, 0);  // the premise: part of the path is out of the leg's reach
+  EXPECT_LE(max_drop, 0.01 + 1e-9);
+  EXPECT_LT(max_off_path, 0.015);  // 1.2 cm here; 3.9 cm holding the last command
+  const Eigen::Isometry3d end = ex.desired_trunk();
+  StatusOr<Eigen::Vector3d> landed = InverseKinematics(end, kHL, target);
+  EXPECT_TRUE(landed.ok()) << landed.status().ToString();
+}
+
 TEST(DogStepExecutionTest, FlightSlowsWhileTheFootStaysLow) {
   const Heightmap flat(-0.5, -0.5, 0.01, 151, 101, 0.0);
   const Start start = HomeOn(flat, 0, 0);

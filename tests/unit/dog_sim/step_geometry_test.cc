@@ -108,15 +108,6 @@ TEST(DogStepGeometryTest, BodyHeightIsTerrainPlusNominal) {
   EXPECT_NEAR(BodyHeight(flat, {0.1, 0.2}, Eigen::Quaterniond::Identity(), 0.146), 0.216, 1e-12);
 }
 
-TEST(DogStepGeometryTest, UpperHullIsConcaveAndAboveAllPoints) {
-  const std::vector<Eigen::Vector2d> pts = {{0, 0}, {1, 2}, {2, 1}, {3, 3}, {4, 0}, {5, 0.5}};
-  const std::vector<Eigen::Vector2d> hull = UpperHull(pts);
-  ASSERT_EQ(hull.size(), 4u);
-  EXPECT_EQ(hull[1], Eigen::Vector2d(1, 2));
-  EXPECT_EQ(hull[2], Eigen::Vector2d(3, 3));
-  EXPECT_EQ(hull.back(), Eigen::Vector2d(5, 0.5));
-}
-
 // Flight-foot paths over modular rocks never go below the terrain and keep most of their
 // clearance away from the ends.
 TEST(DogStepGeometryTest, FlightTrajectoriesStayAboveRockyTerrain) {
