@@ -7,6 +7,8 @@ add_library(trajlib_dog_client STATIC
   dog_run.cc
   dog_run.h
   dog_run_json.h
+  step_backups.cc
+  step_backups.h
   step_repeats.cc
   step_repeats.h
 )

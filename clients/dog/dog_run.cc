@@ -10,6 +10,7 @@
 #include <utility>
 #include <vector>
 
+#include "clients/dog/step_backups.h"
 #include "clients/dog/step_repeats.h"
 #include "drivers/dog/body_pose.h"
 #include "drivers/dog/sim/virtual_bumpers.h"
@@ -139,6 +140,8 @@ StatusOr<DogRunResult> RunDog(client::Client& client, sim::DogWorld& world,
   uint64_t executing = 0;        // the library segment of the step last begun (0: none)
   Stance executing_from;         // the stance it was chosen from
   Leg last_leg = kHL;            // so that the first step is FL's, the crawl's first
+  StepBackups backups(o.max_backups);
+  bool plan_first = false;  // after a back-up: ask the planner before the library
 
   // One planner invocation from `stance`: true when a plan with steps came back.
   auto invoke_planner = [&](const Stance& stance) -> StatusOr<bool> {
@@ -199,7 +202,9 @@ StatusOr<DogRunResult> RunDog(client::Client& client, sim::DogWorld& world,
     bool rejected = false;
     for (int attempt = 0; attempt < 2 && !step; ++attempt) {
       std::optional<Step> candidate;
-      if (library_mode) {
+      if (plan_first && attempt == 0) {
+        // just backed up: the library would answer with the step just undone
+      } else if (library_mode) {
         StatusOr<client::PolicyResult> q = client.Query(o.library, Numbers(measured));
         if (q.ok()) {
           StatusOr<Step> s = StepFromAction(q->action, measured);
@@ -237,6 +242,24 @@ StatusOr<DogRunResult> RunDog(client::Client& client, sim::DogWorld& world,
       segment = library_mode && plan_trajectory != 0 ? SegmentId(plan_trajectory, 0) : 0;
       plan_next = 0;
     }
+    bool backing_up = false;
+    if (!step && r.end.rfind("no-plan:", 0) == 0) {
+      // No plan from here: undo the last step and plan from the stance before it.
+      std::optional<Step> back = backups.Next(measured);
+      std::string why;
+      if (back && Acceptable(terrain, measured, *back, o, &why)) {
+        step = back;
+        segment = 0;
+        backing_up = true;
+        r.rejections.push_back("step " + std::to_string(r.steps) + " " +
+                               std::string(LegName(back->leg)) + ": backed up (" + r.end + ")");
+        r.end.clear();
+      } else if (back) {
+        r.rejections.push_back("step " + std::to_string(r.steps) + " " +
+                               std::string(LegName(back->leg)) + ": no back-up: " + why);
+      }
+    }
+    plan_first = false;
     if (!step) {
       if (r.end.empty()) r.end = "no-plan";
       break;
@@ -302,7 +325,15 @@ StatusOr<DogRunResult> RunDog(client::Client& client, sim::DogWorld& world,
     }
     r.contact_wait_s += world.time() - landed;
     ++r.steps;
-    if (!library_mode) ++plan_next;
+    if (backing_up) {
+      backups.BackedUp();
+      r.backups = backups.total();
+      plan_first = true;
+      plan.clear();  // sequential: the plan's next step was for the stance undone
+    } else {
+      backups.Took(step->leg, executing_from.foot(step->leg));
+      if (!library_mode) ++plan_next;
+    }
     last_leg = step->leg;
     DogRunTrace::TakenStep taken;
     taken.time = world.time() - t0;

@@ -58,6 +58,11 @@ struct DogRunOptions {
   /// When the robot falls during a library step, that step gets the same penalty from the stance
   /// it was chosen from, so that later runs take the second-best there (or plan).
   bool penalize_falls = true;
+  /// When the planner finds no plan from where the robot stands, the last step is undone (its
+  /// foot goes back to the foothold it came from, checked like any step; StepBackups) and the
+  /// planner is asked again from there; at most this many steps in a row (0: the run ends
+  /// there).
+  int max_backups = 2;
   /// The run gives up after this many steps, planner invocations or simulated seconds.
   int max_steps = 300;
   int max_invocations = 40;
@@ -96,6 +101,7 @@ struct DogRunResult {
   int slowed = 0;                       ///< steps executed slowly (chosen again among the last few)
   int penalties = 0;                    ///< steps penalised for being chosen too often
   uint64_t fall_penalized = 0;          ///< the library step penalised for a fall (0: none)
+  int backups = 0;                      ///< steps undone because no plan was found (max_backups)
   double contact_wait_s = 0;            ///< time spent waiting for all feet to touch down, summed
   double cpu_s = 0;
   DogRunTrace trace;  ///< steps always; body samples with record_trace

@@ -10,7 +10,7 @@ namespace trajlib::dog {
 
 /// {"reached", "fell", "planner_invocations", "planning_time_s", "execution_time_s", "steps",
 /// "steps_skipped", "end", "unsafe", "rejections", "slowed", "penalties", "fall_penalized",
-/// "contact_wait_s", "cpu_s"} (the trace is not included).
+/// "backups", "contact_wait_s", "cpu_s"} (the trace is not included).
 inline nlohmann::json DogRunResultJson(const DogRunResult& r) {
   return nlohmann::json{{"reached", r.reached},
                         {"fell", r.fell},
@@ -25,6 +25,7 @@ inline nlohmann::json DogRunResultJson(const DogRunResult& r) {
                         {"slowed", r.slowed},
                         {"penalties", r.penalties},
                         {"fall_penalized", r.fall_penalized},
+                        {"backups", r.backups},
                         {"contact_wait_s", r.contact_wait_s},
                         {"cpu_s", r.cpu_s}};
 }

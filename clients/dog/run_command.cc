@@ -131,6 +131,11 @@ CLI::App* AddRunCommand(CLI::App& app, RunCommandArgs* a) {
   run->add_option("--max-slope", a->max_slope, "steepest foothold, rad (0: the server's)");
   run->add_option("--time-limit", a->time_limit_s, "simulated seconds before giving up")
       ->capture_default_str();
+  run->add_option("--max-backups", a->max_backups,
+                  "steps undone in a row when no plan is found from where the robot stands "
+                  "(0: the run ends there)")
+      ->check(CLI::Range(0, 10))
+      ->capture_default_str();
   run->add_option("--trace", a->trace_file, "write the run (body path, steps) as JSON");
   run->add_flag("--json", a->json, "print the result as one JSON object");
   return run;
@@ -178,6 +183,7 @@ int RunRunCommand(const RunCommandArgs& a) {
   o.plan_time_s = a.plan_time_s;
   o.max_slope = a.max_slope;
   o.time_limit_s = a.time_limit_s;
+  o.max_backups = a.max_backups;
   o.bumpers = !a.no_bumpers;
   o.step.reach_drop_rate = 0.1;  // exp-dog-rocks: a bounded drop keeps the stance feet loaded
   o.record_trace = !a.trace_file.empty();
@@ -197,11 +203,11 @@ int RunRunCommand(const RunCommandArgs& a) {
     std::cout << j.dump() << std::endl;
   } else {
     std::printf(
-        "%s after %.1f s: %d steps (%d skipped, %d slowed, %d penalised), %d planner "
+        "%s after %.1f s: %d steps (%d skipped, %d slowed, %d penalised, %d undone), %d planner "
         "invocations (%.2f s planning), %d steps rejected by the monitor\n",
         r->reached ? "reached the goal" : r->end.c_str(), r->execution_time_s, r->steps,
-        r->steps_skipped, r->slowed, r->penalties, r->planner_invocations, r->planning_time_s,
-        r->unsafe);
+        r->steps_skipped, r->slowed, r->penalties, r->backups, r->planner_invocations,
+        r->planning_time_s, r->unsafe);
   }
   return 0;
 }

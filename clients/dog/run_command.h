@@ -30,6 +30,7 @@ struct RunCommandArgs {
   double plan_time_s = 0;
   double max_slope = 0;
   double time_limit_s = 300;
+  int max_backups = 2;
   std::string trace_file;
   bool json = false;
 };

@@ -2,6 +2,7 @@
 #include "server/dog/footstep_planner.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <functional>
@@ -248,7 +249,46 @@ class FootstepPlanner::Search {
   double best_epsilon_ = 0;  // bound of the best plan
   int closest_ = -1;         // the state nearest the goal, for kApproximateSolution
   std::vector<PlanImprovement> improvements_;
+
+  // Why the start's candidate steps were refused, per leg (for the message of an infeasible
+  // plan: a user needs to know whether the stance itself is the problem).
+  enum Refusal { kTooLong, kUnsafe, kNoMargin, kStanceReach, kSwingReach, kNumRefusals };
+  struct FirstSteps {
+    bool expanded = false;
+    bool support_out_of_reach = false;  // a support foot out of reach while this leg swings
+    int candidates = 0;
+    int taken = 0;
+    std::array<int, kNumRefusals> refused{};
+  };
+  std::array<FirstSteps, kNumLegs> first_{};
+  std::string DescribeFirstSteps() const;
 };
+
+std::string FootstepPlanner::Search::DescribeFirstSteps() const {
+  static constexpr std::array<const char*, kNumRefusals> kWhy = {
+      "too long", "unsafe", "within the safety margin", "stance out of reach",
+      "flight path out of reach"};
+  std::string m;
+  for (Leg leg : kAllLegs) {
+    const FirstSteps& f = first_[leg];
+    if (!f.expanded) continue;
+    if (!m.empty()) m.append("; ");
+    m.append(LegName(leg));
+    if (f.support_out_of_reach) {
+      m.append(": a support foot out of reach while it swings");
+      continue;
+    }
+    m.append(": " + std::to_string(f.taken) + " of " + std::to_string(f.candidates) + " footholds");
+    std::string why;
+    for (int r = 0; r < kNumRefusals; ++r) {
+      if (f.refused[r] == 0) continue;
+      if (!why.empty()) why.append(", ");
+      why.append(std::to_string(f.refused[r]) + " " + kWhy[r]);
+    }
+    if (!why.empty()) m.append(" (" + why + ")");
+  }
+  return m;
+}
 
 Status FootstepPlanner::Search::CheckStart() const {
   const Stance& s = req_.start;
@@ -342,13 +382,21 @@ void FootstepPlanner::Search::Expand(int index) {
   const int next_phase = (phase + 1) % kNumLegs;
   const Leg next_leg = kCrawlOrder[next_phase];
   const Heightmap& terrain = pl_.terrain_;
+  FirstSteps* first = nodes_[index].parent < 0 ? &first_[leg] : nullptr;
+  if (first != nullptr) first->expanded = true;
+  auto refuse = [first](Refusal why) {
+    if (first != nullptr) ++first->refused[why];
+  };
 
   // While the foot swings, the body is near B1 of this step: the support feet must reach.
   const Eigen::Vector2d b1 = WeightedSupportPoint(s, leg, p_);
   const Eigen::Isometry3d swing = BodyPoseAt(terrain, s, b1, p_.body);
   const Triangle2d support_triangle = SupportTriangle(s, leg);
   for (Leg support : kAllLegs) {
-    if (support != leg && !Reachable(swing, support, s.foot(support), p_.body)) return;
+    if (support != leg && !Reachable(swing, support, s.foot(support), p_.body)) {
+      if (first != nullptr) first->support_out_of_reach = true;
+      return;
+    }
   }
 
   // The candidate window: around the foot's home place under the current body, along a heading
@@ -378,33 +426,34 @@ void FootstepPlanner::Search::Expand(int index) {
   BodyPoseParams swing_reach = p_.body;
   swing_reach.hip_roll_margin = p_.swing_roll_margin;
   auto try_target = [&](const Eigen::Vector3d& target, double foothold_cost) {
-    if ((target.head<2>() - from.head<2>()).norm() > p_.max_step_length) return;
+    if (first != nullptr) ++first->candidates;
+    if ((target.head<2>() - from.head<2>()).norm() > p_.max_step_length) return refuse(kTooLong);
     const Step step{leg, from, target};
     const SafetyVerdict verdict = CheckStep(s, step, p_.safety);
-    if (!verdict.safe()) return;
+    if (!verdict.safe()) return refuse(kUnsafe);
     if (verdict.next_inradius < p_.safety.min_inradius + p_.safety_margin ||
         verdict.diagonal > p_.safety.max_diagonal - p_.safety_margin) {
-      return;
+      return refuse(kNoMargin);
     }
     const double support_cost =
         p_.support_weight * std::max(0.0, p_.preferred_inradius - verdict.next_inradius) / 0.01;
     const Stance after = Apply(s, step);
     const Eigen::Isometry3d post = ImpliedBodyPose(terrain, after, p_.body);
     for (Leg l : kAllLegs) {
-      if (!Reachable(post, l, after.foot(l), p_.body)) return;
+      if (!Reachable(post, l, after.foot(l), p_.body)) return refuse(kStanceReach);
     }
     const Eigen::Vector2d b2 = WeightedSupportPoint(after, next_leg, p_);
     const Eigen::Isometry3d next = BodyPoseAt(terrain, after, b2, p_.body);
-    if (!Reachable(next, leg, target, p_.body)) return;
+    if (!Reachable(next, leg, target, p_.body)) return refuse(kStanceReach);
     // The flight path (see swing_clearance): up from `from`, over the profile's highest point,
     // down onto the target.
     const Eigen::Vector3d lift(0, 0, p_.swing_clearance);
-    if (!Reachable(swing, leg, from + lift, swing_reach)) return;
+    if (!Reachable(swing, leg, from + lift, swing_reach)) return refuse(kSwingReach);
     // Where the body stops while the foot swings (B2'): the set-down point must reach from there.
     const Eigen::Vector2d b2p = StayInTriangle(b1, b2, support_triangle, p_.body_margin);
     const Eigen::Isometry3d land = BodyPoseAt(terrain, after, b2p, p_.body);
-    if (!Reachable(land, leg, target, p_.body)) return;
-    if (!Reachable(land, leg, target + lift, swing_reach)) return;
+    if (!Reachable(land, leg, target, p_.body)) return refuse(kStanceReach);
+    if (!Reachable(land, leg, target + lift, swing_reach)) return refuse(kSwingReach);
     // The path between, as the executor flies it (FlightPathPoints: clearance over the
     // terrain's upper hull): every control point between the two checked above and the middle
     // of every segment. The executor moves the foot along the path by chord length and the body
@@ -420,19 +469,22 @@ void FootstepPlanner::Search::Expand(int index) {
     const double turn = (b2 - b1).norm() > 1e-9 ? (b2p - b1).norm() / (b2 - b1).norm() : 1.0;
     auto reach_at = [&](const Eigen::Vector3d& x, double flown) {
       const double u = path_length > 0 ? flown / path_length : 0.0;
-      const Eigen::Isometry3d at = BodyPoseAt(terrain, q_before.slerp(u * turn, q_after),
-                                              b1 + u * (b2p - b1), p_.body);
+      const Eigen::Isometry3d at =
+          BodyPoseAt(terrain, q_before.slerp(u * turn, q_after), b1 + u * (b2p - b1), p_.body);
       return Reachable(at, leg, x, swing_reach);
     };
     // path = from, from + lift, (hull points), target + lift, target when the ends are the
     // hull's; the first and last two are checked above.
     double flown = (path.size() > 1 ? (path[1] - path[0]).norm() : 0.0);
     for (size_t k = 1; k + 2 < path.size(); ++k) {
-      if (k > 1 && !reach_at(path[k], flown)) return;
+      if (k > 1 && !reach_at(path[k], flown)) return refuse(kSwingReach);
       const double segment = (path[k + 1] - path[k]).norm();
-      if (!reach_at(0.5 * (path[k] + path[k + 1]), flown + 0.5 * segment)) return;
+      if (!reach_at(0.5 * (path[k] + path[k + 1]), flown + 0.5 * segment)) {
+        return refuse(kSwingReach);
+      }
       flown += segment;
     }
+    if (first != nullptr) ++first->taken;
     Reach(after, next_phase, step, p_.step_cost + foothold_cost + support_cost, index);
   };
 
@@ -572,8 +624,16 @@ FootstepPlan FootstepPlanner::Search::Run() {
   const bool progress = closest_ >= 0 && closest_ != start_closest &&
                         nodes_[closest_].distance <= start_distance - p_.min_progress;
   if (!out_of_budget) {
-    return Finish(PlannerStatus::kInfeasible,
-                  "no safe, reachable footholds lead into the goal region");
+    std::string m("no safe, reachable footholds lead into the goal region");
+    bool stuck = true;  // no first step at all
+    for (const FirstSteps& f : first_) stuck = stuck && f.taken == 0;
+    if (stuck) {
+      m = "no safe, reachable first step from the start: " + DescribeFirstSteps();
+    } else {
+      m.append(" (" + std::to_string(expansions_) +
+               " stances explored; first steps: " + DescribeFirstSteps() + ")");
+    }
+    return Finish(PlannerStatus::kInfeasible, std::move(m));
   }
   if (progress) {
     std::string m("budget ran out; plan ends ");

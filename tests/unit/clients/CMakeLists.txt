@@ -12,3 +12,5 @@ add_dependencies(clients_transfer_plot_tests trajlib)
 
 # The step library's repeat rules (clients/dog/step_repeats.h).
 trajlib_test(clients_dog_repeat_tests SOURCES step_repeats_test.cc LIBS trajlib_dog_client)
+# Undoing steps when no plan is found (clients/dog/step_backups.h).
+trajlib_test(clients_dog_backup_tests SOURCES step_backups_test.cc LIBS trajlib_dog_client)

@@ -406,6 +406,28 @@ TEST(FootstepPlannerTest, StandingOnIsolatedPadsIsInfeasible) {
   EXPECT_LT(plan.expansions, 100000u);
 }
 
+// A stance the robot stands in but cannot step from (feet 3 cm apart across: every support
+// triangle is a sliver): infeasible, and the message says why per leg.
+TEST(FootstepPlannerTest, AnInfeasibleStartSaysWhyEachLegCannotStep) {
+  const Heightmap flat = Generate(TerrainKind::kFlat, 1);
+  FootstepRequest request = Forward(flat, 0.4);
+  for (Leg leg : kAllLegs) {
+    Eigen::Vector3d f = request.start.foot(leg);
+    f.y() = IsLeft(leg) ? 0.015 : -0.015;
+    request.start.set_foot(leg, f);
+  }
+  request.first_leg = std::nullopt;
+  const FootstepPlanner planner(flat);
+  const FootstepPlan plan = planner.Plan(request, Expansions(100000));
+  ASSERT_EQ(plan.status, PlannerStatus::kInfeasible) << plan.message;
+  EXPECT_NE(plan.message.find("no safe, reachable first step from the start"), std::string::npos)
+      << plan.message;
+  for (const char* leg : {"FL: ", "FR: ", "HL: ", "HR: "}) {
+    EXPECT_NE(plan.message.find(leg), std::string::npos) << plan.message;
+  }
+  EXPECT_NE(plan.message.find(" unsafe"), std::string::npos) << plan.message;
+}
+
 TEST(FootstepPlannerTest, GoalBeyondAWidePitIsNotReached) {
   // A 0.5 m pit across the course: the planner can only walk up to its rim.
   Heightmap map = Generate(TerrainKind::kFlat, 1);
