@@ -382,8 +382,11 @@ void FootstepPlanner::Search::Expand(int index) {
   const int next_phase = (phase + 1) % kNumLegs;
   const Leg next_leg = kCrawlOrder[next_phase];
   const Heightmap& terrain = pl_.terrain_;
-  FirstSteps* first = nodes_[index].parent < 0 ? &first_[leg] : nullptr;
-  if (first != nullptr) first->expanded = true;
+  FirstSteps* first = nullptr;  // counted at the start's first expansion only
+  if (nodes_[index].parent < 0 && !first_[leg].expanded) {
+    first = &first_[leg];
+    first->expanded = true;
+  }
   auto refuse = [first](Refusal why) {
     if (first != nullptr) ++first->refused[why];
   };
@@ -445,8 +448,8 @@ void FootstepPlanner::Search::Expand(int index) {
     const Eigen::Vector2d b2 = WeightedSupportPoint(after, next_leg, p_);
     const Eigen::Isometry3d next = BodyPoseAt(terrain, after, b2, p_.body);
     if (!Reachable(next, leg, target, p_.body)) return refuse(kStanceReach);
-    // The flight path (see swing_clearance): up from `from`, over the profile's highest point,
-    // down onto the target.
+    // The flight path (see swing_clearance): up from `from`, along the terrain's upper hull,
+    // down onto the target; first its lift-off point, from the body at B1.
     const Eigen::Vector3d lift(0, 0, p_.swing_clearance);
     if (!Reachable(swing, leg, from + lift, swing_reach)) return refuse(kSwingReach);
     // Where the body stops while the foot swings (B2'): the set-down point must reach from there.
