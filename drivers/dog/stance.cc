@@ -108,4 +108,39 @@ std::string ToString(const Stance& stance) {
   return out;
 }
 
+SupportLegs SupportOf(Leg flight) {
+  switch (flight) {
+    case kFL:
+      return {kHL, kFR, kHR};
+    case kFR:
+      return {kHR, kFL, kHL};
+    case kHL:
+      return {kFL, kHR, kFR};
+    case kHR:
+    default:
+      return {kFR, kHL, kFL};
+  }
+}
+
+Eigen::Vector2d WeightedSupportPoint(const Stance& stance, Leg flight, double single, double action,
+                                     double non_action) {
+  const SupportLegs s = SupportOf(flight);
+  return (single * stance.foot_xy(s.single) + action * stance.foot_xy(s.action) +
+          non_action * stance.foot_xy(s.non_action)) /
+         (single + action + non_action);
+}
+
+Eigen::Vector2d StayInTriangle(const Eigen::Vector2d& from, const Eigen::Vector2d& to,
+                               const Triangle2d& t, double margin) {
+  if (TriangleMargin(from, t) < margin) return from;
+  if (TriangleMargin(to, t) >= margin) return to;
+  // The set of s with margin >= m is an interval containing 0 and not 1: bisect its end.
+  double lo = 0, hi = 1;
+  for (int i = 0; i < 60 && hi - lo > 1e-9; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (TriangleMargin(from + mid * (to - from), t) >= margin ? lo : hi) = mid;
+  }
+  return from + lo * (to - from);
+}
+
 }  // namespace trajlib::dog

@@ -65,6 +65,24 @@ double InRadius(const Triangle2d& t);
 Eigen::Vector2d InCentre(const Triangle2d& t);
 /// Signed distance (m) of `p` from the boundary of `t`: positive inside, negative outside.
 double TriangleMargin(const Eigen::Vector2d& p, const Triangle2d& t);
+
+/// The three legs that support the dog while `flight` swings (thesis A.2): the "single" leg is
+/// the other leg on the flight leg's side, the "action" leg the flight leg's partner on the
+/// other side (front with front, hind with hind), the "non-action" leg the diagonal one.
+struct SupportLegs {
+  Leg single;
+  Leg action;
+  Leg non_action;
+};
+SupportLegs SupportOf(Leg flight);
+/// B1 of A.2: the mean (x, y) of the support feet of `flight`, weighted single / action /
+/// non-action (normalised; not all zero). Shared by the step executor and the footstep planner.
+Eigen::Vector2d WeightedSupportPoint(const Stance& stance, Leg flight, double single, double action,
+                                     double non_action);
+/// B2' of A.2: the last point of the segment from `from` to `to` that is still `margin` inside
+/// `t` — `to` itself when it is, `from` when already `from` is not.
+Eigen::Vector2d StayInTriangle(const Eigen::Vector2d& from, const Eigen::Vector2d& to,
+                               const Triangle2d& t, double margin);
 /// Mean of the four foot centres (world frame).
 Eigen::Vector3d Centroid(const Stance& stance);
 /// Distance (m, 3-D) between the foot of `leg` and the diagonally opposite foot.

@@ -37,34 +37,10 @@ int PhaseOf(Leg leg) {
   return 0;
 }
 
-// Appendix A.2's body target B1 while `flight` swings: a weighted mean of the support feet. The
-// "single" leg is the other leg on the flight leg's side, the "action" leg the flight leg's
-// partner across (front with front), the "non-action" leg the diagonal one.
-Eigen::Vector2d WeightedSupportPoint(const Stance& s, Leg flight, const FootstepPlannerParams& p) {
-  const Leg single = static_cast<Leg>(IsFront(flight) ? (IsLeft(flight) ? kHL : kHR)
-                                                      : (IsLeft(flight) ? kFL : kFR));
-  const Leg action = static_cast<Leg>(IsFront(flight) ? (IsLeft(flight) ? kFR : kFL)
-                                                      : (IsLeft(flight) ? kHR : kHL));
-  const Leg non_action = Diagonal(flight);
-  const double sum = p.single_weight + p.action_weight + p.non_action_weight;
-  return (p.single_weight * s.foot_xy(single) + p.action_weight * s.foot_xy(action) +
-          p.non_action_weight * s.foot_xy(non_action)) /
-         sum;
-}
-
-// B2' of appendix A: the point of the segment from `from` towards `to` as far as it stays
-// `margin` inside `t` (`from` when it is not that deep inside itself; the same rule as
-// drivers/dog/sim's StayInTriangle).
-Eigen::Vector2d StayInTriangle(const Eigen::Vector2d& from, const Eigen::Vector2d& to,
-                               const Triangle2d& t, double margin) {
-  if (TriangleMargin(from, t) < margin) return from;
-  if (TriangleMargin(to, t) >= margin) return to;
-  double lo = 0, hi = 1;
-  for (int i = 0; i < 40 && hi - lo > 1e-6; ++i) {
-    const double mid = 0.5 * (lo + hi);
-    (TriangleMargin(from + mid * (to - from), t) >= margin ? lo : hi) = mid;
-  }
-  return from + lo * (to - from);
+// Appendix A.2's body target B1 while `flight` swings (drivers/dog/stance.h, with the
+// planner's weights).
+Eigen::Vector2d B1(const Stance& s, Leg flight, const FootstepPlannerParams& p) {
+  return WeightedSupportPoint(s, flight, p.single_weight, p.action_weight, p.non_action_weight);
 }
 
 // A search state: the quantised feet and the phase (index into kCrawlOrder of the next leg).
@@ -392,7 +368,7 @@ void FootstepPlanner::Search::Expand(int index) {
   };
 
   // While the foot swings, the body is near B1 of this step: the support feet must reach.
-  const Eigen::Vector2d b1 = WeightedSupportPoint(s, leg, p_);
+  const Eigen::Vector2d b1 = B1(s, leg, p_);
   const Eigen::Isometry3d swing = BodyPoseAt(terrain, s, b1, p_.body);
   const Triangle2d support_triangle = SupportTriangle(s, leg);
   for (Leg support : kAllLegs) {
@@ -445,7 +421,7 @@ void FootstepPlanner::Search::Expand(int index) {
     for (Leg l : kAllLegs) {
       if (!Reachable(post, l, after.foot(l), p_.body)) return refuse(kStanceReach);
     }
-    const Eigen::Vector2d b2 = WeightedSupportPoint(after, next_leg, p_);
+    const Eigen::Vector2d b2 = B1(after, next_leg, p_);
     const Eigen::Isometry3d next = BodyPoseAt(terrain, after, b2, p_.body);
     if (!Reachable(next, leg, target, p_.body)) return refuse(kStanceReach);
     // The flight path (see swing_clearance): up from `from`, along the terrain's upper hull,

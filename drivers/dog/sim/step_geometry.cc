@@ -34,20 +34,6 @@ double FirstAbove(F f, double lo, double hi, double m) {
 
 }  // namespace
 
-SupportLegs SupportOf(Leg flight) {
-  switch (flight) {
-    case kFL:
-      return {kHL, kFR, kHR};
-    case kFR:
-      return {kHR, kFL, kHL};
-    case kHL:
-      return {kFL, kHR, kFR};
-    case kHR:
-    default:
-      return {kFR, kHL, kFL};
-  }
-}
-
 double TriangleMargin(const Eigen::Vector2d& p, const Eigen::Vector2d& a, const Eigen::Vector2d& b,
                       const Eigen::Vector2d& c) {
   const double area2 = Cross(b - a, c - a);
@@ -74,11 +60,7 @@ double SupportMargin(const Eigen::Vector2d& p, const Vector12d& feet, Leg flight
 
 Eigen::Vector2d WeightedSupportPoint(const Vector12d& feet, Leg flight,
                                      const BodyTargetWeights& w) {
-  const SupportLegs s = SupportOf(flight);
-  const double total = w.single + w.action + w.non_action;
-  return (w.single * Xy(feet, s.single) + w.action * Xy(feet, s.action) +
-          w.non_action * Xy(feet, s.non_action)) /
-         total;
+  return dog::WeightedSupportPoint(Stance(feet), flight, w.single, w.action, w.non_action);
 }
 
 Eigen::Vector2d Incentre(const std::array<Eigen::Vector2d, 3>& t) {
@@ -116,19 +98,6 @@ Eigen::Vector2d EnterTriangle(const Eigen::Vector2d& from, const Eigen::Vector2d
   if (g(1.0) < margin) return centre;
   const double s = FirstAbove(g, 0.0, 1.0, margin);
   return from + s * (centre - from);
-}
-
-Eigen::Vector2d StayInTriangle(const Eigen::Vector2d& from, const Eigen::Vector2d& to,
-                               const std::array<Eigen::Vector2d, 3>& triangle, double margin) {
-  if (Margin(from, triangle) < margin) return from;
-  if (Margin(to, triangle) >= margin) return to;
-  // The set of s with margin >= m is an interval containing 0 and not 1: bisect its end.
-  double lo = 0, hi = 1;
-  for (int i = 0; i < 60 && hi - lo > 1e-9; ++i) {
-    const double mid = 0.5 * (lo + hi);
-    (Margin(from + mid * (to - from), triangle) >= margin ? lo : hi) = mid;
-  }
-  return from + lo * (to - from);
 }
 
 Eigen::Quaterniond BodyOrientation(const Vector12d& feet) {

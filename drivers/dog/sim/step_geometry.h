@@ -11,21 +11,15 @@
 #include "drivers/dog/flight_path.h"
 #include "drivers/dog/heightmap.h"
 #include "drivers/dog/model.h"
+#include "drivers/dog/stance.h"
 
 namespace trajlib::dog::sim {
 
 // Every function here is pure and thread-safe. Points are world-frame foot centres (m); the
 // support polygon is taken in the horizontal (x, y) plane, where static stability is decided.
 
-/// The three legs that support the dog while `flight` swings (thesis A.2): the "single" leg is
-/// the other leg on the flight leg's side, the "action" leg the flight leg's partner on the
-/// other side (front with front, hind with hind), the "non-action" leg the diagonal one.
-struct SupportLegs {
-  Leg single;
-  Leg action;
-  Leg non_action;
-};
-SupportLegs SupportOf(Leg flight);
+// SupportOf, StayInTriangle (B2') and the Stance form of WeightedSupportPoint are
+// drivers/dog/stance.h's, shared with the footstep planner.
 
 /// Signed distance (m) of `p` from the boundary of the triangle abc in the plane: positive
 /// inside (the distance to the nearest edge line), negative outside. A degenerate triangle gives
@@ -58,11 +52,6 @@ Eigen::Vector2d WeightedSupportPoint(const Vector12d& feet, Leg flight,
 /// the incentre itself when the triangle is too small for the margin.
 Eigen::Vector2d EnterTriangle(const Eigen::Vector2d& from, const Eigen::Vector2d& to,
                               const std::array<Eigen::Vector2d, 3>& triangle, double margin);
-/// The last point of the segment from `from` to `to` that is still `margin` inside the triangle
-/// (B2' of A.2 with from = B1', to = B2): `to` itself when it is; `from` when already `from` is
-/// not (the body then does not move on during the flight).
-Eigen::Vector2d StayInTriangle(const Eigen::Vector2d& from, const Eigen::Vector2d& to,
-                               const std::array<Eigen::Vector2d, 3>& triangle, double margin);
 /// The support triangle of `flight` in the plane.
 std::array<Eigen::Vector2d, 3> SupportTriangle(const Vector12d& feet, Leg flight);
 /// The incentre of a triangle (the point furthest inside).

@@ -236,16 +236,8 @@ TEST(FootstepPlannerTest, PlannedFlightPathsStayWithinReach) {
   ASSERT_EQ(plan.status, PlannerStatus::kExactSolution) << plan.message;
   BodyPoseParams reach = p.body;
   reach.hip_roll_margin = p.swing_roll_margin;
-  // B1 of `flight` on `s`: the support feet weighted single / action / non-action.
   auto b1_of = [&](const Stance& s, Leg flight) {
-    const Leg single = static_cast<Leg>(IsFront(flight) ? (IsLeft(flight) ? kHL : kHR)
-                                                        : (IsLeft(flight) ? kFL : kFR));
-    const Leg action = static_cast<Leg>(IsFront(flight) ? (IsLeft(flight) ? kFR : kFL)
-                                                        : (IsLeft(flight) ? kHR : kHL));
-    return Eigen::Vector2d((p.single_weight * s.foot_xy(single) +
-                            p.action_weight * s.foot_xy(action) +
-                            p.non_action_weight * s.foot_xy(Diagonal(flight))) /
-                           (p.single_weight + p.action_weight + p.non_action_weight));
+    return WeightedSupportPoint(s, flight, p.single_weight, p.action_weight, p.non_action_weight);
   };
   int interior = 0;
   for (std::size_t i = 0; i < plan.steps.size(); ++i) {
@@ -255,15 +247,7 @@ TEST(FootstepPlannerTest, PlannedFlightPathsStayWithinReach) {
     const Eigen::Vector2d b1 = b1_of(before, step.leg);
     const Eigen::Vector2d b2 = b1_of(after, NextInCrawl(step.leg));
     const Triangle2d t = SupportTriangle(before, step.leg);
-    Eigen::Vector2d b2p = b1;  // B2': as far towards b2 as stays body_margin inside t
-    if (TriangleMargin(b1, t) >= p.body_margin) {
-      double lo = 0, hi = 1;
-      for (int k = 0; k < 40; ++k) {
-        const double mid = 0.5 * (lo + hi);
-        (TriangleMargin(b1 + mid * (b2 - b1), t) >= p.body_margin ? lo : hi) = mid;
-      }
-      b2p = TriangleMargin(b2, t) >= p.body_margin ? b2 : Eigen::Vector2d(b1 + lo * (b2 - b1));
-    }
+    const Eigen::Vector2d b2p = StayInTriangle(b1, b2, t, p.body_margin);  // B2'
     const double turn = (b2 - b1).norm() > 1e-9 ? (b2p - b1).norm() / (b2 - b1).norm() : 1.0;
     const std::vector<Eigen::Vector3d> path =
         FlightPathPoints(rocks, step.from, step.to, p.swing_clearance, p.swing_sample);
