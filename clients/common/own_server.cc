@@ -28,7 +28,8 @@ Status OwnServer::Start(const std::string& tag, uint32_t domain,
       std::filesystem::read_symlink("/proc/self/exe").parent_path() / "trajlib-server";
   const std::string store = dir_ + "/store.db";
   log_ = dir_ + "/server.log";
-  std::vector<std::string> args = {exe, "--store", store, "--domain", std::to_string(domain)};
+  std::vector<std::string> args = {
+      exe, "--store", store, "--domain", std::to_string(domain), "--exit-with-parent"};
   args.insert(args.end(), extra.begin(), extra.end());
   std::vector<char*> argv;
   for (std::string& a : args) argv.push_back(a.data());

@@ -15,6 +15,7 @@ namespace trajlib::client {
 
 /// Starts build/bin/trajlib-server (beside the running executable) on a fresh store in a
 /// temporary directory; on destruction stops it (SIGTERM, then waits) and removes the directory.
+/// The server runs with --exit-with-parent, so that it stops too when this process is killed.
 /// Its log goes to log_path(). Not copyable.
 class OwnServer {
  public:

@@ -1,6 +1,8 @@
 // trajlib-server: the long-running library server.
 #include <signal.h>
 #include <spdlog/spdlog.h>
+#include <sys/prctl.h>
+#include <unistd.h>
 
 #include <CLI/CLI.hpp>
 #include <cstdio>
@@ -10,6 +12,7 @@
 #include "server/service/server.h"
 
 int main(int argc, char** argv) {
+  const pid_t parent_at_start = getppid();
   trajlib::service::ServerOptions options;
   std::string config;
   std::string log_level = "info";
@@ -51,10 +54,17 @@ int main(int argc, char** argv) {
                  "wall (not in the thesis; 0: off)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
+  app.add_flag("--hole-heuristic", options.handlers.astar.hole_heuristic,
+               "A*: the heuristic includes the least hole cost to the goal through free space "
+               "(not in the thesis; pair it with a low --heuristic-weight)");
   app.add_option("--heuristic-weight", options.handlers.astar.heuristic_weight,
                  "A*: inflation of the heuristic (1: admissible)")
       ->capture_default_str()
       ->check(CLI::Range(1.0, 100.0));
+  bool exit_with_parent = false;
+  app.add_flag("--exit-with-parent", exit_with_parent,
+               "finish as on SIGTERM when the process that started this one ends (for programs "
+               "that bring their own server, so that none outlives them)");
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error")
       ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
@@ -75,6 +85,13 @@ int main(int argc, char** argv) {
   sigaddset(&signals, SIGINT);
   sigaddset(&signals, SIGTERM);
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+  if (exit_with_parent) {
+    // The parent may have ended before the request took effect: then this process has been
+    // reparented already and SIGTERM is sent by hand.
+    if (prctl(PR_SET_PDEATHSIG, SIGTERM) != 0 || getppid() != parent_at_start) {
+      kill(getpid(), SIGTERM);
+    }
+  }
 
   auto server = trajlib::service::Server::Start(options);
   if (!server.ok()) {

@@ -536,5 +536,63 @@ TEST_F(ServerTest, CliRejectsMalformedFilesWithTheLineAndChangesNothing) {
   EXPECT_TRUE(list->empty());
 }
 
+// A server started with --exit-with-parent by a process that is then killed outright (no
+// destructor runs) ends by itself; without the flag it would outlive its parent.
+bool ProcessEnded(pid_t pid) {
+  std::ifstream stat("/proc/" + std::to_string(pid) + "/stat");
+  std::string pid_field, comm, state;
+  if (!(stat >> pid_field >> comm >> state)) return true;
+  return state == "Z" || state == "X";
+}
+
+// Starts trajlib-server (with `flag`) under a shell that is then SIGKILLed; returns the server's
+// pid once it serves, or -1.
+pid_t ServerUnderKilledParent(const TempDir& dir, const std::string& flag) {
+  testing::UseLoopbackProfile();
+  const std::string pid_file = dir.path() + "/server.pid" + flag;
+  const std::string script = testing::BinDir() + "/trajlib-server --store " + dir.path() +
+                             "/store" + flag + ".db --domain " +
+                             std::to_string(testing::PrivateDomainId()) + " " + flag +
+                             " & echo $! > " + pid_file + "; wait";
+  const pid_t shell = testing::Spawn({"/bin/sh", "-c", script}, dir.path() + "/server.log");
+  if (shell <= 0) return -1;
+  pid_t server = -1;
+  for (int i = 0; i < 200 && server <= 0; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(25));
+    std::ifstream f(pid_file);
+    f >> server;
+  }
+  // Serving: wait for its status to answer before the parent goes.
+  ClientOptions opts;
+  opts.domain = testing::PrivateDomainId();
+  auto client = Client::Connect(opts);
+  kill(shell, SIGKILL);
+  waitpid(shell, nullptr, 0);
+  return client.ok() ? server : -1;
+}
+
+TEST(ServerParent, ExitWithParentEndsTheServerWhenItsParentIsKilled) {
+  TempDir dir;
+  const pid_t server = ServerUnderKilledParent(dir, "--exit-with-parent");
+  ASSERT_GT(server, 0) << testing::Slurp(dir.path() + "/server.log");
+  bool ended = false;
+  for (int i = 0; i < 200 && !ended; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    ended = ProcessEnded(server);
+  }
+  if (!ended) kill(server, SIGKILL);
+  EXPECT_TRUE(ended) << testing::Slurp(dir.path() + "/server.log");
+  EXPECT_NE(testing::Slurp(dir.path() + "/server.log").find("SIGTERM received"), std::string::npos);
+}
+
+TEST(ServerParent, WithoutTheFlagTheServerOutlivesItsParent) {
+  TempDir dir;
+  const pid_t server = ServerUnderKilledParent(dir, "");
+  ASSERT_GT(server, 0) << testing::Slurp(dir.path() + "/server.log");
+  std::this_thread::sleep_for(std::chrono::milliseconds(1000));
+  EXPECT_FALSE(ProcessEnded(server));
+  kill(server, SIGTERM);
+}
+
 }  // namespace
 }  // namespace trajlib
