@@ -98,8 +98,6 @@ CSpaceGrid::CSpaceGrid(const Layout& layout, double resolution, double hole_marg
   // Goal cells: free cells whose centre is in the goal zone. A zone too small to hold a cell
   // centre falls back to the free cell nearest its centre, but only among cells touching the
   // zone: a goal buried in a wall must stay unreachable rather than move somewhere else.
-  using Entry = std::pair<double, size_t>;
-  std::priority_queue<Entry, std::vector<Entry>, std::greater<>> queue;
   const double gr = layout.goal_radius;
   const Eigen::Vector2d& gc = layout.goal_center;
   size_t nearest = n;
@@ -114,26 +112,32 @@ CSpaceGrid::CSpaceGrid(const Layout& layout, double resolution, double hole_marg
       if (free_[i] == 0) continue;
       const double d = (CenterOf(col, row) - gc).norm();
       if (d <= gr) {
-        distance_[i] = 0;
-        queue.push({0.0, i});
+        goal_cells_.push_back(i);
       } else if (d <= gr + resolution_ && d < nearest_d) {
         nearest = i;
         nearest_d = d;
       }
     }
   }
-  if (queue.empty() && nearest < n) {
-    distance_[nearest] = 0;
-    queue.push({0.0, nearest});
-  }
+  if (goal_cells_.empty() && nearest < n) goal_cells_.push_back(nearest);
+  distance_ = Dijkstra({});
+}
 
+std::vector<double> CSpaceGrid::Dijkstra(const std::vector<double>& weight) const {
+  std::vector<double> field(free_.size(), kUnreachable);
+  using Entry = std::pair<double, size_t>;
+  std::priority_queue<Entry, std::vector<Entry>, std::greater<>> queue;
+  for (size_t i : goal_cells_) {
+    field[i] = 0;
+    queue.push({0.0, i});
+  }
   // Dijkstra over 8-connected free cells. A diagonal step needs both orthogonal neighbours
   // free, or paths would squeeze between a wall's corner cells where the marble cannot pass.
   const double diag = resolution_ * std::sqrt(2.0);
   while (!queue.empty()) {
     const auto [d, i] = queue.top();
     queue.pop();
-    if (d > distance_[i]) continue;
+    if (d > field[i]) continue;
     const int col = static_cast<int>(i % cols_), row = static_cast<int>(i / cols_);
     for (int dr = -1; dr <= 1; ++dr) {
       for (int dc = -1; dc <= 1; ++dc) {
@@ -141,15 +145,34 @@ CSpaceGrid::CSpaceGrid(const Layout& layout, double resolution, double hole_marg
         const int nc = col + dc, nr = row + dr;
         if (!Free(nc, nr)) continue;
         if (dr != 0 && dc != 0 && (!Free(col + dc, row) || !Free(col, row + dr))) continue;
-        const size_t j = index(nc, nr);
-        const double nd = d + (dr != 0 && dc != 0 ? diag : resolution_);
-        if (nd < distance_[j]) {
-          distance_[j] = nd;
+        const size_t j = static_cast<size_t>(nr) * cols_ + nc;
+        const double length = dr != 0 && dc != 0 ? diag : resolution_;
+        const double nd = d + (weight.empty() ? length : length * 0.5 * (weight[i] + weight[j]));
+        if (nd < field[j]) {
+          field[j] = nd;
           queue.push({nd, j});
         }
       }
     }
   }
+  return field;
+}
+
+std::vector<double> CSpaceGrid::CostToGoalField(
+    const std::function<double(const Eigen::Vector2d&)>& cost_per_metre) const {
+  std::vector<double> weight(free_.size(), 0.0);
+  for (int row = 0; row < rows_; ++row) {
+    for (int col = 0; col < cols_; ++col) {
+      const size_t i = static_cast<size_t>(row) * cols_ + col;
+      if (free_[i] == 0) continue;
+      const double w = cost_per_metre(CenterOf(col, row));
+      if (!(std::isfinite(w) && w > 0)) {
+        throw std::invalid_argument("CSpaceGrid: a cost per metre must be positive and finite");
+      }
+      weight[i] = w;
+    }
+  }
+  return Dijkstra(weight);
 }
 
 Eigen::Vector2i CSpaceGrid::CellOf(const Eigen::Vector2d& p) const {
@@ -179,7 +202,11 @@ double CSpaceGrid::DistanceToGoal(const Eigen::Vector2d& p) const {
 }
 
 double CSpaceGrid::InterpolatedDistanceToGoal(const Eigen::Vector2d& p) const {
-  if (!p.allFinite()) return kUnreachable;
+  return Interpolate(distance_, p);
+}
+
+double CSpaceGrid::Interpolate(const std::vector<double>& field, const Eigen::Vector2d& p) const {
+  if (!p.allFinite() || field.size() != free_.size()) return kUnreachable;
   // Cell centres sit at (i + 0.5) * resolution; gx, gy are positions in centre coordinates.
   const double gx = std::clamp(p.x() / resolution_ - 0.5, -1.0, static_cast<double>(cols_));
   const double gy = std::clamp(p.y() / resolution_ - 0.5, -1.0, static_cast<double>(rows_));
@@ -193,7 +220,7 @@ double CSpaceGrid::InterpolatedDistanceToGoal(const Eigen::Vector2d& p) const {
     for (int dc = 0; dc <= 1; ++dc) {
       const int col = c0 + dc, row = r0 + dr;
       if (col < 0 || row < 0 || col >= cols_ || row >= rows_) continue;
-      const double d = distance_[static_cast<size_t>(row) * cols_ + col];
+      const double d = field[static_cast<size_t>(row) * cols_ + col];
       if (d == kUnreachable) continue;
       const double w =
           std::max(dc != 0 ? tx : 1 - tx, kMinWeight) * std::max(dr != 0 ? ty : 1 - ty, kMinWeight);

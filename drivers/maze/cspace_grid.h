@@ -4,6 +4,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <functional>
 #include <limits>
 #include <vector>
 
@@ -47,11 +48,28 @@ class CSpaceGrid {
   /// (blocked or unreachable neighbours are left out), for a smooth progress measure.
   double InterpolatedDistanceToGoal(const Eigen::Vector2d& p) const;
 
+  /// A cost-to-goal field over the same free cells and goal cells as the distance field: a
+  /// step between two neighbouring cells costs its length (m) times the mean of
+  /// `cost_per_metre` at their centres, and each cell holds the least sum to a goal cell
+  /// (Dijkstra); kUnreachable where the distance field has it. `cost_per_metre` is called once
+  /// per free cell and must return a positive finite number there (std::invalid_argument
+  /// otherwise). With cost_per_metre = 1 the field equals the distance field.
+  std::vector<double> CostToGoalField(
+      const std::function<double(const Eigen::Vector2d&)>& cost_per_metre) const;
+  /// A field made by this grid (CostToGoalField) at `p`, interpolated as
+  /// InterpolatedDistanceToGoal interpolates the distance field.
+  double Interpolate(const std::vector<double>& field, const Eigen::Vector2d& p) const;
+
  private:
+  // Dijkstra from the goal cells; a step from cell i to its neighbour j at length l costs
+  // l * (weight[i] + weight[j]) / 2, or l when `weight` is empty.
+  std::vector<double> Dijkstra(const std::vector<double>& weight) const;
+
   double resolution_;
   int cols_ = 0;
   int rows_ = 0;
   std::vector<uint8_t> free_;
+  std::vector<size_t> goal_cells_;
   std::vector<double> distance_;
 };
 

@@ -58,22 +58,37 @@ AStarPlanner::AStarPlanner(const MazeModel* model, const CSpaceGrid* grid,
   distance_per_period_ = params_.distance_per_period > 0
                              ? params_.distance_per_period
                              : model_->MaxDistancePerPeriod(params_.max_force, 0.25);
+  if (params_.hole_heuristic) {
+    // Periods per metre at full speed, and the hole cost per metre: per period over the
+    // largest distance per period (a lower bound), or exactly per distance.
+    const double periods_per_metre = params_.step_cost / distance_per_period_;
+    const double hole_per_metre = params_.hole_cost_speed > 0
+                                      ? 1.0 / (params_.hole_cost_speed * model_->period())
+                                      : 1.0 / distance_per_period_;
+    hole_field_ = grid_->CostToGoalField(
+        [&](const Eigen::Vector2d& p) { return periods_per_metre + hole_per_metre * HoleTerm(p); });
+  }
 }
 
 double AStarPlanner::Heuristic(const Eigen::Vector2d& p) const {
+  if (params_.hole_heuristic) return params_.heuristic_weight * grid_->Interpolate(hole_field_, p);
   return params_.heuristic_weight * grid_->InterpolatedDistanceToGoal(p) / distance_per_period_;
 }
 
-double AStarPlanner::StepCost(const Eigen::Vector2d& p, const Eigen::Vector2d& v) const {
+double AStarPlanner::HoleTerm(const Eigen::Vector2d& p) const {
   double nearest = std::numeric_limits<double>::infinity();
   for (const Hole& hole : model_->layout().holes) {
     nearest = std::min(nearest, (p - hole.center).norm() - hole.radius);
   }
+  if (std::isinf(nearest)) return 0.0;
   const double d = std::max(nearest, 0.001);
+  return params_.hole_cost / (d * d);
+}
+
+double AStarPlanner::StepCost(const Eigen::Vector2d& p, const Eigen::Vector2d& v) const {
   const double speed_factor =
       params_.hole_cost_speed > 0 ? v.norm() / params_.hole_cost_speed : 1.0;
-  double cost =
-      params_.step_cost + (std::isinf(nearest) ? 0.0 : speed_factor * params_.hole_cost / (d * d));
+  double cost = params_.step_cost + speed_factor * HoleTerm(p);
   if (params_.wall_cost > 0) {
     const Layout& layout = model_->layout();
     double clearance = std::numeric_limits<double>::infinity();

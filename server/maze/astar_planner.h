@@ -37,11 +37,21 @@ struct AStarParams {
   /// that graze walls and round wall ends at contact are the fastest, and the least robust,
   /// since a millimetre decides whether and where the marble bounces.
   double wall_cost = 0.0;
-  /// The heuristic (periods to the goal: distance through free space / distance per period)
-  /// is multiplied by this; > 1 is the inflated heuristic of 3.3.1. The thesis gives no value.
-  /// With hole_cost 1e-4, 5 planned brio-8-holes in 0.02 s with the multiplier, where 2 ran
-  /// out of an 8 s budget; with hole_cost 1e-3 the hole costs outweigh a heuristic of 5 and the
-  /// plan from the start takes over 10 s, so 15.
+  /// The heuristic's cost field. false: periods to the goal, the distance through free space
+  /// over distance_per_period (3.3.1: "dividing the distance to the goal by an estimate of the
+  /// distance that the marble can travel towards the goal in one time step"). true: that plus
+  /// the least hole cost a path through free space collects on the way (a grid Dijkstra where
+  /// a metre at a hole distance d costs 1 / distance_per_period periods and a hole cost of
+  /// hole_cost / d^2 per distance_per_period, or hole_cost / (hole_cost_speed * period * d^2)
+  /// when the hole cost is per distance, its exact value). Not in the thesis: its heuristic
+  /// leaves out the hole cost, which then has to be outweighed by an inflation that also
+  /// makes the search greedy about holes.
+  bool hole_heuristic = false;
+  /// The heuristic (periods to the goal, see hole_heuristic) is multiplied by this; > 1 is the
+  /// inflated heuristic of 3.3.1. The thesis gives no value. With hole_cost 1e-4, 5 planned
+  /// brio-8-holes in 0.02 s with the multiplier, where 2 ran out of an 8 s budget; with hole_cost
+  /// 1e-3 the hole costs outweigh a heuristic of 5 and the plan from the start takes over 10 s,
+  /// so 15.
   double heuristic_weight = 15.0;
   /// Distance the marble covers towards the goal in one period, for the heuristic (m); 0:
   /// from the simulator, the distance covered at 0.25 m/s under full force.
@@ -77,8 +87,13 @@ class AStarPlanner final : public MazePlanner {
   const CSpaceGrid* grid_;
   AStarParams params_;
   std::vector<Eigen::Vector2d> actions_;
+  // hole_cost / d^2 at `p`, d its distance to the nearest hole's rim (at least 1 mm); 0 on a
+  // layout without holes.
+  double HoleTerm(const Eigen::Vector2d& p) const;
+
   std::vector<Wall> walls_;  // the layout's walls and edges, for wall_cost
   double distance_per_period_;
+  std::vector<double> hole_field_;  // the grid's cost field when hole_heuristic, in periods
 };
 
 }  // namespace trajlib::maze

@@ -107,6 +107,54 @@ TEST(AStarPlannerTest, HoleCostPerDistanceScalesWithSpeedOnlyWhenOn) {
   EXPECT_NEAR(b.StepCost(p, fast), per_period.step_cost + 2 * hole, 1e-9);
 }
 
+// The hole heuristic is the distance heuristic plus the least hole cost on the way: equal far
+// from the holes' influence, larger where the way passes holes, zero in the goal; and the
+// planner still plans with it.
+TEST(AStarPlannerTest, HoleHeuristicAddsTheHoleCostOnTheWay) {
+  const Layout layout = SmallMaze();
+  const MazeSimulator sim(layout, SimParams{});
+  const CSpaceGrid grid(layout);
+  AStarParams plain;
+  plain.heuristic_weight = 1;
+  plain.hole_cost = 1e-4;
+  plain.distance_per_period = 0.008;
+  AStarParams holes = plain;
+  holes.hole_heuristic = true;
+  const AStarPlanner a(&sim, &grid, plain), b(&sim, &grid, holes);
+  EXPECT_EQ(b.Heuristic(layout.goal_center), 0.0);
+  // The way from the start passes the hole on its way round the wall's free end: the hole
+  // cost per metre there is hole_cost / d^2 per distance_per_period, 10 % more than the plain
+  // heuristic in all.
+  const double ha = a.Heuristic(layout.start), hb = b.Heuristic(layout.start);
+  EXPECT_GT(hb, ha * 1.05);
+  // Every cell: at least the plain heuristic (the hole cost is never negative).
+  for (int row = 0; row < grid.rows(); ++row) {
+    for (int col = 0; col < grid.cols(); ++col) {
+      const Eigen::Vector2d c = grid.CenterOf(col, row);
+      const double pa = a.Heuristic(c), pb = b.Heuristic(c);
+      if (std::isinf(pa)) {
+        EXPECT_TRUE(std::isinf(pb));
+      } else {
+        EXPECT_GE(pb, pa - 1e-9) << c.transpose();
+      }
+    }
+  }
+  // With the hole cost per distance a metre's hole cost is over hole_cost_speed * period
+  // instead of over distance_per_period: larger when that is shorter, smaller when longer.
+  AStarParams slow = holes, fast = holes;
+  slow.hole_cost_speed = 0.15;  // 5 mm per period, under the 8 mm above
+  fast.hole_cost_speed = 0.48;  // 16 mm per period
+  const AStarPlanner c(&sim, &grid, slow), d(&sim, &grid, fast);
+  EXPECT_GT(c.Heuristic(layout.start), hb);
+  EXPECT_LT(d.Heuristic(layout.start), hb);
+  EXPECT_GT(d.Heuristic(layout.start), ha);
+  holes.heuristic_weight = 3;
+  const AStarPlanner planner(&sim, &grid, holes);
+  const PlanResult plan = planner.Plan(AtRest(layout.start), {});
+  ASSERT_EQ(plan.status, PlannerStatus::kExactSolution) << plan.message;
+  EXPECT_TRUE(ReachesGoal(sim, plan));
+}
+
 TEST(AStarPlannerTest, WallCostGrowsWithNearnessToWallsOnlyWhenOn) {
   const Layout layout = SmallMaze();
   const MazeSimulator sim(layout, SimParams{});

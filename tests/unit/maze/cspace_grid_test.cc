@@ -211,6 +211,35 @@ TEST(CSpaceGridTest, AWallForcesADetour) {
   EXPECT_LE(d, 1.0824 * around + 2 * kRes);
 }
 
+// A cost field with cost 1 per metre is the distance field; a uniform cost scales it; a costly
+// band across the direct way sends the field's paths round it.
+TEST(CSpaceGridTest, CostFieldsWeighTheDistance) {
+  Layout l = EmptyBoard();
+  l.walls.push_back({{0.1, 0.0}, {0.1, 0.05}});
+  const CSpaceGrid grid(l);
+  const std::vector<double> one = grid.CostToGoalField([](const Eigen::Vector2d&) { return 1.0; });
+  const std::vector<double> three =
+      grid.CostToGoalField([](const Eigen::Vector2d&) { return 3.0; });
+  for (const Eigen::Vector2d& p : {Eigen::Vector2d(0.03, 0.03), Eigen::Vector2d(0.131, 0.089),
+                                   Eigen::Vector2d(0.0415, 0.0777)}) {
+    EXPECT_DOUBLE_EQ(grid.Interpolate(one, p), grid.InterpolatedDistanceToGoal(p));
+    EXPECT_NEAR(grid.Interpolate(three, p), 3 * grid.InterpolatedDistanceToGoal(p), 1e-12);
+  }
+  EXPECT_EQ(grid.Interpolate(one, {0.1, 0.02}), CSpaceGrid::kUnreachable);  // in the wall
+  // Cost 100 per metre over the wall's free end (y above 0.05): a path through there at least
+  // doubles, unless the cheaper way round is short; here the band covers the only way, so the
+  // field from the start is the distance plus 99 times the band's crossing at least.
+  const std::vector<double> band = grid.CostToGoalField(
+      [](const Eigen::Vector2d& p) { return p.x() > 0.09 && p.x() < 0.11 ? 100.0 : 1.0; });
+  const double d = grid.InterpolatedDistanceToGoal(l.start);
+  EXPECT_GE(grid.Interpolate(band, l.start), d + 99 * 0.02 - 2 * kRes * 100);
+  EXPECT_THROW(grid.CostToGoalField([](const Eigen::Vector2d&) { return 0.0; }),
+               std::invalid_argument);
+  EXPECT_THROW(grid.CostToGoalField([](const Eigen::Vector2d&) { return std::nan(""); }),
+               std::invalid_argument);
+  EXPECT_EQ(grid.Interpolate({}, l.start), CSpaceGrid::kUnreachable);  // not this grid's field
+}
+
 TEST(CSpaceGridTest, CutOffRegionsAreUnreachable) {
   Layout l = EmptyBoard();
   l.walls.push_back({{0.1, 0.0}, {0.1, 0.1}});
