@@ -168,9 +168,18 @@ Eigen::Vector3d FootstepPlanner::FootholdAt(double x, double y) const {
 // The state of one Plan call.
 class FootstepPlanner::Search {
  public:
+  /// `first_step_margin` false: the start's own steps need only the monitor's plain limits
+  /// (the fallback of Plan when they cannot keep the margin).
   Search(const FootstepPlanner& planner, const FootstepRequest& request,
-         const FootstepPlannerLimits& limits)
-      : pl_(planner), p_(planner.params_), req_(request), limits_(limits) {}
+         const FootstepPlannerLimits& limits, bool first_step_margin = true)
+      : pl_(planner),
+        p_(planner.params_),
+        req_(request),
+        limits_(limits),
+        first_step_margin_(first_step_margin) {}
+
+  /// True when the search ended infeasible without a single first step.
+  bool stuck() const { return stuck_; }
 
   FootstepPlan Run();
 
@@ -211,6 +220,8 @@ class FootstepPlanner::Search {
   const FootstepPlannerParams& p_;
   const FootstepRequest& req_;
   const FootstepPlannerLimits& limits_;
+  const bool first_step_margin_;
+  bool stuck_ = false;
   Clock::time_point started_ = Clock::now();
 
   std::vector<Node> nodes_;
@@ -410,8 +421,9 @@ void FootstepPlanner::Search::Expand(int index) {
     const Step step{leg, from, target};
     const SafetyVerdict verdict = CheckStep(s, step, p_.safety);
     if (!verdict.safe()) return refuse(kUnsafe);
-    if (verdict.next_inradius < p_.safety.min_inradius + p_.safety_margin ||
-        verdict.diagonal > p_.safety.max_diagonal - p_.safety_margin) {
+    const double margin = first != nullptr && !first_step_margin_ ? 0.0 : p_.safety_margin;
+    if (verdict.next_inradius < p_.safety.min_inradius + margin ||
+        verdict.diagonal > p_.safety.max_diagonal - margin) {
       return refuse(kNoMargin);
     }
     const double support_cost =
@@ -607,6 +619,7 @@ FootstepPlan FootstepPlanner::Search::Run() {
     bool stuck = true;  // no first step at all
     for (const FirstSteps& f : first_) stuck = stuck && f.taken == 0;
     if (stuck) {
+      stuck_ = true;
       m = "no safe, reachable first step from the start: " + DescribeFirstSteps();
     } else {
       m.append(" (" + std::to_string(expansions_) +
@@ -626,7 +639,33 @@ FootstepPlan FootstepPlanner::Search::Run() {
 FootstepPlan FootstepPlanner::Plan(const FootstepRequest& request,
                                    const FootstepPlannerLimits& limits) const {
   Search search(*this, request, limits);
-  return search.Run();
+  FootstepPlan plan = search.Run();
+  if (!search.stuck() || params_.safety_margin <= 0 || !params_.first_step_fallback) return plan;
+  // No first step keeps the margin (a slip can leave the robot on a stance whose every step is
+  // at the monitor's limit): the first step may use the plain limits, the rest keep the margin.
+  FootstepPlannerLimits rest = limits;
+  rest.time = std::max(std::chrono::duration<double>(0),
+                       limits.time - std::chrono::duration<double>(plan.seconds));
+  rest.max_expansions =
+      limits.max_expansions > plan.expansions ? limits.max_expansions - plan.expansions : 0;
+  Search fallback(*this, request, rest, /*first_step_margin=*/false);
+  FootstepPlan second = fallback.Run();
+  second.seconds += plan.seconds;
+  second.expansions += plan.expansions;
+  if (fallback.stuck()) {
+    // Not even the plain limits allow a first step: the first search's reasons stand.
+    plan.seconds = second.seconds;
+    plan.expansions = second.expansions;
+    return plan;
+  }
+  if (!second.solved()) {
+    second.message = "even with the first step within the safety margin: " + second.message;
+  } else {
+    second.message = second.message.empty()
+                         ? "first step within the safety margin"
+                         : "first step within the safety margin; " + second.message;
+  }
+  return second;
 }
 
 }  // namespace trajlib::dog

@@ -56,8 +56,11 @@ struct FootstepPlannerParams {
   /// them within 2 mm of it (0.038-0.040 m in-circles, 0.360-0.362 m diagonals) — nearly every
   /// sequential replan. exp-dog-rocks --seeds 10 --boards 2 with 0 / 2 / 3 mm: modular rocks
   /// 9 / 10 / 9 of 10 crossed, truncated 9 / 10 / 9, slopes 10 / 9 / 9 (3 mm: one course's
-  /// plan needed 104 steps).
+  /// plan needed 104 steps). When no first step from the start keeps the margin (a slip can
+  /// leave every step of a stance at the limit), Plan searches again with the plain limits for
+  /// the first step alone and says so in the plan's message (first_step_fallback false: not).
   double safety_margin = 0.002;
+  bool first_step_fallback = true;
   /// A soft preference for support beyond the monitor's limit: a step whose next support
   /// triangle (the monitor's "probable next step", after this one) has an in-circle radius below
   /// `preferred_inradius` costs `support_weight` more per centimetre it lacks. Off by default;

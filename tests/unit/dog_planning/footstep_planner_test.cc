@@ -412,6 +412,55 @@ TEST(FootstepPlannerTest, AnInfeasibleStartSaysWhyEachLegCannotStep) {
   EXPECT_NE(plan.message.find(" unsafe"), std::string::npos) << plan.message;
 }
 
+// A start none of whose steps keeps the safety margin (a slip can leave the robot so; here a
+// 1.7 cm margin on flat ground, where the home stance's steps reach 1.6 cm at best): without the
+// fallback infeasible, with it a plan whose first step holds the plain limits and every later
+// step the margin.
+TEST(FootstepPlannerTest, AStartThatCannotKeepTheMarginStepsWithinIt) {
+  const Heightmap flat = Generate(TerrainKind::kFlat, 1);
+  FootstepRequest request = Forward(flat, 0.4);
+  request.first_leg = std::nullopt;
+  FootstepPlannerParams params;
+  params.safety_margin = 0.017;
+  params.first_step_fallback = false;
+  const FootstepPlan stuck = FootstepPlanner(flat, params).Plan(request, Expansions(20000));
+  ASSERT_EQ(stuck.status, PlannerStatus::kInfeasible) << stuck.message;
+  EXPECT_NE(stuck.message.find("no safe, reachable first step"), std::string::npos);
+  EXPECT_NE(stuck.message.find("within the safety margin"), std::string::npos);
+
+  params.first_step_fallback = true;
+  const FootstepPlanner planner(flat, params);
+  const FootstepPlan plan = planner.Plan(request, Expansions(20000));
+  ASSERT_EQ(plan.status, PlannerStatus::kExactSolution) << plan.message;
+  EXPECT_EQ(plan.message.rfind("first step within the safety margin", 0), 0u) << plan.message;
+  EXPECT_GT(plan.expansions, stuck.expansions);
+  const SafetyLimits& limits = params.safety;
+  for (std::size_t i = 0; i < plan.steps.size(); ++i) {
+    const SafetyVerdict v = CheckStep(plan.stances[i], plan.steps[i], limits);
+    SCOPED_TRACE(testing::Message() << "step " << i << " " << v.ToString());
+    EXPECT_TRUE(v.safe());
+    if (i == 0) {
+      EXPECT_LT(v.next_inradius, limits.min_inradius + params.safety_margin);
+    } else {
+      EXPECT_GE(v.next_inradius, limits.min_inradius + params.safety_margin - 1e-12);
+      EXPECT_LE(v.diagonal, limits.max_diagonal - params.safety_margin + 1e-12);
+    }
+  }
+
+  // Where even the first step cannot be found with the plain limits, the answer and its reasons
+  // are the first search's.
+  FootstepRequest sliver = request;
+  for (Leg leg : kAllLegs) {
+    Eigen::Vector3d f = sliver.start.foot(leg);
+    f.y() = IsLeft(leg) ? 0.015 : -0.015;
+    sliver.start.set_foot(leg, f);
+  }
+  const FootstepPlan none = planner.Plan(sliver, Expansions(20000));
+  ASSERT_EQ(none.status, PlannerStatus::kInfeasible) << none.message;
+  EXPECT_EQ(none.message.rfind("no safe, reachable first step from the start", 0), 0u)
+      << none.message;
+}
+
 TEST(FootstepPlannerTest, GoalBeyondAWidePitIsNotReached) {
   // A 0.5 m pit across the course: the planner can only walk up to its rim.
   Heightmap map = Generate(TerrainKind::kFlat, 1);
