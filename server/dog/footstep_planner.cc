@@ -369,8 +369,9 @@ void FootstepPlanner::Search::Expand(int index) {
   const int next_phase = (phase + 1) % kNumLegs;
   const Leg next_leg = kCrawlOrder[next_phase];
   const Heightmap& terrain = pl_.terrain_;
+  const bool at_start = nodes_[index].parent < 0;
   FirstSteps* first = nullptr;  // counted at the start's first expansion only
-  if (nodes_[index].parent < 0 && !first_[leg].expanded) {
+  if (at_start && !first_[leg].expanded) {
     first = &first_[leg];
     first->expanded = true;
   }
@@ -421,7 +422,7 @@ void FootstepPlanner::Search::Expand(int index) {
     const Step step{leg, from, target};
     const SafetyVerdict verdict = CheckStep(s, step, p_.safety);
     if (!verdict.safe()) return refuse(kUnsafe);
-    const double margin = first != nullptr && !first_step_margin_ ? 0.0 : p_.safety_margin;
+    const double margin = at_start && !first_step_margin_ ? 0.0 : p_.safety_margin;
     if (verdict.next_inradius < p_.safety.min_inradius + margin ||
         verdict.diagonal > p_.safety.max_diagonal - margin) {
       return refuse(kNoMargin);

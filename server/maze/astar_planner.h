@@ -45,7 +45,8 @@ struct AStarParams {
   /// hole_cost / d^2 per distance_per_period, or hole_cost / (hole_cost_speed * period * d^2)
   /// when the hole cost is per distance, its exact value). Not in the thesis: its heuristic
   /// leaves out the hole cost, which then has to be outweighed by an inflation that also
-  /// makes the search greedy about holes.
+  /// makes the search greedy about holes. The field needs a positive cost per metre: with
+  /// step_cost 0 on a layout without holes the constructor throws std::invalid_argument.
   bool hole_heuristic = false;
   /// The heuristic (periods to the goal, see hole_heuristic) is multiplied by this; > 1 is the
   /// inflated heuristic of 3.3.1. The thesis gives no value. With hole_cost 1e-4, 5 planned
