@@ -562,13 +562,14 @@ pid_t ServerUnderKilledParent(const TempDir& dir, const std::string& flag) {
     std::ifstream f(pid_file);
     f >> server;
   }
-  // Serving: wait for its status to answer before the parent goes.
+  // Serving: its status answers before the parent goes.
   ClientOptions opts;
   opts.domain = testing::PrivateDomainId();
   auto client = Client::Connect(opts);
+  const bool serving = client.ok() && (*client)->GetStatus().ok();
   kill(shell, SIGKILL);
   waitpid(shell, nullptr, 0);
-  return client.ok() ? server : -1;
+  return serving ? server : -1;
 }
 
 TEST(ServerParent, ExitWithParentEndsTheServerWhenItsParentIsKilled) {
