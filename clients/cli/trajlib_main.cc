@@ -328,6 +328,10 @@ int main(int argc, char** argv) {
       j["action_dim"] = lib.action_dim();
       j["metric"] = json{{"weights", weights}, {"group_size", lib.metric().group_size()}};
       j["observations"] = s->observations();
+      if (lib.tracking().gains_size() > 0) {
+        std::vector<double> gains(lib.tracking().gains().begin(), lib.tracking().gains().end());
+        j["tracking"] = json{{"gains", gains}, {"max_action", lib.tracking().max_action()}};
+      }
       std::cout << j.dump() << "\n";
     } else {
       std::printf(
@@ -343,6 +347,12 @@ int main(int argc, char** argv) {
                   lib.metric().group_size(),
                   lib.environment_id().empty() ? "-" : lib.environment_id().c_str(),
                   FormatTime(lib.created_unix_ms()).c_str(), lib.description().c_str());
+      if (lib.tracking().gains_size() > 0) {
+        std::printf("tracking     gains");
+        for (double g : lib.tracking().gains()) std::printf(" %g", g);
+        std::printf(" (%u x %u), actions within +-%g\n", lib.action_dim(), lib.state_dim(),
+                    lib.tracking().max_action());
+      }
       if (s->observations() > 0) {
         std::printf("observations %llu (state, action, state change) triplets for model update\n",
                     static_cast<unsigned long long>(s->observations()));

@@ -157,9 +157,10 @@ StatusOr<uint64_t> Client::CreateLibrary(const records::Library& library) {
   AssignSequence(req->weights, library.metric().weights().data(),
                  static_cast<uint32_t>(library.metric().weights_size()));
   req->group_size = library.metric().group_size();
-  if (!library.environment().empty()) {
+  if (!library.environment().empty() || library.has_tracking()) {
     records::Library extra;
     extra.set_environment(library.environment());
+    if (library.has_tracking()) *extra.mutable_tracking() = library.tracking();
     TRAJLIB_RETURN_IF_ERROR(SetPayload(extra, &req->payload));
   }
   TRAJLIB_RETURN_IF_ERROR(impl_->LibraryCall(&req, &rep));

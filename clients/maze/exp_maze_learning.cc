@@ -76,6 +76,8 @@ int main(int argc, char** argv) {
   app.add_flag("--model-update", model_update,
                "send each trial's observed (state, action, next state) with its feedback and grow "
                "on the simulator corrected by them (thesis 3.3.2)");
+  std::vector<double> tracking = {0, 0};
+  app.add_option("--tracking", tracking, mc::kTrackingHelp)->delimiter(',')->expected(2);
   app.add_option("--domain", domain, "DDS domain of a running server (default: start one)");
   app.add_option("--plot", plot, "learning curves picture (.png or .svg)");
   std::vector<std::string> server_flags;
@@ -86,6 +88,8 @@ int main(int argc, char** argv) {
   app.add_flag("--json", as_json, "print one JSON document");
   CLI11_PARSE(app, argc, argv);
 
+  mc::RunOptions tracked;  // the tracking gains every sequence's library is created with
+  if (const trajlib::Status st = mc::SetTracking(tracking, &tracked); !st.ok()) return Fail(st);
   auto layout = trajlib::maze::LoadLayout(maze_file);
   if (!layout.ok()) return Fail(layout.status());
   if (plot.empty()) plot = "var/exp-maze-learning-" + layout->name + ".png";
@@ -120,7 +124,8 @@ int main(int argc, char** argv) {
   nlohmann::json out = {{"maze", layout->name}, {"driver", driver},
                         {"starts", starts},     {"noise", noise},
                         {"seed", seed},         {"feedback", feedback},
-                        {"extra", extra},       {"model_update", model_update}};
+                        {"extra", extra},       {"model_update", model_update},
+                        {"tracking", tracking}};
   std::vector<std::vector<bool>> curves;
   double later = 0;
   int later_n = 0;
@@ -131,6 +136,8 @@ int main(int argc, char** argv) {
     ro.extra = extra;
     ro.feedback = feedback;
     ro.model_update = model_update;
+    ro.tracking_kp = tracked.tracking_kp;
+    ro.tracking_kd = tracked.tracking_kd;
     auto results = run_sequence(ro.library, starts, ro, ro.seed);
     if (!results.ok()) return Fail(results.status().WithContext("sequence " + std::to_string(k)));
     std::vector<bool> success;
@@ -163,6 +170,8 @@ int main(int argc, char** argv) {
     ro.extra = 0;
     ro.growth = false;
     ro.feedback = false;
+    ro.tracking_kp = tracked.tracking_kp;  // the same policy, from one trajectory
+    ro.tracking_kd = tracked.tracking_kd;
     auto results = run_sequence(ro.library, baseline_starts, ro, seed + 1000);
     if (!results.ok()) return Fail(results.status().WithContext("baseline"));
     int ok = 0;

@@ -71,6 +71,24 @@ std::vector<uint64_t> Distinct(const std::vector<uint64_t>& ids) {
   return out;
 }
 
+records::PolicyTracking MazeTracking(double kp, double kd, double max_force) {
+  records::PolicyTracking t;
+  // Rows fx and fy over (x, y, dx, dy).
+  for (double g : {kp, 0.0, kd, 0.0, 0.0, kp, 0.0, kd}) t.add_gains(g);
+  t.set_max_action(max_force);
+  return t;
+}
+
+Status SetTracking(const std::vector<double>& kp_kd, RunOptions* run) {
+  if (kp_kd.size() != 2 || !std::isfinite(kp_kd[0]) || !std::isfinite(kp_kd[1]) || kp_kd[0] < 0 ||
+      kp_kd[1] < 0) {
+    return Status::InvalidArgument("--tracking takes KP,KD: two finite numbers, not negative");
+  }
+  run->tracking_kp = kp_kd[0];
+  run->tracking_kd = kp_kd[1];
+  return Status::Ok();
+}
+
 MazeRun::MazeRun(client::Client& client, const maze::Layout& layout, RunOptions options,
                  EventSink events)
     : client_(client),
@@ -94,6 +112,10 @@ StatusOr<PrepareResult> MazeRun::Prepare() {
     lib.set_environment_id(layout_.name);
     lib.set_environment(maze::LayoutToJson(layout_));
     lib.set_description("trajlib-maze on " + layout_.name);
+    if (options_.tracking_kp != 0 || options_.tracking_kd != 0) {
+      *lib.mutable_tracking() =
+          MazeTracking(options_.tracking_kp, options_.tracking_kd, options_.tracking_max_force);
+    }
     auto created = client_.CreateLibrary(lib);
     // Another client may have created it in between; then it is used like any existing one.
     if (!created.ok() && created.status().code() != StatusCode::kAlreadyExists) {

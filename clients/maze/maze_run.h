@@ -66,7 +66,29 @@ struct RunOptions {
   /// plan on the simulator corrected by them. Periods that end in a hole or the goal are not
   /// sent: they end no state change the planner could use.
   bool model_update = false;
+  /// Tracking feedback of a library this run creates (records::PolicyTracking, not in the
+  /// thesis; MazeTracking): kp N per m of position and kd N per m/s of velocity error towards
+  /// the answering segment's state, the force clipped to ±tracking_max_force (the ±0.007 N the
+  /// A* plans with, 3.3.1). Both gains 0: the thesis's policy. A library that exists already
+  /// keeps the tracking it was created with.
+  double tracking_kp = 0;
+  double tracking_kd = 0;
+  double tracking_max_force = 0.007;
 };
+
+/// The maze's tracking gains (state x, y, dx, dy; action fx, fy): each force axis gets
+/// kp (position error) + kd (velocity error) on its own axis, clipped to ±max_force.
+records::PolicyTracking MazeTracking(double kp, double kd, double max_force);
+
+/// What the clients' `--tracking KP,KD` flag holds.
+inline constexpr const char* kTrackingHelp =
+    "tracking feedback of a library the run creates (not in the thesis): the answer's force "
+    "gets KP N per m of position and KD N per m/s of velocity error towards the answering "
+    "state, clipped to the 0.007 N the planner uses; 0.33,0.074 is a 1 Hz loop damped at 0.7 "
+    "for the 8.4 g marble. Default 0,0: the thesis's policy";
+/// Sets run->tracking_kp/kd from the flag's numbers. kInvalidArgument unless there are two
+/// finite numbers, neither negative.
+Status SetTracking(const std::vector<double>& kp_kd, RunOptions* run);
 
 /// How a trial ended.
 enum class TrialEnd {

@@ -148,6 +148,10 @@ int main(int argc, char** argv) {
                "model update (thesis 3.3.2): send each trial's observed (state, action, next "
                "state) with its feedback, and ask growth to plan on the simulator corrected by "
                "the library's observations");
+  std::vector<double> tracking = {0, 0};
+  app.add_option("--tracking", tracking, trajlib::maze_client::kTrackingHelp)
+      ->delimiter(',')
+      ->expected(2);
   std::string trace_file;
   app.add_option("--trace", trace_file,
                  "write every start's states, actions and library segments to this JSON file "
@@ -165,6 +169,9 @@ int main(int argc, char** argv) {
   if (!std::isfinite(noise) || noise < 0) return Fail("--noise must be finite and not negative");
   if (run.max_steps < 1) return Fail("--max-steps must be at least 1");
   if (run.stall_steps < 0) return Fail("--stall-steps must not be negative");
+  if (const Status st = trajlib::maze_client::SetTracking(tracking, &run); !st.ok()) {
+    return Fail(st.message());
+  }
   if (!std::isfinite(run.plan_time_s) || run.plan_time_s < 0 || run.plan_time_s > 3600) {
     return Fail("--plan-time must be in 0..3600 s");
   }
@@ -289,6 +296,10 @@ int main(int argc, char** argv) {
         {"growth", run.growth},
         {"feedback", run.feedback},
         {"model_update", run.model_update},
+        // The library's tracking (its own when it existed already): 8 gains or none.
+        {"tracking_gains",
+         std::vector<double>(prepared->summary.library().tracking().gains().begin(),
+                             prepared->summary.library().tracking().gains().end())},
         {"extra", run.extra},
         {"max_steps", run.max_steps},
         // Following the first trajectories only: the baseline the library has to beat.

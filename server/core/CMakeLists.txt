@@ -7,6 +7,8 @@ add_library(trajlib_core STATIC
   policy_library.h
   segment_block.cc
   segment_block.h
+  tracking.cc
+  tracking.h
 )
 target_link_libraries(trajlib_core PUBLIC trajlib_records PRIVATE nanoflann::nanoflann)
 trajlib_warnings(trajlib_core)

@@ -27,6 +27,9 @@ StatusOr<std::unique_ptr<PolicyLibrary>> PolicyLibrary::Build(const records::Lib
   auto metric = Metric::Make(info.metric(), info.state_dim());
   if (!metric.ok()) return metric.status().WithContext("library '" + info.name() + "'");
   lib->metric_ = *metric;
+  auto tracking = Tracking::Make(info.tracking(), lib->metric_, lib->action_dim_);
+  if (!tracking.ok()) return tracking.status().WithContext("library '" + info.name() + "'");
+  lib->tracking_ = std::move(*tracking);
 
   SegmentColumns columns;
   for (const records::Trajectory& t : file.trajectories()) {
@@ -94,9 +97,11 @@ Status PolicyLibrary::CheckState(std::span<const double> state) const {
   return Status::Ok();
 }
 
-void PolicyLibrary::Answer(const Nearest& best, PolicyAnswer* answer) const {
+void PolicyLibrary::Answer(const Nearest& best, const double* scaled_query,
+                           PolicyAnswer* answer) const {
   answer->action_dim = action_dim_;
   std::copy_n(best.block->action(best.index), action_dim_, answer->action.begin());
+  tracking_.Apply(best.block->point(best.index), scaled_query, answer->action.data());
   answer->segment = best.block->id(best.index);
   answer->distance = best.distance;
 }
@@ -125,7 +130,7 @@ Status PolicyLibrary::Search(std::span<const double> state, bool linear,
     }
   }
   if (best.block == nullptr) return Status::Internal("kd-tree search found no segment");
-  Answer(best, answer);
+  Answer(best, scaled.data(), answer);
   return Status::Ok();
 }
 
@@ -150,7 +155,7 @@ Status PolicyLibrary::QueryExcluding(std::span<const double> state, uint64_t exc
     return Status::FailedPrecondition("library '" + name_ + "' has no segment besides " +
                                       std::to_string(excluded));
   }
-  Answer(best, answer);
+  Answer(best, scaled.data(), answer);
   return Status::Ok();
 }
 

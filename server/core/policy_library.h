@@ -14,12 +14,13 @@
 #include "records.pb.h"
 #include "server/core/metric.h"
 #include "server/core/segment_block.h"
+#include "server/core/tracking.h"
 
 namespace trajlib::core {
 
 /// The answer of a policy query.
 struct PolicyAnswer {
-  std::array<double, kMaxDim> action{};
+  std::array<double, kMaxDim> action{};  ///< the segment's, with the library's tracking applied
   uint32_t action_dim = 0;
   uint64_t segment = 0;  ///< id of the answering segment (segment_id.h)
   double distance = 0;   ///< its effective distance: metric * (1 + discount) + penalty
@@ -45,7 +46,8 @@ struct PolicyLibraryOptions {
 /// penalty. Of segments at the same distance the one with the larger id answers: the later
 /// segment of a trajectory, so that a dog stance equal to the states before and after a step in
 /// place is answered by the step after it — the library skips steps in place (thesis 3.4.3)
-/// instead of repeating them.
+/// instead of repeating them. A library with tracking (records::PolicyTracking) answers with
+/// the segment's action corrected towards its state.
 ///
 /// Thread-safety: Query and the accessors may be called from any number of threads at once,
 /// also while one writer calls Append or SetSegments; they take no lock and allocate nothing.
@@ -112,7 +114,7 @@ class PolicyLibrary {
   PolicyLibrary() = default;
   Status CheckState(std::span<const double> state) const;
   Status Search(std::span<const double> state, bool linear, PolicyAnswer* answer) const;
-  void Answer(const Nearest& best, PolicyAnswer* answer) const;
+  void Answer(const Nearest& best, const double* scaled_query, PolicyAnswer* answer) const;
   Status AddColumns(const records::Trajectory& t, SegmentColumns* columns) const;
   /// Publishes `next` and retires the snapshot it replaces. Requires writer_.
   void Publish(std::shared_ptr<const Snapshot> next);
@@ -121,6 +123,7 @@ class PolicyLibrary {
   records::Robot robot_ = records::ROBOT_UNSPECIFIED;
   records::Library info_;  // guarded by writer_ (version comes from the snapshot)
   Metric metric_;
+  Tracking tracking_;  // immutable after Build
   uint32_t action_dim_ = 0;
   PolicyLibraryOptions options_;
   std::atomic<std::shared_ptr<const Snapshot>> snapshot_;

@@ -198,7 +198,7 @@ TEST_F(MazeTest, ExecutablePrintsOneJsonDocument) {
   const ProgramRun r =
       RunMaze(dir_.path(), "--domain " + std::to_string(domain_) + " --maze " + Brio8() +
                                " --library cli8 --starts 3 --noise 0.005 --seed 3 "
-                               "--extra 0 --plan-time 5 --json");
+                               "--extra 0 --plan-time 5 --tracking 0.33,0.074 --json");
   ASSERT_EQ(r.code, 0) << r.err;
   nlohmann::json doc;
   ASSERT_NO_THROW(doc = nlohmann::json::parse(r.out)) << r.out;
@@ -223,6 +223,12 @@ TEST_F(MazeTest, ExecutablePrintsOneJsonDocument) {
   ASSERT_TRUE(info.ok()) << info.status().ToString();
   EXPECT_EQ(info->library().environment_id(), "brio-8-holes");
   EXPECT_EQ(info->pairs(), doc["starts"][2]["library_pairs"].get<uint64_t>());
+  // --tracking made a library whose policy pulls each axis towards the answering state.
+  const std::vector<double> gains(info->library().tracking().gains().begin(),
+                                  info->library().tracking().gains().end());
+  EXPECT_EQ(gains, (std::vector<double>{0.33, 0, 0.074, 0, 0, 0.33, 0, 0.074}));
+  EXPECT_EQ(info->library().tracking().max_action(), 0.007);
+  EXPECT_EQ(doc["tracking_gains"].get<std::vector<double>>(), gains);
 }
 
 // Local mistakes are reported before any server is asked, as one line naming the culprit.
@@ -256,6 +262,14 @@ TEST(MazeCliTest, BadInputGivesOneLineErrors) {
   r = RunMaze(dir.path(), "--maze " + Brio8() + " --library x --noise -1");
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.err.find("--noise"), std::string::npos) << r.err;
+
+  r = RunMaze(dir.path(), "--maze " + Brio8() + " --library x --tracking -0.3,0.07");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_EQ(Lines(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find("--tracking"), std::string::npos) << r.err;
+  r = RunMaze(dir.path(), "--maze " + Brio8() + " --library x --tracking 0.3");
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.err.find("--tracking"), std::string::npos) << r.err;
 }
 
 }  // namespace

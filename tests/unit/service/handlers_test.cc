@@ -51,9 +51,13 @@ class HandlersTest : public ::testing::Test {
   }
 
   // Imports a maze library of `n` trajectories of 10 pairs along x through the handler.
-  int32_t Import(const std::string& name, int n) {
+  int32_t Import(const std::string& name, int n,
+                 const records::PolicyTracking& tracking = records::PolicyTracking()) {
     records::LibraryFile file;
     file.mutable_library()->set_robot(records::ROBOT_MAZE);
+    if (tracking.gains_size() > 0 || tracking.max_action() != 0) {
+      *file.mutable_library()->mutable_tracking() = tracking;
+    }
     for (int k = 0; k < n; ++k) {
       records::Trajectory* t = file.add_trajectories();
       t->set_state_dim(4);
@@ -100,6 +104,94 @@ TEST_F(HandlersTest, PolicyQueryAllocatesNothing) {
   EXPECT_EQ(rep->action._length, 2u);
   EXPECT_EQ(SegmentTrajectory(rep->segment), 8u);  // y = 0.07 is trajectory k = 7, id 8
   EXPECT_EQ(handlers_->policy_queries(), 1001u);
+}
+
+records::PolicyTracking MazePd(double kp, double kd) {
+  records::PolicyTracking t;
+  for (double g : {kp, 0.0, kd, 0.0, 0.0, kp, 0.0, kd}) t.add_gains(g);
+  t.set_max_action(0.007);
+  return t;
+}
+
+// The action of `lib` at `state` through HandlePolicy.
+std::vector<double> PolicyAction(Handlers& h, const std::string& lib,
+                                 const std::vector<double>& state) {
+  Sample<trajlib_PolicyRequest> req(&trajlib_PolicyRequest_desc);
+  Sample<trajlib_PolicyReply> rep(&trajlib_PolicyReply_desc);
+  dds::CopyString(req->library, lib);
+  dds::AssignSequence(req->state, state.data(), static_cast<uint32_t>(state.size()));
+  h.HandlePolicy(*req, rep.get());
+  EXPECT_EQ(rep->status, trajlib_StatusOk) << rep->error;
+  return {rep->action._buffer, rep->action._buffer + rep->action._length};
+}
+
+TEST_F(HandlersTest, TrackedLibrariesCorrectTheActionAllocationFreeAndPersist) {
+  ASSERT_EQ(Import("plain", 20), trajlib_StatusOk);
+  ASSERT_EQ(Import("tracked", 20, MazePd(0.5, 0.1)), trajlib_StatusOk);
+  // Nearest pair: i = 5, k = 7, state (0.05, 0.07, 0, 0), action (0.005, 0.007).
+  const std::vector<double> state = {0.051, 0.0705, 0.002, 0.0};
+  const std::vector<double> plain = PolicyAction(*handlers_, "plain", state);
+  const std::vector<double> tracked = PolicyAction(*handlers_, "tracked", state);
+  ASSERT_EQ(plain.size(), 2u);
+  ASSERT_EQ(tracked.size(), 2u);
+  EXPECT_DOUBLE_EQ(plain[0], 0.005);
+  EXPECT_NEAR(tracked[0], 0.005 + 0.5 * (0.05 - 0.051) + 0.1 * (0.0 - 0.002), 1e-12);
+  EXPECT_NEAR(tracked[1], std::min(0.007, 0.007 + 0.5 * (0.07 - 0.0705)), 1e-12);
+
+  Sample<trajlib_PolicyRequest> req(&trajlib_PolicyRequest_desc);
+  Sample<trajlib_PolicyReply> rep(&trajlib_PolicyReply_desc);
+  dds::CopyString(req->library, "tracked");
+  dds::AssignSequence(req->state, state.data(), 4);
+  handlers_->HandlePolicy(*req, rep.get());
+  const size_t before = g_allocations;
+  for (int i = 0; i < 1000; ++i) {
+    req->state._buffer[0] = 0.0001 * i;
+    handlers_->HandlePolicy(*req, rep.get());
+  }
+  EXPECT_EQ(g_allocations - before, 0u);
+  EXPECT_EQ(rep->status, trajlib_StatusOk);
+
+  Open();  // a restarted server serves the stored gains
+  EXPECT_EQ(PolicyAction(*handlers_, "tracked", state), tracked);
+}
+
+TEST_F(HandlersTest, BadTrackingIsRefusedAndStoresNothing) {
+  records::PolicyTracking short_gains;
+  short_gains.add_gains(0.3);
+  short_gains.set_max_action(0.007);
+  EXPECT_EQ(Import("a", 2, short_gains), trajlib_StatusInvalidArgument);
+  records::PolicyTracking unbounded = MazePd(0.3, 0.07);
+  unbounded.set_max_action(0);
+  EXPECT_EQ(Import("b", 2, unbounded), trajlib_StatusInvalidArgument);
+
+  // LibraryCreate takes the gains from its payload.
+  Sample<trajlib_LibraryRequest> req(&trajlib_LibraryRequest_desc);
+  Sample<trajlib_LibraryReply> rep(&trajlib_LibraryReply_desc);
+  req->op = trajlib_LibraryCreate;
+  req->robot = trajlib_RobotMaze;
+  dds::CopyString(req->name, "c");
+  records::Library extra;
+  *extra.mutable_tracking() = MazePd(std::nan(""), 0.07);
+  const std::string bytes = extra.SerializeAsString();
+  dds::AssignSequence(req->payload, reinterpret_cast<const uint8_t*>(bytes.data()),
+                      static_cast<uint32_t>(bytes.size()));
+  handlers_->HandleLibrary(*req, rep.get());
+  EXPECT_EQ(rep->status, trajlib_StatusInvalidArgument);
+  EXPECT_NE(std::string(rep->error).find("gains[0] is not finite"), std::string::npos)
+      << rep->error;
+  EXPECT_EQ(registry_->size(), 0u);
+  EXPECT_TRUE(store_->ListLibraries()->empty());
+
+  *extra.mutable_tracking() = MazePd(0.3, 0.07);
+  const std::string good = extra.SerializeAsString();
+  dds::AssignSequence(req->payload, reinterpret_cast<const uint8_t*>(good.data()),
+                      static_cast<uint32_t>(good.size()));
+  handlers_->HandleLibrary(*req, rep.get());
+  ASSERT_EQ(rep->status, trajlib_StatusOk) << rep->error;
+  auto stored = store_->GetLibrary("c");
+  ASSERT_TRUE(stored.ok());
+  EXPECT_EQ(stored->library().tracking().gains_size(), 8);
+  EXPECT_EQ(registry_->Find("c")->info().tracking().gains(0), 0.3);
 }
 
 TEST_F(HandlersTest, PolicyErrorsNameTheProblem) {
