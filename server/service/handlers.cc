@@ -14,6 +14,7 @@
 #include "idl/dds/rpc_server.h"
 #include "idl/segment_id.h"
 #include "server/core/metric.h"
+#include "server/core/tracking.h"
 #include "server/maze/library_growth.h"
 
 namespace trajlib::service {
@@ -230,7 +231,10 @@ Status Handlers::Create(const trajlib_LibraryRequest& req, trajlib_LibraryReply*
       return Status::InvalidArgument("the payload is not a records.Library");
     }
     lib.set_environment(extra.environment());
+    if (extra.has_tracking()) *lib.mutable_tracking() = extra.tracking();
   }
+  TRAJLIB_RETURN_IF_ERROR(
+      core::ValidateTracking(lib.tracking(), lib.state_dim(), lib.action_dim()));
   if (robot == records::ROBOT_MAZE && !lib.environment().empty()) {
     // Reject a layout the server could not plan for now, not at the first growth request.
     TRAJLIB_RETURN_IF_ERROR(maze::MazeGrower::Create(lib.environment()).status());
@@ -308,6 +312,8 @@ Status Handlers::Import(const trajlib_LibraryRequest& req, trajlib_LibraryReply*
   }
   TRAJLIB_RETURN_IF_ERROR(storage::ValidateLibrary(*lib));
   TRAJLIB_RETURN_IF_ERROR(core::Metric::Make(lib->metric(), lib->state_dim()).status());
+  TRAJLIB_RETURN_IF_ERROR(
+      core::ValidateTracking(lib->tracking(), lib->state_dim(), lib->action_dim()));
   std::lock_guard<std::mutex> lock(mutations_);
   TRAJLIB_ASSIGN_OR_RETURN(uint64_t version, store_->ImportLibrary(file, req.replace));
   rep->version = version;
