@@ -4,6 +4,7 @@
 #include <fcntl.h>
 #include <signal.h>
 #include <spawn.h>
+#include <sys/file.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -56,6 +57,28 @@ OwnServer::~OwnServer() {
     std::error_code ignored;
     std::filesystem::remove_all(dir_, ignored);
   }
+  if (lock_fd_ >= 0) close(lock_fd_);  // after the server has gone: then the domain is free
+}
+
+StatusOr<uint32_t> OwnServer::ReserveDomain() {
+  constexpr uint32_t kFirst = 201, kCount = 18;
+  if (lock_fd_ >= 0) close(lock_fd_);
+  lock_fd_ = -1;
+  const uint32_t offset = static_cast<uint32_t>(getpid()) % kCount;
+  for (uint32_t k = 0; k < kCount; ++k) {
+    const uint32_t domain = kFirst + (offset + k) % kCount;
+    const std::string path = "/tmp/trajlib-experiment-domain-" + std::to_string(domain) + ".lock";
+    const int fd = open(path.c_str(), O_RDONLY | O_CREAT | O_CLOEXEC, 0644);
+    if (fd < 0) continue;
+    if (flock(fd, LOCK_EX | LOCK_NB) == 0) {
+      lock_fd_ = fd;
+      return domain;
+    }
+    close(fd);
+  }
+  return Status::Unavailable(
+      "all 18 experiment DDS domains (201-218) are held by other experiments on this machine; "
+      "wait for one, or name a running server with --domain");
 }
 
 void UseLoopbackProfileIfUnset() {
@@ -65,8 +88,6 @@ void UseLoopbackProfileIfUnset() {
       "deploy/cyclonedds-loopback.xml";
   if (std::filesystem::exists(profile)) (void)dds::UseConfigFile(profile.string());
 }
-
-uint32_t ExperimentDomain() { return 201 + static_cast<uint32_t>(getpid() % 18); }
 
 StatusOr<std::unique_ptr<Client>> ConnectOrStart(int64_t domain, const std::string& tag,
                                                  OwnServer* own,
@@ -81,7 +102,7 @@ StatusOr<std::unique_ptr<Client>> ConnectOrStart(int64_t domain, const std::stri
     }
     options.domain = static_cast<uint32_t>(domain);
   } else {
-    options.domain = ExperimentDomain();
+    TRAJLIB_ASSIGN_OR_RETURN(options.domain, own->ReserveDomain());
     TRAJLIB_RETURN_IF_ERROR(own->Start(tag, options.domain, server_flags));
   }
   return Client::Connect(options);

@@ -29,8 +29,16 @@ class OwnServer {
   Status Start(const std::string& tag, uint32_t domain, const std::vector<std::string>& extra = {});
   const std::string& log_path() const { return log_; }
 
+  /// A DDS domain for the server that no other experiment on this machine holds: one of
+  /// 201..218 (tests use 1..200, the demo 220), the first free from 201 + pid % 18 on, held by
+  /// an exclusive lock on /tmp/trajlib-experiment-domain-<N>.lock until this object goes.
+  /// (Two experiments' servers on one domain would answer each other's clients.)
+  /// kUnavailable when all 18 are held.
+  StatusOr<uint32_t> ReserveDomain();
+
  private:
   pid_t pid_ = -1;
+  int lock_fd_ = -1;
   std::string dir_;
   std::string log_;
 };
@@ -39,14 +47,10 @@ class OwnServer {
 /// tree the running executable was built in (build/bin/<exe>), when that file exists.
 void UseLoopbackProfileIfUnset();
 
-/// A DDS domain for an experiment's own server: 201..218 by process id (tests use 1..200, the
-/// demo 220).
-uint32_t ExperimentDomain();
-
 class Client;
 
 /// What an experiment program does to find its server: with `domain` >= 0 it connects to the
-/// server running there; otherwise it starts `own` (tagged `tag`) on ExperimentDomain() and
+/// server running there; otherwise it starts `own` (tagged `tag`) on own->ReserveDomain() and
 /// connects to that, with `server_flags` (kInvalidArgument with a `domain`). Uses the loopback
 /// profile unless CYCLONEDDS_URI is set.
 StatusOr<std::unique_ptr<Client>> ConnectOrStart(int64_t domain, const std::string& tag,
