@@ -79,6 +79,23 @@ class HandlersTest : public ::testing::Test {
     return rep->status;
   }
 
+  // Operator-new calls of 1,000 policy queries on `lib` from `state` with its x swept, after
+  // one query that warms the reply (its action buffer is sized once). *rep: the last reply.
+  size_t QueryAllocations(const std::string& lib, const std::vector<double>& state,
+                          Sample<trajlib_PolicyReply>* rep) {
+    Sample<trajlib_PolicyRequest> req(&trajlib_PolicyRequest_desc);
+    dds::CopyString(req->library, lib);
+    dds::AssignSequence(req->state, state.data(), static_cast<uint32_t>(state.size()));
+    handlers_->HandlePolicy(*req, rep->get());
+    EXPECT_EQ((*rep)->status, trajlib_StatusOk) << (*rep)->error;
+    const size_t before = g_allocations;
+    for (int i = 0; i < 1000; ++i) {
+      req->state._buffer[0] = 0.0001 * i;
+      handlers_->HandlePolicy(*req, rep->get());
+    }
+    return g_allocations - before;
+  }
+
   trajlib::testing::TempDir dir_;
   std::unique_ptr<storage::Store> store_;
   std::unique_ptr<LibraryRegistry> registry_;
@@ -87,19 +104,8 @@ class HandlersTest : public ::testing::Test {
 
 TEST_F(HandlersTest, PolicyQueryAllocatesNothing) {
   ASSERT_EQ(Import("lib", 20), trajlib_StatusOk);
-  Sample<trajlib_PolicyRequest> req(&trajlib_PolicyRequest_desc);
   Sample<trajlib_PolicyReply> rep(&trajlib_PolicyReply_desc);
-  dds::CopyString(req->library, "lib");
-  const double state[4] = {0.051, 0.07, 0.0, 0.0};
-  dds::AssignSequence(req->state, state, 4);
-  handlers_->HandlePolicy(*req, rep.get());  // warm: the reply's action buffer is sized once
-  ASSERT_EQ(rep->status, trajlib_StatusOk) << rep->error;
-  const size_t before = g_allocations;
-  for (int i = 0; i < 1000; ++i) {
-    req->state._buffer[0] = 0.0001 * i;
-    handlers_->HandlePolicy(*req, rep.get());
-  }
-  EXPECT_EQ(g_allocations - before, 0u);
+  EXPECT_EQ(QueryAllocations("lib", {0.051, 0.07, 0.0, 0.0}, &rep), 0u);
   EXPECT_EQ(rep->status, trajlib_StatusOk);
   EXPECT_EQ(rep->action._length, 2u);
   EXPECT_EQ(SegmentTrajectory(rep->segment), 8u);  // y = 0.07 is trajectory k = 7, id 8
@@ -138,17 +144,8 @@ TEST_F(HandlersTest, TrackedLibrariesCorrectTheActionAllocationFreeAndPersist) {
   EXPECT_NEAR(tracked[0], 0.005 + 0.5 * (0.05 - 0.051) + 0.1 * (0.0 - 0.002), 1e-12);
   EXPECT_NEAR(tracked[1], std::min(0.007, 0.007 + 0.5 * (0.07 - 0.0705)), 1e-12);
 
-  Sample<trajlib_PolicyRequest> req(&trajlib_PolicyRequest_desc);
   Sample<trajlib_PolicyReply> rep(&trajlib_PolicyReply_desc);
-  dds::CopyString(req->library, "tracked");
-  dds::AssignSequence(req->state, state.data(), 4);
-  handlers_->HandlePolicy(*req, rep.get());
-  const size_t before = g_allocations;
-  for (int i = 0; i < 1000; ++i) {
-    req->state._buffer[0] = 0.0001 * i;
-    handlers_->HandlePolicy(*req, rep.get());
-  }
-  EXPECT_EQ(g_allocations - before, 0u);
+  EXPECT_EQ(QueryAllocations("tracked", state, &rep), 0u);
   EXPECT_EQ(rep->status, trajlib_StatusOk);
 
   Open();  // a restarted server serves the stored gains
