@@ -79,6 +79,16 @@ records::PolicyTracking MazeTracking(double kp, double kd, double max_force) {
   return t;
 }
 
+std::string DescribeTracking(const records::Library& library) {
+  if (!library.has_tracking() || library.tracking().gains_size() == 0) return "without tracking";
+  const auto& g = library.tracking().gains();
+  // MazeTracking's layout: kp at (fx, x), kd at (fx, dx).
+  if (library.robot() == records::ROBOT_MAZE && g.size() == 8) {
+    return Format("with tracking %g,%g (max %g N)", g[0], g[2], library.tracking().max_action());
+  }
+  return Format("with tracking (%d gains)", g.size());
+}
+
 Status SetTracking(const std::vector<double>& kp_kd, RunOptions* run) {
   if (kp_kd.size() != 2 || !std::isfinite(kp_kd[0]) || !std::isfinite(kp_kd[1]) || kp_kd[0] < 0 ||
       kp_kd[1] < 0) {
@@ -134,6 +144,22 @@ StatusOr<PrepareResult> MazeRun::Prepare() {
   if (!info.environment_id().empty() && info.environment_id() != layout_.name) {
     return Status::FailedPrecondition("library '" + options_.library + "' was made for maze '" +
                                       info.environment_id() + "', not '" + layout_.name + "'");
+  }
+  // --tracking sets the gains of a library the run creates; a stored library answers with its
+  // own, so a run asking for other gains would measure something else than it says.
+  const bool wants_tracking = options_.tracking_kp != 0 || options_.tracking_kd != 0;
+  if (!r.created && wants_tracking) {
+    const records::PolicyTracking wanted =
+        MazeTracking(options_.tracking_kp, options_.tracking_kd, options_.tracking_max_force);
+    if (!info.has_tracking() || info.tracking().SerializeAsString() != wanted.SerializeAsString()) {
+      return Status::FailedPrecondition(
+          "library '" + options_.library + "' exists " + DescribeTracking(info) +
+          "; --tracking only sets the gains of a library the run creates: remove it (trajlib rm " +
+          options_.library + ") or name another --library");
+    }
+  }
+  if (!r.created && info.has_tracking()) {
+    Event("library '" + options_.library + "' answers " + DescribeTracking(info));
   }
   if (existing->pairs() == 0) {
     Event(Format("library '%s' is empty: planning the initial trajectory and %u more (seed %llu)",

@@ -70,7 +70,8 @@ struct RunOptions {
   /// thesis; MazeTracking): kp N per m of position and kd N per m/s of velocity error towards
   /// the answering segment's state, the force clipped to ±tracking_max_force (the ±0.007 N the
   /// A* plans with, 3.3.1). Both gains 0: the thesis's policy. A library that exists already
-  /// keeps the tracking it was created with.
+  /// keeps the tracking it was created with: Prepare() refuses gains that differ from it
+  /// (kFailedPrecondition), and with both gains 0 the library's own tracking answers.
   double tracking_kp = 0;
   double tracking_kd = 0;
   double tracking_max_force = 0.007;
@@ -79,6 +80,9 @@ struct RunOptions {
 /// The maze's tracking gains (state x, y, dx, dy; action fx, fy): each force axis gets
 /// kp (position error) + kd (velocity error) on its own axis, clipped to ±max_force.
 records::PolicyTracking MazeTracking(double kp, double kd, double max_force);
+
+/// "with tracking KP,KD (max F N)" or "without tracking", for messages about a library.
+std::string DescribeTracking(const records::Library& library);
 
 /// What the clients' `--tracking KP,KD` flag holds.
 inline constexpr const char* kTrackingHelp =

@@ -229,6 +229,21 @@ TEST_F(MazeTest, ExecutablePrintsOneJsonDocument) {
   EXPECT_EQ(gains, (std::vector<double>{0.33, 0, 0.074, 0, 0, 0.33, 0, 0.074}));
   EXPECT_EQ(info->library().tracking().max_action(), 0.007);
   EXPECT_EQ(doc["tracking_gains"].get<std::vector<double>>(), gains);
+
+  // The library keeps its gains: other ones are refused before any trial, the same ones run.
+  const std::string again = "--domain " + std::to_string(domain_) + " --maze " + Brio8() +
+                            " --library cli8 --starts 1 --noise 0.005 --seed 4 --extra 0 "
+                            "--plan-time 5 --json --tracking ";
+  ProgramRun other = RunMaze(dir_.path(), again + "0.5,0.1");
+  EXPECT_NE(other.code, 0);
+  EXPECT_EQ(Lines(other.err), 1) << other.err;
+  EXPECT_NE(other.err.find("exists with tracking 0.33,0.074"), std::string::npos) << other.err;
+  EXPECT_TRUE(other.out.empty()) << other.out;
+  auto unchanged = client_->GetLibrary("cli8");
+  ASSERT_TRUE(unchanged.ok()) << unchanged.status().ToString();
+  EXPECT_EQ(unchanged->pairs(), info->pairs());
+  const ProgramRun same = RunMaze(dir_.path(), again + "0.33,0.074");
+  EXPECT_EQ(same.code, 0) << same.err;
 }
 
 // Local mistakes are reported before any server is asked, as one line naming the culprit.
