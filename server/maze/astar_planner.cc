@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <limits>
 #include <queue>
+#include <stdexcept>
 #include <unordered_set>
 
 namespace trajlib::maze {
@@ -48,6 +49,9 @@ const char* PlannerStatusName(PlannerStatus status) {
 AStarPlanner::AStarPlanner(const MazeModel* model, const CSpaceGrid* grid,
                            const AStarParams& params)
     : model_(model), grid_(grid), params_(params) {
+  if (!(params_.hole_cost_speed_exponent >= 1)) {
+    throw std::invalid_argument("AStarParams::hole_cost_speed_exponent must be at least 1");
+  }
   const int n = static_cast<int>(std::lround(params_.max_force / params_.force_resolution));
   for (int i = -n; i <= n; ++i) {
     for (int j = -n; j <= n; ++j) {
@@ -59,14 +63,8 @@ AStarPlanner::AStarPlanner(const MazeModel* model, const CSpaceGrid* grid,
                              ? params_.distance_per_period
                              : model_->MaxDistancePerPeriod(params_.max_force, 0.25);
   if (params_.hole_heuristic) {
-    // Periods per metre at full speed, and the hole cost per metre: per period over the
-    // largest distance per period (a lower bound), or exactly per distance.
-    const double periods_per_metre = params_.step_cost / distance_per_period_;
-    const double hole_per_metre = params_.hole_cost_speed > 0
-                                      ? 1.0 / (params_.hole_cost_speed * model_->period())
-                                      : 1.0 / distance_per_period_;
     hole_field_ = grid_->CostToGoalField(
-        [&](const Eigen::Vector2d& p) { return periods_per_metre + hole_per_metre * HoleTerm(p); });
+        [&](const Eigen::Vector2d& p) { return LeastCostPerMetre(HoleTerm(p)); });
   }
 }
 
@@ -85,9 +83,28 @@ double AStarPlanner::HoleTerm(const Eigen::Vector2d& p) const {
   return params_.hole_cost / (d * d);
 }
 
+double AStarPlanner::LeastCostPerMetre(double hole) const {
+  const double period = model_->period();
+  const double top_speed = distance_per_period_ / period;
+  // Per period over the largest distance per period: a lower bound.
+  if (params_.hole_cost_speed <= 0) return (params_.step_cost + hole) / distance_per_period_;
+  // At speed v a metre takes 1 / (v period) periods, each costing step_cost + hole (v / v0)^n:
+  // (step_cost / v + hole v^(n-1) / v0^n) / period, least at v* where
+  // (v* / v0)^n = step_cost / ((n - 1) hole), or at the top speed when v* is above it.
+  const double v0 = params_.hole_cost_speed, n = params_.hole_cost_speed_exponent;
+  double v = top_speed;
+  if (n > 1 && hole > 0) {
+    v = std::min(top_speed, v0 * std::pow(params_.step_cost / ((n - 1) * hole), 1.0 / n));
+  }
+  if (v <= 0) return 0.0;  // step_cost 0 and exponent > 1: a crawl costs next to nothing
+  return (params_.step_cost / v + hole * std::pow(v / v0, n) / v) / period;
+}
+
 double AStarPlanner::StepCost(const Eigen::Vector2d& p, const Eigen::Vector2d& v) const {
   const double speed_factor =
-      params_.hole_cost_speed > 0 ? v.norm() / params_.hole_cost_speed : 1.0;
+      params_.hole_cost_speed > 0
+          ? std::pow(v.norm() / params_.hole_cost_speed, params_.hole_cost_speed_exponent)
+          : 1.0;
   double cost = params_.step_cost + speed_factor * HoleTerm(p);
   if (params_.wall_cost > 0) {
     const Layout& layout = model_->layout();

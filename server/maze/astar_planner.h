@@ -32,6 +32,12 @@ struct AStarParams {
   /// of 100): off 7.6, 0.1 8.6, 0.15 8.8, 0.2 8.3 (6 sequences: 0.3 8.2); at 0.07 and below the
   /// plan from the start takes longer than the 10 s limit.
   double hole_cost_speed = 0.0;
+  /// With hole_cost_speed > 0, the speed factor is (speed / hole_cost_speed) ^ this. 1 (the
+  /// default) is a cost per distance; 2 also charges a fast pass more per distance than a slow
+  /// one, since with the force noise growing with speed a fast pass deviates more and, near a
+  /// hole, has less room to brake. Not in the thesis. Must be >= 1 (the constructor throws
+  /// std::invalid_argument otherwise).
+  double hole_cost_speed_exponent = 1.0;
   /// Added per period: wall_cost / c^2, c the clearance (m) between the marble and the nearest
   /// wall (distance beyond contact), at least 1 mm. Not in the thesis (0 turns it off): plans
   /// that graze walls and round wall ends at contact are the fastest, and the least robust,
@@ -42,10 +48,10 @@ struct AStarParams {
   /// distance that the marble can travel towards the goal in one time step"). true: that plus
   /// the least hole cost a path through free space collects on the way (a grid Dijkstra where
   /// a metre at a hole distance d costs 1 / distance_per_period periods and a hole cost of
-  /// hole_cost / d^2 per distance_per_period, or hole_cost / (hole_cost_speed * period * d^2)
-  /// when the hole cost is per distance, its exact value). Not in the thesis: its heuristic
-  /// leaves out the hole cost, which then has to be outweighed by an inflation that also
-  /// makes the search greedy about holes. The field needs a positive cost per metre: with
+  /// hole_cost / d^2 per distance_per_period, or, when the hole cost scales with speed, the
+  /// least cost per metre over the speeds up to distance_per_period / period). Not in the thesis:
+  /// its heuristic leaves out the hole cost, which then has to be outweighed by an inflation that
+  /// also makes the search greedy about holes. The field needs a positive cost per metre: with
   /// step_cost 0 on a layout without holes the constructor throws std::invalid_argument.
   bool hole_heuristic = false;
   /// The heuristic (periods to the goal, see hole_heuristic) is multiplied by this; > 1 is the
@@ -91,6 +97,9 @@ class AStarPlanner final : public MazePlanner {
   // hole_cost / d^2 at `p`, d its distance to the nearest hole's rim (at least 1 mm); 0 on a
   // layout without holes.
   double HoleTerm(const Eigen::Vector2d& p) const;
+  // The least cost of a metre where a period's hole term is `hole`, over the speeds the
+  // marble can reach (for the hole heuristic).
+  double LeastCostPerMetre(double hole) const;
 
   std::vector<Wall> walls_;  // the layout's walls and edges, for wall_cost
   double distance_per_period_;

@@ -49,6 +49,11 @@ int main(int argc, char** argv) {
                  "measured best on brio-8-holes)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
+  app.add_option("--hole-cost-speed-exponent", options.handlers.astar.hole_cost_speed_exponent,
+                 "A*: with --hole-cost-speed, the speed factor is (speed / that)^this; 2 charges "
+                 "a fast pass near a hole more per distance than a slow one (not in the thesis)")
+      ->capture_default_str()
+      ->check(CLI::Range(1.0, 4.0));
   app.add_option("--wall-cost", options.handlers.astar.wall_cost,
                  "A*: cost added per period, divided by the squared clearance (m) to the nearest "
                  "wall (not in the thesis; 0: off)")

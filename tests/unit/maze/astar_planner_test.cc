@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <stdexcept>
 
 #include "drivers/maze/layout.h"
 #include "tests/support/dds_env.h"
@@ -105,6 +106,50 @@ TEST(AStarPlannerTest, HoleCostPerDistanceScalesWithSpeedOnlyWhenOn) {
   EXPECT_NEAR(b.StepCost(p, slow), per_period.step_cost, 1e-9);
   EXPECT_NEAR(b.StepCost(p, ref), per_period.step_cost + hole, 1e-9);
   EXPECT_NEAR(b.StepCost(p, fast), per_period.step_cost + 2 * hole, 1e-9);
+}
+
+// With an exponent of 2 the speed factor is squared: a quarter of the per-period cost at half
+// the reference speed, four times at twice; the hole heuristic stays at least the plain one
+// (a period never costs less than step_cost) and the planner still plans with it.
+TEST(AStarPlannerTest, HoleCostSpeedExponentSquaresTheSpeedFactor) {
+  const Layout layout = SmallMaze();
+  const MazeSimulator sim(layout, SimParams{});
+  const CSpaceGrid grid(layout);
+  AStarParams squared;
+  squared.hole_cost = 1e-4;
+  squared.hole_cost_speed = 0.15;
+  squared.hole_cost_speed_exponent = 2;
+  const AStarPlanner planner(&sim, &grid, squared);
+  const Eigen::Vector2d p(0.05, 0.0875);  // 1 cm from a hole's rim
+  const double hole = squared.hole_cost / (0.01 * 0.01);
+  EXPECT_NEAR(planner.StepCost(p, Eigen::Vector2d(0.045, 0.06)), 1 + 0.25 * hole, 1e-9);
+  EXPECT_NEAR(planner.StepCost(p, Eigen::Vector2d(0.09, 0.12)), 1 + hole, 1e-9);
+  EXPECT_NEAR(planner.StepCost(p, Eigen::Vector2d(0.18, -0.24)), 1 + 4 * hole, 1e-9);
+
+  AStarParams plain;
+  plain.heuristic_weight = 3;
+  plain.hole_cost = 1e-4;
+  AStarParams holes = plain;
+  holes.hole_heuristic = true;
+  holes.hole_cost_speed = 0.15;
+  holes.hole_cost_speed_exponent = 2;
+  const AStarPlanner a(&sim, &grid, plain), b(&sim, &grid, holes);
+  EXPECT_GT(b.Heuristic(layout.start), a.Heuristic(layout.start));
+  for (int row = 0; row < grid.rows(); ++row) {
+    for (int col = 0; col < grid.cols(); ++col) {
+      const Eigen::Vector2d c = grid.CenterOf(col, row);
+      if (!std::isinf(a.Heuristic(c))) {
+        EXPECT_GE(b.Heuristic(c), a.Heuristic(c) - 1e-9);
+      }
+    }
+  }
+  const PlanResult plan = b.Plan(AtRest(layout.start), {});
+  ASSERT_EQ(plan.status, PlannerStatus::kExactSolution) << plan.message;
+  EXPECT_TRUE(ReachesGoal(sim, plan));
+
+  AStarParams bad = squared;
+  bad.hole_cost_speed_exponent = 0.5;
+  EXPECT_THROW(AStarPlanner(&sim, &grid, bad), std::invalid_argument);
 }
 
 // The hole heuristic is the distance heuristic plus the least hole cost on the way: equal far
