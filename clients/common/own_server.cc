@@ -10,6 +10,7 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 
 #include "clients/common/client.h"
 #include "idl/dds/participant.h"
@@ -46,6 +47,24 @@ Status OwnServer::Start(const std::string& tag, uint32_t domain,
     return Status::Unavailable("cannot start " + exe);
   }
   return Status::Ok();
+}
+
+Status OwnServer::Exited() {
+  if (pid_ <= 0) return Status::Unavailable("trajlib-server was not started");
+  int wstatus = 0;
+  if (waitpid(pid_, &wstatus, WNOHANG) != pid_) return Status::Ok();
+  pid_ = -1;
+  std::string how = WIFEXITED(wstatus)     ? "with status " + std::to_string(WEXITSTATUS(wstatus))
+                    : WIFSIGNALED(wstatus) ? "on signal " + std::to_string(WTERMSIG(wstatus))
+                                           : "";
+  std::ifstream in(log_);
+  std::string line, last;
+  while (std::getline(in, line)) {
+    // CLI11 ends a refused flag's message with this hint, which names nothing.
+    if (!line.empty() && line.rfind("Run with --help", 0) != 0) last = line;
+  }
+  return Status::Unavailable("the experiment's trajlib-server exited " + how +
+                             (last.empty() ? "" : ": " + last));
 }
 
 OwnServer::~OwnServer() {
@@ -104,6 +123,20 @@ StatusOr<std::unique_ptr<Client>> ConnectOrStart(int64_t domain, const std::stri
   } else {
     TRAJLIB_ASSIGN_OR_RETURN(options.domain, own->ReserveDomain());
     TRAJLIB_RETURN_IF_ERROR(own->Start(tag, options.domain, server_flags));
+    // Wait for it in short steps, so that a server that exits at once (a refused flag) is
+    // reported with its reason rather than as a server that never answered.
+    options.connect_timeout = std::chrono::milliseconds(250);
+    options.call_timeout = std::chrono::seconds(1);
+    TRAJLIB_ASSIGN_OR_RETURN(std::unique_ptr<Client> probe, Client::Connect(options));
+    const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+    for (;;) {
+      TRAJLIB_RETURN_IF_ERROR(own->Exited());
+      auto status = probe->GetStatus();
+      if (status.ok()) break;
+      if (std::chrono::steady_clock::now() > until) return status.status();
+    }
+    options.connect_timeout = ClientOptions{}.connect_timeout;
+    options.call_timeout = ClientOptions{}.call_timeout;
   }
   return Client::Connect(options);
 }

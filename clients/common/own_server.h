@@ -28,6 +28,9 @@ class OwnServer {
   /// kUnavailable when the directory or the process cannot be made.
   Status Start(const std::string& tag, uint32_t domain, const std::vector<std::string>& extra = {});
   const std::string& log_path() const { return log_; }
+  /// Ok while the server runs; once it has exited, kUnavailable with its exit status and the
+  /// last line of its log (what a server refusing its flags printed).
+  Status Exited();
 
   /// A DDS domain for the server that no other experiment on this machine holds: one of
   /// 201..218 (tests use 1..200, the demo 220), the first free from 201 + pid % 18 on, held by
@@ -51,8 +54,9 @@ class Client;
 
 /// What an experiment program does to find its server: with `domain` >= 0 it connects to the
 /// server running there; otherwise it starts `own` (tagged `tag`) on own->ReserveDomain() and
-/// connects to that, with `server_flags` (kInvalidArgument with a `domain`). Uses the loopback
-/// profile unless CYCLONEDDS_URI is set.
+/// connects to that, with `server_flags` (kInvalidArgument with a `domain`), once it answers;
+/// a server that exits first (a flag it refuses) gives its reason (OwnServer::Exited). Uses
+/// the loopback profile unless CYCLONEDDS_URI is set.
 StatusOr<std::unique_ptr<Client>> ConnectOrStart(int64_t domain, const std::string& tag,
                                                  OwnServer* own,
                                                  const std::vector<std::string>& server_flags = {});

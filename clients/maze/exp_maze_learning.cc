@@ -125,7 +125,7 @@ int main(int argc, char** argv) {
                         {"starts", starts},     {"noise", noise},
                         {"seed", seed},         {"feedback", feedback},
                         {"extra", extra},       {"model_update", model_update},
-                        {"tracking", tracking}};
+                        {"tracking", tracking}, {"server_flags", server_flags}};
   std::vector<std::vector<bool>> curves;
   double later = 0;
   int later_n = 0;

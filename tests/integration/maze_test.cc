@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -244,6 +245,39 @@ TEST_F(MazeTest, ExecutablePrintsOneJsonDocument) {
   EXPECT_EQ(unchanged->pairs(), info->pairs());
   const ProgramRun same = RunMaze(dir_.path(), again + "0.33,0.074");
   EXPECT_EQ(same.code, 0) << same.err;
+}
+
+// exp-maze-learning on its own server: the server's flags reach it and the JSON records them;
+// a flag the server refuses ends the run at once with the server's own message.
+TEST(ExpMazeLearningTest, OwnServerTakesItsFlagsAndReportsARefusedOne) {
+  testing::UseLoopbackProfile();
+  TempDir dir;
+  const std::string plot = dir.path() + "/curves.png";
+  const std::vector<std::string> flags = {"--hole-cost-speed", "0.15", "--hole-cost-speed-exponent",
+                                          "2"};
+  std::string args = "--maze " + Brio8() +
+                     " --starts 2 --sequences 1 --baseline-starts 0 --seed 3 --json --plot " + plot;
+  for (const std::string& f : flags) args += " --server-flag=" + f;
+  ProgramRun r = testing::RunProgram(dir.path(), "exp-maze-learning", args);
+  ASSERT_EQ(r.code, 0) << r.err;
+  nlohmann::json doc;
+  ASSERT_NO_THROW(doc = nlohmann::json::parse(r.out)) << r.out;
+  EXPECT_EQ(doc["server_flags"].get<std::vector<std::string>>(), flags);
+  ASSERT_EQ(doc["sequences"].size(), 1u);
+  EXPECT_EQ(doc["sequences"][0]["library_pairs"].size(), 2u);
+  EXPECT_GT(doc["sequences"][0]["library_pairs"][0].get<int>(), 0);
+  EXPECT_TRUE(std::ifstream(plot).good()) << plot;
+
+  const auto started = std::chrono::steady_clock::now();
+  r = testing::RunProgram(dir.path(), "exp-maze-learning",
+                          "--maze " + Brio8() +
+                              " --starts 1 --sequences 1 --baseline-starts 0 "
+                              "--server-flag=--hole-cost-speed-exponent --server-flag=0.5");
+  EXPECT_NE(r.code, 0);
+  EXPECT_EQ(Lines(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find("trajlib-server exited"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--hole-cost-speed-exponent"), std::string::npos) << r.err;
+  EXPECT_LT(std::chrono::steady_clock::now() - started, std::chrono::seconds(5));
 }
 
 // Local mistakes are reported before any server is asked, as one line naming the culprit.
