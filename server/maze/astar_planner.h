@@ -36,7 +36,10 @@ struct AStarParams {
   /// default) is a cost per distance; 2 also charges a fast pass more per distance than a slow
   /// one, since with the force noise growing with speed a fast pass deviates more and, near a
   /// hole, has less room to brake. Not in the thesis. Must be >= 1 (the constructor throws
-  /// std::invalid_argument otherwise).
+  /// std::invalid_argument otherwise). Measured with hole_heuristic, heuristic_weight 3,
+  /// hole_cost 3e-3, hole_cost_speed 0.15 (exp-maze-learning, see the README): 2 gives 9.59
+  /// successes per 10 on brio-8-holes with the thesis's policy and 8.47 on brio-40-holes-thin
+  /// (9.33 with 0.375 Hz tracking); with heuristic_weight 2 maze B's first plan took over 30 s.
   double hole_cost_speed_exponent = 1.0;
   /// Added per period: wall_cost / c^2, c the clearance (m) between the marble and the nearest
   /// wall (distance beyond contact), at least 1 mm. Not in the thesis (0 turns it off): plans
