@@ -8,9 +8,11 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <thread>
 
 #include "clients/common/client.h"
 #include "idl/dds/participant.h"
@@ -50,11 +52,14 @@ Status OwnServer::Start(const std::string& tag, uint32_t domain,
 }
 
 Status OwnServer::Exited() {
+  if (!exit_.ok()) return exit_;
   if (pid_ <= 0) return Status::Unavailable("trajlib-server was not started");
   int wstatus = 0;
-  if (waitpid(pid_, &wstatus, WNOHANG) != pid_) return Status::Ok();
+  const pid_t r = waitpid(pid_, &wstatus, WNOHANG);
+  if (r == 0 || (r < 0 && errno != ECHILD)) return Status::Ok();
   pid_ = -1;
-  std::string how = WIFEXITED(wstatus)     ? "with status " + std::to_string(WEXITSTATUS(wstatus))
+  std::string how = r < 0                  ? "(its status was not kept)"
+                    : WIFEXITED(wstatus)   ? "with status " + std::to_string(WEXITSTATUS(wstatus))
                     : WIFSIGNALED(wstatus) ? "on signal " + std::to_string(WTERMSIG(wstatus))
                                            : "";
   std::ifstream in(log_);
@@ -63,8 +68,9 @@ Status OwnServer::Exited() {
     // CLI11 ends a refused flag's message with this hint, which names nothing.
     if (!line.empty() && line.rfind("Run with --help", 0) != 0) last = line;
   }
-  return Status::Unavailable("the experiment's trajlib-server exited " + how +
-                             (last.empty() ? "" : ": " + last));
+  exit_ = Status::Unavailable("the experiment's trajlib-server exited " + how +
+                              (last.empty() ? "" : ": " + last));
+  return exit_;
 }
 
 OwnServer::~OwnServer() {
@@ -131,9 +137,14 @@ StatusOr<std::unique_ptr<Client>> ConnectOrStart(int64_t domain, const std::stri
     const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(20);
     for (;;) {
       TRAJLIB_RETURN_IF_ERROR(own->Exited());
+      const auto asked = std::chrono::steady_clock::now();
       auto status = probe->GetStatus();
       if (status.ok()) break;
       if (std::chrono::steady_clock::now() > until) return status.status();
+      // A call that fails at once (not by waiting) must not make this loop spin.
+      if (std::chrono::steady_clock::now() - asked < std::chrono::milliseconds(50)) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      }
     }
     options.connect_timeout = ClientOptions{}.connect_timeout;
     options.call_timeout = ClientOptions{}.call_timeout;

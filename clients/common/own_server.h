@@ -29,7 +29,8 @@ class OwnServer {
   Status Start(const std::string& tag, uint32_t domain, const std::vector<std::string>& extra = {});
   const std::string& log_path() const { return log_; }
   /// Ok while the server runs; once it has exited, kUnavailable with its exit status and the
-  /// last line of its log (what a server refusing its flags printed).
+  /// last line of its log (what a server refusing its flags printed), on this and every later
+  /// call.
   Status Exited();
 
   /// A DDS domain for the server that no other experiment on this machine holds: one of
@@ -41,6 +42,7 @@ class OwnServer {
 
  private:
   pid_t pid_ = -1;
+  Status exit_;  // what Exited() found once the server had gone
   int lock_fd_ = -1;
   std::string dir_;
   std::string log_;

@@ -52,6 +52,12 @@ AStarPlanner::AStarPlanner(const MazeModel* model, const CSpaceGrid* grid,
   if (!(params_.hole_cost_speed_exponent >= 1)) {
     throw std::invalid_argument("AStarParams::hole_cost_speed_exponent must be at least 1");
   }
+  if (params_.hole_heuristic && params_.hole_cost_speed > 0 &&
+      params_.hole_cost_speed_exponent > 1 && params_.step_cost <= 0) {
+    // Then crawling past a hole costs next to nothing per metre: no positive field to search.
+    throw std::invalid_argument(
+        "AStarParams: the hole heuristic with hole_cost_speed_exponent > 1 needs step_cost > 0");
+  }
   const int n = static_cast<int>(std::lround(params_.max_force / params_.force_resolution));
   for (int i = -n; i <= n; ++i) {
     for (int j = -n; j <= n; ++j) {
@@ -92,19 +98,25 @@ double AStarPlanner::LeastCostPerMetre(double hole) const {
   // (step_cost / v + hole v^(n-1) / v0^n) / period, least at v* where
   // (v* / v0)^n = step_cost / ((n - 1) hole), or at the top speed when v* is above it.
   const double v0 = params_.hole_cost_speed, n = params_.hole_cost_speed_exponent;
-  double v = top_speed;
-  if (n > 1 && hole > 0) {
-    v = std::min(top_speed, v0 * std::pow(params_.step_cost / ((n - 1) * hole), 1.0 / n));
+  // Exponent 1 (a cost per distance): least at the top speed, written as before this option so
+  // that plans stay the same to the last bit.
+  if (n == 1 || hole <= 0) {
+    return params_.step_cost / distance_per_period_ + hole / (v0 * period);
   }
-  if (v <= 0) return 0.0;  // step_cost 0 and exponent > 1: a crawl costs next to nothing
+  // step_cost > 0 here (the constructor refuses the hole heuristic otherwise).
+  const double v =
+      std::min(top_speed, v0 * std::pow(params_.step_cost / ((n - 1) * hole), 1.0 / n));
   return (params_.step_cost / v + hole * std::pow(v / v0, n) / v) / period;
 }
 
 double AStarPlanner::StepCost(const Eigen::Vector2d& p, const Eigen::Vector2d& v) const {
-  const double speed_factor =
-      params_.hole_cost_speed > 0
-          ? std::pow(v.norm() / params_.hole_cost_speed, params_.hole_cost_speed_exponent)
-          : 1.0;
+  double speed_factor = 1.0;
+  if (params_.hole_cost_speed > 0) {
+    speed_factor = v.norm() / params_.hole_cost_speed;
+    if (params_.hole_cost_speed_exponent != 1) {
+      speed_factor = std::pow(speed_factor, params_.hole_cost_speed_exponent);
+    }
+  }
   double cost = params_.step_cost + speed_factor * HoleTerm(p);
   if (params_.wall_cost > 0) {
     const Layout& layout = model_->layout();

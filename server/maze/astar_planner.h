@@ -35,11 +35,12 @@ struct AStarParams {
   /// With hole_cost_speed > 0, the speed factor is (speed / hole_cost_speed) ^ this. 1 (the
   /// default) is a cost per distance; 2 also charges a fast pass more per distance than a slow
   /// one, since with the force noise growing with speed a fast pass deviates more and, near a
-  /// hole, has less room to brake. Not in the thesis. Must be >= 1 (the constructor throws
-  /// std::invalid_argument otherwise). Measured with hole_heuristic, heuristic_weight 3,
-  /// hole_cost 3e-3, hole_cost_speed 0.15 (exp-maze-learning, see the README): 2 gives 9.59
-  /// successes per 10 on brio-8-holes with the thesis's policy and 8.47 on brio-40-holes-thin
-  /// (9.33 with 0.375 Hz tracking); with heuristic_weight 2 maze B's first plan took over 30 s.
+  /// hole, has less room to brake. Not in the thesis. Must be >= 1, and with hole_heuristic
+  /// above 1 only with step_cost > 0 (the constructor throws std::invalid_argument otherwise).
+  /// Measured with hole_heuristic, heuristic_weight 3, hole_cost 3e-3, hole_cost_speed 0.15
+  /// (exp-maze-learning, see the README): 2 gives 9.59 successes per 10 on brio-8-holes with the
+  /// thesis's policy and 8.47 on brio-40-holes-thin (9.33 with 0.375 Hz tracking); with
+  /// heuristic_weight 2 maze B's first plan took over 30 s.
   double hole_cost_speed_exponent = 1.0;
   /// Added per period: wall_cost / c^2, c the clearance (m) between the marble and the nearest
   /// wall (distance beyond contact), at least 1 mm. Not in the thesis (0 turns it off): plans
@@ -52,7 +53,9 @@ struct AStarParams {
   /// the least hole cost a path through free space collects on the way (a grid Dijkstra where
   /// a metre at a hole distance d costs 1 / distance_per_period periods and a hole cost of
   /// hole_cost / d^2 per distance_per_period, or, when the hole cost scales with speed, the
-  /// least cost per metre over the speeds up to distance_per_period / period). Not in the thesis:
+  /// least cost per metre over the speeds up to distance_per_period / period, each period
+  /// charged at one speed; the search charges a period by its end speed, so on a braking
+  /// period the bound is approximate). Not in the thesis:
   /// its heuristic leaves out the hole cost, which then has to be outweighed by an inflation that
   /// also makes the search greedy about holes. The field needs a positive cost per metre: with
   /// step_cost 0 on a layout without holes the constructor throws std::invalid_argument.

@@ -4,7 +4,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include "drivers/maze/layout.h"
@@ -129,20 +131,39 @@ TEST(AStarPlannerTest, HoleCostSpeedExponentSquaresTheSpeedFactor) {
   AStarParams plain;
   plain.heuristic_weight = 3;
   plain.hole_cost = 1e-4;
+  plain.distance_per_period = 0.008;  // a top speed of 0.24 m/s
   AStarParams holes = plain;
   holes.hole_heuristic = true;
   holes.hole_cost_speed = 0.15;
   holes.hole_cost_speed_exponent = 2;
   const AStarPlanner a(&sim, &grid, plain), b(&sim, &grid, holes);
   EXPECT_GT(b.Heuristic(layout.start), a.Heuristic(layout.start));
+  // The field against one built here by brute force: per free cell, the least over 4,000
+  // speeds up to the top of (1 / v + hole (v / 0.15)^2 / v) / period, a metre's cost.
+  const double period = sim.period(), top = 0.008 / period;
+  const std::vector<double> brute = grid.CostToGoalField([&](const Eigen::Vector2d& q) {
+    double d = std::numeric_limits<double>::infinity();
+    for (const Hole& h : layout.holes) d = std::min(d, (q - h.center).norm() - h.radius);
+    const double hole = holes.hole_cost / std::pow(std::max(d, 0.001), 2);
+    double least = std::numeric_limits<double>::infinity();
+    for (int k = 1; k <= 4000; ++k) {
+      const double v = top * k / 4000;
+      least = std::min(least, (1 / v + hole * (v / 0.15) * (v / 0.15) / v) / period);
+    }
+    return least;
+  });
+  int compared = 0;
   for (int row = 0; row < grid.rows(); ++row) {
     for (int col = 0; col < grid.cols(); ++col) {
       const Eigen::Vector2d c = grid.CenterOf(col, row);
-      if (!std::isinf(a.Heuristic(c))) {
-        EXPECT_GE(b.Heuristic(c), a.Heuristic(c) - 1e-9);
-      }
+      if (std::isinf(a.Heuristic(c))) continue;
+      EXPECT_GE(b.Heuristic(c), a.Heuristic(c) - 1e-9);
+      const double expected = 3 * grid.Interpolate(brute, c);
+      EXPECT_NEAR(b.Heuristic(c), expected, 1e-4 * expected + 1e-9) << c.transpose();
+      ++compared;
     }
   }
+  EXPECT_GT(compared, 100);
   const PlanResult plan = b.Plan(AtRest(layout.start), {});
   ASSERT_EQ(plan.status, PlannerStatus::kExactSolution) << plan.message;
   EXPECT_TRUE(ReachesGoal(sim, plan));
@@ -150,6 +171,9 @@ TEST(AStarPlannerTest, HoleCostSpeedExponentSquaresTheSpeedFactor) {
   AStarParams bad = squared;
   bad.hole_cost_speed_exponent = 0.5;
   EXPECT_THROW(AStarPlanner(&sim, &grid, bad), std::invalid_argument);
+  AStarParams crawl = holes;  // a crawl past a hole would cost nothing per metre
+  crawl.step_cost = 0;
+  EXPECT_THROW(AStarPlanner(&sim, &grid, crawl), std::invalid_argument);
 }
 
 // The hole heuristic is the distance heuristic plus the least hole cost on the way: equal far
