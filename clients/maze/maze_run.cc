@@ -113,6 +113,10 @@ void MazeRun::Event(const std::string& line) const {
 
 StatusOr<PrepareResult> MazeRun::Prepare() {
   PrepareResult r;
+  // The tracking a created library gets, and an existing one must already have.
+  const bool wants_tracking = options_.tracking_kp != 0 || options_.tracking_kd != 0;
+  const records::PolicyTracking wanted =
+      MazeTracking(options_.tracking_kp, options_.tracking_kd, options_.tracking_max_force);
   auto existing = client_.GetLibrary(options_.library);
   if (!existing.ok() && existing.status().IsNotFound()) {
     records::Library lib;
@@ -122,10 +126,7 @@ StatusOr<PrepareResult> MazeRun::Prepare() {
     lib.set_environment_id(layout_.name);
     lib.set_environment(maze::LayoutToJson(layout_));
     lib.set_description("trajlib-maze on " + layout_.name);
-    if (options_.tracking_kp != 0 || options_.tracking_kd != 0) {
-      *lib.mutable_tracking() =
-          MazeTracking(options_.tracking_kp, options_.tracking_kd, options_.tracking_max_force);
-    }
+    if (wants_tracking) *lib.mutable_tracking() = wanted;
     auto created = client_.CreateLibrary(lib);
     // Another client may have created it in between; then it is used like any existing one.
     if (!created.ok() && created.status().code() != StatusCode::kAlreadyExists) {
@@ -147,10 +148,7 @@ StatusOr<PrepareResult> MazeRun::Prepare() {
   }
   // --tracking sets the gains of a library the run creates; a stored library answers with its
   // own, so a run asking for other gains would measure something else than it says.
-  const bool wants_tracking = options_.tracking_kp != 0 || options_.tracking_kd != 0;
   if (!r.created && wants_tracking) {
-    const records::PolicyTracking wanted =
-        MazeTracking(options_.tracking_kp, options_.tracking_kd, options_.tracking_max_force);
     if (!info.has_tracking() || info.tracking().SerializeAsString() != wanted.SerializeAsString()) {
       return Status::FailedPrecondition(
           "library '" + options_.library + "' exists " + DescribeTracking(info) +

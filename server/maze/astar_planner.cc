@@ -90,10 +90,9 @@ double AStarPlanner::HoleTerm(const Eigen::Vector2d& p) const {
 }
 
 double AStarPlanner::LeastCostPerMetre(double hole) const {
-  const double period = model_->period();
-  const double top_speed = distance_per_period_ / period;
   // Per period over the largest distance per period: a lower bound.
   if (params_.hole_cost_speed <= 0) return (params_.step_cost + hole) / distance_per_period_;
+  const double period = model_->period();
   // At speed v a metre takes 1 / (v period) periods, each costing step_cost + hole (v / v0)^n:
   // (step_cost / v + hole v^(n-1) / v0^n) / period, least at v* where
   // (v* / v0)^n = step_cost / ((n - 1) hole), or at the top speed when v* is above it.
@@ -104,6 +103,7 @@ double AStarPlanner::LeastCostPerMetre(double hole) const {
     return params_.step_cost / distance_per_period_ + hole / (v0 * period);
   }
   // step_cost > 0 here (the constructor refuses the hole heuristic otherwise).
+  const double top_speed = distance_per_period_ / period;
   const double v =
       std::min(top_speed, v0 * std::pow(params_.step_cost / ((n - 1) * hole), 1.0 / n));
   return (params_.step_cost / v + hole * std::pow(v / v0, n) / v) / period;
