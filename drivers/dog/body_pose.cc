@@ -48,44 +48,54 @@ Eigen::Vector3d NominalFoot(Leg leg) { return FootPosition(leg, HomeAngles(leg))
 
 namespace {
 
-// Ok, or why `foot` is not reachable.
-Status Reach(const Eigen::Isometry3d& trunk, Leg leg, const Eigen::Vector3d& foot,
-             const BodyPoseParams& params) {
+// Ok, or why `foot` is not reachable. With `why` null nothing is formatted and nothing
+// allocated (the planner's checks): only the verdict.
+bool Reach(const Eigen::Isometry3d& trunk, Leg leg, const Eigen::Vector3d& foot,
+           const BodyPoseParams& params, Status* why) {
   const Eigen::Vector3d local = trunk.inverse() * foot;
-  const StatusOr<Eigen::Vector3d> q = InverseKinematics(leg, local, KneeBranch::kHome);
-  if (!q.ok()) return q.status();
+  Eigen::Vector3d q;
+  if (!SolveInverseKinematics(leg, local, KneeBranch::kHome, &q)) {
+    if (why != nullptr) *why = InverseKinematics(leg, local, KneeBranch::kHome).status();
+    return false;
+  }
   if (params.hip_roll_margin > 0) {
     const JointLimit roll = Limit(leg, kHipRoll);
-    if ((*q)[kHipRoll] < roll.lower + params.hip_roll_margin ||
-        (*q)[kHipRoll] > roll.upper - params.hip_roll_margin) {
-      char buf[128];
-      std::snprintf(buf, sizeof(buf), "hip roll %.3f rad within %.3f rad of its limits",
-                    (*q)[kHipRoll], params.hip_roll_margin);
-      return Status::FailedPrecondition(buf);
+    if (q[kHipRoll] < roll.lower + params.hip_roll_margin ||
+        q[kHipRoll] > roll.upper - params.hip_roll_margin) {
+      if (why != nullptr) {
+        char buf[128];
+        std::snprintf(buf, sizeof(buf), "hip roll %.3f rad within %.3f rad of its limits",
+                      q[kHipRoll], params.hip_roll_margin);
+        *why = Status::FailedPrecondition(buf);
+      }
+      return false;
     }
   }
-  const double extension = (LegPointsInTrunk(leg, *q).pitch - local).norm();
+  const double extension = (PitchJointInTrunk(leg, q[kHipRoll]) - local).norm();
   if (extension > params.max_leg_extension) {
-    char buf[128];
-    std::snprintf(buf, sizeof(buf), "leg stretched to %.4f m from the pitch joint (limit %.4f m)",
-                  extension, params.max_leg_extension);
-    return Status::FailedPrecondition(buf);
+    if (why != nullptr) {
+      char buf[128];
+      std::snprintf(buf, sizeof(buf), "leg stretched to %.4f m from the pitch joint (limit %.4f m)",
+                    extension, params.max_leg_extension);
+      *why = Status::FailedPrecondition(buf);
+    }
+    return false;
   }
-  return Status::Ok();
+  return true;
 }
 
 }  // namespace
 
 bool Reachable(const Eigen::Isometry3d& trunk, Leg leg, const Eigen::Vector3d& foot,
                const BodyPoseParams& params) {
-  return Reach(trunk, leg, foot, params).ok();
+  return Reach(trunk, leg, foot, params, nullptr);
 }
 
 Status CheckReachable(const Eigen::Isometry3d& trunk, const Stance& stance,
                       const BodyPoseParams& params) {
   for (Leg leg : kAllLegs) {
-    const Status s = Reach(trunk, leg, stance.foot(leg), params);
-    if (!s.ok()) {
+    Status s;
+    if (!Reach(trunk, leg, stance.foot(leg), params, &s)) {
       std::string context(LegName(leg));
       context.append(" out of reach");
       return Status::FailedPrecondition(s.WithContext(context).message());

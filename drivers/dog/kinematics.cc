@@ -2,6 +2,7 @@
 #include "drivers/dog/kinematics.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
@@ -10,8 +11,29 @@
 namespace trajlib::dog {
 
 namespace {
-
 constexpr double kPi = std::numbers::pi;
+}  // namespace
+
+double WrapToPi(double a) {
+  // std::remainder(a, 2π) is exact, and so is a − n·2π done in one fma when n is remainder's
+  // quotient; the division can round the quotient across a half, so n is corrected from r.
+  constexpr double kTwoPi = 2 * kPi;
+  double n = std::nearbyint(a / kTwoPi);
+  double r = std::fma(-n, kTwoPi, a);
+  const auto odd = [](double k) { return std::fmod(k, 2.0) != 0; };
+  if (r > 0.5 * kTwoPi || (r == 0.5 * kTwoPi && odd(n))) {
+    n += 1;
+    r = std::fma(-n, kTwoPi, a);
+  } else if (r < -0.5 * kTwoPi || (r == -0.5 * kTwoPi && odd(n))) {
+    n -= 1;
+    r = std::fma(-n, kTwoPi, a);
+  }
+  return r == 0 ? std::copysign(0.0, a) : r;  // remainder's zero has the sign of a
+}
+
+namespace {
+
+double WrapPi(double a) { return WrapToPi(a); }
 // Targets this close (m) beyond the reachable workspace are pulled onto its boundary, so that
 // FK → IK round trips at a stretched or folded knee do not fail on rounding.
 constexpr double kReachSlack = 1e-9;
@@ -25,11 +47,6 @@ Eigen::Vector3d RotY(double a, const Eigen::Vector3d& v) {
 Eigen::Vector3d RotX(double a, const Eigen::Vector3d& v) {
   const double c = std::cos(a), s = std::sin(a);
   return {v.x(), c * v.y() - s * v.z(), s * v.y() + c * v.z()};
-}
-
-double WrapPi(double a) {
-  a = std::remainder(a, 2 * kPi);
-  return a;
 }
 
 // The angle a + 2πk inside [lo − tol, hi + tol] nearest to the middle of the range, if any.
@@ -72,14 +89,38 @@ std::string LegPrefix(Leg leg) {
   return s;
 }
 
-// Solutions for the target t (relative to the hip, trunk frame). `branches` selects which knee
-// branches to produce; fills `out`. Returns a non-ok status only for unreachable targets.
-Status Solve(Leg leg, const Eigen::Vector3d& foot, bool want_home, bool want_flipped,
-             std::vector<Eigen::Vector3d>* out) {
+// Why SolveInto found no solution (kNone: it found some, or every one violates a limit).
+enum class SolveError { kNone, kNotFinite, kNearRollAxis, kOutOfReach };
+
+// The constants of one leg's pitch-plane geometry, computed once (the same expressions as
+// before, so the same numbers to the bit).
+struct PitchPlane {
+  double F;     // |foot offset| in the knee's (x, z) plane
+  double beta;  // KneePhase(leg)
+};
+const PitchPlane& PitchPlaneOf(Leg leg) {
+  static const std::array<PitchPlane, kNumLegs> planes = [] {
+    std::array<PitchPlane, kNumLegs> p{};
+    for (Leg l : kAllLegs) {
+      const Eigen::Vector3d f = FootOffset(l);
+      p[l] = {std::hypot(f.x(), f.z()), KneePhase(l)};
+    }
+    return p;
+  }();
+  return planes[leg];
+}
+
+// Solutions for the foot target (trunk frame) on the knee branches asked for, in the order
+// InverseKinematics prefers them (the foot below the pitch axis first), at most `max_out` of
+// them, into `out`; returns how many. No allocation and no message: the searches test many
+// targets, most of them out of reach. On 0 with *error != kNone the target is out of reach;
+// *distance is then its distance from the pitch axis (kOutOfReach).
+int SolveInto(Leg leg, const Eigen::Vector3d& foot, bool want_home, bool want_flipped, int max_out,
+              Eigen::Vector3d* out, SolveError* error, double* distance) {
+  *error = SolveError::kNone;
   if (!foot.allFinite()) {
-    std::string m = LegPrefix(leg);
-    m.append(": target is not finite");
-    return Status::InvalidArgument(std::move(m));
+    *error = SolveError::kNotFinite;
+    return 0;
   }
   const Eigen::Vector3d t = foot - HipPosition(leg);
   const double sy = LeftSign(leg);
@@ -89,10 +130,8 @@ Status Solve(Leg leg, const Eigen::Vector3d& foot, bool want_home, bool want_fli
   double m2 = r2 - d * d;
   if (m2 < 0) {
     if (m2 < -kReachSlack) {
-      std::string m = LegPrefix(leg);
-      m.append(": target ").append(VecText(foot));
-      m.append(" is within ").append(Fmt(d)).append(" m of the hip roll axis");
-      return Status::FailedPrecondition(std::move(m));
+      *error = SolveError::kNearRollAxis;
+      return 0;
     }
     m2 = 0;
   }
@@ -100,18 +139,17 @@ Status Solve(Leg leg, const Eigen::Vector3d& foot, bool want_home, bool want_fli
   // Pitch plane: v = (vx, vz) with |v|² = L1² + F² + 2 L1 F sin(q + β).
   const double L1 = kUpperLegLength;
   const Eigen::Vector3d f = FootOffset(leg);
-  const double F = std::hypot(f.x(), f.z());
-  const double beta = KneePhase(leg);
+  const PitchPlane& plane = PitchPlaneOf(leg);
+  const double F = plane.F;
+  const double beta = plane.beta;
   const double v2 = t.x() * t.x() + m2;
   double c = (v2 - L1 * L1 - F * F) / (2 * L1 * F);
   if (c > 1 || c < -1) {
     const double v = std::sqrt(v2);
     if (v > L1 + F + kReachSlack || v < std::abs(L1 - F) - kReachSlack) {
-      std::string msg = LegPrefix(leg);
-      msg.append(": target ").append(VecText(foot)).append(" is ").append(Fmt(v));
-      msg.append(" m from the hip pitch axis; reachable ").append(Fmt(std::abs(L1 - F)));
-      msg.append(" to ").append(Fmt(L1 + F)).append(" m");
-      return Status::FailedPrecondition(std::move(msg));
+      *error = SolveError::kOutOfReach;
+      *distance = v;
+      return 0;
     }
     c = std::clamp(c, -1.0, 1.0);
   }
@@ -120,40 +158,82 @@ Status Solve(Leg leg, const Eigen::Vector3d& foot, bool want_home, bool want_fli
   const double q_front_like = a - beta;
   const double q_other = kPi - a - beta;
   const bool front = IsFront(leg);
-  std::vector<double> knees;
-  if (want_home) knees.push_back(front ? q_front_like : q_other);
-  if (want_flipped) knees.push_back(front ? q_other : q_front_like);
+  std::array<double, 2> knees{};
+  int num_knees = 0;
+  if (want_home) knees[num_knees++] = front ? q_front_like : q_other;
+  if (want_flipped) knees[num_knees++] = front ? q_other : q_front_like;
   const JointLimit roll_lim = Limit(leg, kHipRoll);
   const JointLimit pitch_lim = Limit(leg, kHipPitch);
   const JointLimit knee_lim = Limit(leg, kKnee);
   constexpr double kTol = 1e-12;
+  const double roll_of_target = std::atan2(t.z(), t.y());
+  int count = 0;
   for (double vz : {-m, m}) {
     double roll;
-    if (!IntoRange(WrapPi(std::atan2(t.z(), t.y()) - std::atan2(vz, sy * d)), roll_lim, kTol,
-                   &roll)) {
+    if (!IntoRange(WrapPi(roll_of_target - std::atan2(vz, sy * d)), roll_lim, kTol, &roll)) {
       continue;
     }
-    for (double q0 : knees) {
+    for (int k = 0; k < num_knees; ++k) {
       double knee;
-      if (!IntoRange(WrapPi(q0), knee_lim, kTol, &knee)) continue;
+      if (!IntoRange(WrapPi(knees[k]), knee_lim, kTol, &knee)) continue;
       const Eigen::Vector3d u = KneeOffset(leg) + RotY(knee, f);
       // R_y(p) turns the (z, x) angle of u by p.
       const double p0 = std::atan2(t.x(), vz) - std::atan2(u.x(), u.z());
       double pitch;
       if (!IntoRange(WrapPi(p0), pitch_lim, kTol, &pitch)) continue;
-      out->emplace_back(roll, pitch, knee);
+      out[count++] = Eigen::Vector3d(roll, pitch, knee);
+      if (count == max_out) return count;
     }
     if (m == 0) break;  // both roll solutions coincide
   }
-  return Status::Ok();
+  return count;
+}
+
+// SolveInto with the reason as a Status: ok (with possibly no solution within the limits), or
+// why the target is out of reach.
+Status Solve(Leg leg, const Eigen::Vector3d& foot, bool want_home, bool want_flipped,
+             std::vector<Eigen::Vector3d>* out) {
+  std::array<Eigen::Vector3d, 4> sols;
+  SolveError error;
+  double v = 0;
+  const int n = SolveInto(leg, foot, want_home, want_flipped, 4, sols.data(), &error, &v);
+  switch (error) {
+    case SolveError::kNone:
+      out->assign(sols.begin(), sols.begin() + n);
+      return Status::Ok();
+    case SolveError::kNotFinite: {
+      std::string m = LegPrefix(leg);
+      m.append(": target is not finite");
+      return Status::InvalidArgument(std::move(m));
+    }
+    case SolveError::kNearRollAxis: {
+      std::string m = LegPrefix(leg);
+      m.append(": target ").append(VecText(foot));
+      m.append(" is within ").append(Fmt(kPitchOffsetY)).append(" m of the hip roll axis");
+      return Status::FailedPrecondition(std::move(m));
+    }
+    case SolveError::kOutOfReach: {
+      const double L1 = kUpperLegLength, F = PitchPlaneOf(leg).F;
+      std::string msg = LegPrefix(leg);
+      msg.append(": target ").append(VecText(foot)).append(" is ").append(Fmt(v));
+      msg.append(" m from the hip pitch axis; reachable ").append(Fmt(std::abs(L1 - F)));
+      msg.append(" to ").append(Fmt(L1 + F)).append(" m");
+      return Status::FailedPrecondition(std::move(msg));
+    }
+  }
+  return Status::Internal("unreachable");
 }
 
 }  // namespace
 
+Eigen::Vector3d PitchJointInTrunk(Leg leg, double roll) {
+  return HipPosition(leg) + RotX(roll, PitchOffset(leg));
+}
+
 LegPoints LegPointsInTrunk(Leg leg, const Eigen::Vector3d& q) {
   LegPoints p;
   p.hip = HipPosition(leg);
-  p.pitch = p.hip + RotX(q[0], PitchOffset(leg));
+  p.pitch = PitchJointInTrunk(leg, q[0]);
   const Eigen::Vector3d knee_in_hip = PitchOffset(leg) + RotY(q[1], KneeOffset(leg));
   p.knee = p.hip + RotX(q[0], knee_in_hip);
   const Eigen::Vector3d foot_in_hip = knee_in_hip + RotY(q[1] + q[2], FootOffset(leg));
@@ -217,6 +297,14 @@ StatusOr<Eigen::Vector3d> InverseKinematics(Leg leg, const Eigen::Vector3d& foot
     return Status::FailedPrecondition(std::move(m));
   }
   return sols.front();
+}
+
+bool SolveInverseKinematics(Leg leg, const Eigen::Vector3d& foot, KneeBranch branch,
+                            Eigen::Vector3d* q) {
+  SolveError error;
+  double v;
+  return SolveInto(leg, foot, branch == KneeBranch::kHome, branch == KneeBranch::kFlipped, 1, q,
+                   &error, &v) == 1;
 }
 
 StatusOr<Eigen::Vector3d> InverseKinematics(const Eigen::Isometry3d& trunk, Leg leg,

@@ -30,6 +30,12 @@ Eigen::Vector3d FootPosition(Leg leg, const Eigen::Vector3d& q);
 Eigen::Vector3d FootPosition(const Eigen::Isometry3d& trunk, Leg leg, const Eigen::Vector3d& q);
 /// All joint positions and the foot centre of `leg` in the trunk frame.
 LegPoints LegPointsInTrunk(Leg leg, const Eigen::Vector3d& q);
+/// `a` − 2πk in [−π, π]: std::remainder(a, 2π) to the bit, at a fraction of its cost (NaN for a
+/// non-finite `a`).
+double WrapToPi(double a);
+
+/// The pitch joint of `leg` in the trunk frame at hip roll `roll` (LegPointsInTrunk's `pitch`).
+Eigen::Vector3d PitchJointInTrunk(Leg leg, double roll);
 
 /// The four foot centres (12 numbers in leg order, x y z each) in the world frame, for the 12
 /// joint angles `q` (JointIndex order): the dog's stance state of DESIGN.md.
@@ -63,6 +69,10 @@ KneeBranch BranchOf(Leg leg, double knee);
 /// violates a joint limit.
 StatusOr<Eigen::Vector3d> InverseKinematics(Leg leg, const Eigen::Vector3d& foot,
                                             KneeBranch branch = KneeBranch::kHome);
+/// InverseKinematics(leg, foot, branch) without the error: true and the angles in *q, or false.
+/// Builds no message and allocates nothing (for searches that test many targets).
+bool SolveInverseKinematics(Leg leg, const Eigen::Vector3d& foot, KneeBranch branch,
+                            Eigen::Vector3d* q);
 /// The same for a world-frame target and trunk pose.
 StatusOr<Eigen::Vector3d> InverseKinematics(const Eigen::Isometry3d& trunk, Leg leg,
                                             const Eigen::Vector3d& foot_world,

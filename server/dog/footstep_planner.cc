@@ -381,7 +381,9 @@ void FootstepPlanner::Search::Expand(int index) {
 
   // While the foot swings, the body is near B1 of this step: the support feet must reach.
   const Eigen::Vector2d b1 = B1(s, leg, p_);
-  const Eigen::Isometry3d swing = BodyPoseAt(terrain, s, b1, p_.body);
+  // The stance's orientation, once (UprightFrame is a fifth of an expansion when recomputed).
+  const Eigen::Quaterniond q_before = StanceOrientation(s);
+  const Eigen::Isometry3d swing = BodyPoseAt(terrain, q_before, b1, p_.body);
   const Triangle2d support_triangle = SupportTriangle(s, leg);
   for (Leg support : kAllLegs) {
     if (support != leg && !Reachable(swing, support, s.foot(support), p_.body)) {
@@ -392,7 +394,7 @@ void FootstepPlanner::Search::Expand(int index) {
 
   // The candidate window: around the foot's home place under the current body, along a heading
   // turned from the body's towards the goal.
-  const Eigen::Isometry3d body = ImpliedBodyPose(terrain, s, p_.body);
+  const Eigen::Isometry3d body = BodyPoseAt(terrain, q_before, Centroid(s).head<2>(), p_.body);
   const Eigen::Vector2d centre = body.translation().head<2>();
   const Eigen::Vector2d body_x = body.linear().col(0).head<2>();
   const double yaw = std::atan2(body_x.y(), body_x.x());
@@ -430,12 +432,13 @@ void FootstepPlanner::Search::Expand(int index) {
     const double support_cost =
         p_.support_weight * std::max(0.0, p_.preferred_inradius - verdict.next_inradius) / 0.01;
     const Stance after = Apply(s, step);
-    const Eigen::Isometry3d post = ImpliedBodyPose(terrain, after, p_.body);
+    const Eigen::Quaterniond q_after = StanceOrientation(after);
+    const Eigen::Isometry3d post = BodyPoseAt(terrain, q_after, Centroid(after).head<2>(), p_.body);
     for (Leg l : kAllLegs) {
       if (!Reachable(post, l, after.foot(l), p_.body)) return refuse(kStanceReach);
     }
     const Eigen::Vector2d b2 = B1(after, next_leg, p_);
-    const Eigen::Isometry3d next = BodyPoseAt(terrain, after, b2, p_.body);
+    const Eigen::Isometry3d next = BodyPoseAt(terrain, q_after, b2, p_.body);
     if (!Reachable(next, leg, target, p_.body)) return refuse(kStanceReach);
     // The flight path (see swing_clearance): up from `from`, along the terrain's upper hull,
     // down onto the target; first its lift-off point, from the body at B1.
@@ -443,7 +446,7 @@ void FootstepPlanner::Search::Expand(int index) {
     if (!Reachable(swing, leg, from + lift, swing_reach)) return refuse(kSwingReach);
     // Where the body stops while the foot swings (B2'): the set-down point must reach from there.
     const Eigen::Vector2d b2p = StayInTriangle(b1, b2, support_triangle, p_.body_margin);
-    const Eigen::Isometry3d land = BodyPoseAt(terrain, after, b2p, p_.body);
+    const Eigen::Isometry3d land = BodyPoseAt(terrain, q_after, b2p, p_.body);
     if (!Reachable(land, leg, target, p_.body)) return refuse(kStanceReach);
     if (!Reachable(land, leg, target + lift, swing_reach)) return refuse(kSwingReach);
     // The path between, as the executor flies it (FlightPathPoints: clearance over the
@@ -457,7 +460,6 @@ void FootstepPlanner::Search::Expand(int index) {
         FlightPathPoints(terrain, from, target, p_.swing_clearance, p_.swing_sample);
     double path_length = 0;
     for (size_t k = 1; k < path.size(); ++k) path_length += (path[k] - path[k - 1]).norm();
-    const Eigen::Quaterniond q_before = StanceOrientation(s), q_after = StanceOrientation(after);
     const double turn = (b2 - b1).norm() > 1e-9 ? (b2p - b1).norm() / (b2 - b1).norm() : 1.0;
     auto reach_at = [&](const Eigen::Vector3d& x, double flown) {
       const double u = path_length > 0 ? flown / path_length : 0.0;

@@ -40,11 +40,17 @@ int main(int argc, char** argv) {
   uint64_t first_seed = 1;
   double budget = 1.0;
   double distance = 0.6;
+  uint64_t max_expansions = 0;
   bool json = false;
+  bool verbose = false;
   app.add_option("--seeds", seeds, "terrains per kind (seeds first_seed, first_seed + 1, ...)");
   app.add_option("--first-seed", first_seed, "first terrain seed");
   app.add_option("--time", budget, "planning budget per request (s)");
   app.add_option("--distance", distance, "goal distance ahead of the course start (m)");
+  app.add_option("--max-expansions", max_expansions,
+                 "budget in expansions instead of time (deterministic; --time still caps it)");
+  app.add_flag("--verbose", verbose,
+               "every plan's improvements (expansions, s, cost, eps, steps) on stderr");
   app.add_flag("--json", json, "one JSON object instead of a table");
   CLI11_PARSE(app, argc, argv);
 
@@ -60,11 +66,11 @@ int main(int argc, char** argv) {
     std::printf("seeds %llu..%llu, budget %.2f s, goal %.2f m ahead\n",
                 static_cast<unsigned long long>(first_seed),
                 static_cast<unsigned long long>(first_seed + seeds - 1), budget, distance);
-    std::printf("%-16s %6s %14s %12s %12s %12s\n", "terrain", "exact", "first plan s",
-                "first steps", "final steps", "final eps");
+    std::printf("%-16s %6s %14s %12s %12s %12s %14s\n", "terrain", "exact", "first plan s",
+                "first steps", "final steps", "final eps", "expansions/s");
   }
   for (TerrainKind kind : kinds) {
-    std::vector<double> first_s, first_steps, final_steps, final_eps;
+    std::vector<double> first_s, first_steps, final_steps, final_eps, final_cost, rate;
     int exact = 0;
     for (int k = 0; k < seeds; ++k) {
       const uint64_t seed = first_seed + static_cast<uint64_t>(k);
@@ -81,13 +87,27 @@ int main(int argc, char** argv) {
       request.first_leg = trajlib::dog::kFL;
       trajlib::dog::FootstepPlannerLimits limits;
       limits.time = std::chrono::duration<double>(budget);
+      if (max_expansions > 0) limits.max_expansions = max_expansions;
       const trajlib::dog::FootstepPlan plan = planner.Plan(request, limits);
+      if (verbose) {
+        std::fprintf(stderr, "%s seed %llu: %s, %llu expansions in %.3f s\n",
+                     std::string(trajlib::dog::TerrainKindName(kind)).c_str(),
+                     static_cast<unsigned long long>(seed), plan.message.c_str(),
+                     static_cast<unsigned long long>(plan.expansions), plan.seconds);
+        for (const auto& i : plan.improvements) {
+          std::fprintf(stderr, "  %8llu %7.3f s  cost %7.2f  eps %.2f  %d steps\n",
+                       static_cast<unsigned long long>(i.expansions), i.seconds, i.cost, i.epsilon,
+                       i.steps);
+        }
+      }
+      if (plan.seconds > 0) rate.push_back(static_cast<double>(plan.expansions) / plan.seconds);
       if (plan.status != trajlib::dog::PlannerStatus::kExactSolution) continue;
       ++exact;
       first_s.push_back(plan.improvements.front().seconds);
       first_steps.push_back(plan.improvements.front().steps);
       final_steps.push_back(static_cast<double>(plan.steps.size()));
       final_eps.push_back(plan.epsilon);
+      final_cost.push_back(plan.cost);
     }
     const std::string name(trajlib::dog::TerrainKindName(kind));
     out["terrains"].push_back({{"terrain", name},
@@ -95,10 +115,13 @@ int main(int argc, char** argv) {
                                {"median_first_plan_s", Median(first_s)},
                                {"median_first_steps", Median(first_steps)},
                                {"median_final_steps", Median(final_steps)},
-                               {"median_final_epsilon", Median(final_eps)}});
+                               {"median_final_epsilon", Median(final_eps)},
+                               {"median_final_cost", Median(final_cost)},
+                               {"median_expansions_per_s", Median(rate)}});
     if (!json) {
-      std::printf("%-16s %3d/%-2d %14.4f %12.1f %12.1f %12.2f\n", name.c_str(), exact, seeds,
-                  Median(first_s), Median(first_steps), Median(final_steps), Median(final_eps));
+      std::printf("%-16s %3d/%-2d %14.4f %12.1f %12.1f %12.2f %14.0f\n", name.c_str(), exact, seeds,
+                  Median(first_s), Median(first_steps), Median(final_steps), Median(final_eps),
+                  Median(rate));
     }
   }
   if (json) std::printf("%s\n", out.dump().c_str());

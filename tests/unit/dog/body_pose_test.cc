@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
+#include <string>
 
 namespace trajlib::dog {
 namespace {
@@ -72,6 +74,40 @@ TEST(BodyPoseTest, FarFeetAreOutOfReach) {
   EXPECT_FALSE(status.ok());
   EXPECT_EQ(status.code(), StatusCode::kFailedPrecondition);
   EXPECT_EQ(status.message().rfind("HR out of reach", 0), 0u) << status.message();
+}
+
+TEST(BodyPoseTest, ReachableAgreesWithCheckReachableAndNamesEveryReason) {
+  // Reachable (no message) and CheckReachable (with one) give the same verdict, foot by foot,
+  // over targets spread across and beyond the reach; and every reason occurs.
+  const Heightmap flat(-1.0, -1.0, 0.01, 201, 201, 0.0);
+  const Stance home = HomeStance(0.0, 0.0, 0.3);
+  const Eigen::Isometry3d pose = ImpliedBodyPose(flat, home);
+  BodyPoseParams params;
+  params.hip_roll_margin = 0.05;
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> offset(-0.15, 0.15);
+  int ok = 0, ik = 0, roll = 0, stretched = 0;
+  for (int i = 0; i < 20000; ++i) {
+    const Leg leg = kAllLegs[static_cast<size_t>(i % kNumLegs)];
+    Stance s = home;
+    s.set_foot(leg, home.foot(leg) + Eigen::Vector3d(offset(rng), offset(rng), offset(rng)));
+    const bool fast = Reachable(pose, leg, s.foot(leg), params);
+    const Status full = CheckReachable(pose, s, params);
+    ASSERT_EQ(fast, full.ok()) << full.ToString();
+    if (fast) {
+      ++ok;
+    } else if (full.message().find("hip roll") != std::string::npos) {
+      ++roll;
+    } else if (full.message().find("stretched") != std::string::npos) {
+      ++stretched;
+    } else {
+      ++ik;
+    }
+  }
+  EXPECT_GT(ok, 100);
+  EXPECT_GT(ik, 100);
+  EXPECT_GT(roll, 100);
+  EXPECT_GT(stretched, 100);
 }
 
 TEST(BodyPoseTest, NominalFeetAreSymmetric) {

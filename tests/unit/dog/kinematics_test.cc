@@ -4,7 +4,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
+#include <numbers>
 #include <random>
+#include <vector>
 
 namespace trajlib::dog {
 namespace {
@@ -152,6 +155,67 @@ TEST(DogKinematicsTest, UnreachablePointsAreErrors) {
   auto nan = InverseKinematics(kHL, Eigen::Vector3d(std::nan(""), 0, 0));
   ASSERT_FALSE(nan.ok());
   EXPECT_EQ(nan.status().code(), StatusCode::kInvalidArgument);
+}
+
+TEST(DogKinematicsTest, WrapToPiIsRemainderToTheBit) {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> wide(-40.0, 40.0);
+  std::vector<double> angles = {0.0,
+                                -0.0,
+                                std::numbers::pi,
+                                -std::numbers::pi,
+                                2 * std::numbers::pi,
+                                3 * std::numbers::pi,
+                                -3 * std::numbers::pi,
+                                1e-300,
+                                1e6};
+  // The halves, where the quotient's rounding decides, and their neighbours.
+  for (int k = -7; k <= 7; k += 2) {
+    const double half = k * std::numbers::pi;
+    double a = half;
+    for (int i = 0; i < 4; ++i) a = std::nextafter(a, -1e9);
+    for (int i = 0; i < 9; ++i, a = std::nextafter(a, 1e9)) angles.push_back(a);
+  }
+  for (int i = 0; i < 200000; ++i) angles.push_back(wide(rng));
+  for (double a : angles) {
+    const double want = std::remainder(a, 2 * std::numbers::pi);
+    const double got = WrapToPi(a);
+    ASSERT_EQ(std::signbit(got), std::signbit(want)) << a;
+    ASSERT_EQ(got, want) << std::hexfloat << a;
+  }
+  EXPECT_TRUE(std::isnan(WrapToPi(std::numeric_limits<double>::infinity())));
+  EXPECT_TRUE(std::isnan(WrapToPi(std::nan(""))));
+}
+
+TEST(DogKinematicsTest, SolveInverseKinematicsAgreesWithInverseKinematics) {
+  // Targets around each hip, reachable or not, on both branches: the allocation-free solver
+  // answers exactly when InverseKinematics does, with the same angles.
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> offset(-0.2, 0.2);
+  int solved = 0, refused = 0;
+  for (Leg leg : kAllLegs) {
+    for (KneeBranch branch : {KneeBranch::kHome, KneeBranch::kFlipped}) {
+      for (int i = 0; i < 5000; ++i) {
+        const Eigen::Vector3d foot =
+            HipPosition(leg) + Eigen::Vector3d(offset(rng), offset(rng), offset(rng) - 0.05);
+        const auto want = InverseKinematics(leg, foot, branch);
+        Eigen::Vector3d q;
+        const bool got = SolveInverseKinematics(leg, foot, branch, &q);
+        ASSERT_EQ(got, want.ok()) << want.status().ToString();
+        if (got) {
+          ASSERT_EQ(q, *want);
+          ++solved;
+        } else {
+          ++refused;
+        }
+      }
+    }
+  }
+  EXPECT_GT(solved, 1000);
+  EXPECT_GT(refused, 1000);
+  Eigen::Vector3d q;
+  EXPECT_FALSE(
+      SolveInverseKinematics(kHL, Eigen::Vector3d(std::nan(""), 0, 0), KneeBranch::kHome, &q));
 }
 
 TEST(DogKinematicsTest, JointLimitChecksNameTheJoint) {
