@@ -42,8 +42,11 @@ struct FootstepPlan {
   /// stances[0] is the start, stances[i + 1] the stance after steps[i]; empty when steps is.
   std::vector<Stance> stances;
   double cost = 0;  ///< Σ over steps of step_cost + foothold cost of the target + support cost
-  /// The suboptimality bound of the plan returned: the inflation of the last ARA* search that
-  /// completed with it (1 for optimal within the discretisation); 0 without a plan.
+  /// The suboptimality bound of the plan returned (cost ≤ epsilon × the optimum within the
+  /// discretisation; 1: optimal): ARA*'s ε' — the least of the inflation of the last search
+  /// that completed with a plan and the plan's cost over the best lower bound on the optimum
+  /// (h of the start, raised after each completed search to the least g + h over OPEN ∪
+  /// INCONS). For kApproximateSolution the inflation of the search cut short; 0 without a plan.
   double epsilon = 0;
   double goal_distance = 0;  ///< m, from the end stance's body centroid to the goal region
   uint64_t expansions = 0;

@@ -233,8 +233,17 @@ class FootstepPlanner::Search {
   uint64_t expansions_ = 0;
   int best_goal_ = -1;  // the cheapest goal state reached
   double best_goal_g_ = kInf;
-  double best_epsilon_ = 0;  // bound of the best plan
-  int closest_ = -1;         // the state nearest the goal, for kApproximateSolution
+  // ARA*'s bound ε' (Likhachev, Gordon and Thrun 2003): the inflation of the last search that
+  // completed with a plan, and the best lower bound on the optimal cost known — h of the start,
+  // raised after each completed search to the least g + h over OPEN ∪ INCONS.
+  double completed_epsilon_ = kInf;
+  double lower_bound_ = 0;
+  double Bound() const {
+    double b = completed_epsilon_;
+    if (lower_bound_ > 0) b = std::min(b, best_goal_g_ / lower_bound_);
+    return std::isfinite(b) ? std::max(1.0, b) : epsilon_;
+  }
+  int closest_ = -1;  // the state nearest the goal, for kApproximateSolution
   std::vector<PlanImprovement> improvements_;
 
   // Why the start's candidate steps were refused, per leg (for the message of an infeasible
@@ -355,7 +364,6 @@ void FootstepPlanner::Search::Reach(const Stance& s, int phase, const Step& step
 void FootstepPlanner::Search::Record(int goal_index) {
   best_goal_ = goal_index;
   best_goal_g_ = nodes_[goal_index].g;
-  best_epsilon_ = epsilon_;
   int steps = 0;
   for (int i = goal_index; nodes_[i].parent >= 0; i = nodes_[i].parent) ++steps;
   improvements_.push_back({expansions_, Seconds(started_), best_goal_g_, epsilon_, steps});
@@ -520,7 +528,7 @@ FootstepPlan FootstepPlanner::Search::Finish(PlannerStatus status, std::string m
   plan.message = std::move(message);
   if (status == PlannerStatus::kExactSolution && best_goal_ >= 0) {
     Extract(best_goal_, &plan);
-    plan.epsilon = best_epsilon_;
+    plan.epsilon = Bound();
   } else if (status == PlannerStatus::kApproximateSolution && closest_ >= 0) {
     Extract(closest_, &plan);
     plan.epsilon = epsilon_;
@@ -556,6 +564,7 @@ FootstepPlan FootstepPlanner::Search::Run() {
   }
 
   epsilon_ = p_.initial_epsilon;
+  lower_bound_ = Heuristic(start_distance);
   if (req_.first_leg.has_value()) {
     Reach(req_.start, PhaseOf(*req_.first_leg), Step{}, 0.0, -1);
   } else {
@@ -584,7 +593,12 @@ FootstepPlan FootstepPlanner::Search::Run() {
     }
     if (out_of_budget) break;
     if (best_goal_ < 0) break;  // exhausted without a plan
-    best_epsilon_ = std::min(best_epsilon_, epsilon_);
+    completed_epsilon_ = epsilon_;
+    double least = kInf;  // over OPEN ∪ INCONS; none left: every g is exact, the plan optimal
+    for (const Node& n : nodes_) {
+      if (n.open || n.incons) least = std::min(least, n.g + n.h);
+    }
+    lower_bound_ = std::max(lower_bound_, std::isfinite(least) ? least : best_goal_g_);
     if (epsilon_ <= 1.0) break;
     // Next search: smaller epsilon, OPEN ∪ INCONS re-keyed, CLOSED emptied.
     epsilon_ = std::max(1.0, epsilon_ - p_.epsilon_decrement);
@@ -608,9 +622,9 @@ FootstepPlan FootstepPlanner::Search::Run() {
 
   if (best_goal_ >= 0) {
     std::string m;
-    if (out_of_budget && best_epsilon_ > 1.0) {
+    if (out_of_budget && Bound() > 1.0) {
       char buf[96];
-      std::snprintf(buf, sizeof(buf), "budget ran out; plan within %.2f of optimal", best_epsilon_);
+      std::snprintf(buf, sizeof(buf), "budget ran out; plan within %.2f of optimal", Bound());
       m = buf;
     }
     return Finish(PlannerStatus::kExactSolution, std::move(m));

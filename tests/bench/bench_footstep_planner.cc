@@ -66,11 +66,11 @@ int main(int argc, char** argv) {
     std::printf("seeds %llu..%llu, budget %.2f s, goal %.2f m ahead\n",
                 static_cast<unsigned long long>(first_seed),
                 static_cast<unsigned long long>(first_seed + seeds - 1), budget, distance);
-    std::printf("%-16s %6s %14s %12s %12s %12s %14s\n", "terrain", "exact", "first plan s",
-                "first steps", "final steps", "final eps", "expansions/s");
+    std::printf("%-16s %6s %14s %12s %12s %11s %8s %14s\n", "terrain", "exact", "first plan s",
+                "first steps", "final steps", "search eps", "bound", "expansions/s");
   }
   for (TerrainKind kind : kinds) {
-    std::vector<double> first_s, first_steps, final_steps, final_eps, final_cost, rate;
+    std::vector<double> first_s, first_steps, final_steps, final_eps, search_eps, final_cost, rate;
     int exact = 0;
     for (int k = 0; k < seeds; ++k) {
       const uint64_t seed = first_seed + static_cast<uint64_t>(k);
@@ -107,6 +107,7 @@ int main(int argc, char** argv) {
       first_steps.push_back(plan.improvements.front().steps);
       final_steps.push_back(static_cast<double>(plan.steps.size()));
       final_eps.push_back(plan.epsilon);
+      search_eps.push_back(plan.improvements.back().epsilon);
       final_cost.push_back(plan.cost);
     }
     const std::string name(trajlib::dog::TerrainKindName(kind));
@@ -116,12 +117,13 @@ int main(int argc, char** argv) {
                                {"median_first_steps", Median(first_steps)},
                                {"median_final_steps", Median(final_steps)},
                                {"median_final_epsilon", Median(final_eps)},
+                               {"median_search_epsilon", Median(search_eps)},
                                {"median_final_cost", Median(final_cost)},
                                {"median_expansions_per_s", Median(rate)}});
     if (!json) {
-      std::printf("%-16s %3d/%-2d %14.4f %12.1f %12.1f %12.2f %14.0f\n", name.c_str(), exact, seeds,
-                  Median(first_s), Median(first_steps), Median(final_steps), Median(final_eps),
-                  Median(rate));
+      std::printf("%-16s %3d/%-2d %14.4f %12.1f %12.1f %11.2f %8.2f %14.0f\n", name.c_str(), exact,
+                  seeds, Median(first_s), Median(first_steps), Median(final_steps),
+                  Median(search_eps), Median(final_eps), Median(rate));
     }
   }
   if (json) std::printf("%s\n", out.dump().c_str());

@@ -275,6 +275,34 @@ TEST(FootstepPlannerTest, PlannedFlightPathsStayWithinReach) {
   EXPECT_GT(interior, 0);  // some paths rise over rocks between their ends
 }
 
+TEST(FootstepPlannerTest, ReportedBoundHoldsAgainstTheOptimalPlan) {
+  // The optimum from plain A* (initial epsilon 1), then the anytime search cut at several
+  // budgets: every plan's cost is within its reported bound of the optimum, and the bound
+  // (ARA*'s ε' from the lower bounds on OPEN ∪ INCONS) is tighter than the inflation of the
+  // search that found the plan at least once.
+  const Heightmap rocks = Generate(TerrainKind::kModularRocks, 2);
+  const FootstepRequest request = Forward(rocks, 0.2);
+  FootstepPlannerParams exact;
+  exact.initial_epsilon = 1;
+  const FootstepPlan optimal = FootstepPlanner(rocks, exact).Plan(request, Expansions(200000));
+  ASSERT_EQ(optimal.status, PlannerStatus::kExactSolution) << optimal.message;
+  EXPECT_EQ(optimal.epsilon, 1.0);
+  EXPECT_TRUE(optimal.message.empty()) << optimal.message;
+  const FootstepPlanner planner(rocks);
+  int tighter = 0;
+  for (uint64_t budget : {150u, 250u, 500u, 1000u, 2000u, 4000u, 8000u}) {
+    const FootstepPlan plan = planner.Plan(request, Expansions(budget));
+    ASSERT_EQ(plan.status, PlannerStatus::kExactSolution) << budget << ": " << plan.message;
+    EXPECT_GE(plan.epsilon, 1.0);
+    EXPECT_GE(plan.cost, optimal.cost - 1e-9) << budget;
+    EXPECT_LE(plan.cost, plan.epsilon * optimal.cost + 1e-9)
+        << budget << ": cost " << plan.cost << ", bound " << plan.epsilon << ", optimum "
+        << optimal.cost;
+    if (plan.epsilon < plan.improvements.back().epsilon) ++tighter;
+  }
+  EXPECT_GT(tighter, 0);
+}
+
 TEST(FootstepPlannerTest, AnytimeAnswerImprovesOrStaysWithMoreBudget) {
   const Heightmap rocks = Generate(TerrainKind::kModularRocks, 2);
   const FootstepPlanner planner(rocks);
