@@ -89,6 +89,10 @@ class RpcClient {
   uint64_t stale_replies() const { return stale_replies_; }
   /// Requests sent again after an attempt timed out.
   uint64_t retries() const { return retries_; }
+  /// When the server wrote the reply the last successful Call returned (its source timestamp,
+  /// dds_time's clock): with dds_time() around the call it splits a round trip into the
+  /// request and the server's work, and the reply's way back (bench-policy-query's tail).
+  dds_time_t last_reply_written_at() const { return last_reply_written_at_; }
 
  private:
   RpcClient() = default;
@@ -103,6 +107,7 @@ class RpcClient {
   uint64_t foreign_replies_ = 0;
   uint64_t stale_replies_ = 0;
   uint64_t retries_ = 0;
+  dds_time_t last_reply_written_at_ = 0;
   Entity request_topic_;
   Entity reply_topic_;
   Entity writer_;
@@ -238,6 +243,7 @@ Status RpcClient<S>::Call(Request* request, Reply* reply, const CallOptions& opt
           ++stale_replies_;
           continue;
         }
+        last_reply_written_at_ = info.source_timestamp;
         return Status::Ok();
       }
       const dds_time_t now = dds_time();

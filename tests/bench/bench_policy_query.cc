@@ -59,6 +59,7 @@ struct Options {
   std::vector<std::string> only;  // case names to run; empty: all
   std::vector<size_t> pairs;      // library sizes; empty: the default set
   double spin_us = 0;             // CallOptions::spin of the query clients
+  std::string slow_calls;         // --slow-calls: append every call over 1 ms to this file
   WorkerOptions worker;           // set: run as one client process of a case
 };
 
@@ -129,7 +130,15 @@ struct ClientResult {
   uint64_t replies_taken = 0, foreign = 0, stale = 0, retries = 0;
   std::string first_error;
   std::vector<uint32_t> latencies_ns;
+  /// Measured calls over kSlowNs: when they began (ns after the measured window's start; the
+  /// steady clock is shared by the processes) and how long they took.
+  std::vector<std::pair<int64_t, uint32_t>> slow;
+  /// For the same calls, how much of it went before the server wrote the reply (request and
+  /// the server's work; the rest is the reply's way back and the caller's wake-up), ns.
+  std::vector<int64_t> slow_to_reply;
 };
+
+constexpr uint32_t kSlowNs = 1'000'000;
 
 struct CaseResult {
   std::string library;
@@ -139,6 +148,12 @@ struct CaseResult {
   double server_cpu_us = -1;  // CPU per call (warm-up included) of the server process
   double bench_cpu_us = 0;    // and of this process (its clients)
   uint64_t calls_over_50ms = 0;
+  /// Diagnostic of the tail: calls over kSlowNs, and how many of them overlapped in time a slow
+  /// call of at least one / at least half of the other clients (a stall of the machine or of
+  /// the server shows as slow calls of many clients at once; a client's own delay does not).
+  uint64_t slow = 0, slow_shared = 0, slow_shared_half = 0;
+  /// Of the slow calls, those where most of the time went before the server wrote its reply.
+  uint64_t slow_before_reply = 0;
   double window_s = 0;
   LatencySummary latency;
   double throughput = 0;
@@ -325,6 +340,7 @@ void RunClient(PolicyClient* client, const std::string& library, double rate_hz,
     req->state._length = 4;
     const auto t0 = Clock::now();
     if (t0 >= end) break;
+    const dds_time_t sent = dds_time();
     const Status st = client->Call(req.get(), rep.get(), call);
     const auto t1 = Clock::now();
     ++out->calls_total;
@@ -332,6 +348,12 @@ void RunClient(PolicyClient* client, const std::string& library, double rate_hz,
     ++out->calls;
     const int64_t ns = std::chrono::duration_cast<std::chrono::nanoseconds>(t1 - t0).count();
     out->latencies_ns.push_back(static_cast<uint32_t>(std::min<int64_t>(ns, UINT32_MAX)));
+    if (ns > kSlowNs) {
+      out->slow.emplace_back(
+          std::chrono::duration_cast<std::chrono::nanoseconds>(t0 - measure_from).count(),
+          static_cast<uint32_t>(std::min<int64_t>(ns, UINT32_MAX)));
+      out->slow_to_reply.push_back(st.ok() ? client->last_reply_written_at() - sent : -1);
+    }
     if (!st.ok()) {
       if (st.code() == StatusCode::kDeadlineExceeded) {
         ++out->lost;
@@ -409,7 +431,9 @@ json ToJson(const ClientResult& r) {
           {"stale", r.stale},
           {"retries", r.retries},
           {"first_error", r.first_error},
-          {"latencies_ns", r.latencies_ns}};
+          {"latencies_ns", r.latencies_ns},
+          {"slow", r.slow},
+          {"slow_to_reply", r.slow_to_reply}};
 }
 
 ClientResult ClientResultFromJson(const json& j) {
@@ -425,6 +449,8 @@ ClientResult ClientResultFromJson(const json& j) {
   r.retries = j.at("retries");
   r.first_error = j.at("first_error");
   r.latencies_ns = j.at("latencies_ns").get<std::vector<uint32_t>>();
+  r.slow = j.at("slow").get<std::vector<std::pair<int64_t, uint32_t>>>();
+  r.slow_to_reply = j.at("slow_to_reply").get<std::vector<int64_t>>();
   return r;
 }
 
@@ -518,6 +544,34 @@ void RunClientProcesses(const Options& opt, uint32_t domain, const LibrarySetup&
   }
 }
 
+/// Fills r->slow*: for every slow call, the other clients with a slow call overlapping it.
+void CountSharedSlowCalls(CaseResult* r) {
+  const int n = static_cast<int>(r->clients.size());
+  for (int k = 0; k < n; ++k) {
+    const ClientResult& c = r->clients[k];
+    for (size_t i = 0; i < c.slow.size(); ++i) {
+      if (i < c.slow_to_reply.size() && 2 * c.slow_to_reply[i] > c.slow[i].second) {
+        ++r->slow_before_reply;
+      }
+    }
+    for (const auto& [t, ns] : c.slow) {
+      int others = 0;
+      for (int o = 0; o < n; ++o) {
+        if (o == k) continue;
+        for (const auto& [u, mo] : r->clients[o].slow) {
+          if (u < t + static_cast<int64_t>(ns) && t < u + static_cast<int64_t>(mo)) {
+            ++others;
+            break;
+          }
+        }
+      }
+      ++r->slow;
+      if (others >= 1) ++r->slow_shared;
+      if (2 * others >= n - 1 && n > 1) ++r->slow_shared_half;
+    }
+  }
+}
+
 CaseResult RunCase(const Options& opt, uint32_t domain, pid_t server, dds_entity_t participant,
                    const std::vector<std::unique_ptr<PolicyClient>>& clients,
                    const LibrarySetup& lib, const Case& c, double seconds, uint64_t seed) {
@@ -604,6 +658,26 @@ CaseResult RunCase(const Options& opt, uint32_t domain, pid_t server, dds_entity
     r.bench_cpu_us = bench_cpu * 1e6 / static_cast<double>(calls_total);
   }
   for (uint32_t ns : all) r.calls_over_50ms += ns > 50'000'000 ? 1 : 0;
+  CountSharedSlowCalls(&r);
+  if (!opt.slow_calls.empty()) {
+    // One line per slow call, for matching against a trace (perf record -k CLOCK_MONOTONIC):
+    // case, client, start (steady clock = CLOCK_MONOTONIC, s), round trip and the part before
+    // the server wrote the reply (us).
+    FILE* f = std::fopen(opt.slow_calls.c_str(), "a");
+    if (f == nullptr) throw std::runtime_error("cannot write " + opt.slow_calls);
+    const double from_s = static_cast<double>(ToNs(measure_from)) * 1e-9;
+    for (size_t k = 0; k < r.clients.size(); ++k) {
+      const ClientResult& cr = r.clients[k];
+      for (size_t i = 0; i < cr.slow.size(); ++i) {
+        std::fprintf(
+            f, "%s|%s %zu %.6f %.1f %.1f\n", lib.name.c_str(), c.name.c_str(), k,
+            from_s + static_cast<double>(cr.slow[i].first) * 1e-9,
+            static_cast<double>(cr.slow[i].second) * 1e-3,
+            i < cr.slow_to_reply.size() ? static_cast<double>(cr.slow_to_reply[i]) * 1e-3 : -1.0);
+      }
+    }
+    std::fclose(f);
+  }
   r.latency = Summarise(&all);
   r.throughput = static_cast<double>(r.calls) / seconds;
   return r;
@@ -871,6 +945,15 @@ int Run(const Options& opt) {
       std::fprintf(out, "  %s %s: %" PRIu64 " paced periods skipped (a call overran 10 ms)\n",
                    r.library.c_str(), r.c.name.c_str(), r.missed_slots);
     }
+    if (r.slow > 0 && r.c.clients > 1 && r.c.rate_hz > 0) {  // paced: flat out queues
+      std::fprintf(out,
+                   "  %s %s: %" PRIu64 " calls over 1 ms; %" PRIu64
+                   " overlap a slow call of another client, %" PRIu64
+                   " of at least half the others; %" PRIu64
+                   " spent most of their time before the server wrote the reply\n",
+                   r.library.c_str(), r.c.name.c_str(), r.slow, r.slow_shared, r.slow_shared_half,
+                   r.slow_before_reply);
+    }
   }
   std::fprintf(out,
                "  (taken/client: replies taken by each client's reader over the case, "
@@ -981,6 +1064,10 @@ int Run(const Options& opt) {
                  {"churn", r.c.churn},
                  {"churned_clients", r.churned},
                  {"calls_over_50ms", r.calls_over_50ms},
+                 {"calls_over_1ms", r.slow},
+                 {"calls_over_1ms_overlapping_another_client", r.slow_shared},
+                 {"calls_over_1ms_overlapping_half_the_clients", r.slow_shared_half},
+                 {"calls_over_1ms_mostly_before_the_reply_was_written", r.slow_before_reply},
                  {"server_cpu_us_per_call", r.server_cpu_us},
                  {"bench_cpu_us_per_call", r.bench_cpu_us},
                  {"replies_taken_min", r.taken_min},
@@ -1023,6 +1110,9 @@ int main(int argc, char** argv) {
   app.add_option("--server", opt.server, "trajlib-server executable (default: beside this one)");
   app.add_option("--ddsperf", opt.ddsperf, "ddsperf executable")->capture_default_str();
   app.add_flag("--no-ddsperf", opt.skip_ddsperf, "skip the ddsperf reference");
+  app.add_option("--slow-calls", opt.slow_calls,
+                 "append every call over 1 ms to FILE (case, client, CLOCK_MONOTONIC start s, "
+                 "round trip us, us before the server wrote the reply), to match with a trace");
   app.add_option("--spin-us", opt.spin_us,
                  "clients poll this long for a reply before blocking (CallOptions::spin)")
       ->capture_default_str();
