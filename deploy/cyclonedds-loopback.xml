@@ -13,19 +13,20 @@
       <MaxMessageSize>65500B</MaxMessageSize>
     </General>
     <Discovery>
-      <!-- Participants announce themselves (SPDP) every LeaseDuration - 2 s, at most every
-           SPDPInterval; each announcement wakes the receive and event threads of every other
-           participant at once. With 17 participants (16 robot clients and the server) on two
+      <!-- Participants announce themselves (SPDP) every min(LeaseDuration - 2 s, SPDPInterval),
+           and write their liveliness (PMD) as often; each announcement wakes the receive and
+           event threads of every other participant at once. With 17 participants (16 robot clients and the server) on two
            cores, the default 10 s lease gave one such wake-up of all processes every half
            second, and those wake-ups were what the policy replies waited behind (perf sched:
            190 and 84 of 325 delays over 0.4 ms of the data path were behind Cyclone's recv
            and tev threads). A 60 s lease and 30 s announcements removed those delays (14
            over 0.4 ms in the same 5 s window) and, in ten alternating 10 s runs of
            bench-policy-query's 16 processes at 100 Hz, brought the median p99 from 0.58 to
-           0.43 ms (runs over 1 ms: 3 of 10 against 1 of 10).
+           0.43 ms (runs over 1 ms: 1 of 10, before 3 of 10).
            The price: a participant that dies without leaving (SIGKILL, a cable pulled) is
            dropped after 60 s instead of 10 s; one that exits cleanly leaves at once. -->
       <LeaseDuration>60s</LeaseDuration>
+      <!-- Cyclone's default, written out: announcements every 30 s, not every 58 s. -->
       <SPDPInterval>30s</SPDPInterval>
       <ParticipantIndex>auto</ParticipantIndex>
       <MaxAutoParticipantIndex>60</MaxAutoParticipantIndex>

@@ -18,6 +18,9 @@ double WrapToPi(double a) {
   // std::remainder(a, 2π) is exact, and so is a − n·2π done in one fma when n is remainder's
   // quotient; the division can round the quotient across a half, so n is corrected from r.
   constexpr double kTwoPi = 2 * kPi;
+  // Beyond 2^50 the rounded quotient can be off by more than one: remainder's own way there
+  // (also for the non-finite).
+  if (!(std::abs(a) < 0x1p50)) return std::remainder(a, kTwoPi);
   double n = std::nearbyint(a / kTwoPi);
   double r = std::fma(-n, kTwoPi, a);
   const auto odd = [](double k) { return std::fmod(k, 2.0) != 0; };

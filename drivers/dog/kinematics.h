@@ -30,8 +30,8 @@ Eigen::Vector3d FootPosition(Leg leg, const Eigen::Vector3d& q);
 Eigen::Vector3d FootPosition(const Eigen::Isometry3d& trunk, Leg leg, const Eigen::Vector3d& q);
 /// All joint positions and the foot centre of `leg` in the trunk frame.
 LegPoints LegPointsInTrunk(Leg leg, const Eigen::Vector3d& q);
-/// `a` − 2πk in [−π, π]: std::remainder(a, 2π) to the bit, at a fraction of its cost (NaN for a
-/// non-finite `a`).
+/// `a` − 2πk in [−π, π]: std::remainder(a, 2π) to the bit, at a fraction of its cost for
+/// |a| < 2^50 (beyond, and for a non-finite `a`, std::remainder itself).
 double WrapToPi(double a);
 
 /// The pitch joint of `leg` in the trunk frame at hip roll `roll` (LegPointsInTrunk's `pitch`).

@@ -46,7 +46,10 @@ struct FootstepPlan {
   /// discretisation; 1: optimal): ARA*'s ε' — the least of the inflation of the last search
   /// that completed with a plan and the plan's cost over the best lower bound on the optimum
   /// (h of the start, raised after each completed search to the least g + h over OPEN ∪
-  /// INCONS). For kApproximateSolution the inflation of the search cut short; 0 without a plan.
+  /// INCONS). Against the optimum of the graph this search builds: a lattice cell holds the
+  /// stance that reached it first, replaced by cheaper arrivals, so that graph depends a little
+  /// on the search order. For kApproximateSolution the inflation of the search cut short; 0
+  /// without a plan.
   double epsilon = 0;
   double goal_distance = 0;  ///< m, from the end stance's body centroid to the goal region
   uint64_t expansions = 0;

@@ -117,7 +117,8 @@ FootstepPlanner::FootstepPlanner(Heightmap terrain, const FootstepPlannerParams&
   const FootstepPlannerParams& p = params_;
   Require(p.lattice > 0 && std::isfinite(p.lattice), "lattice must be positive");
   Require(p.forward >= 0 && p.backward >= 0 && p.lateral >= 0, "windows must not be negative");
-  Require(p.max_step_length > 0, "max_step_length must be positive");
+  Require(p.max_step_length > 0 && std::isfinite(p.max_step_length),
+          "max_step_length must be positive and finite");
   Require(p.step_cost > 0, "step_cost must be positive");
   Require(p.initial_epsilon >= 1 && p.epsilon_decrement > 0, "epsilons must be >= 1, > 0");
   Require(p.start_height_tolerance > 0 && p.start_air_tolerance > 0 && p.min_progress >= 0 &&
@@ -241,7 +242,7 @@ class FootstepPlanner::Search {
   double Bound() const {
     double b = completed_epsilon_;
     if (lower_bound_ > 0) b = std::min(b, best_goal_g_ / lower_bound_);
-    return std::isfinite(b) ? std::max(1.0, b) : epsilon_;
+    return std::max(1.0, b);  // h(start) > 0: step_cost and max_step_length are checked
   }
   int closest_ = -1;  // the state nearest the goal, for kApproximateSolution
   std::vector<PlanImprovement> improvements_;
@@ -594,9 +595,12 @@ FootstepPlan FootstepPlanner::Search::Run() {
     if (out_of_budget) break;
     if (best_goal_ < 0) break;  // exhausted without a plan
     completed_epsilon_ = epsilon_;
-    double least = kInf;  // over OPEN ∪ INCONS; none left: every g is exact, the plan optimal
+    // Over OPEN ∪ INCONS (none left: every g is exact, the plan optimal). h from the stance
+    // the node holds now: n.h is of the first stance that reached the cell, and the cheapest
+    // arrival that replaced it may lie up to a lattice cell away.
+    double least = kInf;
     for (const Node& n : nodes_) {
-      if (n.open || n.incons) least = std::min(least, n.g + n.h);
+      if (n.open || n.incons) least = std::min(least, n.g + Heuristic(GoalDistance(n.stance)));
     }
     lower_bound_ = std::max(lower_bound_, std::isfinite(least) ? least : best_goal_g_);
     if (epsilon_ <= 1.0) break;

@@ -352,6 +352,7 @@ void RunClient(PolicyClient* client, const std::string& library, double rate_hz,
       out->slow.emplace_back(
           std::chrono::duration_cast<std::chrono::nanoseconds>(t0 - measure_from).count(),
           static_cast<uint32_t>(std::min<int64_t>(ns, UINT32_MAX)));
+      // Realtime (dds_time) against the server's source timestamp: one host, one clock.
       out->slow_to_reply.push_back(st.ok() ? client->last_reply_written_at() - sent : -1);
     }
     if (!st.ok()) {
@@ -660,9 +661,10 @@ CaseResult RunCase(const Options& opt, uint32_t domain, pid_t server, dds_entity
   for (uint32_t ns : all) r.calls_over_50ms += ns > 50'000'000 ? 1 : 0;
   CountSharedSlowCalls(&r);
   if (!opt.slow_calls.empty()) {
-    // One line per slow call, for matching against a trace (perf record -k CLOCK_MONOTONIC):
-    // case, client, start (steady clock = CLOCK_MONOTONIC, s), round trip and the part before
-    // the server wrote the reply (us).
+    // One tab-separated line per slow call, for matching against a trace (perf record -k
+    // CLOCK_MONOTONIC): library, case, client, start (steady clock = CLOCK_MONOTONIC, s), round
+    // trip and the part before the server wrote the reply (us; dds_time's realtime clock, the
+    // server's on the same host).
     FILE* f = std::fopen(opt.slow_calls.c_str(), "a");
     if (f == nullptr) throw std::runtime_error("cannot write " + opt.slow_calls);
     const double from_s = static_cast<double>(ToNs(measure_from)) * 1e-9;
@@ -670,7 +672,7 @@ CaseResult RunCase(const Options& opt, uint32_t domain, pid_t server, dds_entity
       const ClientResult& cr = r.clients[k];
       for (size_t i = 0; i < cr.slow.size(); ++i) {
         std::fprintf(
-            f, "%s|%s %zu %.6f %.1f %.1f\n", lib.name.c_str(), c.name.c_str(), k,
+            f, "%s\t%s\t%zu\t%.6f\t%.1f\t%.1f\n", lib.name.c_str(), c.name.c_str(), k,
             from_s + static_cast<double>(cr.slow[i].first) * 1e-9,
             static_cast<double>(cr.slow[i].second) * 1e-3,
             i < cr.slow_to_reply.size() ? static_cast<double>(cr.slow_to_reply[i]) * 1e-3 : -1.0);
@@ -1111,7 +1113,8 @@ int main(int argc, char** argv) {
   app.add_option("--ddsperf", opt.ddsperf, "ddsperf executable")->capture_default_str();
   app.add_flag("--no-ddsperf", opt.skip_ddsperf, "skip the ddsperf reference");
   app.add_option("--slow-calls", opt.slow_calls,
-                 "append every call over 1 ms to FILE (case, client, CLOCK_MONOTONIC start s, "
+                 "append every call over 1 ms to FILE, tab-separated (library, case, client, "
+                 "CLOCK_MONOTONIC start s, "
                  "round trip us, us before the server wrote the reply), to match with a trace");
   app.add_option("--spin-us", opt.spin_us,
                  "clients poll this long for a reply before blocking (CallOptions::spin)")

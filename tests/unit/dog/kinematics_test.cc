@@ -168,7 +168,13 @@ TEST(DogKinematicsTest, WrapToPiIsRemainderToTheBit) {
                                 3 * std::numbers::pi,
                                 -3 * std::numbers::pi,
                                 1e-300,
-                                1e6};
+                                1e6,
+                                0x1p49,
+                                -0x1p50,
+                                3.6e16,
+                                1e18,
+                                -1e18,
+                                1e20};
   // The halves, where the quotient's rounding decides, and their neighbours.
   for (int k = -7; k <= 7; k += 2) {
     const double half = k * std::numbers::pi;
