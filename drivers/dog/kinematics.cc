@@ -36,7 +36,6 @@ double WrapToPi(double a) {
 
 namespace {
 
-double WrapPi(double a) { return WrapToPi(a); }
 // Targets this close (m) beyond the reachable workspace are pulled onto its boundary, so that
 // FK → IK round trips at a stretched or folded knee do not fail on rounding.
 constexpr double kReachSlack = 1e-9;
@@ -173,17 +172,17 @@ int SolveInto(Leg leg, const Eigen::Vector3d& foot, bool want_home, bool want_fl
   int count = 0;
   for (double vz : {-m, m}) {
     double roll;
-    if (!IntoRange(WrapPi(roll_of_target - std::atan2(vz, sy * d)), roll_lim, kTol, &roll)) {
+    if (!IntoRange(WrapToPi(roll_of_target - std::atan2(vz, sy * d)), roll_lim, kTol, &roll)) {
       continue;
     }
     for (int k = 0; k < num_knees; ++k) {
       double knee;
-      if (!IntoRange(WrapPi(knees[k]), knee_lim, kTol, &knee)) continue;
+      if (!IntoRange(WrapToPi(knees[k]), knee_lim, kTol, &knee)) continue;
       const Eigen::Vector3d u = KneeOffset(leg) + RotY(knee, f);
       // R_y(p) turns the (z, x) angle of u by p.
       const double p0 = std::atan2(t.x(), vz) - std::atan2(u.x(), u.z());
       double pitch;
-      if (!IntoRange(WrapPi(p0), pitch_lim, kTol, &pitch)) continue;
+      if (!IntoRange(WrapToPi(p0), pitch_lim, kTol, &pitch)) continue;
       out[count++] = Eigen::Vector3d(roll, pitch, knee);
       if (count == max_out) return count;
     }
@@ -192,17 +191,15 @@ int SolveInto(Leg leg, const Eigen::Vector3d& foot, bool want_home, bool want_fl
   return count;
 }
 
-// SolveInto with the reason as a Status: ok (with possibly no solution within the limits), or
-// why the target is out of reach.
-Status Solve(Leg leg, const Eigen::Vector3d& foot, bool want_home, bool want_flipped,
-             std::vector<Eigen::Vector3d>* out) {
-  std::array<Eigen::Vector3d, 4> sols;
+// SolveInto with the reason as a Status: ok with *count solutions in out (possibly none within
+// the limits), or why the target is out of reach.
+Status Solve(Leg leg, const Eigen::Vector3d& foot, bool want_home, bool want_flipped, int max_out,
+             Eigen::Vector3d* out, int* count) {
   SolveError error;
   double v = 0;
-  const int n = SolveInto(leg, foot, want_home, want_flipped, 4, sols.data(), &error, &v);
+  *count = SolveInto(leg, foot, want_home, want_flipped, max_out, out, &error, &v);
   switch (error) {
     case SolveError::kNone:
-      out->assign(sols.begin(), sols.begin() + n);
       return Status::Ok();
     case SolveError::kNotFinite: {
       std::string m = LegPrefix(leg);
@@ -279,7 +276,7 @@ Eigen::Matrix3d FootJacobian(const Eigen::Isometry3d& trunk, Leg leg, const Eige
   return trunk.rotation() * FootJacobian(leg, q);
 }
 
-double KneeStraight(Leg leg) { return WrapPi(kPi / 2 - KneePhase(leg)); }
+double KneeStraight(Leg leg) { return WrapToPi(kPi / 2 - KneePhase(leg)); }
 
 KneeBranch BranchOf(Leg leg, double knee) {
   const bool front_like = std::cos(knee + KneePhase(leg)) >= 0;
@@ -288,10 +285,11 @@ KneeBranch BranchOf(Leg leg, double knee) {
 
 StatusOr<Eigen::Vector3d> InverseKinematics(Leg leg, const Eigen::Vector3d& foot,
                                             KneeBranch branch) {
-  std::vector<Eigen::Vector3d> sols;
+  Eigen::Vector3d q;
+  int n = 0;
   TRAJLIB_RETURN_IF_ERROR(
-      Solve(leg, foot, branch == KneeBranch::kHome, branch == KneeBranch::kFlipped, &sols));
-  if (sols.empty()) {
+      Solve(leg, foot, branch == KneeBranch::kHome, branch == KneeBranch::kFlipped, 1, &q, &n));
+  if (n == 0) {
     std::string m = LegPrefix(leg);
     m.append(": every solution for target ").append(VecText(foot));
     m.append(branch == KneeBranch::kHome ? " on the home knee branch"
@@ -299,7 +297,7 @@ StatusOr<Eigen::Vector3d> InverseKinematics(Leg leg, const Eigen::Vector3d& foot
     m.append(" violates a joint limit");
     return Status::FailedPrecondition(std::move(m));
   }
-  return sols.front();
+  return q;
 }
 
 bool SolveInverseKinematics(Leg leg, const Eigen::Vector3d& foot, KneeBranch branch,
@@ -316,9 +314,10 @@ StatusOr<Eigen::Vector3d> InverseKinematics(const Eigen::Isometry3d& trunk, Leg 
 }
 
 std::vector<Eigen::Vector3d> InverseKinematicsAll(Leg leg, const Eigen::Vector3d& foot) {
-  std::vector<Eigen::Vector3d> sols;
-  if (!Solve(leg, foot, true, true, &sols).ok()) sols.clear();
-  return sols;
+  std::array<Eigen::Vector3d, 4> sols;
+  int n = 0;
+  if (!Solve(leg, foot, true, true, 4, sols.data(), &n).ok()) return {};
+  return {sols.begin(), sols.begin() + n};
 }
 
 StatusOr<Vector12d> InverseKinematics(const Eigen::Isometry3d& trunk, const Vector12d& feet) {
