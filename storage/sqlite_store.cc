@@ -10,10 +10,12 @@
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <iterator>
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <system_error>
@@ -81,6 +83,21 @@ CREATE TABLE terrains (
   record BLOB NOT NULL                -- records::Terrain
 );
 )sql"},
+    {"create the request journal", R"sql(
+-- The request journal (Store::Journaled): the answer to each applied mutation request, written
+-- in the mutation's transaction, so that a retry reaching a restarted server is answered with
+-- it instead of being applied again. Rows older than kAnswerRetentionMs are deleted as new
+-- ones are written.
+CREATE TABLE answers (
+  client INTEGER NOT NULL,           -- the wire's client_id, as a signed integer
+  request INTEGER NOT NULL,          -- its request_id, likewise
+  applied_unix_ms INTEGER NOT NULL,
+  checksum INTEGER NOT NULL,         -- FNV-1a 64 of record, as a signed integer
+  record BLOB NOT NULL,              -- records::MutationAnswer
+  PRIMARY KEY (client, request)
+);
+CREATE INDEX answers_by_age ON answers (applied_unix_ms);
+)sql"},
 };
 static_assert(std::size(kMigrations) == kSqliteSchemaVersion, "one migration per schema version");
 
@@ -90,6 +107,16 @@ constexpr char kBeginRead[] = "BEGIN";
 constexpr char kBeginWrite[] = "BEGIN IMMEDIATE";
 constexpr char kCommit[] = "COMMIT";
 constexpr char kRollback[] = "ROLLBACK";
+// A transaction begun inside another one (a mutation within Store::Journaled) is a savepoint.
+constexpr char kSavepoint[] = "SAVEPOINT nested";
+constexpr char kReleaseSavepoint[] = "RELEASE nested";
+constexpr char kRollbackToSavepoint[] = "ROLLBACK TO nested";
+constexpr char kInsertAnswer[] =
+    "INSERT OR REPLACE INTO answers (client, request, applied_unix_ms, checksum, record)"
+    " VALUES (?1, ?2, ?3, ?4, ?5)";
+constexpr char kDeleteOldAnswers[] = "DELETE FROM answers WHERE applied_unix_ms < ?1";
+constexpr char kSelectAnswer[] =
+    "SELECT checksum, record FROM answers WHERE client = ?1 AND request = ?2";
 constexpr char kSelectLibrary[] =
     "SELECT version, checksum, record, next_trajectory_id FROM libraries WHERE name = ?1";
 constexpr char kSelectLibraryVersion[] = "SELECT version FROM libraries WHERE name = ?1";
@@ -310,8 +337,9 @@ struct LibraryRow {
 
 // Thread-safety: the connection is opened with SQLITE_OPEN_NOMUTEX and every public call holds
 // mu_ for its whole duration, which serialises calls and keeps sqlite3_errmsg meaningful (it is
-// per connection). Other connections (other Store objects, other processes) coordinate through
-// SQLite's file locks and the WAL.
+// per connection). mu_ is recursive so that the mutations of a Journaled body, on the thread
+// that holds it, run inside its transaction. Other connections (other Store objects, other
+// processes) coordinate through SQLite's file locks and the WAL.
 class SqliteStore final : public Store {
  public:
   SqliteStore(std::string path, bool read_only, DbPtr db)
@@ -342,11 +370,16 @@ class SqliteStore final : public Store {
   StatusOr<std::vector<records::TerrainSummary>> ListTerrains() override;
   StatusOr<records::Terrain> LoadTerrain(std::string_view name) override;
   Status DeleteTerrain(std::string_view name) override;
+  Status Journaled(RequestKey key,
+                   const std::function<StatusOr<records::MutationAnswer>()>& body) override;
+  StatusOr<std::optional<records::MutationAnswer>> FindAnswer(RequestKey key) override;
   std::string Describe() const override { return "sqlite:" + path_; }
 
  private:
   // Runs `body` inside a transaction: committed when it returns ok, rolled back otherwise (and
-  // when it throws, e.g. std::bad_alloc from protobuf).
+  // when it throws, e.g. std::bad_alloc from protobuf). Inside another transaction (a Journaled
+  // body's mutation) it is a savepoint of that one: released when `body` returns ok, rolled
+  // back to otherwise, and committed or rolled back with the outer transaction.
   template <typename Body>
   auto InTransaction(bool write, Body&& body) -> decltype(body());
 
@@ -381,7 +414,7 @@ class SqliteStore final : public Store {
 
   const std::string path_;
   const bool read_only_;
-  std::mutex mu_;
+  std::recursive_mutex mu_;
   DbPtr db_;
   // Declared after db_ so the statements are finalised before the connection closes.
   std::unordered_map<const char*, StmtPtr> statements_;
@@ -449,6 +482,24 @@ void SqliteStore::RollbackQuietly() {
 
 template <typename Body>
 auto SqliteStore::InTransaction(bool write, Body&& body) -> decltype(body()) {
+  if (sqlite3_get_autocommit(db_.get()) == 0) {
+    TRAJLIB_RETURN_IF_ERROR(Exec(kSavepoint, kSavepoint));
+    struct RollbackToUnlessReleased {
+      SqliteStore* store;
+      bool released = false;
+      ~RollbackToUnlessReleased() {
+        // Nothing to undo when SQLite already rolled the whole transaction back (SQLITE_FULL).
+        if (released || sqlite3_get_autocommit(store->db_.get()) != 0) return;
+        (void)store->Exec(kRollbackToSavepoint, kRollbackToSavepoint);
+        (void)store->Exec(kReleaseSavepoint, kReleaseSavepoint);
+      }
+    } nested_guard{this};
+    auto result = body();
+    if (!result.ok()) return result;
+    TRAJLIB_RETURN_IF_ERROR(Exec(kReleaseSavepoint, kReleaseSavepoint));
+    nested_guard.released = true;
+    return result;
+  }
   TRAJLIB_RETURN_IF_ERROR(Exec(write ? kBeginWrite : kBeginRead, write ? kBeginWrite : kBeginRead));
   struct RollbackUnlessCommitted {
     SqliteStore* store;
@@ -636,7 +687,7 @@ Status SqliteStore::UpdateTrajectory(std::string_view library, const records::Tr
 }
 
 StatusOr<records::Library> SqliteStore::CreateLibrary(const records::Library& library) {
-  std::lock_guard<std::mutex> lock(mu_);
+  std::lock_guard<std::recursive_mutex> lock(mu_);
   TRAJLIB_RETURN_IF_ERROR(CheckWritable());
   TRAJLIB_RETURN_IF_ERROR(ValidateLibrary(library));
   records::Library record = library;
@@ -653,7 +704,7 @@ StatusOr<records::Library> SqliteStore::CreateLibrary(const records::Library& li
 }
 
 StatusOr<std::vector<records::LibrarySummary>> SqliteStore::ListLibraries() {
-  std::lock_guard<std::mutex> lock(mu_);
+  std::lock_guard<std::recursive_mutex> lock(mu_);
   return InTransaction(false, [&]() -> StatusOr<std::vector<records::LibrarySummary>> {
     std::vector<records::LibrarySummary> result;
     TRAJLIB_ASSIGN_OR_RETURN(Query query, Prepare(kSelectAllLibraries));
@@ -685,7 +736,7 @@ StatusOr<std::vector<records::LibrarySummary>> SqliteStore::ListLibraries() {
 
 StatusOr<records::LibrarySummary> SqliteStore::GetLibrary(std::string_view name) {
   TRAJLIB_RETURN_IF_ERROR(ValidateLibraryName(name));
-  std::lock_guard<std::mutex> lock(mu_);
+  std::lock_guard<std::recursive_mutex> lock(mu_);
   return InTransaction(false, [&]() -> StatusOr<records::LibrarySummary> {
     TRAJLIB_ASSIGN_OR_RETURN(LibraryRow row, ReadLibrary(name));
     TRAJLIB_ASSIGN_OR_RETURN(Query query, Prepare(kCountTrajectories));
@@ -707,7 +758,7 @@ StatusOr<records::LibrarySummary> SqliteStore::GetLibrary(std::string_view name)
 
 StatusOr<records::LibraryFile> SqliteStore::LoadLibrary(std::string_view name) {
   TRAJLIB_RETURN_IF_ERROR(ValidateLibraryName(name));
-  std::lock_guard<std::mutex> lock(mu_);
+  std::lock_guard<std::recursive_mutex> lock(mu_);
   return InTransaction(false, [&]() -> StatusOr<records::LibraryFile> {
     records::LibraryFile file;
     TRAJLIB_ASSIGN_OR_RETURN(LibraryRow row, ReadLibrary(name));
@@ -735,7 +786,7 @@ StatusOr<records::LibraryFile> SqliteStore::LoadLibrary(std::string_view name) {
 
 Status SqliteStore::DeleteLibrary(std::string_view name) {
   TRAJLIB_RETURN_IF_ERROR(ValidateLibraryName(name));
-  std::lock_guard<std::mutex> lock(mu_);
+  std::lock_guard<std::recursive_mutex> lock(mu_);
   TRAJLIB_RETURN_IF_ERROR(CheckWritable());
   return InTransaction(true, [&]() -> Status {
     // The foreign key cascades too; deleting explicitly does not depend on the pragma.
@@ -757,7 +808,7 @@ StatusOr<uint64_t> SqliteStore::AddTrajectories(std::string_view library,
                                                 std::vector<records::Trajectory>* trajectories) {
   if (trajectories == nullptr) return Status::InvalidArgument("trajectories is null");
   TRAJLIB_RETURN_IF_ERROR(ValidateLibraryName(library));
-  std::lock_guard<std::mutex> lock(mu_);
+  std::lock_guard<std::recursive_mutex> lock(mu_);
   TRAJLIB_RETURN_IF_ERROR(CheckWritable());
   // The caller's vector is written only after the commit.
   std::vector<records::Trajectory> stored = *trajectories;
@@ -793,7 +844,7 @@ StatusOr<uint64_t> SqliteStore::AddTrajectories(std::string_view library,
 }
 
 StatusOr<uint64_t> SqliteStore::ImportLibrary(const records::LibraryFile& file, bool replace) {
-  std::lock_guard<std::mutex> lock(mu_);
+  std::lock_guard<std::recursive_mutex> lock(mu_);
   TRAJLIB_RETURN_IF_ERROR(CheckWritable());
   const records::Library& library = file.library();
   TRAJLIB_RETURN_IF_ERROR(ValidateLibrary(library));
@@ -854,7 +905,7 @@ StatusOr<uint64_t> SqliteStore::UpdateSegments(std::string_view library,
                                                const std::vector<SegmentChange>& changes) {
   TRAJLIB_RETURN_IF_ERROR(ValidateLibraryName(library));
   TRAJLIB_RETURN_IF_ERROR(ValidateSegmentChanges(changes));
-  std::lock_guard<std::mutex> lock(mu_);
+  std::lock_guard<std::recursive_mutex> lock(mu_);
   TRAJLIB_RETURN_IF_ERROR(CheckWritable());
   return InTransaction(true, [&]() -> StatusOr<uint64_t> {
     TRAJLIB_ASSIGN_OR_RETURN(LibraryRow row, ReadLibrary(library));
@@ -940,7 +991,7 @@ StatusOr<uint64_t> SqliteStore::RecordFeedback(std::string_view library,
                                      FormatDouble(observations[i]) + "; must be finite");
     }
   }
-  std::lock_guard<std::mutex> lock(mu_);
+  std::lock_guard<std::recursive_mutex> lock(mu_);
   TRAJLIB_RETURN_IF_ERROR(CheckWritable());
   return InTransaction(true, [&]() -> StatusOr<uint64_t> {
     TRAJLIB_ASSIGN_OR_RETURN(LibraryRow row, ReadLibrary(library));
@@ -962,7 +1013,7 @@ StatusOr<uint64_t> SqliteStore::RecordFeedback(std::string_view library,
 
 StatusOr<std::vector<double>> SqliteStore::LoadObservations(std::string_view library) {
   TRAJLIB_RETURN_IF_ERROR(ValidateLibraryName(library));
-  std::lock_guard<std::mutex> lock(mu_);
+  std::lock_guard<std::recursive_mutex> lock(mu_);
   return InTransaction(false, [&]() -> StatusOr<std::vector<double>> {
     TRAJLIB_ASSIGN_OR_RETURN(LibraryRow row, ReadLibrary(library));
     const uint32_t width = ObservationWidth(row.record);
@@ -1038,7 +1089,7 @@ Status SqliteStore::CheckTerrainUnused(std::string_view terrain) {
 
 StatusOr<records::TerrainSummary> SqliteStore::PutTerrain(const records::Terrain& terrain,
                                                           bool replace) {
-  std::lock_guard<std::mutex> lock(mu_);
+  std::lock_guard<std::recursive_mutex> lock(mu_);
   TRAJLIB_RETURN_IF_ERROR(CheckWritable());
   TRAJLIB_RETURN_IF_ERROR(ValidateTerrain(terrain));
   records::Terrain record = terrain;
@@ -1058,7 +1109,7 @@ StatusOr<records::TerrainSummary> SqliteStore::PutTerrain(const records::Terrain
 }
 
 StatusOr<std::vector<records::TerrainSummary>> SqliteStore::ListTerrains() {
-  std::lock_guard<std::mutex> lock(mu_);
+  std::lock_guard<std::recursive_mutex> lock(mu_);
   return InTransaction(false, [&]() -> StatusOr<std::vector<records::TerrainSummary>> {
     std::vector<records::TerrainSummary> result;
     TRAJLIB_ASSIGN_OR_RETURN(Query query, Prepare(kSelectAllTerrains));
@@ -1096,7 +1147,7 @@ StatusOr<std::vector<records::TerrainSummary>> SqliteStore::ListTerrains() {
 
 StatusOr<records::Terrain> SqliteStore::LoadTerrain(std::string_view name) {
   TRAJLIB_RETURN_IF_ERROR(ValidateTerrainName(name));
-  std::lock_guard<std::mutex> lock(mu_);
+  std::lock_guard<std::recursive_mutex> lock(mu_);
   return InTransaction(false, [&]() -> StatusOr<records::Terrain> {
     const std::string context = TerrainContext(name);
     TRAJLIB_ASSIGN_OR_RETURN(Query query, Prepare(kSelectTerrain));
@@ -1120,7 +1171,7 @@ StatusOr<records::Terrain> SqliteStore::LoadTerrain(std::string_view name) {
 
 Status SqliteStore::DeleteTerrain(std::string_view name) {
   TRAJLIB_RETURN_IF_ERROR(ValidateTerrainName(name));
-  std::lock_guard<std::mutex> lock(mu_);
+  std::lock_guard<std::recursive_mutex> lock(mu_);
   TRAJLIB_RETURN_IF_ERROR(CheckWritable());
   return InTransaction(true, [&]() -> Status {
     TRAJLIB_ASSIGN_OR_RETURN(Query existing, Prepare(kSelectTerrainExists));
@@ -1135,6 +1186,59 @@ Status SqliteStore::DeleteTerrain(std::string_view name) {
 }
 
 }  // namespace
+
+// ---- the request journal ----------------------------------------------------------------------
+
+Status SqliteStore::Journaled(RequestKey key,
+                              const std::function<StatusOr<records::MutationAnswer>()>& body) {
+  std::lock_guard<std::recursive_mutex> lock(mu_);
+  TRAJLIB_RETURN_IF_ERROR(CheckWritable());
+  if (sqlite3_get_autocommit(db_.get()) == 0) {
+    return Status::FailedPrecondition(Describe() + ": Journaled calls do not nest");
+  }
+  return InTransaction(true, [&]() -> Status {
+    TRAJLIB_ASSIGN_OR_RETURN(const records::MutationAnswer answer, body());
+    if (key.client == 0) return Status::Ok();
+    std::string bytes;
+    if (!answer.SerializeToString(&bytes)) {
+      return Status::Internal(Describe() + ": cannot serialise the answer to request " +
+                              std::to_string(key.request));
+    }
+    const int64_t now = NowUnixMs();
+    {
+      TRAJLIB_ASSIGN_OR_RETURN(Query prune, Prepare(kDeleteOldAnswers));
+      prune.Bind(1, now - kAnswerRetentionMs);
+      TRAJLIB_RETURN_IF_ERROR(StepDone(prune, "forgetting old answers"));
+    }
+    TRAJLIB_ASSIGN_OR_RETURN(Query insert, Prepare(kInsertAnswer));
+    insert.Bind(1, static_cast<int64_t>(key.client))
+        .Bind(2, static_cast<int64_t>(key.request))
+        .Bind(3, now)
+        .Bind(4, Checksum(bytes))
+        .BindBlob(5, bytes);
+    return StepDone(insert, "recording the answer to a request");
+  });
+}
+
+StatusOr<std::optional<records::MutationAnswer>> SqliteStore::FindAnswer(RequestKey key) {
+  std::lock_guard<std::recursive_mutex> lock(mu_);
+  if (key.client == 0) return std::optional<records::MutationAnswer>();
+  return InTransaction(false, [&]() -> StatusOr<std::optional<records::MutationAnswer>> {
+    TRAJLIB_ASSIGN_OR_RETURN(Query query, Prepare(kSelectAnswer));
+    query.Bind(1, static_cast<int64_t>(key.client)).Bind(2, static_cast<int64_t>(key.request));
+    TRAJLIB_ASSIGN_OR_RETURN(const bool row, Step(query, "reading the answer to a request"));
+    if (!row) return std::optional<records::MutationAnswer>();
+    const std::string_view bytes = query.Blob(1);
+    records::MutationAnswer answer;
+    if (query.Int(0) != Checksum(bytes) ||
+        !answer.ParseFromArray(bytes.data(), static_cast<int>(bytes.size()))) {
+      return Status::DataLoss(Describe() + ": the recorded answer to request " +
+                              std::to_string(key.request) + " of client " +
+                              std::to_string(key.client) + " is damaged");
+    }
+    return std::optional<records::MutationAnswer>(std::move(answer));
+  });
+}
 
 StatusOr<std::unique_ptr<Store>> OpenSqliteStore(const std::string& path,
                                                  const SqliteOptions& options) {

@@ -27,7 +27,8 @@ struct SqliteOptions {
 /// is one row holding its records::Trajectory bytes and a checksum of them; so is each batch of
 /// observations (records::ObservationBatch, one per RecordFeedback). Each terrain is one row
 /// holding its records::Terrain bytes and, so that listing never reads the heights, its
-/// records::TerrainSummary bytes, each with a checksum.
+/// records::TerrainSummary bytes, each with a checksum. Each journaled answer is one row keyed by
+/// (client, request) holding its records::MutationAnswer bytes and a checksum.
 ///
 /// Errors: kIo when the file cannot be opened or is not a database, kFailedPrecondition for a
 /// schema from a newer trajlib, kDataLoss when `PRAGMA quick_check` finds damage.
@@ -35,7 +36,8 @@ StatusOr<std::unique_ptr<Store>> OpenSqliteStore(const std::string& path,
                                                  const SqliteOptions& options = {});
 
 /// The schema version this build writes.
-/// 1: libraries and trajectories; 2: observations (model update); 3: terrains.
-inline constexpr int kSqliteSchemaVersion = 3;
+/// 1: libraries and trajectories; 2: observations (model update); 3: terrains; 4: the request
+/// journal (Store::Journaled).
+inline constexpr int kSqliteSchemaVersion = 4;
 
 }  // namespace trajlib::storage

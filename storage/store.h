@@ -3,6 +3,8 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -58,6 +60,18 @@ struct SegmentChange {
   double discount = 0;
   double penalty = 0;
 };
+
+/// A client's mutation request: the wire's (client_id, request_id), unique per request (client
+/// ids are random per process, request ids start at a random point; idl/dds/rpc_client.h).
+/// A zero client names no request.
+struct RequestKey {
+  uint64_t client = 0;
+  uint64_t request = 0;
+};
+
+/// How long the request journal keeps an answer (Store::Journaled): far beyond any client's
+/// deadline (the longest, a growth request, waits 300 s), so that a retry never outlives it.
+inline constexpr int64_t kAnswerRetentionMs = 3'600'000;
 
 /// The persistent store of libraries and terrains.
 ///
@@ -154,6 +168,20 @@ class Store {
   /// it), kDataLoss naming the library when a library record is too damaged to tell; nothing
   /// is deleted then. Delete or re-import the library first.
   virtual Status DeleteTerrain(std::string_view name) = 0;
+
+  /// The request journal. Runs `body` in one transaction together with the mutations it makes
+  /// through this store and, when `key` names a request, records the answer `body` returns as
+  /// that request's (FindAnswer): the mutations and the answer are durable together or not at
+  /// all. When `body` fails (or the commit does), every mutation it made is rolled back and its
+  /// status returned. Only this store's calls may be made in `body`, from the calling thread;
+  /// other threads' calls wait until it is done. Answers older than kAnswerRetentionMs are
+  /// forgotten as new ones are recorded. kFailedPrecondition on a read-only store.
+  virtual Status Journaled(RequestKey key,
+                           const std::function<StatusOr<records::MutationAnswer>()>& body) = 0;
+
+  /// The answer recorded for request `key` by Journaled, or nullopt when there is none (never
+  /// applied, or forgotten). kDataLoss when the recorded answer is damaged.
+  virtual StatusOr<std::optional<records::MutationAnswer>> FindAnswer(RequestKey key) = 0;
 
   /// Where the store lives (a file path for SQLite), for logs and status replies.
   virtual std::string Describe() const = 0;

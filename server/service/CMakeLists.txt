@@ -2,6 +2,8 @@
 # May depend on: trajlib_dds, trajlib_storage, trajlib_core, trajlib_maze_planning,
 # trajlib_dog_planning, spdlog.
 add_library(trajlib_service STATIC
+  answers.cc
+  answers.h
   dog_handlers.cc
   handlers.cc
   handlers.h

@@ -15,6 +15,7 @@
 #include "idl/dds/rpc_server.h"
 #include "idl/segment_id.h"
 #include "server/dog/footstep_planner.h"
+#include "server/service/answers.h"
 #include "server/service/handlers.h"
 
 namespace trajlib::service {
@@ -37,6 +38,11 @@ Status CheckFinite(double v, const char* name) {
 
 void Handlers::HandleTerrain(const trajlib_TerrainRequest& req, trajlib_TerrainReply* rep) {
   rep->payload._length = 0;
+  if (dds::TerrainService::IsMutation(req) && ReplayAnswer(*store_, req, rep)) {
+    spdlog::info("terrain op {} on '{}': request {} of client {:016x} answered from the journal",
+                 req.op, ViewString(req.name), req.request_id, req.client_id);
+    return;
+  }
   const Status st = Terrain(req, rep);
   if (!st.ok()) {
     rep->payload._length = 0;
@@ -71,7 +77,12 @@ Status Handlers::Terrain(const trajlib_TerrainRequest& req, trajlib_TerrainReply
                                        "', the request '" + name + "'");
       }
       std::lock_guard<std::mutex> lock(mutations_);
-      TRAJLIB_ASSIGN_OR_RETURN(records::TerrainSummary s, store_->PutTerrain(t, req.replace));
+      records::TerrainSummary s;
+      TRAJLIB_RETURN_IF_ERROR(store_->Journaled(
+          {req.client_id, req.request_id}, [&]() -> StatusOr<records::MutationAnswer> {
+            TRAJLIB_ASSIGN_OR_RETURN(s, store_->PutTerrain(t, req.replace));
+            return ToAnswer(*rep);
+          }));
       ForgetPlanners(name);
       spdlog::info("terrain '{}' stored ({} x {} at {} m{})", name, s.nx(), s.ny(), s.resolution(),
                    req.replace ? ", replacing" : "");
@@ -80,7 +91,11 @@ Status Handlers::Terrain(const trajlib_TerrainRequest& req, trajlib_TerrainReply
     case trajlib_TerrainDelete: {
       TRAJLIB_RETURN_IF_ERROR(storage::ValidateLibraryName(name));
       std::lock_guard<std::mutex> lock(mutations_);
-      TRAJLIB_RETURN_IF_ERROR(store_->DeleteTerrain(name));
+      TRAJLIB_RETURN_IF_ERROR(store_->Journaled(
+          {req.client_id, req.request_id}, [&]() -> StatusOr<records::MutationAnswer> {
+            TRAJLIB_RETURN_IF_ERROR(store_->DeleteTerrain(name));
+            return ToAnswer(*rep);
+          }));
       ForgetPlanners(name);
       spdlog::info("terrain '{}' deleted", name);
       return Status::Ok();
@@ -135,6 +150,11 @@ void Handlers::HandleFootstep(const trajlib_FootstepRequest& req, trajlib_Footst
   rep->epsilon = 0;
   rep->goal_distance = 0;
   rep->expansions = 0;
+  if (dds::FootstepService::IsMutation(req) && ReplayAnswer(*store_, req, rep)) {
+    spdlog::info("footstep plan on '{}': request {} of client {:016x} answered from the journal",
+                 ViewString(req.library), req.request_id, req.client_id);
+    return;
+  }
   const Status st = Footstep(req, rep);
   if (!st.ok()) {
     rep->steps._length = 0;
@@ -221,8 +241,13 @@ Status Handlers::Footstep(const trajlib_FootstepRequest& req, trajlib_FootstepRe
                   plan.epsilon, plan.seconds);
     std::vector<records::Trajectory> added = {dog::StepsToTrajectory(
         request.start, plan.steps, records::ORIGIN_PLANNER, std::string(note))};
-    TRAJLIB_ASSIGN_OR_RETURN(rep->version, Append(lib.get(), &added));
-    rep->trajectory = added.front().id();
+    TRAJLIB_ASSIGN_OR_RETURN(
+        rep->version,
+        Append(lib.get(), &added, {req.client_id, req.request_id}, [&](uint64_t version) {
+          rep->version = version;
+          rep->trajectory = added.front().id();
+          return ToAnswer(*rep);
+        }));
   }
   spdlog::info("footstep plan on '{}' ({}): {} with {} steps in {:.3f} s, epsilon {:.2f}{}",
                lib->name(), info.environment_id(), status_name, plan.steps.size(), plan.seconds,
@@ -253,11 +278,16 @@ Status Handlers::PenalizeRepeated(core::PolicyLibrary* lib, const trajlib_Feedba
   std::lock_guard<std::mutex> lock(mutations_);
   const std::vector<storage::SegmentChange> stored = {
       {SegmentTrajectory(segment), SegmentIndex(segment), factors.discount, factors.penalty}};
-  TRAJLIB_ASSIGN_OR_RETURN(uint64_t version, store_->RecordFeedback(lib->name(), stored, {}));
+  uint64_t version = 0;
+  TRAJLIB_RETURN_IF_ERROR(store_->Journaled(
+      {req.client_id, req.request_id}, [&]() -> StatusOr<records::MutationAnswer> {
+        TRAJLIB_ASSIGN_OR_RETURN(version, store_->RecordFeedback(lib->name(), stored, {}));
+        rep->version = version;
+        rep->updated = 1;
+        rep->penalty = factors.penalty;
+        return ToAnswer(*rep);
+      }));
   TRAJLIB_RETURN_IF_ERROR(lib->SetSegments(std::span(&factors, 1), version));
-  rep->version = version;
-  rep->updated = 1;
-  rep->penalty = factors.penalty;
   spdlog::info("step {} of '{}' chosen too often: penalty {:.4f} (second best {} at {:.4f})",
                segment, lib->name(), factors.penalty, second.segment, second.distance);
   return Status::Ok();

@@ -16,6 +16,7 @@
 #include "server/core/metric.h"
 #include "server/core/tracking.h"
 #include "server/maze/library_growth.h"
+#include "server/service/answers.h"
 
 namespace trajlib::service {
 namespace {
@@ -37,6 +38,10 @@ records::Robot RobotFromWire(int32_t robot) {
     default:
       return records::ROBOT_UNSPECIFIED;
   }
+}
+
+storage::RequestKey KeyOf(uint64_t client_id, uint64_t request_id) {
+  return storage::RequestKey{client_id, request_id};
 }
 
 int64_t NowUnixMs() {
@@ -170,6 +175,11 @@ void Handlers::HandleStatus(const trajlib_StatusRequest&, trajlib_StatusReply* r
 void Handlers::HandleLibrary(const trajlib_LibraryRequest& req, trajlib_LibraryReply* rep) {
   rep->version = 0;
   rep->payload._length = 0;
+  if (dds::LibraryService::IsMutation(req) && ReplayAnswer(*store_, req, rep)) {
+    spdlog::info("library op {} on '{}': request {} of client {:016x} answered from the journal",
+                 req.op, ViewString(req.name), req.request_id, req.client_id);
+    return;
+  }
   Status st;
   switch (req.op) {
     case trajlib_LibraryCreate:
@@ -241,13 +251,18 @@ Status Handlers::Create(const trajlib_LibraryRequest& req, trajlib_LibraryReply*
   }
   lib.set_created_unix_ms(NowUnixMs());
   std::lock_guard<std::mutex> lock(mutations_);
-  TRAJLIB_ASSIGN_OR_RETURN(records::Library stored, store_->CreateLibrary(lib));
+  records::Library stored;
+  TRAJLIB_RETURN_IF_ERROR(store_->Journaled(
+      KeyOf(req.client_id, req.request_id), [&]() -> StatusOr<records::MutationAnswer> {
+        TRAJLIB_ASSIGN_OR_RETURN(stored, store_->CreateLibrary(lib));
+        rep->version = stored.version();
+        return ToAnswer(*rep);
+      }));
   records::LibraryFile file;
   *file.mutable_library() = stored;
   TRAJLIB_ASSIGN_OR_RETURN(auto policy, core::PolicyLibrary::Build(file));
   SetObservations(stored.name(), nullptr);
   registry_->Put(std::shared_ptr<core::PolicyLibrary>(std::move(policy)));
-  rep->version = stored.version();
   spdlog::info("created library '{}' ({})", stored.name(),
                robot == records::ROBOT_MAZE ? "maze" : "dog");
   return Status::Ok();
@@ -268,11 +283,15 @@ Status Handlers::Get(const trajlib_LibraryRequest& req, trajlib_LibraryReply* re
   return SetPayload(s, &rep->payload);
 }
 
-Status Handlers::Delete(const trajlib_LibraryRequest& req, trajlib_LibraryReply*) {
+Status Handlers::Delete(const trajlib_LibraryRequest& req, trajlib_LibraryReply* rep) {
   const std::string name(ViewString(req.name));
   TRAJLIB_RETURN_IF_ERROR(storage::ValidateLibraryName(name));
   std::lock_guard<std::mutex> lock(mutations_);
-  TRAJLIB_RETURN_IF_ERROR(store_->DeleteLibrary(name));
+  TRAJLIB_RETURN_IF_ERROR(store_->Journaled(KeyOf(req.client_id, req.request_id),
+                                            [&]() -> StatusOr<records::MutationAnswer> {
+                                              TRAJLIB_RETURN_IF_ERROR(store_->DeleteLibrary(name));
+                                              return ToAnswer(*rep);
+                                            }));
   registry_->Erase(name);
   SetObservations(name, nullptr);
   spdlog::info("deleted library '{}'", name);
@@ -315,8 +334,13 @@ Status Handlers::Import(const trajlib_LibraryRequest& req, trajlib_LibraryReply*
   TRAJLIB_RETURN_IF_ERROR(
       core::ValidateTracking(lib->tracking(), lib->state_dim(), lib->action_dim()));
   std::lock_guard<std::mutex> lock(mutations_);
-  TRAJLIB_ASSIGN_OR_RETURN(uint64_t version, store_->ImportLibrary(file, req.replace));
-  rep->version = version;
+  uint64_t version = 0;
+  TRAJLIB_RETURN_IF_ERROR(store_->Journaled(
+      KeyOf(req.client_id, req.request_id), [&]() -> StatusOr<records::MutationAnswer> {
+        TRAJLIB_ASSIGN_OR_RETURN(version, store_->ImportLibrary(file, req.replace));
+        rep->version = version;
+        return ToAnswer(*rep);
+      }));
   const Status loaded = Reload(lib->name());
   if (!loaded.ok()) {
     spdlog::error("library '{}' imported but not loaded: {}", lib->name(), loaded.ToString());
@@ -341,6 +365,11 @@ void Handlers::HandleAddTrajectories(const trajlib_AddTrajectoriesRequest& req,
                                      trajlib_AddTrajectoriesReply* rep) {
   rep->version = 0;
   rep->ids._length = 0;
+  if (ReplayAnswer(*store_, req, rep)) {
+    spdlog::info("add trajectories to '{}': request {} of client {:016x} answered from the journal",
+                 ViewString(req.library), req.request_id, req.client_id);
+    return;
+  }
   const Status st = AddTrajectories(req, rep);
   if (!st.ok()) {
     rep->ids._length = 0;
@@ -365,19 +394,27 @@ Status Handlers::AddTrajectories(const trajlib_AddTrajectoriesRequest& req,
   for (records::Trajectory& t : trajectories) {
     if (t.origin() == records::ORIGIN_UNSPECIFIED) t.set_origin(records::ORIGIN_DEMONSTRATION);
   }
-  TRAJLIB_ASSIGN_OR_RETURN(uint64_t version, Append(lib.get(), &trajectories));
-  std::vector<uint64_t> ids;
-  ids.reserve(trajectories.size());
-  for (const records::Trajectory& t : trajectories) ids.push_back(t.id());
-  AssignSequence(rep->ids, ids.data(), static_cast<uint32_t>(ids.size()));
-  rep->version = version;
+  TRAJLIB_RETURN_IF_ERROR(
+      Append(lib.get(), &trajectories, KeyOf(req.client_id, req.request_id), [&](uint64_t version) {
+        std::vector<uint64_t> ids;
+        ids.reserve(trajectories.size());
+        for (const records::Trajectory& t : trajectories) ids.push_back(t.id());
+        AssignSequence(rep->ids, ids.data(), static_cast<uint32_t>(ids.size()));
+        rep->version = version;
+        return ToAnswer(*rep);
+      }).status());
   return Status::Ok();
 }
 
-StatusOr<uint64_t> Handlers::Append(core::PolicyLibrary* lib,
-                                    std::vector<records::Trajectory>* trajectories) {
+StatusOr<uint64_t> Handlers::Append(
+    core::PolicyLibrary* lib, std::vector<records::Trajectory>* trajectories,
+    storage::RequestKey key, const std::function<records::MutationAnswer(uint64_t)>& answer) {
   std::lock_guard<std::mutex> lock(mutations_);
-  TRAJLIB_ASSIGN_OR_RETURN(uint64_t version, store_->AddTrajectories(lib->name(), trajectories));
+  uint64_t version = 0;
+  TRAJLIB_RETURN_IF_ERROR(store_->Journaled(key, [&]() -> StatusOr<records::MutationAnswer> {
+    TRAJLIB_ASSIGN_OR_RETURN(version, store_->AddTrajectories(lib->name(), trajectories));
+    return answer(version);
+  }));
   const Status appended = lib->Append(*trajectories, version);
   if (!appended.ok()) {
     // The store has them; rebuild memory from the store rather than serve a stale library.
@@ -424,6 +461,11 @@ void Handlers::HandleGrow(const trajlib_GrowRequest& req, trajlib_GrowReply* rep
   rep->planner_status[0] = '\0';
   rep->model_observations = 0;
   rep->model_steps = 0;
+  if (ReplayAnswer(*store_, req, rep)) {
+    spdlog::info("grow '{}': request {} of client {:016x} answered from the journal",
+                 ViewString(req.library), req.request_id, req.client_id);
+    return;
+  }
   const Status st = Grow(req, rep);
   if (!st.ok()) spdlog::warn("grow '{}': {}", ViewString(req.library), st.ToString());
   SetReplyStatus(rep, st);
@@ -471,15 +513,25 @@ Status Handlers::Grow(const trajlib_GrowRequest& req, trajlib_GrowReply* rep) {
   rep->planning_s = report->planning_s;
   dds::CopyString(rep->planner_status, maze::PlannerStatusName(report->last_status));
   rep->version = lib->version();
-  if (!report->trajectories.empty()) {
-    TRAJLIB_ASSIGN_OR_RETURN(rep->version, Append(lib.get(), &report->trajectories));
-  }
   rep->added = static_cast<uint32_t>(report->trajectories.size());
-  rep->pairs = lib->pairs();
   if (updated != nullptr) {
     rep->model_observations = updated->size();
     rep->model_steps = updated->observed_steps();
   }
+  if (!report->trajectories.empty()) {
+    uint64_t new_pairs = 0;
+    for (const records::Trajectory& t : report->trajectories) {
+      new_pairs += static_cast<uint64_t>(t.states_size()) / lib->state_dim();
+    }
+    TRAJLIB_ASSIGN_OR_RETURN(
+        rep->version, Append(lib.get(), &report->trajectories, KeyOf(req.client_id, req.request_id),
+                             [&](uint64_t version) {
+                               rep->version = version;
+                               rep->pairs = lib->pairs() + new_pairs;
+                               return ToAnswer(*rep);
+                             }));
+  }
+  rep->pairs = lib->pairs();
   spdlog::info("grew '{}': {} trajectories from {} plans in {:.2f} s ({} pairs){}", lib->name(),
                rep->added, rep->tried, rep->planning_s, rep->pairs,
                updated == nullptr
@@ -498,6 +550,11 @@ void Handlers::HandleFeedback(const trajlib_FeedbackRequest& req, trajlib_Feedba
   rep->observed = 0;
   rep->observations = 0;
   rep->penalty = 0;
+  if (ReplayAnswer(*store_, req, rep)) {
+    spdlog::info("feedback on '{}': request {} of client {:016x} answered from the journal",
+                 ViewString(req.library), req.request_id, req.client_id);
+    return;
+  }
   const Status st = Feedback(req, rep);
   if (!st.ok()) spdlog::warn("feedback on '{}': {}", ViewString(req.library), st.ToString());
   SetReplyStatus(rep, st);
@@ -552,7 +609,16 @@ Status Handlers::Feedback(const trajlib_FeedbackRequest& req, trajlib_FeedbackRe
     changes.push_back(f);
     stored.push_back({SegmentTrajectory(id), SegmentIndex(id), f.discount, f.penalty});
   }
-  TRAJLIB_ASSIGN_OR_RETURN(uint64_t version, store_->RecordFeedback(lib->name(), stored, observed));
+  uint64_t version = 0;
+  TRAJLIB_RETURN_IF_ERROR(store_->Journaled(
+      KeyOf(req.client_id, req.request_id), [&]() -> StatusOr<records::MutationAnswer> {
+        TRAJLIB_ASSIGN_OR_RETURN(version, store_->RecordFeedback(lib->name(), stored, observed));
+        rep->version = version;
+        rep->updated = static_cast<uint32_t>(changes.size());
+        rep->observed = static_cast<uint32_t>(observed.size() / width);
+        rep->observations = total;
+        return ToAnswer(*rep);
+      }));
   TRAJLIB_RETURN_IF_ERROR(lib->SetSegments(changes, version));
   if (!observed.empty()) {
     auto after = std::make_shared<std::vector<double>>();
@@ -561,10 +627,6 @@ Status Handlers::Feedback(const trajlib_FeedbackRequest& req, trajlib_FeedbackRe
     after->insert(after->end(), observed.begin(), observed.end());
     SetObservations(lib->name(), std::move(after));
   }
-  rep->version = version;
-  rep->updated = static_cast<uint32_t>(changes.size());
-  rep->observed = static_cast<uint32_t>(observed.size() / width);
-  rep->observations = total;
   return Status::Ok();
 }
 

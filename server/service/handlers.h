@@ -4,6 +4,7 @@
 #include <atomic>
 #include <chrono>
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -57,7 +58,11 @@ struct HandlerOptions {
 /// finite numbers, sizes, well-formed payloads) and answered with a status code and message;
 /// nothing a request carries can crash the server or change the store when it is rejected.
 /// Mutations are applied to the store first (durable, one transaction) and then to the
-/// in-memory library, under one mutex so that both see mutations in the same order.
+/// in-memory library, under one mutex so that both see mutations in the same order. Each
+/// mutation's transaction also records its answer in the store's request journal
+/// (Store::Journaled), and a mutation request whose answer is recorded is answered with it and
+/// not applied again: a client's retry of a request that reached the server before it restarted
+/// (the RpcServer's reply cache answers retries within one server's life).
 ///
 /// Observed transitions (model update, thesis 3.3.2) arrive with feedback, are stored with the
 /// discounts in one transaction, and kept in memory per library; a growth request with
@@ -118,8 +123,12 @@ class Handlers {
   void ForgetPlanners(const std::string& terrain);
   /// The planning context of a maze library, built from its environment once and kept.
   StatusOr<std::shared_ptr<const maze::MazeGrower>> Grower(const core::PolicyLibrary& lib);
-  /// Stores trajectories and appends them to the library in memory; their ids are set.
-  StatusOr<uint64_t> Append(core::PolicyLibrary* lib, std::vector<records::Trajectory>* ts);
+  /// Stores trajectories and appends them to the library in memory; their ids are set. The
+  /// store's change is journaled as request `key`'s (Store::Journaled), with the answer that
+  /// `answer` makes from the library's new version once the ids are set.
+  StatusOr<uint64_t> Append(core::PolicyLibrary* lib, std::vector<records::Trajectory>* ts,
+                            storage::RequestKey key,
+                            const std::function<records::MutationAnswer(uint64_t)>& answer);
   /// The loaded library of that name; kNotFound (with the load error, if it failed to load).
   StatusOr<std::shared_ptr<core::PolicyLibrary>> Loaded(std::string_view name) const;
   /// (Re)loads one library, and its observations, from the store into memory.

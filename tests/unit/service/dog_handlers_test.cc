@@ -88,9 +88,11 @@ class DogHandlersTest : public ::testing::Test {
     uint64_t version = 0;
   };
   Plan PlanSteps(const std::vector<double>& start, double goal_x, bool add,
-                 const std::string& library = "steps") {
+                 const std::string& library = "steps", storage::RequestKey key = {}) {
     Sample<trajlib_FootstepRequest> req(&trajlib_FootstepRequest_desc);
     Sample<trajlib_FootstepReply> rep(&trajlib_FootstepReply_desc);
+    req->client_id = key.client;
+    req->request_id = key.request;
     dds::CopyString(req->library, library);
     dds::AssignSequence(req->start, start.data(), static_cast<uint32_t>(start.size()));
     req->goal_x = goal_x;
@@ -186,6 +188,43 @@ TEST_F(DogHandlersTest, APlanJoinsTheLibraryAndItsFirstStepAnswersTheStart) {
   ASSERT_EQ(q.status, trajlib_StatusOk);
   EXPECT_EQ(q.trajectory, 0u);
   EXPECT_EQ(q.version, p.version);
+}
+
+// A client that retries a planning request with add after the server applied it and restarted
+// (the reply was lost) gets the first plan and its trajectory id; the plan joins once.
+TEST_F(DogHandlersTest, ARetriedPlanReachingARestartedServerJoinsTheLibraryOnce) {
+  const std::vector<double> start = Home(0.2, 0.0);
+  const storage::RequestKey key{0x5eed5eed5eed5eedu, 41};
+  const Plan first = PlanSteps(start, 0.45, /*add=*/true, "steps", key);
+  ASSERT_EQ(first.status, trajlib_StatusOk) << first.error;
+  EXPECT_EQ(first.trajectory, 1u);
+
+  handlers_.reset();
+  store_.reset();
+  auto s = storage::OpenSqliteStore(dir_.path() + "/store.db");
+  ASSERT_TRUE(s.ok()) << s.status().ToString();
+  store_ = std::move(s).value();
+  LibraryRegistry registry;
+  handlers_ = std::make_unique<Handlers>(store_.get(), &registry, HandlerOptions{});
+  ASSERT_EQ(handlers_->LoadAll(), 1u);
+
+  const Plan retried = PlanSteps(start, 0.45, /*add=*/true, "steps", key);
+  ASSERT_EQ(retried.status, trajlib_StatusOk) << retried.error;
+  EXPECT_EQ(retried.trajectory, first.trajectory);
+  EXPECT_EQ(retried.version, first.version);
+  EXPECT_EQ(retried.planner_status, first.planner_status);
+  EXPECT_EQ(retried.steps, first.steps);
+  auto file = store_->LoadLibrary("steps");
+  ASSERT_TRUE(file.ok());
+  EXPECT_EQ(file->trajectories_size(), 1);
+  EXPECT_EQ(registry.Find("steps")->version(), first.version);
+
+  // The client's next request plans again and adds again.
+  const Plan next = PlanSteps(start, 0.45, /*add=*/true, "steps", {key.client, key.request + 1});
+  ASSERT_EQ(next.status, trajlib_StatusOk) << next.error;
+  EXPECT_EQ(next.trajectory, 2u);
+  EXPECT_EQ(next.version, first.version + 1);
+  handlers_.reset();  // before the registry it points at
 }
 
 TEST_F(DogHandlersTest, ImpossibleStartsGetAClearErrorAndChangeNothing) {

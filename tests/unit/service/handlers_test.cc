@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "idl/dds/entity.h"
+#include "idl/dds/payload.h"
 #include "idl/segment_id.h"
 #include "storage/sqlite_store.h"
 #include "tests/support/server_process.h"
@@ -312,6 +313,111 @@ TEST_F(HandlersTest, FeedbackStoresObservationsAcrossRestarts) {
   handlers_->HandleFeedback(*more, more_rep.get());
   ASSERT_EQ(more_rep->status, trajlib_StatusOk) << more_rep->error;
   EXPECT_EQ(more_rep->observations, 1u);
+}
+
+// The request journal: a client whose reply was lost retries with the same (client_id,
+// request_id); when the retry reaches a restarted server (whose in-memory reply cache is empty)
+// it is answered with the first answer, and the mutation is not applied a second time.
+TEST_F(HandlersTest, RetriedMutationsReachingARestartedServerAreAnsweredNotApplied) {
+  constexpr uint64_t kClient = 0x9e3779b97f4a7c15u;
+  ASSERT_EQ(Import("lib", 2), trajlib_StatusOk);
+
+  Sample<trajlib_AddTrajectoriesRequest> add(&trajlib_AddTrajectoriesRequest_desc);
+  Sample<trajlib_AddTrajectoriesReply> add_rep(&trajlib_AddTrajectoriesReply_desc);
+  add->client_id = kClient;
+  add->request_id = 7;
+  dds::CopyString(add->library, "lib");
+  records::TrajectoryList list;
+  records::Trajectory* t = list.add_trajectories();
+  t->set_state_dim(4);
+  t->set_action_dim(2);
+  for (double v : {0.5, 0.5, 0.0, 0.0}) t->add_states(v);
+  for (double v : {0.002, 0.0}) t->add_actions(v);
+  ASSERT_TRUE(dds::SetPayload(list, &add->trajectories).ok());
+  handlers_->HandleAddTrajectories(*add, add_rep.get());
+  ASSERT_EQ(add_rep->status, trajlib_StatusOk) << add_rep->error;
+  ASSERT_EQ(add_rep->ids._length, 1u);
+  EXPECT_EQ(add_rep->ids._buffer[0], 3u);
+  EXPECT_EQ(add_rep->version, 2u);
+
+  Sample<trajlib_FeedbackRequest> feedback(&trajlib_FeedbackRequest_desc);
+  Sample<trajlib_FeedbackReply> feedback_rep(&trajlib_FeedbackReply_desc);
+  feedback->client_id = kClient;
+  feedback->request_id = 8;
+  dds::CopyString(feedback->library, "lib");
+  const uint64_t used[] = {SegmentId(1, 3)};
+  dds::AssignSequence(feedback->segments, used, 1);
+  feedback->outcome = trajlib_OutcomeFailure;
+  feedback->discount_step = 0.25;
+  handlers_->HandleFeedback(*feedback, feedback_rep.get());
+  ASSERT_EQ(feedback_rep->status, trajlib_StatusOk) << feedback_rep->error;
+  EXPECT_EQ(feedback_rep->version, 3u);
+
+  Sample<trajlib_LibraryRequest> create(&trajlib_LibraryRequest_desc);
+  Sample<trajlib_LibraryReply> create_rep(&trajlib_LibraryReply_desc);
+  create->client_id = kClient;
+  create->request_id = 9;
+  create->op = trajlib_LibraryCreate;
+  dds::CopyString(create->name, "made");
+  create->robot = trajlib_RobotMaze;
+  handlers_->HandleLibrary(*create, create_rep.get());
+  ASSERT_EQ(create_rep->status, trajlib_StatusOk) << create_rep->error;
+
+  Open();  // the server restarts; the replies were lost and the client retries each request
+
+  add_rep->ids._length = 0;
+  add_rep->version = 0;
+  handlers_->HandleAddTrajectories(*add, add_rep.get());
+  ASSERT_EQ(add_rep->status, trajlib_StatusOk) << add_rep->error;
+  ASSERT_EQ(add_rep->ids._length, 1u);
+  EXPECT_EQ(add_rep->ids._buffer[0], 3u);
+  EXPECT_EQ(add_rep->version, 2u);
+  handlers_->HandleFeedback(*feedback, feedback_rep.get());
+  ASSERT_EQ(feedback_rep->status, trajlib_StatusOk) << feedback_rep->error;
+  EXPECT_EQ(feedback_rep->version, 3u);
+  EXPECT_EQ(feedback_rep->updated, 1u);
+  handlers_->HandleLibrary(*create, create_rep.get());
+  EXPECT_EQ(create_rep->status, trajlib_StatusOk) << create_rep->error;  // not ALREADY_EXISTS
+  EXPECT_EQ(create_rep->version, 1u);
+
+  auto lib = registry_->Find("lib");
+  ASSERT_NE(lib, nullptr);
+  EXPECT_EQ(lib->version(), 3u);
+  EXPECT_EQ(lib->GetSegment(SegmentId(1, 3))->discount, 0.25);  // not 0.5
+  auto summary = store_->GetLibrary("lib");
+  ASSERT_TRUE(summary.ok());
+  EXPECT_EQ(summary->trajectories(), 3u);
+
+  // A new request of the same client is applied.
+  add->request_id = 10;
+  handlers_->HandleAddTrajectories(*add, add_rep.get());
+  ASSERT_EQ(add_rep->status, trajlib_StatusOk) << add_rep->error;
+  EXPECT_EQ(add_rep->ids._buffer[0], 4u);
+  EXPECT_EQ(add_rep->version, 4u);
+  // A rejected request records nothing: sent again, it is checked again.
+  add->request_id = 11;
+  dds::CopyString(add->library, "missing");
+  handlers_->HandleAddTrajectories(*add, add_rep.get());
+  EXPECT_EQ(add_rep->status, trajlib_StatusNotFound);
+  auto none = store_->FindAnswer({kClient, 11});
+  ASSERT_TRUE(none.ok());
+  EXPECT_FALSE(none->has_value());
+  // A damaged journal is answered with an error, never by applying the request again.
+  {
+    sqlite3* db = nullptr;
+    ASSERT_EQ(sqlite3_open((dir_.path() + "/store.db").c_str(), &db), SQLITE_OK);
+    ASSERT_EQ(sqlite3_exec(db, "UPDATE answers SET record = x'ff' WHERE request = 8", nullptr,
+                           nullptr, nullptr),
+              SQLITE_OK);
+    sqlite3_close(db);
+  }
+  handlers_->HandleFeedback(*feedback, feedback_rep.get());
+  EXPECT_EQ(feedback_rep->status, trajlib_StatusDataLoss);
+  EXPECT_NE(
+      std::string(dds::ViewString(feedback_rep->error)).find("whether this request was applied"),
+      std::string::npos)
+      << feedback_rep->error;
+  EXPECT_EQ(registry_->Find("lib")->GetSegment(SegmentId(1, 3))->discount, 0.25);
 }
 
 TEST_F(HandlersTest, MalformedObservationsAreRejectedAndChangeNothing) {

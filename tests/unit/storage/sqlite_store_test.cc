@@ -1103,8 +1103,9 @@ TEST_F(SqliteStoreTest, MigratesVersionOneFileKeepingItsLibraries) {
     Fill(*store, "maze", {2, 3});
   }
   {
-    // What a version 1 trajlib left: no observations or terrains table.
+    // What a version 1 trajlib left: no observations, terrains or answers table.
     RawDb raw(path_);
+    raw.Exec("DROP TABLE answers");
     raw.Exec("DROP TABLE terrains");
     raw.Exec("DROP TABLE observations");
     raw.Exec("PRAGMA user_version = 1");
@@ -1448,18 +1449,21 @@ TEST_F(SqliteStoreTest, MigratesVersionTwoFileAddingTerrains) {
     // What a version 2 trajlib left: no terrains table.
     RawDb raw(path_);
     raw.Exec("DROP TABLE terrains");
+    raw.Exec("DROP TABLE answers");
     raw.Exec("PRAGMA user_version = 2");
   }
   SqliteOptions read_only;
   read_only.read_only = true;
-  EXPECT_TRUE(HasError(OpenSqliteStore(path_, read_only).status(), StatusCode::kFailedPrecondition,
-                       "schema version 2 needs migrating to 3"));
+  EXPECT_TRUE(
+      HasError(OpenSqliteStore(path_, read_only).status(), StatusCode::kFailedPrecondition,
+               "schema version 2 needs migrating to " + std::to_string(kSqliteSchemaVersion)));
   auto store = Open();
   ASSERT_NE(store, nullptr);
   {
     RawDb raw(path_);
-    EXPECT_EQ(raw.Int("PRAGMA user_version"), 3);
+    EXPECT_EQ(raw.Int("PRAGMA user_version"), kSqliteSchemaVersion);
     EXPECT_EQ(raw.Int("SELECT count(*) FROM sqlite_master WHERE name = 'terrains'"), 1);
+    EXPECT_EQ(raw.Int("SELECT count(*) FROM sqlite_master WHERE name = 'answers'"), 1);
   }
   auto file = store->LoadLibrary("maze");
   ASSERT_TRUE(file.ok()) << file.status().ToString();
@@ -1472,6 +1476,166 @@ TEST_F(SqliteStoreTest, MigratesVersionTwoFileAddingTerrains) {
   EXPECT_TRUE(none->empty());
   ASSERT_TRUE(store->PutTerrain(TestTerrain("rocks"), false).ok());
   EXPECT_TRUE(store->LoadTerrain("rocks").ok());
+}
+
+// ---- the request journal ----------------------------------------------------------------------
+
+records::MutationAnswer AnswerWithVersion(uint64_t version) {
+  records::MutationAnswer a;
+  a.set_version(version);
+  a.add_ids(7);
+  a.set_planner_status("EXACT_SOLUTION");
+  return a;
+}
+
+TEST_F(SqliteStoreTest, JournaledMutationsAndTheirAnswerAreDurableTogether) {
+  // Keys above 2^63 are stored as negative integers and must come back as they went in.
+  const RequestKey key{0xfedcba9876543210u, 0x8000000000000001u};
+  {
+    auto store = Open();
+    ASSERT_NE(store, nullptr);
+    auto none = store->FindAnswer(key);
+    ASSERT_TRUE(none.ok()) << none.status().ToString();
+    EXPECT_FALSE(none->has_value());
+    uint64_t version = 0;
+    const Status st = store->Journaled(key, [&]() -> StatusOr<records::MutationAnswer> {
+      TRAJLIB_RETURN_IF_ERROR(store->CreateLibrary(MazeLibrary("maze")).status());
+      std::vector<records::Trajectory> ts = {MazeTrajectory(3, 1), MazeTrajectory(2, 2)};
+      TRAJLIB_ASSIGN_OR_RETURN(version, store->AddTrajectories("maze", &ts));
+      return AnswerWithVersion(version);
+    });
+    ASSERT_TRUE(st.ok()) << st.ToString();
+    EXPECT_EQ(version, 2u);
+  }
+  auto store = Open();  // as a restarted server finds it
+  ASSERT_NE(store, nullptr);
+  auto found = store->FindAnswer(key);
+  ASSERT_TRUE(found.ok()) << found.status().ToString();
+  ASSERT_TRUE(found->has_value());
+  EXPECT_EQ((*found)->SerializeAsString(), AnswerWithVersion(2).SerializeAsString());
+  auto summary = store->GetLibrary("maze");
+  ASSERT_TRUE(summary.ok());
+  EXPECT_EQ(summary->trajectories(), 2u);
+  EXPECT_EQ(summary->library().version(), 2u);
+  // Other requests, of this client or another, have no answer.
+  for (const RequestKey other :
+       {RequestKey{key.client, key.request + 1}, RequestKey{1, key.request}}) {
+    auto missing = store->FindAnswer(other);
+    ASSERT_TRUE(missing.ok());
+    EXPECT_FALSE(missing->has_value());
+  }
+  // A read-only store (the CLI) reads answers and cannot journal.
+  SqliteOptions read_only;
+  read_only.read_only = true;
+  auto reader = Open(read_only);
+  ASSERT_NE(reader, nullptr);
+  auto read = reader->FindAnswer(key);
+  ASSERT_TRUE(read.ok());
+  EXPECT_TRUE(read->has_value());
+  bool ran = false;
+  EXPECT_TRUE(HasError(reader->Journaled({5, 5},
+                                         [&]() -> StatusOr<records::MutationAnswer> {
+                                           ran = true;
+                                           return records::MutationAnswer();
+                                         }),
+                       StatusCode::kFailedPrecondition, "read-only"));
+  EXPECT_FALSE(ran);
+}
+
+TEST_F(SqliteStoreTest, AFailedJournaledBodyChangesNothing) {
+  auto store = Open();
+  ASSERT_NE(store, nullptr);
+  Fill(*store, "maze", {2});
+  const RequestKey key{11, 12};
+  // The body's mutation succeeded, then the body failed: the mutation is rolled back with it.
+  const Status st = store->Journaled(key, [&]() -> StatusOr<records::MutationAnswer> {
+    std::vector<records::Trajectory> ts = {MazeTrajectory(4, 3)};
+    TRAJLIB_RETURN_IF_ERROR(store->AddTrajectories("maze", &ts).status());
+    TRAJLIB_RETURN_IF_ERROR(store->CreateLibrary(MazeLibrary("maze")).status());  // exists
+    return records::MutationAnswer();
+  });
+  EXPECT_TRUE(HasError(st, StatusCode::kAlreadyExists, "maze"));
+  auto summary = store->GetLibrary("maze");
+  ASSERT_TRUE(summary.ok());
+  EXPECT_EQ(summary->trajectories(), 1u);
+  EXPECT_EQ(summary->library().version(), 2u);
+  auto found = store->FindAnswer(key);
+  ASSERT_TRUE(found.ok());
+  EXPECT_FALSE(found->has_value());
+  // A mutation that fails inside a body that goes on is undone alone (a savepoint), and what
+  // the body did besides is committed with the answer.
+  const Status partial = store->Journaled(key, [&]() -> StatusOr<records::MutationAnswer> {
+    std::vector<records::Trajectory> bad = {MazeTrajectory(0, 4)};  // no segments
+    EXPECT_FALSE(store->AddTrajectories("maze", &bad).ok());
+    std::vector<records::Trajectory> good = {MazeTrajectory(1, 5)};
+    TRAJLIB_ASSIGN_OR_RETURN(const uint64_t version, store->AddTrajectories("maze", &good));
+    return AnswerWithVersion(version);
+  });
+  ASSERT_TRUE(partial.ok()) << partial.ToString();
+  summary = store->GetLibrary("maze");
+  ASSERT_TRUE(summary.ok());
+  EXPECT_EQ(summary->trajectories(), 2u);
+  EXPECT_EQ(summary->library().version(), 3u);
+  found = store->FindAnswer(key);
+  ASSERT_TRUE(found.ok());
+  ASSERT_TRUE(found->has_value());
+  EXPECT_EQ((*found)->version(), 3u);
+  // Journaled calls do not nest.
+  const Status nested = store->Journaled({1, 1}, [&]() -> StatusOr<records::MutationAnswer> {
+    TRAJLIB_RETURN_IF_ERROR(store->Journaled(
+        {1, 2}, []() -> StatusOr<records::MutationAnswer> { return records::MutationAnswer(); }));
+    return records::MutationAnswer();
+  });
+  EXPECT_TRUE(HasError(nested, StatusCode::kFailedPrecondition, "do not nest"));
+  // Client 0 names no request: the mutation is applied, no answer is kept.
+  ASSERT_TRUE(store
+                  ->Journaled({0, 99},
+                              [&]() -> StatusOr<records::MutationAnswer> {
+                                TRAJLIB_RETURN_IF_ERROR(store->DeleteLibrary("maze"));
+                                return records::MutationAnswer();
+                              })
+                  .ok());
+  EXPECT_EQ(store->GetLibrary("maze").status().code(), StatusCode::kNotFound);
+  RawDb raw(path_);
+  EXPECT_EQ(raw.Int("SELECT count(*) FROM answers"), 1);
+}
+
+TEST_F(SqliteStoreTest, OldAnswersAreForgottenAndADamagedOneIsDataLoss) {
+  auto store = Open();
+  ASSERT_NE(store, nullptr);
+  auto journal = [&](RequestKey key) {
+    return store->Journaled(
+        key, [&]() -> StatusOr<records::MutationAnswer> { return AnswerWithVersion(key.request); });
+  };
+  ASSERT_TRUE(journal({1, 1}).ok());
+  ASSERT_TRUE(journal({1, 2}).ok());
+  {
+    RawDb raw(path_);
+    raw.Exec("UPDATE answers SET applied_unix_ms = applied_unix_ms - " +
+             std::to_string(kAnswerRetentionMs + 1000) + " WHERE request = 1");
+  }
+  auto old = store->FindAnswer({1, 1});
+  ASSERT_TRUE(old.ok());
+  EXPECT_TRUE(old->has_value());  // forgotten when the next answer is recorded, not before
+  ASSERT_TRUE(journal({1, 3}).ok());
+  old = store->FindAnswer({1, 1});
+  ASSERT_TRUE(old.ok());
+  EXPECT_FALSE(old->has_value());
+  for (uint64_t request : {2u, 3u}) {
+    auto kept = store->FindAnswer({1, request});
+    ASSERT_TRUE(kept.ok());
+    ASSERT_TRUE(kept->has_value());
+    EXPECT_EQ((*kept)->version(), request);
+  }
+  {
+    RawDb raw(path_);
+    raw.Exec("UPDATE answers SET record = x'0a0b0c' WHERE request = 2");
+  }
+  EXPECT_TRUE(HasError(store->FindAnswer({1, 2}).status(), StatusCode::kDataLoss,
+                       "answer to request 2 of client 1 is damaged"));
+  auto other = store->FindAnswer({1, 3});
+  ASSERT_TRUE(other.ok());
+  EXPECT_TRUE(other->has_value());
 }
 
 }  // namespace
