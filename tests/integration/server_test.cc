@@ -15,6 +15,8 @@
 
 #include "clients/common/client.h"
 #include "idl/dds/participant.h"
+#include "idl/dds/payload.h"
+#include "idl/dds/qos.h"
 #include "idl/dds/rpc_client.h"
 #include "idl/dds/services.h"
 #include "tests/support/server_process.h"
@@ -212,6 +214,84 @@ TEST_F(ServerTest, BadQueriesGetErrorsAndTheServerKeepsServing) {
   EXPECT_EQ(client_->Query("good", std::vector<double>(65, 0.0)).status().code(),
             StatusCode::kInvalidArgument);
   ExpectServing("good");
+}
+
+// A client's reply is lost and the server restarts before the client retries: the retry, with
+// the same (client_id, request_id), reaches a new server process whose in-memory reply cache is
+// empty. The store's request journal answers it with the first answer; the trajectory is added
+// once. Raw DDS endpoints, so that the test chooses the request id (a typed client draws its own).
+TEST_F(ServerTest, ARetryReachingARestartedServerIsAnsweredFromTheJournal) {
+  ASSERT_TRUE(client_->ImportLibrary(RandomMazeLibrary("lib", 3, 10, 5), false).ok());
+  auto participant = dds::CreateParticipant(domain_);
+  ASSERT_TRUE(participant.ok()) << participant.status().ToString();
+  const dds_entity_t p = participant->get();
+  dds::QosPtr qos = dds::RequestReplyQos();
+  const dds_entity_t request_topic =
+      dds_create_topic(p, &trajlib_AddTrajectoriesRequest_desc,
+                       dds::TrajectoriesService::kRequestTopic, qos.get(), nullptr);
+  const dds_entity_t reply_topic =
+      dds_create_topic(p, &trajlib_AddTrajectoriesReply_desc, dds::TrajectoriesService::kReplyTopic,
+                       qos.get(), nullptr);
+  ASSERT_GT(request_topic, 0);
+  ASSERT_GT(reply_topic, 0);
+  const dds_entity_t writer = dds_create_writer(p, request_topic, qos.get(), nullptr);
+  const dds_entity_t reader = dds_create_reader(p, reply_topic, qos.get(), nullptr);
+  ASSERT_GT(writer, 0);
+  ASSERT_GT(reader, 0);
+
+  dds::Sample<trajlib_AddTrajectoriesRequest> req(&trajlib_AddTrajectoriesRequest_desc);
+  req->client_id = 0x0123456789abcdefu;
+  req->request_id = 77;
+  dds::CopyString(req->library, "lib");
+  records::TrajectoryList list;
+  *list.add_trajectories() = RandomMazeLibrary("x", 1, 5, 9).trajectories(0);
+  ASSERT_TRUE(dds::SetPayload(list, &req->trajectories).ok());
+
+  // Sends the request once a server has matched (the `matched`-th server reader and reply
+  // writer this process has seen) and returns its reply.
+  auto send = [&](uint32_t matched, trajlib_AddTrajectoriesReply* reply) {
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+    dds_publication_matched_status_t pub{};
+    dds_subscription_matched_status_t sub{};
+    while ((pub.total_count < matched || pub.current_count == 0 || sub.total_count < matched ||
+            sub.current_count == 0) &&
+           std::chrono::steady_clock::now() < deadline) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      ASSERT_EQ(dds_get_publication_matched_status(writer, &pub), 0);
+      ASSERT_EQ(dds_get_subscription_matched_status(reader, &sub), 0);
+    }
+    ASSERT_GT(pub.current_count, 0) << "no server matched the request writer";
+    ASSERT_EQ(dds_write(writer, req.get()), 0);
+    while (std::chrono::steady_clock::now() < deadline) {
+      void* buffers[1] = {reply};
+      dds_sample_info_t info;
+      if (dds_take(reader, buffers, &info, 1, 1) == 1 && info.valid_data &&
+          reply->client_id == req->client_id && reply->request_id == req->request_id) {
+        return;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    ADD_FAILURE() << "no reply";
+  };
+
+  dds::Sample<trajlib_AddTrajectoriesReply> first(&trajlib_AddTrajectoriesReply_desc);
+  send(1, first.get());
+  ASSERT_EQ(first->status, trajlib_StatusOk) << first->error;
+  ASSERT_EQ(first->ids._length, 1u);
+  EXPECT_EQ(first->ids._buffer[0], 4u);
+
+  Restart();
+  dds::Sample<trajlib_AddTrajectoriesReply> again(&trajlib_AddTrajectoriesReply_desc);
+  send(2, again.get());
+  ASSERT_EQ(again->status, trajlib_StatusOk) << again->error;
+  ASSERT_EQ(again->ids._length, 1u);
+  EXPECT_EQ(again->ids._buffer[0], first->ids._buffer[0]);
+  EXPECT_EQ(again->version, first->version);
+  auto summary = client_->GetLibrary("lib");
+  ASSERT_TRUE(summary.ok()) << summary.status().ToString();
+  EXPECT_EQ(summary->trajectories(), 4u);
+  EXPECT_EQ(summary->library().version(), first->version);
+  EXPECT_NE(testing::Slurp(log_).find("answered from the journal"), std::string::npos);
 }
 
 TEST_F(ServerTest, MalformedRequestsChangeNothing) {
