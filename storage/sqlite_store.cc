@@ -111,8 +111,10 @@ constexpr char kRollback[] = "ROLLBACK";
 constexpr char kSavepoint[] = "SAVEPOINT nested";
 constexpr char kReleaseSavepoint[] = "RELEASE nested";
 constexpr char kRollbackToSavepoint[] = "ROLLBACK TO nested";
+// Not OR REPLACE: a request recorded already (a second server on the store applied it too) fails
+// the primary key and rolls its transaction back.
 constexpr char kInsertAnswer[] =
-    "INSERT OR REPLACE INTO answers (client, request, applied_unix_ms, checksum, record)"
+    "INSERT INTO answers (client, request, applied_unix_ms, checksum, record)"
     " VALUES (?1, ?2, ?3, ?4, ?5)";
 constexpr char kDeleteOldAnswers[] = "DELETE FROM answers WHERE applied_unix_ms < ?1";
 constexpr char kSelectAnswer[] =
@@ -393,6 +395,8 @@ class SqliteStore final : public Store {
   StatusOr<bool> Step(Query& query, std::string_view what);
   Status StepDone(Query& query, std::string_view what);
   void RollbackQuietly();
+  // kIo when SQLite has rolled back the transaction this call runs in.
+  Status CheckTransactionOpen() const;
 
   Status CheckIntegrity();
   Status Migrate(int from_version);
@@ -415,6 +419,9 @@ class SqliteStore final : public Store {
   const std::string path_;
   const bool read_only_;
   std::recursive_mutex mu_;
+  // Transactions of InTransaction open on this thread (guarded by mu_): 0 outside, 1 in one,
+  // more in a Journaled body's calls (savepoints).
+  int depth_ = 0;
   DbPtr db_;
   // Declared after db_ so the statements are finalised before the connection closes.
   std::unordered_map<const char*, StmtPtr> statements_;
@@ -480,36 +487,55 @@ void SqliteStore::RollbackQuietly() {
   if (sqlite3_get_autocommit(db_.get()) == 0) (void)Exec(kRollback, "ROLLBACK");
 }
 
+Status SqliteStore::CheckTransactionOpen() const {
+  if (sqlite3_get_autocommit(db_.get()) == 0) return Status::Ok();
+  return Status::Io(Describe() +
+                    ": SQLite rolled the transaction back after an error; nothing of it is stored");
+}
+
 template <typename Body>
 auto SqliteStore::InTransaction(bool write, Body&& body) -> decltype(body()) {
-  if (sqlite3_get_autocommit(db_.get()) == 0) {
+  if (depth_ > 0) {
+    // Within an outer transaction (a Journaled body). SQLite may have rolled that one back
+    // whole (SQLITE_FULL, SQLITE_IOERR): then this call must not run on its own.
+    TRAJLIB_RETURN_IF_ERROR(CheckTransactionOpen());
     TRAJLIB_RETURN_IF_ERROR(Exec(kSavepoint, kSavepoint));
+    ++depth_;
     struct RollbackToUnlessReleased {
       SqliteStore* store;
       bool released = false;
       ~RollbackToUnlessReleased() {
-        // Nothing to undo when SQLite already rolled the whole transaction back (SQLITE_FULL).
+        --store->depth_;
+        // Nothing to undo when SQLite already rolled the whole transaction back.
         if (released || sqlite3_get_autocommit(store->db_.get()) != 0) return;
-        (void)store->Exec(kRollbackToSavepoint, kRollbackToSavepoint);
-        (void)store->Exec(kReleaseSavepoint, kReleaseSavepoint);
+        // If this call's writes cannot be undone alone, the whole transaction goes.
+        if (!store->Exec(kRollbackToSavepoint, kRollbackToSavepoint).ok() ||
+            !store->Exec(kReleaseSavepoint, kReleaseSavepoint).ok()) {
+          store->RollbackQuietly();
+        }
       }
     } nested_guard{this};
     auto result = body();
     if (!result.ok()) return result;
+    TRAJLIB_RETURN_IF_ERROR(CheckTransactionOpen());
     TRAJLIB_RETURN_IF_ERROR(Exec(kReleaseSavepoint, kReleaseSavepoint));
     nested_guard.released = true;
     return result;
   }
   TRAJLIB_RETURN_IF_ERROR(Exec(write ? kBeginWrite : kBeginRead, write ? kBeginWrite : kBeginRead));
+  ++depth_;
   struct RollbackUnlessCommitted {
     SqliteStore* store;
     bool committed = false;
     ~RollbackUnlessCommitted() {
+      --store->depth_;
       if (!committed) store->RollbackQuietly();
     }
   } guard{this};
   auto result = body();
   if (!result.ok()) return result;
+  // A COMMIT with no transaction open would fail with a less helpful message.
+  TRAJLIB_RETURN_IF_ERROR(CheckTransactionOpen());
   TRAJLIB_RETURN_IF_ERROR(Exec(kCommit, "COMMIT"));
   guard.committed = true;
   return result;
@@ -1193,12 +1219,11 @@ Status SqliteStore::Journaled(RequestKey key,
                               const std::function<StatusOr<records::MutationAnswer>()>& body) {
   std::lock_guard<std::recursive_mutex> lock(mu_);
   TRAJLIB_RETURN_IF_ERROR(CheckWritable());
-  if (sqlite3_get_autocommit(db_.get()) == 0) {
-    return Status::FailedPrecondition(Describe() + ": Journaled calls do not nest");
-  }
+  if (depth_ > 0) return Status::FailedPrecondition(Describe() + ": Journaled calls do not nest");
   return InTransaction(true, [&]() -> Status {
     TRAJLIB_ASSIGN_OR_RETURN(const records::MutationAnswer answer, body());
     if (key.client == 0) return Status::Ok();
+    TRAJLIB_RETURN_IF_ERROR(CheckTransactionOpen());
     std::string bytes;
     if (!answer.SerializeToString(&bytes)) {
       return Status::Internal(Describe() + ": cannot serialise the answer to request " +
@@ -1216,7 +1241,13 @@ Status SqliteStore::Journaled(RequestKey key,
         .Bind(3, now)
         .Bind(4, Checksum(bytes))
         .BindBlob(5, bytes);
-    return StepDone(insert, "recording the answer to a request");
+    const Status inserted = StepDone(insert, "recording the answer to a request");
+    if (!inserted.ok() && sqlite3_extended_errcode(db_.get()) == SQLITE_CONSTRAINT_PRIMARYKEY) {
+      return Status::AlreadyExists(Describe() + ": request " + std::to_string(key.request) +
+                                   " of client " + std::to_string(key.client) +
+                                   " was applied already");
+    }
+    return inserted;
   });
 }
 

@@ -174,8 +174,12 @@ class Store {
   /// that request's (FindAnswer): the mutations and the answer are durable together or not at
   /// all. When `body` fails (or the commit does), every mutation it made is rolled back and its
   /// status returned. Only this store's calls may be made in `body`, from the calling thread;
-  /// other threads' calls wait until it is done. Answers older than kAnswerRetentionMs are
-  /// forgotten as new ones are recorded. kFailedPrecondition on a read-only store.
+  /// other threads' calls wait until it is done. A call in `body` that fails is undone alone
+  /// (a savepoint), unless SQLite rolled the whole transaction back (a full disk): then every
+  /// later call in `body` fails with kIo and so does Journaled, and nothing is stored.
+  /// kAlreadyExists when `key`'s answer is recorded already (nothing of `body` is stored then);
+  /// kFailedPrecondition on a read-only store or when called within `body`. Answers older than
+  /// kAnswerRetentionMs are forgotten as new ones are recorded.
   virtual Status Journaled(RequestKey key,
                            const std::function<StatusOr<records::MutationAnswer>()>& body) = 0;
 

@@ -130,4 +130,11 @@ void FromAnswer(const records::MutationAnswer& a, trajlib_FootstepReply* reply) 
   reply->expansions = a.expansions();
 }
 
+void ClearReply(trajlib_LibraryReply* reply) { FromAnswer(records::MutationAnswer(), reply); }
+void ClearReply(trajlib_AddTrajectoriesReply* reply) {
+  FromAnswer(records::MutationAnswer(), reply);
+}
+void ClearReply(trajlib_GrowReply* reply) { FromAnswer(records::MutationAnswer(), reply); }
+void ClearReply(trajlib_FeedbackReply* reply) { FromAnswer(records::MutationAnswer(), reply); }
+
 }  // namespace trajlib::service

@@ -30,6 +30,13 @@ void FromAnswer(const records::MutationAnswer& answer, trajlib_FeedbackReply* re
 void FromAnswer(const records::MutationAnswer& answer, trajlib_TerrainReply* reply);
 void FromAnswer(const records::MutationAnswer& answer, trajlib_FootstepReply* reply);
 
+/// Empties the fields ToAnswer keeps (numbers 0, strings and sequences empty; sequence buffers
+/// keep their capacity): a reply's state before a handler fills it, and after it fails.
+void ClearReply(trajlib_LibraryReply* reply);
+void ClearReply(trajlib_AddTrajectoriesReply* reply);
+void ClearReply(trajlib_GrowReply* reply);
+void ClearReply(trajlib_FeedbackReply* reply);
+
 /// A mutation request that `store`'s journal has answered: a retry of a request that was
 /// applied before the server restarted (within the journal's kAnswerRetentionMs). Sets `*reply`
 /// from the recorded answer with status ok and returns true; when the journal cannot be read,

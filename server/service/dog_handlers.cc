@@ -157,7 +157,10 @@ void Handlers::HandleFootstep(const trajlib_FootstepRequest& req, trajlib_Footst
   }
   const Status st = Footstep(req, rep);
   if (!st.ok()) {
+    // The planner's status, message and figures stay: they say why.
     rep->steps._length = 0;
+    rep->trajectory = 0;
+    rep->version = 0;
     spdlog::warn("footstep plan on '{}': {}", ViewString(req.library), st.ToString());
   }
   SetReplyStatus(rep, st);

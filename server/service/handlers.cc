@@ -173,8 +173,7 @@ void Handlers::HandleStatus(const trajlib_StatusRequest&, trajlib_StatusReply* r
 // ---- libraries --------------------------------------------------------------------------------
 
 void Handlers::HandleLibrary(const trajlib_LibraryRequest& req, trajlib_LibraryReply* rep) {
-  rep->version = 0;
-  rep->payload._length = 0;
+  ClearReply(rep);
   if (dds::LibraryService::IsMutation(req) && ReplayAnswer(*store_, req, rep)) {
     spdlog::info("library op {} on '{}': request {} of client {:016x} answered from the journal",
                  req.op, ViewString(req.name), req.request_id, req.client_id);
@@ -205,7 +204,7 @@ void Handlers::HandleLibrary(const trajlib_LibraryRequest& req, trajlib_LibraryR
       break;
   }
   if (!st.ok()) {
-    rep->payload._length = 0;
+    ClearReply(rep);
     spdlog::warn("library op {} on '{}' from client {:016x}: {}", req.op, ViewString(req.name),
                  req.client_id, st.ToString());
   }
@@ -363,8 +362,7 @@ Status Handlers::Export(const trajlib_LibraryRequest& req, trajlib_LibraryReply*
 
 void Handlers::HandleAddTrajectories(const trajlib_AddTrajectoriesRequest& req,
                                      trajlib_AddTrajectoriesReply* rep) {
-  rep->version = 0;
-  rep->ids._length = 0;
+  ClearReply(rep);
   if (ReplayAnswer(*store_, req, rep)) {
     spdlog::info("add trajectories to '{}': request {} of client {:016x} answered from the journal",
                  ViewString(req.library), req.request_id, req.client_id);
@@ -372,7 +370,7 @@ void Handlers::HandleAddTrajectories(const trajlib_AddTrajectoriesRequest& req,
   }
   const Status st = AddTrajectories(req, rep);
   if (!st.ok()) {
-    rep->ids._length = 0;
+    ClearReply(rep);
     spdlog::warn("add trajectories to '{}': {}", ViewString(req.library), st.ToString());
   }
   SetReplyStatus(rep, st);
@@ -453,21 +451,24 @@ StatusOr<std::shared_ptr<const maze::MazeGrower>> Handlers::Grower(const core::P
 }
 
 void Handlers::HandleGrow(const trajlib_GrowRequest& req, trajlib_GrowReply* rep) {
-  rep->version = 0;
-  rep->added = 0;
-  rep->tried = 0;
-  rep->pairs = 0;
-  rep->planning_s = 0;
-  rep->planner_status[0] = '\0';
-  rep->model_observations = 0;
-  rep->model_steps = 0;
+  ClearReply(rep);
   if (ReplayAnswer(*store_, req, rep)) {
     spdlog::info("grow '{}': request {} of client {:016x} answered from the journal",
                  ViewString(req.library), req.request_id, req.client_id);
     return;
   }
   const Status st = Grow(req, rep);
-  if (!st.ok()) spdlog::warn("grow '{}': {}", ViewString(req.library), st.ToString());
+  if (!st.ok()) {
+    // What the planner tried stays: it says why nothing was added.
+    const uint32_t tried = rep->tried;
+    const double planning_s = rep->planning_s;
+    std::string planner_status(ViewString(rep->planner_status));
+    ClearReply(rep);
+    rep->tried = tried;
+    rep->planning_s = planning_s;
+    dds::CopyString(rep->planner_status, planner_status);
+    spdlog::warn("grow '{}': {}", ViewString(req.library), st.ToString());
+  }
   SetReplyStatus(rep, st);
 }
 
@@ -545,18 +546,17 @@ Status Handlers::Grow(const trajlib_GrowRequest& req, trajlib_GrowReply* rep) {
 // ---- trial feedback ---------------------------------------------------------------------------
 
 void Handlers::HandleFeedback(const trajlib_FeedbackRequest& req, trajlib_FeedbackReply* rep) {
-  rep->version = 0;
-  rep->updated = 0;
-  rep->observed = 0;
-  rep->observations = 0;
-  rep->penalty = 0;
+  ClearReply(rep);
   if (ReplayAnswer(*store_, req, rep)) {
     spdlog::info("feedback on '{}': request {} of client {:016x} answered from the journal",
                  ViewString(req.library), req.request_id, req.client_id);
     return;
   }
   const Status st = Feedback(req, rep);
-  if (!st.ok()) spdlog::warn("feedback on '{}': {}", ViewString(req.library), st.ToString());
+  if (!st.ok()) {
+    ClearReply(rep);
+    spdlog::warn("feedback on '{}': {}", ViewString(req.library), st.ToString());
+  }
   SetReplyStatus(rep, st);
 }
 

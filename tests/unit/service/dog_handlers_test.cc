@@ -40,9 +40,12 @@ class DogHandlersTest : public ::testing::Test {
   }
 
   int32_t TerrainOp(int32_t op, const std::string& name, const dog::Heightmap* map = nullptr,
-                    bool replace = false, records::TerrainList* list = nullptr) {
+                    bool replace = false, records::TerrainList* list = nullptr,
+                    storage::RequestKey key = {}) {
     Sample<trajlib_TerrainRequest> req(&trajlib_TerrainRequest_desc);
     Sample<trajlib_TerrainReply> rep(&trajlib_TerrainReply_desc);
+    req->client_id = key.client;
+    req->request_id = key.request;
     req->op = op;
     dds::CopyString(req->name, name);
     req->replace = replace;
@@ -112,6 +115,21 @@ class DogHandlersTest : public ::testing::Test {
     return p;
   }
 
+  // The server restarts: a new connection to the same store file, an empty registry, new
+  // handlers that load the libraries (and an empty reply cache, as a new process has).
+  void Restart() {
+    handlers_.reset();
+    store_.reset();
+    auto s = storage::OpenSqliteStore(dir_.path() + "/store.db");
+    ASSERT_TRUE(s.ok()) << s.status().ToString();
+    store_ = std::move(s).value();
+    restarted_registry_ = std::make_unique<LibraryRegistry>();
+    handlers_ =
+        std::make_unique<Handlers>(store_.get(), restarted_registry_.get(), HandlerOptions{});
+    handlers_->LoadAll();
+  }
+  LibraryRegistry& registry() { return restarted_registry_ ? *restarted_registry_ : registry_; }
+
   void Query(const std::vector<double>& state, trajlib_PolicyReply* rep) {
     Sample<trajlib_PolicyRequest> req(&trajlib_PolicyRequest_desc);
     dds::CopyString(req->library, "steps");
@@ -122,6 +140,7 @@ class DogHandlersTest : public ::testing::Test {
   trajlib::testing::TempDir dir_;
   std::unique_ptr<storage::Store> store_;
   LibraryRegistry registry_;
+  std::unique_ptr<LibraryRegistry> restarted_registry_;  // after Restart
   std::unique_ptr<Handlers> handlers_;
   dog::Heightmap terrain_;
   std::string last_error_;
@@ -199,14 +218,7 @@ TEST_F(DogHandlersTest, ARetriedPlanReachingARestartedServerJoinsTheLibraryOnce)
   ASSERT_EQ(first.status, trajlib_StatusOk) << first.error;
   EXPECT_EQ(first.trajectory, 1u);
 
-  handlers_.reset();
-  store_.reset();
-  auto s = storage::OpenSqliteStore(dir_.path() + "/store.db");
-  ASSERT_TRUE(s.ok()) << s.status().ToString();
-  store_ = std::move(s).value();
-  LibraryRegistry registry;
-  handlers_ = std::make_unique<Handlers>(store_.get(), &registry, HandlerOptions{});
-  ASSERT_EQ(handlers_->LoadAll(), 1u);
+  Restart();
 
   const Plan retried = PlanSteps(start, 0.45, /*add=*/true, "steps", key);
   ASSERT_EQ(retried.status, trajlib_StatusOk) << retried.error;
@@ -217,14 +229,32 @@ TEST_F(DogHandlersTest, ARetriedPlanReachingARestartedServerJoinsTheLibraryOnce)
   auto file = store_->LoadLibrary("steps");
   ASSERT_TRUE(file.ok());
   EXPECT_EQ(file->trajectories_size(), 1);
-  EXPECT_EQ(registry.Find("steps")->version(), first.version);
+  EXPECT_EQ(registry().Find("steps")->version(), first.version);
 
   // The client's next request plans again and adds again.
   const Plan next = PlanSteps(start, 0.45, /*add=*/true, "steps", {key.client, key.request + 1});
   ASSERT_EQ(next.status, trajlib_StatusOk) << next.error;
   EXPECT_EQ(next.trajectory, 2u);
   EXPECT_EQ(next.version, first.version + 1);
-  handlers_.reset();  // before the registry it points at
+
+  // Terrain imports and deletes retried after a restart are answered as the first time
+  // (not ALREADY_EXISTS, not NOT_FOUND).
+  const storage::RequestKey put{key.client, 50}, del{key.client, 51};
+  ASSERT_EQ(TerrainOp(trajlib_TerrainImport, "other", &terrain_, false, nullptr, put),
+            trajlib_StatusOk)
+      << last_error_;
+  ASSERT_EQ(TerrainOp(trajlib_TerrainImport, "gone", &terrain_), trajlib_StatusOk);
+  ASSERT_EQ(TerrainOp(trajlib_TerrainDelete, "gone", nullptr, false, nullptr, del),
+            trajlib_StatusOk);
+  Restart();
+  EXPECT_EQ(TerrainOp(trajlib_TerrainImport, "other", &terrain_, false, nullptr, put),
+            trajlib_StatusOk)
+      << last_error_;
+  EXPECT_EQ(TerrainOp(trajlib_TerrainDelete, "gone", nullptr, false, nullptr, del),
+            trajlib_StatusOk)
+      << last_error_;
+  EXPECT_EQ(TerrainOp(trajlib_TerrainImport, "other", &terrain_), trajlib_StatusAlreadyExists);
+  EXPECT_EQ(TerrainOp(trajlib_TerrainDelete, "gone"), trajlib_StatusNotFound);
 }
 
 TEST_F(DogHandlersTest, ImpossibleStartsGetAClearErrorAndChangeNothing) {
@@ -301,6 +331,24 @@ TEST_F(DogHandlersTest, ARepeatedStepIsPenalisedSoThatTheSecondBestAnswersNext) 
     }
   }
   EXPECT_DOUBLE_EQ(stored, rep->penalty);
+
+  // Retried after a restart, the same request (a trajlib client's, with its ids) is answered
+  // with the penalty it set and does not raise it again.
+  req->client_id = 0x7777;
+  req->request_id = 5;
+  handlers_->HandleFeedback(*req, rep.get());
+  ASSERT_EQ(rep->status, trajlib_StatusOk) << dds::ViewString(rep->error);
+  const double penalty = rep->penalty;
+  const uint64_t version = rep->version;
+  Restart();
+  rep->penalty = 0;
+  handlers_->HandleFeedback(*req, rep.get());
+  ASSERT_EQ(rep->status, trajlib_StatusOk) << dds::ViewString(rep->error);
+  EXPECT_EQ(rep->penalty, penalty);
+  EXPECT_EQ(rep->version, version);
+  EXPECT_EQ(registry().Find("steps")->version(), version);
+  EXPECT_EQ(registry().Find("steps")->GetSegment(best)->penalty, penalty);
+  req->client_id = 0;
 
   // Two segments or a NaN state: rejected, nothing changes.
   const uint64_t two[] = {best, best + 1};

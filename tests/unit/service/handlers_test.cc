@@ -53,7 +53,8 @@ class HandlersTest : public ::testing::Test {
 
   // Imports a maze library of `n` trajectories of 10 pairs along x through the handler.
   int32_t Import(const std::string& name, int n,
-                 const records::PolicyTracking& tracking = records::PolicyTracking()) {
+                 const records::PolicyTracking& tracking = records::PolicyTracking(),
+                 storage::RequestKey key = {}) {
     records::LibraryFile file;
     file.mutable_library()->set_robot(records::ROBOT_MAZE);
     if (tracking.gains_size() > 0 || tracking.max_action() != 0) {
@@ -71,6 +72,8 @@ class HandlersTest : public ::testing::Test {
     const std::string bytes = file.SerializeAsString();
     Sample<trajlib_LibraryRequest> req(&trajlib_LibraryRequest_desc);
     Sample<trajlib_LibraryReply> rep(&trajlib_LibraryReply_desc);
+    req->client_id = key.client;
+    req->request_id = key.request;
     req->op = trajlib_LibraryImport;
     dds::CopyString(req->name, name);
     req->robot = trajlib_RobotMaze;
@@ -362,6 +365,16 @@ TEST_F(HandlersTest, RetriedMutationsReachingARestartedServerAreAnsweredNotAppli
   create->robot = trajlib_RobotMaze;
   handlers_->HandleLibrary(*create, create_rep.get());
   ASSERT_EQ(create_rep->status, trajlib_StatusOk) << create_rep->error;
+  ASSERT_EQ(Import("imported", 1, {}, {kClient, 12}), trajlib_StatusOk);
+  ASSERT_EQ(Import("doomed", 1), trajlib_StatusOk);
+  Sample<trajlib_LibraryRequest> del(&trajlib_LibraryRequest_desc);
+  Sample<trajlib_LibraryReply> del_rep(&trajlib_LibraryReply_desc);
+  del->client_id = kClient;
+  del->request_id = 13;
+  del->op = trajlib_LibraryDelete;
+  dds::CopyString(del->name, "doomed");
+  handlers_->HandleLibrary(*del, del_rep.get());
+  ASSERT_EQ(del_rep->status, trajlib_StatusOk) << del_rep->error;
 
   Open();  // the server restarts; the replies were lost and the client retries each request
 
@@ -379,6 +392,10 @@ TEST_F(HandlersTest, RetriedMutationsReachingARestartedServerAreAnsweredNotAppli
   handlers_->HandleLibrary(*create, create_rep.get());
   EXPECT_EQ(create_rep->status, trajlib_StatusOk) << create_rep->error;  // not ALREADY_EXISTS
   EXPECT_EQ(create_rep->version, 1u);
+  EXPECT_EQ(Import("imported", 1, {}, {kClient, 12}), trajlib_StatusOk);  // not ALREADY_EXISTS
+  EXPECT_EQ(Import("imported", 1), trajlib_StatusAlreadyExists);  // a new request: checked again
+  handlers_->HandleLibrary(*del, del_rep.get());
+  EXPECT_EQ(del_rep->status, trajlib_StatusOk) << del_rep->error;  // not NOT_FOUND
 
   auto lib = registry_->Find("lib");
   ASSERT_NE(lib, nullptr);

@@ -1563,23 +1563,66 @@ TEST_F(SqliteStoreTest, AFailedJournaledBodyChangesNothing) {
   ASSERT_TRUE(found.ok());
   EXPECT_FALSE(found->has_value());
   // A mutation that fails inside a body that goes on is undone alone (a savepoint), and what
-  // the body did besides is committed with the answer.
+  // the body did besides is committed with the answer. A trigger aborts the insert of any
+  // trajectory of 7 pairs, after the call has inserted the one before it.
+  {
+    RawDb raw(path_);
+    raw.Exec(
+        "CREATE TRIGGER abort_seven BEFORE INSERT ON trajectories WHEN NEW.pairs = 7"
+        " BEGIN SELECT RAISE(ABORT, 'seven'); END");
+  }
   const Status partial = store->Journaled(key, [&]() -> StatusOr<records::MutationAnswer> {
-    std::vector<records::Trajectory> bad = {MazeTrajectory(0, 4)};  // no segments
-    EXPECT_FALSE(store->AddTrajectories("maze", &bad).ok());
-    std::vector<records::Trajectory> good = {MazeTrajectory(1, 5)};
+    std::vector<records::Trajectory> aborted = {MazeTrajectory(1, 4), MazeTrajectory(7, 5)};
+    EXPECT_FALSE(store->AddTrajectories("maze", &aborted).ok());
+    std::vector<records::Trajectory> good = {MazeTrajectory(2, 6)};
     TRAJLIB_ASSIGN_OR_RETURN(const uint64_t version, store->AddTrajectories("maze", &good));
     return AnswerWithVersion(version);
   });
   ASSERT_TRUE(partial.ok()) << partial.ToString();
-  summary = store->GetLibrary("maze");
-  ASSERT_TRUE(summary.ok());
-  EXPECT_EQ(summary->trajectories(), 2u);
-  EXPECT_EQ(summary->library().version(), 3u);
+  auto file = store->LoadLibrary("maze");
+  ASSERT_TRUE(file.ok()) << file.status().ToString();
+  ASSERT_EQ(file->trajectories_size(), 2);  // the first one and `good`, not the 1-pair one
+  EXPECT_EQ(file->trajectories(1).states_size(), 2 * 4);
+  EXPECT_EQ(file->library().version(), 3u);
   found = store->FindAnswer(key);
   ASSERT_TRUE(found.ok());
   ASSERT_TRUE(found->has_value());
   EXPECT_EQ((*found)->version(), 3u);
+  // The same request cannot be recorded twice (a second server on the store applying it too):
+  // the second transaction is rolled back.
+  const Status twice = store->Journaled(key, [&]() -> StatusOr<records::MutationAnswer> {
+    std::vector<records::Trajectory> more = {MazeTrajectory(3, 7)};
+    TRAJLIB_RETURN_IF_ERROR(store->AddTrajectories("maze", &more).status());
+    return AnswerWithVersion(99);
+  });
+  EXPECT_TRUE(HasError(twice, StatusCode::kAlreadyExists, "applied already"));
+  summary = store->GetLibrary("maze");
+  ASSERT_TRUE(summary.ok());
+  EXPECT_EQ(summary->trajectories(), 2u);
+  // When SQLite rolls the whole transaction back (as on a full disk; here a trigger), nothing
+  // the body does afterwards is stored on its own, nor is the answer.
+  {
+    RawDb raw(path_);
+    raw.Exec(
+        "CREATE TRIGGER rollback_five BEFORE INSERT ON trajectories WHEN NEW.pairs = 5"
+        " BEGIN SELECT RAISE(ROLLBACK, 'five'); END");
+  }
+  const RequestKey lost{11, 13};
+  const Status rolled_back = store->Journaled(lost, [&]() -> StatusOr<records::MutationAnswer> {
+    std::vector<records::Trajectory> five = {MazeTrajectory(5, 8)};
+    EXPECT_FALSE(store->AddTrajectories("maze", &five).ok());
+    EXPECT_TRUE(HasError(store->CreateLibrary(MazeLibrary("other")).status(), StatusCode::kIo,
+                         "rolled the transaction back"));
+    return AnswerWithVersion(1);
+  });
+  EXPECT_TRUE(HasError(rolled_back, StatusCode::kIo, "rolled the transaction back"));
+  EXPECT_EQ(store->GetLibrary("other").status().code(), StatusCode::kNotFound);
+  found = store->FindAnswer(lost);
+  ASSERT_TRUE(found.ok());
+  EXPECT_FALSE(found->has_value());
+  // The store goes on: the next call is a transaction of its own again.
+  std::vector<records::Trajectory> after = {MazeTrajectory(2, 9)};
+  ASSERT_TRUE(store->AddTrajectories("maze", &after).ok());
   // Journaled calls do not nest.
   const Status nested = store->Journaled({1, 1}, [&]() -> StatusOr<records::MutationAnswer> {
     TRAJLIB_RETURN_IF_ERROR(store->Journaled(
@@ -1597,7 +1640,7 @@ TEST_F(SqliteStoreTest, AFailedJournaledBodyChangesNothing) {
                   .ok());
   EXPECT_EQ(store->GetLibrary("maze").status().code(), StatusCode::kNotFound);
   RawDb raw(path_);
-  EXPECT_EQ(raw.Int("SELECT count(*) FROM answers"), 1);
+  EXPECT_EQ(raw.Int("SELECT count(*) FROM answers"), 1);  // key's only
 }
 
 TEST_F(SqliteStoreTest, OldAnswersAreForgottenAndADamagedOneIsDataLoss) {
