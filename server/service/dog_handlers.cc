@@ -273,12 +273,15 @@ Status Handlers::PenalizeRepeated(core::PolicyLibrary* lib, const trajlib_Feedba
   }
   const uint64_t segment = req.segments._buffer[0];
   const std::span<const double> state(req.state._buffer, req.state._length);
+  std::lock_guard<std::mutex> lock(mutations_);
+  // The library as it is now: another mutation may have replaced it since it was looked up.
+  TRAJLIB_ASSIGN_OR_RETURN(const std::shared_ptr<core::PolicyLibrary> current, Loaded(lib->name()));
+  lib = current.get();
   TRAJLIB_ASSIGN_OR_RETURN(core::SegmentFactors factors, lib->GetSegment(segment));
   TRAJLIB_ASSIGN_OR_RETURN(double distance, lib->SegmentDistance(state, segment));
   core::PolicyAnswer second;
   TRAJLIB_RETURN_IF_ERROR(lib->QueryExcluding(state, segment, &second));
   factors.penalty += std::max(0.0, second.distance - distance) + options_.repeat_penalty_margin;
-  std::lock_guard<std::mutex> lock(mutations_);
   const std::vector<storage::SegmentChange> stored = {
       {SegmentTrajectory(segment), SegmentIndex(segment), factors.discount, factors.penalty}};
   uint64_t version = 0;

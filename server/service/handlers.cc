@@ -413,6 +413,12 @@ StatusOr<uint64_t> Handlers::Append(
     TRAJLIB_ASSIGN_OR_RETURN(version, store_->AddTrajectories(lib->name(), trajectories));
     return answer(version);
   }));
+  if (registry_->Find(lib->name()).get() != lib) {
+    // Replaced (imported again) while this request planned outside the lock: the store added
+    // the trajectories to the library it holds now, so memory loads that one.
+    TRAJLIB_RETURN_IF_ERROR(Reload(lib->name()));
+    return version;
+  }
   const Status appended = lib->Append(*trajectories, version);
   if (!appended.ok()) {
     // The store has them; rebuild memory from the store rather than serve a stale library.
@@ -532,7 +538,8 @@ Status Handlers::Grow(const trajlib_GrowRequest& req, trajlib_GrowReply* rep) {
                                return ToAnswer(*rep);
                              }));
   }
-  rep->pairs = lib->pairs();
+  const std::shared_ptr<core::PolicyLibrary> now = registry_->Find(lib->name());
+  rep->pairs = (now != nullptr ? now : lib)->pairs();
   spdlog::info("grew '{}': {} trajectories from {} plans in {:.2f} s ({} pairs){}", lib->name(),
                rep->added, rep->tried, rep->planning_s, rep->pairs,
                updated == nullptr
@@ -591,6 +598,8 @@ Status Handlers::Feedback(const trajlib_FeedbackRequest& req, trajlib_FeedbackRe
   if (!discount && observed.empty()) return Status::Ok();
   const double step = req.discount_step > 0 ? req.discount_step : options_.default_discount_step;
   std::lock_guard<std::mutex> lock(mutations_);
+  // The library as it is now: another mutation may have replaced it since it was looked up.
+  TRAJLIB_ASSIGN_OR_RETURN(lib, Loaded(lib->name()));
   const std::shared_ptr<const std::vector<double>> before = Observations(lib->name());
   const uint64_t total = (before->size() + observed.size()) / width;
   if (total > options_.max_observations) {

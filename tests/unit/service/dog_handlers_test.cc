@@ -7,6 +7,7 @@
 #include <limits>
 #include <memory>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "drivers/dog/body_pose.h"
@@ -255,6 +256,42 @@ TEST_F(DogHandlersTest, ARetriedPlanReachingARestartedServerJoinsTheLibraryOnce)
       << last_error_;
   EXPECT_EQ(TerrainOp(trajlib_TerrainImport, "other", &terrain_), trajlib_StatusAlreadyExists);
   EXPECT_EQ(TerrainOp(trajlib_TerrainDelete, "gone"), trajlib_StatusNotFound);
+}
+
+// A plan is made outside the mutation lock; when its library is imported again (replaced)
+// meanwhile, the plan joins the library the store holds now, and memory holds the same.
+TEST_F(DogHandlersTest, APlanAddedWhileItsLibraryIsReplacedJoinsTheLibraryInMemoryToo) {
+  auto original = store_->LoadLibrary("steps");
+  ASSERT_TRUE(original.ok()) << original.status().ToString();
+  const std::vector<double> start = Home(0.2, 0.0);
+  Plan plan;
+  // 0.8 m on flat ground: the anytime search uses its whole second.
+  std::thread planner([&] { plan = PlanSteps(start, 1.0, /*add=*/true); });
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  Sample<trajlib_LibraryRequest> req(&trajlib_LibraryRequest_desc);
+  Sample<trajlib_LibraryReply> rep(&trajlib_LibraryReply_desc);
+  req->op = trajlib_LibraryImport;
+  dds::CopyString(req->name, "steps");
+  req->replace = true;
+  ASSERT_TRUE(dds::SetPayload(*original, &req->payload).ok());
+  handlers_->HandleLibrary(*req, rep.get());
+  planner.join();
+  ASSERT_EQ(rep->status, trajlib_StatusOk) << dds::ViewString(rep->error);
+  ASSERT_EQ(plan.status, trajlib_StatusOk) << plan.error;
+  ASSERT_GT(plan.trajectory, 0u);
+  EXPECT_GT(plan.version, rep->version);  // the plan came after the replacement
+
+  auto stored = store_->LoadLibrary("steps");
+  ASSERT_TRUE(stored.ok());
+  ASSERT_EQ(stored->trajectories_size(), 1);
+  const auto memory = registry_.Find("steps");
+  ASSERT_NE(memory, nullptr);
+  EXPECT_EQ(memory->version(), stored->library().version());
+  EXPECT_EQ(memory->pairs(), static_cast<size_t>(stored->trajectories(0).states_size() / 12));
+  Sample<trajlib_PolicyReply> answer(&trajlib_PolicyReply_desc);
+  Query(start, answer.get());
+  EXPECT_EQ(answer->status, trajlib_StatusOk) << dds::ViewString(answer->error);
+  EXPECT_EQ(answer->segment >> 32, plan.trajectory);
 }
 
 TEST_F(DogHandlersTest, ImpossibleStartsGetAClearErrorAndChangeNothing) {
