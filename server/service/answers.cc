@@ -1,6 +1,8 @@
 // Mutation replies to and from the request journal's records::MutationAnswer.
 #include "server/service/answers.h"
 
+#include <spdlog/spdlog.h>
+
 #include <cstdint>
 #include <string>
 
@@ -128,6 +130,11 @@ void FromAnswer(const records::MutationAnswer& a, trajlib_FootstepReply* reply) 
   reply->epsilon = a.epsilon();
   reply->goal_distance = a.goal_distance();
   reply->expansions = a.expansions();
+}
+
+void LogReplay(const char* topic, uint64_t client, uint64_t request) {
+  spdlog::info("{}: request {} of client {:016x} answered from the journal", topic, request,
+               client);
 }
 
 void ClearReply(trajlib_LibraryReply* reply) { FromAnswer(records::MutationAnswer(), reply); }

@@ -2,6 +2,7 @@
 // what lets a restarted server answer a retried mutation request instead of applying it again.
 #pragma once
 
+#include <cstdint>
 #include <optional>
 #include <string>
 
@@ -37,19 +38,26 @@ void ClearReply(trajlib_AddTrajectoriesReply* reply);
 void ClearReply(trajlib_GrowReply* reply);
 void ClearReply(trajlib_FeedbackReply* reply);
 
-/// A mutation request that `store`'s journal has answered: a retry of a request that was
-/// applied before the server restarted (within the journal's kAnswerRetentionMs). Sets `*reply`
-/// from the recorded answer with status ok and returns true; when the journal cannot be read,
-/// sets the error and returns true too (answering an error applies nothing, applying could
-/// apply twice). False when the request was never applied.
-template <typename Request, typename Reply>
-bool ReplayAnswer(storage::Store& store, const Request& request, Reply* reply) {
+/// Logs that request `request` of `client` on `topic` was answered from the journal.
+void LogReplay(const char* topic, uint64_t client, uint64_t request);
+
+/// A mutation request of service S (see idl/dds/services.h) that `store`'s journal has
+/// answered: a retry of a request that was applied before the server restarted (within the
+/// journal's kAnswerRetentionMs). Sets `*reply` from the recorded answer with status ok, logs
+/// it and returns true; when the journal cannot be read, sets the error and returns true too
+/// (answering an error applies nothing, applying could apply twice). False when the request is
+/// not a mutation or was never applied.
+template <typename S>
+bool ReplayAnswer(storage::Store& store, const typename S::Request& request,
+                  typename S::Reply* reply) {
+  if (!S::IsMutation(request)) return false;
   StatusOr<std::optional<records::MutationAnswer>> found =
       store.FindAnswer({request.client_id, request.request_id});
   Status status = found.status();
   if (found.ok()) {
     if (!found->has_value()) return false;
     FromAnswer(**found, reply);
+    LogReplay(S::kRequestTopic, request.client_id, request.request_id);
   } else {
     status = status.WithContext("cannot tell whether this request was applied before");
   }

@@ -38,11 +38,7 @@ Status CheckFinite(double v, const char* name) {
 
 void Handlers::HandleTerrain(const trajlib_TerrainRequest& req, trajlib_TerrainReply* rep) {
   rep->payload._length = 0;
-  if (dds::TerrainService::IsMutation(req) && ReplayAnswer(*store_, req, rep)) {
-    spdlog::info("terrain op {} on '{}': request {} of client {:016x} answered from the journal",
-                 req.op, ViewString(req.name), req.request_id, req.client_id);
-    return;
-  }
+  if (ReplayAnswer<dds::TerrainService>(*store_, req, rep)) return;
   const Status st = Terrain(req, rep);
   if (!st.ok()) {
     rep->payload._length = 0;
@@ -150,11 +146,7 @@ void Handlers::HandleFootstep(const trajlib_FootstepRequest& req, trajlib_Footst
   rep->epsilon = 0;
   rep->goal_distance = 0;
   rep->expansions = 0;
-  if (dds::FootstepService::IsMutation(req) && ReplayAnswer(*store_, req, rep)) {
-    spdlog::info("footstep plan on '{}': request {} of client {:016x} answered from the journal",
-                 ViewString(req.library), req.request_id, req.client_id);
-    return;
-  }
+  if (ReplayAnswer<dds::FootstepService>(*store_, req, rep)) return;
   const Status st = Footstep(req, rep);
   if (!st.ok()) {
     // The planner's status, message and figures stay: they say why.

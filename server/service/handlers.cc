@@ -40,10 +40,6 @@ records::Robot RobotFromWire(int32_t robot) {
   }
 }
 
-storage::RequestKey KeyOf(uint64_t client_id, uint64_t request_id) {
-  return storage::RequestKey{client_id, request_id};
-}
-
 int64_t NowUnixMs() {
   return std::chrono::duration_cast<std::chrono::milliseconds>(
              std::chrono::system_clock::now().time_since_epoch())
@@ -174,11 +170,7 @@ void Handlers::HandleStatus(const trajlib_StatusRequest&, trajlib_StatusReply* r
 
 void Handlers::HandleLibrary(const trajlib_LibraryRequest& req, trajlib_LibraryReply* rep) {
   ClearReply(rep);
-  if (dds::LibraryService::IsMutation(req) && ReplayAnswer(*store_, req, rep)) {
-    spdlog::info("library op {} on '{}': request {} of client {:016x} answered from the journal",
-                 req.op, ViewString(req.name), req.request_id, req.client_id);
-    return;
-  }
+  if (ReplayAnswer<dds::LibraryService>(*store_, req, rep)) return;
   Status st;
   switch (req.op) {
     case trajlib_LibraryCreate:
@@ -252,7 +244,7 @@ Status Handlers::Create(const trajlib_LibraryRequest& req, trajlib_LibraryReply*
   std::lock_guard<std::mutex> lock(mutations_);
   records::Library stored;
   TRAJLIB_RETURN_IF_ERROR(store_->Journaled(
-      KeyOf(req.client_id, req.request_id), [&]() -> StatusOr<records::MutationAnswer> {
+      {req.client_id, req.request_id}, [&]() -> StatusOr<records::MutationAnswer> {
         TRAJLIB_ASSIGN_OR_RETURN(stored, store_->CreateLibrary(lib));
         rep->version = stored.version();
         return ToAnswer(*rep);
@@ -286,7 +278,7 @@ Status Handlers::Delete(const trajlib_LibraryRequest& req, trajlib_LibraryReply*
   const std::string name(ViewString(req.name));
   TRAJLIB_RETURN_IF_ERROR(storage::ValidateLibraryName(name));
   std::lock_guard<std::mutex> lock(mutations_);
-  TRAJLIB_RETURN_IF_ERROR(store_->Journaled(KeyOf(req.client_id, req.request_id),
+  TRAJLIB_RETURN_IF_ERROR(store_->Journaled({req.client_id, req.request_id},
                                             [&]() -> StatusOr<records::MutationAnswer> {
                                               TRAJLIB_RETURN_IF_ERROR(store_->DeleteLibrary(name));
                                               return ToAnswer(*rep);
@@ -335,7 +327,7 @@ Status Handlers::Import(const trajlib_LibraryRequest& req, trajlib_LibraryReply*
   std::lock_guard<std::mutex> lock(mutations_);
   uint64_t version = 0;
   TRAJLIB_RETURN_IF_ERROR(store_->Journaled(
-      KeyOf(req.client_id, req.request_id), [&]() -> StatusOr<records::MutationAnswer> {
+      {req.client_id, req.request_id}, [&]() -> StatusOr<records::MutationAnswer> {
         TRAJLIB_ASSIGN_OR_RETURN(version, store_->ImportLibrary(file, req.replace));
         rep->version = version;
         return ToAnswer(*rep);
@@ -363,11 +355,7 @@ Status Handlers::Export(const trajlib_LibraryRequest& req, trajlib_LibraryReply*
 void Handlers::HandleAddTrajectories(const trajlib_AddTrajectoriesRequest& req,
                                      trajlib_AddTrajectoriesReply* rep) {
   ClearReply(rep);
-  if (ReplayAnswer(*store_, req, rep)) {
-    spdlog::info("add trajectories to '{}': request {} of client {:016x} answered from the journal",
-                 ViewString(req.library), req.request_id, req.client_id);
-    return;
-  }
+  if (ReplayAnswer<dds::TrajectoriesService>(*store_, req, rep)) return;
   const Status st = AddTrajectories(req, rep);
   if (!st.ok()) {
     ClearReply(rep);
@@ -393,7 +381,7 @@ Status Handlers::AddTrajectories(const trajlib_AddTrajectoriesRequest& req,
     if (t.origin() == records::ORIGIN_UNSPECIFIED) t.set_origin(records::ORIGIN_DEMONSTRATION);
   }
   TRAJLIB_RETURN_IF_ERROR(
-      Append(lib.get(), &trajectories, KeyOf(req.client_id, req.request_id), [&](uint64_t version) {
+      Append(lib.get(), &trajectories, {req.client_id, req.request_id}, [&](uint64_t version) {
         std::vector<uint64_t> ids;
         ids.reserve(trajectories.size());
         for (const records::Trajectory& t : trajectories) ids.push_back(t.id());
@@ -458,11 +446,7 @@ StatusOr<std::shared_ptr<const maze::MazeGrower>> Handlers::Grower(const core::P
 
 void Handlers::HandleGrow(const trajlib_GrowRequest& req, trajlib_GrowReply* rep) {
   ClearReply(rep);
-  if (ReplayAnswer(*store_, req, rep)) {
-    spdlog::info("grow '{}': request {} of client {:016x} answered from the journal",
-                 ViewString(req.library), req.request_id, req.client_id);
-    return;
-  }
+  if (ReplayAnswer<dds::GrowService>(*store_, req, rep)) return;
   const Status st = Grow(req, rep);
   if (!st.ok()) {
     // What the planner tried stays: it says why nothing was added.
@@ -531,7 +515,7 @@ Status Handlers::Grow(const trajlib_GrowRequest& req, trajlib_GrowReply* rep) {
       new_pairs += static_cast<uint64_t>(t.states_size()) / lib->state_dim();
     }
     TRAJLIB_ASSIGN_OR_RETURN(
-        rep->version, Append(lib.get(), &report->trajectories, KeyOf(req.client_id, req.request_id),
+        rep->version, Append(lib.get(), &report->trajectories, {req.client_id, req.request_id},
                              [&](uint64_t version) {
                                rep->version = version;
                                rep->pairs = lib->pairs() + new_pairs;
@@ -554,11 +538,7 @@ Status Handlers::Grow(const trajlib_GrowRequest& req, trajlib_GrowReply* rep) {
 
 void Handlers::HandleFeedback(const trajlib_FeedbackRequest& req, trajlib_FeedbackReply* rep) {
   ClearReply(rep);
-  if (ReplayAnswer(*store_, req, rep)) {
-    spdlog::info("feedback on '{}': request {} of client {:016x} answered from the journal",
-                 ViewString(req.library), req.request_id, req.client_id);
-    return;
-  }
+  if (ReplayAnswer<dds::FeedbackService>(*store_, req, rep)) return;
   const Status st = Feedback(req, rep);
   if (!st.ok()) {
     ClearReply(rep);
@@ -620,7 +600,7 @@ Status Handlers::Feedback(const trajlib_FeedbackRequest& req, trajlib_FeedbackRe
   }
   uint64_t version = 0;
   TRAJLIB_RETURN_IF_ERROR(store_->Journaled(
-      KeyOf(req.client_id, req.request_id), [&]() -> StatusOr<records::MutationAnswer> {
+      {req.client_id, req.request_id}, [&]() -> StatusOr<records::MutationAnswer> {
         TRAJLIB_ASSIGN_OR_RETURN(version, store_->RecordFeedback(lib->name(), stored, observed));
         rep->version = version;
         rep->updated = static_cast<uint32_t>(changes.size());
