@@ -72,6 +72,13 @@ Status PolicyLibrary::AddColumns(const records::Trajectory& t, SegmentColumns* c
   std::array<double, kMaxDim> scaled{};
   for (size_t i = 0; i < n; ++i) {
     metric_.Scale(t.states().data() + i * dim, scaled.data());
+    for (uint32_t j = 0; j < dim; ++j) {
+      if (!std::isfinite(scaled[j])) {
+        return Status::InvalidArgument(where + ": state " + std::to_string(i) + "[" +
+                                       std::to_string(j) +
+                                       "] is not finite or too large for the library's metric");
+      }
+    }
     columns->points.insert(columns->points.end(), scaled.begin(), scaled.begin() + dim);
     columns->actions.insert(columns->actions.end(), t.actions().begin() + i * action_dim_,
                             t.actions().begin() + (i + 1) * action_dim_);
@@ -97,13 +104,32 @@ Status PolicyLibrary::CheckState(std::span<const double> state) const {
   return Status::Ok();
 }
 
-void PolicyLibrary::Answer(const Nearest& best, const double* scaled_query,
-                           PolicyAnswer* answer) const {
+Status PolicyLibrary::ScaleState(std::span<const double> state, double* scaled) const {
+  TRAJLIB_RETURN_IF_ERROR(CheckState(state));
+  metric_.Scale(state.data(), scaled);
+  for (size_t i = 0; i < state.size(); ++i) {
+    if (!std::isfinite(scaled[i])) {
+      return Status::InvalidArgument("state[" + std::to_string(i) + "] is too large for library '" +
+                                     name_ + "''s metric");
+    }
+  }
+  return Status::Ok();
+}
+
+Status PolicyLibrary::Answer(const Nearest& best, const double* scaled_query,
+                             PolicyAnswer* answer) const {
   answer->action_dim = action_dim_;
   std::copy_n(best.block->action(best.index), action_dim_, answer->action.begin());
   tracking_.Apply(best.block->point(best.index), scaled_query, answer->action.data());
+  for (uint32_t i = 0; i < action_dim_; ++i) {
+    if (!std::isfinite(answer->action[i])) {
+      return Status::InvalidArgument("library '" + name_ +
+                                     "': the tracking correction overflows at this state");
+    }
+  }
   answer->segment = best.block->id(best.index);
   answer->distance = best.distance;
+  return Status::Ok();
 }
 
 Status PolicyLibrary::Query(std::span<const double> state, PolicyAnswer* answer) const {
@@ -116,11 +142,10 @@ Status PolicyLibrary::QueryLinear(std::span<const double> state, PolicyAnswer* a
 
 Status PolicyLibrary::Search(std::span<const double> state, bool linear,
                              PolicyAnswer* answer) const {
-  TRAJLIB_RETURN_IF_ERROR(CheckState(state));
+  std::array<double, kMaxDim> scaled;
+  TRAJLIB_RETURN_IF_ERROR(ScaleState(state, scaled.data()));
   const std::shared_ptr<const Snapshot> snap = snapshot_.load(std::memory_order_acquire);
   if (snap->pairs() == 0) return Status::FailedPrecondition("library '" + name_ + "' is empty");
-  std::array<double, kMaxDim> scaled;
-  metric_.Scale(state.data(), scaled.data());
   Nearest best;
   for (const SegmentBlock* block : {snap->base.get(), snap->delta.get()}) {
     if (linear) {
@@ -129,17 +154,19 @@ Status PolicyLibrary::Search(std::span<const double> state, bool linear,
       block->Search(scaled.data(), &best);
     }
   }
-  if (best.block == nullptr) return Status::Internal("kd-tree search found no segment");
-  Answer(best, scaled.data(), answer);
-  return Status::Ok();
+  if (best.block == nullptr || !std::isfinite(best.distance)) {
+    // Every distance overflowed: the state is finite but beyond the metric's range.
+    return Status::InvalidArgument("the state is too far from every state of library '" + name_ +
+                                   "': its distance overflows");
+  }
+  return Answer(best, scaled.data(), answer);
 }
 
 Status PolicyLibrary::QueryExcluding(std::span<const double> state, uint64_t excluded,
                                      PolicyAnswer* answer) const {
-  TRAJLIB_RETURN_IF_ERROR(CheckState(state));
-  const std::shared_ptr<const Snapshot> snap = snapshot_.load(std::memory_order_acquire);
   std::array<double, kMaxDim> scaled;
-  metric_.Scale(state.data(), scaled.data());
+  TRAJLIB_RETURN_IF_ERROR(ScaleState(state, scaled.data()));
+  const std::shared_ptr<const Snapshot> snap = snapshot_.load(std::memory_order_acquire);
   Nearest best;
   for (const SegmentBlock* block : {snap->base.get(), snap->delta.get()}) {
     for (size_t i = 0; i < block->size(); ++i) {
@@ -151,20 +178,19 @@ Status PolicyLibrary::QueryExcluding(std::span<const double> state, uint64_t exc
       }
     }
   }
-  if (best.block == nullptr) {
+  if (best.block == nullptr || !std::isfinite(best.distance)) {
     return Status::FailedPrecondition("library '" + name_ + "' has no segment besides " +
-                                      std::to_string(excluded));
+                                      std::to_string(excluded) +
+                                      " (or the state is too far for its metric)");
   }
-  Answer(best, scaled.data(), answer);
-  return Status::Ok();
+  return Answer(best, scaled.data(), answer);
 }
 
 StatusOr<double> PolicyLibrary::SegmentDistance(std::span<const double> state,
                                                 uint64_t segment) const {
-  TRAJLIB_RETURN_IF_ERROR(CheckState(state));
-  const std::shared_ptr<const Snapshot> snap = snapshot_.load(std::memory_order_acquire);
   std::array<double, kMaxDim> scaled;
-  metric_.Scale(state.data(), scaled.data());
+  TRAJLIB_RETURN_IF_ERROR(ScaleState(state, scaled.data()));
+  const std::shared_ptr<const Snapshot> snap = snapshot_.load(std::memory_order_acquire);
   for (const SegmentBlock* block : {snap->base.get(), snap->delta.get()}) {
     const int64_t i = block->Find(segment);
     if (i >= 0) return block->EffectiveDistance(static_cast<size_t>(i), scaled.data());

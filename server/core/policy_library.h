@@ -52,7 +52,9 @@ struct PolicyLibraryOptions {
 /// Thread-safety: Query and the accessors may be called from any number of threads at once,
 /// also while one writer calls Append or SetSegments; they take no lock and allocate nothing.
 /// Writers are serialised by an internal mutex. A query sees either the library before an
-/// append or after it, never part of it. Writers build new kd-trees in their own thread and
+/// append or after it, never part of it. SetSegments writes discounts and penalties in place,
+/// segment by segment (SegmentBlock), and then publishes the new version: a query that runs
+/// during it may see some of its changes and not others. Writers build new kd-trees in their own thread and
 /// publish them with one atomic pointer swap, so queries keep flowing while trajectories are
 /// added.
 class PolicyLibrary {
@@ -113,8 +115,12 @@ class PolicyLibrary {
   };
   PolicyLibrary() = default;
   Status CheckState(std::span<const double> state) const;
+  /// CheckState, then the state scaled by the metric into `scaled`; kInvalidArgument when a
+  /// scaled coordinate overflows (a finite state too large for the weights).
+  Status ScaleState(std::span<const double> state, double* scaled) const;
   Status Search(std::span<const double> state, bool linear, PolicyAnswer* answer) const;
-  void Answer(const Nearest& best, const double* scaled_query, PolicyAnswer* answer) const;
+  /// kInvalidArgument when the tracking correction overflows (huge gains far from the segment).
+  Status Answer(const Nearest& best, const double* scaled_query, PolicyAnswer* answer) const;
   Status AddColumns(const records::Trajectory& t, SegmentColumns* columns) const;
   /// Publishes `next` and retires the snapshot it replaces. Requires writer_.
   void Publish(std::shared_ptr<const Snapshot> next);

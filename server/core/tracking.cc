@@ -45,6 +45,10 @@ StatusOr<Tracking> Tracking::Make(const records::PolicyTracking& tracking, const
     for (uint32_t j = 0; j < t.state_dim_; ++j) {
       const size_t k = static_cast<size_t>(i) * t.state_dim_ + j;
       t.scaled_gains_[k] = tracking.gains(static_cast<int>(k)) / metric.weight(j);
+      if (!std::isfinite(t.scaled_gains_[k])) {
+        return Status::InvalidArgument("tracking: gains[" + std::to_string(k) +
+                                       "] over the metric's weight overflows");
+      }
     }
   }
   return t;

@@ -252,6 +252,41 @@ TEST(PolicyLibraryTest, DocumentedErrors) {
   EXPECT_EQ(PolicyLibrary::Build(partial).status().code(), StatusCode::kInvalidArgument);
 }
 
+// Finite numbers too large for the metric (positions are weighted x100) are errors that say so,
+// never an internal error, a NaN or an infinite distance.
+TEST(PolicyLibraryTest, NumbersTooLargeForTheMetricAreInvalid) {
+  auto built = PolicyLibrary::Build(RandomLibrary(records::ROBOT_MAZE, 2, 10, 14));
+  ASSERT_TRUE(built.ok());
+  PolicyAnswer a;
+  // Scaled, the coordinate overflows.
+  Status s = (*built)->Query(std::vector<double>{1e307, 0, 0, 0}, &a);
+  EXPECT_EQ(s.code(), StatusCode::kInvalidArgument) << s.ToString();
+  EXPECT_EQ(s.message(), "state[0] is too large for library 'maze-lib''s metric");
+  // Scaled it is finite, but its squared distance to every segment overflows.
+  s = (*built)->Query(std::vector<double>{1e160, 0, 0, 0}, &a);
+  EXPECT_EQ(s.code(), StatusCode::kInvalidArgument) << s.ToString();
+  EXPECT_NE(s.message().find("too far"), std::string::npos) << s.message();
+  EXPECT_EQ((*built)->QueryLinear(std::vector<double>{1e160, 0, 0, 0}, &a).code(),
+            StatusCode::kInvalidArgument);
+  EXPECT_EQ((*built)
+                ->SegmentDistance(std::vector<double>{1e307, 0, 0, 0}, SegmentId(1, 0))
+                .status()
+                .code(),
+            StatusCode::kInvalidArgument);
+  // 1e150 still answers.
+  EXPECT_TRUE((*built)->Query(std::vector<double>{1e150, 0, 0, 0}, &a).ok());
+
+  // A stored state that overflows the metric is refused when the library is built or appended.
+  records::LibraryFile huge = RandomLibrary(records::ROBOT_MAZE, 1, 3, 17);
+  huge.mutable_trajectories(0)->set_states(4, 1e307);
+  EXPECT_EQ(PolicyLibrary::Build(huge).status().code(), StatusCode::kInvalidArgument);
+  std::mt19937_64 rng(18);
+  records::Trajectory more = RandomTrajectory(rng, 3, (*built)->info(), 2);
+  more.set_states(1, 1e307);
+  EXPECT_EQ((*built)->Append({more}, 2).code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ((*built)->pairs(), 20u);
+}
+
 }  // namespace
 }  // namespace trajlib::core
 

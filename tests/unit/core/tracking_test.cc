@@ -134,5 +134,28 @@ TEST(PolicyLibraryTracking, BuildRefusesBadGains) {
   EXPECT_NE(lib.status().message().find("tracked"), std::string::npos) << lib.status().message();
 }
 
+// Finite gains whose products overflow: the answer is an error, never a NaN action.
+TEST(PolicyLibraryTracking, ACorrectionThatOverflowsIsAnErrorNotANaN) {
+  records::LibraryFile file = OneSegmentLibrary();
+  *file.mutable_library()->mutable_tracking() = Gains({1e308, -1e308, 0, 0, 0, 0, 0, 0}, 0.01);
+  auto lib = PolicyLibrary::Build(file);
+  ASSERT_TRUE(lib.ok()) << lib.status().ToString();
+  PolicyAnswer a;
+  const Status far = (*lib)->Query(std::vector<double>{3, 3, 0, 0}, &a);
+  EXPECT_EQ(far.code(), StatusCode::kInvalidArgument) << far.ToString();
+  EXPECT_NE(far.message().find("overflows"), std::string::npos) << far.message();
+  // At the stored state the correction is zero and the answer the stored action.
+  ASSERT_TRUE((*lib)->Query(std::vector<double>{0.1, 0.1, 0, 0}, &a).ok());
+  EXPECT_EQ(a.action[0], 0.002);
+
+  // Gains that overflow once divided by a tiny weight are refused when the library is built.
+  records::LibraryFile tiny = OneSegmentLibrary();
+  for (int i = 0; i < 4; ++i) tiny.mutable_library()->mutable_metric()->set_weights(i, 1e-10);
+  *tiny.mutable_library()->mutable_tracking() = Gains({1e300, 0, 0, 0, 0, 0, 0, 0}, 0.01);
+  auto refused = PolicyLibrary::Build(tiny);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_EQ(refused.status().code(), StatusCode::kInvalidArgument);
+}
+
 }  // namespace
 }  // namespace trajlib::core
