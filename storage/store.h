@@ -24,14 +24,25 @@ Status ValidateLibraryName(std::string_view name);
 /// one (a dog library's environment_id names its terrain).
 Status ValidateTerrainName(std::string_view name);
 
+/// Longest texts of a library record and a trajectory, in bytes: the wire's bounds
+/// (idl/trajlib.idl) for what also travels in LibraryRequest, and for the rest enough for the
+/// largest maze layout by far (the BRIO boards' JSON is 3-9 kB).
+inline constexpr size_t kMaxKindBytes = 32;
+inline constexpr size_t kMaxEnvironmentIdBytes = 128;
+inline constexpr size_t kMaxDescriptionBytes = 256;
+inline constexpr size_t kMaxEnvironmentBytes = 1 << 20;
+inline constexpr size_t kMaxNoteBytes = 1024;
+
 /// Checks a trajectory against the dimensions of its library: state_dim and action_dim match,
 /// states/actions hold whole segments, discounts/penalties are empty or one per segment and
-/// non-negative, every number finite, at least one segment. kInvalidArgument says what is wrong.
+/// non-negative, every number finite, at least one segment, a note of at most kMaxNoteBytes.
+/// kInvalidArgument says what is wrong.
 Status ValidateTrajectory(const records::Trajectory& t, uint32_t state_dim, uint32_t action_dim);
 
 /// Checks a library record: valid name, robot known, state_dim/action_dim positive and at most
 /// 64, metric weights empty or one finite positive value per state coordinate, group_size
-/// dividing state_dim.
+/// dividing state_dim, kind, environment id, description and environment within their
+/// kMax...Bytes.
 Status ValidateLibrary(const records::Library& library);
 
 /// Most nodes a terrain may have: 16 million, 64 MB of heights (4000 x 4000 nodes; a 3-board

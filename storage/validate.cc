@@ -83,6 +83,12 @@ Status CheckDim(uint32_t dim, std::string_view field) {
   return Status::Ok();
 }
 
+Status CheckLength(const std::string& text, size_t max_bytes, const char* what) {
+  if (text.size() <= max_bytes) return Status::Ok();
+  return Status::InvalidArgument(std::string(what) + " has " + std::to_string(text.size()) +
+                                 " bytes; at most " + std::to_string(max_bytes));
+}
+
 // The rules of ValidateLibraryName; `what` ("library name") starts every message.
 Status ValidateName(std::string_view name, std::string_view what) {
   if (name.empty()) return Status::InvalidArgument(std::string(what) + " is empty");
@@ -159,6 +165,7 @@ Status ValidateTrajectory(const records::Trajectory& t, uint32_t state_dim, uint
   TRAJLIB_RETURN_IF_ERROR(CheckFinite(t.actions(), "actions"));
   TRAJLIB_RETURN_IF_ERROR(CheckNonNegative(t.discounts(), "discounts"));
   TRAJLIB_RETURN_IF_ERROR(CheckNonNegative(t.penalties(), "penalties"));
+  TRAJLIB_RETURN_IF_ERROR(CheckLength(t.note(), kMaxNoteBytes, "note"));
   return Status::Ok();
 }
 
@@ -190,6 +197,14 @@ Status ValidateLibrary(const records::Library& library) {
       }
     }
   }
+  TRAJLIB_RETURN_IF_ERROR(CheckLength(library.kind(), kMaxKindBytes, "kind").WithContext(context));
+  TRAJLIB_RETURN_IF_ERROR(
+      CheckLength(library.environment_id(), kMaxEnvironmentIdBytes, "environment_id")
+          .WithContext(context));
+  TRAJLIB_RETURN_IF_ERROR(
+      CheckLength(library.description(), kMaxDescriptionBytes, "description").WithContext(context));
+  TRAJLIB_RETURN_IF_ERROR(
+      CheckLength(library.environment(), kMaxEnvironmentBytes, "environment").WithContext(context));
   // group_size 0 means one group of all coordinates.
   if (metric.group_size() != 0 && library.state_dim() % metric.group_size() != 0) {
     return Status::InvalidArgument(

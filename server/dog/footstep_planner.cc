@@ -211,6 +211,7 @@ class FootstepPlanner::Search {
   }
   bool OutOfBudget() {
     if (expansions_ >= limits_.max_expansions) return true;
+    if (limits_.stop != nullptr && limits_.stop->load(std::memory_order_relaxed)) return true;
     return Clock::now() - started_ >= limits_.time;
   }
   void Record(int goal_index);

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <atomic>
 #include <chrono>
 #include <cstdint>
 #include <optional>
@@ -39,6 +40,9 @@ struct FootstepRequest {
 struct FootstepPlannerLimits {
   std::chrono::duration<double> time = std::chrono::seconds(1);
   uint64_t max_expansions = 1000000;
+  /// When set and true, the search ends as if its time had run out (the anytime answer so far):
+  /// how a server that stops ends the plans in progress. Must outlive the call.
+  const std::atomic<bool>* stop = nullptr;
 };
 
 /// Parameters of the search. Lengths in m. The thesis gives none of these ([10] is external);

@@ -208,6 +208,9 @@ PlanResult AStarPlanner::Plan(const MazeState& from, const PlannerLimits& limits
         (std::chrono::steady_clock::now() - started > limits.time)) {
       return finish(PlannerStatus::kTimeout, "no plan within the time limit");
     }
+    if ((result.expansions & 255) == 0 && limits.Stopped()) {
+      return finish(PlannerStatus::kTimeout, "stopped: the server is shutting down");
+    }
     if (result.expansions >= limits.max_expansions) {
       return finish(PlannerStatus::kTimeout, "no plan within the expansion limit");
     }

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <atomic>
 #include <chrono>
 #include <cstdint>
 #include <string>
@@ -40,6 +41,10 @@ struct PlanResult {
 struct PlannerLimits {
   std::chrono::duration<double> time = std::chrono::seconds(5);
   uint64_t max_expansions = 500000;
+  /// When set and true, the plan ends as if its time had run out (kTimeout): how a server that
+  /// stops ends the plans in progress. Read with relaxed order; must outlive the call.
+  const std::atomic<bool>* stop = nullptr;
+  bool Stopped() const { return stop != nullptr && stop->load(std::memory_order_relaxed); }
 };
 
 /// Plans a trajectory from a state to the layout's goal on a model (the noiseless simulator).

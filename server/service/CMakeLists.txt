@@ -9,6 +9,7 @@ add_library(trajlib_service STATIC
   handlers.h
   library_registry.cc
   library_registry.h
+  lru_cache.h
   server.cc
   server.h
 )

@@ -103,10 +103,14 @@ Status Handlers::Terrain(const trajlib_TerrainRequest& req, trajlib_TerrainReply
 
 StatusOr<std::shared_ptr<const dog::FootstepPlanner>> Handlers::FootstepPlannerFor(
     const std::string& terrain, double max_slope) {
-  std::lock_guard<std::mutex> lock(planners_mutex_);
-  const auto key = std::make_pair(terrain, max_slope);
-  auto it = planners_.find(key);
-  if (it != planners_.end()) return it->second;
+  auto key = std::make_pair(terrain, max_slope);
+  uint64_t generation = 0;
+  {
+    std::lock_guard<std::mutex> lock(planners_mutex_);
+    if (auto kept = planners_.Find(key)) return kept;
+    generation = planners_generation_;
+  }
+  // Built outside the lock (a large terrain takes a while): other footstep requests go on.
   StatusOr<records::Terrain> record = store_->LoadTerrain(terrain);
   if (!record.ok()) {
     if (record.status().code() == StatusCode::kNotFound) {
@@ -124,13 +128,17 @@ StatusOr<std::shared_ptr<const dog::FootstepPlanner>> Handlers::FootstepPlannerF
   } catch (const std::invalid_argument& e) {
     return Status::FailedPrecondition("terrain '" + terrain + "': " + e.what());
   }
-  planners_.emplace(key, planner);
-  return planner;
+  std::lock_guard<std::mutex> lock(planners_mutex_);
+  // A terrain replaced or deleted meanwhile: this planner is of the ground as it was when the
+  // request came; it serves the request but is not kept.
+  if (generation != planners_generation_) return planner;
+  return planners_.Insert(std::move(key), std::move(planner));
 }
 
 void Handlers::ForgetPlanners(const std::string& terrain) {
   std::lock_guard<std::mutex> lock(planners_mutex_);
-  std::erase_if(planners_, [&](const auto& entry) { return entry.first.first == terrain; });
+  planners_.EraseIf([&](const auto& key) { return key.first == terrain; });
+  ++planners_generation_;
 }
 
 // ---- footstep planning ------------------------------------------------------------------------
@@ -206,6 +214,7 @@ Status Handlers::Footstep(const trajlib_FootstepRequest& req, trajlib_FootstepRe
   limits.time = std::chrono::duration<double>(
       req.time_limit_s > 0 ? req.time_limit_s : options_.default_footstep_time_s);
   limits.max_expansions = 100000000;
+  limits.stop = &stop_planning_;
   const dog::FootstepPlan plan = planner->Plan(request, limits);
   const char* status_name = dog::PlannerStatusName(plan.status);
   dds::CopyString(rep->planner_status, status_name);

@@ -9,6 +9,7 @@
 #include <unordered_set>
 #include <vector>
 
+#include "drivers/maze/layout.h"
 #include "idl/dds/entity.h"
 #include "idl/dds/payload.h"
 #include "idl/dds/rpc_server.h"
@@ -46,10 +47,32 @@ int64_t NowUnixMs() {
       .count();
 }
 
+// Whether trajectories made for library `a` (planned in its maze or on its terrain, of its
+// robot's dimensions) belong equally in library `b`.
+bool SamePlanningContext(const records::Library& a, const records::Library& b) {
+  return a.robot() == b.robot() && a.state_dim() == b.state_dim() &&
+         a.action_dim() == b.action_dim() && a.kind() == b.kind() &&
+         a.environment_id() == b.environment_id() && a.environment() == b.environment();
+}
+
 }  // namespace
 
 Handlers::Handlers(storage::Store* store, LibraryRegistry* registry, HandlerOptions options)
-    : store_(store), registry_(registry), options_(options) {}
+    : store_(store),
+      registry_(registry),
+      options_(options),
+      growers_(options.max_maze_growers),
+      planners_(options.max_footstep_planners) {}
+
+size_t Handlers::maze_growers() const {
+  std::lock_guard<std::mutex> lock(growers_mutex_);
+  return growers_.size();
+}
+
+size_t Handlers::footstep_planners() const {
+  std::lock_guard<std::mutex> lock(planners_mutex_);
+  return planners_.size();
+}
 
 size_t Handlers::LoadAll() {
   auto list = store_->ListLibraries();
@@ -295,6 +318,17 @@ Status Handlers::Import(const trajlib_LibraryRequest& req, trajlib_LibraryReply*
     return Status::InvalidArgument(
         "the payload is not a trajlib library file (records.LibraryFile)");
   }
+  if (!file.has_library()) {
+    return Status::InvalidArgument("the library file holds no library record (an empty file?)");
+  }
+  if (file.library().has_file_trajectories()) {
+    if (file.library().file_trajectories() != static_cast<uint64_t>(file.trajectories_size())) {
+      return Status::InvalidArgument(
+          "the library file was cut short: it holds " + std::to_string(file.trajectories_size()) +
+          " of its " + std::to_string(file.library().file_trajectories()) + " trajectories");
+    }
+    file.mutable_library()->clear_file_trajectories();
+  }
   if (req.name[0] != '\0') file.mutable_library()->set_name(std::string(ViewString(req.name)));
   if (req.robot != 0) {
     const records::Robot robot = RobotFromWire(req.robot);
@@ -322,6 +356,10 @@ Status Handlers::Import(const trajlib_LibraryRequest& req, trajlib_LibraryReply*
   }
   TRAJLIB_RETURN_IF_ERROR(storage::ValidateLibrary(*lib));
   TRAJLIB_RETURN_IF_ERROR(core::Metric::Make(lib->metric(), lib->state_dim()).status());
+  if (lib->robot() == records::ROBOT_MAZE && !lib->environment().empty()) {
+    // As for Create: a layout the server could not plan for is refused now.
+    TRAJLIB_RETURN_IF_ERROR(maze::ParseLayout(lib->environment(), "the library's layout").status());
+  }
   TRAJLIB_RETURN_IF_ERROR(
       core::ValidateTracking(lib->tracking(), lib->state_dim(), lib->action_dim()));
   std::lock_guard<std::mutex> lock(mutations_);
@@ -347,6 +385,7 @@ Status Handlers::Export(const trajlib_LibraryRequest& req, trajlib_LibraryReply*
   TRAJLIB_RETURN_IF_ERROR(storage::ValidateLibraryName(name));
   TRAJLIB_ASSIGN_OR_RETURN(records::LibraryFile file, store_->LoadLibrary(name));
   rep->version = file.library().version();
+  file.mutable_library()->set_file_trajectories(static_cast<uint64_t>(file.trajectories_size()));
   return SetPayload(file, &rep->payload);
 }
 
@@ -396,12 +435,22 @@ StatusOr<uint64_t> Handlers::Append(
     core::PolicyLibrary* lib, std::vector<records::Trajectory>* trajectories,
     storage::RequestKey key, const std::function<records::MutationAnswer(uint64_t)>& answer) {
   std::lock_guard<std::mutex> lock(mutations_);
+  const std::shared_ptr<core::PolicyLibrary> current = registry_->Find(lib->name());
+  if (current != nullptr && current.get() != lib &&
+      !SamePlanningContext(lib->info(), current->info())) {
+    // Imported again, for another maze or terrain (or robot, or kind), while this request was
+    // handled outside the lock: what it brings was made for the library as it was.
+    return Status::FailedPrecondition(
+        "library '" + lib->name() +
+        "' was replaced by one for another environment while this request was handled; "
+        "nothing was added");
+  }
   uint64_t version = 0;
   TRAJLIB_RETURN_IF_ERROR(store_->Journaled(key, [&]() -> StatusOr<records::MutationAnswer> {
     TRAJLIB_ASSIGN_OR_RETURN(version, store_->AddTrajectories(lib->name(), trajectories));
     return answer(version);
   }));
-  if (registry_->Find(lib->name()).get() != lib) {
+  if (current.get() != lib) {
     // Replaced (imported again) while this request planned outside the lock: the store added
     // the trajectories to the library it holds now, so memory loads that one.
     TRAJLIB_RETURN_IF_ERROR(Reload(lib->name()));
@@ -434,14 +483,16 @@ StatusOr<std::shared_ptr<const maze::MazeGrower>> Handlers::Grower(const core::P
                                       "' is a value-function policy (exp-dp-library): growth "
                                       "would mix planned trajectories into it");
   }
-  std::lock_guard<std::mutex> lock(growers_mutex_);
-  auto it = growers_.find(info.environment());
-  if (it != growers_.end()) return it->second;
+  {
+    std::lock_guard<std::mutex> lock(growers_mutex_);
+    if (auto kept = growers_.Find(info.environment())) return kept;
+  }
+  // Built outside the lock: other growth requests go on meanwhile.
   TRAJLIB_ASSIGN_OR_RETURN(auto grower,
                            maze::MazeGrower::Create(info.environment(), options_.astar));
-  std::shared_ptr<const maze::MazeGrower> shared(std::move(grower));
-  growers_.emplace(info.environment(), shared);
-  return shared;
+  std::lock_guard<std::mutex> lock(growers_mutex_);
+  return growers_.Insert(info.environment(),
+                         std::shared_ptr<const maze::MazeGrower>(std::move(grower)));
 }
 
 void Handlers::HandleGrow(const trajlib_GrowRequest& req, trajlib_GrowReply* rep) {
@@ -477,6 +528,7 @@ Status Handlers::Grow(const trajlib_GrowRequest& req, trajlib_GrowReply* rep) {
   maze::PlannerLimits limits;
   limits.time = std::chrono::duration<double>(req.time_limit_s > 0 ? req.time_limit_s
                                                                    : options_.default_plan_time_s);
+  limits.stop = &stop_planning_;
   std::unique_ptr<maze::UpdatedModel> updated;
   if (req.model_update) {
     const std::shared_ptr<const std::vector<double>> observed = Observations(lib->name());
@@ -517,8 +569,11 @@ Status Handlers::Grow(const trajlib_GrowRequest& req, trajlib_GrowReply* rep) {
     TRAJLIB_ASSIGN_OR_RETURN(
         rep->version, Append(lib.get(), &report->trajectories, {req.client_id, req.request_id},
                              [&](uint64_t version) {
+                               // The library the trajectories join: `lib`, or the one that
+                               // replaced it (Append, under the mutation lock).
+                               const auto joined = registry_->Find(lib->name());
                                rep->version = version;
-                               rep->pairs = lib->pairs() + new_pairs;
+                               rep->pairs = (joined != nullptr ? joined : lib)->pairs() + new_pairs;
                                return ToAnswer(*rep);
                              }));
   }

@@ -16,6 +16,7 @@
 #include "server/maze/astar_planner.h"
 #include "server/maze/updated_model.h"
 #include "server/service/library_registry.h"
+#include "server/service/lru_cache.h"
 #include "storage/store.h"
 
 namespace trajlib::maze {
@@ -50,6 +51,12 @@ struct HandlerOptions {
   /// A repeated step's penalty is raised to this much (m of summed foot distance) beyond what
   /// makes the second-best step win from the same stance (thesis 3.4.2).
   double repeat_penalty_margin = 0.001;
+  /// Footstep planners kept (one per terrain and slope limit a request named; each holds a copy
+  /// of its terrain's heightmap and its foothold costs, hundreds of MB for the largest terrain
+  /// the store takes). The least recently used is dropped beyond this.
+  size_t max_footstep_planners = 4;
+  /// Maze planning contexts kept (one per layout a growing library has), as above.
+  size_t max_maze_growers = 8;
 };
 
 /// Turns requests into store mutations, in-memory library updates and replies.
@@ -98,7 +105,16 @@ class Handlers {
   /// when asked, adds the plan to the library (3.4.2) (dog_handlers.cc).
   void HandleFootstep(const trajlib_FootstepRequest& req, trajlib_FootstepReply* rep);
 
+  /// Makes every plan in progress, and every one started later, end as if its time had run
+  /// out: a growth or footstep request in hand finishes at once with what it has. Called when
+  /// the server stops, so that SIGTERM does not wait out an hour-long plan.
+  void StopPlanning() { stop_planning_.store(true, std::memory_order_relaxed); }
+
   uint64_t policy_queries() const { return policy_queries_.load(std::memory_order_relaxed); }
+  /// Planning contexts held now (bounded by the options' max_footstep_planners and
+  /// max_maze_growers).
+  size_t footstep_planners() const;
+  size_t maze_growers() const;
 
  private:
   Status Create(const trajlib_LibraryRequest& req, trajlib_LibraryReply* rep);
@@ -117,11 +133,13 @@ class Handlers {
   Status PenalizeRepeated(core::PolicyLibrary* lib, const trajlib_FeedbackRequest& req,
                           trajlib_FeedbackReply* rep);
   /// The footstep planner of a terrain, built from the store once per terrain and maximum slope
-  /// and kept until the terrain is replaced or deleted.
+  /// and kept (among the max_footstep_planners most recently used) until the terrain is
+  /// replaced or deleted. Built outside the cache's lock.
   StatusOr<std::shared_ptr<const dog::FootstepPlanner>> FootstepPlannerFor(
       const std::string& terrain, double max_slope);
   void ForgetPlanners(const std::string& terrain);
-  /// The planning context of a maze library, built from its environment once and kept.
+  /// The planning context of a maze library, built from its environment once and kept among
+  /// the max_maze_growers most recently used.
   StatusOr<std::shared_ptr<const maze::MazeGrower>> Grower(const core::PolicyLibrary& lib);
   /// Stores trajectories and appends them to the library in memory; their ids are set. The
   /// store's change is journaled as request `key`'s (Store::Journaled), with the answer that
@@ -141,11 +159,12 @@ class Handlers {
   LibraryRegistry* registry_;
   HandlerOptions options_;
   std::mutex mutations_;
-  std::mutex growers_mutex_;
-  std::map<std::string, std::shared_ptr<const maze::MazeGrower>> growers_;  // by environment
-  std::mutex planners_mutex_;
-  // By terrain name and maximum slope.
-  std::map<std::pair<std::string, double>, std::shared_ptr<const dog::FootstepPlanner>> planners_;
+  mutable std::mutex growers_mutex_;
+  LruCache<std::string, maze::MazeGrower> growers_;  // by environment (the layout's JSON)
+  mutable std::mutex planners_mutex_;
+  LruCache<std::pair<std::string, double>, dog::FootstepPlanner> planners_;  // terrain, slope
+  uint64_t planners_generation_ = 0;  // counts ForgetPlanners calls; under planners_mutex_
+  std::atomic<bool> stop_planning_{false};
   mutable std::mutex observations_mutex_;
   // By library name; written under mutations_ after the store (copy on write).
   std::map<std::string, std::shared_ptr<const std::vector<double>>> observations_;

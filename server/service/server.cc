@@ -88,6 +88,7 @@ StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& options) {
 void Server::Stop() {
   if (impl_ == nullptr || impl_->stopped) return;
   impl_->stopped = true;
+  impl_->handlers->StopPlanning();
   // Mutating services first: each finishes the request in hand, so nothing acknowledged is
   // lost and nothing half-applied remains. Policy queries go on until the end.
   impl_->library.reset();

@@ -474,6 +474,39 @@ TEST_F(ServerTest, SigtermKeepsEveryAcknowledgedMutation) {
   EXPECT_EQ(info->pairs(), info->trajectories() * 200);
 }
 
+// SIGTERM while a growth request of a thousand plans of up to a minute each is in hand: the
+// plan in progress ends at once, the plans made so far join the library, the server exits 0
+// within seconds instead of hours.
+TEST_F(ServerTest, SigtermEndsALongGrowthRequestAtOnce) {
+  std::ifstream f(testing::SourceDir() + "/drivers/maze/data/brio-8-holes.json");
+  records::Library lib;
+  lib.set_name("long");
+  lib.set_robot(records::ROBOT_MAZE);
+  lib.set_environment(std::string((std::istreambuf_iterator<char>(f)), {}));
+  ASSERT_TRUE(client_->CreateLibrary(lib).ok());
+  ClientOptions opts;
+  opts.domain = domain_;
+  opts.call_timeout = std::chrono::seconds(120);
+  auto grower = Client::Connect(opts);
+  ASSERT_TRUE(grower.ok());
+  std::thread grow([&] {
+    (void)(*grower)->Grow("long", client::GrowMode::kInitial, {}, 1000, 3, /*time_limit_s=*/60);
+  });
+  std::this_thread::sleep_for(std::chrono::seconds(2));
+  const auto signalled = std::chrono::steady_clock::now();
+  server_->Signal(SIGTERM);
+  EXPECT_EQ(server_->Wait(), 0);
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - signalled).count();
+  EXPECT_LT(seconds, 10.0);
+  grow.join();
+  ASSERT_TRUE(server_->Start());
+  auto info = client_->GetLibrary("long");
+  ASSERT_TRUE(info.ok()) << info.status().ToString();
+  EXPECT_GE(info->trajectories(), 1u);
+  EXPECT_LT(info->trajectories(), 1001u);
+}
+
 TEST_F(ServerTest, GrowthPlansOnTheServerAndServesThePlans) {
   std::ifstream f(testing::SourceDir() + "/drivers/maze/data/brio-8-holes.json");
   const std::string layout((std::istreambuf_iterator<char>(f)), {});

@@ -4,8 +4,11 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
+#include <chrono>
 #include <fstream>
 #include <sstream>
+#include <thread>
 
 #include "tests/support/dds_env.h"
 
@@ -67,6 +70,38 @@ TEST(MazeGrowerTest, FromBacksUpPastImpossibleStates) {
   ASSERT_TRUE(none.ok());
   EXPECT_TRUE(none->trajectories.empty());
   EXPECT_EQ(none->last_status, PlannerStatus::kInvalidStart);
+}
+
+// A stopping server sets the limits' stop flag: growth ends with the plans it has, instead of
+// planning a thousand more.
+TEST(MazeGrowerTest, AStopEndsGrowthWithThePlansItHas) {
+  auto grower = MazeGrower::Create(BrioEight());
+  ASSERT_TRUE(grower.ok());
+  std::atomic<bool> stop{false};
+  PlannerLimits limits;
+  limits.time = std::chrono::seconds(60);
+  limits.stop = &stop;
+  const auto began = std::chrono::steady_clock::now();
+  std::thread stopper([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    stop = true;
+  });
+  auto report = (*grower)->Initial(1000, 42, limits);
+  stopper.join();
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - began).count();
+  ASSERT_TRUE(report.ok()) << report.status().ToString();
+  EXPECT_LT(seconds, 5.0);
+  EXPECT_GE(report->trajectories.size(), 1u);
+  EXPECT_LT(report->trajectories.size(), 1001u);
+  // Stopped before it starts: no plan from the start.
+  auto after = (*grower)->Initial(1, 42, limits);
+  EXPECT_EQ(after.status().code(), StatusCode::kFailedPrecondition);
+  const std::vector<double> from = {(*grower)->layout().start.x(), (*grower)->layout().start.y(), 0,
+                                    0};
+  auto planned = (*grower)->From(from, limits);
+  ASSERT_TRUE(planned.ok());
+  EXPECT_TRUE(planned->trajectories.empty());
 }
 
 TEST(MazeGrowerTest, BadLayoutIsRejected) {

@@ -3,7 +3,10 @@
 // penalties, and the errors of bad requests (which change nothing).
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
+#include <fstream>
+#include <iterator>
 #include <limits>
 #include <memory>
 #include <string>
@@ -92,7 +95,8 @@ class DogHandlersTest : public ::testing::Test {
     uint64_t version = 0;
   };
   Plan PlanSteps(const std::vector<double>& start, double goal_x, bool add,
-                 const std::string& library = "steps", storage::RequestKey key = {}) {
+                 const std::string& library = "steps", storage::RequestKey key = {},
+                 double max_slope = 0, double time_limit_s = 1) {
     Sample<trajlib_FootstepRequest> req(&trajlib_FootstepRequest_desc);
     Sample<trajlib_FootstepReply> rep(&trajlib_FootstepReply_desc);
     req->client_id = key.client;
@@ -103,7 +107,8 @@ class DogHandlersTest : public ::testing::Test {
     req->goal_y = 0;
     req->goal_radius = 0.05;
     req->first_leg = 0;
-    req->time_limit_s = 1;
+    req->time_limit_s = time_limit_s;
+    req->max_slope = max_slope;
     req->add = add;
     handlers_->HandleFootstep(*req, rep.get());
     Plan p;
@@ -294,6 +299,76 @@ TEST_F(DogHandlersTest, APlanAddedWhileItsLibraryIsReplacedJoinsTheLibraryInMemo
   EXPECT_EQ(answer->segment >> 32, plan.trajectory);
 }
 
+// A planner is built per terrain and slope limit a request names; the server keeps only the few
+// most recently used, so requests that each name another slope cannot fill its memory.
+TEST_F(DogHandlersTest, OnlyAFewFootstepPlannersAreKept) {
+  const std::vector<double> start = Home(0.2, 0.0);
+  for (int i = 0; i < 10; ++i) {
+    const Plan p = PlanSteps(start, 0.3, /*add=*/false, "steps", {}, 0.30 + 0.001 * i, 0.05);
+    ASSERT_EQ(p.status, trajlib_StatusOk) << p.error;
+    EXPECT_LE(handlers_->footstep_planners(), HandlerOptions{}.max_footstep_planners);
+  }
+  EXPECT_EQ(handlers_->footstep_planners(), HandlerOptions{}.max_footstep_planners);
+  // Replacing the terrain forgets its planners.
+  ASSERT_EQ(TerrainOp(trajlib_TerrainImport, "flat", &terrain_, /*replace=*/true), trajlib_StatusOk)
+      << last_error_;
+  EXPECT_EQ(handlers_->footstep_planners(), 0u);
+}
+
+// When the server stops, a plan in progress ends at once with its anytime answer, not when its
+// (here ten-minute) time limit runs out.
+TEST_F(DogHandlersTest, StoppingEndsAPlanInProgressWithWhatItHas) {
+  const std::vector<double> start = Home(0.2, 0.0);
+  Plan plan;
+  const auto began = std::chrono::steady_clock::now();
+  std::thread planner(
+      [&] { plan = PlanSteps(start, 1.0, /*add=*/true, "steps", {}, 0, /*time_limit_s=*/600); });
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  handlers_->StopPlanning();
+  planner.join();
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - began).count();
+  EXPECT_LT(seconds, 3.0);
+  ASSERT_EQ(plan.status, trajlib_StatusOk) << plan.error;
+  EXPECT_EQ(plan.planner_status, "EXACT_SOLUTION");
+  EXPECT_GT(plan.trajectory, 0u);  // a plan made before the stop is kept, as at a timeout
+  // Later plans end at once too.
+  const Plan later = PlanSteps(start, 1.0, /*add=*/false, "steps", {}, 0, 600);
+  EXPECT_NE(later.planner_status, "EXACT_SOLUTION");
+}
+
+// Replaced meanwhile by a library on another terrain, the library does not take a plan made on
+// the first terrain: the request fails and the new library stays as it was imported.
+TEST_F(DogHandlersTest, APlanForAReplacedTerrainDoesNotJoinTheLibraryThatReplacedIt) {
+  ASSERT_EQ(TerrainOp(trajlib_TerrainImport, "other", &terrain_), trajlib_StatusOk);
+  auto original = store_->LoadLibrary("steps");
+  ASSERT_TRUE(original.ok()) << original.status().ToString();
+  records::LibraryFile elsewhere = *original;
+  elsewhere.mutable_library()->set_environment_id("other");
+  const std::vector<double> start = Home(0.2, 0.0);
+  Plan plan;
+  std::thread planner([&] { plan = PlanSteps(start, 1.0, /*add=*/true); });
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  Sample<trajlib_LibraryRequest> req(&trajlib_LibraryRequest_desc);
+  Sample<trajlib_LibraryReply> rep(&trajlib_LibraryReply_desc);
+  req->op = trajlib_LibraryImport;
+  dds::CopyString(req->name, "steps");
+  req->replace = true;
+  ASSERT_TRUE(dds::SetPayload(elsewhere, &req->payload).ok());
+  handlers_->HandleLibrary(*req, rep.get());
+  planner.join();
+  ASSERT_EQ(rep->status, trajlib_StatusOk) << dds::ViewString(rep->error);
+  EXPECT_EQ(plan.status, trajlib_StatusFailedPrecondition) << plan.error;
+  EXPECT_NE(plan.error.find("replaced"), std::string::npos) << plan.error;
+  EXPECT_EQ(plan.trajectory, 0u);
+  auto stored = store_->LoadLibrary("steps");
+  ASSERT_TRUE(stored.ok());
+  EXPECT_EQ(stored->library().environment_id(), "other");
+  EXPECT_EQ(stored->trajectories_size(), 0);
+  EXPECT_EQ(stored->library().version(), rep->version);
+  EXPECT_EQ(registry_.Find("steps")->pairs(), 0u);
+}
+
 TEST_F(DogHandlersTest, ImpossibleStartsGetAClearErrorAndChangeNothing) {
   std::vector<double> nan = Home(0.2, 0.0);
   nan[4] = kNaN;
@@ -407,7 +482,9 @@ TEST_F(DogHandlersTest, AValuePolicyLibraryIsNotGrown) {
   file.mutable_library()->set_name("dp");
   file.mutable_library()->set_robot(records::ROBOT_MAZE);
   file.mutable_library()->set_kind("value-policy");
-  file.mutable_library()->set_environment("{\"name\": \"some maze\"}");
+  std::ifstream layout(trajlib::testing::SourceDir() + "/drivers/maze/data/brio-8-holes.json");
+  file.mutable_library()->set_environment(
+      std::string(std::istreambuf_iterator<char>(layout), std::istreambuf_iterator<char>()));
   records::Trajectory* t = file.add_trajectories();
   t->set_state_dim(4);
   t->set_action_dim(2);

@@ -239,6 +239,82 @@ TEST_F(HandlersTest, ImportValidatesRobotAndPayload) {
   EXPECT_TRUE(store_->ListLibraries()->empty());
 }
 
+// What `trajlib import` may send that must not reach the store: an empty file (no library
+// record: with --replace it would empty the library), a file cut short between trajectories, texts
+// longer than the wire allows, a maze layout the server cannot read.
+TEST_F(HandlersTest, ImportRefusesEmptyCutOversizedAndUnplannableFiles) {
+  ASSERT_EQ(Import("lib", 2), trajlib_StatusOk);
+  auto send = [&](const records::LibraryFile& file, bool replace) {
+    Sample<trajlib_LibraryRequest> req(&trajlib_LibraryRequest_desc);
+    Sample<trajlib_LibraryReply> rep(&trajlib_LibraryReply_desc);
+    req->op = trajlib_LibraryImport;
+    dds::CopyString(req->name, "lib");
+    req->robot = trajlib_RobotMaze;
+    req->replace = replace;
+    EXPECT_TRUE(dds::SetPayload(file, &req->payload).ok());
+    handlers_->HandleLibrary(*req, rep.get());
+    return std::make_pair(rep->status, std::string(dds::ViewString(rep->error)));
+  };
+  auto unchanged = [&] {
+    auto stored = store_->LoadLibrary("lib");
+    ASSERT_TRUE(stored.ok());
+    EXPECT_EQ(stored->trajectories_size(), 2);
+    EXPECT_EQ(stored->library().version(), 1u);
+    EXPECT_EQ(registry_->Find("lib")->trajectories(), 2u);
+  };
+
+  auto [code, error] = send(records::LibraryFile(), /*replace=*/true);
+  EXPECT_EQ(code, trajlib_StatusInvalidArgument);
+  EXPECT_NE(error.find("no library record"), std::string::npos) << error;
+  unchanged();
+
+  // Exported: the file says how many trajectories it holds.
+  Sample<trajlib_LibraryRequest> ereq(&trajlib_LibraryRequest_desc);
+  Sample<trajlib_LibraryReply> erep(&trajlib_LibraryReply_desc);
+  ereq->op = trajlib_LibraryExport;
+  dds::CopyString(ereq->name, "lib");
+  handlers_->HandleLibrary(*ereq, erep.get());
+  ASSERT_EQ(erep->status, trajlib_StatusOk);
+  records::LibraryFile exported;
+  ASSERT_TRUE(dds::ParsePayload(erep->payload, &exported));
+  ASSERT_TRUE(exported.library().has_file_trajectories());
+  EXPECT_EQ(exported.library().file_trajectories(), 2u);
+  records::LibraryFile cut = exported;
+  cut.mutable_trajectories()->RemoveLast();
+  std::tie(code, error) = send(cut, true);
+  EXPECT_EQ(code, trajlib_StatusInvalidArgument);
+  EXPECT_EQ(error, "the library file was cut short: it holds 1 of its 2 trajectories");
+  unchanged();
+
+  for (auto [field, length] : {std::pair<int, size_t>{0, 33}, {1, 129}, {2, 257}, {3, 1u << 21}}) {
+    records::LibraryFile big = exported;
+    const std::string text(length, 'k');
+    if (field == 0) big.mutable_library()->set_kind(text);
+    if (field == 1) big.mutable_library()->set_environment_id(text);
+    if (field == 2) big.mutable_library()->set_description(text);
+    if (field == 3) big.mutable_library()->set_environment(text);
+    std::tie(code, error) = send(big, true);
+    EXPECT_EQ(code, trajlib_StatusInvalidArgument) << field;
+    EXPECT_NE(error.find("bytes; at most"), std::string::npos) << error;
+  }
+  records::LibraryFile long_note = exported;
+  long_note.mutable_trajectories(0)->set_note(std::string(1025, 'n'));
+  EXPECT_EQ(send(long_note, true).first, trajlib_StatusInvalidArgument);
+  records::LibraryFile bad_layout = exported;
+  bad_layout.mutable_library()->set_environment("{\"name\": \"some maze\"}");
+  std::tie(code, error) = send(bad_layout, true);
+  EXPECT_EQ(code, trajlib_StatusInvalidArgument);
+  EXPECT_NE(error.find("layout"), std::string::npos) << error;
+  unchanged();
+
+  // The whole export goes back in, and its count is not stored.
+  ASSERT_EQ(send(exported, true).first, trajlib_StatusOk);
+  auto stored = store_->LoadLibrary("lib");
+  ASSERT_TRUE(stored.ok());
+  EXPECT_EQ(stored->trajectories_size(), 2);
+  EXPECT_FALSE(stored->library().has_file_trajectories());
+}
+
 TEST_F(HandlersTest, ImportTwiceNeedsReplace) {
   ASSERT_EQ(Import("lib", 2), trajlib_StatusOk);
   EXPECT_EQ(Import("lib", 3), trajlib_StatusAlreadyExists);
