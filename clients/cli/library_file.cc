@@ -1,8 +1,14 @@
 // Reading and writing library files for `trajlib import` / `export`.
 #include "clients/cli/library_file.h"
 
+#include <unistd.h>
+
+#include <cerrno>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -29,7 +35,73 @@ std::vector<std::string> Split(const std::string& line) {
   return fields;
 }
 
+// Length of the valid UTF-8 sequence at s[i], or 0 when none starts there.
+size_t Utf8SequenceLength(std::string_view s, size_t i) {
+  const auto b = [&](size_t k) { return static_cast<unsigned char>(s[k]); };
+  const unsigned char c = b(i);
+  size_t n = 0;
+  if (c < 0x80) return 1;
+  if (c >= 0xC2 && c <= 0xDF) n = 2;
+  if (c >= 0xE0 && c <= 0xEF) n = 3;
+  if (c >= 0xF0 && c <= 0xF4) n = 4;
+  if (n == 0 || i + n > s.size()) return 0;
+  for (size_t k = 1; k < n; ++k) {
+    if ((b(i + k) & 0xC0) != 0x80) return 0;
+  }
+  // Overlong forms, surrogates and code points past U+10FFFF.
+  if (c == 0xE0 && b(i + 1) < 0xA0) return 0;
+  if (c == 0xED && b(i + 1) > 0x9F) return 0;
+  if (c == 0xF0 && b(i + 1) < 0x90) return 0;
+  if (c == 0xF4 && b(i + 1) > 0x8F) return 0;
+  return n;
+}
+
 }  // namespace
+
+StatusOr<double> ParseNumber(std::string_view text) {
+  while (!text.empty() && (text.front() == ' ' || text.front() == '\t')) text.remove_prefix(1);
+  while (!text.empty() && (text.back() == ' ' || text.back() == '\t' || text.back() == '\r')) {
+    text.remove_suffix(1);
+  }
+  std::string quoted(1, '\'');  // (not "'" + ...: GCC 12 warns falsely, -Wrestrict)
+  quoted.append(text).push_back('\'');
+  std::string_view digits = text;
+  const bool plus = !digits.empty() && digits.front() == '+';
+  if (plus) digits.remove_prefix(1);  // from_chars takes '-' only
+  if (digits.empty() || (plus && (digits.front() == '+' || digits.front() == '-'))) {
+    return Status::InvalidArgument(quoted + " is not a number");
+  }
+  double v = 0;
+  const char* end = digits.data() + digits.size();
+  const auto [ptr, ec] = std::from_chars(digits.data(), end, v, std::chars_format::general);
+  if (ec == std::errc::result_out_of_range && ptr == end) {
+    return Status::InvalidArgument(quoted + " is out of range");
+  }
+  if (ec != std::errc() || ptr != end) return Status::InvalidArgument(quoted + " is not a number");
+  if (!std::isfinite(v)) return Status::InvalidArgument(quoted + " is not finite");
+  return v;
+}
+
+bool IsValidUtf8(std::string_view s) {
+  for (size_t i = 0; i < s.size();) {
+    const size_t n = Utf8SequenceLength(s, i);
+    if (n == 0) return false;
+    i += n;
+  }
+  return true;
+}
+
+std::string SanitizedUtf8(std::string_view s, size_t max_bytes) {
+  std::string out;
+  for (size_t i = 0; i < s.size();) {
+    const size_t n = Utf8SequenceLength(s, i);
+    const std::string_view piece = n == 0 ? std::string_view("?") : s.substr(i, n);
+    if (out.size() + piece.size() > max_bytes) break;
+    out.append(piece);
+    i += n == 0 ? 1 : n;
+  }
+  return out;
+}
 
 StatusOr<records::LibraryFile> ParseMazeCsv(std::istream& in) {
   static const char* kColumns[] = {"trajectory", "x", "y", "dx", "dy", "fx", "fy"};
@@ -47,6 +119,7 @@ StatusOr<records::LibraryFile> ParseMazeCsv(std::istream& in) {
   records::Trajectory* t = nullptr;
   while (std::getline(in, line)) {
     ++line_no;
+    if (line_no == 1 && line.rfind("\xEF\xBB\xBF", 0) == 0) line.erase(0, 3);  // a UTF-8 BOM
     line = Trim(line);
     if (line.empty() || line[0] == '#') continue;
     if (!header) {
@@ -61,6 +134,11 @@ StatusOr<records::LibraryFile> ParseMazeCsv(std::istream& in) {
       header = true;
       continue;
     }
+    if (line.find('"') != std::string::npos) {
+      return Status::InvalidArgument("line " + std::to_string(line_no) +
+                                     ": quoted fields are not supported (plain comma-separated "
+                                     "labels and numbers only)");
+    }
     const std::vector<std::string> f = Split(line);
     if (f.size() != 7) {
       return Status::InvalidArgument("line " + std::to_string(line_no) +
@@ -70,19 +148,18 @@ StatusOr<records::LibraryFile> ParseMazeCsv(std::istream& in) {
       return Status::InvalidArgument("line " + std::to_string(line_no) +
                                      ": empty trajectory label");
     }
+    if (!IsValidUtf8(f[0])) {
+      return Status::InvalidArgument("line " + std::to_string(line_no) +
+                                     ": the trajectory label is not valid UTF-8");
+    }
     double v[6];
     for (int i = 0; i < 6; ++i) {
-      const std::string& s = f[i + 1];
-      const char* end = s.data() + s.size();
-      auto [ptr, ec] = std::from_chars(s.data(), end, v[i]);
-      if (ec != std::errc() || ptr != end) {
+      StatusOr<double> number = ParseNumber(f[i + 1]);
+      if (!number.ok()) {
         return Status::InvalidArgument("line " + std::to_string(line_no) + ": " + kColumns[i + 1] +
-                                       " '" + s + "' is not a number");
+                                       " " + number.status().message());
       }
-      if (!std::isfinite(v[i])) {
-        return Status::InvalidArgument("line " + std::to_string(line_no) + ": " + kColumns[i + 1] +
-                                       " is not finite");
-      }
+      v[i] = *number;
     }
     if (t == nullptr || f[0] != current) {
       if (t != nullptr) finished.insert(current);
@@ -96,7 +173,7 @@ StatusOr<records::LibraryFile> ParseMazeCsv(std::istream& in) {
       t->set_origin(records::ORIGIN_IMPORT);
       t->set_state_dim(4);
       t->set_action_dim(2);
-      t->set_note("csv trajectory " + current);
+      t->set_note(SanitizedUtf8("csv trajectory " + current, 1024));
     }
     for (int i = 0; i < 4; ++i) t->add_states(v[i]);
     for (int i = 4; i < 6; ++i) t->add_actions(v[i]);
@@ -111,10 +188,22 @@ StatusOr<records::LibraryFile> ParseMazeCsv(std::istream& in) {
 }
 
 StatusOr<records::LibraryFile> ReadLibraryFile(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) {
+    return Status::InvalidArgument("'" + path + "' is a directory, not a library file");
+  }
   std::ifstream in(path, std::ios::binary);
-  if (!in) return Status::NotFound("cannot open '" + path + "'");
+  if (!in) {
+    const int err = errno;
+    if (err == ENOENT) return Status::NotFound("cannot open '" + path + "': no such file");
+    return Status::Io("cannot open '" + path + "': " + std::strerror(err));
+  }
+  if (in.peek() == std::ifstream::traits_type::eof()) {
+    return Status::InvalidArgument(path + ": the file is empty");
+  }
   std::string first;
   std::getline(in, first);
+  if (first.rfind("\xEF\xBB\xBF", 0) == 0) first.erase(0, 3);
   const bool csv = (path.size() > 4 && path.compare(path.size() - 4, 4, ".csv") == 0) ||
                    first.rfind("trajectory,", 0) == 0;
   in.clear();
@@ -130,15 +219,74 @@ StatusOr<records::LibraryFile> ReadLibraryFile(const std::string& path) {
                                    ": not a trajlib library file (protobuf "
                                    "records.LibraryFile) nor a maze CSV");
   }
+  if (!file.has_library()) {
+    return Status::InvalidArgument(path + ": holds no library record (not a trajlib library file)");
+  }
+  if (file.library().has_file_trajectories() &&
+      file.library().file_trajectories() != static_cast<uint64_t>(file.trajectories_size())) {
+    return Status::InvalidArgument(
+        path + ": the file was cut short: it holds " + std::to_string(file.trajectories_size()) +
+        " of its " + std::to_string(file.library().file_trajectories()) + " trajectories");
+  }
   return file;
 }
 
-Status WriteLibraryFile(const records::LibraryFile& file, const std::string& path) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  if (!out || !file.SerializeToOstream(&out)) return Status::Io("cannot write '" + path + "'");
-  out.close();
-  if (!out) return Status::Io("cannot write '" + path + "'");
+Status WriteMazeCsv(const records::LibraryFile& file, std::ostream& out) {
+  if (file.library().robot() != records::ROBOT_MAZE) {
+    return Status::InvalidArgument(
+        "a CSV file holds a maze library; write this library to a protobuf file (e.g. .pb)");
+  }
+  out << kMazeHeader << "\n";
+  // The shortest form that reads back to the same double (std::to_chars without a precision).
+  char number[32];
+  auto put = [&](double v) {
+    const auto [end, ec] = std::to_chars(number, number + sizeof number, v);
+    out << ',' << std::string_view(number, ec == std::errc() ? end - number : 0);
+  };
+  for (const records::Trajectory& t : file.trajectories()) {
+    if (t.state_dim() != 4 || t.action_dim() != 2) {
+      return Status::InvalidArgument("trajectory " + std::to_string(t.id()) +
+                                     " is not a maze trajectory (4 state and 2 action numbers)");
+    }
+    for (int i = 0; 4 * i + 3 < t.states_size() && 2 * i + 1 < t.actions_size(); ++i) {
+      out << 't' << t.id();
+      for (int k = 0; k < 4; ++k) put(t.states(4 * i + k));
+      for (int k = 0; k < 2; ++k) put(t.actions(2 * i + k));
+      out << '\n';
+    }
+  }
   return Status::Ok();
+}
+
+Status WriteLibraryFile(const records::LibraryFile& file, const std::string& path) {
+  const bool csv = path.size() > 4 && path.compare(path.size() - 4, 4, ".csv") == 0;
+  if (csv && file.library().robot() != records::ROBOT_MAZE) {
+    return Status::InvalidArgument(
+        "a CSV file holds a maze library; write this library to a protobuf file (e.g. .pb)");
+  }
+  // Written beside the target and renamed over it: a failed or interrupted export leaves any
+  // earlier file whole.
+  const std::string temporary = path + ".tmp-" + std::to_string(::getpid());
+  Status written = Status::Ok();
+  {
+    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
+    if (!out) return Status::Io("cannot write '" + path + "': " + std::strerror(errno));
+    if (csv) {
+      written = WriteMazeCsv(file, out);
+    } else {
+      records::LibraryFile counted = file;
+      counted.mutable_library()->set_file_trajectories(
+          static_cast<uint64_t>(file.trajectories_size()));
+      if (!counted.SerializeToOstream(&out)) written = Status::Io("cannot write '" + path + "'");
+    }
+    out.close();
+    if (written.ok() && !out) written = Status::Io("cannot write '" + path + "'");
+  }
+  if (written.ok() && std::rename(temporary.c_str(), path.c_str()) != 0) {
+    written = Status::Io("cannot write '" + path + "': " + std::strerror(errno));
+  }
+  if (!written.ok()) std::remove(temporary.c_str());
+  return written;
 }
 
 }  // namespace trajlib::cli

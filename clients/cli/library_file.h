@@ -2,7 +2,9 @@
 #pragma once
 
 #include <istream>
+#include <ostream>
 #include <string>
+#include <string_view>
 
 #include "idl/status.h"
 #include "records.pb.h"
@@ -17,11 +19,31 @@ namespace trajlib::cli {
 StatusOr<records::LibraryFile> ParseMazeCsv(std::istream& in);
 
 /// Reads a library file: a records.LibraryFile as `trajlib export` writes it, or a maze CSV
-/// (chosen by a `.csv` extension or a first line starting with "trajectory,"). kNotFound for a
-/// missing file, kInvalidArgument for a malformed one.
+/// (chosen by a `.csv` extension or a first line starting with "trajectory,"; a UTF-8 byte order
+/// mark is skipped). kNotFound for a missing file, kIo for one that cannot be read,
+/// kInvalidArgument for a directory, an empty file, a malformed one, one without a library
+/// record, and one cut short (it holds fewer trajectories than Library.file_trajectories says).
 StatusOr<records::LibraryFile> ReadLibraryFile(const std::string& path);
 
-/// Writes `file` as a records.LibraryFile (binary protobuf). kIo when it cannot be written.
+/// Writes `file`: as a maze CSV when `path` ends in .csv (states and actions only: discounts,
+/// penalties, notes and the library's settings are not kept; kInvalidArgument for a dog
+/// library), otherwise as a records.LibraryFile with Library.file_trajectories set. The file is
+/// written beside `path` and renamed over it, so a failed write leaves an earlier file whole.
+/// kIo when it cannot be written.
 Status WriteLibraryFile(const records::LibraryFile& file, const std::string& path);
+
+/// The maze CSV of a maze library, labels "t<id>", numbers that read back exactly.
+Status WriteMazeCsv(const records::LibraryFile& file, std::ostream& out);
+
+/// One number of a CSV field or a --state list: optional spaces and '+', then a decimal or
+/// exponent form ("0.5", "-1e-3"); not hex, not "inf" or "nan". kInvalidArgument "'x' is not a
+/// number", "... is out of range" (beyond a double, or below its smallest), "... is not finite".
+StatusOr<double> ParseNumber(std::string_view text);
+
+/// Whether `s` is well-formed UTF-8 (protobuf string fields must be).
+bool IsValidUtf8(std::string_view s);
+/// `s` with every byte that is not part of a well-formed UTF-8 sequence replaced by '?', cut
+/// to at most `max_bytes` at a character boundary.
+std::string SanitizedUtf8(std::string_view s, size_t max_bytes);
 
 }  // namespace trajlib::cli

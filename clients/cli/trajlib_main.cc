@@ -1,9 +1,11 @@
 // trajlib: the command line to a trajlib server (status, libraries, import/export, queries).
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <ctime>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -53,22 +55,38 @@ std::string FormatTime(int64_t unix_ms) {
   return buf;
 }
 
+// Numbers by the rules of the maze CSV's fields (trajlib::cli::ParseNumber), comma-separated.
 StatusOr<std::vector<double>> ParseState(const std::string& text) {
   std::vector<double> state;
-  std::stringstream ss(text);
-  std::string item;
-  while (std::getline(ss, item, ',')) {
-    try {
-      size_t used = 0;
-      const double v = std::stod(item, &used);
-      if (used != item.size()) throw std::invalid_argument(item);
-      state.push_back(v);
-    } catch (const std::exception&) {
-      return Status::InvalidArgument("--state: '" + item + "' is not a number");
+  size_t begin = 0;
+  for (;;) {
+    const size_t comma = text.find(',', begin);
+    const std::string item =
+        text.substr(begin, comma == std::string::npos ? std::string::npos : comma - begin);
+    StatusOr<double> v = trajlib::cli::ParseNumber(item);
+    if (!v.ok()) {
+      return Status::InvalidArgument("--state: number " + std::to_string(state.size() + 1) + " " +
+                                     v.status().message());
     }
+    state.push_back(*v);
+    if (comma == std::string::npos) break;
+    begin = comma + 1;
   }
-  if (state.empty()) return Status::InvalidArgument("--state is empty");
   return state;
+}
+
+// The first word of the command line that is neither an option nor an option's value: the
+// subcommand the user meant, for the message when it is not one.
+std::string FirstWord(int argc, char** argv) {
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--domain" || a == "--config" || a == "--timeout") {
+      ++i;
+      continue;
+    }
+    if (!a.empty() && a[0] != '-') return a;
+  }
+  return {};
 }
 
 int Fail(const Status& s) {
@@ -153,7 +171,11 @@ int main(int argc, char** argv) {
   std::string out;
   auto* export_cmd = app.add_subcommand("export", "write a library to a file");
   export_cmd->add_option("NAME", name, "library")->required();
-  export_cmd->add_option("-o,--output", out, "file to write")->required();
+  export_cmd
+      ->add_option("-o,--output", out,
+                   "file to write: protobuf (what import reads back whole), or with .csv the "
+                   "maze CSV (states and actions only)")
+      ->required();
   std::string state_text;
   auto* query_cmd = app.add_subcommand("query", "ask a library's policy for the action in a state");
   query_cmd->add_option("NAME", name, "library")->required();
@@ -209,7 +231,28 @@ int main(int argc, char** argv) {
       ->needs(render_transfer);
   trajlib::cli::TerrainGenerateArgs terrain_args;
   auto* terrain_cmd = trajlib::cli::AddTerrainCommand(app, &terrain_args);
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    // One line and exit status 1, as for every other error (CLI11's own exit codes and its
+    // "Run with --help" second line would break that).
+    std::string what = e.what();
+    const std::string word = FirstWord(argc, argv);
+    bool known = false;
+    for (const CLI::App* sub : app.get_subcommands({})) known = known || sub->get_name() == word;
+    if (!word.empty() && !known) {
+      what = "unknown command '" + word +
+             "' (status, ls, show, rm, import, export, query, render, terrain; see --help)";
+    }
+    for (char& c : what) {
+      if (c == '\n') c = ' ';
+    }
+    return Fail(Status::InvalidArgument(what));
+  }
   // Local commands: no server, no DDS.
   if (*terrain_cmd && !trajlib::cli::TerrainCommandNeedsServer(terrain_args)) {
     return trajlib::cli::RunTerrainCommand(terrain_args, as_json);
@@ -229,8 +272,8 @@ int main(int argc, char** argv) {
     const Status st = trajlib::dds::UseConfigFile(config);
     if (!st.ok()) return Fail(st);
   }
-  if (!(timeout_s > 0) || !std::isfinite(timeout_s)) {
-    return Fail(Status::InvalidArgument("--timeout must be positive"));
+  if (!(timeout_s >= 0.001 && timeout_s <= 86400)) {
+    return Fail(Status::InvalidArgument("--timeout must be between 0.001 and 86400 s"));
   }
   options.connect_timeout = std::chrono::milliseconds(static_cast<int64_t>(timeout_s * 1000));
   options.call_timeout = options.connect_timeout * 3;
@@ -245,14 +288,20 @@ int main(int argc, char** argv) {
     const auto r = robot == "maze" ? trajlib::records::ROBOT_MAZE : trajlib::records::ROBOT_DOG;
     if (to_import.library().robot() != trajlib::records::ROBOT_UNSPECIFIED &&
         to_import.library().robot() != r) {
-      return Fail(Status::InvalidArgument(file + " holds a " +
-                                          RobotName(to_import.library().robot()) +
-                                          " library, not a " + robot + " one"));
+      return Fail(Status::InvalidArgument(file + " holds a library of robot " +
+                                          RobotName(to_import.library().robot()) + ", not " +
+                                          robot));
+    }
+    if (!trajlib::cli::IsValidUtf8(name)) {
+      return Fail(Status::InvalidArgument("--name is not valid UTF-8"));
     }
     to_import.mutable_library()->set_robot(r);
     to_import.mutable_library()->set_name(name);
     if (to_import.library().description().empty()) {
-      to_import.mutable_library()->set_description("imported from " + file);
+      // The file's name, as far as it is text and fits the wire's 256 bytes.
+      const std::string base = std::filesystem::path(file).filename().string();
+      to_import.mutable_library()->set_description(
+          trajlib::cli::SanitizedUtf8("imported from " + base, 256));
     }
   }
   if (*query_cmd) {
@@ -296,10 +345,13 @@ int main(int argc, char** argv) {
       }
       std::cout << arr.dump() << "\n";
     } else {
-      std::printf("%-32s %-6s %-12s %8s %12s %12s\n", "NAME", "ROBOT", "KIND", "VERSION",
+      int width = 32;  // the name column: as wide as the longest name
+      for (const auto& s : *list)
+        width = std::max(width, static_cast<int>(s.library().name().size()));
+      std::printf("%-*s %-6s %-12s %8s %12s %12s\n", width, "NAME", "ROBOT", "KIND", "VERSION",
                   "TRAJECTORIES", "PAIRS");
       for (const auto& s : *list) {
-        std::printf("%-32s %-6s %-12s %8llu %12llu %12llu\n", s.library().name().c_str(),
+        std::printf("%-*s %-6s %-12s %8llu %12llu %12llu\n", width, s.library().name().c_str(),
                     RobotName(s.library().robot()), s.library().kind().c_str(),
                     static_cast<unsigned long long>(s.library().version()),
                     static_cast<unsigned long long>(s.trajectories()),

@@ -13,8 +13,10 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <exception>
 #include <filesystem>
 #include <fstream>
@@ -240,10 +242,15 @@ StatusOr<std::vector<Eigen::Vector3d>> LoadPointCloud(const std::string& path, b
                                                       std::size_t* skipped) {
   if (skipped != nullptr) *skipped = 0;
   std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) {
+    return Status::InvalidArgument(Prefixed(path, "is a directory, not a point cloud"));
+  }
   if (!std::filesystem::is_regular_file(path, ec)) {
     return Status::NotFound(Prefixed(path, "no such file"));
   }
-  if (!std::ifstream(path).good()) return Status::NotFound(Prefixed(path, "cannot be opened"));
+  if (!std::ifstream(path).good()) {
+    return Status::Io(Prefixed(path, std::string("cannot be opened: ") + std::strerror(errno)));
+  }
   const std::string ext = Lower(std::filesystem::path(path).extension().string());
   if (ext != ".pcd" && ext != ".ply") {
     return Status::InvalidArgument(

@@ -58,9 +58,10 @@ struct PointCloudImport {
 /// Reads a point cloud with PCL (.pcd through pcl::io::loadPCDFile, .ply through
 /// pcl::io::loadPLYFile; the extension decides, case-insensitively). The cloud must have x, y
 /// and z fields. Errors name the file and the problem, after "<path>: ": kNotFound when the
-/// file does not exist or cannot be opened; kInvalidArgument for another extension, a file PCL
-/// cannot parse, missing x/y/z fields, an empty cloud, or a non-finite point (its index and
-/// coordinates; unless skip_non_finite, see RasterOptions). Never throws.
+/// file does not exist; kIo when it cannot be opened (the system's reason); kInvalidArgument for
+/// a directory, another extension, a file PCL cannot parse, missing x/y/z fields, an empty
+/// cloud, or a non-finite point (its index and coordinates; unless skip_non_finite, see
+/// RasterOptions). Never throws.
 StatusOr<std::vector<Eigen::Vector3d>> LoadPointCloud(const std::string& path,
                                                       bool skip_non_finite = false,
                                                       std::size_t* skipped = nullptr);

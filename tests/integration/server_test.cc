@@ -615,7 +615,7 @@ TEST_F(ServerTest, CliRejectsMalformedFilesWithTheLineAndChangesNothing) {
       {"trajectory,x,y,dx,dy,fx,fy\n1,0,0,0,0,0\n", "line 2: expected 7 fields, found 6"},
       {"trajectory,x,y,dx,dy,fx,fy\n1,0,0,0,0,0,0\n1,0,abc,0,0,0,0\n",
        "line 3: y 'abc' is not a number"},
-      {"trajectory,x,y,dx,dy,fx,fy\n1,0,0,nan,0,0,0\n", "line 2: dx is not finite"},
+      {"trajectory,x,y,dx,dy,fx,fy\n1,0,0,nan,0,0,0\n", "line 2: dx 'nan' is not finite"},
       {"trajectory,x,y,vx,vy,fx,fy\n", "line 1: the header must be"},
       {"trajectory,x,y,dx,dy,fx,fy\n1,0,0,0,0,0,0\n2,0,0,0,0,0,0\n1,0,0,0,0,0,0\n",
        "line 4: trajectory '1' continues"},
@@ -647,6 +647,52 @@ TEST_F(ServerTest, CliRejectsMalformedFilesWithTheLineAndChangesNothing) {
   auto list = client_->ListLibraries();
   ASSERT_TRUE(list.ok());
   EXPECT_TRUE(list->empty());
+}
+
+// Usage errors, an empty file imported over a library, and a .csv export: exit status 1 and one
+// line on stderr for every error, and the library as it was.
+TEST_F(ServerTest, CliUsageErrorsAndEmptyFilesKeepTheContract) {
+  const std::string d = "--domain " + std::to_string(domain_) + " ";
+  for (const std::string& args :
+       {std::string("show"), std::string("lss"), std::string("--timeout abc status"),
+        std::string("--timeout 0 ls"), std::string("query x --state 1,2,3,4,")}) {
+    ProgramRun r = RunCli(dir_.path(), d + args);
+    EXPECT_EQ(r.code, 1) << args;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << args << ": " << r.err;
+  }
+  EXPECT_NE(RunCli(dir_.path(), d + "lss").err.find("unknown command 'lss'"), std::string::npos);
+  EXPECT_EQ(RunCli(dir_.path(), d + "--help").code, 0);
+
+  {
+    std::ofstream csv(dir_.path() + "/lib.csv");
+    csv << "trajectory,x,y,dx,dy,fx,fy\na,0.01,0,0.1,0,0.001,0\na,0.02,0,0.1,0,0.001,0\n"
+           "b,0.1,0.1,0,0,0,0\n";
+    std::ofstream empty(dir_.path() + "/empty.pb");
+  }
+  ProgramRun r =
+      RunCli(dir_.path(), d + "import " + dir_.path() + "/lib.csv --name kept --robot maze");
+  ASSERT_EQ(r.code, 0) << r.err;
+  r = RunCli(dir_.path(),
+             d + "import " + dir_.path() + "/empty.pb --name kept --robot maze --replace");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("the file is empty"), std::string::npos) << r.err;
+  auto info = client_->GetLibrary("kept");
+  ASSERT_TRUE(info.ok());
+  EXPECT_EQ(info->pairs(), 3u);
+  EXPECT_EQ(info->library().version(), 1u);
+
+  // Exported as CSV and read back: the same pairs, the same answers.
+  r = RunCli(dir_.path(), d + "export kept -o " + dir_.path() + "/kept.csv");
+  ASSERT_EQ(r.code, 0) << r.err;
+  r = RunCli(dir_.path(),
+             d + "--json import " + dir_.path() + "/kept.csv --name again --robot maze");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(r.out)["pairs"], 3);
+  const std::vector<double> state = {0.019, 0.001, 0.1, 0};
+  auto a = client_->Query("kept", state), b = client_->Query("again", state);
+  ASSERT_TRUE(a.ok() && b.ok());
+  EXPECT_EQ(a->action, b->action);
+  EXPECT_EQ(a->distance, b->distance);
 }
 
 // A server started with --exit-with-parent by a process that is then killed outright (no

@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -42,8 +43,15 @@ TEST(MazeCsvTest, RejectsWithLineAndReason) {
       {"trajectory,x,y,dx,dy,fx,fy\n1,0,0,0,0,0\n", "line 2: expected 7 fields, found 6"},
       {"trajectory,x,y,dx,dy,fx,fy\n1,0,0,0,0,0,0,0\n", "line 2: expected 7 fields, found 8"},
       {"trajectory,x,y,dx,dy,fx,fy\n1,0,0,0,0,0,\n", "line 2: fy '' is not a number"},
-      {"trajectory,x,y,dx,dy,fx,fy\n1,0,0,0,0,1e999,0\n", "line 2: fx '1e999' is not a number"},
-      {"trajectory,x,y,dx,dy,fx,fy\n1,inf,0,0,0,0,0\n", "line 2: x is not finite"},
+      {"trajectory,x,y,dx,dy,fx,fy\n1,0,0,0,0,1e999,0\n", "line 2: fx '1e999' is out of range"},
+      {"trajectory,x,y,dx,dy,fx,fy\n1,0,0,0,0,1e-999,0\n", "line 2: fx '1e-999' is out of range"},
+      {"trajectory,x,y,dx,dy,fx,fy\n1,inf,0,0,0,0,0\n", "line 2: x 'inf' is not finite"},
+      {"trajectory,x,y,dx,dy,fx,fy\n1,0x10,0,0,0,0,0\n", "line 2: x '0x10' is not a number"},
+      {"trajectory,x,y,dx,dy,fx,fy\n1,++1,0,0,0,0,0\n", "line 2: x '++1' is not a number"},
+      {"trajectory,x,y,dx,dy,fx,fy\n\"run,1\",0,0,0,0,0,0\n",
+       "line 2: quoted fields are not supported"},
+      {"trajectory,x,y,dx,dy,fx,fy\n\xffrun,0,0,0,0,0,0\n",
+       "line 2: the trajectory label is not valid UTF-8"},
       {"trajectory,x,y,dx,dy,fx,fy\n,0,0,0,0,0,0\n", "line 2: empty trajectory label"},
       {"trajectory,x,y,dx,dy,fx,fy\na,0,0,0,0,0,0\nb,0,0,0,0,0,0\na,0,0,0,0,0,0\n",
        "line 4: trajectory 'a' continues after another trajectory began"},
@@ -54,6 +62,92 @@ TEST(MazeCsvTest, RejectsWithLineAndReason) {
     EXPECT_EQ(f.status().code(), StatusCode::kInvalidArgument);
     EXPECT_NE(f.status().message().find(expected), std::string::npos)
         << "got: " << f.status().message() << "\nwanted: " << expected;
+  }
+}
+
+TEST(MazeCsvTest, AByteOrderMarkAndALeadingPlusAreRead) {
+  auto f = Parse("\xEF\xBB\xBFtrajectory,x,y,dx,dy,fx,fy\na,+0.5,0,0,0,0,0\n");
+  ASSERT_TRUE(f.ok()) << f.status().ToString();
+  EXPECT_EQ(f->trajectories(0).states(0), 0.5);
+}
+
+TEST(ParseNumberTest, TheRulesOfCsvFieldsAndStates) {
+  EXPECT_EQ(ParseNumber(" -1.5e-3 ").value(), -1.5e-3);
+  EXPECT_EQ(ParseNumber("+2").value(), 2.0);
+  EXPECT_EQ(ParseNumber("").status().message(), "'' is not a number");
+  EXPECT_EQ(ParseNumber("0x10").status().message(), "'0x10' is not a number");
+  EXPECT_EQ(ParseNumber("+-1").status().message(), "'+-1' is not a number");
+  EXPECT_EQ(ParseNumber("1e400").status().message(), "'1e400' is out of range");
+  EXPECT_EQ(ParseNumber("nan").status().message(), "'nan' is not finite");
+}
+
+TEST(Utf8Test, ValidatesAndSanitises) {
+  EXPECT_TRUE(IsValidUtf8("plain"));
+  EXPECT_TRUE(IsValidUtf8("K\xC3\xA4se \xE2\x82\xAC \xF0\x9F\x90\x95"));
+  EXPECT_FALSE(IsValidUtf8("bad\xff"));
+  EXPECT_FALSE(IsValidUtf8("\xC0\xAF"));      // overlong '/'
+  EXPECT_FALSE(IsValidUtf8("\xED\xA0\x80"));  // a surrogate
+  EXPECT_FALSE(IsValidUtf8("\xE2\x82"));      // cut short
+  EXPECT_EQ(SanitizedUtf8("bad\xff.csv", 100), "bad?.csv");
+  EXPECT_EQ(SanitizedUtf8("\xE2\x82\xAC\xE2\x82\xAC", 4), "\xE2\x82\xAC");  // whole characters
+}
+
+TEST(LibraryFileTest, ExportsAreCountedAndReadBackOnlyWhole) {
+  trajlib::testing::TempDir dir;
+  records::LibraryFile file;
+  file.mutable_library()->set_name("x");
+  file.mutable_library()->set_robot(records::ROBOT_MAZE);
+  for (int k = 1; k <= 2; ++k) {
+    records::Trajectory* t = file.add_trajectories();
+    t->set_id(k);
+    t->set_state_dim(4);
+    t->set_action_dim(2);
+    for (double v : {0.1 * k, 0.2, 1.0 / 3.0, 0.0}) t->add_states(v);
+    for (double v : {0.001, -0.002}) t->add_actions(v);
+  }
+  const std::string pb = dir.path() + "/x.pb";
+  ASSERT_TRUE(WriteLibraryFile(file, pb).ok());
+  auto whole = ReadLibraryFile(pb);
+  ASSERT_TRUE(whole.ok()) << whole.status().ToString();
+  EXPECT_EQ(whole->library().file_trajectories(), 2u);
+  // Cut at the start of the second trajectory: protobuf parses it, the count refuses it.
+  std::string bytes = testing::Slurp(pb);
+  records::LibraryFile first_only = *whole;
+  first_only.mutable_trajectories()->RemoveLast();
+  const size_t cut = first_only.ByteSizeLong();
+  ASSERT_LT(cut, bytes.size());
+  {
+    std::ofstream out(dir.path() + "/cut.pb", std::ios::binary);
+    out << bytes.substr(0, cut);
+  }
+  auto refused = ReadLibraryFile(dir.path() + "/cut.pb");
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.status().message().find("cut short: it holds 1 of its 2"), std::string::npos)
+      << refused.status().message();
+  // Empty and header-less files.
+  { std::ofstream empty(dir.path() + "/empty.pb"); }
+  EXPECT_EQ(ReadLibraryFile(dir.path() + "/empty.pb").status().message(),
+            dir.path() + "/empty.pb: the file is empty");
+  EXPECT_EQ(ReadLibraryFile(dir.path()).status().code(), StatusCode::kInvalidArgument);
+
+  // A .csv export is the maze CSV, and reads back to the same numbers.
+  const std::string csv = dir.path() + "/x.csv";
+  ASSERT_TRUE(WriteLibraryFile(file, csv).ok());
+  auto back = ReadLibraryFile(csv);
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  ASSERT_EQ(back->trajectories_size(), 2);
+  EXPECT_EQ(back->trajectories(0).states(2), 1.0 / 3.0);
+  EXPECT_EQ(back->trajectories(1).actions(1), -0.002);
+  records::LibraryFile dog = file;
+  dog.mutable_library()->set_robot(records::ROBOT_DOG);
+  EXPECT_EQ(WriteLibraryFile(dog, dir.path() + "/dog.csv").code(), StatusCode::kInvalidArgument);
+
+  // A refused write leaves the earlier file whole and no temporary behind.
+  EXPECT_EQ(WriteLibraryFile(dog, csv).code(), StatusCode::kInvalidArgument);
+  ASSERT_TRUE(ReadLibraryFile(csv).ok());
+  EXPECT_EQ(ReadLibraryFile(csv)->trajectories_size(), 2);
+  for (const auto& entry : std::filesystem::directory_iterator(dir.path())) {
+    EXPECT_EQ(entry.path().string().find(".tmp-"), std::string::npos) << entry.path();
   }
 }
 
