@@ -285,7 +285,11 @@ Status Handlers::Create(const trajlib_LibraryRequest& req, trajlib_LibraryReply*
 Status Handlers::List(trajlib_LibraryReply* rep) {
   TRAJLIB_ASSIGN_OR_RETURN(std::vector<records::LibrarySummary> all, store_->ListLibraries());
   records::LibraryList list;
-  for (records::LibrarySummary& s : all) *list.add_libraries() = std::move(s);
+  for (records::LibrarySummary& s : all) {
+    // Layouts of up to 1 MiB each would make the list of many libraries outgrow a message.
+    s.mutable_library()->clear_environment();
+    *list.add_libraries() = std::move(s);
+  }
   return SetPayload(list, &rep->payload);
 }
 

@@ -7,6 +7,8 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <new>
 #include <string>
 #include <tuple>
@@ -586,6 +588,42 @@ TEST_F(HandlersTest, CorruptLibraryIsReportedAndTheOthersLoad) {
   dds::CopyString(req->library, "good");
   handlers_->HandlePolicy(*req, rep.get());
   EXPECT_EQ(rep->status, trajlib_StatusOk);
+}
+
+// The list carries no layouts (up to 1 MiB each); a library's own Get has it.
+TEST_F(HandlersTest, TheListLeavesLayoutsToGet) {
+  std::ifstream f(testing::SourceDir() + "/drivers/maze/data/brio-8-holes.json");
+  const std::string layout((std::istreambuf_iterator<char>(f)), {});
+  ASSERT_FALSE(layout.empty());
+  records::Library extra;
+  extra.set_environment(layout);
+  Sample<trajlib_LibraryRequest> req(&trajlib_LibraryRequest_desc);
+  Sample<trajlib_LibraryReply> rep(&trajlib_LibraryReply_desc);
+  req->op = trajlib_LibraryCreate;
+  dds::CopyString(req->name, "board");
+  req->robot = trajlib_RobotMaze;
+  ASSERT_TRUE(dds::SetPayload(extra, &req->payload).ok());
+  handlers_->HandleLibrary(*req, rep.get());
+  ASSERT_EQ(rep->status, trajlib_StatusOk) << dds::ViewString(rep->error);
+
+  Sample<trajlib_LibraryRequest> list(&trajlib_LibraryRequest_desc);
+  list->op = trajlib_LibraryList;
+  handlers_->HandleLibrary(*list, rep.get());
+  ASSERT_EQ(rep->status, trajlib_StatusOk);
+  records::LibraryList libraries;
+  ASSERT_TRUE(dds::ParsePayload(rep->payload, &libraries));
+  ASSERT_EQ(libraries.libraries_size(), 1);
+  EXPECT_EQ(libraries.libraries(0).library().name(), "board");
+  EXPECT_TRUE(libraries.libraries(0).library().environment().empty());
+
+  Sample<trajlib_LibraryRequest> get(&trajlib_LibraryRequest_desc);
+  get->op = trajlib_LibraryGet;
+  dds::CopyString(get->name, "board");
+  handlers_->HandleLibrary(*get, rep.get());
+  ASSERT_EQ(rep->status, trajlib_StatusOk);
+  records::LibrarySummary one;
+  ASSERT_TRUE(dds::ParsePayload(rep->payload, &one));
+  EXPECT_EQ(one.library().environment(), layout);
 }
 
 TEST_F(HandlersTest, StatusReportsLibrariesAndQueries) {
