@@ -211,6 +211,9 @@ PlanResult AStarPlanner::Plan(const MazeState& from, const PlannerLimits& limits
     if ((result.expansions & 255) == 0 && limits.Stopped()) {
       return finish(PlannerStatus::kTimeout, "stopped: the server is shutting down");
     }
+    if ((result.expansions & 255) == 0 && limits.PastDeadline()) {
+      return finish(PlannerStatus::kTimeout, "no plan within the request's time budget");
+    }
     if (result.expansions >= limits.max_expansions) {
       return finish(PlannerStatus::kTimeout, "no plan within the expansion limit");
     }

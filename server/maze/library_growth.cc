@@ -69,7 +69,7 @@ StatusOr<GrowthReport> MazeGrower::Initial(uint32_t extra, uint64_t seed,
   // A bounded number of draws: near-path states in walls or holes are drawn again.
   for (uint32_t draws = 0; report.trajectories.size() < extra + 1u && draws < 20 * (extra + 1u);
        ++draws) {
-    if (limits.Stopped()) break;
+    if (limits.Ended()) break;
     MazeState s = first.steps[pick(rng)].state;
     s.position += Eigen::Vector2d(dp(rng), dp(rng));
     s.velocity += Eigen::Vector2d(dv(rng), dv(rng));
@@ -93,7 +93,7 @@ StatusOr<GrowthReport> MazeGrower::From(std::span<const double> states, const Pl
                                    " numbers; maze states have 4 each");
   }
   GrowthReport report;
-  for (size_t i = 0; i + 4 <= states.size() && !limits.Stopped(); i += 4) {
+  for (size_t i = 0; i + 4 <= states.size() && !limits.Ended(); i += 4) {
     MazeState s;
     s.position = Eigen::Vector2d(states[i], states[i + 1]);
     s.velocity = Eigen::Vector2d(states[i + 2], states[i + 3]);

@@ -44,7 +44,13 @@ struct PlannerLimits {
   /// When set and true, the plan ends as if its time had run out (kTimeout): how a server that
   /// stops ends the plans in progress. Read with relaxed order; must outlive the call.
   const std::atomic<bool>* stop = nullptr;
+  /// The end of the whole request a plan belongs to (a growth request of many plans): a plan
+  /// still running then ends as at its time limit, and no further plan starts.
+  std::chrono::steady_clock::time_point deadline = std::chrono::steady_clock::time_point::max();
   bool Stopped() const { return stop != nullptr && stop->load(std::memory_order_relaxed); }
+  bool PastDeadline() const { return std::chrono::steady_clock::now() >= deadline; }
+  /// Stopped or past the deadline: plan no more.
+  bool Ended() const { return Stopped() || PastDeadline(); }
 };
 
 /// Plans a trajectory from a state to the layout's goal on a model (the noiseless simulator).

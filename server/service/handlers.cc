@@ -533,6 +533,9 @@ Status Handlers::Grow(const trajlib_GrowRequest& req, trajlib_GrowReply* rep) {
   limits.time = std::chrono::duration<double>(req.time_limit_s > 0 ? req.time_limit_s
                                                                    : options_.default_plan_time_s);
   limits.stop = &stop_planning_;
+  limits.deadline = std::chrono::steady_clock::now() +
+                    std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                        std::chrono::duration<double>(options_.max_growth_request_s));
   std::unique_ptr<maze::UpdatedModel> updated;
   if (req.model_update) {
     const std::shared_ptr<const std::vector<double>> observed = Observations(lib->name());
@@ -583,8 +586,12 @@ Status Handlers::Grow(const trajlib_GrowRequest& req, trajlib_GrowReply* rep) {
   }
   const std::shared_ptr<core::PolicyLibrary> now = registry_->Find(lib->name());
   rep->pairs = (now != nullptr ? now : lib)->pairs();
-  spdlog::info("grew '{}': {} trajectories from {} plans in {:.2f} s ({} pairs){}", lib->name(),
+  spdlog::info("grew '{}': {} trajectories from {} plans in {:.2f} s ({} pairs){}{}", lib->name(),
                rep->added, rep->tried, rep->planning_s, rep->pairs,
+               limits.Stopped()        ? "; cut short: the server is stopping"
+               : limits.PastDeadline() ? fmt::format("; cut short at the request's {:.0f} s limit",
+                                                     options_.max_growth_request_s)
+                                       : std::string(),
                updated == nullptr
                    ? std::string()
                    : fmt::format("; model update over {} observations, {} of {} steps observed",

@@ -35,6 +35,10 @@ struct HandlerOptions {
   double default_discount_step = 0.5;
   /// Time limit of one plan in a growth request, when the request gives 0 (s).
   double default_plan_time_s = 10.0;
+  /// Time limit of a whole growth request (s): a request may ask for 1,001 trajectories of up to
+  /// an hour each, which would hold a planner thread for weeks. Past it the plan in progress
+  /// ends as at its own limit and what was planned is added.
+  double max_growth_request_s = 600.0;
   /// The A* planner's parameters for maze growth (thesis 3.3.1 defaults).
   maze::AStarParams astar;
   /// The look-up of model update (thesis 3.3.2 defaults), for growth with model_update.

@@ -18,7 +18,8 @@ int main(int argc, char** argv) {
   std::string log_level = "info";
   CLI::App app{
       "trajlib-server: stores trajectory libraries and answers policy queries over DDS.\n"
-      "Serves trajlib/{policy,status,library,trajectories,feedback}/request on one DDS domain."};
+      "Serves trajlib/{policy,status,library,trajectories,feedback,grow,terrain,footstep}/request "
+      "on one DDS domain."};
   app.add_option("--store", options.store_path, "SQLite store file (created when missing)")
       ->capture_default_str();
   app.add_option("--domain", options.domain, "DDS domain id")->capture_default_str();
@@ -38,6 +39,11 @@ int main(int argc, char** argv) {
                  "time limit of one maze plan when a growth request gives none (s)")
       ->capture_default_str()
       ->check(CLI::Range(0.01, 3600.0));
+  app.add_option("--max-growth-time", options.handlers.max_growth_request_s,
+                 "time limit of a whole growth request of many plans (s); past it the plans made "
+                 "so far are added")
+      ->capture_default_str()
+      ->check(CLI::Range(1.0, 1e6));
   app.add_option("--hole-cost", options.handlers.astar.hole_cost,
                  "A*: cost added per period, divided by the squared distance (m) to the nearest "
                  "hole's rim (thesis 3.3.1)")

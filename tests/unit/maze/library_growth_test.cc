@@ -104,6 +104,24 @@ TEST(MazeGrowerTest, AStopEndsGrowthWithThePlansItHas) {
   EXPECT_TRUE(planned->trajectories.empty());
 }
 
+// The whole request's deadline ends growth as the stop flag does.
+TEST(MazeGrowerTest, ARequestDeadlineEndsGrowthWithThePlansItHas) {
+  auto grower = MazeGrower::Create(BrioEight());
+  ASSERT_TRUE(grower.ok());
+  PlannerLimits limits;
+  limits.time = std::chrono::seconds(60);
+  const auto began = std::chrono::steady_clock::now();
+  limits.deadline = began + std::chrono::milliseconds(500);
+  auto report = (*grower)->Initial(1000, 42, limits);
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - began).count();
+  ASSERT_TRUE(report.ok()) << report.status().ToString();
+  EXPECT_LT(seconds, 5.0);
+  EXPECT_GE(report->trajectories.size(), 1u);
+  EXPECT_LT(report->trajectories.size(), 1001u);
+  EXPECT_TRUE(limits.PastDeadline());
+}
+
 TEST(MazeGrowerTest, BadLayoutIsRejected) {
   EXPECT_EQ(MazeGrower::Create("{").status().code(), StatusCode::kInvalidArgument);
   EXPECT_EQ(MazeGrower::Create("{}").status().code(), StatusCode::kInvalidArgument);
