@@ -549,6 +549,31 @@ Status SqliteStore::Initialize(const SqliteOptions& options) {
   const int probe_rc =
       sqlite3_exec(db_.get(), "SELECT count(*) FROM sqlite_master", nullptr, nullptr, nullptr);
   if (probe_rc != SQLITE_OK) return Error(probe_rc, "cannot read the file as a database");
+  // Refused before anything is written to the file (switching it to WAL is a write).
+  TRAJLIB_ASSIGN_OR_RETURN(const int64_t version,
+                           QueryInt("PRAGMA user_version", "PRAGMA user_version"));
+  if (version > kSqliteSchemaVersion) {
+    return Status::FailedPrecondition(
+        Describe() + ": schema version " + std::to_string(version) + " is newer than version " +
+        std::to_string(kSqliteSchemaVersion) + " of this trajlib; open it with a newer trajlib");
+  }
+  if (version < 0) {
+    return Status::FailedPrecondition(Describe() + ": unknown schema version " +
+                                      std::to_string(version));
+  }
+  if (version == 0) {
+    // Version 0 is a new, empty file; one with tables is another application's database, which
+    // trajlib must not add its tables to.
+    TRAJLIB_ASSIGN_OR_RETURN(
+        const int64_t tables,
+        QueryInt("SELECT count(*) FROM sqlite_master WHERE type = 'table'", "listing tables"));
+    if (tables > 0) {
+      return Status::FailedPrecondition(
+          Describe() + ": a SQLite database with " + std::to_string(tables) +
+          " tables but no trajlib schema (another application's?); give the server a file of "
+          "its own");
+    }
+  }
   if (!read_only_) {
     // Persistent in the file; a read-only connection uses whatever mode the writer set.
     TRAJLIB_ASSIGN_OR_RETURN(Query query, Prepare("PRAGMA journal_mode=WAL"));
@@ -563,17 +588,6 @@ Status SqliteStore::Initialize(const SqliteOptions& options) {
   TRAJLIB_RETURN_IF_ERROR(Exec("PRAGMA foreign_keys=ON", "PRAGMA foreign_keys=ON"));
   TRAJLIB_RETURN_IF_ERROR(CheckIntegrity());
 
-  TRAJLIB_ASSIGN_OR_RETURN(const int64_t version,
-                           QueryInt("PRAGMA user_version", "PRAGMA user_version"));
-  if (version > kSqliteSchemaVersion) {
-    return Status::FailedPrecondition(
-        Describe() + ": schema version " + std::to_string(version) + " is newer than version " +
-        std::to_string(kSqliteSchemaVersion) + " of this trajlib; open it with a newer trajlib");
-  }
-  if (version < 0) {
-    return Status::FailedPrecondition(Describe() + ": unknown schema version " +
-                                      std::to_string(version));
-  }
   if (version < kSqliteSchemaVersion) {
     if (read_only_) {
       return Status::FailedPrecondition(

@@ -356,7 +356,7 @@ int main(int argc, char** argv) {
                     static_cast<unsigned long long>(s.library().version()),
                     static_cast<unsigned long long>(s.trajectories()),
                     static_cast<unsigned long long>(s.pairs()));
-        if (!s.error().empty()) std::printf("  ^ DAMAGED: %s\n", s.error().c_str());
+        if (!s.error().empty()) std::printf("  ^ NOT SERVED: %s\n", s.error().c_str());
       }
       if (list->empty()) std::printf("(no libraries)\n");
       auto terrains = client.ListTerrains();
@@ -380,6 +380,7 @@ int main(int argc, char** argv) {
       j["action_dim"] = lib.action_dim();
       j["metric"] = json{{"weights", weights}, {"group_size", lib.metric().group_size()}};
       j["observations"] = s->observations();
+      if (!s->error().empty()) j["error"] = s->error();
       if (lib.tracking().gains_size() > 0) {
         std::vector<double> gains(lib.tracking().gains().begin(), lib.tracking().gains().end());
         j["tracking"] = json{{"gains", gains}, {"max_action", lib.tracking().max_action()}};
@@ -405,6 +406,7 @@ int main(int argc, char** argv) {
         std::printf(" (%u x %u), actions within +-%g\n", lib.action_dim(), lib.state_dim(),
                     lib.tracking().max_action());
       }
+      if (!s->error().empty()) std::printf("PROBLEM      %s\n", s->error().c_str());
       if (s->observations() > 0) {
         std::printf("observations %llu (state, action, state change) triplets for model update\n",
                     static_cast<unsigned long long>(s->observations()));

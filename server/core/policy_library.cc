@@ -49,16 +49,13 @@ StatusOr<std::unique_ptr<PolicyLibrary>> PolicyLibrary::Build(const records::Lib
   return lib;
 }
 
-Status PolicyLibrary::AddColumns(const records::Trajectory& t, SegmentColumns* columns) const {
+Status PolicyLibrary::CheckTrajectory(const records::Trajectory& t) const {
   const uint32_t dim = metric_.dim();
   const std::string where = "library '" + name_ + "' trajectory " + std::to_string(t.id());
   if (t.state_dim() != dim || t.action_dim() != action_dim_) {
     return Status::InvalidArgument(where + ": dimensions " + std::to_string(t.state_dim()) + "/" +
                                    std::to_string(t.action_dim()) + ", library takes " +
                                    std::to_string(dim) + "/" + std::to_string(action_dim_));
-  }
-  if (t.id() == 0 || t.id() > kMaxTrajectoryId) {
-    return Status::InvalidArgument(where + ": trajectory id out of range");
   }
   const size_t n = static_cast<size_t>(t.states_size()) / dim;
   if (static_cast<size_t>(t.states_size()) != n * dim ||
@@ -79,6 +76,21 @@ Status PolicyLibrary::AddColumns(const records::Trajectory& t, SegmentColumns* c
                                        "] is not finite or too large for the library's metric");
       }
     }
+  }
+  return Status::Ok();
+}
+
+Status PolicyLibrary::AddColumns(const records::Trajectory& t, SegmentColumns* columns) const {
+  TRAJLIB_RETURN_IF_ERROR(CheckTrajectory(t));
+  if (t.id() == 0 || t.id() > kMaxTrajectoryId) {
+    return Status::InvalidArgument("library '" + name_ + "' trajectory " + std::to_string(t.id()) +
+                                   ": trajectory id out of range");
+  }
+  const uint32_t dim = metric_.dim();
+  const size_t n = static_cast<size_t>(t.states_size()) / dim;
+  std::array<double, kMaxDim> scaled{};
+  for (size_t i = 0; i < n; ++i) {
+    metric_.Scale(t.states().data() + i * dim, scaled.data());
     columns->points.insert(columns->points.end(), scaled.begin(), scaled.begin() + dim);
     columns->actions.insert(columns->actions.end(), t.actions().begin() + i * action_dim_,
                             t.actions().begin() + (i + 1) * action_dim_);

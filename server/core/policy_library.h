@@ -54,9 +54,9 @@ struct PolicyLibraryOptions {
 /// Writers are serialised by an internal mutex. A query sees either the library before an
 /// append or after it, never part of it. SetSegments writes discounts and penalties in place,
 /// segment by segment (SegmentBlock), and then publishes the new version: a query that runs
-/// during it may see some of its changes and not others. Writers build new kd-trees in their own thread and
-/// publish them with one atomic pointer swap, so queries keep flowing while trajectories are
-/// added.
+/// during it may see some of its changes and not others. Writers build new kd-trees in their own
+/// thread and publish them with one atomic pointer swap, so queries keep flowing while trajectories
+/// are added.
 class PolicyLibrary {
  public:
   PolicyLibrary(const PolicyLibrary&) = delete;
@@ -91,6 +91,10 @@ class PolicyLibrary {
 
   /// The current factors of a segment; kNotFound if there is no such segment.
   StatusOr<SegmentFactors> GetSegment(uint64_t segment) const;
+  /// Whether Append would take `t` (its id aside): dimensions, whole segments, discounts and
+  /// penalties per segment, and states the metric can scale (finite, not overflowing).
+  /// kInvalidArgument saying what is wrong. Lets a caller refuse a trajectory before storing it.
+  Status CheckTrajectory(const records::Trajectory& t) const;
   /// Sets factors of existing segments and the library version. kNotFound, and nothing
   /// changed, if one does not exist.
   Status SetSegments(std::span<const SegmentFactors> changes, uint64_t version);

@@ -100,17 +100,23 @@ size_t Handlers::LoadAll() {
   return loaded;
 }
 
+StatusOr<std::unique_ptr<core::PolicyLibrary>> Handlers::BuildFromStore(const std::string& name) {
+  TRAJLIB_ASSIGN_OR_RETURN(records::LibraryFile file, store_->LoadLibrary(name));
+  return core::PolicyLibrary::Build(file);
+}
+
 Status Handlers::Reload(const std::string& name) {
-  auto file = store_->LoadLibrary(name);
-  if (!file.ok()) {
-    registry_->PutLoadError(name, file.status());
-    return file.status();
-  }
-  auto lib = core::PolicyLibrary::Build(*file);
+  auto lib = BuildFromStore(name);
   if (!lib.ok()) {
     registry_->PutLoadError(name, lib.status());
     return lib.status();
   }
+  Install(std::move(lib).value());
+  return Status::Ok();
+}
+
+void Handlers::Install(std::unique_ptr<core::PolicyLibrary> lib) {
+  const std::string name = lib->name();
   auto observations = store_->LoadObservations(name);
   if (!observations.ok()) {
     // The library itself serves; growth with model update plans on the simulator alone.
@@ -119,8 +125,7 @@ Status Handlers::Reload(const std::string& name) {
     observations = std::vector<double>();
   }
   SetObservations(name, std::make_shared<const std::vector<double>>(std::move(*observations)));
-  registry_->Put(std::shared_ptr<core::PolicyLibrary>(std::move(lib).value()));
-  return Status::Ok();
+  registry_->Put(std::shared_ptr<core::PolicyLibrary>(std::move(lib)));
 }
 
 std::shared_ptr<const std::vector<double>> Handlers::Observations(const std::string& name) const {
@@ -282,12 +287,19 @@ Status Handlers::Create(const trajlib_LibraryRequest& req, trajlib_LibraryReply*
   return Status::Ok();
 }
 
+void Handlers::NoteLoadError(records::LibrarySummary* s) const {
+  if (!s->error().empty()) return;  // the store's own finding (a damaged record) comes first
+  const Status load = registry_->LoadError(s->library().name());
+  if (!load.ok()) s->set_error("not served: " + load.ToString());
+}
+
 Status Handlers::List(trajlib_LibraryReply* rep) {
   TRAJLIB_ASSIGN_OR_RETURN(std::vector<records::LibrarySummary> all, store_->ListLibraries());
   records::LibraryList list;
   for (records::LibrarySummary& s : all) {
     // Layouts of up to 1 MiB each would make the list of many libraries outgrow a message.
     s.mutable_library()->clear_environment();
+    NoteLoadError(&s);
     *list.add_libraries() = std::move(s);
   }
   return SetPayload(list, &rep->payload);
@@ -297,6 +309,7 @@ Status Handlers::Get(const trajlib_LibraryRequest& req, trajlib_LibraryReply* re
   const std::string name(ViewString(req.name));
   TRAJLIB_RETURN_IF_ERROR(storage::ValidateLibraryName(name));
   TRAJLIB_ASSIGN_OR_RETURN(records::LibrarySummary s, store_->GetLibrary(name));
+  NoteLoadError(&s);
   rep->version = s.library().version();
   return SetPayload(s, &rep->payload);
 }
@@ -368,17 +381,19 @@ Status Handlers::Import(const trajlib_LibraryRequest& req, trajlib_LibraryReply*
       core::ValidateTracking(lib->tracking(), lib->state_dim(), lib->action_dim()));
   std::lock_guard<std::mutex> lock(mutations_);
   uint64_t version = 0;
+  std::unique_ptr<core::PolicyLibrary> built;
   TRAJLIB_RETURN_IF_ERROR(store_->Journaled(
       {req.client_id, req.request_id}, [&]() -> StatusOr<records::MutationAnswer> {
         TRAJLIB_ASSIGN_OR_RETURN(version, store_->ImportLibrary(file, req.replace));
+        // Built from what the store now holds, inside the import's transaction: a library the
+        // server could not serve (states that overflow its metric, say) is not stored at all.
+        auto loaded = BuildFromStore(lib->name());
+        if (!loaded.ok()) return loaded.status().WithContext("the library would not load");
+        built = std::move(loaded).value();
         rep->version = version;
         return ToAnswer(*rep);
       }));
-  const Status loaded = Reload(lib->name());
-  if (!loaded.ok()) {
-    spdlog::error("library '{}' imported but not loaded: {}", lib->name(), loaded.ToString());
-    return loaded.WithContext("imported, but loading it failed");
-  }
+  Install(std::move(built));
   spdlog::info("imported library '{}' ({} trajectories, version {})", lib->name(),
                file.trajectories_size(), version);
   return Status::Ok();
@@ -440,6 +455,10 @@ StatusOr<uint64_t> Handlers::Append(
     storage::RequestKey key, const std::function<records::MutationAnswer(uint64_t)>& answer) {
   std::lock_guard<std::mutex> lock(mutations_);
   const std::shared_ptr<core::PolicyLibrary> current = registry_->Find(lib->name());
+  // What memory would refuse after the store took it is refused before.
+  for (const records::Trajectory& t : *trajectories) {
+    TRAJLIB_RETURN_IF_ERROR((current != nullptr ? current.get() : lib)->CheckTrajectory(t));
+  }
   if (current != nullptr && current.get() != lib &&
       !SamePlanningContext(lib->info(), current->info())) {
     // Imported again, for another maze or terrain (or robot, or kind), while this request was

@@ -153,8 +153,16 @@ class Handlers {
                             const std::function<records::MutationAnswer(uint64_t)>& answer);
   /// The loaded library of that name; kNotFound (with the load error, if it failed to load).
   StatusOr<std::shared_ptr<core::PolicyLibrary>> Loaded(std::string_view name) const;
-  /// (Re)loads one library, and its observations, from the store into memory.
+  /// Sets the summary's error to why the library is not in memory, when it failed to load (its
+  /// trajectories are damaged, say: the store's summary reads only the library record).
+  void NoteLoadError(records::LibrarySummary* s) const;
+  /// (Re)loads one library, and its observations, from the store into memory; a library that
+  /// fails to load is remembered with the reason (LibraryRegistry::PutLoadError).
   Status Reload(const std::string& name);
+  /// One library as the store holds it, built for memory (may run inside a store transaction).
+  StatusOr<std::unique_ptr<core::PolicyLibrary>> BuildFromStore(const std::string& name);
+  /// Puts a built library, with its observations from the store, into memory.
+  void Install(std::unique_ptr<core::PolicyLibrary> lib);
   /// The observations of a library in memory (empty when it has none).
   std::shared_ptr<const std::vector<double>> Observations(const std::string& name) const;
   void SetObservations(const std::string& name, std::shared_ptr<const std::vector<double>> o);

@@ -1,8 +1,14 @@
 // A running trajlib library server.
 #include "server/service/server.h"
 
+#include <fcntl.h>
 #include <spdlog/spdlog.h>
+#include <sys/file.h>
+#include <unistd.h>
 
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
 #include <thread>
 
 #include "idl/dds/participant.h"
@@ -26,7 +32,35 @@ struct Server::Impl {
   std::unique_ptr<dds::RpcServer<dds::TerrainService>> terrain;
   std::unique_ptr<dds::RpcServer<dds::FootstepService>> footstep;
   bool stopped = false;
+  int store_lock = -1;  // an exclusive flock(2) on the store file, held while the server lives
+  ~Impl() {
+    if (store_lock >= 0) ::close(store_lock);
+  }
 };
+
+namespace {
+
+// One server per store: each holds its libraries in memory and would not see the other's
+// changes (a second server would answer from stale libraries and write discounts computed from
+// them). SQLite's own locks are per transaction, so the server takes an flock(2) on the file for
+// its life; the kernel drops it when the process ends, however it ends.
+StatusOr<int> LockStore(const std::string& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return Status::Io("cannot open '" + path + "' to lock it: " + std::strerror(errno));
+  if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+    const int err = errno;
+    ::close(fd);
+    if (err == EWOULDBLOCK) {
+      return Status::FailedPrecondition("the store '" + path +
+                                        "' is in use by another trajlib-server (one server per "
+                                        "store)");
+    }
+    return Status::Io("cannot lock '" + path + "': " + std::strerror(err));
+  }
+  return fd;
+}
+
+}  // namespace
 
 Server::Server(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 size_t ServerOptions::DefaultPlannerThreads() {
@@ -38,7 +72,15 @@ Server::~Server() { Stop(); }
 
 StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& options) {
   auto impl = std::make_unique<Impl>();
+  std::error_code ec;
+  const bool fresh = !std::filesystem::exists(options.store_path, ec) ||
+                     std::filesystem::file_size(options.store_path, ec) == 0;
   TRAJLIB_ASSIGN_OR_RETURN(impl->store, storage::OpenSqliteStore(options.store_path));
+  TRAJLIB_ASSIGN_OR_RETURN(impl->store_lock, LockStore(options.store_path));
+  if (fresh) {
+    // A mistyped path or an unmounted volume would otherwise serve an empty store unremarked.
+    spdlog::warn("no store at '{}': created a new, empty one", options.store_path);
+  }
   impl->handlers = std::make_unique<Handlers>(impl->store.get(), &impl->registry, options.handlers);
   const size_t loaded = impl->handlers->LoadAll();
   TRAJLIB_ASSIGN_OR_RETURN(impl->participant, dds::CreateParticipant(options.domain));
@@ -101,6 +143,10 @@ void Server::Stop() {
   impl_->policy.reset();
   impl_->participant.Reset();
   impl_->store.reset();
+  if (impl_->store_lock >= 0) {
+    ::close(impl_->store_lock);
+    impl_->store_lock = -1;
+  }
   spdlog::info("stopped");
 }
 

@@ -477,6 +477,22 @@ TEST_F(ServerTest, SigtermKeepsEveryAcknowledgedMutation) {
 // SIGTERM while a growth request of a thousand plans of up to a minute each is in hand: the
 // plan in progress ends at once, the plans made so far join the library, the server exits 0
 // within seconds instead of hours.
+// One server per store: a second one on the same file refuses to start (it would serve stale
+// libraries); the first serves on. Once the first has stopped, the store is free again.
+TEST_F(ServerTest, ASecondServerOnTheSameStoreRefusesToStart) {
+  ASSERT_TRUE(client_->ImportLibrary(RandomMazeLibrary("lib", 2, 10, 5), false).ok());
+  const testing::ProgramRun second =
+      testing::RunProgram(dir_.path(), "trajlib-server",
+                          "--store " + dir_.path() + "/store.db --domain " +
+                              std::to_string(testing::PrivateDomainId()));
+  EXPECT_NE(second.code, 0);
+  EXPECT_NE(second.err.find("in use by another trajlib-server"), std::string::npos) << second.err;
+  ExpectServing("lib");
+  ASSERT_EQ(server_->Stop(SIGTERM), 0);
+  ASSERT_TRUE(server_->Start());
+  ExpectServing("lib");
+}
+
 TEST_F(ServerTest, SigtermEndsALongGrowthRequestAtOnce) {
   std::ifstream f(testing::SourceDir() + "/drivers/maze/data/brio-8-holes.json");
   records::Library lib;

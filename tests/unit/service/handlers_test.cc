@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <map>
 #include <new>
 #include <string>
 #include <tuple>
@@ -309,6 +310,25 @@ TEST_F(HandlersTest, ImportRefusesEmptyCutOversizedAndUnplannableFiles) {
   EXPECT_NE(error.find("layout"), std::string::npos) << error;
   unchanged();
 
+  // Finite states that overflow the metric (positions weigh 100): the store would hold a library
+  // the server cannot load, so nothing is stored; nor added to the library there is.
+  records::LibraryFile overflowing = exported;
+  overflowing.mutable_trajectories(1)->set_states(0, 1e307);
+  std::tie(code, error) = send(overflowing, true);
+  EXPECT_EQ(code, trajlib_StatusInvalidArgument);
+  EXPECT_NE(error.find("too large for the library's metric"), std::string::npos) << error;
+  unchanged();
+  records::TrajectoryList more;
+  *more.add_trajectories() = overflowing.trajectories(1);
+  more.mutable_trajectories(0)->set_id(0);
+  Sample<trajlib_AddTrajectoriesRequest> add(&trajlib_AddTrajectoriesRequest_desc);
+  Sample<trajlib_AddTrajectoriesReply> added(&trajlib_AddTrajectoriesReply_desc);
+  dds::CopyString(add->library, "lib");
+  ASSERT_TRUE(dds::SetPayload(more, &add->trajectories).ok());
+  handlers_->HandleAddTrajectories(*add, added.get());
+  EXPECT_EQ(added->status, trajlib_StatusInvalidArgument) << dds::ViewString(added->error);
+  unchanged();
+
   // The whole export goes back in, and its count is not stored.
   ASSERT_EQ(send(exported, true).first, trajlib_StatusOk);
   auto stored = store_->LoadLibrary("lib");
@@ -588,6 +608,28 @@ TEST_F(HandlersTest, CorruptLibraryIsReportedAndTheOthersLoad) {
   dds::CopyString(req->library, "good");
   handlers_->HandlePolicy(*req, rep.get());
   EXPECT_EQ(rep->status, trajlib_StatusOk);
+
+  // The listing and Get say which libraries are not served and why (`trajlib ls`, `show`): the
+  // store alone reads only the library record, which is whole for "bad".
+  Sample<trajlib_LibraryRequest> lreq(&trajlib_LibraryRequest_desc);
+  Sample<trajlib_LibraryReply> lrep(&trajlib_LibraryReply_desc);
+  lreq->op = trajlib_LibraryList;
+  handlers_->HandleLibrary(*lreq, lrep.get());
+  ASSERT_EQ(lrep->status, trajlib_StatusOk);
+  records::LibraryList list;
+  ASSERT_TRUE(dds::ParsePayload(lrep->payload, &list));
+  std::map<std::string, std::string> errors;
+  for (const auto& l : list.libraries()) errors[l.library().name()] = l.error();
+  EXPECT_EQ(errors.at("good"), "");
+  EXPECT_NE(errors.at("bad").find("not served: DATA_LOSS"), std::string::npos) << errors.at("bad");
+  EXPECT_FALSE(errors.at("bad-record").empty());
+  lreq->op = trajlib_LibraryGet;
+  dds::CopyString(lreq->name, "bad");
+  handlers_->HandleLibrary(*lreq, lrep.get());
+  ASSERT_EQ(lrep->status, trajlib_StatusOk);
+  records::LibrarySummary one;
+  ASSERT_TRUE(dds::ParsePayload(lrep->payload, &one));
+  EXPECT_NE(one.error().find("not served"), std::string::npos) << one.error();
 }
 
 // The list carries no layouts (up to 1 MiB each); a library's own Get has it.

@@ -614,6 +614,35 @@ TEST_F(SqliteStoreTest, NewerSchemaIsRefused) {
   EXPECT_EQ(raw.Int("PRAGMA user_version"), 99);
 }
 
+// A file of a newer trajlib is refused before anything is written to it: its journal mode
+// stays what it was.
+TEST_F(SqliteStoreTest, ANewerFileIsRefusedUntouched) {
+  {
+    RawDb raw(path_);
+    raw.Exec("CREATE TABLE libraries (name TEXT)");
+    raw.Exec("PRAGMA user_version = 99");
+  }
+  EXPECT_EQ(OpenSqliteStore(path_).status().code(), StatusCode::kFailedPrecondition);
+  RawDb raw(path_);
+  EXPECT_EQ(raw.Text("PRAGMA journal_mode"), "delete");
+}
+
+// Another application's SQLite file (tables, no trajlib schema) is not adopted: trajlib would add
+// its tables to it and switch it to WAL.
+TEST_F(SqliteStoreTest, AnotherApplicationsDatabaseIsRefused) {
+  {
+    RawDb raw(path_);
+    raw.Exec("CREATE TABLE customers (id INTEGER PRIMARY KEY, name TEXT)");
+    raw.Exec("INSERT INTO customers (name) VALUES ('Ada')");
+  }
+  auto store = OpenSqliteStore(path_);
+  EXPECT_TRUE(HasError(store.status(), StatusCode::kFailedPrecondition, "no trajlib schema"))
+      << store.status().ToString();
+  RawDb raw(path_);
+  EXPECT_EQ(raw.Int("SELECT count(*) FROM sqlite_master WHERE type = 'table'"), 1);
+  EXPECT_EQ(raw.Text("PRAGMA journal_mode"), "delete");
+}
+
 TEST_F(SqliteStoreTest, MigratesEmptyDatabase) {
   { std::ofstream(path_, std::ios::binary); }  // an empty file is an empty database
   SqliteOptions read_only;
@@ -633,16 +662,24 @@ TEST_F(SqliteStoreTest, MigratesEmptyDatabase) {
 
 TEST_F(SqliteStoreTest, FailedMigrationIsRolledBack) {
   {
+    auto store = Open();
+    ASSERT_NE(store, nullptr);
+  }
+  {
+    // A version-3 file whose index name clashes with the second statement of step 3.
     RawDb raw(path_);
-    raw.Exec("CREATE TABLE trajectories (x)");  // clashes with migration step 0
+    raw.Exec("DROP TABLE answers");
+    raw.Exec("CREATE INDEX answers_by_age ON libraries (name)");
+    raw.Exec("PRAGMA user_version = 3");
   }
   auto store = OpenSqliteStore(path_);
   EXPECT_FALSE(store.ok());
-  EXPECT_TRUE(HasError(store.status(), store.status().code(), "migrating schema version 0 to 1"));
+  EXPECT_TRUE(HasError(store.status(), store.status().code(), "migrating schema version 3 to 4"))
+      << store.status().ToString();
   RawDb raw(path_);
-  EXPECT_EQ(raw.Int("PRAGMA user_version"), 0);
+  EXPECT_EQ(raw.Int("PRAGMA user_version"), 3);
   // The step's first table did not survive either.
-  EXPECT_EQ(raw.Int("SELECT count(*) FROM sqlite_master WHERE name = 'libraries'"), 0);
+  EXPECT_EQ(raw.Int("SELECT count(*) FROM sqlite_master WHERE name = 'answers'"), 0);
 }
 
 TEST_F(SqliteStoreTest, NonDatabaseFileIsIo) {
