@@ -231,6 +231,11 @@ int main(int argc, char** argv) {
       ->needs(render_transfer);
   trajlib::cli::TerrainGenerateArgs terrain_args;
   auto* terrain_cmd = trajlib::cli::AddTerrainCommand(app, &terrain_args);
+  for (CLI::App* command : app.get_subcommands({})) {
+    command->footer(
+        "Options of every command, before or after it: --domain N, --config FILE, --timeout S, "
+        "--json (see trajlib --help).");
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
