@@ -20,6 +20,7 @@
 #include "clients/cli/terrain_command.h"
 #include "clients/cli/transfer_plot.h"
 #include "clients/common/client.h"
+#include "clients/common/command_line.h"
 #include "idl/dds/participant.h"
 #include "idl/segment_id.h"
 
@@ -73,20 +74,6 @@ StatusOr<std::vector<double>> ParseState(const std::string& text) {
     begin = comma + 1;
   }
   return state;
-}
-
-// The first word of the command line that is neither an option nor an option's value: the
-// subcommand the user meant, for the message when it is not one.
-std::string FirstWord(int argc, char** argv) {
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--domain" || a == "--config" || a == "--timeout") {
-      ++i;
-      continue;
-    }
-    if (!a.empty() && a[0] != '-') return a;
-  }
-  return {};
 }
 
 int Fail(const Status& s) {
@@ -236,27 +223,8 @@ int main(int argc, char** argv) {
         "Options of every command, before or after it: --domain N, --config FILE, --timeout S, "
         "--json (see trajlib --help).");
   }
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::CallForAllHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    // One line and exit status 1, as for every other error (CLI11's own exit codes and its
-    // "Run with --help" second line would break that).
-    std::string what = e.what();
-    const std::string word = FirstWord(argc, argv);
-    bool known = false;
-    for (const CLI::App* sub : app.get_subcommands({})) known = known || sub->get_name() == word;
-    if (!word.empty() && !known) {
-      what = "unknown command '" + word +
-             "' (status, ls, show, rm, import, export, query, render, terrain; see --help)";
-    }
-    for (char& c : what) {
-      if (c == '\n') c = ' ';
-    }
-    return Fail(Status::InvalidArgument(what));
+  if (const auto exit = trajlib::client::ParseCommandLine(app, argc, argv, "trajlib")) {
+    return *exit;
   }
   // Local commands: no server, no DDS.
   if (*terrain_cmd && !trajlib::cli::TerrainCommandNeedsServer(terrain_args)) {

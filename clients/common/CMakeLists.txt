@@ -4,6 +4,7 @@
 add_library(trajlib_client STATIC
   client.cc
   client.h
+  command_line.h
   own_server.cc
   own_server.h
 )

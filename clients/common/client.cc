@@ -1,6 +1,8 @@
 // Typed calls to a trajlib server over DDS.
 #include "clients/common/client.h"
 
+#include <algorithm>
+#include <cmath>
 #include <string>
 #include <type_traits>
 
@@ -71,18 +73,26 @@ struct Client::Impl {
     return slot->get();
   }
 
+  /// `work`: how long the server is asked to work on the request (a footstep plan's time
+  /// limit), when known; the deadline is that plus call_timeout.
   template <typename S>
-  Status Call(std::unique_ptr<RpcClient<S>>* slot, typename S::Request* req,
-              typename S::Reply* rep) {
+  Status Call(std::unique_ptr<RpcClient<S>>* slot, typename S::Request* req, typename S::Reply* rep,
+              std::chrono::nanoseconds work = {}) {
     TRAJLIB_ASSIGN_OR_RETURN(RpcClient<S> * c, Endpoint(slot));
     dds::CallOptions call;
     call.deadline = options.call_timeout;
     call.first_attempt = options.first_attempt;
-    if constexpr (std::is_same_v<S, dds::PolicyService>) call.spin = options.policy_spin;
+    if constexpr (std::is_same_v<S, dds::PolicyService>) {
+      call.spin = options.policy_spin;
+      if (options.policy_timeout.count() > 0) call.deadline = options.policy_timeout;
+      if (options.policy_first_attempt.count() > 0) {
+        call.first_attempt = options.policy_first_attempt;
+      }
+    }
     if constexpr (std::is_same_v<S, dds::GrowService> || std::is_same_v<S, dds::FootstepService>) {
       // Planning takes long: wait for it instead of re-sending the request every attempt.
-      call.deadline = options.grow_timeout;
-      call.first_attempt = options.grow_timeout / 2;
+      call.deadline = work.count() > 0 ? work + options.call_timeout : options.grow_timeout;
+      call.first_attempt = call.deadline / 2;
     }
     TRAJLIB_RETURN_IF_ERROR(c->Call(req, rep, call));
     return ReplyStatus(*rep);
@@ -310,7 +320,14 @@ StatusOr<FootstepResult> Client::PlanFootsteps(std::string_view library,
   req->time_limit_s = query.time_limit_s;
   req->max_slope = query.max_slope;
   req->add = query.add;
-  TRAJLIB_RETURN_IF_ERROR(impl_->Call(&impl_->footstep, req.get(), rep.get()));
+  // A footstep plan is bounded by its time limit (0: the server's default of 1 s): a server that
+  // does not answer within that and call_timeout is gone, not busy.
+  const double work_s = std::isfinite(query.time_limit_s) && query.time_limit_s > 0
+                            ? std::min(query.time_limit_s, 600.0)
+                            : 1.0;
+  TRAJLIB_RETURN_IF_ERROR(impl_->Call(
+      &impl_->footstep, req.get(), rep.get(),
+      std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(work_s))));
   FootstepResult r;
   r.planner_status = std::string(dds::ViewString(rep->planner_status));
   r.message = std::string(dds::ViewString(rep->message));

@@ -24,8 +24,13 @@ struct ClientOptions {
   /// The first attempt of a call waits this long before the request is sent again.
   std::chrono::nanoseconds first_attempt = std::chrono::milliseconds(500);
   /// Deadline of a growth request (planning can take a while); it is sent again only after
-  /// half of it.
+  /// half of it. A footstep plan's deadline is its time limit plus call_timeout.
   std::chrono::nanoseconds grow_timeout = std::chrono::seconds(300);
+  /// Deadline of a policy query, retries included, and of its first attempt (0: call_timeout
+  /// and first_attempt). A robot's control loop wants to know within a few periods that the
+  /// server is gone.
+  std::chrono::nanoseconds policy_timeout{0};
+  std::chrono::nanoseconds policy_first_attempt{0};
   /// Policy queries poll this long for their reply before blocking (dds::CallOptions::spin):
   /// lower latency for a robot whose control loop owns a core; leave 0 when many clients share
   /// few cores.

@@ -159,6 +159,12 @@ StatusOr<DogRunResult> RunDog(client::Client& client, sim::DogWorld& world,
     q.max_slope = o.max_slope;
     q.add = library_mode;
     StatusOr<client::FootstepResult> res = client.PlanFootsteps(o.library, q);
+    if (!res.ok() && (res.status().code() == StatusCode::kDeadlineExceeded ||
+                      res.status().code() == StatusCode::kUnavailable)) {
+      // The server is gone or unreachable: an error of the run, not a stance with no plan
+      // (which would make the robot undo a step and wait again).
+      return res.status().WithContext("footstep plan at step " + std::to_string(r.steps));
+    }
     if (!res.ok()) {
       // The first plan is from the start the caller chose: its rejection is the caller's
       // error. Later ones come from where the run led; that ends the run.

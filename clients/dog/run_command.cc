@@ -1,14 +1,19 @@
 // `trajlib-dog run` (see run_command.h).
 #include "clients/dog/run_command.h"
 
+#include <unistd.h>
+
+#include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <utility>
 
 #include "clients/common/client.h"
+#include "clients/common/command_line.h"
 #include "clients/dog/dog_run.h"
 #include "clients/dog/dog_run_json.h"
 #include "drivers/dog/point_cloud_io.h"
@@ -108,12 +113,23 @@ CLI::App* AddRunCommand(CLI::App& app, RunCommandArgs* a) {
                   "store has none of that name");
   run->add_option("--start", a->start, "trunk start x,y,yaw (default: 0.15 m into the terrain)")
       ->delimiter(',')
-      ->expected(3);
+      ->expected(3)
+      ->check(client::FiniteNumber());
   run->add_option("--goal", a->goal, "goal x,y of the feet's centroid")
       ->delimiter(',')
       ->expected(2)
-      ->required();
-  run->add_option("--goal-radius", a->goal_radius, "m")->capture_default_str();
+      ->required()
+      ->check(client::FiniteNumber());
+  run->add_option("--goal-radius", a->goal_radius, "m")
+      ->capture_default_str()
+      ->check(client::FiniteNumber())
+      ->check(CLI::Range(0.001, 10.0));
+  run->add_option("--timeout", a->timeout_s,
+                  "seconds to wait for the server, and for each reply beyond the work asked of "
+                  "it (a plan's time)")
+      ->capture_default_str()
+      ->check(client::FiniteNumber())
+      ->check(CLI::Range(0.1, 3600.0));
   run->add_option("--mode", a->mode, "sequential | library")->capture_default_str();
   run->add_option("--library", a->library, "step library (created on the terrain when missing)")
       ->required();
@@ -124,13 +140,21 @@ CLI::App* AddRunCommand(CLI::App& app, RunCommandArgs* a) {
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
   run->add_option("--slip-rate", a->slip_rate, "with --slip: slips per second")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(client::FiniteNumber())
+      ->check(CLI::Range(0.0, 100.0));
   run->add_flag("--ideal", a->ideal, "no disturbances at all");
   run->add_flag("--no-bumpers", a->no_bumpers, "without the appendix E virtual bumpers");
-  run->add_option("--plan-time", a->plan_time_s, "s per planner invocation (0: the server's)");
-  run->add_option("--max-slope", a->max_slope, "steepest foothold, rad (0: the server's)");
+  run->add_option("--plan-time", a->plan_time_s, "s per planner invocation (0: the server's)")
+      ->check(client::FiniteNumber())
+      ->check(CLI::Range(0.0, 600.0));
+  run->add_option("--max-slope", a->max_slope, "steepest foothold, rad (0: the server's)")
+      ->check(client::FiniteNumber())
+      ->check(CLI::Range(0.0, 1.5));
   run->add_option("--time-limit", a->time_limit_s, "simulated seconds before giving up")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(client::FiniteNumber())
+      ->check(CLI::Range(0.1, 86400.0));
   run->add_option("--max-backups", a->max_backups,
                   "steps undone in a row when no plan is found from where the robot stands "
                   "(0: the run ends there)")
@@ -148,8 +172,18 @@ int RunRunCommand(const RunCommandArgs& a) {
     const Status st = dds::UseConfigFile(a.config);
     if (!st.ok()) return Fail(st);
   }
+  if (!a.trace_file.empty()) {
+    // Checked now, not after a run that has changed the library.
+    const std::filesystem::path dir = std::filesystem::absolute(a.trace_file).parent_path();
+    std::error_code ec;
+    if (!std::filesystem::is_directory(dir, ec) || ::access(dir.c_str(), W_OK) != 0) {
+      return Fail(Status::InvalidArgument("--trace: cannot write into '" + dir.string() + "'"));
+    }
+  }
   client::ClientOptions co;
   co.domain = a.domain;
+  co.connect_timeout = std::chrono::milliseconds(static_cast<int64_t>(a.timeout_s * 1000));
+  co.call_timeout = co.connect_timeout * 2;
   StatusOr<std::unique_ptr<client::Client>> client = client::Client::Connect(co);
   if (!client.ok()) return Fail(client.status());
   StatusOr<Heightmap> terrain = TerrainFor(**client, a);
@@ -171,6 +205,18 @@ int RunRunCommand(const RunCommandArgs& a) {
     sx = a.start[0];
     sy = a.start[1];
     yaw = a.start[2];
+  }
+  auto on_terrain = [&](double x, double y) {
+    return x >= terrain->x0() && x <= terrain->x_max() && y >= terrain->y0() &&
+           y <= terrain->y_max();
+  };
+  if (!on_terrain(sx, sy)) {
+    return Fail(Status::InvalidArgument("--start " + std::to_string(sx) + "," + std::to_string(sy) +
+                                        " is off the terrain"));
+  }
+  if (!on_terrain(a.goal[0], a.goal[1])) {
+    return Fail(Status::InvalidArgument("--goal " + std::to_string(a.goal[0]) + "," +
+                                        std::to_string(a.goal[1]) + " is off the terrain"));
   }
   world->Reset(sx, sy, yaw);
 

@@ -30,6 +30,7 @@ struct RunCommandArgs {
   double plan_time_s = 0;
   double max_slope = 0;
   double time_limit_s = 300;
+  double timeout_s = 5;  ///< wait this long for the server, and for each call beyond its work
   int max_backups = 2;
   std::string trace_file;
   bool json = false;

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "clients/common/command_line.h"
 #include "clients/dog/run_command.h"
 #include "drivers/dog/heightmap.h"
 #include "drivers/dog/model.h"
@@ -142,7 +143,9 @@ int main(int argc, char** argv) {
   auto* steps_opt = walk->add_option("--steps", steps_file,
                                      "footsteps, JSON [{\"leg\":\"FL\",\"x\":..,\"y\":..}, ...]");
   auto* dist_opt = walk->add_option("--distance", distance,
-                                    "walk this far along +x with the crawl FL, HR, FR, HL (m)");
+                                    "walk this far along +x with the crawl FL, HR, FR, HL (m)")
+                       ->check(trajlib::client::FiniteNumber())
+                       ->check(CLI::Range(0.01, 100.0));
   steps_opt->excludes(dist_opt);
   walk->add_option("--seed", seed, "seed of the disturbances (servo and motion-capture noise)");
   double physics_resolution = sim::MjcfOptions{}.hfield_resolution;
@@ -154,11 +157,17 @@ int main(int argc, char** argv) {
   walk->add_flag("--ideal", ideal, "no disturbances at all");
   walk->add_flag("--bumpers", bumpers, "appendix E collision avoidance (virtual bumpers)");
   walk->add_option("--start", start, "trunk start x y (default: 0.15 m into the terrain)")
-      ->expected(2);
-  walk->add_option("--time-limit", time_limit, "simulated seconds before giving up");
+      ->expected(2)
+      ->delimiter(',')
+      ->check(trajlib::client::FiniteNumber());
+  walk->add_option("--time-limit", time_limit, "simulated seconds before giving up")
+      ->check(trajlib::client::FiniteNumber())
+      ->check(CLI::Range(0.1, 86400.0));
   walk->add_option("--record", record_file, "write the run as a CSV time series");
   walk->add_flag("--json", as_json, "print the result as one JSON object");
-  CLI11_PARSE(app, argc, argv);
+  if (const auto exit = trajlib::client::ParseCommandLine(app, argc, argv, "trajlib-dog")) {
+    return *exit;
+  }
   if (*run) return trajlib::dog::RunRunCommand(run_args);
   if (steps_file.empty() && !(distance > 0))
     return Fail("walk needs --steps FILE or --distance D > 0");

@@ -288,6 +288,12 @@ StatusOr<StartResult> MazeRun::RunStart(int index, maze::MazeDriver& driver) {
                          state.velocity.y()};
     progress.push_back(Progress(state.position));
     const size_t k = segments.size();
+    if (result.steps >= options_.max_steps) {
+      // Before the stall check: a trial that ends here is a timeout, reported (and grown
+      // from) once.
+      result.end = TrialEnd::kTimeout;
+      break;
+    }
     // Stall (3.3.1): the marble has stopped making progress through the maze, e.g. pushed into
     // a corner; a path from where it is covers that state.
     if (options_.stall_steps > 0 && k - window_start >= static_cast<size_t>(options_.stall_steps) &&
@@ -299,10 +305,6 @@ StatusOr<StartResult> MazeRun::RunStart(int index, maze::MazeDriver& driver) {
       TRAJLIB_RETURN_IF_ERROR(SendFeedback(Distinct(used), Outcome::kStall, "stall", &result));
       TRAJLIB_RETURN_IF_ERROR(GrowFrom(std::vector<double>(s, s + 4), 0, "stall", &result));
       window_start = k;
-    }
-    if (result.steps >= options_.max_steps) {
-      result.end = TrialEnd::kTimeout;
-      break;
     }
 
     auto reply = client_.Query(options_.library, s);

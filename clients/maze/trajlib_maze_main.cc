@@ -1,9 +1,12 @@
 // trajlib-maze: the robot-side marble-maze client; runs trials against a trajlib server's library
 // and grows it from experience (thesis 3.3).
+#include <unistd.h>
+
 #include <CLI/CLI.hpp>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <memory>
@@ -12,6 +15,7 @@
 #include <vector>
 
 #include "clients/common/client.h"
+#include "clients/common/command_line.h"
 #include "clients/maze/maze_run.h"
 #include "drivers/maze/layout.h"
 #include "drivers/maze/rig/maze_rig.h"
@@ -84,7 +88,7 @@ int main(int argc, char** argv) {
   trajlib::client::ClientOptions options;
   int starts = 10;
   double noise = trajlib::maze_client::kDefaultNoise;
-  double timeout_s = 10, grow_timeout_s = 300;
+  double timeout_s = 10, grow_timeout_s = 300, policy_timeout_s = 2;
   bool no_growth = false, no_feedback = false, as_json = false, verbose = false;
   app.add_option("--maze", maze_file, "maze layout JSON (e.g. drivers/maze/data/brio-8-holes.json)")
       ->required();
@@ -92,6 +96,12 @@ int main(int argc, char** argv) {
   app.add_option("--domain", options.domain, "DDS domain id of the server")->capture_default_str();
   app.add_option("--config", config, "Cyclone DDS XML configuration (default: $CYCLONEDDS_URI)");
   app.add_option("--timeout", timeout_s, "seconds to wait for the server")->capture_default_str();
+  app.add_option("--policy-timeout", policy_timeout_s,
+                 "seconds a policy query may take, retries included, before the run ends with an "
+                 "error (the marble is not controlled meanwhile)")
+      ->capture_default_str()
+      ->check(trajlib::client::FiniteNumber())
+      ->check(CLI::Range(0.01, 3600.0));
   app.add_option("--grow-timeout", grow_timeout_s, "seconds to wait for one growth request")
       ->capture_default_str();
   app.add_option("--starts", starts, "number of trials")->capture_default_str();
@@ -159,7 +169,9 @@ int main(int argc, char** argv) {
   app.add_flag("--json", as_json, "print only one JSON document on stdout");
   app.add_flag("-v,--verbose", verbose,
                "with --json, report stalls, feedback and growth on stderr as they happen");
-  CLI11_PARSE(app, argc, argv);
+  if (const auto exit = trajlib::client::ParseCommandLine(app, argc, argv, "trajlib-maze")) {
+    return *exit;
+  }
   run.growth = !no_growth;
   run.feedback = !no_feedback;
   run.trace = !trace_file.empty();
@@ -175,9 +187,19 @@ int main(int argc, char** argv) {
   if (!std::isfinite(run.plan_time_s) || run.plan_time_s < 0 || run.plan_time_s > 3600) {
     return Fail("--plan-time must be in 0..3600 s");
   }
-  if (!(timeout_s > 0) || !std::isfinite(timeout_s)) return Fail("--timeout must be positive");
-  if (!(grow_timeout_s > 0) || !std::isfinite(grow_timeout_s)) {
-    return Fail("--grow-timeout must be positive");
+  if (!(timeout_s >= 0.001 && timeout_s <= 86400)) {
+    return Fail("--timeout must be between 0.001 and 86400 s");
+  }
+  if (!(grow_timeout_s >= 0.001 && grow_timeout_s <= 1e6)) {
+    return Fail("--grow-timeout must be between 0.001 and 1e6 s");
+  }
+  if (!trace_file.empty()) {
+    // Checked now, not after a run that has changed the library.
+    const std::filesystem::path dir = std::filesystem::absolute(trace_file).parent_path();
+    std::error_code ec;
+    if (!std::filesystem::is_directory(dir, ec) || ::access(dir.c_str(), W_OK) != 0) {
+      return Fail("--trace: cannot write into '" + dir.string() + "'");
+    }
   }
   auto layout = trajlib::maze::LoadLayout(maze_file);
   if (!layout.ok()) return Fail("--maze: " + layout.status().message());
@@ -195,6 +217,8 @@ int main(int argc, char** argv) {
   options.call_timeout =
       std::max<std::chrono::nanoseconds>(options.call_timeout, options.connect_timeout * 3);
   options.grow_timeout = std::chrono::milliseconds(static_cast<int64_t>(grow_timeout_s * 1000));
+  options.policy_timeout = std::chrono::milliseconds(static_cast<int64_t>(policy_timeout_s * 1000));
+  options.policy_first_attempt = options.policy_timeout / 10;
 
   auto connected = Client::Connect(options);
   if (!connected.ok()) return Fail(connected.status());

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <limits>
 #include <string>
 #include <utility>
 
@@ -50,6 +51,7 @@ double Heightmap::Height(double x, double y) const {
   // Continuous grid coordinates, clamped into [0, n − 1].
   const double u = std::clamp((x - x0_) / resolution_, 0.0, static_cast<double>(nx_ - 1));
   const double v = std::clamp((y - y0_) / resolution_, 0.0, static_cast<double>(ny_ - 1));
+  if (std::isnan(u) || std::isnan(v)) return std::numeric_limits<double>::quiet_NaN();
   const int ix = std::min(static_cast<int>(std::floor(u)), std::max(nx_ - 2, 0));
   const int iy = std::min(static_cast<int>(std::floor(v)), std::max(ny_ - 2, 0));
   const double fx = u - ix;

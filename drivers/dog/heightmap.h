@@ -68,8 +68,9 @@ class Heightmap {
   bool Contains(double x, double y) const;
 
   /// Bilinearly interpolated height at (x, y); outside the grid the point is first clamped
-  /// into the covered rectangle. Exact at nodes, linear along grid lines. The map must not be
-  /// empty (Height, Gradient and Normal of a default-constructed map are undefined).
+  /// into the covered rectangle. Exact at nodes, linear along grid lines. NaN at a NaN
+  /// coordinate. The map must not be empty (Height, Gradient and Normal of a
+  /// default-constructed map are undefined).
   double Height(double x, double y) const;
   double Height(const Eigen::Vector2d& p) const { return Height(p.x(), p.y()); }
 

@@ -678,6 +678,23 @@ TEST_F(ServerTest, CliUsageErrorsAndEmptyFilesKeepTheContract) {
   }
   EXPECT_NE(RunCli(dir_.path(), d + "lss").err.find("unknown command 'lss'"), std::string::npos);
   EXPECT_EQ(RunCli(dir_.path(), d + "--help").code, 0);
+  // The robot clients keep the same contract, and check numbers before they move a robot.
+  const std::pair<std::string, std::string> robots[] = {
+      {"trajlib-dog", "runn"},
+      {"trajlib-dog", "run --terrain t --library l --goal nan,0"},
+      {"trajlib-dog", "run --terrain t --library l --goal 1,0 --plan-time -1"},
+      {"trajlib-dog", "walk --terrain flat --distance 0.3 --start nan 0"},
+      {"trajlib-maze", "--maze /tmp --library x"},
+      {"trajlib-maze", "--maze x.json --library x --seed nan"},
+      {"trajlib-maze",
+       "--maze " + testing::SourceDir() +
+           "/drivers/maze/data/brio-8-holes.json --library x --trace /no/such/t.json"}};
+  for (const auto& [program, args] : robots) {
+    const testing::ProgramRun r = testing::RunProgram(dir_.path(), program, args);
+    EXPECT_EQ(r.code, 1) << program << " " << args;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1)
+        << program << " " << args << ": " << r.err;
+  }
 
   {
     std::ofstream csv(dir_.path() + "/lib.csv");

@@ -1,0 +1,75 @@
+// What every trajlib command-line program shares: one-line parse errors and checks of numbers.
+// Header-only (CLI11 is); the programs include it, the client library does not.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <cmath>
+#include <cstdio>
+#include <optional>
+#include <string>
+
+namespace trajlib::client {
+
+/// A CLI11 check that a number option (or each number of a list option) is finite. CLI11's own
+/// range checks let NaN through (every comparison with NaN is false).
+inline CLI::Validator FiniteNumber() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        try {
+          size_t used = 0;
+          const double v = std::stod(text, &used);
+          if (used == text.size() && std::isfinite(v)) return {};
+        } catch (const std::exception&) {
+        }
+        return "'" + text + "' is not a finite number";
+      },
+      "FINITE");
+}
+
+/// Parses the command line. Returns the exit status when the program should end now: 0 after
+/// --help, 1 after a usage error, reported as one line "<program>: INVALID_ARGUMENT: ..." on
+/// stderr like every other error of the programs (CLI11 alone prints two lines and exits with
+/// codes above 100). A first word that names none of the app's subcommands is reported as an
+/// unknown command. std::nullopt: go on.
+inline std::optional<int> ParseCommandLine(CLI::App& app, int argc, char** argv,
+                                           const char* program) {
+  try {
+    app.parse(argc, argv);
+    return std::nullopt;
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::string what = e.what();
+    const std::vector<CLI::App*> commands = app.get_subcommands({});
+    if (!commands.empty()) {
+      std::string word;  // the first word that is neither an option nor an option's value
+      for (int i = 1; i < argc && word.empty(); ++i) {
+        const std::string a = argv[i];
+        if (a.rfind("--", 0) == 0 && a.find('=') == std::string::npos) {
+          const CLI::Option* o = app.get_option_no_throw(a);
+          if (o != nullptr && o->get_type_size() != 0) ++i;  // skip its value
+          continue;
+        }
+        if (!a.empty() && a[0] != '-') word = a;
+      }
+      bool known = false;
+      std::string names;
+      for (const CLI::App* c : commands) {
+        known = known || c->get_name() == word;
+        names += (names.empty() ? "" : ", ") + c->get_name();
+      }
+      if (!word.empty() && !known) {
+        what = "unknown command '" + word + "' (" + names + "; see --help)";
+      }
+    }
+    for (char& c : what) {
+      if (c == '\n') c = ' ';
+    }
+    std::fprintf(stderr, "%s: INVALID_ARGUMENT: %s\n", program, what.c_str());
+    return 1;
+  }
+}
+
+}  // namespace trajlib::client
