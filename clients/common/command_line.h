@@ -1,10 +1,14 @@
-// What every trajlib command-line program shares: one-line parse errors and checks of numbers.
+// What every trajlib command-line program shares: one-line parse errors, checks of numbers and
+// of output paths.
 // Header-only (CLI11 is); the programs include it, the client library does not.
 #pragma once
+
+#include <unistd.h>
 
 #include <CLI/CLI.hpp>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <optional>
 #include <string>
 
@@ -24,6 +28,16 @@ inline CLI::Validator FiniteNumber() {
         return "'" + text + "' is not a finite number";
       },
       "FINITE");
+}
+
+/// Empty when a file can be written at `path` (its directory exists and is writable); otherwise
+/// "<flag>: cannot write into '<dir>'". For output files of a run, checked before the run so
+/// that its work (and what it changed on the server) is not lost at the end.
+inline std::string UnwritableOutput(const std::string& path, const std::string& flag) {
+  const std::filesystem::path dir = std::filesystem::absolute(path).parent_path();
+  std::error_code ec;
+  if (std::filesystem::is_directory(dir, ec) && ::access(dir.c_str(), W_OK) == 0) return {};
+  return flag + ": cannot write into '" + dir.string() + "'";
 }
 
 /// Parses the command line. Returns the exit status when the program should end now: 0 after

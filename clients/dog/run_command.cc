@@ -1,12 +1,9 @@
 // `trajlib-dog run` (see run_command.h).
 #include "clients/dog/run_command.h"
 
-#include <unistd.h>
-
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -173,12 +170,8 @@ int RunRunCommand(const RunCommandArgs& a) {
     if (!st.ok()) return Fail(st);
   }
   if (!a.trace_file.empty()) {
-    // Checked now, not after a run that has changed the library.
-    const std::filesystem::path dir = std::filesystem::absolute(a.trace_file).parent_path();
-    std::error_code ec;
-    if (!std::filesystem::is_directory(dir, ec) || ::access(dir.c_str(), W_OK) != 0) {
-      return Fail(Status::InvalidArgument("--trace: cannot write into '" + dir.string() + "'"));
-    }
+    const std::string why = client::UnwritableOutput(a.trace_file, "--trace");
+    if (!why.empty()) return Fail(Status::InvalidArgument(why));
   }
   client::ClientOptions co;
   co.domain = a.domain;

@@ -1,6 +1,5 @@
 // trajlib-maze: the robot-side marble-maze client; runs trials against a trajlib server's library
 // and grows it from experience (thesis 3.3).
-#include <unistd.h>
 
 #include <CLI/CLI.hpp>
 #include <chrono>
@@ -194,12 +193,8 @@ int main(int argc, char** argv) {
     return Fail("--grow-timeout must be between 0.001 and 1e6 s");
   }
   if (!trace_file.empty()) {
-    // Checked now, not after a run that has changed the library.
-    const std::filesystem::path dir = std::filesystem::absolute(trace_file).parent_path();
-    std::error_code ec;
-    if (!std::filesystem::is_directory(dir, ec) || ::access(dir.c_str(), W_OK) != 0) {
-      return Fail("--trace: cannot write into '" + dir.string() + "'");
-    }
+    const std::string why = trajlib::client::UnwritableOutput(trace_file, "--trace");
+    if (!why.empty()) return Fail(why);
   }
   auto layout = trajlib::maze::LoadLayout(maze_file);
   if (!layout.ok()) return Fail("--maze: " + layout.status().message());

@@ -121,6 +121,27 @@ class DogHandlersTest : public ::testing::Test {
     return p;
   }
 
+  // Plans 0.8 m on flat ground with add (the anytime search uses its whole second) and, while
+  // it plans, imports `file` over the library "steps". Returns the plan; *status and *version:
+  // the import's reply.
+  Plan PlanWhileReplacing(const records::LibraryFile& file, int32_t* status, uint64_t* version) {
+    Plan plan;
+    std::thread planner([&] { plan = PlanSteps(Home(0.2, 0.0), 1.0, /*add=*/true); });
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    Sample<trajlib_LibraryRequest> req(&trajlib_LibraryRequest_desc);
+    Sample<trajlib_LibraryReply> rep(&trajlib_LibraryReply_desc);
+    req->op = trajlib_LibraryImport;
+    dds::CopyString(req->name, "steps");
+    req->replace = true;
+    EXPECT_TRUE(dds::SetPayload(file, &req->payload).ok());
+    handlers_->HandleLibrary(*req, rep.get());
+    planner.join();
+    EXPECT_EQ(rep->status, trajlib_StatusOk) << dds::ViewString(rep->error);
+    *status = rep->status;
+    *version = rep->version;
+    return plan;
+  }
+
   // The server restarts: a new connection to the same store file, an empty registry, new
   // handlers that load the libraries (and an empty reply cache, as a new process has).
   void Restart() {
@@ -269,22 +290,13 @@ TEST_F(DogHandlersTest, APlanAddedWhileItsLibraryIsReplacedJoinsTheLibraryInMemo
   auto original = store_->LoadLibrary("steps");
   ASSERT_TRUE(original.ok()) << original.status().ToString();
   const std::vector<double> start = Home(0.2, 0.0);
-  Plan plan;
-  // 0.8 m on flat ground: the anytime search uses its whole second.
-  std::thread planner([&] { plan = PlanSteps(start, 1.0, /*add=*/true); });
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
-  Sample<trajlib_LibraryRequest> req(&trajlib_LibraryRequest_desc);
-  Sample<trajlib_LibraryReply> rep(&trajlib_LibraryReply_desc);
-  req->op = trajlib_LibraryImport;
-  dds::CopyString(req->name, "steps");
-  req->replace = true;
-  ASSERT_TRUE(dds::SetPayload(*original, &req->payload).ok());
-  handlers_->HandleLibrary(*req, rep.get());
-  planner.join();
-  ASSERT_EQ(rep->status, trajlib_StatusOk) << dds::ViewString(rep->error);
+  int32_t imported = -1;
+  uint64_t import_version = 0;
+  const Plan plan = PlanWhileReplacing(*original, &imported, &import_version);
+  ASSERT_EQ(imported, trajlib_StatusOk);
   ASSERT_EQ(plan.status, trajlib_StatusOk) << plan.error;
   ASSERT_GT(plan.trajectory, 0u);
-  EXPECT_GT(plan.version, rep->version);  // the plan came after the replacement
+  EXPECT_GT(plan.version, import_version);  // the plan came after the replacement
 
   auto stored = store_->LoadLibrary("steps");
   ASSERT_TRUE(stored.ok());
@@ -345,19 +357,10 @@ TEST_F(DogHandlersTest, APlanForAReplacedTerrainDoesNotJoinTheLibraryThatReplace
   ASSERT_TRUE(original.ok()) << original.status().ToString();
   records::LibraryFile elsewhere = *original;
   elsewhere.mutable_library()->set_environment_id("other");
-  const std::vector<double> start = Home(0.2, 0.0);
-  Plan plan;
-  std::thread planner([&] { plan = PlanSteps(start, 1.0, /*add=*/true); });
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
-  Sample<trajlib_LibraryRequest> req(&trajlib_LibraryRequest_desc);
-  Sample<trajlib_LibraryReply> rep(&trajlib_LibraryReply_desc);
-  req->op = trajlib_LibraryImport;
-  dds::CopyString(req->name, "steps");
-  req->replace = true;
-  ASSERT_TRUE(dds::SetPayload(elsewhere, &req->payload).ok());
-  handlers_->HandleLibrary(*req, rep.get());
-  planner.join();
-  ASSERT_EQ(rep->status, trajlib_StatusOk) << dds::ViewString(rep->error);
+  int32_t imported = -1;
+  uint64_t import_version = 0;
+  const Plan plan = PlanWhileReplacing(elsewhere, &imported, &import_version);
+  ASSERT_EQ(imported, trajlib_StatusOk);
   EXPECT_EQ(plan.status, trajlib_StatusFailedPrecondition) << plan.error;
   EXPECT_NE(plan.error.find("replaced"), std::string::npos) << plan.error;
   EXPECT_EQ(plan.trajectory, 0u);
@@ -365,7 +368,7 @@ TEST_F(DogHandlersTest, APlanForAReplacedTerrainDoesNotJoinTheLibraryThatReplace
   ASSERT_TRUE(stored.ok());
   EXPECT_EQ(stored->library().environment_id(), "other");
   EXPECT_EQ(stored->trajectories_size(), 0);
-  EXPECT_EQ(stored->library().version(), rep->version);
+  EXPECT_EQ(stored->library().version(), import_version);
   EXPECT_EQ(registry_.Find("steps")->pairs(), 0u);
 }
 
