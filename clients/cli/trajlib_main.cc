@@ -42,6 +42,17 @@ const char* RobotName(trajlib::records::Robot r) {
   }
 }
 
+/// The note bound of the store (storage/store.h kMaxNoteBytes), checked before sending.
+constexpr size_t kMaxNoteBytes = 1024;
+
+/// --origin's names (checked by CLI11 against this list).
+trajlib::records::Origin OriginFromName(const std::string& name) {
+  if (name == "planner") return trajlib::records::ORIGIN_PLANNER;
+  if (name == "transfer") return trajlib::records::ORIGIN_TRANSFER;
+  if (name == "import") return trajlib::records::ORIGIN_IMPORT;
+  return trajlib::records::ORIGIN_DEMONSTRATION;
+}
+
 json SummaryJson(const trajlib::records::LibrarySummary& s) {
   return json{{"name", s.library().name()},       {"robot", RobotName(s.library().robot())},
               {"kind", s.library().kind()},       {"version", s.library().version()},
@@ -155,6 +166,20 @@ int main(int argc, char** argv) {
       ->required()
       ->check(CLI::IsMember({"maze", "dog"}));
   import_cmd->add_flag("--replace", replace, "replace a library of that name");
+  std::string origin = "demonstration", note;
+  auto* add_cmd = app.add_subcommand(
+      "add",
+      "add the trajectories of a file to a library that exists (demonstrations: a maze CSV, or "
+      "protobuf as `export` writes it); the server keeps serving it and answers from them at "
+      "once");
+  add_cmd->add_option("NAME", name, "library")->required();
+  add_cmd->add_option("FILE", file, "trajectory file")->required()->check(CLI::ExistingFile);
+  add_cmd->add_option("--origin", origin, "what the trajectories are")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"demonstration", "planner", "transfer", "import"}));
+  add_cmd->add_option("--note", note,
+                      "note stored with every trajectory, e.g. who demonstrated (default: the "
+                      "file's notes, or its name)");
   std::string out;
   auto* export_cmd = app.add_subcommand("export", "write a library to a file");
   export_cmd->add_option("NAME", name, "library")->required();
@@ -275,6 +300,30 @@ int main(int argc, char** argv) {
       const std::string base = std::filesystem::path(file).filename().string();
       to_import.mutable_library()->set_description(
           trajlib::cli::SanitizedUtf8("imported from " + base, 256));
+    }
+  }
+  std::vector<trajlib::records::Trajectory> to_add;
+  if (*add_cmd) {
+    auto f = trajlib::cli::ReadLibraryFile(file);
+    if (!f.ok()) return Fail(f.status());
+    if (!trajlib::cli::IsValidUtf8(note)) {
+      return Fail(Status::InvalidArgument("--note is not valid UTF-8"));
+    }
+    if (note.size() > kMaxNoteBytes) {
+      return Fail(Status::InvalidArgument("--note has " + std::to_string(note.size()) +
+                                          " bytes; at most " + std::to_string(kMaxNoteBytes)));
+    }
+    const std::string base = std::filesystem::path(file).filename().string();
+    const auto o = OriginFromName(origin);
+    for (trajlib::records::Trajectory& t : *f->mutable_trajectories()) {
+      t.set_origin(o);
+      t.set_id(0);  // the store assigns the ids
+      if (!note.empty()) {
+        t.set_note(note);
+      } else if (t.note().empty()) {
+        t.set_note(trajlib::cli::SanitizedUtf8("from " + base, kMaxNoteBytes));
+      }
+      to_add.push_back(std::move(t));
     }
   }
   if (*query_cmd) {
@@ -414,6 +463,30 @@ int main(int argc, char** argv) {
     } else {
       std::printf("imported %s: %d trajectories, %zu pairs, version %llu\n", name.c_str(),
                   to_import.trajectories_size(), pairs, static_cast<unsigned long long>(*v));
+    }
+    return 0;
+  }
+  if (*add_cmd) {
+    size_t pairs = 0;
+    for (const auto& t : to_add) {
+      pairs += t.state_dim() == 0 ? 0 : static_cast<size_t>(t.states_size()) / t.state_dim();
+    }
+    auto added = client.AddTrajectories(name, to_add);
+    if (!added.ok()) return Fail(added.status());
+    if (as_json) {
+      std::cout << json{{"name", name},
+                        {"version", added->version},
+                        {"added", added->ids.size()},
+                        {"ids", added->ids},
+                        {"pairs", pairs}}
+                       .dump()
+                << "\n";
+    } else {
+      std::printf("added %zu trajectories (%zu pairs, %s) to %s: ids %llu-%llu, version %llu\n",
+                  added->ids.size(), pairs, origin.c_str(), name.c_str(),
+                  static_cast<unsigned long long>(added->ids.empty() ? 0 : added->ids.front()),
+                  static_cast<unsigned long long>(added->ids.empty() ? 0 : added->ids.back()),
+                  static_cast<unsigned long long>(added->version));
     }
     return 0;
   }

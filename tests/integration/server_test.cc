@@ -625,6 +625,78 @@ TEST_F(ServerTest, CliImportsCsvAndPrintsJson) {
   ASSERT_EQ(r.code, 0) << r.err;
 }
 
+// `trajlib add`: demonstrations join a library while the server serves it; what the store
+// refuses (unknown library, wrong dimension, a malformed file) changes nothing.
+TEST_F(ServerTest, CliAddsDemonstrationsToALibraryItServes) {
+  const std::string d = "--domain " + std::to_string(domain_) + " ";
+  ASSERT_TRUE(client_->ImportLibrary(RandomMazeLibrary("demo", 3, 20, 7), false).ok());
+  {
+    std::ofstream csv(dir_.path() + "/demo.csv");
+    csv << "trajectory,x,y,dx,dy,fx,fy\n"
+           "d1,0.40,0.40,0.0,0.0,0.004,0.000\n"
+           "d1,0.41,0.40,0.1,0.0,0.005,0.000\n"
+           "d2,0.50,0.50,0.0,0.0,0.000,0.006\n";
+  }
+  ProgramRun r = RunCli(dir_.path(),
+                        d + "--json add demo " + dir_.path() + "/demo.csv --note \"alice, run 3\"");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto added = nlohmann::json::parse(r.out);
+  EXPECT_EQ(added["added"], 2);
+  EXPECT_EQ(added["pairs"], 3);
+  EXPECT_EQ(added["version"], 2);
+  ASSERT_EQ(added["ids"].size(), 2u);
+  const uint64_t d1 = added["ids"][0].get<uint64_t>();
+  // Served at once: the state 1 mm from d1's second pair is answered with its action.
+  auto q = client_->Query("demo", std::vector<double>{0.411, 0.40, 0.1, 0.0});
+  ASSERT_TRUE(q.ok()) << q.status().ToString();
+  EXPECT_EQ(q->segment, (d1 << 32) | 1);
+  EXPECT_EQ(q->action, (std::vector<double>{0.005, 0.0}));
+  auto file = client_->ExportLibrary("demo");
+  ASSERT_TRUE(file.ok());
+  ASSERT_EQ(file->trajectories_size(), 5);
+  for (int i = 3; i < 5; ++i) {
+    EXPECT_EQ(file->trajectories(i).origin(), records::ORIGIN_DEMONSTRATION);
+    EXPECT_EQ(file->trajectories(i).note(), "alice, run 3");
+  }
+  r = RunCli(dir_.path(), d + "add demo " + dir_.path() + "/demo.csv --origin planner");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("added 2 trajectories (3 pairs, planner) to demo"), std::string::npos)
+      << r.out;
+
+  // Refused, each with one line, and the library stays at version 3 with 7 trajectories.
+  {
+    records::LibraryFile three;
+    records::Trajectory* t = three.add_trajectories();
+    t->set_state_dim(3);
+    t->set_action_dim(2);
+    for (double v : {0.1, 0.1, 0.0}) t->add_states(v);
+    for (double v : {0.0, 0.0}) t->add_actions(v);
+    std::ofstream pb(dir_.path() + "/three.pb", std::ios::binary);
+    ASSERT_TRUE(three.SerializeToOstream(&pb));
+  }
+  {
+    std::ofstream bad(dir_.path() + "/bad.csv");
+    bad << "trajectory,x,y,dx,dy,fx,fy\nd1,0.4,0.4,inf,0,0,0\n";
+  }
+  const std::pair<std::string, std::string> refused[] = {
+      {"add nosuch " + dir_.path() + "/demo.csv", "NOT_FOUND"},
+      {"add demo " + dir_.path() + "/three.pb", "INVALID_ARGUMENT"},
+      {"add demo " + dir_.path() + "/bad.csv", "line 2: dx 'inf' is not finite"},
+      {"add demo " + dir_.path() + "/demo.csv --origin robot", "--origin"},
+      {"add demo " + dir_.path() + "/demo.csv --note " + std::string(1025, 'n'), "at most 1024"},
+  };
+  for (const auto& [args, expected] : refused) {
+    r = RunCli(dir_.path(), d + args);
+    EXPECT_EQ(r.code, 1) << args;
+    EXPECT_NE(r.err.find(expected), std::string::npos) << args << ": " << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  }
+  auto info = client_->GetLibrary("demo");
+  ASSERT_TRUE(info.ok());
+  EXPECT_EQ(info->library().version(), 3u);
+  EXPECT_EQ(info->trajectories(), 7u);
+}
+
 TEST_F(ServerTest, CliRejectsMalformedFilesWithTheLineAndChangesNothing) {
   const std::string d = "--domain " + std::to_string(domain_) + " ";
   const std::pair<std::string, std::string> bad[] = {
