@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
@@ -51,6 +52,29 @@ trajlib::records::Origin OriginFromName(const std::string& name) {
   if (name == "transfer") return trajlib::records::ORIGIN_TRANSFER;
   if (name == "import") return trajlib::records::ORIGIN_IMPORT;
   return trajlib::records::ORIGIN_DEMONSTRATION;
+}
+
+const char* OriginName(trajlib::records::Origin o) {
+  switch (o) {
+    case trajlib::records::ORIGIN_PLANNER:
+      return "planner";
+    case trajlib::records::ORIGIN_DEMONSTRATION:
+      return "demonstration";
+    case trajlib::records::ORIGIN_TRANSFER:
+      return "transfer";
+    case trajlib::records::ORIGIN_IMPORT:
+      return "import";
+    default:
+      return "unspecified";
+  }
+}
+
+/// `text` for one table row: control characters (a note's line breaks) as spaces.
+std::string OneLine(std::string text) {
+  for (char& c : text) {
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) c = ' ';
+  }
+  return text;
 }
 
 json SummaryJson(const trajlib::records::LibrarySummary& s) {
@@ -152,6 +176,9 @@ int main(int argc, char** argv) {
   std::string name;
   auto* show_cmd = app.add_subcommand("show", "one library in detail");
   show_cmd->add_option("NAME", name, "library")->required();
+  bool list_trajectories = false;
+  show_cmd->add_flag("--trajectories", list_trajectories,
+                     "also list every trajectory: id, origin, pairs, when it was created, note");
   auto* rm_cmd = app.add_subcommand("rm", "delete a library");
   rm_cmd->add_option("NAME", name, "library")->required();
   std::string file, robot;
@@ -317,7 +344,8 @@ int main(int argc, char** argv) {
     const auto o = OriginFromName(origin);
     for (trajlib::records::Trajectory& t : *f->mutable_trajectories()) {
       t.set_origin(o);
-      t.set_id(0);  // the store assigns the ids
+      t.set_id(0);               // the store assigns the ids
+      t.set_created_unix_ms(0);  // and stamps them as added now
       if (!note.empty()) {
         t.set_note(note);
       } else if (t.note().empty()) {
@@ -392,6 +420,25 @@ int main(int argc, char** argv) {
     auto s = client.GetLibrary(name);
     if (!s.ok()) return Fail(s.status());
     const auto& lib = s->library();
+    // With --trajectories, the trajectories as stored (an export: the records, not a summary).
+    trajlib::records::LibraryFile stored;
+    json trajectory_list = json::array();
+    std::map<std::string, int> origins;
+    if (list_trajectories) {
+      auto f = client.ExportLibrary(name);
+      if (!f.ok()) return Fail(f.status());
+      stored = std::move(f).value();
+      for (const auto& t : stored.trajectories()) {
+        const size_t pairs =
+            t.state_dim() == 0 ? 0 : static_cast<size_t>(t.states_size()) / t.state_dim();
+        ++origins[OriginName(t.origin())];
+        trajectory_list.push_back({{"id", t.id()},
+                                   {"origin", OriginName(t.origin())},
+                                   {"pairs", pairs},
+                                   {"created_unix_ms", t.created_unix_ms()},
+                                   {"note", t.note()}});
+      }
+    }
     std::vector<double> weights(lib.metric().weights().begin(), lib.metric().weights().end());
     if (as_json) {
       json j = SummaryJson(*s);
@@ -403,6 +450,11 @@ int main(int argc, char** argv) {
       j["metric"] = json{{"weights", weights}, {"group_size", lib.metric().group_size()}};
       j["observations"] = s->observations();
       if (!s->error().empty()) j["error"] = s->error();
+      if (list_trajectories) {
+        j["origins"] = origins;
+        j["trajectory_list"] = trajectory_list;
+        j["trajectory_list_version"] = stored.library().version();
+      }
       if (lib.tracking().gains_size() > 0) {
         std::vector<double> gains(lib.tracking().gains().begin(), lib.tracking().gains().end());
         j["tracking"] = json{{"gains", gains}, {"max_action", lib.tracking().max_action()}};
@@ -432,6 +484,20 @@ int main(int argc, char** argv) {
       if (s->observations() > 0) {
         std::printf("observations %llu (state, action, state change) triplets for model update\n",
                     static_cast<unsigned long long>(s->observations()));
+      }
+      if (list_trajectories) {
+        std::printf("origins     ");
+        for (const auto& [o, n] : origins) std::printf(" %s %d", o.c_str(), n);
+        std::printf("%s (version %llu)\n\n%8s  %-13s %8s  %-23s  %s\n", origins.empty() ? " -" : "",
+                    static_cast<unsigned long long>(stored.library().version()), "ID", "ORIGIN",
+                    "PAIRS", "CREATED", "NOTE");
+        for (const auto& t : trajectory_list) {
+          std::printf("%8llu  %-13s %8zu  %-23s  %s\n",
+                      static_cast<unsigned long long>(t["id"].get<uint64_t>()),
+                      t["origin"].get<std::string>().c_str(), t["pairs"].get<size_t>(),
+                      FormatTime(t["created_unix_ms"].get<int64_t>()).c_str(),
+                      OneLine(t["note"].get<std::string>()).c_str());
+        }
       }
     }
     return 0;

@@ -662,6 +662,16 @@ TEST_F(ServerTest, CliAddsDemonstrationsToALibraryItServes) {
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("added 2 trajectories (3 pairs, planner) to demo"), std::string::npos)
       << r.out;
+  r = RunCli(dir_.path(), d + "--json show demo --trajectories");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto shown = nlohmann::json::parse(r.out);
+  EXPECT_EQ(shown["origins"], nlohmann::json({{"demonstration", 2}, {"planner", 5}}));
+  EXPECT_EQ(shown["trajectory_list_version"], 3);
+  ASSERT_EQ(shown["trajectory_list"].size(), 7u);
+  EXPECT_EQ(shown["trajectory_list"][3]["note"], "alice, run 3");
+  EXPECT_EQ(shown["trajectory_list"][3]["pairs"], 2);
+  EXPECT_EQ(shown["trajectory_list"][6]["origin"], "planner");
+  EXPECT_EQ(shown["trajectory_list"][6]["note"], "csv trajectory d2");
 
   // Refused, each with one line, and the library stays at version 3 with 7 trajectories.
   {
