@@ -1,6 +1,7 @@
 // Reading and writing library files for `trajlib import` / `export`.
 #include "clients/cli/library_file.h"
 
+#include <google/protobuf/stubs/logging.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -18,6 +19,26 @@ namespace trajlib::cli {
 namespace {
 
 constexpr const char* kMazeHeader = "trajectory,x,y,dx,dy,fx,fy";
+
+// What protobuf said while parsing a file: it logs why a parse failed (a string field that is
+// not UTF-8, say) to stderr, where it would be a second line beside the command's one.
+std::string protobuf_said;
+
+void KeepProtobufMessage(google::protobuf::LogLevel, const char*, int, const std::string& message) {
+  if (protobuf_said.empty()) protobuf_said = message;
+}
+
+/// Parses `in` as a LibraryFile with protobuf's log kept in *why instead of on stderr.
+bool ParseLibraryFile(std::istream& in, records::LibraryFile* file, std::string* why) {
+  protobuf_said.clear();
+  google::protobuf::LogHandler* before = google::protobuf::SetLogHandler(&KeepProtobufMessage);
+  const bool ok = file->ParseFromIstream(&in);
+  google::protobuf::SetLogHandler(before);
+  *why = protobuf_said;
+  // "... when parsing a protocol buffer. Use the 'bytes' type ...": the first sentence says it.
+  if (const size_t cut = why->find(" when parsing"); cut != std::string::npos) why->resize(cut);
+  return ok;
+}
 
 std::string Trim(std::string s) {
   while (!s.empty() && (s.back() == '\r' || s.back() == ' ' || s.back() == '\t')) s.pop_back();
@@ -103,7 +124,7 @@ std::string SanitizedUtf8(std::string_view s, size_t max_bytes) {
   return out;
 }
 
-StatusOr<records::LibraryFile> ParseMazeCsv(std::istream& in) {
+StatusOr<records::LibraryFile> ParseMazeCsv(std::istream& in, std::string_view source) {
   static const char* kColumns[] = {"trajectory", "x", "y", "dx", "dy", "fx", "fy"};
   records::LibraryFile file;
   records::Library* lib = file.mutable_library();
@@ -173,7 +194,8 @@ StatusOr<records::LibraryFile> ParseMazeCsv(std::istream& in) {
       t->set_origin(records::ORIGIN_IMPORT);
       t->set_state_dim(4);
       t->set_action_dim(2);
-      t->set_note(SanitizedUtf8("csv trajectory " + current, 1024));
+      std::string note = source.empty() ? std::string("csv") : std::string(source) + ",";
+      t->set_note(SanitizedUtf8(note.append(" trajectory ").append(current), 1024));
     }
     for (int i = 0; i < 4; ++i) t->add_states(v[i]);
     for (int i = 4; i < 6; ++i) t->add_actions(v[i]);
@@ -209,15 +231,17 @@ StatusOr<records::LibraryFile> ReadLibraryFile(const std::string& path) {
   in.clear();
   in.seekg(0);
   if (csv) {
-    auto parsed = ParseMazeCsv(in);
+    auto parsed = ParseMazeCsv(in, std::filesystem::path(path).filename().string());
     if (!parsed.ok()) return parsed.status().WithContext(path);
     return parsed;
   }
   records::LibraryFile file;
-  if (!file.ParseFromIstream(&in)) {
-    return Status::InvalidArgument(path +
-                                   ": not a trajlib library file (protobuf "
-                                   "records.LibraryFile) nor a maze CSV");
+  std::string why;
+  if (!ParseLibraryFile(in, &file, &why)) {
+    std::string message = path + ": not a trajlib library file (protobuf records.LibraryFile";
+    if (!why.empty()) message.append(": ").append(why);
+    message.append(") nor a maze CSV");
+    return Status::InvalidArgument(message);
   }
   if (!file.has_library()) {
     return Status::InvalidArgument(path + ": holds no library record (not a trajlib library file)");

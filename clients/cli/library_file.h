@@ -15,8 +15,9 @@ namespace trajlib::cli {
 /// state/action pair; consecutive rows with the same `trajectory` value form one trajectory.
 /// Returns kInvalidArgument "line N: reason" for the first bad line (wrong field count, a field
 /// that is not a finite number, a trajectory label that comes back after another one, no rows).
-/// The library record of the result has only robot, dims and kind set.
-StatusOr<records::LibraryFile> ParseMazeCsv(std::istream& in);
+/// The library record of the result has only robot, dims and kind set. Each trajectory's note
+/// is "SOURCE, trajectory LABEL" ("csv trajectory LABEL" without a source).
+StatusOr<records::LibraryFile> ParseMazeCsv(std::istream& in, std::string_view source = {});
 
 /// Reads a library file: a records.LibraryFile as `trajlib export` writes it, or a maze CSV
 /// (chosen by a `.csv` extension or a first line starting with "trajectory,"; a UTF-8 byte order

@@ -43,6 +43,9 @@ const char* RobotName(trajlib::records::Robot r) {
   }
 }
 
+/// The server's bound on the trajectories of one add (handlers.cc), checked before sending.
+constexpr size_t kMaxTrajectoriesPerAdd = 65536;
+
 /// The note bound of the store (storage/store.h kMaxNoteBytes), checked before sending.
 constexpr size_t kMaxNoteBytes = 1024;
 
@@ -353,6 +356,12 @@ int main(int argc, char** argv) {
       }
       to_add.push_back(std::move(t));
     }
+    if (to_add.size() > kMaxTrajectoriesPerAdd) {
+      return Fail(Status::InvalidArgument(file + " holds " + std::to_string(to_add.size()) +
+                                          " trajectories; one add takes at most " +
+                                          std::to_string(kMaxTrajectoriesPerAdd) +
+                                          ": split the file"));
+    }
   }
   if (*query_cmd) {
     auto s = ParseState(state_text);
@@ -417,28 +426,27 @@ int main(int argc, char** argv) {
     return 0;
   }
   if (*show_cmd) {
-    auto s = client.GetLibrary(name);
-    if (!s.ok()) return Fail(s.status());
-    const auto& lib = s->library();
-    // With --trajectories, the trajectories as stored (an export: the records, not a summary).
-    trajlib::records::LibraryFile stored;
+    // With --trajectories the summary comes with the list, both at one version.
+    trajlib::StatusOr<trajlib::records::LibrarySummary> s = Status::Internal("not read");
     json trajectory_list = json::array();
     std::map<std::string, int> origins;
     if (list_trajectories) {
-      auto f = client.ExportLibrary(name);
-      if (!f.ok()) return Fail(f.status());
-      stored = std::move(f).value();
-      for (const auto& t : stored.trajectories()) {
-        const size_t pairs =
-            t.state_dim() == 0 ? 0 : static_cast<size_t>(t.states_size()) / t.state_dim();
+      auto catalog = client.ListTrajectories(name);
+      if (!catalog.ok()) return Fail(catalog.status());
+      for (const auto& t : catalog->trajectories()) {
         ++origins[OriginName(t.origin())];
         trajectory_list.push_back({{"id", t.id()},
                                    {"origin", OriginName(t.origin())},
-                                   {"pairs", pairs},
+                                   {"pairs", t.pairs()},
                                    {"created_unix_ms", t.created_unix_ms()},
                                    {"note", t.note()}});
       }
+      s = std::move(*catalog->mutable_summary());
+    } else {
+      s = client.GetLibrary(name);
     }
+    if (!s.ok()) return Fail(s.status());
+    const auto& lib = s->library();
     std::vector<double> weights(lib.metric().weights().begin(), lib.metric().weights().end());
     if (as_json) {
       json j = SummaryJson(*s);
@@ -453,7 +461,6 @@ int main(int argc, char** argv) {
       if (list_trajectories) {
         j["origins"] = origins;
         j["trajectory_list"] = trajectory_list;
-        j["trajectory_list_version"] = stored.library().version();
       }
       if (lib.tracking().gains_size() > 0) {
         std::vector<double> gains(lib.tracking().gains().begin(), lib.tracking().gains().end());
@@ -488,13 +495,13 @@ int main(int argc, char** argv) {
       if (list_trajectories) {
         std::printf("origins     ");
         for (const auto& [o, n] : origins) std::printf(" %s %d", o.c_str(), n);
-        std::printf("%s (version %llu)\n\n%8s  %-13s %8s  %-23s  %s\n", origins.empty() ? " -" : "",
-                    static_cast<unsigned long long>(stored.library().version()), "ID", "ORIGIN",
-                    "PAIRS", "CREATED", "NOTE");
+        std::printf("%s\n\n%8s  %-13s %8s  %-23s  %s\n", origins.empty() ? " -" : "", "ID",
+                    "ORIGIN", "PAIRS", "CREATED", "NOTE");
         for (const auto& t : trajectory_list) {
-          std::printf("%8llu  %-13s %8zu  %-23s  %s\n",
+          std::printf("%8llu  %-13s %8llu  %-23s  %s\n",
                       static_cast<unsigned long long>(t["id"].get<uint64_t>()),
-                      t["origin"].get<std::string>().c_str(), t["pairs"].get<size_t>(),
+                      t["origin"].get<std::string>().c_str(),
+                      static_cast<unsigned long long>(t["pairs"].get<uint64_t>()),
                       FormatTime(t["created_unix_ms"].get<int64_t>()).c_str(),
                       OneLine(t["note"].get<std::string>()).c_str());
         }
@@ -538,6 +545,9 @@ int main(int argc, char** argv) {
       pairs += t.state_dim() == 0 ? 0 : static_cast<size_t>(t.states_size()) / t.state_dim();
     }
     auto added = client.AddTrajectories(name, to_add);
+    if (!added.ok() && added.status().code() == trajlib::StatusCode::kResourceExhausted) {
+      return Fail(added.status().WithContext(file + " is too large for one add: split the file"));
+    }
     if (!added.ok()) return Fail(added.status());
     if (as_json) {
       std::cout << json{{"name", name},

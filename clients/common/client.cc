@@ -211,6 +211,20 @@ StatusOr<records::LibraryFile> Client::ExportLibrary(std::string_view name) {
   return file;
 }
 
+StatusOr<records::TrajectoryCatalog> Client::ListTrajectories(std::string_view name) {
+  TRAJLIB_RETURN_IF_ERROR(CheckName(name));
+  Sample<trajlib_LibraryRequest> req(&trajlib_LibraryRequest_desc);
+  Sample<trajlib_LibraryReply> rep(&trajlib_LibraryReply_desc);
+  req->op = trajlib_LibraryTrajectories;
+  dds::CopyString(req->name, name);
+  TRAJLIB_RETURN_IF_ERROR(impl_->LibraryCall(&req, &rep));
+  records::TrajectoryCatalog catalog;
+  if (!ParsePayload(rep->payload, &catalog)) {
+    return Status::DataLoss("unreadable trajectory catalog");
+  }
+  return catalog;
+}
+
 StatusOr<AddResult> Client::AddTrajectories(std::string_view library,
                                             const std::vector<records::Trajectory>& trajectories) {
   TRAJLIB_RETURN_IF_ERROR(CheckName(library));

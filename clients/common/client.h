@@ -137,6 +137,9 @@ class Client {
   /// Stores a whole library (its name and robot from file.library()). Returns the version.
   StatusOr<uint64_t> ImportLibrary(const records::LibraryFile& file, bool replace);
   StatusOr<records::LibraryFile> ExportLibrary(std::string_view name);
+  /// The library's summary and every trajectory's id, origin, pairs, creation time and note
+  /// (not its numbers), all at one version: small where an export of a large library is not.
+  StatusOr<records::TrajectoryCatalog> ListTrajectories(std::string_view name);
   StatusOr<AddResult> AddTrajectories(std::string_view library,
                                       const std::vector<records::Trajectory>& trajectories);
   /// Reports how a trial that used `segments` ended; discount_step 0 is the server's default.

@@ -49,9 +49,14 @@ StatusOr<std::unique_ptr<PolicyLibrary>> PolicyLibrary::Build(const records::Lib
   return lib;
 }
 
-Status PolicyLibrary::CheckTrajectory(const records::Trajectory& t) const {
+Status PolicyLibrary::CheckTrajectory(const records::Trajectory& t, std::string_view label) const {
   const uint32_t dim = metric_.dim();
-  const std::string where = "library '" + name_ + "' trajectory " + std::to_string(t.id());
+  std::string where = "library '" + name_ + "' ";
+  if (label.empty()) {
+    where.append("trajectory ").append(std::to_string(t.id()));
+  } else {
+    where.append(label);
+  }
   if (t.state_dim() != dim || t.action_dim() != action_dim_) {
     return Status::InvalidArgument(where + ": dimensions " + std::to_string(t.state_dim()) + "/" +
                                    std::to_string(t.action_dim()) + ", library takes " +

@@ -8,6 +8,7 @@
 #include <mutex>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "idl/status.h"
@@ -94,7 +95,8 @@ class PolicyLibrary {
   /// Whether Append would take `t` (its id aside): dimensions, whole segments, discounts and
   /// penalties per segment, and states the metric can scale (finite, not overflowing).
   /// kInvalidArgument saying what is wrong. Lets a caller refuse a trajectory before storing it.
-  Status CheckTrajectory(const records::Trajectory& t) const;
+  /// The message names the trajectory by `label`, or when that is empty by its id.
+  Status CheckTrajectory(const records::Trajectory& t, std::string_view label = {}) const;
   /// Sets factors of existing segments and the library version. kNotFound, and nothing
   /// changed, if one does not exist.
   Status SetSegments(std::span<const SegmentFactors> changes, uint64_t version);

@@ -147,6 +147,8 @@ void Handlers::SetObservations(const std::string& name,
 
 StatusOr<std::shared_ptr<core::PolicyLibrary>> Handlers::Loaded(std::string_view name) const {
   if (auto lib = registry_->Find(name)) return lib;
+  // A name no library can have is the request's error, as for the library service.
+  TRAJLIB_RETURN_IF_ERROR(storage::ValidateLibraryName(name));
   const Status why = registry_->LoadError(name);
   if (!why.ok()) {
     return Status::NotFound("library '" + std::string(name) +
@@ -218,6 +220,9 @@ void Handlers::HandleLibrary(const trajlib_LibraryRequest& req, trajlib_LibraryR
       break;
     case trajlib_LibraryExport:
       st = Export(req, rep);
+      break;
+    case trajlib_LibraryTrajectories:
+      st = Trajectories(req, rep);
       break;
     default:
       st = Status::InvalidArgument("unknown library op " + std::to_string(req.op));
@@ -408,6 +413,38 @@ Status Handlers::Export(const trajlib_LibraryRequest& req, trajlib_LibraryReply*
   return SetPayload(file, &rep->payload);
 }
 
+Status Handlers::Trajectories(const trajlib_LibraryRequest& req, trajlib_LibraryReply* rep) {
+  const std::string name(ViewString(req.name));
+  TRAJLIB_RETURN_IF_ERROR(storage::ValidateLibraryName(name));
+  // The summary and the trajectories are two reads of the store; a mutation between them is
+  // seen as a version that differs, and both are read again.
+  for (int attempt = 0;; ++attempt) {
+    TRAJLIB_ASSIGN_OR_RETURN(records::LibrarySummary summary, store_->GetLibrary(name));
+    TRAJLIB_ASSIGN_OR_RETURN(records::LibraryFile file, store_->LoadLibrary(name));
+    if (file.library().version() != summary.library().version() && attempt < 4) continue;
+    records::TrajectoryCatalog catalog;
+    NoteLoadError(&summary);
+    *catalog.mutable_summary() = std::move(summary);
+    // What the catalog lists, at the file's version.
+    *catalog.mutable_summary()->mutable_library() = file.library();
+    catalog.mutable_summary()->set_trajectories(static_cast<uint64_t>(file.trajectories_size()));
+    uint64_t pairs = 0;
+    for (const records::Trajectory& t : file.trajectories()) {
+      records::TrajectoryInfo* info = catalog.add_trajectories();
+      info->set_id(t.id());
+      info->set_origin(t.origin());
+      info->set_pairs(t.state_dim() == 0 ? 0
+                                         : static_cast<uint64_t>(t.states_size()) / t.state_dim());
+      info->set_created_unix_ms(t.created_unix_ms());
+      info->set_note(t.note());
+      pairs += info->pairs();
+    }
+    catalog.mutable_summary()->set_pairs(pairs);
+    rep->version = file.library().version();
+    return SetPayload(catalog, &rep->payload);
+  }
+}
+
 // ---- trajectories -----------------------------------------------------------------------------
 
 void Handlers::HandleAddTrajectories(const trajlib_AddTrajectoriesRequest& req,
@@ -456,8 +493,15 @@ StatusOr<uint64_t> Handlers::Append(
   std::lock_guard<std::mutex> lock(mutations_);
   const std::shared_ptr<core::PolicyLibrary> current = registry_->Find(lib->name());
   // What memory would refuse after the store took it is refused before.
-  for (const records::Trajectory& t : *trajectories) {
-    TRAJLIB_RETURN_IF_ERROR((current != nullptr ? current.get() : lib)->CheckTrajectory(t));
+  // Named by their place in the request: the store has not given them ids yet.
+  for (size_t i = 0; i < trajectories->size(); ++i) {
+    std::string label = "trajectory ";
+    label.append(std::to_string(i + 1))
+        .append(" of ")
+        .append(std::to_string(trajectories->size()))
+        .append(" added");
+    TRAJLIB_RETURN_IF_ERROR(
+        (current != nullptr ? current.get() : lib)->CheckTrajectory((*trajectories)[i], label));
   }
   if (current != nullptr && current.get() != lib &&
       !SamePlanningContext(lib->info(), current->info())) {

@@ -127,6 +127,7 @@ class Handlers {
   Status Delete(const trajlib_LibraryRequest& req, trajlib_LibraryReply* rep);
   Status Import(const trajlib_LibraryRequest& req, trajlib_LibraryReply* rep);
   Status Export(const trajlib_LibraryRequest& req, trajlib_LibraryReply* rep);
+  Status Trajectories(const trajlib_LibraryRequest& req, trajlib_LibraryReply* rep);
   Status AddTrajectories(const trajlib_AddTrajectoriesRequest& req,
                          trajlib_AddTrajectoriesReply* rep);
   Status Feedback(const trajlib_FeedbackRequest& req, trajlib_FeedbackReply* rep);
@@ -151,7 +152,8 @@ class Handlers {
   StatusOr<uint64_t> Append(core::PolicyLibrary* lib, std::vector<records::Trajectory>* ts,
                             storage::RequestKey key,
                             const std::function<records::MutationAnswer(uint64_t)>& answer);
-  /// The loaded library of that name; kNotFound (with the load error, if it failed to load).
+  /// The loaded library of that name; kInvalidArgument for a name no library can have, else
+  /// kNotFound (with the load error, if it failed to load).
   StatusOr<std::shared_ptr<core::PolicyLibrary>> Loaded(std::string_view name) const;
   /// Sets the summary's error to why the library is not in memory, when it failed to load (its
   /// trajectories are damaged, say: the store's summary reads only the library record).

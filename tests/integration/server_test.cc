@@ -666,16 +666,19 @@ TEST_F(ServerTest, CliAddsDemonstrationsToALibraryItServes) {
   ASSERT_EQ(r.code, 0) << r.err;
   const auto shown = nlohmann::json::parse(r.out);
   EXPECT_EQ(shown["origins"], nlohmann::json({{"demonstration", 2}, {"planner", 5}}));
-  EXPECT_EQ(shown["trajectory_list_version"], 3);
+  EXPECT_EQ(shown["version"], 3);
+  EXPECT_EQ(shown["trajectories"], 7);
+  EXPECT_EQ(shown["pairs"], 66);
   ASSERT_EQ(shown["trajectory_list"].size(), 7u);
   EXPECT_EQ(shown["trajectory_list"][3]["note"], "alice, run 3");
   EXPECT_EQ(shown["trajectory_list"][3]["pairs"], 2);
   EXPECT_EQ(shown["trajectory_list"][6]["origin"], "planner");
-  EXPECT_EQ(shown["trajectory_list"][6]["note"], "csv trajectory d2");
+  EXPECT_EQ(shown["trajectory_list"][6]["note"], "demo.csv, trajectory d2");
 
   // Refused, each with one line, and the library stays at version 3 with 7 trajectories.
   {
     records::LibraryFile three;
+    three.mutable_library()->set_name("three");
     records::Trajectory* t = three.add_trajectories();
     t->set_state_dim(3);
     t->set_action_dim(2);
@@ -690,7 +693,9 @@ TEST_F(ServerTest, CliAddsDemonstrationsToALibraryItServes) {
   }
   const std::pair<std::string, std::string> refused[] = {
       {"add nosuch " + dir_.path() + "/demo.csv", "NOT_FOUND"},
-      {"add demo " + dir_.path() + "/three.pb", "INVALID_ARGUMENT"},
+      {"add demo " + dir_.path() + "/three.pb",
+       "INVALID_ARGUMENT: library 'demo' trajectory 1 of 1 added: dimensions 3/2"},
+      {"add 'bad name' " + dir_.path() + "/demo.csv", "INVALID_ARGUMENT: library name"},
       {"add demo " + dir_.path() + "/bad.csv", "line 2: dx 'inf' is not finite"},
       {"add demo " + dir_.path() + "/demo.csv --origin robot", "--origin"},
       {"add demo " + dir_.path() + "/demo.csv --note " + std::string(1025, 'n'), "at most 1024"},

@@ -176,6 +176,28 @@ TEST(LibraryFileTest, ProtobufRoundTripAndErrors) {
   auto csv = ReadLibraryFile(dir.path() + "/lib.txt");
   ASSERT_TRUE(csv.ok()) << csv.status().ToString();
   EXPECT_EQ(csv->trajectories_size(), 1);
+  EXPECT_EQ(csv->trajectories(0).note(), "lib.txt, trajectory 1");  // which file it came from
+}
+
+// A protobuf string field that is not UTF-8 fails the parse; protobuf says so in a log line of
+// its own, which the error now carries instead (the command's one line on stderr stays one).
+TEST(LibraryFileTest, WhyAProtobufFileFailsIsInTheErrorNotOnStderr) {
+  trajlib::testing::TempDir dir;
+  {
+    // Field 2 (trajectories) holding field 10 (note) with the bytes ff fe: written by hand, as
+    // protobuf would not write them.
+    std::ofstream pb(dir.path() + "/bad-note.pb", std::ios::binary);
+    pb << std::string("\x0a\x00\x12\x04\x52\x02\xff\xfe", 8);
+  }
+  ::testing::internal::CaptureStderr();
+  auto f = ReadLibraryFile(dir.path() + "/bad-note.pb");
+  const std::string logged = ::testing::internal::GetCapturedStderr();
+  ASSERT_FALSE(f.ok());
+  EXPECT_NE(f.status().message().find(
+                "String field 'trajlib.records.Trajectory.note' contains invalid UTF-8 data"),
+            std::string::npos)
+      << f.status().ToString();
+  EXPECT_EQ(logged, "");
 }
 
 }  // namespace
