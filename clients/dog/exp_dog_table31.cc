@@ -7,9 +7,12 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <limits>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -85,6 +88,15 @@ struct RunRow {
   dog::DogRunResult sequential;
   dog::DogRunResult library;
 };
+
+/// The step before which a run first asked the planner (0: before its first step), or -1.
+int FirstPlanStep(const dog::DogRunResult& r) {
+  for (size_t i = 0; i < r.trace.steps.size(); ++i) {
+    if (r.trace.steps[i].planned) return static_cast<int>(i);
+  }
+  // A run that planned and then ended before it stepped.
+  return r.planner_invocations > 0 ? static_cast<int>(r.trace.steps.size()) : -1;
+}
 
 }  // namespace
 
@@ -229,6 +241,11 @@ int main(int argc, char** argv) {
     double t_seq = 0, t_lib = 0, plan_seq = 0, plan_lib = 0;
     // Starts where both modes reached the goal (the thesis excluded runs that fell).
     int both = 0, both_inv_seq = 0, both_inv_lib = 0;
+    // What bounds the ratios on this set: library runs that needed a plan at their outset (the
+    // lookup by global foot positions had no usable stored step there), and the fastest
+    // crossing of the set by either mode.
+    int lib_plan_at_0 = 0, lib_plan_at_1 = 0, lib_plan_later = 0, lib_no_plan = 0;
+    double fastest = std::numeric_limits<double>::infinity();
     double both_t_seq = 0, both_t_lib = 0;
     json starts = json::array();
     for (const RunRow& r : rows) {
@@ -242,6 +259,19 @@ int main(int argc, char** argv) {
       fell_lib += r.library.fell ? 1 : 0;
       reached_seq += r.sequential.reached ? 1 : 0;
       reached_lib += r.library.reached ? 1 : 0;
+      const int first_plan = FirstPlanStep(r.library);
+      if (first_plan < 0) {
+        ++lib_no_plan;
+      } else if (first_plan == 0) {
+        ++lib_plan_at_0;
+      } else if (first_plan == 1) {
+        ++lib_plan_at_1;
+      } else {
+        ++lib_plan_later;
+      }
+      for (const dog::DogRunResult* run : {&r.sequential, &r.library}) {
+        if (run->reached) fastest = std::min(fastest, run->execution_time_s);
+      }
       if (r.sequential.reached && r.library.reached) {
         ++both;
         both_inv_seq += r.sequential.planner_invocations;
@@ -259,6 +289,19 @@ int main(int argc, char** argv) {
                  "%.1f s sequential, %.1f s library; falls %d / %d\n",
                  inv_seq > 0 ? static_cast<double>(inv_lib) / inv_seq : 0.0,
                  t_seq > 0 ? t_lib / t_seq : 0.0, plan_seq, plan_lib, fell_seq, fell_lib);
+    std::fprintf(out,
+                 "  library runs' first plan: before step 1: %d, before step 2: %d, later: %d, "
+                 "none: %d\n",
+                 lib_plan_at_0, lib_plan_at_1, lib_plan_later, lib_no_plan);
+    const double ideal_time_ratio = t_seq > 0 && std::isfinite(fastest)
+                                        ? fastest * static_cast<double>(rows.size()) / t_seq
+                                        : 0.0;
+    if (std::isfinite(fastest)) {
+      std::fprintf(out,
+                   "  fastest crossing %.1f s; were every library run that fast, execution time "
+                   "%.2f\n",
+                   fastest, ideal_time_ratio);
+    }
     std::fprintf(out,
                  "  on the %d starts both modes crossed: invocations %d / %d = %.2f, execution "
                  "time %.1f / %.1f s = %.2f\n",
@@ -279,6 +322,12 @@ int main(int argc, char** argv) {
                          {"reached_library", reached_lib},
                          {"fell_sequential", fell_seq},
                          {"fell_library", fell_lib},
+                         {"library_first_plan_before_step_1", lib_plan_at_0},
+                         {"library_first_plan_before_step_2", lib_plan_at_1},
+                         {"library_first_plan_later", lib_plan_later},
+                         {"library_no_plan", lib_no_plan},
+                         {"fastest_crossing_s", std::isfinite(fastest) ? json(fastest) : json()},
+                         {"execution_time_ratio_at_fastest", ideal_time_ratio},
                          {"both_reached", both},
                          {"both_invocations_sequential", both_inv_seq},
                          {"both_invocations_library", both_inv_lib},
