@@ -89,6 +89,12 @@ struct Client::Impl {
         call.first_attempt = options.policy_first_attempt;
       }
     }
+    if constexpr (std::is_same_v<S, dds::LibraryService> ||
+                  std::is_same_v<S, dds::TrajectoriesService>) {
+      // Imports, exports and adds carry up to 64 MiB and take the server seconds: a copy sent
+      // while it works is dropped there, but is still copied across and held.
+      call.first_attempt = std::max(call.first_attempt, call.deadline / 2);
+    }
     if constexpr (std::is_same_v<S, dds::GrowService> || std::is_same_v<S, dds::FootstepService>) {
       // Planning takes long: wait for it instead of re-sending the request every attempt.
       call.deadline = work.count() > 0 ? work + options.call_timeout : options.grow_timeout;

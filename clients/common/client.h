@@ -21,7 +21,8 @@ struct ClientOptions {
   std::chrono::nanoseconds connect_timeout = std::chrono::seconds(5);
   /// Deadline of each call, retries included.
   std::chrono::nanoseconds call_timeout = std::chrono::seconds(10);
-  /// The first attempt of a call waits this long before the request is sent again.
+  /// The first attempt of a call waits this long before the request is sent again; library
+  /// and trajectory calls (bulk payloads) wait at least half their deadline.
   std::chrono::nanoseconds first_attempt = std::chrono::milliseconds(500);
   /// Deadline of a growth request (planning can take a while); it is sent again only after
   /// half of it. A footstep plan's deadline is its time limit plus call_timeout.
