@@ -196,6 +196,12 @@ int main(int argc, char** argv) {
       ->required()
       ->check(CLI::IsMember({"maze", "dog"}));
   import_cmd->add_flag("--replace", replace, "replace a library of that name");
+  std::string import_maze;
+  import_cmd
+      ->add_option("--maze", import_maze,
+                   "maze layout to store with a maze library (what growth plans on and render "
+                   "draws; a CSV holds none)")
+      ->check(CLI::ExistingFile);
   std::string origin = "demonstration", note;
   auto* add_cmd = app.add_subcommand(
       "add",
@@ -325,6 +331,15 @@ int main(int argc, char** argv) {
     }
     to_import.mutable_library()->set_robot(r);
     to_import.mutable_library()->set_name(name);
+    if (!import_maze.empty()) {
+      if (r != trajlib::records::ROBOT_MAZE) {
+        return Fail(Status::InvalidArgument("--maze is for maze libraries, not --robot " + robot));
+      }
+      auto layout = trajlib::maze::LoadLayout(import_maze);
+      if (!layout.ok()) return Fail(layout.status());
+      to_import.mutable_library()->set_environment_id(layout->name);
+      to_import.mutable_library()->set_environment(trajlib::maze::LayoutToJson(*layout));
+    }
     if (to_import.library().description().empty()) {
       // The file's name, as far as it is text and fits the wire's 256 bytes.
       const std::string base = std::filesystem::path(file).filename().string();

@@ -62,6 +62,9 @@ struct Client::Impl {
   std::unique_ptr<RpcClient<dds::GrowService>> grow;
   std::unique_ptr<RpcClient<dds::TerrainService>> terrain;
   std::unique_ptr<RpcClient<dds::FootstepService>> footstep;
+  // The policy query's samples, kept between calls so that their sequences keep their storage.
+  std::unique_ptr<Sample<trajlib_PolicyRequest>> policy_request;
+  std::unique_ptr<Sample<trajlib_PolicyReply>> policy_reply;
 
   template <typename S>
   StatusOr<RpcClient<S>*> Endpoint(std::unique_ptr<RpcClient<S>>* slot) {
@@ -405,18 +408,28 @@ Status Client::DeleteTerrain(std::string_view name) {
 }
 
 StatusOr<PolicyResult> Client::Query(std::string_view library, std::span<const double> state) {
+  PolicyResult r;
+  TRAJLIB_RETURN_IF_ERROR(Query(library, state, &r));
+  return r;
+}
+
+Status Client::Query(std::string_view library, std::span<const double> state, PolicyResult* out) {
   TRAJLIB_RETURN_IF_ERROR(CheckName(library));
   if (state.size() > 64) return Status::InvalidArgument("a state has at most 64 numbers");
-  Sample<trajlib_PolicyRequest> req(&trajlib_PolicyRequest_desc);
-  Sample<trajlib_PolicyReply> rep(&trajlib_PolicyReply_desc);
+  if (impl_->policy_request == nullptr) {
+    impl_->policy_request =
+        std::make_unique<Sample<trajlib_PolicyRequest>>(&trajlib_PolicyRequest_desc);
+    impl_->policy_reply = std::make_unique<Sample<trajlib_PolicyReply>>(&trajlib_PolicyReply_desc);
+  }
+  trajlib_PolicyRequest* req = impl_->policy_request->get();
+  trajlib_PolicyReply* rep = impl_->policy_reply->get();
   dds::CopyString(req->library, library);
   AssignSequence(req->state, state.data(), static_cast<uint32_t>(state.size()));
-  TRAJLIB_RETURN_IF_ERROR(impl_->Call(&impl_->policy, req.get(), rep.get()));
-  PolicyResult r;
-  r.action.assign(rep->action._buffer, rep->action._buffer + rep->action._length);
-  r.segment = rep->segment;
-  r.distance = rep->distance;
-  return r;
+  TRAJLIB_RETURN_IF_ERROR(impl_->Call(&impl_->policy, req, rep));
+  out->action.assign(rep->action._buffer, rep->action._buffer + rep->action._length);
+  out->segment = rep->segment;
+  out->distance = rep->distance;
+  return Status::Ok();
 }
 
 }  // namespace trajlib::client

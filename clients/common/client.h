@@ -179,6 +179,11 @@ class Client {
 
   /// The policy's action for `state`.
   StatusOr<PolicyResult> Query(std::string_view library, std::span<const double> state);
+  /// The same into `*out`, for a robot's control loop: after the first call (and while the
+  /// action's length does not grow) trajlib's code allocates nothing per call; the request and
+  /// reply samples and out->action's storage are reused (Cyclone still allocates the serialised
+  /// request as it writes it). On error *out is unchanged.
+  Status Query(std::string_view library, std::span<const double> state, PolicyResult* out);
 
   uint64_t client_id() const;
 

@@ -283,7 +283,8 @@ StatusOr<StartResult> MazeRun::RunStart(int index, maze::MazeDriver& driver) {
       std::chrono::duration<double>(driver.period()));
   auto next_tick = std::chrono::steady_clock::now();
   maze::StepResult step;
-  for (;;) {
+  client::PolicyResult reply;  // reused by every query of the trial: the control loop allocates
+  for (;;) {                   // nothing per period for it
     const double s[4] = {state.position.x(), state.position.y(), state.velocity.x(),
                          state.velocity.y()};
     progress.push_back(Progress(state.position));
@@ -307,23 +308,22 @@ StatusOr<StartResult> MazeRun::RunStart(int index, maze::MazeDriver& driver) {
       window_start = k;
     }
 
-    auto reply = client_.Query(options_.library, s);
-    if (!reply.ok()) {
-      return reply.status().WithContext(Format("policy query at step %d", result.steps));
+    if (const Status queried = client_.Query(options_.library, s, &reply); !queried.ok()) {
+      return queried.WithContext(Format("policy query at step %d", result.steps));
     }
-    if (reply->action.size() != 2 || !std::isfinite(reply->action[0]) ||
-        !std::isfinite(reply->action[1])) {
+    if (reply.action.size() != 2 || !std::isfinite(reply.action[0]) ||
+        !std::isfinite(reply.action[1])) {
       return Status::Internal(
           Format("the policy answered %zu numbers at step %d, not a finite (fx, fy)",
-                 reply->action.size(), result.steps));
+                 reply.action.size(), result.steps));
     }
     states.insert(states.end(), s, s + 4);
-    segments.push_back(reply->segment);
+    segments.push_back(reply.segment);
     if (options_.trace) {
       result.trace.steps.push_back({{s[0], s[1], s[2], s[3]},
-                                    {reply->action[0], reply->action[1]},
-                                    reply->segment,
-                                    reply->distance});
+                                    {reply.action[0], reply.action[1]},
+                                    reply.segment,
+                                    reply.distance});
     }
 
     if (options_.realtime) {
@@ -332,13 +332,13 @@ StatusOr<StartResult> MazeRun::RunStart(int index, maze::MazeDriver& driver) {
       next_tick = std::max(next_tick + period, std::chrono::steady_clock::now());
       std::this_thread::sleep_until(next_tick);
     }
-    step = driver.Step(Eigen::Vector2d(reply->action[0], reply->action[1]));
+    step = driver.Step(Eigen::Vector2d(reply.action[0], reply.action[1]));
     ++result.steps;
     state = step.state;
     if (options_.model_update && step.event == maze::MazeEvent::kNone) {
       observations_.insert(observations_.end(), s, s + 4);
-      observations_.push_back(reply->action[0]);
-      observations_.push_back(reply->action[1]);
+      observations_.push_back(reply.action[0]);
+      observations_.push_back(reply.action[1]);
       for (double v :
            {state.position.x(), state.position.y(), state.velocity.x(), state.velocity.y()}) {
         observations_.push_back(v);

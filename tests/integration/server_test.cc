@@ -5,6 +5,7 @@
 #include <atomic>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <nlohmann/json.hpp>
@@ -710,6 +711,48 @@ TEST_F(ServerTest, CliAddsDemonstrationsToALibraryItServes) {
   ASSERT_TRUE(info.ok());
   EXPECT_EQ(info->library().version(), 3u);
   EXPECT_EQ(info->trajectories(), 7u);
+}
+
+// `import --maze FILE` stores the layout with a library made from a CSV (which holds none), so
+// that render (and growth) need no layout file afterwards.
+TEST_F(ServerTest, CliImportStoresAMazeLayoutWithTheLibrary) {
+  const std::string d = "--domain " + std::to_string(domain_) + " ";
+  const std::string brio8 = testing::SourceDir() + "/drivers/maze/data/brio-8-holes.json";
+  {
+    std::ofstream csv(dir_.path() + "/runs.csv");
+    csv << "trajectory,x,y,dx,dy,fx,fy\n"
+           "a,0.020,0.020,0.10,0.00,0.0035,0.0\n"
+           "a,0.026,0.020,0.10,0.00,0.0035,0.0\n";
+  }
+  ProgramRun r =
+      RunCli(dir_.path(), d + "import " + dir_.path() + "/runs.csv --name plain --robot maze");
+  ASSERT_EQ(r.code, 0) << r.err;
+  r = RunCli(dir_.path(), d + "render plain -o " + dir_.path() + "/plain.png");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("has no layout stored"), std::string::npos) << r.err;
+
+  r = RunCli(dir_.path(),
+             d + "import " + dir_.path() + "/runs.csv --name board --robot maze --maze " + brio8);
+  ASSERT_EQ(r.code, 0) << r.err;
+  auto info = client_->GetLibrary("board");
+  ASSERT_TRUE(info.ok());
+  EXPECT_EQ(info->library().environment_id(), "brio-8-holes");
+  EXPECT_FALSE(info->library().environment().empty());
+  r = RunCli(dir_.path(), d + "render board -o " + dir_.path() + "/board.png");
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(std::filesystem::exists(dir_.path() + "/board.png"));
+
+  {
+    records::LibraryFile unnamed;  // no robot of its own: --robot says it
+    unnamed.mutable_library()->set_name("x");
+    std::ofstream pb(dir_.path() + "/any.pb", std::ios::binary);
+    ASSERT_TRUE(unnamed.SerializeToOstream(&pb));
+  }
+  r = RunCli(dir_.path(),
+             d + "import " + dir_.path() + "/any.pb --name dog --robot dog --maze " + brio8);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("--maze is for maze libraries"), std::string::npos) << r.err;
+  EXPECT_FALSE(client_->GetLibrary("dog").ok());
 }
 
 TEST_F(ServerTest, CliRejectsMalformedFilesWithTheLineAndChangesNothing) {

@@ -5,7 +5,8 @@ trajlib_test(clients_tests SOURCES library_file_test.cc render_test.cc dog_rende
 # The experiments' own servers (clients/common/own_server.h).
 trajlib_test(clients_own_server_tests SOURCES own_server_test.cc LIBS trajlib_client)
 # The typed client's call options (clients/common/client.h) against a stand-in server.
-trajlib_test(clients_client_tests SOURCES client_test.cc LIBS trajlib_client trajlib_dds)
+trajlib_test(clients_client_tests SOURCES client_test.cc count_allocations.cc
+             LIBS trajlib_client trajlib_dds)
 
 trajlib_test(clients_dog_render_command_tests SOURCES dog_render_command_test.cc
              LIBS trajlib_cli)
