@@ -4,17 +4,16 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
-#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include "clients/cli/dog_render_command.h"
+#include "clients/cli/library_commands.h"
 #include "clients/cli/library_file.h"
 #include "clients/cli/picture.h"
 #include "clients/cli/render.h"
@@ -31,68 +30,6 @@ using json = nlohmann::json;
 using trajlib::Status;
 using trajlib::StatusOr;
 using trajlib::client::Client;
-
-const char* RobotName(trajlib::records::Robot r) {
-  switch (r) {
-    case trajlib::records::ROBOT_MAZE:
-      return "maze";
-    case trajlib::records::ROBOT_DOG:
-      return "dog";
-    default:
-      return "unknown";
-  }
-}
-
-/// The server's bound on the trajectories of one add (handlers.cc), checked before sending.
-constexpr size_t kMaxTrajectoriesPerAdd = 65536;
-
-/// The note bound of the store (storage/store.h kMaxNoteBytes), checked before sending.
-constexpr size_t kMaxNoteBytes = 1024;
-
-/// --origin's names (checked by CLI11 against this list).
-trajlib::records::Origin OriginFromName(const std::string& name) {
-  if (name == "planner") return trajlib::records::ORIGIN_PLANNER;
-  if (name == "transfer") return trajlib::records::ORIGIN_TRANSFER;
-  if (name == "import") return trajlib::records::ORIGIN_IMPORT;
-  return trajlib::records::ORIGIN_DEMONSTRATION;
-}
-
-const char* OriginName(trajlib::records::Origin o) {
-  switch (o) {
-    case trajlib::records::ORIGIN_PLANNER:
-      return "planner";
-    case trajlib::records::ORIGIN_DEMONSTRATION:
-      return "demonstration";
-    case trajlib::records::ORIGIN_TRANSFER:
-      return "transfer";
-    case trajlib::records::ORIGIN_IMPORT:
-      return "import";
-    default:
-      return "unspecified";
-  }
-}
-
-/// `text` for one table row: control characters (a note's line breaks) as spaces.
-std::string OneLine(std::string text) {
-  for (char& c : text) {
-    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) c = ' ';
-  }
-  return text;
-}
-
-json SummaryJson(const trajlib::records::LibrarySummary& s) {
-  return json{{"name", s.library().name()},       {"robot", RobotName(s.library().robot())},
-              {"kind", s.library().kind()},       {"version", s.library().version()},
-              {"trajectories", s.trajectories()}, {"pairs", s.pairs()}};
-}
-
-std::string FormatTime(int64_t unix_ms) {
-  if (unix_ms == 0) return "-";
-  const std::time_t t = static_cast<std::time_t>(unix_ms / 1000);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y-%m-%d %H:%M:%S UTC", std::gmtime(&t));
-  return buf;
-}
 
 // Numbers by the rules of the maze CSV's fields (trajlib::cli::ParseNumber), comma-separated.
 StatusOr<std::vector<double>> ParseState(const std::string& text) {
@@ -202,18 +139,20 @@ int main(int argc, char** argv) {
                    "maze layout to store with a maze library (what growth plans on and render "
                    "draws; a CSV holds none)")
       ->check(CLI::ExistingFile);
-  std::string origin = "demonstration", note;
+  trajlib::cli::AddArgs add_args;
   auto* add_cmd = app.add_subcommand(
       "add",
       "add the trajectories of a file to a library that exists (demonstrations: a maze CSV, or "
       "protobuf as `export` writes it); the server keeps serving it and answers from them at "
       "once");
-  add_cmd->add_option("NAME", name, "library")->required();
-  add_cmd->add_option("FILE", file, "trajectory file")->required()->check(CLI::ExistingFile);
-  add_cmd->add_option("--origin", origin, "what the trajectories are")
+  add_cmd->add_option("NAME", add_args.name, "library")->required();
+  add_cmd->add_option("FILE", add_args.file, "trajectory file")
+      ->required()
+      ->check(CLI::ExistingFile);
+  add_cmd->add_option("--origin", add_args.origin, "what the trajectories are")
       ->capture_default_str()
       ->check(CLI::IsMember({"demonstration", "planner", "transfer", "import"}));
-  add_cmd->add_option("--note", note,
+  add_cmd->add_option("--note", add_args.note,
                       "note stored with every trajectory, e.g. who demonstrated (default: the "
                       "file's notes, or its name)");
   std::string out;
@@ -323,8 +262,8 @@ int main(int argc, char** argv) {
     if (to_import.library().robot() != trajlib::records::ROBOT_UNSPECIFIED &&
         to_import.library().robot() != r) {
       return Fail(Status::InvalidArgument(file + " holds a library of robot " +
-                                          RobotName(to_import.library().robot()) + ", not " +
-                                          robot));
+                                          trajlib::cli::RobotName(to_import.library().robot()) +
+                                          ", not " + robot));
     }
     if (!trajlib::cli::IsValidUtf8(name)) {
       return Fail(Status::InvalidArgument("--name is not valid UTF-8"));
@@ -349,34 +288,9 @@ int main(int argc, char** argv) {
   }
   std::vector<trajlib::records::Trajectory> to_add;
   if (*add_cmd) {
-    auto f = trajlib::cli::ReadLibraryFile(file);
-    if (!f.ok()) return Fail(f.status());
-    if (!trajlib::cli::IsValidUtf8(note)) {
-      return Fail(Status::InvalidArgument("--note is not valid UTF-8"));
-    }
-    if (note.size() > kMaxNoteBytes) {
-      return Fail(Status::InvalidArgument("--note has " + std::to_string(note.size()) +
-                                          " bytes; at most " + std::to_string(kMaxNoteBytes)));
-    }
-    const std::string base = std::filesystem::path(file).filename().string();
-    const auto o = OriginFromName(origin);
-    for (trajlib::records::Trajectory& t : *f->mutable_trajectories()) {
-      t.set_origin(o);
-      t.set_id(0);               // the store assigns the ids
-      t.set_created_unix_ms(0);  // and stamps them as added now
-      if (!note.empty()) {
-        t.set_note(note);
-      } else if (t.note().empty()) {
-        t.set_note(trajlib::cli::SanitizedUtf8("from " + base, kMaxNoteBytes));
-      }
-      to_add.push_back(std::move(t));
-    }
-    if (to_add.size() > kMaxTrajectoriesPerAdd) {
-      return Fail(Status::InvalidArgument(file + " holds " + std::to_string(to_add.size()) +
-                                          " trajectories; one add takes at most " +
-                                          std::to_string(kMaxTrajectoriesPerAdd) +
-                                          ": split the file"));
-    }
+    auto read = trajlib::cli::ReadTrajectoriesToAdd(add_args);
+    if (!read.ok()) return Fail(read.status());
+    to_add = std::move(read).value();
   }
   if (*query_cmd) {
     auto s = ParseState(state_text);
@@ -408,121 +322,12 @@ int main(int argc, char** argv) {
     return 0;
   }
   if (*ls_cmd) {
-    auto list = client.ListLibraries();
-    if (!list.ok()) return Fail(list.status());
-    if (as_json) {
-      json arr = json::array();
-      for (const auto& s : *list) {
-        json j = SummaryJson(s);
-        if (!s.error().empty()) j["error"] = s.error();
-        arr.push_back(j);
-      }
-      std::cout << arr.dump() << "\n";
-    } else {
-      int width = 32;  // the name column: as wide as the longest name
-      for (const auto& s : *list)
-        width = std::max(width, static_cast<int>(s.library().name().size()));
-      std::printf("%-*s %-6s %-12s %8s %12s %12s\n", width, "NAME", "ROBOT", "KIND", "VERSION",
-                  "TRAJECTORIES", "PAIRS");
-      for (const auto& s : *list) {
-        std::printf("%-*s %-6s %-12s %8llu %12llu %12llu\n", width, s.library().name().c_str(),
-                    RobotName(s.library().robot()), s.library().kind().c_str(),
-                    static_cast<unsigned long long>(s.library().version()),
-                    static_cast<unsigned long long>(s.trajectories()),
-                    static_cast<unsigned long long>(s.pairs()));
-        if (!s.error().empty()) std::printf("  ^ NOT SERVED: %s\n", s.error().c_str());
-      }
-      if (list->empty()) std::printf("(no libraries)\n");
-      auto terrains = client.ListTerrains();
-      if (!terrains.ok()) return Fail(terrains.status());
-      std::printf("\n");
-      trajlib::cli::PrintTerrains(*terrains);
-    }
-    return 0;
+    const Status st = trajlib::cli::RunList(client, as_json);
+    return st.ok() ? 0 : Fail(st);
   }
   if (*show_cmd) {
-    // With --trajectories the summary comes with the list, both at one version.
-    trajlib::StatusOr<trajlib::records::LibrarySummary> s = Status::Internal("not read");
-    json trajectory_list = json::array();
-    std::map<std::string, int> origins;
-    if (list_trajectories) {
-      auto catalog = client.ListTrajectories(name);
-      if (!catalog.ok()) return Fail(catalog.status());
-      for (const auto& t : catalog->trajectories()) {
-        ++origins[OriginName(t.origin())];
-        trajectory_list.push_back({{"id", t.id()},
-                                   {"origin", OriginName(t.origin())},
-                                   {"pairs", t.pairs()},
-                                   {"created_unix_ms", t.created_unix_ms()},
-                                   {"note", t.note()}});
-      }
-      s = std::move(*catalog->mutable_summary());
-    } else {
-      s = client.GetLibrary(name);
-    }
-    if (!s.ok()) return Fail(s.status());
-    const auto& lib = s->library();
-    std::vector<double> weights(lib.metric().weights().begin(), lib.metric().weights().end());
-    if (as_json) {
-      json j = SummaryJson(*s);
-      j["environment_id"] = lib.environment_id();
-      j["description"] = lib.description();
-      j["created_unix_ms"] = lib.created_unix_ms();
-      j["state_dim"] = lib.state_dim();
-      j["action_dim"] = lib.action_dim();
-      j["metric"] = json{{"weights", weights}, {"group_size", lib.metric().group_size()}};
-      j["observations"] = s->observations();
-      if (!s->error().empty()) j["error"] = s->error();
-      if (list_trajectories) {
-        j["origins"] = origins;
-        j["trajectory_list"] = trajectory_list;
-      }
-      if (lib.tracking().gains_size() > 0) {
-        std::vector<double> gains(lib.tracking().gains().begin(), lib.tracking().gains().end());
-        j["tracking"] = json{{"gains", gains}, {"max_action", lib.tracking().max_action()}};
-      }
-      std::cout << j.dump() << "\n";
-    } else {
-      std::printf(
-          "library      %s\nrobot        %s\nkind         %s\nversion      %llu\n"
-          "trajectories %llu\npairs        %llu\nstate/action %u/%u\n",
-          lib.name().c_str(), RobotName(lib.robot()), lib.kind().c_str(),
-          static_cast<unsigned long long>(lib.version()),
-          static_cast<unsigned long long>(s->trajectories()),
-          static_cast<unsigned long long>(s->pairs()), lib.state_dim(), lib.action_dim());
-      std::printf("metric       weights");
-      for (double w : weights) std::printf(" %g", w);
-      std::printf(", groups of %u\nenvironment  %s\ncreated      %s\ndescription  %s\n",
-                  lib.metric().group_size(),
-                  lib.environment_id().empty() ? "-" : lib.environment_id().c_str(),
-                  FormatTime(lib.created_unix_ms()).c_str(), lib.description().c_str());
-      if (lib.tracking().gains_size() > 0) {
-        std::printf("tracking     gains");
-        for (double g : lib.tracking().gains()) std::printf(" %g", g);
-        std::printf(" (%u x %u), actions within +-%g\n", lib.action_dim(), lib.state_dim(),
-                    lib.tracking().max_action());
-      }
-      if (!s->error().empty()) std::printf("PROBLEM      %s\n", s->error().c_str());
-      if (s->observations() > 0) {
-        std::printf("observations %llu (state, action, state change) triplets for model update\n",
-                    static_cast<unsigned long long>(s->observations()));
-      }
-      if (list_trajectories) {
-        std::printf("origins     ");
-        for (const auto& [o, n] : origins) std::printf(" %s %d", o.c_str(), n);
-        std::printf("%s\n\n%8s  %-13s %8s  %-23s  %s\n", origins.empty() ? " -" : "", "ID",
-                    "ORIGIN", "PAIRS", "CREATED", "NOTE");
-        for (const auto& t : trajectory_list) {
-          std::printf("%8llu  %-13s %8llu  %-23s  %s\n",
-                      static_cast<unsigned long long>(t["id"].get<uint64_t>()),
-                      t["origin"].get<std::string>().c_str(),
-                      static_cast<unsigned long long>(t["pairs"].get<uint64_t>()),
-                      FormatTime(t["created_unix_ms"].get<int64_t>()).c_str(),
-                      OneLine(t["note"].get<std::string>()).c_str());
-        }
-      }
-    }
-    return 0;
+    const Status st = trajlib::cli::RunShow(client, name, list_trajectories, as_json);
+    return st.ok() ? 0 : Fail(st);
   }
   if (*rm_cmd) {
     const Status st = client.DeleteLibrary(name);
@@ -555,31 +360,8 @@ int main(int argc, char** argv) {
     return 0;
   }
   if (*add_cmd) {
-    size_t pairs = 0;
-    for (const auto& t : to_add) {
-      pairs += t.state_dim() == 0 ? 0 : static_cast<size_t>(t.states_size()) / t.state_dim();
-    }
-    auto added = client.AddTrajectories(name, to_add);
-    if (!added.ok() && added.status().code() == trajlib::StatusCode::kResourceExhausted) {
-      return Fail(added.status().WithContext(file + " is too large for one add: split the file"));
-    }
-    if (!added.ok()) return Fail(added.status());
-    if (as_json) {
-      std::cout << json{{"name", name},
-                        {"version", added->version},
-                        {"added", added->ids.size()},
-                        {"ids", added->ids},
-                        {"pairs", pairs}}
-                       .dump()
-                << "\n";
-    } else {
-      std::printf("added %zu trajectories (%zu pairs, %s) to %s: ids %llu-%llu, version %llu\n",
-                  added->ids.size(), pairs, origin.c_str(), name.c_str(),
-                  static_cast<unsigned long long>(added->ids.empty() ? 0 : added->ids.front()),
-                  static_cast<unsigned long long>(added->ids.empty() ? 0 : added->ids.back()),
-                  static_cast<unsigned long long>(added->version));
-    }
-    return 0;
+    const Status st = trajlib::cli::RunAdd(client, add_args, to_add, as_json);
+    return st.ok() ? 0 : Fail(st);
   }
   if (*export_cmd) {
     auto f = client.ExportLibrary(name);
