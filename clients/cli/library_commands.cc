@@ -119,21 +119,15 @@ Status RunList(client::Client& client, bool as_json) {
 Status RunShow(client::Client& client, const std::string& name, bool list_trajectories,
                bool as_json) {
   // With --trajectories the summary comes with the list, both at one version.
+  records::TrajectoryCatalog catalog;
   StatusOr<records::LibrarySummary> s = Status::Internal("not read");
-  json trajectory_list = json::array();
   std::map<std::string, int> origins;
   if (list_trajectories) {
-    auto catalog = client.ListTrajectories(name);
-    if (!catalog.ok()) return catalog.status();
-    for (const auto& t : catalog->trajectories()) {
-      ++origins[OriginName(t.origin())];
-      trajectory_list.push_back({{"id", t.id()},
-                                 {"origin", OriginName(t.origin())},
-                                 {"pairs", t.pairs()},
-                                 {"created_unix_ms", t.created_unix_ms()},
-                                 {"note", t.note()}});
-    }
-    s = std::move(*catalog->mutable_summary());
+    auto listed = client.ListTrajectories(name);
+    if (!listed.ok()) return listed.status();
+    catalog = std::move(listed).value();
+    for (const auto& t : catalog.trajectories()) ++origins[OriginName(t.origin())];
+    s = catalog.summary();
   } else {
     s = client.GetLibrary(name);
   }
@@ -152,6 +146,14 @@ Status RunShow(client::Client& client, const std::string& name, bool list_trajec
     if (!s->error().empty()) j["error"] = s->error();
     if (list_trajectories) {
       j["origins"] = origins;
+      json trajectory_list = json::array();
+      for (const auto& t : catalog.trajectories()) {
+        trajectory_list.push_back({{"id", t.id()},
+                                   {"origin", OriginName(t.origin())},
+                                   {"pairs", t.pairs()},
+                                   {"created_unix_ms", t.created_unix_ms()},
+                                   {"note", t.note()}});
+      }
       j["trajectory_list"] = trajectory_list;
     }
     if (lib.tracking().gains_size() > 0) {
@@ -189,13 +191,10 @@ Status RunShow(client::Client& client, const std::string& name, bool list_trajec
       for (const auto& [o, n] : origins) std::printf(" %s %d", o.c_str(), n);
       std::printf("%s\n\n%8s  %-13s %8s  %-23s  %s\n", origins.empty() ? " -" : "", "ID", "ORIGIN",
                   "PAIRS", "CREATED", "NOTE");
-      for (const auto& t : trajectory_list) {
-        std::printf("%8llu  %-13s %8llu  %-23s  %s\n",
-                    static_cast<unsigned long long>(t["id"].get<uint64_t>()),
-                    t["origin"].get<std::string>().c_str(),
-                    static_cast<unsigned long long>(t["pairs"].get<uint64_t>()),
-                    FormatTime(t["created_unix_ms"].get<int64_t>()).c_str(),
-                    OneLine(t["note"].get<std::string>()).c_str());
+      for (const auto& t : catalog.trajectories()) {
+        std::printf("%8llu  %-13s %8llu  %-23s  %s\n", static_cast<unsigned long long>(t.id()),
+                    OriginName(t.origin()), static_cast<unsigned long long>(t.pairs()),
+                    FormatTime(t.created_unix_ms()).c_str(), OneLine(t.note()).c_str());
       }
     }
   }

@@ -110,6 +110,22 @@ struct Client::Impl {
   Status LibraryCall(Sample<trajlib_LibraryRequest>* req, Sample<trajlib_LibraryReply>* rep) {
     return Call(&library, req->get(), rep->get());
   }
+
+  /// A library op that takes a name and answers with a record in the payload (get, export,
+  /// trajectories). `what` names the record in the error when the payload does not parse.
+  template <typename Record>
+  StatusOr<Record> ReadLibraryRecord(int32_t op, std::string_view name, const char* what) {
+    TRAJLIB_RETURN_IF_ERROR(CheckName(name));
+    Sample<trajlib_LibraryRequest> req(&trajlib_LibraryRequest_desc);
+    Sample<trajlib_LibraryReply> rep(&trajlib_LibraryReply_desc);
+    req->op = op;
+    dds::CopyString(req->name, name);
+    TRAJLIB_RETURN_IF_ERROR(LibraryCall(&req, &rep));
+    Record record;
+    if (!ParsePayload(rep->payload, &record))
+      return Status::DataLoss(std::string("unreadable ") + what);
+    return record;
+  }
 };
 
 Client::Client(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -149,15 +165,8 @@ StatusOr<std::vector<records::LibrarySummary>> Client::ListLibraries() {
 }
 
 StatusOr<records::LibrarySummary> Client::GetLibrary(std::string_view name) {
-  TRAJLIB_RETURN_IF_ERROR(CheckName(name));
-  Sample<trajlib_LibraryRequest> req(&trajlib_LibraryRequest_desc);
-  Sample<trajlib_LibraryReply> rep(&trajlib_LibraryReply_desc);
-  req->op = trajlib_LibraryGet;
-  dds::CopyString(req->name, name);
-  TRAJLIB_RETURN_IF_ERROR(impl_->LibraryCall(&req, &rep));
-  records::LibrarySummary s;
-  if (!ParsePayload(rep->payload, &s)) return Status::DataLoss("unreadable library summary");
-  return s;
+  return impl_->ReadLibraryRecord<records::LibrarySummary>(trajlib_LibraryGet, name,
+                                                           "library summary");
 }
 
 StatusOr<uint64_t> Client::CreateLibrary(const records::Library& library) {
@@ -209,29 +218,13 @@ StatusOr<uint64_t> Client::ImportLibrary(const records::LibraryFile& file, bool 
 }
 
 StatusOr<records::LibraryFile> Client::ExportLibrary(std::string_view name) {
-  TRAJLIB_RETURN_IF_ERROR(CheckName(name));
-  Sample<trajlib_LibraryRequest> req(&trajlib_LibraryRequest_desc);
-  Sample<trajlib_LibraryReply> rep(&trajlib_LibraryReply_desc);
-  req->op = trajlib_LibraryExport;
-  dds::CopyString(req->name, name);
-  TRAJLIB_RETURN_IF_ERROR(impl_->LibraryCall(&req, &rep));
-  records::LibraryFile file;
-  if (!ParsePayload(rep->payload, &file)) return Status::DataLoss("unreadable library file");
-  return file;
+  return impl_->ReadLibraryRecord<records::LibraryFile>(trajlib_LibraryExport, name,
+                                                        "library file");
 }
 
 StatusOr<records::TrajectoryCatalog> Client::ListTrajectories(std::string_view name) {
-  TRAJLIB_RETURN_IF_ERROR(CheckName(name));
-  Sample<trajlib_LibraryRequest> req(&trajlib_LibraryRequest_desc);
-  Sample<trajlib_LibraryReply> rep(&trajlib_LibraryReply_desc);
-  req->op = trajlib_LibraryTrajectories;
-  dds::CopyString(req->name, name);
-  TRAJLIB_RETURN_IF_ERROR(impl_->LibraryCall(&req, &rep));
-  records::TrajectoryCatalog catalog;
-  if (!ParsePayload(rep->payload, &catalog)) {
-    return Status::DataLoss("unreadable trajectory catalog");
-  }
-  return catalog;
+  return impl_->ReadLibraryRecord<records::TrajectoryCatalog>(trajlib_LibraryTrajectories, name,
+                                                              "trajectory catalog");
 }
 
 StatusOr<AddResult> Client::AddTrajectories(std::string_view library,
