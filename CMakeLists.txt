@@ -16,6 +16,7 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 option(TRAJLIB_WERROR "Treat warnings in trajlib's own targets as errors" OFF)
 option(TRAJLIB_BUILD_TESTS "Build the unit and integration tests" ON)
 option(TRAJLIB_BUILD_BENCH "Build the benchmarks (tests/bench)" ON)
+option(TRAJLIB_BUILD_EXPERIMENTS "Build the experiment programs (tests/experiments)" ON)
 
 # One find_package per dependency.
 find_package(CycloneDDS REQUIRED)
@@ -51,10 +52,11 @@ add_subdirectory(drivers)
 add_subdirectory(server)
 add_subdirectory(clients)
 
+# Tests, experiments and benchmarks (each behind its option above).
 if(TRAJLIB_BUILD_TESTS)
   enable_testing()
-  add_subdirectory(tests)
 endif()
+add_subdirectory(tests)
 
 # Installation and the Debian package (cpack -G DEB in build/).
 install(TARGETS trajlib-server trajlib RUNTIME DESTINATION bin)

@@ -1,5 +1,6 @@
 # trajlib_cli (library files, maze and dog pictures) and the `trajlib` command line.
-# May depend on: trajlib_client, trajlib_records, trajlib_maze_driver, trajlib_dog, Cairo, CLI11,
+# May depend on: trajlib_client, trajlib_dds (UseConfigFile), trajlib_records,
+# trajlib_maze_driver, trajlib_dog, trajlib_dog_io (point clouds, run traces), Cairo, CLI11,
 # nlohmann_json.
 add_library(trajlib_cli STATIC
   dog_render.cc
@@ -13,12 +14,13 @@ add_library(trajlib_cli STATIC
   transfer_plot.cc
   transfer_plot.h
 )
-target_link_libraries(trajlib_cli PUBLIC trajlib_records trajlib_maze_driver trajlib_dog
+target_link_libraries(trajlib_cli PUBLIC trajlib_records trajlib_maze_driver trajlib_dog trajlib_dog_io
                                   PRIVATE PkgConfig::CAIRO nlohmann_json::nlohmann_json)
 trajlib_warnings(trajlib_cli)
 
 add_executable(trajlib trajlib_main.cc dog_render_command.cc dog_render_command.h
                        library_commands.cc library_commands.h terrain_command.cc terrain_command.h)
-target_link_libraries(trajlib PRIVATE trajlib_cli trajlib_client trajlib_dds trajlib_dog CLI11::CLI11
+target_link_libraries(trajlib PRIVATE trajlib_cli trajlib_client trajlib_dds trajlib_dog trajlib_dog_io
+                                      CLI11::CLI11
                                       nlohmann_json::nlohmann_json)
 trajlib_warnings(trajlib)

@@ -6,7 +6,7 @@
 #include <string>
 
 #include "drivers/dog/heightmap.h"
-#include "drivers/dog/run_trace.h"
+#include "drivers/dog/io/run_trace.h"
 #include "idl/status.h"
 #include "records.pb.h"
 

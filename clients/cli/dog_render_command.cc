@@ -13,13 +13,13 @@
 #include "clients/cli/dog_render.h"
 #include "clients/cli/library_file.h"
 #include "clients/cli/picture.h"
-#include "drivers/dog/point_cloud_io.h"
-#include "drivers/dog/run_trace.h"
+#include "drivers/dog/io/point_cloud_io.h"
+#include "drivers/dog/io/run_trace.h"
 
 namespace trajlib::cli {
 namespace {
 
-constexpr double kDefaultGoalRadius = 0.05;  // server/dog/rocks_crossing.h's
+constexpr double kDefaultGoalRadius = 0.05;  // tests/experiments/dog/rocks_crossing.h's
 
 StatusOr<Eigen::Vector2d> ParseGoal(const std::string& text) {
   Eigen::Vector2d goal;

@@ -8,7 +8,7 @@
 #include <random>
 
 #include "clients/common/client.h"
-#include "drivers/dog/point_cloud_io.h"
+#include "drivers/dog/io/point_cloud_io.h"
 #include "drivers/dog/terrain_generators.h"
 #include "drivers/dog/terrain_record.h"
 

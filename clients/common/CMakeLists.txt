@@ -1,12 +1,9 @@
-# trajlib_client: typed client calls with deadlines and retries; a server child process for
-# experiment programs.
+# trajlib_client: typed client calls with deadlines and retries.
 # May depend on: trajlib_dds, trajlib_records.
 add_library(trajlib_client STATIC
   client.cc
   client.h
   command_line.h
-  own_server.cc
-  own_server.h
 )
 target_link_libraries(trajlib_client PUBLIC trajlib_records PRIVATE trajlib_dds)
 trajlib_warnings(trajlib_client)

@@ -1,8 +1,8 @@
 # trajlib_dog_client: the robot-side loop of a LittleDog run through the server (thesis 3.4.2),
-# callable from tests and exp-dog-table31; and the `trajlib-dog` client (`walk` runs footsteps
+# callable from tests and experiments; and the `trajlib-dog` client (`walk` runs footsteps
 # without a server, `run` crosses a stored terrain through it).
-# May depend on: trajlib_client, trajlib_dog_sim, trajlib_dog, trajlib_dds (UseConfigFile),
-# CLI11, nlohmann_json.
+# May depend on: trajlib_client, trajlib_dog_sim, trajlib_dog, trajlib_dog_io (terrain files, run
+# traces), trajlib_dds (UseConfigFile), CLI11, nlohmann_json.
 add_library(trajlib_dog_client STATIC
   dog_run.cc
   dog_run.h
@@ -12,17 +12,13 @@ add_library(trajlib_dog_client STATIC
   step_repeats.cc
   step_repeats.h
 )
-target_link_libraries(trajlib_dog_client PUBLIC trajlib_client trajlib_dog_sim trajlib_dog)
+target_link_libraries(trajlib_dog_client PUBLIC trajlib_client trajlib_dog_sim trajlib_dog
+                                                trajlib_dog_io)
 trajlib_warnings(trajlib_dog_client)
 
 add_executable(trajlib-dog trajlib_dog_main.cc run_command.cc run_command.h)
 target_link_libraries(trajlib-dog PRIVATE trajlib_dog_client trajlib_dog_sim trajlib_dog
-                                          trajlib_dds CLI11::CLI11 nlohmann_json::nlohmann_json)
+                                          trajlib_dog_io trajlib_dds CLI11::CLI11
+                                          nlohmann_json::nlohmann_json)
 trajlib_warnings(trajlib-dog)
 
-# Thesis table 3.1: sequential against library execution on four start sets.
-add_executable(exp-dog-table31 exp_dog_table31.cc)
-target_link_libraries(exp-dog-table31 PRIVATE trajlib_dog_client trajlib_cli trajlib_client
-                                              CLI11::CLI11 nlohmann_json::nlohmann_json)
-add_dependencies(exp-dog-table31 trajlib-server)
-trajlib_warnings(exp-dog-table31)

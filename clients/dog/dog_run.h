@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "clients/common/client.h"
-#include "drivers/dog/run_trace.h"
+#include "drivers/dog/io/run_trace.h"
 #include "drivers/dog/safety_monitor.h"
 #include "drivers/dog/sim/dog_world.h"
 #include "drivers/dog/sim/step_execution.h"

@@ -13,7 +13,7 @@
 #include "clients/common/command_line.h"
 #include "clients/dog/dog_run.h"
 #include "clients/dog/dog_run_json.h"
-#include "drivers/dog/point_cloud_io.h"
+#include "drivers/dog/io/point_cloud_io.h"
 #include "drivers/dog/terrain_record.h"
 #include "idl/dds/participant.h"
 

@@ -1,4 +1,5 @@
-# trajlib_maze_client (the trial loop, callable from tests) and the `trajlib-maze` client.
+# trajlib_maze_client (the trial loop, callable from tests and experiments) and the
+# `trajlib-maze` client.
 # May depend on: trajlib_client, trajlib_maze_driver, trajlib_maze_rig (the hardware stand-in),
 # trajlib_dds (UseConfigFile), CLI11, nlohmann_json.
 add_library(trajlib_maze_client STATIC
@@ -14,10 +15,3 @@ target_link_libraries(trajlib-maze PRIVATE trajlib_maze_client trajlib_client tr
                                            nlohmann_json::nlohmann_json)
 trajlib_warnings(trajlib-maze)
 
-# Thesis fig 3.4: learning curves of growing libraries.
-add_executable(exp-maze-learning exp_maze_learning.cc)
-target_link_libraries(exp-maze-learning PRIVATE trajlib_maze_client trajlib_maze_rig trajlib_cli
-                                                trajlib_client trajlib_dds CLI11::CLI11
-                                                nlohmann_json::nlohmann_json)
-add_dependencies(exp-maze-learning trajlib-server)
-trajlib_warnings(exp-maze-learning)

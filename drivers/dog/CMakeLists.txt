@@ -14,10 +14,6 @@ add_library(trajlib_dog STATIC
   kinematics.cc
   kinematics.h
   model.h
-  point_cloud_io.cc
-  point_cloud_io.h
-  run_trace.cc
-  run_trace.h
   safety_monitor.cc
   safety_monitor.h
   stance.cc
@@ -29,9 +25,5 @@ add_library(trajlib_dog STATIC
   terrain_generators.cc
   terrain_generators.h
 )
-target_link_libraries(trajlib_dog
-  PUBLIC trajlib_records Eigen3::Eigen
-  PRIVATE pcl_common pcl_io pcl_filters pcl_kdtree nlohmann_json::nlohmann_json)
-target_include_directories(trajlib_dog SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
-target_compile_definitions(trajlib_dog PRIVATE ${PCL_DEFINITIONS})
+target_link_libraries(trajlib_dog PUBLIC trajlib_records Eigen3::Eigen)
 trajlib_warnings(trajlib_dog)

@@ -12,8 +12,8 @@
 
 #include "clients/common/client.h"
 #include "clients/dog/dog_run.h"
-#include "drivers/dog/point_cloud_io.h"
-#include "drivers/dog/run_trace.h"
+#include "drivers/dog/io/point_cloud_io.h"
+#include "drivers/dog/io/run_trace.h"
 #include "drivers/dog/sim/dog_world.h"
 #include "drivers/dog/terrain_record.h"
 #include "idl/segment_id.h"

@@ -9,7 +9,7 @@
 
 #include "drivers/dog/heightmap.h"
 #include "drivers/dog/model.h"
-#include "drivers/dog/run_trace.h"
+#include "drivers/dog/io/run_trace.h"
 #include "records.pb.h"
 
 namespace trajlib::testing {

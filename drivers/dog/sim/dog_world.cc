@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <mutex>
 #include <random>
@@ -29,6 +30,10 @@ struct VfsDeleter {
 constexpr double kContactForceThreshold = 0.1;  // N
 constexpr double kFallCosTilt = 0.5;            // cos 60 degrees
 
+// MuJoCo's warnings (an unstable simulation, a full contact buffer) go to the program's standard
+// error with its other diagnostics, not to a MUJOCO_LOG.TXT in the working directory.
+void WarnToStderr(const char* message) { std::fprintf(stderr, "MuJoCo warning: %s\n", message); }
+
 // mj_loadXML keeps global parser state in MuJoCo 2.2.2: one load at a time.
 std::mutex& LoadMutex() {
   static std::mutex m;
@@ -49,6 +54,7 @@ StatusOr<mjModel*> LoadFromString(const std::string& xml) {
   mjModel* m = nullptr;
   {
     std::lock_guard<std::mutex> lock(LoadMutex());
+    mju_user_warning = WarnToStderr;
     m = mj_loadXML(kName, vfs.get(), error, sizeof(error));
   }
   if (m == nullptr) {

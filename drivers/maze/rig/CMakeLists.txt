@@ -17,7 +17,3 @@ target_link_libraries(trajlib_maze_rig
   PRIVATE mujoco::mujoco)
 trajlib_warnings(trajlib_maze_rig)
 
-# Checks the stand-in's physics against closed forms (rolling acceleration, restitution).
-add_executable(maze-rig-check rig_check_main.cc)
-target_link_libraries(maze-rig-check PRIVATE trajlib_maze_rig)
-trajlib_warnings(maze-rig-check)

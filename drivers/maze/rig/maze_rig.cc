@@ -24,6 +24,10 @@ struct DataDeleter {
 
 int Id(const mjModel* m, mjtObj type, const char* name) { return mj_name2id(m, type, name); }
 
+// MuJoCo's warnings (an unstable simulation, a full contact buffer) go to the program's standard
+// error with its other diagnostics, not to a MUJOCO_LOG.TXT in the working directory.
+void WarnToStderr(const char* message) { std::fprintf(stderr, "MuJoCo warning: %s\n", message); }
+
 // Parses MJCF text through MuJoCo's virtual file system (no temporary file).
 StatusOr<mjModel*> LoadFromString(const std::string& xml) {
   auto vfs = std::make_unique<mjVFS>();
@@ -35,6 +39,7 @@ StatusOr<mjModel*> LoadFromString(const std::string& xml) {
   const int index = mj_findFileVFS(vfs.get(), kName);
   std::memcpy(vfs->filedata[index], xml.data(), xml.size());
   char error[1000] = "";
+  mju_user_warning = WarnToStderr;
   mjModel* m = mj_loadXML(kName, vfs.get(), error, sizeof error);
   mj_deleteVFS(vfs.get());
   if (m == nullptr) {

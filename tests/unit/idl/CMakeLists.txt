@@ -1,1 +1,2 @@
-trajlib_test(idl_tests SOURCES status_test.cc rpc_test.cc LIBS trajlib_dds)
+# idl/: Status.
+trajlib_test(idl_tests SOURCES status_test.cc LIBS trajlib_records)

@@ -1,0 +1,3 @@
+# clients/common: the typed client's call options against a stand-in server.
+trajlib_test(clients_client_tests SOURCES client_test.cc count_allocations.cc
+             LIBS trajlib_client trajlib_dds)

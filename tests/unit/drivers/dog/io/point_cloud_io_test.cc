@@ -1,0 +1,223 @@
+// Tests of point-cloud import and export: PCD round trips, PLY import, outliers, holes, and
+// every kind of bad file rejected with an error that names it.
+#include "drivers/dog/io/point_cloud_io.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <string>
+
+#include "drivers/dog/terrain_generators.h"
+#include "tests/support/server_process.h"
+
+namespace trajlib::dog {
+namespace {
+
+using trajlib::testing::TempDir;
+
+void Write(const std::string& path, const std::string& text) {
+  std::ofstream f(path, std::ios::binary);
+  f << text;
+}
+
+// Heights equal within float precision, on the same grid.
+void ExpectSameMap(const Heightmap& a, const Heightmap& b, double tol) {
+  ASSERT_EQ(a.nx(), b.nx());
+  ASSERT_EQ(a.ny(), b.ny());
+  EXPECT_NEAR(a.x0(), b.x0(), 1e-6);
+  EXPECT_NEAR(a.y0(), b.y0(), 1e-6);
+  EXPECT_DOUBLE_EQ(a.resolution(), b.resolution());
+  double worst = 0;
+  for (std::size_t i = 0; i < a.heights().size(); ++i) {
+    worst = std::max(worst, std::abs(a.heights()[i] - b.heights()[i]));
+  }
+  EXPECT_LT(worst, tol);
+}
+
+TEST(PointCloudIoTest, PcdRoundTripOfEveryTerrainKind) {
+  TempDir dir;
+  for (TerrainKind kind :
+       {TerrainKind::kFlat, TerrainKind::kModularRocks, TerrainKind::kTruncatedRocks,
+        TerrainKind::kSlopes, TerrainKind::kGap, TerrainKind::kBarrier}) {
+    TerrainOptions o;
+    o.boards = 2;
+    auto map = GenerateTerrain(kind, 17, o);
+    ASSERT_TRUE(map.ok());
+    const std::string path = dir.path() + "/t.pcd";
+    ASSERT_TRUE(SaveHeightmapPcd(*map, path).ok());
+    auto back = ImportPointCloud(path);
+    ASSERT_TRUE(back.ok()) << back.status().ToString();
+    EXPECT_EQ(back->points, map->heights().size());
+    EXPECT_EQ(back->filled_cells, 0u) << TerrainKindName(kind);
+    EXPECT_EQ(back->outliers, 0u) << TerrainKindName(kind);
+    SCOPED_TRACE(std::string(TerrainKindName(kind)));
+    ExpectSameMap(*map, back->map, 1e-6);
+  }
+}
+
+TEST(PointCloudIoTest, AsciiPcdAndPlyImport) {
+  TempDir dir;
+  Heightmap map(0.1, -0.05, 0.01, 4, 3);
+  for (int i = 0; i < 12; ++i) map.mutable_heights()[i] = 0.001 * i;
+  ASSERT_TRUE(SaveHeightmapPcd(map, dir.path() + "/a.pcd", /*ascii=*/true).ok());
+  RasterOptions o;
+  o.resolution = 0.01;
+  auto a = ImportPointCloud(dir.path() + "/a.pcd", o);
+  ASSERT_TRUE(a.ok()) << a.status().ToString();
+  ExpectSameMap(map, a->map, 1e-6);
+
+  // A PLY file of the same points, written by hand.
+  std::string ply =
+      "ply\nformat ascii 1.0\nelement vertex 12\nproperty float x\nproperty float y\n"
+      "property float z\nend_header\n";
+  for (int iy = 0; iy < 3; ++iy) {
+    for (int ix = 0; ix < 4; ++ix) {
+      const Eigen::Vector2d p = map.NodePosition(ix, iy);
+      ply.append(std::to_string(p.x())).append(" ").append(std::to_string(p.y())).append(" ");
+      ply.append(std::to_string(map.at(ix, iy))).append("\n");
+    }
+  }
+  Write(dir.path() + "/a.PLY", ply);
+  auto b = ImportPointCloud(dir.path() + "/a.PLY", o);
+  ASSERT_TRUE(b.ok()) << b.status().ToString();
+  ExpectSameMap(map, b->map, 1e-6);
+}
+
+TEST(PointCloudIoTest, MedianPerCellHolesFilledSpikesRemoved) {
+  // A 0.2 x 0.2 m plane at z = 0.05, 2 points per node, with a hole and a spike.
+  std::vector<Eigen::Vector3d> pts;
+  for (int iy = 0; iy <= 20; ++iy) {
+    for (int ix = 0; ix <= 20; ++ix) {
+      if (ix >= 8 && ix <= 11 && iy >= 8 && iy <= 11) continue;  // a 4 x 4 hole
+      if (ix == 3 && iy == 17) continue;                         // the spike's cell
+      const double x = ix * 0.01, y = iy * 0.01;
+      pts.emplace_back(x + 0.002, y, 0.05);
+      pts.emplace_back(x - 0.002, y, 0.05);
+    }
+  }
+  pts.emplace_back(0.15, 0.15, 0.04);  // a third point in one cell: the median ignores it
+  pts.emplace_back(0.03, 0.17, 0.5);   // a spike: the only point of its cell
+  RasterOptions o;
+  o.resolution = 0.01;
+  auto r = RasterizePoints(pts, o, "plane");
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  const Heightmap& m = r->map;
+  EXPECT_EQ(m.nx(), 21);
+  EXPECT_EQ(m.ny(), 21);
+  EXPECT_EQ(r->filled_cells, 17u);  // the hole and the emptied spike cell
+  EXPECT_EQ(r->outliers, 1u);
+  for (double h : m.heights()) EXPECT_NEAR(h, 0.05, 1e-12);
+
+  // Without outlier removal the spike stays.
+  o.outlier_rule = OutlierRule::kNone;
+  auto raw = RasterizePoints(pts, o, "plane");
+  ASSERT_TRUE(raw.ok());
+  EXPECT_EQ(raw->outliers, 0u);
+  EXPECT_EQ(raw->filled_cells, 16u);
+  EXPECT_NEAR(raw->map.at(3, 17), 0.5, 1e-12);
+}
+
+TEST(PointCloudIoTest, StatisticalOutlierRemovalDropsStrayPoints) {
+  std::vector<Eigen::Vector3d> pts;
+  for (int iy = 0; iy < 30; ++iy) {
+    for (int ix = 0; ix < 30; ++ix) {
+      // A jittered grid, as a scan would be (no exactly regular spacing).
+      const double jx = 0.001 * std::sin(ix * 7.1 + iy * 3.3);
+      const double jy = 0.001 * std::cos(ix * 2.3 + iy * 5.7);
+      pts.emplace_back(ix * 0.005 + jx, iy * 0.005 + jy, 0.001 * std::sin(ix * 0.3));
+    }
+  }
+  pts.emplace_back(0.07, 0.07, 0.3);
+  pts.emplace_back(0.02, 0.1, -0.25);
+  RasterOptions o;
+  o.outlier_rule = OutlierRule::kStatistical;
+  auto r = RasterizePoints(pts, o, "scan");
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  EXPECT_GE(r->outliers, 2u);
+  EXPECT_LT(r->outliers, 30u);
+  EXPECT_LT(r->map.MaxHeight(), 0.01);
+  EXPECT_GT(r->map.MinHeight(), -0.01);
+}
+
+TEST(PointCloudIoTest, BadFilesAreRejectedWithTheirName) {
+  TempDir dir;
+  const std::string d = dir.path();
+  auto expect_error = [](const std::string& path, StatusCode code, const std::string& what) {
+    auto r = ImportPointCloud(path);
+    ASSERT_FALSE(r.ok()) << path;
+    EXPECT_EQ(r.status().code(), code) << r.status().ToString();
+    EXPECT_NE(r.status().message().find(path), std::string::npos) << r.status().ToString();
+    EXPECT_NE(r.status().message().find(what), std::string::npos) << r.status().ToString();
+  };
+  expect_error(d + "/missing.pcd", StatusCode::kNotFound, "no such file");
+
+  Write(d + "/garbage.pcd", std::string("\x89\x01\xff garbage \0\0\0 bytes\n\x7f", 24));
+  expect_error(d + "/garbage.pcd", StatusCode::kInvalidArgument, "PCD");
+  Write(d + "/garbage.ply", "ply\nthis is not a header\n\x01\x02\x03");
+  expect_error(d + "/garbage.ply", StatusCode::kInvalidArgument, "PLY");
+  Write(d + "/zero.pcd", "");
+  expect_error(d + "/zero.pcd", StatusCode::kInvalidArgument, "PCD");
+
+  const std::string header =
+      "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n";
+  Write(d + "/empty.pcd",
+        header + "WIDTH 0\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 0\n" + "DATA ascii\n");
+  expect_error(d + "/empty.pcd", StatusCode::kInvalidArgument, "no points");
+
+  Write(d + "/nan.pcd", header + "WIDTH 3\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 3\n" +
+                            "DATA ascii\n0 0 0\n0.01 0 nan\n0.02 0 0\n");
+  expect_error(d + "/nan.pcd", StatusCode::kInvalidArgument, "point 1 is not finite");
+  // ... unless asked to skip them.
+  RasterOptions skip;
+  skip.skip_non_finite = true;
+  skip.resolution = 0.01;
+  auto skipped = ImportPointCloud(d + "/nan.pcd", skip);
+  ASSERT_TRUE(skipped.ok()) << skipped.status().ToString();
+  EXPECT_EQ(skipped->skipped_points, 1u);
+  EXPECT_EQ(skipped->map.nx(), 3);
+
+  Write(d + "/noz.pcd",
+        "# .PCD v0.7\nVERSION 0.7\nFIELDS x y\nSIZE 4 4\nTYPE F F\nCOUNT 1 1\nWIDTH 1\n"
+        "HEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 1\nDATA ascii\n0 0\n");
+  expect_error(d + "/noz.pcd", StatusCode::kInvalidArgument, "'z'");
+
+  // Truncated files: ascii with fewer lines than POINTS, binary cut short, PLY short of
+  // vertices.
+  Write(d + "/short.pcd", header + "WIDTH 5\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 5\n" +
+                              "DATA ascii\n0 0 0\n0.01 0 0\n");
+  EXPECT_FALSE(ImportPointCloud(d + "/short.pcd").ok());
+  ASSERT_TRUE(SaveHeightmapPcd(Heightmap(0, 0, 0.01, 10, 10), d + "/cut.pcd").ok());
+  const std::string full = trajlib::testing::Slurp(d + "/cut.pcd");
+  Write(d + "/cut.pcd", full.substr(0, full.size() - 100));
+  expect_error(d + "/cut.pcd", StatusCode::kInvalidArgument, "truncated");
+  Write(d + "/short.ply",
+        "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\n"
+        "property float z\nend_header\n0 0 0\n1 1\n");
+  EXPECT_FALSE(ImportPointCloud(d + "/short.ply").ok());
+  Write(d + "/nan.ply",
+        "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\n"
+        "property float z\nend_header\n0 0 0\nnan 1 1\n");
+  auto nan_ply = ImportPointCloud(d + "/nan.ply");
+  EXPECT_FALSE(nan_ply.ok());
+
+  Write(d + "/cloud.xyz", "0 0 0\n");
+  expect_error(d + "/cloud.xyz", StatusCode::kInvalidArgument, ".pcd or .ply");
+
+  // A stray point far away would make a huge grid.
+  Write(d + "/far.pcd", header + "WIDTH 2\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 2\n" +
+                            "DATA ascii\n0 0 0\n1000 1000 0\n");
+  expect_error(d + "/far.pcd", StatusCode::kResourceExhausted, "max_nodes");
+}
+
+TEST(PointCloudIoTest, ExportErrors) {
+  TempDir dir;
+  Heightmap bad(0, 0, 0.01, 2, 2);
+  bad.at(1, 1) = std::nan("");
+  EXPECT_EQ(SaveHeightmapPcd(bad, dir.path() + "/x.pcd").code(), StatusCode::kInvalidArgument);
+  const Status s = SaveHeightmapPcd(Heightmap(0, 0, 0.01, 2, 2), dir.path() + "/no/such/x.pcd");
+  EXPECT_EQ(s.code(), StatusCode::kIo) << s.ToString();
+}
+
+}  // namespace
+}  // namespace trajlib::dog

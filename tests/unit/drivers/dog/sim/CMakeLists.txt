@@ -1,0 +1,10 @@
+# The MuJoCo LittleDog world: MJCF model and hfield mapping, the world (standing, determinism,
+# disturbances), appendix A geometry and step execution, the crawl gait, the appendix E bumpers,
+# and a short walk.
+trajlib_test(dog_sim_model_tests SOURCES mjcf_model_test.cc LIBS trajlib_dog_sim mujoco::mujoco)
+trajlib_test(dog_sim_world_tests SOURCES dog_world_test.cc LIBS trajlib_dog_sim)
+trajlib_test(dog_sim_step_tests
+  SOURCES step_geometry_test.cc step_execution_test.cc crawl_gait_test.cc
+          virtual_bumpers_test.cc
+  LIBS trajlib_dog_sim)
+trajlib_test(dog_sim_walk_tests SOURCES walk_run_test.cc LIBS trajlib_dog_sim)
