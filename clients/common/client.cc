@@ -4,7 +4,6 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
-#include <type_traits>
 
 #include "idl/dds/participant.h"
 #include "idl/dds/payload.h"
@@ -20,15 +19,52 @@ using dds::RpcClient;
 using dds::Sample;
 using dds::SetPayload;
 
-constexpr size_t kMaxName = 64;
-
 Status CheckName(std::string_view name) {
   if (name.empty()) return Status::InvalidArgument("library name is empty");
-  if (name.size() > kMaxName) {
+  if (name.size() > dds::kMaxNameBytes) {
     return Status::InvalidArgument("library name has " + std::to_string(name.size()) +
-                                   " bytes; at most 64");
+                                   " bytes; at most " + std::to_string(dds::kMaxNameBytes));
   }
   return Status::Ok();
+}
+
+Status CheckState(std::span<const double> state) {
+  if (state.size() > dds::kMaxStateNumbers) {
+    return Status::InvalidArgument("a state has at most " + std::to_string(dds::kMaxStateNumbers) +
+                                   " numbers");
+  }
+  return Status::Ok();
+}
+
+/// The deadline and re-sends of a call of a service that retries as `kind` (service_traits.h).
+/// `work`: how long the server is asked to work on the request, when known (kPlanning).
+dds::CallOptions CallTiming(dds::RetryKind kind, const ClientOptions& options,
+                            std::chrono::nanoseconds work) {
+  dds::CallOptions call;
+  call.deadline = options.call_timeout;
+  call.first_attempt = options.first_attempt;
+  switch (kind) {
+    case dds::RetryKind::kStandard:
+      break;
+    case dds::RetryKind::kHotPath:
+      call.spin = options.policy_spin;
+      if (options.policy_timeout.count() > 0) call.deadline = options.policy_timeout;
+      if (options.policy_first_attempt.count() > 0) {
+        call.first_attempt = options.policy_first_attempt;
+      }
+      break;
+    case dds::RetryKind::kBulk:
+      // Imports, exports and adds carry up to 64 MiB and take the server seconds: a copy sent
+      // while it works is dropped there, but is still copied across and held.
+      call.first_attempt = std::max(call.first_attempt, call.deadline / 2);
+      break;
+    case dds::RetryKind::kPlanning:
+      // Planning takes long: wait for it instead of re-sending the request every attempt.
+      call.deadline = work.count() > 0 ? work + options.call_timeout : options.grow_timeout;
+      call.first_attempt = call.deadline / 2;
+      break;
+  }
+  return call;
 }
 
 template <typename Reply>
@@ -76,33 +112,14 @@ struct Client::Impl {
     return slot->get();
   }
 
-  /// `work`: how long the server is asked to work on the request (a footstep plan's time
-  /// limit), when known; the deadline is that plus call_timeout.
+  /// Timed as S's RetryKind says (CallTiming). `work`: how long the server is asked to work on
+  /// the request (a footstep plan's time limit), when known; for a planning service the
+  /// deadline is that plus call_timeout.
   template <typename S>
   Status Call(std::unique_ptr<RpcClient<S>>* slot, typename S::Request* req, typename S::Reply* rep,
               std::chrono::nanoseconds work = {}) {
     TRAJLIB_ASSIGN_OR_RETURN(RpcClient<S> * c, Endpoint(slot));
-    dds::CallOptions call;
-    call.deadline = options.call_timeout;
-    call.first_attempt = options.first_attempt;
-    if constexpr (std::is_same_v<S, dds::PolicyService>) {
-      call.spin = options.policy_spin;
-      if (options.policy_timeout.count() > 0) call.deadline = options.policy_timeout;
-      if (options.policy_first_attempt.count() > 0) {
-        call.first_attempt = options.policy_first_attempt;
-      }
-    }
-    if constexpr (std::is_same_v<S, dds::LibraryService> ||
-                  std::is_same_v<S, dds::TrajectoriesService>) {
-      // Imports, exports and adds carry up to 64 MiB and take the server seconds: a copy sent
-      // while it works is dropped there, but is still copied across and held.
-      call.first_attempt = std::max(call.first_attempt, call.deadline / 2);
-    }
-    if constexpr (std::is_same_v<S, dds::GrowService> || std::is_same_v<S, dds::FootstepService>) {
-      // Planning takes long: wait for it instead of re-sending the request every attempt.
-      call.deadline = work.count() > 0 ? work + options.call_timeout : options.grow_timeout;
-      call.first_attempt = call.deadline / 2;
-    }
+    const dds::CallOptions call = CallTiming(S::kRetry, options, work);
     TRAJLIB_RETURN_IF_ERROR(c->Call(req, rep, call));
     return ReplyStatus(*rep);
   }
@@ -181,7 +198,9 @@ StatusOr<uint64_t> Client::CreateLibrary(const records::Library& library) {
       !dds::CopyString(req->description, library.description())) {
     return Status::InvalidArgument("kind, environment id or description is too long");
   }
-  if (library.metric().weights_size() > 64) return Status::InvalidArgument("too many weights");
+  if (library.metric().weights_size() > static_cast<int>(dds::LibraryService::kMaxWeights)) {
+    return Status::InvalidArgument("too many weights");
+  }
   AssignSequence(req->weights, library.metric().weights().data(),
                  static_cast<uint32_t>(library.metric().weights_size()));
   req->group_size = library.metric().group_size();
@@ -255,7 +274,10 @@ StatusOr<FeedbackResult> Client::Feedback(std::string_view library,
                                           std::span<const double> observations,
                                           double discount_step) {
   TRAJLIB_RETURN_IF_ERROR(CheckName(library));
-  if (segments.size() > 65536) return Status::InvalidArgument("at most 65536 segments");
+  if (segments.size() > dds::FeedbackService::kMaxSegments) {
+    return Status::InvalidArgument("at most " + std::to_string(dds::FeedbackService::kMaxSegments) +
+                                   " segments");
+  }
   if (observations.size() > kMaxFeedbackObservationNumbers) {
     return Status::InvalidArgument("at most " + std::to_string(kMaxFeedbackObservationNumbers) +
                                    " observation numbers per feedback request");
@@ -281,7 +303,11 @@ StatusOr<GrowResult> Client::Grow(std::string_view library, GrowMode mode,
                                   std::span<const double> states, uint32_t extra, uint64_t seed,
                                   double time_limit_s, bool model_update) {
   TRAJLIB_RETURN_IF_ERROR(CheckName(library));
-  if (states.size() > 4096) return Status::InvalidArgument("at most 1024 states (4096 numbers)");
+  if (states.size() > dds::GrowService::kMaxStateNumbers) {
+    return Status::InvalidArgument(
+        "at most " + std::to_string(dds::GrowService::kMaxStates) + " states (" +
+        std::to_string(dds::GrowService::kMaxStateNumbers) + " numbers)");
+  }
   Sample<trajlib_GrowRequest> req(&trajlib_GrowRequest_desc);
   Sample<trajlib_GrowReply> rep(&trajlib_GrowReply_desc);
   dds::CopyString(req->library, library);
@@ -307,7 +333,7 @@ StatusOr<GrowResult> Client::Grow(std::string_view library, GrowMode mode,
 StatusOr<double> Client::PenalizeRepeated(std::string_view library, uint64_t segment,
                                           std::span<const double> state) {
   TRAJLIB_RETURN_IF_ERROR(CheckName(library));
-  if (state.size() > 64) return Status::InvalidArgument("a state has at most 64 numbers");
+  TRAJLIB_RETURN_IF_ERROR(CheckState(state));
   Sample<trajlib_FeedbackRequest> req(&trajlib_FeedbackRequest_desc);
   Sample<trajlib_FeedbackReply> rep(&trajlib_FeedbackReply_desc);
   dds::CopyString(req->library, library);
@@ -321,14 +347,14 @@ StatusOr<double> Client::PenalizeRepeated(std::string_view library, uint64_t seg
 StatusOr<FootstepResult> Client::PlanFootsteps(std::string_view library,
                                                const FootstepQuery& query) {
   TRAJLIB_RETURN_IF_ERROR(CheckName(library));
-  if (query.start.size() != 12) {
+  if (query.start.size() != dds::FootstepService::kStartNumbers) {
     return Status::InvalidArgument("a start stance has 12 numbers, not " +
                                    std::to_string(query.start.size()));
   }
   Sample<trajlib_FootstepRequest> req(&trajlib_FootstepRequest_desc);
   Sample<trajlib_FootstepReply> rep(&trajlib_FootstepReply_desc);
   dds::CopyString(req->library, library);
-  AssignSequence(req->start, query.start.data(), 12);
+  AssignSequence(req->start, query.start.data(), dds::FootstepService::kStartNumbers);
   req->goal_x = query.goal_x;
   req->goal_y = query.goal_y;
   req->goal_radius = query.goal_radius;
@@ -336,11 +362,11 @@ StatusOr<FootstepResult> Client::PlanFootsteps(std::string_view library,
   req->time_limit_s = query.time_limit_s;
   req->max_slope = query.max_slope;
   req->add = query.add;
-  // A footstep plan is bounded by its time limit (0: the server's default of 1 s): a server that
-  // does not answer within that and call_timeout is gone, not busy.
+  // A footstep plan is bounded by its time limit (0: the server's default): a server that does
+  // not answer within that and call_timeout is gone, not busy.
   const double work_s = std::isfinite(query.time_limit_s) && query.time_limit_s > 0
-                            ? std::min(query.time_limit_s, 600.0)
-                            : 1.0;
+                            ? std::min(query.time_limit_s, dds::FootstepService::kMaxTimeLimitS)
+                            : dds::FootstepService::kDefaultTimeLimitS;
   TRAJLIB_RETURN_IF_ERROR(impl_->Call(
       &impl_->footstep, req.get(), rep.get(),
       std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(work_s))));
@@ -408,7 +434,7 @@ StatusOr<PolicyResult> Client::Query(std::string_view library, std::span<const d
 
 Status Client::Query(std::string_view library, std::span<const double> state, PolicyResult* out) {
   TRAJLIB_RETURN_IF_ERROR(CheckName(library));
-  if (state.size() > 64) return Status::InvalidArgument("a state has at most 64 numbers");
+  TRAJLIB_RETURN_IF_ERROR(CheckState(state));
   if (impl_->policy_request == nullptr) {
     impl_->policy_request =
         std::make_unique<Sample<trajlib_PolicyRequest>>(&trajlib_PolicyRequest_desc);

@@ -10,6 +10,7 @@
 #include <string_view>
 #include <vector>
 
+#include "idl/dds/service_traits.h"
 #include "idl/status.h"
 #include "records.pb.h"
 
@@ -108,8 +109,9 @@ struct FootstepResult {
   uint64_t expansions = 0;
 };
 
-/// Observed transitions one feedback request carries at most (trajlib.idl: 65536 numbers).
-inline constexpr size_t kMaxFeedbackObservationNumbers = 65536;
+/// Numbers of observed transitions one feedback request carries at most (trajlib.idl: 65536).
+inline constexpr size_t kMaxFeedbackObservationNumbers =
+    dds::FeedbackBounds::kMaxObservationNumbers;
 
 /// A connection to the trajlib server on one DDS domain.
 ///

@@ -17,6 +17,7 @@ add_library(trajlib_dds STATIC
   payload.h
   rpc_client.h
   rpc_server.h
+  service_traits.h
   services.h
 )
 # idlc's target is an INTERFACE library carrying the generated trajlib.c: linked PRIVATE so that

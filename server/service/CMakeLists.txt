@@ -1,17 +1,36 @@
-# trajlib_service: DDS handlers (wire <-> core <-> storage) and the trajlib-server executable.
+# trajlib_service: DDS handlers (wire <-> core <-> storage), one per service, and the
+# trajlib-server executable.
 # May depend on: trajlib_dds, trajlib_storage, trajlib_core, trajlib_maze_planning,
 # trajlib_dog_planning, spdlog.
 add_library(trajlib_service STATIC
   answers.cc
   answers.h
-  dog_handlers.cc
-  handlers.cc
-  handlers.h
+  dispatch.h
+  feedback_handler.cc
+  feedback_handler.h
+  footstep_handler.cc
+  footstep_handler.h
+  grow_handler.cc
+  grow_handler.h
+  libraries.cc
+  libraries.h
+  library_handler.cc
+  library_handler.h
   library_registry.cc
   library_registry.h
   lru_cache.h
+  policy_handler.cc
+  policy_handler.h
   server.cc
   server.h
+  services.cc
+  services.h
+  status_handler.cc
+  status_handler.h
+  terrain_handler.cc
+  terrain_handler.h
+  trajectories_handler.cc
+  trajectories_handler.h
 )
 target_link_libraries(trajlib_service
   PUBLIC trajlib_dds trajlib_storage trajlib_core trajlib_maze_planning trajlib_dog_planning

@@ -10,10 +10,9 @@
 #include <cstring>
 #include <filesystem>
 #include <thread>
+#include <vector>
 
 #include "idl/dds/participant.h"
-#include "idl/dds/rpc_server.h"
-#include "idl/dds/services.h"
 #include "storage/sqlite_store.h"
 
 namespace trajlib::service {
@@ -21,16 +20,9 @@ namespace trajlib::service {
 struct Server::Impl {
   std::unique_ptr<storage::Store> store;
   LibraryRegistry registry;
-  std::unique_ptr<Handlers> handlers;
+  std::unique_ptr<Services> services;
   dds::Entity participant;
-  std::unique_ptr<dds::RpcServer<dds::PolicyService>> policy;
-  std::unique_ptr<dds::RpcServer<dds::StatusService>> status;
-  std::unique_ptr<dds::RpcServer<dds::LibraryService>> library;
-  std::unique_ptr<dds::RpcServer<dds::TrajectoriesService>> trajectories;
-  std::unique_ptr<dds::RpcServer<dds::FeedbackService>> feedback;
-  std::unique_ptr<dds::RpcServer<dds::GrowService>> grow;
-  std::unique_ptr<dds::RpcServer<dds::TerrainService>> terrain;
-  std::unique_ptr<dds::RpcServer<dds::FootstepService>> footstep;
+  std::vector<Services::Endpoint> endpoints;  // as Services::Serve returns them
   bool stopped = false;
   int store_lock = -1;  // an exclusive flock(2) on the store file, held while the server lives
   ~Impl() {
@@ -81,46 +73,11 @@ StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& options) {
     // A mistyped path or an unmounted volume would otherwise serve an empty store unremarked.
     spdlog::warn("no store at '{}': created a new, empty one", options.store_path);
   }
-  impl->handlers = std::make_unique<Handlers>(impl->store.get(), &impl->registry, options.handlers);
-  const size_t loaded = impl->handlers->LoadAll();
+  impl->services = std::make_unique<Services>(impl->store.get(), &impl->registry, options.handlers);
+  const size_t loaded = impl->services->LoadAll();
   TRAJLIB_ASSIGN_OR_RETURN(impl->participant, dds::CreateParticipant(options.domain));
-  const dds_entity_t p = impl->participant.get();
-  Handlers* h = impl->handlers.get();
-  using Inline = dds::RpcServer<dds::PolicyService>;
-  TRAJLIB_ASSIGN_OR_RETURN(
-      impl->policy, Inline::Create(p, Inline::Mode::kInline,
-                                   [h](const auto& req, auto* rep) { h->HandlePolicy(req, rep); }));
-  TRAJLIB_ASSIGN_OR_RETURN(impl->status,
-                           dds::RpcServer<dds::StatusService>::Create(
-                               p, dds::RpcServer<dds::StatusService>::Mode::kWorker,
-                               [h](const auto& req, auto* rep) { h->HandleStatus(req, rep); }));
-  TRAJLIB_ASSIGN_OR_RETURN(impl->library,
-                           dds::RpcServer<dds::LibraryService>::Create(
-                               p, dds::RpcServer<dds::LibraryService>::Mode::kWorker,
-                               [h](const auto& req, auto* rep) { h->HandleLibrary(req, rep); }));
-  TRAJLIB_ASSIGN_OR_RETURN(
-      impl->trajectories,
-      dds::RpcServer<dds::TrajectoriesService>::Create(
-          p, dds::RpcServer<dds::TrajectoriesService>::Mode::kWorker,
-          [h](const auto& req, auto* rep) { h->HandleAddTrajectories(req, rep); }));
-  TRAJLIB_ASSIGN_OR_RETURN(impl->feedback,
-                           dds::RpcServer<dds::FeedbackService>::Create(
-                               p, dds::RpcServer<dds::FeedbackService>::Mode::kWorker,
-                               [h](const auto& req, auto* rep) { h->HandleFeedback(req, rep); }));
-  TRAJLIB_ASSIGN_OR_RETURN(
-      impl->grow,
-      dds::RpcServer<dds::GrowService>::Create(
-          p, dds::RpcServer<dds::GrowService>::Mode::kWorker,
-          [h](const auto& req, auto* rep) { h->HandleGrow(req, rep); }, options.planner_threads));
-  TRAJLIB_ASSIGN_OR_RETURN(impl->terrain,
-                           dds::RpcServer<dds::TerrainService>::Create(
-                               p, dds::RpcServer<dds::TerrainService>::Mode::kWorker,
-                               [h](const auto& req, auto* rep) { h->HandleTerrain(req, rep); }));
-  TRAJLIB_ASSIGN_OR_RETURN(impl->footstep,
-                           dds::RpcServer<dds::FootstepService>::Create(
-                               p, dds::RpcServer<dds::FootstepService>::Mode::kWorker,
-                               [h](const auto& req, auto* rep) { h->HandleFootstep(req, rep); },
-                               options.planner_threads));
+  TRAJLIB_ASSIGN_OR_RETURN(impl->endpoints,
+                           impl->services->Serve(impl->participant.get(), options.planner_threads));
   spdlog::info("serving {} on DDS domain {}: {} libraries loaded, {} planner thread{} per service",
                impl->store->Describe(), options.domain, loaded, options.planner_threads,
                options.planner_threads == 1 ? "" : "s");
@@ -130,17 +87,11 @@ StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& options) {
 void Server::Stop() {
   if (impl_ == nullptr || impl_->stopped) return;
   impl_->stopped = true;
-  impl_->handlers->StopPlanning();
-  // Mutating services first: each finishes the request in hand, so nothing acknowledged is
-  // lost and nothing half-applied remains. Policy queries go on until the end.
-  impl_->library.reset();
-  impl_->trajectories.reset();
-  impl_->feedback.reset();
-  impl_->grow.reset();
-  impl_->terrain.reset();
-  impl_->footstep.reset();
-  impl_->status.reset();
-  impl_->policy.reset();
+  impl_->services->StopPlanning();
+  // The latest registered first, so the mutating services first: each finishes the request in
+  // hand, so nothing acknowledged is lost and nothing half-applied remains. Policy queries go
+  // on until the end.
+  while (!impl_->endpoints.empty()) impl_->endpoints.pop_back();
   impl_->participant.Reset();
   impl_->store.reset();
   if (impl_->store_lock >= 0) {
@@ -151,6 +102,6 @@ void Server::Stop() {
 }
 
 size_t Server::libraries() const { return impl_->registry.size(); }
-uint64_t Server::policy_queries() const { return impl_->handlers->policy_queries(); }
+uint64_t Server::policy_queries() const { return impl_->services->policy().policy_queries(); }
 
 }  // namespace trajlib::service

@@ -6,7 +6,7 @@
 #include <string>
 
 #include "idl/status.h"
-#include "server/service/handlers.h"
+#include "server/service/services.h"
 
 namespace trajlib::service {
 

@@ -31,44 +31,44 @@ int main(int argc, char** argv) {
                  "at once (default: one per core but one)")
       ->capture_default_str()
       ->check(CLI::Range(size_t{1}, size_t{64}));
-  app.add_option("--discount-step", options.handlers.default_discount_step,
+  app.add_option("--discount-step", options.handlers.feedback.default_discount_step,
                  "discount added to a segment used in a failed trial")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
-  app.add_option("--plan-time", options.handlers.default_plan_time_s,
+  app.add_option("--plan-time", options.handlers.grow.default_plan_time_s,
                  "time limit of one maze plan when a growth request gives none (s)")
       ->capture_default_str()
       ->check(CLI::Range(0.01, 3600.0));
-  app.add_option("--max-growth-time", options.handlers.max_growth_request_s,
+  app.add_option("--max-growth-time", options.handlers.grow.max_growth_request_s,
                  "time limit of a whole growth request of many plans (s); past it the plans made "
                  "so far are added")
       ->capture_default_str()
       ->check(CLI::Range(1.0, 1e6));
-  app.add_option("--hole-cost", options.handlers.astar.hole_cost,
+  app.add_option("--hole-cost", options.handlers.grow.astar.hole_cost,
                  "A*: cost added per period, divided by the squared distance (m) to the nearest "
                  "hole's rim (thesis 3.3.1)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
-  app.add_option("--hole-cost-speed", options.handlers.astar.hole_cost_speed,
+  app.add_option("--hole-cost-speed", options.handlers.grow.astar.hole_cost_speed,
                  "A*: scale each period's hole cost by the marble's speed over this (m/s), a cost "
                  "per distance near a hole instead of per time (not in the thesis; 0: off; 0.15 "
                  "measured best on brio-8-holes)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
-  app.add_option("--hole-cost-speed-exponent", options.handlers.astar.hole_cost_speed_exponent,
+  app.add_option("--hole-cost-speed-exponent", options.handlers.grow.astar.hole_cost_speed_exponent,
                  "A*: with --hole-cost-speed, the speed factor is (speed / that)^this; 2 charges "
                  "a fast pass near a hole more per distance than a slow one (not in the thesis)")
       ->capture_default_str()
       ->check(CLI::Range(1.0, 4.0));
-  app.add_option("--wall-cost", options.handlers.astar.wall_cost,
+  app.add_option("--wall-cost", options.handlers.grow.astar.wall_cost,
                  "A*: cost added per period, divided by the squared clearance (m) to the nearest "
                  "wall (not in the thesis; 0: off)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
-  app.add_flag("--hole-heuristic", options.handlers.astar.hole_heuristic,
+  app.add_flag("--hole-heuristic", options.handlers.grow.astar.hole_heuristic,
                "A*: the heuristic includes the least hole cost to the goal through free space "
                "(not in the thesis; pair it with a low --heuristic-weight)");
-  app.add_option("--heuristic-weight", options.handlers.astar.heuristic_weight,
+  app.add_option("--heuristic-weight", options.handlers.grow.astar.heuristic_weight,
                  "A*: inflation of the heuristic (1: admissible)")
       ->capture_default_str()
       ->check(CLI::Range(1.0, 100.0));

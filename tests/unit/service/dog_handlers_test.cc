@@ -1,6 +1,7 @@
-// Tests of the dog handlers (server/service/dog_handlers.cc), called directly with wire samples
-// on a real SQLite store: terrains, footstep planning into a step library, repeated-step
-// penalties, and the errors of bad requests (which change nothing).
+// Tests of the dog's services (server/service/terrain_handler.cc, footstep_handler.cc and the
+// repeated-step feedback of feedback_handler.cc), called directly with wire samples on a real
+// SQLite store: terrains, footstep planning into a step library, repeated-step penalties, and
+// the errors of bad requests (which change nothing).
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -18,7 +19,7 @@
 #include "drivers/dog/terrain_record.h"
 #include "idl/dds/entity.h"
 #include "idl/dds/payload.h"
-#include "server/service/handlers.h"
+#include "server/service/services.h"
 #include "storage/sqlite_store.h"
 #include "tests/support/server_process.h"
 
@@ -35,8 +36,8 @@ class DogHandlersTest : public ::testing::Test {
     auto s = storage::OpenSqliteStore(dir_.path() + "/store.db");
     ASSERT_TRUE(s.ok()) << s.status().ToString();
     store_ = std::move(s).value();
-    handlers_ = std::make_unique<Handlers>(store_.get(), &registry_, HandlerOptions{});
-    handlers_->LoadAll();
+    services_ = std::make_unique<Services>(store_.get(), &registry_, HandlerOptions{});
+    services_->LoadAll();
     // 1.2 m x 0.6 m of flat ground at 1 cm.
     terrain_ = dog::Heightmap(0.0, -0.3, 0.01, 121, 61, 0.0);
     ASSERT_EQ(TerrainOp(trajlib_TerrainImport, "flat", &terrain_), trajlib_StatusOk);
@@ -56,7 +57,7 @@ class DogHandlersTest : public ::testing::Test {
     if (map != nullptr) {
       EXPECT_TRUE(dds::SetPayload(dog::TerrainToRecord(*map, name, "test"), &req->payload).ok());
     }
-    handlers_->HandleTerrain(*req, rep.get());
+    services_->terrain().Handle(*req, rep.get());
     if (list != nullptr) {
       EXPECT_TRUE(dds::ParsePayload(rep->payload, list));
     }
@@ -72,7 +73,7 @@ class DogHandlersTest : public ::testing::Test {
     req->robot = trajlib_RobotDog;
     dds::CopyString(req->kind, "step");
     dds::CopyString(req->environment_id, terrain);
-    handlers_->HandleLibrary(*req, rep.get());
+    services_->library().Handle(*req, rep.get());
     return rep->status;
   }
 
@@ -110,7 +111,7 @@ class DogHandlersTest : public ::testing::Test {
     req->time_limit_s = time_limit_s;
     req->max_slope = max_slope;
     req->add = add;
-    handlers_->HandleFootstep(*req, rep.get());
+    services_->footstep().Handle(*req, rep.get());
     Plan p;
     p.status = rep->status;
     p.error = std::string(dds::ViewString(rep->error));
@@ -134,7 +135,7 @@ class DogHandlersTest : public ::testing::Test {
     dds::CopyString(req->name, "steps");
     req->replace = true;
     EXPECT_TRUE(dds::SetPayload(file, &req->payload).ok());
-    handlers_->HandleLibrary(*req, rep.get());
+    services_->library().Handle(*req, rep.get());
     planner.join();
     EXPECT_EQ(rep->status, trajlib_StatusOk) << dds::ViewString(rep->error);
     *status = rep->status;
@@ -145,15 +146,15 @@ class DogHandlersTest : public ::testing::Test {
   // The server restarts: a new connection to the same store file, an empty registry, new
   // handlers that load the libraries (and an empty reply cache, as a new process has).
   void Restart() {
-    handlers_.reset();
+    services_.reset();
     store_.reset();
     auto s = storage::OpenSqliteStore(dir_.path() + "/store.db");
     ASSERT_TRUE(s.ok()) << s.status().ToString();
     store_ = std::move(s).value();
     restarted_registry_ = std::make_unique<LibraryRegistry>();
-    handlers_ =
-        std::make_unique<Handlers>(store_.get(), restarted_registry_.get(), HandlerOptions{});
-    handlers_->LoadAll();
+    services_ =
+        std::make_unique<Services>(store_.get(), restarted_registry_.get(), HandlerOptions{});
+    services_->LoadAll();
   }
   LibraryRegistry& registry() { return restarted_registry_ ? *restarted_registry_ : registry_; }
 
@@ -161,14 +162,14 @@ class DogHandlersTest : public ::testing::Test {
     Sample<trajlib_PolicyRequest> req(&trajlib_PolicyRequest_desc);
     dds::CopyString(req->library, "steps");
     dds::AssignSequence(req->state, state.data(), static_cast<uint32_t>(state.size()));
-    handlers_->HandlePolicy(*req, rep);
+    services_->policy().Handle(*req, rep);
   }
 
   trajlib::testing::TempDir dir_;
   std::unique_ptr<storage::Store> store_;
   LibraryRegistry registry_;
   std::unique_ptr<LibraryRegistry> restarted_registry_;  // after Restart
-  std::unique_ptr<Handlers> handlers_;
+  std::unique_ptr<Services> services_;
   dog::Heightmap terrain_;
   std::string last_error_;
 };
@@ -196,7 +197,7 @@ TEST_F(DogHandlersTest, AMalformedTerrainIsRejectedAndNothingIsStored) {
   dds::CopyString(req->name, "junk");
   const uint8_t junk[] = {0xff, 0xff, 0xff};
   dds::AssignSequence(req->payload, junk, 3);
-  handlers_->HandleTerrain(*req, rep.get());
+  services_->terrain().Handle(*req, rep.get());
   EXPECT_EQ(rep->status, trajlib_StatusInvalidArgument);
   records::TerrainList list;
   ASSERT_EQ(TerrainOp(trajlib_TerrainList, "", nullptr, false, &list), trajlib_StatusOk);
@@ -318,13 +319,13 @@ TEST_F(DogHandlersTest, OnlyAFewFootstepPlannersAreKept) {
   for (int i = 0; i < 10; ++i) {
     const Plan p = PlanSteps(start, 0.3, /*add=*/false, "steps", {}, 0.30 + 0.001 * i, 0.05);
     ASSERT_EQ(p.status, trajlib_StatusOk) << p.error;
-    EXPECT_LE(handlers_->footstep_planners(), HandlerOptions{}.max_footstep_planners);
+    EXPECT_LE(services_->footstep().planners(), HandlerOptions{}.footstep.max_footstep_planners);
   }
-  EXPECT_EQ(handlers_->footstep_planners(), HandlerOptions{}.max_footstep_planners);
+  EXPECT_EQ(services_->footstep().planners(), HandlerOptions{}.footstep.max_footstep_planners);
   // Replacing the terrain forgets its planners.
   ASSERT_EQ(TerrainOp(trajlib_TerrainImport, "flat", &terrain_, /*replace=*/true), trajlib_StatusOk)
       << last_error_;
-  EXPECT_EQ(handlers_->footstep_planners(), 0u);
+  EXPECT_EQ(services_->footstep().planners(), 0u);
 }
 
 // When the server stops, a plan in progress ends at once with its anytime answer, not when its
@@ -336,7 +337,7 @@ TEST_F(DogHandlersTest, StoppingEndsAPlanInProgressWithWhatItHas) {
   std::thread planner(
       [&] { plan = PlanSteps(start, 1.0, /*add=*/true, "steps", {}, 0, /*time_limit_s=*/600); });
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
-  handlers_->StopPlanning();
+  services_->StopPlanning();
   planner.join();
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - began).count();
@@ -428,7 +429,7 @@ TEST_F(DogHandlersTest, ARepeatedStepIsPenalisedSoThatTheSecondBestAnswersNext) 
   req->outcome = trajlib_OutcomeRepeated;
   dds::AssignSequence(req->segments, &best, 1);
   dds::AssignSequence(req->state, start.data(), 12);
-  handlers_->HandleFeedback(*req, rep.get());
+  services_->feedback().Handle(*req, rep.get());
   ASSERT_EQ(rep->status, trajlib_StatusOk) << dds::ViewString(rep->error);
   EXPECT_GT(rep->penalty, 0.0);
 
@@ -451,13 +452,13 @@ TEST_F(DogHandlersTest, ARepeatedStepIsPenalisedSoThatTheSecondBestAnswersNext) 
   // with the penalty it set and does not raise it again.
   req->client_id = 0x7777;
   req->request_id = 5;
-  handlers_->HandleFeedback(*req, rep.get());
+  services_->feedback().Handle(*req, rep.get());
   ASSERT_EQ(rep->status, trajlib_StatusOk) << dds::ViewString(rep->error);
   const double penalty = rep->penalty;
   const uint64_t version = rep->version;
   Restart();
   rep->penalty = 0;
-  handlers_->HandleFeedback(*req, rep.get());
+  services_->feedback().Handle(*req, rep.get());
   ASSERT_EQ(rep->status, trajlib_StatusOk) << dds::ViewString(rep->error);
   EXPECT_EQ(rep->penalty, penalty);
   EXPECT_EQ(rep->version, version);
@@ -468,13 +469,13 @@ TEST_F(DogHandlersTest, ARepeatedStepIsPenalisedSoThatTheSecondBestAnswersNext) 
   // Two segments or a NaN state: rejected, nothing changes.
   const uint64_t two[] = {best, best + 1};
   dds::AssignSequence(req->segments, two, 2);
-  handlers_->HandleFeedback(*req, rep.get());
+  services_->feedback().Handle(*req, rep.get());
   EXPECT_EQ(rep->status, trajlib_StatusInvalidArgument);
   std::vector<double> bad = start;
   bad[0] = kNaN;
   dds::AssignSequence(req->segments, &best, 1);
   dds::AssignSequence(req->state, bad.data(), 12);
-  handlers_->HandleFeedback(*req, rep.get());
+  services_->feedback().Handle(*req, rep.get());
   EXPECT_EQ(rep->status, trajlib_StatusInvalidArgument);
 }
 
@@ -501,14 +502,14 @@ TEST_F(DogHandlersTest, AValuePolicyLibraryIsNotGrown) {
   lreq->robot = trajlib_RobotMaze;
   dds::AssignSequence(lreq->payload, reinterpret_cast<const uint8_t*>(bytes.data()),
                       static_cast<uint32_t>(bytes.size()));
-  handlers_->HandleLibrary(*lreq, lrep.get());
+  services_->library().Handle(*lreq, lrep.get());
   ASSERT_EQ(lrep->status, trajlib_StatusOk) << dds::ViewString(lrep->error);
 
   Sample<trajlib_GrowRequest> req(&trajlib_GrowRequest_desc);
   Sample<trajlib_GrowReply> rep(&trajlib_GrowReply_desc);
   dds::CopyString(req->library, "dp");
   req->mode = trajlib_GrowInitial;
-  handlers_->HandleGrow(*req, rep.get());
+  services_->grow().Handle(*req, rep.get());
   EXPECT_EQ(rep->status, trajlib_StatusFailedPrecondition);
   EXPECT_NE(std::string(dds::ViewString(rep->error)).find("value-function policy"),
             std::string::npos);

@@ -1,6 +1,4 @@
 // Tests of the request handlers, called directly with wire samples on a real SQLite store.
-#include "server/service/handlers.h"
-
 #include <gtest/gtest.h>
 #include <sqlite3.h>
 
@@ -19,6 +17,7 @@
 #include "idl/dds/entity.h"
 #include "idl/dds/payload.h"
 #include "idl/segment_id.h"
+#include "server/service/services.h"
 #include "storage/sqlite_store.h"
 #include "tests/support/server_process.h"
 
@@ -45,13 +44,13 @@ class HandlersTest : public ::testing::Test {
  protected:
   void SetUp() override { Open(); }
   void Open() {
-    handlers_.reset();
+    services_.reset();
     registry_ = std::make_unique<LibraryRegistry>();
     auto s = storage::OpenSqliteStore(dir_.path() + "/store.db");
     ASSERT_TRUE(s.ok()) << s.status().ToString();
     store_ = std::move(s).value();
-    handlers_ = std::make_unique<Handlers>(store_.get(), registry_.get(), HandlerOptions{});
-    handlers_->LoadAll();
+    services_ = std::make_unique<Services>(store_.get(), registry_.get(), HandlerOptions{});
+    services_->LoadAll();
   }
 
   // Imports a maze library of `n` trajectories of 10 pairs along x through the handler.
@@ -82,7 +81,7 @@ class HandlersTest : public ::testing::Test {
     req->robot = trajlib_RobotMaze;
     dds::AssignSequence(req->payload, reinterpret_cast<const uint8_t*>(bytes.data()),
                         static_cast<uint32_t>(bytes.size()));
-    handlers_->HandleLibrary(*req, rep.get());
+    services_->library().Handle(*req, rep.get());
     return rep->status;
   }
 
@@ -93,12 +92,12 @@ class HandlersTest : public ::testing::Test {
     Sample<trajlib_PolicyRequest> req(&trajlib_PolicyRequest_desc);
     dds::CopyString(req->library, lib);
     dds::AssignSequence(req->state, state.data(), static_cast<uint32_t>(state.size()));
-    handlers_->HandlePolicy(*req, rep->get());
+    services_->policy().Handle(*req, rep->get());
     EXPECT_EQ((*rep)->status, trajlib_StatusOk) << (*rep)->error;
     const size_t before = g_allocations;
     for (int i = 0; i < 1000; ++i) {
       req->state._buffer[0] = 0.0001 * i;
-      handlers_->HandlePolicy(*req, rep->get());
+      services_->policy().Handle(*req, rep->get());
     }
     return g_allocations - before;
   }
@@ -106,7 +105,7 @@ class HandlersTest : public ::testing::Test {
   trajlib::testing::TempDir dir_;
   std::unique_ptr<storage::Store> store_;
   std::unique_ptr<LibraryRegistry> registry_;
-  std::unique_ptr<Handlers> handlers_;
+  std::unique_ptr<Services> services_;
 };
 
 TEST_F(HandlersTest, PolicyQueryAllocatesNothing) {
@@ -116,7 +115,7 @@ TEST_F(HandlersTest, PolicyQueryAllocatesNothing) {
   EXPECT_EQ(rep->status, trajlib_StatusOk);
   EXPECT_EQ(rep->action._length, 2u);
   EXPECT_EQ(SegmentTrajectory(rep->segment), 8u);  // y = 0.07 is trajectory k = 7, id 8
-  EXPECT_EQ(handlers_->policy_queries(), 1001u);
+  EXPECT_EQ(services_->policy().policy_queries(), 1001u);
 }
 
 records::PolicyTracking MazePd(double kp, double kd) {
@@ -126,14 +125,14 @@ records::PolicyTracking MazePd(double kp, double kd) {
   return t;
 }
 
-// The action of `lib` at `state` through HandlePolicy.
-std::vector<double> PolicyAction(Handlers& h, const std::string& lib,
+// The action of `lib` at `state` through the policy handler.
+std::vector<double> PolicyAction(Services& s, const std::string& lib,
                                  const std::vector<double>& state) {
   Sample<trajlib_PolicyRequest> req(&trajlib_PolicyRequest_desc);
   Sample<trajlib_PolicyReply> rep(&trajlib_PolicyReply_desc);
   dds::CopyString(req->library, lib);
   dds::AssignSequence(req->state, state.data(), static_cast<uint32_t>(state.size()));
-  h.HandlePolicy(*req, rep.get());
+  s.policy().Handle(*req, rep.get());
   EXPECT_EQ(rep->status, trajlib_StatusOk) << rep->error;
   return {rep->action._buffer, rep->action._buffer + rep->action._length};
 }
@@ -143,8 +142,8 @@ TEST_F(HandlersTest, TrackedLibrariesCorrectTheActionAllocationFreeAndPersist) {
   ASSERT_EQ(Import("tracked", 20, MazePd(0.5, 0.1)), trajlib_StatusOk);
   // Nearest pair: i = 5, k = 7, state (0.05, 0.07, 0, 0), action (0.005, 0.007).
   const std::vector<double> state = {0.051, 0.0705, 0.002, 0.0};
-  const std::vector<double> plain = PolicyAction(*handlers_, "plain", state);
-  const std::vector<double> tracked = PolicyAction(*handlers_, "tracked", state);
+  const std::vector<double> plain = PolicyAction(*services_, "plain", state);
+  const std::vector<double> tracked = PolicyAction(*services_, "tracked", state);
   ASSERT_EQ(plain.size(), 2u);
   ASSERT_EQ(tracked.size(), 2u);
   EXPECT_DOUBLE_EQ(plain[0], 0.005);
@@ -156,7 +155,7 @@ TEST_F(HandlersTest, TrackedLibrariesCorrectTheActionAllocationFreeAndPersist) {
   EXPECT_EQ(rep->status, trajlib_StatusOk);
 
   Open();  // a restarted server serves the stored gains
-  EXPECT_EQ(PolicyAction(*handlers_, "tracked", state), tracked);
+  EXPECT_EQ(PolicyAction(*services_, "tracked", state), tracked);
 }
 
 TEST_F(HandlersTest, BadTrackingIsRefusedAndStoresNothing) {
@@ -179,7 +178,7 @@ TEST_F(HandlersTest, BadTrackingIsRefusedAndStoresNothing) {
   const std::string bytes = extra.SerializeAsString();
   dds::AssignSequence(req->payload, reinterpret_cast<const uint8_t*>(bytes.data()),
                       static_cast<uint32_t>(bytes.size()));
-  handlers_->HandleLibrary(*req, rep.get());
+  services_->library().Handle(*req, rep.get());
   EXPECT_EQ(rep->status, trajlib_StatusInvalidArgument);
   EXPECT_NE(std::string(rep->error).find("gains[0] is not finite"), std::string::npos)
       << rep->error;
@@ -190,7 +189,7 @@ TEST_F(HandlersTest, BadTrackingIsRefusedAndStoresNothing) {
   const std::string good = extra.SerializeAsString();
   dds::AssignSequence(req->payload, reinterpret_cast<const uint8_t*>(good.data()),
                       static_cast<uint32_t>(good.size()));
-  handlers_->HandleLibrary(*req, rep.get());
+  services_->library().Handle(*req, rep.get());
   ASSERT_EQ(rep->status, trajlib_StatusOk) << rep->error;
   auto stored = store_->GetLibrary("c");
   ASSERT_TRUE(stored.ok());
@@ -205,15 +204,15 @@ TEST_F(HandlersTest, PolicyErrorsNameTheProblem) {
   dds::CopyString(req->library, "lib");
   const double bad[4] = {0, std::nan(""), 0, 0};
   dds::AssignSequence(req->state, bad, 4);
-  handlers_->HandlePolicy(*req, rep.get());
+  services_->policy().Handle(*req, rep.get());
   EXPECT_EQ(rep->status, trajlib_StatusInvalidArgument);
   EXPECT_STREQ(rep->error, "state[1] is NaN");
   EXPECT_EQ(rep->action._length, 0u);
   dds::AssignSequence(req->state, bad, 2);
-  handlers_->HandlePolicy(*req, rep.get());
+  services_->policy().Handle(*req, rep.get());
   EXPECT_EQ(rep->status, trajlib_StatusInvalidArgument);
   dds::CopyString(req->library, "nope");
-  handlers_->HandlePolicy(*req, rep.get());
+  services_->policy().Handle(*req, rep.get());
   EXPECT_EQ(rep->status, trajlib_StatusNotFound);
   EXPECT_STREQ(rep->error, "no library 'nope'");
 }
@@ -229,13 +228,13 @@ TEST_F(HandlersTest, ImportValidatesRobotAndPayload) {
   req->robot = trajlib_RobotMaze;  // the file says dog
   dds::AssignSequence(req->payload, reinterpret_cast<const uint8_t*>(bytes.data()),
                       static_cast<uint32_t>(bytes.size()));
-  handlers_->HandleLibrary(*req, rep.get());
+  services_->library().Handle(*req, rep.get());
   EXPECT_EQ(rep->status, trajlib_StatusInvalidArgument);
   req->robot = 3;
-  handlers_->HandleLibrary(*req, rep.get());
+  services_->library().Handle(*req, rep.get());
   EXPECT_EQ(rep->status, trajlib_StatusInvalidArgument);
   req->op = 0;
-  handlers_->HandleLibrary(*req, rep.get());
+  services_->library().Handle(*req, rep.get());
   EXPECT_EQ(rep->status, trajlib_StatusInvalidArgument);
   EXPECT_EQ(std::string(rep->error), "unknown library op 0");
   EXPECT_EQ(registry_->size(), 0u);
@@ -255,7 +254,7 @@ TEST_F(HandlersTest, ImportRefusesEmptyCutOversizedAndUnplannableFiles) {
     req->robot = trajlib_RobotMaze;
     req->replace = replace;
     EXPECT_TRUE(dds::SetPayload(file, &req->payload).ok());
-    handlers_->HandleLibrary(*req, rep.get());
+    services_->library().Handle(*req, rep.get());
     return std::make_pair(rep->status, std::string(dds::ViewString(rep->error)));
   };
   auto unchanged = [&] {
@@ -276,7 +275,7 @@ TEST_F(HandlersTest, ImportRefusesEmptyCutOversizedAndUnplannableFiles) {
   Sample<trajlib_LibraryReply> erep(&trajlib_LibraryReply_desc);
   ereq->op = trajlib_LibraryExport;
   dds::CopyString(ereq->name, "lib");
-  handlers_->HandleLibrary(*ereq, erep.get());
+  services_->library().Handle(*ereq, erep.get());
   ASSERT_EQ(erep->status, trajlib_StatusOk);
   records::LibraryFile exported;
   ASSERT_TRUE(dds::ParsePayload(erep->payload, &exported));
@@ -325,7 +324,7 @@ TEST_F(HandlersTest, ImportRefusesEmptyCutOversizedAndUnplannableFiles) {
   Sample<trajlib_AddTrajectoriesReply> added(&trajlib_AddTrajectoriesReply_desc);
   dds::CopyString(add->library, "lib");
   ASSERT_TRUE(dds::SetPayload(more, &add->trajectories).ok());
-  handlers_->HandleAddTrajectories(*add, added.get());
+  services_->trajectories().Handle(*add, added.get());
   EXPECT_EQ(added->status, trajlib_StatusInvalidArgument) << dds::ViewString(added->error);
   unchanged();
 
@@ -352,7 +351,7 @@ TEST_F(HandlersTest, FeedbackDiscountsEachUsedSegmentOnce) {
   dds::AssignSequence(req->segments, used, 3);
   req->outcome = trajlib_OutcomeFailure;
   req->discount_step = 0.25;
-  handlers_->HandleFeedback(*req, rep.get());
+  services_->feedback().Handle(*req, rep.get());
   ASSERT_EQ(rep->status, trajlib_StatusOk) << rep->error;
   EXPECT_EQ(rep->updated, 2u);
   auto lib = registry_->Find("lib");
@@ -378,7 +377,7 @@ TEST_F(HandlersTest, FeedbackStoresObservationsAcrossRestarts) {
   std::vector<double> observed;
   for (int i = 0; i < 30; ++i) observed.push_back(0.001 * i);
   dds::AssignSequence(req->observations, observed.data(), 30);
-  handlers_->HandleFeedback(*req, rep.get());
+  services_->feedback().Handle(*req, rep.get());
   ASSERT_EQ(rep->status, trajlib_StatusOk) << rep->error;
   EXPECT_EQ(rep->updated, 1u);
   EXPECT_EQ(rep->observed, 3u);
@@ -396,7 +395,7 @@ TEST_F(HandlersTest, FeedbackStoresObservationsAcrossRestarts) {
   dds::AssignSequence(more->segments, used, 1);
   more->outcome = trajlib_OutcomeSuccess;
   dds::AssignSequence(more->observations, observed.data(), 10);
-  handlers_->HandleFeedback(*more, more_rep.get());
+  services_->feedback().Handle(*more, more_rep.get());
   ASSERT_EQ(more_rep->status, trajlib_StatusOk) << more_rep->error;
   EXPECT_EQ(more_rep->updated, 0u);
   EXPECT_EQ(more_rep->observed, 1u);
@@ -408,10 +407,10 @@ TEST_F(HandlersTest, FeedbackStoresObservationsAcrossRestarts) {
   Sample<trajlib_LibraryReply> del_rep(&trajlib_LibraryReply_desc);
   del->op = trajlib_LibraryDelete;
   dds::CopyString(del->name, "lib");
-  handlers_->HandleLibrary(*del, del_rep.get());
+  services_->library().Handle(*del, del_rep.get());
   ASSERT_EQ(del_rep->status, trajlib_StatusOk) << del_rep->error;
   ASSERT_EQ(Import("lib", 1), trajlib_StatusOk);
-  handlers_->HandleFeedback(*more, more_rep.get());
+  services_->feedback().Handle(*more, more_rep.get());
   ASSERT_EQ(more_rep->status, trajlib_StatusOk) << more_rep->error;
   EXPECT_EQ(more_rep->observations, 1u);
 }
@@ -435,7 +434,7 @@ TEST_F(HandlersTest, RetriedMutationsReachingARestartedServerAreAnsweredNotAppli
   for (double v : {0.5, 0.5, 0.0, 0.0}) t->add_states(v);
   for (double v : {0.002, 0.0}) t->add_actions(v);
   ASSERT_TRUE(dds::SetPayload(list, &add->trajectories).ok());
-  handlers_->HandleAddTrajectories(*add, add_rep.get());
+  services_->trajectories().Handle(*add, add_rep.get());
   ASSERT_EQ(add_rep->status, trajlib_StatusOk) << add_rep->error;
   ASSERT_EQ(add_rep->ids._length, 1u);
   EXPECT_EQ(add_rep->ids._buffer[0], 3u);
@@ -450,7 +449,7 @@ TEST_F(HandlersTest, RetriedMutationsReachingARestartedServerAreAnsweredNotAppli
   dds::AssignSequence(feedback->segments, used, 1);
   feedback->outcome = trajlib_OutcomeFailure;
   feedback->discount_step = 0.25;
-  handlers_->HandleFeedback(*feedback, feedback_rep.get());
+  services_->feedback().Handle(*feedback, feedback_rep.get());
   ASSERT_EQ(feedback_rep->status, trajlib_StatusOk) << feedback_rep->error;
   EXPECT_EQ(feedback_rep->version, 3u);
 
@@ -461,7 +460,7 @@ TEST_F(HandlersTest, RetriedMutationsReachingARestartedServerAreAnsweredNotAppli
   create->op = trajlib_LibraryCreate;
   dds::CopyString(create->name, "made");
   create->robot = trajlib_RobotMaze;
-  handlers_->HandleLibrary(*create, create_rep.get());
+  services_->library().Handle(*create, create_rep.get());
   ASSERT_EQ(create_rep->status, trajlib_StatusOk) << create_rep->error;
   ASSERT_EQ(Import("imported", 1, {}, {kClient, 12}), trajlib_StatusOk);
   ASSERT_EQ(Import("doomed", 1), trajlib_StatusOk);
@@ -471,28 +470,28 @@ TEST_F(HandlersTest, RetriedMutationsReachingARestartedServerAreAnsweredNotAppli
   del->request_id = 13;
   del->op = trajlib_LibraryDelete;
   dds::CopyString(del->name, "doomed");
-  handlers_->HandleLibrary(*del, del_rep.get());
+  services_->library().Handle(*del, del_rep.get());
   ASSERT_EQ(del_rep->status, trajlib_StatusOk) << del_rep->error;
 
   Open();  // the server restarts; the replies were lost and the client retries each request
 
   add_rep->ids._length = 0;
   add_rep->version = 0;
-  handlers_->HandleAddTrajectories(*add, add_rep.get());
+  services_->trajectories().Handle(*add, add_rep.get());
   ASSERT_EQ(add_rep->status, trajlib_StatusOk) << add_rep->error;
   ASSERT_EQ(add_rep->ids._length, 1u);
   EXPECT_EQ(add_rep->ids._buffer[0], 3u);
   EXPECT_EQ(add_rep->version, 2u);
-  handlers_->HandleFeedback(*feedback, feedback_rep.get());
+  services_->feedback().Handle(*feedback, feedback_rep.get());
   ASSERT_EQ(feedback_rep->status, trajlib_StatusOk) << feedback_rep->error;
   EXPECT_EQ(feedback_rep->version, 3u);
   EXPECT_EQ(feedback_rep->updated, 1u);
-  handlers_->HandleLibrary(*create, create_rep.get());
+  services_->library().Handle(*create, create_rep.get());
   EXPECT_EQ(create_rep->status, trajlib_StatusOk) << create_rep->error;  // not ALREADY_EXISTS
   EXPECT_EQ(create_rep->version, 1u);
   EXPECT_EQ(Import("imported", 1, {}, {kClient, 12}), trajlib_StatusOk);  // not ALREADY_EXISTS
   EXPECT_EQ(Import("imported", 1), trajlib_StatusAlreadyExists);  // a new request: checked again
-  handlers_->HandleLibrary(*del, del_rep.get());
+  services_->library().Handle(*del, del_rep.get());
   EXPECT_EQ(del_rep->status, trajlib_StatusOk) << del_rep->error;  // not NOT_FOUND
 
   auto lib = registry_->Find("lib");
@@ -505,14 +504,14 @@ TEST_F(HandlersTest, RetriedMutationsReachingARestartedServerAreAnsweredNotAppli
 
   // A new request of the same client is applied.
   add->request_id = 10;
-  handlers_->HandleAddTrajectories(*add, add_rep.get());
+  services_->trajectories().Handle(*add, add_rep.get());
   ASSERT_EQ(add_rep->status, trajlib_StatusOk) << add_rep->error;
   EXPECT_EQ(add_rep->ids._buffer[0], 4u);
   EXPECT_EQ(add_rep->version, 4u);
   // A rejected request records nothing: sent again, it is checked again.
   add->request_id = 11;
   dds::CopyString(add->library, "missing");
-  handlers_->HandleAddTrajectories(*add, add_rep.get());
+  services_->trajectories().Handle(*add, add_rep.get());
   EXPECT_EQ(add_rep->status, trajlib_StatusNotFound);
   auto none = store_->FindAnswer({kClient, 11});
   ASSERT_TRUE(none.ok());
@@ -526,7 +525,7 @@ TEST_F(HandlersTest, RetriedMutationsReachingARestartedServerAreAnsweredNotAppli
               SQLITE_OK);
     sqlite3_close(db);
   }
-  handlers_->HandleFeedback(*feedback, feedback_rep.get());
+  services_->feedback().Handle(*feedback, feedback_rep.get());
   EXPECT_EQ(feedback_rep->status, trajlib_StatusDataLoss);
   EXPECT_NE(
       std::string(dds::ViewString(feedback_rep->error)).find("whether this request was applied"),
@@ -545,7 +544,7 @@ TEST_F(HandlersTest, MalformedObservationsAreRejectedAndChangeNothing) {
     dds::AssignSequence(req->segments, used, 1);
     req->outcome = trajlib_OutcomeFailure;
     dds::AssignSequence(req->observations, observed.data(), static_cast<uint32_t>(observed.size()));
-    handlers_->HandleFeedback(*req, rep.get());
+    services_->feedback().Handle(*req, rep.get());
     EXPECT_EQ(rep->updated, 0u);
     EXPECT_EQ(rep->observed, 0u);
     return std::make_pair(rep->status, std::string(dds::ViewString(rep->error)));
@@ -581,7 +580,7 @@ TEST_F(HandlersTest, CorruptLibraryIsReportedAndTheOthersLoad) {
   ASSERT_EQ(Import("good", 2), trajlib_StatusOk);
   ASSERT_EQ(Import("bad", 2), trajlib_StatusOk);
   ASSERT_EQ(Import("bad-record", 2), trajlib_StatusOk);
-  handlers_.reset();
+  services_.reset();
   store_.reset();
   sqlite3* db = nullptr;
   ASSERT_EQ(sqlite3_open((dir_.path() + "/store.db").c_str(), &db), SQLITE_OK);
@@ -602,11 +601,11 @@ TEST_F(HandlersTest, CorruptLibraryIsReportedAndTheOthersLoad) {
   dds::CopyString(req->library, "bad");
   const double s[4] = {0, 0, 0, 0};
   dds::AssignSequence(req->state, s, 4);
-  handlers_->HandlePolicy(*req, rep.get());
+  services_->policy().Handle(*req, rep.get());
   EXPECT_EQ(rep->status, trajlib_StatusNotFound);
   EXPECT_NE(std::string(rep->error).find("DATA_LOSS"), std::string::npos) << rep->error;
   dds::CopyString(req->library, "good");
-  handlers_->HandlePolicy(*req, rep.get());
+  services_->policy().Handle(*req, rep.get());
   EXPECT_EQ(rep->status, trajlib_StatusOk);
 
   // The listing and Get say which libraries are not served and why (`trajlib ls`, `show`): the
@@ -614,7 +613,7 @@ TEST_F(HandlersTest, CorruptLibraryIsReportedAndTheOthersLoad) {
   Sample<trajlib_LibraryRequest> lreq(&trajlib_LibraryRequest_desc);
   Sample<trajlib_LibraryReply> lrep(&trajlib_LibraryReply_desc);
   lreq->op = trajlib_LibraryList;
-  handlers_->HandleLibrary(*lreq, lrep.get());
+  services_->library().Handle(*lreq, lrep.get());
   ASSERT_EQ(lrep->status, trajlib_StatusOk);
   records::LibraryList list;
   ASSERT_TRUE(dds::ParsePayload(lrep->payload, &list));
@@ -625,7 +624,7 @@ TEST_F(HandlersTest, CorruptLibraryIsReportedAndTheOthersLoad) {
   EXPECT_FALSE(errors.at("bad-record").empty());
   lreq->op = trajlib_LibraryGet;
   dds::CopyString(lreq->name, "bad");
-  handlers_->HandleLibrary(*lreq, lrep.get());
+  services_->library().Handle(*lreq, lrep.get());
   ASSERT_EQ(lrep->status, trajlib_StatusOk);
   records::LibrarySummary one;
   ASSERT_TRUE(dds::ParsePayload(lrep->payload, &one));
@@ -645,12 +644,12 @@ TEST_F(HandlersTest, TheListLeavesLayoutsToGet) {
   dds::CopyString(req->name, "board");
   req->robot = trajlib_RobotMaze;
   ASSERT_TRUE(dds::SetPayload(extra, &req->payload).ok());
-  handlers_->HandleLibrary(*req, rep.get());
+  services_->library().Handle(*req, rep.get());
   ASSERT_EQ(rep->status, trajlib_StatusOk) << dds::ViewString(rep->error);
 
   Sample<trajlib_LibraryRequest> list(&trajlib_LibraryRequest_desc);
   list->op = trajlib_LibraryList;
-  handlers_->HandleLibrary(*list, rep.get());
+  services_->library().Handle(*list, rep.get());
   ASSERT_EQ(rep->status, trajlib_StatusOk);
   records::LibraryList libraries;
   ASSERT_TRUE(dds::ParsePayload(rep->payload, &libraries));
@@ -661,7 +660,7 @@ TEST_F(HandlersTest, TheListLeavesLayoutsToGet) {
   Sample<trajlib_LibraryRequest> get(&trajlib_LibraryRequest_desc);
   get->op = trajlib_LibraryGet;
   dds::CopyString(get->name, "board");
-  handlers_->HandleLibrary(*get, rep.get());
+  services_->library().Handle(*get, rep.get());
   ASSERT_EQ(rep->status, trajlib_StatusOk);
   records::LibrarySummary one;
   ASSERT_TRUE(dds::ParsePayload(rep->payload, &one));
@@ -672,7 +671,7 @@ TEST_F(HandlersTest, StatusReportsLibrariesAndQueries) {
   ASSERT_EQ(Import("lib", 1), trajlib_StatusOk);
   Sample<trajlib_StatusRequest> req(&trajlib_StatusRequest_desc);
   Sample<trajlib_StatusReply> rep(&trajlib_StatusReply_desc);
-  handlers_->HandleStatus(*req, rep.get());
+  services_->status().Handle(*req, rep.get());
   EXPECT_EQ(rep->status, trajlib_StatusOk);
   EXPECT_EQ(rep->libraries, 1u);
   EXPECT_GE(rep->uptime_s, 0.0);

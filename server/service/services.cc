@@ -1,0 +1,61 @@
+// Every service the server answers.
+#include "server/service/services.h"
+
+#include <utility>
+
+#include "idl/dds/rpc_server.h"
+
+namespace trajlib::service {
+
+Services::Services(storage::Store* store, LibraryRegistry* registry, const HandlerOptions& options)
+    : libraries_(store, registry) {
+  // One line per service. The policy service first: the server stops services in the reverse
+  // order, and policy queries go on until the end.
+  policy_ = Register<PolicyHandler>(&libraries_);
+  status_ = Register<StatusHandler>(&libraries_, policy_);
+  library_ = Register<LibraryHandler>(&libraries_);
+  trajectories_ = Register<TrajectoriesHandler>(&libraries_);
+  feedback_ = Register<FeedbackHandler>(&libraries_, options.feedback);
+  grow_ = Register<GrowHandler>(&libraries_, options.grow);
+  footstep_ = Register<FootstepHandler>(&libraries_, options.footstep);
+  // A terrain replaced or deleted drops the footstep planners built on it.
+  terrain_ = Register<TerrainHandler>(&libraries_, footstep_);
+}
+
+Services::~Services() = default;
+
+template <typename H, typename... Args>
+H* Services::Register(Args&&... args) {
+  auto handler = std::make_shared<H>(std::forward<Args>(args)...);
+  H* h = handler.get();
+  handlers_.push_back(std::move(handler));
+  servers_.push_back([h](dds_entity_t participant, size_t planner_threads) -> StatusOr<Endpoint> {
+    using RpcServer = dds::RpcServer<typename H::Service>;
+    const auto mode =
+        H::kDispatch == Dispatch::kInline ? RpcServer::Mode::kInline : RpcServer::Mode::kWorker;
+    const size_t threads = H::kDispatch == Dispatch::kPlanner ? planner_threads : 1;
+    TRAJLIB_ASSIGN_OR_RETURN(
+        std::unique_ptr<RpcServer> server,
+        RpcServer::Create(
+            participant, mode, [h](const auto& req, auto* rep) { h->Handle(req, rep); }, threads));
+    return Endpoint(std::move(server));
+  });
+  return h;
+}
+
+StatusOr<std::vector<Services::Endpoint>> Services::Serve(dds_entity_t participant,
+                                                          size_t planner_threads) {
+  std::vector<Endpoint> endpoints;
+  endpoints.reserve(servers_.size());
+  for (const auto& serve : servers_) {
+    auto endpoint = serve(participant, planner_threads);
+    if (!endpoint.ok()) {
+      while (!endpoints.empty()) endpoints.pop_back();  // the latest first, as Server::Stop
+      return endpoint.status();
+    }
+    endpoints.push_back(std::move(endpoint).value());
+  }
+  return endpoints;
+}
+
+}  // namespace trajlib::service

@@ -1,0 +1,90 @@
+// Every service the server answers: its handlers, built in one place over the state they share,
+// and served over DDS from that one list.
+#pragma once
+
+#include <dds/dds.h>
+
+#include <cstddef>
+#include <functional>
+#include <memory>
+#include <vector>
+
+#include "idl/status.h"
+#include "server/service/feedback_handler.h"
+#include "server/service/footstep_handler.h"
+#include "server/service/grow_handler.h"
+#include "server/service/libraries.h"
+#include "server/service/library_handler.h"
+#include "server/service/library_registry.h"
+#include "server/service/policy_handler.h"
+#include "server/service/status_handler.h"
+#include "server/service/terrain_handler.h"
+#include "server/service/trajectories_handler.h"
+#include "storage/store.h"
+
+namespace trajlib::service {
+
+/// The options of the handlers that have any.
+struct HandlerOptions {
+  FeedbackOptions feedback;
+  GrowOptions grow;
+  FootstepOptions footstep;
+};
+
+/// Owns one handler per service and the LibraryState they share. Tests call the handlers
+/// directly; the server serves them (Serve).
+///
+/// Thread-safety: as each handler says; LoadAll before any request.
+class Services {
+ public:
+  /// A service served over DDS (its dds::RpcServer, type erased): destroying it stops the
+  /// service, finishing the request in hand.
+  using Endpoint = std::shared_ptr<void>;
+
+  /// `store` and `registry` must outlive this object.
+  Services(storage::Store* store, LibraryRegistry* registry, const HandlerOptions& options);
+  Services(const Services&) = delete;
+  Services& operator=(const Services&) = delete;
+  ~Services();
+
+  /// Loads every library of the store into memory (LibraryState::LoadAll); returns how many.
+  size_t LoadAll() { return libraries_.LoadAll(); }
+  /// Ends every plan in progress and every later one at once (LibraryState::StopPlanning).
+  void StopPlanning() { libraries_.StopPlanning(); }
+
+  /// Serves every service on `participant`, each as its handler's kDispatch says (kPlanner on
+  /// `planner_threads` threads). Returns the endpoints in the order the services were
+  /// registered, the policy service first: stopping them in reverse order stops the mutating
+  /// services first and keeps policy queries answered until the end. A DDS error naming the
+  /// call when an endpoint cannot be created (those created are stopped).
+  StatusOr<std::vector<Endpoint>> Serve(dds_entity_t participant, size_t planner_threads);
+
+  LibraryState& libraries() { return libraries_; }
+  PolicyHandler& policy() { return *policy_; }
+  StatusHandler& status() { return *status_; }
+  LibraryHandler& library() { return *library_; }
+  TrajectoriesHandler& trajectories() { return *trajectories_; }
+  FeedbackHandler& feedback() { return *feedback_; }
+  GrowHandler& grow() { return *grow_; }
+  FootstepHandler& footstep() { return *footstep_; }
+  TerrainHandler& terrain() { return *terrain_; }
+
+ private:
+  /// Builds handler H from `args`, keeps it and adds it to the services Serve serves.
+  template <typename H, typename... Args>
+  H* Register(Args&&... args);
+
+  LibraryState libraries_;
+  std::vector<std::shared_ptr<void>> handlers_;  // in registration order
+  std::vector<std::function<StatusOr<Endpoint>(dds_entity_t, size_t)>> servers_;  // the same
+  PolicyHandler* policy_ = nullptr;
+  StatusHandler* status_ = nullptr;
+  LibraryHandler* library_ = nullptr;
+  TrajectoriesHandler* trajectories_ = nullptr;
+  FeedbackHandler* feedback_ = nullptr;
+  GrowHandler* grow_ = nullptr;
+  FootstepHandler* footstep_ = nullptr;
+  TerrainHandler* terrain_ = nullptr;
+};
+
+}  // namespace trajlib::service
