@@ -12,14 +12,15 @@
 #include "clients/cli/library_file.h"
 #include "clients/cli/terrain_command.h"
 #include "clients/common/client.h"
+#include "idl/dds/service_traits.h"
 
 namespace trajlib::cli {
 namespace {
 
 using json = nlohmann::json;
 
-/// The server's bound on the trajectories of one add (handlers.cc), checked before sending.
-constexpr size_t kMaxTrajectoriesPerAdd = 65536;
+/// The server's bound on the trajectories of one add, checked before sending.
+constexpr size_t kMaxTrajectoriesPerAdd = dds::TrajectoriesBounds::kMaxTrajectories;
 
 /// The note bound of the store (storage/store.h kMaxNoteBytes), checked before sending.
 constexpr size_t kMaxNoteBytes = 1024;
