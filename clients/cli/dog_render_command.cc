@@ -106,24 +106,20 @@ StatusOr<DogRenderResult> RunDogRender(const DogRenderArgs& args, const std::str
   return r;
 }
 
-int RunDogRenderCommand(const DogRenderArgs& args, const std::string& output, bool as_json) {
-  auto r = RunDogRender(args, output);
-  if (!r.ok()) {
-    std::fprintf(stderr, "trajlib: %s\n", r.status().ToString().c_str());
-    return 1;
-  }
+Status RunDogRenderCommand(const DogRenderArgs& args, const std::string& output, bool as_json) {
+  TRAJLIB_ASSIGN_OR_RETURN(const DogRenderResult r, RunDogRender(args, output));
   if (as_json) {
     std::cout << nlohmann::json{{"file", output},
                                 {"terrain", args.terrain_file},
-                                {"nodes", {r->nx, r->ny}},
-                                {"plans", r->plans},
-                                {"run_steps", r->run_steps}}
+                                {"nodes", {r.nx, r.ny}},
+                                {"plans", r.plans},
+                                {"run_steps", r.run_steps}}
                      .dump()
               << "\n";
   } else {
-    std::cout << r->summary << "\n";
+    std::cout << r.summary << "\n";
   }
-  return 0;
+  return Status::Ok();
 }
 
 }  // namespace trajlib::cli

@@ -43,8 +43,8 @@ CLI::Option* AddDogRenderOptions(CLI::App* render, DogRenderArgs* args);
 /// naming its file; kInvalidArgument for a --goal that is not two finite numbers "x,y".
 StatusOr<DogRenderResult> RunDogRender(const DogRenderArgs& args, const std::string& output);
 
-/// RunDogRender, printing the summary line (or one JSON document with `as_json`) on stdout and
-/// an error as one line on stderr. Returns the exit status: 0, or 1 on error.
-int RunDogRenderCommand(const DogRenderArgs& args, const std::string& output, bool as_json);
+/// RunDogRender, printing the summary line (or one JSON document with `as_json`) on stdout.
+/// Returns its error, printing nothing.
+Status RunDogRenderCommand(const DogRenderArgs& args, const std::string& output, bool as_json);
 
 }  // namespace trajlib::cli

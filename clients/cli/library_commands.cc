@@ -1,17 +1,23 @@
-// The `trajlib` library commands: ls, show, add.
+// The `trajlib` library commands: ls, show, rm, import, add, export (see library_commands.h).
 #include "clients/cli/library_commands.h"
 
+#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cstdio>
 #include <ctime>
 #include <filesystem>
 #include <iostream>
 #include <map>
+#include <memory>
 #include <nlohmann/json.hpp>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "clients/cli/library_file.h"
 #include "clients/cli/terrain_command.h"
 #include "clients/common/client.h"
+#include "drivers/maze/layout.h"
 
 namespace trajlib::cli {
 namespace {
@@ -69,18 +75,13 @@ std::string FormatTime(int64_t unix_ms) {
   return buf;
 }
 
-}  // namespace
-
-const char* RobotName(records::Robot r) {
-  switch (r) {
-    case records::ROBOT_MAZE:
-      return "maze";
-    case records::ROBOT_DOG:
-      return "dog";
-    default:
-      return "unknown";
-  }
-}
+/// The arguments of `trajlib add NAME FILE [--origin O] [--note TEXT]`.
+struct AddArgs {
+  std::string name;
+  std::string file;                      ///< maze CSV or protobuf library file
+  std::string origin = "demonstration";  ///< demonstration | planner | transfer | import
+  std::string note;                      ///< empty: the file's notes, or its name
+};
 
 Status RunList(client::Client& client, bool as_json) {
   auto list = client.ListLibraries();
@@ -116,87 +117,99 @@ Status RunList(client::Client& client, bool as_json) {
   return Status::Ok();
 }
 
+/// What `show` reads: the summary, and with --trajectories the catalog at the same version.
+struct ShowRead {
+  records::LibrarySummary summary;
+  records::TrajectoryCatalog catalog;
+  std::map<std::string, int> origins;  ///< trajectories per origin name (--trajectories)
+};
+
+void PrintShowJson(const ShowRead& read, bool list_trajectories) {
+  const records::LibrarySummary& s = read.summary;
+  const auto& lib = s.library();
+  std::vector<double> weights(lib.metric().weights().begin(), lib.metric().weights().end());
+  json j = SummaryJson(s);
+  j["environment_id"] = lib.environment_id();
+  j["description"] = lib.description();
+  j["created_unix_ms"] = lib.created_unix_ms();
+  j["state_dim"] = lib.state_dim();
+  j["action_dim"] = lib.action_dim();
+  j["metric"] = json{{"weights", weights}, {"group_size", lib.metric().group_size()}};
+  j["observations"] = s.observations();
+  if (!s.error().empty()) j["error"] = s.error();
+  if (list_trajectories) {
+    j["origins"] = read.origins;
+    json trajectory_list = json::array();
+    for (const auto& t : read.catalog.trajectories()) {
+      trajectory_list.push_back({{"id", t.id()},
+                                 {"origin", OriginName(t.origin())},
+                                 {"pairs", t.pairs()},
+                                 {"created_unix_ms", t.created_unix_ms()},
+                                 {"note", t.note()}});
+    }
+    j["trajectory_list"] = trajectory_list;
+  }
+  if (lib.tracking().gains_size() > 0) {
+    std::vector<double> gains(lib.tracking().gains().begin(), lib.tracking().gains().end());
+    j["tracking"] = json{{"gains", gains}, {"max_action", lib.tracking().max_action()}};
+  }
+  std::cout << j.dump() << "\n";
+}
+
+void PrintShowText(const ShowRead& read, bool list_trajectories) {
+  const records::LibrarySummary& s = read.summary;
+  const auto& lib = s.library();
+  std::printf(
+      "library      %s\nrobot        %s\nkind         %s\nversion      %llu\n"
+      "trajectories %llu\npairs        %llu\nstate/action %u/%u\n",
+      lib.name().c_str(), RobotName(lib.robot()), lib.kind().c_str(),
+      static_cast<unsigned long long>(lib.version()),
+      static_cast<unsigned long long>(s.trajectories()),
+      static_cast<unsigned long long>(s.pairs()), lib.state_dim(), lib.action_dim());
+  std::printf("metric       weights");
+  for (double w : lib.metric().weights()) std::printf(" %g", w);
+  std::printf(", groups of %u\nenvironment  %s\ncreated      %s\ndescription  %s\n",
+              lib.metric().group_size(),
+              lib.environment_id().empty() ? "-" : lib.environment_id().c_str(),
+              FormatTime(lib.created_unix_ms()).c_str(), lib.description().c_str());
+  if (lib.tracking().gains_size() > 0) {
+    std::printf("tracking     gains");
+    for (double g : lib.tracking().gains()) std::printf(" %g", g);
+    std::printf(" (%u x %u), actions within +-%g\n", lib.action_dim(), lib.state_dim(),
+                lib.tracking().max_action());
+  }
+  if (!s.error().empty()) std::printf("PROBLEM      %s\n", s.error().c_str());
+  if (s.observations() > 0) {
+    std::printf("observations %llu (state, action, state change) triplets for model update\n",
+                static_cast<unsigned long long>(s.observations()));
+  }
+  if (!list_trajectories) return;
+  std::printf("origins     ");
+  for (const auto& [o, n] : read.origins) std::printf(" %s %d", o.c_str(), n);
+  std::printf("%s\n\n%8s  %-13s %8s  %-23s  %s\n", read.origins.empty() ? " -" : "", "ID",
+              "ORIGIN", "PAIRS", "CREATED", "NOTE");
+  for (const auto& t : read.catalog.trajectories()) {
+    std::printf("%8llu  %-13s %8llu  %-23s  %s\n", static_cast<unsigned long long>(t.id()),
+                OriginName(t.origin()), static_cast<unsigned long long>(t.pairs()),
+                FormatTime(t.created_unix_ms()).c_str(), OneLine(t.note()).c_str());
+  }
+}
+
 Status RunShow(client::Client& client, const std::string& name, bool list_trajectories,
                bool as_json) {
-  // With --trajectories the summary comes with the list, both at one version.
-  records::TrajectoryCatalog catalog;
-  StatusOr<records::LibrarySummary> s = Status::Internal("not read");
-  std::map<std::string, int> origins;
+  ShowRead read;
   if (list_trajectories) {
-    auto listed = client.ListTrajectories(name);
-    if (!listed.ok()) return listed.status();
-    catalog = std::move(listed).value();
-    for (const auto& t : catalog.trajectories()) ++origins[OriginName(t.origin())];
-    s = catalog.summary();
+    // With --trajectories the summary comes with the list, both at one version.
+    TRAJLIB_ASSIGN_OR_RETURN(read.catalog, client.ListTrajectories(name));
+    for (const auto& t : read.catalog.trajectories()) ++read.origins[OriginName(t.origin())];
+    read.summary = read.catalog.summary();
   } else {
-    s = client.GetLibrary(name);
+    TRAJLIB_ASSIGN_OR_RETURN(read.summary, client.GetLibrary(name));
   }
-  if (!s.ok()) return s.status();
-  const auto& lib = s->library();
-  std::vector<double> weights(lib.metric().weights().begin(), lib.metric().weights().end());
   if (as_json) {
-    json j = SummaryJson(*s);
-    j["environment_id"] = lib.environment_id();
-    j["description"] = lib.description();
-    j["created_unix_ms"] = lib.created_unix_ms();
-    j["state_dim"] = lib.state_dim();
-    j["action_dim"] = lib.action_dim();
-    j["metric"] = json{{"weights", weights}, {"group_size", lib.metric().group_size()}};
-    j["observations"] = s->observations();
-    if (!s->error().empty()) j["error"] = s->error();
-    if (list_trajectories) {
-      j["origins"] = origins;
-      json trajectory_list = json::array();
-      for (const auto& t : catalog.trajectories()) {
-        trajectory_list.push_back({{"id", t.id()},
-                                   {"origin", OriginName(t.origin())},
-                                   {"pairs", t.pairs()},
-                                   {"created_unix_ms", t.created_unix_ms()},
-                                   {"note", t.note()}});
-      }
-      j["trajectory_list"] = trajectory_list;
-    }
-    if (lib.tracking().gains_size() > 0) {
-      std::vector<double> gains(lib.tracking().gains().begin(), lib.tracking().gains().end());
-      j["tracking"] = json{{"gains", gains}, {"max_action", lib.tracking().max_action()}};
-    }
-    std::cout << j.dump() << "\n";
+    PrintShowJson(read, list_trajectories);
   } else {
-    std::printf(
-        "library      %s\nrobot        %s\nkind         %s\nversion      %llu\n"
-        "trajectories %llu\npairs        %llu\nstate/action %u/%u\n",
-        lib.name().c_str(), RobotName(lib.robot()), lib.kind().c_str(),
-        static_cast<unsigned long long>(lib.version()),
-        static_cast<unsigned long long>(s->trajectories()),
-        static_cast<unsigned long long>(s->pairs()), lib.state_dim(), lib.action_dim());
-    std::printf("metric       weights");
-    for (double w : weights) std::printf(" %g", w);
-    std::printf(", groups of %u\nenvironment  %s\ncreated      %s\ndescription  %s\n",
-                lib.metric().group_size(),
-                lib.environment_id().empty() ? "-" : lib.environment_id().c_str(),
-                FormatTime(lib.created_unix_ms()).c_str(), lib.description().c_str());
-    if (lib.tracking().gains_size() > 0) {
-      std::printf("tracking     gains");
-      for (double g : lib.tracking().gains()) std::printf(" %g", g);
-      std::printf(" (%u x %u), actions within +-%g\n", lib.action_dim(), lib.state_dim(),
-                  lib.tracking().max_action());
-    }
-    if (!s->error().empty()) std::printf("PROBLEM      %s\n", s->error().c_str());
-    if (s->observations() > 0) {
-      std::printf("observations %llu (state, action, state change) triplets for model update\n",
-                  static_cast<unsigned long long>(s->observations()));
-    }
-    if (list_trajectories) {
-      std::printf("origins     ");
-      for (const auto& [o, n] : origins) std::printf(" %s %d", o.c_str(), n);
-      std::printf("%s\n\n%8s  %-13s %8s  %-23s  %s\n", origins.empty() ? " -" : "", "ID", "ORIGIN",
-                  "PAIRS", "CREATED", "NOTE");
-      for (const auto& t : catalog.trajectories()) {
-        std::printf("%8llu  %-13s %8llu  %-23s  %s\n", static_cast<unsigned long long>(t.id()),
-                    OriginName(t.origin()), static_cast<unsigned long long>(t.pairs()),
-                    FormatTime(t.created_unix_ms()).c_str(), OneLine(t.note()).c_str());
-      }
-    }
+    PrintShowText(read, list_trajectories);
   }
   return Status::Ok();
 }
@@ -260,6 +273,221 @@ Status RunAdd(client::Client& client, const AddArgs& args,
                 static_cast<unsigned long long>(added->version));
   }
   return Status::Ok();
+}
+
+
+/// The arguments of `trajlib import`, and the file read before connecting.
+struct ImportArgs {
+  std::string file;
+  std::string name;
+  std::string robot;  ///< maze | dog
+  bool replace = false;
+  std::string maze;             ///< layout file stored with a maze library (empty: none)
+  records::LibraryFile library;  ///< the file as it is sent, from ReadImport
+};
+
+/// Reads args->file into args->library and makes it the library to store: the robot checked
+/// and set, the name, the layout of --maze and a description.
+Status ReadImport(ImportArgs* args) {
+  TRAJLIB_ASSIGN_OR_RETURN(records::LibraryFile f, ReadLibraryFile(args->file));
+  const auto r = args->robot == "maze" ? records::ROBOT_MAZE : records::ROBOT_DOG;
+  if (f.library().robot() != records::ROBOT_UNSPECIFIED && f.library().robot() != r) {
+    return Status::InvalidArgument(args->file + " holds a library of robot " +
+                                   RobotName(f.library().robot()) + ", not " + args->robot);
+  }
+  if (!IsValidUtf8(args->name)) return Status::InvalidArgument("--name is not valid UTF-8");
+  f.mutable_library()->set_robot(r);
+  f.mutable_library()->set_name(args->name);
+  if (!args->maze.empty()) {
+    if (r != records::ROBOT_MAZE) {
+      return Status::InvalidArgument("--maze is for maze libraries, not --robot " + args->robot);
+    }
+    TRAJLIB_ASSIGN_OR_RETURN(const maze::Layout layout, maze::LoadLayout(args->maze));
+    f.mutable_library()->set_environment_id(layout.name);
+    f.mutable_library()->set_environment(maze::LayoutToJson(layout));
+  }
+  if (f.library().description().empty()) {
+    // The file's name, as far as it is text and fits the wire's 256 bytes.
+    const std::string base = std::filesystem::path(args->file).filename().string();
+    f.mutable_library()->set_description(SanitizedUtf8("imported from " + base, 256));
+  }
+  args->library = std::move(f);
+  return Status::Ok();
+}
+
+Status RunImport(client::Client& client, const ImportArgs& args, bool as_json) {
+  const records::LibraryFile& f = args.library;
+  size_t pairs = 0;
+  for (const auto& t : f.trajectories()) {
+    pairs += t.state_dim() == 0 ? 0 : static_cast<size_t>(t.states_size()) / t.state_dim();
+  }
+  TRAJLIB_ASSIGN_OR_RETURN(const uint64_t version, client.ImportLibrary(f, args.replace));
+  if (as_json) {
+    std::cout << json{{"name", args.name},
+                      {"version", version},
+                      {"trajectories", f.trajectories_size()},
+                      {"pairs", pairs}}
+                     .dump()
+              << "\n";
+  } else {
+    std::printf("imported %s: %d trajectories, %zu pairs, version %llu\n", args.name.c_str(),
+                f.trajectories_size(), pairs, static_cast<unsigned long long>(version));
+  }
+  return Status::Ok();
+}
+
+Status RunExport(client::Client& client, const std::string& name, const std::string& out,
+                 bool as_json) {
+  TRAJLIB_ASSIGN_OR_RETURN(const records::LibraryFile f, client.ExportLibrary(name));
+  TRAJLIB_RETURN_IF_ERROR(WriteLibraryFile(f, out));
+  if (as_json) {
+    std::cout << json{{"name", name},
+                      {"file", out},
+                      {"version", f.library().version()},
+                      {"trajectories", f.trajectories_size()}}
+                     .dump()
+              << "\n";
+  } else {
+    std::printf("exported %s (version %llu, %d trajectories) to %s\n", name.c_str(),
+                static_cast<unsigned long long>(f.library().version()), f.trajectories_size(),
+                out.c_str());
+  }
+  return Status::Ok();
+}
+
+Status RunRemove(client::Client& client, const std::string& name, bool as_json) {
+  TRAJLIB_RETURN_IF_ERROR(client.DeleteLibrary(name));
+  if (as_json) {
+    std::cout << json{{"deleted", name}}.dump() << "\n";
+  } else {
+    std::printf("deleted %s\n", name.c_str());
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
+const char* RobotName(records::Robot r) {
+  switch (r) {
+    case records::ROBOT_MAZE:
+      return "maze";
+    case records::ROBOT_DOG:
+      return "dog";
+    default:
+      return "unknown";
+  }
+}
+
+Command ListCommand(CLI::App& app) {
+  Command c;
+  c.app = app.add_subcommand(
+      "ls", "list the libraries (and, without --json, the terrains: see `terrain ls`)");
+  c.run = [](client::Client& client, bool as_json) { return RunList(client, as_json); };
+  return c;
+}
+
+Command ShowCommand(CLI::App& app) {
+  struct Args {
+    std::string name;
+    bool list_trajectories = false;
+  };
+  auto args = std::make_shared<Args>();
+  Command c;
+  c.app = app.add_subcommand("show", "one library in detail");
+  c.app->add_option("NAME", args->name, "library")->required();
+  c.app->add_flag("--trajectories", args->list_trajectories,
+                  "also list every trajectory: id, origin, pairs, when it was created, note");
+  c.run = [args](client::Client& client, bool as_json) {
+    return RunShow(client, args->name, args->list_trajectories, as_json);
+  };
+  return c;
+}
+
+Command RemoveCommand(CLI::App& app) {
+  auto name = std::make_shared<std::string>();
+  Command c;
+  c.app = app.add_subcommand("rm", "delete a library");
+  c.app->add_option("NAME", *name, "library")->required();
+  c.run = [name](client::Client& client, bool as_json) {
+    return RunRemove(client, *name, as_json);
+  };
+  return c;
+}
+
+Command ImportCommand(CLI::App& app) {
+  auto args = std::make_shared<ImportArgs>();
+  Command c;
+  c.app = app.add_subcommand(
+      "import",
+      "store a library file (protobuf as `export` writes it, or a maze CSV with the "
+      "header trajectory,x,y,dx,dy,fx,fy)");
+  c.app->add_option("FILE", args->file, "library file")->required()->check(CLI::ExistingFile);
+  c.app->add_option("--name", args->name, "library name")->required();
+  c.app->add_option("--robot", args->robot, "maze or dog")
+      ->required()
+      ->check(CLI::IsMember({"maze", "dog"}));
+  c.app->add_flag("--replace", args->replace, "replace a library of that name");
+  c.app
+      ->add_option("--maze", args->maze,
+                   "maze layout to store with a maze library (what growth plans on and render "
+                   "draws; a CSV holds none)")
+      ->check(CLI::ExistingFile);
+  c.prepare = [args] { return ReadImport(args.get()); };
+  c.run = [args](client::Client& client, bool as_json) {
+    return RunImport(client, *args, as_json);
+  };
+  return c;
+}
+
+Command AddCommand(CLI::App& app) {
+  struct State {
+    AddArgs args;
+    std::vector<records::Trajectory> trajectories;  ///< read by prepare
+  };
+  auto state = std::make_shared<State>();
+  AddArgs& args = state->args;
+  Command c;
+  c.app = app.add_subcommand(
+      "add",
+      "add the trajectories of a file to a library that exists (demonstrations: a maze CSV, or "
+      "protobuf as `export` writes it); the server keeps serving it and answers from them at "
+      "once");
+  c.app->add_option("NAME", args.name, "library")->required();
+  c.app->add_option("FILE", args.file, "trajectory file")->required()->check(CLI::ExistingFile);
+  c.app->add_option("--origin", args.origin, "what the trajectories are")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"demonstration", "planner", "transfer", "import"}));
+  c.app->add_option("--note", args.note,
+                    "note stored with every trajectory, e.g. who demonstrated (default: the "
+                    "file's notes, or its name)");
+  c.prepare = [state] {
+    TRAJLIB_ASSIGN_OR_RETURN(state->trajectories, ReadTrajectoriesToAdd(state->args));
+    return Status::Ok();
+  };
+  c.run = [state](client::Client& client, bool as_json) {
+    return RunAdd(client, state->args, state->trajectories, as_json);
+  };
+  return c;
+}
+
+Command ExportCommand(CLI::App& app) {
+  struct Args {
+    std::string name;
+    std::string out;
+  };
+  auto args = std::make_shared<Args>();
+  Command c;
+  c.app = app.add_subcommand("export", "write a library to a file");
+  c.app->add_option("NAME", args->name, "library")->required();
+  c.app
+      ->add_option("-o,--output", args->out,
+                   "file to write: protobuf (what import reads back whole), or with .csv the "
+                   "maze CSV (states and actions only)")
+      ->required();
+  c.run = [args](client::Client& client, bool as_json) {
+    return RunExport(client, args->name, args->out, as_json);
+  };
+  return c;
 }
 
 }  // namespace trajlib::cli

@@ -1,17 +1,9 @@
-// The `trajlib` commands on libraries that print what the server holds or change it: ls, show,
-// add. Each returns the first error (the caller prints it as the command's one line); on
-// success it has printed its result, as JSON with `as_json`.
+// The `trajlib` commands on libraries: ls, show, rm, import, add, export. Each prints what the
+// server holds or what it changed (one JSON document with --json); errors as Command says.
 #pragma once
 
-#include <string>
-#include <vector>
-
-#include "idl/status.h"
+#include "clients/cli/command.h"
 #include "records.pb.h"
-
-namespace trajlib::client {
-class Client;
-}  // namespace trajlib::client
 
 namespace trajlib::cli {
 
@@ -20,29 +12,31 @@ const char* RobotName(records::Robot robot);
 
 /// `trajlib ls`: the libraries (a NOT SERVED line under each that failed to load) and, without
 /// JSON, the terrains.
-Status RunList(client::Client& client, bool as_json);
+Command ListCommand(CLI::App& app);
 
-/// `trajlib show NAME [--trajectories]`: one library in detail; with `list_trajectories` also
-/// every stored trajectory (id, origin, pairs, creation time, note) and the count per origin,
-/// read with the summary at one version.
-Status RunShow(client::Client& client, const std::string& name, bool list_trajectories,
-               bool as_json);
+/// `trajlib show NAME [--trajectories]`: one library in detail; with --trajectories also every
+/// stored trajectory (id, origin, pairs, creation time, note) and the count per origin, read
+/// with the summary at one version.
+Command ShowCommand(CLI::App& app);
 
-/// The arguments of `trajlib add NAME FILE [--origin O] [--note TEXT]`.
-struct AddArgs {
-  std::string name;
-  std::string file;                      ///< maze CSV or protobuf library file
-  std::string origin = "demonstration";  ///< demonstration | planner | transfer | import
-  std::string note;                      ///< empty: the file's notes, or its name
-};
+/// `trajlib rm NAME`: deletes a library.
+Command RemoveCommand(CLI::App& app);
 
-/// The trajectories `add` sends, read and checked before anything reaches the server: the file
-/// (ReadLibraryFile's errors), the note (UTF-8, at most 1024 bytes) and the per-add bound
-/// (65,536). Each gets the origin and note; ids and creation times are left to the store.
-StatusOr<std::vector<records::Trajectory>> ReadTrajectoriesToAdd(const AddArgs& args);
+/// `trajlib import FILE --name NAME --robot maze|dog [--replace] [--maze LAYOUT]`: stores a
+/// library file (protobuf or maze CSV, ReadLibraryFile) under NAME, with the layout of --maze
+/// for a maze library and "imported from FILE" as its description when the file has none. The
+/// file, its robot, the name (UTF-8) and the layout are checked before connecting.
+Command ImportCommand(CLI::App& app);
 
-/// `trajlib add`: sends `trajectories` to the library in one mutation.
-Status RunAdd(client::Client& client, const AddArgs& args,
-              const std::vector<records::Trajectory>& trajectories, bool as_json);
+/// `trajlib add NAME FILE [--origin O] [--note TEXT]`: sends the trajectories of FILE to a
+/// library that exists, in one mutation. Before connecting: the file (ReadLibraryFile's errors),
+/// the note (UTF-8, at most 1024 bytes) and the per-add bound (65,536 trajectories). Each gets
+/// the origin and note (default: its own note, else "from FILE"); ids and creation times are
+/// left to the store.
+Command AddCommand(CLI::App& app);
+
+/// `trajlib export NAME -o FILE`: writes a library to FILE (WriteLibraryFile: protobuf, or the
+/// maze CSV for .csv).
+Command ExportCommand(CLI::App& app);
 
 }  // namespace trajlib::cli

@@ -5,7 +5,11 @@
 #include <cstdio>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <memory>
+#include <optional>
 #include <random>
+#include <string>
+#include <vector>
 
 #include "clients/common/client.h"
 #include "drivers/dog/point_cloud_io.h"
@@ -51,7 +55,27 @@ StatusOr<TerrainGenerateResult> RunTerrainGenerate(const TerrainGenerateArgs& ar
   return r;
 }
 
-CLI::App* AddTerrainCommand(CLI::App& app, TerrainGenerateArgs* args) {
+void PrintTerrains(const std::vector<records::TerrainSummary>& terrains) {
+  std::printf("%-32s %9s %9s %8s %17s  %s\n", "TERRAIN", "NODES", "SIZE m", "RES mm", "HEIGHTS mm",
+              "SOURCE");
+  for (const records::TerrainSummary& t : terrains) {
+    char nodes[32], size[32], heights[40];
+    std::snprintf(nodes, sizeof nodes, "%ux%u", t.nx(), t.ny());
+    std::snprintf(size, sizeof size, "%.2fx%.2f", (t.nx() - 1) * t.resolution(),
+                  (t.ny() - 1) * t.resolution());
+    std::snprintf(heights, sizeof heights, "%.1f..%.1f", 1000 * t.min_height(),
+                  1000 * t.max_height());
+    std::printf("%-32s %9s %9s %8.1f %17s  %s\n", t.name().c_str(), nodes, size,
+                1000 * t.resolution(), heights, t.source().c_str());
+    if (!t.error().empty()) std::printf("  ^ DAMAGED: %s\n", t.error().c_str());
+  }
+  if (terrains.empty()) std::printf("(no terrains)\n");
+}
+
+namespace {
+
+/// Adds `terrain` and its subcommands to `app`, filling `args`; returns `terrain`.
+CLI::App* AddTerrainOptions(CLI::App& app, TerrainGenerateArgs* args) {
   CLI::App* terrain = app.add_subcommand(
       "terrain", "LittleDog terrains: generate one (no server needed), import, list, delete");
   terrain->require_subcommand(1);
@@ -85,109 +109,97 @@ CLI::App* AddTerrainCommand(CLI::App& app, TerrainGenerateArgs* args) {
   return terrain;
 }
 
-bool TerrainCommandNeedsServer(const TerrainGenerateArgs& args) {
-  return (args.import_cmd != nullptr && *args.import_cmd) ||
-         (args.ls_cmd != nullptr && *args.ls_cmd) || (args.rm_cmd != nullptr && *args.rm_cmd);
+Status ListTerrains(client::Client& client, bool as_json) {
+  TRAJLIB_ASSIGN_OR_RETURN(const std::vector<records::TerrainSummary> list,
+                           client.ListTerrains());
+  if (!as_json) {
+    PrintTerrains(list);
+    return Status::Ok();
+  }
+  nlohmann::json arr = nlohmann::json::array();
+  for (const records::TerrainSummary& t : list) {
+    nlohmann::json j{{"name", t.name()},
+                     {"nodes", {t.nx(), t.ny()}},
+                     {"origin_m", {t.x0(), t.y0()}},
+                     {"resolution_m", t.resolution()},
+                     {"height_range_m", {t.min_height(), t.max_height()}},
+                     {"source", t.source()},
+                     {"created_unix_ms", t.created_unix_ms()}};
+    if (!t.error().empty()) j["error"] = t.error();
+    arr.push_back(j);
+  }
+  std::cout << arr.dump() << "\n";
+  return Status::Ok();
 }
 
-void PrintTerrains(const std::vector<records::TerrainSummary>& terrains) {
-  std::printf("%-32s %9s %9s %8s %17s  %s\n", "TERRAIN", "NODES", "SIZE m", "RES mm", "HEIGHTS mm",
-              "SOURCE");
-  for (const records::TerrainSummary& t : terrains) {
-    char nodes[32], size[32], heights[40];
-    std::snprintf(nodes, sizeof nodes, "%ux%u", t.nx(), t.ny());
-    std::snprintf(size, sizeof size, "%.2fx%.2f", (t.nx() - 1) * t.resolution(),
-                  (t.ny() - 1) * t.resolution());
-    std::snprintf(heights, sizeof heights, "%.1f..%.1f", 1000 * t.min_height(),
-                  1000 * t.max_height());
-    std::printf("%-32s %9s %9s %8.1f %17s  %s\n", t.name().c_str(), nodes, size,
-                1000 * t.resolution(), heights, t.source().c_str());
-    if (!t.error().empty()) std::printf("  ^ DAMAGED: %s\n", t.error().c_str());
-  }
-  if (terrains.empty()) std::printf("(no terrains)\n");
+Status RemoveTerrain(client::Client& client, const std::string& name, bool as_json) {
+  TRAJLIB_RETURN_IF_ERROR(client.DeleteTerrain(name));
+  if (!as_json) std::printf("deleted terrain '%s'\n", name.c_str());
+  return Status::Ok();
 }
 
-int RunTerrainServerCommand(const TerrainGenerateArgs& args, client::Client& client, bool as_json) {
-  auto fail = [](const Status& s) {
-    std::fprintf(stderr, "trajlib: %s\n", s.ToString().c_str());
-    return 1;
-  };
-  if (*args.ls_cmd) {
-    auto list = client.ListTerrains();
-    if (!list.ok()) return fail(list.status());
-    if (as_json) {
-      nlohmann::json arr = nlohmann::json::array();
-      for (const records::TerrainSummary& t : *list) {
-        nlohmann::json j{{"name", t.name()},
-                         {"nodes", {t.nx(), t.ny()}},
-                         {"origin_m", {t.x0(), t.y0()}},
-                         {"resolution_m", t.resolution()},
-                         {"height_range_m", {t.min_height(), t.max_height()}},
-                         {"source", t.source()},
-                         {"created_unix_ms", t.created_unix_ms()}};
-        if (!t.error().empty()) j["error"] = t.error();
-        arr.push_back(j);
-      }
-      std::cout << arr.dump() << "\n";
-    } else {
-      PrintTerrains(*list);
-    }
-    return 0;
-  }
-  if (*args.rm_cmd) {
-    const Status st = client.DeleteTerrain(args.name);
-    if (!st.ok()) return fail(st);
-    if (!as_json) std::printf("deleted terrain '%s'\n", args.name.c_str());
-    return 0;
-  }
+Status ImportTerrain(client::Client& client, const TerrainGenerateArgs& args, bool as_json) {
   dog::RasterOptions raster;
   raster.resolution = args.resolution;
-  StatusOr<dog::PointCloudImport> imported = dog::ImportPointCloud(args.file, raster);
-  if (!imported.ok()) return fail(imported.status());
-  const records::Terrain record = dog::TerrainToRecord(imported->map, args.name, args.file);
-  const Status st = client.ImportTerrain(record, args.replace);
-  if (!st.ok()) return fail(st);
-  const dog::Heightmap& m = imported->map;
+  TRAJLIB_ASSIGN_OR_RETURN(const dog::PointCloudImport imported,
+                           dog::ImportPointCloud(args.file, raster));
+  const records::Terrain record = dog::TerrainToRecord(imported.map, args.name, args.file);
+  TRAJLIB_RETURN_IF_ERROR(client.ImportTerrain(record, args.replace));
+  const dog::Heightmap& m = imported.map;
   if (as_json) {
     std::cout << nlohmann::json{{"name", args.name},
                                 {"nodes", {m.nx(), m.ny()}},
                                 {"resolution_m", m.resolution()},
-                                {"points", imported->points},
-                                {"filled_cells", imported->filled_cells},
-                                {"outliers", imported->outliers}}
+                                {"points", imported.points},
+                                {"filled_cells", imported.filled_cells},
+                                {"outliers", imported.outliers}}
                      .dump()
               << "\n";
   } else {
     std::printf(
         "stored terrain '%s': %d x %d nodes at %.4f m (%.2f x %.2f m) from %zu points, %zu "
         "cells filled, %zu outliers removed\n",
-        args.name.c_str(), m.nx(), m.ny(), m.resolution(), m.size_x(), m.size_y(), imported->points,
-        imported->filled_cells, imported->outliers);
+        args.name.c_str(), m.nx(), m.ny(), m.resolution(), m.size_x(), m.size_y(), imported.points,
+        imported.filled_cells, imported.outliers);
   }
-  return 0;
+  return Status::Ok();
 }
 
-int RunTerrainCommand(const TerrainGenerateArgs& args, bool as_json) {
-  auto r = RunTerrainGenerate(args);
-  if (!r.ok()) {
-    std::fprintf(stderr, "trajlib: %s\n", r.status().ToString().c_str());
-    return 1;
-  }
+Status GenerateTerrain(const TerrainGenerateArgs& args, bool as_json) {
+  TRAJLIB_ASSIGN_OR_RETURN(const TerrainGenerateResult r, RunTerrainGenerate(args));
   if (as_json) {
-    std::cout << nlohmann::json{{"seed", r->seed},
+    std::cout << nlohmann::json{{"seed", r.seed},
                                 {"kind", args.kind},
                                 {"boards", args.boards},
-                                {"size_m", {r->size_x, r->size_y}},
-                                {"nodes", {r->nx, r->ny}},
+                                {"size_m", {r.size_x, r.size_y}},
+                                {"nodes", {r.nx, r.ny}},
                                 {"resolution_m", args.resolution},
-                                {"height_range_m", {r->min_height, r->max_height}},
+                                {"height_range_m", {r.min_height, r.max_height}},
                                 {"file", args.output}}
                      .dump()
               << "\n";
   } else {
-    std::cout << "seed " << r->seed << "\n" << r->summary << "\n";
+    std::cout << "seed " << r.seed << "\n" << r.summary << "\n";
   }
-  return 0;
+  return Status::Ok();
+}
+
+}  // namespace
+
+Command TerrainCommand(CLI::App& app) {
+  auto args = std::make_shared<TerrainGenerateArgs>();
+  Command c;
+  c.app = AddTerrainOptions(app, args.get());
+  c.run_local = [args](bool as_json) -> std::optional<Status> {
+    if (!*args->generate_cmd) return std::nullopt;  // import, ls, rm: the server's store
+    return GenerateTerrain(*args, as_json);
+  };
+  c.run = [args](client::Client& client, bool as_json) {
+    if (*args->ls_cmd) return ListTerrains(client, as_json);
+    if (*args->rm_cmd) return RemoveTerrain(client, args->name, as_json);
+    return ImportTerrain(client, *args, as_json);
+  };
+  return c;
 }
 
 }  // namespace trajlib::cli

@@ -1,4 +1,5 @@
-// `trajlib terrain generate`: writes a generated LittleDog terrain course as a PCD file.
+// `trajlib terrain generate|import|ls|rm`: LittleDog terrains, generated as PCD files without a
+// server, or in the server's store.
 #pragma once
 
 #include <cstdint>
@@ -6,16 +7,9 @@
 #include <string>
 #include <vector>
 
+#include "clients/cli/command.h"
 #include "idl/status.h"
 #include "records.pb.h"
-
-namespace CLI {
-class App;
-}  // namespace CLI
-
-namespace trajlib::client {
-class Client;
-}  // namespace trajlib::client
 
 namespace trajlib::cli {
 
@@ -32,7 +26,7 @@ struct TerrainGenerateArgs {
   std::string file;
   std::string name;
   bool replace = false;
-  CLI::App* generate_cmd = nullptr;  ///< set by AddTerrainCommand
+  CLI::App* generate_cmd = nullptr;  ///< set by TerrainCommand
   CLI::App* import_cmd = nullptr;
   CLI::App* ls_cmd = nullptr;
   CLI::App* rm_cmd = nullptr;
@@ -51,21 +45,13 @@ struct TerrainGenerateResult {
 /// dog::GenerateTerrain and dog::SaveHeightmapPcd otherwise.
 StatusOr<TerrainGenerateResult> RunTerrainGenerate(const TerrainGenerateArgs& args);
 
-/// Adds the `terrain` subcommand (with its `generate` subcommand) to `app`, filling `args`;
-/// returns the `terrain` subcommand so the caller can test whether it was chosen.
-CLI::App* AddTerrainCommand(CLI::App& app, TerrainGenerateArgs* args);
-
-/// Runs `terrain generate`: prints "seed K" and the summary line on stdout (or one JSON document
-/// with `as_json`), errors as one line on stderr. Returns the exit status.
-int RunTerrainCommand(const TerrainGenerateArgs& args, bool as_json);
-
-/// True when the chosen terrain subcommand needs the server (import, ls, rm).
-bool TerrainCommandNeedsServer(const TerrainGenerateArgs& args);
-
-/// Runs `terrain import` (the point cloud is read and rasterised here, at args.resolution; a bad
-/// file never reaches the server), `terrain ls` or `terrain rm` against `client`. Returns the
-/// exit status; errors as one line on stderr.
-int RunTerrainServerCommand(const TerrainGenerateArgs& args, client::Client& client, bool as_json);
+/// Adds `terrain` with its subcommands to `app`. `terrain generate` runs without the server and
+/// prints "seed K" and the summary line (one JSON document with --json). `terrain import FILE
+/// --name NAME [--replace] [--resolution R]` reads and rasterises the point cloud here, at R,
+/// before sending it (a bad file never reaches the server); `terrain ls` prints the terrain
+/// table; `terrain rm NAME` deletes a terrain. Errors: RunTerrainGenerate's, the point cloud's,
+/// the server's.
+Command TerrainCommand(CLI::App& app);
 
 /// Prints the terrain table of `trajlib ls` / `trajlib terrain ls`.
 void PrintTerrains(const std::vector<records::TerrainSummary>& terrains);

@@ -1,0 +1,108 @@
+// `trajlib status` and `trajlib query` (see server_commands.h).
+#include "clients/cli/server_commands.h"
+
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "clients/cli/library_file.h"
+#include "clients/common/client.h"
+#include "idl/segment_id.h"
+
+namespace trajlib::cli {
+namespace {
+
+using json = nlohmann::json;
+
+// Numbers by the rules of the maze CSV's fields (ParseNumber), comma-separated.
+StatusOr<std::vector<double>> ParseState(const std::string& text) {
+  std::vector<double> state;
+  size_t begin = 0;
+  for (;;) {
+    const size_t comma = text.find(',', begin);
+    const std::string item =
+        text.substr(begin, comma == std::string::npos ? std::string::npos : comma - begin);
+    StatusOr<double> v = ParseNumber(item);
+    if (!v.ok()) {
+      return Status::InvalidArgument("--state: number " + std::to_string(state.size() + 1) + " " +
+                                     v.status().message());
+    }
+    state.push_back(*v);
+    if (comma == std::string::npos) break;
+    begin = comma + 1;
+  }
+  return state;
+}
+
+Status RunStatus(client::Client& client, bool as_json) {
+  TRAJLIB_ASSIGN_OR_RETURN(const client::ServerStatus s, client.GetStatus());
+  if (as_json) {
+    std::cout << json{{"version", s.server_version},
+                      {"libraries", s.libraries},
+                      {"uptime_s", s.uptime_s},
+                      {"policy_queries", s.policy_queries},
+                      {"store", s.store}}
+                     .dump()
+              << "\n";
+  } else {
+    std::printf("%s on %s\n%u libraries, up %.1f s, %llu policy queries answered\n",
+                s.server_version.c_str(), s.store.c_str(), s.libraries, s.uptime_s,
+                static_cast<unsigned long long>(s.policy_queries));
+  }
+  return Status::Ok();
+}
+
+Status RunQuery(client::Client& client, const std::string& name, const std::vector<double>& state,
+                bool as_json) {
+  TRAJLIB_ASSIGN_OR_RETURN(const client::PolicyResult r, client.Query(name, state));
+  if (as_json) {
+    std::cout << json{{"action", r.action}, {"segment", r.segment}, {"distance", r.distance}}.dump()
+              << "\n";
+  } else {
+    std::printf("action");
+    for (double a : r.action) std::printf(" %g", a);
+    std::printf("\nsegment %llu (trajectory %llu, step %llu), distance %g\n",
+                static_cast<unsigned long long>(r.segment),
+                static_cast<unsigned long long>(SegmentTrajectory(r.segment)),
+                static_cast<unsigned long long>(SegmentIndex(r.segment)), r.distance);
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
+Command StatusCommand(CLI::App& app) {
+  Command c;
+  c.app = app.add_subcommand("status", "server version, libraries, uptime");
+  c.run = [](client::Client& client, bool as_json) { return RunStatus(client, as_json); };
+  return c;
+}
+
+Command QueryCommand(CLI::App& app) {
+  struct Args {
+    std::string name;
+    std::string state_text;
+    std::vector<double> state;  ///< parsed by prepare
+  };
+  auto args = std::make_shared<Args>();
+  Command c;
+  c.app = app.add_subcommand("query", "ask a library's policy for the action in a state");
+  c.app->add_option("NAME", args->name, "library")->required();
+  c.app->add_option("--state", args->state_text, "comma-separated state, e.g. 0.1,0.2,0,0")
+      ->required()
+      ->allow_extra_args(false);
+  c.prepare = [args] {
+    TRAJLIB_ASSIGN_OR_RETURN(args->state, ParseState(args->state_text));
+    return Status::Ok();
+  };
+  c.run = [args](client::Client& client, bool as_json) {
+    return RunQuery(client, args->name, args->state, as_json);
+  };
+  return c;
+}
+
+}  // namespace trajlib::cli
