@@ -66,6 +66,13 @@ bool Acceptable(const Heightmap& terrain, const Stance& measured, const Step& st
   return true;
 }
 
+bool AllFeetDown(const sim::DogWorld& world) {
+  for (bool c : world.FootContacts()) {
+    if (!c) return false;
+  }
+  return true;
+}
+
 std::vector<Step> StepsOf(const std::vector<double>& numbers, const Stance& start) {
   std::vector<Step> steps;
   Stance stance = start;
@@ -90,282 +97,324 @@ StatusOr<RunMode> ParseRunMode(const std::string& name) {
   return Status::InvalidArgument("unknown mode '" + name + "' (sequential, library)");
 }
 
-StatusOr<DogRunResult> RunDog(client::Client& client, sim::DogWorld& world,
-                              const DogRunOptions& o) {
+DogRun::DogRun(client::Client& client, sim::DogWorld& world, DogRunOptions options)
+    : client_(client),
+      world_(world),
+      options_(std::move(options)),
+      library_mode_(options_.mode == RunMode::kLibrary),
+      repeats_(StepRepeatParams{.recent_steps = options_.recent_steps,
+                                .max_repeats = options_.max_repeats,
+                                .min_move = options_.min_library_move}),
+      backups_(options_.max_backups) {}
+
+StatusOr<DogRunResult> DogRun::Run() {
   const std::clock_t c0 = std::clock();
-  TRAJLIB_ASSIGN_OR_RETURN(records::LibrarySummary summary, client.GetLibrary(o.library));
+  TRAJLIB_RETURN_IF_ERROR(CheckLibrary());
+  BeginTrace();
+  Settle();
+  while (true) {
+    const Stance measured(world_.FootPositions());
+    if (std::string end = EndBefore(measured); !end.empty()) {
+      result_.end = std::move(end);
+      break;
+    }
+    // Choose the step: from the library (or the plan), planning when there is none acceptable.
+    TRAJLIB_ASSIGN_OR_RETURN(std::optional<Choice> choice, ChooseStep(measured));
+    if (!choice) break;
+    TakeRepeats(measured, &*choice);
+    std::vector<sim::Footstep> steps = FootstepsFor(*choice, measured);
+    executing_ = library_mode_ ? choice->segment : 0;
+    executing_from_ = measured;
+    if (!Execute(std::move(steps))) break;
+    WaitForContact();
+    Took(*choice);
+  }
+  Finish(c0);
+  return std::move(result_);
+}
+
+Status DogRun::CheckLibrary() {
+  TRAJLIB_ASSIGN_OR_RETURN(records::LibrarySummary summary, client_.GetLibrary(options_.library));
   if (summary.library().robot() != records::ROBOT_DOG ||
       summary.library().action_dim() != static_cast<uint32_t>(kStepActionDim)) {
-    return Status::FailedPrecondition("library '" + o.library + "' is not a dog step library");
+    return Status::FailedPrecondition("library '" + options_.library +
+                                      "' is not a dog step library");
   }
-  const bool library_mode = o.mode == RunMode::kLibrary;
-  DogRunResult r;
-  DogRunTrace& trace = r.trace;
-  trace.terrain = o.terrain;
-  trace.library = o.library;
-  trace.mode = RunModeName(o.mode);
-  trace.seed = world.options().seed;
-  const Eigen::Isometry3d start_pose = world.TrueTrunk().pose;
+  return Status::Ok();
+}
+
+void DogRun::BeginTrace() {
+  DogRunTrace& trace = result_.trace;
+  trace.terrain = options_.terrain;
+  trace.library = options_.library;
+  trace.mode = RunModeName(options_.mode);
+  trace.seed = world_.options().seed;
+  const Eigen::Isometry3d start_pose = world_.TrueTrunk().pose;
   trace.start = {start_pose.translation().x(), start_pose.translation().y(), Yaw(start_pose)};
-  trace.goal = o.goal;
-  trace.goal_radius = o.goal_radius;
+  trace.goal = options_.goal;
+  trace.goal_radius = options_.goal_radius;
+}
 
-  while (world.time() < o.settle_time - 1e-9) world.Step();
-  const double t0 = world.time();
-  const double dt = world.command_period();
-  const Heightmap& terrain = world.terrain();
-  sim::StepExecutor executor(terrain, o.step);
-  if (o.bumpers) {
-    StatusOr<sim::VirtualBumpers> vb = sim::VirtualBumpers::Create(terrain);
-    if (vb.ok()) executor.SetBumpers(std::make_shared<const sim::VirtualBumpers>(std::move(*vb)));
+void DogRun::Settle() {
+  while (world_.time() < options_.settle_time - 1e-9) world_.Step();
+  t0_ = world_.time();
+  dt_ = world_.command_period();
+  executor_.emplace(world_.terrain(), options_.step);
+  if (options_.bumpers) {
+    StatusOr<sim::VirtualBumpers> vb = sim::VirtualBumpers::Create(world_.terrain());
+    if (vb.ok()) executor_->SetBumpers(std::make_shared<const sim::VirtualBumpers>(std::move(*vb)));
   }
-  executor.Start(world.Trunk().pose, world.FootPositions(), {});
-  double next_sample = 0;
-  auto sample = [&] {
-    if (!o.record_trace || world.time() - t0 < next_sample - 1e-9) return;
-    const Eigen::Isometry3d pose = world.TrueTrunk().pose;
-    trace.body.push_back({world.time() - t0, pose.translation(), Yaw(pose)});
-    next_sample += 0.1;
-  };
-  sample();
+  executor_->Start(world_.Trunk().pose, world_.FootPositions(), {});
+  Sample();
+}
 
-  std::vector<Step> plan;  // the last plan the server returned
-  size_t plan_next = 0;    // sequential: the plan's next step
-  StepRepeatParams repeat_params;
-  repeat_params.recent_steps = o.recent_steps;
-  repeat_params.max_repeats = o.max_repeats;
-  repeat_params.min_move = o.min_library_move;
-  StepRepeats repeats(repeat_params);
-  uint64_t plan_trajectory = 0;  // library mode: the last plan's trajectory in the library
-  uint64_t executing = 0;        // the library segment of the step last begun (0: none)
-  Stance executing_from;         // the stance it was chosen from
-  Leg last_leg = kHL;            // so that the first step is FL's, the crawl's first
-  StepBackups backups(o.max_backups);
-  bool plan_first = false;  // after a back-up: ask the planner before the library
+void DogRun::Sample() {
+  if (!options_.record_trace || world_.time() - t0_ < next_sample_ - 1e-9) return;
+  const Eigen::Isometry3d pose = world_.TrueTrunk().pose;
+  result_.trace.body.push_back({world_.time() - t0_, pose.translation(), Yaw(pose)});
+  next_sample_ += 0.1;
+}
 
-  // One planner invocation from `stance`: true when a plan with steps came back.
-  auto invoke_planner = [&](const Stance& stance) -> StatusOr<bool> {
-    if (r.planner_invocations >= o.max_invocations) return false;
-    client::FootstepQuery q;
-    q.start.assign(stance.feet.data(), stance.feet.data() + kStepStateDim);
-    q.goal_x = o.goal.x();
-    q.goal_y = o.goal.y();
-    q.goal_radius = o.goal_radius;
-    // The crawl order is fixed, but where the measured stance begins it is the planner's
-    // choice: after a slip the leg next in order may have no safe step at all.
-    q.first_leg =
-        r.planner_invocations == 0 && r.steps == 0 ? static_cast<int>(NextInCrawl(last_leg)) : -1;
-    q.time_limit_s = o.plan_time_s;
-    q.max_slope = o.max_slope;
-    q.add = library_mode;
-    StatusOr<client::FootstepResult> res = client.PlanFootsteps(o.library, q);
-    if (!res.ok() && (res.status().code() == StatusCode::kDeadlineExceeded ||
-                      res.status().code() == StatusCode::kUnavailable)) {
-      // The server is gone or unreachable: an error of the run, not a stance with no plan
-      // (which would make the robot undo a step and wait again).
-      return res.status().WithContext("footstep plan at step " + std::to_string(r.steps));
-    }
-    if (!res.ok()) {
-      // The first plan is from the start the caller chose: its rejection is the caller's
-      // error. Later ones come from where the run led; that ends the run.
-      if (r.planner_invocations == 0 && r.steps == 0) return res.status();
-      r.end = "no-plan: " + res.status().ToString();
-      return false;
-    }
-    ++r.planner_invocations;
-    r.planning_time_s += res->planning_s;
-    trace.plan_seconds.push_back(res->planning_s);
-    plan = StepsOf(res->steps, stance);
-    plan_trajectory = res->trajectory;
-    plan_next = 0;
-    if (plan.empty()) r.end = "no-plan: " + res->planner_status + " " + res->message;
-    return !plan.empty();
-  };
+void DogRun::Advance() {
+  world_.SetDesiredJoints(executor_->Update(world_.Trunk().pose, world_.JointAngles(), dt_));
+  world_.Step();
+  Sample();
+}
 
-  while (true) {
-    const Stance measured(world.FootPositions());
-    if (world.fallen()) {
-      r.end = "fell";
-      break;
-    }
-    if (AtGoal(measured, o.goal, o.goal_radius)) {
-      r.end = "goal";
-      break;
-    }
-    if (r.steps >= o.max_steps) {
-      r.end = "step-limit";
-      break;
-    }
-    if (world.time() - t0 >= o.time_limit_s) {
-      r.end = "time-limit";
-      break;
-    }
+std::string DogRun::EndBefore(const Stance& measured) const {
+  if (world_.fallen()) return "fell";
+  if (AtGoal(measured, options_.goal, options_.goal_radius)) return "goal";
+  if (result_.steps >= options_.max_steps) return "step-limit";
+  if (world_.time() - t0_ >= options_.time_limit_s) return "time-limit";
+  return "";
+}
 
-    // Choose the step: from the library (or the plan), planning when there is none acceptable.
-    std::optional<Step> step;
-    uint64_t segment = 0;
-    bool planned = false;
-    bool rejected = false;
-    for (int attempt = 0; attempt < 2 && !step; ++attempt) {
-      std::optional<Step> candidate;
-      if (plan_first && attempt == 0) {
-        // just backed up: the library would answer with the step just undone
-      } else if (library_mode) {
-        StatusOr<client::PolicyResult> q = client.Query(o.library, Numbers(measured));
-        if (q.ok()) {
-          StatusOr<Step> s = StepFromAction(q->action, measured);
-          if (!s.ok()) return s.status().WithContext("library '" + o.library + "'");
-          candidate = *s;
-          segment = q->segment;
-        } else if (q.status().code() != StatusCode::kFailedPrecondition) {
-          return q.status();  // an empty library is FailedPrecondition: plan
-        }
-      } else if (plan_next < plan.size()) {
-        candidate = plan[plan_next];
-        candidate->from = measured.foot(candidate->leg);
-      }
-      std::string why;
-      if (candidate && library_mode) why = repeats.Refusal(*candidate, segment, measured);
-      if (candidate && why.empty() && Acceptable(terrain, measured, *candidate, o, &why)) {
-        step = candidate;
-        break;
-      }
-      if (candidate && !rejected) {
-        ++r.unsafe;
-        r.rejections.push_back("step " + std::to_string(r.steps) + " " +
-                               std::string(LegName(candidate->leg)) + ": " + why);
-        rejected = true;
-      }
-      if (attempt == 1) break;
-      TRAJLIB_ASSIGN_OR_RETURN(bool got, invoke_planner(measured));
-      if (!got) break;
-      planned = true;
-    }
-    if (!step && planned && !plan.empty()) {
-      // The planner checked its first step from exactly this stance; take it even where the
-      // client's own check, on measured feet, disagrees at the margin.
-      step = plan.front();
-      segment = library_mode && plan_trajectory != 0 ? SegmentId(plan_trajectory, 0) : 0;
-      plan_next = 0;
-    }
-    bool backing_up = false;
-    if (!step && r.end.rfind("no-plan:", 0) == 0) {
-      // No plan from here: undo the last step and plan from the stance before it.
-      std::optional<Step> back = backups.Next(measured);
-      std::string why;
-      if (back && Acceptable(terrain, measured, *back, o, &why)) {
-        step = back;
-        segment = 0;
-        backing_up = true;
-        r.rejections.push_back("step " + std::to_string(r.steps) + " " +
-                               std::string(LegName(back->leg)) + ": backed up (" + r.end + ")");
-        r.end.clear();
-      } else if (back) {
-        r.rejections.push_back("step " + std::to_string(r.steps) + " " +
-                               std::string(LegName(back->leg)) + ": no back-up: " + why);
-      }
-    }
-    plan_first = false;
-    if (!step) {
-      if (r.end.empty()) r.end = "no-plan";
-      break;
-    }
-
-    // 3.4.2: slow down a step chosen again among the last few; penalise one chosen too often.
-    bool slowed = false;
-    bool skipped_ahead = false;
-    if (library_mode && segment != 0) {
-      const StepRepeatDecision d = repeats.Take(*step, segment);
-      slowed = d.slow;
-      if (d.penalize) {
-        StatusOr<double> p = client.PenalizeRepeated(o.library, segment, Numbers(measured));
-        if (p.ok()) ++r.penalties;
-      }
-      r.steps_skipped += d.skipped;
-      skipped_ahead = d.skipped > 0;
-    }
-    if (slowed) ++r.slowed;
-
-    // The probable next step shapes the body's path (B2 of appendix A).
-    std::vector<sim::Footstep> steps = {{step->leg, step->to, slowed ? o.slow_speed : 1.0}};
-    const Stance after = Apply(measured, *step);
-    if (library_mode) {
-      StatusOr<client::PolicyResult> q = client.Query(o.library, Numbers(after));
-      if (q.ok()) {
-        StatusOr<Step> next = StepFromAction(q->action, after);
-        if (next.ok() && next->leg != step->leg) steps.push_back({next->leg, next->to});
-      }
-    } else if (plan_next + 1 < plan.size()) {
-      steps.push_back({plan[plan_next + 1].leg, plan[plan_next + 1].to});
-    }
-
-    executing = library_mode ? segment : 0;
-    executing_from = measured;
-    executor.Continue(std::move(steps));
-    const int index = executor.step_index();
-    const double began = world.time();
-    while (executor.step_index() == index && !world.fallen() &&
-           world.time() - began < o.step_timeout_s) {
-      world.SetDesiredJoints(executor.Update(world.Trunk().pose, world.JointAngles(), dt));
-      world.Step();
-      sample();
-    }
-    if (executor.step_index() == index) {
-      r.end = world.fallen() ? "fell" : "step-timeout";
-      break;
-    }
-    const double landed = world.time();
-    auto all_down = [&] {
-      for (bool c : world.FootContacts()) {
-        if (!c) return false;
-      }
-      return true;
-    };
-    // Hold the pose (not the probable next step's stance phase, which may lift its foot) while
-    // waiting.
-    if (!all_down()) executor.Continue({});
-    while (!all_down() && !world.fallen() && world.time() - landed < o.contact_wait_s) {
-      world.SetDesiredJoints(executor.Update(world.Trunk().pose, world.JointAngles(), dt));
-      world.Step();
-      sample();
-    }
-    r.contact_wait_s += world.time() - landed;
-    ++r.steps;
-    if (backing_up) {
-      backups.BackedUp();
-      r.backups = backups.total();
-      plan_first = true;
-      plan.clear();  // sequential: the plan's next step was for the stance undone
-    } else {
-      backups.Took(step->leg, executing_from.foot(step->leg));
-      if (!library_mode) ++plan_next;
-    }
-    last_leg = step->leg;
-    DogRunTrace::TakenStep taken;
-    taken.time = world.time() - t0;
-    taken.leg = step->leg;
-    taken.target = step->to;
-    taken.landed = world.FootPositions().segment<3>(3 * step->leg);
-    taken.segment = segment;
-    taken.slowed = slowed;
-    taken.planned = planned;
-    taken.skipped_ahead = skipped_ahead;
-    trace.steps.push_back(taken);
+StatusOr<bool> DogRun::InvokePlanner(const Stance& stance) {
+  DogRunResult& r = result_;
+  if (r.planner_invocations >= options_.max_invocations) return false;
+  client::FootstepQuery q;
+  q.start.assign(stance.feet.data(), stance.feet.data() + kStepStateDim);
+  q.goal_x = options_.goal.x();
+  q.goal_y = options_.goal.y();
+  q.goal_radius = options_.goal_radius;
+  // The crawl order is fixed, but where the measured stance begins it is the planner's
+  // choice: after a slip the leg next in order may have no safe step at all.
+  q.first_leg =
+      r.planner_invocations == 0 && r.steps == 0 ? static_cast<int>(NextInCrawl(last_leg_)) : -1;
+  q.time_limit_s = options_.plan_time_s;
+  q.max_slope = options_.max_slope;
+  q.add = library_mode_;
+  StatusOr<client::FootstepResult> res = client_.PlanFootsteps(options_.library, q);
+  if (!res.ok() && (res.status().code() == StatusCode::kDeadlineExceeded ||
+                    res.status().code() == StatusCode::kUnavailable)) {
+    // The server is gone or unreachable: an error of the run, not a stance with no plan
+    // (which would make the robot undo a step and wait again).
+    return res.status().WithContext("footstep plan at step " + std::to_string(r.steps));
   }
-  r.fell = world.fallen();
+  if (!res.ok()) {
+    // The first plan is from the start the caller chose: its rejection is the caller's
+    // error. Later ones come from where the run led; that ends the run.
+    if (r.planner_invocations == 0 && r.steps == 0) return res.status();
+    r.end = "no-plan: " + res.status().ToString();
+    return false;
+  }
+  ++r.planner_invocations;
+  r.planning_time_s += res->planning_s;
+  r.trace.plan_seconds.push_back(res->planning_s);
+  plan_ = StepsOf(res->steps, stance);
+  plan_trajectory_ = res->trajectory;
+  plan_next_ = 0;
+  if (plan_.empty()) r.end = "no-plan: " + res->planner_status + " " + res->message;
+  return !plan_.empty();
+}
+
+StatusOr<std::optional<Step>> DogRun::Candidate(const Stance& measured, int attempt,
+                                                uint64_t* segment) {
+  if (plan_first_ && attempt == 0) {
+    return std::optional<Step>();  // just backed up: the library would answer the step undone
+  }
+  if (library_mode_) {
+    StatusOr<client::PolicyResult> q = client_.Query(options_.library, Numbers(measured));
+    if (q.ok()) {
+      StatusOr<Step> s = StepFromAction(q->action, measured);
+      if (!s.ok()) return s.status().WithContext("library '" + options_.library + "'");
+      *segment = q->segment;
+      return std::optional<Step>(*s);
+    }
+    if (q.status().code() != StatusCode::kFailedPrecondition) {
+      return q.status();  // an empty library is FailedPrecondition: plan
+    }
+    return std::optional<Step>();
+  }
+  if (plan_next_ >= plan_.size()) return std::optional<Step>();
+  Step step = plan_[plan_next_];
+  step.from = measured.foot(step.leg);
+  return std::optional<Step>(step);
+}
+
+StatusOr<std::optional<DogRun::Choice>> DogRun::ChooseStep(const Stance& measured) {
+  std::optional<Step> step;
+  Choice choice;
+  bool rejected = false;
+  for (int attempt = 0; attempt < 2 && !step; ++attempt) {
+    TRAJLIB_ASSIGN_OR_RETURN(const std::optional<Step> candidate,
+                             Candidate(measured, attempt, &choice.segment));
+    std::string why;
+    if (candidate && library_mode_) why = repeats_.Refusal(*candidate, choice.segment, measured);
+    if (candidate && why.empty() &&
+        Acceptable(world_.terrain(), measured, *candidate, options_, &why)) {
+      step = candidate;
+      break;
+    }
+    if (candidate && !rejected) {
+      ++result_.unsafe;
+      result_.rejections.push_back("step " + std::to_string(result_.steps) + " " +
+                                   std::string(LegName(candidate->leg)) + ": " + why);
+      rejected = true;
+    }
+    if (attempt == 1) break;
+    TRAJLIB_ASSIGN_OR_RETURN(const bool got, InvokePlanner(measured));
+    if (!got) break;
+    choice.planned = true;
+  }
+  if (!step && choice.planned && !plan_.empty()) {
+    // The planner checked its first step from exactly this stance; take it even where the
+    // client's own check, on measured feet, disagrees at the margin.
+    step = plan_.front();
+    choice.segment =
+        library_mode_ && plan_trajectory_ != 0 ? SegmentId(plan_trajectory_, 0) : 0;
+    plan_next_ = 0;
+  }
+  if (!step && result_.end.rfind("no-plan:", 0) == 0) {
+    // No plan from here: undo the last step and plan from the stance before it.
+    step = BackUp(measured);
+    if (step) {
+      choice.segment = 0;
+      choice.backing_up = true;
+    }
+  }
+  plan_first_ = false;
+  if (!step) {
+    if (result_.end.empty()) result_.end = "no-plan";
+    return std::optional<Choice>();
+  }
+  choice.step = *step;
+  return std::optional<Choice>(choice);
+}
+
+std::optional<Step> DogRun::BackUp(const Stance& measured) {
+  std::optional<Step> back = backups_.Next(measured);
+  if (!back) return std::nullopt;
+  const std::string prefix =
+      "step " + std::to_string(result_.steps) + " " + std::string(LegName(back->leg));
+  std::string why;
+  if (!Acceptable(world_.terrain(), measured, *back, options_, &why)) {
+    result_.rejections.push_back(prefix + ": no back-up: " + why);
+    return std::nullopt;
+  }
+  result_.rejections.push_back(prefix + ": backed up (" + result_.end + ")");
+  result_.end.clear();
+  return back;
+}
+
+void DogRun::TakeRepeats(const Stance& measured, Choice* choice) {
+  // 3.4.2: slow down a step chosen again among the last few; penalise one chosen too often.
+  if (!library_mode_ || choice->segment == 0) return;
+  const StepRepeatDecision d = repeats_.Take(choice->step, choice->segment);
+  choice->slowed = d.slow;
+  if (d.penalize) {
+    StatusOr<double> p =
+        client_.PenalizeRepeated(options_.library, choice->segment, Numbers(measured));
+    if (p.ok()) ++result_.penalties;
+  }
+  result_.steps_skipped += d.skipped;
+  choice->skipped_ahead = d.skipped > 0;
+  if (choice->slowed) ++result_.slowed;
+}
+
+std::vector<sim::Footstep> DogRun::FootstepsFor(const Choice& choice, const Stance& measured) {
+  const Step& step = choice.step;
+  std::vector<sim::Footstep> steps = {
+      {step.leg, step.to, choice.slowed ? options_.slow_speed : 1.0}};
+  const Stance after = Apply(measured, step);
+  if (library_mode_) {
+    StatusOr<client::PolicyResult> q = client_.Query(options_.library, Numbers(after));
+    if (q.ok()) {
+      StatusOr<Step> next = StepFromAction(q->action, after);
+      if (next.ok() && next->leg != step.leg) steps.push_back({next->leg, next->to});
+    }
+  } else if (plan_next_ + 1 < plan_.size()) {
+    steps.push_back({plan_[plan_next_ + 1].leg, plan_[plan_next_ + 1].to});
+  }
+  return steps;
+}
+
+bool DogRun::Execute(std::vector<sim::Footstep> steps) {
+  executor_->Continue(std::move(steps));
+  const int index = executor_->step_index();
+  const double began = world_.time();
+  while (executor_->step_index() == index && !world_.fallen() &&
+         world_.time() - began < options_.step_timeout_s) {
+    Advance();
+  }
+  if (executor_->step_index() != index) return true;
+  result_.end = world_.fallen() ? "fell" : "step-timeout";
+  return false;
+}
+
+void DogRun::WaitForContact() {
+  const double landed = world_.time();
+  // Hold the pose (not the probable next step's stance phase, which may lift its foot) while
+  // waiting.
+  if (!AllFeetDown(world_)) executor_->Continue({});
+  while (!AllFeetDown(world_) && !world_.fallen() &&
+         world_.time() - landed < options_.contact_wait_s) {
+    Advance();
+  }
+  result_.contact_wait_s += world_.time() - landed;
+}
+
+void DogRun::Took(const Choice& choice) {
+  const Step& step = choice.step;
+  ++result_.steps;
+  if (choice.backing_up) {
+    backups_.BackedUp();
+    result_.backups = backups_.total();
+    plan_first_ = true;
+    plan_.clear();  // sequential: the plan's next step was for the stance undone
+  } else {
+    backups_.Took(step.leg, executing_from_.foot(step.leg));
+    if (!library_mode_) ++plan_next_;
+  }
+  last_leg_ = step.leg;
+  DogRunTrace::TakenStep taken;
+  taken.time = world_.time() - t0_;
+  taken.leg = step.leg;
+  taken.target = step.to;
+  taken.landed = world_.FootPositions().segment<3>(3 * step.leg);
+  taken.segment = choice.segment;
+  taken.slowed = choice.slowed;
+  taken.planned = choice.planned;
+  taken.skipped_ahead = choice.skipped_ahead;
+  result_.trace.steps.push_back(taken);
+}
+
+void DogRun::Finish(std::clock_t c0) {
+  DogRunResult& r = result_;
+  r.fell = world_.fallen();
   r.reached = r.end == "goal" && !r.fell;
   // A library step the robot fell on is penalised as one chosen too often (3.4.2): from where
   // it was chosen the second-best is taken next time, so later runs do not fall the same way.
-  if (library_mode && r.fell && o.penalize_falls && executing != 0) {
-    StatusOr<double> p = client.PenalizeRepeated(o.library, executing, Numbers(executing_from));
-    if (p.ok()) r.fall_penalized = executing;
+  if (library_mode_ && r.fell && options_.penalize_falls && executing_ != 0) {
+    StatusOr<double> p =
+        client_.PenalizeRepeated(options_.library, executing_, Numbers(executing_from_));
+    if (p.ok()) r.fall_penalized = executing_;
   }
-  r.execution_time_s = world.time() - t0;
-  trace.reached = r.reached;
-  trace.fell = r.fell;
-  trace.execution_time_s = r.execution_time_s;
+  r.execution_time_s = world_.time() - t0_;
+  r.trace.reached = r.reached;
+  r.trace.fell = r.fell;
+  r.trace.execution_time_s = r.execution_time_s;
   r.cpu_s = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
-  return r;
 }
 
 }  // namespace trajlib::dog

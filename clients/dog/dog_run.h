@@ -4,10 +4,14 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <ctime>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "clients/common/client.h"
+#include "clients/dog/step_backups.h"
+#include "clients/dog/step_repeats.h"
 #include "drivers/dog/run_trace.h"
 #include "drivers/dog/safety_monitor.h"
 #include "drivers/dog/sim/dog_world.h"
@@ -107,12 +111,94 @@ struct DogRunResult {
   DogRunTrace trace;  ///< steps always; body samples with record_trace
 };
 
-/// Runs the dog in `world` (Reset at the start already) from where it stands to the goal,
-/// asking `client` for steps as options.mode says. Errors only for what makes the run
-/// meaningless: the server unreachable, an unknown library or one that is not a dog step
-/// library, a start the planner rejects (its reason). A run that falls, times out or finds no
-/// plan is a result, with `end` saying which.
-StatusOr<DogRunResult> RunDog(client::Client& client, sim::DogWorld& world,
-                              const DogRunOptions& options);
+/// One run of the dog in a world, from where it stands to the goal, asking the server for steps
+/// as DogRunOptions::mode says. Not thread-safe (the Client is not); the Client and the world
+/// must outlive it. The loop's state (the last plan, the repeat and back-up bookkeeping, the
+/// result so far) lives here, so a DogRun runs once.
+class DogRun {
+ public:
+  /// `world` is Reset at the start already; nothing is asked of the server before Run.
+  DogRun(client::Client& client, sim::DogWorld& world, DogRunOptions options);
+  DogRun(const DogRun&) = delete;
+  DogRun& operator=(const DogRun&) = delete;
+
+  /// Runs the dog to the goal or the end of the run; call it once. Errors only for what makes
+  /// the run meaningless: the server unreachable, an unknown library or one that is not a dog
+  /// step library, a start the planner rejects (its reason). A run that falls, times out or
+  /// finds no plan is a result, with `end` saying which.
+  StatusOr<DogRunResult> Run();
+
+ private:
+  /// The step to take next and how it was chosen.
+  struct Choice {
+    Step step;
+    uint64_t segment = 0;        ///< its library segment (0: none, and always in sequential mode)
+    bool planned = false;        ///< the planner was asked while choosing it
+    bool backing_up = false;     ///< it undoes the last step (StepBackups)
+    bool slowed = false;         ///< chosen again among the last few: executed slowly (3.4.2)
+    bool skipped_ahead = false;  ///< library: it jumps over steps of its plan
+  };
+
+  /// kFailedPrecondition unless options_.library is a dog step library; the server's errors.
+  Status CheckLibrary();
+  /// The trace's header: names, mode, seed, start pose, goal.
+  void BeginTrace();
+  /// Stands for options_.settle_time, then starts the step executor from the stance.
+  void Settle();
+  /// A body sample for the trace (with record_trace) when 0.1 s have passed since the last.
+  void Sample();
+  /// One command period of the executor in the world, sampled.
+  void Advance();
+  /// Why the run ends before a step from `measured`: "fell", "goal", "step-limit",
+  /// "time-limit"; empty to go on.
+  std::string EndBefore(const Stance& measured) const;
+  /// One planner invocation from `stance`: true when a plan with steps came back (plan_ holds
+  /// it); false when the invocations are used up or there is no plan (result_.end says why).
+  /// Errors: the server gone, or its rejection of the first plan from the caller's start.
+  StatusOr<bool> InvokePlanner(const Stance& stance);
+  /// What the library (or the plan) offers from `measured` at this attempt, none when nothing;
+  /// `*segment` gets the library answer's segment. Errors: the server's, a malformed step.
+  StatusOr<std::optional<Step>> Candidate(const Stance& measured, int attempt, uint64_t* segment);
+  /// The step to take from `measured`: the library's or the plan's when acceptable, else the
+  /// planner's, else one that backs up; none when the run ends here (result_.end says why).
+  StatusOr<std::optional<Choice>> ChooseStep(const Stance& measured);
+  /// After no plan from `measured`: the step that undoes the last one, when it is acceptable
+  /// (result_.end is cleared then); none otherwise. Either way a rejection line says so.
+  std::optional<Step> BackUp(const Stance& measured);
+  /// 3.4.2 for a library step: sets choice->slowed and skipped_ahead, and penalises a step
+  /// chosen too often on the server.
+  void TakeRepeats(const Stance& measured, Choice* choice);
+  /// The footsteps for the executor: `choice`'s and the probable next one, which shapes the
+  /// body's path (B2 of appendix A).
+  std::vector<sim::Footstep> FootstepsFor(const Choice& choice, const Stance& measured);
+  /// Executes until the executor's step completes; false (result_.end "fell" or
+  /// "step-timeout") when it did not.
+  bool Execute(std::vector<sim::Footstep> steps);
+  /// Holds the pose until all four feet touch down, at most options_.contact_wait_s.
+  void WaitForContact();
+  /// Books a completed step: counts, back-ups, the plan's next step, the trace.
+  void Took(const Choice& choice);
+  /// The run's end: the fall penalty, times and the trace's summary.
+  void Finish(std::clock_t c0);
+
+  client::Client& client_;
+  sim::DogWorld& world_;
+  const DogRunOptions options_;
+  const bool library_mode_;
+  DogRunResult result_;
+  std::optional<sim::StepExecutor> executor_;  ///< from Settle on
+  double t0_ = 0;                              ///< world time of the first step (s)
+  double dt_ = 0;                              ///< the world's command period (s)
+  double next_sample_ = 0;                     ///< trace time of the next body sample (s)
+  std::vector<Step> plan_;                     ///< the last plan the server returned
+  size_t plan_next_ = 0;                       ///< sequential: the plan's next step
+  StepRepeats repeats_;
+  uint64_t plan_trajectory_ = 0;  ///< library mode: the last plan's trajectory in the library
+  uint64_t executing_ = 0;        ///< the library segment of the step last begun (0: none)
+  Stance executing_from_;         ///< the stance it was chosen from
+  Leg last_leg_ = kHL;            ///< so that the first step is FL's, the crawl's first
+  StepBackups backups_;
+  bool plan_first_ = false;  ///< after a back-up: ask the planner before the library
+};
 
 }  // namespace trajlib::dog

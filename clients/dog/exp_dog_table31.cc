@@ -217,7 +217,7 @@ int main(int argc, char** argv) {
           o.plan_time_s = plan_time;
           o.step.reach_drop_rate = 0.1;  // as exp-dog-rocks and trajlib-dog run
           o.record_trace = mode == dog::RunMode::kLibrary || !trace_dir.empty();
-          StatusOr<dog::DogRunResult> r = dog::RunDog(c, *world, o);
+          StatusOr<dog::DogRunResult> r = dog::DogRun(c, *world, o).Run();
           if (!r.ok()) return Fail(r.status());
           if (!trace_dir.empty()) {
             const std::string path = trace_dir + "/" + set.name + "-" + std::to_string(rep + 1) +

@@ -93,6 +93,72 @@ Status EnsureLibrary(client::Client& client, const RunCommandArgs& a) {
   return Status::Ok();
 }
 
+// The world on `terrain`, its trunk Reset at --start (default: 0.15 m into the terrain, middle
+// of y). kInvalidArgument for a start or goal off the terrain.
+StatusOr<sim::DogWorld> WorldFor(const RunCommandArgs& a, const Heightmap& terrain) {
+  sim::WorldOptions wo;
+  wo.seed = a.seed;
+  wo.disturbances.servo_noise = !a.ideal;
+  wo.disturbances.mocap_noise = !a.ideal;
+  wo.disturbances.foot_slip = a.slip && !a.ideal;
+  wo.disturbances.slip_rate = a.slip_rate;
+  wo.model.hfield_resolution = a.physics_resolution;
+  TRAJLIB_ASSIGN_OR_RETURN(sim::DogWorld world, sim::DogWorld::Create(terrain, wo));
+  double sx = terrain.x0() + 0.15, sy = 0.5 * (terrain.y0() + terrain.y_max()), yaw = 0;
+  if (a.start.size() == 3) {
+    sx = a.start[0];
+    sy = a.start[1];
+    yaw = a.start[2];
+  }
+  auto on_terrain = [&](double x, double y) {
+    return x >= terrain.x0() && x <= terrain.x_max() && y >= terrain.y0() && y <= terrain.y_max();
+  };
+  if (!on_terrain(sx, sy)) {
+    return Status::InvalidArgument("--start " + std::to_string(sx) + "," + std::to_string(sy) +
+                                   " is off the terrain");
+  }
+  if (!on_terrain(a.goal[0], a.goal[1])) {
+    return Status::InvalidArgument("--goal " + std::to_string(a.goal[0]) + "," +
+                                   std::to_string(a.goal[1]) + " is off the terrain");
+  }
+  world.Reset(sx, sy, yaw);
+  return world;
+}
+
+DogRunOptions RunOptionsFor(const RunCommandArgs& a, RunMode mode) {
+  DogRunOptions o;
+  o.mode = mode;
+  o.library = a.library;
+  o.terrain = a.terrain;
+  o.goal = {a.goal[0], a.goal[1]};
+  o.goal_radius = a.goal_radius;
+  o.plan_time_s = a.plan_time_s;
+  o.max_slope = a.max_slope;
+  o.time_limit_s = a.time_limit_s;
+  o.max_backups = a.max_backups;
+  o.bumpers = !a.no_bumpers;
+  o.step.reach_drop_rate = 0.1;  // exp-dog-rocks: a bounded drop keeps the stance feet loaded
+  o.record_trace = !a.trace_file.empty();
+  return o;
+}
+
+void PrintRun(const RunCommandArgs& a, RunMode mode, const DogRunResult& r) {
+  if (a.json) {
+    json j = DogRunResultJson(r);
+    j["mode"] = RunModeName(mode);
+    j["library"] = a.library;
+    j["seed"] = a.seed;
+    std::cout << j.dump() << std::endl;
+  } else {
+    std::printf(
+        "%s after %.1f s: %d steps (%d skipped, %d slowed, %d penalised, %d undone), %d planner "
+        "invocations (%.2f s planning), %d steps rejected by the monitor\n",
+        r.reached ? "reached the goal" : r.end.c_str(), r.execution_time_s, r.steps,
+        r.steps_skipped, r.slowed, r.penalties, r.backups, r.planner_invocations,
+        r.planning_time_s, r.unsafe);
+  }
+}
+
 }  // namespace
 
 CLI::App* AddRunCommand(CLI::App& app, RunCommandArgs* a) {
@@ -183,71 +249,17 @@ int RunRunCommand(const RunCommandArgs& a) {
   if (!terrain.ok()) return Fail(terrain.status());
   const Status lib = EnsureLibrary(**client, a);
   if (!lib.ok()) return Fail(lib);
-
-  sim::WorldOptions wo;
-  wo.seed = a.seed;
-  wo.disturbances.servo_noise = !a.ideal;
-  wo.disturbances.mocap_noise = !a.ideal;
-  wo.disturbances.foot_slip = a.slip && !a.ideal;
-  wo.disturbances.slip_rate = a.slip_rate;
-  wo.model.hfield_resolution = a.physics_resolution;
-  StatusOr<sim::DogWorld> world = sim::DogWorld::Create(*terrain, wo);
+  StatusOr<sim::DogWorld> world = WorldFor(a, *terrain);
   if (!world.ok()) return Fail(world.status());
-  double sx = terrain->x0() + 0.15, sy = 0.5 * (terrain->y0() + terrain->y_max()), yaw = 0;
-  if (a.start.size() == 3) {
-    sx = a.start[0];
-    sy = a.start[1];
-    yaw = a.start[2];
-  }
-  auto on_terrain = [&](double x, double y) {
-    return x >= terrain->x0() && x <= terrain->x_max() && y >= terrain->y0() &&
-           y <= terrain->y_max();
-  };
-  if (!on_terrain(sx, sy)) {
-    return Fail(Status::InvalidArgument("--start " + std::to_string(sx) + "," + std::to_string(sy) +
-                                        " is off the terrain"));
-  }
-  if (!on_terrain(a.goal[0], a.goal[1])) {
-    return Fail(Status::InvalidArgument("--goal " + std::to_string(a.goal[0]) + "," +
-                                        std::to_string(a.goal[1]) + " is off the terrain"));
-  }
-  world->Reset(sx, sy, yaw);
-
-  DogRunOptions o;
-  o.mode = *mode;
-  o.library = a.library;
-  o.terrain = a.terrain;
-  o.goal = {a.goal[0], a.goal[1]};
-  o.goal_radius = a.goal_radius;
-  o.plan_time_s = a.plan_time_s;
-  o.max_slope = a.max_slope;
-  o.time_limit_s = a.time_limit_s;
-  o.max_backups = a.max_backups;
-  o.bumpers = !a.no_bumpers;
-  o.step.reach_drop_rate = 0.1;  // exp-dog-rocks: a bounded drop keeps the stance feet loaded
-  o.record_trace = !a.trace_file.empty();
   std::fprintf(stderr, "trajlib-dog: seed %llu, %s mode on '%s'\n",
                static_cast<unsigned long long>(a.seed), RunModeName(*mode), a.library.c_str());
-  StatusOr<DogRunResult> r = RunDog(**client, *world, o);
+  StatusOr<DogRunResult> r = DogRun(**client, *world, RunOptionsFor(a, *mode)).Run();
   if (!r.ok()) return Fail(r.status());
   if (!a.trace_file.empty()) {
     const Status st = WriteDogRunTrace(r->trace, a.trace_file);
     if (!st.ok()) return Fail(st);
   }
-  if (a.json) {
-    json j = DogRunResultJson(*r);
-    j["mode"] = RunModeName(*mode);
-    j["library"] = a.library;
-    j["seed"] = a.seed;
-    std::cout << j.dump() << std::endl;
-  } else {
-    std::printf(
-        "%s after %.1f s: %d steps (%d skipped, %d slowed, %d penalised, %d undone), %d planner "
-        "invocations (%.2f s planning), %d steps rejected by the monitor\n",
-        r->reached ? "reached the goal" : r->end.c_str(), r->execution_time_s, r->steps,
-        r->steps_skipped, r->slowed, r->penalties, r->backups, r->planner_invocations,
-        r->planning_time_s, r->unsafe);
-  }
+  PrintRun(a, *mode, *r);
   return 0;
 }
 

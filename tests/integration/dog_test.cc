@@ -85,7 +85,7 @@ class DogTest : public ::testing::Test {
     o.plan_time_s = 2;
     o.bumpers = false;
     o.record_trace = true;
-    return dog::RunDog(*client_, *world, o);
+    return dog::DogRun(*client_, *world, o).Run();
   }
 
   TempDir dir_;
