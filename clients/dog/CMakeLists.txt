@@ -15,7 +15,8 @@ add_library(trajlib_dog_client STATIC
 target_link_libraries(trajlib_dog_client PUBLIC trajlib_client trajlib_dog_sim trajlib_dog)
 trajlib_warnings(trajlib_dog_client)
 
-add_executable(trajlib-dog trajlib_dog_main.cc run_command.cc run_command.h)
+add_executable(trajlib-dog trajlib_dog_main.cc run_command.cc run_command.h walk_command.cc
+                           walk_command.h)
 target_link_libraries(trajlib-dog PRIVATE trajlib_dog_client trajlib_dog_sim trajlib_dog
                                           trajlib_dds CLI11::CLI11 nlohmann_json::nlohmann_json)
 trajlib_warnings(trajlib-dog)

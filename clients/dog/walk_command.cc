@@ -1,0 +1,250 @@
+// `trajlib-dog walk` (see walk_command.h).
+#include "clients/dog/walk_command.h"
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "clients/common/command_line.h"
+#include "drivers/dog/heightmap.h"
+#include "drivers/dog/model.h"
+#include "drivers/dog/point_cloud_io.h"
+#include "drivers/dog/sim/crawl_gait.h"
+#include "drivers/dog/sim/dog_world.h"
+#include "drivers/dog/sim/walk_run.h"
+
+namespace trajlib::dog {
+namespace {
+
+using json = nlohmann::json;
+
+// One line on stderr, whatever the message holds: scripts read the first line as the reason.
+int Fail(const std::string& message, int code = 1) {
+  std::string line = message;
+  for (char& c : line) {
+    if (c == '\n' || c == '\r') c = ' ';
+  }
+  std::fprintf(stderr, "trajlib-dog: %s\n", line.c_str());
+  return code;
+}
+int Fail(const Status& s) { return Fail(s.ToString()); }
+
+// A flat terrain for `distance` m of walking from x = 0 (with room behind and ahead).
+Heightmap FlatFor(double distance) {
+  const double res = 0.01;
+  const int nx = static_cast<int>(std::ceil((std::max(distance, 0.0) + 0.8) / res)) + 1;
+  return Heightmap(-0.3, -0.3, res, nx, 61, 0.0);
+}
+
+StatusOr<Leg> ParseLeg(const std::string& name) {
+  for (Leg leg : kAllLegs) {
+    if (name == LegName(leg)) return leg;
+  }
+  std::string m("unknown leg '");
+  m.append(name);
+  m.append("' (FL, FR, HL, HR)");
+  return Status::InvalidArgument(std::move(m));
+}
+
+// Steps file: JSON, either an array or {"steps": [...]}, of {"leg": "FL", "x": .., "y": ..} with
+// an optional "z" (foot-centre height; by default the terrain height plus the foot radius).
+StatusOr<std::vector<sim::Footstep>> LoadSteps(const std::string& path,
+                                               const Heightmap& terrain) {
+  std::ifstream in(path);
+  std::string prefix(path);
+  prefix.append(": ");
+  if (!in) {
+    std::string m(prefix);
+    m.append("cannot open");
+    return Status::NotFound(std::move(m));
+  }
+  std::vector<sim::Footstep> steps;
+  try {
+    const json doc = json::parse(in);
+    const json& list = doc.is_object() ? doc.at("steps") : doc;
+    if (!list.is_array()) throw std::runtime_error("expected an array of steps");
+    for (const json& s : list) {
+      StatusOr<Leg> leg = ParseLeg(s.at("leg").get<std::string>());
+      if (!leg.ok()) return leg.status().WithContext(path);
+      const double x = s.at("x").get<double>(), y = s.at("y").get<double>();
+      if (!std::isfinite(x) || !std::isfinite(y)) throw std::runtime_error("non-finite step");
+      sim::Footstep f{*leg, sim::FootholdOn(terrain, x, y)};
+      if (s.contains("z")) f.target.z() = s.at("z").get<double>();
+      steps.push_back(f);
+    }
+  } catch (const std::exception& e) {
+    std::string m(prefix);
+    m.append(e.what());
+    return Status::InvalidArgument(std::move(m));
+  }
+  return steps;
+}
+
+// Record: CSV, one row per 10 ms command period (see clients/dog/README.md).
+class Recorder {
+ public:
+  explicit Recorder(std::ostream& out) : out_(out) {
+    out_ << "t,x,y,z,qw,qx,qy,qz";
+    for (Leg leg : kAllLegs) {
+      for (Joint j : {kHipRoll, kHipPitch, kKnee}) {
+        out_ << ',' << LegName(leg) << '_' << JointName(j);
+      }
+    }
+    for (Leg leg : kAllLegs) out_ << ',' << LegName(leg) << "_stance";
+    out_ << '\n';
+    out_.precision(9);
+  }
+  void operator()(const sim::WalkSample& s) {
+    const Eigen::Quaterniond& q = s.trunk_orientation;
+    out_ << s.time << ',' << s.trunk_position.x() << ',' << s.trunk_position.y() << ','
+         << s.trunk_position.z() << ',' << q.w() << ',' << q.x() << ',' << q.y() << ',' << q.z();
+    for (int k = 0; k < kNumJoints; ++k) out_ << ',' << s.joints[k];
+    for (bool b : s.stance) out_ << ',' << (b ? 1 : 0);
+    out_ << '\n';
+  }
+
+ private:
+  std::ostream& out_;
+};
+
+// The terrain of --terrain, and the trunk's start on it.
+struct Ground {
+  Heightmap terrain;
+  double x = 0, y = 0;
+};
+
+StatusOr<Ground> GroundFor(const WalkCommandArgs& a) {
+  Ground g;
+  const bool flat = a.terrain == "flat";
+  if (flat) {
+    g.terrain = FlatFor(a.distance > 0 ? a.distance : 1.0);
+  } else {
+    TRAJLIB_ASSIGN_OR_RETURN(PointCloudImport imported, ImportPointCloud(a.terrain));
+    g.terrain = std::move(imported.map);
+  }
+  g.x = flat ? 0.0 : g.terrain.x0() + 0.15;
+  g.y = flat ? 0.0 : 0.5 * (g.terrain.y0() + g.terrain.y_max());
+  if (a.start.size() == 2) {
+    g.x = a.start[0];
+    g.y = a.start[1];
+  }
+  return g;
+}
+
+StatusOr<sim::DogWorld> WorldFor(const WalkCommandArgs& a, const Ground& g) {
+  sim::WorldOptions options;
+  options.seed = a.seed;
+  options.disturbances.servo_noise = !a.ideal;
+  options.disturbances.mocap_noise = !a.ideal;
+  options.disturbances.foot_slip = a.slip && !a.ideal;
+  options.model.hfield_resolution = a.physics_resolution;
+  TRAJLIB_ASSIGN_OR_RETURN(sim::DogWorld world, sim::DogWorld::Create(g.terrain, options));
+  world.Reset(g.x, g.y, 0.0);
+  return world;
+}
+
+void PrintWalk(const WalkCommandArgs& a, const sim::WalkResult& r, const sim::WalkOptions& wo,
+               size_t planned_steps, const Eigen::Vector3d& end) {
+  const double sim_s = r.time_s + wo.settle_time;
+  const double speed = sim::RealtimeFactor(sim_s, r.cpu_s);
+  if (a.json) {
+    json j{{"reached", r.reached},
+           {"fell", r.fell},
+           {"time_s", r.time_s},
+           {"steps", r.steps},
+           {"max_foot_error_m", r.max_foot_error_m},
+           {"median_foot_error_m", r.median_foot_error_m},
+           {"planned_steps", planned_steps},
+           {"final_trunk", {end.x(), end.y(), end.z()}},
+           {"seed", a.seed},
+           {"cpu_s", r.cpu_s},
+           {"realtime_factor", speed},
+           {"stepping_realtime_factor", sim::RealtimeFactor(sim_s, r.cpu_s - r.setup_cpu_s)}};
+    std::cout << j.dump() << std::endl;
+  } else {
+    std::printf(
+        "%s after %.2f s: %d of %zu steps, max foot error %.4f m (median %.4f), trunk at "
+        "(%.3f, %.3f, %.3f); %.1fx real time\n",
+        r.reached ? "reached" : (r.fell ? "fell" : "stopped"), r.time_s, r.steps, planned_steps,
+        r.max_foot_error_m, r.median_foot_error_m, end.x(), end.y(), end.z(), speed);
+  }
+}
+
+}  // namespace
+
+CLI::App* AddWalkCommand(CLI::App& app, WalkCommandArgs* a) {
+  CLI::App* walk = app.add_subcommand("walk", "execute a footstep sequence in the simulator");
+  walk->add_option("--terrain", a->terrain, "terrain point cloud (.pcd/.ply), or 'flat'")
+      ->required();
+  auto* steps_opt = walk->add_option("--steps", a->steps_file,
+                                     "footsteps, JSON [{\"leg\":\"FL\",\"x\":..,\"y\":..}, ...]");
+  auto* dist_opt = walk->add_option("--distance", a->distance,
+                                    "walk this far along +x with the crawl FL, HR, FR, HL (m)")
+                       ->check(client::FiniteNumber())
+                       ->check(CLI::Range(0.01, 100.0));
+  steps_opt->excludes(dist_opt);
+  walk->add_option("--seed", a->seed, "seed of the disturbances (servo and motion-capture noise)");
+  walk->add_option("--physics-resolution", a->physics_resolution,
+                   "spacing of MuJoCo's heightfield, m (0: the terrain's own)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  walk->add_flag("--slip", a->slip, "also seeded foot slips (friction loss, pushes on stance feet)");
+  walk->add_flag("--ideal", a->ideal, "no disturbances at all");
+  walk->add_flag("--bumpers", a->bumpers, "appendix E collision avoidance (virtual bumpers)");
+  walk->add_option("--start", a->start, "trunk start x y (default: 0.15 m into the terrain)")
+      ->expected(2)
+      ->delimiter(',')
+      ->check(client::FiniteNumber());
+  walk->add_option("--time-limit", a->time_limit_s, "simulated seconds before giving up")
+      ->check(client::FiniteNumber())
+      ->check(CLI::Range(0.1, 86400.0));
+  walk->add_option("--record", a->record_file, "write the run as a CSV time series");
+  walk->add_flag("--json", a->json, "print the result as one JSON object");
+  return walk;
+}
+
+int RunWalkCommand(const WalkCommandArgs& a) {
+  if (a.steps_file.empty() && !(a.distance > 0)) {
+    return Fail("walk needs --steps FILE or --distance D > 0");
+  }
+  StatusOr<Ground> ground = GroundFor(a);
+  if (!ground.ok()) return Fail(ground.status());
+  StatusOr<sim::DogWorld> world = WorldFor(a, *ground);
+  if (!world.ok()) return Fail(world.status());
+  std::vector<sim::Footstep> steps;
+  if (!a.steps_file.empty()) {
+    StatusOr<std::vector<sim::Footstep>> loaded = LoadSteps(a.steps_file, ground->terrain);
+    if (!loaded.ok()) return Fail(loaded.status());
+    steps = std::move(loaded).value();
+  } else {
+    steps = sim::CrawlSteps(ground->terrain, world->FootPositions(), a.distance);
+  }
+
+  sim::WalkOptions wo;
+  wo.time_limit = a.time_limit_s;
+  wo.bumpers = a.bumpers;
+  std::ofstream record;
+  std::unique_ptr<Recorder> recorder;
+  if (!a.record_file.empty()) {
+    record.open(a.record_file);
+    if (!record) return Fail(a.record_file + ": cannot write");
+    recorder = std::make_unique<Recorder>(record);
+    wo.on_sample = [&](const sim::WalkSample& s) { (*recorder)(s); };
+  }
+  std::fprintf(stderr, "trajlib-dog: seed %llu\n", static_cast<unsigned long long>(a.seed));
+  const sim::WalkResult r = sim::RunWalk(*world, steps, wo);
+  if (record.is_open()) {
+    record.close();
+    if (!record) return Fail(a.record_file + std::string(": write failed"));
+  }
+  PrintWalk(a, r, wo, steps.size(), world->TrueTrunk().pose.translation());
+  return 0;
+}
+
+}  // namespace trajlib::dog
