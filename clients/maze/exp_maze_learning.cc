@@ -41,9 +41,8 @@ std::vector<int> PerTen(const std::vector<bool>& s) {
   return out;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+/// The command line.
+struct Args {
   std::string maze_file;
   int starts = 100, sequences = 3, baseline_starts = 20;
   double noise = mc::kDefaultNoise;
@@ -52,94 +51,97 @@ int main(int argc, char** argv) {
   bool as_json = false, feedback = true, model_update = false;
   uint32_t extra = 5;
   std::string plot, driver = "sim";
-  CLI::App app{
-      "exp-maze-learning: learning curves of growing trajectory libraries (thesis fig "
-      "3.4): K sequences of N starts, each with a fresh library."};
-  app.add_option("--maze", maze_file, "maze layout JSON")->required()->check(CLI::ExistingFile);
-  app.add_option("--starts", starts, "starts per sequence")->capture_default_str();
-  app.add_option("--sequences", sequences, "sequences, each with a fresh library")
+  std::vector<double> tracking = {0, 0};
+  std::vector<std::string> server_flags;
+};
+
+void AddOptions(CLI::App& app, Args* a) {
+  app.add_option("--maze", a->maze_file, "maze layout JSON")->required()->check(CLI::ExistingFile);
+  app.add_option("--starts", a->starts, "starts per sequence")->capture_default_str();
+  app.add_option("--sequences", a->sequences, "sequences, each with a fresh library")
       ->capture_default_str();
-  app.add_option("--noise", noise, "force noise, N per m/s of speed (the sim driver's)")
+  app.add_option("--noise", a->noise, "force noise, N per m/s of speed (the sim driver's)")
       ->capture_default_str();
-  app.add_option("--driver", driver,
+  app.add_option("--driver", a->driver,
                  "sim (the 1.2.1 simulator) or hardware (the MuJoCo stand-in of the physical rig, "
                  "default options; its camera noise is seeded per start)")
       ->check(CLI::IsMember({"sim", "hardware"}))
       ->capture_default_str();
-  app.add_option("--seed", seed, "seed (sequence k uses seed + k)")->capture_default_str();
-  app.add_option("--extra", extra, "initial trajectories near the first path")
+  app.add_option("--seed", a->seed, "seed (sequence k uses seed + k)")->capture_default_str();
+  app.add_option("--extra", a->extra, "initial trajectories near the first path")
       ->capture_default_str();
-  app.add_option("--baseline-starts", baseline_starts,
+  app.add_option("--baseline-starts", a->baseline_starts,
                  "starts following only the first trajectory (no growth, no feedback); 0: skip")
       ->capture_default_str();
-  app.add_flag("!--no-feedback", feedback, "do not discount the segments of failed trials");
-  app.add_flag("--model-update", model_update,
+  app.add_flag("!--no-feedback", a->feedback, "do not discount the segments of failed trials");
+  app.add_flag("--model-update", a->model_update,
                "send each trial's observed (state, action, next state) with its feedback and grow "
                "on the simulator corrected by them (thesis 3.3.2)");
-  std::vector<double> tracking = {0, 0};
-  app.add_option("--tracking", tracking, mc::kTrackingHelp)->delimiter(',')->expected(2);
-  app.add_option("--domain", domain, "DDS domain of a running server (default: start one)");
-  app.add_option("--plot", plot, "learning curves picture (.png or .svg)");
-  std::vector<std::string> server_flags;
+  app.add_option("--tracking", a->tracking, mc::kTrackingHelp)->delimiter(',')->expected(2);
+  app.add_option("--domain", a->domain, "DDS domain of a running server (default: start one)");
+  app.add_option("--plot", a->plot, "learning curves picture (.png or .svg)");
   app.add_option(
-      "--server-flag", server_flags,
+      "--server-flag", a->server_flags,
       "a flag for the program's own trajlib-server, e.g. --server-flag=--hole-cost-speed "
       "--server-flag=0.15 (repeatable; not with --domain)");
-  app.add_flag("--json", as_json, "print one JSON document");
-  CLI11_PARSE(app, argc, argv);
+  app.add_flag("--json", a->as_json, "print one JSON document");
+}
 
-  mc::RunOptions tracked;  // the tracking gains every sequence's library is created with
-  if (const trajlib::Status st = mc::SetTracking(tracking, &tracked); !st.ok()) return Fail(st);
-  auto layout = trajlib::maze::LoadLayout(maze_file);
-  if (!layout.ok()) return Fail(layout.status());
-  if (plot.empty()) plot = "var/exp-maze-learning-" + layout->name + ".png";
-  trajlib::client::OwnServer own;
-  auto client = trajlib::client::ConnectOrStart(domain, "exp-maze-learning", &own, server_flags);
-  if (!client.ok()) return Fail(client.status());
+/// What the experiment works with once the server is up.
+struct Experiment {
+  const Args& args;
+  const trajlib::maze::Layout& layout;
+  trajlib::client::Client& client;
+  mc::RunOptions tracked;  ///< the tracking gains every library is created with
+  std::string tag;         ///< prefix of the libraries' names
+};
 
-  const std::string tag = "exp-" + std::to_string(getpid());
-  auto run_sequence = [&](const std::string& name, int n, const mc::RunOptions& ro,
-                          uint64_t s) -> trajlib::StatusOr<std::vector<mc::StartResult>> {
-    (void)(*client)->DeleteLibrary(name);
-    mc::MazeRun run(**client, *layout, ro);
-    TRAJLIB_RETURN_IF_ERROR(run.Prepare().status());
-    trajlib::maze::SimParams params;
-    params.noise = noise;
-    std::vector<mc::StartResult> results;
-    for (int i = 0; i < n; ++i) {
-      std::unique_ptr<trajlib::maze::MazeDriver> d;
-      if (driver == "hardware") {
-        trajlib::maze::rig::RigOptions o;
-        o.camera.seed = mc::StartSeed(s, i);
-        TRAJLIB_ASSIGN_OR_RETURN(d, trajlib::maze::rig::MazeRig::Create(*layout, o));
-      } else {
-        d = std::make_unique<trajlib::maze::SimulatorDriver>(*layout, params, mc::StartSeed(s, i));
-      }
-      TRAJLIB_ASSIGN_OR_RETURN(mc::StartResult r, run.RunStart(i, *d));
-      results.push_back(r);
+/// `n` starts on a fresh library `ro.library` (deleted first), start i seeded from (seed, i).
+trajlib::StatusOr<std::vector<mc::StartResult>> RunSequence(const Experiment& e, int n,
+                                                            const mc::RunOptions& ro,
+                                                            uint64_t seed) {
+  (void)e.client.DeleteLibrary(ro.library);
+  mc::MazeRun run(e.client, e.layout, ro);
+  TRAJLIB_RETURN_IF_ERROR(run.Prepare().status());
+  trajlib::maze::SimParams params;
+  params.noise = e.args.noise;
+  std::vector<mc::StartResult> results;
+  for (int i = 0; i < n; ++i) {
+    std::unique_ptr<trajlib::maze::MazeDriver> d;
+    if (e.args.driver == "hardware") {
+      trajlib::maze::rig::RigOptions o;
+      o.camera.seed = mc::StartSeed(seed, i);
+      TRAJLIB_ASSIGN_OR_RETURN(d, trajlib::maze::rig::MazeRig::Create(e.layout, o));
+    } else {
+      d = std::make_unique<trajlib::maze::SimulatorDriver>(e.layout, params,
+                                                           mc::StartSeed(seed, i));
     }
-    return results;
-  };
+    TRAJLIB_ASSIGN_OR_RETURN(mc::StartResult r, run.RunStart(i, *d));
+    results.push_back(r);
+  }
+  return results;
+}
 
-  nlohmann::json out = {{"maze", layout->name}, {"driver", driver},
-                        {"starts", starts},     {"noise", noise},
-                        {"seed", seed},         {"feedback", feedback},
-                        {"extra", extra},       {"model_update", model_update},
-                        {"tracking", tracking}, {"server_flags", server_flags}};
+/// The learning sequences: each one's successes per 10 and library sizes go to out["sequences"],
+/// the mean successes per 10 after the first 10 starts to
+/// out["mean_successes_per_10_after_10"]; returns every sequence's successes (the curves).
+trajlib::StatusOr<std::vector<std::vector<bool>>> RunSequences(const Experiment& e,
+                                                               nlohmann::json* out) {
+  const Args& a = e.args;
   std::vector<std::vector<bool>> curves;
   double later = 0;
   int later_n = 0;
-  for (int k = 0; k < sequences; ++k) {
+  for (int k = 0; k < a.sequences; ++k) {
     mc::RunOptions ro;
-    ro.library = tag + "-" + std::to_string(k);
-    ro.seed = seed + static_cast<uint64_t>(k);
-    ro.extra = extra;
-    ro.feedback = feedback;
-    ro.model_update = model_update;
-    ro.tracking_kp = tracked.tracking_kp;
-    ro.tracking_kd = tracked.tracking_kd;
-    auto results = run_sequence(ro.library, starts, ro, ro.seed);
-    if (!results.ok()) return Fail(results.status().WithContext("sequence " + std::to_string(k)));
+    ro.library = e.tag + "-" + std::to_string(k);
+    ro.seed = a.seed + static_cast<uint64_t>(k);
+    ro.extra = a.extra;
+    ro.feedback = a.feedback;
+    ro.model_update = a.model_update;
+    ro.tracking_kp = e.tracked.tracking_kp;
+    ro.tracking_kd = e.tracked.tracking_kd;
+    auto results = RunSequence(e, a.starts, ro, ro.seed);
+    if (!results.ok()) return results.status().WithContext("sequence " + std::to_string(k));
     std::vector<bool> success;
     nlohmann::json pairs = nlohmann::json::array();
     for (const mc::StartResult& r : *results) {
@@ -151,52 +153,94 @@ int main(int argc, char** argv) {
       ++later_n;
     }
     const std::vector<int> per10 = PerTen(success);
-    out["sequences"].push_back({{"successes_per_10", per10}, {"library_pairs", pairs}});
-    if (!as_json) {
+    (*out)["sequences"].push_back({{"successes_per_10", per10}, {"library_pairs", pairs}});
+    if (!a.as_json) {
       std::printf("sequence %d:", k);
       for (int v : per10) std::printf(" %d", v);
       std::printf("  (successes per 10 starts; library %llu pairs at the end)\n",
                   static_cast<unsigned long long>(results->back().library_pairs));
     }
     curves.push_back(success);
-    (void)(*client)->DeleteLibrary(ro.library);
+    (void)e.client.DeleteLibrary(ro.library);
   }
-  const double mean_later = later_n > 0 ? 10.0 * later / later_n : 0;
-  out["mean_successes_per_10_after_10"] = mean_later;
-  if (baseline_starts > 0) {
-    mc::RunOptions ro;
-    ro.library = tag + "-baseline";
-    ro.seed = seed;
-    ro.extra = 0;
-    ro.growth = false;
-    ro.feedback = false;
-    ro.tracking_kp = tracked.tracking_kp;  // the same policy, from one trajectory
-    ro.tracking_kd = tracked.tracking_kd;
-    auto results = run_sequence(ro.library, baseline_starts, ro, seed + 1000);
-    if (!results.ok()) return Fail(results.status().WithContext("baseline"));
-    int ok = 0;
-    for (const mc::StartResult& r : *results) ok += r.success ? 1 : 0;
-    out["baseline"] = {{"starts", baseline_starts}, {"successes", ok}};
-    (void)(*client)->DeleteLibrary(ro.library);
-    if (!as_json) {
-      std::printf("baseline (first trajectory only): %d of %d starts succeed\n", ok,
-                  baseline_starts);
-    }
+  (*out)["mean_successes_per_10_after_10"] = later_n > 0 ? 10.0 * later / later_n : 0;
+  return curves;
+}
+
+/// The baseline: the first trajectory alone, no growth, no feedback; out["baseline"].
+Status RunBaseline(const Experiment& e, nlohmann::json* out) {
+  const Args& a = e.args;
+  mc::RunOptions ro;
+  ro.library = e.tag + "-baseline";
+  ro.seed = a.seed;
+  ro.extra = 0;
+  ro.growth = false;
+  ro.feedback = false;
+  ro.tracking_kp = e.tracked.tracking_kp;  // the same policy, from one trajectory
+  ro.tracking_kd = e.tracked.tracking_kd;
+  auto results = RunSequence(e, a.baseline_starts, ro, a.seed + 1000);
+  if (!results.ok()) return results.status().WithContext("baseline");
+  int ok = 0;
+  for (const mc::StartResult& r : *results) ok += r.success ? 1 : 0;
+  (*out)["baseline"] = {{"starts", a.baseline_starts}, {"successes", ok}};
+  (void)e.client.DeleteLibrary(ro.library);
+  if (!a.as_json) {
+    std::printf("baseline (first trajectory only): %d of %d starts succeed\n", ok,
+                a.baseline_starts);
   }
-  std::filesystem::create_directories(std::filesystem::path(plot).parent_path().empty()
-                                          ? "."
-                                          : std::filesystem::path(plot).parent_path());
-  const Status drawn = trajlib::cli::RenderLearningCurves(
+  return Status::Ok();
+}
+
+/// Fig 3.4 to `plot` (its directory made when missing).
+Status DrawCurves(const std::vector<std::vector<bool>>& curves, const std::string& layout_name,
+                  int sequences, const std::string& plot) {
+  const std::filesystem::path dir = std::filesystem::path(plot).parent_path();
+  std::filesystem::create_directories(dir.empty() ? "." : dir);
+  return trajlib::cli::RenderLearningCurves(
       curves,
-      layout->name + ": successes per 10 starts, " + std::to_string(sequences) + " sequences",
-      plot);
-  if (!drawn.ok()) return Fail(drawn);
-  out["plot"] = plot;
-  if (as_json) {
+      layout_name + ": successes per 10 starts, " + std::to_string(sequences) + " sequences", plot);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Args a;
+  CLI::App app{
+      "exp-maze-learning: learning curves of growing trajectory libraries (thesis fig "
+      "3.4): K sequences of N starts, each with a fresh library."};
+  AddOptions(app, &a);
+  CLI11_PARSE(app, argc, argv);
+
+  mc::RunOptions tracked;
+  if (const Status st = mc::SetTracking(a.tracking, &tracked); !st.ok()) return Fail(st);
+  auto layout = trajlib::maze::LoadLayout(a.maze_file);
+  if (!layout.ok()) return Fail(layout.status());
+  if (a.plot.empty()) a.plot = "var/exp-maze-learning-" + layout->name + ".png";
+  trajlib::client::OwnServer own;
+  auto client =
+      trajlib::client::ConnectOrStart(a.domain, "exp-maze-learning", &own, a.server_flags);
+  if (!client.ok()) return Fail(client.status());
+  const Experiment e{a, *layout, **client, tracked, "exp-" + std::to_string(getpid())};
+
+  nlohmann::json out = {{"maze", layout->name},   {"driver", a.driver},
+                        {"starts", a.starts},     {"noise", a.noise},
+                        {"seed", a.seed},         {"feedback", a.feedback},
+                        {"extra", a.extra},       {"model_update", a.model_update},
+                        {"tracking", a.tracking}, {"server_flags", a.server_flags}};
+  auto curves = RunSequences(e, &out);
+  if (!curves.ok()) return Fail(curves.status());
+  if (a.baseline_starts > 0) {
+    if (const Status st = RunBaseline(e, &out); !st.ok()) return Fail(st);
+  }
+  if (const Status st = DrawCurves(*curves, layout->name, a.sequences, a.plot); !st.ok()) {
+    return Fail(st);
+  }
+  out["plot"] = a.plot;
+  if (a.as_json) {
     std::cout << out.dump(2) << "\n";
   } else {
-    std::printf("mean successes per 10 after the first 10 starts: %.2f\nplot: %s\n", mean_later,
-                plot.c_str());
+    std::printf("mean successes per 10 after the first 10 starts: %.2f\nplot: %s\n",
+                out["mean_successes_per_10_after_10"].get<double>(), a.plot.c_str());
   }
   return 0;
 }
