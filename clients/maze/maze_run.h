@@ -18,7 +18,7 @@
 namespace trajlib::maze_client {
 
 /// The force noise (N per m/s of speed, SimParams::noise) trajlib-maze uses unless told
-/// otherwise. Issue 3 asks for a default under which following the single first trajectory,
+/// otherwise. It was to be a default under which following the single first trajectory,
 /// with no growth, fails at least half of the starts on brio-8-holes. Measured (20 starts, seeds 1
 /// and 2, --extra 0 --no-growth --no-feedback): 0/20 at every noise from 1e-5 to 0.1, because the
 /// planned path grazes walls and holes and the smallest deviation changes a bounce. So the
