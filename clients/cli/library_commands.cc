@@ -164,8 +164,8 @@ void PrintShowText(const ShowRead& read, bool list_trajectories) {
       "trajectories %llu\npairs        %llu\nstate/action %u/%u\n",
       lib.name().c_str(), RobotName(lib.robot()), lib.kind().c_str(),
       static_cast<unsigned long long>(lib.version()),
-      static_cast<unsigned long long>(s.trajectories()),
-      static_cast<unsigned long long>(s.pairs()), lib.state_dim(), lib.action_dim());
+      static_cast<unsigned long long>(s.trajectories()), static_cast<unsigned long long>(s.pairs()),
+      lib.state_dim(), lib.action_dim());
   std::printf("metric       weights");
   for (double w : lib.metric().weights()) std::printf(" %g", w);
   std::printf(", groups of %u\nenvironment  %s\ncreated      %s\ndescription  %s\n",
@@ -186,8 +186,8 @@ void PrintShowText(const ShowRead& read, bool list_trajectories) {
   if (!list_trajectories) return;
   std::printf("origins     ");
   for (const auto& [o, n] : read.origins) std::printf(" %s %d", o.c_str(), n);
-  std::printf("%s\n\n%8s  %-13s %8s  %-23s  %s\n", read.origins.empty() ? " -" : "", "ID",
-              "ORIGIN", "PAIRS", "CREATED", "NOTE");
+  std::printf("%s\n\n%8s  %-13s %8s  %-23s  %s\n", read.origins.empty() ? " -" : "", "ID", "ORIGIN",
+              "PAIRS", "CREATED", "NOTE");
   for (const auto& t : read.catalog.trajectories()) {
     std::printf("%8llu  %-13s %8llu  %-23s  %s\n", static_cast<unsigned long long>(t.id()),
                 OriginName(t.origin()), static_cast<unsigned long long>(t.pairs()),
@@ -275,14 +275,13 @@ Status RunAdd(client::Client& client, const AddArgs& args,
   return Status::Ok();
 }
 
-
 /// The arguments of `trajlib import`, and the file read before connecting.
 struct ImportArgs {
   std::string file;
   std::string name;
   std::string robot;  ///< maze | dog
   bool replace = false;
-  std::string maze;             ///< layout file stored with a maze library (empty: none)
+  std::string maze;              ///< layout file stored with a maze library (empty: none)
   records::LibraryFile library;  ///< the file as it is sent, from ReadImport
 };
 

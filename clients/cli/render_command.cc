@@ -85,8 +85,7 @@ std::optional<Status> RenderLocal(const RenderArgs& a, bool as_json) {
 
 /// The trial of --trace to draw: --start's, else the last.
 StatusOr<maze::TrialTrace> ChosenTrial(const RenderArgs& a) {
-  TRAJLIB_ASSIGN_OR_RETURN(std::vector<maze::TrialTrace> traces,
-                           maze::ReadTraceFile(a.trace_file));
+  TRAJLIB_ASSIGN_OR_RETURN(std::vector<maze::TrialTrace> traces, maze::ReadTraceFile(a.trace_file));
   if (traces.empty()) return Status::InvalidArgument(a.trace_file + " holds no trials");
   if (a.trace_start < 0) return std::move(traces.back());
   for (maze::TrialTrace& t : traces) {
@@ -152,8 +151,8 @@ void AddRenderOptions(CLI::App* render, RenderArgs* a) {
           ->add_option("--trace", a->trace_file,
                        "draw one trial of `trajlib-maze --trace FILE` over the library (fig 3.7)")
           ->check(CLI::ExistingFile);
-  auto* start = render->add_option(
-      "--start", a->trace_start, "with --trace: the start to draw (its index; default the last)");
+  auto* start = render->add_option("--start", a->trace_start,
+                                   "with --trace: the start to draw (its index; default the last)");
   auto* dog = AddDogRenderOptions(render, &a->dog);
   dog->excludes(name)->excludes(maze)->excludes(trace)->excludes(start);
   auto* transfer =

@@ -4,8 +4,8 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <iostream>
-#include <nlohmann/json.hpp>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <random>
 #include <string>
@@ -110,8 +110,7 @@ CLI::App* AddTerrainOptions(CLI::App& app, TerrainGenerateArgs* args) {
 }
 
 Status ListTerrains(client::Client& client, bool as_json) {
-  TRAJLIB_ASSIGN_OR_RETURN(const std::vector<records::TerrainSummary> list,
-                           client.ListTerrains());
+  TRAJLIB_ASSIGN_OR_RETURN(const std::vector<records::TerrainSummary> list, client.ListTerrains());
   if (!as_json) {
     PrintTerrains(list);
     return Status::Ok();

@@ -50,8 +50,7 @@ Status Configure(GlobalOptions* g) {
   if (!(g->timeout_s >= 0.001 && g->timeout_s <= 86400)) {
     return Status::InvalidArgument("--timeout must be between 0.001 and 86400 s");
   }
-  g->client.connect_timeout =
-      std::chrono::milliseconds(static_cast<int64_t>(g->timeout_s * 1000));
+  g->client.connect_timeout = std::chrono::milliseconds(static_cast<int64_t>(g->timeout_s * 1000));
   g->client.call_timeout = g->client.connect_timeout * 3;
   return Status::Ok();
 }
@@ -79,11 +78,11 @@ int main(int argc, char** argv) {
   GlobalOptions global;
   AddGlobalOptions(app, &global);
   namespace cli = trajlib::cli;
-  const std::vector<Command> commands = {
-      cli::StatusCommand(app), cli::ListCommand(app),  cli::ShowCommand(app),
-      cli::RemoveCommand(app), cli::ImportCommand(app), cli::AddCommand(app),
-      cli::ExportCommand(app), cli::QueryCommand(app), cli::RenderCommand(app),
-      cli::TerrainCommand(app)};
+  const std::vector<Command> commands = {cli::StatusCommand(app), cli::ListCommand(app),
+                                         cli::ShowCommand(app),   cli::RemoveCommand(app),
+                                         cli::ImportCommand(app), cli::AddCommand(app),
+                                         cli::ExportCommand(app), cli::QueryCommand(app),
+                                         cli::RenderCommand(app), cli::TerrainCommand(app)};
   for (const Command& command : commands) {
     command.app->footer(
         "Options of every command, before or after it: --domain N, --config FILE, --timeout S, "

@@ -281,8 +281,7 @@ StatusOr<std::optional<DogRun::Choice>> DogRun::ChooseStep(const Stance& measure
     // The planner checked its first step from exactly this stance; take it even where the
     // client's own check, on measured feet, disagrees at the margin.
     step = plan_.front();
-    choice.segment =
-        library_mode_ && plan_trajectory_ != 0 ? SegmentId(plan_trajectory_, 0) : 0;
+    choice.segment = library_mode_ && plan_trajectory_ != 0 ? SegmentId(plan_trajectory_, 0) : 0;
     plan_next_ = 0;
   }
   if (!step && result_.end.rfind("no-plan:", 0) == 0) {

@@ -154,8 +154,8 @@ void PrintRun(const RunCommandArgs& a, RunMode mode, const DogRunResult& r) {
         "%s after %.1f s: %d steps (%d skipped, %d slowed, %d penalised, %d undone), %d planner "
         "invocations (%.2f s planning), %d steps rejected by the monitor\n",
         r.reached ? "reached the goal" : r.end.c_str(), r.execution_time_s, r.steps,
-        r.steps_skipped, r.slowed, r.penalties, r.backups, r.planner_invocations,
-        r.planning_time_s, r.unsafe);
+        r.steps_skipped, r.slowed, r.penalties, r.backups, r.planner_invocations, r.planning_time_s,
+        r.unsafe);
   }
 }
 

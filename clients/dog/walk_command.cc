@@ -54,8 +54,7 @@ StatusOr<Leg> ParseLeg(const std::string& name) {
 
 // Steps file: JSON, either an array or {"steps": [...]}, of {"leg": "FL", "x": .., "y": ..} with
 // an optional "z" (foot-centre height; by default the terrain height plus the foot radius).
-StatusOr<std::vector<sim::Footstep>> LoadSteps(const std::string& path,
-                                               const Heightmap& terrain) {
+StatusOr<std::vector<sim::Footstep>> LoadSteps(const std::string& path, const Heightmap& terrain) {
   std::ifstream in(path);
   std::string prefix(path);
   prefix.append(": ");
@@ -194,7 +193,8 @@ CLI::App* AddWalkCommand(CLI::App& app, WalkCommandArgs* a) {
                    "spacing of MuJoCo's heightfield, m (0: the terrain's own)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
-  walk->add_flag("--slip", a->slip, "also seeded foot slips (friction loss, pushes on stance feet)");
+  walk->add_flag("--slip", a->slip,
+                 "also seeded foot slips (friction loss, pushes on stance feet)");
   walk->add_flag("--ideal", a->ideal, "no disturbances at all");
   walk->add_flag("--bumpers", a->bumpers, "appendix E collision avoidance (virtual bumpers)");
   walk->add_option("--start", a->start, "trunk start x y (default: 0.15 m into the terrain)")

@@ -10,8 +10,8 @@
 #include <fstream>
 #include <iostream>
 #include <memory>
-#include <optional>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -351,29 +351,28 @@ json ReportJson(const Args& a, const maze::Layout& layout,
         StartJson(results[i], trajlib::maze_client::StartSeed(run.seed, static_cast<int>(i))));
   }
   const auto& gains = prepared.summary.library().tracking().gains();
-  json doc{
-      {"starts", start_docs},
-      {"successes_per_10", trajlib::maze_client::SuccessesPer10(results)},
-      {"successes", successes},
-      {"maze", layout.name},
-      {"library", run.library},
-      {"library_created", prepared.created},
-      {"noise", a.noise},
-      {"driver", a.driver},
-      {"seed", run.seed},
-      {"growth", run.growth},
-      {"feedback", run.feedback},
-      {"model_update", run.model_update},
-      // The library's tracking (its own when it existed already): 8 gains or none.
-      {"tracking_gains", std::vector<double>(gains.begin(), gains.end())},
-      {"extra", run.extra},
-      {"max_steps", run.max_steps},
-      // Following the first trajectories only: the baseline the library has to beat.
-      {"baseline", !run.growth && !run.feedback && prepared.initial_growth && run.extra == 0}};
+  json doc{{"starts", start_docs},
+           {"successes_per_10", trajlib::maze_client::SuccessesPer10(results)},
+           {"successes", successes},
+           {"maze", layout.name},
+           {"library", run.library},
+           {"library_created", prepared.created},
+           {"noise", a.noise},
+           {"driver", a.driver},
+           {"seed", run.seed},
+           {"growth", run.growth},
+           {"feedback", run.feedback},
+           {"model_update", run.model_update},
+           // The library's tracking (its own when it existed already): 8 gains or none.
+           {"tracking_gains", std::vector<double>(gains.begin(), gains.end())},
+           {"extra", run.extra},
+           {"max_steps", run.max_steps},
+           // Following the first trajectories only: the baseline the library has to beat.
+           {"baseline", !run.growth && !run.feedback && prepared.initial_growth && run.extra == 0}};
   if (a.driver == "hardware") {
     const rig::RigOptions& r = a.rig;
     doc["rig"] = json{{"latency", r.camera.latency},  {"camera_noise", r.camera.noise},
-                      {"conversion", a.conversion},    {"compensate_latency", r.compensate_latency},
+                      {"conversion", a.conversion},   {"compensate_latency", r.compensate_latency},
                       {"servo_speed", r.servo_speed}, {"servo_acceleration", r.servo_acceleration}};
   }
   if (prepared.initial_growth) {
