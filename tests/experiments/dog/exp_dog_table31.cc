@@ -21,13 +21,13 @@
 
 #include "clients/cli/dog_render.h"
 #include "clients/common/client.h"
-#include "tests/experiments/common/own_server.h"
 #include "clients/dog/dog_run.h"
 #include "clients/dog/dog_run_json.h"
 #include "drivers/dog/io/run_trace.h"
 #include "drivers/dog/sim/dog_world.h"
 #include "drivers/dog/terrain_generators.h"
 #include "drivers/dog/terrain_record.h"
+#include "tests/experiments/common/own_server.h"
 
 namespace {
 
@@ -98,6 +98,337 @@ int FirstPlanStep(const dog::DogRunResult& r) {
   return r.planner_invocations > 0 ? static_cast<int>(r.trace.steps.size()) : -1;
 }
 
+/// The command line; the initial values are the defaults that --help shows.
+struct Options {
+  int64_t domain = -1;  ///< DDS domain of a running server; -1 starts our own
+  uint64_t terrain_seed = 1, seed = 1;
+  int boards = 2, repeats = 1;
+  double plan_time = 1.0, slip_rate = 0.1;  ///< s per planner invocation; slips per s
+  bool as_json = false, no_slip = false;
+  /// Letters of the start sets to run; they run in Sets() order, the last letter names the set
+  /// whose library --picture draws.
+  std::string sets = "abcd";
+  std::string picture = "var/exp-dog-table31-library.png";  ///< "" for none
+  std::string trace_dir;                                    ///< "" for no traces
+};
+
+/// Registers every option of exp-dog-table31 on `app`, bound to the fields of `o`.
+void AddOptions(CLI::App& app, Options* o) {
+  app.add_option("--domain", o->domain, "DDS domain of a running server (default: start one)");
+  app.add_option("--terrain-seed", o->terrain_seed, "seed of the generated terrains")
+      ->capture_default_str();
+  app.add_option("--seed", o->seed, "base seed of the runs' disturbances")->capture_default_str();
+  app.add_option("--boards", o->boards, "terrain boards per course")->capture_default_str();
+  app.add_option("--repeats", o->repeats,
+                 "repetitions of every set with other run seeds, each with a fresh library")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 20));
+  app.add_option("--plan-time", o->plan_time, "s per planner invocation")->capture_default_str();
+  app.add_option("--sets", o->sets, "which start sets to run (letters of a, b, c, d)")
+      ->capture_default_str();
+  app.add_flag("--no-slip", o->no_slip, "without seeded foot slips (servo and mocap noise only)");
+  app.add_option("--slip-rate", o->slip_rate,
+                 "foot slips per second (a push or a loss of friction on one stance foot)")
+      ->capture_default_str();
+  app.add_option("--picture", o->picture,
+                 "the final library of the last set on its terrain (fig 3.9); '' for none")
+      ->capture_default_str();
+  app.add_option(
+      "--trace-dir", o->trace_dir,
+      "write every run's trace (steps, segments, body path) to DIR/SET-REP-START-MODE.json, "
+      "for `trajlib render --run`");
+  app.add_flag("--json", o->as_json, "print the results as one JSON object");
+}
+
+/// What every run of the experiment shares: the options, the server, the course and the output.
+struct Experiment {
+  const Options& opts;
+  trajlib::client::Client& client;
+  dog::TerrainOptions topts;  ///< the generator's options, with opts.boards boards
+  Eigen::Vector2d goal;       ///< m, 0.15 past the course end, on its centre line
+  std::FILE* out;             ///< stdout, or stderr when the JSON goes to stdout
+  std::string tag;            ///< makes this process's library names unique on the server
+};
+
+/// One set's terrain as imported into the server.
+struct SetTerrain {
+  dog::Heightmap heightmap;  ///< the generated boards with a 0.3 m runout
+  std::string name;          ///< its environment id on the server
+};
+
+/// Generates the terrain of `set` and imports it into the server, replacing one of the same name.
+StatusOr<SetTerrain> ImportSetTerrain(const Experiment& e, const StartSet& set) {
+  TRAJLIB_ASSIGN_OR_RETURN(dog::Heightmap board,
+                           dog::GenerateTerrain(set.kind, e.opts.terrain_seed, e.topts));
+  SetTerrain t;
+  TRAJLIB_ASSIGN_OR_RETURN(t.heightmap, dog::AppendRunout(board, 0.3));
+  const std::string kind(dog::TerrainKindName(set.kind));
+  const std::string seed = std::to_string(e.opts.terrain_seed);
+  t.name = "t31-" + kind + "-" + seed;
+  TRAJLIB_RETURN_IF_ERROR(e.client.ImportTerrain(
+      dog::TerrainToRecord(t.heightmap, t.name, "generated " + kind + " seed " + seed),
+      /*replace=*/true));
+  return t;
+}
+
+/// Creates an empty step library for repetition `rep` of `set` (deleting any left of that name)
+/// and returns its name.
+StatusOr<std::string> CreateRepLibrary(const Experiment& e, const StartSet& set, int rep,
+                                       const SetTerrain& terrain) {
+  const std::string library = "t31-" + set.name + "-" + std::to_string(rep) + "-" + e.tag;
+  (void)e.client.DeleteLibrary(library);
+  trajlib::records::Library lib;
+  lib.set_name(library);
+  lib.set_robot(trajlib::records::ROBOT_DOG);
+  lib.set_kind("step");
+  lib.set_environment_id(terrain.name);
+  lib.set_description("exp-dog-table31 set " + set.name);
+  TRAJLIB_RETURN_IF_ERROR(e.client.CreateLibrary(lib).status());
+  return library;
+}
+
+/// Where one run starts and which library it uses.
+struct RunSpot {
+  const StartSet& set;
+  int set_index;  ///< 1-based position of the set in Sets()
+  int rep;        ///< 0-based repetition
+  size_t start;   ///< 0-based index into set.starts
+  const SetTerrain& terrain;
+  const std::string& library;
+};
+
+/// Crosses the terrain once from `at` in `mode`, writing the trace when --trace-dir asks.
+StatusOr<dog::DogRunResult> RunOneMode(const Experiment& e, const RunSpot& at, dog::RunMode mode) {
+  const Options& opts = e.opts;
+  sim::WorldOptions wo;
+  wo.seed = opts.seed + 1000 * static_cast<uint64_t>(at.rep) +
+            100 * static_cast<uint64_t>(at.set_index) + at.start;
+  wo.disturbances.servo_noise = true;
+  wo.disturbances.mocap_noise = true;
+  wo.disturbances.foot_slip = !opts.no_slip;
+  wo.disturbances.slip_rate = opts.slip_rate;
+  StatusOr<sim::DogWorld> world = sim::DogWorld::Create(at.terrain.heightmap, wo);
+  if (!world.ok()) return world.status();
+  const Start& s = at.set.starts[at.start];
+  world->Reset(s.x, s.y, s.yaw);
+  dog::DogRunOptions o;
+  o.mode = mode;
+  o.library = at.library;
+  o.terrain = at.terrain.name;
+  o.goal = e.goal;
+  o.plan_time_s = opts.plan_time;
+  o.step.reach_drop_rate = 0.1;  // as exp-dog-rocks and trajlib-dog run
+  o.record_trace = mode == dog::RunMode::kLibrary || !opts.trace_dir.empty();
+  TRAJLIB_ASSIGN_OR_RETURN(dog::DogRunResult r, dog::DogRun(e.client, *world, o).Run());
+  if (!opts.trace_dir.empty()) {
+    const std::string path = opts.trace_dir + "/" + at.set.name + "-" + std::to_string(at.rep + 1) +
+                             "-" + std::to_string(at.start + 1) + "-" + dog::RunModeName(mode) +
+                             ".json";
+    TRAJLIB_RETURN_IF_ERROR(dog::WriteDogRunTrace(r.trace, path));
+  }
+  return r;
+}
+
+/// Runs one start sequentially, then with the library.
+StatusOr<RunRow> RunStart(const Experiment& e, const RunSpot& at) {
+  RunRow row;
+  TRAJLIB_ASSIGN_OR_RETURN(row.sequential, RunOneMode(e, at, dog::RunMode::kSequential));
+  TRAJLIB_ASSIGN_OR_RETURN(row.library, RunOneMode(e, at, dog::RunMode::kLibrary));
+  return row;
+}
+
+/// Prints the table line of start `start` (0-based) of repetition `rep` (0-based) and flushes.
+void PrintRow(std::FILE* out, int rep, size_t start, const RunRow& row) {
+  std::fprintf(out, "%3d.%zu %17d %7.1f  %-11s %14d %7.1f  %-11s %7d %6d %9d\n", rep + 1, start + 1,
+               row.sequential.planner_invocations, row.sequential.execution_time_s,
+               row.sequential.end.substr(0, 11).c_str(), row.library.planner_invocations,
+               row.library.execution_time_s, row.library.end.substr(0, 11).c_str(),
+               row.library.steps_skipped, row.library.slowed, row.library.penalties);
+  std::fflush(out);
+}
+
+/// One set's figures, summed over all its rows (starts x repetitions).
+struct SetSummary {
+  size_t starts = 0;  ///< rows summed
+  int inv_seq = 0, inv_lib = 0, fell_seq = 0, fell_lib = 0, reached_seq = 0, reached_lib = 0;
+  double t_seq = 0, t_lib = 0, plan_seq = 0, plan_lib = 0;  ///< s, execution and planning
+  // Starts where both modes reached the goal (the thesis excluded runs that fell).
+  int both = 0, both_inv_seq = 0, both_inv_lib = 0;
+  double both_t_seq = 0, both_t_lib = 0;  ///< s
+  // What bounds the ratios on this set: library runs that needed a plan at their outset (the
+  // lookup by global foot positions had no usable stored step there), and the fastest
+  // crossing of the set by either mode.
+  int lib_plan_at_0 = 0, lib_plan_at_1 = 0, lib_plan_later = 0, lib_no_plan = 0;
+  double fastest = std::numeric_limits<double>::infinity();  ///< s; infinite if none reached
+  /// Library / sequential execution time were every run as fast as `fastest`; 0 if undefined.
+  double ideal_time_ratio = 0;
+};
+
+/// Counts when the library run of `r` first planned into `s`.
+void CountFirstPlan(const RunRow& r, SetSummary* s) {
+  const int first_plan = FirstPlanStep(r.library);
+  if (first_plan < 0) {
+    ++s->lib_no_plan;
+  } else if (first_plan == 0) {
+    ++s->lib_plan_at_0;
+  } else if (first_plan == 1) {
+    ++s->lib_plan_at_1;
+  } else {
+    ++s->lib_plan_later;
+  }
+}
+
+/// Sums `rows` into one summary.
+SetSummary Summarize(const std::vector<RunRow>& rows) {
+  SetSummary s;
+  s.starts = rows.size();
+  for (const RunRow& r : rows) {
+    s.inv_seq += r.sequential.planner_invocations;
+    s.inv_lib += r.library.planner_invocations;
+    s.t_seq += r.sequential.execution_time_s;
+    s.t_lib += r.library.execution_time_s;
+    s.plan_seq += r.sequential.planning_time_s;
+    s.plan_lib += r.library.planning_time_s;
+    s.fell_seq += r.sequential.fell ? 1 : 0;
+    s.fell_lib += r.library.fell ? 1 : 0;
+    s.reached_seq += r.sequential.reached ? 1 : 0;
+    s.reached_lib += r.library.reached ? 1 : 0;
+    CountFirstPlan(r, &s);
+    for (const dog::DogRunResult* run : {&r.sequential, &r.library}) {
+      if (run->reached) s.fastest = std::min(s.fastest, run->execution_time_s);
+    }
+    if (r.sequential.reached && r.library.reached) {
+      ++s.both;
+      s.both_inv_seq += r.sequential.planner_invocations;
+      s.both_inv_lib += r.library.planner_invocations;
+      s.both_t_seq += r.sequential.execution_time_s;
+      s.both_t_lib += r.library.execution_time_s;
+    }
+  }
+  s.ideal_time_ratio = s.t_seq > 0 && std::isfinite(s.fastest)
+                           ? s.fastest * static_cast<double>(rows.size()) / s.t_seq
+                           : 0.0;
+  return s;
+}
+
+/// Prints the summary lines of one set under its table.
+void PrintSummary(std::FILE* out, const SetSummary& s) {
+  std::fprintf(out, "  sum %17d %7.1f  %d/%zu reached %8d %7.1f  %d/%zu reached\n", s.inv_seq,
+               s.t_seq, s.reached_seq, s.starts, s.inv_lib, s.t_lib, s.reached_lib, s.starts);
+  std::fprintf(out,
+               "  library / sequential: invocations %.2f, execution time %.2f; planning time "
+               "%.1f s sequential, %.1f s library; falls %d / %d\n",
+               s.inv_seq > 0 ? static_cast<double>(s.inv_lib) / s.inv_seq : 0.0,
+               s.t_seq > 0 ? s.t_lib / s.t_seq : 0.0, s.plan_seq, s.plan_lib, s.fell_seq,
+               s.fell_lib);
+  std::fprintf(out,
+               "  library runs' first plan: before step 1: %d, before step 2: %d, later: %d, "
+               "none: %d\n",
+               s.lib_plan_at_0, s.lib_plan_at_1, s.lib_plan_later, s.lib_no_plan);
+  if (std::isfinite(s.fastest)) {
+    std::fprintf(out,
+                 "  fastest crossing %.1f s; were every library run that fast, execution time "
+                 "%.2f\n",
+                 s.fastest, s.ideal_time_ratio);
+  }
+  std::fprintf(out,
+               "  on the %d starts both modes crossed: invocations %d / %d = %.2f, execution "
+               "time %.1f / %.1f s = %.2f\n",
+               s.both, s.both_inv_lib, s.both_inv_seq,
+               s.both_inv_seq > 0 ? static_cast<double>(s.both_inv_lib) / s.both_inv_seq : 0.0,
+               s.both_t_lib, s.both_t_seq, s.both_t_seq > 0 ? s.both_t_lib / s.both_t_seq : 0.0);
+}
+
+/// The JSON object of one set: its summary and every row's two runs under "per_start".
+json SummaryJson(const StartSet& set, const SetSummary& s, const std::vector<RunRow>& rows) {
+  json starts = json::array();
+  for (const RunRow& r : rows) {
+    starts.push_back({{"sequential", dog::DogRunResultJson(r.sequential)},
+                      {"library", dog::DogRunResultJson(r.library)}});
+  }
+  return {{"set", set.name},
+          {"terrain", set.label},
+          {"terrain_kind", dog::TerrainKindName(set.kind)},
+          {"starts", s.starts},
+          {"invocations_sequential", s.inv_seq},
+          {"invocations_library", s.inv_lib},
+          {"execution_time_sequential_s", s.t_seq},
+          {"execution_time_library_s", s.t_lib},
+          {"planning_time_sequential_s", s.plan_seq},
+          {"planning_time_library_s", s.plan_lib},
+          {"reached_sequential", s.reached_seq},
+          {"reached_library", s.reached_lib},
+          {"fell_sequential", s.fell_seq},
+          {"fell_library", s.fell_lib},
+          {"library_first_plan_before_step_1", s.lib_plan_at_0},
+          {"library_first_plan_before_step_2", s.lib_plan_at_1},
+          {"library_first_plan_later", s.lib_plan_later},
+          {"library_no_plan", s.lib_no_plan},
+          {"fastest_crossing_s", std::isfinite(s.fastest) ? json(s.fastest) : json()},
+          {"execution_time_ratio_at_fastest", s.ideal_time_ratio},
+          {"both_reached", s.both},
+          {"both_invocations_sequential", s.both_inv_seq},
+          {"both_invocations_library", s.both_inv_lib},
+          {"both_execution_time_sequential_s", s.both_t_seq},
+          {"both_execution_time_library_s", s.both_t_lib},
+          {"per_start", starts}};
+}
+
+/// Draws `library` on the set's terrain to --picture, and the last library run over it to the
+/// same name with "-last-run" before the extension; prints both paths.
+Status DrawPictures(const Experiment& e, const StartSet& set, const SetTerrain& terrain,
+                    const std::string& library, const dog::DogRunResult& last_library) {
+  const std::string& picture = e.opts.picture;
+  TRAJLIB_ASSIGN_OR_RETURN(trajlib::records::LibraryFile file, e.client.ExportLibrary(library));
+  const std::filesystem::path p(picture);
+  if (p.has_parent_path()) std::filesystem::create_directories(p.parent_path());
+  const std::string title = "table 3.1 (" + set.name + ") " + set.label + ": the library after " +
+                            std::to_string(set.starts.size()) + " starts, " +
+                            std::to_string(file.trajectories_size()) + " plans";
+  TRAJLIB_RETURN_IF_ERROR(trajlib::cli::RenderDogPicture(terrain.heightmap, &file, nullptr, e.goal,
+                                                         0.05, title, picture));
+  std::string run_picture = picture;
+  const size_t dot = run_picture.rfind('.');
+  run_picture.insert(dot == std::string::npos ? run_picture.size() : dot, "-last-run");
+  TRAJLIB_RETURN_IF_ERROR(trajlib::cli::RenderDogPicture(
+      terrain.heightmap, &file, &last_library.trace, e.goal, 0.05,
+      "table 3.1 (" + set.name + ") last start, library mode: " + last_library.end, run_picture));
+  std::fprintf(e.out, "  pictures: %s, %s\n", picture.c_str(), run_picture.c_str());
+  return Status::Ok();
+}
+
+/// Runs every start of `set` (the `set_index`-th of Sets(), 1-based) in both modes, --repeats
+/// times, printing its table and summary; returns its JSON object.
+StatusOr<json> RunSet(const Experiment& e, const StartSet& set, int set_index) {
+  TRAJLIB_ASSIGN_OR_RETURN(const SetTerrain terrain, ImportSetTerrain(e, set));
+  std::fprintf(e.out, "\n(%s) %s: %zu starts x %d\n", set.name.c_str(), set.label.c_str(),
+               set.starts.size(), e.opts.repeats);
+  std::fprintf(e.out,
+               "start   sequential: plans  exec s  end         library: plans  exec s  "
+               "end         skipped slowed penalised\n");
+  std::vector<RunRow> rows;
+  dog::DogRunResult last_library;
+  std::string library;
+  for (int rep = 0; rep < e.opts.repeats; ++rep) {
+    // A fresh library per repetition, carried over from start to start within it.
+    TRAJLIB_ASSIGN_OR_RETURN(library, CreateRepLibrary(e, set, rep, terrain));
+    for (size_t i = 0; i < set.starts.size(); ++i) {
+      const RunSpot at{set, set_index, rep, i, terrain, library};
+      TRAJLIB_ASSIGN_OR_RETURN(RunRow row, RunStart(e, at));
+      PrintRow(e.out, rep, i, row);
+      last_library = row.library;
+      rows.push_back(std::move(row));
+    }
+  }
+  const SetSummary summary = Summarize(rows);
+  PrintSummary(e.out, summary);
+  json set_json = SummaryJson(set, summary, rows);
+  if (!e.opts.picture.empty() && set.name == std::string(1, e.opts.sets.back())) {
+    TRAJLIB_RETURN_IF_ERROR(DrawPictures(e, set, terrain, library, last_library));
+  }
+  return set_json;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -106,257 +437,37 @@ int main(int argc, char** argv) {
       "start is crossed sequentially (one footstep plan, replanned when the safety monitor "
       "objects) and with the step library carried over from start to start; prints planner "
       "invocations and execution times per start and summed, and the planning time."};
-  int64_t domain = -1;
-  uint64_t terrain_seed = 1, seed = 1;
-  int boards = 2, repeats = 1;
-  double plan_time = 1.0, slip_rate = 0.1;
-  bool as_json = false, no_slip = false;
-  std::string sets_arg = "abcd", picture = "var/exp-dog-table31-library.png", trace_dir;
-  app.add_option("--domain", domain, "DDS domain of a running server (default: start one)");
-  app.add_option("--terrain-seed", terrain_seed, "seed of the generated terrains")
-      ->capture_default_str();
-  app.add_option("--seed", seed, "base seed of the runs' disturbances")->capture_default_str();
-  app.add_option("--boards", boards, "terrain boards per course")->capture_default_str();
-  app.add_option("--repeats", repeats,
-                 "repetitions of every set with other run seeds, each with a fresh library")
-      ->capture_default_str()
-      ->check(CLI::Range(1, 20));
-  app.add_option("--plan-time", plan_time, "s per planner invocation")->capture_default_str();
-  app.add_option("--sets", sets_arg, "which start sets to run (letters of a, b, c, d)")
-      ->capture_default_str();
-  app.add_flag("--no-slip", no_slip, "without seeded foot slips (servo and mocap noise only)");
-  app.add_option("--slip-rate", slip_rate,
-                 "foot slips per second (a push or a loss of friction on one stance foot)")
-      ->capture_default_str();
-  app.add_option("--picture", picture,
-                 "the final library of the last set on its terrain (fig 3.9); '' for none")
-      ->capture_default_str();
-  app.add_option(
-      "--trace-dir", trace_dir,
-      "write every run's trace (steps, segments, body path) to DIR/SET-REP-START-MODE.json, "
-      "for `trajlib render --run`");
-  app.add_flag("--json", as_json, "print the results as one JSON object");
+  Options opts;
+  AddOptions(app, &opts);
   CLI11_PARSE(app, argc, argv);
-  if (!trace_dir.empty()) {
+  if (!opts.trace_dir.empty()) {
     std::error_code ec;
-    std::filesystem::create_directories(trace_dir, ec);
-    if (ec) return Fail(Status::Io("--trace-dir '" + trace_dir + "': " + ec.message()));
+    std::filesystem::create_directories(opts.trace_dir, ec);
+    if (ec) return Fail(Status::Io("--trace-dir '" + opts.trace_dir + "': " + ec.message()));
   }
 
   trajlib::client::OwnServer own;
-  auto client = trajlib::client::ConnectOrStart(domain, "exp-dog-table31", &own);
+  auto client = trajlib::client::ConnectOrStart(opts.domain, "exp-dog-table31", &own);
   if (!client.ok()) return Fail(client.status());
-  trajlib::client::Client& c = **client;
-
-  dog::TerrainOptions topts;
-  topts.boards = boards;
-  const double course_end = boards * topts.board_size;
-  const Eigen::Vector2d goal(course_end + 0.15, 0.0);
-  json sets_json = json::array();
-  std::FILE* out = as_json ? stderr : stdout;
-  std::fprintf(out,
+  Experiment e{opts, **client, {}, {}, opts.as_json ? stderr : stdout, std::to_string(getpid())};
+  e.topts.boards = opts.boards;
+  e.goal = Eigen::Vector2d(opts.boards * e.topts.board_size + 0.15, 0.0);
+  std::fprintf(e.out,
                "exp-dog-table31: terrain seed %llu, run seeds from %llu, %d boards, %.2f s per "
                "plan, foot slips %s/s, goal (%.2f, 0)\n",
-               static_cast<unsigned long long>(terrain_seed), static_cast<unsigned long long>(seed),
-               boards, plan_time, no_slip ? "0" : std::to_string(slip_rate).substr(0, 4).c_str(),
-               goal.x());
-  const std::string tag = std::to_string(getpid());
+               static_cast<unsigned long long>(opts.terrain_seed),
+               static_cast<unsigned long long>(opts.seed), opts.boards, opts.plan_time,
+               opts.no_slip ? "0" : std::to_string(opts.slip_rate).substr(0, 4).c_str(),
+               e.goal.x());
+  json sets_json = json::array();
   int set_index = 0;
   for (const StartSet& set : Sets()) {
     ++set_index;
-    if (sets_arg.find(set.name) == std::string::npos) continue;
-    StatusOr<dog::Heightmap> board = dog::GenerateTerrain(set.kind, terrain_seed, topts);
-    if (!board.ok()) return Fail(board.status());
-    StatusOr<dog::Heightmap> terrain = dog::AppendRunout(*board, 0.3);
-    if (!terrain.ok()) return Fail(terrain.status());
-    const std::string terrain_name =
-        "t31-" + std::string(dog::TerrainKindName(set.kind)) + "-" + std::to_string(terrain_seed);
-    const Status imported = c.ImportTerrain(
-        dog::TerrainToRecord(*terrain, terrain_name,
-                             "generated " + std::string(dog::TerrainKindName(set.kind)) + " seed " +
-                                 std::to_string(terrain_seed)),
-        /*replace=*/true);
-    if (!imported.ok()) return Fail(imported);
-    std::fprintf(out, "\n(%s) %s: %zu starts x %d\n", set.name.c_str(), set.label.c_str(),
-                 set.starts.size(), repeats);
-    std::fprintf(out,
-                 "start   sequential: plans  exec s  end         library: plans  exec s  "
-                 "end         skipped slowed penalised\n");
-    std::vector<RunRow> rows;
-    dog::DogRunResult last_library;
-    std::string library;
-    for (int rep = 0; rep < repeats; ++rep) {
-      // A fresh library per repetition, carried over from start to start within it.
-      library = "t31-" + set.name + "-" + std::to_string(rep) + "-" + tag;
-      (void)c.DeleteLibrary(library);
-      trajlib::records::Library lib;
-      lib.set_name(library);
-      lib.set_robot(trajlib::records::ROBOT_DOG);
-      lib.set_kind("step");
-      lib.set_environment_id(terrain_name);
-      lib.set_description("exp-dog-table31 set " + set.name);
-      if (StatusOr<uint64_t> made = c.CreateLibrary(lib); !made.ok()) return Fail(made.status());
-      for (size_t i = 0; i < set.starts.size(); ++i) {
-        RunRow row;
-        for (dog::RunMode mode : {dog::RunMode::kSequential, dog::RunMode::kLibrary}) {
-          sim::WorldOptions wo;
-          wo.seed =
-              seed + 1000 * static_cast<uint64_t>(rep) + 100 * static_cast<uint64_t>(set_index) + i;
-          wo.disturbances.servo_noise = true;
-          wo.disturbances.mocap_noise = true;
-          wo.disturbances.foot_slip = !no_slip;
-          wo.disturbances.slip_rate = slip_rate;
-          StatusOr<sim::DogWorld> world = sim::DogWorld::Create(*terrain, wo);
-          if (!world.ok()) return Fail(world.status());
-          world->Reset(set.starts[i].x, set.starts[i].y, set.starts[i].yaw);
-          dog::DogRunOptions o;
-          o.mode = mode;
-          o.library = library;
-          o.terrain = terrain_name;
-          o.goal = goal;
-          o.plan_time_s = plan_time;
-          o.step.reach_drop_rate = 0.1;  // as exp-dog-rocks and trajlib-dog run
-          o.record_trace = mode == dog::RunMode::kLibrary || !trace_dir.empty();
-          StatusOr<dog::DogRunResult> r = dog::DogRun(c, *world, o).Run();
-          if (!r.ok()) return Fail(r.status());
-          if (!trace_dir.empty()) {
-            const std::string path = trace_dir + "/" + set.name + "-" + std::to_string(rep + 1) +
-                                     "-" + std::to_string(i + 1) + "-" + dog::RunModeName(mode) +
-                                     ".json";
-            if (Status st = dog::WriteDogRunTrace(r->trace, path); !st.ok()) return Fail(st);
-          }
-          (mode == dog::RunMode::kSequential ? row.sequential : row.library) = *r;
-        }
-        std::fprintf(out, "%3d.%zu %17d %7.1f  %-11s %14d %7.1f  %-11s %7d %6d %9d\n", rep + 1,
-                     i + 1, row.sequential.planner_invocations, row.sequential.execution_time_s,
-                     row.sequential.end.substr(0, 11).c_str(), row.library.planner_invocations,
-                     row.library.execution_time_s, row.library.end.substr(0, 11).c_str(),
-                     row.library.steps_skipped, row.library.slowed, row.library.penalties);
-        std::fflush(out);
-        last_library = row.library;
-        rows.push_back(std::move(row));
-      }
-    }
-    int inv_seq = 0, inv_lib = 0, fell_seq = 0, fell_lib = 0, reached_seq = 0, reached_lib = 0;
-    double t_seq = 0, t_lib = 0, plan_seq = 0, plan_lib = 0;
-    // Starts where both modes reached the goal (the thesis excluded runs that fell).
-    int both = 0, both_inv_seq = 0, both_inv_lib = 0;
-    // What bounds the ratios on this set: library runs that needed a plan at their outset (the
-    // lookup by global foot positions had no usable stored step there), and the fastest
-    // crossing of the set by either mode.
-    int lib_plan_at_0 = 0, lib_plan_at_1 = 0, lib_plan_later = 0, lib_no_plan = 0;
-    double fastest = std::numeric_limits<double>::infinity();
-    double both_t_seq = 0, both_t_lib = 0;
-    json starts = json::array();
-    for (const RunRow& r : rows) {
-      inv_seq += r.sequential.planner_invocations;
-      inv_lib += r.library.planner_invocations;
-      t_seq += r.sequential.execution_time_s;
-      t_lib += r.library.execution_time_s;
-      plan_seq += r.sequential.planning_time_s;
-      plan_lib += r.library.planning_time_s;
-      fell_seq += r.sequential.fell ? 1 : 0;
-      fell_lib += r.library.fell ? 1 : 0;
-      reached_seq += r.sequential.reached ? 1 : 0;
-      reached_lib += r.library.reached ? 1 : 0;
-      const int first_plan = FirstPlanStep(r.library);
-      if (first_plan < 0) {
-        ++lib_no_plan;
-      } else if (first_plan == 0) {
-        ++lib_plan_at_0;
-      } else if (first_plan == 1) {
-        ++lib_plan_at_1;
-      } else {
-        ++lib_plan_later;
-      }
-      for (const dog::DogRunResult* run : {&r.sequential, &r.library}) {
-        if (run->reached) fastest = std::min(fastest, run->execution_time_s);
-      }
-      if (r.sequential.reached && r.library.reached) {
-        ++both;
-        both_inv_seq += r.sequential.planner_invocations;
-        both_inv_lib += r.library.planner_invocations;
-        both_t_seq += r.sequential.execution_time_s;
-        both_t_lib += r.library.execution_time_s;
-      }
-      starts.push_back({{"sequential", dog::DogRunResultJson(r.sequential)},
-                        {"library", dog::DogRunResultJson(r.library)}});
-    }
-    std::fprintf(out, "  sum %17d %7.1f  %d/%zu reached %8d %7.1f  %d/%zu reached\n", inv_seq,
-                 t_seq, reached_seq, rows.size(), inv_lib, t_lib, reached_lib, rows.size());
-    std::fprintf(out,
-                 "  library / sequential: invocations %.2f, execution time %.2f; planning time "
-                 "%.1f s sequential, %.1f s library; falls %d / %d\n",
-                 inv_seq > 0 ? static_cast<double>(inv_lib) / inv_seq : 0.0,
-                 t_seq > 0 ? t_lib / t_seq : 0.0, plan_seq, plan_lib, fell_seq, fell_lib);
-    std::fprintf(out,
-                 "  library runs' first plan: before step 1: %d, before step 2: %d, later: %d, "
-                 "none: %d\n",
-                 lib_plan_at_0, lib_plan_at_1, lib_plan_later, lib_no_plan);
-    const double ideal_time_ratio = t_seq > 0 && std::isfinite(fastest)
-                                        ? fastest * static_cast<double>(rows.size()) / t_seq
-                                        : 0.0;
-    if (std::isfinite(fastest)) {
-      std::fprintf(out,
-                   "  fastest crossing %.1f s; were every library run that fast, execution time "
-                   "%.2f\n",
-                   fastest, ideal_time_ratio);
-    }
-    std::fprintf(out,
-                 "  on the %d starts both modes crossed: invocations %d / %d = %.2f, execution "
-                 "time %.1f / %.1f s = %.2f\n",
-                 both, both_inv_lib, both_inv_seq,
-                 both_inv_seq > 0 ? static_cast<double>(both_inv_lib) / both_inv_seq : 0.0,
-                 both_t_lib, both_t_seq, both_t_seq > 0 ? both_t_lib / both_t_seq : 0.0);
-    sets_json.push_back({{"set", set.name},
-                         {"terrain", set.label},
-                         {"terrain_kind", dog::TerrainKindName(set.kind)},
-                         {"starts", rows.size()},
-                         {"invocations_sequential", inv_seq},
-                         {"invocations_library", inv_lib},
-                         {"execution_time_sequential_s", t_seq},
-                         {"execution_time_library_s", t_lib},
-                         {"planning_time_sequential_s", plan_seq},
-                         {"planning_time_library_s", plan_lib},
-                         {"reached_sequential", reached_seq},
-                         {"reached_library", reached_lib},
-                         {"fell_sequential", fell_seq},
-                         {"fell_library", fell_lib},
-                         {"library_first_plan_before_step_1", lib_plan_at_0},
-                         {"library_first_plan_before_step_2", lib_plan_at_1},
-                         {"library_first_plan_later", lib_plan_later},
-                         {"library_no_plan", lib_no_plan},
-                         {"fastest_crossing_s", std::isfinite(fastest) ? json(fastest) : json()},
-                         {"execution_time_ratio_at_fastest", ideal_time_ratio},
-                         {"both_reached", both},
-                         {"both_invocations_sequential", both_inv_seq},
-                         {"both_invocations_library", both_inv_lib},
-                         {"both_execution_time_sequential_s", both_t_seq},
-                         {"both_execution_time_library_s", both_t_lib},
-                         {"per_start", starts}});
-
-    if (!picture.empty() && set.name == std::string(1, sets_arg.back())) {
-      StatusOr<trajlib::records::LibraryFile> file = c.ExportLibrary(library);
-      if (!file.ok()) return Fail(file.status());
-      const std::filesystem::path p(picture);
-      if (p.has_parent_path()) std::filesystem::create_directories(p.parent_path());
-      const std::string title = "table 3.1 (" + set.name + ") " + set.label +
-                                ": the library after " + std::to_string(set.starts.size()) +
-                                " starts, " + std::to_string(file->trajectories_size()) + " plans";
-      const Status drawn =
-          trajlib::cli::RenderDogPicture(*terrain, &*file, nullptr, goal, 0.05, title, picture);
-      if (!drawn.ok()) return Fail(drawn);
-      std::string run_picture = picture;
-      const size_t dot = run_picture.rfind('.');
-      run_picture.insert(dot == std::string::npos ? run_picture.size() : dot, "-last-run");
-      const Status run_drawn = trajlib::cli::RenderDogPicture(
-          *terrain, &*file, &last_library.trace, goal, 0.05,
-          "table 3.1 (" + set.name + ") last start, library mode: " + last_library.end,
-          run_picture);
-      if (!run_drawn.ok()) return Fail(run_drawn);
-      std::fprintf(out, "  pictures: %s, %s\n", picture.c_str(), run_picture.c_str());
-    }
+    if (opts.sets.find(set.name) == std::string::npos) continue;
+    StatusOr<json> set_json = RunSet(e, set, set_index);
+    if (!set_json.ok()) return Fail(set_json.status());
+    sets_json.push_back(*std::move(set_json));
   }
-  if (as_json) std::cout << json{{"sets", sets_json}}.dump() << std::endl;
+  if (opts.as_json) std::cout << json{{"sets", sets_json}}.dump() << std::endl;
   return 0;
 }
