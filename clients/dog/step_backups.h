@@ -2,8 +2,8 @@
 // stands: the last step is undone (its foot goes back to the foothold it came from) and the
 // planner is asked again from the stance before it. The thesis's robot had no such rule; ours
 // needs one because library steps taken from stances other than the ones they were planned
-// from can leave a stance the planner, with its margins, cannot step on from (exp-dog-table31
-// (d) start 4: two of its support triangles under 4 cm).
+// from can leave a stance the planner, with its margins, cannot step on from (seen in
+// exp-dog-table31; see tests/experiments/notes-from-code.md).
 #pragma once
 
 #include <optional>

@@ -18,13 +18,12 @@
 namespace trajlib::maze_client {
 
 /// The force noise (N per m/s of speed, SimParams::noise) trajlib-maze uses unless told
-/// otherwise. Issue 3 asks for a default under which following the single first trajectory,
-/// with no growth, fails at least half of the starts on brio-8-holes. Measured (20 starts, seeds 1
-/// and 2, --extra 0 --no-growth --no-feedback): 0/20 at every noise from 1e-5 to 0.1, because the
-/// planned path grazes walls and holes and the smallest deviation changes a bounce. So the
-/// criterion does not pin the value down; 0.01 (1-3 mN at the typical 0.1-0.3 m/s, against the
-/// planner's 7 mN) keeps the marble near its plans, as in thesis fig 3.7, while only a grown
-/// library gets it to the goal (about 7 in 10 after 10 starts when this was chosen).
+/// otherwise. The requirement: following the single first trajectory, with no growth, fails at
+/// least half of the starts on brio-8-holes. Every noise measured meets it (the planned path
+/// grazes walls and holes and the smallest deviation changes a bounce), so it does not pin the
+/// value down; 0.01 (1-3 mN at the typical 0.1-0.3 m/s, against the planner's 7 mN) keeps the
+/// marble near its plans, as in thesis fig 3.7, while only a grown library gets it to the goal
+/// (measured with trajlib-maze; see tests/experiments/notes-from-code.md).
 inline constexpr double kDefaultNoise = 0.01;
 
 /// How a run behaves. The defaults are the thesis's where it gives numbers.
@@ -52,8 +51,8 @@ struct RunOptions {
   /// After a failure, growth is asked from every `backup_stride`-th state of the last
   /// `failure_steps` steps, latest first, and the segments of the last `discount_steps` steps are
   /// discounted. 20 (0.67 s): the segments that led into the failure, not those of the
-  /// approach that most trials share (discounting 2 s of them measured 8.0 against 8.4
-  /// successes per 10 on brio-8-holes, README "Results").
+  /// approach that most trials share (chosen by exp-maze-learning; see
+  /// tests/experiments/notes-from-code.md).
   int failure_steps = 60;
   int discount_steps = 20;
   /// After a failure, plans asked for beyond the first (from states further back).

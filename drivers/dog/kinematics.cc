@@ -94,8 +94,8 @@ std::string LegPrefix(Leg leg) {
 // Why SolveInto found no solution (kNone: it found some, or every one violates a limit).
 enum class SolveError { kNone, kNotFinite, kNearRollAxis, kOutOfReach };
 
-// The constants of one leg's pitch-plane geometry, computed once (the same expressions as
-// before, so the same numbers to the bit).
+// The constants of one leg's pitch-plane geometry, computed once. Do not rearrange the
+// expressions: IK results are relied on to the bit.
 struct PitchPlane {
   double F;     // |foot offset| in the knee's (x, z) plane
   double beta;  // KneePhase(leg)

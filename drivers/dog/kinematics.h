@@ -38,7 +38,7 @@ double WrapToPi(double a);
 Eigen::Vector3d PitchJointInTrunk(Leg leg, double roll);
 
 /// The four foot centres (12 numbers in leg order, x y z each) in the world frame, for the 12
-/// joint angles `q` (JointIndex order): the dog's stance state of DESIGN.md.
+/// joint angles `q` (JointIndex order): the dog's stance state (Stance; idl/README.md).
 Vector12d FootPositions(const Eigen::Isometry3d& trunk, const Vector12d& q);
 
 /// d(foot centre in the trunk frame) / d(roll, pitch, knee): column j is the velocity of the

@@ -10,10 +10,10 @@
 
 namespace trajlib::dog {
 
-/// The four foot centres in the world frame (m, z up), in leg order FL, FR, HL, HR: the "dog
-/// stance state" of DESIGN.md, 12 numbers x y z per leg. Foot centres, as everywhere in
-/// trajlib_dog: a foot resting on the terrain at (x, y) has its centre one foot radius
-/// (kFootRadius) above the terrain height there.
+/// The four foot centres in the world frame (m, z up), in leg order FL, FR, HL, HR: the dog's
+/// stance state, 12 numbers x y z per leg (a dog library's PolicyRequest.state, idl/README.md).
+/// Foot centres, as everywhere in trajlib_dog: a foot resting on the terrain at (x, y) has its
+/// centre one foot radius (kFootRadius) above the terrain height there.
 ///
 /// A value type; trivially copyable and thread-compatible.
 struct Stance {

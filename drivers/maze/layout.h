@@ -27,9 +27,10 @@ struct Hole {
   double radius = 0;
 };
 
-/// A marble maze board (DESIGN.md; ../shared/data/README.md). Units m, origin at the lower-left
-/// inner corner of the board, x right, y up. The board's edges are walls too; `walls` holds only
-/// the inner walls as the file lists them, AllWalls() adds the four edges (marked `edge`).
+/// A marble maze board (its JSON format: drivers/maze/data/README.md). Units m, origin at the
+/// lower-left inner corner of the board, x right, y up. The board's edges are walls too; `walls`
+/// holds only the inner walls as the file lists them, AllWalls() adds the four edges (marked
+/// `edge`).
 struct Layout {
   std::string name;
   std::string description;

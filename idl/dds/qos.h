@@ -12,9 +12,10 @@ struct QosDeleter {
 };
 using QosPtr = std::unique_ptr<dds_qos_t, QosDeleter>;
 
-/// QoS of every request and reply topic, reader and writer (DESIGN.md: reliable, volatile,
-/// keep-last). Depth: how many samples per instance (per client) a reader keeps; a client
-/// has at most one call in flight, so a small depth loses nothing while bounding memory.
+/// QoS of every request and reply topic, reader and writer (the wire contract, idl/README.md:
+/// reliable, volatile, keep-last). Depth: how many samples per instance (per client) a reader
+/// keeps; a client has at most one call in flight, so a small depth loses nothing while
+/// bounding memory.
 /// Reliability's max_blocking_time bounds how long a write may block on a full peer.
 QosPtr RequestReplyQos();
 

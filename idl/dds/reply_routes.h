@@ -30,15 +30,15 @@ bool HasOwnReplyRoute(dds_entity_t reply_reader, uint64_t client_id);
 
 /// Routes the replies of one service to their requesters.
 ///
-/// Why: every client reads the same reply topic (DESIGN.md fixes it) and Cyclone filters content
-/// on the reader side, so one shared reply writer sends every reply to every client process —
-/// with 16 robots in 16 processes, 16 packets and 16 process wake-ups per reply, 15 of them
-/// discarded (bench-policy-query, "16 procs" cases). A trajlib client's reply reader is in the
-/// default partition and in ReplyPartition(its id) (see RpcClient); this class watches the
-/// DCPSSubscription built-in topic from a thread of its own, gives each such reader a writer
-/// of its own in that partition, and hands the writer to the serving thread once it has matched
-/// the reader. Replies to other clients — not matched yet, other DDS stacks, beyond `max_routes`
-/// clients — go through the shared writer in the default partition, as before. A client whose
+/// Why: every client reads the same reply topic (the wire contract fixes it, idl/README.md) and
+/// Cyclone filters content on the reader side, so one shared reply writer sends every reply to
+/// every client process — with 16 robots in 16 processes, 16 packets and 16 process wake-ups per
+/// reply, 15 of them discarded (bench-policy-query, "16 procs" cases). A trajlib client's reply
+/// reader is in the default partition and in ReplyPartition(its id) (see RpcClient); this class
+/// watches the DCPSSubscription built-in topic from a thread of its own, gives each such reader a
+/// writer of its own in that partition, and hands the writer to the serving thread once it has
+/// matched the reader. Replies to other clients — not matched yet, other DDS stacks, beyond
+/// `max_routes` clients — go through the shared writer in the default partition. A client whose
 /// reader disappears loses its writer.
 ///
 /// Thread-safety: Writer() is called by one thread at a time (the RpcServer's listener, or its

@@ -27,12 +27,12 @@ struct CallOptions {
   /// same request_id; each further attempt waits twice as long as the one before.
   std::chrono::nanoseconds first_attempt = std::chrono::milliseconds(200);
   /// After sending, poll for the reply this long (yielding the CPU between polls) before
-  /// blocking in a waitset. Saves the thread wake-up on a fast reply (about 15 us here) at the
-  /// cost of CPU; meant for a robot's control loop. 0: block at once.
+  /// blocking in a waitset. Saves the thread wake-up on a fast reply at the cost of CPU; meant
+  /// for a robot's control loop. 0: block at once.
   std::chrono::nanoseconds spin = std::chrono::nanoseconds(0);
 };
 
-/// A random, non-zero 64-bit client id (DESIGN.md: "random per client process").
+/// A random, non-zero 64-bit client id ("random per client process", idl/README.md).
 uint64_t RandomClientId();
 
 /// Calls service S (see services.h) of a trajlib server.

@@ -1,4 +1,4 @@
-// exp-dog-rocks: the issue 5 figure "modular rocks with a given footstep sequence" — per seed,
+// exp-dog-rocks: the figure "modular rocks with a given footstep sequence" — per seed,
 // plan a crossing with the footstep planner, fix the plan, execute it in the MuJoCo world.
 #include <CLI/CLI.hpp>
 #include <algorithm>
@@ -66,8 +66,9 @@ int main(int argc, char** argv) {
                  "flat|modular-rocks|truncated-rocks|slopes|gap|barrier");
   app.add_option("--expansions", expansions, "planner budget per seed (ARA* expansions)");
   // On rocks the planner's default 30° lets feet stand on rock flanks of 28°, from which stance
-  // feet slid off when the load shifted (measured, seeds 1-10: 3-4/10 crossed at 30°, 7/10 at
-  // 20°); 20° is the default there. Other kinds keep the planner's default (ramps up to 25°).
+  // feet slid off when the load shifted; 20° is the default there (chosen by this experiment;
+  // see tests/experiments/notes-from-code.md). Other kinds keep the planner's default (ramps up
+  // to 25°).
   double max_slope = -1, slope_weight = 1.0;
   app.add_option("--max-slope", max_slope,
                  "planner: steepest foothold (rad; default 0.35 on rocks, else the planner's)");
@@ -76,8 +77,8 @@ int main(int argc, char** argv) {
   app.add_option("--support-weight", support_weight,
                  "planner: cost per cm of next in-circle below the preferred 4.5 cm")
       ->capture_default_str();
-  // The executor settings that crossed most (seeds 1-10, 2 boards: 6/10 with neither, 7/10
-  // with the bounded reach drop, 8/10 with the bumpers as well).
+  // The executor settings that crossed most: a bounded reach drop and the bumpers (see
+  // tests/experiments/notes-from-code.md).
   double drop_rate = 0.1;
   app.add_option("--reach-drop-rate", drop_rate,
                  "executor: StepParams::reach_drop_rate (m/s; inf = unbounded)");

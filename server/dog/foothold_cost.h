@@ -19,11 +19,8 @@ struct FootholdCostParams {
   /// land away from its target in the step execution. The heightmap's own boundary counts as an
   /// edge too: a foothold closer to it than edge_radius is forbidden, since what lies beyond is
   /// unknown (drivers/dog/sim puts a floor plane below the map's lowest point there, so a ramp
-  /// or rock running over a side of the course is a cliff). Measured on kSlopes (exp-dog-rocks,
-  /// seeds 1-10, 2 boards): without it every plan walked along the -y side, a front foot landed
-  /// on the last row of nodes (y = -0.30 m, 4-5 cm up the ramp), slid off the side and the dog
-  /// tipped over it: 2/10 crossed. With it the plans keep 4 cm from the sides: 8/10 (one fell,
-  /// and seed 3 found no exact plan within the 20000 expansions; modular rocks 6/10 from 5/10).
+  /// or rock running over a side of the course is a cliff; exp-dog-rocks on kSlopes showed feet
+  /// sliding off it, see tests/experiments/notes-from-code.md).
   double edge_radius = 0.03;
   /// Above these the foothold is forbidden (infinite cost). Slope: angle of the fitted plane to
   /// the horizontal (30°, above the 25° ramps of kSlopes); roughness: RMS residual of the fit;

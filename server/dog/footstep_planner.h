@@ -55,25 +55,21 @@ struct FootstepPlannerParams {
   /// in-circle radius of at least safety.min_inradius + safety_margin, and the flight foot ends
   /// at most safety.max_diagonal - safety_margin from its diagonal partner. Only the first
   /// step's own support, which the start gives, is held to the plain limit. The robot's monitor
-  /// checks the measured feet, which land about 1.6 mm from their targets: with no margin, plans
-  /// sat on the limit and exp-dog-table31 (1 s plans, 1 cm physics) saw 304 rejections, 89 % of
-  /// them within 2 mm of it (0.038-0.040 m in-circles, 0.360-0.362 m diagonals) — nearly every
-  /// sequential replan. exp-dog-rocks --seeds 10 --boards 2 with 0 / 2 / 3 mm: modular rocks
-  /// 9 / 10 / 9 of 10 crossed, truncated 9 / 10 / 9, slopes 10 / 9 / 9 (3 mm: one course's
-  /// plan needed 104 steps). When no first step from the start keeps the margin (a slip can
-  /// leave every step of a stance at the limit), Plan searches again with the plain limits for
-  /// the first step alone and says so in the plan's message (first_step_fallback false: not).
+  /// checks the measured feet, which land a little off their targets; the margin keeps plans
+  /// off the limit the monitor would reject them at (2 mm chosen by exp-dog-table31 and
+  /// exp-dog-rocks; see tests/experiments/notes-from-code.md). When no first step from the start
+  /// keeps the margin (a slip can leave every step of a stance at the limit), Plan searches
+  /// again with the plain limits for the first step alone and says so in the plan's message
+  /// (first_step_fallback false: not).
   double safety_margin = 0.002;
   bool first_step_fallback = true;
   /// A soft preference for support beyond the monitor's limit: a step whose next support
   /// triangle (the monitor's "probable next step", after this one) has an in-circle radius below
-  /// `preferred_inradius` costs `support_weight` more per centimetre it lacks. Off by default;
-  /// safety_margin does its job. Measured before the margin existed: the cost cut the monitor's
-  /// millimetre rejections (exp-dog-table31: 2-5 per crossing at 0.0393-0.0399 m with weight 0,
-  /// about 1 with weight 1), but the wider stances it buys were harder to execute:
-  /// exp-dog-rocks --seeds 10 --boards 2 crossed 9/10 with weight 0, 5/10 with 0.3 and 7/10
-  /// with 1. (The home stance gives 0.041 m, which is why the margin leaves the start's own
-  /// support to the plain limit.)
+  /// `preferred_inradius` (m) costs `support_weight` more per centimetre it lacks. Off by
+  /// default (0): safety_margin does its job, and the wider stances the cost buys were harder to
+  /// execute (exp-dog-table31, exp-dog-rocks; see tests/experiments/notes-from-code.md). (The
+  /// home stance gives 0.041 m, which is why the margin leaves the start's own support to the
+  /// plain limit.)
   double preferred_inradius = 0.045;
   double support_weight = 0.0;
   BodyPoseParams body;
@@ -100,26 +96,23 @@ struct FootstepPlannerParams {
   double step_cost = 1.0;
   /// ARA*: the first search inflates the heuristic by initial_epsilon, each next one by
   /// epsilon_decrement less, down to 1. The admissible heuristic underestimates a crawl's steps
-  /// about twofold, so a large first inflation: measured 0.6 m from the start of seeded courses
-  /// (seeds 1-3, 1 s), initial 3 found no plan on 3 of 12 rocks/slopes/barrier runs and its first
-  /// plan after 0.03-0.6 s; 10 found a first plan on 11 of 12 in 1-20 ms (one 150 ms) and had
-  /// improved it to epsilon 2-3.5 by 1 s. On the 2-board slopes courses (exp-dog-rocks, 14,000
-  /// expansions, about a second) 10 ended with 76 / 53 steps / no exact plan on seeds 1-3, 5
-  /// with 49 / 53 / 68: the greedier search wanders over the ramps and has no time left to
-  /// improve. With 5, bench-footstep-planner's first plans come after 4-7 ms on every board
-  /// kind, and exp-dog-table31's slopes set needs half the planner invocations (0.79 → 0.50).
+  /// about twofold, so a large first inflation: too small finds no first plan within the
+  /// budget, too large wanders over ramps and leaves no time to improve (5 chosen by
+  /// bench-footstep-planner, exp-dog-rocks and exp-dog-table31; see
+  /// tests/experiments/notes-from-code.md).
   double initial_epsilon = 5.0;
   double epsilon_decrement = 0.5;
   /// A start foot may be this far below (m) resting on the terrain, or start_air_tolerance
   /// above it; more is kInvalidStart ("in the ground" / "in the air"). Resting means on any
   /// terrain point under the foot ball. The start is a measured stance: a foot pressed against
-  /// a rock's side stands higher than the ground at its centre (exp-dog-table31 replanned from
-  /// feet 2-5 cm "in the air" that were in contact), so the air tolerance is wider.
+  /// a rock's side stands higher than the ground at its centre, so the air tolerance is wider
+  /// (exp-dog-table31 replans from such stances; see tests/experiments/notes-from-code.md).
   double start_height_tolerance = 0.02;
   double start_air_tolerance = 0.05;
   /// The start's feet count as reachable up to this distance (m) from their pitch joints: the
   /// robot stands there, so up to nearly a straight leg (0.1771 m), while new footholds keep
-  /// to body.max_leg_extension (0.165 m; measured stances were refused at 0.1656-0.167 m).
+  /// to body.max_leg_extension (0.165 m, which measured stances exceed a little; see
+  /// tests/experiments/notes-from-code.md).
   double start_leg_extension = 0.175;
   /// A plan that stops short must end at least this much closer to the goal than the start to be
   /// kApproximateSolution rather than kTimeout.
@@ -136,7 +129,7 @@ struct FootstepPlannerParams {
   /// B1 of the step, the path's points from the body on the way from B1 to B2' (see the class
   /// comment), and its point above the target from B2'. Without this a plan could ask a
   /// hind foot far behind the body to lift over a rock it cannot reach over, and the executor
-  /// then dropped or toppled the body (measured on seeded modular rocks, exp-dog-rocks).
+  /// would drop or topple the body (seen by exp-dog-rocks on modular rocks).
   double swing_clearance = 0.025;
   /// Hip roll (rad) the flight path's points must keep from the joint's limits
   /// (BodyPoseParams::hip_roll_margin), against the executor's body differing from this model

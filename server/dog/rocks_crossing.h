@@ -1,4 +1,4 @@
-// The rocks-crossing experiment of issue 5: plan a footstep sequence over a seeded course with
+// The rocks-crossing experiment (exp-dog-rocks): plan a footstep sequence over a seeded course with
 // the footstep planner, fix it, then execute it in the MuJoCo world and score the run.
 #pragma once
 

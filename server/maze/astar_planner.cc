@@ -97,8 +97,8 @@ double AStarPlanner::LeastCostPerMetre(double hole) const {
   // (step_cost / v + hole v^(n-1) / v0^n) / period, least at v* where
   // (v* / v0)^n = step_cost / ((n - 1) hole), or at the top speed when v* is above it.
   const double v0 = params_.hole_cost_speed, n = params_.hole_cost_speed_exponent;
-  // Exponent 1 (a cost per distance): least at the top speed, written as before this option so
-  // that plans stay the same to the last bit.
+  // Exponent 1 (a cost per distance): least at the top speed. Kept in this form, not derived
+  // from the general one below, so that exponent-1 plans stay the same to the last bit.
   if (n == 1 || hole <= 0) {
     return params_.step_cost / distance_per_period_ + hole / (v0 * period);
   }

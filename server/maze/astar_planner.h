@@ -18,29 +18,23 @@ struct AStarParams {
   /// Cost of one control period ("constant cost per time step").
   double step_cost = 1.0;
   /// Added per period: hole_cost / d^2, d the distance (m) from the marble's centre to the
-  /// nearest hole's rim, at least 1 mm. 1e-3 makes 1 cm from a hole cost ten extra periods;
-  /// the thesis gives no value. Measured on brio-8-holes (exp-maze-learning, 2 x 100 starts):
-  /// 1e-4 6.8, 3e-4 6.9, 1e-3 8.0 successes per 10 (with heuristic_weight 15, which 1e-3 needs
-  /// to plan from the start within 10 s).
+  /// nearest hole's rim, at least 1 mm (0: off). 1e-3 makes 1 cm from a hole cost ten extra
+  /// periods; the thesis gives no value (chosen by exp-maze-learning on brio-8-holes, with
+  /// heuristic_weight 15; see tests/experiments/notes-from-code.md).
   double hole_cost = 1e-3;
   /// When > 0 (m/s), the hole cost of a period is scaled by the marble's speed over this, so
   /// that it is a cost per distance travelled near a hole rather than per time spent there.
   /// Not in the thesis (0, the default, is its per-period cost): a per-period cost rewards
   /// rushing past a hole, while the force noise (SimParams::noise, 1.2.1) grows with speed, so
-  /// the fastest pass is the least robust. Measured on brio-8-holes (exp-maze-learning against
-  /// trajlib-server --hole-cost-speed V, mean successes per 10 over starts 11-100, 10 sequences
-  /// of 100): off 7.6, 0.1 8.6, 0.15 8.8, 0.2 8.3 (6 sequences: 0.3 8.2); at 0.07 and below the
-  /// plan from the start takes longer than the 10 s limit.
+  /// the fastest pass is the least robust. Small values make the plan from the start slow
+  /// (measured by exp-maze-learning; see tests/experiments/notes-from-code.md).
   double hole_cost_speed = 0.0;
   /// With hole_cost_speed > 0, the speed factor is (speed / hole_cost_speed) ^ this. 1 (the
   /// default) is a cost per distance; 2 also charges a fast pass more per distance than a slow
   /// one, since with the force noise growing with speed a fast pass deviates more and, near a
   /// hole, has less room to brake. Not in the thesis. Must be >= 1, and with hole_heuristic
   /// above 1 only with step_cost > 0 (the constructor throws std::invalid_argument otherwise).
-  /// Measured with hole_heuristic, heuristic_weight 3, hole_cost 3e-3, hole_cost_speed 0.15
-  /// (exp-maze-learning, see the README): 2 gives 9.59 successes per 10 on brio-8-holes with the
-  /// thesis's policy and 8.47 on brio-40-holes-thin (9.33 with 0.375 Hz tracking); with
-  /// heuristic_weight 2 maze B's first plan took over 30 s.
+  /// 2 was measured by exp-maze-learning (see tests/experiments/notes-from-code.md).
   double hole_cost_speed_exponent = 1.0;
   /// Added per period: wall_cost / c^2, c the clearance (m) between the marble and the nearest
   /// wall (distance beyond contact), at least 1 mm. Not in the thesis (0 turns it off): plans
@@ -61,10 +55,9 @@ struct AStarParams {
   /// step_cost 0 on a layout without holes the constructor throws std::invalid_argument.
   bool hole_heuristic = false;
   /// The heuristic (periods to the goal, see hole_heuristic) is multiplied by this; > 1 is the
-  /// inflated heuristic of 3.3.1. The thesis gives no value. With hole_cost 1e-4, 5 planned
-  /// brio-8-holes in 0.02 s with the multiplier, where 2 ran out of an 8 s budget; with hole_cost
-  /// 1e-3 the hole costs outweigh a heuristic of 5 and the plan from the start takes over 10 s,
-  /// so 15.
+  /// inflated heuristic of 3.3.1. The thesis gives no value: 15 is what hole_cost 1e-3
+  /// needs to plan brio-8-holes from the start within 10 s (see
+  /// tests/experiments/notes-from-code.md).
   double heuristic_weight = 15.0;
   /// Distance the marble covers towards the goal in one period, for the heuristic (m); 0:
   /// from the simulator, the distance covered at 0.25 m/s under full force.

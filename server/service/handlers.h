@@ -49,8 +49,9 @@ struct HandlerOptions {
   /// Time limit of one footstep plan when the request gives 0 (s): the ARA* footstep planner
   /// returns its best plan when it runs out (thesis 3.4.1).
   double default_footstep_time_s = 1.0;
-  /// Largest foothold slope the footstep planner accepts when the request gives 0 (rad): 20°,
-  /// measured on seeded rocks courses (exp-dog-rocks, issue 5) where steeper footholds slipped.
+  /// Largest foothold slope the footstep planner accepts when the request gives 0 (rad): 20°
+  /// (chosen by exp-dog-rocks, where steeper footholds slipped; see
+  /// tests/experiments/notes-from-code.md).
   double default_max_slope = 0.35;
   /// A repeated step's penalty is raised to this much (m of summed foot distance) beyond what
   /// makes the second-best step win from the same stance (thesis 3.4.2).

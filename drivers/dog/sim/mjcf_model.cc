@@ -161,12 +161,11 @@ StatusOr<std::string> BuildMjcf(const Heightmap& terrain, const MjcfOptions& opt
     << "\" noslip_iterations=\"" << ct.noslip_iterations
     << "\"/>\n"
     // Ball feet on a heightfield make several contacts each (one per nearby prism), and a
-    // full constraint buffer silently drops contacts (MuJoCo 2.2 logs it to MUJOCO_LOG.TXT):
-    // 200 was exceeded on rocks. The stack: MuJoCo 2.2 sizes it 5 * njmax^2 by default (20M
-    // numbers, 163 MB, which mj_makeData clears: 15 % of a short run's CPU, perf); the solver
-    // used at most 7,344 on seeded rocks courses (68 contacts, 204 constraint rows, measured by
-    // mjData::maxuse_stack; about 2 nv numbers per row, so 150k holds njmax rows with room to
-    // spare).
+    // full constraint buffer silently drops contacts (MuJoCo 2.2 logs it to MUJOCO_LOG.TXT), so
+    // njmax is generous. The stack: MuJoCo 2.2's default, 5 * njmax^2 numbers, is cleared by
+    // every mj_makeData; the solver needs about 2 nv numbers per constraint row, so 150k holds
+    // njmax rows with room to spare (sizes measured on seeded rocks courses; see
+    // tests/experiments/notes-from-code.md).
     << "  <size njmax=\"2000\" nconmax=\"500\" nstack=\"150000\"/>\n"
     << "  <default>\n"
     << "    <geom contype=\"1\" conaffinity=\"0\" condim=\"3\" solref=\"" << ct.solref_timeconst

@@ -58,9 +58,8 @@ struct MjcfOptions {
   double hfield_base = 0.05;
   /// Node spacing (m) of the heightfield MuJoCo collides with (see PhysicsTerrain): a finer
   /// terrain is sampled at every k-th node. MuJoCo tests each heightfield prism under a foot or
-  /// link with libccd, which dominated the stepping on rocks. Measured with exp-dog-rocks
-  /// --seeds 10 --boards 2 on 5 mm courses: 1 cm physics 21.7× real time (26.5× stepping),
-  /// 5 mm 12.9× (14.7×), both 9 of 10 crossed, median foot error 1.67 against 1.61 mm. The
+  /// link with libccd, which dominated the stepping on rocks: 1 cm steps faster than 5 mm at
+  /// the same crossings (chosen by exp-dog-rocks; see tests/experiments/notes-from-code.md). The
   /// ball foot's diameter is 2 cm, so 1 cm still resolves what it stands on. 0: the terrain's
   /// own spacing.
   double hfield_resolution = 0.01;

@@ -53,10 +53,11 @@ struct StepParams {
   double max_slowdown = 1.0;
   /// Appendix C body controller: the fraction k of the way from the measured to the desired
   /// trunk pose that each command corrects (0 switches it off). Without it the rolling ball
-  /// feet (A.1) let the body creep ahead of its plan by ~1 cm per crawl cycle, and the feet land
-  /// that far off; 0.01 per 10 ms removes that, while 0.05 already destabilises the body (the
-  /// servo lag of several commands makes a stronger integrator overshoot). Flight-foot integrators
-  /// decay by `integrator_decay` per command.
+  /// feet (A.1) let the body creep ahead of its plan, and the feet land that far off; a much
+  /// stronger gain destabilises the body (the servo lag of several commands makes the
+  /// integrator overshoot). 0.01 per 10 ms command is the value chosen in simulation (see
+  /// tests/experiments/notes-from-code.md). Flight-foot integrators decay by `integrator_decay`
+  /// per command.
   double body_gain = 0.01;
   double integrator_decay = 0.9;
   /// Bound on each foot integrator (m), against wind-up while a foot cannot follow.

@@ -33,8 +33,8 @@ double SupportMargin(const Eigen::Vector2d& p, const Vector12d& feet, Leg flight
 /// Weights of the three support legs in B1 (they are normalised). All equal would be the
 /// centroid, which makes the body sway (A.2). The defaults lean towards the action leg (the
 /// flight leg's partner across the body): in the crawl FL, HR, FR, HL that shortens the
-/// back-and-forth motion between consecutive triangles; measured on flat ground they give the
-/// shortest crossing times of the weightings tried (0.4/0.3/0.3, 1/3 each, 0.3/0.4/0.3).
+/// back-and-forth motion between consecutive triangles (chosen by crossing times on flat
+/// ground; see tests/experiments/notes-from-code.md).
 struct BodyTargetWeights {
   double single = 0.3;
   double action = 0.4;
@@ -61,13 +61,9 @@ Eigen::Vector2d Incentre(const std::array<Eigen::Vector2d, 3>& t);
 /// stand): drivers/dog's StanceOrientation, the body model the footstep planner (server/dog)
 /// checks reachability with — x from the centroid of the hind feet to that of the front feet, y
 /// from the centroid of the right feet to that of the left feet with its z halved against body
-/// roll; orthonormalised, z up. The executor used A.2's y from the flight leg's "single" foot
-/// towards that line instead; on uneven stances that rolls the body differently from the
-/// planner's model (6.7° against 3.3° on kSlopes seed 1, feet at the foot of a ramp), a hind
-/// foot the planner had checked reachable for its lift-off then hit the hip-roll limit, the
-/// reach drop lowered the body 3.4 cm and the dog fell. With the planner's model exp-dog-rocks
-/// (seeds 1-10, 2 boards) crossed slopes 9/10 instead of 8/10 (no falls instead of one) and
-/// modular rocks 7/10 instead of 6/10.
+/// roll; orthonormalised, z up. The executor must use the planner's model: a body rolled
+/// differently from it can put a foot the planner checked reachable beyond the hip-roll limit
+/// (A.2's y from the flight leg's "single" foot does; see tests/experiments/notes-from-code.md).
 Eigen::Quaterniond BodyOrientation(const Vector12d& feet);
 
 /// The desired trunk height: the mean terrain height under the trunk centre and the four

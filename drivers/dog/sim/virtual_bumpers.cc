@@ -98,8 +98,8 @@ double LocalMaxHeight(const Heightmap& t, double x, double y, double r) {
 double VirtualBumpers::Penetration(const Bumper& b, Eigen::Vector3d* direction) const {
   // Bounded query: nothing to do when the sphere is above the terrain's highest point, or the
   // highest point under it; otherwise the distance from its centre (a tiny sphere) to the mesh,
-  // with the closest point. (Measured with perf on exp-dog-rocks: rescanning the heightmap for
-  // its maximum per sphere took a quarter of the run.)
+  // with the closest point. (The terrain's maximum is precomputed: rescanning the heightmap per
+  // sphere is too slow; see tests/experiments/notes-from-code.md.)
   const Heightmap& t = impl_->terrain;
   if (b.centre.z() - b.radius > impl_->max_height + 1e-6) return 0;
   if (b.centre.z() - b.radius > LocalMaxHeight(t, b.centre.x(), b.centre.y(), b.radius) + 1e-6) {

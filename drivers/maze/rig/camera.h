@@ -17,7 +17,7 @@ namespace trajlib::maze::rig {
 struct CameraOptions {
   double period = 1.0 / 30.0;  ///< s between frames (30 fps Firewire camera)
   /// s from the moment a frame shows to the moment its position is reported (exposure,
-  /// transfer, colour segmentation): one frame, as issue 3 asks.
+  /// transfer, colour segmentation): one frame.
   double latency = 0.033;
   /// Standard deviation of the position error per axis, m. VGA over the 0.276 m board is
   /// 0.43 mm per pixel; the centroid of a red blob of ~30 pixels across is good to about half a

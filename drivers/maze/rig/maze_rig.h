@@ -22,10 +22,9 @@ struct RigOptions {
   /// How the planned force becomes a tilt. kSlidingBlock (default) is the thesis's conversion
   /// "using the known weight of the ball": every planned acceleration then arrives at 5/7 of its
   /// size on the rolling marble. kRollingBall inverts (5/7) m g sin(theta) and reproduces the
-  /// plan's accelerations, but measured worse on brio-8-holes with a library grown on the
-  /// simulator (30 starts, seed 11, no growth, no feedback: 0 vs 6 successes; with
-  /// compensate_latency 6 vs 13): with a frame of latency and the servos' lag the gentler
-  /// marble strays less from the plan than the exact one.
+  /// plan's accelerations, but does worse with a library grown on the simulator: with a frame
+  /// of latency and the servos' lag the gentler marble strays less from the plan than the exact
+  /// one (measured on brio-8-holes; see tests/experiments/notes-from-code.md).
   TiltConversion conversion = TiltConversion::kSlidingBlock;
   /// The ball's mass as the conversion knows it (kg): its known weight / g.
   double known_mass = 0.0084;

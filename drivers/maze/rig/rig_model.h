@@ -23,11 +23,12 @@ struct RigPhysics {
   double sliding_friction = 0.4;
   double wall_friction = 0.2;  ///< ball on wall (steel or glass on painted wood)
   /// MuJoCo solref time constant of every contact, s. 10 ms is ten physics steps: a stiffer
-  /// contact at ~1 ms steps overshoots (4 ms gave rebounds faster than the impact).
+  /// contact at ~1 ms steps overshoots (rebounds faster than the impact).
   double contact_timeconst = 0.01;
   /// MuJoCo solref damping ratio of ball–wall contacts: 0.14 gives a normal restitution of
-  /// 0.70 +- 0.03 at 0.03–0.6 m/s, measured with maze-rig-check (MuJoCo's impedance makes it
-  /// differ from the spring–damper formula exp(-pi z / sqrt(1 - z^2)) = 0.7, z = 0.11).
+  /// about 0.7 (measured by maze-rig-check; see tests/experiments/notes-from-code.md). MuJoCo's
+  /// impedance makes it differ from the spring–damper formula exp(-pi z / sqrt(1 - z^2)) = 0.7,
+  /// z = 0.11.
   double wall_damping_ratio = 0.14;
   /// Physics steps per camera frame: 32 at 30 Hz is 1.04 ms.
   int steps_per_frame = 32;

@@ -1,4 +1,4 @@
-// The thesis's central comparison (ch. 1, 3; issue 4) on the mazes of 2.4: time to a first
+// The thesis's central comparison (ch. 1, 3) on the mazes of 2.4: time to a first
 // successful policy and success under noise for value iteration, transfer-initialised policy
 // iteration and a trajectory library grown from A* plans, all in the ch. 2 world.
 #pragma once
@@ -22,13 +22,11 @@ namespace trajlib::maze::dp {
 
 /// The A* parameters of the comparison: AStarParams' defaults with max_force =
 /// force_resolution = dp.max_force, so that A*'s 9 actions are the DP's 9 (0 and ±max_force per
-/// axis), and a velocity pruning bin of 4 mm/s. The default bin, 12.5 mm/s, is six periods of
-/// full force in this world (1/60 s, 0.127 m/s² net: 2.1 mm/s a period; the ch. 3 world's is
-/// 21 mm/s): a node's children stay in its bin, are pruned, and A* exhausts its search at the
-/// start (7 of the 10 test mazes of seed 1). 4 mm/s, two periods of full force, plans from the
-/// start of all 40 mazes of seed 1 (10 test, 30 training) within 3.9 s with the default
-/// heuristic weight and hole cost (15, 1e-3), which are kept; 2 mm/s timed out on 2 of them
-/// at 5 s (1 with heuristic weight 30).
+/// axis), and a velocity pruning bin of 4 mm/s, two periods of full force in this world (1/60
+/// s, 0.127 m/s² net: 2.1 mm/s a period; the ch. 3 world's is 21 mm/s). The default bin, 12.5
+/// mm/s, is six such periods: a node's children stay in its bin, are pruned, and A* can exhaust
+/// its search at the start. The default heuristic weight and hole cost (15, 1e-3) are kept
+/// (chosen by exp-maze-compare; see tests/experiments/notes-from-code.md).
 AStarParams CompareAStarParams(const DpParams& dp);
 
 /// The pools have exp-dp-transfer's sizes, so that test maze i is the same maze for the same

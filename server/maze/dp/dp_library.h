@@ -1,5 +1,5 @@
 // A solved DP policy as a library of kind "value-policy", served through the same nearest-
-// neighbour policy query as the trajectory libraries of ch. 3 (issue 4).
+// neighbour policy query as the trajectory libraries of ch. 3.
 #pragma once
 
 #include <cstddef>

@@ -1,5 +1,5 @@
 // exp-dp-library: solves one marble maze by value iteration and writes the grid policy as a
-// value-policy library file for `trajlib import` (issue 4: a DP policy served like any other).
+// value-policy library file for `trajlib import` (a DP policy served like any other).
 #include <CLI/CLI.hpp>
 #include <chrono>
 #include <cstdint>
@@ -97,7 +97,7 @@ int main(int argc, char** argv) {
       params.max_force = 0.001475 + sim.friction * sim.mass * sim.gravity;
     }
     // At ±50 mm/s the grid clamps the faster marble of these forces onto its fastest nodes,
-    // and the policy drives into holes (measured: 2 of 20 on random-1, 16 of 20 at 100 mm/s).
+    // and the policy drives into holes (see tests/experiments/notes-from-code.md).
     if (app.count("--max-speed") == 0) params.grid.max_speed = 0.1;
   }
   params.action_levels = actions == 25 ? 5 : 3;

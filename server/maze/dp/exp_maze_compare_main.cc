@@ -1,4 +1,4 @@
-// exp-maze-compare: the thesis's central comparison (issue 4) on the ch. 2 mazes.
+// exp-maze-compare: the thesis's central comparison on the ch. 2 mazes.
 #include <CLI/CLI.hpp>
 #include <chrono>
 #include <fstream>
