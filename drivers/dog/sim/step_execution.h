@@ -38,15 +38,15 @@ struct StepParams {
   double max_foot_speed = 0.5;    ///< m/s (mean speed along the flight path is 2/3 of it)
   double min_stance_time = 0.1;   ///< s
   double min_flight_time = 0.25;  ///< s
-  /// The flight foot lifts only once the MEASURED trunk centre is `lift_margin` inside the
+  /// The flight foot lifts only once the MEASURED trunk centre is `lift_margin` (m) inside the
   /// support triangle (servo lag leaves the body behind its desired path); the stance phase is
   /// held for at most `max_stance_wait` s beyond its planned end waiting for that.
   double lift_margin = 0.012;
   double max_stance_wait = 1.0;
-  /// Slowing the flight (A.2): while the measured flight foot is more than `low_tolerance`
-  /// below its desired height, or, once descending, more than `target_tolerance` away
-  /// horizontally from its target, the step clock runs at `slow_rate`; at most `max_slowdown`
-  /// s of slowed time per step.
+  /// Slowing the flight (A.2): while the measured flight foot is more than `low_tolerance` (m)
+  /// below its desired height, or, once descending, more than `target_tolerance` (m) away
+  /// horizontally from its target, the step clock runs at `slow_rate` (a fraction of real
+  /// time); at most `max_slowdown` s of slowed time per step.
   double low_tolerance = 0.01;
   double target_tolerance = 0.01;
   double slow_rate = 0.3;
