@@ -38,25 +38,26 @@ struct StepParams {
   double max_foot_speed = 0.5;    ///< m/s (mean speed along the flight path is 2/3 of it)
   double min_stance_time = 0.1;   ///< s
   double min_flight_time = 0.25;  ///< s
-  /// The flight foot lifts only once the MEASURED trunk centre is `lift_margin` inside the
+  /// The flight foot lifts only once the MEASURED trunk centre is `lift_margin` (m) inside the
   /// support triangle (servo lag leaves the body behind its desired path); the stance phase is
   /// held for at most `max_stance_wait` s beyond its planned end waiting for that.
   double lift_margin = 0.012;
   double max_stance_wait = 1.0;
-  /// Slowing the flight (A.2): while the measured flight foot is more than `low_tolerance`
-  /// below its desired height, or, once descending, more than `target_tolerance` away
-  /// horizontally from its target, the step clock runs at `slow_rate`; at most `max_slowdown`
-  /// s of slowed time per step.
+  /// Slowing the flight (A.2): while the measured flight foot is more than `low_tolerance` (m)
+  /// below its desired height, or, once descending, more than `target_tolerance` (m) away
+  /// horizontally from its target, the step clock runs at `slow_rate` (a fraction of real
+  /// time); at most `max_slowdown` s of slowed time per step.
   double low_tolerance = 0.01;
   double target_tolerance = 0.01;
   double slow_rate = 0.3;
   double max_slowdown = 1.0;
   /// Appendix C body controller: the fraction k of the way from the measured to the desired
   /// trunk pose that each command corrects (0 switches it off). Without it the rolling ball
-  /// feet (A.1) let the body creep ahead of its plan by ~1 cm per crawl cycle, and the feet land
-  /// that far off; 0.01 per 10 ms removes that, while 0.05 already destabilises the body (the
-  /// servo lag of several commands makes a stronger integrator overshoot). Flight-foot integrators
-  /// decay by `integrator_decay` per command.
+  /// feet (A.1) let the body creep ahead of its plan, and the feet land that far off; a much
+  /// stronger gain destabilises the body (the servo lag of several commands makes the
+  /// integrator overshoot). 0.01 per 10 ms command is the value chosen in simulation (see
+  /// tests/experiments/RESULTS.md). Flight-foot integrators decay by `integrator_decay`
+  /// per command.
   double body_gain = 0.01;
   double integrator_decay = 0.9;
   /// Bound on each foot integrator (m), against wind-up while a foot cannot follow.
