@@ -9,6 +9,7 @@
 //  - each source file's #include lines name only headers of its folder's targets, of what those
 //    targets may depend on, or of the standard library and the system (test sources, *_test.cc
 //    and the folders of test programs, may include anything);
+//  - no header includes OMPL's, MuJoCo's, PCL's or FCL's headers (they stay in .cc files);
 //  - trajlib-server's whole link closure holds no MuJoCo and no PCL.
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -411,6 +412,11 @@ TEST_F(LayoutTest, EveryIncludeIsAllowed) {
         if (m[1] == "<") {
           const std::string e = ExternalOfInclude(header);
           if (e.empty()) continue;  // the standard library or the system
+          // The heavy libraries' headers stay in .cc files: a header that includes one makes
+          // every includer compile it (and depend on it).
+          const bool heavy = e == "OMPL" || e == "MuJoCo" || e == "PCL" || e == "FCL";
+          EXPECT_FALSE(heavy && ext == ".h")
+              << where << ": " << e << "'s headers belong in .cc files, not in a header";
           owners = {e};
         } else if (header == "records.pb.h") {
           owners = {"trajlib_records"};
