@@ -124,206 +124,234 @@ void StepExecutor::PlanStep() {
   phase_ = StepPhase::kStance;
 }
 
-Vector12d StepExecutor::Update(const Eigen::Isometry3d& measured_trunk,
+double StepExecutor::ClockRate(const Eigen::Isometry3d& measured_trunk,
                                const Vector12d& measured_joints, double dt) {
-  if (phase_ != StepPhase::kDone) {
-    const Footstep& step = steps_[index_];
-    const double total = stance_time_ + flight_time_;
-    double rate = 1.0;
-    if (phase_ == StepPhase::kFlight && slowed_ < params_.max_slowdown) {
-      const double u = Smooth((clock_ - stance_time_) / flight_time_);
-      const Eigen::Vector3d actual =
-          FootPosition(measured_trunk, step.leg, measured_joints.segment<3>(3 * step.leg));
-      const Eigen::Vector3d wanted = flight_.Position(u);
-      const bool low = actual.z() < wanted.z() - params_.low_tolerance;
-      const bool off = u >= flight_.descent_start() &&
-                       (actual.head<2>() - step.target.head<2>()).norm() > params_.target_tolerance;
-      if (low || off) {
-        rate = params_.slow_rate;
-        slowed_ += dt;
-        slowed_total_ += dt;
-      }
-    }
-    const bool may_lift = SupportMargin(measured_trunk.translation().head<2>(), footholds_,
-                                        step.leg) >= params_.lift_margin ||
-                          waited_ >= params_.max_stance_wait;
-    if (phase_ == StepPhase::kStance && clock_ + dt >= stance_time_ && !may_lift) {
-      // Hold at the end of the stance phase until the body has arrived.
-      clock_ = std::max(clock_, stance_time_ - 1e-9);
-      waited_ += dt;
-      slowed_total_ += dt;
-    } else {
-      clock_ += rate * dt;
-    }
-    if (phase_ == StepPhase::kStance && clock_ >= stance_time_) phase_ = StepPhase::kFlight;
-    if (clock_ >= total) {
-      footholds_.segment<3>(3 * step.leg) = step.target;
-      ++index_;
-      if (index_ >= static_cast<int>(steps_.size())) {
-        phase_ = StepPhase::kDone;
-        desired_.translation() = b2p_;
-        desired_.linear() = q2p_.toRotationMatrix();
-      } else {
-        desired_.translation() = b2p_;
-        desired_.linear() = q2p_.toRotationMatrix();
-        PlanStep();
-      }
-    }
-  }
+  if (phase_ != StepPhase::kFlight || slowed_ >= params_.max_slowdown) return 1.0;
+  const Footstep& step = steps_[index_];
+  const double u = Smooth((clock_ - stance_time_) / flight_time_);
+  const Eigen::Vector3d actual =
+      FootPosition(measured_trunk, step.leg, measured_joints.segment<3>(3 * step.leg));
+  const Eigen::Vector3d wanted = flight_.Position(u);
+  const bool low = actual.z() < wanted.z() - params_.low_tolerance;
+  const bool off = u >= flight_.descent_start() &&
+                   (actual.head<2>() - step.target.head<2>()).norm() > params_.target_tolerance;
+  if (!low && !off) return 1.0;
+  slowed_ += dt;
+  slowed_total_ += dt;
+  return params_.slow_rate;
+}
 
-  // Desired body pose and feet at the clock.
+void StepExecutor::AdvanceClock(const Eigen::Isometry3d& measured_trunk,
+                                const Vector12d& measured_joints, double dt) {
+  const Footstep& step = steps_[index_];
+  const double total = stance_time_ + flight_time_;
+  const double rate = ClockRate(measured_trunk, measured_joints, dt);
+  const bool may_lift = SupportMargin(measured_trunk.translation().head<2>(), footholds_,
+                                      step.leg) >= params_.lift_margin ||
+                        waited_ >= params_.max_stance_wait;
+  if (phase_ == StepPhase::kStance && clock_ + dt >= stance_time_ && !may_lift) {
+    // Hold at the end of the stance phase until the body has arrived.
+    clock_ = std::max(clock_, stance_time_ - 1e-9);
+    waited_ += dt;
+    slowed_total_ += dt;
+  } else {
+    clock_ += rate * dt;
+  }
+  if (phase_ == StepPhase::kStance && clock_ >= stance_time_) phase_ = StepPhase::kFlight;
+  if (clock_ >= total) FinishStep();
+}
+
+void StepExecutor::FinishStep() {
+  const Footstep& step = steps_[index_];
+  footholds_.segment<3>(3 * step.leg) = step.target;
+  ++index_;
+  desired_.translation() = b2p_;
+  desired_.linear() = q2p_.toRotationMatrix();
+  if (index_ >= static_cast<int>(steps_.size())) {
+    phase_ = StepPhase::kDone;
+  } else {
+    PlanStep();
+  }
+}
+
+int StepExecutor::DesiredAtClock() {
   desired_feet_ = footholds_;
-  int flight_leg = -1;
-  if (phase_ != StepPhase::kDone) {
-    const double t1 = stance_time_, t2 = stance_time_ + flight_time_;
-    desired_.translation() = BodyPath(b0_, b1p_, b2p_, t1, t2, clock_);
-    const Eigen::Quaterniond q = clock_ <= t1
-                                     ? q0_.slerp(Smooth(t1 > 0 ? clock_ / t1 : 1.0), q1p_)
-                                     : q1p_.slerp(Smooth((clock_ - t1) / flight_time_), q2p_);
-    desired_.linear() = q.normalized().toRotationMatrix();
-    if (phase_ == StepPhase::kFlight) {
-      flight_leg = steps_[index_].leg;
-      desired_feet_.segment<3>(3 * flight_leg) =
-          flight_.Position(Smooth((clock_ - t1) / flight_time_));
-    }
-  }
+  if (phase_ == StepPhase::kDone) return -1;
+  const double t1 = stance_time_, t2 = stance_time_ + flight_time_;
+  desired_.translation() = BodyPath(b0_, b1p_, b2p_, t1, t2, clock_);
+  const Eigen::Quaterniond q = clock_ <= t1
+                                   ? q0_.slerp(Smooth(t1 > 0 ? clock_ / t1 : 1.0), q1p_)
+                                   : q1p_.slerp(Smooth((clock_ - t1) / flight_time_), q2p_);
+  desired_.linear() = q.normalized().toRotationMatrix();
+  if (phase_ != StepPhase::kFlight) return -1;
+  const int flight_leg = steps_[index_].leg;
+  desired_feet_.segment<3>(3 * flight_leg) = flight_.Position(Smooth((clock_ - t1) / flight_time_));
+  return flight_leg;
+}
 
-  // Appendix E: bumper spheres at the last commanded pose and joint angles push the body up and
-  // turn it.
-  if (bumpers_ != nullptr) {
-    const BumperForce f =
-        bumpers_->Evaluate(BumperSpheres(commanded_, command_), commanded_.translation());
-    bumper_lift_ =
-        std::clamp(params_.bumper_decay * bumper_lift_ + params_.bumper_lift_gain * f.force.z(),
-                   0.0, params_.bumper_max_lift);
-    bumper_turn_ = params_.bumper_decay * bumper_turn_ + params_.bumper_turn_gain * f.torque;
-    if (bumper_turn_.norm() > params_.bumper_max_turn) {
-      bumper_turn_ *= params_.bumper_max_turn / bumper_turn_.norm();
-    }
+void StepExecutor::UpdateBumpers() {
+  if (bumpers_ == nullptr) return;
+  const BumperForce f =
+      bumpers_->Evaluate(BumperSpheres(commanded_, command_), commanded_.translation());
+  bumper_lift_ =
+      std::clamp(params_.bumper_decay * bumper_lift_ + params_.bumper_lift_gain * f.force.z(), 0.0,
+                 params_.bumper_max_lift);
+  bumper_turn_ = params_.bumper_decay * bumper_turn_ + params_.bumper_turn_gain * f.torque;
+  if (bumper_turn_.norm() > params_.bumper_max_turn) {
+    bumper_turn_ *= params_.bumper_max_turn / bumper_turn_.norm();
   }
-  // The flight foot follows the body's modifications (so the bumpers can lift it out of
-  // collision) except while it descends onto its target, where it blends back to them.
-  double flight_blend = 0;
-  if (flight_leg >= 0) {
-    const double u = Smooth((clock_ - stance_time_) / flight_time_);
-    const double d = flight_.descent_start();
-    flight_blend = d < 1 ? std::clamp((u - d) / (1 - d), 0.0, 1.0) : 1.0;
-  }
+}
 
-  // Reachability: the smallest drop (from the recovering previous one) at which every foot
-  // is within reach; if none is, the deepest this command may go to (rate-bounded).
-  auto local_targets = [&](const Eigen::Isometry3d& base, const Eigen::Isometry3d& modified) {
-    std::array<Eigen::Vector3d, kNumLegs> t;
-    const Eigen::Isometry3d inv = modified.inverse();
-    for (Leg leg : kAllLegs) {
-      const Eigen::Vector3d x = desired_feet_.segment<3>(3 * leg);
-      if (leg == flight_leg) {
-        t[leg] = Interpolate(base, modified, flight_blend).inverse() * x + flight_integrator_;
-      } else {
-        t[leg] = inv * x;
-      }
-      t[leg] += integrators_.segment<3>(3 * leg);
+double StepExecutor::FlightBlend(int flight_leg) const {
+  if (flight_leg < 0) return 0;
+  const double u = Smooth((clock_ - stance_time_) / flight_time_);
+  const double d = flight_.descent_start();
+  return d < 1 ? std::clamp((u - d) / (1 - d), 0.0, 1.0) : 1.0;
+}
+
+bool StepExecutor::SolveAt(double drop, bool with_flight, int flight_leg, double flight_blend,
+                           LegSolutions* out) {
+  Eigen::Isometry3d base = desired_;
+  base.translation().z() -= drop;
+  commanded_ = base;
+  commanded_.translation().z() += bumper_lift_;
+  if (bumper_turn_.norm() > 1e-12) {
+    commanded_.linear() =
+        Eigen::AngleAxisd(bumper_turn_.norm(), bumper_turn_.normalized()).toRotationMatrix() *
+        commanded_.linear();
+  }
+  // The flight foot follows the modified body blended back towards `base` (see Update); the
+  // stance feet follow the modified body.
+  const Eigen::Isometry3d inv = commanded_.inverse();
+  for (Leg leg : kAllLegs) {
+    const Eigen::Vector3d x = desired_feet_.segment<3>(3 * leg);
+    if (leg == flight_leg) {
+      out->targets[leg] =
+          Interpolate(base, commanded_, flight_blend).inverse() * x + flight_integrator_;
+    } else {
+      out->targets[leg] = inv * x;
     }
-    return t;
-  };
+    out->targets[leg] += integrators_.segment<3>(3 * leg);
+  }
+  bool all = true;
+  for (Leg leg : kAllLegs) {
+    out->solutions[leg] = InverseKinematics(leg, out->targets[leg]);
+    if (with_flight || leg != flight_leg) all = all && out->solutions[leg].ok();
+  }
+  return all;
+}
+
+void StepExecutor::SolveReachable(int flight_leg, double flight_blend, double dt,
+                                  LegSolutions* out) {
   double drop = std::max(0.0, reach_drop_ - params_.reach_recovery * dt);
   const double deepest =
       std::min(params_.max_reach_drop, reach_drop_ + params_.reach_drop_rate * dt);
-  std::array<Eigen::Vector3d, kNumLegs> targets;
-  std::array<StatusOr<Eigen::Vector3d>, kNumLegs> solutions = {
-      Status::Internal("unset"), Status::Internal("unset"), Status::Internal("unset"),
-      Status::Internal("unset")};
-  // Solves every leg at `d`; true when the legs that count (all, or all but the flight leg)
-  // are within reach.
-  auto solve_at = [&](double d, bool with_flight) {
-    Eigen::Isometry3d base = desired_;
-    base.translation().z() -= d;
-    commanded_ = base;
-    commanded_.translation().z() += bumper_lift_;
-    if (bumper_turn_.norm() > 1e-12) {
-      commanded_.linear() =
-          Eigen::AngleAxisd(bumper_turn_.norm(), bumper_turn_.normalized()).toRotationMatrix() *
-          commanded_.linear();
-    }
-    targets = local_targets(base, commanded_);
-    bool all = true;
-    for (Leg leg : kAllLegs) {
-      solutions[leg] = InverseKinematics(leg, targets[leg]);
-      if (with_flight || leg != flight_leg) all = all && solutions[leg].ok();
-    }
-    return all;
-  };
   const double first = drop;
-  while (!solve_at(drop, true) && drop < deepest) drop = std::min(deepest, drop + 0.005);
-  if (flight_leg >= 0 && !solutions[flight_leg].ok()) {
+  while (!SolveAt(drop, true, flight_leg, flight_blend, out) && drop < deepest) {
+    drop = std::min(deepest, drop + 0.005);
+  }
+  if (flight_leg >= 0 && !out->solutions[flight_leg].ok()) {
     // Not even the deepest drop brings the flight foot's path point within reach (a hip-roll
     // limit, or a point too close to the hip, which lowering makes worse): the drop is then
     // only for the stance feet, and the flight foot goes as far towards the point as it can.
     drop = first;
-    while (!solve_at(drop, false) && drop < deepest) drop = std::min(deepest, drop + 0.005);
-    const Leg leg = static_cast<Leg>(flight_leg);
-    if (!solutions[leg].ok()) {
-      const Eigen::Vector3d held = FootPosition(leg, command_.segment<3>(3 * leg));
-      StatusOr<Eigen::Vector3d> best = Status::FailedPrecondition("unreachable");
-      double lo = 0, hi = 1;
-      for (int i = 0; i < 12; ++i) {
-        const double mid = 0.5 * (lo + hi);
-        StatusOr<Eigen::Vector3d> q = InverseKinematics(leg, held + mid * (targets[leg] - held));
-        if (q.ok()) {
-          lo = mid;
-          best = std::move(q);
-        } else {
-          hi = mid;
-        }
-      }
-      if (best.ok()) {
-        solutions[leg] = std::move(best);
-        ++ik_failures_;  // short of the path, counted as a failure of it
-      }
+    while (!SolveAt(drop, false, flight_leg, flight_blend, out) && drop < deepest) {
+      drop = std::min(deepest, drop + 0.005);
     }
+    const Leg leg = static_cast<Leg>(flight_leg);
+    if (!out->solutions[leg].ok()) ReachTowards(leg, out);
   }
   reach_drop_ = drop;
+}
+
+void StepExecutor::ReachTowards(Leg leg, LegSolutions* out) {
+  const Eigen::Vector3d held = FootPosition(leg, command_.segment<3>(3 * leg));
+  StatusOr<Eigen::Vector3d> best = Status::FailedPrecondition("unreachable");
+  double lo = 0, hi = 1;
+  for (int i = 0; i < 12; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    StatusOr<Eigen::Vector3d> q = InverseKinematics(leg, held + mid * (out->targets[leg] - held));
+    if (q.ok()) {
+      lo = mid;
+      best = std::move(q);
+    } else {
+      hi = mid;
+    }
+  }
+  if (best.ok()) {
+    out->solutions[leg] = std::move(best);
+    ++ik_failures_;  // short of the path, counted as a failure of it
+  }
+}
+
+void StepExecutor::UpdateBodyIntegrators(const Eigen::Isometry3d& measured_trunk,
+                                         const Vector12d& measured_joints, int flight_leg) {
+  if (!(params_.body_gain > 0)) return;
+  const Eigen::Isometry3d mid = Interpolate(measured_trunk, commanded_, params_.body_gain);
+  const Eigen::Isometry3d mid_inv = mid.inverse();
+  for (Leg leg : kAllLegs) {
+    auto integ = integrators_.segment<3>(3 * leg);
+    if (leg == flight_leg) {
+      integ *= params_.integrator_decay;
+      continue;
+    }
+    const Eigen::Vector3d local = FootPosition(leg, measured_joints.segment<3>(3 * leg));
+    const Eigen::Vector3d global = measured_trunk * local;
+    integ += mid_inv * global - local;
+    const double n = integ.norm();
+    if (n > params_.integrator_limit) integ *= params_.integrator_limit / n;
+  }
+}
+
+void StepExecutor::UpdateFlightIntegrator(const Eigen::Isometry3d& measured_trunk, Leg leg,
+                                          const Eigen::Vector3d& local_target) {
+  const Eigen::Vector3d target = desired_feet_.segment<3>(3 * leg);
+  const Eigen::Vector3d x_new = measured_trunk.inverse() * target;
+  const Eigen::Vector3d e = local_target - x_new;
+  const Eigen::Matrix3d r = measured_trunk.linear();
+  Eigen::Vector3d step_world = r * (-params_.flight_foot_gain * e);
+  if (step_world.z() < 0) {
+    const Eigen::Vector3d i_world = r * flight_integrator_;
+    const bool shrinks = std::abs(i_world.z() + step_world.z()) < std::abs(i_world.z());
+    if (!shrinks) step_world.z() = 0;
+  }
+  flight_integrator_ += r.transpose() * step_world;
+  const double n = flight_integrator_.norm();
+  if (n > params_.integrator_limit) flight_integrator_ *= params_.integrator_limit / n;
+}
+
+Vector12d StepExecutor::Update(const Eigen::Isometry3d& measured_trunk,
+                               const Vector12d& measured_joints, double dt) {
+  if (phase_ != StepPhase::kDone) AdvanceClock(measured_trunk, measured_joints, dt);
+
+  // Desired body pose and feet at the clock.
+  const int flight_leg = DesiredAtClock();
+
+  // Appendix E: bumper spheres at the last commanded pose and joint angles push the body up and
+  // turn it.
+  UpdateBumpers();
+  // The flight foot follows the body's modifications (so the bumpers can lift it out of
+  // collision) except while it descends onto its target, where it blends back to them.
+  const double flight_blend = FlightBlend(flight_leg);
+
+  // Reachability: the smallest drop (from the recovering previous one) at which every foot
+  // is within reach; if none is, the deepest this command may go to (rate-bounded).
+  LegSolutions legs;
+  SolveReachable(flight_leg, flight_blend, dt, &legs);
 
   // Appendix C: integrate, per stance foot, the difference between where the foot is in an
   // intermediate pose k of the way to the desired one and where it is in the measured pose.
-  if (params_.body_gain > 0) {
-    const Eigen::Isometry3d mid = Interpolate(measured_trunk, commanded_, params_.body_gain);
-    const Eigen::Isometry3d mid_inv = mid.inverse();
-    for (Leg leg : kAllLegs) {
-      auto integ = integrators_.segment<3>(3 * leg);
-      if (leg == flight_leg) {
-        integ *= params_.integrator_decay;
-        continue;
-      }
-      const Eigen::Vector3d local = FootPosition(leg, measured_joints.segment<3>(3 * leg));
-      const Eigen::Vector3d global = measured_trunk * local;
-      integ += mid_inv * global - local;
-      const double n = integ.norm();
-      if (n > params_.integrator_limit) integ *= params_.integrator_limit / n;
-    }
-  }
+  UpdateBodyIntegrators(measured_trunk, measured_joints, flight_leg);
 
   // Appendix D: the flight foot's global error under the measured body pose.
   if (flight_leg >= 0 && params_.flight_foot_gain > 0) {
     const Leg leg = static_cast<Leg>(flight_leg);
-    const Eigen::Vector3d target = desired_feet_.segment<3>(3 * leg);
-    const Eigen::Vector3d x_new = measured_trunk.inverse() * target;
-    const Eigen::Vector3d e = targets[leg] - x_new;
-    const Eigen::Matrix3d r = measured_trunk.linear();
-    Eigen::Vector3d step_world = r * (-params_.flight_foot_gain * e);
-    if (step_world.z() < 0) {
-      const Eigen::Vector3d i_world = r * flight_integrator_;
-      const bool shrinks = std::abs(i_world.z() + step_world.z()) < std::abs(i_world.z());
-      if (!shrinks) step_world.z() = 0;
-    }
-    flight_integrator_ += r.transpose() * step_world;
-    const double n = flight_integrator_.norm();
-    if (n > params_.integrator_limit) flight_integrator_ *= params_.integrator_limit / n;
+    UpdateFlightIntegrator(measured_trunk, leg, legs.targets[leg]);
   }
 
   for (Leg leg : kAllLegs) {
-    if (solutions[leg].ok()) {
-      command_.segment<3>(3 * leg) = *solutions[leg];
+    if (legs.solutions[leg].ok()) {
+      command_.segment<3>(3 * leg) = *legs.solutions[leg];
     } else {
       ++ik_failures_;
     }

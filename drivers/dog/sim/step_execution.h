@@ -4,6 +4,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <array>
 #include <limits>
 #include <memory>
 #include <vector>
@@ -12,6 +13,7 @@
 #include "drivers/dog/model.h"
 #include "drivers/dog/sim/step_geometry.h"
 #include "drivers/dog/sim/virtual_bumpers.h"
+#include "idl/status.h"
 
 namespace trajlib::dog::sim {
 
@@ -169,7 +171,43 @@ class StepExecutor {
   double slowed_time() const { return slowed_total_; }
 
  private:
+  // Per leg, the body-frame target of the last solve and its inverse kinematics.
+  struct LegSolutions {
+    std::array<Eigen::Vector3d, kNumLegs> targets;
+    std::array<StatusOr<Eigen::Vector3d>, kNumLegs> solutions = {
+        Status::Internal("unset"), Status::Internal("unset"), Status::Internal("unset"),
+        Status::Internal("unset")};
+  };
+
   void PlanStep();
+  // The pieces of Update, in its order. The step clock: its rate this command (slow_rate while
+  // the flight foot lags, counting slowed time), the stance hold, the phase change, and at the
+  // step's end FinishStep (footholds, next step's plan).
+  double ClockRate(const Eigen::Isometry3d& measured_trunk, const Vector12d& measured_joints,
+                   double dt);
+  void AdvanceClock(const Eigen::Isometry3d& measured_trunk, const Vector12d& measured_joints,
+                    double dt);
+  void FinishStep();
+  // Sets desired_ and desired_feet_ at the clock; the flight leg, or -1 outside the flight.
+  int DesiredAtClock();
+  // Appendix E: bumper_lift_ and bumper_turn_ from the last command.
+  void UpdateBumpers();
+  // How far the flight foot has blended back from the modified body to the planned one (0 until
+  // it descends, 1 on its target); 0 without a flight leg.
+  double FlightBlend(int flight_leg) const;
+  // Sets commanded_ for a reach drop of `drop` m and solves every leg into *out; true when the
+  // legs that count (all, or all but the flight leg) are within reach.
+  bool SolveAt(double drop, bool with_flight, int flight_leg, double flight_blend,
+               LegSolutions* out);
+  // The reach drop search (see Update); sets reach_drop_ and leaves the last solve in *out.
+  void SolveReachable(int flight_leg, double flight_blend, double dt, LegSolutions* out);
+  // Sends the flight foot `leg` as far from its held position towards its target as it reaches.
+  void ReachTowards(Leg leg, LegSolutions* out);
+  // Appendix C and D integrators.
+  void UpdateBodyIntegrators(const Eigen::Isometry3d& measured_trunk,
+                             const Vector12d& measured_joints, int flight_leg);
+  void UpdateFlightIntegrator(const Eigen::Isometry3d& measured_trunk, Leg leg,
+                              const Eigen::Vector3d& local_target);
 
   Heightmap terrain_;
   StepParams params_;
