@@ -105,7 +105,8 @@ MazeRun::MazeRun(client::Client& client, const maze::Layout& layout, RunOptions 
       layout_(layout),
       options_(std::move(options)),
       events_(std::move(events)),
-      grid_(layout) {}
+      // The server's layouts pass ValidateLayout: a 2 mm grid always fits their boards.
+      grid_(maze::CSpaceGrid::Create(layout).value()) {}
 
 void MazeRun::Event(const std::string& line) const {
   if (events_ != nullptr) events_(line);

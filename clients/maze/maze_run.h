@@ -135,9 +135,10 @@ struct PrepareResult {
 };
 
 /// Runs trials of one layout against one library over a Client. Not thread-safe (the Client
-/// is not); the Client and the layout must outlive it. Expected failures of the server or the
-/// wire are returned as Status; a growth request that times out is counted, not fatal (the
-/// server may still add its trajectory later).
+/// is not); the Client and the layout must outlive it, and the layout must pass ValidateLayout
+/// (ParseLayout's do). Expected failures of the server or the wire are returned as Status; a
+/// growth request that times out is counted, not fatal (the server may still add its trajectory
+/// later).
 class MazeRun {
  public:
   /// Receives lines that tell what the loop does (stalls, growth, feedback), for a log.

@@ -5,7 +5,6 @@
 #include <cmath>
 #include <functional>
 #include <queue>
-#include <stdexcept>
 #include <string>
 #include <utility>
 
@@ -22,12 +21,11 @@ int ClampIndex(double v, int lo, int hi) {
 }
 
 // Cells per side: a board of 0.276 m at 2 mm is 138 cells even when the quotient comes out as
-// 138.00000000000003.
-int CellCount(double extent, double resolution) {
+// 138.00000000000003. At least 1; may exceed kMaxCells (the caller refuses that).
+double CellCount(double extent, double resolution) {
   const double n = std::ceil(extent / resolution - 1e-9);
   if (!(n >= 1)) return 1;
-  if (n > kMaxCells) throw std::invalid_argument("CSpaceGrid: board too large for the grid");
-  return static_cast<int>(n);
+  return n;
 }
 
 }  // namespace
@@ -41,19 +39,26 @@ double DistanceToSegment(const Eigen::Vector2d& p, const Eigen::Vector2d& a,
   return (p - (a + t * ab)).norm();
 }
 
-CSpaceGrid::CSpaceGrid(const Layout& layout, double resolution, double hole_margin)
-    : resolution_(resolution) {
+StatusOr<CSpaceGrid> CSpaceGrid::Create(const Layout& layout, double resolution,
+                                        double hole_margin) {
   if (!std::isfinite(resolution) || resolution <= 0) {
-    throw std::invalid_argument("CSpaceGrid: resolution must be positive");
+    return Status::InvalidArgument("CSpaceGrid: resolution must be positive");
   }
   if (!std::isfinite(hole_margin) || hole_margin < 0) {
-    throw std::invalid_argument("CSpaceGrid: hole_margin must not be negative");
+    return Status::InvalidArgument("CSpaceGrid: hole_margin must not be negative");
   }
-  cols_ = CellCount(layout.width, resolution);
-  rows_ = CellCount(layout.height, resolution);
-  if (static_cast<double>(cols_) * rows_ > kMaxCells) {
-    throw std::invalid_argument("CSpaceGrid: board too large for the grid");
+  const double cols = CellCount(layout.width, resolution);
+  const double rows = CellCount(layout.height, resolution);
+  if (cols > kMaxCells || rows > kMaxCells || cols * rows > kMaxCells) {
+    return Status::InvalidArgument("CSpaceGrid: board too large for the grid");
   }
+  return CSpaceGrid(layout, resolution, hole_margin, static_cast<int>(cols),
+                    static_cast<int>(rows));
+}
+
+CSpaceGrid::CSpaceGrid(const Layout& layout, double resolution, double hole_margin, int cols,
+                       int rows)
+    : resolution_(resolution), cols_(cols), rows_(rows) {
   const size_t n = static_cast<size_t>(cols_) * static_cast<size_t>(rows_);
   free_.assign(n, 0);
   distance_.assign(n, kUnreachable);
@@ -158,7 +163,7 @@ std::vector<double> CSpaceGrid::Dijkstra(const std::vector<double>& weight) cons
   return field;
 }
 
-std::vector<double> CSpaceGrid::CostToGoalField(
+StatusOr<std::vector<double>> CSpaceGrid::CostToGoalField(
     const std::function<double(const Eigen::Vector2d&)>& cost_per_metre) const {
   std::vector<double> weight(free_.size(), 0.0);
   for (int row = 0; row < rows_; ++row) {
@@ -167,7 +172,7 @@ std::vector<double> CSpaceGrid::CostToGoalField(
       if (free_[i] == 0) continue;
       const double w = cost_per_metre(CenterOf(col, row));
       if (!(std::isfinite(w) && w > 0)) {
-        throw std::invalid_argument("CSpaceGrid: a cost per metre must be positive and finite");
+        return Status::InvalidArgument("CSpaceGrid: a cost per metre must be positive and finite");
       }
       weight[i] = w;
     }

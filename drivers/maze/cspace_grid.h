@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "drivers/maze/layout.h"
+#include "idl/status.h"
 
 namespace trajlib::maze {
 
@@ -20,14 +21,16 @@ namespace trajlib::maze {
 /// The distance field holds, for every free cell, the length of the shortest 8-connected path
 /// through free cells to a cell whose centre lies in the goal zone (Dijkstra; diagonal steps
 /// cost sqrt(2) cells), in metres; kUnreachable where there is none.
-/// Immutable after construction; thread-safe to read. Throws std::invalid_argument when
-/// `resolution` is not positive, `hole_margin` is negative or either is not finite, or the grid
-/// would exceed 10^8 cells (validate layouts with ValidateLayout first).
+/// Immutable after construction; thread-safe to read.
 class CSpaceGrid {
  public:
   static constexpr double kUnreachable = std::numeric_limits<double>::infinity();
 
-  explicit CSpaceGrid(const Layout& layout, double resolution = 0.002, double hole_margin = 0.0);
+  /// The grid of `layout`. kInvalidArgument when `resolution` is not positive, `hole_margin` is
+  /// negative or either is not finite, or the grid would exceed 10^8 cells (validate layouts
+  /// with ValidateLayout first: a valid board is small enough for the default resolution).
+  static StatusOr<CSpaceGrid> Create(const Layout& layout, double resolution = 0.002,
+                                     double hole_margin = 0.0);
 
   double resolution() const { return resolution_; }
   int cols() const { return cols_; }
@@ -52,15 +55,17 @@ class CSpaceGrid {
   /// step between two neighbouring cells costs its length (m) times the mean of
   /// `cost_per_metre` at their centres, and each cell holds the least sum to a goal cell
   /// (Dijkstra); kUnreachable where the distance field has it. `cost_per_metre` is called once
-  /// per free cell and must return a positive finite number there (std::invalid_argument
+  /// per free cell and must return a positive finite number there (kInvalidArgument
   /// otherwise). With cost_per_metre = 1 the field equals the distance field.
-  std::vector<double> CostToGoalField(
+  StatusOr<std::vector<double>> CostToGoalField(
       const std::function<double(const Eigen::Vector2d&)>& cost_per_metre) const;
   /// A field made by this grid (CostToGoalField) at `p`, interpolated as
   /// InterpolatedDistanceToGoal interpolates the distance field.
   double Interpolate(const std::vector<double>& field, const Eigen::Vector2d& p) const;
 
  private:
+  // Builds the grid of cols x rows cells; checks nothing (Create does).
+  CSpaceGrid(const Layout& layout, double resolution, double hole_margin, int cols, int rows);
   // Dijkstra from the goal cells; a step from cell i to its neighbour j at length l costs
   // l * (weight[i] + weight[j]) / 2, or l when `weight` is empty.
   std::vector<double> Dijkstra(const std::vector<double>& weight) const;

@@ -256,7 +256,7 @@ Status CheckLayout(const Layout& l) {
   }
   TRAJLIB_RETURN_IF_ERROR(RequirePositive(l.goal_radius, "goal.radius"));
 
-  const CSpaceGrid grid(l);
+  TRAJLIB_ASSIGN_OR_RETURN(const CSpaceGrid grid, CSpaceGrid::Create(l));
   // The start is clear of every wall and hole, but its cell's centre may lie in collision when
   // the start is closer than a cell to the contact boundary (the BRIO 8-hole start is 0.15 mm
   // from it); a reachable neighbouring cell then stands for the start.

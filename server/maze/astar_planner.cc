@@ -7,7 +7,6 @@
 #include <cstdint>
 #include <limits>
 #include <queue>
-#include <stdexcept>
 #include <unordered_set>
 
 namespace trajlib::maze {
@@ -46,18 +45,36 @@ const char* PlannerStatusName(PlannerStatus status) {
   return "UNKNOWN";
 }
 
+Status AStarParams::Validate() const {
+  if (!(hole_cost_speed_exponent >= 1)) {
+    return Status::InvalidArgument("AStarParams::hole_cost_speed_exponent must be at least 1");
+  }
+  if (hole_heuristic && hole_cost_speed > 0 && hole_cost_speed_exponent > 1 && step_cost <= 0) {
+    // Then crawling past a hole costs next to nothing per metre: no positive field to search.
+    return Status::InvalidArgument(
+        "AStarParams: the hole heuristic with hole_cost_speed_exponent > 1 needs step_cost > 0");
+  }
+  return Status::Ok();
+}
+
+StatusOr<std::unique_ptr<AStarPlanner>> AStarPlanner::Create(const MazeModel* model,
+                                                             const CSpaceGrid* grid,
+                                                             const AStarParams& params) {
+  TRAJLIB_RETURN_IF_ERROR(params.Validate());
+  std::unique_ptr<AStarPlanner> planner(new AStarPlanner(model, grid, params));
+  if (params.hole_heuristic) {
+    const AStarPlanner& p = *planner;
+    TRAJLIB_ASSIGN_OR_RETURN(planner->hole_field_,
+                             grid->CostToGoalField([&](const Eigen::Vector2d& q) {
+                               return p.LeastCostPerMetre(p.HoleTerm(q));
+                             }));
+  }
+  return planner;
+}
+
 AStarPlanner::AStarPlanner(const MazeModel* model, const CSpaceGrid* grid,
                            const AStarParams& params)
     : model_(model), grid_(grid), params_(params) {
-  if (!(params_.hole_cost_speed_exponent >= 1)) {
-    throw std::invalid_argument("AStarParams::hole_cost_speed_exponent must be at least 1");
-  }
-  if (params_.hole_heuristic && params_.hole_cost_speed > 0 &&
-      params_.hole_cost_speed_exponent > 1 && params_.step_cost <= 0) {
-    // Then crawling past a hole costs next to nothing per metre: no positive field to search.
-    throw std::invalid_argument(
-        "AStarParams: the hole heuristic with hole_cost_speed_exponent > 1 needs step_cost > 0");
-  }
   const int n = static_cast<int>(std::lround(params_.max_force / params_.force_resolution));
   for (int i = -n; i <= n; ++i) {
     for (int j = -n; j <= n; ++j) {
@@ -68,10 +85,6 @@ AStarPlanner::AStarPlanner(const MazeModel* model, const CSpaceGrid* grid,
   distance_per_period_ = params_.distance_per_period > 0
                              ? params_.distance_per_period
                              : model_->MaxDistancePerPeriod(params_.max_force, 0.25);
-  if (params_.hole_heuristic) {
-    hole_field_ = grid_->CostToGoalField(
-        [&](const Eigen::Vector2d& p) { return LeastCostPerMetre(HoleTerm(p)); });
-  }
 }
 
 double AStarPlanner::Heuristic(const Eigen::Vector2d& p) const {

@@ -2,10 +2,12 @@
 // distance, hole-distance costs, state-space pruning bins and the action multiplier.
 #pragma once
 
+#include <memory>
 #include <vector>
 
 #include "drivers/maze/cspace_grid.h"
 #include "drivers/maze/simulator.h"
+#include "idl/status.h"
 #include "server/maze/planner.h"
 
 namespace trajlib::maze {
@@ -36,7 +38,7 @@ struct AStarParams {
   /// default) is a cost per distance; 2 also charges a fast pass more per distance than a slow
   /// one, since with the force noise growing with speed a fast pass deviates more and, near a
   /// hole, has less room to brake. Not in the thesis. Must be >= 1, and with hole_heuristic
-  /// above 1 only with step_cost > 0 (the constructor throws std::invalid_argument otherwise).
+  /// above 1 only with step_cost > 0 (Validate refuses it otherwise).
   /// Measured with hole_heuristic, heuristic_weight 3, hole_cost 3e-3, hole_cost_speed 0.15
   /// (exp-maze-learning, see the README): 2 gives 9.59 successes per 10 on brio-8-holes with the
   /// thesis's policy and 8.47 on brio-40-holes-thin (9.33 with 0.375 Hz tracking); with
@@ -58,7 +60,7 @@ struct AStarParams {
   /// period the bound is approximate). Not in the thesis:
   /// its heuristic leaves out the hole cost, which then has to be outweighed by an inflation that
   /// also makes the search greedy about holes. The field needs a positive cost per metre: with
-  /// step_cost 0 on a layout without holes the constructor throws std::invalid_argument.
+  /// step_cost 0 on a layout without holes AStarPlanner::Create refuses it.
   bool hole_heuristic = false;
   /// The heuristic (periods to the goal, see hole_heuristic) is multiplied by this; > 1 is the
   /// inflated heuristic of 3.3.1. The thesis gives no value. With hole_cost 1e-4, 5 planned
@@ -76,14 +78,22 @@ struct AStarParams {
   /// its children get k + 1; when none of a node's children leads on, it is expanded again
   /// with k / 2.
   bool action_multiplier = true;
+
+  /// kInvalidArgument when hole_cost_speed_exponent is below 1, or the hole heuristic is asked
+  /// with hole_cost_speed_exponent > 1 and step_cost not positive.
+  Status Validate() const;
 };
 
 /// A* over a model: the noiseless simulator, or the simulator corrected by observed state
 /// changes (UpdatedModel). Thread-safe: Plan keeps its search state on its stack.
 class AStarPlanner final : public MazePlanner {
  public:
-  /// `model` and `grid` must outlive the planner.
-  AStarPlanner(const MazeModel* model, const CSpaceGrid* grid, const AStarParams& params);
+  /// `model` and `grid` must outlive the planner. kInvalidArgument when params do not
+  /// Validate() or, with hole_heuristic, the hole cost field has no positive cost per metre
+  /// (step_cost 0 on a layout without holes).
+  static StatusOr<std::unique_ptr<AStarPlanner>> Create(const MazeModel* model,
+                                                        const CSpaceGrid* grid,
+                                                        const AStarParams& params);
 
   PlanResult Plan(const MazeState& from, const PlannerLimits& limits) const override;
   std::string name() const override { return "astar"; }
@@ -96,6 +106,9 @@ class AStarPlanner final : public MazePlanner {
   double StepCost(const Eigen::Vector2d& p, const Eigen::Vector2d& v) const;
 
  private:
+  // Builds everything but the hole field; checks nothing (Create does both).
+  AStarPlanner(const MazeModel* model, const CSpaceGrid* grid, const AStarParams& params);
+
   const MazeModel* model_;
   const CSpaceGrid* grid_;
   AStarParams params_;

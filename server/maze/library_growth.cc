@@ -5,25 +5,27 @@
 
 namespace trajlib::maze {
 
-MazeGrower::MazeGrower(Layout layout, const AStarParams& params, const SimParams& sim)
-    : layout_(std::move(layout)),
-      model_(layout_, sim),
-      grid_(layout_),
-      params_(params),
-      planner_(&model_, &grid_, params) {}
+MazeGrower::MazeGrower(Layout layout, CSpaceGrid grid, const AStarParams& params,
+                       const SimParams& sim)
+    : layout_(std::move(layout)), model_(layout_, sim), grid_(std::move(grid)), params_(params) {}
 
-const AStarPlanner& MazeGrower::PlannerFor(const MazeModel* model,
-                                           std::unique_ptr<AStarPlanner>* own) const {
-  if (model == nullptr) return planner_;
-  *own = std::make_unique<AStarPlanner>(model, &grid_, params_);
-  return **own;
+StatusOr<const AStarPlanner*> MazeGrower::PlannerFor(const MazeModel* model,
+                                                     std::unique_ptr<AStarPlanner>* own) const {
+  if (model == nullptr) return planner_.get();
+  TRAJLIB_ASSIGN_OR_RETURN(*own, AStarPlanner::Create(model, &grid_, params_));
+  return own->get();
 }
 
 StatusOr<std::unique_ptr<MazeGrower>> MazeGrower::Create(const std::string& layout_json,
                                                          const AStarParams& params,
                                                          const SimParams& sim) {
   TRAJLIB_ASSIGN_OR_RETURN(Layout layout, ParseLayout(layout_json, "the library's layout"));
-  return std::unique_ptr<MazeGrower>(new MazeGrower(std::move(layout), params, sim));
+  TRAJLIB_ASSIGN_OR_RETURN(CSpaceGrid grid, CSpaceGrid::Create(layout));
+  std::unique_ptr<MazeGrower> grower(
+      new MazeGrower(std::move(layout), std::move(grid), params, sim));
+  TRAJLIB_ASSIGN_OR_RETURN(grower->planner_,
+                           AStarPlanner::Create(&grower->model_, &grower->grid_, params));
+  return grower;
 }
 
 records::Trajectory MazeGrower::ToTrajectory(const PlanResult& plan, const MazeModel* model) const {
@@ -31,7 +33,7 @@ records::Trajectory MazeGrower::ToTrajectory(const PlanResult& plan, const MazeM
   t.set_origin(records::ORIGIN_PLANNER);
   t.set_state_dim(4);
   t.set_action_dim(2);
-  std::string note = planner_.name();
+  std::string note = planner_->name();
   note.append(model != nullptr ? " on the updated model of " : " on ");
   note.append(layout_.name);
   t.set_note(note);
@@ -50,11 +52,11 @@ StatusOr<GrowthReport> MazeGrower::Initial(uint32_t extra, uint64_t seed,
                                            const PlannerLimits& limits,
                                            const MazeModel* model) const {
   std::unique_ptr<AStarPlanner> own;
-  const AStarPlanner& planner = PlannerFor(model, &own);
+  TRAJLIB_ASSIGN_OR_RETURN(const AStarPlanner* planner, PlannerFor(model, &own));
   GrowthReport report;
   MazeState start;
   start.position = layout_.start;
-  const PlanResult first = planner.Plan(start, limits);
+  const PlanResult first = planner->Plan(start, limits);
   ++report.tried;
   report.planning_s += first.seconds;
   report.last_status = first.status;
@@ -74,7 +76,7 @@ StatusOr<GrowthReport> MazeGrower::Initial(uint32_t extra, uint64_t seed,
     s.position += Eigen::Vector2d(dp(rng), dp(rng));
     s.velocity += Eigen::Vector2d(dv(rng), dv(rng));
     if (!grid_.FreeAt(s.position)) continue;
-    const PlanResult plan = planner.Plan(s, limits);
+    const PlanResult plan = planner->Plan(s, limits);
     ++report.tried;
     report.planning_s += plan.seconds;
     report.last_status = plan.status;
@@ -87,7 +89,7 @@ StatusOr<GrowthReport> MazeGrower::Initial(uint32_t extra, uint64_t seed,
 StatusOr<GrowthReport> MazeGrower::From(std::span<const double> states, const PlannerLimits& limits,
                                         uint32_t extra, const MazeModel* model) const {
   std::unique_ptr<AStarPlanner> own;
-  const AStarPlanner& planner = PlannerFor(model, &own);
+  TRAJLIB_ASSIGN_OR_RETURN(const AStarPlanner* planner, PlannerFor(model, &own));
   if (states.size() % 4 != 0) {
     return Status::InvalidArgument("states hold " + std::to_string(states.size()) +
                                    " numbers; maze states have 4 each");
@@ -97,7 +99,7 @@ StatusOr<GrowthReport> MazeGrower::From(std::span<const double> states, const Pl
     MazeState s;
     s.position = Eigen::Vector2d(states[i], states[i + 1]);
     s.velocity = Eigen::Vector2d(states[i + 2], states[i + 3]);
-    const PlanResult plan = planner.Plan(s, limits);
+    const PlanResult plan = planner->Plan(s, limits);
     report.planning_s += plan.seconds;
     report.last_status = plan.status;
     if (plan.status == PlannerStatus::kInvalidStart) continue;

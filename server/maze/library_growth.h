@@ -38,7 +38,8 @@ class MazeGrower {
   MazeGrower& operator=(const MazeGrower&) = delete;
 
   /// Builds the grower for a layout given as JSON (records.Library.environment).
-  /// kInvalidArgument when the layout does not parse or validate.
+  /// kInvalidArgument when the layout does not parse or validate, or AStarPlanner::Create
+  /// refuses `params`.
   static StatusOr<std::unique_ptr<MazeGrower>> Create(const std::string& layout_json,
                                                       const AStarParams& params = {},
                                                       const SimParams& sim = {});
@@ -66,16 +67,18 @@ class MazeGrower {
   const CSpaceGrid& grid() const { return grid_; }
 
  private:
-  MazeGrower(Layout layout, const AStarParams& params, const SimParams& sim);
+  MazeGrower(Layout layout, CSpaceGrid grid, const AStarParams& params, const SimParams& sim);
   records::Trajectory ToTrajectory(const PlanResult& plan, const MazeModel* model) const;
-  /// The planner on `model`: planner_ for nullptr, otherwise one made for the call (cheap).
-  const AStarPlanner& PlannerFor(const MazeModel* model, std::unique_ptr<AStarPlanner>* own) const;
+  /// The planner on `model`: planner_ for nullptr, otherwise one made for the call (cheap) and
+  /// held in *own; AStarPlanner::Create's errors.
+  StatusOr<const AStarPlanner*> PlannerFor(const MazeModel* model,
+                                           std::unique_ptr<AStarPlanner>* own) const;
 
   Layout layout_;
   MazeSimulator model_;
   CSpaceGrid grid_;
   AStarParams params_;
-  AStarPlanner planner_;
+  std::unique_ptr<AStarPlanner> planner_;  // set by Create, never null after
 };
 
 }  // namespace trajlib::maze

@@ -73,7 +73,12 @@ int main(int argc, char** argv) {
     return 1;
   }
   const MazeSimulator model(*layout, SimParams{});
-  const CSpaceGrid grid(*layout);
+  const auto made_grid = CSpaceGrid::Create(*layout);
+  if (!made_grid.ok()) {
+    std::fprintf(stderr, "bench-maze-planner: %s\n", made_grid.status().ToString().c_str());
+    return 1;
+  }
+  const CSpaceGrid& grid = *made_grid;
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> ux(0, layout->width), uy(0, layout->height);
   std::vector<MazeState> starts;
@@ -97,9 +102,13 @@ int main(int argc, char** argv) {
     params.heuristic_weight = weight;
     params.hole_cost = hole_cost;
     params.action_multiplier = mode == 0;
-    const AStarPlanner planner(&model, &grid, params);
+    const auto planner = AStarPlanner::Create(&model, &grid, params);
+    if (!planner.ok()) {
+      std::fprintf(stderr, "bench-maze-planner: %s\n", planner.status().ToString().c_str());
+      return 1;
+    }
     for (size_t i = 0; i < starts.size(); ++i) {
-      const PlanResult r = planner.Plan(starts[i], limits);
+      const PlanResult r = (*planner)->Plan(starts[i], limits);
       Run& run = mode == 0 ? with[i] : without[i];
       run.solved = r.status == PlannerStatus::kExactSolution;
       run.expansions = r.expansions;

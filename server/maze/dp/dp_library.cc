@@ -74,7 +74,7 @@ StatusOr<records::LibraryFile> MakeDpLibrary(const MazeMdp& mdp,
   *lib->mutable_metric() = core::DefaultMetric(records::ROBOT_MAZE);
 
   // Free and reachable positions are the same for every velocity node: decided once per (x, y).
-  const CSpaceGrid cspace(layout);
+  TRAJLIB_ASSIGN_OR_RETURN(const CSpaceGrid cspace, CSpaceGrid::Create(layout));
   std::vector<char> keep_position(static_cast<size_t>(grid.nx()) * grid.ny());
   for (int iy = 0; iy < grid.ny(); ++iy) {
     for (int ix = 0; ix < grid.nx(); ++ix) {

@@ -62,7 +62,7 @@ double Squash(double d, double scale);
 /// the configuration-space distance field (CSpaceGrid at 2 mm: Dijkstra through free space,
 /// i.e. the A* position-only path); from a blocked position the nearest reachable cell within
 /// 2 cm is used. Clearances are measured to the marble's contact distance of each wall and to
-/// the rim of each hole, 0 when inside.
+/// the rim of each hole, 0 when inside. The layout must pass ValidateLayout.
 /// Immutable after construction; thread-safe to read.
 class LocalFeatures {
  public:

@@ -7,7 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <stdexcept>
+#include <memory>
 
 #include "drivers/maze/layout.h"
 #include "tests/support/dds_env.h"
@@ -35,6 +35,14 @@ Layout SmallMaze() {
   return l;
 }
 
+// The planner; fails the test (and gives null) when Create refuses.
+std::unique_ptr<AStarPlanner> MakePlanner(const MazeModel* model, const CSpaceGrid* grid,
+                                          const AStarParams& params) {
+  StatusOr<std::unique_ptr<AStarPlanner>> planner = AStarPlanner::Create(model, grid, params);
+  EXPECT_TRUE(planner.ok()) << planner.status().ToString();
+  return planner.ok() ? std::move(planner).value() : nullptr;
+}
+
 MazeState AtRest(const Eigen::Vector2d& p) {
   MazeState s;
   s.position = p;
@@ -44,11 +52,13 @@ MazeState AtRest(const Eigen::Vector2d& p) {
 TEST(AStarPlannerTest, PlansReachTheGoalWithAndWithoutTheMultiplier) {
   const Layout layout = SmallMaze();
   const MazeSimulator sim(layout, SimParams{});
-  const CSpaceGrid grid(layout);
+  const CSpaceGrid grid = CSpaceGrid::Create(layout).value();
   for (bool multiplier : {true, false}) {
     AStarParams params;
     params.action_multiplier = multiplier;
-    const AStarPlanner planner(&sim, &grid, params);
+    const std::unique_ptr<AStarPlanner> planner_owned = MakePlanner(&sim, &grid, params);
+    ASSERT_NE(planner_owned, nullptr);
+    const AStarPlanner& planner = *planner_owned;
     const PlanResult plan = planner.Plan(AtRest(layout.start), {});
     ASSERT_EQ(plan.status, PlannerStatus::kExactSolution) << plan.message;
     EXPECT_TRUE(ReachesGoal(sim, plan)) << "multiplier " << multiplier;
@@ -63,8 +73,10 @@ TEST(AStarPlannerTest, PlansReachTheGoalWithAndWithoutTheMultiplier) {
 TEST(AStarPlannerTest, ActionsAreTheTwentyFiveOfTheThesis) {
   const Layout layout = SmallMaze();
   const MazeSimulator sim(layout, SimParams{});
-  const CSpaceGrid grid(layout);
-  const AStarPlanner planner(&sim, &grid, AStarParams{});
+  const CSpaceGrid grid = CSpaceGrid::Create(layout).value();
+  const std::unique_ptr<AStarPlanner> planner_owned = MakePlanner(&sim, &grid, AStarParams{});
+  ASSERT_NE(planner_owned, nullptr);
+  const AStarPlanner& planner = *planner_owned;
   const PlanResult plan = planner.Plan(AtRest(layout.start), {});
   ASSERT_EQ(plan.status, PlannerStatus::kExactSolution);
   for (const PlannedStep& s : plan.steps) {
@@ -78,9 +90,11 @@ TEST(AStarPlannerTest, ActionsAreTheTwentyFiveOfTheThesis) {
 TEST(AStarPlannerTest, CostsGrowNearHoles) {
   const Layout layout = SmallMaze();
   const MazeSimulator sim(layout, SimParams{});
-  const CSpaceGrid grid(layout);
+  const CSpaceGrid grid = CSpaceGrid::Create(layout).value();
   const AStarParams params;
-  const AStarPlanner planner(&sim, &grid, params);
+  const std::unique_ptr<AStarPlanner> planner_owned = MakePlanner(&sim, &grid, params);
+  ASSERT_NE(planner_owned, nullptr);
+  const AStarPlanner& planner = *planner_owned;
   const double near = planner.StepCost(Eigen::Vector2d(0.05, 0.0875),
                                        Eigen::Vector2d::Zero());  // 1 cm from the rim
   const double far = planner.StepCost(Eigen::Vector2d(0.18, 0.1), Eigen::Vector2d::Zero());
@@ -95,11 +109,16 @@ TEST(AStarPlannerTest, CostsGrowNearHoles) {
 TEST(AStarPlannerTest, HoleCostPerDistanceScalesWithSpeedOnlyWhenOn) {
   const Layout layout = SmallMaze();
   const MazeSimulator sim(layout, SimParams{});
-  const CSpaceGrid grid(layout);
+  const CSpaceGrid grid = CSpaceGrid::Create(layout).value();
   AStarParams per_period;
   AStarParams per_distance = per_period;
   per_distance.hole_cost_speed = 0.15;
-  const AStarPlanner a(&sim, &grid, per_period), b(&sim, &grid, per_distance);
+  const std::unique_ptr<AStarPlanner> a_owned = MakePlanner(&sim, &grid, per_period);
+  ASSERT_NE(a_owned, nullptr);
+  const AStarPlanner& a = *a_owned;
+  const std::unique_ptr<AStarPlanner> b_owned = MakePlanner(&sim, &grid, per_distance);
+  ASSERT_NE(b_owned, nullptr);
+  const AStarPlanner& b = *b_owned;
   const Eigen::Vector2d p(0.05, 0.0875);  // 1 cm from a hole's rim
   const double hole = per_period.hole_cost / (0.01 * 0.01);
   const Eigen::Vector2d slow(0.0, 0.0), ref(0.09, 0.12), fast(0.18, -0.24);  // 0, 0.15, 0.3 m/s
@@ -116,12 +135,14 @@ TEST(AStarPlannerTest, HoleCostPerDistanceScalesWithSpeedOnlyWhenOn) {
 TEST(AStarPlannerTest, HoleCostSpeedExponentSquaresTheSpeedFactor) {
   const Layout layout = SmallMaze();
   const MazeSimulator sim(layout, SimParams{});
-  const CSpaceGrid grid(layout);
+  const CSpaceGrid grid = CSpaceGrid::Create(layout).value();
   AStarParams squared;
   squared.hole_cost = 1e-4;
   squared.hole_cost_speed = 0.15;
   squared.hole_cost_speed_exponent = 2;
-  const AStarPlanner planner(&sim, &grid, squared);
+  const std::unique_ptr<AStarPlanner> planner_owned = MakePlanner(&sim, &grid, squared);
+  ASSERT_NE(planner_owned, nullptr);
+  const AStarPlanner& planner = *planner_owned;
   const Eigen::Vector2d p(0.05, 0.0875);  // 1 cm from a hole's rim
   const double hole = squared.hole_cost / (0.01 * 0.01);
   EXPECT_NEAR(planner.StepCost(p, Eigen::Vector2d(0.045, 0.06)), 1 + 0.25 * hole, 1e-9);
@@ -136,22 +157,29 @@ TEST(AStarPlannerTest, HoleCostSpeedExponentSquaresTheSpeedFactor) {
   holes.hole_heuristic = true;
   holes.hole_cost_speed = 0.15;
   holes.hole_cost_speed_exponent = 2;
-  const AStarPlanner a(&sim, &grid, plain), b(&sim, &grid, holes);
+  const std::unique_ptr<AStarPlanner> a_owned = MakePlanner(&sim, &grid, plain);
+  ASSERT_NE(a_owned, nullptr);
+  const AStarPlanner& a = *a_owned;
+  const std::unique_ptr<AStarPlanner> b_owned = MakePlanner(&sim, &grid, holes);
+  ASSERT_NE(b_owned, nullptr);
+  const AStarPlanner& b = *b_owned;
   EXPECT_GT(b.Heuristic(layout.start), a.Heuristic(layout.start));
   // The field against one built here by brute force: per free cell, the least over 4,000
   // speeds up to the top of (1 / v + hole (v / 0.15)^2 / v) / period, a metre's cost.
   const double period = sim.period(), top = 0.008 / period;
-  const std::vector<double> brute = grid.CostToGoalField([&](const Eigen::Vector2d& q) {
-    double d = std::numeric_limits<double>::infinity();
-    for (const Hole& h : layout.holes) d = std::min(d, (q - h.center).norm() - h.radius);
-    const double hole = holes.hole_cost / std::pow(std::max(d, 0.001), 2);
-    double least = std::numeric_limits<double>::infinity();
-    for (int k = 1; k <= 4000; ++k) {
-      const double v = top * k / 4000;
-      least = std::min(least, (1 / v + hole * (v / 0.15) * (v / 0.15) / v) / period);
-    }
-    return least;
-  });
+  const std::vector<double> brute =
+      grid.CostToGoalField([&](const Eigen::Vector2d& q) {
+            double d = std::numeric_limits<double>::infinity();
+            for (const Hole& h : layout.holes) d = std::min(d, (q - h.center).norm() - h.radius);
+            const double hole = holes.hole_cost / std::pow(std::max(d, 0.001), 2);
+            double least = std::numeric_limits<double>::infinity();
+            for (int k = 1; k <= 4000; ++k) {
+              const double v = top * k / 4000;
+              least = std::min(least, (1 / v + hole * (v / 0.15) * (v / 0.15) / v) / period);
+            }
+            return least;
+          })
+          .value();
   int compared = 0;
   for (int row = 0; row < grid.rows(); ++row) {
     for (int col = 0; col < grid.cols(); ++col) {
@@ -170,10 +198,18 @@ TEST(AStarPlannerTest, HoleCostSpeedExponentSquaresTheSpeedFactor) {
 
   AStarParams bad = squared;
   bad.hole_cost_speed_exponent = 0.5;
-  EXPECT_THROW(AStarPlanner(&sim, &grid, bad), std::invalid_argument);
+  const auto refused_bad = AStarPlanner::Create(&sim, &grid, bad);
+  EXPECT_EQ(refused_bad.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(refused_bad.status().message(),
+            "AStarParams::hole_cost_speed_exponent must be at least 1");
+  EXPECT_EQ(bad.Validate(), refused_bad.status());
   AStarParams crawl = holes;  // a crawl past a hole would cost nothing per metre
   crawl.step_cost = 0;
-  EXPECT_THROW(AStarPlanner(&sim, &grid, crawl), std::invalid_argument);
+  const auto refused_crawl = AStarPlanner::Create(&sim, &grid, crawl);
+  EXPECT_EQ(refused_crawl.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(
+      refused_crawl.status().message(),
+      "AStarParams: the hole heuristic with hole_cost_speed_exponent > 1 needs step_cost > 0");
 }
 
 // The hole heuristic is the distance heuristic plus the least hole cost on the way: equal far
@@ -182,14 +218,19 @@ TEST(AStarPlannerTest, HoleCostSpeedExponentSquaresTheSpeedFactor) {
 TEST(AStarPlannerTest, HoleHeuristicAddsTheHoleCostOnTheWay) {
   const Layout layout = SmallMaze();
   const MazeSimulator sim(layout, SimParams{});
-  const CSpaceGrid grid(layout);
+  const CSpaceGrid grid = CSpaceGrid::Create(layout).value();
   AStarParams plain;
   plain.heuristic_weight = 1;
   plain.hole_cost = 1e-4;
   plain.distance_per_period = 0.008;
   AStarParams holes = plain;
   holes.hole_heuristic = true;
-  const AStarPlanner a(&sim, &grid, plain), b(&sim, &grid, holes);
+  const std::unique_ptr<AStarPlanner> a_owned = MakePlanner(&sim, &grid, plain);
+  ASSERT_NE(a_owned, nullptr);
+  const AStarPlanner& a = *a_owned;
+  const std::unique_ptr<AStarPlanner> b_owned = MakePlanner(&sim, &grid, holes);
+  ASSERT_NE(b_owned, nullptr);
+  const AStarPlanner& b = *b_owned;
   EXPECT_EQ(b.Heuristic(layout.goal_center), 0.0);
   // The way from the start passes the hole on its way round the wall's free end: the hole
   // cost per metre there is hole_cost / d^2 per distance_per_period, 10 % more than the plain
@@ -213,12 +254,19 @@ TEST(AStarPlannerTest, HoleHeuristicAddsTheHoleCostOnTheWay) {
   AStarParams slow = holes, fast = holes;
   slow.hole_cost_speed = 0.15;  // 5 mm per period, under the 8 mm above
   fast.hole_cost_speed = 0.48;  // 16 mm per period
-  const AStarPlanner c(&sim, &grid, slow), d(&sim, &grid, fast);
+  const std::unique_ptr<AStarPlanner> c_owned = MakePlanner(&sim, &grid, slow);
+  ASSERT_NE(c_owned, nullptr);
+  const AStarPlanner& c = *c_owned;
+  const std::unique_ptr<AStarPlanner> d_owned = MakePlanner(&sim, &grid, fast);
+  ASSERT_NE(d_owned, nullptr);
+  const AStarPlanner& d = *d_owned;
   EXPECT_GT(c.Heuristic(layout.start), hb);
   EXPECT_LT(d.Heuristic(layout.start), hb);
   EXPECT_GT(d.Heuristic(layout.start), ha);
   holes.heuristic_weight = 3;
-  const AStarPlanner planner(&sim, &grid, holes);
+  const std::unique_ptr<AStarPlanner> planner_owned = MakePlanner(&sim, &grid, holes);
+  ASSERT_NE(planner_owned, nullptr);
+  const AStarPlanner& planner = *planner_owned;
   const PlanResult plan = planner.Plan(AtRest(layout.start), {});
   ASSERT_EQ(plan.status, PlannerStatus::kExactSolution) << plan.message;
   EXPECT_TRUE(ReachesGoal(sim, plan));
@@ -227,12 +275,17 @@ TEST(AStarPlannerTest, HoleHeuristicAddsTheHoleCostOnTheWay) {
 TEST(AStarPlannerTest, WallCostGrowsWithNearnessToWallsOnlyWhenOn) {
   const Layout layout = SmallMaze();
   const MazeSimulator sim(layout, SimParams{});
-  const CSpaceGrid grid(layout);
+  const CSpaceGrid grid = CSpaceGrid::Create(layout).value();
   AStarParams off;
   off.hole_cost = 0;
   AStarParams on = off;
   on.wall_cost = 1e-5;
-  const AStarPlanner without(&sim, &grid, off), with(&sim, &grid, on);
+  const std::unique_ptr<AStarPlanner> without_owned = MakePlanner(&sim, &grid, off);
+  ASSERT_NE(without_owned, nullptr);
+  const AStarPlanner& without = *without_owned;
+  const std::unique_ptr<AStarPlanner> with_owned = MakePlanner(&sim, &grid, on);
+  ASSERT_NE(with_owned, nullptr);
+  const AStarPlanner& with = *with_owned;
   // 1 cm of clearance above the bottom edge (contact at ball_radius), far from other walls.
   const Eigen::Vector2d p(0.18, layout.ball_radius + 0.01);
   EXPECT_DOUBLE_EQ(without.StepCost(p, Eigen::Vector2d::Zero()), off.step_cost);
@@ -247,8 +300,10 @@ TEST(AStarPlannerTest, WallCostGrowsWithNearnessToWallsOnlyWhenOn) {
 TEST(AStarPlannerTest, ImpossibleStartsAreRejected) {
   const Layout layout = SmallMaze();
   const MazeSimulator sim(layout, SimParams{});
-  const CSpaceGrid grid(layout);
-  const AStarPlanner planner(&sim, &grid, AStarParams{});
+  const CSpaceGrid grid = CSpaceGrid::Create(layout).value();
+  const std::unique_ptr<AStarPlanner> planner_owned = MakePlanner(&sim, &grid, AStarParams{});
+  ASSERT_NE(planner_owned, nullptr);
+  const AStarPlanner& planner = *planner_owned;
   EXPECT_EQ(planner.Plan(AtRest(Eigen::Vector2d(NAN, 0.02)), {}).status,
             PlannerStatus::kInvalidStart);
   EXPECT_EQ(planner.Plan(AtRest(Eigen::Vector2d(0.1, 0.04)), {}).status,
@@ -268,14 +323,18 @@ TEST(AStarPlannerTest, WalledOffGoalIsInfeasibleAndBudgetsTimeOut) {
   Layout layout = SmallMaze();
   layout.walls.push_back({Eigen::Vector2d(0.1, 0.08), Eigen::Vector2d(0.1, 0.12)});
   const MazeSimulator sim(layout, SimParams{});
-  const CSpaceGrid grid(layout);
-  const AStarPlanner planner(&sim, &grid, AStarParams{});
+  const CSpaceGrid grid = CSpaceGrid::Create(layout).value();
+  const std::unique_ptr<AStarPlanner> planner_owned = MakePlanner(&sim, &grid, AStarParams{});
+  ASSERT_NE(planner_owned, nullptr);
+  const AStarPlanner& planner = *planner_owned;
   EXPECT_EQ(planner.Plan(AtRest(layout.start), {}).status, PlannerStatus::kInfeasible);
 
   const Layout open = SmallMaze();
   const MazeSimulator sim2(open, SimParams{});
-  const CSpaceGrid grid2(open);
-  const AStarPlanner planner2(&sim2, &grid2, AStarParams{});
+  const CSpaceGrid grid2 = CSpaceGrid::Create(open).value();
+  const std::unique_ptr<AStarPlanner> planner2_owned = MakePlanner(&sim2, &grid2, AStarParams{});
+  ASSERT_NE(planner2_owned, nullptr);
+  const AStarPlanner& planner2 = *planner2_owned;
   PlannerLimits tiny;
   tiny.max_expansions = 3;
   EXPECT_EQ(planner2.Plan(AtRest(open.start), tiny).status, PlannerStatus::kTimeout);
@@ -287,8 +346,10 @@ TEST(AStarPlannerTest, PlansOnTheBrioBoards) {
     auto layout = LoadLayout(trajlib::testing::SourceDir() + "/drivers/maze/data/" + file);
     ASSERT_TRUE(layout.ok()) << layout.status().ToString();
     const MazeSimulator sim(*layout, SimParams{});
-    const CSpaceGrid grid(*layout);
-    const AStarPlanner planner(&sim, &grid, AStarParams{});
+    const CSpaceGrid grid = CSpaceGrid::Create(*layout).value();
+    const std::unique_ptr<AStarPlanner> planner_owned = MakePlanner(&sim, &grid, AStarParams{});
+    ASSERT_NE(planner_owned, nullptr);
+    const AStarPlanner& planner = *planner_owned;
     PlannerLimits limits;
     limits.time = std::chrono::seconds(20);
     const PlanResult plan = planner.Plan(AtRest(layout->start), limits);

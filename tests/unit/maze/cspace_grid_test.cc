@@ -7,7 +7,6 @@
 #include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
-#include <stdexcept>
 #include <string>
 
 #include "tests/support/dds_env.h"
@@ -83,17 +82,17 @@ TEST(CSpaceGridTest, Dimensions) {
   Layout l = EmptyBoard();
   l.width = 0.276;
   l.height = 0.231;
-  const CSpaceGrid grid(l);
+  const CSpaceGrid grid = CSpaceGrid::Create(l).value();
   EXPECT_EQ(grid.resolution(), kRes);
   EXPECT_EQ(grid.cols(), 138);  // 0.276 / 0.002 exactly, despite rounding in the quotient
   EXPECT_EQ(grid.rows(), 116);  // 115.5 rounded up
   // The half row past the top edge: its centres lie off the board.
   EXPECT_FALSE(grid.Free(50, 115));
-  EXPECT_EQ(CSpaceGrid(l, 0.01).cols(), 28);
+  EXPECT_EQ(CSpaceGrid::Create(l, 0.01).value().cols(), 28);
 }
 
 TEST(CSpaceGridTest, CellOfAndCenterOf) {
-  const CSpaceGrid grid(EmptyBoard());
+  const CSpaceGrid grid = CSpaceGrid::Create(EmptyBoard()).value();
   EXPECT_EQ(grid.CellOf({0.0031, 0.0059}), Eigen::Vector2i(1, 2));
   EXPECT_TRUE(grid.CenterOf(1, 2).isApprox(Eigen::Vector2d(0.003, 0.005)));
   for (int col : {0, 17, 99}) {
@@ -114,7 +113,7 @@ TEST(CSpaceGridTest, CellsNearAWallAndAHole) {
   Layout l = EmptyBoard();
   l.walls.push_back({{0.1, 0.0}, {0.1, 0.05}});
   l.holes.push_back({{0.05, 0.07}, 0.0075});
-  const CSpaceGrid grid(l);
+  const CSpaceGrid grid = CSpaceGrid::Create(l).value();
   // Beside the wall: cell centres at x = 0.1 +- 0.009 are 9 mm away (free), at 0.1 +- 0.007
   // 7 mm (blocked).
   EXPECT_TRUE(grid.FreeAt({0.109, 0.021}));
@@ -137,7 +136,7 @@ TEST(CSpaceGridTest, CellsNearAWallAndAHole) {
   EXPECT_TRUE(grid.FreeAt({0.059, 0.071}));
   EXPECT_TRUE(grid.FreeAt({0.041, 0.071}));
   // A hole margin inflates it.
-  const CSpaceGrid inflated(l, kRes, 0.003);
+  const CSpaceGrid inflated = CSpaceGrid::Create(l, kRes, 0.003).value();
   EXPECT_FALSE(inflated.FreeAt({0.059, 0.071}));
   EXPECT_TRUE(inflated.FreeAt({0.063, 0.071}));
   // Cell by cell, the grid agrees with the definition.
@@ -153,7 +152,7 @@ TEST(CSpaceGridTest, CellsNearAWallAndAHole) {
 TEST(CSpaceGridTest, BrioBoardsAgreeWithTheDefinition) {
   for (const char* name : {"brio-8-holes.json", "brio-40-holes.json"}) {
     const Layout l = BrioBoard(name);
-    const CSpaceGrid grid(l);
+    const CSpaceGrid grid = CSpaceGrid::Create(l).value();
     int free = 0;
     for (int row = 0; row < grid.rows(); ++row) {
       for (int col = 0; col < grid.cols(); ++col) {
@@ -168,7 +167,7 @@ TEST(CSpaceGridTest, BrioBoardsAgreeWithTheDefinition) {
 
 TEST(CSpaceGridTest, EmptyBoardDistanceIsTheStraightLine) {
   const Layout l = EmptyBoard();
-  const CSpaceGrid grid(l);
+  const CSpaceGrid grid = CSpaceGrid::Create(l).value();
   auto euclid = [&](const Eigen::Vector2d& p) {
     return (p - l.goal_center).norm() - l.goal_radius;
   };
@@ -199,7 +198,7 @@ TEST(CSpaceGridTest, AWallForcesADetour) {
   l.start = {0.03, 0.03};
   l.goal_center = {0.17, 0.03};
   l.walls.push_back({{0.1, 0.0}, {0.1, 0.05}});
-  const CSpaceGrid grid(l);
+  const CSpaceGrid grid = CSpaceGrid::Create(l).value();
   const double straight = (l.start - l.goal_center).norm() - l.goal_radius;
   // The shortest way passes above the wall's inflated end at (0.1, 0.05 + 8.85 mm).
   const Eigen::Vector2d tip(0.1, 0.05 + l.contact_distance());
@@ -216,10 +215,11 @@ TEST(CSpaceGridTest, AWallForcesADetour) {
 TEST(CSpaceGridTest, CostFieldsWeighTheDistance) {
   Layout l = EmptyBoard();
   l.walls.push_back({{0.1, 0.0}, {0.1, 0.05}});
-  const CSpaceGrid grid(l);
-  const std::vector<double> one = grid.CostToGoalField([](const Eigen::Vector2d&) { return 1.0; });
+  const CSpaceGrid grid = CSpaceGrid::Create(l).value();
+  const std::vector<double> one =
+      grid.CostToGoalField([](const Eigen::Vector2d&) { return 1.0; }).value();
   const std::vector<double> three =
-      grid.CostToGoalField([](const Eigen::Vector2d&) { return 3.0; });
+      grid.CostToGoalField([](const Eigen::Vector2d&) { return 3.0; }).value();
   for (const Eigen::Vector2d& p : {Eigen::Vector2d(0.03, 0.03), Eigen::Vector2d(0.131, 0.089),
                                    Eigen::Vector2d(0.0415, 0.0777)}) {
     EXPECT_DOUBLE_EQ(grid.Interpolate(one, p), grid.InterpolatedDistanceToGoal(p));
@@ -229,21 +229,26 @@ TEST(CSpaceGridTest, CostFieldsWeighTheDistance) {
   // Cost 100 per metre over the wall's free end (y above 0.05): a path through there at least
   // doubles, unless the cheaper way round is short; here the band covers the only way, so the
   // field from the start is the distance plus 99 times the band's crossing at least.
-  const std::vector<double> band = grid.CostToGoalField(
-      [](const Eigen::Vector2d& p) { return p.x() > 0.09 && p.x() < 0.11 ? 100.0 : 1.0; });
+  const std::vector<double> band = grid.CostToGoalField([](const Eigen::Vector2d& p) {
+                                         return p.x() > 0.09 && p.x() < 0.11 ? 100.0 : 1.0;
+                                       })
+                                       .value();
   const double d = grid.InterpolatedDistanceToGoal(l.start);
   EXPECT_GE(grid.Interpolate(band, l.start), d + 99 * 0.02 - 2 * kRes * 100);
-  EXPECT_THROW(grid.CostToGoalField([](const Eigen::Vector2d&) { return 0.0; }),
-               std::invalid_argument);
-  EXPECT_THROW(grid.CostToGoalField([](const Eigen::Vector2d&) { return std::nan(""); }),
-               std::invalid_argument);
+  for (const StatusOr<std::vector<double>>& refused :
+       {grid.CostToGoalField([](const Eigen::Vector2d&) { return 0.0; }),
+        grid.CostToGoalField([](const Eigen::Vector2d&) { return std::nan(""); })}) {
+    EXPECT_EQ(refused.status().code(), StatusCode::kInvalidArgument);
+    EXPECT_EQ(refused.status().message(),
+              "CSpaceGrid: a cost per metre must be positive and finite");
+  }
   EXPECT_EQ(grid.Interpolate({}, l.start), CSpaceGrid::kUnreachable);  // not this grid's field
 }
 
 TEST(CSpaceGridTest, CutOffRegionsAreUnreachable) {
   Layout l = EmptyBoard();
   l.walls.push_back({{0.1, 0.0}, {0.1, 0.1}});
-  const CSpaceGrid grid(l);
+  const CSpaceGrid grid = CSpaceGrid::Create(l).value();
   EXPECT_TRUE(grid.FreeAt(l.start));
   EXPECT_EQ(grid.DistanceToGoal(l.start), CSpaceGrid::kUnreachable);
   EXPECT_EQ(grid.InterpolatedDistanceToGoal(l.start), CSpaceGrid::kUnreachable);
@@ -258,9 +263,9 @@ TEST(CSpaceGridTest, DiagonalStepsDoNotCutCorners) {
   // could slip between two of them at their touching corners, the marble cannot: the line
   // separates start and goal.
   Layout l = EmptyBoard();
-  const CSpaceGrid empty(l);
+  const CSpaceGrid empty = CSpaceGrid::Create(l).value();
   for (int k = 0; k < empty.rows(); ++k) l.holes.push_back({empty.CenterOf(25 + k, k), 0.0011});
-  const CSpaceGrid grid(l);
+  const CSpaceGrid grid = CSpaceGrid::Create(l).value();
   ASSERT_FALSE(grid.Free(50, 25));
   ASSERT_FALSE(grid.Free(51, 26));
   ASSERT_TRUE(grid.Free(51, 25));  // goal side
@@ -313,9 +318,9 @@ TEST(CSpaceGridTest, BrioDistanceFieldsAreShortestPaths) {
     // As measured the 40-hole goal pocket is closed off (86 cells); with thin walls both
     // boards' goals reach most of the board.
     Layout l = BrioBoard(name);
-    ExpectShortestPaths(CSpaceGrid(l), 50);
+    ExpectShortestPaths(CSpaceGrid::Create(l).value(), 50);
     l.wall_radius = 0.0005;
-    ExpectShortestPaths(CSpaceGrid(l), 3000);
+    ExpectShortestPaths(CSpaceGrid::Create(l).value(), 3000);
   }
 }
 
@@ -324,7 +329,7 @@ TEST(CSpaceGridTest, BrioEightHolesStartCorridorLeadsOn) {
   // 17 mm below the top edge: the marble's centre needs 8.85 mm from the wall and 6.35 mm from
   // the edge (a face), 15.2 mm in all, so the gap is open and the start reaches the goal.
   const Layout l = BrioBoard("brio-8-holes.json");
-  const CSpaceGrid grid(l);
+  const CSpaceGrid grid = CSpaceGrid::Create(l).value();
   const Eigen::Vector2d gap(0.0425, 0.2225);
   EXPECT_GT(DistanceToSegment(gap, l.walls[18].a, l.walls[18].b) + (l.height - gap.y()),
             l.contact_distance() + l.ball_radius);
@@ -338,19 +343,19 @@ TEST(CSpaceGridTest, TinyGoalUsesTheNearestFreeCell) {
   // Between four cell centres, 1.4 mm from each: no centre inside a 0.5 mm zone.
   l.goal_center = {0.170, 0.050};
   l.goal_radius = 0.0005;
-  const CSpaceGrid grid(l);
+  const CSpaceGrid grid = CSpaceGrid::Create(l).value();
   EXPECT_TRUE(std::isfinite(grid.DistanceToGoal(l.start)));
   EXPECT_NEAR(grid.DistanceToGoal(l.start), 0.14, 2 * kRes);
   // A goal buried in a wall stays unreachable rather than moving elsewhere.
   l.walls.push_back({{0.15, 0.05}, {0.19, 0.05}});
-  const CSpaceGrid buried(l);
+  const CSpaceGrid buried = CSpaceGrid::Create(l).value();
   EXPECT_EQ(buried.DistanceToGoal(l.start), CSpaceGrid::kUnreachable);
 }
 
 TEST(CSpaceGridTest, InterpolationIsBilinearBetweenCellCentres) {
   Layout l = EmptyBoard();
   l.walls.push_back({{0.1, 0.0}, {0.1, 0.05}});
-  const CSpaceGrid grid(l);
+  const CSpaceGrid grid = CSpaceGrid::Create(l).value();
   const Eigen::Vector2d a = grid.CenterOf(20, 30), b = grid.CenterOf(21, 30);
   const Eigen::Vector2d c = grid.CenterOf(20, 31), d = grid.CenterOf(21, 31);
   // At a centre: the cell's own value (up to the weight floor, 1e-9 of a neighbour's).
@@ -369,7 +374,7 @@ TEST(CSpaceGridTest, InterpolationIsBilinearBetweenCellCentres) {
 TEST(CSpaceGridTest, InterpolationLeavesOutBlockedCells) {
   Layout l = EmptyBoard();
   l.walls.push_back({{0.1, 0.0}, {0.1, 0.05}});
-  const CSpaceGrid grid(l);
+  const CSpaceGrid grid = CSpaceGrid::Create(l).value();
   // Beside the wall: (45, 10) is free (9 mm away), (46, 10) blocked (7 mm).
   ASSERT_TRUE(grid.Free(45, 10));
   ASSERT_FALSE(grid.Free(46, 10));
@@ -397,11 +402,16 @@ TEST(CSpaceGridTest, InterpolationLeavesOutBlockedCells) {
 
 TEST(CSpaceGridTest, RejectsBadParameters) {
   const Layout l = EmptyBoard();
-  EXPECT_THROW(CSpaceGrid(l, 0.0), std::invalid_argument);
-  EXPECT_THROW(CSpaceGrid(l, -0.002), std::invalid_argument);
-  EXPECT_THROW(CSpaceGrid(l, std::nan("")), std::invalid_argument);
-  EXPECT_THROW(CSpaceGrid(l, kRes, -0.001), std::invalid_argument);
-  EXPECT_THROW(CSpaceGrid(l, 1e-9), std::invalid_argument);  // 2e8 x 1e8 cells
+  auto expect_refused = [&](double resolution, double hole_margin, const std::string& message) {
+    const StatusOr<CSpaceGrid> grid = CSpaceGrid::Create(l, resolution, hole_margin);
+    EXPECT_EQ(grid.status().code(), StatusCode::kInvalidArgument) << resolution;
+    EXPECT_EQ(grid.status().message(), message) << resolution;
+  };
+  expect_refused(0.0, 0.0, "CSpaceGrid: resolution must be positive");
+  expect_refused(-0.002, 0.0, "CSpaceGrid: resolution must be positive");
+  expect_refused(std::nan(""), 0.0, "CSpaceGrid: resolution must be positive");
+  expect_refused(kRes, -0.001, "CSpaceGrid: hole_margin must not be negative");
+  expect_refused(1e-9, 0.0, "CSpaceGrid: board too large for the grid");  // 2e8 x 1e8 cells
 }
 
 }  // namespace

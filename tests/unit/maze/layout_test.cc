@@ -73,7 +73,7 @@ void ExpectSameLayout(const Layout& a, const Layout& b) {
 
 // Reachable as ParseLayout defines it: the start's cell or one next to it has a finite distance.
 bool GoalReachableFromStart(const Layout& l) {
-  const CSpaceGrid grid(l);
+  const CSpaceGrid grid = CSpaceGrid::Create(l).value();
   const Eigen::Vector2i c = grid.CellOf(l.start);
   for (int dr = -1; dr <= 1; ++dr) {
     for (int dc = -1; dc <= 1; ++dc) {

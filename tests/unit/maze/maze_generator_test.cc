@@ -67,7 +67,7 @@ TEST(MazeGeneratorTest, ManySeedsGiveValidSolvableMazes) {
     const StatusOr<Layout> parsed = ParseLayout(LayoutToJson(*l), "generated");
     ASSERT_TRUE(parsed.ok()) << parsed.status().ToString();
     // Reachable from the start's own cell (the start keeps a margin from every obstacle).
-    const CSpaceGrid grid(*l);
+    const CSpaceGrid grid = CSpaceGrid::Create(*l).value();
     EXPECT_TRUE(grid.FreeAt(l->start));
     EXPECT_TRUE(std::isfinite(grid.DistanceToGoal(l->start)));
     // The recorded corridor runs from start to goal through free space.

@@ -33,7 +33,7 @@ Layout SmallMaze() {
 TEST(OmplPlannerTest, SstAndRrtReachTheGoal) {
   const Layout layout = SmallMaze();
   const MazeSimulator sim(layout, SimParams{});
-  const CSpaceGrid grid(layout);
+  const CSpaceGrid grid = CSpaceGrid::Create(layout).value();
   for (const char* name : {"sst", "rrt"}) {
     OmplPlannerOptions o{name};
     o.params.emplace("goal_bias", "0.2");
@@ -60,7 +60,7 @@ TEST(OmplPlannerTest, SstAndRrtReachTheGoal) {
 TEST(OmplPlannerTest, NamesParametersAndStartsAreChecked) {
   const Layout layout = SmallMaze();
   const MazeSimulator sim(layout, SimParams{});
-  const CSpaceGrid grid(layout);
+  const CSpaceGrid grid = CSpaceGrid::Create(layout).value();
   const OmplPlannerOptions prm{"prm"};  // (built, not assigned: GCC 12's -Wrestrict misfires)
   EXPECT_EQ(OmplPlanner::Create(&sim, &grid, prm).status().code(), StatusCode::kInvalidArgument);
   OmplPlannerOptions unknown_param;
