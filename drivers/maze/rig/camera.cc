@@ -2,7 +2,6 @@
 #include "drivers/maze/rig/camera.h"
 
 #include <cmath>
-#include <stdexcept>
 
 namespace trajlib::maze::rig {
 
@@ -19,10 +18,12 @@ Status ValidateCameraOptions(const CameraOptions& o) {
   return Status::Ok();
 }
 
-Camera::Camera(const CameraOptions& options) : options_(options), rng_(options.seed) {
-  const Status st = ValidateCameraOptions(options);
-  if (!st.ok()) throw std::invalid_argument(st.ToString());
+StatusOr<Camera> Camera::Create(const CameraOptions& options) {
+  TRAJLIB_RETURN_IF_ERROR(ValidateCameraOptions(options));
+  return Camera(options);
 }
+
+Camera::Camera(const CameraOptions& options) : options_(options), rng_(options.seed) {}
 
 Eigen::Vector2d Camera::Noisy(const Eigen::Vector2d& p) {
   if (options_.noise <= 0) return p;

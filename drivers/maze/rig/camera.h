@@ -35,8 +35,8 @@ Status ValidateCameraOptions(const CameraOptions& options);
 /// no MuJoCo; not thread-safe. Times are s and must not decrease between calls.
 class Camera {
  public:
-  /// @throws std::invalid_argument when ValidateCameraOptions fails.
-  explicit Camera(const CameraOptions& options);
+  /// The camera; ValidateCameraOptions's error when it fails.
+  static StatusOr<Camera> Create(const CameraOptions& options);
   Camera(const Camera&) = default;
   Camera& operator=(const Camera&) = default;
 
@@ -54,6 +54,9 @@ class Camera {
   const CameraOptions& options() const { return options_; }
 
  private:
+  // Checks nothing: Create does.
+  explicit Camera(const CameraOptions& options);
+
   struct Sample {
     double time;
     Eigen::Vector2d position;

@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace trajlib::maze::rig {
@@ -86,7 +87,8 @@ struct MazeRig::Impl {
   Profile profile_x, profile_y;    // the servos' setpoints moving toward them
   StepResult taken;                // the event that took the marble, kNone while it rolls
 
-  Impl(const Layout& l, const RigOptions& o) : layout(l), options(o), camera(o.camera) {}
+  Impl(const Layout& l, const RigOptions& o, Camera c)
+      : layout(l), options(o), camera(std::move(c)) {}
 
   Eigen::Vector2d Centre() const { return {layout.width / 2, layout.height / 2}; }
 
@@ -165,7 +167,8 @@ StatusOr<std::unique_ptr<MazeRig>> MazeRig::Create(const Layout& layout,
   const double timestep = options.camera.period / options.physics.steps_per_frame;
   TRAJLIB_ASSIGN_OR_RETURN(std::string xml, RigMjcf(layout, options.physics, timestep));
   TRAJLIB_ASSIGN_OR_RETURN(mjModel * m, LoadFromString(xml));
-  auto impl = std::make_unique<Impl>(layout, options);
+  TRAJLIB_ASSIGN_OR_RETURN(Camera camera, Camera::Create(options.camera));
+  auto impl = std::make_unique<Impl>(layout, options, std::move(camera));
   impl->model.reset(m);
   impl->data.reset(mj_makeData(m));
   if (impl->data == nullptr) return Status::Internal("MuJoCo: cannot allocate the rig's data");

@@ -4,7 +4,6 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <stdexcept>
 
 namespace trajlib::maze::rig {
 namespace {
@@ -16,7 +15,7 @@ std::vector<double> StepResponse(double latency) {
   CameraOptions o;
   o.noise = 0;
   o.latency = latency;
-  Camera cam(o);
+  Camera cam = Camera::Create(o).value();
   cam.Reset(0, {0, 0});
   std::vector<double> frames;
   int next = 1;
@@ -46,7 +45,7 @@ TEST(CameraTest, VelocityIsTheDifferenceOfTheLastTwoFrames) {
   CameraOptions o;
   o.noise = 0;
   o.latency = 0;
-  Camera cam(o);
+  Camera cam = Camera::Create(o).value();
   cam.Reset(0, {0, 0});
   cam.Record(kPeriod, {0.003, -0.001});
   const MazeState s = cam.Frame(kPeriod);
@@ -58,9 +57,9 @@ TEST(CameraTest, SameSeedSameNoiseAndItsSpreadIsTheOption) {
   CameraOptions o;
   o.noise = 0.0005;
   o.seed = 7;
-  Camera a(o), b(o);
+  Camera a = Camera::Create(o).value(), b = Camera::Create(o).value();
   o.seed = 8;
-  Camera c(o);
+  Camera c = Camera::Create(o).value();
   a.Reset(0, {0.1, 0.1});
   b.Reset(0, {0.1, 0.1});
   c.Reset(0, {0.1, 0.1});
@@ -85,7 +84,10 @@ TEST(CameraTest, BadOptionsAreRejected) {
   CameraOptions o;
   o.latency = -1;
   EXPECT_FALSE(ValidateCameraOptions(o).ok());
-  EXPECT_THROW(Camera{o}, std::invalid_argument);
+  const StatusOr<Camera> refused = Camera::Create(o);
+  EXPECT_EQ(refused.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(refused.status().message(), "camera latency must be finite and not negative");
+  EXPECT_EQ(refused.status(), ValidateCameraOptions(o));
   o = CameraOptions{};
   o.period = 0;
   EXPECT_FALSE(ValidateCameraOptions(o).ok());
