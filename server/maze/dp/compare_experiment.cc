@@ -262,10 +262,11 @@ StatusOr<CompareResult> RunCompareExperiment(const CompareOptions& o) {
 
   // Training mazes, solved and described as exp-dp-transfer's first sequence does.
   const auto train0 = Clock::now();
-  PolicyClassifier classifier(FeatureDimension(o.features.description));
+  TRAJLIB_ASSIGN_OR_RETURN(PolicyClassifier classifier,
+                           PolicyClassifier::Create(FeatureDimension(o.features.description)));
   for (int j = 0; j < o.train; ++j) {
     const Layout& l = pools.train[static_cast<size_t>(j)];
-    const MazeMdp mdp(l, o.dp);
+    TRAJLIB_ASSIGN_OR_RETURN(const MazeMdp mdp, MazeMdp::Create(l, o.dp));
     ValueIteration vi(mdp);
     const SolveResult r = SolveByProtocol(
         [&] { return vi.Sweep(); },
@@ -289,7 +290,7 @@ StatusOr<CompareResult> RunCompareExperiment(const CompareOptions& o) {
     m.maze = t;
     m.name = l.name;
     const auto m0 = Clock::now();
-    const MazeMdp mdp(l, o.dp);
+    TRAJLIB_ASSIGN_OR_RETURN(const MazeMdp mdp, MazeMdp::Create(l, o.dp));
     m.mdp_seconds = Seconds(m0, Clock::now());
     result.states = mdp.num_states();
     result.actions = mdp.num_actions();
@@ -310,10 +311,12 @@ StatusOr<CompareResult> RunCompareExperiment(const CompareOptions& o) {
       const MazeDescription description = DescribeMaze(mdp, features);
       GpiOptions gpi = o.gpi;
       gpi.seed = o.gpi.seed ^ static_cast<uint64_t>(t + 1);
-      GeneralizedPolicyIteration pi(mdp, InitialPolicy(mdp, description, classifier), gpi);
+      TRAJLIB_ASSIGN_OR_RETURN(const std::unique_ptr<GeneralizedPolicyIteration> pi,
+                               GeneralizedPolicyIteration::Create(
+                                   mdp, InitialPolicy(mdp, description, classifier), gpi));
       m.transfer.init_seconds = Seconds(i0, Clock::now());
-      SolveTimed(mdp, &pi, o.protocol, &m.transfer);
-      m.transfer.noisy = RunNoisy(mdp, GreedyPolicy(mdp, pi.value().values), o);
+      SolveTimed(mdp, pi.get(), o.protocol, &m.transfer);
+      m.transfer.noisy = RunNoisy(mdp, GreedyPolicy(mdp, pi->value().values), o);
     }
     o.Report("test maze " + std::to_string(t) + ": transfer " + DpLine(m.transfer));
 

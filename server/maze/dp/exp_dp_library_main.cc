@@ -8,7 +8,6 @@
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
-#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -114,12 +113,9 @@ int main(int argc, char** argv) {
   if (!layout.ok()) return Fail(layout.status().ToString());
 
   const auto t0 = Clock::now();
-  std::unique_ptr<dp::MazeMdp> mdp;
-  try {
-    mdp = std::make_unique<dp::MazeMdp>(*layout, params);
-  } catch (const std::invalid_argument& e) {
-    return Fail(e.what());
-  }
+  trajlib::StatusOr<dp::MazeMdp> made = dp::MazeMdp::Create(*layout, params);
+  if (!made.ok()) return Fail(made.status().message());
+  const auto mdp = std::make_unique<dp::MazeMdp>(std::move(made).value());
   const auto t1 = Clock::now();
   dp::ValueIteration vi(*mdp);
   for (int i = 0; i < sweeps; ++i) vi.Sweep();

@@ -2,15 +2,12 @@
 #include "server/maze/dp/maze_mdp.h"
 
 #include <cmath>
-#include <stdexcept>
+#include <utility>
 
 namespace trajlib::maze::dp {
 namespace {
 
 SimParams ModelParams(const DpParams& p) {
-  if (!std::isfinite(p.period) || p.period <= 0 || p.substeps < 1) {
-    throw std::invalid_argument("MazeMdp: period and substeps must be positive");
-  }
   SimParams s;
   s.period = p.period;
   s.substeps = p.substeps;
@@ -26,12 +23,12 @@ uint16_t Quantize(float f) {
 
 }  // namespace
 
-std::vector<Eigen::Vector2d> MakeActions(double max_force, int levels) {
+StatusOr<std::vector<Eigen::Vector2d>> MakeActions(double max_force, int levels) {
   if (levels < 3 || levels % 2 == 0) {
-    throw std::invalid_argument("MakeActions: levels must be odd and at least 3");
+    return Status::InvalidArgument("MakeActions: levels must be odd and at least 3");
   }
   if (!std::isfinite(max_force) || max_force <= 0) {
-    throw std::invalid_argument("MakeActions: max_force must be positive");
+    return Status::InvalidArgument("MakeActions: max_force must be positive");
   }
   std::vector<Eigen::Vector2d> out;
   out.emplace_back(0.0, 0.0);
@@ -45,11 +42,23 @@ std::vector<Eigen::Vector2d> MakeActions(double max_force, int levels) {
   return out;
 }
 
-MazeMdp::MazeMdp(const Layout& layout, const DpParams& params)
+StatusOr<MazeMdp> MazeMdp::Create(const Layout& layout, const DpParams& params) {
+  TRAJLIB_ASSIGN_OR_RETURN(ValueGrid grid,
+                           ValueGrid::Create(layout.width, layout.height, params.grid));
+  if (!std::isfinite(params.period) || params.period <= 0 || params.substeps < 1) {
+    return Status::InvalidArgument("MazeMdp: period and substeps must be positive");
+  }
+  TRAJLIB_ASSIGN_OR_RETURN(std::vector<Eigen::Vector2d> actions,
+                           MakeActions(params.max_force, params.action_levels));
+  return MazeMdp(layout, params, std::move(grid), std::move(actions));
+}
+
+MazeMdp::MazeMdp(const Layout& layout, const DpParams& params, ValueGrid grid,
+                 std::vector<Eigen::Vector2d> actions)
     : params_(params),
-      grid_(layout.width, layout.height, params.grid),
+      grid_(std::move(grid)),
       sim_(layout, ModelParams(params)),
-      actions_(MakeActions(params.max_force, params.action_levels)) {
+      actions_(std::move(actions)) {
   const size_t n = grid_.size();
   const int na = num_actions();
   transitions_.resize(n * static_cast<size_t>(na));

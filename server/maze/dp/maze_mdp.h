@@ -9,6 +9,7 @@
 
 #include "drivers/maze/layout.h"
 #include "drivers/maze/simulator.h"
+#include "idl/status.h"
 #include "server/maze/dp/value_grid.h"
 
 namespace trajlib::maze::dp {
@@ -45,9 +46,8 @@ struct Transition {
 };
 
 /// The actions as forces (N), zero force first: levels^2 of them, row-major in (fx, fy) after
-/// the zero. Throws std::invalid_argument for an even or < 3 level count or a non-positive
-/// force.
-std::vector<Eigen::Vector2d> MakeActions(double max_force, int levels);
+/// the zero. kInvalidArgument for an even or < 3 level count or a non-positive force.
+StatusOr<std::vector<Eigen::Vector2d>> MakeActions(double max_force, int levels);
 
 /// The marble maze MDP on one layout. Construction simulates every (node, action) once with the
 /// noiseless simulator (the model of 1.2.1 at `period`) and stores the successors; the sweeps of
@@ -55,9 +55,9 @@ std::vector<Eigen::Vector2d> MakeActions(double max_force, int levels);
 /// Immutable after construction; thread-safe to read. Owns copies of the layout and simulator.
 class MazeMdp {
  public:
-  /// Throws std::invalid_argument for bad parameters (see ValueGrid, MakeActions) or a period
-  /// or substep count that is not positive.
-  MazeMdp(const Layout& layout, const DpParams& params = {});
+  /// kInvalidArgument for bad parameters (see ValueGrid, MakeActions) or a period or substep
+  /// count that is not positive.
+  static StatusOr<MazeMdp> Create(const Layout& layout, const DpParams& params = {});
   MazeMdp(const MazeMdp&) = delete;
   MazeMdp& operator=(const MazeMdp&) = delete;
   MazeMdp(MazeMdp&&) = default;
@@ -97,6 +97,10 @@ class MazeMdp {
   size_t TransitionBytes() const { return transitions_.capacity() * sizeof(Transition); }
 
  private:
+  // Simulates the transitions; checks nothing (Create does).
+  MazeMdp(const Layout& layout, const DpParams& params, ValueGrid grid,
+          std::vector<Eigen::Vector2d> actions);
+
   DpParams params_;
   ValueGrid grid_;
   MazeSimulator sim_;

@@ -112,11 +112,14 @@ class KdTree final : public PolicyClassifier::Tree {
 
 }  // namespace
 
-PolicyClassifier::PolicyClassifier(int dim) : dim_(dim) {
+StatusOr<PolicyClassifier> PolicyClassifier::Create(int dim) {
   if (dim != LocalFeatures::kMotionDim && dim != LocalFeatures::kGoalAlignedDim) {
-    throw std::invalid_argument("PolicyClassifier: dim must be 7 or 10");
+    return Status::InvalidArgument("PolicyClassifier: dim must be 7 or 10");
   }
+  return PolicyClassifier(dim);
 }
+
+PolicyClassifier::PolicyClassifier(int dim) : dim_(dim) {}
 PolicyClassifier::PolicyClassifier(PolicyClassifier&&) noexcept = default;
 PolicyClassifier& PolicyClassifier::operator=(PolicyClassifier&&) noexcept = default;
 PolicyClassifier::~PolicyClassifier() = default;

@@ -8,6 +8,7 @@
 #include <memory>
 #include <vector>
 
+#include "idl/status.h"
 #include "server/maze/dp/local_features.h"
 
 namespace trajlib::maze::dp {
@@ -32,8 +33,9 @@ int NearestAction(const std::vector<Eigen::Vector2d>& actions, const Eigen::Vect
 /// Not thread-safe while adding or building; Query() may be called from several threads.
 class PolicyClassifier {
  public:
-  /// Throws std::invalid_argument unless dim is LocalFeatures::kMotionDim or kGoalAlignedDim.
-  explicit PolicyClassifier(int dim);
+  /// An empty classifier; kInvalidArgument unless dim is LocalFeatures::kMotionDim or
+  /// kGoalAlignedDim.
+  static StatusOr<PolicyClassifier> Create(int dim);
   PolicyClassifier(const PolicyClassifier&) = delete;
   PolicyClassifier& operator=(const PolicyClassifier&) = delete;
   PolicyClassifier(PolicyClassifier&&) noexcept;
@@ -61,6 +63,8 @@ class PolicyClassifier {
   class Tree;
 
  private:
+  explicit PolicyClassifier(int dim);  // checks nothing: Create does
+
   int dim_;
   std::vector<float> features_;
   std::vector<LocalAction> actions_;

@@ -3,9 +3,26 @@
 
 #include <algorithm>
 #include <cmath>
-#include <stdexcept>
+#include <utility>
 
 namespace trajlib::maze::dp {
+
+StatusOr<std::unique_ptr<GeneralizedPolicyIteration>> GeneralizedPolicyIteration::Create(
+    const MazeMdp& mdp, std::vector<uint8_t> initial_policy, const GpiOptions& options) {
+  if (initial_policy.size() != mdp.num_states()) {
+    return Status::InvalidArgument("GeneralizedPolicyIteration: one action per state needed");
+  }
+  for (uint8_t a : initial_policy) {
+    if (a >= mdp.num_actions()) {
+      return Status::InvalidArgument("GeneralizedPolicyIteration: action out of range");
+    }
+  }
+  if (!(options.full_update_fraction >= 0 && options.full_update_fraction <= 1)) {
+    return Status::InvalidArgument("GeneralizedPolicyIteration: fraction outside [0, 1]");
+  }
+  return std::unique_ptr<GeneralizedPolicyIteration>(
+      new GeneralizedPolicyIteration(mdp, std::move(initial_policy), options));
+}
 
 GeneralizedPolicyIteration::GeneralizedPolicyIteration(const MazeMdp& mdp,
                                                        std::vector<uint8_t> initial_policy,
@@ -14,19 +31,7 @@ GeneralizedPolicyIteration::GeneralizedPolicyIteration(const MazeMdp& mdp,
       options_(options),
       value_(mdp.num_states()),
       policy_(std::move(initial_policy)),
-      rng_(options.seed) {
-  if (policy_.size() != mdp.num_states()) {
-    throw std::invalid_argument("GeneralizedPolicyIteration: one action per state needed");
-  }
-  for (uint8_t a : policy_) {
-    if (a >= mdp.num_actions()) {
-      throw std::invalid_argument("GeneralizedPolicyIteration: action out of range");
-    }
-  }
-  if (!(options.full_update_fraction >= 0 && options.full_update_fraction <= 1)) {
-    throw std::invalid_argument("GeneralizedPolicyIteration: fraction outside [0, 1]");
-  }
-}
+      rng_(options.seed) {}
 
 void GeneralizedPolicyIteration::Evaluate(uint32_t s) {
   const Transition& t = mdp_.transition(s, policy_[s]);

@@ -3,9 +3,11 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <random>
 #include <vector>
 
+#include "idl/status.h"
 #include "server/maze/dp/maze_mdp.h"
 #include "server/maze/dp/value_iteration.h"
 
@@ -27,10 +29,10 @@ struct GpiOptions {
 /// Not thread-safe; holds a reference to `mdp`, which must outlive it.
 class GeneralizedPolicyIteration {
  public:
-  /// Throws std::invalid_argument when `initial_policy` does not hold one valid action per
-  /// state or the fraction is outside [0, 1].
-  GeneralizedPolicyIteration(const MazeMdp& mdp, std::vector<uint8_t> initial_policy,
-                             const GpiOptions& options = {});
+  /// kInvalidArgument when `initial_policy` does not hold one valid action per state or the
+  /// fraction is outside [0, 1]. Not movable (it refers to `mdp`): held by pointer.
+  static StatusOr<std::unique_ptr<GeneralizedPolicyIteration>> Create(
+      const MazeMdp& mdp, std::vector<uint8_t> initial_policy, const GpiOptions& options = {});
   GeneralizedPolicyIteration(const GeneralizedPolicyIteration&) = delete;
   GeneralizedPolicyIteration& operator=(const GeneralizedPolicyIteration&) = delete;
 
@@ -51,6 +53,9 @@ class GeneralizedPolicyIteration {
   uint64_t attempted() const { return attempted_; }
 
  private:
+  // Checks nothing: Create does.
+  GeneralizedPolicyIteration(const MazeMdp& mdp, std::vector<uint8_t> initial_policy,
+                             const GpiOptions& options);
   void Evaluate(uint32_t state);
 
   const MazeMdp& mdp_;

@@ -73,9 +73,10 @@ StatusOr<ExperimentResult> RunTransferExperiment(const ExperimentOptions& o) {
   int precomputed = 0;
   uint64_t vi_sweeps = 0, gpi_sweeps = 0;
 
-  auto build_mdp = [&](const Layout& l) {
+  auto build_mdp = [&](const Layout& l) -> StatusOr<std::unique_ptr<MazeMdp>> {
     const auto t0 = Clock::now();
-    auto mdp = std::make_unique<MazeMdp>(l, o.dp);
+    TRAJLIB_ASSIGN_OR_RETURN(MazeMdp made, MazeMdp::Create(l, o.dp));
+    auto mdp = std::make_unique<MazeMdp>(std::move(made));
     precompute += Seconds(t0, Clock::now());
     ++precomputed;
     result.states = mdp->num_states();
@@ -104,7 +105,8 @@ StatusOr<ExperimentResult> RunTransferExperiment(const ExperimentOptions& o) {
     for (int j = 0; j < o.train; ++j) {
       const int m = pool_index(k, j);
       if (pairs.count(m) != 0) continue;
-      auto mdp = build_mdp(train_pool[static_cast<size_t>(m)]);
+      TRAJLIB_ASSIGN_OR_RETURN(std::unique_ptr<MazeMdp> mdp,
+                               build_mdp(train_pool[static_cast<size_t>(m)]));
       ValueIteration vi(*mdp);
       const SolveResult r = solve_vi(*mdp, &vi);
       while (vi.sweeps() < o.train_sweeps) vi.Sweep();
@@ -121,7 +123,8 @@ StatusOr<ExperimentResult> RunTransferExperiment(const ExperimentOptions& o) {
   std::vector<MazeDescription> descriptions;
   for (int t = 0; t < o.test; ++t) {
     const Layout& l = test_pool[static_cast<size_t>(t)];
-    test_mdps.push_back(build_mdp(l));
+    TRAJLIB_ASSIGN_OR_RETURN(std::unique_ptr<MazeMdp> mdp, build_mdp(l));
+    test_mdps.push_back(std::move(mdp));
     ValueIteration vi(*test_mdps.back());
     TestMazeResult tr;
     tr.maze = t;
@@ -138,7 +141,8 @@ StatusOr<ExperimentResult> RunTransferExperiment(const ExperimentOptions& o) {
 
   // Transfer: per sequence, classifiers over the first n training mazes.
   for (int k : o.sequences) {
-    PolicyClassifier classifier(FeatureDimension(o.features.description));
+    TRAJLIB_ASSIGN_OR_RETURN(PolicyClassifier classifier,
+                             PolicyClassifier::Create(FeatureDimension(o.features.description)));
     for (int n = 1; n <= o.train; ++n) {
       AddPairs(pairs[pool_index(k, n - 1)], &classifier);
       const auto t0 = Clock::now();
@@ -157,17 +161,19 @@ StatusOr<ExperimentResult> RunTransferExperiment(const ExperimentOptions& o) {
         // A distinct stream per (sequence, count, test maze).
         gpi.seed = o.gpi.seed ^ (static_cast<uint64_t>(k) << 40) ^
                    (static_cast<uint64_t>(n) << 20) ^ static_cast<uint64_t>(t + 1);
-        GeneralizedPolicyIteration pi(
-            mdp, InitialPolicy(mdp, descriptions[static_cast<size_t>(t)], classifier), gpi);
+        TRAJLIB_ASSIGN_OR_RETURN(
+            const std::unique_ptr<GeneralizedPolicyIteration> pi,
+            GeneralizedPolicyIteration::Create(
+                mdp, InitialPolicy(mdp, descriptions[static_cast<size_t>(t)], classifier), gpi));
         const SolveResult r = SolveByProtocol(
             [&] {
               const auto s0 = Clock::now();
-              const uint64_t b = pi.Sweep();
+              const uint64_t b = pi->Sweep();
               gpi_time += Seconds(s0, Clock::now());
               ++gpi_sweeps;
               return b;
             },
-            [&] { return RunTrial(mdp, GreedyPolicy(mdp, pi.value().values), o.protocol.trial); },
+            [&] { return RunTrial(mdp, GreedyPolicy(mdp, pi->value().values), o.protocol.trial); },
             o.protocol);
         TestMazeResult& tr = result.tests[static_cast<size_t>(t)];
         if (!r.solved) ++result.unsolved_transfer;
@@ -176,13 +182,13 @@ StatusOr<ExperimentResult> RunTransferExperiment(const ExperimentOptions& o) {
         tr.relative[k][n] = rel;
         sum += rel;
         size_t goal_valued = 0;
-        for (float f : pi.value().from_goal) goal_valued += f >= 0.5f ? 1 : 0;
+        for (float f : pi->value().from_goal) goal_valued += f >= 0.5f ? 1 : 0;
         o.Report("sequence " + std::to_string(k) + ", " + std::to_string(n) +
                  " training mazes, test maze " + std::to_string(t) + ": " +
                  (r.solved ? "solved" : "UNSOLVED") + " after " + std::to_string(r.sweeps) +
                  " sweeps, relative " + Num(rel) + " (goal-valued states " +
                  std::to_string(goal_valued) + ", full updates accepted " +
-                 std::to_string(pi.accepted()) + "/" + std::to_string(pi.attempted()) +
+                 std::to_string(pi->accepted()) + "/" + std::to_string(pi->attempted()) +
                  ", last trial " + EndName(r.trial) + ")");
       }
       result.relative_by_sequence[k][n] = sum / o.test;

@@ -3,26 +3,38 @@
 
 #include <algorithm>
 #include <cmath>
-#include <stdexcept>
 
 namespace trajlib::maze::dp {
 namespace {
 
-int Cells(double extent, double step) {
+StatusOr<int> Cells(double extent, double step) {
   if (!std::isfinite(extent) || !std::isfinite(step) || extent <= 0 || step <= 0) {
-    throw std::invalid_argument("ValueGrid: extents and resolutions must be positive");
+    return Status::InvalidArgument("ValueGrid: extents and resolutions must be positive");
   }
   const double n = std::round(extent / step);
-  if (!(n >= 2) || n > 1e6) throw std::invalid_argument("ValueGrid: need 2 to 10^6 cells per axis");
+  if (!(n >= 2) || n > 1e6) {
+    return Status::InvalidArgument("ValueGrid: need 2 to 10^6 cells per axis");
+  }
   return static_cast<int>(n);
 }
 
 }  // namespace
 
-ValueGrid::ValueGrid(double width, double height, const GridResolution& r) {
+StatusOr<ValueGrid> ValueGrid::Create(double width, double height, const GridResolution& r) {
   const double vrange = 2 * r.max_speed;
-  n_ = {Cells(width, r.position), Cells(height, r.position), Cells(vrange, r.velocity),
-        Cells(vrange, r.velocity)};
+  std::array<int, 4> n{};
+  TRAJLIB_ASSIGN_OR_RETURN(n[0], Cells(width, r.position));
+  TRAJLIB_ASSIGN_OR_RETURN(n[1], Cells(height, r.position));
+  TRAJLIB_ASSIGN_OR_RETURN(n[2], Cells(vrange, r.velocity));
+  TRAJLIB_ASSIGN_OR_RETURN(n[3], Cells(vrange, r.velocity));
+  const double total = static_cast<double>(n[0]) * n[1] * n[2] * n[3];
+  if (total > 2147483647.0) return Status::InvalidArgument("ValueGrid: more than 2^31 nodes");
+  return ValueGrid(width, height, r, n);
+}
+
+ValueGrid::ValueGrid(double width, double height, const GridResolution& r, std::array<int, 4> n)
+    : n_(n) {
+  const double vrange = 2 * r.max_speed;
   const std::array<double, 4> extent = {width, height, vrange, vrange};
   const std::array<double, 4> origin = {0.0, 0.0, -r.max_speed, -r.max_speed};
   for (size_t d = 0; d < 4; ++d) {
@@ -30,7 +42,6 @@ ValueGrid::ValueGrid(double width, double height, const GridResolution& r) {
     lo_[d] = origin[d] + 0.5 * spacing_[d];
   }
   const double total = static_cast<double>(n_[0]) * n_[1] * n_[2] * n_[3];
-  if (total > 2147483647.0) throw std::invalid_argument("ValueGrid: more than 2^31 nodes");
   // Order (y, x, dy, dx): dx fastest.
   stride_[2] = 1;
   stride_[3] = static_cast<uint32_t>(n_[2]);

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "drivers/maze/simulator.h"
+#include "idl/status.h"
 
 namespace trajlib::maze::dp {
 
@@ -39,9 +40,10 @@ struct Interpolant {
 /// Immutable after construction; thread-safe to read.
 class ValueGrid {
  public:
-  /// Throws std::invalid_argument when the board or any resolution is not positive and
-  /// finite, or the grid would hold fewer than 2 nodes per dimension or more than 2^31 nodes.
-  ValueGrid(double width, double height, const GridResolution& resolution = {});
+  /// kInvalidArgument when the board or any resolution is not positive and finite, or the
+  /// grid would hold fewer than 2 nodes per dimension or more than 2^31 nodes.
+  static StatusOr<ValueGrid> Create(double width, double height,
+                                    const GridResolution& resolution = {});
 
   int nx() const { return n_[0]; }
   int ny() const { return n_[1]; }
@@ -95,6 +97,9 @@ class ValueGrid {
                std::array<float, 16>* weight) const;
 
  private:
+  // Cells per dimension `n` (x, y, dx, dy); checks nothing (Create does).
+  ValueGrid(double width, double height, const GridResolution& resolution, std::array<int, 4> n);
+
   std::array<int, 4> n_{};
   std::array<double, 4> lo_{};  // coordinate of node 0
   std::array<double, 4> spacing_{};

@@ -24,7 +24,7 @@ class DpLibraryTest : public ::testing::Test {
   static void SetUpTestSuite() {
     Layout l = testing::Corridor(0.12, 0.03);
     l.holes.push_back({{0.06, 0.008}, 0.004});
-    mdp_ = new MazeMdp(l);
+    mdp_ = new MazeMdp(MazeMdp::Create(l).value());
     ValueIteration vi(*mdp_);
     for (int i = 0; i < 150; ++i) vi.Sweep();
     values_ = new std::vector<float>(vi.value().values);
@@ -158,7 +158,7 @@ TEST_F(DpLibraryTest, LongRowsAreCutAndUnreachableNodesLeftOut) {
   // unless unreachable nodes are asked for.
   Layout l = testing::Corridor(0.09, 0.024);
   l.walls.push_back({{0.03, 0.0}, {0.03, 0.024}, false});
-  const MazeMdp blocked(l);
+  const MazeMdp blocked = MazeMdp::Create(l).value();
   const std::vector<float> zero(blocked.num_states(), 0.0f);
   auto reachable = MakeDpLibraryFromValues(blocked, zero);
   ASSERT_TRUE(reachable.ok());
@@ -172,7 +172,7 @@ TEST_F(DpLibraryTest, LongRowsAreCutAndUnreachableNodesLeftOut) {
   EXPECT_GT(Pairs(*all), Pairs(*reachable));
 
   // A board whose every node is within contact distance of an edge keeps none.
-  const MazeMdp narrow(testing::Corridor(0.09, 0.012));
+  const MazeMdp narrow = MazeMdp::Create(testing::Corridor(0.09, 0.012)).value();
   EXPECT_EQ(MakeDpLibraryFromValues(narrow, std::vector<float>(narrow.num_states(), 0.0f))
                 .status()
                 .code(),

@@ -3,26 +3,28 @@
 
 #include <gtest/gtest.h>
 
-#include <stdexcept>
-
 #include "tests/unit/maze_dp/test_mazes.h"
 
 namespace trajlib::maze::dp {
 namespace {
 
 TEST(MazeMdpTest, ActionsAreZeroAndTheForceGrid) {
-  const auto a9 = MakeActions(0.001475, 3);
+  const auto a9 = MakeActions(0.001475, 3).value();
   ASSERT_EQ(a9.size(), 9u);
   EXPECT_EQ(a9[0], Eigen::Vector2d(0, 0));
-  EXPECT_EQ(MakeActions(0.001475, 5).size(), 25u);
-  EXPECT_THROW(MakeActions(0.001475, 4), std::invalid_argument);
-  EXPECT_THROW(MakeActions(0.0, 3), std::invalid_argument);
+  EXPECT_EQ(MakeActions(0.001475, 5).value().size(), 25u);
+  const auto even = MakeActions(0.001475, 4);
+  EXPECT_EQ(even.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(even.status().message(), "MakeActions: levels must be odd and at least 3");
+  const auto no_force = MakeActions(0.0, 3);
+  EXPECT_EQ(no_force.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(no_force.status().message(), "MakeActions: max_force must be positive");
 }
 
 TEST(MazeMdpTest, HoleAndGoalNodesAreTerminal) {
   Layout l = testing::Corridor();
   l.holes.push_back({Eigen::Vector2d(0.045, 0.012), 0.006});
-  const MazeMdp mdp(l);
+  const MazeMdp mdp = MazeMdp::Create(l).value();
   MazeState in_hole;
   in_hole.position = {0.045, 0.012};
   in_hole.velocity = {0.006, 0.006};
@@ -35,7 +37,7 @@ TEST(MazeMdpTest, HoleAndGoalNodesAreTerminal) {
 }
 
 TEST(MazeMdpTest, StoredTransitionMatchesASimulatedStep) {
-  const MazeMdp mdp(testing::Corridor());
+  const MazeMdp mdp = MazeMdp::Create(testing::Corridor()).value();
   const uint32_t s = mdp.grid().Index(10, 4, 5, 2);
   for (int a = 0; a < mdp.num_actions(); ++a) {
     const Transition stored = mdp.transition(s, a);

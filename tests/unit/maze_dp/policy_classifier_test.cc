@@ -14,7 +14,7 @@ namespace {
 
 TEST(LocalActionTest, RoundTripsThroughAFrame) {
   const double F = 0.001475;
-  const auto actions = MakeActions(F, 5);
+  const auto actions = MakeActions(F, 5).value();
   const LocalFrame frame = LocalFrame::Along({0.3, -0.4});
   for (size_t i = 0; i < actions.size(); ++i) {
     const LocalAction l = ToLocalAction(frame, actions[i], F);
@@ -26,7 +26,7 @@ TEST(LocalActionTest, RoundTripsThroughAFrame) {
 }
 
 TEST(PolicyClassifierTest, AnswersTheNearestPair) {
-  PolicyClassifier c(7);
+  PolicyClassifier c = PolicyClassifier::Create(7).value();
   const float a[7] = {0, 0, 0, 0, 0, 0, 0};
   const float b[7] = {1, 1, 1, 1, 1, 1, 1};
   c.Add(a, {64, 0});
@@ -38,11 +38,13 @@ TEST(PolicyClassifierTest, AnswersTheNearestPair) {
   EXPECT_EQ(c.Query(a), (LocalAction{64, 0}));
   c.Add(q, {1, 1});
   EXPECT_FALSE(c.built());
-  EXPECT_THROW(PolicyClassifier(5), std::invalid_argument);
+  const StatusOr<PolicyClassifier> five = PolicyClassifier::Create(5);
+  EXPECT_EQ(five.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(five.status().message(), "PolicyClassifier: dim must be 7 or 10");
 }
 
 TEST(PolicyClassifierTest, MemoryStaysWithinOneAndAHalfTimesTheData) {
-  PolicyClassifier c(7);
+  PolicyClassifier c = PolicyClassifier::Create(7).value();
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<float> u(-1, 1);
   const size_t n = 200000;
@@ -58,7 +60,7 @@ TEST(PolicyClassifierTest, MemoryStaysWithinOneAndAHalfTimesTheData) {
 }
 
 TEST(PolicyClassifierTest, AgreesWithBruteForce) {
-  PolicyClassifier c(10);
+  PolicyClassifier c = PolicyClassifier::Create(10).value();
   std::mt19937_64 rng(11);
   std::uniform_real_distribution<float> u(-1, 1);
   std::vector<std::array<float, 10>> points(5000);

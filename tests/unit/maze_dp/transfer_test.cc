@@ -13,14 +13,14 @@ namespace {
 // identical features).
 TEST(TransferTest, SelfTransferReproducesThePolicy) {
   const Layout l = testing::Corridor();
-  const MazeMdp mdp(l);
+  const MazeMdp mdp = MazeMdp::Create(l).value();
   ValueIteration vi(mdp);
   for (int i = 0; i < 120; ++i) vi.Sweep();
   const LocalFeatures features(l);
   const LocalPairs pairs = DescribeSolvedMaze(mdp, features, vi.policy(), vi.value());
   ASSERT_GT(pairs.size(), mdp.num_states() / 2);
   EXPECT_EQ(pairs.features.size(), pairs.size() * 7);
-  PolicyClassifier c(7);
+  PolicyClassifier c = PolicyClassifier::Create(7).value();
   AddPairs(pairs, &c);
   c.Build();
   const std::vector<uint8_t> policy = InitialPolicy(mdp, DescribeMaze(mdp, features), c);
@@ -37,17 +37,17 @@ TEST(TransferTest, SelfTransferReproducesThePolicy) {
 // in the middle of the corridor.
 TEST(TransferTest, InitialPolicyOnANewCorridorPushesTowardsItsGoal) {
   const Layout a = testing::Corridor();
-  const MazeMdp mdp_a(a);
+  const MazeMdp mdp_a = MazeMdp::Create(a).value();
   ValueIteration vi(mdp_a);
   for (int i = 0; i < 120; ++i) vi.Sweep();
   const LocalFeatures fa(a);
-  PolicyClassifier c(7);
+  PolicyClassifier c = PolicyClassifier::Create(7).value();
   AddPairs(DescribeSolvedMaze(mdp_a, fa, vi.policy(), vi.value()), &c);
   c.Build();
   // The new corridor runs right to left.
   Layout b = testing::Corridor(0.12, 0.024);
   std::swap(b.start, b.goal_center);
-  const MazeMdp mdp_b(b);
+  const MazeMdp mdp_b = MazeMdp::Create(b).value();
   const LocalFeatures fb(b);
   const std::vector<uint8_t> policy = InitialPolicy(mdp_b, DescribeMaze(mdp_b, fb), c);
   const ValueGrid& g = mdp_b.grid();
@@ -62,11 +62,11 @@ TEST(TransferTest, InitialPolicyOnANewCorridorPushesTowardsItsGoal) {
 }
 
 TEST(TransferTest, MismatchedSizesThrow) {
-  const MazeMdp mdp(testing::Corridor());
+  const MazeMdp mdp = MazeMdp::Create(testing::Corridor()).value();
   const LocalFeatures f(testing::Corridor());
   ValueFunction v(3);
   EXPECT_THROW(DescribeSolvedMaze(mdp, f, std::vector<uint8_t>(3, 0), v), std::invalid_argument);
-  PolicyClassifier c(10);
+  PolicyClassifier c = PolicyClassifier::Create(10).value();
   LocalPairs p;
   p.dim = 7;
   EXPECT_THROW(AddPairs(p, &c), std::invalid_argument);

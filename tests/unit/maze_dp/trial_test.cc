@@ -10,7 +10,7 @@ namespace trajlib::maze::dp {
 namespace {
 
 TEST(TrialTest, GreedyPolicySolvesTheCorridor) {
-  const MazeMdp mdp(testing::Corridor());
+  const MazeMdp mdp = MazeMdp::Create(testing::Corridor()).value();
   ValueIteration vi(mdp);
   for (int i = 0; i < 120; ++i) vi.Sweep();
   const TrialResult r = RunTrial(mdp, GreedyPolicy(mdp, vi.value().values));
@@ -23,7 +23,7 @@ TEST(TrialTest, GreedyPolicySolvesTheCorridor) {
 }
 
 TEST(TrialTest, GivesUpAfterMaxSteps) {
-  const MazeMdp mdp(testing::Corridor());
+  const MazeMdp mdp = MazeMdp::Create(testing::Corridor()).value();
   const TrialResult r = RunTrial(mdp, [](const MazeState&) { return 0; });
   EXPECT_FALSE(r.solved);
   EXPECT_EQ(r.steps, 2100);
@@ -39,7 +39,7 @@ TEST(TrialTest, GivesUpAfterMaxSteps) {
 TEST(TrialTest, FallingIntoAHoleEndsTheTrial) {
   Layout l = testing::Corridor(0.12, 0.03);
   l.holes.push_back({{0.05, 0.015}, 0.006});
-  const MazeMdp mdp(l);
+  const MazeMdp mdp = MazeMdp::Create(l).value();
   int right = 0;
   for (int a = 0; a < mdp.num_actions(); ++a) {
     if (mdp.actions()[a].x() > 0 && mdp.actions()[a].y() == 0) right = a;

@@ -3,13 +3,13 @@
 
 #include <gtest/gtest.h>
 
-#include <stdexcept>
+#include <string>
 
 namespace trajlib::maze::dp {
 namespace {
 
 TEST(ValueGridTest, ThesisBoardHasAbout380kStates) {
-  const ValueGrid g(0.289, 0.184);
+  const ValueGrid g = ValueGrid::Create(0.289, 0.184).value();
   EXPECT_EQ(g.nx(), 96);
   EXPECT_EQ(g.ny(), 61);
   EXPECT_EQ(g.nvx(), 8);
@@ -19,7 +19,7 @@ TEST(ValueGridTest, ThesisBoardHasAbout380kStates) {
 }
 
 TEST(ValueGridTest, IndexAndStateRoundTrip) {
-  const ValueGrid g(0.05, 0.03);
+  const ValueGrid g = ValueGrid::Create(0.05, 0.03).value();
   for (uint32_t i = 0; i < g.size(); i += 7) {
     const auto c = g.Coordinates(i);
     EXPECT_EQ(g.Index(c[0], c[1], c[2], c[3]), i);
@@ -31,7 +31,7 @@ TEST(ValueGridTest, IndexAndStateRoundTrip) {
 }
 
 TEST(ValueGridTest, InterpolationIsExactAtNodes) {
-  const ValueGrid g(0.03, 0.021);
+  const ValueGrid g = ValueGrid::Create(0.03, 0.021).value();
   std::vector<float> v(g.size());
   for (size_t i = 0; i < v.size(); ++i) v[i] = static_cast<float>((i * 7919) % 1000) - 500.0f;
   for (uint32_t i = 0; i < g.size(); ++i) {
@@ -40,7 +40,7 @@ TEST(ValueGridTest, InterpolationIsExactAtNodes) {
 }
 
 TEST(ValueGridTest, InterpolationIsLinearBetweenNodes) {
-  const ValueGrid g(0.03, 0.021);
+  const ValueGrid g = ValueGrid::Create(0.03, 0.021).value();
   // A function multilinear in the four coordinates is reproduced everywhere in the box.
   auto f = [](const MazeState& s) {
     return 3.0 + 100 * s.position.x() - 50 * s.position.y() + 20 * s.velocity.x() +
@@ -64,7 +64,7 @@ TEST(ValueGridTest, InterpolationIsLinearBetweenNodes) {
 }
 
 TEST(ValueGridTest, CornersWeightsSumToOne) {
-  const ValueGrid g(0.03, 0.021);
+  const ValueGrid g = ValueGrid::Create(0.03, 0.021).value();
   MazeState s;
   s.position = {0.0123, 0.0071};
   s.velocity = {0.013, -0.022};
@@ -78,7 +78,7 @@ TEST(ValueGridTest, CornersWeightsSumToOne) {
 }
 
 TEST(ValueGridTest, OutsideStatesAreClamped) {
-  const ValueGrid g(0.03, 0.021);
+  const ValueGrid g = ValueGrid::Create(0.03, 0.021).value();
   std::vector<float> v(g.size(), 0.0f);
   v[g.Index(g.nx() - 1, 0, g.nvx() - 1, 0)] = 5.0f;
   MazeState s = g.StateOf(g.Index(g.nx() - 1, 0, g.nvx() - 1, 0));
@@ -88,12 +88,19 @@ TEST(ValueGridTest, OutsideStatesAreClamped) {
   EXPECT_FLOAT_EQ(g.Interpolate(v, g.Locate(s)), 5.0f);
 }
 
-TEST(ValueGridTest, BadSizesThrow) {
-  EXPECT_THROW(ValueGrid(0.0, 0.1), std::invalid_argument);
-  EXPECT_THROW(ValueGrid(0.003, 0.1), std::invalid_argument);  // one cell
+TEST(ValueGridTest, BadSizesAreRefused) {
+  auto expect_refused = [](const StatusOr<ValueGrid>& grid, const std::string& message) {
+    EXPECT_EQ(grid.status().code(), StatusCode::kInvalidArgument) << message;
+    EXPECT_EQ(grid.status().message(), message);
+  };
+  expect_refused(ValueGrid::Create(0.0, 0.1),
+                 "ValueGrid: extents and resolutions must be positive");
+  expect_refused(ValueGrid::Create(0.003, 0.1),
+                 "ValueGrid: need 2 to 10^6 cells per axis");  // one cell
   GridResolution r;
   r.velocity = -1;
-  EXPECT_THROW(ValueGrid(0.1, 0.1, r), std::invalid_argument);
+  expect_refused(ValueGrid::Create(0.1, 0.1, r),
+                 "ValueGrid: extents and resolutions must be positive");
 }
 
 }  // namespace

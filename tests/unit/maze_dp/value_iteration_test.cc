@@ -15,7 +15,7 @@ namespace {
 // left out.)
 TEST(ValueIterationTest, CorridorPolicyPushesTowardsTheGoal) {
   const Layout l = testing::Corridor();
-  const MazeMdp mdp(l);
+  const MazeMdp mdp = MazeMdp::Create(l).value();
   ValueIteration vi(mdp);
   for (int i = 0; i < 150; ++i) EXPECT_EQ(vi.Sweep(), mdp.num_states() * 9);
   EXPECT_EQ(vi.backups(), 150 * mdp.num_states() * 9);
@@ -44,7 +44,7 @@ TEST(ValueIterationTest, CorridorPolicyPushesTowardsTheGoal) {
 TEST(ValueIterationTest, PolicyAvoidsAHoleAhead) {
   Layout l = testing::Corridor(0.12, 0.06);
   l.holes.push_back({Eigen::Vector2d(0.06, 0.03), 0.0075});
-  const MazeMdp mdp(l);
+  const MazeMdp mdp = MazeMdp::Create(l).value();
   ValueIteration vi(mdp);
   for (int i = 0; i < 120; ++i) vi.Sweep();
   MazeState s;
