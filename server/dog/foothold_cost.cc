@@ -4,21 +4,28 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
-#include <stdexcept>
 
 namespace trajlib::dog {
 
-FootholdCost::FootholdCost(const Heightmap* terrain, const FootholdCostParams& params)
-    : terrain_(terrain), params_(params) {
-  if (terrain == nullptr || terrain->empty()) {
-    throw std::invalid_argument("FootholdCost: terrain is null or empty");
+Status FootholdCostParams::Validate() const {
+  if (!(plane_radius > 0) || !(edge_radius > 0) || !(max_slope > 0) || !(max_roughness > 0) ||
+      !(max_edge_height > 0)) {
+    return Status::InvalidArgument("FootholdCost: radii and maxima must be positive");
   }
-  const FootholdCostParams& p = params_;
-  if (!(p.plane_radius > 0) || !(p.edge_radius > 0) || !(p.max_slope > 0) ||
-      !(p.max_roughness > 0) || !(p.max_edge_height > 0)) {
-    throw std::invalid_argument("FootholdCost: radii and maxima must be positive");
-  }
+  return Status::Ok();
 }
+
+StatusOr<FootholdCost> FootholdCost::Create(const Heightmap* terrain,
+                                            const FootholdCostParams& params) {
+  if (terrain == nullptr || terrain->empty()) {
+    return Status::InvalidArgument("FootholdCost: terrain is null or empty");
+  }
+  TRAJLIB_RETURN_IF_ERROR(params.Validate());
+  return FootholdCost(terrain, params);
+}
+
+FootholdCost::FootholdCost(const Heightmap* terrain, const FootholdCostParams& params)
+    : terrain_(terrain), params_(params) {}
 
 FootholdFeatures FootholdCost::Features(double x, double y) const {
   FootholdFeatures f;

@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "drivers/dog/heightmap.h"
+#include "idl/status.h"
 
 namespace trajlib::dog {
 
@@ -38,6 +39,9 @@ struct FootholdCostParams {
   double slope_weight = 1.0;
   double roughness_weight = 1.0;
   double edge_weight = 1.0;
+
+  /// kInvalidArgument when a radius or maximum is not positive.
+  Status Validate() const;
 };
 
 /// The terrain features under one foothold (see FootholdCostParams).
@@ -63,10 +67,10 @@ class FootholdCost {
   FootholdCost(FootholdCost&&) noexcept = default;
   FootholdCost& operator=(FootholdCost&&) noexcept = default;
 
-  /// `terrain` must be non-null, non-empty and outlive this object.
-  /// @throws std::invalid_argument if terrain is null or empty, or a radius or maximum is not
-  /// positive.
-  FootholdCost(const Heightmap* terrain, const FootholdCostParams& params = {});
+  /// `terrain` must be non-null, non-empty and outlive the result. kInvalidArgument if terrain
+  /// is null or empty, or params do not Validate().
+  static StatusOr<FootholdCost> Create(const Heightmap* terrain,
+                                       const FootholdCostParams& params = {});
 
   /// The features at (x, y) (world frame, m).
   FootholdFeatures Features(double x, double y) const;
@@ -80,6 +84,9 @@ class FootholdCost {
   const FootholdCostParams& params() const { return params_; }
 
  private:
+  // Checks nothing: Create does.
+  FootholdCost(const Heightmap* terrain, const FootholdCostParams& params);
+
   const Heightmap* terrain_;
   FootholdCostParams params_;
 };

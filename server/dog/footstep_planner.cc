@@ -9,7 +9,6 @@
 #include <limits>
 #include <numbers>
 #include <queue>
-#include <stdexcept>
 #include <string>
 #include <unordered_map>
 #include <utility>
@@ -86,14 +85,6 @@ struct OpenEntry {
   }
 };
 
-void Require(bool ok, const char* what) {
-  if (!ok) {
-    std::string m("FootstepPlanner: ");
-    m.append(what);
-    throw std::invalid_argument(m);
-  }
-}
-
 std::string Cm(double metres) {
   char buf[48];
   std::snprintf(buf, sizeof(buf), "%.1f cm", 100.0 * metres);
@@ -104,41 +95,59 @@ std::string Cm(double metres) {
 
 // ---------------------------------------------------------------------------------------------
 
+Status FootstepPlannerParams::Validate() const {
+  TRAJLIB_RETURN_IF_ERROR(foothold.Validate());
+  auto require = [](bool ok, const char* what) {
+    if (ok) return Status::Ok();
+    std::string m("FootstepPlanner: ");
+    m.append(what);
+    return Status::InvalidArgument(std::move(m));
+  };
+  TRAJLIB_RETURN_IF_ERROR(
+      require(lattice > 0 && std::isfinite(lattice), "lattice must be positive"));
+  TRAJLIB_RETURN_IF_ERROR(
+      require(forward >= 0 && backward >= 0 && lateral >= 0, "windows must not be negative"));
+  TRAJLIB_RETURN_IF_ERROR(require(max_step_length > 0 && std::isfinite(max_step_length),
+                                  "max_step_length must be positive and finite"));
+  TRAJLIB_RETURN_IF_ERROR(require(step_cost > 0, "step_cost must be positive"));
+  TRAJLIB_RETURN_IF_ERROR(
+      require(initial_epsilon >= 1 && epsilon_decrement > 0, "epsilons must be >= 1, > 0"));
+  TRAJLIB_RETURN_IF_ERROR(require(start_height_tolerance > 0 && start_air_tolerance > 0 &&
+                                      min_progress >= 0 && start_leg_extension > 0,
+                                  "tolerances must be positive"));
+  TRAJLIB_RETURN_IF_ERROR(
+      require(body_margin >= 0 && std::isfinite(body_margin), "body_margin must not be negative"));
+  TRAJLIB_RETURN_IF_ERROR(require(swing_clearance >= 0 && std::isfinite(swing_clearance) &&
+                                      swing_sample > 0 && std::isfinite(swing_sample),
+                                  "swing_clearance must not be negative, swing_sample must be "
+                                  "positive"));
+  TRAJLIB_RETURN_IF_ERROR(require(swing_roll_margin >= 0 && swing_roll_margin < 0.6,
+                                  "swing_roll_margin must be in [0, 0.6) rad"));
+  TRAJLIB_RETURN_IF_ERROR(require(single_weight >= 0 && action_weight >= 0 &&
+                                      non_action_weight >= 0 &&
+                                      single_weight + action_weight + non_action_weight > 0,
+                                  "support weights must be >= 0 and not all 0"));
+  TRAJLIB_RETURN_IF_ERROR(
+      require(safety.min_inradius >= 0 && safety.max_diagonal > 0, "safety limits"));
+  TRAJLIB_RETURN_IF_ERROR(require(safety_margin >= 0 && safety_margin < safety.max_diagonal,
+                                  "safety_margin must not be negative"));
+  return require(preferred_inradius >= 0 && support_weight >= 0 && std::isfinite(support_weight),
+                 "preferred_inradius and support_weight must not be negative");
+}
+
+StatusOr<std::unique_ptr<FootstepPlanner>> FootstepPlanner::Create(
+    Heightmap terrain, const FootstepPlannerParams& params) {
+  TRAJLIB_RETURN_IF_ERROR(terrain.Validate("FootstepPlanner terrain"));
+  TRAJLIB_RETURN_IF_ERROR(params.Validate());
+  return std::unique_ptr<FootstepPlanner>(new FootstepPlanner(std::move(terrain), params));
+}
+
 FootstepPlanner::FootstepPlanner(Heightmap terrain, const FootstepPlannerParams& params)
     : terrain_(std::move(terrain)),
       params_(params),
-      cost_(
-          [this] {
-            const Status valid = terrain_.Validate("FootstepPlanner terrain");
-            if (!valid.ok()) throw std::invalid_argument(valid.ToString());
-            return &terrain_;
-          }(),
-          params.foothold) {
+      // Cannot fail: Create validated the terrain (not empty) and params.foothold.
+      cost_(FootholdCost::Create(&terrain_, params.foothold).value()) {
   const FootstepPlannerParams& p = params_;
-  Require(p.lattice > 0 && std::isfinite(p.lattice), "lattice must be positive");
-  Require(p.forward >= 0 && p.backward >= 0 && p.lateral >= 0, "windows must not be negative");
-  Require(p.max_step_length > 0 && std::isfinite(p.max_step_length),
-          "max_step_length must be positive and finite");
-  Require(p.step_cost > 0, "step_cost must be positive");
-  Require(p.initial_epsilon >= 1 && p.epsilon_decrement > 0, "epsilons must be >= 1, > 0");
-  Require(p.start_height_tolerance > 0 && p.start_air_tolerance > 0 && p.min_progress >= 0 &&
-              p.start_leg_extension > 0,
-          "tolerances must be positive");
-  Require(p.body_margin >= 0 && std::isfinite(p.body_margin), "body_margin must not be negative");
-  Require(p.swing_clearance >= 0 && std::isfinite(p.swing_clearance) && p.swing_sample > 0 &&
-              std::isfinite(p.swing_sample),
-          "swing_clearance must not be negative, swing_sample must be positive");
-  Require(p.swing_roll_margin >= 0 && p.swing_roll_margin < 0.6,
-          "swing_roll_margin must be in [0, 0.6) rad");
-  Require(p.single_weight >= 0 && p.action_weight >= 0 && p.non_action_weight >= 0 &&
-              p.single_weight + p.action_weight + p.non_action_weight > 0,
-          "support weights must be >= 0 and not all 0");
-  Require(p.safety.min_inradius >= 0 && p.safety.max_diagonal > 0, "safety limits");
-  Require(p.safety_margin >= 0 && p.safety_margin < p.safety.max_diagonal,
-          "safety_margin must not be negative");
-  Require(p.preferred_inradius >= 0 && p.support_weight >= 0 && std::isfinite(p.support_weight),
-          "preferred_inradius and support_weight must not be negative");
-
   lx0_ = static_cast<int>(std::ceil(terrain_.x0() / p.lattice - 1e-9));
   ly0_ = static_cast<int>(std::ceil(terrain_.y0() / p.lattice - 1e-9));
   lnx_ = std::max(0, static_cast<int>(std::floor(terrain_.x_max() / p.lattice + 1e-9)) - lx0_ + 1);
@@ -260,6 +269,41 @@ class FootstepPlanner::Search {
   };
   std::array<FirstSteps, kNumLegs> first_{};
   std::string DescribeFirstSteps() const;
+
+  // What every candidate step of one expansion shares.
+  struct Expansion {
+    int index = -1;  // the expanded node
+    Stance s;        // its stance (a copy: nodes_ grows as candidates are reached)
+    Leg leg = kFL;   // the leg that moves
+    int next_phase = 0;
+    Leg next_leg = kFL;
+    bool at_start = false;
+    FirstSteps* first = nullptr;  // counted at the start's first expansion only
+    Eigen::Vector2d b1;           // B1 of this step
+    Eigen::Quaterniond q_before;  // the stance's orientation
+    Eigen::Isometry3d swing;      // the body at B1 while the foot swings
+    Triangle2d support_triangle;
+    Eigen::Vector3d from;        // the moving foot
+    BodyPoseParams swing_reach;  // p_.body with swing_roll_margin of hip roll
+    void Refuse(Refusal why) const {
+      if (first != nullptr) ++first->refused[why];
+    }
+  };
+  // The lattice cells of the moving foot's candidate window and the window's frame.
+  struct Window {
+    Eigen::Vector2d nominal;  // the foot's home place under the current body
+    Eigen::Vector2d u, v;     // along and across the heading
+    int i0 = 0, i1 = 0, j0 = 0, j1 = 0;
+  };
+  // The pieces of Expand: whether the support feet reach from B1 (else none of the leg's
+  // steps is tried), the window, one candidate's checks (ending in Reach when it passes) and,
+  // among them, the flight path's.
+  bool SupportReachable(const Expansion& e) const;
+  Window CandidateWindow(const Expansion& e) const;
+  void TryTarget(const Expansion& e, const Eigen::Vector3d& target, double foothold_cost);
+  bool FlightPathReachable(const Expansion& e, const Eigen::Vector3d& target,
+                           const Eigen::Vector2d& b2, const Eigen::Vector2d& b2p,
+                           const Eigen::Quaterniond& q_after) const;
 };
 
 std::string FootstepPlanner::Search::DescribeFirstSteps() const {
@@ -373,38 +417,63 @@ void FootstepPlanner::Search::Record(int goal_index) {
 
 void FootstepPlanner::Search::Expand(int index) {
   ++expansions_;
-  const Stance s = nodes_[index].stance;  // copy: nodes_ grows below
+  Expansion e;
+  e.index = index;
+  e.s = nodes_[index].stance;
   const int phase = nodes_[index].phase;
-  const Leg leg = kCrawlOrder[phase];
-  const int next_phase = (phase + 1) % kNumLegs;
-  const Leg next_leg = kCrawlOrder[next_phase];
-  const Heightmap& terrain = pl_.terrain_;
-  const bool at_start = nodes_[index].parent < 0;
-  FirstSteps* first = nullptr;  // counted at the start's first expansion only
-  if (at_start && !first_[leg].expanded) {
-    first = &first_[leg];
-    first->expanded = true;
+  e.leg = kCrawlOrder[phase];
+  e.next_phase = (phase + 1) % kNumLegs;
+  e.next_leg = kCrawlOrder[e.next_phase];
+  e.at_start = nodes_[index].parent < 0;
+  if (e.at_start && !first_[e.leg].expanded) {
+    e.first = &first_[e.leg];
+    e.first->expanded = true;
   }
-  auto refuse = [first](Refusal why) {
-    if (first != nullptr) ++first->refused[why];
-  };
-
   // While the foot swings, the body is near B1 of this step: the support feet must reach.
-  const Eigen::Vector2d b1 = B1(s, leg, p_);
+  e.b1 = B1(e.s, e.leg, p_);
   // The stance's orientation, once (UprightFrame is a fifth of an expansion when recomputed).
-  const Eigen::Quaterniond q_before = StanceOrientation(s);
-  const Eigen::Isometry3d swing = BodyPoseAt(terrain, q_before, b1, p_.body);
-  const Triangle2d support_triangle = SupportTriangle(s, leg);
-  for (Leg support : kAllLegs) {
-    if (support != leg && !Reachable(swing, support, s.foot(support), p_.body)) {
-      if (first != nullptr) first->support_out_of_reach = true;
-      return;
+  e.q_before = StanceOrientation(e.s);
+  e.swing = BodyPoseAt(pl_.terrain_, e.q_before, e.b1, p_.body);
+  e.support_triangle = SupportTriangle(e.s, e.leg);
+  e.from = e.s.foot(e.leg);
+  e.swing_reach = p_.body;
+  e.swing_reach.hip_roll_margin = p_.swing_roll_margin;
+  if (!SupportReachable(e)) return;
+
+  const Window w = CandidateWindow(e);
+  const double d = p_.lattice;
+  for (int j = w.j0; j <= w.j1; ++j) {
+    for (int i = w.i0; i <= w.i1; ++i) {
+      const Eigen::Vector2d q(i * d, j * d);
+      const double along = (q - w.nominal).dot(w.u);
+      const double across = (q - w.nominal).dot(w.v);
+      if (along > p_.forward || along < -p_.backward || std::abs(across) > p_.lateral) continue;
+      const double c = pl_.LatticeCost(q.x(), q.y());
+      if (!std::isfinite(c)) continue;
+      TryTarget(e, pl_.FootholdAt(q.x(), q.y()), c);
     }
   }
+  if (p_.step_in_place) {
+    const double c = pl_.cost_.Cost(e.from.x(), e.from.y());
+    if (std::isfinite(c)) TryTarget(e, e.from, c);
+  }
+}
 
+bool FootstepPlanner::Search::SupportReachable(const Expansion& e) const {
+  for (Leg support : kAllLegs) {
+    if (support != e.leg && !Reachable(e.swing, support, e.s.foot(support), p_.body)) {
+      if (e.first != nullptr) e.first->support_out_of_reach = true;
+      return false;
+    }
+  }
+  return true;
+}
+
+FootstepPlanner::Search::Window FootstepPlanner::Search::CandidateWindow(const Expansion& e) const {
   // The candidate window: around the foot's home place under the current body, along a heading
   // turned from the body's towards the goal.
-  const Eigen::Isometry3d body = BodyPoseAt(terrain, q_before, Centroid(s).head<2>(), p_.body);
+  const Eigen::Isometry3d body =
+      BodyPoseAt(pl_.terrain_, e.q_before, Centroid(e.s).head<2>(), p_.body);
   const Eigen::Vector2d centre = body.translation().head<2>();
   const Eigen::Vector2d body_x = body.linear().col(0).head<2>();
   const double yaw = std::atan2(body_x.y(), body_x.x());
@@ -414,99 +483,94 @@ void FootstepPlanner::Search::Expand(int index) {
     const double turn = WrapAngle(std::atan2(to_goal.y(), to_goal.x()) - yaw);
     heading = yaw + std::clamp(turn, -p_.max_turn, p_.max_turn);
   }
-  const Eigen::Vector2d u(std::cos(heading), std::sin(heading));
-  const Eigen::Vector2d v(-u.y(), u.x());
-  const Eigen::Vector2d nominal = (body * NominalFoot(leg)).head<2>();
-  const Eigen::Vector3d from = s.foot(leg);
+  Window w;
+  w.u = Eigen::Vector2d(std::cos(heading), std::sin(heading));
+  w.v = Eigen::Vector2d(-w.u.y(), w.u.x());
+  w.nominal = (body * NominalFoot(e.leg)).head<2>();
 
   const double reach = std::max({p_.forward, p_.backward}) + p_.lateral;
   const double d = p_.lattice;
-  const int i0 = static_cast<int>(std::floor((nominal.x() - reach) / d));
-  const int i1 = static_cast<int>(std::ceil((nominal.x() + reach) / d));
-  const int j0 = static_cast<int>(std::floor((nominal.y() - reach) / d));
-  const int j1 = static_cast<int>(std::ceil((nominal.y() + reach) / d));
+  w.i0 = static_cast<int>(std::floor((w.nominal.x() - reach) / d));
+  w.i1 = static_cast<int>(std::ceil((w.nominal.x() + reach) / d));
+  w.j0 = static_cast<int>(std::floor((w.nominal.y() - reach) / d));
+  w.j1 = static_cast<int>(std::ceil((w.nominal.y() + reach) / d));
+  return w;
+}
 
-  BodyPoseParams swing_reach = p_.body;
-  swing_reach.hip_roll_margin = p_.swing_roll_margin;
-  auto try_target = [&](const Eigen::Vector3d& target, double foothold_cost) {
-    if (first != nullptr) ++first->candidates;
-    if ((target.head<2>() - from.head<2>()).norm() > p_.max_step_length) return refuse(kTooLong);
-    const Step step{leg, from, target};
-    const SafetyVerdict verdict = CheckStep(s, step, p_.safety);
-    if (!verdict.safe()) return refuse(kUnsafe);
-    const double margin = at_start && !first_step_margin_ ? 0.0 : p_.safety_margin;
-    if (verdict.next_inradius < p_.safety.min_inradius + margin ||
-        verdict.diagonal > p_.safety.max_diagonal - margin) {
-      return refuse(kNoMargin);
-    }
-    const double support_cost =
-        p_.support_weight * std::max(0.0, p_.preferred_inradius - verdict.next_inradius) / 0.01;
-    const Stance after = Apply(s, step);
-    const Eigen::Quaterniond q_after = StanceOrientation(after);
-    const Eigen::Isometry3d post = BodyPoseAt(terrain, q_after, Centroid(after).head<2>(), p_.body);
-    for (Leg l : kAllLegs) {
-      if (!Reachable(post, l, after.foot(l), p_.body)) return refuse(kStanceReach);
-    }
-    const Eigen::Vector2d b2 = B1(after, next_leg, p_);
-    const Eigen::Isometry3d next = BodyPoseAt(terrain, q_after, b2, p_.body);
-    if (!Reachable(next, leg, target, p_.body)) return refuse(kStanceReach);
-    // The flight path (see swing_clearance): up from `from`, along the terrain's upper hull,
-    // down onto the target; first its lift-off point, from the body at B1.
-    const Eigen::Vector3d lift(0, 0, p_.swing_clearance);
-    if (!Reachable(swing, leg, from + lift, swing_reach)) return refuse(kSwingReach);
-    // Where the body stops while the foot swings (B2'): the set-down point must reach from there.
-    const Eigen::Vector2d b2p = StayInTriangle(b1, b2, support_triangle, p_.body_margin);
-    const Eigen::Isometry3d land = BodyPoseAt(terrain, q_after, b2p, p_.body);
-    if (!Reachable(land, leg, target, p_.body)) return refuse(kStanceReach);
-    if (!Reachable(land, leg, target + lift, swing_reach)) return refuse(kSwingReach);
-    // The path between, as the executor flies it (FlightPathPoints: clearance over the
-    // terrain's upper hull): every control point between the two checked above and the middle
-    // of every segment. The executor moves the foot along the path by chord length and the body
-    // from B1 to B2' and its orientation from the stance before the step towards the one after
-    // it (as far as B2' is towards B2) by the same fraction; the path is checked from that body.
-    // Checking only the highest point let a plan through whose hind foot, rising towards a
-    // rock, met its hip-roll limit on the way while the body turned (the demo's course).
-    const std::vector<Eigen::Vector3d> path =
-        FlightPathPoints(terrain, from, target, p_.swing_clearance, p_.swing_sample);
-    double path_length = 0;
-    for (size_t k = 1; k < path.size(); ++k) path_length += (path[k] - path[k - 1]).norm();
-    const double turn = (b2 - b1).norm() > 1e-9 ? (b2p - b1).norm() / (b2 - b1).norm() : 1.0;
-    auto reach_at = [&](const Eigen::Vector3d& x, double flown) {
-      const double u = path_length > 0 ? flown / path_length : 0.0;
-      const Eigen::Isometry3d at =
-          BodyPoseAt(terrain, q_before.slerp(u * turn, q_after), b1 + u * (b2p - b1), p_.body);
-      return Reachable(at, leg, x, swing_reach);
-    };
-    // path = from, from + lift, (hull points), target + lift, target when the ends are the
-    // hull's; the first and last two are checked above.
-    double flown = (path.size() > 1 ? (path[1] - path[0]).norm() : 0.0);
-    for (size_t k = 1; k + 2 < path.size(); ++k) {
-      if (k > 1 && !reach_at(path[k], flown)) return refuse(kSwingReach);
-      const double segment = (path[k + 1] - path[k]).norm();
-      if (!reach_at(0.5 * (path[k] + path[k + 1]), flown + 0.5 * segment)) {
-        return refuse(kSwingReach);
-      }
-      flown += segment;
-    }
-    if (first != nullptr) ++first->taken;
-    Reach(after, next_phase, step, p_.step_cost + foothold_cost + support_cost, index);
+void FootstepPlanner::Search::TryTarget(const Expansion& e, const Eigen::Vector3d& target,
+                                        double foothold_cost) {
+  const Heightmap& terrain = pl_.terrain_;
+  const Leg leg = e.leg;
+  const Eigen::Vector3d& from = e.from;
+  if (e.first != nullptr) ++e.first->candidates;
+  if ((target.head<2>() - from.head<2>()).norm() > p_.max_step_length) return e.Refuse(kTooLong);
+  const Step step{leg, from, target};
+  const SafetyVerdict verdict = CheckStep(e.s, step, p_.safety);
+  if (!verdict.safe()) return e.Refuse(kUnsafe);
+  const double margin = e.at_start && !first_step_margin_ ? 0.0 : p_.safety_margin;
+  if (verdict.next_inradius < p_.safety.min_inradius + margin ||
+      verdict.diagonal > p_.safety.max_diagonal - margin) {
+    return e.Refuse(kNoMargin);
+  }
+  const double support_cost =
+      p_.support_weight * std::max(0.0, p_.preferred_inradius - verdict.next_inradius) / 0.01;
+  const Stance after = Apply(e.s, step);
+  const Eigen::Quaterniond q_after = StanceOrientation(after);
+  const Eigen::Isometry3d post = BodyPoseAt(terrain, q_after, Centroid(after).head<2>(), p_.body);
+  for (Leg l : kAllLegs) {
+    if (!Reachable(post, l, after.foot(l), p_.body)) return e.Refuse(kStanceReach);
+  }
+  const Eigen::Vector2d b2 = B1(after, e.next_leg, p_);
+  const Eigen::Isometry3d next = BodyPoseAt(terrain, q_after, b2, p_.body);
+  if (!Reachable(next, leg, target, p_.body)) return e.Refuse(kStanceReach);
+  // The flight path (see swing_clearance): up from `from`, along the terrain's upper hull,
+  // down onto the target; first its lift-off point, from the body at B1.
+  const Eigen::Vector3d lift(0, 0, p_.swing_clearance);
+  if (!Reachable(e.swing, leg, from + lift, e.swing_reach)) return e.Refuse(kSwingReach);
+  // Where the body stops while the foot swings (B2'): the set-down point must reach from there.
+  const Eigen::Vector2d b2p = StayInTriangle(e.b1, b2, e.support_triangle, p_.body_margin);
+  const Eigen::Isometry3d land = BodyPoseAt(terrain, q_after, b2p, p_.body);
+  if (!Reachable(land, leg, target, p_.body)) return e.Refuse(kStanceReach);
+  if (!Reachable(land, leg, target + lift, e.swing_reach)) return e.Refuse(kSwingReach);
+  if (!FlightPathReachable(e, target, b2, b2p, q_after)) return e.Refuse(kSwingReach);
+  if (e.first != nullptr) ++e.first->taken;
+  Reach(after, e.next_phase, step, p_.step_cost + foothold_cost + support_cost, e.index);
+}
+
+bool FootstepPlanner::Search::FlightPathReachable(const Expansion& e, const Eigen::Vector3d& target,
+                                                  const Eigen::Vector2d& b2,
+                                                  const Eigen::Vector2d& b2p,
+                                                  const Eigen::Quaterniond& q_after) const {
+  // The path between, as the executor flies it (FlightPathPoints: clearance over the
+  // terrain's upper hull): every control point between the two checked above and the middle
+  // of every segment. The executor moves the foot along the path by chord length and the body
+  // from B1 to B2' and its orientation from the stance before the step towards the one after
+  // it (as far as B2' is towards B2) by the same fraction; the path is checked from that body.
+  // Checking only the highest point let a plan through whose hind foot, rising towards a
+  // rock, met its hip-roll limit on the way while the body turned (the demo's course).
+  const Heightmap& terrain = pl_.terrain_;
+  const Eigen::Vector2d& b1 = e.b1;
+  const std::vector<Eigen::Vector3d> path =
+      FlightPathPoints(terrain, e.from, target, p_.swing_clearance, p_.swing_sample);
+  double path_length = 0;
+  for (size_t k = 1; k < path.size(); ++k) path_length += (path[k] - path[k - 1]).norm();
+  const double turn = (b2 - b1).norm() > 1e-9 ? (b2p - b1).norm() / (b2 - b1).norm() : 1.0;
+  auto reach_at = [&](const Eigen::Vector3d& x, double flown) {
+    const double u = path_length > 0 ? flown / path_length : 0.0;
+    const Eigen::Isometry3d at =
+        BodyPoseAt(terrain, e.q_before.slerp(u * turn, q_after), b1 + u * (b2p - b1), p_.body);
+    return Reachable(at, e.leg, x, e.swing_reach);
   };
-
-  for (int j = j0; j <= j1; ++j) {
-    for (int i = i0; i <= i1; ++i) {
-      const Eigen::Vector2d q(i * d, j * d);
-      const double along = (q - nominal).dot(u);
-      const double across = (q - nominal).dot(v);
-      if (along > p_.forward || along < -p_.backward || std::abs(across) > p_.lateral) continue;
-      const double c = pl_.LatticeCost(q.x(), q.y());
-      if (!std::isfinite(c)) continue;
-      try_target(pl_.FootholdAt(q.x(), q.y()), c);
-    }
+  // path = from, from + lift, (hull points), target + lift, target when the ends are the
+  // hull's; the first and last two are checked above.
+  double flown = (path.size() > 1 ? (path[1] - path[0]).norm() : 0.0);
+  for (size_t k = 1; k + 2 < path.size(); ++k) {
+    if (k > 1 && !reach_at(path[k], flown)) return false;
+    const double segment = (path[k + 1] - path[k]).norm();
+    if (!reach_at(0.5 * (path[k] + path[k + 1]), flown + 0.5 * segment)) return false;
+    flown += segment;
   }
-  if (p_.step_in_place) {
-    const double c = pl_.cost_.Cost(from.x(), from.y());
-    if (std::isfinite(c)) try_target(from, c);
-  }
+  return true;
 }
 
 void FootstepPlanner::Search::Extract(int index, FootstepPlan* plan) const {

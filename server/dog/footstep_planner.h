@@ -7,6 +7,7 @@
 #include <atomic>
 #include <chrono>
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <vector>
 
@@ -14,6 +15,7 @@
 #include "drivers/dog/heightmap.h"
 #include "drivers/dog/safety_monitor.h"
 #include "drivers/dog/stance.h"
+#include "idl/status.h"
 #include "server/dog/foothold_cost.h"
 #include "server/dog/footstep_plan.h"
 
@@ -149,6 +151,12 @@ struct FootstepPlannerParams {
   /// sim's StepParams::margin, 2 cm): the set-down point is checked from there, not from the
   /// next step's B1, which often lies outside the triangle.
   double body_margin = 0.02;
+
+  /// kInvalidArgument naming the parameter when one is out of range: foothold does not
+  /// Validate(), lattice, windows, max_step_length, step_cost, tolerances or swing_sample not
+  /// positive, swing_clearance or body_margin negative, epsilons below 1 or a decrement not
+  /// positive, and the like (the message says which).
+  Status Validate() const;
 };
 
 /// ARA* (Likhachev, Gordon, Thrun 2003) over stance states: a state is the four feet, quantised
@@ -182,11 +190,10 @@ class FootstepPlanner {
   FootstepPlanner(FootstepPlanner&&) = delete;
   FootstepPlanner& operator=(FootstepPlanner&&) = delete;
 
-  /// @throws std::invalid_argument if the terrain does not Validate(), or a parameter is out of
-  /// range (lattice, windows, max_step_length, step_cost, tolerances or swing_sample not
-  /// positive, swing_clearance or body_margin negative, epsilons below 1 or a decrement not
-  /// positive).
-  FootstepPlanner(Heightmap terrain, const FootstepPlannerParams& params = {});
+  /// The planner on `terrain`. kInvalidArgument if the terrain does not Validate() or params
+  /// do not Validate(). Not movable (the foothold cost points into it): held by pointer.
+  static StatusOr<std::unique_ptr<FootstepPlanner>> Create(
+      Heightmap terrain, const FootstepPlannerParams& params = {});
 
   /// Plans from request.start into request.goal. Statuses: kInvalidStart (a foot not finite, off
   /// the terrain, more than start_height_tolerance from resting on it, or out of reach from the
@@ -207,6 +214,9 @@ class FootstepPlanner {
 
  private:
   class Search;
+
+  // Checks nothing: Create does.
+  FootstepPlanner(Heightmap terrain, const FootstepPlannerParams& params);
 
   Heightmap terrain_;
   FootstepPlannerParams params_;

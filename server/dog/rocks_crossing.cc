@@ -41,8 +41,10 @@ StatusOr<CrossingResult> RunCrossing(uint64_t seed, const CrossingOptions& optio
   request.goal.center = {course_end + options.goal_beyond, 0.0};
   request.goal.radius = options.goal_radius;
   request.first_leg = kFL;
-  const FootstepPlanner planner(r.course, options.planner);
-  r.plan = planner.Plan(request, options.limits);
+  StatusOr<std::unique_ptr<FootstepPlanner>> planner =
+      FootstepPlanner::Create(r.course, options.planner);
+  if (!planner.ok()) return planner.status();
+  r.plan = (*planner)->Plan(request, options.limits);
   if (r.plan.status != PlannerStatus::kExactSolution) return r;
 
   r.steps = ToFootsteps(r.plan);

@@ -71,8 +71,9 @@ struct CrossingResult {
 
 /// Builds the course for `seed`, stands the dog at CourseStart in the world, plans from its
 /// standing stance (feet as the simulator reports them, first leg FL) to the goal, and — when
-/// the plan is an exact solution — executes it with RunWalk. Errors: those of CrossingCourse and
-/// DogWorld::Create. A plan that is not exact is a result (executed false), not an error.
+/// the plan is an exact solution — executes it with RunWalk. Errors: those of CrossingCourse,
+/// DogWorld::Create and FootstepPlanner::Create (options.planner out of range). A plan that is
+/// not exact is a result (executed false), not an error.
 StatusOr<CrossingResult> RunCrossing(uint64_t seed, const CrossingOptions& options = {});
 
 }  // namespace trajlib::dog

@@ -122,12 +122,12 @@ StatusOr<std::shared_ptr<const dog::FootstepPlanner>> Handlers::FootstepPlannerF
   TRAJLIB_ASSIGN_OR_RETURN(dog::Heightmap map, dog::TerrainFromRecord(*record));
   dog::FootstepPlannerParams params;
   params.foothold.max_slope = max_slope;
-  std::shared_ptr<const dog::FootstepPlanner> planner;
-  try {
-    planner = std::make_shared<const dog::FootstepPlanner>(std::move(map), params);
-  } catch (const std::invalid_argument& e) {
-    return Status::FailedPrecondition("terrain '" + terrain + "': " + e.what());
+  StatusOr<std::unique_ptr<dog::FootstepPlanner>> made =
+      dog::FootstepPlanner::Create(std::move(map), params);
+  if (!made.ok()) {
+    return Status::FailedPrecondition("terrain '" + terrain + "': " + made.status().message());
   }
+  std::shared_ptr<const dog::FootstepPlanner> planner = std::move(made).value();
   std::lock_guard<std::mutex> lock(planners_mutex_);
   // A terrain replaced or deleted meanwhile: this planner is of the ground as it was when the
   // request came; it serves the request but is not kept.

@@ -79,7 +79,11 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "%s\n", terrain.status().ToString().c_str());
         return 1;
       }
-      const FootstepPlanner planner(*terrain);
+      const auto planner = FootstepPlanner::Create(*terrain);
+      if (!planner.ok()) {
+        std::fprintf(stderr, "%s\n", planner.status().ToString().c_str());
+        return 1;
+      }
       const Eigen::Vector2d start = trajlib::dog::CourseStart();
       trajlib::dog::FootstepRequest request;
       request.start = HomeStance(*terrain, start);
@@ -88,7 +92,7 @@ int main(int argc, char** argv) {
       trajlib::dog::FootstepPlannerLimits limits;
       limits.time = std::chrono::duration<double>(budget);
       if (max_expansions > 0) limits.max_expansions = max_expansions;
-      const trajlib::dog::FootstepPlan plan = planner.Plan(request, limits);
+      const trajlib::dog::FootstepPlan plan = (*planner)->Plan(request, limits);
       if (verbose) {
         std::fprintf(stderr, "%s seed %llu: %s, %llu expansions in %.3f s\n",
                      std::string(trajlib::dog::TerrainKindName(kind)).c_str(),

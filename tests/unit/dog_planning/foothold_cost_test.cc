@@ -4,7 +4,6 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <stdexcept>
 
 namespace trajlib::dog {
 namespace {
@@ -46,7 +45,7 @@ Heightmap Checkerboard(double amplitude) {
 
 TEST(FootholdCostTest, FlatGroundIsFree) {
   const Heightmap map = Flat();
-  const FootholdCost cost(&map);
+  const FootholdCost cost = FootholdCost::Create(&map).value();
   const FootholdFeatures f = cost.Features(0.2, 0.2);
   EXPECT_TRUE(f.on_terrain);
   EXPECT_NEAR(f.slope, 0, 1e-12);
@@ -59,7 +58,7 @@ TEST(FootholdCostTest, FlatGroundIsFree) {
 TEST(FootholdCostTest, SlopeIsMeasuredAndWeighted) {
   const double angle = 20.0 * M_PI / 180.0;
   const Heightmap map = Ramp(angle);
-  const FootholdCost cost(&map);
+  const FootholdCost cost = FootholdCost::Create(&map).value();
   const FootholdFeatures f = cost.Features(0.2, 0.2);
   EXPECT_NEAR(f.slope, angle, 1e-9);
   EXPECT_NEAR(f.roughness, 0, 1e-9);
@@ -70,13 +69,13 @@ TEST(FootholdCostTest, SlopeIsMeasuredAndWeighted) {
 
 TEST(FootholdCostTest, TooSteepIsForbidden) {
   const Heightmap map = Ramp(35.0 * M_PI / 180.0);
-  const FootholdCost cost(&map);
+  const FootholdCost cost = FootholdCost::Create(&map).value();
   EXPECT_EQ(cost.Cost(0.2, 0.2), FootholdCost::kForbidden);
 }
 
 TEST(FootholdCostTest, TrenchRimIsForbiddenWithinTheEdgeRadius) {
   const Heightmap map = Trench();
-  const FootholdCost cost(&map);
+  const FootholdCost cost = FootholdCost::Create(&map).value();
   // 2 cm before the rim (x = 0.18): the trench lies within the 3 cm edge radius.
   EXPECT_EQ(cost.Cost(0.18, 0.2), FootholdCost::kForbidden);
   EXPECT_GT(cost.Features(0.18, 0.2).edge_height, 0.1);
@@ -90,12 +89,12 @@ TEST(FootholdCostTest, TrenchRimIsForbiddenWithinTheEdgeRadius) {
 
 TEST(FootholdCostTest, RoughnessAboveTheLimitIsForbidden) {
   const Heightmap rough = Checkerboard(0.01);
-  const FootholdCost rough_cost(&rough);
+  const FootholdCost rough_cost = FootholdCost::Create(&rough).value();
   EXPECT_NEAR(rough_cost.Features(0.2, 0.2).roughness, 0.01, 0.002);
   EXPECT_EQ(rough_cost.Cost(0.2, 0.2), FootholdCost::kForbidden);
 
   const Heightmap fine = Checkerboard(0.002);
-  const FootholdCost fine_cost(&fine);
+  const FootholdCost fine_cost = FootholdCost::Create(&fine).value();
   const double c = fine_cost.Cost(0.2, 0.2);
   EXPECT_GT(c, 0.0);
   EXPECT_LT(c, 1.0);
@@ -103,7 +102,7 @@ TEST(FootholdCostTest, RoughnessAboveTheLimitIsForbidden) {
 
 TEST(FootholdCostTest, OffTheTerrainOrNotFiniteIsForbidden) {
   const Heightmap map = Flat();
-  const FootholdCost cost(&map);
+  const FootholdCost cost = FootholdCost::Create(&map).value();
   EXPECT_FALSE(cost.Features(-0.01, 0.2).on_terrain);
   EXPECT_EQ(cost.Cost(-0.01, 0.2), FootholdCost::kForbidden);
   EXPECT_EQ(cost.Cost(0.2, 0.41), FootholdCost::kForbidden);
@@ -114,7 +113,7 @@ TEST(FootholdCostTest, NearTheMapBoundaryIsForbidden) {
   // What lies beyond the map is unknown (in the simulator a floor below it): within the 3 cm
   // edge radius of any side a foothold is forbidden, even on flat ground.
   const Heightmap map = Flat();
-  const FootholdCost cost(&map);
+  const FootholdCost cost = FootholdCost::Create(&map).value();
   EXPECT_EQ(cost.Cost(0.2, 0.0), FootholdCost::kForbidden);
   EXPECT_EQ(cost.Cost(0.2, 0.39), FootholdCost::kForbidden);
   EXPECT_EQ(cost.Cost(0.02, 0.2), FootholdCost::kForbidden);
@@ -128,19 +127,26 @@ TEST(FootholdCostTest, WeightsScaleTheCost) {
   const Heightmap map = Ramp(15.0 * M_PI / 180.0);
   FootholdCostParams params;
   params.slope_weight = 4.0;
-  const FootholdCost heavy(&map, params);
-  const FootholdCost normal(&map);
+  const FootholdCost heavy = FootholdCost::Create(&map, params).value();
+  const FootholdCost normal = FootholdCost::Create(&map).value();
   EXPECT_NEAR(heavy.Cost(0.2, 0.2), 4.0 * normal.Cost(0.2, 0.2), 1e-9);
 }
 
-TEST(FootholdCostTest, BadConstructionThrows) {
-  EXPECT_THROW(FootholdCost{nullptr}, std::invalid_argument);
+TEST(FootholdCostTest, BadConstructionIsRefused) {
+  const StatusOr<FootholdCost> null = FootholdCost::Create(nullptr);
+  EXPECT_EQ(null.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(null.status().message(), "FootholdCost: terrain is null or empty");
   const Heightmap empty;
-  EXPECT_THROW(FootholdCost{&empty}, std::invalid_argument);
+  const StatusOr<FootholdCost> none = FootholdCost::Create(&empty);
+  EXPECT_EQ(none.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(none.status().message(), "FootholdCost: terrain is null or empty");
   const Heightmap map = Flat();
   FootholdCostParams params;
   params.edge_radius = 0;
-  EXPECT_THROW((FootholdCost{&map, params}), std::invalid_argument);
+  EXPECT_EQ(params.Validate().code(), StatusCode::kInvalidArgument);
+  const StatusOr<FootholdCost> bad = FootholdCost::Create(&map, params);
+  EXPECT_EQ(bad.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(bad.status().message(), "FootholdCost: radii and maxima must be positive");
 }
 
 }  // namespace

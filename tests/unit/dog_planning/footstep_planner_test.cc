@@ -7,7 +7,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <stdexcept>
+#include <memory>
+#include <string>
 
 #include "drivers/dog/flight_path.h"
 #include "drivers/dog/terrain_generators.h"
@@ -23,6 +24,15 @@ Stance HomeStance(const Heightmap& terrain, double x, double y) {
     s.set_foot(leg, {x + n.x(), y + n.y(), terrain.Height(x + n.x(), y + n.y()) + kFootRadius});
   }
   return s;
+}
+
+// The planner on `terrain`; fails the test when Create refuses.
+std::unique_ptr<FootstepPlanner> MakePlanner(Heightmap terrain,
+                                             const FootstepPlannerParams& params = {}) {
+  StatusOr<std::unique_ptr<FootstepPlanner>> planner =
+      FootstepPlanner::Create(std::move(terrain), params);
+  EXPECT_TRUE(planner.ok()) << planner.status().ToString();
+  return planner.ok() ? std::move(planner).value() : nullptr;
 }
 
 FootstepPlannerLimits Expansions(uint64_t n) {
@@ -85,7 +95,10 @@ void ExpectPlanIsExecutable(const FootstepPlanner& planner, const FootstepPlan& 
 TEST(FootstepPlannerTest, FlatPlanReachesTheGoalWithSafeReachableSteps) {
   FootstepPlannerParams params;
   params.support_weight = 1.0;  // off by default; its cost is checked below
-  const FootstepPlanner planner(Generate(TerrainKind::kFlat, 1), params);
+  const std::unique_ptr<FootstepPlanner> planner_owned =
+      MakePlanner(Generate(TerrainKind::kFlat, 1), params);
+  ASSERT_NE(planner_owned, nullptr);
+  const FootstepPlanner& planner = *planner_owned;
   const FootstepRequest request = Forward(planner.terrain(), 0.4);
   const FootstepPlan plan = planner.Plan(request, Expansions(2000));
   ASSERT_EQ(plan.status, PlannerStatus::kExactSolution) << plan.message;
@@ -112,7 +125,10 @@ TEST(FootstepPlannerTest, FlatPlanReachesTheGoalWithSafeReachableSteps) {
 }
 
 TEST(FootstepPlannerTest, ReachesADiagonalGoal) {
-  const FootstepPlanner planner(Generate(TerrainKind::kFlat, 1));
+  const std::unique_ptr<FootstepPlanner> planner_owned =
+      MakePlanner(Generate(TerrainKind::kFlat, 1));
+  ASSERT_NE(planner_owned, nullptr);
+  const FootstepPlanner& planner = *planner_owned;
   FootstepRequest request = Forward(planner.terrain(), 0.3);
   request.goal.center.y() += 0.15;
   const FootstepPlan plan = planner.Plan(request, Expansions(2000));
@@ -122,7 +138,10 @@ TEST(FootstepPlannerTest, ReachesADiagonalGoal) {
 }
 
 TEST(FootstepPlannerTest, HonoursTheFirstLegOrPicksOne) {
-  const FootstepPlanner planner(Generate(TerrainKind::kFlat, 1));
+  const std::unique_ptr<FootstepPlanner> planner_owned =
+      MakePlanner(Generate(TerrainKind::kFlat, 1));
+  ASSERT_NE(planner_owned, nullptr);
+  const FootstepPlanner& planner = *planner_owned;
   FootstepRequest request = Forward(planner.terrain(), 0.2);
   request.first_leg = kHR;
   const FootstepPlan hr = planner.Plan(request, Expansions(2000));
@@ -139,7 +158,9 @@ TEST(FootstepPlannerTest, NoFootholdLandsInTheGap) {
   // The generated gap (12-16 cm) is meant to be too wide to step across; whatever the planner
   // returns, no foot is put into the trench or on its rim.
   const Heightmap gap = Generate(TerrainKind::kGap, 1);
-  const FootstepPlanner planner(gap);
+  const std::unique_ptr<FootstepPlanner> planner_owned = MakePlanner(gap);
+  ASSERT_NE(planner_owned, nullptr);
+  const FootstepPlanner& planner = *planner_owned;
   const FootstepPlan plan = planner.Plan(Forward(gap, 0.6), Expansions(3000));
   EXPECT_NE(plan.status, PlannerStatus::kInvalidStart);
   EXPECT_FALSE(plan.steps.empty());  // it walks up to the gap at least
@@ -162,7 +183,9 @@ TEST(FootstepPlannerTest, StepsAcrossANarrowTrenchWithoutTouchingIt) {
       if (std::abs(map.NodePosition(ix, iy).x() - x_trench) <= 0.03) map.at(ix, iy) = -0.2;
     }
   }
-  const FootstepPlanner planner(map);
+  const std::unique_ptr<FootstepPlanner> planner_owned = MakePlanner(map);
+  ASSERT_NE(planner_owned, nullptr);
+  const FootstepPlanner& planner = *planner_owned;
   const FootstepPlan plan = planner.Plan(Forward(map, 0.5), Expansions(5000));
   ASSERT_EQ(plan.status, PlannerStatus::kExactSolution) << plan.message;
   ExpectPlanIsExecutable(planner, plan);
@@ -174,7 +197,9 @@ TEST(FootstepPlannerTest, StepsAcrossANarrowTrenchWithoutTouchingIt) {
 
 TEST(FootstepPlannerTest, FootholdsOnRocksAvoidSteepCells) {
   const Heightmap rocks = Generate(TerrainKind::kModularRocks, 1);
-  const FootstepPlanner planner(rocks);
+  const std::unique_ptr<FootstepPlanner> planner_owned = MakePlanner(rocks);
+  ASSERT_NE(planner_owned, nullptr);
+  const FootstepPlanner& planner = *planner_owned;
   const FootstepPlan plan = planner.Plan(Forward(rocks, 0.6), Expansions(10000));
   ASSERT_EQ(plan.status, PlannerStatus::kExactSolution) << plan.message;
   ExpectPlanIsExecutable(planner, plan);
@@ -200,7 +225,9 @@ TEST(FootstepPlannerTest, PlansKeepTheSafetyMarginOnTheSupportTheyCreate) {
   auto closest = [&](double margin) {
     FootstepPlannerParams params;
     params.safety_margin = margin;
-    const FootstepPlanner planner(rocks, params);
+    const std::unique_ptr<FootstepPlanner> planner_owned = MakePlanner(rocks, params);
+    if (planner_owned == nullptr) return -std::numeric_limits<double>::infinity();  // failed
+    const FootstepPlanner& planner = *planner_owned;
     const FootstepPlan plan = planner.Plan(Forward(rocks, 0.6), Expansions(10000));
     EXPECT_EQ(plan.status, PlannerStatus::kExactSolution) << margin << ": " << plan.message;
     ExpectPlanIsExecutable(planner, plan);
@@ -230,7 +257,9 @@ TEST(FootstepPlannerTest, PlannedFlightPathsStayWithinReach) {
   StatusOr<Heightmap> course = AppendRunout(Generate(TerrainKind::kModularRocks, 2, two), 0.3);
   ASSERT_TRUE(course.ok()) << course.status().ToString();
   const Heightmap& rocks = *course;
-  const FootstepPlanner planner(rocks);
+  const std::unique_ptr<FootstepPlanner> planner_owned = MakePlanner(rocks);
+  ASSERT_NE(planner_owned, nullptr);
+  const FootstepPlanner& planner = *planner_owned;
   const FootstepPlannerParams& p = planner.params();
   const FootstepPlan plan = planner.Plan(Forward(rocks, 1.2), Expansions(20000));
   ASSERT_EQ(plan.status, PlannerStatus::kExactSolution) << plan.message;
@@ -284,11 +313,13 @@ TEST(FootstepPlannerTest, ReportedBoundHoldsAgainstTheOptimalPlan) {
   const FootstepRequest request = Forward(rocks, 0.2);
   FootstepPlannerParams exact;
   exact.initial_epsilon = 1;
-  const FootstepPlan optimal = FootstepPlanner(rocks, exact).Plan(request, Expansions(200000));
+  const FootstepPlan optimal = MakePlanner(rocks, exact)->Plan(request, Expansions(200000));
   ASSERT_EQ(optimal.status, PlannerStatus::kExactSolution) << optimal.message;
   EXPECT_EQ(optimal.epsilon, 1.0);
   EXPECT_TRUE(optimal.message.empty()) << optimal.message;
-  const FootstepPlanner planner(rocks);
+  const std::unique_ptr<FootstepPlanner> planner_owned = MakePlanner(rocks);
+  ASSERT_NE(planner_owned, nullptr);
+  const FootstepPlanner& planner = *planner_owned;
   int tighter = 0;
   for (uint64_t budget : {150u, 250u, 500u, 1000u, 2000u, 4000u, 8000u}) {
     const FootstepPlan plan = planner.Plan(request, Expansions(budget));
@@ -305,7 +336,9 @@ TEST(FootstepPlannerTest, ReportedBoundHoldsAgainstTheOptimalPlan) {
 
 TEST(FootstepPlannerTest, AnytimeAnswerImprovesOrStaysWithMoreBudget) {
   const Heightmap rocks = Generate(TerrainKind::kModularRocks, 2);
-  const FootstepPlanner planner(rocks);
+  const std::unique_ptr<FootstepPlanner> planner_owned = MakePlanner(rocks);
+  ASSERT_NE(planner_owned, nullptr);
+  const FootstepPlanner& planner = *planner_owned;
   const FootstepRequest request = Forward(rocks, 0.6);
   double previous_cost = std::numeric_limits<double>::infinity();
   double previous_epsilon = std::numeric_limits<double>::infinity();
@@ -329,7 +362,10 @@ TEST(FootstepPlannerTest, AnytimeAnswerImprovesOrStaysWithMoreBudget) {
 }
 
 TEST(FootstepPlannerTest, ImpossibleStartsAreInvalid) {
-  const FootstepPlanner planner(Generate(TerrainKind::kFlat, 1));
+  const std::unique_ptr<FootstepPlanner> planner_owned =
+      MakePlanner(Generate(TerrainKind::kFlat, 1));
+  ASSERT_NE(planner_owned, nullptr);
+  const FootstepPlanner& planner = *planner_owned;
   const FootstepRequest good = Forward(planner.terrain(), 0.4);
 
   FootstepRequest nan = good;
@@ -368,7 +404,10 @@ TEST(FootstepPlannerTest, ImpossibleStartsAreInvalid) {
 }
 
 TEST(FootstepPlannerTest, MalformedGoalIsInvalidAndAGoalAlreadyReachedNeedsNoSteps) {
-  const FootstepPlanner planner(Generate(TerrainKind::kFlat, 1));
+  const std::unique_ptr<FootstepPlanner> planner_owned =
+      MakePlanner(Generate(TerrainKind::kFlat, 1));
+  ASSERT_NE(planner_owned, nullptr);
+  const FootstepPlanner& planner = *planner_owned;
   FootstepRequest request = Forward(planner.terrain(), 0.4);
   request.goal.radius = 0;
   EXPECT_EQ(planner.Plan(request, Expansions(100)).status, PlannerStatus::kInvalidGoal);
@@ -385,7 +424,10 @@ TEST(FootstepPlannerTest, MalformedGoalIsInvalidAndAGoalAlreadyReachedNeedsNoSte
 }
 
 TEST(FootstepPlannerTest, GoalOffTheTerrainIsInfeasible) {
-  const FootstepPlanner planner(Generate(TerrainKind::kFlat, 1));
+  const std::unique_ptr<FootstepPlanner> planner_owned =
+      MakePlanner(Generate(TerrainKind::kFlat, 1));
+  ASSERT_NE(planner_owned, nullptr);
+  const FootstepPlanner& planner = *planner_owned;
   FootstepRequest request = Forward(planner.terrain(), 0.4);
   request.goal.center = {0.5, 3.0};
   const FootstepPlan plan = planner.Plan(request, Expansions(1000));
@@ -408,7 +450,9 @@ TEST(FootstepPlannerTest, StandingOnIsolatedPadsIsInfeasible) {
     }
     start.set_foot(leg, {p.x(), p.y(), kFootRadius});
   }
-  const FootstepPlanner planner(map);
+  const std::unique_ptr<FootstepPlanner> planner_owned = MakePlanner(map);
+  ASSERT_NE(planner_owned, nullptr);
+  const FootstepPlanner& planner = *planner_owned;
   FootstepRequest request;
   request.start = start;
   request.goal.center = centre + Eigen::Vector2d(0.2, 0.0);
@@ -429,7 +473,9 @@ TEST(FootstepPlannerTest, AnInfeasibleStartSaysWhyEachLegCannotStep) {
     request.start.set_foot(leg, f);
   }
   request.first_leg = std::nullopt;
-  const FootstepPlanner planner(flat);
+  const std::unique_ptr<FootstepPlanner> planner_owned = MakePlanner(flat);
+  ASSERT_NE(planner_owned, nullptr);
+  const FootstepPlanner& planner = *planner_owned;
   const FootstepPlan plan = planner.Plan(request, Expansions(100000));
   ASSERT_EQ(plan.status, PlannerStatus::kInfeasible) << plan.message;
   EXPECT_NE(plan.message.find("no safe, reachable first step from the start"), std::string::npos)
@@ -451,13 +497,15 @@ TEST(FootstepPlannerTest, AStartThatCannotKeepTheMarginStepsWithinIt) {
   FootstepPlannerParams params;
   params.safety_margin = 0.017;
   params.first_step_fallback = false;
-  const FootstepPlan stuck = FootstepPlanner(flat, params).Plan(request, Expansions(20000));
+  const FootstepPlan stuck = MakePlanner(flat, params)->Plan(request, Expansions(20000));
   ASSERT_EQ(stuck.status, PlannerStatus::kInfeasible) << stuck.message;
   EXPECT_NE(stuck.message.find("no safe, reachable first step"), std::string::npos);
   EXPECT_NE(stuck.message.find("within the safety margin"), std::string::npos);
 
   params.first_step_fallback = true;
-  const FootstepPlanner planner(flat, params);
+  const std::unique_ptr<FootstepPlanner> planner_owned = MakePlanner(flat, params);
+  ASSERT_NE(planner_owned, nullptr);
+  const FootstepPlanner& planner = *planner_owned;
   const FootstepPlan plan = planner.Plan(request, Expansions(20000));
   ASSERT_EQ(plan.status, PlannerStatus::kExactSolution) << plan.message;
   EXPECT_EQ(plan.message.rfind("first step within the safety margin", 0), 0u) << plan.message;
@@ -499,7 +547,9 @@ TEST(FootstepPlannerTest, GoalBeyondAWidePitIsNotReached) {
       if (x >= x0 && x <= x0 + 0.5) map.at(ix, iy) = -0.3;
     }
   }
-  const FootstepPlanner planner(map);
+  const std::unique_ptr<FootstepPlanner> planner_owned = MakePlanner(map);
+  ASSERT_NE(planner_owned, nullptr);
+  const FootstepPlanner& planner = *planner_owned;
   const FootstepPlan plan = planner.Plan(Forward(map, 0.9), Expansions(1500));
   EXPECT_NE(plan.status, PlannerStatus::kExactSolution);
   EXPECT_TRUE(plan.status == PlannerStatus::kApproximateSolution ||
@@ -513,20 +563,29 @@ TEST(FootstepPlannerTest, GoalBeyondAWidePitIsNotReached) {
   }
 }
 
-TEST(FootstepPlannerTest, BadParametersThrow) {
+TEST(FootstepPlannerTest, BadParametersAreRefused) {
   const Heightmap flat = Generate(TerrainKind::kFlat, 1);
+  auto expect_refused = [&](const Heightmap& terrain, const FootstepPlannerParams& params,
+                            const std::string& message) {
+    const StatusOr<std::unique_ptr<FootstepPlanner>> planner =
+        FootstepPlanner::Create(terrain, params);
+    EXPECT_EQ(planner.status().code(), StatusCode::kInvalidArgument) << message;
+    EXPECT_EQ(planner.status().message(), message);
+  };
   FootstepPlannerParams params;
   params.lattice = 0;
-  EXPECT_THROW(FootstepPlanner(flat, params), std::invalid_argument);
+  EXPECT_EQ(params.Validate().code(), StatusCode::kInvalidArgument);
+  expect_refused(flat, params, "FootstepPlanner: lattice must be positive");
   params = {};
   params.initial_epsilon = 0.5;
-  EXPECT_THROW(FootstepPlanner(flat, params), std::invalid_argument);
+  expect_refused(flat, params, "FootstepPlanner: epsilons must be >= 1, > 0");
   params = {};
   params.safety_margin = -0.001;
-  EXPECT_THROW(FootstepPlanner(flat, params), std::invalid_argument);
+  expect_refused(flat, params, "FootstepPlanner: safety_margin must not be negative");
   Heightmap bad = flat;
   bad.mutable_heights()[3] = std::nan("");
-  EXPECT_THROW(FootstepPlanner{bad}, std::invalid_argument);
+  expect_refused(bad, {}, "FootstepPlanner terrain: height of node (3, 0) is not finite");
+  EXPECT_TRUE(FootstepPlannerParams{}.Validate().ok());
 }
 
 TEST(FootstepPlannerTest, StatusNames) {
