@@ -73,17 +73,19 @@ StatusOr<std::vector<sim::Footstep>> LoadSteps(const std::string& path,
   try {
     const json doc = json::parse(in);
     const json& list = doc.is_object() ? doc.at("steps") : doc;
-    if (!list.is_array()) throw std::runtime_error("expected an array of steps");
+    if (!list.is_array()) return Status::InvalidArgument(prefix + "expected an array of steps");
     for (const json& s : list) {
       StatusOr<dog::Leg> leg = ParseLeg(s.at("leg").get<std::string>());
       if (!leg.ok()) return leg.status().WithContext(path);
       const double x = s.at("x").get<double>(), y = s.at("y").get<double>();
-      if (!std::isfinite(x) || !std::isfinite(y)) throw std::runtime_error("non-finite step");
+      if (!std::isfinite(x) || !std::isfinite(y)) {
+        return Status::InvalidArgument(prefix + "non-finite step");
+      }
       sim::Footstep f{*leg, sim::FootholdOn(terrain, x, y)};
       if (s.contains("z")) f.target.z() = s.at("z").get<double>();
       steps.push_back(f);
     }
-  } catch (const std::exception& e) {
+  } catch (const std::exception& e) {  // the JSON library's: parse errors, missing fields, types
     std::string m(prefix);
     m.append(e.what());
     return Status::InvalidArgument(std::move(m));
