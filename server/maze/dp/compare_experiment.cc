@@ -6,7 +6,6 @@
 #include <cstdio>
 #include <memory>
 #include <span>
-#include <stdexcept>
 #include <string>
 #include <utility>
 
@@ -50,10 +49,11 @@ TrialOptions NoisyTrial(const CompareOptions& o, int k) {
 }
 
 /// `policy` over the robustness trials: noise seeds 1..o.trials.
-Robustness RunNoisy(const MazeMdp& mdp, const TrialPolicy& policy, const CompareOptions& o) {
+StatusOr<Robustness> RunNoisy(const MazeMdp& mdp, const TrialPolicy& policy,
+                              const CompareOptions& o) {
   Robustness r;
   for (int k = 1; k <= o.trials; ++k) {
-    const TrialResult t = RunTrial(mdp, policy, NoisyTrial(o, k));
+    TRAJLIB_ASSIGN_OR_RETURN(const TrialResult t, RunTrial(mdp, policy, NoisyTrial(o, k)));
     ++r.trials;
     if (t.solved) ++r.successes;
     if (t.end == MazeEvent::kHole) ++r.holes;
@@ -64,25 +64,28 @@ Robustness RunNoisy(const MazeMdp& mdp, const TrialPolicy& policy, const Compare
 
 /// A sweep and the protocol trial of a DP method, both timed into `run`.
 template <typename Sweeper>
-void SolveTimed(const MazeMdp& mdp, Sweeper* dp, const SolveProtocol& protocol, DpRun* run) {
-  const SolveResult r = SolveByProtocol(
-      [&] {
-        const auto t0 = Clock::now();
-        const uint64_t b = dp->Sweep();
-        run->sweep_seconds += Seconds(t0, Clock::now());
-        return b;
-      },
-      [&] {
-        const auto t0 = Clock::now();
-        const TrialResult t = RunTrial(mdp, GreedyPolicy(mdp, dp->value().values), protocol.trial);
-        run->trial_seconds += Seconds(t0, Clock::now());
-        return t;
-      },
-      protocol);
+Status SolveTimed(const MazeMdp& mdp, Sweeper* dp, const SolveProtocol& protocol, DpRun* run) {
+  TRAJLIB_ASSIGN_OR_RETURN(const SolveResult r,
+                           SolveByProtocol(
+                               [&] {
+                                 const auto t0 = Clock::now();
+                                 const uint64_t b = dp->Sweep();
+                                 run->sweep_seconds += Seconds(t0, Clock::now());
+                                 return b;
+                               },
+                               [&] {
+                                 const auto t0 = Clock::now();
+                                 StatusOr<TrialResult> t = RunTrial(
+                                     mdp, GreedyPolicy(mdp, dp->value().values), protocol.trial);
+                                 run->trial_seconds += Seconds(t0, Clock::now());
+                                 return t;
+                               },
+                               protocol));
   run->solved = r.solved;
   run->sweeps = r.sweeps;
   run->backups = r.backups;
   run->trial_steps = r.trial.steps;
+  return Status::Ok();
 }
 
 std::string DpLine(const DpRun& r) {
@@ -99,16 +102,16 @@ std::string DpLine(const DpRun& r) {
 }
 
 /// The nearest-neighbour policy of `library` as DP action indices; records the states it is
-/// asked about in `visited` when that is set. Throws std::logic_error when the library refuses
-/// a query (an empty library or a non-finite state: neither happens in a trial).
+/// asked about in `visited` when that is set. The library's Status when it refuses a query (an
+/// empty library or a non-finite state: neither happens in a trial).
 TrialPolicy LibraryPolicy(const core::PolicyLibrary& library, const MazeMdp& mdp,
                           std::vector<MazeState>* visited) {
-  return [&library, &mdp, visited](const MazeState& s) {
+  return [&library, &mdp, visited](const MazeState& s) -> StatusOr<int> {
     if (visited != nullptr) visited->push_back(s);
     const double q[4] = {s.position.x(), s.position.y(), s.velocity.x(), s.velocity.y()};
     core::PolicyAnswer answer;
     const Status st = library.Query(std::span<const double>(q, 4), &answer);
-    if (!st.ok()) throw std::logic_error("library query: " + st.ToString());
+    if (!st.ok()) return st.WithContext("library query");
     return NearestAction(mdp.actions(), Eigen::Vector2d(answer.action[0], answer.action[1]));
   };
 }
@@ -181,7 +184,7 @@ StatusOr<LibraryRun> RunLibrary(const MazeMdp& mdp, const CompareOptions& o,
   };
   TRAJLIB_RETURN_IF_ERROR(rebuild());
   // The library of the first plan alone: the single-trajectory baseline (not timed).
-  run.single = RunNoisy(mdp, LibraryPolicy(*library, mdp, nullptr), o);
+  TRAJLIB_ASSIGN_OR_RETURN(run.single, RunNoisy(mdp, LibraryPolicy(*library, mdp, nullptr), o));
 
   // One library trial (noise seed 1000 + k, apart from the robustness trials' 1..trials),
   // growing from where it failed. Returns whether it succeeded.
@@ -191,8 +194,9 @@ StatusOr<LibraryRun> RunLibrary(const MazeMdp& mdp, const CompareOptions& o,
     ++trials;
     visited.clear();
     const auto t0 = Clock::now();
-    const TrialResult t =
-        RunTrial(mdp, LibraryPolicy(*library, mdp, &visited), NoisyTrial(o, 1000 + trials));
+    TRAJLIB_ASSIGN_OR_RETURN(
+        const TrialResult t,
+        RunTrial(mdp, LibraryPolicy(*library, mdp, &visited), NoisyTrial(o, 1000 + trials)));
     run.trial_seconds += Seconds(t0, Clock::now());
     if (t.solved) return true;
     if (static_cast<int>(plans.size()) >= o.max_growth) return false;
@@ -216,7 +220,7 @@ StatusOr<LibraryRun> RunLibrary(const MazeMdp& mdp, const CompareOptions& o,
   run.first_seconds = run.planning_seconds + run.build_seconds;
   run.trajectories = static_cast<int>(plans.size());
   run.pairs = library->pairs();
-  run.noisy = RunNoisy(mdp, LibraryPolicy(*library, mdp, nullptr), o);
+  TRAJLIB_ASSIGN_OR_RETURN(run.noisy, RunNoisy(mdp, LibraryPolicy(*library, mdp, nullptr), o));
 
   // Learning on: the library as a robot would have it after `learning_trials` trials.
   while (run.solved && trials < o.learning_trials) {
@@ -227,9 +231,11 @@ StatusOr<LibraryRun> RunLibrary(const MazeMdp& mdp, const CompareOptions& o,
   run.learned_trajectories = static_cast<int>(plans.size());
   run.learned_pairs = library->pairs();
   run.learned_seconds = run.planning_seconds + run.build_seconds;
-  run.learned = run.learned_trials > run.trials
-                    ? RunNoisy(mdp, LibraryPolicy(*library, mdp, nullptr), o)
-                    : run.noisy;
+  if (run.learned_trials > run.trials) {
+    TRAJLIB_ASSIGN_OR_RETURN(run.learned, RunNoisy(mdp, LibraryPolicy(*library, mdp, nullptr), o));
+  } else {
+    run.learned = run.noisy;
+  }
   return run;
 }
 
@@ -268,14 +274,17 @@ StatusOr<CompareResult> RunCompareExperiment(const CompareOptions& o) {
     const Layout& l = pools.train[static_cast<size_t>(j)];
     TRAJLIB_ASSIGN_OR_RETURN(const MazeMdp mdp, MazeMdp::Create(l, o.dp));
     ValueIteration vi(mdp);
-    const SolveResult r = SolveByProtocol(
-        [&] { return vi.Sweep(); },
-        [&] { return RunTrial(mdp, GreedyPolicy(mdp, vi.value().values), o.protocol.trial); },
-        o.protocol);
+    TRAJLIB_ASSIGN_OR_RETURN(
+        const SolveResult r,
+        SolveByProtocol(
+            [&] { return vi.Sweep(); },
+            [&] { return RunTrial(mdp, GreedyPolicy(mdp, vi.value().values), o.protocol.trial); },
+            o.protocol));
     while (vi.sweeps() < o.train_sweeps) vi.Sweep();
     const LocalFeatures features(l, o.features);
-    const LocalPairs pairs = DescribeSolvedMaze(mdp, features, vi.policy(), vi.value());
-    AddPairs(pairs, &classifier);
+    TRAJLIB_ASSIGN_OR_RETURN(const LocalPairs pairs,
+                             DescribeSolvedMaze(mdp, features, vi.policy(), vi.value()));
+    TRAJLIB_RETURN_IF_ERROR(AddPairs(pairs, &classifier));
     o.Report("train maze " + std::to_string(j) + ": " + (r.solved ? "solved" : "UNSOLVED") +
              " after " + std::to_string(r.sweeps) + " sweeps; " + std::to_string(pairs.size()) +
              " pairs");
@@ -298,8 +307,9 @@ StatusOr<CompareResult> RunCompareExperiment(const CompareOptions& o) {
     // Value iteration from scratch.
     {
       ValueIteration vi(mdp);
-      SolveTimed(mdp, &vi, o.protocol, &m.value_iteration);
-      m.value_iteration.noisy = RunNoisy(mdp, GreedyPolicy(mdp, vi.value().values), o);
+      TRAJLIB_RETURN_IF_ERROR(SolveTimed(mdp, &vi, o.protocol, &m.value_iteration));
+      TRAJLIB_ASSIGN_OR_RETURN(m.value_iteration.noisy,
+                               RunNoisy(mdp, GreedyPolicy(mdp, vi.value().values), o));
     }
     o.Report("test maze " + std::to_string(t) + ": value iteration " + DpLine(m.value_iteration));
 
@@ -311,12 +321,14 @@ StatusOr<CompareResult> RunCompareExperiment(const CompareOptions& o) {
       const MazeDescription description = DescribeMaze(mdp, features);
       GpiOptions gpi = o.gpi;
       gpi.seed = o.gpi.seed ^ static_cast<uint64_t>(t + 1);
+      TRAJLIB_ASSIGN_OR_RETURN(std::vector<uint8_t> initial,
+                               InitialPolicy(mdp, description, classifier));
       TRAJLIB_ASSIGN_OR_RETURN(const std::unique_ptr<GeneralizedPolicyIteration> pi,
-                               GeneralizedPolicyIteration::Create(
-                                   mdp, InitialPolicy(mdp, description, classifier), gpi));
+                               GeneralizedPolicyIteration::Create(mdp, std::move(initial), gpi));
       m.transfer.init_seconds = Seconds(i0, Clock::now());
-      SolveTimed(mdp, pi.get(), o.protocol, &m.transfer);
-      m.transfer.noisy = RunNoisy(mdp, GreedyPolicy(mdp, pi->value().values), o);
+      TRAJLIB_RETURN_IF_ERROR(SolveTimed(mdp, pi.get(), o.protocol, &m.transfer));
+      TRAJLIB_ASSIGN_OR_RETURN(m.transfer.noisy,
+                               RunNoisy(mdp, GreedyPolicy(mdp, pi->value().values), o));
     }
     o.Report("test maze " + std::to_string(t) + ": transfer " + DpLine(m.transfer));
 

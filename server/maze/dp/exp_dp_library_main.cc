@@ -152,15 +152,24 @@ int main(int argc, char** argv) {
   // itself instead of taking the nearest node's action.
   const dp::TrialPolicy grid = dp::GridPolicy(*mdp, greedy);
   const dp::TrialPolicy interpolated = dp::GreedyPolicy(*mdp, vi.value().values);
-  const dp::TrialResult clean = dp::RunTrial(*mdp, grid);
-  const dp::TrialResult clean_interpolated = dp::RunTrial(*mdp, interpolated);
+  const trajlib::StatusOr<dp::TrialResult> clean_trial = dp::RunTrial(*mdp, grid);
+  if (!clean_trial.ok()) return Fail(clean_trial.status().ToString());
+  const trajlib::StatusOr<dp::TrialResult> clean_interpolated_trial =
+      dp::RunTrial(*mdp, interpolated);
+  if (!clean_interpolated_trial.ok()) return Fail(clean_interpolated_trial.status().ToString());
+  const dp::TrialResult& clean = *clean_trial;
+  const dp::TrialResult& clean_interpolated = *clean_interpolated_trial;
   int solved = 0, solved_interpolated = 0;
   for (int k = 0; k < trials; ++k) {
     dp::TrialOptions o;
     o.noise = trial_noise;
     o.seed = static_cast<uint64_t>(k) + 1;
-    solved += dp::RunTrial(*mdp, grid, o).solved ? 1 : 0;
-    solved_interpolated += dp::RunTrial(*mdp, interpolated, o).solved ? 1 : 0;
+    const trajlib::StatusOr<dp::TrialResult> g = dp::RunTrial(*mdp, grid, o);
+    const trajlib::StatusOr<dp::TrialResult> i = dp::RunTrial(*mdp, interpolated, o);
+    if (!g.ok()) return Fail(g.status().ToString());
+    if (!i.ok()) return Fail(i.status().ToString());
+    solved += g->solved ? 1 : 0;
+    solved_interpolated += i->solved ? 1 : 0;
   }
 
   nlohmann::json j{

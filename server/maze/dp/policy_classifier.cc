@@ -4,7 +4,6 @@
 #include <cmath>
 #include <limits>
 #include <nanoflann.hpp>
-#include <stdexcept>
 
 namespace trajlib::maze::dp {
 namespace {
@@ -129,13 +128,14 @@ void PolicyClassifier::Reserve(size_t points) {
   actions_.reserve(points);
 }
 
-void PolicyClassifier::Add(const float* features, LocalAction action) {
+Status PolicyClassifier::Add(const float* features, LocalAction action) {
   if (actions_.size() >= std::numeric_limits<uint32_t>::max()) {
-    throw std::length_error("PolicyClassifier: too many points");
+    return Status::ResourceExhausted("PolicyClassifier: too many points");
   }
   tree_.reset();
   features_.insert(features_.end(), features, features + dim_);
   actions_.push_back(action);
+  return Status::Ok();
 }
 
 void PolicyClassifier::Build() {
@@ -148,8 +148,8 @@ void PolicyClassifier::Build() {
   }
 }
 
-LocalAction PolicyClassifier::Query(const float* features) const {
-  if (tree_ == nullptr) throw std::logic_error("PolicyClassifier: Query before Build");
+StatusOr<LocalAction> PolicyClassifier::Query(const float* features) const {
+  if (tree_ == nullptr) return Status::FailedPrecondition("PolicyClassifier: Query before Build");
   return actions_[tree_->Nearest(features)];
 }
 

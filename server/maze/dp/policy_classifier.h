@@ -45,14 +45,15 @@ class PolicyClassifier {
   int dim() const { return dim_; }
   size_t size() const { return actions_.size(); }
   void Reserve(size_t points);
-  /// Adds one pair; `features` holds dim() numbers. Throws std::length_error past 2^32 − 1.
-  void Add(const float* features, LocalAction action);
+  /// Adds one pair; `features` holds dim() numbers. kResourceExhausted past 2^32 − 1 pairs
+  /// (nothing added).
+  Status Add(const float* features, LocalAction action);
   /// Builds the kd-tree over all pairs added so far.
   void Build();
   bool built() const { return tree_ != nullptr; }
-  /// The action of the nearest stored feature vector. Throws std::logic_error when the tree is
-  /// not built (after construction or Add) or there are no pairs.
-  LocalAction Query(const float* features) const;
+  /// The action of the nearest stored feature vector. kFailedPrecondition when the tree is not
+  /// built (after construction or Add) or there are no pairs.
+  StatusOr<LocalAction> Query(const float* features) const;
 
   /// The raw size of the data: size() × (dim() floats + one LocalAction).
   size_t DataBytes() const;

@@ -1,8 +1,6 @@
 // Transfer of maze policies through local features (thesis 2.3.2).
 #include "server/maze/dp/transfer.h"
 
-#include <stdexcept>
-
 namespace trajlib::maze::dp {
 namespace {
 
@@ -15,12 +13,12 @@ bool AllHole(const MazeMdp& mdp, uint32_t s) {
 
 }  // namespace
 
-LocalPairs DescribeSolvedMaze(const MazeMdp& mdp, const LocalFeatures& features,
-                              const std::vector<uint8_t>& policy, const ValueFunction& value,
-                              bool goal_valued_only) {
+StatusOr<LocalPairs> DescribeSolvedMaze(const MazeMdp& mdp, const LocalFeatures& features,
+                                        const std::vector<uint8_t>& policy,
+                                        const ValueFunction& value, bool goal_valued_only) {
   const size_t n = mdp.num_states();
   if (policy.size() != n || value.values.size() != n || value.from_goal.size() != n) {
-    throw std::invalid_argument("DescribeSolvedMaze: sizes do not match the MDP");
+    return Status::InvalidArgument("DescribeSolvedMaze: sizes do not match the MDP");
   }
   LocalPairs out;
   out.dim = features.dim();
@@ -35,12 +33,14 @@ LocalPairs DescribeSolvedMaze(const MazeMdp& mdp, const LocalFeatures& features,
   return out;
 }
 
-void AddPairs(const LocalPairs& pairs, PolicyClassifier* classifier) {
-  if (pairs.dim != classifier->dim()) throw std::invalid_argument("AddPairs: dims differ");
+Status AddPairs(const LocalPairs& pairs, PolicyClassifier* classifier) {
+  if (pairs.dim != classifier->dim()) return Status::InvalidArgument("AddPairs: dims differ");
   classifier->Reserve(classifier->size() + pairs.size());
   for (size_t i = 0; i < pairs.size(); ++i) {
-    classifier->Add(&pairs.features[i * static_cast<size_t>(pairs.dim)], pairs.actions[i]);
+    TRAJLIB_RETURN_IF_ERROR(
+        classifier->Add(&pairs.features[i * static_cast<size_t>(pairs.dim)], pairs.actions[i]));
   }
+  return Status::Ok();
 }
 
 MazeDescription DescribeMaze(const MazeMdp& mdp, const LocalFeatures& features) {
@@ -58,17 +58,18 @@ MazeDescription DescribeMaze(const MazeMdp& mdp, const LocalFeatures& features) 
   return out;
 }
 
-std::vector<uint8_t> InitialPolicy(const MazeMdp& mdp, const MazeDescription& d,
-                                   const PolicyClassifier& classifier) {
+StatusOr<std::vector<uint8_t>> InitialPolicy(const MazeMdp& mdp, const MazeDescription& d,
+                                             const PolicyClassifier& classifier) {
   const size_t n = mdp.num_states();
   if (d.dim != classifier.dim() || d.features.size() != n * static_cast<size_t>(d.dim) ||
       d.frames.size() != 2 * n) {
-    throw std::invalid_argument("InitialPolicy: description does not match");
+    return Status::InvalidArgument("InitialPolicy: description does not match");
   }
   std::vector<uint8_t> policy(n, 0);
   const double max_force = mdp.params().max_force;
   for (size_t s = 0; s < n; ++s) {
-    const LocalAction a = classifier.Query(&d.features[s * static_cast<size_t>(d.dim)]);
+    TRAJLIB_ASSIGN_OR_RETURN(const LocalAction a,
+                             classifier.Query(&d.features[s * static_cast<size_t>(d.dim)]));
     const LocalFrame frame =
         LocalFrame::Along(Eigen::Vector2d(d.frames[2 * s], d.frames[2 * s + 1]));
     policy[s] =

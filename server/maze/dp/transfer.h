@@ -23,14 +23,14 @@ struct LocalPairs {
 /// Describes every state of a solved maze by its local features and its policy action in the
 /// same local frame. With `goal_valued_only`, states whose value did not come from the goal
 /// (from_goal < 1/2: their greedy action is uninformed) and states inside holes are left out.
-/// Throws std::invalid_argument when the sizes of `policy` or `value` do not match the MDP.
-LocalPairs DescribeSolvedMaze(const MazeMdp& mdp, const LocalFeatures& features,
-                              const std::vector<uint8_t>& policy, const ValueFunction& value,
-                              bool goal_valued_only = true);
+/// kInvalidArgument when the sizes of `policy` or `value` do not match the MDP.
+StatusOr<LocalPairs> DescribeSolvedMaze(const MazeMdp& mdp, const LocalFeatures& features,
+                                        const std::vector<uint8_t>& policy,
+                                        const ValueFunction& value, bool goal_valued_only = true);
 
-/// Adds `pairs` to `classifier` (dims must match; std::invalid_argument otherwise). The tree
-/// must be rebuilt afterwards.
-void AddPairs(const LocalPairs& pairs, PolicyClassifier* classifier);
+/// Adds `pairs` to `classifier` (dims must match: kInvalidArgument otherwise;
+/// PolicyClassifier::Add's errors). The tree must be rebuilt afterwards.
+Status AddPairs(const LocalPairs& pairs, PolicyClassifier* classifier);
 
 /// The local features and frames of every state of a maze, computed once per maze.
 struct MazeDescription {
@@ -42,9 +42,9 @@ MazeDescription DescribeMaze(const MazeMdp& mdp, const LocalFeatures& features);
 
 /// The initial global policy of a new maze (2.3.2): per state, the classifier's local action
 /// turned back into the state's frame and snapped to the nearest of the MDP's actions.
-/// Throws std::logic_error when the classifier is not built; std::invalid_argument when the
-/// description does not match the MDP or the classifier.
-std::vector<uint8_t> InitialPolicy(const MazeMdp& mdp, const MazeDescription& description,
-                                   const PolicyClassifier& classifier);
+/// kFailedPrecondition when the classifier is not built; kInvalidArgument when the description
+/// does not match the MDP or the classifier.
+StatusOr<std::vector<uint8_t>> InitialPolicy(const MazeMdp& mdp, const MazeDescription& description,
+                                             const PolicyClassifier& classifier);
 
 }  // namespace trajlib::maze::dp

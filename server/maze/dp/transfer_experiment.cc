@@ -34,15 +34,16 @@ std::string Num(double v) {
 
 }  // namespace
 
-SolveResult SolveByProtocol(const std::function<uint64_t()>& sweep,
-                            const std::function<TrialResult()>& trial, const SolveProtocol& p) {
+StatusOr<SolveResult> SolveByProtocol(const std::function<uint64_t()>& sweep,
+                                      const std::function<StatusOr<TrialResult>()>& trial,
+                                      const SolveProtocol& p) {
   SolveResult out;
   int next_trial = p.first_trial;
   while (out.sweeps < p.max_sweeps) {
     out.backups += sweep();
     ++out.sweeps;
     if (out.sweeps == next_trial) {
-      out.trial = trial();
+      TRAJLIB_ASSIGN_OR_RETURN(out.trial, trial());
       if (out.trial.solved) {
         out.solved = true;
         return out;
@@ -108,10 +109,11 @@ StatusOr<ExperimentResult> RunTransferExperiment(const ExperimentOptions& o) {
       TRAJLIB_ASSIGN_OR_RETURN(std::unique_ptr<MazeMdp> mdp,
                                build_mdp(train_pool[static_cast<size_t>(m)]));
       ValueIteration vi(*mdp);
-      const SolveResult r = solve_vi(*mdp, &vi);
+      TRAJLIB_ASSIGN_OR_RETURN(const SolveResult r, solve_vi(*mdp, &vi));
       while (vi.sweeps() < o.train_sweeps) vi.Sweep();
       const LocalFeatures features(train_pool[static_cast<size_t>(m)], o.features);
-      pairs[m] = DescribeSolvedMaze(*mdp, features, vi.policy(), vi.value(), o.goal_valued_only);
+      TRAJLIB_ASSIGN_OR_RETURN(pairs[m], DescribeSolvedMaze(*mdp, features, vi.policy(), vi.value(),
+                                                            o.goal_valued_only));
       o.Report("train maze " + std::to_string(m) + ": " + (r.solved ? "solved" : "UNSOLVED") +
                " after " + std::to_string(r.sweeps) + " sweeps; " +
                std::to_string(pairs[m].size()) + " pairs");
@@ -128,7 +130,7 @@ StatusOr<ExperimentResult> RunTransferExperiment(const ExperimentOptions& o) {
     ValueIteration vi(*test_mdps.back());
     TestMazeResult tr;
     tr.maze = t;
-    tr.scratch = solve_vi(*test_mdps.back(), &vi);
+    TRAJLIB_ASSIGN_OR_RETURN(tr.scratch, solve_vi(*test_mdps.back(), &vi));
     if (!tr.scratch.solved) ++result.unsolved_scratch;
     result.tests.push_back(tr);
     const LocalFeatures features(l, o.features);
@@ -144,7 +146,7 @@ StatusOr<ExperimentResult> RunTransferExperiment(const ExperimentOptions& o) {
     TRAJLIB_ASSIGN_OR_RETURN(PolicyClassifier classifier,
                              PolicyClassifier::Create(FeatureDimension(o.features.description)));
     for (int n = 1; n <= o.train; ++n) {
-      AddPairs(pairs[pool_index(k, n - 1)], &classifier);
+      TRAJLIB_RETURN_IF_ERROR(AddPairs(pairs[pool_index(k, n - 1)], &classifier));
       const auto t0 = Clock::now();
       classifier.Build();
       const double build = Seconds(t0, Clock::now());
@@ -162,19 +164,24 @@ StatusOr<ExperimentResult> RunTransferExperiment(const ExperimentOptions& o) {
         gpi.seed = o.gpi.seed ^ (static_cast<uint64_t>(k) << 40) ^
                    (static_cast<uint64_t>(n) << 20) ^ static_cast<uint64_t>(t + 1);
         TRAJLIB_ASSIGN_OR_RETURN(
-            const std::unique_ptr<GeneralizedPolicyIteration> pi,
-            GeneralizedPolicyIteration::Create(
-                mdp, InitialPolicy(mdp, descriptions[static_cast<size_t>(t)], classifier), gpi));
-        const SolveResult r = SolveByProtocol(
-            [&] {
-              const auto s0 = Clock::now();
-              const uint64_t b = pi->Sweep();
-              gpi_time += Seconds(s0, Clock::now());
-              ++gpi_sweeps;
-              return b;
-            },
-            [&] { return RunTrial(mdp, GreedyPolicy(mdp, pi->value().values), o.protocol.trial); },
-            o.protocol);
+            std::vector<uint8_t> initial,
+            InitialPolicy(mdp, descriptions[static_cast<size_t>(t)], classifier));
+        TRAJLIB_ASSIGN_OR_RETURN(const std::unique_ptr<GeneralizedPolicyIteration> pi,
+                                 GeneralizedPolicyIteration::Create(mdp, std::move(initial), gpi));
+        TRAJLIB_ASSIGN_OR_RETURN(const SolveResult r,
+                                 SolveByProtocol(
+                                     [&] {
+                                       const auto s0 = Clock::now();
+                                       const uint64_t b = pi->Sweep();
+                                       gpi_time += Seconds(s0, Clock::now());
+                                       ++gpi_sweeps;
+                                       return b;
+                                     },
+                                     [&] {
+                                       return RunTrial(mdp, GreedyPolicy(mdp, pi->value().values),
+                                                       o.protocol.trial);
+                                     },
+                                     o.protocol));
         TestMazeResult& tr = result.tests[static_cast<size_t>(t)];
         if (!r.solved) ++result.unsolved_transfer;
         tr.transfer[k][n] = r;

@@ -35,10 +35,10 @@ struct SolveResult {
 };
 
 /// Runs `sweep` (returning its backups) and `trial` on `protocol`'s schedule until a trial
-/// solves the maze or max_sweeps is reached.
-SolveResult SolveByProtocol(const std::function<uint64_t()>& sweep,
-                            const std::function<TrialResult()>& trial,
-                            const SolveProtocol& protocol);
+/// solves the maze or max_sweeps is reached. The first error of `trial` ends it.
+StatusOr<SolveResult> SolveByProtocol(const std::function<uint64_t()>& sweep,
+                                      const std::function<StatusOr<TrialResult>()>& trial,
+                                      const SolveProtocol& protocol);
 
 /// What every ch. 2 experiment over maze pools sets (exp-dp-transfer's ExperimentOptions,
 /// exp-maze-compare's CompareOptions): the pools (MakeMazePools), the DP world, the local

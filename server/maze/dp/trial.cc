@@ -1,14 +1,13 @@
 // Trials of maze policies in the simulator.
 #include "server/maze/dp/trial.h"
 
-#include <stdexcept>
-
 #include "server/maze/dp/value_iteration.h"
 
 namespace trajlib::maze::dp {
 
-TrialResult RunTrial(const MazeMdp& mdp, const TrialPolicy& policy, const TrialOptions& options) {
-  if (options.max_steps < 1) throw std::invalid_argument("RunTrial: max_steps must be >= 1");
+StatusOr<TrialResult> RunTrial(const MazeMdp& mdp, const TrialPolicy& policy,
+                               const TrialOptions& options) {
+  if (options.max_steps < 1) return Status::InvalidArgument("RunTrial: max_steps must be >= 1");
   SimParams params = mdp.simulator().params();
   params.noise = options.noise;
   SimulatorDriver driver(mdp.layout(), params, options.seed);
@@ -18,8 +17,8 @@ TrialResult RunTrial(const MazeMdp& mdp, const TrialPolicy& policy, const TrialO
   out.final_state = driver.Reset(start);
   const DpParams& p = mdp.params();
   for (int step = 0; step < options.max_steps; ++step) {
-    const int a = policy(out.final_state);
-    if (a < 0 || a >= mdp.num_actions()) throw std::invalid_argument("RunTrial: bad action");
+    TRAJLIB_ASSIGN_OR_RETURN(const int a, policy(out.final_state));
+    if (a < 0 || a >= mdp.num_actions()) return Status::InvalidArgument("RunTrial: bad action");
     const StepResult r = driver.Step(mdp.actions()[static_cast<size_t>(a)]);
     out.final_state = r.state;
     out.steps = step + 1;
@@ -35,11 +34,12 @@ TrialResult RunTrial(const MazeMdp& mdp, const TrialPolicy& policy, const TrialO
 }
 
 TrialPolicy GreedyPolicy(const MazeMdp& mdp, const std::vector<float>& values) {
-  return [&mdp, &values](const MazeState& s) { return GreedyAction(mdp, values, s); };
+  return
+      [&mdp, &values](const MazeState& s) -> StatusOr<int> { return GreedyAction(mdp, values, s); };
 }
 
 TrialPolicy GridPolicy(const MazeMdp& mdp, const std::vector<uint8_t>& policy) {
-  return [&mdp, &policy](const MazeState& s) {
+  return [&mdp, &policy](const MazeState& s) -> StatusOr<int> {
     return static_cast<int>(policy[mdp.grid().Nearest(s)]);
   };
 }

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "drivers/maze/simulator.h"
+#include "idl/status.h"
 #include "server/maze/dp/maze_mdp.h"
 
 namespace trajlib::maze::dp {
@@ -28,14 +29,16 @@ struct TrialResult {
   MazeState final_state;
 };
 
-/// An action index for a continuous state.
-using TrialPolicy = std::function<int(const MazeState&)>;
+/// An action index for a continuous state, or why the policy cannot answer (the trial ends
+/// with that Status).
+using TrialPolicy = std::function<StatusOr<int>(const MazeState&)>;
 
 /// Runs `policy` from the layout's start at rest, one action per MDP period, in a simulator
 /// with the MDP's physics (plus `options.noise`), until the goal, a hole or max_steps.
-/// Throws std::invalid_argument for max_steps < 1 or an action index out of range.
-TrialResult RunTrial(const MazeMdp& mdp, const TrialPolicy& policy,
-                     const TrialOptions& options = {});
+/// kInvalidArgument for max_steps < 1 or an action index out of range; the policy's error
+/// when it gives one.
+StatusOr<TrialResult> RunTrial(const MazeMdp& mdp, const TrialPolicy& policy,
+                               const TrialOptions& options = {});
 
 /// The greedy policy over `values` (GreedyAction: one simulated step per action); holds
 /// references to both arguments.

@@ -139,7 +139,7 @@ TEST_F(DpLibraryTest, GreedyGridPolicySolvesTheMazeAsTheLibraryWouldServeIt) {
   for (uint32_t i = 0; i < actions.size(); ++i) {
     actions[i] = static_cast<uint8_t>(GreedyNodeAction(mdp, *values_, i));
   }
-  EXPECT_TRUE(RunTrial(mdp, GridPolicy(mdp, actions)).solved);
+  EXPECT_TRUE(RunTrial(mdp, GridPolicy(mdp, actions)).value().solved);
 }
 
 TEST_F(DpLibraryTest, LongRowsAreCutAndUnreachableNodesLeftOut) {

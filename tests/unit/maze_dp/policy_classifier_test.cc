@@ -29,14 +29,16 @@ TEST(PolicyClassifierTest, AnswersTheNearestPair) {
   PolicyClassifier c = PolicyClassifier::Create(7).value();
   const float a[7] = {0, 0, 0, 0, 0, 0, 0};
   const float b[7] = {1, 1, 1, 1, 1, 1, 1};
-  c.Add(a, {64, 0});
-  c.Add(b, {0, -64});
-  EXPECT_THROW(c.Query(a), std::logic_error);
+  EXPECT_TRUE(c.Add(a, {64, 0}).ok());
+  EXPECT_TRUE(c.Add(b, {0, -64}).ok());
+  const StatusOr<LocalAction> unbuilt = c.Query(a);
+  EXPECT_EQ(unbuilt.status().code(), StatusCode::kFailedPrecondition);
+  EXPECT_EQ(unbuilt.status().message(), "PolicyClassifier: Query before Build");
   c.Build();
   const float q[7] = {0.9f, 0.8f, 1, 1, 1, 1, 1.2f};
-  EXPECT_EQ(c.Query(q), (LocalAction{0, -64}));
-  EXPECT_EQ(c.Query(a), (LocalAction{64, 0}));
-  c.Add(q, {1, 1});
+  EXPECT_EQ(c.Query(q).value(), (LocalAction{0, -64}));
+  EXPECT_EQ(c.Query(a).value(), (LocalAction{64, 0}));
+  EXPECT_TRUE(c.Add(q, {1, 1}).ok());
   EXPECT_FALSE(c.built());
   const StatusOr<PolicyClassifier> five = PolicyClassifier::Create(5);
   EXPECT_EQ(five.status().code(), StatusCode::kInvalidArgument);
@@ -52,7 +54,7 @@ TEST(PolicyClassifierTest, MemoryStaysWithinOneAndAHalfTimesTheData) {
   float f[7];
   for (size_t i = 0; i < n; ++i) {
     for (float& x : f) x = u(rng);
-    c.Add(f, {static_cast<int8_t>(i % 7), 0});
+    EXPECT_TRUE(c.Add(f, {static_cast<int8_t>(i % 7), 0}).ok());
   }
   c.Build();
   EXPECT_EQ(c.DataBytes(), n * 30);
@@ -66,7 +68,8 @@ TEST(PolicyClassifierTest, AgreesWithBruteForce) {
   std::vector<std::array<float, 10>> points(5000);
   for (size_t i = 0; i < points.size(); ++i) {
     for (float& x : points[i]) x = u(rng);
-    c.Add(points[i].data(), {static_cast<int8_t>(i % 100), static_cast<int8_t>(i / 100)});
+    EXPECT_TRUE(
+        c.Add(points[i].data(), {static_cast<int8_t>(i % 100), static_cast<int8_t>(i / 100)}).ok());
   }
   c.Build();
   for (int k = 0; k < 50; ++k) {
@@ -82,7 +85,7 @@ TEST(PolicyClassifierTest, AgreesWithBruteForce) {
         best = i;
       }
     }
-    EXPECT_EQ(c.Query(q.data()),
+    EXPECT_EQ(c.Query(q.data()).value(),
               (LocalAction{static_cast<int8_t>(best % 100), static_cast<int8_t>(best / 100)}));
   }
 }

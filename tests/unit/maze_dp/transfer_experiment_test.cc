@@ -13,24 +13,25 @@ TEST(SolveProtocolTest, TrialsOnScheduleUntilSolved) {
   int sweeps = 0;
   std::vector<int> trials_at;
   const SolveResult r = SolveByProtocol(
-      [&] {
-        ++sweeps;
-        return uint64_t{10};
-      },
-      [&] {
-        trials_at.push_back(sweeps);
-        TrialResult t;
-        t.solved = sweeps >= 300;
-        return t;
-      },
-      p);
+                            [&] {
+                              ++sweeps;
+                              return uint64_t{10};
+                            },
+                            [&] {
+                              trials_at.push_back(sweeps);
+                              TrialResult t;
+                              t.solved = sweeps >= 300;
+                              return t;
+                            },
+                            p)
+                            .value();
   EXPECT_TRUE(r.solved);
   EXPECT_EQ(r.sweeps, 300);
   EXPECT_EQ(r.backups, 3000u);
   EXPECT_EQ(trials_at, (std::vector<int>{200, 250, 300}));
   // Never solved: stops at max_sweeps.
   const SolveResult never =
-      SolveByProtocol([] { return uint64_t{1}; }, [] { return TrialResult{}; }, p);
+      SolveByProtocol([] { return uint64_t{1}; }, [] { return TrialResult{}; }, p).value();
   EXPECT_FALSE(never.solved);
   EXPECT_EQ(never.sweeps, 1000);
 }

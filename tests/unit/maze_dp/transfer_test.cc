@@ -17,13 +17,13 @@ TEST(TransferTest, SelfTransferReproducesThePolicy) {
   ValueIteration vi(mdp);
   for (int i = 0; i < 120; ++i) vi.Sweep();
   const LocalFeatures features(l);
-  const LocalPairs pairs = DescribeSolvedMaze(mdp, features, vi.policy(), vi.value());
+  const LocalPairs pairs = DescribeSolvedMaze(mdp, features, vi.policy(), vi.value()).value();
   ASSERT_GT(pairs.size(), mdp.num_states() / 2);
   EXPECT_EQ(pairs.features.size(), pairs.size() * 7);
   PolicyClassifier c = PolicyClassifier::Create(7).value();
-  AddPairs(pairs, &c);
+  ASSERT_TRUE(AddPairs(pairs, &c).ok());
   c.Build();
-  const std::vector<uint8_t> policy = InitialPolicy(mdp, DescribeMaze(mdp, features), c);
+  const std::vector<uint8_t> policy = InitialPolicy(mdp, DescribeMaze(mdp, features), c).value();
   size_t agree = 0, counted = 0;
   for (uint32_t s = 0; s < mdp.num_states(); ++s) {
     if (vi.value().from_goal[s] < 0.5f) continue;
@@ -42,14 +42,14 @@ TEST(TransferTest, InitialPolicyOnANewCorridorPushesTowardsItsGoal) {
   for (int i = 0; i < 120; ++i) vi.Sweep();
   const LocalFeatures fa(a);
   PolicyClassifier c = PolicyClassifier::Create(7).value();
-  AddPairs(DescribeSolvedMaze(mdp_a, fa, vi.policy(), vi.value()), &c);
+  ASSERT_TRUE(AddPairs(DescribeSolvedMaze(mdp_a, fa, vi.policy(), vi.value()).value(), &c).ok());
   c.Build();
   // The new corridor runs right to left.
   Layout b = testing::Corridor(0.12, 0.024);
   std::swap(b.start, b.goal_center);
   const MazeMdp mdp_b = MazeMdp::Create(b).value();
   const LocalFeatures fb(b);
-  const std::vector<uint8_t> policy = InitialPolicy(mdp_b, DescribeMaze(mdp_b, fb), c);
+  const std::vector<uint8_t> policy = InitialPolicy(mdp_b, DescribeMaze(mdp_b, fb), c).value();
   const ValueGrid& g = mdp_b.grid();
   int left = 0, total = 0;
   for (int col = 12; col < 28; ++col) {
@@ -61,15 +61,24 @@ TEST(TransferTest, InitialPolicyOnANewCorridorPushesTowardsItsGoal) {
   EXPECT_GT(left, total * 3 / 4);
 }
 
-TEST(TransferTest, MismatchedSizesThrow) {
+TEST(TransferTest, MismatchedSizesAreRefused) {
   const MazeMdp mdp = MazeMdp::Create(testing::Corridor()).value();
   const LocalFeatures f(testing::Corridor());
   ValueFunction v(3);
-  EXPECT_THROW(DescribeSolvedMaze(mdp, f, std::vector<uint8_t>(3, 0), v), std::invalid_argument);
+  const StatusOr<LocalPairs> described = DescribeSolvedMaze(mdp, f, std::vector<uint8_t>(3, 0), v);
+  EXPECT_EQ(described.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(described.status().message(), "DescribeSolvedMaze: sizes do not match the MDP");
   PolicyClassifier c = PolicyClassifier::Create(10).value();
   LocalPairs p;
   p.dim = 7;
-  EXPECT_THROW(AddPairs(p, &c), std::invalid_argument);
+  EXPECT_EQ(AddPairs(p, &c), Status::InvalidArgument("AddPairs: dims differ"));
+  // The initial policy needs a built classifier of the description's dimension.
+  const MazeDescription d = DescribeMaze(mdp, f);
+  EXPECT_EQ(InitialPolicy(mdp, d, c).status(),
+            Status::InvalidArgument("InitialPolicy: description does not match"));
+  PolicyClassifier unbuilt = PolicyClassifier::Create(7).value();
+  EXPECT_EQ(InitialPolicy(mdp, d, unbuilt).status(),
+            Status::FailedPrecondition("PolicyClassifier: Query before Build"));
 }
 
 }  // namespace
