@@ -8,6 +8,7 @@
 #include <memory>
 #include <vector>
 
+#include "idl/status.h"
 #include "server/maze/dp/local_features.h"
 
 namespace trajlib::maze::dp {
@@ -32,8 +33,9 @@ int NearestAction(const std::vector<Eigen::Vector2d>& actions, const Eigen::Vect
 /// Not thread-safe while adding or building; Query() may be called from several threads.
 class PolicyClassifier {
  public:
-  /// Throws std::invalid_argument unless dim is LocalFeatures::kMotionDim or kGoalAlignedDim.
-  explicit PolicyClassifier(int dim);
+  /// An empty classifier; kInvalidArgument unless dim is LocalFeatures::kMotionDim or
+  /// kGoalAlignedDim.
+  static StatusOr<PolicyClassifier> Create(int dim);
   PolicyClassifier(const PolicyClassifier&) = delete;
   PolicyClassifier& operator=(const PolicyClassifier&) = delete;
   PolicyClassifier(PolicyClassifier&&) noexcept;
@@ -43,14 +45,15 @@ class PolicyClassifier {
   int dim() const { return dim_; }
   size_t size() const { return actions_.size(); }
   void Reserve(size_t points);
-  /// Adds one pair; `features` holds dim() numbers. Throws std::length_error past 2^32 − 1.
-  void Add(const float* features, LocalAction action);
+  /// Adds one pair; `features` holds dim() numbers. kResourceExhausted past 2^32 − 1 pairs
+  /// (nothing added).
+  Status Add(const float* features, LocalAction action);
   /// Builds the kd-tree over all pairs added so far.
   void Build();
   bool built() const { return tree_ != nullptr; }
-  /// The action of the nearest stored feature vector. Throws std::logic_error when the tree is
-  /// not built (after construction or Add) or there are no pairs.
-  LocalAction Query(const float* features) const;
+  /// The action of the nearest stored feature vector. kFailedPrecondition when the tree is not
+  /// built (after construction or Add) or there are no pairs.
+  StatusOr<LocalAction> Query(const float* features) const;
 
   /// The raw size of the data: size() × (dim() floats + one LocalAction).
   size_t DataBytes() const;
@@ -61,6 +64,8 @@ class PolicyClassifier {
   class Tree;
 
  private:
+  explicit PolicyClassifier(int dim);  // checks nothing: Create does
+
   int dim_;
   std::vector<float> features_;
   std::vector<LocalAction> actions_;

@@ -14,7 +14,7 @@ namespace {
 
 TEST(LocalActionTest, RoundTripsThroughAFrame) {
   const double F = 0.001475;
-  const auto actions = MakeActions(F, 5);
+  const auto actions = MakeActions(F, 5).value();
   const LocalFrame frame = LocalFrame::Along({0.3, -0.4});
   for (size_t i = 0; i < actions.size(); ++i) {
     const LocalAction l = ToLocalAction(frame, actions[i], F);
@@ -26,23 +26,27 @@ TEST(LocalActionTest, RoundTripsThroughAFrame) {
 }
 
 TEST(PolicyClassifierTest, AnswersTheNearestPair) {
-  PolicyClassifier c(7);
+  PolicyClassifier c = PolicyClassifier::Create(7).value();
   const float a[7] = {0, 0, 0, 0, 0, 0, 0};
   const float b[7] = {1, 1, 1, 1, 1, 1, 1};
-  c.Add(a, {64, 0});
-  c.Add(b, {0, -64});
-  EXPECT_THROW(c.Query(a), std::logic_error);
+  EXPECT_TRUE(c.Add(a, {64, 0}).ok());
+  EXPECT_TRUE(c.Add(b, {0, -64}).ok());
+  const StatusOr<LocalAction> unbuilt = c.Query(a);
+  EXPECT_EQ(unbuilt.status().code(), StatusCode::kFailedPrecondition);
+  EXPECT_EQ(unbuilt.status().message(), "PolicyClassifier: Query before Build");
   c.Build();
   const float q[7] = {0.9f, 0.8f, 1, 1, 1, 1, 1.2f};
-  EXPECT_EQ(c.Query(q), (LocalAction{0, -64}));
-  EXPECT_EQ(c.Query(a), (LocalAction{64, 0}));
-  c.Add(q, {1, 1});
+  EXPECT_EQ(c.Query(q).value(), (LocalAction{0, -64}));
+  EXPECT_EQ(c.Query(a).value(), (LocalAction{64, 0}));
+  EXPECT_TRUE(c.Add(q, {1, 1}).ok());
   EXPECT_FALSE(c.built());
-  EXPECT_THROW(PolicyClassifier(5), std::invalid_argument);
+  const StatusOr<PolicyClassifier> five = PolicyClassifier::Create(5);
+  EXPECT_EQ(five.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(five.status().message(), "PolicyClassifier: dim must be 7 or 10");
 }
 
 TEST(PolicyClassifierTest, MemoryStaysWithinOneAndAHalfTimesTheData) {
-  PolicyClassifier c(7);
+  PolicyClassifier c = PolicyClassifier::Create(7).value();
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<float> u(-1, 1);
   const size_t n = 200000;
@@ -50,7 +54,7 @@ TEST(PolicyClassifierTest, MemoryStaysWithinOneAndAHalfTimesTheData) {
   float f[7];
   for (size_t i = 0; i < n; ++i) {
     for (float& x : f) x = u(rng);
-    c.Add(f, {static_cast<int8_t>(i % 7), 0});
+    EXPECT_TRUE(c.Add(f, {static_cast<int8_t>(i % 7), 0}).ok());
   }
   c.Build();
   EXPECT_EQ(c.DataBytes(), n * 30);
@@ -58,13 +62,14 @@ TEST(PolicyClassifierTest, MemoryStaysWithinOneAndAHalfTimesTheData) {
 }
 
 TEST(PolicyClassifierTest, AgreesWithBruteForce) {
-  PolicyClassifier c(10);
+  PolicyClassifier c = PolicyClassifier::Create(10).value();
   std::mt19937_64 rng(11);
   std::uniform_real_distribution<float> u(-1, 1);
   std::vector<std::array<float, 10>> points(5000);
   for (size_t i = 0; i < points.size(); ++i) {
     for (float& x : points[i]) x = u(rng);
-    c.Add(points[i].data(), {static_cast<int8_t>(i % 100), static_cast<int8_t>(i / 100)});
+    EXPECT_TRUE(
+        c.Add(points[i].data(), {static_cast<int8_t>(i % 100), static_cast<int8_t>(i / 100)}).ok());
   }
   c.Build();
   for (int k = 0; k < 50; ++k) {
@@ -80,7 +85,7 @@ TEST(PolicyClassifierTest, AgreesWithBruteForce) {
         best = i;
       }
     }
-    EXPECT_EQ(c.Query(q.data()),
+    EXPECT_EQ(c.Query(q.data()).value(),
               (LocalAction{static_cast<int8_t>(best % 100), static_cast<int8_t>(best / 100)}));
   }
 }
