@@ -205,6 +205,7 @@ Status MazeRun::GrowFrom(const std::vector<double>& states, uint32_t extra, cons
   }
   result->added += grown->added;
   result->model_steps += grown->model_steps;
+  result->plan_seconds.push_back(grown->planning_s / std::max<uint32_t>(grown->tried, 1));
   if (options_.model_update) {
     Event(
         Format("start %d: growth planned on %llu observed transitions (%llu model steps from them)",

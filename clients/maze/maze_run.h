@@ -116,6 +116,9 @@ struct StartResult {
   uint32_t observed = 0;     ///< with model update: transitions the server stored from this start
   uint64_t model_steps = 0;  ///< with model update: planner steps taken from observed changes
   int growth_timeouts = 0;   ///< growth requests that got no answer in time (they may land later)
+  /// Per growth request of this start that was answered: the server's planning time divided by
+  /// the plans it tried (s per plan).
+  std::vector<double> plan_seconds;
   /// Distance to the goal through free space at the end (m); in a hole, where the field has
   /// none, the last value before it.
   double final_distance = 0;

@@ -9,6 +9,8 @@ add_library(trajlib_maze_planning STATIC
   ompl_planner.cc
   ompl_planner.h
   planner.h
+  planner_presets.cc
+  planner_presets.h
   updated_model.cc
   updated_model.h
 )

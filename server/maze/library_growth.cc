@@ -1,6 +1,9 @@
 // Growing a maze trajectory library (thesis 3.3.1).
 #include "server/maze/library_growth.h"
 
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <random>
 
 namespace trajlib::maze {
@@ -48,6 +51,22 @@ records::Trajectory MazeGrower::ToTrajectory(const PlanResult& plan, const MazeM
   return t;
 }
 
+namespace {
+
+// The relaxed retry's heuristic weight at most (AStarParams' own bound is 100).
+constexpr double kMaxRelaxedWeight = 100;
+
+// "A* (heuristic x15, 10 s): TIMEOUT: no plan within the time limit"
+std::string Attempt(const AStarParams& params, const PlannerLimits& limits,
+                    const PlanResult& result) {
+  char head[96];
+  std::snprintf(head, sizeof head, "A* (heuristic x%g, %g s): ", params.heuristic_weight,
+                limits.time.count());
+  return std::string(head) + PlannerStatusName(result.status) + ": " + result.message;
+}
+
+}  // namespace
+
 StatusOr<GrowthReport> MazeGrower::Initial(uint32_t extra, uint64_t seed,
                                            const PlannerLimits& limits,
                                            const MazeModel* model) const {
@@ -56,13 +75,41 @@ StatusOr<GrowthReport> MazeGrower::Initial(uint32_t extra, uint64_t seed,
   GrowthReport report;
   MazeState start;
   start.position = layout_.start;
-  const PlanResult first = planner->Plan(start, limits);
+  PlanResult first = planner->Plan(start, limits);
   ++report.tried;
   report.planning_s += first.seconds;
   report.last_status = first.status;
+  std::string tried = Attempt(params_, limits, first);
+  if (first.status == PlannerStatus::kTimeout && !limits.Ended()) {
+    // A valid layout whose first plan ran out of time: once more with the heuristic inflated
+    // further (a plan found sooner, if longer) and three times the time, within the request's.
+    AStarParams relaxed = params_;
+    relaxed.heuristic_weight = std::min(kMaxRelaxedWeight, params_.heuristic_weight * 3);
+    PlannerLimits longer = limits;
+    longer.time = limits.time * 3;
+    std::unique_ptr<AStarPlanner> relaxed_planner;
+    TRAJLIB_ASSIGN_OR_RETURN(relaxed_planner,
+                             AStarPlanner::Create(model != nullptr ? model : &model_, &grid_,
+                                                  relaxed));
+    const PlanResult again = relaxed_planner->Plan(start, longer);
+    ++report.tried;
+    report.planning_s += again.seconds;
+    report.last_status = again.status;
+    tried += "; then " + Attempt(relaxed, longer, again);
+    const double closest = std::min(first.closest_to_goal, again.closest_to_goal);
+    first = again;
+    first.closest_to_goal = closest;
+  }
   if (first.status != PlannerStatus::kExactSolution) {
-    return Status::FailedPrecondition(std::string("no plan from the start: ") +
-                                      PlannerStatusName(first.status) + ": " + first.message);
+    std::string m = "no plan from the start: " + tried;
+    if (std::isfinite(first.closest_to_goal)) {
+      char closest[96];
+      std::snprintf(closest, sizeof closest,
+                    "; the closest the search came is %.3f m from the goal (through free space)",
+                    first.closest_to_goal);
+      m += closest;
+    }
+    return Status::FailedPrecondition(std::move(m));
   }
   report.trajectories.push_back(ToTrajectory(first, model));
   std::mt19937_64 rng(seed);

@@ -46,7 +46,10 @@ class MazeGrower {
 
   /// An initial trajectory from the layout's start (at rest), then `extra` more from random
   /// states near that first path (within 1 cm and 0.05 m/s of one of its states, in free
-  /// space), seeded. kFailedPrecondition when no plan from the start is found.
+  /// space), seeded. When the plan from the start runs out of time, it is tried once more with
+  /// the heuristic inflated three times as much (at most 100) for three times the time (within
+  /// the request's deadline). kFailedPrecondition when neither finds a plan: the message says
+  /// what was tried and how close to the goal the search came (m, through free space).
   ///
   /// `model` (Initial and From): what to plan on instead of the noiseless simulator, e.g. an
   /// UpdatedModel over model(); nullptr plans on model(). It must be of this layout.

@@ -5,6 +5,7 @@
 #include <atomic>
 #include <chrono>
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -35,6 +36,10 @@ struct PlanResult {
   MazeState final_state;
   uint64_t expansions = 0;  ///< search nodes expanded
   double seconds = 0;
+  /// The least distance to the goal through free space (m) of a state the search reached: how
+  /// close a plan that ended short got. 0 for an exact solution; infinity when unknown (a
+  /// planner that does not track it, or a start it refused).
+  double closest_to_goal = std::numeric_limits<double>::infinity();
 };
 
 /// Budget of one request.

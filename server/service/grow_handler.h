@@ -11,6 +11,7 @@
 #include "idl/status.h"
 #include "server/core/policy_library.h"
 #include "server/maze/astar_planner.h"
+#include "server/maze/planner_presets.h"
 #include "server/maze/updated_model.h"
 #include "server/service/dispatch.h"
 #include "server/service/libraries.h"
@@ -23,14 +24,16 @@ class MazeGrower;
 namespace trajlib::service {
 
 struct GrowOptions {
-  /// Time limit of one plan in a growth request, when the request gives 0 (s).
-  double default_plan_time_s = 10.0;
+  /// Time limit of one plan in a growth request, when the request gives 0 (s): the default
+  /// preset's.
+  double default_plan_time_s = maze::DefaultPlannerPreset().plan_time_s;
   /// Time limit of a whole growth request (s): a request may ask for 1,001 trajectories of up to
   /// an hour each, which would hold a planner thread for weeks. Past it the plan in progress
   /// ends as at its own limit and what was planned is added.
   double max_growth_request_s = 600.0;
-  /// The A* planner's parameters for maze growth (thesis 3.3.1 defaults).
-  maze::AStarParams astar;
+  /// The A* planner's parameters for maze growth: the default preset's (the thesis's are
+  /// maze::FindPlannerPreset("thesis")).
+  maze::AStarParams astar = maze::DefaultPlannerPreset().astar;
   /// The look-up of model update (thesis 3.3.2 defaults), for growth with model_update.
   maze::ModelUpdateParams model_update;
   /// Maze planning contexts kept (one per layout a growing library has, built at its first

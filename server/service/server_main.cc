@@ -7,8 +7,10 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <string>
+#include <vector>
 
 #include "idl/dds/participant.h"
+#include "server/maze/planner_presets.h"
 #include "server/service/server.h"
 
 int main(int argc, char** argv) {
@@ -35,6 +37,26 @@ int main(int argc, char** argv) {
                  "discount added to a segment used in a failed trial")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
+  // Before the single A* options and --plan-time: CLI11 runs the callbacks of the options given
+  // in the order they are defined here, so that those options change values of the preset.
+  std::vector<std::string> preset_names;
+  for (const trajlib::maze::PlannerPreset& p : trajlib::maze::PlannerPresets()) {
+    preset_names.push_back(p.name);
+  }
+  std::string maze_planner_help = "maze growth's planner settings, one of:";
+  for (const trajlib::maze::PlannerPreset& p : trajlib::maze::PlannerPresets()) {
+    maze_planner_help += "\n  " + p.name + ": " + p.description;
+  }
+  app.add_option_function<std::string>(
+         "--maze-planner",
+         [&options](const std::string& name) {
+           const trajlib::maze::PlannerPreset p = *trajlib::maze::FindPlannerPreset(name);
+           options.handlers.grow.astar = p.astar;
+           options.handlers.grow.default_plan_time_s = p.plan_time_s;
+         },
+         maze_planner_help + "\nthe A* options below change single values of it")
+      ->check(CLI::IsMember(preset_names))
+      ->default_str(trajlib::maze::DefaultPlannerPreset().name);
   app.add_option("--plan-time", options.handlers.grow.default_plan_time_s,
                  "time limit of one maze plan when a growth request gives none (s)")
       ->capture_default_str()
@@ -51,8 +73,7 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   app.add_option("--hole-cost-speed", options.handlers.grow.astar.hole_cost_speed,
                  "A*: scale each period's hole cost by the marble's speed over this (m/s), a cost "
-                 "per distance near a hole instead of per time (not in the thesis; 0: off; 0.15 "
-                 "measured best on brio-8-holes)")
+                 "per distance near a hole instead of per time (not in the thesis; 0: off)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
   app.add_option("--hole-cost-speed-exponent", options.handlers.grow.astar.hole_cost_speed_exponent,
@@ -65,9 +86,10 @@ int main(int argc, char** argv) {
                  "wall (not in the thesis; 0: off)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
-  app.add_flag("--hole-heuristic", options.handlers.grow.astar.hole_heuristic,
+  app.add_flag("--hole-heuristic,!--no-hole-heuristic", options.handlers.grow.astar.hole_heuristic,
                "A*: the heuristic includes the least hole cost to the goal through free space "
-               "(not in the thesis; pair it with a low --heuristic-weight)");
+               "(not in the thesis; pair it with a low --heuristic-weight; on in the default "
+               "preset)");
   app.add_option("--heuristic-weight", options.handlers.grow.astar.heuristic_weight,
                  "A*: inflation of the heuristic (1: admissible)")
       ->capture_default_str()

@@ -48,6 +48,14 @@ target_link_libraries(exp-maze-learning PRIVATE trajlib_maze_client trajlib_maze
 add_dependencies(exp-maze-learning trajlib-server)
 trajlib_warnings(exp-maze-learning)
 
+# exp-maze-sweep: maze planner settings against maze A, maze B and generated random mazes.
+add_executable(exp-maze-sweep exp_maze_sweep.cc)
+target_link_libraries(exp-maze-sweep PRIVATE trajlib_maze_client trajlib_client
+                                             trajlib_experiment_support trajlib_maze_driver
+                                             CLI11::CLI11 nlohmann_json::nlohmann_json)
+add_dependencies(exp-maze-sweep trajlib-server)
+trajlib_warnings(exp-maze-sweep)
+
 # maze-rig-check: the hardware stand-in's physics against closed forms (rolling acceleration,
 # restitution).
 add_executable(maze-rig-check rig_check_main.cc)

@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -131,6 +132,8 @@ trajlib::StatusOr<std::vector<std::vector<bool>>> RunSequences(const Experiment&
   std::vector<std::vector<bool>> curves;
   double later = 0;
   int later_n = 0;
+  std::vector<double> goal_seconds;  // board time to goal of every successful trial
+  const double period = trajlib::maze::SimParams{}.period;
   for (int k = 0; k < a.sequences; ++k) {
     mc::RunOptions ro;
     ro.library = e.tag + "-" + std::to_string(k);
@@ -147,6 +150,7 @@ trajlib::StatusOr<std::vector<std::vector<bool>>> RunSequences(const Experiment&
     for (const mc::StartResult& r : *results) {
       success.push_back(r.success);
       pairs.push_back(r.library_pairs);
+      if (r.success) goal_seconds.push_back(r.steps * period);
     }
     for (size_t i = 10; i < success.size(); ++i) {
       later += success[i] ? 1 : 0;
@@ -164,6 +168,15 @@ trajlib::StatusOr<std::vector<std::vector<bool>>> RunSequences(const Experiment&
     (void)e.client.DeleteLibrary(ro.library);
   }
   (*out)["mean_successes_per_10_after_10"] = later_n > 0 ? 10.0 * later / later_n : 0;
+  std::sort(goal_seconds.begin(), goal_seconds.end());
+  const double median_goal_s =
+      goal_seconds.empty() ? 0.0 : goal_seconds[goal_seconds.size() / 2];
+  (*out)["median_time_to_goal_s"] = median_goal_s;
+  (*out)["successful_trials"] = goal_seconds.size();
+  if (!a.as_json) {
+    std::printf("median time to goal of the %zu successful trials: %.1f s of board time\n",
+                goal_seconds.size(), median_goal_s);
+  }
   return curves;
 }
 

@@ -48,6 +48,29 @@ TEST(MazeGrowerTest, InitialPlansFromTheStartAndNearItsPath) {
   EXPECT_EQ(again->trajectories.back().states_size(), report->trajectories.back().states_size());
 }
 
+TEST(MazeGrowerTest, AFirstPlanOutOfBudgetIsTriedAgainRelaxedAndTheRefusalSaysHowCloseItCame) {
+  // The thesis's A* (weight 15) within 20 expansions: both tries run out, deterministically.
+  auto grower = MazeGrower::Create(BrioEight(), AStarParams{});
+  ASSERT_TRUE(grower.ok()) << grower.status().ToString();
+  PlannerLimits limits;
+  limits.time = std::chrono::seconds(10);
+  limits.max_expansions = 20;
+  auto report = (*grower)->Initial(0, 1, limits);
+  ASSERT_FALSE(report.ok());
+  EXPECT_EQ(report.status().code(), StatusCode::kFailedPrecondition);
+  const std::string m = report.status().message();
+  EXPECT_NE(m.find("A* (heuristic x15, 10 s): TIMEOUT: no plan within the expansion limit"),
+            std::string::npos)
+      << m;
+  EXPECT_NE(m.find("; then A* (heuristic x45, 30 s): TIMEOUT"), std::string::npos) << m;
+  const size_t at = m.find("the closest the search came is ");
+  ASSERT_NE(at, std::string::npos) << m;
+  const double closest = std::stod(m.substr(at + 31));
+  const CSpaceGrid& grid = (*grower)->grid();
+  EXPECT_GT(closest, 0.0);
+  EXPECT_LT(closest, grid.InterpolatedDistanceToGoal((*grower)->layout().start)) << m;
+}
+
 TEST(MazeGrowerTest, FromBacksUpPastImpossibleStates) {
   auto grower = MazeGrower::Create(BrioEight());
   ASSERT_TRUE(grower.ok());
