@@ -48,7 +48,7 @@ struct Args {
   uint64_t seed = 11;
   double noise = mc::kDefaultNoise;
   std::string write_boards;
-  bool as_json = false;
+  bool as_json = false, only_random = false;
 };
 
 void AddOptions(CLI::App& app, Args* a) {
@@ -58,6 +58,7 @@ void AddOptions(CLI::App& app, Args* a) {
       ->capture_default_str();
   app.add_option("--board", a->board_files, "a maze layout JSON (repeatable)")
       ->capture_default_str();
+  app.add_flag("--only-random", a->only_random, "no --board: the generated mazes alone");
   app.add_option("--random", a->random, "generated random mazes (GenerateMaze) besides the boards")
       ->capture_default_str()
       ->check(CLI::Range(0, 1000));
@@ -86,7 +87,7 @@ struct Board {
 
 StatusOr<std::vector<Board>> LoadBoards(const Args& a) {
   std::vector<Board> boards;
-  for (const std::string& f : a.board_files) {
+  for (const std::string& f : a.only_random ? std::vector<std::string>{} : a.board_files) {
     TRAJLIB_ASSIGN_OR_RETURN(maze::Layout l, maze::LoadLayout(f));
     boards.push_back({l.name, std::move(l)});
   }
