@@ -88,8 +88,9 @@ StatusOr<maze::TrialTrace> ChosenTrial(const RenderArgs& a) {
   TRAJLIB_ASSIGN_OR_RETURN(std::vector<maze::TrialTrace> traces, maze::ReadTraceFile(a.trace_file));
   if (traces.empty()) return Status::InvalidArgument(a.trace_file + " holds no trials");
   if (a.trace_start < 0) return std::move(traces.back());
-  for (maze::TrialTrace& t : traces) {
-    if (t.index == a.trace_start) return std::move(t);
+  // The last trial of that start, should the file hold it more than once (traces appended).
+  for (auto t = traces.rbegin(); t != traces.rend(); ++t) {
+    if (t->index == a.trace_start) return std::move(*t);
   }
   return Status::NotFound(a.trace_file + " has no start " + std::to_string(a.trace_start));
 }

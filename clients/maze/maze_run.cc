@@ -105,7 +105,8 @@ MazeRun::MazeRun(client::Client& client, const maze::Layout& layout, RunOptions 
       layout_(layout),
       options_(std::move(options)),
       events_(std::move(events)),
-      // The server's layouts pass ValidateLayout: a 2 mm grid always fits their boards.
+      // The layout passes ValidateLayout (this class's precondition): a 2 mm grid always fits
+      // such a board.
       grid_(maze::CSpaceGrid::Create(layout).value()) {}
 
 void MazeRun::Event(const std::string& line) const {

@@ -189,7 +189,7 @@ StatusOr<std::shared_ptr<const dog::FootstepPlanner>> FootstepHandler::PlannerFo
   StatusOr<std::unique_ptr<dog::FootstepPlanner>> made =
       dog::FootstepPlanner::Create(std::move(map), params);
   if (!made.ok()) {
-    return Status::FailedPrecondition("terrain '" + terrain + "': " + made.status().message());
+    return Status::FailedPrecondition("terrain '" + terrain + "': " + made.status().ToString());
   }
   std::shared_ptr<const dog::FootstepPlanner> planner = std::move(made).value();
   std::lock_guard<std::mutex> lock(planners_mutex_);

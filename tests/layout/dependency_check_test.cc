@@ -285,7 +285,9 @@ Graph ReadGraph() {
 // A target this project defines: an executable or static library CMake did not import (imported
 // ones are named Pkg::name), or the generated DDS types.
 bool IsOwnTarget(const Graph& g, const std::string& label) {
-  const std::string& shape = g.shape.at(label);
+  const auto it = g.shape.find(label);
+  if (it == g.shape.end()) return false;  // a node line the reader did not understand
+  const std::string& shape = it->second;
   if (label.find("::") != std::string::npos || label.find('/') != std::string::npos) return false;
   if (label.rfind("trajlib", 0) == 0) return true;
   return shape == "egg" || shape == "octagon";
@@ -300,12 +302,18 @@ class LayoutTest : public ::testing::Test {
   static void SetUpTestSuite() {
     table_lines_ = new std::vector<std::string>(TableLines(ReadFile(Source(kTablePath))));
     table_ = new Table(ParseTable(*table_lines_));
-    graph_ = new Graph(ReadGraph());
   }
   static void TearDownTestSuite() {
     delete table_lines_;
     delete table_;
     delete graph_;
+  }
+  /// CMake's graph of the build, read on first use: only the tests that need it run CMake on the
+  /// build tree (`ctest` runs each test in a process of its own; tests/layout/CMakeLists.txt
+  /// keeps them from running CMake at the same time).
+  static const Graph& BuildGraph() {
+    if (graph_ == nullptr) graph_ = new Graph(ReadGraph());
+    return *graph_;
   }
   static fs::path Source(const std::string& relative) {
     return fs::path(TRAJLIB_SOURCE_DIR) / relative;
@@ -328,28 +336,28 @@ TEST_F(LayoutTest, TheReadmeShowsTheAllowedTable) {
 }
 
 TEST_F(LayoutTest, EveryTargetIsARowAndEveryRowATarget) {
-  ASSERT_FALSE(graph_->shape.empty());
-  for (const auto& [label, shape] : graph_->shape) {
-    if (!IsOwnTarget(*graph_, label) || IsTestProgram(label)) continue;
+  ASSERT_FALSE(BuildGraph().shape.empty());
+  for (const auto& [label, shape] : BuildGraph().shape) {
+    if (!IsOwnTarget(BuildGraph(), label) || IsTestProgram(label)) continue;
     EXPECT_TRUE(table_->by_target.count(label))
         << "target " << label << " is not in " << kTablePath;
   }
   for (const auto& [target, row] : table_->by_target) {
     if (target.find('*') != std::string::npos) continue;  // a pattern: test programs
-    EXPECT_TRUE(graph_->shape.count(target))
+    EXPECT_TRUE(BuildGraph().shape.count(target))
         << kTablePath << " names " << target << ", which CMake does not define";
   }
 }
 
 TEST_F(LayoutTest, EveryLinkDependencyIsAllowed) {
-  for (const auto& [from, tos] : graph_->edges) {
-    if (!graph_->shape.count(from) || !IsOwnTarget(*graph_, from) || IsTestProgram(from)) continue;
+  for (const auto& [from, tos] : BuildGraph().edges) {
+    if (!BuildGraph().shape.count(from) || !IsOwnTarget(BuildGraph(), from) || IsTestProgram(from)) continue;
     const auto row = table_->by_target.find(from);
     if (row == table_->by_target.end()) continue;  // reported by the test above
     if (row->second->any) continue;
     for (const std::string& to : tos) {
       std::string name = to;
-      if (!IsOwnTarget(*graph_, to)) {
+      if (!IsOwnTarget(BuildGraph(), to)) {
         name = ExternalOfNode(to);
         if (name.empty()) {
           ADD_FAILURE() << from << " links " << to
@@ -451,15 +459,15 @@ TEST_F(LayoutTest, EveryIncludeIsAllowed) {
 }
 
 TEST_F(LayoutTest, TheServerLinksNoMuJoCoAndNoPcl) {
-  ASSERT_TRUE(graph_->shape.count("trajlib-server"));
+  ASSERT_TRUE(BuildGraph().shape.count("trajlib-server"));
   std::set<std::string> seen;
   std::vector<std::string> todo = {"trajlib-server"};
   while (!todo.empty()) {
     const std::string t = todo.back();
     todo.pop_back();
     if (!seen.insert(t).second) continue;
-    const auto it = graph_->edges.find(t);
-    if (it != graph_->edges.end()) todo.insert(todo.end(), it->second.begin(), it->second.end());
+    const auto it = BuildGraph().edges.find(t);
+    if (it != BuildGraph().edges.end()) todo.insert(todo.end(), it->second.begin(), it->second.end());
   }
   for (const std::string& t : seen) {
     const std::string e = ExternalOfNode(t);

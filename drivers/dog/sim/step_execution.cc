@@ -220,8 +220,8 @@ bool StepExecutor::SolveAt(double drop, bool with_flight, int flight_leg, double
         Eigen::AngleAxisd(bumper_turn_.norm(), bumper_turn_.normalized()).toRotationMatrix() *
         commanded_.linear();
   }
-  // The flight foot follows the modified body blended back towards `base` (see Update); the
-  // stance feet follow the modified body.
+  // The flight foot's target is taken in a body frame that moves from `base` towards the
+  // modified body as flight_blend grows (FlightBlend); the stance feet follow the modified body.
   const Eigen::Isometry3d inv = commanded_.inverse();
   for (Leg leg : kAllLegs) {
     const Eigen::Vector3d x = desired_feet_.segment<3>(3 * leg);
