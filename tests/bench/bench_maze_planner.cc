@@ -16,6 +16,7 @@
 #include "drivers/maze/simulator.h"
 #include "server/maze/astar_planner.h"
 #include "server/maze/ompl_planner.h"
+#include "server/maze/planner_presets.h"
 #include "tests/bench/bench_support.h"
 
 namespace {
@@ -42,9 +43,9 @@ int main(int argc, char** argv) {
   int queries = 20;
   uint64_t seed = 20080331;
   double time_limit = 20;
-  double weight = trajlib::maze::AStarParams{}.heuristic_weight;
+  std::string preset = trajlib::maze::DefaultPlannerPreset().name;
+  double weight = 0, hole_cost = -1;  // the preset's unless given
   bool as_json = false;
-  double hole_cost = trajlib::maze::AStarParams{}.hole_cost;
   int ompl_queries = 5;
   double ompl_time = 5;
   CLI::App app{
@@ -55,10 +56,14 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--seed", seed, "seed of the random start states")->capture_default_str();
   app.add_option("--time-limit", time_limit, "seconds per plan")->capture_default_str();
-  app.add_option("--weight", weight, "heuristic weight")->capture_default_str();
-  app.add_flag("--json", as_json, "print one JSON document");
-  app.add_option("--hole-cost", hole_cost, "A* hole cost (per period, / squared distance)")
+  app.add_option(
+         "--maze-planner", preset,
+         "the A* settings: a trajlib-server preset (" + trajlib::maze::PlannerPresetNames() + ")")
       ->capture_default_str();
+  app.add_option("--weight", weight, "heuristic weight (default: the preset's)");
+  app.add_flag("--json", as_json, "print one JSON document");
+  app.add_option("--hole-cost", hole_cost,
+                 "A* hole cost (/ squared distance; default: the preset's)");
   app.add_option("--ompl-queries", ompl_queries,
                  "starts (the first of the A* ones) planned with SST and RRT too; 0: none")
       ->capture_default_str();
@@ -67,6 +72,13 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
 
+  auto found = trajlib::maze::FindPlannerPreset(preset);
+  if (!found.ok()) {
+    std::fprintf(stderr, "bench-maze-planner: %s\n", found.status().ToString().c_str());
+    return 1;
+  }
+  if (weight <= 0) weight = found->astar.heuristic_weight;
+  if (hole_cost < 0) hole_cost = found->astar.hole_cost;
   auto layout = LoadLayout(maze);
   if (!layout.ok()) {
     std::fprintf(stderr, "bench-maze-planner: %s\n", layout.status().ToString().c_str());
@@ -98,7 +110,7 @@ int main(int argc, char** argv) {
 
   std::vector<Run> with(starts.size()), without(starts.size());
   for (int mode = 0; mode < 2; ++mode) {
-    AStarParams params;
+    AStarParams params = found->astar;
     params.heuristic_weight = weight;
     params.hole_cost = hole_cost;
     params.action_multiplier = mode == 0;
@@ -191,6 +203,7 @@ int main(int argc, char** argv) {
     nlohmann::json j = {{"maze", layout->name},
                         {"queries", starts.size()},
                         {"seed", seed},
+                        {"maze_planner", preset},
                         {"heuristic_weight", weight},
                         {"hole_cost", hole_cost},
                         {"solved_with_multiplier", solved_with},
@@ -212,8 +225,10 @@ int main(int argc, char** argv) {
     j["planners"] = planners;
     std::cout << j.dump(2) << "\n";
   } else {
-    std::printf("bench-maze-planner: %s, %zu starts (seed %llu), heuristic weight %.1f\n",
-                layout->name.c_str(), starts.size(), static_cast<unsigned long long>(seed), weight);
+    std::printf(
+        "bench-maze-planner: %s, %zu starts (seed %llu), %s preset, heuristic weight %.1f\n",
+        layout->name.c_str(), starts.size(), static_cast<unsigned long long>(seed), preset.c_str(),
+        weight);
     std::printf("machine: %u cpus, %s, %s\n", machine.nproc, machine.cpu.c_str(),
                 machine.kernel.c_str());
     std::printf("solved: %d with the multiplier, %d without, %d by both\n", solved_with,
