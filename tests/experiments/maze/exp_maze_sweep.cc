@@ -47,6 +47,7 @@ struct Args {
   int starts = 60, window = 31;
   uint64_t seed = 11;
   double noise = mc::kDefaultNoise;
+  double board_time_s = 0;  ///< wall-time cap per setting and board; 0: none
   std::string write_boards;
   bool as_json = false, only_random = false;
 };
@@ -74,6 +75,11 @@ void AddOptions(CLI::App& app, Args* a) {
   app.add_option("--seed", a->seed, "seed of the runs (start i's noise from it)")
       ->capture_default_str();
   app.add_option("--noise", a->noise, "force noise, N per m/s of speed")->capture_default_str();
+  app.add_option("--board-time", a->board_time_s,
+                 "stop a board after this many seconds of wall time (its window then counts the "
+                 "starts made; 0: no limit)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   app.add_option("--write-boards", a->write_boards,
                  "write every board's layout JSON to this folder (to rerun one with "
                  "exp-maze-learning --maze)");
@@ -145,6 +151,12 @@ Cell RunBoard(trajlib::client::Client& client, const Board& board, const Args& a
   maze::SimParams params;
   params.noise = a.noise;
   for (int i = 0; i < a.starts; ++i) {
+    const double elapsed =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    if (a.board_time_s > 0 && elapsed > a.board_time_s) {
+      cell.error = "stopped after " + std::to_string(i) + " starts at the --board-time limit";
+      break;
+    }
     maze::SimulatorDriver driver(board.layout, params, mc::StartSeed(a.seed, i));
     StatusOr<mc::StartResult> r = run.RunStart(i, driver);
     if (!r.ok()) {
