@@ -115,15 +115,23 @@ StatusOr<GrowthReport> MazeGrower::Initial(uint32_t extra, uint64_t seed,
   std::mt19937_64 rng(seed);
   std::uniform_int_distribution<size_t> pick(0, first.steps.size() - 1);
   std::uniform_real_distribution<double> dp(-0.01, 0.01), dv(-0.05, 0.05);
+  // The near-path plans share one plan's time limit in all (within the request's deadline):
+  // extras that keep running out of time would otherwise stretch the initial growth to the
+  // request's whole budget, past what a client waits for it.
+  PlannerLimits near = limits;
+  near.deadline =
+      std::min(limits.deadline,
+               std::chrono::steady_clock::now() +
+                   std::chrono::duration_cast<std::chrono::steady_clock::duration>(limits.time));
   // A bounded number of draws: near-path states in walls or holes are drawn again.
   for (uint32_t draws = 0; report.trajectories.size() < extra + 1u && draws < 20 * (extra + 1u);
        ++draws) {
-    if (limits.Ended()) break;
+    if (near.Ended()) break;
     MazeState s = first.steps[pick(rng)].state;
     s.position += Eigen::Vector2d(dp(rng), dp(rng));
     s.velocity += Eigen::Vector2d(dv(rng), dv(rng));
     if (!grid_.FreeAt(s.position)) continue;
-    const PlanResult plan = planner->Plan(s, limits);
+    const PlanResult plan = planner->Plan(s, near);
     ++report.tried;
     report.planning_s += plan.seconds;
     report.last_status = plan.status;

@@ -49,7 +49,9 @@ class MazeGrower {
   /// space), seeded. When the plan from the start runs out of time, it is tried once more with
   /// the heuristic inflated three times as much (at most 100) for three times the time (within
   /// the request's deadline). kFailedPrecondition when neither finds a plan: the message says
-  /// what was tried and how close to the goal the search came (m, through free space).
+  /// what was tried and how close to the goal the search came (m, through free space). The
+  /// `extra` near-path plans share one plan's time limit (limits.time) in all, so an initial
+  /// growth takes at most about five plans' time limits.
   ///
   /// `model` (Initial and From): what to plan on instead of the noiseless simulator, e.g. an
   /// UpdatedModel over model(); nullptr plans on model(). It must be of this layout.

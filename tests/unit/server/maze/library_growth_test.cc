@@ -71,6 +71,22 @@ TEST(MazeGrowerTest, AFirstPlanOutOfBudgetIsTriedAgainRelaxedAndTheRefusalSaysHo
   EXPECT_LT(closest, grid.InterpolatedDistanceToGoal((*grower)->layout().start)) << m;
 }
 
+TEST(MazeGrowerTest, TheNearPathPlansShareOnePlansTimeLimit) {
+  // 1000 extras at some 30 ms a plan would take half a minute; they get 0.5 s in all.
+  auto grower = MazeGrower::Create(BrioEight(), AStarParams{});
+  ASSERT_TRUE(grower.ok()) << grower.status().ToString();
+  PlannerLimits limits;
+  limits.time = std::chrono::milliseconds(500);
+  const auto started = std::chrono::steady_clock::now();
+  auto report = (*grower)->Initial(1000, 7, limits);
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  ASSERT_TRUE(report.ok()) << report.status().ToString();
+  EXPECT_GE(report->trajectories.size(), 2u);
+  EXPECT_LT(report->trajectories.size(), 1001u);
+  EXPECT_LT(seconds, 5.0) << report->tried << " plans";
+}
+
 TEST(MazeGrowerTest, FromBacksUpPastImpossibleStates) {
   auto grower = MazeGrower::Create(BrioEight());
   ASSERT_TRUE(grower.ok());
