@@ -13,8 +13,8 @@
 
 #include "clients/common/command_line.h"
 #include "drivers/dog/heightmap.h"
-#include "drivers/dog/model.h"
 #include "drivers/dog/io/point_cloud_io.h"
+#include "drivers/dog/model.h"
 #include "drivers/dog/sim/crawl_gait.h"
 #include "drivers/dog/sim/dog_world.h"
 #include "drivers/dog/sim/walk_run.h"

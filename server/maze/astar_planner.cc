@@ -234,8 +234,8 @@ PlanResult AStarPlanner::Plan(const MazeState& from, const PlannerLimits& limits
     const bool reexpansion = nodes[n].live_children < 0;
     if (!reexpansion && !closed.insert(key).second && n != 0) continue;  // pruned (fig 3.2)
     ++result.expansions;
-    result.closest_to_goal = std::min(
-        result.closest_to_goal, grid_->InterpolatedDistanceToGoal(nodes[n].state.position));
+    result.closest_to_goal = std::min(result.closest_to_goal,
+                                      grid_->InterpolatedDistanceToGoal(nodes[n].state.position));
     const int k = params_.action_multiplier ? nodes[n].multiplier : 1;
     int live = 0;
     for (const Eigen::Vector2d& action : actions_) {

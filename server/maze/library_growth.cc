@@ -88,9 +88,8 @@ StatusOr<GrowthReport> MazeGrower::Initial(uint32_t extra, uint64_t seed,
     PlannerLimits longer = limits;
     longer.time = limits.time * 3;
     std::unique_ptr<AStarPlanner> relaxed_planner;
-    TRAJLIB_ASSIGN_OR_RETURN(relaxed_planner,
-                             AStarPlanner::Create(model != nullptr ? model : &model_, &grid_,
-                                                  relaxed));
+    TRAJLIB_ASSIGN_OR_RETURN(
+        relaxed_planner, AStarPlanner::Create(model != nullptr ? model : &model_, &grid_, relaxed));
     const PlanResult again = relaxed_planner->Plan(start, longer);
     ++report.tried;
     report.planning_s += again.seconds;

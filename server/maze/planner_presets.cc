@@ -49,8 +49,8 @@ StatusOr<PlannerPreset> FindPlannerPreset(std::string_view name) {
   for (const PlannerPreset& p : PlannerPresets()) {
     if (p.name == name) return p;
   }
-  return Status::NotFound("no maze planner preset '" + std::string(name) + "' (known: " +
-                          PlannerPresetNames() + ")");
+  return Status::NotFound("no maze planner preset '" + std::string(name) +
+                          "' (known: " + PlannerPresetNames() + ")");
 }
 
 std::string PlannerPresetNames() {

@@ -60,8 +60,9 @@ const std::vector<External>& Externals() {
       {"Eigen", {"Eigen3::Eigen"}, {"Eigen/"}},
       {"nanoflann", {"nanoflann::nanoflann"}, {"nanoflann.hpp"}},
       // ${OMPL_LIBRARIES}: OMPL and the Boost and ODE libraries it is linked with.
-      {"OMPL", {"*/libompl.so", "*/libboost_filesystem.so", "*/libboost_serialization.so",
-                "*/libboost_system.so", "ode"},
+      {"OMPL",
+       {"*/libompl.so", "*/libboost_filesystem.so", "*/libboost_serialization.so",
+        "*/libboost_system.so", "ode"},
        {"ompl/"}},
       {"spdlog", {"spdlog::spdlog"}, {"spdlog/"}},
       {"CLI11", {"CLI11::CLI11"}, {"CLI/"}},
@@ -80,8 +81,8 @@ const std::vector<External>& Externals() {
 bool Matches(const std::string& pattern, const std::string& label) {
   if (!pattern.empty() && pattern.front() == '*') {
     const std::string tail = pattern.substr(1);
-    return label.size() >= tail.size() && label.compare(label.size() - tail.size(), tail.size(),
-                                                        tail) == 0;
+    return label.size() >= tail.size() &&
+           label.compare(label.size() - tail.size(), tail.size(), tail) == 0;
   }
   if (!pattern.empty() && pattern.back() == '*') {
     return label.rfind(pattern.substr(0, pattern.size() - 1), 0) == 0;
@@ -119,8 +120,8 @@ std::string Trim(std::string s) {
 std::vector<std::string> Names(const std::string& cell) {
   std::vector<std::string> names;
   static const std::regex kTick("`([^`]+)`");
-  for (auto it = std::sregex_iterator(cell.begin(), cell.end(), kTick); it != std::sregex_iterator();
-       ++it) {
+  for (auto it = std::sregex_iterator(cell.begin(), cell.end(), kTick);
+       it != std::sregex_iterator(); ++it) {
     names.push_back((*it)[1]);
   }
   return names;
@@ -202,8 +203,8 @@ struct Table {
       folder = slash == std::string::npos ? "" : folder.substr(0, slash);
       const auto it = by_folder.find(folder);
       if (it != by_folder.end()) {
-        const bool any = std::all_of(it->second.begin(), it->second.end(),
-                                     [](const Row* r) { return r->any; });
+        const bool any =
+            std::all_of(it->second.begin(), it->second.end(), [](const Row* r) { return r->any; });
         return any ? &it->second : nullptr;
       }
     }
@@ -252,9 +253,9 @@ Graph ReadGraph() {
                        ("trajlib-layout-" + std::to_string(static_cast<long>(::getpid())));
   fs::create_directories(dir);
   const fs::path dot = dir / "trajlib.dot";
-  const std::string command = std::string("\"") + TRAJLIB_CMAKE_COMMAND + "\" \"--graphviz=" +
-                              dot.string() + "\" \"" + TRAJLIB_BUILD_DIR + "\" > \"" +
-                              (dir / "cmake.log").string() + "\" 2>&1";
+  const std::string command = std::string("\"") + TRAJLIB_CMAKE_COMMAND +
+                              "\" \"--graphviz=" + dot.string() + "\" \"" + TRAJLIB_BUILD_DIR +
+                              "\" > \"" + (dir / "cmake.log").string() + "\" 2>&1";
   const int rc = std::system(command.c_str());
   Graph g;
   if (rc != 0) {
@@ -351,7 +352,8 @@ TEST_F(LayoutTest, EveryTargetIsARowAndEveryRowATarget) {
 
 TEST_F(LayoutTest, EveryLinkDependencyIsAllowed) {
   for (const auto& [from, tos] : BuildGraph().edges) {
-    if (!BuildGraph().shape.count(from) || !IsOwnTarget(BuildGraph(), from) || IsTestProgram(from)) continue;
+    if (!BuildGraph().shape.count(from) || !IsOwnTarget(BuildGraph(), from) || IsTestProgram(from))
+      continue;
     const auto row = table_->by_target.find(from);
     if (row == table_->by_target.end()) continue;  // reported by the test above
     if (row->second->any) continue;
@@ -375,7 +377,8 @@ TEST_F(LayoutTest, EveryLinkDependencyIsAllowed) {
 
 TEST_F(LayoutTest, EveryIncludeIsAllowed) {
   static const std::regex kInclude(R"re(^\s*#\s*include\s*([<"])([^">]+)[">])re");
-  const std::vector<std::string> roots = {"idl", "storage", "server", "drivers", "clients", "tests"};
+  const std::vector<std::string> roots = {"idl",     "storage", "server",
+                                          "drivers", "clients", "tests"};
   size_t files = 0;
   for (const std::string& root : roots) {
     for (const auto& entry : fs::recursive_directory_iterator(Source(root))) {
@@ -467,7 +470,8 @@ TEST_F(LayoutTest, TheServerLinksNoMuJoCoAndNoPcl) {
     todo.pop_back();
     if (!seen.insert(t).second) continue;
     const auto it = BuildGraph().edges.find(t);
-    if (it != BuildGraph().edges.end()) todo.insert(todo.end(), it->second.begin(), it->second.end());
+    if (it != BuildGraph().edges.end())
+      todo.insert(todo.end(), it->second.begin(), it->second.end());
   }
   for (const std::string& t : seen) {
     const std::string e = ExternalOfNode(t);

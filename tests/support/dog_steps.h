@@ -8,8 +8,8 @@
 #include <string>
 
 #include "drivers/dog/heightmap.h"
-#include "drivers/dog/model.h"
 #include "drivers/dog/io/run_trace.h"
+#include "drivers/dog/model.h"
 #include "records.pb.h"
 
 namespace trajlib::testing {

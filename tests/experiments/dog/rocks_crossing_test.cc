@@ -1,5 +1,5 @@
-// Tests of tests/experiments/dog/rocks_crossing.h: the course with its run-out, and one planned sequence on
-// a seeded 1-board modular-rocks course executed in the MuJoCo world without falling.
+// Tests of tests/experiments/dog/rocks_crossing.h: the course with its run-out, and one planned
+// sequence on a seeded 1-board modular-rocks course executed in the MuJoCo world without falling.
 #include "tests/experiments/dog/rocks_crossing.h"
 
 #include <gtest/gtest.h>

@@ -12,12 +12,12 @@
 #include "records.pb.h"
 #include "server/core/metric.h"
 #include "server/core/policy_library.h"
-#include "tests/experiments/maze/maze_pools.h"
 #include "server/maze/dp/policy_classifier.h"
 #include "server/maze/dp/transfer.h"
 #include "server/maze/dp/trial.h"
 #include "server/maze/dp/value_iteration.h"
 #include "server/maze/library_growth.h"
+#include "tests/experiments/maze/maze_pools.h"
 
 namespace trajlib::maze::dp {
 namespace {

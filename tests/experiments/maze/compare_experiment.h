@@ -15,8 +15,8 @@
 #include "server/maze/dp/local_features.h"
 #include "server/maze/dp/maze_mdp.h"
 #include "server/maze/dp/policy_iteration.h"
-#include "tests/experiments/maze/transfer_experiment.h"
 #include "server/maze/planner.h"
+#include "tests/experiments/maze/transfer_experiment.h"
 
 namespace trajlib::maze::dp {
 

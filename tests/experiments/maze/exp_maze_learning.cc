@@ -16,11 +16,11 @@
 
 #include "clients/cli/render.h"
 #include "clients/common/client.h"
-#include "tests/experiments/common/own_server.h"
 #include "clients/maze/maze_run.h"
 #include "drivers/maze/layout.h"
 #include "drivers/maze/rig/maze_rig.h"
 #include "drivers/maze/simulator.h"
+#include "tests/experiments/common/own_server.h"
 
 namespace {
 
@@ -169,8 +169,7 @@ trajlib::StatusOr<std::vector<std::vector<bool>>> RunSequences(const Experiment&
   }
   (*out)["mean_successes_per_10_after_10"] = later_n > 0 ? 10.0 * later / later_n : 0;
   std::sort(goal_seconds.begin(), goal_seconds.end());
-  const double median_goal_s =
-      goal_seconds.empty() ? 0.0 : goal_seconds[goal_seconds.size() / 2];
+  const double median_goal_s = goal_seconds.empty() ? 0.0 : goal_seconds[goal_seconds.size() / 2];
   (*out)["median_time_to_goal_s"] = median_goal_s;
   (*out)["successful_trials"] = goal_seconds.size();
   if (!a.as_json) {

@@ -188,18 +188,19 @@ std::vector<std::string> SplitWords(const std::string& s) {
 
 json CellJson(const Cell& c) {
   const int window = std::max(c.window_starts, 1);
-  return {{"initial_growth", c.initial_growth},
-          {"error", c.error},
-          {"window_starts", c.window_starts},
-          {"window_successes", c.window_successes},
-          {"successes_per_10", 10.0 * c.window_successes / window},
-          {"median_plan_s", Median(c.plan_seconds)},
-          {"plans", c.plan_seconds.size()},
-          {"median_time_to_goal_s", Median(c.goal_seconds)},
-          {"fastest_time_to_goal_s",
-           c.goal_seconds.empty() ? 0.0
-                                  : *std::min_element(c.goal_seconds.begin(), c.goal_seconds.end())},
-          {"wall_s", c.wall_seconds}};
+  return {
+      {"initial_growth", c.initial_growth},
+      {"error", c.error},
+      {"window_starts", c.window_starts},
+      {"window_successes", c.window_successes},
+      {"successes_per_10", 10.0 * c.window_successes / window},
+      {"median_plan_s", Median(c.plan_seconds)},
+      {"plans", c.plan_seconds.size()},
+      {"median_time_to_goal_s", Median(c.goal_seconds)},
+      {"fastest_time_to_goal_s",
+       c.goal_seconds.empty() ? 0.0
+                              : *std::min_element(c.goal_seconds.begin(), c.goal_seconds.end())},
+      {"wall_s", c.wall_seconds}};
 }
 
 /// One setting over every board, through a server of its own started with the setting's flags.
@@ -225,8 +226,8 @@ StatusOr<json> RunSetting(const std::string& setting, const std::vector<Board>& 
     grown += c.initial_growth ? 1 : 0;
     all_plans.insert(all_plans.end(), c.plan_seconds.begin(), c.plan_seconds.end());
     std::fprintf(out, "%-28s %-24s %5.1f  %8.3f  %7.1f  %s\n", setting.c_str(), b.name.c_str(),
-                 j["successes_per_10"].get<double>(), Median(c.plan_seconds), Median(c.goal_seconds),
-                 c.error.empty() ? "" : c.error.c_str());
+                 j["successes_per_10"].get<double>(), Median(c.plan_seconds),
+                 Median(c.goal_seconds), c.error.empty() ? "" : c.error.c_str());
     std::fflush(out);
   }
   const double mean10 = boards.empty() ? 0 : sum10 / static_cast<double>(boards.size());
@@ -259,8 +260,8 @@ int main(int argc, char** argv) {
   std::fprintf(out,
                "exp-maze-sweep: %zu boards, starts 1-%d scored from %d, seed %llu, noise %g\n"
                "%-28s %-24s %5s  %8s  %7s\n",
-               boards->size(), a.starts, a.window, static_cast<unsigned long long>(a.seed),
-               a.noise, "setting", "board", "per10", "plan s", "goal s");
+               boards->size(), a.starts, a.window, static_cast<unsigned long long>(a.seed), a.noise,
+               "setting", "board", "per10", "plan s", "goal s");
   json settings = json::array();
   for (const std::string& s : a.settings) {
     StatusOr<json> r = RunSetting(s, *boards, a, out);
@@ -268,8 +269,10 @@ int main(int argc, char** argv) {
     settings.push_back(*r);
   }
   if (a.as_json) {
-    std::cout << json{{"starts", a.starts},  {"window", a.window},
-                      {"seed", a.seed},      {"noise", a.noise},
+    std::cout << json{{"starts", a.starts},
+                      {"window", a.window},
+                      {"seed", a.seed},
+                      {"noise", a.noise},
                       {"settings", settings}}
                      .dump(2)
               << "\n";

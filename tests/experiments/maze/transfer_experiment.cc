@@ -5,10 +5,10 @@
 #include <memory>
 #include <string>
 
-#include "tests/experiments/maze/maze_pools.h"
 #include "server/maze/dp/policy_classifier.h"
 #include "server/maze/dp/transfer.h"
 #include "server/maze/dp/value_iteration.h"
+#include "tests/experiments/maze/maze_pools.h"
 
 namespace trajlib::maze::dp {
 namespace {
