@@ -14,6 +14,7 @@ add_library(trajlib_dog STATIC
   kinematics.cc
   kinematics.h
   model.h
+  recording.h
   safety_monitor.cc
   safety_monitor.h
   stance.cc
