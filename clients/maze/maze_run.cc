@@ -96,6 +96,7 @@ Status SetTracking(const std::vector<double>& kp_kd, RunOptions* run) {
   }
   run->tracking_kp = kp_kd[0];
   run->tracking_kd = kp_kd[1];
+  run->tracking_given = true;
   return Status::Ok();
 }
 
@@ -149,9 +150,13 @@ StatusOr<PrepareResult> MazeRun::Prepare() {
                                       info.environment_id() + "', not '" + layout_.name + "'");
   }
   // --tracking sets the gains of a library the run creates; a stored library answers with its
-  // own, so a run asking for other gains would measure something else than it says.
-  if (!r.created && wants_tracking) {
-    if (!info.has_tracking() || info.tracking().SerializeAsString() != wanted.SerializeAsString()) {
+  // own, so a run asking for other gains (none included) would measure something else than it
+  // says.
+  if (!r.created && options_.tracking_given) {
+    const bool same = wants_tracking ? info.has_tracking() && info.tracking().SerializeAsString() ==
+                                                                  wanted.SerializeAsString()
+                                     : !info.has_tracking() || info.tracking().gains_size() == 0;
+    if (!same) {
       return Status::FailedPrecondition(
           "library '" + options_.library + "' exists " + DescribeTracking(info) +
           "; --tracking only sets the gains of a library the run creates: remove it (trajlib rm " +

@@ -26,6 +26,14 @@ namespace trajlib::maze_client {
 /// (measured with trajlib-maze; see tests/experiments/RESULTS.md).
 inline constexpr double kDefaultNoise = 0.01;
 
+/// The tracking gains a library created by a maze run gets unless told otherwise: a 0.375 Hz
+/// loop damped at 0.7 for the 8.4 g marble (N per m, N per m/s). Chosen by measurement
+/// (exp-maze-learning on maze A and maze B, exp-maze-sweep on generated mazes; see
+/// tests/experiments/RESULTS.md): it learns better on every board measured, while the first
+/// trajectory alone still fails most of maze A's starts.
+inline constexpr double kDefaultTrackingKp = 0.047;
+inline constexpr double kDefaultTrackingKd = 0.028;
+
 /// How a run behaves. The defaults are the thesis's where it gives numbers.
 struct RunOptions {
   std::string library;  ///< the library's name on the server
@@ -68,11 +76,13 @@ struct RunOptions {
   /// Tracking feedback of a library this run creates (records::PolicyTracking, not in the
   /// thesis; MazeTracking): kp N per m of position and kd N per m/s of velocity error towards
   /// the answering segment's state, the force clipped to ±tracking_max_force (the ±0.007 N the
-  /// A* plans with, 3.3.1). Both gains 0: the thesis's policy. A library that exists already
-  /// keeps the tracking it was created with: Prepare() refuses gains that differ from it
-  /// (kFailedPrecondition), and with both gains 0 the library's own tracking answers.
-  double tracking_kp = 0;
-  double tracking_kd = 0;
+  /// A* plans with, 3.3.1). The default is kDefaultTrackingKp/Kd; both gains 0: the thesis's
+  /// policy. A library that exists already keeps the tracking it was created with: with
+  /// `tracking_given` Prepare() refuses a library whose gains differ (kFailedPrecondition),
+  /// without it the library's own tracking answers.
+  double tracking_kp = kDefaultTrackingKp;
+  double tracking_kd = kDefaultTrackingKd;
+  bool tracking_given = false;
   double tracking_max_force = 0.007;
 };
 
@@ -87,10 +97,13 @@ std::string DescribeTracking(const records::Library& library);
 inline constexpr const char* kTrackingHelp =
     "tracking feedback of a library the run creates (not in the thesis): the answer's force "
     "gets KP N per m of position and KD N per m/s of velocity error towards the answering "
-    "state, clipped to the 0.007 N the planner uses; 0.33,0.074 is a 1 Hz loop damped at 0.7 "
-    "for the 8.4 g marble. Default 0,0: the thesis's policy";
-/// Sets run->tracking_kp/kd from the flag's numbers. kInvalidArgument unless there are two
-/// finite numbers, neither negative.
+    "state, clipped to the 0.007 N the planner uses; 0.047,0.028 (the default) is a 0.375 Hz "
+    "loop damped at 0.7 for the 8.4 g marble, 0,0 the thesis's policy (--no-tracking). Given, an "
+    "existing library must have these gains; not given, its own answer";
+inline constexpr const char* kNoTrackingHelp =
+    "the thesis's policy: a library the run creates answers without tracking (--tracking 0,0)";
+/// Sets run->tracking_kp/kd from the flag's numbers and run->tracking_given. kInvalidArgument
+/// unless there are two finite numbers, neither negative.
 Status SetTracking(const std::vector<double>& kp_kd, RunOptions* run);
 
 /// How a trial ended.

@@ -89,7 +89,8 @@ struct Args {
   bool no_growth = false, no_feedback = false, as_json = false, verbose = false;
   trajlib::maze::rig::RigOptions rig;
   std::string conversion = "sliding";
-  std::vector<double> tracking = {0, 0};
+  std::vector<double> tracking;  ///< --tracking KP,KD; empty when not given
+  bool no_tracking = false;
   std::string trace_file;
 };
 
@@ -183,9 +184,12 @@ void AddLearningOptions(CLI::App& app, Args* a) {
                "model update (thesis 3.3.2): send each trial's observed (state, action, next "
                "state) with its feedback, and ask growth to plan on the simulator corrected by "
                "the library's observations");
-  app.add_option("--tracking", a->tracking, trajlib::maze_client::kTrackingHelp)
-      ->delimiter(',')
-      ->expected(2);
+  CLI::Option* tracking =
+      app.add_option("--tracking", a->tracking, trajlib::maze_client::kTrackingHelp)
+          ->delimiter(',')
+          ->expected(2);
+  app.add_flag("--no-tracking", a->no_tracking, trajlib::maze_client::kNoTrackingHelp)
+      ->excludes(tracking);
 }
 
 /// What is written: the trace file, the JSON document, the events.
@@ -210,8 +214,11 @@ std::string CheckInputs(Args* a, std::optional<maze::Layout>* layout) {
   if (!std::isfinite(a->noise) || a->noise < 0) return "--noise must be finite and not negative";
   if (run.max_steps < 1) return "--max-steps must be at least 1";
   if (run.stall_steps < 0) return "--stall-steps must not be negative";
-  if (const Status st = trajlib::maze_client::SetTracking(a->tracking, &run); !st.ok()) {
-    return st.message();
+  if (a->no_tracking) a->tracking = {0, 0};
+  if (!a->tracking.empty()) {
+    if (const Status st = trajlib::maze_client::SetTracking(a->tracking, &run); !st.ok()) {
+      return st.message();
+    }
   }
   if (!std::isfinite(run.plan_time_s) || run.plan_time_s < 0 || run.plan_time_s > 3600) {
     return "--plan-time must be in 0..3600 s";

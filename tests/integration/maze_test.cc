@@ -247,6 +247,51 @@ TEST_F(MazeTest, ExecutablePrintsOneJsonDocument) {
   EXPECT_EQ(same.code, 0) << same.err;
 }
 
+// Without --tracking a created library gets the default gains and an existing one answers with
+// its own; --no-tracking creates the thesis's policy, and is refused on a tracked library.
+TEST_F(MazeTest, TrackingDefaultsToTheMeasuredGainsAndNoTrackingGivesTheThesisPolicy) {
+  const std::string base = "--domain " + std::to_string(domain_) + " --maze " + Brio8() +
+                           " --starts 1 --noise 0.005 --seed 3 --extra 0 --plan-time 5 --json";
+  const auto gains_of = [&](const std::string& name) {
+    auto info = client_->GetLibrary(name);
+    EXPECT_TRUE(info.ok()) << info.status().ToString();
+    return info.ok() ? std::vector<double>(info->library().tracking().gains().begin(),
+                                           info->library().tracking().gains().end())
+                     : std::vector<double>{-1};
+  };
+  const double kp = trajlib::maze_client::kDefaultTrackingKp;
+  const double kd = trajlib::maze_client::kDefaultTrackingKd;
+
+  ProgramRun r = RunMaze(dir_.path(), base + " --library tracked");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(gains_of("tracked"), (std::vector<double>{kp, 0, kd, 0, 0, kp, 0, kd}));
+
+  r = RunMaze(dir_.path(), base + " --library thesis --no-tracking");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(gains_of("thesis").empty());
+  // Not given, an existing library's own tracking answers (here none); --no-tracking matches it.
+  r = RunMaze(dir_.path(), base + " --library thesis");
+  EXPECT_EQ(r.code, 0) << r.err;
+  r = RunMaze(dir_.path(), base + " --library thesis --no-tracking");
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(gains_of("thesis").empty());
+  r = RunMaze(dir_.path(), base + " --library thesis --tracking 0.047,0.028");
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.err.find("exists without tracking"), std::string::npos) << r.err;
+
+  // Asked for the thesis's policy, a tracked library is refused before any trial.
+  const uint64_t pairs = client_->GetLibrary("tracked")->pairs();
+  r = RunMaze(dir_.path(), base + " --library tracked --no-tracking");
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.err.find("exists with tracking 0.047,0.028"), std::string::npos) << r.err;
+  EXPECT_EQ(client_->GetLibrary("tracked")->pairs(), pairs);
+  r = RunMaze(dir_.path(), base + " --library tracked");
+  EXPECT_EQ(r.code, 0) << r.err;
+
+  r = RunMaze(dir_.path(), base + " --library both --no-tracking --tracking 0.1,0.1");
+  EXPECT_NE(r.code, 0);
+}
+
 // exp-maze-learning on its own server: the server's flags reach it and the JSON records them;
 // a flag the server refuses ends the run at once with the server's own message.
 TEST(ExpMazeLearningTest, OwnServerTakesItsFlagsAndReportsARefusedOne) {

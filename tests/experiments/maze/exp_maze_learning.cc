@@ -52,7 +52,8 @@ struct Args {
   bool as_json = false, feedback = true, model_update = false;
   uint32_t extra = 5;
   std::string plot, driver = "sim";
-  std::vector<double> tracking = {0, 0};
+  std::vector<double> tracking;  // --tracking KP,KD; empty: the clients' default
+  bool no_tracking = false;
   std::vector<std::string> server_flags;
 };
 
@@ -78,7 +79,9 @@ void AddOptions(CLI::App& app, Args* a) {
   app.add_flag("--model-update", a->model_update,
                "send each trial's observed (state, action, next state) with its feedback and grow "
                "on the simulator corrected by them (thesis 3.3.2)");
-  app.add_option("--tracking", a->tracking, mc::kTrackingHelp)->delimiter(',')->expected(2);
+  CLI::Option* tracking =
+      app.add_option("--tracking", a->tracking, mc::kTrackingHelp)->delimiter(',')->expected(2);
+  app.add_flag("--no-tracking", a->no_tracking, mc::kNoTrackingHelp)->excludes(tracking);
   app.add_option("--domain", a->domain, "DDS domain of a running server (default: start one)");
   app.add_option("--plot", a->plot, "learning curves picture (.png or .svg)");
   app.add_option(
@@ -224,7 +227,11 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
 
   mc::RunOptions tracked;
-  if (const Status st = mc::SetTracking(a.tracking, &tracked); !st.ok()) return Fail(st);
+  if (a.no_tracking) a.tracking = {0, 0};
+  if (!a.tracking.empty()) {
+    if (const Status st = mc::SetTracking(a.tracking, &tracked); !st.ok()) return Fail(st);
+  }
+  a.tracking = {tracked.tracking_kp, tracked.tracking_kd};  // what the libraries get, recorded
   auto layout = trajlib::maze::LoadLayout(a.maze_file);
   if (!layout.ok()) return Fail(layout.status());
   if (a.plot.empty()) a.plot = "var/exp-maze-learning-" + layout->name + ".png";

@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -55,7 +56,9 @@ struct Args {
 void AddOptions(CLI::App& app, Args* a) {
   app.add_option("--setting", a->settings,
                  "a setting: a trajlib-server --maze-planner preset, optionally followed by more "
-                 "server flags, e.g. \"speed2 --heuristic-weight 5\" (repeatable)")
+                 "server flags and the client's --tracking KP,KD or --no-tracking (default: the "
+                 "clients' default tracking), e.g. \"speed2 --heuristic-weight 5 --no-tracking\" "
+                 "(repeatable)")
       ->capture_default_str();
   app.add_option("--board", a->board_files, "a maze layout JSON (repeatable)")
       ->capture_default_str();
@@ -130,14 +133,21 @@ struct Cell {
   double wall_seconds = 0;
 };
 
+/// The client's part of a setting: the tracking its libraries are created with.
+struct ClientSetting {
+  mc::RunOptions tracking;  ///< tracking_kp/kd only
+};
+
 Cell RunBoard(trajlib::client::Client& client, const Board& board, const Args& a,
-              const std::string& library) {
+              const ClientSetting& cs, const std::string& library) {
   Cell cell;
   const auto started = std::chrono::steady_clock::now();
   (void)client.DeleteLibrary(library);
   mc::RunOptions ro;
   ro.library = library;
   ro.seed = a.seed;
+  ro.tracking_kp = cs.tracking.tracking_kp;
+  ro.tracking_kd = cs.tracking.tracking_kd;
   mc::MazeRun run(client, board.layout, ro);
   StatusOr<mc::PrepareResult> prepared = run.Prepare();
   if (!prepared.ok()) {
@@ -208,8 +218,25 @@ StatusOr<json> RunSetting(const std::string& setting, const std::vector<Board>& 
                           const Args& a, std::FILE* out) {
   std::vector<std::string> words = SplitWords(setting);
   if (words.empty()) return Status::InvalidArgument("an empty --setting");
+  // The client's flags (--tracking KP,KD, --no-tracking) come out; the rest go to the server.
+  ClientSetting cs;
   std::vector<std::string> flags = {"--maze-planner", words[0]};
-  flags.insert(flags.end(), words.begin() + 1, words.end());
+  for (size_t i = 1; i < words.size(); ++i) {
+    if (words[i] == "--no-tracking") {
+      cs.tracking.tracking_kp = cs.tracking.tracking_kd = 0;
+    } else if (words[i] == "--tracking") {
+      std::vector<double> kp_kd;
+      std::istringstream in(i + 1 < words.size() ? words[++i] : "");
+      for (std::string n; std::getline(in, n, ',');) {
+        char* end = nullptr;
+        kp_kd.push_back(std::strtod(n.c_str(), &end));
+        if (end == n.c_str() || *end != '\0') kp_kd.push_back(-1);  // refused below
+      }
+      TRAJLIB_RETURN_IF_ERROR(mc::SetTracking(kp_kd, &cs.tracking));
+    } else {
+      flags.push_back(words[i]);
+    }
+  }
   trajlib::client::OwnServer own;
   TRAJLIB_ASSIGN_OR_RETURN(auto client,
                            trajlib::client::ConnectOrStart(-1, "exp-maze-sweep", &own, flags));
@@ -218,7 +245,7 @@ StatusOr<json> RunSetting(const std::string& setting, const std::vector<Board>& 
   int grown = 0;
   std::vector<double> all_plans;
   for (const Board& b : boards) {
-    const Cell c = RunBoard(*client, b, a, "sweep-" + std::to_string(getpid()));
+    const Cell c = RunBoard(*client, b, a, cs, "sweep-" + std::to_string(getpid()));
     json j = CellJson(c);
     j["board"] = b.name;
     cells.push_back(j);
@@ -234,6 +261,7 @@ StatusOr<json> RunSetting(const std::string& setting, const std::vector<Board>& 
   std::fprintf(out, "%-28s %-24s %5.2f  %8.3f  (mean over %zu boards; initial growth on %d)\n",
                setting.c_str(), "ALL", mean10, Median(all_plans), boards.size(), grown);
   return json{{"setting", setting},
+              {"tracking", {cs.tracking.tracking_kp, cs.tracking.tracking_kd}},
               {"mean_successes_per_10", mean10},
               {"initial_growth_boards", grown},
               {"median_plan_s", Median(all_plans)},
