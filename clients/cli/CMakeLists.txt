@@ -5,6 +5,8 @@
 add_library(trajlib_cli STATIC
   dog_render.cc
   dog_render.h
+  legend.cc
+  legend.h
   library_file.cc
   library_file.h
   picture.cc

@@ -11,6 +11,7 @@
 #include <memory>
 #include <vector>
 
+#include "clients/cli/legend.h"
 #include "clients/cli/picture.h"
 #include "drivers/dog/model.h"
 
@@ -26,7 +27,6 @@ constexpr double kBarWidth = 14;      // colour bar
 constexpr double kBarLabels = 64;     // "-12.5 mm" to the right of the bar
 constexpr double kMinBarHeight = 80;  // the colour bar of a narrow terrain is taller than it
 constexpr double kTickRow = 26;       // x tick labels below the map
-constexpr double kLegendRow = 22;
 constexpr double kMinWidth = 440;
 constexpr double kMaxPixels = 16000;  // a generous bound well inside Cairo's 32767
 constexpr double kTitleFont = 14, kSmallFont = 11;
@@ -182,6 +182,26 @@ void GoalMark(cairo_t* cr, const Eigen::Vector2d& c, double radius_px) {
   cairo_stroke(cr);
 }
 
+// Where a run that did not reach its goal ended: a large black "×" over a white halo, twice a
+// foot cross's size, so that it reads on any ground and beside the leg crosses.
+void EndCross(cairo_t* cr, const Eigen::Vector2d& c, double half) {
+  const double a = 2 * half * M_SQRT1_2 + 2;
+  cairo_set_line_cap(cr, CAIRO_LINE_CAP_ROUND);
+  for (const bool halo : {true, false}) {
+    if (halo) {
+      cairo_set_source_rgba(cr, 1, 1, 1, 0.9);
+    } else {
+      cairo_set_source_rgb(cr, 0, 0, 0);
+    }
+    cairo_set_line_width(cr, halo ? 6.5 : 3);
+    cairo_move_to(cr, c.x() - a, c.y() - a);
+    cairo_line_to(cr, c.x() + a, c.y() + a);
+    cairo_move_to(cr, c.x() - a, c.y() + a);
+    cairo_line_to(cr, c.x() + a, c.y() - a);
+    cairo_stroke(cr);
+  }
+}
+
 void CentroidStyle(cairo_t* cr) {
   cairo_set_source_rgba(cr, 0.10, 0.10, 0.10, 0.45);
   cairo_set_line_width(cr, 1.3);
@@ -279,6 +299,45 @@ std::string Format(const char* format, double v) {
   return buf;
 }
 
+// Where `run` ended: its recorded end position, else (an older trace) its last body sample,
+// else its start.
+Eigen::Vector3d EndPosition(const dog::DogRunTrace& run) {
+  if (run.end_position.has_value()) return *run.end_position;
+  if (!run.body.empty()) return run.body.back().position;
+  return {run.start.x(), run.start.y(), 0};
+}
+
+// How `run` ended, in a few words: "reached the goal", "fell", "no plan", "time limit
+// reached", ...
+std::string ShortEnd(const dog::DogRunTrace& run) {
+  const std::string& end = run.end;
+  if (run.reached) return "reached the goal";
+  if (end == "fell" || (end.empty() && run.fell)) return "fell";
+  if (end.rfind("no-plan", 0) == 0) return "no plan";
+  if (end == "step-timeout") return "a step did not finish";
+  if (end == "step-limit") return "step limit reached";
+  if (end == "time-limit") return "time limit reached";
+  if (end.empty()) return "stopped short of the goal";
+  return end.substr(0, end.find(':'));
+}
+
+// Where and why `run` stopped short of its goal: "fell at x = 0.82 m (y = 0.03 m) after
+// 12.3 s"; `*reason` gets the planner's words after "no-plan: ", if any.
+std::string EndLabel(const dog::DogRunTrace& run, std::string* reason) {
+  const Eigen::Vector3d p = EndPosition(run);
+  std::string label = ShortEnd(run) + " at x = " + Format("%.2f", p.x()) + " m (y = " +
+                      Format("%.2f", p.y()) + " m) after " + Format("%.1f", run.execution_time_s) +
+                      " s";
+  reason->clear();
+  const size_t colon = run.end.find(':');
+  if (colon != std::string::npos) {
+    *reason = run.end.substr(colon + 1);
+    while (!reason->empty() && reason->front() == ' ') reason->erase(0, 1);
+  }
+  if (!reason->empty()) label.append(":");
+  return label;
+}
+
 // The title line: `title`, then what the library holds, then how the run went.
 std::string TitleLine(const std::string& title, const records::LibraryFile* library,
                       const dog::DogRunTrace* run) {
@@ -297,7 +356,7 @@ std::string TitleLine(const std::string& title, const records::LibraryFile* libr
     std::string p("run (");
     p.append(run->mode.empty() ? "?" : run->mode).append(", seed ");
     p.append(std::to_string(run->seed)).append("): ");
-    p.append(run->reached ? "reached the goal" : run->fell ? "fell" : "did not reach the goal");
+    p.append(ShortEnd(*run));
     p.append(" after ").append(Format("%.1f", run->execution_time_s)).append(" s, ");
     p.append(std::to_string(run->steps.size())).append(" steps, ");
     p.append(std::to_string(run->plan_seconds.size())).append(" plans");
@@ -323,19 +382,19 @@ enum class Mark {
   kPlanned,
   kStart,
   kGoal,
+  kEnd,
   kNone
 };
 
-struct LegendItem {
+struct DogLegendItem {
   Mark mark;
   std::string label;
   Rgb colour{0.45, 0.45, 0.45};
+  bool own_row = false;
 };
 
-constexpr double kSymbolWidth = 24, kItemGap = 16;
-
-std::vector<LegendItem> LegendItems(bool library, bool run, bool goal) {
-  std::vector<LegendItem> items;
+std::vector<DogLegendItem> LegendItems(bool library, const dog::DogRunTrace* run, bool goal) {
+  std::vector<DogLegendItem> items;
   if (library || run) {
     for (dog::Leg leg : dog::kAllLegs) {
       items.push_back({Mark::kLegSwatch, std::string(dog::LegName(leg)), kLegColours[leg]});
@@ -354,10 +413,15 @@ std::vector<LegendItem> LegendItems(bool library, bool run, bool goal) {
   }
   if (goal) items.push_back({Mark::kGoal, std::string("goal")});
   items.push_back({Mark::kNone, std::string("axes: x right, y up (m)")});
+  if (run != nullptr && !run->reached) {
+    std::string reason;
+    items.push_back({Mark::kEnd, EndLabel(*run, &reason), {0, 0, 0}, true});
+    if (!reason.empty()) items.push_back({Mark::kNone, reason, {0, 0, 0}, true});
+  }
   return items;
 }
 
-void LegendMark(cairo_t* cr, const LegendItem& item, const Eigen::Vector2d& c, double half) {
+void LegendMark(cairo_t* cr, const DogLegendItem& item, const Eigen::Vector2d& c, double half) {
   switch (item.mark) {
     case Mark::kLegSwatch:
       cairo_rectangle(cr, c.x() - 6, c.y() - 6, 12, 12);
@@ -397,30 +461,12 @@ void LegendMark(cairo_t* cr, const LegendItem& item, const Eigen::Vector2d& c, d
     case Mark::kGoal:
       GoalMark(cr, c, 7);
       break;
+    case Mark::kEnd:
+      EndCross(cr, c, std::min(half, 4.0));
+      break;
     case Mark::kNone:
       break;
   }
-}
-
-// The legend's items laid out in rows from `left`, wrapping before `right`: the position of
-// each item's mark centre, relative to the first row's centre line.
-std::vector<Eigen::Vector2d> LayOutLegend(cairo_t* cr, const std::vector<LegendItem>& items,
-                                          double left, double right, int* rows) {
-  std::vector<Eigen::Vector2d> at;
-  double x = left;
-  int row = 0;
-  for (const LegendItem& item : items) {
-    const double symbol = item.mark == Mark::kNone ? 0 : kSymbolWidth;
-    const double w = symbol + TextWidth(cr, item.label) + kItemGap;
-    if (x > left && x + w - kItemGap > right) {
-      x = left;
-      ++row;
-    }
-    at.push_back({x + symbol / 2, row * kLegendRow});
-    x += w;
-  }
-  *rows = items.empty() ? 0 : row + 1;
-  return at;
 }
 
 // ---- The map. ----
@@ -551,6 +597,10 @@ void DrawRun(cairo_t* cr, const dog::DogRunTrace& run, const Frame& f, double ha
     if (s.planned) PlannedBox(cr, p, half);
   }
   StartMark(cr, f.Px(run.start.x(), run.start.y()), run.start.z());
+  if (!run.reached) {
+    const Eigen::Vector3d end = EndPosition(run);
+    EndCross(cr, f.Px(end.x(), end.y()), half);
+  }
 }
 
 }  // namespace
@@ -588,21 +638,27 @@ Status RenderDogPicture(const dog::Heightmap& terrain, const records::LibraryFil
                                    " px; lower pixels_per_metre");
   }
 
-  // Lay the legend out on a scratch surface first: its rows decide the picture's height.
-  const std::vector<LegendItem> items =
-      LegendItems(library != nullptr, run != nullptr, goal.has_value());
+  // The legend's rows decide the picture's height.
+  const double half = std::max(3.0, o.cross_size_m * o.pixels_per_metre / 2);
+  std::vector<LegendItem> items;
+  for (const DogLegendItem& item : LegendItems(library != nullptr, run, goal.has_value())) {
+    LegendItem generic{{}, item.label, item.own_row};
+    if (item.mark != Mark::kNone) {
+      generic.mark = [item, half](cairo_t* cr, double x, double y) {
+        LegendMark(cr, item, {x, y}, half);
+      };
+    }
+    items.push_back(std::move(generic));
+  }
+  const int rows = LegendRows(items, kMapLeft, width - kMargin);
   Surface scratch(cairo_image_surface_create(CAIRO_FORMAT_ARGB32, 1, 1), &cairo_surface_destroy);
   cairo_t* measure = cairo_create(scratch.get());
-  Font(measure, kSmallFont + 1);
-  int rows = 0;
-  const std::vector<Eigen::Vector2d> at =
-      LayOutLegend(measure, items, kMapLeft, width - kMargin, &rows);
   const std::string line = TitleLine(title, library, run);
   Font(measure, kTitleFont);
   const double title_width = TextWidth(measure, line);
   cairo_destroy(measure);
   const double legend_top = kMapTop + std::max(f.height + kTickRow, bar_height + 22) + 12;
-  const double height = legend_top + rows * kLegendRow + kMargin;
+  const double height = legend_top + LegendHeight(rows) + kMargin;
 
   Surface relief = ShadedRelief(terrain);
   if (cairo_surface_status(relief.get()) != CAIRO_STATUS_SUCCESS) {
@@ -610,7 +666,6 @@ Status RenderDogPicture(const dog::Heightmap& terrain, const records::LibraryFil
                                    std::to_string(terrain.nx()) + " x " +
                                    std::to_string(terrain.ny()) + " nodes)");
   }
-  const double half = std::max(3.0, o.cross_size_m * o.pixels_per_metre / 2);
   return WritePicture(path, width, height, [&](cairo_t* cr) {
     // The title, shrunk to fit the width.
     const double room = width - 2 * kMargin;
@@ -629,14 +684,7 @@ Status RenderDogPicture(const dog::Heightmap& terrain, const records::LibraryFil
     if (run != nullptr) DrawRun(cr, *run, f, half);
     cairo_restore(cr);
 
-    Font(cr, kSmallFont + 1);
-    for (size_t i = 0; i < items.size(); ++i) {
-      const Eigen::Vector2d c(at[i].x(), legend_top + kLegendRow / 2 + at[i].y());
-      LegendMark(cr, items[i], c, half);
-      const double text_x = items[i].mark == Mark::kNone ? c.x() : c.x() + kSymbolWidth / 2;
-      cairo_set_source_rgb(cr, 0, 0, 0);
-      Text(cr, text_x, c.y() + 4, items[i].label);
-    }
+    DrawLegend(cr, items, kMapLeft, legend_top, width - kMargin);
   });
 }
 

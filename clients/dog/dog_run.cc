@@ -413,6 +413,8 @@ void DogRun::Finish(std::clock_t c0) {
   r.trace.reached = r.reached;
   r.trace.fell = r.fell;
   r.trace.execution_time_s = r.execution_time_s;
+  r.trace.end = r.end;
+  r.trace.end_position = world_.TrueTrunk().pose.translation();
   r.cpu_s = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
 }
 

@@ -260,6 +260,7 @@ StatusOr<StartResult> MazeRun::RunStart(int index, maze::MazeDriver& driver) {
     result.trace.maze = layout_.name;
     result.trace.library = options_.library;
     result.trace.index = index;
+    result.trace.period_s = driver.period();
     result.trace.steps.reserve(options_.max_steps);
   }
   maze::MazeState start;
@@ -303,6 +304,7 @@ StatusOr<StartResult> MazeRun::RunStart(int index, maze::MazeDriver& driver) {
     if (options_.stall_steps > 0 && k - window_start >= static_cast<size_t>(options_.stall_steps) &&
         progress[k - options_.stall_steps] - progress[k] < options_.stall_progress) {
       ++result.stalls;
+      if (options_.trace) result.trace.stalls.push_back(static_cast<int>(k));
       // The segments that led up to the stall: those of the window without progress.
       const size_t from = std::max(window_start, k - static_cast<size_t>(options_.stall_steps));
       const std::vector<uint64_t> used(segments.begin() + from, segments.end());
@@ -359,6 +361,7 @@ StatusOr<StartResult> MazeRun::RunStart(int index, maze::MazeDriver& driver) {
   }
   result.success = result.end == TrialEnd::kGoal;
   result.trace.end = std::string(TrialEndName(result.end));
+  result.trace.hole = result.hole;
   result.final_distance = Progress(state.position);
 
   if (result.success) {

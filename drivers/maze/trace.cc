@@ -43,11 +43,11 @@ std::string TracesToJson(const std::vector<TrialTrace>& traces) {
       steps.push_back(
           json{{"s", s.state}, {"a", s.action}, {"segment", s.segment}, {"d", s.distance}});
     }
-    all.push_back(json{{"maze", t.maze},
-                       {"library", t.library},
-                       {"index", t.index},
-                       {"end", t.end},
-                       {"steps", std::move(steps)}});
+    json trace{{"maze", t.maze},        {"library", t.library},       {"index", t.index},
+               {"end", t.end},          {"steps", std::move(steps)}, {"stalls", t.stalls}};
+    if (t.hole >= 0) trace["hole"] = t.hole;
+    if (t.period_s > 0) trace["period"] = t.period_s;
+    all.push_back(std::move(trace));
   }
   return json{{"traces", std::move(all)}}.dump();
 }
@@ -95,6 +95,32 @@ StatusOr<std::vector<TrialTrace>> ParseTraces(std::string_view json_text, std::s
       }
       step.distance = s["d"].get<double>();
       trace.steps.push_back(step);
+    }
+    if (t.contains("hole")) {
+      if (!t["hole"].is_number_integer() || t["hole"].get<int64_t>() < -1 ||
+          t["hole"].get<int64_t>() > 1000000) {
+        return FieldError(source, at + ".hole", "must be a hole index");
+      }
+      trace.hole = t["hole"].get<int>();
+    }
+    if (t.contains("period")) {
+      if (!t["period"].is_number() || !(t["period"].get<double>() > 0) ||
+          !std::isfinite(t["period"].get<double>())) {
+        return FieldError(source, at + ".period", "must be a finite number > 0 (s)");
+      }
+      trace.period_s = t["period"].get<double>();
+    }
+    if (t.contains("stalls")) {
+      if (!t["stalls"].is_array()) return FieldError(source, at + ".stalls", "must be an array");
+      for (size_t i = 0; i < t["stalls"].size(); ++i) {
+        const json& k = t["stalls"][i];
+        if (!k.is_number_integer() || k.get<int64_t>() < 0 ||
+            k.get<int64_t>() >= static_cast<int64_t>(trace.steps.size())) {
+          return FieldError(source, at + ".stalls[" + std::to_string(i) + "]",
+                            "must be a step index of the trace");
+        }
+        trace.stalls.push_back(k.get<int>());
+      }
     }
     out.push_back(std::move(trace));
   }

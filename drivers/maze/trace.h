@@ -27,15 +27,25 @@ struct TrialTrace {
   int index = 0;        ///< the start's number in the run
   std::string end;      ///< "goal", "hole" or "timeout"
   std::vector<TraceStep> steps;
+  /// With end "hole": the hole's index in the layout; -1 when not known (traces written before
+  /// it was recorded).
+  int hole = -1;
+  /// The control period (s), so that steps give the trial's time; 0 when not known.
+  double period_s = 0;
+  /// The steps (indices into `steps`) at which the client saw a stall and asked for growth from
+  /// that state, in order.
+  std::vector<int> stalls;
 };
 
 /// The traces of a run as one JSON document:
 /// {"traces": [{"maze", "library", "index", "end", "steps": [{"s": [x,y,dx,dy], "a": [fx,fy],
-/// "segment": id, "d": distance}, ...]}, ...]}.
+/// "segment": id, "d": distance}, ...], "hole": i (only when >= 0), "period": s (only when
+/// > 0), "stalls": [step, ...]}, ...]}.
 std::string TracesToJson(const std::vector<TrialTrace>& traces);
 
 /// Parses TracesToJson's format (`source` names it in errors): kInvalidArgument naming the
-/// field for a missing, mistyped or non-finite value.
+/// field for a missing, mistyped or non-finite value. "hole", "period" and "stalls" may be
+/// missing (older traces): -1, 0 and none then; a stall outside the steps is refused.
 StatusOr<std::vector<TrialTrace>> ParseTraces(std::string_view json_text, std::string_view source);
 
 /// Reads and parses a trace file; kNotFound / kIo when it cannot be read.

@@ -121,7 +121,7 @@ std::string DogRunTraceToJson(const DogRunTrace& trace) {
                          {"planned", s.planned},
                          {"skipped_ahead", s.skipped_ahead}});
   }
-  return json{{"terrain", trace.terrain},
+  json doc{{"terrain", trace.terrain},
               {"library", trace.library},
               {"mode", trace.mode},
               {"seed", trace.seed},
@@ -133,8 +133,10 @@ std::string DogRunTraceToJson(const DogRunTrace& trace) {
               {"plan_seconds", trace.plan_seconds},
               {"reached", trace.reached},
               {"fell", trace.fell},
-              {"execution_time_s", trace.execution_time_s}}
-      .dump();
+           {"execution_time_s", trace.execution_time_s},
+           {"end", trace.end}};
+  if (trace.end_position.has_value()) doc["end_position"] = Numbers(*trace.end_position);
+  return doc.dump();
 }
 
 StatusOr<DogRunTrace> ParseDogRunTrace(std::string_view json_text, std::string_view source) {
@@ -202,6 +204,12 @@ StatusOr<DogRunTrace> ParseDogRunTrace(std::string_view json_text, std::string_v
   TRAJLIB_RETURN_IF_ERROR(ReadBool(doc, "reached", source, "", &t.reached));
   TRAJLIB_RETURN_IF_ERROR(ReadBool(doc, "fell", source, "", &t.fell));
   TRAJLIB_RETURN_IF_ERROR(ReadNumber(doc, "execution_time_s", source, "", &t.execution_time_s));
+  if (Member(doc, "end") != nullptr) TRAJLIB_RETURN_IF_ERROR(ReadString(doc, "end", source, &t.end));
+  if (Member(doc, "end_position") != nullptr) {
+    Eigen::Vector3d p;
+    TRAJLIB_RETURN_IF_ERROR(ReadVector<3>(doc, "end_position", source, "", &p));
+    t.end_position = p;
+  }
   return t;
 }
 

@@ -4,6 +4,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -49,6 +50,12 @@ struct DogRunTrace {
   bool reached = false;              ///< the feet's centroid came within goal_radius of the goal
   bool fell = false;                 ///< the run ended with a fall
   double execution_time_s = 0;       ///< simulated seconds from start to end
+  /// Why the run ended: "goal", "fell", "no-plan: <the planner's reason>", "step-timeout",
+  /// "step-limit", "time-limit", ... (DogRunResult::end); empty when not known (traces written
+  /// before it was recorded).
+  std::string end;
+  /// The trunk frame origin when the run ended (m); none when not known (older traces).
+  std::optional<Eigen::Vector3d> end_position;
 };
 
 /// The trace as one JSON document:
@@ -58,12 +65,13 @@ struct DogRunTrace {
 ///    "steps": [{"t": time, "leg": 0..3 (FL FR HL HR), "target": [x, y, z],
 ///               "landed": [x, y, z], "segment": n, "slowed": b, "planned": b,
 ///               "skipped_ahead": b}, ...],
-///    "plan_seconds": [s, ...], "reached": b, "fell": b, "execution_time_s": s}
+///    "plan_seconds": [s, ...], "reached": b, "fell": b, "execution_time_s": s,
+///    "end": s, "end_position": [x, y, z] (only when known)}
 /// Non-finite numbers are written as null, which ParseDogRunTrace refuses.
 std::string DogRunTraceToJson(const DogRunTrace& trace);
 
 /// Parses DogRunTraceToJson's format; `source` names the document in errors. Every field is
-/// required. kInvalidArgument, "source: field what", naming the field (e.g. "steps[3].leg")
+/// required but "end" and "end_position", which older traces lack (empty and none then). kInvalidArgument, "source: field what", naming the field (e.g. "steps[3].leg")
 /// for a document that is not JSON, a missing or mistyped field, a non-finite number, a mode
 /// other than "sequential" or "library", or a leg outside 0..3.
 StatusOr<DogRunTrace> ParseDogRunTrace(std::string_view json, std::string_view source);
