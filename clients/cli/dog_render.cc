@@ -325,9 +325,9 @@ std::string ShortEnd(const dog::DogRunTrace& run) {
 // 12.3 s"; `*reason` gets the planner's words after "no-plan: ", if any.
 std::string EndLabel(const dog::DogRunTrace& run, std::string* reason) {
   const Eigen::Vector3d p = EndPosition(run);
-  std::string label = ShortEnd(run) + " at x = " + Format("%.2f", p.x()) + " m (y = " +
-                      Format("%.2f", p.y()) + " m) after " + Format("%.1f", run.execution_time_s) +
-                      " s";
+  std::string label = ShortEnd(run) + " at x = " + Format("%.2f", p.x()) +
+                      " m (y = " + Format("%.2f", p.y()) + " m) after " +
+                      Format("%.1f", run.execution_time_s) + " s";
   reason->clear();
   const size_t colon = run.end.find(':');
   if (colon != std::string::npos) {

@@ -55,7 +55,6 @@ std::vector<Placed> Place(cairo_t* cr, const std::vector<LegendItem>& items, dou
     }
     at.push_back({x + symbol / 2, row, std::move(label)});
     x += w;
-    if (item.own_row) x = right + 1;  // the next item starts a row too
   }
   *rows = items.empty() ? 0 : row + 1;
   return at;

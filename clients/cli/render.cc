@@ -17,10 +17,10 @@ namespace trajlib::cli {
 namespace {
 
 // Layout of a board picture, in pixels.
-constexpr double kSide = 20;        // left and right of the board
-constexpr double kBoardTop = 40;    // below the title line
-constexpr double kLegendGap = 12;   // board to legend
-constexpr double kBottom = 10;      // below the legend
+constexpr double kSide = 20;       // left and right of the board
+constexpr double kBoardTop = 40;   // below the title line
+constexpr double kLegendGap = 12;  // board to legend
+constexpr double kBottom = 10;     // below the legend
 constexpr double kTitleFont = 14;
 
 struct Rgb {
@@ -47,7 +47,7 @@ constexpr Rgb kAnswer = {0.95, 0.55, 0.00};   // marble -> the library state tha
 constexpr Rgb kEnd = {0.85, 0.00, 0.75};      // where a failed trial ended
 constexpr Rgb kReached = {0.00, 0.45, 0.10};  // the goal a trial reached
 constexpr Rgb kStall = {1.00, 0.82, 0.00};
-constexpr Rgb kFaint = {0.30, 0.30, 0.30};    // the library under a trial
+constexpr Rgb kFaint = {0.30, 0.30, 0.30};  // the library under a trial
 constexpr double kFaintAlpha = 0.22;
 
 std::string Format(const char* format, double v) {
@@ -57,9 +57,9 @@ std::string Format(const char* format, double v) {
 }
 
 Status CheckOptions(const RenderOptions& o) {
-  if (!(o.pixels_per_metre > 0) || !std::isfinite(o.pixels_per_metre) ||
-      !(o.longest_arrow_m > 0) || !std::isfinite(o.longest_arrow_m) ||
-      !(o.arrow_spacing_m >= 0) || !std::isfinite(o.arrow_spacing_m)) {
+  if (!(o.pixels_per_metre > 0) || !std::isfinite(o.pixels_per_metre) || !(o.longest_arrow_m > 0) ||
+      !std::isfinite(o.longest_arrow_m) || !(o.arrow_spacing_m >= 0) ||
+      !std::isfinite(o.arrow_spacing_m)) {
     return Status::InvalidArgument(
         "pixels_per_metre and longest_arrow_m must be positive, arrow_spacing_m >= 0");
   }
@@ -198,8 +198,8 @@ std::string ScaleText(double largest, const RenderOptions& o) {
 // "one arrow per 6 mm: 412 of 7804 states" or "an arrow at every state".
 std::string ThinningText(size_t drawn, size_t states, const RenderOptions& o, const char* what) {
   if (drawn == states) return std::string("an arrow at every ") + what;
-  return "arrows thinned to one per " + Format("%.0f", o.arrow_spacing_m * 1000) + " mm: " +
-         std::to_string(drawn) + " of " + std::to_string(states) + " " + what + "s";
+  return "arrows thinned to one per " + Format("%.0f", o.arrow_spacing_m * 1000) +
+         " mm: " + std::to_string(drawn) + " of " + std::to_string(states) + " " + what + "s";
 }
 
 // The position of segment `id` (trajectory id << 32 | step) in `library`, if it has it.
@@ -263,7 +263,10 @@ std::vector<LegendItem> BoardItems(size_t holes) {
              cairo_fill(cr);
            },
            "goal zone"},
-          {[](cairo_t* cr, double x, double y) { StartMark(cr, {x, y}, 5, 0.75); }, "start"}};
+          {[](cairo_t* cr, double x, double y) {
+             StartMark(cr, {x, y}, 5, 0.75);
+           },
+           "start"}};
 }
 
 // The picture of the board for `path`: the title line, the board drawn by `draw` in board
@@ -311,9 +314,9 @@ Status CheckMazeLibrary(const records::LibraryFile& library) {
 // none found).
 std::string EndText(const maze::TrialTrace& trace, int hole) {
   const size_t n = trace.steps.size();
-  const std::string when =
-      trace.period_s > 0 ? Format("%.1f s", static_cast<double>(n) * trace.period_s)
-                         : std::to_string(n) + " steps";
+  const std::string when = trace.period_s > 0
+                               ? Format("%.1f s", static_cast<double>(n) * trace.period_s)
+                               : std::to_string(n) + " steps";
   if (trace.end == "goal") return "goal after " + when;
   if (trace.end == "hole") {
     return (hole >= 0 ? "fell in hole " + std::to_string(hole) : std::string("fell in a hole")) +
@@ -421,13 +424,11 @@ Status RenderMazeLibrary(const maze::Layout& layout, const records::LibraryFile&
                       }
                     },
                     "trajectory (a colour each)"});
-  legend.push_back({[](cairo_t* cr, double x, double y) {
-                      ArrowSymbol(cr, x, y, TrajectoryColour(0));
-                    },
-                    "action (force) in its trajectory's colour"});
-  legend.push_back({{}, ScaleText(largest, o) + "; " + ThinningText(arrows.size(), pairs, o,
-                                                                     "state"),
-                    true});
+  legend.push_back(
+      {[](cairo_t* cr, double x, double y) { ArrowSymbol(cr, x, y, TrajectoryColour(0)); },
+       "action (force) in its trajectory's colour"});
+  legend.push_back(
+      {{}, ScaleText(largest, o) + "; " + ThinningText(arrows.size(), pairs, o, "state"), true});
   return WriteBoardPicture(layout, path, title, legend, o, [&](cairo_t* cr) {
     const double px = 1.0 / o.pixels_per_metre;
     DrawBoard(cr, layout, o, /*start=*/true);
@@ -487,13 +488,14 @@ Status RenderMazeTrace(const maze::Layout& layout, const records::LibraryFile& l
                     "action used (force)"});
   legend.push_back({[](cairo_t* cr, double x, double y) { LineSymbol(cr, x, y, kAnswer, 1, 1.2); },
                     "to the library state whose action it was"});
-  legend.push_back(
-      {[](cairo_t* cr, double x, double y) { LineSymbol(cr, x, y, kFaint, 0.5, 1.2); },
-       "library (" + std::to_string(library.trajectories_size()) + " trajectories)"});
+  legend.push_back({[](cairo_t* cr, double x, double y) { LineSymbol(cr, x, y, kFaint, 0.5, 1.2); },
+                    "library (" + std::to_string(library.trajectories_size()) + " trajectories)"});
   if (!trace.stalls.empty()) {
-    legend.push_back({[](cairo_t* cr, double x, double y) { StallSquare(cr, {x, y}, 5, 1); },
-                      "stall, growth asked from here (" + std::to_string(trace.stalls.size()) +
-                          ")"});
+    legend.push_back(
+        {[](cairo_t* cr, double x, double y) {
+           StallSquare(cr, {x, y}, 5, 1);
+         },
+         "stall, growth asked from here (" + std::to_string(trace.stalls.size()) + ")"});
   }
   legend.push_back({[reached, hole](cairo_t* cr, double x, double y) {
                       if (reached) {
@@ -508,9 +510,10 @@ Status RenderMazeTrace(const maze::Layout& layout, const records::LibraryFile& l
                       }
                     },
                     end, true});
-  legend.push_back({{}, ScaleText(largest, o) + "; " +
-                            ThinningText(arrows.size(), trace.steps.size(), o, "period"),
-                    true});
+  legend.push_back(
+      {{},
+       ScaleText(largest, o) + "; " + ThinningText(arrows.size(), trace.steps.size(), o, "period"),
+       true});
 
   return WriteBoardPicture(layout, path, title, legend, o, [&](cairo_t* cr) {
     const double px = 1.0 / o.pixels_per_metre;
@@ -539,6 +542,8 @@ Status RenderMazeTrace(const maze::Layout& layout, const records::LibraryFile& l
       cairo_line_to(cr, to.x(), to.y());
       cairo_stroke(cr);
     }
+    // The start under the path and the arrows, which begin there.
+    StartMark(cr, first, layout.ball_radius, px);
     // The marble's path, every period.
     SetColour(cr, kPath);
     cairo_set_line_width(cr, 2.0 * px);
@@ -559,7 +564,6 @@ Status RenderMazeTrace(const maze::Layout& layout, const records::LibraryFile& l
       const auto& st = trace.steps[static_cast<size_t>(k)].state;
       StallSquare(cr, {st[0], st[1]}, 5 * px, 1 * px);
     }
-    StartMark(cr, first, layout.ball_radius, px);
     if (reached) {
       Ring(cr, layout.goal_center, layout.goal_radius + 10 * px, kReached, 3 * px);
     } else if (hole >= 0) {

@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <nlohmann/json.hpp>
 
+#include "clients/cli/legend.h"
 #include "clients/cli/picture.h"
 
 namespace trajlib::cli {
@@ -52,6 +53,8 @@ std::string SettingsLabel(const json& j) {
   label.append(" full updates");
   return label;
 }
+
+constexpr double kDash[] = {6, 4}, kDot[] = {2, 3};
 
 void Colour(cairo_t* cr, size_t i) {
   static const double kColours[][3] = {{0.85, 0.10, 0.10}, {0.10, 0.35, 0.85}, {0.05, 0.55, 0.20},
@@ -105,8 +108,38 @@ Status RenderTransferCurves(const std::vector<TransferCurve>& curves, const std:
   }
   if (max_n == 0) return Status::InvalidArgument("no curve points to draw");
   max_y = std::ceil(max_y * 5) / 5;  // to the next 0.2
-  const double w = 720, h = 460, left = 64, right = 24, top = 64, bottom = 56;
-  const double pw = w - left - right, ph = h - top - bottom;
+  // The legend below the axis label: each curve, then the two reference lines.
+  std::vector<LegendItem> legend;
+  for (size_t k = 0; k < curves.size(); ++k) {
+    const double width = curves[k].label == kMeanLabel ? 2.6 : 1.8;
+    legend.push_back({[k, width](cairo_t* cr, double x, double y) {
+                        Colour(cr, k);
+                        cairo_set_line_width(cr, width);
+                        cairo_move_to(cr, x - 11, y);
+                        cairo_line_to(cr, x + 11, y);
+                        cairo_stroke(cr);
+                        cairo_arc(cr, x, y, 3, 0, 2 * M_PI);
+                        cairo_fill(cr);
+                      },
+                      curves[k].label});
+  }
+  auto reference = [](const double* pattern) {
+    return [pattern](cairo_t* cr, double x, double y) {
+      cairo_set_source_rgb(cr, 0.3, 0.3, 0.3);
+      cairo_set_line_width(cr, 1);
+      cairo_set_dash(cr, pattern, 2, 0);
+      cairo_move_to(cr, x - 11, y);
+      cairo_line_to(cr, x + 11, y);
+      cairo_stroke(cr);
+    };
+  };
+  legend.push_back({reference(kDash), "value iteration from scratch (1.0)", true});
+  legend.push_back({reference(kDot), "target 0.3 (5+ mazes)"});
+  const double w = 720, left = 64, right = 24, top = 64, plot_bottom = 404;
+  const int rows = LegendRows(legend, left, w - right);
+  const double legend_top = plot_bottom + 46;
+  const double h = legend_top + LegendHeight(rows) + 10;
+  const double pw = w - left - right, ph = plot_bottom - top;
   const int x_max = std::max(2, max_n);
   auto X = [&](double n) { return left + pw * (n - 1) / (x_max - 1); };
   auto Y = [&](double v) { return top + ph * (1 - v / max_y); };
@@ -128,34 +161,28 @@ Status RenderTransferCurves(const std::vector<TransferCurve>& curves, const std:
     }
     const int step = x_max > 20 ? 5 : (x_max > 10 ? 2 : 1);
     for (int n = 1; n <= x_max; n += (n == 1 && step > 1 ? step - 1 : step)) {
-      cairo_move_to(cr, X(n) - 4, h - bottom + 18);
+      cairo_move_to(cr, X(n) - 4, plot_bottom + 18);
       cairo_show_text(cr, std::to_string(n).c_str());
     }
-    cairo_move_to(cr, left + pw / 2 - 60, h - 14);
+    cairo_move_to(cr, left + pw / 2 - 60, plot_bottom + 38);
     cairo_show_text(cr, "number of training mazes");
     cairo_move_to(cr, 10, top - 16);
     cairo_show_text(cr, "relative computation (transfer / value iteration)");
     cairo_set_font_size(cr, 14);
     cairo_move_to(cr, 10, 24);
     cairo_show_text(cr, title.c_str());
-    cairo_set_font_size(cr, 11);
-    // Value iteration (1.0) and the target (0.3).
-    const double dash[] = {6, 4}, dot[] = {2, 3};
+    // Value iteration (1.0) and the target (0.3), named in the legend.
     cairo_set_source_rgb(cr, 0.3, 0.3, 0.3);
-    cairo_set_dash(cr, dash, 2, 0);
+    cairo_set_dash(cr, kDash, 2, 0);
     cairo_move_to(cr, left, Y(1.0));
     cairo_line_to(cr, left + pw, Y(1.0));
     cairo_stroke(cr);
-    cairo_move_to(cr, left + 8, Y(1.0) + 14);
-    cairo_show_text(cr, "value iteration from scratch");
-    cairo_set_dash(cr, dot, 2, 0);
+    cairo_set_dash(cr, kDot, 2, 0);
     cairo_move_to(cr, left, Y(0.3));
     cairo_line_to(cr, left + pw, Y(0.3));
     cairo_stroke(cr);
-    cairo_move_to(cr, left + 8, Y(0.3) - 5);
-    cairo_show_text(cr, "target 0.3 (5+ mazes)");
     cairo_set_dash(cr, nullptr, 0, 0);
-    // Curves (the mean of the sequences thicker) and the legend.
+    // Curves, the mean of the sequences thicker.
     for (size_t k = 0; k < curves.size(); ++k) {
       Colour(cr, k);
       cairo_set_line_width(cr, curves[k].label == kMeanLabel ? 2.6 : 1.8);
@@ -170,17 +197,12 @@ Status RenderTransferCurves(const std::vector<TransferCurve>& curves, const std:
       }
       cairo_stroke(cr);
       for (const auto& [n, v] : curves[k].relative) {
+        cairo_new_sub_path(cr);
         cairo_arc(cr, X(n), Y(v), 3, 0, 2 * M_PI);
         cairo_fill(cr);
       }
-      const double ly = Y(0.9) + 16 * static_cast<double>(k);
-      cairo_move_to(cr, left + pw - 280, ly - 4);
-      cairo_line_to(cr, left + pw - 256, ly - 4);
-      cairo_stroke(cr);
-      cairo_set_source_rgb(cr, 0, 0, 0);
-      cairo_move_to(cr, left + pw - 250, ly);
-      cairo_show_text(cr, curves[k].label.c_str());
     }
+    DrawLegend(cr, legend, left, legend_top, w - right);
   });
 }
 

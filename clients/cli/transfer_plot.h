@@ -29,8 +29,9 @@ StatusOr<std::vector<TransferCurve>> TransferCurvesFromJson(const std::string& t
                                                             const std::string& label = "");
 
 /// Draws `curves` to `path` (PNG or SVG by extension): relative computation on y (0 to at
-/// least 1, value iteration's 1.0 dashed, the 0.3 target dotted), training mazes on x,
-/// a legend. kInvalidArgument for no curves or no points; kIo when the file cannot be written.
+/// least 1, value iteration's 1.0 dashed, the 0.3 target dotted), training mazes on x, and
+/// below the plot a legend naming each curve and both reference lines. kInvalidArgument for no
+/// curves or no points; kIo when the file cannot be written.
 Status RenderTransferCurves(const std::vector<TransferCurve>& curves, const std::string& title,
                             const std::string& path);
 

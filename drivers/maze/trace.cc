@@ -43,8 +43,8 @@ std::string TracesToJson(const std::vector<TrialTrace>& traces) {
       steps.push_back(
           json{{"s", s.state}, {"a", s.action}, {"segment", s.segment}, {"d", s.distance}});
     }
-    json trace{{"maze", t.maze},        {"library", t.library},       {"index", t.index},
-               {"end", t.end},          {"steps", std::move(steps)}, {"stalls", t.stalls}};
+    json trace{{"maze", t.maze}, {"library", t.library},      {"index", t.index},
+               {"end", t.end},   {"steps", std::move(steps)}, {"stalls", t.stalls}};
     if (t.hole >= 0) trace["hole"] = t.hole;
     if (t.period_s > 0) trace["period"] = t.period_s;
     all.push_back(std::move(trace));

@@ -122,17 +122,17 @@ std::string DogRunTraceToJson(const DogRunTrace& trace) {
                          {"skipped_ahead", s.skipped_ahead}});
   }
   json doc{{"terrain", trace.terrain},
-              {"library", trace.library},
-              {"mode", trace.mode},
-              {"seed", trace.seed},
-              {"start", Numbers(trace.start)},
-              {"goal", Numbers(trace.goal)},
-              {"goal_radius", trace.goal_radius},
-              {"body", std::move(body)},
-              {"steps", std::move(steps)},
-              {"plan_seconds", trace.plan_seconds},
-              {"reached", trace.reached},
-              {"fell", trace.fell},
+           {"library", trace.library},
+           {"mode", trace.mode},
+           {"seed", trace.seed},
+           {"start", Numbers(trace.start)},
+           {"goal", Numbers(trace.goal)},
+           {"goal_radius", trace.goal_radius},
+           {"body", std::move(body)},
+           {"steps", std::move(steps)},
+           {"plan_seconds", trace.plan_seconds},
+           {"reached", trace.reached},
+           {"fell", trace.fell},
            {"execution_time_s", trace.execution_time_s},
            {"end", trace.end}};
   if (trace.end_position.has_value()) doc["end_position"] = Numbers(*trace.end_position);
@@ -204,7 +204,8 @@ StatusOr<DogRunTrace> ParseDogRunTrace(std::string_view json_text, std::string_v
   TRAJLIB_RETURN_IF_ERROR(ReadBool(doc, "reached", source, "", &t.reached));
   TRAJLIB_RETURN_IF_ERROR(ReadBool(doc, "fell", source, "", &t.fell));
   TRAJLIB_RETURN_IF_ERROR(ReadNumber(doc, "execution_time_s", source, "", &t.execution_time_s));
-  if (Member(doc, "end") != nullptr) TRAJLIB_RETURN_IF_ERROR(ReadString(doc, "end", source, &t.end));
+  if (Member(doc, "end") != nullptr)
+    TRAJLIB_RETURN_IF_ERROR(ReadString(doc, "end", source, &t.end));
   if (Member(doc, "end_position") != nullptr) {
     Eigen::Vector3d p;
     TRAJLIB_RETURN_IF_ERROR(ReadVector<3>(doc, "end_position", source, "", &p));

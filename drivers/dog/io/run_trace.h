@@ -71,9 +71,10 @@ struct DogRunTrace {
 std::string DogRunTraceToJson(const DogRunTrace& trace);
 
 /// Parses DogRunTraceToJson's format; `source` names the document in errors. Every field is
-/// required but "end" and "end_position", which older traces lack (empty and none then). kInvalidArgument, "source: field what", naming the field (e.g. "steps[3].leg")
-/// for a document that is not JSON, a missing or mistyped field, a non-finite number, a mode
-/// other than "sequential" or "library", or a leg outside 0..3.
+/// required but "end" and "end_position", which older traces lack (empty and none then).
+/// kInvalidArgument, "source: field what", naming the field (e.g. "steps[3].leg") for a document
+/// that is not JSON, a missing or mistyped field, a non-finite number, a mode other than
+/// "sequential" or "library", or a leg outside 0..3.
 StatusOr<DogRunTrace> ParseDogRunTrace(std::string_view json, std::string_view source);
 
 /// Reads and parses a trace file: kNotFound when it does not exist, kIo when it cannot be read,

@@ -113,6 +113,63 @@ TEST(DogRenderTest, DrawsLegColouredTargetsOverTheTerrain) {
   EXPECT_NE(text.find("<svg"), std::string::npos);
 }
 
+TEST(DogRenderTest, AFailedRunIsCrossedWhereItEndedAndSaysWhy) {
+  const dog::Heightmap map = Rocks();
+  trajlib::testing::TempDir dir;
+  const std::string png = dir.path() + "/fell.png";
+  auto black = [](const std::array<int, 3>& c) { return c[0] < 60 && c[1] < 60 && c[2] < 60; };
+  auto blacks_near = [&](const Picture& pic, const Eigen::Vector2d& c, int r) {
+    int n = 0;
+    for (int dy = -r; dy <= r; ++dy) {
+      for (int dx = -r; dx <= r; ++dx) n += black(pic.At(c + Eigen::Vector2d(dx, dy))) ? 1 : 0;
+    }
+    return n;
+  };
+  // The run fell with its trunk at (0.40, -0.10), off its body path (y = -0.2).
+  dog::DogRunTrace run = ShortRun();
+  run.fell = true;
+  run.end = std::string("fell");
+  run.end_position = Eigen::Vector3d(0.40, -0.10, 0.08);
+  const Eigen::Vector2d end = DogPicturePixel(map, {0.40, -0.10});
+  ASSERT_TRUE(RenderDogPicture(map, nullptr, &run, run.goal, run.goal_radius, "t", png).ok());
+  const Picture fell = ReadPng(png);
+  // A black cross: its centre and its four arms, 6 px out along the diagonals.
+  EXPECT_GT(blacks_near(fell, end, 1), 4);
+  for (const Eigen::Vector2d& d : {Eigen::Vector2d(6, 6), Eigen::Vector2d(-6, 6),
+                                   Eigen::Vector2d(6, -6), Eigen::Vector2d(-6, -6)}) {
+    EXPECT_GT(blacks_near(fell, end + d, 1), 0) << d.transpose();
+  }
+  // The same run reaching its goal: no cross there, and one legend row less (the reason).
+  run.fell = false;
+  run.reached = true;
+  run.end = std::string("goal");
+  ASSERT_TRUE(RenderDogPicture(map, nullptr, &run, run.goal, run.goal_radius, "t", png).ok());
+  const Picture reached = ReadPng(png);
+  EXPECT_EQ(blacks_near(reached, end, 1), 0);
+  EXPECT_GT(fell.height, reached.height);
+
+  // No plan, with the planner's reason: a cross, and a second row for the reason.
+  run.reached = false;
+  run.end = std::string("no-plan: INFEASIBLE no safe, reachable first step from the start");
+  ASSERT_TRUE(RenderDogPicture(map, nullptr, &run, run.goal, run.goal_radius, "t", png).ok());
+  const Picture no_plan = ReadPng(png);
+  EXPECT_GT(blacks_near(no_plan, end, 1), 4);
+  EXPECT_GT(no_plan.height, fell.height);
+
+  // An older trace without an end position: the cross at its last body sample.
+  run.end_position.reset();
+  run.end.clear();
+  run.fell = true;
+  ASSERT_TRUE(RenderDogPicture(map, nullptr, &run, run.goal, run.goal_radius, "t", png).ok());
+  const Picture old = ReadPng(png);
+  const Eigen::Vector3d last = run.body.back().position;
+  const Eigen::Vector2d last_px = DogPicturePixel(map, {last.x(), last.y()});
+  for (const Eigen::Vector2d& d : {Eigen::Vector2d(6, 6), Eigen::Vector2d(-6, -6)}) {
+    EXPECT_GT(blacks_near(old, last_px + d, 1), 0) << d.transpose();
+  }
+  EXPECT_EQ(blacks_near(old, end, 1), 0);
+}
+
 TEST(DogRenderTest, RefusesWhatItCannotDraw) {
   const dog::Heightmap map = Rocks();
   const records::LibraryFile good = TwoPlanLibrary(map);

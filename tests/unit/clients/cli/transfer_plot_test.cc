@@ -8,6 +8,7 @@
 #include <fstream>
 #include <string>
 
+#include "tests/support/png_pixels.h"
 #include "tests/support/server_process.h"
 
 namespace trajlib::cli {
@@ -68,6 +69,26 @@ TEST(TransferPlotTest, DrawsPngAndSvgAndRefusesNothingToDraw) {
   EXPECT_EQ(RenderTransferCurves({}, "t", png).code(), StatusCode::kInvalidArgument);
   EXPECT_EQ(RenderTransferCurves(*curves, "t", dir.path() + "/f.jpg").code(),
             StatusCode::kInvalidArgument);
+}
+
+TEST(TransferPlotTest, LegendIsBelowThePlot) {
+  TempDir dir;
+  auto curves = TransferCurvesFromJson(kTwoSequences, "a.json", true);
+  ASSERT_TRUE(curves.ok());
+  const std::string png = dir.path() + "/f.png";
+  ASSERT_TRUE(RenderTransferCurves(*curves, "t", png).ok());
+  const trajlib::testing::PngPixels pic = trajlib::testing::ReadPng(png);
+  // The plot ends at 404 px and its axis label at about 446: below them the legend, with the
+  // first curve's red and the second's blue swatch.
+  auto red = [](const auto& c) { return c[0] > 150 && c[1] < 90 && c[2] < 90; };
+  auto blue = [](const auto& c) { return c[2] > 150 && c[0] < 80; };
+  ASSERT_GT(pic.height, 470);
+  EXPECT_GT(pic.Count(0, 452, pic.width, pic.height, red), 0);
+  EXPECT_GT(pic.Count(0, 452, pic.width, pic.height, blue), 0);
+  EXPECT_GT(pic.Count(0, 452, pic.width, pic.height, trajlib::testing::Inked), 800);
+  // Inside the plot's upper right, where the curves may run, no legend text (no black).
+  auto black = [](const auto& c) { return c[0] < 60 && c[1] < 60 && c[2] < 60; };
+  EXPECT_EQ(pic.Count(300, 70, 690, 200, black), 0);
 }
 
 TEST(TransferPlotTest, CommandDrawsFilesWithLabelsAndNamesABadFile) {

@@ -15,6 +15,9 @@ TrialTrace Sample() {
   t.end = std::string("hole");
   t.steps.push_back({{0.14, 0.22, 0.0, 0.0}, {-0.007, 0.0035}, (3ull << 32) | 5, 0.25});
   t.steps.push_back({{0.139, 0.22, -0.03, 0.001}, {-0.007, 0.0}, (3ull << 32) | 6, 0.125});
+  t.hole = 4;
+  t.period_s = 1.0 / 30;
+  t.stalls = {1};
   return t;
 }
 
@@ -35,6 +38,28 @@ TEST(TraceTest, RoundTripKeepsEveryField) {
     EXPECT_EQ(p.steps[i].segment, t.steps[i].segment);
     EXPECT_DOUBLE_EQ(p.steps[i].distance, t.steps[i].distance);
   }
+  EXPECT_EQ(p.hole, 4);
+  EXPECT_EQ(p.period_s, t.period_s);
+  EXPECT_EQ(p.stalls, t.stalls);
+}
+
+TEST(TraceTest, TracesWithoutHolePeriodOrStallsStillParse) {
+  // Written before the hole, the period and the stalls were recorded.
+  const char* old = R"({"traces": [{"maze": "m", "library": "l", "end": "hole", "index": 2,
+      "steps": [{"s": [0.1, 0.2, 0, 0], "a": [0, 0], "segment": 1, "d": 0}]}]})";
+  auto parsed = ParseTraces(old, "old.json");
+  ASSERT_TRUE(parsed.ok()) << parsed.status().ToString();
+  ASSERT_EQ(parsed->size(), 1u);
+  EXPECT_EQ((*parsed)[0].hole, -1);
+  EXPECT_EQ((*parsed)[0].period_s, 0);
+  EXPECT_TRUE((*parsed)[0].stalls.empty());
+  // A trial that fell in no hole writes no hole and no period it does not know.
+  TrialTrace t = Sample();
+  t.hole = -1;
+  t.period_s = 0;
+  const std::string text = TracesToJson({t});
+  EXPECT_EQ(text.find("\"hole\":"), std::string::npos) << text;
+  EXPECT_EQ(text.find("\"period\":"), std::string::npos) << text;
 }
 
 TEST(TraceTest, MalformedDocumentsNameTheField) {
@@ -56,6 +81,15 @@ TEST(TraceTest, MalformedDocumentsNameTheField) {
       {R"({"traces": [{"maze": "m", "library": "l", "end": "goal", "index": 0,
            "steps": [{"s": [1, 2, 3, 4], "a": [0, 0], "segment": -1, "d": 0}]}]})",
        "traces[0].steps[0].segment"},
+      {R"({"traces": [{"maze": "m", "library": "l", "end": "goal", "index": 0, "hole": "x",
+           "steps": []}]})",
+       "traces[0].hole"},
+      {R"({"traces": [{"maze": "m", "library": "l", "end": "goal", "index": 0, "period": 0,
+           "steps": []}]})",
+       "traces[0].period"},
+      {R"({"traces": [{"maze": "m", "library": "l", "end": "goal", "index": 0, "stalls": [1],
+           "steps": [{"s": [1, 2, 3, 4], "a": [0, 0], "segment": 1, "d": 0}]}]})",
+       "traces[0].stalls[0]"},
   };
   for (const Case& c : cases) {
     auto parsed = ParseTraces(c.json, "f.json");

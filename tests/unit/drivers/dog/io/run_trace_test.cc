@@ -49,6 +49,8 @@ DogRunTrace Sample() {
   t.reached = true;
   t.fell = false;
   t.execution_time_s = 23.5;
+  t.end = std::string("no-plan: INFEASIBLE no safe first step");
+  t.end_position = Eigen::Vector3d(0.82, 0.031, 0.121);
   return t;
 }
 
@@ -81,6 +83,8 @@ void ExpectSame(const DogRunTrace& a, const DogRunTrace& b) {
   EXPECT_EQ(a.reached, b.reached);
   EXPECT_EQ(a.fell, b.fell);
   EXPECT_EQ(a.execution_time_s, b.execution_time_s);
+  EXPECT_EQ(a.end, b.end);
+  EXPECT_EQ(a.end_position, b.end_position);
 }
 
 TEST(RunTraceTest, RoundTripKeepsEveryFieldExactly) {
@@ -112,6 +116,27 @@ void ExpectRejected(const json& doc, const std::string& field) {
   EXPECT_EQ(parsed.status().code(), StatusCode::kInvalidArgument);
   EXPECT_NE(parsed.status().message().find("run.json: " + field + " "), std::string::npos)
       << parsed.status().message();
+}
+
+TEST(RunTraceTest, TracesWithoutTheirEndStillParse) {
+  // Written before the end and the end position were recorded: both are optional.
+  json old = json::parse(DogRunTraceToJson(Sample()));
+  old.erase("end");
+  old.erase("end_position");
+  auto parsed = ParseDogRunTrace(old.dump(), "old.json");
+  ASSERT_TRUE(parsed.ok()) << parsed.status().ToString();
+  EXPECT_EQ(parsed->end, "");
+  EXPECT_FALSE(parsed->end_position.has_value());
+  EXPECT_EQ(parsed->execution_time_s, 23.5);
+  // A trace without an end position writes none.
+  EXPECT_FALSE(json::parse(DogRunTraceToJson(*parsed)).contains("end_position"));
+  // When present they are checked like every other field.
+  json doc = json::parse(DogRunTraceToJson(Sample()));
+  doc["end"] = 7;
+  ExpectRejected(doc, "end");
+  doc = json::parse(DogRunTraceToJson(Sample()));
+  doc["end_position"] = json::array({0.1, 0.2});
+  ExpectRejected(doc, "end_position");
 }
 
 TEST(RunTraceTest, MissingFieldsAreNamed) {
