@@ -29,10 +29,15 @@ struct DogPictureOptions {
 ///    each plan's consecutive body centroids (the mean of the 4 feet of each step's state);
 ///  - with `run`: the trunk's path as a black line, each executed step's landed foot centre as
 ///    a "×" cross in its leg's colour, slowed steps circled in black, steps the planner was
-///    invoked from boxed in magenta, and the start (a white disc with its heading);
+///    invoked from boxed in magenta, the start (a white disc with its heading) and, for a run
+///    that did not reach its goal, a large black "×" where its trunk ended (the trace's
+///    end_position, else its last body sample) with a legend line saying why and where
+///    ("fell at x = 0.88 m (y = 0.02 m) after 26.8 s"; after "no plan at ...:" the planner's
+///    reason on a row of its own);
 ///  - with `goal`: a green circle of `goal_radius` (m) around it (the run's goal is not drawn
 ///    unless passed here);
-///  - a legend of what is drawn, and a title line: `title` (e.g. the terrain's name) followed
+///  - a legend of what is drawn, below the map, and a title line: `title` (e.g. the terrain's name)
+///  followed
 ///    by the library's name and its numbers of plans and steps, and the run's outcome (reached
 ///    or fell, time, steps, planner invocations).
 /// `library` and `run` may be null. kInvalidArgument for an empty or invalid terrain

@@ -593,7 +593,7 @@ Status RenderLearningCurves(const std::vector<std::vector<bool>>& sequences,
                       "sequence " + std::to_string(k + 1) + " (" +
                           std::to_string(sequences[k].size()) + " starts)"});
   }
-  const double w = 720, left = 60, right = 20, top = 40, plot_bottom = 330;
+  const double w = 720, left = 60, right = 20, top = 52, plot_bottom = 342;
   const int rows = LegendRows(legend, left, w - right);
   const double legend_top = plot_bottom + 50;
   const double h = legend_top + LegendHeight(rows) + kBottom;
@@ -624,7 +624,7 @@ Status RenderLearningCurves(const std::vector<std::vector<bool>>& sequences,
     cairo_move_to(cr, 8, top - 12);
     cairo_show_text(cr, "successes in the last 10 starts");
     cairo_set_font_size(cr, kTitleFont);
-    cairo_move_to(cr, left + 150, 20);
+    cairo_move_to(cr, 8, 20);
     cairo_show_text(cr, title.c_str());
     cairo_set_line_width(cr, 2);
     for (size_t k = 0; k < sequences.size(); ++k) {

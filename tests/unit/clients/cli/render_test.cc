@@ -317,11 +317,11 @@ TEST(RenderTest, LearningCurvesHaveALegendBelowThePlot) {
   sequences[1][12] = false;
   ASSERT_TRUE(RenderLearningCurves(sequences, "maze A", png).ok());
   const PngPixels pic = ReadPng(png);
-  // Below the axis label (the plot ends at 330 px, its label at 368): the two sequences'
+  // Below the axis label (the plot ends at 342 px, its label at 380): the two sequences'
   // colour swatches, red and blue.
-  ASSERT_GT(pic.height, 380);
-  EXPECT_GT(pic.Count(0, 376, pic.width, pic.height, Red), 0);
-  EXPECT_GT(pic.Count(0, 376, pic.width, pic.height,
+  ASSERT_GT(pic.height, 392);
+  EXPECT_GT(pic.Count(0, 388, pic.width, pic.height, Red), 0);
+  EXPECT_GT(pic.Count(0, 388, pic.width, pic.height,
                       [](const Rgb& c) { return c[2] > 150 && c[0] < 80; }),
             0);
   EXPECT_EQ(RenderLearningCurves({}, "t", png).code(), StatusCode::kInvalidArgument);
