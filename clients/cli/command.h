@@ -18,9 +18,11 @@ class Client;
 namespace trajlib::cli {
 
 /// A command's stages, in the order main() calls them once its subcommand was chosen. Each
-/// prints its result on stdout (one JSON document with `as_json`) and returns the first error,
-/// which main() prints as the one line "trajlib: <status>" on stderr (exit status 1). The
-/// closures own the command's options, which the command line fills when it is parsed.
+/// prints its result on stdout (with `as_json` one JSON document, client::PrintJson, ids as
+/// strings) and returns the first error, printing nothing then: main() reports it as the one
+/// line "trajlib: CODE: message" on stderr and, with `as_json`, as the document {"error":
+/// {"code", "message"}} on stdout (exit status 1). The closures own the command's options,
+/// which the command line fills when it is parsed.
 struct Command {
   CLI::App* app = nullptr;  ///< the subcommand; the command runs when it was chosen
   /// Set for a command that can run without the server (no DDS, no connection options

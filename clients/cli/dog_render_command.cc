@@ -13,6 +13,7 @@
 #include "clients/cli/dog_render.h"
 #include "clients/cli/library_file.h"
 #include "clients/cli/picture.h"
+#include "clients/common/json_output.h"
 #include "drivers/dog/io/point_cloud_io.h"
 #include "drivers/dog/io/run_trace.h"
 
@@ -109,13 +110,11 @@ StatusOr<DogRenderResult> RunDogRender(const DogRenderArgs& args, const std::str
 Status RunDogRenderCommand(const DogRenderArgs& args, const std::string& output, bool as_json) {
   TRAJLIB_ASSIGN_OR_RETURN(const DogRenderResult r, RunDogRender(args, output));
   if (as_json) {
-    std::cout << nlohmann::json{{"file", output},
-                                {"terrain", args.terrain_file},
-                                {"nodes", {r.nx, r.ny}},
-                                {"plans", r.plans},
-                                {"run_steps", r.run_steps}}
-                     .dump()
-              << "\n";
+    client::PrintJson(nlohmann::json{{"file", output},
+                                     {"terrain", args.terrain_file},
+                                     {"nodes", {r.nx, r.ny}},
+                                     {"plans", r.plans},
+                                     {"run_steps", r.run_steps}});
   } else {
     std::cout << r.summary << "\n";
   }

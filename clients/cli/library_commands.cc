@@ -17,6 +17,7 @@
 #include "clients/cli/library_file.h"
 #include "clients/cli/terrain_command.h"
 #include "clients/common/client.h"
+#include "clients/common/json_output.h"
 #include "drivers/maze/layout.h"
 #include "idl/dds/service_traits.h"
 
@@ -94,7 +95,7 @@ Status RunList(client::Client& client, bool as_json) {
       if (!s.error().empty()) j["error"] = s.error();
       arr.push_back(j);
     }
-    std::cout << arr.dump() << "\n";
+    client::PrintJson(arr);
   } else {
     int width = 32;  // the name column: as wide as the longest name
     for (const auto& s : *list)
@@ -142,7 +143,7 @@ void PrintShowJson(const ShowRead& read, bool list_trajectories) {
     j["origins"] = read.origins;
     json trajectory_list = json::array();
     for (const auto& t : read.catalog.trajectories()) {
-      trajectory_list.push_back({{"id", t.id()},
+      trajectory_list.push_back({{"id", client::IdJson(t.id())},
                                  {"origin", OriginName(t.origin())},
                                  {"pairs", t.pairs()},
                                  {"created_unix_ms", t.created_unix_ms()},
@@ -154,7 +155,7 @@ void PrintShowJson(const ShowRead& read, bool list_trajectories) {
     std::vector<double> gains(lib.tracking().gains().begin(), lib.tracking().gains().end());
     j["tracking"] = json{{"gains", gains}, {"max_action", lib.tracking().max_action()}};
   }
-  std::cout << j.dump() << "\n";
+  client::PrintJson(j);
 }
 
 void PrintShowText(const ShowRead& read, bool list_trajectories) {
@@ -259,13 +260,11 @@ Status RunAdd(client::Client& client, const AddArgs& args,
   }
   if (!added.ok()) return added.status();
   if (as_json) {
-    std::cout << json{{"name", args.name},
-                      {"version", added->version},
-                      {"added", added->ids.size()},
-                      {"ids", added->ids},
-                      {"pairs", pairs}}
-                     .dump()
-              << "\n";
+    client::PrintJson(json{{"name", args.name},
+                           {"version", added->version},
+                           {"added", added->ids.size()},
+                           {"ids", client::IdsJson(added->ids)},
+                           {"pairs", pairs}});
   } else {
     std::printf("added %zu trajectories (%zu pairs, %s) to %s: ids %llu-%llu, version %llu\n",
                 added->ids.size(), pairs, args.origin.c_str(), args.name.c_str(),
@@ -323,12 +322,10 @@ Status RunImport(client::Client& client, const ImportArgs& args, bool as_json) {
   }
   TRAJLIB_ASSIGN_OR_RETURN(const uint64_t version, client.ImportLibrary(f, args.replace));
   if (as_json) {
-    std::cout << json{{"name", args.name},
-                      {"version", version},
-                      {"trajectories", f.trajectories_size()},
-                      {"pairs", pairs}}
-                     .dump()
-              << "\n";
+    client::PrintJson(json{{"name", args.name},
+                           {"version", version},
+                           {"trajectories", f.trajectories_size()},
+                           {"pairs", pairs}});
   } else {
     std::printf("imported %s: %d trajectories, %zu pairs, version %llu\n", args.name.c_str(),
                 f.trajectories_size(), pairs, static_cast<unsigned long long>(version));
@@ -341,12 +338,10 @@ Status RunExport(client::Client& client, const std::string& name, const std::str
   TRAJLIB_ASSIGN_OR_RETURN(const records::LibraryFile f, client.ExportLibrary(name));
   TRAJLIB_RETURN_IF_ERROR(WriteLibraryFile(f, out));
   if (as_json) {
-    std::cout << json{{"name", name},
-                      {"file", out},
-                      {"version", f.library().version()},
-                      {"trajectories", f.trajectories_size()}}
-                     .dump()
-              << "\n";
+    client::PrintJson(json{{"name", name},
+                           {"file", out},
+                           {"version", f.library().version()},
+                           {"trajectories", f.trajectories_size()}});
   } else {
     std::printf("exported %s (version %llu, %d trajectories) to %s\n", name.c_str(),
                 static_cast<unsigned long long>(f.library().version()), f.trajectories_size(),
@@ -358,7 +353,7 @@ Status RunExport(client::Client& client, const std::string& name, const std::str
 Status RunRemove(client::Client& client, const std::string& name, bool as_json) {
   TRAJLIB_RETURN_IF_ERROR(client.DeleteLibrary(name));
   if (as_json) {
-    std::cout << json{{"deleted", name}}.dump() << "\n";
+    client::PrintJson(json{{"deleted", name}, {"what", "library"}});
   } else {
     std::printf("deleted %s\n", name.c_str());
   }

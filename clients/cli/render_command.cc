@@ -16,6 +16,7 @@
 #include "clients/cli/render.h"
 #include "clients/cli/transfer_plot.h"
 #include "clients/common/client.h"
+#include "clients/common/json_output.h"
 #include "drivers/maze/layout.h"
 #include "drivers/maze/trace.h"
 
@@ -65,7 +66,7 @@ Status RenderTransfer(const RenderArgs& a, bool as_json) {
       for (const auto& [n, v] : c.relative) points[std::to_string(n)] = v;
       j["curves"].push_back({{"label", c.label}, {"relative_computation", points}});
     }
-    std::printf("%s\n", j.dump().c_str());
+    client::PrintJson(j);
   } else {
     std::printf("wrote %s (%zu curves)\n", a.out.c_str(), curves.size());
   }
@@ -101,13 +102,11 @@ Status RenderTrace(const RenderArgs& a, const maze::Layout& layout,
   TRAJLIB_ASSIGN_OR_RETURN(const maze::TrialTrace chosen, ChosenTrial(a));
   TRAJLIB_RETURN_IF_ERROR(RenderMazeTrace(layout, library, chosen, a.out));
   if (as_json) {
-    std::cout << json{{"name", a.name},
-                      {"file", a.out},
-                      {"start", chosen.index},
-                      {"end", chosen.end},
-                      {"steps", chosen.steps.size()}}
-                     .dump()
-              << "\n";
+    client::PrintJson(json{{"name", a.name},
+                           {"file", a.out},
+                           {"start", chosen.index},
+                           {"end", chosen.end},
+                           {"steps", chosen.steps.size()}});
   } else {
     std::printf("drew start %d of %s (%s, %zu steps) over %s to %s\n", chosen.index,
                 a.trace_file.c_str(), chosen.end.c_str(), chosen.steps.size(), a.name.c_str(),
@@ -129,9 +128,8 @@ Status RenderMaze(client::Client& client, const RenderArgs& a, bool as_json) {
   if (!a.trace_file.empty()) return RenderTrace(a, *layout, f, as_json);
   TRAJLIB_RETURN_IF_ERROR(RenderMazeLibrary(*layout, f, a.out));
   if (as_json) {
-    std::cout
-        << json{{"name", a.name}, {"file", a.out}, {"trajectories", f.trajectories_size()}}.dump()
-        << "\n";
+    client::PrintJson(
+        json{{"name", a.name}, {"file", a.out}, {"trajectories", f.trajectories_size()}});
   } else {
     std::printf("drew %s (%d trajectories) to %s\n", a.name.c_str(), f.trajectories_size(),
                 a.out.c_str());

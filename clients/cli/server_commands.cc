@@ -11,6 +11,7 @@
 
 #include "clients/cli/library_file.h"
 #include "clients/common/client.h"
+#include "clients/common/json_output.h"
 #include "idl/segment_id.h"
 
 namespace trajlib::cli {
@@ -60,8 +61,9 @@ Status RunQuery(client::Client& client, const std::string& name, const std::vect
                 bool as_json) {
   TRAJLIB_ASSIGN_OR_RETURN(const client::PolicyResult r, client.Query(name, state));
   if (as_json) {
-    std::cout << json{{"action", r.action}, {"segment", r.segment}, {"distance", r.distance}}.dump()
-              << "\n";
+    client::PrintJson(json{{"action", r.action},
+                           {"segment", client::SegmentJson(r.segment)},
+                           {"distance", r.distance}});
   } else {
     std::printf("action");
     for (double a : r.action) std::printf(" %g", a);

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "clients/common/client.h"
+#include "clients/common/json_output.h"
 #include "drivers/dog/io/point_cloud_io.h"
 #include "drivers/dog/terrain_generators.h"
 #include "drivers/dog/terrain_record.h"
@@ -127,13 +128,17 @@ Status ListTerrains(client::Client& client, bool as_json) {
     if (!t.error().empty()) j["error"] = t.error();
     arr.push_back(j);
   }
-  std::cout << arr.dump() << "\n";
+  client::PrintJson(arr);
   return Status::Ok();
 }
 
 Status RemoveTerrain(client::Client& client, const std::string& name, bool as_json) {
   TRAJLIB_RETURN_IF_ERROR(client.DeleteTerrain(name));
-  if (!as_json) std::printf("deleted terrain '%s'\n", name.c_str());
+  if (as_json) {
+    client::PrintJson(nlohmann::json{{"deleted", name}, {"what", "terrain"}});
+  } else {
+    std::printf("deleted terrain '%s'\n", name.c_str());
+  }
   return Status::Ok();
 }
 
@@ -146,14 +151,12 @@ Status ImportTerrain(client::Client& client, const TerrainGenerateArgs& args, bo
   TRAJLIB_RETURN_IF_ERROR(client.ImportTerrain(record, args.replace));
   const dog::Heightmap& m = imported.map;
   if (as_json) {
-    std::cout << nlohmann::json{{"name", args.name},
-                                {"nodes", {m.nx(), m.ny()}},
-                                {"resolution_m", m.resolution()},
-                                {"points", imported.points},
-                                {"filled_cells", imported.filled_cells},
-                                {"outliers", imported.outliers}}
-                     .dump()
-              << "\n";
+    client::PrintJson(nlohmann::json{{"name", args.name},
+                                     {"nodes", {m.nx(), m.ny()}},
+                                     {"resolution_m", m.resolution()},
+                                     {"points", imported.points},
+                                     {"filled_cells", imported.filled_cells},
+                                     {"outliers", imported.outliers}});
   } else {
     std::printf(
         "stored terrain '%s': %d x %d nodes at %.4f m (%.2f x %.2f m) from %zu points, %zu "
@@ -167,16 +170,14 @@ Status ImportTerrain(client::Client& client, const TerrainGenerateArgs& args, bo
 Status GenerateTerrain(const TerrainGenerateArgs& args, bool as_json) {
   TRAJLIB_ASSIGN_OR_RETURN(const TerrainGenerateResult r, RunTerrainGenerate(args));
   if (as_json) {
-    std::cout << nlohmann::json{{"seed", r.seed},
-                                {"kind", args.kind},
-                                {"boards", args.boards},
-                                {"size_m", {r.size_x, r.size_y}},
-                                {"nodes", {r.nx, r.ny}},
-                                {"resolution_m", args.resolution},
-                                {"height_range_m", {r.min_height, r.max_height}},
-                                {"file", args.output}}
-                     .dump()
-              << "\n";
+    client::PrintJson(nlohmann::json{{"seed", client::IdJson(r.seed)},
+                                     {"kind", args.kind},
+                                     {"boards", args.boards},
+                                     {"size_m", {r.size_x, r.size_y}},
+                                     {"nodes", {r.nx, r.ny}},
+                                     {"resolution_m", args.resolution},
+                                     {"height_range_m", {r.min_height, r.max_height}},
+                                     {"file", args.output}});
   } else {
     std::cout << "seed " << r.seed << "\n" << r.summary << "\n";
   }

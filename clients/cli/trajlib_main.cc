@@ -2,7 +2,6 @@
 #include <CLI/CLI.hpp>
 #include <chrono>
 #include <cstdint>
-#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -13,6 +12,7 @@
 #include "clients/cli/terrain_command.h"
 #include "clients/common/client.h"
 #include "clients/common/command_line.h"
+#include "clients/common/json_output.h"
 #include "idl/dds/participant.h"
 
 namespace {
@@ -37,12 +37,10 @@ void AddGlobalOptions(CLI::App& app, GlobalOptions* g) {
   app.add_flag("--json", g->as_json, "print one JSON document on stdout");
 }
 
-int Fail(const Status& s) {
-  std::fprintf(stderr, "trajlib: %s\n", s.ToString().c_str());
-  return 1;
+/// 0, or 1 with the error reported (ReportError: its line on stderr, with --json its document).
+int Exit(const Status& s, bool as_json) {
+  return s.ok() ? 0 : trajlib::client::ReportError("trajlib", s, as_json);
 }
-
-int Exit(const Status& s) { return s.ok() ? 0 : Fail(s); }
 
 /// The DDS configuration and the client's deadlines from the global options.
 Status Configure(GlobalOptions* g) {
@@ -72,7 +70,8 @@ Status Run(const Command& command, GlobalOptions* g) {
 int main(int argc, char** argv) {
   CLI::App app{
       "trajlib: inspect and change the libraries of a trajlib server, and query its "
-      "policies.\nExit status 0 on success; otherwise 1 and one line on stderr."};
+      "policies.\nExit status 0 on success; otherwise 1 and one line on stderr (with --json "
+      "also {\"error\": {\"code\", \"message\"}} on stdout)."};
   app.require_subcommand(1);
   app.fallthrough();  // global options (--json, --domain, ...) may follow the subcommand
   GlobalOptions global;
@@ -92,7 +91,7 @@ int main(int argc, char** argv) {
     return *exit;
   }
   for (const Command& command : commands) {
-    if (*command.app) return Exit(Run(command, &global));
+    if (*command.app) return Exit(Run(command, &global), global.as_json);
   }
   return 0;
 }

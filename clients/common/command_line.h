@@ -1,5 +1,5 @@
-// What every trajlib command-line program shares: one-line parse errors, checks of numbers and
-// of output paths.
+// What every trajlib command-line program shares: one-line parse errors (and their JSON
+// document under --json, json_output.h), checks of numbers and of output paths.
 // Header-only (CLI11 is); the programs include it, the client library does not.
 #pragma once
 
@@ -11,6 +11,9 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <vector>
+
+#include "clients/common/json_output.h"
 
 namespace trajlib::client {
 
@@ -43,8 +46,9 @@ inline std::string UnwritableOutput(const std::string& path, const std::string& 
 /// Parses the command line. Returns the exit status when the program should end now: 0 after
 /// --help, 1 after a usage error, reported as one line "<program>: INVALID_ARGUMENT: ..." on
 /// stderr like every other error of the programs (CLI11 alone prints two lines and exits with
-/// codes above 100). A first word that names none of the app's subcommands is reported as an
-/// unknown command. std::nullopt: go on.
+/// codes above 100), and with --json anywhere on the command line also as the error document
+/// on stdout (ReportError). A first word that names none of the app's subcommands is reported
+/// as an unknown command. std::nullopt: go on.
 inline std::optional<int> ParseCommandLine(CLI::App& app, int argc, char** argv,
                                            const char* program) {
   try {
@@ -61,9 +65,9 @@ inline std::optional<int> ParseCommandLine(CLI::App& app, int argc, char** argv,
       std::string word;  // the first word that is neither an option nor an option's value
       for (int i = 1; i < argc && word.empty(); ++i) {
         const std::string a = argv[i];
-        if (a.rfind("--", 0) == 0 && a.find('=') == std::string::npos) {
+        if (a.size() > 1 && a[0] == '-' && a.find('=') == std::string::npos) {
           const CLI::Option* o = app.get_option_no_throw(a);
-          if (o != nullptr && o->get_type_size() != 0) ++i;  // skip its value
+          if (o != nullptr && o->get_items_expected_min() > 0) ++i;  // skip its value
           continue;
         }
         if (!a.empty() && a[0] != '-') word = a;
@@ -78,11 +82,7 @@ inline std::optional<int> ParseCommandLine(CLI::App& app, int argc, char** argv,
         what = "unknown command '" + word + "' (" + names + "; see --help)";
       }
     }
-    for (char& c : what) {
-      if (c == '\n') c = ' ';
-    }
-    std::fprintf(stderr, "%s: INVALID_ARGUMENT: %s\n", program, what.c_str());
-    return 1;
+    return ReportError(program, Status::InvalidArgument(what), JsonRequested(argc, argv));
   }
 }
 

@@ -11,6 +11,7 @@
 
 #include "clients/common/client.h"
 #include "clients/common/command_line.h"
+#include "clients/common/json_output.h"
 #include "clients/dog/dog_run.h"
 #include "clients/dog/dog_run_json.h"
 #include "drivers/dog/io/point_cloud_io.h"
@@ -21,15 +22,6 @@ namespace trajlib::dog {
 namespace {
 
 using json = nlohmann::json;
-
-int Fail(const Status& s) {
-  std::string line = s.ToString();
-  for (char& c : line) {
-    if (c == '\n' || c == '\r') c = ' ';
-  }
-  std::fprintf(stderr, "trajlib-dog: %s\n", line.c_str());
-  return 1;
-}
 
 // True when two heightmaps are the same grid with heights within 1 mm.
 bool SameTerrain(const Heightmap& a, const Heightmap& b) {
@@ -147,8 +139,8 @@ void PrintRun(const RunCommandArgs& a, RunMode mode, const DogRunResult& r) {
     json j = DogRunResultJson(r);
     j["mode"] = RunModeName(mode);
     j["library"] = a.library;
-    j["seed"] = a.seed;
-    std::cout << j.dump() << std::endl;
+    j["seed"] = client::IdJson(a.seed);
+    client::PrintJson(j);
   } else {
     std::printf(
         "%s after %.1f s: %d steps (%d skipped, %d slowed, %d penalised, %d undone), %d planner "
@@ -229,35 +221,36 @@ CLI::App* AddRunCommand(CLI::App& app, RunCommandArgs* a) {
 }
 
 int RunRunCommand(const RunCommandArgs& a) {
+  auto fail = [&a](const Status& s) { return client::ReportError("trajlib-dog", s, a.json); };
   StatusOr<RunMode> mode = ParseRunMode(a.mode);
-  if (!mode.ok()) return Fail(mode.status());
+  if (!mode.ok()) return fail(mode.status());
   if (!a.config.empty()) {
     const Status st = dds::UseConfigFile(a.config);
-    if (!st.ok()) return Fail(st);
+    if (!st.ok()) return fail(st);
   }
   if (!a.trace_file.empty()) {
     const std::string why = client::UnwritableOutput(a.trace_file, "--trace");
-    if (!why.empty()) return Fail(Status::InvalidArgument(why));
+    if (!why.empty()) return fail(Status::InvalidArgument(why));
   }
   client::ClientOptions co;
   co.domain = a.domain;
   co.connect_timeout = std::chrono::milliseconds(static_cast<int64_t>(a.timeout_s * 1000));
   co.call_timeout = co.connect_timeout * 2;
   StatusOr<std::unique_ptr<client::Client>> client = client::Client::Connect(co);
-  if (!client.ok()) return Fail(client.status());
+  if (!client.ok()) return fail(client.status());
   StatusOr<Heightmap> terrain = TerrainFor(**client, a);
-  if (!terrain.ok()) return Fail(terrain.status());
+  if (!terrain.ok()) return fail(terrain.status());
   const Status lib = EnsureLibrary(**client, a);
-  if (!lib.ok()) return Fail(lib);
+  if (!lib.ok()) return fail(lib);
   StatusOr<sim::DogWorld> world = WorldFor(a, *terrain);
-  if (!world.ok()) return Fail(world.status());
+  if (!world.ok()) return fail(world.status());
   std::fprintf(stderr, "trajlib-dog: seed %llu, %s mode on '%s'\n",
                static_cast<unsigned long long>(a.seed), RunModeName(*mode), a.library.c_str());
   StatusOr<DogRunResult> r = DogRun(**client, *world, RunOptionsFor(a, *mode)).Run();
-  if (!r.ok()) return Fail(r.status());
+  if (!r.ok()) return fail(r.status());
   if (!a.trace_file.empty()) {
     const Status st = WriteDogRunTrace(r->trace, a.trace_file);
-    if (!st.ok()) return Fail(st);
+    if (!st.ok()) return fail(st);
   }
   PrintRun(a, *mode, *r);
   return 0;

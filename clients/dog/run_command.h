@@ -39,9 +39,10 @@ struct RunCommandArgs {
 /// Adds the `run` subcommand to `app`, filling `args`.
 CLI::App* AddRunCommand(CLI::App& app, RunCommandArgs* args);
 
-/// Runs it: exit status 0 when the run ran (see "reached"), 1 with one line on stderr on an
-/// error (no server, unknown terrain, a terrain file that differs from the stored terrain, a
-/// start the planner rejects).
+/// Runs it: exit status 0 when the run ran (see "reached"), 1 with one line "trajlib-dog: CODE:
+/// message" on stderr on an error (no server, unknown terrain, a terrain file that differs from
+/// the stored terrain, a start the planner rejects). With --json stdout holds one document: the
+/// result (seed as a string), or {"error": {"code", "message"}}.
 int RunRunCommand(const RunCommandArgs& args);
 
 }  // namespace trajlib::dog

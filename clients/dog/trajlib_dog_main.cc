@@ -14,7 +14,7 @@ int main(int argc, char** argv) {
       "execution of thesis appendix A (no server needed). `run` crosses a terrain stored on the "
       "server with a step library or a single replanned plan (thesis 3.4). Exit status 0 when "
       "the walk ran (whether or not it arrived: see \"reached\"); 1 and one line on stderr on "
-      "an error."};
+      "an error (with --json also {\"error\": {\"code\", \"message\"}} on stdout)."};
   app.require_subcommand(1);
   trajlib::dog::RunCommandArgs run_args;
   CLI::App* run = trajlib::dog::AddRunCommand(app, &run_args);

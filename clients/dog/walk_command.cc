@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "clients/common/command_line.h"
+#include "clients/common/json_output.h"
 #include "drivers/dog/heightmap.h"
 #include "drivers/dog/io/point_cloud_io.h"
 #include "drivers/dog/model.h"
@@ -23,17 +24,6 @@ namespace trajlib::dog {
 namespace {
 
 using json = nlohmann::json;
-
-// One line on stderr, whatever the message holds: scripts read the first line as the reason.
-int Fail(const std::string& message, int code = 1) {
-  std::string line = message;
-  for (char& c : line) {
-    if (c == '\n' || c == '\r') c = ' ';
-  }
-  std::fprintf(stderr, "trajlib-dog: %s\n", line.c_str());
-  return code;
-}
-int Fail(const Status& s) { return Fail(s.ToString()); }
 
 // A flat terrain for `distance` m of walking from x = 0 (with room behind and ahead).
 Heightmap FlatFor(double distance) {
@@ -163,11 +153,11 @@ void PrintWalk(const WalkCommandArgs& a, const sim::WalkResult& r, const sim::Wa
            {"median_foot_error_m", r.median_foot_error_m},
            {"planned_steps", planned_steps},
            {"final_trunk", {end.x(), end.y(), end.z()}},
-           {"seed", a.seed},
+           {"seed", client::IdJson(a.seed)},
            {"cpu_s", r.cpu_s},
            {"realtime_factor", speed},
            {"stepping_realtime_factor", sim::RealtimeFactor(sim_s, r.cpu_s - r.setup_cpu_s)}};
-    std::cout << j.dump() << std::endl;
+    client::PrintJson(j);
   } else {
     std::printf(
         "%s after %.2f s: %d of %zu steps, max foot error %.4f m (median %.4f), trunk at "
@@ -212,17 +202,18 @@ CLI::App* AddWalkCommand(CLI::App& app, WalkCommandArgs* a) {
 }
 
 int RunWalkCommand(const WalkCommandArgs& a) {
+  auto fail = [&a](const Status& s) { return client::ReportError("trajlib-dog", s, a.json); };
   if (a.steps_file.empty() && !(a.distance > 0)) {
-    return Fail("walk needs --steps FILE or --distance D > 0");
+    return fail(Status::InvalidArgument("walk needs --steps FILE or --distance D > 0"));
   }
   StatusOr<Ground> ground = GroundFor(a);
-  if (!ground.ok()) return Fail(ground.status());
+  if (!ground.ok()) return fail(ground.status());
   StatusOr<sim::DogWorld> world = WorldFor(a, *ground);
-  if (!world.ok()) return Fail(world.status());
+  if (!world.ok()) return fail(world.status());
   std::vector<sim::Footstep> steps;
   if (!a.steps_file.empty()) {
     StatusOr<std::vector<sim::Footstep>> loaded = LoadSteps(a.steps_file, ground->terrain);
-    if (!loaded.ok()) return Fail(loaded.status());
+    if (!loaded.ok()) return fail(loaded.status());
     steps = std::move(loaded).value();
   } else {
     steps = sim::CrawlSteps(ground->terrain, world->FootPositions(), a.distance);
@@ -235,7 +226,7 @@ int RunWalkCommand(const WalkCommandArgs& a) {
   std::unique_ptr<Recorder> recorder;
   if (!a.record_file.empty()) {
     record.open(a.record_file);
-    if (!record) return Fail(a.record_file + ": cannot write");
+    if (!record) return fail(Status::Io(a.record_file + ": cannot write"));
     recorder = std::make_unique<Recorder>(record);
     wo.on_sample = [&](const sim::WalkSample& s) { (*recorder)(s); };
   }
@@ -243,7 +234,7 @@ int RunWalkCommand(const WalkCommandArgs& a) {
   const sim::WalkResult r = sim::RunWalk(*world, steps, wo);
   if (record.is_open()) {
     record.close();
-    if (!record) return Fail(a.record_file + std::string(": write failed"));
+    if (!record) return fail(Status::Io(a.record_file + ": write failed"));
   }
   PrintWalk(a, r, wo, steps.size(), world->TrueTrunk().pose.translation());
   return 0;

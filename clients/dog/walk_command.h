@@ -31,8 +31,10 @@ struct WalkCommandArgs {
 CLI::App* AddWalkCommand(CLI::App& app, WalkCommandArgs* args);
 
 /// Runs it: exit status 0 when the walk ran (whether or not it arrived: see "reached"), 1 with
-/// one line on stderr on an error (neither --steps nor --distance, a terrain or steps file that
-/// cannot be read, a record file that cannot be written).
+/// one line "trajlib-dog: CODE: message" on stderr on an error (kInvalidArgument for neither
+/// --steps nor --distance; a terrain or steps file that cannot be read; kIo for a record file
+/// that cannot be written). With --json stdout holds one document: the result (seed as a
+/// string), or {"error": {"code", "message"}}.
 int RunWalkCommand(const WalkCommandArgs& args);
 
 }  // namespace trajlib::dog

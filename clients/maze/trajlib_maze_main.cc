@@ -17,6 +17,7 @@
 
 #include "clients/common/client.h"
 #include "clients/common/command_line.h"
+#include "clients/common/json_output.h"
 #include "clients/maze/maze_run.h"
 #include "drivers/maze/layout.h"
 #include "drivers/maze/rig/maze_rig.h"
@@ -34,17 +35,6 @@ using trajlib::maze_client::MazeRun;
 using trajlib::maze_client::StartResult;
 namespace maze = trajlib::maze;
 namespace rig = trajlib::maze::rig;
-
-// One line on stderr, whatever the message holds: scripts read the first line as the reason.
-int Fail(const std::string& message, int code = 1) {
-  std::string line = message;
-  for (char& c : line) {
-    if (c == '\n' || c == '\r') c = ' ';
-  }
-  std::fprintf(stderr, "trajlib-maze: %s\n", line.c_str());
-  return code;
-}
-int Fail(const Status& s) { return Fail(s.ToString()); }
 
 std::string Outcome(const StartResult& r) {
   switch (r.end) {
@@ -73,7 +63,7 @@ json StartJson(const StartResult& r, uint64_t seed) {
               {"final_distance", r.final_distance},
               {"library_trajectories", r.library_trajectories},
               {"library_pairs", r.library_pairs},
-              {"seed", seed}};
+              {"seed", trajlib::client::IdJson(seed)}};
 }
 
 /// The command line of trajlib-maze.
@@ -100,7 +90,8 @@ constexpr const char* kAbout =
     "and, unless --no-growth, ask the server to plan new trajectories (thesis 3.3.1). The "
     "library is created for the layout if it does not exist, and grown from the start if it "
     "is empty.\nExit status 0 when the run completed (whatever its successes); 1 and one "
-    "line on stderr on an error.";
+    "line on stderr on an error (with --json also {\"error\": {\"code\", \"message\"}} on "
+    "stdout).";
 
 /// --maze, --library and how to reach the server.
 void AddServerOptions(CLI::App& app, Args* a) {
@@ -199,43 +190,41 @@ void AddOutputOptions(CLI::App& app, Args* a) {
 }
 
 /// Checks the flags and reads the layout, before anything reaches the server; completes
-/// a->run and a->rig from the flags. Returns the line to print on an error, empty when all is
-/// well.
-std::string CheckInputs(Args* a, std::optional<maze::Layout>* layout) {
+/// a->run and a->rig from the flags. kInvalidArgument for a flag out of range or a --trace
+/// that cannot be written; the layout's error (with "--maze" in front) and the rig's otherwise.
+Status CheckInputs(Args* a, std::optional<maze::Layout>* layout) {
   trajlib::maze_client::RunOptions& run = a->run;
   run.growth = !a->no_growth;
   run.feedback = !a->no_feedback;
   run.trace = !a->trace_file.empty();
-  if (a->starts < 1) return "--starts must be at least 1";
-  if (!std::isfinite(a->noise) || a->noise < 0) return "--noise must be finite and not negative";
-  if (run.max_steps < 1) return "--max-steps must be at least 1";
-  if (run.stall_steps < 0) return "--stall-steps must not be negative";
-  if (const Status st = trajlib::maze_client::SetTracking(a->tracking, &run); !st.ok()) {
-    return st.message();
+  auto invalid = [](const char* why) { return Status::InvalidArgument(why); };
+  if (a->starts < 1) return invalid("--starts must be at least 1");
+  if (!std::isfinite(a->noise) || a->noise < 0) {
+    return invalid("--noise must be finite and not negative");
   }
+  if (run.max_steps < 1) return invalid("--max-steps must be at least 1");
+  if (run.stall_steps < 0) return invalid("--stall-steps must not be negative");
+  TRAJLIB_RETURN_IF_ERROR(trajlib::maze_client::SetTracking(a->tracking, &run));
   if (!std::isfinite(run.plan_time_s) || run.plan_time_s < 0 || run.plan_time_s > 3600) {
-    return "--plan-time must be in 0..3600 s";
+    return invalid("--plan-time must be in 0..3600 s");
   }
   if (!(a->timeout_s >= 0.001 && a->timeout_s <= 86400)) {
-    return "--timeout must be between 0.001 and 86400 s";
+    return invalid("--timeout must be between 0.001 and 86400 s");
   }
   if (!(a->grow_timeout_s >= 0.001 && a->grow_timeout_s <= 1e6)) {
-    return "--grow-timeout must be between 0.001 and 1e6 s";
+    return invalid("--grow-timeout must be between 0.001 and 1e6 s");
   }
   if (!a->trace_file.empty()) {
     const std::string why = trajlib::client::UnwritableOutput(a->trace_file, "--trace");
-    if (!why.empty()) return why;
+    if (!why.empty()) return Status::InvalidArgument(why);
   }
   StatusOr<maze::Layout> loaded = maze::LoadLayout(a->maze_file);
-  if (!loaded.ok()) return "--maze: " + loaded.status().message();
+  if (!loaded.ok()) return loaded.status().WithContext("--maze");
   *layout = std::move(loaded).value();
   a->rig.conversion = a->conversion == "sliding" ? rig::TiltConversion::kSlidingBlock
                                                  : rig::TiltConversion::kRollingBall;
-  if (a->driver == "hardware") {
-    const Status st = rig::ValidateRigOptions(a->rig);
-    if (!st.ok()) return st.ToString();
-  }
-  return "";
+  if (a->driver == "hardware") TRAJLIB_RETURN_IF_ERROR(rig::ValidateRigOptions(a->rig));
+  return Status::Ok();
 }
 
 /// The DDS configuration, the client's deadlines from the flags, and the connection.
@@ -359,7 +348,7 @@ json ReportJson(const Args& a, const maze::Layout& layout,
            {"library_created", prepared.created},
            {"noise", a.noise},
            {"driver", a.driver},
-           {"seed", run.seed},
+           {"seed", trajlib::client::IdJson(run.seed)},
            {"growth", run.growth},
            {"feedback", run.feedback},
            {"model_update", run.model_update},
@@ -410,15 +399,19 @@ int main(int argc, char** argv) {
   if (const auto exit = trajlib::client::ParseCommandLine(app, argc, argv, "trajlib-maze")) {
     return *exit;
   }
+  // Every error: its line on stderr and, with --json, its document on stdout.
+  auto fail = [&a](const Status& s) {
+    return trajlib::client::ReportError("trajlib-maze", s, a.as_json);
+  };
   // Local input first: a bad file or flag never reaches the server.
   std::optional<maze::Layout> layout;
-  if (const std::string why = CheckInputs(&a, &layout); !why.empty()) return Fail(why);
+  if (const Status st = CheckInputs(&a, &layout); !st.ok()) return fail(st);
   auto connected = Connect(&a);
-  if (!connected.ok()) return Fail(connected.status());
+  if (!connected.ok()) return fail(connected.status());
   MazeRun maze_run(**connected, *layout, a.run, Events(a));
   if (!a.as_json) PrintHeader(a, *layout);
   auto prepared = maze_run.Prepare();
-  if (!prepared.ok()) return Fail(prepared.status());
+  if (!prepared.ok()) return fail(prepared.status());
   if (!a.as_json) {
     std::printf("library '%s': %llu trajectories, %llu pairs\n", a.run.library.c_str(),
                 static_cast<unsigned long long>(prepared->summary.trajectories()),
@@ -426,12 +419,12 @@ int main(int argc, char** argv) {
     std::fflush(stdout);
   }
   auto results = RunStarts(a, *layout, maze_run);
-  if (!results.ok()) return Fail(results.status());
+  if (!results.ok()) return fail(results.status());
   if (!a.trace_file.empty()) {
-    if (const Status st = WriteTraces(a.trace_file, *results); !st.ok()) return Fail(st);
+    if (const Status st = WriteTraces(a.trace_file, *results); !st.ok()) return fail(st);
   }
   if (a.as_json) {
-    std::cout << ReportJson(a, *layout, *prepared, *results).dump() << "\n";
+    trajlib::client::PrintJson(ReportJson(a, *layout, *prepared, *results));
   } else {
     PrintReport(a, *results);
   }

@@ -215,7 +215,7 @@ TEST_F(MazeTest, ExecutablePrintsOneJsonDocument) {
   EXPECT_TRUE(doc["successes_per_10"].is_array());
   EXPECT_TRUE(doc["successes_per_10"].empty());  // no complete block of 10 starts
   EXPECT_EQ(doc["noise"], 0.005);
-  EXPECT_EQ(doc["seed"], 3);
+  EXPECT_EQ(doc["seed"], "3");  // seeds are strings: 64-bit values lose digits as JSON numbers
   EXPECT_EQ(doc["maze"], "brio-8-holes");
   EXPECT_TRUE(doc["library_created"].get<bool>());
   EXPECT_GE(doc["initial_growth"]["added"].get<int>(), 1);

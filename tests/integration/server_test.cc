@@ -604,7 +604,10 @@ TEST_F(ServerTest, CliImportsCsvAndPrintsJson) {
   ASSERT_EQ(r.code, 0) << r.err;
   auto q = nlohmann::json::parse(r.out);
   EXPECT_EQ(q["action"], nlohmann::json({0.002, 0.0}));
-  EXPECT_EQ(q["segment"], (1ull << 32) | 1);
+  // The segment as its id (a string: 64 bits) and what it names.
+  EXPECT_EQ(
+      q["segment"],
+      nlohmann::json({{"id", std::to_string((1ull << 32) | 1)}, {"trajectory", 1}, {"step", 1}}));
   EXPECT_NEAR(q["distance"].get<double>(), 0.1, 1e-9);
   r = RunCli(dir_.path(), d + "--json status");
   ASSERT_EQ(r.code, 0) << r.err;
@@ -646,7 +649,7 @@ TEST_F(ServerTest, CliAddsDemonstrationsToALibraryItServes) {
   EXPECT_EQ(added["pairs"], 3);
   EXPECT_EQ(added["version"], 2);
   ASSERT_EQ(added["ids"].size(), 2u);
-  const uint64_t d1 = added["ids"][0].get<uint64_t>();
+  const uint64_t d1 = std::stoull(added["ids"][0].get<std::string>());  // ids are strings
   // Served at once: the state 1 mm from d1's second pair is answered with its action.
   auto q = client_->Query("demo", std::vector<double>{0.411, 0.40, 0.1, 0.0});
   ASSERT_TRUE(q.ok()) << q.status().ToString();

@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include "clients/common/command_line.h"
+#include "clients/common/json_output.h"
 #include "drivers/dog/io/point_cloud_io.h"
 #include "tests/experiments/dog/rocks_crossing.h"
 
@@ -25,9 +27,8 @@ double Median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
-int Fail(const std::string& message) {
-  std::fprintf(stderr, "exp-dog-rocks: %s\n", message.c_str());
-  return 1;
+int Fail(const trajlib::Status& s, bool as_json) {
+  return trajlib::client::ReportError("exp-dog-rocks", s, as_json);
 }
 
 // The steps file of `trajlib-dog walk --steps` (clients/dog/README.md), with z so that the
@@ -95,10 +96,12 @@ int main(int argc, char** argv) {
                  "spacing of MuJoCo's heightfield, m (0: the course's own 5 mm)")
       ->capture_default_str();
   app.add_flag("--json", as_json, "print the results as one JSON object");
-  CLI11_PARSE(app, argc, argv);
+  if (const auto exit = trajlib::client::ParseCommandLine(app, argc, argv, "exp-dog-rocks")) {
+    return *exit;
+  }
 
   trajlib::StatusOr<dog::TerrainKind> kind = dog::ParseTerrainKind(kind_name);
-  if (!kind.ok()) return Fail(kind.status().ToString());
+  if (!kind.ok()) return Fail(kind.status(), as_json);
   dog::CrossingOptions options;
   options.physics_resolution = physics_resolution;
   options.kind = *kind;
@@ -126,7 +129,7 @@ int main(int argc, char** argv) {
   double sim_total = 0, cpu_total = 0, setup_total = 0;
   for (int seed = 1; seed <= seeds; ++seed) {
     trajlib::StatusOr<dog::CrossingResult> r = dog::RunCrossing(seed, options);
-    if (!r.ok()) return Fail(r.status().ToString());
+    if (!r.ok()) return Fail(r.status(), as_json);
     const dog::sim::WalkResult& w = r->walk;
     const double sim_s = w.time_s + options.walk.settle_time;
     const double rtf = dog::sim::RealtimeFactor(sim_s, w.cpu_s);
@@ -151,7 +154,7 @@ int main(int argc, char** argv) {
                               : "stopped",
                  w.time_s, w.steps, r->steps.size(), w.median_foot_error_m, w.max_foot_error_m, rtf,
                  stepping_rtf, w.setup_cpu_s);
-    rows.push_back({{"seed", seed},
+    rows.push_back({{"seed", trajlib::client::IdJson(static_cast<std::uint64_t>(seed))},
                     {"plan_status", dog::PlannerStatusName(r->plan.status)},
                     {"planned_steps", r->plan.steps.size()},
                     {"plan_s", r->plan.seconds},
@@ -169,11 +172,11 @@ int main(int argc, char** argv) {
       if (!steps_file.empty()) {
         std::ofstream out(steps_file);
         out << StepsJson(r->steps).dump(1) << '\n';
-        if (!out) return Fail(std::string(steps_file).append(": cannot write"));
+        if (!out) return Fail(trajlib::Status::Io(steps_file + ": cannot write"), as_json);
       }
       if (!terrain_file.empty()) {
         const trajlib::Status s = dog::SaveHeightmapPcd(r->course, terrain_file);
-        if (!s.ok()) return Fail(s.ToString());
+        if (!s.ok()) return Fail(s, as_json);
       }
     }
   }
@@ -198,13 +201,14 @@ int main(int argc, char** argv) {
            {"max_foot_error_m", max_all},
            {"realtime_factor", rtf_all},
            {"stepping_realtime_factor", stepping_all}};
-    std::cout << j.dump() << std::endl;
+    trajlib::client::PrintJson(j);
   } else {
     std::printf("given sequence = footstep planner output, fixed before execution\n");
     std::printf("%4s %-20s %6s %7s %5s %8s %10s %10s %7s\n", "seed", "plan", "steps", "reached",
                 "fell", "sim_s", "med_err_m", "max_err_m", "rtf");
     for (const json& row : rows) {
-      std::printf("%4d %-20s %6d %7s %5s %8.1f %10.4f %10.4f %7.0f\n", row["seed"].get<int>(),
+      std::printf("%4s %-20s %6d %7s %5s %8.1f %10.4f %10.4f %7.0f\n",
+                  row["seed"].get<std::string>().c_str(),
                   row["plan_status"].get<std::string>().c_str(), row["planned_steps"].get<int>(),
                   row["reached"].get<bool>() ? "yes" : "no", row["fell"].get<bool>() ? "yes" : "no",
                   row["sim_time_s"].get<double>(), row["median_foot_error_m"].get<double>(),

@@ -21,6 +21,8 @@
 
 #include "clients/cli/dog_render.h"
 #include "clients/common/client.h"
+#include "clients/common/command_line.h"
+#include "clients/common/json_output.h"
 #include "clients/dog/dog_run.h"
 #include "clients/dog/dog_run_json.h"
 #include "drivers/dog/io/run_trace.h"
@@ -37,9 +39,8 @@ using trajlib::StatusOr;
 namespace dog = trajlib::dog;
 namespace sim = trajlib::dog::sim;
 
-int Fail(const Status& s) {
-  std::fprintf(stderr, "exp-dog-table31: %s\n", s.ToString().c_str());
-  return 1;
+int Fail(const Status& s, bool as_json) {
+  return trajlib::client::ReportError("exp-dog-table31", s, as_json);
 }
 
 struct Start {
@@ -439,16 +440,21 @@ int main(int argc, char** argv) {
       "invocations and execution times per start and summed, and the planning time."};
   Options opts;
   AddOptions(app, &opts);
-  CLI11_PARSE(app, argc, argv);
+  if (const auto exit = trajlib::client::ParseCommandLine(app, argc, argv, "exp-dog-table31")) {
+    return *exit;
+  }
   if (!opts.trace_dir.empty()) {
     std::error_code ec;
     std::filesystem::create_directories(opts.trace_dir, ec);
-    if (ec) return Fail(Status::Io("--trace-dir '" + opts.trace_dir + "': " + ec.message()));
+    if (ec) {
+      return Fail(Status::Io("--trace-dir '" + opts.trace_dir + "': " + ec.message()),
+                  opts.as_json);
+    }
   }
 
   trajlib::client::OwnServer own;
   auto client = trajlib::client::ConnectOrStart(opts.domain, "exp-dog-table31", &own);
-  if (!client.ok()) return Fail(client.status());
+  if (!client.ok()) return Fail(client.status(), opts.as_json);
   Experiment e{opts, **client, {}, {}, opts.as_json ? stderr : stdout, std::to_string(getpid())};
   e.topts.boards = opts.boards;
   e.goal = Eigen::Vector2d(opts.boards * e.topts.board_size + 0.15, 0.0);
@@ -465,9 +471,9 @@ int main(int argc, char** argv) {
     ++set_index;
     if (opts.sets.find(set.name) == std::string::npos) continue;
     StatusOr<json> set_json = RunSet(e, set, set_index);
-    if (!set_json.ok()) return Fail(set_json.status());
+    if (!set_json.ok()) return Fail(set_json.status(), opts.as_json);
     sets_json.push_back(*std::move(set_json));
   }
-  if (opts.as_json) std::cout << json{{"sets", sets_json}}.dump() << std::endl;
+  if (opts.as_json) trajlib::client::PrintJson(json{{"sets", sets_json}});
   return 0;
 }

@@ -127,7 +127,7 @@ CompareSummary Summarize(const CompareResult& result) {
 
 nlohmann::json CompareToJson(const CompareOptions& o, const CompareResult& r) {
   nlohmann::json j;
-  j["seed"] = o.seed;
+  j["seed"] = std::to_string(o.seed);  // a 64-bit seed as a string, as in every --json document
   j["noise"] = o.noise;
   j["trials"] = o.trials;
   j["train"] = o.train;

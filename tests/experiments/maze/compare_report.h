@@ -39,7 +39,7 @@ CompareSummary Summarize(const CompareResult& result);
 /// "mazes":[{"maze","name","mdp_seconds","grower_seconds","value_iteration","transfer",
 /// "trajectory_library","single_trajectory"}],"summary":{"value_iteration","transfer",
 /// "trajectory_library","library_after_learning","single_trajectory"}}, each summary a
-/// MethodSummary (backups for the DP methods only).
+/// MethodSummary (backups for the DP methods only). "seed" is a decimal string.
 nlohmann::json CompareToJson(const CompareOptions& options, const CompareResult& result);
 
 /// The per-maze table and the summary, as text.

@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include "clients/common/command_line.h"
+#include "clients/common/json_output.h"
 #include "drivers/maze/layout.h"
 #include "drivers/maze/maze_generator.h"
 #include "server/maze/dp/dp_library.h"
@@ -24,11 +26,6 @@ using Clock = std::chrono::steady_clock;
 
 double Seconds(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double>(b - a).count();
-}
-
-int Fail(const std::string& message) {
-  std::fprintf(stderr, "exp-dp-library: %s\n", message.c_str());
-  return 1;
 }
 
 const char* EndName(trajlib::maze::MazeEvent e) {
@@ -86,7 +83,13 @@ int main(int argc, char** argv) {
   app.add_option("--trial-noise", trial_noise, "force noise of those trials, N per m/s")
       ->capture_default_str();
   app.add_flag("--json", json, "print one JSON document on stdout");
-  CLI11_PARSE(app, argc, argv);
+  if (const auto exit = trajlib::client::ParseCommandLine(app, argc, argv, "exp-dp-library")) {
+    return *exit;
+  }
+  // Every error: its line on stderr and, with --json, its document on stdout.
+  auto fail = [&json](const trajlib::Status& s) {
+    return trajlib::client::ReportError("exp-dp-library", s, json);
+  };
   if (client_physics) {
     const trajlib::maze::SimParams sim;
     params.period = sim.period;
@@ -100,7 +103,7 @@ int main(int argc, char** argv) {
     if (app.count("--max-speed") == 0) params.grid.max_speed = 0.1;
   }
   params.action_levels = actions == 25 ? 5 : 3;
-  if (sweeps < 1) return Fail("--sweeps must be at least 1");
+  if (sweeps < 1) return fail(trajlib::Status::InvalidArgument("--sweeps must be at least 1"));
 
   trajlib::StatusOr<trajlib::maze::Layout> layout = trajlib::Status::Internal("no layout");
   const bool generated = maze_file.empty();
@@ -110,11 +113,11 @@ int main(int argc, char** argv) {
   } else {
     layout = trajlib::maze::LoadLayout(maze_file);
   }
-  if (!layout.ok()) return Fail(layout.status().ToString());
+  if (!layout.ok()) return fail(layout.status());
 
   const auto t0 = Clock::now();
   trajlib::StatusOr<dp::MazeMdp> made = dp::MazeMdp::Create(*layout, params);
-  if (!made.ok()) return Fail(made.status().message());
+  if (!made.ok()) return fail(made.status());
   const auto mdp = std::make_unique<dp::MazeMdp>(std::move(made).value());
   const auto t1 = Clock::now();
   dp::ValueIteration vi(*mdp);
@@ -127,17 +130,17 @@ int main(int argc, char** argv) {
 
   // The policy that is served: the greedy action at each node over the final values.
   auto file = dp::MakeDpLibraryFromValues(*mdp, vi.value().values, lib);
-  if (!file.ok()) return Fail(file.status().ToString());
+  if (!file.ok()) return fail(file.status());
   {
     std::ofstream out(out_file, std::ios::binary | std::ios::trunc);
     if (!out || !file->SerializeToOstream(&out) || !out.flush()) {
-      return Fail(out_file + ": cannot be written");
+      return fail(trajlib::Status::Io(out_file + ": cannot be written"));
     }
   }
   if (!layout_out.empty()) {
     std::ofstream out(layout_out, std::ios::binary | std::ios::trunc);
     out << trajlib::maze::LayoutToJson(*layout) << "\n";
-    if (!out.flush()) return Fail(layout_out + ": cannot be written");
+    if (!out.flush()) return fail(trajlib::Status::Io(layout_out + ": cannot be written"));
   }
   size_t pairs = 0;
   for (const auto& t : file->trajectories()) pairs += static_cast<size_t>(t.actions_size()) / 2;
@@ -153,10 +156,10 @@ int main(int argc, char** argv) {
   const dp::TrialPolicy grid = dp::GridPolicy(*mdp, greedy);
   const dp::TrialPolicy interpolated = dp::GreedyPolicy(*mdp, vi.value().values);
   const trajlib::StatusOr<dp::TrialResult> clean_trial = dp::RunTrial(*mdp, grid);
-  if (!clean_trial.ok()) return Fail(clean_trial.status().ToString());
+  if (!clean_trial.ok()) return fail(clean_trial.status());
   const trajlib::StatusOr<dp::TrialResult> clean_interpolated_trial =
       dp::RunTrial(*mdp, interpolated);
-  if (!clean_interpolated_trial.ok()) return Fail(clean_interpolated_trial.status().ToString());
+  if (!clean_interpolated_trial.ok()) return fail(clean_interpolated_trial.status());
   const dp::TrialResult& clean = *clean_trial;
   const dp::TrialResult& clean_interpolated = *clean_interpolated_trial;
   int solved = 0, solved_interpolated = 0;
@@ -166,8 +169,8 @@ int main(int argc, char** argv) {
     o.seed = static_cast<uint64_t>(k) + 1;
     const trajlib::StatusOr<dp::TrialResult> g = dp::RunTrial(*mdp, grid, o);
     const trajlib::StatusOr<dp::TrialResult> i = dp::RunTrial(*mdp, interpolated, o);
-    if (!g.ok()) return Fail(g.status().ToString());
-    if (!i.ok()) return Fail(i.status().ToString());
+    if (!g.ok()) return fail(g.status());
+    if (!i.ok()) return fail(i.status());
     solved += g->solved ? 1 : 0;
     solved_interpolated += i->solved ? 1 : 0;
   }
@@ -199,7 +202,7 @@ int main(int argc, char** argv) {
        {{"end", EndName(clean_interpolated.end)}, {"steps", clean_interpolated.steps}}},
       {"interpolated_noisy_solved", solved_interpolated}};
   if (json) {
-    std::cout << j.dump(2) << std::endl;
+    trajlib::client::PrintJson(j, 2);
   } else {
     std::printf("%s: %zu pairs in %d trajectories, %.1f MB -> %s%s%s\n", layout->name.c_str(),
                 pairs, file->trajectories_size(), static_cast<double>(file->ByteSizeLong()) / 1e6,

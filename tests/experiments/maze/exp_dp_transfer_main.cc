@@ -4,6 +4,8 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "clients/common/command_line.h"
+#include "clients/common/json_output.h"
 #include "tests/experiments/maze/transfer_experiment.h"
 
 namespace {
@@ -47,7 +49,7 @@ nlohmann::json ToJson(const ExperimentOptions& o, const ExperimentResult& r) {
     tests.push_back(x);
   }
   j["tests"] = tests;
-  j["seed"] = o.seed;
+  j["seed"] = trajlib::client::IdJson(o.seed);
   j["states"] = r.states;
   j["actions"] = r.actions;
   j["full_update_fraction"] = o.gpi.full_update_fraction;
@@ -98,7 +100,9 @@ int main(int argc, char** argv) {
   app.add_option("--max-sweeps", o.protocol.max_sweeps, "sweeps before giving up (1000)");
   app.add_option("--first-trial", o.protocol.first_trial, "sweeps before the first trial (200)");
   app.add_option("--trial-every", o.protocol.trial_every, "sweeps between trials (50)");
-  CLI11_PARSE(app, argc, argv);
+  if (const auto exit = trajlib::client::ParseCommandLine(app, argc, argv, "exp-dp-transfer")) {
+    return *exit;
+  }
   if (sequence != 0) o.sequences = {sequence};
   o.gpi.seed = o.seed;
   o.features.description =
@@ -108,13 +112,10 @@ int main(int argc, char** argv) {
   std::cerr << "exp-dp-transfer: seed " << o.seed << ", " << o.train << " training and " << o.test
             << " test mazes" << std::endl;
   auto result = trajlib::maze::dp::RunTransferExperiment(o);
-  if (!result.ok()) {
-    std::cerr << "exp-dp-transfer: " << result.status().message() << std::endl;
-    return 1;
-  }
+  if (!result.ok()) return trajlib::client::ReportError("exp-dp-transfer", result.status(), json);
   const nlohmann::json j = ToJson(o, *result);
   if (json) {
-    std::cout << j.dump(2) << std::endl;
+    trajlib::client::PrintJson(j, 2);
   } else {
     std::cout << "states " << result->states << ", actions " << result->actions << "\n";
     std::cout << "value-iteration sweep " << result->vi_sweep_ms << " ms, transitions "

@@ -6,6 +6,8 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "clients/common/command_line.h"
+#include "clients/common/json_output.h"
 #include "tests/experiments/maze/compare_experiment.h"
 #include "tests/experiments/maze/compare_report.h"
 
@@ -38,7 +40,9 @@ int main(int argc, char** argv) {
   app.add_option("--max-sweeps", o.protocol.max_sweeps, "sweeps before giving up (1000)");
   app.add_flag("--json", json, "print one JSON document on stdout");
   app.add_option("--write-json", json_file, "also write the JSON document to this file");
-  CLI11_PARSE(app, argc, argv);
+  if (const auto exit = trajlib::client::ParseCommandLine(app, argc, argv, "exp-maze-compare")) {
+    return *exit;
+  }
   o.limits.time = std::chrono::duration<double>(plan_seconds);
   o.gpi.seed = o.seed;
   o.progress = &std::cerr;
@@ -47,10 +51,7 @@ int main(int argc, char** argv) {
             << std::endl;
   const auto t0 = std::chrono::steady_clock::now();
   auto result = trajlib::maze::dp::RunCompareExperiment(o);
-  if (!result.ok()) {
-    std::cerr << "exp-maze-compare: " << result.status().message() << std::endl;
-    return 1;
-  }
+  if (!result.ok()) return trajlib::client::ReportError("exp-maze-compare", result.status(), json);
   std::cerr << "exp-maze-compare: done in "
             << std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() << " s"
             << std::endl;
@@ -59,12 +60,12 @@ int main(int argc, char** argv) {
     std::ofstream f(json_file);
     f << doc.dump(2) << std::endl;
     if (!f) {
-      std::cerr << "exp-maze-compare: cannot write " << json_file << std::endl;
-      return 1;
+      return trajlib::client::ReportError("exp-maze-compare",
+                                          trajlib::Status::Io("cannot write " + json_file), json);
     }
   }
   if (json) {
-    std::cout << doc.dump(2) << std::endl;
+    trajlib::client::PrintJson(doc, 2);
   } else {
     trajlib::maze::dp::PrintCompareTable(o, *result, std::cout);
   }

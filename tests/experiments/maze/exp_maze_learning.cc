@@ -16,6 +16,8 @@
 
 #include "clients/cli/render.h"
 #include "clients/common/client.h"
+#include "clients/common/command_line.h"
+#include "clients/common/json_output.h"
 #include "clients/maze/maze_run.h"
 #include "drivers/maze/layout.h"
 #include "drivers/maze/rig/maze_rig.h"
@@ -26,11 +28,6 @@ namespace {
 
 using trajlib::Status;
 namespace mc = trajlib::maze_client;
-
-int Fail(const Status& s) {
-  std::fprintf(stderr, "exp-maze-learning: %s\n", s.ToString().c_str());
-  return 1;
-}
 
 std::vector<int> PerTen(const std::vector<bool>& s) {
   std::vector<int> out;
@@ -221,35 +218,46 @@ int main(int argc, char** argv) {
       "exp-maze-learning: learning curves of growing trajectory libraries (thesis fig "
       "3.4): K sequences of N starts, each with a fresh library."};
   AddOptions(app, &a);
-  CLI11_PARSE(app, argc, argv);
+  if (const auto exit = trajlib::client::ParseCommandLine(app, argc, argv, "exp-maze-learning")) {
+    return *exit;
+  }
+  // Every error: its line on stderr and, with --json, its document on stdout.
+  auto fail = [&a](const Status& s) {
+    return trajlib::client::ReportError("exp-maze-learning", s, a.as_json);
+  };
 
   mc::RunOptions tracked;
-  if (const Status st = mc::SetTracking(a.tracking, &tracked); !st.ok()) return Fail(st);
+  if (const Status st = mc::SetTracking(a.tracking, &tracked); !st.ok()) return fail(st);
   auto layout = trajlib::maze::LoadLayout(a.maze_file);
-  if (!layout.ok()) return Fail(layout.status());
+  if (!layout.ok()) return fail(layout.status());
   if (a.plot.empty()) a.plot = "var/exp-maze-learning-" + layout->name + ".png";
   trajlib::client::OwnServer own;
   auto client =
       trajlib::client::ConnectOrStart(a.domain, "exp-maze-learning", &own, a.server_flags);
-  if (!client.ok()) return Fail(client.status());
+  if (!client.ok()) return fail(client.status());
   const Experiment e{a, *layout, **client, tracked, "exp-" + std::to_string(getpid())};
 
-  nlohmann::json out = {{"maze", layout->name},   {"driver", a.driver},
-                        {"starts", a.starts},     {"noise", a.noise},
-                        {"seed", a.seed},         {"feedback", a.feedback},
-                        {"extra", a.extra},       {"model_update", a.model_update},
-                        {"tracking", a.tracking}, {"server_flags", a.server_flags}};
+  nlohmann::json out = {{"maze", layout->name},
+                        {"driver", a.driver},
+                        {"starts", a.starts},
+                        {"noise", a.noise},
+                        {"seed", trajlib::client::IdJson(a.seed)},
+                        {"feedback", a.feedback},
+                        {"extra", a.extra},
+                        {"model_update", a.model_update},
+                        {"tracking", a.tracking},
+                        {"server_flags", a.server_flags}};
   auto curves = RunSequences(e, &out);
-  if (!curves.ok()) return Fail(curves.status());
+  if (!curves.ok()) return fail(curves.status());
   if (a.baseline_starts > 0) {
-    if (const Status st = RunBaseline(e, &out); !st.ok()) return Fail(st);
+    if (const Status st = RunBaseline(e, &out); !st.ok()) return fail(st);
   }
   if (const Status st = DrawCurves(*curves, layout->name, a.sequences, a.plot); !st.ok()) {
-    return Fail(st);
+    return fail(st);
   }
   out["plot"] = a.plot;
   if (a.as_json) {
-    std::cout << out.dump(2) << "\n";
+    trajlib::client::PrintJson(out, 2);
   } else {
     std::printf("mean successes per 10 after the first 10 starts: %.2f\nplot: %s\n",
                 out["mean_successes_per_10_after_10"].get<double>(), a.plot.c_str());

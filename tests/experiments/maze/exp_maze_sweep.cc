@@ -19,6 +19,8 @@
 #include <vector>
 
 #include "clients/common/client.h"
+#include "clients/common/command_line.h"
+#include "clients/common/json_output.h"
 #include "clients/maze/maze_run.h"
 #include "drivers/maze/layout.h"
 #include "drivers/maze/maze_generator.h"
@@ -32,11 +34,6 @@ using trajlib::Status;
 using trajlib::StatusOr;
 namespace maze = trajlib::maze;
 namespace mc = trajlib::maze_client;
-
-int Fail(const Status& s) {
-  std::fprintf(stderr, "exp-maze-sweep: %s\n", s.ToString().c_str());
-  return 1;
-}
 
 struct Args {
   std::vector<std::string> settings = {"thesis", "speed2"};
@@ -250,12 +247,18 @@ int main(int argc, char** argv) {
       "trajlib-maze); prints successes per 10 over the window, the median plan time (s per "
       "plan) and the median board time to goal of the window's successes."};
   AddOptions(app, &a);
-  CLI11_PARSE(app, argc, argv);
+  if (const auto exit = trajlib::client::ParseCommandLine(app, argc, argv, "exp-maze-sweep")) {
+    return *exit;
+  }
+  // Every error: its line on stderr and, with --json, its document on stdout.
+  auto fail = [&a](const Status& s) {
+    return trajlib::client::ReportError("exp-maze-sweep", s, a.as_json);
+  };
   if (a.window > a.starts) {
-    return Fail(Status::InvalidArgument("--window is after the last start"));
+    return fail(Status::InvalidArgument("--window is after the last start"));
   }
   StatusOr<std::vector<Board>> boards = LoadBoards(a);
-  if (!boards.ok()) return Fail(boards.status());
+  if (!boards.ok()) return fail(boards.status());
   std::FILE* out = a.as_json ? stderr : stdout;
   std::fprintf(out,
                "exp-maze-sweep: %zu boards, starts 1-%d scored from %d, seed %llu, noise %g\n"
@@ -265,17 +268,16 @@ int main(int argc, char** argv) {
   json settings = json::array();
   for (const std::string& s : a.settings) {
     StatusOr<json> r = RunSetting(s, *boards, a, out);
-    if (!r.ok()) return Fail(r.status().WithContext("setting '" + s + "'"));
+    if (!r.ok()) return fail(r.status().WithContext("setting '" + s + "'"));
     settings.push_back(*r);
   }
   if (a.as_json) {
-    std::cout << json{{"starts", a.starts},
-                      {"window", a.window},
-                      {"seed", a.seed},
-                      {"noise", a.noise},
-                      {"settings", settings}}
-                     .dump(2)
-              << "\n";
+    trajlib::client::PrintJson(json{{"starts", a.starts},
+                                    {"window", a.window},
+                                    {"seed", trajlib::client::IdJson(a.seed)},
+                                    {"noise", a.noise},
+                                    {"settings", settings}},
+                               2);
   }
   return 0;
 }
