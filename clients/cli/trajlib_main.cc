@@ -82,10 +82,12 @@ int main(int argc, char** argv) {
                                          cli::ImportCommand(app), cli::AddCommand(app),
                                          cli::ExportCommand(app), cli::QueryCommand(app),
                                          cli::RenderCommand(app), cli::TerrainCommand(app)};
+  constexpr const char* kFooter =
+      "Options of every command, before or after it: --domain N, --config FILE, --timeout S, "
+      "--json (see trajlib --help).";
   for (const Command& command : commands) {
-    command.app->footer(
-        "Options of every command, before or after it: --domain N, --config FILE, --timeout S, "
-        "--json (see trajlib --help).");
+    command.app->footer(kFooter);
+    for (CLI::App* sub : command.app->get_subcommands({})) sub->footer(kFooter);  // terrain's
   }
   if (const auto exit = trajlib::client::ParseCommandLine(app, argc, argv, "trajlib")) {
     return *exit;

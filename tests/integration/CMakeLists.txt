@@ -9,3 +9,10 @@ add_dependencies(maze_integration_tests trajlib-server trajlib-maze exp-maze-lea
 trajlib_test(dog_integration_tests SOURCES dog_test.cc
              LIBS trajlib_dog_client trajlib_client nlohmann_json::nlohmann_json)
 add_dependencies(dog_integration_tests trajlib-server trajlib-dog trajlib)
+# --json everywhere: every command of trajlib, trajlib-maze, trajlib-dog and the exp-* programs,
+# run as the built programs, prints one document on success and on error.
+trajlib_test(cli_json_integration_tests SOURCES cli_json_test.cc
+             LIBS trajlib_client nlohmann_json::nlohmann_json)
+add_dependencies(cli_json_integration_tests trajlib-server trajlib trajlib-maze trajlib-dog
+                 exp-dp-library exp-dp-transfer exp-maze-compare exp-dog-rocks exp-dog-table31
+                 exp-maze-learning exp-maze-sweep)

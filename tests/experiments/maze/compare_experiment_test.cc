@@ -122,6 +122,7 @@ TEST(CompareExperimentTest, ReducedComparisonRuns) {
   for (const char* key : {"seed", "noise", "trials", "train", "mazes", "summary", "astar"}) {
     EXPECT_TRUE(j.contains(key)) << key;
   }
+  EXPECT_EQ(j["seed"], std::to_string(o.seed));  // a 64-bit seed is a string in JSON
   ASSERT_EQ(j["mazes"].size(), 2u);
   for (const char* key :
        {"value_iteration", "transfer", "trajectory_library", "single_trajectory"}) {
