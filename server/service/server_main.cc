@@ -100,14 +100,23 @@ int main(int argc, char** argv) {
                "that bring their own server, so that none outlives them)");
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error")
       ->capture_default_str();
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {  // one line with its code, as every error of trajlib's
+    std::fprintf(stderr, "trajlib-server: INVALID_ARGUMENT: %s\n", e.what());
+    return e.get_exit_code();
+  }
 
   spdlog::set_level(spdlog::level::from_str(log_level));
   spdlog::set_pattern("%Y-%m-%d %H:%M:%S.%e %^%l%$ trajlib-server: %v");
   if (!config.empty()) {
     const trajlib::Status st = trajlib::dds::UseConfigFile(config);
     if (!st.ok()) {
-      std::fprintf(stderr, "trajlib-server: %s\n", st.message().c_str());
+      std::fprintf(stderr, "trajlib-server: %s\n", st.ToString().c_str());
       return 2;
     }
   }
