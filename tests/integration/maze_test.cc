@@ -239,7 +239,9 @@ TEST_F(MazeTest, ExecutablePrintsOneJsonDocument) {
   EXPECT_NE(other.code, 0);
   EXPECT_EQ(Lines(other.err), 1) << other.err;
   EXPECT_NE(other.err.find("exists with tracking 0.33,0.074"), std::string::npos) << other.err;
-  EXPECT_TRUE(other.out.empty()) << other.out;
+  // With --json stdout holds the error document alone, no trial's.
+  EXPECT_EQ(nlohmann::json::parse(other.out)["error"]["code"], "FAILED_PRECONDITION") << other.out;
+  EXPECT_EQ(nlohmann::json::parse(other.out).size(), 1u) << other.out;
   auto unchanged = client_->GetLibrary("cli8");
   ASSERT_TRUE(unchanged.ok()) << unchanged.status().ToString();
   EXPECT_EQ(unchanged->pairs(), info->pairs());
@@ -300,7 +302,12 @@ TEST(MazeCliTest, BadInputGivesOneLineErrors) {
   EXPECT_NE(r.code, 0);
   EXPECT_EQ(Lines(r.err), 1) << r.err;
   EXPECT_NE(r.err.find(bad), std::string::npos) << r.err;
-  EXPECT_TRUE(r.out.empty()) << r.out;
+  // With --json stdout holds the error document alone, and it names the file too.
+  ASSERT_EQ(nlohmann::json::parse(r.out).size(), 1u) << r.out;
+  EXPECT_EQ(nlohmann::json::parse(r.out)["error"]["code"], "INVALID_ARGUMENT") << r.out;
+  EXPECT_NE(nlohmann::json::parse(r.out)["error"]["message"].get<std::string>().find(bad),
+            std::string::npos)
+      << r.out;
 
   r = RunMaze(dir.path(), "--maze " + Brio8() + " --library x --driver hardware --rig-latency -1");
   EXPECT_EQ(r.code, 1);
