@@ -16,8 +16,8 @@ target_link_libraries(trajlib_dog_client PUBLIC trajlib_client trajlib_dog_sim t
                                                 trajlib_dog_io)
 trajlib_warnings(trajlib_dog_client)
 
-add_executable(trajlib-dog trajlib_dog_main.cc run_command.cc run_command.h walk_command.cc
-                           walk_command.h)
+add_executable(trajlib-dog trajlib_dog_main.cc demo_command.cc demo_command.h run_command.cc
+                           run_command.h walk_command.cc walk_command.h)
 target_link_libraries(trajlib-dog PRIVATE trajlib_dog_client trajlib_dog_sim trajlib_dog
                                           trajlib_dog_io trajlib_dds CLI11::CLI11
                                           nlohmann_json::nlohmann_json)

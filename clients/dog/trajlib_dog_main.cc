@@ -4,6 +4,7 @@
 #include <CLI/CLI.hpp>
 
 #include "clients/common/command_line.h"
+#include "clients/dog/demo_command.h"
 #include "clients/dog/run_command.h"
 #include "clients/dog/walk_command.h"
 
@@ -20,9 +21,12 @@ int main(int argc, char** argv) {
   CLI::App* run = trajlib::dog::AddRunCommand(app, &run_args);
   trajlib::dog::WalkCommandArgs walk_args;
   trajlib::dog::AddWalkCommand(app, &walk_args);
+  trajlib::dog::DemoCommandArgs demo_args;
+  CLI::App* demo = trajlib::dog::AddDemoCommand(app, &demo_args);
   if (const auto exit = trajlib::client::ParseCommandLine(app, argc, argv, "trajlib-dog")) {
     return *exit;
   }
   if (*run) return trajlib::dog::RunRunCommand(run_args);
+  if (*demo) return trajlib::dog::RunDemoCommand(demo_args);
   return trajlib::dog::RunWalkCommand(walk_args);
 }

@@ -1,10 +1,15 @@
 # trajlib_dog_sim: the MuJoCo LittleDog world (MJCF model, servos, motion capture, contacts,
-# disturbances), step execution and its controllers (thesis 1.2.2, appendices A–E).
-# May depend on: trajlib_dog, trajlib_records (Status), Eigen; MuJoCo and FCL privately (only
-# in .cc files). No DDS, no SQLite.
+# disturbances), step execution and its controllers (thesis 1.2.2, appendices A–E), and the
+# scripted joystick that records demonstrations (thesis 4.3).
+# May depend on: trajlib_dog, trajlib_records (Status), Eigen; MuJoCo, FCL and nlohmann_json
+# (demonstration scripts) privately (only in .cc files). No DDS, no SQLite.
 add_library(trajlib_dog_sim STATIC
   crawl_gait.cc
   crawl_gait.h
+  demo_player.cc
+  demo_player.h
+  demo_script.cc
+  demo_script.h
   dog_world.cc
   dog_world.h
   mjcf_model.cc
@@ -20,5 +25,5 @@ add_library(trajlib_dog_sim STATIC
 )
 target_link_libraries(trajlib_dog_sim
   PUBLIC trajlib_dog trajlib_records Eigen3::Eigen
-  PRIVATE mujoco::mujoco fcl)
+  PRIVATE mujoco::mujoco fcl nlohmann_json::nlohmann_json)
 trajlib_warnings(trajlib_dog_sim)
