@@ -140,6 +140,8 @@ Status WriteRecordingCsv(const Recording& rec, const std::string& path) {
 
 void Print(const DemoCommandArgs& a, const sim::DemoScript& script, const Ground& g,
            const sim::DemoRunResult& r, bool written) {
+  const Eigen::Vector3d end =
+      r.recording.rows.empty() ? Eigen::Vector3d::Zero() : r.recording.rows.back().trunk_position;
   if (a.json) {
     json j{{"completed", r.completed},
            {"fell", r.fell},
@@ -156,6 +158,7 @@ void Print(const DemoCommandArgs& a, const sim::DemoScript& script, const Ground
            {"median_foot_error_m", r.median_foot_error_m},
            {"ik_failures", r.ik_failures},
            {"cpu_s", r.cpu_s},
+           {"final_trunk", {end.x(), end.y(), end.z()}},
            {"output", written ? json(a.output) : json(nullptr)}};
     if (r.fell) {
       j["fall_time_s"] = r.fall_time_s;
@@ -165,11 +168,11 @@ void Print(const DemoCommandArgs& a, const sim::DemoScript& script, const Ground
   } else {
     std::printf(
         "%s: %s; %d steps, %d touchdowns, %.2f s (%zu rows), max foot error %.4f m (median "
-        "%.4f), %s%s\n",
+        "%.4f), trunk at (%.3f, %.3f, %.3f), %s%s\n",
         script.name.empty() ? a.script_file.c_str() : script.name.c_str(), r.report.c_str(),
         r.steps, r.touchdowns, r.duration_s, r.recording.rows.size(), r.max_foot_error_m,
-        r.median_foot_error_m, written ? "recorded to " : "nothing recorded",
-        written ? a.output.c_str() : "");
+        r.median_foot_error_m, end.x(), end.y(), end.z(),
+        written ? "recorded to " : "nothing recorded", written ? a.output.c_str() : "");
   }
 }
 

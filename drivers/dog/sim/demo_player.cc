@@ -345,6 +345,8 @@ StatusOr<DemoRunResult> RunDemo(DogWorld& world, const DemoScript& script,
                                               world.FootPositions(), options.player));
   const double t0 = world.time();
   const double dt = world.command_period();
+  // Per leg: the foot has left the ground after the joystick lifted it and not touched down yet.
+  std::array<bool, kNumLegs> airborne{};
   const auto record = [&]() {
     RecordingRow row;
     row.t = world.time() - t0;
@@ -352,37 +354,41 @@ StatusOr<DemoRunResult> RunDemo(DogWorld& world, const DemoScript& script,
     row.trunk_position = trunk.pose.translation();
     row.trunk_orientation = Eigen::Quaterniond(trunk.pose.linear()).normalized();
     row.q = world.JointAngles();
-    row.contact = world.FootContacts();
+    const std::array<bool, kNumLegs> contact = world.FootContacts();
+    const int ci = player.command_index();
+    for (Leg leg : kAllLegs) {
+      const bool held = player.desired().down[leg];
+      const bool lowering =
+          ci < player.commands() &&
+          script.commands[static_cast<size_t>(ci)].kind == DemoCommandKind::kDown &&
+          script.commands[static_cast<size_t>(ci)].leg == leg;
+      if (!airborne[leg] && !held && !lowering && !contact[leg]) {
+        airborne[leg] = true;
+      } else if (airborne[leg] && contact[leg] && (held || lowering)) {
+        airborne[leg] = false;
+        ++r.touchdowns;
+      }
+      row.contact[leg] = !airborne[leg];
+    }
     if (options.on_row) options.on_row(row);
     r.recording.rows.push_back(row);
   };
   record();
-  // Per leg: a down command has run and no contact was seen since.
-  std::array<bool, kNumLegs> awaiting{};
   std::vector<double> errors;
   int last = 0;
   while (!player.done() && !world.fallen()) {
     world.SetDesiredJoints(player.Update(world.Trunk().pose, world.JointAngles(), dt));
     world.Step();
     record();
-    const std::array<bool, kNumLegs> contact = world.FootContacts();
     // Commands finished by this period.
     for (; last < player.command_index(); ++last) {
       const DemoCommand& c = script.commands[static_cast<size_t>(last)];
-      if (c.kind == DemoCommandKind::kDown) {
-        ++r.steps;
-        awaiting[c.leg] = true;
-        const Eigen::Vector3d want = player.after(last).feet.segment<3>(3 * c.leg);
-        errors.push_back((world.FootPositions().segment<3>(3 * c.leg) - want).norm());
-      } else if (c.kind == DemoCommandKind::kLift) {
-        awaiting[c.leg] = false;  // lifted again without a contact: a missed touchdown
-      }
-    }
-    for (Leg leg : kAllLegs) {
-      if (awaiting[leg] && contact[leg]) {
-        awaiting[leg] = false;
-        ++r.touchdowns;
-      }
+      if (c.kind != DemoCommandKind::kDown) continue;
+      ++r.steps;
+      // Where the foot was put down: its resting position, the press excluded.
+      Eigen::Vector3d want = player.after(last).feet.segment<3>(3 * c.leg);
+      want.z() -= c.point.z();
+      errors.push_back((world.FootPositions().segment<3>(3 * c.leg) - want).norm());
     }
   }
   r.fell = world.fallen();

@@ -128,13 +128,18 @@ struct DemoRunResult {
   /// One line: "completed ..." or "fell at t = 12.34 s during commands[57] (lift HR)".
   std::string report;
   /// One row per command period from the start (t = 0) to the end or the fall: the trunk as motion
-  /// capture reports it, the measured joint angles, the contact flags.
+  /// capture reports it, the measured joint angles, and the stance configuration (4.3) from the
+  /// world's contacts: a foot is off the ground from the first period without contact after the
+  /// joystick begins to lift it (before its down command) until the first period with contact
+  /// once its down command has begun. A foot the joystick holds on the ground counts as on it: a
+  /// stance foot that a shift unloads loses the world's contact (0.1 N) for a few periods without
+  /// stepping, and a landing ball foot bounces; neither is a step.
   Recording recording;
   int steps = 0;       ///< down commands executed
-  int touchdowns = 0;  ///< of those, feet seen in contact before they were lifted again or the end
+  int touchdowns = 0;  ///< feet off the ground (as recorded) that came down again
   double duration_s = 0;
-  /// Distance (m) from each landed foot centre (the simulator's) to its commanded position at the
-  /// end of its down command; their largest and median.
+  /// Distance (m) from each landed foot centre (the simulator's) to its resting position (the
+  /// commanded one without the down's press) at the end of its down command; largest and median.
   double max_foot_error_m = 0;
   double median_foot_error_m = 0;
   int ik_failures = 0;

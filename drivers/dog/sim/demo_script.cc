@@ -151,7 +151,7 @@ StatusOr<DemoCommand> ParseLegCommand(const json& c, const std::string& where, D
     TRAJLIB_ASSIGN_OR_RETURN(cmd.point.z(), Number(c, where, "z", z));
   } else {  // kDown
     TRAJLIB_RETURN_IF_ERROR(OnlyFields(c, where, {"cmd", "duration", "leg", "z"}));
-    TRAJLIB_ASSIGN_OR_RETURN(cmd.point.z(), Number(c, where, "z", 0.0));
+    TRAJLIB_ASSIGN_OR_RETURN(cmd.point.z(), Number(c, where, "z", -kDownPress));
   }
   return cmd;
 }
@@ -270,7 +270,7 @@ ojson CommandJson(const DemoCommand& c) {
       break;
     case DemoCommandKind::kDown:
       j["leg"] = std::string(LegName(c.leg));
-      if (c.point.z() != 0) j["z"] = c.point.z();
+      if (c.point.z() != -kDownPress) j["z"] = c.point.z();
       break;
     case DemoCommandKind::kWait:
       break;

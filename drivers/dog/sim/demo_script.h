@@ -30,10 +30,14 @@ namespace trajlib::dog::sim {
 //      {"cmd": "lift", "leg": "FL", "height": 0.04, "duration": 0.3},
 //      {"cmd": "foot", "leg": "FL", "frame": "terrain" | "body", "x": 0.3, "y": 0.07, "z": 0.04,
 //       "duration": 0.5},
-//      {"cmd": "down", "leg": "FL", "z": 0, "duration": 0.4},
+//      {"cmd": "down", "leg": "FL", "z": -0.003, "duration": 0.4},
 //      {"cmd": "wait", "duration": 0.2}]}
 //
 // The meaning of each command is DemoCommand's.
+
+/// m, how far a down command presses a foot centre below its resting position unless told.
+/// Without it a landed foot carries almost no load until the next shift and its contact flickers.
+inline constexpr double kDownPress = 0.003;
 
 enum class DemoCommandKind { kBody, kShift, kLift, kFoot, kDown, kWait };
 /// "body", "shift", "lift", "foot", "down", "wait".
@@ -76,7 +80,8 @@ struct DemoCommand {
   double lift_height = 0.04;
   /// kFoot: the lifted foot moves along a straight line to `point` in `frame`.
   /// kDown: the lifted foot moves straight down onto the terrain under it, its centre `point.z()`
-  /// above the resting position (0 by default); the leg is on the ground afterwards.
+  /// above the resting position (JSON default −kDownPress: pressed into the ground, which stops
+  /// it there, so that the leg takes its share of the weight); the leg is on the ground afterwards.
   FootFrame frame = FootFrame::kTerrain;
   Eigen::Vector3d point = Eigen::Vector3d::Zero();
 };

@@ -1,8 +1,11 @@
 # The LittleDog experiments: plan-then-execute rocks crossings and thesis table 3.1.
 
-# trajlib_dog_experiments: a footstep plan over a seeded course executed in the MuJoCo world.
+# trajlib_dog_experiments: a footstep plan over a seeded course executed in the MuJoCo world, and
+# joystick scripts made from footstep sequences.
 # May depend on: trajlib_dog_planning, trajlib_dog_sim, trajlib_dog.
 add_library(trajlib_dog_experiments STATIC
+  demo_crawl.cc
+  demo_crawl.h
   rocks_crossing.cc
   rocks_crossing.h
 )

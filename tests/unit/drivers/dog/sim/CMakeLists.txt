@@ -1,6 +1,6 @@
 # The MuJoCo LittleDog world: MJCF model and hfield mapping, the world (standing, determinism,
 # disturbances), appendix A geometry and step execution, the crawl gait, the appendix E bumpers,
-# and a short walk.
+# a short walk, and the scripted joystick.
 trajlib_test(dog_sim_model_tests SOURCES mjcf_model_test.cc LIBS trajlib_dog_sim mujoco::mujoco)
 trajlib_test(dog_sim_world_tests SOURCES dog_world_test.cc LIBS trajlib_dog_sim)
 trajlib_test(dog_sim_step_tests
@@ -8,3 +8,8 @@ trajlib_test(dog_sim_step_tests
           virtual_bumpers_test.cc
   LIBS trajlib_dog_sim)
 trajlib_test(dog_sim_walk_tests SOURCES walk_run_test.cc LIBS trajlib_dog_sim)
+# The scripted joystick: script parsing and refusals, each command's targets (no simulator), and
+# a short demonstration in MuJoCo.
+trajlib_test(dog_sim_demo_tests
+  SOURCES demo_script_test.cc demo_player_test.cc demo_run_test.cc
+  LIBS trajlib_dog_sim)
