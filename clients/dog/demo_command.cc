@@ -206,6 +206,9 @@ CLI::App* AddDemoCommand(CLI::App& app, DemoCommandArgs* a) {
       ->check(client::FiniteNumber());
   demo->add_flag("--ideal", a->ideal, "no disturbances at all");
   demo->add_flag("--slip", a->slip, "also seeded foot slips");
+  demo->add_flag("--dynamic", a->dynamic,
+                 "let the trunk leave the support triangle while a foot is lifted (falling "
+                 "forward onto a leg); by default such a script is refused before it runs");
   demo->add_option("-o,--output", a->output, "the recording, CSV")->required();
   demo->add_flag("--keep-failed", a->keep_failed, "write the recording also after a fall");
   demo->add_flag("--json", a->json, "print the result as one JSON object");
@@ -230,7 +233,9 @@ int RunDemoCommand(const DemoCommandArgs& a) {
   world->Reset(ground->x, ground->y, ground->yaw);
   std::fprintf(stderr, "trajlib-dog: seed %llu, terrain %s\n",
                static_cast<unsigned long long>(a.seed), ground->name.c_str());
-  StatusOr<sim::DemoRunResult> r = sim::RunDemo(*world, *script);
+  sim::DemoRunOptions run;
+  run.player.require_static_stability = !a.dynamic;
+  StatusOr<sim::DemoRunResult> r = sim::RunDemo(*world, *script, run);
   if (!r.ok()) return Fail(r.status().WithContext(a.script_file));
   r->recording.terrain = ground->name;
   bool written = false;

@@ -20,6 +20,7 @@ struct DemoCommandArgs {
   uint64_t seed = 1;          ///< the world's disturbances
   std::vector<double> start;  ///< x, y[, yaw]; default: the script's, else the course start
   bool ideal = false;
+  bool dynamic = false;  ///< no static-stability check (DemoPlayerParams::require_static_stability)
   bool slip = false;
   std::string output;  ///< the recording, CSV
   bool keep_failed = false;

@@ -31,7 +31,8 @@ double Round(double v, double unit) { return std::round(v / unit) * unit; }
 // The four commands of one step after `feet`, with the shift's margin and body height.
 std::vector<sim::DemoCommand> StepCommands(const Heightmap& terrain, const Vector12d& feet,
                                            const sim::Footstep& step, const CrawlScriptParams& p,
-                                           double margin, double height, double nudge) {
+                                           double margin, double height, double nudge,
+                                           bool orient) {
   std::vector<sim::DemoCommand> out;
   const Leg leg = step.leg;
   {
@@ -41,7 +42,7 @@ std::vector<sim::DemoCommand> StepCommands(const Heightmap& terrain, const Vecto
     shift.support[leg] = false;
     shift.margin = margin;
     shift.shift_height = height;
-    shift.orient = true;
+    shift.orient = orient;
     shift.duration = p.shift_time;
     out.push_back(shift);
   }
@@ -102,12 +103,15 @@ sim::DemoScript CrawlScript(const Heightmap& terrain, const Eigen::Isometry3d& t
   if (refused != nullptr) *refused = 0;
   struct Variant {
     double margin, height, nudge;
+    bool orient;
   };
   std::vector<Variant> variants;
-  for (double nudge : {0.0, 0.2, 0.35, 0.5}) {
-    for (double drop : {0.0, 0.006, 0.013, 0.026}) {
-      for (double margin : {p.margin, 0.02, 0.04, 0.05}) {
-        variants.push_back({margin, p.body_height - drop, nudge});
+  for (bool orient : {true, false}) {
+    for (double nudge : {0.0, 0.2, 0.35, 0.5}) {
+      for (double drop : {0.0, 0.006, 0.013, 0.026, -0.01, -0.02}) {
+        for (double margin : {p.margin, 0.02, 0.04, 0.05, 0.012}) {
+          variants.push_back({margin, p.body_height - drop, nudge, orient});
+        }
       }
     }
   }
@@ -116,7 +120,7 @@ sim::DemoScript CrawlScript(const Heightmap& terrain, const Eigen::Isometry3d& t
     bool accepted = false;
     for (const Variant& v : variants) {
       std::vector<sim::DemoCommand> cmds =
-          StepCommands(terrain, feet, step, p, v.margin, v.height, v.nudge);
+          StepCommands(terrain, feet, step, p, v.margin, v.height, v.nudge, v.orient);
       sim::DemoScript trial = script;
       trial.commands.insert(trial.commands.end(), cmds.begin(), cmds.end());
       if (chosen.empty()) chosen = cmds;

@@ -4,7 +4,6 @@
 // it down.
 #pragma once
 
-#include <Eigen/Geometry>
 #include <vector>
 
 #include "drivers/dog/heightmap.h"
@@ -33,10 +32,11 @@ struct CrawlScriptParams {
 /// (margin, body height, orientation from the feet), a lift to the carrying height, a
 /// terrain-frame foot command to above the target, a down; at the end a shift onto all four feet
 /// and a 0.5 s wait. Each step is checked as the player checks it (DemoPlayer::Create, from
-/// `trunk`); when it is refused, the step's shift is tried deeper or shallower in the triangle
-/// (margins 0.02–0.05 m) and lower (body height down to 0.12 m), and the first variant accepted
-/// is kept; a step no variant makes acceptable keeps the first and counts in *refused (may be
-/// null). The result has no name, terrain or start: the caller sets them.
+/// `trunk`); when it is refused, the step is tried with the shift's margin 0.012–0.05 m, the body
+/// 2 cm higher to 2.6 cm lower, a body move of 20–50 % of the foot's way towards its target after
+/// the shift, and without reorienting the trunk, and the first variant accepted is kept; a step
+/// no variant makes acceptable keeps the first and counts in *refused (may be null). The result
+/// has no name, terrain or start: the caller sets them.
 sim::DemoScript CrawlScript(const Heightmap& terrain, const Eigen::Isometry3d& trunk,
                             const Vector12d& start_feet, const std::vector<sim::Footstep>& steps,
                             const CrawlScriptParams& params = {}, int* refused = nullptr);
