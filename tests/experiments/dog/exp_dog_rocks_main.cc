@@ -204,7 +204,7 @@ int main(int argc, char** argv) {
         script.start = dog::sim::DemoStart{start.x(), start.y(), 0.0};
         std::ofstream out(script_file);
         out << dog::sim::DemoScriptToJson(script);
-        if (!out) return Fail(std::string(script_file).append(": cannot write"));
+        if (!out) return Fail(trajlib::Status::Io(script_file + ": cannot write"), as_json);
       }
       if (!terrain_file.empty()) {
         const trajlib::Status s = dog::SaveHeightmapPcd(r->course, terrain_file);
