@@ -2,6 +2,7 @@
 protobuf_generate_cpp(TRAJLIB_PROTO_SRCS TRAJLIB_PROTO_HDRS records.proto)
 
 add_library(trajlib_records STATIC
+  plural.h
   segment_id.h
   status.cc
   status.h

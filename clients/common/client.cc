@@ -106,7 +106,10 @@ struct Client::Impl {
   StatusOr<RpcClient<S>*> Endpoint(std::unique_ptr<RpcClient<S>>* slot) {
     if (*slot == nullptr) {
       TRAJLIB_ASSIGN_OR_RETURN(auto c, RpcClient<S>::Create(participant.get(), client_id));
-      TRAJLIB_RETURN_IF_ERROR(c->WaitForServer(options.connect_timeout));
+      if (options.on_server_wait) options.on_server_wait(true);
+      const Status waited = c->WaitForServer(options.connect_timeout);
+      if (options.on_server_wait) options.on_server_wait(false);
+      TRAJLIB_RETURN_IF_ERROR(waited);
       *slot = std::move(c);
     }
     return slot->get();

@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <span>
 #include <string>
@@ -37,6 +38,11 @@ struct ClientOptions {
   /// lower latency for a robot whose control loop owns a core; leave 0 when many clients share
   /// few cores.
   std::chrono::nanoseconds policy_spin = std::chrono::microseconds(100);
+  /// Told when a call begins to wait for a server to appear on the domain (true; at each
+  /// service's first use, for at most connect_timeout) and when that wait ends, whether a
+  /// server came or not (false). Called on the calling thread. Empty: nobody is told.
+  /// (progress.h's ServerWaitProgress shows the wait on a terminal.)
+  std::function<void(bool waiting)> on_server_wait;
 };
 
 struct ServerStatus {
