@@ -915,8 +915,7 @@ StatusOr<uint64_t> SqliteStore::ImportLibrary(const records::LibraryFile& file, 
     uint64_t version = 1;
     if (exists) {
       if (!replace) {
-        return Status::AlreadyExists(LibraryContext(library.name()) +
-                                     " already exists; import with replace to overwrite it");
+        return Status::AlreadyExists(LibraryContext(library.name()) + " already exists");
       }
       version = static_cast<uint64_t>(existing.Int(0)) + 1;
       TRAJLIB_ASSIGN_OR_RETURN(Query trajectories, Prepare(kDeleteTrajectories));
@@ -1140,8 +1139,7 @@ StatusOr<records::TerrainSummary> SqliteStore::PutTerrain(const records::Terrain
     existing.BindText(1, record.name());
     TRAJLIB_ASSIGN_OR_RETURN(const bool exists, Step(existing, "reading terrain"));
     if (exists && !replace) {
-      return Status::AlreadyExists(TerrainContext(record.name()) +
-                                   " already exists; put it with replace to overwrite it");
+      return Status::AlreadyExists(TerrainContext(record.name()) + " already exists");
     }
     TRAJLIB_RETURN_IF_ERROR(WriteTerrain(exists ? kUpdateTerrain : kInsertTerrain, record));
     return SummarizeTerrain(record);

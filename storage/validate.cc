@@ -166,6 +166,7 @@ Status ValidateTrajectory(const records::Trajectory& t, uint32_t state_dim, uint
   TRAJLIB_RETURN_IF_ERROR(CheckNonNegative(t.discounts(), "discounts"));
   TRAJLIB_RETURN_IF_ERROR(CheckNonNegative(t.penalties(), "penalties"));
   TRAJLIB_RETURN_IF_ERROR(CheckLength(t.note(), kMaxNoteBytes, "note"));
+  TRAJLIB_RETURN_IF_ERROR(CheckLength(t.label(), kMaxLabelBytes, "label"));
   return Status::Ok();
 }
 

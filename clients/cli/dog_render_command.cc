@@ -15,6 +15,7 @@
 #include "clients/cli/picture.h"
 #include "drivers/dog/io/point_cloud_io.h"
 #include "drivers/dog/io/run_trace.h"
+#include "idl/plural.h"
 
 namespace trajlib::cli {
 namespace {
@@ -69,6 +70,13 @@ StatusOr<DogRenderResult> RunDogRender(const DogRenderArgs& args, const std::str
   std::optional<records::LibraryFile> library;
   if (!args.library_file.empty()) {
     TRAJLIB_ASSIGN_OR_RETURN(library, ReadLibraryFile(args.library_file));
+    if (library->library().robot() == records::ROBOT_MAZE) {
+      // A maze library's picture is drawn over its board, by name, from the server.
+      return Status::InvalidArgument(
+          "--library-file: " + args.library_file +
+          " holds a maze library: draw one with `trajlib render NAME -o PICTURE` (its stored "
+          "layout, or --maze FILE)");
+    }
   }
   std::optional<dog::DogRunTrace> run;
   if (!args.run_file.empty()) {
@@ -96,11 +104,11 @@ StatusOr<DogRenderResult> RunDogRender(const DogRenderArgs& args, const std::str
   r.summary.append("drew ").append(args.terrain_file);
   if (library.has_value()) {
     r.summary.append(" with ").append(args.library_file);
-    r.summary.append(" (").append(std::to_string(r.plans)).append(" plans)");
+    r.summary.append(" (").append(Plural(r.plans, "plan")).append(")");
   }
   if (run.has_value()) {
     r.summary.append(library.has_value() ? " and " : " with ").append(args.run_file);
-    r.summary.append(" (").append(std::to_string(r.run_steps)).append(" steps)");
+    r.summary.append(" (").append(Plural(r.run_steps, "step")).append(")");
   }
   r.summary.append(" to ").append(output);
   return r;

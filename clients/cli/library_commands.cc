@@ -17,13 +17,18 @@
 #include "clients/cli/library_file.h"
 #include "clients/cli/terrain_command.h"
 #include "clients/common/client.h"
+#include "clients/common/progress.h"
 #include "drivers/maze/layout.h"
 #include "idl/dds/service_traits.h"
+#include "idl/plural.h"
 
 namespace trajlib::cli {
 namespace {
 
 using json = nlohmann::json;
+
+/// The program's progress line (on a terminal only): reading and sending large files.
+client::Progress& Progress() { return client::Progress::OnStderr(); }
 
 /// The server's bound on the trajectories of one add, checked before sending.
 constexpr size_t kMaxTrajectoriesPerAdd = dds::TrajectoriesBounds::kMaxTrajectories;
@@ -217,7 +222,9 @@ Status RunShow(client::Client& client, const std::string& name, bool list_trajec
 
 StatusOr<std::vector<records::Trajectory>> ReadTrajectoriesToAdd(const AddArgs& args) {
   std::vector<records::Trajectory> to_add;
+  Progress().Tick("reading " + args.file);
   auto f = ReadLibraryFile(args.file);
+  Progress().EndTick();
   if (!f.ok()) return f.status();
   if (!IsValidUtf8(args.note)) {
     return Status::InvalidArgument("--note is not valid UTF-8");
@@ -240,9 +247,9 @@ StatusOr<std::vector<records::Trajectory>> ReadTrajectoriesToAdd(const AddArgs& 
     to_add.push_back(std::move(t));
   }
   if (to_add.size() > kMaxTrajectoriesPerAdd) {
-    return Status::InvalidArgument(args.file + " holds " + std::to_string(to_add.size()) +
-                                   " trajectories; one add takes at most " +
-                                   std::to_string(kMaxTrajectoriesPerAdd) + ": split the file");
+    return Status::InvalidArgument(
+        args.file + " holds " + Plural(to_add.size(), "trajectory", "trajectories") +
+        "; one add takes at most " + std::to_string(kMaxTrajectoriesPerAdd) + ": split the file");
   }
   return to_add;
 }
@@ -253,7 +260,10 @@ Status RunAdd(client::Client& client, const AddArgs& args,
   for (const auto& t : trajectories) {
     pairs += t.state_dim() == 0 ? 0 : static_cast<size_t>(t.states_size()) / t.state_dim();
   }
+  Progress().Tick("sending " + Plural(trajectories.size(), "trajectory", "trajectories") + " to '" +
+                  args.name + "'");
   auto added = client.AddTrajectories(args.name, trajectories);
+  Progress().EndTick();
   if (!added.ok() && added.status().code() == StatusCode::kResourceExhausted) {
     return added.status().WithContext(args.file + " is too large for one add: split the file");
   }
@@ -267,8 +277,9 @@ Status RunAdd(client::Client& client, const AddArgs& args,
                      .dump()
               << "\n";
   } else {
-    std::printf("added %zu trajectories (%zu pairs, %s) to %s: ids %llu-%llu, version %llu\n",
-                added->ids.size(), pairs, args.origin.c_str(), args.name.c_str(),
+    std::printf("added %s (%s, %s) to %s: ids %llu-%llu, version %llu\n",
+                Plural(added->ids.size(), "trajectory", "trajectories").c_str(),
+                Plural(pairs, "pair").c_str(), args.origin.c_str(), args.name.c_str(),
                 static_cast<unsigned long long>(added->ids.empty() ? 0 : added->ids.front()),
                 static_cast<unsigned long long>(added->ids.empty() ? 0 : added->ids.back()),
                 static_cast<unsigned long long>(added->version));
@@ -289,7 +300,10 @@ struct ImportArgs {
 /// Reads args->file into args->library and makes it the library to store: the robot checked
 /// and set, the name, the layout of --maze and a description.
 Status ReadImport(ImportArgs* args) {
-  TRAJLIB_ASSIGN_OR_RETURN(records::LibraryFile f, ReadLibraryFile(args->file));
+  Progress().Tick("reading " + args->file);
+  StatusOr<records::LibraryFile> read = ReadLibraryFile(args->file);
+  Progress().EndTick();
+  TRAJLIB_ASSIGN_OR_RETURN(records::LibraryFile f, std::move(read));
   const auto r = args->robot == "maze" ? records::ROBOT_MAZE : records::ROBOT_DOG;
   if (f.library().robot() != records::ROBOT_UNSPECIFIED && f.library().robot() != r) {
     return Status::InvalidArgument(args->file + " holds a library of robot " +
@@ -321,7 +335,15 @@ Status RunImport(client::Client& client, const ImportArgs& args, bool as_json) {
   for (const auto& t : f.trajectories()) {
     pairs += t.state_dim() == 0 ? 0 : static_cast<size_t>(t.states_size()) / t.state_dim();
   }
-  TRAJLIB_ASSIGN_OR_RETURN(const uint64_t version, client.ImportLibrary(f, args.replace));
+  Progress().Tick("sending " + Plural(f.trajectories_size(), "trajectory", "trajectories") + " (" +
+                  Plural(pairs, "pair") + ") to the server");
+  StatusOr<uint64_t> imported = client.ImportLibrary(f, args.replace);
+  Progress().EndTick();
+  if (!imported.ok() && imported.status().code() == StatusCode::kAlreadyExists) {
+    return Status(StatusCode::kAlreadyExists,
+                  imported.status().message() + "; add --replace to replace it");
+  }
+  TRAJLIB_ASSIGN_OR_RETURN(const uint64_t version, std::move(imported));
   if (as_json) {
     std::cout << json{{"name", args.name},
                       {"version", version},
@@ -330,8 +352,9 @@ Status RunImport(client::Client& client, const ImportArgs& args, bool as_json) {
                      .dump()
               << "\n";
   } else {
-    std::printf("imported %s: %d trajectories, %zu pairs, version %llu\n", args.name.c_str(),
-                f.trajectories_size(), pairs, static_cast<unsigned long long>(version));
+    std::printf("imported %s: %s, %s, version %llu\n", args.name.c_str(),
+                Plural(f.trajectories_size(), "trajectory", "trajectories").c_str(),
+                Plural(pairs, "pair").c_str(), static_cast<unsigned long long>(version));
   }
   return Status::Ok();
 }
@@ -348,9 +371,9 @@ Status RunExport(client::Client& client, const std::string& name, const std::str
                      .dump()
               << "\n";
   } else {
-    std::printf("exported %s (version %llu, %d trajectories) to %s\n", name.c_str(),
-                static_cast<unsigned long long>(f.library().version()), f.trajectories_size(),
-                out.c_str());
+    std::printf("exported %s (version %llu, %s) to %s\n", name.c_str(),
+                static_cast<unsigned long long>(f.library().version()),
+                Plural(f.trajectories_size(), "trajectory", "trajectories").c_str(), out.c_str());
   }
   return Status::Ok();
 }

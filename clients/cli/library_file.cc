@@ -11,8 +11,10 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <set>
 #include <sstream>
+#include <string_view>
 #include <vector>
 
 namespace trajlib::cli {
@@ -54,6 +56,62 @@ std::vector<std::string> Split(const std::string& line) {
   while (std::getline(ss, field, ',')) fields.push_back(Trim(field));
   if (!line.empty() && line.back() == ',') fields.emplace_back();
   return fields;
+}
+
+/// The comment that carries a trajectory's note in the maze CSV: "# note: TEXT" right before the
+/// trajectory's first row (older readers skip it as a comment).
+constexpr std::string_view kNotePrefix = "# note:";
+constexpr size_t kMaxNoteBytes = 1024;  // storage/store.h's bound
+constexpr size_t kMaxLabelBytes = 128;  // storage/store.h's bound
+
+/// A note as one comment line: backslash, line breaks and tabs escaped (\\, \n, \r, \t).
+std::string EscapeNote(std::string_view note) {
+  std::string out;
+  for (char c : note) {
+    switch (c) {
+      case '\\':
+        out += "\\\\";
+        break;
+      case '\n':
+        out += "\\n";
+        break;
+      case '\r':
+        out += "\\r";
+        break;
+      case '\t':
+        out += "\\t";
+        break;
+      default:
+        out += c;
+    }
+  }
+  return out;
+}
+
+/// EscapeNote undone; a backslash before any other character stays as written.
+std::string UnescapeNote(std::string_view text) {
+  std::string out;
+  for (size_t i = 0; i < text.size(); ++i) {
+    const char next = i + 1 < text.size() ? text[i + 1] : '\0';
+    if (text[i] == '\\' && (next == '\\' || next == 'n' || next == 'r' || next == 't')) {
+      out += next == 'n' ? '\n' : next == 'r' ? '\r' : next == 't' ? '\t' : '\\';
+      ++i;
+    } else {
+      out += text[i];
+    }
+  }
+  return out;
+}
+
+/// Whether `label` reads back from a CSV row as itself: not empty, no comma, quote or control
+/// character, no space at either end, not a comment.
+bool IsCsvLabel(std::string_view label) {
+  if (label.empty() || label.size() > kMaxLabelBytes || label.front() == '#') return false;
+  if (label.front() == ' ' || label.back() == ' ') return false;
+  for (char c : label) {
+    if (c == ',' || c == '"' || static_cast<unsigned char>(c) < 0x20 || c == 0x7f) return false;
+  }
+  return true;
 }
 
 // Length of the valid UTF-8 sequence at s[i], or 0 when none starts there.
@@ -138,9 +196,30 @@ StatusOr<records::LibraryFile> ParseMazeCsv(std::istream& in, std::string_view s
   std::string current;
   std::set<std::string> finished;
   records::Trajectory* t = nullptr;
+  std::optional<std::string> note;  // of the next trajectory, from "# note:" lines
+  size_t note_line = 0;
   while (std::getline(in, line)) {
     ++line_no;
     if (line_no == 1 && line.rfind("\xEF\xBB\xBF", 0) == 0) line.erase(0, 3);  // a UTF-8 BOM
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    const size_t first = line.find_first_not_of(" \t");
+    if (first != std::string::npos && line.compare(first, kNotePrefix.size(), kNotePrefix) == 0) {
+      // Not trimmed further: a note keeps its spaces. Several lines make one note, line by line.
+      std::string_view text = std::string_view(line).substr(first + kNotePrefix.size());
+      if (!text.empty() && text.front() == ' ') text.remove_prefix(1);
+      note = note.has_value() ? *note + "\n" + UnescapeNote(text) : UnescapeNote(text);
+      note_line = line_no;
+      if (!IsValidUtf8(*note)) {
+        return Status::InvalidArgument("line " + std::to_string(line_no) +
+                                       ": the note is not valid UTF-8");
+      }
+      if (note->size() > kMaxNoteBytes) {
+        return Status::InvalidArgument("line " + std::to_string(line_no) + ": the note has " +
+                                       std::to_string(note->size()) + " bytes; at most " +
+                                       std::to_string(kMaxNoteBytes));
+      }
+      continue;
+    }
     line = Trim(line);
     if (line.empty() || line[0] == '#') continue;
     if (!header) {
@@ -182,6 +261,17 @@ StatusOr<records::LibraryFile> ParseMazeCsv(std::istream& in, std::string_view s
       }
       v[i] = *number;
     }
+    if (f[0].size() > kMaxLabelBytes) {
+      return Status::InvalidArgument("line " + std::to_string(line_no) +
+                                     ": the trajectory label has " + std::to_string(f[0].size()) +
+                                     " bytes; at most " + std::to_string(kMaxLabelBytes));
+    }
+    if (t != nullptr && f[0] == current && note.has_value()) {
+      return Status::InvalidArgument("line " + std::to_string(note_line) +
+                                     ": a '# note:' line belongs right before a trajectory's "
+                                     "first row, not inside trajectory '" +
+                                     current + "'");
+    }
     if (t == nullptr || f[0] != current) {
       if (t != nullptr) finished.insert(current);
       if (finished.count(f[0]) != 0) {
@@ -194,8 +284,14 @@ StatusOr<records::LibraryFile> ParseMazeCsv(std::istream& in, std::string_view s
       t->set_origin(records::ORIGIN_IMPORT);
       t->set_state_dim(4);
       t->set_action_dim(2);
-      std::string note = source.empty() ? std::string("csv") : std::string(source) + ",";
-      t->set_note(SanitizedUtf8(note.append(" trajectory ").append(current), 1024));
+      t->set_label(current);
+      if (note.has_value()) {
+        t->set_note(*note);
+        note.reset();
+      } else {
+        std::string from = source.empty() ? std::string("csv") : std::string(source) + ",";
+        t->set_note(SanitizedUtf8(from.append(" trajectory ").append(current), kMaxNoteBytes));
+      }
     }
     for (int i = 0; i < 4; ++i) t->add_states(v[i]);
     for (int i = 4; i < 6; ++i) t->add_actions(v[i]);
@@ -205,6 +301,10 @@ StatusOr<records::LibraryFile> ParseMazeCsv(std::istream& in, std::string_view s
                                    std::string(kMazeHeader) + "'");
   if (file.trajectories_size() == 0) {
     return Status::InvalidArgument("line " + std::to_string(line_no) + ": no state/action rows");
+  }
+  if (note.has_value()) {
+    return Status::InvalidArgument("line " + std::to_string(note_line) +
+                                   ": a '# note:' line with no trajectory after it");
   }
   return file;
 }
@@ -267,13 +367,27 @@ Status WriteMazeCsv(const records::LibraryFile& file, std::ostream& out) {
     const auto [end, ec] = std::to_chars(number, number + sizeof number, v);
     out << ',' << std::string_view(number, ec == std::errc() ? end - number : 0);
   };
+  std::set<std::string> used;  // labels written so far: each names one trajectory
   for (const records::Trajectory& t : file.trajectories()) {
     if (t.state_dim() != 4 || t.action_dim() != 2) {
       return Status::InvalidArgument("trajectory " + std::to_string(t.id()) +
                                      " is not a maze trajectory (4 state and 2 action numbers)");
     }
+    // Its own label when that reads back as itself and is not taken, else "t<id>".
+    std::string label = t.label();
+    if (!IsCsvLabel(label) || used.count(label) != 0) {
+      std::string by_id(1, 't');  // (not "t" + ...: GCC 12 warns falsely, -Wrestrict)
+      by_id.append(std::to_string(t.id()));
+      label = by_id;
+      for (int k = 2; used.count(label) != 0; ++k) {
+        label = by_id;
+        label.append("-").append(std::to_string(k));
+      }
+    }
+    used.insert(label);
+    if (!t.note().empty()) out << kNotePrefix << ' ' << EscapeNote(t.note()) << '\n';
     for (int i = 0; 4 * i + 3 < t.states_size() && 2 * i + 1 < t.actions_size(); ++i) {
-      out << 't' << t.id();
+      out << label;
       for (int k = 0; k < 4; ++k) put(t.states(4 * i + k));
       for (int k = 0; k < 2; ++k) put(t.actions(2 * i + k));
       out << '\n';

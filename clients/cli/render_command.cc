@@ -18,6 +18,7 @@
 #include "clients/common/client.h"
 #include "drivers/maze/layout.h"
 #include "drivers/maze/trace.h"
+#include "idl/plural.h"
 
 namespace trajlib::cli {
 namespace {
@@ -67,7 +68,7 @@ Status RenderTransfer(const RenderArgs& a, bool as_json) {
     }
     std::printf("%s\n", j.dump().c_str());
   } else {
-    std::printf("wrote %s (%zu curves)\n", a.out.c_str(), curves.size());
+    std::printf("wrote %s (%s)\n", a.out.c_str(), Plural(curves.size(), "curve").c_str());
   }
   return Status::Ok();
 }
@@ -109,22 +110,42 @@ Status RenderTrace(const RenderArgs& a, const maze::Layout& layout,
                      .dump()
               << "\n";
   } else {
-    std::printf("drew start %d of %s (%s, %zu steps) over %s to %s\n", chosen.index,
-                a.trace_file.c_str(), chosen.end.c_str(), chosen.steps.size(), a.name.c_str(),
+    std::printf("drew start %d of %s (%s, %s) over %s to %s\n", chosen.index, a.trace_file.c_str(),
+                chosen.end.c_str(), Plural(chosen.steps.size(), "step").c_str(), a.name.c_str(),
                 a.out.c_str());
   }
   return Status::Ok();
 }
 
+/// Why `library` cannot be drawn as a maze library from the server, with the flags that draw
+/// it; empty when it can (a maze library with a layout stored, or --maze given).
+std::string NotDrawableAsMaze(const records::Library& library, const RenderArgs& a) {
+  const std::string named = "library '" + a.name + "'";
+  if (library.robot() == records::ROBOT_DOG) {
+    // Dog pictures are drawn from files: the terrain and the exported step library.
+    return named + " is a dog step library (terrain '" + library.environment_id() +
+           "'): draw it from files, `trajlib export " + a.name + " -o " + a.name +
+           ".pb` and `trajlib render --terrain-file TERRAIN.pcd --library-file " + a.name +
+           ".pb -o " + a.out + "`";
+  }
+  if (library.robot() != records::ROBOT_MAZE) {
+    return named + " is not a maze library; render draws maze libraries by NAME";
+  }
+  if (a.maze_file.empty() && library.environment().empty()) {
+    return named + " has no layout stored; give one with --maze FILE";
+  }
+  return {};
+}
+
 /// A maze library from the server (fig 3.5), or with --trace one trial over it.
 Status RenderMaze(client::Client& client, const RenderArgs& a, bool as_json) {
   TRAJLIB_ASSIGN_OR_RETURN(const records::LibraryFile f, client.ExportLibrary(a.name));
+  if (const std::string why = NotDrawableAsMaze(f.library(), a); !why.empty()) {
+    return Status::FailedPrecondition(why);
+  }
   StatusOr<maze::Layout> layout =
       !a.maze_file.empty() ? maze::LoadLayout(a.maze_file)
-      : f.library().environment().empty()
-          ? StatusOr<maze::Layout>(Status::FailedPrecondition(
-                "library '" + a.name + "' has no layout stored; give one with --maze FILE"))
-          : maze::ParseLayout(f.library().environment(), "the library's layout");
+                           : maze::ParseLayout(f.library().environment(), "the library's layout");
   if (!layout.ok()) return layout.status();
   if (!a.trace_file.empty()) return RenderTrace(a, *layout, f, as_json);
   TRAJLIB_RETURN_IF_ERROR(RenderMazeLibrary(*layout, f, a.out));
@@ -133,8 +154,8 @@ Status RenderMaze(client::Client& client, const RenderArgs& a, bool as_json) {
         << json{{"name", a.name}, {"file", a.out}, {"trajectories", f.trajectories_size()}}.dump()
         << "\n";
   } else {
-    std::printf("drew %s (%d trajectories) to %s\n", a.name.c_str(), f.trajectories_size(),
-                a.out.c_str());
+    std::printf("drew %s (%s) to %s\n", a.name.c_str(),
+                Plural(f.trajectories_size(), "trajectory", "trajectories").c_str(), a.out.c_str());
   }
   return Status::Ok();
 }

@@ -2,6 +2,7 @@
 #include "clients/cli/server_commands.h"
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -11,6 +12,7 @@
 
 #include "clients/cli/library_file.h"
 #include "clients/common/client.h"
+#include "idl/plural.h"
 #include "idl/segment_id.h"
 
 namespace trajlib::cli {
@@ -49,11 +51,40 @@ Status RunStatus(client::Client& client, bool as_json) {
                      .dump()
               << "\n";
   } else {
-    std::printf("%s on %s\n%u libraries, up %.1f s, %llu policy queries answered\n",
-                s.server_version.c_str(), s.store.c_str(), s.libraries, s.uptime_s,
-                static_cast<unsigned long long>(s.policy_queries));
+    std::printf("%s on %s\n%s, up %.1f s, %s answered\n", s.server_version.c_str(), s.store.c_str(),
+                Plural(s.libraries, "library", "libraries").c_str(), s.uptime_s,
+                Plural(s.policy_queries, "policy query", "policy queries").c_str());
   }
   return Status::Ok();
+}
+
+/// What a policy answer's distance is measured in, for `library`'s metric (server/core: the sum
+/// over groups of ||w_g (a_g - b_g)||, times 1 + the segment's discount, plus its penalty).
+std::string DistanceUnit(const records::Library& library) {
+  const auto& w = library.metric().weights();
+  const uint32_t group = library.metric().group_size();
+  const bool all_ones = std::all_of(w.begin(), w.end(), [](double v) { return v == 1; });
+  const std::string effect = "; with the segment's discount and penalty";
+  if (library.robot() == records::ROBOT_DOG && all_ones && group == 3) {
+    return "sum of the four feet's distances, m" + effect;
+  }
+  char buf[32];
+  std::string unit = "weighted state metric, weights";
+  for (double v : w) {
+    std::snprintf(buf, sizeof buf, " %g", v);
+    unit += buf;
+  }
+  if (w.empty()) unit += " 1";
+  if (group != 0 && group < library.state_dim()) {
+    unit += ", the sum over groups of " + std::to_string(group);
+  }
+  if (library.robot() == records::ROBOT_MAZE) {
+    unit += " on x y (m) dx dy (m/s)";
+    if (w.size() == 4 && w[0] == 100 && w[1] == 100 && w[2] == 10 && w[3] == 10) {
+      unit += ": 1 is 1 cm or 10 cm/s";
+    }
+  }
+  return unit + effect;
 }
 
 Status RunQuery(client::Client& client, const std::string& name, const std::vector<double>& state,
@@ -65,10 +96,14 @@ Status RunQuery(client::Client& client, const std::string& name, const std::vect
   } else {
     std::printf("action");
     for (double a : r.action) std::printf(" %g", a);
-    std::printf("\nsegment %llu (trajectory %llu, step %llu), distance %g\n",
+    // The unit depends on the library's metric: one more (small) call, for a person only.
+    StatusOr<records::LibrarySummary> info = client.GetLibrary(name);
+    const std::string unit =
+        info.ok() ? DistanceUnit(info->library()) : std::string("the library's metric");
+    std::printf("\nsegment %llu (trajectory %llu, step %llu), distance %g (%s)\n",
                 static_cast<unsigned long long>(r.segment),
                 static_cast<unsigned long long>(SegmentTrajectory(r.segment)),
-                static_cast<unsigned long long>(SegmentIndex(r.segment)), r.distance);
+                static_cast<unsigned long long>(SegmentIndex(r.segment)), r.distance, unit.c_str());
   }
   return Status::Ok();
 }

@@ -12,9 +12,11 @@
 #include <vector>
 
 #include "clients/common/client.h"
+#include "clients/common/progress.h"
 #include "drivers/dog/io/point_cloud_io.h"
 #include "drivers/dog/terrain_generators.h"
 #include "drivers/dog/terrain_record.h"
+#include "idl/plural.h"
 
 namespace trajlib::cli {
 
@@ -48,9 +50,9 @@ StatusOr<TerrainGenerateResult> RunTerrainGenerate(const TerrainGenerateArgs& ar
   r.max_height = map.MaxHeight();
   char line[256];
   std::snprintf(line, sizeof line,
-                "%s: %d boards, %.3f x %.3f m, %d x %d nodes at %.4f m, heights %.4f .. %.4f m",
-                args.kind.c_str(), args.boards, r.size_x, r.size_y, r.nx, r.ny, map.resolution(),
-                r.min_height, r.max_height);
+                "%s: %s, %.3f x %.3f m, %d x %d nodes at %.4f m, heights %.4f .. %.4f m",
+                args.kind.c_str(), Plural(args.boards, "board").c_str(), r.size_x, r.size_y, r.nx,
+                r.ny, map.resolution(), r.min_height, r.max_height);
   r.summary.assign(line).append(" -> ").append(out);
   return r;
 }
@@ -86,7 +88,7 @@ CLI::App* AddTerrainOptions(CLI::App& app, TerrainGenerateArgs* args) {
       ->check(
           CLI::IsMember({"flat", "modular-rocks", "truncated-rocks", "slopes", "gap", "barrier"}));
   gen->add_option("--boards", args->boards, "boards along +x (1..8)")->capture_default_str();
-  gen->add_option("--seed", args->seed, "random seed (default: drawn and printed)");
+  gen->add_option("--seed", args->seed, "random seed (default: drawn, and printed to repeat)");
   gen->add_option("--resolution", args->resolution, "grid spacing in m")->capture_default_str();
   gen->add_option("--runout", args->runout,
                   "m of flat ground after the last board, so that a goal beyond it has room")
@@ -140,10 +142,19 @@ Status RemoveTerrain(client::Client& client, const std::string& name, bool as_js
 Status ImportTerrain(client::Client& client, const TerrainGenerateArgs& args, bool as_json) {
   dog::RasterOptions raster;
   raster.resolution = args.resolution;
-  TRAJLIB_ASSIGN_OR_RETURN(const dog::PointCloudImport imported,
-                           dog::ImportPointCloud(args.file, raster));
+  client::Progress& progress = client::Progress::OnStderr();
+  progress.Tick("reading " + args.file);
+  StatusOr<dog::PointCloudImport> read = dog::ImportPointCloud(args.file, raster);
+  progress.EndTick();
+  TRAJLIB_ASSIGN_OR_RETURN(const dog::PointCloudImport imported, std::move(read));
   const records::Terrain record = dog::TerrainToRecord(imported.map, args.name, args.file);
-  TRAJLIB_RETURN_IF_ERROR(client.ImportTerrain(record, args.replace));
+  progress.Tick("sending terrain '" + args.name + "' to the server");
+  const Status sent = client.ImportTerrain(record, args.replace);
+  progress.EndTick();
+  if (sent.code() == StatusCode::kAlreadyExists) {
+    return Status(StatusCode::kAlreadyExists, sent.message() + "; add --replace to replace it");
+  }
+  TRAJLIB_RETURN_IF_ERROR(sent);
   const dog::Heightmap& m = imported.map;
   if (as_json) {
     std::cout << nlohmann::json{{"name", args.name},
@@ -156,10 +167,11 @@ Status ImportTerrain(client::Client& client, const TerrainGenerateArgs& args, bo
               << "\n";
   } else {
     std::printf(
-        "stored terrain '%s': %d x %d nodes at %.4f m (%.2f x %.2f m) from %zu points, %zu "
-        "cells filled, %zu outliers removed\n",
-        args.name.c_str(), m.nx(), m.ny(), m.resolution(), m.size_x(), m.size_y(), imported.points,
-        imported.filled_cells, imported.outliers);
+        "stored terrain '%s': %d x %d nodes at %.4f m (%.2f x %.2f m) from %s, %s filled, %s "
+        "removed\n",
+        args.name.c_str(), m.nx(), m.ny(), m.resolution(), m.size_x(), m.size_y(),
+        Plural(imported.points, "point").c_str(), Plural(imported.filled_cells, "cell").c_str(),
+        Plural(imported.outliers, "outlier").c_str());
   }
   return Status::Ok();
 }
@@ -178,7 +190,13 @@ Status GenerateTerrain(const TerrainGenerateArgs& args, bool as_json) {
                      .dump()
               << "\n";
   } else {
-    std::cout << "seed " << r.seed << "\n" << r.summary << "\n";
+    // A given seed is the caller's already; a drawn one is what repeats this course.
+    if (args.seed.has_value()) {
+      std::cout << "seed " << r.seed << " (given)\n";
+    } else {
+      std::cout << "seed " << r.seed << " (drawn; --seed " << r.seed << " repeats it)\n";
+    }
+    std::cout << r.summary << "\n";
   }
   return Status::Ok();
 }

@@ -46,7 +46,8 @@ struct TerrainGenerateResult {
 StatusOr<TerrainGenerateResult> RunTerrainGenerate(const TerrainGenerateArgs& args);
 
 /// Adds `terrain` with its subcommands to `app`. `terrain generate` runs without the server and
-/// prints "seed K" and the summary line (one JSON document with --json). `terrain import FILE
+/// prints "seed K (given)", or for a drawn seed "seed K (drawn; --seed K repeats it)", and the
+/// summary line (one JSON document with --json). `terrain import FILE
 /// --name NAME [--replace] [--resolution R]` reads and rasterises the point cloud here, at R,
 /// before sending it (a bad file never reaches the server); `terrain ls` prints the terrain
 /// table; `terrain rm NAME` deletes a terrain. Errors: RunTerrainGenerate's, the point cloud's,

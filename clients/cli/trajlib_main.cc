@@ -13,6 +13,7 @@
 #include "clients/cli/terrain_command.h"
 #include "clients/common/client.h"
 #include "clients/common/command_line.h"
+#include "clients/common/progress.h"
 #include "idl/dds/participant.h"
 
 namespace {
@@ -38,6 +39,7 @@ void AddGlobalOptions(CLI::App& app, GlobalOptions* g) {
 }
 
 int Fail(const Status& s) {
+  trajlib::client::Progress::OnStderr().Clear();
   std::fprintf(stderr, "trajlib: %s\n", s.ToString().c_str());
   return 1;
 }
@@ -52,6 +54,9 @@ Status Configure(GlobalOptions* g) {
   }
   g->client.connect_timeout = std::chrono::milliseconds(static_cast<int64_t>(g->timeout_s * 1000));
   g->client.call_timeout = g->client.connect_timeout * 3;
+  // On a terminal, a line that says what the command waits for instead of silence.
+  g->client.on_server_wait = trajlib::client::ServerWaitProgress(
+      trajlib::client::Progress::OnStderr(), g->client.domain, g->client.connect_timeout);
   return Status::Ok();
 }
 

@@ -2,6 +2,7 @@
 #include "clients/dog/dog_run.h"
 
 #include <cmath>
+#include <cstdio>
 #include <ctime>
 #include <memory>
 #include <optional>
@@ -15,6 +16,7 @@
 #include "drivers/dog/body_pose.h"
 #include "drivers/dog/sim/virtual_bumpers.h"
 #include "drivers/dog/step_record.h"
+#include "idl/plural.h"
 #include "idl/segment_id.h"
 
 namespace trajlib::dog {
@@ -204,7 +206,12 @@ StatusOr<bool> DogRun::InvokePlanner(const Stance& stance) {
   q.time_limit_s = options_.plan_time_s;
   q.max_slope = options_.max_slope;
   q.add = library_mode_;
+  if (options_.progress != nullptr) {
+    options_.progress->Tick("step " + std::to_string(r.steps) + ": the server plans footsteps (" +
+                            Plural(r.planner_invocations + 1, "invocation") + " so far)");
+  }
   StatusOr<client::FootstepResult> res = client_.PlanFootsteps(options_.library, q);
+  if (options_.progress != nullptr) options_.progress->EndTick();
   if (!res.ok() && (res.status().code() == StatusCode::kDeadlineExceeded ||
                     res.status().code() == StatusCode::kUnavailable)) {
     // The server is gone or unreachable: an error of the run, not a stance with no plan
@@ -396,6 +403,16 @@ void DogRun::Took(const Choice& choice) {
   taken.planned = choice.planned;
   taken.skipped_ahead = choice.skipped_ahead;
   result_.trace.steps.push_back(taken);
+  if (options_.progress != nullptr) {
+    const Vector12d feet = world_.FootPositions();
+    Eigen::Vector2d centroid = Eigen::Vector2d::Zero();
+    for (int f = 0; f < 4; ++f) centroid += 0.25 * feet.segment<2>(3 * f);
+    char line[128];
+    std::snprintf(line, sizeof line, "%s, %.2f m from the goal, %.1f s simulated",
+                  Plural(result_.steps, "step").c_str(), (centroid - options_.goal).norm(),
+                  taken.time);
+    options_.progress->Show(line);
+  }
 }
 
 void DogRun::Finish(std::clock_t c0) {

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "clients/common/client.h"
+#include "clients/common/progress.h"
 #include "clients/dog/step_backups.h"
 #include "clients/dog/step_repeats.h"
 #include "drivers/dog/io/run_trace.h"
@@ -89,6 +90,9 @@ struct DogRunOptions {
   bool bumpers = true;        ///< appendix E virtual bumpers
   double settle_time = 0.2;   ///< s standing before the first step
   bool record_trace = false;  ///< fill DogRunResult::trace.body (every 0.1 s)
+  /// A person's progress line (trajlib-dog run on a terminal): the steps taken and the distance
+  /// left, and a tick while the server plans. Null: none. Must outlive the run.
+  client::Progress* progress = nullptr;
 };
 
 struct DogRunResult {

@@ -11,11 +11,13 @@
 
 #include "clients/common/client.h"
 #include "clients/common/command_line.h"
+#include "clients/common/progress.h"
 #include "clients/dog/dog_run.h"
 #include "clients/dog/dog_run_json.h"
 #include "drivers/dog/io/point_cloud_io.h"
 #include "drivers/dog/terrain_record.h"
 #include "idl/dds/participant.h"
+#include "idl/plural.h"
 
 namespace trajlib::dog {
 namespace {
@@ -23,6 +25,7 @@ namespace {
 using json = nlohmann::json;
 
 int Fail(const Status& s) {
+  client::Progress::OnStderr().Clear();
   std::string line = s.ToString();
   for (char& c : line) {
     if (c == '\n' || c == '\r') c = ' ';
@@ -48,7 +51,10 @@ bool SameTerrain(const Heightmap& a, const Heightmap& b) {
 StatusOr<Heightmap> TerrainFor(client::Client& client, const RunCommandArgs& a) {
   std::optional<Heightmap> from_file;
   if (!a.terrain_file.empty()) {
-    TRAJLIB_ASSIGN_OR_RETURN(PointCloudImport imported, ImportPointCloud(a.terrain_file));
+    client::Progress::OnStderr().Tick("reading " + a.terrain_file);
+    StatusOr<PointCloudImport> read = ImportPointCloud(a.terrain_file);
+    client::Progress::OnStderr().EndTick();
+    TRAJLIB_ASSIGN_OR_RETURN(PointCloudImport imported, std::move(read));
     from_file = std::move(imported.map);
   }
   StatusOr<records::Terrain> stored = client.GetTerrain(a.terrain);
@@ -63,7 +69,9 @@ StatusOr<Heightmap> TerrainFor(client::Client& client, const RunCommandArgs& a) 
   TRAJLIB_ASSIGN_OR_RETURN(Heightmap map, TerrainFromRecord(*stored));
   if (from_file && !SameTerrain(*from_file, map)) {
     return Status::FailedPrecondition(a.terrain_file + " is not the stored terrain '" + a.terrain +
-                                      "' (import it with --replace, or drop one)");
+                                      "' (store it with `trajlib terrain import " + a.terrain_file +
+                                      " --name " + a.terrain +
+                                      " --replace`, or leave out --terrain-file)");
   }
   return map;
 }
@@ -151,11 +159,12 @@ void PrintRun(const RunCommandArgs& a, RunMode mode, const DogRunResult& r) {
     std::cout << j.dump() << std::endl;
   } else {
     std::printf(
-        "%s after %.1f s: %d steps (%d skipped, %d slowed, %d penalised, %d undone), %d planner "
-        "invocations (%.2f s planning), %d steps rejected by the monitor\n",
-        r.reached ? "reached the goal" : r.end.c_str(), r.execution_time_s, r.steps,
-        r.steps_skipped, r.slowed, r.penalties, r.backups, r.planner_invocations, r.planning_time_s,
-        r.unsafe);
+        "%s after %.1f s: %s (%d skipped, %d slowed, %d penalised, %d undone), %s (%.2f s "
+        "planning), %s rejected by the monitor\n",
+        r.reached ? "reached the goal" : r.end.c_str(), r.execution_time_s,
+        Plural(r.steps, "step").c_str(), r.steps_skipped, r.slowed, r.penalties, r.backups,
+        Plural(r.planner_invocations, "planner invocation").c_str(), r.planning_time_s,
+        Plural(r.unsafe, "step").c_str());
   }
 }
 
@@ -243,6 +252,8 @@ int RunRunCommand(const RunCommandArgs& a) {
   co.domain = a.domain;
   co.connect_timeout = std::chrono::milliseconds(static_cast<int64_t>(a.timeout_s * 1000));
   co.call_timeout = co.connect_timeout * 2;
+  client::Progress& progress = client::Progress::OnStderr();
+  co.on_server_wait = client::ServerWaitProgress(progress, co.domain, co.connect_timeout);
   StatusOr<std::unique_ptr<client::Client>> client = client::Client::Connect(co);
   if (!client.ok()) return Fail(client.status());
   StatusOr<Heightmap> terrain = TerrainFor(**client, a);
@@ -253,7 +264,10 @@ int RunRunCommand(const RunCommandArgs& a) {
   if (!world.ok()) return Fail(world.status());
   std::fprintf(stderr, "trajlib-dog: seed %llu, %s mode on '%s'\n",
                static_cast<unsigned long long>(a.seed), RunModeName(*mode), a.library.c_str());
-  StatusOr<DogRunResult> r = DogRun(**client, *world, RunOptionsFor(a, *mode)).Run();
+  DogRunOptions options = RunOptionsFor(a, *mode);
+  options.progress = &progress;
+  StatusOr<DogRunResult> r = DogRun(**client, *world, options).Run();
+  progress.Clear();
   if (!r.ok()) return Fail(r.status());
   if (!a.trace_file.empty()) {
     const Status st = WriteDogRunTrace(r->trace, a.trace_file);

@@ -3,6 +3,7 @@
 
 #include <cmath>
 
+#include "idl/plural.h"
 #include "idl/segment_id.h"
 
 namespace trajlib::dog {
@@ -22,7 +23,7 @@ int StepRepeats::Count(const Step& step) const {
 std::string StepRepeats::Refusal(const Step& step, uint64_t segment, const Stance& stance) const {
   const int count = Count(step);
   if (count > p_.max_repeats) {
-    return "stuck: this foothold was taken " + std::to_string(count) + " times";
+    return "stuck: this foothold was taken " + Plural(count, "time");
   }
   const double move = (step.to.head<2>() - stance.foot_xy(step.leg)).norm();
   const bool follows = previous_ != 0 && segment != 0 &&

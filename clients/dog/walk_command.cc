@@ -18,6 +18,7 @@
 #include "drivers/dog/sim/crawl_gait.h"
 #include "drivers/dog/sim/dog_world.h"
 #include "drivers/dog/sim/walk_run.h"
+#include "idl/plural.h"
 
 namespace trajlib::dog {
 namespace {
@@ -170,10 +171,11 @@ void PrintWalk(const WalkCommandArgs& a, const sim::WalkResult& r, const sim::Wa
     std::cout << j.dump() << std::endl;
   } else {
     std::printf(
-        "%s after %.2f s: %d of %zu steps, max foot error %.4f m (median %.4f), trunk at "
+        "%s after %.2f s: %d of %s, max foot error %.4f m (median %.4f), trunk at "
         "(%.3f, %.3f, %.3f); %.1fx real time\n",
-        r.reached ? "reached" : (r.fell ? "fell" : "stopped"), r.time_s, r.steps, planned_steps,
-        r.max_foot_error_m, r.median_foot_error_m, end.x(), end.y(), end.z(), speed);
+        r.reached ? "reached" : (r.fell ? "fell" : "stopped"), r.time_s, r.steps,
+        Plural(planned_steps, "step").c_str(), r.max_foot_error_m, r.median_foot_error_m, end.x(),
+        end.y(), end.z(), speed);
   }
 }
 

@@ -10,6 +10,8 @@
 #include <unordered_set>
 #include <utility>
 
+#include "idl/plural.h"
+
 namespace trajlib::maze_client {
 namespace {
 
@@ -23,10 +25,10 @@ std::string Format(const char* fmt, auto... args) {
 }
 
 std::string DescribeGrowth(const client::GrowResult& g) {
-  return Format("%u trajector%s added from %u plan%s (%s, %.2f s), %llu pairs", g.added,
-                g.added == 1 ? "y" : "ies", g.tried, g.tried == 1 ? "" : "s",
-                g.planner_status.empty() ? "-" : g.planner_status.c_str(), g.planning_s,
-                static_cast<unsigned long long>(g.pairs));
+  return Format(
+      "%s added from %s (%s, %.2f s), %s", Plural(g.added, "trajectory", "trajectories").c_str(),
+      Plural(g.tried, "plan").c_str(), g.planner_status.empty() ? "-" : g.planner_status.c_str(),
+      g.planning_s, Plural(g.pairs, "pair").c_str());
 }
 
 }  // namespace
@@ -86,7 +88,7 @@ std::string DescribeTracking(const records::Library& library) {
   if (library.robot() == records::ROBOT_MAZE && g.size() == 8) {
     return Format("with tracking %g,%g (max %g N)", g[0], g[2], library.tracking().max_action());
   }
-  return Format("with tracking (%d gains)", g.size());
+  return "with tracking (" + Plural(g.size(), "gain") + ")";
 }
 
 Status SetTracking(const std::vector<double>& kp_kd, RunOptions* run) {
@@ -165,8 +167,13 @@ StatusOr<PrepareResult> MazeRun::Prepare() {
     Event(Format("library '%s' is empty: planning the initial trajectory and %u more (seed %llu)",
                  options_.library.c_str(), options_.extra,
                  static_cast<unsigned long long>(options_.seed)));
+    if (options_.progress != nullptr) {
+      options_.progress->Tick("initial growth of '" + options_.library + "': the server plans " +
+                              Plural(1 + options_.extra, "trajectory", "trajectories"));
+    }
     auto grown = client_.Grow(options_.library, GrowMode::kInitial, {}, options_.extra,
                               options_.seed, options_.plan_time_s, options_.model_update);
+    if (options_.progress != nullptr) options_.progress->EndTick();
     if (!grown.ok()) return grown.status().WithContext("initial growth");
     r.initial_growth = true;
     r.grow = *grown;
@@ -191,8 +198,13 @@ double MazeRun::Progress(const Eigen::Vector2d& position) {
 Status MazeRun::GrowFrom(const std::vector<double>& states, uint32_t extra, const char* why,
                          StartResult* result) {
   if (!options_.growth || states.empty()) return Status::Ok();
+  if (options_.progress != nullptr) {
+    options_.progress->Tick("start " + std::to_string(result->index) + ": growth after " + why +
+                            ", the server plans");
+  }
   auto grown = client_.Grow(options_.library, GrowMode::kFrom, states, extra, 0,
                             options_.plan_time_s, options_.model_update);
+  if (options_.progress != nullptr) options_.progress->EndTick();
   if (!grown.ok()) {
     // Planning outlasted the client's deadline; the server still finishes and adds the plan,
     // so the trial goes on and the next queries may already use it.
@@ -208,13 +220,12 @@ Status MazeRun::GrowFrom(const std::vector<double>& states, uint32_t extra, cons
   result->model_steps += grown->model_steps;
   result->plan_seconds.push_back(grown->planning_s / std::max<uint32_t>(grown->tried, 1));
   if (options_.model_update) {
-    Event(
-        Format("start %d: growth planned on %llu observed transitions (%llu model steps from them)",
-               result->index, static_cast<unsigned long long>(grown->model_observations),
-               static_cast<unsigned long long>(grown->model_steps)));
+    Event(Format("start %d: growth planned on %s (%s from them)", result->index,
+                 Plural(grown->model_observations, "observed transition").c_str(),
+                 Plural(grown->model_steps, "model step").c_str()));
   }
-  Event(Format("start %d: growth after %s from %zu state%s: %s", result->index, why,
-               states.size() / 4, states.size() == 4 ? "" : "s", DescribeGrowth(*grown).c_str()));
+  Event(Format("start %d: growth after %s from %s: %s", result->index, why,
+               Plural(states.size() / 4, "state").c_str(), DescribeGrowth(*grown).c_str()));
   return Status::Ok();
 }
 
@@ -241,12 +252,13 @@ Status MazeRun::SendFeedback(const std::vector<uint64_t>& segments, Outcome outc
     observations_sent_ += n;
     pending = pending.subspan(n);
     if (first && outcome != Outcome::kSuccess && !used.empty()) {
-      Event(Format("start %d: %s at step %d: %u of %zu segments discounted", result->index, why,
-                   result->steps, sent->updated, used.size()));
+      Event(Format("start %d: %s at step %d: %u of %s discounted", result->index, why,
+                   result->steps, sent->updated, Plural(used.size(), "segment").c_str()));
     }
     if (n > 0) {
-      Event(Format("start %d: %u observed transitions stored (%llu in the library)", result->index,
-                   sent->observed, static_cast<unsigned long long>(sent->observations)));
+      Event(Format("start %d: %s stored (%llu in the library)", result->index,
+                   Plural(sent->observed, "observed transition").c_str(),
+                   static_cast<unsigned long long>(sent->observations)));
     }
     first = false;
   }

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "clients/common/client.h"
+#include "clients/common/progress.h"
 #include "drivers/maze/cspace_grid.h"
 #include "drivers/maze/layout.h"
 #include "drivers/maze/simulator.h"
@@ -74,6 +75,10 @@ struct RunOptions {
   double tracking_kp = 0;
   double tracking_kd = 0;
   double tracking_max_force = 0.007;
+  /// A person's progress line (a program's on a terminal): it ticks while the server grows the
+  /// library (the initial growth, and after a stall or a failure). Null: none. Must outlive
+  /// the run.
+  client::Progress* progress = nullptr;
 };
 
 /// The maze's tracking gains (state x, y, dx, dy; action fx, fy): each force axis gets

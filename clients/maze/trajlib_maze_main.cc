@@ -17,19 +17,23 @@
 
 #include "clients/common/client.h"
 #include "clients/common/command_line.h"
+#include "clients/common/progress.h"
 #include "clients/maze/maze_run.h"
 #include "drivers/maze/layout.h"
 #include "drivers/maze/rig/maze_rig.h"
 #include "drivers/maze/simulator.h"
 #include "drivers/maze/trace.h"
 #include "idl/dds/participant.h"
+#include "idl/plural.h"
 
 namespace {
 
 using json = nlohmann::json;
+using trajlib::Plural;
 using trajlib::Status;
 using trajlib::StatusOr;
 using trajlib::client::Client;
+using trajlib::client::Progress;
 using trajlib::maze_client::MazeRun;
 using trajlib::maze_client::StartResult;
 namespace maze = trajlib::maze;
@@ -41,6 +45,7 @@ int Fail(const std::string& message, int code = 1) {
   for (char& c : line) {
     if (c == '\n' || c == '\r') c = ' ';
   }
+  Progress::OnStderr().Clear();
   std::fprintf(stderr, "trajlib-maze: %s\n", line.c_str());
   return code;
 }
@@ -247,16 +252,19 @@ StatusOr<std::unique_ptr<Client>> Connect(Args* a) {
   o.grow_timeout = std::chrono::milliseconds(static_cast<int64_t>(a->grow_timeout_s * 1000));
   o.policy_timeout = std::chrono::milliseconds(static_cast<int64_t>(a->policy_timeout_s * 1000));
   o.policy_first_attempt = o.policy_timeout / 10;
+  o.on_server_wait =
+      trajlib::client::ServerWaitProgress(Progress::OnStderr(), o.domain, o.connect_timeout);
   return Client::Connect(o);
 }
 
 /// Events tell a person what the loop does; with --json stdout holds only the document.
+/// Each goes past the progress line, which stays below them.
 MazeRun::EventSink Events(const Args& a) {
   if (!a.as_json) {
-    return [](const std::string& line) { std::printf("  %s\n", line.c_str()); };
+    return [](const std::string& line) { Progress::OnStderr().Print(stdout, "  " + line); };
   }
   if (a.verbose) {
-    return [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); };
+    return [](const std::string& line) { Progress::OnStderr().Print(stderr, line); };
   }
   return nullptr;
 }
@@ -275,11 +283,10 @@ void PrintHeader(const Args& a, const maze::Layout& layout) {
                   a.rig.camera.latency, a.rig.camera.noise, a.conversion.c_str());
     what.append(buf);
   }
-  std::printf("trajlib-maze: %s, library '%s', %d start%s, %s, seed %llu%s%s%s\n",
-              layout.name.c_str(), run.library.c_str(), a.starts, a.starts == 1 ? "" : "s",
-              what.c_str(), static_cast<unsigned long long>(run.seed),
-              run.growth ? "" : ", no growth", run.feedback ? "" : ", no feedback",
-              run.model_update ? ", model update" : "");
+  std::printf("trajlib-maze: %s, library '%s', %s, %s, seed %llu%s%s%s\n", layout.name.c_str(),
+              run.library.c_str(), Plural(a.starts, "start").c_str(), what.c_str(),
+              static_cast<unsigned long long>(run.seed), run.growth ? "" : ", no growth",
+              run.feedback ? "" : ", no feedback", run.model_update ? ", model update" : "");
   std::fflush(stdout);
 }
 
@@ -304,27 +311,35 @@ StatusOr<std::unique_ptr<maze::MazeDriver>> DriverFor(const Args& a, const maze:
 StatusOr<std::vector<StartResult>> RunStarts(const Args& a, const maze::Layout& layout,
                                              MazeRun& maze_run) {
   std::vector<StartResult> results;
+  Progress& progress = Progress::OnStderr();
+  int successes = 0;
   for (int i = 0; i < a.starts; ++i) {
+    progress.Show("start " + std::to_string(i + 1) + "/" + std::to_string(a.starts) + ", " +
+                  std::to_string(successes) + " reached the goal");
     const uint64_t seed = trajlib::maze_client::StartSeed(a.run.seed, i);
     TRAJLIB_ASSIGN_OR_RETURN(std::unique_ptr<maze::MazeDriver> driver, DriverFor(a, layout, seed));
     auto r = maze_run.RunStart(i, *driver);
     if (!r.ok()) return r.status().WithContext("start " + std::to_string(i));
+    successes += r->success ? 1 : 0;
     if (!a.as_json) {
-      std::printf(
-          "start %3d: %-17s %4d steps, %d stall%s, +%u trajector%s; library %llu "
-          "trajectories, %llu pairs\n",
-          i, Outcome(*r).c_str(), r->steps, r->stalls, r->stalls == 1 ? "" : "s", r->added,
-          r->added == 1 ? "y" : "ies", static_cast<unsigned long long>(r->library_trajectories),
-          static_cast<unsigned long long>(r->library_pairs));
-      std::fflush(stdout);
+      char line[256];
+      std::snprintf(line, sizeof line, "start %3d: %-17s %4d steps, %s, +%s; library %s, %s", i,
+                    Outcome(*r).c_str(), r->steps, Plural(r->stalls, "stall").c_str(),
+                    Plural(r->added, "trajectory", "trajectories").c_str(),
+                    Plural(r->library_trajectories, "trajectory", "trajectories").c_str(),
+                    Plural(r->library_pairs, "pair").c_str());
+      progress.Print(stdout, line);
     }
     results.push_back(*r);
     if (!a.as_json && results.size() % 10 == 0) {
-      std::printf("starts %zu-%zu: %d/10 successes\n", results.size() - 9, results.size(),
-                  trajlib::maze_client::SuccessesPer10(results).back());
-      std::fflush(stdout);
+      progress.Print(stdout,
+                     "starts " + std::to_string(results.size() - 9) + "-" +
+                         std::to_string(results.size()) + ": " +
+                         std::to_string(trajlib::maze_client::SuccessesPer10(results).back()) +
+                         "/10 successes");
     }
   }
+  progress.Clear();
   return results;
 }
 
@@ -415,14 +430,15 @@ int main(int argc, char** argv) {
   if (const std::string why = CheckInputs(&a, &layout); !why.empty()) return Fail(why);
   auto connected = Connect(&a);
   if (!connected.ok()) return Fail(connected.status());
+  a.run.progress = &Progress::OnStderr();
   MazeRun maze_run(**connected, *layout, a.run, Events(a));
   if (!a.as_json) PrintHeader(a, *layout);
   auto prepared = maze_run.Prepare();
   if (!prepared.ok()) return Fail(prepared.status());
   if (!a.as_json) {
-    std::printf("library '%s': %llu trajectories, %llu pairs\n", a.run.library.c_str(),
-                static_cast<unsigned long long>(prepared->summary.trajectories()),
-                static_cast<unsigned long long>(prepared->summary.pairs()));
+    std::printf("library '%s': %s, %s\n", a.run.library.c_str(),
+                Plural(prepared->summary.trajectories(), "trajectory", "trajectories").c_str(),
+                Plural(prepared->summary.pairs(), "pair").c_str());
     std::fflush(stdout);
   }
   auto results = RunStarts(a, *layout, maze_run);

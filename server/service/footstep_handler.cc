@@ -14,6 +14,7 @@
 #include "drivers/dog/terrain_record.h"
 #include "idl/dds/entity.h"
 #include "idl/dds/rpc_server.h"
+#include "idl/plural.h"
 #include "server/dog/footstep_planner.h"
 #include "server/service/answers.h"
 
@@ -73,7 +74,8 @@ Status FootstepHandler::Footstep(const trajlib_FootstepRequest& req, trajlib_Foo
   }
   if (info.environment_id().empty()) {
     return Status::FailedPrecondition("library '" + lib->name() +
-                                      "' names no terrain (create it with --terrain NAME)");
+                                      "' names no terrain (`trajlib-dog run --terrain NAME "
+                                      "--library LIB` creates a step library on one)");
   }
   if (req.start._length != dog::kStepStateDim) {
     return Status::InvalidArgument("start has " + std::to_string(req.start._length) +
@@ -157,8 +159,8 @@ Status FootstepHandler::Footstep(const trajlib_FootstepRequest& req, trajlib_Foo
                                                   return ToAnswer(*rep);
                                                 }));
   }
-  spdlog::info("footstep plan on '{}' ({}): {} with {} steps in {:.3f} s, epsilon {:.2f}{}",
-               lib->name(), info.environment_id(), status_name, plan.steps.size(), plan.seconds,
+  spdlog::info("footstep plan on '{}' ({}): {} with {} in {:.3f} s, epsilon {:.2f}{}", lib->name(),
+               info.environment_id(), status_name, Plural(plan.steps.size(), "step"), plan.seconds,
                plan.epsilon,
                rep->trajectory != 0 ? fmt::format(", added as trajectory {}", rep->trajectory)
                                     : std::string());

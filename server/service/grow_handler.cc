@@ -12,6 +12,7 @@
 
 #include "idl/dds/entity.h"
 #include "idl/dds/rpc_server.h"
+#include "idl/plural.h"
 #include "server/maze/library_growth.h"
 #include "server/service/answers.h"
 
@@ -154,17 +155,19 @@ Status GrowHandler::Grow(const trajlib_GrowRequest& req, trajlib_GrowReply* rep)
   }
   const std::shared_ptr<core::PolicyLibrary> now = libraries_->registry().Find(lib->name());
   rep->pairs = (now != nullptr ? now : lib)->pairs();
-  spdlog::info("grew '{}': {} trajectories from {} plans in {:.2f} s ({} pairs){}{}", lib->name(),
-               rep->added, rep->tried, rep->planning_s, rep->pairs,
-               limits.Stopped()        ? "; cut short: the server is stopping"
-               : limits.PastDeadline() ? fmt::format("; cut short at the request's {:.0f} s limit",
-                                                     options_.max_growth_request_s)
-                                       : std::string(),
-               updated == nullptr
-                   ? std::string()
-                   : fmt::format("; model update over {} observations, {} of {} steps observed",
-                                 updated->size(), updated->observed_steps(),
-                                 updated->observed_steps() + updated->simulated_steps()));
+  spdlog::info(
+      "grew '{}': {} from {} in {:.2f} s ({}){}{}", lib->name(),
+      Plural(rep->added, "trajectory", "trajectories"), Plural(rep->tried, "plan"), rep->planning_s,
+      Plural(rep->pairs, "pair"),
+      limits.Stopped()        ? "; cut short: the server is stopping"
+      : limits.PastDeadline() ? fmt::format("; cut short at the request's {:.0f} s limit",
+                                            options_.max_growth_request_s)
+                              : std::string(),
+      updated == nullptr
+          ? std::string()
+          : fmt::format("; model update over {}, {} of {} observed",
+                        Plural(updated->size(), "observation"), updated->observed_steps(),
+                        Plural(updated->observed_steps() + updated->simulated_steps(), "step")));
   return Status::Ok();
 }
 

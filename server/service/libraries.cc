@@ -7,6 +7,8 @@
 #include <utility>
 #include <vector>
 
+#include "idl/plural.h"
+
 namespace trajlib::service {
 namespace {
 
@@ -40,8 +42,9 @@ size_t LibraryState::LoadAll() {
     const Status st = Reload(s.library().name());
     if (st.ok()) {
       ++loaded;
-      spdlog::info("loaded library '{}' ({} trajectories, {} pairs, version {})",
-                   s.library().name(), s.trajectories(), s.pairs(), s.library().version());
+      spdlog::info("loaded library '{}' ({}, {}, version {})", s.library().name(),
+                   Plural(s.trajectories(), "trajectory", "trajectories"),
+                   Plural(s.pairs(), "pair"), s.library().version());
     } else {
       spdlog::error("library '{}' not loaded: {}", s.library().name(), st.ToString());
     }

@@ -13,6 +13,7 @@
 #include "idl/dds/entity.h"
 #include "idl/dds/payload.h"
 #include "idl/dds/rpc_server.h"
+#include "idl/plural.h"
 #include "server/core/metric.h"
 #include "server/core/tracking.h"
 #include "server/maze/library_growth.h"
@@ -77,8 +78,12 @@ void LibraryHandler::Handle(const trajlib_LibraryRequest& req, trajlib_LibraryRe
   }
   if (!st.ok()) {
     ClearReply(rep);
-    spdlog::warn("library op {} on '{}' from client {:016x}: {}", req.op, ViewString(req.name),
-                 req.client_id, st.ToString());
+    // Asking whether a library exists is how clients get or create one: "no" is an answer, not
+    // a problem of the server's. Every other error is worth a warning.
+    const bool asked = req.op == trajlib_LibraryGet && st.code() == StatusCode::kNotFound;
+    spdlog::log(asked ? spdlog::level::debug : spdlog::level::warn,
+                "library op {} on '{}' from client {:016x}: {}", req.op, ViewString(req.name),
+                req.client_id, st.ToString());
   }
   SetReplyStatus(rep, st);
 }
@@ -240,8 +245,8 @@ Status LibraryHandler::Import(const trajlib_LibraryRequest& req, trajlib_Library
         return ToAnswer(*rep);
       }));
   libraries_->Install(std::move(built));
-  spdlog::info("imported library '{}' ({} trajectories, version {})", lib->name(),
-               file.trajectories_size(), version);
+  spdlog::info("imported library '{}' ({}, version {})", lib->name(),
+               Plural(file.trajectories_size(), "trajectory", "trajectories"), version);
   return Status::Ok();
 }
 

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "idl/dds/participant.h"
+#include "idl/plural.h"
 #include "storage/sqlite_store.h"
 
 namespace trajlib::service {
@@ -78,9 +79,9 @@ StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& options) {
   TRAJLIB_ASSIGN_OR_RETURN(impl->participant, dds::CreateParticipant(options.domain));
   TRAJLIB_ASSIGN_OR_RETURN(impl->endpoints,
                            impl->services->Serve(impl->participant.get(), options.planner_threads));
-  spdlog::info("serving {} on DDS domain {}: {} libraries loaded, {} planner thread{} per service",
-               impl->store->Describe(), options.domain, loaded, options.planner_threads,
-               options.planner_threads == 1 ? "" : "s");
+  spdlog::info("serving {} on DDS domain {}: {} loaded, {} per service", impl->store->Describe(),
+               options.domain, Plural(loaded, "library", "libraries"),
+               Plural(options.planner_threads, "planner thread"));
   return std::unique_ptr<Server>(new Server(std::move(impl)));
 }
 

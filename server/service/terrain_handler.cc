@@ -28,8 +28,12 @@ void TerrainHandler::Handle(const trajlib_TerrainRequest& req, trajlib_TerrainRe
   const Status st = Terrain(req, rep);
   if (!st.ok()) {
     rep->payload._length = 0;
-    spdlog::warn("terrain op {} on '{}' from client {:016x}: {}", req.op, ViewString(req.name),
-                 req.client_id, st.ToString());
+    // As for libraries: "no such terrain" to a get is an answer (trajlib-dog run asks before
+    // it imports); every other error is worth a warning.
+    const bool asked = req.op == trajlib_TerrainGet && st.code() == StatusCode::kNotFound;
+    spdlog::log(asked ? spdlog::level::debug : spdlog::level::warn,
+                "terrain op {} on '{}' from client {:016x}: {}", req.op, ViewString(req.name),
+                req.client_id, st.ToString());
   }
   SetReplyStatus(rep, st);
 }

@@ -9,3 +9,7 @@ add_dependencies(maze_integration_tests trajlib-server trajlib-maze exp-maze-lea
 trajlib_test(dog_integration_tests SOURCES dog_test.cc
              LIBS trajlib_dog_client trajlib_client nlohmann_json::nlohmann_json)
 add_dependencies(dog_integration_tests trajlib-server trajlib-dog trajlib)
+# What the programs tell a person: progress on a terminal, counted nouns, flags, units.
+trajlib_test(cli_messages_tests SOURCES cli_messages_test.cc
+             LIBS trajlib_client nlohmann_json::nlohmann_json)
+add_dependencies(cli_messages_tests trajlib-server trajlib trajlib-maze trajlib-dog)

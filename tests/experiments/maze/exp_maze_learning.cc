@@ -16,10 +16,12 @@
 
 #include "clients/cli/render.h"
 #include "clients/common/client.h"
+#include "clients/common/progress.h"
 #include "clients/maze/maze_run.h"
 #include "drivers/maze/layout.h"
 #include "drivers/maze/rig/maze_rig.h"
 #include "drivers/maze/simulator.h"
+#include "idl/plural.h"
 #include "tests/experiments/common/own_server.h"
 
 namespace {
@@ -28,6 +30,7 @@ using trajlib::Status;
 namespace mc = trajlib::maze_client;
 
 int Fail(const Status& s) {
+  trajlib::client::Progress::OnStderr().Clear();
   std::fprintf(stderr, "exp-maze-learning: %s\n", s.ToString().c_str());
   return 1;
 }
@@ -99,15 +102,19 @@ struct Experiment {
 
 /// `n` starts on a fresh library `ro.library` (deleted first), start i seeded from (seed, i).
 trajlib::StatusOr<std::vector<mc::StartResult>> RunSequence(const Experiment& e, int n,
-                                                            const mc::RunOptions& ro,
-                                                            uint64_t seed) {
+                                                            const mc::RunOptions& ro, uint64_t seed,
+                                                            const std::string& what) {
   (void)e.client.DeleteLibrary(ro.library);
-  mc::MazeRun run(e.client, e.layout, ro);
+  trajlib::client::Progress& progress = trajlib::client::Progress::OnStderr();
+  mc::RunOptions with_progress = ro;
+  with_progress.progress = &progress;
+  mc::MazeRun run(e.client, e.layout, with_progress);
   TRAJLIB_RETURN_IF_ERROR(run.Prepare().status());
   trajlib::maze::SimParams params;
   params.noise = e.args.noise;
   std::vector<mc::StartResult> results;
   for (int i = 0; i < n; ++i) {
+    progress.Show(what + ": start " + std::to_string(i + 1) + "/" + std::to_string(n));
     std::unique_ptr<trajlib::maze::MazeDriver> d;
     if (e.args.driver == "hardware") {
       trajlib::maze::rig::RigOptions o;
@@ -120,6 +127,7 @@ trajlib::StatusOr<std::vector<mc::StartResult>> RunSequence(const Experiment& e,
     TRAJLIB_ASSIGN_OR_RETURN(mc::StartResult r, run.RunStart(i, *d));
     results.push_back(r);
   }
+  progress.Clear();
   return results;
 }
 
@@ -143,7 +151,9 @@ trajlib::StatusOr<std::vector<std::vector<bool>>> RunSequences(const Experiment&
     ro.model_update = a.model_update;
     ro.tracking_kp = e.tracked.tracking_kp;
     ro.tracking_kd = e.tracked.tracking_kd;
-    auto results = RunSequence(e, a.starts, ro, ro.seed);
+    auto results =
+        RunSequence(e, a.starts, ro, ro.seed,
+                    "sequence " + std::to_string(k + 1) + "/" + std::to_string(a.sequences));
     if (!results.ok()) return results.status().WithContext("sequence " + std::to_string(k));
     std::vector<bool> success;
     nlohmann::json pairs = nlohmann::json::array();
@@ -159,10 +169,12 @@ trajlib::StatusOr<std::vector<std::vector<bool>>> RunSequences(const Experiment&
     const std::vector<int> per10 = PerTen(success);
     (*out)["sequences"].push_back({{"successes_per_10", per10}, {"library_pairs", pairs}});
     if (!a.as_json) {
-      std::printf("sequence %d:", k);
-      for (int v : per10) std::printf(" %d", v);
-      std::printf("  (successes per 10 starts; library %llu pairs at the end)\n",
-                  static_cast<unsigned long long>(results->back().library_pairs));
+      std::string line = "sequence " + std::to_string(k) + ":";
+      for (int v : per10) line += " " + std::to_string(v);
+      line += "  (successes per 10 starts; library " +
+              trajlib::Plural(results->back().library_pairs, "pair") + " at the end)";
+      std::printf("%s\n", line.c_str());
+      std::fflush(stdout);
     }
     curves.push_back(success);
     (void)e.client.DeleteLibrary(ro.library);
@@ -173,8 +185,8 @@ trajlib::StatusOr<std::vector<std::vector<bool>>> RunSequences(const Experiment&
   (*out)["median_time_to_goal_s"] = median_goal_s;
   (*out)["successful_trials"] = goal_seconds.size();
   if (!a.as_json) {
-    std::printf("median time to goal of the %zu successful trials: %.1f s of board time\n",
-                goal_seconds.size(), median_goal_s);
+    std::printf("median time to goal of the %s: %.1f s of board time\n",
+                trajlib::Plural(goal_seconds.size(), "successful trial").c_str(), median_goal_s);
   }
   return curves;
 }
@@ -190,15 +202,15 @@ Status RunBaseline(const Experiment& e, nlohmann::json* out) {
   ro.feedback = false;
   ro.tracking_kp = e.tracked.tracking_kp;  // the same policy, from one trajectory
   ro.tracking_kd = e.tracked.tracking_kd;
-  auto results = RunSequence(e, a.baseline_starts, ro, a.seed + 1000);
+  auto results = RunSequence(e, a.baseline_starts, ro, a.seed + 1000, "baseline");
   if (!results.ok()) return results.status().WithContext("baseline");
   int ok = 0;
   for (const mc::StartResult& r : *results) ok += r.success ? 1 : 0;
   (*out)["baseline"] = {{"starts", a.baseline_starts}, {"successes", ok}};
   (void)e.client.DeleteLibrary(ro.library);
   if (!a.as_json) {
-    std::printf("baseline (first trajectory only): %d of %d starts succeed\n", ok,
-                a.baseline_starts);
+    std::printf("baseline (first trajectory only): %d of %s succeed\n", ok,
+                trajlib::Plural(a.baseline_starts, "start").c_str());
   }
   return Status::Ok();
 }
@@ -209,8 +221,8 @@ Status DrawCurves(const std::vector<std::vector<bool>>& curves, const std::strin
   const std::filesystem::path dir = std::filesystem::path(plot).parent_path();
   std::filesystem::create_directories(dir.empty() ? "." : dir);
   return trajlib::cli::RenderLearningCurves(
-      curves,
-      layout_name + ": successes per 10 starts, " + std::to_string(sequences) + " sequences", plot);
+      curves, layout_name + ": successes per 10 starts, " + trajlib::Plural(sequences, "sequence"),
+      plot);
 }
 
 }  // namespace

@@ -19,10 +19,12 @@
 #include <vector>
 
 #include "clients/common/client.h"
+#include "clients/common/progress.h"
 #include "clients/maze/maze_run.h"
 #include "drivers/maze/layout.h"
 #include "drivers/maze/maze_generator.h"
 #include "drivers/maze/simulator.h"
+#include "idl/plural.h"
 #include "tests/experiments/common/own_server.h"
 
 namespace {
@@ -34,6 +36,7 @@ namespace maze = trajlib::maze;
 namespace mc = trajlib::maze_client;
 
 int Fail(const Status& s) {
+  trajlib::client::Progress::OnStderr().Clear();
   std::fprintf(stderr, "exp-maze-sweep: %s\n", s.ToString().c_str());
   return 1;
 }
@@ -130,14 +133,17 @@ struct Cell {
   double wall_seconds = 0;
 };
 
+/// `what` names the setting and the board on the progress line.
 Cell RunBoard(trajlib::client::Client& client, const Board& board, const Args& a,
-              const std::string& library) {
+              const std::string& library, const std::string& what) {
   Cell cell;
   const auto started = std::chrono::steady_clock::now();
   (void)client.DeleteLibrary(library);
+  trajlib::client::Progress& progress = trajlib::client::Progress::OnStderr();
   mc::RunOptions ro;
   ro.library = library;
   ro.seed = a.seed;
+  ro.progress = &progress;
   mc::MazeRun run(client, board.layout, ro);
   StatusOr<mc::PrepareResult> prepared = run.Prepare();
   if (!prepared.ok()) {
@@ -154,9 +160,10 @@ Cell RunBoard(trajlib::client::Client& client, const Board& board, const Args& a
     const double elapsed =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
     if (a.board_time_s > 0 && elapsed > a.board_time_s) {
-      cell.error = "stopped after " + std::to_string(i) + " starts at the --board-time limit";
+      cell.error = "stopped after " + trajlib::Plural(i, "start") + " at the --board-time limit";
       break;
     }
+    progress.Show(what + ": start " + std::to_string(i + 1) + "/" + std::to_string(a.starts));
     maze::SimulatorDriver driver(board.layout, params, mc::StartSeed(a.seed, i));
     StatusOr<mc::StartResult> r = run.RunStart(i, driver);
     if (!r.ok()) {
@@ -173,6 +180,7 @@ Cell RunBoard(trajlib::client::Client& client, const Board& board, const Args& a
       }
     }
   }
+  progress.Clear();
   (void)client.DeleteLibrary(library);
   cell.wall_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
@@ -217,8 +225,11 @@ StatusOr<json> RunSetting(const std::string& setting, const std::vector<Board>& 
   double sum10 = 0;
   int grown = 0;
   std::vector<double> all_plans;
-  for (const Board& b : boards) {
-    const Cell c = RunBoard(*client, b, a, "sweep-" + std::to_string(getpid()));
+  for (size_t k = 0; k < boards.size(); ++k) {
+    const Board& b = boards[k];
+    const Cell c = RunBoard(*client, b, a, "sweep-" + std::to_string(getpid()),
+                            setting + ", board " + std::to_string(k + 1) + "/" +
+                                std::to_string(boards.size()) + " " + b.name);
     json j = CellJson(c);
     j["board"] = b.name;
     cells.push_back(j);
@@ -231,8 +242,9 @@ StatusOr<json> RunSetting(const std::string& setting, const std::vector<Board>& 
     std::fflush(out);
   }
   const double mean10 = boards.empty() ? 0 : sum10 / static_cast<double>(boards.size());
-  std::fprintf(out, "%-28s %-24s %5.2f  %8.3f  (mean over %zu boards; initial growth on %d)\n",
-               setting.c_str(), "ALL", mean10, Median(all_plans), boards.size(), grown);
+  std::fprintf(out, "%-28s %-24s %5.2f  %8.3f  (mean over %s; initial growth on %d)\n",
+               setting.c_str(), "ALL", mean10, Median(all_plans),
+               trajlib::Plural(boards.size(), "board").c_str(), grown);
   return json{{"setting", setting},
               {"mean_successes_per_10", mean10},
               {"initial_growth_boards", grown},
@@ -258,10 +270,11 @@ int main(int argc, char** argv) {
   if (!boards.ok()) return Fail(boards.status());
   std::FILE* out = a.as_json ? stderr : stdout;
   std::fprintf(out,
-               "exp-maze-sweep: %zu boards, starts 1-%d scored from %d, seed %llu, noise %g\n"
+               "exp-maze-sweep: %s, starts 1-%d scored from %d, seed %llu, noise %g\n"
                "%-28s %-24s %5s  %8s  %7s\n",
-               boards->size(), a.starts, a.window, static_cast<unsigned long long>(a.seed), a.noise,
-               "setting", "board", "per10", "plan s", "goal s");
+               trajlib::Plural(boards->size(), "board").c_str(), a.starts, a.window,
+               static_cast<unsigned long long>(a.seed), a.noise, "setting", "board", "per10",
+               "plan s", "goal s");
   json settings = json::array();
   for (const std::string& s : a.settings) {
     StatusOr<json> r = RunSetting(s, *boards, a, out);

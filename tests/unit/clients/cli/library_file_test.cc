@@ -65,6 +65,99 @@ TEST(MazeCsvTest, RejectsWithLineAndReason) {
   }
 }
 
+// Names and notes survive export and re-import: each trajectory keeps its label, and its note
+// travels as "# note:" lines (comments to older readers).
+TEST(MazeCsvTest, LabelsAndNotesSurviveExportAndReimport) {
+  std::istringstream in(
+      "trajectory,x,y,dx,dy,fx,fy\n"
+      "run1,0,0,0,0,0.001,0\n"
+      "run1,0.01,0,0.1,0,0.002,0\n"
+      "# note: alice, run 3  \n"
+      "# note: second line \\n with a tab\\t and C:\\\\x and \\q\n"
+      "run2,0.1,0.1,0,0,0,-0.003\n");
+  auto f = ParseMazeCsv(in, "runs.csv");
+  ASSERT_TRUE(f.ok()) << f.status().ToString();
+  ASSERT_EQ(f->trajectories_size(), 2);
+  EXPECT_EQ(f->trajectories(0).label(), "run1");
+  EXPECT_EQ(f->trajectories(0).note(), "runs.csv, trajectory run1");
+  EXPECT_EQ(f->trajectories(1).label(), "run2");
+  const std::string note = "alice, run 3  \nsecond line \n with a tab\t and C:\\x and \\q";
+  EXPECT_EQ(f->trajectories(1).note(), note);
+
+  // Written out: the labels, the notes; read back: the same, number for number.
+  records::LibraryFile file = *f;
+  file.mutable_trajectories(0)->set_id(7);
+  file.mutable_trajectories(1)->set_id(8);
+  std::ostringstream out;
+  ASSERT_TRUE(WriteMazeCsv(file, out).ok());
+  const std::string text = out.str();
+  EXPECT_NE(text.find("\n# note: runs.csv, trajectory run1\nrun1,0,0,0,0,0.001,0\n"),
+            std::string::npos)
+      << text;
+  EXPECT_EQ(text.find("t7"), std::string::npos) << text;
+  std::istringstream again(text);
+  auto back = ParseMazeCsv(again, "export.csv");
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  ASSERT_EQ(back->trajectories_size(), 2);
+  for (int k = 0; k < 2; ++k) {
+    EXPECT_EQ(back->trajectories(k).label(), f->trajectories(k).label());
+    EXPECT_EQ(back->trajectories(k).note(), f->trajectories(k).note());
+    EXPECT_EQ(back->trajectories(k).states().size(), f->trajectories(k).states().size());
+    for (int i = 0; i < back->trajectories(k).states_size(); ++i) {
+      EXPECT_EQ(back->trajectories(k).states(i), f->trajectories(k).states(i));
+    }
+  }
+
+  // No label, a label a CSV row cannot hold, a label taken: "t<id>"; no note: no note line.
+  file.mutable_trajectories(0)->clear_label();
+  file.mutable_trajectories(0)->clear_note();
+  file.mutable_trajectories(1)->set_label("a,b");
+  records::Trajectory* third = file.add_trajectories();
+  *third = file.trajectories(1);
+  third->set_id(9);
+  third->set_label("t7");
+  records::Trajectory* fourth = file.add_trajectories();
+  *fourth = file.trajectories(1);
+  fourth->set_id(7);
+  fourth->set_label("t7");
+  std::ostringstream out2;
+  ASSERT_TRUE(WriteMazeCsv(file, out2).ok());
+  std::istringstream again2(out2.str());
+  auto back2 = ParseMazeCsv(again2);
+  ASSERT_TRUE(back2.ok()) << back2.status().ToString() << "\n" << out2.str();
+  ASSERT_EQ(back2->trajectories_size(), 4) << out2.str();
+  EXPECT_EQ(back2->trajectories(0).label(), "t7");
+  EXPECT_EQ(back2->trajectories(0).note(), "csv trajectory t7");
+  EXPECT_EQ(back2->trajectories(1).label(), "t8");
+  EXPECT_EQ(back2->trajectories(2).label(), "t9");
+  EXPECT_EQ(back2->trajectories(3).label(), "t7-2");
+}
+
+TEST(MazeCsvTest, ANoteLineBelongsBeforeATrajectory) {
+  const std::pair<std::string, std::string> cases[] = {
+      {"trajectory,x,y,dx,dy,fx,fy\na,0,0,0,0,0,0\n# note: x\na,0,0,0,0,0,0\n",
+       "line 3: a '# note:' line belongs right before a trajectory's first row"},
+      {"trajectory,x,y,dx,dy,fx,fy\na,0,0,0,0,0,0\n# note: x\n",
+       "line 3: a '# note:' line with no trajectory after it"},
+      {"trajectory,x,y,dx,dy,fx,fy\n# note: \xff\na,0,0,0,0,0,0\n",
+       "line 2: the note is not valid UTF-8"},
+      {"trajectory,x,y,dx,dy,fx,fy\n# note: " + std::string(1100, 'n') + "\na,0,0,0,0,0,0\n",
+       "line 2: the note has 1100 bytes; at most 1024"},
+      {"trajectory,x,y,dx,dy,fx,fy\n" + std::string(130, 'l') + ",0,0,0,0,0,0\n",
+       "line 2: the trajectory label has 130 bytes; at most 128"},
+  };
+  for (const auto& [text, expected] : cases) {
+    auto f = Parse(text);
+    ASSERT_FALSE(f.ok()) << text;
+    EXPECT_NE(f.status().message().find(expected), std::string::npos)
+        << "got: " << f.status().message() << "\nwanted: " << expected;
+  }
+  // Before the header, a note is the first trajectory's.
+  auto f = Parse("# note: from the top\ntrajectory,x,y,dx,dy,fx,fy\na,0,0,0,0,0,0\n");
+  ASSERT_TRUE(f.ok()) << f.status().ToString();
+  EXPECT_EQ(f->trajectories(0).note(), "from the top");
+}
+
 TEST(MazeCsvTest, AByteOrderMarkAndALeadingPlusAreRead) {
   auto f = Parse("\xEF\xBB\xBFtrajectory,x,y,dx,dy,fx,fy\na,+0.5,0,0,0,0,0\n");
   ASSERT_TRUE(f.ok()) << f.status().ToString();

@@ -20,7 +20,7 @@ TEST(TerrainCommandTest, GeneratesTheSameCourseForTheSameSeed) {
   auto run = RunProgram(dir.path(), "trajlib",
                         "terrain generate --kind truncated-rocks --boards 2 --seed 5 -o " + a);
   ASSERT_EQ(run.code, 0) << run.err;
-  EXPECT_NE(run.out.find("seed 5\n"), std::string::npos) << run.out;
+  EXPECT_NE(run.out.find("seed 5 (given)\n"), std::string::npos) << run.out;
   EXPECT_NE(run.out.find("truncated-rocks: 2 boards, 1.200 x 0.600 m"), std::string::npos)
       << run.out;
   auto again = RunProgram(dir.path(), "trajlib",
@@ -48,6 +48,27 @@ TEST(TerrainCommandTest, PrintsADrawnSeedAndHonoursResolutionAndJson) {
   auto imported = ImportPointCloud(f, o);
   ASSERT_TRUE(imported.ok()) << imported.status().ToString();
   EXPECT_EQ(imported->map.nx(), 121);
+}
+
+// A drawn seed is printed with the flag that repeats the course; one board is "1 board".
+TEST(TerrainCommandTest, ADrawnSeedSaysHowToRepeatIt) {
+  TempDir dir;
+  const std::string f = dir.path() + "/d.pcd", g = dir.path() + "/g.pcd";
+  auto run =
+      RunProgram(dir.path(), "trajlib", "terrain generate --kind modular-rocks --boards 1 -o " + f);
+  ASSERT_EQ(run.code, 0) << run.err;
+  const size_t at = run.out.find("seed ");
+  ASSERT_EQ(at, 0u) << run.out;
+  const std::string seed = run.out.substr(5, run.out.find(' ', 5) - 5);
+  EXPECT_NE(run.out.find("seed " + seed + " (drawn; --seed " + seed + " repeats it)\n"),
+            std::string::npos)
+      << run.out;
+  EXPECT_NE(run.out.find("modular-rocks: 1 board, "), std::string::npos) << run.out;
+  auto again =
+      RunProgram(dir.path(), "trajlib",
+                 "terrain generate --kind modular-rocks --boards 1 --seed " + seed + " -o " + g);
+  ASSERT_EQ(again.code, 0) << again.err;
+  EXPECT_EQ(Slurp(f), Slurp(g));
 }
 
 TEST(TerrainCommandTest, BadArgumentsFailWithOneLine) {
