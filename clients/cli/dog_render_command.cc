@@ -74,8 +74,8 @@ StatusOr<DogRenderResult> RunDogRender(const DogRenderArgs& args, const std::str
       // A maze library's picture is drawn over its board, by name, from the server.
       return Status::InvalidArgument(
           "--library-file: " + args.library_file +
-          " holds a maze library: draw one with `trajlib render NAME -o PICTURE` (its stored "
-          "layout, or --maze FILE)");
+          " holds a maze library, not a dog step library: draw it with `trajlib render NAME "
+          "-o PICTURE` (its stored layout, or --maze FILE)");
     }
   }
   std::optional<dog::DogRunTrace> run;

@@ -228,7 +228,7 @@ TEST_F(MessagesTest, MessagesNameRealFlagsAndUnits) {
   r = Cli("render --terrain-file " + dir_.path() + "/flat.pcd --library-file " + dir_.path() +
           "/a.pb -o " + dir_.path() + "/y.png");
   EXPECT_EQ(r.code, 1);
-  EXPECT_NE(r.err.find("holds a maze library: draw one with `trajlib render NAME"),
+  EXPECT_NE(r.err.find("not a dog step library: draw it with `trajlib render NAME"),
             std::string::npos)
       << r.err;
 }
