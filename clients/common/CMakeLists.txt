@@ -6,6 +6,8 @@ add_library(trajlib_client STATIC
   client.h
   command_line.h
   json_output.h
+  progress.cc
+  progress.h
 )
 target_link_libraries(trajlib_client PUBLIC trajlib_records PRIVATE trajlib_dds)
 trajlib_warnings(trajlib_client)

@@ -62,11 +62,17 @@ inline void PrintJson(const nlohmann::json& doc, int indent = -1) {
   std::cout.flush();
 }
 
+/// Called by ReportError before it writes its line, when set: Progress (progress.h) sets it to
+/// erase its line from the terminal, so that programs without a progress line need not link it.
+/// Set once, before any thread reports an error.
+inline void (*before_error_line)() = nullptr;
+
 /// Reports a failed run and returns 1, its exit status: the line "<program>: CODE: message" on
-/// stderr (message on one line), and with `as_json` also ErrorJson(s) on stdout. `s` is not ok
-/// (an ok status is reported as INTERNAL).
+/// stderr (message on one line; a progress line on the terminal is erased first), and with
+/// `as_json` also ErrorJson(s) on stdout. `s` is not ok (an ok status is reported as INTERNAL).
 inline int ReportError(std::string_view program, const Status& s, bool as_json) {
   const Status error = s.ok() ? Status::Internal("an error without a status") : s;
+  if (before_error_line != nullptr) before_error_line();
   std::fprintf(stderr, "%.*s: %s\n", static_cast<int>(program.size()), program.data(),
                OneLine(error.ToString()).c_str());
   if (as_json) PrintJson(ErrorJson(error));

@@ -22,10 +22,12 @@
 #include "clients/common/client.h"
 #include "clients/common/command_line.h"
 #include "clients/common/json_output.h"
+#include "clients/common/progress.h"
 #include "clients/maze/maze_run.h"
 #include "drivers/maze/layout.h"
 #include "drivers/maze/maze_generator.h"
 #include "drivers/maze/simulator.h"
+#include "idl/plural.h"
 #include "tests/experiments/common/own_server.h"
 
 namespace {
@@ -135,16 +137,19 @@ struct ClientSetting {
   mc::RunOptions tracking;  ///< tracking_kp/kd only
 };
 
+/// `what` names the setting and the board on the progress line.
 Cell RunBoard(trajlib::client::Client& client, const Board& board, const Args& a,
-              const ClientSetting& cs, const std::string& library) {
+              const ClientSetting& cs, const std::string& library, const std::string& what) {
   Cell cell;
   const auto started = std::chrono::steady_clock::now();
   (void)client.DeleteLibrary(library);
+  trajlib::client::Progress& progress = trajlib::client::Progress::OnStderr();
   mc::RunOptions ro;
   ro.library = library;
   ro.seed = a.seed;
   ro.tracking_kp = cs.tracking.tracking_kp;
   ro.tracking_kd = cs.tracking.tracking_kd;
+  ro.progress = &progress;
   mc::MazeRun run(client, board.layout, ro);
   StatusOr<mc::PrepareResult> prepared = run.Prepare();
   if (!prepared.ok()) {
@@ -161,9 +166,10 @@ Cell RunBoard(trajlib::client::Client& client, const Board& board, const Args& a
     const double elapsed =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
     if (a.board_time_s > 0 && elapsed > a.board_time_s) {
-      cell.error = "stopped after " + std::to_string(i) + " starts at the --board-time limit";
+      cell.error = "stopped after " + trajlib::Plural(i, "start") + " at the --board-time limit";
       break;
     }
+    progress.Show(what + ": start " + std::to_string(i + 1) + "/" + std::to_string(a.starts));
     maze::SimulatorDriver driver(board.layout, params, mc::StartSeed(a.seed, i));
     StatusOr<mc::StartResult> r = run.RunStart(i, driver);
     if (!r.ok()) {
@@ -180,6 +186,7 @@ Cell RunBoard(trajlib::client::Client& client, const Board& board, const Args& a
       }
     }
   }
+  progress.Clear();
   (void)client.DeleteLibrary(library);
   cell.wall_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
@@ -241,8 +248,11 @@ StatusOr<json> RunSetting(const std::string& setting, const std::vector<Board>& 
   double sum10 = 0;
   int grown = 0;
   std::vector<double> all_plans;
-  for (const Board& b : boards) {
-    const Cell c = RunBoard(*client, b, a, cs, "sweep-" + std::to_string(getpid()));
+  for (size_t k = 0; k < boards.size(); ++k) {
+    const Board& b = boards[k];
+    const Cell c = RunBoard(*client, b, a, cs, "sweep-" + std::to_string(getpid()),
+                            setting + ", board " + std::to_string(k + 1) + "/" +
+                                std::to_string(boards.size()) + " " + b.name);
     json j = CellJson(c);
     j["board"] = b.name;
     cells.push_back(j);
@@ -255,8 +265,9 @@ StatusOr<json> RunSetting(const std::string& setting, const std::vector<Board>& 
     std::fflush(out);
   }
   const double mean10 = boards.empty() ? 0 : sum10 / static_cast<double>(boards.size());
-  std::fprintf(out, "%-28s %-24s %5.2f  %8.3f  (mean over %zu boards; initial growth on %d)\n",
-               setting.c_str(), "ALL", mean10, Median(all_plans), boards.size(), grown);
+  std::fprintf(out, "%-28s %-24s %5.2f  %8.3f  (mean over %s; initial growth on %d)\n",
+               setting.c_str(), "ALL", mean10, Median(all_plans),
+               trajlib::Plural(boards.size(), "board").c_str(), grown);
   return json{{"setting", setting},
               {"tracking", {cs.tracking.tracking_kp, cs.tracking.tracking_kd}},
               {"mean_successes_per_10", mean10},
@@ -289,10 +300,11 @@ int main(int argc, char** argv) {
   if (!boards.ok()) return fail(boards.status());
   std::FILE* out = a.as_json ? stderr : stdout;
   std::fprintf(out,
-               "exp-maze-sweep: %zu boards, starts 1-%d scored from %d, seed %llu, noise %g\n"
+               "exp-maze-sweep: %s, starts 1-%d scored from %d, seed %llu, noise %g\n"
                "%-28s %-24s %5s  %8s  %7s\n",
-               boards->size(), a.starts, a.window, static_cast<unsigned long long>(a.seed), a.noise,
-               "setting", "board", "per10", "plan s", "goal s");
+               trajlib::Plural(boards->size(), "board").c_str(), a.starts, a.window,
+               static_cast<unsigned long long>(a.seed), a.noise, "setting", "board", "per10",
+               "plan s", "goal s");
   json settings = json::array();
   for (const std::string& s : a.settings) {
     StatusOr<json> r = RunSetting(s, *boards, a, out);
