@@ -1,10 +1,12 @@
 # trajlib_dog: the LittleDog model and kinematics, stance geometry, the safety monitor and body
 # pose of thesis 3.4.1 / A.2, heightmaps, terrain generators, step and terrain records (what
-# the store keeps), point-cloud import/export (thesis 1.2.2, appendix A.1) and the run traces
-# of `trajlib-dog run`. May depend on: trajlib_records (Status, records.proto), Eigen; PCL
-# privately, and only in point_cloud_io.cc; nlohmann_json privately (run_trace.cc). No DDS, no
-# SQLite, no MuJoCo.
+# the store keeps), demonstration recordings (CSV, checks, segmentation into steps, records),
+# point-cloud import/export (thesis 1.2.2, appendix A.1) and the run traces of `trajlib-dog
+# run`. May depend on: trajlib_records (Status, records.proto), Eigen; PCL privately, and only
+# in point_cloud_io.cc; nlohmann_json privately (run_trace.cc). No DDS, no SQLite, no MuJoCo.
 add_library(trajlib_dog STATIC
+  behaviour_record.cc
+  behaviour_record.h
   body_pose.cc
   body_pose.h
   flight_path.cc
@@ -15,8 +17,14 @@ add_library(trajlib_dog STATIC
   kinematics.h
   model.h
   recording.h
+  recording_check.cc
+  recording_check.h
+  recording_csv.cc
+  recording_csv.h
   safety_monitor.cc
   safety_monitor.h
+  segmentation.cc
+  segmentation.h
   stance.cc
   stance.h
   step_record.cc
