@@ -11,6 +11,8 @@
 
 namespace trajlib::dog {
 
+// Every function here is pure and thread-safe.
+
 /// The record of `recording` named `name`. Every number is copied exactly.
 records::Recording RecordingToRecord(const Recording& recording, std::string name);
 

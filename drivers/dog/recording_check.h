@@ -10,6 +10,8 @@
 
 namespace trajlib::dog {
 
+// Every function here is pure and thread-safe.
+
 /// How far (s) the time between two consecutive rows may be from kRecordingPeriod. The
 /// simulator's rows are exact multiples of the period (to rounding, ~1e-15 s); 1 ms lets a
 /// 100 Hz log whose stamps jitter by up to a tenth of a period through, and refuses a dropped
@@ -17,9 +19,9 @@ namespace trajlib::dog {
 inline constexpr double kRecordingPeriodTolerance = 0.001;
 
 /// How far |q| of a trunk quaternion may be from 1. Motion capture reports unit quaternions;
-/// written with 9 significant digits they stay within 1e-8. 1e-3 refuses a quaternion that
-/// is not one (a column swapped, a position typed as a quaternion) and keeps forward
-/// kinematics (which uses it normalised) within 0.2 mm of what the numbers say.
+/// written with 9 significant digits they stay within 1e-8. 1e-3 refuses what is not one (a
+/// column swapped, a position typed as a quaternion); forward kinematics (TrunkPose) uses the
+/// quaternion normalised.
 inline constexpr double kQuaternionNormTolerance = 1e-3;
 
 /// How far (rad) a recorded joint angle may lie outside model.h's limits. Recorded angles are

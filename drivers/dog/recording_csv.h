@@ -25,6 +25,8 @@ namespace trajlib::dog {
 // `# terrain: NAME` and `# note: TEXT` (each at most once) give Recording::terrain and ::note,
 // other comments are ignored. Blank lines are ignored; fields may have spaces around them; CRLF
 // line ends are accepted.
+//
+// Both functions keep no state: thread-safe for distinct streams.
 
 /// Reads a recording. The whole file is refused, kInvalidArgument "SOURCE: line N: ...", naming
 /// the line (counted from 1) and the field, on: no header, a header that is not the 24 column

@@ -18,9 +18,9 @@ inline double HomeStandingHeight() {
 }
 
 /// One row per entry of `contacts`, kRecordingPeriod apart from t = 0: the dog in the home pose
-/// standing on flat ground at height 0, its trunk creeping along +x by 0.1 mm a row and its
-/// angles varied a little per row (so that every row's foot positions differ), with the given
-/// contact flags.
+/// standing on flat ground at height 0, its trunk creeping along +x by 0.1 mm a row (so that
+/// every row's foot positions differ) and FL's hip roll varied by up to 6e-5 rad, with the
+/// given contact flags.
 inline dog::Recording StandingRecording(
     const std::vector<std::array<bool, dog::kNumLegs>>& contacts) {
   dog::Recording r;
