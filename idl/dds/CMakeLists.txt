@@ -17,6 +17,10 @@ add_library(trajlib_dds STATIC
   payload.h
   rpc_client.h
   rpc_server.h
+  server_announce.cc
+  server_announce.h
+  server_match.cc
+  server_match.h
   service_traits.h
   services.h
 )

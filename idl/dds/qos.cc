@@ -13,4 +13,13 @@ QosPtr RequestReplyQos() {
   return qos;
 }
 
+QosPtr AnnounceQos() {
+  QosPtr qos(dds_create_qos());
+  dds_qset_reliability(qos.get(), DDS_RELIABILITY_RELIABLE, DDS_MSECS(100));
+  dds_qset_durability(qos.get(), DDS_DURABILITY_TRANSIENT_LOCAL);
+  dds_qset_history(qos.get(), DDS_HISTORY_KEEP_LAST, 1);
+  dds_qset_writer_data_lifecycle(qos.get(), true);
+  return qos;
+}
+
 }  // namespace trajlib::dds

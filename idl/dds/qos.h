@@ -19,6 +19,12 @@ using QosPtr = std::unique_ptr<dds_qos_t, QosDeleter>;
 /// Reliability's max_blocking_time bounds how long a write may block on a full peer.
 QosPtr RequestReplyQos();
 
+/// QoS of the trajlib/servers topic, its writer and its readers (idl/README.md): reliable,
+/// transient-local (a reader that joins later receives each running server's announcement at
+/// discovery), keep-last 1 per instance (a server's latest announcement is all that matters).
+/// A writer disposes its instance when it is deleted (DDS's default, written out).
+QosPtr AnnounceQos();
+
 /// Depth of the keep-last history on request/reply readers and writers.
 inline constexpr int32_t kHistoryDepth = 8;
 

@@ -15,6 +15,8 @@
 #include "idl/dds/entity.h"
 #include "idl/dds/qos.h"
 #include "idl/dds/reply_routes.h"
+#include "idl/dds/server_announce.h"
+#include "idl/dds/server_match.h"
 #include "idl/status.h"
 
 namespace trajlib::dds {
@@ -50,6 +52,11 @@ uint64_t RandomClientId();
 /// (client_id, request_id). Replies to earlier request_ids (late answers to retries) are
 /// dropped.
 ///
+/// One server: the client talks to one server participant, the one its endpoints matched in
+/// WaitForServer, or (after a restart) the one that replaces it; a reply from another while
+/// that one is still there fails the call with kFailedPrecondition naming both, and every later
+/// call with it (ServerMatch). The check costs one comparison per reply taken.
+///
 /// Thread-compatible: one thread calls at a time. Several clients, each in its own thread,
 /// may share a participant. Not movable (the topic filter points at it).
 template <typename S>
@@ -65,19 +72,23 @@ class RpcClient {
   ~RpcClient() = default;
 
   /// Creates the topics, the request writer and the filtered reply reader on `participant`.
-  /// `client_id` 0 picks a random one.
+  /// `client_id` 0 picks a random one. `servers` (may be null; then a conflict names no store
+  /// and servers of a shared store are not told apart) must outlive this client.
   static StatusOr<std::unique_ptr<RpcClient>> Create(dds_entity_t participant,
-                                                     uint64_t client_id = 0);
+                                                     uint64_t client_id = 0,
+                                                     const ServerDirectory* servers = nullptr);
 
   /// Waits until a server's request reader and reply writer are both matched, and then (up to
   /// 0.5 s more, within `timeout`) for the server's reply route to this client.
-  /// kDeadlineExceeded when no server appears within `timeout`.
+  /// kDeadlineExceeded when no server appears within `timeout`; kFailedPrecondition when the
+  /// endpoints matched more than one server (ServerMatch::Connected).
   Status WaitForServer(std::chrono::nanoseconds timeout);
 
   /// Sends `*request` (its client_id and request_id are set here) and waits for the reply,
   /// which is taken into `*reply` (whose sequence buffers are reused or reallocated).
   /// Returns kDeadlineExceeded if no reply came in time; a DDS failure names the call. The
-  /// server's verdict is in reply->status, not in the returned Status.
+  /// server's verdict is in reply->status, not in the returned Status. kFailedPrecondition,
+  /// naming both, when a reply came from another server than this client's (ServerMatch).
   Status Call(Request* request, Reply* reply, const CallOptions& options = {});
 
   uint64_t client_id() const { return client_id_; }
@@ -95,7 +106,7 @@ class RpcClient {
   dds_time_t last_reply_written_at() const { return last_reply_written_at_; }
 
  private:
-  RpcClient() = default;
+  explicit RpcClient(const ServerDirectory* servers) : match_(servers, S::kRequestTopic) {}
   static bool AcceptReply(const void* sample, void* arg) {
     return static_cast<const Reply*>(sample)->client_id ==
            static_cast<const RpcClient*>(arg)->client_id_;
@@ -108,6 +119,7 @@ class RpcClient {
   uint64_t stale_replies_ = 0;
   uint64_t retries_ = 0;
   dds_time_t last_reply_written_at_ = 0;
+  ServerMatch match_;
   Entity request_topic_;
   Entity reply_topic_;
   Entity writer_;
@@ -121,8 +133,9 @@ class RpcClient {
 
 template <typename S>
 StatusOr<std::unique_ptr<RpcClient<S>>> RpcClient<S>::Create(dds_entity_t participant,
-                                                             uint64_t client_id) {
-  std::unique_ptr<RpcClient> c(new RpcClient());
+                                                             uint64_t client_id,
+                                                             const ServerDirectory* servers) {
+  std::unique_ptr<RpcClient> c(new RpcClient(servers));
   c->client_id_ = client_id != 0 ? client_id : RandomClientId();
   // Request ids start at a random point so that a restarted process that happened to draw the
   // same client id is not mistaken for a retry.
@@ -198,7 +211,7 @@ Status RpcClient<S>::WaitForServer(std::chrono::nanoseconds timeout) {
       if (matched_at == 0) matched_at = now;
       if (HasOwnReplyRoute(reader_.get(), client_id_) || now >= deadline ||
           now - matched_at >= DDS_MSECS(500)) {
-        return Status::Ok();
+        return match_.Connected(writer_.get(), reader_.get());
       }
       dds_sleepfor(DDS_MSECS(1));
       continue;
@@ -216,6 +229,7 @@ Status RpcClient<S>::WaitForServer(std::chrono::nanoseconds timeout) {
 
 template <typename S>
 Status RpcClient<S>::Call(Request* request, Reply* reply, const CallOptions& options) {
+  if (!match_.conflict().ok()) return match_.conflict();
   request->client_id = client_id_;
   request->request_id = ++next_request_id_;
   const dds_time_t deadline = dds_time() + options.deadline.count();
@@ -235,6 +249,7 @@ Status RpcClient<S>::Call(Request* request, Reply* reply, const CallOptions& opt
       if (n == 1) {
         if (!info.valid_data) continue;
         ++replies_taken_;
+        if (!match_.FromServer(reader_.get(), info.publication_handle)) return match_.conflict();
         if (reply->client_id != client_id_) {
           ++foreign_replies_;
           continue;
