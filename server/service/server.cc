@@ -6,6 +6,7 @@
 #include <sys/file.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
@@ -13,6 +14,8 @@
 #include <vector>
 
 #include "idl/dds/participant.h"
+#include "idl/dds/rpc_client.h"
+#include "idl/dds/server_announce.h"
 #include "storage/sqlite_store.h"
 
 namespace trajlib::service {
@@ -22,9 +25,12 @@ struct Server::Impl {
   LibraryRegistry registry;
   std::unique_ptr<Services> services;
   dds::Entity participant;
+  std::unique_ptr<dds::ServerDirectory> directory;  // the other servers on the domain
+  std::unique_ptr<dds::ServerAnnouncer> announcer;  // this one, disposed when it is deleted
   std::vector<Services::Endpoint> endpoints;  // as Services::Serve returns them
   bool stopped = false;
   int store_lock = -1;  // an exclusive flock(2) on the store file, held while the server lives
+  uint64_t server_id = 0;
   ~Impl() {
     if (store_lock >= 0) ::close(store_lock);
   }
@@ -52,6 +58,69 @@ StatusOr<int> LockStore(const std::string& path) {
   return fd;
 }
 
+/// The refusal when `other` is heard by a server with `self`'s announcement on `domain`.
+Status Refusal(const dds::ServerInfo& self, const dds::ServerInfo& other, uint32_t domain) {
+  std::string why = std::string("another trajlib-server ") +
+                    (other.listening ? "is starting" : "serves") + " on DDS domain " +
+                    std::to_string(domain) + ": " + dds::DescribeServer(other) + ", " +
+                    other.version;
+  if (other.shared_store && !self.shared_store) {
+    why += ", for a shared store; give this one another --domain, or --shared-store if it "
+           "serves that store too";
+  } else if (self.shared_store) {
+    why += ", not for a shared store; give this one another --domain, or restart both with "
+           "--shared-store";
+  } else {
+    why += "; give this one another --domain, or start both with --shared-store to serve one "
+           "shared store";
+  }
+  return Status::FailedPrecondition(std::move(why));
+}
+
+/// One server per domain (see Server): announces `*self` as listening, listens `listen_for`
+/// for other servers, and then announces it as going on. kFailedPrecondition (Refusal) when
+/// another server holds the domain.
+/// The directory and the announcer stay with the caller (in `*directory`, `*announcer`).
+Status ClaimDomain(dds_entity_t participant, const ServerOptions& options, dds::ServerInfo* self,
+                   std::unique_ptr<dds::ServerDirectory>* directory,
+                   std::unique_ptr<dds::ServerAnnouncer>* announcer) {
+  TRAJLIB_ASSIGN_OR_RETURN(*directory, dds::ServerDirectory::Create(participant));
+  self->listening = true;
+  TRAJLIB_ASSIGN_OR_RETURN(*announcer, dds::ServerAnnouncer::Create(participant, *self));
+  const dds_time_t start = dds_time();
+  const dds_time_t deadline =
+      start + std::chrono::duration_cast<std::chrono::nanoseconds>(options.listen_for).count();
+  std::vector<uint64_t> heard;
+  for (;;) {
+    TRAJLIB_ASSIGN_OR_RETURN(const std::vector<dds::ServerInfo> servers,
+                             (*directory)->Servers());
+    for (const dds::ServerInfo& other : servers) {
+      if (other.id == self->id) continue;
+      if (std::find(heard.begin(), heard.end(), other.id) == heard.end()) {
+        heard.push_back(other.id);
+        spdlog::debug("heard server {} ({}) {:.1f} ms after announcing", other.id,
+                      dds::DescribeServer(other), static_cast<double>(dds_time() - start) * 1e-6);
+      }
+      if (other.shared_store && self->shared_store) continue;
+      // Of two servers listening at once, the one with the smaller id goes on.
+      if (!other.listening || other.id < self->id) return Refusal(*self, other, options.domain);
+    }
+    if (dds_time() >= deadline) break;
+    TRAJLIB_RETURN_IF_ERROR((*directory)->WaitForNews(deadline));
+  }
+  self->listening = false;
+  return (*announcer)->Update(*self);
+}
+
+/// Removes the store file at `path` and SQLite's files beside it (a store this server created
+/// and then did not serve).
+void RemoveStoreFiles(const std::string& path) {
+  std::error_code ec;
+  for (const char* suffix : {"", "-wal", "-shm", "-journal"}) {
+    std::filesystem::remove(path + suffix, ec);
+  }
+}
+
 }  // namespace
 
 Server::Server(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -65,22 +134,42 @@ Server::~Server() { Stop(); }
 StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& options) {
   auto impl = std::make_unique<Impl>();
   std::error_code ec;
-  const bool fresh = !std::filesystem::exists(options.store_path, ec) ||
-                     std::filesystem::file_size(options.store_path, ec) == 0;
+  const bool existed = std::filesystem::exists(options.store_path, ec);
+  const bool fresh = !existed || std::filesystem::file_size(options.store_path, ec) == 0;
+  // The store first: a second server on the same file is refused at once, before it listens.
   TRAJLIB_ASSIGN_OR_RETURN(impl->store, storage::OpenSqliteStore(options.store_path));
   TRAJLIB_ASSIGN_OR_RETURN(impl->store_lock, LockStore(options.store_path));
+  TRAJLIB_ASSIGN_OR_RETURN(impl->participant, dds::CreateParticipant(options.domain));
+  dds::ServerInfo self = dds::ThisProcess();
+  self.id = dds::RandomClientId();
+  self.store = std::filesystem::absolute(options.store_path, ec).lexically_normal().string();
+  self.version = kServerVersion;
+  self.shared_store = options.shared_store;
+  if (const Status claimed = ClaimDomain(impl->participant.get(), options, &self,
+                                         &impl->directory, &impl->announcer);
+      !claimed.ok()) {
+    impl->announcer.reset();
+    impl->participant.Reset();
+    impl->store.reset();
+    if (!existed) RemoveStoreFiles(options.store_path);
+    return claimed;
+  }
   if (fresh) {
     // A mistyped path or an unmounted volume would otherwise serve an empty store unremarked.
     spdlog::warn("no store at '{}': created a new, empty one", options.store_path);
   }
-  impl->services = std::make_unique<Services>(impl->store.get(), &impl->registry, options.handlers);
+  HandlerOptions handlers = options.handlers;
+  handlers.status.server_id = self.id;
+  impl->server_id = self.id;
+  impl->services = std::make_unique<Services>(impl->store.get(), &impl->registry, handlers);
   const size_t loaded = impl->services->LoadAll();
-  TRAJLIB_ASSIGN_OR_RETURN(impl->participant, dds::CreateParticipant(options.domain));
   TRAJLIB_ASSIGN_OR_RETURN(impl->endpoints,
                            impl->services->Serve(impl->participant.get(), options.planner_threads));
-  spdlog::info("serving {} on DDS domain {}: {} libraries loaded, {} planner thread{} per service",
-               impl->store->Describe(), options.domain, loaded, options.planner_threads,
-               options.planner_threads == 1 ? "" : "s");
+  spdlog::info(
+      "serving {} on DDS domain {}{}: {} libraries loaded, {} planner thread{} per service, "
+      "server id {}",
+      impl->store->Describe(), options.domain, options.shared_store ? " (shared store)" : "",
+      loaded, options.planner_threads, options.planner_threads == 1 ? "" : "s", self.id);
   return std::unique_ptr<Server>(new Server(std::move(impl)));
 }
 
@@ -92,6 +181,8 @@ void Server::Stop() {
   // hand, so nothing acknowledged is lost and nothing half-applied remains. Policy queries go
   // on until the end.
   while (!impl_->endpoints.empty()) impl_->endpoints.pop_back();
+  impl_->announcer.reset();  // disposes the announcement: clients and servers see it go
+  impl_->directory.reset();
   impl_->participant.Reset();
   impl_->store.reset();
   if (impl_->store_lock >= 0) {
@@ -103,5 +194,6 @@ void Server::Stop() {
 
 size_t Server::libraries() const { return impl_->registry.size(); }
 uint64_t Server::policy_queries() const { return impl_->services->policy().policy_queries(); }
+uint64_t Server::id() const { return impl_->server_id; }
 
 }  // namespace trajlib::service

@@ -1,6 +1,7 @@
 // A running trajlib library server: the store, the loaded libraries and the DDS services.
 #pragma once
 
+#include <chrono>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -18,27 +19,53 @@ struct ServerOptions {
   /// so that several robots' plans run at once. Default: one per core but one, which is left to
   /// the DDS threads and the policy queries (1 on a 2-core machine).
   size_t planner_threads = DefaultPlannerThreads();
+  /// Started for a store that other servers on the domain serve too (the only case in which
+  /// several servers may share a domain; every one of them needs it).
+  bool shared_store = false;
+  /// How long Start listens for other servers on the domain before it goes on (kListenFor).
+  std::chrono::milliseconds listen_for = kListenFor;
+
+  /// Long enough for DDS discovery and the delivery of the other servers' announcements: on
+  /// the loopback profile another server's announcement arrived 2-6 ms after the participant
+  /// was created (median 3 ms, 40 starts on this 2-core machine, at rest); on a LAN discovery
+  /// adds a few round trips of well under a millisecond each. 1 s leaves a margin of two orders
+  /// of magnitude for a loaded host or network, at 1 s per start. A first discovery message
+  /// that is lost is repeated only after Cyclone's SPDP interval (30 s): then the clients' check
+  /// (dds::ServerMatch) still stops a client that hears two servers.
+  static constexpr std::chrono::milliseconds kListenFor{1000};
 
   static size_t DefaultPlannerThreads();
 };
 
-/// Opens the store, loads its libraries and serves every trajlib service on one DDS domain:
+/// Opens and locks the store, claims the DDS domain (below), loads the store's libraries and
+/// serves every trajlib service on the domain:
 /// policy queries inline in the DDS listener (the hot path), the others each on a worker thread
 /// of its own, the planning services on `planner_threads` threads each. Stop (or destruction)
 /// finishes the requests in hand, then closes the store.
+///
+/// One server per store: an flock(2) on the store file, so a second server on the same file
+/// refuses at once (kFailedPrecondition). One server per domain: the server announces itself on
+/// trajlib/servers (dds::ServerAnnouncer, first as listening), listens `listen_for`, and refuses
+/// to start (kFailedPrecondition naming the other's store, host and pid) when it hears another
+/// server that has gone on, or one still listening with a smaller id (of two started at once,
+/// the smaller id goes on), unless both have `shared_store`. A refused server leaves no store
+/// file behind that it created.
 class Server {
  public:
   Server(const Server&) = delete;
   Server& operator=(const Server&) = delete;
   ~Server();
 
-  /// kIo / kDataLoss / kFailedPrecondition when the store cannot be opened, a DDS error
+  /// kIo / kDataLoss / kFailedPrecondition when the store cannot be opened or is locked by
+  /// another server, kFailedPrecondition when another server serves the domain, a DDS error
   /// naming the call when the participant or an endpoint cannot be created.
   static StatusOr<std::unique_ptr<Server>> Start(const ServerOptions& options);
 
   void Stop();
   size_t libraries() const;
   uint64_t policy_queries() const;
+  /// The id this server announces itself with (ServerAnnounce.server_id).
+  uint64_t id() const;
 
  private:
   struct Impl;

@@ -21,10 +21,15 @@ int main(int argc, char** argv) {
   CLI::App app{
       "trajlib-server: stores trajectory libraries and answers policy queries over DDS.\n"
       "Serves trajlib/{policy,status,library,trajectories,feedback,grow,terrain,footstep}/request "
-      "on one DDS domain."};
+      "on one DDS domain, and announces itself on trajlib/servers: it refuses to start while "
+      "another server serves that domain."};
   app.add_option("--store", options.store_path, "SQLite store file (created when missing)")
       ->capture_default_str();
   app.add_option("--domain", options.domain, "DDS domain id")->capture_default_str();
+  app.add_flag("--shared-store", options.shared_store,
+               "let this server share its DDS domain with other servers started with this flag "
+               "for one shared store (without it a server refuses to start while another serves "
+               "the domain)");
   app.add_option("--config", config,
                  "Cyclone DDS XML configuration file (default: $CYCLONEDDS_URI, else Cyclone's "
                  "defaults)");

@@ -12,7 +12,7 @@ Services::Services(storage::Store* store, LibraryRegistry* registry, const Handl
   // One line per service. The policy service first: the server stops services in the reverse
   // order, and policy queries go on until the end.
   policy_ = Register<PolicyHandler>(&libraries_);
-  status_ = Register<StatusHandler>(&libraries_, policy_);
+  status_ = Register<StatusHandler>(&libraries_, policy_, options.status);
   library_ = Register<LibraryHandler>(&libraries_);
   trajectories_ = Register<TrajectoriesHandler>(&libraries_);
   feedback_ = Register<FeedbackHandler>(&libraries_, options.feedback);

@@ -26,6 +26,7 @@ namespace trajlib::service {
 
 /// The options of the handlers that have any.
 struct HandlerOptions {
+  StatusOptions status;
   FeedbackOptions feedback;
   GrowOptions grow;
   FootstepOptions footstep;

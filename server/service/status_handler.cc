@@ -5,11 +5,6 @@
 #include "idl/dds/rpc_server.h"
 
 namespace trajlib::service {
-namespace {
-
-constexpr const char* kServerVersion = "trajlib 0.1.0";
-
-}  // namespace
 
 void StatusHandler::Handle(const trajlib_StatusRequest&, trajlib_StatusReply* rep) {
   dds::SetReplyStatus(rep, Status::Ok());
@@ -19,6 +14,7 @@ void StatusHandler::Handle(const trajlib_StatusRequest&, trajlib_StatusReply* re
       std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count();
   rep->policy_queries = policy_->policy_queries();
   dds::CopyString(rep->store, libraries_->store().Describe());
+  rep->server_id = options_.server_id;
 }
 
 }  // namespace trajlib::service
