@@ -2,10 +2,12 @@
 #include "clients/cli/server_commands.h"
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cstdio>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -38,20 +40,67 @@ StatusOr<std::vector<double>> ParseState(const std::string& text) {
   return state;
 }
 
+/// True when a client may talk to `servers`: one, or several that all serve one shared store.
+bool OneService(const std::vector<client::AnnouncedServer>& servers) {
+  return servers.size() == 1 ||
+         std::all_of(servers.begin(), servers.end(),
+                     [](const client::AnnouncedServer& s) { return s.shared_store; });
+}
+
 Status RunStatus(client::Client& client, bool as_json) {
-  TRAJLIB_ASSIGN_OR_RETURN(const client::ServerStatus s, client.GetStatus());
+  TRAJLIB_ASSIGN_OR_RETURN(std::vector<client::AnnouncedServer> servers, client.ListServers());
+  const bool one_service = OneService(servers);
+  std::optional<client::ServerStatus> answer;  // from the server that answers the status call
+  if (one_service) {
+    TRAJLIB_ASSIGN_OR_RETURN(answer, client.GetStatus());
+    for (client::AnnouncedServer& s : servers) {
+      if (s.id == answer->server_id) s.uptime_s = answer->uptime_s;  // the server's own clock
+    }
+  }
   if (as_json) {
-    std::cout << json{{"version", s.server_version},
-                      {"libraries", s.libraries},
-                      {"uptime_s", s.uptime_s},
-                      {"policy_queries", s.policy_queries},
-                      {"store", s.store}}
-                     .dump()
-              << "\n";
-  } else {
+    json rows = json::array();
+    for (const client::AnnouncedServer& s : servers) {
+      json row = {{"id", std::to_string(s.id)},
+                  {"store", s.store},
+                  {"host", s.host},
+                  {"pid", s.pid},
+                  {"version", s.version},
+                  {"uptime_s", s.uptime_s},
+                  {"shared_store", s.shared_store},
+                  {"starting", s.listening}};
+      if (answer && answer->server_id == s.id) {
+        row["libraries"] = answer->libraries;
+        row["policy_queries"] = answer->policy_queries;
+      }
+      rows.push_back(std::move(row));
+    }
+    std::cout << rows.dump() << "\n";
+    return Status::Ok();
+  }
+  if (answer) {
     std::printf("%s on %s\n%u libraries, up %.1f s, %llu policy queries answered\n",
-                s.server_version.c_str(), s.store.c_str(), s.libraries, s.uptime_s,
-                static_cast<unsigned long long>(s.policy_queries));
+                answer->server_version.c_str(), answer->store.c_str(), answer->libraries,
+                answer->uptime_s, static_cast<unsigned long long>(answer->policy_queries));
+  }
+  size_t store_width = 5, host_width = 4;
+  for (const client::AnnouncedServer& s : servers) {
+    store_width = std::max(store_width, s.store.size());
+    host_width = std::max(host_width, s.host.size());
+  }
+  const int sw = static_cast<int>(store_width), hw = static_cast<int>(host_width);
+  std::printf("%-20s  %-*s  %-*s  %8s  %-14s %10s\n", "SERVER", sw, "STORE", hw, "HOST", "PID",
+              "VERSION", "UP (s)");
+  for (const client::AnnouncedServer& s : servers) {
+    std::printf("%-20llu  %-*s  %-*s  %8d  %-14s %10.1f%s%s\n",
+                static_cast<unsigned long long>(s.id), sw, s.store.c_str(), hw, s.host.c_str(),
+                s.pid, s.version.c_str(), s.uptime_s, s.shared_store ? "  shared store" : "",
+                s.listening ? "  starting" : "");
+  }
+  if (!one_service) {
+    std::printf(
+        "%zu servers on this DDS domain, not all for a shared store: clients refuse to work with "
+        "them; stop all but one, or give the others another --domain\n",
+        servers.size());
   }
   return Status::Ok();
 }
@@ -77,7 +126,9 @@ Status RunQuery(client::Client& client, const std::string& name, const std::vect
 
 Command StatusCommand(CLI::App& app) {
   Command c;
-  c.app = app.add_subcommand("status", "server version, libraries, uptime");
+  c.app = app.add_subcommand("status",
+                             "every server on the domain (id, store, host, pid, version, uptime), "
+                             "libraries and policy queries");
   c.run = [](client::Client& client, bool as_json) { return RunStatus(client, as_json); };
   return c;
 }

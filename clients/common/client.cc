@@ -2,12 +2,14 @@
 #include "clients/common/client.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <string>
 
 #include "idl/dds/participant.h"
 #include "idl/dds/payload.h"
 #include "idl/dds/rpc_client.h"
+#include "idl/dds/server_announce.h"
 #include "idl/dds/services.h"
 
 namespace trajlib::client {
@@ -90,6 +92,9 @@ struct Client::Impl {
   ClientOptions options;
   uint64_t client_id = 0;
   dds::Entity participant;
+  // The servers' announcements, for ListServers and for the RpcClients' one-server check; before
+  // the RpcClients, so that it outlives them.
+  std::unique_ptr<dds::ServerDirectory> servers;
   std::unique_ptr<RpcClient<dds::PolicyService>> policy;
   std::unique_ptr<RpcClient<dds::StatusService>> status;
   std::unique_ptr<RpcClient<dds::LibraryService>> library;
@@ -105,7 +110,8 @@ struct Client::Impl {
   template <typename S>
   StatusOr<RpcClient<S>*> Endpoint(std::unique_ptr<RpcClient<S>>* slot) {
     if (*slot == nullptr) {
-      TRAJLIB_ASSIGN_OR_RETURN(auto c, RpcClient<S>::Create(participant.get(), client_id));
+      TRAJLIB_ASSIGN_OR_RETURN(auto c,
+                               RpcClient<S>::Create(participant.get(), client_id, servers.get()));
       TRAJLIB_RETURN_IF_ERROR(c->WaitForServer(options.connect_timeout));
       *slot = std::move(c);
     }
@@ -153,6 +159,7 @@ StatusOr<std::unique_ptr<Client>> Client::Connect(const ClientOptions& options) 
   impl->options = options;
   impl->client_id = dds::RandomClientId();
   TRAJLIB_ASSIGN_OR_RETURN(impl->participant, dds::CreateParticipant(options.domain));
+  TRAJLIB_ASSIGN_OR_RETURN(impl->servers, dds::ServerDirectory::Create(impl->participant.get()));
   return std::unique_ptr<Client>(new Client(std::move(impl)));
 }
 
@@ -168,7 +175,52 @@ StatusOr<ServerStatus> Client::GetStatus() {
   s.uptime_s = rep->uptime_s;
   s.policy_queries = rep->policy_queries;
   s.store = std::string(dds::ViewString(rep->store));
+  s.server_id = rep->server_id;
   return s;
+}
+
+StatusOr<std::vector<AnnouncedServer>> Client::ListServers() {
+  const dds_time_t first_deadline = dds_time() + impl_->options.connect_timeout.count();
+  std::vector<dds::ServerInfo> heard;
+  dds_time_t settled_at = first_deadline;
+  for (;;) {
+    TRAJLIB_ASSIGN_OR_RETURN(std::vector<dds::ServerInfo> now_heard, impl_->servers->Servers());
+    const dds_time_t now = dds_time();
+    const bool news = now_heard.size() != heard.size() ||
+                      !std::equal(heard.begin(), heard.end(), now_heard.begin(),
+                                  [](const dds::ServerInfo& a, const dds::ServerInfo& b) {
+                                    return a.id == b.id && a.listening == b.listening;
+                                  });
+    if (news) {
+      heard = std::move(now_heard);
+      if (!heard.empty()) settled_at = now + DDS_MSECS(kServersSettleMs);
+    }
+    const dds_time_t until = heard.empty() ? first_deadline : settled_at;
+    if (now >= until) break;
+    TRAJLIB_RETURN_IF_ERROR(impl_->servers->WaitForNews(until));
+  }
+  if (heard.empty()) {
+    return Status::DeadlineExceeded("no trajlib server announces itself on DDS domain " +
+                                    std::to_string(impl_->options.domain) +
+                                    " (is trajlib-server running on this DDS domain?)");
+  }
+  const int64_t now_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                             std::chrono::system_clock::now().time_since_epoch())
+                             .count();
+  std::vector<AnnouncedServer> servers;
+  for (const dds::ServerInfo& h : heard) {
+    AnnouncedServer a;
+    a.id = h.id;
+    a.store = h.store;
+    a.host = h.host;
+    a.pid = h.pid;
+    a.version = h.version;
+    a.uptime_s = std::max<double>(0, static_cast<double>(now_ns - h.started_at_ns) * 1e-9);
+    a.shared_store = h.shared_store;
+    a.listening = h.listening;
+    servers.push_back(std::move(a));
+  }
+  return servers;
 }
 
 StatusOr<std::vector<records::LibrarySummary>> Client::ListLibraries() {

@@ -45,6 +45,19 @@ struct ServerStatus {
   double uptime_s = 0;
   uint64_t policy_queries = 0;
   std::string store;
+  uint64_t server_id = 0;  ///< the answering server's AnnouncedServer::id (0: none announced)
+};
+
+/// A server as it announces itself on trajlib/servers (trajlib.idl ServerAnnounce).
+struct AnnouncedServer {
+  uint64_t id = 0;  ///< random per server process
+  std::string store;  ///< absolute path of its store on its host
+  std::string host;
+  int32_t pid = 0;
+  std::string version;
+  double uptime_s = 0;  ///< since its announced start, by this host's clock (s)
+  bool shared_store = false;  ///< started with --shared-store
+  bool listening = false;     ///< still starting: listening for other servers
 };
 
 struct PolicyResult {
@@ -117,7 +130,9 @@ inline constexpr size_t kMaxFeedbackObservationNumbers =
 ///
 /// Every call returns the server's verdict as a Status: its code is the reply's status code
 /// and its message the reply's error. kDeadlineExceeded when no server answered in time,
-/// kInvalidArgument for arguments the wire cannot carry (checked before sending).
+/// kInvalidArgument for arguments the wire cannot carry (checked before sending),
+/// kFailedPrecondition naming both when a service's replies come from two servers
+/// (dds::ServerMatch; servers that all announce a shared store are one).
 /// Endpoints of a service are created at its first use. Thread-compatible: one thread at a
 /// time (make one Client per thread).
 class Client {
@@ -130,6 +145,14 @@ class Client {
   static StatusOr<std::unique_ptr<Client>> Connect(const ClientOptions& options);
 
   StatusOr<ServerStatus> GetStatus();
+  /// Every server announced on the domain, by id: waits up to connect_timeout for the first
+  /// announcement, then until none is new for kServersSettleMs. A server killed on this host
+  /// is left out at once, one killed elsewhere when its DDS lease runs out.
+  /// kDeadlineExceeded when no server announced itself within connect_timeout.
+  StatusOr<std::vector<AnnouncedServer>> ListServers();
+  /// How long ListServers listens on after the latest new announcement (ms): the servers of
+  /// one domain are discovered together, within milliseconds of each other on one host.
+  static constexpr int kServersSettleMs = 250;
   StatusOr<std::vector<records::LibrarySummary>> ListLibraries();
   StatusOr<records::LibrarySummary> GetLibrary(std::string_view name);
   /// Creates an empty library; metric weights empty means the robot's default; `environment`
