@@ -195,7 +195,10 @@ StatusOr<std::vector<AnnouncedServer>> Client::ListServers() {
       heard = std::move(now_heard);
       if (!heard.empty()) settled_at = now + DDS_MSECS(kServersSettleMs);
     }
-    const dds_time_t until = heard.empty() ? first_deadline : settled_at;
+    // A server still listening decides within a second whether it goes on: wait for that.
+    const bool deciding = std::any_of(heard.begin(), heard.end(),
+                                      [](const dds::ServerInfo& h) { return h.listening; });
+    const dds_time_t until = heard.empty() || deciding ? first_deadline : settled_at;
     if (now >= until) break;
     TRAJLIB_RETURN_IF_ERROR(impl_->servers->WaitForNews(until));
   }

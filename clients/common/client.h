@@ -50,12 +50,12 @@ struct ServerStatus {
 
 /// A server as it announces itself on trajlib/servers (trajlib.idl ServerAnnounce).
 struct AnnouncedServer {
-  uint64_t id = 0;  ///< random per server process
+  uint64_t id = 0;    ///< random per server process
   std::string store;  ///< absolute path of its store on its host
   std::string host;
   int32_t pid = 0;
   std::string version;
-  double uptime_s = 0;  ///< since its announced start, by this host's clock (s)
+  double uptime_s = 0;        ///< since its announced start, by this host's clock (s)
   bool shared_store = false;  ///< started with --shared-store
   bool listening = false;     ///< still starting: listening for other servers
 };
@@ -146,7 +146,8 @@ class Client {
 
   StatusOr<ServerStatus> GetStatus();
   /// Every server announced on the domain, by id: waits up to connect_timeout for the first
-  /// announcement, then until none is new for kServersSettleMs. A server killed on this host
+  /// announcement, then until none is new for kServersSettleMs and none is still listening
+  /// (deciding whether it starts; within connect_timeout). A server killed on this host
   /// is left out at once, one killed elsewhere when its DDS lease runs out.
   /// kDeadlineExceeded when no server announced itself within connect_timeout.
   StatusOr<std::vector<AnnouncedServer>> ListServers();

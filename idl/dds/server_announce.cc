@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <mutex>
 #include <sstream>
 
 #include "idl/dds/dds_status.h"
@@ -22,6 +23,20 @@ namespace {
 
 /// How many announcements one read takes at most: far more servers than one domain has.
 constexpr uint32_t kMaxServers = 256;
+
+/// The ALIVE announcements any ServerDirectory of this process has read, by server id. Cyclone
+/// shares discovery among the participants of a process: a participant created after a server
+/// died without leaving still matches that server's endpoints until its lease runs out, but
+/// can no longer receive its announcement (the writer is gone). ByParticipant falls back on
+/// what the process's other directories heard.
+struct HeardInProcess {
+  std::mutex mu;
+  std::vector<ServerInfo> servers;
+};
+HeardInProcess& ProcessHeard() {
+  static HeardInProcess* heard = new HeardInProcess();  // never destroyed: used until exit
+  return *heard;
+}
 
 std::string FirstLine(const std::string& path) {
   std::ifstream f(path);
@@ -127,14 +142,13 @@ StatusOr<std::unique_ptr<ServerAnnouncer>> ServerAnnouncer::Create(dds_entity_t 
                                                                    const ServerInfo& info) {
   std::unique_ptr<ServerAnnouncer> a(new ServerAnnouncer());
   a->info_ = info;
-  TRAJLIB_RETURN_IF_ERROR(FromDds(dds_get_guid(participant, &a->info_.participant),
-                                  "dds_get_guid(participant)"));
+  TRAJLIB_RETURN_IF_ERROR(
+      FromDds(dds_get_guid(participant, &a->info_.participant), "dds_get_guid(participant)"));
   QosPtr qos = AnnounceQos();
-  TRAJLIB_ASSIGN_OR_RETURN(a->topic_, MakeEntity(dds_create_topic(participant,
-                                                                  &trajlib_ServerAnnounce_desc,
-                                                                  kServersTopic, qos.get(),
-                                                                  nullptr),
-                                                 "dds_create_topic(servers)"));
+  TRAJLIB_ASSIGN_OR_RETURN(a->topic_,
+                           MakeEntity(dds_create_topic(participant, &trajlib_ServerAnnounce_desc,
+                                                       kServersTopic, qos.get(), nullptr),
+                                      "dds_create_topic(servers)"));
   TRAJLIB_ASSIGN_OR_RETURN(
       a->writer_, MakeEntity(dds_create_writer(participant, a->topic_.get(), qos.get(), nullptr),
                              "dds_create_writer(servers)"));
@@ -156,20 +170,18 @@ Status ServerAnnouncer::Update(const ServerInfo& info) {
 StatusOr<std::unique_ptr<ServerDirectory>> ServerDirectory::Create(dds_entity_t participant) {
   std::unique_ptr<ServerDirectory> d(new ServerDirectory());
   QosPtr qos = AnnounceQos();
-  TRAJLIB_ASSIGN_OR_RETURN(d->topic_, MakeEntity(dds_create_topic(participant,
-                                                                  &trajlib_ServerAnnounce_desc,
-                                                                  kServersTopic, qos.get(),
-                                                                  nullptr),
-                                                 "dds_create_topic(servers)"));
+  TRAJLIB_ASSIGN_OR_RETURN(d->topic_,
+                           MakeEntity(dds_create_topic(participant, &trajlib_ServerAnnounce_desc,
+                                                       kServersTopic, qos.get(), nullptr),
+                                      "dds_create_topic(servers)"));
   TRAJLIB_ASSIGN_OR_RETURN(
       d->reader_, MakeEntity(dds_create_reader(participant, d->topic_.get(), qos.get(), nullptr),
                              "dds_create_reader(servers)"));
   TRAJLIB_ASSIGN_OR_RETURN(
-      d->news_,
-      MakeEntity(dds_create_readcondition(d->reader_.get(), DDS_NOT_READ_SAMPLE_STATE |
-                                                                DDS_ANY_VIEW_STATE |
-                                                                DDS_ANY_INSTANCE_STATE),
-                 "dds_create_readcondition(servers)"));
+      d->news_, MakeEntity(dds_create_readcondition(d->reader_.get(), DDS_NOT_READ_SAMPLE_STATE |
+                                                                          DDS_ANY_VIEW_STATE |
+                                                                          DDS_ANY_INSTANCE_STATE),
+                           "dds_create_readcondition(servers)"));
   return d;
 }
 
@@ -182,6 +194,11 @@ StatusOr<std::vector<ServerInfo>> ServerDirectory::Announced() const {
                                      DDS_NOT_ALIVE_DISPOSED_INSTANCE_STATE |
                                      DDS_NOT_ALIVE_NO_WRITERS_INSTANCE_STATE);
   if (n < 0) return FromDds(n, "dds_take_mask(servers)");
+  std::vector<uint64_t> left;
+  for (dds_return_t i = 0; i < n; ++i) {
+    // Also in a sample without valid data, the key (server_id) is set.
+    left.push_back(static_cast<const trajlib_ServerAnnounce*>(samples[i])->server_id);
+  }
   if (n > 0) (void)dds_return_loan(reader_.get(), samples, n);
   std::fill(std::begin(samples), std::end(samples), nullptr);
   n = dds_read_mask(reader_.get(), samples, infos, kMaxServers, kMaxServers,
@@ -195,6 +212,14 @@ StatusOr<std::vector<ServerInfo>> ServerDirectory::Announced() const {
   if (n > 0) (void)dds_return_loan(reader_.get(), samples, n);
   std::sort(servers.begin(), servers.end(),
             [](const ServerInfo& a, const ServerInfo& b) { return a.id < b.id; });
+  HeardInProcess& heard = ProcessHeard();
+  std::lock_guard<std::mutex> lock(heard.mu);
+  std::erase_if(heard.servers, [&](const ServerInfo& h) {
+    return std::find(left.begin(), left.end(), h.id) != left.end() ||
+           std::any_of(servers.begin(), servers.end(),
+                       [&](const ServerInfo& s) { return s.id == h.id; });
+  });
+  heard.servers.insert(heard.servers.end(), servers.begin(), servers.end());
   return servers;
 }
 
@@ -208,19 +233,25 @@ ServerDirectory::Heard ServerDirectory::ByParticipant(const dds_guid_t& guid,
                                                       ServerInfo* info) const {
   StatusOr<std::vector<ServerInfo>> servers = Announced();
   if (!servers.ok()) return Heard::kNothing;
-  for (ServerInfo& s : *servers) {
-    if (!SameParticipant(s.participant, guid)) continue;
-    const bool alive = MayBeAlive(s);
-    *info = std::move(s);
-    return alive ? Heard::kAlive : Heard::kGone;
+  const auto found = [&](const ServerInfo& s) {
+    *info = s;
+    return MayBeAlive(s) ? Heard::kAlive : Heard::kGone;
+  };
+  for (const ServerInfo& s : *servers) {
+    if (SameParticipant(s.participant, guid)) return found(s);
+  }
+  HeardInProcess& heard = ProcessHeard();
+  std::lock_guard<std::mutex> lock(heard.mu);
+  for (const ServerInfo& s : heard.servers) {
+    if (SameParticipant(s.participant, guid)) return found(s);
   }
   return Heard::kNothing;
 }
 
 Status ServerDirectory::WaitForNews(dds_time_t deadline) const {
-  TRAJLIB_ASSIGN_OR_RETURN(
-      Entity ws, MakeEntity(dds_create_waitset(dds_get_participant(reader_.get())),
-                            "dds_create_waitset(servers)"));
+  TRAJLIB_ASSIGN_OR_RETURN(Entity ws,
+                           MakeEntity(dds_create_waitset(dds_get_participant(reader_.get())),
+                                      "dds_create_waitset(servers)"));
   TRAJLIB_RETURN_IF_ERROR(
       FromDds(dds_waitset_attach(ws.get(), news_.get(), 0), "dds_waitset_attach(servers)"));
   const dds_return_t rc = dds_waitset_wait_until(ws.get(), nullptr, 0, deadline);

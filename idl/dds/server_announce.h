@@ -6,7 +6,6 @@
 
 #include <cstdint>
 #include <memory>
-#include <optional>
 #include <string>
 #include <vector>
 
@@ -20,16 +19,16 @@ inline constexpr const char* kServersTopic = "trajlib/servers";
 
 /// One server's announcement (the fields of trajlib.idl ServerAnnounce).
 struct ServerInfo {
-  uint64_t id = 0;              ///< random per server process, non-zero
-  dds_guid_t participant{};     ///< its DDS participant
-  std::string store;            ///< absolute path of its store on its host
-  std::string host;             ///< host name
-  int32_t pid = 0;              ///< process id on that host
-  std::string process;          ///< boot id, pid namespace and start time (see ThisProcess)
-  std::string version;          ///< e.g. "trajlib 0.1.0"
-  int64_t started_at_ns = 0;    ///< wall clock, ns since the Unix epoch
-  bool shared_store = false;    ///< started for a store shared with other servers
-  bool listening = false;       ///< still listening for other servers before it goes on
+  uint64_t id = 0;            ///< random per server process, non-zero
+  dds_guid_t participant{};   ///< its DDS participant
+  std::string store;          ///< absolute path of its store on its host
+  std::string host;           ///< host name
+  int32_t pid = 0;            ///< process id on that host
+  std::string process;        ///< boot id, pid namespace and start time (see ThisProcess)
+  std::string version;        ///< e.g. "trajlib 0.1.0"
+  int64_t started_at_ns = 0;  ///< wall clock, ns since the Unix epoch
+  bool shared_store = false;  ///< started for a store shared with other servers
+  bool listening = false;     ///< still listening for other servers before it goes on
 };
 
 /// "store '/var/lib/trajlib/trajlib.db' on host 'robot1' (pid 4242)".
@@ -97,7 +96,10 @@ class ServerDirectory {
     kGone,     ///< an ALIVE announcement of a process that is gone (MayBeAlive false)
     kAlive,    ///< an ALIVE announcement of a server that may be running
   };
-  /// As above; `*info` is set to the announcement unless kNothing.
+  /// As above; `*info` is set to the announcement unless kNothing. Besides this directory's
+  /// own announcements, those the process's other directories have heard count: a participant
+  /// created after a server died still matches that server's endpoints (Cyclone shares
+  /// discovery within a process) but cannot receive its announcement any more.
   Heard ByParticipant(const dds_guid_t& guid, ServerInfo* info) const;
   /// Blocks until an announcement arrives or one goes NOT_ALIVE, or until `deadline`
   /// (dds_time()'s clock). Ok either way; a DDS error naming the call.

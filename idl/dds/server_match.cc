@@ -42,7 +42,8 @@ std::vector<dds_guid_t> ServerMatch::MatchedParticipants(dds_entity_t request_wr
   if (request_writer > 0) {
     const dds_return_t n = dds_get_matched_subscriptions(request_writer, handles, kMaxMatched);
     for (dds_return_t i = 0; i < n && i < static_cast<dds_return_t>(kMaxMatched); ++i) {
-      dds_builtintopic_endpoint_t* ep = dds_get_matched_subscription_data(request_writer, handles[i]);
+      dds_builtintopic_endpoint_t* ep =
+          dds_get_matched_subscription_data(request_writer, handles[i]);
       if (ep == nullptr) continue;
       AddOnce(&guids, ep->participant_key);
       dds_builtintopic_free_endpoint(ep);
@@ -112,7 +113,8 @@ Status ServerMatch::Conflict(const std::vector<dds_guid_t>& participants) {
 void ServerMatch::WaitToHear(const std::vector<dds_guid_t>& participants) const {
   if (directory_ == nullptr || participants.empty()) return;
   const dds_time_t deadline =
-      dds_time() + DDS_MSECS(participants.size() > 1 ? kAnnouncementWaitMs : kOwnAnnouncementWaitMs);
+      dds_time() +
+      DDS_MSECS(participants.size() > 1 ? kAnnouncementWaitMs : kOwnAnnouncementWaitMs);
   for (;;) {
     bool all = true;
     ServerInfo info;
@@ -134,8 +136,8 @@ Status ServerMatch::Connected(dds_entity_t request_writer, dds_entity_t reply_re
   WaitToHear(parts);
   parts = ServingParticipants(request_writer, reply_reader);
   if (parts.empty()) return Status::Ok();  // the server left again: the first reply decides
-  const bool shared = std::all_of(parts.begin(), parts.end(),
-                                  [this](const dds_guid_t& g) { return Shared(g); });
+  const bool shared =
+      std::all_of(parts.begin(), parts.end(), [this](const dds_guid_t& g) { return Shared(g); });
   if (parts.size() > 1 && !shared) return Conflict(parts);
   server_ = parts.front();
   has_server_ = true;

@@ -16,10 +16,10 @@ namespace trajlib::dds {
 /// A client that heard two servers on its domain would take each reply from whichever answered
 /// first, and mix libraries of two stores. So: when the client has matched (Connected), its
 /// request writer's readers, its reply reader's writers and the servers announced as going on
-/// (ServerDirectory) must all be one participant; and every reply must come from a writer of that participant (FromServer, one comparison of
-/// the writer's handle with the last one's on the way). Otherwise the check fails with
-/// kFailedPrecondition naming both servers (their store and host, from their announcements),
-/// and keeps failing (conflict()).
+/// (ServerDirectory) must all be one participant; and every reply must come from a writer of that
+/// participant (FromServer, one comparison of the writer's handle with the last one's on the way).
+/// Otherwise the check fails with kFailedPrecondition naming both servers (their store and host,
+/// from their announcements), and keeps failing (conflict()).
 ///
 /// Not a conflict:
 /// - a server that was restarted: the old participant has left (or, killed on this host, its
@@ -58,7 +58,8 @@ class ServerMatch {
   /// while the server is still there is a conflict: false, conflict() says which servers.
   /// No allocation and one comparison when the writer is the last reply's.
   bool FromServer(dds_entity_t reply_reader, dds_instance_handle_t writer) {
-    if (writer == last_writer_) [[likely]] return true;
+    if (writer == last_writer_) [[likely]]
+      return true;
     return FromNewWriter(reply_reader, writer);
   }
 

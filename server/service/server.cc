@@ -27,7 +27,7 @@ struct Server::Impl {
   dds::Entity participant;
   std::unique_ptr<dds::ServerDirectory> directory;  // the other servers on the domain
   std::unique_ptr<dds::ServerAnnouncer> announcer;  // this one, disposed when it is deleted
-  std::vector<Services::Endpoint> endpoints;  // as Services::Serve returns them
+  std::vector<Services::Endpoint> endpoints;        // as Services::Serve returns them
   bool stopped = false;
   int store_lock = -1;  // an exclusive flock(2) on the store file, held while the server lives
   uint64_t server_id = 0;
@@ -65,14 +65,17 @@ Status Refusal(const dds::ServerInfo& self, const dds::ServerInfo& other, uint32
                     std::to_string(domain) + ": " + dds::DescribeServer(other) + ", " +
                     other.version;
   if (other.shared_store && !self.shared_store) {
-    why += ", for a shared store; give this one another --domain, or --shared-store if it "
-           "serves that store too";
+    why +=
+        ", for a shared store; give this one another --domain, or --shared-store if it "
+        "serves that store too";
   } else if (self.shared_store) {
-    why += ", not for a shared store; give this one another --domain, or restart both with "
-           "--shared-store";
+    why +=
+        ", not for a shared store; give this one another --domain, or restart both with "
+        "--shared-store";
   } else {
-    why += "; give this one another --domain, or start both with --shared-store to serve one "
-           "shared store";
+    why +=
+        "; give this one another --domain, or start both with --shared-store to serve one "
+        "shared store";
   }
   return Status::FailedPrecondition(std::move(why));
 }
@@ -92,8 +95,7 @@ Status ClaimDomain(dds_entity_t participant, const ServerOptions& options, dds::
       start + std::chrono::duration_cast<std::chrono::nanoseconds>(options.listen_for).count();
   std::vector<uint64_t> heard;
   for (;;) {
-    TRAJLIB_ASSIGN_OR_RETURN(const std::vector<dds::ServerInfo> servers,
-                             (*directory)->Servers());
+    TRAJLIB_ASSIGN_OR_RETURN(const std::vector<dds::ServerInfo> servers, (*directory)->Servers());
     for (const dds::ServerInfo& other : servers) {
       if (other.id == self->id) continue;
       if (std::find(heard.begin(), heard.end(), other.id) == heard.end()) {
@@ -145,8 +147,8 @@ StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& options) {
   self.store = std::filesystem::absolute(options.store_path, ec).lexically_normal().string();
   self.version = kServerVersion;
   self.shared_store = options.shared_store;
-  if (const Status claimed = ClaimDomain(impl->participant.get(), options, &self,
-                                         &impl->directory, &impl->announcer);
+  if (const Status claimed =
+          ClaimDomain(impl->participant.get(), options, &self, &impl->directory, &impl->announcer);
       !claimed.ok()) {
     impl->announcer.reset();
     impl->participant.Reset();

@@ -26,12 +26,12 @@ struct ServerOptions {
   std::chrono::milliseconds listen_for = kListenFor;
 
   /// Long enough for DDS discovery and the delivery of the other servers' announcements: on
-  /// the loopback profile another server's announcement arrived 2-6 ms after the participant
-  /// was created (median 3 ms, 40 starts on this 2-core machine, at rest); on a LAN discovery
-  /// adds a few round trips of well under a millisecond each. 1 s leaves a margin of two orders
-  /// of magnitude for a loaded host or network, at 1 s per start. A first discovery message
-  /// that is lost is repeated only after Cyclone's SPDP interval (30 s): then the clients' check
-  /// (dds::ServerMatch) still stops a client that hears two servers.
+  /// the loopback profile another server's announcement arrived 6-51 ms after this one's
+  /// participant was created (median 23 ms, 40 starts on this 2-core machine while other builds
+  /// ran); on a LAN discovery adds a few round trips of well under a millisecond each. 1 s
+  /// leaves a margin of 20 times the slowest for a loaded host or network, at 1 s per start. A
+  /// first discovery message that is lost is repeated only after Cyclone's SPDP interval (30 s):
+  /// then the clients' check (dds::ServerMatch) still stops a client that hears two servers.
   static constexpr std::chrono::milliseconds kListenFor{1000};
 
   static size_t DefaultPlannerThreads();

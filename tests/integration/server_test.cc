@@ -608,10 +608,11 @@ TEST_F(ServerTest, CliImportsCsvAndPrintsJson) {
   EXPECT_NEAR(q["distance"].get<double>(), 0.1, 1e-9);
   r = RunCli(dir_.path(), d + "--json status");
   ASSERT_EQ(r.code, 0) << r.err;
-  auto st = nlohmann::json::parse(r.out);
-  EXPECT_EQ(st["libraries"], 1);
-  EXPECT_TRUE(st.contains("version"));
-  EXPECT_TRUE(st.contains("uptime_s"));
+  auto st = nlohmann::json::parse(r.out);  // one row per server on the domain
+  ASSERT_EQ(st.size(), 1u) << r.out;
+  EXPECT_EQ(st[0]["libraries"], 1);
+  EXPECT_TRUE(st[0].contains("version"));
+  EXPECT_TRUE(st[0].contains("uptime_s"));
   r = RunCli(dir_.path(), d + "--json show csvlib");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(nlohmann::json::parse(r.out)["metric"]["weights"], nlohmann::json({100, 100, 10, 10}));
@@ -915,6 +916,12 @@ TEST(ServerParent, WithoutTheFlagTheServerOutlivesItsParent) {
   std::this_thread::sleep_for(std::chrono::milliseconds(1000));
   EXPECT_FALSE(ProcessEnded(server));
   kill(server, SIGTERM);
+  // Gone before this process (and its DDS domain) is: a later test on the domain starts its
+  // own server, which would refuse to start while this one still serves it.
+  for (int i = 0; i < 200 && !ProcessEnded(server); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  EXPECT_TRUE(ProcessEnded(server));
 }
 
 }  // namespace

@@ -119,6 +119,8 @@ class ServerProcess {
   }
 
   bool running() const { return pid_ > 0 && waitpid(pid_, nullptr, WNOHANG) == 0; }
+  /// The process id while it runs (-1 before Start and after Stop or Wait).
+  pid_t pid() const { return pid_; }
 
  private:
   std::string store_;

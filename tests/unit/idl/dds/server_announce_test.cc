@@ -47,7 +47,8 @@ std::vector<ServerInfo> AwaitServers(const ServerDirectory& directory, size_t n)
 /// A stand-in trajlib server on a participant of its own: a status service that answers with
 /// `store` in its reply, and (unless `announce` is false) an announcement.
 struct StandIn {
-  StandIn(const std::string& store, bool shared, bool announce = true) : participant(NewParticipant()) {
+  StandIn(const std::string& store, bool shared, bool announce = true)
+      : participant(NewParticipant()) {
     auto s = RpcServer<StatusService>::Create(
         participant.get(), RpcServer<StatusService>::Mode::kInline,
         [store](const trajlib_StatusRequest&, trajlib_StatusReply* rep) {
