@@ -248,6 +248,28 @@ ServerDirectory::Heard ServerDirectory::ByParticipant(const dds_guid_t& guid,
   return Heard::kNothing;
 }
 
+void ServerDirectory::AwaitSettled(int quiet_ms, int max_ms) const {
+  std::lock_guard<std::mutex> lock(settle_mu_);
+  if (settled_) return;
+  settled_ = true;
+  const dds_time_t give_up = dds_time() + DDS_MSECS(max_ms);
+  std::vector<uint64_t> ids;
+  dds_time_t quiet_until = dds_time() + DDS_MSECS(quiet_ms);
+  for (;;) {
+    StatusOr<std::vector<ServerInfo>> now = Announced();
+    if (!now.ok()) return;
+    std::vector<uint64_t> now_ids;
+    for (const ServerInfo& s : *now) now_ids.push_back(s.id);
+    const dds_time_t t = dds_time();
+    if (now_ids != ids) {
+      ids = std::move(now_ids);
+      quiet_until = t + DDS_MSECS(quiet_ms);
+    }
+    const dds_time_t until = std::min(quiet_until, give_up);
+    if (t >= until || !WaitForNews(until).ok()) return;
+  }
+}
+
 Status ServerDirectory::WaitForNews(dds_time_t deadline) const {
   TRAJLIB_ASSIGN_OR_RETURN(Entity ws,
                            MakeEntity(dds_create_waitset(dds_get_participant(reader_.get())),

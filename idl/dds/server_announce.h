@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -101,6 +102,12 @@ class ServerDirectory {
   /// created after a server died still matches that server's endpoints (Cyclone shares
   /// discovery within a process) but cannot receive its announcement any more.
   Heard ByParticipant(const dds_guid_t& guid, ServerInfo* info) const;
+  /// The first time (per directory) blocks until no announcement has been new for `quiet_ms`,
+  /// at most `max_ms`; later calls return at once. The servers of a domain answer a new
+  /// participant's discovery at about the same time: a client that waits for this before it
+  /// decides whom it talks to has heard the others too, also on a loaded host.
+  void AwaitSettled(int quiet_ms, int max_ms) const;
+
   /// Blocks until an announcement arrives or one goes NOT_ALIVE, or until `deadline`
   /// (dds_time()'s clock). Ok either way; a DDS error naming the call.
   Status WaitForNews(dds_time_t deadline) const;
@@ -112,6 +119,8 @@ class ServerDirectory {
   Entity topic_;
   Entity reader_;
   Entity news_;  // a read condition: samples not yet read
+  mutable std::mutex settle_mu_;
+  mutable bool settled_ = false;  // AwaitSettled has waited
 };
 
 }  // namespace trajlib::dds

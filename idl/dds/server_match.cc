@@ -131,7 +131,8 @@ Status ServerMatch::Connected(dds_entity_t request_writer, dds_entity_t reply_re
   if (!conflict_.ok()) return conflict_;
   request_writer_ = request_writer;
   // The announcements of the participants matched: their names, whether they share a store,
-  // and, arriving with the first server's, those of other servers discovered with it.
+  // and those of other servers, discovered at about the same time.
+  if (directory_ != nullptr) directory_->AwaitSettled(kSettleMs, kAnnouncementWaitMs);
   std::vector<dds_guid_t> parts = ServingParticipants(request_writer, reply_reader);
   WaitToHear(parts);
   parts = ServingParticipants(request_writer, reply_reader);

@@ -47,6 +47,12 @@ class ServerMatch {
   /// endpoints, and the announcements of servers discovered with it come with it; a stand-in
   /// server that makes none costs this once per endpoint.
   static constexpr int kOwnAnnouncementWaitMs = 200;
+  /// The first Connected of a directory waits until no announcement has been new for this long
+  /// (ms; ServerDirectory::AwaitSettled): once per client process, so that a one-shot command
+  /// has heard every server of the domain before its first call. Another server's answer to a
+  /// new participant came 6-51 ms after the first's (the servers' own discovery, measured for
+  /// ServerOptions::kListenFor); 150 ms covers it on a loaded host.
+  static constexpr int kSettleMs = 150;
 
   /// After `request_writer` and `reply_reader` have matched a server: Ok when their matched
   /// endpoints belong to one participant (or only to servers with shared stores), which becomes
