@@ -36,8 +36,8 @@ inline constexpr size_t kMaxLabelBytes = 128;
 
 /// Checks a trajectory against the dimensions of its library: state_dim and action_dim match,
 /// states/actions hold whole segments, discounts/penalties are empty or one per segment and
-/// non-negative, every number finite, at least one segment, a note of at most kMaxNoteBytes
-/// and a label of at most kMaxLabelBytes.
+/// non-negative, behaviours (demonstrated steps) empty or one per segment, every number finite, at
+/// least one segment, a note of at most kMaxNoteBytes and a label of at most kMaxLabelBytes.
 /// kInvalidArgument says what is wrong.
 Status ValidateTrajectory(const records::Trajectory& t, uint32_t state_dim, uint32_t action_dim);
 

@@ -19,9 +19,12 @@
 #include "clients/common/client.h"
 #include "clients/common/json_output.h"
 #include "clients/common/progress.h"
+#include "drivers/dog/model.h"
+#include "drivers/dog/recording.h"
 #include "drivers/maze/layout.h"
 #include "idl/dds/service_traits.h"
 #include "idl/plural.h"
+#include "idl/segment_id.h"
 
 namespace trajlib::cli {
 namespace {
@@ -124,12 +127,74 @@ Status RunList(client::Client& client, bool as_json) {
   return Status::Ok();
 }
 
-/// What `show` reads: the summary, and with --trajectories the catalog at the same version.
+/// What `show` reads: the summary, and with --trajectories (or for a behaviour library) the
+/// catalog at the same version.
 struct ShowRead {
   records::LibrarySummary summary;
   records::TrajectoryCatalog catalog;
   std::map<std::string, int> origins;  ///< trajectories per origin name (--trajectories)
+  bool behaviours = false;             ///< a behaviour library: list its steps
 };
+
+/// The names of the legs whose flag is set ("FL FR HL HR"; "-" for none), in leg order.
+std::vector<std::string> LegNames(const google::protobuf::RepeatedField<bool>& flags) {
+  std::vector<std::string> names;
+  for (int leg = 0; leg < flags.size() && leg < dog::kNumLegs; ++leg) {
+    if (flags.Get(leg)) names.emplace_back(dog::LegName(static_cast<dog::Leg>(leg)));
+  }
+  return names;
+}
+
+std::string JoinLegs(const std::vector<std::string>& names) {
+  if (names.empty()) return "-";
+  std::string out;
+  for (const std::string& n : names) out.append(out.empty() ? "" : " ").append(n);
+  return out;
+}
+
+/// Seconds from a step's first row to its last.
+double StepDuration(const records::BehaviourStep& step) {
+  const uint64_t rows = step.end_row() > step.first_row() ? step.end_row() - step.first_row() : 0;
+  return rows == 0 ? 0.0 : static_cast<double>(rows - 1) * dog::kRecordingPeriod;
+}
+
+/// The demonstrated steps of a behaviour library, as `show` lists them.
+json StepsJson(const records::TrajectoryCatalog& catalog) {
+  json steps = json::array();
+  for (const auto& t : catalog.trajectories()) {
+    for (int i = 0; i < t.behaviours_size(); ++i) {
+      const records::BehaviourStep& b = t.behaviours(i);
+      steps.push_back(
+          {{"segment", client::SegmentJson(SegmentId(t.id(), static_cast<uint32_t>(i)))},
+           {"recording", b.recording()},
+           {"first_row", b.first_row()},
+           {"end_row", b.end_row()},
+           {"duration_s", StepDuration(b)},
+           {"stance", LegNames(b.stance())},
+           {"moving", LegNames(b.moving())}});
+    }
+  }
+  return steps;
+}
+
+void PrintStepsText(const records::TrajectoryCatalog& catalog) {
+  size_t count = 0;
+  for (const auto& t : catalog.trajectories()) count += static_cast<size_t>(t.behaviours_size());
+  std::printf("steps        %zu demonstrated\n", count);
+  if (count == 0) return;
+  std::printf("\n%-14s %-24s %-13s %8s  %-12s %s\n", "SEGMENT", "RECORDING", "ROWS", "SECONDS",
+              "STANCE", "MOVING");
+  for (const auto& t : catalog.trajectories()) {
+    for (int i = 0; i < t.behaviours_size(); ++i) {
+      const records::BehaviourStep& b = t.behaviours(i);
+      const std::string segment = std::to_string(t.id()) + ":" + std::to_string(i);
+      const std::string rows = std::to_string(b.first_row()) + "-" + std::to_string(b.end_row());
+      std::printf("%-14s %-24s %-13s %8.2f  %-12s %s\n", segment.c_str(),
+                  OneLine(b.recording()).c_str(), rows.c_str(), StepDuration(b),
+                  JoinLegs(LegNames(b.stance())).c_str(), JoinLegs(LegNames(b.moving())).c_str());
+    }
+  }
+}
 
 void PrintShowJson(const ShowRead& read, bool list_trajectories) {
   const records::LibrarySummary& s = read.summary;
@@ -160,6 +225,7 @@ void PrintShowJson(const ShowRead& read, bool list_trajectories) {
     std::vector<double> gains(lib.tracking().gains().begin(), lib.tracking().gains().end());
     j["tracking"] = json{{"gains", gains}, {"max_action", lib.tracking().max_action()}};
   }
+  if (read.behaviours) j["steps"] = StepsJson(read.catalog);
   client::PrintJson(j);
 }
 
@@ -190,7 +256,9 @@ void PrintShowText(const ShowRead& read, bool list_trajectories) {
     std::printf("observations %llu (state, action, state change) triplets for model update\n",
                 static_cast<unsigned long long>(s.observations()));
   }
+  if (read.behaviours) PrintStepsText(read.catalog);
   if (!list_trajectories) return;
+  if (read.behaviours) std::printf("\n");
   std::printf("origins     ");
   for (const auto& [o, n] : read.origins) std::printf(" %s %d", o.c_str(), n);
   std::printf("%s\n\n%8s  %-13s %8s  %-23s  %s\n", read.origins.empty() ? " -" : "", "ID", "ORIGIN",
@@ -205,13 +273,16 @@ void PrintShowText(const ShowRead& read, bool list_trajectories) {
 Status RunShow(client::Client& client, const std::string& name, bool list_trajectories,
                bool as_json) {
   ShowRead read;
-  if (list_trajectories) {
-    // With --trajectories the summary comes with the list, both at one version.
+  if (!list_trajectories) {
+    TRAJLIB_ASSIGN_OR_RETURN(read.summary, client.GetLibrary(name));
+    read.behaviours = read.summary.library().kind() == "behaviour";
+  }
+  if (list_trajectories || read.behaviours) {
+    // The summary comes with the list, both at one version.
     TRAJLIB_ASSIGN_OR_RETURN(read.catalog, client.ListTrajectories(name));
     for (const auto& t : read.catalog.trajectories()) ++read.origins[OriginName(t.origin())];
     read.summary = read.catalog.summary();
-  } else {
-    TRAJLIB_ASSIGN_OR_RETURN(read.summary, client.GetLibrary(name));
+    read.behaviours = read.summary.library().kind() == "behaviour";
   }
   if (as_json) {
     PrintShowJson(read, list_trajectories);

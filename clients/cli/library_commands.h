@@ -16,7 +16,10 @@ Command ListCommand(CLI::App& app);
 
 /// `trajlib show NAME [--trajectories]`: one library in detail; with --trajectories also every
 /// stored trajectory (id, origin, pairs, creation time, note) and the count per origin, read
-/// with the summary at one version.
+/// with the summary at one version. A behaviour library's demonstrated steps are listed always
+/// (segment, recording and rows, seconds, the legs down at its start and the legs that move;
+/// with --json "steps": [{"segment", "recording", "first_row", "end_row", "duration_s",
+/// "stance", "moving"}], legs by name).
 Command ShowCommand(CLI::App& app);
 
 /// `trajlib rm NAME`: deletes a library.

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "clients/cli/command.h"
+#include "clients/cli/demo_command.h"
 #include "clients/cli/library_commands.h"
 #include "clients/cli/render_command.h"
 #include "clients/cli/server_commands.h"
@@ -81,11 +82,11 @@ int main(int argc, char** argv) {
   GlobalOptions global;
   AddGlobalOptions(app, &global);
   namespace cli = trajlib::cli;
-  const std::vector<Command> commands = {cli::StatusCommand(app), cli::ListCommand(app),
-                                         cli::ShowCommand(app),   cli::RemoveCommand(app),
-                                         cli::ImportCommand(app), cli::AddCommand(app),
-                                         cli::ExportCommand(app), cli::QueryCommand(app),
-                                         cli::RenderCommand(app), cli::TerrainCommand(app)};
+  const std::vector<Command> commands = {
+      cli::StatusCommand(app),  cli::ListCommand(app),   cli::ShowCommand(app),
+      cli::RemoveCommand(app),  cli::ImportCommand(app), cli::AddCommand(app),
+      cli::ExportCommand(app),  cli::QueryCommand(app),  cli::RenderCommand(app),
+      cli::TerrainCommand(app), cli::DemoCommand(app)};
   constexpr const char* kFooter =
       "Options of every command, before or after it: --domain N, --config FILE, --timeout S, "
       "--json (see trajlib --help).";

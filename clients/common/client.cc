@@ -304,6 +304,31 @@ StatusOr<records::TrajectoryCatalog> Client::ListTrajectories(std::string_view n
                                                               "trajectory catalog");
 }
 
+StatusOr<DemonstrationResult> Client::AddDemonstration(std::string_view library,
+                                                       std::string_view terrain,
+                                                       const records::Recording& recording,
+                                                       bool whole) {
+  TRAJLIB_RETURN_IF_ERROR(CheckName(library));
+  if (terrain.empty() || terrain.size() > dds::kMaxNameBytes) {
+    return Status::InvalidArgument("a terrain name has 1 to " + std::to_string(dds::kMaxNameBytes) +
+                                   " bytes");
+  }
+  Sample<trajlib_LibraryRequest> req(&trajlib_LibraryRequest_desc);
+  Sample<trajlib_LibraryReply> rep(&trajlib_LibraryReply_desc);
+  req->op = trajlib_LibraryAddDemonstration;
+  dds::CopyString(req->name, library);
+  dds::CopyString(req->environment_id, terrain);
+  req->whole = whole;
+  TRAJLIB_RETURN_IF_ERROR(SetPayload(recording, &req->payload));
+  TRAJLIB_RETURN_IF_ERROR(impl_->LibraryCall(&req, &rep));
+  DemonstrationResult r;
+  r.version = rep->version;
+  if (!ParsePayload(rep->payload, &r.added)) {
+    return Status::DataLoss("unreadable answer to a demonstration");
+  }
+  return r;
+}
+
 StatusOr<AddResult> Client::AddTrajectories(std::string_view library,
                                             const std::vector<records::Trajectory>& trajectories) {
   TRAJLIB_RETURN_IF_ERROR(CheckName(library));

@@ -77,6 +77,13 @@ struct AddResult {
   std::vector<uint64_t> ids;
 };
 
+/// What the server stored of one demonstration (records.DemonstrationAdded) and the library's
+/// version after it.
+struct DemonstrationResult {
+  uint64_t version = 0;
+  records::DemonstrationAdded added;
+};
+
 enum class Outcome : int32_t { kSuccess = 0, kFailure = 1, kStall = 2, kRepeated = 3 };
 
 /// How the server grows a library (trajlib.idl GrowRequest).
@@ -175,6 +182,12 @@ class Client {
   StatusOr<records::TrajectoryCatalog> ListTrajectories(std::string_view name);
   StatusOr<AddResult> AddTrajectories(std::string_view library,
                                       const std::vector<records::Trajectory>& trajectories);
+  /// Uploads a demonstration recorded on `terrain` (a terrain in the store) into `library`, a
+  /// dog behaviour library that the server creates when it does not exist; the server checks
+  /// and segments it (LibraryAddDemonstration, idl/trajlib.idl); `whole` keeps it one behaviour.
+  /// One mutation, applied once also when retried.
+  StatusOr<DemonstrationResult> AddDemonstration(std::string_view library, std::string_view terrain,
+                                                 const records::Recording& recording, bool whole);
   /// Reports how a trial that used `segments` ended; discount_step 0 is the server's default.
   /// Returns the number of segments discounted.
   StatusOr<uint32_t> Feedback(std::string_view library, std::span<const uint64_t> segments,

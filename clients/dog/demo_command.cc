@@ -10,10 +10,12 @@
 #include <utility>
 
 #include "clients/common/command_line.h"
+#include "clients/common/json_output.h"
 #include "drivers/dog/heightmap.h"
 #include "drivers/dog/io/point_cloud_io.h"
 #include "drivers/dog/model.h"
 #include "drivers/dog/recording.h"
+#include "drivers/dog/recording_csv.h"
 #include "drivers/dog/sim/demo_player.h"
 #include "drivers/dog/sim/demo_script.h"
 #include "drivers/dog/sim/dog_world.h"
@@ -25,15 +27,9 @@ namespace {
 using json = nlohmann::json;
 
 // One line on stderr, whatever the message holds: scripts read the first line as the reason.
-int Fail(const std::string& message) {
-  std::string line = message;
-  for (char& c : line) {
-    if (c == '\n' || c == '\r') c = ' ';
-  }
-  std::fprintf(stderr, "trajlib-dog: %s\n", line.c_str());
-  return 1;
-}
-int Fail(const Status& s) { return Fail(s.ToString()); }
+// With --json, also the error document on stdout (clients/common/json_output.h), unless the run's
+// summary was printed already (a fall: its document says so).
+int Fail(const Status& s, bool as_json) { return client::ReportError("trajlib-dog", s, as_json); }
 
 // The terrain of the run, its name for the recording, and the trunk's start on it.
 struct Ground {
@@ -104,32 +100,19 @@ StatusOr<Ground> GroundFor(const DemoCommandArgs& a, const sim::DemoScript& scri
   return g;
 }
 
-// The recording as CSV, one row per command period: the header names the columns (t; trunk x y z
-// qw qx qy qz; the 12 joint angles FL_hip_roll ... HR_knee; FL_stance ... HR_stance), SI units.
-// Written beside `path` and renamed over it.
-// TODO(recording-csv): replaced by drivers/dog's recording CSV writer when it lands.
-Status WriteRecordingCsv(const Recording& rec, const std::string& path) {
+// The recording in the format `trajlib demo add` reads (drivers/dog/recording_csv.h), written
+// beside `path` and renamed over it.
+Status WriteRecording(const Recording& rec, const std::string& path) {
   const std::string part = path + ".part";
   {
     std::ofstream out(part);
     if (!out) return Status::Io(part + ": cannot write");
-    out << "t,x,y,z,qw,qx,qy,qz";
-    for (Leg leg : kAllLegs) {
-      for (Joint j : {kHipRoll, kHipPitch, kKnee})
-        out << ',' << LegName(leg) << '_' << JointName(j);
-    }
-    for (Leg leg : kAllLegs) out << ',' << LegName(leg) << "_stance";
-    out << '\n';
-    out.precision(9);
-    for (const RecordingRow& r : rec.rows) {
-      const Eigen::Quaterniond& q = r.trunk_orientation;
-      out << r.t << ',' << r.trunk_position.x() << ',' << r.trunk_position.y() << ','
-          << r.trunk_position.z() << ',' << q.w() << ',' << q.x() << ',' << q.y() << ',' << q.z();
-      for (int k = 0; k < kNumJoints; ++k) out << ',' << r.q[k];
-      for (bool b : r.contact) out << ',' << (b ? 1 : 0);
-      out << '\n';
-    }
+    const Status written = WriteRecordingCsv(rec, out);
     out.close();
+    if (!written.ok()) {
+      std::remove(part.c_str());
+      return written.WithContext(part);
+    }
     if (!out) return Status::Io(part + ": write failed");
   }
   std::error_code ec;
@@ -148,7 +131,7 @@ void Print(const DemoCommandArgs& a, const sim::DemoScript& script, const Ground
            {"report", r.report},
            {"script", script.name},
            {"terrain", g.name},
-           {"seed", a.seed},
+           {"seed", client::IdJson(a.seed)},
            {"commands", script.commands.size()},
            {"steps", r.steps},
            {"touchdowns", r.touchdowns},
@@ -217,36 +200,49 @@ CLI::App* AddDemoCommand(CLI::App& app, DemoCommandArgs* a) {
 
 int RunDemoCommand(const DemoCommandArgs& a) {
   if (const std::string why = client::UnwritableOutput(a.output, "-o"); !why.empty()) {
-    return Fail(why);
+    return Fail(Status::InvalidArgument(why), a.json);
   }
   StatusOr<sim::DemoScript> script = sim::LoadDemoScript(a.script_file);
-  if (!script.ok()) return Fail(script.status());
+  if (!script.ok()) return Fail(script.status(), a.json);
   StatusOr<Ground> ground = GroundFor(a, *script);
-  if (!ground.ok()) return Fail(ground.status());
+  if (!ground.ok()) return Fail(ground.status(), a.json);
   sim::WorldOptions options;
   options.seed = a.seed;
   options.disturbances.servo_noise = !a.ideal;
   options.disturbances.mocap_noise = !a.ideal;
   options.disturbances.foot_slip = a.slip && !a.ideal;
   StatusOr<sim::DogWorld> world = sim::DogWorld::Create(ground->terrain, options);
-  if (!world.ok()) return Fail(world.status());
+  if (!world.ok()) return Fail(world.status(), a.json);
   world->Reset(ground->x, ground->y, ground->yaw);
   std::fprintf(stderr, "trajlib-dog: seed %llu, terrain %s\n",
                static_cast<unsigned long long>(a.seed), ground->name.c_str());
   sim::DemoRunOptions run;
   run.player.require_static_stability = !a.dynamic;
   StatusOr<sim::DemoRunResult> r = sim::RunDemo(*world, *script, run);
-  if (!r.ok()) return Fail(r.status().WithContext(a.script_file));
+  if (!r.ok()) return Fail(r.status().WithContext(a.script_file), a.json);
   r->recording.terrain = ground->name;
+  // One line: what made it (a note with a line break could not be written).
+  std::string note =
+      "trajlib-dog demo " +
+      (script->name.empty() ? std::filesystem::path(a.script_file).filename().string()
+                            : script->name) +
+      " seed " + std::to_string(a.seed);
+  for (char& ch : note) {
+    if (ch == '\n' || ch == '\r') ch = ' ';
+  }
+  r->recording.note = note;
   bool written = false;
   if (r->completed || a.keep_failed) {
-    const Status s = WriteRecordingCsv(r->recording, a.output);
-    if (!s.ok()) return Fail(s);
+    const Status s = WriteRecording(r->recording, a.output);
+    if (!s.ok()) return Fail(s, a.json);
     written = true;
   }
   Print(a, *script, *ground, *r, written);
   if (!r->completed) {
-    return Fail(a.script_file + ": " + r->report + (written ? " (recording kept)" : ""));
+    // The summary (with --json its document) says what happened; the reason as one line.
+    const std::string why = a.script_file + ": " + r->report + (written ? " (recording kept)" : "");
+    std::fprintf(stderr, "trajlib-dog: %s\n", client::OneLine(why).c_str());
+    return 1;
   }
   return 0;
 }

@@ -34,7 +34,8 @@ CLI::App* AddDemoCommand(CLI::App& app, DemoCommandArgs* args);
 /// 1 with one line on stderr otherwise: a script, terrain or output that cannot be used, a script
 /// the player refuses before anything moves (an unreachable foot position, naming the command),
 /// or a fall (naming the time and the command; the summary is printed, the recording written only
-/// with --keep-failed).
+/// with --keep-failed). With --json, a failure before the summary is also the error document
+/// {"error": {"code", "message"}} on stdout (clients/common/json_output.h).
 int RunDemoCommand(const DemoCommandArgs& args);
 
 }  // namespace trajlib::dog

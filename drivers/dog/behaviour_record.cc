@@ -4,6 +4,7 @@
 #include <utility>
 
 #include "drivers/dog/recording_check.h"
+#include "drivers/dog/step_record.h"
 
 namespace trajlib::dog {
 namespace {
@@ -147,6 +148,67 @@ StatusOr<BehaviourStep> BehaviourStepFromRecord(const records::BehaviourStep& re
     }
   }
   return step;
+}
+
+std::array<double, 4> BehaviourAction(const BehaviourStep& step, std::size_t index) {
+  int moving = 0;
+  for (int leg = 0; leg < kNumLegs; ++leg) {
+    if (step.moving[leg]) moving |= 1 << leg;
+  }
+  return {kBehaviourActionLeg, static_cast<double>(index), static_cast<double>(step.rows.size()),
+          static_cast<double>(moving)};
+}
+
+records::Trajectory BehaviourTrajectory(const std::vector<BehaviourStep>& steps, std::string note,
+                                        std::string label) {
+  records::Trajectory t;
+  t.set_origin(records::ORIGIN_DEMONSTRATION);
+  t.set_state_dim(kStepStateDim);
+  t.set_action_dim(kStepActionDim);
+  t.set_note(std::move(note));
+  t.set_label(std::move(label));
+  for (std::size_t i = 0; i < steps.size(); ++i) {
+    for (int k = 0; k < kStepStateDim; ++k) t.add_states(steps[i].start.feet[k]);
+    for (double a : BehaviourAction(steps[i], i)) t.add_actions(a);
+    *t.add_behaviours() = BehaviourStepToRecord(steps[i]);
+  }
+  return t;
+}
+
+StatusOr<std::vector<BehaviourStep>> TrajectoryBehaviours(const records::Trajectory& trajectory) {
+  if (trajectory.state_dim() != kStepStateDim || trajectory.action_dim() != kStepActionDim) {
+    return Status::InvalidArgument(
+        "a behaviour trajectory has states of 12 and actions of 4 numbers");
+  }
+  const int segments = trajectory.states_size() / kStepStateDim;
+  if (trajectory.behaviours_size() != segments ||
+      trajectory.actions_size() != segments * kStepActionDim) {
+    return Status::InvalidArgument("it holds " + std::to_string(segments) + " segments and " +
+                                   std::to_string(trajectory.behaviours_size()) +
+                                   " behaviours; want one per segment");
+  }
+  std::vector<BehaviourStep> steps;
+  steps.reserve(static_cast<std::size_t>(segments));
+  for (int i = 0; i < segments; ++i) {
+    const std::string where = "segment " + std::to_string(i);
+    StatusOr<BehaviourStep> step = BehaviourStepFromRecord(trajectory.behaviours(i));
+    if (!step.ok()) return step.status().WithContext(where);
+    for (int k = 0; k < kStepStateDim; ++k) {
+      if (trajectory.states(kStepStateDim * i + k) != step->start.feet[k]) {
+        return Status::InvalidArgument(where + ": its state is not its step's start_feet");
+      }
+    }
+    const std::array<double, 4> action = BehaviourAction(*step, static_cast<std::size_t>(i));
+    for (int k = 0; k < kStepActionDim; ++k) {
+      if (trajectory.actions(kStepActionDim * i + k) != action[static_cast<std::size_t>(k)]) {
+        return Status::InvalidArgument(where + ": its action is not (" +
+                                       std::to_string(static_cast<int>(kBehaviourActionLeg)) +
+                                       ", index, rows, moving legs)");
+      }
+    }
+    steps.push_back(std::move(step).value());
+  }
+  return steps;
 }
 
 }  // namespace trajlib::dog

@@ -29,10 +29,11 @@ namespace trajlib::dds {
 TRAJLIB_SERVICE(PolicyService, PolicyRequest, PolicyReply, "policy", kHotPath, PolicyBounds, false)
 /// Server status.
 TRAJLIB_SERVICE(StatusService, StatusRequest, StatusReply, "status", kStandard, StatusBounds, false)
-/// Library create/list/get/delete/import/export; create, delete and import mutate.
+/// Library create/list/get/delete/import/export/add demonstration; create, delete, import and
+/// add demonstration mutate.
 TRAJLIB_SERVICE(LibraryService, LibraryRequest, LibraryReply, "library", kBulk, LibraryBounds,
                 (r.op == trajlib_LibraryCreate || r.op == trajlib_LibraryDelete ||
-                 r.op == trajlib_LibraryImport))
+                 r.op == trajlib_LibraryImport || r.op == trajlib_LibraryAddDemonstration))
 /// Adding trajectories to a library.
 TRAJLIB_SERVICE(TrajectoriesService, AddTrajectoriesRequest, AddTrajectoriesReply, "trajectories",
                 kBulk, TrajectoriesBounds, true)

@@ -5,6 +5,8 @@
 add_library(trajlib_service STATIC
   answers.cc
   answers.h
+  demo_handler.cc
+  demo_handler.h
   dispatch.h
   feedback_handler.cc
   feedback_handler.h

@@ -9,6 +9,7 @@
 #include <utility>
 #include <vector>
 
+#include "drivers/dog/behaviour_record.h"
 #include "drivers/maze/layout.h"
 #include "idl/dds/entity.h"
 #include "idl/dds/payload.h"
@@ -18,6 +19,7 @@
 #include "server/core/tracking.h"
 #include "server/maze/library_growth.h"
 #include "server/service/answers.h"
+#include "server/service/demo_handler.h"
 
 namespace trajlib::service {
 namespace {
@@ -71,6 +73,9 @@ void LibraryHandler::Handle(const trajlib_LibraryRequest& req, trajlib_LibraryRe
       break;
     case trajlib_LibraryTrajectories:
       st = Trajectories(req, rep);
+      break;
+    case trajlib_LibraryAddDemonstration:
+      st = AddDemonstration(libraries_, req, rep);
       break;
     default:
       st = Status::InvalidArgument("unknown library op " + std::to_string(req.op));
@@ -230,6 +235,17 @@ Status LibraryHandler::Import(const trajlib_LibraryRequest& req, trajlib_Library
   }
   TRAJLIB_RETURN_IF_ERROR(
       core::ValidateTracking(lib->tracking(), lib->state_dim(), lib->action_dim()));
+  // Demonstrated steps are checked as an upload's are (rows, stances, feet, their segments).
+  for (int i = 0; i < file.trajectories_size(); ++i) {
+    const records::Trajectory& t = file.trajectories(i);
+    if (t.behaviours_size() == 0) continue;
+    if (lib->robot() != records::ROBOT_DOG) {
+      return Status::InvalidArgument("trajectory " + std::to_string(i) +
+                                     " holds demonstrated steps, which only dog libraries take");
+    }
+    TRAJLIB_RETURN_IF_ERROR(
+        dog::TrajectoryBehaviours(t).status().WithContext("trajectory " + std::to_string(i)));
+  }
   std::lock_guard<std::mutex> lock(libraries_->mutations());
   uint64_t version = 0;
   std::unique_ptr<core::PolicyLibrary> built;
@@ -283,6 +299,11 @@ Status LibraryHandler::Trajectories(const trajlib_LibraryRequest& req, trajlib_L
                                          : static_cast<uint64_t>(t.states_size()) / t.state_dim());
       info->set_created_unix_ms(t.created_unix_ms());
       info->set_note(t.note());
+      for (const records::BehaviourStep& step : t.behaviours()) {
+        records::BehaviourStep* listed = info->add_behaviours();
+        *listed = step;
+        listed->clear_rows();
+      }
       pairs += info->pairs();
     }
     catalog.mutable_summary()->set_pairs(pairs);

@@ -1,5 +1,5 @@
 // The library service (trajlib/library): create, list, get, delete, import, export and the
-// trajectory catalog of libraries.
+// trajectory catalog of libraries, and demonstrations added to them (demo_handler.h).
 #pragma once
 
 #include "idl/dds/services.h"
@@ -10,9 +10,11 @@
 namespace trajlib::service {
 
 /// Answers library requests. Every request is validated (known op, names, robot and dimensions,
-/// metric, tracking, a maze layout the server can plan in, well-formed payloads) and answered
-/// with a status code and message; a rejected request changes nothing. Create, delete and import
-/// are mutations (LibraryState): a retry the journal has answered is answered with it.
+/// metric, tracking, a maze layout the server can plan in, well-formed payloads, demonstrated
+/// steps in an imported file: dog::TrajectoryBehaviours) and answered with a status code and
+/// message; a rejected request changes nothing. Create, delete, import and add demonstration are
+/// mutations (LibraryState): a retry the journal has answered is answered with it. The
+/// trajectory catalog lists each trajectory's demonstrated steps without their rows.
 ///
 /// Thread-safety: Handle may run concurrently with every other handler.
 class LibraryHandler {

@@ -231,6 +231,14 @@ TEST_F(CliJsonTest, EveryClientCommandPrintsOneDocumentOnSuccessAndOnError) {
     std::ofstream(d + "/demo.csv") << "trajectory,x,y,dx,dy,fx,fy\n"
                                       "d1,0.40,0.40,0.0,0.0,0.004,0.000\n";
     std::ofstream(d + "/bad.csv") << "trajectory,x,y,dx,dy,fx,fy\n1,0,0,0,0,0\n";
+    // One step of FL, for `trajlib-dog demo` and `trajlib demo add`.
+    std::ofstream(d + "/step.json") << R"({"name": "step", "commands": [
+        {"cmd": "shift", "away": "FL", "duration": 0.8},
+        {"cmd": "lift", "leg": "FL", "height": 0.03, "duration": 0.3},
+        {"cmd": "foot", "leg": "FL", "frame": "body", "x": 0.12, "y": 0.075, "z": -0.105,
+         "duration": 0.4},
+        {"cmd": "down", "leg": "FL", "duration": 0.4},
+        {"cmd": "wait", "duration": 0.2}]})";
   }
   const std::string on = "--domain " + std::to_string(domain_) + " --json ";
   // A domain without a server, for "no server": test servers take domains 1..200
@@ -253,6 +261,17 @@ TEST_F(CliJsonTest, EveryClientCommandPrintsOneDocumentOnSuccessAndOnError) {
       {"trajlib terrain ls", nowhere + "terrain ls", "DEADLINE_EXCEEDED"},
       {"trajlib terrain rm", on + "terrain rm flat2", ""},
       {"trajlib terrain rm", on + "terrain rm flat2", "NOT_FOUND"},
+      {"trajlib-dog demo",
+       "demo --terrain-file " + d + "/flat.pcd --script " + d + "/step.json --seed 1 -o " + d +
+           "/step.csv --json",
+       ""},
+      {"trajlib-dog demo", "demo --script " + d + "/step.json --json", "INVALID_ARGUMENT"},
+      {"trajlib demo add",
+       on + "demo add " + d + "/step.csv --terrain flat1 --library walks",
+       "",
+       {"/trajectory", "/segments/0/id"}},
+      {"trajlib demo add", on + "demo add " + d + "/lib.csv --terrain flat1 --library walks",
+       "INVALID_ARGUMENT"},
       {"trajlib import", on + "import " + d + "/lib.csv --name lib --robot maze --maze " + Brio8(),
        ""},
       {"trajlib import", on + "import " + d + "/lib.csv --name lib --robot maze", "ALREADY_EXISTS"},

@@ -1,17 +1,21 @@
 // Integration tests of the LittleDog client (thesis 3.4): a real trajlib-server process on a
 // temporary store, terrains uploaded over DDS, and short runs of the robot-side loop in the
-// MuJoCo world, in library and sequential mode, and through `trajlib-dog run`.
+// MuJoCo world, in library and sequential mode, and through `trajlib-dog run`; demonstrations
+// recorded by `trajlib-dog demo`, uploaded by `trajlib demo add`, listed, exported and imported
+// (thesis 4.3).
 #include <gtest/gtest.h>
 
 #include <fstream>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include "clients/common/client.h"
 #include "clients/dog/dog_run.h"
+#include "drivers/dog/body_pose.h"
 #include "drivers/dog/io/point_cloud_io.h"
 #include "drivers/dog/io/run_trace.h"
 #include "drivers/dog/sim/dog_world.h"
@@ -309,6 +313,115 @@ TEST_F(DogTest, TrajlibTerrainImportListsAndDeletesTerrains) {
   auto left = client_->ListTerrains();
   ASSERT_TRUE(left.ok());
   EXPECT_EQ(left->size(), 1u);
+}
+
+// A crawl of four steps on flat ground from the trunk at (x, 0), each foot 3 cm forward, as
+// joystick commands (drivers/dog/sim/demo_script.h).
+std::string FourStepScript(double x) {
+  std::ostringstream s;
+  s.precision(17);
+  s << R"({"name": "four-steps", "commands": [)";
+  bool first = true;
+  for (dog::Leg leg : {dog::kHL, dog::kFL, dog::kHR, dog::kFR}) {
+    const Eigen::Vector3d n = dog::NominalFoot(leg);
+    const std::string name(dog::LegName(leg));
+    s << (first ? "" : ",") << R"({"cmd": "shift", "away": ")" << name
+      << R"(", "duration": 0.8}, {"cmd": "lift", "leg": ")" << name
+      << R"(", "height": 0.03, "duration": 0.3}, {"cmd": "foot", "leg": ")" << name
+      << R"(", "frame": "terrain", "x": )" << x + n.x() + 0.03 << R"(, "y": )" << n.y()
+      << R"(, "z": 0.03, "duration": 0.4}, {"cmd": "down", "leg": ")" << name
+      << R"(", "duration": 0.4}, {"cmd": "wait", "duration": 0.2})";
+    first = false;
+  }
+  s << "]}";
+  return s.str();
+}
+
+// `trajlib-dog demo` records a short crawl on the stored terrain's point cloud; `trajlib demo
+// add` uploads it into a new behaviour library, one step per touchdown; `trajlib show` lists the
+// steps; export and import carry them whole; a malformed file is refused before sending.
+TEST_F(DogTest, ADemonstrationIsRecordedUploadedListedAndRoundTripped) {
+  const std::string pcd = dir_.path() + "/flat.pcd";
+  ASSERT_TRUE(dog::SaveHeightmapPcd(terrain_, pcd).ok());
+  const std::string script = dir_.path() + "/four.json";
+  { std::ofstream(script) << FourStepScript(0.15); }
+  const std::string csv = dir_.path() + "/four.csv";
+  testing::ProgramRun r = testing::RunProgram(dir_.path(), "trajlib-dog",
+                                              "demo --terrain-file " + pcd + " --script " + script +
+                                                  " --seed 1 --start 0.15,0 -o " + csv + " --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json demo = nlohmann::json::parse(r.out);
+  const int touchdowns = demo.at("touchdowns").get<int>();
+  EXPECT_EQ(touchdowns, 4);
+
+  const std::string dom = " --domain " + std::to_string(domain_);
+  r = testing::RunProgram(
+      dir_.path(), "trajlib",
+      "demo add " + csv + " --terrain flat --library demos --note alice --json" + dom);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json added = nlohmann::json::parse(r.out);
+  EXPECT_EQ(added.at("steps").get<int>(), touchdowns);
+  EXPECT_EQ(added.at("touchdowns").get<int>(), touchdowns);
+  EXPECT_TRUE(added.at("created").get<bool>());
+  EXPECT_EQ(added.at("rows").get<int>(), demo.at("rows").get<int>());
+  ASSERT_EQ(added.at("segments").size(), static_cast<size_t>(touchdowns));
+  EXPECT_EQ(added.at("segments")[1].at("step").get<int>(), 1);
+
+  // show lists the steps and their stances: one moving leg each, in the script's order.
+  r = testing::RunProgram(dir_.path(), "trajlib", "show demos --json" + dom);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json shown = nlohmann::json::parse(r.out);
+  EXPECT_EQ(shown.at("kind"), "behaviour");
+  EXPECT_EQ(shown.at("environment_id"), "flat");
+  const nlohmann::json& steps = shown.at("steps");
+  ASSERT_EQ(steps.size(), static_cast<size_t>(touchdowns));
+  const char* order[] = {"HL", "FL", "HR", "FR"};
+  for (size_t i = 0; i < steps.size(); ++i) {
+    EXPECT_EQ(steps[i].at("moving"), nlohmann::json::array({order[i]})) << steps[i];
+    EXPECT_EQ(steps[i].at("stance"), nlohmann::json::array({"FL", "FR", "HL", "HR"})) << steps[i];
+    EXPECT_EQ(steps[i].at("recording"), "four.csv");
+    EXPECT_EQ(steps[i].at("segment"), added.at("segments")[i]);
+  }
+  r = testing::RunProgram(dir_.path(), "trajlib", "show demos" + dom);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("steps        4 demonstrated"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("FL FR HL HR  HL"), std::string::npos) << r.out;
+
+  // Export and import: the copy lists the same steps.
+  const std::string pb = dir_.path() + "/demos.pb";
+  r = testing::RunProgram(dir_.path(), "trajlib", "export demos -o " + pb + dom);
+  ASSERT_EQ(r.code, 0) << r.err;
+  r = testing::RunProgram(dir_.path(), "trajlib",
+                          "import " + pb + " --name demos2 --robot dog" + dom);
+  ASSERT_EQ(r.code, 0) << r.err;
+  r = testing::RunProgram(dir_.path(), "trajlib", "show demos2 --json" + dom);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json copy = nlohmann::json::parse(r.out);
+  EXPECT_EQ(copy.at("kind"), "behaviour");
+  EXPECT_EQ(copy.at("steps"), steps);
+  auto original = client_->ExportLibrary("demos");
+  auto imported = client_->ExportLibrary("demos2");
+  ASSERT_TRUE(original.ok() && imported.ok());
+  ASSERT_EQ(imported->trajectories_size(), 1);
+  EXPECT_EQ(imported->trajectories(0).note(), "alice");
+  EXPECT_EQ(imported->trajectories(0).behaviours(2).SerializeAsString(),
+            original->trajectories(0).behaviours(2).SerializeAsString());
+
+  // A malformed file is refused before it is sent, naming the line; the library is unchanged.
+  std::ifstream in(csv);
+  std::ostringstream bad;
+  std::string line;
+  for (int n = 1; std::getline(in, line); ++n) bad << (n == 9 ? line + ",1" : line) << "\n";
+  const std::string bad_csv = dir_.path() + "/bad.csv";
+  { std::ofstream(bad_csv) << bad.str(); }
+  r = testing::RunProgram(dir_.path(), "trajlib",
+                          "demo add " + bad_csv + " --terrain flat --library demos" + dom);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("bad.csv: line 9:"), std::string::npos) << r.err;
+  auto after = client_->GetLibrary("demos");
+  ASSERT_TRUE(after.ok());
+  EXPECT_EQ(after->library().version(), 2u);
+  EXPECT_EQ(after->trajectories(), 1u);
 }
 
 }  // namespace

@@ -3,5 +3,5 @@
 trajlib_test(clients_dog_repeat_tests SOURCES step_repeats_test.cc LIBS trajlib_dog_client)
 trajlib_test(clients_dog_backup_tests SOURCES step_backups_test.cc LIBS trajlib_dog_client)
 trajlib_test(dog_sim_cli_tests SOURCES trajlib_dog_cli_test.cc trajlib_dog_demo_cli_test.cc
-  LIBS nlohmann_json::nlohmann_json)
+  LIBS trajlib_dog nlohmann_json::nlohmann_json)
 add_dependencies(dog_sim_cli_tests trajlib-dog)

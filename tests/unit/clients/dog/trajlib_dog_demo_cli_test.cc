@@ -1,5 +1,6 @@
 // Tests of `trajlib-dog demo` run as the built program: the summary and the recording of a short
-// script, and the failures that write nothing (an unreachable foot, a fall) unless --keep-failed.
+// script, a shipped script's recording read back and segmented, and the failures that write
+// nothing (an unreachable foot, a fall) unless --keep-failed.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -9,6 +10,9 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
+
+#include "drivers/dog/recording_csv.h"
+#include "drivers/dog/segmentation.h"
 
 namespace {
 
@@ -84,8 +88,14 @@ TEST(TrajlibDogDemoCliTest, RecordsAScriptAndPrintsItsSummary) {
   EXPECT_EQ(j.at("output").get<std::string>(), csv);
   std::ifstream in(csv);
   std::string header, line;
+  // The comment lines of the recording format (drivers/dog/recording_csv.h), then its header.
+  ASSERT_TRUE(std::getline(in, line));
+  EXPECT_EQ(line, "# terrain: flat-1b-s1");
+  ASSERT_TRUE(std::getline(in, line));
+  EXPECT_EQ(line, "# note: trajlib-dog demo t seed 2");
   ASSERT_TRUE(std::getline(in, header));
-  EXPECT_EQ(header.rfind("t,x,y,z,qw,qx,qy,qz,FL_hip_roll,", 0), 0u);
+  EXPECT_EQ(header.rfind("t,x,y,z,qw,qx,qy,qz,FL_roll,FL_pitch,FL_knee,FR_roll,", 0), 0u);
+  EXPECT_NE(header.find(",HR_knee,FL_contact,FR_contact,HL_contact,HR_contact"), std::string::npos);
   int rows = 0;
   while (std::getline(in, line)) {
     ++rows;
@@ -94,8 +104,39 @@ TEST(TrajlibDogDemoCliTest, RecordsAScriptAndPrintsItsSummary) {
     ASSERT_EQ(cols, 8 + 12 + 4) << line;
   }
   EXPECT_EQ(rows, 211);
+  // The recording reader takes it back whole.
+  std::ifstream again(csv);
+  const auto read = trajlib::dog::ReadRecordingCsv(again, csv);
+  ASSERT_TRUE(read.ok()) << read.status().ToString();
+  EXPECT_EQ(read->rows.size(), 211u);
+  EXPECT_EQ(read->terrain, "flat-1b-s1");
   std::remove(csv.c_str());
   std::remove(script.c_str());
+}
+
+// A shipped demonstration (clients/dog/demos) recorded, read back by the recording reader and
+// cut into as many steps as the player reported touchdowns.
+TEST(TrajlibDogDemoCliTest, AShippedScriptReadsBackAndSegmentsIntoItsTouchdowns) {
+  const std::string script =
+      std::string(TRAJLIB_SOURCE_DIR) + "/clients/dog/demos/modular-rocks-2b-s2-crawl.json";
+  const std::string csv = Temp("dog_demo_shipped.csv");
+  std::remove(csv.c_str());
+  const Output o = RunDog("demo --script " + script + " --seed 1 -o " + csv + " --json");
+  ASSERT_EQ(o.status, 0) << o.err;
+  const nlohmann::json j = nlohmann::json::parse(o.out);
+  ASSERT_TRUE(j.at("completed").get<bool>());
+  const int touchdowns = j.at("touchdowns").get<int>();
+  EXPECT_EQ(touchdowns, 44);
+  std::ifstream in(csv);
+  const auto read = trajlib::dog::ReadRecordingCsv(in, csv);
+  ASSERT_TRUE(read.ok()) << read.status().ToString();
+  EXPECT_EQ(read->rows.size(), j.at("rows").get<std::size_t>());
+  EXPECT_EQ(read->terrain, "modular-rocks-2b-s2");
+  const auto cut = trajlib::dog::Segment(*read, "dog_demo_shipped.csv");
+  ASSERT_TRUE(cut.ok()) << cut.status().ToString();
+  EXPECT_EQ(cut->touchdowns, touchdowns);
+  EXPECT_EQ(static_cast<int>(cut->steps.size()), touchdowns);
+  std::remove(csv.c_str());
 }
 
 TEST(TrajlibDogDemoCliTest, AnUnreachableFootIsReportedAndNothingIsWritten) {
