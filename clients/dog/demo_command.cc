@@ -10,6 +10,7 @@
 #include <utility>
 
 #include "clients/common/command_line.h"
+#include "clients/common/json_output.h"
 #include "drivers/dog/heightmap.h"
 #include "drivers/dog/io/point_cloud_io.h"
 #include "drivers/dog/model.h"
@@ -23,17 +24,6 @@ namespace trajlib::dog {
 namespace {
 
 using json = nlohmann::json;
-
-// One line on stderr, whatever the message holds: scripts read the first line as the reason.
-int Fail(const std::string& message) {
-  std::string line = message;
-  for (char& c : line) {
-    if (c == '\n' || c == '\r') c = ' ';
-  }
-  std::fprintf(stderr, "trajlib-dog: %s\n", line.c_str());
-  return 1;
-}
-int Fail(const Status& s) { return Fail(s.ToString()); }
 
 // The terrain of the run, its name for the recording, and the trunk's start on it.
 struct Ground {
@@ -148,7 +138,7 @@ void Print(const DemoCommandArgs& a, const sim::DemoScript& script, const Ground
            {"report", r.report},
            {"script", script.name},
            {"terrain", g.name},
-           {"seed", a.seed},
+           {"seed", client::IdJson(a.seed)},
            {"commands", script.commands.size()},
            {"steps", r.steps},
            {"touchdowns", r.touchdowns},
@@ -164,7 +154,7 @@ void Print(const DemoCommandArgs& a, const sim::DemoScript& script, const Ground
       j["fall_time_s"] = r.fall_time_s;
       j["fall_command"] = r.fall_command;
     }
-    std::cout << j.dump() << std::endl;
+    client::PrintJson(j);
   } else {
     std::printf(
         "%s: %s; %d steps, %d touchdowns, %.2f s (%zu rows), max foot error %.4f m (median "
@@ -216,8 +206,9 @@ CLI::App* AddDemoCommand(CLI::App& app, DemoCommandArgs* a) {
 }
 
 int RunDemoCommand(const DemoCommandArgs& a) {
+  const auto Fail = [&a](const Status& s) { return client::ReportError("trajlib-dog", s, a.json); };
   if (const std::string why = client::UnwritableOutput(a.output, "-o"); !why.empty()) {
-    return Fail(why);
+    return Fail(Status::InvalidArgument(why));
   }
   StatusOr<sim::DemoScript> script = sim::LoadDemoScript(a.script_file);
   if (!script.ok()) return Fail(script.status());
@@ -244,10 +235,14 @@ int RunDemoCommand(const DemoCommandArgs& a) {
     if (!s.ok()) return Fail(s);
     written = true;
   }
-  Print(a, *script, *ground, *r, written);
+  // A run that fell or stopped is an error (with --json its error document alone); its summary
+  // is printed in text only.
   if (!r->completed) {
-    return Fail(a.script_file + ": " + r->report + (written ? " (recording kept)" : ""));
+    if (!a.json) Print(a, *script, *ground, *r, written);
+    return Fail(Status::FailedPrecondition(a.script_file + ": " + r->report +
+                                           (written ? " (recording kept)" : "")));
   }
+  Print(a, *script, *ground, *r, written);
   return 0;
 }
 

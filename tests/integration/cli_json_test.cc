@@ -157,6 +157,10 @@ json RunCase(const std::string& dir, const Case& c) {
     EXPECT_FALSE(doc.is_object() && doc.contains("error")) << what << ": " << doc;
   } else {
     EXPECT_EQ(r.code, 1) << what;
+    if (!doc.is_object() || !doc.contains("error") || !doc["error"].is_object()) {
+      ADD_FAILURE() << what << ": no error document: " << doc;
+      return doc;
+    }
     const std::string code = doc["error"].value("code", "");
     const std::string message = doc["error"].value("message", "");
     EXPECT_EQ(code, c.error) << what << ": " << doc;
@@ -231,12 +235,17 @@ TEST_F(CliJsonTest, EveryClientCommandPrintsOneDocumentOnSuccessAndOnError) {
     std::ofstream(d + "/demo.csv") << "trajectory,x,y,dx,dy,fx,fy\n"
                                       "d1,0.40,0.40,0.0,0.0,0.004,0.000\n";
     std::ofstream(d + "/bad.csv") << "trajectory,x,y,dx,dy,fx,fy\n1,0,0,0,0,0\n";
+    std::ofstream(d + "/wait.json") << R"({"name": "w", "commands": [{"cmd": "wait", )"
+                                       R"("duration": 0.1}]})";
+    std::ofstream(d + "/badleg.json") << R"({"name": "b", "commands": [{"cmd": "lift", )"
+                                         R"("leg": "XX", "height": 0.03, "duration": 0.3}]})";
   }
   const std::string on = "--domain " + std::to_string(domain_) + " --json ";
   // A domain without a server, for "no server": test servers take domains 1..200
-  // (PrivateDomainId), and Cyclone's ports allow up to 232.
+  // (PrivateDomainId), experiments' own servers 201..218 (own_server.h), the demo 220, and
+  // Cyclone's ports allow up to 232.
   const std::string nowhere =
-      "--domain " + std::to_string(201 + domain_ % 30) + " --timeout 0.3 --json ";
+      "--domain " + std::to_string(221 + domain_ % 12) + " --timeout 0.3 --json ";
   const std::vector<Case> cases = {
       {"trajlib terrain generate",
        "terrain generate --kind flat --boards 1 --runout 0.3 --seed " + kMaxSeed + " -o " + d +
@@ -286,6 +295,14 @@ TEST_F(CliJsonTest, EveryClientCommandPrintsOneDocumentOnSuccessAndOnError) {
        "",
        {"/seed"}},
       {"trajlib-dog walk", "walk --terrain flat --json", "INVALID_ARGUMENT"},
+      {"trajlib-dog demo",
+       "demo --terrain flat --boards 1 --script " + d + "/wait.json --seed " + kMaxSeed + " -o " +
+           d + "/dog-demo.csv --json",
+       ""},
+      {"trajlib-dog demo",
+       "demo --terrain flat --boards 1 --script " + d + "/badleg.json -o " + d +
+           "/dog-bad.csv --json",
+       "INVALID_ARGUMENT"},
       {"trajlib-dog run",
        "run --domain " + std::to_string(domain_) +
            " --terrain flat1 --start 0.15,0,0 --goal 0.4,0 --library steps --no-bumpers --seed 7 "

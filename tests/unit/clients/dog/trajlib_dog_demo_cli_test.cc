@@ -132,10 +132,12 @@ TEST(TrajlibDogDemoCliTest, AFallIsReportedAndRecordedOnlyWithKeepFailed) {
   o = RunDog(args + " --dynamic --json");
   EXPECT_EQ(o.status, 1);
   EXPECT_NE(o.err.find("fell at t = "), std::string::npos) << o.err;
+  // With --json a fall is an error document alone, its message the report.
   const nlohmann::json j = nlohmann::json::parse(o.out);
-  EXPECT_TRUE(j.at("fell").get<bool>());
-  EXPECT_TRUE(j.at("output").is_null());
-  EXPECT_GE(j.at("fall_command").get<int>(), 1);
+  EXPECT_EQ(j.size(), 1u) << j;
+  EXPECT_EQ(j.at("error").at("code"), "FAILED_PRECONDITION") << j;
+  EXPECT_NE(j.at("error").at("message").get<std::string>().find("fell at t = "), std::string::npos)
+      << j;
   EXPECT_FALSE(Exists(csv));
   o = RunDog(args + " --dynamic --keep-failed");
   EXPECT_EQ(o.status, 1);
