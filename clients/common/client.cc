@@ -184,6 +184,15 @@ StatusOr<ServerStatus> Client::GetStatus() {
 
 StatusOr<std::vector<AnnouncedServer>> Client::ListServers() {
   const dds_time_t first_deadline = dds_time() + impl_->options.connect_timeout.count();
+  // Waiting for the first announcement is waiting for a server: say so while it lasts.
+  const auto& on_wait = impl_->options.on_server_wait;
+  if (on_wait) on_wait(true);
+  struct WaitEnd {
+    const std::function<void(bool)>& on_wait;
+    ~WaitEnd() {
+      if (on_wait) on_wait(false);
+    }
+  } wait_end{on_wait};
   std::vector<dds::ServerInfo> heard;
   dds_time_t settled_at = first_deadline;
   for (;;) {
