@@ -26,11 +26,6 @@ namespace {
 
 using json = nlohmann::json;
 
-// One line on stderr, whatever the message holds: scripts read the first line as the reason.
-// With --json, also the error document on stdout (clients/common/json_output.h), unless the run's
-// summary was printed already (a fall: its document says so).
-int Fail(const Status& s, bool as_json) { return client::ReportError("trajlib-dog", s, as_json); }
-
 // The terrain of the run, its name for the recording, and the trunk's start on it.
 struct Ground {
   Heightmap terrain;
@@ -147,7 +142,7 @@ void Print(const DemoCommandArgs& a, const sim::DemoScript& script, const Ground
       j["fall_time_s"] = r.fall_time_s;
       j["fall_command"] = r.fall_command;
     }
-    std::cout << j.dump() << std::endl;
+    client::PrintJson(j);
   } else {
     std::printf(
         "%s: %s; %d steps, %d touchdowns, %.2f s (%zu rows), max foot error %.4f m (median "
@@ -199,27 +194,28 @@ CLI::App* AddDemoCommand(CLI::App& app, DemoCommandArgs* a) {
 }
 
 int RunDemoCommand(const DemoCommandArgs& a) {
+  const auto Fail = [&a](const Status& s) { return client::ReportError("trajlib-dog", s, a.json); };
   if (const std::string why = client::UnwritableOutput(a.output, "-o"); !why.empty()) {
-    return Fail(Status::InvalidArgument(why), a.json);
+    return Fail(Status::InvalidArgument(why));
   }
   StatusOr<sim::DemoScript> script = sim::LoadDemoScript(a.script_file);
-  if (!script.ok()) return Fail(script.status(), a.json);
+  if (!script.ok()) return Fail(script.status());
   StatusOr<Ground> ground = GroundFor(a, *script);
-  if (!ground.ok()) return Fail(ground.status(), a.json);
+  if (!ground.ok()) return Fail(ground.status());
   sim::WorldOptions options;
   options.seed = a.seed;
   options.disturbances.servo_noise = !a.ideal;
   options.disturbances.mocap_noise = !a.ideal;
   options.disturbances.foot_slip = a.slip && !a.ideal;
   StatusOr<sim::DogWorld> world = sim::DogWorld::Create(ground->terrain, options);
-  if (!world.ok()) return Fail(world.status(), a.json);
+  if (!world.ok()) return Fail(world.status());
   world->Reset(ground->x, ground->y, ground->yaw);
   std::fprintf(stderr, "trajlib-dog: seed %llu, terrain %s\n",
                static_cast<unsigned long long>(a.seed), ground->name.c_str());
   sim::DemoRunOptions run;
   run.player.require_static_stability = !a.dynamic;
   StatusOr<sim::DemoRunResult> r = sim::RunDemo(*world, *script, run);
-  if (!r.ok()) return Fail(r.status().WithContext(a.script_file), a.json);
+  if (!r.ok()) return Fail(r.status().WithContext(a.script_file));
   r->recording.terrain = ground->name;
   // One line: what made it (a note with a line break could not be written).
   std::string note =
@@ -234,16 +230,17 @@ int RunDemoCommand(const DemoCommandArgs& a) {
   bool written = false;
   if (r->completed || a.keep_failed) {
     const Status s = WriteRecording(r->recording, a.output);
-    if (!s.ok()) return Fail(s, a.json);
+    if (!s.ok()) return Fail(s);
     written = true;
   }
-  Print(a, *script, *ground, *r, written);
+  // A run that fell or stopped is an error (with --json its error document alone); its summary
+  // is printed in text only.
   if (!r->completed) {
-    // The summary (with --json its document) says what happened; the reason as one line.
-    const std::string why = a.script_file + ": " + r->report + (written ? " (recording kept)" : "");
-    std::fprintf(stderr, "trajlib-dog: %s\n", client::OneLine(why).c_str());
-    return 1;
+    if (!a.json) Print(a, *script, *ground, *r, written);
+    return Fail(Status::FailedPrecondition(a.script_file + ": " + r->report +
+                                           (written ? " (recording kept)" : "")));
   }
+  Print(a, *script, *ground, *r, written);
   return 0;
 }
 
