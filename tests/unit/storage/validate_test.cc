@@ -125,6 +125,16 @@ TEST(ValidateTrajectoryTest, RejectsPartialDiscountsAndPenalties) {
                         "penalties has 4 values but the trajectory has 3 segments"));
 }
 
+// Demonstrated steps ride in their trajectory, none or one per segment.
+TEST(ValidateTrajectoryTest, RejectsBehavioursNotOnePerSegment) {
+  records::Trajectory t = MazeTrajectory(3);
+  for (int i = 0; i < 3; ++i) t.add_behaviours()->set_recording("demo.csv");
+  EXPECT_TRUE(ValidateTrajectory(t, 4, 2).ok());
+  t.add_behaviours();
+  EXPECT_TRUE(IsInvalid(ValidateTrajectory(t, 4, 2),
+                        "behaviours has 4 values but the trajectory has 3 segments"));
+}
+
 TEST(ValidateTrajectoryTest, RejectsNonFiniteNamingTheIndex) {
   records::Trajectory t = MazeTrajectory(5);
   t.set_states(17, kNaN);
