@@ -81,8 +81,8 @@ Status RunStatus(client::Client& client, bool as_json) {
   }
   if (answer) {
     std::printf("%s on %s\n%s, up %.1f s, %s answered\n", answer->server_version.c_str(),
-                answer->store.c_str(),
-                Plural(answer->libraries, "library", "libraries").c_str(), answer->uptime_s,
+                answer->store.c_str(), Plural(answer->libraries, "library", "libraries").c_str(),
+                answer->uptime_s,
                 Plural(answer->policy_queries, "policy query", "policy queries").c_str());
   }
   size_t store_width = 5, host_width = 4;

@@ -14,9 +14,9 @@
 #include <vector>
 
 #include "idl/dds/participant.h"
-#include "idl/plural.h"
 #include "idl/dds/rpc_client.h"
 #include "idl/dds/server_announce.h"
+#include "idl/plural.h"
 #include "storage/sqlite_store.h"
 
 namespace trajlib::service {
@@ -170,7 +170,8 @@ StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& options) {
                            impl->services->Serve(impl->participant.get(), options.planner_threads));
   spdlog::info("serving {} on DDS domain {}{}: {} loaded, {} per service, server id {}",
                impl->store->Describe(), options.domain,
-               options.shared_store ? " (shared store)" : "", Plural(loaded, "library", "libraries"),
+               options.shared_store ? " (shared store)" : "",
+               Plural(loaded, "library", "libraries"),
                Plural(options.planner_threads, "planner thread"), self.id);
   return std::unique_ptr<Server>(new Server(std::move(impl)));
 }
