@@ -2,6 +2,8 @@
 protobuf_generate_cpp(TRAJLIB_PROTO_SRCS TRAJLIB_PROTO_HDRS records.proto)
 
 add_library(trajlib_records STATIC
+  parse_number.cc
+  parse_number.h
   plural.h
   segment_id.h
   status.cc

@@ -17,6 +17,8 @@
 #include <string_view>
 #include <vector>
 
+#include "idl/parse_number.h"
+
 namespace trajlib::cli {
 namespace {
 
@@ -142,23 +144,7 @@ StatusOr<double> ParseNumber(std::string_view text) {
   while (!text.empty() && (text.back() == ' ' || text.back() == '\t' || text.back() == '\r')) {
     text.remove_suffix(1);
   }
-  std::string quoted(1, '\'');  // (not "'" + ...: GCC 12 warns falsely, -Wrestrict)
-  quoted.append(text).push_back('\'');
-  std::string_view digits = text;
-  const bool plus = !digits.empty() && digits.front() == '+';
-  if (plus) digits.remove_prefix(1);  // from_chars takes '-' only
-  if (digits.empty() || (plus && (digits.front() == '+' || digits.front() == '-'))) {
-    return Status::InvalidArgument(quoted + " is not a number");
-  }
-  double v = 0;
-  const char* end = digits.data() + digits.size();
-  const auto [ptr, ec] = std::from_chars(digits.data(), end, v, std::chars_format::general);
-  if (ec == std::errc::result_out_of_range && ptr == end) {
-    return Status::InvalidArgument(quoted + " is out of range");
-  }
-  if (ec != std::errc() || ptr != end) return Status::InvalidArgument(quoted + " is not a number");
-  if (!std::isfinite(v)) return Status::InvalidArgument(quoted + " is not finite");
-  return v;
+  return ParseFiniteNumber(text);
 }
 
 bool IsValidUtf8(std::string_view s) {

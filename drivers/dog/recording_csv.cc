@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "drivers/dog/recording_check.h"
+#include "idl/parse_number.h"
 
 namespace trajlib::dog {
 namespace {
@@ -58,21 +59,9 @@ bool IsUtf8(std::string_view s) {
 
 // The number in `text` (the whole field), or an error naming the column.
 StatusOr<double> ParseNumber(std::string_view text, int column) {
-  const std::string quoted = RecordingColumnName(column) + " '" + std::string(text) + "'";
-  std::string_view digits = text;
-  if (!digits.empty() && digits.front() == '+') digits.remove_prefix(1);  // from_chars: '-' only
-  if (digits.empty() || digits.front() == '+' ||
-      (digits.size() != text.size() && digits.front() == '-')) {
-    return Status::InvalidArgument(quoted + " is not a number");
-  }
-  double v = 0;
-  const char* end = digits.data() + digits.size();
-  const auto [ptr, ec] = std::from_chars(digits.data(), end, v, std::chars_format::general);
-  if (ec == std::errc::result_out_of_range && ptr == end) {
-    return Status::InvalidArgument(quoted + " is out of range");
-  }
-  if (ec != std::errc() || ptr != end) return Status::InvalidArgument(quoted + " is not a number");
-  if (!std::isfinite(v)) return Status::InvalidArgument(quoted + " is not finite");
+  StatusOr<double> v = ParseFiniteNumber(text);
+  if (!v.ok())
+    return Status::InvalidArgument(RecordingColumnName(column) + " " + v.status().message());
   return v;
 }
 

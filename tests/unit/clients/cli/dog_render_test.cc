@@ -2,7 +2,6 @@
 // read back; bad requests are refused.
 #include "clients/cli/dog_render.h"
 
-#include <cairo.h>
 #include <gtest/gtest.h>
 
 #include <array>
@@ -17,6 +16,7 @@
 #include "drivers/dog/model.h"
 #include "drivers/dog/terrain_generators.h"
 #include "tests/support/dog_steps.h"
+#include "tests/support/png_pixels.h"
 #include "tests/support/server_process.h"
 
 namespace trajlib::cli {
@@ -34,39 +34,8 @@ dog::Heightmap Rocks() {
   return std::move(map).value();
 }
 
-// A PNG read back: ARGB pixels, row by row.
-struct Picture {
-  int width = 0, height = 0;
-  // The RGB colour (0..255) of the pixel holding picture point `px`; -1s outside the picture.
-  std::array<int, 3> At(const Eigen::Vector2d& px) const {
-    if (!(px.x() >= 0 && px.y() >= 0 && px.x() < width && px.y() < height)) return {-1, -1, -1};
-    const auto x = static_cast<size_t>(std::floor(px.x())),
-               y = static_cast<size_t>(std::floor(px.y()));
-    const uint32_t argb = pixels[y * static_cast<size_t>(width) + x];
-    return {static_cast<int>((argb >> 16) & 0xff), static_cast<int>((argb >> 8) & 0xff),
-            static_cast<int>(argb & 0xff)};
-  }
-  std::vector<uint32_t> pixels;
-};
-
-Picture ReadPng(const std::string& path) {
-  Picture p;
-  cairo_surface_t* s = cairo_image_surface_create_from_png(path.c_str());
-  EXPECT_EQ(cairo_surface_status(s), CAIRO_STATUS_SUCCESS) << path;
-  if (cairo_surface_status(s) == CAIRO_STATUS_SUCCESS) {
-    cairo_surface_flush(s);
-    p.width = cairo_image_surface_get_width(s);
-    p.height = cairo_image_surface_get_height(s);
-    const int stride = cairo_image_surface_get_stride(s);
-    const unsigned char* data = cairo_image_surface_get_data(s);
-    for (int y = 0; y < p.height; ++y) {
-      const auto* row = reinterpret_cast<const uint32_t*>(data + static_cast<size_t>(y) * stride);
-      p.pixels.insert(p.pixels.end(), row, row + p.width);
-    }
-  }
-  cairo_surface_destroy(s);
-  return p;
-}
+using Picture = trajlib::testing::PngPixels;
+using trajlib::testing::ReadPng;
 
 TEST(DogRenderTest, DrawsLegColouredTargetsOverTheTerrain) {
   const dog::Heightmap map = Rocks();
@@ -78,7 +47,7 @@ TEST(DogRenderTest, DrawsLegColouredTargetsOverTheTerrain) {
       RenderDogPicture(map, &lib, &run, run.goal, run.goal_radius, "modular-rocks 11", png);
   ASSERT_TRUE(st.ok()) << st.ToString();
   const Picture pic = ReadPng(png);
-  ASSERT_FALSE(pic.pixels.empty());
+  ASSERT_FALSE(pic.argb.empty());
   // The whole 0.605 m terrain at 800 px/m (484 px) fits, with its colour bar and legend, and
   // not much more.
   const Eigen::Vector2d corner = DogPicturePixel(map, {map.x_max(), map.y0()});
