@@ -16,6 +16,8 @@
 #include "drivers/dog/heightmap.h"
 #include "drivers/dog/io/point_cloud_io.h"
 #include "drivers/dog/model.h"
+#include "drivers/dog/recording.h"
+#include "drivers/dog/recording_csv.h"
 #include "drivers/dog/sim/crawl_gait.h"
 #include "drivers/dog/sim/dog_world.h"
 #include "drivers/dog/sim/walk_run.h"
@@ -79,30 +81,25 @@ StatusOr<std::vector<sim::Footstep>> LoadSteps(const std::string& path, const He
 }
 
 // Record: CSV, one row per 10 ms command period (see clients/dog/README.md).
+// --record: the run as a demonstration recording (drivers/dog/recording_csv.h), one row per
+// command period from the first step on, so that `trajlib demo add` takes it. The trunk is the
+// simulator's true pose, the contacts the world's (0.1 N).
 class Recorder {
  public:
-  explicit Recorder(std::ostream& out) : out_(out) {
-    out_ << "t,x,y,z,qw,qx,qy,qz";
-    for (Leg leg : kAllLegs) {
-      for (Joint j : {kHipRoll, kHipPitch, kKnee}) {
-        out_ << ',' << LegName(leg) << '_' << JointName(j);
-      }
-    }
-    for (Leg leg : kAllLegs) out_ << ',' << LegName(leg) << "_stance";
-    out_ << '\n';
-    out_.precision(9);
-  }
   void operator()(const sim::WalkSample& s) {
-    const Eigen::Quaterniond& q = s.trunk_orientation;
-    out_ << s.time << ',' << s.trunk_position.x() << ',' << s.trunk_position.y() << ','
-         << s.trunk_position.z() << ',' << q.w() << ',' << q.x() << ',' << q.y() << ',' << q.z();
-    for (int k = 0; k < kNumJoints; ++k) out_ << ',' << s.joints[k];
-    for (bool b : s.stance) out_ << ',' << (b ? 1 : 0);
-    out_ << '\n';
+    RecordingRow row;
+    // The world's clock sums command periods; rows are exactly one period apart.
+    row.t = static_cast<double>(recording_.rows.size()) * kRecordingPeriod;
+    row.trunk_position = s.trunk_position;
+    row.trunk_orientation = s.trunk_orientation;
+    row.q = s.joints;
+    row.contact = s.stance;
+    recording_.rows.push_back(row);
   }
+  const Recording& recording() const { return recording_; }
 
  private:
-  std::ostream& out_;
+  Recording recording_;
 };
 
 // The terrain of --terrain, and the trunk's start on it.
@@ -198,7 +195,9 @@ CLI::App* AddWalkCommand(CLI::App& app, WalkCommandArgs* a) {
   walk->add_option("--time-limit", a->time_limit_s, "simulated seconds before giving up")
       ->check(client::FiniteNumber())
       ->check(CLI::Range(0.1, 86400.0));
-  walk->add_option("--record", a->record_file, "write the run as a CSV time series");
+  walk->add_option(
+      "--record", a->record_file,
+      "write the run as a demonstration recording (100 Hz CSV, the format trajlib demo add reads)");
   walk->add_flag("--json", a->json, "print the result as one JSON object");
   return walk;
 }
@@ -227,14 +226,19 @@ int RunWalkCommand(const WalkCommandArgs& a) {
   std::ofstream record;
   std::unique_ptr<Recorder> recorder;
   if (!a.record_file.empty()) {
+    if (std::abs(world->command_period() - kRecordingPeriod) > 1e-9) {
+      return fail(Status::FailedPrecondition("--record needs a 10 ms command period"));
+    }
     record.open(a.record_file);
     if (!record) return fail(Status::Io(a.record_file + ": cannot write"));
-    recorder = std::make_unique<Recorder>(record);
+    recorder = std::make_unique<Recorder>();
     wo.on_sample = [&](const sim::WalkSample& s) { (*recorder)(s); };
   }
   std::fprintf(stderr, "trajlib-dog: seed %llu\n", static_cast<unsigned long long>(a.seed));
   const sim::WalkResult r = sim::RunWalk(*world, steps, wo);
   if (record.is_open()) {
+    const Status written = WriteRecordingCsv(recorder->recording(), record);
+    if (!written.ok()) return fail(written);
     record.close();
     if (!record) return fail(Status::Io(a.record_file + ": write failed"));
   }

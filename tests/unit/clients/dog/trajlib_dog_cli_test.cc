@@ -8,7 +8,15 @@
 #include <sstream>
 #include <string>
 
+#include "drivers/dog/recording.h"
+#include "drivers/dog/recording_csv.h"
+#include "idl/status.h"
+
 namespace {
+
+using trajlib::StatusOr;
+using trajlib::dog::ReadRecordingCsv;
+using trajlib::dog::Recording;
 
 struct Output {
   int status = -1;
@@ -54,7 +62,8 @@ TEST(TrajlibDogCliTest, WalkPrintsTheResultAsJsonAndRecordsTheRun) {
   std::ifstream in(rec);
   std::string header, line;
   ASSERT_TRUE(std::getline(in, header));
-  EXPECT_EQ(header.rfind("t,x,y,z,qw,qx,qy,qz,FL_hip_roll,", 0), 0u);
+  EXPECT_EQ(header.rfind("t,x,y,z,qw,qx,qy,qz,FL_roll,FL_pitch,FL_knee,FR_roll,", 0), 0u);
+  EXPECT_EQ(header.substr(header.size() - 10), "HR_contact");
   int rows = 0, cols = 0;
   while (std::getline(in, line)) {
     ++rows;
@@ -63,6 +72,11 @@ TEST(TrajlibDogCliTest, WalkPrintsTheResultAsJsonAndRecordsTheRun) {
   }
   EXPECT_EQ(cols, 8 + 12 + 4);
   EXPECT_GT(rows, 50);
+  // It is a demonstration recording: the reader that `trajlib demo add` uses takes it whole.
+  std::ifstream again(rec);
+  const StatusOr<Recording> read = ReadRecordingCsv(again, rec);
+  ASSERT_TRUE(read.ok()) << read.status().ToString();
+  EXPECT_EQ(static_cast<int>(read->rows.size()), rows);
   std::remove(rec.c_str());
 }
 
