@@ -16,6 +16,7 @@
 #include "drivers/dog/model.h"
 #include "drivers/dog/recording.h"
 #include "drivers/dog/recording_csv.h"
+#include "drivers/dog/sim/demo_course.h"
 #include "drivers/dog/sim/demo_player.h"
 #include "drivers/dog/sim/demo_script.h"
 #include "drivers/dog/sim/dog_world.h"
@@ -33,20 +34,6 @@ struct Ground {
   double x = 0, y = 0, yaw = 0;
 };
 
-StatusOr<Heightmap> Course(const std::string& kind_name, int boards, uint64_t seed, double runout,
-                           double resolution) {
-  TRAJLIB_ASSIGN_OR_RETURN(const TerrainKind kind, ParseTerrainKind(kind_name));
-  TerrainOptions options;
-  options.boards = boards;
-  options.resolution = resolution;
-  TRAJLIB_ASSIGN_OR_RETURN(const Heightmap course, GenerateTerrain(kind, seed, options));
-  return AppendRunout(course, runout);
-}
-
-std::string CourseName(const std::string& kind, int boards, uint64_t seed) {
-  return kind + "-" + std::to_string(boards) + "b-s" + std::to_string(seed);
-}
-
 StatusOr<Ground> GroundFor(const DemoCommandArgs& a, const sim::DemoScript& script) {
   Ground g;
   bool generated = true;
@@ -56,16 +43,19 @@ StatusOr<Ground> GroundFor(const DemoCommandArgs& a, const sim::DemoScript& scri
     g.name = std::filesystem::path(a.terrain_file).stem().string();
     generated = false;
   } else if (!a.terrain_kind.empty()) {
-    const uint64_t seed = a.terrain_seed.value_or(1);
-    TRAJLIB_ASSIGN_OR_RETURN(
-        g.terrain, Course(a.terrain_kind, a.boards, seed, a.runout, TerrainOptions{}.resolution));
-    g.name = CourseName(a.terrain_kind, a.boards, seed);
+    sim::DemoTerrain t;
+    t.kind = a.terrain_kind;
+    t.boards = a.boards;
+    t.seed = a.terrain_seed.value_or(1);
+    t.runout = a.runout;
+    t.resolution = TerrainOptions{}.resolution;
+    TRAJLIB_ASSIGN_OR_RETURN(g.terrain, sim::DemoCourse(t));
+    g.name = sim::DemoCourseName(t);
   } else if (script.terrain.has_value()) {
-    const sim::DemoTerrain& t = *script.terrain;
-    StatusOr<Heightmap> course = Course(t.kind, t.boards, t.seed, t.runout, t.resolution);
+    StatusOr<Heightmap> course = sim::DemoCourse(*script.terrain);
     if (!course.ok()) return course.status().WithContext("the script's terrain");
     g.terrain = std::move(course).value();
-    g.name = CourseName(t.kind, t.boards, t.seed);
+    g.name = sim::DemoCourseName(*script.terrain);
   } else {
     return Status::InvalidArgument(
         "no terrain: give --terrain-file F, --terrain KIND, or a \"terrain\" in the script");

@@ -6,6 +6,8 @@
 add_library(trajlib_dog_sim STATIC
   crawl_gait.cc
   crawl_gait.h
+  demo_course.cc
+  demo_course.h
   demo_player.cc
   demo_player.h
   demo_script.cc

@@ -27,6 +27,16 @@ target_link_libraries(exp-dog-table31 PRIVATE trajlib_dog_client trajlib_cli tra
 add_dependencies(exp-dog-table31 trajlib-server)
 trajlib_warnings(exp-dog-table31)
 
+# exp-demos: every shipped demonstration recorded, uploaded and played back (thesis 4.3), and the
+# planner alone on the gap and barrier courses.
+add_executable(exp-demos exp_demos_main.cc)
+target_link_libraries(exp-demos PRIVATE trajlib_dog_client trajlib_client
+                                        trajlib_experiment_support CLI11::CLI11
+                                        nlohmann_json::nlohmann_json)
+target_compile_definitions(exp-demos PRIVATE TRAJLIB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(exp-demos trajlib-server)
+trajlib_warnings(exp-demos)
+
 if(TRAJLIB_BUILD_TESTS)
   # Plan-then-execute on a seeded rocks course (MuJoCo).
   trajlib_test(dog_rocks_crossing_tests SOURCES rocks_crossing_test.cc LIBS trajlib_dog_experiments)
