@@ -1,0 +1,13 @@
+# trajlib_dog_transfer: transfer of LittleDog steps and behaviours to new terrain (thesis ch. 4):
+# local frames and heightmap features, their PCA basis.
+# May depend on: trajlib_dog, trajlib_records (Status), Eigen. No DDS, no SQLite, no MuJoCo.
+add_library(trajlib_dog_transfer STATIC
+  local_feature.cc
+  local_feature.h
+  local_frame.cc
+  local_frame.h
+  pca_basis.cc
+  pca_basis.h
+)
+target_link_libraries(trajlib_dog_transfer PUBLIC trajlib_dog trajlib_records Eigen3::Eigen)
+trajlib_warnings(trajlib_dog_transfer)

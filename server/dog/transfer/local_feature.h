@@ -1,0 +1,47 @@
+// The local heightmap feature of a step (thesis 4.4.1, fig 4.4): what the terrain looks like
+// around a step's local frame, the thing transfer compares between terrains.
+#pragma once
+
+#include <Eigen/Core>
+#include <vector>
+
+#include "drivers/dog/heightmap.h"
+#include "server/dog/transfer/local_frame.h"
+
+namespace trajlib::dog::transfer {
+
+/// The sampling grid, in the frame: kFeatureNx points along x by kFeatureNy along y,
+/// kFeatureSpacing apart and centred on the origin, so that it spans 0.336 m × 0.18 m (the thesis's
+/// 0.35 m × 0.20 m window at 0.012 m: 464 samples).
+inline constexpr int kFeatureNx = 29;
+inline constexpr int kFeatureNy = 16;
+inline constexpr int kFeatureSize = kFeatureNx * kFeatureNy;  // 464
+inline constexpr double kFeatureSpacing = 0.012;              ///< m
+
+/// A feature: the terrain heights (m) at the grid points, x fastest (index iy * kFeatureNx + ix
+/// for frame point ((ix − (kFeatureNx − 1) / 2) · s, (iy − (kFeatureNy − 1) / 2) · s)), minus
+/// their mean.
+using Feature = Eigen::Matrix<double, kFeatureSize, 1>;
+
+/// The frame coordinates (m) of sample `index` (0 <= index < kFeatureSize).
+Eigen::Vector2d FeaturePoint(int index);
+
+/// The feature of `terrain` around the horizontal frame at (x, y) heading `yaw` (rad): the
+/// bilinear heights (Heightmap::Height) at the grid points, mean-subtracted, into `*feature`;
+/// returns the mean (m), which the subtraction removed. A point beyond the terrain takes its edge
+/// height (Heightmap's clamping); FeatureInside says whether any does. Allocates nothing.
+/// Thread-safe for distinct outputs.
+double SampleFeature(const Heightmap& terrain, double x, double y, double yaw, Feature* feature);
+double SampleFeature(const Heightmap& terrain, const LocalFrame& frame, Feature* feature);
+
+/// True when every grid point of the frame at (x, y, yaw) lies on the terrain
+/// (Heightmap::Contains).
+bool FeatureInside(const Heightmap& terrain, double x, double y, double yaw);
+
+/// The features of `terrain` at yaw `yaw` for frame origins on a square grid `spacing` m apart
+/// (from the terrain's corner), those whose grid lies wholly on the terrain, one per column
+/// (kFeatureSize rows); an empty matrix when none fits. What a PCA basis is trained on
+/// (pca_basis.h). `spacing` must be > 0.
+Eigen::MatrixXd FeaturesOnGrid(const Heightmap& terrain, double spacing, double yaw = 0);
+
+}  // namespace trajlib::dog::transfer
