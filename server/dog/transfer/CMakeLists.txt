@@ -2,6 +2,8 @@
 # local frames and heightmap features, their PCA basis.
 # May depend on: trajlib_dog, trajlib_records (Status), Eigen. No DDS, no SQLite, no MuJoCo.
 add_library(trajlib_dog_transfer STATIC
+  feature_match.cc
+  feature_match.h
   local_feature.cc
   local_feature.h
   local_frame.cc

@@ -1,0 +1,86 @@
+// Algorithm 1's matching (thesis 4.4.1): where on a target terrain each source step's local
+// feature fits best, by squared error in PCA space over a sampling of positions and yaws.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstddef>
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "drivers/dog/heightmap.h"
+#include "drivers/dog/stance.h"
+#include "idl/status.h"
+#include "server/dog/transfer/local_frame.h"
+#include "server/dog/transfer/pca_basis.h"
+
+namespace trajlib::dog::transfer {
+
+/// How the target terrain is sampled and when a match counts.
+struct MatchParams {
+  /// Spacing (m) of the frame origins sampled on the target, on a square grid from its corner.
+  double position_step = 0.02;
+  /// Spacing (rad) of the sampled yaws: absolute headings k · yaw_step. A step is matched at the
+  /// headings within yaw_range of its own (the thesis's θ ∈ [−π/4, π/4]).
+  double yaw_step = 0.08726646259971647;  ///< 5°
+  double yaw_range = 0.7853981633974483;  ///< π/4
+  /// After the grid's best, a pattern search around it (moves of 1/2, 1/4, 1/8 of both steps,
+  /// comparing features sampled there in PCA space), so that the match is finer than the grid.
+  bool refine = true;
+  /// A step whose best squared error (m², in PCA space: about the sum over the 464 samples of the
+  /// squared height difference) exceeds this is discarded. 464 · (4 mm)² by default.
+  double max_error = 464 * 0.004 * 0.004;
+  /// PCA components compared (0: all of the basis's).
+  int components = 0;
+};
+
+/// A source step to place: its start stance (which gives its frame) and its feature on its own
+/// terrain.
+struct SourceStep {
+  Stance start;
+  LocalFrame frame;  ///< StepFrame(start)
+  Feature feature;   ///< SampleFeature(source terrain, frame)
+  double feature_mean = 0;
+};
+
+/// The SourceStep of a step starting from `start` on `terrain`. kInvalidArgument when the stance
+/// has no frame (StepFrame) or its feature window leaves the terrain.
+StatusOr<SourceStep> MakeSourceStep(const Heightmap& terrain, const Stance& start);
+
+/// Where a step fits on the target.
+struct Match {
+  LocalFrame frame;  ///< the matched frame; origin z moved by the difference of feature means
+  double error = 0;  ///< squared distance in PCA space, m²
+  /// The rigid motion that moves the step's states onto the match: FrameMotion(source, frame).
+  Eigen::Isometry3d motion = Eigen::Isometry3d::Identity();
+};
+
+/// A target terrain's features, sampled on MatchParams's grid of origins for each yaw and
+/// projected into the basis, computed per yaw on first need. Not thread-safe (the lazy tables);
+/// the terrain and basis must outlive it.
+class TargetFeatures {
+ public:
+  /// kInvalidArgument for non-positive steps or a negative range or threshold.
+  static StatusOr<TargetFeatures> Create(const Heightmap& terrain, const PcaBasis& basis,
+                                         const MatchParams& params);
+  TargetFeatures(TargetFeatures&&) noexcept;
+  TargetFeatures& operator=(TargetFeatures&&) noexcept;
+  ~TargetFeatures();
+
+  /// The best match of `step` over the sampled origins and the yaws within yaw_range of the
+  /// step's own, refined when asked; none when no window fits on the terrain or the best error
+  /// exceeds max_error. `best_error`, when given, gets the best error even when it is too large
+  /// (infinity when no window fits), for calibrating the threshold.
+  std::optional<Match> Best(const SourceStep& step, double* best_error = nullptr);
+
+  /// Yaw tables built so far, and the origins in each (for reports).
+  int yaw_tables() const;
+  std::size_t origins_per_table() const;
+
+ private:
+  struct Impl;
+  explicit TargetFeatures(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace trajlib::dog::transfer

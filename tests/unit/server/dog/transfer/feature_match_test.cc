@@ -1,0 +1,107 @@
+// Tests of Algorithm 1's matching: a step finds its own place on a moved copy of its terrain.
+#include "server/dog/transfer/feature_match.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "drivers/dog/terrain_generators.h"
+
+namespace trajlib::dog::transfer {
+namespace {
+
+Heightmap Rocks() {
+  TerrainOptions o;
+  o.boards = 2;
+  o.resolution = 0.005;
+  return GenerateTerrain(TerrainKind::kModularRocks, 3, o).value();
+}
+
+// `source` moved by the rotation `yaw` about the origin, then by `shift`, resampled on a grid
+// with the same spacing that covers the moved copy.
+Heightmap Moved(const Heightmap& source, double yaw, const Eigen::Vector2d& shift) {
+  const Eigen::Rotation2Dd r(yaw);
+  const double res = source.resolution();
+  Heightmap target(source.x0() - 0.5 + shift.x(), source.y0() - 0.5 + shift.y(), res,
+                   source.nx() + static_cast<int>(1.0 / res),
+                   source.ny() + static_cast<int>(1.0 / res));
+  for (int iy = 0; iy < target.ny(); ++iy) {
+    for (int ix = 0; ix < target.nx(); ++ix) {
+      const Eigen::Vector2d p = r.inverse() * (target.NodePosition(ix, iy) - shift);
+      target.at(ix, iy) = source.Height(p);
+    }
+  }
+  return target;
+}
+
+// Feet of a stance around (x, y) heading `yaw`, standing on `terrain`.
+Stance StanceAt(const Heightmap& terrain, double x, double y, double yaw) {
+  Stance s;
+  const Eigen::Rotation2Dd r(yaw);
+  const Eigen::Vector2d offsets[4] = {{0.1, 0.07}, {0.1, -0.07}, {-0.1, 0.07}, {-0.1, -0.07}};
+  for (Leg leg : kAllLegs) {
+    const Eigen::Vector2d p = Eigen::Vector2d(x, y) + r * offsets[leg];
+    s.set_foot(leg, Eigen::Vector3d(p.x(), p.y(), terrain.Height(p) + 0.01));
+  }
+  return s;
+}
+
+TEST(FeatureMatchTest, AStepLandsOnTheShiftAndRotationOfItsTerrain) {
+  const Heightmap source = Rocks();
+  const PcaBasis basis = PcaBasis::Fit(FeaturesOnGrid(source, 0.03), 0.95).value();
+  const double turn = 0.3;  // rad
+  const Eigen::Vector2d shift(0.2, -0.1);
+  const Heightmap target = Moved(source, turn, shift);
+  MatchParams params;
+  params.max_error = 1e9;  // keep every best match
+  TargetFeatures features = TargetFeatures::Create(target, basis, params).value();
+  // Three steps on the rocks (x in 0.3 .. 1.2), headings around +x.
+  for (const auto& [x, y, yaw] :
+       {std::tuple{0.6, 0.0, 0.0}, std::tuple{0.9, 0.08, 0.2}, std::tuple{0.75, -0.1, -0.15}}) {
+    const SourceStep step = MakeSourceStep(source, StanceAt(source, x, y, yaw)).value();
+    double error = 0;
+    const std::optional<Match> m = features.Best(step, &error);
+    ASSERT_TRUE(m.has_value());
+    const Eigen::Vector2d expected = Eigen::Rotation2Dd(turn) * Eigen::Vector2d(x, y) + shift;
+    EXPECT_LT((m->frame.origin.head<2>() - expected).norm(), 0.01) << x << ", " << y;
+    EXPECT_LT(std::abs(std::remainder(m->frame.yaw - (yaw + turn), 2 * std::numbers::pi)),
+              2 * std::numbers::pi / 180)
+        << x << ", " << y;
+    // The moved start lands on the same terrain under each foot.
+    const Stance moved = MoveStance(step.start, m->motion);
+    for (Leg leg : kAllLegs) {
+      EXPECT_NEAR(moved.foot(leg).z() - target.Height(moved.foot_xy(leg)),
+                  step.start.foot(leg).z() - source.Height(step.start.foot_xy(leg)), 0.01);
+    }
+  }
+  EXPECT_GT(features.yaw_tables(), 0);
+}
+
+TEST(FeatureMatchTest, ADiscardedStepIsAboveTheThreshold) {
+  const Heightmap source = Rocks();
+  const PcaBasis basis = PcaBasis::Fit(FeaturesOnGrid(source, 0.03), 0.95).value();
+  // A flat target: no rocks anywhere, so a rock step's best error is large.
+  const Heightmap flat(0, -0.3, 0.005, 241, 121);
+  MatchParams params;
+  TargetFeatures features = TargetFeatures::Create(flat, basis, params).value();
+  const SourceStep step = MakeSourceStep(source, StanceAt(source, 0.9, 0.0, 0.0)).value();
+  double error = 0;
+  EXPECT_FALSE(features.Best(step, &error).has_value());
+  EXPECT_GT(error, params.max_error);
+  params.max_error = 2 * error;
+  TargetFeatures loose = TargetFeatures::Create(flat, basis, params).value();
+  EXPECT_TRUE(loose.Best(step).has_value());
+}
+
+TEST(FeatureMatchTest, RefusesBadParamsAndStepsOffTheirTerrain) {
+  const Heightmap source = Rocks();
+  const PcaBasis basis = PcaBasis::Fit(FeaturesOnGrid(source, 0.05), 0.95).value();
+  MatchParams bad;
+  bad.position_step = 0;
+  EXPECT_FALSE(TargetFeatures::Create(source, basis, bad).ok());
+  EXPECT_FALSE(MakeSourceStep(source, StanceAt(source, 0.05, 0.0, 0.0)).ok());  // window off
+}
+
+}  // namespace
+}  // namespace trajlib::dog::transfer
