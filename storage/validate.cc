@@ -162,6 +162,7 @@ Status ValidateTrajectory(const records::Trajectory& t, uint32_t state_dim, uint
   TRAJLIB_RETURN_IF_ERROR(CheckPerSegment(t.discounts_size(), segments, "discounts"));
   TRAJLIB_RETURN_IF_ERROR(CheckPerSegment(t.penalties_size(), segments, "penalties"));
   TRAJLIB_RETURN_IF_ERROR(CheckPerSegment(t.behaviours_size(), segments, "behaviours"));
+  TRAJLIB_RETURN_IF_ERROR(CheckPerSegment(t.transfers_size(), segments, "transfers"));
   TRAJLIB_RETURN_IF_ERROR(CheckFinite(t.states(), "states"));
   TRAJLIB_RETURN_IF_ERROR(CheckFinite(t.actions(), "actions"));
   TRAJLIB_RETURN_IF_ERROR(CheckNonNegative(t.discounts(), "discounts"));

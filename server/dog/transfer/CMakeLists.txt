@@ -4,6 +4,8 @@
 add_library(trajlib_dog_transfer STATIC
   feature_match.cc
   feature_match.h
+  library_transfer.cc
+  library_transfer.h
   local_feature.cc
   local_feature.h
   local_frame.cc

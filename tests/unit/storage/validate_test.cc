@@ -135,6 +135,16 @@ TEST(ValidateTrajectoryTest, RejectsBehavioursNotOnePerSegment) {
                         "behaviours has 4 values but the trajectory has 3 segments"));
 }
 
+// A transferred step's origin rides in its trajectory likewise.
+TEST(ValidateTrajectoryTest, RejectsTransfersNotOnePerSegment) {
+  records::Trajectory t = MazeTrajectory(2);
+  for (int i = 0; i < 2; ++i) t.add_transfers()->set_library("rocks");
+  EXPECT_TRUE(ValidateTrajectory(t, 4, 2).ok());
+  t.add_transfers();
+  EXPECT_TRUE(IsInvalid(ValidateTrajectory(t, 4, 2),
+                        "transfers has 3 values but the trajectory has 2 segments"));
+}
+
 TEST(ValidateTrajectoryTest, RejectsNonFiniteNamingTheIndex) {
   records::Trajectory t = MazeTrajectory(5);
   t.set_states(17, kNaN);

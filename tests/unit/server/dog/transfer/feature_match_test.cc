@@ -6,34 +6,14 @@
 #include <cmath>
 #include <numbers>
 
-#include "drivers/dog/terrain_generators.h"
+#include "tests/support/dog_terrains.h"
 
 namespace trajlib::dog::transfer {
 namespace {
 
-Heightmap Rocks() {
-  TerrainOptions o;
-  o.boards = 2;
-  o.resolution = 0.005;
-  return GenerateTerrain(TerrainKind::kModularRocks, 3, o).value();
-}
+using testing::MovedTerrain;
 
-// `source` moved by the rotation `yaw` about the origin, then by `shift`, resampled on a grid
-// with the same spacing that covers the moved copy.
-Heightmap Moved(const Heightmap& source, double yaw, const Eigen::Vector2d& shift) {
-  const Eigen::Rotation2Dd r(yaw);
-  const double res = source.resolution();
-  Heightmap target(source.x0() - 0.5 + shift.x(), source.y0() - 0.5 + shift.y(), res,
-                   source.nx() + static_cast<int>(1.0 / res),
-                   source.ny() + static_cast<int>(1.0 / res));
-  for (int iy = 0; iy < target.ny(); ++iy) {
-    for (int ix = 0; ix < target.nx(); ++ix) {
-      const Eigen::Vector2d p = r.inverse() * (target.NodePosition(ix, iy) - shift);
-      target.at(ix, iy) = source.Height(p);
-    }
-  }
-  return target;
-}
+Heightmap Rocks() { return testing::RocksCourse(3); }
 
 // Feet of a stance around (x, y) heading `yaw`, standing on `terrain`.
 Stance StanceAt(const Heightmap& terrain, double x, double y, double yaw) {
@@ -52,7 +32,7 @@ TEST(FeatureMatchTest, AStepLandsOnTheShiftAndRotationOfItsTerrain) {
   const PcaBasis basis = PcaBasis::Fit(FeaturesOnGrid(source, 0.03), 0.95).value();
   const double turn = 0.3;  // rad
   const Eigen::Vector2d shift(0.2, -0.1);
-  const Heightmap target = Moved(source, turn, shift);
+  const Heightmap target = MovedTerrain(source, turn, shift);
   MatchParams params;
   params.max_error = 1e9;  // keep every best match
   TargetFeatures features = TargetFeatures::Create(target, basis, params).value();
