@@ -98,6 +98,15 @@ CREATE TABLE answers (
 );
 CREATE INDEX answers_by_age ON answers (applied_unix_ms);
 )sql"},
+    {"create transfer bases", R"sql(
+-- PCA bases of local heightmap features (thesis 4.4): what transfer compares terrains in.
+CREATE TABLE transfer_bases (
+  name TEXT PRIMARY KEY NOT NULL,
+  version INTEGER NOT NULL,   -- the record's version field
+  checksum INTEGER NOT NULL,  -- FNV-1a 64 of record, as a signed integer
+  record BLOB NOT NULL        -- records::TransferBasis
+);
+)sql"},
 };
 static_assert(std::size(kMigrations) == kSqliteSchemaVersion, "one migration per schema version");
 
@@ -168,6 +177,11 @@ constexpr char kUpdateTerrain[] =
     "UPDATE terrains SET checksum = ?2, nx = ?3, ny = ?4, min_height = ?5, max_height = ?6,"
     " summary_checksum = ?7, summary = ?8, record_bytes = ?9, record = ?10 WHERE name = ?1";
 constexpr char kDeleteTerrain[] = "DELETE FROM terrains WHERE name = ?1";
+constexpr char kSelectBasisVersion[] = "SELECT version FROM transfer_bases WHERE name = ?1";
+constexpr char kSelectBasis[] = "SELECT checksum, record FROM transfer_bases WHERE name = ?1";
+constexpr char kUpsertBasis[] =
+    "INSERT INTO transfer_bases (name, version, checksum, record) VALUES (?1, ?2, ?3, ?4)"
+    " ON CONFLICT (name) DO UPDATE SET version = ?2, checksum = ?3, record = ?4";
 
 struct DbCloser {
   void operator()(sqlite3* db) const { sqlite3_close_v2(db); }
@@ -372,6 +386,8 @@ class SqliteStore final : public Store {
   StatusOr<std::vector<records::TerrainSummary>> ListTerrains() override;
   StatusOr<records::Terrain> LoadTerrain(std::string_view name) override;
   Status DeleteTerrain(std::string_view name) override;
+  StatusOr<uint64_t> PutTransferBasis(const records::TransferBasis& basis) override;
+  StatusOr<records::TransferBasis> LoadTransferBasis(std::string_view name) override;
   Status Journaled(RequestKey key,
                    const std::function<StatusOr<records::MutationAnswer>()>& body) override;
   StatusOr<std::optional<records::MutationAnswer>> FindAnswer(RequestKey key) override;
@@ -1220,6 +1236,61 @@ Status SqliteStore::DeleteTerrain(std::string_view name) {
     TRAJLIB_ASSIGN_OR_RETURN(Query query, Prepare(kDeleteTerrain));
     query.BindText(1, name);
     return StepDone(query, "deleting " + TerrainContext(name));
+  });
+}
+
+std::string BasisContext(std::string_view name) {
+  return "transfer basis '" + std::string(name) + "'";
+}
+
+StatusOr<uint64_t> SqliteStore::PutTransferBasis(const records::TransferBasis& basis) {
+  std::lock_guard<std::recursive_mutex> lock(mu_);
+  TRAJLIB_RETURN_IF_ERROR(CheckWritable());
+  TRAJLIB_RETURN_IF_ERROR(ValidateTransferBasis(basis));
+  records::TransferBasis record = basis;
+  if (record.created_unix_ms() == 0) record.set_created_unix_ms(NowUnixMs());
+  return InTransaction(true, [&]() -> StatusOr<uint64_t> {
+    const std::string context = BasisContext(record.name());
+    // Only the version column is read, so a damaged record can still be replaced.
+    TRAJLIB_ASSIGN_OR_RETURN(Query existing, Prepare(kSelectBasisVersion));
+    existing.BindText(1, record.name());
+    TRAJLIB_ASSIGN_OR_RETURN(const bool exists, Step(existing, "reading " + context));
+    const uint64_t version = exists ? static_cast<uint64_t>(existing.Int(0)) + 1 : 1;
+    record.set_version(version);
+    std::string blob;
+    if (!record.SerializeToString(&blob)) {
+      return Status::ResourceExhausted(context + ": record too large");
+    }
+    TRAJLIB_ASSIGN_OR_RETURN(Query query, Prepare(kUpsertBasis));
+    query.BindText(1, record.name())
+        .Bind(2, static_cast<int64_t>(version))
+        .Bind(3, Checksum(blob))
+        .BindBlob(4, blob);
+    TRAJLIB_RETURN_IF_ERROR(StepDone(query, "writing " + context));
+    return version;
+  });
+}
+
+StatusOr<records::TransferBasis> SqliteStore::LoadTransferBasis(std::string_view name) {
+  TRAJLIB_RETURN_IF_ERROR(ValidateTerrainName(name));
+  std::lock_guard<std::recursive_mutex> lock(mu_);
+  return InTransaction(false, [&]() -> StatusOr<records::TransferBasis> {
+    const std::string context = BasisContext(name);
+    TRAJLIB_ASSIGN_OR_RETURN(Query query, Prepare(kSelectBasis));
+    query.BindText(1, name);
+    TRAJLIB_ASSIGN_OR_RETURN(const bool row, Step(query, "reading " + context));
+    if (!row) return Status::NotFound(context + " does not exist");
+    const std::string_view blob = query.Blob(1);
+    if (Checksum(blob) != query.Int(0)) return Status::DataLoss(context + ": checksum mismatch");
+    records::TransferBasis b;
+    if (!b.ParseFromArray(blob.data(), static_cast<int>(blob.size())) || b.name() != name) {
+      return Status::DataLoss(context + ": does not parse");
+    }
+    const Status valid = ValidateTransferBasis(b);
+    if (!valid.ok()) {
+      return Status::DataLoss(context + ": stored record is invalid: " + valid.message());
+    }
+    return b;
   });
 }
 

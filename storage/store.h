@@ -58,6 +58,12 @@ inline constexpr uint64_t kMaxTerrainNodes = 16'000'000;
 /// finite").
 Status ValidateTerrain(const records::Terrain& terrain);
 
+/// Checks a transfer basis record (records.proto TransferBasis): valid name
+/// (ValidateTerrainName's rules), feature_size and components >= 1, mean holding feature_size
+/// numbers, basis feature_size * components, energy at least components, every number finite.
+/// kInvalidArgument naming the field otherwise.
+Status ValidateTransferBasis(const records::TransferBasis& basis);
+
 /// Numbers per observed transition of a library (model update, thesis 3.3.2): the state, the
 /// action and the next state, 2 * state_dim + action_dim (10 for the maze).
 uint32_t ObservationWidth(const records::Library& library);
@@ -181,6 +187,16 @@ class Store {
   /// it), kDataLoss naming the library when a library record is too damaged to tell; nothing
   /// is deleted then. Delete or re-import the library first.
   virtual Status DeleteTerrain(std::string_view name) = 0;
+
+  /// Stores a transfer basis under `basis.name()`, replacing one of that name (also a damaged
+  /// one). Its version is set to 1 more than the replaced one's (1 when new), `created_unix_ms`
+  /// to now when 0. Returns the version. kInvalidArgument if ValidateTransferBasis fails;
+  /// nothing is changed then.
+  virtual StatusOr<uint64_t> PutTransferBasis(const records::TransferBasis& basis) = 0;
+
+  /// The transfer basis of that name. kInvalidArgument for a bad name, kNotFound if there is
+  /// none, kDataLoss naming it when its record fails its checksum, does not parse or is invalid.
+  virtual StatusOr<records::TransferBasis> LoadTransferBasis(std::string_view name) = 0;
 
   /// The request journal. Runs `body` in one transaction together with the mutations it makes
   /// through this store and, when `key` names a request, records the answer `body` returns as

@@ -255,4 +255,31 @@ Status ValidateTerrain(const records::Terrain& terrain) {
   return Status::Ok();
 }
 
+Status ValidateTransferBasis(const records::TransferBasis& basis) {
+  TRAJLIB_RETURN_IF_ERROR(ValidateTerrainName(basis.name()));
+  const std::string context = "transfer basis '" + basis.name() + "'";
+  auto bad = [&](const std::string& what) {
+    return Status::InvalidArgument(context + ": " + what);
+  };
+  const uint64_t size = basis.feature_size(), k = basis.components();
+  if (size == 0) return bad("feature_size is 0");
+  if (k == 0) return bad("components is 0");
+  if (static_cast<uint64_t>(basis.mean_size()) != size) {
+    return bad("mean has " + std::to_string(basis.mean_size()) + " values, feature_size is " +
+               std::to_string(size));
+  }
+  if (static_cast<uint64_t>(basis.basis_size()) != size * k) {
+    return bad("basis has " + std::to_string(basis.basis_size()) +
+               " values, feature_size * components is " + std::to_string(size * k));
+  }
+  if (static_cast<uint64_t>(basis.energy_size()) < k) {
+    return bad("energy has " + std::to_string(basis.energy_size()) + " values, fewer than the " +
+               std::to_string(k) + " components");
+  }
+  TRAJLIB_RETURN_IF_ERROR(CheckFinite(basis.mean(), "mean").WithContext(context));
+  TRAJLIB_RETURN_IF_ERROR(CheckFinite(basis.basis(), "basis").WithContext(context));
+  TRAJLIB_RETURN_IF_ERROR(CheckFinite(basis.energy(), "energy").WithContext(context));
+  return Status::Ok();
+}
+
 }  // namespace trajlib::storage

@@ -2,6 +2,8 @@
 # local frames and heightmap features, their PCA basis.
 # May depend on: trajlib_dog, trajlib_records (Status), Eigen. No DDS, no SQLite, no MuJoCo.
 add_library(trajlib_dog_transfer STATIC
+  basis_record.cc
+  basis_record.h
   feature_match.cc
   feature_match.h
   library_transfer.cc

@@ -185,6 +185,66 @@ TEST_F(SqliteStoreTest, CreateReturnsVersionOneAndGetFindsIt) {
   EXPECT_EQ(dated_created->created_unix_ms(), 12345);
 }
 
+// A transfer basis of 3-sample features with 2 components.
+records::TransferBasis SmallBasis(const std::string& name) {
+  records::TransferBasis b;
+  b.set_name(name);
+  b.set_feature_size(3);
+  for (double v : {0.1, 0.2, 0.3}) b.add_mean(v);
+  b.set_components(2);
+  for (double v : {1.0, 0.0, 0.0, 0.0, 1.0, 0.0}) b.add_basis(v);
+  for (double v : {0.7, 0.95, 1.0}) b.add_energy(v);
+  b.set_training_features(10);
+  b.add_terrains("rocks-1");
+  return b;
+}
+
+TEST_F(SqliteStoreTest, TransferBasesAreVersionedAndSurviveAReopen) {
+  {
+    auto store = Open();
+    ASSERT_NE(store, nullptr);
+    EXPECT_EQ(store->LoadTransferBasis("default").status().code(), StatusCode::kNotFound);
+    EXPECT_EQ(store->PutTransferBasis(SmallBasis("default")).value(), 1u);
+    records::TransferBasis again = SmallBasis("default");
+    again.set_training_features(20);
+    EXPECT_EQ(store->PutTransferBasis(again).value(), 2u);
+    records::TransferBasis bad = SmallBasis("default");
+    bad.mutable_basis()->RemoveLast();
+    EXPECT_EQ(store->PutTransferBasis(bad).status().code(), StatusCode::kInvalidArgument);
+    bad = SmallBasis("default");
+    bad.set_mean(1, std::nan(""));
+    EXPECT_EQ(store->PutTransferBasis(bad).status().code(), StatusCode::kInvalidArgument);
+  }
+  auto store = Open();
+  ASSERT_NE(store, nullptr);
+  const StatusOr<records::TransferBasis> b = store->LoadTransferBasis("default");
+  ASSERT_TRUE(b.ok()) << b.status().ToString();
+  EXPECT_EQ(b->version(), 2u);  // the refused puts changed nothing
+  EXPECT_EQ(b->training_features(), 20u);
+  EXPECT_EQ(b->basis_size(), 6);
+  EXPECT_GT(b->created_unix_ms(), 0);
+  EXPECT_EQ(store->LoadTransferBasis("bad/name").status().code(), StatusCode::kInvalidArgument);
+}
+
+TEST_F(SqliteStoreTest, ADamagedTransferBasisIsDataLossAndCanBeReplaced) {
+  {
+    auto store = Open();
+    ASSERT_NE(store, nullptr);
+    ASSERT_TRUE(store->PutTransferBasis(SmallBasis("default")).ok());
+  }
+  {
+    RawDb raw(path_);
+    raw.Exec("UPDATE transfer_bases SET record = X'0102' WHERE name = 'default'");
+  }
+  auto store = Open();
+  ASSERT_NE(store, nullptr);
+  const Status damaged = store->LoadTransferBasis("default").status();
+  EXPECT_EQ(damaged.code(), StatusCode::kDataLoss);
+  EXPECT_NE(damaged.message().find("transfer basis 'default'"), std::string::npos);
+  EXPECT_EQ(store->PutTransferBasis(SmallBasis("default")).value(), 2u);
+  EXPECT_TRUE(store->LoadTransferBasis("default").ok());
+}
+
 TEST_F(SqliteStoreTest, DescribeNamesThePath) {
   auto store = Open();
   ASSERT_NE(store, nullptr);
@@ -668,6 +728,7 @@ TEST_F(SqliteStoreTest, FailedMigrationIsRolledBack) {
   {
     // A version-3 file whose index name clashes with the second statement of step 3.
     RawDb raw(path_);
+    raw.Exec("DROP TABLE transfer_bases");
     raw.Exec("DROP TABLE answers");
     raw.Exec("CREATE INDEX answers_by_age ON libraries (name)");
     raw.Exec("PRAGMA user_version = 3");
@@ -1140,8 +1201,9 @@ TEST_F(SqliteStoreTest, MigratesVersionOneFileKeepingItsLibraries) {
     Fill(*store, "maze", {2, 3});
   }
   {
-    // What a version 1 trajlib left: no observations, terrains or answers table.
+    // What a version 1 trajlib left: no observations, terrains, answers or transfer bases.
     RawDb raw(path_);
+    raw.Exec("DROP TABLE transfer_bases");
     raw.Exec("DROP TABLE answers");
     raw.Exec("DROP TABLE terrains");
     raw.Exec("DROP TABLE observations");
@@ -1485,6 +1547,7 @@ TEST_F(SqliteStoreTest, MigratesVersionTwoFileAddingTerrains) {
   {
     // What a version 2 trajlib left: no terrains table.
     RawDb raw(path_);
+    raw.Exec("DROP TABLE transfer_bases");
     raw.Exec("DROP TABLE terrains");
     raw.Exec("DROP TABLE answers");
     raw.Exec("PRAGMA user_version = 2");

@@ -5,6 +5,8 @@
 
 #include <random>
 
+#include "server/dog/transfer/basis_record.h"
+
 namespace trajlib::dog::transfer {
 namespace {
 
@@ -108,6 +110,26 @@ TEST(PcaBasisTest, FromPartsRoundTripsAndRefusesNonOrthonormalComponents) {
   EXPECT_FALSE(PcaBasis::FromParts(b.mean(), b.basis(), falling, 200).ok());
   EXPECT_FALSE(
       PcaBasis::FromParts(Eigen::VectorXd::Zero(3), b.basis(), b.energy_curve(), 200).ok());
+}
+
+TEST(PcaBasisTest, ARecordRoundTripsEveryNumber) {
+  const PcaBasis b = PcaBasis::Fit(RankThree(nullptr), 0.999999).value();
+  const records::TransferBasis r = BasisToRecord(b, "default", {"rocks-1", "gap-1"}, 0.999999);
+  EXPECT_EQ(r.feature_size(), static_cast<uint32_t>(kFeatureSize));
+  EXPECT_EQ(r.components(), 3u);
+  EXPECT_EQ(r.terrains_size(), 2);
+  const StatusOr<PcaBasis> back = BasisFromRecord(r);
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  EXPECT_EQ(back->mean(), b.mean());
+  EXPECT_EQ(back->basis(), b.basis());
+  EXPECT_EQ(back->energy_curve(), b.energy_curve());
+  EXPECT_EQ(back->training_features(), 200);
+  records::TransferBasis wrong = r;
+  wrong.set_feature_size(400);
+  EXPECT_FALSE(BasisFromRecord(wrong).ok());
+  wrong = r;
+  wrong.mutable_basis()->RemoveLast();
+  EXPECT_FALSE(BasisFromRecord(wrong).ok());
 }
 
 }  // namespace
