@@ -14,6 +14,8 @@ add_library(trajlib_dog_transfer STATIC
   local_frame.h
   pca_basis.cc
   pca_basis.h
+  topological_search.cc
+  topological_search.h
 )
 target_link_libraries(trajlib_dog_transfer PUBLIC trajlib_dog trajlib_records Eigen3::Eigen)
 trajlib_warnings(trajlib_dog_transfer)

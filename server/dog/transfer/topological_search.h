@@ -1,0 +1,105 @@
+// The topological graph over transferred steps and its best-first search (thesis 4.4.1, fig 4.6):
+// nodes are the start, the goal and every step; an edge walks from the end of one step to the
+// start of another, the footstep planner filling the gap; a path is the steps to play and the
+// planner's steps between them.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <utility>
+#include <vector>
+
+#include "drivers/dog/stance.h"
+
+namespace trajlib::dog::transfer {
+
+/// A node of the graph: a step that can be played from its start stance and leaves the robot in
+/// its end stance.
+struct GraphStep {
+  Stance start;
+  Stance end;
+  bool demonstrated = true;  ///< a demonstrated behaviour (false: a transferred planner step)
+};
+
+/// What the footstep planner made of one gap.
+struct GapPlan {
+  bool found = false;
+  std::vector<Step> steps;  ///< from the gap's start; empty when the two stances already meet
+  Stance end;               ///< the stance after them
+};
+
+/// Plans from `from` until the feet's centroid is within `radius` of `to` (the footstep
+/// planner's GoalRegion). Called by the search; must be deterministic for a given input.
+using GapFiller =
+    std::function<GapPlan(const Stance& from, const Eigen::Vector2d& to, double radius)>;
+
+struct SearchParams {
+  /// Each node's end connects to the starts of this many nearest steps (sum of the four foot
+  /// distances), and to the goal when its centroid is among as near.
+  int neighbours = 5;
+  /// Cost of a step of each kind: planner steps cost more, they are riskier (4.4.1).
+  double demonstrated_cost = 1.0;
+  double planned_cost = 3.0;
+  /// A step's start that lies within this sum of foot distances (m) of where the robot stands
+  /// needs no planner: the library-mode client takes the nearest step from there anyway.
+  double join_distance = 0.04;
+  /// The planner aims the centroid within this of the next step's start centroid (m).
+  double gap_radius = 0.03;
+  /// The goal is reached when the feet's centroid lies within this of it (m).
+  double goal_radius = 0.05;
+  /// Largest centroid move (m) of one step of either kind, for the search's optimistic edge
+  /// costs and heuristic (the planner's max_step_length / 4).
+  double max_centroid_move = 0.05;
+  /// The search gives up after this many gap plans.
+  int max_gap_plans = 400;
+};
+
+/// One element of a path: planner steps filling a gap, then (unless it is the last element,
+/// which reaches the goal) one graph step.
+struct PathElement {
+  std::vector<Step> filler;
+  int step = -1;  ///< index into the graph's steps; -1 for the last element's goal
+};
+
+struct SearchResult {
+  bool found = false;
+  std::vector<PathElement> path;  ///< from the start to the goal, in order
+  double cost = 0;
+  int demonstrated = 0;  ///< graph steps on the path that are demonstrated
+  int planned = 0;       ///< planner steps: the fillers' and the transferred planner steps
+  int gap_plans = 0;     ///< planner calls made (cache misses)
+  int expansions = 0;
+};
+
+/// The gaps already planned on one terrain, by (from, to) stance pair to 1 mm: reused across
+/// searches on it (the server keeps one per terrain). Not thread-safe.
+class GapCache {
+ public:
+  /// The cached plan, or none.
+  const GapPlan* Find(const Stance& from, const Eigen::Vector2d& to) const;
+  void Put(const Stance& from, const Eigen::Vector2d& to, GapPlan plan);
+  std::size_t size() const { return plans_.size(); }
+
+ private:
+  using Key = std::vector<int64_t>;
+  static Key MakeKey(const Stance& from, const Eigen::Vector2d& to);
+  std::map<Key, GapPlan> plans_;
+};
+
+/// Best-first search (A* with lazily planned edges: an edge enters the queue with an optimistic
+/// cost, the planner fills it when it is first taken, and it goes back with its true cost) from
+/// `start` to the goal centroid `goal` over `steps`. An edge into a step costs the planned
+/// filler steps times planned_cost plus the step's own cost; the edge into the goal costs its
+/// filler. `cache` (may be null) keeps and supplies the gap plans. Deterministic for a
+/// deterministic filler.
+SearchResult SearchPath(const Stance& start, const Eigen::Vector2d& goal,
+                        const std::vector<GraphStep>& steps, const GapFiller& filler,
+                        const SearchParams& params = {}, GapCache* cache = nullptr);
+
+/// The sum of the four foot distances between two stances (the policy query's metric), m.
+double FootDistance(const Stance& a, const Stance& b);
+
+}  // namespace trajlib::dog::transfer
