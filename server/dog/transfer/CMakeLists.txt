@@ -4,6 +4,8 @@
 add_library(trajlib_dog_transfer STATIC
   basis_record.cc
   basis_record.h
+  default_basis.cc
+  default_basis.h
   feature_match.cc
   feature_match.h
   library_transfer.cc

@@ -1,6 +1,7 @@
 // Algorithm 1's matching (see feature_match.h).
 #include "server/dog/transfer/feature_match.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -14,8 +15,8 @@ StatusOr<SourceStep> MakeSourceStep(const Heightmap& terrain, const Stance& star
   SourceStep s;
   s.start = start;
   TRAJLIB_ASSIGN_OR_RETURN(s.frame, StepFrame(start));
-  if (!FeatureInside(terrain, s.frame.origin.x(), s.frame.origin.y(), s.frame.yaw)) {
-    return Status::InvalidArgument("the step's feature window leaves its terrain");
+  if (!terrain.Contains(s.frame.origin.x(), s.frame.origin.y())) {
+    return Status::InvalidArgument("the step's frame origin lies off its terrain");
   }
   s.feature_mean = SampleFeature(terrain, s.frame, &s.feature);
   return s;
@@ -26,9 +27,8 @@ struct TargetFeatures::Impl {
   const PcaBasis& basis;
   MatchParams params;
   int k = 0;                             // components compared
-  std::vector<Eigen::Vector2d> origins;  // the grid's origins whose windows fit at some yaw
-  // Per yaw index: coefficients (k × origins), origins whose window leaves the terrain at that
-  // yaw get NaN columns.
+  std::vector<Eigen::Vector2d> origins;  // the grid's origins on the terrain
+  // Per yaw index: coefficients (k × origins).
   std::map<int, Eigen::MatrixXd> tables;
   Feature scratch;
   Eigen::VectorXd coefficients;
@@ -40,10 +40,6 @@ struct TargetFeatures::Impl {
     Eigen::MatrixXd t(k, static_cast<Eigen::Index>(origins.size()));
     for (size_t j = 0; j < origins.size(); ++j) {
       const auto c = static_cast<Eigen::Index>(j);
-      if (!FeatureInside(terrain, origins[j].x(), origins[j].y(), yaw)) {
-        t.col(c).setConstant(std::numeric_limits<double>::quiet_NaN());
-        continue;
-      }
       SampleFeature(terrain, origins[j].x(), origins[j].y(), yaw, &scratch);
       basis.Project(scratch, &coefficients, k);
       t.col(c) = coefficients;
@@ -51,9 +47,10 @@ struct TargetFeatures::Impl {
     return tables.emplace(yaw_index, std::move(t)).first->second;
   }
 
-  // Squared PCA distance of the target window at (x, y, yaw) to `q`; infinity off the terrain.
+  // Squared PCA distance of the target window at (x, y, yaw) to `q`; infinity for an origin off
+  // the terrain.
   double ErrorAt(double x, double y, double yaw, const Eigen::VectorXd& q) {
-    if (!FeatureInside(terrain, x, y, yaw)) return std::numeric_limits<double>::infinity();
+    if (!terrain.Contains(x, y)) return std::numeric_limits<double>::infinity();
     SampleFeature(terrain, x, y, yaw, &scratch);
     basis.Project(scratch, &coefficients, k);
     return (coefficients - q).squaredNorm();
@@ -75,13 +72,8 @@ StatusOr<TargetFeatures> TargetFeatures::Create(const Heightmap& terrain, const 
   auto impl = std::make_unique<Impl>(Impl{terrain, basis, params});
   impl->k = params.components <= 0 || params.components > basis.components() ? basis.components()
                                                                              : params.components;
-  // Every origin whose window can fit at some yaw: at least half the window's short side
-  // (0.09 m) inside the terrain's edges.
-  const double margin = 0.5 * (kFeatureNy - 1) * kFeatureSpacing;
-  for (double y = terrain.y0() + margin; y <= terrain.y_max() - margin + 1e-9;
-       y += params.position_step) {
-    for (double x = terrain.x0() + margin; x <= terrain.x_max() - margin + 1e-9;
-         x += params.position_step) {
+  for (double y = terrain.y0(); y <= terrain.y_max() + 1e-9; y += params.position_step) {
+    for (double x = terrain.x0(); x <= terrain.x_max() + 1e-9; x += params.position_step) {
       impl->origins.emplace_back(x, y);
     }
   }
@@ -96,57 +88,107 @@ std::optional<Match> TargetFeatures::Best(const SourceStep& step, double* best_e
   const MatchParams& p = m.params;
   Eigen::VectorXd q;
   m.basis.Project(step.feature, &q, m.k);
-  double best = std::numeric_limits<double>::infinity();
-  double bx = 0, by = 0, byaw = 0;
+  const Eigen::Vector2d home = step.frame.origin.head<2>();
+  auto turn_of = [&](double yaw) {
+    return std::abs(std::remainder(yaw - step.frame.yaw, 2 * std::numbers::pi));
+  };
+  // How far a pose is from where the step was recorded: position decides, heading (1 rad as
+  // 1 mm) breaks ties within a position.
+  auto away = [&](double x, double y, double yaw) {
+    return (Eigen::Vector2d(x, y) - home).norm() + 1e-3 * turn_of(yaw);
+  };
+
+  // The grid: the `kCandidates` lowest errors, and of the points within tie_error of the lowest,
+  // the one nearest to where the step was recorded.
+  struct Pose {
+    double e, x, y, yaw;
+  };
+  constexpr size_t kCandidates = 32;
+  std::vector<Pose> lowest;  // ascending by error, at most kCandidates
   const int lo = static_cast<int>(std::ceil((step.frame.yaw - p.yaw_range) / p.yaw_step - 1e-9));
   const int hi = static_cast<int>(std::floor((step.frame.yaw + p.yaw_range) / p.yaw_step + 1e-9));
   for (int yi = lo; yi <= hi; ++yi) {
     const Eigen::MatrixXd& t = m.Table(yi);
     for (Eigen::Index j = 0; j < t.cols(); ++j) {
-      const double e = (t.col(j) - q).squaredNorm();  // NaN (off the terrain) never wins
-      if (e < best) {
-        best = e;
-        bx = m.origins[static_cast<size_t>(j)].x();
-        by = m.origins[static_cast<size_t>(j)].y();
-        byaw = yi * p.yaw_step;
+      const double e = (t.col(j) - q).squaredNorm();
+      if (lowest.size() == kCandidates && !(e < lowest.back().e)) continue;
+      const Eigen::Vector2d& o = m.origins[static_cast<size_t>(j)];
+      const Pose pose{e, o.x(), o.y(), yi * p.yaw_step};
+      lowest.insert(std::upper_bound(lowest.begin(), lowest.end(), pose,
+                                     [](const Pose& a, const Pose& b) { return a.e < b.e; }),
+                    pose);
+      if (lowest.size() > kCandidates) lowest.pop_back();
+    }
+  }
+  if (lowest.empty()) {
+    if (best_error != nullptr) *best_error = std::numeric_limits<double>::infinity();
+    return std::nullopt;
+  }
+  std::vector<Pose> candidates = lowest;
+  Pose nearest_tied = lowest.front();
+  double nearest = away(nearest_tied.x, nearest_tied.y, nearest_tied.yaw);
+  for (int yi = lo; yi <= hi; ++yi) {
+    const Eigen::MatrixXd& t = m.Table(yi);
+    for (Eigen::Index j = 0; j < t.cols(); ++j) {
+      const Eigen::Vector2d& o = m.origins[static_cast<size_t>(j)];
+      const double d = away(o.x(), o.y(), yi * p.yaw_step);
+      if (d >= nearest) continue;
+      const double e = (t.col(j) - q).squaredNorm();
+      if (e <= lowest.front().e + p.tie_error) {
+        nearest = d;
+        nearest_tied = {e, o.x(), o.y(), yi * p.yaw_step};
       }
     }
   }
-  if (std::isfinite(best) && p.refine) {
-    // Pattern search from the grid's best: moves of half, a quarter and an eighth of the grid's
-    // steps in x, y and yaw, each taken while it lowers the error, within the yaw range.
-    for (double scale : {0.5, 0.25, 0.125}) {
-      const double dx = scale * p.position_step, da = scale * p.yaw_step;
-      for (bool moved = true; moved;) {
-        moved = false;
-        for (const auto& [mx, my, ma] :
-             {std::tuple{dx, 0.0, 0.0}, std::tuple{-dx, 0.0, 0.0}, std::tuple{0.0, dx, 0.0},
-              std::tuple{0.0, -dx, 0.0}, std::tuple{0.0, 0.0, da}, std::tuple{0.0, 0.0, -da}}) {
-          const double yaw = byaw + ma;
-          if (std::abs(std::remainder(yaw - step.frame.yaw, 2 * std::numbers::pi)) >
-              p.yaw_range + 1e-9) {
-            continue;
-          }
-          const double e = m.ErrorAt(bx + mx, by + my, yaw, q);
-          if (e < best) {
-            best = e;
-            bx += mx;
-            by += my;
-            byaw = yaw;
-            moved = true;
+  candidates.push_back(nearest_tied);
+
+  // Pattern search from each candidate: moves of half, a quarter and an eighth of the grid's
+  // steps in x, y and yaw within the yaw range, each taken while it lowers the error by more
+  // than a hundredth of tie_error when it comes closer to the step's own place, by more than
+  // tie_error when it goes away (so that nearly featureless ground, where every pose fits about
+  // equally, does not drift).
+  if (p.refine) {
+    for (Pose& c : candidates) {
+      for (double scale : {0.5, 0.25, 0.125}) {
+        const double dx = scale * p.position_step, da = scale * p.yaw_step;
+        for (bool moved = true; moved;) {
+          moved = false;
+          for (const auto& [mx, my, ma] :
+               {std::tuple{dx, 0.0, 0.0}, std::tuple{-dx, 0.0, 0.0}, std::tuple{0.0, dx, 0.0},
+                std::tuple{0.0, -dx, 0.0}, std::tuple{0.0, 0.0, da}, std::tuple{0.0, 0.0, -da}}) {
+            const double yaw = c.yaw + ma;
+            if (turn_of(yaw) > p.yaw_range + 1e-9) continue;
+            const double e = m.ErrorAt(c.x + mx, c.y + my, yaw, q);
+            // A move away from the step's own place must gain more than a tie.
+            const bool closer = away(c.x + mx, c.y + my, yaw) <= away(c.x, c.y, c.yaw);
+            if (e < c.e - (closer ? 0.01 : 1.0) * p.tie_error) {
+              c = {e, c.x + mx, c.y + my, yaw};
+              moved = true;
+            }
           }
         }
       }
     }
   }
-  if (best_error != nullptr) *best_error = best;
-  if (!(best <= p.max_error)) return std::nullopt;
+  // The lowest refined error; within tie_error of it, the candidate nearest to home.
+  double least = std::numeric_limits<double>::infinity();
+  for (const Pose& c : candidates) least = std::min(least, c.e);
+  const Pose* chosen = nullptr;
+  for (const Pose& c : candidates) {
+    if (c.e <= least + p.tie_error &&
+        (chosen == nullptr || away(c.x, c.y, c.yaw) < away(chosen->x, chosen->y, chosen->yaw))) {
+      chosen = &c;
+    }
+  }
+  if (best_error != nullptr) *best_error = chosen->e;
+  if (!(chosen->e <= p.max_error)) return std::nullopt;
   Match match;
-  match.error = best;
+  match.error = chosen->e;
   Feature target;
-  const double mean = SampleFeature(m.terrain, bx, by, byaw, &target);
-  match.frame.origin = Eigen::Vector3d(bx, by, step.frame.origin.z() + (mean - step.feature_mean));
-  match.frame.yaw = byaw;
+  const double mean = SampleFeature(m.terrain, chosen->x, chosen->y, chosen->yaw, &target);
+  match.frame.origin =
+      Eigen::Vector3d(chosen->x, chosen->y, step.frame.origin.z() + (mean - step.feature_mean));
+  match.frame.yaw = chosen->yaw;
   match.motion = FrameMotion(step.frame, match.frame);
   return match;
 }

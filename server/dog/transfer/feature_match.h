@@ -24,12 +24,19 @@ struct MatchParams {
   /// headings within yaw_range of its own (the thesis's θ ∈ [−π/4, π/4]).
   double yaw_step = 0.08726646259971647;  ///< 5°
   double yaw_range = 0.7853981633974483;  ///< π/4
-  /// After the grid's best, a pattern search around it (moves of 1/2, 1/4, 1/8 of both steps,
-  /// comparing features sampled there in PCA space), so that the match is finer than the grid.
+  /// After the grid, a pattern search (moves of 1/2, 1/4, 1/8 of both steps, comparing features
+  /// sampled there in PCA space) from each of its 32 lowest errors and from its point nearest to
+  /// the step's own place among those tied with the lowest, so that the match is finer than the
+  /// grid and a true place the grid sampled poorly is not lost to a wrong one it sampled well.
   bool refine = true;
   /// A step whose best squared error (m², in PCA space: about the sum over the 464 samples of the
   /// squared height difference) exceeds this is discarded. 464 · (4 mm)² by default.
   double max_error = 464 * 0.004 * 0.004;
+  /// Poses whose error lies within this (m²) of the best count as equally good, and of them the
+  /// one nearest to where the step was recorded wins: a featureless window (flat ground) fits
+  /// everywhere flat equally, and a step whose ground is unchanged stays where it was.
+  /// 464 · (0.5 mm)² by default.
+  double tie_error = 464 * 0.0005 * 0.0005;
   /// PCA components compared (0: all of the basis's).
   int components = 0;
 };
@@ -44,7 +51,10 @@ struct SourceStep {
 };
 
 /// The SourceStep of a step starting from `start` on `terrain`. kInvalidArgument when the stance
-/// has no frame (StepFrame) or its feature window leaves the terrain.
+/// has no frame (StepFrame) or the frame's origin lies off the terrain. A window that reaches
+/// beyond the terrain's edge sees the edge heights there (Heightmap's clamping: the ground
+/// around a course continues flat-edged), so that the first and last steps of a course, whose
+/// windows reach past its ends, can be matched too.
 StatusOr<SourceStep> MakeSourceStep(const Heightmap& terrain, const Stance& start);
 
 /// Where a step fits on the target.
@@ -55,9 +65,10 @@ struct Match {
   Eigen::Isometry3d motion = Eigen::Isometry3d::Identity();
 };
 
-/// A target terrain's features, sampled on MatchParams's grid of origins for each yaw and
-/// projected into the basis, computed per yaw on first need. Not thread-safe (the lazy tables);
-/// the terrain and basis must outlive it.
+/// A target terrain's features, sampled on MatchParams's grid of origins (every grid point on the
+/// terrain; windows past its edge see the edge heights) for each yaw and projected into the basis,
+/// computed per yaw on first need. Not thread-safe (the lazy tables); the terrain and basis must
+/// outlive it.
 class TargetFeatures {
  public:
   /// kInvalidArgument for non-positive steps or a negative range or threshold.
@@ -68,9 +79,8 @@ class TargetFeatures {
   ~TargetFeatures();
 
   /// The best match of `step` over the sampled origins and the yaws within yaw_range of the
-  /// step's own, refined when asked; none when no window fits on the terrain or the best error
-  /// exceeds max_error. `best_error`, when given, gets the best error even when it is too large
-  /// (infinity when no window fits), for calibrating the threshold.
+  /// step's own, refined when asked; none when the best error exceeds max_error. `best_error`,
+  /// when given, gets the best error even when it is too large, for calibrating the threshold.
   std::optional<Match> Best(const SourceStep& step, double* best_error = nullptr);
 
   /// Yaw tables built so far, and the origins in each (for reports).

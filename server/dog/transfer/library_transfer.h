@@ -41,9 +41,9 @@ struct TransferResult {
   /// and transfers[0] its TransferOrigin.
   std::vector<records::Trajectory> trajectories;
   std::size_t source_steps = 0;
-  std::size_t discarded = 0;    ///< best error above the threshold, or no window on the target
-  std::size_t unplaceable = 0;  ///< no frame, or its feature window leaves its own terrain
-  /// Per source step in order: its best error (m²; infinity when unplaceable or no window fits).
+  std::size_t discarded = 0;    ///< best error above the threshold
+  std::size_t unplaceable = 0;  ///< no frame, or its frame's origin off its own terrain
+  /// Per source step in order: its best error (m²; infinity when unplaceable).
   std::vector<double> best_errors;
   bool cancelled = false;
 };

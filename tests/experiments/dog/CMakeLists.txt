@@ -37,6 +37,14 @@ target_compile_definitions(exp-demos PRIVATE TRAJLIB_SOURCE_DIR="${PROJECT_SOURC
 add_dependencies(exp-demos trajlib-server)
 trajlib_warnings(exp-demos)
 
+# exp-transfer: library transfer figures (thesis 4.4): the basis's energy curve, self-matching.
+add_executable(exp-transfer exp_transfer_main.cc)
+target_link_libraries(exp-transfer PRIVATE trajlib_dog_transfer trajlib_dog_sim trajlib_dog_io
+                                           trajlib_client CLI11::CLI11
+                                           nlohmann_json::nlohmann_json)
+target_compile_definitions(exp-transfer PRIVATE TRAJLIB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+trajlib_warnings(exp-transfer)
+
 if(TRAJLIB_BUILD_TESTS)
   # Plan-then-execute on a seeded rocks course (MuJoCo).
   trajlib_test(dog_rocks_crossing_tests SOURCES rocks_crossing_test.cc LIBS trajlib_dog_experiments)

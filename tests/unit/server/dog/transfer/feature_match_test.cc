@@ -80,7 +80,9 @@ TEST(FeatureMatchTest, RefusesBadParamsAndStepsOffTheirTerrain) {
   MatchParams bad;
   bad.position_step = 0;
   EXPECT_FALSE(TargetFeatures::Create(source, basis, bad).ok());
-  EXPECT_FALSE(MakeSourceStep(source, StanceAt(source, 0.05, 0.0, 0.0)).ok());  // window off
+  EXPECT_FALSE(MakeSourceStep(source, StanceAt(source, -0.05, 0.0, 0.0)).ok());  // origin off
+  EXPECT_TRUE(
+      MakeSourceStep(source, StanceAt(source, 0.05, 0.0, 0.0)).ok());  // window past the edge
 }
 
 }  // namespace

@@ -1,0 +1,35 @@
+// The PCA basis a server builds when none is stored: features of one generated course of every
+// terrain kind, in one orientation (thesis 4.4.1: the basis comes from "all terrain kinds").
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "drivers/dog/heightmap.h"
+#include "idl/status.h"
+#include "server/dog/transfer/pca_basis.h"
+
+namespace trajlib::dog::transfer {
+
+/// The energy the kept components reach (the thesis kept 32 components, 95 %).
+inline constexpr double kBasisEnergy = 0.95;
+/// Spacing (m) of the frame origins the training features are sampled at.
+inline constexpr double kBasisSampleSpacing = 0.02;
+
+/// A named training terrain.
+struct BasisTerrain {
+  std::string name;
+  Heightmap terrain;
+};
+
+/// One course of every terrain kind (TerrainKindName order), 2 boards, seed 1, with the 0.3 m
+/// flat run-out the shipped courses have, named "KIND-2b-s1".
+std::vector<BasisTerrain> DefaultBasisTerrains();
+
+/// The features of `terrains` at yaw 0 on a kBasisSampleSpacing grid (FeaturesOnGrid), all in
+/// one matrix, fitted to `energy`. kInvalidArgument when there are fewer than 2 features or
+/// PcaBasis::Fit refuses them.
+StatusOr<PcaBasis> FitBasis(const std::vector<BasisTerrain>& terrains,
+                            double energy = kBasisEnergy);
+
+}  // namespace trajlib::dog::transfer

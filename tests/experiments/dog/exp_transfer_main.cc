@@ -1,0 +1,272 @@
+// exp-transfer: figures of library transfer (thesis 4.4, Algorithm 1). `--basis` reports the
+// default PCA basis's energy curve (fig 4.5); `--self-match` transfers every shipped
+// demonstration back onto its own source terrain and counts the steps that match within 2 cm and
+// 5° of where they were recorded and the spurious ones matched elsewhere (fig 4.9);
+// `--write-sources DIR` writes each source terrain as PCD so that others can modify one and
+// transfer onto it. In-process: the transfer library the server runs, without DDS.
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <numbers>
+#include <string>
+#include <vector>
+
+#include "clients/common/command_line.h"
+#include "clients/common/json_output.h"
+#include "drivers/dog/behaviour_record.h"
+#include "drivers/dog/heightmap.h"
+#include "drivers/dog/io/point_cloud_io.h"
+#include "drivers/dog/segmentation.h"
+#include "drivers/dog/sim/demo_course.h"
+#include "drivers/dog/sim/demo_player.h"
+#include "drivers/dog/sim/demo_script.h"
+#include "drivers/dog/sim/dog_world.h"
+#include "server/dog/transfer/default_basis.h"
+#include "server/dog/transfer/library_transfer.h"
+#include "server/dog/transfer/local_frame.h"
+
+namespace {
+
+using json = nlohmann::json;
+using trajlib::Status;
+using trajlib::StatusOr;
+namespace dog = trajlib::dog;
+namespace sim = trajlib::dog::sim;
+namespace transfer = trajlib::dog::transfer;
+
+int Fail(const Status& s, bool as_json) {
+  return trajlib::client::ReportError("exp-transfer", s, as_json);
+}
+
+struct Options {
+  std::string demos = TRAJLIB_SOURCE_DIR "/clients/dog/demos";
+  std::string only;
+  bool basis = false, self_match = false, as_json = false, verbose = false;
+  std::string write_sources;
+  double position_m = 0.02, yaw_deg = 5;  ///< "matched back" tolerance
+  transfer::MatchParams match;
+};
+
+/// One source terrain and the demonstrations recorded on it.
+struct Source {
+  std::string name;
+  dog::Heightmap terrain;
+  std::vector<std::string> demos;                                    ///< script names
+  std::vector<std::vector<trajlib::records::Trajectory>> libraries;  ///< one per demo
+  std::vector<std::vector<dog::BehaviourStep>> steps;                ///< the same, as steps
+};
+
+/// Records every script on its course (world seed 1) and groups the demonstrations by course.
+StatusOr<std::vector<Source>> RecordDemos(const Options& o) {
+  std::vector<std::string> files;
+  for (const auto& e : std::filesystem::directory_iterator(o.demos)) {
+    const std::string f = e.path().filename().string();
+    if (e.path().extension() == ".json" &&
+        (o.only.empty() || f.find(o.only) != std::string::npos)) {
+      files.push_back(e.path().string());
+    }
+  }
+  std::sort(files.begin(), files.end());
+  std::map<std::string, Source> by_course;
+  for (const std::string& path : files) {
+    TRAJLIB_ASSIGN_OR_RETURN(const sim::DemoScript script, sim::LoadDemoScript(path));
+    if (!script.terrain.has_value()) continue;
+    const std::string course = sim::DemoCourseName(*script.terrain);
+    Source& src = by_course[course];
+    if (src.name.empty()) {
+      src.name = course;
+      TRAJLIB_ASSIGN_OR_RETURN(src.terrain, sim::DemoCourse(*script.terrain));
+    }
+    sim::WorldOptions wo;
+    wo.seed = 1;
+    wo.disturbances.servo_noise = true;
+    wo.disturbances.mocap_noise = true;
+    TRAJLIB_ASSIGN_OR_RETURN(sim::DogWorld world, sim::DogWorld::Create(src.terrain, wo));
+    const sim::DemoStart start = sim::DemoCourseStart(script);
+    world.Reset(start.x, start.y, start.yaw);
+    TRAJLIB_ASSIGN_OR_RETURN(const sim::DemoRunResult run, sim::RunDemo(world, script));
+    const std::string name =
+        script.name.empty() ? std::filesystem::path(path).stem().string() : script.name;
+    if (!run.completed) {
+      std::fprintf(stderr, "exp-transfer: %s left out: %s\n", name.c_str(), run.report.c_str());
+      continue;
+    }
+    TRAJLIB_ASSIGN_OR_RETURN(const dog::Segmentation seg, dog::Segment(run.recording, name));
+    trajlib::records::Trajectory t = dog::BehaviourTrajectory(seg.steps, name, "");
+    t.set_id(src.demos.size() + 1);
+    src.demos.push_back(name);
+    src.libraries.push_back({t});
+    src.steps.push_back(seg.steps);
+  }
+  std::vector<Source> out;
+  for (auto& [name, src] : by_course) {
+    if (!src.demos.empty()) out.push_back(std::move(src));
+  }
+  return out;
+}
+
+json BasisJson(const transfer::PcaBasis& basis, const std::vector<transfer::BasisTerrain>& ts) {
+  json curve = json::array();
+  for (Eigen::Index k = 0; k < std::min<Eigen::Index>(64, basis.energy_curve().size()); ++k) {
+    curve.push_back(basis.energy_curve()[k]);
+  }
+  json names = json::array();
+  for (const auto& t : ts) names.push_back(t.name);
+  int at90 = 0, at99 = 0;
+  for (Eigen::Index k = basis.energy_curve().size(); k-- > 0;) {
+    if (basis.energy_curve()[k] >= 0.90) at90 = static_cast<int>(k) + 1;
+    if (basis.energy_curve()[k] >= 0.99) at99 = static_cast<int>(k) + 1;
+  }
+  return json{{"terrains", names},
+              {"training_features", basis.training_features()},
+              {"components_95", basis.components()},
+              {"components_90", at90},
+              {"components_99", at99},
+              {"energy_curve_first_64", curve}};
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "exp-transfer: figures of library transfer (thesis 4.4): the default PCA basis's energy "
+      "curve (--basis), shipped demonstrations matched back onto their own terrains "
+      "(--self-match), source terrains as PCD (--write-sources DIR)."};
+  Options o;
+  app.add_flag("--basis", o.basis, "report the default basis's energy curve");
+  app.add_flag("--self-match", o.self_match,
+               "transfer every shipped demonstration back onto its own source terrain");
+  app.add_option("--write-sources", o.write_sources, "write every source terrain as DIR/NAME.pcd");
+  app.add_option("--demos", o.demos, "folder of the joystick scripts")->capture_default_str();
+  app.add_option("--only", o.only, "only the scripts whose file name contains this");
+  app.add_option("--position-step", o.match.position_step, "m between sampled target origins")
+      ->capture_default_str();
+  app.add_option("--max-error", o.match.max_error,
+                 "squared PCA error above which a step is "
+                 "discarded, m^2")
+      ->capture_default_str();
+  app.add_flag("--verbose", o.verbose, "name every spurious match on stderr");
+  app.add_flag("--json", o.as_json, "print the results as one JSON object");
+  if (const auto exit = trajlib::client::ParseCommandLine(app, argc, argv, "exp-transfer")) {
+    return *exit;
+  }
+  if (!o.basis && !o.self_match && o.write_sources.empty()) {
+    return Fail(Status::InvalidArgument("give --basis, --self-match or --write-sources DIR"),
+                o.as_json);
+  }
+  std::FILE* out = o.as_json ? stderr : stdout;
+  json result;
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::vector<transfer::BasisTerrain> training = transfer::DefaultBasisTerrains();
+  StatusOr<transfer::PcaBasis> basis = transfer::FitBasis(training);
+  if (!basis.ok()) return Fail(basis.status(), o.as_json);
+  const double basis_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (o.basis) {
+    result["basis"] = BasisJson(*basis, training);
+    result["basis"]["seconds"] = basis_s;
+    std::fprintf(out, "basis: %d features from %zu terrains, %d components reach 95 %% (%.1f s)\n",
+                 basis->training_features(), training.size(), basis->components(), basis_s);
+    for (int k : {1, 2, 4, 8, 16, 24, 32, 48, 64}) {
+      if (k <= basis->energy_curve().size()) {
+        std::fprintf(out, "  %2d components: %.4f\n", k, basis->energy_curve()[k - 1]);
+      }
+    }
+  }
+  if (!o.self_match && o.write_sources.empty()) {
+    if (o.as_json) trajlib::client::PrintJson(result);
+    return 0;
+  }
+  StatusOr<std::vector<Source>> sources = RecordDemos(o);
+  if (!sources.ok()) return Fail(sources.status(), o.as_json);
+  if (!o.write_sources.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(o.write_sources, ec);
+    json written = json::array();
+    for (const Source& s : *sources) {
+      const std::string path = o.write_sources + "/" + s.name + ".pcd";
+      const Status st = dog::SaveHeightmapPcd(s.terrain, path);
+      if (!st.ok()) return Fail(st, o.as_json);
+      written.push_back(path);
+      std::fprintf(out, "wrote %s\n", path.c_str());
+    }
+    result["written"] = written;
+  }
+  if (o.self_match) {
+    int total = 0, matched = 0, spurious = 0, discarded = 0;
+    double seconds = 0;
+    json terrains = json::array();
+    for (const Source& s : *sources) {
+      std::vector<transfer::TransferSource> srcs;
+      for (size_t i = 0; i < s.demos.size(); ++i) {
+        srcs.push_back({s.demos[i], s.name, &s.terrain, &s.libraries[i]});
+      }
+      const auto t1 = std::chrono::steady_clock::now();
+      StatusOr<transfer::TransferResult> r =
+          transfer::TransferLibraries(srcs, s.terrain, s.name, *basis, {o.match, {}});
+      if (!r.ok()) return Fail(r.status(), o.as_json);
+      const double secs =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+      seconds += secs;
+      std::map<std::string, size_t> demo_index;
+      for (size_t i = 0; i < s.demos.size(); ++i) demo_index[s.demos[i]] = i;
+      int m = 0, sp = 0;
+      for (const trajlib::records::Trajectory& t : r->trajectories) {
+        const trajlib::records::TransferOrigin& origin = t.transfers(0);
+        const dog::BehaviourStep& step = s.steps[demo_index.at(origin.library())][origin.step()];
+        const transfer::LocalFrame f = transfer::StepFrame(step.start).value();
+        const double dp = std::hypot(origin.x() - f.origin.x(), origin.y() - f.origin.y());
+        const double dyaw = std::abs(std::remainder(origin.yaw() - f.yaw, 2 * std::numbers::pi)) *
+                            180 / std::numbers::pi;
+        if (dp <= o.position_m && dyaw <= o.yaw_deg) {
+          ++m;
+        } else {
+          ++sp;
+          if (o.verbose) {
+            std::fprintf(stderr,
+                         "  spurious: %s step %u recorded at (%.3f, %.3f, %.1f deg) matched at "
+                         "(%.3f, %.3f, %.1f deg), error %.2e m^2\n",
+                         origin.library().c_str(), origin.step(), f.origin.x(), f.origin.y(),
+                         f.yaw * 180 / std::numbers::pi, origin.x(), origin.y(),
+                         origin.yaw() * 180 / std::numbers::pi, origin.error());
+          }
+        }
+      }
+      const int n = static_cast<int>(r->source_steps);
+      total += n;
+      matched += m;
+      spurious += sp;
+      discarded += static_cast<int>(r->discarded + r->unplaceable);
+      std::fprintf(
+          out,
+          "%-22s %3zu demos %4d steps: %4d matched back, %3d spurious, %3zu discarded (%.2f s)\n",
+          s.name.c_str(), s.demos.size(), n, m, sp, r->discarded + r->unplaceable, secs);
+      terrains.push_back(json{{"name", s.name},
+                              {"demos", s.demos},
+                              {"steps", n},
+                              {"matched", m},
+                              {"spurious", sp},
+                              {"discarded", r->discarded + r->unplaceable},
+                              {"seconds", secs}});
+    }
+    const double fraction = total > 0 ? static_cast<double>(matched) / total : 0.0;
+    std::fprintf(out,
+                 "matched back within %.0f cm and %.0f deg: %d of %d (%.3f), spurious %d, "
+                 "discarded %d; transfer %.2f s\n",
+                 o.position_m * 100, o.yaw_deg, matched, total, fraction, spurious, discarded,
+                 seconds);
+    result["matched_fraction"] = fraction;
+    result["spurious"] = spurious;
+    result["discarded"] = discarded;
+    result["source_steps"] = total;
+    result["transfer_seconds"] = seconds;
+    result["terrains"] = terrains;
+  }
+  if (o.as_json) trajlib::client::PrintJson(result);
+  return 0;
+}
