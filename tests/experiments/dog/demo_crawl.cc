@@ -6,6 +6,7 @@
 #include <utility>
 
 #include "drivers/dog/sim/demo_player.h"
+#include "drivers/dog/sim/step_geometry.h"
 
 namespace trajlib::dog {
 namespace {
@@ -26,13 +27,20 @@ double HighestAlong(const Heightmap& terrain, const Eigen::Vector2d& a, const Ei
   return top;
 }
 
+// The heading (rad) of an orientation: the angle of its x axis in the horizontal plane.
+double Yaw(const Eigen::Quaterniond& q) {
+  const Eigen::Vector3d x = q * Eigen::Vector3d::UnitX();
+  return std::atan2(x.y(), x.x());
+}
+
 double Round(double v, double unit) { return std::round(v / unit) * unit; }
 
 // The four commands of one step after `feet`, with the shift's margin and body height.
+// `yaw` (rad) is the commanded trunk's heading after the shift, the frame of a body command.
 std::vector<sim::DemoCommand> StepCommands(const Heightmap& terrain, const Vector12d& feet,
                                            const sim::Footstep& step, const CrawlScriptParams& p,
-                                           double margin, double height, double nudge,
-                                           bool orient) {
+                                           double margin, double height, double nudge, bool orient,
+                                           double yaw) {
   std::vector<sim::DemoCommand> out;
   const Leg leg = step.leg;
   {
@@ -47,9 +55,9 @@ std::vector<sim::DemoCommand> StepCommands(const Heightmap& terrain, const Vecto
     out.push_back(shift);
   }
   if (nudge > 0) {
-    // The trunk a fraction of the foot's way towards its target (in the heading frame: the
-    // crawl heads along +x on every shipped course, so the world frame).
-    const Eigen::Vector2d way = step.target.head<2>() - feet.segment<2>(3 * leg);
+    // The trunk a fraction of the foot's way towards its target, in the heading frame.
+    const Eigen::Vector2d way =
+        Eigen::Rotation2Dd(-yaw) * (step.target.head<2>() - feet.segment<2>(3 * leg)).eval();
     sim::DemoCommand body;
     body.kind = sim::DemoCommandKind::kBody;
     body.translation =
@@ -115,21 +123,29 @@ sim::DemoScript CrawlScript(const Heightmap& terrain, const Eigen::Isometry3d& t
       }
     }
   }
+  // The commanded trunk's heading before each step: a shift with `orient` turns it to the
+  // feet's (sim::BodyOrientation, as the player does), one without keeps it.
+  double yaw = Yaw(Eigen::Quaterniond(trunk.linear()));
   for (const sim::Footstep& step : steps) {
     std::vector<sim::DemoCommand> chosen;
     bool accepted = false;
+    const double feet_yaw = Yaw(sim::BodyOrientation(feet));
+    double chosen_yaw = feet_yaw;
     for (const Variant& v : variants) {
+      const double shifted_yaw = v.orient ? feet_yaw : yaw;
       std::vector<sim::DemoCommand> cmds =
-          StepCommands(terrain, feet, step, p, v.margin, v.height, v.nudge, v.orient);
+          StepCommands(terrain, feet, step, p, v.margin, v.height, v.nudge, v.orient, shifted_yaw);
       sim::DemoScript trial = script;
       trial.commands.insert(trial.commands.end(), cmds.begin(), cmds.end());
       if (chosen.empty()) chosen = cmds;
       if (sim::DemoPlayer::Create(trial, terrain, trunk, start_feet).ok()) {
         chosen = std::move(cmds);
+        chosen_yaw = shifted_yaw;
         accepted = true;
         break;
       }
     }
+    yaw = chosen_yaw;
     if (!accepted && refused != nullptr) ++*refused;
     script.commands.insert(script.commands.end(), chosen.begin(), chosen.end());
     feet.segment<3>(3 * step.leg) =

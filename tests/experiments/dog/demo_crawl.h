@@ -34,7 +34,8 @@ struct CrawlScriptParams {
 /// and a 0.5 s wait. Each step is checked as the player checks it (DemoPlayer::Create, from
 /// `trunk`); when it is refused, the step is tried with the shift's margin 0.012–0.05 m, the body
 /// 2 cm higher to 2.6 cm lower, a body move of 20–50 % of the foot's way towards its target after
-/// the shift, and without reorienting the trunk, and the first variant accepted is kept; a step
+/// the shift (in the heading frame of the trunk the shift leaves, so any start yaw), and without
+/// reorienting the trunk, and the first variant accepted is kept; a step
 /// no variant makes acceptable keeps the first and counts in *refused (may be null). The result
 /// has no name, terrain or start: the caller sets them.
 sim::DemoScript CrawlScript(const Heightmap& terrain, const Eigen::Isometry3d& trunk,

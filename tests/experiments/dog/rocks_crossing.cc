@@ -2,6 +2,7 @@
 #include "tests/experiments/dog/rocks_crossing.h"
 
 #include <cmath>
+#include <string>
 #include <utility>
 
 namespace trajlib::dog {
@@ -10,6 +11,17 @@ StatusOr<Heightmap> CrossingCourse(uint64_t seed, const CrossingOptions& options
   StatusOr<Heightmap> board = GenerateTerrain(options.kind, seed, options.terrain);
   if (!board.ok()) return board.status();
   return AppendRunout(*board, options.runout);
+}
+
+CrossingStartPose CrossingStart(const CrossingOptions& options) {
+  if (options.start.has_value()) return *options.start;
+  const Eigen::Vector2d start = CourseStart(options.terrain);
+  return {start.x(), start.y(), 0.0};
+}
+
+Eigen::Vector2d CrossingGoal(const CrossingOptions& options) {
+  if (options.goal.has_value()) return *options.goal;
+  return {options.terrain.boards * options.terrain.board_size + options.goal_beyond, 0.0};
 }
 
 std::vector<sim::Footstep> ToFootsteps(const FootstepPlan& plan) {
@@ -25,6 +37,20 @@ StatusOr<CrossingResult> RunCrossing(uint64_t seed, const CrossingOptions& optio
   StatusOr<Heightmap> course = CrossingCourse(seed, options);
   if (!course.ok()) return course.status();
   r.course = std::move(course).value();
+  const CrossingStartPose start = CrossingStart(options);
+  const Eigen::Vector2d goal = CrossingGoal(options);
+  const auto on_course = [&r](double x, double y) {
+    return std::isfinite(x) && std::isfinite(y) && r.course.Contains(x, y);
+  };
+  if (!on_course(start.x, start.y) || !std::isfinite(start.yaw)) {
+    return Status::InvalidArgument("crossing start (" + std::to_string(start.x) + ", " +
+                                   std::to_string(start.y) + ", " + std::to_string(start.yaw) +
+                                   ") is not finite or off the course");
+  }
+  if (!on_course(goal.x(), goal.y())) {
+    return Status::InvalidArgument("crossing goal (" + std::to_string(goal.x()) + ", " +
+                                   std::to_string(goal.y()) + ") is not finite or off the course");
+  }
 
   sim::WorldOptions wo;
   wo.model.hfield_resolution = options.physics_resolution;
@@ -32,13 +58,11 @@ StatusOr<CrossingResult> RunCrossing(uint64_t seed, const CrossingOptions& optio
   wo.disturbances = options.disturbances;
   StatusOr<sim::DogWorld> world = sim::DogWorld::Create(r.course, wo);
   if (!world.ok()) return world.status();
-  const Eigen::Vector2d start = CourseStart(options.terrain);
-  world->Reset(start.x(), start.y(), 0.0);
+  world->Reset(start.x, start.y, start.yaw);
 
-  const double course_end = options.terrain.boards * options.terrain.board_size;
   FootstepRequest request;
   request.start = Stance(world->FootPositions());
-  request.goal.center = {course_end + options.goal_beyond, 0.0};
+  request.goal.center = goal;
   request.goal.radius = options.goal_radius;
   request.first_leg = kFL;
   StatusOr<std::unique_ptr<FootstepPlanner>> planner =

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "drivers/dog/heightmap.h"
@@ -15,6 +16,11 @@
 
 namespace trajlib::dog {
 
+/// Where the trunk stands at the start of a crossing: DogWorld::Reset(x, y, yaw) (m, m, rad).
+struct CrossingStartPose {
+  double x = 0, y = 0, yaw = 0;
+};
+
 /// Everything one crossing depends on besides its seed.
 struct CrossingOptions {
   TerrainKind kind = TerrainKind::kModularRocks;
@@ -26,6 +32,11 @@ struct CrossingOptions {
   /// every foot past the last rock.
   double goal_beyond = 0.15;
   double goal_radius = 0.05;
+  /// A start other than CourseStart facing +x, and a goal centre (world x, y, m) other than
+  /// (course end + goal_beyond, 0): crossings in other directions (the reverse one, diagonals,
+  /// other lateral lines). Both must lie on the course (RunCrossing refuses them otherwise).
+  std::optional<CrossingStartPose> start;
+  std::optional<Eigen::Vector2d> goal;
   FootstepPlannerParams planner;
   /// Deterministic by default: the expansion budget binds, the time never does.
   FootstepPlannerLimits limits = DefaultLimits();
@@ -54,6 +65,11 @@ struct CrossingOptions {
 /// ground appended along +x. kInvalidArgument as GenerateTerrain, or for a negative runout.
 StatusOr<Heightmap> CrossingCourse(uint64_t seed, const CrossingOptions& options = {});
 
+/// options.start, or CourseStart(options.terrain) with yaw 0.
+CrossingStartPose CrossingStart(const CrossingOptions& options);
+/// options.goal, or (boards * board_size + goal_beyond, 0).
+Eigen::Vector2d CrossingGoal(const CrossingOptions& options);
+
 /// The planner's steps as the step executor takes them (each target is the planned foot
 /// centre).
 std::vector<sim::Footstep> ToFootsteps(const FootstepPlan& plan);
@@ -69,10 +85,11 @@ struct CrossingResult {
   bool crossed() const { return executed && walk.reached && !walk.fell; }
 };
 
-/// Builds the course for `seed`, stands the dog at CourseStart in the world, plans from its
-/// standing stance (feet as the simulator reports them, first leg FL) to the goal, and — when
-/// the plan is an exact solution — executes it with RunWalk. Errors: those of CrossingCourse,
-/// DogWorld::Create and FootstepPlanner::Create (options.planner out of range). A plan that is
+/// Builds the course for `seed`, stands the dog at CrossingStart in the world, plans from its
+/// standing stance (feet as the simulator reports them, first leg FL) to CrossingGoal, and —
+/// when the plan is an exact solution — executes it with RunWalk. Errors: those of
+/// CrossingCourse, DogWorld::Create and FootstepPlanner::Create (options.planner out of range);
+/// kInvalidArgument when the start or the goal is not finite or off the course. A plan that is
 /// not exact is a result (executed false), not an error.
 StatusOr<CrossingResult> RunCrossing(uint64_t seed, const CrossingOptions& options = {});
 
