@@ -251,9 +251,9 @@ TEST_F(CliJsonTest, EveryClientCommandPrintsOneDocumentOnSuccessAndOnError) {
   const std::string on = "--domain " + std::to_string(domain_) + " --json ";
   // A domain without a server, for "no server": test servers take domains 1..200
   // (PrivateDomainId), experiments' own servers 201..218 (own_server.h), the demo 220, and
-  // Cyclone's ports allow up to 232.
+  // a participant on the loopback profile is refused beyond 230 (its ports pass 65535).
   const std::string nowhere =
-      "--domain " + std::to_string(221 + domain_ % 12) + " --timeout 0.3 --json ";
+      "--domain " + std::to_string(221 + domain_ % 10) + " --timeout 0.3 --json ";
   const std::vector<Case> cases = {
       {"trajlib terrain generate",
        "terrain generate --kind flat --boards 1 --runout 0.3 --seed " + kMaxSeed + " -o " + d +
