@@ -13,7 +13,9 @@
 
 #include "clients/cli/legend.h"
 #include "clients/cli/picture.h"
+#include "drivers/dog/behaviour_record.h"
 #include "drivers/dog/model.h"
+#include "idl/plural.h"
 
 namespace trajlib::cli {
 namespace {
@@ -40,6 +42,8 @@ constexpr std::array<Rgb, dog::kNumLegs> kLegColours = {
     {{0.90, 0.08, 0.08}, {0.00, 0.70, 0.12}, {1.00, 0.84, 0.00}, {0.08, 0.30, 0.98}}};
 constexpr Rgb kGoalColour = {0.05, 0.55, 0.20};
 constexpr Rgb kPlannedColour = {0.80, 0.00, 0.80};
+// The trunk path of demonstrated steps: cyan, apart from the leg colours and the run's black.
+constexpr Rgb kTrunkColour = {0.00, 0.80, 0.90};
 
 void SetColour(cairo_t* cr, const Rgb& c, double alpha = 1) {
   cairo_set_source_rgba(cr, c.r, c.g, c.b, alpha);
@@ -213,14 +217,60 @@ void BodyPathStyle(cairo_t* cr) {
   cairo_set_line_join(cr, CAIRO_LINE_JOIN_ROUND);
 }
 
+// A demonstrated step's start foothold: a ring in the leg's colour over a dark outline, wider
+// than the end dot so that a foot that did not move shows both.
+void StartRing(cairo_t* cr, const Eigen::Vector2d& c, double half, const Rgb& colour) {
+  const double r = std::max(3.0, 0.8 * half);
+  for (const bool outline : {true, false}) {
+    cairo_new_sub_path(cr);
+    cairo_arc(cr, c.x(), c.y(), r, 0, 2 * M_PI);
+    if (outline) {
+      cairo_set_source_rgba(cr, 0.08, 0.08, 0.08, 0.85);
+    } else {
+      SetColour(cr, colour);
+    }
+    cairo_set_line_width(cr, outline ? 3.4 : 1.6);
+    cairo_stroke(cr);
+  }
+}
+
+// A demonstrated step's end foothold: a disc in the leg's colour with a dark rim.
+void EndDot(cairo_t* cr, const Eigen::Vector2d& c, double half, const Rgb& colour) {
+  cairo_new_sub_path(cr);
+  cairo_arc(cr, c.x(), c.y(), std::max(1.8, 0.4 * half), 0, 2 * M_PI);
+  SetColour(cr, colour);
+  cairo_fill_preserve(cr);
+  cairo_set_source_rgba(cr, 0.08, 0.08, 0.08, 0.85);
+  cairo_set_line_width(cr, 1);
+  cairo_stroke(cr);
+}
+
+// The trunk path of demonstrated steps (the path itself is set by the caller): cyan over a dark
+// outline. Strokes the current path twice and clears it.
+void StrokeTrunkPath(cairo_t* cr) {
+  cairo_set_line_join(cr, CAIRO_LINE_JOIN_ROUND);
+  cairo_set_line_cap(cr, CAIRO_LINE_CAP_ROUND);
+  cairo_set_source_rgba(cr, 0.08, 0.08, 0.08, 0.7);
+  cairo_set_line_width(cr, 4.5);
+  cairo_stroke_preserve(cr);
+  SetColour(cr, kTrunkColour);
+  cairo_set_line_width(cr, 2.5);
+  cairo_stroke(cr);
+}
+
 // ---- Validation. ----
 
-Status ValidateLibrary(const records::LibraryFile& lib) {
+// The demonstrated steps of each library trajectory, in trajectory order: empty for a
+// trajectory of planner steps (one without behaviours).
+using DemonstratedSteps = std::vector<std::vector<dog::BehaviourStep>>;
+
+Status ValidateLibrary(const records::LibraryFile& lib, DemonstratedSteps* demonstrated) {
   const records::Library& l = lib.library();
+  demonstrated->assign(static_cast<size_t>(lib.trajectories_size()), {});
   if (l.robot() != records::ROBOT_DOG || l.state_dim() != 12 || l.action_dim() != 4) {
     std::string m("library '");
     m.append(l.name()).append(
-        "' is not a dog step library (robot dog, state_dim 12, action_dim 4;");
+        "' is not a dog step or behaviour library (robot dog, state_dim 12, action_dim 4;");
     m.append(" it has state_dim ").append(std::to_string(l.state_dim()));
     m.append(", action_dim ").append(std::to_string(l.action_dim())).append(")");
     return Status::InvalidArgument(std::move(m));
@@ -230,6 +280,13 @@ Status ValidateLibrary(const records::LibraryFile& lib) {
     std::string at("library '");
     at.append(l.name()).append("' trajectory ").append(std::to_string(k));
     at.append(" (id ").append(std::to_string(t.id())).append(")");
+    if (t.behaviours_size() > 0) {
+      // Demonstrated steps: checked, rows and all, as the store keeps them.
+      StatusOr<std::vector<dog::BehaviourStep>> steps = dog::TrajectoryBehaviours(t);
+      if (!steps.ok()) return steps.status().WithContext(at);
+      (*demonstrated)[static_cast<size_t>(k)] = std::move(steps).value();
+      continue;
+    }
     const int n = t.states_size() / 12;
     if (t.state_dim() != 12 || t.action_dim() != 4 || t.states_size() != 12 * n ||
         t.actions_size() != 4 * n) {
@@ -340,16 +397,33 @@ std::string EndLabel(const dog::DogRunTrace& run, std::string* reason) {
 
 // The title line: `title`, then what the library holds, then how the run went.
 std::string TitleLine(const std::string& title, const records::LibraryFile* library,
-                      const dog::DogRunTrace* run) {
+                      const DemonstratedSteps& demonstrated, const dog::DogRunTrace* run) {
   std::vector<std::string> parts;
   if (!title.empty()) parts.push_back(title);
   if (library != nullptr) {
-    size_t steps = 0;
-    for (const records::Trajectory& t : library->trajectories()) steps += t.states_size() / 12;
+    size_t plans = 0, steps = 0, demos = 0, demo_steps = 0;
+    for (int k = 0; k < library->trajectories_size(); ++k) {
+      const size_t n = demonstrated[static_cast<size_t>(k)].size();
+      if (n > 0) {
+        ++demos;
+        demo_steps += n;
+      } else {
+        ++plans;
+        steps += static_cast<size_t>(library->trajectories(k).states_size() / 12);
+      }
+    }
     std::string p("library ");
     p.append(library->library().name().empty() ? "(unnamed)" : library->library().name());
-    p.append(": ").append(std::to_string(library->trajectories_size())).append(" plans, ");
-    p.append(std::to_string(steps)).append(" steps");
+    p.append(":");
+    if (demos > 0) {
+      p.append(" ").append(Plural(demos, "demonstration")).append(", ");
+      p.append(Plural(demo_steps, "demonstrated step"));
+    }
+    if (plans > 0 || demos == 0) {
+      if (demos > 0) p.append(",");
+      p.append(" ").append(Plural(plans, "plan")).append(", ");
+      p.append(Plural(steps, demos > 0 ? "planner step" : "step"));
+    }
     parts.push_back(std::move(p));
   }
   if (run != nullptr) {
@@ -380,6 +454,9 @@ enum class Mark {
   kBodyPath,
   kSlowed,
   kPlanned,
+  kFootStart,
+  kFootEnd,
+  kTrunkPath,
   kStart,
   kGoal,
   kEnd,
@@ -393,16 +470,24 @@ struct DogLegendItem {
   bool own_row = false;
 };
 
-std::vector<DogLegendItem> LegendItems(bool library, const dog::DogRunTrace* run, bool goal) {
+// `planner`, `demonstrated`: the library holds planner steps, demonstrated steps.
+std::vector<DogLegendItem> LegendItems(bool planner, bool demonstrated, const dog::DogRunTrace* run,
+                                       bool goal) {
   std::vector<DogLegendItem> items;
-  if (library || run) {
+  if (planner || demonstrated || run) {
     for (dog::Leg leg : dog::kAllLegs) {
       items.push_back({Mark::kLegSwatch, std::string(dog::LegName(leg)), kLegColours[leg]});
     }
   }
-  if (library) {
-    items.push_back({Mark::kPlus, std::string("step target (library)")});
+  if (planner) {
+    items.push_back({Mark::kPlus, std::string(demonstrated ? "step target (planner step)"
+                                                           : "step target (library)")});
     items.push_back({Mark::kCentroids, std::string("plan body centroids")});
+  }
+  if (demonstrated) {
+    items.push_back({Mark::kFootStart, std::string("start foothold (demonstrated step)")});
+    items.push_back({Mark::kFootEnd, std::string("end foothold (demonstrated step)")});
+    items.push_back({Mark::kTrunkPath, std::string("trunk path (demonstrated)")});
   }
   if (run) {
     items.push_back({Mark::kTimes, std::string("landed foot (run)")});
@@ -454,6 +539,18 @@ void LegendMark(cairo_t* cr, const DogLegendItem& item, const Eigen::Vector2d& c
     case Mark::kPlanned:
       Cross(cr, c, half, true, item.colour);
       PlannedBox(cr, c, half);
+      break;
+    case Mark::kFootStart:
+      StartRing(cr, c, half, item.colour);
+      break;
+    case Mark::kFootEnd:
+      EndDot(cr, c, half, item.colour);
+      break;
+    case Mark::kTrunkPath:
+      cairo_move_to(cr, c.x() - 10, c.y() + 3);
+      cairo_line_to(cr, c.x(), c.y() - 3);
+      cairo_line_to(cr, c.x() + 10, c.y() + 1);
+      StrokeTrunkPath(cr);
       break;
     case Mark::kStart:
       StartMark(cr, {c.x() - 4, c.y()}, 0);
@@ -551,9 +648,14 @@ void DrawColourBar(cairo_t* cr, const dog::Heightmap& t, const Frame& f, double 
   Text(cr, x - 2, bottom + 16, "height");
 }
 
-void DrawLibrary(cairo_t* cr, const records::LibraryFile& library, const Frame& f, double half) {
+// The planner steps of `library` (its trajectories without demonstrated steps).
+void DrawLibrary(cairo_t* cr, const records::LibraryFile& library,
+                 const DemonstratedSteps& demonstrated, const Frame& f, double half) {
+  auto planned = [&](int k) { return demonstrated[static_cast<size_t>(k)].empty(); };
   // The plans' body centroids first, under the crosses.
-  for (const records::Trajectory& t : library.trajectories()) {
+  for (int k = 0; k < library.trajectories_size(); ++k) {
+    if (!planned(k)) continue;
+    const records::Trajectory& t = library.trajectories(k);
     const int n = t.states_size() / 12;
     CentroidStyle(cr);
     for (int i = 0; i < n; ++i) {
@@ -571,10 +673,49 @@ void DrawLibrary(cairo_t* cr, const records::LibraryFile& library, const Frame& 
     }
     cairo_stroke(cr);
   }
-  for (const records::Trajectory& t : library.trajectories()) {
+  for (int k = 0; k < library.trajectories_size(); ++k) {
+    if (!planned(k)) continue;
+    const records::Trajectory& t = library.trajectories(k);
     for (int i = 0; i < t.actions_size() / 4; ++i) {
       const int leg = static_cast<int>(t.actions(4 * i));
       Cross(cr, f.Px(t.actions(4 * i + 1), t.actions(4 * i + 2)), half, false, kLegColours[leg]);
+    }
+  }
+}
+
+// The demonstrated steps: every recorded trunk position joined into a path per demonstration,
+// then each step's four start footholds (rings) and four end footholds (dots) over it.
+void DrawDemonstrated(cairo_t* cr, const DemonstratedSteps& demonstrated, const Frame& f,
+                      double half) {
+  for (const std::vector<dog::BehaviourStep>& steps : demonstrated) {
+    bool first = true;
+    for (const dog::BehaviourStep& step : steps) {
+      for (const dog::RecordingRow& row : step.rows) {
+        const Eigen::Vector2d p = f.Px(row.trunk_position.x(), row.trunk_position.y());
+        if (first) {
+          cairo_move_to(cr, p.x(), p.y());
+          first = false;
+        } else {
+          cairo_line_to(cr, p.x(), p.y());
+        }
+      }
+    }
+    if (!first) StrokeTrunkPath(cr);
+  }
+  for (const std::vector<dog::BehaviourStep>& steps : demonstrated) {
+    for (const dog::BehaviourStep& step : steps) {
+      for (dog::Leg leg : dog::kAllLegs) {
+        const Eigen::Vector3d start = step.start.foot(leg);
+        StartRing(cr, f.Px(start.x(), start.y()), half, kLegColours[leg]);
+      }
+    }
+  }
+  for (const std::vector<dog::BehaviourStep>& steps : demonstrated) {
+    for (const dog::BehaviourStep& step : steps) {
+      for (dog::Leg leg : dog::kAllLegs) {
+        const Eigen::Vector3d end = step.end.foot(leg);
+        EndDot(cr, f.Px(end.x(), end.y()), half, kLegColours[leg]);
+      }
     }
   }
 }
@@ -621,7 +762,15 @@ Status RenderDogPicture(const dog::Heightmap& terrain, const records::LibraryFil
       !std::isfinite(o.cross_size_m)) {
     return Status::InvalidArgument("pixels_per_metre and cross_size_m must be positive");
   }
-  if (library != nullptr) TRAJLIB_RETURN_IF_ERROR(ValidateLibrary(*library));
+  DemonstratedSteps demonstrated;
+  if (library != nullptr) TRAJLIB_RETURN_IF_ERROR(ValidateLibrary(*library, &demonstrated));
+  // What the legend names: planner steps unless the library holds demonstrated steps only.
+  const bool demonstrations = std::any_of(demonstrated.begin(), demonstrated.end(),
+                                          [](const auto& steps) { return !steps.empty(); });
+  const bool planner =
+      library != nullptr &&
+      (!demonstrations || std::any_of(demonstrated.begin(), demonstrated.end(),
+                                      [](const auto& steps) { return steps.empty(); }));
   if (run != nullptr) TRAJLIB_RETURN_IF_ERROR(ValidateRun(*run));
   if (goal.has_value() && !goal->allFinite()) {
     return Status::InvalidArgument("the goal is not finite");
@@ -641,7 +790,7 @@ Status RenderDogPicture(const dog::Heightmap& terrain, const records::LibraryFil
   // The legend's rows decide the picture's height.
   const double half = std::max(3.0, o.cross_size_m * o.pixels_per_metre / 2);
   std::vector<LegendItem> items;
-  for (const DogLegendItem& item : LegendItems(library != nullptr, run, goal.has_value())) {
+  for (const DogLegendItem& item : LegendItems(planner, demonstrations, run, goal.has_value())) {
     LegendItem generic{{}, item.label, item.own_row};
     if (item.mark != Mark::kNone) {
       generic.mark = [item, half](cairo_t* cr, double x, double y) {
@@ -653,7 +802,7 @@ Status RenderDogPicture(const dog::Heightmap& terrain, const records::LibraryFil
   const int rows = LegendRows(items, kMapLeft, width - kMargin);
   Surface scratch(cairo_image_surface_create(CAIRO_FORMAT_ARGB32, 1, 1), &cairo_surface_destroy);
   cairo_t* measure = cairo_create(scratch.get());
-  const std::string line = TitleLine(title, library, run);
+  const std::string line = TitleLine(title, library, demonstrated, run);
   Font(measure, kTitleFont);
   const double title_width = TextWidth(measure, line);
   cairo_destroy(measure);
@@ -679,7 +828,8 @@ Status RenderDogPicture(const dog::Heightmap& terrain, const records::LibraryFil
     cairo_save(cr);
     cairo_rectangle(cr, kMapLeft, kMapTop, f.width, f.height);
     cairo_clip(cr);
-    if (library != nullptr) DrawLibrary(cr, *library, f, half);
+    if (library != nullptr) DrawLibrary(cr, *library, demonstrated, f, half);
+    if (demonstrations) DrawDemonstrated(cr, demonstrated, f, half);
     if (goal.has_value()) GoalMark(cr, f.Px(goal->x(), goal->y()), goal_radius * f.ppm);
     if (run != nullptr) DrawRun(cr, *run, f, half);
     cairo_restore(cr);

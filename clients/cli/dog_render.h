@@ -22,11 +22,18 @@ struct DogPictureOptions {
 ///  - `terrain` as a shaded heightmap (a height colour ramp with hill shading from the
 ///    normals, light from the upper left) with a colour bar giving the height range in mm and
 ///    axis ticks in m;
-///  - with `library` (a step library: robot dog, state_dim 12 = the four foot centres FL FR HL
-///    HR at the start of the step, action_dim 4 = leg index 0..3 and the target x, y, z of the
-///    moving foot centre; each trajectory one footstep plan): every step's target as a "+"
-///    cross coloured by its leg (red FL, green FR, yellow HL, blue HR), and faint lines joining
-///    each plan's consecutive body centroids (the mean of the 4 feet of each step's state);
+///  - with `library` (robot dog, state_dim 12 = the four foot centres FL FR HL HR at the start
+///    of the step, action_dim 4; a step library, a behaviour library or one that mixes both):
+///    - its planner steps (trajectories without behaviours, each one footstep plan; action =
+///      leg index 0..3 and the target x, y, z of the moving foot centre): every step's target
+///      as a "+" cross coloured by its leg (red FL, green FR, yellow HL, blue HR), and faint
+///      lines joining each plan's consecutive body centroids (the mean of the 4 feet of each
+///      step's state);
+///    - its demonstrated steps (trajectories with behaviours, drivers/dog/behaviour_record.h):
+///      each demonstration's trunk path through every recorded trunk position (x, y) as a cyan
+///      line, and each step's four start footholds (its start_feet) as rings and four end
+///      footholds (end_feet) as dots, in the legs' colours (a foot that stayed put shows a dot
+///      in a ring);
 ///  - with `run`: the trunk's path as a black line, each executed step's landed foot centre as
 ///    a "×" cross in its leg's colour, slowed steps circled in black, steps the planner was
 ///    invoked from boxed in magenta, the start (a white disc with its heading) and, for a run
@@ -36,17 +43,19 @@ struct DogPictureOptions {
 ///    reason on a row of its own);
 ///  - with `goal`: a green circle of `goal_radius` (m) around it (the run's goal is not drawn
 ///    unless passed here);
-///  - a legend of what is drawn, below the map, and a title line: `title` (e.g. the terrain's name)
-///  followed
-///    by the library's name and its numbers of plans and steps, and the run's outcome (reached
-///    or fell, time, steps, planner invocations).
+///  - a legend of what is drawn, below the map, and a title line: `title` (e.g. the terrain's
+///    name) followed by the library's name and its numbers of demonstrations and demonstrated
+///    steps (when it has any) and of plans and planner steps (when it has any, or no
+///    demonstrations), and the run's outcome (reached or fell, time, steps, planner
+///    invocations).
 /// `library` and `run` may be null. kInvalidArgument for an empty or invalid terrain
 /// (Heightmap::Validate), a library that is not robot dog with state_dim 12 and action_dim 4,
-/// a trajectory in it of other dimensions or sizes, a leg index that is not an integer in
-/// 0..3 or a non-finite number in it; a run with a leg outside 0..3 or a non-finite position;
-/// a non-finite goal, a negative or non-finite goal_radius, bad options, a terrain that would
-/// be drawn wider or taller than 16000 px, or an extension other than .png / .svg. kIo when the
-/// file cannot be written; nothing is written on any error but kIo.
+/// a planner trajectory in it of other dimensions or sizes, a leg index that is not an integer
+/// in 0..3 or a non-finite number in it, a trajectory with behaviours that
+/// dog::TrajectoryBehaviours refuses (its message after the trajectory's); a run with a leg outside
+/// 0..3 or a non-finite position; a non-finite goal, a negative or non-finite goal_radius, bad
+/// options, a terrain that would be drawn wider or taller than 16000 px, or an extension other than
+/// .png / .svg. kIo when the file cannot be written; nothing is written on any error but kIo.
 Status RenderDogPicture(const dog::Heightmap& terrain, const records::LibraryFile* library,
                         const dog::DogRunTrace* run, const std::optional<Eigen::Vector2d>& goal,
                         double goal_radius, const std::string& title, const std::string& path,

@@ -100,12 +100,26 @@ StatusOr<DogRenderResult> RunDogRender(const DogRenderArgs& args, const std::str
   DogRenderResult r;
   r.nx = terrain.map.nx();
   r.ny = terrain.map.ny();
-  r.plans = library.has_value() ? library->trajectories_size() : 0;
+  if (library.has_value()) {
+    for (const records::Trajectory& t : library->trajectories()) {
+      if (t.behaviours_size() > 0) {
+        ++r.demonstrations;
+        r.demonstrated_steps += static_cast<size_t>(t.behaviours_size());
+      } else {
+        ++r.plans;
+      }
+    }
+  }
   r.run_steps = run.has_value() ? run->steps.size() : 0;
   r.summary.append("drew ").append(args.terrain_file);
   if (library.has_value()) {
     r.summary.append(" with ").append(args.library_file);
-    r.summary.append(" (").append(Plural(r.plans, "plan")).append(")");
+    r.summary.append(" (");
+    if (r.demonstrations > 0) {
+      r.summary.append(Plural(r.demonstrations, "demonstration")).append(" of ");
+      r.summary.append(Plural(r.demonstrated_steps, "step")).append(", ");
+    }
+    r.summary.append(Plural(r.plans, "plan")).append(")");
   }
   if (run.has_value()) {
     r.summary.append(library.has_value() ? " and " : " with ").append(args.run_file);
@@ -122,6 +136,8 @@ Status RunDogRenderCommand(const DogRenderArgs& args, const std::string& output,
                                      {"terrain", args.terrain_file},
                                      {"nodes", {r.nx, r.ny}},
                                      {"plans", r.plans},
+                                     {"demonstrations", r.demonstrations},
+                                     {"demonstrated_steps", r.demonstrated_steps},
                                      {"run_steps", r.run_steps}});
   } else {
     std::cout << r.summary << "\n";

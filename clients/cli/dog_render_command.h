@@ -1,5 +1,5 @@
-// `trajlib render --terrain-file`: a LittleDog picture from files (terrain, step library, run
-// trace), without a server.
+// `trajlib render --terrain-file`: a LittleDog picture from files (terrain, step or behaviour
+// library, run trace), without a server.
 #pragma once
 
 #include <cstddef>
@@ -18,7 +18,7 @@ namespace trajlib::cli {
 /// The dog options of `trajlib render`.
 struct DogRenderArgs {
   std::string terrain_file;           ///< PCD or PLY terrain, imported with dog::ImportPointCloud
-  std::string library_file;           ///< optional: a binary records.LibraryFile (step library)
+  std::string library_file;           ///< optional: a records.LibraryFile (step, behaviour)
   std::string run_file;               ///< optional: a dog::DogRunTrace JSON file
   std::string goal;                   ///< optional: "x,y" (m); default the run's goal
   std::optional<double> goal_radius;  ///< m; default the run's, else 0.05
@@ -26,10 +26,12 @@ struct DogRenderArgs {
 
 /// What a picture showed, for printing.
 struct DogRenderResult {
-  std::string summary;   ///< one line: what was drawn, to which file
-  int nx = 0, ny = 0;    ///< terrain nodes
-  int plans = 0;         ///< library trajectories (0 without a library)
-  size_t run_steps = 0;  ///< steps of the run (0 without a run)
+  std::string summary;            ///< one line: what was drawn, to which file
+  int nx = 0, ny = 0;             ///< terrain nodes
+  int plans = 0;                  ///< library trajectories of planner steps (0 without one)
+  int demonstrations = 0;         ///< library trajectories of demonstrated steps
+  size_t demonstrated_steps = 0;  ///< their steps
+  size_t run_steps = 0;           ///< steps of the run (0 without a run)
 };
 
 /// Adds --terrain-file, --library-file, --run, --goal and --goal-radius to `render`, filling

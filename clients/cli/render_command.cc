@@ -17,6 +17,7 @@
 #include "clients/cli/transfer_plot.h"
 #include "clients/common/client.h"
 #include "clients/common/json_output.h"
+#include "drivers/dog/behaviour_record.h"
 #include "drivers/maze/layout.h"
 #include "drivers/maze/trace.h"
 #include "idl/plural.h"
@@ -121,8 +122,9 @@ Status RenderTrace(const RenderArgs& a, const maze::Layout& layout,
 std::string NotDrawableAsMaze(const records::Library& library, const RenderArgs& a) {
   const std::string named = "library '" + a.name + "'";
   if (library.robot() == records::ROBOT_DOG) {
-    // Dog pictures are drawn from files: the terrain and the exported step library.
-    return named + " is a dog step library (terrain '" + library.environment_id() +
+    // Dog pictures are drawn from files: the terrain and the exported step or behaviour library.
+    const char* what = library.kind() == dog::kBehaviourKind ? "behaviour" : "step";
+    return named + " is a dog " + what + " library (terrain '" + library.environment_id() +
            "'): draw it from files, `trajlib export " + a.name + " -o " + a.name +
            ".pb` and `trajlib render --terrain-file TERRAIN.pcd --library-file " + a.name +
            ".pb -o " + a.out + "`";
@@ -203,7 +205,7 @@ Command RenderCommand(CLI::App& app) {
   c.app = app.add_subcommand(
       "render",
       "draw a maze library: the board, every trajectory and its actions; or, with "
-      "--terrain-file, a dog terrain with a step library and a run (PNG or SVG)");
+      "--terrain-file, a dog terrain with a step or behaviour library and a run (PNG or SVG)");
   AddRenderOptions(c.app, args.get());
   c.run_local = [args](bool as_json) { return RenderLocal(*args, as_json); };
   c.run = [args](client::Client& client, bool as_json) {

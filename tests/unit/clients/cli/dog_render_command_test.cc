@@ -9,6 +9,7 @@
 #include "clients/cli/library_file.h"
 #include "drivers/dog/io/point_cloud_io.h"
 #include "drivers/dog/io/run_trace.h"
+#include "tests/support/dog_behaviours.h"
 #include "tests/support/dog_steps.h"
 #include "tests/support/server_process.h"
 
@@ -66,6 +67,39 @@ TEST(DogRenderCommandTest, DrawsALibraryAndARunFromFiles) {
                          "render --terrain-file " + pcd + " --run " + trace +
                              " --goal 0.4,0.1 --goal-radius 0.03 -o " + dir.path() + "/g.svg");
   ASSERT_EQ(goal.code, 0) << goal.err;
+}
+
+TEST(DogRenderCommandTest, DrawsABehaviourLibraryFromFiles) {
+  TempDir dir;
+  const std::string pcd = GenerateRocks(dir);
+  // Two demonstrations (4 and 3 steps) and a plan of planner steps in one library.
+  records::LibraryFile demos = trajlib::testing::EmptyBehaviourLibrary("demos", "rocks");
+  ASSERT_EQ(trajlib::testing::AddDemonstration(
+                &demos, trajlib::testing::CrawlRecording(0.0, 0.0, 0.001, 0, 4), "a.csv")
+                .size(),
+            4u);
+  ASSERT_EQ(trajlib::testing::AddDemonstration(
+                &demos, trajlib::testing::CrawlRecording(0.0, 0.1, 0.001, 0, 3), "b.csv")
+                .size(),
+            3u);
+  const std::string lib = dir.path() + "/demos.pb", png = dir.path() + "/demos.png";
+  ASSERT_TRUE(WriteLibraryFile(demos, lib).ok());
+  auto run = RunProgram(dir.path(), "trajlib",
+                        "render --terrain-file " + pcd + " --library-file " + lib + " -o " + png);
+  ASSERT_EQ(run.code, 0) << run.err;
+  EXPECT_NE(run.out.find("with " + lib + " (2 demonstrations of 7 steps, 0 plans) to " + png),
+            std::string::npos)
+      << run.out;
+  EXPECT_TRUE(IsPng(png));
+  trajlib::testing::AddCrawlPlan(&demos, dog::Heightmap(-0.3, -0.3, 0.01, 61, 61), 0.1, -0.1, 4);
+  ASSERT_TRUE(WriteLibraryFile(demos, lib).ok());
+  run = RunProgram(
+      dir.path(), "trajlib",
+      "render --terrain-file " + pcd + " --library-file " + lib + " -o " + png + " --json");
+  ASSERT_EQ(run.code, 0) << run.err;
+  EXPECT_NE(run.out.find("\"plans\":1"), std::string::npos) << run.out;
+  EXPECT_NE(run.out.find("\"demonstrations\":2"), std::string::npos) << run.out;
+  EXPECT_NE(run.out.find("\"demonstrated_steps\":7"), std::string::npos) << run.out;
 }
 
 TEST(DogRenderCommandTest, BadInputFailsWithOneClearLine) {

@@ -15,6 +15,7 @@
 
 #include "drivers/dog/model.h"
 #include "drivers/dog/terrain_generators.h"
+#include "tests/support/dog_behaviours.h"
 #include "tests/support/dog_steps.h"
 #include "tests/support/png_pixels.h"
 #include "tests/support/server_process.h"
@@ -139,6 +140,86 @@ TEST(DogRenderTest, AFailedRunIsCrossedWhereItEndedAndSaysWhy) {
   EXPECT_EQ(blacks_near(old, end, 1), 0);
 }
 
+// 0.6 m x 0.6 m of level ground around the synthetic crawls: one colour under the marks.
+dog::Heightmap Level() { return dog::Heightmap(-0.15, -0.25, 0.005, 121, 121, 0.0); }
+
+// A crawl of 4 demonstrated steps, the trunk from (0, 0) along (2, 1): 1 mm and 0.5 mm a row.
+dog::Recording DiagonalCrawl() {
+  return trajlib::testing::CrawlRecording(0.0, 0.0, 0.001, 0.0005, 4);
+}
+
+bool Cyan(const std::array<int, 3>& c) { return c[0] < 80 && c[1] > 150 && c[2] > 170; }
+bool Red(const std::array<int, 3>& c) { return c[0] > 170 && c[1] < 90 && c[2] < 90; }
+
+// Pixels within `r` px (a square) of `c` for which `pred` holds.
+int CountNear(const Picture& pic, const Eigen::Vector2d& c, int r,
+              bool (*pred)(const std::array<int, 3>&)) {
+  int n = 0;
+  for (int dy = -r; dy <= r; ++dy) {
+    for (int dx = -r; dx <= r; ++dx) n += pred(pic.At(c + Eigen::Vector2d(dx, dy))) ? 1 : 0;
+  }
+  return n;
+}
+
+TEST(DogRenderTest, DrawsABehaviourLibrarysTrunkPathAndFootholds) {
+  const dog::Heightmap map = Level();
+  records::LibraryFile lib = trajlib::testing::EmptyBehaviourLibrary("demos", "level");
+  const std::vector<dog::BehaviourStep> steps =
+      trajlib::testing::AddDemonstration(&lib, DiagonalCrawl(), "crawl.csv");
+  ASSERT_EQ(steps.size(), 4u);
+  trajlib::testing::TempDir dir;
+  const std::string png = dir.path() + "/demos.png";
+  const Status st = RenderDogPicture(map, &lib, nullptr, std::nullopt, 0, "level", png);
+  ASSERT_TRUE(st.ok()) << st.ToString();
+  const Picture pic = ReadPng(png);
+  ASSERT_FALSE(pic.argb.empty());
+  auto px = [&](double x, double y) { return DogPicturePixel(map, {x, y}); };
+
+  // The trunk path: cyan where the trunk was, in the steps' rows (mid-flight of steps 0 and 2,
+  // and the last step's last row), and not 10 px across the path (its normal is (-1, 2)).
+  EXPECT_EQ(steps[0].first_row, 0u);
+  EXPECT_EQ(steps[3].end_row, 281u);
+  const Eigen::Vector2d across = Eigen::Vector2d(-1, -2).normalized() * 10;  // y down in px
+  for (int row : {50, 190, 280}) {
+    const Eigen::Vector2d on = px(0.001 * row, 0.0005 * row);
+    EXPECT_GT(CountNear(pic, on, 1, Cyan), 2) << "row " << row;
+    EXPECT_EQ(CountNear(pic, on + across, 1, Cyan), 0) << "row " << row;
+    EXPECT_EQ(CountNear(pic, on - across, 1, Cyan), 0) << "row " << row;
+  }
+  // Before the first row and in the tail after the last touchdown (not stored): no path.
+  EXPECT_EQ(CountNear(pic, px(-0.020, -0.010), 1, Cyan), 0);
+  EXPECT_EQ(CountNear(pic, px(0.300, 0.150), 1, Cyan), 0);
+
+  // Start footholds are rings, end footholds dots, in the legs' colours: FL's at the first
+  // step's start is a red ring with nothing at its centre, FL's at the last step's end a red
+  // dot with nothing 3.5 px beside it (a planner step's "+" would reach there).
+  const Eigen::Vector2d start =
+      px(steps[0].start.foot(dog::kFL).x(), steps[0].start.foot(dog::kFL).y());
+  EXPECT_GT(CountNear(pic, start, 4, Red), 6);
+  EXPECT_FALSE(Red(pic.At(start)));
+  const Eigen::Vector3d last = steps[3].end.foot(dog::kFL);
+  const Eigen::Vector2d end = px(last.x(), last.y());
+  EXPECT_TRUE(Red(pic.At(end)));
+  EXPECT_FALSE(Red(pic.At(end + Eigen::Vector2d(3.5, 0))));
+  // A foot that stayed put through a step (FL in step 0, HR moving) shows its dot in its ring.
+  const Eigen::Vector3d kept = steps[1].start.foot(dog::kFL);
+  EXPECT_TRUE(Red(pic.At(px(kept.x(), kept.y()))));
+
+  // With planner steps in the same library: those drawn as in a step library ("+" crosses),
+  // the demonstration as before.
+  trajlib::testing::AddCrawlPlan(&lib, map, 0.15, -0.15, 4);  // its FL target: (0.32, -0.075)
+  const std::string mixed_png = dir.path() + "/mixed.png";
+  ASSERT_TRUE(RenderDogPicture(map, &lib, nullptr, std::nullopt, 0, "level", mixed_png).ok());
+  const Picture mixed = ReadPng(mixed_png);
+  const Eigen::Vector2d target = px(0.32, -0.075);
+  EXPECT_TRUE(Red(mixed.At(target)));
+  EXPECT_TRUE(Red(mixed.At(target + Eigen::Vector2d(3.5, 0))));
+  EXPECT_FALSE(Red(pic.At(target)));
+  EXPECT_GT(CountNear(mixed, px(0.190, 0.095), 1, Cyan), 2);
+  EXPECT_TRUE(Red(mixed.At(end)));
+  EXPECT_FALSE(Red(mixed.At(end + Eigen::Vector2d(3.5, 0))));
+}
+
 TEST(DogRenderTest, RefusesWhatItCannotDraw) {
   const dog::Heightmap map = Rocks();
   const records::LibraryFile good = TwoPlanLibrary(map);
@@ -172,6 +253,17 @@ TEST(DogRenderTest, RefusesWhatItCannotDraw) {
     EXPECT_EQ(st.code(), StatusCode::kInvalidArgument) << leg;
     EXPECT_NE(st.message().find("leg"), std::string::npos) << st.message();
   }
+
+  // A demonstrated step whose state is not its start feet.
+  records::LibraryFile demos = trajlib::testing::EmptyBehaviourLibrary("demos", "rocks");
+  ASSERT_EQ(trajlib::testing::AddDemonstration(&demos, DiagonalCrawl(), "crawl.csv").size(), 4u);
+  EXPECT_TRUE(RenderDogPicture(map, &demos, nullptr, std::nullopt, 0, "t", png).ok());
+  demos.mutable_trajectories(0)->set_states(12 * 2 + 1, 0.5);
+  const Status bad = RenderDogPicture(map, &demos, nullptr, std::nullopt, 0, "t", png);
+  EXPECT_EQ(bad.code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(bad.message().find("trajectory 0"), std::string::npos) << bad.message();
+  EXPECT_NE(bad.message().find("segment 2"), std::string::npos) << bad.message();
+  std::filesystem::remove(png);
 
   dog::DogRunTrace run = ShortRun();
   run.steps[2].leg = static_cast<Leg>(7);
