@@ -17,8 +17,9 @@ function(trajlib_bench name)
   trajlib_warnings(${name})
 endfunction()
 
-trajlib_bench(bench-policy-query SOURCES bench_policy_query.cc
-              LIBS trajlib_core trajlib_storage trajlib_dds)
+# Its dog libraries (bench_dog_libraries.h) are cut by trajlib_dog's segmentation.
+trajlib_bench(bench-policy-query SOURCES bench_policy_query.cc bench_dog_libraries.cc
+              bench_dog_libraries.h LIBS trajlib_core trajlib_storage trajlib_dds trajlib_dog)
 add_dependencies(bench-policy-query trajlib-server)
 
 trajlib_bench(bench-library-append SOURCES bench_library_append.cc

@@ -27,6 +27,7 @@
 #include "idl/dds/services.h"
 #include "server/core/policy_library.h"
 #include "storage/sqlite_store.h"
+#include "tests/bench/bench_dog_libraries.h"
 #include "tests/bench/bench_support.h"
 
 namespace trajlib::bench {
@@ -58,6 +59,7 @@ struct Options {
   bool skip_ddsperf = false;
   std::vector<std::string> only;  // case names to run; empty: all
   std::vector<size_t> pairs;      // library sizes; empty: the default set
+  size_t dog_steps = 240;         // steps of the behaviour and the step library; 0: neither
   double spin_us = 0;             // CallOptions::spin of the query clients
   std::string slow_calls;         // --slow-calls: append every call over 1 ms to this file
   WorkerOptions worker;           // set: run as one client process of a case
@@ -87,13 +89,35 @@ struct ConnectResult {
 
 struct LibrarySetup {
   std::string name;
+  std::string kind = "maze";  // "maze", or the dog library's kind ("step", "behaviour")
   size_t pairs = 0;
   size_t trajectories = 0;
   uint64_t seed = 0;
   double generate_s = 0;
   double import_s = 0;
   double build_s = 0;
+  /// The states its clients query, state_dim numbers each, back to back; empty for a maze
+  /// library (each client draws RandomMazeStates from its own seed).
+  std::vector<double> queries;
+  int state_dim = 4;
 };
+
+/// The query states of `lib` for a client seeded `rng`, state_dim numbers each: a maze
+/// library's drawn afresh, a dog library's its shared states from a seeded start.
+std::vector<double> ClientQueries(const LibrarySetup& lib, std::mt19937_64& rng, size_t n) {
+  std::vector<double> v;
+  if (lib.queries.empty()) {
+    for (const MazeState& m : RandomMazeStates(rng, n)) v.insert(v.end(), m.v, m.v + 4);
+    return v;
+  }
+  const size_t count = lib.queries.size() / static_cast<size_t>(lib.state_dim);
+  const size_t first = static_cast<size_t>(rng() % count);
+  v.insert(v.end(), lib.queries.begin() + static_cast<std::ptrdiff_t>(first * lib.state_dim),
+           lib.queries.end());
+  v.insert(v.end(), lib.queries.begin(),
+           lib.queries.begin() + static_cast<std::ptrdiff_t>(first * lib.state_dim));
+  return v;
+}
 
 struct InProcessResult {
   std::string library;
@@ -175,16 +199,20 @@ void CheckInterrupted() {
   if (Interrupted()) throw std::runtime_error("interrupted");
 }
 
-InProcessResult MeasureInProcess(const core::PolicyLibrary& lib, double seconds, uint64_t seed) {
+InProcessResult MeasureInProcess(const core::PolicyLibrary& lib, const LibrarySetup& setup,
+                                 double seconds, uint64_t seed) {
   InProcessResult r;
   r.library = lib.name();
   r.pairs = lib.pairs();
   std::mt19937_64 rng(seed);
-  const std::vector<MazeState> states = RandomMazeStates(rng, 4096);
+  const size_t dim = static_cast<size_t>(setup.state_dim);
+  const std::vector<double> queries = ClientQueries(setup, rng, 4096);
+  const size_t count = queries.size() / dim;
+  auto state = [&](size_t i) { return std::span<const double>(&queries[(i % count) * dim], dim); };
   core::PolicyAnswer answer;
   uint64_t sink = 0;
   auto query = [&](size_t i, bool linear) {
-    const std::span<const double> s(states[i % states.size()].v, 4);
+    const std::span<const double> s = state(i);
     const Status st = linear ? lib.QueryLinear(s, &answer) : lib.Query(s, &answer);
     if (!st.ok()) throw std::runtime_error("in-process query: " + st.ToString());
     sink += answer.segment;
@@ -206,7 +234,7 @@ InProcessResult MeasureInProcess(const core::PolicyLibrary& lib, double seconds,
   r.linear_queries = i;
   // Exactness check on the states just scanned (outside the timings).
   for (size_t k = 0; k < i; ++k) {
-    const std::span<const double> s(states[k % states.size()].v, 4);
+    const std::span<const double> s = state(k);
     core::PolicyAnswer tree, linear;
     if (!lib.Query(s, &tree).ok() || !lib.QueryLinear(s, &linear).ok() ||
         std::abs(tree.distance - linear.distance) > 1e-9) {
@@ -305,15 +333,17 @@ DdsperfResult RunDdsperf(const Options& opt, uint32_t domain, int seconds,
 
 double g_spin_us = 0;  // set from --spin-us before the clients start
 
-void RunClient(PolicyClient* client, const std::string& library, double rate_hz,
-               Clock::duration phase, Clock::time_point start, Clock::time_point measure_from,
-               Clock::time_point end, uint64_t seed, ClientResult* out) {
+void RunClient(PolicyClient* client, const LibrarySetup* lib, double rate_hz, Clock::duration phase,
+               Clock::time_point start, Clock::time_point measure_from, Clock::time_point end,
+               uint64_t seed, ClientResult* out) {
   dds::Sample<trajlib_PolicyRequest> req(&trajlib_PolicyRequest_desc);
   dds::Sample<trajlib_PolicyReply> rep(&trajlib_PolicyReply_desc);
-  dds::CopyString(req->library, library);
+  dds::CopyString(req->library, lib->name);
   std::mt19937_64 rng(seed);
-  const std::vector<MazeState> states = RandomMazeStates(rng, 4096);
-  dds::AssignSequence(req->state, states[0].v, 4);
+  const size_t dim = static_cast<size_t>(lib->state_dim);
+  const std::vector<double> states = ClientQueries(*lib, rng, 4096);
+  const size_t count = states.size() / dim;
+  dds::AssignSequence(req->state, states.data(), static_cast<uint32_t>(dim));
   dds::CallOptions call;
   call.deadline = 2s;
   call.first_attempt = 500ms;
@@ -336,8 +366,8 @@ void RunClient(PolicyClient* client, const std::string& library, double rate_hz,
         ++out->missed_slots;
       }
     }
-    std::memcpy(req->state._buffer, states[i % states.size()].v, sizeof(double) * 4);
-    req->state._length = 4;
+    std::memcpy(req->state._buffer, &states[(i % count) * dim], sizeof(double) * dim);
+    req->state._length = static_cast<uint32_t>(dim);
     const auto t0 = Clock::now();
     if (t0 >= end) break;
     const dds_time_t sent = dds_time();
@@ -480,7 +510,9 @@ int RunWorker(const Options& opt) {
                             ? w.rate_hz * 1e-9 * static_cast<double>(w.end_ns - w.start_ns) * 1.2
                             : 20000.0 * 1e-9 * static_cast<double>(w.end_ns - w.start_ns);
   r.latencies_ns.reserve(static_cast<size_t>(expect));
-  RunClient(client->get(), w.library, w.rate_hz, std::chrono::nanoseconds(w.phase_ns),
+  LibrarySetup lib;  // a maze library: "procs" cases run on maze libraries only
+  lib.name = w.library;
+  RunClient(client->get(), &lib, w.rate_hz, std::chrono::nanoseconds(w.phase_ns),
             FromNs(w.start_ns), FromNs(w.measure_from_ns), FromNs(w.end_ns), w.seed, &r);
   FILE* f = std::fopen(w.out.c_str(), "w");
   if (f == nullptr) throw std::runtime_error("cannot write " + w.out);
@@ -605,9 +637,8 @@ CaseResult RunCase(const Options& opt, uint32_t domain, pid_t server, dds_entity
         c.rate_hz > 0 ? std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(
                             std::uniform_real_distribution<double>(0, 1.0 / c.rate_hz)(rng)))
                       : Clock::duration::zero();
-    threads.emplace_back(RunClient, clients[static_cast<size_t>(k)].get(), lib.name, c.rate_hz,
-                         phase, start, measure_from, end, rng(),
-                         &r.clients[static_cast<size_t>(k)]);
+    threads.emplace_back(RunClient, clients[static_cast<size_t>(k)].get(), &lib, c.rate_hz, phase,
+                         start, measure_from, end, rng(), &r.clients[static_cast<size_t>(k)]);
   }
   std::atomic<bool> stop_churn{false};
   std::thread churn;
@@ -768,9 +799,51 @@ int Run(const Options& opt) {
       s.build_s = SecondsSince(t);
       file.Clear();
       std::fprintf(stderr, "measuring %s in process...\n", s.name.c_str());
-      in_process.push_back(MeasureInProcess(**lib, opt.quick ? 0.1 : 0.5, opt.seed ^ 0x51ULL));
+      in_process.push_back(MeasureInProcess(**lib, s, opt.quick ? 0.1 : 0.5, opt.seed ^ 0x51ULL));
       libs.push_back(s);
       CheckInterrupted();
+    }
+    if (opt.dog_steps > 0) {
+      // A behaviour library and the same steps as a step library: the same states indexed,
+      // queried with the same states, so that only the kind differs.
+      const uint64_t dog_seed = opt.seed + 100;
+      std::fprintf(stderr, "generating the dog libraries (%zu steps, seed %" PRIu64 ")...\n",
+                   opt.dog_steps, dog_seed);
+      auto t = Clock::now();
+      const std::string size = SizeName(opt.dog_steps);
+      records::LibraryFile behaviours =
+          SyntheticBehaviourLibrary("behaviour-" + size, opt.dog_steps, dog_seed);
+      const double behaviour_generate_s = SecondsSince(t);
+      t = Clock::now();
+      records::LibraryFile steps = StepLibraryOf(behaviours, "dog-step-" + size);
+      const double step_generate_s = SecondsSince(t);
+      std::mt19937_64 rng(dog_seed ^ 0xd06ULL);
+      const std::vector<double> queries = DogQueryStates(behaviours, rng, 4096);
+      for (records::LibraryFile* file : {&steps, &behaviours}) {
+        LibrarySetup s;
+        s.name = file->library().name();
+        s.kind = file->library().kind();
+        s.seed = dog_seed;
+        s.generate_s = file == &steps ? step_generate_s : behaviour_generate_s;
+        s.pairs = opt.dog_steps;
+        s.trajectories = static_cast<size_t>(file->trajectories_size());
+        s.queries = queries;
+        s.state_dim = 12;
+        t = Clock::now();
+        auto version = (*store)->ImportLibrary(*file, false);
+        if (!version.ok()) {
+          throw std::runtime_error("import " + s.name + ": " + version.status().ToString());
+        }
+        s.import_s = SecondsSince(t);
+        t = Clock::now();
+        auto lib = core::PolicyLibrary::Build(*file);
+        if (!lib.ok()) throw std::runtime_error("build: " + lib.status().ToString());
+        s.build_s = SecondsSince(t);
+        std::fprintf(stderr, "measuring %s in process...\n", s.name.c_str());
+        in_process.push_back(MeasureInProcess(**lib, s, opt.quick ? 0.1 : 0.5, opt.seed ^ 0x51ULL));
+        libs.push_back(std::move(s));
+        CheckInterrupted();
+      }
     }
   }
 
@@ -809,7 +882,11 @@ int Run(const Options& opt) {
     dds::Sample<trajlib_PolicyReply> rep(&trajlib_PolicyReply_desc);
     dds::CopyString(req->library, s.name);
     const double state[4] = {0.1, 0.1, 0, 0};
-    dds::AssignSequence(req->state, state, 4);
+    if (s.queries.empty()) {
+      dds::AssignSequence(req->state, state, 4);
+    } else {
+      dds::AssignSequence(req->state, s.queries.data(), static_cast<uint32_t>(s.state_dim));
+    }
     const Status st = clients[0]->Call(req.get(), rep.get());
     if (!st.ok() || rep->status != 0) {
       throw std::runtime_error("first query on " + s.name + " failed: " + st.ToString() + " / " +
@@ -849,21 +926,32 @@ int Run(const Options& opt) {
                                    {"16 flat out", 16, 0},
                                    {"16 procs @ 100 Hz", 16, 100, false, true},
                                    {"16 procs flat out", 16, 0, false, true}};
-  std::vector<CaseResult> results;
+  // The maze libraries one after the other; the dog libraries case by case, step library then
+  // behaviour library, so that the two kinds meet the machine in the same state.
+  std::vector<std::pair<const LibrarySetup*, Case>> runs;
   for (const LibrarySetup& s : libs) {
-    std::vector<Case> these = cases;
+    if (s.kind != "maze") continue;
+    for (const Case& c : cases) runs.emplace_back(&s, c);
     // Diagnostic on the first library: the 4 clients again while other clients come and go.
-    if (&s == &libs.front()) these.push_back({"4 + churn", 4, 0, true});
-    for (const Case& c : these) {
-      if (!opt.only.empty() &&
-          std::find(opt.only.begin(), opt.only.end(), c.name) == opt.only.end()) {
-        continue;
-      }
-      std::fprintf(stderr, "%s: %s...\n", s.name.c_str(), c.name.c_str());
-      results.push_back(RunCase(opt, domain, server.pid(), participant->get(), clients, s, c,
-                                seconds, opt.seed ^ (results.size() + 1) * 7919));
-      CheckInterrupted();
+    if (&s == &libs.front()) runs.emplace_back(&s, Case{"4 + churn", 4, 0, true});
+  }
+  for (const Case& c : cases) {
+    // Client processes draw maze states: the dog libraries take the thread cases.
+    if (c.processes) continue;
+    for (const LibrarySetup& s : libs) {
+      if (s.kind != "maze") runs.emplace_back(&s, c);
     }
+  }
+  std::vector<CaseResult> results;
+  for (const auto& [s, c] : runs) {
+    if (!opt.only.empty() &&
+        std::find(opt.only.begin(), opt.only.end(), c.name) == opt.only.end()) {
+      continue;
+    }
+    std::fprintf(stderr, "%s: %s...\n", s->name.c_str(), c.name.c_str());
+    results.push_back(RunCase(opt, domain, server.pid(), participant->get(), clients, *s, c,
+                              seconds, opt.seed ^ (results.size() + 1) * 7919));
+    CheckInterrupted();
   }
   clients.clear();
   participant->Reset();
@@ -872,10 +960,10 @@ int Run(const Options& opt) {
 
   // ---- report
   std::fprintf(out, "setup\n");
-  std::fprintf(out, "  %-10s %9s %7s %10s %9s %9s\n", "library", "pairs", "trajs", "generate",
+  std::fprintf(out, "  %-13s %9s %7s %10s %9s %9s\n", "library", "pairs", "trajs", "generate",
                "import", "build");
   for (const LibrarySetup& s : libs) {
-    std::fprintf(out, "  %-10s %9zu %7zu %8.2f s %7.2f s %7.2f s\n", s.name.c_str(), s.pairs,
+    std::fprintf(out, "  %-13s %9zu %7zu %8.2f s %7.2f s %7.2f s\n", s.name.c_str(), s.pairs,
                  s.trajectories, s.generate_s, s.import_s, s.build_s);
   }
   std::fprintf(out, "  server: up and answering %.2f s after start (loads every library)\n",
@@ -889,10 +977,10 @@ int Run(const Options& opt) {
                connect.first_100.p99_ns / 1e3, connect.first_100.max_ns / 1e3, connect.over_50ms);
 
   std::fprintf(out, "in-process PolicyLibrary, 1 thread (target: speed-up >= 100x at 100k)\n");
-  std::fprintf(out, "  %-10s %9s %12s %14s %10s %10s\n", "library", "pairs", "Query ns",
+  std::fprintf(out, "  %-13s %9s %12s %14s %10s %10s\n", "library", "pairs", "Query ns",
                "QueryLinear ns", "speed-up", "mismatch");
   for (const InProcessResult& r : in_process) {
-    std::fprintf(out, "  %-10s %9zu %12.0f %14.0f %9.0fx %10" PRIu64 "\n", r.library.c_str(),
+    std::fprintf(out, "  %-13s %9zu %12.0f %14.0f %9.0fx %10" PRIu64 "\n", r.library.c_str(),
                  r.pairs, r.tree_ns, r.linear_ns, r.speedup(), r.mismatches);
   }
   std::fprintf(out, "\n");
@@ -918,14 +1006,14 @@ int Run(const Options& opt) {
   std::fprintf(out,
                "policy queries over DDS (server process; client threads on one participant in "
                "this process, or \"procs\": a process and participant per client)\n");
-  std::fprintf(out, "  %-10s %-12s %8s %8s %8s %9s %10s %5s %5s %7s %15s %7s %8s %8s\n", "library",
+  std::fprintf(out, "  %-13s %-12s %8s %8s %8s %9s %10s %5s %5s %7s %15s %7s %8s %8s\n", "library",
                "case", "p50 us", "p90 us", "p99 us", "max us", "queries/s", "lost", "err",
                "retries", "taken/client", "foreign", "srv cpu", "cli cpu");
   for (const CaseResult& r : results) {
     char taken[40];
     std::snprintf(taken, sizeof(taken), "%" PRIu64 "..%" PRIu64, r.taken_min, r.taken_max);
     std::fprintf(out,
-                 "  %-10s %-12s %8.1f %8.1f %8.1f %9.1f %10.0f %5" PRIu64 " %5" PRIu64 " %7" PRIu64
+                 "  %-13s %-12s %8.1f %8.1f %8.1f %9.1f %10.0f %5" PRIu64 " %5" PRIu64 " %7" PRIu64
                  " %15s %7" PRIu64 " %8.1f %8.1f\n",
                  r.library.c_str(), r.c.name.c_str(), r.latency.p50_ns / 1e3,
                  r.latency.p90_ns / 1e3, r.latency.p99_ns / 1e3, r.latency.max_ns / 1e3,
@@ -963,6 +1051,45 @@ int Run(const Options& opt) {
                "   srv/cli cpu: CPU time per call of the server process and of this process, "
                "in us)\n\n");
 
+  // The behaviour library against the step library of the same steps, case by case.
+  json dog_kinds = json::array();
+  const auto kind_of = [&](const std::string& library) {
+    for (const LibrarySetup& s : libs) {
+      if (s.name == library) return s.kind;
+    }
+    return std::string();
+  };
+  for (const CaseResult& b : results) {
+    if (kind_of(b.library) != "behaviour") continue;
+    for (const CaseResult& st : results) {
+      if (kind_of(st.library) != "step" || st.c.name != b.c.name) continue;
+      if (dog_kinds.empty()) {
+        std::fprintf(out,
+                     "behaviour library vs step library (the same %zu steps and query states; "
+                     "target: the behaviour library as fast)\n",
+                     b.pairs);
+      }
+      const double p50 = b.latency.p50_ns / std::max(1.0, st.latency.p50_ns);
+      const double p99 = b.latency.p99_ns / std::max(1.0, st.latency.p99_ns);
+      std::fprintf(out,
+                   "  %-12s step p50 %7.1f us p99 %7.1f us | behaviour p50 %7.1f us p99 %7.1f us "
+                   "| ratio p50 %.2fx p99 %.2fx\n",
+                   b.c.name.c_str(), st.latency.p50_ns / 1e3, st.latency.p99_ns / 1e3,
+                   b.latency.p50_ns / 1e3, b.latency.p99_ns / 1e3, p50, p99);
+      dog_kinds.push_back({{"case", b.c.name},
+                           {"steps", b.pairs},
+                           {"step_library", st.library},
+                           {"behaviour_library", b.library},
+                           {"step_p50_us", st.latency.p50_ns / 1e3},
+                           {"step_p99_us", st.latency.p99_ns / 1e3},
+                           {"behaviour_p50_us", b.latency.p50_ns / 1e3},
+                           {"behaviour_p99_us", b.latency.p99_ns / 1e3},
+                           {"p50_ratio", p50},
+                           {"p99_ratio", p99}});
+    }
+  }
+  if (!dog_kinds.empty()) std::fprintf(out, "\n");
+
   json ratios = json::array();
   const DdsperfResult* ref = !perf.empty() && perf[0].ok ? &perf[0] : nullptr;
   if (ref != nullptr) {
@@ -977,7 +1104,7 @@ int Run(const Options& opt) {
                 {"p99_ratio", p99},
                 {"p50_met", p50 <= 1.5},
                 {"p99_met", p99 <= 2.0}};
-      std::fprintf(out, "  %-10s p50 %.2fx %-6s p99 %.2fx %-6s", r.library.c_str(), p50,
+      std::fprintf(out, "  %-13s p50 %.2fx %-6s p99 %.2fx %-6s", r.library.c_str(), p50,
                    p50 <= 1.5 ? "(ok)" : "(MISS)", p99, p99 <= 2.0 ? "(ok)" : "(MISS)");
       if (perf.size() > 1 && perf[1].ok) {
         j["vs_waitset_ping"] = {{"p50_ratio", r.latency.p50_ns / 1e3 / perf[1].p50_us},
@@ -1004,10 +1131,11 @@ int Run(const Options& opt) {
     j["config"] = {
         {"seconds_per_case", seconds},   {"quick", opt.quick},    {"domain", domain},
         {"ddsperf_domain", perf_domain}, {"cyclonedds_uri", uri}, {"call_deadline_s", 2.0},
-        {"first_attempt_s", 0.5},        {"spin_us", g_spin_us}};
+        {"first_attempt_s", 0.5},        {"spin_us", g_spin_us},  {"dog_steps", opt.dog_steps}};
     json setup = json::array();
     for (const LibrarySetup& s : libs) {
       setup.push_back({{"library", s.name},
+                       {"kind", s.kind},
                        {"pairs", s.pairs},
                        {"trajectories", s.trajectories},
                        {"seed", s.seed},
@@ -1081,6 +1209,7 @@ int Run(const Options& opt) {
     }
     j["dds"] = dds_cases;
     j["ratios_vs_ddsperf"] = ratios;
+    j["behaviour_vs_step"] = dog_kinds;
     j["server_exit_clean"] = server_clean;
     j["total_s"] = SecondsSince(t_begin);
     std::printf("%s\n", j.dump(2).c_str());
@@ -1096,11 +1225,14 @@ int main(int argc, char** argv) {
   CLI::App app{
       "bench-policy-query: policy-query round trips through a real trajlib-server over DDS "
       "(1, 4, 16@100Hz and 16 clients), ddsperf ping/pong as the reference, and the in-process "
-      "kd-tree against a linear scan, on seeded maze libraries of 1k, 100k and 1M pairs."};
+      "kd-tree against a linear scan, on seeded maze libraries of 1k, 100k and 1M pairs, and on "
+      "a dog behaviour library of synthetic demonstrations against the same steps as a dog step "
+      "library."};
   app.add_option("--seconds", opt.seconds, "measured seconds per DDS case")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
-  app.add_flag("--quick", opt.quick, "smoke run: 0.5 s per case, the 1k library only");
+  app.add_flag("--quick", opt.quick,
+               "smoke run: 0.5 s per case, the 1k maze library and the dog libraries only");
   app.add_flag("--json", opt.json, "print one JSON document on stdout (the table goes to stderr)");
   app.add_option("--seed", opt.seed, "seed of the libraries and query states")
       ->capture_default_str();
@@ -1122,6 +1254,11 @@ int main(int argc, char** argv) {
   app.add_option("--pairs", opt.pairs,
                  "library sizes to run (default 1000 100000 1000000; 1000 with --quick)")
       ->check(CLI::Range(size_t{1}, size_t{10000000}));
+  app.add_option("--dog-steps", opt.dog_steps,
+                 "steps of the dog behaviour library and of the step library of the same steps "
+                 "(the thread cases run on both; 0: no dog libraries)")
+      ->capture_default_str()
+      ->check(CLI::Range(size_t{0}, size_t{100000}));
   app.add_option("--only", opt.only,
                  "run only the DDS cases of these names (\"1 flat out\", \"4 flat out\", "
                  "\"16 @ 100 Hz\", \"16 flat out\", \"16 procs @ 100 Hz\", \"16 procs flat "
