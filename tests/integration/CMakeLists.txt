@@ -19,5 +19,5 @@ add_dependencies(cli_json_integration_tests trajlib-server trajlib trajlib-maze 
 
 # What the programs tell a person: progress on a terminal, counted nouns, flags, units.
 trajlib_test(cli_messages_tests SOURCES cli_messages_test.cc
-             LIBS trajlib_client nlohmann_json::nlohmann_json)
+             LIBS trajlib_client trajlib_dog nlohmann_json::nlohmann_json)
 add_dependencies(cli_messages_tests trajlib-server trajlib trajlib-maze trajlib-dog)

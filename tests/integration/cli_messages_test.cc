@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "clients/common/client.h"
+#include "tests/support/dog_behaviours.h"
 #include "tests/support/server_process.h"
 
 namespace trajlib {
@@ -218,6 +219,17 @@ TEST_F(MessagesTest, MessagesNameRealFlagsAndUnits) {
   EXPECT_NE(r.err.find("--terrain-file TERRAIN.pcd --library-file steps.pb"), std::string::npos)
       << r.err;
   EXPECT_EQ(r.err.find("--maze"), std::string::npos) << r.err;
+  // A behaviour library too, named as what it is.
+  records::LibraryFile demos = testing::EmptyBehaviourLibrary("demos", "flat");
+  ASSERT_EQ(
+      testing::AddDemonstration(&demos, testing::CrawlRecording(0, 0, 1e-4, 0, 2), "c.csv").size(),
+      2u);
+  ASSERT_TRUE((*c)->ImportLibrary(demos, false).ok());
+  r = Cli("render demos -o " + dir_.path() + "/x.png");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("is a dog behaviour library (terrain 'flat')"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--terrain-file TERRAIN.pcd --library-file demos.pb"), std::string::npos)
+      << r.err;
   // And a maze library file given as a dog's library file: render NAME.
   ASSERT_EQ(Cli("export a -o " + dir_.path() + "/a.pb").code, 0);
   ASSERT_EQ(
