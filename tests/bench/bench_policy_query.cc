@@ -60,6 +60,7 @@ struct Options {
   std::vector<std::string> only;  // case names to run; empty: all
   std::vector<size_t> pairs;      // library sizes; empty: the default set
   size_t dog_steps = 240;         // steps of the behaviour and the step library; 0: neither
+  int dog_rounds = 4;             // rounds of each dog case per library, seconds / rounds each
   double spin_us = 0;             // CallOptions::spin of the query clients
   std::string slow_calls;         // --slow-calls: append every call over 1 ms to this file
   WorkerOptions worker;           // set: run as one client process of a case
@@ -168,6 +169,7 @@ struct CaseResult {
   std::string library;
   size_t pairs = 0;
   Case c;
+  int round = 0;              // a dog library's round of this case (0, 1, ...); 0 for a maze one
   uint64_t churned = 0;       // clients connected and deleted meanwhile
   double server_cpu_us = -1;  // CPU per call (warm-up included) of the server process
   double bench_cpu_us = 0;    // and of this process (its clients)
@@ -928,29 +930,46 @@ int Run(const Options& opt) {
                                    {"16 procs flat out", 16, 0, false, true}};
   // The maze libraries one after the other; the dog libraries case by case, step library then
   // behaviour library, so that the two kinds meet the machine in the same state.
-  std::vector<std::pair<const LibrarySetup*, Case>> runs;
+  struct Run {
+    const LibrarySetup* lib;
+    Case c;
+    int round = 0;
+  };
+  std::vector<Run> runs;
   for (const LibrarySetup& s : libs) {
     if (s.kind != "maze") continue;
-    for (const Case& c : cases) runs.emplace_back(&s, c);
+    for (const Case& c : cases) runs.push_back({&s, c});
     // Diagnostic on the first library: the 4 clients again while other clients come and go.
-    if (&s == &libs.front()) runs.emplace_back(&s, Case{"4 + churn", 4, 0, true});
+    if (&s == &libs.front()) runs.push_back({&s, Case{"4 + churn", 4, 0, true}});
+  }
+  std::vector<const LibrarySetup*> dog_libs;
+  for (const LibrarySetup& s : libs) {
+    if (s.kind != "maze") dog_libs.push_back(&s);
   }
   for (const Case& c : cases) {
     // Client processes draw maze states: the dog libraries take the thread cases.
     if (c.processes) continue;
-    for (const LibrarySetup& s : libs) {
-      if (s.kind != "maze") runs.emplace_back(&s, c);
+    for (int round = 0; round < opt.dog_rounds; ++round) {
+      // Alternating A B, B A, ...: a drift of the machine's load meets both kinds alike.
+      for (size_t k = 0; k < dog_libs.size(); ++k) {
+        const size_t i = round % 2 == 0 ? k : dog_libs.size() - 1 - k;
+        runs.push_back({dog_libs[i], c, round});
+      }
     }
   }
+  const double dog_seconds = seconds / std::max(1, opt.dog_rounds);
   std::vector<CaseResult> results;
-  for (const auto& [s, c] : runs) {
+  for (const Run& run : runs) {
+    const Case& c = run.c;
     if (!opt.only.empty() &&
         std::find(opt.only.begin(), opt.only.end(), c.name) == opt.only.end()) {
       continue;
     }
-    std::fprintf(stderr, "%s: %s...\n", s->name.c_str(), c.name.c_str());
-    results.push_back(RunCase(opt, domain, server.pid(), participant->get(), clients, *s, c,
-                              seconds, opt.seed ^ (results.size() + 1) * 7919));
+    std::fprintf(stderr, "%s: %s...\n", run.lib->name.c_str(), c.name.c_str());
+    results.push_back(RunCase(opt, domain, server.pid(), participant->get(), clients, *run.lib, c,
+                              run.lib->kind == "maze" ? seconds : dog_seconds,
+                              opt.seed ^ (results.size() + 1) * 7919));
+    results.back().round = run.round;
     CheckInterrupted();
   }
   clients.clear();
@@ -1051,7 +1070,8 @@ int Run(const Options& opt) {
                "   srv/cli cpu: CPU time per call of the server process and of this process, "
                "in us)\n\n");
 
-  // The behaviour library against the step library of the same steps, case by case.
+  // The behaviour library against the step library of the same steps, case by case: the
+  // medians over the rounds of each library's p50 and p99, and of the rounds' ratios.
   json dog_kinds = json::array();
   const auto kind_of = [&](const std::string& library) {
     for (const LibrarySetup& s : libs) {
@@ -1059,34 +1079,55 @@ int Run(const Options& opt) {
     }
     return std::string();
   };
-  for (const CaseResult& b : results) {
-    if (kind_of(b.library) != "behaviour") continue;
-    for (const CaseResult& st : results) {
-      if (kind_of(st.library) != "step" || st.c.name != b.c.name) continue;
-      if (dog_kinds.empty()) {
-        std::fprintf(out,
-                     "behaviour library vs step library (the same %zu steps and query states; "
-                     "target: the behaviour library as fast)\n",
-                     b.pairs);
-      }
-      const double p50 = b.latency.p50_ns / std::max(1.0, st.latency.p50_ns);
-      const double p99 = b.latency.p99_ns / std::max(1.0, st.latency.p99_ns);
-      std::fprintf(out,
-                   "  %-12s step p50 %7.1f us p99 %7.1f us | behaviour p50 %7.1f us p99 %7.1f us "
-                   "| ratio p50 %.2fx p99 %.2fx\n",
-                   b.c.name.c_str(), st.latency.p50_ns / 1e3, st.latency.p99_ns / 1e3,
-                   b.latency.p50_ns / 1e3, b.latency.p99_ns / 1e3, p50, p99);
-      dog_kinds.push_back({{"case", b.c.name},
-                           {"steps", b.pairs},
-                           {"step_library", st.library},
-                           {"behaviour_library", b.library},
-                           {"step_p50_us", st.latency.p50_ns / 1e3},
-                           {"step_p99_us", st.latency.p99_ns / 1e3},
-                           {"behaviour_p50_us", b.latency.p50_ns / 1e3},
-                           {"behaviour_p99_us", b.latency.p99_ns / 1e3},
-                           {"p50_ratio", p50},
-                           {"p99_ratio", p99}});
+  const auto median = [](std::vector<double> v) {
+    if (v.empty()) return 0.0;
+    std::sort(v.begin(), v.end());
+    const size_t n = v.size();
+    return n % 2 == 1 ? v[n / 2] : (v[n / 2 - 1] + v[n / 2]) / 2;
+  };
+  for (const Case& c : cases) {
+    std::vector<const CaseResult*> step, behaviour;
+    for (const CaseResult& r : results) {
+      if (r.c.name != c.name) continue;
+      if (kind_of(r.library) == "step") step.push_back(&r);
+      if (kind_of(r.library) == "behaviour") behaviour.push_back(&r);
     }
+    const size_t rounds = std::min(step.size(), behaviour.size());
+    if (rounds == 0) continue;
+    if (dog_kinds.empty()) {
+      std::fprintf(out,
+                   "behaviour library vs step library (the same %zu steps and query states, "
+                   "%.2f s rounds in turn; medians over the rounds; target: as fast)\n",
+                   behaviour[0]->pairs, behaviour[0]->window_s);
+    }
+    std::vector<double> sp50, sp99, bp50, bp99, r50, r99;
+    for (size_t k = 0; k < rounds; ++k) {
+      sp50.push_back(step[k]->latency.p50_ns / 1e3);
+      sp99.push_back(step[k]->latency.p99_ns / 1e3);
+      bp50.push_back(behaviour[k]->latency.p50_ns / 1e3);
+      bp99.push_back(behaviour[k]->latency.p99_ns / 1e3);
+      r50.push_back(bp50.back() / std::max(1e-3, sp50.back()));
+      r99.push_back(bp99.back() / std::max(1e-3, sp99.back()));
+    }
+    std::fprintf(out,
+                 "  %-12s %zu rounds: step p50 %7.1f us p99 %7.1f us | behaviour p50 %7.1f us "
+                 "p99 %7.1f us | ratio p50 %.2fx p99 %.2fx\n",
+                 c.name.c_str(), rounds, median(sp50), median(sp99), median(bp50), median(bp99),
+                 median(r50), median(r99));
+    dog_kinds.push_back({{"case", c.name},
+                         {"steps", behaviour[0]->pairs},
+                         {"rounds", rounds},
+                         {"round_s", behaviour[0]->window_s},
+                         {"step_library", step[0]->library},
+                         {"behaviour_library", behaviour[0]->library},
+                         {"step_p50_us", median(sp50)},
+                         {"step_p99_us", median(sp99)},
+                         {"behaviour_p50_us", median(bp50)},
+                         {"behaviour_p99_us", median(bp99)},
+                         {"p50_ratio", median(r50)},
+                         {"p99_ratio", median(r99)},
+                         {"round_p50_ratios", r50},
+                         {"round_p99_ratios", r99}});
   }
   if (!dog_kinds.empty()) std::fprintf(out, "\n");
 
@@ -1131,7 +1172,8 @@ int Run(const Options& opt) {
     j["config"] = {
         {"seconds_per_case", seconds},   {"quick", opt.quick},    {"domain", domain},
         {"ddsperf_domain", perf_domain}, {"cyclonedds_uri", uri}, {"call_deadline_s", 2.0},
-        {"first_attempt_s", 0.5},        {"spin_us", g_spin_us},  {"dog_steps", opt.dog_steps}};
+        {"first_attempt_s", 0.5},        {"spin_us", g_spin_us},  {"dog_steps", opt.dog_steps},
+        {"dog_rounds", opt.dog_rounds}};
     json setup = json::array();
     for (const LibrarySetup& s : libs) {
       setup.push_back({{"library", s.name},
@@ -1180,6 +1222,7 @@ int Run(const Options& opt) {
       json cj = {{"library", r.library},
                  {"pairs", r.pairs},
                  {"case", r.c.name},
+                 {"round", r.round},
                  {"clients", r.c.clients},
                  {"rate_hz", r.c.rate_hz},
                  {"window_s", r.window_s},
@@ -1259,6 +1302,10 @@ int main(int argc, char** argv) {
                  "(the thread cases run on both; 0: no dog libraries)")
       ->capture_default_str()
       ->check(CLI::Range(size_t{0}, size_t{100000}));
+  app.add_option("--dog-rounds", opt.dog_rounds,
+                 "rounds of each dog case per library, in turn, --seconds / rounds each")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100));
   app.add_option("--only", opt.only,
                  "run only the DDS cases of these names (\"1 flat out\", \"4 flat out\", "
                  "\"16 @ 100 Hz\", \"16 flat out\", \"16 procs @ 100 Hz\", \"16 procs flat "
