@@ -4,6 +4,10 @@
 # May depend on: trajlib_dog, trajlib_records (Status), Eigen; MuJoCo, FCL and nlohmann_json
 # (demonstration scripts) privately (only in .cc files). No DDS, no SQLite.
 add_library(trajlib_dog_sim STATIC
+  behaviour_playback.cc
+  behaviour_playback.h
+  body_controller.cc
+  body_controller.h
   crawl_gait.cc
   crawl_gait.h
   demo_player.cc

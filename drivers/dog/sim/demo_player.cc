@@ -8,6 +8,7 @@
 #include <utility>
 
 #include "drivers/dog/kinematics.h"
+#include "drivers/dog/sim/body_controller.h"
 #include "drivers/dog/sim/step_execution.h"
 #include "drivers/dog/sim/step_geometry.h"
 
@@ -181,17 +182,6 @@ DemoPose Interpolate(const DemoPose& a, const DemoPose& b, double s) {
   return p;
 }
 
-// k of the way from `a` to `b` (position lerp, orientation slerp).
-Eigen::Isometry3d Between(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b, double k) {
-  Eigen::Isometry3d p = Eigen::Isometry3d::Identity();
-  p.translation() = a.translation() + k * (b.translation() - a.translation());
-  p.linear() = Eigen::Quaterniond(a.linear())
-                   .slerp(k, Eigen::Quaterniond(b.linear()))
-                   .normalized()
-                   .toRotationMatrix();
-  return p;
-}
-
 // Checks one commanded state along command i, `t` s into it.
 Status CheckPose(const DemoScript& script, int i, double t, const DemoPose& p,
                  const DemoPlayerParams& params) {
@@ -306,21 +296,12 @@ Vector12d DemoPlayer::Update(const Eigen::Isometry3d& measured_trunk,
   // Appendix C, as the step executor: per stance foot, the difference between where the foot is
   // in a pose body_gain of the way from the measured to the commanded trunk and where it is in
   // the measured one.
-  if (params_.body_gain > 0) {
-    const Eigen::Isometry3d mid = Between(measured_trunk, desired_.trunk, params_.body_gain);
-    const Eigen::Isometry3d mid_inv = mid.inverse();
-    for (Leg leg : kAllLegs) {
-      auto integ = integrators_.segment<3>(3 * leg);
-      if (!desired_.down[leg]) {
-        integ *= params_.integrator_decay;
-        continue;
-      }
-      const Eigen::Vector3d local = FootPosition(leg, measured_joints.segment<3>(3 * leg));
-      integ += mid_inv * (measured_trunk * local) - local;
-      const double n = integ.norm();
-      if (n > params_.integrator_limit) integ *= params_.integrator_limit / n;
-    }
-  }
+  UpdateBodyIntegrators(measured_trunk, measured_joints, desired_.trunk, desired_.down,
+                        {.form = BodyControllerForm::kAppendixC,
+                         .gain = params_.body_gain,
+                         .decay = params_.integrator_decay,
+                         .limit = params_.integrator_limit},
+                        &integrators_);
   const Eigen::Isometry3d inv = desired_.trunk.inverse();
   for (Leg leg : kAllLegs) {
     const Eigen::Vector3d target =

@@ -6,6 +6,7 @@
 #include <utility>
 
 #include "drivers/dog/kinematics.h"
+#include "drivers/dog/sim/body_controller.h"
 
 namespace trajlib::dog::sim {
 namespace {
@@ -19,17 +20,6 @@ double Fraction(const Eigen::Vector2d& from, const Eigen::Vector2d& reached,
                 const Eigen::Vector2d& to) {
   const double full = (to - from).norm();
   return full < 1e-9 ? 1.0 : std::clamp((reached - from).norm() / full, 0.0, 1.0);
-}
-
-// k of the way from `a` to `b` (position lerp, orientation slerp).
-Eigen::Isometry3d Interpolate(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b, double k) {
-  Eigen::Isometry3d p = Eigen::Isometry3d::Identity();
-  p.translation() = a.translation() + k * (b.translation() - a.translation());
-  p.linear() = Eigen::Quaterniond(a.linear())
-                   .slerp(k, Eigen::Quaterniond(b.linear()))
-                   .normalized()
-                   .toRotationMatrix();
-  return p;
 }
 
 }  // namespace
@@ -227,7 +217,7 @@ bool StepExecutor::SolveAt(double drop, bool with_flight, int flight_leg, double
     const Eigen::Vector3d x = desired_feet_.segment<3>(3 * leg);
     if (leg == flight_leg) {
       out->targets[leg] =
-          Interpolate(base, commanded_, flight_blend).inverse() * x + flight_integrator_;
+          InterpolatePose(base, commanded_, flight_blend).inverse() * x + flight_integrator_;
     } else {
       out->targets[leg] = inv * x;
     }
@@ -286,21 +276,14 @@ void StepExecutor::ReachTowards(Leg leg, LegSolutions* out) {
 
 void StepExecutor::UpdateBodyIntegrators(const Eigen::Isometry3d& measured_trunk,
                                          const Vector12d& measured_joints, int flight_leg) {
-  if (!(params_.body_gain > 0)) return;
-  const Eigen::Isometry3d mid = Interpolate(measured_trunk, commanded_, params_.body_gain);
-  const Eigen::Isometry3d mid_inv = mid.inverse();
-  for (Leg leg : kAllLegs) {
-    auto integ = integrators_.segment<3>(3 * leg);
-    if (leg == flight_leg) {
-      integ *= params_.integrator_decay;
-      continue;
-    }
-    const Eigen::Vector3d local = FootPosition(leg, measured_joints.segment<3>(3 * leg));
-    const Eigen::Vector3d global = measured_trunk * local;
-    integ += mid_inv * global - local;
-    const double n = integ.norm();
-    if (n > params_.integrator_limit) integ *= params_.integrator_limit / n;
-  }
+  std::array<bool, kNumLegs> stance{true, true, true, true};
+  if (flight_leg >= 0) stance[static_cast<size_t>(flight_leg)] = false;
+  sim::UpdateBodyIntegrators(measured_trunk, measured_joints, commanded_, stance,
+                             {.form = BodyControllerForm::kAppendixC,
+                              .gain = params_.body_gain,
+                              .decay = params_.integrator_decay,
+                              .limit = params_.integrator_limit},
+                             &integrators_);
 }
 
 void StepExecutor::UpdateFlightIntegrator(const Eigen::Isometry3d& measured_trunk, Leg leg,
