@@ -13,6 +13,7 @@
 
 #include "clients/dog/step_backups.h"
 #include "clients/dog/step_repeats.h"
+#include "drivers/dog/behaviour_record.h"
 #include "drivers/dog/body_pose.h"
 #include "drivers/dog/sim/virtual_bumpers.h"
 #include "drivers/dog/step_record.h"
@@ -75,6 +76,30 @@ bool AllFeetDown(const sim::DogWorld& world) {
   return true;
 }
 
+// The step that stands for a behaviour in the repeat and back-up bookkeeping and the trace: its
+// first moving leg, from where that foot is to where it ended in the recording.
+Step BehaviourAsStep(const BehaviourStep& b, const Stance& measured) {
+  Leg leg = kFL;
+  for (Leg l : kAllLegs) {
+    if (b.moving[l]) {
+      leg = l;
+      break;
+    }
+  }
+  Step step;
+  step.leg = leg;
+  step.from = measured.foot(leg);
+  step.to = b.end.foot(leg);
+  return step;
+}
+
+// The policy query's distance between two stances: the sum of the four foot distances (m).
+double FootDistance(const Stance& a, const Stance& b) {
+  double d = 0;
+  for (Leg leg : kAllLegs) d += (a.foot(leg) - b.foot(leg)).norm();
+  return d;
+}
+
 std::vector<Step> StepsOf(const std::vector<double>& numbers, const Stance& start) {
   std::vector<Step> steps;
   Stance stance = start;
@@ -112,6 +137,7 @@ DogRun::DogRun(client::Client& client, sim::DogWorld& world, DogRunOptions optio
 StatusOr<DogRunResult> DogRun::Run() {
   const std::clock_t c0 = std::clock();
   TRAJLIB_RETURN_IF_ERROR(CheckLibrary());
+  if (library_mode_) TRAJLIB_RETURN_IF_ERROR(LoadBehaviours());
   BeginTrace();
   Settle();
   while (true) {
@@ -127,7 +153,10 @@ StatusOr<DogRunResult> DogRun::Run() {
     std::vector<sim::Footstep> steps = FootstepsFor(*choice, measured);
     executing_ = library_mode_ ? choice->segment : 0;
     executing_from_ = measured;
-    if (!Execute(std::move(steps))) break;
+    last_behaviour_ = choice->behaviour != nullptr ? choice->segment : 0;
+    if (choice->behaviour != nullptr ? !Play(*choice->behaviour) : !Execute(std::move(steps))) {
+      break;
+    }
     WaitForContact();
     Took(*choice);
   }
@@ -140,7 +169,26 @@ Status DogRun::CheckLibrary() {
   if (summary.library().robot() != records::ROBOT_DOG ||
       summary.library().action_dim() != static_cast<uint32_t>(kStepActionDim)) {
     return Status::FailedPrecondition("library '" + options_.library +
-                                      "' is not a dog step library");
+                                      "' is not a dog step or behaviour library");
+  }
+  return Status::Ok();
+}
+
+Status DogRun::LoadBehaviours() {
+  TRAJLIB_ASSIGN_OR_RETURN(const records::LibraryFile file,
+                           client_.ExportLibrary(options_.library));
+  // Entries are replaced in place, never erased: a pointer into behaviours_ stays valid.
+  for (const records::Trajectory& t : file.trajectories()) {
+    if (t.behaviours_size() == 0) continue;  // planner steps
+    StatusOr<std::vector<BehaviourStep>> steps = TrajectoryBehaviours(t);
+    if (!steps.ok()) {
+      return steps.status().WithContext("library '" + options_.library + "' trajectory " +
+                                        std::to_string(t.id()));
+    }
+    for (size_t i = 0; i < steps->size(); ++i) {
+      behaviours_.insert_or_assign(SegmentId(t.id(), static_cast<uint32_t>(i)),
+                                   std::move((*steps)[i]));
+    }
   }
   return Status::Ok();
 }
@@ -236,12 +284,29 @@ StatusOr<bool> DogRun::InvokePlanner(const Stance& stance) {
 }
 
 StatusOr<std::optional<Step>> DogRun::Candidate(const Stance& measured, int attempt,
-                                                uint64_t* segment) {
+                                                uint64_t* segment,
+                                                const BehaviourStep** behaviour) {
+  *behaviour = nullptr;
   if (plan_first_ && attempt == 0) {
     return std::optional<Step>();  // just backed up: the library would answer the step undone
   }
   if (library_mode_) {
     StatusOr<client::PolicyResult> q = client_.Query(options_.library, Numbers(measured));
+    if (q.ok() && !q->action.empty() && q->action[0] == kBehaviourActionLeg) {
+      auto found = behaviours_.find(q->segment);
+      if (found == behaviours_.end()) {
+        // Uploaded since the run began: fetch the library's behaviours again, once.
+        TRAJLIB_RETURN_IF_ERROR(LoadBehaviours());
+        found = behaviours_.find(q->segment);
+      }
+      if (found == behaviours_.end()) {
+        return Status::Internal("library '" + options_.library + "' answered behaviour segment " +
+                                std::to_string(q->segment) + ", which it does not hold");
+      }
+      *segment = q->segment;
+      *behaviour = &found->second;
+      return std::optional<Step>(BehaviourAsStep(found->second, measured));
+    }
     if (q.ok()) {
       StatusOr<Step> s = StepFromAction(q->action, measured);
       if (!s.ok()) return s.status().WithContext("library '" + options_.library + "'");
@@ -259,19 +324,42 @@ StatusOr<std::optional<Step>> DogRun::Candidate(const Stance& measured, int atte
   return std::optional<Step>(step);
 }
 
+std::string DogRun::BehaviourRefusal(const BehaviourStep& b, const Step& as_step, uint64_t segment,
+                                     const Stance& measured) const {
+  if (segment == last_behaviour_) return "no progress: the behaviour just played is answered again";
+  const double off = FootDistance(measured, b.start);
+  if (off > options_.max_behaviour_distance) {
+    char line[128];
+    std::snprintf(line, sizeof line, "the behaviour starts %.3f m (four feet) from here", off);
+    return line;
+  }
+  return repeats_.Refusal(as_step, segment, measured);
+}
+
 StatusOr<std::optional<DogRun::Choice>> DogRun::ChooseStep(const Stance& measured) {
   std::optional<Step> step;
   Choice choice;
   bool rejected = false;
   for (int attempt = 0; attempt < 2 && !step; ++attempt) {
+    const BehaviourStep* behaviour = nullptr;
     TRAJLIB_ASSIGN_OR_RETURN(const std::optional<Step> candidate,
-                             Candidate(measured, attempt, &choice.segment));
+                             Candidate(measured, attempt, &choice.segment, &behaviour));
     std::string why;
-    if (candidate && library_mode_) why = repeats_.Refusal(*candidate, choice.segment, measured);
-    if (candidate && why.empty() &&
-        Acceptable(world_.terrain(), measured, *candidate, options_, &why)) {
-      step = candidate;
-      break;
+    if (candidate && behaviour != nullptr) {
+      why = BehaviourRefusal(*behaviour, *candidate, choice.segment, measured);
+      if (why.empty()) {
+        step = candidate;
+        choice.behaviour = behaviour;
+        break;
+      }
+      why = "behaviour: " + why;
+    } else {
+      if (candidate && library_mode_) why = repeats_.Refusal(*candidate, choice.segment, measured);
+      if (candidate && why.empty() &&
+          Acceptable(world_.terrain(), measured, *candidate, options_, &why)) {
+        step = candidate;
+        break;
+      }
     }
     if (candidate && !rejected) {
       ++result_.unsafe;
@@ -327,7 +415,7 @@ void DogRun::TakeRepeats(const Stance& measured, Choice* choice) {
   // 3.4.2: slow down a step chosen again among the last few; penalise one chosen too often.
   if (!library_mode_ || choice->segment == 0) return;
   const StepRepeatDecision d = repeats_.Take(choice->step, choice->segment);
-  choice->slowed = d.slow;
+  choice->slowed = d.slow && choice->behaviour == nullptr;  // a behaviour plays at its pace
   if (d.penalize) {
     StatusOr<double> p =
         client_.PenalizeRepeated(options_.library, choice->segment, Numbers(measured));
@@ -368,6 +456,27 @@ bool DogRun::Execute(std::vector<sim::Footstep> steps) {
   return false;
 }
 
+bool DogRun::Play(const BehaviourStep& b) {
+  StatusOr<sim::BehaviourPlayer> player = sim::BehaviourPlayer::Create(
+      b, world_.Trunk().pose, world_.desired_joints(), options_.playback);
+  if (!player.ok()) {
+    result_.end = "behaviour: " + player.status().ToString();
+    return false;
+  }
+  const double began = world_.time();
+  const double timeout = player->duration() + options_.step_timeout_s;
+  while (!player->done() && !world_.fallen() && world_.time() - began < timeout) {
+    world_.SetDesiredJoints(player->Update(world_.Trunk().pose, world_.JointAngles(), dt_));
+    world_.Step();
+    Sample();
+  }
+  // The executor continues from where the behaviour left the robot (its last row held).
+  executor_->Start(world_.Trunk().pose, world_.FootPositions(), {});
+  if (player->done() && !world_.fallen()) return true;
+  result_.end = world_.fallen() ? "fell" : "step-timeout";
+  return false;
+}
+
 void DogRun::WaitForContact() {
   const double landed = world_.time();
   // Hold the pose (not the probable next step's stance phase, which may lift its foot) while
@@ -402,6 +511,8 @@ void DogRun::Took(const Choice& choice) {
   taken.slowed = choice.slowed;
   taken.planned = choice.planned;
   taken.skipped_ahead = choice.skipped_ahead;
+  taken.behaviour = choice.behaviour != nullptr;
+  if (taken.behaviour) ++result_.behaviours;
   result_.trace.steps.push_back(taken);
   if (options_.progress != nullptr) {
     const Vector12d feet = world_.FootPositions();

@@ -5,6 +5,7 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <ctime>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -15,6 +16,8 @@
 #include "clients/dog/step_repeats.h"
 #include "drivers/dog/io/run_trace.h"
 #include "drivers/dog/safety_monitor.h"
+#include "drivers/dog/segmentation.h"
+#include "drivers/dog/sim/behaviour_playback.h"
 #include "drivers/dog/sim/dog_world.h"
 #include "drivers/dog/sim/step_execution.h"
 #include "idl/status.h"
@@ -29,7 +32,8 @@ enum class RunMode {
   /// The step library (3.4.2): after every step the policy query on the library with the four
   /// measured feet; the server plans (and the plan joins the library) only when the chosen step
   /// is unsafe or unreachable, gets the robot nowhere (StepRepeats::Refusal), or the library is
-  /// empty.
+  /// empty. A library answer that is a demonstrated step (4.3, behaviour_record.h) is played
+  /// back (sim::BehaviourPlayer); a library may hold both kinds.
   kLibrary,
 };
 
@@ -39,7 +43,8 @@ StatusOr<RunMode> ParseRunMode(const std::string& name);
 
 struct DogRunOptions {
   RunMode mode = RunMode::kLibrary;
-  std::string library;  ///< step library on the server (both modes plan on its terrain)
+  /// Dog step or behaviour library on the server (both modes plan on its terrain).
+  std::string library;
   std::string terrain;  ///< the terrain's name in the store (for the trace)
   Eigen::Vector2d goal = Eigen::Vector2d::Zero();
   double goal_radius = 0.05;  ///< m; the feet's centroid within it counts as arrived
@@ -87,6 +92,18 @@ struct DogRunOptions {
   double standing_leg_extension = 0.175;
   SafetyLimits safety;  ///< the monitor of 3.4.1
   sim::StepParams step;
+  /// Demonstrated steps (library mode). One is played when the measured feet are within this
+  /// sum of the four foot distances (m) of its recorded start (the policy query's metric):
+  /// further off, its recorded motion is no longer about this stance and the client plans.
+  /// The monitor and the reachability check are for planner steps and do not apply: a
+  /// demonstration is trusted where it was recorded (a demonstrated gap crossing falls forward
+  /// onto a leg, which the monitor refuses). Nor is a behaviour slowed (it plays at the
+  /// recorded pace); the repeat count and penalty apply as to planner steps (its leg the first
+  /// moving one, its foothold where that foot ended in the recording), and one is never played
+  /// twice in a row: answered again right after it was played, it got the robot nowhere, and
+  /// the client plans from there.
+  double max_behaviour_distance = 0.12;
+  sim::BehaviourPlaybackParams playback;
   bool bumpers = true;        ///< appendix E virtual bumpers
   double settle_time = 0.2;   ///< s standing before the first step
   bool record_trace = false;  ///< fill DogRunResult::trace.body (every 0.1 s)
@@ -103,6 +120,7 @@ struct DogRunResult {
   double planning_time_s = 0;   ///< the server's planning time, summed
   double execution_time_s = 0;  ///< simulated time from the first step to the end
   int steps = 0;                ///< steps executed
+  int behaviours = 0;           ///< of which demonstrated steps played back (library mode)
   int steps_skipped = 0;        ///< library: steps of a plan jumped over (3.4.3)
   int unsafe = 0;  ///< steps rejected: the monitor, reachability, or (library) no progress
   std::vector<std::string> rejections;  ///< why, one line each (SafetyVerdict::ToString, ...)
@@ -126,10 +144,12 @@ class DogRun {
   DogRun(const DogRun&) = delete;
   DogRun& operator=(const DogRun&) = delete;
 
-  /// Runs the dog to the goal or the end of the run; call it once. Errors only for what makes
-  /// the run meaningless: the server unreachable, an unknown library or one that is not a dog
-  /// step library, a start the planner rejects (its reason). A run that falls, times out or
-  /// finds no plan is a result, with `end` saying which.
+  /// Runs the dog to the goal or the end of the run; call it once. In library mode the library's
+  /// demonstrated steps are fetched first (Client::ExportLibrary) and kept by segment id. Errors
+  /// only for what makes the run meaningless: the server unreachable, an unknown library or one
+  /// that is not a dog library of 4-number actions (kind step or behaviour), a malformed
+  /// demonstrated step in it, a start the planner rejects (its reason). A run that falls, times
+  /// out or finds no plan is a result, with `end` saying which.
   StatusOr<DogRunResult> Run();
 
  private:
@@ -141,10 +161,18 @@ class DogRun {
     bool backing_up = false;     ///< it undoes the last step (StepBackups)
     bool slowed = false;         ///< chosen again among the last few: executed slowly (3.4.2)
     bool skipped_ahead = false;  ///< library: it jumps over steps of its plan
+    /// A demonstrated step to play back (in behaviours_); `step` then stands for it: its first
+    /// moving leg, from where that foot is to where it ended in the recording.
+    const BehaviourStep* behaviour = nullptr;
   };
 
-  /// kFailedPrecondition unless options_.library is a dog step library; the server's errors.
+  /// kFailedPrecondition unless options_.library is a dog step or behaviour library; the
+  /// server's errors.
   Status CheckLibrary();
+  /// Library mode: adds the library's demonstrated steps (TrajectoryBehaviours) to behaviours_,
+  /// replacing entries of the same segment in place (pointers into it stay valid); the server's
+  /// errors, kInvalidArgument for a malformed one.
+  Status LoadBehaviours();
   /// The trace's header: names, mode, seed, start pose, goal.
   void BeginTrace();
   /// Stands for options_.settle_time, then starts the step executor from the stance.
@@ -161,8 +189,16 @@ class DogRun {
   /// Errors: the server gone, or its rejection of the first plan from the caller's start.
   StatusOr<bool> InvokePlanner(const Stance& stance);
   /// What the library (or the plan) offers from `measured` at this attempt, none when nothing;
-  /// `*segment` gets the library answer's segment. Errors: the server's, a malformed step.
-  StatusOr<std::optional<Step>> Candidate(const Stance& measured, int attempt, uint64_t* segment);
+  /// `*segment` gets the library answer's segment, `*behaviour` the demonstrated step it names
+  /// (null for a planner step; its library trajectories are fetched again once when the segment
+  /// is not among them). Errors: the server's, a malformed step, a behaviour segment the library
+  /// does not hold.
+  StatusOr<std::optional<Step>> Candidate(const Stance& measured, int attempt, uint64_t* segment,
+                                          const BehaviourStep** behaviour);
+  /// Why the demonstrated step `b` (segment `segment`) is not played from `measured`; empty
+  /// when it is (see DogRunOptions::max_behaviour_distance).
+  std::string BehaviourRefusal(const BehaviourStep& b, const Step& as_step, uint64_t segment,
+                               const Stance& measured) const;
   /// The step to take from `measured`: the library's or the plan's when acceptable, else the
   /// planner's, else one that backs up; none when the run ends here (result_.end says why).
   StatusOr<std::optional<Choice>> ChooseStep(const Stance& measured);
@@ -178,6 +214,11 @@ class DogRun {
   /// Executes until the executor's step completes; false (result_.end "fell" or
   /// "step-timeout") when it did not.
   bool Execute(std::vector<sim::Footstep> steps);
+  /// Plays `b` back to its last row (sim::BehaviourPlayer, from the joint angles commanded
+  /// now), then restarts the step executor from the measured stance; false (result_.end "fell",
+  /// "step-timeout" after its duration plus step_timeout_s, or "behaviour: <why>" when the
+  /// player refuses it) when it did not complete.
+  bool Play(const BehaviourStep& b);
   /// Holds the pose until all four feet touch down, at most options_.contact_wait_s.
   void WaitForContact();
   /// Books a completed step: counts, back-ups, the plan's next step, the trace.
@@ -203,6 +244,9 @@ class DogRun {
   Leg last_leg_ = kHL;            ///< so that the first step is FL's, the crawl's first
   StepBackups backups_;
   bool plan_first_ = false;  ///< after a back-up: ask the planner before the library
+  /// Library mode: the library's demonstrated steps by segment id.
+  std::map<uint64_t, BehaviourStep> behaviours_;
+  uint64_t last_behaviour_ = 0;  ///< the segment of the behaviour just played (0: none)
 };
 
 }  // namespace trajlib::dog

@@ -9,8 +9,8 @@
 namespace trajlib::dog {
 
 /// {"reached", "fell", "planner_invocations", "planning_time_s", "execution_time_s", "steps",
-/// "steps_skipped", "end", "unsafe", "rejections", "slowed", "penalties", "fall_penalized",
-/// "backups", "contact_wait_s", "cpu_s"} (the trace is not included).
+/// "behaviours", "steps_skipped", "end", "unsafe", "rejections", "slowed", "penalties",
+/// "fall_penalized", "backups", "contact_wait_s", "cpu_s"} (the trace is not included).
 inline nlohmann::json DogRunResultJson(const DogRunResult& r) {
   return nlohmann::json{{"reached", r.reached},
                         {"fell", r.fell},
@@ -18,6 +18,7 @@ inline nlohmann::json DogRunResultJson(const DogRunResult& r) {
                         {"planning_time_s", r.planning_time_s},
                         {"execution_time_s", r.execution_time_s},
                         {"steps", r.steps},
+                        {"behaviours", r.behaviours},
                         {"steps_skipped", r.steps_skipped},
                         {"end", r.end},
                         {"unsafe", r.unsafe},

@@ -166,7 +166,7 @@ CLI::App* AddRunCommand(CLI::App& app, RunCommandArgs* a) {
       "run",
       "cross a stored terrain through the server: after each step ask for the next (library "
       "mode) or follow one plan (sequential), check it with the safety monitor, replan when it "
-      "objects, execute it in the MuJoCo world");
+      "objects, execute it in the MuJoCo world (a demonstrated step: play it back)");
   run->add_option("--domain", a->domain, "DDS domain id of the server")->capture_default_str();
   run->add_option("--config", a->config,
                   "Cyclone DDS XML configuration (default: $CYCLONEDDS_URI)");
@@ -194,7 +194,9 @@ CLI::App* AddRunCommand(CLI::App& app, RunCommandArgs* a) {
       ->check(client::FiniteNumber())
       ->check(CLI::Range(0.1, 3600.0));
   run->add_option("--mode", a->mode, "sequential | library")->capture_default_str();
-  run->add_option("--library", a->library, "step library (created on the terrain when missing)")
+  run->add_option(
+         "--library", a->library,
+         "step or behaviour library (a step library is created on the terrain when missing)")
       ->required();
   run->add_option("--seed", a->seed, "seed of the disturbances")->capture_default_str();
   run->add_flag("--slip", a->slip, "also seeded foot slips");

@@ -5,6 +5,7 @@
 // (thesis 4.3).
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <fstream>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -15,6 +16,7 @@
 
 #include "clients/common/client.h"
 #include "clients/dog/dog_run.h"
+#include "drivers/dog/behaviour_record.h"
 #include "drivers/dog/body_pose.h"
 #include "drivers/dog/io/point_cloud_io.h"
 #include "drivers/dog/io/run_trace.h"
@@ -317,25 +319,32 @@ TEST_F(DogTest, TrajlibTerrainImportListsAndDeletesTerrains) {
 
 // A crawl of four steps on flat ground from the trunk at (x, 0), each foot 3 cm forward, as
 // joystick commands (drivers/dog/sim/demo_script.h).
-std::string FourStepScript(double x) {
+// A joystick script of rounds of four steps (HL, FL, HR, FR, each shift, lift, carry, down,
+// wait): in round k every foot goes to its nominal position around trunk x = `x`, advanced by
+// advances[k] (m), 3 cm up on the way.
+std::string RoundsScript(double x, const std::vector<double>& advances, const std::string& name) {
   std::ostringstream s;
   s.precision(17);
-  s << R"({"name": "four-steps", "commands": [)";
+  s << R"({"name": ")" << name << R"(", "commands": [)";
   bool first = true;
-  for (dog::Leg leg : {dog::kHL, dog::kFL, dog::kHR, dog::kFR}) {
-    const Eigen::Vector3d n = dog::NominalFoot(leg);
-    const std::string name(dog::LegName(leg));
-    s << (first ? "" : ",") << R"({"cmd": "shift", "away": ")" << name
-      << R"(", "duration": 0.8}, {"cmd": "lift", "leg": ")" << name
-      << R"(", "height": 0.03, "duration": 0.3}, {"cmd": "foot", "leg": ")" << name
-      << R"(", "frame": "terrain", "x": )" << x + n.x() + 0.03 << R"(, "y": )" << n.y()
-      << R"(, "z": 0.03, "duration": 0.4}, {"cmd": "down", "leg": ")" << name
-      << R"(", "duration": 0.4}, {"cmd": "wait", "duration": 0.2})";
-    first = false;
+  for (double advance : advances) {
+    for (dog::Leg leg : {dog::kHL, dog::kFL, dog::kHR, dog::kFR}) {
+      const Eigen::Vector3d n = dog::NominalFoot(leg);
+      const std::string leg_name(dog::LegName(leg));
+      s << (first ? "" : ",") << R"({"cmd": "shift", "away": ")" << leg_name
+        << R"(", "duration": 0.8}, {"cmd": "lift", "leg": ")" << leg_name
+        << R"(", "height": 0.03, "duration": 0.3}, {"cmd": "foot", "leg": ")" << leg_name
+        << R"(", "frame": "terrain", "x": )" << x + n.x() + advance << R"(, "y": )" << n.y()
+        << R"(, "z": 0.03, "duration": 0.4}, {"cmd": "down", "leg": ")" << leg_name
+        << R"(", "duration": 0.4}, {"cmd": "wait", "duration": 0.2})";
+      first = false;
+    }
   }
   s << "]}";
   return s.str();
 }
+
+std::string FourStepScript(double x) { return RoundsScript(x, {0.03}, "four-steps"); }
 
 // `trajlib-dog demo` records a short crawl on the stored terrain's point cloud; `trajlib demo
 // add` uploads it into a new behaviour library, one step per touchdown; `trajlib show` lists the
@@ -422,6 +431,82 @@ TEST_F(DogTest, ADemonstrationIsRecordedUploadedListedAndRoundTripped) {
   ASSERT_TRUE(after.ok());
   EXPECT_EQ(after->library().version(), 2u);
   EXPECT_EQ(after->trajectories(), 1u);
+}
+
+// Playback (thesis 4.3): a two-round crawl recorded by `trajlib-dog demo` and uploaded by
+// `trajlib demo add` is played back by `trajlib-dog run --mode library` from a start 1 cm and 3
+// degrees off the demonstration's, step by step, to where the demonstration ended, without the
+// planner. With a goal beyond that end the planner fills in after the last behaviour: its plan
+// joins the behaviour library, which then holds both kinds, and the run reaches the goal.
+TEST_F(DogTest, TrajlibDogRunPlaysBackAnUploadedDemonstration) {
+  const std::string pcd = dir_.path() + "/flat.pcd";
+  ASSERT_TRUE(dog::SaveHeightmapPcd(terrain_, pcd).ok());
+  const std::string script = dir_.path() + "/eight.json";
+  { std::ofstream(script) << RoundsScript(0.15, {0.03, 0.08}, "eight-steps"); }
+  const std::string csv = dir_.path() + "/eight.csv";
+  testing::ProgramRun r = testing::RunProgram(dir_.path(), "trajlib-dog",
+                                              "demo --terrain-file " + pcd + " --script " + script +
+                                                  " --seed 1 --start 0.15,0 -o " + csv + " --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  ASSERT_EQ(nlohmann::json::parse(r.out).at("touchdowns").get<int>(), 8) << r.out;
+  const std::string dom = " --domain " + std::to_string(domain_);
+  r = testing::RunProgram(dir_.path(), "trajlib",
+                          "demo add " + csv + " --terrain flat --library demos" + dom);
+  ASSERT_EQ(r.code, 0) << r.err;
+
+  // Where the demonstration ended: the centroid of its last step's end feet.
+  auto exported = client_->ExportLibrary("demos");
+  ASSERT_TRUE(exported.ok()) << exported.status().ToString();
+  ASSERT_EQ(exported->trajectories_size(), 1);
+  auto steps = dog::TrajectoryBehaviours(exported->trajectories(0));
+  ASSERT_TRUE(steps.ok()) << steps.status().ToString();
+  ASSERT_EQ(steps->size(), 8u);
+  const Eigen::Vector3d end = dog::Centroid(steps->back().end);
+  // Within 1 cm of it: the last step moves the centroid 1.25 cm, so the run may end one short.
+  const auto run = [&](double goal_x, const std::string& trace) {
+    char args[256];
+    std::snprintf(args, sizeof args,
+                  " --terrain flat --start 0.16,0.01,0.05 --goal %.6f,%.6f --goal-radius 0.01 "
+                  "--mode library --library demos --seed 2 --no-bumpers --plan-time 2 --json ",
+                  goal_x, end.y());
+    return testing::RunProgram(dir_.path(), "trajlib-dog",
+                               "run" + dom + args + "--trace " + dir_.path() + "/" + trace);
+  };
+  r = run(end.x(), "play.json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_TRUE(j.at("reached").get<bool>()) << r.out;
+  EXPECT_FALSE(j.at("fell").get<bool>());
+  EXPECT_EQ(j.at("planner_invocations").get<int>(), 0) << r.out;
+  EXPECT_GE(j.at("steps").get<int>(), 7) << r.out;
+  EXPECT_LE(j.at("steps").get<int>(), 8) << r.out;
+  EXPECT_EQ(j.at("behaviours").get<int>(), j.at("steps").get<int>()) << r.out;
+  auto trace = dog::ReadDogRunTrace(dir_.path() + "/play.json");
+  ASSERT_TRUE(trace.ok()) << trace.status().ToString();
+  ASSERT_EQ(trace->steps.size(), j.at("steps").get<size_t>());
+  const dog::Leg order[] = {dog::kHL, dog::kFL, dog::kHR, dog::kFR};
+  for (size_t i = 0; i < trace->steps.size(); ++i) {
+    const auto& s = trace->steps[i];
+    EXPECT_TRUE(s.behaviour) << i;
+    EXPECT_EQ(s.leg, order[i % 4]) << i;
+    EXPECT_EQ(s.segment, SegmentId(exported->trajectories(0).id(), static_cast<uint32_t>(i)));
+    // Each foot lands near where it landed in the demonstration.
+    EXPECT_LT((s.landed - s.target).head<2>().norm(), 0.01) << i;
+  }
+
+  // 12 cm beyond the end: the behaviours, then the planner's steps.
+  r = run(end.x() + 0.12, "beyond.json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  j = nlohmann::json::parse(r.out);
+  EXPECT_TRUE(j.at("reached").get<bool>()) << r.out;
+  EXPECT_GE(j.at("behaviours").get<int>(), 8) << r.out;
+  EXPECT_GE(j.at("planner_invocations").get<int>(), 1) << r.out;
+  EXPECT_GT(j.at("steps").get<int>(), j.at("behaviours").get<int>()) << r.out;
+  auto summary = client_->GetLibrary("demos");
+  ASSERT_TRUE(summary.ok());
+  EXPECT_EQ(summary->library().kind(), "behaviour");
+  EXPECT_EQ(summary->trajectories(),
+            1u + static_cast<uint64_t>(j.at("planner_invocations").get<int>()));
 }
 
 }  // namespace

@@ -120,6 +120,7 @@ std::string DogRunTraceToJson(const DogRunTrace& trace) {
                          {"slowed", s.slowed},
                          {"planned", s.planned},
                          {"skipped_ahead", s.skipped_ahead}});
+    if (s.behaviour) steps.back()["behaviour"] = true;
   }
   json doc{{"terrain", trace.terrain},
            {"library", trace.library},
@@ -189,6 +190,9 @@ StatusOr<DogRunTrace> ParseDogRunTrace(std::string_view json_text, std::string_v
     TRAJLIB_RETURN_IF_ERROR(ReadBool(s, "slowed", source, at, &step.slowed));
     TRAJLIB_RETURN_IF_ERROR(ReadBool(s, "planned", source, at, &step.planned));
     TRAJLIB_RETURN_IF_ERROR(ReadBool(s, "skipped_ahead", source, at, &step.skipped_ahead));
+    if (Member(s, "behaviour") != nullptr) {
+      TRAJLIB_RETURN_IF_ERROR(ReadBool(s, "behaviour", source, at, &step.behaviour));
+    }
     t.steps.push_back(step);
   }
 

@@ -43,6 +43,9 @@ struct DogRunTrace {
     bool slowed = false;         ///< run slowly: chosen again among the last few (3.4.2)
     bool planned = false;        ///< the planner was invoked from the stance before it
     bool skipped_ahead = false;  ///< the policy skipped ahead along its plan to this step
+    /// A demonstrated step played back (thesis 4.3): `leg` is its first moving leg, `target`
+    /// where that foot ended in the recording.
+    bool behaviour = false;
   };
   std::vector<TakenStep> steps;  ///< in the order they were executed
 
@@ -64,14 +67,15 @@ struct DogRunTrace {
 ///    "body": [{"t": time, "p": [x, y, z], "yaw": yaw}, ...],
 ///    "steps": [{"t": time, "leg": 0..3 (FL FR HL HR), "target": [x, y, z],
 ///               "landed": [x, y, z], "segment": n, "slowed": b, "planned": b,
-///               "skipped_ahead": b}, ...],
+///               "skipped_ahead": b, "behaviour": true (only for a behaviour)}, ...],
 ///    "plan_seconds": [s, ...], "reached": b, "fell": b, "execution_time_s": s,
 ///    "end": s, "end_position": [x, y, z] (only when known)}
 /// Non-finite numbers are written as null, which ParseDogRunTrace refuses.
 std::string DogRunTraceToJson(const DogRunTrace& trace);
 
 /// Parses DogRunTraceToJson's format; `source` names the document in errors. Every field is
-/// required but "end" and "end_position", which older traces lack (empty and none then).
+/// required but "end" and "end_position", which older traces lack (empty and none then), and a
+/// step's "behaviour" (false when absent).
 /// kInvalidArgument, "source: field what", naming the field (e.g. "steps[3].leg") for a document
 /// that is not JSON, a missing or mistyped field, a non-finite number, a mode other than
 /// "sequential" or "library", or a leg outside 0..3.

@@ -45,6 +45,16 @@ DogRunTrace Sample() {
                      true,
                      false,
                      true});
+  // A demonstrated step played back.
+  t.steps.push_back({2.1,
+                     kFR,
+                     {0.36, -0.09, 0.04},
+                     {0.3612, -0.0893, 0.0398},
+                     (3ull << 32) | 1,
+                     false,
+                     false,
+                     false,
+                     true});
   t.plan_seconds = {0.75, 0.125};
   t.reached = true;
   t.fell = false;
@@ -78,6 +88,7 @@ void ExpectSame(const DogRunTrace& a, const DogRunTrace& b) {
     EXPECT_EQ(a.steps[i].slowed, b.steps[i].slowed);
     EXPECT_EQ(a.steps[i].planned, b.steps[i].planned);
     EXPECT_EQ(a.steps[i].skipped_ahead, b.steps[i].skipped_ahead);
+    EXPECT_EQ(a.steps[i].behaviour, b.steps[i].behaviour);
   }
   EXPECT_EQ(a.plan_seconds, b.plan_seconds);
   EXPECT_EQ(a.reached, b.reached);
@@ -137,6 +148,21 @@ TEST(RunTraceTest, TracesWithoutTheirEndStillParse) {
   doc = json::parse(DogRunTraceToJson(Sample()));
   doc["end_position"] = json::array({0.1, 0.2});
   ExpectRejected(doc, "end_position");
+}
+
+TEST(RunTraceTest, OnlyABehaviourStepCarriesItsMark) {
+  const json doc = json::parse(DogRunTraceToJson(Sample()));
+  EXPECT_FALSE(doc["steps"][0].contains("behaviour"));  // planner steps: as before
+  EXPECT_EQ(doc["steps"][2]["behaviour"], true);
+  // Absent is false; present, it is checked like every other field.
+  json old = doc;
+  old["steps"][2].erase("behaviour");
+  auto parsed = ParseDogRunTrace(old.dump(), "old.json");
+  ASSERT_TRUE(parsed.ok()) << parsed.status().ToString();
+  EXPECT_FALSE(parsed->steps[2].behaviour);
+  json bad = doc;
+  bad["steps"][2]["behaviour"] = 1;
+  ExpectRejected(bad, "steps[2].behaviour");
 }
 
 TEST(RunTraceTest, MissingFieldsAreNamed) {
