@@ -85,13 +85,16 @@ StatusOr<Eigen::Vector3d> TerrainPoint(const Heightmap& terrain, double x, doubl
 StatusOr<DemoPose> Apply(const DemoScript& script, int i, const Heightmap& terrain, DemoPose p) {
   const DemoCommand& c = script.commands[static_cast<size_t>(i)];
   const auto foot = [&p](Leg leg) { return p.feet.segment<3>(3 * leg); };
+  // dx, dy along the trunk's heading and to its left, dz up.
+  const auto move_trunk = [&c, &p]() {
+    const double yaw = RollPitchYaw(p.trunk.linear()).z();
+    p.trunk.translation() += Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
+                                 Eigen::Vector3d(c.translation.x(), c.translation.y(), 0) +
+                             Eigen::Vector3d(0, 0, c.translation.z());
+  };
   switch (c.kind) {
     case DemoCommandKind::kBody: {
-      const double yaw = RollPitchYaw(p.trunk.linear()).z();
-      const Eigen::Vector3d move = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
-                                       Eigen::Vector3d(c.translation.x(), c.translation.y(), 0) +
-                                   Eigen::Vector3d(0, 0, c.translation.z());
-      p.trunk.translation() += move;
+      move_trunk();
       p.trunk.linear() = FromRollPitchYaw(RollPitchYaw(p.trunk.linear()) + c.rotation);
       return p;
     }
@@ -143,6 +146,7 @@ StatusOr<DemoPose> Apply(const DemoScript& script, int i, const Heightmap& terra
     }
     case DemoCommandKind::kFoot: {
       if (p.down[c.leg]) return Refuse(script, i, "the foot is on the ground: lift it first");
+      move_trunk();
       Eigen::Vector3d target;
       if (c.frame == FootFrame::kBody) {
         target = p.trunk * c.point;
@@ -206,7 +210,9 @@ Status CheckPose(const DemoScript& script, int i, double t, const DemoPose& p,
                       " m (world) is unreachable " + Num(t, "%.2f") +
                       " s into the command: " + why.message());
   }
-  if (!params.require_static_stability) return Status::Ok();
+  if (!params.require_static_stability || script.commands[static_cast<size_t>(i)].dynamic) {
+    return Status::Ok();
+  }
   for (Leg leg : kAllLegs) {
     if (p.down[leg]) continue;
     const double margin = SupportMargin(p.trunk.translation().head<2>(), p.feet, leg);

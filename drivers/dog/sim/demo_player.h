@@ -37,7 +37,8 @@ struct DemoPlayerParams {
   double integrator_limit = 0.03;
   /// Static stability: while a foot is lifted the commanded trunk centre must stay at least
   /// `min_support_margin` m inside the support triangle of the other three (checked by Create on
-  /// the whole script; false switches the check off, for dynamic moves).
+  /// the whole script except along commands marked `dynamic`; false switches the check off
+  /// everywhere).
   bool require_static_stability = true;
   double min_support_margin = 0.0;
   /// Spacing (s) of the reachability check of Create along every command.
@@ -56,8 +57,8 @@ class DemoPlayer {
   /// the ground, a shift onto a lifted foot; a foot position out of the leg's reach or beyond a
   /// joint limit anywhere along a command (naming the leg, the point in the world, how far into
   /// the command, and the inverse kinematics' reason); a trunk outside the support triangle while
-  /// a foot is lifted (with require_static_stability); kInvalidArgument for non-finite inputs or
-  /// a terrain point off the terrain.
+  /// a foot is lifted (with require_static_stability, outside dynamic commands); kInvalidArgument
+  /// for non-finite inputs or a terrain point off the terrain.
   static StatusOr<DemoPlayer> Create(const DemoScript& script, const Heightmap& terrain,
                                      const Eigen::Isometry3d& trunk, const Vector12d& feet,
                                      const DemoPlayerParams& params = {});

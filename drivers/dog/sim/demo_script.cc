@@ -135,7 +135,7 @@ StatusOr<DemoCommand> ParseLegCommand(const json& c, const std::string& where, D
     }
   } else if (cmd.kind == DemoCommandKind::kFoot) {
     TRAJLIB_RETURN_IF_ERROR(
-        OnlyFields(c, where, {"cmd", "duration", "leg", "frame", "x", "y", "z"}));
+        OnlyFields(c, where, {"cmd", "duration", "leg", "frame", "x", "y", "z", "dx", "dy", "dz"}));
     TRAJLIB_ASSIGN_OR_RETURN(const std::string frame, Text(c, where, "frame", "terrain"));
     if (frame == "terrain") {
       cmd.frame = FootFrame::kTerrain;
@@ -149,6 +149,10 @@ StatusOr<DemoCommand> ParseLegCommand(const json& c, const std::string& where, D
     std::optional<double> z;
     if (cmd.frame == FootFrame::kTerrain) z = 0.0;  // resting on the terrain
     TRAJLIB_ASSIGN_OR_RETURN(cmd.point.z(), Number(c, where, "z", z));
+    const std::array<std::string_view, 3> moves = {"dx", "dy", "dz"};
+    for (int k = 0; k < 3; ++k) {
+      TRAJLIB_ASSIGN_OR_RETURN(cmd.translation[k], Number(c, where, moves[k], 0.0));
+    }
   } else {  // kDown
     TRAJLIB_RETURN_IF_ERROR(OnlyFields(c, where, {"cmd", "duration", "leg", "z"}));
     TRAJLIB_ASSIGN_OR_RETURN(cmd.point.z(), Number(c, where, "z", -kDownPress));
@@ -156,10 +160,17 @@ StatusOr<DemoCommand> ParseLegCommand(const json& c, const std::string& where, D
   return cmd;
 }
 
-StatusOr<DemoCommand> ParseCommand(const json& c, const std::string& where) {
-  if (!c.is_object()) return Bad(where, "not an object");
-  TRAJLIB_ASSIGN_OR_RETURN(const std::string name, Text(c, where, "cmd"));
+StatusOr<DemoCommand> ParseCommand(const json& with_flag, const std::string& where) {
+  if (!with_flag.is_object()) return Bad(where, "not an object");
   DemoCommand cmd;
+  // "dynamic" is allowed on every command; the rest is the command's own.
+  json c = with_flag;
+  if (c.contains("dynamic")) {
+    if (!c.at("dynamic").is_boolean()) return Bad(Field(where, "dynamic"), "not true or false");
+    cmd.dynamic = c.at("dynamic").get<bool>();
+    c.erase("dynamic");
+  }
+  TRAJLIB_ASSIGN_OR_RETURN(const std::string name, Text(c, where, "cmd"));
   bool known = false;
   for (DemoCommandKind k :
        {DemoCommandKind::kBody, DemoCommandKind::kShift, DemoCommandKind::kLift,
@@ -267,6 +278,9 @@ ojson CommandJson(const DemoCommand& c) {
       j["x"] = c.point.x();
       j["y"] = c.point.y();
       j["z"] = c.point.z();
+      if (c.translation.x() != 0) j["dx"] = c.translation.x();
+      if (c.translation.y() != 0) j["dy"] = c.translation.y();
+      if (c.translation.z() != 0) j["dz"] = c.translation.z();
       break;
     case DemoCommandKind::kDown:
       j["leg"] = std::string(LegName(c.leg));
@@ -275,6 +289,7 @@ ojson CommandJson(const DemoCommand& c) {
     case DemoCommandKind::kWait:
       break;
   }
+  if (c.dynamic) j["dynamic"] = true;
   j["duration"] = c.duration;
   return j;
 }

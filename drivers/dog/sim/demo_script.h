@@ -29,11 +29,12 @@ namespace trajlib::dog::sim {
 //       "height": 0.1456, "orient": true, "duration": 1},
 //      {"cmd": "lift", "leg": "FL", "height": 0.04, "duration": 0.3},
 //      {"cmd": "foot", "leg": "FL", "frame": "terrain" | "body", "x": 0.3, "y": 0.07, "z": 0.04,
-//       "duration": 0.5},
+//       "dx": 0, "dy": 0, "dz": 0, "duration": 0.5},                      (dx, dy, dz optional)
 //      {"cmd": "down", "leg": "FL", "z": -0.003, "duration": 0.4},
 //      {"cmd": "wait", "duration": 0.2}]}
 //
-// The meaning of each command is DemoCommand's.
+// Every command may also carry "dynamic": true (default false). The meaning of each command and
+// field is DemoCommand's.
 
 /// m, how far a down command presses a foot centre below its resting position unless told.
 /// Without it a landed foot carries almost no load until the next shift and its contact flickers.
@@ -55,6 +56,10 @@ enum class FootFrame {
 struct DemoCommand {
   DemoCommandKind kind = DemoCommandKind::kWait;
   double duration = 0;  ///< s, > 0
+  /// Along this command the commanded trunk may leave the support triangle of the feet on the
+  /// ground (falling forward onto a leg): the player's static-stability check skips it. Every
+  /// other check still applies.
+  bool dynamic = false;
 
   /// kBody: the trunk moves by `translation` (dx, dy along the trunk's heading and to its left in
   /// the horizontal plane, dz up) and turns by `rotation` (droll, dpitch, dyaw added to its
@@ -78,7 +83,9 @@ struct DemoCommand {
   /// kLift: the foot rises `lift_height` m (> 0) straight up. The leg must be on the ground,
   /// and no other foot lifted.
   double lift_height = 0.04;
-  /// kFoot: the lifted foot moves along a straight line to `point` in `frame`.
+  /// kFoot: the lifted foot moves along a straight line to `point` in `frame` while the trunk
+  /// moves by `translation` as in kBody (zero unless told: a lunge, the trunk following the
+  /// reaching foot; a body-frame point is in the trunk frame at the command's end).
   /// kDown: the lifted foot moves straight down onto the terrain under it, its centre `point.z()`
   /// above the resting position (JSON default −kDownPress: pressed into the ground, which stops
   /// it there, so that the leg takes its share of the weight); the leg is on the ground afterwards.

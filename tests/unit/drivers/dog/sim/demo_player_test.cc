@@ -137,6 +137,77 @@ TEST(DemoPlayerTest, FootInTheBodyFrame) {
   EXPECT_NEAR((p->after(2).feet.segment<3>(3 * kHR) - want).norm(), 0.0, 1e-12);
 }
 
+TEST(DemoPlayerTest, FootWithAMoveLungesTheTrunk) {
+  const Flat f;
+  StatusOr<DemoPlayer> p =
+      DemoPlayer::Create(Script(R"({"cmd": "shift", "away": "FL", "duration": 1},
+                {"cmd": "lift", "leg": "FL", "height": 0.02, "duration": 0.3},
+                {"cmd": "foot", "leg": "FL", "x": 0.1, "y": 0.08, "z": 0.02, "dx": 0.01,
+                 "dz": -0.01, "duration": 0.5},
+                {"cmd": "foot", "leg": "FL", "frame": "body", "x": 0.1, "y": 0.08, "z": -0.11,
+                 "dx": -0.01, "duration": 0.5})"),
+                         f.terrain, f.trunk, f.feet);
+  ASSERT_TRUE(p.ok()) << p.status().ToString();
+  const Eigen::Isometry3d& before = p->after(1).trunk;
+  const DemoPose& lunged = p->after(2);
+  EXPECT_NEAR(
+      (lunged.trunk.translation() - before.translation() - Eigen::Vector3d(0.01, 0, -0.01)).norm(),
+      0.0, 1e-12);
+  EXPECT_NEAR(
+      (lunged.feet.segment<3>(3 * kFL) - Eigen::Vector3d(0.1, 0.08, 0.02 + kFootRadius + 0.02))
+          .norm(),
+      0.0, 1e-12);
+  // Half way through, the trunk and the foot are both half way (minimum jerk).
+  const DemoPose mid = p->At(p->command_start(2) + 0.25);
+  EXPECT_NEAR(mid.trunk.translation().x(), before.translation().x() + 0.005, 1e-12);
+  // A body-frame point is in the trunk frame at the command's end.
+  const DemoPose& back = p->after(3);
+  EXPECT_NEAR(back.trunk.translation().x(), before.translation().x(), 1e-12);
+  EXPECT_NEAR(
+      (back.feet.segment<3>(3 * kFL) - back.trunk * Eigen::Vector3d(0.1, 0.08, -0.11)).norm(), 0.0,
+      1e-12);
+}
+
+TEST(DemoPlayerTest, DynamicCommandsMayLeaveTheSupportTriangle) {
+  const Flat f;
+  // FL lifted, then the trunk lunges forward out of the triangle of FR, HL, HR while the foot
+  // reaches out (falling forward onto FL), and the foot comes down.
+  const auto lunge = [](const char* foot_flag, const char* down_flag) {
+    return std::string(R"({"cmd": "shift", "away": "FL", "duration": 1},
+                {"cmd": "lift", "leg": "FL", "height": 0.02, "duration": 0.3},
+                {"cmd": "foot", "leg": "FL", "x": 0.16, "y": 0.08, "z": 0.02, "dx": 0.07,)") +
+           foot_flag + R"( "duration": 0.4},
+                {"cmd": "down", "leg": "FL",)" +
+           down_flag + R"( "duration": 0.2})";
+  };
+  const std::string outside = "the trunk is";
+  StatusOr<DemoPlayer> plain =
+      DemoPlayer::Create(Script(lunge("", "")), f.terrain, f.trunk, f.feet);
+  ASSERT_FALSE(plain.ok());
+  EXPECT_EQ(plain.status().message().rfind("commands[2] (foot FL): " + outside, 0), 0u)
+      << plain.status().ToString();
+  // Marking the lunge alone is not enough: the trunk is still outside while the foot comes down.
+  StatusOr<DemoPlayer> half =
+      DemoPlayer::Create(Script(lunge(R"( "dynamic": true,)", "")), f.terrain, f.trunk, f.feet);
+  ASSERT_FALSE(half.ok());
+  EXPECT_EQ(half.status().message().rfind("commands[3] (down FL): " + outside, 0), 0u)
+      << half.status().ToString();
+  StatusOr<DemoPlayer> dynamic = DemoPlayer::Create(
+      Script(lunge(R"( "dynamic": true,)", R"( "dynamic": true,)")), f.terrain, f.trunk, f.feet);
+  ASSERT_TRUE(dynamic.ok()) << dynamic.status().ToString();
+  EXPECT_LT(SupportMargin(dynamic->after(2).trunk.translation().head<2>(), f.feet, kFL), 0.0);
+  // Reach and joint limits are still checked along a dynamic command.
+  StatusOr<DemoPlayer> far =
+      DemoPlayer::Create(Script(R"({"cmd": "shift", "away": "FL", "duration": 1},
+                {"cmd": "lift", "leg": "FL", "height": 0.02, "duration": 0.3},
+                {"cmd": "foot", "leg": "FL", "x": 0.4, "y": 0.08, "z": 0.02, "dynamic": true,
+                 "duration": 0.4})"),
+                         f.terrain, f.trunk, f.feet);
+  ASSERT_FALSE(far.ok());
+  EXPECT_NE(far.status().message().find("unreachable"), std::string::npos)
+      << far.status().ToString();
+}
+
 TEST(DemoPlayerTest, RefusesAnUnreachablePointNamingTheCommand) {
   const Flat f;
   StatusOr<DemoPlayer> p =

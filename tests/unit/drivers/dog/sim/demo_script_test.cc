@@ -37,7 +37,11 @@ TEST(DemoScriptTest, ReadsEveryCommand) {
       {"cmd": "foot", "leg": "HR", "x": 0.1, "y": -0.07, "duration": 0.4},
       {"cmd": "down", "leg": "HR", "z": -0.002, "duration": 0.4},
       {"cmd": "down", "leg": "HR", "duration": 0.4},
-      {"cmd": "wait", "duration": 0.2}]})");
+      {"cmd": "wait", "duration": 0.2},
+      {"cmd": "lift", "leg": "FL", "height": 0.03, "duration": 0.3},
+      {"cmd": "foot", "leg": "FL", "x": 0.5, "y": 0.07, "z": 0.02, "dx": 0.08, "dz": -0.015,
+       "dynamic": true, "duration": 0.4},
+      {"cmd": "down", "leg": "FL", "dynamic": false, "duration": 0.2}]})");
   ASSERT_TRUE(s.ok()) << s.status().ToString();
   EXPECT_EQ(s->name, "n");
   EXPECT_EQ(s->note, "who");
@@ -48,7 +52,7 @@ TEST(DemoScriptTest, ReadsEveryCommand) {
   EXPECT_DOUBLE_EQ(s->terrain->runout, 0.3);
   ASSERT_TRUE(s->start.has_value());
   EXPECT_DOUBLE_EQ(s->start->yaw, 0.1);
-  ASSERT_EQ(s->commands.size(), 9u);
+  ASSERT_EQ(s->commands.size(), 12u);
   const DemoCommand& body = s->commands[0];
   EXPECT_EQ(body.kind, DemoCommandKind::kBody);
   EXPECT_EQ(body.translation, Eigen::Vector3d(0.01, -0.02, 0.005));
@@ -75,6 +79,15 @@ TEST(DemoScriptTest, ReadsEveryCommand) {
   EXPECT_DOUBLE_EQ(s->commands[6].point.z(), -0.002);
   EXPECT_DOUBLE_EQ(s->commands[7].point.z(), -kDownPress);  // the default press
   EXPECT_EQ(s->commands[8].kind, DemoCommandKind::kWait);
+  // A lunge: the foot command moves the trunk too, and is marked dynamic.
+  const DemoCommand& lunge = s->commands[10];
+  EXPECT_EQ(lunge.kind, DemoCommandKind::kFoot);
+  EXPECT_EQ(lunge.point, Eigen::Vector3d(0.5, 0.07, 0.02));
+  EXPECT_EQ(lunge.translation, Eigen::Vector3d(0.08, 0, -0.015));
+  EXPECT_TRUE(lunge.dynamic);
+  EXPECT_EQ(s->commands[5].translation, Eigen::Vector3d::Zero());  // no lunge unless told
+  EXPECT_FALSE(s->commands[11].dynamic);
+  for (int i = 0; i < 10; ++i) EXPECT_FALSE(s->commands[static_cast<size_t>(i)].dynamic) << i;
 
   // Written and read back: the same script.
   const StatusOr<DemoScript> again = ParseDemoScript(DemoScriptToJson(*s));
@@ -90,6 +103,7 @@ TEST(DemoScriptTest, ReadsEveryCommand) {
     EXPECT_EQ(a.support, b.support) << i;
     EXPECT_EQ(a.point, b.point) << i;
     EXPECT_EQ(a.leg, b.leg) << i;
+    EXPECT_EQ(a.dynamic, b.dynamic) << i;
   }
 }
 
@@ -127,6 +141,10 @@ TEST(DemoScriptTest, RefusalsNameTheCommandAndTheField) {
   ExpectRefused(R"({"cmd": "shift", "legs": ["FL", "FL", "HL"], "duration": 1})",
                 "commands[0].legs[1]: named twice");
   ExpectRefused(R"({"cmd": "shift", "duration": 1})", "commands[0]: give one of 'away'");
+  ExpectRefused(R"({"cmd": "wait", "dynamic": 1, "duration": 1})",
+                "commands[0].dynamic: not true or false");
+  ExpectRefused(R"({"cmd": "down", "leg": "FL", "dx": 0.01, "duration": 1})",
+                "commands[0].dx: unknown field");
   const StatusOr<DemoScript> t = ParseDemoScript(
       R"({"terrain": {"kind": "gap", "boards": 2.5, "seed": 1}, "commands": [{"cmd": "wait", "duration": 1}]})");
   ASSERT_FALSE(t.ok());
