@@ -1,11 +1,13 @@
 # The LittleDog experiments: plan-then-execute rocks crossings and thesis table 3.1.
 
-# trajlib_dog_experiments: a footstep plan over a seeded course executed in the MuJoCo world, and
-# joystick scripts made from footstep sequences.
+# trajlib_dog_experiments: a footstep plan over a seeded course executed in the MuJoCo world,
+# joystick scripts made from footstep sequences, and the gap-crossing script.
 # May depend on: trajlib_dog_planning, trajlib_dog_sim, trajlib_dog.
 add_library(trajlib_dog_experiments STATIC
   demo_crawl.cc
   demo_crawl.h
+  gap_crossing.cc
+  gap_crossing.h
   rocks_crossing.cc
   rocks_crossing.h
 )
@@ -19,6 +21,11 @@ target_link_libraries(exp-dog-rocks PRIVATE trajlib_dog_experiments trajlib_dog_
                                             nlohmann_json::nlohmann_json)
 trajlib_warnings(exp-dog-rocks)
 
+# exp-dog-gap: the gap-crossing script per course seed, run for world seeds 1..N.
+add_executable(exp-dog-gap exp_dog_gap_main.cc)
+target_link_libraries(exp-dog-gap PRIVATE trajlib_dog_experiments CLI11::CLI11)
+trajlib_warnings(exp-dog-gap)
+
 # exp-dog-table31: thesis table 3.1, sequential against library execution on four start sets.
 add_executable(exp-dog-table31 exp_dog_table31.cc)
 target_link_libraries(exp-dog-table31 PRIVATE trajlib_dog_client trajlib_cli trajlib_client
@@ -30,4 +37,7 @@ trajlib_warnings(exp-dog-table31)
 if(TRAJLIB_BUILD_TESTS)
   # Plan-then-execute on a seeded rocks course (MuJoCo).
   trajlib_test(dog_rocks_crossing_tests SOURCES rocks_crossing_test.cc LIBS trajlib_dog_experiments)
+  # The gap's trench found on its course, the crossing script accepted by the player, and the
+  # shipped seed-1 script crossing in MuJoCo.
+  trajlib_test(dog_gap_crossing_tests SOURCES gap_crossing_test.cc LIBS trajlib_dog_experiments)
 endif()
