@@ -23,7 +23,8 @@ trajlib_warnings(exp-dog-rocks)
 
 # exp-dog-gap: the gap-crossing script per course seed, run for world seeds 1..N.
 add_executable(exp-dog-gap exp_dog_gap_main.cc)
-target_link_libraries(exp-dog-gap PRIVATE trajlib_dog_experiments CLI11::CLI11)
+target_link_libraries(exp-dog-gap PRIVATE trajlib_dog_experiments CLI11::CLI11
+                                          nlohmann_json::nlohmann_json)
 trajlib_warnings(exp-dog-gap)
 
 # exp-dog-table31: thesis table 3.1, sequential against library execution on four start sets.

@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "clients/common/command_line.h"
+#include "clients/common/json_output.h"
 #include "drivers/dog/sim/demo_player.h"
 #include "drivers/dog/sim/demo_script.h"
 #include "drivers/dog/sim/dog_world.h"
@@ -17,10 +19,7 @@ namespace {
 
 namespace dog = trajlib::dog;
 
-int Fail(const trajlib::Status& s) {
-  std::fprintf(stderr, "exp-dog-gap: %s\n", s.ToString().c_str());
-  return 1;
-}
+int Fail(const trajlib::Status& s) { return trajlib::client::ReportError("exp-dog-gap", s, false); }
 
 }  // namespace
 
@@ -57,7 +56,9 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--hr-margin", p.hr_margin, "m, trunk inside HR's support triangle")
       ->capture_default_str();
-  CLI11_PARSE(app, argc, argv);
+  if (const auto exit = trajlib::client::ParseCommandLine(app, argc, argv, "exp-dog-gap")) {
+    return *exit;
+  }
   if (!script_file.empty() && courses.size() != 1) {
     return Fail(trajlib::Status::InvalidArgument("--write-script needs a single --courses seed"));
   }
