@@ -186,7 +186,9 @@ CLI::App* AddDemoCommand(CLI::App& app, DemoCommandArgs* a) {
   demo->add_flag("--slip", a->slip, "also seeded foot slips");
   demo->add_flag("--dynamic", a->dynamic,
                  "let the trunk leave the support triangle while a foot is lifted (falling "
-                 "forward onto a leg); by default such a script is refused before it runs");
+                 "forward onto a leg) anywhere in the script; by default only along commands "
+                 "marked \"dynamic\": true, and a script that leaves it elsewhere is refused "
+                 "before it runs");
   demo->add_option("-o,--output", a->output, "the recording, CSV")->required();
   demo->add_flag("--keep-failed", a->keep_failed, "write the recording also after a fall");
   demo->add_flag("--json", a->json, "print the result as one JSON object");
