@@ -42,7 +42,10 @@ int main(int argc, char** argv) {
                  "write the script of the (single) course seed, for trajlib-dog demo --script");
   app.add_option("--front-beyond", p.front_beyond, "m, front feet land past the far edge")
       ->capture_default_str();
-  app.add_option("--lunge-dx", p.lunge_dx, "m, FL's lunge forward")->capture_default_str();
+  app.add_option("--lunge-dx", p.lunge_dx, "m, FL's lunge forward over a wide trench")
+      ->capture_default_str();
+  app.add_option("--lunge-dx-narrow", p.lunge_dx_narrow, "m, FL's lunge over a narrow trench")
+      ->capture_default_str();
   app.add_option("--lunge-dz", p.lunge_dz, "m, FL's lunge up")->capture_default_str();
   app.add_option("--lunge-time", p.lunge_time, "s, FL's lunge")->capture_default_str();
   app.add_option("--hind-lower", p.hind_lower, "m, the trunk lowered for the hind crossing")

@@ -1,6 +1,7 @@
 // The gap-crossing script (see gap_crossing.h).
 #include "tests/experiments/dog/gap_crossing.h"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <utility>
@@ -129,7 +130,10 @@ StatusOr<sim::DemoScript> GapCrossingScript(uint64_t course_seed, const GapCross
   c.push_back(Shift(kFL, p.margin, p.shift_time));
   c.push_back(Lift(kFL, 0.03, p.lift_time));
   DemoCommand lunge = Foot(kFL, land, y, 0.02, p.lunge_time);
-  lunge.translation = Eigen::Vector3d(p.lunge_dx, 0, p.lunge_dz);
+  const double u =
+      std::clamp((trench.width() - p.narrow_width) / (p.wide_width - p.narrow_width), 0.0, 1.0);
+  lunge.translation = Eigen::Vector3d(
+      Round(p.lunge_dx_narrow + u * (p.lunge_dx - p.lunge_dx_narrow)), 0, p.lunge_dz);
   lunge.dynamic = true;
   c.push_back(lunge);
   DemoCommand down = Down(kFL, p.lunge_down_time);

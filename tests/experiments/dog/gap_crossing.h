@@ -32,9 +32,14 @@ struct GapCrossingParams {
   double front_before = 0.0175;
   double start_lower = 0.02;  ///< the trunk is lowered this much first
   /// FL's fall forward: it lands `front_beyond` past the far edge while the trunk moves
-  /// `lunge_dx` forward and `lunge_dz` up in `lunge_time`; FR lands as far.
+  /// forward and `lunge_dz` up in `lunge_time`; FR lands as far. The lunge forward is
+  /// `lunge_dx_narrow` for a trench up to `narrow_width` wide, `lunge_dx` from `wide_width` on,
+  /// linear between (a narrow trench's shorter lunge leaves the trunk less far out).
   double front_beyond = 0.045;
   double lunge_dx = 0.08;
+  double lunge_dx_narrow = 0.07;
+  double narrow_width = 0.14;
+  double wide_width = 0.155;
   double lunge_dz = -0.015;
   double lunge_time = 0.4;
   double lunge_down_time = 0.2;
