@@ -4,6 +4,8 @@
 # joystick scripts made from footstep sequences.
 # May depend on: trajlib_dog_planning, trajlib_dog_sim, trajlib_dog.
 add_library(trajlib_dog_experiments STATIC
+  demo_barrier.cc
+  demo_barrier.h
   demo_crawl.cc
   demo_crawl.h
   rocks_crossing.cc
@@ -19,6 +21,12 @@ target_link_libraries(exp-dog-rocks PRIVATE trajlib_dog_experiments trajlib_dog_
                                             nlohmann_json::nlohmann_json)
 trajlib_warnings(exp-dog-rocks)
 
+# exp-dog-barrier: the barrier demonstration (script generation, world seeds 1..N, clearances).
+add_executable(exp-dog-barrier exp_dog_barrier_main.cc)
+target_link_libraries(exp-dog-barrier PRIVATE trajlib_dog_experiments CLI11::CLI11
+                                              nlohmann_json::nlohmann_json)
+trajlib_warnings(exp-dog-barrier)
+
 # exp-dog-table31: thesis table 3.1, sequential against library execution on four start sets.
 add_executable(exp-dog-table31 exp_dog_table31.cc)
 target_link_libraries(exp-dog-table31 PRIVATE trajlib_dog_client trajlib_cli trajlib_client
@@ -30,4 +38,6 @@ trajlib_warnings(exp-dog-table31)
 if(TRAJLIB_BUILD_TESTS)
   # Plan-then-execute on a seeded rocks course (MuJoCo).
   trajlib_test(dog_rocks_crossing_tests SOURCES rocks_crossing_test.cc LIBS trajlib_dog_experiments)
+  # The barrier script's helpers: finding the barrier, link clearance (no MuJoCo run).
+  trajlib_test(dog_barrier_script_tests SOURCES demo_barrier_test.cc LIBS trajlib_dog_experiments)
 endif()
