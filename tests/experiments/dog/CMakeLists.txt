@@ -4,6 +4,8 @@
 # joystick scripts made from footstep sequences, and the gap-crossing script.
 # May depend on: trajlib_dog_planning, trajlib_dog_sim, trajlib_dog.
 add_library(trajlib_dog_experiments STATIC
+  demo_barrier.cc
+  demo_barrier.h
   demo_crawl.cc
   demo_crawl.h
   gap_crossing.cc
@@ -26,6 +28,12 @@ add_executable(exp-dog-gap exp_dog_gap_main.cc)
 target_link_libraries(exp-dog-gap PRIVATE trajlib_dog_experiments CLI11::CLI11
                                           nlohmann_json::nlohmann_json)
 trajlib_warnings(exp-dog-gap)
+
+# exp-dog-barrier: the barrier demonstration (script generation, world seeds 1..N, clearances).
+add_executable(exp-dog-barrier exp_dog_barrier_main.cc)
+target_link_libraries(exp-dog-barrier PRIVATE trajlib_dog_experiments CLI11::CLI11
+                                              nlohmann_json::nlohmann_json)
+trajlib_warnings(exp-dog-barrier)
 
 # exp-dog-table31: thesis table 3.1, sequential against library execution on four start sets.
 add_executable(exp-dog-table31 exp_dog_table31.cc)
@@ -59,4 +67,7 @@ if(TRAJLIB_BUILD_TESTS)
   # The gap's trench found on its course, the crossing script accepted by the player, and the
   # shipped seed-1 script crossing in MuJoCo.
   trajlib_test(dog_gap_crossing_tests SOURCES gap_crossing_test.cc LIBS trajlib_dog_experiments)
+
+  # The barrier script's helpers: finding the barrier, link clearance (no MuJoCo run).
+  trajlib_test(dog_barrier_script_tests SOURCES demo_barrier_test.cc LIBS trajlib_dog_experiments)
 endif()
