@@ -395,6 +395,16 @@ TEST(CliJsonExperiments, EveryExperimentPrintsOneDocumentOnSuccessAndOnError) {
        "",
        {"/seed"}},
       {"exp-maze-sweep", "--starts 10 --window 20 --json", "INVALID_ARGUMENT"},
+      {"exp-dog-barrier",
+       "--terrain-seed 7 --seeds 0 --crossing-height 0.15 --front-after 0.09 --front-before 0.05 "
+       "--margin 0.02 --approach-stance 0.08 --hover 0.07 --min-clearance 0.002 --hind-after 0.05 "
+       "--hind-before 0.08 --front-beyond 0.15 --json",
+       ""},
+      {"exp-dog-barrier", "--boards 0 --json", "INVALID_ARGUMENT"},
+      {"exp-transfer", "--basis --json", ""},
+      {"exp-transfer", "--json", "INVALID_ARGUMENT"},
+      {"exp-demos", "--only gap-1b-s1 --seeds 1 --no-baseline --json", ""},
+      {"exp-demos", "--only nosuch --json", "NOT_FOUND"},
   };
   ExpectEveryCommandCovered(
       JsonExperiments(d), cases,

@@ -140,7 +140,7 @@ int main(int argc, char** argv) {
       barrier->x_end, script.commands.size(), refused, why.empty() ? "" : ": ", why.c_str());
   trajlib::StatusOr<dog::sim::DemoPlayer> player =
       dog::sim::DemoPlayer::Create(script, *terrain, trunk, feet);
-  json out{{"terrain_seed", terrain_seed},
+  json out{{"terrain_seed", std::to_string(terrain_seed)},
            {"barrier_height_m", barrier->height},
            {"barrier_x_m", barrier->x},
            {"commands", script.commands.size()},
@@ -166,6 +166,12 @@ int main(int argc, char** argv) {
     f << dog::sim::DemoScriptToJson(script);
     if (!f) return Fail(trajlib::Status::Io(script_file + ": cannot write"), as_json);
   }
+  // A script the player refuses is no result: the error, after the script was written (to look at).
+  if (!player.ok()) {
+    return Fail(trajlib::Status::FailedPrecondition("the player refuses the script: " +
+                                                    player.status().message()),
+                as_json);
+  }
   json runs = json::array();
   int completed = 0;
   for (int seed = 1; seed <= seeds && player.ok(); ++seed) {
@@ -189,7 +195,7 @@ int main(int argc, char** argv) {
                  seed, r->report.c_str(), r->steps, r->touchdowns, end.x(), c.trunk, c.trunk_t,
                  c.legs, c.legs_leg.c_str(), c.legs_t, c.feet, c.feet_t, r->median_foot_error_m,
                  r->max_foot_error_m, r->ik_failures, r->cpu_s);
-    runs.push_back({{"seed", seed},
+    runs.push_back({{"seed", std::to_string(seed)},
                     {"completed", r->completed},
                     {"fell", r->fell},
                     {"report", r->report},
@@ -210,5 +216,5 @@ int main(int argc, char** argv) {
     std::printf("barrier %.1f cm: %d/%d world seeds completed with steps == touchdowns\n",
                 100 * barrier->height, completed, seeds);
   }
-  return player.ok() ? 0 : 1;
+  return 0;
 }
