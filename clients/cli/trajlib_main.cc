@@ -11,6 +11,7 @@
 #include "clients/cli/render_command.h"
 #include "clients/cli/server_commands.h"
 #include "clients/cli/terrain_command.h"
+#include "clients/cli/transfer_command.h"
 #include "clients/common/client.h"
 #include "clients/common/command_line.h"
 #include "clients/common/json_output.h"
@@ -86,7 +87,8 @@ int main(int argc, char** argv) {
       cli::StatusCommand(app),  cli::ListCommand(app),   cli::ShowCommand(app),
       cli::RemoveCommand(app),  cli::ImportCommand(app), cli::AddCommand(app),
       cli::ExportCommand(app),  cli::QueryCommand(app),  cli::RenderCommand(app),
-      cli::TerrainCommand(app), cli::DemoCommand(app)};
+      cli::TerrainCommand(app), cli::DemoCommand(app),   cli::TransferCommand(app),
+      cli::SearchCommand(app)};
   constexpr const char* kFooter =
       "Options of every command, before or after it: --domain N, --config FILE, --timeout S, "
       "--json (see trajlib --help).";

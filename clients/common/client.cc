@@ -4,7 +4,10 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
+#include <mutex>
 #include <string>
+#include <thread>
 
 #include "idl/dds/participant.h"
 #include "idl/dds/payload.h"
@@ -103,6 +106,8 @@ struct Client::Impl {
   std::unique_ptr<RpcClient<dds::GrowService>> grow;
   std::unique_ptr<RpcClient<dds::TerrainService>> terrain;
   std::unique_ptr<RpcClient<dds::FootstepService>> footstep;
+  std::unique_ptr<RpcClient<dds::TransferService>> transfer;
+  std::unique_ptr<RpcClient<dds::TransferControlService>> transfer_control;
   // The policy query's samples, kept between calls so that their sequences keep their storage.
   std::unique_ptr<Sample<trajlib_PolicyRequest>> policy_request;
   std::unique_ptr<Sample<trajlib_PolicyReply>> policy_reply;
@@ -131,6 +136,71 @@ struct Client::Impl {
     const dds::CallOptions call = CallTiming(S::kRetry, options, work);
     TRAJLIB_RETURN_IF_ERROR(c->Call(req, rep, call));
     return ReplyStatus(*rep);
+  }
+
+  /// A transfer service call, watched as `watch` says (TransferWatch) by a thread of its own
+  /// that talks to the control service while this thread waits for the reply. `what` names the
+  /// payload's record in the error when it does not parse.
+  template <typename Record>
+  StatusOr<Record> TransferCall(trajlib_TransferRequest* req, const TransferWatch& watch,
+                                const char* what) {
+    Sample<trajlib_TransferReply> rep(&trajlib_TransferReply_desc);
+    TRAJLIB_ASSIGN_OR_RETURN(RpcClient<dds::TransferService> * c, Endpoint(&transfer));
+    const bool watched = watch.progress || watch.cancel != nullptr;
+    RpcClient<dds::TransferControlService>* control = nullptr;
+    if (watched) {
+      TRAJLIB_ASSIGN_OR_RETURN(control, Endpoint(&transfer_control));
+    }
+    const uint64_t request_id = c->next_request_id();
+    std::mutex mutex;
+    std::condition_variable wake;
+    bool finished = false;
+    std::thread watcher;
+    if (watched) {
+      watcher = std::thread([&, control, request_id] {
+        Sample<trajlib_TransferControlRequest> creq(&trajlib_TransferControlRequest_desc);
+        Sample<trajlib_TransferControlReply> crep(&trajlib_TransferControlReply_desc);
+        dds::CallOptions timing;
+        timing.deadline = std::max(std::chrono::nanoseconds(watch.interval) * 4,
+                                   std::chrono::nanoseconds(std::chrono::seconds(1)));
+        timing.first_attempt = timing.deadline / 2;
+        bool cancel_sent = false;
+        std::unique_lock<std::mutex> lock(mutex);
+        while (!wake.wait_for(lock, watch.interval, [&] { return finished; })) {
+          lock.unlock();
+          const bool cancel = watch.cancel != nullptr &&
+                              watch.cancel->load(std::memory_order_relaxed) && !cancel_sent;
+          creq->op = cancel ? trajlib_TransferControlCancel : trajlib_TransferControlProgress;
+          creq->transfer_request_id = request_id;
+          if (cancel || watch.progress) {
+            const bool answered =
+                control->Call(creq.get(), crep.get(), timing).ok() && crep->status == 0;
+            if (cancel && answered) cancel_sent = true;
+            if (answered && crep->running && watch.progress) {
+              watch.progress({std::string(dds::ViewString(crep->stage)), crep->done, crep->total});
+            }
+          }
+          lock.lock();
+        }
+      });
+    }
+    const dds::CallOptions call = CallTiming(dds::TransferService::kRetry, options, {});
+    Status st = c->Call(req, rep.get(), call);
+    if (watched) {
+      {
+        std::lock_guard<std::mutex> lock(mutex);
+        finished = true;
+      }
+      wake.notify_all();
+      watcher.join();
+    }
+    TRAJLIB_RETURN_IF_ERROR(st);
+    TRAJLIB_RETURN_IF_ERROR(ReplyStatus(*rep));
+    Record record;
+    if (!ParsePayload(rep->payload, &record)) {
+      return Status::DataLoss(std::string("unreadable ") + what);
+    }
+    return record;
   }
 
   Status LibraryCall(Sample<trajlib_LibraryRequest>* req, Sample<trajlib_LibraryReply>* rep) {
@@ -541,6 +611,71 @@ Status Client::Query(std::string_view library, std::span<const double> state, Po
   out->segment = rep->segment;
   out->distance = rep->distance;
   return Status::Ok();
+}
+
+namespace {
+
+/// `names` comma-separated, checked as the wire bounds them.
+StatusOr<std::string> JoinNames(const std::vector<std::string>& names, const char* what) {
+  if (names.size() > dds::TransferBounds::kMaxNames) {
+    return Status::InvalidArgument("at most " + std::to_string(dds::TransferBounds::kMaxNames) +
+                                   " " + what + " names");
+  }
+  std::string joined;
+  for (const std::string& n : names) {
+    TRAJLIB_RETURN_IF_ERROR(CheckName(n));
+    if (n.find(',') != std::string::npos) {
+      return Status::InvalidArgument(std::string(what) + " name '" + n + "' holds a comma");
+    }
+    joined += (joined.empty() ? "" : ",") + n;
+  }
+  return joined;
+}
+
+}  // namespace
+
+StatusOr<records::TransferBasisReport> Client::FitTransferBasis(
+    const std::vector<std::string>& terrains, const TransferWatch& watch) {
+  TRAJLIB_ASSIGN_OR_RETURN(const std::string names, JoinNames(terrains, "terrain"));
+  Sample<trajlib_TransferRequest> req(&trajlib_TransferRequest_desc);
+  req->op = trajlib_TransferOpBasis;
+  dds::CopyString(req->names, names);
+  return impl_->TransferCall<records::TransferBasisReport>(req.get(), watch, "basis report");
+}
+
+StatusOr<records::TransferReport> Client::TransferLibraries(const std::vector<std::string>& sources,
+                                                            std::string_view terrain,
+                                                            std::string_view out, bool replace,
+                                                            const TransferWatch& watch) {
+  TRAJLIB_ASSIGN_OR_RETURN(const std::string names, JoinNames(sources, "source library"));
+  TRAJLIB_RETURN_IF_ERROR(CheckName(terrain));
+  TRAJLIB_RETURN_IF_ERROR(CheckName(out));
+  Sample<trajlib_TransferRequest> req(&trajlib_TransferRequest_desc);
+  req->op = trajlib_TransferOpLibraries;
+  dds::CopyString(req->names, names);
+  dds::CopyString(req->terrain, terrain);
+  dds::CopyString(req->name, out);
+  req->replace = replace;
+  return impl_->TransferCall<records::TransferReport>(req.get(), watch, "transfer report");
+}
+
+StatusOr<records::SearchReport> Client::SearchTransferred(std::string_view library,
+                                                          const SearchQuery& query,
+                                                          std::string_view path,
+                                                          const TransferWatch& watch) {
+  TRAJLIB_RETURN_IF_ERROR(CheckName(library));
+  TRAJLIB_RETURN_IF_ERROR(CheckName(path));
+  Sample<trajlib_TransferRequest> req(&trajlib_TransferRequest_desc);
+  req->op = trajlib_TransferOpSearch;
+  dds::CopyString(req->library, library);
+  dds::CopyString(req->name, path);
+  req->start_x = query.start_x;
+  req->start_y = query.start_y;
+  req->start_yaw = query.start_yaw;
+  req->goal_x = query.goal_x;
+  req->goal_y = query.goal_y;
+  req->replace = query.replace;
+  return impl_->TransferCall<records::SearchReport>(req.get(), watch, "search report");
 }
 
 }  // namespace trajlib::client

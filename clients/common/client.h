@@ -2,6 +2,7 @@
 // clients and the tests use.
 #pragma once
 
+#include <atomic>
 #include <chrono>
 #include <cstdint>
 #include <functional>
@@ -135,6 +136,35 @@ struct FootstepResult {
   uint64_t expansions = 0;
 };
 
+/// The server's progress on a transfer service call (trajlib/transfer/control).
+struct TransferProgress {
+  std::string stage;  ///< "basis", "matching", "storing", "searching"
+  uint32_t done = 0;  ///< of `total` units of the stage
+  uint32_t total = 0;
+};
+
+/// How a transfer service call (FitTransferBasis, TransferLibraries, SearchTransferred) shows
+/// progress and stops. While the call waits, a thread of the call's own asks the server every
+/// `interval` for the request's progress and hands it to `progress` (called on that thread;
+/// best-effort: a progress reply that does not come is skipped), and once `*cancel` is true asks
+/// the server to cancel the request; the call then ends with the server's kCancelled (the
+/// server stores nothing) unless the request was done already.
+struct TransferWatch {
+  std::function<void(const TransferProgress&)> progress;
+  const std::atomic<bool>* cancel = nullptr;
+  std::chrono::milliseconds interval{250};
+};
+
+/// Where a search over a transferred library starts and ends (trajlib.idl TransferOpSearch).
+struct SearchQuery {
+  double start_x = 0;  ///< m: the trunk's centre of the standing stance the search starts from
+  double start_y = 0;
+  double start_yaw = 0;  ///< rad
+  double goal_x = 0;     ///< m: the feet's centroid must reach the goal
+  double goal_y = 0;
+  bool replace = false;  ///< over an existing path library
+};
+
 /// Numbers of observed transitions one feedback request carries at most (trajlib.idl: 65536).
 inline constexpr size_t kMaxFeedbackObservationNumbers =
     dds::FeedbackBounds::kMaxObservationNumbers;
@@ -213,6 +243,30 @@ class Client {
   /// Plans footsteps on the terrain of a dog step library (thesis 3.4.1), and with query.add adds
   /// the plan to it. kInvalidArgument with the planner's reason for a start it cannot stand in.
   StatusOr<FootstepResult> PlanFootsteps(std::string_view library, const FootstepQuery& query);
+
+  /// Fits the server's PCA basis of local features (thesis 4.4.1, fig 4.5) on `terrains` (stored
+  /// terrains; empty: the stored basis, else one generated course of every terrain kind) and
+  /// stores it as "default". kNotFound naming a terrain that is not stored.
+  StatusOr<records::TransferBasisReport> FitTransferBasis(const std::vector<std::string>& terrains,
+                                                          const TransferWatch& watch = {});
+  /// Transfers dog libraries (kind "behaviour" or "step", each on a stored terrain) onto the
+  /// stored terrain `terrain` (thesis 4.4, Algorithm 1) and stores the matched steps as library
+  /// `out` (kind "behaviour", on `terrain`); `replace` over an existing `out`. kNotFound naming
+  /// an unknown library or terrain, kFailedPrecondition for a source of another robot or kind,
+  /// kAlreadyExists for an existing `out` without `replace`, kCancelled when cancelled (nothing
+  /// stored). One mutation, applied once also when retried.
+  StatusOr<records::TransferReport> TransferLibraries(const std::vector<std::string>& sources,
+                                                      std::string_view terrain,
+                                                      std::string_view out, bool replace,
+                                                      const TransferWatch& watch = {});
+  /// Searches the topological graph of a transferred library's steps (thesis 4.4.1) from the
+  /// standing stance at the query's start to its goal, the server's footstep planner filling
+  /// the gaps, and stores a found path as library `path`. Not found is ok with found false
+  /// (nothing stored). Errors as TransferLibraries's; kInvalidArgument for a start off the
+  /// terrain.
+  StatusOr<records::SearchReport> SearchTransferred(std::string_view library,
+                                                    const SearchQuery& query, std::string_view path,
+                                                    const TransferWatch& watch = {});
 
   /// Terrains in the store (thesis 3.4).
   StatusOr<std::vector<records::TerrainSummary>> ListTerrains();

@@ -104,6 +104,9 @@ class RpcClient {
   /// dds_time's clock): with dds_time() around the call it splits a round trip into the
   /// request and the server's work, and the reply's way back (bench-policy-query's tail).
   dds_time_t last_reply_written_at() const { return last_reply_written_at_; }
+  /// The request_id the next Call sends: what a request in flight is named by elsewhere (the
+  /// transfer service's control: its progress and cancel).
+  uint64_t next_request_id() const { return next_request_id_ + 1; }
 
  private:
   explicit RpcClient(const ServerDirectory* servers) : match_(servers, S::kRequestTopic) {}

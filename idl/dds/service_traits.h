@@ -91,4 +91,14 @@ struct FootstepBounds {
   static constexpr uint32_t kMaxStepNumbers = 16384;
 };
 
+struct TransferBounds {
+  /// Names one request lists at most (TransferRequest.names: source libraries or terrains).
+  static constexpr uint32_t kMaxNames = 64;
+  /// Bytes of that comma-separated list at most (string<4160>: 64 names of 64 bytes and the
+  /// commas between them).
+  static constexpr uint32_t kMaxNamesBytes = 4160;
+};
+
+struct TransferControlBounds {};
+
 }  // namespace trajlib::dds

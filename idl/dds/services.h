@@ -49,6 +49,14 @@ TRAJLIB_SERVICE(TerrainService, TerrainRequest, TerrainReply, "terrain", kStanda
 TRAJLIB_SERVICE(FootstepService, FootstepRequest, FootstepReply, "footstep", kPlanning,
                 FootstepBounds, r.add)
 
+/// Transfer of dog libraries to new terrain and the search over a transferred library: every op
+/// stores a record.
+TRAJLIB_SERVICE(TransferService, TransferRequest, TransferReply, "transfer", kPlanning,
+                TransferBounds, true)
+/// The progress and cancel of a transfer request in flight.
+TRAJLIB_SERVICE(TransferControlService, TransferControlRequest, TransferControlReply,
+                "transfer/control", kStandard, TransferControlBounds, false)
+
 #undef TRAJLIB_SERVICE
 
 // The bounded strings the generated types hold (n + 1 chars for string<n>) agree with the
@@ -60,5 +68,9 @@ static_assert(sizeof(trajlib_GrowRequest::library) == kMaxNameBytes + 1);
 static_assert(sizeof(trajlib_FeedbackRequest::library) == kMaxNameBytes + 1);
 static_assert(sizeof(trajlib_TerrainRequest::name) == kMaxNameBytes + 1);
 static_assert(sizeof(trajlib_FootstepRequest::library) == kMaxNameBytes + 1);
+static_assert(sizeof(trajlib_TransferRequest::name) == kMaxNameBytes + 1);
+static_assert(sizeof(trajlib_TransferRequest::library) == kMaxNameBytes + 1);
+static_assert(sizeof(trajlib_TransferRequest::terrain) == kMaxNameBytes + 1);
+static_assert(sizeof(trajlib_TransferRequest::names) == TransferBounds::kMaxNamesBytes + 1);
 
 }  // namespace trajlib::dds

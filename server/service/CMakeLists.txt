@@ -1,7 +1,7 @@
 # trajlib_service: DDS handlers (wire <-> core <-> storage), one per service, and the
 # trajlib-server executable.
 # May depend on: trajlib_dds, trajlib_storage, trajlib_core, trajlib_maze_planning,
-# trajlib_dog_planning, spdlog.
+# trajlib_dog_planning, trajlib_dog_transfer, spdlog.
 add_library(trajlib_service STATIC
   answers.cc
   answers.h
@@ -33,9 +33,18 @@ add_library(trajlib_service STATIC
   terrain_handler.h
   trajectories_handler.cc
   trajectories_handler.h
+  transfer_control_handler.cc
+  transfer_control_handler.h
+  transfer_handler.cc
+  transfer_handler.h
+  transfer_jobs.cc
+  transfer_jobs.h
+  transfer_ops.cc
+  transfer_ops.h
 )
 target_link_libraries(trajlib_service
   PUBLIC trajlib_dds trajlib_storage trajlib_core trajlib_maze_planning trajlib_dog_planning
+         trajlib_dog_transfer
   PRIVATE spdlog::spdlog)
 trajlib_warnings(trajlib_service)
 

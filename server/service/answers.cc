@@ -132,6 +132,18 @@ void FromAnswer(const records::MutationAnswer& a, trajlib_FootstepReply* reply) 
   reply->expansions = a.expansions();
 }
 
+records::MutationAnswer ToAnswer(const trajlib_TransferReply& reply) {
+  records::MutationAnswer a;
+  a.set_version(reply.version);
+  a.set_payload(Bytes(reply.payload));
+  return a;
+}
+
+void FromAnswer(const records::MutationAnswer& a, trajlib_TransferReply* reply) {
+  reply->version = a.version();
+  SetBytes(a.payload(), &reply->payload);
+}
+
 void LogReplay(const char* topic, uint64_t client, uint64_t request) {
   spdlog::info("{}: request {} of client {:016x} answered from the journal", topic, request,
                client);
@@ -143,5 +155,6 @@ void ClearReply(trajlib_AddTrajectoriesReply* reply) {
 }
 void ClearReply(trajlib_GrowReply* reply) { FromAnswer(records::MutationAnswer(), reply); }
 void ClearReply(trajlib_FeedbackReply* reply) { FromAnswer(records::MutationAnswer(), reply); }
+void ClearReply(trajlib_TransferReply* reply) { FromAnswer(records::MutationAnswer(), reply); }
 
 }  // namespace trajlib::service

@@ -21,6 +21,7 @@ records::MutationAnswer ToAnswer(const trajlib_GrowReply& reply);
 records::MutationAnswer ToAnswer(const trajlib_FeedbackReply& reply);
 records::MutationAnswer ToAnswer(const trajlib_TerrainReply& reply);
 records::MutationAnswer ToAnswer(const trajlib_FootstepReply& reply);
+records::MutationAnswer ToAnswer(const trajlib_TransferReply& reply);
 
 /// Sets the reply's fields from `answer` (those ToAnswer keeps; a string the wire bounds is
 /// cut to its bound); client_id, request_id, status and error are left as they are.
@@ -30,6 +31,7 @@ void FromAnswer(const records::MutationAnswer& answer, trajlib_GrowReply* reply)
 void FromAnswer(const records::MutationAnswer& answer, trajlib_FeedbackReply* reply);
 void FromAnswer(const records::MutationAnswer& answer, trajlib_TerrainReply* reply);
 void FromAnswer(const records::MutationAnswer& answer, trajlib_FootstepReply* reply);
+void FromAnswer(const records::MutationAnswer& answer, trajlib_TransferReply* reply);
 
 /// Empties the fields ToAnswer keeps (numbers 0, strings and sequences empty; sequence buffers
 /// keep their capacity): a reply's state before a handler fills it, and after it fails.
@@ -37,6 +39,7 @@ void ClearReply(trajlib_LibraryReply* reply);
 void ClearReply(trajlib_AddTrajectoriesReply* reply);
 void ClearReply(trajlib_GrowReply* reply);
 void ClearReply(trajlib_FeedbackReply* reply);
+void ClearReply(trajlib_TransferReply* reply);
 
 /// Logs that request `request` of `client` on `topic` was answered from the journal.
 void LogReplay(const char* topic, uint64_t client, uint64_t request);

@@ -62,6 +62,13 @@ class FootstepHandler : public TerrainObserver {
   /// Planners held now (at most max_footstep_planners).
   size_t planners() const;
 
+  /// The footstep planner of a stored terrain with the default slope limit, as requests that
+  /// give no max_slope use it (shared with them; thread-safe to plan with). kFailedPrecondition
+  /// when the terrain is not in the store or the planner cannot be built on it.
+  StatusOr<std::shared_ptr<const dog::FootstepPlanner>> DefaultPlanner(const std::string& terrain) {
+    return PlannerFor(terrain, options_.default_max_slope);
+  }
+
  private:
   Status Footstep(const trajlib_FootstepRequest& req, trajlib_FootstepReply* rep);
   /// The footstep planner of a terrain, built from the store once per terrain and maximum slope

@@ -20,9 +20,9 @@ int main(int argc, char** argv) {
   std::string log_level = "info";
   CLI::App app{
       "trajlib-server: stores trajectory libraries and answers policy queries over DDS.\n"
-      "Serves trajlib/{policy,status,library,trajectories,feedback,grow,terrain,footstep}/request "
-      "on one DDS domain, and announces itself on trajlib/servers: it refuses to start while "
-      "another server serves that domain."};
+      "Serves trajlib/{policy,status,library,trajectories,feedback,grow,terrain,footstep,transfer,"
+      "transfer/control}/request on one DDS domain, and announces itself on trajlib/servers: it "
+      "refuses to start while another server serves that domain."};
   app.add_option("--store", options.store_path, "SQLite store file (created when missing)")
       ->capture_default_str();
   app.add_option("--domain", options.domain, "DDS domain id")->capture_default_str();
@@ -34,8 +34,8 @@ int main(int argc, char** argv) {
                  "Cyclone DDS XML configuration file (default: $CYCLONEDDS_URI, else Cyclone's "
                  "defaults)");
   app.add_option("--planner-threads", options.planner_threads,
-                 "threads each planning service (maze growth, footstep plans) runs requests on "
-                 "at once (default: one per core but one)")
+                 "threads each planning service (maze growth, footstep plans, transfer) runs "
+                 "requests on at once (default: one per core but one)")
       ->capture_default_str()
       ->check(CLI::Range(size_t{1}, size_t{64}));
   app.add_option("--discount-step", options.handlers.feedback.default_discount_step,

@@ -18,8 +18,12 @@ Services::Services(storage::Store* store, LibraryRegistry* registry, const Handl
   feedback_ = Register<FeedbackHandler>(&libraries_, options.feedback);
   grow_ = Register<GrowHandler>(&libraries_, options.grow);
   footstep_ = Register<FootstepHandler>(&libraries_, options.footstep);
-  // A terrain replaced or deleted drops the footstep planners built on it.
-  terrain_ = Register<TerrainHandler>(&libraries_, footstep_);
+  transfer_ = Register<TransferHandler>(&libraries_, footstep_, &transfer_jobs_, options.transfer);
+  transfer_control_ = Register<TransferControlHandler>(&transfer_jobs_);
+  // A terrain replaced or deleted drops the footstep planners and the gap plans built on it.
+  terrain_observers_.Add(footstep_);
+  terrain_observers_.Add(transfer_);
+  terrain_ = Register<TerrainHandler>(&libraries_, &terrain_observers_);
 }
 
 Services::~Services() = default;

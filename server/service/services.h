@@ -20,6 +20,9 @@
 #include "server/service/status_handler.h"
 #include "server/service/terrain_handler.h"
 #include "server/service/trajectories_handler.h"
+#include "server/service/transfer_control_handler.h"
+#include "server/service/transfer_handler.h"
+#include "server/service/transfer_jobs.h"
 #include "storage/store.h"
 
 namespace trajlib::service {
@@ -30,6 +33,7 @@ struct HandlerOptions {
   FeedbackOptions feedback;
   GrowOptions grow;
   FootstepOptions footstep;
+  TransferServiceOptions transfer;
 };
 
 /// Owns one handler per service and the LibraryState they share. Tests call the handlers
@@ -69,6 +73,9 @@ class Services {
   GrowHandler& grow() { return *grow_; }
   FootstepHandler& footstep() { return *footstep_; }
   TerrainHandler& terrain() { return *terrain_; }
+  TransferHandler& transfer() { return *transfer_; }
+  TransferControlHandler& transfer_control() { return *transfer_control_; }
+  TransferJobs& transfer_jobs() { return transfer_jobs_; }
 
  private:
   /// Builds handler H from `args`, keeps it and adds it to the services Serve serves.
@@ -76,6 +83,8 @@ class Services {
   H* Register(Args&&... args);
 
   LibraryState libraries_;
+  TransferJobs transfer_jobs_;
+  TerrainObservers terrain_observers_;
   std::vector<std::shared_ptr<void>> handlers_;  // in registration order
   std::vector<std::function<StatusOr<Endpoint>(dds_entity_t, size_t)>> servers_;  // the same
   PolicyHandler* policy_ = nullptr;
@@ -86,6 +95,8 @@ class Services {
   GrowHandler* grow_ = nullptr;
   FootstepHandler* footstep_ = nullptr;
   TerrainHandler* terrain_ = nullptr;
+  TransferHandler* transfer_ = nullptr;
+  TransferControlHandler* transfer_control_ = nullptr;
 };
 
 }  // namespace trajlib::service

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "idl/dds/services.h"
 #include "idl/status.h"
@@ -18,6 +19,18 @@ class TerrainObserver {
   /// The terrain of that name was stored (imported, new or replacing one) or deleted. Called under
   /// LibraryState::mutations(), after the store's transaction; must not take that mutex.
   virtual void TerrainChanged(const std::string& name) = 0;
+};
+
+/// Tells each of several observers, in order (each must outlive this list).
+class TerrainObservers : public TerrainObserver {
+ public:
+  void Add(TerrainObserver* observer) { observers_.push_back(observer); }
+  void TerrainChanged(const std::string& name) override {
+    for (TerrainObserver* o : observers_) o->TerrainChanged(name);
+  }
+
+ private:
+  std::vector<TerrainObserver*> observers_;
 };
 
 /// Lists, gets, imports and deletes terrains; import and delete are mutations (journaled, see

@@ -9,6 +9,10 @@ add_dependencies(maze_integration_tests trajlib-server trajlib-maze exp-maze-lea
 trajlib_test(dog_integration_tests SOURCES dog_test.cc
              LIBS trajlib_dog_client trajlib_client nlohmann_json::nlohmann_json)
 add_dependencies(dog_integration_tests trajlib-server trajlib-dog trajlib)
+# Transfer of dog libraries to new terrain and the search over them (thesis 4.4), over DDS.
+trajlib_test(transfer_integration_tests SOURCES transfer_test.cc
+             LIBS trajlib_client trajlib_dog nlohmann_json::nlohmann_json)
+add_dependencies(transfer_integration_tests trajlib-server trajlib)
 # --json everywhere: every command of trajlib, trajlib-maze, trajlib-dog and the exp-* programs,
 # run as the built programs, prints one document on success and on error.
 trajlib_test(cli_json_integration_tests SOURCES cli_json_test.cc

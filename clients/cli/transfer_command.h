@@ -1,0 +1,28 @@
+// `trajlib transfer SRC[,SRC...] --terrain T --name OUT [--replace]`: dog libraries transferred
+// onto a stored terrain (thesis 4.4, Algorithm 1); `trajlib transfer basis [--terrains A,B]`: the
+// PCA basis the transfer compares local features in; `trajlib search OUT --start x,y,yaw --goal
+// x,y --name PATH`: the topological-graph search over a transferred library (4.4.1).
+#pragma once
+
+#include "clients/cli/command.h"
+
+namespace trajlib::cli {
+
+/// Adds `transfer` to `app`. SRC "basis" fits the basis (Client::FitTransferBasis; --terrains:
+/// stored terrains to fit on, default the stored basis or the server's own) and prints its
+/// components kept and energy curve (--json {"name", "version", "components", "energy",
+/// "training_features", "terrains", "energy_target", "seconds"}). Otherwise SRC lists source
+/// libraries (Client::TransferLibraries) and --terrain and --name are required; prints
+/// {"library", "source_steps", "matches": [{"source", "trajectory", "step", "x", "y", "yaw",
+/// "error"}], "discarded", "unplaceable", "version", "seconds"} with --json, else a summary
+/// line and a line per match. On a terminal a progress line shows the server's stage; Ctrl-C
+/// cancels the transfer on the server (nothing is stored; exit status 1, CANCELLED).
+Command TransferCommand(CLI::App& app);
+
+/// Adds `search` to `app` (Client::SearchTransferred). Prints {"library", "found", "steps",
+/// "demonstrated", "planned", "cost", "gap_plans", "trajectories", "version", "seconds"} with
+/// --json, else one line; a path not found is not an error (found false, nothing stored).
+/// Progress and Ctrl-C as `transfer`.
+Command SearchCommand(CLI::App& app);
+
+}  // namespace trajlib::cli

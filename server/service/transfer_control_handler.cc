@@ -1,0 +1,46 @@
+// The transfer control service (see transfer_control_handler.h).
+#include "server/service/transfer_control_handler.h"
+
+#include <algorithm>
+#include <cstdint>
+#include <string>
+
+#include "idl/dds/entity.h"
+#include "idl/dds/rpc_server.h"
+
+namespace trajlib::service {
+
+void TransferControlHandler::Handle(const trajlib_TransferControlRequest& req,
+                                    trajlib_TransferControlReply* rep) {
+  rep->running = false;
+  rep->cancelled = false;
+  rep->done = 0;
+  rep->total = 0;
+  rep->stage[0] = '\0';
+  const TransferJobs::Key key{req.client_id, req.transfer_request_id};
+  std::shared_ptr<TransferJob> job;
+  switch (req.op) {
+    case trajlib_TransferControlProgress:
+      job = jobs_->Find(key);
+      break;
+    case trajlib_TransferControlCancel:
+      job = jobs_->Cancel(key);
+      rep->cancelled = true;
+      break;
+    default:
+      dds::SetReplyStatus(
+          rep, Status::InvalidArgument("unknown transfer control op " + std::to_string(req.op)));
+      return;
+  }
+  if (job != nullptr) {
+    const TransferJob::Snapshot s = job->snapshot();
+    rep->running = true;
+    rep->cancelled = rep->cancelled || s.cancelled;
+    rep->done = static_cast<uint32_t>(std::min<std::size_t>(s.done, UINT32_MAX));
+    rep->total = static_cast<uint32_t>(std::min<std::size_t>(s.total, UINT32_MAX));
+    dds::CopyString(rep->stage, s.stage);
+  }
+  dds::SetReplyStatus(rep, Status::Ok());
+}
+
+}  // namespace trajlib::service

@@ -1,0 +1,480 @@
+// The transfer service (see transfer_handler.h).
+#include "server/service/transfer_handler.h"
+
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <cmath>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "drivers/dog/behaviour_record.h"
+#include "drivers/dog/terrain_record.h"
+#include "idl/dds/entity.h"
+#include "idl/dds/payload.h"
+#include "idl/dds/rpc_server.h"
+#include "idl/plural.h"
+#include "server/dog/footstep_planner.h"
+#include "server/dog/transfer/basis_record.h"
+#include "server/dog/transfer/library_transfer.h"
+#include "server/service/answers.h"
+#include "server/service/transfer_ops.h"
+
+namespace trajlib::service {
+namespace {
+
+using dds::SetPayload;
+using dds::ViewString;
+using Clock = std::chrono::steady_clock;
+
+double SecondsSince(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+/// A stored terrain as a heightmap; kNotFound (or, for a library's own terrain, `gone`'s
+/// kFailedPrecondition) naming it when it is not in the store.
+StatusOr<dog::Heightmap> LoadHeightmap(storage::Store& store, const std::string& name,
+                                       const std::string& missing_context = "") {
+  StatusOr<records::Terrain> record = store.LoadTerrain(name);
+  if (!record.ok()) {
+    if (record.status().code() == StatusCode::kNotFound) {
+      if (!missing_context.empty()) {
+        return Status::FailedPrecondition(missing_context + ": terrain '" + name +
+                                          "' is not in the store");
+      }
+      return Status::NotFound("terrain '" + name +
+                              "' is not in the store (trajlib terrain import)");
+    }
+    return record.status();
+  }
+  return dog::TerrainFromRecord(*record);
+}
+
+/// A library of the store, whole; kNotFound naming it.
+StatusOr<records::LibraryFile> LoadLibraryFile(storage::Store& store, const std::string& name) {
+  StatusOr<records::LibraryFile> file = store.LoadLibrary(name);
+  if (!file.ok() && file.status().code() == StatusCode::kNotFound) {
+    return Status::NotFound("no library '" + name + "'");
+  }
+  return file;
+}
+
+Status CheckDogLibrary(const records::Library& lib, bool steps_too, const char* role) {
+  const bool kind_ok = lib.kind() == dog::kBehaviourKind || (steps_too && lib.kind() == "step");
+  if (lib.robot() != records::ROBOT_DOG || !kind_ok) {
+    return Status::FailedPrecondition(std::string(role) + " '" + lib.name() + "' is a " +
+                                      (lib.robot() == records::ROBOT_DOG ? "dog" : "maze") + " '" +
+                                      lib.kind() + "' library; it must be a dog " +
+                                      (steps_too ? "'behaviour' or 'step'" : "'behaviour'") +
+                                      " library");
+  }
+  if (lib.environment_id().empty()) {
+    return Status::FailedPrecondition(std::string(role) + " '" + lib.name() + "' names no terrain");
+  }
+  return Status::Ok();
+}
+
+Status CheckFinite(double v, const char* name) {
+  if (!std::isfinite(v)) return Status::InvalidArgument(std::string(name) + " is not finite");
+  return Status::Ok();
+}
+
+}  // namespace
+
+TransferHandler::TransferHandler(LibraryState* libraries, FootstepHandler* footsteps,
+                                 TransferJobs* jobs, const TransferServiceOptions& options)
+    : libraries_(libraries), footsteps_(footsteps), jobs_(jobs), options_(options) {}
+
+TransferHandler::~TransferHandler() = default;
+
+bool TransferHandler::Stopped(const TransferJob& job) const {
+  return job.cancelled() || libraries_->stop_planning()->load(std::memory_order_relaxed);
+}
+
+void TransferHandler::Handle(const trajlib_TransferRequest& req, trajlib_TransferReply* rep) {
+  ClearReply(rep);
+  if (ReplayAnswer<Service>(libraries_->store(), req, rep)) return;
+  TransferJobScope scope(jobs_, {req.client_id, req.request_id});
+  Status st;
+  if (scope.job().cancelled()) {
+    st = Status::Cancelled("the request was cancelled before it began; nothing was stored");
+  } else {
+    switch (req.op) {
+      case trajlib_TransferOpBasis:
+        st = FitBasis(req, rep, scope.job());
+        break;
+      case trajlib_TransferOpLibraries:
+        st = Transfer(req, rep, scope.job());
+        break;
+      case trajlib_TransferOpSearch:
+        st = Search(req, rep, scope.job());
+        break;
+      default:
+        st = Status::InvalidArgument("unknown transfer op " + std::to_string(req.op));
+        break;
+    }
+  }
+  if (!st.ok()) {
+    ClearReply(rep);
+    spdlog::warn("transfer op {} ('{}') from client {:016x}: {}", req.op, ViewString(req.name),
+                 req.client_id, st.ToString());
+  }
+  dds::SetReplyStatus(rep, st);
+}
+
+StatusOr<TransferHandler::Basis> TransferHandler::CurrentBasis(TransferJob& job,
+                                                               records::TransferBasis* fitted) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (basis_.basis != nullptr) return basis_;
+  }
+  storage::Store& store = libraries_->store();
+  StatusOr<records::TransferBasis> stored = store.LoadTransferBasis(kDefaultBasisName);
+  if (stored.ok()) {
+    TRAJLIB_ASSIGN_OR_RETURN(dog::transfer::PcaBasis b, dog::transfer::BasisFromRecord(*stored));
+    std::lock_guard<std::mutex> lock(mutex_);
+    basis_ = {std::make_shared<const dog::transfer::PcaBasis>(std::move(b)), stored->version()};
+    return basis_;
+  }
+  if (stored.status().code() != StatusCode::kNotFound) return stored.status();
+  job.Report("basis", 0, 1);
+  TRAJLIB_ASSIGN_OR_RETURN(auto terrains, DefaultBasisTerrains());
+  TRAJLIB_ASSIGN_OR_RETURN(dog::transfer::PcaBasis b,
+                           FitBasisOn(terrains, options_.basis_spacing, options_.basis_energy));
+  std::vector<std::string> names;
+  for (const auto& t : terrains) names.push_back("generated " + t.first);
+  *fitted = dog::transfer::BasisToRecord(b, kDefaultBasisName, names, options_.basis_energy);
+  job.Report("basis", 1, 1);
+  // Not kept in memory until the caller has stored it.
+  return Basis{std::make_shared<const dog::transfer::PcaBasis>(std::move(b)), 0};
+}
+
+Status TransferHandler::FitBasis(const trajlib_TransferRequest& req, trajlib_TransferReply* rep,
+                                 TransferJob& job) {
+  const auto t0 = Clock::now();
+  TRAJLIB_ASSIGN_OR_RETURN(const std::vector<std::string> names,
+                           ParseNameList(ViewString(req.names), "terrain", Service::kMaxNames));
+  storage::Store& store = libraries_->store();
+  records::TransferBasis record;
+  std::shared_ptr<const dog::transfer::PcaBasis> fitted;
+  if (names.empty()) {
+    // The stored basis, when there is one; else the server's own.
+    StatusOr<records::TransferBasis> stored = store.LoadTransferBasis(kDefaultBasisName);
+    if (stored.ok()) {
+      record = std::move(stored).value();
+    } else if (stored.status().code() != StatusCode::kNotFound) {
+      return stored.status();
+    }
+  }
+  if (record.components() == 0) {
+    std::vector<std::pair<std::string, dog::Heightmap>> terrains;
+    std::vector<std::string> described;
+    const std::size_t units = names.empty() ? 1 : names.size();
+    job.Report("basis", 0, units);
+    if (names.empty()) {
+      TRAJLIB_ASSIGN_OR_RETURN(terrains, DefaultBasisTerrains());
+      for (const auto& t : terrains) described.push_back("generated " + t.first);
+    } else {
+      for (const std::string& name : names) {
+        TRAJLIB_ASSIGN_OR_RETURN(dog::Heightmap map, LoadHeightmap(store, name));
+        terrains.emplace_back(name, std::move(map));
+        described.push_back(name);
+      }
+    }
+    if (Stopped(job)) return Status::Cancelled("the basis was cancelled; nothing was stored");
+    TRAJLIB_ASSIGN_OR_RETURN(dog::transfer::PcaBasis basis,
+                             FitBasisOn(terrains, options_.basis_spacing, options_.basis_energy));
+    job.Report("basis", units, units);
+    if (Stopped(job)) return Status::Cancelled("the basis was cancelled; nothing was stored");
+    record =
+        dog::transfer::BasisToRecord(basis, kDefaultBasisName, described, options_.basis_energy);
+    fitted = std::make_shared<const dog::transfer::PcaBasis>(std::move(basis));
+  }
+  records::TransferBasisReport report;
+  report.set_name(kDefaultBasisName);
+  report.set_components(record.components());
+  *report.mutable_energy() = record.energy();
+  report.set_training_features(record.training_features());
+  *report.mutable_terrains() = record.terrains();
+  report.set_energy_target(record.energy_target());
+  const bool was_stored = fitted == nullptr;
+  std::lock_guard<std::mutex> lock(libraries_->mutations());
+  TRAJLIB_RETURN_IF_ERROR(
+      store.Journaled({req.client_id, req.request_id}, [&]() -> StatusOr<records::MutationAnswer> {
+        uint64_t version = record.version();
+        if (fitted != nullptr) {
+          TRAJLIB_ASSIGN_OR_RETURN(version, store.PutTransferBasis(record));
+        }
+        report.set_version(version);
+        report.set_seconds(SecondsSince(t0));
+        rep->version = version;
+        TRAJLIB_RETURN_IF_ERROR(SetPayload(report, &rep->payload));
+        return ToAnswer(*rep);
+      }));
+  if (fitted != nullptr) {
+    std::lock_guard<std::mutex> basis_lock(mutex_);
+    basis_ = {std::move(fitted), rep->version};
+  }
+  spdlog::info(
+      "transfer basis '{}' version {}{}: {} of {} components reach {:.0f} % of the "
+      "energy, from {} on {}",
+      kDefaultBasisName, rep->version, was_stored ? " (as stored)" : "", report.components(),
+      report.energy_size(), 100 * report.energy_target(),
+      Plural(report.training_features(), "feature"),
+      Plural(static_cast<std::size_t>(report.terrains_size()), "terrain"));
+  return Status::Ok();
+}
+
+Status TransferHandler::Transfer(const trajlib_TransferRequest& req, trajlib_TransferReply* rep,
+                                 TransferJob& job) {
+  const auto t0 = Clock::now();
+  const std::string out(ViewString(req.name));
+  TRAJLIB_RETURN_IF_ERROR(storage::ValidateLibraryName(out));
+  const std::string target_name(ViewString(req.terrain));
+  TRAJLIB_RETURN_IF_ERROR(storage::ValidateTerrainName(target_name));
+  TRAJLIB_ASSIGN_OR_RETURN(
+      const std::vector<std::string> names,
+      ParseNameList(ViewString(req.names), "source library", Service::kMaxNames));
+  if (names.empty()) return Status::InvalidArgument("no source library to transfer from");
+  storage::Store& store = libraries_->store();
+
+  // The sources, their terrains and the target, as the store holds them now.
+  std::vector<records::LibraryFile> files;
+  std::vector<std::vector<records::Trajectory>> trajectories;
+  std::map<std::string, dog::Heightmap> terrains;
+  for (const std::string& name : names) {
+    TRAJLIB_ASSIGN_OR_RETURN(records::LibraryFile file, LoadLibraryFile(store, name));
+    TRAJLIB_RETURN_IF_ERROR(CheckDogLibrary(file.library(), true, "source library"));
+    const std::string& terrain = file.library().environment_id();
+    if (terrains.count(terrain) == 0) {
+      TRAJLIB_ASSIGN_OR_RETURN(dog::Heightmap map,
+                               LoadHeightmap(store, terrain, "source library '" + name + "'"));
+      terrains.emplace(terrain, std::move(map));
+    }
+    trajectories.emplace_back(file.trajectories().begin(), file.trajectories().end());
+    files.push_back(std::move(file));
+  }
+  TRAJLIB_ASSIGN_OR_RETURN(const dog::Heightmap target, LoadHeightmap(store, target_name));
+  if (!req.replace) {
+    StatusOr<records::LibrarySummary> existing = store.GetLibrary(out);
+    if (existing.ok()) {
+      return Status::AlreadyExists("library '" + out + "' exists (replace it with --replace)");
+    }
+    if (existing.status().code() != StatusCode::kNotFound) return existing.status();
+  }
+
+  records::TransferBasis fitted;
+  TRAJLIB_ASSIGN_OR_RETURN(const Basis basis, CurrentBasis(job, &fitted));
+  if (Stopped(job)) return Status::Cancelled("the transfer was cancelled; nothing was stored");
+
+  std::vector<dog::transfer::TransferSource> sources;
+  for (std::size_t i = 0; i < files.size(); ++i) {
+    const std::string& terrain = files[i].library().environment_id();
+    sources.push_back({names[i], terrain, &terrains.at(terrain), &trajectories[i]});
+  }
+  dog::transfer::TransferOptions topts;
+  topts.match = options_.match;
+  topts.progress = [&](std::size_t done, std::size_t total) {
+    job.Report("matching", done, total);
+    return !Stopped(job);
+  };
+  TRAJLIB_ASSIGN_OR_RETURN(
+      dog::transfer::TransferResult result,
+      dog::transfer::TransferLibraries(sources, target, target_name, *basis.basis, topts));
+  if (result.cancelled || Stopped(job)) {
+    return Status::Cancelled("the transfer was cancelled; nothing was stored");
+  }
+  job.Report("storing", 0, 1);
+
+  records::TransferReport report;
+  report.set_library(out);
+  report.set_source_steps(static_cast<uint32_t>(result.source_steps));
+  report.set_discarded(static_cast<uint32_t>(result.discarded));
+  report.set_unplaceable(static_cast<uint32_t>(result.unplaceable));
+  for (const records::Trajectory& t : result.trajectories) {
+    if (t.transfers_size() > 0) *report.add_matches() = t.transfers(0);
+  }
+  std::string joined;
+  for (const std::string& n : names) joined += (joined.empty() ? "" : ",") + n;
+  records::LibraryFile file;
+  *file.mutable_library() = NewDogBehaviourLibrary(
+      out, target_name, "transferred from " + joined + " onto " + target_name);
+  for (records::Trajectory& t : result.trajectories) *file.add_trajectories() = std::move(t);
+
+  std::lock_guard<std::mutex> lock(libraries_->mutations());
+  // The last moment a cancel stops it: after this the library is stored.
+  if (Stopped(job)) return Status::Cancelled("the transfer was cancelled; nothing was stored");
+  std::unique_ptr<core::PolicyLibrary> built;
+  uint64_t basis_version = basis.version;
+  TRAJLIB_RETURN_IF_ERROR(
+      store.Journaled({req.client_id, req.request_id}, [&]() -> StatusOr<records::MutationAnswer> {
+        if (basis_version == 0) {
+          TRAJLIB_ASSIGN_OR_RETURN(basis_version, store.PutTransferBasis(fitted));
+        }
+        TRAJLIB_ASSIGN_OR_RETURN(const uint64_t version, store.ImportLibrary(file, req.replace));
+        auto loaded = libraries_->BuildFromStore(out);
+        if (!loaded.ok()) return loaded.status().WithContext("the library would not load");
+        built = std::move(loaded).value();
+        report.set_version(version);
+        report.set_basis_version(basis_version);
+        report.set_seconds(SecondsSince(t0));
+        rep->version = version;
+        TRAJLIB_RETURN_IF_ERROR(SetPayload(report, &rep->payload));
+        return ToAnswer(*rep);
+      }));
+  libraries_->Install(std::move(built));
+  if (basis.version == 0) {
+    std::lock_guard<std::mutex> basis_lock(mutex_);
+    if (basis_.basis == nullptr) basis_ = {basis.basis, basis_version};
+  }
+  spdlog::info(
+      "transferred {} onto '{}' as '{}': {} of {} matched ({} discarded, {} unplaceable) "
+      "in {:.2f} s, version {}",
+      joined, target_name, out, report.matches_size(), Plural(result.source_steps, "step"),
+      result.discarded, result.unplaceable, report.seconds(), rep->version);
+  return Status::Ok();
+}
+
+std::shared_ptr<TransferHandler::TerrainGaps> TransferHandler::GapsOf(const std::string& terrain) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  std::shared_ptr<TerrainGaps>& gaps = gaps_[terrain];
+  if (gaps == nullptr) gaps = std::make_shared<TerrainGaps>();
+  return gaps;
+}
+
+std::size_t TransferHandler::cached_gaps(const std::string& terrain) const {
+  std::shared_ptr<TerrainGaps> gaps;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    auto found = gaps_.find(terrain);
+    if (found == gaps_.end()) return 0;
+    gaps = found->second;
+  }
+  std::lock_guard<std::mutex> lock(gaps->mutex);
+  return gaps->cache.size();
+}
+
+void TransferHandler::TerrainChanged(const std::string& terrain) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  gaps_.erase(terrain);
+}
+
+Status TransferHandler::Search(const trajlib_TransferRequest& req, trajlib_TransferReply* rep,
+                               TransferJob& job) {
+  const auto t0 = Clock::now();
+  const std::string out(ViewString(req.library));
+  TRAJLIB_RETURN_IF_ERROR(storage::ValidateLibraryName(out));
+  const std::string path_name(ViewString(req.name));
+  TRAJLIB_RETURN_IF_ERROR(storage::ValidateLibraryName(path_name));
+  if (path_name == out) {
+    return Status::InvalidArgument("the path library must not be the library searched ('" + out +
+                                   "')");
+  }
+  TRAJLIB_RETURN_IF_ERROR(CheckFinite(req.start_x, "start x"));
+  TRAJLIB_RETURN_IF_ERROR(CheckFinite(req.start_y, "start y"));
+  TRAJLIB_RETURN_IF_ERROR(CheckFinite(req.start_yaw, "start yaw"));
+  TRAJLIB_RETURN_IF_ERROR(CheckFinite(req.goal_x, "goal x"));
+  TRAJLIB_RETURN_IF_ERROR(CheckFinite(req.goal_y, "goal y"));
+  storage::Store& store = libraries_->store();
+  TRAJLIB_ASSIGN_OR_RETURN(const records::LibraryFile file, LoadLibraryFile(store, out));
+  TRAJLIB_RETURN_IF_ERROR(CheckDogLibrary(file.library(), false, "library"));
+  const std::string terrain_name = file.library().environment_id();
+  TRAJLIB_ASSIGN_OR_RETURN(const dog::Heightmap terrain,
+                           LoadHeightmap(store, terrain_name, "library '" + out + "'"));
+  TRAJLIB_ASSIGN_OR_RETURN(const dog::Stance start,
+                           StandingStance(terrain, req.start_x, req.start_y, req.start_yaw));
+  if (!req.replace) {
+    StatusOr<records::LibrarySummary> existing = store.GetLibrary(path_name);
+    if (existing.ok()) {
+      return Status::AlreadyExists("library '" + path_name +
+                                   "' exists (replace it with --replace)");
+    }
+    if (existing.status().code() != StatusCode::kNotFound) return existing.status();
+  }
+  const std::vector<records::Trajectory> ts(file.trajectories().begin(), file.trajectories().end());
+  StatusOr<std::vector<LibraryStep>> listed = LibrarySteps(ts);
+  if (!listed.ok()) return listed.status().WithContext("library '" + out + "'");
+  const std::vector<LibraryStep> steps = std::move(listed).value();
+  std::vector<dog::transfer::GraphStep> nodes;
+  nodes.reserve(steps.size());
+  for (const LibraryStep& s : steps) nodes.push_back(s.node);
+  TRAJLIB_ASSIGN_OR_RETURN(auto planner, footsteps_->DefaultPlanner(terrain_name));
+
+  const std::shared_ptr<TerrainGaps> gaps = GapsOf(terrain_name);
+  std::unique_lock<std::mutex> gaps_lock(gaps->mutex);
+  dog::transfer::GapCache cache = gaps->cache;
+  int planned_gaps = 0;
+  const dog::transfer::GapFiller filler = [&](const dog::Stance& from, const Eigen::Vector2d& to,
+                                              double radius) {
+    dog::transfer::GapPlan gap;
+    if (Stopped(job)) return gap;
+    job.Report("searching", static_cast<std::size_t>(++planned_gaps),
+               static_cast<std::size_t>(options_.search.max_gap_plans));
+    dog::FootstepRequest request;
+    request.start = from;
+    request.goal.center = to;
+    request.goal.radius = radius;
+    dog::FootstepPlannerLimits limits;
+    limits.time = std::chrono::duration<double>(options_.gap_time_s);
+    limits.max_expansions = 100000000;
+    limits.stop = libraries_->stop_planning();
+    const dog::FootstepPlan plan = planner->Plan(request, limits);
+    gap.found = plan.status == dog::PlannerStatus::kExactSolution;
+    if (gap.found) {
+      gap.steps = plan.steps;
+      gap.end = plan.stances.empty() ? from : plan.stances.back();
+    }
+    return gap;
+  };
+  job.Report("searching", 0, static_cast<std::size_t>(options_.search.max_gap_plans));
+  const dog::transfer::SearchResult result = dog::transfer::SearchPath(
+      start, Eigen::Vector2d(req.goal_x, req.goal_y), nodes, filler, options_.search, &cache);
+  if (Stopped(job)) return Status::Cancelled("the search was cancelled; nothing was stored");
+  gaps->cache = std::move(cache);
+  gaps_lock.unlock();
+
+  records::SearchReport report;
+  report.set_library(path_name);
+  report.set_found(result.found);
+  report.set_demonstrated(static_cast<uint32_t>(result.demonstrated));
+  report.set_planned(static_cast<uint32_t>(result.planned));
+  report.set_steps(static_cast<uint32_t>(result.demonstrated + result.planned));
+  report.set_cost(result.cost);
+  report.set_gap_plans(static_cast<uint32_t>(result.gap_plans));
+  std::vector<records::Trajectory> path;
+  if (result.found) path = PathTrajectories(start, result, steps);
+  report.set_trajectories(static_cast<uint32_t>(path.size()));
+
+  std::lock_guard<std::mutex> lock(libraries_->mutations());
+  if (Stopped(job)) return Status::Cancelled("the search was cancelled; nothing was stored");
+  std::unique_ptr<core::PolicyLibrary> built;
+  TRAJLIB_RETURN_IF_ERROR(
+      store.Journaled({req.client_id, req.request_id}, [&]() -> StatusOr<records::MutationAnswer> {
+        if (result.found) {
+          records::LibraryFile stored;
+          *stored.mutable_library() = NewDogBehaviourLibrary(
+              path_name, terrain_name, "path searched over " + out + " on " + terrain_name);
+          for (records::Trajectory& t : path) *stored.add_trajectories() = std::move(t);
+          TRAJLIB_ASSIGN_OR_RETURN(const uint64_t version,
+                                   store.ImportLibrary(stored, req.replace));
+          auto loaded = libraries_->BuildFromStore(path_name);
+          if (!loaded.ok()) return loaded.status().WithContext("the library would not load");
+          built = std::move(loaded).value();
+          report.set_version(version);
+          rep->version = version;
+        }
+        report.set_seconds(SecondsSince(t0));
+        TRAJLIB_RETURN_IF_ERROR(SetPayload(report, &rep->payload));
+        return ToAnswer(*rep);
+      }));
+  if (built != nullptr) libraries_->Install(std::move(built));
+  spdlog::info(
+      "searched '{}' on '{}' for '{}': {}, {} demonstrated and {} planned steps, cost "
+      "{:.1f}, {} in {:.2f} s",
+      out, terrain_name, path_name, result.found ? "found" : "no path", result.demonstrated,
+      result.planned, result.cost, Plural(result.gap_plans, "gap plan"), report.seconds());
+  return Status::Ok();
+}
+
+}  // namespace trajlib::service

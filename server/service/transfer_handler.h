@@ -1,0 +1,112 @@
+// The transfer service (trajlib/transfer): dog libraries transferred to new terrain (thesis
+// 4.4, Algorithm 1), the PCA basis it compares local features in, and the topological-graph
+// search over a transferred library (4.4.1).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+
+#include "idl/dds/services.h"
+#include "idl/status.h"
+#include "server/dog/transfer/feature_match.h"
+#include "server/dog/transfer/pca_basis.h"
+#include "server/dog/transfer/topological_search.h"
+#include "server/service/dispatch.h"
+#include "server/service/footstep_handler.h"
+#include "server/service/libraries.h"
+#include "server/service/terrain_handler.h"
+#include "server/service/transfer_jobs.h"
+
+namespace trajlib::service {
+
+struct TransferServiceOptions {
+  /// The energy the basis's kept components reach (the thesis: 95 %, 32 components).
+  double basis_energy = 0.95;
+  /// Spacing (m) of the training features' origins on each training terrain (FeaturesOnGrid).
+  double basis_spacing = 0.03;
+  /// Algorithm 1's sampling and threshold (feature_match.h's defaults).
+  dog::transfer::MatchParams match;
+  /// The graph and its costs (topological_search.h's defaults).
+  dog::transfer::SearchParams search;
+  /// Time limit of one gap plan of a search (s): the footstep service's default.
+  double gap_time_s = dds::FootstepService::kDefaultTimeLimitS;
+};
+
+/// The name of the basis the server keeps in the store and transfers with.
+inline constexpr const char* kDefaultBasisName = "default";
+
+/// Answers the transfer service's three ops (idl/trajlib.idl TransferOp*) on the planner threads,
+/// outside the mutation lock but for the one journaled transaction that stores each op's record
+/// (the basis; OUT, created or replacing one, built into memory within the transaction and
+/// installed after it; PATH likewise). Each request is a TransferJobs job while it runs: it
+/// reports its stage and progress there and ends early, storing nothing, when the job is
+/// cancelled (StatusCancelled) or the server stops.
+///
+/// The basis: kept in memory once loaded or fitted; a transfer without one in the store fits the
+/// server's own (DefaultBasisTerrains) and stores it in the transfer's transaction. Searches
+/// plan their gaps with the footstep service's planner of the terrain (FootstepHandler::
+/// DefaultPlanner) and keep them in a GapCache per terrain, dropped when the terrain changes;
+/// searches on one terrain take turns (its cache's lock), each on a copy of the cache that
+/// replaces it when the search was not cancelled.
+///
+/// Refusals, the store unchanged: kInvalidArgument for a bad name or list, numbers that are not
+/// finite, an unknown op; kNotFound naming the library or terrain asked for; kFailedPrecondition
+/// for a source of another robot or kind, a library whose terrain is gone; kAlreadyExists for an
+/// OUT or PATH that exists without replace.
+///
+/// Thread-safety: Handle may run concurrently with itself and every other handler;
+/// TerrainChanged with Handle.
+class TransferHandler : public TerrainObserver {
+ public:
+  using Service = dds::TransferService;
+  static constexpr Dispatch kDispatch = Dispatch::kPlanner;
+
+  /// `footsteps` and `jobs` must outlive this handler.
+  TransferHandler(LibraryState* libraries, FootstepHandler* footsteps, TransferJobs* jobs,
+                  const TransferServiceOptions& options);
+  TransferHandler(const TransferHandler&) = delete;
+  TransferHandler& operator=(const TransferHandler&) = delete;
+  ~TransferHandler() override;
+
+  void Handle(const trajlib_TransferRequest& req, trajlib_TransferReply* rep);
+
+  /// Drops the gap cache of that terrain.
+  void TerrainChanged(const std::string& terrain) override;
+
+  /// Gap plans cached for that terrain now.
+  std::size_t cached_gaps(const std::string& terrain) const;
+
+ private:
+  struct Basis {
+    std::shared_ptr<const dog::transfer::PcaBasis> basis;
+    uint64_t version = 0;
+  };
+  struct TerrainGaps {
+    std::mutex mutex;
+    dog::transfer::GapCache cache;
+  };
+
+  Status FitBasis(const trajlib_TransferRequest& req, trajlib_TransferReply* rep, TransferJob& job);
+  Status Transfer(const trajlib_TransferRequest& req, trajlib_TransferReply* rep, TransferJob& job);
+  Status Search(const trajlib_TransferRequest& req, trajlib_TransferReply* rep, TransferJob& job);
+  /// The basis in memory, else the stored one, else (with `*fitted` set to its record, to be
+  /// stored by the caller) the server's own, fitted now.
+  StatusOr<Basis> CurrentBasis(TransferJob& job, records::TransferBasis* fitted);
+  std::shared_ptr<TerrainGaps> GapsOf(const std::string& terrain);
+  /// Stops work when the job is cancelled or the server stops.
+  bool Stopped(const TransferJob& job) const;
+
+  LibraryState* libraries_;
+  FootstepHandler* footsteps_;
+  TransferJobs* jobs_;
+  TransferServiceOptions options_;
+  mutable std::mutex mutex_;
+  Basis basis_;                                               // under mutex_
+  std::map<std::string, std::shared_ptr<TerrainGaps>> gaps_;  // by terrain, under mutex_
+};
+
+}  // namespace trajlib::service

@@ -1,0 +1,181 @@
+// The pure parts of the transfer service (see transfer_ops.h).
+#include "server/service/transfer_ops.h"
+
+#include <chrono>
+#include <cmath>
+#include <set>
+
+#include "drivers/dog/behaviour_record.h"
+#include "drivers/dog/body_pose.h"
+#include "drivers/dog/model.h"
+#include "drivers/dog/step_record.h"
+#include "drivers/dog/terrain_generators.h"
+#include "server/core/metric.h"
+#include "server/dog/transfer/local_feature.h"
+#include "storage/store.h"
+
+namespace trajlib::service {
+
+StatusOr<std::vector<std::string>> ParseNameList(std::string_view list, const char* what,
+                                                 std::size_t max_names) {
+  std::vector<std::string> names;
+  if (list.empty()) return names;
+  std::set<std::string> seen;
+  std::size_t begin = 0;
+  while (true) {
+    const std::size_t comma = list.find(',', begin);
+    const std::string name(list.substr(
+        begin, comma == std::string_view::npos ? std::string_view::npos : comma - begin));
+    if (name.empty()) {
+      return Status::InvalidArgument(std::string("an empty ") + what + " name in '" +
+                                     std::string(list) + "'");
+    }
+    TRAJLIB_RETURN_IF_ERROR(
+        storage::ValidateLibraryName(name).WithContext(std::string(what) + " '" + name + "'"));
+    if (!seen.insert(name).second) {
+      return Status::InvalidArgument(std::string(what) + " '" + name + "' is listed twice");
+    }
+    names.push_back(name);
+    if (names.size() > max_names) {
+      return Status::InvalidArgument("at most " + std::to_string(max_names) + " " + what +
+                                     " names");
+    }
+    if (comma == std::string_view::npos) break;
+    begin = comma + 1;
+  }
+  return names;
+}
+
+StatusOr<dog::Stance> StandingStance(const dog::Heightmap& terrain, double x, double y,
+                                     double yaw) {
+  if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(yaw)) {
+    return Status::InvalidArgument("the start x, y, yaw must be finite");
+  }
+  const double c = std::cos(yaw);
+  const double s = std::sin(yaw);
+  dog::Stance stance;
+  for (dog::Leg leg : dog::kAllLegs) {
+    const Eigen::Vector3d n = dog::NominalFoot(leg);
+    const Eigen::Vector2d p(x + c * n.x() - s * n.y(), y + s * n.x() + c * n.y());
+    if (!terrain.Contains(p.x(), p.y())) {
+      return Status::InvalidArgument(
+          "the stance at (" + storage::FormatDouble(x) + ", " + storage::FormatDouble(y) +
+          ") heading " + storage::FormatDouble(yaw) + " rad has a foot off the terrain");
+    }
+    stance.set_foot(leg, Eigen::Vector3d(p.x(), p.y(), terrain.Height(p) + dog::kFootRadius));
+  }
+  return stance;
+}
+
+StatusOr<std::vector<std::pair<std::string, dog::Heightmap>>> DefaultBasisTerrains() {
+  std::vector<std::pair<std::string, dog::Heightmap>> terrains;
+  for (int k = 0; k <= static_cast<int>(dog::TerrainKind::kBarrier); ++k) {
+    const auto kind = static_cast<dog::TerrainKind>(k);
+    TRAJLIB_ASSIGN_OR_RETURN(dog::Heightmap map,
+                             dog::GenerateTerrain(kind, static_cast<uint64_t>(1 + k)));
+    terrains.emplace_back(std::string(dog::TerrainKindName(kind)), std::move(map));
+  }
+  return terrains;
+}
+
+StatusOr<dog::transfer::PcaBasis> FitBasisOn(
+    const std::vector<std::pair<std::string, dog::Heightmap>>& terrains, double spacing,
+    double energy) {
+  if (!(spacing > 0)) return Status::InvalidArgument("the feature spacing must be > 0");
+  std::vector<Eigen::MatrixXd> parts;
+  Eigen::Index columns = 0;
+  for (const auto& [name, map] : terrains) {
+    parts.push_back(dog::transfer::FeaturesOnGrid(map, spacing, 0));
+    columns += parts.back().cols();
+  }
+  if (columns == 0) {
+    return Status::InvalidArgument("no feature window fits on the training terrains");
+  }
+  Eigen::MatrixXd features(dog::transfer::kFeatureSize, columns);
+  Eigen::Index at = 0;
+  for (const Eigen::MatrixXd& p : parts) {
+    if (p.cols() == 0) continue;
+    features.middleCols(at, p.cols()) = p;
+    at += p.cols();
+  }
+  return dog::transfer::PcaBasis::Fit(features, energy);
+}
+
+StatusOr<std::vector<LibraryStep>> LibrarySteps(const std::vector<records::Trajectory>& ts) {
+  std::vector<LibraryStep> steps;
+  for (std::size_t i = 0; i < ts.size(); ++i) {
+    const records::Trajectory& t = ts[i];
+    const std::string who = "trajectory " + std::to_string(t.id());
+    auto origin_of = [&](int segment, records::Trajectory* single) {
+      if (segment < t.transfers_size()) *single->add_transfers() = t.transfers(segment);
+    };
+    if (t.behaviours_size() > 0) {
+      StatusOr<std::vector<dog::BehaviourStep>> bs = dog::TrajectoryBehaviours(t);
+      if (!bs.ok()) return bs.status().WithContext(who);
+      for (std::size_t k = 0; k < bs->size(); ++k) {
+        const dog::BehaviourStep& b = (*bs)[k];
+        LibraryStep s;
+        s.node = {b.start, b.end, true};
+        s.trajectory = static_cast<int>(i);
+        s.segment = static_cast<int>(k);
+        s.single = dog::BehaviourTrajectory({b}, t.note(), t.label());
+        s.single.set_origin(t.origin());
+        origin_of(static_cast<int>(k), &s.single);
+        steps.push_back(std::move(s));
+      }
+      continue;
+    }
+    StatusOr<dog::StoredSteps> stored = dog::TrajectorySteps(t);
+    if (!stored.ok()) return stored.status().WithContext(who);
+    for (std::size_t k = 0; k < stored->steps.size(); ++k) {
+      const dog::Stance& before = stored->stances[k];
+      const dog::Step& step = stored->steps[k];
+      LibraryStep s;
+      s.node = {before, dog::Apply(before, step), false};
+      s.trajectory = static_cast<int>(i);
+      s.segment = static_cast<int>(k);
+      s.single = dog::StepsToTrajectory(before, {step}, t.origin(), t.note());
+      origin_of(static_cast<int>(k), &s.single);
+      steps.push_back(std::move(s));
+    }
+  }
+  return steps;
+}
+
+std::vector<records::Trajectory> PathTrajectories(const dog::Stance& start,
+                                                  const dog::transfer::SearchResult& result,
+                                                  const std::vector<LibraryStep>& steps) {
+  std::vector<records::Trajectory> out;
+  dog::Stance at = start;
+  for (const dog::transfer::PathElement& e : result.path) {
+    if (!e.filler.empty()) {
+      out.push_back(
+          dog::StepsToTrajectory(at, e.filler, records::ORIGIN_PLANNER, "transfer search: gap"));
+      for (const dog::Step& s : e.filler) at = dog::Apply(at, s);
+    }
+    if (e.step >= 0 && static_cast<std::size_t>(e.step) < steps.size()) {
+      out.push_back(steps[static_cast<std::size_t>(e.step)].single);
+      at = steps[static_cast<std::size_t>(e.step)].node.end;
+    }
+  }
+  return out;
+}
+
+records::Library NewDogBehaviourLibrary(const std::string& name, const std::string& terrain,
+                                        const std::string& description) {
+  records::Library lib;
+  lib.set_name(name);
+  lib.set_robot(records::ROBOT_DOG);
+  lib.set_kind(std::string(dog::kBehaviourKind));
+  lib.set_environment_id(terrain);
+  lib.set_description(description.substr(0, storage::kMaxDescriptionBytes));
+  lib.set_state_dim(core::StateDim(records::ROBOT_DOG));
+  lib.set_action_dim(core::ActionDim(records::ROBOT_DOG));
+  *lib.mutable_metric() = core::DefaultMetric(records::ROBOT_DOG);
+  lib.set_created_unix_ms(std::chrono::duration_cast<std::chrono::milliseconds>(
+                              std::chrono::system_clock::now().time_since_epoch())
+                              .count());
+  return lib;
+}
+
+}  // namespace trajlib::service

@@ -1,0 +1,73 @@
+// The pure parts of the transfer service (transfer_handler.h): its name lists, the standing
+// stance a search starts from, a basis fitted on terrains, the graph steps of a transferred
+// library and the path library a search stores.
+#pragma once
+
+#include <cstddef>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+#include "drivers/dog/heightmap.h"
+#include "drivers/dog/stance.h"
+#include "idl/status.h"
+#include "records.pb.h"
+#include "server/dog/transfer/pca_basis.h"
+#include "server/dog/transfer/topological_search.h"
+
+namespace trajlib::service {
+
+/// The names of a comma-separated list ("a,b"), in order. kInvalidArgument, saying `what`
+/// ("source library", "terrain"), for an empty name (",," or a trailing comma), a name that
+/// storage::ValidateLibraryName refuses, a name listed twice, or more than `max_names`. An
+/// empty list is no names.
+StatusOr<std::vector<std::string>> ParseNameList(std::string_view list, const char* what,
+                                                 std::size_t max_names);
+
+/// The dog standing in its home pose with the trunk's horizontal centre at (x, y) heading `yaw`
+/// (rad): each foot at (x, y) + R(yaw) · NominalFoot(leg).xy, resting on `terrain` (its centre
+/// kFootRadius above the height there). kInvalidArgument when a number is not finite or a foot
+/// is off the terrain.
+StatusOr<dog::Stance> StandingStance(const dog::Heightmap& terrain, double x, double y, double yaw);
+
+/// The training terrains of the server's own basis: one generated course of every terrain kind
+/// (dog::GenerateTerrain with its default options; seed 1 + the kind's index), named by kind.
+StatusOr<std::vector<std::pair<std::string, dog::Heightmap>>> DefaultBasisTerrains();
+
+/// A PCA basis (thesis fig 4.5) fitted to the local features of every terrain at yaw 0, origins
+/// `spacing` m apart (FeaturesOnGrid), keeping the components that reach `energy`.
+/// kInvalidArgument when no terrain fits a feature window, and PcaBasis::Fit's refusals.
+StatusOr<dog::transfer::PcaBasis> FitBasisOn(
+    const std::vector<std::pair<std::string, dog::Heightmap>>& terrains, double spacing,
+    double energy);
+
+/// One step of a library as a node of the topological graph, and where it came from.
+struct LibraryStep {
+  dog::transfer::GraphStep node;
+  int trajectory = 0;  ///< index into the library's trajectories
+  int segment = 0;     ///< the step's segment within it
+  /// The step as a trajectory of its own (a behaviour's BehaviourTrajectory of that one step,
+  /// or a planner step's StepsToTrajectory), its TransferOrigin kept; no id.
+  records::Trajectory single;
+};
+
+/// Every step of a dog library's trajectories, in order: each segment of a trajectory with
+/// behaviours (TrajectoryBehaviours: start and end feet of the step, demonstrated), each step of
+/// one without (TrajectorySteps: the stance before and after, a planner step).
+/// kInvalidArgument naming the trajectory when it is neither.
+StatusOr<std::vector<LibraryStep>> LibrarySteps(const std::vector<records::Trajectory>& ts);
+
+/// The trajectories of a found path (SearchPath's result over `steps`) from `start`, in order:
+/// for each element its filler steps as one planner step trajectory (StepsToTrajectory, origin
+/// planner), when it has any, then its graph step's `single`. No ids.
+std::vector<records::Trajectory> PathTrajectories(const dog::Stance& start,
+                                                  const dog::transfer::SearchResult& result,
+                                                  const std::vector<LibraryStep>& steps);
+
+/// A new dog library of kind "behaviour" named `name` on terrain `terrain`, with the dog's
+/// dimensions and default metric, created now.
+records::Library NewDogBehaviourLibrary(const std::string& name, const std::string& terrain,
+                                        const std::string& description);
+
+}  // namespace trajlib::service

@@ -1,0 +1,304 @@
+// Integration tests of the transfer service (thesis 4.4): a real trajlib-server process on a
+// temporary store, terrains and a demonstrated behaviour library uploaded over DDS; the basis
+// fitted and stored, the library transferred onto its own terrain and onto a shifted copy, a
+// path searched over the transferred steps, the refusals, and a cancelled transfer, through the
+// client and through `trajlib transfer` and `trajlib search`.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "clients/common/client.h"
+#include "drivers/dog/behaviour_record.h"
+#include "drivers/dog/segmentation.h"
+#include "drivers/dog/terrain_record.h"
+#include "tests/support/dog_recordings.h"
+#include "tests/support/dog_terrains.h"
+#include "tests/support/server_process.h"
+
+namespace trajlib {
+namespace {
+
+using client::Client;
+using client::ClientOptions;
+using testing::ServerProcess;
+
+constexpr double kShiftX = 0.15;
+constexpr double kShiftY = 0.05;
+
+/// `lifts` demonstrated steps (FL, HR, FR, HL, ... lifted and put down) of a dog standing with
+/// its trunk at (0.7, 0), as one behaviour trajectory.
+records::Trajectory Behaviours(int lifts) {
+  std::vector<std::array<bool, dog::kNumLegs>> c;
+  testing::Append(&c, 20, testing::kAllDown);
+  const dog::Leg order[] = {dog::kFL, dog::kHR, dog::kFR, dog::kHL};
+  for (int i = 0; i < lifts; ++i) {
+    testing::Append(&c, 20, testing::Lifted(order[i % 4]));
+    testing::Append(&c, 20, testing::kAllDown);
+  }
+  dog::Recording r = testing::StandingRecording(c);
+  for (dog::RecordingRow& row : r.rows) row.trunk_position.x() += 0.7;
+  const dog::Segmentation seg = dog::Segment(r, "demo.csv").value();
+  EXPECT_EQ(seg.steps.size(), static_cast<size_t>(lifts));
+  return dog::BehaviourTrajectory(seg.steps, "synthetic", "demo");
+}
+
+/// A dog behaviour library on `terrain` holding `trajectory`.
+records::LibraryFile BehaviourLibrary(const std::string& name, const std::string& terrain,
+                                      const records::Trajectory& trajectory) {
+  records::LibraryFile file;
+  records::Library* lib = file.mutable_library();
+  lib->set_name(name);
+  lib->set_robot(records::ROBOT_DOG);
+  lib->set_kind(std::string(dog::kBehaviourKind));
+  lib->set_environment_id(terrain);
+  *file.add_trajectories() = trajectory;
+  return file;
+}
+
+class TransferTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    testing::UseLoopbackProfile();
+    domain_ = testing::PrivateDomainId();
+    server_ = std::make_unique<ServerProcess>(dir_.path() + "/store.db", domain_,
+                                              dir_.path() + "/server.log",
+                                              std::vector<std::string>{"--planner-threads", "2"});
+    ASSERT_TRUE(server_->Start());
+    ClientOptions opts;
+    opts.domain = domain_;
+    auto c = Client::Connect(opts);
+    ASSERT_TRUE(c.ok()) << c.status().ToString();
+    client_ = std::move(c).value();
+    rocks_ = testing::RocksCourse(3);
+    ASSERT_TRUE(client_->ImportTerrain(dog::TerrainToRecord(rocks_, "rocks", "test"), false).ok());
+    const dog::Heightmap moved =
+        testing::MovedTerrain(rocks_, 0, Eigen::Vector2d(kShiftX, kShiftY));
+    ASSERT_TRUE(client_->ImportTerrain(dog::TerrainToRecord(moved, "moved", "test"), false).ok());
+    ASSERT_TRUE(
+        client_->ImportLibrary(BehaviourLibrary("demos", "rocks", Behaviours(2)), false).ok());
+  }
+
+  void TearDown() override {
+    if (HasFailure()) {
+      std::printf("---- server log ----\n%s\n",
+                  testing::Slurp(dir_.path() + "/server.log").c_str());
+    }
+  }
+
+  std::string Dom() const { return " --domain " + std::to_string(domain_); }
+
+  size_t Libraries() {
+    auto all = client_->ListLibraries();
+    EXPECT_TRUE(all.ok()) << all.status().ToString();
+    return all.ok() ? all->size() : 0;
+  }
+
+  testing::TempDir dir_;
+  uint32_t domain_ = 0;
+  std::unique_ptr<ServerProcess> server_;
+  std::unique_ptr<Client> client_;
+  dog::Heightmap rocks_;
+};
+
+// The basis: fitted on the server's own terrains when none is stored, then on named terrains,
+// stored as "default" with a new version each time; `trajlib transfer basis` prints it.
+TEST_F(TransferTest, TheBasisIsFittedAndStored) {
+  auto own = client_->FitTransferBasis({});
+  ASSERT_TRUE(own.ok()) << own.status().ToString();
+  EXPECT_EQ(own->name(), "default");
+  EXPECT_EQ(own->version(), 1u);
+  EXPECT_EQ(own->terrains_size(), 6);  // one generated course of every kind
+  EXPECT_EQ(own->energy_size(), 464);
+  ASSERT_GE(own->components(), 1u);
+  EXPECT_GE(own->energy(static_cast<int>(own->components()) - 1), 0.95);
+  EXPECT_LT(own->energy(static_cast<int>(own->components()) - 2), 0.95);
+  EXPECT_GT(own->training_features(), 1000u);
+
+  // Asked again without terrains: the stored one, unchanged.
+  auto again = client_->FitTransferBasis({});
+  ASSERT_TRUE(again.ok()) << again.status().ToString();
+  EXPECT_EQ(again->version(), 1u);
+  EXPECT_EQ(again->components(), own->components());
+
+  const testing::ProgramRun r = testing::RunProgram(
+      dir_.path(), "trajlib", "transfer basis --terrains rocks,moved --json" + Dom());
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json doc = nlohmann::json::parse(r.out);
+  EXPECT_EQ(doc.at("version"), 2);
+  EXPECT_EQ(doc.at("terrains"), nlohmann::json::array({"rocks", "moved"}));
+  EXPECT_EQ(doc.at("energy").size(), 464u);
+  EXPECT_GE(doc.at("components").get<int>(), 1);
+
+  // An unknown terrain: NOT_FOUND naming it, the stored basis unchanged.
+  auto missing = client_->FitTransferBasis({"rocks", "nosuch"});
+  EXPECT_EQ(missing.status().code(), StatusCode::kNotFound);
+  EXPECT_NE(missing.status().message().find("'nosuch'"), std::string::npos)
+      << missing.status().ToString();
+  auto kept = client_->FitTransferBasis({});
+  ASSERT_TRUE(kept.ok());
+  EXPECT_EQ(kept->version(), 2u);
+}
+
+// Transfer onto the library's own terrain puts the steps back where they were; onto the
+// shifted copy, by the shift. The transferred library is a behaviour library on the target.
+TEST_F(TransferTest, ALibraryIsTransferredOntoItsTerrainAndAShiftedCopy) {
+  auto same = client_->TransferLibraries({"demos"}, "rocks", "demos-back", false);
+  ASSERT_TRUE(same.ok()) << same.status().ToString();
+  EXPECT_EQ(same->source_steps(), 2u);
+  ASSERT_EQ(same->matches_size(), 2);
+  EXPECT_EQ(same->basis_version(), 1u);  // fitted on first need and stored
+  const testing::ProgramRun r = testing::RunProgram(
+      dir_.path(), "trajlib", "transfer demos --terrain moved --name demos-moved --json" + Dom());
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json moved = nlohmann::json::parse(r.out);
+  EXPECT_EQ(moved.at("library"), "demos-moved");
+  EXPECT_EQ(moved.at("source_steps"), 2);
+  ASSERT_EQ(moved.at("matches").size(), 2u) << moved;
+  for (int i = 0; i < 2; ++i) {
+    const records::TransferOrigin& back = same->matches(i);
+    const nlohmann::json& m = moved.at("matches")[static_cast<size_t>(i)];
+    EXPECT_EQ(back.library(), "demos");
+    EXPECT_EQ(m.at("source"), "demos");
+    EXPECT_EQ(m.at("step"), i);
+    EXPECT_EQ(back.step(), static_cast<uint32_t>(i));
+    EXPECT_NEAR(m.at("x").get<double>() - back.x(), kShiftX, 0.01) << m;
+    EXPECT_NEAR(m.at("y").get<double>() - back.y(), kShiftY, 0.01) << m;
+    EXPECT_NEAR(m.at("yaw").get<double>(), back.yaw(), 0.05) << m;
+    EXPECT_GE(m.at("error").get<double>(), 0);
+  }
+  auto summary = client_->GetLibrary("demos-moved");
+  ASSERT_TRUE(summary.ok()) << summary.status().ToString();
+  EXPECT_EQ(summary->library().kind(), "behaviour");
+  EXPECT_EQ(summary->library().environment_id(), "moved");
+  EXPECT_EQ(summary->trajectories(), 2u);
+
+  // OUT exists: refused without --replace, replaced with it.
+  auto again = client_->TransferLibraries({"demos"}, "rocks", "demos-back", false);
+  EXPECT_EQ(again.status().code(), StatusCode::kAlreadyExists) << again.status().ToString();
+  auto replaced = client_->TransferLibraries({"demos"}, "rocks", "demos-back", true);
+  ASSERT_TRUE(replaced.ok()) << replaced.status().ToString();
+  EXPECT_EQ(replaced->matches_size(), 2);
+}
+
+// Refusals name what is wrong and change nothing.
+TEST_F(TransferTest, UnknownLibrariesAndTerrainsAreClearErrors) {
+  records::Library maze;
+  maze.set_name("maze");
+  maze.set_robot(records::ROBOT_MAZE);
+  ASSERT_TRUE(client_->CreateLibrary(maze).ok());
+  const size_t before = Libraries();
+
+  auto no_library = client_->TransferLibraries({"demos", "nosuch"}, "rocks", "out", false);
+  EXPECT_EQ(no_library.status().code(), StatusCode::kNotFound);
+  EXPECT_NE(no_library.status().message().find("'nosuch'"), std::string::npos)
+      << no_library.status().ToString();
+  auto no_terrain = client_->TransferLibraries({"demos"}, "nosuch-terrain", "out", false);
+  EXPECT_EQ(no_terrain.status().code(), StatusCode::kNotFound);
+  EXPECT_NE(no_terrain.status().message().find("'nosuch-terrain'"), std::string::npos)
+      << no_terrain.status().ToString();
+  auto of_maze = client_->TransferLibraries({"maze"}, "rocks", "out", false);
+  EXPECT_EQ(of_maze.status().code(), StatusCode::kFailedPrecondition)
+      << of_maze.status().ToString();
+  auto bad_list = client_->TransferLibraries({"demos", "demos"}, "rocks", "out", false);
+  EXPECT_EQ(bad_list.status().code(), StatusCode::kInvalidArgument) << bad_list.status().ToString();
+  client::SearchQuery q;
+  q.start_x = 0.7;
+  q.goal_x = 0.9;
+  auto no_out = client_->SearchTransferred("nosuch", q, "path", {});
+  EXPECT_EQ(no_out.status().code(), StatusCode::kNotFound);
+  q.start_x = 50;  // off the terrain
+  auto off = client_->SearchTransferred("demos", q, "path", {});
+  EXPECT_EQ(off.status().code(), StatusCode::kInvalidArgument) << off.status().ToString();
+  EXPECT_EQ(Libraries(), before);
+
+  // The CLI says so on stderr, with --json as the error document.
+  const testing::ProgramRun r = testing::RunProgram(
+      dir_.path(), "trajlib", "transfer demos --terrain nosuch-terrain --name out --json" + Dom());
+  EXPECT_EQ(r.code, 1);
+  EXPECT_EQ(nlohmann::json::parse(r.out).at("error").at("code"), "NOT_FOUND") << r.out;
+  EXPECT_NE(r.err.find("nosuch-terrain"), std::string::npos) << r.err;
+}
+
+// A search over the transferred steps finds a path to a goal ahead and stores it: the planner's
+// filler steps and the path's steps, in order.
+TEST_F(TransferTest, ASearchFindsAPathAndStoresIt) {
+  ASSERT_TRUE(client_->TransferLibraries({"demos"}, "rocks", "out", false).ok());
+  const testing::ProgramRun r =
+      testing::RunProgram(dir_.path(), "trajlib",
+                          "search out --start 0.7,0,0 --goal 0.85,0 --name path --json" + Dom());
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json doc = nlohmann::json::parse(r.out);
+  ASSERT_TRUE(doc.at("found").get<bool>()) << doc;
+  EXPECT_EQ(doc.at("steps").get<int>(),
+            doc.at("demonstrated").get<int>() + doc.at("planned").get<int>());
+  EXPECT_GT(doc.at("steps").get<int>(), 0) << doc;
+  EXPECT_GT(doc.at("cost").get<double>(), 0) << doc;
+  EXPECT_GE(doc.at("seconds").get<double>(), 0) << doc;
+  auto path = client_->ExportLibrary("path");
+  ASSERT_TRUE(path.ok()) << path.status().ToString();
+  EXPECT_EQ(path->library().kind(), "behaviour");
+  EXPECT_EQ(path->library().environment_id(), "rocks");
+  ASSERT_EQ(path->trajectories_size(), doc.at("trajectories").get<int>());
+  int demonstrated = 0;
+  int planned = 0;
+  for (const records::Trajectory& t : path->trajectories()) {
+    if (t.behaviours_size() > 0) {
+      demonstrated += t.behaviours_size();
+    } else {
+      planned += t.states_size() / 12;
+    }
+  }
+  EXPECT_EQ(demonstrated, doc.at("demonstrated").get<int>());
+  EXPECT_EQ(planned, doc.at("planned").get<int>());
+
+  // The same search again: its gaps are cached on the server, the same path, no new plans.
+  client::SearchQuery q;
+  q.start_x = 0.7;
+  q.goal_x = 0.85;
+  q.replace = true;
+  auto cached = client_->SearchTransferred("out", q, "path", {});
+  ASSERT_TRUE(cached.ok()) << cached.status().ToString();
+  EXPECT_TRUE(cached->found());
+  EXPECT_EQ(cached->gap_plans(), 0u);
+  EXPECT_EQ(cached->steps(), doc.at("steps").get<uint32_t>());
+}
+
+// A transfer cancelled while the server works on it stores nothing: neither the library nor
+// the basis it would have fitted on first need. Progress is reported meanwhile.
+TEST_F(TransferTest, ACancelledTransferLeavesNothingStored) {
+  ASSERT_TRUE(
+      client_->ImportLibrary(BehaviourLibrary("long", "rocks", Behaviours(60)), false).ok());
+  const size_t before = Libraries();
+  std::atomic<bool> cancel{true};
+  client::TransferWatch watch;
+  watch.cancel = &cancel;
+  watch.interval = std::chrono::milliseconds(10);
+  auto r = client_->TransferLibraries({"long", "demos"}, "moved", "cancelled", false, watch);
+  EXPECT_EQ(r.status().code(), StatusCode::kCancelled) << r.status().ToString();
+  EXPECT_EQ(client_->GetLibrary("cancelled").status().code(), StatusCode::kNotFound);
+  EXPECT_EQ(Libraries(), before);
+
+  // Not cancelled, the same transfer reports its progress and stores the library; the basis
+  // was not stored by the cancelled one (this one fits and stores version 1).
+  std::vector<client::TransferProgress> seen;
+  client::TransferWatch progress;
+  progress.interval = std::chrono::milliseconds(20);
+  progress.progress = [&](const client::TransferProgress& p) { seen.push_back(p); };
+  auto done = client_->TransferLibraries({"long", "demos"}, "moved", "cancelled", false, progress);
+  ASSERT_TRUE(done.ok()) << done.status().ToString();
+  EXPECT_EQ(done->source_steps(), 62u);
+  EXPECT_EQ(done->basis_version(), 1u);
+  EXPECT_EQ(Libraries(), before + 1);
+  EXPECT_FALSE(seen.empty());
+  for (const client::TransferProgress& p : seen) {
+    EXPECT_FALSE(p.stage.empty());
+    EXPECT_LE(p.done, p.total) << p.stage;
+  }
+}
+
+}  // namespace
+}  // namespace trajlib

@@ -1,0 +1,188 @@
+// Tests of the transfer service's pure parts: the registry of requests in flight with their
+// progress and cancels (transfer_jobs.h), name lists, the standing start stance, a basis fitted
+// on terrains, a library's graph steps and a found path's trajectories (transfer_ops.h).
+#include "server/service/transfer_ops.h"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "drivers/dog/behaviour_record.h"
+#include "drivers/dog/body_pose.h"
+#include "drivers/dog/model.h"
+#include "drivers/dog/segmentation.h"
+#include "drivers/dog/step_record.h"
+#include "server/service/transfer_jobs.h"
+#include "tests/support/dog_recordings.h"
+
+namespace trajlib::service {
+namespace {
+
+using Clock = TransferJobs::Clock;
+
+TEST(TransferJobsTest, ACancelReachesTheJobInFlight) {
+  TransferJobs jobs;
+  const TransferJobs::Key key{7, 1};
+  auto job = jobs.Begin(key);
+  ASSERT_NE(job, nullptr);
+  EXPECT_FALSE(job->cancelled());
+  EXPECT_EQ(jobs.Find(key), job);
+  job->Report("matching", 3, 10);
+  const TransferJob::Snapshot s = job->snapshot();
+  EXPECT_EQ(s.stage, "matching");
+  EXPECT_EQ(s.done, 3u);
+  EXPECT_EQ(s.total, 10u);
+  EXPECT_EQ(jobs.Cancel(key), job);
+  EXPECT_TRUE(job->cancelled());
+  EXPECT_TRUE(job->snapshot().cancelled);
+  EXPECT_EQ(jobs.Cancel({7, 2}), nullptr);  // another request of the client: not this one
+  jobs.End(key);
+  EXPECT_EQ(jobs.Find(key), nullptr);
+  EXPECT_EQ(jobs.in_flight(), 0u);
+}
+
+TEST(TransferJobsTest, ACancelBeforeItsRequestCancelsItWhenItBeginsOnce) {
+  TransferJobs jobs;
+  const Clock::time_point t0 = Clock::now();
+  EXPECT_EQ(jobs.Cancel({1, 5}, t0), nullptr);
+  EXPECT_EQ(jobs.pending_cancels(), 1u);
+  auto job = jobs.Begin({1, 5}, t0 + std::chrono::seconds(1));
+  EXPECT_TRUE(job->cancelled());
+  EXPECT_EQ(jobs.pending_cancels(), 0u);  // used up
+  jobs.End({1, 5});
+  EXPECT_FALSE(jobs.Begin({1, 5}, t0 + std::chrono::seconds(2))->cancelled());
+}
+
+TEST(TransferJobsTest, PendingCancelsAreForgottenAfterAWhileAndBounded) {
+  TransferJobs jobs;
+  const Clock::time_point t0 = Clock::now();
+  jobs.Cancel({1, 1}, t0);
+  const Clock::time_point later = t0 + TransferJobs::kPendingFor + std::chrono::seconds(1);
+  EXPECT_FALSE(jobs.Begin({1, 1}, later)->cancelled());
+  EXPECT_EQ(jobs.pending_cancels(), 0u);
+  for (uint64_t i = 0; i < TransferJobs::kMaxPending + 10; ++i) jobs.Cancel({2, i}, later);
+  EXPECT_EQ(jobs.pending_cancels(), TransferJobs::kMaxPending);
+  EXPECT_FALSE(jobs.Begin({2, 0}, later)->cancelled());  // the oldest went first
+  EXPECT_TRUE(jobs.Begin({2, TransferJobs::kMaxPending + 9}, later)->cancelled());
+}
+
+TEST(TransferJobsTest, AScopeEndsItsJob) {
+  TransferJobs jobs;
+  {
+    TransferJobScope scope(&jobs, {3, 4});
+    scope.job().Report("basis", 0, 1);
+    EXPECT_EQ(jobs.in_flight(), 1u);
+  }
+  EXPECT_EQ(jobs.in_flight(), 0u);
+}
+
+TEST(TransferOpsTest, NameListsAreCheckedNameByName) {
+  EXPECT_EQ(ParseNameList("", "terrain", 4).value(), std::vector<std::string>{});
+  EXPECT_EQ(ParseNameList("a,b.c,d-1", "terrain", 4).value(),
+            (std::vector<std::string>{"a", "b.c", "d-1"}));
+  for (const char* bad : {",", "a,", ",a", "a,,b", "a,a", "a,b c", "a,b,c,d,e"}) {
+    const auto r = ParseNameList(bad, "source library", 4);
+    EXPECT_EQ(r.status().code(), StatusCode::kInvalidArgument) << bad;
+    EXPECT_NE(r.status().message().find("source library"), std::string::npos)
+        << bad << ": " << r.status().ToString();
+  }
+}
+
+TEST(TransferOpsTest, TheStandingStanceRestsOnTheTerrainAroundTheTrunk) {
+  // A plane rising 0.1 m per m along x.
+  dog::Heightmap plane(-1, -1, 0.01, 201, 201, 0.0);
+  for (int iy = 0; iy < plane.ny(); ++iy) {
+    for (int ix = 0; ix < plane.nx(); ++ix) plane.at(ix, iy) = 0.1 * plane.NodePosition(ix, iy).x();
+  }
+  const double yaw = M_PI / 2;
+  const dog::Stance s = StandingStance(plane, 0.2, 0.1, yaw).value();
+  for (dog::Leg leg : dog::kAllLegs) {
+    const Eigen::Vector2d n = dog::NominalFoot(leg).head<2>();
+    const Eigen::Vector2d want = Eigen::Vector2d(0.2, 0.1) + Eigen::Vector2d(-n.y(), n.x());
+    EXPECT_NEAR((s.foot_xy(leg) - want).norm(), 0, 1e-12) << leg;
+    EXPECT_NEAR(s.foot(leg).z(), 0.1 * want.x() + dog::kFootRadius, 1e-9) << leg;
+  }
+  EXPECT_EQ(StandingStance(plane, 0.99, 0, 0).status().code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(StandingStance(plane, std::numeric_limits<double>::quiet_NaN(), 0, 0).status().code(),
+            StatusCode::kInvalidArgument);
+}
+
+TEST(TransferOpsTest, ABasisIsFittedOnTheTerrainsFeatures) {
+  auto terrains = DefaultBasisTerrains();
+  ASSERT_TRUE(terrains.ok()) << terrains.status().ToString();
+  ASSERT_EQ(terrains->size(), 6u);
+  EXPECT_EQ(terrains->front().first, "flat");
+  const auto basis = FitBasisOn(*terrains, 0.05, 0.95);
+  ASSERT_TRUE(basis.ok()) << basis.status().ToString();
+  EXPECT_GE(basis->energy_curve()[basis->components() - 1], 0.95);
+  EXPECT_GT(basis->training_features(), 100);
+  // A terrain too small for one feature window: nothing to fit.
+  const std::vector<std::pair<std::string, dog::Heightmap>> tiny = {
+      {"tiny", dog::Heightmap(0, 0, 0.01, 5, 5, 0.0)}};
+  EXPECT_EQ(FitBasisOn(tiny, 0.05, 0.95).status().code(), StatusCode::kInvalidArgument);
+}
+
+// Two demonstrated steps as one trajectory and one planner step trajectory of two steps: four
+// graph steps, each with its single trajectory; a path through them in order.
+TEST(TransferOpsTest, LibraryStepsAndTheTrajectoriesOfAPath) {
+  std::vector<std::array<bool, dog::kNumLegs>> c;
+  testing::Append(&c, 20, testing::kAllDown);
+  testing::Append(&c, 20, testing::Lifted(dog::kFL));
+  testing::Append(&c, 20, testing::kAllDown);
+  testing::Append(&c, 20, testing::Lifted(dog::kHR));
+  testing::Append(&c, 20, testing::kAllDown);
+  const dog::Segmentation seg = dog::Segment(testing::StandingRecording(c), "d.csv").value();
+  records::Trajectory demo = dog::BehaviourTrajectory(seg.steps, "note", "label");
+  demo.set_id(3);
+  demo.set_origin(records::ORIGIN_TRANSFER);
+  for (int i = 0; i < 2; ++i) demo.add_transfers()->set_step(static_cast<uint32_t>(i));
+  const dog::Stance s0 = seg.steps[1].end;
+  const dog::Step a{dog::kFL, s0.foot(dog::kFL), s0.foot(dog::kFL) + Eigen::Vector3d(0.05, 0, 0)};
+  const dog::Stance s1 = dog::Apply(s0, a);
+  const dog::Step b{dog::kHR, s1.foot(dog::kHR), s1.foot(dog::kHR) + Eigen::Vector3d(0.05, 0, 0)};
+  records::Trajectory plan = dog::StepsToTrajectory(s0, {a, b}, records::ORIGIN_PLANNER, "plan");
+  plan.set_id(4);
+
+  const auto steps = LibrarySteps({demo, plan});
+  ASSERT_TRUE(steps.ok()) << steps.status().ToString();
+  ASSERT_EQ(steps->size(), 4u);
+  EXPECT_TRUE((*steps)[0].node.demonstrated);
+  EXPECT_EQ((*steps)[1].segment, 1);
+  EXPECT_EQ((*steps)[1].node.start, seg.steps[1].start);
+  EXPECT_EQ((*steps)[1].node.end, seg.steps[1].end);
+  EXPECT_EQ((*steps)[1].single.transfers(0).step(), 1u);
+  EXPECT_EQ((*steps)[1].single.origin(), records::ORIGIN_TRANSFER);
+  EXPECT_EQ(dog::TrajectoryBehaviours((*steps)[1].single).value().size(), 1u);
+  EXPECT_FALSE((*steps)[3].node.demonstrated);
+  EXPECT_EQ((*steps)[3].trajectory, 1);
+  EXPECT_EQ((*steps)[3].node.start, s1);
+  EXPECT_EQ((*steps)[3].node.end, dog::Apply(s1, b));
+
+  // start -> (a filler step) -> graph step 2 -> graph step 3 -> goal.
+  const dog::Stance start = seg.steps[0].start;
+  const dog::Step f{dog::kHL, start.foot(dog::kHL), start.foot(dog::kHL)};
+  dog::transfer::SearchResult result;
+  result.found = true;
+  result.path = {{{f}, 2}, {{}, 3}, {{}, -1}};
+  const std::vector<records::Trajectory> path = PathTrajectories(start, result, *steps);
+  ASSERT_EQ(path.size(), 3u);
+  EXPECT_EQ(path[0].origin(), records::ORIGIN_PLANNER);
+  EXPECT_EQ(dog::TrajectorySteps(path[0]).value().stances[0], start);
+  EXPECT_EQ(path[1].SerializeAsString(), (*steps)[2].single.SerializeAsString());
+  EXPECT_EQ(path[2].SerializeAsString(), (*steps)[3].single.SerializeAsString());
+
+  // Neither steps nor behaviours: refused, naming the trajectory.
+  records::Trajectory bad = plan;
+  bad.set_action_dim(3);
+  const auto refused = LibrarySteps({bad});
+  EXPECT_EQ(refused.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(refused.status().message().find("trajectory 4"), std::string::npos)
+      << refused.status().ToString();
+}
+
+}  // namespace
+}  // namespace trajlib::service
