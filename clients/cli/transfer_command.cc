@@ -26,7 +26,14 @@ using json = nlohmann::json;
 /// Set by SIGINT while a transfer call runs (InterruptWatch).
 std::atomic<bool> g_interrupted{false};
 
-extern "C" void OnInterrupt(int) { g_interrupted.store(true, std::memory_order_relaxed); }
+/// The first Ctrl-C cancels on the server; a second one (the server does not answer) ends the
+/// program as Ctrl-C otherwise would.
+extern "C" void OnInterrupt(int) {
+  if (g_interrupted.exchange(true, std::memory_order_relaxed)) {
+    std::signal(SIGINT, SIG_DFL);
+    std::raise(SIGINT);
+  }
+}
 
 /// For the length of one call: Ctrl-C asks the server to cancel it instead of killing the
 /// program, and the server's progress shows on the terminal's progress line.
@@ -137,7 +144,7 @@ Status RunTransfer(client::Client& client, const TransferArgs& a, bool as_json) 
     json matches = json::array();
     for (const records::TransferOrigin& m : r->matches()) {
       matches.push_back(json{{"source", m.library()},
-                             {"trajectory", m.trajectory()},
+                             {"trajectory", client::IdJson(m.trajectory())},
                              {"step", m.step()},
                              {"x", m.x()},
                              {"y", m.y()},

@@ -13,10 +13,11 @@ namespace trajlib::cli {
 /// components kept and energy curve (--json {"name", "version", "components", "energy",
 /// "training_features", "terrains", "energy_target", "seconds"}). Otherwise SRC lists source
 /// libraries (Client::TransferLibraries) and --terrain and --name are required; prints
-/// {"library", "source_steps", "matches": [{"source", "trajectory", "step", "x", "y", "yaw",
-/// "error"}], "discarded", "unplaceable", "version", "seconds"} with --json, else a summary
+/// {"library", "source_steps", "matches": [{"source", "trajectory" (id string), "step", "x", "y",
+/// "yaw", "error"}], "discarded", "unplaceable", "version", "seconds"} with --json, else a summary
 /// line and a line per match. On a terminal a progress line shows the server's stage; Ctrl-C
-/// cancels the transfer on the server (nothing is stored; exit status 1, CANCELLED).
+/// cancels the transfer on the server (nothing is stored; exit status 1, CANCELLED), a second
+/// Ctrl-C ends the program at once.
 Command TransferCommand(CLI::App& app);
 
 /// Adds `search` to `app` (Client::SearchTransferred). Prints {"library", "found", "steps",

@@ -96,6 +96,8 @@ void TransferHandler::Handle(const trajlib_TransferRequest& req, trajlib_Transfe
   ClearReply(rep);
   if (ReplayAnswer<Service>(libraries_->store(), req, rep)) return;
   TransferJobScope scope(jobs_, {req.client_id, req.request_id});
+  spdlog::debug("transfer op {} ('{}') of client {:016x}, request {}: begins", req.op,
+                ViewString(req.name), req.client_id, req.request_id);
   Status st;
   if (scope.job().cancelled()) {
     st = Status::Cancelled("the request was cancelled before it began; nothing was stored");

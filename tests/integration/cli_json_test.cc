@@ -280,6 +280,13 @@ TEST_F(CliJsonTest, EveryClientCommandPrintsOneDocumentOnSuccessAndOnError) {
        {"/trajectory", "/segments/0/id"}},
       {"trajlib demo add", on + "demo add " + d + "/lib.csv --terrain flat1 --library walks",
        "INVALID_ARGUMENT"},
+      {"trajlib transfer", on + "transfer basis", ""},
+      {"trajlib transfer", on + "transfer walks --terrain flat1 --name walks-moved", ""},
+      {"trajlib transfer", on + "transfer nosuch --terrain flat1 --name moved2", "NOT_FOUND"},
+      {"trajlib search", on + "search walks-moved --start 0.15,0,0 --goal 0.3,0 --name walks-path",
+       ""},
+      {"trajlib search", on + "search walks-moved --start 0.15,0 --goal 0.3,0 --name p2",
+       "INVALID_ARGUMENT"},
       {"trajlib import", on + "import " + d + "/lib.csv --name lib --robot maze --maze " + Brio8(),
        ""},
       {"trajlib import", on + "import " + d + "/lib.csv --name lib --robot maze", "ALREADY_EXISTS"},
@@ -352,6 +359,8 @@ TEST_F(CliJsonTest, EveryClientCommandPrintsOneDocumentOnSuccessAndOnError) {
   EXPECT_EQ(last["trajlib-dog walk"]["seed"], kMaxSeed);
   EXPECT_EQ(last["trajlib terrain rm"], json({{"deleted", "flat2"}, {"what", "terrain"}}));
   EXPECT_EQ(last["trajlib rm"], json({{"deleted", "lib"}, {"what", "library"}}));
+  EXPECT_EQ(last["trajlib transfer"]["library"], "walks-moved");
+  EXPECT_TRUE(last["trajlib search"]["found"].get<bool>()) << last["trajlib search"];
   EXPECT_EQ(last["trajlib query"]["segment"],
             json({{"id", std::to_string(1ull << 32)}, {"trajectory", 1}, {"step", 0}}));
   // A usage error that names no command is reported the same way.

@@ -4,11 +4,15 @@
 // path searched over the transferred steps, the refusals, and a cancelled transfer, through the
 // client and through `trajlib transfer` and `trajlib search`.
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 
 #include <atomic>
+#include <chrono>
+#include <csignal>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "clients/common/client.h"
@@ -298,6 +302,37 @@ TEST_F(TransferTest, ACancelledTransferLeavesNothingStored) {
     EXPECT_FALSE(p.stage.empty());
     EXPECT_LE(p.done, p.total) << p.stage;
   }
+}
+
+// Ctrl-C during `trajlib transfer` cancels the transfer on the server: the command ends with
+// CANCELLED and nothing is stored.
+TEST_F(TransferTest, CtrlCCancelsTheTransferOfTheCommand) {
+  ASSERT_TRUE(
+      client_->ImportLibrary(BehaviourLibrary("long", "rocks", Behaviours(60)), false).ok());
+  const size_t before = Libraries();
+  const std::string log = dir_.path() + "/server.log";
+  const std::string out = dir_.path() + "/transfer.out";
+  const pid_t pid =
+      testing::Spawn({testing::BinDir() + "/trajlib", "transfer", "long,demos", "--terrain",
+                      "moved", "--name", "interrupted", "--domain", std::to_string(domain_)},
+                     out);
+  ASSERT_GT(pid, 0);
+  // Once the server has begun the request, the user presses Ctrl-C.
+  bool begun = false;
+  for (int i = 0; i < 300 && !begun; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    begun = testing::Slurp(log).find("'interrupted') of client") != std::string::npos;
+  }
+  ASSERT_TRUE(begun) << testing::Slurp(out);
+  kill(pid, SIGINT);
+  int status = 0;
+  ASSERT_EQ(waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFEXITED(status)) << testing::Slurp(out);
+  EXPECT_EQ(WEXITSTATUS(status), 1) << testing::Slurp(out);
+  EXPECT_NE(testing::Slurp(out).find("trajlib: CANCELLED: "), std::string::npos)
+      << testing::Slurp(out);
+  EXPECT_EQ(client_->GetLibrary("interrupted").status().code(), StatusCode::kNotFound);
+  EXPECT_EQ(Libraries(), before);
 }
 
 }  // namespace
