@@ -17,6 +17,7 @@
 #include "idl/plural.h"
 #include "server/dog/footstep_planner.h"
 #include "server/dog/transfer/basis_record.h"
+#include "server/dog/transfer/default_basis.h"
 #include "server/dog/transfer/library_transfer.h"
 #include "server/service/answers.h"
 #include "server/service/transfer_ops.h"
@@ -141,11 +142,12 @@ StatusOr<TransferHandler::Basis> TransferHandler::CurrentBasis(TransferJob& job,
   }
   if (stored.status().code() != StatusCode::kNotFound) return stored.status();
   job.Report("basis", 0, 1);
-  TRAJLIB_ASSIGN_OR_RETURN(auto terrains, DefaultBasisTerrains());
-  TRAJLIB_ASSIGN_OR_RETURN(dog::transfer::PcaBasis b,
-                           FitBasisOn(terrains, options_.basis_spacing, options_.basis_energy));
+  const std::vector<dog::transfer::BasisTerrain> terrains = dog::transfer::DefaultBasisTerrains();
+  TRAJLIB_ASSIGN_OR_RETURN(
+      dog::transfer::PcaBasis b,
+      dog::transfer::FitBasis(terrains, options_.basis_energy, options_.basis_spacing));
   std::vector<std::string> names;
-  for (const auto& t : terrains) names.push_back("generated " + t.first);
+  for (const auto& t : terrains) names.push_back("generated " + t.name);
   *fitted = dog::transfer::BasisToRecord(b, kDefaultBasisName, names, options_.basis_energy);
   job.Report("basis", 1, 1);
   // Not kept in memory until the caller has stored it.
@@ -170,23 +172,24 @@ Status TransferHandler::FitBasis(const trajlib_TransferRequest& req, trajlib_Tra
     }
   }
   if (record.components() == 0) {
-    std::vector<std::pair<std::string, dog::Heightmap>> terrains;
+    std::vector<dog::transfer::BasisTerrain> terrains;
     std::vector<std::string> described;
     const std::size_t units = names.empty() ? 1 : names.size();
     job.Report("basis", 0, units);
     if (names.empty()) {
-      TRAJLIB_ASSIGN_OR_RETURN(terrains, DefaultBasisTerrains());
-      for (const auto& t : terrains) described.push_back("generated " + t.first);
+      terrains = dog::transfer::DefaultBasisTerrains();
+      for (const auto& t : terrains) described.push_back("generated " + t.name);
     } else {
       for (const std::string& name : names) {
         TRAJLIB_ASSIGN_OR_RETURN(dog::Heightmap map, LoadHeightmap(store, name));
-        terrains.emplace_back(name, std::move(map));
+        terrains.push_back({name, std::move(map)});
         described.push_back(name);
       }
     }
     if (Stopped(job)) return Status::Cancelled("the basis was cancelled; nothing was stored");
-    TRAJLIB_ASSIGN_OR_RETURN(dog::transfer::PcaBasis basis,
-                             FitBasisOn(terrains, options_.basis_spacing, options_.basis_energy));
+    TRAJLIB_ASSIGN_OR_RETURN(
+        dog::transfer::PcaBasis basis,
+        dog::transfer::FitBasis(terrains, options_.basis_energy, options_.basis_spacing));
     job.Report("basis", units, units);
     if (Stopped(job)) return Status::Cancelled("the basis was cancelled; nothing was stored");
     record =

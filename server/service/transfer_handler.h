@@ -12,6 +12,7 @@
 
 #include "idl/dds/services.h"
 #include "idl/status.h"
+#include "server/dog/transfer/default_basis.h"
 #include "server/dog/transfer/feature_match.h"
 #include "server/dog/transfer/pca_basis.h"
 #include "server/dog/transfer/topological_search.h"
@@ -25,9 +26,9 @@ namespace trajlib::service {
 
 struct TransferServiceOptions {
   /// The energy the basis's kept components reach (the thesis: 95 %, 32 components).
-  double basis_energy = 0.95;
+  double basis_energy = dog::transfer::kBasisEnergy;
   /// Spacing (m) of the training features' origins on each training terrain (FeaturesOnGrid).
-  double basis_spacing = 0.03;
+  double basis_spacing = dog::transfer::kBasisSampleSpacing;
   /// Algorithm 1's sampling and threshold (feature_match.h's defaults).
   dog::transfer::MatchParams match;
   /// The graph and its costs (topological_search.h's defaults).

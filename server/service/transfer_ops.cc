@@ -67,40 +67,6 @@ StatusOr<dog::Stance> StandingStance(const dog::Heightmap& terrain, double x, do
   return stance;
 }
 
-StatusOr<std::vector<std::pair<std::string, dog::Heightmap>>> DefaultBasisTerrains() {
-  std::vector<std::pair<std::string, dog::Heightmap>> terrains;
-  for (int k = 0; k <= static_cast<int>(dog::TerrainKind::kBarrier); ++k) {
-    const auto kind = static_cast<dog::TerrainKind>(k);
-    TRAJLIB_ASSIGN_OR_RETURN(dog::Heightmap map,
-                             dog::GenerateTerrain(kind, static_cast<uint64_t>(1 + k)));
-    terrains.emplace_back(std::string(dog::TerrainKindName(kind)), std::move(map));
-  }
-  return terrains;
-}
-
-StatusOr<dog::transfer::PcaBasis> FitBasisOn(
-    const std::vector<std::pair<std::string, dog::Heightmap>>& terrains, double spacing,
-    double energy) {
-  if (!(spacing > 0)) return Status::InvalidArgument("the feature spacing must be > 0");
-  std::vector<Eigen::MatrixXd> parts;
-  Eigen::Index columns = 0;
-  for (const auto& [name, map] : terrains) {
-    parts.push_back(dog::transfer::FeaturesOnGrid(map, spacing, 0));
-    columns += parts.back().cols();
-  }
-  if (columns == 0) {
-    return Status::InvalidArgument("no feature window fits on the training terrains");
-  }
-  Eigen::MatrixXd features(dog::transfer::kFeatureSize, columns);
-  Eigen::Index at = 0;
-  for (const Eigen::MatrixXd& p : parts) {
-    if (p.cols() == 0) continue;
-    features.middleCols(at, p.cols()) = p;
-    at += p.cols();
-  }
-  return dog::transfer::PcaBasis::Fit(features, energy);
-}
-
 StatusOr<std::vector<LibraryStep>> LibrarySteps(const std::vector<records::Trajectory>& ts) {
   std::vector<LibraryStep> steps;
   for (std::size_t i = 0; i < ts.size(); ++i) {

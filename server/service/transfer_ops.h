@@ -31,17 +31,6 @@ StatusOr<std::vector<std::string>> ParseNameList(std::string_view list, const ch
 /// is off the terrain.
 StatusOr<dog::Stance> StandingStance(const dog::Heightmap& terrain, double x, double y, double yaw);
 
-/// The training terrains of the server's own basis: one generated course of every terrain kind
-/// (dog::GenerateTerrain with its default options; seed 1 + the kind's index), named by kind.
-StatusOr<std::vector<std::pair<std::string, dog::Heightmap>>> DefaultBasisTerrains();
-
-/// A PCA basis (thesis fig 4.5) fitted to the local features of every terrain at yaw 0, origins
-/// `spacing` m apart (FeaturesOnGrid), keeping the components that reach `energy`.
-/// kInvalidArgument when no terrain fits a feature window, and PcaBasis::Fit's refusals.
-StatusOr<dog::transfer::PcaBasis> FitBasisOn(
-    const std::vector<std::pair<std::string, dog::Heightmap>>& terrains, double spacing,
-    double energy);
-
 /// One step of a library as a node of the topological graph, and where it came from.
 struct LibraryStep {
   dog::transfer::GraphStep node;

@@ -22,12 +22,17 @@ std::vector<BasisTerrain> DefaultBasisTerrains() {
   return out;
 }
 
-StatusOr<PcaBasis> FitBasis(const std::vector<BasisTerrain>& terrains, double energy) {
+StatusOr<PcaBasis> FitBasis(const std::vector<BasisTerrain>& terrains, double energy,
+                            double spacing) {
+  if (!(spacing > 0)) return Status::InvalidArgument("the feature spacing must be > 0");
   std::vector<Eigen::MatrixXd> parts;
   Eigen::Index columns = 0;
   for (const BasisTerrain& t : terrains) {
-    parts.push_back(FeaturesOnGrid(t.terrain, kBasisSampleSpacing, 0.0));
+    parts.push_back(FeaturesOnGrid(t.terrain, spacing, 0.0));
     columns += parts.back().cols();
+  }
+  if (columns == 0) {
+    return Status::InvalidArgument("no feature window fits on the training terrains");
   }
   Eigen::MatrixXd all(kFeatureSize, columns);
   Eigen::Index at = 0;

@@ -26,10 +26,10 @@ struct BasisTerrain {
 /// flat run-out the shipped courses have, named "KIND-2b-s1".
 std::vector<BasisTerrain> DefaultBasisTerrains();
 
-/// The features of `terrains` at yaw 0 on a kBasisSampleSpacing grid (FeaturesOnGrid), all in
-/// one matrix, fitted to `energy`. kInvalidArgument when there are fewer than 2 features or
-/// PcaBasis::Fit refuses them.
-StatusOr<PcaBasis> FitBasis(const std::vector<BasisTerrain>& terrains,
-                            double energy = kBasisEnergy);
+/// The features of `terrains` at yaw 0 on a grid of origins `spacing` m apart (FeaturesOnGrid),
+/// all in one matrix, fitted to `energy`. kInvalidArgument for a spacing that is not > 0, when no
+/// terrain holds a whole feature window, and PcaBasis::Fit's refusals.
+StatusOr<PcaBasis> FitBasis(const std::vector<BasisTerrain>& terrains, double energy = kBasisEnergy,
+                            double spacing = kBasisSampleSpacing);
 
 }  // namespace trajlib::dog::transfer

@@ -111,21 +111,6 @@ TEST(TransferOpsTest, TheStandingStanceRestsOnTheTerrainAroundTheTrunk) {
             StatusCode::kInvalidArgument);
 }
 
-TEST(TransferOpsTest, ABasisIsFittedOnTheTerrainsFeatures) {
-  auto terrains = DefaultBasisTerrains();
-  ASSERT_TRUE(terrains.ok()) << terrains.status().ToString();
-  ASSERT_EQ(terrains->size(), 6u);
-  EXPECT_EQ(terrains->front().first, "flat");
-  const auto basis = FitBasisOn(*terrains, 0.05, 0.95);
-  ASSERT_TRUE(basis.ok()) << basis.status().ToString();
-  EXPECT_GE(basis->energy_curve()[basis->components() - 1], 0.95);
-  EXPECT_GT(basis->training_features(), 100);
-  // A terrain too small for one feature window: nothing to fit.
-  const std::vector<std::pair<std::string, dog::Heightmap>> tiny = {
-      {"tiny", dog::Heightmap(0, 0, 0.01, 5, 5, 0.0)}};
-  EXPECT_EQ(FitBasisOn(tiny, 0.05, 0.95).status().code(), StatusCode::kInvalidArgument);
-}
-
 // Two demonstrated steps as one trajectory and one planner step trajectory of two steps: four
 // graph steps, each with its single trajectory; a path through them in order.
 TEST(TransferOpsTest, LibraryStepsAndTheTrajectoriesOfAPath) {

@@ -6,6 +6,7 @@
 #include <random>
 
 #include "server/dog/transfer/basis_record.h"
+#include "server/dog/transfer/default_basis.h"
 
 namespace trajlib::dog::transfer {
 namespace {
@@ -130,6 +131,21 @@ TEST(PcaBasisTest, ARecordRoundTripsEveryNumber) {
   wrong = r;
   wrong.mutable_basis()->RemoveLast();
   EXPECT_FALSE(BasisFromRecord(wrong).ok());
+}
+
+TEST(PcaBasisTest, TheDefaultBasisIsFittedOnEveryTerrainKind) {
+  const std::vector<BasisTerrain> terrains = DefaultBasisTerrains();
+  ASSERT_EQ(terrains.size(), 6u);
+  EXPECT_EQ(terrains.front().name, "flat-2b-s1");
+  EXPECT_EQ(terrains.back().name, "barrier-2b-s1");
+  const StatusOr<PcaBasis> basis = FitBasis(terrains, 0.95, 0.05);
+  ASSERT_TRUE(basis.ok()) << basis.status().ToString();
+  EXPECT_GE(basis->energy_curve()[basis->components() - 1], 0.95);
+  EXPECT_GT(basis->training_features(), 100);
+  // A terrain too small for one feature window: nothing to fit.
+  EXPECT_EQ(FitBasis({{"tiny", Heightmap(0, 0, 0.01, 5, 5, 0.0)}}).status().code(),
+            StatusCode::kInvalidArgument);
+  EXPECT_EQ(FitBasis(terrains, 0.95, 0).status().code(), StatusCode::kInvalidArgument);
 }
 
 }  // namespace
