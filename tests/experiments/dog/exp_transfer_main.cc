@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <filesystem>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -26,6 +27,7 @@
 #include "drivers/dog/sim/demo_player.h"
 #include "drivers/dog/sim/demo_script.h"
 #include "drivers/dog/sim/dog_world.h"
+#include "drivers/dog/terrain_generators.h"
 #include "server/dog/transfer/default_basis.h"
 #include "server/dog/transfer/library_transfer.h"
 #include "server/dog/transfer/local_frame.h"
@@ -47,6 +49,8 @@ struct Options {
   std::string demos = TRAJLIB_SOURCE_DIR "/clients/dog/demos";
   std::string only;
   bool basis = false, self_match = false, as_json = false, verbose = false;
+  int speed_boards =
+      0;  ///< --speed: transfer every demonstration onto a course of this many boards
   std::string write_sources;
   double position_m = 0.02, yaw_deg = 5;  ///< "matched back" tolerance
   transfer::MatchParams match;
@@ -139,6 +143,11 @@ int main(int argc, char** argv) {
       "(--self-match), source terrains as PCD (--write-sources DIR)."};
   Options o;
   app.add_flag("--basis", o.basis, "report the default basis's energy curve");
+  app.add_option(
+         "--speed", o.speed_boards,
+         "transfer every shipped demonstration onto a new modular-rocks course of this many "
+         "boards (4: 2.4 m x 0.6 m) and time it")
+      ->check(CLI::Range(1, 8));
   app.add_flag("--self-match", o.self_match,
                "transfer every shipped demonstration back onto its own source terrain");
   app.add_option("--write-sources", o.write_sources, "write every source terrain as DIR/NAME.pcd");
@@ -155,8 +164,9 @@ int main(int argc, char** argv) {
   if (const auto exit = trajlib::client::ParseCommandLine(app, argc, argv, "exp-transfer")) {
     return *exit;
   }
-  if (!o.basis && !o.self_match && o.write_sources.empty()) {
-    return Fail(Status::InvalidArgument("give --basis, --self-match or --write-sources DIR"),
+  if (!o.basis && !o.self_match && o.write_sources.empty() && o.speed_boards == 0) {
+    return Fail(Status::InvalidArgument(
+                    "give --basis, --self-match, --speed BOARDS or --write-sources DIR"),
                 o.as_json);
   }
   std::FILE* out = o.as_json ? stderr : stdout;
@@ -178,7 +188,7 @@ int main(int argc, char** argv) {
       }
     }
   }
-  if (!o.self_match && o.write_sources.empty()) {
+  if (!o.self_match && o.write_sources.empty() && o.speed_boards == 0) {
     if (o.as_json) trajlib::client::PrintJson(result);
     return 0;
   }
@@ -266,6 +276,39 @@ int main(int argc, char** argv) {
     result["source_steps"] = total;
     result["transfer_seconds"] = seconds;
     result["terrains"] = terrains;
+  }
+  if (o.speed_boards > 0) {
+    // A course nobody recorded on: modular rocks, seed 5.
+    dog::TerrainOptions topt;
+    topt.boards = o.speed_boards;
+    StatusOr<dog::Heightmap> course =
+        dog::GenerateTerrain(dog::TerrainKind::kModularRocks, 5, topt);
+    if (!course.ok()) return Fail(course.status(), o.as_json);
+    std::vector<transfer::TransferSource> srcs;
+    for (const Source& s : *sources) {
+      for (size_t i = 0; i < s.demos.size(); ++i) {
+        srcs.push_back({s.demos[i], s.name, &s.terrain, &s.libraries[i]});
+      }
+    }
+    const auto t1 = std::chrono::steady_clock::now();
+    const std::clock_t c1 = std::clock();
+    StatusOr<transfer::TransferResult> r =
+        transfer::TransferLibraries(srcs, *course, "speed", *basis, {o.match, {}});
+    if (!r.ok()) return Fail(r.status(), o.as_json);
+    const double secs =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+    const double cpu = static_cast<double>(std::clock() - c1) / CLOCKS_PER_SEC;
+    std::fprintf(out,
+                 "speed: %zu source steps onto a %.1f m x %.1f m course: %zu matched, %zu "
+                 "discarded; %.2f s (%.2f s CPU)\n",
+                 r->source_steps, course->size_x(), course->size_y(), r->trajectories.size(),
+                 r->discarded + r->unplaceable, secs, cpu);
+    result["speed"] = json{{"source_steps", r->source_steps},
+                           {"course_m", {course->size_x(), course->size_y()}},
+                           {"matched", r->trajectories.size()},
+                           {"discarded", r->discarded + r->unplaceable},
+                           {"seconds", secs},
+                           {"cpu_seconds", cpu}};
   }
   if (o.as_json) trajlib::client::PrintJson(result);
   return 0;
