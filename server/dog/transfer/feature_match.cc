@@ -2,10 +2,13 @@
 #include "server/dog/transfer/feature_match.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
 #include <map>
 #include <numbers>
+#include <set>
+#include <thread>
 #include <tuple>
 #include <utility>
 
@@ -28,32 +31,43 @@ struct TargetFeatures::Impl {
   MatchParams params;
   int k = 0;                             // components compared
   std::vector<Eigen::Vector2d> origins;  // the grid's origins on the terrain
-  // Per yaw index: coefficients (k × origins).
+  // Per yaw index: coefficients (k × origins). Written only by Prepare and by Table on a miss.
   std::map<int, Eigen::MatrixXd> tables;
-  Feature scratch;
-  Eigen::VectorXd coefficients;
+
+  // The table of one heading, computed (not stored).
+  Eigen::MatrixXd Compute(int yaw_index) const {
+    const double yaw = yaw_index * params.yaw_step;
+    Eigen::MatrixXd t(k, static_cast<Eigen::Index>(origins.size()));
+    Feature scratch;
+    Eigen::VectorXd coefficients(k);
+    for (size_t j = 0; j < origins.size(); ++j) {
+      SampleFeature(terrain, origins[j].x(), origins[j].y(), yaw, &scratch);
+      basis.Project(scratch, &coefficients, k);
+      t.col(static_cast<Eigen::Index>(j)) = coefficients;
+    }
+    return t;
+  }
 
   const Eigen::MatrixXd& Table(int yaw_index) {
     auto it = tables.find(yaw_index);
     if (it != tables.end()) return it->second;
-    const double yaw = yaw_index * params.yaw_step;
-    Eigen::MatrixXd t(k, static_cast<Eigen::Index>(origins.size()));
-    for (size_t j = 0; j < origins.size(); ++j) {
-      const auto c = static_cast<Eigen::Index>(j);
-      SampleFeature(terrain, origins[j].x(), origins[j].y(), yaw, &scratch);
-      basis.Project(scratch, &coefficients, k);
-      t.col(c) = coefficients;
-    }
-    return tables.emplace(yaw_index, std::move(t)).first->second;
+    return tables.emplace(yaw_index, Compute(yaw_index)).first->second;
   }
 
   // Squared PCA distance of the target window at (x, y, yaw) to `q`; infinity for an origin off
-  // the terrain.
-  double ErrorAt(double x, double y, double yaw, const Eigen::VectorXd& q) {
+  // the terrain. `scratch` and `coefficients` are the caller's.
+  double ErrorAt(double x, double y, double yaw, const Eigen::VectorXd& q, Feature* scratch,
+                 Eigen::VectorXd* coefficients) const {
     if (!terrain.Contains(x, y)) return std::numeric_limits<double>::infinity();
-    SampleFeature(terrain, x, y, yaw, &scratch);
-    basis.Project(scratch, &coefficients, k);
-    return (coefficients - q).squaredNorm();
+    SampleFeature(terrain, x, y, yaw, scratch);
+    basis.Project(*scratch, coefficients, k);
+    return (*coefficients - q).squaredNorm();
+  }
+
+  // The heading indices a step is compared at.
+  std::pair<int, int> YawRange(double step_yaw) const {
+    return {static_cast<int>(std::ceil((step_yaw - params.yaw_range) / params.yaw_step - 1e-9)),
+            static_cast<int>(std::floor((step_yaw + params.yaw_range) / params.yaw_step + 1e-9))};
   }
 };
 
@@ -80,6 +94,28 @@ StatusOr<TargetFeatures> TargetFeatures::Create(const Heightmap& terrain, const 
   return TargetFeatures(std::move(impl));
 }
 
+void TargetFeatures::Prepare(const std::vector<double>& step_yaws, int threads) {
+  Impl& m = *impl_;
+  std::set<int> wanted;
+  for (double yaw : step_yaws) {
+    const auto [lo, hi] = m.YawRange(yaw);
+    for (int yi = lo; yi <= hi; ++yi) {
+      if (m.tables.find(yi) == m.tables.end()) wanted.insert(yi);
+    }
+  }
+  const std::vector<int> todo(wanted.begin(), wanted.end());
+  std::vector<Eigen::MatrixXd> built(todo.size());
+  std::atomic<size_t> next{0};
+  auto work = [&]() {
+    for (size_t i = next++; i < todo.size(); i = next++) built[i] = m.Compute(todo[i]);
+  };
+  std::vector<std::thread> pool;
+  for (int t = 1; t < std::max(1, threads); ++t) pool.emplace_back(work);
+  work();
+  for (std::thread& t : pool) t.join();
+  for (size_t i = 0; i < todo.size(); ++i) m.tables.emplace(todo[i], std::move(built[i]));
+}
+
 int TargetFeatures::yaw_tables() const { return static_cast<int>(impl_->tables.size()); }
 std::size_t TargetFeatures::origins_per_table() const { return impl_->origins.size(); }
 
@@ -98,33 +134,47 @@ std::optional<Match> TargetFeatures::Best(const SourceStep& step, double* best_e
     return (Eigen::Vector2d(x, y) - home).norm() + 1e-3 * turn_of(yaw);
   };
 
-  // The grid: the `kCandidates` lowest errors, and of the points within tie_error of the lowest,
-  // the one nearest to where the step was recorded.
+  // The grid: of its kPool lowest errors, the kCandidates lowest that lie apart (no better one
+  // within one grid step in x and y and one heading step: those would be refined into the same
+  // basin), and of the points within tie_error of the lowest, the one nearest to where the step
+  // was recorded.
   struct Pose {
     double e, x, y, yaw;
   };
-  constexpr size_t kCandidates = 32;
-  std::vector<Pose> lowest;  // ascending by error, at most kCandidates
-  const int lo = static_cast<int>(std::ceil((step.frame.yaw - p.yaw_range) / p.yaw_step - 1e-9));
-  const int hi = static_cast<int>(std::floor((step.frame.yaw + p.yaw_range) / p.yaw_step + 1e-9));
+  constexpr size_t kPool = 128, kCandidates = 16;
+  std::vector<Pose> lowest;  // ascending by error, at most kPool
+  const auto [lo, hi] = m.YawRange(step.frame.yaw);
   for (int yi = lo; yi <= hi; ++yi) {
     const Eigen::MatrixXd& t = m.Table(yi);
     for (Eigen::Index j = 0; j < t.cols(); ++j) {
       const double e = (t.col(j) - q).squaredNorm();
-      if (lowest.size() == kCandidates && !(e < lowest.back().e)) continue;
+      if (lowest.size() == kPool && !(e < lowest.back().e)) continue;
       const Eigen::Vector2d& o = m.origins[static_cast<size_t>(j)];
       const Pose pose{e, o.x(), o.y(), yi * p.yaw_step};
       lowest.insert(std::upper_bound(lowest.begin(), lowest.end(), pose,
                                      [](const Pose& a, const Pose& b) { return a.e < b.e; }),
                     pose);
-      if (lowest.size() > kCandidates) lowest.pop_back();
+      if (lowest.size() > kPool) lowest.pop_back();
     }
   }
   if (lowest.empty()) {
     if (best_error != nullptr) *best_error = std::numeric_limits<double>::infinity();
     return std::nullopt;
   }
-  std::vector<Pose> candidates = lowest;
+  std::vector<Pose> candidates;
+  for (const Pose& c : lowest) {
+    bool apart = true;
+    for (const Pose& d : candidates) {
+      if (std::abs(c.x - d.x) <= p.position_step + 1e-9 &&
+          std::abs(c.y - d.y) <= p.position_step + 1e-9 &&
+          std::abs(c.yaw - d.yaw) <= p.yaw_step + 1e-9) {
+        apart = false;
+        break;
+      }
+    }
+    if (apart) candidates.push_back(c);
+    if (candidates.size() == kCandidates) break;
+  }
   Pose nearest_tied = lowest.front();
   double nearest = away(nearest_tied.x, nearest_tied.y, nearest_tied.yaw);
   for (int yi = lo; yi <= hi; ++yi) {
@@ -148,6 +198,8 @@ std::optional<Match> TargetFeatures::Best(const SourceStep& step, double* best_e
   // tie_error when it goes away (so that nearly featureless ground, where every pose fits about
   // equally, does not drift).
   if (p.refine) {
+    Feature scratch;
+    Eigen::VectorXd coefficients(m.k);
     for (Pose& c : candidates) {
       for (double scale : {0.5, 0.25, 0.125}) {
         const double dx = scale * p.position_step, da = scale * p.yaw_step;
@@ -158,7 +210,7 @@ std::optional<Match> TargetFeatures::Best(const SourceStep& step, double* best_e
                 std::tuple{0.0, -dx, 0.0}, std::tuple{0.0, 0.0, da}, std::tuple{0.0, 0.0, -da}}) {
             const double yaw = c.yaw + ma;
             if (turn_of(yaw) > p.yaw_range + 1e-9) continue;
-            const double e = m.ErrorAt(c.x + mx, c.y + my, yaw, q);
+            const double e = m.ErrorAt(c.x + mx, c.y + my, yaw, q, &scratch, &coefficients);
             // A move away from the step's own place must gain more than a tie.
             const bool closer = away(c.x + mx, c.y + my, yaw) <= away(c.x, c.y, c.yaw);
             if (e < c.e - (closer ? 0.01 : 1.0) * p.tie_error) {

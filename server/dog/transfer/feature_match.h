@@ -25,7 +25,8 @@ struct MatchParams {
   double yaw_step = 0.08726646259971647;  ///< 5°
   double yaw_range = 0.7853981633974483;  ///< π/4
   /// After the grid, a pattern search (moves of 1/2, 1/4, 1/8 of both steps, comparing features
-  /// sampled there in PCA space) from each of its 32 lowest errors and from its point nearest to
+  /// sampled there in PCA space) from each of its 16 lowest errors that lie apart (of its 128
+  /// lowest; none within one grid step of a better one) and from its point nearest to
   /// the step's own place among those tied with the lowest, so that the match is finer than the
   /// grid and a true place the grid sampled poorly is not lost to a wrong one it sampled well.
   bool refine = true;
@@ -67,8 +68,8 @@ struct Match {
 
 /// A target terrain's features, sampled on MatchParams's grid of origins (every grid point on the
 /// terrain; windows past its edge see the edge heights) for each yaw and projected into the basis,
-/// computed per yaw on first need. Not thread-safe (the lazy tables); the terrain and basis must
-/// outlive it.
+/// computed per yaw on first need or all at once by Prepare. Thread-compatible; Best is also
+/// thread-safe once Prepare has built the tables it needs. The terrain and basis must outlive it.
 class TargetFeatures {
  public:
   /// kInvalidArgument for non-positive steps or a negative range or threshold.
@@ -78,9 +79,15 @@ class TargetFeatures {
   TargetFeatures& operator=(TargetFeatures&&) noexcept;
   ~TargetFeatures();
 
+  /// Builds the tables of every heading the steps of headings `step_yaws` (rad) are compared at,
+  /// on `threads` threads (this one and threads − 1 more). Afterwards Best for such a step builds
+  /// nothing and may run on several threads at once (Prepare itself may not).
+  void Prepare(const std::vector<double>& step_yaws, int threads);
+
   /// The best match of `step` over the sampled origins and the yaws within yaw_range of the
   /// step's own, refined when asked; none when the best error exceeds max_error. `best_error`,
   /// when given, gets the best error even when it is too large, for calibrating the threshold.
+  /// Builds the tables it lacks (not thread-safe then; see Prepare).
   std::optional<Match> Best(const SourceStep& step, double* best_error = nullptr);
 
   /// Yaw tables built so far, and the origins in each (for reports).

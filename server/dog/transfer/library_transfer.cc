@@ -1,7 +1,11 @@
 // Transfer of whole libraries (see library_transfer.h).
 #include "server/dog/transfer/library_transfer.h"
 
+#include <algorithm>
+#include <atomic>
 #include <limits>
+#include <optional>
+#include <thread>
 #include <utility>
 
 #include "drivers/dog/behaviour_record.h"
@@ -105,28 +109,51 @@ StatusOr<TransferResult> TransferLibraries(const std::vector<TransferSource>& so
                            TargetFeatures::Create(target, basis, options.match));
   TransferResult r;
   r.source_steps = pending.size();
-  r.best_errors.reserve(pending.size());
+  std::vector<std::optional<SourceStep>> steps(pending.size());
+  std::vector<double> yaws;
   for (size_t i = 0; i < pending.size(); ++i) {
-    const Pending& p = pending[i];
-    StatusOr<SourceStep> step = MakeSourceStep(*p.source->terrain, p.start);
-    if (!step.ok()) {
-      ++r.unplaceable;
-      r.best_errors.push_back(std::numeric_limits<double>::infinity());
-    } else {
-      double error = 0;
-      const std::optional<Match> m = features.Best(*step, &error);
-      r.best_errors.push_back(error);
-      if (m.has_value()) {
-        r.trajectories.push_back(MovedTrajectory(p, *m, target_name));
+    StatusOr<SourceStep> step = MakeSourceStep(*pending[i].source->terrain, pending[i].start);
+    if (!step.ok()) continue;
+    yaws.push_back(step->frame.yaw);
+    steps[i] = std::move(step).value();
+  }
+  const int threads = options.threads > 0
+                          ? options.threads
+                          : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  features.Prepare(yaws, threads);
+  auto cancelled = [&](size_t done) {
+    if (!options.progress || options.progress(done, pending.size())) return false;
+    r.cancelled = true;
+    r.trajectories.clear();
+    return true;
+  };
+  if (cancelled(0)) return r;
+  // Batches of steps matched in parallel (Best is thread-safe after Prepare), booked in order.
+  std::vector<std::optional<Match>> matches(pending.size());
+  r.best_errors.assign(pending.size(), std::numeric_limits<double>::infinity());
+  const size_t batch = 8 * static_cast<size_t>(threads);
+  for (size_t begin = 0; begin < pending.size(); begin += batch) {
+    const size_t end = std::min(pending.size(), begin + batch);
+    std::atomic<size_t> next{begin};
+    auto work = [&]() {
+      for (size_t i = next++; i < end; i = next++) {
+        if (steps[i].has_value()) matches[i] = features.Best(*steps[i], &r.best_errors[i]);
+      }
+    };
+    std::vector<std::thread> pool;
+    for (int t = 1; t < threads; ++t) pool.emplace_back(work);
+    work();
+    for (std::thread& t : pool) t.join();
+    for (size_t i = begin; i < end; ++i) {
+      if (!steps[i].has_value()) {
+        ++r.unplaceable;
+      } else if (matches[i].has_value()) {
+        r.trajectories.push_back(MovedTrajectory(pending[i], *matches[i], target_name));
       } else {
         ++r.discarded;
       }
     }
-    if (options.progress && !options.progress(i + 1, pending.size())) {
-      r.cancelled = true;
-      r.trajectories.clear();
-      return r;
-    }
+    if (cancelled(end)) return r;
   }
   return r;
 }

@@ -29,7 +29,10 @@ struct TransferSource {
 
 struct TransferOptions {
   MatchParams match;
-  /// Called after each source step with (done, total); returning false cancels the transfer
+  /// Threads that build the target's tables and match the steps (0: the machine's cores).
+  int threads = 0;
+  /// Called on the calling thread after the target's tables are built, with (0, total), and
+  /// after each batch of matched steps with (done, total); returning false cancels the transfer
   /// (TransferResult::cancelled, no trajectories). May be empty.
   std::function<bool(std::size_t done, std::size_t total)> progress;
 };
@@ -53,7 +56,7 @@ struct TransferResult {
 /// feet move with the match's rigid motion. kInvalidArgument naming the library and trajectory
 /// for a trajectory that is neither steps nor behaviours (TrajectorySteps,
 /// TrajectoryBehaviours), a source without terrain or trajectories; the matcher's parameter
-/// errors. Not thread-safe; deterministic.
+/// errors. Deterministic: the result does not depend on `threads`.
 StatusOr<TransferResult> TransferLibraries(const std::vector<TransferSource>& sources,
                                            const Heightmap& target, const std::string& target_name,
                                            const PcaBasis& basis, const TransferOptions& options);

@@ -76,7 +76,8 @@ SearchResult SearchPath(const Stance& start, const Eigen::Vector2d& goal,
   // goal). Planned once per stance pair.
   auto plan_gap = [&](int tail, int head) -> const GapPlan* {
     const Stance& from = end_of(tail);
-    if (head != goal_node && FootDistance(from, steps[head - 1].start) <= params.join_distance + kSlack) {
+    if (head != goal_node &&
+        FootDistance(from, steps[head - 1].start) <= params.join_distance + kSlack) {
       static const GapPlan kJoined{true, {}, {}};
       return &kJoined;
     }
@@ -95,7 +96,8 @@ SearchResult SearchPath(const Stance& start, const Eigen::Vector2d& goal,
   // The optimistic cost of an edge: the planner steps its centroid gap needs at least.
   auto optimistic = [&](int tail, int head) {
     const Stance& from = end_of(tail);
-    if (head != goal_node && FootDistance(from, steps[head - 1].start) <= params.join_distance + kSlack) {
+    if (head != goal_node &&
+        FootDistance(from, steps[head - 1].start) <= params.join_distance + kSlack) {
       return own_cost(head);
     }
     const Eigen::Vector2d to = head == goal_node ? goal : Centre(steps[head - 1].start);

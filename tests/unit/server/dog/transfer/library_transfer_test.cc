@@ -68,7 +68,8 @@ TEST(LibraryTransferTest, StepsMoveOntoTheShiftedTerrainWithTheirOrigins) {
   const StatusOr<TransferResult> r = TransferLibraries(sources, target, "moved", basis, options);
   ASSERT_TRUE(r.ok()) << r.status().ToString();
   EXPECT_EQ(r->source_steps, 3u);
-  EXPECT_EQ(progress, (std::vector<size_t>{1, 2, 3}));
+  // Once the tables are built, then after the one batch of three.
+  EXPECT_EQ(progress, (std::vector<size_t>{0, 3}));
   ASSERT_EQ(r->trajectories.size(), 3u) << "discarded " << r->discarded;
   const Eigen::Vector3d shift3(shift.x(), shift.y(), 0);
 
@@ -106,12 +107,32 @@ TEST(LibraryTransferTest, StepsMoveOntoTheShiftedTerrainWithTheirOrigins) {
   EXPECT_NEAR(p.transfers(0).y(), 0.05 + shift.y(), 0.01);
 }
 
+TEST(LibraryTransferTest, TheResultDoesNotDependOnTheThreads) {
+  const Heightmap source = testing::RocksCourse(3);
+  const Heightmap target = testing::MovedTerrain(source, 0.2, Eigen::Vector2d(0.1, 0));
+  const PcaBasis basis = PcaBasis::Fit(FeaturesOnGrid(source, 0.05), 0.95).value();
+  const std::vector<records::Trajectory> demo = {Behaviours()};
+  const std::vector<records::Trajectory> plan = {PlannerStep(source)};
+  const std::vector<TransferSource> sources = {{"demos", "rocks-3", &source, &demo},
+                                               {"plans", "rocks-3", &source, &plan}};
+  TransferOptions one, two;
+  one.threads = 1;
+  two.threads = 2;
+  const TransferResult a = TransferLibraries(sources, target, "t", basis, one).value();
+  const TransferResult b = TransferLibraries(sources, target, "t", basis, two).value();
+  ASSERT_EQ(a.trajectories.size(), b.trajectories.size());
+  for (size_t i = 0; i < a.trajectories.size(); ++i) {
+    EXPECT_EQ(a.trajectories[i].SerializeAsString(), b.trajectories[i].SerializeAsString()) << i;
+  }
+  EXPECT_EQ(a.best_errors, b.best_errors);
+}
+
 TEST(LibraryTransferTest, ACancelledTransferReturnsNothing) {
   const Heightmap source = testing::RocksCourse(3);
   const PcaBasis basis = PcaBasis::Fit(FeaturesOnGrid(source, 0.05), 0.95).value();
   const std::vector<records::Trajectory> demo = {Behaviours()};
   TransferOptions options;
-  options.progress = [](size_t done, size_t) { return done < 1; };
+  options.progress = [](size_t done, size_t) { return done < 1; };  // cancels after matching
   const StatusOr<TransferResult> r =
       TransferLibraries({{"demos", "rocks-3", &source, &demo}}, source, "same", basis, options);
   ASSERT_TRUE(r.ok());

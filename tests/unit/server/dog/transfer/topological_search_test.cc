@@ -28,7 +28,8 @@ struct Filler {
     GapPlan p;
     const double lo = std::min(c.x(), to.x()), hi = std::max(c.x(), to.x());
     if (hi >= 1.0 && lo <= 1.1) return p;
-    const int n = static_cast<int>(std::ceil(std::max(0.0, (to - c).norm() - radius) / 0.05 - 1e-9));
+    const int n =
+        static_cast<int>(std::ceil(std::max(0.0, (to - c).norm() - radius) / 0.05 - 1e-9));
     for (int i = 0; i < n; ++i) {
       p.steps.push_back(Step{kFL, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()});
     }
