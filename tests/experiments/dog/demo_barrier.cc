@@ -272,8 +272,16 @@ sim::DemoScript BarrierScript(const Heightmap& terrain, const BarrierShape& barr
   CrawlTo({0, 0, xb - p.hind_before, xb - p.hind_before}, hind, p.stride, &x, &steps);
   CrawlTo({xb + p.front_beyond, xb + p.front_beyond, 0, 0}, front, p.stride, &x, &steps);
   phase(0.0);
-  steps.push_back({kHR, xb + p.hind_after});
-  steps.push_back({kHL, xb + p.hind_after});
+  if (p.hind_on_top) {
+    // HR stands on the wall's top while HL crosses (the support triangle then reaches back to the
+    // wall, and the standing HL knee stays behind it), then steps down beyond it.
+    steps.push_back({kHR, xb});
+    steps.push_back({kHL, xb + p.hind_after});
+    steps.push_back({kHR, xb + p.hind_after});
+  } else {
+    steps.push_back({kHR, xb + p.hind_after});
+    steps.push_back({kHL, xb + p.hind_after});
+  }
   x[kHL] = x[kHR] = xb + p.hind_after;
   phase(p.hind_pitch);
   const double stance = start_feet(3 * kFL) - start_feet(3 * kHL);
@@ -319,6 +327,7 @@ sim::DemoScript BarrierScript(const Heightmap& terrain, const BarrierShape& barr
     struct Variant {
       double margin, nudge, nudge2, z, pitch, roll, drop2 = 0;
       bool move_first = false;
+      double side = 0;  // m, the trunk's aim moved sideways (world y), away from the carried leg
     };
     std::vector<Variant> variants;
     const double lo = now.translation().x() - kTrunkHalf[0] - 0.05;
@@ -336,17 +345,19 @@ sim::DemoScript BarrierScript(const Heightmap& terrain, const BarrierShape& barr
     } else {
       // Raising the carried leg's end of the trunk (front: nose up, negative pitch) and its side.
       const double up_end = -FrontSign(s.leg), up_side = LeftSign(s.leg);
-      for (double margin : {p.margin, p.margin - 0.01}) {
-        for (double z : {p.crossing_height, p.crossing_height + 0.01, p.crossing_height - 0.01,
-                         p.crossing_height + 0.02, p.crossing_height - 0.02}) {
-          for (double pitch : {0.0, 0.1, 0.2, 0.3, -0.1}) {
-            for (double roll : {0.0, 0.08, 0.15}) {
-              for (double nudge : {0.0, -0.02, 0.02, -0.04, 0.04, -0.06, 0.06, -0.09, -0.12}) {
-                for (double nudge2 : {0.0, 0.03, 0.06, 0.09, -0.03}) {
-                  for (double drop2 : {0.0, 0.015}) {
-                    for (bool first : {false, true}) {
-                      variants.push_back(
-                          {margin, nudge, nudge2, z, up_end * pitch, up_side * roll, drop2, first});
+      for (double side : p.side_shifts) {
+        for (double margin : {p.margin, p.margin - 0.01}) {
+          for (double z : {p.crossing_height, p.crossing_height + 0.01, p.crossing_height - 0.01,
+                           p.crossing_height + 0.02, p.crossing_height - 0.02}) {
+            for (double pitch : {0.0, 0.1, 0.2, 0.3, -0.1}) {
+              for (double roll : {0.0, 0.08, 0.15}) {
+                for (double nudge : {0.0, -0.02, 0.02, -0.04, 0.04, -0.06, 0.06, -0.09, -0.12}) {
+                  for (double nudge2 : {0.0, 0.03, 0.06, 0.09, -0.03}) {
+                    for (double drop2 : {0.0, 0.015}) {
+                      for (bool first : {false, true}) {
+                        variants.push_back({margin, nudge, nudge2, z, up_end * pitch,
+                                            up_side * roll, drop2, first, -up_side * side});
+                      }
                     }
                   }
                 }
@@ -393,7 +404,7 @@ sim::DemoScript BarrierScript(const Heightmap& terrain, const BarrierShape& barr
     double best_clear = -1e9;
     for (const Variant& v : variants) {
       const Eigen::Vector2d aim =
-          InsetClosest(tri, v.margin, centroid + Eigen::Vector2d(v.nudge, 0.0));
+          InsetClosest(tri, v.margin, centroid + Eigen::Vector2d(v.nudge, v.side));
       std::vector<sim::DemoCommand> cmds;
       body_to(now, aim, v.z, v.pitch, v.roll, &cmds);
       sim::DemoCommand lift;
@@ -431,12 +442,20 @@ sim::DemoScript BarrierScript(const Heightmap& terrain, const BarrierShape& barr
               InsetClosest(tri, v.margin, aim + Eigen::Vector2d(v.nudge2, 0.0));
           body_to(at_aim, aim2, v.z - v.drop2, v.pitch, v.roll, &cmds);
         };
+        // A foothold on the wall's top: up to the carrying height before it, then straight to
+        // `low_lift` above the foothold.
+        const bool onto_top = std::abs(target.x() - barrier.x) < p.top_half;
         if (v.move_first) move();
         foot_to(b, a, &cmds);
-        foot_to(c, b, &cmds);
-        foot_to(d, c, &cmds);
-        if (!v.move_first) move();
-        foot_to(e, d, &cmds);
+        if (onto_top) {
+          if (!v.move_first) move();
+          foot_to(e, b, &cmds);
+        } else {
+          foot_to(c, b, &cmds);
+          foot_to(d, c, &cmds);
+          if (!v.move_first) move();
+          foot_to(e, d, &cmds);
+        }
       }
       sim::DemoCommand down;
       down.kind = sim::DemoCommandKind::kDown;
@@ -469,9 +488,9 @@ sim::DemoScript BarrierScript(const Heightmap& terrain, const BarrierShape& barr
       auto describe = [&](const std::string& what) {
         char buf[160];
         std::snprintf(buf, sizeof buf,
-                      " [margin %.3f nudge %.3f/%.3f%s z %.3f-%.3f pitch %.2f roll %.2f]", v.margin,
-                      v.nudge, v.nudge2, v.move_first ? " first" : "", v.z, v.drop2, v.pitch,
-                      v.roll);
+                      " [margin %.3f nudge %.3f/%.3f%s side %.3f z %.3f-%.3f pitch %.2f roll %.2f]",
+                      v.margin, v.nudge, v.nudge2, v.move_first ? " first" : "", v.side, v.z,
+                      v.drop2, v.pitch, v.roll);
         return what + buf;
       };
       if (!player.ok()) {

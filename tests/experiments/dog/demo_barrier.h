@@ -6,6 +6,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "drivers/dog/heightmap.h"
 #include "drivers/dog/model.h"
@@ -41,6 +42,10 @@ struct BarrierScriptParams {
   double hind_before = 0.085;
   double front_beyond = 0.19;
   double hind_after = 0.065;
+  /// The hind crossing: false, HR then HL step over the wall to `hind_after` beyond its top;
+  /// true, HR first steps onto the wall's top (x of BarrierShape), HL steps over it, then HR steps
+  /// down from the top to `hind_after` beyond it.
+  bool hind_on_top = false;
   /// m, the lifted foot's lowest point above the highest terrain along its way.
   double clearance = 0.015;
   /// m: a step whose carrying height is more than `high_step` above its foothold of departure is
@@ -63,6 +68,11 @@ struct BarrierScriptParams {
   double front_pitch = 0.0;
   double hind_pitch = 0.0;
   double margin = 0.025;  ///< m, how far inside the support triangle each shift goes
+  /// m: the lateral shifts of the trunk's aim tried for a step over the wall, in order, towards
+  /// the side of the legs that stay on the ground (the other hind foot for a hind step: the
+  /// support triangle then reaches further back, and the standing hind knees stay behind the
+  /// wall); each is tried with every other variant before the next.
+  std::vector<double> side_shifts = {0.0};
   /// m, the front feet's last footholds (the crawl ends with the feet square beneath the trunk).
   double end_front_x = 0.75;
   /// m, the least clearance of the trunk box, the leg links and the carried foot above the

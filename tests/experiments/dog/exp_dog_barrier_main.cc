@@ -63,6 +63,8 @@ int main(int argc, char** argv) {
   app.add_option("--hind-before", p.hind_before, "m")->capture_default_str();
   app.add_option("--front-beyond", p.front_beyond, "m")->capture_default_str();
   app.add_option("--hind-after", p.hind_after, "m")->capture_default_str();
+  app.add_flag("--hind-on-top", p.hind_on_top,
+               "HR stands on the wall's top while HL crosses, then steps down beyond it");
   app.add_option("--clearance", p.clearance, "m")->capture_default_str();
   app.add_option("--high-step", p.high_step, "m")->capture_default_str();
   app.add_option("--low-lift", p.low_lift, "m")->capture_default_str();
@@ -74,6 +76,9 @@ int main(int argc, char** argv) {
   app.add_option("--front-pitch", p.front_pitch, "rad, + nose down")->capture_default_str();
   app.add_option("--hind-pitch", p.hind_pitch, "rad, + nose down")->capture_default_str();
   app.add_option("--margin", p.margin, "m")->capture_default_str();
+  app.add_option("--side-shifts", p.side_shifts,
+                 "m, lateral trunk shifts away from the carried leg tried for a step over the wall")
+      ->capture_default_str();
   app.add_option("--end-front-x", p.end_front_x, "m")->capture_default_str();
   app.add_option("--min-clearance", p.min_clearance, "m")->capture_default_str();
   app.add_option("--reach-margin", p.reach_margin, "m")->capture_default_str();
