@@ -263,7 +263,8 @@ sim::DemoScript BarrierScript(const Heightmap& terrain, const BarrierShape& barr
   const std::array<bool, kNumLegs> hind = {false, false, true, true};
   auto phase = [&](double ph) { pitch.resize(steps.size(), ph); };
   const double fb = xb - p.front_before;
-  CrawlTo({fb, fb, fb - p.approach_stance, fb - p.approach_stance}, all, p.stride, &x, &steps);
+  CrawlTo({fb, fb, fb - p.approach_stance + p.approach_hl_ahead, fb - p.approach_stance}, all,
+          p.stride, &x, &steps);
   phase(0.0);
   steps.push_back({kFL, xb + p.front_after});
   steps.push_back({kFR, xb + p.front_after});
@@ -345,8 +346,8 @@ sim::DemoScript BarrierScript(const Heightmap& terrain, const BarrierShape& barr
     } else {
       // Raising the carried leg's end of the trunk (front: nose up, negative pitch) and its side.
       const double up_end = -FrontSign(s.leg), up_side = LeftSign(s.leg);
-      for (double side : p.side_shifts) {
-        for (double margin : {p.margin, p.margin - 0.01}) {
+      for (double margin : {p.margin, p.margin - 0.01}) {
+        for (double side : p.side_shifts) {
           for (double z : {p.crossing_height, p.crossing_height + 0.01, p.crossing_height - 0.01,
                            p.crossing_height + 0.02, p.crossing_height - 0.02}) {
             for (double pitch : {0.0, 0.1, 0.2, 0.3, -0.1}) {
@@ -522,6 +523,7 @@ sim::DemoScript BarrierScript(const Heightmap& terrain, const BarrierShape& barr
       chosen_end = player->after(player->commands() - 1).trunk;
       chosen_feet = player->after(player->commands() - 1).feet;
       accepted = true;
+      if (std::getenv("BARRIER_DEBUG") != nullptr && high) std::fprintf(stderr, "step %zu %s: %s clear %.4f/%.4f\n", k, std::string(LegName(s.leg)).c_str(), describe("").c_str(), c.legs, c.trunk);
       break;
     }
     if (!accepted) {

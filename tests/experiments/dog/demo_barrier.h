@@ -34,6 +34,10 @@ struct BarrierScriptParams {
   /// m, the front feet's stance length behind the front feet while approaching (hind feet
   /// this far behind the front ones).
   double approach_stance = 0.10;
+  /// m, the hind left foot's last approach foothold this much ahead of the hind right one's: the
+  /// support triangle of FR, HL, HR (FL's crossing, the first over the wall) then reaches further
+  /// forward, and the trunk stands deeper inside it while FL is carried.
+  double approach_hl_ahead = 0.0;
   /// m from the barrier's top: the front feet's last footholds before it, the front feet's first
   /// ones beyond it, the hind feet's last ones before it, the front feet's second ones beyond it
   /// (the hind legs cross from there), the hind feet's first ones beyond it.

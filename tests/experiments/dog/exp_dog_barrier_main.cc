@@ -58,6 +58,9 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--stride", p.stride, "m, longest flat step")->capture_default_str();
   app.add_option("--approach-stance", p.approach_stance, "m")->capture_default_str();
+  app.add_option("--approach-hl-ahead", p.approach_hl_ahead,
+                 "m, HL's last approach foothold ahead of HR's")
+      ->capture_default_str();
   app.add_option("--front-before", p.front_before, "m")->capture_default_str();
   app.add_option("--front-after", p.front_after, "m")->capture_default_str();
   app.add_option("--hind-before", p.hind_before, "m")->capture_default_str();
