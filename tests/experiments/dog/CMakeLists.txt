@@ -68,6 +68,7 @@ if(TRAJLIB_BUILD_TESTS)
   # shipped seed-1 script crossing in MuJoCo.
   trajlib_test(dog_gap_crossing_tests SOURCES gap_crossing_test.cc LIBS trajlib_dog_experiments)
 
-  # The barrier script's helpers: finding the barrier, link clearance (no MuJoCo run).
+  # The barrier script: finding the barrier, link clearance, the footstep sequence, and the
+  # shipped barrier crossing in MuJoCo (world seed 1).
   trajlib_test(dog_barrier_script_tests SOURCES demo_barrier_test.cc LIBS trajlib_dog_experiments)
 endif()

@@ -143,10 +143,7 @@ Eigen::Vector2d InsetClosest(const std::array<Eigen::Vector2d, 3>& t, double mar
   return best;
 }
 
-struct Step {
-  Leg leg;
-  double x;  // target x; y stays the leg's
-};
+using Step = BarrierFootstep;
 
 // Stride-limited crawl steps (order FL, HR, FR, HL, only the legs in `targets`) that bring each
 // foot to its target x.
@@ -244,15 +241,11 @@ Clearance RecordedClearance(const Recording& recording, const Heightmap& terrain
   return c;
 }
 
-sim::DemoScript BarrierScript(const Heightmap& terrain, const BarrierShape& barrier,
-                              const Eigen::Isometry3d& trunk, const Vector12d& start_feet,
-                              const BarrierScriptParams& p, int* refused, std::string* why) {
-  if (refused != nullptr) *refused = 0;
-  std::array<double, kNumLegs> x{}, y{};
-  for (Leg leg : kAllLegs) {
-    x[leg] = start_feet(3 * leg);
-    y[leg] = start_feet(3 * leg + 1);
-  }
+std::vector<BarrierFootstep> BarrierFootsteps(const BarrierShape& barrier,
+                                              const Vector12d& start_feet,
+                                              const BarrierScriptParams& p) {
+  std::array<double, kNumLegs> x{};
+  for (Leg leg : kAllLegs) x[leg] = start_feet(3 * leg);
   const double xb = barrier.x;
   // The footstep sequence, phase by phase; `raised` marks the steps taken with the trunk at the
   // crossing height, `pitch` their trunk pitch.
@@ -289,6 +282,17 @@ sim::DemoScript BarrierScript(const Heightmap& terrain, const BarrierShape& barr
   CrawlTo({p.end_front_x, p.end_front_x, p.end_front_x - stance, p.end_front_x - stance}, all,
           p.stride, &x, &steps);
   phase(0.0);
+
+  return steps;
+}
+
+sim::DemoScript BarrierScript(const Heightmap& terrain, const BarrierShape& barrier,
+                              const Eigen::Isometry3d& trunk, const Vector12d& start_feet,
+                              const BarrierScriptParams& p, int* refused, std::string* why) {
+  if (refused != nullptr) *refused = 0;
+  std::array<double, kNumLegs> y{};
+  for (Leg leg : kAllLegs) y[leg] = start_feet(3 * leg + 1);
+  const std::vector<Step> steps = BarrierFootsteps(barrier, start_feet, p);
 
   sim::DemoScript script;
   Vector12d feet = start_feet;
@@ -523,7 +527,6 @@ sim::DemoScript BarrierScript(const Heightmap& terrain, const BarrierShape& barr
       chosen_end = player->after(player->commands() - 1).trunk;
       chosen_feet = player->after(player->commands() - 1).feet;
       accepted = true;
-      if (std::getenv("BARRIER_DEBUG") != nullptr && high) std::fprintf(stderr, "step %zu %s: %s clear %.4f/%.4f\n", k, std::string(LegName(s.leg)).c_str(), describe("").c_str(), c.legs, c.trunk);
       break;
     }
     if (!accepted) {

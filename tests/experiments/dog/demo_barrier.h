@@ -113,6 +113,21 @@ Clearance CommandedClearance(const sim::DemoPlayer& player, const Heightmap& ter
 /// as lifted in a row whose contact flag is off.
 Clearance RecordedClearance(const Recording& recording, const Heightmap& terrain);
 
+/// One footstep of BarrierScript: `leg` to world x `x` m (its y stays the start's).
+struct BarrierFootstep {
+  Leg leg = kFL;
+  double x = 0;
+};
+
+/// The footsteps BarrierScript takes from `start_feet`, in order: a stride-limited crawl (FL, HR,
+/// FR, HL) to `front_before` (hind feet `approach_stance` behind, HL `approach_hl_ahead` less),
+/// FL and FR over the wall to `front_after`, the hind feet up to `hind_before`, the front feet
+/// on to `front_beyond`, the hind legs over (with `hind_on_top`: HR onto the wall's top, HL over
+/// it, HR down from it) to `hind_after`, and a crawl to `end_front_x`.
+std::vector<BarrierFootstep> BarrierFootsteps(const BarrierShape& barrier,
+                                              const Vector12d& start_feet,
+                                              const BarrierScriptParams& params = {});
+
 /// The script from the measured start `trunk`, `feet` (flat ground before the barrier, heading +x,
 /// y = 0): a crawl (FL, HR, FR, HL) to the barrier, front legs over it with the trunk raised,
 /// hind feet up to it, front feet further, hind legs over, the trunk lowered and a crawl to

@@ -1,10 +1,17 @@
-// Tests of tests/experiments/dog/demo_barrier.h: finding the barrier on a generated course, and
-// the clearance of the trunk and legs above the terrain (commanded and recorded).
+// Tests of tests/experiments/dog/demo_barrier.h: finding the barrier on a generated course, the
+// clearance of the trunk and legs above the terrain (commanded and recorded), the footstep
+// sequence of the crossing, and the shipped barrier script crossing in MuJoCo.
 #include "tests/experiments/dog/demo_barrier.h"
 
 #include <gtest/gtest.h>
 
+#include <array>
+#include <cmath>
+#include <string>
+#include <vector>
+
 #include "drivers/dog/kinematics.h"
+#include "drivers/dog/sim/dog_world.h"
 #include "drivers/dog/terrain_generators.h"
 
 namespace trajlib::dog {
@@ -92,6 +99,113 @@ TEST(DemoBarrierTest, CommandedClearanceFollowsTheScript) {
   EXPECT_NEAR(c.trunk_t, 1.0, 0.021);
   // Only the first half: the trunk is still higher.
   EXPECT_GT(CommandedClearance(*player, course, 0.0, 0.5).trunk, c.trunk + 0.02);
+}
+
+// The hind crossing of BarrierFootsteps, from the index of the first hind step beyond the wall.
+std::vector<BarrierFootstep> HindCrossing(const std::vector<BarrierFootstep>& steps, double xb) {
+  size_t k = 0;
+  while (k < steps.size() && (IsFront(steps[k].leg) || steps[k].x < xb - 0.01)) ++k;
+  return {steps.begin() + static_cast<long>(k), steps.end()};
+}
+
+TEST(DemoBarrierTest, FootstepsPutTheFirstHindFootOnTheWallsTopWhenAsked) {
+  BarrierShape b;
+  b.x = 0.41;
+  b.height = 0.081;
+  b.x_begin = 0.38;
+  b.x_end = 0.44;
+  Eigen::Isometry3d trunk = Eigen::Isometry3d::Identity();
+  trunk.translation() = Eigen::Vector3d(0.15, 0.0, kHomeTrunkHeight);
+  const Vector12d feet = FootPositions(trunk, HomeJointAngles());
+  BarrierScriptParams p;
+  p.hind_after = 0.05;
+
+  const std::vector<BarrierFootstep> over = HindCrossing(BarrierFootsteps(b, feet, p), b.x);
+  ASSERT_GE(over.size(), 2u);
+  EXPECT_EQ(over[0].leg, kHR);
+  EXPECT_NEAR(over[0].x, b.x + 0.05, 1e-12);
+  EXPECT_EQ(over[1].leg, kHL);
+  EXPECT_NEAR(over[1].x, b.x + 0.05, 1e-12);
+
+  p.hind_on_top = true;
+  const std::vector<BarrierFootstep> top = HindCrossing(BarrierFootsteps(b, feet, p), b.x);
+  ASSERT_GE(top.size(), 3u);
+  EXPECT_EQ(top[0].leg, kHR);  // onto the top
+  EXPECT_NEAR(top[0].x, b.x, 1e-12);
+  EXPECT_EQ(top[1].leg, kHL);  // over it
+  EXPECT_NEAR(top[1].x, b.x + 0.05, 1e-12);
+  EXPECT_EQ(top[2].leg, kHR);  // down from it
+  EXPECT_NEAR(top[2].x, b.x + 0.05, 1e-12);
+  // The rest is the same crawl.
+  EXPECT_EQ(top.size(), over.size() + 1);
+}
+
+TEST(DemoBarrierTest, FootstepsBringTheHindLeftFootAheadForTheFirstFrontCrossing) {
+  BarrierShape b;
+  b.x = 0.41;
+  b.height = 0.081;
+  Eigen::Isometry3d trunk = Eigen::Isometry3d::Identity();
+  trunk.translation() = Eigen::Vector3d(0.15, 0.0, kHomeTrunkHeight);
+  const Vector12d feet = FootPositions(trunk, HomeJointAngles());
+  BarrierScriptParams p;
+  p.front_before = 0.05;
+  p.approach_stance = 0.08;
+  for (double ahead : {0.0, 0.035}) {
+    p.approach_hl_ahead = ahead;
+    const std::vector<BarrierFootstep> steps = BarrierFootsteps(b, feet, p);
+    // Where each foot stands when FL first steps over the wall.
+    std::array<double, kNumLegs> x{};
+    for (Leg leg : kAllLegs) x[leg] = feet(3 * leg);
+    size_t k = 0;
+    for (; k < steps.size() && !(steps[k].leg == kFL && steps[k].x > b.x); ++k) {
+      x[steps[k].leg] = steps[k].x;
+    }
+    ASSERT_LT(k, steps.size());
+    EXPECT_NEAR(x[kFR], b.x - 0.05, 1e-12) << ahead;
+    EXPECT_NEAR(x[kHR], b.x - 0.05 - 0.08, 1e-12) << ahead;
+    EXPECT_NEAR(x[kHL], b.x - 0.05 - 0.08 + ahead, 1e-12) << ahead;
+  }
+}
+
+// The shipped crossing (2.4 s of CPU): every foot beyond the wall at the end, one step per
+// touchdown, HR stood on the wall's top on the way.
+TEST(DemoBarrierTest, TheShippedScriptCrossesTheWallInTheWorld) {
+  StatusOr<sim::DemoScript> script = sim::LoadDemoScript(
+      std::string(TRAJLIB_SOURCE_DIR) + "/clients/dog/demos/barrier-1b-s7-cross.json");
+  ASSERT_TRUE(script.ok()) << script.status().ToString();
+  ASSERT_TRUE(script->terrain.has_value());
+  TerrainOptions o;
+  o.boards = script->terrain->boards;
+  StatusOr<Heightmap> course = GenerateTerrain(TerrainKind::kBarrier, script->terrain->seed, o);
+  ASSERT_TRUE(course.ok());
+  StatusOr<Heightmap> terrain = AppendRunout(*course, script->terrain->runout);
+  ASSERT_TRUE(terrain.ok());
+  StatusOr<BarrierShape> b = FindBarrier(*terrain);
+  ASSERT_TRUE(b.ok());
+  EXPECT_GT(b->height, 0.08);
+  int on_top = 0;
+  for (const sim::DemoCommand& c : script->commands) {
+    if (c.kind == sim::DemoCommandKind::kFoot && c.leg == kHR &&
+        std::abs(c.point.x() - b->x) < 1e-3)
+      ++on_top;
+  }
+  EXPECT_EQ(on_top, 1);
+
+  sim::WorldOptions options;
+  options.seed = 1;
+  options.disturbances.servo_noise = true;
+  options.disturbances.mocap_noise = true;
+  StatusOr<sim::DogWorld> world = sim::DogWorld::Create(*terrain, options);
+  ASSERT_TRUE(world.ok()) << world.status().ToString();
+  world->Reset(script->start->x, script->start->y, script->start->yaw);
+  StatusOr<sim::DemoRunResult> r = sim::RunDemo(*world, *script);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  EXPECT_TRUE(r->completed) << r->report;
+  EXPECT_FALSE(r->fell);
+  EXPECT_EQ(r->steps, r->touchdowns);
+  EXPECT_EQ(r->steps, 35);
+  const Vector12d end = world->FootPositions();
+  for (Leg leg : kAllLegs) EXPECT_GT(end[3 * leg], b->x_end + kFootRadius) << LegName(leg);
 }
 
 }  // namespace
