@@ -269,7 +269,7 @@ std::vector<BarrierFootstep> BarrierFootsteps(const BarrierShape& barrier,
   if (p.hind_on_top) {
     // HR stands on the wall's top while HL crosses (the support triangle then reaches back to the
     // wall, and the standing HL knee stays behind it), then steps down beyond it.
-    steps.push_back({kHR, xb});
+    steps.push_back({kHR, xb - p.top_back});
     steps.push_back({kHL, xb + p.hind_after});
     steps.push_back({kHR, xb + p.hind_after});
   } else {

@@ -50,6 +50,9 @@ struct BarrierScriptParams {
   /// true, HR first steps onto the wall's top (x of BarrierShape), HL steps over it, then HR steps
   /// down from the top to `hind_after` beyond it.
   bool hind_on_top = false;
+  /// m, HR's foothold on the top this far before the top's x (the foot creeps forward while the
+  /// trunk moves on over it, and must not slide off the top's far edge).
+  double top_back = 0.0;
   /// m, the lifted foot's lowest point above the highest terrain along its way.
   double clearance = 0.015;
   /// m: a step whose carrying height is more than `high_step` above its foothold of departure is
