@@ -6,6 +6,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "drivers/dog/heightmap.h"
 #include "drivers/dog/model.h"
@@ -33,6 +34,10 @@ struct BarrierScriptParams {
   /// m, the front feet's stance length behind the front feet while approaching (hind feet
   /// this far behind the front ones).
   double approach_stance = 0.10;
+  /// m, the hind left foot's last approach foothold this much ahead of the hind right one's: the
+  /// support triangle of FR, HL, HR (FL's crossing, the first over the wall) then reaches further
+  /// forward, and the trunk stands deeper inside it while FL is carried.
+  double approach_hl_ahead = 0.0;
   /// m from the barrier's top: the front feet's last footholds before it, the front feet's first
   /// ones beyond it, the hind feet's last ones before it, the front feet's second ones beyond it
   /// (the hind legs cross from there), the hind feet's first ones beyond it.
@@ -41,6 +46,13 @@ struct BarrierScriptParams {
   double hind_before = 0.085;
   double front_beyond = 0.19;
   double hind_after = 0.065;
+  /// The hind crossing: false, HR then HL step over the wall to `hind_after` beyond its top;
+  /// true, HR first steps onto the wall's top (x of BarrierShape), HL steps over it, then HR steps
+  /// down from the top to `hind_after` beyond it.
+  bool hind_on_top = false;
+  /// m, HR's foothold on the top this far before the top's x (the foot creeps forward while the
+  /// trunk moves on over it, and must not slide off the top's far edge).
+  double top_back = 0.0;
   /// m, the lifted foot's lowest point above the highest terrain along its way.
   double clearance = 0.015;
   /// m: a step whose carrying height is more than `high_step` above its foothold of departure is
@@ -63,6 +75,11 @@ struct BarrierScriptParams {
   double front_pitch = 0.0;
   double hind_pitch = 0.0;
   double margin = 0.025;  ///< m, how far inside the support triangle each shift goes
+  /// m: the lateral shifts of the trunk's aim tried for a step over the wall, in order, towards
+  /// the side of the legs that stay on the ground (the other hind foot for a hind step: the
+  /// support triangle then reaches further back, and the standing hind knees stay behind the
+  /// wall); each is tried with every other variant before the next.
+  std::vector<double> side_shifts = {0.0};
   /// m, the front feet's last footholds (the crawl ends with the feet square beneath the trunk).
   double end_front_x = 0.75;
   /// m, the least clearance of the trunk box, the leg links and the carried foot above the
@@ -98,6 +115,21 @@ Clearance CommandedClearance(const sim::DemoPlayer& player, const Heightmap& ter
 /// The clearance along a recording (each row's trunk pose and measured angles). A foot counts
 /// as lifted in a row whose contact flag is off.
 Clearance RecordedClearance(const Recording& recording, const Heightmap& terrain);
+
+/// One footstep of BarrierScript: `leg` to world x `x` m (its y stays the start's).
+struct BarrierFootstep {
+  Leg leg = kFL;
+  double x = 0;
+};
+
+/// The footsteps BarrierScript takes from `start_feet`, in order: a stride-limited crawl (FL, HR,
+/// FR, HL) to `front_before` (hind feet `approach_stance` behind, HL `approach_hl_ahead` less),
+/// FL and FR over the wall to `front_after`, the hind feet up to `hind_before`, the front feet
+/// on to `front_beyond`, the hind legs over (with `hind_on_top`: HR onto the wall's top, HL over
+/// it, HR down from it) to `hind_after`, and a crawl to `end_front_x`.
+std::vector<BarrierFootstep> BarrierFootsteps(const BarrierShape& barrier,
+                                              const Vector12d& start_feet,
+                                              const BarrierScriptParams& params = {});
 
 /// The script from the measured start `trunk`, `feet` (flat ground before the barrier, heading +x,
 /// y = 0): a crawl (FL, HR, FR, HL) to the barrier, front legs over it with the trunk raised,
