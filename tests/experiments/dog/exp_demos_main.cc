@@ -97,11 +97,12 @@ struct Demo {
   std::string terrain;  ///< the course's name in the store
   dog::Heightmap course;
   sim::DemoStart start;
-  bool recorded = false;                           ///< the script completed without a fall
-  std::string report;                              ///< RunDemo's report
-  int touchdowns = 0;                              ///< in the recording (RunDemo's count)
-  int steps = 0;                                   ///< the server's segmentation
-  std::string library;                             ///< its behaviour library
+  bool recorded = false;  ///< the script completed without a fall
+  bool uploaded = false;  ///< the server took the recording (it checks it: feet on the terrain)
+  std::string report;     ///< RunDemo's report
+  int touchdowns = 0;     ///< in the recording (RunDemo's count)
+  int steps = 0;          ///< the server's segmentation
+  std::string library;    ///< its behaviour library
   Eigen::Vector2d goal = Eigen::Vector2d::Zero();  ///< the feet's centroid at the end
 };
 
@@ -183,11 +184,18 @@ StatusOr<Demo> RecordAndUpload(trajlib::client::Client& client, const Options& o
   d.library = "exp-demos-" + d.name + "-" + tag;
   (void)client.DeleteLibrary(d.library);
   run.recording.terrain = d.terrain;
-  TRAJLIB_ASSIGN_OR_RETURN(
-      const trajlib::client::DemonstrationResult added,
+  StatusOr<trajlib::client::DemonstrationResult> added =
       client.AddDemonstration(d.library, d.terrain, dog::RecordingToRecord(run.recording, d.name),
-                              /*whole=*/false));
-  d.steps = added.added.segments_size();
+                              /*whole=*/false);
+  // A recording the server refuses is a result (nothing to play back), not the end of the run.
+  if (added.status().code() == trajlib::StatusCode::kInvalidArgument ||
+      added.status().code() == trajlib::StatusCode::kFailedPrecondition) {
+    d.report = "upload refused: " + added.status().ToString();
+    return d;
+  }
+  if (!added.ok()) return added.status();
+  d.uploaded = true;
+  d.steps = added->added.segments_size();
   return d;
 }
 
@@ -274,7 +282,7 @@ int main(int argc, char** argv) {
     StatusOr<Demo> d = RecordAndUpload(**client, o, path, tag);
     if (!d.ok()) return Fail(d.status(), o.as_json);
     Tally play, plan;
-    if (d->recorded) {
+    if (d->uploaded) {
       for (int k = 1; k <= o.seeds; ++k) {
         StatusOr<dog::DogRunResult> r =
             RunOnce(**client, o, *d, dog::RunMode::kLibrary, d->library, k);
@@ -286,7 +294,9 @@ int main(int argc, char** argv) {
     }
     std::fprintf(out, "%-34s %-22s %5d %10d %6d %7d %4d  %s\n", d->name.c_str(), d->terrain.c_str(),
                  d->steps, d->touchdowns, play.seeds, play.reached, play.fell,
-                 d->recorded ? play.Ends().c_str() : ("not recorded: " + d->report).c_str());
+                 d->uploaded   ? play.Ends().c_str()
+                 : d->recorded ? d->report.c_str()
+                               : ("not recorded: " + d->report).c_str());
     std::fflush(out);
     json row{{"name", d->name},
              {"file", d->file},
@@ -297,8 +307,9 @@ int main(int argc, char** argv) {
              {"reached", play.reached},
              {"fell", play.fell},
              {"recorded", d->recorded},
+             {"uploaded", d->uploaded},
              {"ends", play.ends}};
-    if (!d->recorded) row["report"] = d->report;
+    if (!d->uploaded) row["report"] = d->report;
     demos.push_back(std::move(row));
 
     if (!o.baseline || (d->kind != "gap" && d->kind != "barrier")) continue;
