@@ -1,8 +1,10 @@
 // The checks of a demonstration recording (see recording_check.h).
 #include "drivers/dog/recording_check.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <numbers>
 
 namespace trajlib::dog {
 namespace {
@@ -101,6 +103,20 @@ Status CheckRecording(const Recording& recording) {
   return Status::Ok();
 }
 
+double FootGap(const Heightmap& terrain, const Eigen::Vector3d& centre) {
+  double gap = centre.z() - kFootRadius - terrain.Height(centre.x(), centre.y());
+  for (double f : {0.5, 0.85, 1.0}) {
+    const double d = f * kFootRadius;
+    const double lift = std::sqrt(kFootRadius * kFootRadius - d * d);  // the ball's underside there
+    for (int k = 0; k < 8; ++k) {
+      const double a = k * (std::numbers::pi / 4);
+      const double x = centre.x() + d * std::cos(a), y = centre.y() + d * std::sin(a);
+      gap = std::min(gap, centre.z() - lift - terrain.Height(x, y));
+    }
+  }
+  return gap;
+}
+
 Status CheckOnTerrain(const Recording& recording, const Heightmap& terrain, double tolerance,
                       double rms_tolerance) {
   if (terrain.empty()) return Status::InvalidArgument("the terrain is empty");
@@ -124,7 +140,7 @@ Status CheckOnTerrain(const Recording& recording, const Heightmap& terrain, doub
                                        " is in contact at (" + Fmt(foot.x()) + ", " +
                                        Fmt(foot.y()) + ") m, outside the terrain");
       }
-      const double gap = foot.z() - kFootRadius - terrain.Height(foot.x(), foot.y());
+      const double gap = FootGap(terrain, foot);
       if (std::abs(gap) > tolerance) {
         return Status::InvalidArgument(gap_text(i, leg, gap) + " (tolerance " + Fmt(tolerance) +
                                        " m)");

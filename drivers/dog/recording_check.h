@@ -2,6 +2,7 @@
 // stored: numbers, timing, quaternions, joint limits, and feet on their terrain.
 #pragma once
 
+#include <Eigen/Core>
 #include <string>
 
 #include "drivers/dog/heightmap.h"
@@ -30,10 +31,9 @@ inline constexpr double kQuaternionNormTolerance = 1e-3;
 /// degrees) allows that and still refuses an angle the leg cannot take (or one in degrees).
 inline constexpr double kRecordingJointTolerance = 0.02;
 
-/// How far (m) the bottom of a foot in contact (its centre minus kFootRadius) may be above or
-/// below the terrain height under its centre, in any row; and how far the feet in contact may
-/// be in all (the root mean square over every foot in contact in every row). See
-/// CheckOnTerrain for the measurement.
+/// How far (m) a foot in contact may be above or below the terrain (FootGap), in any row; and how
+/// far the feet in contact may be in all (the root mean square over every foot in contact in every
+/// row). See CheckOnTerrain for the measurement.
 inline constexpr double kOnTerrainTolerance = 0.04;
 inline constexpr double kOnTerrainRmsTolerance = 0.006;
 
@@ -55,10 +55,17 @@ Status CheckRecordingRow(const RecordingRow& row, const RecordingRow* previous);
 /// bad row: "row 17 (t 0.17 s): FL_knee: ..." (rows counted from 0).
 Status CheckRecording(const Recording& recording);
 
+/// How far (m) the ball foot centred at `centre` is above `terrain` (negative: into it): the
+/// least, over the centre and 24 points on three rings (0.5, 0.85 and 1 foot radius) under the
+/// ball, of the ball's underside there minus the terrain height there. On flat ground it is the
+/// centre's height minus kFootRadius; a foot resting on a rock's edge or a wall's top touches
+/// beside the point under its centre, which this sees and the height under the centre does not.
+double FootGap(const Heightmap& terrain, const Eigen::Vector3d& centre);
+
 /// The feet in contact are on `terrain`. For every foot in contact in every row, its centre by
-/// forward kinematics (FootCentres) lies within the terrain's covered rectangle and its bottom
-/// (centre z minus kFootRadius) is within `tolerance` of the terrain height at the centre's
-/// (x, y); and the root mean square of those gaps over all of them is at most `rms_tolerance`.
+/// forward kinematics (FootCentres) lies within the terrain's covered rectangle and its gap
+/// (FootGap) is within `tolerance`; and the root mean square of those gaps over all of them is
+/// at most `rms_tolerance`.
 /// kInvalidArgument naming the first bad row and foot ("row 212 (t 2.12 s): FL is in contact
 /// 0.051 m above the terrain (tolerance 0.04 m)"), or for the RMS the row and foot of the
 /// largest gap. A pose far off its terrain (a recording uploaded with another terrain, or
@@ -68,7 +75,10 @@ Status CheckRecording(const Recording& recording);
 /// bottom sits r (1 / cos(slope) − 1) above the height there (4 mm at 45 degrees), a foot
 /// counts as in contact from a 0.1 N force on (MuJoCo lets it sink a little), and the heightmap
 /// is bilinear between nodes while the simulator's heightfield has its own spacing, so a foot
-/// on a rock's edge reads well above the map. Measured on the simulator's crawl (`trajlib-dog
+/// on a rock's edge reads well above the map (FootGap looks beside the centre for that: a foot on
+/// the 2 cm top of a jersey barrier read 4.2 cm above the height under its centre). Measured,
+/// with the height under the centre (FootGap's gaps above the terrain are at most those), on the
+/// simulator's crawl (`trajlib-dog
 /// walk --record`): on flat ground every gap within 1.1 mm (RMS 0.2 mm); on two seeded
 /// modular-rocks courses (13 walks, most with slips) within 27 mm, 99.9% within 22 mm, RMS at
 /// most 3.7 mm. The same walks checked against the other course, or against their own moved

@@ -270,5 +270,25 @@ TEST(RecordingCheckTest, FeetInContactMustBeOnTheTerrain) {
   EXPECT_NE(s.message().find("outside the terrain"), std::string::npos);
 }
 
+TEST(RecordingCheckTest, AFootOnAWallsEdgeCountsAsOnIt) {
+  // An 8 cm step up at x >= 0 on a 5 mm grid; a ball resting on the step's edge with its centre
+  // 8 mm out over the low side touches the corner, not the ground under its centre.
+  Heightmap m(-0.5, -0.5, 0.005, 201, 201);
+  for (int iy = 0; iy < m.ny(); ++iy) {
+    for (int ix = 0; ix < m.nx(); ++ix) m.at(ix, iy) = m.NodePosition(ix, iy).x() >= 0 ? 0.08 : 0;
+  }
+  const double dx = 0.008;
+  const Eigen::Vector3d on_edge(-dx, 0, 0.08 + std::sqrt(kFootRadius * kFootRadius - dx * dx));
+  // Under its centre the ground is 8.6 cm lower than the ball's bottom; beside it, under the
+  // ball, the top is within a few millimetres.
+  EXPECT_GT(on_edge.z() - kFootRadius - m.Height(on_edge.x(), on_edge.y()), 0.07);
+  EXPECT_NEAR(FootGap(m, on_edge), 0.0, 0.007);
+  EXPECT_GE(FootGap(m, on_edge), -1e-9);
+  // Flat ground: the centre's height less the radius, as before.
+  EXPECT_NEAR(FootGap(m, Eigen::Vector3d(-0.2, 0, 0.03)), 0.03 - kFootRadius, 1e-12);
+  // Pressed 5 mm into the top.
+  EXPECT_NEAR(FootGap(m, Eigen::Vector3d(0.2, 0, 0.08 + kFootRadius - 0.005)), -0.005, 1e-12);
+}
+
 }  // namespace
 }  // namespace trajlib::dog
