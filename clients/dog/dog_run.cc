@@ -444,6 +444,7 @@ std::vector<sim::Footstep> DogRun::FootstepsFor(const Choice& choice, const Stan
 }
 
 bool DogRun::Execute(std::vector<sim::Footstep> steps) {
+  playback_integrators_.setZero();
   executor_->Continue(std::move(steps));
   const int index = executor_->step_index();
   const double began = world_.time();
@@ -458,7 +459,9 @@ bool DogRun::Execute(std::vector<sim::Footstep> steps) {
 
 bool DogRun::Play(const BehaviourStep& b) {
   StatusOr<sim::BehaviourPlayer> player = sim::BehaviourPlayer::Create(
-      b, world_.Trunk().pose, world_.desired_joints(), options_.playback);
+      b, world_.Trunk().pose, world_.desired_joints(), options_.playback, playback_integrators_,
+      world_.FootPositions());
+  playback_integrators_.setZero();
   if (!player.ok()) {
     result_.end = "behaviour: " + player.status().ToString();
     return false;
@@ -470,9 +473,26 @@ bool DogRun::Play(const BehaviourStep& b) {
     world_.Step();
     Sample();
   }
+  // A foot that bounced at the last row's touchdown (or lost contact) comes down on the last
+  // row's targets, which put it where it was recorded: the player holds them, its body
+  // controller running, until all four feet are down or contact_wait_s has passed. The step
+  // executor would hold the foot where it hovers.
+  if (player->done() && options_.hold_last_row) {
+    const double ended = world_.time();
+    while (!AllFeetDown(world_) && !world_.fallen() &&
+           world_.time() - ended < options_.contact_wait_s) {
+      world_.SetDesiredJoints(player->Update(world_.Trunk().pose, world_.JointAngles(), dt_));
+      world_.Step();
+      Sample();
+    }
+    result_.contact_wait_s += world_.time() - ended;
+  }
   // The executor continues from where the behaviour left the robot (its last row held).
   executor_->Start(world_.Trunk().pose, world_.FootPositions(), {});
-  if (player->done() && !world_.fallen()) return true;
+  if (player->done() && !world_.fallen()) {
+    if (options_.carry_playback_integrators) playback_integrators_ = player->integrators();
+    return true;
+  }
   result_.end = world_.fallen() ? "fell" : "step-timeout";
   return false;
 }
@@ -481,7 +501,10 @@ void DogRun::WaitForContact() {
   const double landed = world_.time();
   // Hold the pose (not the probable next step's stance phase, which may lift its foot) while
   // waiting.
-  if (!AllFeetDown(world_)) executor_->Continue({});
+  if (!AllFeetDown(world_)) {
+    executor_->Continue({});
+    playback_integrators_.setZero();  // the executor commands the joints from here
+  }
   while (!AllFeetDown(world_) && !world_.fallen() &&
          world_.time() - landed < options_.contact_wait_s) {
     Advance();

@@ -104,6 +104,14 @@ struct DogRunOptions {
   /// the client plans from there.
   double max_behaviour_distance = 0.12;
   sim::BehaviourPlaybackParams playback;
+  /// A demonstrated step played right after another (nothing executed in between) continues
+  /// the previous one's body-controller integrators (sim::BehaviourPlayer::Create); false: each
+  /// starts from zero.
+  bool carry_playback_integrators = true;
+  /// After a demonstrated step's last row, a foot not yet in contact is brought down by the
+  /// player holding that row (at most contact_wait_s) rather than by the step executor, which
+  /// would hold it where it hovers; false: the executor waits for it (WaitForContact).
+  bool hold_last_row = true;
   bool bumpers = true;        ///< appendix E virtual bumpers
   double settle_time = 0.2;   ///< s standing before the first step
   bool record_trace = false;  ///< fill DogRunResult::trace.body (every 0.1 s)
@@ -247,6 +255,9 @@ class DogRun {
   /// Library mode: the library's demonstrated steps by segment id.
   std::map<uint64_t, BehaviourStep> behaviours_;
   uint64_t last_behaviour_ = 0;  ///< the segment of the behaviour just played (0: none)
+  /// The body-controller integrators the last played behaviour ended with; zero once anything
+  /// else has commanded the joints since (a planner step, the wait for contact).
+  Vector12d playback_integrators_ = Vector12d::Zero();
 };
 
 }  // namespace trajlib::dog

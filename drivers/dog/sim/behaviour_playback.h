@@ -8,6 +8,7 @@
 #include <Eigen/Geometry>
 #include <array>
 #include <cstddef>
+#include <optional>
 #include <vector>
 
 #include "drivers/dog/model.h"
@@ -33,6 +34,21 @@ struct BehaviourPlaybackParams {
   /// (all four feet down, towards the recorded start pose) and keeps its integrators into the
   /// playback.
   BodyControllerParams body{.form = BodyControllerForm::kAppendixB};
+  /// Row i's recorded angles are commanded with row i + lead_rows's (the last row's at the end):
+  /// the recording holds measured angles, which lag the servos' targets by about one command
+  /// period (kd / kp ≈ 12 ms), so playing them as targets at their own time would lag twice.
+  /// The body controller's desired trunk and the stance stay row i's. 0: no lead; >= 0.
+  int lead_rows = 1;
+  /// With the measured feet given to Create: the step is played relative to where the robot
+  /// stands. AlignFeet(step start, measured feet) moves every recorded trunk pose the body
+  /// controller tracks (and the approach's end), so the trunk keeps its recorded place over
+  /// the stance feet (its static margin) after a slip or an offset start; each flight foot still
+  /// lands on its recorded foothold in the world (its integrator decays towards that offset
+  /// instead of zero). false (the default): the recorded world poses. Off by default: on the
+  /// rocks demonstrations it helps (exp-demos --playback-align), but on a flat crawl of 3 cm
+  /// steps from a start 1 cm and 3° off the policy query then answered a step two ahead.
+  bool align_to_feet = false;
+  double press_ramp = 0.1;
 };
 
 /// The approach time (s) from `measured_trunk` to `recorded_start` (both trunk to world):
@@ -40,6 +56,11 @@ struct BehaviourPlaybackParams {
 /// difference wrapped into [−π, π]. Pure.
 double ApproachTime(const Eigen::Isometry3d& measured_trunk,
                     const Eigen::Isometry3d& recorded_start, const BehaviourPlaybackParams& params);
+
+/// The planar rigid motion (rotation about world z, then a horizontal shift; z unchanged) that
+/// best maps the four `recorded` foot centres onto the `measured` ones in the least-squares sense
+/// (2-D Kabsch on x, y). Identity when they coincide. Pure.
+Eigen::Isometry3d AlignFeet(const Stance& recorded, const Stance& measured);
 
 /// The cubic spline with zero velocity at both ends from `from` (at t = 0) to `to` (at
 /// t = duration), per joint: from + (to − from)(3u² − 2u³), u = t / duration clamped into
@@ -61,12 +82,21 @@ class BehaviourPlayer {
  public:
   /// `measured_trunk` (trunk to world, e.g. motion capture) sets the approach time;
   /// `from_joints` are where the approach begins (the angles commanded now, or the measured ones).
+  /// `integrators` (m, trunk frame, leg order; as integrators() returns them) are the body
+  /// controller's state to continue from: the previous step's at its end when it, too, was
+  /// played back, so that the correction it had built up (the trunk's sag under load on the
+  /// servos) is kept instead of being rebuilt from zero at every step. `from_joints` then
+  /// include that correction: the approach splines from the uncorrected angles (inverse
+  /// kinematics of each foot moved back by its integrator; `from_joints` for a leg where that
+  /// fails, whose integrator then starts at zero), so its first target is `from_joints`.
   /// kInvalidArgument for a step without rows or non-finite inputs; kInvalidArgument for a step
   /// whose rows are not one control period (kRecordingPeriod, to 1 ms) apart.
   static StatusOr<BehaviourPlayer> Create(const BehaviourStep& step,
                                           const Eigen::Isometry3d& measured_trunk,
                                           const Vector12d& from_joints,
-                                          const BehaviourPlaybackParams& params = {});
+                                          const BehaviourPlaybackParams& params = {},
+                                          const Vector12d& integrators = Vector12d::Zero(),
+                                          const std::optional<Vector12d>& measured_feet = {});
 
   /// One command period of `dt` s (the recording's period): advances the clock and returns the
   /// 12 joint targets (rad, JointIndex order) from the measured trunk pose and joint angles.
@@ -99,7 +129,9 @@ class BehaviourPlayer {
   double approach_time_ = 0;
   double clock_ = 0;
   std::size_t row_ = 0;
+  Eigen::Isometry3d align_ = Eigen::Isometry3d::Identity();  ///< recorded -> played world poses
   Vector12d command_ = Vector12d::Zero();
+  Vector12d desired_ = Vector12d::Zero();  ///< the body-corrected targets, before joint tracking
   Vector12d integrators_ = Vector12d::Zero();
   int ik_failures_ = 0;
 };

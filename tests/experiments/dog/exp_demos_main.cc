@@ -61,6 +61,8 @@ struct Options {
   double time_limit = 300;
   bool baseline = true;
   bool as_json = false;
+  bool detail = false;  ///< every run's steps and rejections on stderr
+  bool align = false;   ///< playback relative to the feet (BehaviourPlaybackParams::align_to_feet)
 };
 
 void AddOptions(CLI::App& app, Options* o) {
@@ -86,6 +88,12 @@ void AddOptions(CLI::App& app, Options* o) {
       ->check(CLI::Range(1.0, 3600.0));
   app.add_flag("!--no-baseline", o->baseline, "skip the planner-only runs on gap and barrier");
   app.add_flag("--json", o->as_json, "print the results as one JSON object");
+  app.add_flag("--playback-align", o->align,
+               "play each step relative to where the feet stand (align_to_feet) instead of at "
+               "the recorded trunk poses");
+  app.add_flag("--detail", o->detail,
+               "print every run's steps (time, leg, segment, target, landed) and rejections on "
+               "stderr");
 }
 
 /// A recorded demonstration, uploaded.
@@ -221,7 +229,29 @@ StatusOr<dog::DogRunResult> RunOnce(trajlib::client::Client& client, const Optio
   ro.plan_time_s = o.plan_time;
   ro.time_limit_s = o.time_limit;
   ro.step.reach_drop_rate = 0.1;  // as trajlib-dog run
+  ro.playback.align_to_feet = o.align;
   return dog::DogRun(client, world, ro).Run();
+}
+
+/// With --detail: what the run did, on stderr.
+void PrintDetail(const dog::DogRunResult& r) {
+  for (const auto& s : r.trace.steps) {
+    const Eigen::Vector3d off = s.landed - s.target;
+    std::fprintf(stderr,
+                 "    t %7.2f %s %s seg %llu:%u target (%.3f %.3f %.3f) landed %+.3f %+.3f %+.3f\n",
+                 s.time, std::string(dog::LegName(s.leg)).c_str(),
+                 s.behaviour ? "behaviour" : (s.planned ? "planned" : "library"),
+                 static_cast<unsigned long long>(s.segment >> 32),
+                 static_cast<unsigned>(s.segment & 0xffffffffu), s.target.x(), s.target.y(),
+                 s.target.z(), off.x(), off.y(), off.z());
+  }
+  for (const std::string& line : r.rejections)
+    std::fprintf(stderr, "    rejected: %s\n", line.c_str());
+  if (r.trace.end_position) {
+    const Eigen::Vector3d& e = *r.trace.end_position;
+    std::fprintf(stderr, "    end %s at t %.2f, trunk (%.3f %.3f %.3f)\n", r.end.c_str(),
+                 r.execution_time_s, e.x(), e.y(), e.z());
+  }
 }
 
 /// An empty step library on the demonstration's course, for the planner-only baseline.
@@ -282,6 +312,7 @@ int main(int argc, char** argv) {
         play.Add(*r);
         std::fprintf(stderr, "  %s seed %d: %s after %d steps\n", d->name.c_str(), k,
                      r->end.c_str(), r->steps);
+        if (o.detail) PrintDetail(*r);
       }
     }
     std::fprintf(out, "%-34s %-22s %5d %10d %6d %7d %4d  %s\n", d->name.c_str(), d->terrain.c_str(),
@@ -310,6 +341,7 @@ int main(int argc, char** argv) {
       plan.Add(*r);
       std::fprintf(stderr, "  planner alone on %s seed %d: %s after %d steps\n", d->terrain.c_str(),
                    k, r->end.c_str(), r->steps);
+      if (o.detail) PrintDetail(*r);
       (void)(*client)->DeleteLibrary(*lib);
     }
     std::fprintf(out, "%-34s %-22s %5s %10s %6d %7d %4d  %s\n", "  planner alone",

@@ -5,11 +5,13 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <string>
 
 #include "drivers/dog/kinematics.h"
+#include "drivers/dog/recording.h"
 #include "drivers/dog/sim/body_controller.h"
 #include "drivers/dog/sim/demo_player.h"
 
@@ -123,6 +125,7 @@ TEST(BehaviourPlaybackTest, PlaysTheApproachThenEveryRowAt100Hz) {
   from[3 * kHR + 1] += 0.1;
   BehaviourPlaybackParams p;
   p.body.gain = 0;  // no correction: the recorded angles exactly
+  p.lead_rows = 0;  // each row at its own time (the lead: its own test)
   const Eigen::Isometry3d trunk = Pose(-0.015, 0, 0.15, 0);  // 1.5 cm behind: 0.5 s approach
   StatusOr<BehaviourPlayer> player = BehaviourPlayer::Create(step, trunk, from, p);
   ASSERT_TRUE(player.ok()) << player.status().ToString();
@@ -158,8 +161,9 @@ TEST(BehaviourPlaybackTest, PlaysTheApproachThenEveryRowAt100Hz) {
 TEST(BehaviourPlaybackTest, TheBodyControllerCorrectsOnStanceFeetAndLetsTheFlightFootGo) {
   const BehaviourStep step = SyntheticStep();
   const Eigen::Isometry3d behind = Pose(-0.01, 0, 0.15, 0);  // 1 cm behind the recorded trunk
-  StatusOr<BehaviourPlayer> player =
-      BehaviourPlayer::Create(step, behind, HomeJointAngles(), BehaviourPlaybackParams{});
+  BehaviourPlaybackParams p;
+  p.lead_rows = 0;  // the commanded row is the current one
+  StatusOr<BehaviourPlayer> player = BehaviourPlayer::Create(step, behind, HomeJointAngles(), p);
   ASSERT_TRUE(player.ok());
   Vector12d q = HomeJointAngles();
   while (player->approaching()) q = player->Update(behind, q, 0.01);
@@ -185,6 +189,117 @@ TEST(BehaviourPlaybackTest, TheBodyControllerCorrectsOnStanceFeetAndLetsTheFligh
   while (player->row() < 45) q = player->Update(behind, q, 0.01);
   EXPECT_GT(player->integrators().segment<3>(3 * kFL).norm(),
             std::pow(0.9, 30) * fl_before + 0.0005);
+}
+
+TEST(BehaviourPlaybackTest, TheRecordedAnglesAreCommandedLeadRowsEarly) {
+  const BehaviourStep step = SyntheticStep();
+  const Eigen::Isometry3d trunk = Pose(0, 0, 0.15, 0);
+  for (int lead : {1, 3}) {
+    BehaviourPlaybackParams p;
+    p.body.gain = 0;
+    p.lead_rows = lead;
+    StatusOr<BehaviourPlayer> player = BehaviourPlayer::Create(step, trunk, HomeJointAngles(), p);
+    ASSERT_TRUE(player.ok());
+    Vector12d q = HomeJointAngles();
+    while (player->approaching()) q = player->Update(trunk, q, 0.01);
+    for (size_t i = 1; i < step.rows.size(); ++i) {
+      q = player->Update(trunk, q, 0.01);
+      ASSERT_EQ(player->row(), i);
+      // Row i commands row i + lead's angles, the last row's at the end; its stance is row i's.
+      EXPECT_EQ(q, step.rows[std::min(step.rows.size() - 1, i + lead)].q) << lead << " " << i;
+    }
+  }
+}
+
+TEST(BehaviourPlaybackTest, CarriedIntegratorsContinueWithoutAJump) {
+  const BehaviourStep step = SyntheticStep();
+  const Eigen::Isometry3d trunk = Pose(0, 0, 0.15, 0);
+  // The previous step ended with these corrections, so the joints commanded now include them.
+  Vector12d carried = Vector12d::Zero();
+  for (Leg leg : kAllLegs) carried.segment<3>(3 * leg) = Eigen::Vector3d(-0.004, 0.002, -0.003);
+  Vector12d from = HomeJointAngles();
+  for (Leg leg : kAllLegs) {
+    Eigen::Vector3d q;
+    ASSERT_TRUE(SolveInverseKinematics(
+        leg, FootPosition(leg, from.segment<3>(3 * leg)) + carried.segment<3>(3 * leg),
+        KneeBranch::kHome, &q));
+    from.segment<3>(3 * leg) = q;
+  }
+  BehaviourPlaybackParams p;
+  p.body.gain = 1e-9;  // on, but too small to move the integrators measurably
+  StatusOr<BehaviourPlayer> player = BehaviourPlayer::Create(step, trunk, from, p, carried);
+  ASSERT_TRUE(player.ok());
+  EXPECT_TRUE(player->integrators().isApprox(carried, 1e-12));
+  // The first target is where the joints are: the approach starts from the uncorrected angles
+  // and adds the carried correction.
+  const Vector12d first = player->Update(trunk, from, 0.01);
+  EXPECT_LT((first - from).cwiseAbs().maxCoeff(), 1e-3);
+  // At the approach's end: the first row's angles, corrected by the carried integrators.
+  Vector12d q = first;
+  while (player->approaching()) q = player->Update(trunk, q, 0.01);
+  const Eigen::Vector3d fr_foot = FootPosition(kFR, q.segment<3>(3 * kFR));
+  EXPECT_LT((fr_foot - FootPosition(kFR, step.rows[0].q.segment<3>(3 * kFR)) -
+             carried.segment<3>(3 * kFR))
+                .norm(),
+            1e-6);
+  // Without them the same approach starts from zero: a jump of the carried 5.4 mm.
+  StatusOr<BehaviourPlayer> fresh = BehaviourPlayer::Create(step, trunk, from, p);
+  ASSERT_TRUE(fresh.ok());
+  EXPECT_TRUE(fresh->integrators().isZero(0));
+}
+
+TEST(BehaviourPlaybackTest, AlignFeetRecoversAPlanarMotionOfTheStance) {
+  Vector12d feet;
+  feet << 0.1, 0.07, 0.01, 0.1, -0.07, 0.0, -0.1, 0.07, 0.02, -0.1, -0.07, 0.0;
+  const Stance recorded(feet);
+  EXPECT_TRUE(AlignFeet(recorded, recorded).isApprox(Eigen::Isometry3d::Identity(), 1e-12));
+  const Eigen::Isometry3d motion = Pose(0.015, -0.01, 0, 5 * std::numbers::pi / 180);
+  Vector12d moved = feet;
+  for (Leg leg : kAllLegs) moved.segment<3>(3 * leg) = motion * feet.segment<3>(3 * leg);
+  moved[3 * kHL + 2] += 0.01;  // heights do not enter
+  const Eigen::Isometry3d found = AlignFeet(recorded, Stance(moved));
+  EXPECT_TRUE(found.isApprox(motion, 1e-9)) << found.matrix();
+}
+
+TEST(BehaviourPlaybackTest, AlignedPlaybackTracksTheMovedTrunkAndLandsOnTheRecordedFoothold) {
+  // The dog stands 2 cm to the left of where the step was recorded (its feet and trunk).
+  const BehaviourStep recorded_step = [] {
+    BehaviourStep s = SyntheticStep();
+    s.start = Stance(FootPositions(TrunkPose(s.rows.front()), s.rows.front().q));
+    return s;
+  }();
+  const Eigen::Vector3d left(0, 0.02, 0);
+  Eigen::Isometry3d trunk = TrunkPose(recorded_step.rows.front());
+  trunk.translation() += left;
+  Vector12d feet = recorded_step.start.feet;
+  for (Leg leg : kAllLegs) feet.segment<3>(3 * leg) += left;
+  BehaviourPlaybackParams p;
+  p.lead_rows = 0;
+  p.align_to_feet = true;
+  StatusOr<BehaviourPlayer> aligned =
+      BehaviourPlayer::Create(recorded_step, trunk, HomeJointAngles(), p, Vector12d::Zero(), feet);
+  ASSERT_TRUE(aligned.ok());
+  // Where it stands is the step's start moved with the feet: the minimum approach.
+  EXPECT_NEAR(aligned->approach_time(), p.min_approach_time, 1e-12);
+  Vector12d q = HomeJointAngles();
+  while (aligned->row() < 39) q = aligned->Update(trunk, q, 0.01);
+  // The stance feet do not pull the trunk back to the recorded world pose...
+  for (Leg leg : {kFR, kHL, kHR}) {
+    EXPECT_LT(aligned->integrators().segment<3>(3 * leg).norm(), 1e-9) << LegName(leg);
+  }
+  // ... and FL in flight heads for its recorded foothold: 2 cm to the right in the trunk frame.
+  EXPECT_LT((aligned->integrators().segment<3>(3 * kFL) + left).norm(), 0.0015)
+      << aligned->integrators().segment<3>(3 * kFL).transpose();
+
+  // Unaligned (no feet given, or align_to_feet off) the controller pulls the trunk back right.
+  p.align_to_feet = false;
+  StatusOr<BehaviourPlayer> world_frame =
+      BehaviourPlayer::Create(recorded_step, trunk, HomeJointAngles(), p, Vector12d::Zero(), feet);
+  ASSERT_TRUE(world_frame.ok());
+  EXPECT_NEAR(world_frame->approach_time(), 0.02 / p.approach_speed, 1e-9);
+  q = HomeJointAngles();
+  while (world_frame->row() < 39) q = world_frame->Update(trunk, q, 0.01);
+  EXPECT_GT(world_frame->integrators()[3 * kFR + 1], 0.005);  // FR moves left: the trunk right
 }
 
 TEST(BehaviourPlaybackTest, RefusesAStepWithoutRowsOrOffTheControlPeriod) {
