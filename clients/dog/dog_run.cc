@@ -93,13 +93,6 @@ Step BehaviourAsStep(const BehaviourStep& b, const Stance& measured) {
   return step;
 }
 
-// The policy query's distance between two stances: the sum of the four foot distances (m).
-double FootDistance(const Stance& a, const Stance& b) {
-  double d = 0;
-  for (Leg leg : kAllLegs) d += (a.foot(leg) - b.foot(leg)).norm();
-  return d;
-}
-
 std::vector<Step> StepsOf(const std::vector<double>& numbers, const Stance& start) {
   std::vector<Step> steps;
   Stance stance = start;

@@ -91,6 +91,12 @@ Eigen::Vector3d Centroid(const Stance& stance) {
   return sum / kNumLegs;
 }
 
+double FootDistance(const Stance& a, const Stance& b) {
+  double d = 0;
+  for (Leg leg : kAllLegs) d += (a.foot(leg) - b.foot(leg)).norm();
+  return d;
+}
+
 double DiagonalDistance(const Stance& stance, Leg leg) {
   return (stance.foot(leg) - stance.foot(Diagonal(leg))).norm();
 }

@@ -85,6 +85,9 @@ Eigen::Vector2d StayInTriangle(const Eigen::Vector2d& from, const Eigen::Vector2
                                const Triangle2d& t, double margin);
 /// Mean of the four foot centres (world frame).
 Eigen::Vector3d Centroid(const Stance& stance);
+/// The sum of the four foot distances between two stances (m): the policy query's metric for a
+/// dog library (server/core metric: weights 1, groups of 3).
+double FootDistance(const Stance& a, const Stance& b);
 /// Distance (m, 3-D) between the foot of `leg` and the diagonally opposite foot.
 double DiagonalDistance(const Stance& stance, Leg leg);
 

@@ -3,9 +3,11 @@
 // exp-demos build the same course from a script this way.
 #pragma once
 
+#include <cstdint>
 #include <string>
 
 #include "drivers/dog/heightmap.h"
+#include "drivers/dog/sim/demo_player.h"
 #include "drivers/dog/sim/demo_script.h"
 #include "idl/status.h"
 
@@ -23,5 +25,11 @@ std::string DemoCourseName(const DemoTerrain& terrain);
 /// Where the trunk starts on a generated course: the script's start when it has one, otherwise
 /// CourseStart() facing +x.
 DemoStart DemoCourseStart(const DemoScript& script);
+
+/// A script recorded as `trajlib-dog demo --seed SEED` records it on `course`: a world with the
+/// servo and motion-capture noise of seed `seed`, the trunk reset at DemoCourseStart(script),
+/// then RunDemo. Errors: DogWorld::Create's and RunDemo's (a fall is a result).
+StatusOr<DemoRunResult> RecordOnCourse(const DemoScript& script, const Heightmap& course,
+                                       uint64_t seed, const DemoRunOptions& options = {});
 
 }  // namespace trajlib::dog::sim

@@ -30,12 +30,6 @@ struct Entry {
 
 }  // namespace
 
-double FootDistance(const Stance& a, const Stance& b) {
-  double d = 0;
-  for (Leg leg : kAllLegs) d += (a.foot(leg) - b.foot(leg)).norm();
-  return d;
-}
-
 GapCache::Key GapCache::MakeKey(const Stance& from, const Eigen::Vector2d& to) {
   Key k;
   k.reserve(14);

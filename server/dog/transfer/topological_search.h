@@ -99,7 +99,4 @@ SearchResult SearchPath(const Stance& start, const Eigen::Vector2d& goal,
                         const std::vector<GraphStep>& steps, const GapFiller& filler,
                         const SearchParams& params = {}, GapCache* cache = nullptr);
 
-/// The sum of the four foot distances between two stances (the policy query's metric), m.
-double FootDistance(const Stance& a, const Stance& b);
-
 }  // namespace trajlib::dog::transfer

@@ -165,13 +165,8 @@ StatusOr<Demo> RecordAndUpload(trajlib::client::Client& client, const Options& o
   TRAJLIB_RETURN_IF_ERROR(client.ImportTerrain(
       dog::TerrainToRecord(d.course, d.terrain, "exp-demos: " + d.file), /*replace=*/true));
 
-  sim::WorldOptions wo;
-  wo.seed = o.record_seed;
-  wo.disturbances.servo_noise = true;
-  wo.disturbances.mocap_noise = true;
-  TRAJLIB_ASSIGN_OR_RETURN(sim::DogWorld world, sim::DogWorld::Create(d.course, wo));
-  world.Reset(d.start.x, d.start.y, d.start.yaw);
-  TRAJLIB_ASSIGN_OR_RETURN(sim::DemoRunResult run, sim::RunDemo(world, d.script));
+  TRAJLIB_ASSIGN_OR_RETURN(sim::DemoRunResult run,
+                           sim::RecordOnCourse(d.script, d.course, o.record_seed));
   d.recorded = run.completed;
   d.report = run.report;
   d.touchdowns = run.touchdowns;

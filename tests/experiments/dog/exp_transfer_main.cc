@@ -86,14 +86,8 @@ StatusOr<std::vector<Source>> RecordDemos(const Options& o) {
       src.name = course;
       TRAJLIB_ASSIGN_OR_RETURN(src.terrain, sim::DemoCourse(*script.terrain));
     }
-    sim::WorldOptions wo;
-    wo.seed = 1;
-    wo.disturbances.servo_noise = true;
-    wo.disturbances.mocap_noise = true;
-    TRAJLIB_ASSIGN_OR_RETURN(sim::DogWorld world, sim::DogWorld::Create(src.terrain, wo));
-    const sim::DemoStart start = sim::DemoCourseStart(script);
-    world.Reset(start.x, start.y, start.yaw);
-    TRAJLIB_ASSIGN_OR_RETURN(const sim::DemoRunResult run, sim::RunDemo(world, script));
+    TRAJLIB_ASSIGN_OR_RETURN(const sim::DemoRunResult run,
+                             sim::RecordOnCourse(script, src.terrain, 1));
     const std::string name =
         script.name.empty() ? std::filesystem::path(path).stem().string() : script.name;
     if (!run.completed) {

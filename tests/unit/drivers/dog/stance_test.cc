@@ -80,6 +80,15 @@ TEST(StanceTest, SupportTriangleCentroidAndDiagonal) {
   EXPECT_NEAR(DiagonalDistance(s, kHL), std::hypot(0.2, 0.1), 1e-12);
 }
 
+TEST(StanceTest, FootDistanceSumsTheFourFeet) {
+  const Stance a = Rectangle(0.2, 0.1);
+  Stance b = a;
+  for (Leg leg : kAllLegs) b.set_foot(leg, a.foot(leg) + Eigen::Vector3d(0.03, 0.04, 0));
+  EXPECT_NEAR(FootDistance(a, b), 4 * 0.05, 1e-12);
+  b.set_foot(kHR, a.foot(kHR));
+  EXPECT_NEAR(FootDistance(a, b), 3 * 0.05, 1e-12);
+}
+
 TEST(StanceTest, ToStringNamesEveryLeg) {
   const std::string text = ToString(Rectangle(0.2, 0.1));
   EXPECT_EQ(text.substr(0, 24), "FL (0.100, 0.050, 0.010)");

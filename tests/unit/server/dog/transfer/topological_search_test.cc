@@ -116,9 +116,5 @@ TEST(TopologicalSearchTest, AGoalBehindAWallIsNotFound) {
   EXPECT_GT(r.expansions, 0);
 }
 
-TEST(TopologicalSearchTest, FootDistanceSumsTheFourFeet) {
-  EXPECT_NEAR(FootDistance(At(0, 0), At(0.03, 0.04)), 4 * 0.05, 1e-12);
-}
-
 }  // namespace
 }  // namespace trajlib::dog::transfer
