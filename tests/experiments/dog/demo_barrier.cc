@@ -148,8 +148,31 @@ using Step = BarrierFootstep;
 // Stride-limited crawl steps (order FL, HR, FR, HL, only the legs in `targets`) that bring each
 // foot to its target x.
 void CrawlTo(const std::array<double, kNumLegs>& targets, const std::array<bool, kNumLegs>& legs,
-             double stride, std::array<double, kNumLegs>* x, std::vector<Step>* out) {
+             double stride, bool even, std::array<double, kNumLegs>* x, std::vector<Step>* out) {
   constexpr std::array<Leg, kNumLegs> kOrder = {kFL, kHR, kFR, kHL};
+  if (even) {
+    // The same number of steps, each leg's distance split into equal ones.
+    std::array<double, kNumLegs> step{};
+    for (Leg leg : kAllLegs) {
+      const double d = targets[leg] - (*x)[leg];
+      const int n = static_cast<int>(std::ceil(std::abs(d) / stride - 1e-9));
+      step[leg] = legs[leg] && n > 0 ? d / n : 0.0;
+    }
+    for (int round = 0; round < 100; ++round) {
+      bool moved = false;
+      for (Leg leg : kOrder) {
+        if (!legs[leg] || std::abs((*x)[leg] - targets[leg]) < 1e-6) continue;
+        const double left = targets[leg] - (*x)[leg];
+        const double to =
+            std::abs(left) <= std::abs(step[leg]) + 1e-9 ? targets[leg] : (*x)[leg] + step[leg];
+        out->push_back({leg, to});
+        (*x)[leg] = to;
+        moved = true;
+      }
+      if (!moved) return;
+    }
+    return;
+  }
   for (int round = 0; round < 100; ++round) {
     bool moved = false;
     for (Leg leg : kOrder) {
@@ -257,14 +280,16 @@ std::vector<BarrierFootstep> BarrierFootsteps(const BarrierShape& barrier,
   auto phase = [&](double ph) { pitch.resize(steps.size(), ph); };
   const double fb = xb - p.front_before;
   CrawlTo({fb, fb, fb - p.approach_stance + p.approach_hl_ahead, fb - p.approach_stance}, all,
-          p.stride, &x, &steps);
+          p.stride, p.even_strides, &x, &steps);
   phase(0.0);
   steps.push_back({kFL, xb + p.front_after});
   steps.push_back({kFR, xb + p.front_after});
   x[kFL] = x[kFR] = xb + p.front_after;
   phase(p.front_pitch);
-  CrawlTo({0, 0, xb - p.hind_before, xb - p.hind_before}, hind, p.stride, &x, &steps);
-  CrawlTo({xb + p.front_beyond, xb + p.front_beyond, 0, 0}, front, p.stride, &x, &steps);
+  CrawlTo({0, 0, xb - p.hind_before, xb - p.hind_before}, hind, p.stride, p.even_strides, &x,
+          &steps);
+  CrawlTo({xb + p.front_beyond, xb + p.front_beyond, 0, 0}, front, p.stride, p.even_strides, &x,
+          &steps);
   phase(0.0);
   if (p.hind_on_top) {
     // HR stands on the wall's top while HL crosses (the support triangle then reaches back to the
@@ -280,7 +305,7 @@ std::vector<BarrierFootstep> BarrierFootsteps(const BarrierShape& barrier,
   phase(p.hind_pitch);
   const double stance = start_feet(3 * kFL) - start_feet(3 * kHL);
   CrawlTo({p.end_front_x, p.end_front_x, p.end_front_x - stance, p.end_front_x - stance}, all,
-          p.stride, &x, &steps);
+          p.stride, p.even_strides, &x, &steps);
   phase(0.0);
 
   return steps;
@@ -332,7 +357,8 @@ sim::DemoScript BarrierScript(const Heightmap& terrain, const BarrierShape& barr
     struct Variant {
       double margin, nudge, nudge2, z, pitch, roll, drop2 = 0;
       bool move_first = false;
-      double side = 0;  // m, the trunk's aim moved sideways (world y), away from the carried leg
+      double side = 0;   // m, the trunk's aim moved sideways (world y), away from the carried leg
+      double lunge = 0;  // m, the trunk's forward lunge onto the landing foot (front legs)
     };
     std::vector<Variant> variants;
     const double lo = now.translation().x() - kTrunkHalf[0] - 0.05;
@@ -350,18 +376,23 @@ sim::DemoScript BarrierScript(const Heightmap& terrain, const BarrierShape& barr
     } else {
       // Raising the carried leg's end of the trunk (front: nose up, negative pitch) and its side.
       const double up_end = -FrontSign(s.leg), up_side = LeftSign(s.leg);
+      const std::vector<double> no_lunge = {0.0};
+      const std::vector<double>& lunges = IsFront(s.leg) ? p.front_lunges : no_lunge;
       for (double margin : {p.margin, p.margin - 0.01}) {
         for (double side : p.side_shifts) {
           for (double z : {p.crossing_height, p.crossing_height + 0.01, p.crossing_height - 0.01,
                            p.crossing_height + 0.02, p.crossing_height - 0.02}) {
-            for (double pitch : {0.0, 0.1, 0.2, 0.3, -0.1}) {
-              for (double roll : {0.0, 0.08, 0.15}) {
-                for (double nudge : {0.0, -0.02, 0.02, -0.04, 0.04, -0.06, 0.06, -0.09, -0.12}) {
-                  for (double nudge2 : {0.0, 0.03, 0.06, 0.09, -0.03}) {
-                    for (double drop2 : {0.0, 0.015}) {
-                      for (bool first : {false, true}) {
-                        variants.push_back({margin, nudge, nudge2, z, up_end * pitch,
-                                            up_side * roll, drop2, first, -up_side * side});
+            for (double lunge : lunges) {
+              for (double pitch : {0.0, 0.1, 0.2, 0.3, -0.1}) {
+                for (double roll : {0.0, 0.08, 0.15}) {
+                  for (double nudge : {0.0, -0.02, 0.02, -0.04, 0.04, -0.06, 0.06, -0.09, -0.12}) {
+                    for (double nudge2 : {0.0, 0.03, 0.06, 0.09, -0.03}) {
+                      for (double drop2 : {0.0, 0.015}) {
+                        for (bool first : {false, true}) {
+                          variants.push_back({margin, nudge, nudge2, z, up_end * pitch,
+                                              up_side * roll, drop2, first, -up_side * side,
+                                              lunge});
+                        }
                       }
                     }
                   }
@@ -460,6 +491,12 @@ sim::DemoScript BarrierScript(const Heightmap& terrain, const BarrierShape& barr
           foot_to(d, c, &cmds);
           if (!v.move_first) move();
           foot_to(e, d, &cmds);
+          if (v.lunge > 0) {
+            // The trunk falls forward onto the landing foot (DemoCommand: a lunge).
+            cmds.back().translation = Eigen::Vector3d(Round(v.lunge, 1e-4), 0, 0);
+            cmds.back().duration = p.lunge_time;
+            cmds.back().dynamic = true;
+          }
         }
       }
       sim::DemoCommand down;
@@ -467,6 +504,10 @@ sim::DemoScript BarrierScript(const Heightmap& terrain, const BarrierShape& barr
       down.leg = s.leg;
       down.point.z() = -sim::kDownPress;
       down.duration = p.down_time;
+      if (v.lunge > 0) {
+        down.duration = p.lunge_down_time;
+        down.dynamic = true;
+      }
       cmds.push_back(down);
 
       sim::DemoScript trial;
@@ -493,9 +534,10 @@ sim::DemoScript BarrierScript(const Heightmap& terrain, const BarrierShape& barr
       auto describe = [&](const std::string& what) {
         char buf[160];
         std::snprintf(buf, sizeof buf,
-                      " [margin %.3f nudge %.3f/%.3f%s side %.3f z %.3f-%.3f pitch %.2f roll %.2f]",
+                      " [margin %.3f nudge %.3f/%.3f%s side %.3f z %.3f-%.3f pitch %.2f roll %.2f "
+                      "lunge %.3f]",
                       v.margin, v.nudge, v.nudge2, v.move_first ? " first" : "", v.side, v.z,
-                      v.drop2, v.pitch, v.roll);
+                      v.drop2, v.pitch, v.roll, v.lunge);
         return what + buf;
       };
       if (!player.ok()) {
@@ -510,7 +552,8 @@ sim::DemoScript BarrierScript(const Heightmap& terrain, const BarrierShape& barr
         continue;
       }
       const Clearance c = CommandedClearance(*player, terrain, 0.0, player->duration());
-      if (std::min({c.trunk, c.legs, c.feet}) < p.min_clearance) {
+      if (std::min({c.trunk, c.legs, c.feet}) < p.min_clearance ||
+          c.trunk < p.min_trunk_clearance) {
         const double worst = std::min({c.trunk, c.legs, c.feet});
         if (best_at < 1000 || worst > best_clear) {
           best_at = 1000;

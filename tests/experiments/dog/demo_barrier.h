@@ -31,6 +31,11 @@ StatusOr<BarrierShape> FindBarrier(const Heightmap& terrain);
 struct BarrierScriptParams {
   /// m, the longest foot advance of a step on the flat ground before and after the barrier.
   double stride = 0.065;
+  /// false: each crawl advances a foot by `stride` and ends with the remainder (possibly a step of
+  /// millimetres); true: by equal steps of at most `stride`. Playback picks the next stored step
+  /// by the nearest start stance, and two steps whose starts differ by a few millimetres make
+  /// that choice ambiguous.
+  bool even_strides = false;
   /// m, the front feet's stance length behind the front feet while approaching (hind feet
   /// this far behind the front ones).
   double approach_stance = 0.10;
@@ -74,6 +79,15 @@ struct BarrierScriptParams {
   /// positive tips the nose down).
   double front_pitch = 0.0;
   double hind_pitch = 0.0;
+  /// m: the forward lunges of the trunk tried, in order, for a front leg's step over the wall
+  /// (after the other variants of the same margin, side shift and height). With a lunge > 0 the
+  /// carried foot's last move (from its hover beyond the wall to `low_lift` above its foothold)
+  /// also moves the trunk this far forward in `lunge_time` s, and that move and the down (in
+  /// `lunge_down_time` s) are `"dynamic": true`: the trunk leaves the support triangle of the
+  /// other three feet and falls forward onto the landing foot, bringing the hip over the foothold
+  /// and the knee, which hangs behind the foot, past the wall's far face. 0: no lunge (static).
+  std::vector<double> front_lunges = {0.0};
+  double lunge_time = 0.4, lunge_down_time = 0.3;  ///< s
   double margin = 0.025;  ///< m, how far inside the support triangle each shift goes
   /// m: the lateral shifts of the trunk's aim tried for a step over the wall, in order, towards
   /// the side of the legs that stay on the ground (the other hind foot for a hind step: the
@@ -86,6 +100,10 @@ struct BarrierScriptParams {
   /// terrain along the commanded motion (CommandedClearance) that a step must keep; a step is
   /// varied (shift margin, a trunk nudge forward or back) until it does.
   double min_clearance = 0.008;
+  /// m, the least clearance of the trunk box alone (on top of `min_clearance`): a step whose
+  /// commanded trunk comes closer is varied as well. The measured trunk sags below the commanded
+  /// one under load, and a trunk resting on the wall's top tips the dog over.
+  double min_trunk_clearance = -1e9;
   /// m: each step is also checked from a trunk this much off the commanded pose along each axis
   /// (reach to spare: the measured start differs by millimetres, and the relative body moves
   /// carry that along).

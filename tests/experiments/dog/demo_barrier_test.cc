@@ -167,6 +167,70 @@ TEST(DemoBarrierTest, FootstepsBringTheHindLeftFootAheadForTheFirstFrontCrossing
   }
 }
 
+TEST(DemoBarrierTest, EvenStridesLeaveNoStepOfMillimetres) {
+  BarrierShape b;
+  b.x = 0.41;
+  b.height = 0.081;
+  Eigen::Isometry3d trunk = Eigen::Isometry3d::Identity();
+  trunk.translation() = Eigen::Vector3d(0.15, 0.0, kHomeTrunkHeight);
+  const Vector12d feet = FootPositions(trunk, HomeJointAngles());
+  BarrierScriptParams p;  // the shipped crossing's approach
+  p.front_before = 0.05;
+  p.approach_stance = 0.08;
+  p.approach_hl_ahead = 0.035;
+  p.hind_before = 0.08;
+  p.front_beyond = 0.15;
+  p.hind_on_top = true;
+  auto shortest = [&](bool even) {
+    p.even_strides = even;
+    const std::vector<BarrierFootstep> steps = BarrierFootsteps(b, feet, p);
+    std::array<double, kNumLegs> x{};
+    for (Leg leg : kAllLegs) x[leg] = feet(3 * leg);
+    double least = 1e9;
+    for (const BarrierFootstep& s : steps) {
+      least = std::min(least, std::abs(s.x - x[s.leg]));
+      x[s.leg] = s.x;
+    }
+    return least;
+  };
+  EXPECT_LT(shortest(false), 0.005);  // the remainder of a crawl: 1.7 mm
+  EXPECT_GT(shortest(true), 0.01);
+}
+
+// A front lunge marks the front legs' last move over the wall and their down dynamic, with the
+// trunk moving forward along that move; the hind legs stay static.
+TEST(DemoBarrierTest, AFrontLungeMakesTheFrontLandingsDynamic) {
+  const Heightmap course = Course(7);
+  StatusOr<BarrierShape> b = FindBarrier(course);
+  ASSERT_TRUE(b.ok());
+  Eigen::Isometry3d trunk = Eigen::Isometry3d::Identity();
+  trunk.translation() = Eigen::Vector3d(0.15, 0.0, kHomeTrunkHeight);
+  const Vector12d feet = FootPositions(trunk, HomeJointAngles());
+  BarrierScriptParams p;
+  p.front_lunges = {0.02};
+  p.min_clearance = -1.0;  // the first variant the player accepts: a short search
+  const sim::DemoScript script = BarrierScript(course, *b, trunk, feet, p);
+  int lunges = 0, dynamic_downs = 0;
+  for (size_t i = 0; i < script.commands.size(); ++i) {
+    const sim::DemoCommand& c = script.commands[i];
+    if (!c.dynamic) continue;
+    EXPECT_TRUE(IsFront(c.leg)) << sim::DescribeCommand(script, static_cast<int>(i));
+    if (c.kind == sim::DemoCommandKind::kFoot) {
+      ++lunges;
+      EXPECT_NEAR(c.translation.x(), 0.02, 1e-9);
+      EXPECT_NEAR(c.duration, p.lunge_time, 1e-9);
+      ASSERT_LT(i + 1, script.commands.size());
+      EXPECT_EQ(script.commands[i + 1].kind, sim::DemoCommandKind::kDown);
+      EXPECT_TRUE(script.commands[i + 1].dynamic);
+    } else {
+      EXPECT_EQ(c.kind, sim::DemoCommandKind::kDown);
+      ++dynamic_downs;
+    }
+  }
+  EXPECT_EQ(lunges, 2);  // FL and FR over the wall
+  EXPECT_EQ(dynamic_downs, 2);
+}
+
 // The shipped crossing (2.4 s of CPU): every foot beyond the wall at the end, one step per
 // touchdown, HR stood on the wall's top on the way.
 TEST(DemoBarrierTest, TheShippedScriptCrossesTheWallInTheWorld) {

@@ -58,6 +58,8 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0, 1000))
       ->capture_default_str();
   app.add_option("--stride", p.stride, "m, longest flat step")->capture_default_str();
+  app.add_flag("--even-strides", p.even_strides,
+               "split each crawl into equal steps (no step of millimetres at its end)");
   app.add_option("--approach-stance", p.approach_stance, "m")->capture_default_str();
   app.add_option("--approach-hl-ahead", p.approach_hl_ahead,
                  "m, HL's last approach foothold ahead of HR's")
@@ -81,12 +83,21 @@ int main(int argc, char** argv) {
   app.add_option("--raise-within", p.raise_within, "m")->capture_default_str();
   app.add_option("--front-pitch", p.front_pitch, "rad, + nose down")->capture_default_str();
   app.add_option("--hind-pitch", p.hind_pitch, "rad, + nose down")->capture_default_str();
+  app.add_option("--front-lunges", p.front_lunges,
+                 "m, forward trunk lunges onto the landing foot tried for a front step over the "
+                 "wall (0: static; > 0: the foot's last move and its down are dynamic)")
+      ->capture_default_str();
+  app.add_option("--lunge-time", p.lunge_time, "s")->capture_default_str();
+  app.add_option("--lunge-down-time", p.lunge_down_time, "s")->capture_default_str();
   app.add_option("--margin", p.margin, "m")->capture_default_str();
   app.add_option("--side-shifts", p.side_shifts,
                  "m, lateral trunk shifts away from the carried leg tried for a step over the wall")
       ->capture_default_str();
   app.add_option("--end-front-x", p.end_front_x, "m")->capture_default_str();
   app.add_option("--min-clearance", p.min_clearance, "m")->capture_default_str();
+  app.add_option("--min-trunk-clearance", p.min_trunk_clearance,
+                 "m, the least commanded clearance of the trunk box alone")
+      ->capture_default_str();
   app.add_option("--reach-margin", p.reach_margin, "m")->capture_default_str();
   app.add_option("--shift-time", p.shift_time, "s")->capture_default_str();
   app.add_option("--lift-time", p.lift_time, "s")->capture_default_str();
