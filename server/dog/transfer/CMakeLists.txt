@@ -18,6 +18,13 @@ add_library(trajlib_dog_transfer STATIC
   pca_basis.h
   topological_search.cc
   topological_search.h
+  # Algorithm 2 (4.5.1): foot check, swept volume and clearance, the matcher.
+  algorithm2_match.cc
+  algorithm2_match.h
+  foot_check.cc
+  foot_check.h
+  swept_volume.cc
+  swept_volume.h
 )
 target_link_libraries(trajlib_dog_transfer PUBLIC trajlib_dog trajlib_records Eigen3::Eigen)
 trajlib_warnings(trajlib_dog_transfer)

@@ -245,4 +245,25 @@ std::optional<Match> TargetFeatures::Best(const SourceStep& step, double* best_e
   return match;
 }
 
+std::vector<TargetFeatures::Candidate> TargetFeatures::Candidates(const SourceStep& step,
+                                                                  double max_error) {
+  Impl& m = *impl_;
+  Eigen::VectorXd q;
+  m.basis.Project(step.feature, &q, m.k);
+  std::vector<Candidate> out;
+  const auto [lo, hi] = m.YawRange(step.frame.yaw);
+  for (int yi = lo; yi <= hi; ++yi) {
+    const Eigen::MatrixXd& t = m.Table(yi);
+    for (Eigen::Index j = 0; j < t.cols(); ++j) {
+      const double e = (t.col(j) - q).squaredNorm();
+      if (!(e <= max_error)) continue;
+      const Eigen::Vector2d& o = m.origins[static_cast<size_t>(j)];
+      out.push_back({o.x(), o.y(), yi * m.params.yaw_step, e});
+    }
+  }
+  std::stable_sort(out.begin(), out.end(),
+                   [](const Candidate& a, const Candidate& b) { return a.error < b.error; });
+  return out;
+}
+
 }  // namespace trajlib::dog::transfer

@@ -1,0 +1,205 @@
+// Algorithm 2's matching of one step (see algorithm2_match.h).
+#include "server/dog/transfer/algorithm2_match.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <utility>
+
+namespace trajlib::dog::transfer {
+namespace {
+
+constexpr double kTie = 1e-6;  // m: foot errors and margins closer than this are equal
+
+struct Offset {
+  double dx = 0, dy = 0, dyaw = 0;
+  double away = 0;  // distance from the proposal: position, heading (1 rad as 1 mm) breaks ties
+};
+
+// The local search's offsets, nearest first (stable: a fixed order for equal distances).
+std::vector<Offset> SearchOffsets(const Algorithm2Params& p) {
+  const int n = static_cast<int>(std::floor(p.search_radius / p.search_step + 1e-9));
+  const int m = static_cast<int>(std::floor(p.search_yaw / p.search_yaw_step + 1e-9));
+  std::vector<Offset> out;
+  for (int a = -m; a <= m; ++a) {
+    for (int j = -n; j <= n; ++j) {
+      for (int i = -n; i <= n; ++i) {
+        Offset o{i * p.search_step, j * p.search_step, a * p.search_yaw_step, 0};
+        o.away = std::hypot(o.dx, o.dy) + 1e-3 * std::abs(o.dyaw);
+        out.push_back(o);
+      }
+    }
+  }
+  std::stable_sort(out.begin(), out.end(),
+                   [](const Offset& a, const Offset& b) { return a.away < b.away - 1e-12; });
+  return out;
+}
+
+bool Excluded(double x, double y, const std::vector<Eigen::Vector2d>& taken, double radius) {
+  for (const Eigen::Vector2d& t : taken) {
+    if ((Eigen::Vector2d(x, y) - t).squaredNorm() <= radius * radius) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+StatusOr<PreparedStep> PrepareBehaviourStep(const Heightmap& source, const BehaviourStep& step,
+                                            const SweptVolumeParams& volume) {
+  PreparedStep p;
+  TRAJLIB_ASSIGN_OR_RETURN(p.source, MakeSourceStep(source, step.start));
+  TRAJLIB_ASSIGN_OR_RETURN(p.feet, BehaviourFootPoints(step, p.source.frame, source));
+  TRAJLIB_ASSIGN_OR_RETURN(SweptVolume v,
+                           SweptVolume::OfBehaviour(step, p.source.frame, source, volume));
+  p.volume = std::move(v);
+  return p;
+}
+
+StatusOr<PreparedStep> PreparePlannerStep(const Heightmap& source, const Stance& start,
+                                          const Step& step) {
+  PreparedStep p;
+  TRAJLIB_ASSIGN_OR_RETURN(p.source, MakeSourceStep(source, start));
+  TRAJLIB_ASSIGN_OR_RETURN(p.feet, PlannerStepFootPoints(start, step, p.source.frame, source));
+  return p;
+}
+
+LocalSearch SearchAround(const PreparedStep& step, const Heightmap& target, double x, double y,
+                         double yaw, double pca_error, const Algorithm2Params& params,
+                         const std::vector<Eigen::Vector2d>& taken) {
+  LocalSearch r;
+  struct Pose {
+    LocalFrame frame;  // at the step's height moved by the foot offset
+    FootEvaluation feet;
+  };
+  std::vector<Pose> poses;
+  for (const Offset& o : SearchOffsets(params)) {
+    if (Excluded(x + o.dx, y + o.dy, taken, params.exclusion_radius)) continue;
+    Pose p;
+    p.frame.origin = Eigen::Vector3d(x + o.dx, y + o.dy, step.source.frame.origin.z());
+    p.frame.yaw = yaw + o.dyaw;
+    p.feet = EvaluateFeet(step.feet, target, p.frame);
+    p.frame.origin.z() += p.feet.offset;
+    poses.push_back(p);
+  }
+  r.poses = poses.size();
+  if (poses.empty()) return r;
+  double mean = 0;
+  for (const Pose& p : poses) mean += p.feet.error;
+  mean /= static_cast<double>(poses.size());
+  double variance = 0;
+  for (const Pose& p : poses) variance += (p.feet.error - mean) * (p.feet.error - mean);
+  r.foot_spread = std::sqrt(variance / static_cast<double>(poses.size()));
+
+  auto margin_of = [&](const Pose& p) {
+    return step.volume.has_value() ? step.volume->Margin(target, p.frame)
+                                   : std::numeric_limits<double>::infinity();
+  };
+  auto accept = [&](const Pose& p, double margin, bool by_clearance) {
+    CheckedMatch m;
+    m.match.frame = p.frame;
+    m.match.error = pca_error;
+    m.match.motion = FrameMotion(step.source.frame, p.frame);
+    m.feet = p.feet;
+    m.clearance_margin = margin;
+    m.by_clearance = by_clearance;
+    r.match = m;
+    r.outcome = LocalSearch::Outcome::kMatched;
+    return r;
+  };
+
+  const Pose* best = &poses.front();
+  for (const Pose& p : poses) {
+    if (p.feet.error < best->feet.error - kTie) best = &p;
+  }
+  if (!FootCheckPasses(best->feet, params.max_foot_change)) {
+    r.outcome = LocalSearch::Outcome::kFootFailed;
+    return r;
+  }
+  const double margin = margin_of(*best);
+  if (ClearancePasses(margin, params.clearance_tolerance)) return accept(*best, margin, false);
+  if (!(r.foot_spread < params.informative_spread)) {
+    r.outcome = LocalSearch::Outcome::kClearanceFailed;
+    return r;
+  }
+  // The foot errors told nothing: of the poses whose feet are supported, the clearest.
+  r.fallback = true;
+  const Pose* clearest = nullptr;
+  double clearest_margin = -std::numeric_limits<double>::infinity();
+  for (const Pose& p : poses) {
+    if (!FootCheckPasses(p.feet, params.max_foot_change)) continue;
+    const double m = margin_of(p);
+    if (clearest == nullptr || m > clearest_margin + kTie) {
+      clearest = &p;
+      clearest_margin = m;
+    }
+  }
+  if (clearest != nullptr && ClearancePasses(clearest_margin, params.clearance_tolerance)) {
+    return accept(*clearest, clearest_margin, true);
+  }
+  r.outcome = LocalSearch::Outcome::kFallbackFailed;
+  return r;
+}
+
+Algorithm2Matcher::Algorithm2Matcher(const Heightmap& target, TargetFeatures features,
+                                     const Algorithm2Params& params)
+    : target_(&target), features_(std::move(features)), params_(params) {}
+
+StatusOr<Algorithm2Matcher> Algorithm2Matcher::Create(const Heightmap& target,
+                                                      const PcaBasis& basis,
+                                                      const Algorithm2Params& params) {
+  const Algorithm2Params& p = params;
+  if (p.components < 1 || !(p.max_pca_error >= 0) || !(p.search_step > 0) ||
+      !(p.search_radius >= 0) || !(p.search_yaw_step > 0) || !(p.search_yaw >= 0) ||
+      !(p.max_foot_change >= 0) || !(p.clearance_tolerance >= 0) || !(p.informative_spread >= 0) ||
+      !(p.exclusion_radius >= 0) || !std::isfinite(p.search_radius) ||
+      !std::isfinite(p.search_yaw)) {
+    return Status::InvalidArgument(
+        "algorithm 2 parameters: components >= 1, search steps > 0, radii, thresholds and the "
+        "exclusion radius >= 0 and finite");
+  }
+  MatchParams sampling = p.sampling;
+  sampling.components = p.components;
+  sampling.max_error = p.max_pca_error;
+  sampling.refine = false;
+  TRAJLIB_ASSIGN_OR_RETURN(TargetFeatures features,
+                           TargetFeatures::Create(target, basis, sampling));
+  return Algorithm2Matcher(target, std::move(features), params);
+}
+
+void Algorithm2Matcher::Prepare(const std::vector<double>& step_yaws, int threads) {
+  features_.Prepare(step_yaws, threads);
+}
+
+StepMatches Algorithm2Matcher::Match(const PreparedStep& step) {
+  StepMatches out;
+  const std::vector<TargetFeatures::Candidate> proposals =
+      features_.Candidates(step.source, params_.max_pca_error);
+  out.proposals = proposals.size();
+  std::vector<Eigen::Vector2d> taken;
+  for (const TargetFeatures::Candidate& c : proposals) {
+    if (params_.max_matches > 0 && out.matches.size() >= params_.max_matches) break;
+    if (Excluded(c.x, c.y, taken, params_.exclusion_radius)) continue;
+    ++out.searched;
+    const LocalSearch s = SearchAround(step, *target_, c.x, c.y, c.yaw, c.error, params_, taken);
+    if (s.fallback) ++out.fallbacks;
+    switch (s.outcome) {
+      case LocalSearch::Outcome::kMatched:
+        if (s.match->by_clearance) ++out.fallback_matches;
+        taken.push_back(s.match->match.frame.origin.head<2>());
+        out.matches.push_back(*s.match);
+        break;
+      case LocalSearch::Outcome::kFootFailed:
+        ++out.foot_failures;
+        break;
+      case LocalSearch::Outcome::kClearanceFailed:
+      case LocalSearch::Outcome::kFallbackFailed:
+        ++out.clearance_failures;
+        break;
+      case LocalSearch::Outcome::kNoPose:
+        break;
+    }
+  }
+  return out;
+}
+
+}  // namespace trajlib::dog::transfer

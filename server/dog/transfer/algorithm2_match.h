@@ -1,0 +1,165 @@
+// Algorithm 2's matching of one step (thesis 4.5.1, Algorithm 2): a lower-dimensional PCA only
+// proposes places; around each proposal a local search over positions and yaws takes the pose of
+// least foot error, which must pass the foot check and the clearance check of the step's swept
+// volume; when the foot errors there barely vary, the search is redone by clearance alone; every
+// accepted match excludes a neighbourhood from further matches of the step.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstddef>
+#include <optional>
+#include <vector>
+
+#include "drivers/dog/heightmap.h"
+#include "drivers/dog/segmentation.h"
+#include "drivers/dog/stance.h"
+#include "idl/status.h"
+#include "server/dog/transfer/feature_match.h"
+#include "server/dog/transfer/foot_check.h"
+#include "server/dog/transfer/pca_basis.h"
+#include "server/dog/transfer/swept_volume.h"
+
+namespace trajlib::dog::transfer {
+
+/// Algorithm 2's parameters. Where the thesis gives no value, the default is chosen here
+/// (server/dog/transfer/README.md says which need measuring).
+struct Algorithm2Params {
+  /// The target's sampling (position_step, yaw_step, yaw_range; as Algorithm 1's). Its
+  /// `components` and `max_error` are replaced by the two fields below; `refine`, `tie_error`
+  /// are not used.
+  MatchParams sampling;
+  /// PCA components the proposals compare (>= 1; at most the basis's): fewer than Algorithm 1's,
+  /// since PCA only proposes.
+  int components = 8;
+  /// Proposals are taken in ascending squared PCA error (m²) until it exceeds this cut-off:
+  /// 464 · (8 mm)², twice Algorithm 1's RMS threshold.
+  double max_pca_error = 464 * 0.008 * 0.008;
+  /// The local search around a proposal: positions within ±search_radius (m) in x and y in
+  /// steps of search_step (m, > 0), yaws within ±search_yaw (rad) in steps of search_yaw_step
+  /// (rad, > 0); by default ±2 cm at 5 mm (one grid step at a quarter of it) and ±5° at 2.5°
+  /// (one heading step at half of it): 405 poses.
+  double search_radius = 0.02;
+  double search_step = 0.005;
+  double search_yaw = 0.08726646259971647;       ///< 5°
+  double search_yaw_step = 0.04363323129985824;  ///< 2.5°
+  /// The foot check fails when any foot point's height over the terrain changes by more than
+  /// this (m) after the best vertical offset (FootEvaluation). 1 cm: about the foot radius.
+  double max_foot_change = 0.01;
+  /// The clearance check fails when a cell comes below min(its source clearance, 0) by more than
+  /// this (m, SweptVolume::Margin). 1 cm, as the foot check: a stance foot that passes that
+  /// check may sink by up to as much.
+  double clearance_tolerance = 0.01;
+  /// The variance fallback: when the foot errors (m) over the local search's poses have a
+  /// standard deviation below this (m; variance below its square), the foot check told nothing
+  /// and a failed clearance check is followed by a search by clearance alone; otherwise a
+  /// failed check is final. 2 mm.
+  double informative_spread = 0.002;
+  /// After a match, proposals and local-search poses whose origin lies within this (m,
+  /// horizontally, any yaw) of it are excluded: about half a body length.
+  double exclusion_radius = 0.15;
+  /// Matches of one step at most (0: no limit).
+  std::size_t max_matches = 0;
+};
+
+/// What Algorithm 2 precomputes for a source step: its feature (proposals), its foot points
+/// (foot check) and its swept volume (clearance check; none for a planner step, whose trunk and
+/// swing the controller makes at run time, so that the clearance check passes).
+struct PreparedStep {
+  SourceStep source;
+  std::vector<FootPoint> feet;
+  std::optional<SweptVolume> volume;
+};
+
+/// A demonstrated step on its terrain `source`: MakeSourceStep at its start,
+/// BehaviourFootPoints and SweptVolume::OfBehaviour in its frame. Their errors.
+StatusOr<PreparedStep> PrepareBehaviourStep(const Heightmap& source, const BehaviourStep& step,
+                                            const SweptVolumeParams& volume = {});
+/// A planner step from `start` on `source`: MakeSourceStep, PlannerStepFootPoints, no volume.
+StatusOr<PreparedStep> PreparePlannerStep(const Heightmap& source, const Stance& start,
+                                          const Step& step);
+
+/// One accepted placement.
+struct CheckedMatch {
+  /// The frame (origin z: the step's own height moved by the foot check's offset), the
+  /// proposal's squared PCA error (m²) and the motion that moves the step's states there.
+  Match match;
+  FootEvaluation feet;  ///< the foot check at the frame
+  /// SweptVolume::Margin at the frame (m; +infinity for a step without volume).
+  double clearance_margin = 0;
+  /// True when the variance fallback chose it (by clearance alone).
+  bool by_clearance = false;
+};
+
+/// The local search around one proposal.
+struct LocalSearch {
+  enum class Outcome {
+    kMatched,          ///< the pose of least foot error passed both checks (or the fallback's)
+    kFootFailed,       ///< the pose of least foot error failed the foot check: final
+    kClearanceFailed,  ///< it failed the clearance check and the foot errors varied: final
+    kFallbackFailed,   ///< the fallback's pose of best clearance failed the clearance check too
+    kNoPose,           ///< every pose lay in an excluded neighbourhood
+  };
+  Outcome outcome = Outcome::kNoPose;
+  std::optional<CheckedMatch> match;  ///< when kMatched
+  std::size_t poses = 0;              ///< poses searched (not excluded)
+  /// Standard deviation (m) of the foot errors over those poses.
+  double foot_spread = 0;
+  bool fallback = false;  ///< the search by clearance alone ran
+};
+
+/// The local search of Algorithm 2 around the proposal at (x, y, yaw) with squared PCA error
+/// `pca_error`, for `step` on `target`: the poses of Algorithm2Params's search (nearest to the
+/// proposal first), except those within exclusion_radius of an origin in `taken`; the pose of
+/// least foot error (ties, within 1 µm, to the nearer) must pass the foot check, and then the
+/// clearance check; when the clearance check fails and the foot errors' spread is below
+/// informative_spread, of the poses that pass the foot check the one of largest clearance
+/// margin (ties to the nearer) is taken if it passes the clearance check. Each pose's frame
+/// height is the step's own moved by its foot offset. Pure and thread-safe.
+LocalSearch SearchAround(const PreparedStep& step, const Heightmap& target, double x, double y,
+                         double yaw, double pca_error, const Algorithm2Params& params,
+                         const std::vector<Eigen::Vector2d>& taken);
+
+/// What Algorithm 2 made of one step.
+struct StepMatches {
+  /// Accepted matches in the order they were found (their proposals' ascending PCA error).
+  std::vector<CheckedMatch> matches;
+  std::size_t proposals = 0;           ///< poses within the PCA cut-off
+  std::size_t searched = 0;            ///< proposals searched around (the rest were excluded)
+  std::size_t foot_failures = 0;       ///< searches ended by the foot check
+  std::size_t clearance_failures = 0;  ///< ended by the clearance check (fallback included)
+  std::size_t fallbacks = 0;           ///< searches by clearance alone
+  std::size_t fallback_matches = 0;    ///< matches the fallback found
+};
+
+/// Algorithm 2 on one target terrain: the target's features (TargetFeatures with the
+/// parameters' sampling and components) and the matching of steps. Thread-compatible; Match is
+/// thread-safe once Prepare has built the tables it needs. The terrain and basis must outlive
+/// it.
+class Algorithm2Matcher {
+ public:
+  /// kInvalidArgument for sampling parameters TargetFeatures refuses, components < 1, a
+  /// non-positive search step or negative radius, negative thresholds or exclusion radius.
+  static StatusOr<Algorithm2Matcher> Create(const Heightmap& target, const PcaBasis& basis,
+                                            const Algorithm2Params& params);
+
+  /// TargetFeatures::Prepare: afterwards Match for steps of these headings builds nothing and
+  /// may run on several threads at once.
+  void Prepare(const std::vector<double>& step_yaws, int threads);
+
+  /// Algorithm 2 for `step`: proposals (TargetFeatures::Candidates with max_pca_error) in
+  /// ascending error; each one within exclusion_radius of a match so far is skipped, around each
+  /// other one SearchAround, and an accepted match joins the excluded origins; until the
+  /// proposals end or max_matches are found. Deterministic.
+  StepMatches Match(const PreparedStep& step);
+
+  const Algorithm2Params& params() const { return params_; }
+
+ private:
+  Algorithm2Matcher(const Heightmap& target, TargetFeatures features,
+                    const Algorithm2Params& params);
+  const Heightmap* target_;
+  TargetFeatures features_;
+  Algorithm2Params params_;
+};
+
+}  // namespace trajlib::dog::transfer
