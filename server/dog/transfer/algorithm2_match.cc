@@ -11,29 +11,30 @@ namespace {
 
 constexpr double kTie = 1e-6;  // m: foot errors and margins closer than this are equal
 
-struct Offset {
-  double dx = 0, dy = 0, dyaw = 0;
-  double away = 0;  // distance from the proposal: position, heading (1 rad as 1 mm) breaks ties
-};
+}  // namespace
 
-// The local search's offsets, nearest first (stable: a fixed order for equal distances).
-std::vector<Offset> SearchOffsets(const Algorithm2Params& p) {
+std::vector<Eigen::Vector3d> Algorithm2Matcher::SearchOffsets(const Algorithm2Params& p) {
   const int n = static_cast<int>(std::floor(p.search_radius / p.search_step + 1e-9));
   const int m = static_cast<int>(std::floor(p.search_yaw / p.search_yaw_step + 1e-9));
-  std::vector<Offset> out;
+  // (dx, dy, dyaw) and the distance from the proposal: position, heading (1 rad as 1 mm) breaks
+  // ties; nearest first, in a fixed order for equal distances.
+  std::vector<std::pair<double, Eigen::Vector3d>> all;
   for (int a = -m; a <= m; ++a) {
     for (int j = -n; j <= n; ++j) {
       for (int i = -n; i <= n; ++i) {
-        Offset o{i * p.search_step, j * p.search_step, a * p.search_yaw_step, 0};
-        o.away = std::hypot(o.dx, o.dy) + 1e-3 * std::abs(o.dyaw);
-        out.push_back(o);
+        const Eigen::Vector3d o(i * p.search_step, j * p.search_step, a * p.search_yaw_step);
+        all.emplace_back(std::hypot(o.x(), o.y()) + 1e-3 * std::abs(o.z()), o);
       }
     }
   }
-  std::stable_sort(out.begin(), out.end(),
-                   [](const Offset& a, const Offset& b) { return a.away < b.away - 1e-12; });
+  std::stable_sort(all.begin(), all.end(),
+                   [](const auto& a, const auto& b) { return a.first < b.first - 1e-12; });
+  std::vector<Eigen::Vector3d> out;
+  for (const auto& [away, o] : all) out.push_back(o);
   return out;
 }
+
+namespace {
 
 bool Excluded(double x, double y, const std::vector<Eigen::Vector2d>& taken, double radius) {
   for (const Eigen::Vector2d& t : taken) {
@@ -66,17 +67,27 @@ StatusOr<PreparedStep> PreparePlannerStep(const Heightmap& source, const Stance&
 LocalSearch SearchAround(const PreparedStep& step, const Heightmap& target, double x, double y,
                          double yaw, double pca_error, const Algorithm2Params& params,
                          const std::vector<Eigen::Vector2d>& taken) {
+  return Algorithm2Matcher::Search(step, target, x, y, yaw, pca_error, params, taken,
+                                   Algorithm2Matcher::SearchOffsets(params));
+}
+
+LocalSearch Algorithm2Matcher::Search(const PreparedStep& step, const Heightmap& target, double x,
+                                      double y, double yaw, double pca_error,
+                                      const Algorithm2Params& params,
+                                      const std::vector<Eigen::Vector2d>& taken,
+                                      const std::vector<Eigen::Vector3d>& offsets) {
   LocalSearch r;
   struct Pose {
     LocalFrame frame;  // at the step's height moved by the foot offset
     FootEvaluation feet;
   };
   std::vector<Pose> poses;
-  for (const Offset& o : SearchOffsets(params)) {
-    if (Excluded(x + o.dx, y + o.dy, taken, params.exclusion_radius)) continue;
+  poses.reserve(offsets.size());
+  for (const Eigen::Vector3d& o : offsets) {
+    if (Excluded(x + o.x(), y + o.y(), taken, params.exclusion_radius)) continue;
     Pose p;
-    p.frame.origin = Eigen::Vector3d(x + o.dx, y + o.dy, step.source.frame.origin.z());
-    p.frame.yaw = yaw + o.dyaw;
+    p.frame.origin = Eigen::Vector3d(x + o.x(), y + o.y(), step.source.frame.origin.z());
+    p.frame.yaw = yaw + o.z();
     p.feet = EvaluateFeet(step.feet, target, p.frame);
     p.frame.origin.z() += p.feet.offset;
     poses.push_back(p);
@@ -142,7 +153,10 @@ LocalSearch SearchAround(const PreparedStep& step, const Heightmap& target, doub
 
 Algorithm2Matcher::Algorithm2Matcher(const Heightmap& target, TargetFeatures features,
                                      const Algorithm2Params& params)
-    : target_(&target), features_(std::move(features)), params_(params) {}
+    : target_(&target),
+      features_(std::move(features)),
+      params_(params),
+      offsets_(SearchOffsets(params)) {}
 
 StatusOr<Algorithm2Matcher> Algorithm2Matcher::Create(const Heightmap& target,
                                                       const PcaBasis& basis,
@@ -180,7 +194,8 @@ StepMatches Algorithm2Matcher::Match(const PreparedStep& step) {
     if (params_.max_matches > 0 && out.matches.size() >= params_.max_matches) break;
     if (Excluded(c.x, c.y, taken, params_.exclusion_radius)) continue;
     ++out.searched;
-    const LocalSearch s = SearchAround(step, *target_, c.x, c.y, c.yaw, c.error, params_, taken);
+    const LocalSearch s =
+        Search(step, *target_, c.x, c.y, c.yaw, c.error, params_, taken, offsets_);
     if (s.fallback) ++out.fallbacks;
     switch (s.outcome) {
       case LocalSearch::Outcome::kMatched:

@@ -32,8 +32,11 @@ struct Algorithm2Params {
   /// since PCA only proposes.
   int components = 8;
   /// Proposals are taken in ascending squared PCA error (m²) until it exceeds this cut-off:
-  /// 464 · (8 mm)², twice Algorithm 1's RMS threshold.
-  double max_pca_error = 464 * 0.008 * 0.008;
+  /// 464 · (20 mm)², five times Algorithm 1's RMS threshold. The proposals are the coarse
+  /// grid's poses, which near sharp edges lie far from a window's own error: on the shipped
+  /// gap demonstration's own course the grid pose nearest to a step's own place errs by up to
+  /// 21 mm RMS (README.md).
+  double max_pca_error = 464 * 0.020 * 0.020;
   /// The local search around a proposal: positions within ±search_radius (m) in x and y in
   /// steps of search_step (m, > 0), yaws within ±search_yaw (rad) in steps of search_yaw_step
   /// (rad, > 0); by default ±2 cm at 5 mm (one grid step at a quarter of it) and ±5° at 2.5°
@@ -155,11 +158,21 @@ class Algorithm2Matcher {
   const Algorithm2Params& params() const { return params_; }
 
  private:
+  friend LocalSearch SearchAround(const PreparedStep&, const Heightmap&, double, double, double,
+                                  double, const Algorithm2Params&,
+                                  const std::vector<Eigen::Vector2d>&);
   Algorithm2Matcher(const Heightmap& target, TargetFeatures features,
                     const Algorithm2Params& params);
+  // The local search's (dx, dy, dyaw), nearest to the proposal first.
+  static std::vector<Eigen::Vector3d> SearchOffsets(const Algorithm2Params& params);
+  static LocalSearch Search(const PreparedStep& step, const Heightmap& target, double x, double y,
+                            double yaw, double pca_error, const Algorithm2Params& params,
+                            const std::vector<Eigen::Vector2d>& taken,
+                            const std::vector<Eigen::Vector3d>& offsets);
   const Heightmap* target_;
   TargetFeatures features_;
   Algorithm2Params params_;
+  std::vector<Eigen::Vector3d> offsets_;
 };
 
 }  // namespace trajlib::dog::transfer

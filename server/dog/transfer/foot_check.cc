@@ -82,12 +82,21 @@ FootEvaluation EvaluateFeet(const std::vector<FootPoint>& points, const Heightma
     const double z = candidate.origin.z() + p.local.z();
     return (z - target.Height(x, y)) - p.height;
   };
+  // One pass over the terrain when the points fit the buffer (a step has a dozen or so), two
+  // otherwise.
+  constexpr std::size_t kBuffer = 64;
+  double changes[kBuffer];
+  const bool buffered = points.size() <= kBuffer;
   double sum = 0;
-  for (const FootPoint& p : points) sum += change_at(p);
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const double d = change_at(points[i]);
+    if (buffered) changes[i] = d;
+    sum += d;
+  }
   const double mean = sum / static_cast<double>(points.size());
   double squares = 0;
-  for (const FootPoint& p : points) {
-    const double d = change_at(p) - mean;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const double d = (buffered ? changes[i] : change_at(points[i])) - mean;
     squares += d * d;
     e.max_change = std::max(e.max_change, std::abs(d));
   }
