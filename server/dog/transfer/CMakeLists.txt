@@ -25,6 +25,12 @@ add_library(trajlib_dog_transfer STATIC
   foot_check.h
   swept_volume.cc
   swept_volume.h
+  # Algorithm 2's behaviour modification and the swept-volume cache of modified steps.
+  behaviour_modification.cc
+  behaviour_modification.h
+  swept_samples.h
+  swept_volume_cache.cc
+  swept_volume_cache.h
 )
 target_link_libraries(trajlib_dog_transfer PUBLIC trajlib_dog trajlib_records Eigen3::Eigen)
 trajlib_warnings(trajlib_dog_transfer)

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <utility>
 
 namespace trajlib::dog::transfer {
@@ -46,13 +47,20 @@ bool Excluded(double x, double y, const std::vector<Eigen::Vector2d>& taken, dou
 }  // namespace
 
 StatusOr<PreparedStep> PrepareBehaviourStep(const Heightmap& source, const BehaviourStep& step,
-                                            const SweptVolumeParams& volume) {
+                                            const SweptVolumeParams& volume,
+                                            const std::optional<ModificationParams>& modification) {
   PreparedStep p;
   TRAJLIB_ASSIGN_OR_RETURN(p.source, MakeSourceStep(source, step.start));
   TRAJLIB_ASSIGN_OR_RETURN(p.feet, BehaviourFootPoints(step, p.source.frame, source));
   TRAJLIB_ASSIGN_OR_RETURN(SweptVolume v,
                            SweptVolume::OfBehaviour(step, p.source.frame, source, volume));
   p.volume = std::move(v);
+  if (modification.has_value()) {
+    TRAJLIB_ASSIGN_OR_RETURN(
+        std::unique_ptr<SweptVolumeCache> cache,
+        SweptVolumeCache::Create(step, p.source.frame, source, p.feet, *modification, volume));
+    p.modifications = std::move(cache);
+  }
   return p;
 }
 
@@ -124,6 +132,35 @@ LocalSearch Algorithm2Matcher::Search(const PreparedStep& step, const Heightmap&
   }
   if (!FootCheckPasses(best->feet, params.max_foot_change)) {
     r.outcome = LocalSearch::Outcome::kFootFailed;
+    if (!params.modify || step.modifications == nullptr) return r;
+    // Behaviour modification: the stance deltas that would explain the failure, at the pose's
+    // own height.
+    SweptVolumeCache& cache = *step.modifications;
+    LocalFrame at = best->frame;
+    at.origin.z() = step.source.frame.origin.z();
+    const StatusOr<DeltaChoice> choice =
+        ChooseDeltas(step.feet, cache.stances().size(), target, at, cache.params());
+    if (!choice.ok() || !FootCheckPasses(choice->expected, params.max_foot_change)) return r;
+    r.modification_tried = true;
+    const std::shared_ptr<const SweptVolumeCache::Entry> modified = cache.Get(choice->steps);
+    if (!modified->status.ok()) {
+      r.outcome = LocalSearch::Outcome::kModificationRefused;
+      r.refusal = modified->status;
+      return r;
+    }
+    Pose p;
+    p.feet = EvaluateFeet(modified->feet, target, at);
+    p.frame = at;
+    p.frame.origin.z() += p.feet.offset;
+    if (!FootCheckPasses(p.feet, params.max_foot_change)) return r;
+    const double margin = modified->volume->Margin(target, p.frame);
+    if (!ClearancePasses(margin, params.clearance_tolerance)) {
+      r.outcome = LocalSearch::Outcome::kClearanceFailed;
+      return r;
+    }
+    accept(p, margin, false);
+    r.match->modified = true;
+    r.match->deltas = choice->deltas;
     return r;
   }
   const double margin = margin_of(*best);
@@ -200,6 +237,7 @@ StepMatches Algorithm2Matcher::Match(const PreparedStep& step) {
     switch (s.outcome) {
       case LocalSearch::Outcome::kMatched:
         if (s.match->by_clearance) ++out.fallback_matches;
+        if (s.match->modified) ++out.modified_matches;
         taken.push_back(s.match->match.frame.origin.head<2>());
         out.matches.push_back(*s.match);
         break;
@@ -209,6 +247,9 @@ StepMatches Algorithm2Matcher::Match(const PreparedStep& step) {
       case LocalSearch::Outcome::kClearanceFailed:
       case LocalSearch::Outcome::kFallbackFailed:
         ++out.clearance_failures;
+        break;
+      case LocalSearch::Outcome::kModificationRefused:
+        ++out.modification_refusals;
         break;
       case LocalSearch::Outcome::kNoPose:
         break;

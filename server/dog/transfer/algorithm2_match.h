@@ -7,6 +7,7 @@
 
 #include <Eigen/Core>
 #include <cstddef>
+#include <memory>
 #include <optional>
 #include <vector>
 
@@ -14,10 +15,12 @@
 #include "drivers/dog/segmentation.h"
 #include "drivers/dog/stance.h"
 #include "idl/status.h"
+#include "server/dog/transfer/behaviour_modification.h"
 #include "server/dog/transfer/feature_match.h"
 #include "server/dog/transfer/foot_check.h"
 #include "server/dog/transfer/pca_basis.h"
 #include "server/dog/transfer/swept_volume.h"
+#include "server/dog/transfer/swept_volume_cache.h"
 
 namespace trajlib::dog::transfer {
 
@@ -62,6 +65,13 @@ struct Algorithm2Params {
   double exclusion_radius = 0.15;
   /// Matches of one step at most (0: no limit).
   std::size_t max_matches = 0;
+  /// Behaviour modification (thesis 4.5.1): when the pose of least foot error fails the foot
+  /// check and a step has a modification cache (PrepareBehaviourStep with modification
+  /// parameters, whose bound and resolution apply), the stance deltas ChooseDeltas picks there
+  /// are tried if they would make the foot check pass; the modified step (SweptVolumeCache::Get)
+  /// is then checked like any other: the foot check on its foot points, the clearance check on
+  /// its volume. Off by default.
+  bool modify = false;
 };
 
 /// What Algorithm 2 precomputes for a source step: its feature (proposals), its foot points
@@ -71,12 +81,17 @@ struct PreparedStep {
   SourceStep source;
   std::vector<FootPoint> feet;
   std::optional<SweptVolume> volume;
+  /// A demonstrated step's modified versions (null: the step cannot be modified: a planner
+  /// step, or prepared without modification parameters). Shared by copies; thread-safe.
+  std::shared_ptr<SweptVolumeCache> modifications;
 };
 
 /// A demonstrated step on its terrain `source`: MakeSourceStep at its start,
-/// BehaviourFootPoints and SweptVolume::OfBehaviour in its frame. Their errors.
-StatusOr<PreparedStep> PrepareBehaviourStep(const Heightmap& source, const BehaviourStep& step,
-                                            const SweptVolumeParams& volume = {});
+/// BehaviourFootPoints and SweptVolume::OfBehaviour in its frame; with `modification`, also its
+/// SweptVolumeCache (nothing modified until a match asks). Their errors.
+StatusOr<PreparedStep> PrepareBehaviourStep(
+    const Heightmap& source, const BehaviourStep& step, const SweptVolumeParams& volume = {},
+    const std::optional<ModificationParams>& modification = std::nullopt);
 /// A planner step from `start` on `source`: MakeSourceStep, PlannerStepFootPoints, no volume.
 StatusOr<PreparedStep> PreparePlannerStep(const Heightmap& source, const Stance& start,
                                           const Step& step);
@@ -91,6 +106,13 @@ struct CheckedMatch {
   double clearance_margin = 0;
   /// True when the variance fallback chose it (by clearance alone).
   bool by_clearance = false;
+  /// True when the step is matched modified (Algorithm2Params::modify): `feet` and
+  /// `clearance_margin` are then the modified step's, and `deltas` says how.
+  bool modified = false;
+  /// Per stance of the step (SweptVolumeCache::stances(), StepStances order), how far it moves
+  /// up (+) or down (m, multiples of delta_step): ModifyRows with these makes the modified
+  /// joint angles. Empty unless modified.
+  std::vector<double> deltas;
 };
 
 /// The local search around one proposal.
@@ -101,6 +123,9 @@ struct LocalSearch {
     kClearanceFailed,  ///< it failed the clearance check and the foot errors varied: final
     kFallbackFailed,   ///< the fallback's pose of best clearance failed the clearance check too
     kNoPose,           ///< every pose lay in an excluded neighbourhood
+    /// The modification the foot check asked for cannot be made (inverse kinematics: row and
+    /// leg in `refusal`): final.
+    kModificationRefused,
   };
   Outcome outcome = Outcome::kNoPose;
   std::optional<CheckedMatch> match;  ///< when kMatched
@@ -108,16 +133,24 @@ struct LocalSearch {
   /// Standard deviation (m) of the foot errors over those poses.
   double foot_spread = 0;
   bool fallback = false;  ///< the search by clearance alone ran
+  /// A modified step was checked (Algorithm2Params::modify): the deltas explained the foot
+  /// check's failure. Its outcome is the modified step's (kMatched, kFootFailed,
+  /// kClearanceFailed or kModificationRefused).
+  bool modification_tried = false;
+  /// Why the modification was refused (ok otherwise).
+  Status refusal;
 };
 
 /// The local search of Algorithm 2 around the proposal at (x, y, yaw) with squared PCA error
 /// `pca_error`, for `step` on `target`: the poses of Algorithm2Params's search (nearest to the
 /// proposal first), except those within exclusion_radius of an origin in `taken`; the pose of
-/// least foot error (ties, within 1 µm, to the nearer) must pass the foot check, and then the
-/// clearance check; when the clearance check fails and the foot errors' spread is below
-/// informative_spread, of the poses that pass the foot check the one of largest clearance
-/// margin (ties to the nearer) is taken if it passes the clearance check. Each pose's frame
-/// height is the step's own moved by its foot offset. Pure and thread-safe.
+/// least foot error (ties, within 1 µm, to the nearer) must pass the foot check (or, with
+/// `modify`, be modified as Algorithm2Params::modify says, a modified step's checks being
+/// final), and then the clearance check; when the clearance check fails and the foot errors'
+/// spread is below informative_spread, of the poses that pass the foot check the one of largest
+/// clearance margin (ties to the nearer) is taken if it passes the clearance check. Each pose's
+/// frame height is the step's own moved by its foot offset. Thread-safe; pure but for the
+/// step's modification cache.
 LocalSearch SearchAround(const PreparedStep& step, const Heightmap& target, double x, double y,
                          double yaw, double pca_error, const Algorithm2Params& params,
                          const std::vector<Eigen::Vector2d>& taken);
@@ -126,12 +159,14 @@ LocalSearch SearchAround(const PreparedStep& step, const Heightmap& target, doub
 struct StepMatches {
   /// Accepted matches in the order they were found (their proposals' ascending PCA error).
   std::vector<CheckedMatch> matches;
-  std::size_t proposals = 0;           ///< poses within the PCA cut-off
-  std::size_t searched = 0;            ///< proposals searched around (the rest were excluded)
-  std::size_t foot_failures = 0;       ///< searches ended by the foot check
-  std::size_t clearance_failures = 0;  ///< ended by the clearance check (fallback included)
-  std::size_t fallbacks = 0;           ///< searches by clearance alone
-  std::size_t fallback_matches = 0;    ///< matches the fallback found
+  std::size_t proposals = 0;              ///< poses within the PCA cut-off
+  std::size_t searched = 0;               ///< proposals searched around (the rest were excluded)
+  std::size_t foot_failures = 0;          ///< searches ended by the foot check
+  std::size_t clearance_failures = 0;     ///< ended by the clearance check (fallback included)
+  std::size_t fallbacks = 0;              ///< searches by clearance alone
+  std::size_t fallback_matches = 0;       ///< matches the fallback found
+  std::size_t modified_matches = 0;       ///< matches of the step modified
+  std::size_t modification_refusals = 0;  ///< searches whose modification was refused
 };
 
 /// Algorithm 2 on one target terrain: the target's features (TargetFeatures with the

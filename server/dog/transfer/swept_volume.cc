@@ -5,9 +5,11 @@
 #include <cmath>
 #include <limits>
 #include <string>
+#include <utility>
 
 #include "drivers/dog/kinematics.h"
 #include "drivers/dog/recording.h"
+#include "server/dog/transfer/swept_samples.h"
 
 namespace trajlib::dog::transfer {
 namespace {
@@ -20,34 +22,14 @@ template <typename Fn>
 void ForEachSample(const BehaviourStep& step, const LocalFrame& frame,
                    const SweptVolumeParams& params, Fn&& fn) {
   const Eigen::Isometry3d to_frame = frame.Pose().inverse();
-  const double spacing = 0.5 * params.cell;
-  const int bx = static_cast<int>(std::ceil(2 * params.trunk_half.x() / spacing));
-  const int by = static_cast<int>(std::ceil(2 * params.trunk_half.y() / spacing));
-  const std::size_t n = step.rows.size();
-  const std::size_t stride = static_cast<std::size_t>(std::max(1, params.row_stride));
-  // Every stride-th row, and the last one.
-  for (std::size_t r = 0; r < n; r = (r + 1 < n && r + stride >= n) ? n - 1 : r + stride) {
+  ForEachRasterRow(step.rows.size(), params.row_stride, [&](std::size_t r) {
     const RecordingRow& row = step.rows[r];
     const Eigen::Isometry3d trunk = to_frame * TrunkPose(row);
-    for (int i = 0; i <= bx; ++i) {
-      const double x = -params.trunk_half.x() + 2 * params.trunk_half.x() * i / bx;
-      for (int j = 0; j <= by; ++j) {
-        const double y = -params.trunk_half.y() + 2 * params.trunk_half.y() * j / by;
-        fn(trunk * Eigen::Vector3d(x, y, -params.trunk_half.z()), 0.0);
-      }
-    }
+    ForEachTrunkSample(trunk, params, fn);
     for (Leg leg : kAllLegs) {
-      const LegPoints p = LegPointsInTrunk(leg, row.q.segment<3>(JointIndex(leg, kHipRoll)));
-      for (const auto& [a, b] :
-           {std::pair{p.hip, p.pitch}, std::pair{p.pitch, p.knee}, std::pair{p.knee, p.foot}}) {
-        const int k = std::max(1, static_cast<int>(std::ceil((b - a).norm() / spacing)));
-        for (int i = 0; i < k; ++i) {
-          fn(trunk * (a + (b - a) * (static_cast<double>(i) / k)), params.link_radius);
-        }
-      }
-      fn(trunk * p.foot, params.foot_radius);
+      ForEachLegSample(trunk, leg, row.q.segment<3>(JointIndex(leg, kHipRoll)), params, fn);
     }
-  }
+  });
 }
 
 }  // namespace
@@ -77,34 +59,18 @@ StatusOr<SweptVolume> SweptVolume::OfBehaviour(const BehaviourStep& step, const 
     lo = lo.cwiseMin(c.head<2>() - Eigen::Vector2d::Constant(r));
     hi = hi.cwiseMax(c.head<2>() + Eigen::Vector2d::Constant(r));
   });
+  LowestGrid grid =
+      LowestGrid::Empty(lo.x() + 0.5 * params.cell, lo.y() + 0.5 * params.cell, params.cell,
+                        static_cast<int>(std::ceil((hi.x() - lo.x()) / params.cell)) + 1,
+                        static_cast<int>(std::ceil((hi.y() - lo.y()) / params.cell)) + 1);
+  ForEachSample(step, frame, params, [&](const Eigen::Vector3d& c, double r) { grid.Add(c, r); });
   SweptVolume v;
-  v.cell_ = params.cell;
-  v.x0_ = lo.x() + 0.5 * params.cell;
-  v.y0_ = lo.y() + 0.5 * params.cell;
-  v.nx_ = static_cast<int>(std::ceil((hi.x() - lo.x()) / params.cell)) + 1;
-  v.ny_ = static_cast<int>(std::ceil((hi.y() - lo.y()) / params.cell)) + 1;
-  v.lowest_.assign(static_cast<std::size_t>(v.nx_) * static_cast<std::size_t>(v.ny_), kInf);
-  auto cell_of = [&](double x, double x0, int n) {
-    return std::clamp(static_cast<int>(std::lround((x - x0) / params.cell)), 0, n - 1);
-  };
-  ForEachSample(step, frame, params, [&](const Eigen::Vector3d& c, double r) {
-    // The cell under the centre holds the sphere's bottom; the cells whose centres lie under
-    // the sphere hold its surface there.
-    const int cx = cell_of(c.x(), v.x0_, v.nx_), cy = cell_of(c.y(), v.y0_, v.ny_);
-    double& here = v.lowest_[v.Index(cx, cy)];
-    here = std::min(here, c.z() - r);
-    if (r < 0.5 * params.cell) return;
-    for (int iy = cell_of(c.y() - r, v.y0_, v.ny_); iy <= cell_of(c.y() + r, v.y0_, v.ny_); ++iy) {
-      for (int ix = cell_of(c.x() - r, v.x0_, v.nx_); ix <= cell_of(c.x() + r, v.x0_, v.nx_);
-           ++ix) {
-        const double dx = v.x0_ + ix * params.cell - c.x(), dy = v.y0_ + iy * params.cell - c.y();
-        const double d2 = dx * dx + dy * dy;
-        if (d2 > r * r) continue;
-        double& z = v.lowest_[v.Index(ix, iy)];
-        z = std::min(z, c.z() - std::sqrt(r * r - d2));
-      }
-    }
-  });
+  v.cell_ = grid.cell;
+  v.x0_ = grid.x0;
+  v.y0_ = grid.y0;
+  v.nx_ = grid.nx;
+  v.ny_ = grid.ny;
+  v.lowest_ = std::move(grid.lowest);
   v.clearance_.assign(v.lowest_.size(), kInf);
   for (int iy = 0; iy < v.ny_; ++iy) {
     for (int ix = 0; ix < v.nx_; ++ix) {
