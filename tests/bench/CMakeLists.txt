@@ -47,3 +47,6 @@ trajlib_bench(bench-footstep-planner SOURCES bench_footstep_planner.cc LIBS traj
 # The machine's floor under bench-policy-query's many-process case: paced UDP round trips of N
 # client processes to one echo process over loopback, no DDS.
 trajlib_bench(bench-udp-floor SOURCES bench_udp_floor.cc)
+
+# Transfer algorithm 2 with behaviour modification, with and without the swept-volume cache.
+trajlib_bench(bench-alg2-cache SOURCES bench_alg2_cache.cc LIBS trajlib_dog_transfer)

@@ -126,63 +126,97 @@ LocalSearch Algorithm2Matcher::Search(const PreparedStep& step, const Heightmap&
     return r;
   };
 
+  // Behaviour modification at a pose whose feet fail the check: the stance deltas that would
+  // explain the failure (at the pose's own height), and the modified step's foot check. Sets
+  // *out (frame and feet of the modified step) and *entry when the deltas explain it; false
+  // otherwise. A refused modification leaves *entry with its status.
+  auto modify_at = [&](const Pose& p, Pose* out, std::vector<double>* deltas,
+                       std::shared_ptr<const SweptVolumeCache::Entry>* entry) {
+    SweptVolumeCache& cache = *step.modifications;
+    LocalFrame at = p.frame;
+    at.origin.z() = step.source.frame.origin.z();
+    const StatusOr<DeltaChoice> choice =
+        ChooseDeltas(step.feet, cache.stances().size(), target, at, cache.params());
+    if (!choice.ok() || !FootCheckPasses(choice->expected, params.max_foot_change)) return false;
+    *entry = cache.Get(choice->steps);
+    *deltas = choice->deltas;
+    if (!(*entry)->status.ok()) return true;
+    out->feet = EvaluateFeet((*entry)->feet, target, at);
+    out->frame = at;
+    out->frame.origin.z() += out->feet.offset;
+    return true;
+  };
+  const bool modify = params.modify && step.modifications != nullptr;
+  auto accept_modified = [&](const Pose& p, double margin, bool by_clearance,
+                             const std::vector<double>& deltas) {
+    accept(p, margin, by_clearance);
+    r.match->modified = true;
+    r.match->deltas = deltas;
+    return r;
+  };
+
   const Pose* best = &poses.front();
   for (const Pose& p : poses) {
     if (p.feet.error < best->feet.error - kTie) best = &p;
   }
   if (!FootCheckPasses(best->feet, params.max_foot_change)) {
     r.outcome = LocalSearch::Outcome::kFootFailed;
-    if (!params.modify || step.modifications == nullptr) return r;
-    // Behaviour modification: the stance deltas that would explain the failure, at the pose's
-    // own height.
-    SweptVolumeCache& cache = *step.modifications;
-    LocalFrame at = best->frame;
-    at.origin.z() = step.source.frame.origin.z();
-    const StatusOr<DeltaChoice> choice =
-        ChooseDeltas(step.feet, cache.stances().size(), target, at, cache.params());
-    if (!choice.ok() || !FootCheckPasses(choice->expected, params.max_foot_change)) return r;
+    if (!modify) return r;
+    Pose m;
+    std::vector<double> deltas;
+    std::shared_ptr<const SweptVolumeCache::Entry> entry;
+    if (!modify_at(*best, &m, &deltas, &entry)) return r;
     r.modification_tried = true;
-    const std::shared_ptr<const SweptVolumeCache::Entry> modified = cache.Get(choice->steps);
-    if (!modified->status.ok()) {
+    if (!entry->status.ok()) {
       r.outcome = LocalSearch::Outcome::kModificationRefused;
-      r.refusal = modified->status;
+      r.refusal = entry->status;
       return r;
     }
-    Pose p;
-    p.feet = EvaluateFeet(modified->feet, target, at);
-    p.frame = at;
-    p.frame.origin.z() += p.feet.offset;
-    if (!FootCheckPasses(p.feet, params.max_foot_change)) return r;
-    const double margin = modified->volume->Margin(target, p.frame);
-    if (!ClearancePasses(margin, params.clearance_tolerance)) {
-      r.outcome = LocalSearch::Outcome::kClearanceFailed;
-      return r;
+    if (!FootCheckPasses(m.feet, params.max_foot_change)) return r;
+    const double margin = entry->volume->Margin(target, m.frame);
+    if (ClearancePasses(margin, params.clearance_tolerance)) {
+      return accept_modified(m, margin, false, deltas);
     }
-    accept(p, margin, false);
-    r.match->modified = true;
-    r.match->deltas = choice->deltas;
-    return r;
+  } else {
+    const double margin = margin_of(*best);
+    if (ClearancePasses(margin, params.clearance_tolerance)) return accept(*best, margin, false);
   }
-  const double margin = margin_of(*best);
-  if (ClearancePasses(margin, params.clearance_tolerance)) return accept(*best, margin, false);
   if (!(r.foot_spread < params.informative_spread)) {
     r.outcome = LocalSearch::Outcome::kClearanceFailed;
     return r;
   }
-  // The foot errors told nothing: of the poses whose feet are supported, the clearest.
+  // The foot errors told nothing: of the poses whose feet are supported (modified, with
+  // `modify`, where the deltas explain them and the modification can be made), the clearest.
   r.fallback = true;
-  const Pose* clearest = nullptr;
+  std::optional<Pose> clearest;
+  std::vector<double> clearest_deltas;
+  bool clearest_modified = false;
   double clearest_margin = -std::numeric_limits<double>::infinity();
+  auto consider = [&](const Pose& p, double m, bool modified, const std::vector<double>& deltas) {
+    if (clearest.has_value() && !(m > clearest_margin + kTie)) return;
+    clearest = p;
+    clearest_margin = m;
+    clearest_modified = modified;
+    clearest_deltas = deltas;
+  };
   for (const Pose& p : poses) {
-    if (!FootCheckPasses(p.feet, params.max_foot_change)) continue;
-    const double m = margin_of(p);
-    if (clearest == nullptr || m > clearest_margin + kTie) {
-      clearest = &p;
-      clearest_margin = m;
+    if (FootCheckPasses(p.feet, params.max_foot_change)) {
+      consider(p, margin_of(p), false, {});
+      continue;
     }
+    if (!modify) continue;
+    Pose m;
+    std::vector<double> deltas;
+    std::shared_ptr<const SweptVolumeCache::Entry> entry;
+    if (!modify_at(p, &m, &deltas, &entry) || !entry->status.ok() ||
+        !FootCheckPasses(m.feet, params.max_foot_change)) {
+      continue;
+    }
+    consider(m, entry->volume->Margin(target, m.frame), true, deltas);
   }
-  if (clearest != nullptr && ClearancePasses(clearest_margin, params.clearance_tolerance)) {
-    return accept(*clearest, clearest_margin, true);
+  if (clearest.has_value() && ClearancePasses(clearest_margin, params.clearance_tolerance)) {
+    return clearest_modified ? accept_modified(*clearest, clearest_margin, true, clearest_deltas)
+                             : accept(*clearest, clearest_margin, true);
   }
   r.outcome = LocalSearch::Outcome::kFallbackFailed;
   return r;

@@ -298,9 +298,43 @@ TEST(BehaviourModificationTest, AModifiedStepIsCheckedForClearance) {
   testing::AddBlock(&target, 0.55, -0.03, 0.65, 0.03, 0.3);
   Algorithm2Params params;
   params.modify = true;
+  params.informative_spread = 0;  // no fallback: the failure is final
   const LocalSearch s = SearchAround(step, target, 0.6, 0.0, 0.0, 0.0, params, {});
   EXPECT_TRUE(s.modification_tried);
   EXPECT_EQ(s.outcome, LocalSearch::Outcome::kClearanceFailed);
+  // The foot errors barely vary (the block is wider than the search): the fallback searches
+  // the modified poses by clearance, and none clears the post.
+  params.informative_spread = Algorithm2Params{}.informative_spread;
+  const LocalSearch f = SearchAround(step, target, 0.6, 0.0, 0.0, 0.0, params, {});
+  EXPECT_TRUE(f.fallback);
+  EXPECT_EQ(f.outcome, LocalSearch::Outcome::kFallbackFailed);
+}
+
+TEST(BehaviourModificationTest, TheFallbackSearchesTheModifiedPosesByClearance) {
+  // HR raised onto a block wider than the search, and a post reaching 1 cm into the trunk's
+  // left side: the pose nearest to the proposal hits it, a modified one 3 cm or more to the
+  // right clears it.
+  const Heightmap source = Flat();
+  const PreparedStep step = PrepareBehaviourStep(source, StandingStep(source, 0.6, 0, 0, kFL),
+                                                 {}, ModificationParams{})
+                                .value();
+  const Eigen::Vector2d hr = step.source.start.foot_xy(kHR);
+  Heightmap target = source;
+  AddSquare(&target, hr.x(), hr.y(), 0.2, 0.02);
+  testing::AddBlock(&target, 0.585, 0.04, 0.615, 0.07, 0.4);
+  Algorithm2Params params;
+  params.modify = true;
+  params.search_radius = 0.04;
+  params.search_step = 0.01;
+  const LocalSearch s = SearchAround(step, target, 0.6, 0.0, 0.0, 0.0, params, {});
+  EXPECT_TRUE(s.modification_tried);
+  EXPECT_TRUE(s.fallback);
+  ASSERT_EQ(s.outcome, LocalSearch::Outcome::kMatched);
+  EXPECT_TRUE(s.match->by_clearance);
+  EXPECT_TRUE(s.match->modified);
+  EXPECT_LE(s.match->match.frame.origin.y(), -0.01 + 1e-9);
+  EXPECT_NEAR(s.match->deltas[StanceOf(step.modifications->stances(), kHR)], 0.02, 1e-12);
+  EXPECT_GT(step.modifications->counts().volume_hits, 0u);  // the poses share configurations
 }
 
 TEST(BehaviourModificationTest, TheMatcherModifiesWhereTheTerrainWasLowered) {
