@@ -8,8 +8,8 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
-#include <numbers>
 #include <nlohmann/json.hpp>
+#include <numbers>
 #include <string>
 #include <vector>
 
@@ -47,7 +47,8 @@ StatusOr<BehaviourStep> CrawlStep(const Heightmap& ground, double x, double y, L
     row.contact = {true, true, true, true};
     if (i >= stand && i < stand + swing) {
       const double s = static_cast<double>(i - stand + 1) / (swing + 1);
-      feet.segment<3>(3 * leg) = from + Eigen::Vector3d(0.06 * s, 0, 0.03 * std::sin(std::numbers::pi * s));
+      feet.segment<3>(3 * leg) =
+          from + Eigen::Vector3d(0.06 * s, 0, 0.03 * std::sin(std::numbers::pi * s));
       row.contact[leg] = false;
     } else if (i >= stand + swing) {
       feet.segment<3>(3 * leg) = from + Eigen::Vector3d(0.06, 0, 0);
@@ -92,8 +93,9 @@ Run MatchAll(Algorithm2Matcher& matcher, const std::vector<PreparedStep>& steps)
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"bench-alg2-cache: algorithm 2 with behaviour modification, with and without the "
-               "swept-volume cache"};
+  CLI::App app{
+      "bench-alg2-cache: algorithm 2 with behaviour modification, with and without the "
+      "swept-volume cache"};
   std::string kind_name = "modular-rocks";
   uint64_t seed = 1;
   int boards = 1;
@@ -144,10 +146,10 @@ int main(int argc, char** argv) {
       rows = step->rows.size();
       cached.push_back(*with);
       PreparedStep without = *with;
-      without.modifications = std::move(
-          SweptVolumeCache::Create(*step, with->source.frame, source, with->feet, modification,
-                                   {}, /*cache=*/false)
-              .value());
+      without.modifications =
+          std::move(SweptVolumeCache::Create(*step, with->source.frame, source, with->feet,
+                                             modification, {}, /*cache=*/false)
+                        .value());
       uncached.push_back(without);
       PreparedStep none = *with;
       none.modifications = nullptr;
@@ -169,7 +171,8 @@ int main(int argc, char** argv) {
   const Run b = MatchAll(*modifying, cached);
   const Run c = MatchAll(*modifying, uncached);
   auto rate = [](std::size_t hits, std::size_t misses) {
-    return hits + misses == 0 ? 0.0 : static_cast<double>(hits) / static_cast<double>(hits + misses);
+    return hits + misses == 0 ? 0.0
+                              : static_cast<double>(hits) / static_cast<double>(hits + misses);
   };
   nlohmann::json out = {
       {"terrain", kind_name},
@@ -195,22 +198,25 @@ int main(int argc, char** argv) {
     std::printf("%s\n", out.dump(2).c_str());
     return 0;
   }
-  std::printf("%s, seed %llu, %d board(s); %zu crawl steps of %zu rows from flat ground; "
-              "%zu proposals\n",
-              kind_name.c_str(), static_cast<unsigned long long>(seed), boards, plain.size(), rows,
-              a.proposals);
+  std::printf(
+      "%s, seed %llu, %d board(s); %zu crawl steps of %zu rows from flat ground; "
+      "%zu proposals\n",
+      kind_name.c_str(), static_cast<unsigned long long>(seed), boards, plain.size(), rows,
+      a.proposals);
   std::printf("%-28s %9s %8s %9s %8s\n", "run", "seconds", "matches", "modified", "refused");
   std::printf("%-28s %9.3f %8zu %9s %8s\n", "unmodified", a.seconds, a.matches, "-", "-");
   std::printf("%-28s %9.3f %8zu %9zu %8zu\n", "modified, cache", b.seconds, b.matches, b.modified,
               b.refused);
   std::printf("%-28s %9.3f %8zu %9zu %8zu\n", "modified, no cache", c.seconds, c.matches,
               c.modified, c.refused);
-  std::printf("trie: %zu hits, %zu misses (hit rate %.1f %%); segments: %zu hits, %zu misses "
-              "(%.1f %%)\n",
-              b.counts.volume_hits, b.counts.volume_misses,
-              100 * rate(b.counts.volume_hits, b.counts.volume_misses), b.counts.segment_hits,
-              b.counts.segment_misses, 100 * rate(b.counts.segment_hits, b.counts.segment_misses));
+  std::printf(
+      "trie: %zu hits, %zu misses (hit rate %.1f %%); segments: %zu hits, %zu misses "
+      "(%.1f %%)\n",
+      b.counts.volume_hits, b.counts.volume_misses,
+      100 * rate(b.counts.volume_hits, b.counts.volume_misses), b.counts.segment_hits,
+      b.counts.segment_misses, 100 * rate(b.counts.segment_hits, b.counts.segment_misses));
   std::printf("cache speed-up over no cache: %.2fx; modified / unmodified time: %.2fx\n",
-              b.seconds > 0 ? c.seconds / b.seconds : 0.0, a.seconds > 0 ? b.seconds / a.seconds : 0.0);
+              b.seconds > 0 ? c.seconds / b.seconds : 0.0,
+              a.seconds > 0 ? b.seconds / a.seconds : 0.0);
   return 0;
 }

@@ -69,8 +69,10 @@ struct Algorithm2Params {
   /// check and a step has a modification cache (PrepareBehaviourStep with modification
   /// parameters, whose bound and resolution apply), the stance deltas ChooseDeltas picks there
   /// are tried if they would make the foot check pass; the modified step (SweptVolumeCache::Get)
-  /// is then checked like any other: the foot check on its foot points, the clearance check on
-  /// its volume. Off by default.
+  /// is then checked like any other: the foot check on its foot points (a failure is final),
+  /// the clearance check on its volume (a failure goes to the variance fallback, which then
+  /// also weighs, at every pose that fails the foot check, the modified step its deltas
+  /// explain). Off by default.
   bool modify = false;
 };
 
@@ -118,8 +120,9 @@ struct CheckedMatch {
 /// The local search around one proposal.
 struct LocalSearch {
   enum class Outcome {
-    kMatched,          ///< the pose of least foot error passed both checks (or the fallback's)
-    kFootFailed,       ///< the pose of least foot error failed the foot check: final
+    kMatched,  ///< the pose of least foot error passed both checks (or the fallback's)
+    /// the pose of least foot error failed the foot check (modified too, with `modify`): final
+    kFootFailed,
     kClearanceFailed,  ///< it failed the clearance check and the foot errors varied: final
     kFallbackFailed,   ///< the fallback's pose of best clearance failed the clearance check too
     kNoPose,           ///< every pose lay in an excluded neighbourhood
@@ -135,7 +138,7 @@ struct LocalSearch {
   bool fallback = false;  ///< the search by clearance alone ran
   /// A modified step was checked (Algorithm2Params::modify): the deltas explained the foot
   /// check's failure. Its outcome is the modified step's (kMatched, kFootFailed,
-  /// kClearanceFailed or kModificationRefused).
+  /// kClearanceFailed, kFallbackFailed or kModificationRefused).
   bool modification_tried = false;
   /// Why the modification was refused (ok otherwise).
   Status refusal;
@@ -145,9 +148,9 @@ struct LocalSearch {
 /// `pca_error`, for `step` on `target`: the poses of Algorithm2Params's search (nearest to the
 /// proposal first), except those within exclusion_radius of an origin in `taken`; the pose of
 /// least foot error (ties, within 1 µm, to the nearer) must pass the foot check (or, with
-/// `modify`, be modified as Algorithm2Params::modify says, a modified step's checks being
-/// final), and then the clearance check; when the clearance check fails and the foot errors'
-/// spread is below informative_spread, of the poses that pass the foot check the one of largest
+/// `modify`, be modified as Algorithm2Params::modify says), and then the clearance check; when
+/// the clearance check fails and the foot errors' spread is below informative_spread, of the
+/// poses that pass the foot check (with `modify`, modified where needed) the one of largest
 /// clearance margin (ties to the nearer) is taken if it passes the clearance check. Each pose's
 /// frame height is the step's own moved by its foot offset. Thread-safe; pure but for the
 /// step's modification cache.

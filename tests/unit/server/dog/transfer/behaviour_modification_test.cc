@@ -315,9 +315,9 @@ TEST(BehaviourModificationTest, TheFallbackSearchesTheModifiedPosesByClearance) 
   // left side: the pose nearest to the proposal hits it, a modified one 3 cm or more to the
   // right clears it.
   const Heightmap source = Flat();
-  const PreparedStep step = PrepareBehaviourStep(source, StandingStep(source, 0.6, 0, 0, kFL),
-                                                 {}, ModificationParams{})
-                                .value();
+  const PreparedStep step =
+      PrepareBehaviourStep(source, StandingStep(source, 0.6, 0, 0, kFL), {}, ModificationParams{})
+          .value();
   const Eigen::Vector2d hr = step.source.start.foot_xy(kHR);
   Heightmap target = source;
   AddSquare(&target, hr.x(), hr.y(), 0.2, 0.02);
