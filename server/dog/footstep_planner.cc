@@ -205,7 +205,12 @@ class FootstepPlanner::Search {
   }
   double GoalDistance(const Stance& s) const {
     const double d = (Centroid(s).head<2>() - req_.goal.center).norm();
-    return std::max(0.0, d - req_.goal.radius);
+    const double centroid = std::max(0.0, d - req_.goal.radius);
+    if (!req_.goal.stance.has_value()) return centroid;
+    // One step moves one foot at most max_step_length, the centroid a quarter of that: the
+    // feet's excess over the tolerance, over 4, keeps the heuristic's scale.
+    const double feet = FootDistance(s, *req_.goal.stance) - req_.goal.stance_tolerance;
+    return std::max(centroid, 0.25 * std::max(0.0, feet));
   }
   double Heuristic(double distance) const {
     return distance / (0.25 * p_.max_step_length) * p_.step_cost;
@@ -613,6 +618,12 @@ FootstepPlan FootstepPlanner::Search::Run() {
   const GoalRegion& goal = req_.goal;
   if (!goal.center.allFinite() || !std::isfinite(goal.radius) || !(goal.radius > 0)) {
     return Finish(PlannerStatus::kInvalidGoal, "goal centre not finite or radius not positive");
+  }
+  if (goal.stance.has_value() &&
+      (!goal.stance->feet.allFinite() || !std::isfinite(goal.stance_tolerance) ||
+       !(goal.stance_tolerance > 0))) {
+    return Finish(PlannerStatus::kInvalidGoal,
+                  "goal stance not finite or stance tolerance not positive");
   }
   if (const Status start = CheckStart(); !start.ok()) {
     std::string m("start stance: ");

@@ -22,10 +22,15 @@
 namespace trajlib::dog {
 
 /// Where the dog should go: the horizontal centroid of its four feet within `radius` of
-/// `center` (world frame, m).
+/// `center` (world frame, m), and, when `stance` is set, also the four feet within
+/// `stance_tolerance` of its feet (the sum of the four 3-D foot distances, FootDistance, m): how
+/// the topological search lands the dog on the start of a stored step. Footholds lie on the
+/// lattice, so a tolerance below about 4 · lattice / √2 may be unreachable.
 struct GoalRegion {
   Eigen::Vector2d center = Eigen::Vector2d::Zero();
   double radius = 0.05;
+  std::optional<Stance> stance;
+  double stance_tolerance = 0.08;
 };
 
 /// One planning request.

@@ -3,6 +3,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <string>
@@ -409,32 +410,22 @@ Status TransferHandler::Search(const trajlib_TransferRequest& req, trajlib_Trans
   const std::shared_ptr<TerrainGaps> gaps = GapsOf(terrain_name);
   std::unique_lock<std::mutex> gaps_lock(gaps->mutex);
   dog::transfer::GapCache cache = gaps->cache;
-  int planned_gaps = 0;
-  const dog::transfer::GapFiller filler = [&](const dog::Stance& from, const Eigen::Vector2d& to,
-                                              double radius) {
-    dog::transfer::GapPlan gap;
-    if (Stopped(job)) return gap;
+  std::atomic<int> planned_gaps{0};
+  const dog::transfer::GapFiller plan_gap =
+      PlannerGapFiller(planner, options_.gap_time_s, libraries_->stop_planning());
+  const dog::transfer::GapFiller filler = [&](const dog::Stance& from,
+                                              const dog::transfer::GapTarget& to) {
+    if (Stopped(job)) return dog::transfer::GapPlan{};
     job.Report("searching", static_cast<std::size_t>(++planned_gaps),
                static_cast<std::size_t>(options_.search.max_gap_plans));
-    dog::FootstepRequest request;
-    request.start = from;
-    request.goal.center = to;
-    request.goal.radius = radius;
-    dog::FootstepPlannerLimits limits;
-    limits.time = std::chrono::duration<double>(options_.gap_time_s);
-    limits.max_expansions = 100000000;
-    limits.stop = libraries_->stop_planning();
-    const dog::FootstepPlan plan = planner->Plan(request, limits);
-    gap.found = plan.status == dog::PlannerStatus::kExactSolution;
-    if (gap.found) {
-      gap.steps = plan.steps;
-      gap.end = plan.stances.empty() ? from : plan.stances.back();
-    }
-    return gap;
+    return plan_gap(from, to);
   };
+  MarkUnusableSteps(*planner, &nodes);
   job.Report("searching", 0, static_cast<std::size_t>(options_.search.max_gap_plans));
+  dog::transfer::SearchParams params = options_.search;
+  params.threads = options_.gap_threads;
   const dog::transfer::SearchResult result = dog::transfer::SearchPath(
-      start, Eigen::Vector2d(req.goal_x, req.goal_y), nodes, filler, options_.search, &cache);
+      start, Eigen::Vector2d(req.goal_x, req.goal_y), nodes, filler, params, &cache);
   if (Stopped(job)) return Status::Cancelled("the search was cancelled; nothing was stored");
   gaps->cache = std::move(cache);
   gaps_lock.unlock();

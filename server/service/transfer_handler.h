@@ -35,6 +35,9 @@ struct TransferServiceOptions {
   dog::transfer::SearchParams search;
   /// Time limit of one gap plan of a search (s): the footstep service's default.
   double gap_time_s = dds::FootstepService::kDefaultTimeLimitS;
+  /// Threads that plan a batch of a search's gaps at once (SearchParams::threads; 0: the
+  /// machine's cores, as a transfer's matching). The path does not depend on it.
+  int gap_threads = 0;
 };
 
 /// The name of the basis the server keeps in the store and transfers with.

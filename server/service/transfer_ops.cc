@@ -67,6 +67,70 @@ StatusOr<dog::Stance> StandingStance(const dog::Heightmap& terrain, double x, do
   return stance;
 }
 
+std::size_t MarkUnusableSteps(const dog::FootstepPlanner& planner,
+                              std::vector<dog::transfer::GraphStep>* steps) {
+  // A plan into the stance's own centroid checks the start and plans nothing.
+  auto valid = [&](const dog::Stance& s) {
+    dog::FootstepRequest req;
+    req.start = s;
+    req.goal.center = dog::Centroid(s).head<2>();
+    req.goal.radius = 0.01;
+    return planner.Plan(req).status != dog::PlannerStatus::kInvalidStart;
+  };
+  // Whether the planner can land within a lattice diagonal of every foot of `s`: a lattice
+  // point with a finite foothold cost among the four around it.
+  const double lattice = planner.params().lattice;
+  auto landable = [&](const dog::Stance& s) {
+    for (dog::Leg leg : dog::kAllLegs) {
+      const Eigen::Vector3d f = s.foot(leg);
+      const double x0 = std::floor(f.x() / lattice) * lattice;
+      const double y0 = std::floor(f.y() / lattice) * lattice;
+      bool any = false;
+      for (double dx : {0.0, lattice}) {
+        for (double dy : {0.0, lattice}) {
+          any = any || std::isfinite(planner.LatticeCost(x0 + dx, y0 + dy));
+        }
+      }
+      if (!any) return false;
+    }
+    return true;
+  };
+  std::size_t usable = 0;
+  for (dog::transfer::GraphStep& s : *steps) {
+    s.usable = s.usable && valid(s.start) && valid(s.end);
+    s.plannable_start = s.plannable_start && landable(s.start);
+    usable += s.usable ? 1 : 0;
+  }
+  return usable;
+}
+
+dog::transfer::GapFiller PlannerGapFiller(std::shared_ptr<const dog::FootstepPlanner> planner,
+                                          double time_s, const std::atomic<bool>* stop,
+                                          GapObserver observe) {
+  return [planner = std::move(planner), time_s, stop, observe = std::move(observe)](
+             const dog::Stance& from, const dog::transfer::GapTarget& to) {
+    dog::FootstepRequest request;
+    request.start = from;
+    request.goal.center = to.centre;
+    request.goal.radius = to.radius;
+    request.goal.stance = to.stance;
+    if (to.stance.has_value()) request.goal.stance_tolerance = to.stance_tolerance;
+    dog::FootstepPlannerLimits limits;
+    limits.time = std::chrono::duration<double>(time_s);
+    limits.max_expansions = 100000000;
+    limits.stop = stop;
+    const dog::FootstepPlan plan = planner->Plan(request, limits);
+    if (observe) observe(from, to, plan);
+    dog::transfer::GapPlan gap;
+    gap.found = plan.status == dog::PlannerStatus::kExactSolution;
+    if (gap.found) {
+      gap.steps = plan.steps;
+      gap.end = plan.stances.empty() ? from : plan.stances.back();
+    }
+    return gap;
+  };
+}
+
 StatusOr<std::vector<LibraryStep>> LibrarySteps(const std::vector<records::Trajectory>& ts) {
   std::vector<LibraryStep> steps;
   for (std::size_t i = 0; i < ts.size(); ++i) {

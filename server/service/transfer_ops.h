@@ -3,7 +3,10 @@
 // library and the path library a search stores.
 #pragma once
 
+#include <atomic>
 #include <cstddef>
+#include <functional>
+#include <memory>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -13,6 +16,7 @@
 #include "drivers/dog/stance.h"
 #include "idl/status.h"
 #include "records.pb.h"
+#include "server/dog/footstep_planner.h"
 #include "server/dog/transfer/pca_basis.h"
 #include "server/dog/transfer/topological_search.h"
 
@@ -46,6 +50,30 @@ struct LibraryStep {
 /// one without (TrajectorySteps: the stance before and after, a planner step).
 /// kInvalidArgument naming the trajectory when it is neither.
 StatusOr<std::vector<LibraryStep>> LibrarySteps(const std::vector<records::Trajectory>& ts);
+
+/// Marks unusable (GraphStep::usable false) every step whose start or end stance `planner`
+/// refuses as a start on its terrain (a foot off the terrain, in the ground or in the air, out
+/// of reach: FootstepPlanner::Plan's kInvalidStart): a transferred step can land so, and the
+/// search can neither plan from its end nor land on its start. Marks GraphStep::plannable_start
+/// false for a step with a start foot that has no lattice point of finite foothold cost
+/// (FootstepPlanner::LatticeCost) among the four around it: no plan lands there. Returns the
+/// steps left usable.
+std::size_t MarkUnusableSteps(const dog::FootstepPlanner& planner,
+                              std::vector<dog::transfer::GraphStep>* steps);
+
+/// Hears one gap plan of a search: its start, target and the planner's answer. Called on the
+/// thread that planned it.
+using GapObserver = std::function<void(const dog::Stance& from, const dog::transfer::GapTarget& to,
+                                       const dog::FootstepPlan& plan)>;
+
+/// The search's gap filler on `planner`: a plan from the gap's start into its target (the
+/// GoalRegion of its centre, radius and stance), within `time_s` seconds, ending early (with
+/// what it has) when `stop` (may be null) is set. A gap is filled by an exact solution only.
+/// Thread-safe: `planner` plans on several threads at once; `observe` (may be empty) must be
+/// thread-safe too.
+dog::transfer::GapFiller PlannerGapFiller(std::shared_ptr<const dog::FootstepPlanner> planner,
+                                          double time_s, const std::atomic<bool>* stop,
+                                          GapObserver observe = {});
 
 /// The trajectories of a found path (SearchPath's result over `steps`) from `start`, in order:
 /// for each element its filler steps as one planner step trajectory (StepsToTrajectory, origin

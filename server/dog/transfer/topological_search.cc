@@ -2,9 +2,12 @@
 #include "server/dog/transfer/topological_search.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
 #include <queue>
+#include <set>
+#include <thread>
 #include <tuple>
 
 namespace trajlib::dog::transfer {
@@ -30,21 +33,27 @@ struct Entry {
 
 }  // namespace
 
-GapCache::Key GapCache::MakeKey(const Stance& from, const Eigen::Vector2d& to) {
+GapCache::Key GapCache::MakeKey(const Stance& from, const GapTarget& to) {
   Key k;
-  k.reserve(14);
-  for (int i = 0; i < 12; ++i) k.push_back(std::llround(from.feet[i] * 1000));
-  k.push_back(std::llround(to.x() * 1000));
-  k.push_back(std::llround(to.y() * 1000));
+  k.reserve(28);
+  auto mm = [&](double v) { k.push_back(std::llround(v * 1000)); };
+  for (int i = 0; i < 12; ++i) mm(from.feet[i]);
+  mm(to.centre.x());
+  mm(to.centre.y());
+  mm(to.radius);
+  if (to.stance.has_value()) {
+    for (int i = 0; i < 12; ++i) mm(to.stance->feet[i]);
+    mm(to.stance_tolerance);
+  }
   return k;
 }
 
-const GapPlan* GapCache::Find(const Stance& from, const Eigen::Vector2d& to) const {
+const GapPlan* GapCache::Find(const Stance& from, const GapTarget& to) const {
   auto it = plans_.find(MakeKey(from, to));
   return it == plans_.end() ? nullptr : &it->second;
 }
 
-void GapCache::Put(const Stance& from, const Eigen::Vector2d& to, GapPlan plan) {
+void GapCache::Put(const Stance& from, const GapTarget& to, GapPlan plan) {
   plans_[MakeKey(from, to)] = std::move(plan);
 }
 
@@ -66,26 +75,37 @@ SearchResult SearchPath(const Stance& start, const Eigen::Vector2d& goal,
     if (node == goal_node) return 0.0;
     return steps[node - 1].demonstrated ? params.demonstrated_cost : params.planned_cost;
   };
-  // The gap plan of edge (tail -> head): from the tail's end to the head's start centroid (or the
-  // goal). Planned once per stance pair.
-  auto plan_gap = [&](int tail, int head) -> const GapPlan* {
+  auto target_of = [&](int head) {
+    GapTarget t;
+    if (head == goal_node) {
+      t.centre = goal;
+      t.radius = params.goal_radius;
+    } else {
+      t.centre = Centre(steps[head - 1].start);
+      t.radius = params.gap_radius;
+      t.stance = steps[head - 1].start;
+      t.stance_tolerance = params.stance_tolerance;
+    }
+    return t;
+  };
+  // The gap of edge (tail -> head) when it needs no planner: the head's start already within
+  // join_distance of the tail's end, or the goal already reached. Else null.
+  auto trivial_gap = [&](int tail, int head) -> const GapPlan* {
+    static const GapPlan kJoined{true, {}, {}};
     const Stance& from = end_of(tail);
     if (head != goal_node &&
         FootDistance(from, steps[head - 1].start) <= params.join_distance + kSlack) {
-      static const GapPlan kJoined{true, {}, {}};
       return &kJoined;
     }
     if (head == goal_node && (Centre(from) - goal).norm() <= params.goal_radius + kSlack) {
-      static const GapPlan kThere{true, {}, {}};
-      return &kThere;
+      return &kJoined;
     }
-    const Eigen::Vector2d to = head == goal_node ? goal : Centre(steps[head - 1].start);
-    if (const GapPlan* p = gaps.Find(from, to)) return p;
-    if (r.gap_plans >= params.max_gap_plans) return nullptr;
-    ++r.gap_plans;
-    const double radius = head == goal_node ? params.goal_radius : params.gap_radius;
-    gaps.Put(from, to, filler(from, to, radius));
-    return gaps.Find(from, to);
+    return nullptr;
+  };
+  // The gap plan of edge (tail -> head) when it needs none or is cached; else null.
+  auto known_gap = [&](int tail, int head) -> const GapPlan* {
+    if (const GapPlan* p = trivial_gap(tail, head)) return p;
+    return gaps.Find(end_of(tail), target_of(head));
   };
   // The optimistic cost of an edge: the planner steps its centroid gap needs at least.
   auto optimistic = [&](int tail, int head) {
@@ -94,9 +114,8 @@ SearchResult SearchPath(const Stance& start, const Eigen::Vector2d& goal,
         FootDistance(from, steps[head - 1].start) <= params.join_distance + kSlack) {
       return own_cost(head);
     }
-    const Eigen::Vector2d to = head == goal_node ? goal : Centre(steps[head - 1].start);
-    const double radius = head == goal_node ? params.goal_radius : params.gap_radius;
-    const double gap = std::max(0.0, (Centre(from) - to).norm() - radius);
+    const GapTarget to = target_of(head);
+    const double gap = std::max(0.0, (Centre(from) - to.centre).norm() - to.radius);
     return std::ceil(gap / per_move - kSlack) * params.planned_cost + own_cost(head);
   };
   auto head_centroid = [&](int node) {
@@ -107,6 +126,57 @@ SearchResult SearchPath(const Stance& start, const Eigen::Vector2d& goal,
   std::vector<int> parent(static_cast<size_t>(n + 2), -1);
   std::vector<bool> closed(static_cast<size_t>(n + 2), false);
   std::priority_queue<Entry, std::vector<Entry>, std::greater<>> open;
+  // An unplanned entry worth planning: its head still open and its optimistic cost (a lower
+  // bound of the true one) below the best known.
+  auto worth_planning = [&](const Entry& e) {
+    return !e.planned && !closed[static_cast<size_t>(e.node)] &&
+           e.g < best[static_cast<size_t>(e.node)];
+  };
+  // Plans the gap of `first` (not cached) and those of the next unplanned entries of the queue,
+  // batch_gaps in all and within max_gap_plans, on `threads` threads; caches every result.
+  const int threads = params.threads > 0
+                          ? params.threads
+                          : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  auto plan_batch = [&](const Entry& first) {
+    const int room = params.max_gap_plans - r.gap_plans;
+    const int want = std::min(std::max(1, params.batch_gaps), room);
+    if (want <= 0) return;
+    std::vector<std::pair<int, int>> todo{{first.parent, first.node}};
+    std::set<std::pair<int, int>> seen{{first.parent, first.node}};
+    std::vector<Entry> held;
+    const size_t scan = static_cast<size_t>(want) * 16;
+    while (static_cast<int>(todo.size()) < want && !open.empty() && held.size() < scan) {
+      const Entry x = open.top();
+      open.pop();
+      held.push_back(x);
+      if (!worth_planning(x) || known_gap(x.parent, x.node) != nullptr) continue;
+      if (seen.insert({x.parent, x.node}).second) todo.emplace_back(x.parent, x.node);
+    }
+    for (const Entry& x : held) open.push(x);
+    std::vector<GapPlan> plans(todo.size());
+    auto plan_one = [&](size_t i) {
+      plans[i] = filler(end_of(todo[i].first), target_of(todo[i].second));
+    };
+    const int workers = std::min(threads, static_cast<int>(todo.size()));
+    if (workers <= 1) {
+      for (size_t i = 0; i < todo.size(); ++i) plan_one(i);
+    } else {
+      std::atomic<size_t> next{0};
+      auto work = [&] {
+        for (size_t i; (i = next.fetch_add(1)) < todo.size();) plan_one(i);
+      };
+      std::vector<std::thread> pool;
+      for (int t = 1; t < workers; ++t) pool.emplace_back(work);
+      work();
+      for (std::thread& t : pool) t.join();
+    }
+    for (size_t i = 0; i < todo.size(); ++i) {
+      gaps.Put(end_of(todo[i].first), target_of(todo[i].second), std::move(plans[i]));
+    }
+    r.gap_plans += static_cast<int>(todo.size());
+    ++r.batches;
+  };
+
   best[0] = 0;
   open.push({h(Centre(start)), 0, 0, -1, true});
   while (!open.empty()) {
@@ -114,8 +184,13 @@ SearchResult SearchPath(const Stance& start, const Eigen::Vector2d& goal,
     open.pop();
     if (closed[static_cast<size_t>(e.node)]) continue;
     if (!e.planned) {
-      // Plan the edge now and put it back with its true cost.
-      const GapPlan* gap = plan_gap(e.parent, e.node);
+      if (!worth_planning(e)) continue;  // its true cost cannot beat the best known
+      // Plan the edge now (with a batch of others) and put it back with its true cost.
+      const GapPlan* gap = known_gap(e.parent, e.node);
+      if (gap == nullptr) {
+        plan_batch(e);
+        gap = known_gap(e.parent, e.node);
+      }
       if (gap == nullptr || !gap->found) continue;
       const double g = best[static_cast<size_t>(e.parent)] +
                        static_cast<double>(gap->steps.size()) * params.planned_cost +
@@ -142,8 +217,10 @@ SearchResult SearchPath(const Stance& start, const Eigen::Vector2d& goal,
     const Stance& from = end_of(e.node);
     std::vector<std::pair<double, int>> near;
     for (int i = 0; i < n; ++i) {
-      if (i + 1 == e.node || closed[static_cast<size_t>(i + 1)]) continue;
-      near.emplace_back(FootDistance(from, steps[i].start), i + 1);
+      if (i + 1 == e.node || closed[static_cast<size_t>(i + 1)] || !steps[i].usable) continue;
+      const double d = FootDistance(from, steps[i].start);
+      if (!steps[i].plannable_start && d > params.join_distance + kSlack) continue;
+      near.emplace_back(d, i + 1);
     }
     const size_t k =
         std::min<size_t>(near.size(), static_cast<size_t>(std::max(0, params.neighbours)));
@@ -169,7 +246,7 @@ SearchResult SearchPath(const Stance& start, const Eigen::Vector2d& goal,
   std::reverse(nodes.begin(), nodes.end());
   int tail = 0;
   for (int v : nodes) {
-    const GapPlan* gap = plan_gap(tail, v);
+    const GapPlan* gap = known_gap(tail, v);
     PathElement el;
     el.filler = gap->steps;
     el.step = v == goal_node ? -1 : v - 1;

@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <functional>
 #include <map>
+#include <optional>
 #include <utility>
 #include <vector>
 
@@ -22,6 +23,12 @@ struct GraphStep {
   Stance start;
   Stance end;
   bool demonstrated = true;  ///< a demonstrated behaviour (false: a transferred planner step)
+  /// False: the search never enters it (e.g. its start or end is a stance the planner refuses on
+  /// this terrain: a foot off it or in the ground), nor counts it among a node's neighbours.
+  bool usable = true;
+  /// False: no gap plan can land on its start (a foot stands where the planner puts none); the
+  /// search enters it only from a stance within join_distance of its start.
+  bool plannable_start = true;
 };
 
 /// What the footstep planner made of one gap.
@@ -31,10 +38,21 @@ struct GapPlan {
   Stance end;               ///< the stance after them
 };
 
-/// Plans from `from` until the feet's centroid is within `radius` of `to` (the footstep
-/// planner's GoalRegion). Called by the search; must be deterministic for a given input.
-using GapFiller =
-    std::function<GapPlan(const Stance& from, const Eigen::Vector2d& to, double radius)>;
+/// Where a gap is planned to: the feet's centroid within `radius` of `centre`, and, for a gap
+/// into a step, the feet within `stance_tolerance` (sum of the four foot distances, m) of the
+/// step's start stance `stance`: a demonstrated behaviour is played only from near its recorded
+/// start (the library-mode client's max_behaviour_distance). No stance for the goal.
+struct GapTarget {
+  Eigen::Vector2d centre = Eigen::Vector2d::Zero();
+  double radius = 0;
+  std::optional<Stance> stance;
+  double stance_tolerance = 0;
+};
+
+/// Plans from `from` into `to` (the footstep planner's GoalRegion with its stance). Called by
+/// the search, from several threads at once when SearchParams::threads > 1 (then it must be
+/// thread-safe); should be deterministic for a given input.
+using GapFiller = std::function<GapPlan(const Stance& from, const GapTarget& to)>;
 
 struct SearchParams {
   /// Each node's end connects to the starts of this many nearest steps (sum of the four foot
@@ -46,8 +64,12 @@ struct SearchParams {
   /// A step's start that lies within this sum of foot distances (m) of where the robot stands
   /// needs no planner: the library-mode client takes the nearest step from there anyway.
   double join_distance = 0.04;
-  /// The planner aims the centroid within this of the next step's start centroid (m).
+  /// The planner aims the centroid within this of the next step's start centroid (m), and the
+  /// feet within stance_tolerance (sum of the four foot distances, m) of its start stance: below
+  /// the 0.12 m within which the library-mode client plays a behaviour, above the 2 cm foothold
+  /// lattice's worst case (4 · 1.4 cm).
   double gap_radius = 0.03;
+  double stance_tolerance = 0.10;
   /// The goal is reached when the feet's centroid lies within this of it (m).
   double goal_radius = 0.05;
   /// Largest centroid move (m) of one step of either kind, for the search's optimistic edge
@@ -55,6 +77,15 @@ struct SearchParams {
   double max_centroid_move = 0.05;
   /// The search gives up after this many gap plans.
   int max_gap_plans = 400;
+  /// When the search takes an edge whose gap is not planned yet, it plans it together with the
+  /// next unplanned edges of its queue, this many gaps in all (speculatively: the results go
+  /// into the cache, and the search then goes on exactly as it would have planning one gap at a
+  /// time). The batch depends on this number, not on `threads`: the same search on any number
+  /// of threads plans the same gaps and finds the same path.
+  int batch_gaps = 8;
+  /// Threads that plan one batch's gaps at once (1: on the calling thread alone; 0: the
+  /// machine's cores). The filler must be thread-safe when this is not 1.
+  int threads = 1;
 };
 
 /// One element of a path: planner steps filling a gap, then (unless it is the last element,
@@ -70,31 +101,34 @@ struct SearchResult {
   double cost = 0;
   int demonstrated = 0;  ///< graph steps on the path that are demonstrated
   int planned = 0;       ///< planner steps: the fillers' and the transferred planner steps
-  int gap_plans = 0;     ///< planner calls made (cache misses)
+  int gap_plans = 0;     ///< planner calls made (cache misses), the speculative ones included
   int expansions = 0;
+  int batches = 0;  ///< batches of gap plans (each planned at once on `threads` threads)
 };
 
-/// The gaps already planned on one terrain, by (from, to) stance pair to 1 mm: reused across
-/// searches on it (the server keeps one per terrain). Not thread-safe.
+/// The gaps already planned on one terrain, by start stance and target (centre, radius and
+/// stance) to 1 mm: reused across searches on it (the server keeps one per terrain). Not
+/// thread-safe.
 class GapCache {
  public:
   /// The cached plan, or none.
-  const GapPlan* Find(const Stance& from, const Eigen::Vector2d& to) const;
-  void Put(const Stance& from, const Eigen::Vector2d& to, GapPlan plan);
+  const GapPlan* Find(const Stance& from, const GapTarget& to) const;
+  void Put(const Stance& from, const GapTarget& to, GapPlan plan);
   std::size_t size() const { return plans_.size(); }
 
  private:
   using Key = std::vector<int64_t>;
-  static Key MakeKey(const Stance& from, const Eigen::Vector2d& to);
+  static Key MakeKey(const Stance& from, const GapTarget& to);
   std::map<Key, GapPlan> plans_;
 };
 
 /// Best-first search (A* with lazily planned edges: an edge enters the queue with an optimistic
 /// cost, the planner fills it when it is first taken, and it goes back with its true cost) from
-/// `start` to the goal centroid `goal` over `steps`. An edge into a step costs the planned
-/// filler steps times planned_cost plus the step's own cost; the edge into the goal costs its
-/// filler. `cache` (may be null) keeps and supplies the gap plans. Deterministic for a
-/// deterministic filler.
+/// `start` to the goal centroid `goal` over the usable `steps`. An edge into a step costs the
+/// planned filler steps times planned_cost plus the step's own cost; the edge into the goal
+/// costs its filler. Gaps are planned in batches (SearchParams::batch_gaps, on
+/// SearchParams::threads threads). `cache` (may be null) keeps and supplies the gap plans.
+/// Deterministic for a deterministic filler, whatever the number of threads.
 SearchResult SearchPath(const Stance& start, const Eigen::Vector2d& goal,
                         const std::vector<GraphStep>& steps, const GapFiller& filler,
                         const SearchParams& params = {}, GapCache* cache = nullptr);

@@ -3,7 +3,9 @@
 // demonstration back onto its own source terrain and counts the steps that match within 2 cm and
 // 5° of where they were recorded and the spurious ones matched elsewhere (fig 4.9);
 // `--write-sources DIR` writes each source terrain as PCD so that others can modify one and
-// transfer onto it. In-process: the transfer library the server runs, without DDS.
+// transfer onto it; `--terrain-file F.pcd --start x,y,yaw --goal x,y` transfers the demonstrations
+// onto that terrain and searches it, accounting for every gap plan (transfer_course.h).
+// In-process: the transfer library and gap filler the server runs, without DDS.
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
@@ -31,6 +33,7 @@
 #include "server/dog/transfer/default_basis.h"
 #include "server/dog/transfer/library_transfer.h"
 #include "server/dog/transfer/local_frame.h"
+#include "tests/experiments/dog/transfer_course.h"
 
 namespace {
 
@@ -52,6 +55,9 @@ struct Options {
   int speed_boards =
       0;  ///< --speed: transfer every demonstration onto a course of this many boards
   std::string write_sources;
+  std::string terrain_file;  ///< --terrain-file: transfer onto it and search (transfer_course.h)
+  std::vector<double> start, goal;
+  trajlib::experiments::CourseSearchOptions course;
   double position_m = 0.02, yaw_deg = 5;  ///< "matched back" tolerance
   transfer::MatchParams match;
 };
@@ -128,6 +134,35 @@ json BasisJson(const transfer::PcaBasis& basis, const std::vector<transfer::Basi
               {"energy_curve_first_64", curve}};
 }
 
+/// --terrain-file: every recorded demonstration transferred onto the file's terrain and searched.
+Status RunCourse(Options o, const std::vector<Source>& sources, const transfer::PcaBasis& basis,
+                 std::FILE* out, json* result) {
+  TRAJLIB_ASSIGN_OR_RETURN(const dog::PointCloudImport imported,
+                           dog::ImportPointCloud(o.terrain_file));
+  std::vector<transfer::TransferSource> srcs;
+  for (const Source& s : sources) {
+    for (size_t i = 0; i < s.demos.size(); ++i) {
+      srcs.push_back({s.demos[i], s.name, &s.terrain, &s.libraries[i]});
+    }
+  }
+  if (o.start.size() == 3) {
+    o.course.start_x = o.start[0];
+    o.course.start_y = o.start[1];
+    o.course.start_yaw = o.start[2];
+  }
+  if (o.goal.size() == 2) {
+    o.course.goal_x = o.goal[0];
+    o.course.goal_y = o.goal[1];
+  }
+  o.course.match = o.match;
+  o.course.verbose = o.verbose;
+  TRAJLIB_ASSIGN_OR_RETURN(
+      const json r, trajlib::experiments::SearchOnCourse(srcs, imported.map, basis, o.course));
+  std::fprintf(out, "%s\n", r.dump(2).c_str());
+  for (const auto& [k, v] : r.items()) (*result)[k] = v;
+  return Status::Ok();
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -153,14 +188,39 @@ int main(int argc, char** argv) {
                  "squared PCA error above which a step is "
                  "discarded, m^2")
       ->capture_default_str();
-  app.add_flag("--verbose", o.verbose, "name every spurious match on stderr");
+  app.add_option("--terrain-file", o.terrain_file,
+                 "transfer the demonstrations onto this terrain (PCD) and search it from --start "
+                 "to --goal");
+  app.add_option("--start", o.start, "search start x,y,yaw (m, m, rad)")
+      ->delimiter(',')
+      ->expected(3)
+      ->check(trajlib::client::FiniteNumber());
+  app.add_option("--goal", o.goal, "search goal x,y of the feet's centroid (m)")
+      ->delimiter(',')
+      ->expected(2)
+      ->check(trajlib::client::FiniteNumber());
+  app.add_option("--gap-time", o.course.gap_time_s, "time limit of one gap plan (s)")
+      ->capture_default_str();
+  app.add_option("--neighbours", o.course.search.neighbours, "graph edges per node")
+      ->capture_default_str();
+  app.add_option("--stance-tolerance", o.course.search.stance_tolerance,
+                 "a gap plan lands the feet within this of the next step's start (m, summed)")
+      ->capture_default_str();
+  app.add_option("--batch-gaps", o.course.search.batch_gaps, "gaps planned together")
+      ->capture_default_str();
+  app.add_flag("!--keep-unusable", o.course.filter,
+               "keep steps whose start or end stance the planner refuses");
+  app.add_option("--threads", o.course.threads, "gap-planning threads (0: the machine's cores)")
+      ->capture_default_str();
+  app.add_flag("--verbose", o.verbose, "name every spurious match, or every gap plan, on stderr");
   app.add_flag("--json", o.as_json, "print the results as one JSON object");
   if (const auto exit = trajlib::client::ParseCommandLine(app, argc, argv, "exp-transfer")) {
     return *exit;
   }
-  if (!o.basis && !o.self_match && o.write_sources.empty() && o.speed_boards == 0) {
-    return Fail(Status::InvalidArgument(
-                    "give --basis, --self-match, --speed BOARDS or --write-sources DIR"),
+  if (!o.basis && !o.self_match && o.write_sources.empty() && o.speed_boards == 0 &&
+      o.terrain_file.empty()) {
+    return Fail(Status::InvalidArgument("give --basis, --self-match, --speed BOARDS, "
+                                        "--terrain-file F.pcd or --write-sources DIR"),
                 o.as_json);
   }
   std::FILE* out = o.as_json ? stderr : stdout;
@@ -182,7 +242,7 @@ int main(int argc, char** argv) {
       }
     }
   }
-  if (!o.self_match && o.write_sources.empty() && o.speed_boards == 0) {
+  if (!o.self_match && o.write_sources.empty() && o.speed_boards == 0 && o.terrain_file.empty()) {
     if (o.as_json) trajlib::client::PrintJson(result);
     return 0;
   }
@@ -303,6 +363,10 @@ int main(int argc, char** argv) {
                            {"discarded", r->discarded + r->unplaceable},
                            {"seconds", secs},
                            {"cpu_seconds", cpu}};
+  }
+  if (!o.terrain_file.empty()) {
+    const Status st = RunCourse(o, *sources, *basis, out, &result);
+    if (!st.ok()) return Fail(st, o.as_json);
   }
   if (o.as_json) trajlib::client::PrintJson(result);
   return 0;

@@ -423,6 +423,37 @@ TEST(FootstepPlannerTest, MalformedGoalIsInvalidAndAGoalAlreadyReachedNeedsNoSte
   EXPECT_EQ(here.stances[0], request.start);
 }
 
+TEST(FootstepPlannerTest, AGoalStanceLandsTheFeetOnItWithinTheTolerance) {
+  const std::unique_ptr<FootstepPlanner> planner_owned =
+      MakePlanner(Generate(TerrainKind::kFlat, 1));
+  ASSERT_NE(planner_owned, nullptr);
+  const FootstepPlanner& planner = *planner_owned;
+  FootstepRequest request = Forward(planner.terrain(), 0.2);
+  // The home stance 0.2 m ahead with the front feet 4 cm further out: a centroid goal alone
+  // ends with the feet elsewhere.
+  const Eigen::Vector2d ahead = CourseStart() + Eigen::Vector2d(0.2, 0.0);
+  Stance target = HomeStance(planner.terrain(), ahead.x(), ahead.y());
+  for (Leg leg : {kFL, kFR}) target.set_foot(leg, target.foot(leg) + Eigen::Vector3d(0.04, 0, 0));
+  request.goal.center = Centroid(target).head<2>();
+  request.goal.radius = 0.03;
+  const FootstepPlan centroid_only = planner.Plan(request, Expansions(20000));
+  ASSERT_EQ(centroid_only.status, PlannerStatus::kExactSolution) << centroid_only.message;
+  EXPECT_GT(FootDistance(centroid_only.stances.back(), target), 0.08);
+
+  request.goal.stance = target;
+  request.goal.stance_tolerance = 0.08;
+  const FootstepPlan plan = planner.Plan(request, Expansions(20000));
+  ASSERT_EQ(plan.status, PlannerStatus::kExactSolution) << plan.message;
+  EXPECT_LE(FootDistance(plan.stances.back(), target), 0.08 + 1e-9);
+  EXPECT_LE((Centroid(plan.stances.back()).head<2>() - request.goal.center).norm(), 0.03 + 1e-9);
+
+  request.goal.stance_tolerance = 0;
+  EXPECT_EQ(planner.Plan(request, Expansions(100)).status, PlannerStatus::kInvalidGoal);
+  request.goal.stance_tolerance = 0.08;
+  request.goal.stance->feet[0] = std::nan("");
+  EXPECT_EQ(planner.Plan(request, Expansions(100)).status, PlannerStatus::kInvalidGoal);
+}
+
 TEST(FootstepPlannerTest, GoalOffTheTerrainIsInfeasible) {
   const std::unique_ptr<FootstepPlanner> planner_owned =
       MakePlanner(Generate(TerrainKind::kFlat, 1));

@@ -111,6 +111,60 @@ TEST(TransferOpsTest, TheStandingStanceRestsOnTheTerrainAroundTheTrunk) {
             StatusCode::kInvalidArgument);
 }
 
+// On flat ground: a step standing as the planner would is usable; one with a foot off the
+// terrain or in the ground is not; one whose start foot stands on a ramp the planner puts no foot
+// on is usable but entered by joins only. The gap filler lands the feet on a step's start.
+TEST(TransferOpsTest, UnusableStepsAreMarkedAndGapsLandOnTheStepStart) {
+  dog::Heightmap flat(0, -0.4, 0.005, 321, 161, 0.0);
+  const dog::Stance a = StandingStance(flat, 0.4, 0, 0).value();
+  const dog::Stance b = StandingStance(flat, 0.45, 0, 0).value();
+  std::vector<dog::transfer::GraphStep> steps{{a, b, true}};
+  dog::Stance sunk = b;
+  sunk.set_foot(dog::kFL, sunk.foot(dog::kFL) - Eigen::Vector3d(0, 0, 0.04));
+  steps.push_back({a, sunk, true});
+  dog::Stance off = StandingStance(flat, 1.5, 0, 0).value();
+  off.set_foot(dog::kHL, Eigen::Vector3d(1.5, 0.45, 0.01));
+  steps.push_back({off, off, true});
+  // A 45° ramp 8 cm wide under one foot of a stance at x = 0.75: steeper than any foothold the
+  // planner allows, yet the foot rests on it.
+  const dog::Stance on_ramp = StandingStance(flat, 0.75, 0, 0).value();
+  const Eigen::Vector2d fr = on_ramp.foot_xy(dog::kFR);
+  for (int iy = 0; iy < flat.ny(); ++iy) {
+    for (int ix = 0; ix < flat.nx(); ++ix) {
+      const Eigen::Vector2d p = flat.NodePosition(ix, iy);
+      if ((p - fr).cwiseAbs().maxCoeff() <= 0.04) flat.at(ix, iy) = p.x() - fr.x();
+    }
+  }
+  steps.push_back({on_ramp, b, true});
+  auto planner = std::shared_ptr<const dog::FootstepPlanner>(
+      dog::FootstepPlanner::Create(flat).value().release());
+  EXPECT_EQ(MarkUnusableSteps(*planner, &steps), 2u);
+  EXPECT_TRUE(steps[0].usable);
+  EXPECT_TRUE(steps[0].plannable_start);
+  EXPECT_FALSE(steps[1].usable);  // its end has a foot 4 cm in the ground
+  EXPECT_FALSE(steps[2].usable);  // a foot off the terrain
+  EXPECT_TRUE(steps[3].usable);
+  EXPECT_FALSE(steps[3].plannable_start);
+
+  // From 0.2 m behind, the filler lands on the step's start within the tolerance.
+  const dog::Stance from = StandingStance(flat, 0.2, 0.02, 0.1).value();
+  dog::transfer::GapTarget to;
+  to.centre = dog::Centroid(a).head<2>();
+  to.radius = 0.03;
+  to.stance = a;
+  to.stance_tolerance = 0.08;
+  int heard = 0;
+  const dog::transfer::GapFiller fill =
+      PlannerGapFiller(planner, 0.5, nullptr,
+                       [&](const dog::Stance&, const dog::transfer::GapTarget&,
+                           const dog::FootstepPlan&) { ++heard; });
+  const dog::transfer::GapPlan gap = fill(from, to);
+  ASSERT_TRUE(gap.found);
+  EXPECT_FALSE(gap.steps.empty());
+  EXPECT_LE(dog::FootDistance(gap.end, a), 0.08 + 1e-9);
+  EXPECT_EQ(heard, 1);
+}
+
 // Two demonstrated steps as one trajectory and one planner step trajectory of two steps: four
 // graph steps, each with its single trajectory; a path through them in order.
 TEST(TransferOpsTest, LibraryStepsAndTheTrajectoriesOfAPath) {

@@ -3,7 +3,10 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
+#include <chrono>
 #include <cmath>
+#include <thread>
 
 namespace trajlib::dog::transfer {
 namespace {
@@ -17,24 +20,35 @@ Stance At(double x, double y) {
   return s;
 }
 
-// A planner stand-in: ceil(distance / 0.05) steps straight to the target; nothing crosses the
-// wall at x in [1.0, 1.1]. Counts its calls.
+// A planner stand-in: ceil(distance / 0.05) steps straight to the target, landing on its stance
+// when it has one; nothing crosses the wall at x in [1.0, 1.1]. Counts its calls (thread-safe),
+// the most that ran at once, and the targets that came with a stance.
 struct Filler {
-  int calls = 0;
-  GapPlan operator()(const Stance& from, const Eigen::Vector2d& to, double radius) {
+  std::atomic<int> calls{0};
+  std::atomic<int> running{0};
+  std::atomic<int> most_running{0};
+  std::atomic<int> with_stance{0};
+  int sleep_ms = 0;
+  GapPlan operator()(const Stance& from, const GapTarget& to) {
     ++calls;
+    const int now = ++running;
+    for (int m = most_running.load(); now > m && !most_running.compare_exchange_weak(m, now);) {
+    }
+    if (sleep_ms > 0) std::this_thread::sleep_for(std::chrono::milliseconds(sleep_ms));
+    --running;
+    if (to.stance.has_value()) ++with_stance;
     Eigen::Vector2d c = Eigen::Vector2d::Zero();
     for (Leg leg : kAllLegs) c += 0.25 * from.foot_xy(leg);
     GapPlan p;
-    const double lo = std::min(c.x(), to.x()), hi = std::max(c.x(), to.x());
+    const double lo = std::min(c.x(), to.centre.x()), hi = std::max(c.x(), to.centre.x());
     if (hi >= 1.0 && lo <= 1.1) return p;
-    const int n =
-        static_cast<int>(std::ceil(std::max(0.0, (to - c).norm() - radius) / 0.05 - 1e-9));
+    const int n = static_cast<int>(
+        std::ceil(std::max(0.0, (to.centre - c).norm() - to.radius) / 0.05 - 1e-9));
     for (int i = 0; i < n; ++i) {
       p.steps.push_back(Step{kFL, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()});
     }
     p.found = true;
-    p.end = At(to.x(), to.y());
+    p.end = to.stance.value_or(At(to.centre.x(), to.centre.y()));
     return p;
   }
 };
@@ -52,9 +66,7 @@ TEST(TopologicalSearchTest, PlaysTheChainsFillsTheGapAndSkipsSpuriousSteps) {
   steps.push_back({At(0.4, 0.5), At(0.45, 0.5), true});
   steps.push_back({At(0.6, -0.5), At(0.65, -0.5), true});
   Filler filler;
-  const GapFiller f = [&](const Stance& a, const Eigen::Vector2d& b, double r) {
-    return filler(a, b, r);
-  };
+  const GapFiller f = [&](const Stance& a, const GapTarget& b) { return filler(a, b); };
   GapCache cache;
   const SearchResult r = SearchPath(At(0.3, 0), Eigen::Vector2d(0.98, 0), steps, f, {}, &cache);
   ASSERT_TRUE(r.found);
@@ -71,6 +83,7 @@ TEST(TopologicalSearchTest, PlaysTheChainsFillsTheGapAndSkipsSpuriousSteps) {
   EXPECT_EQ(r.path.back().filler.size(), 1u);
   EXPECT_GT(r.gap_plans, 0);
   EXPECT_EQ(r.gap_plans, filler.calls);
+  EXPECT_GT(filler.with_stance, 0);  // gaps into steps aim at their start stance
 
   // Once the gaps are cached the same search plans nothing.
   filler.calls = 0;
@@ -87,9 +100,7 @@ TEST(TopologicalSearchTest, PlannerStepsCostMoreSoADemonstratedDetourCanWin) {
   std::vector<GraphStep> steps;
   Chain(0.3, 0.5, &steps);
   Filler filler;
-  const GapFiller f = [&](const Stance& a, const Eigen::Vector2d& b, double r) {
-    return filler(a, b, r);
-  };
+  const GapFiller f = [&](const Stance& a, const GapTarget& b) { return filler(a, b); };
   SearchResult r = SearchPath(At(0.3, 0), Eigen::Vector2d(0.5, 0), steps, f);
   ASSERT_TRUE(r.found);
   EXPECT_EQ(r.demonstrated, 3);  // the last step ends within the goal radius of 0.5
@@ -107,13 +118,120 @@ TEST(TopologicalSearchTest, AGoalBehindAWallIsNotFound) {
   std::vector<GraphStep> steps;
   Chain(0.3, 0.9, &steps);
   Filler filler;
-  const GapFiller f = [&](const Stance& a, const Eigen::Vector2d& b, double r) {
-    return filler(a, b, r);
-  };
+  const GapFiller f = [&](const Stance& a, const GapTarget& b) { return filler(a, b); };
   const SearchResult r = SearchPath(At(0.3, 0), Eigen::Vector2d(1.3, 0), steps, f);
   EXPECT_FALSE(r.found);
   EXPECT_TRUE(r.path.empty());
   EXPECT_GT(r.expansions, 0);
+}
+
+// The first test's graph.
+std::vector<GraphStep> TwoChains() {
+  std::vector<GraphStep> steps;
+  Chain(0.3, 0.55, &steps);
+  Chain(0.7, 0.9, &steps);
+  steps.push_back({At(0.4, 0.5), At(0.45, 0.5), true});
+  steps.push_back({At(0.6, -0.5), At(0.65, -0.5), true});
+  return steps;
+}
+
+std::vector<int> PathSteps(const SearchResult& r) {
+  std::vector<int> v;
+  for (const PathElement& e : r.path) v.push_back(e.step);
+  return v;
+}
+
+TEST(TopologicalSearchTest, BatchesOfGapsOnThreadsFindTheSamePathAsOneGapAtATime) {
+  const std::vector<GraphStep> steps = TwoChains();
+  Filler one_filler;
+  const GapFiller one = [&](const Stance& a, const GapTarget& b) { return one_filler(a, b); };
+  SearchParams sequential;
+  sequential.batch_gaps = 1;
+  const SearchResult base =
+      SearchPath(At(0.3, 0), Eigen::Vector2d(0.98, 0), steps, one, sequential);
+  ASSERT_TRUE(base.found);
+  EXPECT_EQ(base.batches, base.gap_plans);
+  EXPECT_EQ(one_filler.most_running, 1);
+
+  std::vector<int> plans_by_threads;
+  for (int threads : {1, 2, 4}) {
+    Filler filler;
+    filler.sleep_ms = 20;
+    const GapFiller f = [&](const Stance& a, const GapTarget& b) { return filler(a, b); };
+    SearchParams params;
+    params.batch_gaps = 4;
+    params.threads = threads;
+    const SearchResult r = SearchPath(At(0.3, 0), Eigen::Vector2d(0.98, 0), steps, f, params);
+    ASSERT_TRUE(r.found) << threads;
+    EXPECT_EQ(PathSteps(r), PathSteps(base)) << threads;
+    EXPECT_DOUBLE_EQ(r.cost, base.cost) << threads;
+    EXPECT_EQ(r.gap_plans, filler.calls) << threads;
+    EXPECT_GE(r.gap_plans, base.gap_plans) << threads;  // the speculative ones on top
+    EXPECT_LT(r.batches, r.gap_plans) << threads;       // some batches held several gaps
+    if (threads == 1) {
+      EXPECT_EQ(filler.most_running, 1);
+    } else {
+      EXPECT_GE(filler.most_running, 2) << threads;  // a batch's gaps planned at once
+      EXPECT_LE(filler.most_running, threads) << threads;
+    }
+    plans_by_threads.push_back(r.gap_plans);
+  }
+  // The batches do not depend on the threads.
+  EXPECT_EQ(plans_by_threads[0], plans_by_threads[1]);
+  EXPECT_EQ(plans_by_threads[0], plans_by_threads[2]);
+}
+
+TEST(TopologicalSearchTest, AnUnusableStepIsNeverEntered) {
+  std::vector<GraphStep> steps;
+  Chain(0.3, 0.5, &steps);  // 4 steps to x = 0.5
+  Filler filler;
+  const GapFiller f = [&](const Stance& a, const GapTarget& b) { return filler(a, b); };
+  SearchResult r = SearchPath(At(0.3, 0), Eigen::Vector2d(0.5, 0), steps, f);
+  ASSERT_TRUE(r.found);
+  EXPECT_EQ(r.demonstrated, 3);
+  // The second step's stances refused on this terrain: the planner walks around it.
+  steps[1].usable = false;
+  r = SearchPath(At(0.3, 0), Eigen::Vector2d(0.5, 0), steps, f);
+  ASSERT_TRUE(r.found);
+  for (const PathElement& e : r.path) EXPECT_NE(e.step, 1);
+  EXPECT_GT(r.planned, 0);
+}
+
+TEST(TopologicalSearchTest, AStepNoPlanCanLandOnIsEnteredOnlyByAJoin) {
+  std::vector<GraphStep> steps;
+  Chain(0.3, 0.5, &steps);
+  for (GraphStep& s : steps) s.plannable_start = false;
+  Filler filler;
+  const GapFiller f = [&](const Stance& a, const GapTarget& b) { return filler(a, b); };
+  // From the chain's start every step joins the one before: played as before, no stance aimed at.
+  SearchResult r = SearchPath(At(0.3, 0), Eigen::Vector2d(0.5, 0), steps, f);
+  ASSERT_TRUE(r.found);
+  EXPECT_EQ(r.demonstrated, 3);
+  EXPECT_EQ(filler.with_stance, 0);
+  // From 2 cm to the side nothing joins: the planner goes straight to the goal.
+  r = SearchPath(At(0.3, 0.02), Eigen::Vector2d(0.5, 0), steps, f);
+  ASSERT_TRUE(r.found);
+  EXPECT_EQ(r.demonstrated, 0);
+  EXPECT_EQ(filler.with_stance, 0);
+}
+
+TEST(TopologicalSearchTest, TheCacheTellsStanceTargetsApart) {
+  GapCache cache;
+  GapTarget a;
+  a.centre = Eigen::Vector2d(0.5, 0);
+  a.radius = 0.03;
+  a.stance = At(0.5, 0);
+  a.stance_tolerance = 0.08;
+  GapTarget b = a;
+  b.stance = At(0.5, 0.0);
+  b.stance->set_foot(kFL, b.stance->foot(kFL) + Eigen::Vector3d(0.02, 0, 0));
+  GapTarget goal = a;
+  goal.stance.reset();
+  cache.Put(At(0.3, 0), a, GapPlan{true, {}, At(0.5, 0)});
+  EXPECT_NE(cache.Find(At(0.3, 0), a), nullptr);
+  EXPECT_EQ(cache.Find(At(0.3, 0), b), nullptr);
+  EXPECT_EQ(cache.Find(At(0.3, 0), goal), nullptr);
+  EXPECT_EQ(cache.Find(At(0.31, 0), a), nullptr);
 }
 
 }  // namespace

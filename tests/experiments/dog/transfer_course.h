@@ -1,0 +1,42 @@
+// exp-transfer's course mode: a library transferred onto a given terrain, the topological-graph
+// search over it with every gap plan accounted for (from/to distance, the planner's status), the
+// footstep planner's work beside it.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "drivers/dog/heightmap.h"
+#include "idl/status.h"
+#include "server/dog/transfer/library_transfer.h"
+#include "server/dog/transfer/pca_basis.h"
+#include "server/dog/transfer/topological_search.h"
+
+namespace trajlib::experiments {
+
+struct CourseSearchOptions {
+  double start_x = 0.15, start_y = 0, start_yaw = 0;  ///< m, m, rad
+  double goal_x = 2.3, goal_y = 0;                    ///< m
+  dog::transfer::MatchParams match;
+  dog::transfer::SearchParams search;
+  double gap_time_s = 1.0;  ///< time limit of one gap plan (s)
+  int threads = 0;          ///< gap-planning threads (0: the machine's cores)
+  bool verbose = false;     ///< one line per gap plan on stderr
+  bool filter = true;       ///< leave out steps whose start or end the planner refuses
+};
+
+/// Transfers `sources` onto `terrain` in process (TransferLibraries), searches from a standing
+/// stance at the start to the goal with the server's gap filler (the footstep planner of the
+/// terrain at the server's default slope limit), then searches again on the filled cache.
+/// Returns {"matches": [{"source","step","x","y","yaw","error"}], "transfer_seconds",
+/// "search": {"found","steps","demonstrated","planned","cost","gap_plans","expansions",
+/// "seconds","cached_seconds","threads"}, "gaps": {"STATUS": count, ...}, "gap_distances":
+/// {"found": [m...], ...} summarised as min/median/max}. Errors: the transfer's and the start
+/// stance's (off the terrain).
+StatusOr<nlohmann::json> SearchOnCourse(const std::vector<dog::transfer::TransferSource>& sources,
+                                        const dog::Heightmap& terrain,
+                                        const dog::transfer::PcaBasis& basis,
+                                        const CourseSearchOptions& options);
+
+}  // namespace trajlib::experiments
