@@ -68,7 +68,8 @@ SearchResult SearchPath(const Stance& start, const Eigen::Vector2d& goal,
   const double per_move = params.max_centroid_move;
   const double cheapest = std::min(params.demonstrated_cost, params.planned_cost);
   auto h = [&](const Eigen::Vector2d& c) {
-    return std::max(0.0, (c - goal).norm() - params.goal_radius) / per_move * cheapest;
+    return params.heuristic_weight * std::max(0.0, (c - goal).norm() - params.goal_radius) /
+           per_move * cheapest;
   };
   auto end_of = [&](int node) -> const Stance& { return node == 0 ? start : steps[node - 1].end; };
   auto own_cost = [&](int node) {

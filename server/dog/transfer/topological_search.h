@@ -75,6 +75,12 @@ struct SearchParams {
   /// Largest centroid move (m) of one step of either kind, for the search's optimistic edge
   /// costs and heuristic (the planner's max_step_length / 4).
   double max_centroid_move = 0.05;
+  /// The heuristic (the goal's centroid distance over max_centroid_move, times the cheaper step
+  /// cost) is multiplied by this: 1 is A* (the cheapest path, but a demonstrated crawl moves its
+  /// centroid about half of max_centroid_move per step, so it plans every edge whose optimistic
+  /// cost is below the path's); above 1 a weighted A* whose path costs at most this times the
+  /// cheapest and which plans far fewer gaps.
+  double heuristic_weight = 1.0;
   /// The search gives up after this many gap plans.
   int max_gap_plans = 400;
   /// When the search takes an edge whose gap is not planned yet, it plans it together with the

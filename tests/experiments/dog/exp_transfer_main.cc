@@ -206,6 +206,9 @@ int main(int argc, char** argv) {
   app.add_option("--stance-tolerance", o.course.search.stance_tolerance,
                  "a gap plan lands the feet within this of the next step's start (m, summed)")
       ->capture_default_str();
+  app.add_option("--heuristic-weight", o.course.search.heuristic_weight,
+                 "the search's heuristic weight (1: A*)")
+      ->capture_default_str();
   app.add_option("--batch-gaps", o.course.search.batch_gaps, "gaps planned together")
       ->capture_default_str();
   app.add_flag("!--keep-unusable", o.course.filter,

@@ -181,6 +181,29 @@ TEST(TopologicalSearchTest, BatchesOfGapsOnThreadsFindTheSamePathAsOneGapAtATime
   EXPECT_EQ(plans_by_threads[0], plans_by_threads[2]);
 }
 
+TEST(TopologicalSearchTest, AWeightedHeuristicPlansFewerGapsWithinItsBound) {
+  // A long chain of demonstrated steps 2.5 cm apart (a crawl's centroid per step), with a copy
+  // 3 cm to the side: A* plans the side chain's edges too, the weighted search fewer.
+  std::vector<GraphStep> steps;
+  for (double x = 0.3; x < 0.9 - 1e-9; x += 0.025) {
+    steps.push_back({At(x, 0), At(x + 0.025, 0), true});
+    steps.push_back({At(x, 0.03), At(x + 0.025, 0.03), true});
+  }
+  Filler a_filler, w_filler;
+  const GapFiller a = [&](const Stance& s, const GapTarget& t) { return a_filler(s, t); };
+  const GapFiller w = [&](const Stance& s, const GapTarget& t) { return w_filler(s, t); };
+  SearchParams astar;
+  astar.batch_gaps = 1;
+  const SearchResult best = SearchPath(At(0.3, 0), Eigen::Vector2d(0.9, 0), steps, a, astar);
+  SearchParams weighted = astar;
+  weighted.heuristic_weight = 3;
+  const SearchResult r = SearchPath(At(0.3, 0), Eigen::Vector2d(0.9, 0), steps, w, weighted);
+  ASSERT_TRUE(best.found);
+  ASSERT_TRUE(r.found);
+  EXPECT_LE(r.cost, 3 * best.cost + 1e-9);
+  EXPECT_LT(r.gap_plans, best.gap_plans);
+}
+
 TEST(TopologicalSearchTest, AnUnusableStepIsNeverEntered) {
   std::vector<GraphStep> steps;
   Chain(0.3, 0.5, &steps);  // 4 steps to x = 0.5
