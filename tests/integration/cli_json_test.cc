@@ -412,6 +412,8 @@ TEST(CliJsonExperiments, EveryExperimentPrintsOneDocumentOnSuccessAndOnError) {
       {"exp-dog-barrier", "--boards 0 --json", "INVALID_ARGUMENT"},
       {"exp-transfer", "--basis --json", ""},
       {"exp-transfer", "--json", "INVALID_ARGUMENT"},
+      {"exp-transfer", "--terrain-file no-such-course.pcd --start 0.15,0,0 --goal 2.3,0 --json",
+       "NOT_FOUND"},
       {"exp-demos", "--only gap-1b-s1 --seeds 1 --no-baseline --json", ""},
       {"exp-demos", "--only nosuch --json", "NOT_FOUND"},
   };

@@ -135,10 +135,8 @@ json BasisJson(const transfer::PcaBasis& basis, const std::vector<transfer::Basi
 }
 
 /// --terrain-file: every recorded demonstration transferred onto the file's terrain and searched.
-Status RunCourse(Options o, const std::vector<Source>& sources, const transfer::PcaBasis& basis,
-                 std::FILE* out, json* result) {
-  TRAJLIB_ASSIGN_OR_RETURN(const dog::PointCloudImport imported,
-                           dog::ImportPointCloud(o.terrain_file));
+Status RunCourse(Options o, const dog::Heightmap& terrain, const std::vector<Source>& sources,
+                 const transfer::PcaBasis& basis, std::FILE* out, json* result) {
   std::vector<transfer::TransferSource> srcs;
   for (const Source& s : sources) {
     for (size_t i = 0; i < s.demos.size(); ++i) {
@@ -156,8 +154,8 @@ Status RunCourse(Options o, const std::vector<Source>& sources, const transfer::
   }
   o.course.match = o.match;
   o.course.verbose = o.verbose;
-  TRAJLIB_ASSIGN_OR_RETURN(
-      const json r, trajlib::experiments::SearchOnCourse(srcs, imported.map, basis, o.course));
+  TRAJLIB_ASSIGN_OR_RETURN(const json r,
+                           trajlib::experiments::SearchOnCourse(srcs, terrain, basis, o.course));
   std::fprintf(out, "%s\n", r.dump(2).c_str());
   for (const auto& [k, v] : r.items()) (*result)[k] = v;
   return Status::Ok();
@@ -249,6 +247,10 @@ int main(int argc, char** argv) {
     if (o.as_json) trajlib::client::PrintJson(result);
     return 0;
   }
+  // The course first: a bad file is refused before the demonstrations are recorded.
+  StatusOr<dog::PointCloudImport> course_file = dog::PointCloudImport{};
+  if (!o.terrain_file.empty()) course_file = dog::ImportPointCloud(o.terrain_file);
+  if (!course_file.ok()) return Fail(course_file.status(), o.as_json);
   StatusOr<std::vector<Source>> sources = RecordDemos(o);
   if (!sources.ok()) return Fail(sources.status(), o.as_json);
   if (!o.write_sources.empty()) {
@@ -368,7 +370,7 @@ int main(int argc, char** argv) {
                            {"cpu_seconds", cpu}};
   }
   if (!o.terrain_file.empty()) {
-    const Status st = RunCourse(o, *sources, *basis, out, &result);
+    const Status st = RunCourse(o, course_file->map, *sources, *basis, out, &result);
     if (!st.ok()) return Fail(st, o.as_json);
   }
   if (o.as_json) trajlib::client::PrintJson(result);
