@@ -16,6 +16,7 @@
 #include "clients/common/progress.h"
 #include "drivers/dog/io/point_cloud_io.h"
 #include "drivers/dog/terrain_generators.h"
+#include "drivers/dog/terrain_modify.h"
 #include "drivers/dog/terrain_record.h"
 #include "idl/plural.h"
 
@@ -41,7 +42,19 @@ StatusOr<TerrainGenerateResult> RunTerrainGenerate(const TerrainGenerateArgs& ar
   options.resolution = args.resolution;
   TRAJLIB_ASSIGN_OR_RETURN(const dog::Heightmap boards,
                            dog::GenerateTerrain(kind, r.seed, options));
-  TRAJLIB_ASSIGN_OR_RETURN(const dog::Heightmap map, dog::AppendRunout(boards, args.runout));
+  TRAJLIB_ASSIGN_OR_RETURN(dog::Heightmap map, dog::AppendRunout(boards, args.runout));
+  if (args.replace_after.has_value() != args.replace_seed.has_value()) {
+    return Status::InvalidArgument("--replace-after and --replace-seed go together");
+  }
+  if (args.replace_after.has_value()) {
+    dog::TerrainKind replace_kind = kind;
+    if (!args.replace_kind.empty()) {
+      TRAJLIB_ASSIGN_OR_RETURN(replace_kind, dog::ParseTerrainKind(args.replace_kind));
+    }
+    TRAJLIB_ASSIGN_OR_RETURN(
+        map, dog::ReplaceWithNewTerrain(map, replace_kind, *args.replace_seed, *args.replace_after,
+                                        args.seam, options));
+  }
   TRAJLIB_RETURN_IF_ERROR(dog::SaveHeightmapPcd(map, out));
   r.size_x = map.size_x();
   r.size_y = map.size_y();
@@ -54,7 +67,15 @@ StatusOr<TerrainGenerateResult> RunTerrainGenerate(const TerrainGenerateArgs& ar
                 "%s: %s, %.3f x %.3f m, %d x %d nodes at %.4f m, heights %.4f .. %.4f m",
                 args.kind.c_str(), Plural(args.boards, "board").c_str(), r.size_x, r.size_y, r.nx,
                 r.ny, map.resolution(), r.min_height, r.max_height);
-  r.summary.assign(line).append(" -> ").append(out);
+  r.summary.assign(line);
+  if (args.replace_after.has_value()) {
+    std::snprintf(
+        line, sizeof line, ", replaced from x = %.3f m by %s seed %llu (%s seam)",
+        *args.replace_after, (args.replace_kind.empty() ? args.kind : args.replace_kind).c_str(),
+        static_cast<unsigned long long>(*args.replace_seed), args.seam > 0 ? "blended" : "sharp");
+    r.summary.append(line);
+  }
+  r.summary.append(" -> ").append(out);
   return r;
 }
 
@@ -93,6 +114,21 @@ CLI::App* AddTerrainOptions(CLI::App& app, TerrainGenerateArgs* args) {
   gen->add_option("--resolution", args->resolution, "grid spacing in m")->capture_default_str();
   gen->add_option("--runout", args->runout,
                   "m of flat ground after the last board, so that a goal beyond it has room")
+      ->capture_default_str();
+  CLI::Option* after = gen->add_option(
+      "--replace-after", args->replace_after,
+      "replace the course from this x (m) on, run-out included, by new ground (thesis fig 4.10; "
+      "at a board joint, e.g. 0.6, no rock is cut)");
+  CLI::Option* rseed =
+      gen->add_option("--replace-seed", args->replace_seed, "seed of the new ground")->needs(after);
+  after->needs(rseed);
+  gen->add_option("--replace-kind", args->replace_kind, "kind of the new ground (default: --kind)")
+      ->needs(after)
+      ->check(
+          CLI::IsMember({"flat", "modular-rocks", "truncated-rocks", "slopes", "gap", "barrier"}));
+  gen->add_option("--seam", args->seam,
+                  "m over which the seam ramps from the old ground to the new (0: sharp)")
+      ->needs(after)
       ->capture_default_str();
   gen->add_option("-o,--output", args->output, "PCD file to write")->required();
   args->generate_cmd = gen;
@@ -182,14 +218,21 @@ Status ImportTerrain(client::Client& client, const TerrainGenerateArgs& args, bo
 Status GenerateTerrain(const TerrainGenerateArgs& args, bool as_json) {
   TRAJLIB_ASSIGN_OR_RETURN(const TerrainGenerateResult r, RunTerrainGenerate(args));
   if (as_json) {
-    client::PrintJson(nlohmann::json{{"seed", client::IdJson(r.seed)},
-                                     {"kind", args.kind},
-                                     {"boards", args.boards},
-                                     {"size_m", {r.size_x, r.size_y}},
-                                     {"nodes", {r.nx, r.ny}},
-                                     {"resolution_m", args.resolution},
-                                     {"height_range_m", {r.min_height, r.max_height}},
-                                     {"file", args.output}});
+    nlohmann::json j{{"seed", client::IdJson(r.seed)},
+                     {"kind", args.kind},
+                     {"boards", args.boards},
+                     {"size_m", {r.size_x, r.size_y}},
+                     {"nodes", {r.nx, r.ny}},
+                     {"resolution_m", args.resolution},
+                     {"height_range_m", {r.min_height, r.max_height}},
+                     {"file", args.output}};
+    if (args.replace_after.has_value()) {
+      j["replaced"] = {{"after_m", *args.replace_after},
+                       {"kind", args.replace_kind.empty() ? args.kind : args.replace_kind},
+                       {"seed", client::IdJson(*args.replace_seed)},
+                       {"seam_m", args.seam}};
+    }
+    client::PrintJson(j);
   } else {
     // A given seed is the caller's already; a drawn one is what repeats this course.
     if (args.seed.has_value()) {

@@ -21,6 +21,13 @@ struct TerrainGenerateArgs {
   double resolution = 0.005;     ///< m
   double runout = 0;             ///< m of flat ground appended after the last board
   std::string output;            ///< the .pcd file to write
+  /// --replace-after X: the course's part from x = X m on (run-out included) is replaced by new
+  /// ground of `replace_kind` (default: `kind`) drawn with `replace_seed`
+  /// (dog::ReplaceWithNewTerrain), its seam a ramp of `seam` m (0: sharp).
+  std::optional<double> replace_after;
+  std::optional<uint64_t> replace_seed;
+  std::string replace_kind;
+  double seam = 0;
   // `terrain import FILE --name NAME [--replace] [--resolution R]`, `terrain ls`,
   // `terrain rm NAME`: terrains in the server's store.
   std::string file;
@@ -40,9 +47,10 @@ struct TerrainGenerateResult {
   int nx = 0, ny = 0;
 };
 
-/// Generates the terrain and writes it. Needs no server. kInvalidArgument for a bad kind,
-/// board count or resolution, or an output name not ending in .pcd; the errors of
-/// dog::GenerateTerrain and dog::SaveHeightmapPcd otherwise.
+/// Generates the terrain (and, with replace_after, replaces its last part) and writes it. Needs
+/// no server. kInvalidArgument for a bad kind, board count or resolution, an output name not
+/// ending in .pcd, replace_after without replace_seed or the reverse; the errors of
+/// dog::GenerateTerrain, dog::ReplaceWithNewTerrain and dog::SaveHeightmapPcd otherwise.
 StatusOr<TerrainGenerateResult> RunTerrainGenerate(const TerrainGenerateArgs& args);
 
 /// Adds `terrain` with its subcommands to `app`. `terrain generate` runs without the server and

@@ -33,6 +33,8 @@ add_library(trajlib_dog STATIC
   terrain_record.h
   terrain_generators.cc
   terrain_generators.h
+  terrain_modify.cc
+  terrain_modify.h
 )
 target_link_libraries(trajlib_dog PUBLIC trajlib_records Eigen3::Eigen)
 trajlib_warnings(trajlib_dog)

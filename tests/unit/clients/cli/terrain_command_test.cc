@@ -2,6 +2,7 @@
 // program: no server is started, so a command that tried to connect would fail.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <string>
 
 #include "drivers/dog/io/point_cloud_io.h"
@@ -87,6 +88,56 @@ TEST(TerrainCommandTest, BadArgumentsFailWithOneLine) {
                            "terrain generate --kind flat -o " + dir.path() + "/no/such/x.pcd");
   EXPECT_EQ(dirout.code, 1);
   EXPECT_NE(dirout.err.find("IO"), std::string::npos) << dirout.err;
+}
+
+// --replace-after X --replace-seed K: the course before X as generated, the part after it new
+// rocks; the same options give the same file, and the flags go together.
+TEST(TerrainCommandTest, ReplacesTheLastPartByNewRocks) {
+  TempDir dir;
+  const std::string base = dir.path() + "/base.pcd", mod = dir.path() + "/mod.pcd";
+  const std::string course =
+      "terrain generate --kind modular-rocks --boards 2 --seed 1 --runout 0.3";
+  auto b = RunProgram(dir.path(), "trajlib", course + " -o " + base);
+  ASSERT_EQ(b.code, 0) << b.err;
+  auto m = RunProgram(dir.path(), "trajlib",
+                      course + " --replace-after 0.6 --replace-seed 9 -o " + mod + " --json");
+  ASSERT_EQ(m.code, 0) << m.err;
+  EXPECT_NE(m.out.find("\"replaced\":{\"after_m\":0.6,\"kind\":\"modular-rocks\",\"seam_m\":0.0,"
+                       "\"seed\":\"9\"}"),
+            std::string::npos)
+      << m.out;
+  auto a = ImportPointCloud(base), c = ImportPointCloud(mod);
+  ASSERT_TRUE(a.ok() && c.ok());
+  ASSERT_EQ(a->map.nx(), c->map.nx());
+  int kept = 0, before = 0, changed = 0, after = 0;
+  for (int iy = 0; iy < a->map.ny(); ++iy) {
+    for (int ix = 0; ix < a->map.nx(); ++ix) {
+      const bool same = std::abs(a->map.at(ix, iy) - c->map.at(ix, iy)) < 1e-4;
+      if (a->map.NodePosition(ix, iy).x() < 0.6 - 1e-9) {
+        ++before;
+        kept += same;
+      } else {
+        ++after;
+        changed += !same;
+      }
+    }
+  }
+  EXPECT_EQ(kept, before);
+  EXPECT_GT(changed, after / 2);
+  auto text = RunProgram(dir.path(), "trajlib",
+                         course + " --replace-after 0.6 --replace-seed 9 -o " + base);
+  ASSERT_EQ(text.code, 0) << text.err;
+  EXPECT_NE(text.out.find("replaced from x = 0.600 m by modular-rocks seed 9 (sharp seam)"),
+            std::string::npos)
+      << text.out;
+  EXPECT_EQ(Slurp(base), Slurp(mod));
+  auto alone = RunProgram(dir.path(), "trajlib", course + " --replace-after 0.6 -o " + base);
+  EXPECT_EQ(alone.code, 1);
+  EXPECT_NE(alone.err.find("replace-seed"), std::string::npos) << alone.err;
+  auto outside =
+      RunProgram(dir.path(), "trajlib", course + " --replace-after 2 --replace-seed 1 -o " + base);
+  EXPECT_EQ(outside.code, 1);
+  EXPECT_NE(outside.err.find("x_from"), std::string::npos) << outside.err;
 }
 
 }  // namespace

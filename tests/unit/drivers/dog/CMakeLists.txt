@@ -6,4 +6,5 @@ trajlib_test(dog_model_tests
           body_pose_test.cc flight_path_test.cc step_record_test.cc terrain_record_test.cc
           recording_csv_test.cc segmentation_test.cc behaviour_record_test.cc
   LIBS trajlib_dog nlohmann_json::nlohmann_json)
-trajlib_test(dog_terrain_tests SOURCES terrain_generators_test.cc LIBS trajlib_dog)
+trajlib_test(dog_terrain_tests SOURCES terrain_generators_test.cc terrain_modify_test.cc
+  LIBS trajlib_dog)
