@@ -232,6 +232,33 @@ std::optional<Match> TargetFeatures::Best(const SourceStep& step, double* best_e
       chosen = &c;
     }
   }
+  // The chosen pose refined further, by moves of 1/16 to 1/64 of the grid's steps, each taken
+  // while it lowers the error by more than a hundredth of tie_error: the match's error is then
+  // what the two terrains differ by, not how coarsely the pose was sampled (on the edge of a
+  // trench a pose 1 mm off costs more than the threshold).
+  Pose fine = *chosen;
+  if (p.refine) {
+    Feature scratch;
+    Eigen::VectorXd coefficients(m.k);
+    for (double scale : {1.0 / 16, 1.0 / 32, 1.0 / 64}) {
+      const double dx = scale * p.position_step, da = scale * p.yaw_step;
+      for (bool moved = true; moved;) {
+        moved = false;
+        for (const auto& [mx, my, ma] :
+             {std::tuple{dx, 0.0, 0.0}, std::tuple{-dx, 0.0, 0.0}, std::tuple{0.0, dx, 0.0},
+              std::tuple{0.0, -dx, 0.0}, std::tuple{0.0, 0.0, da}, std::tuple{0.0, 0.0, -da}}) {
+          const double yaw = fine.yaw + ma;
+          if (turn_of(yaw) > p.yaw_range + 1e-9) continue;
+          const double e = m.ErrorAt(fine.x + mx, fine.y + my, yaw, q, &scratch, &coefficients);
+          if (e < fine.e - 0.01 * p.tie_error) {
+            fine = {e, fine.x + mx, fine.y + my, yaw};
+            moved = true;
+          }
+        }
+      }
+    }
+  }
+  chosen = &fine;
   if (best_error != nullptr) *best_error = chosen->e;
   if (!(chosen->e <= p.max_error)) return std::nullopt;
   Match match;

@@ -28,11 +28,17 @@ struct MatchParams {
   /// sampled there in PCA space) from each of its 16 lowest errors that lie apart (of its 128
   /// lowest; none within one grid step of a better one) and from its point nearest to
   /// the step's own place among those tied with the lowest, so that the match is finer than the
-  /// grid and a true place the grid sampled poorly is not lost to a wrong one it sampled well.
+  /// grid and a true place the grid sampled poorly is not lost to a wrong one it sampled well;
+  /// the chosen pose is then refined by moves of 1/16 to 1/64 of the steps, so that its error
+  /// measures how the terrains differ rather than how coarsely the pose was sampled.
   bool refine = true;
   /// A step whose best squared error (m², in PCA space: about the sum over the 464 samples of the
-  /// squared height difference) exceeds this is discarded. 464 · (4 mm)² by default.
-  double max_error = 464 * 0.004 * 0.004;
+  /// squared height difference) exceeds this is discarded. 464 · (1 mm)² by default, calibrated on
+  /// the shipped demonstrations (server/dog/transfer/README.md): their true matches (back on their
+  /// own, or an unchanged, course) lie below 464 · (0.25 mm)² on rocks and mostly below
+  /// 464 · (1 mm)² at a trench's or barrier's edge, matches onto replaced rocks mostly above
+  /// 464 · (1.5 mm)².
+  double max_error = 464 * 0.001 * 0.001;
   /// Poses whose error lies within this (m²) of the best count as equally good, and of them the
   /// one nearest to where the step was recorded wins: a featureless window (flat ground) fits
   /// everywhere flat equally, and a step whose ground is unchanged stays where it was.
