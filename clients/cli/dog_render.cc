@@ -9,12 +9,14 @@
 #include <cstdint>
 #include <cstdio>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "clients/cli/legend.h"
 #include "clients/cli/picture.h"
 #include "drivers/dog/behaviour_record.h"
 #include "drivers/dog/model.h"
+#include "drivers/dog/recording.h"
 #include "idl/plural.h"
 
 namespace trajlib::cli {
@@ -44,6 +46,16 @@ constexpr Rgb kGoalColour = {0.05, 0.55, 0.20};
 constexpr Rgb kPlannedColour = {0.80, 0.00, 0.80};
 // The trunk path of demonstrated steps: cyan, apart from the leg colours and the run's black.
 constexpr Rgb kTrunkColour = {0.00, 0.80, 0.90};
+// A transferred library's source libraries, in order of first appearance (then repeating): eight
+// hues apart from each other and from the terrain ramp; planner filler steps in kPlannedColour.
+constexpr std::array<Rgb, 8> kSourceColours = {{{0.12, 0.47, 0.71},
+                                                {1.00, 0.50, 0.05},
+                                                {0.17, 0.63, 0.17},
+                                                {0.84, 0.15, 0.16},
+                                                {0.58, 0.40, 0.74},
+                                                {0.00, 0.75, 0.80},
+                                                {0.89, 0.47, 0.76},
+                                                {0.74, 0.74, 0.13}}};
 
 void SetColour(cairo_t* cr, const Rgb& c, double alpha = 1) {
   cairo_set_source_rgba(cr, c.r, c.g, c.b, alpha);
@@ -258,6 +270,19 @@ void StrokeTrunkPath(cairo_t* cr) {
   cairo_stroke(cr);
 }
 
+// A foot or trunk trace of a transferred step (the path itself is set by the caller): `colour`
+// over a thin dark outline. Strokes the current path twice and clears it.
+void StrokeTrace(cairo_t* cr, const Rgb& colour, double width) {
+  cairo_set_line_join(cr, CAIRO_LINE_JOIN_ROUND);
+  cairo_set_line_cap(cr, CAIRO_LINE_CAP_ROUND);
+  cairo_set_source_rgba(cr, 0.08, 0.08, 0.08, 0.55);
+  cairo_set_line_width(cr, width + 1.6);
+  cairo_stroke_preserve(cr);
+  SetColour(cr, colour);
+  cairo_set_line_width(cr, width);
+  cairo_stroke(cr);
+}
+
 // ---- Validation. ----
 
 // The demonstrated steps of each library trajectory, in trajectory order: empty for a
@@ -460,6 +485,9 @@ enum class Mark {
   kStart,
   kGoal,
   kEnd,
+  kSourceCross,
+  kFootTrace,
+  kFillerStep,
   kNone
 };
 
@@ -560,6 +588,17 @@ void LegendMark(cairo_t* cr, const DogLegendItem& item, const Eigen::Vector2d& c
       break;
     case Mark::kEnd:
       EndCross(cr, c, std::min(half, 4.0));
+      break;
+    case Mark::kSourceCross:
+      Cross(cr, c, half, false, item.colour);
+      break;
+    case Mark::kFootTrace:
+      cairo_move_to(cr, c.x() - 10, c.y() + 4);
+      cairo_curve_to(cr, c.x() - 4, c.y() - 8, c.x() + 4, c.y() - 8, c.x() + 10, c.y() + 4);
+      StrokeTrace(cr, item.colour, 1.6);
+      break;
+    case Mark::kFillerStep:
+      Cross(cr, c, half, true, kPlannedColour);
       break;
     case Mark::kNone:
       break;
@@ -744,6 +783,112 @@ void DrawRun(cairo_t* cr, const dog::DogRunTrace& run, const Frame& f, double ha
   }
 }
 
+// The source libraries of a transferred library (TransferOrigin.library of each trajectory's
+// first transfer), in order of first appearance; empty when no trajectory carries a transfer.
+std::vector<std::string> SourceLibraries(const records::LibraryFile& library) {
+  std::vector<std::string> names;
+  for (const records::Trajectory& t : library.trajectories()) {
+    if (t.transfers_size() == 0) continue;
+    const std::string& n = t.transfers(0).library();
+    if (std::find(names.begin(), names.end(), n) == names.end()) names.push_back(n);
+  }
+  return names;
+}
+
+Rgb SourceColour(const std::vector<std::string>& sources, const records::Trajectory& t) {
+  if (t.transfers_size() == 0) return kPlannedColour;
+  const auto at = std::find(sources.begin(), sources.end(), t.transfers(0).library());
+  return kSourceColours[static_cast<size_t>(at - sources.begin()) % kSourceColours.size()];
+}
+
+// Figs 4.9-4.11: a transferred (or searched) library's steps coloured by source library. A
+// demonstrated step: its trunk path (thin) and the path of each moving foot through its rows
+// (forward kinematics), then a "+" on each of its four start footholds. A transferred planner
+// step: a "+" on its target. A step without a transfer (a search's planner filler): a "×" on its
+// target in kPlannedColour, the fillers' body centroids joined by a faint line.
+void DrawTransferred(cairo_t* cr, const records::LibraryFile& library,
+                     const DemonstratedSteps& demonstrated, const std::vector<std::string>& sources,
+                     const Frame& f, double half) {
+  for (int k = 0; k < library.trajectories_size(); ++k) {
+    const records::Trajectory& t = library.trajectories(k);
+    const Rgb colour = SourceColour(sources, t);
+    for (const dog::BehaviourStep& step : demonstrated[static_cast<size_t>(k)]) {
+      for (size_t i = 0; i < step.rows.size(); ++i) {
+        const Eigen::Vector2d p =
+            f.Px(step.rows[i].trunk_position.x(), step.rows[i].trunk_position.y());
+        if (i == 0) {
+          cairo_move_to(cr, p.x(), p.y());
+        } else {
+          cairo_line_to(cr, p.x(), p.y());
+        }
+      }
+      if (!step.rows.empty()) StrokeTrace(cr, colour, 1.0);
+      for (dog::Leg leg : dog::kAllLegs) {
+        if (!step.moving[leg]) continue;
+        for (size_t i = 0; i < step.rows.size(); ++i) {
+          const dog::Vector12d feet = dog::FootCentres(step.rows[i]);
+          const Eigen::Vector2d p = f.Px(feet(3 * leg), feet(3 * leg + 1));
+          if (i == 0) {
+            cairo_move_to(cr, p.x(), p.y());
+          } else {
+            cairo_line_to(cr, p.x(), p.y());
+          }
+        }
+        if (!step.rows.empty()) StrokeTrace(cr, colour, 1.6);
+      }
+    }
+  }
+  for (int k = 0; k < library.trajectories_size(); ++k) {
+    const records::Trajectory& t = library.trajectories(k);
+    const Rgb colour = SourceColour(sources, t);
+    const std::vector<dog::BehaviourStep>& steps = demonstrated[static_cast<size_t>(k)];
+    for (const dog::BehaviourStep& step : steps) {
+      for (dog::Leg leg : dog::kAllLegs) {
+        const Eigen::Vector3d start = step.start.foot(leg);
+        Cross(cr, f.Px(start.x(), start.y()), half, false, colour);
+      }
+    }
+    if (!steps.empty()) continue;
+    const bool filler = t.transfers_size() == 0;
+    if (filler) {
+      CentroidStyle(cr);
+      SetColour(cr, kPlannedColour, 0.6);
+      for (int i = 0; i < t.states_size() / 12; ++i) {
+        double cx = 0, cy = 0;
+        for (int leg = 0; leg < dog::kNumLegs; ++leg) {
+          cx += t.states(12 * i + 3 * leg) / dog::kNumLegs;
+          cy += t.states(12 * i + 3 * leg + 1) / dog::kNumLegs;
+        }
+        const Eigen::Vector2d p = f.Px(cx, cy);
+        if (i == 0) {
+          cairo_move_to(cr, p.x(), p.y());
+        } else {
+          cairo_line_to(cr, p.x(), p.y());
+        }
+      }
+      cairo_stroke(cr);
+    }
+    for (int i = 0; i < t.actions_size() / 4; ++i) {
+      Cross(cr, f.Px(t.actions(4 * i + 1), t.actions(4 * i + 2)), half, filler, colour);
+    }
+  }
+}
+
+// The legend of a transferred library: a swatch per source library, then the marks.
+std::vector<DogLegendItem> TransferredLegendItems(const std::vector<std::string>& sources,
+                                                  bool demonstrated, bool fillers) {
+  std::vector<DogLegendItem> items;
+  for (size_t i = 0; i < sources.size(); ++i) {
+    items.push_back({Mark::kLegSwatch, sources[i], kSourceColours[i % kSourceColours.size()]});
+  }
+  items.push_back({Mark::kSourceCross, std::string("start foothold, in its source's colour")});
+  if (demonstrated) {
+    items.push_back({Mark::kFootTrace, std::string("moving foot path; thin: trunk path")});
+  }
+  if (fillers) items.push_back({Mark::kFillerStep, std::string("planner filler step target")});
+  return items;
+}
+
 }  // namespace
 
 Eigen::Vector2d DogPicturePixel(const dog::Heightmap& terrain, const Eigen::Vector2d& xy,
@@ -789,8 +934,22 @@ Status RenderDogPicture(const dog::Heightmap& terrain, const records::LibraryFil
 
   // The legend's rows decide the picture's height.
   const double half = std::max(3.0, o.cross_size_m * o.pixels_per_metre / 2);
+  const std::vector<std::string> sources =
+      library != nullptr ? SourceLibraries(*library) : std::vector<std::string>{};
+  std::vector<DogLegendItem> dog_items;
+  if (!sources.empty()) {
+    const bool fillers =
+        std::any_of(library->trajectories().begin(), library->trajectories().end(),
+                    [](const records::Trajectory& t) { return t.transfers_size() == 0; });
+    dog_items = TransferredLegendItems(sources, demonstrations, fillers);
+    for (DogLegendItem& item : LegendItems(false, false, run, goal.has_value())) {
+      dog_items.push_back(std::move(item));
+    }
+  } else {
+    dog_items = LegendItems(planner, demonstrations, run, goal.has_value());
+  }
   std::vector<LegendItem> items;
-  for (const DogLegendItem& item : LegendItems(planner, demonstrations, run, goal.has_value())) {
+  for (const DogLegendItem& item : dog_items) {
     LegendItem generic{{}, item.label, item.own_row};
     if (item.mark != Mark::kNone) {
       generic.mark = [item, half](cairo_t* cr, double x, double y) {
@@ -828,8 +987,12 @@ Status RenderDogPicture(const dog::Heightmap& terrain, const records::LibraryFil
     cairo_save(cr);
     cairo_rectangle(cr, kMapLeft, kMapTop, f.width, f.height);
     cairo_clip(cr);
-    if (library != nullptr) DrawLibrary(cr, *library, demonstrated, f, half);
-    if (demonstrations) DrawDemonstrated(cr, demonstrated, f, half);
+    if (!sources.empty()) {
+      DrawTransferred(cr, *library, demonstrated, sources, f, half);
+    } else {
+      if (library != nullptr) DrawLibrary(cr, *library, demonstrated, f, half);
+      if (demonstrations) DrawDemonstrated(cr, demonstrated, f, half);
+    }
     if (goal.has_value()) GoalMark(cr, f.Px(goal->x(), goal->y()), goal_radius * f.ppm);
     if (run != nullptr) DrawRun(cr, *run, f, half);
     cairo_restore(cr);

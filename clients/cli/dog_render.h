@@ -34,6 +34,15 @@ struct DogPictureOptions {
 ///      line, and each step's four start footholds (its start_feet) as rings and four end
 ///      footholds (end_feet) as dots, in the legs' colours (a foot that stayed put shows a dot
 ///      in a ring);
+///  - with a transferred library (one whose trajectories carry TransferOrigin records: what
+///    `trajlib transfer` stores, thesis figs 4.9-4.11) or a searched path library (its steps
+///    with their transfers and the search's planner filler steps without, fig 4.12), the above
+///    is replaced by: each step in the colour of its source library (TransferOrigin.library,
+///    eight hues in order of first appearance, a legend swatch naming each), a demonstrated step
+///    as its trunk path (thin), the path of each moving foot through its rows (thicker) and a
+///    "+" on each of its four start footholds, a transferred planner step as a "+" on its target;
+///    a filler step (no transfer) as a magenta "×" on its target, the fillers' body centroids
+///    joined by a faint magenta line;
 ///  - with `run`: the trunk's path as a black line, each executed step's landed foot centre as
 ///    a "×" cross in its leg's colour, slowed steps circled in black, steps the planner was
 ///    invoked from boxed in magenta, the start (a white disc with its heading) and, for a run

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "drivers/dog/model.h"
+#include "drivers/dog/recording.h"
 #include "drivers/dog/terrain_generators.h"
 #include "tests/support/dog_behaviours.h"
 #include "tests/support/dog_steps.h"
@@ -218,6 +219,65 @@ TEST(DogRenderTest, DrawsABehaviourLibrarysTrunkPathAndFootholds) {
   EXPECT_GT(CountNear(mixed, px(0.190, 0.095), 1, Cyan), 2);
   EXPECT_TRUE(Red(mixed.At(end)));
   EXPECT_FALSE(Red(mixed.At(end + Eigen::Vector2d(3.5, 0))));
+}
+
+bool SourceBlue(const std::array<int, 3>& c) {
+  return c[0] < 80 && c[1] > 90 && c[1] < 160 && c[2] > 150;
+}
+bool SourceOrange(const std::array<int, 3>& c) {
+  return c[0] > 210 && c[1] > 90 && c[1] < 170 && c[2] < 70;
+}
+bool FillerMagenta(const std::array<int, 3>& c) { return c[0] > 170 && c[1] < 60 && c[2] > 170; }
+
+// Figs 4.9-4.12: a transferred library's steps in their source library's colour (crosses on the
+// start footholds, moving-foot paths), a search's filler steps (no transfer) in magenta.
+TEST(DogRenderTest, ColoursATransferredLibraryBySourceAndFillersApart) {
+  const dog::Heightmap map = Level();
+  records::LibraryFile lib = trajlib::testing::EmptyBehaviourLibrary("moved", "level");
+  const std::vector<dog::BehaviourStep> a =
+      trajlib::testing::AddDemonstration(&lib, DiagonalCrawl(), "a.csv");
+  const std::vector<dog::BehaviourStep> b = trajlib::testing::AddDemonstration(
+      &lib, trajlib::testing::CrawlRecording(0.0, -0.15, 0.001, 0.0, 4), "b.csv");
+  ASSERT_EQ(lib.trajectories_size(), 2);
+  trajlib::testing::TempDir dir;
+  auto px = [&](double x, double y) { return DogPicturePixel(map, {x, y}); };
+  const Eigen::Vector3d a0 = a[0].start.foot(dog::kFL), b0 = b[0].start.foot(dog::kHR);
+
+  // Without transfers: the demonstrations' footholds in the legs' colours, as before.
+  const std::string plain_png = dir.path() + "/plain.png";
+  ASSERT_TRUE(RenderDogPicture(map, &lib, nullptr, std::nullopt, 0, "level", plain_png).ok());
+  const Picture plain = ReadPng(plain_png);
+  EXPECT_EQ(CountNear(plain, px(a0.x(), a0.y()), 3, SourceBlue), 0);
+
+  lib.mutable_trajectories(0)->add_transfers()->set_library("source-a");
+  lib.mutable_trajectories(1)->add_transfers()->set_library("source-b");
+  trajlib::testing::AddCrawlPlan(&lib, map, 0.15, 0.15, 4);  // no transfer: a filler
+  const std::string png = dir.path() + "/transferred.png";
+  const Status st = RenderDogPicture(map, &lib, nullptr, std::nullopt, 0, "level", png);
+  ASSERT_TRUE(st.ok()) << st.ToString();
+  const Picture pic = ReadPng(png);
+  // A "+" on each start foothold in the source's colour: on it and 4 px along its arms.
+  for (const Eigen::Vector2d& d :
+       {Eigen::Vector2d(0, 0), Eigen::Vector2d(4, 0), Eigen::Vector2d(0, 4)}) {
+    EXPECT_TRUE(SourceBlue(pic.At(px(a0.x(), a0.y()) + d))) << d.transpose();
+    EXPECT_TRUE(SourceOrange(pic.At(px(b0.x(), b0.y()) + d))) << d.transpose();
+  }
+  EXPECT_FALSE(Red(pic.At(px(a0.x(), a0.y()))));
+  // The moving foot's path through the rows, mid-flight, in the source's colour.
+  const dog::BehaviourStep& s = a[1];
+  int moving = -1;
+  for (dog::Leg leg : dog::kAllLegs) {
+    if (s.moving[leg]) moving = leg;
+  }
+  ASSERT_GE(moving, 0);
+  const dog::Vector12d mid = dog::FootCentres(s.rows[s.rows.size() / 2]);
+  EXPECT_GT(CountNear(pic, px(mid(3 * moving), mid(3 * moving + 1)), 1, SourceBlue), 1);
+  // The filler's targets: magenta "×" (its FL target at (0.32, 0.225)), centre and a diagonal.
+  EXPECT_TRUE(FillerMagenta(pic.At(px(0.32, 0.225))));
+  EXPECT_TRUE(FillerMagenta(pic.At(px(0.32, 0.225) + Eigen::Vector2d(3, 3))));
+  EXPECT_FALSE(FillerMagenta(pic.At(px(0.32, 0.225) + Eigen::Vector2d(4.5, 0))));
+  // The legend names both sources: its swatches make it at least as tall as the plain one.
+  EXPECT_GE(pic.height, plain.height);
 }
 
 TEST(DogRenderTest, RefusesWhatItCannotDraw) {
