@@ -412,6 +412,11 @@ TEST(CliJsonExperiments, EveryExperimentPrintsOneDocumentOnSuccessAndOnError) {
       {"exp-dog-barrier", "--boards 0 --json", "INVALID_ARGUMENT"},
       {"exp-transfer", "--basis --json", ""},
       {"exp-transfer", "--json", "INVALID_ARGUMENT"},
+      {"exp-transfer",
+       "--modified --only modular-rocks-2b-s1-crawl --json",
+       "",
+       {"/modified/courses/0/replace_seed"}},
+      {"exp-transfer", "--modified --only gap-1b-s1 --json", "INVALID_ARGUMENT"},
       {"exp-demos", "--only gap-1b-s1 --seeds 1 --no-baseline --json", ""},
       {"exp-demos", "--only nosuch --json", "NOT_FOUND"},
   };

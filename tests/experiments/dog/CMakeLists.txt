@@ -53,8 +53,9 @@ target_compile_definitions(exp-demos PRIVATE TRAJLIB_SOURCE_DIR="${PROJECT_SOURC
 add_dependencies(exp-demos trajlib-server)
 trajlib_warnings(exp-demos)
 
-# exp-transfer: library transfer figures (thesis 4.4): the basis's energy curve, self-matching.
-add_executable(exp-transfer exp_transfer_main.cc)
+# exp-transfer: library transfer figures (thesis 4.4): the basis's energy curve, self-matching,
+# the modified terrain (transfer_modified.h).
+add_executable(exp-transfer exp_transfer_main.cc transfer_modified.cc transfer_modified.h)
 target_link_libraries(exp-transfer PRIVATE trajlib_dog_transfer trajlib_dog_sim trajlib_dog_io
                                            trajlib_client CLI11::CLI11
                                            nlohmann_json::nlohmann_json)

@@ -3,7 +3,9 @@
 // demonstration back onto its own source terrain and counts the steps that match within 2 cm and
 // 5° of where they were recorded and the spurious ones matched elsewhere (fig 4.9);
 // `--write-sources DIR` writes each source terrain as PCD so that others can modify one and
-// transfer onto it. In-process: the transfer library the server runs, without DDS.
+// transfer onto it; `--modified` replaces the last part of each rocks source course by new rocks
+// and counts the matches on the unchanged and the replaced part (fig 4.10, transfer_modified.h).
+// In-process: the transfer library the server runs, without DDS.
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
@@ -31,6 +33,7 @@
 #include "server/dog/transfer/default_basis.h"
 #include "server/dog/transfer/library_transfer.h"
 #include "server/dog/transfer/local_frame.h"
+#include "tests/experiments/dog/transfer_modified.h"
 
 namespace {
 
@@ -52,6 +55,8 @@ struct Options {
   int speed_boards =
       0;  ///< --speed: transfer every demonstration onto a course of this many boards
   std::string write_sources;
+  bool modified = false;  ///< --modified: fig 4.10 (transfer_modified.h)
+  trajlib::experiments::ModifiedOptions modify;
   double position_m = 0.02, yaw_deg = 5;  ///< "matched back" tolerance
   transfer::MatchParams match;
 };
@@ -145,6 +150,13 @@ int main(int argc, char** argv) {
   app.add_flag("--self-match", o.self_match,
                "transfer every shipped demonstration back onto its own source terrain");
   app.add_option("--write-sources", o.write_sources, "write every source terrain as DIR/NAME.pcd");
+  app.add_flag("--modified", o.modified,
+               "fig 4.10: each rocks source course with its part after --replace-after replaced "
+               "by new rocks, its demonstrations transferred onto it");
+  app.add_option("--replace-after", o.modify.replace_after, "m: where the new rocks begin")
+      ->capture_default_str();
+  app.add_option("--replace-seed", o.modify.replace_seed, "seed of the new rocks")
+      ->capture_default_str();
   app.add_option("--demos", o.demos, "folder of the joystick scripts")->capture_default_str();
   app.add_option("--only", o.only, "only the scripts whose file name contains this");
   app.add_option("--position-step", o.match.position_step, "m between sampled target origins")
@@ -158,10 +170,11 @@ int main(int argc, char** argv) {
   if (const auto exit = trajlib::client::ParseCommandLine(app, argc, argv, "exp-transfer")) {
     return *exit;
   }
-  if (!o.basis && !o.self_match && o.write_sources.empty() && o.speed_boards == 0) {
-    return Fail(Status::InvalidArgument(
-                    "give --basis, --self-match, --speed BOARDS or --write-sources DIR"),
-                o.as_json);
+  if (!o.basis && !o.self_match && o.write_sources.empty() && o.speed_boards == 0 && !o.modified) {
+    return Fail(
+        Status::InvalidArgument(
+            "give --basis, --self-match, --modified, --speed BOARDS or --write-sources DIR"),
+        o.as_json);
   }
   std::FILE* out = o.as_json ? stderr : stdout;
   json result;
@@ -182,7 +195,7 @@ int main(int argc, char** argv) {
       }
     }
   }
-  if (!o.self_match && o.write_sources.empty() && o.speed_boards == 0) {
+  if (!o.self_match && o.write_sources.empty() && o.speed_boards == 0 && !o.modified) {
     if (o.as_json) trajlib::client::PrintJson(result);
     return 0;
   }
@@ -270,6 +283,37 @@ int main(int argc, char** argv) {
     result["source_steps"] = total;
     result["transfer_seconds"] = seconds;
     result["terrains"] = terrains;
+  }
+  if (o.modified) {
+    json courses = json::array();
+    int on_replaced = 0, back = 0, unchanged = 0;
+    for (const Source& s : *sources) {
+      if (s.name.rfind("modular-rocks", 0) != 0) continue;
+      trajlib::experiments::ModifiedCourseSource m{s.name, &s.terrain, {}, {}};
+      for (size_t i = 0; i < s.demos.size(); ++i) {
+        m.libraries.push_back({s.demos[i], s.name, &s.terrain, &s.libraries[i]});
+        m.steps.push_back(&s.steps[i]);
+      }
+      o.modify.match = o.match;
+      o.modify.verbose = o.verbose;
+      StatusOr<json> c = trajlib::experiments::TransferOntoModified(m, *basis, o.modify, stderr);
+      if (!c.ok()) return Fail(c.status(), o.as_json);
+      on_replaced += (*c)["matches_on_replaced"].get<int>();
+      back += (*c)["unchanged"]["matched_back"].get<int>();
+      unchanged += (*c)["unchanged"]["steps"].get<int>();
+      std::fprintf(out, "%s\n", c->dump().c_str());
+      courses.push_back(std::move(*c));
+    }
+    if (courses.empty()) {
+      return Fail(Status::InvalidArgument("--modified: no modular-rocks source course among the "
+                                          "demonstrations"),
+                  o.as_json);
+    }
+    std::fprintf(out, "modified: %d matches on the replaced part; unchanged part %d of %d back\n",
+                 on_replaced, back, unchanged);
+    result["modified"] = json{{"courses", courses},
+                              {"matches_on_replaced", on_replaced},
+                              {"unchanged_fraction", unchanged > 0 ? 1.0 * back / unchanged : 0.0}};
   }
   if (o.speed_boards > 0) {
     // A course nobody recorded on: modular rocks, seed 5.
