@@ -6,6 +6,8 @@
 #include <cmath>
 #include <numbers>
 
+#include "drivers/dog/terrain_modify.h"
+#include "server/dog/transfer/default_basis.h"
 #include "tests/support/dog_terrains.h"
 
 namespace trajlib::dog::transfer {
@@ -72,6 +74,36 @@ TEST(FeatureMatchTest, ADiscardedStepIsAboveTheThreshold) {
   params.max_error = 2 * error;
   TargetFeatures loose = TargetFeatures::Create(flat, basis, params).value();
   EXPECT_TRUE(loose.Best(step).has_value());
+}
+
+// The calibrated threshold (fig 4.10): on a course whose part from x = 0.6 m on is new rocks, a
+// step on the unchanged part matches back at its place, steps on the new rocks are discarded.
+TEST(FeatureMatchTest, KeepsUnchangedGroundAndDiscardsNewRocks) {
+  const Heightmap source = Rocks();
+  // The server's basis (all terrain kinds, 14 components): with a basis of these rocks alone,
+  // new rocks lie farther from every pose.
+  const PcaBasis basis = FitBasis(DefaultBasisTerrains()).value();
+  const Heightmap target =
+      ReplaceWithNewTerrain(source, TerrainKind::kModularRocks, 9, 0.6).value();
+  TargetFeatures features = TargetFeatures::Create(target, basis, MatchParams{}).value();
+  const SourceStep kept = MakeSourceStep(source, StanceAt(source, 0.38, 0.02, 0.1)).value();
+  double error = 0;
+  const std::optional<Match> m = features.Best(kept, &error);
+  ASSERT_TRUE(m.has_value()) << error;
+  EXPECT_LT((m->frame.origin.head<2>() - kept.frame.origin.head<2>()).norm(), 0.005);
+  // Steps all over the new rocks: with the former threshold, 464 * (4 mm)^2, most of them found
+  // a place to match.
+  int matched = 0;
+  for (double x = 0.75; x <= 1.05 + 1e-9; x += 0.05) {
+    for (double y : {-0.1, 0.0, 0.1}) {
+      const SourceStep step = MakeSourceStep(source, StanceAt(source, x, y, 0.0)).value();
+      if (features.Best(step, &error).has_value()) {
+        ++matched;
+        ADD_FAILURE() << "a step at (" << x << ", " << y << ") matched, error " << error;
+      }
+    }
+  }
+  EXPECT_EQ(matched, 0);
 }
 
 TEST(FeatureMatchTest, RefusesBadParamsAndStepsOffTheirTerrain) {
