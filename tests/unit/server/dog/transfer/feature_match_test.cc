@@ -91,8 +91,8 @@ TEST(FeatureMatchTest, KeepsUnchangedGroundAndDiscardsNewRocks) {
   const std::optional<Match> m = features.Best(kept, &error);
   ASSERT_TRUE(m.has_value()) << error;
   EXPECT_LT((m->frame.origin.head<2>() - kept.frame.origin.head<2>()).norm(), 0.005);
-  // Steps all over the new rocks: with the former threshold, 464 * (4 mm)^2, most of them found
-  // a place to match.
+  // Steps all over the new rocks: with the former threshold, 464 * (4 mm)^2, at least half of
+  // them found a place to match.
   int matched = 0;
   for (double x = 0.75; x <= 1.05 + 1e-9; x += 0.05) {
     for (double y : {-0.1, 0.0, 0.1}) {
