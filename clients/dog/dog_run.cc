@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstdio>
 #include <ctime>
+#include <limits>
+#include <map>
 #include <memory>
 #include <optional>
 #include <span>
@@ -285,8 +287,11 @@ StatusOr<std::optional<Step>> DogRun::Candidate(const Stance& measured, int atte
   }
   if (library_mode_) {
     StatusOr<client::PolicyResult> q = client_.Query(options_.library, Numbers(measured));
-    if (q.ok() && !q->action.empty() && q->action[0] == kBehaviourActionLeg) {
-      auto found = behaviours_.find(q->segment);
+    const bool answered_behaviour =
+        q.ok() && !q->action.empty() && q->action[0] == kBehaviourActionLeg;
+    std::map<uint64_t, BehaviourStep>::const_iterator found = behaviours_.end();
+    if (answered_behaviour) {
+      found = behaviours_.find(q->segment);
       if (found == behaviours_.end()) {
         // Uploaded since the run began: fetch the library's behaviours again, once.
         TRAJLIB_RETURN_IF_ERROR(LoadBehaviours());
@@ -296,6 +301,18 @@ StatusOr<std::optional<Step>> DogRun::Candidate(const Stance& measured, int atte
         return Status::Internal("library '" + options_.library + "' answered behaviour segment " +
                                 std::to_string(q->segment) + ", which it does not hold");
       }
+    }
+    if (attempt == 0 && (q.ok() || q.status().code() == StatusCode::kFailedPrecondition)) {
+      const double answer = !q.ok()              ? std::numeric_limits<double>::infinity()
+                            : answered_behaviour ? FootDistance(measured, found->second.start)
+                                                 : q->distance;
+      if (const auto next = RecordedSuccessor(measured, answer); next != behaviours_.end()) {
+        *segment = next->first;
+        *behaviour = &next->second;
+        return std::optional<Step>(BehaviourAsStep(next->second, measured));
+      }
+    }
+    if (answered_behaviour) {
       *segment = q->segment;
       *behaviour = &found->second;
       return std::optional<Step>(BehaviourAsStep(found->second, measured));
@@ -315,6 +332,19 @@ StatusOr<std::optional<Step>> DogRun::Candidate(const Stance& measured, int atte
   Step step = plan_[plan_next_];
   step.from = measured.foot(step.leg);
   return std::optional<Step>(step);
+}
+
+std::map<uint64_t, BehaviourStep>::const_iterator DogRun::RecordedSuccessor(
+    const Stance& measured, double answer_distance) const {
+  if (last_behaviour_ == 0 || options_.successor_margin < 0) return behaviours_.end();
+  const auto next = behaviours_.find(
+      SegmentId(SegmentTrajectory(last_behaviour_), SegmentIndex(last_behaviour_) + 1));
+  if (next == behaviours_.end()) return next;
+  const double off = FootDistance(measured, next->second.start);
+  if (off > options_.max_behaviour_distance || off > answer_distance + options_.successor_margin) {
+    return behaviours_.end();
+  }
+  return next;
 }
 
 std::string DogRun::BehaviourRefusal(const BehaviourStep& b, const Step& as_step, uint64_t segment,

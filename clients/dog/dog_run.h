@@ -103,6 +103,15 @@ struct DogRunOptions {
   /// twice in a row: answered again right after it was played, it got the robot nowhere, and
   /// the client plans from there.
   double max_behaviour_distance = 0.12;
+  /// Right after a demonstrated step, its recorded successor (the next step of the same
+  /// demonstration: the segment with the next index) is taken instead of the policy query's
+  /// answer when it starts at most this much (m, the four-foot metric) further from the measured
+  /// feet than the answer does, and within max_behaviour_distance. The demonstration's order is
+  /// what the library was built from; on 3 cm steps the stances of a step and the one after next
+  /// are within a centimetre of each other in the metric, and the nearest one can skip a step.
+  /// Negative: always the query's answer (nearest neighbour only). Planner steps are never
+  /// affected (only a behaviour has a recorded successor).
+  double successor_margin = 0.03;
   sim::BehaviourPlaybackParams playback;
   /// A demonstrated step played right after another (nothing executed in between) continues
   /// the previous one's body-controller integrators (sim::BehaviourPlayer::Create); false: each
@@ -203,6 +212,11 @@ class DogRun {
   /// does not hold.
   StatusOr<std::optional<Step>> Candidate(const Stance& measured, int attempt, uint64_t* segment,
                                           const BehaviourStep** behaviour);
+  /// Right after a behaviour: its recorded successor in behaviours_ when it starts within
+  /// max_behaviour_distance of `measured` and at most successor_margin further than the policy
+  /// query's answer (`answer_distance`, m; infinity for none); behaviours_.end() otherwise.
+  std::map<uint64_t, BehaviourStep>::const_iterator RecordedSuccessor(const Stance& measured,
+                                                                      double answer_distance) const;
   /// Why the demonstrated step `b` (segment `segment`) is not played from `measured`; empty
   /// when it is (see DogRunOptions::max_behaviour_distance).
   std::string BehaviourRefusal(const BehaviourStep& b, const Step& as_step, uint64_t segment,
