@@ -3,7 +3,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 #include <numbers>
 #include <optional>
 
@@ -16,47 +15,6 @@ namespace {
 double Yaw(const Eigen::Isometry3d& pose) {
   const Eigen::Matrix3d r = pose.linear();
   return std::atan2(r(1, 0), r(0, 0));
-}
-
-// The signed distance (m) of `p` inside the triangle `c` (either orientation): the least over
-// its edges, negative outside; -infinity for a degenerate triangle. Pure.
-double Clearance(const Eigen::Vector2d& p, const std::array<Eigen::Vector2d, 3>& c) {
-  const Eigen::Vector2d a = c[1] - c[0], b = c[2] - c[0];
-  const double area2 = a.x() * b.y() - a.y() * b.x();
-  if (std::abs(area2) < 1e-9) return -std::numeric_limits<double>::infinity();
-  const double sign = area2 > 0 ? 1.0 : -1.0;
-  double least = std::numeric_limits<double>::infinity();
-  for (int k = 0; k < 3; ++k) {
-    const Eigen::Vector2d e = c[(k + 1) % 3] - c[k];
-    const Eigen::Vector2d n = sign * Eigen::Vector2d(-e.y(), e.x()) / e.norm();
-    least = std::min(least, n.dot(p - c[k]));
-  }
-  return least;
-}
-
-// `p` moved inside the triangle `c` (counter-clockwise or not) until it is at least `margin` from
-// every edge, or to the incentre when the triangle's inradius is smaller; unchanged when it is
-// already. Pure.
-Eigen::Vector2d InsideTriangle(const Eigen::Vector2d& p, const std::array<Eigen::Vector2d, 3>& c,
-                               double margin) {
-  const auto clearance = [&](const Eigen::Vector2d& q) { return Clearance(q, c); };
-  if (!std::isfinite(clearance(p)) || clearance(p) >= margin) return p;
-  Eigen::Vector2d incentre = Eigen::Vector2d::Zero();
-  double perimeter = 0;
-  for (int k = 0; k < 3; ++k) {
-    const double opposite = (c[(k + 2) % 3] - c[(k + 1) % 3]).norm();
-    incentre += opposite * c[k];
-    perimeter += opposite;
-  }
-  incentre /= perimeter;
-  if (clearance(incentre) <= margin) return incentre;
-  // Along p -> incentre the clearance is concave: bisect for the first point with the margin.
-  double lo = 0, hi = 1;
-  for (int i = 0; i < 30; ++i) {
-    const double mid = 0.5 * (lo + hi);
-    (clearance(p + mid * (incentre - p)) >= margin ? hi : lo) = mid;
-  }
-  return p + hi * (incentre - p);
 }
 
 }  // namespace
@@ -140,27 +98,6 @@ StatusOr<BehaviourPlayer> BehaviourPlayer::Create(const BehaviourStep& step,
       return Status::InvalidArgument("the measured feet are not finite");
     p.align_ = AlignFeet(step.start, Stance(*measured_feet));
   }
-  if (params.min_support_margin > 0) {
-    for (Leg leg : kAllLegs) {
-      if (step.moving[leg]) continue;
-      if (p.support_count_ < 3) p.support_[p.support_count_] = leg;
-      ++p.support_count_;
-    }
-    if (p.support_count_ == 3) {
-      // A step whose recorded trunk leaves its recorded support while a foot is in the air (a
-      // dynamic step: falling forward onto a leg) is played as recorded.
-      std::array<Eigen::Vector2d, 3> corners;
-      for (int k = 0; k < 3; ++k) corners[k] = step.start.foot_xy(p.support_[k]);
-      double least = std::numeric_limits<double>::infinity();
-      for (std::size_t i = 0; i < step.rows.size(); ++i) {
-        bool flight = false;
-        for (Leg leg : kAllLegs) flight = flight || !p.stance_[i][leg];
-        if (flight)
-          least = std::min(least, Clearance(step.rows[i].trunk_position.head<2>(), corners));
-      }
-      if (!(least >= -params.dynamic_outside)) p.support_count_ = 0;
-    }
-  }
   p.approach_time_ = ApproachTime(measured_trunk, p.align_ * TrunkPose(step.rows.front()), params);
   return p;
 }
@@ -190,25 +127,8 @@ Vector12d BehaviourPlayer::Update(const Eigen::Isometry3d& measured_trunk,
   // relation to the stance feet. A flight foot's integrator decays towards the offset that puts
   // it where it was recorded in the world, so that it lands on its recorded foothold.
   const Eigen::Isometry3d recorded = TrunkPose(rows_[row_]);
-  Eigen::Isometry3d desired = align_ * recorded;
-  bool moved = false;
-  if (support_count_ == 3) {
-    // The trunk at least min_support_margin inside the measured feet that carry it.
-    std::array<Eigen::Vector2d, 3> corners;
-    for (int k = 0; k < 3; ++k) {
-      const Leg leg = support_[k];
-      corners[k] =
-          (measured_trunk * FootPosition(leg, measured_joints.segment<3>(3 * leg))).head<2>();
-    }
-    const Eigen::Vector2d at = desired.translation().head<2>();
-    Eigen::Vector2d shift = InsideTriangle(at, corners, params_.min_support_margin) - at;
-    const double n = shift.norm();
-    if (n > params_.margin_limit) shift *= params_.margin_limit / n;
-    desired.translation().head<2>() += shift;
-    moved = n > 0;
-  }
-  desired_trunk_ = desired;
-  const bool aligned = moved || !align_.isApprox(Eigen::Isometry3d::Identity(), 0);
+  const Eigen::Isometry3d desired = align_ * recorded;
+  const bool aligned = !align_.isApprox(Eigen::Isometry3d::Identity(), 0);
   Vector12d landing = Vector12d::Zero();
   if (aligned) {
     const Eigen::Isometry3d to_desired = desired.inverse() * recorded;

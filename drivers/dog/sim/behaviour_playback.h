@@ -48,22 +48,6 @@ struct BehaviourPlaybackParams {
   /// --no-playback-align).
   bool align_to_feet = true;
   double press_ramp = 0.1;
-  /// Static margin (m): in a step with three support legs (the legs that do not move in it),
-  /// the body controller's desired trunk position (x, y) is pushed inside the triangle of
-  /// their measured feet until it is at least this far from every edge (the incentre when the
-  /// triangle is smaller), moved at most `margin_limit` (m) from the aligned recorded pose; z and
-  /// orientation stay the recorded ones, a flight foot still heads for its recorded foothold.
-  /// 0 (the default): the aligned recorded pose. Off because 0.02 did not help on the rocks
-  /// demonstrations (exp-demos --support-margin 0.02: 42 of 60 on the first six scripts against
-  /// 46 without; the s1 crawl 5 of 10 against 10).
-  double min_support_margin = 0;
-  double margin_limit = 0.03;
-  /// A step whose recorded trunk comes more than this (m, >= 0) outside the triangle of its
-  /// support feet (recorded start) at a row with a foot in the air (debounced) is a dynamic one
-  /// (the gap crossings' fall forward onto a leg): min_support_margin does not apply to it. The
-  /// static steps of the shipped s1 reverse, s2 crawl and gap 1 crossings keep 0.9-4.9 cm
-  /// inside in flight; the gap lunge is 4.3 cm outside.
-  double dynamic_outside = 0.0;
 };
 
 /// The approach time (s) from `measured_trunk` to `recorded_start` (both trunk to world):
@@ -87,11 +71,10 @@ Vector12d CubicJoints(const Vector12d& from, const Vector12d& to, double t, doub
 /// `from_joints` to the first row's angles over approach_time()), then row i of the step
 /// (i = 1 .. rows − 1, one per period; row 0 is the approach's end). Each target is corrected by
 /// the body controller: its desired trunk is the current row's recorded pose (row 0's during the
-/// approach), moved with the feet (align_to_feet) and kept inside the support
-/// (min_support_margin; desired_trunk()); a foot is in stance where the step's debounced contacts
-/// (segmentation.h DebouncedContacts with the segmentation's holds, over the step's rows) say it is
-/// down, so the recorded flight foot's integrator decays to zero and it lands where it was recorded
-/// relative to the trunk. A leg whose corrected foot is out of reach keeps its previous target
+/// approach); a foot is in stance where the step's debounced contacts (segmentation.h
+/// DebouncedContacts with the segmentation's holds, over the step's rows) say it is down, so the
+/// recorded flight foot's integrator decays to zero and it lands where it was recorded relative
+/// to the trunk. A leg whose corrected foot is out of reach keeps its previous target
 /// (ik_failures()); a leg with a zero integrator gets the recorded (or spline) angles exactly.
 /// After the last row the last targets are held. Not thread-safe; deterministic.
 class BehaviourPlayer {
@@ -131,9 +114,6 @@ class BehaviourPlayer {
   bool done() const { return clock_ >= duration() - 1e-9; }
   /// Which feet the body controller treats as on the ground at row i (debounced).
   const std::array<bool, kNumLegs>& stance(std::size_t i) const { return stance_[i]; }
-  /// The trunk pose (trunk to world) the body controller tracked in the last Update: the row's
-  /// recorded pose, aligned (align_to_feet) and pushed inside the support (min_support_margin).
-  const Eigen::Isometry3d& desired_trunk() const { return desired_trunk_; }
   const Vector12d& integrators() const { return integrators_; }
   const Vector12d& joint_targets() const { return command_; }
   int ik_failures() const { return ik_failures_; }
@@ -149,10 +129,6 @@ class BehaviourPlayer {
   double clock_ = 0;
   std::size_t row_ = 0;
   Eigen::Isometry3d align_ = Eigen::Isometry3d::Identity();  ///< recorded -> played world poses
-  /// The three support legs (min_support_margin); support_count_ != 3: none.
-  std::array<Leg, 3> support_{};
-  int support_count_ = 0;
-  Eigen::Isometry3d desired_trunk_ = Eigen::Isometry3d::Identity();
   Vector12d command_ = Vector12d::Zero();
   Vector12d desired_ = Vector12d::Zero();  ///< the body-corrected targets, before joint tracking
   Vector12d integrators_ = Vector12d::Zero();

@@ -64,8 +64,6 @@ struct Options {
   bool detail = false;  ///< every run's steps and rejections on stderr
   /// Playback relative to the feet (BehaviourPlaybackParams::align_to_feet, the default).
   bool align = sim::BehaviourPlaybackParams{}.align_to_feet;
-  /// m; BehaviourPlaybackParams::min_support_margin.
-  double support_margin = sim::BehaviourPlaybackParams{}.min_support_margin;
 };
 
 void AddOptions(CLI::App& app, Options* o) {
@@ -94,11 +92,6 @@ void AddOptions(CLI::App& app, Options* o) {
   app.add_flag("--playback-align{true},!--no-playback-align", o->align,
                "play each step relative to where the feet stand (align_to_feet, the default) or "
                "at the recorded trunk poses (--no-playback-align)");
-  app.add_option("--support-margin", o->support_margin,
-                 "keep the trunk this far (m) inside the support feet in playback "
-                 "(min_support_margin; 0: off)")
-      ->capture_default_str()
-      ->check(CLI::Range(0.0, 0.1));
   app.add_flag("--detail", o->detail,
                "print every run's steps (time, leg, segment, target, landed) and rejections on "
                "stderr");
@@ -241,7 +234,6 @@ StatusOr<dog::DogRunResult> RunOnce(trajlib::client::Client& client, const Optio
   ro.time_limit_s = o.time_limit;
   ro.step.reach_drop_rate = 0.1;  // as trajlib-dog run
   ro.playback.align_to_feet = o.align;
-  ro.playback.min_support_margin = o.support_margin;
   return dog::DogRun(client, world, ro).Run();
 }
 

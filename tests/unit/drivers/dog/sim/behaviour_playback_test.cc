@@ -6,7 +6,6 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <numbers>
 #include <string>
@@ -294,7 +293,6 @@ TEST(BehaviourPlaybackTest, AlignedPlaybackTracksTheMovedTrunkAndLandsOnTheRecor
 
   // Unaligned (no feet given, or align_to_feet off) the controller pulls the trunk back right.
   p.align_to_feet = false;
-  p.min_support_margin = 0;
   StatusOr<BehaviourPlayer> world_frame =
       BehaviourPlayer::Create(recorded_step, trunk, HomeJointAngles(), p, Vector12d::Zero(), feet);
   ASSERT_TRUE(world_frame.ok());
@@ -302,89 +300,6 @@ TEST(BehaviourPlaybackTest, AlignedPlaybackTracksTheMovedTrunkAndLandsOnTheRecor
   q = HomeJointAngles();
   while (world_frame->row() < 39) q = world_frame->Update(trunk, q, 0.01);
   EXPECT_GT(world_frame->integrators()[3 * kFR + 1], 0.005);  // FR moves left: the trunk right
-}
-
-// The signed distance (m) of `p` inside the triangle of `legs`' feet in `feet` (x, y): the least
-// over its edges, negative outside.
-double Clearance(const Eigen::Vector2d& p, const Vector12d& feet, const std::array<Leg, 3>& legs) {
-  std::array<Eigen::Vector2d, 3> c;
-  for (int k = 0; k < 3; ++k) c[k] = feet.segment<2>(3 * legs[k]);
-  const Eigen::Vector2d a = c[1] - c[0], b = c[2] - c[0];
-  const double sign = a.x() * b.y() - a.y() * b.x() > 0 ? 1.0 : -1.0;
-  double least = 1e9;
-  for (int k = 0; k < 3; ++k) {
-    const Eigen::Vector2d e = c[(k + 1) % 3] - c[k];
-    const Eigen::Vector2d n = sign * Eigen::Vector2d(-e.y(), e.x()) / e.norm();
-    least = std::min(least, n.dot(p - c[k]));
-  }
-  return least;
-}
-
-TEST(BehaviourPlaybackTest, TheDesiredTrunkKeepsTheStaticMarginOverTheSupportFeet) {
-  // FL moves; FR, HL and HR carry the trunk. The dog stands with the trunk right above the
-  // FR-HL diagonal of its measured feet: on the support triangle's edge, no static margin. In
-  // the recording FR and HL stood `outward` (m) further from HR, so the recorded trunk was that
-  // far inside (negative: outside, a dynamic step).
-  const Eigen::Isometry3d trunk = TrunkPose(SyntheticStep().rows.front());
-  const Vector12d q = HomeJointAngles();
-  const Vector12d feet = FootPositions(trunk, q);
-  const std::array<Leg, 3> support = {kFR, kHL, kHR};
-  ASSERT_NEAR(Clearance(trunk.translation().head<2>(), feet, support), 0, 1e-3);
-  const Eigen::Vector2d away =
-      (feet.segment<2>(3 * kFR) + feet.segment<2>(3 * kHL) - 2 * feet.segment<2>(3 * kHR))
-          .normalized();
-  const auto recorded = [&](double outward) {
-    BehaviourStep step = SyntheticStep();
-    step.start = Stance(feet);
-    for (Leg leg : {kFR, kHL}) step.start.feet.segment<2>(3 * leg) += outward * away;
-    step.moving = {true, false, false, false};
-    return step;
-  };
-  BehaviourPlaybackParams p;
-  p.lead_rows = 0;
-  p.align_to_feet = false;
-  p.min_support_margin = 0.02;
-  const auto played = [&](const BehaviourStep& step, const BehaviourPlaybackParams& params) {
-    StatusOr<BehaviourPlayer> player =
-        BehaviourPlayer::Create(step, trunk, q, params, Vector12d::Zero(), feet);
-    EXPECT_TRUE(player.ok());
-    player->Update(trunk, q, 0.01);
-    return *std::move(player);
-  };
-
-  BehaviourPlayer kept = played(recorded(0.005), p);
-  // Pushed inside just far enough, horizontally, within the limit.
-  const Eigen::Vector3d d = kept.desired_trunk().translation();
-  EXPECT_NEAR(Clearance(d.head<2>(), feet, support), p.min_support_margin, 1e-6);
-  EXPECT_LE((d - trunk.translation()).norm(), p.margin_limit + 1e-12);
-  EXPECT_NEAR(d.z(), trunk.translation().z(), 1e-12);
-  EXPECT_TRUE(kept.desired_trunk().linear().isApprox(trunk.linear(), 1e-12));
-  // The stance feet push the trunk that way: their integrators move them the other way.
-  for (int i = 0; i < 10; ++i) kept.Update(trunk, q, 0.01);
-  const Eigen::Vector3d pushed = d - trunk.translation();
-  for (Leg leg : support) {
-    EXPECT_LT(kept.integrators().segment<3>(3 * leg).dot(pushed), 0) << LegName(leg);
-  }
-  // A margin larger than the triangle's inradius: towards the incentre, at most margin_limit.
-  BehaviourPlaybackParams wide = p;
-  wide.min_support_margin = 0.2;
-  EXPECT_NEAR(
-      (played(recorded(0.005), wide).desired_trunk().translation() - trunk.translation()).norm(),
-      p.margin_limit, 1e-9);
-
-  // The recorded pose: with the margin off, for a step recorded with its trunk outside the
-  // support in flight (dynamic), and for a step without three support legs.
-  BehaviourPlaybackParams off = p;
-  off.min_support_margin = 0;
-  EXPECT_TRUE(played(recorded(0.005), off).desired_trunk().isApprox(trunk, 1e-12));
-  EXPECT_TRUE(played(recorded(-0.01), p).desired_trunk().isApprox(trunk, 1e-12));
-  EXPECT_TRUE(played(recorded(0.005), BehaviourPlaybackParams{})
-                  .desired_trunk()
-                  .isApprox(AlignFeet(recorded(0.005).start, Stance(feet)) * trunk,
-                            1e-12));  // off by default
-  BehaviourStep two = recorded(0.005);
-  two.moving = {true, true, false, false};
-  EXPECT_TRUE(played(two, p).desired_trunk().isApprox(trunk, 1e-12));
 }
 
 TEST(BehaviourPlaybackTest, RefusesAStepWithoutRowsOrOffTheControlPeriod) {
