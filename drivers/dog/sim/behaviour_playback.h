@@ -44,10 +44,9 @@ struct BehaviourPlaybackParams {
   /// controller tracks (and the approach's end), so the trunk keeps its recorded place over
   /// the stance feet (its static margin) after a slip or an offset start; each flight foot still
   /// lands on its recorded foothold in the world (its integrator decays towards that offset
-  /// instead of zero). false (the default): the recorded world poses. Off by default: on the
-  /// rocks demonstrations it helps (exp-demos --playback-align), but on a flat crawl of 3 cm
-  /// steps from a start 1 cm and 3° off the policy query then answered a step two ahead.
-  bool align_to_feet = false;
+  /// instead of zero). The default; false: the recorded world poses (exp-demos
+  /// --no-playback-align).
+  bool align_to_feet = true;
   double press_ramp = 0.1;
 };
 

@@ -62,7 +62,8 @@ struct Options {
   bool baseline = true;
   bool as_json = false;
   bool detail = false;  ///< every run's steps and rejections on stderr
-  bool align = false;   ///< playback relative to the feet (BehaviourPlaybackParams::align_to_feet)
+  /// Playback relative to the feet (BehaviourPlaybackParams::align_to_feet, the default).
+  bool align = sim::BehaviourPlaybackParams{}.align_to_feet;
 };
 
 void AddOptions(CLI::App& app, Options* o) {
@@ -88,9 +89,9 @@ void AddOptions(CLI::App& app, Options* o) {
       ->check(CLI::Range(1.0, 3600.0));
   app.add_flag("!--no-baseline", o->baseline, "skip the planner-only runs on gap and barrier");
   app.add_flag("--json", o->as_json, "print the results as one JSON object");
-  app.add_flag("--playback-align", o->align,
-               "play each step relative to where the feet stand (align_to_feet) instead of at "
-               "the recorded trunk poses");
+  app.add_flag("--playback-align{true},!--no-playback-align", o->align,
+               "play each step relative to where the feet stand (align_to_feet, the default) or "
+               "at the recorded trunk poses (--no-playback-align)");
   app.add_flag("--detail", o->detail,
                "print every run's steps (time, leg, segment, target, landed) and rejections on "
                "stderr");
