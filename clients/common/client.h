@@ -138,7 +138,7 @@ struct FootstepResult {
 
 /// The server's progress on a transfer service call (trajlib/transfer/control).
 struct TransferProgress {
-  std::string stage;  ///< "basis", "matching", "storing", "searching"
+  std::string stage;  ///< "loading", "basis", "matching", "storing", "searching"
   uint32_t done = 0;  ///< of `total` units of the stage
   uint32_t total = 0;
 };

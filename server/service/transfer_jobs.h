@@ -37,7 +37,7 @@ class TransferJob {
 
  private:
   mutable std::mutex mutex_;
-  std::string stage_;
+  std::string stage_ = "loading";  ///< until the first Report: the request's inputs being read
   std::size_t done_ = 0;
   std::size_t total_ = 0;
   std::atomic<bool> cancelled_{false};

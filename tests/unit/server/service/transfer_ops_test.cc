@@ -31,6 +31,8 @@ TEST(TransferJobsTest, ACancelReachesTheJobInFlight) {
   ASSERT_NE(job, nullptr);
   EXPECT_FALSE(job->cancelled());
   EXPECT_EQ(jobs.Find(key), job);
+  // Polled before its handler reports anything, a job in flight still names a stage.
+  EXPECT_EQ(job->snapshot().stage, "loading");
   job->Report("matching", 3, 10);
   const TransferJob::Snapshot s = job->snapshot();
   EXPECT_EQ(s.stage, "matching");
