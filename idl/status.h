@@ -27,6 +27,8 @@ enum class StatusCode : int32_t {
   kIo = 10,                 ///< Operating-system or SQLite I/O failed.
   kUnimplemented = 11,      ///< The server does not offer this operation.
   kCancelled = 12,          ///< The operation was stopped (shutdown).
+  kPermissionDenied = 13,   ///< The caller's role may not do this (a secured deployment:
+                            ///< deploy/security/README.md).
 };
 
 /// Name of a code, e.g. "NOT_FOUND". Unknown values give "UNKNOWN".
@@ -64,6 +66,9 @@ class [[nodiscard]] Status {
   static Status Io(std::string m) { return {StatusCode::kIo, std::move(m)}; }
   static Status Unimplemented(std::string m) { return {StatusCode::kUnimplemented, std::move(m)}; }
   static Status Cancelled(std::string m) { return {StatusCode::kCancelled, std::move(m)}; }
+  static Status PermissionDenied(std::string m) {
+    return {StatusCode::kPermissionDenied, std::move(m)};
+  }
 
   bool ok() const { return code_ == StatusCode::kOk; }
   StatusCode code() const { return code_; }

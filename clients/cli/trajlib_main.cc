@@ -17,6 +17,7 @@
 #include "clients/common/json_output.h"
 #include "clients/common/progress.h"
 #include "idl/dds/participant.h"
+#include "idl/dds/security.h"
 
 namespace {
 
@@ -26,7 +27,8 @@ using trajlib::cli::Command;
 /// The options every command takes, before or after it.
 struct GlobalOptions {
   trajlib::client::ClientOptions client;
-  std::string config;  ///< Cyclone DDS XML (empty: $CYCLONEDDS_URI)
+  std::string config;    ///< Cyclone DDS XML (empty: $CYCLONEDDS_URI)
+  std::string security;  ///< security folder (empty: DDS Security off)
   double timeout_s = 10;
   bool as_json = false;
 };
@@ -35,6 +37,9 @@ void AddGlobalOptions(CLI::App& app, GlobalOptions* g) {
   app.add_option("--domain", g->client.domain, "DDS domain id of the server")
       ->capture_default_str();
   app.add_option("--config", g->config, "Cyclone DDS XML configuration (default: $CYCLONEDDS_URI)");
+  app.add_option("--security", g->security,
+                 "this client's security folder (deploy/security/make-certs DIR/robot, "
+                 "DIR/operator or DIR/admin): DDS Security on");
   app.add_option("--timeout", g->timeout_s, "seconds to wait for the server")
       ->capture_default_str();
   app.add_flag("--json", g->as_json, "print one JSON document on stdout");
@@ -48,6 +53,7 @@ int Exit(const Status& s, bool as_json) {
 /// The DDS configuration and the client's deadlines from the global options.
 Status Configure(GlobalOptions* g) {
   if (!g->config.empty()) TRAJLIB_RETURN_IF_ERROR(trajlib::dds::UseConfigFile(g->config));
+  if (!g->security.empty()) TRAJLIB_RETURN_IF_ERROR(trajlib::dds::UseSecurity(g->security, false));
   if (!(g->timeout_s >= 0.001 && g->timeout_s <= 86400)) {
     return Status::InvalidArgument("--timeout must be between 0.001 and 86400 s");
   }
@@ -90,8 +96,8 @@ int main(int argc, char** argv) {
       cli::TerrainCommand(app), cli::DemoCommand(app),   cli::TransferCommand(app),
       cli::SearchCommand(app)};
   constexpr const char* kFooter =
-      "Options of every command, before or after it: --domain N, --config FILE, --timeout S, "
-      "--json (see trajlib --help).";
+      "Options of every command, before or after it: --domain N, --config FILE, --security DIR, "
+      "--timeout S, --json (see trajlib --help).";
   for (const Command& command : commands) {
     command.app->footer(kFooter);
     for (CLI::App* sub : command.app->get_subcommands({})) sub->footer(kFooter);  // terrain's

@@ -18,6 +18,7 @@
 #include "drivers/dog/io/point_cloud_io.h"
 #include "drivers/dog/terrain_record.h"
 #include "idl/dds/participant.h"
+#include "idl/dds/security.h"
 #include "idl/plural.h"
 
 namespace trajlib::dog {
@@ -170,6 +171,9 @@ CLI::App* AddRunCommand(CLI::App& app, RunCommandArgs* a) {
   run->add_option("--domain", a->domain, "DDS domain id of the server")->capture_default_str();
   run->add_option("--config", a->config,
                   "Cyclone DDS XML configuration (default: $CYCLONEDDS_URI)");
+  run->add_option("--security", a->security,
+                  "this robot's security folder (deploy/security/make-certs DIR/robot): DDS "
+                  "Security on");
   run->add_option("--terrain", a->terrain, "terrain name in the store")->required();
   run->add_option("--terrain-file", a->terrain_file,
                   "the terrain as PCD/PLY: checked against the stored one, imported when the "
@@ -236,6 +240,10 @@ int RunRunCommand(const RunCommandArgs& a) {
   if (!mode.ok()) return fail(mode.status());
   if (!a.config.empty()) {
     const Status st = dds::UseConfigFile(a.config);
+    if (!st.ok()) return fail(st);
+  }
+  if (!a.security.empty()) {
+    const Status st = dds::UseSecurity(a.security, false);
     if (!st.ok()) return fail(st);
   }
   if (!a.trace_file.empty()) {

@@ -12,7 +12,8 @@ namespace trajlib::dog {
 
 struct RunCommandArgs {
   uint32_t domain = 0;
-  std::string config;  ///< Cyclone XML; default $CYCLONEDDS_URI
+  std::string config;    ///< Cyclone XML; default $CYCLONEDDS_URI
+  std::string security;  ///< security folder (empty: DDS Security off)
   std::string terrain;
   std::string terrain_file;
   std::vector<double> start;  ///< x, y, yaw; default: 0.15 m into the terrain, middle of y

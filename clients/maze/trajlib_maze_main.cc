@@ -25,6 +25,7 @@
 #include "drivers/maze/simulator.h"
 #include "drivers/maze/trace.h"
 #include "idl/dds/participant.h"
+#include "idl/dds/security.h"
 #include "idl/plural.h"
 
 namespace {
@@ -73,7 +74,8 @@ json StartJson(const StartResult& r, uint64_t seed) {
 /// The command line of trajlib-maze.
 struct Args {
   std::string maze_file;
-  std::string config;  ///< Cyclone DDS XML (empty: $CYCLONEDDS_URI)
+  std::string config;    ///< Cyclone DDS XML (empty: $CYCLONEDDS_URI)
+  std::string security;  ///< security folder (empty: DDS Security off)
   std::string driver = "sim";
   trajlib::maze_client::RunOptions run;
   trajlib::client::ClientOptions client;
@@ -107,6 +109,9 @@ void AddServerOptions(CLI::App& app, Args* a) {
   app.add_option("--domain", a->client.domain, "DDS domain id of the server")
       ->capture_default_str();
   app.add_option("--config", a->config, "Cyclone DDS XML configuration (default: $CYCLONEDDS_URI)");
+  app.add_option("--security", a->security,
+                 "this robot's security folder (deploy/security/make-certs DIR/robot): DDS "
+                 "Security on");
   app.add_option("--timeout", a->timeout_s, "seconds to wait for the server")
       ->capture_default_str();
   app.add_option("--policy-timeout", a->policy_timeout_s,
@@ -241,6 +246,7 @@ Status CheckInputs(Args* a, std::optional<maze::Layout>* layout) {
 /// The DDS configuration, the client's deadlines from the flags, and the connection.
 StatusOr<std::unique_ptr<Client>> Connect(Args* a) {
   if (!a->config.empty()) TRAJLIB_RETURN_IF_ERROR(trajlib::dds::UseConfigFile(a->config));
+  if (!a->security.empty()) TRAJLIB_RETURN_IF_ERROR(trajlib::dds::UseSecurity(a->security, false));
   trajlib::client::ClientOptions& o = a->client;
   o.connect_timeout = std::chrono::milliseconds(static_cast<int64_t>(a->timeout_s * 1000));
   o.call_timeout = std::max<std::chrono::nanoseconds>(o.call_timeout, o.connect_timeout * 3);

@@ -17,6 +17,8 @@ add_library(trajlib_dds STATIC
   payload.h
   rpc_client.h
   rpc_server.h
+  security.cc
+  security.h
   server_announce.cc
   server_announce.h
   server_match.cc

@@ -19,6 +19,8 @@ Status FromDds(dds_return_t rc, std::string_view call) {
       return Status::ResourceExhausted(std::move(message));
     case DDS_RETCODE_UNSUPPORTED:
       return Status::Unimplemented(std::move(message));
+    case DDS_RETCODE_NOT_ALLOWED_BY_SECURITY:  // this participant's permissions do not grant it
+      return Status::PermissionDenied(std::move(message));
     case DDS_RETCODE_PRECONDITION_NOT_MET:
     case DDS_RETCODE_NOT_ENABLED:
     case DDS_RETCODE_ILLEGAL_OPERATION:

@@ -5,6 +5,8 @@
 #include <filesystem>
 #include <fstream>
 
+#include "idl/dds/security.h"
+
 namespace trajlib::dds {
 
 StatusOr<Entity> CreateParticipant(uint32_t domain) {
@@ -13,7 +15,14 @@ StatusOr<Entity> CreateParticipant(uint32_t domain) {
     return Status::InvalidArgument("DDS domain id " + std::to_string(domain) +
                                    " is out of range 0..230");
   }
-  return MakeEntity(dds_create_participant(domain, nullptr, nullptr), "dds_create_participant");
+  StatusOr<Entity> participant =
+      MakeEntity(dds_create_participant(domain, nullptr, nullptr), "dds_create_participant");
+  if (!participant.ok() && !SecurityRole().empty()) {
+    return participant.status().WithContext("DDS Security refused this participant's " +
+                                            std::string(SecurityRole()) +
+                                            " credentials (Cyclone DDS logs why on stderr)");
+  }
+  return participant;
 }
 
 Status UseConfigFile(const std::string& path) {

@@ -15,6 +15,7 @@
 #include "idl/dds/entity.h"
 #include "idl/dds/qos.h"
 #include "idl/dds/reply_routes.h"
+#include "idl/dds/security.h"
 #include "idl/dds/server_announce.h"
 #include "idl/dds/server_match.h"
 #include "idl/status.h"
@@ -56,6 +57,10 @@ uint64_t RandomClientId();
 /// WaitForServer, or (after a restart) the one that replaces it; a reply from another while
 /// that one is still there fails the call with kFailedPrecondition naming both, and every later
 /// call with it (ServerMatch). The check costs one comparison per reply taken.
+///
+/// Secured (UseSecurity): the requests of a service whose operations belong to different roles
+/// (S::kByRole) are written in this process's RolePartition, the only one its permissions let
+/// it write them in; the others' in the default partition, as without security.
 ///
 /// Thread-compatible: one thread calls at a time. Several clients, each in its own thread,
 /// may share a participant. Not movable (the topic filter points at it).
@@ -125,6 +130,7 @@ class RpcClient {
   ServerMatch match_;
   Entity request_topic_;
   Entity reply_topic_;
+  Entity publisher_;  // kByRole services when secured: the request writer's, in the role partition
   Entity writer_;
   Entity subscriber_;
   Entity reader_;
@@ -158,9 +164,20 @@ StatusOr<std::unique_ptr<RpcClient<S>>> RpcClient<S>::Create(dds_entity_t partic
   filter.arg = c.get();
   TRAJLIB_RETURN_IF_ERROR(FromDds(dds_set_topic_filter_extended(c->reply_topic_.get(), &filter),
                                   "dds_set_topic_filter_extended"));
+  dds_entity_t publisher = participant;
+  if (S::kByRole && !SecurityRole().empty()) {
+    QosPtr pub_qos(dds_create_qos());
+    const std::string role_partition = RolePartition(SecurityRole());
+    const char* role_partitions[1] = {role_partition.c_str()};
+    dds_qset_partition(pub_qos.get(), 1, role_partitions);
+    TRAJLIB_ASSIGN_OR_RETURN(c->publisher_,
+                             MakeEntity(dds_create_publisher(participant, pub_qos.get(), nullptr),
+                                        "dds_create_publisher(request)"));
+    publisher = c->publisher_.get();
+  }
   TRAJLIB_ASSIGN_OR_RETURN(
       c->writer_,
-      MakeEntity(dds_create_writer(participant, c->request_topic_.get(), qos.get(), nullptr),
+      MakeEntity(dds_create_writer(publisher, c->request_topic_.get(), qos.get(), nullptr),
                  "dds_create_writer(request)"));
   // Partition is a subscriber's QoS: the reply reader gets a subscriber of its own.
   QosPtr sub_qos(dds_create_qos());

@@ -13,6 +13,7 @@
 #include <memory>
 #include <mutex>
 #include <string>
+#include <string_view>
 #include <thread>
 #include <unordered_map>
 #include <unordered_set>
@@ -23,6 +24,7 @@
 #include "idl/dds/entity.h"
 #include "idl/dds/qos.h"
 #include "idl/dds/reply_routes.h"
+#include "idl/dds/security.h"
 #include "idl/status.h"
 
 namespace trajlib::dds {
@@ -82,6 +84,17 @@ class ReplyCache {
   std::unordered_map<uint64_t, typename std::list<Entry>::iterator> index_;
 };
 
+/// A secured server's check of each request of a service against its writer's role
+/// (security.h): the request reader listens in `partitions` instead of the default partition,
+/// and a request that `admit` refuses, given the role of its writer (RequestRole; empty when
+/// the writer has none), is answered with that Status and never handled nor cached. An empty
+/// `admit`: no check, the default partition.
+template <typename Request>
+struct Admission {
+  std::vector<std::string> partitions;
+  std::function<Status(const Request&, std::string_view role)> admit;
+};
+
 /// Answers requests of service S (see services.h).
 ///
 /// Two modes:
@@ -120,8 +133,10 @@ class RpcServer {
   ~RpcServer() { Stop(); }
 
   /// `workers`: handler threads in kWorker mode (at least 1); ignored in kInline mode.
+  /// `admission`: kWorker mode only (kInvalidArgument in kInline mode).
   static StatusOr<std::unique_ptr<RpcServer>> Create(dds_entity_t participant, Mode mode,
-                                                     Handler handler, size_t workers = 1);
+                                                     Handler handler, size_t workers = 1,
+                                                     Admission<Request> admission = {});
 
   /// Stops answering; returns when the requests in hand (if any) have been answered. Requests
   /// queued for the worker pool and not begun are dropped.
@@ -142,6 +157,9 @@ class RpcServer {
   void HandleOne(const Request& request, Reply* reply);
   /// Handles a request taken by the worker thread and writes its reply.
   void Serve(std::unique_ptr<Sample<Request>> request);
+  /// In kWorker mode with an admission check: answers `request` with its refusal and returns
+  /// true when its writer `publication` may not send it.
+  bool Refused(const Request& request, dds_instance_handle_t publication);
   /// Writes `reply` to its requester. Requires mutex_.
   void WriteLocked(const Reply* reply) {
     (void)dds_write(routes_->Writer(reply->client_id), reply);
@@ -154,9 +172,11 @@ class RpcServer {
 
   Mode mode_ = Mode::kInline;
   Handler handler_;
+  Admission<Request> admission_;
   Entity request_topic_;
   Entity reply_topic_;
   Entity writer_;
+  Entity subscriber_;  // with an admission check: the request reader's, in its partitions
   Entity reader_;
   Entity read_condition_;
   Entity stop_condition_;
@@ -182,11 +202,16 @@ class RpcServer {
 
 template <typename S>
 StatusOr<std::unique_ptr<RpcServer<S>>> RpcServer<S>::Create(dds_entity_t participant, Mode mode,
-                                                             Handler handler, size_t workers) {
+                                                             Handler handler, size_t workers,
+                                                             Admission<Request> admission) {
   if (workers == 0) return Status::InvalidArgument("an RpcServer needs at least one worker");
+  if (admission.admit && mode == Mode::kInline) {
+    return Status::InvalidArgument("an RpcServer checks requests by role in kWorker mode only");
+  }
   std::unique_ptr<RpcServer> s(new RpcServer());
   s->mode_ = mode;
   s->handler_ = std::move(handler);
+  s->admission_ = std::move(admission);
   QosPtr qos = RequestReplyQos();
   TRAJLIB_ASSIGN_OR_RETURN(s->request_topic_,
                            MakeEntity(dds_create_topic(participant, S::RequestDescriptor(),
@@ -212,9 +237,20 @@ StatusOr<std::unique_ptr<RpcServer<S>>> RpcServer<S>::Create(dds_entity_t partic
     TRAJLIB_ASSIGN_OR_RETURN(s->reader_, MakeEntity(reader, "dds_create_reader(request)"));
     return s;
   }
+  dds_entity_t subscriber = participant;
+  if (s->admission_.admit) {
+    QosPtr sub_qos(dds_create_qos());
+    std::vector<const char*> partitions;
+    for (const std::string& p : s->admission_.partitions) partitions.push_back(p.c_str());
+    dds_qset_partition(sub_qos.get(), static_cast<uint32_t>(partitions.size()), partitions.data());
+    TRAJLIB_ASSIGN_OR_RETURN(s->subscriber_,
+                             MakeEntity(dds_create_subscriber(participant, sub_qos.get(), nullptr),
+                                        "dds_create_subscriber(request)"));
+    subscriber = s->subscriber_.get();
+  }
   TRAJLIB_ASSIGN_OR_RETURN(
       s->reader_,
-      MakeEntity(dds_create_reader(participant, s->request_topic_.get(), qos.get(), nullptr),
+      MakeEntity(dds_create_reader(subscriber, s->request_topic_.get(), qos.get(), nullptr),
                  "dds_create_reader(request)"));
   TRAJLIB_ASSIGN_OR_RETURN(s->read_condition_,
                            MakeEntity(dds_create_readcondition(s->reader_.get(), DDS_ANY_STATE),
@@ -301,6 +337,7 @@ void RpcServer<S>::WorkerLoop() {
       const dds_return_t n = dds_take(read_condition_.get(), buffers, &info, 1, 1);
       if (n <= 0) break;
       if (!info.valid_data) continue;
+      if (Refused(**request, info.publication_handle)) continue;
       const Key key((*request)->client_id, (*request)->request_id);
       {
         std::lock_guard<std::mutex> lock(mutex_);
@@ -328,6 +365,20 @@ void RpcServer<S>::WorkerLoop() {
     const dds_return_t rc = dds_waitset_wait(waitset_.get(), nullptr, 0, DDS_INFINITY);
     if (rc < 0) return;
   }
+}
+
+template <typename S>
+bool RpcServer<S>::Refused(const Request& request, dds_instance_handle_t publication) {
+  if (!admission_.admit) return false;
+  const Status verdict = admission_.admit(request, RequestRole(reader_.get(), publication));
+  if (verdict.ok()) return false;
+  Sample<Reply> reply(S::ReplyDescriptor());
+  reply->client_id = request.client_id;
+  reply->request_id = request.request_id;
+  SetReplyStatus(reply.get(), verdict);
+  std::lock_guard<std::mutex> lock(mutex_);
+  WriteLocked(reply.get());
+  return true;
 }
 
 template <typename S>

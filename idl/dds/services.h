@@ -12,50 +12,55 @@ namespace trajlib::dds {
 
 // Svc inherits `bounds` (service_traits.h); `retry` is its RetryKind; `mutation` says, of a
 // request r, whether it changes the store (RpcServer de-duplicates those, the journal answers
-// their retries).
-#define TRAJLIB_SERVICE(Svc, Req, Rep, topic, retry, bounds, mutation)                         \
+// their retries); `by_role` that its operations belong to different roles of a secured
+// deployment (security.h: a secured client writes its requests in its RolePartition, the
+// server checks each against the writer's role).
+#define TRAJLIB_SERVICE(Svc, Req, Rep, topic, retry, bounds, by_role, mutation)                \
   struct Svc : bounds {                                                                        \
     using Request = trajlib_##Req;                                                             \
     using Reply = trajlib_##Rep;                                                               \
     static constexpr const char* kRequestTopic = "trajlib/" topic "/request";                  \
     static constexpr const char* kReplyTopic = "trajlib/" topic "/reply";                      \
     static constexpr RetryKind kRetry = RetryKind::retry;                                      \
+    static constexpr bool kByRole = by_role;                                                   \
     static const dds_topic_descriptor_t* RequestDescriptor() { return &trajlib_##Req##_desc; } \
     static const dds_topic_descriptor_t* ReplyDescriptor() { return &trajlib_##Rep##_desc; }   \
     static bool IsMutation([[maybe_unused]] const Request& r) { return mutation; }             \
   };
 
 /// Policy queries: the hot path, answered inline. Never a mutation.
-TRAJLIB_SERVICE(PolicyService, PolicyRequest, PolicyReply, "policy", kHotPath, PolicyBounds, false)
+TRAJLIB_SERVICE(PolicyService, PolicyRequest, PolicyReply, "policy", kHotPath, PolicyBounds, false,
+                false)
 /// Server status.
-TRAJLIB_SERVICE(StatusService, StatusRequest, StatusReply, "status", kStandard, StatusBounds, false)
+TRAJLIB_SERVICE(StatusService, StatusRequest, StatusReply, "status", kStandard, StatusBounds, false,
+                false)
 /// Library create/list/get/delete/import/export/add demonstration; create, delete, import and
 /// add demonstration mutate.
-TRAJLIB_SERVICE(LibraryService, LibraryRequest, LibraryReply, "library", kBulk, LibraryBounds,
+TRAJLIB_SERVICE(LibraryService, LibraryRequest, LibraryReply, "library", kBulk, LibraryBounds, true,
                 (r.op == trajlib_LibraryCreate || r.op == trajlib_LibraryDelete ||
                  r.op == trajlib_LibraryImport || r.op == trajlib_LibraryAddDemonstration))
 /// Adding trajectories to a library.
 TRAJLIB_SERVICE(TrajectoriesService, AddTrajectoriesRequest, AddTrajectoriesReply, "trajectories",
-                kBulk, TrajectoriesBounds, true)
+                kBulk, TrajectoriesBounds, false, true)
 /// Library growth: planning new trajectories on the server.
-TRAJLIB_SERVICE(GrowService, GrowRequest, GrowReply, "grow", kPlanning, GrowBounds, true)
+TRAJLIB_SERVICE(GrowService, GrowRequest, GrowReply, "grow", kPlanning, GrowBounds, false, true)
 /// Trial feedback: discounts of the segments a trial used.
 TRAJLIB_SERVICE(FeedbackService, FeedbackRequest, FeedbackReply, "feedback", kStandard,
-                FeedbackBounds, true)
+                FeedbackBounds, false, true)
 /// Terrains in the store: import and delete mutate.
 TRAJLIB_SERVICE(TerrainService, TerrainRequest, TerrainReply, "terrain", kStandard, TerrainBounds,
-                (r.op == trajlib_TerrainImport || r.op == trajlib_TerrainDelete))
+                true, (r.op == trajlib_TerrainImport || r.op == trajlib_TerrainDelete))
 /// Footstep planning for the dog; a mutation when the plan joins the library.
 TRAJLIB_SERVICE(FootstepService, FootstepRequest, FootstepReply, "footstep", kPlanning,
-                FootstepBounds, r.add)
+                FootstepBounds, false, r.add)
 
 /// Transfer of dog libraries to new terrain and the search over a transferred library: every op
 /// stores a record.
 TRAJLIB_SERVICE(TransferService, TransferRequest, TransferReply, "transfer", kPlanning,
-                TransferBounds, true)
+                TransferBounds, false, true)
 /// The progress and cancel of a transfer request in flight.
 TRAJLIB_SERVICE(TransferControlService, TransferControlRequest, TransferControlReply,
-                "transfer/control", kStandard, TransferControlBounds, false)
+                "transfer/control", kStandard, TransferControlBounds, false, false)
 
 #undef TRAJLIB_SERVICE
 

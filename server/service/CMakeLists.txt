@@ -23,6 +23,8 @@ add_library(trajlib_service STATIC
   lru_cache.h
   policy_handler.cc
   policy_handler.h
+  roles.cc
+  roles.h
   server.cc
   server.h
   services.cc

@@ -15,6 +15,7 @@
 
 #include "idl/dds/participant.h"
 #include "idl/dds/rpc_client.h"
+#include "idl/dds/security.h"
 #include "idl/dds/server_announce.h"
 #include "idl/plural.h"
 #include "storage/sqlite_store.h"
@@ -135,6 +136,7 @@ size_t ServerOptions::DefaultPlannerThreads() {
 Server::~Server() { Stop(); }
 
 StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& options) {
+  if (!options.security.empty()) TRAJLIB_RETURN_IF_ERROR(dds::UseSecurity(options.security, true));
   auto impl = std::make_unique<Impl>();
   std::error_code ec;
   const bool existed = std::filesystem::exists(options.store_path, ec);
@@ -167,12 +169,13 @@ StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& options) {
   impl->services = std::make_unique<Services>(impl->store.get(), &impl->registry, handlers);
   const size_t loaded = impl->services->LoadAll();
   TRAJLIB_ASSIGN_OR_RETURN(impl->endpoints,
-                           impl->services->Serve(impl->participant.get(), options.planner_threads));
-  spdlog::info("serving {} on DDS domain {}{}: {} loaded, {} per service, server id {}",
-               impl->store->Describe(), options.domain,
-               options.shared_store ? " (shared store)" : "",
-               Plural(loaded, "library", "libraries"),
-               Plural(options.planner_threads, "planner thread"), self.id);
+                           impl->services->Serve(impl->participant.get(), options.planner_threads,
+                                                 !options.security.empty()));
+  spdlog::info(
+      "serving {} on DDS domain {}{}{}: {} loaded, {} per service, server id {}",
+      impl->store->Describe(), options.domain, options.shared_store ? " (shared store)" : "",
+      options.security.empty() ? "" : " with DDS Security", Plural(loaded, "library", "libraries"),
+      Plural(options.planner_threads, "planner thread"), self.id);
   return std::unique_ptr<Server>(new Server(std::move(impl)));
 }
 

@@ -22,6 +22,11 @@ struct ServerOptions {
   /// Started for a store that other servers on the domain serve too (the only case in which
   /// several servers may share a domain; every one of them needs it).
   bool shared_store = false;
+  /// The server's security folder (deploy/security/make-certs DIR/server); empty: no DDS
+  /// Security. Start turns it on for this process (dds::UseSecurity) before it creates its
+  /// participant, and then checks the library and terrain requests by the role of their sender
+  /// (roles.h).
+  std::string security;
   /// How long Start listens for other servers on the domain before it goes on (kListenFor).
   std::chrono::milliseconds listen_for = kListenFor;
 

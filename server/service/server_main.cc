@@ -33,6 +33,10 @@ int main(int argc, char** argv) {
   app.add_option("--config", config,
                  "Cyclone DDS XML configuration file (default: $CYCLONEDDS_URI, else Cyclone's "
                  "defaults)");
+  app.add_option("--security", options.security,
+                 "the server's security folder (deploy/security/make-certs DIR/server): DDS "
+                 "Security on (authentication, access control, encryption; library and terrain "
+                 "operations checked by the client's role)");
   app.add_option("--planner-threads", options.planner_threads,
                  "threads each planning service (maze growth, footstep plans, transfer) runs "
                  "requests on at once (default: one per core but one)")

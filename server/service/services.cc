@@ -4,8 +4,28 @@
 #include <utility>
 
 #include "idl/dds/rpc_server.h"
+#include "idl/dds/security.h"
+#include "server/service/roles.h"
 
 namespace trajlib::service {
+namespace {
+
+// The role check of service S's requests on a secured server: none, but for the services
+// whose operations belong to different roles (S::kByRole, roles.h).
+template <typename S>
+dds::Admission<typename S::Request> RoleAdmission() {
+  return {};
+}
+template <>
+dds::Admission<trajlib_LibraryRequest> RoleAdmission<dds::LibraryService>() {
+  return {dds::ClientRolePartitions(), &AdmitLibraryRequest};
+}
+template <>
+dds::Admission<trajlib_TerrainRequest> RoleAdmission<dds::TerrainService>() {
+  return {dds::ClientRolePartitions(), &AdmitTerrainRequest};
+}
+
+}  // namespace
 
 Services::Services(storage::Store* store, LibraryRegistry* registry, const HandlerOptions& options)
     : libraries_(store, registry) {
@@ -33,26 +53,31 @@ H* Services::Register(Args&&... args) {
   auto handler = std::make_shared<H>(std::forward<Args>(args)...);
   H* h = handler.get();
   handlers_.push_back(std::move(handler));
-  servers_.push_back([h](dds_entity_t participant, size_t planner_threads) -> StatusOr<Endpoint> {
-    using RpcServer = dds::RpcServer<typename H::Service>;
-    const auto mode =
-        H::kDispatch == Dispatch::kInline ? RpcServer::Mode::kInline : RpcServer::Mode::kWorker;
-    const size_t threads = H::kDispatch == Dispatch::kPlanner ? planner_threads : 1;
-    TRAJLIB_ASSIGN_OR_RETURN(
-        std::unique_ptr<RpcServer> server,
-        RpcServer::Create(
-            participant, mode, [h](const auto& req, auto* rep) { h->Handle(req, rep); }, threads));
-    return Endpoint(std::move(server));
-  });
+  servers_.push_back(
+      [h](dds_entity_t participant, size_t planner_threads, bool by_role) -> StatusOr<Endpoint> {
+        using S = typename H::Service;
+        using RpcServer = dds::RpcServer<S>;
+        static_assert(!S::kByRole || H::kDispatch != Dispatch::kInline,
+                      "requests checked by role are answered on a worker");
+        const auto mode =
+            H::kDispatch == Dispatch::kInline ? RpcServer::Mode::kInline : RpcServer::Mode::kWorker;
+        const size_t threads = H::kDispatch == Dispatch::kPlanner ? planner_threads : 1;
+        TRAJLIB_ASSIGN_OR_RETURN(
+            std::unique_ptr<RpcServer> server,
+            RpcServer::Create(
+                participant, mode, [h](const auto& req, auto* rep) { h->Handle(req, rep); },
+                threads, by_role ? RoleAdmission<S>() : dds::Admission<typename S::Request>{}));
+        return Endpoint(std::move(server));
+      });
   return h;
 }
 
 StatusOr<std::vector<Services::Endpoint>> Services::Serve(dds_entity_t participant,
-                                                          size_t planner_threads) {
+                                                          size_t planner_threads, bool by_role) {
   std::vector<Endpoint> endpoints;
   endpoints.reserve(servers_.size());
   for (const auto& serve : servers_) {
-    auto endpoint = serve(participant, planner_threads);
+    auto endpoint = serve(participant, planner_threads, by_role);
     if (!endpoint.ok()) {
       while (!endpoints.empty()) endpoints.pop_back();  // the latest first, as Server::Stop
       return endpoint.status();

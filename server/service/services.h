@@ -61,8 +61,11 @@ class Services {
   /// `planner_threads` threads). Returns the endpoints in the order the services were
   /// registered, the policy service first: stopping them in reverse order stops the mutating
   /// services first and keeps policy queries answered until the end. A DDS error naming the
-  /// call when an endpoint cannot be created (those created are stopped).
-  StatusOr<std::vector<Endpoint>> Serve(dds_entity_t participant, size_t planner_threads);
+  /// call when an endpoint cannot be created (those created are stopped). `by_role` (a
+  /// secured server): the library and terrain services take requests from the client role
+  /// partitions only and check each against its sender's role (roles.h).
+  StatusOr<std::vector<Endpoint>> Serve(dds_entity_t participant, size_t planner_threads,
+                                        bool by_role = false);
 
   LibraryState& libraries() { return libraries_; }
   PolicyHandler& policy() { return *policy_; }
@@ -86,7 +89,7 @@ class Services {
   TransferJobs transfer_jobs_;
   TerrainObservers terrain_observers_;
   std::vector<std::shared_ptr<void>> handlers_;  // in registration order
-  std::vector<std::function<StatusOr<Endpoint>(dds_entity_t, size_t)>> servers_;  // the same
+  std::vector<std::function<StatusOr<Endpoint>(dds_entity_t, size_t, bool)>> servers_;  // same
   PolicyHandler* policy_ = nullptr;
   StatusHandler* status_ = nullptr;
   LibraryHandler* library_ = nullptr;

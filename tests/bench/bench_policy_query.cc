@@ -11,6 +11,7 @@
 #include <cinttypes>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -24,6 +25,7 @@
 
 #include "idl/dds/participant.h"
 #include "idl/dds/rpc_client.h"
+#include "idl/dds/security.h"
 #include "idl/dds/services.h"
 #include "server/core/policy_library.h"
 #include "storage/sqlite_store.h"
@@ -63,6 +65,8 @@ struct Options {
   int dog_rounds = 4;             // rounds of each dog case per library, seconds / rounds each
   double spin_us = 0;             // CallOptions::spin of the query clients
   std::string slow_calls;         // --slow-calls: append every call over 1 ms to this file
+  std::string security;           // --security: a make-certs PKI folder (see RunSecured)
+  int security_rounds = 6;        // rounds of the secured comparison, each case on and off
   WorkerOptions worker;           // set: run as one client process of a case
 };
 
@@ -718,6 +722,93 @@ CaseResult RunCase(const Options& opt, uint32_t domain, pid_t server, dds_entity
   return r;
 }
 
+/// The policy round trip with DDS Security on against off, in one run (--security).
+struct SecuredComparison {
+  std::vector<CaseResult> off, on;                                      // one per round
+  double off_p50_us = 0, off_p99_us = 0, on_p50_us = 0, on_p99_us = 0;  // medians over rounds
+  uint64_t lost = 0, errors = 0;                                        // security on
+};
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n % 2 == 1 ? v[n / 2] : (v[n / 2 - 1] + v[n / 2]) / 2;
+}
+
+/// Starts a second, secured server (opt.security + "/server") on `secured_domain` and
+/// `store`, connects one client to it as a robot (opt.security + "/robot"; from here on this
+/// process's later participants are secured) and runs "1 flat out" on `lib` opt.security_rounds
+/// times against each server, alternating (off on, on off, ...), `seconds` each. The unsecured
+/// server is `server` on `domain` with `clients` on `participant`.
+SecuredComparison RunSecured(const Options& opt, const std::string& server_path,
+                             const std::string& store, uint32_t secured_domain, uint32_t domain,
+                             pid_t server, dds_entity_t participant,
+                             const std::vector<std::unique_ptr<PolicyClient>>& clients,
+                             const LibrarySetup& lib, double seconds) {
+  std::fprintf(stderr, "starting a secured %s on domain %u...\n", server_path.c_str(),
+               secured_domain);
+  ChildProcess secured = ChildProcess::Spawn(
+      {server_path, "--store", store, "--domain", std::to_string(secured_domain), "--log-level",
+       "warn", "--security", opt.security + "/server"},
+      2);
+  const Status use = dds::UseSecurity(opt.security + "/robot", false);
+  if (!use.ok()) throw std::runtime_error(use.ToString());
+  auto secured_participant = dds::CreateParticipant(secured_domain);
+  if (!secured_participant.ok()) throw std::runtime_error(secured_participant.status().ToString());
+  std::vector<std::unique_ptr<PolicyClient>> secured_clients;
+  {
+    auto c = PolicyClient::Create(secured_participant->get());
+    if (!c.ok()) throw std::runtime_error(c.status().ToString());
+    secured_clients.push_back(std::move(c).value());
+  }
+  const auto t0 = Clock::now();
+  while (!secured_clients[0]->WaitForServer(200ms).ok()) {
+    CheckInterrupted();
+    if (!secured.Alive()) throw std::runtime_error("the secured trajlib-server exited");
+    if (SecondsSince(t0) > 180)
+      throw std::runtime_error("the secured trajlib-server did not appear");
+  }
+  const Case c{"1 flat out", 1, 0};
+  // Each side warmed up once, unmeasured.
+  (void)RunCase(opt, secured_domain, secured.pid(), secured_participant->get(), secured_clients,
+                lib, c, 0.5, opt.seed);
+  SecuredComparison r;
+  for (int round = 0; round < opt.security_rounds; ++round) {
+    for (int k = 0; k < 2; ++k) {
+      const bool on = (round % 2 == 0) == (k == 1);
+      std::fprintf(stderr, "%s: 1 flat out, security %s (round %d)...\n", lib.name.c_str(),
+                   on ? "on" : "off", round + 1);
+      const uint64_t seed = opt.seed ^ (static_cast<uint64_t>(round) + 1) * 104729;
+      CaseResult cr =
+          on ? RunCase(opt, secured_domain, secured.pid(), secured_participant->get(),
+                       secured_clients, lib, c, seconds, seed)
+             : RunCase(opt, domain, server, participant, clients, lib, c, seconds, seed);
+      (on ? r.on : r.off).push_back(std::move(cr));
+      CheckInterrupted();
+    }
+  }
+  std::vector<double> off50, off99, on50, on99;
+  for (const CaseResult& x : r.off) {
+    off50.push_back(x.latency.p50_ns / 1e3);
+    off99.push_back(x.latency.p99_ns / 1e3);
+  }
+  for (const CaseResult& x : r.on) {
+    on50.push_back(x.latency.p50_ns / 1e3);
+    on99.push_back(x.latency.p99_ns / 1e3);
+    r.lost += x.lost;
+    r.errors += x.errors;
+  }
+  r.off_p50_us = Median(off50);
+  r.off_p99_us = Median(off99);
+  r.on_p50_us = Median(on50);
+  r.on_p99_us = Median(on99);
+  secured_clients.clear();
+  secured_participant->Reset();
+  (void)secured.Stop();
+  return r;
+}
+
 // ---- output -------------------------------------------------------------------------------------
 
 json ToJson(const LatencySummary& s) {
@@ -849,6 +940,10 @@ int Run(const Options& opt) {
     }
   }
 
+  // The secured comparison's server gets a copy of the store (one server per store).
+  const std::string secured_store = (tmp.path() / "store-secured.db").string();
+  if (!opt.security.empty()) std::filesystem::copy_file(store_path, secured_store);
+
   // ---- the server
   std::fprintf(stderr, "starting %s on domain %u...\n", server_path.c_str(), domain);
   auto t_server = Clock::now();
@@ -972,6 +1067,11 @@ int Run(const Options& opt) {
     results.back().round = run.round;
     CheckInterrupted();
   }
+  SecuredComparison secured;
+  if (!opt.security.empty()) {
+    secured = RunSecured(opt, server_path, secured_store, std::max(domain, perf_domain) + 1, domain,
+                         server.pid(), participant->get(), clients, libs.front(), seconds);
+  }
   clients.clear();
   participant->Reset();
   const int server_status = server.Stop();
@@ -1069,6 +1169,21 @@ int Run(const Options& opt) {
                "warm-up included; foreign: max over clients, must be 0;\n"
                "   srv/cli cpu: CPU time per call of the server process and of this process, "
                "in us)\n\n");
+
+  if (!opt.security.empty()) {
+    std::fprintf(out,
+                 "DDS Security on against off (%s, \"1 flat out\", %zu rounds of %.2f s each "
+                 "way, alternating; medians over the rounds)\n",
+                 libs.front().name.c_str(), secured.off.size(), seconds);
+    std::fprintf(out, "  off: p50 %7.1f us  p99 %7.1f us\n", secured.off_p50_us,
+                 secured.off_p99_us);
+    std::fprintf(out, "  on:  p50 %7.1f us  p99 %7.1f us\n", secured.on_p50_us, secured.on_p99_us);
+    std::fprintf(out,
+                 "  on/off: p50 %.2fx, p99 %.2fx (target: p50 <= 1.5x); lost %" PRIu64
+                 ", errors %" PRIu64 " with security on\n\n",
+                 secured.on_p50_us / secured.off_p50_us, secured.on_p99_us / secured.off_p99_us,
+                 secured.lost, secured.errors);
+  }
 
   // The behaviour library against the step library of the same steps, case by case: the
   // medians over the rounds of each library's p50 and p99, and of the rounds' ratios.
@@ -1253,6 +1368,25 @@ int Run(const Options& opt) {
     j["dds"] = dds_cases;
     j["ratios_vs_ddsperf"] = ratios;
     j["behaviour_vs_step"] = dog_kinds;
+    if (!opt.security.empty()) {
+      json rounds = json::array();
+      for (size_t k = 0; k < secured.off.size(); ++k) {
+        rounds.push_back(
+            {{"off", ToJson(secured.off[k].latency)}, {"on", ToJson(secured.on[k].latency)}});
+      }
+      j["security"] = {{"library", libs.front().name},
+                       {"case", "1 flat out"},
+                       {"round_s", seconds},
+                       {"rounds", rounds},
+                       {"off_p50_us", secured.off_p50_us},
+                       {"off_p99_us", secured.off_p99_us},
+                       {"on_p50_us", secured.on_p50_us},
+                       {"on_p99_us", secured.on_p99_us},
+                       {"p50_ratio", secured.on_p50_us / secured.off_p50_us},
+                       {"p99_ratio", secured.on_p99_us / secured.off_p99_us},
+                       {"lost_on", secured.lost},
+                       {"errors_on", secured.errors}};
+    }
     j["server_exit_clean"] = server_clean;
     j["total_s"] = SecondsSince(t_begin);
     std::printf("%s\n", j.dump(2).c_str());
@@ -1287,6 +1421,14 @@ int main(int argc, char** argv) {
   app.add_option("--server", opt.server, "trajlib-server executable (default: beside this one)");
   app.add_option("--ddsperf", opt.ddsperf, "ddsperf executable")->capture_default_str();
   app.add_flag("--no-ddsperf", opt.skip_ddsperf, "skip the ddsperf reference");
+  app.add_option("--security", opt.security,
+                 "a PKI folder of deploy/security/make-certs: also run \"1 flat out\" on the "
+                 "first library against a second server with DDS Security on (DIR/server, the "
+                 "client DIR/robot), alternating with this one, and report on against off");
+  app.add_option("--security-rounds", opt.security_rounds,
+                 "rounds of that comparison, each one case on and one off")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100));
   app.add_option("--slow-calls", opt.slow_calls,
                  "append every call over 1 ms to FILE, tab-separated (library, case, client, "
                  "CLOCK_MONOTONIC start s, "

@@ -1,5 +1,5 @@
 # Integration tests run the real trajlib-server and trajlib executables.
-trajlib_test(integration_tests SOURCES server_test.cc servers_test.cc
+trajlib_test(integration_tests SOURCES server_test.cc servers_test.cc security_test.cc
              LIBS trajlib_client trajlib_dds nlohmann_json::nlohmann_json)
 add_dependencies(integration_tests trajlib-server trajlib)
 trajlib_test(maze_integration_tests SOURCES maze_test.cc

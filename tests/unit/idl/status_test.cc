@@ -32,6 +32,8 @@ TEST(StatusTest, WireValuesAreStable) {
   EXPECT_EQ(static_cast<int>(StatusCode::kFailedPrecondition), 4);
   EXPECT_EQ(static_cast<int>(StatusCode::kDataLoss), 5);
   EXPECT_EQ(static_cast<int>(StatusCode::kCancelled), 12);
+  EXPECT_EQ(static_cast<int>(StatusCode::kPermissionDenied), 13);
+  EXPECT_EQ(StatusCodeName(StatusCode::kPermissionDenied), "PERMISSION_DENIED");
   EXPECT_EQ(StatusCodeName(static_cast<StatusCode>(99)), "UNKNOWN");
 }
 
