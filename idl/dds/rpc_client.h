@@ -153,7 +153,7 @@ StatusOr<std::unique_ptr<RpcClient<S>>> RpcClient<S>::Create(dds_entity_t partic
   TRAJLIB_ASSIGN_OR_RETURN(c->request_topic_,
                            MakeEntity(dds_create_topic(participant, S::RequestDescriptor(),
                                                        S::kRequestTopic, qos.get(), nullptr),
-                                      "dds_create_topic(request)"));
+                                      std::string("dds_create_topic(") + S::kRequestTopic + ")"));
   TRAJLIB_ASSIGN_OR_RETURN(c->reply_topic_,
                            MakeEntity(dds_create_topic(participant, S::ReplyDescriptor(),
                                                        S::kReplyTopic, qos.get(), nullptr),
