@@ -25,3 +25,10 @@ add_dependencies(cli_json_integration_tests trajlib-server trajlib trajlib-maze 
 trajlib_test(cli_messages_tests SOURCES cli_messages_test.cc
              LIBS trajlib_client trajlib_dog nlohmann_json::nlohmann_json)
 add_dependencies(cli_messages_tests trajlib-server trajlib trajlib-maze trajlib-dog)
+
+# Hostile input: a table of bad requests to every service, each answered with its documented
+# error, the server serving on and the store file byte-for-byte unchanged.
+trajlib_test(hostile_input_integration_tests SOURCES hostile_input_test.cc
+             LIBS trajlib_client trajlib_dds trajlib_dog trajlib_maze_driver SQLite::SQLite3
+                  nlohmann_json::nlohmann_json)
+add_dependencies(hostile_input_integration_tests trajlib-server trajlib)
