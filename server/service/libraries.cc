@@ -7,6 +7,8 @@
 #include <utility>
 #include <vector>
 
+#include "drivers/dog/behaviour_record.h"
+#include "drivers/dog/step_record.h"
 #include "idl/plural.h"
 
 namespace trajlib::service {
@@ -117,12 +119,32 @@ void LibraryState::NoteLoadError(records::LibrarySummary* s) const {
   if (!load.ok()) s->set_error("not served: " + load.ToString());
 }
 
+Status CheckDogRecords(const records::Library& library, const records::Trajectory& trajectory,
+                       std::string_view label) {
+  const std::string where(label);
+  if (trajectory.behaviours_size() > 0) {
+    if (library.robot() != records::ROBOT_DOG) {
+      return Status::InvalidArgument(where +
+                                     " holds demonstrated steps, which only dog libraries take");
+    }
+    return dog::TrajectoryBehaviours(trajectory).status().WithContext(where);
+  }
+  if (library.robot() == records::ROBOT_DOG &&
+      (library.kind() == "step" || library.kind() == dog::kBehaviourKind)) {
+    return dog::TrajectorySteps(trajectory).status().WithContext(where);
+  }
+  return Status::Ok();
+}
+
 StatusOr<uint64_t> LibraryState::Append(
     core::PolicyLibrary* lib, std::vector<records::Trajectory>* trajectories,
     storage::RequestKey key, const std::function<records::MutationAnswer(uint64_t)>& answer) {
   std::lock_guard<std::mutex> lock(mutations_);
   const std::shared_ptr<core::PolicyLibrary> current = registry_->Find(lib->name());
-  // What memory would refuse after the store took it is refused before.
+  // What memory would refuse after the store took it is refused before, and so is what an
+  // import of the library would refuse.
+  const core::PolicyLibrary* target = current != nullptr ? current.get() : lib;
+  const records::Library info = target->info();
   // Named by their place in the request: the store has not given them ids yet.
   for (size_t i = 0; i < trajectories->size(); ++i) {
     std::string label = "trajectory ";
@@ -130,8 +152,8 @@ StatusOr<uint64_t> LibraryState::Append(
         .append(" of ")
         .append(std::to_string(trajectories->size()))
         .append(" added");
-    TRAJLIB_RETURN_IF_ERROR(
-        (current != nullptr ? current.get() : lib)->CheckTrajectory((*trajectories)[i], label));
+    TRAJLIB_RETURN_IF_ERROR(target->CheckTrajectory((*trajectories)[i], label));
+    TRAJLIB_RETURN_IF_ERROR(CheckDogRecords(info, (*trajectories)[i], label));
   }
   if (current != nullptr && current.get() != lib &&
       !SamePlanningContext(lib->info(), current->info())) {

@@ -18,6 +18,16 @@
 
 namespace trajlib::service {
 
+/// Checks the dog records a trajectory carries against the library it is to join (`library`:
+/// its robot and kind): demonstrated steps (`behaviours`) only in a dog library, each well formed
+/// and matching its segment's state and action (dog::TrajectoryBehaviours); in a dog library of
+/// kind "step" or "behaviour", a trajectory without them holds planner steps, each segment's
+/// action a leg 0..3 and a finite target (dog::TrajectorySteps). Other trajectories pass.
+/// kInvalidArgument, its message beginning with `label`, otherwise. What an import and an add of
+/// trajectories both check, so that a library that was added to can be exported and imported.
+Status CheckDogRecords(const records::Library& library, const records::Trajectory& trajectory,
+                       std::string_view label);
+
 /// The store and the libraries in memory, as every handler sees them.
 ///
 /// Mutations are applied to the store first (durable, one transaction, its answer recorded in
@@ -54,7 +64,8 @@ class LibraryState {
   /// trajectories are damaged, say: the store's summary reads only the library record).
   void NoteLoadError(records::LibrarySummary* s) const;
 
-  /// Stores trajectories and appends them to the library in memory; their ids are set. The
+  /// Stores trajectories and appends them to the library in memory; their ids are set. Each is
+  /// checked first as memory would (PolicyLibrary::CheckTrajectory) and by CheckDogRecords. The
   /// store's change is journaled as request `key`'s (Store::Journaled), with the answer that
   /// `answer` makes from the library's new version once the ids are set. Takes mutations().
   /// A library replaced meanwhile (imported again) gets them when it is for the same planning

@@ -9,7 +9,6 @@
 #include <utility>
 #include <vector>
 
-#include "drivers/dog/behaviour_record.h"
 #include "drivers/maze/layout.h"
 #include "idl/dds/entity.h"
 #include "idl/dds/payload.h"
@@ -235,16 +234,11 @@ Status LibraryHandler::Import(const trajlib_LibraryRequest& req, trajlib_Library
   }
   TRAJLIB_RETURN_IF_ERROR(
       core::ValidateTracking(lib->tracking(), lib->state_dim(), lib->action_dim()));
-  // Demonstrated steps are checked as an upload's are (rows, stances, feet, their segments).
+  // Demonstrated steps are checked as an upload's are (rows, stances, feet, their segments),
+  // planner steps of a step or behaviour library as steps (a leg, a finite target).
   for (int i = 0; i < file.trajectories_size(); ++i) {
-    const records::Trajectory& t = file.trajectories(i);
-    if (t.behaviours_size() == 0) continue;
-    if (lib->robot() != records::ROBOT_DOG) {
-      return Status::InvalidArgument("trajectory " + std::to_string(i) +
-                                     " holds demonstrated steps, which only dog libraries take");
-    }
     TRAJLIB_RETURN_IF_ERROR(
-        dog::TrajectoryBehaviours(t).status().WithContext("trajectory " + std::to_string(i)));
+        CheckDogRecords(*lib, file.trajectories(i), "trajectory " + std::to_string(i)));
   }
   std::lock_guard<std::mutex> lock(libraries_->mutations());
   uint64_t version = 0;
