@@ -307,6 +307,20 @@ StatusOr<std::optional<Step>> DogRun::Candidate(const Stance& measured, int atte
                             : answered_behaviour ? FootDistance(measured, found->second.start)
                                                  : q->distance;
       if (const auto next = RecordedSuccessor(measured, answer); next != behaviours_.end()) {
+        if (!q.ok() || q->segment != next->first) {
+          char line[160];
+          std::snprintf(line, sizeof line,
+                        "step %d: seg %u:%u at %.4f m over the answer %s at %.4f m", result_.steps,
+                        static_cast<unsigned>(SegmentTrajectory(next->first)),
+                        static_cast<unsigned>(SegmentIndex(next->first)),
+                        FootDistance(measured, next->second.start),
+                        !q.ok() ? "none"
+                                : (std::to_string(SegmentTrajectory(q->segment)) + ":" +
+                                   std::to_string(SegmentIndex(q->segment)))
+                                      .c_str(),
+                        answer);
+          result_.successors.push_back(line);
+        }
         *segment = next->first;
         *behaviour = &next->second;
         return std::optional<Step>(BehaviourAsStep(next->second, measured));
@@ -334,14 +348,25 @@ StatusOr<std::optional<Step>> DogRun::Candidate(const Stance& measured, int atte
   return std::optional<Step>(step);
 }
 
+bool PlaysRecordedSuccessor(double successor, double answer, const DogRunOptions& options) {
+  if (!(options.successor_margin >= 0) || !(successor <= options.max_behaviour_distance)) {
+    return false;
+  }
+  // An answer further than the successor by more than the margin means the server raised the
+  // successor's distance (a penalty for a repeat or a fall, 3.4.2) or lowered the answer's: it
+  // stands.
+  return successor <= answer + options.successor_margin &&
+         answer <= successor + options.successor_margin;
+}
+
 std::map<uint64_t, BehaviourStep>::const_iterator DogRun::RecordedSuccessor(
     const Stance& measured, double answer_distance) const {
-  if (last_behaviour_ == 0 || options_.successor_margin < 0) return behaviours_.end();
+  if (last_behaviour_ == 0) return behaviours_.end();
   const auto next = behaviours_.find(
       SegmentId(SegmentTrajectory(last_behaviour_), SegmentIndex(last_behaviour_) + 1));
   if (next == behaviours_.end()) return next;
-  const double off = FootDistance(measured, next->second.start);
-  if (off > options_.max_behaviour_distance || off > answer_distance + options_.successor_margin) {
+  if (!PlaysRecordedSuccessor(FootDistance(measured, next->second.start), answer_distance,
+                              options_)) {
     return behaviours_.end();
   }
   return next;
@@ -489,12 +514,29 @@ bool DogRun::Play(const BehaviourStep& b) {
     result_.end = "behaviour: " + player.status().ToString();
     return false;
   }
+  // The static margin as played: a diagnostic beside the recorded one (DogRunResult::supports).
+  DogRunResult::PlayedSupport& support = result_.supports.emplace_back();
+  support.segment = executing_;
+  support.recorded = sim::RecordedStaticMargin(b);
+  std::optional<sim::StaticMarginMeter> meter;
+  if (const std::optional<Leg> moving = sim::SingleMovingLeg(b)) meter.emplace(*moving);
+  const int slips = world_.slip_events();
+  const auto measure = [&] {
+    support.slips = world_.slip_events() - slips;
+    // The rows the recording has the moving foot off the ground, as RecordedStaticMargin counts
+    // them (the world's contact flags flicker on a foot the shift unloads).
+    if (!meter || player->approaching() || b.rows[player->row()].contact[meter->moving()]) return;
+    meter->Add(world_.TrueTrunk().pose.translation().head<2>(), world_.FootPositions());
+    support.played = meter->margin();
+    if (world_.FootContacts()[meter->moving()]) ++support.early_contacts;
+  };
   const double began = world_.time();
   const double timeout = player->duration() + options_.step_timeout_s;
   while (!player->done() && !world_.fallen() && world_.time() - began < timeout) {
     world_.SetDesiredJoints(player->Update(world_.Trunk().pose, world_.JointAngles(), dt_));
     world_.Step();
     Sample();
+    measure();
   }
   // A foot that bounced at the last row's touchdown (or lost contact) comes down on the last
   // row's targets, which put it where it was recorded: the player holds them, its body

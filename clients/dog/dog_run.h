@@ -105,10 +105,13 @@ struct DogRunOptions {
   double max_behaviour_distance = 0.12;
   /// Right after a demonstrated step, its recorded successor (the next step of the same
   /// demonstration: the segment with the next index) is taken instead of the policy query's
-  /// answer when it starts at most this much (m, the four-foot metric) further from the measured
-  /// feet than the answer does, and within max_behaviour_distance. The demonstration's order is
-  /// what the library was built from; on 3 cm steps the stances of a step and the one after next
-  /// are within a centimetre of each other in the metric, and the nearest one can skip a step.
+  /// answer when their distances from the measured feet (m, the four-foot metric) differ by at
+  /// most this much, and the successor is within max_behaviour_distance. The demonstration's
+  /// order is what the library was built from; on 3 cm steps the stances of a step and the one
+  /// after next are within a centimetre of each other in the metric, and the nearest one can skip
+  /// a step. An answer further than the successor by more than this is the server's choice over
+  /// a nearer successor (the successor's distance raised by a penalty for a repeat or a fall,
+  /// 3.4.2) and stands, so that a step the robot fell on in an earlier run is passed over.
   /// Negative: always the query's answer (nearest neighbour only). Planner steps are never
   /// affected (only a behaviour has a recorded successor).
   double successor_margin = 0.03;
@@ -148,7 +151,32 @@ struct DogRunResult {
   double contact_wait_s = 0;            ///< time spent waiting for all feet to touch down, summed
   double cpu_s = 0;
   DogRunTrace trace;  ///< steps always; body samples with record_trace
+  /// Library mode: the static stability margin of each demonstrated step played, in the order
+  /// played (the one a run fell in too). `recorded`: sim::RecordedStaticMargin of the step;
+  /// `played`: the same measure in the world (the true trunk origin and the simulator's foot
+  /// centres) at the periods that play those rows (the recording's moving foot off the ground).
+  /// Either none for a step that does not move exactly one leg or has no such row.
+  struct PlayedSupport {
+    uint64_t segment = 0;  ///< the library segment (trajectory << 32 | step)
+    std::optional<sim::StaticMargin> recorded, played;
+    int slips = 0;  ///< slip events the world counted while it played (DogWorld::slip_events)
+    /// Periods the moving foot touched the ground while the recording has it in the air (a
+    /// swing that strikes the terrain, or an early touchdown).
+    int early_contacts = 0;
+  };
+  std::vector<PlayedSupport> supports;
+  /// Library mode: each time the recorded successor (DogRunOptions::successor_margin) was played
+  /// instead of a different answer: "step N: seg T:K at D m over the answer T:K' at E m" (the
+  /// four-foot metric from the measured feet).
+  std::vector<std::string> successors;
 };
+
+/// The successor rule (DogRunOptions::successor_margin): true when the recorded successor,
+/// starting `successor` m from the measured feet (four-foot metric), is played instead of the
+/// policy query's answer starting `answer` m away (infinity: no answer): successor_margin >= 0,
+/// the successor within max_behaviour_distance, and the two distances within successor_margin
+/// of each other. Pure.
+bool PlaysRecordedSuccessor(double successor, double answer, const DogRunOptions& options);
 
 /// One run of the dog in a world, from where it stands to the goal, asking the server for steps
 /// as DogRunOptions::mode says. Not thread-safe (the Client is not); the Client and the world
@@ -213,8 +241,9 @@ class DogRun {
   StatusOr<std::optional<Step>> Candidate(const Stance& measured, int attempt, uint64_t* segment,
                                           const BehaviourStep** behaviour);
   /// Right after a behaviour: its recorded successor in behaviours_ when it starts within
-  /// max_behaviour_distance of `measured` and at most successor_margin further than the policy
-  /// query's answer (`answer_distance`, m; infinity for none); behaviours_.end() otherwise.
+  /// max_behaviour_distance of `measured` and within successor_margin of the policy query's
+  /// answer's distance (`answer_distance`, m; infinity for none, then no successor);
+  /// behaviours_.end() otherwise.
   std::map<uint64_t, BehaviourStep>::const_iterator RecordedSuccessor(const Stance& measured,
                                                                       double answer_distance) const;
   /// Why the demonstrated step `b` (segment `segment`) is not played from `measured`; empty

@@ -8,6 +8,7 @@
 
 #include "drivers/dog/kinematics.h"
 #include "drivers/dog/recording.h"
+#include "drivers/dog/sim/step_geometry.h"
 
 namespace trajlib::dog::sim {
 namespace {
@@ -18,6 +19,38 @@ double Yaw(const Eigen::Isometry3d& pose) {
 }
 
 }  // namespace
+
+std::optional<Leg> SingleMovingLeg(const BehaviourStep& step) {
+  std::optional<Leg> moving;
+  for (Leg leg : kAllLegs) {
+    if (!step.moving[leg]) continue;
+    if (moving) return std::nullopt;
+    moving = leg;
+  }
+  return moving;
+}
+
+void StaticMarginMeter::Add(const Eigen::Vector2d& trunk_xy, const Vector12d& feet) {
+  const double margin = SupportMargin(trunk_xy, feet, moving_);
+  if (margin_.periods == 0) margin_.at_lift = margin_.least = margin;
+  margin_.least = std::min(margin_.least, margin);
+  ++margin_.periods;
+}
+
+std::optional<StaticMargin> StaticMarginMeter::margin() const {
+  if (margin_.periods == 0) return std::nullopt;
+  return margin_;
+}
+
+std::optional<StaticMargin> RecordedStaticMargin(const BehaviourStep& step) {
+  const std::optional<Leg> moving = SingleMovingLeg(step);
+  if (!moving) return std::nullopt;
+  StaticMarginMeter meter(*moving);
+  for (const RecordingRow& row : step.rows) {
+    if (!row.contact[*moving]) meter.Add(row.trunk_position.head<2>(), FootCentres(row));
+  }
+  return meter.margin();
+}
 
 double ApproachTime(const Eigen::Isometry3d& measured_trunk,
                     const Eigen::Isometry3d& recorded_start,

@@ -61,6 +61,41 @@ double ApproachTime(const Eigen::Isometry3d& measured_trunk,
 /// (2-D Kabsch on x, y). Identity when they coincide. Pure.
 Eigen::Isometry3d AlignFeet(const Stance& recorded, const Stance& measured);
 
+/// A step's static stability margin: step_geometry.h SupportMargin (m, positive inside) of the
+/// trunk origin's (x, y) (the trunk's centre of mass, model.h) in the triangle of the three
+/// support feet (the legs that do not move in the step), over the periods its moving foot is off
+/// the ground.
+struct StaticMargin {
+  double at_lift = 0;  ///< m, at the first such period (the weight shift before the lift)
+  double least = 0;    ///< m, the least over those periods
+  int periods = 0;     ///< how many periods had the moving foot off the ground
+};
+
+/// The one leg that moves in `step`; none when not exactly one does. Pure.
+std::optional<Leg> SingleMovingLeg(const BehaviourStep& step);
+
+/// The demonstrated step's StaticMargin as recorded: the periods are its rows where the moving
+/// leg's raw contact flag is false; trunk and feet are each row's (FootCentres, forward
+/// kinematics). None when not exactly one leg moves or no row has it off the ground. Pure.
+std::optional<StaticMargin> RecordedStaticMargin(const BehaviourStep& step);
+
+/// Accumulates a StaticMargin one period at a time (a step played back in a world). Not
+/// thread-safe.
+class StaticMarginMeter {
+ public:
+  explicit StaticMarginMeter(Leg moving) : moving_(moving) {}
+  /// A period with the moving foot off the ground: the trunk origin (x, y) and the 12 foot
+  /// centres (world, leg order).
+  void Add(const Eigen::Vector2d& trunk_xy, const Vector12d& feet);
+  Leg moving() const { return moving_; }
+  /// None before the first Add.
+  std::optional<StaticMargin> margin() const;
+
+ private:
+  Leg moving_;
+  StaticMargin margin_;
+};
+
 /// The cubic spline with zero velocity at both ends from `from` (at t = 0) to `to` (at
 /// t = duration), per joint: from + (to − from)(3u² − 2u³), u = t / duration clamped into
 /// [0, 1]; `to` for duration <= 0. Pure.

@@ -64,6 +64,8 @@ struct Options {
   bool detail = false;  ///< every run's steps and rejections on stderr
   /// Playback relative to the feet (BehaviourPlaybackParams::align_to_feet, the default).
   bool align = sim::BehaviourPlaybackParams{}.align_to_feet;
+  /// DogRunOptions::successor_margin (m); negative: the policy query's answer only.
+  double successor_margin = trajlib::dog::DogRunOptions{}.successor_margin;
 };
 
 void AddOptions(CLI::App& app, Options* o) {
@@ -92,6 +94,12 @@ void AddOptions(CLI::App& app, Options* o) {
   app.add_flag("--playback-align{true},!--no-playback-align", o->align,
                "play each step relative to where the feet stand (align_to_feet, the default) or "
                "at the recorded trunk poses (--no-playback-align)");
+  app.add_option("--successor-margin", o->successor_margin,
+                 "after a demonstrated step, play its recorded successor when it starts at most "
+                 "this much (m, four-foot metric) further than the policy answer; negative: the "
+                 "answer only")
+      ->capture_default_str()
+      ->check(CLI::Range(-1.0, 0.12));
   app.add_flag("--detail", o->detail,
                "print every run's steps (time, leg, segment, target, landed) and rejections on "
                "stderr");
@@ -234,23 +242,50 @@ StatusOr<dog::DogRunResult> RunOnce(trajlib::client::Client& client, const Optio
   ro.time_limit_s = o.time_limit;
   ro.step.reach_drop_rate = 0.1;  // as trajlib-dog run
   ro.playback.align_to_feet = o.align;
+  ro.successor_margin = o.successor_margin;
   return dog::DogRun(client, world, ro).Run();
 }
 
-/// With --detail: what the run did, on stderr.
+/// " margin mm rec lift L least M, played lift L least M, slips S, early contact C" for a played
+/// demonstrated step (DogRunResult::PlayedSupport).
+std::string MarginColumns(const dog::DogRunResult::PlayedSupport& s) {
+  const auto mm = [](const std::optional<sim::StaticMargin>& m) {
+    if (!m) return std::string("  none");
+    char b[64];
+    std::snprintf(b, sizeof b, " lift %+5.1f least %+5.1f", 1e3 * m->at_lift, 1e3 * m->least);
+    return std::string(b);
+  };
+  return " margin mm rec" + mm(s.recorded) + ", played" + mm(s.played) + ", slips " +
+         std::to_string(s.slips) + ", early contact " + std::to_string(s.early_contacts);
+}
+
+/// With --detail: what the run did, on stderr. Each demonstrated step gets its static margin as
+/// recorded and as played (DogRunResult::supports); one played but not completed (the run fell
+/// or timed out in it) is listed after the steps.
 void PrintDetail(const dog::DogRunResult& r) {
+  std::size_t played = 0;
+  const auto segment = [](uint64_t id) {
+    return std::to_string(id >> 32) + ":" + std::to_string(id & 0xffffffffu);
+  };
   for (const auto& s : r.trace.steps) {
     const Eigen::Vector3d off = s.landed - s.target;
-    std::fprintf(stderr,
-                 "    t %7.2f %s %s seg %llu:%u target (%.3f %.3f %.3f) landed %+.3f %+.3f %+.3f\n",
-                 s.time, std::string(dog::LegName(s.leg)).c_str(),
-                 s.behaviour ? "behaviour" : (s.planned ? "planned" : "library"),
-                 static_cast<unsigned long long>(s.segment >> 32),
-                 static_cast<unsigned>(s.segment & 0xffffffffu), s.target.x(), s.target.y(),
-                 s.target.z(), off.x(), off.y(), off.z());
+    std::string margin;
+    if (s.behaviour && played < r.supports.size()) margin = MarginColumns(r.supports[played++]);
+    std::fprintf(
+        stderr, "    t %7.2f %s %s seg %s target (%.3f %.3f %.3f) landed %+.3f %+.3f %+.3f%s\n",
+        s.time, std::string(dog::LegName(s.leg)).c_str(),
+        s.behaviour ? "behaviour" : (s.planned ? "planned" : "library"), segment(s.segment).c_str(),
+        s.target.x(), s.target.y(), s.target.z(), off.x(), off.y(), off.z(), margin.c_str());
+  }
+  for (; played < r.supports.size(); ++played) {
+    std::fprintf(stderr, "    not completed: behaviour seg %s%s\n",
+                 segment(r.supports[played].segment).c_str(),
+                 MarginColumns(r.supports[played]).c_str());
   }
   for (const std::string& line : r.rejections)
     std::fprintf(stderr, "    rejected: %s\n", line.c_str());
+  for (const std::string& line : r.successors)
+    std::fprintf(stderr, "    successor: %s\n", line.c_str());
   if (r.trace.end_position) {
     const Eigen::Vector3d& e = *r.trace.end_position;
     std::fprintf(stderr, "    end %s at t %.2f, trunk (%.3f %.3f %.3f)\n", r.end.c_str(),

@@ -14,6 +14,7 @@
 #include "drivers/dog/recording.h"
 #include "drivers/dog/sim/body_controller.h"
 #include "drivers/dog/sim/demo_player.h"
+#include "drivers/dog/sim/step_geometry.h"
 
 namespace trajlib::dog::sim {
 namespace {
@@ -117,6 +118,59 @@ BehaviourStep SyntheticStep() {
   step.first_row = 0;
   step.end_row = 60;
   return step;
+}
+
+TEST(BehaviourPlaybackTest, TheRecordedStaticMarginFollowsTheTrunkOverTheSupportFeetInFlight) {
+  // SyntheticStep with its stance feet kept where they stand while the trunk shifts 1 cm
+  // towards HR (away from the FR-HL diagonal) from row 20 on: the margin grows after the lift.
+  BehaviourStep step = SyntheticStep();
+  step.moving = {true, false, false, false};
+  const Vector12d feet = FootCentres(step.rows.front());
+  const Eigen::Vector3d shift(-0.01, -0.01, 0);
+  for (std::size_t i = 20; i < step.rows.size(); ++i) {
+    RecordingRow& row = step.rows[i];
+    row.trunk_position += shift;
+    for (Leg leg : {kFR, kHL, kHR}) {
+      StatusOr<Eigen::Vector3d> q =
+          InverseKinematics(TrunkPose(row), leg, Eigen::Vector3d(feet.segment<3>(3 * leg)));
+      ASSERT_TRUE(q.ok()) << q.status().ToString();
+      row.q.segment<3>(3 * leg) = *q;
+    }
+  }
+  const auto margin = [&](const Eigen::Vector3d& trunk) {
+    return SupportMargin(trunk.head<2>(), feet, kFL);
+  };
+  const double before = margin(step.rows.front().trunk_position);
+  const double after = margin(step.rows.front().trunk_position + shift);
+  ASSERT_GT(after, before + 0.005);
+  const std::optional<StaticMargin> m = RecordedStaticMargin(step);
+  ASSERT_TRUE(m.has_value());
+  EXPECT_EQ(m->periods, 30);  // FL's raw flag is false for rows 10-39
+  EXPECT_NEAR(m->at_lift, before, 1e-6);
+  EXPECT_NEAR(m->least, before, 1e-6);
+  // Moved towards FL (the lifted foot's corner) instead, the least is the shifted trunk's.
+  BehaviourStep towards = step;
+  for (std::size_t i = 20; i < towards.rows.size(); ++i) {
+    RecordingRow& row = towards.rows[i];
+    row.trunk_position -= 2 * shift;
+    for (Leg leg : {kFR, kHL, kHR}) {
+      StatusOr<Eigen::Vector3d> q =
+          InverseKinematics(TrunkPose(row), leg, Eigen::Vector3d(feet.segment<3>(3 * leg)));
+      ASSERT_TRUE(q.ok()) << q.status().ToString();
+      row.q.segment<3>(3 * leg) = *q;
+    }
+  }
+  const std::optional<StaticMargin> t = RecordedStaticMargin(towards);
+  ASSERT_TRUE(t.has_value());
+  EXPECT_NEAR(t->least, margin(step.rows.front().trunk_position - shift), 1e-6);
+  EXPECT_LT(t->least, before - 0.005);
+  // Not three support legs, or no moving foot off the ground: none.
+  BehaviourStep two = step;
+  two.moving = {true, true, false, false};
+  EXPECT_FALSE(RecordedStaticMargin(two).has_value());
+  BehaviourStep grounded = step;
+  for (RecordingRow& row : grounded.rows) row.contact = {true, true, true, true};
+  EXPECT_FALSE(RecordedStaticMargin(grounded).has_value());
 }
 
 TEST(BehaviourPlaybackTest, PlaysTheApproachThenEveryRowAt100Hz) {
