@@ -226,7 +226,9 @@ class FootstepPlanner::Search {
   bool OutOfBudget() {
     if (expansions_ >= limits_.max_expansions) return true;
     if (limits_.stop != nullptr && limits_.stop->load(std::memory_order_relaxed)) return true;
-    return Clock::now() - started_ >= limits_.time;
+    const auto now = Clock::now();
+    if (best_goal_ >= 0 && now - found_at_ >= limits_.improvement_time) return true;
+    return now - started_ >= limits_.time;
   }
   void Record(int goal_index);
   FootstepPlan Finish(PlannerStatus status, std::string message);
@@ -239,6 +241,7 @@ class FootstepPlanner::Search {
   const bool first_step_margin_;
   bool stuck_ = false;
   Clock::time_point started_ = Clock::now();
+  Clock::time_point found_at_;  // when the first plan was found (best_goal_ >= 0)
 
   std::vector<Node> nodes_;
   std::unordered_map<Key, int, KeyHash> index_;
@@ -413,6 +416,7 @@ void FootstepPlanner::Search::Reach(const Stance& s, int phase, const Step& step
 }
 
 void FootstepPlanner::Search::Record(int goal_index) {
+  if (best_goal_ < 0) found_at_ = Clock::now();
   best_goal_ = goal_index;
   best_goal_g_ = nodes_[goal_index].g;
   int steps = 0;
@@ -671,6 +675,7 @@ FootstepPlan FootstepPlanner::Search::Run() {
     if (out_of_budget) break;
     if (best_goal_ < 0) break;  // exhausted without a plan
     completed_epsilon_ = epsilon_;
+    if (limits_.improvement_time <= std::chrono::duration<double>::zero()) break;
     // Over OPEN ∪ INCONS (none left: every g is exact, the plan optimal). h from the stance
     // the node holds now: n.h is of the first stance that reached the cell, and the cheapest
     // arrival that replaced it may lie up to a lattice cell away.

@@ -50,6 +50,12 @@ struct FootstepPlannerLimits {
   /// When set and true, the search ends as if its time had run out (the anytime answer so far):
   /// how a server that stops ends the plans in progress. Must outlive the call.
   const std::atomic<bool>* stop = nullptr;
+  /// Once a first plan is found, the search goes on improving it (ARA*'s smaller inflations)
+  /// for at most this long, then answers with the best so far (kExactSolution). 0: it answers
+  /// with the first plan, the most inflated search's, as soon as that search completes (a caller
+  /// that needs a feasible plan, not a short one: the transfer search's gap filler). The
+  /// default never ends the improvement before `time` does.
+  std::chrono::duration<double> improvement_time = std::chrono::duration<double>::max();
 };
 
 /// Parameters of the search. Lengths in m. The thesis gives none of these ([10] is external);

@@ -411,8 +411,8 @@ Status TransferHandler::Search(const trajlib_TransferRequest& req, trajlib_Trans
   std::unique_lock<std::mutex> gaps_lock(gaps->mutex);
   dog::transfer::GapCache cache = gaps->cache;
   std::atomic<int> planned_gaps{0};
-  const dog::transfer::GapFiller plan_gap =
-      PlannerGapFiller(planner, options_.gap_time_s, libraries_->stop_planning());
+  const dog::transfer::GapFiller plan_gap = PlannerGapFiller(
+      planner, options_.gap_time_s, options_.gap_improve_s, libraries_->stop_planning());
   const dog::transfer::GapFiller filler = [&](const dog::Stance& from,
                                               const dog::transfer::GapTarget& to) {
     if (Stopped(job)) return dog::transfer::GapPlan{};

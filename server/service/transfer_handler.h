@@ -33,8 +33,13 @@ struct TransferServiceOptions {
   dog::transfer::MatchParams match;
   /// The graph and its costs (topological_search.h's defaults).
   dog::transfer::SearchParams search;
-  /// Time limit of one gap plan of a search (s): the footstep service's default.
-  double gap_time_s = dds::FootstepService::kDefaultTimeLimitS;
+  /// Time limit of one gap plan of a search (s). A gap that fails takes all of it; the first
+  /// solutions of the gaps found came within 0.18 s, nearly all within 0.05 s, and 0.1 s found
+  /// the same path as 1 s on the demonstrations' own rocks course (server/dog/transfer/README.md).
+  double gap_time_s = 0.1;
+  /// How long a gap plan goes on improving its first plan (s; PlannerGapFiller): a filler only
+  /// needs to be feasible.
+  double gap_improve_s = 0;
   /// Threads that plan a batch of a search's gaps at once (SearchParams::threads; 0: the
   /// machine's cores, as a transfer's matching). The path does not depend on it.
   int gap_threads = 0;

@@ -1,9 +1,12 @@
 // The pure parts of the transfer service (see transfer_ops.h).
 #include "server/service/transfer_ops.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <map>
 #include <set>
+#include <tuple>
 
 #include "drivers/dog/behaviour_record.h"
 #include "drivers/dog/body_pose.h"
@@ -105,9 +108,9 @@ std::size_t MarkUnusableSteps(const dog::FootstepPlanner& planner,
 }
 
 dog::transfer::GapFiller PlannerGapFiller(std::shared_ptr<const dog::FootstepPlanner> planner,
-                                          double time_s, const std::atomic<bool>* stop,
-                                          GapObserver observe) {
-  return [planner = std::move(planner), time_s, stop, observe = std::move(observe)](
+                                          double time_s, double improve_s,
+                                          const std::atomic<bool>* stop, GapObserver observe) {
+  return [planner = std::move(planner), time_s, improve_s, stop, observe = std::move(observe)](
              const dog::Stance& from, const dog::transfer::GapTarget& to) {
     dog::FootstepRequest request;
     request.start = from;
@@ -117,6 +120,7 @@ dog::transfer::GapFiller PlannerGapFiller(std::shared_ptr<const dog::FootstepPla
     if (to.stance.has_value()) request.goal.stance_tolerance = to.stance_tolerance;
     dog::FootstepPlannerLimits limits;
     limits.time = std::chrono::duration<double>(time_s);
+    limits.improvement_time = std::chrono::duration<double>(std::max(0.0, improve_s));
     limits.max_expansions = 100000000;
     limits.stop = stop;
     const dog::FootstepPlan plan = planner->Plan(request, limits);
@@ -167,6 +171,25 @@ StatusOr<std::vector<LibraryStep>> LibrarySteps(const std::vector<records::Traje
       s.single = dog::StepsToTrajectory(before, {step}, t.origin(), t.note());
       origin_of(static_cast<int>(k), &s.single);
       steps.push_back(std::move(s));
+    }
+  }
+  // Each step's successor where it was demonstrated: by its transfer origin (the source
+  // library, trajectory and step + 1), else the next segment of the same trajectory.
+  std::map<std::tuple<std::string, uint64_t, uint32_t>, int> by_origin;
+  for (std::size_t i = 0; i < steps.size(); ++i) {
+    if (steps[i].single.transfers_size() == 0) continue;
+    const records::TransferOrigin& o = steps[i].single.transfers(0);
+    by_origin.emplace(std::make_tuple(o.library(), o.trajectory(), o.step()), static_cast<int>(i));
+  }
+  for (std::size_t i = 0; i < steps.size(); ++i) {
+    if (steps[i].single.transfers_size() > 0) {
+      const records::TransferOrigin& o = steps[i].single.transfers(0);
+      const auto it = by_origin.find(std::make_tuple(o.library(), o.trajectory(), o.step() + 1));
+      if (it != by_origin.end()) steps[i].node.next = it->second;
+    } else if (i + 1 < steps.size() && steps[i + 1].single.transfers_size() == 0 &&
+               steps[i + 1].trajectory == steps[i].trajectory &&
+               steps[i + 1].segment == steps[i].segment + 1) {
+      steps[i].node.next = static_cast<int>(i + 1);
     }
   }
   return steps;

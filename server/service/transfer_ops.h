@@ -47,7 +47,10 @@ struct LibraryStep {
 
 /// Every step of a dog library's trajectories, in order: each segment of a trajectory with
 /// behaviours (TrajectoryBehaviours: start and end feet of the step, demonstrated), each step of
-/// one without (TrajectorySteps: the stance before and after, a planner step).
+/// one without (TrajectorySteps: the stance before and after, a planner step). GraphStep::next
+/// links a step to the one that followed it where it was demonstrated: the step whose transfer
+/// origin names the same source library and trajectory and the next source step, or (neither
+/// transferred) the next segment of the same trajectory.
 /// kInvalidArgument naming the trajectory when it is neither.
 StatusOr<std::vector<LibraryStep>> LibrarySteps(const std::vector<records::Trajectory>& ts);
 
@@ -67,13 +70,15 @@ using GapObserver = std::function<void(const dog::Stance& from, const dog::trans
                                        const dog::FootstepPlan& plan)>;
 
 /// The search's gap filler on `planner`: a plan from the gap's start into its target (the
-/// GoalRegion of its centre, radius and stance), within `time_s` seconds, ending early (with
-/// what it has) when `stop` (may be null) is set. A gap is filled by an exact solution only.
+/// GoalRegion of its centre, radius and stance), within `time_s` seconds, improving a first
+/// plan for at most `improve_s` more (FootstepPlannerLimits::improvement_time; 0: the first plan
+/// is the answer, a gap needs a feasible filler, not the shortest), ending early (with what it
+/// has) when `stop` (may be null) is set. A gap is filled by an exact solution only.
 /// Thread-safe: `planner` plans on several threads at once; `observe` (may be empty) must be
 /// thread-safe too.
 dog::transfer::GapFiller PlannerGapFiller(std::shared_ptr<const dog::FootstepPlanner> planner,
-                                          double time_s, const std::atomic<bool>* stop,
-                                          GapObserver observe = {});
+                                          double time_s, double improve_s,
+                                          const std::atomic<bool>* stop, GapObserver observe = {});
 
 /// The trajectories of a found path (SearchPath's result over `steps`) from `start`, in order:
 /// for each element its filler steps as one planner step trajectory (StepsToTrajectory, origin

@@ -414,6 +414,9 @@ TEST(CliJsonExperiments, EveryExperimentPrintsOneDocumentOnSuccessAndOnError) {
       {"exp-transfer", "--json", "INVALID_ARGUMENT"},
       {"exp-transfer", "--terrain-file no-such-course.pcd --start 0.15,0,0 --goal 2.3,0 --json",
        "NOT_FOUND"},
+      {"exp-transfer",
+       "--terrain-file no-such-course.pcd --start 0.15,0,0 --goal 2.3,0 --seeds 101 --json",
+       "INVALID_ARGUMENT"},
       {"exp-demos", "--only gap-1b-s1 --seeds 1 --no-baseline --json", ""},
       {"exp-demos", "--only nosuch --json", "NOT_FOUND"},
   };

@@ -19,6 +19,27 @@ constexpr double kSlack = 1e-9;
 // The feet's horizontal centroid.
 Eigen::Vector2d Centre(const Stance& s) { return Centroid(s).head<2>(); }
 
+// The sum of the four feet's horizontal distances (m).
+double HorizontalFootDistance(const Stance& a, const Stance& b) {
+  double d = 0;
+  for (Leg leg : kAllLegs) d += (a.foot_xy(leg) - b.foot_xy(leg)).norm();
+  return d;
+}
+
+// SearchParams::heuristic_move, or when 0 the median centroid move of the usable demonstrated
+// steps within [min_heuristic_move, max_centroid_move].
+double HeuristicMove(const std::vector<GraphStep>& steps, const SearchParams& p) {
+  if (p.heuristic_move > 0) return p.heuristic_move;
+  std::vector<double> moves;
+  for (const GraphStep& s : steps) {
+    if (s.usable && s.demonstrated) moves.push_back((Centre(s.end) - Centre(s.start)).norm());
+  }
+  if (moves.empty()) return p.max_centroid_move;
+  const auto mid = moves.begin() + static_cast<std::ptrdiff_t>(moves.size() / 2);
+  std::nth_element(moves.begin(), mid, moves.end());
+  return std::clamp(*mid, std::min(p.min_heuristic_move, p.max_centroid_move), p.max_centroid_move);
+}
+
 // Node ids: 0 the start, 1..n the steps (step i is node i + 1), n + 1 the goal.
 struct Entry {
   double f;      // g + h, or the optimistic g + h of an unplanned edge
@@ -66,10 +87,11 @@ SearchResult SearchPath(const Stance& start, const Eigen::Vector2d& goal,
   GapCache local;
   GapCache& gaps = cache != nullptr ? *cache : local;
   const double per_move = params.max_centroid_move;
+  r.heuristic_move = HeuristicMove(steps, params);
   const double cheapest = std::min(params.demonstrated_cost, params.planned_cost);
   auto h = [&](const Eigen::Vector2d& c) {
     return params.heuristic_weight * std::max(0.0, (c - goal).norm() - params.goal_radius) /
-           per_move * cheapest;
+           r.heuristic_move * cheapest;
   };
   auto end_of = [&](int node) -> const Stance& { return node == 0 ? start : steps[node - 1].end; };
   auto own_cost = [&](int node) {
@@ -108,7 +130,8 @@ SearchResult SearchPath(const Stance& start, const Eigen::Vector2d& goal,
     if (const GapPlan* p = trivial_gap(tail, head)) return p;
     return gaps.Find(end_of(tail), target_of(head));
   };
-  // The optimistic cost of an edge: the planner steps its centroid gap needs at least.
+  // The optimistic cost of an edge: the planner steps its gap needs at least, by the centroid
+  // (max_centroid_move a step) and, into a step, by the feet (one foot max_step_length a step).
   auto optimistic = [&](int tail, int head) {
     const Stance& from = end_of(tail);
     if (head != goal_node &&
@@ -117,7 +140,13 @@ SearchResult SearchPath(const Stance& start, const Eigen::Vector2d& goal,
     }
     const GapTarget to = target_of(head);
     const double gap = std::max(0.0, (Centre(from) - to.centre).norm() - to.radius);
-    return std::ceil(gap / per_move - kSlack) * params.planned_cost + own_cost(head);
+    double planner_steps = std::ceil(gap / per_move - kSlack);
+    if (to.stance.has_value() && params.max_step_length > 0) {
+      const double feet =
+          std::max(0.0, HorizontalFootDistance(from, *to.stance) - to.stance_tolerance);
+      planner_steps = std::max(planner_steps, std::ceil(feet / params.max_step_length - kSlack));
+    }
+    return planner_steps * params.planned_cost + own_cost(head);
   };
   auto head_centroid = [&](int node) {
     return node == goal_node ? goal : Centre(steps[node - 1].end);
@@ -232,6 +261,20 @@ SearchResult SearchPath(const Stance& start, const Eigen::Vector2d& goal,
     if (near.size() < static_cast<size_t>(params.neighbours) || near.empty() ||
         goal_distance <= near.back().first) {
       near.emplace_back(goal_distance, goal_node);
+    }
+    // The step that followed this one where it was demonstrated.
+    if (e.node != 0) {
+      const int next = steps[static_cast<size_t>(e.node - 1)].next;
+      if (next >= 0 && next < n && next + 1 != e.node && steps[static_cast<size_t>(next)].usable &&
+          !closed[static_cast<size_t>(next + 1)] &&
+          std::none_of(near.begin(), near.end(),
+                       [&](const auto& x) { return x.second == next + 1; })) {
+        const double d = FootDistance(from, steps[static_cast<size_t>(next)].start);
+        if (steps[static_cast<size_t>(next)].plannable_start ||
+            d <= params.join_distance + kSlack) {
+          near.emplace_back(d, next + 1);
+        }
+      }
     }
     for (const auto& [d, head] : near) {
       (void)d;

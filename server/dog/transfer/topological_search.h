@@ -29,6 +29,10 @@ struct GraphStep {
   /// False: no gap plan can land on its start (a foot stands where the planner puts none); the
   /// search enters it only from a stance within join_distance of its start.
   bool plannable_start = true;
+  /// The step that followed this one in its source demonstration (an index into the graph's
+  /// steps; -1: none, or it was not transferred): always a successor of this step's end, besides
+  /// its nearest neighbours, and joined without a plan when its start lies within join_distance.
+  int next = -1;
 };
 
 /// What the footstep planner made of one gap.
@@ -73,13 +77,25 @@ struct SearchParams {
   /// The goal is reached when the feet's centroid lies within this of it (m).
   double goal_radius = 0.05;
   /// Largest centroid move (m) of one step of either kind, for the search's optimistic edge
-  /// costs and heuristic (the planner's max_step_length / 4).
+  /// costs (the planner's max_step_length / 4).
   double max_centroid_move = 0.05;
-  /// The heuristic (the goal's centroid distance over max_centroid_move, times the cheaper step
-  /// cost) is multiplied by this: 1 is A* (the cheapest path, but a demonstrated crawl moves its
-  /// centroid about half of max_centroid_move per step, so it plans every edge whose optimistic
-  /// cost is below the path's); above 1 a weighted A* whose path costs at most this times the
-  /// cheapest and which plans far fewer gaps.
+  /// Longest horizontal move (m) of one foot in one planner step (the planner's
+  /// max_step_length): a gap whose feet lie D (sum of the four horizontal foot distances) from
+  /// the next step's start needs at least ceil((D - stance_tolerance) / max_step_length) planner
+  /// steps, a bound in the optimistic edge costs.
+  double max_step_length = 0.2;
+  /// The heuristic's centroid move per step (m): the goal's centroid distance over it, times
+  /// the cheaper step cost. 0: the median centroid move (start to end) of the usable
+  /// demonstrated steps, within [min_heuristic_move, max_centroid_move] (max_centroid_move when
+  /// there are none): what the path's steps will really move. That is not admissible (a planner
+  /// step can move the centroid up to max_centroid_move), but with max_centroid_move, about
+  /// twice a demonstrated crawl's move, A* plans every edge whose optimistic cost is below the
+  /// path's (hundreds of gap plans on a 1 m course); the path found costs at most
+  /// max_centroid_move / heuristic_move times the cheapest. Set max_centroid_move here for A*.
+  double heuristic_move = 0;
+  double min_heuristic_move = 0.01;
+  /// The heuristic is multiplied by this as well: above 1 a weighted A* whose path costs at most
+  /// this much more again and which plans fewer gaps.
   double heuristic_weight = 1.0;
   /// The search gives up after this many gap plans.
   int max_gap_plans = 400;
@@ -109,7 +125,8 @@ struct SearchResult {
   int planned = 0;       ///< planner steps: the fillers' and the transferred planner steps
   int gap_plans = 0;     ///< planner calls made (cache misses), the speculative ones included
   int expansions = 0;
-  int batches = 0;  ///< batches of gap plans (each planned at once on `threads` threads)
+  int batches = 0;            ///< batches of gap plans (each planned at once on `threads` threads)
+  double heuristic_move = 0;  ///< the heuristic's centroid move per step used (m)
 };
 
 /// The gaps already planned on one terrain, by start stance and target (centre, radius and
@@ -132,7 +149,8 @@ class GapCache {
 /// cost, the planner fills it when it is first taken, and it goes back with its true cost) from
 /// `start` to the goal centroid `goal` over the usable `steps`. An edge into a step costs the
 /// planned filler steps times planned_cost plus the step's own cost; the edge into the goal
-/// costs its filler. Gaps are planned in batches (SearchParams::batch_gaps, on
+/// costs its filler. A step's successors are its `neighbours` nearest starts and its `next`.
+/// Gaps are planned in batches (SearchParams::batch_gaps, on
 /// SearchParams::threads threads). `cache` (may be null) keeps and supplies the gap plans.
 /// Deterministic for a deterministic filler, whatever the number of threads.
 SearchResult SearchPath(const Stance& start, const Eigen::Vector2d& goal,

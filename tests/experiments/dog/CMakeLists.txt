@@ -55,12 +55,15 @@ trajlib_warnings(exp-demos)
 
 # exp-transfer: library transfer figures (thesis 4.4): the basis's energy curve, self-matching,
 # and the search on a given course (transfer_course.h).
-add_executable(exp-transfer exp_transfer_main.cc transfer_course.cc transfer_course.h)
+add_executable(exp-transfer exp_transfer_main.cc transfer_course.cc transfer_course.h
+                            transfer_run.cc transfer_run.h)
 target_link_libraries(exp-transfer PRIVATE trajlib_dog_transfer trajlib_dog_sim trajlib_dog_io
                                            trajlib_service trajlib_dog_planning
-                                           trajlib_client CLI11::CLI11
+                                           trajlib_dog_client trajlib_client
+                                           trajlib_experiment_support CLI11::CLI11
                                            nlohmann_json::nlohmann_json)
 target_compile_definitions(exp-transfer PRIVATE TRAJLIB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(exp-transfer trajlib-server)
 trajlib_warnings(exp-transfer)
 
 if(TRAJLIB_BUILD_TESTS)

@@ -4,8 +4,10 @@
 // 5° of where they were recorded and the spurious ones matched elsewhere (fig 4.9);
 // `--write-sources DIR` writes each source terrain as PCD so that others can modify one and
 // transfer onto it; `--terrain-file F.pcd --start x,y,yaw --goal x,y` transfers the demonstrations
-// onto that terrain and searches it, accounting for every gap plan (transfer_course.h).
-// In-process: the transfer library and gap filler the server runs, without DDS.
+// onto that terrain and searches it, accounting for every gap plan (transfer_course.h), and with
+// `--seeds N` plays the searched path in MuJoCo for seeds 1..N on a server of its own, beside
+// the sequential planner from the same start (transfer_run.h). The transfer and the search run
+// in process (the transfer library and gap filler the server runs, without DDS).
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
@@ -34,6 +36,7 @@
 #include "server/dog/transfer/library_transfer.h"
 #include "server/dog/transfer/local_frame.h"
 #include "tests/experiments/dog/transfer_course.h"
+#include "tests/experiments/dog/transfer_run.h"
 
 namespace {
 
@@ -58,7 +61,8 @@ struct Options {
   std::string terrain_file;  ///< --terrain-file: transfer onto it and search (transfer_course.h)
   std::vector<double> start, goal;
   trajlib::experiments::CourseSearchOptions course;
-  double position_m = 0.02, yaw_deg = 5;  ///< "matched back" tolerance
+  trajlib::experiments::CourseRunOptions run;  ///< --seeds N > 0: the MuJoCo runs
+  double position_m = 0.02, yaw_deg = 5;       ///< "matched back" tolerance
   transfer::MatchParams match;
 };
 
@@ -154,10 +158,27 @@ Status RunCourse(Options o, const dog::Heightmap& terrain, const std::vector<Sou
   }
   o.course.match = o.match;
   o.course.verbose = o.verbose;
-  TRAJLIB_ASSIGN_OR_RETURN(const json r,
-                           trajlib::experiments::SearchOnCourse(srcs, terrain, basis, o.course));
+  std::vector<trajlib::records::Trajectory> path;
+  TRAJLIB_ASSIGN_OR_RETURN(
+      const json r, trajlib::experiments::SearchOnCourse(srcs, terrain, basis, o.course, &path));
   std::fprintf(out, "%s\n", r.dump(2).c_str());
   for (const auto& [k, v] : r.items()) (*result)[k] = v;
+  if (o.run.seeds <= 0) return Status::Ok();
+  o.run.start_x = o.course.start_x;
+  o.run.start_y = o.course.start_y;
+  o.run.start_yaw = o.course.start_yaw;
+  o.run.goal_x = o.course.goal_x;
+  o.run.goal_y = o.course.goal_y;
+  TRAJLIB_ASSIGN_OR_RETURN(const json runs,
+                           trajlib::experiments::RunOnCourse(terrain, path, o.run));
+  std::fprintf(out, "%s\n", runs.dump(2).c_str());
+  (*result)["runs"] = runs.contains("runs") ? runs["runs"] : json::array();
+  if (runs.contains("library")) {
+    json tally = runs["library"];
+    tally.erase("runs");
+    (*result)["library_runs"] = tally;
+  }
+  if (runs.contains("sequential")) (*result)["sequential"] = runs["sequential"];
   return Status::Ok();
 }
 
@@ -199,6 +220,12 @@ int main(int argc, char** argv) {
       ->check(trajlib::client::FiniteNumber());
   app.add_option("--gap-time", o.course.gap_time_s, "time limit of one gap plan (s)")
       ->capture_default_str();
+  app.add_option("--gap-improve", o.course.gap_improve_s,
+                 "how long a gap plan improves its first plan (s)")
+      ->capture_default_str();
+  app.add_option("--heuristic-move", o.course.search.heuristic_move,
+                 "the heuristic's centroid move per step (m; 0: the demonstrated steps' median)")
+      ->capture_default_str();
   app.add_option("--neighbours", o.course.search.neighbours, "graph edges per node")
       ->capture_default_str();
   app.add_option("--stance-tolerance", o.course.search.stance_tolerance,
@@ -213,6 +240,19 @@ int main(int argc, char** argv) {
                "keep steps whose start or end stance the planner refuses");
   app.add_option("--threads", o.course.threads, "gap-planning threads (0: the machine's cores)")
       ->capture_default_str();
+  app.add_option("--seeds", o.run.seeds,
+                 "with --terrain-file: play the searched path in MuJoCo for seeds 1..N on a "
+                 "server of its own, and the sequential planner from the same start (0: none)")
+      ->default_val(0)
+      ->check(CLI::Range(0, 100));
+  app.add_flag("!--no-sequential", o.run.sequential,
+               "with --seeds: skip the sequential planner's runs");
+  app.add_option("--plan-time", o.run.plan_time_s, "with --seeds: s per planner invocation")
+      ->capture_default_str();
+  app.add_option("--time-limit", o.run.time_limit_s, "with --seeds: simulated s per run")
+      ->capture_default_str();
+  app.add_option("--domain", o.run.domain,
+                 "with --seeds: DDS domain of a running server (default: start one)");
   app.add_flag("--verbose", o.verbose, "name every spurious match, or every gap plan, on stderr");
   app.add_flag("--json", o.as_json, "print the results as one JSON object");
   if (const auto exit = trajlib::client::ParseCommandLine(app, argc, argv, "exp-transfer")) {

@@ -31,7 +31,8 @@ json Summary(std::vector<double> v) {
 
 StatusOr<json> SearchOnCourse(const std::vector<dog::transfer::TransferSource>& sources,
                               const dog::Heightmap& terrain, const dog::transfer::PcaBasis& basis,
-                              const CourseSearchOptions& o) {
+                              const CourseSearchOptions& o,
+                              std::vector<records::Trajectory>* path) {
   json out;
   const auto t0 = Clock::now();
   TRAJLIB_ASSIGN_OR_RETURN(
@@ -117,7 +118,7 @@ StatusOr<json> SearchOnCourse(const std::vector<dog::transfer::TransferSource>& 
     }
   };
   const dog::transfer::GapFiller filler =
-      service::PlannerGapFiller(planner, o.gap_time_s, nullptr, observe);
+      service::PlannerGapFiller(planner, o.gap_time_s, o.gap_improve_s, nullptr, observe);
   dog::transfer::SearchParams params = o.search;
   params.threads = o.threads;
   dog::transfer::GapCache cache;
@@ -137,6 +138,7 @@ StatusOr<json> SearchOnCourse(const std::vector<dog::transfer::TransferSource>& 
                        {"gap_plans", r.gap_plans},
                        {"expansions", r.expansions},
                        {"batches", r.batches},
+                       {"heuristic_move", r.heuristic_move},
                        {"threads", params.threads},
                        {"seconds", search_s},
                        {"cached_seconds", cached_s},
@@ -149,6 +151,10 @@ StatusOr<json> SearchOnCourse(const std::vector<dog::transfer::TransferSource>& 
   out["gap_detail"] = by_kind;
   out["filled_gap_end_to_step_start_foot_distance"] = Summary(mismatches);
   out["first_solution_seconds"] = Summary(first_solution);
+  if (path != nullptr) {
+    path->clear();
+    if (r.found) *path = service::PathTrajectories(start, r, steps);
+  }
   return out;
 }
 

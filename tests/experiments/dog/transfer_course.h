@@ -20,10 +20,11 @@ struct CourseSearchOptions {
   double goal_x = 2.3, goal_y = 0;                    ///< m
   dog::transfer::MatchParams match;
   dog::transfer::SearchParams search;
-  double gap_time_s = 1.0;  ///< time limit of one gap plan (s)
-  int threads = 0;          ///< gap-planning threads (0: the machine's cores)
-  bool verbose = false;     ///< one line per gap plan on stderr
-  bool filter = true;       ///< leave out steps whose start or end the planner refuses
+  double gap_time_s = 0.1;     ///< time limit of one gap plan (s; the server's default)
+  double gap_improve_s = 0.0;  ///< how long a gap plan improves its first plan (s)
+  int threads = 0;             ///< gap-planning threads (0: the machine's cores)
+  bool verbose = false;        ///< one line per gap plan on stderr
+  bool filter = true;          ///< leave out steps whose start or end the planner refuses
 };
 
 /// Transfers `sources` onto `terrain` in process (TransferLibraries), searches from a standing
@@ -32,11 +33,13 @@ struct CourseSearchOptions {
 /// Returns {"matches": [{"source","step","x","y","yaw","error"}], "transfer_seconds",
 /// "search": {"found","steps","demonstrated","planned","cost","gap_plans","expansions",
 /// "seconds","cached_seconds","threads"}, "gaps": {"STATUS": count, ...}, "gap_distances":
-/// {"found": [m...], ...} summarised as min/median/max}. Errors: the transfer's and the start
-/// stance's (off the terrain).
+/// {"found": [m...], ...} summarised as min/median/max}. `path` (may be null) gets the found
+/// path's trajectories (service::PathTrajectories; none when no path). Errors: the transfer's
+/// and the start stance's (off the terrain).
 StatusOr<nlohmann::json> SearchOnCourse(const std::vector<dog::transfer::TransferSource>& sources,
                                         const dog::Heightmap& terrain,
                                         const dog::transfer::PcaBasis& basis,
-                                        const CourseSearchOptions& options);
+                                        const CourseSearchOptions& options,
+                                        std::vector<records::Trajectory>* path = nullptr);
 
 }  // namespace trajlib::experiments

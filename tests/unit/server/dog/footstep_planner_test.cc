@@ -361,6 +361,31 @@ TEST(FootstepPlannerTest, AnytimeAnswerImprovesOrStaysWithMoreBudget) {
             planner.Plan(request, Expansions(2000)).cost);
 }
 
+TEST(FootstepPlannerTest, NoImprovementTimeAnswersWithTheFirstPlan) {
+  // With the whole budget the anytime search improves its first plan; with improvement_time 0
+  // it answers with that first plan (the most inflated search's), after fewer expansions.
+  const Heightmap rocks = Generate(TerrainKind::kModularRocks, 2);
+  const std::unique_ptr<FootstepPlanner> planner = MakePlanner(rocks);
+  ASSERT_NE(planner, nullptr);
+  const FootstepRequest request = Forward(rocks, 0.6);
+  const FootstepPlan full = planner->Plan(request, Expansions(6000));
+  ASSERT_EQ(full.status, PlannerStatus::kExactSolution) << full.message;
+  ASSERT_GT(full.improvements.size(), 1u);
+  FootstepPlannerLimits first = Expansions(6000);
+  first.improvement_time = std::chrono::duration<double>::zero();
+  const FootstepPlan quick = planner->Plan(request, first);
+  ASSERT_EQ(quick.status, PlannerStatus::kExactSolution) << quick.message;
+  ASSERT_FALSE(quick.improvements.empty());
+  for (const PlanImprovement& i : quick.improvements) {
+    EXPECT_EQ(i.epsilon, full.improvements.front().epsilon);  // the first search's only
+  }
+  EXPECT_GT(full.improvements.back().epsilon, 0);
+  EXPECT_LT(full.improvements.back().epsilon, full.improvements.front().epsilon);
+  EXPECT_GE(quick.cost, full.cost - 1e-9);
+  EXPECT_LT(quick.expansions, full.expansions);
+  EXPECT_FALSE(quick.steps.empty());
+}
+
 TEST(FootstepPlannerTest, ImpossibleStartsAreInvalid) {
   const std::unique_ptr<FootstepPlanner> planner_owned =
       MakePlanner(Generate(TerrainKind::kFlat, 1));

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <limits>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "drivers/dog/behaviour_record.h"
@@ -154,15 +155,31 @@ TEST(TransferOpsTest, UnusableStepsAreMarkedAndGapsLandOnTheStepStart) {
   to.stance = a;
   to.stance_tolerance = 0.08;
   int heard = 0;
-  const dog::transfer::GapFiller fill =
-      PlannerGapFiller(planner, 0.5, nullptr,
-                       [&](const dog::Stance&, const dog::transfer::GapTarget&,
-                           const dog::FootstepPlan&) { ++heard; });
+  std::vector<dog::PlanImprovement> improvements;
+  int searches = 0;
+  auto observe = [&](const dog::Stance&, const dog::transfer::GapTarget&,
+                     const dog::FootstepPlan& plan) {
+    ++heard;
+    improvements = plan.improvements;
+    searches = plan.searches;
+  };
+  const dog::transfer::GapFiller fill = PlannerGapFiller(planner, 0.5, 0.0, nullptr, observe);
   const dog::transfer::GapPlan gap = fill(from, to);
   ASSERT_TRUE(gap.found);
   EXPECT_FALSE(gap.steps.empty());
   EXPECT_LE(dog::FootDistance(gap.end, a), 0.08 + 1e-9);
   EXPECT_EQ(heard, 1);
+  // No improvement time: the first search's plan is the answer; with some, ARA* improves it.
+  ASSERT_FALSE(improvements.empty());
+  for (const dog::PlanImprovement& i : improvements) {
+    EXPECT_EQ(i.epsilon, improvements.front().epsilon);
+  }
+  EXPECT_EQ(searches, 1);
+  const dog::transfer::GapPlan improved =
+      PlannerGapFiller(planner, 0.5, 0.5, nullptr, observe)(from, to);
+  ASSERT_TRUE(improved.found);
+  EXPECT_GT(searches, 1);
+  EXPECT_LE(improved.steps.size(), gap.steps.size());
 }
 
 // Two demonstrated steps as one trajectory and one planner step trajectory of two steps: four
@@ -200,6 +217,29 @@ TEST(TransferOpsTest, LibraryStepsAndTheTrajectoriesOfAPath) {
   EXPECT_EQ((*steps)[3].trajectory, 1);
   EXPECT_EQ((*steps)[3].node.start, s1);
   EXPECT_EQ((*steps)[3].node.end, dog::Apply(s1, b));
+  // Each step's successor where it was demonstrated: by the transfer origins (source step 0 ->
+  // 1), else the next segment of the same trajectory.
+  EXPECT_EQ((*steps)[0].node.next, 1);
+  EXPECT_EQ((*steps)[1].node.next, -1);
+  EXPECT_EQ((*steps)[2].node.next, 3);
+  EXPECT_EQ((*steps)[3].node.next, -1);
+  // Transferred steps each a trajectory of their own, out of order: linked by their origins
+  // (the same source library and trajectory only).
+  std::vector<records::Trajectory> singles;
+  for (const auto& [library, step] :
+       std::vector<std::pair<std::string, uint32_t>>{{"src", 5}, {"other", 4}, {"src", 4}}) {
+    records::Trajectory t = (*steps)[0].single;
+    t.mutable_transfers(0)->set_library(library);
+    t.mutable_transfers(0)->set_trajectory(7);
+    t.mutable_transfers(0)->set_step(step);
+    singles.push_back(t);
+  }
+  const auto linked = LibrarySteps(singles);
+  ASSERT_TRUE(linked.ok()) << linked.status().ToString();
+  ASSERT_EQ(linked->size(), 3u);
+  EXPECT_EQ((*linked)[0].node.next, -1);
+  EXPECT_EQ((*linked)[1].node.next, -1);
+  EXPECT_EQ((*linked)[2].node.next, 0);
 
   // start -> (a filler step) -> graph step 2 -> graph step 3 -> goal.
   const dog::Stance start = seg.steps[0].start;

@@ -194,6 +194,7 @@ TEST(TopologicalSearchTest, AWeightedHeuristicPlansFewerGapsWithinItsBound) {
   const GapFiller w = [&](const Stance& s, const GapTarget& t) { return w_filler(s, t); };
   SearchParams astar;
   astar.batch_gaps = 1;
+  astar.heuristic_move = astar.max_centroid_move;  // admissible: A*
   const SearchResult best = SearchPath(At(0.3, 0), Eigen::Vector2d(0.9, 0), steps, a, astar);
   SearchParams weighted = astar;
   weighted.heuristic_weight = 3;
@@ -255,6 +256,83 @@ TEST(TopologicalSearchTest, TheCacheTellsStanceTargetsApart) {
   EXPECT_EQ(cache.Find(At(0.3, 0), b), nullptr);
   EXPECT_EQ(cache.Find(At(0.3, 0), goal), nullptr);
   EXPECT_EQ(cache.Find(At(0.31, 0), a), nullptr);
+}
+
+// Feet spread 5 cm wider each way around centroid (x, y): the same centroid as At(x, y), the
+// feet 0.28 m (summed) from it.
+Stance Wide(double x, double y) {
+  Stance s;
+  const Eigen::Vector2d offsets[4] = {{0.15, 0.12}, {0.15, -0.12}, {-0.15, 0.12}, {-0.15, -0.12}};
+  for (Leg leg : kAllLegs)
+    s.set_foot(leg, Eigen::Vector3d(x + offsets[leg].x(), y + offsets[leg].y(), 0));
+  return s;
+}
+
+TEST(TopologicalSearchTest, TheDemonstratedMoveAndTheFeetKeepTheSearchOnTheChain) {
+  // A crawl of 4 cm steps, each step's end the next one's start, and beside every step a
+  // decoy at the same centroid with its feet spread wide (a gap into it needs a planner step).
+  std::vector<GraphStep> steps;
+  for (double x = 0.3; x < 0.98 - 1e-9; x += 0.04) {
+    steps.push_back({At(x, 0), At(x + 0.04, 0), true});
+    steps.push_back({Wide(x, 0), Wide(x + 0.04, 0), true});
+  }
+  const Eigen::Vector2d goal(0.98, 0);
+  Filler filler;
+  const GapFiller f = [&](const Stance& a, const GapTarget& b) { return filler(a, b); };
+  SearchParams params;
+  params.batch_gaps = 1;
+  SearchResult r = SearchPath(At(0.3, 0), goal, steps, f, params);
+  ASSERT_TRUE(r.found);
+  EXPECT_NEAR(r.heuristic_move, 0.04, 1e-9);  // the demonstrated steps' median
+  EXPECT_EQ(r.planned, 0);
+  EXPECT_EQ(r.gap_plans, 0);  // nothing but joins taken
+  // With the planner's largest move (A*) the search plans the decoys' gaps of the chain's
+  // first part before it reaches the goal.
+  SearchParams astar = params;
+  astar.heuristic_move = astar.max_centroid_move;
+  r = SearchPath(At(0.3, 0), goal, steps, f, astar);
+  ASSERT_TRUE(r.found);
+  EXPECT_DOUBLE_EQ(r.heuristic_move, 0.05);
+  EXPECT_EQ(r.planned, 0);
+  EXPECT_GT(r.gap_plans, 0);
+  // Without the feet's bound (a step moving a foot any distance) a decoy's gap looks as cheap
+  // as a join: planned even with the demonstrated move.
+  SearchParams centroid_only = params;
+  centroid_only.max_step_length = 0;
+  r = SearchPath(At(0.3, 0), goal, steps, f, centroid_only);
+  ASSERT_TRUE(r.found);
+  EXPECT_GT(r.gap_plans, 0);
+}
+
+TEST(TopologicalSearchTest, TheDemonstratedSuccessorIsASuccessorBeyondTheNearest) {
+  // A chain, and at each step's end a dead end as near as the next step: a step whose start is
+  // that end and whose end lies in the wall, from where nothing is planned. With one neighbour
+  // the dead end is the nearest (listed first); the search goes on only by the chain's `next`.
+  std::vector<GraphStep> steps;
+  const int links = 4;
+  for (int i = 0; i < links; ++i) {
+    const double x = 0.3 + 0.05 * i;
+    steps.push_back({At(x + 0.05, 0), At(1.05, 0), true});  // the dead end at the chain's end
+  }
+  for (int i = 0; i < links; ++i) {
+    const double x = 0.3 + 0.05 * i;
+    steps.push_back({At(x, 0), At(x + 0.05, 0), true});
+  }
+  Filler filler;
+  const GapFiller f = [&](const Stance& a, const GapTarget& b) { return filler(a, b); };
+  SearchParams params;
+  params.neighbours = 1;
+  params.join_distance = 0.04;
+  const Eigen::Vector2d goal(0.3 + 0.05 * links, 0);
+  SearchResult r = SearchPath(At(0.3, 0), goal, steps, f, params);
+  EXPECT_FALSE(r.found);
+  for (int i = 0; i + 1 < links; ++i) steps[static_cast<size_t>(links + i)].next = links + i + 1;
+  filler.calls = 0;
+  r = SearchPath(At(0.3, 0), goal, steps, f, params);
+  ASSERT_TRUE(r.found);
+  EXPECT_EQ(r.demonstrated, links);
+  EXPECT_EQ(r.planned, 0);
+  EXPECT_EQ(filler.calls, 0);
 }
 
 }  // namespace
