@@ -107,6 +107,11 @@ std::size_t MarkUnusableSteps(const dog::FootstepPlanner& planner,
   return usable;
 }
 
+double GapTimeLimit(double time_s, const dog::Stance& from, const dog::transfer::GapTarget& to) {
+  const double d = (dog::Centroid(from).head<2>() - to.centre).norm();
+  return time_s * std::max(1.0, d / kGapTimeLength);
+}
+
 dog::transfer::GapFiller PlannerGapFiller(std::shared_ptr<const dog::FootstepPlanner> planner,
                                           double time_s, double improve_s,
                                           const std::atomic<bool>* stop, GapObserver observe) {
@@ -119,7 +124,7 @@ dog::transfer::GapFiller PlannerGapFiller(std::shared_ptr<const dog::FootstepPla
     request.goal.stance = to.stance;
     if (to.stance.has_value()) request.goal.stance_tolerance = to.stance_tolerance;
     dog::FootstepPlannerLimits limits;
-    limits.time = std::chrono::duration<double>(time_s);
+    limits.time = std::chrono::duration<double>(GapTimeLimit(time_s, from, to));
     limits.improvement_time = std::chrono::duration<double>(std::max(0.0, improve_s));
     limits.max_expansions = 100000000;
     limits.stop = stop;

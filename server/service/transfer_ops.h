@@ -69,10 +69,16 @@ std::size_t MarkUnusableSteps(const dog::FootstepPlanner& planner,
 using GapObserver = std::function<void(const dog::Stance& from, const dog::transfer::GapTarget& to,
                                        const dog::FootstepPlan& plan)>;
 
+/// The time limit (s) of a gap plan from `from` to `to`: `time_s` per kGapTimeLength of the
+/// centroid's distance to the target centre, at least `time_s` (a long gap, e.g. across new
+/// ground to the goal, needs more than the short ones between steps).
+inline constexpr double kGapTimeLength = 0.1;  ///< m
+double GapTimeLimit(double time_s, const dog::Stance& from, const dog::transfer::GapTarget& to);
+
 /// The search's gap filler on `planner`: a plan from the gap's start into its target (the
-/// GoalRegion of its centre, radius and stance), within `time_s` seconds, improving a first
-/// plan for at most `improve_s` more (FootstepPlannerLimits::improvement_time; 0: the first plan
-/// is the answer, a gap needs a feasible filler, not the shortest), ending early (with what it
+/// GoalRegion of its centre, radius and stance), within GapTimeLimit(time_s, ...), improving a
+/// first plan for at most `improve_s` more (FootstepPlannerLimits::improvement_time; 0: the first
+/// plan is the answer, a gap needs a feasible filler, not the shortest), ending early (with what it
 /// has) when `stop` (may be null) is set. A gap is filled by an exact solution only.
 /// Thread-safe: `planner` plans on several threads at once; `observe` (may be empty) must be
 /// thread-safe too.

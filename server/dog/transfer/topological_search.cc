@@ -258,8 +258,8 @@ SearchResult SearchPath(const Stance& start, const Eigen::Vector2d& goal,
     near.resize(k);
     // The goal's "foot distance": four times the centroid's distance to it.
     const double goal_distance = 4 * (Centre(from) - goal).norm();
-    if (near.size() < static_cast<size_t>(params.neighbours) || near.empty() ||
-        goal_distance <= near.back().first) {
+    if (params.goal_from_every_node || near.size() < static_cast<size_t>(params.neighbours) ||
+        near.empty() || goal_distance <= near.back().first) {
       near.emplace_back(goal_distance, goal_node);
     }
     // The step that followed this one where it was demonstrated.

@@ -62,6 +62,11 @@ struct SearchParams {
   /// Each node's end connects to the starts of this many nearest steps (sum of the four foot
   /// distances), and to the goal when its centroid is among as near.
   int neighbours = 5;
+  /// Every node's end connects to the goal as well, however far (its optimistic cost, the
+  /// planner steps of the centroid gap, keeps it behind nearer steps): where no step was
+  /// transferred (new ground on the way to the goal) the planner crosses the rest. False: only
+  /// as `neighbours` says.
+  bool goal_from_every_node = true;
   /// Cost of a step of each kind: planner steps cost more, they are riskier (4.4.1).
   double demonstrated_cost = 1.0;
   double planned_cost = 3.0;

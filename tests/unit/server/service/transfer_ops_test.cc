@@ -184,6 +184,16 @@ TEST(TransferOpsTest, UnusableStepsAreMarkedAndGapsLandOnTheStepStart) {
   EXPECT_LE(improved.steps.size(), gap.steps.size());
 }
 
+TEST(TransferOpsTest, AGapsTimeLimitGrowsWithItsLength) {
+  const dog::Heightmap flat(0, -0.4, 0.005, 321, 161, 0.0);
+  const dog::Stance from = StandingStance(flat, 0.2, 0, 0).value();
+  dog::transfer::GapTarget to;
+  to.centre = dog::Centroid(from).head<2>() + Eigen::Vector2d(0.05, 0);
+  EXPECT_DOUBLE_EQ(GapTimeLimit(0.1, from, to), 0.1);  // short gaps: the limit itself
+  to.centre = dog::Centroid(from).head<2>() + Eigen::Vector2d(0.7, 0);
+  EXPECT_NEAR(GapTimeLimit(0.1, from, to), 0.7, 1e-9);  // 0.1 s per 0.1 m
+}
+
 // Two demonstrated steps as one trajectory and one planner step trajectory of two steps: four
 // graph steps, each with its single trajectory; a path through them in order.
 TEST(TransferOpsTest, LibraryStepsAndTheTrajectoriesOfAPath) {

@@ -195,6 +195,7 @@ TEST(TopologicalSearchTest, AWeightedHeuristicPlansFewerGapsWithinItsBound) {
   SearchParams astar;
   astar.batch_gaps = 1;
   astar.heuristic_move = astar.max_centroid_move;  // admissible: A*
+  astar.goal_from_every_node = false;              // the goal among the nearest only
   const SearchResult best = SearchPath(At(0.3, 0), Eigen::Vector2d(0.9, 0), steps, a, astar);
   SearchParams weighted = astar;
   weighted.heuristic_weight = 3;
@@ -323,6 +324,7 @@ TEST(TopologicalSearchTest, TheDemonstratedSuccessorIsASuccessorBeyondTheNearest
   SearchParams params;
   params.neighbours = 1;
   params.join_distance = 0.04;
+  params.goal_from_every_node = false;  // else the planner walks from the start to the goal
   const Eigen::Vector2d goal(0.3 + 0.05 * links, 0);
   SearchResult r = SearchPath(At(0.3, 0), goal, steps, f, params);
   EXPECT_FALSE(r.found);
@@ -333,6 +335,26 @@ TEST(TopologicalSearchTest, TheDemonstratedSuccessorIsASuccessorBeyondTheNearest
   EXPECT_EQ(r.demonstrated, links);
   EXPECT_EQ(r.planned, 0);
   EXPECT_EQ(filler.calls, 0);
+}
+
+TEST(TopologicalSearchTest, TheGoalIsReachedAcrossGroundWithoutSteps) {
+  // Steps on the first part only, nothing on the new ground after x = 0.5 but dead ends (steps
+  // starting there and ending in the wall, from where nothing is planned) that are nearer to a
+  // step's end than the goal: the planner crosses the new ground from the last step to the goal.
+  std::vector<GraphStep> steps;
+  Chain(0.3, 0.5, &steps);
+  for (int i = 0; i < 6; ++i) steps.push_back({At(0.55 + 0.05 * i, 0), At(1.05, 0), true});
+  Filler filler;
+  const GapFiller f = [&](const Stance& a, const GapTarget& b) { return filler(a, b); };
+  const Eigen::Vector2d goal(0.9, 0);
+  SearchParams nearest_only;
+  nearest_only.goal_from_every_node = false;
+  EXPECT_FALSE(SearchPath(At(0.3, 0), goal, steps, f, nearest_only).found);
+  const SearchResult r = SearchPath(At(0.3, 0), goal, steps, f);
+  ASSERT_TRUE(r.found);
+  EXPECT_EQ(r.demonstrated, 4);
+  EXPECT_EQ(r.path.back().step, -1);
+  EXPECT_EQ(r.path.back().filler.size(), 7u);  // 0.4 m less the 5 cm radius, 5 cm a step
 }
 
 }  // namespace
