@@ -1,6 +1,9 @@
 # trajlib_storage: the Store interface and its SQLite implementation.
 # May depend on: trajlib_records (records.proto, Status), SQLite.
 add_library(trajlib_storage STATIC
+  checksum.h
+  sqlite_check.cc
+  sqlite_check.h
   sqlite_store.cc
   sqlite_store.h
   store.h

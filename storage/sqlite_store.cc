@@ -25,6 +25,8 @@
 #include <vector>
 
 #include "idl/segment_id.h"
+#include "storage/checksum.h"
+#include "storage/sqlite_check.h"
 
 namespace trajlib::storage {
 namespace {
@@ -192,18 +194,6 @@ struct StmtFinalizer {
   void operator()(sqlite3_stmt* stmt) const { sqlite3_finalize(stmt); }
 };
 using StmtPtr = std::unique_ptr<sqlite3_stmt, StmtFinalizer>;
-
-// 64-bit FNV-1a: cheap, and enough to tell a damaged row from a good one (not an adversary).
-uint64_t Fnv1a64(std::string_view bytes) {
-  uint64_t h = 0xcbf29ce484222325u;
-  for (char c : bytes) {
-    h ^= static_cast<unsigned char>(c);
-    h *= 0x100000001b3u;
-  }
-  return h;
-}
-
-int64_t Checksum(std::string_view bytes) { return static_cast<int64_t>(Fnv1a64(bytes)); }
 
 int64_t NowUnixMs() {
   using std::chrono::duration_cast;
@@ -391,6 +381,10 @@ class SqliteStore final : public Store {
   Status Journaled(RequestKey key,
                    const std::function<StatusOr<records::MutationAnswer>()>& body) override;
   StatusOr<std::optional<records::MutationAnswer>> FindAnswer(RequestKey key) override;
+  StatusOr<records::BackupReport> Backup(const std::string& path, bool replace) override {
+    return BackupSqliteFile(path_, path, replace);
+  }
+  StatusOr<records::VerifyReport> Verify() override { return VerifySqliteFile(path_); }
   std::string Describe() const override { return "sqlite:" + path_; }
 
  private:

@@ -216,6 +216,23 @@ class Store {
   /// applied, or forgotten). kDataLoss when the recorded answer is damaged.
   virtual StatusOr<std::optional<records::MutationAnswer>> FindAnswer(RequestKey key) = 0;
 
+  /// Writes a consistent copy of the store to `path`: one committed version of it (never half a
+  /// mutation), read without holding up this store's other calls or other processes' writes.
+  /// `path` must be absolute, its folder must exist, and it must not be the store itself or one
+  /// of its companion files. The copy is written beside `path` and renamed onto it when whole,
+  /// so a failed backup leaves nothing behind and nothing it replaced lost. Returns what the
+  /// copy holds. kInvalidArgument for a relative path or the store's own files, kAlreadyExists
+  /// when `path` exists and `replace` is false, kIo when it cannot be written (a missing or
+  /// unwritable folder, a full disk).
+  virtual StatusOr<records::BackupReport> Backup(const std::string& path, bool replace) = 0;
+
+  /// Checks every stored record (libraries, trajectories, observation batches, terrains, the
+  /// request journal's answers, transfer bases) at one committed version: checksum, parse, and
+  /// that it matches its row, plus the database's own quick check. Damage is reported in the
+  /// result, by library and trajectory (or terrain, basis), not as an error; an error (kIo,
+  /// kUnavailable) means the check could not run. Holds up no other call while it reads.
+  virtual StatusOr<records::VerifyReport> Verify() = 0;
+
   /// Where the store lives (a file path for SQLite), for logs and status replies.
   virtual std::string Describe() const = 0;
 };

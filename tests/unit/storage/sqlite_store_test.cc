@@ -5,8 +5,10 @@
 #include <sqlite3.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cstdint>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -1779,6 +1781,174 @@ TEST_F(SqliteStoreTest, OldAnswersAreForgottenAndADamagedOneIsDataLoss) {
   auto other = store->FindAnswer({1, 3});
   ASSERT_TRUE(other.ok());
   EXPECT_TRUE(other->has_value());
+}
+
+// ---- backup and verification -----------------------------------------------------------------
+
+// Flips one byte of a stored record in place with SQLite's incremental blob API, as damage on
+// disk would, leaving its checksum as it was.
+void FlipRecordByte(const std::string& path, const std::string& table, const std::string& where) {
+  RawDb raw(path);
+  const int64_t rowid = raw.Int("SELECT rowid FROM " + table + " WHERE " + where);
+  ASSERT_GT(rowid, 0) << "no row of " << table << " where " << where;
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
+  sqlite3_blob* blob = nullptr;
+  ASSERT_EQ(sqlite3_blob_open(db, "main", table.c_str(), "record", rowid, 1, &blob), SQLITE_OK)
+      << sqlite3_errmsg(db);
+  ASSERT_GT(sqlite3_blob_bytes(blob), 4);
+  unsigned char byte = 0;
+  ASSERT_EQ(sqlite3_blob_read(blob, &byte, 1, 3), SQLITE_OK);
+  byte ^= 0x5a;
+  ASSERT_EQ(sqlite3_blob_write(blob, &byte, 1, 3), SQLITE_OK);
+  sqlite3_blob_close(blob);
+  sqlite3_close(db);
+}
+
+records::LibraryFile NumberedLibrary(int i) {
+  char name[16];
+  std::snprintf(name, sizeof name, "lib-%04d", i);
+  records::LibraryFile file;
+  *file.mutable_library() = MazeLibrary(name);
+  // Large enough that a backup takes a while next to the writes.
+  for (int t = 0; t < 1 + i % 5; ++t) *file.add_trajectories() = MazeTrajectory(200, i + 0.01 * t);
+  return file;
+}
+
+TEST_F(SqliteStoreTest, BackupWhileLibrariesAreAddedIsOneCommittedVersion) {
+  auto store = Open();
+  ASSERT_NE(store, nullptr);
+  int added = 0;
+  for (; added < 40; ++added) ASSERT_TRUE(store->ImportLibrary(NumberedLibrary(added), false).ok());
+  std::atomic<bool> stop{false};
+  std::atomic<int> count{added};
+  std::thread writer([&] {
+    for (int i = added; !stop.load(); ++i) {
+      if (!store->ImportLibrary(NumberedLibrary(i), false).ok()) return;
+      count.store(i + 1);
+    }
+  });
+  std::vector<int> seen;
+  for (int b = 0; b < 4; ++b) {
+    const std::string copy = (dir_ / ("copy" + std::to_string(b) + ".db")).string();
+    const int before = count.load();
+    auto report = store->Backup(copy, false);
+    const int after = count.load();
+    ASSERT_TRUE(report.ok()) << report.status().ToString();
+    EXPECT_EQ(report->path(), copy);
+    EXPECT_EQ(report->bytes(), fs::file_size(copy));
+    EXPECT_EQ(report->schema_version(), kSqliteSchemaVersion);
+    // The copy opens as a store, and holds libraries lib-0000 .. lib-(n-1), each whole: the
+    // store as one mutation left it, somewhere between the call and its return.
+    SqliteOptions read_only;
+    read_only.read_only = true;
+    read_only.create_if_missing = false;
+    auto opened = OpenSqliteStore(copy, read_only);
+    ASSERT_TRUE(opened.ok()) << opened.status().ToString();
+    auto list = (*opened)->ListLibraries();
+    ASSERT_TRUE(list.ok());
+    const int n = static_cast<int>(list->size());
+    EXPECT_GE(n, before);
+    EXPECT_LE(n, after + 1);
+    ASSERT_EQ(report->libraries_size(), n);
+    for (int i = 0; i < n; ++i) {
+      const records::LibraryFile expected = NumberedLibrary(i);
+      EXPECT_EQ((*list)[i].library().name(), expected.library().name());
+      EXPECT_EQ((*list)[i].trajectories(), static_cast<uint64_t>(expected.trajectories_size()));
+      EXPECT_EQ(report->libraries(i).library().name(), expected.library().name());
+      EXPECT_EQ(report->libraries(i).trajectories(), (*list)[i].trajectories());
+    }
+    auto verified = (*opened)->Verify();
+    ASSERT_TRUE(verified.ok());
+    EXPECT_EQ(verified->damage_size(), 0);
+    EXPECT_EQ(verified->libraries(), static_cast<uint64_t>(n));
+    seen.push_back(n);
+  }
+  stop.store(true);
+  writer.join();
+  // The writes went on while the copies were taken.
+  EXPECT_GT(count.load(), added);
+  EXPECT_GT(seen.back(), seen.front());
+}
+
+TEST_F(SqliteStoreTest, BackupRefusesBadPathsAndLosesNothing) {
+  auto store = Open();
+  ASSERT_NE(store, nullptr);
+  Fill(*store, "maze", {2, 3});
+  const std::string existing = (dir_ / "existing.db").string();
+  { std::ofstream(existing) << "keep me"; }
+  EXPECT_TRUE(HasError(store->Backup(existing, false).status(), StatusCode::kAlreadyExists,
+                       "exists already"));
+  EXPECT_EQ(ReadFile(existing), "keep me");
+  EXPECT_TRUE(HasError(store->Backup("relative/copy.db", false).status(),
+                       StatusCode::kInvalidArgument, "is not absolute"));
+  EXPECT_TRUE(
+      HasError(store->Backup((dir_ / "no-such-folder" / "copy.db").string(), false).status(),
+               StatusCode::kIo, "does not exist"));
+  // A folder no process may create files in (root included).
+  EXPECT_TRUE(HasError(store->Backup("/proc/self/copy.db", false).status(), StatusCode::kIo,
+                       "cannot write backup '/proc/self/copy.db'"));
+  for (const std::string& own : {path_, path_ + "-wal", (dir_ / "." / "store.db").string()}) {
+    EXPECT_TRUE(HasError(store->Backup(own, true).status(), StatusCode::kInvalidArgument,
+                         "the store's own"))
+        << own;
+  }
+  EXPECT_TRUE(HasError(store->Backup(dir_.string(), true).status(), StatusCode::kInvalidArgument,
+                       "is a folder"));
+  // Nothing was left beside the targets, and the store is as it was.
+  std::vector<std::string> files;
+  for (const auto& entry : fs::directory_iterator(dir_)) files.push_back(entry.path().filename());
+  std::sort(files.begin(), files.end());
+  EXPECT_EQ(files,
+            (std::vector<std::string>{"existing.db", "store.db", "store.db-shm", "store.db-wal"}));
+  auto loaded = store->LoadLibrary("maze");
+  ASSERT_TRUE(loaded.ok());
+  EXPECT_EQ(loaded->trajectories_size(), 2);
+  // With replace, the existing file becomes the copy.
+  auto replaced = store->Backup(existing, true);
+  ASSERT_TRUE(replaced.ok()) << replaced.status().ToString();
+  ASSERT_EQ(replaced->libraries_size(), 1);
+  EXPECT_EQ(replaced->libraries(0).trajectories(), 2u);
+  EXPECT_NE(ReadFile(existing), "keep me");
+}
+
+TEST_F(SqliteStoreTest, VerifyNamesEachDamagedRecordByLibraryAndTrajectory) {
+  auto store = Open();
+  ASSERT_NE(store, nullptr);
+  Fill(*store, "bad", {2, 3, 4});
+  Fill(*store, "good", {5});
+  auto clean = store->Verify();
+  ASSERT_TRUE(clean.ok()) << clean.status().ToString();
+  EXPECT_EQ(clean->damage_size(), 0);
+  EXPECT_EQ(clean->libraries(), 2u);
+  EXPECT_EQ(clean->trajectories(), 4u);
+  EXPECT_EQ(clean->store(), store->Describe());
+
+  // Damage a copy, as an operator checks a backup.
+  const std::string copy = (dir_ / "copy.db").string();
+  ASSERT_TRUE(store->Backup(copy, false).ok());
+  FlipRecordByte(copy, "trajectories", "library = 'bad' AND id = 2");
+  FlipRecordByte(copy, "libraries", "name = 'good'");
+  SqliteOptions read_only;
+  read_only.read_only = true;
+  read_only.create_if_missing = false;
+  auto damaged = OpenSqliteStore(copy, read_only);
+  ASSERT_TRUE(damaged.ok()) << damaged.status().ToString();
+  auto report = (*damaged)->Verify();
+  ASSERT_TRUE(report.ok()) << report.status().ToString();
+  ASSERT_EQ(report->damage_size(), 2);
+  EXPECT_EQ(report->damage(0).kind(), "library");
+  EXPECT_EQ(report->damage(0).library(), "good");
+  EXPECT_EQ(report->damage(0).message(), "library 'good': library record checksum mismatch");
+  EXPECT_EQ(report->damage(1).kind(), "trajectory");
+  EXPECT_EQ(report->damage(1).library(), "bad");
+  EXPECT_EQ(report->damage(1).trajectory(), 2u);
+  EXPECT_EQ(report->damage(1).message(), "library 'bad' trajectory 2: checksum mismatch");
+  EXPECT_EQ(report->trajectories(), 4u);
+  // The store it was copied from is untouched.
+  auto still = store->Verify();
+  ASSERT_TRUE(still.ok());
+  EXPECT_EQ(still->damage_size(), 0);
 }
 
 }  // namespace
