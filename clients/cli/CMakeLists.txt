@@ -22,9 +22,10 @@ trajlib_warnings(trajlib_cli)
 
 add_executable(trajlib trajlib_main.cc command.h demo_command.cc demo_command.h dog_render_command.cc dog_render_command.h
                        library_commands.cc library_commands.h render_command.cc render_command.h
-                       server_commands.cc server_commands.h terrain_command.cc terrain_command.h
+                       server_commands.cc server_commands.h store_commands.cc store_commands.h
+                       terrain_command.cc terrain_command.h
                        transfer_command.cc transfer_command.h)
 target_link_libraries(trajlib PRIVATE trajlib_cli trajlib_client trajlib_dds trajlib_dog trajlib_dog_io
-                                      CLI11::CLI11
+                                      trajlib_storage CLI11::CLI11
                                       nlohmann_json::nlohmann_json)
 trajlib_warnings(trajlib)

@@ -10,6 +10,7 @@
 #include "clients/cli/library_commands.h"
 #include "clients/cli/render_command.h"
 #include "clients/cli/server_commands.h"
+#include "clients/cli/store_commands.h"
 #include "clients/cli/terrain_command.h"
 #include "clients/cli/transfer_command.h"
 #include "clients/common/client.h"
@@ -88,7 +89,7 @@ int main(int argc, char** argv) {
       cli::RemoveCommand(app),  cli::ImportCommand(app), cli::AddCommand(app),
       cli::ExportCommand(app),  cli::QueryCommand(app),  cli::RenderCommand(app),
       cli::TerrainCommand(app), cli::DemoCommand(app),   cli::TransferCommand(app),
-      cli::SearchCommand(app)};
+      cli::SearchCommand(app),  cli::BackupCommand(app), cli::VerifyCommand(app)};
   constexpr const char* kFooter =
       "Options of every command, before or after it: --domain N, --config FILE, --timeout S, "
       "--json (see trajlib --help).";

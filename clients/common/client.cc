@@ -108,6 +108,7 @@ struct Client::Impl {
   std::unique_ptr<RpcClient<dds::FootstepService>> footstep;
   std::unique_ptr<RpcClient<dds::TransferService>> transfer;
   std::unique_ptr<RpcClient<dds::TransferControlService>> transfer_control;
+  std::unique_ptr<RpcClient<dds::StoreService>> store;
   // The policy query's samples, kept between calls so that their sequences keep their storage.
   std::unique_ptr<Sample<trajlib_PolicyRequest>> policy_request;
   std::unique_ptr<Sample<trajlib_PolicyReply>> policy_reply;
@@ -544,6 +545,33 @@ StatusOr<FootstepResult> Client::PlanFootsteps(std::string_view library,
   r.goal_distance = rep->goal_distance;
   r.expansions = rep->expansions;
   return r;
+}
+
+StatusOr<records::BackupReport> Client::Backup(const std::string& path, bool replace) {
+  if (path.size() > dds::StoreService::kMaxPathBytes) {
+    return Status::InvalidArgument("backup path has " + std::to_string(path.size()) +
+                                   " bytes; at most " +
+                                   std::to_string(dds::StoreService::kMaxPathBytes));
+  }
+  Sample<trajlib_StoreRequest> req(&trajlib_StoreRequest_desc);
+  Sample<trajlib_StoreReply> rep(&trajlib_StoreReply_desc);
+  req->op = trajlib_StoreBackup;
+  dds::CopyString(req->path, path);
+  req->replace = replace;
+  TRAJLIB_RETURN_IF_ERROR(impl_->Call(&impl_->store, req.get(), rep.get()));
+  records::BackupReport report;
+  if (!ParsePayload(rep->payload, &report)) return Status::DataLoss("unreadable backup report");
+  return report;
+}
+
+StatusOr<records::VerifyReport> Client::Verify() {
+  Sample<trajlib_StoreRequest> req(&trajlib_StoreRequest_desc);
+  Sample<trajlib_StoreReply> rep(&trajlib_StoreReply_desc);
+  req->op = trajlib_StoreVerify;
+  TRAJLIB_RETURN_IF_ERROR(impl_->Call(&impl_->store, req.get(), rep.get()));
+  records::VerifyReport report;
+  if (!ParsePayload(rep->payload, &report)) return Status::DataLoss("unreadable verify report");
+  return report;
 }
 
 StatusOr<std::vector<records::TerrainSummary>> Client::ListTerrains() {

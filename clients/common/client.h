@@ -269,6 +269,14 @@ class Client {
                                                     const TransferWatch& watch = {});
 
   /// Terrains in the store (thesis 3.4).
+  /// A consistent copy of the server's store written to `path` on the server's host (absolute;
+  /// storage::Store::Backup), replacing a file there only with `replace`. Timed as a planning
+  /// call of unknown length (grow_timeout).
+  StatusOr<records::BackupReport> Backup(const std::string& path, bool replace);
+  /// Every record of the server's store checked (storage::Store::Verify); damage is in the
+  /// report, not an error.
+  StatusOr<records::VerifyReport> Verify();
+
   StatusOr<std::vector<records::TerrainSummary>> ListTerrains();
   StatusOr<records::Terrain> GetTerrain(std::string_view name);
   /// Stores `terrain` under terrain.name(); kAlreadyExists without `replace`.

@@ -101,4 +101,9 @@ struct TransferBounds {
 
 struct TransferControlBounds {};
 
+struct StoreBounds {
+  /// Bytes of a backup's path at most (StoreRequest.path: string<4096>, PATH_MAX).
+  static constexpr uint32_t kMaxPathBytes = 4096;
+};
+
 }  // namespace trajlib::dds

@@ -56,6 +56,9 @@ TRAJLIB_SERVICE(TransferService, TransferRequest, TransferReply, "transfer", kPl
 /// The progress and cancel of a transfer request in flight.
 TRAJLIB_SERVICE(TransferControlService, TransferControlRequest, TransferControlReply,
                 "transfer/control", kStandard, TransferControlBounds, false)
+/// Backup and verification of the store; a backup is applied once per request (it writes a file).
+TRAJLIB_SERVICE(StoreService, StoreRequest, StoreReply, "store", kPlanning, StoreBounds,
+                r.op == trajlib_StoreBackup)
 
 #undef TRAJLIB_SERVICE
 
@@ -72,5 +75,6 @@ static_assert(sizeof(trajlib_TransferRequest::name) == kMaxNameBytes + 1);
 static_assert(sizeof(trajlib_TransferRequest::library) == kMaxNameBytes + 1);
 static_assert(sizeof(trajlib_TransferRequest::terrain) == kMaxNameBytes + 1);
 static_assert(sizeof(trajlib_TransferRequest::names) == TransferBounds::kMaxNamesBytes + 1);
+static_assert(sizeof(trajlib_StoreRequest::path) == StoreBounds::kMaxPathBytes + 1);
 
 }  // namespace trajlib::dds

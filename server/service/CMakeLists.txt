@@ -29,6 +29,8 @@ add_library(trajlib_service STATIC
   services.h
   status_handler.cc
   status_handler.h
+  store_handler.cc
+  store_handler.h
   terrain_handler.cc
   terrain_handler.h
   trajectories_handler.cc

@@ -24,6 +24,7 @@ Services::Services(storage::Store* store, LibraryRegistry* registry, const Handl
   terrain_observers_.Add(footstep_);
   terrain_observers_.Add(transfer_);
   terrain_ = Register<TerrainHandler>(&libraries_, &terrain_observers_);
+  store_ = Register<StoreHandler>(&libraries_);
 }
 
 Services::~Services() = default;

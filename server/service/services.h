@@ -18,6 +18,7 @@
 #include "server/service/library_registry.h"
 #include "server/service/policy_handler.h"
 #include "server/service/status_handler.h"
+#include "server/service/store_handler.h"
 #include "server/service/terrain_handler.h"
 #include "server/service/trajectories_handler.h"
 #include "server/service/transfer_control_handler.h"
@@ -76,6 +77,7 @@ class Services {
   TransferHandler& transfer() { return *transfer_; }
   TransferControlHandler& transfer_control() { return *transfer_control_; }
   TransferJobs& transfer_jobs() { return transfer_jobs_; }
+  StoreHandler& store() { return *store_; }
 
  private:
   /// Builds handler H from `args`, keeps it and adds it to the services Serve serves.
@@ -97,6 +99,7 @@ class Services {
   TerrainHandler* terrain_ = nullptr;
   TransferHandler* transfer_ = nullptr;
   TransferControlHandler* transfer_control_ = nullptr;
+  StoreHandler* store_ = nullptr;
 };
 
 }  // namespace trajlib::service

@@ -2,6 +2,11 @@
 trajlib_test(integration_tests SOURCES server_test.cc servers_test.cc
              LIBS trajlib_client trajlib_dds nlohmann_json::nlohmann_json)
 add_dependencies(integration_tests trajlib-server trajlib)
+# Backup under load and verification: the server, a second server on the copy, the CLI, and
+# copies damaged with SQLite's API.
+trajlib_test(store_integration_tests SOURCES backup_test.cc
+             LIBS trajlib_client SQLite::SQLite3 nlohmann_json::nlohmann_json)
+add_dependencies(store_integration_tests trajlib-server trajlib)
 trajlib_test(maze_integration_tests SOURCES maze_test.cc
              LIBS trajlib_maze_client trajlib_client nlohmann_json::nlohmann_json)
 add_dependencies(maze_integration_tests trajlib-server trajlib-maze exp-maze-learning)

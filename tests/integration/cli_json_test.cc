@@ -307,6 +307,11 @@ TEST_F(CliJsonTest, EveryClientCommandPrintsOneDocumentOnSuccessAndOnError) {
       {"trajlib render", on + "render -o " + d + "/lib.png", "INVALID_ARGUMENT"},
       {"trajlib status", on + "status", ""},
       {"trajlib status", on + "--timeout 0 status", "INVALID_ARGUMENT"},
+      {"trajlib backup", on + "backup -o " + d + "/copy.db", ""},
+      {"trajlib backup", on + "backup -o " + d + "/copy.db", "ALREADY_EXISTS"},
+      {"trajlib verify", on + "verify", ""},
+      {"trajlib verify", "verify --store " + d + "/copy.db --json", ""},
+      {"trajlib verify", "verify --store " + d + "/nosuch.db --json", "NOT_FOUND"},
       {"trajlib-maze",
        "--domain " + std::to_string(domain_) + " --maze " + Brio8() +
            " --library maze --starts 1 --extra 0 --max-steps 60 --seed " + kMaxSeed + " --json",
