@@ -154,6 +154,21 @@ TEST_F(SecurityTest, ARobotsUploadOrDeleteIsNotServedAnOperatorsUploadIs) {
   EXPECT_TRUE(Libraries().empty());
 }
 
+// The store service (a backup writes a file on the server's machine) is an admin's alone.
+TEST_F(SecurityTest, OnlyAnAdminBacksUpTheStore) {
+  ASSERT_EQ(Import(Pki("operator"), "lib").code, 0);
+  const std::string copy = dir_.path() + "/copy.db";
+  for (const char* role : {"robot", "operator"}) {
+    ProgramRun r = Cli(Pki(role), "backup -o " + copy);
+    EXPECT_EQ(r.code, 1) << role;
+    EXPECT_NE(r.err.find("PERMISSION_DENIED"), std::string::npos) << role << ": " << r.err;
+    EXPECT_FALSE(std::filesystem::exists(copy)) << role;
+  }
+  ProgramRun r = Cli(Pki("admin"), "backup -o " + copy);
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(std::filesystem::exists(copy));
+}
+
 TEST_F(SecurityTest, ACertificateOfAnotherCaIsRefused) {
   // Another PKI's operator: its identity is not the server's identity CA's, so the handshake
   // fails and it never sees the server.
