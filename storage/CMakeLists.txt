@@ -4,6 +4,7 @@ add_library(trajlib_storage STATIC
   checksum.h
   sqlite_check.cc
   sqlite_check.h
+  sqlite_handles.h
   sqlite_store.cc
   sqlite_store.h
   store.h

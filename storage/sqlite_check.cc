@@ -20,6 +20,7 @@
 #include <utility>
 
 #include "storage/checksum.h"
+#include "storage/sqlite_handles.h"
 #include "storage/sqlite_store.h"
 #include "storage/store.h"
 
@@ -27,22 +28,6 @@ namespace trajlib::storage {
 namespace {
 
 namespace fs = std::filesystem;
-
-struct DbCloser {
-  void operator()(sqlite3* db) const { sqlite3_close_v2(db); }
-};
-using DbPtr = std::unique_ptr<sqlite3, DbCloser>;
-
-struct StmtFinalizer {
-  void operator()(sqlite3_stmt* stmt) const { sqlite3_finalize(stmt); }
-};
-using StmtPtr = std::unique_ptr<sqlite3_stmt, StmtFinalizer>;
-
-int64_t NowUnixMs() {
-  using std::chrono::duration_cast;
-  using std::chrono::milliseconds;
-  return duration_cast<milliseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
-}
 
 StatusCode CodeOf(int rc) {
   switch (rc & 0xff) {

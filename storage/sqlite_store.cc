@@ -26,6 +26,7 @@
 
 #include "idl/segment_id.h"
 #include "storage/checksum.h"
+#include "storage/sqlite_handles.h"
 #include "storage/sqlite_check.h"
 
 namespace trajlib::storage {
@@ -184,22 +185,6 @@ constexpr char kSelectBasis[] = "SELECT checksum, record FROM transfer_bases WHE
 constexpr char kUpsertBasis[] =
     "INSERT INTO transfer_bases (name, version, checksum, record) VALUES (?1, ?2, ?3, ?4)"
     " ON CONFLICT (name) DO UPDATE SET version = ?2, checksum = ?3, record = ?4";
-
-struct DbCloser {
-  void operator()(sqlite3* db) const { sqlite3_close_v2(db); }
-};
-using DbPtr = std::unique_ptr<sqlite3, DbCloser>;
-
-struct StmtFinalizer {
-  void operator()(sqlite3_stmt* stmt) const { sqlite3_finalize(stmt); }
-};
-using StmtPtr = std::unique_ptr<sqlite3_stmt, StmtFinalizer>;
-
-int64_t NowUnixMs() {
-  using std::chrono::duration_cast;
-  using std::chrono::milliseconds;
-  return duration_cast<milliseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
-}
 
 StatusCode CodeOf(int rc) {
   switch (rc & 0xff) {
