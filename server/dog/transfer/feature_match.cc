@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <initializer_list>
 #include <limits>
 #include <map>
 #include <numbers>
@@ -197,29 +198,36 @@ std::optional<Match> TargetFeatures::Best(const SourceStep& step, double* best_e
   // than a hundredth of tie_error when it comes closer to the step's own place, by more than
   // tie_error when it goes away (so that nearly featureless ground, where every pose fits about
   // equally, does not drift).
-  if (p.refine) {
-    Feature scratch;
-    Eigen::VectorXd coefficients(m.k);
-    for (Pose& c : candidates) {
-      for (double scale : {0.5, 0.25, 0.125}) {
-        const double dx = scale * p.position_step, da = scale * p.yaw_step;
-        for (bool moved = true; moved;) {
-          moved = false;
-          for (const auto& [mx, my, ma] :
-               {std::tuple{dx, 0.0, 0.0}, std::tuple{-dx, 0.0, 0.0}, std::tuple{0.0, dx, 0.0},
-                std::tuple{0.0, -dx, 0.0}, std::tuple{0.0, 0.0, da}, std::tuple{0.0, 0.0, -da}}) {
-            const double yaw = c.yaw + ma;
-            if (turn_of(yaw) > p.yaw_range + 1e-9) continue;
-            const double e = m.ErrorAt(c.x + mx, c.y + my, yaw, q, &scratch, &coefficients);
-            // A move away from the step's own place must gain more than a tie.
-            const bool closer = away(c.x + mx, c.y + my, yaw) <= away(c.x, c.y, c.yaw);
-            if (e < c.e - (closer ? 0.01 : 1.0) * p.tie_error) {
-              c = {e, c.x + mx, c.y + my, yaw};
-              moved = true;
-            }
+  // Pattern search from `pose`: at each of `scales` (fractions of the grid's steps), moves of
+  // ± the scaled step in x, in y and in yaw, each taken while its error is below the pose's by
+  // more than gain(pose, x, y, yaw).
+  Feature scratch;
+  Eigen::VectorXd coefficients(m.k);
+  auto descend = [&](Pose& pose, std::initializer_list<double> scales, auto&& gain) {
+    for (double scale : scales) {
+      const double dx = scale * p.position_step, da = scale * p.yaw_step;
+      for (bool moved = true; moved;) {
+        moved = false;
+        for (const auto& [mx, my, ma] :
+             {std::tuple{dx, 0.0, 0.0}, std::tuple{-dx, 0.0, 0.0}, std::tuple{0.0, dx, 0.0},
+              std::tuple{0.0, -dx, 0.0}, std::tuple{0.0, 0.0, da}, std::tuple{0.0, 0.0, -da}}) {
+          const double x = pose.x + mx, y = pose.y + my, yaw = pose.yaw + ma;
+          if (turn_of(yaw) > p.yaw_range + 1e-9) continue;
+          const double e = m.ErrorAt(x, y, yaw, q, &scratch, &coefficients);
+          if (e < pose.e - gain(pose, x, y, yaw)) {
+            pose = {e, x, y, yaw};
+            moved = true;
           }
         }
       }
+    }
+  };
+  if (p.refine) {
+    for (Pose& c : candidates) {
+      // A move away from the step's own place must gain more than a tie.
+      descend(c, {0.5, 0.25, 0.125}, [&](const Pose& at, double x, double y, double yaw) {
+        return (away(x, y, yaw) <= away(at.x, at.y, at.yaw) ? 0.01 : 1.0) * p.tie_error;
+      });
     }
   }
   // The lowest refined error; within tie_error of it, the candidate nearest to home.
@@ -238,25 +246,8 @@ std::optional<Match> TargetFeatures::Best(const SourceStep& step, double* best_e
   // trench a pose 1 mm off costs more than the threshold).
   Pose fine = *chosen;
   if (p.refine) {
-    Feature scratch;
-    Eigen::VectorXd coefficients(m.k);
-    for (double scale : {1.0 / 16, 1.0 / 32, 1.0 / 64}) {
-      const double dx = scale * p.position_step, da = scale * p.yaw_step;
-      for (bool moved = true; moved;) {
-        moved = false;
-        for (const auto& [mx, my, ma] :
-             {std::tuple{dx, 0.0, 0.0}, std::tuple{-dx, 0.0, 0.0}, std::tuple{0.0, dx, 0.0},
-              std::tuple{0.0, -dx, 0.0}, std::tuple{0.0, 0.0, da}, std::tuple{0.0, 0.0, -da}}) {
-          const double yaw = fine.yaw + ma;
-          if (turn_of(yaw) > p.yaw_range + 1e-9) continue;
-          const double e = m.ErrorAt(fine.x + mx, fine.y + my, yaw, q, &scratch, &coefficients);
-          if (e < fine.e - 0.01 * p.tie_error) {
-            fine = {e, fine.x + mx, fine.y + my, yaw};
-            moved = true;
-          }
-        }
-      }
-    }
+    descend(fine, {1.0 / 16, 1.0 / 32, 1.0 / 64},
+            [&](const Pose&, double, double, double) { return 0.01 * p.tie_error; });
   }
   chosen = &fine;
   if (best_error != nullptr) *best_error = chosen->e;

@@ -91,16 +91,21 @@ double SweptVolume::MinClearance() const {
   return m;
 }
 
-double SweptVolume::Margin(const Heightmap& target, const LocalFrame& candidate) const {
+double VolumeMargin(const std::vector<VolumeCell>& cells, const Heightmap& target,
+                    const LocalFrame& candidate) {
   const double c = std::cos(candidate.yaw), s = std::sin(candidate.yaw);
   double margin = kInf;
-  for (const Cell& cell : cells_) {
+  for (const VolumeCell& cell : cells) {
     const double x = candidate.origin.x() + c * cell.x - s * cell.y;
     const double y = candidate.origin.y() + s * cell.x + c * cell.y;
     const double clearance = candidate.origin.z() + cell.lowest - target.Height(x, y);
     margin = std::min(margin, clearance - cell.allowed);
   }
   return margin;
+}
+
+double SweptVolume::Margin(const Heightmap& target, const LocalFrame& candidate) const {
+  return VolumeMargin(cells_, target, candidate);
 }
 
 }  // namespace trajlib::dog::transfer

@@ -36,6 +36,19 @@ struct SweptVolumeParams {
 /// point's clearance over the source terrain (m; negative where a part of the model sank into
 /// the terrain, as standing feet may). Cells nothing reaches hold +infinity in both. Immutable
 /// after creation; thread-safe to share. A value type.
+/// One occupied cell of a volume as the clearance check sees it.
+struct VolumeCell {
+  double x = 0, y = 0;  ///< centre, frame coordinates (m)
+  double lowest = 0;    ///< the lowest point over it, frame z (m)
+  double allowed = 0;   ///< min(its source clearance, 0) (m)
+};
+
+/// The clearance check's margin of `cells` with their frame placed at `candidate` on `target`
+/// (m): the least of (a cell's clearance over the target) − its allowed clearance; +infinity for
+/// no cells. Heights beyond the target's edges are its edge heights. Allocates nothing.
+double VolumeMargin(const std::vector<VolumeCell>& cells, const Heightmap& target,
+                    const LocalFrame& candidate);
+
 class SweptVolume {
  public:
   /// The swept volume of `step` in `frame` (its StepFrame(step.start)) on its own terrain
@@ -71,11 +84,7 @@ class SweptVolume {
   double Margin(const Heightmap& target, const LocalFrame& candidate) const;
 
  private:
-  struct Cell {
-    double x = 0, y = 0;  // centre, frame coordinates
-    double lowest = 0;    // frame z
-    double allowed = 0;   // min(source clearance, 0)
-  };
+  using Cell = VolumeCell;
   SweptVolume() = default;
   std::size_t Index(int ix, int iy) const {
     return static_cast<std::size_t>(iy) * static_cast<std::size_t>(nx_) +

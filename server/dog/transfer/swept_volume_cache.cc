@@ -32,15 +32,7 @@ CheckedVolume::CheckedVolume(LowestGrid grid, const std::vector<double>& source_
 }
 
 double CheckedVolume::Margin(const Heightmap& target, const LocalFrame& candidate) const {
-  const double c = std::cos(candidate.yaw), s = std::sin(candidate.yaw);
-  double margin = kInf;
-  for (const Cell& cell : cells_) {
-    const double x = candidate.origin.x() + c * cell.x - s * cell.y;
-    const double y = candidate.origin.y() + s * cell.x + c * cell.y;
-    const double clearance = candidate.origin.z() + cell.lowest - target.Height(x, y);
-    margin = std::min(margin, clearance - cell.allowed);
-  }
-  return margin;
+  return VolumeMargin(cells_, target, candidate);
 }
 
 StatusOr<std::unique_ptr<SweptVolumeCache>> SweptVolumeCache::Create(

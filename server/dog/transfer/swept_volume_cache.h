@@ -45,9 +45,7 @@ class CheckedVolume {
   std::size_t occupied() const { return cells_.size(); }
 
  private:
-  struct Cell {
-    double x = 0, y = 0, lowest = 0, allowed = 0;
-  };
+  using Cell = VolumeCell;
   LowestGrid grid_;
   std::vector<Cell> cells_;
   double min_clearance_;
