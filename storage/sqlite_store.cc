@@ -4,11 +4,13 @@
 #include <sqlite3.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <charconv>
 #include <chrono>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <filesystem>
 #include <functional>
 #include <iterator>
@@ -26,8 +28,8 @@
 
 #include "idl/segment_id.h"
 #include "storage/checksum.h"
-#include "storage/sqlite_handles.h"
 #include "storage/sqlite_check.h"
+#include "storage/sqlite_handles.h"
 
 namespace trajlib::storage {
 namespace {
@@ -195,13 +197,13 @@ StatusCode CodeOf(int rc) {
       return StatusCode::kDataLoss;
     case SQLITE_IOERR:
     case SQLITE_CANTOPEN:
-    case SQLITE_FULL:
     case SQLITE_PERM:
     case SQLITE_READONLY:
     case SQLITE_NOTADB:
     case SQLITE_NOLFS:
     case SQLITE_PROTOCOL:
       return StatusCode::kIo;
+    case SQLITE_FULL:
     case SQLITE_TOOBIG:
     case SQLITE_NOMEM:
       return StatusCode::kResourceExhausted;
@@ -426,6 +428,15 @@ Status SqliteStore::Error(int rc, std::string_view what) const {
   // errmsg describes the connection's last failure, which is rc unless rc came from a bind.
   const char* message =
       sqlite3_extended_errcode(db_.get()) == rc ? sqlite3_errmsg(db_.get()) : sqlite3_errstr(rc);
+  // A full disk (or a file-size or quota limit) reaches SQLite as SQLITE_FULL, or as an
+  // SQLITE_IOERR of a write that failed with ENOSPC: say what it is, not "disk I/O error".
+  const int sys = sqlite3_system_errno(db_.get());
+  const bool no_space = sys == ENOSPC || sys == EFBIG || sys == EDQUOT;
+  if ((rc & 0xff) == SQLITE_FULL || ((rc & 0xff) == SQLITE_IOERR && no_space)) {
+    return Status::ResourceExhausted(Describe() + ": " + std::string(what) +
+                                     ": the store's disk is full (" +
+                                     (no_space ? std::strerror(sys) : message) + ")");
+  }
   return Status(CodeOf(rc), Describe() + ": " + std::string(what) + ": " + message);
 }
 

@@ -101,7 +101,10 @@ inline constexpr int64_t kAnswerRetentionMs = 3'600'000;
 /// the same store; one of them may write while the others read (a CLI beside the server).
 ///
 /// A stored record that fails its checksum or does not parse is reported as kDataLoss naming
-/// the library and trajectory, or the terrain; it never crashes the caller.
+/// the library and trajectory, or the terrain; it never crashes the caller. A mutation that
+/// finds the store's disk full (or a file-size or quota limit) fails with kResourceExhausted
+/// saying so, and stores nothing of itself; the store stays readable and later mutations that
+/// fit go on.
 ///
 /// Thread-safety: a Store object may be used from several threads; calls are serialised.
 class Store {

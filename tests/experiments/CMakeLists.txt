@@ -5,3 +5,4 @@
 add_subdirectory(common)
 add_subdirectory(maze)
 add_subdirectory(dog)
+add_subdirectory(faults)

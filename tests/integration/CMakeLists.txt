@@ -25,7 +25,7 @@ trajlib_test(cli_json_integration_tests SOURCES cli_json_test.cc
 add_dependencies(cli_json_integration_tests trajlib-server trajlib trajlib-maze trajlib-dog
                  exp-dp-library exp-dp-transfer exp-maze-compare exp-dog-rocks exp-dog-table31
                  exp-maze-learning exp-maze-sweep exp-dog-gap exp-dog-barrier exp-demos
-                 exp-transfer)
+                 exp-transfer exp-faults)
 
 # What the programs tell a person: progress on a terminal, counted nouns, flags, units.
 trajlib_test(cli_messages_tests SOURCES cli_messages_test.cc
@@ -38,3 +38,9 @@ trajlib_test(hostile_input_integration_tests SOURCES hostile_input_test.cc
              LIBS trajlib_client trajlib_dds trajlib_dog trajlib_maze_driver SQLite::SQLite3
                   nlohmann_json::nlohmann_json)
 add_dependencies(hostile_input_integration_tests trajlib-server trajlib)
+
+# Faults: the server killed during mutations, a full disk during an import, a lossy network
+# (exp-faults, run as a program, in short runs).
+trajlib_test(faults_integration_tests SOURCES faults_test.cc
+             LIBS trajlib_client nlohmann_json::nlohmann_json)
+add_dependencies(faults_integration_tests trajlib-server exp-faults)

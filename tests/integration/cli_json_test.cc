@@ -429,6 +429,10 @@ TEST(CliJsonExperiments, EveryExperimentPrintsOneDocumentOnSuccessAndOnError) {
       {"exp-transfer", "--modified --only gap-1b-s1 --json", "INVALID_ARGUMENT"},
       {"exp-demos", "--only gap-1b-s1 --seeds 1 --no-baseline --json", ""},
       {"exp-demos", "--only nosuch --json", "NOT_FOUND"},
+      {"exp-faults", "kill9 --rounds 1 --kinds add --json", "", {"/seed"}},
+      {"exp-faults", "kill9 --kinds nosuch --json", "INVALID_ARGUMENT"},
+      {"exp-faults", "diskfull --limit fsize --mib 4 --json", ""},
+      {"exp-faults", "loss --permille 2000 --json", "INVALID_ARGUMENT"},
   };
   ExpectEveryCommandCovered(
       JsonExperiments(d), cases,
