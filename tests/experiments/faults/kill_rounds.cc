@@ -23,9 +23,12 @@ constexpr const char* kGrowLibrary = "grown";
 constexpr int kAddPairs = 200;
 constexpr int kImportTrajectories = 10;
 constexpr int kImportPairs = 300;  // per trajectory
+/// A growth call plans from the board's start and kGrowExtra more starts near that path: it
+/// adds 0 .. 1 + kGrowExtra trajectories.
+constexpr uint32_t kGrowExtra = 1;
 /// Every call's deadline, retries included: a call in flight at the kill is sent again after
 /// half of it (bulk calls), by when the new server serves.
-constexpr auto kCallTimeout = std::chrono::seconds(6);
+constexpr auto kCallTimeout = std::chrono::seconds(10);
 
 records::Trajectory MazeTrajectory(int pairs, std::mt19937_64& rng) {
   std::uniform_real_distribution<double> pos(0, 0.3), vel(-0.1, 0.1), act(-0.007, 0.007);
@@ -81,7 +84,7 @@ void RunStream(client::Client& client, MutationKind kind, int round, uint64_t se
         break;
       }
       case MutationKind::kGrow: {
-        auto r = client.Grow(kGrowLibrary, client::GrowMode::kInitial, {}, /*extra=*/1,
+        auto r = client.Grow(kGrowLibrary, client::GrowMode::kInitial, {}, kGrowExtra,
                              seed * 1000 + k, /*time_limit_s=*/0.3);
         status = r.status();
         if (r.ok()) {
@@ -219,12 +222,18 @@ StatusOr<std::vector<KillRound>> RunKillRounds(ServerChild& server, const KillOp
               ++r.half_applied;
             }
           }
+          // The round's libraries go, so that every round's restart loads a store of the same
+          // size (a server loads every library at start).
+          for (const auto& [name, lib] : by_name) {
+            if (name.rfind(prefix, 0) == 0) TRAJLIB_RETURN_IF_ERROR(checker->DeleteLibrary(name));
+          }
           break;
         }
         case MutationKind::kGrow: {
           TRAJLIB_ASSIGN_OR_RETURN(records::LibrarySummary lib, Summary(*checker, kGrowLibrary));
-          // One plan per call: an unresolved call added 0 or 1.
-          const uint64_t low = grown_expected + stream.grown, high = low + r.unresolved;
+          // An unresolved call added 0 .. 1 + kGrowExtra.
+          const uint64_t low = grown_expected + stream.grown,
+                         high = low + r.unresolved * (1 + kGrowExtra);
           if (lib.trajectories() < low) r.lost = low - lib.trajectories();
           if (lib.trajectories() > high) r.duplicated = lib.trajectories() - high;
           grown_expected = lib.trajectories();

@@ -16,8 +16,9 @@ namespace trajlib::faults {
 /// What streams in when the server is killed.
 enum class MutationKind {
   kAdd,     ///< AddTrajectories: one 200-pair trajectory per call into one library
-  kImport,  ///< ImportLibrary: a new 10-trajectory, 3000-pair library per call
-  kGrow,    ///< Grow: one maze plan per call (A*, brio-8-holes), added to one library
+  kImport,  ///< ImportLibrary: a new 10-trajectory, 3000-pair library per call (deleted after
+            ///< its round, so that every restart loads a store of the same size)
+  kGrow,    ///< Grow: an initial growth (2 plans, A*, brio-8-holes) per call, into one library
 };
 const char* KindName(MutationKind kind);
 StatusOr<MutationKind> ParseKind(const std::string& name);
