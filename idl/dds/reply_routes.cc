@@ -29,7 +29,15 @@ uint64_t ClientIdOfEndpoint(const dds_builtintopic_endpoint_t& ep) {
   return client;
 }
 
+std::mutex hook_mutex;
+UnroutedReadersHook unrouted_hook;  // guarded by hook_mutex
+
 }  // namespace
+
+void SetUnroutedReadersHook(UnroutedReadersHook hook) {
+  std::lock_guard<std::mutex> lock(hook_mutex);
+  unrouted_hook = std::move(hook);
+}
 
 std::string ReplyPartition(uint64_t client_id) {
   char hex[17];
@@ -83,6 +91,10 @@ StatusOr<std::unique_ptr<ReplyRoutes>> ReplyRoutes::Create(dds_entity_t particip
   r->shared_writer_ = shared_writer;
   r->max_routes_ = max_routes;
   r->routes_.reserve(64);
+  {
+    std::lock_guard<std::mutex> lock(hook_mutex);
+    r->unrouted_hook_ = unrouted_hook;
+  }
   TRAJLIB_ASSIGN_OR_RETURN(
       r->builtin_reader_,
       MakeEntity(
@@ -165,6 +177,10 @@ void ReplyRoutes::OnSubscriptions() {
     for (dds_return_t i = 0; i < n; ++i) {
       const dds_sample_info_t& info = infos[i];
       const auto it = by_instance_.find(info.instance_handle);
+      if (info.instance_state != DDS_IST_ALIVE && unrouted_.erase(info.instance_handle) > 0) {
+        unrouted_size_.store(unrouted_.size(), std::memory_order_relaxed);
+        continue;
+      }
       if (info.instance_state != DDS_IST_ALIVE) {
         // The reader is gone: drop its route (the writer goes once the serving thread knows).
         if (it == by_instance_.end()) continue;
@@ -180,7 +196,11 @@ void ReplyRoutes::OnSubscriptions() {
       const auto* ep = static_cast<const dds_builtintopic_endpoint_t*>(samples[i]);
       if (ep->topic_name == nullptr || topic_name_ != ep->topic_name) continue;
       const uint64_t client = ClientIdOfEndpoint(*ep);
-      if (client == 0 || by_instance_.size() >= max_routes_) continue;
+      if (client == 0) {
+        NoteUnrouted(info.instance_handle);
+        continue;
+      }
+      if (by_instance_.size() >= max_routes_) continue;
       QosPtr pub_qos(dds_create_qos());
       const std::string partition = ReplyPartition(client);
       dds_qset_partition1(pub_qos.get(), partition.c_str());
@@ -196,6 +216,14 @@ void ReplyRoutes::OnSubscriptions() {
     }
     (void)dds_return_loan(builtin_reader_.get(), samples, n);
   }
+}
+
+void ReplyRoutes::NoteUnrouted(dds_instance_handle_t reader) {
+  if (!unrouted_.insert(reader).second) return;
+  unrouted_size_.store(unrouted_.size(), std::memory_order_relaxed);
+  if (unrouted_.size() <= unrouted_told_) return;
+  unrouted_told_ = 2 * unrouted_.size();
+  if (unrouted_hook_) unrouted_hook_(topic_name_, unrouted_.size());
 }
 
 void ReplyRoutes::CheckMatches() {

@@ -5,11 +5,13 @@
 
 #include <atomic>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <string>
 #include <thread>
 #include <unordered_map>
+#include <unordered_set>
 #include <vector>
 
 #include "idl/dds/entity.h"
@@ -27,6 +29,21 @@ uint64_t ClientIdOfReplyPartition(std::string_view partition);
 /// True when `reply_reader` (of client `client_id`) has matched a writer in its own
 /// ReplyPartition, i.e. a trajlib server has made it a route.
 bool HasOwnReplyRoute(dds_entity_t reply_reader, uint64_t client_id);
+
+/// Readers of one reply topic in no ReplyPartition (a client written from the wire contract
+/// alone, on any DDS stack, that has not joined its reply partition) receive every reply sent
+/// through the shared writer: all replies to every client without a route, theirs and the
+/// others'. Above this many such readers on one topic a server says so (UnroutedReadersHook).
+inline constexpr size_t kFewUnroutedReaders = 4;
+
+/// Told, from a ReplyRoutes thread, when the readers of `topic` in no ReplyPartition pass
+/// kFewUnroutedReaders and each time their number doubles after that (`readers`: how many now).
+/// Empty: nobody is told.
+using UnroutedReadersHook = std::function<void(const std::string& topic, size_t readers)>;
+
+/// Sets the hook of every ReplyRoutes created afterwards in this process (a server sets it once
+/// before it serves: trajlib-server logs a warning).
+void SetUnroutedReadersHook(UnroutedReadersHook hook);
 
 /// Routes the replies of one service to their requesters.
 ///
@@ -68,6 +85,9 @@ class ReplyRoutes {
   /// Routes the serving thread uses (as of its last Writer() call).
   size_t routes() const { return routes_size_.load(std::memory_order_relaxed); }
 
+  /// Readers of the topic in no ReplyPartition now (as the route thread last saw them).
+  size_t unrouted_readers() const { return unrouted_size_.load(std::memory_order_relaxed); }
+
  private:
   /// One change of the route table, from the route thread to the serving thread.
   struct Update {
@@ -89,6 +109,8 @@ class ReplyRoutes {
   void OnSubscriptions();
   void Publish(Update update);
   void CheckMatches();
+  /// A reader of the topic in no ReplyPartition: counted, and the hook told as it documents.
+  void NoteUnrouted(dds_instance_handle_t reader);
 
   dds_entity_t participant_ = 0;
   dds_entity_t reply_topic_ = 0;
@@ -115,6 +137,10 @@ class ReplyRoutes {
 
   // Route thread only.
   std::unordered_map<dds_instance_handle_t, Route> by_instance_;
+  std::unordered_set<dds_instance_handle_t> unrouted_;  // readers in no ReplyPartition
+  size_t unrouted_told_ = kFewUnroutedReaders;          // the hook is told above this
+  UnroutedReadersHook unrouted_hook_;
+  std::atomic<size_t> unrouted_size_{0};
   /// Writers whose removal was published as update number `first`: deleted once applied_ passes it.
   std::vector<std::pair<uint64_t, Entity>> retired_;
 };

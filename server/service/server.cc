@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "idl/dds/participant.h"
+#include "idl/dds/reply_routes.h"
 #include "idl/dds/rpc_client.h"
 #include "idl/dds/security.h"
 #include "idl/dds/server_announce.h"
@@ -163,6 +164,15 @@ StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& options) {
     // A mistyped path or an unmounted volume would otherwise serve an empty store unremarked.
     spdlog::warn("no store at '{}': created a new, empty one", options.store_path);
   }
+  // A client that reads replies in the default partition only receives every reply the shared
+  // writers send; a few such clients are fine, many cost each of them every other's replies.
+  dds::SetUnroutedReadersHook([](const std::string& topic, size_t readers) {
+    spdlog::warn(
+        "{} readers of {} read replies in the default partition only (clients that have not "
+        "joined their reply partition, idl/README.md): each of them receives and discards the "
+        "replies to all the others without a route of their own",
+        readers, topic);
+  });
   HandlerOptions handlers = options.handlers;
   handlers.status.server_id = self.id;
   impl->server_id = self.id;

@@ -426,6 +426,61 @@ TEST_F(RpcTest, EachClientGetsAReplyRouteOfItsOwn) {
   EXPECT_TRUE(dropped);
 }
 
+// Readers of a reply topic that have not joined a reply partition: a trajlib client is not one;
+// past kFewUnroutedReaders of them the server's hook is told, and told again once they double.
+TEST_F(RpcTest, ReadersWithoutAReplyPartitionAreCountedAndReported) {
+  std::mutex mutex;
+  std::vector<std::pair<std::string, size_t>> told;
+  SetUnroutedReadersHook([&](const std::string& topic, size_t readers) {
+    std::lock_guard<std::mutex> lock(mutex);
+    told.emplace_back(topic, readers);
+  });
+  auto server = RpcServer<PolicyService>::Create(
+      server_participant_.get(), RpcServer<PolicyService>::Mode::kInline,
+      [](const trajlib_PolicyRequest&, trajlib_PolicyReply* rep) {
+        SetReplyStatus(rep, Status::Ok());
+      });
+  SetUnroutedReadersHook(nullptr);  // servers made later are not told; this one keeps its hook
+  ASSERT_TRUE(server.ok()) << server.status().ToString();
+  auto told_now = [&] {
+    std::lock_guard<std::mutex> lock(mutex);
+    return told;
+  };
+  // Two trajlib clients (in their reply partitions) and four plain readers: below the line.
+  auto a = RpcClient<PolicyService>::Create(client_participant_.get());
+  auto b = RpcClient<PolicyService>::Create(client_participant_.get());
+  ASSERT_TRUE(a.ok() && b.ok());
+  ASSERT_TRUE((*a)->WaitForServer(5s).ok());
+  std::vector<std::unique_ptr<PlainPolicyPeer>> peers;
+  for (size_t k = 0; k < kFewUnroutedReaders; ++k) {
+    peers.push_back(std::make_unique<PlainPolicyPeer>(client_participant_.get()));
+    ASSERT_TRUE(peers.back()->ok());
+  }
+  const auto wait_for = [&](size_t n, std::chrono::milliseconds within = 5000ms) {
+    const auto give_up = std::chrono::steady_clock::now() + within;
+    while (told_now().size() < n && std::chrono::steady_clock::now() < give_up) {
+      std::this_thread::sleep_for(10ms);
+    }
+  };
+  wait_for(1, 1000ms);  // gives the route thread time to see them all
+  EXPECT_TRUE(told_now().empty());
+  // The fifth passes the line.
+  peers.push_back(std::make_unique<PlainPolicyPeer>(client_participant_.get()));
+  wait_for(1);
+  ASSERT_EQ(told_now().size(), 1u);
+  EXPECT_EQ(told_now()[0], std::make_pair(std::string(PolicyService::kReplyTopic), size_t{5}));
+  // Five more are not news; the eleventh (more than double the five told) is.
+  for (int k = 0; k < 5; ++k) {
+    peers.push_back(std::make_unique<PlainPolicyPeer>(client_participant_.get()));
+  }
+  wait_for(2, 1000ms);
+  EXPECT_EQ(told_now().size(), 1u);
+  peers.push_back(std::make_unique<PlainPolicyPeer>(client_participant_.get()));
+  wait_for(2);
+  ASSERT_EQ(told_now().size(), 2u);
+  EXPECT_EQ(told_now()[1].second, 11u);
+}
+
 TEST(ReplyCacheTest, BoundedPerClientAndClients) {
   ReplyCache<trajlib_FeedbackReply> cache(2, 2);
   auto make = [](uint32_t n) {
