@@ -12,6 +12,8 @@ add_library(trajlib_fault_experiments STATIC
   loss_run.h
   restart_run.cc
   restart_run.h
+  robot_process.cc
+  robot_process.h
   server_child.cc
   server_child.h
 )

@@ -22,6 +22,7 @@
 #include "tests/experiments/faults/kill_rounds.h"
 #include "tests/experiments/faults/loss_run.h"
 #include "tests/experiments/faults/restart_run.h"
+#include "tests/experiments/faults/robot_process.h"
 #include "tests/experiments/faults/server_child.h"
 
 namespace {

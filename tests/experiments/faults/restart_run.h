@@ -1,7 +1,7 @@
-// A server restart under a fleet's load: N robot processes (each its own DDS participant)
-// query at their rate while the server is SIGKILLed and started again on the same store. Each
-// robot reports when its queries stopped and resumed being answered, and whether a query was
-// ever answered differently before and after.
+// A server restart under a fleet's load: N robot processes (robot_process.h) query at their
+// rate while the server is SIGKILLed and started again on the same store. Each robot reports
+// when its queries stopped and resumed being answered, and whether a query was ever answered
+// differently before and after.
 #pragma once
 
 #include <cstdint>
@@ -21,15 +21,6 @@ struct RestartOptions {
   double policy_deadline_s = 0.05;  ///< a robot's deadline per query
 };
 
-/// What one robot process saw (its --json line).
-struct RobotReport {
-  uint64_t answered = 0;
-  uint64_t failed = 0;
-  uint64_t changed = 0;  ///< queries of a state answered with another segment than before
-  /// Outages: spans with no answer longer than 10 periods, as CLOCK_MONOTONIC seconds.
-  std::vector<std::pair<double, double>> outages;
-};
-
 struct RestartResult {
   int robots = 0;
   int robots_reported = 0;
@@ -42,17 +33,8 @@ struct RestartResult {
   uint64_t answered = 0, failed = 0, changed = 0;
 };
 
-/// The robot side: queries library "policy" on `domain` for `seconds` at `hz` and returns what
-/// it saw. States cycle through a fixed seeded list, the same for every robot.
-StatusOr<RobotReport> RunRobot(uint32_t domain, double seconds, double hz, double deadline_s);
-std::string RobotReportJson(const RobotReport& report);
-StatusOr<RobotReport> ParseRobotReport(const std::string& json_line);
-
-/// The experiment: a server on a store in `dir`, the robots as `self_exe robot ...` processes.
+/// The experiment: a server on a store in `dir`, the robots as `exp-faults robot` processes.
 StatusOr<RestartResult> RunRestart(const std::string& dir, uint32_t domain,
                                    const RestartOptions& options);
-
-/// CLOCK_MONOTONIC now, in seconds (the same clock in every process of the machine).
-double MonotonicSeconds();
 
 }  // namespace trajlib::faults
