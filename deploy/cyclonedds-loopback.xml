@@ -28,8 +28,24 @@
       <LeaseDuration>60s</LeaseDuration>
       <!-- Cyclone's default, written out: announcements every 30 s, not every 58 s. -->
       <SPDPInterval>30s</SPDPInterval>
+      <!-- Each process (not each participant: a process's participants share one DDSI
+           instance) takes a participant index, the first in 0..MaxAutoParticipantIndex whose
+           unicast ports are free, and peers are found by sending to the ports of every index
+           of each Peer. Cyclone's ports for index i on domain D are 7400 + 250 D + 10 + 2 i
+           (discovery) and + 11 + 2 i (data): a domain's block of 250 ports holds 120 indices,
+           and more would take the next domain's ports. So the unicast data port is the
+           discovery port (Cyclone then opens one socket for both) and indices are one port
+           apart: 7410 + 250 D + i, 150 processes per host in the domain's own block (up to
+           240 would fit). The multicast ports (7400 + 250 D, + 1) keep the standard mapping,
+           so other DDS implementations still discover by multicast on a LAN.
+           deploy/check-participants starts 130 processes on this profile. -->
       <ParticipantIndex>auto</ParticipantIndex>
-      <MaxAutoParticipantIndex>60</MaxAutoParticipantIndex>
+      <MaxAutoParticipantIndex>149</MaxAutoParticipantIndex>
+      <Ports>
+        <ParticipantGain>1</ParticipantGain>
+        <UnicastMetaOffset>10</UnicastMetaOffset>
+        <UnicastDataOffset>10</UnicastDataOffset>
+      </Ports>
       <Peers>
         <Peer Address="127.0.0.1"/>
       </Peers>

@@ -112,7 +112,7 @@ class ServersTest : public ::testing::Test {
   /// profiles do not discover, while clients on the loopback profile discover them all, as when
   /// discovery between two hosts fails one way. Unicast discovery sends to the ports of the
   /// participant indices 0..MaxAutoParticipantIndex of each peer: a server with a fixed index
-  /// above 40 that sends to 0..40 only is found by clients (indices from 0, sending to 0..60)
+  /// above 40 that sends to 0..40 only is found by clients (indices from 0, sending to 0..149)
   /// and finds them, but is never found by another such server.
   std::string IsolatedProfile(int index) const {
     std::string xml = testing::Slurp(testing::SourceDir() + "/deploy/cyclonedds-loopback.xml");
@@ -123,7 +123,7 @@ class ServersTest : public ::testing::Test {
     };
     replace("<ParticipantIndex>auto</ParticipantIndex>",
             "<ParticipantIndex>" + std::to_string(index) + "</ParticipantIndex>");
-    replace("<MaxAutoParticipantIndex>60</MaxAutoParticipantIndex>",
+    replace("<MaxAutoParticipantIndex>149</MaxAutoParticipantIndex>",
             "<MaxAutoParticipantIndex>40</MaxAutoParticipantIndex>");
     const std::string path = dir_.path() + "/isolated-" + std::to_string(index) + ".xml";
     std::ofstream(path) << xml;
