@@ -58,14 +58,5 @@ if(TRAJLIB_BUILD_TESTS)
 endif()
 add_subdirectory(tests)
 
-# Installation and the Debian package (cpack -G DEB in build/).
-install(TARGETS trajlib-server trajlib RUNTIME DESTINATION bin)
-install(FILES deploy/cyclonedds-loopback.xml DESTINATION share/trajlib)
-install(FILES deploy/trajlib-server.service DESTINATION lib/systemd/system)
-set(CPACK_GENERATOR DEB)
-set(CPACK_PACKAGE_NAME trajlib)
-set(CPACK_PACKAGE_CONTACT "trajlib developers")
-set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
-set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
-set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "library server for robot behaviours over DDS")
-include(CPack)
+# Installation and the Debian package (deploy/package).
+include(cmake/Packaging.cmake)
