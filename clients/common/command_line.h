@@ -43,14 +43,33 @@ inline std::string UnwritableOutput(const std::string& path, const std::string& 
   return flag + ": cannot write into '" + dir.string() + "'";
 }
 
+/// The end of every client program's --help, as a man page ends: the environment, the files of
+/// the Debian package and where to read on.
+inline constexpr const char* kProgramFooter =
+    "ENVIRONMENT\n"
+    "  CYCLONEDDS_URI         the Cyclone DDS profile (file://PATH) unless --config names one;\n"
+    "                         the package installs /etc/trajlib/loopback.xml (one host),\n"
+    "                         lan.xml (a robot LAN) and secure.xml (a LAN with --security)\n"
+    "  TRAJLIB_DDS_INTERFACE  the network interface of lan.xml and secure.xml (default eth0)\n"
+    "FILES\n"
+    "  /usr/share/trajlib/mazes/      maze board layouts (--maze)\n"
+    "  /usr/share/trajlib/dog-demos/  LittleDog joystick scripts (trajlib-dog demo --script)\n"
+    "  /usr/share/trajlib/make-certs  mints the security folders --security takes\n"
+    "SEE ALSO\n"
+    "  trajlib, trajlib-server, trajlib-maze, trajlib-dog (each with --help);\n"
+    "  /usr/share/doc/trajlib/README.md";
+
 /// Parses the command line. Returns the exit status when the program should end now: 0 after
 /// --help, 1 after a usage error, reported as one line "<program>: INVALID_ARGUMENT: ..." on
 /// stderr like every other error of the programs (CLI11 alone prints two lines and exits with
 /// codes above 100), and with --json anywhere on the command line also as the error document
 /// on stdout (ReportError). A first word that names none of the app's subcommands is reported
-/// as an unknown command. std::nullopt: go on.
+/// as an unknown command. The usage line of --help names `program` (not the path it was started
+/// by), and an app without a footer gets kProgramFooter. std::nullopt: go on.
 inline std::optional<int> ParseCommandLine(CLI::App& app, int argc, char** argv,
                                            const char* program) {
+  app.name(program);
+  if (app.get_footer().empty()) app.footer(kProgramFooter);
   try {
     app.parse(argc, argv);
     return std::nullopt;

@@ -23,6 +23,23 @@ int main(int argc, char** argv) {
       "Serves trajlib/{policy,status,library,trajectories,feedback,grow,terrain,footstep,transfer,"
       "transfer/control}/request on one DDS domain, and announces itself on trajlib/servers: it "
       "refuses to start while another server serves that domain."};
+  app.name("trajlib-server");
+  app.footer(
+      "EXIT STATUS\n"
+      "  0 after SIGTERM or SIGINT, the requests in hand finished; 1 when it cannot start\n"
+      "  (another server on the domain, an unusable store or security folder), with one line\n"
+      "  on stderr; 2 for an unusable --config file; a bad option: one line on stderr and\n"
+      "  CLI11's code (above 100)\n"
+      "ENVIRONMENT\n"
+      "  CYCLONEDDS_URI         the Cyclone DDS profile (file://PATH) unless --config names one\n"
+      "  TRAJLIB_DDS_INTERFACE  the network interface of lan.xml and secure.xml (default eth0)\n"
+      "FILES\n"
+      "  /etc/trajlib/loopback.xml, lan.xml, secure.xml  the package's DDS profiles\n"
+      "  /etc/default/trajlib-server  the unit's profile, domain and options\n"
+      "  /var/lib/trajlib/trajlib.db  the unit's store (systemctl status trajlib-server;\n"
+      "                               journalctl -u trajlib-server: its log)\n"
+      "SEE ALSO\n"
+      "  trajlib --help; /usr/share/doc/trajlib/README.md");
   app.add_option("--store", options.store_path, "SQLite store file (created when missing)")
       ->capture_default_str();
   app.add_option("--domain", options.domain, "DDS domain id")->capture_default_str();
