@@ -6,6 +6,8 @@ add_library(trajlib_fault_experiments STATIC
   call_counts.h
   disk_full.cc
   disk_full.h
+  fleet_load.cc
+  fleet_load.h
   kill_rounds.cc
   kill_rounds.h
   loss_run.cc

@@ -3,6 +3,7 @@
 //   loss      packet loss in every participant while robots query and operators upload
 //   diskfull  a disk that fills up during an import
 //   restart   SIGKILL and restart of the server while N robot processes query it
+//   load      N robot processes for minutes, uploads and growth beside them
 // Each prints what it found per round or case and a summary; --json for one document.
 #include <unistd.h>
 
@@ -19,6 +20,7 @@
 #include "clients/common/json_output.h"
 #include "tests/experiments/common/own_server.h"
 #include "tests/experiments/faults/disk_full.h"
+#include "tests/experiments/faults/fleet_load.h"
 #include "tests/experiments/faults/kill_rounds.h"
 #include "tests/experiments/faults/loss_run.h"
 #include "tests/experiments/faults/restart_run.h"
@@ -335,6 +337,84 @@ int RunRestartCase(const Common& common, const faults::RestartOptions& options) 
   return good ? 0 : 2;
 }
 
+int RunLoadCase(const Common& common, const faults::LoadOptions& options) {
+  trajlib::client::UseLoopbackProfileIfUnset();
+  std::ifstream board(SourceFile("drivers/maze/data/brio-8-holes.json"));
+  const std::string board_json(std::istreambuf_iterator<char>(board), {});
+  if (board_json.empty()) {
+    return Fail(Status::NotFound("drivers/maze/data/brio-8-holes.json of the source tree"),
+                common.as_json);
+  }
+  trajlib::client::OwnServer domains;
+  auto domain = domains.ReserveDomain();
+  if (!domain.ok()) return Fail(domain.status(), common.as_json);
+  auto dir_path = MakeRunDir("load");
+  if (!dir_path.ok()) return Fail(dir_path.status(), common.as_json);
+  RunDir dir{*dir_path, common.keep};
+  std::FILE* out = common.as_json ? stderr : stdout;
+  std::fprintf(out,
+               "%s load: %d robot processes at %.0f Hz (a reply later than %.0f ms is lost) for "
+               "%.0f min after a %.0f s warm-up; an operator uploading (a trajectory a second, a "
+               "library every 30 s), growth requests one after another; logs in %s\n",
+               kProgram, options.robots, options.hz, options.policy_deadline_s * 1e3,
+               options.minutes, options.warmup_s, dir.path.c_str());
+  auto r = faults::RunLoad(dir.path, *domain, board_json, options);
+  if (!r.ok()) {
+    dir.keep = true;
+    return Fail(r.status().WithContext("logs kept in " + dir.path), common.as_json);
+  }
+  std::fprintf(out, "%6s %9s %6s %8s %8s %10s %8s %8s %5s\n", "minute", "answered", "lost",
+               "p50_ms", "p99_ms", "worst_p99", "max_ms", "rss_mib", "fds");
+  json minutes = json::array();
+  uint64_t lost = 0;
+  double worst_median_p99 = 0;
+  for (const faults::LoadMinute& m : r->minutes) {
+    std::fprintf(out, "%6d %9llu %6llu %8.3f %8.3f %10.3f %8.1f %8.1f %5llu\n", m.minute,
+                 static_cast<unsigned long long>(m.answered),
+                 static_cast<unsigned long long>(m.lost), m.p50_ms, m.p99_ms, m.worst_p99_ms,
+                 m.max_ms, m.rss_mib, static_cast<unsigned long long>(m.fds));
+    lost += m.lost;
+    worst_median_p99 = std::max(worst_median_p99, m.p99_ms);
+    minutes.push_back({{"minute", m.minute},
+                       {"answered", m.answered},
+                       {"lost", m.lost},
+                       {"p50_ms", m.p50_ms},
+                       {"p99_ms", m.p99_ms},
+                       {"worst_p99_ms", m.worst_p99_ms},
+                       {"max_ms", m.max_ms},
+                       {"rss_mib", m.rss_mib},
+                       {"fds", m.fds}});
+  }
+  std::fprintf(out,
+               "robots reporting %d of %d; lost %llu; worst minute's p99 (median over robots) "
+               "%.3f ms; RSS growth after the first minute %.1f %%; uploads %llu (%llu errors), "
+               "growth requests %llu (%llu errors)%s%s\n",
+               r->robots_reported, r->robots, static_cast<unsigned long long>(lost),
+               worst_median_p99, 100 * r->rss_growth, static_cast<unsigned long long>(r->uploads),
+               static_cast<unsigned long long>(r->upload_errors),
+               static_cast<unsigned long long>(r->growths),
+               static_cast<unsigned long long>(r->growth_errors),
+               r->first_error.empty() ? "" : "; first error: ", r->first_error.c_str());
+  if (common.as_json) {
+    trajlib::client::PrintJson({{"case", "load"},
+                                {"robots", r->robots},
+                                {"robots_reported", r->robots_reported},
+                                {"hz", options.hz},
+                                {"minutes", minutes},
+                                {"lost", lost},
+                                {"worst_p99_ms", worst_median_p99},
+                                {"rss_growth", r->rss_growth},
+                                {"uploads", r->uploads},
+                                {"upload_errors", r->upload_errors},
+                                {"growths", r->growths},
+                                {"growth_errors", r->growth_errors},
+                                {"first_error", r->first_error}});
+  }
+  const bool good = r->robots_reported == r->robots && lost == 0 && worst_median_p99 < 2.0 &&
+                    r->rss_growth < 0.05 && r->upload_errors + r->growth_errors == 0;
+  return good ? 0 : 2;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -431,25 +511,51 @@ int main(int argc, char** argv) {
       ->capture_default_str()
       ->check(CLI::Range(1.0, 600.0));
 
-  // One robot of the restart case, started by it (not for people).
+  faults::LoadOptions load;
+  CLI::App* load_app = app.add_subcommand(
+      "load",
+      "N robot processes query at their rate for minutes while an operator uploads and growth "
+      "requests run: lost replies and latency per minute, the server's RSS and open file "
+      "descriptors (targets: 0 lost, p99 < 2 ms, RSS growth < 5 % after the first minute)");
+  load_app->add_option("--robots", load.robots, "robot processes")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 128));
+  load_app->add_option("--hz", load.hz, "each robot's query rate")
+      ->capture_default_str()
+      ->check(CLI::Range(1.0, 1000.0));
+  load_app->add_option("--minutes", load.minutes, "how long, after the warm-up")
+      ->capture_default_str()
+      ->check(CLI::Range(1.0, 600.0));
+  load_app->add_option("--warmup", load.warmup_s, "seconds for the robots to connect")
+      ->capture_default_str()
+      ->check(CLI::Range(1.0, 600.0));
+  load_app->add_option("--policy-deadline", load.policy_deadline_s,
+                       "a query's deadline (s): a later reply counts as lost")
+      ->capture_default_str()
+      ->check(CLI::Range(0.001, 10.0));
+
+  // One robot of the restart and load cases, started by them (not for people).
   uint32_t robot_domain = 0;
-  double robot_seconds = 10, robot_hz = 100, robot_deadline = 0.05;
+  double robot_until = 0, robot_epoch = 0, robot_hz = 100, robot_deadline = 0.05;
   CLI::App* robot_app = app.add_subcommand("robot", "one robot process of the restart case");
   robot_app->group("");  // hidden from --help
   robot_app->add_option("--domain", robot_domain)->required();
-  robot_app->add_option("--seconds", robot_seconds);
+  robot_app->add_option("--until", robot_until)->required();  // CLOCK_MONOTONIC s
+  robot_app->add_option("--epoch", robot_epoch);
   robot_app->add_option("--hz", robot_hz);
   robot_app->add_option("--policy-deadline", robot_deadline);
 
   if (const auto exit = trajlib::client::ParseCommandLine(app, argc, argv, kProgram)) return *exit;
   if (*robot_app) {
     trajlib::client::UseLoopbackProfileIfUnset();
-    auto report = faults::RunRobot(robot_domain, robot_seconds, robot_hz, robot_deadline);
+    auto report =
+        faults::RunRobot(robot_domain, robot_until, robot_hz, robot_deadline, robot_epoch);
     if (!report.ok()) return Fail(report.status(), false);
     std::printf("%s\n", faults::RobotReportJson(*report).c_str());
     return 0;
   }
   if (*restart_app) return RunRestartCase(common, restart);
+  if (*load_app) return RunLoadCase(common, load);
   if (*kill9) return RunKill9(common, rounds, kinds, seed);
   if (*loss_app) return RunLossCase(common, loss);
   disk.limit = limit == "tmpfs" ? faults::DiskLimit::kTmpfs : faults::DiskLimit::kFsize;

@@ -76,7 +76,8 @@ records::LibraryFile PolicyLibrary() {
   return file;
 }
 
-StatusOr<RobotReport> RunRobot(uint32_t domain, double seconds, double hz, double deadline_s) {
+StatusOr<RobotReport> RunRobot(uint32_t domain, double end, double hz, double deadline_s,
+                               double epoch) {
   client::ClientOptions o;
   o.domain = domain;
   o.connect_timeout = std::chrono::seconds(30);
@@ -88,8 +89,9 @@ StatusOr<RobotReport> RunRobot(uint32_t domain, double seconds, double hz, doubl
   const auto states = States();
   RobotReport report;
   std::map<int, uint64_t> segment_of;
-  const double period = 1.0 / hz, start = MonotonicSeconds(), end = start + seconds;
-  double next = start, last_ok = -1, minute_end = start + 60;
+  const double period = 1.0 / hz, start = MonotonicSeconds();
+  if (epoch <= 0) epoch = start;
+  double next = start, last_ok = -1, minute_end = epoch + 60;
   std::vector<double> minute_ms;
   uint64_t minute_failed = 0;
   minute_ms.reserve(static_cast<size_t>(60 * hz) + 16);
@@ -99,16 +101,17 @@ StatusOr<RobotReport> RunRobot(uint32_t domain, double seconds, double hz, doubl
     const double t0 = MonotonicSeconds();
     const Status s = c->Query("policy", states[static_cast<size_t>(i)], &out);
     const double now = MonotonicSeconds();
+    const bool counted = t0 >= epoch;
     if (s.ok()) {
       ++report.answered;
-      minute_ms.push_back(1e3 * (now - t0));
+      if (counted) minute_ms.push_back(1e3 * (now - t0));
       auto [it, fresh] = segment_of.emplace(i, out.segment);
       if (!fresh && it->second != out.segment) ++report.changed;
       if (last_ok >= 0 && now - last_ok > 10 * period) report.outages.push_back({last_ok, now});
       last_ok = now;
     } else {
       ++report.failed;
-      ++minute_failed;
+      if (counted) ++minute_failed;
     }
     if (now >= minute_end) {
       report.minutes.push_back(Summarise(minute_ms, minute_failed));
@@ -165,7 +168,8 @@ StatusOr<RobotReport> ParseRobotReport(const std::string& line) {
 }
 
 StatusOr<std::vector<pid_t>> SpawnRobots(const std::string& dir, int count, uint32_t domain,
-                                         double seconds, double hz, double deadline_s) {
+                                         double end, double hz, double deadline_s,
+                                         double epoch) {
   const std::string exe = std::filesystem::read_symlink("/proc/self/exe").string();
   std::vector<pid_t> robots;
   for (int k = 0; k < count; ++k) {
@@ -173,8 +177,10 @@ StatusOr<std::vector<pid_t>> SpawnRobots(const std::string& dir, int count, uint
                                      "robot",
                                      "--domain",
                                      std::to_string(domain),
-                                     "--seconds",
-                                     std::to_string(seconds),
+                                     "--until",
+                                     std::to_string(end),
+                                     "--epoch",
+                                     std::to_string(epoch),
                                      "--hz",
                                      std::to_string(hz),
                                      "--policy-deadline",

@@ -15,7 +15,7 @@
 
 namespace trajlib::faults {
 
-/// One minute of a robot's queries (from its first query on).
+/// One minute of a robot's queries (minutes counted from the run's epoch, RunRobot).
 struct RobotMinute {
   uint64_t answered = 0;
   uint64_t failed = 0;  ///< no reply within the deadline (or another error)
@@ -32,16 +32,21 @@ struct RobotReport {
   std::vector<RobotMinute> minutes;
 };
 
-/// Queries library "policy" on `domain` for `seconds` at `hz` with a deadline of `deadline_s`
-/// per query. States cycle through a fixed seeded list, the same for every robot.
-StatusOr<RobotReport> RunRobot(uint32_t domain, double seconds, double hz, double deadline_s);
+/// Queries library "policy" on `domain` at `hz` with a deadline of `deadline_s` per query until
+/// `end` (CLOCK_MONOTONIC s). Minutes count from `epoch` (queries before it are in the totals
+/// only); 0 means from the robot's first query. States cycle through a fixed seeded list, the
+/// same for every robot.
+StatusOr<RobotReport> RunRobot(uint32_t domain, double end, double hz, double deadline_s,
+                               double epoch = 0);
 std::string RobotReportJson(const RobotReport& report);
 StatusOr<RobotReport> ParseRobotReport(const std::string& json_line);
 
 /// Starts `count` robot processes (this executable's `robot` case) writing their reports to
 /// dir/robot-K.json. kUnavailable when one cannot be started (those started are killed).
+/// `end` and `epoch` as RunRobot's.
 StatusOr<std::vector<pid_t>> SpawnRobots(const std::string& dir, int count, uint32_t domain,
-                                         double seconds, double hz, double deadline_s);
+                                         double end, double hz, double deadline_s,
+                                         double epoch = 0);
 /// Waits for the robots and reads their reports (a robot without one is left out).
 std::vector<RobotReport> CollectRobots(const std::string& dir, const std::vector<pid_t>& robots);
 
