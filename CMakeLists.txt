@@ -17,6 +17,19 @@ option(TRAJLIB_WERROR "Treat warnings in trajlib's own targets as errors" OFF)
 option(TRAJLIB_BUILD_TESTS "Build the unit and integration tests" ON)
 option(TRAJLIB_BUILD_BENCH "Build the benchmarks (tests/bench)" ON)
 option(TRAJLIB_BUILD_EXPERIMENTS "Build the experiment programs (tests/experiments)" ON)
+# The libFuzzer targets (tests/fuzz/fuzz-*): clang only. Every target of the build is then
+# compiled with ASan, UBSan and libFuzzer's coverage (a build directory of its own: deploy/fuzz).
+option(TRAJLIB_FUZZ "Build the libFuzzer targets with ASan and UBSan (clang; tests/fuzz)" OFF)
+if(TRAJLIB_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang" OR NOT CMAKE_C_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "TRAJLIB_FUZZ needs clang (libFuzzer): configure a fresh build directory "
+                        "with -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ (deploy/fuzz does)")
+  endif()
+  set(TRAJLIB_SANITIZE -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                       -fno-omit-frame-pointer)
+  add_compile_options(${TRAJLIB_SANITIZE})
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 # One find_package per dependency.
 find_package(CycloneDDS REQUIRED)

@@ -15,11 +15,13 @@
 #include <cctype>
 #include <cerrno>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <exception>
 #include <filesystem>
 #include <fstream>
+#include <string>
 #include <utility>
 
 namespace trajlib::dog {
@@ -236,6 +238,30 @@ std::string CheckPcdHeader(const std::string& path) {
   return "";
 }
 
+// What is wrong with the layout of a cloud PCL read, "" when pcl::fromPCLPointCloud2 may
+// convert it: PCL's readers give back the header's counts as they are (a PLY file of
+// `element vertex 0` followed by data, say), and the conversion indexes the data by them
+// unchecked. So: at least one point; every field within a point's point_step bytes; rows of at
+// least width * point_step bytes; exactly height rows of row_step bytes of data.
+std::string CheckCloudLayout(const pcl::PCLPointCloud2& blob) {
+  if (blob.width == 0 || blob.height == 0) return "the cloud has no points";
+  if (blob.point_step == 0) return "the cloud's points are 0 bytes";
+  for (const pcl::PCLPointField& f : blob.fields) {
+    const uint64_t size =
+        static_cast<uint64_t>(pcl::getFieldSize(f.datatype)) * (f.count == 0 ? 1 : f.count);
+    if (size == 0 || static_cast<uint64_t>(f.offset) + size > blob.point_step) {
+      return "field '" + f.name + "' lies outside its point";
+    }
+  }
+  const uint64_t row_bytes = static_cast<uint64_t>(blob.width) * blob.point_step;
+  if (blob.row_step < row_bytes) return "the cloud's rows are shorter than their points";
+  if (static_cast<uint64_t>(blob.height) * blob.row_step != blob.data.size()) {
+    return "the cloud holds " + std::to_string(blob.data.size()) + " bytes of data, not the " +
+           std::to_string(static_cast<uint64_t>(blob.height) * blob.row_step) + " its header gives";
+  }
+  return "";
+}
+
 }  // namespace
 
 StatusOr<std::vector<Eigen::Vector3d>> LoadPointCloud(const std::string& path, bool skip_non_finite,
@@ -280,6 +306,9 @@ StatusOr<std::vector<Eigen::Vector3d>> LoadPointCloud(const std::string& path, b
       what.append(f).append("' field");
       return Status::InvalidArgument(Prefixed(path, what));
     }
+  }
+  if (const std::string problem = CheckCloudLayout(blob); !problem.empty()) {
+    return Status::InvalidArgument(Prefixed(path, problem));
   }
   pcl::PointCloud<pcl::PointXYZ> cloud;
   try {

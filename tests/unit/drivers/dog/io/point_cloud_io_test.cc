@@ -210,6 +210,44 @@ TEST(PointCloudIoTest, BadFilesAreRejectedWithTheirName) {
   expect_error(d + "/far.pcd", StatusCode::kResourceExhausted, "max_nodes");
 }
 
+// Found by fuzz-terrain-ply (tests/fuzz/crashes-fixed/terrain-ply/): PCL's readers give back the
+// header's point count as it is, and converting a cloud whose data does not match it wrote
+// through a null pointer. Such files are refused before the conversion.
+TEST(PointCloudIoTest, CloudsWhoseDataDoesNotMatchTheirHeaderAreRefused) {
+  TempDir dir;
+  const std::string d = dir.path();
+  const std::string crash = trajlib::testing::Slurp(
+      std::string(TRAJLIB_SOURCE_DIR) +
+      "/tests/fuzz/crashes-fixed/terrain-ply/crash-95ccf472d3e14521f9f44b4048f5ac372bde0779");
+  ASSERT_FALSE(crash.empty());
+  Write(d + "/fuzz.ply", crash);
+  auto r = ImportPointCloud(d + "/fuzz.ply");
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().code(), StatusCode::kInvalidArgument) << r.status().ToString();
+  EXPECT_NE(r.status().message().find("no points"), std::string::npos) << r.status().ToString();
+
+  // The same shape by hand: a binary PLY of no vertices followed by two vertices' bytes.
+  const std::string header =
+      "ply\nformat binary_little_endian 1.0\nelement vertex 0\nproperty float x\n"
+      "property float y\nproperty float z\nend_header\n";
+  Write(d + "/zero.ply", header + std::string(24, '\x01'));
+  r = ImportPointCloud(d + "/zero.ply");
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().code(), StatusCode::kInvalidArgument) << r.status().ToString();
+
+  // A good binary PLY of two vertices still imports.
+  std::string two = header;
+  two.replace(two.find("vertex 0"), 8, "vertex 2");
+  const float xyz[6] = {0.0f, 0.0f, 0.0f, 0.01f, 0.0f, 0.0f};
+  two.append(reinterpret_cast<const char*>(xyz), sizeof xyz);
+  Write(d + "/two.ply", two);
+  RasterOptions options;
+  options.resolution = 0.01;
+  r = ImportPointCloud(d + "/two.ply", options);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  EXPECT_EQ(r->points, 2u);
+}
+
 TEST(PointCloudIoTest, ExportErrors) {
   TempDir dir;
   Heightmap bad(0, 0, 0.01, 2, 2);

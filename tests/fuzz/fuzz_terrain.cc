@@ -1,0 +1,46 @@
+// FuzzTerrainPcd and FuzzTerrainPly: point cloud files as `trajlib terrain import` reads them
+// (dog::ImportPointCloud: PCL's reader, then the rasteriser). PCL reads files only, so each
+// input is written to one file of this process's own in a temporary directory (/dev/shm when
+// there is one, so that it stays in memory) and read from there.
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "drivers/dog/io/point_cloud_io.h"
+#include "tests/fuzz/fuzz_entries.h"
+
+namespace trajlib::fuzz {
+namespace {
+
+// The file this process's inputs are written to, with `extension`.
+std::string InputPath(const char* extension) {
+  std::error_code ec;
+  const std::filesystem::path dir = std::filesystem::is_directory("/dev/shm", ec)
+                                        ? std::filesystem::path("/dev/shm")
+                                        : std::filesystem::temp_directory_path();
+  return (dir / ("trajlib-fuzz-" + std::to_string(::getpid()) + extension)).string();
+}
+
+int ImportFile(const uint8_t* data, size_t size, const char* extension) {
+  static const std::string path = InputPath(extension);
+  {
+    std::ofstream out(path, std::ios::binary | std::ios::trunc);
+    out.write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(size));
+    if (!out) return 0;
+  }
+  // The import's defaults but for the grid: at most 2^20 nodes (8 MB of heights), so that an
+  // input's execution stays quick; the refusal beyond it is the same code path.
+  dog::RasterOptions options;
+  options.max_nodes = 1 << 20;
+  (void)dog::ImportPointCloud(path, options);
+  return 0;
+}
+
+}  // namespace
+
+int FuzzTerrainPcd(const uint8_t* data, size_t size) { return ImportFile(data, size, ".pcd"); }
+int FuzzTerrainPly(const uint8_t* data, size_t size) { return ImportFile(data, size, ".ply"); }
+
+}  // namespace trajlib::fuzz
