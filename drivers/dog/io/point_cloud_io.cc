@@ -105,37 +105,60 @@ std::size_t RemoveOutlierCells(const RasterOptions& o, int nx, int ny, std::vect
 }
 
 // Onion-peel diffusion: each pass fills every empty cell that has filled 8-neighbours with
-// their mean; repeats until no cell is empty. Needs at least one filled cell.
+// their mean (the neighbours filled before that pass); repeats until no cell is empty. Needs at
+// least one filled cell. A pass looks only at the empty neighbours of the cells the pass
+// before filled (the only empty cells that can have a filled neighbour), so the whole fill is
+// O(nx * ny) however far the filled cells are apart.
 std::size_t FillHoles(int nx, int ny, std::vector<double>* h, std::vector<char>* known) {
-  std::size_t filled = 0;
-  std::vector<std::pair<std::size_t, double>> updates;
-  while (true) {
-    updates.clear();
-    bool any_empty = false;
-    for (int iy = 0; iy < ny; ++iy) {
-      for (int ix = 0; ix < nx; ++ix) {
-        const std::size_t i = static_cast<std::size_t>(iy) * nx + ix;
-        if ((*known)[i]) continue;
-        any_empty = true;
-        double sum = 0;
-        int n = 0;
-        for (int jy = std::max(0, iy - 1); jy <= std::min(ny - 1, iy + 1); ++jy) {
-          for (int jx = std::max(0, ix - 1); jx <= std::min(nx - 1, ix + 1); ++jx) {
-            const std::size_t j = static_cast<std::size_t>(jy) * nx + jx;
-            if ((*known)[j]) {
-              sum += (*h)[j];
-              ++n;
-            }
-          }
+  const std::size_t cells = static_cast<std::size_t>(nx) * ny;
+  std::vector<char> queued(cells, 0);  // in `frontier` for the next pass
+  std::vector<std::size_t> frontier;
+  // The empty 8-neighbours of cell i not queued yet, queued.
+  const auto queue_neighbours = [&](std::size_t i) {
+    const int ix = static_cast<int>(i % nx);
+    const int iy = static_cast<int>(i / nx);
+    for (int jy = std::max(0, iy - 1); jy <= std::min(ny - 1, iy + 1); ++jy) {
+      for (int jx = std::max(0, ix - 1); jx <= std::min(nx - 1, ix + 1); ++jx) {
+        const std::size_t j = static_cast<std::size_t>(jy) * nx + jx;
+        if (!(*known)[j] && !queued[j]) {
+          queued[j] = 1;
+          frontier.push_back(j);
         }
-        if (n > 0) updates.emplace_back(i, sum / n);
       }
     }
-    if (!any_empty || updates.empty()) break;
+  };
+  for (std::size_t i = 0; i < cells; ++i) {
+    if ((*known)[i]) queue_neighbours(i);
+  }
+  std::size_t filled = 0;
+  std::vector<std::pair<std::size_t, double>> updates;
+  while (!frontier.empty()) {
+    // Row-major order within a pass, as a sweep over the grid would visit them.
+    std::sort(frontier.begin(), frontier.end());
+    updates.clear();
+    for (const std::size_t i : frontier) {
+      const int ix = static_cast<int>(i % nx);
+      const int iy = static_cast<int>(i / nx);
+      double sum = 0;
+      int n = 0;
+      for (int jy = std::max(0, iy - 1); jy <= std::min(ny - 1, iy + 1); ++jy) {
+        for (int jx = std::max(0, ix - 1); jx <= std::min(nx - 1, ix + 1); ++jx) {
+          const std::size_t j = static_cast<std::size_t>(jy) * nx + jx;
+          if ((*known)[j]) {
+            sum += (*h)[j];
+            ++n;
+          }
+        }
+      }
+      if (n > 0) updates.emplace_back(i, sum / n);
+    }
+    frontier.clear();
     for (const auto& [i, v] : updates) {
       (*h)[i] = v;
       (*known)[i] = 1;
+      queued[i] = 0;
     }
+    for (const auto& [i, v] : updates) queue_neighbours(i);
     filled += updates.size();
   }
   return filled;

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 #include <fstream>
 #include <string>
@@ -246,6 +247,37 @@ TEST(PointCloudIoTest, CloudsWhoseDataDoesNotMatchTheirHeaderAreRefused) {
   r = ImportPointCloud(d + "/two.ply", options);
   ASSERT_TRUE(r.ok()) << r.status().ToString();
   EXPECT_EQ(r->points, 2u);
+}
+
+// Found by fuzz-terrain-pcd (tests/fuzz/crashes-fixed/terrain-pcd/): points far apart leave a
+// grid of mostly empty cells, and filling them took a pass over the whole grid per ring of
+// cells filled (nodes times distance: minutes for this 2-point, 1-million-node file). The fill
+// is now linear in the grid.
+TEST(PointCloudIoTest, FillingAGridOfFarApartPointsTakesLinearTime) {
+  TempDir dir;
+  const std::string d = dir.path();
+  const std::string timeout = trajlib::testing::Slurp(
+      std::string(TRAJLIB_SOURCE_DIR) +
+      "/tests/fuzz/crashes-fixed/terrain-pcd/timeout-525814becada58a8edaeeb79a5651ab2c22068d0");
+  ASSERT_FALSE(timeout.empty());
+  Write(d + "/fuzz.pcd", timeout);
+  auto r = ImportPointCloud(d + "/fuzz.pcd");
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+
+  Write(d + "/far.pcd",
+        "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n"
+        "WIDTH 2\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 2\nDATA ascii\n0 0 0\n5 5 0.1\n");
+  const auto start = std::chrono::steady_clock::now();
+  r = ImportPointCloud(d + "/far.pcd");
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  EXPECT_EQ(r->map.nx(), 1001);
+  EXPECT_EQ(r->filled_cells, 1001u * 1001u - 2u);
+  // Filled ring by ring from each point: beside a point, its height.
+  EXPECT_DOUBLE_EQ(r->map.at(1, 1), 0.0);
+  EXPECT_NEAR(r->map.at(999, 999), 0.1, 1e-6);
+  EXPECT_LT(seconds, 5.0);  // about 0.1 s; the fill of a pass per ring took minutes
 }
 
 TEST(PointCloudIoTest, ExportErrors) {
