@@ -1,7 +1,7 @@
 // FuzzTerrainPcd and FuzzTerrainPly: point cloud files as `trajlib terrain import` reads them
 // (dog::ImportPointCloud: PCL's reader, then the rasteriser). PCL reads files only, so each
 // input is written to one file of this process's own in a temporary directory (/dev/shm when
-// there is one, so that it stays in memory) and read from there.
+// there is one, so that it stays in memory) and read from there; the file is removed at exit.
 #include <unistd.h>
 
 #include <filesystem>
@@ -23,8 +23,19 @@ std::string InputPath(const char* extension) {
   return (dir / ("trajlib-fuzz-" + std::to_string(::getpid()) + extension)).string();
 }
 
+// The input file, removed when the process exits.
+struct InputFile {
+  explicit InputFile(const char* extension) : path(InputPath(extension)) {}
+  ~InputFile() {
+    std::error_code ec;
+    std::filesystem::remove(path, ec);
+  }
+  const std::string path;
+};
+
 int ImportFile(const uint8_t* data, size_t size, const char* extension) {
-  static const std::string path = InputPath(extension);
+  static const InputFile file(extension);
+  const std::string& path = file.path;
   {
     std::ofstream out(path, std::ios::binary | std::ios::trunc);
     out.write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(size));
