@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 #include <fstream>
 #include <string>
@@ -208,6 +209,75 @@ TEST(PointCloudIoTest, BadFilesAreRejectedWithTheirName) {
   Write(d + "/far.pcd", header + "WIDTH 2\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 2\n" +
                             "DATA ascii\n0 0 0\n1000 1000 0\n");
   expect_error(d + "/far.pcd", StatusCode::kResourceExhausted, "max_nodes");
+}
+
+// Found by fuzz-terrain-ply (tests/fuzz/crashes-fixed/terrain-ply/): PCL's readers give back the
+// header's point count as it is, and converting a cloud whose data does not match it wrote
+// through a null pointer. Such files are refused before the conversion.
+TEST(PointCloudIoTest, CloudsWhoseDataDoesNotMatchTheirHeaderAreRefused) {
+  TempDir dir;
+  const std::string d = dir.path();
+  const std::string crash = trajlib::testing::Slurp(
+      std::string(TRAJLIB_SOURCE_DIR) +
+      "/tests/fuzz/crashes-fixed/terrain-ply/crash-95ccf472d3e14521f9f44b4048f5ac372bde0779");
+  ASSERT_FALSE(crash.empty());
+  Write(d + "/fuzz.ply", crash);
+  auto r = ImportPointCloud(d + "/fuzz.ply");
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().code(), StatusCode::kInvalidArgument) << r.status().ToString();
+  EXPECT_NE(r.status().message().find("no points"), std::string::npos) << r.status().ToString();
+
+  // The same shape by hand: a binary PLY of no vertices followed by two vertices' bytes.
+  const std::string header =
+      "ply\nformat binary_little_endian 1.0\nelement vertex 0\nproperty float x\n"
+      "property float y\nproperty float z\nend_header\n";
+  Write(d + "/zero.ply", header + std::string(24, '\x01'));
+  r = ImportPointCloud(d + "/zero.ply");
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().code(), StatusCode::kInvalidArgument) << r.status().ToString();
+
+  // A good binary PLY of two vertices still imports.
+  std::string two = header;
+  two.replace(two.find("vertex 0"), 8, "vertex 2");
+  const float xyz[6] = {0.0f, 0.0f, 0.0f, 0.01f, 0.0f, 0.0f};
+  two.append(reinterpret_cast<const char*>(xyz), sizeof xyz);
+  Write(d + "/two.ply", two);
+  RasterOptions options;
+  options.resolution = 0.01;
+  r = ImportPointCloud(d + "/two.ply", options);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  EXPECT_EQ(r->points, 2u);
+}
+
+// Found by fuzz-terrain-pcd (tests/fuzz/crashes-fixed/terrain-pcd/): points far apart leave a
+// grid of mostly empty cells, and filling them took a pass over the whole grid per ring of
+// cells filled (nodes times distance: minutes for this 2-point, 1-million-node file). The fill
+// is now linear in the grid.
+TEST(PointCloudIoTest, FillingAGridOfFarApartPointsTakesLinearTime) {
+  TempDir dir;
+  const std::string d = dir.path();
+  const std::string timeout = trajlib::testing::Slurp(
+      std::string(TRAJLIB_SOURCE_DIR) +
+      "/tests/fuzz/crashes-fixed/terrain-pcd/timeout-525814becada58a8edaeeb79a5651ab2c22068d0");
+  ASSERT_FALSE(timeout.empty());
+  Write(d + "/fuzz.pcd", timeout);
+  auto r = ImportPointCloud(d + "/fuzz.pcd");
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+
+  Write(d + "/far.pcd",
+        "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n"
+        "WIDTH 2\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 2\nDATA ascii\n0 0 0\n5 5 0.1\n");
+  const auto start = std::chrono::steady_clock::now();
+  r = ImportPointCloud(d + "/far.pcd");
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  EXPECT_EQ(r->map.nx(), 1001);
+  EXPECT_EQ(r->filled_cells, 1001u * 1001u - 2u);
+  // Filled ring by ring from each point: beside a point, its height.
+  EXPECT_DOUBLE_EQ(r->map.at(1, 1), 0.0);
+  EXPECT_NEAR(r->map.at(999, 999), 0.1, 1e-6);
+  EXPECT_LT(seconds, 5.0);  // about 0.1 s; the fill of a pass per ring took minutes
 }
 
 TEST(PointCloudIoTest, ExportErrors) {
