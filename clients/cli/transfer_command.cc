@@ -3,6 +3,7 @@
 
 #include <CLI/CLI.hpp>
 #include <atomic>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <memory>
@@ -87,6 +88,7 @@ struct TransferArgs {
   std::string name;
   std::string terrains;  // basis
   bool replace = false;
+  int algorithm = 1;
 };
 
 Status RunBasis(client::Client& client, const TransferArgs& a, bool as_json) {
@@ -137,39 +139,80 @@ Status RunTransfer(client::Client& client, const TransferArgs& a, bool as_json) 
   StatusOr<records::TransferReport> r = Status::Internal("not called");
   {
     InterruptWatch watch("transferring " + a.sources + " onto " + a.terrain);
-    r = client.TransferLibraries(sources, a.terrain, a.name, a.replace, watch.watch());
+    r = client.TransferLibraries(sources, a.terrain, a.name, a.replace, watch.watch(), a.algorithm);
   }
   TRAJLIB_RETURN_IF_ERROR(r.status());
+  const bool second = a.algorithm == 2;
+  int modified = 0, fallbacks = 0;
+  for (const records::TransferOrigin& m : r->matches()) {
+    modified += m.modified() ? 1 : 0;
+    fallbacks += m.fallback() ? 1 : 0;
+  }
   if (as_json) {
     json matches = json::array();
     for (const records::TransferOrigin& m : r->matches()) {
-      matches.push_back(json{{"source", m.library()},
-                             {"trajectory", client::IdJson(m.trajectory())},
-                             {"step", m.step()},
-                             {"x", m.x()},
-                             {"y", m.y()},
-                             {"yaw", m.yaw()},
-                             {"error", m.error()}});
+      json match{{"source", m.library()},
+                 {"trajectory", client::IdJson(m.trajectory())},
+                 {"step", m.step()},
+                 {"x", m.x()},
+                 {"y", m.y()},
+                 {"yaw", m.yaw()},
+                 {"error", m.error()}};
+      if (second) {
+        json deltas = json::array();
+        for (double d : m.deltas()) deltas.push_back(d);
+        match["match"] = m.match();
+        match["foot_error"] = m.foot_error();
+        // +infinity (a planner step, no swept volume) is null in JSON.
+        match["clearance_margin"] =
+            std::isfinite(m.clearance_margin()) ? json(m.clearance_margin()) : json(nullptr);
+        match["modified"] = m.modified();
+        match["deltas"] = deltas;
+        match["fallback"] = m.fallback();
+      }
+      matches.push_back(std::move(match));
     }
-    client::PrintJson(json{{"library", r->library()},
-                           {"source_steps", r->source_steps()},
-                           {"matches", matches},
-                           {"discarded", r->discarded()},
-                           {"unplaceable", r->unplaceable()},
-                           {"version", r->version()},
-                           {"seconds", r->seconds()}});
+    json out{{"library", r->library()},
+             {"source_steps", r->source_steps()},
+             {"matches", matches},
+             {"discarded", r->discarded()},
+             {"unplaceable", r->unplaceable()},
+             {"version", r->version()},
+             {"seconds", r->seconds()}};
+    if (second) {
+      out["algorithm"] = 2;
+      out["modified"] = modified;
+      out["fallbacks"] = fallbacks;
+    }
+    client::PrintJson(out);
     return Status::Ok();
   }
-  std::printf(
-      "transferred %s onto %s as %s: %d of %s matched (%u discarded, %u unplaceable) in "
-      "%.2f s, version %llu\n",
-      a.sources.c_str(), a.terrain.c_str(), r->library().c_str(), r->matches_size(),
-      Plural(r->source_steps(), "step").c_str(), r->discarded(), r->unplaceable(), r->seconds(),
-      static_cast<unsigned long long>(r->version()));
+  if (second) {
+    std::printf(
+        "transferred %s onto %s as %s with algorithm 2: %s of %s (%d modified, %d by the "
+        "variance fallback; %u steps without a match, %u unplaceable) in %.2f s, version "
+        "%llu\n",
+        a.sources.c_str(), a.terrain.c_str(), r->library().c_str(),
+        Plural(r->matches_size(), "match", "matches").c_str(),
+        Plural(r->source_steps(), "step").c_str(), modified, fallbacks, r->discarded(),
+        r->unplaceable(), r->seconds(), static_cast<unsigned long long>(r->version()));
+  } else {
+    std::printf(
+        "transferred %s onto %s as %s: %d of %s matched (%u discarded, %u unplaceable) in "
+        "%.2f s, version %llu\n",
+        a.sources.c_str(), a.terrain.c_str(), r->library().c_str(), r->matches_size(),
+        Plural(r->source_steps(), "step").c_str(), r->discarded(), r->unplaceable(), r->seconds(),
+        static_cast<unsigned long long>(r->version()));
+  }
   for (const records::TransferOrigin& m : r->matches()) {
-    std::printf("  %s trajectory %llu step %u -> x %.3f y %.3f yaw %.3f error %.3g\n",
+    std::printf("  %s trajectory %llu step %u -> x %.3f y %.3f yaw %.3f error %.3g",
                 m.library().c_str(), static_cast<unsigned long long>(m.trajectory()), m.step(),
                 m.x(), m.y(), m.yaw(), m.error());
+    if (second) {
+      std::printf(" foot error %.4f clearance %.4f%s%s", m.foot_error(), m.clearance_margin(),
+                  m.modified() ? " modified" : "", m.fallback() ? " by clearance" : "");
+    }
+    std::printf("\n");
   }
   return Status::Ok();
 }
@@ -236,15 +279,20 @@ Command TransferCommand(CLI::App& app) {
   c.app->add_option("--terrain", a->terrain, "the target terrain, in the store");
   c.app->add_option("--name", a->name, "the transferred library to store");
   c.app->add_flag("--replace", a->replace, "replace an existing library of that name");
+  c.app
+      ->add_option("--algorithm", a->algorithm,
+                   "1: one match per step (default); 2: every match, passing the foot and "
+                   "clearance checks, behaviours modified where needed")
+      ->check(CLI::Range(1, 2));
   c.app->add_option("--terrains", a->terrains,
                     "basis: stored terrains A[,B...] to fit on (default: the stored basis, else "
                     "one generated course of every terrain kind)");
   c.prepare = [a]() -> Status {
     if (a->sources == "basis") {
-      if (!a->terrain.empty() || !a->name.empty() || a->replace) {
+      if (!a->terrain.empty() || !a->name.empty() || a->replace || a->algorithm != 1) {
         return Status::InvalidArgument(
-            "transfer basis takes --terrains, not --terrain, --name "
-            "or --replace");
+            "transfer basis takes --terrains, not --terrain, --name, "
+            "--replace or --algorithm");
       }
       return Status::Ok();
     }

@@ -1,5 +1,6 @@
-// `trajlib transfer SRC[,SRC...] --terrain T --name OUT [--replace]`: dog libraries transferred
-// onto a stored terrain (thesis 4.4, Algorithm 1); `trajlib transfer basis [--terrains A,B]`: the
+// `trajlib transfer SRC[,SRC...] --terrain T --name OUT [--replace] [--algorithm 1|2]`: dog
+// libraries transferred onto a stored terrain (thesis 4.4, Algorithm 1; 4.5, Algorithm 2);
+// `trajlib transfer basis [--terrains A,B]`: the
 // PCA basis the transfer compares local features in; `trajlib search OUT --start x,y,yaw --goal
 // x,y --name PATH`: the topological-graph search over a transferred library (4.4.1).
 #pragma once
@@ -15,7 +16,11 @@ namespace trajlib::cli {
 /// libraries (Client::TransferLibraries) and --terrain and --name are required; prints
 /// {"library", "source_steps", "matches": [{"source", "trajectory" (id string), "step", "x", "y",
 /// "yaw", "error"}], "discarded", "unplaceable", "version", "seconds"} with --json, else a summary
-/// line and a line per match. On a terminal a progress line shows the server's stage; Ctrl-C
+/// line and a line per match. --algorithm 2 (default 1) adds to each match "match" (its index
+/// among its step's), "foot_error", "clearance_margin" (m; null: no swept volume), "modified",
+/// "deltas" (m per stance), "fallback", and to the whole "algorithm" 2, "modified" and
+/// "fallbacks" (matches modified, chosen by the variance fallback); "discarded" then counts the
+/// steps without a match. On a terminal a progress line shows the server's stage; Ctrl-C
 /// cancels the transfer on the server (nothing is stored; exit status 1, CANCELLED), a second
 /// Ctrl-C ends the program at once.
 Command TransferCommand(CLI::App& app);

@@ -674,7 +674,8 @@ StatusOr<records::TransferBasisReport> Client::FitTransferBasis(
 StatusOr<records::TransferReport> Client::TransferLibraries(const std::vector<std::string>& sources,
                                                             std::string_view terrain,
                                                             std::string_view out, bool replace,
-                                                            const TransferWatch& watch) {
+                                                            const TransferWatch& watch,
+                                                            int algorithm) {
   TRAJLIB_ASSIGN_OR_RETURN(const std::string names, JoinNames(sources, "source library"));
   TRAJLIB_RETURN_IF_ERROR(CheckName(terrain));
   TRAJLIB_RETURN_IF_ERROR(CheckName(out));
@@ -684,6 +685,7 @@ StatusOr<records::TransferReport> Client::TransferLibraries(const std::vector<st
   dds::CopyString(req->terrain, terrain);
   dds::CopyString(req->name, out);
   req->replace = replace;
+  req->algorithm = algorithm;
   return impl_->TransferCall<records::TransferReport>(req.get(), watch, "transfer report");
 }
 

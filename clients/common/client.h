@@ -250,15 +250,18 @@ class Client {
   StatusOr<records::TransferBasisReport> FitTransferBasis(const std::vector<std::string>& terrains,
                                                           const TransferWatch& watch = {});
   /// Transfers dog libraries (kind "behaviour" or "step", each on a stored terrain) onto the
-  /// stored terrain `terrain` (thesis 4.4, Algorithm 1) and stores the matched steps as library
-  /// `out` (kind "behaviour", on `terrain`); `replace` over an existing `out`. kNotFound naming
+  /// stored terrain `terrain` (thesis 4.4, `algorithm` 1: one match per step; 4.5, 2: every
+  /// match, behaviours modified where needed) and stores the matched steps as library
+  /// `out` (kind "behaviour", on `terrain`); `replace` over an existing `out`. kInvalidArgument
+  /// (from the server) for an algorithm other than 1 or 2; kNotFound naming
   /// an unknown library or terrain, kFailedPrecondition for a source of another robot or kind,
   /// kAlreadyExists for an existing `out` without `replace`, kCancelled when cancelled (nothing
   /// stored). One mutation, applied once also when retried.
   StatusOr<records::TransferReport> TransferLibraries(const std::vector<std::string>& sources,
                                                       std::string_view terrain,
                                                       std::string_view out, bool replace,
-                                                      const TransferWatch& watch = {});
+                                                      const TransferWatch& watch = {},
+                                                      int algorithm = 1);
   /// Searches the topological graph of a transferred library's steps (thesis 4.4.1) from the
   /// standing stance at the query's start to its goal, the server's footstep planner filling
   /// the gaps, and stores a found path as library `path`. Not found is ok with found false

@@ -243,6 +243,7 @@ Status TransferHandler::Transfer(const trajlib_TransferRequest& req, trajlib_Tra
       const std::vector<std::string> names,
       ParseNameList(ViewString(req.names), "source library", Service::kMaxNames));
   if (names.empty()) return Status::InvalidArgument("no source library to transfer from");
+  TRAJLIB_ASSIGN_OR_RETURN(const int algorithm, TransferAlgorithm(req.algorithm));
   storage::Store& store = libraries_->store();
 
   // The sources, their terrains and the target, as the store holds them now.
@@ -280,7 +281,11 @@ Status TransferHandler::Transfer(const trajlib_TransferRequest& req, trajlib_Tra
     sources.push_back({names[i], terrain, &terrains.at(terrain), &trajectories[i]});
   }
   dog::transfer::TransferOptions topts;
+  topts.algorithm = algorithm;
   topts.match = options_.match;
+  topts.algorithm2 = options_.algorithm2;
+  topts.algorithm2.sampling = options_.match;
+  topts.modification = options_.modification;
   topts.progress = [&](std::size_t done, std::size_t total) {
     job.Report("matching", done, total);
     return !Stopped(job);
@@ -335,10 +340,11 @@ Status TransferHandler::Transfer(const trajlib_TransferRequest& req, trajlib_Tra
     if (basis_.basis == nullptr) basis_ = {basis.basis, basis_version};
   }
   spdlog::info(
-      "transferred {} onto '{}' as '{}': {} of {} matched ({} discarded, {} unplaceable) "
-      "in {:.2f} s, version {}",
-      joined, target_name, out, report.matches_size(), Plural(result.source_steps, "step"),
-      result.discarded, result.unplaceable, report.seconds(), rep->version);
+      "transferred {} onto '{}' as '{}' (algorithm {}): {} of {} ({} modified, {} by "
+      "clearance; {} discarded, {} unplaceable) in {:.2f} s, version {}",
+      joined, target_name, out, algorithm, Plural(report.matches_size(), "match", "matches"),
+      Plural(result.source_steps, "step"), result.modified, result.fallbacks, result.discarded,
+      result.unplaceable, report.seconds(), rep->version);
   return Status::Ok();
 }
 

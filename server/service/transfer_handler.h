@@ -12,6 +12,8 @@
 
 #include "idl/dds/services.h"
 #include "idl/status.h"
+#include "server/dog/transfer/algorithm2_match.h"
+#include "server/dog/transfer/behaviour_modification.h"
 #include "server/dog/transfer/default_basis.h"
 #include "server/dog/transfer/feature_match.h"
 #include "server/dog/transfer/pca_basis.h"
@@ -29,8 +31,18 @@ struct TransferServiceOptions {
   double basis_energy = dog::transfer::kBasisEnergy;
   /// Spacing (m) of the training features' origins on each training terrain (FeaturesOnGrid).
   double basis_spacing = dog::transfer::kBasisSampleSpacing;
-  /// Algorithm 1's sampling and threshold (feature_match.h's defaults).
+  /// Algorithm 1's sampling and threshold (feature_match.h's defaults); the sampling is
+  /// Algorithm 2's too.
   dog::transfer::MatchParams match;
+  /// Algorithm 2's checks and search (algorithm2_match.h's defaults; `sampling` is replaced by
+  /// `match`), modifying behaviours where the foot check asks for it, by at most
+  /// `modification` (behaviour_modification.h's defaults).
+  dog::transfer::Algorithm2Params algorithm2 = [] {
+    dog::transfer::Algorithm2Params p;
+    p.modify = true;
+    return p;
+  }();
+  dog::transfer::ModificationParams modification;
   /// The graph and its costs (topological_search.h's defaults).
   dog::transfer::SearchParams search;
   /// Time limit of one gap plan of a search (s). A gap that fails takes all of it; the first

@@ -4,8 +4,10 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <set>
+#include <string>
 #include <tuple>
 
 #include "drivers/dog/behaviour_record.h"
@@ -18,6 +20,13 @@
 #include "storage/store.h"
 
 namespace trajlib::service {
+
+StatusOr<int> TransferAlgorithm(int32_t requested) {
+  if (requested == 0 || requested == 1) return 1;
+  if (requested == 2) return 2;
+  return Status::InvalidArgument("transfer algorithm " + std::to_string(requested) +
+                                 " (1 or 2; 0 means 1)");
+}
 
 StatusOr<std::vector<std::string>> ParseNameList(std::string_view list, const char* what,
                                                  std::size_t max_names) {
@@ -180,7 +189,8 @@ StatusOr<std::vector<LibraryStep>> LibrarySteps(const std::vector<records::Traje
   }
   // Each step's successor where it was demonstrated: by its transfer origin (the source
   // library, trajectory and step + 1), else the next segment of the same trajectory.
-  std::map<std::tuple<std::string, uint64_t, uint32_t>, int> by_origin;
+  // Algorithm 2 transfers a step to several places: of the next step's matches, the nearest.
+  std::multimap<std::tuple<std::string, uint64_t, uint32_t>, int> by_origin;
   for (std::size_t i = 0; i < steps.size(); ++i) {
     if (steps[i].single.transfers_size() == 0) continue;
     const records::TransferOrigin& o = steps[i].single.transfers(0);
@@ -189,8 +199,17 @@ StatusOr<std::vector<LibraryStep>> LibrarySteps(const std::vector<records::Traje
   for (std::size_t i = 0; i < steps.size(); ++i) {
     if (steps[i].single.transfers_size() > 0) {
       const records::TransferOrigin& o = steps[i].single.transfers(0);
-      const auto it = by_origin.find(std::make_tuple(o.library(), o.trajectory(), o.step() + 1));
-      if (it != by_origin.end()) steps[i].node.next = it->second;
+      const auto [first, last] =
+          by_origin.equal_range(std::make_tuple(o.library(), o.trajectory(), o.step() + 1));
+      double nearest = std::numeric_limits<double>::infinity();
+      for (auto it = first; it != last; ++it) {
+        const double d =
+            (dog::Centroid(steps[it->second].node.start) - dog::Centroid(steps[i].node.end)).norm();
+        if (d < nearest) {
+          nearest = d;
+          steps[i].node.next = it->second;
+        }
+      }
     } else if (i + 1 < steps.size() && steps[i + 1].single.transfers_size() == 0 &&
                steps[i + 1].trajectory == steps[i].trajectory &&
                steps[i + 1].segment == steps[i].segment + 1) {

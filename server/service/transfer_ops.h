@@ -5,6 +5,7 @@
 
 #include <atomic>
 #include <cstddef>
+#include <cstdint>
 #include <functional>
 #include <memory>
 #include <string>
@@ -21,6 +22,10 @@
 #include "server/dog/transfer/topological_search.h"
 
 namespace trajlib::service {
+
+/// The transfer algorithm a request asks for (TransferRequest.algorithm): 1 or 2, 0 meaning 1.
+/// kInvalidArgument for any other number.
+StatusOr<int> TransferAlgorithm(int32_t requested);
 
 /// The names of a comma-separated list ("a,b"), in order. kInvalidArgument, saying `what`
 /// ("source library", "terrain"), for an empty name (",," or a trailing comma), a name that
@@ -49,8 +54,10 @@ struct LibraryStep {
 /// behaviours (TrajectoryBehaviours: start and end feet of the step, demonstrated), each step of
 /// one without (TrajectorySteps: the stance before and after, a planner step). GraphStep::next
 /// links a step to the one that followed it where it was demonstrated: the step whose transfer
-/// origin names the same source library and trajectory and the next source step, or (neither
-/// transferred) the next segment of the same trajectory.
+/// origin names the same source library and trajectory and the next source step (of several
+/// such, Algorithm 2's matches of one step, the one whose start centroid lies nearest to this
+/// step's end centroid, the first of equals), or (neither transferred) the next segment of the
+/// same trajectory.
 /// kInvalidArgument naming the trajectory when it is neither.
 StatusOr<std::vector<LibraryStep>> LibrarySteps(const std::vector<records::Trajectory>& ts);
 

@@ -2,12 +2,14 @@
 // temporary store, terrains and a demonstrated behaviour library uploaded over DDS; the basis
 // fitted and stored, the library transferred onto its own terrain and onto a shifted copy, a
 // path searched over the transferred steps, the refusals, and a cancelled transfer, through the
-// client and through `trajlib transfer` and `trajlib search`.
+// client and through `trajlib transfer` and `trajlib search`; Algorithm 2 matching a gap step at
+// both gaps of a course and storing modified steps.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -17,8 +19,10 @@
 
 #include "clients/common/client.h"
 #include "drivers/dog/behaviour_record.h"
+#include "drivers/dog/recording.h"
 #include "drivers/dog/segmentation.h"
 #include "drivers/dog/terrain_record.h"
+#include "tests/support/dog_placed_steps.h"
 #include "tests/support/dog_recordings.h"
 #include "tests/support/dog_terrains.h"
 #include "tests/support/server_process.h"
@@ -61,6 +65,14 @@ records::LibraryFile BehaviourLibrary(const std::string& name, const std::string
   lib->set_environment_id(terrain);
   *file.add_trajectories() = trajectory;
   return file;
+}
+
+/// Flat ground `length` m along x from 0 and 0.4 m across, at 5 mm, with 0.2 m deep trenches
+/// 8 cm wide across it from each of `trenches` (x, m).
+dog::Heightmap TrenchBoard(double length, const std::vector<double>& trenches) {
+  dog::Heightmap board(0, -0.2, 0.005, static_cast<int>(std::lround(length / 0.005)) + 1, 81);
+  for (double x0 : trenches) testing::AddBlock(&board, x0, -1, x0 + 0.08, 1, -0.2);
+  return board;
 }
 
 class TransferTest : public ::testing::Test {
@@ -186,6 +198,100 @@ TEST_F(TransferTest, ALibraryIsTransferredOntoItsTerrainAndAShiftedCopy) {
   auto replaced = client_->TransferLibraries({"demos"}, "rocks", "demos-back", true);
   ASSERT_TRUE(replaced.ok()) << replaced.status().ToString();
   EXPECT_EQ(replaced->matches_size(), 2);
+}
+
+// Algorithm 2 (`--algorithm 2`): a step demonstrated before a gap matches at both gaps of a
+// two-gap course, where Algorithm 1 keeps one match; a step whose foot stood on a pad is stored
+// modified onto flat ground, its joint angles new and its foot on the ground; an algorithm other
+// than 0, 1 or 2 is refused.
+TEST_F(TransferTest, Algorithm2MatchesAtBothGapsAndStoresModifiedSteps) {
+  const dog::Heightmap one_gap = TrenchBoard(1.2, {0.66});
+  const dog::Heightmap two_gaps = TrenchBoard(2.0, {0.66, 1.46});
+  ASSERT_TRUE(client_->ImportTerrain(dog::TerrainToRecord(one_gap, "one-gap", "test"), false).ok());
+  ASSERT_TRUE(
+      client_->ImportTerrain(dog::TerrainToRecord(two_gaps, "two-gaps", "test"), false).ok());
+  const dog::BehaviourStep gap_step = testing::StandingStep(one_gap, 0.5, 0, 0, dog::kFL);
+  ASSERT_TRUE(client_
+                  ->ImportLibrary(BehaviourLibrary("gaps", "one-gap",
+                                                   dog::BehaviourTrajectory({gap_step}, "", "")),
+                                  false)
+                  .ok());
+  auto first = client_->TransferLibraries({"gaps"}, "two-gaps", "gaps-1", false, {}, 1);
+  ASSERT_TRUE(first.ok()) << first.status().ToString();
+  ASSERT_EQ(first->matches_size(), 1);
+  const double x = first->matches(0).x();
+
+  const testing::ProgramRun r = testing::RunProgram(
+      dir_.path(), "trajlib",
+      "transfer gaps --terrain two-gaps --name gaps-2 --algorithm 2 --json" + Dom());
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json second = nlohmann::json::parse(r.out);
+  EXPECT_EQ(second.at("algorithm"), 2);
+  EXPECT_EQ(second.at("modified"), 0);
+  EXPECT_EQ(second.at("fallbacks"), 0);
+  const nlohmann::json& matches = second.at("matches");
+  ASSERT_GE(matches.size(), 2u) << second;
+  int at_first = 0, at_second = 0;
+  for (std::size_t k = 0; k < matches.size(); ++k) {
+    const nlohmann::json& m = matches[k];
+    EXPECT_EQ(m.at("match"), k) << m;
+    EXPECT_EQ(m.at("step"), 0) << m;
+    EXPECT_FALSE(m.at("modified").get<bool>()) << m;
+    EXPECT_LT(m.at("foot_error").get<double>(), 0.01) << m;
+    const double mx = m.at("x").get<double>();
+    at_first += std::abs(mx - x) < 0.02 ? 1 : 0;
+    at_second += std::abs(mx - x - 0.8) < 0.02 ? 1 : 0;
+  }
+  EXPECT_GE(at_first, 1) << second;
+  EXPECT_GE(at_second, 1) << second;
+  auto stored = client_->GetLibrary("gaps-2");
+  ASSERT_TRUE(stored.ok()) << stored.status().ToString();
+  EXPECT_EQ(stored->trajectories(), matches.size());
+
+  // HR stood on a 2 cm pad; onto flat ground only a modified step matches.
+  dog::Heightmap pad = TrenchBoard(0.8, {});
+  const Eigen::Vector2d hr =
+      testing::StandingStep(pad, 0.4, 0, 0, dog::kFL).start.foot_xy(dog::kHR);
+  testing::AddSquare(&pad, hr.x(), hr.y(), 0.04, 0.02);
+  ASSERT_TRUE(client_->ImportTerrain(dog::TerrainToRecord(pad, "pad", "test"), false).ok());
+  ASSERT_TRUE(
+      client_->ImportTerrain(dog::TerrainToRecord(TrenchBoard(0.8, {}), "flat", "test"), false)
+          .ok());
+  const dog::BehaviourStep pad_step = testing::StandingStep(pad, 0.4, 0, 0, dog::kFL);
+  ASSERT_TRUE(
+      client_
+          ->ImportLibrary(
+              BehaviourLibrary("pads", "pad", dog::BehaviourTrajectory({pad_step}, "", "")), false)
+          .ok());
+  const testing::ProgramRun text =
+      testing::RunProgram(dir_.path(), "trajlib",
+                          "transfer pads --terrain flat --name pads-flat --algorithm 2" + Dom());
+  ASSERT_EQ(text.code, 0) << text.err;
+  EXPECT_NE(text.out.find("with algorithm 2"), std::string::npos) << text.out;
+  EXPECT_NE(text.out.find(" modified"), std::string::npos) << text.out;
+  auto file = client_->ExportLibrary("pads-flat");
+  ASSERT_TRUE(file.ok()) << file.status().ToString();
+  ASSERT_GE(file->trajectories_size(), 1);
+  for (const records::Trajectory& t : file->trajectories()) {
+    ASSERT_EQ(t.transfers_size(), 1);
+    EXPECT_EQ(t.transfers(0).algorithm(), 2u);
+    EXPECT_TRUE(t.transfers(0).modified());
+    EXPECT_GT(t.transfers(0).deltas_size(), 0);
+    const auto moved = dog::TrajectoryBehaviours(t);
+    ASSERT_TRUE(moved.ok()) << moved.status().ToString();
+    const dog::BehaviourStep& m = moved->front();
+    ASSERT_EQ(m.rows.size(), pad_step.rows.size());
+    for (std::size_t i = 0; i < m.rows.size(); ++i) {
+      EXPECT_GT((m.rows[i].q - pad_step.rows[i].q).norm(), 1e-3) << i;
+      const Eigen::Vector3d foot = dog::FootCentres(m.rows[i]).segment<3>(3 * dog::kHR);
+      EXPECT_NEAR(foot.z(), dog::kFootRadius, 1.5e-3) << i;  // on the flat ground, not 2 cm up
+    }
+  }
+
+  const size_t before = Libraries();
+  auto bad = client_->TransferLibraries({"gaps"}, "two-gaps", "gaps-3", false, {}, 3);
+  EXPECT_EQ(bad.status().code(), StatusCode::kInvalidArgument) << bad.status().ToString();
+  EXPECT_EQ(Libraries(), before);
 }
 
 // Refusals name what is wrong and change nothing.

@@ -9,6 +9,7 @@
 #include <utility>
 
 #include "drivers/dog/behaviour_record.h"
+#include "drivers/dog/recording.h"
 #include "drivers/dog/segmentation.h"
 #include "drivers/dog/step_record.h"
 
@@ -40,11 +41,14 @@ BehaviourStep MoveBehaviour(const BehaviourStep& step, const Eigen::Isometry3d& 
   return moved;
 }
 
+// `behaviour`: the behaviour's step as it is written (modified), else p.step.
 records::Trajectory MovedTrajectory(const Pending& p, const Match& m,
-                                    const std::string& target_name) {
+                                    const std::string& target_name,
+                                    const BehaviourStep* behaviour = nullptr) {
   records::Trajectory t;
   if (p.behaviour) {
-    const BehaviourStep moved = MoveBehaviour(p.step, m.motion, target_name);
+    const BehaviourStep moved =
+        MoveBehaviour(behaviour != nullptr ? *behaviour : p.step, m.motion, target_name);
     t = BehaviourTrajectory({moved}, "transferred from " + p.source->library, "");
   } else {
     Step s = p.planned;
@@ -67,11 +71,134 @@ records::Trajectory MovedTrajectory(const Pending& p, const Match& m,
   return t;
 }
 
+// Algorithm 2's record of one match (records.proto TransferOrigin).
+void SetAlgorithm2(const CheckedMatch& c, std::size_t index, records::TransferOrigin* o) {
+  o->set_algorithm(2);
+  o->set_match(static_cast<uint32_t>(index));
+  o->set_foot_error(c.feet.error);
+  o->set_clearance_margin(c.clearance_margin);
+  o->set_modified(c.modified);
+  for (double d : c.deltas) o->add_deltas(d);
+  o->set_fallback(c.by_clearance);
+}
+
+// The modified behaviour of `step` with per-stance `deltas`: ModifyRows, and the start and end
+// feet by forward kinematics of its first and last rows.
+StatusOr<BehaviourStep> ModifiedBehaviour(const BehaviourStep& step,
+                                          const std::vector<double>& deltas,
+                                          const ModificationParams& params) {
+  BehaviourStep modified = step;
+  TRAJLIB_ASSIGN_OR_RETURN(modified.rows, ModifyRows(step, StepStances(step), deltas, params));
+  if (!modified.rows.empty()) {
+    modified.start = Stance(FootCentres(modified.rows.front()));
+    modified.end = Stance(FootCentres(modified.rows.back()));
+  }
+  return modified;
+}
+
+// Runs `work(i)` for i in [begin, end) on `threads` threads (the calling one included).
+template <typename Work>
+void Parallel(std::size_t begin, std::size_t end, int threads, const Work& work) {
+  std::atomic<size_t> next{begin};
+  auto run = [&]() {
+    for (size_t i = next++; i < end; i = next++) work(i);
+  };
+  std::vector<std::thread> pool;
+  for (int t = 1; t < threads; ++t) pool.emplace_back(run);
+  run();
+  for (std::thread& t : pool) t.join();
+}
+
+// Algorithm 2 over the pending steps (TransferLibraries).
+StatusOr<TransferResult> TransferAlgorithm2(const std::vector<Pending>& pending,
+                                            const Heightmap& target, const std::string& target_name,
+                                            const PcaBasis& basis, const TransferOptions& options,
+                                            int threads) {
+  const Algorithm2Params& params = options.algorithm2;
+  if (params.modify) TRAJLIB_RETURN_IF_ERROR(CheckModificationParams(options.modification));
+  TRAJLIB_ASSIGN_OR_RETURN(Algorithm2Matcher matcher,
+                           Algorithm2Matcher::Create(target, basis, params));
+  TransferResult r;
+  r.source_steps = pending.size();
+  std::vector<double> yaws;
+  std::vector<bool> placeable(pending.size(), false);
+  for (size_t i = 0; i < pending.size(); ++i) {
+    StatusOr<SourceStep> step = MakeSourceStep(*pending[i].source->terrain, pending[i].start);
+    if (!step.ok()) continue;
+    placeable[i] = true;
+    yaws.push_back(step->frame.yaw);
+  }
+  matcher.Prepare(yaws, threads);
+  auto cancelled = [&](size_t done) {
+    if (!options.progress || options.progress(done, pending.size())) return false;
+    r.cancelled = true;
+    r.trajectories.clear();
+    return true;
+  };
+  if (cancelled(0)) return r;
+  const std::optional<ModificationParams> modification =
+      params.modify ? std::optional<ModificationParams>(options.modification) : std::nullopt;
+  std::vector<std::optional<StepMatches>> found(pending.size());
+  r.best_errors.assign(pending.size(), std::numeric_limits<double>::infinity());
+  // Fewer steps per batch than Algorithm 1's: a step's local searches take long.
+  const size_t batch = 2 * static_cast<size_t>(threads);
+  for (size_t begin = 0; begin < pending.size(); begin += batch) {
+    const size_t end = std::min(pending.size(), begin + batch);
+    Parallel(begin, end, threads, [&](size_t i) {
+      if (!placeable[i]) return;
+      const Pending& p = pending[i];
+      const Heightmap& source = *p.source->terrain;
+      StatusOr<PreparedStep> prepared = p.behaviour
+                                            ? PrepareBehaviourStep(source, p.step, {}, modification)
+                                            : PreparePlannerStep(source, p.start, p.planned);
+      if (prepared.ok()) found[i] = matcher.Match(*prepared);
+    });
+    for (size_t i = begin; i < end; ++i) {
+      if (!found[i].has_value()) {
+        ++r.unplaceable;
+        continue;
+      }
+      const StepMatches& m = *found[i];
+      r.refusals += m.modification_refusals;
+      if (m.matches.empty()) {
+        ++r.discarded;
+        continue;
+      }
+      r.best_errors[i] = m.matches.front().match.error;
+      for (size_t k = 0; k < m.matches.size(); ++k) {
+        const CheckedMatch& c = m.matches[k];
+        records::Trajectory t;
+        if (c.modified && pending[i].behaviour) {
+          StatusOr<BehaviourStep> modified =
+              ModifiedBehaviour(pending[i].step, c.deltas, options.modification);
+          if (!modified.ok()) {
+            ++r.refusals;
+            continue;
+          }
+          t = MovedTrajectory(pending[i], c.match, target_name, &*modified);
+          ++r.modified;
+        } else {
+          t = MovedTrajectory(pending[i], c.match, target_name);
+        }
+        if (c.by_clearance) ++r.fallbacks;
+        SetAlgorithm2(c, k, t.mutable_transfers(0));
+        r.trajectories.push_back(std::move(t));
+      }
+    }
+    if (cancelled(end)) return r;
+  }
+  return r;
+}
+
 }  // namespace
 
 StatusOr<TransferResult> TransferLibraries(const std::vector<TransferSource>& sources,
                                            const Heightmap& target, const std::string& target_name,
                                            const PcaBasis& basis, const TransferOptions& options) {
+  if (options.algorithm != 1 && options.algorithm != 2) {
+    return Status::InvalidArgument("transfer: algorithm " + std::to_string(options.algorithm) +
+                                   " (1 or 2)");
+  }
   std::vector<Pending> pending;
   for (const TransferSource& src : sources) {
     if (src.terrain == nullptr || src.trajectories == nullptr) {
@@ -105,6 +232,12 @@ StatusOr<TransferResult> TransferLibraries(const std::vector<TransferSource>& so
       }
     }
   }
+  const int threads = options.threads > 0
+                          ? options.threads
+                          : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  if (options.algorithm == 2) {
+    return TransferAlgorithm2(pending, target, target_name, basis, options, threads);
+  }
   TRAJLIB_ASSIGN_OR_RETURN(TargetFeatures features,
                            TargetFeatures::Create(target, basis, options.match));
   TransferResult r;
@@ -117,9 +250,6 @@ StatusOr<TransferResult> TransferLibraries(const std::vector<TransferSource>& so
     yaws.push_back(step->frame.yaw);
     steps[i] = std::move(step).value();
   }
-  const int threads = options.threads > 0
-                          ? options.threads
-                          : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
   features.Prepare(yaws, threads);
   auto cancelled = [&](size_t done) {
     if (!options.progress || options.progress(done, pending.size())) return false;
@@ -134,16 +264,9 @@ StatusOr<TransferResult> TransferLibraries(const std::vector<TransferSource>& so
   const size_t batch = 8 * static_cast<size_t>(threads);
   for (size_t begin = 0; begin < pending.size(); begin += batch) {
     const size_t end = std::min(pending.size(), begin + batch);
-    std::atomic<size_t> next{begin};
-    auto work = [&]() {
-      for (size_t i = next++; i < end; i = next++) {
-        if (steps[i].has_value()) matches[i] = features.Best(*steps[i], &r.best_errors[i]);
-      }
-    };
-    std::vector<std::thread> pool;
-    for (int t = 1; t < threads; ++t) pool.emplace_back(work);
-    work();
-    for (std::thread& t : pool) t.join();
+    Parallel(begin, end, threads, [&](size_t i) {
+      if (steps[i].has_value()) matches[i] = features.Best(*steps[i], &r.best_errors[i]);
+    });
     for (size_t i = begin; i < end; ++i) {
       if (!steps[i].has_value()) {
         ++r.unplaceable;

@@ -1,6 +1,7 @@
 // Tests of the transfer service's pure parts: the registry of requests in flight with their
 // progress and cancels (transfer_jobs.h), name lists, the standing start stance, a basis fitted
-// on terrains, a library's graph steps and a found path's trajectories (transfer_ops.h).
+// on terrains, a library's graph steps (the nearest of several matches following) and a found
+// path's trajectories, the algorithm asked for (transfer_ops.h).
 #include "server/service/transfer_ops.h"
 
 #include <gtest/gtest.h>
@@ -17,6 +18,7 @@
 #include "drivers/dog/model.h"
 #include "drivers/dog/segmentation.h"
 #include "drivers/dog/step_record.h"
+#include "server/dog/transfer/local_frame.h"
 #include "server/service/transfer_jobs.h"
 #include "tests/support/dog_recordings.h"
 
@@ -273,6 +275,51 @@ TEST(TransferOpsTest, LibraryStepsAndTheTrajectoriesOfAPath) {
   EXPECT_EQ(refused.status().code(), StatusCode::kInvalidArgument);
   EXPECT_NE(refused.status().message().find("trajectory 4"), std::string::npos)
       << refused.status().ToString();
+}
+
+TEST(TransferOpsTest, TheAlgorithmIsOneOrTwo) {
+  EXPECT_EQ(TransferAlgorithm(0).value(), 1);  // unset: Algorithm 1
+  EXPECT_EQ(TransferAlgorithm(1).value(), 1);
+  EXPECT_EQ(TransferAlgorithm(2).value(), 2);
+  for (int32_t bad : {3, -1, 100}) {
+    const StatusOr<int> r = TransferAlgorithm(bad);
+    EXPECT_EQ(r.status().code(), StatusCode::kInvalidArgument) << bad;
+    EXPECT_NE(r.status().message().find(std::to_string(bad)), std::string::npos)
+        << r.status().ToString();
+  }
+}
+
+TEST(TransferOpsTest, OfSeveralMatchesOfTheNextStepTheNearestFollows) {
+  // Algorithm 2 matched source step 1 twice: 1 m ahead, and where step 0 ends.
+  std::vector<std::array<bool, dog::kNumLegs>> c;
+  testing::Append(&c, 20, testing::kAllDown);
+  testing::Append(&c, 20, testing::Lifted(dog::kFL));
+  testing::Append(&c, 20, testing::kAllDown);
+  testing::Append(&c, 20, testing::Lifted(dog::kHR));
+  testing::Append(&c, 20, testing::kAllDown);
+  const dog::Segmentation seg = dog::Segment(testing::StandingRecording(c), "d.csv").value();
+  dog::BehaviourStep far = seg.steps[1];
+  const Eigen::Isometry3d ahead(Eigen::Translation3d(1, 0, 0));
+  for (dog::RecordingRow& row : far.rows) row.trunk_position.x() += 1;
+  far.start = dog::transfer::MoveStance(far.start, ahead);
+  far.end = dog::transfer::MoveStance(far.end, ahead);
+  std::vector<records::Trajectory> ts;
+  for (const auto& [step, index] : std::vector<std::pair<dog::BehaviourStep, uint32_t>>{
+           {seg.steps[0], 0}, {far, 1}, {seg.steps[1], 1}}) {
+    records::Trajectory t = dog::BehaviourTrajectory({step}, "", "");
+    t.set_origin(records::ORIGIN_TRANSFER);
+    records::TransferOrigin* o = t.add_transfers();
+    o->set_library("src");
+    o->set_trajectory(7);
+    o->set_step(index);
+    ts.push_back(t);
+  }
+  const auto steps = LibrarySteps(ts);
+  ASSERT_TRUE(steps.ok()) << steps.status().ToString();
+  ASSERT_EQ(steps->size(), 3u);
+  EXPECT_EQ((*steps)[0].node.next, 2);
+  std::swap(ts[1], ts[2]);  // the order does not matter
+  EXPECT_EQ(LibrarySteps(ts).value()[0].node.next, 1);
 }
 
 }  // namespace

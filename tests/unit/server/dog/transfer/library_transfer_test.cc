@@ -1,12 +1,18 @@
 // Tests of library transfer: behaviours and planner steps moved onto a shifted copy of their
-// terrain, with their origins; cancellation; refusals.
+// terrain, with their origins; cancellation; refusals; Algorithm 2's several matches of a step
+// and its modified steps, their joint angles and origins.
 #include "server/dog/transfer/library_transfer.h"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+
 #include "drivers/dog/behaviour_record.h"
+#include "drivers/dog/recording.h"
 #include "drivers/dog/segmentation.h"
 #include "drivers/dog/step_record.h"
+#include "tests/support/dog_placed_steps.h"
 #include "tests/support/dog_recordings.h"
 #include "tests/support/dog_terrains.h"
 
@@ -153,6 +159,120 @@ TEST(LibraryTransferTest, RefusesAMalformedTrajectoryNamingIt) {
       << r.status().ToString();
   EXPECT_FALSE(
       TransferLibraries({{"demos", "rocks-3", nullptr, &demo}}, source, "x", basis, {}).ok());
+}
+
+// Flat ground `length` m along x from 0 and 0.4 m across, at 5 mm.
+Heightmap Board(double length) {
+  return Heightmap(0, -0.2, 0.005, static_cast<int>(std::lround(length / 0.005)) + 1, 81);
+}
+
+// A 0.2 m deep trench across the board, from x0 to x0 + 0.08.
+void AddTrench(Heightmap* terrain, double x0) {
+  testing::AddBlock(terrain, x0, -1, x0 + 0.08, 1, -0.2);
+}
+
+TEST(LibraryTransferTest, Algorithm2MatchesAGapStepAtBothGaps) {
+  // A step standing before a trench; the target has that trench and a second one 0.8 m on.
+  Heightmap source = Board(1.2);
+  AddTrench(&source, 0.66);
+  const BehaviourStep step = testing::StandingStep(source, 0.5, 0, 0, kFL);
+  records::Trajectory demo = BehaviourTrajectory({step}, "gap", "");
+  demo.set_id(3);
+  const std::vector<records::Trajectory> demos = {demo};
+  Heightmap target = Board(2.0);
+  AddTrench(&target, 0.66);
+  AddTrench(&target, 1.46);
+  const PcaBasis basis = PcaBasis::Fit(FeaturesOnGrid(source, 0.02), 0.99).value();
+  const std::vector<TransferSource> sources = {{"gaps", "one-gap", &source, &demos}};
+  TransferOptions one;
+  one.match.yaw_range = 0.1;
+  const TransferResult a = TransferLibraries(sources, target, "two-gaps", basis, one).value();
+  ASSERT_EQ(a.trajectories.size(), 1u);
+  EXPECT_EQ(a.trajectories[0].transfers(0).algorithm(), 0u);  // Algorithm 1's record as before
+
+  TransferOptions two = one;
+  two.algorithm = 2;
+  two.algorithm2.sampling = one.match;
+  two.algorithm2.components = std::min(8, basis.components());
+  const TransferResult b = TransferLibraries(sources, target, "two-gaps", basis, two).value();
+  ASSERT_GE(b.trajectories.size(), 2u);
+  EXPECT_EQ(b.source_steps, 1u);
+  EXPECT_EQ(b.discarded, 0u);
+  EXPECT_EQ(b.modified, 0u);
+  const double x = a.trajectories[0].transfers(0).x();
+  int at_first = 0, at_second = 0;
+  for (std::size_t k = 0; k < b.trajectories.size(); ++k) {
+    const records::TransferOrigin& o = b.trajectories[k].transfers(0);
+    EXPECT_EQ(o.algorithm(), 2u);
+    EXPECT_EQ(o.match(), k);
+    EXPECT_EQ(o.library(), "gaps");
+    EXPECT_EQ(o.trajectory(), 3u);
+    EXPECT_EQ(o.step(), 0u);
+    EXPECT_LT(o.foot_error(), 0.01);
+    EXPECT_GE(o.clearance_margin(), -0.01);
+    EXPECT_FALSE(o.modified());
+    EXPECT_EQ(o.deltas_size(), 0);
+    at_first += std::abs(o.x() - x) < 0.02 ? 1 : 0;
+    at_second += std::abs(o.x() - x - 0.8) < 0.02 ? 1 : 0;
+    // The step's own motion is kept: a rigid move.
+    const BehaviourStep moved = TrajectoryBehaviours(b.trajectories[k]).value().front();
+    EXPECT_EQ(moved.rows.back().q, step.rows.back().q);
+  }
+  EXPECT_GE(at_first, 1);
+  EXPECT_GE(at_second, 1);
+  EXPECT_EQ(at_first + at_second, static_cast<int>(b.trajectories.size()));
+
+  two.algorithm = 3;
+  const StatusOr<TransferResult> bad = TransferLibraries(sources, target, "x", basis, two);
+  EXPECT_EQ(bad.status().code(), StatusCode::kInvalidArgument) << bad.status().ToString();
+}
+
+TEST(LibraryTransferTest, Algorithm2StoresAModifiedStepWithItsFeetAtTheShiftedHeights) {
+  // HR stood on a 2 cm pad; the target is flat: only a modified step matches, HR 2 cm lower.
+  Heightmap source = Board(1.0);
+  const BehaviourStep probe = testing::StandingStep(source, 0.5, 0, 0, kFL);
+  const Eigen::Vector2d hr = probe.start.foot_xy(kHR);
+  testing::AddSquare(&source, hr.x(), hr.y(), 0.04, 0.02);
+  const BehaviourStep step = testing::StandingStep(source, 0.5, 0, 0, kFL);
+  const std::vector<records::Trajectory> demos = {BehaviourTrajectory({step}, "pad", "")};
+  const Heightmap target = Board(1.0);
+  const PcaBasis basis = PcaBasis::Fit(FeaturesOnGrid(source, 0.02), 0.99).value();
+  const std::vector<TransferSource> sources = {{"pads", "pad", &source, &demos}};
+  TransferOptions options;
+  options.algorithm = 2;
+  options.algorithm2.sampling.yaw_range = 0.1;
+  options.algorithm2.components = std::min(8, basis.components());
+  options.algorithm2.max_matches = 2;
+  const TransferResult plain = TransferLibraries(sources, target, "flat", basis, options).value();
+  EXPECT_TRUE(plain.trajectories.empty());
+  EXPECT_EQ(plain.discarded, 1u);
+
+  options.algorithm2.modify = true;
+  const TransferResult r = TransferLibraries(sources, target, "flat", basis, options).value();
+  ASSERT_EQ(r.trajectories.size(), 2u);
+  EXPECT_EQ(r.modified, 2u);
+  const std::vector<StanceSpan> stances = StepStances(step);
+  for (const records::Trajectory& t : r.trajectories) {
+    const records::TransferOrigin& o = t.transfers(0);
+    EXPECT_TRUE(o.modified());
+    ASSERT_EQ(o.deltas_size(), static_cast<int>(stances.size()));
+    for (std::size_t k = 0; k < stances.size(); ++k) {
+      EXPECT_NEAR(o.deltas(static_cast<int>(k)), stances[k].leg == kHR ? -0.02 : 0.0, 1e-12);
+    }
+    const BehaviourStep moved = TrajectoryBehaviours(t).value().front();
+    ASSERT_EQ(moved.rows.size(), step.rows.size());
+    for (std::size_t i = 0; i < moved.rows.size(); ++i) {
+      // HR's angles are new, and by forward kinematics its foot rests on the flat target.
+      EXPECT_GT((moved.rows[i].q.segment<3>(3 * kHR) - step.rows[i].q.segment<3>(3 * kHR)).norm(),
+                1e-3)
+          << i;
+      const Eigen::Vector3d foot = FootCentres(moved.rows[i]).segment<3>(3 * kHR);
+      EXPECT_NEAR(foot.z() - target.Height(foot.x(), foot.y()), kFootRadius, 1.5e-3) << i;
+      EXPECT_EQ(moved.rows[i].q.segment<3>(3 * kFL), step.rows[i].q.segment<3>(3 * kFL)) << i;
+    }
+    EXPECT_NEAR(moved.start.foot(kHR).z(), kFootRadius, 1.5e-3);
+    EXPECT_NEAR(moved.end.foot(kHR).z(), kFootRadius, 1.5e-3);
+  }
 }
 
 }  // namespace
