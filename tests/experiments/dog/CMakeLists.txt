@@ -54,9 +54,10 @@ add_dependencies(exp-demos trajlib-server)
 trajlib_warnings(exp-demos)
 
 # exp-transfer: library transfer figures (thesis 4.4): the basis's energy curve, self-matching,
-# the search on a given course (transfer_course.h) and its MuJoCo runs (transfer_run.h), and the
-# modified terrain (transfer_modified.h).
-add_executable(exp-transfer exp_transfer_main.cc transfer_course.cc transfer_course.h
+# the search on a given course (transfer_course.h) and its MuJoCo runs (transfer_run.h), the
+# modified terrain (transfer_modified.h), and Algorithm 2's thesis cases (transfer_cases.h).
+add_executable(exp-transfer exp_transfer_main.cc transfer_cases.cc transfer_cases.h
+                            transfer_course.cc transfer_course.h
                             transfer_modified.cc transfer_modified.h transfer_run.cc transfer_run.h)
 target_link_libraries(exp-transfer PRIVATE trajlib_dog_transfer trajlib_dog_sim trajlib_dog_io
                                            trajlib_service trajlib_dog_planning

@@ -8,8 +8,12 @@
 // `--seeds N` plays the searched path in MuJoCo for seeds 1..N on a server of its own, beside
 // the sequential planner from the same start (transfer_run.h); `--modified` replaces the last
 // part of each rocks source course by new rocks and counts the matches on the unchanged and the
-// replaced part (fig 4.10, transfer_modified.h). The transfer and the search run in process (the
-// transfer library and gap filler the server runs, without DDS).
+// replaced part (fig 4.10, transfer_modified.h). `--algorithm 2` transfers with Algorithm 2
+// (thesis 4.5: every match, modified where needed; `--no-modify` without modification) in
+// --self-match, --speed and --terrain-file; `--cases all|NAME,...` runs the thesis's Algorithm 2
+// cases (figs 4.15–4.23, transfer_cases.h) with both algorithms, and with `--seeds N` their MuJoCo
+// runs. The transfer and the search run in process (the transfer library and gap filler the
+// server runs, without DDS).
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
@@ -20,6 +24,8 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <numbers>
+#include <set>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -37,6 +43,7 @@
 #include "server/dog/transfer/default_basis.h"
 #include "server/dog/transfer/library_transfer.h"
 #include "server/dog/transfer/local_frame.h"
+#include "tests/experiments/dog/transfer_cases.h"
 #include "tests/experiments/dog/transfer_course.h"
 #include "tests/experiments/dog/transfer_modified.h"
 #include "tests/experiments/dog/transfer_run.h"
@@ -69,7 +76,21 @@ struct Options {
   trajlib::experiments::ModifiedOptions modify;
   double position_m = 0.02, yaw_deg = 5;  ///< "matched back" tolerance
   transfer::MatchParams match;
+  int algorithm = 1;              ///< --algorithm
+  bool modify_behaviours = true;  ///< Algorithm 2 modifies behaviours (--no-modify: not)
+  std::string cases;              ///< --cases: "all" or names (transfer_cases.h)
+  double goal_beyond = 0.25;
 };
+
+/// Algorithm 1's or 2's options as the flags give them.
+transfer::TransferOptions TransferOptionsOf(const Options& o) {
+  transfer::TransferOptions t;
+  t.match = o.match;
+  t.algorithm = o.algorithm;
+  t.algorithm2.sampling = o.match;
+  t.algorithm2.modify = o.modify_behaviours;
+  return t;
+}
 
 /// One source terrain and the demonstrations recorded on it.
 struct Source {
@@ -162,6 +183,8 @@ Status RunCourse(Options o, const dog::Heightmap& terrain, const std::vector<Sou
     o.course.goal_y = o.goal[1];
   }
   o.course.match = o.match;
+  o.course.algorithm = o.algorithm;
+  o.course.algorithm2.modify = o.modify_behaviours;
   o.course.verbose = o.verbose;
   std::vector<trajlib::records::Trajectory> path;
   TRAJLIB_ASSIGN_OR_RETURN(
@@ -184,6 +207,50 @@ Status RunCourse(Options o, const dog::Heightmap& terrain, const std::vector<Sou
     (*result)["library_runs"] = tally;
   }
   if (runs.contains("sequential")) (*result)["sequential"] = runs["sequential"];
+  return Status::Ok();
+}
+
+/// --cases: each case on the first recorded source course of its kind, from its demonstrations.
+Status RunCases(const Options& o, const std::vector<trajlib::experiments::TransferCase>& cases,
+                const std::vector<Source>& sources, const transfer::PcaBasis& basis, std::FILE* out,
+                json* result) {
+  trajlib::experiments::CaseOptions opts;
+  if (o.start.size() == 3) {
+    opts.course.start_x = o.start[0];
+    opts.course.start_y = o.start[1];
+    opts.course.start_yaw = o.start[2];
+  }
+  opts.course.search = o.course.search;
+  opts.course.gap_time_s = o.course.gap_time_s;
+  opts.course.gap_improve_s = o.course.gap_improve_s;
+  opts.course.threads = o.course.threads;
+  opts.course.filter = o.course.filter;
+  opts.course.verbose = o.verbose;
+  opts.course.match = o.match;
+  opts.goal_beyond = o.goal_beyond;
+  opts.run = o.run;
+  json done = json::array();
+  for (const auto& c : cases) {
+    const Source* source = nullptr;
+    for (const Source& s : sources) {
+      if (source == nullptr && s.name.rfind(c.source + "-", 0) == 0) source = &s;
+    }
+    if (source == nullptr) {
+      return Status::InvalidArgument("--cases: case '" + c.name + "' needs a " + c.source +
+                                     " demonstration (see --only)");
+    }
+    std::vector<transfer::TransferSource> srcs;
+    for (size_t i = 0; i < source->demos.size(); ++i) {
+      srcs.push_back({source->demos[i], source->name, &source->terrain, &source->libraries[i]});
+    }
+    TRAJLIB_ASSIGN_OR_RETURN(json r, trajlib::experiments::RunTransferCase(c, srcs, source->terrain,
+                                                                           basis, opts, stderr));
+    r["source_course"] = source->name;
+    r["demos"] = source->demos;
+    std::fprintf(out, "%s\n", r.dump().c_str());
+    done.push_back(std::move(r));
+  }
+  (*result)["cases"] = done;
   return Status::Ok();
 }
 
@@ -252,9 +319,10 @@ int main(int argc, char** argv) {
                "keep steps whose start or end stance the planner refuses");
   app.add_option("--threads", o.course.threads, "gap-planning threads (0: the machine's cores)")
       ->capture_default_str();
-  app.add_option("--seeds", o.run.seeds,
-                 "with --terrain-file: play the searched path in MuJoCo for seeds 1..N on a "
-                 "server of its own, and the sequential planner from the same start (0: none)")
+  app.add_option(
+         "--seeds", o.run.seeds,
+         "with --terrain-file or --cases: play the searched path in MuJoCo for seeds 1..N on a "
+         "server of its own, and the sequential planner from the same start (0: none)")
       ->default_val(0)
       ->check(CLI::Range(0, 100));
   app.add_flag("!--no-sequential", o.run.sequential,
@@ -265,16 +333,42 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--domain", o.run.domain,
                  "with --seeds: DDS domain of a running server (default: start one)");
+  app.add_option("--algorithm", o.algorithm,
+                 "transfer with Algorithm 1 (one match per step) or 2 (every match, the foot and "
+                 "clearance checks, behaviours modified where needed)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 2));
+  app.add_flag("!--no-modify", o.modify_behaviours, "Algorithm 2 without behaviour modification");
+  app.add_option("--cases", o.cases,
+                 "the thesis's Algorithm 2 cases, `all` or NAME[,NAME...]: gap-rotated, "
+                 "barrier-taller, barrier-thinner, barrier-angled, gap-raised, barrier-raised "
+                 "(with --seeds N: their MuJoCo runs)");
+  app.add_option("--goal-beyond", o.goal_beyond,
+                 "--cases: the goal lies this far beyond the gap or barrier (m)")
+      ->capture_default_str();
   app.add_flag("--verbose", o.verbose, "name every spurious match, or every gap plan, on stderr");
   app.add_flag("--json", o.as_json, "print the results as one JSON object");
   if (const auto exit = trajlib::client::ParseCommandLine(app, argc, argv, "exp-transfer")) {
     return *exit;
   }
   if (!o.basis && !o.self_match && o.write_sources.empty() && o.speed_boards == 0 &&
-      o.terrain_file.empty() && !o.modified) {
+      o.terrain_file.empty() && !o.modified && o.cases.empty()) {
     return Fail(Status::InvalidArgument("give --basis, --self-match, --modified, --speed BOARDS, "
-                                        "--terrain-file F.pcd or --write-sources DIR"),
+                                        "--terrain-file F.pcd, --cases or --write-sources DIR"),
                 o.as_json);
+  }
+  std::vector<trajlib::experiments::TransferCase> cases;
+  if (!o.cases.empty()) {
+    std::set<std::string> asked;
+    std::stringstream list(o.cases);
+    for (std::string name; std::getline(list, name, ',');) asked.insert(name);
+    for (const auto& c : trajlib::experiments::ThesisCases()) {
+      if (asked.count("all") > 0 || asked.erase(c.name) > 0) cases.push_back(c);
+    }
+    asked.erase("all");
+    if (!asked.empty()) {
+      return Fail(Status::InvalidArgument("--cases: no case '" + *asked.begin() + "'"), o.as_json);
+    }
   }
   std::FILE* out = o.as_json ? stderr : stdout;
   json result;
@@ -296,7 +390,7 @@ int main(int argc, char** argv) {
     }
   }
   if (!o.self_match && o.write_sources.empty() && o.speed_boards == 0 && o.terrain_file.empty() &&
-      !o.modified) {
+      !o.modified && cases.empty()) {
     if (o.as_json) trajlib::client::PrintJson(result);
     return 0;
   }
@@ -330,13 +424,16 @@ int main(int argc, char** argv) {
       }
       const auto t1 = std::chrono::steady_clock::now();
       StatusOr<transfer::TransferResult> r =
-          transfer::TransferLibraries(srcs, s.terrain, s.name, *basis, {o.match, {}});
+          transfer::TransferLibraries(srcs, s.terrain, s.name, *basis, TransferOptionsOf(o));
       if (!r.ok()) return Fail(r.status(), o.as_json);
       const double secs =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
       seconds += secs;
       std::map<std::string, size_t> demo_index;
       for (size_t i = 0; i < s.demos.size(); ++i) demo_index[s.demos[i]] = i;
+      // Algorithm 2 matches a step several times: it is matched back when one of them is, and
+      // every other match counts spurious.
+      std::set<std::pair<std::string, uint32_t>> back;
       int m = 0, sp = 0;
       for (const trajlib::records::Trajectory& t : r->trajectories) {
         const trajlib::records::TransferOrigin& origin = t.transfers(0);
@@ -345,7 +442,8 @@ int main(int argc, char** argv) {
         const double dp = std::hypot(origin.x() - f.origin.x(), origin.y() - f.origin.y());
         const double dyaw = std::abs(std::remainder(origin.yaw() - f.yaw, 2 * std::numbers::pi)) *
                             180 / std::numbers::pi;
-        if (dp <= o.position_m && dyaw <= o.yaw_deg) {
+        if (dp <= o.position_m && dyaw <= o.yaw_deg &&
+            back.insert({origin.library(), origin.step()}).second) {
           ++m;
         } else {
           ++sp;
@@ -436,7 +534,7 @@ int main(int argc, char** argv) {
     const auto t1 = std::chrono::steady_clock::now();
     const std::clock_t c1 = std::clock();
     StatusOr<transfer::TransferResult> r =
-        transfer::TransferLibraries(srcs, *course, "speed", *basis, {o.match, {}});
+        transfer::TransferLibraries(srcs, *course, "speed", *basis, TransferOptionsOf(o));
     if (!r.ok()) return Fail(r.status(), o.as_json);
     const double secs =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
@@ -455,6 +553,10 @@ int main(int argc, char** argv) {
   }
   if (!o.terrain_file.empty()) {
     const Status st = RunCourse(o, course_file->map, *sources, *basis, out, &result);
+    if (!st.ok()) return Fail(st, o.as_json);
+  }
+  if (!cases.empty()) {
+    const Status st = RunCases(o, cases, *sources, *basis, out, &result);
     if (!st.ok()) return Fail(st, o.as_json);
   }
   if (o.as_json) trajlib::client::PrintJson(result);

@@ -6,6 +6,8 @@
 #include <cstdio>
 #include <map>
 #include <mutex>
+#include <string>
+#include <utility>
 
 #include "server/dog/footstep_planner.h"
 #include "server/service/transfer_ops.h"
@@ -35,21 +37,39 @@ StatusOr<json> SearchOnCourse(const std::vector<dog::transfer::TransferSource>& 
                               std::vector<records::Trajectory>* path) {
   json out;
   const auto t0 = Clock::now();
+  dog::transfer::TransferOptions topts;
+  topts.match = o.match;
+  topts.algorithm = o.algorithm;
+  topts.algorithm2 = o.algorithm2;
+  topts.algorithm2.sampling = o.match;
   TRAJLIB_ASSIGN_OR_RETURN(
       const dog::transfer::TransferResult transferred,
-      dog::transfer::TransferLibraries(sources, terrain, "course", basis, {o.match, 0, {}}));
+      dog::transfer::TransferLibraries(sources, terrain, "course", basis, topts));
   out["transfer_seconds"] = Since(t0);
   json matches = json::array();
+  std::map<std::pair<std::string, uint32_t>, int> per_step;
   for (const records::Trajectory& t : transferred.trajectories) {
     const records::TransferOrigin& m = t.transfers(0);
-    matches.push_back(json{{"source", m.library()},
-                           {"step", m.step()},
-                           {"x", m.x()},
-                           {"y", m.y()},
-                           {"yaw", m.yaw()},
-                           {"error", m.error()}});
+    json match{{"source", m.library()}, {"step", m.step()},  {"x", m.x()}, {"y", m.y()},
+               {"yaw", m.yaw()},        {"error", m.error()}};
+    if (o.algorithm == 2) {
+      match["match"] = m.match();
+      match["foot_error"] = m.foot_error();
+      match["modified"] = m.modified();
+      match["fallback"] = m.fallback();
+    }
+    matches.push_back(std::move(match));
+    ++per_step[{m.library(), m.step()}];
   }
+  int most = 0;
+  for (const auto& [step, n] : per_step) most = std::max(most, n);
+  out["algorithm"] = o.algorithm;
   out["matches"] = matches;
+  out["match_count"] = transferred.trajectories.size();
+  out["steps_matched"] = per_step.size();
+  out["most_matches"] = most;
+  out["modified"] = transferred.modified;
+  out["fallbacks"] = transferred.fallbacks;
   out["source_steps"] = transferred.source_steps;
   TRAJLIB_ASSIGN_OR_RETURN(const std::vector<service::LibraryStep> steps,
                            service::LibrarySteps(transferred.trajectories));

@@ -9,6 +9,7 @@
 
 #include "drivers/dog/heightmap.h"
 #include "idl/status.h"
+#include "server/dog/transfer/algorithm2_match.h"
 #include "server/dog/transfer/library_transfer.h"
 #include "server/dog/transfer/pca_basis.h"
 #include "server/dog/transfer/topological_search.h"
@@ -18,7 +19,15 @@ namespace trajlib::experiments {
 struct CourseSearchOptions {
   double start_x = 0.15, start_y = 0, start_yaw = 0;  ///< m, m, rad
   double goal_x = 2.3, goal_y = 0;                    ///< m
-  dog::transfer::MatchParams match;
+  dog::transfer::MatchParams match;  ///< Algorithm 1's, and the sampling of Algorithm 2
+  /// 1 or 2 (TransferOptions::algorithm); Algorithm 2 with `algorithm2` (modifying behaviours
+  /// where needed, as the server does, unless algorithm2.modify is cleared).
+  int algorithm = 1;
+  dog::transfer::Algorithm2Params algorithm2 = [] {
+    dog::transfer::Algorithm2Params p;
+    p.modify = true;
+    return p;
+  }();
   dog::transfer::SearchParams search;
   double gap_time_s = 0.1;     ///< time limit of one gap plan (s; the server's default)
   double gap_improve_s = 0.0;  ///< how long a gap plan improves its first plan (s)
@@ -30,7 +39,9 @@ struct CourseSearchOptions {
 /// Transfers `sources` onto `terrain` in process (TransferLibraries), searches from a standing
 /// stance at the start to the goal with the server's gap filler (the footstep planner of the
 /// terrain at the server's default slope limit), then searches again on the filled cache.
-/// Returns {"matches": [{"source","step","x","y","yaw","error"}], "transfer_seconds",
+/// Returns {"matches": [{"source","step","x","y","yaw","error"; Algorithm 2 also "match",
+/// "foot_error","modified","fallback"}], "match_count", "steps_matched" (source steps with a
+/// match), "most_matches" (of one step), "modified", "fallbacks", "transfer_seconds",
 /// "search": {"found","steps","demonstrated","planned","cost","gap_plans","expansions",
 /// "seconds","cached_seconds","threads"}, "gaps": {"STATUS": count, ...}, "gap_distances":
 /// {"found": [m...], ...} summarised as min/median/max}. `path` (may be null) gets the found
