@@ -178,7 +178,15 @@ struct Client::Impl {
                 control->Call(creq.get(), crep.get(), timing).ok() && crep->status == 0;
             if (cancel && answered) cancel_sent = true;
             if (answered && crep->running && watch.progress) {
-              watch.progress({std::string(dds::ViewString(crep->stage)), crep->done, crep->total});
+              TransferProgress p{std::string(dds::ViewString(crep->stage)), crep->done,
+                                 crep->total};
+              records::TransferJobList one;
+              if (ParsePayload(crep->payload, &one) && one.jobs_size() == 1) {
+                p.terrains_done = one.jobs(0).terrains_done();
+                p.terrains_total = one.jobs(0).terrains_total();
+                p.steps_matched = one.jobs(0).steps_matched();
+              }
+              watch.progress(p);
             }
           }
           lock.lock();
@@ -704,6 +712,25 @@ StatusOr<records::SearchReport> Client::SearchTransferred(std::string_view libra
   req->goal_y = query.goal_y;
   req->replace = query.replace;
   return impl_->TransferCall<records::SearchReport>(req.get(), watch, "search report");
+}
+
+StatusOr<records::TransferBatchReport> Client::TransferBatch(const records::TransferBatchSpec& spec,
+                                                             const TransferWatch& watch) {
+  Sample<trajlib_TransferRequest> req(&trajlib_TransferRequest_desc);
+  req->op = trajlib_TransferOpBatch;
+  req->algorithm = spec.algorithm();
+  TRAJLIB_RETURN_IF_ERROR(dds::SetPayload(spec, &req->spec));
+  return impl_->TransferCall<records::TransferBatchReport>(req.get(), watch, "batch report");
+}
+
+StatusOr<records::TransferJobList> Client::TransferJobs() {
+  Sample<trajlib_TransferControlRequest> req(&trajlib_TransferControlRequest_desc);
+  Sample<trajlib_TransferControlReply> rep(&trajlib_TransferControlReply_desc);
+  req->op = trajlib_TransferControlList;
+  TRAJLIB_RETURN_IF_ERROR(impl_->Call(&impl_->transfer_control, req.get(), rep.get()));
+  records::TransferJobList list;
+  if (!ParsePayload(rep->payload, &list)) return Status::DataLoss("unreadable transfer job list");
+  return list;
 }
 
 }  // namespace trajlib::client

@@ -138,9 +138,14 @@ struct FootstepResult {
 
 /// The server's progress on a transfer service call (trajlib/transfer/control).
 struct TransferProgress {
-  std::string stage;  ///< "loading", "basis", "matching", "storing", "searching"
+  std::string stage;  ///< "loading", "basis", "matching", "storing", "searching", "batch"
   uint32_t done = 0;  ///< of `total` units of the stage
   uint32_t total = 0;
+  /// A batch's terrains finished (stored or failed) of terrains_total, and the steps matched on
+  /// them; 0 for the other ops (and from a server that does not report them).
+  uint32_t terrains_done = 0;
+  uint32_t terrains_total = 0;
+  uint64_t steps_matched = 0;
 };
 
 /// How a transfer service call (FitTransferBasis, TransferLibraries, SearchTransferred) shows
@@ -267,6 +272,20 @@ class Client {
   StatusOr<records::SearchReport> SearchTransferred(std::string_view library,
                                                     const SearchQuery& query, std::string_view path,
                                                     const TransferWatch& watch = {});
+
+  /// A batch transfer (trajlib.idl TransferOpBatch): `spec`'s sources transferred onto each of
+  /// its terrains as OUT-TERRAIN (and with a target's search, the path OUT-TERRAIN-path), several
+  /// terrains at once, each stored as soon as it is done. Cancelled through `watch`, the answer
+  /// is ok with report.cancelled, the finished terrains stored and the others not begun or
+  /// stopped before storing anything. A failed terrain is its row's status "failed" and error.
+  /// Refusals, nothing stored: kInvalidArgument for a bad spec (transfer_batch.h
+  /// CheckBatchSpec), kNotFound naming a library or terrain, kAlreadyExists naming an
+  /// OUT-TERRAIN that exists without replace, kUnimplemented for an algorithm the server lacks.
+  /// One mutation, applied once also when retried.
+  StatusOr<records::TransferBatchReport> TransferBatch(const records::TransferBatchSpec& spec,
+                                                       const TransferWatch& watch = {});
+  /// Every client's transfer requests running and recently finished (TransferControlList).
+  StatusOr<records::TransferJobList> TransferJobs();
 
   /// Terrains in the store (thesis 3.4).
   /// A consistent copy of the server's store written to `path` on the server's host (absolute;

@@ -37,6 +37,8 @@ add_library(trajlib_service STATIC
   terrain_handler.h
   trajectories_handler.cc
   trajectories_handler.h
+  transfer_batch.cc
+  transfer_batch.h
   transfer_control_handler.cc
   transfer_control_handler.h
   transfer_handler.cc

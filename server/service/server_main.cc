@@ -42,6 +42,14 @@ int main(int argc, char** argv) {
                  "requests on at once (default: one per core but one)")
       ->capture_default_str()
       ->check(CLI::Range(size_t{1}, size_t{64}));
+  app.add_option("--batch-terrains", options.handlers.transfer.batch_terrains,
+                 "terrains a batch transfer works on at once (0: one per core)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 64));
+  app.add_option("--batch-match-threads", options.handlers.transfer.batch_match_threads,
+                 "matching threads of each terrain of a batch (0: the cores shared out)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 64));
   app.add_option("--discount-step", options.handlers.feedback.default_discount_step,
                  "discount added to a segment used in a failed trial")
       ->capture_default_str()

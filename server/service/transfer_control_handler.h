@@ -9,9 +9,11 @@
 namespace trajlib::service {
 
 /// Answers TransferControlProgress and TransferControlCancel (idl/trajlib.idl) from `jobs`:
-/// the request (client_id, transfer_request_id). A cancel of a request not in flight is
-/// remembered (TransferJobs::Cancel) and answered with running false. On a worker of its own,
-/// so that it answers while every planner thread works.
+/// the request (client_id, transfer_request_id); while it runs the reply's payload is a
+/// records.TransferJobList of its one entry (a batch's terrains done and steps matched). A
+/// cancel of a request not in flight is remembered (TransferJobs::Cancel) and answered with
+/// running false. TransferControlList: payload = TransferJobs::List (every client's jobs). On a
+/// worker of its own, so that it answers while every planner thread works.
 ///
 /// Thread-safety: Handle may run concurrently with every other handler.
 class TransferControlHandler {

@@ -97,7 +97,7 @@ bool TransferHandler::Stopped(const TransferJob& job) const {
 void TransferHandler::Handle(const trajlib_TransferRequest& req, trajlib_TransferReply* rep) {
   ClearReply(rep);
   if (ReplayAnswer<Service>(libraries_->store(), req, rep)) return;
-  TransferJobScope scope(jobs_, {req.client_id, req.request_id});
+  TransferJobScope scope(jobs_, {req.client_id, req.request_id}, req.op);
   spdlog::debug("transfer op {} ('{}') of client {:016x}, request {}: begins", req.op,
                 ViewString(req.name), req.client_id, req.request_id);
   Status st;
@@ -114,11 +114,15 @@ void TransferHandler::Handle(const trajlib_TransferRequest& req, trajlib_Transfe
       case trajlib_TransferOpSearch:
         st = Search(req, rep, scope.job());
         break;
+      case trajlib_TransferOpBatch:
+        st = Batch(req, rep, scope.job());
+        break;
       default:
         st = Status::InvalidArgument("unknown transfer op " + std::to_string(req.op));
         break;
     }
   }
+  scope.set_status(st.ok() ? "ok" : std::string(StatusCodeName(st.code())));
   if (!st.ok()) {
     ClearReply(rep);
     spdlog::warn("transfer op {} ('{}') from client {:016x}: {}", req.op, ViewString(req.name),
@@ -232,6 +236,103 @@ Status TransferHandler::FitBasis(const trajlib_TransferRequest& req, trajlib_Tra
   return Status::Ok();
 }
 
+StatusOr<std::unique_ptr<TransferHandler::Sources>> TransferHandler::LoadSources(
+    std::string_view list) {
+  auto src = std::make_unique<Sources>();
+  TRAJLIB_ASSIGN_OR_RETURN(src->names, ParseNameList(list, "source library", Service::kMaxNames));
+  if (src->names.empty()) return Status::InvalidArgument("no source library to transfer from");
+  storage::Store& store = libraries_->store();
+  for (const std::string& name : src->names) {
+    TRAJLIB_ASSIGN_OR_RETURN(records::LibraryFile file, LoadLibraryFile(store, name));
+    TRAJLIB_RETURN_IF_ERROR(CheckDogLibrary(file.library(), true, "source library"));
+    const std::string& terrain = file.library().environment_id();
+    if (src->terrains.count(terrain) == 0) {
+      TRAJLIB_ASSIGN_OR_RETURN(dog::Heightmap map,
+                               LoadHeightmap(store, terrain, "source library '" + name + "'"));
+      src->terrains.emplace(terrain, std::move(map));
+    }
+    src->trajectories.emplace_back(file.trajectories().begin(), file.trajectories().end());
+    src->files.push_back(std::move(file));
+    src->joined += (src->joined.empty() ? "" : ",") + name;
+  }
+  for (std::size_t i = 0; i < src->files.size(); ++i) {
+    const std::string& terrain = src->files[i].library().environment_id();
+    src->refs.push_back(
+        {src->names[i], terrain, &src->terrains.at(terrain), &src->trajectories[i]});
+  }
+  return src;
+}
+
+StatusOr<dog::Heightmap> TransferHandler::LoadTarget(const std::string& name) {
+  TRAJLIB_RETURN_IF_ERROR(storage::ValidateTerrainName(name));
+  return LoadHeightmap(libraries_->store(), name);
+}
+
+Status TransferHandler::CheckAbsent(const std::string& name) {
+  StatusOr<records::LibrarySummary> existing = libraries_->store().GetLibrary(name);
+  if (existing.ok()) {
+    return Status::AlreadyExists("library '" + name + "' exists (replace it with --replace)");
+  }
+  if (existing.status().code() != StatusCode::kNotFound) return existing.status();
+  return Status::Ok();
+}
+
+Status TransferHandler::CheckAlgorithm(int32_t algorithm) {
+  if (algorithm == 0 || algorithm == 1) return Status::Ok();
+  if (algorithm == 2) {
+    // The one place that refuses Algorithm 2 until the transfer service has it.
+    return Status::Unimplemented("transfer algorithm 2 is not available yet");
+  }
+  return Status::InvalidArgument("unknown transfer algorithm " + std::to_string(algorithm) +
+                                 " (1 or 2)");
+}
+
+StatusOr<TransferHandler::Matched> TransferHandler::MatchOnto(
+    const Sources& src, const dog::Heightmap& target, const std::string& target_name,
+    const std::string& out, const Basis& basis, int32_t algorithm, int threads,
+    std::function<bool(std::size_t, std::size_t)> progress) {
+  // Only algorithm 1 passes CheckAlgorithm for now: TransferLibraries runs it. Algorithm 2 is to
+  // be handed on here, as TransferOptions's choice of algorithm.
+  TRAJLIB_RETURN_IF_ERROR(CheckAlgorithm(algorithm));
+  dog::transfer::TransferOptions topts;
+  topts.match = options_.match;
+  topts.threads = threads;
+  topts.progress = std::move(progress);
+  TRAJLIB_ASSIGN_OR_RETURN(
+      dog::transfer::TransferResult result,
+      dog::transfer::TransferLibraries(src.refs, target, target_name, *basis.basis, topts));
+  Matched m;
+  m.cancelled = result.cancelled;
+  if (m.cancelled) return m;
+  m.report.set_library(out);
+  m.report.set_source_steps(static_cast<uint32_t>(result.source_steps));
+  m.report.set_discarded(static_cast<uint32_t>(result.discarded));
+  m.report.set_unplaceable(static_cast<uint32_t>(result.unplaceable));
+  for (const records::Trajectory& t : result.trajectories) {
+    if (t.transfers_size() > 0) *m.report.add_matches() = t.transfers(0);
+  }
+  *m.file.mutable_library() = NewDogBehaviourLibrary(
+      out, target_name, "transferred from " + src.joined + " onto " + target_name);
+  for (records::Trajectory& t : result.trajectories) *m.file.add_trajectories() = std::move(t);
+  return m;
+}
+
+StatusOr<uint64_t> TransferHandler::ImportBuilt(const records::LibraryFile& file, bool replace,
+                                                std::unique_ptr<core::PolicyLibrary>* built) {
+  TRAJLIB_ASSIGN_OR_RETURN(const uint64_t version,
+                           libraries_->store().ImportLibrary(file, replace));
+  auto loaded = libraries_->BuildFromStore(file.library().name());
+  if (!loaded.ok()) return loaded.status().WithContext("the library would not load");
+  *built = std::move(loaded).value();
+  return version;
+}
+
+void TransferHandler::KeepBasis(const Basis& basis, uint64_t version) {
+  if (basis.version != 0) return;
+  std::lock_guard<std::mutex> basis_lock(mutex_);
+  if (basis_.basis == nullptr) basis_ = {basis.basis, version};
+}
+
 Status TransferHandler::Transfer(const trajlib_TransferRequest& req, trajlib_TransferReply* rep,
                                  TransferJob& job) {
   const auto t0 = Clock::now();
@@ -239,74 +340,28 @@ Status TransferHandler::Transfer(const trajlib_TransferRequest& req, trajlib_Tra
   TRAJLIB_RETURN_IF_ERROR(storage::ValidateLibraryName(out));
   const std::string target_name(ViewString(req.terrain));
   TRAJLIB_RETURN_IF_ERROR(storage::ValidateTerrainName(target_name));
-  TRAJLIB_ASSIGN_OR_RETURN(
-      const std::vector<std::string> names,
-      ParseNameList(ViewString(req.names), "source library", Service::kMaxNames));
-  if (names.empty()) return Status::InvalidArgument("no source library to transfer from");
-  storage::Store& store = libraries_->store();
-
+  TRAJLIB_RETURN_IF_ERROR(CheckAlgorithm(req.algorithm));
   // The sources, their terrains and the target, as the store holds them now.
-  std::vector<records::LibraryFile> files;
-  std::vector<std::vector<records::Trajectory>> trajectories;
-  std::map<std::string, dog::Heightmap> terrains;
-  for (const std::string& name : names) {
-    TRAJLIB_ASSIGN_OR_RETURN(records::LibraryFile file, LoadLibraryFile(store, name));
-    TRAJLIB_RETURN_IF_ERROR(CheckDogLibrary(file.library(), true, "source library"));
-    const std::string& terrain = file.library().environment_id();
-    if (terrains.count(terrain) == 0) {
-      TRAJLIB_ASSIGN_OR_RETURN(dog::Heightmap map,
-                               LoadHeightmap(store, terrain, "source library '" + name + "'"));
-      terrains.emplace(terrain, std::move(map));
-    }
-    trajectories.emplace_back(file.trajectories().begin(), file.trajectories().end());
-    files.push_back(std::move(file));
-  }
-  TRAJLIB_ASSIGN_OR_RETURN(const dog::Heightmap target, LoadHeightmap(store, target_name));
-  if (!req.replace) {
-    StatusOr<records::LibrarySummary> existing = store.GetLibrary(out);
-    if (existing.ok()) {
-      return Status::AlreadyExists("library '" + out + "' exists (replace it with --replace)");
-    }
-    if (existing.status().code() != StatusCode::kNotFound) return existing.status();
-  }
+  TRAJLIB_ASSIGN_OR_RETURN(const std::unique_ptr<Sources> src, LoadSources(ViewString(req.names)));
+  TRAJLIB_ASSIGN_OR_RETURN(const dog::Heightmap target, LoadTarget(target_name));
+  if (!req.replace) TRAJLIB_RETURN_IF_ERROR(CheckAbsent(out));
+  storage::Store& store = libraries_->store();
 
   records::TransferBasis fitted;
   TRAJLIB_ASSIGN_OR_RETURN(const Basis basis, CurrentBasis(job, &fitted));
   if (Stopped(job)) return Status::Cancelled("the transfer was cancelled; nothing was stored");
 
-  std::vector<dog::transfer::TransferSource> sources;
-  for (std::size_t i = 0; i < files.size(); ++i) {
-    const std::string& terrain = files[i].library().environment_id();
-    sources.push_back({names[i], terrain, &terrains.at(terrain), &trajectories[i]});
-  }
-  dog::transfer::TransferOptions topts;
-  topts.match = options_.match;
-  topts.progress = [&](std::size_t done, std::size_t total) {
-    job.Report("matching", done, total);
-    return !Stopped(job);
-  };
   TRAJLIB_ASSIGN_OR_RETURN(
-      dog::transfer::TransferResult result,
-      dog::transfer::TransferLibraries(sources, target, target_name, *basis.basis, topts));
-  if (result.cancelled || Stopped(job)) {
+      Matched matched, MatchOnto(*src, target, target_name, out, basis, req.algorithm,
+                                 options_.match_threads, [&](std::size_t done, std::size_t total) {
+                                   job.Report("matching", done, total);
+                                   return !Stopped(job);
+                                 }));
+  if (matched.cancelled || Stopped(job)) {
     return Status::Cancelled("the transfer was cancelled; nothing was stored");
   }
   job.Report("storing", 0, 1);
-
-  records::TransferReport report;
-  report.set_library(out);
-  report.set_source_steps(static_cast<uint32_t>(result.source_steps));
-  report.set_discarded(static_cast<uint32_t>(result.discarded));
-  report.set_unplaceable(static_cast<uint32_t>(result.unplaceable));
-  for (const records::Trajectory& t : result.trajectories) {
-    if (t.transfers_size() > 0) *report.add_matches() = t.transfers(0);
-  }
-  std::string joined;
-  for (const std::string& n : names) joined += (joined.empty() ? "" : ",") + n;
-  records::LibraryFile file;
-  *file.mutable_library() = NewDogBehaviourLibrary(
-      out, target_name, "transferred from " + joined + " onto " + target_name);
-  for (records::Trajectory& t : result.trajectories) *file.add_trajectories() = std::move(t);
+  records::TransferReport& report = matched.report;
 
   std::lock_guard<std::mutex> lock(libraries_->mutations());
   // The last moment a cancel stops it: after this the library is stored.
@@ -318,10 +373,8 @@ Status TransferHandler::Transfer(const trajlib_TransferRequest& req, trajlib_Tra
         if (basis_version == 0) {
           TRAJLIB_ASSIGN_OR_RETURN(basis_version, store.PutTransferBasis(fitted));
         }
-        TRAJLIB_ASSIGN_OR_RETURN(const uint64_t version, store.ImportLibrary(file, req.replace));
-        auto loaded = libraries_->BuildFromStore(out);
-        if (!loaded.ok()) return loaded.status().WithContext("the library would not load");
-        built = std::move(loaded).value();
+        TRAJLIB_ASSIGN_OR_RETURN(const uint64_t version,
+                                 ImportBuilt(matched.file, req.replace, &built));
         report.set_version(version);
         report.set_basis_version(basis_version);
         report.set_seconds(SecondsSince(t0));
@@ -330,15 +383,12 @@ Status TransferHandler::Transfer(const trajlib_TransferRequest& req, trajlib_Tra
         return ToAnswer(*rep);
       }));
   libraries_->Install(std::move(built));
-  if (basis.version == 0) {
-    std::lock_guard<std::mutex> basis_lock(mutex_);
-    if (basis_.basis == nullptr) basis_ = {basis.basis, basis_version};
-  }
+  KeepBasis(basis, basis_version);
   spdlog::info(
       "transferred {} onto '{}' as '{}': {} of {} matched ({} discarded, {} unplaceable) "
       "in {:.2f} s, version {}",
-      joined, target_name, out, report.matches_size(), Plural(result.source_steps, "step"),
-      result.discarded, result.unplaceable, report.seconds(), rep->version);
+      src->joined, target_name, out, report.matches_size(), Plural(report.source_steps(), "step"),
+      report.discarded(), report.unplaceable(), report.seconds(), rep->version);
   return Status::Ok();
 }
 
@@ -366,38 +416,22 @@ void TransferHandler::TerrainChanged(const std::string& terrain) {
   gaps_.erase(terrain);
 }
 
-Status TransferHandler::Search(const trajlib_TransferRequest& req, trajlib_TransferReply* rep,
-                               TransferJob& job) {
-  const auto t0 = Clock::now();
-  const std::string out(ViewString(req.library));
-  TRAJLIB_RETURN_IF_ERROR(storage::ValidateLibraryName(out));
-  const std::string path_name(ViewString(req.name));
-  TRAJLIB_RETURN_IF_ERROR(storage::ValidateLibraryName(path_name));
-  if (path_name == out) {
-    return Status::InvalidArgument("the path library must not be the library searched ('" + out +
-                                   "')");
-  }
-  TRAJLIB_RETURN_IF_ERROR(CheckFinite(req.start_x, "start x"));
-  TRAJLIB_RETURN_IF_ERROR(CheckFinite(req.start_y, "start y"));
-  TRAJLIB_RETURN_IF_ERROR(CheckFinite(req.start_yaw, "start yaw"));
-  TRAJLIB_RETURN_IF_ERROR(CheckFinite(req.goal_x, "goal x"));
-  TRAJLIB_RETURN_IF_ERROR(CheckFinite(req.goal_y, "goal y"));
-  storage::Store& store = libraries_->store();
-  TRAJLIB_ASSIGN_OR_RETURN(const records::LibraryFile file, LoadLibraryFile(store, out));
-  TRAJLIB_RETURN_IF_ERROR(CheckDogLibrary(file.library(), false, "library"));
-  const std::string terrain_name = file.library().environment_id();
-  TRAJLIB_ASSIGN_OR_RETURN(const dog::Heightmap terrain,
-                           LoadHeightmap(store, terrain_name, "library '" + out + "'"));
-  TRAJLIB_ASSIGN_OR_RETURN(const dog::Stance start,
-                           StandingStance(terrain, req.start_x, req.start_y, req.start_yaw));
-  if (!req.replace) {
-    StatusOr<records::LibrarySummary> existing = store.GetLibrary(path_name);
-    if (existing.ok()) {
-      return Status::AlreadyExists("library '" + path_name +
-                                   "' exists (replace it with --replace)");
-    }
-    if (existing.status().code() != StatusCode::kNotFound) return existing.status();
-  }
+Status TransferHandler::CheckSearchNumbers(double start_x, double start_y, double start_yaw,
+                                           double goal_x, double goal_y) {
+  TRAJLIB_RETURN_IF_ERROR(CheckFinite(start_x, "start x"));
+  TRAJLIB_RETURN_IF_ERROR(CheckFinite(start_y, "start y"));
+  TRAJLIB_RETURN_IF_ERROR(CheckFinite(start_yaw, "start yaw"));
+  TRAJLIB_RETURN_IF_ERROR(CheckFinite(goal_x, "goal x"));
+  TRAJLIB_RETURN_IF_ERROR(CheckFinite(goal_y, "goal y"));
+  return Status::Ok();
+}
+
+StatusOr<TransferHandler::Searched> TransferHandler::SearchOver(
+    const records::LibraryFile& file, const std::string& path_name, const dog::Stance& start,
+    double goal_x, double goal_y, int gap_threads, TransferJob& job,
+    const std::function<void(std::size_t planned, std::size_t limit)>& on_gap) {
+  const std::string& out = file.library().name();
+  const std::string& terrain_name = file.library().environment_id();
   const std::vector<records::Trajectory> ts(file.trajectories().begin(), file.trajectories().end());
   StatusOr<std::vector<LibraryStep>> listed = LibrarySteps(ts);
   if (!listed.ok()) return listed.status().WithContext("library '" + out + "'");
@@ -411,52 +445,88 @@ Status TransferHandler::Search(const trajlib_TransferRequest& req, trajlib_Trans
   std::unique_lock<std::mutex> gaps_lock(gaps->mutex);
   dog::transfer::GapCache cache = gaps->cache;
   std::atomic<int> planned_gaps{0};
+  const std::size_t limit = static_cast<std::size_t>(options_.search.max_gap_plans);
   const dog::transfer::GapFiller plan_gap = PlannerGapFiller(
       planner, options_.gap_time_s, options_.gap_improve_s, libraries_->stop_planning());
   const dog::transfer::GapFiller filler = [&](const dog::Stance& from,
                                               const dog::transfer::GapTarget& to) {
     if (Stopped(job)) return dog::transfer::GapPlan{};
-    job.Report("searching", static_cast<std::size_t>(++planned_gaps),
-               static_cast<std::size_t>(options_.search.max_gap_plans));
+    on_gap(static_cast<std::size_t>(++planned_gaps), limit);
     return plan_gap(from, to);
   };
   MarkUnusableSteps(*planner, &nodes);
-  job.Report("searching", 0, static_cast<std::size_t>(options_.search.max_gap_plans));
+  on_gap(0, limit);
   dog::transfer::SearchParams params = options_.search;
-  params.threads = options_.gap_threads;
+  params.threads = gap_threads;
   const dog::transfer::SearchResult result = dog::transfer::SearchPath(
-      start, Eigen::Vector2d(req.goal_x, req.goal_y), nodes, filler, params, &cache);
-  if (Stopped(job)) return Status::Cancelled("the search was cancelled; nothing was stored");
+      start, Eigen::Vector2d(goal_x, goal_y), nodes, filler, params, &cache);
+  Searched s;
+  if (Stopped(job)) {
+    s.cancelled = true;
+    return s;
+  }
   gaps->cache = std::move(cache);
   gaps_lock.unlock();
 
-  records::SearchReport report;
-  report.set_library(path_name);
-  report.set_found(result.found);
-  report.set_demonstrated(static_cast<uint32_t>(result.demonstrated));
-  report.set_planned(static_cast<uint32_t>(result.planned));
-  report.set_steps(static_cast<uint32_t>(result.demonstrated + result.planned));
-  report.set_cost(result.cost);
-  report.set_gap_plans(static_cast<uint32_t>(result.gap_plans));
-  std::vector<records::Trajectory> path;
-  if (result.found) path = PathTrajectories(start, result, steps);
-  report.set_trajectories(static_cast<uint32_t>(path.size()));
+  s.report.set_library(path_name);
+  s.report.set_found(result.found);
+  s.report.set_demonstrated(static_cast<uint32_t>(result.demonstrated));
+  s.report.set_planned(static_cast<uint32_t>(result.planned));
+  s.report.set_steps(static_cast<uint32_t>(result.demonstrated + result.planned));
+  s.report.set_cost(result.cost);
+  s.report.set_gap_plans(static_cast<uint32_t>(result.gap_plans));
+  if (result.found) {
+    *s.path.mutable_library() = NewDogBehaviourLibrary(
+        path_name, terrain_name, "path searched over " + out + " on " + terrain_name);
+    for (records::Trajectory& t : PathTrajectories(start, result, steps)) {
+      *s.path.add_trajectories() = std::move(t);
+    }
+  }
+  s.report.set_trajectories(static_cast<uint32_t>(s.path.trajectories_size()));
+  return s;
+}
+
+Status TransferHandler::Search(const trajlib_TransferRequest& req, trajlib_TransferReply* rep,
+                               TransferJob& job) {
+  const auto t0 = Clock::now();
+  const std::string out(ViewString(req.library));
+  TRAJLIB_RETURN_IF_ERROR(storage::ValidateLibraryName(out));
+  const std::string path_name(ViewString(req.name));
+  TRAJLIB_RETURN_IF_ERROR(storage::ValidateLibraryName(path_name));
+  if (path_name == out) {
+    return Status::InvalidArgument("the path library must not be the library searched ('" + out +
+                                   "')");
+  }
+  TRAJLIB_RETURN_IF_ERROR(
+      CheckSearchNumbers(req.start_x, req.start_y, req.start_yaw, req.goal_x, req.goal_y));
+  storage::Store& store = libraries_->store();
+  TRAJLIB_ASSIGN_OR_RETURN(const records::LibraryFile file, LoadLibraryFile(store, out));
+  TRAJLIB_RETURN_IF_ERROR(CheckDogLibrary(file.library(), false, "library"));
+  const std::string terrain_name = file.library().environment_id();
+  TRAJLIB_ASSIGN_OR_RETURN(const dog::Heightmap terrain,
+                           LoadHeightmap(store, terrain_name, "library '" + out + "'"));
+  TRAJLIB_ASSIGN_OR_RETURN(const dog::Stance start,
+                           StandingStance(terrain, req.start_x, req.start_y, req.start_yaw));
+  if (!req.replace) TRAJLIB_RETURN_IF_ERROR(CheckAbsent(path_name));
+  TRAJLIB_ASSIGN_OR_RETURN(
+      Searched searched,
+      SearchOver(file, path_name, start, req.goal_x, req.goal_y, options_.gap_threads, job,
+                 [&](std::size_t planned, std::size_t limit) {
+                   job.Report("searching", planned, limit);
+                 }));
+  if (searched.cancelled) {
+    return Status::Cancelled("the search was cancelled; nothing was stored");
+  }
+  records::SearchReport& report = searched.report;
 
   std::lock_guard<std::mutex> lock(libraries_->mutations());
   if (Stopped(job)) return Status::Cancelled("the search was cancelled; nothing was stored");
   std::unique_ptr<core::PolicyLibrary> built;
   TRAJLIB_RETURN_IF_ERROR(
       store.Journaled({req.client_id, req.request_id}, [&]() -> StatusOr<records::MutationAnswer> {
-        if (result.found) {
-          records::LibraryFile stored;
-          *stored.mutable_library() = NewDogBehaviourLibrary(
-              path_name, terrain_name, "path searched over " + out + " on " + terrain_name);
-          for (records::Trajectory& t : path) *stored.add_trajectories() = std::move(t);
+        if (report.found()) {
           TRAJLIB_ASSIGN_OR_RETURN(const uint64_t version,
-                                   store.ImportLibrary(stored, req.replace));
-          auto loaded = libraries_->BuildFromStore(path_name);
-          if (!loaded.ok()) return loaded.status().WithContext("the library would not load");
-          built = std::move(loaded).value();
+                                   ImportBuilt(searched.path, req.replace, &built));
           report.set_version(version);
           rep->version = version;
         }
@@ -468,8 +538,8 @@ Status TransferHandler::Search(const trajlib_TransferRequest& req, trajlib_Trans
   spdlog::info(
       "searched '{}' on '{}' for '{}': {}, {} demonstrated and {} planned steps, cost "
       "{:.1f}, {} in {:.2f} s",
-      out, terrain_name, path_name, result.found ? "found" : "no path", result.demonstrated,
-      result.planned, result.cost, Plural(result.gap_plans, "gap plan"), report.seconds());
+      out, terrain_name, path_name, report.found() ? "found" : "no path", report.demonstrated(),
+      report.planned(), report.cost(), Plural(report.gap_plans(), "gap plan"), report.seconds());
   return Status::Ok();
 }
 

@@ -5,15 +5,19 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <memory>
 #include <mutex>
 #include <string>
+#include <string_view>
+#include <vector>
 
 #include "idl/dds/services.h"
 #include "idl/status.h"
 #include "server/dog/transfer/default_basis.h"
 #include "server/dog/transfer/feature_match.h"
+#include "server/dog/transfer/library_transfer.h"
 #include "server/dog/transfer/pca_basis.h"
 #include "server/dog/transfer/topological_search.h"
 #include "server/service/dispatch.h"
@@ -43,15 +47,26 @@ struct TransferServiceOptions {
   /// Threads that plan a batch of a search's gaps at once (SearchParams::threads; 0: the
   /// machine's cores, as a transfer's matching). The path does not depend on it.
   int gap_threads = 0;
+  /// Threads that match one transfer's steps (TransferOptions::threads; 0: the machine's
+  /// cores). The result does not depend on it.
+  int match_threads = 0;
+  /// A batch (TransferOpBatch): terrains worked on at once, each on a thread of the batch's own
+  /// (0: the machine's cores), and the matching threads of each (0: the machine's cores divided
+  /// by the terrains at once, at least 1; a terrain's search plans its gaps on as many). Measured
+  /// on 2 cores (server/service/README.md): two terrains at once with one matching thread each gave
+  /// the most terrains per second.
+  int batch_terrains = 0;
+  int batch_match_threads = 0;
 };
 
 /// The name of the basis the server keeps in the store and transfers with.
 inline constexpr const char* kDefaultBasisName = "default";
 
-/// Answers the transfer service's three ops (idl/trajlib.idl TransferOp*) on the planner threads,
+/// Answers the transfer service's four ops (idl/trajlib.idl TransferOp*) on the planner threads,
 /// outside the mutation lock but for the one journaled transaction that stores each op's record
 /// (the basis; OUT, created or replacing one, built into memory within the transaction and
-/// installed after it; PATH likewise). Each request is a TransferJobs job while it runs: it
+/// installed after it; PATH likewise; a batch's OUT-TERRAIN and its path per terrain, and the
+/// batch's answer: transfer_batch.h). Each request is a TransferJobs job while it runs: it
 /// reports its stage and progress there and ends early, storing nothing, when the job is
 /// cancelled (StatusCancelled) or the server stops.
 ///
@@ -102,6 +117,68 @@ class TransferHandler : public TerrainObserver {
   Status FitBasis(const trajlib_TransferRequest& req, trajlib_TransferReply* rep, TransferJob& job);
   Status Transfer(const trajlib_TransferRequest& req, trajlib_TransferReply* rep, TransferJob& job);
   Status Search(const trajlib_TransferRequest& req, trajlib_TransferReply* rep, TransferJob& job);
+  /// TransferOpBatch (transfer_batch.cc).
+  Status Batch(const trajlib_TransferRequest& req, trajlib_TransferReply* rep, TransferJob& job);
+
+  /// The source libraries of a transfer, loaded and checked, with their terrains.
+  struct Sources {
+    std::vector<std::string> names;
+    std::string joined;  ///< "a,b"
+    std::vector<records::LibraryFile> files;
+    std::vector<std::vector<records::Trajectory>> trajectories;
+    std::map<std::string, dog::Heightmap> terrains;
+    std::vector<dog::transfer::TransferSource> refs;  ///< into the members above
+  };
+  /// The sources of a comma-separated list: ParseNameList's errors; kInvalidArgument for none;
+  /// kNotFound naming a library; kFailedPrecondition for one of another robot or kind or whose
+  /// terrain is gone.
+  StatusOr<std::unique_ptr<Sources>> LoadSources(std::string_view list);
+  /// A target terrain: kInvalidArgument for a bad name, kNotFound naming it.
+  StatusOr<dog::Heightmap> LoadTarget(const std::string& name);
+  /// kAlreadyExists naming library `name` when the store has it.
+  Status CheckAbsent(const std::string& name);
+  /// Ok for algorithm 0 or 1; kUnimplemented for 2 (the one place that refuses it);
+  /// kInvalidArgument otherwise.
+  static Status CheckAlgorithm(int32_t algorithm);
+  /// kInvalidArgument naming the first number that is not finite.
+  static Status CheckSearchNumbers(double start_x, double start_y, double start_yaw, double goal_x,
+                                   double goal_y);
+
+  /// A library matched onto a target, not stored: OUT's file and its report (no version,
+  /// basis version or seconds); cancelled (nothing else set) when `progress` returned false.
+  struct Matched {
+    records::LibraryFile file;
+    records::TransferReport report;
+    bool cancelled = false;
+  };
+  /// Every step of `src` matched onto `target` as library `out` with `algorithm` on `threads`
+  /// matching threads (0: the cores); `progress` as TransferOptions::progress.
+  StatusOr<Matched> MatchOnto(const Sources& src, const dog::Heightmap& target,
+                              const std::string& target_name, const std::string& out,
+                              const Basis& basis, int32_t algorithm, int threads,
+                              std::function<bool(std::size_t, std::size_t)> progress);
+  /// A path searched, not stored: PATH's file (a library only when found) and its report (no
+  /// version or seconds); cancelled (nothing else set) when the job was.
+  struct Searched {
+    records::LibraryFile path;
+    records::SearchReport report;
+    bool cancelled = false;
+  };
+  /// The search over `file` (a dog behaviour library on a stored terrain, stored or not) from
+  /// `start` to the goal, its path to be stored as `path_name`; its gaps planned on `gap_threads`
+  /// threads (SearchParams::threads); `on_gap(planned, limit)` hears (0, limit) first and then each
+  /// gap plan as it begins (on the thread planning it). Searches on one terrain take turns (its gap
+  /// cache).
+  StatusOr<Searched> SearchOver(const records::LibraryFile& file, const std::string& path_name,
+                                const dog::Stance& start, double goal_x, double goal_y,
+                                int gap_threads, TransferJob& job,
+                                const std::function<void(std::size_t, std::size_t)>& on_gap);
+  /// Within a Journaled body under the mutation lock: stores `file` and builds it into
+  /// `*built` (to be installed after the transaction). Returns its version.
+  StatusOr<uint64_t> ImportBuilt(const records::LibraryFile& file, bool replace,
+                                 std::unique_ptr<core::PolicyLibrary>* built);
+  /// Keeps a basis fitted by CurrentBasis in memory once stored as `version`.
+  void KeepBasis(const Basis& basis, uint64_t version);
   /// The basis in memory, else the stored one, else (with `*fitted` set to its record, to be
   /// stored by the caller) the server's own, fitted now.
   StatusOr<Basis> CurrentBasis(TransferJob& job, records::TransferBasis* fitted);

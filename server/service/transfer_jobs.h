@@ -14,6 +14,9 @@
 #include <optional>
 #include <string>
 #include <utility>
+#include <vector>
+
+#include "records.pb.h"
 
 namespace trajlib::service {
 
@@ -23,6 +26,9 @@ class TransferJob {
  public:
   /// Sets the stage and its units done of `total` (a stage is at most 31 bytes on the wire).
   void Report(const std::string& stage, std::size_t done, std::size_t total);
+  /// A batch's own progress: terrains finished (stored or failed) of `terrains_total`, and the
+  /// steps matched on the finished terrains.
+  void ReportBatch(std::size_t terrains_done, std::size_t terrains_total, uint64_t steps_matched);
   /// True once a cancel for the request was received.
   bool cancelled() const { return cancelled_.load(std::memory_order_relaxed); }
   void Cancel() { cancelled_.store(true, std::memory_order_relaxed); }
@@ -32,6 +38,9 @@ class TransferJob {
     std::size_t done = 0;
     std::size_t total = 0;
     bool cancelled = false;
+    std::size_t terrains_done = 0;
+    std::size_t terrains_total = 0;
+    uint64_t steps_matched = 0;
   };
   Snapshot snapshot() const;
 
@@ -40,12 +49,16 @@ class TransferJob {
   std::string stage_ = "loading";  ///< until the first Report: the request's inputs being read
   std::size_t done_ = 0;
   std::size_t total_ = 0;
+  std::size_t terrains_done_ = 0;
+  std::size_t terrains_total_ = 0;
+  uint64_t steps_matched_ = 0;
   std::atomic<bool> cancelled_{false};
 };
 
 /// The transfer requests in flight, by (client_id, request_id), and the cancels received for
 /// requests that have not begun (a cancel can overtake its request, which may wait for a
-/// planner thread). Thread-safe: every member may be called from any thread.
+/// planner thread), and a bounded history of the requests finished lately (List). Thread-safe:
+/// every member may be called from any thread.
 class TransferJobs {
  public:
   using Key = std::pair<uint64_t, uint64_t>;  ///< client_id, request_id
@@ -55,12 +68,22 @@ class TransferJobs {
   /// them (the oldest go first), so that a cancel whose request never comes is forgotten.
   static constexpr std::chrono::seconds kPendingFor{600};
   static constexpr std::size_t kMaxPending = 1024;
+  /// Finished requests List keeps: the latest kMaxFinished, none older than kFinishedFor.
+  static constexpr std::size_t kMaxFinished = 64;
+  static constexpr std::chrono::seconds kFinishedFor{3600};
 
-  /// Registers request `key` as in flight and returns its job, cancelled already when a cancel
-  /// for it came before (that cancel is used up). A key in flight already gets the same job.
-  std::shared_ptr<TransferJob> Begin(Key key, Clock::time_point now = Clock::now());
-  /// The request is done (answered): its job leaves the registry.
-  void End(Key key);
+  /// Registers request `key` (a TransferOp* `op`) as in flight and returns its job, cancelled
+  /// already when a cancel for it came before (that cancel is used up). A key in flight already
+  /// gets the same job.
+  std::shared_ptr<TransferJob> Begin(Key key, Clock::time_point now = Clock::now(), int op = 0);
+  /// The request is done (answered with `status`, e.g. "ok", "cancelled"): its job leaves the
+  /// registry for the history of finished requests.
+  void End(Key key, const std::string& status = "ok", Clock::time_point now = Clock::now());
+
+  /// The requests in flight (status "running"), then the finished ones kept, newest first.
+  records::TransferJobList List(Clock::time_point now = Clock::now()) const;
+  /// One job as List lists it (finished_unix_ms 0, status "running").
+  static records::TransferJobEntry Entry(Key key, const TransferJob& job);
 
   /// Cancels the request in flight, or remembers the cancel for when it begins. Returns the
   /// job when it is in flight.
@@ -75,8 +98,14 @@ class TransferJobs {
   /// Drops pending cancels older than kPendingFor. Requires mutex_.
   void PruneLocked(Clock::time_point now);
 
+  struct Running {
+    std::shared_ptr<TransferJob> job;
+    int op = 0;
+    int64_t started_unix_ms = 0;
+  };
   mutable std::mutex mutex_;
-  std::map<Key, std::shared_ptr<TransferJob>> jobs_;
+  std::map<Key, Running> jobs_;
+  std::deque<std::pair<Clock::time_point, records::TransferJobEntry>> finished_;  ///< newest first
   std::map<Key, Clock::time_point> pending_;
   std::deque<std::pair<Clock::time_point, Key>> pending_order_;  ///< oldest first
 };
@@ -84,16 +113,19 @@ class TransferJobs {
 /// Reports progress to a job and ends it when destroyed (one per request in flight).
 class TransferJobScope {
  public:
-  TransferJobScope(TransferJobs* jobs, TransferJobs::Key key)
-      : jobs_(jobs), key_(key), job_(jobs->Begin(key)) {}
-  ~TransferJobScope() { jobs_->End(key_); }
+  TransferJobScope(TransferJobs* jobs, TransferJobs::Key key, int op = 0)
+      : jobs_(jobs), key_(key), job_(jobs->Begin(key, TransferJobs::Clock::now(), op)) {}
+  ~TransferJobScope() { jobs_->End(key_, status_); }
   TransferJobScope(const TransferJobScope&) = delete;
   TransferJobScope& operator=(const TransferJobScope&) = delete;
   TransferJob& job() { return *job_; }
+  /// The status the history records when the scope ends (default "ok").
+  void set_status(std::string status) { status_ = std::move(status); }
 
  private:
   TransferJobs* jobs_;
   TransferJobs::Key key_;
+  std::string status_ = "ok";
   std::shared_ptr<TransferJob> job_;
 };
 

@@ -16,7 +16,7 @@ trajlib_test(dog_integration_tests SOURCES dog_test.cc
 add_dependencies(dog_integration_tests trajlib-server trajlib-dog trajlib)
 # Transfer of dog libraries to new terrain and the search over them (thesis 4.4), over DDS.
 trajlib_test(transfer_integration_tests SOURCES transfer_test.cc
-             LIBS trajlib_client trajlib_dog nlohmann_json::nlohmann_json)
+             LIBS trajlib_client trajlib_dds trajlib_dog nlohmann_json::nlohmann_json)
 add_dependencies(transfer_integration_tests trajlib-server trajlib)
 # --json everywhere: every command of trajlib, trajlib-maze, trajlib-dog and the exp-* programs,
 # run as the built programs, prints one document on success and on error.

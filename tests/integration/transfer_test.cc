@@ -2,7 +2,8 @@
 // temporary store, terrains and a demonstrated behaviour library uploaded over DDS; the basis
 // fitted and stored, the library transferred onto its own terrain and onto a shifted copy, a
 // path searched over the transferred steps, the refusals, and a cancelled transfer, through the
-// client and through `trajlib transfer` and `trajlib search`.
+// client and through `trajlib transfer` and `trajlib search`; a batch transfer onto several
+// terrains with its progress, cancelled half-way, and retried.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
@@ -10,6 +11,7 @@
 #include <chrono>
 #include <csignal>
 #include <memory>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <thread>
@@ -19,6 +21,11 @@
 #include "drivers/dog/behaviour_record.h"
 #include "drivers/dog/segmentation.h"
 #include "drivers/dog/terrain_record.h"
+#include "idl/dds/entity.h"
+#include "idl/dds/participant.h"
+#include "idl/dds/payload.h"
+#include "idl/dds/qos.h"
+#include "idl/dds/services.h"
 #include "tests/support/dog_recordings.h"
 #include "tests/support/dog_terrains.h"
 #include "tests/support/server_process.h"
@@ -333,6 +340,244 @@ TEST_F(TransferTest, CtrlCCancelsTheTransferOfTheCommand) {
       << testing::Slurp(out);
   EXPECT_EQ(client_->GetLibrary("interrupted").status().code(), StatusCode::kNotFound);
   EXPECT_EQ(Libraries(), before);
+}
+
+/// `count` shifted copies of the rocks course, named t0, t1, ... (shifts of a few cm).
+std::vector<std::string> ImportShifted(Client& client, const dog::Heightmap& rocks, int count) {
+  std::vector<std::string> names;
+  for (int i = 0; i < count; ++i) {
+    std::string name = "t";
+    name += std::to_string(i);
+    const dog::Heightmap moved =
+        testing::MovedTerrain(rocks, 0, Eigen::Vector2d(0.02 * (i % 4), 0.01 * (i / 4)));
+    EXPECT_TRUE(client.ImportTerrain(dog::TerrainToRecord(moved, name, "test"), false).ok());
+    names.push_back(name);
+  }
+  return names;
+}
+
+records::TransferBatchSpec BatchSpec(const std::vector<std::string>& sources,
+                                     const std::vector<std::string>& terrains, bool search) {
+  records::TransferBatchSpec spec;
+  for (const std::string& s : sources) spec.add_sources(s);
+  for (const std::string& t : terrains) {
+    records::TransferBatchTarget* target = spec.add_targets();
+    target->set_terrain(t);
+    target->set_search(search);
+    target->set_has_start(true);
+    target->set_start_x(0.7);
+    target->set_has_goal(true);
+    target->set_goal_x(0.85);
+  }
+  spec.set_out_prefix("b");
+  spec.set_algorithm(1);
+  return spec;
+}
+
+// A batch over DDS reports its terrains done and steps matched while it runs, stores OUT-TERRAIN
+// and OUT-TERRAIN-path for every terrain, lists itself among the finished jobs, and `trajlib
+// transfer batch` prints the per-terrain table.
+TEST_F(TransferTest, ABatchReportsItsProgressAndStoresEveryTerrain) {
+  const std::vector<std::string> terrains = ImportShifted(*client_, rocks_, 3);
+  std::vector<client::TransferProgress> seen;
+  std::mutex mutex;
+  client::TransferWatch watch;
+  watch.interval = std::chrono::milliseconds(10);
+  watch.progress = [&](const client::TransferProgress& p) {
+    std::lock_guard<std::mutex> lock(mutex);
+    seen.push_back(p);
+  };
+  auto r = client_->TransferBatch(BatchSpec({"demos"}, terrains, true), watch);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  EXPECT_FALSE(r->cancelled());
+  EXPECT_EQ(r->terrains_done(), 3u);
+  ASSERT_EQ(r->rows_size(), 3);
+  for (int i = 0; i < 3; ++i) {
+    const records::TransferBatchRow& row = r->rows(i);
+    EXPECT_EQ(row.terrain(), terrains[static_cast<size_t>(i)]);
+    EXPECT_EQ(row.status(), "done") << row.error();
+    EXPECT_EQ(row.library(), "b-" + row.terrain());
+    EXPECT_EQ(row.matches(), 2u);
+    EXPECT_TRUE(row.found());
+    EXPECT_EQ(row.path_library(), "b-" + row.terrain() + "-path");
+    auto lib = client_->GetLibrary(row.library());
+    ASSERT_TRUE(lib.ok()) << lib.status().ToString();
+    EXPECT_EQ(lib->library().environment_id(), row.terrain());
+    EXPECT_EQ(lib->library().version(), row.version());
+    EXPECT_NE(lib->library().description().find("transferred from demos"), std::string::npos);
+    EXPECT_TRUE(client_->GetLibrary(row.path_library()).ok());
+  }
+  // Progress messages came while it ran: the batch stage, terrains done of 3.
+  bool batch_stage = false;
+  for (const client::TransferProgress& p : seen) {
+    if (p.stage != "batch") continue;
+    batch_stage = true;
+    EXPECT_EQ(p.terrains_total, 3u);
+    EXPECT_LE(p.terrains_done, 3u);
+  }
+  EXPECT_TRUE(batch_stage) << seen.size() << " progress replies";
+  // The finished job is listed, with its terrains and steps matched.
+  auto jobs = client_->TransferJobs();
+  ASSERT_TRUE(jobs.ok()) << jobs.status().ToString();
+  bool listed = false;
+  for (const records::TransferJobEntry& j : jobs->jobs()) {
+    if (j.op() != trajlib_TransferOpBatch) continue;
+    listed = true;
+    EXPECT_EQ(j.client_id(), client_->client_id());
+    EXPECT_EQ(j.status(), "ok");
+    EXPECT_EQ(j.terrains_done(), 3u);
+    EXPECT_EQ(j.steps_matched(), 6u);
+    EXPECT_GE(j.finished_unix_ms(), j.started_unix_ms());
+  }
+  EXPECT_TRUE(listed);
+
+  // The command: a table row per terrain; with --json the report; `transfer jobs` lists it.
+  const testing::ProgramRun table =
+      testing::RunProgram(dir_.path(), "trajlib",
+                          "transfer batch demos --terrains t0,t1 --prefix c --no-search" + Dom());
+  ASSERT_EQ(table.code, 0) << table.err;
+  EXPECT_NE(table.out.find("c-t0"), std::string::npos) << table.out;
+  EXPECT_NE(table.out.find("c-t1"), std::string::npos) << table.out;
+  EXPECT_NE(table.out.find("2 of 2 terrains stored"), std::string::npos) << table.out;
+  const testing::ProgramRun listed_jobs =
+      testing::RunProgram(dir_.path(), "trajlib", "transfer jobs --json" + Dom());
+  ASSERT_EQ(listed_jobs.code, 0) << listed_jobs.err;
+  EXPECT_GE(nlohmann::json::parse(listed_jobs.out).at("jobs").size(), 2u) << listed_jobs.out;
+}
+
+// A batch cancelled half-way keeps every finished terrain's library stored and stores nothing
+// of the others: no unfinished OUT-TERRAIN exists.
+TEST_F(TransferTest, ABatchCancelledHalfWayKeepsTheFinishedTerrainsOnly) {
+  ASSERT_TRUE(
+      client_->ImportLibrary(BehaviourLibrary("long", "rocks", Behaviours(60)), false).ok());
+  ASSERT_TRUE(client_->FitTransferBasis({}).ok());
+  const std::vector<std::string> terrains = ImportShifted(*client_, rocks_, 8);
+  const size_t before = Libraries();
+  std::atomic<bool> cancel{false};
+  client::TransferWatch watch;
+  watch.interval = std::chrono::milliseconds(10);
+  watch.cancel = &cancel;
+  watch.progress = [&](const client::TransferProgress& p) {
+    if (p.terrains_done >= 1) cancel = true;  // half-way: once the first terrain is stored
+  };
+  auto r = client_->TransferBatch(BatchSpec({"long", "demos"}, terrains, false), watch);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  EXPECT_TRUE(r->cancelled());
+  ASSERT_EQ(r->rows_size(), 8);
+  size_t done = 0;
+  for (const records::TransferBatchRow& row : r->rows()) {
+    auto lib = client_->GetLibrary(row.library());
+    if (row.status() == "done") {
+      ++done;
+      ASSERT_TRUE(lib.ok()) << row.library() << ": " << lib.status().ToString();
+      EXPECT_EQ(lib->trajectories(), row.matches());
+      EXPECT_EQ(lib->library().version(), row.version());
+    } else {
+      EXPECT_EQ(row.status(), "cancelled") << row.error();
+      EXPECT_EQ(lib.status().code(), StatusCode::kNotFound) << row.library();
+      EXPECT_EQ(row.version(), 0u);
+    }
+  }
+  EXPECT_GE(done, 1u);
+  EXPECT_LT(done, 8u);
+  EXPECT_EQ(r->terrains_done(), done);
+  EXPECT_EQ(Libraries(), before + done);
+}
+
+// A batch request retried with the same request id (while it runs, and after it finished) is
+// applied once: the terrains' libraries keep version 1 and the retry gets the first answer.
+// Raw DDS endpoints, so that the test chooses the request id.
+TEST_F(TransferTest, ARetriedBatchIsAppliedOnce) {
+  const std::vector<std::string> terrains = ImportShifted(*client_, rocks_, 2);
+  auto participant = dds::CreateParticipant(domain_);
+  ASSERT_TRUE(participant.ok()) << participant.status().ToString();
+  const dds_entity_t p = participant->get();
+  dds::QosPtr qos = dds::RequestReplyQos();
+  const dds_entity_t request_topic = dds_create_topic(
+      p, &trajlib_TransferRequest_desc, dds::TransferService::kRequestTopic, qos.get(), nullptr);
+  const dds_entity_t reply_topic = dds_create_topic(
+      p, &trajlib_TransferReply_desc, dds::TransferService::kReplyTopic, qos.get(), nullptr);
+  ASSERT_GT(request_topic, 0);
+  ASSERT_GT(reply_topic, 0);
+  const dds_entity_t writer = dds_create_writer(p, request_topic, qos.get(), nullptr);
+  const dds_entity_t reader = dds_create_reader(p, reply_topic, qos.get(), nullptr);
+  ASSERT_GT(writer, 0);
+  ASSERT_GT(reader, 0);
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  dds_publication_matched_status_t pub{};
+  while (pub.current_count == 0 && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    ASSERT_EQ(dds_get_publication_matched_status(writer, &pub), 0);
+  }
+  ASSERT_GT(pub.current_count, 0) << "no server matched the request writer";
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));  // the reply route too
+
+  dds::Sample<trajlib_TransferRequest> req(&trajlib_TransferRequest_desc);
+  req->client_id = 0x0123456789abcdefu;
+  req->request_id = 41;
+  req->op = trajlib_TransferOpBatch;
+  ASSERT_TRUE(dds::SetPayload(BatchSpec({"demos"}, terrains, true), &req->spec).ok());
+  auto reply_to = [&](trajlib_TransferReply* reply) {
+    while (std::chrono::steady_clock::now() < deadline) {
+      void* buffers[1] = {reply};
+      dds_sample_info_t info;
+      if (dds_take(reader, buffers, &info, 1, 1) == 1 && info.valid_data &&
+          reply->client_id == req->client_id && reply->request_id == req->request_id) {
+        return true;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    return false;
+  };
+  // The request, and its retries while the batch runs.
+  ASSERT_EQ(dds_write(writer, req.get()), 0);
+  for (int i = 0; i < 3; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    ASSERT_EQ(dds_write(writer, req.get()), 0);
+  }
+  dds::Sample<trajlib_TransferReply> first(&trajlib_TransferReply_desc);
+  ASSERT_TRUE(reply_to(first.get()));
+  ASSERT_EQ(first->status, trajlib_StatusOk) << first->error;
+  records::TransferBatchReport report;
+  ASSERT_TRUE(dds::ParsePayload(first->payload, &report));
+  ASSERT_EQ(report.terrains_done(), 2u);
+  // Any further replies to the retries in flight are the same answer; drain them.
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  for (;;) {
+    dds::Sample<trajlib_TransferReply> extra(&trajlib_TransferReply_desc);
+    void* buffers[1] = {extra.get()};
+    dds_sample_info_t info;
+    if (dds_take(reader, buffers, &info, 1, 1) != 1) break;
+    if (info.valid_data) {
+      EXPECT_EQ(extra->status, trajlib_StatusOk);
+    }
+  }
+  // After it finished: the first answer again, nothing applied again.
+  ASSERT_EQ(dds_write(writer, req.get()), 0);
+  dds::Sample<trajlib_TransferReply> again(&trajlib_TransferReply_desc);
+  ASSERT_TRUE(reply_to(again.get()));
+  ASSERT_EQ(again->status, trajlib_StatusOk) << again->error;
+  ASSERT_EQ(again->payload._length, first->payload._length);
+  EXPECT_EQ(
+      std::string(reinterpret_cast<const char*>(again->payload._buffer), again->payload._length),
+      std::string(reinterpret_cast<const char*>(first->payload._buffer), first->payload._length));
+  for (const std::string& t : terrains) {
+    auto lib = client_->GetLibrary("b-" + t);
+    ASSERT_TRUE(lib.ok()) << lib.status().ToString();
+    EXPECT_EQ(lib->library().version(), 1u);
+    auto path = client_->GetLibrary("b-" + t + "-path");
+    ASSERT_TRUE(path.ok()) << path.status().ToString();
+    EXPECT_EQ(path->library().version(), 1u);
+  }
+  const std::string log = testing::Slurp(dir_.path() + "/server.log");
+  size_t batches = 0;
+  for (size_t at = log.find("batch transfer of demos"); at != std::string::npos;
+       at = log.find("batch transfer of demos", at + 1)) {
+    ++batches;
+  }
+  EXPECT_EQ(batches, 1u) << log;
+  dds_delete(reader);
+  dds_delete(writer);
 }
 
 }  // namespace

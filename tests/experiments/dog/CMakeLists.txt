@@ -57,6 +57,7 @@ trajlib_warnings(exp-demos)
 # the search on a given course (transfer_course.h) and its MuJoCo runs (transfer_run.h), and the
 # modified terrain (transfer_modified.h).
 add_executable(exp-transfer exp_transfer_main.cc transfer_course.cc transfer_course.h
+                            transfer_demos.cc transfer_demos.h
                             transfer_modified.cc transfer_modified.h transfer_run.cc transfer_run.h)
 target_link_libraries(exp-transfer PRIVATE trajlib_dog_transfer trajlib_dog_sim trajlib_dog_io
                                            trajlib_service trajlib_dog_planning
@@ -66,6 +67,16 @@ target_link_libraries(exp-transfer PRIVATE trajlib_dog_transfer trajlib_dog_sim 
 target_compile_definitions(exp-transfer PRIVATE TRAJLIB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(exp-transfer trajlib-server)
 trajlib_warnings(exp-transfer)
+
+# exp-transfer-batch: a batch transfer of the shipped demonstrations onto generated terrains on a
+# server of its own, timed against the same work as separate requests one terrain after another.
+add_executable(exp-transfer-batch exp_transfer_batch_main.cc transfer_demos.cc transfer_demos.h)
+target_link_libraries(exp-transfer-batch PRIVATE trajlib_dog_sim trajlib_service trajlib_client
+                                                 trajlib_experiment_support CLI11::CLI11
+                                                 nlohmann_json::nlohmann_json)
+target_compile_definitions(exp-transfer-batch PRIVATE TRAJLIB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(exp-transfer-batch trajlib-server)
+trajlib_warnings(exp-transfer-batch)
 
 if(TRAJLIB_BUILD_TESTS)
   # Plan-then-execute on a seeded rocks course (MuJoCo).

@@ -38,6 +38,7 @@
 #include "server/dog/transfer/library_transfer.h"
 #include "server/dog/transfer/local_frame.h"
 #include "tests/experiments/dog/transfer_course.h"
+#include "tests/experiments/dog/transfer_demos.h"
 #include "tests/experiments/dog/transfer_modified.h"
 #include "tests/experiments/dog/transfer_run.h"
 
@@ -71,57 +72,8 @@ struct Options {
   transfer::MatchParams match;
 };
 
-/// One source terrain and the demonstrations recorded on it.
-struct Source {
-  std::string name;
-  dog::Heightmap terrain;
-  std::vector<std::string> demos;                                    ///< script names
-  std::vector<std::vector<trajlib::records::Trajectory>> libraries;  ///< one per demo
-  std::vector<std::vector<dog::BehaviourStep>> steps;                ///< the same, as steps
-};
-
-/// Records every script on its course (world seed 1) and groups the demonstrations by course.
-StatusOr<std::vector<Source>> RecordDemos(const Options& o) {
-  std::vector<std::string> files;
-  for (const auto& e : std::filesystem::directory_iterator(o.demos)) {
-    const std::string f = e.path().filename().string();
-    if (e.path().extension() == ".json" &&
-        (o.only.empty() || f.find(o.only) != std::string::npos)) {
-      files.push_back(e.path().string());
-    }
-  }
-  std::sort(files.begin(), files.end());
-  std::map<std::string, Source> by_course;
-  for (const std::string& path : files) {
-    TRAJLIB_ASSIGN_OR_RETURN(const sim::DemoScript script, sim::LoadDemoScript(path));
-    if (!script.terrain.has_value()) continue;
-    const std::string course = sim::DemoCourseName(*script.terrain);
-    Source& src = by_course[course];
-    if (src.name.empty()) {
-      src.name = course;
-      TRAJLIB_ASSIGN_OR_RETURN(src.terrain, sim::DemoCourse(*script.terrain));
-    }
-    TRAJLIB_ASSIGN_OR_RETURN(const sim::DemoRunResult run,
-                             sim::RecordOnCourse(script, src.terrain, 1));
-    const std::string name =
-        script.name.empty() ? std::filesystem::path(path).stem().string() : script.name;
-    if (!run.completed) {
-      std::fprintf(stderr, "exp-transfer: %s left out: %s\n", name.c_str(), run.report.c_str());
-      continue;
-    }
-    TRAJLIB_ASSIGN_OR_RETURN(const dog::Segmentation seg, dog::Segment(run.recording, name));
-    trajlib::records::Trajectory t = dog::BehaviourTrajectory(seg.steps, name, "");
-    t.set_id(src.demos.size() + 1);
-    src.demos.push_back(name);
-    src.libraries.push_back({t});
-    src.steps.push_back(seg.steps);
-  }
-  std::vector<Source> out;
-  for (auto& [name, src] : by_course) {
-    if (!src.demos.empty()) out.push_back(std::move(src));
-  }
-  return out;
-}
+using trajlib::experiments::RecordDemos;
+using trajlib::experiments::Source;
 
 json BasisJson(const transfer::PcaBasis& basis, const std::vector<transfer::BasisTerrain>& ts) {
   json curve = json::array();
@@ -304,7 +256,7 @@ int main(int argc, char** argv) {
   StatusOr<dog::PointCloudImport> course_file = dog::PointCloudImport{};
   if (!o.terrain_file.empty()) course_file = dog::ImportPointCloud(o.terrain_file);
   if (!course_file.ok()) return Fail(course_file.status(), o.as_json);
-  StatusOr<std::vector<Source>> sources = RecordDemos(o);
+  StatusOr<std::vector<Source>> sources = RecordDemos(o.demos, o.only, "exp-transfer");
   if (!sources.ok()) return Fail(sources.status(), o.as_json);
   if (!o.write_sources.empty()) {
     std::error_code ec;

@@ -5,6 +5,7 @@
 // its gap plans.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <memory>
 #include <string>
 #include <vector>
@@ -79,6 +80,18 @@ class TransferHandlerTest : public ::testing::Test {
     req->replace = replace;
     req->start_x = 0.7;
     req->goal_x = 0.8;
+    services_->transfer().Handle(*req, rep.get());
+    return {rep->status, std::string(dds::ViewString(rep->error)), rep->version,
+            std::string(reinterpret_cast<const char*>(rep->payload._buffer), rep->payload._length)};
+  }
+
+  Answer Batch(const records::TransferBatchSpec& spec, storage::RequestKey key) {
+    Sample<trajlib_TransferRequest> req(&trajlib_TransferRequest_desc);
+    Sample<trajlib_TransferReply> rep(&trajlib_TransferReply_desc);
+    req->client_id = key.client;
+    req->request_id = key.request;
+    req->op = trajlib_TransferOpBatch;
+    EXPECT_TRUE(dds::SetPayload(spec, &req->spec).ok());
     services_->transfer().Handle(*req, rep.get());
     return {rep->status, std::string(dds::ViewString(rep->error)), rep->version,
             std::string(reinterpret_cast<const char*>(rep->payload._buffer), rep->payload._length)};
@@ -213,6 +226,151 @@ TEST_F(TransferHandlerTest, ASearchCachesItsGapsUntilTheTerrainChanges) {
   services_->terrain().Handle(*req, rep.get());
   ASSERT_EQ(rep->status, trajlib_StatusOk) << dds::ViewString(rep->error);
   EXPECT_EQ(services_->transfer().cached_gaps("rocks"), 0u);
+}
+
+/// A batch of `sources` onto `terrains` as OUT prefix "b", without search.
+records::TransferBatchSpec Spec(const std::vector<std::string>& sources,
+                                const std::vector<std::string>& terrains) {
+  records::TransferBatchSpec spec;
+  for (const std::string& s : sources) spec.add_sources(s);
+  for (const std::string& t : terrains) spec.add_targets()->set_terrain(t);
+  spec.set_out_prefix("b");
+  return spec;
+}
+
+TEST_F(TransferHandlerTest, ABatchIsStoredPerTerrainAndItsRetryAnsweredFromTheJournal) {
+  ASSERT_TRUE(store_->PutTerrain(dog::TerrainToRecord(rocks_, "rocks2", "test"), false).ok());
+  records::TransferBatchSpec spec = Spec({"demos"}, {"rocks", "rocks2"});
+  spec.mutable_targets(1)->set_search(true);
+  spec.mutable_targets(1)->set_has_start(true);
+  spec.mutable_targets(1)->set_start_x(0.7);
+  spec.mutable_targets(1)->set_has_goal(true);
+  spec.mutable_targets(1)->set_goal_x(0.8);
+  const Answer a = Batch(spec, {6, 1});
+  ASSERT_EQ(a.status, trajlib_StatusOk) << a.error;
+  records::TransferBatchReport report;
+  ASSERT_TRUE(report.ParseFromString(a.payload));
+  ASSERT_EQ(report.rows_size(), 2);
+  EXPECT_EQ(report.terrains_done(), 2u);
+  EXPECT_FALSE(report.cancelled());
+  EXPECT_EQ(report.rows(0).library(), "b-rocks");
+  EXPECT_EQ(report.rows(0).status(), "done");
+  EXPECT_EQ(report.rows(0).matches(), 2u);
+  EXPECT_FALSE(report.rows(0).searched());
+  EXPECT_TRUE(report.rows(1).found()) << report.rows(1).error();
+  EXPECT_EQ(report.rows(1).path_library(), "b-rocks2-path");
+  EXPECT_TRUE(store_->LoadTransferBasis("default").ok());
+  EXPECT_TRUE(services_->libraries().Loaded("b-rocks").ok());
+  EXPECT_TRUE(services_->libraries().Loaded("b-rocks2-path").ok());
+  const uint64_t version = store_->GetLibrary("b-rocks")->library().version();
+  EXPECT_EQ(version, report.rows(0).version());
+  // The retry is the first answer; nothing applied again.
+  const Answer retry = Batch(spec, {6, 1});
+  EXPECT_EQ(retry.status, trajlib_StatusOk) << retry.error;
+  EXPECT_EQ(retry.payload, a.payload);
+  EXPECT_EQ(store_->GetLibrary("b-rocks")->library().version(), version);
+  // A new request is refused: its libraries exist, and it stores nothing.
+  const Answer again = Batch(spec, {6, 2});
+  EXPECT_EQ(again.status, trajlib_StatusAlreadyExists) << again.error;
+  EXPECT_NE(again.error.find("'b-rocks'"), std::string::npos) << again.error;
+  // The job list has it, finished.
+  const trajlib_TransferControlReply list = Control(trajlib_TransferControlList, {6, 0});
+  ASSERT_EQ(list.status, trajlib_StatusOk);
+  records::TransferJobList jobs;
+  ASSERT_TRUE(jobs.ParseFromArray(list.payload._buffer, static_cast<int>(list.payload._length)));
+  ASSERT_GE(jobs.jobs_size(), 1);
+  EXPECT_EQ(jobs.jobs(jobs.jobs_size() - 1).request_id(), 1u);
+  EXPECT_EQ(jobs.jobs(jobs.jobs_size() - 1).terrains_done(), 2u);
+  EXPECT_EQ(jobs.jobs(jobs.jobs_size() - 1).status(), "ok");
+  dds_free(list.payload._buffer);
+}
+
+TEST_F(TransferHandlerTest, BatchRefusalsChangeNothing) {
+  ASSERT_TRUE(store_->PutTerrain(dog::TerrainToRecord(rocks_, "rocks2", "test"), false).ok());
+  records::Library taken;
+  taken.set_robot(records::ROBOT_DOG);
+  taken.set_kind("behaviour");
+  taken.set_environment_id("rocks2");
+  taken.set_state_dim(12);
+  taken.set_action_dim(4);
+  struct Refusal {
+    std::string what;
+    records::TransferBatchSpec spec;
+    int32_t status;
+    std::string says;
+  };
+  std::vector<Refusal> refusals;
+  refusals.push_back({"unknown terrain", Spec({"demos"}, {"rocks", "nowhere"}),
+                      trajlib_StatusNotFound, "'nowhere'"});
+  refusals.push_back(
+      {"unknown source", Spec({"nosuch"}, {"rocks"}), trajlib_StatusNotFound, "'nosuch'"});
+  refusals.push_back(
+      {"no terrains", Spec({"demos"}, {}), trajlib_StatusInvalidArgument, "no target terrain"});
+  refusals.push_back(
+      {"no sources", Spec({}, {"rocks"}), trajlib_StatusInvalidArgument, "no source"});
+  refusals.push_back({"duplicate terrain", Spec({"demos"}, {"rocks", "rocks2", "rocks"}),
+                      trajlib_StatusInvalidArgument, "'rocks' is listed twice"});
+  refusals.push_back({"duplicate source", Spec({"demos", "demos"}, {"rocks"}),
+                      trajlib_StatusInvalidArgument, "'demos' is listed twice"});
+  refusals.push_back(
+      {"bad terrain name", Spec({"demos"}, {"bad name"}), trajlib_StatusInvalidArgument, ""});
+  {
+    records::TransferBatchSpec nan = Spec({"demos"}, {"rocks"});
+    nan.mutable_targets(0)->set_search(true);
+    nan.mutable_targets(0)->set_has_start(true);
+    nan.mutable_targets(0)->set_start_x(std::nan(""));
+    refusals.push_back({"bad number", nan, trajlib_StatusInvalidArgument, "not finite"});
+    records::TransferBatchSpec off = Spec({"demos"}, {"rocks"});
+    off.mutable_targets(0)->set_search(true);
+    off.mutable_targets(0)->set_has_start(true);
+    off.mutable_targets(0)->set_start_x(50);
+    refusals.push_back({"start off the terrain", off, trajlib_StatusInvalidArgument, "'rocks'"});
+    records::TransferBatchSpec longer = Spec({"demos"}, {"rocks"});
+    longer.set_out_prefix(std::string(56, 'p'));
+    longer.mutable_targets(0)->set_search(true);  // p...p-rocks-path: 67 bytes
+    refusals.push_back(
+        {"name too long", longer, trajlib_StatusInvalidArgument, "longer than a library name"});
+    records::TransferBatchSpec no_prefix = Spec({"demos"}, {"rocks"});
+    no_prefix.set_out_prefix("");
+    refusals.push_back({"no prefix", no_prefix, trajlib_StatusInvalidArgument, "out prefix"});
+    records::TransferBatchSpec two = Spec({"demos"}, {"rocks"});
+    two.set_algorithm(2);
+    refusals.push_back({"algorithm 2", two, trajlib_StatusUnimplemented, "algorithm 2"});
+    two.set_algorithm(7);
+    refusals.push_back({"algorithm 7", two, trajlib_StatusInvalidArgument, "algorithm 7"});
+    records::TransferBatchSpec many = Spec({"demos"}, {});
+    for (int i = 0; i < 65; ++i) {
+      std::string name = "t";
+      name += std::to_string(i);  // GCC 12 warns (restrict) about "t" + std::to_string(i)
+      many.add_targets()->set_terrain(name);
+    }
+    refusals.push_back({"too many", many, trajlib_StatusInvalidArgument, "at most 64"});
+  }
+  // OUT-TERRAIN exists already (a library "b-rocks2"), without replace.
+  taken.set_name("b-rocks2");
+  ASSERT_TRUE(store_->CreateLibrary(taken).ok());
+  refusals.push_back(
+      {"exists", Spec({"demos"}, {"rocks", "rocks2"}), trajlib_StatusAlreadyExists, "'b-rocks2'"});
+  uint64_t request = 1;
+  for (const Refusal& r : refusals) {
+    const Answer a = Batch(r.spec, {3, request++});
+    EXPECT_EQ(a.status, r.status) << r.what << ": " << a.error;
+    EXPECT_NE(a.error.find(r.says), std::string::npos) << r.what << ": " << a.error;
+    EXPECT_TRUE(a.payload.empty()) << r.what;
+  }
+  // A spec that is not one.
+  Sample<trajlib_TransferRequest> req(&trajlib_TransferRequest_desc);
+  Sample<trajlib_TransferReply> rep(&trajlib_TransferReply_desc);
+  req->client_id = 3;
+  req->request_id = request++;
+  req->op = trajlib_TransferOpBatch;
+  const uint8_t junk[] = {0xff, 0xff, 0xff, 0xff, 0x0f};
+  dds::AssignSequence(req->spec, junk, sizeof junk);
+  services_->transfer().Handle(*req, rep.get());
+  EXPECT_EQ(rep->status, trajlib_StatusInvalidArgument) << dds::ViewString(rep->error);
+  EXPECT_EQ(store_->ListLibraries()->size(), 2u);  // demos and b-rocks2
+  EXPECT_EQ(store_->LoadTransferBasis("default").status().code(), StatusCode::kNotFound);
+  EXPECT_EQ(store_->GetLibrary("b-rocks").status().code(), StatusCode::kNotFound);
 }
 
 }  // namespace

@@ -73,6 +73,43 @@ TEST(TransferJobsTest, PendingCancelsAreForgottenAfterAWhileAndBounded) {
   EXPECT_TRUE(jobs.Begin({2, TransferJobs::kMaxPending + 9}, later)->cancelled());
 }
 
+TEST(TransferJobsTest, FinishedJobsAreListedForAWhileAndBounded) {
+  TransferJobs jobs;
+  const Clock::time_point t0 = Clock::now();
+  auto job = jobs.Begin({4, 1}, t0, 4);
+  job->Report("batch", 1, 3);
+  job->ReportBatch(1, 3, 17);
+  jobs.Begin({4, 2}, t0, 2);
+  records::TransferJobList running = jobs.List(t0);
+  ASSERT_EQ(running.jobs_size(), 2);
+  EXPECT_EQ(running.jobs(0).request_id(), 1u);
+  EXPECT_EQ(running.jobs(0).op(), 4);
+  EXPECT_EQ(running.jobs(0).status(), "running");
+  EXPECT_EQ(running.jobs(0).terrains_done(), 1u);
+  EXPECT_EQ(running.jobs(0).terrains_total(), 3u);
+  EXPECT_EQ(running.jobs(0).steps_matched(), 17u);
+  EXPECT_EQ(running.jobs(0).finished_unix_ms(), 0);
+  EXPECT_GT(running.jobs(0).started_unix_ms(), 0);
+  jobs.End({4, 1}, "cancelled", t0);
+  const records::TransferJobList after = jobs.List(t0);
+  ASSERT_EQ(after.jobs_size(), 2);
+  EXPECT_EQ(after.jobs(0).request_id(), 2u);  // running first
+  EXPECT_EQ(after.jobs(1).request_id(), 1u);
+  EXPECT_EQ(after.jobs(1).status(), "cancelled");
+  EXPECT_EQ(after.jobs(1).terrains_done(), 1u);
+  EXPECT_GE(after.jobs(1).finished_unix_ms(), after.jobs(1).started_unix_ms());
+  EXPECT_EQ(jobs.in_flight(), 1u);
+  // Kept kFinishedFor, and at most kMaxFinished of them, the newest.
+  EXPECT_EQ(jobs.List(t0 + TransferJobs::kFinishedFor + std::chrono::seconds(1)).jobs_size(), 1);
+  for (uint64_t i = 0; i < TransferJobs::kMaxFinished + 5; ++i) {
+    jobs.Begin({5, i}, t0);
+    jobs.End({5, i}, "ok", t0);
+  }
+  const records::TransferJobList many = jobs.List(t0);
+  ASSERT_EQ(many.jobs_size(), static_cast<int>(1 + TransferJobs::kMaxFinished));
+  EXPECT_EQ(many.jobs(1).request_id(), TransferJobs::kMaxFinished + 4);  // newest first
+}
+
 TEST(TransferJobsTest, AScopeEndsItsJob) {
   TransferJobs jobs;
   {
