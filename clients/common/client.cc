@@ -141,10 +141,10 @@ struct Client::Impl {
 
   /// A transfer service call, watched as `watch` says (TransferWatch) by a thread of its own
   /// that talks to the control service while this thread waits for the reply. `what` names the
-  /// payload's record in the error when it does not parse.
+  /// payload's record in the error when it does not parse; `work` as Call's (0: grow_timeout).
   template <typename Record>
   StatusOr<Record> TransferCall(trajlib_TransferRequest* req, const TransferWatch& watch,
-                                const char* what) {
+                                const char* what, std::chrono::nanoseconds work = {}) {
     Sample<trajlib_TransferReply> rep(&trajlib_TransferReply_desc);
     TRAJLIB_ASSIGN_OR_RETURN(RpcClient<dds::TransferService> * c, Endpoint(&transfer));
     const bool watched = watch.progress || watch.cancel != nullptr;
@@ -193,7 +193,7 @@ struct Client::Impl {
         }
       });
     }
-    const dds::CallOptions call = CallTiming(dds::TransferService::kRetry, options, {});
+    const dds::CallOptions call = CallTiming(dds::TransferService::kRetry, options, work);
     Status st = c->Call(req, rep.get(), call);
     if (watched) {
       {
@@ -720,7 +720,9 @@ StatusOr<records::TransferBatchReport> Client::TransferBatch(const records::Tran
   req->op = trajlib_TransferOpBatch;
   req->algorithm = spec.algorithm();
   TRAJLIB_RETURN_IF_ERROR(dds::SetPayload(spec, &req->spec));
-  return impl_->TransferCall<records::TransferBatchReport>(req.get(), watch, "batch report");
+  // A batch is as long as its terrains: each may take a whole planning call's deadline.
+  const auto work = impl_->options.grow_timeout * std::max(1, spec.targets_size());
+  return impl_->TransferCall<records::TransferBatchReport>(req.get(), watch, "batch report", work);
 }
 
 StatusOr<records::TransferJobList> Client::TransferJobs() {

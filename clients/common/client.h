@@ -281,7 +281,8 @@ class Client {
   /// Refusals, nothing stored: kInvalidArgument for a bad spec (transfer_batch.h
   /// CheckBatchSpec), kNotFound naming a library or terrain, kAlreadyExists naming an
   /// OUT-TERRAIN that exists without replace, kUnimplemented for an algorithm the server lacks.
-  /// One mutation, applied once also when retried.
+  /// One mutation, applied once also when retried. Its deadline: grow_timeout per terrain, plus
+  /// call_timeout.
   StatusOr<records::TransferBatchReport> TransferBatch(const records::TransferBatchSpec& spec,
                                                        const TransferWatch& watch = {});
   /// Every client's transfer requests running and recently finished (TransferControlList).
