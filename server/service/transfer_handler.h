@@ -52,9 +52,8 @@ struct TransferServiceOptions {
   int match_threads = 0;
   /// A batch (TransferOpBatch): terrains worked on at once, each on a thread of the batch's own
   /// (0: the machine's cores), and the matching threads of each (0: the machine's cores divided
-  /// by the terrains at once, at least 1; a terrain's search plans its gaps on as many). Measured
-  /// on 2 cores (server/service/README.md): two terrains at once with one matching thread each gave
-  /// the most terrains per second.
+  /// by the terrains at once, at least 1; a terrain's search plans its gaps on as many). What the
+  /// default gave on 2 cores: server/service/README.md, "Batch".
   int batch_terrains = 0;
   int batch_match_threads = 0;
 };
