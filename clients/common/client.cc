@@ -141,10 +141,10 @@ struct Client::Impl {
 
   /// A transfer service call, watched as `watch` says (TransferWatch) by a thread of its own
   /// that talks to the control service while this thread waits for the reply. `what` names the
-  /// payload's record in the error when it does not parse.
+  /// payload's record in the error when it does not parse; `work` as Call's (0: grow_timeout).
   template <typename Record>
   StatusOr<Record> TransferCall(trajlib_TransferRequest* req, const TransferWatch& watch,
-                                const char* what) {
+                                const char* what, std::chrono::nanoseconds work = {}) {
     Sample<trajlib_TransferReply> rep(&trajlib_TransferReply_desc);
     TRAJLIB_ASSIGN_OR_RETURN(RpcClient<dds::TransferService> * c, Endpoint(&transfer));
     const bool watched = watch.progress || watch.cancel != nullptr;
@@ -178,14 +178,22 @@ struct Client::Impl {
                 control->Call(creq.get(), crep.get(), timing).ok() && crep->status == 0;
             if (cancel && answered) cancel_sent = true;
             if (answered && crep->running && watch.progress) {
-              watch.progress({std::string(dds::ViewString(crep->stage)), crep->done, crep->total});
+              TransferProgress p{std::string(dds::ViewString(crep->stage)), crep->done,
+                                 crep->total};
+              records::TransferJobList one;
+              if (ParsePayload(crep->payload, &one) && one.jobs_size() == 1) {
+                p.terrains_done = one.jobs(0).terrains_done();
+                p.terrains_total = one.jobs(0).terrains_total();
+                p.steps_matched = one.jobs(0).steps_matched();
+              }
+              watch.progress(p);
             }
           }
           lock.lock();
         }
       });
     }
-    const dds::CallOptions call = CallTiming(dds::TransferService::kRetry, options, {});
+    const dds::CallOptions call = CallTiming(dds::TransferService::kRetry, options, work);
     Status st = c->Call(req, rep.get(), call);
     if (watched) {
       {
@@ -706,6 +714,27 @@ StatusOr<records::SearchReport> Client::SearchTransferred(std::string_view libra
   req->goal_y = query.goal_y;
   req->replace = query.replace;
   return impl_->TransferCall<records::SearchReport>(req.get(), watch, "search report");
+}
+
+StatusOr<records::TransferBatchReport> Client::TransferBatch(const records::TransferBatchSpec& spec,
+                                                             const TransferWatch& watch) {
+  Sample<trajlib_TransferRequest> req(&trajlib_TransferRequest_desc);
+  req->op = trajlib_TransferOpBatch;
+  req->algorithm = spec.algorithm();
+  TRAJLIB_RETURN_IF_ERROR(dds::SetPayload(spec, &req->spec));
+  // A batch is as long as its terrains: each may take a whole planning call's deadline.
+  const auto work = impl_->options.grow_timeout * std::max(1, spec.targets_size());
+  return impl_->TransferCall<records::TransferBatchReport>(req.get(), watch, "batch report", work);
+}
+
+StatusOr<records::TransferJobList> Client::TransferJobs() {
+  Sample<trajlib_TransferControlRequest> req(&trajlib_TransferControlRequest_desc);
+  Sample<trajlib_TransferControlReply> rep(&trajlib_TransferControlReply_desc);
+  req->op = trajlib_TransferControlList;
+  TRAJLIB_RETURN_IF_ERROR(impl_->Call(&impl_->transfer_control, req.get(), rep.get()));
+  records::TransferJobList list;
+  if (!ParsePayload(rep->payload, &list)) return Status::DataLoss("unreadable transfer job list");
+  return list;
 }
 
 }  // namespace trajlib::client
