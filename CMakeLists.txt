@@ -31,6 +31,10 @@ find_package(nlohmann_json REQUIRED)
 find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)  # pictures (trajlib render)
+# The metrics endpoint (trajlib-server --metrics-port). Debian's libcpp-httplib-dev ships the
+# header with its implementation compiled into libcpp-httplib.so; its .pc file gives the
+# defines the library was built with, which the header's classes depend on.
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 find_package(mujoco REQUIRED)  # LittleDog world, maze hardware stand-in
 find_package(fcl REQUIRED)     # LittleDog virtual bumpers (appendix E)
 find_package(PCL 1.12 REQUIRED COMPONENTS common io filters kdtree)  # terrain scans

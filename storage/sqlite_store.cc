@@ -26,8 +26,8 @@
 
 #include "idl/segment_id.h"
 #include "storage/checksum.h"
-#include "storage/sqlite_handles.h"
 #include "storage/sqlite_check.h"
+#include "storage/sqlite_handles.h"
 
 namespace trajlib::storage {
 namespace {
@@ -371,6 +371,7 @@ class SqliteStore final : public Store {
   }
   StatusOr<records::VerifyReport> Verify() override { return VerifySqliteFile(path_); }
   std::string Describe() const override { return "sqlite:" + path_; }
+  StatusOr<uint64_t> SizeBytes() const override;
 
  private:
   // Runs `body` inside a transaction: committed when it returns ok, rolled back otherwise (and
@@ -592,6 +593,15 @@ Status SqliteStore::Initialize(const SqliteOptions& options) {
     TRAJLIB_RETURN_IF_ERROR(Migrate(static_cast<int>(version)));
   }
   return Status::Ok();
+}
+
+StatusOr<uint64_t> SqliteStore::SizeBytes() const {
+  if (path_ == ":memory:") return uint64_t{0};
+  std::error_code ec;
+  const uintmax_t db = std::filesystem::file_size(path_, ec);
+  if (ec) return Status::Io(Describe() + ": cannot tell its size: " + ec.message());
+  const uintmax_t wal = std::filesystem::file_size(path_ + "-wal", ec);
+  return static_cast<uint64_t>(db + (ec ? 0 : wal));
 }
 
 Status SqliteStore::CheckIntegrity() {

@@ -235,6 +235,11 @@ class Store {
 
   /// Where the store lives (a file path for SQLite), for logs and status replies.
   virtual std::string Describe() const = 0;
+
+  /// The store's size on disk, bytes: for SQLite the database file and its write-ahead log
+  /// (page_count * page_size once checkpointed, plus the log's frames). Reads only the files'
+  /// sizes: takes no lock and waits for no transaction. kIo when the database file is gone.
+  virtual StatusOr<uint64_t> SizeBytes() const = 0;
 };
 
 }  // namespace trajlib::storage

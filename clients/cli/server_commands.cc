@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <iostream>
+#include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -49,6 +50,106 @@ bool OneService(const std::vector<client::AnnouncedServer>& servers) {
                      [](const client::AnnouncedServer& s) { return s.shared_store; });
 }
 
+/// A server's metrics as the "metrics" object of `trajlib --json status`: the record's fields
+/// under its names, maps as objects.
+json MetricsJson(const records::ServerMetrics& m) {
+  json requests = json::object(), errors = json::object(), queues = json::array(),
+       not_served = json::array();
+  for (const auto& [service, n] : m.requests()) requests[service] = n;
+  for (const auto& [code, n] : m.errors()) errors[code] = n;
+  for (const records::PlannerQueue& q : m.planner_queues()) {
+    queues.push_back({{"service", q.service()},
+                      {"length", q.length()},
+                      {"max_last_minute", q.max_last_minute()}});
+  }
+  for (const records::LibraryNotServed& n : m.not_served()) {
+    not_served.push_back({{"name", n.name()}, {"reason", n.reason()}});
+  }
+  const records::PolicyLatency& l = m.policy_latency();
+  json j = {{"enabled", m.enabled()},
+            {"requests", requests},
+            {"errors", errors},
+            {"policy_latency",
+             {{"count", l.count()},
+              {"p50_s", l.p50_s()},
+              {"p90_s", l.p90_s()},
+              {"p99_s", l.p99_s()},
+              {"max_s", l.max_s()},
+              {"window_s", l.window_s()}}},
+            {"planner_queues", queues},
+            {"store_bytes", m.store_bytes()},
+            {"libraries_stored", m.libraries_stored()},
+            {"libraries_loaded", m.libraries_loaded()},
+            {"libraries_not_served", m.libraries_not_served()},
+            {"not_served", not_served}};
+  if (!m.store_error().empty()) j["store_error"] = m.store_error();
+  return j;
+}
+
+/// "12.3 us", "4.56 ms": a duration in seconds for a person.
+std::string Duration(double s) {
+  char buf[32];
+  if (s < 1e-3) {
+    std::snprintf(buf, sizeof buf, "%.1f us", s * 1e6);
+  } else if (s < 1) {
+    std::snprintf(buf, sizeof buf, "%.2f ms", s * 1e3);
+  } else {
+    std::snprintf(buf, sizeof buf, "%.2f s", s);
+  }
+  return buf;
+}
+
+/// The metrics in three lines: requests and errors; the policy time and the planner queues;
+/// the store and its libraries.
+void PrintMetrics(const records::ServerMetrics& m) {
+  if (!m.enabled()) {
+    std::printf("metrics: off (started with --no-metrics)\n");
+  } else {
+    const std::map<std::string, uint64_t> requests(m.requests().begin(), m.requests().end());
+    const std::map<std::string, uint64_t> errors(m.errors().begin(), m.errors().end());
+    std::string line = "requests:";
+    for (const auto& [service, n] : requests) {
+      if (n > 0) line += " " + service + " " + std::to_string(n) + ",";
+    }
+    if (line.back() == ',') line.pop_back();
+    if (line == "requests:") line += " none";
+    line += "; errors:";
+    for (const auto& [code, n] : errors) line += " " + code + " " + std::to_string(n) + ",";
+    if (line.back() == ',') line.pop_back();
+    if (errors.empty()) line += " none";
+    std::printf("%s\n", line.c_str());
+    const records::PolicyLatency& l = m.policy_latency();
+    line = "policy time in the server, last " + std::to_string(static_cast<int>(l.window_s())) +
+           " s: ";
+    if (l.count() == 0) {
+      line += "no queries";
+    } else {
+      line += Plural(l.count(), "query", "queries") + ", p50 " + Duration(l.p50_s()) + ", p90 " +
+              Duration(l.p90_s()) + ", p99 " + Duration(l.p99_s()) + ", max " + Duration(l.max_s());
+    }
+    line += "; planner queues:";
+    for (const records::PlannerQueue& q : m.planner_queues()) {
+      line += " " + q.service() + " " + std::to_string(q.length()) + " (max " +
+              std::to_string(q.max_last_minute()) + "),";
+    }
+    if (line.back() == ',') line.pop_back();
+    std::printf("%s\n", line.c_str());
+  }
+  if (!m.store_error().empty()) {
+    std::printf("store: %s\n", m.store_error().c_str());
+    return;
+  }
+  std::string line = "store " + std::to_string(m.store_bytes()) +
+                     " bytes; libraries: " + std::to_string(m.libraries_stored()) + " stored, " +
+                     std::to_string(m.libraries_loaded()) + " loaded, " +
+                     std::to_string(m.libraries_not_served()) + " not served";
+  for (int k = 0; k < m.not_served_size(); ++k) {
+    line += (k == 0 ? ": " : "; ") + m.not_served(k).name() + " (" + m.not_served(k).reason() + ")";
+  }
+  if (static_cast<uint64_t>(m.not_served_size()) < m.libraries_not_served()) line += "; ...";
+  std::printf("%s\n", line.c_str());
+}
+
 Status RunStatus(client::Client& client, bool as_json) {
   TRAJLIB_ASSIGN_OR_RETURN(std::vector<client::AnnouncedServer> servers, client.ListServers());
   const bool one_service = OneService(servers);
@@ -73,6 +174,7 @@ Status RunStatus(client::Client& client, bool as_json) {
       if (answer && answer->server_id == s.id) {
         row["libraries"] = answer->libraries;
         row["policy_queries"] = answer->policy_queries;
+        if (answer->has_metrics) row["metrics"] = MetricsJson(answer->metrics);
       }
       rows.push_back(std::move(row));
     }
@@ -84,6 +186,7 @@ Status RunStatus(client::Client& client, bool as_json) {
                 answer->store.c_str(), Plural(answer->libraries, "library", "libraries").c_str(),
                 answer->uptime_s,
                 Plural(answer->policy_queries, "policy query", "policy queries").c_str());
+    if (answer->has_metrics) PrintMetrics(answer->metrics);
   }
   size_t store_width = 5, host_width = 4;
   for (const client::AnnouncedServer& s : servers) {
@@ -165,7 +268,9 @@ Command StatusCommand(CLI::App& app) {
   Command c;
   c.app = app.add_subcommand("status",
                              "every server on the domain (id, store, host, pid, version, uptime), "
-                             "libraries and policy queries");
+                             "libraries and policy queries, and the answering server's metrics: "
+                             "requests per service, errors per code, policy time over the last "
+                             "minute, planner queues, store size, libraries not served");
   c.run = [](client::Client& client, bool as_json) { return RunStatus(client, as_json); };
   return c;
 }

@@ -250,6 +250,12 @@ StatusOr<ServerStatus> Client::GetStatus() {
   s.policy_queries = rep->policy_queries;
   s.store = std::string(dds::ViewString(rep->store));
   s.server_id = rep->server_id;
+  if (rep->metrics._length > 0) {
+    if (!ParsePayload(rep->metrics, &s.metrics)) {
+      return Status::DataLoss("the status reply's metrics do not parse");
+    }
+    s.has_metrics = true;
+  }
   return s;
 }
 

@@ -53,6 +53,10 @@ struct ServerStatus {
   uint64_t policy_queries = 0;
   std::string store;
   uint64_t server_id = 0;  ///< the answering server's AnnouncedServer::id (0: none announced)
+  /// What an operator watches (requests, errors, policy latency, queues, store, libraries);
+  /// has_metrics false for a server that reports none (an older one).
+  records::ServerMetrics metrics;
+  bool has_metrics = false;
 };
 
 /// A server as it announces itself on trajlib/servers (trajlib.idl ServerAnnounce).

@@ -3,7 +3,10 @@
 
 #include <dds/dds.h>
 
+#include <algorithm>
+#include <array>
 #include <atomic>
+#include <chrono>
 #include <condition_variable>
 #include <cstdint>
 #include <deque>
@@ -148,6 +151,13 @@ class RpcServer {
   /// Clients answered through a writer of their own.
   size_t routed_clients() const { return routes_->routes(); }
 
+  /// The requests waiting for a handler thread (kWorker with workers > 1; none otherwise).
+  struct Queue {
+    size_t length = 0;           ///< now
+    size_t max_last_minute = 0;  ///< the most waiting at once in the last 60 s (steady clock)
+  };
+  Queue Queued() const;
+
  private:
   RpcServer() : request_(S::RequestDescriptor()), reply_(S::ReplyDescriptor()), cache_(4096, 16) {}
   static void OnDataAvailable(dds_entity_t reader, void* arg);
@@ -194,6 +204,10 @@ class RpcServer {
   std::unordered_set<Key, KeyHash> in_hand_;            // guarded by mutex_ (pool only)
   std::deque<std::unique_ptr<Sample<Request>>> queue_;  // guarded by mutex_
   bool stopping_ = false;                               // guarded by mutex_
+  // The queue's largest length in each second, round robin: (second of the steady clock, most
+  // queued then); guarded by mutex_.
+  std::array<std::pair<int64_t, size_t>, 60> queue_peaks_{};
+  void NotePeakLocked(size_t length);
   std::atomic<uint64_t> handled_{0};
   std::atomic<uint64_t> duplicates_{0};
 };
@@ -354,6 +368,7 @@ void RpcServer<S>::WorkerLoop() {
             continue;
           }
           queue_.push_back(std::move(request));
+          NotePeakLocked(queue_.size());
         }
       }
       if (pool_.empty()) {
@@ -394,6 +409,33 @@ void RpcServer<S>::PoolLoop() {
     }
     Serve(std::move(request));
   }
+}
+
+template <typename S>
+void RpcServer<S>::NotePeakLocked(size_t length) {
+  const int64_t second = std::chrono::duration_cast<std::chrono::seconds>(
+                             std::chrono::steady_clock::now().time_since_epoch())
+                             .count();
+  auto& peak = queue_peaks_[static_cast<size_t>(second) % queue_peaks_.size()];
+  if (peak.first != second) peak = {second, 0};
+  peak.second = std::max(peak.second, length);
+}
+
+template <typename S>
+typename RpcServer<S>::Queue RpcServer<S>::Queued() const {
+  const int64_t second = std::chrono::duration_cast<std::chrono::seconds>(
+                             std::chrono::steady_clock::now().time_since_epoch())
+                             .count();
+  std::lock_guard<std::mutex> lock(mutex_);
+  Queue q;
+  q.length = queue_.size();
+  q.max_last_minute = q.length;
+  for (const auto& [at, most] : queue_peaks_) {
+    if (at > second - static_cast<int64_t>(queue_peaks_.size()) && at <= second) {
+      q.max_last_minute = std::max(q.max_last_minute, most);
+    }
+  }
+  return q;
 }
 
 template <typename S>

@@ -1,7 +1,7 @@
 # trajlib_service: DDS handlers (wire <-> core <-> storage), one per service, and the
 # trajlib-server executable.
 # May depend on: trajlib_dds, trajlib_storage, trajlib_core, trajlib_maze_planning,
-# trajlib_dog_planning, trajlib_dog_transfer, spdlog.
+# trajlib_dog_planning, trajlib_dog_transfer, spdlog, cpp-httplib (metrics_http.cc only).
 add_library(trajlib_service STATIC
   answers.cc
   answers.h
@@ -21,6 +21,12 @@ add_library(trajlib_service STATIC
   library_registry.cc
   library_registry.h
   lru_cache.h
+  metrics.cc
+  metrics.h
+  metrics_http.cc
+  metrics_http.h
+  metrics_text.cc
+  metrics_text.h
   policy_handler.cc
   policy_handler.h
   roles.cc
@@ -49,7 +55,7 @@ add_library(trajlib_service STATIC
 target_link_libraries(trajlib_service
   PUBLIC trajlib_dds trajlib_storage trajlib_core trajlib_maze_planning trajlib_dog_planning
          trajlib_dog_transfer
-  PRIVATE spdlog::spdlog)
+  PRIVATE spdlog::spdlog PkgConfig::HTTPLIB)
 trajlib_warnings(trajlib_service)
 
 add_executable(trajlib-server server_main.cc)

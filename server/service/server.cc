@@ -18,6 +18,8 @@
 #include "idl/dds/security.h"
 #include "idl/dds/server_announce.h"
 #include "idl/plural.h"
+#include "server/service/metrics_http.h"
+#include "server/service/metrics_text.h"
 #include "storage/sqlite_store.h"
 
 namespace trajlib::service {
@@ -30,6 +32,7 @@ struct Server::Impl {
   std::unique_ptr<dds::ServerDirectory> directory;  // the other servers on the domain
   std::unique_ptr<dds::ServerAnnouncer> announcer;  // this one, disposed when it is deleted
   std::vector<Services::Endpoint> endpoints;        // as Services::Serve returns them
+  std::unique_ptr<MetricsHttpServer> metrics_http;  // --metrics-port; reads services
   bool stopped = false;
   int store_lock = -1;  // an exclusive flock(2) on the store file, held while the server lives
   uint64_t server_id = 0;
@@ -138,6 +141,9 @@ Server::~Server() { Stop(); }
 StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& options) {
   if (!options.security.empty()) TRAJLIB_RETURN_IF_ERROR(dds::UseSecurity(options.security, true));
   auto impl = std::make_unique<Impl>();
+  if (options.metrics_port != 0) {
+    TRAJLIB_ASSIGN_OR_RETURN(impl->metrics_http, MetricsHttpServer::Bind(options.metrics_port));
+  }
   std::error_code ec;
   const bool existed = std::filesystem::exists(options.store_path, ec);
   const bool fresh = !existed || std::filesystem::file_size(options.store_path, ec) == 0;
@@ -171,6 +177,11 @@ StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& options) {
   TRAJLIB_ASSIGN_OR_RETURN(impl->endpoints,
                            impl->services->Serve(impl->participant.get(), options.planner_threads,
                                                  !options.security.empty()));
+  if (impl->metrics_http != nullptr) {
+    const StatusHandler* status = &impl->services->status();
+    impl->metrics_http->Serve([status] { return PrometheusText(status->Snapshot()); });
+    spdlog::info("metrics on http://127.0.0.1:{}/metrics", options.metrics_port);
+  }
   spdlog::info(
       "serving {} on DDS domain {}{}{}: {} loaded, {} per service, server id {}",
       impl->store->Describe(), options.domain, options.shared_store ? " (shared store)" : "",
@@ -182,6 +193,7 @@ StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& options) {
 void Server::Stop() {
   if (impl_ == nullptr || impl_->stopped) return;
   impl_->stopped = true;
+  impl_->metrics_http.reset();  // it reads the services: gone first
   impl_->services->StopPlanning();
   // The latest registered first, so the mutating services first: each finishes the request in
   // hand, so nothing acknowledged is lost and nothing half-applied remains. Policy queries go

@@ -27,6 +27,9 @@ struct ServerOptions {
   /// participant, and then checks the library and terrain requests by the role of their sender
   /// (roles.h).
   std::string security;
+  /// 1..65535: serve the metrics as Prometheus text on 127.0.0.1:metrics_port/metrics
+  /// (MetricsHttpServer: localhost only, no authentication); 0: no metrics endpoint.
+  uint16_t metrics_port = 0;
   /// How long Start listens for other servers on the domain before it goes on (kListenFor).
   std::chrono::milliseconds listen_for = kListenFor;
 
@@ -61,6 +64,7 @@ class Server {
   Server& operator=(const Server&) = delete;
   ~Server();
 
+  /// kUnavailable when metrics_port cannot be bound (first, before the store is opened);
   /// kIo / kDataLoss / kFailedPrecondition when the store cannot be opened or is locked by
   /// another server, kFailedPrecondition when another server serves the domain, a DDS error
   /// naming the call when the participant or an endpoint cannot be created.

@@ -103,6 +103,14 @@ int main(int argc, char** argv) {
                  "A*: inflation of the heuristic (1: admissible)")
       ->capture_default_str()
       ->check(CLI::Range(1.0, 100.0));
+  app.add_option("--metrics-port", options.metrics_port,
+                 "serve the metrics of `trajlib status --json` as Prometheus text on "
+                 "http://127.0.0.1:N/metrics (0: off). Localhost only: the endpoint has no "
+                 "authentication; scrape it from this host or through a tunnel")
+      ->capture_default_str();
+  // Only for measuring what counting costs (bench-policy-query --metrics-ab).
+  bool no_metrics = false;
+  app.add_flag("--no-metrics", no_metrics, "count no requests, errors or latency")->group("");
   bool exit_with_parent = false;
   app.add_flag("--exit-with-parent", exit_with_parent,
                "finish as on SIGTERM when the process that started this one ends (for programs "
@@ -120,6 +128,7 @@ int main(int argc, char** argv) {
     return e.get_exit_code();
   }
 
+  options.handlers.metrics = !no_metrics;
   spdlog::set_level(spdlog::level::from_str(log_level));
   spdlog::set_pattern("%Y-%m-%d %H:%M:%S.%e %^%l%$ trajlib-server: %v");
   if (!config.empty()) {

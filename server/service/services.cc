@@ -1,6 +1,10 @@
 // Every service the server answers.
 #include "server/service/services.h"
 
+#include <chrono>
+#include <exception>
+#include <string_view>
+#include <type_traits>
 #include <utility>
 
 #include "idl/dds/rpc_server.h"
@@ -28,11 +32,12 @@ dds::Admission<trajlib_TerrainRequest> RoleAdmission<dds::TerrainService>() {
 }  // namespace
 
 Services::Services(storage::Store* store, LibraryRegistry* registry, const HandlerOptions& options)
-    : libraries_(store, registry) {
+    : metrics_(options.metrics), libraries_(store, registry) {
   // One line per service. The policy service first: the server stops services in the reverse
   // order, and policy queries go on until the end.
   policy_ = Register<PolicyHandler>(&libraries_);
-  status_ = Register<StatusHandler>(&libraries_, policy_, options.status);
+  policy_index_ = 0;  // the first service added to metrics_
+  status_ = Register<StatusHandler>(&libraries_, policy_, &metrics_, options.status);
   library_ = Register<LibraryHandler>(&libraries_);
   trajectories_ = Register<TrajectoriesHandler>(&libraries_);
   feedback_ = Register<FeedbackHandler>(&libraries_, options.feedback);
@@ -49,27 +54,84 @@ Services::Services(storage::Store* store, LibraryRegistry* registry, const Handl
 
 Services::~Services() = default;
 
+template <typename H>
+void Services::Counted(H* h, Metrics* metrics, size_t index,
+                       const typename H::Service::Request& req, typename H::Service::Reply* rep) {
+  if (!metrics->enabled()) {
+    h->Handle(req, rep);
+    return;
+  }
+  try {
+    if constexpr (std::is_same_v<H, PolicyHandler>) {
+      const int64_t begin = Metrics::NowNs();
+      h->Handle(req, rep);
+      const int64_t end = Metrics::NowNs();
+      metrics->RecordPolicy(static_cast<uint64_t>(end - begin), end);
+    } else {
+      h->Handle(req, rep);
+    }
+  } catch (...) {
+    metrics->Count(index, static_cast<int32_t>(StatusCode::kInternal));
+    throw;
+  }
+  metrics->Count(index, rep->status);
+}
+
+void Services::HandlePolicy(const trajlib_PolicyRequest& req, trajlib_PolicyReply* rep) {
+  Counted(policy_, &metrics_, policy_index_, req, rep);
+}
+
+namespace {
+
+// "policy" of "trajlib/policy/request": a service's name in the metrics.
+std::string_view ServiceName(std::string_view request_topic) {
+  std::string_view name = request_topic;
+  name.remove_prefix(std::string_view("trajlib/").size());
+  name.remove_suffix(std::string_view("/request").size());
+  return name;
+}
+
+}  // namespace
+
 template <typename H, typename... Args>
 H* Services::Register(Args&&... args) {
   auto handler = std::make_shared<H>(std::forward<Args>(args)...);
   H* h = handler.get();
   handlers_.push_back(std::move(handler));
-  servers_.push_back(
-      [h](dds_entity_t participant, size_t planner_threads, bool by_role) -> StatusOr<Endpoint> {
-        using S = typename H::Service;
-        using RpcServer = dds::RpcServer<S>;
-        static_assert(!S::kByRole || H::kDispatch != Dispatch::kInline,
-                      "requests checked by role are answered on a worker");
-        const auto mode =
-            H::kDispatch == Dispatch::kInline ? RpcServer::Mode::kInline : RpcServer::Mode::kWorker;
-        const size_t threads = H::kDispatch == Dispatch::kPlanner ? planner_threads : 1;
-        TRAJLIB_ASSIGN_OR_RETURN(
-            std::unique_ptr<RpcServer> server,
-            RpcServer::Create(
-                participant, mode, [h](const auto& req, auto* rep) { h->Handle(req, rep); },
-                threads, by_role ? RoleAdmission<S>() : dds::Admission<typename S::Request>{}));
-        return Endpoint(std::move(server));
+  const size_t index = metrics_.AddService(ServiceName(H::Service::kRequestTopic));
+  servers_.push_back([h, index, metrics = &metrics_](dds_entity_t participant,
+                                                     size_t planner_threads,
+                                                     bool by_role) -> StatusOr<Endpoint> {
+    using S = typename H::Service;
+    using RpcServer = dds::RpcServer<S>;
+    static_assert(!S::kByRole || H::kDispatch != Dispatch::kInline,
+                  "requests checked by role are answered on a worker");
+    const auto mode =
+        H::kDispatch == Dispatch::kInline ? RpcServer::Mode::kInline : RpcServer::Mode::kWorker;
+    const size_t threads = H::kDispatch == Dispatch::kPlanner ? planner_threads : 1;
+    TRAJLIB_ASSIGN_OR_RETURN(
+        std::unique_ptr<RpcServer> server,
+        RpcServer::Create(
+            participant, mode,
+            [h, index, metrics](const auto& req, auto* rep) {
+              Counted(h, metrics, index, req, rep);
+            },
+            threads, by_role ? RoleAdmission<S>() : dds::Admission<typename S::Request>{}));
+    if constexpr (H::kDispatch != Dispatch::kPlanner) {
+      return Endpoint(std::move(server));
+    } else {
+      // Its queue is reported until the endpoint goes: cleared before the server is.
+      RpcServer* raw = server.release();
+      metrics->SetQueue(index, [raw] {
+        const typename RpcServer::Queue q = raw->Queued();
+        return QueueDepth{q.length, q.max_last_minute};
       });
+      return Endpoint(raw, [metrics, index](void* p) {
+        metrics->ClearQueue(index);
+        delete static_cast<RpcServer*>(p);
+      });
+    }
+  });
   return h;
 }
 

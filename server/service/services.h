@@ -16,6 +16,7 @@
 #include "server/service/libraries.h"
 #include "server/service/library_handler.h"
 #include "server/service/library_registry.h"
+#include "server/service/metrics.h"
 #include "server/service/policy_handler.h"
 #include "server/service/status_handler.h"
 #include "server/service/store_handler.h"
@@ -35,6 +36,10 @@ struct HandlerOptions {
   GrowOptions grow;
   FootstepOptions footstep;
   TransferServiceOptions transfer;
+  /// Count requests per service, errors per status code and the policy service time (Metrics).
+  /// Off only to measure what the counting costs (bench-policy-query --metrics-ab); the status
+  /// reply's metrics then say `enabled: false` and hold no counts.
+  bool metrics = true;
 };
 
 /// Owns one handler per service and the LibraryState they share. Tests call the handlers
@@ -53,6 +58,11 @@ class Services {
   Services& operator=(const Services&) = delete;
   ~Services();
 
+  /// A policy query handled as the served policy endpoint handles it: PolicyHandler::Handle,
+  /// counted in metrics() with its reply's status and its service time. Lock-free; allocates
+  /// nothing unless the handler does (an error reply). What tests of the hot path call.
+  void HandlePolicy(const trajlib_PolicyRequest& req, trajlib_PolicyReply* rep);
+
   /// Loads every library of the store into memory (LibraryState::LoadAll); returns how many.
   size_t LoadAll() { return libraries_.LoadAll(); }
   /// Ends every plan in progress and every later one at once (LibraryState::StopPlanning).
@@ -69,6 +79,7 @@ class Services {
                                         bool by_role = false);
 
   LibraryState& libraries() { return libraries_; }
+  const Metrics& metrics() const { return metrics_; }
   PolicyHandler& policy() { return *policy_; }
   StatusHandler& status() { return *status_; }
   LibraryHandler& library() { return *library_; }
@@ -86,7 +97,15 @@ class Services {
   /// Builds handler H from `args`, keeps it and adds it to the services Serve serves.
   template <typename H, typename... Args>
   H* Register(Args&&... args);
+  /// `h` handles `req`; then the request is counted as service `index`'s in `metrics` by its
+  /// reply's status (an exception escaping `h` as kInternal, and rethrown), and a policy
+  /// query's service time is recorded (steady clock). Only Handle when metrics are off.
+  template <typename H>
+  static void Counted(H* h, Metrics* metrics, size_t index, const typename H::Service::Request& req,
+                      typename H::Service::Reply* rep);
 
+  Metrics metrics_;  // before the handlers, which count in it
+  size_t policy_index_ = Metrics::kMaxServices;
   LibraryState libraries_;
   TransferJobs transfer_jobs_;
   TerrainObservers terrain_observers_;

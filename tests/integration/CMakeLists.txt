@@ -1,6 +1,7 @@
 # Integration tests run the real trajlib-server and trajlib executables.
 trajlib_test(integration_tests SOURCES server_test.cc servers_test.cc security_test.cc
-             LIBS trajlib_client trajlib_dds nlohmann_json::nlohmann_json)
+             metrics_test.cc
+             LIBS trajlib_client trajlib_dds nlohmann_json::nlohmann_json PkgConfig::HTTPLIB)
 add_dependencies(integration_tests trajlib-server trajlib)
 # Backup under load and verification: the server, a second server on the copy, the CLI, and
 # copies damaged with SQLite's API.

@@ -87,17 +87,19 @@ class HandlersTest : public ::testing::Test {
 
   // Operator-new calls of 1,000 policy queries on `lib` from `state` with its x swept, after
   // one query that warms the reply (its action buffer is sized once). *rep: the last reply.
+  // Each query is handled as the served endpoint handles it: counted in the metrics, its
+  // service time recorded (Services::HandlePolicy).
   size_t QueryAllocations(const std::string& lib, const std::vector<double>& state,
                           Sample<trajlib_PolicyReply>* rep) {
     Sample<trajlib_PolicyRequest> req(&trajlib_PolicyRequest_desc);
     dds::CopyString(req->library, lib);
     dds::AssignSequence(req->state, state.data(), static_cast<uint32_t>(state.size()));
-    services_->policy().Handle(*req, rep->get());
+    services_->HandlePolicy(*req, rep->get());
     EXPECT_EQ((*rep)->status, trajlib_StatusOk) << (*rep)->error;
     const size_t before = g_allocations;
     for (int i = 0; i < 1000; ++i) {
       req->state._buffer[0] = 0.0001 * i;
-      services_->policy().Handle(*req, rep->get());
+      services_->HandlePolicy(*req, rep->get());
     }
     return g_allocations - before;
   }
@@ -116,6 +118,70 @@ TEST_F(HandlersTest, PolicyQueryAllocatesNothing) {
   EXPECT_EQ(rep->action._length, 2u);
   EXPECT_EQ(SegmentTrajectory(rep->segment), 8u);  // y = 0.07 is trajectory k = 7, id 8
   EXPECT_EQ(services_->policy().policy_queries(), 1001u);
+  // With the metrics on (the default): every query counted and timed.
+  ASSERT_TRUE(services_->metrics().enabled());
+  const records::ServerMetrics m = services_->metrics().Snapshot(Metrics::NowNs());
+  EXPECT_EQ(m.requests().at("policy"), 1001u);
+  EXPECT_TRUE(m.errors().empty());
+  EXPECT_EQ(m.policy_latency().count(), 1001u);
+  EXPECT_GT(m.policy_latency().max_s(), 0);
+}
+
+TEST_F(HandlersTest, StatusReportsRequestsErrorsStoreAndLibrariesNotServed) {
+  ASSERT_EQ(Import("lib", 2), trajlib_StatusOk);
+  ASSERT_EQ(Import("other", 2), trajlib_StatusOk);
+  Sample<trajlib_PolicyRequest> req(&trajlib_PolicyRequest_desc);
+  Sample<trajlib_PolicyReply> rep(&trajlib_PolicyReply_desc);
+  dds::CopyString(req->library, "nosuch");
+  const double state[4] = {0, 0, 0, 0};
+  dds::AssignSequence(req->state, state, 4);
+  services_->HandlePolicy(*req, rep.get());
+  EXPECT_EQ(rep->status, trajlib_StatusNotFound);
+  // "other" is stored but not in memory: one never loaded, one that failed to load.
+  registry_->Erase("other");
+  registry_->Erase("lib");
+  registry_->PutLoadError("lib", Status::DataLoss("trajectory 1 is damaged"));
+
+  Sample<trajlib_StatusRequest> sreq(&trajlib_StatusRequest_desc);
+  Sample<trajlib_StatusReply> srep(&trajlib_StatusReply_desc);
+  services_->status().Handle(*sreq, srep.get());
+  ASSERT_EQ(srep->status, trajlib_StatusOk) << srep->error;
+  records::ServerMetrics m;
+  ASSERT_TRUE(dds::ParsePayload(srep->metrics, &m));
+  EXPECT_TRUE(m.enabled());
+  EXPECT_EQ(m.requests().at("policy"), 1u);
+  EXPECT_EQ(m.errors().at("NOT_FOUND"), 1u);
+  EXPECT_EQ(m.policy_latency().count(), 1u);
+  EXPECT_EQ(m.store_bytes(), std::filesystem::file_size(dir_.path() + "/store.db") +
+                                 (std::filesystem::exists(dir_.path() + "/store.db-wal")
+                                      ? std::filesystem::file_size(dir_.path() + "/store.db-wal")
+                                      : 0));
+  EXPECT_GT(m.store_bytes(), 0u);
+  EXPECT_EQ(m.libraries_stored(), 2u);
+  EXPECT_EQ(m.libraries_loaded(), 0u);
+  EXPECT_EQ(m.libraries_not_served(), 2u);
+  ASSERT_EQ(m.not_served_size(), 2);
+  EXPECT_EQ(m.not_served(0).name(), "lib");
+  EXPECT_EQ(m.not_served(0).reason(), "DATA_LOSS: trajectory 1 is damaged");
+  EXPECT_EQ(m.not_served(1).name(), "other");
+  EXPECT_EQ(m.not_served(1).reason(), "not loaded");
+  // The handlers called directly (the library imports above) are not counted: only what the
+  // served endpoints and HandlePolicy handle.
+  EXPECT_EQ(m.requests().at("library"), 0u);
+}
+
+TEST_F(HandlersTest, MetricsOffCountNothing) {
+  HandlerOptions off;
+  off.metrics = false;
+  services_ = std::make_unique<Services>(store_.get(), registry_.get(), off);
+  services_->LoadAll();
+  ASSERT_EQ(Import("lib", 20), trajlib_StatusOk);
+  Sample<trajlib_PolicyReply> rep(&trajlib_PolicyReply_desc);
+  EXPECT_EQ(QueryAllocations("lib", {0.051, 0.07, 0.0, 0.0}, &rep), 0u);
+  const records::ServerMetrics m = services_->metrics().Snapshot(Metrics::NowNs());
+  EXPECT_FALSE(m.enabled());
+  EXPECT_EQ(m.requests().at("policy"), 0u);
+  EXPECT_EQ(m.policy_latency().count(), 0u);
 }
 
 records::PolicyTracking MazePd(double kp, double kd) {
