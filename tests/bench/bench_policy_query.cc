@@ -67,6 +67,8 @@ struct Options {
   std::string slow_calls;         // --slow-calls: append every call over 1 ms to this file
   std::string security;           // --security: a make-certs PKI folder (see RunSecured)
   int security_rounds = 6;        // rounds of the secured comparison, each case on and off
+  bool metrics_ab = false;        // --metrics-ab: metrics on against off (see RunMetricsAb)
+  int metrics_rounds = 6;         // rounds of that comparison, each case on and off
   WorkerOptions worker;           // set: run as one client process of a case
 };
 
@@ -809,6 +811,99 @@ SecuredComparison RunSecured(const Options& opt, const std::string& server_path,
   return r;
 }
 
+/// The policy round trip with the server's metrics on against off, in one run (--metrics-ab).
+struct MetricsComparison {
+  std::vector<CaseResult> off, on;  // one per round
+  // Medians over the rounds.
+  double off_p50_us = 0, off_p99_us = 0, on_p50_us = 0, on_p99_us = 0;
+  double off_mean_us = 0, on_mean_us = 0;
+  double off_server_cpu_us = 0, on_server_cpu_us = 0;  // server CPU per call
+  uint64_t lost = 0, errors = 0;                       // both sides
+};
+
+/// Starts two fresh servers on copies of the store, `on_store` with the metrics on (the
+/// default) on `on_domain` and `off_store` with --no-metrics on `off_domain`, and runs "1 flat
+/// out" on `lib` opt.metrics_rounds times against each, alternating (off on, on off, ...),
+/// `seconds` each, one client each. Both are new processes with the same history, so that only
+/// the counting differs.
+MetricsComparison RunMetricsAb(const Options& opt, const std::string& server_path,
+                               const std::string& on_store, const std::string& off_store,
+                               uint32_t on_domain, uint32_t off_domain, const LibrarySetup& lib,
+                               double seconds) {
+  struct Side {
+    ChildProcess server;
+    uint32_t domain = 0;
+    dds::Entity participant;
+    std::vector<std::unique_ptr<PolicyClient>> clients;
+  };
+  auto start = [&](const std::string& store, uint32_t domain, bool metrics) {
+    std::fprintf(stderr, "starting %s with metrics %s on domain %u...\n", server_path.c_str(),
+                 metrics ? "on" : "off", domain);
+    std::vector<std::string> args = {
+        server_path, "--store", store, "--domain", std::to_string(domain), "--log-level", "warn"};
+    if (!metrics) args.push_back("--no-metrics");
+    auto side = std::make_unique<Side>(Side{ChildProcess::Spawn(args, 2), domain, {}, {}});
+    auto participant = dds::CreateParticipant(domain);
+    if (!participant.ok()) throw std::runtime_error(participant.status().ToString());
+    side->participant = std::move(participant).value();
+    side->clients = MakeClients(side->participant.get(), 1);
+    return side;
+  };
+  std::unique_ptr<Side> on = start(on_store, on_domain, true);
+  std::unique_ptr<Side> off = start(off_store, off_domain, false);
+  const Case c{"1 flat out", 1, 0};
+  for (Side* side : {on.get(), off.get()}) {
+    const auto t0 = Clock::now();
+    while (!side->clients[0]->WaitForServer(200ms).ok()) {
+      CheckInterrupted();
+      if (!side->server.Alive())
+        throw std::runtime_error("a trajlib-server of --metrics-ab exited");
+      if (SecondsSince(t0) > 180) throw std::runtime_error("a trajlib-server did not appear");
+    }
+    // Each side warmed up once, unmeasured (the library is loaded, the caches warm).
+    (void)RunCase(opt, side->domain, side->server.pid(), side->participant.get(), side->clients,
+                  lib, c, 1.0, opt.seed);
+  }
+  MetricsComparison r;
+  for (int round = 0; round < opt.metrics_rounds; ++round) {
+    for (int k = 0; k < 2; ++k) {
+      const bool metrics_on = (round % 2 == 0) == (k == 1);
+      Side* side = metrics_on ? on.get() : off.get();
+      std::fprintf(stderr, "%s: 1 flat out, metrics %s (round %d)...\n", lib.name.c_str(),
+                   metrics_on ? "on" : "off", round + 1);
+      const uint64_t seed = opt.seed ^ (static_cast<uint64_t>(round) + 1) * 7727;
+      CaseResult cr = RunCase(opt, side->domain, side->server.pid(), side->participant.get(),
+                              side->clients, lib, c, seconds, seed);
+      r.lost += cr.lost;
+      r.errors += cr.errors;
+      (metrics_on ? r.on : r.off).push_back(std::move(cr));
+      CheckInterrupted();
+    }
+  }
+  auto medians = [](const std::vector<CaseResult>& rounds, double* p50, double* p99, double* mean,
+                    double* cpu) {
+    std::vector<double> a, b, m, u;
+    for (const CaseResult& x : rounds) {
+      a.push_back(x.latency.p50_ns / 1e3);
+      b.push_back(x.latency.p99_ns / 1e3);
+      m.push_back(x.latency.mean_ns / 1e3);
+      u.push_back(x.server_cpu_us);
+    }
+    *p50 = Median(a);
+    *p99 = Median(b);
+    *mean = Median(m);
+    *cpu = Median(u);
+  };
+  medians(r.off, &r.off_p50_us, &r.off_p99_us, &r.off_mean_us, &r.off_server_cpu_us);
+  medians(r.on, &r.on_p50_us, &r.on_p99_us, &r.on_mean_us, &r.on_server_cpu_us);
+  for (Side* side : {on.get(), off.get()}) {
+    side->clients.clear();
+    side->participant.Reset();
+    (void)side->server.Stop();
+  }
+  return r;
+}
+
 // ---- output -------------------------------------------------------------------------------------
 
 json ToJson(const LatencySummary& s) {
@@ -943,6 +1038,13 @@ int Run(const Options& opt) {
   // The secured comparison's server gets a copy of the store (one server per store).
   const std::string secured_store = (tmp.path() / "store-secured.db").string();
   if (!opt.security.empty()) std::filesystem::copy_file(store_path, secured_store);
+  // And the metrics comparison's two servers, a copy each.
+  const std::string metrics_on_store = (tmp.path() / "store-metrics-on.db").string();
+  const std::string metrics_off_store = (tmp.path() / "store-metrics-off.db").string();
+  if (opt.metrics_ab) {
+    std::filesystem::copy_file(store_path, metrics_on_store);
+    std::filesystem::copy_file(store_path, metrics_off_store);
+  }
 
   // ---- the server
   std::fprintf(stderr, "starting %s on domain %u...\n", server_path.c_str(), domain);
@@ -1072,6 +1174,12 @@ int Run(const Options& opt) {
     secured = RunSecured(opt, server_path, secured_store, std::max(domain, perf_domain) + 1, domain,
                          server.pid(), participant->get(), clients, libs.front(), seconds);
   }
+  MetricsComparison metrics;
+  if (opt.metrics_ab) {
+    const uint32_t first = std::max(domain, perf_domain) + (opt.security.empty() ? 1 : 2);
+    metrics = RunMetricsAb(opt, server_path, metrics_on_store, metrics_off_store, first, first + 1,
+                           libs.front(), seconds);
+  }
   clients.clear();
   participant->Reset();
   const int server_status = server.Stop();
@@ -1183,6 +1291,24 @@ int Run(const Options& opt) {
                  ", errors %" PRIu64 " with security on\n\n",
                  secured.on_p50_us / secured.off_p50_us, secured.on_p99_us / secured.off_p99_us,
                  secured.lost, secured.errors);
+  }
+
+  if (opt.metrics_ab) {
+    std::fprintf(out,
+                 "metrics on against off (%s, \"1 flat out\", %zu rounds of %.2f s each way, "
+                 "alternating, two fresh servers; medians over the rounds)\n",
+                 libs.front().name.c_str(), metrics.off.size(), seconds);
+    std::fprintf(
+        out, "  off: p50 %7.1f us  p99 %7.1f us  mean %7.1f us  server cpu %5.1f us/call\n",
+        metrics.off_p50_us, metrics.off_p99_us, metrics.off_mean_us, metrics.off_server_cpu_us);
+    std::fprintf(
+        out, "  on:  p50 %7.1f us  p99 %7.1f us  mean %7.1f us  server cpu %5.1f us/call\n",
+        metrics.on_p50_us, metrics.on_p99_us, metrics.on_mean_us, metrics.on_server_cpu_us);
+    std::fprintf(out,
+                 "  on/off: p50 %.3fx, p99 %.3fx, mean %.3fx (target: within 5 %%); lost %" PRIu64
+                 ", errors %" PRIu64 "\n\n",
+                 metrics.on_p50_us / metrics.off_p50_us, metrics.on_p99_us / metrics.off_p99_us,
+                 metrics.on_mean_us / metrics.off_mean_us, metrics.lost, metrics.errors);
   }
 
   // The behaviour library against the step library of the same steps, case by case: the
@@ -1387,6 +1513,32 @@ int Run(const Options& opt) {
                        {"lost_on", secured.lost},
                        {"errors_on", secured.errors}};
     }
+    if (opt.metrics_ab) {
+      json rounds = json::array();
+      for (size_t k = 0; k < metrics.off.size(); ++k) {
+        rounds.push_back({{"off", ToJson(metrics.off[k].latency)},
+                          {"on", ToJson(metrics.on[k].latency)},
+                          {"off_server_cpu_us_per_call", metrics.off[k].server_cpu_us},
+                          {"on_server_cpu_us_per_call", metrics.on[k].server_cpu_us}});
+      }
+      j["metrics"] = {{"library", libs.front().name},
+                      {"case", "1 flat out"},
+                      {"round_s", seconds},
+                      {"rounds", rounds},
+                      {"off_p50_us", metrics.off_p50_us},
+                      {"off_p99_us", metrics.off_p99_us},
+                      {"off_mean_us", metrics.off_mean_us},
+                      {"on_p50_us", metrics.on_p50_us},
+                      {"on_p99_us", metrics.on_p99_us},
+                      {"on_mean_us", metrics.on_mean_us},
+                      {"off_server_cpu_us_per_call", metrics.off_server_cpu_us},
+                      {"on_server_cpu_us_per_call", metrics.on_server_cpu_us},
+                      {"p50_ratio", metrics.on_p50_us / metrics.off_p50_us},
+                      {"p99_ratio", metrics.on_p99_us / metrics.off_p99_us},
+                      {"mean_ratio", metrics.on_mean_us / metrics.off_mean_us},
+                      {"lost", metrics.lost},
+                      {"errors", metrics.errors}};
+    }
     j["server_exit_clean"] = server_clean;
     j["total_s"] = SecondsSince(t_begin);
     std::printf("%s\n", j.dump(2).c_str());
@@ -1426,6 +1578,14 @@ int main(int argc, char** argv) {
                  "first library against a second server with DDS Security on (DIR/server, the "
                  "client DIR/robot), alternating with this one, and report on against off");
   app.add_option("--security-rounds", opt.security_rounds,
+                 "rounds of that comparison, each one case on and one off")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100));
+  app.add_flag("--metrics-ab", opt.metrics_ab,
+               "also start two fresh servers on copies of the store, one with its metrics on "
+               "(the default) and one with --no-metrics, and run \"1 flat out\" on the first "
+               "library against each, alternating, and report on against off");
+  app.add_option("--metrics-rounds", opt.metrics_rounds,
                  "rounds of that comparison, each one case on and one off")
       ->capture_default_str()
       ->check(CLI::Range(1, 100));

@@ -368,6 +368,19 @@ TEST_F(CliJsonTest, EveryClientCommandPrintsOneDocumentOnSuccessAndOnError) {
   EXPECT_TRUE(last["trajlib search"]["found"].get<bool>()) << last["trajlib search"];
   EXPECT_EQ(last["trajlib query"]["segment"],
             json({{"id", std::to_string(1ull << 32)}, {"trajectory", 1}, {"step", 0}}));
+  // The answering server's metrics, as far as the commands before `status` made them: the
+  // policy query of `trajlib query`, the errors of the failed commands among them.
+  const json& metrics = last["trajlib status"].at(0).at("metrics");
+  EXPECT_TRUE(metrics.at("enabled").get<bool>()) << metrics;
+  EXPECT_GE(metrics.at("requests").at("policy").get<uint64_t>(), 1u) << metrics;
+  EXPECT_GE(metrics.at("requests").at("library").get<uint64_t>(), 1u) << metrics;
+  EXPECT_GE(metrics.at("errors").at("NOT_FOUND").get<uint64_t>(), 1u) << metrics;
+  EXPECT_GE(metrics.at("errors").at("ALREADY_EXISTS").get<uint64_t>(), 1u) << metrics;
+  EXPECT_GE(metrics.at("policy_latency").at("count").get<uint64_t>(), 1u) << metrics;
+  EXPECT_GT(metrics.at("store_bytes").get<uint64_t>(), 0u) << metrics;
+  EXPECT_GE(metrics.at("libraries_loaded").get<uint64_t>(), 1u) << metrics;
+  EXPECT_EQ(metrics.at("libraries_not_served"), 0) << metrics;
+  EXPECT_TRUE(metrics.at("planner_queues").is_array()) << metrics;
   // A usage error that names no command is reported the same way.
   const ProgramRun r = testing::RunProgram(d, "trajlib", "--json bogus");
   EXPECT_EQ(r.code, 1);

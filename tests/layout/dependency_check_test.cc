@@ -69,6 +69,7 @@ const std::vector<External>& Externals() {
       {"nlohmann_json", {"nlohmann_json::nlohmann_json"}, {"nlohmann/"}},
       {"Threads", {"Threads::Threads"}, {}},
       {"Cairo", {"PkgConfig::CAIRO"}, {"cairo.h", "cairo-"}},
+      {"cpp-httplib", {"PkgConfig::HTTPLIB"}, {"httplib.h"}},
       {"MuJoCo", {"mujoco::mujoco"}, {"mujoco/"}},
       {"FCL", {"fcl"}, {"fcl/"}},
       {"PCL", {"pcl_*"}, {"pcl/"}},
