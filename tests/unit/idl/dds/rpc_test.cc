@@ -225,6 +225,50 @@ TEST_F(RpcTest, WorkersHandleRequestsConcurrently) {
   }
 }
 
+// The pool's queue: requests waiting while every worker is busy, now and at most in the minute.
+TEST_F(RpcTest, TheWorkerPoolReportsItsQueue) {
+  std::atomic<int> entered{0};
+  std::atomic<bool> release{false};
+  auto server = RpcServer<StatusService>::Create(
+      server_participant_.get(), RpcServer<StatusService>::Mode::kWorker,
+      [&](const trajlib_StatusRequest&, trajlib_StatusReply* rep) {
+        ++entered;
+        while (!release.load()) std::this_thread::sleep_for(1ms);
+        SetReplyStatus(rep, Status::Ok());
+      },
+      2);
+  ASSERT_TRUE(server.ok()) << server.status().ToString();
+  EXPECT_EQ((*server)->Queued().length, 0u);
+  std::vector<std::unique_ptr<RpcClient<StatusService>>> clients;
+  ASSERT_NO_FATAL_FAILURE(ConnectStatusClients(5, &clients));
+  std::atomic<int> answered{0};
+  std::vector<std::thread> threads;
+  for (auto& c : clients) {
+    threads.emplace_back([&answered, client = c.get()] {
+      Sample<trajlib_StatusRequest> req(&trajlib_StatusRequest_desc);
+      Sample<trajlib_StatusReply> rep(&trajlib_StatusReply_desc);
+      CallOptions opts;
+      opts.first_attempt = 20s;  // no retries
+      opts.deadline = 20s;
+      if (client->Call(req.get(), rep.get(), opts).ok() && rep->status == 0) ++answered;
+    });
+  }
+  // Two in hand, three waiting.
+  const auto until = std::chrono::steady_clock::now() + 10s;
+  while (((*server)->Queued().length < 3 || entered.load() < 2) &&
+         std::chrono::steady_clock::now() < until) {
+    std::this_thread::sleep_for(5ms);
+  }
+  EXPECT_EQ(entered.load(), 2);
+  EXPECT_EQ((*server)->Queued().length, 3u);
+  EXPECT_EQ((*server)->Queued().max_last_minute, 3u);
+  release = true;
+  for (std::thread& t : threads) t.join();
+  EXPECT_EQ(answered.load(), 5);
+  EXPECT_EQ((*server)->Queued().length, 0u);
+  EXPECT_EQ((*server)->Queued().max_last_minute, 3u);  // the minute remembers
+}
+
 // With several workers, a request retried while its first copy is being handled is not handled
 // again, mutation or not; the first copy's reply answers the client.
 TEST_F(RpcTest, RetryOfARequestInHandIsNotHandledTwice) {
