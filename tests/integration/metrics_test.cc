@@ -8,6 +8,7 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <csignal>
 #include <cstdint>
 #include <filesystem>
@@ -15,6 +16,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "clients/common/client.h"
@@ -178,18 +180,44 @@ TEST_F(MetricsTest, StatusAndTheMetricsEndpointShowTheQueriesAndErrors) {
       << human.out;
 }
 
-TEST_F(MetricsTest, AMetricsPortInUseIsAStartupError) {
-  const std::string log = dir_.path() + "/second.log";
-  testing::ServerProcess second(dir_.path() + "/second.db", domain_ + 1, log,
-                                {"--metrics-port", std::to_string(port_)});
-  ASSERT_TRUE(second.Start());
-  EXPECT_EQ(second.Wait(), 1);
-  EXPECT_NE(testing::Slurp(log).find("trajlib-server: UNAVAILABLE: --metrics-port: cannot listen "
-                                     "on 127.0.0.1:" +
-                                     std::to_string(port_) + ": Address already in use"),
-            std::string::npos)
-      << testing::Slurp(log);
-  EXPECT_FALSE(std::filesystem::exists(dir_.path() + "/second.db"));  // refused before the store
+// The port is held here by a listening socket of this test's own, so that the refusal does not
+// depend on another server having started.
+TEST(MetricsPortTest, AMetricsPortInUseIsAStartupError) {
+  testing::TempDir dir;
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  ASSERT_GE(fd, 0);
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  addr.sin_port = 0;
+  ASSERT_EQ(::bind(fd, reinterpret_cast<const sockaddr*>(&addr), sizeof addr), 0);
+  ASSERT_EQ(::listen(fd, 1), 0);
+  socklen_t len = sizeof addr;
+  ASSERT_EQ(::getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &len), 0);
+  const uint16_t port = ntohs(addr.sin_port);
+  const std::string log = dir.path() + "/server.log";
+  testing::ServerProcess server(dir.path() + "/store.db", testing::PrivateDomainId(), log,
+                                {"--metrics-port", std::to_string(port)});
+  ASSERT_TRUE(server.Start());
+  // It refuses before it opens the store or joins DDS: at once, not after its 1 s of listening.
+  const std::string refusal =
+      "trajlib-server: UNAVAILABLE: --metrics-port: cannot listen on "
+      "127.0.0.1:" +
+      std::to_string(port) + ": Address already in use";
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (testing::Slurp(log).find(refusal) == std::string::npos &&
+         std::chrono::steady_clock::now() < until) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  const bool refused = testing::Slurp(log).find(refusal) != std::string::npos;
+  EXPECT_TRUE(refused) << testing::Slurp(log);
+  if (refused) {
+    EXPECT_EQ(server.Wait(), 1);
+  } else {
+    server.Stop(SIGKILL);
+  }
+  ::close(fd);
+  EXPECT_FALSE(std::filesystem::exists(dir.path() + "/store.db"));  // refused before the store
 }
 
 }  // namespace
