@@ -26,7 +26,7 @@ trajlib_test(cli_json_integration_tests SOURCES cli_json_test.cc
 add_dependencies(cli_json_integration_tests trajlib-server trajlib trajlib-maze trajlib-dog
                  exp-dp-library exp-dp-transfer exp-maze-compare exp-dog-rocks exp-dog-table31
                  exp-maze-learning exp-maze-sweep exp-dog-gap exp-dog-barrier exp-demos
-                 exp-transfer exp-faults)
+                 exp-transfer exp-faults exp-transfer-batch)
 
 # What the programs tell a person: progress on a terminal, counted nouns, flags, units.
 trajlib_test(cli_messages_tests SOURCES cli_messages_test.cc

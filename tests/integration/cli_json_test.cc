@@ -453,6 +453,8 @@ TEST(CliJsonExperiments, EveryExperimentPrintsOneDocumentOnSuccessAndOnError) {
       {"exp-transfer", "--cases nosuch --json", "INVALID_ARGUMENT"},
       {"exp-demos", "--only gap-1b-s1 --seeds 1 --no-baseline --json", ""},
       {"exp-demos", "--only nosuch --json", "NOT_FOUND"},
+      {"exp-transfer-batch", "--only gap-1b-s1 --terrains 1 --boards 1 --no-search --json", ""},
+      {"exp-transfer-batch", "--terrains 0 --json", "INVALID_ARGUMENT"},
       {"exp-faults", "kill9 --rounds 1 --kinds add --json", "", {"/seed"}},
       {"exp-faults", "kill9 --kinds nosuch --json", "INVALID_ARGUMENT"},
       {"exp-faults", "diskfull --limit fsize --mib 4 --json", ""},

@@ -203,7 +203,9 @@ int main(int argc, char** argv) {
                  "a flag for the server it starts (repeat), e.g. --server-flag=--batch-terrains=1");
   app.add_flag("--no-search", o.no_search, "transfer only");
   app.add_flag("--json", o.as_json, "print one JSON document");
-  CLI11_PARSE(app, argc, argv);
+  if (const auto exit = trajlib::client::ParseCommandLine(app, argc, argv, "exp-transfer-batch")) {
+    return *exit;
+  }
   StatusOr<json> r = Run(o);
   if (!r.ok()) return trajlib::client::ReportError("exp-transfer-batch", r.status(), o.as_json);
   if (o.as_json) {

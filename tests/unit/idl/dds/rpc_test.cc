@@ -243,8 +243,14 @@ TEST_F(RpcTest, TheWorkerPoolReportsItsQueue) {
   ASSERT_NO_FATAL_FAILURE(ConnectStatusClients(5, &clients));
   std::atomic<int> answered{0};
   std::vector<std::thread> threads;
-  for (auto& c : clients) {
-    threads.emplace_back([&answered, client = c.get()] {
+  const auto until = std::chrono::steady_clock::now() + 10s;
+  auto wait_until = [&](auto done) {
+    while (!done() && std::chrono::steady_clock::now() < until) std::this_thread::sleep_for(5ms);
+  };
+  // One call at a time, each in hand or queued before the next is sent, so that the queue's
+  // length goes 0, 0, 1, 2, 3: two in hand, three waiting.
+  for (size_t k = 0; k < clients.size(); ++k) {
+    threads.emplace_back([&answered, client = clients[k].get()] {
       Sample<trajlib_StatusRequest> req(&trajlib_StatusRequest_desc);
       Sample<trajlib_StatusReply> rep(&trajlib_StatusReply_desc);
       CallOptions opts;
@@ -252,12 +258,11 @@ TEST_F(RpcTest, TheWorkerPoolReportsItsQueue) {
       opts.deadline = 20s;
       if (client->Call(req.get(), rep.get(), opts).ok() && rep->status == 0) ++answered;
     });
-  }
-  // Two in hand, three waiting.
-  const auto until = std::chrono::steady_clock::now() + 10s;
-  while (((*server)->Queued().length < 3 || entered.load() < 2) &&
-         std::chrono::steady_clock::now() < until) {
-    std::this_thread::sleep_for(5ms);
+    if (k < 2) {
+      wait_until([&] { return entered.load() == static_cast<int>(k) + 1; });
+    } else {
+      wait_until([&] { return (*server)->Queued().length == k - 1; });
+    }
   }
   EXPECT_EQ(entered.load(), 2);
   EXPECT_EQ((*server)->Queued().length, 3u);

@@ -285,6 +285,33 @@ TEST_F(TransferHandlerTest, ABatchIsStoredPerTerrainAndItsRetryAnsweredFromTheJo
   dds_free(list.payload._buffer);
 }
 
+// A batch with Algorithm 2 matches as a single transfer with it does: every stored step says it
+// came from Algorithm 2, and there are at least as many matches as Algorithm 1 finds.
+TEST_F(TransferHandlerTest, ABatchTransfersWithAlgorithmTwo) {
+  records::TransferBatchSpec one = Spec({"demos"}, {"rocks"});
+  one.set_out_prefix("a1");
+  const Answer a1 = Batch(one, {7, 1});
+  ASSERT_EQ(a1.status, trajlib_StatusOk) << a1.error;
+  records::TransferBatchSpec two = Spec({"demos"}, {"rocks"});
+  two.set_out_prefix("a2");
+  two.set_algorithm(2);
+  const Answer a2 = Batch(two, {7, 2});
+  ASSERT_EQ(a2.status, trajlib_StatusOk) << a2.error;
+  records::TransferBatchReport r1, r2;
+  ASSERT_TRUE(r1.ParseFromString(a1.payload));
+  ASSERT_TRUE(r2.ParseFromString(a2.payload));
+  ASSERT_EQ(r2.rows_size(), 1);
+  EXPECT_EQ(r2.rows(0).status(), "done") << r2.rows(0).error();
+  EXPECT_GE(r2.rows(0).matches(), r1.rows(0).matches());
+  auto file = store_->LoadLibrary("a2-rocks");
+  ASSERT_TRUE(file.ok()) << file.status().ToString();
+  ASSERT_GT(file->trajectories_size(), 0);
+  for (const records::Trajectory& t : file->trajectories()) {
+    ASSERT_GT(t.transfers_size(), 0);
+    EXPECT_EQ(t.transfers(0).algorithm(), 2u);
+  }
+}
+
 TEST_F(TransferHandlerTest, BatchRefusalsChangeNothing) {
   ASSERT_TRUE(store_->PutTerrain(dog::TerrainToRecord(rocks_, "rocks2", "test"), false).ok());
   records::Library taken;
