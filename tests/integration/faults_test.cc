@@ -1,7 +1,7 @@
 // The fault experiments in short runs (exp-faults, as built): the server SIGKILLed during adds,
-// imports and growth loses nothing acknowledged and applies nothing twice; a full disk refuses
-// an import clearly and the server serves on; on a lossy network every call is answered or
-// times out, and no mutation is lost.
+// imports and growth loses nothing acknowledged and applies nothing twice; robots resume after a
+// restart; a full disk refuses an import clearly and the server serves on; on a lossy network
+// every call is answered or times out, and no mutation is lost.
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
@@ -43,6 +43,18 @@ TEST(Faults, KillNineDuringAddsImportsAndGrowthLosesNothing) {
     // Each round had mutations acknowledged before the kill, so the kill came among them.
     EXPECT_GE(kind["acknowledged"].get<int>(), 2) << kind.dump(1);
   }
+}
+
+TEST(Faults, RobotsResumeWithinThreeSecondsOfARestartAndNoAnswerChanges) {
+  testing::TempDir dir;
+  int code = -1;
+  const json doc = RunFaults(dir, "restart --robots 3 --warmup 4 --after 3 --json", &code);
+  EXPECT_EQ(code, 0) << doc.dump(1);
+  EXPECT_EQ(doc["robots_reported"], 3) << doc.dump(1);
+  EXPECT_EQ(doc["changed"], 0) << doc.dump(1);
+  EXPECT_GT(doc["answered"].get<int>(), 0);
+  for (const json& s : doc["resumed_after_spawn_s"]) EXPECT_LE(s.get<double>(), 3.0) << doc.dump(1);
+  EXPECT_LE(doc["resumed_worst_s"].get<double>(), 3.0);
 }
 
 TEST(Faults, AFullDiskRefusesTheImportClearlyAndTheServerServesOn) {

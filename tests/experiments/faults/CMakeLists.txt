@@ -12,6 +12,7 @@ add_library(trajlib_fault_experiments STATIC
   kill_rounds.h
   loss_run.cc
   loss_run.h
+  maze_data.h
   restart_run.cc
   restart_run.h
   robot_process.cc

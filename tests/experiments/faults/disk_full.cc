@@ -10,30 +10,11 @@
 
 #include "clients/common/client.h"
 #include "records.pb.h"
+#include "tests/experiments/faults/maze_data.h"
 #include "tests/experiments/faults/server_child.h"
 
 namespace trajlib::faults {
 namespace {
-
-records::LibraryFile RandomLibrary(const std::string& name, int trajectories, int pairs,
-                                   uint64_t seed) {
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> pos(0, 0.3), vel(-0.1, 0.1), act(-0.007, 0.007);
-  records::LibraryFile file;
-  file.mutable_library()->set_name(name);
-  file.mutable_library()->set_robot(records::ROBOT_MAZE);
-  for (int k = 0; k < trajectories; ++k) {
-    records::Trajectory* t = file.add_trajectories();
-    t->set_state_dim(4);
-    t->set_action_dim(2);
-    t->set_origin(records::ORIGIN_PLANNER);
-    for (int i = 0; i < pairs; ++i) {
-      for (double v : {pos(rng), pos(rng), vel(rng), vel(rng)}) t->add_states(v);
-      for (double v : {act(rng), act(rng)}) t->add_actions(v);
-    }
-  }
-  return file;
-}
 
 /// Unmounts the tmpfs when the run ends, however it ends.
 struct Mount {
@@ -68,11 +49,13 @@ StatusOr<DiskFullResult> RunDiskFull(const std::string& dir, uint32_t domain,
   TRAJLIB_RETURN_IF_ERROR(server.Start(std::chrono::seconds(20), fsize).status());
   TRAJLIB_ASSIGN_OR_RETURN(std::unique_ptr<client::Client> client,
                            server.Connect(std::chrono::seconds(60)));
+  std::mt19937_64 rng(1);
   // A library that fits, then one half again as large as the disk (48 bytes a pair).
-  TRAJLIB_RETURN_IF_ERROR(client->ImportLibrary(RandomLibrary("keep", 10, 100, 1), false).status());
+  TRAJLIB_RETURN_IF_ERROR(
+      client->ImportLibrary(RandomMazeLibrary("keep", 10, 100, rng), false).status());
   const int pairs = 1000;
   const int trajectories = static_cast<int>(options.bytes * 3 / 2 / (48 * pairs)) + 1;
-  const records::LibraryFile big = RandomLibrary("big", trajectories, pairs, 2);
+  const records::LibraryFile big = RandomMazeLibrary("big", trajectories, pairs, rng);
   result.import_bytes = big.ByteSizeLong();
   const Status imported = client->ImportLibrary(big, false).status();
   result.import_error = imported.ok() ? "" : imported.ToString();
@@ -82,7 +65,7 @@ StatusOr<DiskFullResult> RunDiskFull(const std::string& dir, uint32_t domain,
   }
   const double state[4] = {0.1, 0.1, 0, 0};
   result.served_after = client->Query("keep", state).ok();
-  const records::LibraryFile small = RandomLibrary("small", 1, 50, 3);
+  const records::LibraryFile small = RandomMazeLibrary("small", 1, 50, rng);
   const Status added = client->AddTrajectories("keep", {small.trajectories(0)}).status();
   result.small_add_after = added.ok();
   result.small_add_error = added.ok() ? "" : added.ToString();

@@ -529,8 +529,9 @@ int main(int argc, char** argv) {
   load_app->add_option("--warmup", load.warmup_s, "seconds for the robots to connect")
       ->capture_default_str()
       ->check(CLI::Range(1.0, 600.0));
-  load_app->add_option("--policy-deadline", load.policy_deadline_s,
-                       "a query's deadline (s): a later reply counts as lost")
+  load_app
+      ->add_option("--policy-deadline", load.policy_deadline_s,
+                   "a query's deadline (s): a later reply counts as lost")
       ->capture_default_str()
       ->check(CLI::Range(0.001, 10.0));
 

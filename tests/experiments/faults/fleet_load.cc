@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "clients/common/client.h"
+#include "tests/experiments/faults/maze_data.h"
 #include "tests/experiments/faults/robot_process.h"
 #include "tests/experiments/faults/server_child.h"
 
@@ -32,19 +33,6 @@ std::pair<double, uint64_t> Usage(pid_t pid) {
     ++fds;
   }
   return {rss, fds};
-}
-
-records::Trajectory Upload(std::mt19937_64& rng) {
-  std::uniform_real_distribution<double> pos(0, 0.3), vel(-0.1, 0.1), act(-0.007, 0.007);
-  records::Trajectory t;
-  t.set_state_dim(4);
-  t.set_action_dim(2);
-  t.set_origin(records::ORIGIN_DEMONSTRATION);
-  for (int i = 0; i < 200; ++i) {
-    for (double v : {pos(rng), pos(rng), vel(rng), vel(rng)}) t.add_states(v);
-    for (double v : {act(rng), act(rng)}) t.add_actions(v);
-  }
-  return t;
 }
 
 double Median(std::vector<double> v) {
@@ -72,9 +60,9 @@ StatusOr<LoadResult> RunLoad(const std::string& dir, uint32_t domain, const std:
   // Every robot's minutes count from one epoch, the end of the warm-up.
   const double t0 = MonotonicSeconds(), epoch = t0 + options.warmup_s;
   const double end = epoch + 60 * options.minutes;
-  TRAJLIB_ASSIGN_OR_RETURN(const std::vector<pid_t> robots,
-                           SpawnRobots(dir, options.robots, domain, end, options.hz,
-                                       options.policy_deadline_s, epoch));
+  TRAJLIB_ASSIGN_OR_RETURN(
+      const std::vector<pid_t> robots,
+      SpawnRobots(dir, options.robots, domain, end, options.hz, options.policy_deadline_s, epoch));
   LoadResult result;
   result.robots = options.robots;
   std::atomic<bool> stop{false};
@@ -97,11 +85,14 @@ StatusOr<LoadResult> RunLoad(const std::string& dir, uint32_t domain, const std:
         records::LibraryFile file;
         file.mutable_library()->set_name("upload-" + std::to_string(k));
         file.mutable_library()->set_robot(records::ROBOT_MAZE);
-        for (int i = 0; i < 20; ++i) *file.add_trajectories() = Upload(rng);
+        for (int i = 0; i < 20; ++i)
+          *file.add_trajectories() = RandomMazeTrajectory(200, rng, records::ORIGIN_DEMONSTRATION);
         note((*c)->ImportLibrary(file, false).status(), &result.uploads, &result.upload_errors);
       } else {
-        note((*c)->AddTrajectories("uploads", {Upload(rng)}).status(), &result.uploads,
-             &result.upload_errors);
+        note((*c)->AddTrajectories("uploads",
+                                   {RandomMazeTrajectory(200, rng, records::ORIGIN_DEMONSTRATION)})
+                 .status(),
+             &result.uploads, &result.upload_errors);
       }
       std::this_thread::sleep_for(std::chrono::seconds(1));
     }

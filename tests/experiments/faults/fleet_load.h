@@ -24,12 +24,12 @@ struct LoadMinute {
   int minute = 0;
   uint64_t answered = 0;
   uint64_t lost = 0;
-  double p50_ms = 0;          ///< median over robots of their p50
-  double p99_ms = 0;          ///< median over robots of their p99
-  double worst_p99_ms = 0;    ///< the worst robot's p99
+  double p50_ms = 0;        ///< median over robots of their p50
+  double p99_ms = 0;        ///< median over robots of their p99
+  double worst_p99_ms = 0;  ///< the worst robot's p99
   double max_ms = 0;
-  double rss_mib = 0;         ///< the server's at the minute's end
-  uint64_t fds = 0;           ///< its open file descriptors then
+  double rss_mib = 0;  ///< the server's at the minute's end
+  uint64_t fds = 0;    ///< its open file descriptors then
 };
 
 struct LoadResult {

@@ -12,6 +12,7 @@
 
 #include "clients/common/client.h"
 #include "records.pb.h"
+#include "tests/experiments/faults/maze_data.h"
 
 namespace trajlib::faults {
 namespace {
@@ -29,19 +30,6 @@ constexpr uint32_t kGrowExtra = 1;
 /// Every call's deadline, retries included: a call in flight at the kill is sent again after
 /// half of it (bulk calls), by when the new server serves.
 constexpr auto kCallTimeout = std::chrono::seconds(10);
-
-records::Trajectory MazeTrajectory(int pairs, std::mt19937_64& rng) {
-  std::uniform_real_distribution<double> pos(0, 0.3), vel(-0.1, 0.1), act(-0.007, 0.007);
-  records::Trajectory t;
-  t.set_state_dim(4);
-  t.set_action_dim(2);
-  t.set_origin(records::ORIGIN_PLANNER);
-  for (int i = 0; i < pairs; ++i) {
-    for (double v : {pos(rng), pos(rng), vel(rng), vel(rng)}) t.add_states(v);
-    for (double v : {act(rng), act(rng)}) t.add_actions(v);
-  }
-  return t;
-}
 
 std::string ImportName(int round, uint64_t k) {
   return "imp-" + std::to_string(round) + "-" + std::to_string(k);
@@ -66,7 +54,7 @@ void RunStream(client::Client& client, MutationKind kind, int round, uint64_t se
     Status status = Status::Ok();
     switch (kind) {
       case MutationKind::kAdd: {
-        auto r = client.AddTrajectories(kAddLibrary, {MazeTrajectory(kAddPairs, rng)});
+        auto r = client.AddTrajectories(kAddLibrary, {RandomMazeTrajectory(kAddPairs, rng)});
         status = r.status();
         break;
       }
@@ -75,7 +63,7 @@ void RunStream(client::Client& client, MutationKind kind, int round, uint64_t se
         file.mutable_library()->set_name(ImportName(round, k));
         file.mutable_library()->set_robot(records::ROBOT_MAZE);
         for (int i = 0; i < kImportTrajectories; ++i) {
-          *file.add_trajectories() = MazeTrajectory(kImportPairs, rng);
+          *file.add_trajectories() = RandomMazeTrajectory(kImportPairs, rng);
         }
         auto r = client.ImportLibrary(file, false);
         status = r.status();

@@ -11,6 +11,7 @@
 #include "clients/common/client.h"
 #include "records.pb.h"
 #include "tests/experiments/faults/call_counts.h"
+#include "tests/experiments/faults/maze_data.h"
 #include "tests/experiments/faults/server_child.h"
 
 namespace trajlib::faults {
@@ -20,19 +21,6 @@ using Clock = std::chrono::steady_clock;
 
 double MsSince(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-}
-
-records::Trajectory RandomTrajectory(int pairs, std::mt19937_64& rng) {
-  std::uniform_real_distribution<double> pos(0, 0.3), vel(-0.1, 0.1), act(-0.007, 0.007);
-  records::Trajectory t;
-  t.set_state_dim(4);
-  t.set_action_dim(2);
-  t.set_origin(records::ORIGIN_PLANNER);
-  for (int i = 0; i < pairs; ++i) {
-    for (double v : {pos(rng), pos(rng), vel(rng), vel(rng)}) t.add_states(v);
-    for (double v : {act(rng), act(rng)}) t.add_actions(v);
-  }
-  return t;
 }
 
 }  // namespace
@@ -57,7 +45,7 @@ StatusOr<LossResult> RunLoss(const std::string& dir, uint32_t domain, const Loss
     records::LibraryFile policy;
     policy.mutable_library()->set_name("policy");
     policy.mutable_library()->set_robot(records::ROBOT_MAZE);
-    for (int i = 0; i < 100; ++i) *policy.add_trajectories() = RandomTrajectory(100, rng);
+    for (int i = 0; i < 100; ++i) *policy.add_trajectories() = RandomMazeTrajectory(100, rng);
     TRAJLIB_RETURN_IF_ERROR(setup->ImportLibrary(policy, false).status());
     records::Library busy;
     busy.set_name("busy");
@@ -110,7 +98,7 @@ StatusOr<LossResult> RunLoss(const std::string& dir, uint32_t domain, const Loss
     if (!c) return;
     std::mt19937_64 r(options.seed * 7);
     while (!stop.load()) {
-      const records::Trajectory t = RandomTrajectory(200, r);
+      const records::Trajectory t = RandomMazeTrajectory(200, r);
       const auto t0 = Clock::now();
       const Status added = c->AddTrajectories("busy", {t}).status();
       adds.Add(added, MsSince(t0));
@@ -126,7 +114,7 @@ StatusOr<LossResult> RunLoss(const std::string& dir, uint32_t domain, const Loss
       records::LibraryFile file;
       file.mutable_library()->set_name("imp-" + std::to_string(k));
       file.mutable_library()->set_robot(records::ROBOT_MAZE);
-      for (int i = 0; i < 20; ++i) *file.add_trajectories() = RandomTrajectory(1000, r);
+      for (int i = 0; i < 20; ++i) *file.add_trajectories() = RandomMazeTrajectory(1000, r);
       const auto t0 = Clock::now();
       const Status s = c->ImportLibrary(file, false).status();
       imports.Add(s, MsSince(t0));

@@ -19,10 +19,10 @@ StatusOr<RestartResult> RunRestart(const std::string& dir, uint32_t domain,
     TRAJLIB_RETURN_IF_ERROR(setup->ImportLibrary(PolicyLibrary(), false).status());
   }
   const double robot_seconds = options.warmup_s + options.down_s + 5 + options.after_s;
-  TRAJLIB_ASSIGN_OR_RETURN(const std::vector<pid_t> robots,
-                           SpawnRobots(dir, options.robots, domain,
-                                       MonotonicSeconds() + robot_seconds, options.hz,
-                                       options.policy_deadline_s));
+  TRAJLIB_ASSIGN_OR_RETURN(
+      const std::vector<pid_t> robots,
+      SpawnRobots(dir, options.robots, domain, MonotonicSeconds() + robot_seconds, options.hz,
+                  options.policy_deadline_s));
   std::this_thread::sleep_for(std::chrono::duration<double>(options.warmup_s));
   RestartResult result;
   result.robots = options.robots;

@@ -18,6 +18,7 @@
 #include <thread>
 
 #include "clients/common/client.h"
+#include "tests/experiments/faults/maze_data.h"
 
 extern char** environ;
 
@@ -59,21 +60,7 @@ double MonotonicSeconds() {
 
 records::LibraryFile PolicyLibrary() {
   std::mt19937_64 rng(3);
-  std::uniform_real_distribution<double> pos(0, 0.3), vel(-0.1, 0.1), act(-0.007, 0.007);
-  records::LibraryFile file;
-  file.mutable_library()->set_name("policy");
-  file.mutable_library()->set_robot(records::ROBOT_MAZE);
-  for (int k = 0; k < 200; ++k) {
-    records::Trajectory* t = file.add_trajectories();
-    t->set_state_dim(4);
-    t->set_action_dim(2);
-    t->set_origin(records::ORIGIN_PLANNER);
-    for (int i = 0; i < 100; ++i) {
-      for (double v : {pos(rng), pos(rng), vel(rng), vel(rng)}) t->add_states(v);
-      for (double v : {act(rng), act(rng)}) t->add_actions(v);
-    }
-  }
-  return file;
+  return RandomMazeLibrary("policy", 200, 100, rng);
 }
 
 StatusOr<RobotReport> RunRobot(uint32_t domain, double end, double hz, double deadline_s,
@@ -168,8 +155,7 @@ StatusOr<RobotReport> ParseRobotReport(const std::string& line) {
 }
 
 StatusOr<std::vector<pid_t>> SpawnRobots(const std::string& dir, int count, uint32_t domain,
-                                         double end, double hz, double deadline_s,
-                                         double epoch) {
+                                         double end, double hz, double deadline_s, double epoch) {
   const std::string exe = std::filesystem::read_symlink("/proc/self/exe").string();
   std::vector<pid_t> robots;
   for (int k = 0; k < count; ++k) {

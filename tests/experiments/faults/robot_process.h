@@ -18,7 +18,7 @@ namespace trajlib::faults {
 /// One minute of a robot's queries (minutes counted from the run's epoch, RunRobot).
 struct RobotMinute {
   uint64_t answered = 0;
-  uint64_t failed = 0;  ///< no reply within the deadline (or another error)
+  uint64_t failed = 0;                        ///< no reply within the deadline (or another error)
   double p50_ms = 0, p99_ms = 0, max_ms = 0;  ///< of the answered queries
 };
 
