@@ -110,6 +110,24 @@ void Parallel(std::size_t begin, std::size_t end, int threads, const Work& work)
 }
 
 // Algorithm 2 over the pending steps (TransferLibraries).
+/// Every pending step's source frame and feature (empty where its terrain gives none), and the
+/// yaws of those that have one, in order: what both algorithms' matchers are prepared with.
+struct PlacedSteps {
+  std::vector<std::optional<SourceStep>> steps;
+  std::vector<double> yaws;
+};
+PlacedSteps PlaceSourceSteps(const std::vector<Pending>& pending) {
+  PlacedSteps placed;
+  placed.steps.resize(pending.size());
+  for (std::size_t i = 0; i < pending.size(); ++i) {
+    StatusOr<SourceStep> step = MakeSourceStep(*pending[i].source->terrain, pending[i].start);
+    if (!step.ok()) continue;
+    placed.yaws.push_back(step->frame.yaw);
+    placed.steps[i] = std::move(step).value();
+  }
+  return placed;
+}
+
 StatusOr<TransferResult> TransferAlgorithm2(const std::vector<Pending>& pending,
                                             const Heightmap& target, const std::string& target_name,
                                             const PcaBasis& basis, const TransferOptions& options,
@@ -120,15 +138,8 @@ StatusOr<TransferResult> TransferAlgorithm2(const std::vector<Pending>& pending,
                            Algorithm2Matcher::Create(target, basis, params));
   TransferResult r;
   r.source_steps = pending.size();
-  std::vector<double> yaws;
-  std::vector<bool> placeable(pending.size(), false);
-  for (size_t i = 0; i < pending.size(); ++i) {
-    StatusOr<SourceStep> step = MakeSourceStep(*pending[i].source->terrain, pending[i].start);
-    if (!step.ok()) continue;
-    placeable[i] = true;
-    yaws.push_back(step->frame.yaw);
-  }
-  matcher.Prepare(yaws, threads);
+  const PlacedSteps placed = PlaceSourceSteps(pending);
+  matcher.Prepare(placed.yaws, threads);
   auto cancelled = [&](size_t done) {
     if (!options.progress || options.progress(done, pending.size())) return false;
     r.cancelled = true;
@@ -145,7 +156,7 @@ StatusOr<TransferResult> TransferAlgorithm2(const std::vector<Pending>& pending,
   for (size_t begin = 0; begin < pending.size(); begin += batch) {
     const size_t end = std::min(pending.size(), begin + batch);
     Parallel(begin, end, threads, [&](size_t i) {
-      if (!placeable[i]) return;
+      if (!placed.steps[i].has_value()) return;
       const Pending& p = pending[i];
       const Heightmap& source = *p.source->terrain;
       StatusOr<PreparedStep> prepared = p.behaviour
@@ -242,15 +253,9 @@ StatusOr<TransferResult> TransferLibraries(const std::vector<TransferSource>& so
                            TargetFeatures::Create(target, basis, options.match));
   TransferResult r;
   r.source_steps = pending.size();
-  std::vector<std::optional<SourceStep>> steps(pending.size());
-  std::vector<double> yaws;
-  for (size_t i = 0; i < pending.size(); ++i) {
-    StatusOr<SourceStep> step = MakeSourceStep(*pending[i].source->terrain, pending[i].start);
-    if (!step.ok()) continue;
-    yaws.push_back(step->frame.yaw);
-    steps[i] = std::move(step).value();
-  }
-  features.Prepare(yaws, threads);
+  PlacedSteps placed = PlaceSourceSteps(pending);
+  std::vector<std::optional<SourceStep>>& steps = placed.steps;
+  features.Prepare(placed.yaws, threads);
   auto cancelled = [&](size_t done) {
     if (!options.progress || options.progress(done, pending.size())) return false;
     r.cancelled = true;
