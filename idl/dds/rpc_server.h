@@ -9,6 +9,7 @@
 #include <chrono>
 #include <condition_variable>
 #include <cstdint>
+#include <cstdio>
 #include <deque>
 #include <exception>
 #include <functional>
@@ -27,6 +28,7 @@
 #include "idl/dds/entity.h"
 #include "idl/dds/qos.h"
 #include "idl/dds/reply_routes.h"
+#include "idl/dds/request_budget.h"
 #include "idl/dds/security.h"
 #include "idl/status.h"
 
@@ -114,6 +116,13 @@ struct Admission {
 ///   the first copy's reply answers it. At Stop, requests still queued are dropped unanswered
 ///   (never applied), the ones being handled are finished.
 ///
+/// With a RequestBudget (kWorker mode), the worker thread takes every request as it arrives,
+/// even while the handler is busy, and holds sizeof(Request) + S::RequestBytes(r) of the budget
+/// for it until it is answered; a request that does not fit is answered at once with
+/// kResourceExhausted (not applied, not cached: the client may send it again later). So the
+/// requests a slow handler has not reached wait in this server's queue, bounded, and not in
+/// the DDS reader's history, which is bounded per client only.
+///
 /// Replies go to their requester only: through a writer of its own once ReplyRoutes has made
 /// one, through the shared writer until then (see reply_routes.h).
 ///
@@ -137,9 +146,12 @@ class RpcServer {
 
   /// `workers`: handler threads in kWorker mode (at least 1); ignored in kInline mode.
   /// `admission`: kWorker mode only (kInvalidArgument in kInline mode).
+  /// `budget`: kWorker mode only (kInvalidArgument in kInline mode); null: no bound. It must
+  /// outlive this server; several servers may share one.
   static StatusOr<std::unique_ptr<RpcServer>> Create(dds_entity_t participant, Mode mode,
                                                      Handler handler, size_t workers = 1,
-                                                     Admission<Request> admission = {});
+                                                     Admission<Request> admission = {},
+                                                     RequestBudget* budget = nullptr);
 
   /// Stops answering; returns when the requests in hand (if any) have been answered. Requests
   /// queued for the worker pool and not begun are dropped.
@@ -148,10 +160,13 @@ class RpcServer {
   uint64_t handled() const { return handled_.load(std::memory_order_relaxed); }
   /// Retried requests answered from the cache or dropped because their first copy was in hand.
   uint64_t duplicates() const { return duplicates_.load(std::memory_order_relaxed); }
+  /// Requests refused because the budget was spent.
+  uint64_t over_budget() const { return over_budget_.load(std::memory_order_relaxed); }
   /// Clients answered through a writer of their own.
   size_t routed_clients() const { return routes_->routes(); }
 
-  /// The requests waiting for a handler thread (kWorker with workers > 1; none otherwise).
+  /// The requests waiting for a handler thread (kWorker with workers > 1 or a budget; none
+  /// otherwise).
   struct Queue {
     size_t length = 0;           ///< now
     size_t max_last_minute = 0;  ///< the most waiting at once in the last 60 s (steady clock)
@@ -170,6 +185,12 @@ class RpcServer {
   /// In kWorker mode with an admission check: answers `request` with its refusal and returns
   /// true when its writer `publication` may not send it.
   bool Refused(const Request& request, dds_instance_handle_t publication);
+  /// Answers `request` with `status` (a refusal: not handled, not cached). Requires mutex_.
+  void RefuseLocked(const Request& request, const Status& status);
+  /// What `request` holds of the budget.
+  static size_t BytesOf(const Request& request) {
+    return sizeof(Request) + S::RequestBytes(request);
+  }
   /// Writes `reply` to its requester. Requires mutex_.
   void WriteLocked(const Reply* reply) {
     (void)dds_write(routes_->Writer(reply->client_id), reply);
@@ -183,6 +204,7 @@ class RpcServer {
   Mode mode_ = Mode::kInline;
   Handler handler_;
   Admission<Request> admission_;
+  RequestBudget* budget_ = nullptr;
   Entity request_topic_;
   Entity reply_topic_;
   Entity writer_;
@@ -210,6 +232,7 @@ class RpcServer {
   void NotePeakLocked(size_t length);
   std::atomic<uint64_t> handled_{0};
   std::atomic<uint64_t> duplicates_{0};
+  std::atomic<uint64_t> over_budget_{0};
 };
 
 // ---- implementation ---------------------------------------------------------------------------
@@ -217,15 +240,21 @@ class RpcServer {
 template <typename S>
 StatusOr<std::unique_ptr<RpcServer<S>>> RpcServer<S>::Create(dds_entity_t participant, Mode mode,
                                                              Handler handler, size_t workers,
-                                                             Admission<Request> admission) {
+                                                             Admission<Request> admission,
+                                                             RequestBudget* budget) {
   if (workers == 0) return Status::InvalidArgument("an RpcServer needs at least one worker");
   if (admission.admit && mode == Mode::kInline) {
     return Status::InvalidArgument("an RpcServer checks requests by role in kWorker mode only");
+  }
+  if (budget != nullptr && mode == Mode::kInline) {
+    return Status::InvalidArgument(
+        "an RpcServer bounds its requests in flight in kWorker mode only");
   }
   std::unique_ptr<RpcServer> s(new RpcServer());
   s->mode_ = mode;
   s->handler_ = std::move(handler);
   s->admission_ = std::move(admission);
+  s->budget_ = budget;
   QosPtr qos = RequestReplyQos();
   TRAJLIB_ASSIGN_OR_RETURN(s->request_topic_,
                            MakeEntity(dds_create_topic(participant, S::RequestDescriptor(),
@@ -277,7 +306,8 @@ StatusOr<std::unique_ptr<RpcServer<S>>> RpcServer<S>::Create(dds_entity_t partic
       dds_waitset_attach(s->waitset_.get(), s->read_condition_.get(), 0), "dds_waitset_attach"));
   TRAJLIB_RETURN_IF_ERROR(FromDds(
       dds_waitset_attach(s->waitset_.get(), s->stop_condition_.get(), 1), "dds_waitset_attach"));
-  if (workers > 1) {
+  // With a budget, the worker thread only takes requests; handler threads answer them.
+  if (workers > 1 || budget != nullptr) {
     for (size_t k = 0; k < workers; ++k)
       s->pool_.emplace_back([srv = s.get()] { srv->PoolLoop(); });
   }
@@ -295,7 +325,11 @@ void RpcServer<S>::Stop() {
     {
       std::lock_guard<std::mutex> lock(mutex_);
       stopping_ = true;
-      queue_.clear();  // never started, so never applied nor acknowledged
+      // Never started, so never applied nor acknowledged.
+      for (const auto& request : queue_) {
+        if (budget_ != nullptr) budget_->Release(BytesOf(**request));
+      }
+      queue_.clear();
     }
     queued_.notify_all();
     for (std::thread& t : pool_) t.join();
@@ -367,6 +401,21 @@ void RpcServer<S>::WorkerLoop() {
             duplicates_.fetch_add(1, std::memory_order_relaxed);  // its first copy answers it
             continue;
           }
+          if (budget_ != nullptr && !budget_->TryAcquire(BytesOf(**request))) {
+            in_hand_.erase(key);
+            over_budget_.fetch_add(1, std::memory_order_relaxed);
+            constexpr double kMiB = 1 << 20;
+            char message[256];
+            std::snprintf(message, sizeof message,
+                          "the server holds %.1f MiB of requests in flight, at most %.0f MiB "
+                          "(trajlib-server --max-request-mib): this request of %.1f MiB is "
+                          "refused; send it again when earlier ones are answered",
+                          static_cast<double>(budget_->held()) / kMiB,
+                          static_cast<double>(budget_->max_bytes()) / kMiB,
+                          static_cast<double>(BytesOf(**request)) / kMiB);
+            RefuseLocked(**request, Status::ResourceExhausted(message));
+            continue;
+          }
           queue_.push_back(std::move(request));
           NotePeakLocked(queue_.size());
         }
@@ -387,13 +436,18 @@ bool RpcServer<S>::Refused(const Request& request, dds_instance_handle_t publica
   if (!admission_.admit) return false;
   const Status verdict = admission_.admit(request, RequestRole(reader_.get(), publication));
   if (verdict.ok()) return false;
+  std::lock_guard<std::mutex> lock(mutex_);
+  RefuseLocked(request, verdict);
+  return true;
+}
+
+template <typename S>
+void RpcServer<S>::RefuseLocked(const Request& request, const Status& status) {
   Sample<Reply> reply(S::ReplyDescriptor());
   reply->client_id = request.client_id;
   reply->request_id = request.request_id;
-  SetReplyStatus(reply.get(), verdict);
-  std::lock_guard<std::mutex> lock(mutex_);
+  SetReplyStatus(reply.get(), status);
   WriteLocked(reply.get());
-  return true;
 }
 
 template <typename S>
@@ -443,10 +497,14 @@ void RpcServer<S>::Serve(std::unique_ptr<Sample<Request>> request) {
   auto reply = std::make_unique<Sample<Reply>>(S::ReplyDescriptor());
   HandleOne(**request, reply->get());
   const Key key((*request)->client_id, (*request)->request_id);
+  const bool mutation = S::IsMutation(**request);
+  const size_t bytes = budget_ != nullptr ? BytesOf(**request) : 0;
+  request.reset();  // its memory is given back before its share of the budget is
+  if (budget_ != nullptr) budget_->Release(bytes);
   std::lock_guard<std::mutex> lock(mutex_);
   WriteLocked(reply->get());
   in_hand_.erase(key);
-  if (S::IsMutation(**request)) cache_.Insert(key.first, key.second, std::move(reply));
+  if (mutation) cache_.Insert(key.first, key.second, std::move(reply));
 }
 
 }  // namespace trajlib::dds

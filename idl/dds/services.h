@@ -3,6 +3,7 @@
 // RpcClient<S> and RpcServer<S> are instantiated with these.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 
 #include "idl/dds/service_traits.h"
@@ -14,8 +15,10 @@ namespace trajlib::dds {
 // request r, whether it changes the store (RpcServer de-duplicates those, the journal answers
 // their retries); `by_role` that its operations belong to different roles of a secured
 // deployment (security.h: a secured client writes its requests in its RolePartition, the
-// server checks each against the writer's role).
-#define TRAJLIB_SERVICE(Svc, Req, Rep, topic, retry, bounds, by_role, mutation)                \
+// server checks each against the writer's role); `bytes` what a request r holds beyond its
+// fixed part, the bytes of its sequences (RpcServer's RequestBudget counts sizeof(Request) +
+// RequestBytes(r)).
+#define TRAJLIB_SERVICE(Svc, Req, Rep, topic, retry, bounds, by_role, mutation, bytes)         \
   struct Svc : bounds {                                                                        \
     using Request = trajlib_##Req;                                                             \
     using Reply = trajlib_##Rep;                                                               \
@@ -26,44 +29,50 @@ namespace trajlib::dds {
     static const dds_topic_descriptor_t* RequestDescriptor() { return &trajlib_##Req##_desc; } \
     static const dds_topic_descriptor_t* ReplyDescriptor() { return &trajlib_##Rep##_desc; }   \
     static bool IsMutation([[maybe_unused]] const Request& r) { return mutation; }             \
+    static size_t RequestBytes([[maybe_unused]] const Request& r) { return bytes; }            \
   };
 
 /// Policy queries: the hot path, answered inline. Never a mutation.
 TRAJLIB_SERVICE(PolicyService, PolicyRequest, PolicyReply, "policy", kHotPath, PolicyBounds, false,
-                false)
+                false, r.state._length * sizeof(double))
 /// Server status.
 TRAJLIB_SERVICE(StatusService, StatusRequest, StatusReply, "status", kStandard, StatusBounds, false,
-                false)
+                false, 0)
 /// Library create/list/get/delete/import/export/add demonstration; create, delete, import and
 /// add demonstration mutate.
 TRAJLIB_SERVICE(LibraryService, LibraryRequest, LibraryReply, "library", kBulk, LibraryBounds, true,
                 (r.op == trajlib_LibraryCreate || r.op == trajlib_LibraryDelete ||
-                 r.op == trajlib_LibraryImport || r.op == trajlib_LibraryAddDemonstration))
+                 r.op == trajlib_LibraryImport || r.op == trajlib_LibraryAddDemonstration),
+                r.weights._length * sizeof(double) + r.payload._length)
 /// Adding trajectories to a library.
 TRAJLIB_SERVICE(TrajectoriesService, AddTrajectoriesRequest, AddTrajectoriesReply, "trajectories",
-                kBulk, TrajectoriesBounds, false, true)
+                kBulk, TrajectoriesBounds, false, true, r.trajectories._length)
 /// Library growth: planning new trajectories on the server.
-TRAJLIB_SERVICE(GrowService, GrowRequest, GrowReply, "grow", kPlanning, GrowBounds, false, true)
+TRAJLIB_SERVICE(GrowService, GrowRequest, GrowReply, "grow", kPlanning, GrowBounds, false, true,
+                r.states._length * sizeof(double))
 /// Trial feedback: discounts of the segments a trial used.
 TRAJLIB_SERVICE(FeedbackService, FeedbackRequest, FeedbackReply, "feedback", kStandard,
-                FeedbackBounds, false, true)
+                FeedbackBounds, false, true,
+                r.segments._length * sizeof(uint64_t) +
+                    (r.observations._length + r.state._length) * sizeof(double))
 /// Terrains in the store: import and delete mutate.
 TRAJLIB_SERVICE(TerrainService, TerrainRequest, TerrainReply, "terrain", kStandard, TerrainBounds,
-                true, (r.op == trajlib_TerrainImport || r.op == trajlib_TerrainDelete))
+                true, (r.op == trajlib_TerrainImport || r.op == trajlib_TerrainDelete),
+                r.payload._length)
 /// Footstep planning for the dog; a mutation when the plan joins the library.
 TRAJLIB_SERVICE(FootstepService, FootstepRequest, FootstepReply, "footstep", kPlanning,
-                FootstepBounds, false, r.add)
+                FootstepBounds, false, r.add, r.start._length * sizeof(double))
 
 /// Transfer of dog libraries to new terrain and the search over a transferred library: every op
 /// stores a record.
 TRAJLIB_SERVICE(TransferService, TransferRequest, TransferReply, "transfer", kPlanning,
-                TransferBounds, false, true)
+                TransferBounds, false, true, r.spec._length)
 /// The progress and cancel of a transfer request in flight.
 TRAJLIB_SERVICE(TransferControlService, TransferControlRequest, TransferControlReply,
-                "transfer/control", kStandard, TransferControlBounds, false, false)
+                "transfer/control", kStandard, TransferControlBounds, false, false, 0)
 /// Backup and verification of the store; a backup is applied once per request (it writes a file).
 TRAJLIB_SERVICE(StoreService, StoreRequest, StoreReply, "store", kPlanning, StoreBounds, false,
-                r.op == trajlib_StoreBackup)
+                r.op == trajlib_StoreBackup, 0)
 
 #undef TRAJLIB_SERVICE
 

@@ -30,6 +30,11 @@ struct ServerOptions {
   /// 1..65535: serve the metrics as Prometheus text on 127.0.0.1:metrics_port/metrics
   /// (MetricsHttpServer: localhost only, no authentication); 0: no metrics endpoint.
   uint16_t metrics_port = 0;
+  /// The request bytes the server holds at once, taken and not yet answered, over all services
+  /// but the policy queries (dds::RequestBudget; 0: no bound). A request beyond it is refused
+  /// at once with kResourceExhausted. Default: four requests of the wire's largest (64 MiB),
+  /// one being handled and three waiting behind it.
+  size_t max_request_bytes_in_flight = size_t{256} << 20;
   /// How long Start listens for other servers on the domain before it goes on (kListenFor).
   std::chrono::milliseconds listen_for = kListenFor;
 

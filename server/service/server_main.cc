@@ -59,6 +59,13 @@ int main(int argc, char** argv) {
                  "requests on at once (default: one per core but one)")
       ->capture_default_str()
       ->check(CLI::Range(size_t{1}, size_t{64}));
+  size_t max_request_mib = options.max_request_bytes_in_flight >> 20;
+  app.add_option("--max-request-mib", max_request_mib,
+                 "MiB of requests (imports, uploads, plans) the server holds at once, taken and "
+                 "not yet answered; one beyond it is refused at once with RESOURCE_EXHAUSTED "
+                 "(0: no bound)")
+      ->capture_default_str()
+      ->check(CLI::Range(size_t{0}, size_t{1} << 20));
   app.add_option("--batch-terrains", options.handlers.transfer.batch_terrains,
                  "terrains a batch transfer works on at once (0: one per core)")
       ->capture_default_str()
@@ -154,6 +161,7 @@ int main(int argc, char** argv) {
   }
 
   options.handlers.metrics = !no_metrics;
+  options.max_request_bytes_in_flight = max_request_mib << 20;
   spdlog::set_level(spdlog::level::from_str(log_level));
   spdlog::set_pattern("%Y-%m-%d %H:%M:%S.%e %^%l%$ trajlib-server: %v");
   if (!config.empty()) {

@@ -99,9 +99,9 @@ H* Services::Register(Args&&... args) {
   H* h = handler.get();
   handlers_.push_back(std::move(handler));
   const size_t index = metrics_.AddService(ServiceName(H::Service::kRequestTopic));
-  servers_.push_back([h, index, metrics = &metrics_](dds_entity_t participant,
-                                                     size_t planner_threads,
-                                                     bool by_role) -> StatusOr<Endpoint> {
+  servers_.push_back([h, index, metrics = &metrics_](
+                         dds_entity_t participant, size_t planner_threads, bool by_role,
+                         dds::RequestBudget* budget) -> StatusOr<Endpoint> {
     using S = typename H::Service;
     using RpcServer = dds::RpcServer<S>;
     static_assert(!S::kByRole || H::kDispatch != Dispatch::kInline,
@@ -116,7 +116,8 @@ H* Services::Register(Args&&... args) {
             [h, index, metrics](const auto& req, auto* rep) {
               Counted(h, metrics, index, req, rep);
             },
-            threads, by_role ? RoleAdmission<S>() : dds::Admission<typename S::Request>{}));
+            threads, by_role ? RoleAdmission<S>() : dds::Admission<typename S::Request>{},
+            mode == RpcServer::Mode::kWorker ? budget : nullptr));
     if constexpr (H::kDispatch != Dispatch::kPlanner) {
       return Endpoint(std::move(server));
     } else {
@@ -136,11 +137,12 @@ H* Services::Register(Args&&... args) {
 }
 
 StatusOr<std::vector<Services::Endpoint>> Services::Serve(dds_entity_t participant,
-                                                          size_t planner_threads, bool by_role) {
+                                                          size_t planner_threads, bool by_role,
+                                                          dds::RequestBudget* budget) {
   std::vector<Endpoint> endpoints;
   endpoints.reserve(servers_.size());
   for (const auto& serve : servers_) {
-    auto endpoint = serve(participant, planner_threads, by_role);
+    auto endpoint = serve(participant, planner_threads, by_role, budget);
     if (!endpoint.ok()) {
       while (!endpoints.empty()) endpoints.pop_back();  // the latest first, as Server::Stop
       return endpoint.status();

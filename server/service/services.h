@@ -9,6 +9,7 @@
 #include <memory>
 #include <vector>
 
+#include "idl/dds/request_budget.h"
 #include "idl/status.h"
 #include "server/service/feedback_handler.h"
 #include "server/service/footstep_handler.h"
@@ -74,9 +75,11 @@ class Services {
   /// services first and keeps policy queries answered until the end. A DDS error naming the
   /// call when an endpoint cannot be created (those created are stopped). `by_role` (a
   /// secured server): the library and terrain services take requests from the client role
-  /// partitions only and check each against its sender's role (roles.h).
+  /// partitions only and check each against its sender's role (roles.h). `budget` (null: no
+  /// bound; else it must outlive the endpoints) bounds the request bytes every service but
+  /// the policy queries holds at once (dds::RpcServer).
   StatusOr<std::vector<Endpoint>> Serve(dds_entity_t participant, size_t planner_threads,
-                                        bool by_role = false);
+                                        bool by_role = false, dds::RequestBudget* budget = nullptr);
 
   LibraryState& libraries() { return libraries_; }
   const Metrics& metrics() const { return metrics_; }
@@ -110,7 +113,8 @@ class Services {
   TransferJobs transfer_jobs_;
   TerrainObservers terrain_observers_;
   std::vector<std::shared_ptr<void>> handlers_;  // in registration order
-  std::vector<std::function<StatusOr<Endpoint>(dds_entity_t, size_t, bool)>> servers_;  // same
+  std::vector<std::function<StatusOr<Endpoint>(dds_entity_t, size_t, bool, dds::RequestBudget*)>>
+      servers_;  // same
   PolicyHandler* policy_ = nullptr;
   StatusHandler* status_ = nullptr;
   LibraryHandler* library_ = nullptr;

@@ -460,6 +460,7 @@ TEST(CliJsonExperiments, EveryExperimentPrintsOneDocumentOnSuccessAndOnError) {
       {"exp-faults", "kill9 --kinds nosuch --json", "INVALID_ARGUMENT"},
       {"exp-faults", "diskfull --limit fsize --mib 4 --json", ""},
       {"exp-faults", "loss --permille 2000 --json", "INVALID_ARGUMENT"},
+      {"exp-faults", "flood --mib 100 --json", "INVALID_ARGUMENT"},
   };
   ExpectEveryCommandCovered(
       JsonExperiments(d), cases,

@@ -1,7 +1,8 @@
 // The fault experiments in short runs (exp-faults, as built): the server SIGKILLed during adds,
 // imports and growth loses nothing acknowledged and applies nothing twice; robots resume after a
 // restart; a full disk refuses an import clearly and the server serves on; on a lossy network
-// every call is answered or times out, and no mutation is lost.
+// every call is answered or times out, and no mutation is lost; imports beyond the server's bound
+// on requests in flight are refused at once.
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
@@ -87,6 +88,29 @@ TEST(Faults, OnALossyNetworkEveryCallIsAnsweredOrTimesOutAndNoMutationIsLost) {
   }
   EXPECT_EQ(doc["lost"], 0);
   EXPECT_EQ(doc["duplicated"], 0);
+}
+
+// Four clients import 4 MiB libraries without pause into a server that holds at most 6 MiB of
+// requests: one is handled at a time, the others are refused at once with RESOURCE_EXHAUSTED
+// naming the bound, none ends otherwise, and the robot beside them is answered throughout.
+// (Its latency under a flood of 60 MiB imports is the figure of the long run.)
+TEST(Faults, ImportsBeyondTheRequestBoundAreRefusedAndTheRobotIsServed) {
+  testing::TempDir dir;
+  int code = -1;
+  const json doc = RunFaults(dir,
+                             "flood --senders 4 --mib 4 --minutes 0.15 --quiet 5 --robots 1 "
+                             "--server-arg=--max-request-mib=6 --json",
+                             &code);
+  ASSERT_TRUE(doc.is_object()) << code;
+  EXPECT_GT(doc["imports"]["answered"].get<int>(), 0) << doc.dump(1);
+  EXPECT_GT(doc["refused"].get<int>(), 0) << doc.dump(1);
+  EXPECT_EQ(doc["imports"]["other"], 0) << doc.dump(1);
+  EXPECT_EQ(doc["imports"]["timed_out"], 0) << doc.dump(1);
+  const std::string refusal = doc.value("first_refusal", "");
+  EXPECT_EQ(refusal.rfind("RESOURCE_EXHAUSTED", 0), 0u) << refusal;
+  EXPECT_NE(refusal.find("at most 6 MiB"), std::string::npos) << refusal;
+  EXPECT_EQ(doc["robots_reported"], 1);
+  EXPECT_GT(doc["flood"]["answered"].get<int>(), 0) << doc.dump(1);
 }
 
 }  // namespace

@@ -8,11 +8,14 @@ add_library(trajlib_fault_experiments STATIC
   disk_full.h
   fleet_load.cc
   fleet_load.h
+  flood_run.cc
+  flood_run.h
   kill_rounds.cc
   kill_rounds.h
   loss_run.cc
   loss_run.h
   maze_data.h
+  proc_usage.h
   restart_run.cc
   restart_run.h
   robot_process.cc

@@ -4,6 +4,7 @@
 //   diskfull  a disk that fills up during an import
 //   restart   SIGKILL and restart of the server while N robot processes query it
 //   load      N robot processes for minutes, uploads and growth beside them
+//   flood     many bulk imports at once beside robot processes: memory bounded, excess refused
 // Each prints what it found per round or case and a summary; --json for one document.
 #include <unistd.h>
 
@@ -21,6 +22,7 @@
 #include "tests/experiments/common/own_server.h"
 #include "tests/experiments/faults/disk_full.h"
 #include "tests/experiments/faults/fleet_load.h"
+#include "tests/experiments/faults/flood_run.h"
 #include "tests/experiments/faults/kill_rounds.h"
 #include "tests/experiments/faults/loss_run.h"
 #include "tests/experiments/faults/restart_run.h"
@@ -415,6 +417,80 @@ int RunLoadCase(const Common& common, const faults::LoadOptions& options) {
   return good ? 0 : 2;
 }
 
+json PhaseJson(const faults::FloodPhase& p) {
+  return {{"answered", p.answered},
+          {"lost", p.lost},
+          {"p50_ms", p.p50_ms},
+          {"p99_ms", p.p99_ms},
+          {"max_ms", p.max_ms}};
+}
+
+int RunFloodCase(const Common& common, const faults::FloodOptions& options) {
+  trajlib::client::UseLoopbackProfileIfUnset();
+  trajlib::client::OwnServer domains;
+  auto domain = domains.ReserveDomain();
+  if (!domain.ok()) return Fail(domain.status(), common.as_json);
+  auto dir_path = MakeRunDir("flood");
+  if (!dir_path.ok()) return Fail(dir_path.status(), common.as_json);
+  RunDir dir{*dir_path, common.keep};
+  std::FILE* out = common.as_json ? stderr : stdout;
+  std::string args;
+  for (const std::string& a : options.server_args) args += " " + a;
+  std::fprintf(out,
+               "%s flood: %d clients importing %.1f MiB libraries without pause for %.1f min, "
+               "after %.0f s without, beside %d robot processes at %.0f Hz; server options:%s; "
+               "logs in %s\n",
+               kProgram, options.senders, options.mib, options.minutes, options.quiet_s,
+               options.robots, options.hz, args.empty() ? " (defaults)" : args.c_str(),
+               dir.path.c_str());
+  auto r = faults::RunFlood(dir.path, *domain, options);
+  if (!r.ok()) {
+    dir.keep = true;
+    return Fail(r.status().WithContext("logs kept in " + dir.path), common.as_json);
+  }
+  for (const auto& [name, p] : {std::pair{"quiet", r->quiet}, std::pair{"flood", r->flood}}) {
+    std::fprintf(out,
+                 "robots, %-5s: answered %llu, lost %llu, p50 %.3f ms, p99 %.3f ms, max %.1f ms\n",
+                 name, static_cast<unsigned long long>(p.answered),
+                 static_cast<unsigned long long>(p.lost), p.p50_ms, p.p99_ms, p.max_ms);
+  }
+  std::fprintf(out,
+               "imports of %.1f MiB: applied %llu, refused %llu, timed out %llu, other errors "
+               "%llu%s%s\n",
+               r->payload_mib, static_cast<unsigned long long>(r->imports.answered),
+               static_cast<unsigned long long>(r->refused),
+               static_cast<unsigned long long>(r->imports.timed_out),
+               static_cast<unsigned long long>(r->imports.other),
+               r->imports.first_other.empty() ? "" : "; first: ", r->imports.first_other.c_str());
+  if (!r->first_refusal.empty()) std::fprintf(out, "first refusal: %s\n", r->first_refusal.c_str());
+  std::fprintf(out,
+               "server RSS: at most %.0f MiB after one import; %.0f MiB before the flood, %.0f MiB "
+               "at most, %.0f MiB after; CPU %.1f s during the flood\n",
+               r->one_import_mib, r->rss_before_mib, r->rss_peak_mib, r->rss_after_mib,
+               r->server_cpu_s);
+  if (common.as_json) {
+    trajlib::client::PrintJson({{"case", "flood"},
+                                {"senders", options.senders},
+                                {"payload_mib", r->payload_mib},
+                                {"server_args", options.server_args},
+                                {"robots", options.robots},
+                                {"robots_reported", r->robots_reported},
+                                {"quiet", PhaseJson(r->quiet)},
+                                {"flood", PhaseJson(r->flood)},
+                                {"imports", CountsJson(r->imports)},
+                                {"refused", r->refused},
+                                {"first_refusal", r->first_refusal},
+                                {"one_import_mib", r->one_import_mib},
+                                {"rss_before_mib", r->rss_before_mib},
+                                {"rss_peak_mib", r->rss_peak_mib},
+                                {"rss_after_mib", r->rss_after_mib},
+                                {"server_cpu_s", r->server_cpu_s}});
+  }
+  const bool good = r->robots_reported == options.robots && r->quiet.lost + r->flood.lost == 0 &&
+                    r->imports.other == 0;
+  return good ? 0 : 2;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -535,6 +611,32 @@ int main(int argc, char** argv) {
       ->capture_default_str()
       ->check(CLI::Range(0.001, 10.0));
 
+  faults::FloodOptions flood;
+  CLI::App* flood_app = app.add_subcommand(
+      "flood",
+      "many clients of one process send bulk library imports at once, without pause, beside "
+      "robot processes: the server must hold a bounded amount of request memory, refuse the "
+      "excess with RESOURCE_EXHAUSTED and keep the robots answered");
+  flood_app->add_option("--senders", flood.senders, "importing clients (one client id each)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 64));
+  flood_app->add_option("--mib", flood.mib, "each import's size (MiB)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.1, 64.0));
+  flood_app->add_option("--minutes", flood.minutes, "how long the flood goes on")
+      ->capture_default_str()
+      ->check(CLI::Range(0.1, 60.0));
+  flood_app->add_option("--quiet", flood.quiet_s, "seconds of queries before the flood")
+      ->capture_default_str()
+      ->check(CLI::Range(5.0, 60.0));
+  flood_app->add_option("--robots", flood.robots, "robot processes")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 128));
+  flood_app
+      ->add_option("--server-arg", flood.server_args,
+                   "a trajlib-server option for the run, e.g. --server-arg=--max-request-mib=0")
+      ->allow_extra_args(false);
+
   // One robot of the restart and load cases, started by them (not for people).
   uint32_t robot_domain = 0;
   double robot_until = 0, robot_epoch = 0, robot_hz = 100, robot_deadline = 0.05;
@@ -557,6 +659,7 @@ int main(int argc, char** argv) {
   }
   if (*restart_app) return RunRestartCase(common, restart);
   if (*load_app) return RunLoadCase(common, load);
+  if (*flood_app) return RunFloodCase(common, flood);
   if (*kill9) return RunKill9(common, rounds, kinds, seed);
   if (*loss_app) return RunLossCase(common, loss);
   disk.limit = limit == "tmpfs" ? faults::DiskLimit::kTmpfs : faults::DiskLimit::kFsize;

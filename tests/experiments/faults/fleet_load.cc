@@ -3,45 +3,17 @@
 
 #include <algorithm>
 #include <atomic>
-#include <filesystem>
-#include <fstream>
 #include <mutex>
 #include <random>
 #include <thread>
 
 #include "clients/common/client.h"
 #include "tests/experiments/faults/maze_data.h"
+#include "tests/experiments/faults/proc_usage.h"
 #include "tests/experiments/faults/robot_process.h"
 #include "tests/experiments/faults/server_child.h"
 
 namespace trajlib::faults {
-namespace {
-
-/// VmRSS of `pid` (MiB) and its open file descriptors; zeros when it is gone.
-std::pair<double, uint64_t> Usage(pid_t pid) {
-  const std::string proc = "/proc/" + std::to_string(pid);
-  std::ifstream status(proc + "/status");
-  std::string line;
-  double rss = 0;
-  while (std::getline(status, line)) {
-    if (line.rfind("VmRSS:", 0) == 0) rss = std::stod(line.substr(6)) / 1024.0;
-  }
-  uint64_t fds = 0;
-  std::error_code ec;
-  for (auto it = std::filesystem::directory_iterator(proc + "/fd", ec);
-       !ec && it != std::filesystem::directory_iterator(); it.increment(ec)) {
-    ++fds;
-  }
-  return {rss, fds};
-}
-
-double Median(std::vector<double> v) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
-
-}  // namespace
 
 StatusOr<LoadResult> RunLoad(const std::string& dir, uint32_t domain, const std::string& board_json,
                              const LoadOptions& options) {
@@ -106,11 +78,11 @@ StatusOr<LoadResult> RunLoad(const std::string& dir, uint32_t domain, const std:
     }
   });
   // The server's RSS and descriptors at the end of each minute.
-  std::vector<std::pair<double, uint64_t>> usage;
+  std::vector<ProcessUsage> usage;
   for (int m = 1; m <= static_cast<int>(options.minutes + 0.5); ++m) {
     const double at = epoch + 60.0 * m;
     while (MonotonicSeconds() < at) std::this_thread::sleep_for(std::chrono::milliseconds(200));
-    usage.push_back(Usage(server.pid()));
+    usage.push_back(UsageOf(server.pid()));
   }
   const std::vector<RobotReport> reports = CollectRobots(dir, robots);
   stop = true;
@@ -133,14 +105,14 @@ StatusOr<LoadResult> RunLoad(const std::string& dir, uint32_t domain, const std:
     }
     row.p50_ms = Median(p50);
     row.p99_ms = Median(p99);
-    row.rss_mib = usage[m].first;
-    row.fds = usage[m].second;
+    row.rss_mib = usage[m].rss_mib;
+    row.fds = usage[m].fds;
     result.minutes.push_back(row);
   }
-  if (usage.size() > 1 && usage[0].first > 0) {
+  if (usage.size() > 1 && usage[0].rss_mib > 0) {
     double peak = 0;
-    for (size_t m = 1; m < usage.size(); ++m) peak = std::max(peak, usage[m].first);
-    result.rss_growth = (peak - usage[0].first) / usage[0].first;
+    for (size_t m = 1; m < usage.size(); ++m) peak = std::max(peak, usage[m].rss_mib);
+    result.rss_growth = (peak - usage[0].rss_mib) / usage[0].rss_mib;
   }
   server.Terminate();
   return result;

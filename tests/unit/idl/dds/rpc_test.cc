@@ -6,12 +6,14 @@
 #include <chrono>
 #include <condition_variable>
 #include <mutex>
+#include <string>
 #include <thread>
 #include <vector>
 
 #include "idl/dds/participant.h"
 #include "idl/dds/qos.h"
 #include "idl/dds/reply_routes.h"
+#include "idl/dds/request_budget.h"
 #include "idl/dds/rpc_client.h"
 #include "idl/dds/rpc_server.h"
 #include "idl/dds/services.h"
@@ -528,6 +530,87 @@ TEST_F(RpcTest, ReadersWithoutAReplyPartitionAreCountedAndReported) {
   wait_for(2);
   ASSERT_EQ(told_now().size(), 2u);
   EXPECT_EQ(told_now()[1].second, 11u);
+}
+
+TEST(RequestBudgetTest, AdmitsWhatFitsAndOneOfAnySizeWhenEmpty) {
+  RequestBudget budget(100);
+  EXPECT_TRUE(budget.TryAcquire(150));  // nothing held: admitted, larger than the bound or not
+  EXPECT_FALSE(budget.TryAcquire(1));
+  budget.Release(150);
+  EXPECT_TRUE(budget.TryAcquire(60));
+  EXPECT_TRUE(budget.TryAcquire(40));  // 100: fits exactly
+  EXPECT_FALSE(budget.TryAcquire(1));
+  EXPECT_EQ(budget.held(), 100u);
+  EXPECT_EQ(budget.refused(), 2u);
+  budget.Release(60);
+  budget.Release(40);
+  EXPECT_EQ(budget.held(), 0u);
+  RequestBudget unbounded(0);
+  EXPECT_TRUE(unbounded.TryAcquire(1u << 30));
+  EXPECT_TRUE(unbounded.TryAcquire(1u << 30));
+}
+
+// With a budget the worker thread takes requests while the handler is busy: one that does not
+// fit beside the one in hand is answered at once with kResourceExhausted and not applied; once
+// the first is answered its bytes are given back and the same request is applied.
+TEST_F(RpcTest, RequestsBeyondTheBudgetAreRefusedAtOnce) {
+  RequestBudget budget(1 << 20);
+  std::mutex mutex;
+  std::condition_variable changed;
+  bool open = false;
+  int entered = 0, applied = 0;
+  auto server = RpcServer<TrajectoriesService>::Create(
+      server_participant_.get(), RpcServer<TrajectoriesService>::Mode::kWorker,
+      [&](const trajlib_AddTrajectoriesRequest&, trajlib_AddTrajectoriesReply* rep) {
+        std::unique_lock<std::mutex> lock(mutex);
+        ++entered;
+        changed.notify_all();
+        changed.wait(lock, [&] { return open; });
+        ++applied;
+        SetReplyStatus(rep, Status::Ok());
+      },
+      1, {}, &budget);
+  ASSERT_TRUE(server.ok()) << server.status().ToString();
+  auto first = RpcClient<TrajectoriesService>::Create(client_participant_.get());
+  auto second = RpcClient<TrajectoriesService>::Create(client_participant_.get());
+  ASSERT_TRUE(first.ok() && second.ok());
+  ASSERT_TRUE((*first)->WaitForServer(5s).ok());
+  ASSERT_TRUE((*second)->WaitForServer(5s).ok());
+  const std::vector<uint8_t> bytes(700 << 10, 7);  // 700 KiB: two do not fit in 1 MiB
+  Sample<trajlib_AddTrajectoriesRequest> a(&trajlib_AddTrajectoriesRequest_desc);
+  Sample<trajlib_AddTrajectoriesRequest> b(&trajlib_AddTrajectoriesRequest_desc);
+  AssignSequence(a->trajectories, bytes.data(), static_cast<uint32_t>(bytes.size()));
+  AssignSequence(b->trajectories, bytes.data(), static_cast<uint32_t>(bytes.size()));
+  Sample<trajlib_AddTrajectoriesReply> a_reply(&trajlib_AddTrajectoriesReply_desc);
+  Sample<trajlib_AddTrajectoriesReply> b_reply(&trajlib_AddTrajectoriesReply_desc);
+  Status a_call = Status::Internal("not called");
+  std::thread a_thread([&] { a_call = (*first)->Call(a.get(), a_reply.get()); });
+  {
+    std::unique_lock<std::mutex> lock(mutex);
+    ASSERT_TRUE(changed.wait_for(lock, 5s, [&] { return entered == 1; }));
+  }
+  EXPECT_GT(budget.held(), bytes.size());
+  const auto t0 = std::chrono::steady_clock::now();
+  ASSERT_TRUE((*second)->Call(b.get(), b_reply.get()).ok());
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, 2s);  // at once, not after the first
+  EXPECT_EQ(b_reply->status, static_cast<int32_t>(StatusCode::kResourceExhausted));
+  EXPECT_NE(std::string(b_reply->error).find("MiB of requests in flight"), std::string::npos)
+      << b_reply->error;
+  EXPECT_EQ((*server)->over_budget(), 1u);
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    EXPECT_EQ(applied, 0);
+    open = true;
+  }
+  changed.notify_all();
+  a_thread.join();
+  ASSERT_TRUE(a_call.ok()) << a_call.ToString();
+  EXPECT_EQ(a_reply->status, 0);
+  // Sent again, it fits now; the refusal was not cached as its answer.
+  ASSERT_TRUE((*second)->Call(b.get(), b_reply.get()).ok());
+  EXPECT_EQ(b_reply->status, 0) << b_reply->error;
+  EXPECT_EQ(applied, 2);
+  EXPECT_EQ(budget.held(), 0u);
 }
 
 TEST(ReplyCacheTest, BoundedPerClientAndClients) {
