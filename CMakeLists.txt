@@ -54,6 +54,22 @@ find_package(PCL 1.12 REQUIRED COMPONENTS common io filters kdtree)  # terrain s
 if(TRAJLIB_BUILD_TESTS)
   find_package(GTest REQUIRED)
 endif()
+# Optional: the Fast DDS example client (clients/fastdds), built when Fast DDS, its IDL compiler
+# fastddsgen and a Java runtime (fastddsgen runs on one) are all installed; nothing else needs them.
+option(TRAJLIB_FASTDDS "Build clients/fastdds when Fast DDS and fastddsgen are installed" ON)
+set(TRAJLIB_HAVE_FASTDDS OFF)
+if(TRAJLIB_FASTDDS)
+  find_package(fastcdr QUIET)
+  find_package(fastrtps QUIET)
+  find_program(TRAJLIB_FASTDDSGEN fastddsgen)
+  find_program(TRAJLIB_JAVA java)
+  if(fastcdr_FOUND AND fastrtps_FOUND AND TRAJLIB_FASTDDSGEN AND TRAJLIB_JAVA)
+    set(TRAJLIB_HAVE_FASTDDS ON)
+    message(STATUS "Fast DDS ${fastrtps_VERSION}: building clients/fastdds (trajlib-fastdds)")
+  else()
+    message(STATUS "Fast DDS, fastddsgen or java not found: clients/fastdds is not built")
+  endif()
+endif()
 
 # Warnings on our targets only (generated code and third-party headers are left alone).
 function(trajlib_warnings target)

@@ -45,3 +45,11 @@ add_dependencies(hostile_input_integration_tests trajlib-server trajlib)
 trajlib_test(faults_integration_tests SOURCES faults_test.cc
              LIBS trajlib_client nlohmann_json::nlohmann_json)
 add_dependencies(faults_integration_tests trajlib-server exp-faults)
+
+# The Fast DDS client on the fixed contract (clients/fastdds) against the real server: only
+# when Fast DDS is installed and trajlib-fastdds is built.
+if(TARGET trajlib-fastdds)
+  trajlib_test(fastdds_integration_tests SOURCES fastdds_test.cc
+               LIBS nlohmann_json::nlohmann_json)
+  add_dependencies(fastdds_integration_tests trajlib-server trajlib trajlib-fastdds)
+endif()

@@ -3,7 +3,8 @@
 // The table is tests/layout/dependencies.md (and, row for row, the README's "How it is built").
 // Each row names a target, the folder its sources are in, and what it may depend on: trajlib
 // targets and external libraries by the names below (kExternals). The checks:
-//  - every target CMake defines is a row (or a test program, named *_tests), every row a target;
+//  - every target CMake defines is a row (or a test program, named *_tests), every row a target
+//    (but for the targets of an optional library, such as Fast DDS, in a build without it);
 //  - each target's direct link dependencies, as CMake itself reports them (`cmake --graphviz`
 //    on the build tree), are among its row's;
 //  - each source file's #include lines name only headers of its folder's targets, of what those
@@ -50,6 +51,7 @@ struct External {
   const char* name;
   std::vector<std::string> cmake;     // node labels; "x*" matches a prefix
   std::vector<std::string> includes;  // prefixes of <...> includes
+  bool optional = false;              // built only when installed: its rows' targets may be missing
 };
 
 const std::vector<External>& Externals() {
@@ -75,6 +77,8 @@ const std::vector<External>& Externals() {
       {"PCL", {"pcl_*"}, {"pcl/"}},
       {"FLANN", {"FLANN::FLANN"}, {"flann/"}},
       {"GTest", {"GTest::*"}, {"gtest/", "gmock/"}},
+      // clients/fastdds, built only when Fast DDS is installed (TRAJLIB_HAVE_FASTDDS).
+      {"FastDDS", {"fastrtps", "fastcdr"}, {"fastdds/", "fastrtps/", "fastcdr/"}, true},
   };
   return kExternals;
 }
@@ -99,6 +103,14 @@ std::string ExternalOfNode(const std::string& label) {
     }
   }
   return "";
+}
+
+// Whether `name` is an optional external (External::optional).
+bool IsOptionalExternal(const std::string& name) {
+  for (const External& e : Externals()) {
+    if (e.optional && name == e.name) return true;
+  }
+  return false;
 }
 
 std::string ExternalOfInclude(const std::string& header) {
@@ -346,6 +358,10 @@ TEST_F(LayoutTest, EveryTargetIsARowAndEveryRowATarget) {
   }
   for (const auto& [target, row] : table_->by_target) {
     if (target.find('*') != std::string::npos) continue;  // a pattern: test programs
+    // A target of an optional library is absent from a build without that library.
+    const bool optional = std::any_of(row->allowed.begin(), row->allowed.end(),
+                                      [](const std::string& n) { return IsOptionalExternal(n); });
+    if (optional && !BuildGraph().shape.count(target)) continue;
     EXPECT_TRUE(BuildGraph().shape.count(target))
         << kTablePath << " names " << target << ", which CMake does not define";
   }
@@ -434,6 +450,8 @@ TEST_F(LayoutTest, EveryIncludeIsAllowed) {
           owners = {"trajlib_records"};
         } else if (header == "trajlib.h") {
           owners = {"trajlib_dds_types"};
+        } else if (header == "trajlibPubSubTypes.h") {  // fastddsgen's, in the build tree
+          owners = {"trajlib_fastdds_types"};
         } else {
           if (!fs::exists(Source(header))) {
             ADD_FAILURE() << where << ": no such file in the repository";
