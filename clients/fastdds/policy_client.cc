@@ -245,7 +245,7 @@ class PolicyClient::Impl : public dds::DomainParticipantListener {
     for (;;) {
       auto now = Clock::now();
       if (now >= next_send) {
-        writer_->write(&request);
+        if (!writer_->write(&request)) return Status::Internal("Fast DDS: write(request) failed");
         next_send = now + retry;
       }
       const auto until = std::min(deadline, next_send);

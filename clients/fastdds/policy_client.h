@@ -72,7 +72,8 @@ class PolicyClient {
   /// Sends one PolicyRequest for `library` (at most 64 bytes) at `state` (at most 64 numbers)
   /// and waits for its reply, re-sending it under the same request_id every `retry` until
   /// `timeout`. A reply with a non-zero status is an answer, not an error. Errors:
-  /// kInvalidArgument for a too long name or state, kDeadlineExceeded without a reply.
+  /// kInvalidArgument for a too long name or state, kDeadlineExceeded without a reply,
+  /// kInternal when Fast DDS refuses the write.
   StatusOr<PolicyAnswer> Query(const std::string& library, const std::vector<double>& state,
                                std::chrono::milliseconds timeout,
                                std::chrono::milliseconds retry = std::chrono::milliseconds(250));
