@@ -633,6 +633,12 @@ int main(int argc, char** argv) {
       ->capture_default_str()
       ->check(CLI::Range(1, 128));
   flood_app
+      ->add_option("--sender-nice", flood.sender_nice,
+                   "the importing threads' nice value (19: they use what the server and the "
+                   "robots leave of the CPU, as a client on another host would)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 19));
+  flood_app
       ->add_option("--server-arg", flood.server_args,
                    "a trajlib-server option for the run, e.g. --server-arg=--max-request-mib=0")
       ->allow_extra_args(false);

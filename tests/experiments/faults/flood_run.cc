@@ -1,6 +1,9 @@
 // A flood of bulk imports (see flood_run.h).
 #include "tests/experiments/faults/flood_run.h"
 
+#include <sys/resource.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <atomic>
 #include <mutex>
@@ -89,6 +92,9 @@ StatusOr<FloodResult> RunFlood(const std::string& dir, uint32_t domain,
   std::vector<std::thread> senders;
   for (int k = 0; k < options.senders; ++k) {
     senders.emplace_back([&] {
+      if (options.sender_nice != 0) {
+        (void)setpriority(PRIO_PROCESS, static_cast<id_t>(gettid()), options.sender_nice);
+      }
       client::ClientOptions o;
       o.call_timeout = std::chrono::seconds(300);
       auto c = server.Connect(o);

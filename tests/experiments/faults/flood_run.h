@@ -21,6 +21,9 @@ struct FloodOptions {
   double hz = 100;
   double policy_deadline_s = 0.05;       ///< a robot's deadline per query; later is lost
   std::vector<std::string> server_args;  ///< more trajlib-server options (--max-request-mib N)
+  /// The sending threads' nice value (0..19): at 19 they take what the server and the robots
+  /// leave of the CPU, as a client on another host would.
+  int sender_nice = 0;
 };
 
 /// The robots' queries in one phase: totals, the median over robots of their p50 and of their
