@@ -77,6 +77,9 @@ json MetricsJson(const records::ServerMetrics& m) {
               {"max_s", l.max_s()},
               {"window_s", l.window_s()}}},
             {"planner_queues", queues},
+            {"request_bytes_held", m.request_bytes_held()},
+            {"request_bytes_max", m.request_bytes_max()},
+            {"requests_over_bound", m.requests_over_bound()},
             {"store_bytes", m.store_bytes()},
             {"libraries_stored", m.libraries_stored()},
             {"libraries_loaded", m.libraries_loaded()},
@@ -99,8 +102,8 @@ std::string Duration(double s) {
   return buf;
 }
 
-/// The metrics in three lines: requests and errors; the policy time and the planner queues;
-/// the store and its libraries.
+/// The metrics in four lines: requests and errors; the policy time and the planner queues; the
+/// requests in flight against the server's bound; the store and its libraries.
 void PrintMetrics(const records::ServerMetrics& m) {
   if (!m.enabled()) {
     std::printf("metrics: off (started with --no-metrics)\n");
@@ -134,6 +137,13 @@ void PrintMetrics(const records::ServerMetrics& m) {
     }
     if (line.back() == ',') line.pop_back();
     std::printf("%s\n", line.c_str());
+    constexpr double kMiB = 1 << 20;
+    std::printf("requests in flight: %.1f MiB of %s; refused over the bound: %llu\n",
+                static_cast<double>(m.request_bytes_held()) / kMiB,
+                m.request_bytes_max() == 0
+                    ? "no bound"
+                    : (std::to_string(m.request_bytes_max() >> 20) + " MiB").c_str(),
+                static_cast<unsigned long long>(m.requests_over_bound()));
   }
   if (!m.store_error().empty()) {
     std::printf("store: %s\n", m.store_error().c_str());

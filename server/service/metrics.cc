@@ -115,6 +115,11 @@ records::ServerMetrics Metrics::Snapshot(int64_t now_ns) const {
   l->set_p99_s(static_cast<double>(s.p99_ns) * 1e-9);
   l->set_max_s(static_cast<double>(s.max_ns) * 1e-9);
   l->set_window_s(static_cast<double>(LatencyWindow::kSlots));
+  if (budget_ != nullptr) {
+    m.set_request_bytes_held(budget_->held());
+    m.set_request_bytes_max(budget_->max_bytes());
+    m.set_requests_over_bound(budget_->refused());
+  }
   std::lock_guard<std::mutex> lock(queues_mutex_);
   for (size_t k = 0; k < services_; ++k) {
     if (!queues_[k]) continue;

@@ -11,6 +11,7 @@
 #include <string>
 #include <string_view>
 
+#include "idl/dds/request_budget.h"
 #include "records.pb.h"  // generated from idl/records.proto
 
 namespace trajlib::service {
@@ -101,6 +102,9 @@ class Metrics {
   /// ClearQueue returns only when no call of it is in progress.
   void SetQueue(size_t service, std::function<QueueDepth()> probe);
   void ClearQueue(size_t service);
+  /// Reports `budget` (the server's bound on requests in flight) from now on; it must outlive
+  /// this object. Call before the services serve.
+  void SetRequestBudget(const dds::RequestBudget* budget) { budget_ = budget; }
 
   /// Requests, errors, the policy latency over the minute up to steady-clock time `now_ns` and
   /// the queues set; the store and library fields stay unset (the status handler's).
@@ -118,6 +122,7 @@ class Metrics {
   LatencyWindow policy_latency_;
   mutable std::mutex queues_mutex_;
   std::array<std::function<QueueDepth()>, kMaxServices> queues_;  // guarded by queues_mutex_
+  const dds::RequestBudget* budget_ = nullptr;
 };
 
 }  // namespace trajlib::service

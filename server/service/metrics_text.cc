@@ -98,6 +98,15 @@ std::string PrometheusText(const records::ServerMetrics& m) {
     Sample(&out, "trajlib_planner_queue_max_last_minute", Label("service", q.service()),
            q.max_last_minute());
   }
+  Head(&out, "trajlib_request_bytes_held", "gauge",
+       "Bytes of requests taken and not yet answered (all services but the policy query).");
+  Sample(&out, "trajlib_request_bytes_held", "", m.request_bytes_held());
+  Head(&out, "trajlib_request_bytes_max", "gauge",
+       "The bound on those bytes (trajlib-server --max-request-mib; 0: none).");
+  Sample(&out, "trajlib_request_bytes_max", "", m.request_bytes_max());
+  Head(&out, "trajlib_requests_over_bound_total", "counter",
+       "Requests refused at once with RESOURCE_EXHAUSTED because the bound was spent.");
+  Sample(&out, "trajlib_requests_over_bound_total", "", m.requests_over_bound());
   Head(&out, "trajlib_store_bytes", "gauge", "The store's files on disk, bytes.");
   Sample(&out, "trajlib_store_bytes", "", m.store_bytes());
   Head(&out, "trajlib_libraries", "gauge",

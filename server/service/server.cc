@@ -28,8 +28,8 @@ namespace trajlib::service {
 struct Server::Impl {
   std::unique_ptr<storage::Store> store;
   LibraryRegistry registry;
+  std::unique_ptr<dds::RequestBudget> budget;  // outlives the services' metrics and endpoints
   std::unique_ptr<Services> services;
-  std::unique_ptr<dds::RequestBudget> budget;  // outlives the endpoints, which hold of it
   dds::Entity participant;
   std::unique_ptr<dds::ServerDirectory> directory;  // the other servers on the domain
   std::unique_ptr<dds::ServerAnnouncer> announcer;  // this one, disposed when it is deleted
@@ -184,8 +184,9 @@ StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& options) {
   handlers.status.server_id = self.id;
   impl->server_id = self.id;
   impl->services = std::make_unique<Services>(impl->store.get(), &impl->registry, handlers);
-  const size_t loaded = impl->services->LoadAll();
   impl->budget = std::make_unique<dds::RequestBudget>(options.max_request_bytes_in_flight);
+  impl->services->SetRequestBudget(impl->budget.get());
+  const size_t loaded = impl->services->LoadAll();
   TRAJLIB_ASSIGN_OR_RETURN(impl->endpoints,
                            impl->services->Serve(impl->participant.get(), options.planner_threads,
                                                  !options.security.empty(), impl->budget.get()));

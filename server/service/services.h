@@ -81,6 +81,10 @@ class Services {
   StatusOr<std::vector<Endpoint>> Serve(dds_entity_t participant, size_t planner_threads,
                                         bool by_role = false, dds::RequestBudget* budget = nullptr);
 
+  /// The server's bound on requests in flight, reported in metrics(); it must outlive this
+  /// object (Serve takes it too).
+  void SetRequestBudget(const dds::RequestBudget* budget) { metrics_.SetRequestBudget(budget); }
+
   LibraryState& libraries() { return libraries_; }
   const Metrics& metrics() const { return metrics_; }
   PolicyHandler& policy() { return *policy_; }

@@ -139,6 +139,11 @@ TEST_F(MetricsTest, StatusAndTheMetricsEndpointShowTheQueriesAndErrors) {
   EXPECT_EQ(after.at("libraries_loaded"), 1);
   EXPECT_EQ(after.at("libraries_not_served"), 0);
   EXPECT_GT(after.at("store_bytes").get<uint64_t>(), 0u);
+  // The server's default bound on requests in flight; held: only the status request being
+  // answered (its fixed part, a few bytes), every earlier call has its answer.
+  EXPECT_EQ(after.at("request_bytes_max"), uint64_t{256} << 20);
+  EXPECT_LT(after.at("request_bytes_held").get<uint64_t>(), 1024u);
+  EXPECT_EQ(after.at("requests_over_bound"), 0);
   std::vector<std::string> queues;
   for (const json& q : after.at("planner_queues")) {
     queues.push_back(q.at("service"));
@@ -164,6 +169,7 @@ TEST_F(MetricsTest, StatusAndTheMetricsEndpointShowTheQueriesAndErrors) {
   EXPECT_GT(SampleOf(text, "trajlib_policy_latency_seconds{quantile=\"0.99\"}"), 0);
   EXPECT_EQ(SampleOf(text, "trajlib_planner_queue_length{service=\"grow\"}"), 0);
   EXPECT_GT(SampleOf(text, "trajlib_store_bytes"), 0);
+  EXPECT_EQ(SampleOf(text, "trajlib_request_bytes_max"), 268435456.0);
   EXPECT_EQ(SampleOf(text, "trajlib_libraries{state=\"stored\"}"), 1);
   EXPECT_EQ(SampleOf(text, "trajlib_libraries{state=\"loaded\"}"), 1);
   EXPECT_EQ(SampleOf(text, "trajlib_libraries{state=\"not_served\"}"), 0);

@@ -120,6 +120,20 @@ TEST(MetricsTest, ReportsQueuesUntilCleared) {
   EXPECT_EQ(m.Snapshot(kSecond).planner_queues_size(), 0);
 }
 
+TEST(MetricsTest, ReportsTheRequestBound) {
+  Metrics m;
+  EXPECT_EQ(m.Snapshot(kSecond).request_bytes_max(), 0u);  // no bound object: unset
+  dds::RequestBudget budget(1000);
+  m.SetRequestBudget(&budget);
+  ASSERT_TRUE(budget.TryAcquire(600));
+  EXPECT_FALSE(budget.TryAcquire(600));
+  const records::ServerMetrics s = m.Snapshot(kSecond);
+  EXPECT_EQ(s.request_bytes_held(), 600u);
+  EXPECT_EQ(s.request_bytes_max(), 1000u);
+  EXPECT_EQ(s.requests_over_bound(), 1u);
+  budget.Release(600);
+}
+
 TEST(PrometheusTextTest, NamesEachFigureWithHelpAndType) {
   records::ServerMetrics m;
   m.set_enabled(true);
@@ -136,6 +150,9 @@ TEST(PrometheusTextTest, NamesEachFigureWithHelpAndType) {
   m.set_libraries_stored(3);
   m.set_libraries_loaded(2);
   m.set_libraries_not_served(1);
+  m.set_request_bytes_held(4096);
+  m.set_request_bytes_max(268435456);
+  m.set_requests_over_bound(7);
   const std::string text = PrometheusText(m);
   for (const char* line : {
            "# TYPE trajlib_requests_total counter\n",
@@ -154,6 +171,10 @@ TEST(PrometheusTextTest, NamesEachFigureWithHelpAndType) {
            "trajlib_libraries{state=\"loaded\"} 2\n",
            "trajlib_libraries{state=\"not_served\"} 1\n",
            "trajlib_metrics_enabled 1\n",
+           "trajlib_request_bytes_held 4096\n",
+           "trajlib_request_bytes_max 268435456\n",
+           "# TYPE trajlib_requests_over_bound_total counter\n",
+           "trajlib_requests_over_bound_total 7\n",
        }) {
     EXPECT_NE(text.find(line), std::string::npos) << line << " not in:\n" << text;
   }
@@ -166,7 +187,7 @@ TEST(PrometheusTextTest, NamesEachFigureWithHelpAndType) {
     ASSERT_NE(help, std::string::npos);
     EXPECT_EQ(text.find('\n', help) + 1, at);
   }
-  EXPECT_EQ(types, 9u);
+  EXPECT_EQ(types, 12u);
   // Label values are escaped.
   records::ServerMetrics odd;
   (*odd.mutable_requests())["a\"b\\c"] = 1;
