@@ -340,8 +340,7 @@ std::string FootstepPlanner::Search::DescribeFirstSteps() const {
   return m;
 }
 
-Status FootstepPlanner::Search::CheckStart() const {
-  const Stance& s = req_.start;
+Status FootstepPlanner::CheckStartFeet(const Stance& s) const {
   for (Leg leg : kAllLegs) {
     const Eigen::Vector3d f = s.foot(leg);
     std::string name(LegName(leg));
@@ -349,22 +348,22 @@ Status FootstepPlanner::Search::CheckStart() const {
       name.append(" has a non-finite coordinate");
       return Status::InvalidArgument(name);
     }
-    if (!pl_.terrain_.Contains(f.x(), f.y())) {
+    if (!terrain_.Contains(f.x(), f.y())) {
       name.append(" is off the terrain");
       return Status::InvalidArgument(name);
     }
     // The terrain under the ball: its lowest and highest point within the foot radius.
-    double low = pl_.terrain_.Height(f.x(), f.y()), high = low;
+    double low = terrain_.Height(f.x(), f.y()), high = low;
     for (int i = 0; i < 8; ++i) {
       const double a = i * std::numbers::pi / 4;
       const double h =
-          pl_.terrain_.Height(f.x() + kFootRadius * std::cos(a), f.y() + kFootRadius * std::sin(a));
+          terrain_.Height(f.x() + kFootRadius * std::cos(a), f.y() + kFootRadius * std::sin(a));
       low = std::min(low, h);
       high = std::max(high, h);
     }
     const double z = f.z() - kFootRadius;
     const double above = z > high ? z - high : (z < low ? z - low : 0.0);
-    if (above > p_.start_air_tolerance || -above > p_.start_height_tolerance) {
+    if (above > params_.start_air_tolerance || -above > params_.start_height_tolerance) {
       name.append(above > 0 ? " is in the air, " : " is in the ground, ");
       name.append(Cm(std::abs(above)));
       name.append(above > 0 ? " above" : " below");
@@ -372,6 +371,12 @@ Status FootstepPlanner::Search::CheckStart() const {
       return Status::InvalidArgument(name);
     }
   }
+  return Status::Ok();
+}
+
+Status FootstepPlanner::Search::CheckStart() const {
+  const Stance& s = req_.start;
+  TRAJLIB_RETURN_IF_ERROR(pl_.CheckStartFeet(s));
   BodyPoseParams standing = p_.body;
   standing.max_leg_extension = std::max(p_.body.max_leg_extension, p_.start_leg_extension);
   return CheckReachable(ImpliedBodyPose(pl_.terrain_, s, p_.body), s, standing);

@@ -206,6 +206,13 @@ class FootstepPlanner {
   /// at once, when the goal region does not meet the terrain). Never throws on a request.
   FootstepPlan Plan(const FootstepRequest& request, const FootstepPlannerLimits& limits = {}) const;
 
+  /// The feet part of Plan's kInvalidStart check of a start stance: every foot finite, on the
+  /// terrain and resting on it (within start_height_tolerance below, start_air_tolerance above);
+  /// kInvalidArgument naming the leg and the fault otherwise. A stance that passes it and is
+  /// still kInvalidStart has a foot out of reach from the body pose the feet imply (a recorded
+  /// behaviour's own body pose may reach it). Thread-safe.
+  Status CheckStartFeet(const Stance& stance) const;
+
   /// The foothold cost at lattice point (x, y) as the planner sees it (the cached value at the
   /// nearest lattice point; kForbidden off the terrain).
   double LatticeCost(double x, double y) const;

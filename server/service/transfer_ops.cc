@@ -82,13 +82,16 @@ StatusOr<dog::Stance> StandingStance(const dog::Heightmap& terrain, double x, do
 std::size_t MarkUnusableSteps(const dog::FootstepPlanner& planner,
                               std::vector<dog::transfer::GraphStep>* steps) {
   // A plan into the stance's own centroid checks the start and plans nothing.
-  auto valid = [&](const dog::Stance& s) {
+  auto plannable = [&](const dog::Stance& s) {
     dog::FootstepRequest req;
     req.start = s;
     req.goal.center = dog::Centroid(s).head<2>();
     req.goal.radius = 0.01;
     return planner.Plan(req).status != dog::PlannerStatus::kInvalidStart;
   };
+  // The feet on this terrain as a stance stands (on it, resting within the planner's
+  // tolerances): a step that lands otherwise does not fit the terrain.
+  auto fits = [&](const dog::Stance& s) { return planner.CheckStartFeet(s).ok(); };
   // Whether the planner can land within a lattice diagonal of every foot of `s`: a lattice
   // point with a finite foothold cost among the four around it.
   const double lattice = planner.params().lattice;
@@ -109,8 +112,10 @@ std::size_t MarkUnusableSteps(const dog::FootstepPlanner& planner,
   };
   std::size_t usable = 0;
   for (dog::transfer::GraphStep& s : *steps) {
-    s.usable = s.usable && valid(s.start) && valid(s.end);
-    s.plannable_start = s.plannable_start && landable(s.start);
+    s.usable = s.usable && fits(s.start) && fits(s.end);
+    if (!s.usable) continue;
+    s.plannable_start = s.plannable_start && landable(s.start) && plannable(s.start);
+    s.plannable_end = s.plannable_end && plannable(s.end);
     usable += s.usable ? 1 : 0;
   }
   return usable;
@@ -223,18 +228,47 @@ std::vector<records::Trajectory> PathTrajectories(const dog::Stance& start,
                                                   const dog::transfer::SearchResult& result,
                                                   const std::vector<LibraryStep>& steps) {
   std::vector<records::Trajectory> out;
+  // Demonstrated steps played one right after another (joined, no filler between): one
+  // trajectory, their segments in the path's order, each with its transfer origin.
+  std::vector<dog::BehaviourStep> run;
+  std::vector<records::TransferOrigin> origins;
+  const records::Trajectory* first = nullptr;
+  auto flush = [&] {
+    if (run.empty()) return;
+    records::Trajectory t = dog::BehaviourTrajectory(run, first->note(), first->label());
+    t.set_origin(first->origin());
+    for (const records::TransferOrigin& o : origins) *t.add_transfers() = o;
+    out.push_back(std::move(t));
+    run.clear();
+    origins.clear();
+    first = nullptr;
+  };
   dog::Stance at = start;
   for (const dog::transfer::PathElement& e : result.path) {
     if (!e.filler.empty()) {
+      flush();
       out.push_back(
           dog::StepsToTrajectory(at, e.filler, records::ORIGIN_PLANNER, "transfer search: gap"));
       for (const dog::Step& s : e.filler) at = dog::Apply(at, s);
     }
     if (e.step >= 0 && static_cast<std::size_t>(e.step) < steps.size()) {
-      out.push_back(steps[static_cast<std::size_t>(e.step)].single);
-      at = steps[static_cast<std::size_t>(e.step)].node.end;
+      const LibraryStep& s = steps[static_cast<std::size_t>(e.step)];
+      StatusOr<std::vector<dog::BehaviourStep>> b =
+          s.single.behaviours_size() == 1 && s.single.transfers_size() == 1
+              ? dog::TrajectoryBehaviours(s.single)
+              : StatusOr<std::vector<dog::BehaviourStep>>(Status::InvalidArgument("not one"));
+      if (b.ok() && b->size() == 1) {
+        if (first == nullptr) first = &s.single;
+        run.push_back(std::move(b->front()));
+        origins.push_back(s.single.transfers(0));
+      } else {
+        flush();
+        out.push_back(s.single);
+      }
+      at = s.node.end;
     }
   }
+  flush();
   return out;
 }
 

@@ -61,11 +61,13 @@ struct LibraryStep {
 /// kInvalidArgument naming the trajectory when it is neither.
 StatusOr<std::vector<LibraryStep>> LibrarySteps(const std::vector<records::Trajectory>& ts);
 
-/// Marks unusable (GraphStep::usable false) every step whose start or end stance `planner`
-/// refuses as a start on its terrain (a foot off the terrain, in the ground or in the air, out
-/// of reach: FootstepPlanner::Plan's kInvalidStart): a transferred step can land so, and the
-/// search can neither plan from its end nor land on its start. Marks GraphStep::plannable_start
-/// false for a step with a start foot that has no lattice point of finite foothold cost
+/// Marks unusable (GraphStep::usable false) every step whose start or end stance does not fit
+/// its terrain (a foot off it, in the ground or in the air: FootstepPlanner::CheckStartFeet): a
+/// transferred step can land so. Of the others, marks GraphStep::plannable_end false for a step
+/// whose end `planner` refuses as a start all the same (a foot out of reach of the body pose
+/// it assumes: FootstepPlanner::Plan's kInvalidStart; a demonstrated gap crossing ends so, and
+/// is left by a join into its successor), and GraphStep::plannable_start false for one whose
+/// start it refuses so or whose start has a foot with no lattice point of finite foothold cost
 /// (FootstepPlanner::LatticeCost) among the four around it: no plan lands there. Returns the
 /// steps left usable.
 std::size_t MarkUnusableSteps(const dog::FootstepPlanner& planner,
@@ -95,7 +97,12 @@ dog::transfer::GapFiller PlannerGapFiller(std::shared_ptr<const dog::FootstepPla
 
 /// The trajectories of a found path (SearchPath's result over `steps`) from `start`, in order:
 /// for each element its filler steps as one planner step trajectory (StepsToTrajectory, origin
-/// planner), when it has any, then its graph step's `single`. No ids.
+/// planner), when it has any, then its graph step's `single`; demonstrated steps that follow
+/// one another without filler (joined) as one behaviour trajectory instead, a segment each in
+/// the path's order with its transfer origin, note, label and origin of the first: the
+/// library-mode client plays a behaviour's recorded successor (the next segment) after it,
+/// which the nearest-step query alone would not (the step just played can start nearer).
+/// No ids.
 std::vector<records::Trajectory> PathTrajectories(const dog::Stance& start,
                                                   const dog::transfer::SearchResult& result,
                                                   const std::vector<LibraryStep>& steps);

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <numbers>
 #include <utility>
 
 namespace trajlib::dog::transfer {
@@ -155,9 +156,23 @@ LocalSearch Algorithm2Matcher::Search(const PreparedStep& step, const Heightmap&
     return r;
   };
 
+  // The least foot error; of equal ones, the pose nearest to where the step was recorded
+  // (position, heading 1 rad as 1 mm; then the nearest to the proposal): on ground that
+  // supports the feet alike everywhere near (flat, or uniform across) a step stays at its own
+  // place, so that steps recorded one after another, matched back each on its own, still
+  // follow on from one another.
+  const Eigen::Vector2d home = step.source.frame.origin.head<2>();
+  auto away = [&](const Pose& p) {
+    const double turn =
+        std::abs(std::remainder(p.frame.yaw - step.source.frame.yaw, 2 * std::numbers::pi));
+    return (p.frame.origin.head<2>() - home).norm() + 1e-3 * turn;
+  };
   const Pose* best = &poses.front();
   for (const Pose& p : poses) {
-    if (p.feet.error < best->feet.error - kTie) best = &p;
+    if (p.feet.error < best->feet.error - kTie ||
+        (p.feet.error <= best->feet.error + kTie && away(p) < away(*best) - 1e-12)) {
+      best = &p;
+    }
   }
   if (!FootCheckPasses(best->feet, params.max_foot_change)) {
     r.outcome = LocalSearch::Outcome::kFootFailed;

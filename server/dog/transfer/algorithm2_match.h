@@ -28,8 +28,9 @@ namespace trajlib::dog::transfer {
 /// (server/dog/transfer/README.md says which need measuring).
 struct Algorithm2Params {
   /// The target's sampling (position_step, yaw_step, yaw_range; as Algorithm 1's). Its
-  /// `components` and `max_error` are replaced by the two fields below; `refine`, `tie_error`
-  /// are not used.
+  /// `components` and `max_error` are replaced by the two fields below; `refine` is not used;
+  /// `tie_error` orders the proposals (TargetFeatures::Candidates: within a tier, nearest to
+  /// the step's own pose first).
   MatchParams sampling;
   /// PCA components the proposals compare (>= 1; at most the basis's): fewer than Algorithm 1's,
   /// since PCA only proposes.
@@ -147,7 +148,8 @@ struct LocalSearch {
 /// The local search of Algorithm 2 around the proposal at (x, y, yaw) with squared PCA error
 /// `pca_error`, for `step` on `target`: the poses of Algorithm2Params's search (nearest to the
 /// proposal first), except those within exclusion_radius of an origin in `taken`; the pose of
-/// least foot error (ties, within 1 µm, to the nearer) must pass the foot check (or, with
+/// least foot error (ties, within 1 µm, to the one nearer to the step's own pose, then to the
+/// proposal) must pass the foot check (or, with
 /// `modify`, be modified as Algorithm2Params::modify says), and then the clearance check; when
 /// the clearance check fails and the foot errors' spread is below informative_spread, of the
 /// poses that pass the foot check (with `modify`, modified where needed) the one of largest

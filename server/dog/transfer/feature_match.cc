@@ -279,9 +279,37 @@ std::vector<TargetFeatures::Candidate> TargetFeatures::Candidates(const SourceSt
       out.push_back({o.x(), o.y(), yi * m.params.yaw_step, e});
     }
   }
-  std::stable_sort(out.begin(), out.end(),
-                   [](const Candidate& a, const Candidate& b) { return a.error < b.error; });
-  return out;
+  // The pose where the step was recorded, sampled too: the grid's poses lie up to half a step
+  // off it, which near a sharp edge costs more than a wrong pose elsewhere (a step whose window
+  // reaches a trench's edge fits better turned 20° than 4 mm off its place on the grid).
+  {
+    Feature scratch;
+    Eigen::VectorXd coefficients(m.k);
+    const double e = m.ErrorAt(step.frame.origin.x(), step.frame.origin.y(), step.frame.yaw, q,
+                               &scratch, &coefficients);
+    if (e <= max_error) {
+      out.push_back({step.frame.origin.x(), step.frame.origin.y(), step.frame.yaw, e});
+    }
+  }
+  // Ascending by error in steps of tie_error; within one, nearest to where the step was recorded
+  // (position, heading 1 rad as 1 mm), as Best breaks ties: on ground that fits everywhere alike
+  // (flat, or uniform across a course) table order would put the first match at the course's
+  // corner and the lowest heading, and the exclusion around it would keep the step's own place
+  // out.
+  const Eigen::Vector2d home = step.frame.origin.head<2>();
+  auto key = [&](const Candidate& c) {
+    const double tier = m.params.tie_error > 0 ? std::floor(c.error / m.params.tie_error) : c.error;
+    const double turn = std::abs(std::remainder(c.yaw - step.frame.yaw, 2 * std::numbers::pi));
+    return std::pair(tier, (Eigen::Vector2d(c.x, c.y) - home).norm() + 1e-3 * turn);
+  };
+  std::vector<std::pair<std::pair<double, double>, size_t>> order;
+  order.reserve(out.size());
+  for (size_t i = 0; i < out.size(); ++i) order.emplace_back(key(out[i]), i);
+  std::sort(order.begin(), order.end());
+  std::vector<Candidate> sorted;
+  sorted.reserve(out.size());
+  for (const auto& [k, i] : order) sorted.push_back(out[i]);
+  return sorted;
 }
 
 }  // namespace trajlib::dog::transfer

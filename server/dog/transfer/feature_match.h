@@ -101,15 +101,19 @@ class TargetFeatures {
   std::size_t origins_per_table() const;
 
   /// A sampled pose (Algorithm 2's candidates): frame origin (x, y) on the grid (m), absolute
-  /// heading `yaw` (rad, a multiple of yaw_step) and its squared PCA error (m², as Best's).
+  /// heading `yaw` (rad, a multiple of yaw_step), or the step's own recorded pose, and its
+  /// squared PCA error (m², as Best's).
   struct Candidate {
     double x = 0, y = 0, yaw = 0;
     double error = 0;
   };
   /// Every sampled pose of `step` (the origins, at the headings within yaw_range of the step's
-  /// own, as Best compares) whose error is at most `max_error`, in ascending error, ties in
-  /// table order (heading, then origin): Algorithm 2's proposals, unrefined. MatchParams's
-  /// max_error is not consulted. Builds the tables it lacks (not thread-safe then; see Prepare).
+  /// own, as Best compares, and the step's own recorded pose, off the grid) whose error is at
+  /// most `max_error`, in ascending error by tiers of
+  /// MatchParams::tie_error (the exact error when it is 0), within a tier nearest to the step's
+  /// own pose first (position, heading 1 rad as 1 mm; then table order): Algorithm 2's
+  /// proposals, unrefined. MatchParams's max_error is not consulted. Builds the tables it lacks
+  /// (not thread-safe then; see Prepare).
   std::vector<Candidate> Candidates(const SourceStep& step, double max_error);
 
  private:

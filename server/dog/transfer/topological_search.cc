@@ -98,6 +98,12 @@ SearchResult SearchPath(const Stance& start, const Eigen::Vector2d& goal,
     if (node == goal_node) return 0.0;
     return steps[node - 1].demonstrated ? params.demonstrated_cost : params.planned_cost;
   };
+  // The cost of arriving at `arrival` to play step node `head` (none for the goal).
+  auto mismatch = [&](const Stance& arrival, int head) {
+    if (head == goal_node || !(params.stance_tolerance > 0)) return 0.0;
+    return params.mismatch_cost * FootDistance(arrival, steps[head - 1].start) /
+           params.stance_tolerance;
+  };
   auto target_of = [&](int head) {
     GapTarget t;
     if (head == goal_node) {
@@ -111,15 +117,19 @@ SearchResult SearchPath(const Stance& start, const Eigen::Vector2d& goal,
     }
     return t;
   };
-  // The gap of edge (tail -> head) when it needs no planner: the head's start already within
-  // join_distance of the tail's end, or the goal already reached. Else null.
+  // Whether `from` already lies within the gap target of step `i`'s start (the planner's goal
+  // region: centroid within gap_radius, feet within stance_tolerance): a join.
+  auto joins = [&](const Stance& from, int i) {
+    const Stance& to = steps[static_cast<size_t>(i)].start;
+    return (Centre(from) - Centre(to)).norm() <= params.gap_radius + kSlack &&
+           FootDistance(from, to) <= params.stance_tolerance + kSlack;
+  };
+  // The gap of edge (tail -> head) when it needs no planner: the head's start joined from the
+  // tail's end, or the goal already reached. Else null.
   auto trivial_gap = [&](int tail, int head) -> const GapPlan* {
     static const GapPlan kJoined{true, {}, {}};
     const Stance& from = end_of(tail);
-    if (head != goal_node &&
-        FootDistance(from, steps[head - 1].start) <= params.join_distance + kSlack) {
-      return &kJoined;
-    }
+    if (head != goal_node && joins(from, head - 1)) return &kJoined;
     if (head == goal_node && (Centre(from) - goal).norm() <= params.goal_radius + kSlack) {
       return &kJoined;
     }
@@ -134,10 +144,7 @@ SearchResult SearchPath(const Stance& start, const Eigen::Vector2d& goal,
   // (max_centroid_move a step) and, into a step, by the feet (one foot max_step_length a step).
   auto optimistic = [&](int tail, int head) {
     const Stance& from = end_of(tail);
-    if (head != goal_node &&
-        FootDistance(from, steps[head - 1].start) <= params.join_distance + kSlack) {
-      return own_cost(head);
-    }
+    if (head != goal_node && joins(from, head - 1)) return own_cost(head) + mismatch(from, head);
     const GapTarget to = target_of(head);
     const double gap = std::max(0.0, (Centre(from) - to.centre).norm() - to.radius);
     double planner_steps = std::ceil(gap / per_move - kSlack);
@@ -222,9 +229,10 @@ SearchResult SearchPath(const Stance& start, const Eigen::Vector2d& goal,
         gap = known_gap(e.parent, e.node);
       }
       if (gap == nullptr || !gap->found) continue;
+      const Stance& arrival = gap->steps.empty() ? end_of(e.parent) : gap->end;
       const double g = best[static_cast<size_t>(e.parent)] +
                        static_cast<double>(gap->steps.size()) * params.planned_cost +
-                       own_cost(e.node);
+                       own_cost(e.node) + mismatch(arrival, e.node);
       if (g < best[static_cast<size_t>(e.node)]) {
         best[static_cast<size_t>(e.node)] = g;
         parent[static_cast<size_t>(e.node)] = e.parent;
@@ -243,14 +251,18 @@ SearchResult SearchPath(const Stance& start, const Eigen::Vector2d& goal,
       r.cost = e.g;
       break;
     }
-    // Successors: the nearest step starts by foot distance, and the goal when it is as near.
+    // Successors: the nearest step starts by foot distance, and the goal when it is as near;
+    // from an end no plan leaves, or into a start no plan lands on, joins only.
     const Stance& from = end_of(e.node);
+    const bool plannable_end = e.node == 0 || steps[static_cast<size_t>(e.node - 1)].plannable_end;
+    auto enterable = [&](int i) {
+      return (plannable_end && steps[static_cast<size_t>(i)].plannable_start) || joins(from, i);
+    };
     std::vector<std::pair<double, int>> near;
     for (int i = 0; i < n; ++i) {
       if (i + 1 == e.node || closed[static_cast<size_t>(i + 1)] || !steps[i].usable) continue;
-      const double d = FootDistance(from, steps[i].start);
-      if (!steps[i].plannable_start && d > params.join_distance + kSlack) continue;
-      near.emplace_back(d, i + 1);
+      if (!enterable(i)) continue;
+      near.emplace_back(FootDistance(from, steps[i].start), i + 1);
     }
     const size_t k =
         std::min<size_t>(near.size(), static_cast<size_t>(std::max(0, params.neighbours)));
@@ -258,8 +270,11 @@ SearchResult SearchPath(const Stance& start, const Eigen::Vector2d& goal,
     near.resize(k);
     // The goal's "foot distance": four times the centroid's distance to it.
     const double goal_distance = 4 * (Centre(from) - goal).norm();
-    if (params.goal_from_every_node || near.size() < static_cast<size_t>(params.neighbours) ||
-        near.empty() || goal_distance <= near.back().first) {
+    const bool goal_enterable =
+        plannable_end || (Centre(from) - goal).norm() <= params.goal_radius + kSlack;
+    if (goal_enterable &&
+        (params.goal_from_every_node || near.size() < static_cast<size_t>(params.neighbours) ||
+         near.empty() || goal_distance <= near.back().first)) {
       near.emplace_back(goal_distance, goal_node);
     }
     // The step that followed this one where it was demonstrated.
@@ -269,10 +284,8 @@ SearchResult SearchPath(const Stance& start, const Eigen::Vector2d& goal,
           !closed[static_cast<size_t>(next + 1)] &&
           std::none_of(near.begin(), near.end(),
                        [&](const auto& x) { return x.second == next + 1; })) {
-        const double d = FootDistance(from, steps[static_cast<size_t>(next)].start);
-        if (steps[static_cast<size_t>(next)].plannable_start ||
-            d <= params.join_distance + kSlack) {
-          near.emplace_back(d, next + 1);
+        if (enterable(next)) {
+          near.emplace_back(FootDistance(from, steps[static_cast<size_t>(next)].start), next + 1);
         }
       }
     }

@@ -26,12 +26,18 @@ struct GraphStep {
   /// False: the search never enters it (e.g. its start or end is a stance the planner refuses on
   /// this terrain: a foot off it or in the ground), nor counts it among a node's neighbours.
   bool usable = true;
-  /// False: no gap plan can land on its start (a foot stands where the planner puts none); the
-  /// search enters it only from a stance within join_distance of its start.
+  /// False: no gap plan can land on its start (a foot stands where the planner puts none, or
+  /// the planner refuses the stance); the search enters it only by a join (SearchParams: a
+  /// stance already within the gap target of its start).
   bool plannable_start = true;
+  /// False: no gap plan can leave its end (the planner refuses it as a start: a demonstrated
+  /// gap crossing ends with a foot out of the reach of the body pose the planner assumes); the
+  /// search leaves it only by a join, e.g. into its `next`.
+  bool plannable_end = true;
   /// The step that followed this one in its source demonstration (an index into the graph's
   /// steps; -1: none, or it was not transferred): always a successor of this step's end, besides
-  /// its nearest neighbours, and joined without a plan when its start lies within join_distance.
+  /// its nearest neighbours, and joined without a plan when its start lies within the gap
+  /// target.
   int next = -1;
 };
 
@@ -70,15 +76,25 @@ struct SearchParams {
   /// Cost of a step of each kind: planner steps cost more, they are riskier (4.4.1).
   double demonstrated_cost = 1.0;
   double planned_cost = 3.0;
-  /// A step's start that lies within this sum of foot distances (m) of where the robot stands
-  /// needs no planner: the library-mode client takes the nearest step from there anyway.
-  double join_distance = 0.04;
   /// The planner aims the centroid within this of the next step's start centroid (m), and the
   /// feet within stance_tolerance (sum of the four foot distances, m) of its start stance: below
   /// the 0.12 m within which the library-mode client plays a behaviour, above the 2 cm foothold
-  /// lattice's worst case (4 · 1.4 cm).
+  /// lattice's worst case (4 · 1.4 cm). A step whose start already lies so near where the robot
+  /// stands is *joined*: entered without a plan (what the planner would answer with no steps),
+  /// also from an end or into a start the planner refuses (GraphStep::plannable_end,
+  /// plannable_start). Steps matched one by one near their demonstrated places end and start
+  /// some centimetres apart (each match snaps to the sampled poses on its own).
   double gap_radius = 0.03;
   double stance_tolerance = 0.10;
+  /// An edge into a step costs this much more per stance_tolerance of foot distance (sum of the
+  /// four) between where the robot arrives (the tail's end when joined, the gap plan's end) and
+  /// the step's start: a behaviour played off its recorded start is riskier, and without it a
+  /// join past a demonstrated step (its successor's start lies within the target too, one foot
+  /// a crawl step away) was cheaper than playing it. A tolerance's mismatch costs as much as
+  /// ten demonstrated steps: at 3 (a planner step) the search still joined past demonstrated
+  /// steps whose foot moved less than 3.3 cm (2 of the 28 on the gap demonstration's own
+  /// course).
+  double mismatch_cost = 10.0;
   /// The goal is reached when the feet's centroid lies within this of it (m).
   double goal_radius = 0.05;
   /// Largest centroid move (m) of one step of either kind, for the search's optimistic edge
@@ -153,11 +169,12 @@ class GapCache {
 /// Best-first search (A* with lazily planned edges: an edge enters the queue with an optimistic
 /// cost, the planner fills it when it is first taken, and it goes back with its true cost) from
 /// `start` to the goal centroid `goal` over the usable `steps`. An edge into a step costs the
-/// planned filler steps times planned_cost plus the step's own cost; the edge into the goal
-/// costs its filler. A step's successors are its `neighbours` nearest starts and its `next`.
-/// Gaps are planned in batches (SearchParams::batch_gaps, on
-/// SearchParams::threads threads). `cache` (may be null) keeps and supplies the gap plans.
-/// Deterministic for a deterministic filler, whatever the number of threads.
+/// planned filler steps times planned_cost plus the step's own cost plus its mismatch cost
+/// (SearchParams::mismatch_cost); the edge into the goal costs its filler. A step's successors are
+/// its `neighbours` nearest starts and its `next`; from an end that is not plannable only those it
+/// joins. Gaps are planned in batches (SearchParams::batch_gaps, on SearchParams::threads threads).
+/// `cache` (may be null) keeps and supplies the gap plans. Deterministic for a deterministic
+/// filler, whatever the number of threads.
 SearchResult SearchPath(const Stance& start, const Eigen::Vector2d& goal,
                         const std::vector<GraphStep>& steps, const GapFiller& filler,
                         const SearchParams& params = {}, GapCache* cache = nullptr);

@@ -3,13 +3,16 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <map>
 #include <mutex>
 #include <string>
 #include <utility>
 
+#include "drivers/dog/behaviour_record.h"
 #include "server/dog/footstep_planner.h"
+#include "server/dog/transfer/local_frame.h"
 #include "server/service/transfer_ops.h"
 
 namespace trajlib::experiments {
@@ -71,6 +74,26 @@ StatusOr<json> SearchOnCourse(const std::vector<dog::transfer::TransferSource>& 
   out["modified"] = transferred.modified;
   out["fallbacks"] = transferred.fallbacks;
   out["source_steps"] = transferred.source_steps;
+  if (o.verbose) {
+    // Where each source step ends against where the next one starts, as recorded.
+    for (const dog::transfer::TransferSource& src : sources) {
+      for (const records::Trajectory& t : *src.trajectories) {
+        const StatusOr<std::vector<dog::BehaviourStep>> bs = dog::TrajectoryBehaviours(t);
+        if (!bs.ok()) continue;
+        for (size_t k = 0; k + 1 < bs->size(); ++k) {
+          const StatusOr<dog::transfer::LocalFrame> f = dog::transfer::StepFrame((*bs)[k].start);
+          std::fprintf(stderr, "%s step %2zu: start (%.4f %.4f) yaw %+.3f end->next start %.4f m\n",
+                       src.library.c_str(), k, dog::Centroid((*bs)[k].start).x(),
+                       dog::Centroid((*bs)[k].start).y(), f.ok() ? f->yaw : 0.0,
+                       dog::FootDistance((*bs)[k].end, (*bs)[k + 1].start));
+        }
+      }
+    }
+    for (size_t i = 0; i < transferred.best_errors.size(); ++i) {
+      std::fprintf(stderr, "source step %2zu: best error 464 * (%.2f mm)^2\n", i,
+                   1e3 * std::sqrt(transferred.best_errors[i] / 464));
+    }
+  }
   TRAJLIB_ASSIGN_OR_RETURN(const std::vector<service::LibraryStep> steps,
                            service::LibrarySteps(transferred.trajectories));
   std::vector<dog::transfer::GraphStep> nodes;
@@ -99,6 +122,40 @@ StatusOr<json> SearchOnCourse(const std::vector<dog::transfer::TransferSource>& 
   int forbidden = 0;
   for (const auto& n : nodes) forbidden += n.usable && !n.plannable_start ? 1 : 0;
   out["usable_starts_on_forbidden_footholds"] = forbidden;
+  if (o.verbose) {
+    // The graph's nodes: source step, match, usability, centroids, and the demonstrated
+    // successor with the foot distance from this step's end to its start.
+    for (size_t i = 0; i < nodes.size(); ++i) {
+      const records::TransferOrigin& m = steps[i].single.transfers(0);
+      const Eigen::Vector3d a = dog::Centroid(nodes[i].start);
+      const Eigen::Vector3d b = dog::Centroid(nodes[i].end);
+      const int next = nodes[i].next;
+      std::fprintf(stderr,
+                   "node %3zu: step %2u match %2u %s%s%s start (%.3f %.3f) end (%.3f %.3f) "
+                   "yaw %+.3f next %d",
+                   i, m.step(), m.match(), nodes[i].usable ? "usable" : "UNUSABLE",
+                   nodes[i].plannable_start ? "" : " unplannable-start",
+                   nodes[i].plannable_end ? "" : " unplannable-end", a.x(), a.y(), b.x(), b.y(),
+                   m.yaw(), next);
+      if (next >= 0) {
+        std::fprintf(stderr, " (step %u) end->next start %.3f m",
+                     steps[static_cast<size_t>(next)].single.transfers(0).step(),
+                     dog::FootDistance(nodes[i].end, nodes[static_cast<size_t>(next)].start));
+      }
+      for (const dog::Stance* st : {&nodes[i].start, &nodes[i].end}) {
+        dog::FootstepRequest req;
+        req.start = *st;
+        req.goal.center = dog::Centroid(*st).head<2>();
+        req.goal.radius = 0.01;
+        const dog::FootstepPlan p = planner->Plan(req);
+        if (p.status == dog::PlannerStatus::kInvalidStart) {
+          std::fprintf(stderr, " [%s: %s]", st == &nodes[i].start ? "start" : "end",
+                       p.message.c_str());
+        }
+      }
+      std::fprintf(stderr, "\n");
+    }
+  }
 
   std::mutex mu;
   std::map<std::string, int> kinds;
@@ -146,6 +203,17 @@ StatusOr<json> SearchOnCourse(const std::vector<dog::transfer::TransferSource>& 
   const dog::transfer::SearchResult r = dog::transfer::SearchPath(
       start, Eigen::Vector2d(o.goal_x, o.goal_y), nodes, filler, params, &cache);
   const double search_s = Since(t1);
+  if (o.verbose && r.found) {
+    std::string line = "path:";
+    for (const dog::transfer::PathElement& e : r.path) {
+      if (!e.filler.empty()) line += " +" + std::to_string(e.filler.size()) + "p";
+      if (e.step >= 0) {
+        const records::TransferOrigin& m = steps[static_cast<size_t>(e.step)].single.transfers(0);
+        line += " " + std::to_string(m.step()) + "/" + std::to_string(m.match());
+      }
+    }
+    std::fprintf(stderr, "%s goal\n", line.c_str());
+  }
   const auto t2 = Clock::now();
   const dog::transfer::SearchResult again = dog::transfer::SearchPath(
       start, Eigen::Vector2d(o.goal_x, o.goal_y), nodes, filler, params, &cache);

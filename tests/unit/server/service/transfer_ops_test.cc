@@ -155,7 +155,9 @@ TEST(TransferOpsTest, TheStandingStanceRestsOnTheTerrainAroundTheTrunk) {
 
 // On flat ground: a step standing as the planner would is usable; one with a foot off the
 // terrain or in the ground is not; one whose start foot stands on a ramp the planner puts no foot
-// on is usable but entered by joins only. The gap filler lands the feet on a step's start.
+// on is usable but entered by joins only, as is one whose start the planner refuses for reach,
+// and one whose end it refuses so is left by joins only. The gap filler lands the feet on a
+// step's start.
 TEST(TransferOpsTest, UnusableStepsAreMarkedAndGapsLandOnTheStepStart) {
   dog::Heightmap flat(0, -0.4, 0.005, 321, 161, 0.0);
   const dog::Stance a = StandingStance(flat, 0.4, 0, 0).value();
@@ -178,9 +180,25 @@ TEST(TransferOpsTest, UnusableStepsAreMarkedAndGapsLandOnTheStepStart) {
     }
   }
   steps.push_back({on_ramp, b, true});
+  // FL stretched 20 cm forward and 8 cm out, resting on the ground: out of reach of the body pose
+  // the planner assumes, as a demonstrated gap crossing ends. Usable; no plan leaves that end (step
+  // 4) or lands on that start (step 5).
+  dog::Stance stretched = b;
+  stretched.set_foot(dog::kFL, stretched.foot(dog::kFL) + Eigen::Vector3d(0.2, 0.08, 0));
+  steps.push_back({a, stretched, true});
+  steps.push_back({stretched, b, true});
   auto planner = std::shared_ptr<const dog::FootstepPlanner>(
       dog::FootstepPlanner::Create(flat).value().release());
-  EXPECT_EQ(MarkUnusableSteps(*planner, &steps), 2u);
+  EXPECT_FALSE(planner->CheckStartFeet(steps[1].end).ok());
+  EXPECT_TRUE(planner->CheckStartFeet(stretched).ok());
+  EXPECT_EQ(MarkUnusableSteps(*planner, &steps), 4u);
+  EXPECT_TRUE(steps[4].usable);
+  EXPECT_TRUE(steps[4].plannable_start);
+  EXPECT_FALSE(steps[4].plannable_end);
+  EXPECT_TRUE(steps[5].usable);
+  EXPECT_FALSE(steps[5].plannable_start);
+  EXPECT_TRUE(steps[5].plannable_end);
+  EXPECT_TRUE(steps[0].plannable_end);
   EXPECT_TRUE(steps[0].usable);
   EXPECT_TRUE(steps[0].plannable_start);
   EXPECT_FALSE(steps[1].usable);  // its end has a foot 4 cm in the ground
@@ -304,6 +322,29 @@ TEST(TransferOpsTest, LibraryStepsAndTheTrajectoriesOfAPath) {
   EXPECT_EQ(dog::TrajectorySteps(path[0]).value().stances[0], start);
   EXPECT_EQ(path[1].SerializeAsString(), (*steps)[2].single.SerializeAsString());
   EXPECT_EQ(path[2].SerializeAsString(), (*steps)[3].single.SerializeAsString());
+
+  // Two demonstrated steps joined one after the other: one behaviour trajectory of two
+  // segments in the path's order, so that the client plays the second as the first's recorded
+  // successor; with a filler between them, two.
+  result.path = {{{}, 1}, {{}, 0}, {{}, -1}};
+  const std::vector<records::Trajectory> joined = PathTrajectories(start, result, *steps);
+  ASSERT_EQ(joined.size(), 1u);
+  const auto played = dog::TrajectoryBehaviours(joined[0]);
+  ASSERT_TRUE(played.ok()) << played.status().ToString();
+  ASSERT_EQ(played->size(), 2u);
+  EXPECT_EQ((*played)[0].start, seg.steps[1].start);
+  EXPECT_EQ((*played)[1].start, seg.steps[0].start);
+  ASSERT_EQ(joined[0].transfers_size(), 2);
+  EXPECT_EQ(joined[0].transfers(0).step(), 1u);
+  EXPECT_EQ(joined[0].transfers(1).step(), 0u);
+  EXPECT_EQ(joined[0].origin(), records::ORIGIN_TRANSFER);
+  EXPECT_EQ(joined[0].note(), "note");
+  result.path = {{{}, 0}, {{f}, 1}, {{}, -1}};
+  const std::vector<records::Trajectory> apart = PathTrajectories(start, result, *steps);
+  ASSERT_EQ(apart.size(), 3u);
+  EXPECT_EQ(apart[0].SerializeAsString(), (*steps)[0].single.SerializeAsString());
+  EXPECT_EQ(apart[1].origin(), records::ORIGIN_PLANNER);
+  EXPECT_EQ(apart[2].SerializeAsString(), (*steps)[1].single.SerializeAsString());
 
   // Neither steps nor behaviours: refused, naming the trajectory.
   records::Trajectory bad = plan;

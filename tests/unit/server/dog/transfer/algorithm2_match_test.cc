@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <tuple>
 
 #include "tests/support/dog_placed_steps.h"
 #include "tests/support/dog_terrains.h"
@@ -160,6 +161,30 @@ TEST(Algorithm2MatchTest, EveryMatchExcludesItsNeighbourhood) {
             1u);
 }
 
+TEST(Algorithm2MatchTest, OnItsOwnCourseAStepsFirstMatchIsWhereItWasRecorded) {
+  // A course uniform across (a 2 cm step up at x = 0.75 from side to side), and a step off the
+  // sampling grid (3 mm, 7 mm, 1.7°) whose window reaches the edge: many poses fit it about
+  // equally (across the course, and turned: the feet all stand on the flat part), the grid's
+  // nearest one worse than some turned ones. Its first match is its own place, so that steps
+  // recorded one after another, matched back each on its own, still follow on.
+  Heightmap course = Flat();
+  AddBlock(&course, 0.75, -0.4, 1.5, 0.4, 0.02);
+  const PcaBasis basis = PcaBasis::Fit(FeaturesOnGrid(course, 0.02), 0.99).value();
+  Algorithm2Params params;
+  params.components = std::min(8, basis.components());
+  Algorithm2Matcher matcher = Algorithm2Matcher::Create(course, basis, params).value();
+  for (const auto& [x, y, yaw] : {std::tuple{0.613, 0.007, 0.03}, std::tuple{0.2, 0.0, 0.0}}) {
+    const PreparedStep step = PrepareBehaviourStep(course, StandingStep(course, x, y, yaw)).value();
+    const StepMatches m = matcher.Match(step);
+    ASSERT_FALSE(m.matches.empty()) << x;
+    EXPECT_GT(m.matches.size(), 1u) << x;  // and elsewhere across the course
+    const LocalFrame& first = m.matches.front().match.frame;
+    EXPECT_LT((first.origin.head<2>() - step.source.frame.origin.head<2>()).norm(), 1e-6)
+        << x << ": " << first.origin.x() << ", " << first.origin.y() << ", " << first.yaw;
+    EXPECT_NEAR(first.yaw, step.source.frame.yaw, 1e-6) << x;
+  }
+}
+
 TEST(Algorithm2MatchTest, AStepLandsOnTheShiftOfItsTerrain) {
   const Heightmap source = testing::RocksCourse(3);
   const Eigen::Vector2d shift(0.15, 0.05);
@@ -201,18 +226,32 @@ TEST(Algorithm2MatchTest, CandidatesAreTheSampledPosesInAscendingError) {
   const double cutoff = 464 * 0.008 * 0.008;
   const std::vector<TargetFeatures::Candidate> c = features.Candidates(step, cutoff);
   ASSERT_FALSE(c.empty());
+  // Ascending by tiers of tie_error; within a tier, nearest to the step's own pose first.
+  auto tier = [&](const TargetFeatures::Candidate& x) {
+    return std::floor(x.error / mp.tie_error);
+  };
+  auto away = [&](const TargetFeatures::Candidate& x) {
+    return (Eigen::Vector2d(x.x, x.y) - step.frame.origin.head<2>()).norm() +
+           1e-3 * std::abs(x.yaw - step.frame.yaw);
+  };
+  double least = c[0].error;
   for (size_t i = 0; i < c.size(); ++i) {
     EXPECT_LE(c[i].error, cutoff);
+    least = std::min(least, c[i].error);
     if (i > 0) {
-      EXPECT_LE(c[i - 1].error, c[i].error);
+      EXPECT_LE(tier(c[i - 1]), tier(c[i]));
+      if (tier(c[i - 1]) == tier(c[i])) {
+        EXPECT_LE(away(c[i - 1]), away(c[i]) + 1e-12);
+      }
     }
     EXPECT_LE(std::abs(c[i].yaw), mp.yaw_range + 1e-9);
   }
+  EXPECT_LT(c[0].error, least + mp.tie_error);
   EXPECT_LT(
       (Eigen::Vector2d(c[0].x, c[0].y) - step.frame.origin.head<2>() - Eigen::Vector2d(0.1, 0))
           .norm(),
       0.03);
-  EXPECT_TRUE(features.Candidates(step, c[0].error / 2).empty());
+  EXPECT_TRUE(features.Candidates(step, least / 2).empty());
 }
 
 TEST(Algorithm2MatchTest, RefusesBadParameters) {

@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -18,6 +19,13 @@ Stance At(double x, double y) {
   for (Leg leg : kAllLegs)
     s.set_foot(leg, Eigen::Vector3d(x + offsets[leg].x(), y + offsets[leg].y(), 0));
   return s;
+}
+
+// The feet's horizontal centroid.
+Eigen::Vector2d Centre12(const Stance& s) {
+  Eigen::Vector2d c = Eigen::Vector2d::Zero();
+  for (Leg leg : kAllLegs) c += 0.25 * s.foot_xy(leg);
+  return c;
 }
 
 // A planner stand-in: ceil(distance / 0.05) steps straight to the target, landing on its stance
@@ -196,6 +204,9 @@ TEST(TopologicalSearchTest, AWeightedHeuristicPlansFewerGapsWithinItsBound) {
   astar.batch_gaps = 1;
   astar.heuristic_move = astar.max_centroid_move;  // admissible: A*
   astar.goal_from_every_node = false;              // the goal among the nearest only
+  // Joins only into a start where the step before ended: a step 2.5 cm further on (0.10 m of
+  // feet) is reached by a gap plan, as is the side chain.
+  astar.stance_tolerance = 0.04;
   const SearchResult best = SearchPath(At(0.3, 0), Eigen::Vector2d(0.9, 0), steps, a, astar);
   SearchParams weighted = astar;
   weighted.heuristic_weight = 3;
@@ -233,8 +244,9 @@ TEST(TopologicalSearchTest, AStepNoPlanCanLandOnIsEnteredOnlyByAJoin) {
   ASSERT_TRUE(r.found);
   EXPECT_EQ(r.demonstrated, 3);
   EXPECT_EQ(filler.with_stance, 0);
-  // From 2 cm to the side nothing joins: the planner goes straight to the goal.
-  r = SearchPath(At(0.3, 0.02), Eigen::Vector2d(0.5, 0), steps, f);
+  // From 4 cm to the side (beyond the 3 cm gap radius) nothing joins: the planner goes
+  // straight to the goal.
+  r = SearchPath(At(0.3, 0.04), Eigen::Vector2d(0.5, 0), steps, f);
   ASSERT_TRUE(r.found);
   EXPECT_EQ(r.demonstrated, 0);
   EXPECT_EQ(filler.with_stance, 0);
@@ -323,7 +335,6 @@ TEST(TopologicalSearchTest, TheDemonstratedSuccessorIsASuccessorBeyondTheNearest
   const GapFiller f = [&](const Stance& a, const GapTarget& b) { return filler(a, b); };
   SearchParams params;
   params.neighbours = 1;
-  params.join_distance = 0.04;
   params.goal_from_every_node = false;  // else the planner walks from the start to the goal
   const Eigen::Vector2d goal(0.3 + 0.05 * links, 0);
   SearchResult r = SearchPath(At(0.3, 0), goal, steps, f, params);
@@ -335,6 +346,102 @@ TEST(TopologicalSearchTest, TheDemonstratedSuccessorIsASuccessorBeyondTheNearest
   EXPECT_EQ(r.demonstrated, links);
   EXPECT_EQ(r.planned, 0);
   EXPECT_EQ(filler.calls, 0);
+}
+
+TEST(TopologicalSearchTest, ADemonstratedCrossingIsPlayedByJoinsWhereNoPlanLeavesOrLands) {
+  // A demonstration across the wall (x in [1.0, 1.1], which the filler cannot cross): 5 cm steps
+  // from x = 0.8 to 1.3, each matched on its own, so that each one's start lies 1.2 cm (along
+  // y) from the end of the one before: 4.8 cm of foot distance, within the gap target (3 cm,
+  // 0.10 m) though not where the step before ended. The steps on the wall end (and the next
+  // ones start) with a foot the planner refuses as a start: no plan leaves those ends or lands
+  // on those starts. Each step's `next` is the one after it.
+  std::vector<GraphStep> steps;
+  for (int i = 0; i < 10; ++i) {
+    const double x = 0.8 + 0.05 * i;
+    const double y = (i % 2 == 0) ? 0.0 : 0.012;
+    steps.push_back({At(x, y), At(x + 0.05, y), true});
+    steps.back().next = i + 1 < 10 ? i + 1 : -1;
+    const bool on_wall = x + 0.05 >= 0.95 && x + 0.05 <= 1.15;
+    steps.back().plannable_end = !on_wall;
+  }
+  for (int i = 1; i < 10; ++i) {
+    steps[static_cast<size_t>(i)].plannable_start = steps[static_cast<size_t>(i - 1)].plannable_end;
+  }
+  Filler filler;
+  const GapFiller f = [&](const Stance& a, const GapTarget& b) { return filler(a, b); };
+  const SearchResult r = SearchPath(At(0.8, 0), Eigen::Vector2d(1.3, 0), steps, f);
+  ASSERT_TRUE(r.found);
+  // The steps on the wall (2 to 6) played in order, each joined.
+  std::vector<int> on_path = PathSteps(r);
+  const auto at = std::find(on_path.begin(), on_path.end(), 2);
+  ASSERT_NE(at, on_path.end());
+  const size_t k = static_cast<size_t>(at - on_path.begin());
+  ASSERT_LT(k + 4, r.path.size());
+  for (size_t i = 0; i <= 4; ++i) {
+    EXPECT_EQ(r.path[k + i].step, static_cast<int>(2 + i));
+    if (i > 0) {
+      EXPECT_TRUE(r.path[k + i].filler.empty()) << i;
+    }
+  }
+  // When a join needs the feet within 4 cm (summed) of the next start, nothing crosses: the
+  // wall's steps are entered and left by joins only.
+  SearchParams params;
+  params.stance_tolerance = 0.04;  // what a join allowed before: a foot sum of 4 cm
+  EXPECT_FALSE(SearchPath(At(0.8, 0), Eigen::Vector2d(1.3, 0), steps, f, params).found);
+}
+
+TEST(TopologicalSearchTest, AJoinPastADemonstratedStepCostsItsMismatch) {
+  // A crawl of 2 cm steps whose one moving foot goes 8 cm (the others stay): the start of the
+  // step after next lies within the gap target of a step's end (centroid 2 cm, feet 8 cm). Each
+  // step is played: a join past one would arrive 8 cm (of feet) off the start it plays.
+  auto crawl = [](int i) {
+    Stance s = At(0.3 + 0.02 * (i / 4) * 4, 0);
+    for (int k = 0; k < i % 4; ++k) {
+      const Leg leg = kAllLegs[static_cast<size_t>(k)];
+      s.set_foot(leg, s.foot(leg) + Eigen::Vector3d(0.08, 0, 0));
+    }
+    return s;
+  };
+  std::vector<GraphStep> steps;
+  for (int i = 0; i < 12; ++i) steps.push_back({crawl(i), crawl(i + 1), true});
+  Filler filler;
+  const GapFiller f = [&](const Stance& a, const GapTarget& b) { return filler(a, b); };
+  const Eigen::Vector2d goal = Centre12(crawl(12));
+  SearchParams params;
+  params.goal_radius = 0.005;
+  params.planned_cost = 100;  // demonstrated steps only: playing each against joining past
+  params.mismatch_cost = 3;
+  SearchResult r = SearchPath(crawl(0), goal, steps, f, params);
+  ASSERT_TRUE(r.found);
+  EXPECT_EQ(r.demonstrated, 12);
+  EXPECT_EQ(r.planned, 0);
+  // Without the mismatch's cost the search joins past every other step.
+  params.mismatch_cost = 0;
+  r = SearchPath(crawl(0), goal, steps, f, params);
+  ASSERT_TRUE(r.found);
+  EXPECT_LT(r.demonstrated, 12);
+}
+
+TEST(TopologicalSearchTest, AnEndNoPlanLeavesIsLeftOnlyByJoins) {
+  // A chain whose second step ends where the planner refuses to start: from there only the
+  // third step's start (the same stance) is entered; with the third step gone nothing is.
+  std::vector<GraphStep> steps;
+  Chain(0.3, 0.5, &steps);
+  steps[1].plannable_end = false;
+  Filler filler;
+  const GapFiller f = [&](const Stance& a, const GapTarget& b) { return filler(a, b); };
+  SearchParams params;
+  params.goal_from_every_node = false;
+  SearchResult r = SearchPath(At(0.3, 0), Eigen::Vector2d(0.5, 0), steps, f, params);
+  ASSERT_TRUE(r.found);
+  EXPECT_EQ(r.demonstrated, 3);
+  steps[2].usable = false;
+  filler.calls = 0;
+  r = SearchPath(At(0.3, 0), Eigen::Vector2d(0.5, 0), steps, f, params);
+  ASSERT_TRUE(r.found);
+  for (const PathElement& e : r.path) EXPECT_NE(e.step, 1);  // a dead end now
+  // Every plan started elsewhere than at the second step's end.
+  EXPECT_GT(filler.calls, 0);
 }
 
 TEST(TopologicalSearchTest, TheGoalIsReachedAcrossGroundWithoutSteps) {
