@@ -98,7 +98,8 @@ SearchResult SearchPath(const Stance& start, const Eigen::Vector2d& goal,
     if (node == goal_node) return 0.0;
     return steps[node - 1].demonstrated ? params.demonstrated_cost : params.planned_cost;
   };
-  // The cost of arriving at `arrival` to play step node `head` (none for the goal).
+  // The cost of playing step node `head` from `arrival` without a planner step between (none
+  // for the goal).
   auto mismatch = [&](const Stance& arrival, int head) {
     if (head == goal_node || !(params.stance_tolerance > 0)) return 0.0;
     return params.mismatch_cost * FootDistance(arrival, steps[head - 1].start) /
@@ -229,10 +230,10 @@ SearchResult SearchPath(const Stance& start, const Eigen::Vector2d& goal,
         gap = known_gap(e.parent, e.node);
       }
       if (gap == nullptr || !gap->found) continue;
-      const Stance& arrival = gap->steps.empty() ? end_of(e.parent) : gap->end;
       const double g = best[static_cast<size_t>(e.parent)] +
                        static_cast<double>(gap->steps.size()) * params.planned_cost +
-                       own_cost(e.node) + mismatch(arrival, e.node);
+                       own_cost(e.node) +
+                       (gap->steps.empty() ? mismatch(end_of(e.parent), e.node) : 0.0);
       if (g < best[static_cast<size_t>(e.node)]) {
         best[static_cast<size_t>(e.node)] = g;
         parent[static_cast<size_t>(e.node)] = e.parent;

@@ -86,14 +86,15 @@ struct SearchParams {
   /// some centimetres apart (each match snaps to the sampled poses on its own).
   double gap_radius = 0.03;
   double stance_tolerance = 0.10;
-  /// An edge into a step costs this much more per stance_tolerance of foot distance (sum of the
-  /// four) between where the robot arrives (the tail's end when joined, the gap plan's end) and
-  /// the step's start: a behaviour played off its recorded start is riskier, and without it a
-  /// join past a demonstrated step (its successor's start lies within the target too, one foot
-  /// a crawl step away) was cheaper than playing it. A tolerance's mismatch costs as much as
-  /// ten demonstrated steps: at 3 (a planner step) the search still joined past demonstrated
-  /// steps whose foot moved less than 3.3 cm (2 of the 28 on the gap demonstration's own
-  /// course).
+  /// An edge into a step that needs no planner step (a join, or a gap plan of no steps) costs
+  /// this much more per stance_tolerance of foot distance (sum of the four) between the tail's
+  /// end and the step's start: without it a join past a demonstrated step (its successor's
+  /// start lies within the target too, one foot a crawl step away) was cheaper than playing
+  /// it. A tolerance's mismatch costs as much as ten demonstrated steps: at 3 (a planner step)
+  /// the search still joined past demonstrated steps whose foot moved less than 3.3 cm (2 of
+  /// the 28 on the gap demonstration's own course). Gaps filled by planner steps are not
+  /// charged (they land within the tolerance, and charging them as well took the rocks
+  /// course's search to the 400-plan cap).
   double mismatch_cost = 10.0;
   /// The goal is reached when the feet's centroid lies within this of it (m).
   double goal_radius = 0.05;
@@ -169,8 +170,8 @@ class GapCache {
 /// Best-first search (A* with lazily planned edges: an edge enters the queue with an optimistic
 /// cost, the planner fills it when it is first taken, and it goes back with its true cost) from
 /// `start` to the goal centroid `goal` over the usable `steps`. An edge into a step costs the
-/// planned filler steps times planned_cost plus the step's own cost plus its mismatch cost
-/// (SearchParams::mismatch_cost); the edge into the goal costs its filler. A step's successors are
+/// planned filler steps times planned_cost plus the step's own cost, plus, with no filler, its
+/// mismatch cost (SearchParams::mismatch_cost); the edge into the goal costs its filler. A step's successors are
 /// its `neighbours` nearest starts and its `next`; from an end that is not plannable only those it
 /// joins. Gaps are planned in batches (SearchParams::batch_gaps, on SearchParams::threads threads).
 /// `cache` (may be null) keeps and supplies the gap plans. Deterministic for a deterministic
