@@ -171,11 +171,11 @@ class GapCache {
 /// cost, the planner fills it when it is first taken, and it goes back with its true cost) from
 /// `start` to the goal centroid `goal` over the usable `steps`. An edge into a step costs the
 /// planned filler steps times planned_cost plus the step's own cost, plus, with no filler, its
-/// mismatch cost (SearchParams::mismatch_cost); the edge into the goal costs its filler. A step's successors are
-/// its `neighbours` nearest starts and its `next`; from an end that is not plannable only those it
-/// joins. Gaps are planned in batches (SearchParams::batch_gaps, on SearchParams::threads threads).
-/// `cache` (may be null) keeps and supplies the gap plans. Deterministic for a deterministic
-/// filler, whatever the number of threads.
+/// mismatch cost (SearchParams::mismatch_cost); the edge into the goal costs its filler. A step's
+/// successors are its `neighbours` nearest starts and its `next`; from an end that is not plannable
+/// only those it joins. Gaps are planned in batches (SearchParams::batch_gaps, on
+/// SearchParams::threads threads). `cache` (may be null) keeps and supplies the gap plans.
+/// Deterministic for a deterministic filler, whatever the number of threads.
 SearchResult SearchPath(const Stance& start, const Eigen::Vector2d& goal,
                         const std::vector<GraphStep>& steps, const GapFiller& filler,
                         const SearchParams& params = {}, GapCache* cache = nullptr);
