@@ -298,7 +298,9 @@ int main(int argc, char** argv) {
   app.add_option("--goal-beyond", o.goal_beyond,
                  "--cases: the goal lies this far beyond the gap or barrier (m)")
       ->capture_default_str();
-  app.add_flag("--verbose", o.verbose, "name every spurious match, or every gap plan, on stderr");
+  app.add_flag("--verbose", o.verbose,
+               "name every spurious match, or every graph node, source step error, gap plan and "
+               "the path, on stderr");
   app.add_flag("--json", o.as_json, "print the results as one JSON object");
   if (const auto exit = trajlib::client::ParseCommandLine(app, argc, argv, "exp-transfer")) {
     return *exit;

@@ -32,8 +32,8 @@ struct CourseSearchOptions {
   double gap_time_s = 0.1;     ///< time limit of one gap plan (s; the server's default)
   double gap_improve_s = 0.0;  ///< how long a gap plan improves its first plan (s)
   int threads = 0;             ///< gap-planning threads (0: the machine's cores)
-  bool verbose = false;        ///< one line per gap plan on stderr
-  bool filter = true;          ///< leave out steps whose start or end the planner refuses
+  bool verbose = false;  ///< on stderr: the source steps, graph nodes, every gap plan, the path
+  bool filter = true;    ///< leave out steps whose start or end the planner refuses
 };
 
 /// Transfers `sources` onto `terrain` in process (TransferLibraries), searches from a standing
