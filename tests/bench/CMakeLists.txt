@@ -20,7 +20,7 @@ endfunction()
 # Its dog libraries (bench_dog_libraries.h) are cut by trajlib_dog's segmentation.
 trajlib_bench(bench-policy-query SOURCES bench_policy_query.cc bench_dog_libraries.cc
               bench_dog_libraries.h LIBS trajlib_core trajlib_storage trajlib_dds trajlib_dog)
-add_dependencies(bench-policy-query trajlib-server)
+add_dependencies(bench-policy-query trajlib-server bench-udp-floor)
 
 trajlib_bench(bench-library-append SOURCES bench_library_append.cc
               LIBS trajlib_core trajlib_storage trajlib_dds trajlib_client)

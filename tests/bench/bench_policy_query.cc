@@ -39,14 +39,17 @@ using json = nlohmann::ordered_json;
 using PolicyClient = dds::RpcClient<dds::PolicyService>;
 using namespace std::chrono_literals;
 
-/// What a client process is told (hidden --worker-* options); times on the steady clock,
-/// which Linux shares between processes.
+/// What a client process is told (hidden --worker-* options). Once matched with the server it
+/// creates `ready`, then waits for `go` to hold the case's start, measured start and end (ns on
+/// the steady clock, which Linux shares between processes).
 struct WorkerOptions {
   std::string out;  // where the worker writes its ClientResult as JSON
+  std::string ready, go;
   std::string library;
   double rate_hz = 0;
-  int64_t phase_ns = 0, start_ns = 0, measure_from_ns = 0, end_ns = 0;
+  int64_t phase_ns = 0;
   uint64_t seed = 0;
+  std::string config;  // a Cyclone profile (path) instead of CYCLONEDDS_URI; empty: that
 };
 
 struct Options {
@@ -69,6 +72,13 @@ struct Options {
   int security_rounds = 6;        // rounds of the secured comparison, each case on and off
   bool metrics_ab = false;        // --metrics-ab: metrics on against off (see RunMetricsAb)
   int metrics_rounds = 6;         // rounds of that comparison, each case on and off
+  std::vector<int> procs;         // --procs: robot-process counts of the robots cases (see Robots)
+  double hz = 100;                // --hz: their query rate per process
+  double warmup = 0.5;            // --warmup: their unmeasured seconds after all matched
+  bool udp_floor = true;          // run bench-udp-floor beside each robots case
+  std::string ab_config;          // --ab-config: side B's Cyclone profile (see RunRobots)
+  std::string ab_server;          // --ab-server: side B's trajlib-server (default: side A's)
+  int ab_rounds = 2;              // rounds of each robots case per side, alternating
   WorkerOptions worker;           // set: run as one client process of a case
 };
 
@@ -186,6 +196,21 @@ struct CaseResult {
   uint64_t slow = 0, slow_shared = 0, slow_shared_half = 0;
   /// Of the slow calls, those where most of the time went before the server wrote its reply.
   uint64_t slow_before_reply = 0;
+  /// Of the slow calls, the median of the part before the server wrote the reply (request,
+  /// server's wake-up and work) and of the rest (the reply's way back and the caller's
+  /// wake-up), in us; 0 without slow calls.
+  double slow_before_reply_median_us = 0, slow_after_reply_median_us = 0;
+  /// The median over the clients of each client's own p99 (us).
+  double client_p99_median_us = 0;
+  /// The host's UDP datagrams received and receive-buffer drops (/proc/net/snmp) over the
+  /// measured window, whoever sent them; -1 when unreadable.
+  int64_t udp_in = -1, udp_rcvbuf_errors = -1;
+  /// Client processes only: what the scheduler counted over the measured window for the
+  /// server's threads and for the client processes' threads, summed by thread name.
+  std::map<std::string, ThreadSched> server_threads, client_threads;
+  /// The robots cases' side ("A": CYCLONEDDS_URI and the bench's server, "B": --ab-config /
+  /// --ab-server); empty in the other cases.
+  std::string side;
   double window_s = 0;
   LatencySummary latency;
   double throughput = 0;
@@ -502,26 +527,41 @@ int64_t ToNs(Clock::time_point t) {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(t.time_since_epoch()).count();
 }
 
+/// How long a client process may take to match the server, and then to get its go.
+constexpr auto kWorkerReadyTimeout = std::chrono::milliseconds(300'000);
+
 /// One client process of a case: its own participant and client, matched before the start.
 int RunWorker(const Options& opt) {
   const WorkerOptions& w = opt.worker;
+  if (!w.config.empty()) {
+    const std::string uri = "file://" + std::filesystem::absolute(w.config).string();
+    setenv("CYCLONEDDS_URI", uri.c_str(), 1);
+  }
   (void)UseLoopbackProfile();
   auto participant = dds::CreateParticipant(opt.domain);
   if (!participant.ok()) throw std::runtime_error(participant.status().ToString());
   auto client = PolicyClient::Create(participant->get());
   if (!client.ok()) throw std::runtime_error(client.status().ToString());
-  const Status st = (*client)->WaitForServer(
-      std::chrono::duration_cast<std::chrono::milliseconds>(FromNs(w.start_ns) - Clock::now()));
-  if (!st.ok()) throw std::runtime_error("no server before the case's start: " + st.ToString());
+  // Many processes discovering each other on two loaded cores may take a while.
+  const Status st = (*client)->WaitForServer(kWorkerReadyTimeout);
+  if (!st.ok()) throw std::runtime_error("no server: " + st.ToString());
+  if (!std::ofstream(w.ready)) throw std::runtime_error("cannot write " + w.ready);
+  int64_t start_ns = 0, measure_from_ns = 0, end_ns = 0;
+  for (const auto t0 = Clock::now();; std::this_thread::sleep_for(20ms)) {
+    std::ifstream go(w.go);
+    if (go >> start_ns >> measure_from_ns >> end_ns) break;
+    if (Clock::now() - t0 > kWorkerReadyTimeout) throw std::runtime_error("no go from the bench");
+    CheckInterrupted();
+  }
   ClientResult r;
   const double expect = w.rate_hz > 0
-                            ? w.rate_hz * 1e-9 * static_cast<double>(w.end_ns - w.start_ns) * 1.2
-                            : 20000.0 * 1e-9 * static_cast<double>(w.end_ns - w.start_ns);
+                            ? w.rate_hz * 1e-9 * static_cast<double>(end_ns - start_ns) * 1.2
+                            : 20000.0 * 1e-9 * static_cast<double>(end_ns - start_ns);
   r.latencies_ns.reserve(static_cast<size_t>(expect));
   LibrarySetup lib;  // a maze library: "procs" cases run on maze libraries only
   lib.name = w.library;
-  RunClient(client->get(), &lib, w.rate_hz, std::chrono::nanoseconds(w.phase_ns),
-            FromNs(w.start_ns), FromNs(w.measure_from_ns), FromNs(w.end_ns), w.seed, &r);
+  RunClient(client->get(), &lib, w.rate_hz, std::chrono::nanoseconds(w.phase_ns), FromNs(start_ns),
+            FromNs(measure_from_ns), FromNs(end_ns), w.seed, &r);
   FILE* f = std::fopen(w.out.c_str(), "w");
   if (f == nullptr) throw std::runtime_error("cannot write " + w.out);
   const std::string text = ToJson(r).dump();
@@ -530,92 +570,190 @@ int RunWorker(const Options& opt) {
   return 0;
 }
 
-/// The clients of case `c` as processes (see Case::processes); fills r->clients.
-void RunClientProcesses(const Options& opt, uint32_t domain, const LibrarySetup& lib, const Case& c,
-                        Clock::time_point start, Clock::time_point measure_from,
-                        Clock::time_point end, std::mt19937_64& rng, CaseResult* r,
-                        double* clients_cpu_s) {
-  TempDir tmp("trajlib-bench-workers-");
+/// The client processes of a case, started and matched with the server, waiting for their go.
+struct ClientProcesses {
+  TempDir tmp{"trajlib-bench-workers-"};
   std::vector<ChildProcess> workers;
   std::vector<std::string> outs;
+  std::string go;
+};
+
+/// Starts the clients of case `c` as processes (see Case::processes), on the Cyclone profile
+/// `config` (a path; empty: CYCLONEDDS_URI), and waits until each has matched the server (at
+/// most kWorkerReadyTimeout). Throws std::runtime_error when one exits or times out.
+std::unique_ptr<ClientProcesses> StartClientProcesses(const Options& opt, uint32_t domain,
+                                                      const LibrarySetup& lib, const Case& c,
+                                                      std::mt19937_64& rng,
+                                                      const std::string& config) {
+  auto p = std::make_unique<ClientProcesses>();
+  p->go = (p->tmp.path() / "go").string();
+  std::vector<std::string> ready;
   const std::string self = (SelfDir() / "bench-policy-query").string();
   for (int k = 0; k < c.clients; ++k) {
     const int64_t phase =
         c.rate_hz > 0
             ? static_cast<int64_t>(std::uniform_real_distribution<double>(0, 1e9 / c.rate_hz)(rng))
             : 0;
-    outs.push_back((tmp.path() / ("client-" + std::to_string(k) + ".json")).string());
+    p->outs.push_back((p->tmp.path() / ("client-" + std::to_string(k) + ".json")).string());
+    ready.push_back(p->outs.back() + ".ready");
     char spin[32];
     std::snprintf(spin, sizeof(spin), "%g", opt.spin_us);
-    workers.push_back(ChildProcess::Spawn({self,
-                                           "--domain",
-                                           std::to_string(domain),
-                                           "--spin-us",
-                                           spin,
-                                           "--worker-out",
-                                           outs.back(),
-                                           "--worker-library",
-                                           lib.name,
-                                           "--worker-rate",
-                                           std::to_string(c.rate_hz),
-                                           "--worker-phase-ns",
-                                           std::to_string(phase),
-                                           "--worker-start-ns",
-                                           std::to_string(ToNs(start)),
-                                           "--worker-measure-from-ns",
-                                           std::to_string(ToNs(measure_from)),
-                                           "--worker-end-ns",
-                                           std::to_string(ToNs(end)),
-                                           "--worker-seed",
-                                           std::to_string(rng())},
-                                          2));
+    std::vector<std::string> args = {self,
+                                     "--domain",
+                                     std::to_string(domain),
+                                     "--spin-us",
+                                     spin,
+                                     "--worker-out",
+                                     p->outs.back(),
+                                     "--worker-ready",
+                                     ready.back(),
+                                     "--worker-go",
+                                     p->go,
+                                     "--worker-library",
+                                     lib.name,
+                                     "--worker-rate",
+                                     std::to_string(c.rate_hz),
+                                     "--worker-phase-ns",
+                                     std::to_string(phase),
+                                     "--worker-seed",
+                                     std::to_string(rng())};
+    if (!config.empty()) {
+      args.push_back("--worker-config");
+      args.push_back(config);
+    }
+    p->workers.push_back(ChildProcess::Spawn(args, 2));
+  }
+  const auto t0 = Clock::now();
+  for (size_t k = 0; k < ready.size();) {
+    if (std::filesystem::exists(ready[k])) {
+      ++k;
+      continue;
+    }
+    CheckInterrupted();
+    if (!p->workers[k].Alive()) {
+      throw std::runtime_error("client process " + std::to_string(k) +
+                               " exited before it was ready (wait status " +
+                               std::to_string(p->workers[k].status()) + ")");
+    }
+    if (Clock::now() - t0 > kWorkerReadyTimeout + 10s) {
+      throw std::runtime_error("client process " + std::to_string(k) + " was not ready in time");
+    }
+    std::this_thread::sleep_for(20ms);
+  }
+  std::fprintf(stderr, "  %d client processes matched in %.1f s\n", c.clients, SecondsSince(t0));
+  return p;
+}
+
+/// Tells the processes of `p` the case's times, waits for them to finish and fills r->clients
+/// and *clients_cpu_s (their CPU time).
+void FinishClientProcesses(ClientProcesses* p, Clock::time_point start,
+                           Clock::time_point measure_from, Clock::time_point end, CaseResult* r,
+                           double* clients_cpu_s) {
+  {
+    const std::string tmp = p->go + ".tmp";
+    std::ofstream(tmp) << ToNs(start) << ' ' << ToNs(measure_from) << ' ' << ToNs(end) << '\n';
+    std::filesystem::rename(tmp, p->go);  // whole or not at all for the workers' reads
   }
   const auto timeout = std::chrono::duration_cast<std::chrono::milliseconds>(end - Clock::now()) +
                        std::chrono::seconds(30);
   *clients_cpu_s = 0;
-  for (size_t k = 0; k < workers.size(); ++k) {
-    const int status = workers[k].Wait(timeout);
-    *clients_cpu_s += workers[k].cpu_seconds();
+  for (size_t k = 0; k < p->workers.size(); ++k) {
+    const int status = p->workers[k].Wait(timeout);
+    *clients_cpu_s += p->workers[k].cpu_seconds();
     if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
       throw std::runtime_error("client process " + std::to_string(k) + " failed (wait status " +
                                std::to_string(status) + ")");
     }
-    std::ifstream in(outs[k]);
+    std::ifstream in(p->outs[k]);
     r->clients[k] = ClientResultFromJson(json::parse(in));
   }
 }
 
-/// Fills r->slow*: for every slow call, the other clients with a slow call overlapping it.
+double Median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n % 2 == 1 ? v[n / 2] : (v[n / 2 - 1] + v[n / 2]) / 2;
+}
+
+/// Fills r->slow*: for every slow call, the other clients with a slow call overlapping it
+/// (the slow calls of all clients sorted by start, so that many clients stay cheap).
 void CountSharedSlowCalls(CaseResult* r) {
   const int n = static_cast<int>(r->clients.size());
+  std::vector<double> before, after;
+  struct Slow {
+    int64_t start;
+    int64_t ns;
+    int client;
+  };
+  std::vector<Slow> all;
+  int64_t longest = 0;
   for (int k = 0; k < n; ++k) {
     const ClientResult& c = r->clients[k];
     for (size_t i = 0; i < c.slow.size(); ++i) {
       if (i < c.slow_to_reply.size() && 2 * c.slow_to_reply[i] > c.slow[i].second) {
         ++r->slow_before_reply;
       }
-    }
-    for (const auto& [t, ns] : c.slow) {
-      int others = 0;
-      for (int o = 0; o < n; ++o) {
-        if (o == k) continue;
-        for (const auto& [u, mo] : r->clients[o].slow) {
-          if (u < t + static_cast<int64_t>(ns) && t < u + static_cast<int64_t>(mo)) {
-            ++others;
-            break;
-          }
-        }
+      if (i < c.slow_to_reply.size() && c.slow_to_reply[i] >= 0) {
+        before.push_back(static_cast<double>(c.slow_to_reply[i]) / 1e3);
+        after.push_back(static_cast<double>(c.slow[i].second - c.slow_to_reply[i]) / 1e3);
       }
-      ++r->slow;
-      if (others >= 1) ++r->slow_shared;
-      if (2 * others >= n - 1 && n > 1) ++r->slow_shared_half;
+      all.push_back({c.slow[i].first, static_cast<int64_t>(c.slow[i].second), k});
+      longest = std::max<int64_t>(longest, c.slow[i].second);
     }
+  }
+  r->slow_before_reply_median_us = Median(before);
+  r->slow_after_reply_median_us = Median(after);
+  std::sort(all.begin(), all.end(), [](const Slow& x, const Slow& y) { return x.start < y.start; });
+  std::vector<size_t> seen(static_cast<size_t>(n), SIZE_MAX);  // last call index that counted it
+  for (size_t i = 0; i < all.size(); ++i) {
+    const Slow& s = all[i];
+    // Overlapping calls start before s ends and end after it starts: at most `longest` earlier.
+    auto first = std::lower_bound(all.begin(), all.end(), s.start - longest,
+                                  [](const Slow& x, int64_t t) { return x.start < t; });
+    int others = 0;
+    for (auto it = first; it != all.end() && it->start < s.start + s.ns; ++it) {
+      if (it->client == s.client || it->start + it->ns <= s.start) continue;
+      if (seen[static_cast<size_t>(it->client)] == i) continue;
+      seen[static_cast<size_t>(it->client)] = i;
+      ++others;
+    }
+    ++r->slow;
+    if (others >= 1) ++r->slow_shared;
+    if (2 * others >= n - 1 && n > 1) ++r->slow_shared_half;
   }
 }
 
+/// The host's UDP counters InDatagrams and RcvbufErrors from /proc/net/snmp; -1, -1 when
+/// unreadable.
+std::pair<int64_t, int64_t> UdpCounters() {
+  std::ifstream in("/proc/net/snmp");
+  std::string header, values;
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind("Udp: ", 0) != 0) continue;
+    if (header.empty()) {
+      header = line;
+    } else {
+      values = line;
+      break;
+    }
+  }
+  std::istringstream h(header), v(values);
+  int64_t in_datagrams = -1, rcvbuf = -1;
+  for (std::string name, value; h >> name && v >> value;) {
+    if (name == "InDatagrams") in_datagrams = std::stoll(value);
+    if (name == "RcvbufErrors") rcvbuf = std::stoll(value);
+  }
+  return {in_datagrams, rcvbuf};
+}
+
+/// Runs case `c` on `lib` against the server process `server` on `domain` for `seconds`
+/// (after a warm-up); thread clients use `clients` on `participant`, client processes the
+/// Cyclone profile `worker_config` (a path; empty: CYCLONEDDS_URI).
 CaseResult RunCase(const Options& opt, uint32_t domain, pid_t server, dds_entity_t participant,
                    const std::vector<std::unique_ptr<PolicyClient>>& clients,
-                   const LibrarySetup& lib, const Case& c, double seconds, uint64_t seed) {
+                   const LibrarySetup& lib, const Case& c, double seconds, uint64_t seed,
+                   const std::string& worker_config = {}) {
   CaseResult r;
   r.library = lib.name;
   r.pairs = lib.pairs;
@@ -624,20 +762,56 @@ CaseResult RunCase(const Options& opt, uint32_t domain, pid_t server, dds_entity
   // Room for every latency up front: flat-out clients stay well below 150k calls/s.
   const double expect = c.rate_hz > 0 ? c.rate_hz * seconds * 1.2 : 150000.0 * seconds;
   for (ClientResult& cr : r.clients) cr.latencies_ns.reserve(static_cast<size_t>(expect));
-  const double warmup = std::min(0.5, std::max(0.1, seconds / 5));
-  // Client processes need time to start, discover the server and be matched by it.
-  const auto start = Clock::now() + (c.processes ? 2000ms + 250ms * c.clients : 50ms);
+  const double warmup =
+      !opt.procs.empty() && c.processes ? opt.warmup : std::min(0.5, std::max(0.1, seconds / 5));
+  std::mt19937_64 rng(seed);
+  // Client processes start, discover the server and are matched by it before the case starts.
+  std::unique_ptr<ClientProcesses> processes;
+  if (c.processes) processes = StartClientProcesses(opt, domain, lib, c, rng, worker_config);
+  const auto start = Clock::now() + (c.processes ? 500ms : 50ms);
   const auto measure_from =
       start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(warmup));
   const auto end = measure_from + std::chrono::duration_cast<Clock::duration>(
                                       std::chrono::duration<double>(seconds));
-  std::mt19937_64 rng(seed);
   std::vector<std::thread> threads;
+  // The host's UDP counters and, with client processes, the threads of the server and of the
+  // clients over the measured window (joined on every way out).
+  std::vector<pid_t> worker_pids;
+  if (processes) {
+    for (const ChildProcess& w : processes->workers) worker_pids.push_back(w.pid());
+  }
+  std::jthread udp_counters([&r, measure_from, end, server, worker_pids] {
+    const auto clients = [&worker_pids] {
+      std::map<std::string, ThreadSched> sum;
+      for (const pid_t pid : worker_pids) {
+        for (const auto& [name, t] : ThreadsByName(pid)) {
+          ThreadSched& s = sum[name];
+          s.cpu_ns += t.cpu_ns;
+          s.wait_ns += t.wait_ns;
+          s.runs += t.runs;
+          s.threads += t.threads;
+        }
+      }
+      return sum;
+    };
+    std::this_thread::sleep_until(measure_from);
+    const auto [in0, drops0] = UdpCounters();
+    const auto server0 = worker_pids.empty() ? decltype(clients()){} : ThreadsByName(server);
+    const auto clients0 = clients();
+    std::this_thread::sleep_until(end);
+    const auto [in1, drops1] = UdpCounters();
+    if (!worker_pids.empty()) {
+      r.server_threads = ThreadsDelta(server0, ThreadsByName(server));
+      r.client_threads = ThreadsDelta(clients0, clients());
+    }
+    if (in0 >= 0 && in1 >= 0) r.udp_in = in1 - in0;
+    if (drops0 >= 0 && drops1 >= 0) r.udp_rcvbuf_errors = drops1 - drops0;
+  });
   const double server_cpu0 = ProcessCpuSeconds(server);
   const double bench_cpu0 = SelfCpuSeconds();
   double clients_cpu_s = 0;  // client processes
   if (c.processes) {
-    RunClientProcesses(opt, domain, lib, c, start, measure_from, end, rng, &r, &clients_cpu_s);
+    FinishClientProcesses(processes.get(), start, measure_from, end, &r, &clients_cpu_s);
   }
   for (int k = 0; !c.processes && k < c.clients; ++k) {
     // Paced clients start at spread phases, as unsynchronised robots would.
@@ -670,15 +844,18 @@ CaseResult RunCase(const Options& opt, uint32_t domain, pid_t server, dds_entity
     });
   }
   for (std::thread& t : threads) t.join();
+  udp_counters.join();
   stop_churn = true;
   if (churn.joinable()) churn.join();
   const double server_cpu = ProcessCpuSeconds(server) - server_cpu0;
   const double bench_cpu = SelfCpuSeconds() - bench_cpu0 + clients_cpu_s;
   r.window_s = seconds;
   std::vector<uint32_t> all;
+  std::vector<double> client_p99;
   r.taken_min = UINT64_MAX;
   for (ClientResult& cr : r.clients) {
     all.insert(all.end(), cr.latencies_ns.begin(), cr.latencies_ns.end());
+    if (!cr.latencies_ns.empty()) client_p99.push_back(Summarise(&cr.latencies_ns).p99_ns / 1e3);
     cr.latencies_ns = {};
     r.calls += cr.calls;
     r.lost += cr.lost;
@@ -697,6 +874,7 @@ CaseResult RunCase(const Options& opt, uint32_t domain, pid_t server, dds_entity
     if (server_cpu0 >= 0) r.server_cpu_us = server_cpu * 1e6 / static_cast<double>(calls_total);
     r.bench_cpu_us = bench_cpu * 1e6 / static_cast<double>(calls_total);
   }
+  r.client_p99_median_us = Median(client_p99);
   for (uint32_t ns : all) r.calls_over_50ms += ns > 50'000'000 ? 1 : 0;
   CountSharedSlowCalls(&r);
   if (!opt.slow_calls.empty()) {
@@ -724,19 +902,157 @@ CaseResult RunCase(const Options& opt, uint32_t domain, pid_t server, dds_entity
   return r;
 }
 
+// ---- robot processes at a fixed rate, beside the UDP floor (--procs) ----------------------------
+
+/// bench-udp-floor's paced round trips for the same number of processes, rate and seconds.
+struct UdpFloor {
+  int clients = 0;
+  bool ok = false;
+  std::string note;
+  uint64_t round_trips = 0;
+  double p50_us = 0, p90_us = 0, p99_us = 0, p999_us = 0, max_us = 0;
+  /// Per round trip over the window: the echo process's and the clients' CPU and run-queue waits.
+  double echo_cpu_us = 0, echo_wait_us = 0, client_cpu_us = 0, client_wait_us = 0;
+};
+
+/// Runs build/bin/bench-udp-floor (beside this program) with `clients` processes at `hz` for
+/// `seconds` and reads its JSON; a failure is reported in the result, not thrown.
+UdpFloor RunUdpFloor(int clients, double hz, double seconds) {
+  UdpFloor f;
+  f.clients = clients;
+  const std::string exe = (SelfDir() / "bench-udp-floor").string();
+  if (access(exe.c_str(), X_OK) != 0) {
+    f.note = exe + " is not executable (build target bench-udp-floor)";
+    return f;
+  }
+  char rate[32], secs[32];
+  std::snprintf(rate, sizeof(rate), "%g", hz);
+  std::snprintf(secs, sizeof(secs), "%g", seconds);
+  CapturePipe pipe;
+  ChildProcess floor = ChildProcess::Spawn(
+      {exe, "--clients", std::to_string(clients), "--rate", rate, "--seconds", secs, "--json"},
+      pipe.write_fd());
+  pipe.CloseWriteEnd();
+  const int status =
+      floor.Wait(std::chrono::milliseconds(static_cast<int64_t>(seconds * 1000)) + 60s);
+  const std::string text = pipe.Take();
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+    f.note = "bench-udp-floor failed (wait status " + std::to_string(status) + ")";
+    return f;
+  }
+  try {
+    const json j = json::parse(text);
+    f.round_trips = j.at("round_trips");
+    f.p50_us = j.at("p50_us");
+    f.p90_us = j.at("p90_us");
+    f.p99_us = j.at("p99_us");
+    f.p999_us = j.at("p999_us");
+    f.max_us = j.at("max_us");
+    f.echo_cpu_us = j.at("echo_cpu_us_per_call");
+    f.echo_wait_us = j.at("echo_runqueue_wait_us_per_call");
+    f.client_cpu_us = j.at("client_cpu_us_per_call");
+    f.client_wait_us = j.at("client_runqueue_wait_us_per_call");
+    f.ok = true;
+  } catch (const std::exception& e) {
+    f.note = std::string("bench-udp-floor's output: ") + e.what();
+  }
+  return f;
+}
+
+/// A server the robots cases run against: side A is the bench's own server, side B one started
+/// with --ab-config / --ab-server on a copy of the store and a domain of its own.
+struct RobotSide {
+  std::string label;
+  uint32_t domain = 0;
+  pid_t server = -1;
+  std::string worker_config;  // the workers' Cyclone profile; empty: CYCLONEDDS_URI
+};
+
+/// Starts side B: `server_path` with --config `config` (when set) on `store` and `domain`, and
+/// waits until it answers (a probe participant of this process on that domain and profile).
+ChildProcess StartSideB(const std::string& server_path, const std::string& config,
+                        const std::string& store, uint32_t domain, dds::Entity* participant) {
+  std::fprintf(stderr, "starting side B: %s%s%s on domain %u...\n", server_path.c_str(),
+               config.empty() ? "" : " --config ", config.c_str(), domain);
+  std::vector<std::string> args = {
+      server_path, "--store", store, "--domain", std::to_string(domain), "--log-level", "warn"};
+  if (!config.empty()) {
+    args.push_back("--config");
+    args.push_back(config);
+    // This process's participants on that domain take the same profile.
+    const std::string uri = "file://" + std::filesystem::absolute(config).string();
+    if (dds_create_domain(domain, uri.c_str()) < 0) {
+      throw std::runtime_error("cannot create DDS domain " + std::to_string(domain) + " from " +
+                               config);
+    }
+  }
+  ChildProcess server = ChildProcess::Spawn(args, 2);
+  auto p = dds::CreateParticipant(domain);
+  if (!p.ok()) throw std::runtime_error(p.status().ToString());
+  *participant = std::move(p).value();
+  auto probe = PolicyClient::Create(participant->get());
+  if (!probe.ok()) throw std::runtime_error(probe.status().ToString());
+  const auto t0 = Clock::now();
+  while (!(*probe)->WaitForServer(200ms).ok()) {
+    CheckInterrupted();
+    if (!server.Alive()) throw std::runtime_error("side B's trajlib-server exited");
+    if (SecondsSince(t0) > 180) throw std::runtime_error("side B's trajlib-server did not appear");
+  }
+  return server;
+}
+
+/// The robots cases: for each N of opt.procs, N client processes at opt.hz on `lib`, each its
+/// own participant, opt.ab_rounds rounds per side alternating (A B, B A, ...; one round of A
+/// when there is no side B), `seconds` each, then bench-udp-floor for the same N, rate and
+/// seconds. Appends the cases to `results` and the floors to `floors`.
+void RunRobots(const Options& opt, const std::vector<RobotSide>& sides, const LibrarySetup& lib,
+               double seconds, std::vector<CaseResult>* results, std::vector<UdpFloor>* floors) {
+  const int rounds = sides.size() > 1 ? opt.ab_rounds : 1;
+  for (const int n : opt.procs) {
+    char name[64];
+    std::snprintf(name, sizeof(name), "%d procs @ %g Hz", n, opt.hz);
+    const Case c{name, n, opt.hz, false, true};
+    for (int round = 0; round < rounds; ++round) {
+      for (size_t k = 0; k < sides.size(); ++k) {
+        const RobotSide& side = sides[round % 2 == 0 ? k : sides.size() - 1 - k];
+        std::fprintf(stderr, "%s: %s, side %s (round %d)...\n", lib.name.c_str(), name,
+                     side.label.c_str(), round + 1);
+        CaseResult r;
+        try {
+          r = RunCase(opt, side.domain, side.server, 0, {}, lib, c, seconds,
+                      opt.seed ^ (static_cast<uint64_t>(n) * 131 + round) * 7919,
+                      side.worker_config);
+        } catch (const std::exception& e) {
+          // A case that could not run (a client process that never matched, say) is reported
+          // as such and the others still run.
+          CheckInterrupted();
+          std::fprintf(stderr, "  failed: %s\n", e.what());
+          r = CaseResult{};
+          r.library = lib.name;
+          r.pairs = lib.pairs;
+          r.c = c;
+          r.first_error = std::string("the case did not run: ") + e.what();
+        }
+        r.side = side.label;
+        r.round = round;
+        results->push_back(std::move(r));
+        CheckInterrupted();
+      }
+    }
+    if (opt.udp_floor) {
+      std::fprintf(stderr, "bench-udp-floor: %d processes @ %g Hz...\n", n, opt.hz);
+      floors->push_back(RunUdpFloor(n, opt.hz, seconds));
+      CheckInterrupted();
+    }
+  }
+}
+
 /// The policy round trip with DDS Security on against off, in one run (--security).
 struct SecuredComparison {
   std::vector<CaseResult> off, on;                                      // one per round
   double off_p50_us = 0, off_p99_us = 0, on_p50_us = 0, on_p99_us = 0;  // medians over rounds
   uint64_t lost = 0, errors = 0;                                        // security on
 };
-
-double Median(std::vector<double> v) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return n % 2 == 1 ? v[n / 2] : (v[n / 2 - 1] + v[n / 2]) / 2;
-}
 
 /// Starts a second, secured server (opt.security + "/server") on `secured_domain` and
 /// `store`, connects one client to it as a robot (opt.security + "/robot"; from here on this
@@ -1045,6 +1361,10 @@ int Run(const Options& opt) {
     std::filesystem::copy_file(store_path, metrics_on_store);
     std::filesystem::copy_file(store_path, metrics_off_store);
   }
+  // And side B of the robots cases.
+  const bool side_b = !opt.procs.empty() && (!opt.ab_config.empty() || !opt.ab_server.empty());
+  const std::string side_b_store = (tmp.path() / "store-side-b.db").string();
+  if (side_b) std::filesystem::copy_file(store_path, side_b_store);
 
   // ---- the server
   std::fprintf(stderr, "starting %s on domain %u...\n", server_path.c_str(), domain);
@@ -1134,7 +1454,7 @@ int Run(const Options& opt) {
   };
   std::vector<Run> runs;
   for (const LibrarySetup& s : libs) {
-    if (s.kind != "maze") continue;
+    if (s.kind != "maze" || !opt.procs.empty()) continue;  // --procs: the robots cases only
     for (const Case& c : cases) runs.push_back({&s, c});
     // Diagnostic on the first library: the 4 clients again while other clients come and go.
     if (&s == &libs.front()) runs.push_back({&s, Case{"4 + churn", 4, 0, true}});
@@ -1145,7 +1465,7 @@ int Run(const Options& opt) {
   }
   for (const Case& c : cases) {
     // Client processes draw maze states: the dog libraries take the thread cases.
-    if (c.processes) continue;
+    if (c.processes || !opt.procs.empty()) continue;
     for (int round = 0; round < opt.dog_rounds; ++round) {
       // Alternating A B, B A, ...: a drift of the machine's load meets both kinds alike.
       for (size_t k = 0; k < dog_libs.size(); ++k) {
@@ -1168,6 +1488,27 @@ int Run(const Options& opt) {
                               opt.seed ^ (results.size() + 1) * 7919));
     results.back().round = run.round;
     CheckInterrupted();
+  }
+  std::vector<UdpFloor> floors;
+  if (!opt.procs.empty()) {
+    std::vector<RobotSide> sides = {{"A", domain, server.pid(), ""}};
+    ChildProcess b_server;
+    dds::Entity b_participant;
+    if (side_b) {
+      // After the security and metrics comparisons' domains.
+      const uint32_t b_domain = std::max(domain, perf_domain) + 3;
+      b_server = StartSideB(opt.ab_server.empty() ? server_path : opt.ab_server, opt.ab_config,
+                            side_b_store, b_domain, &b_participant);
+      sides.push_back({"B", b_domain, b_server.pid(), opt.ab_config});
+    }
+    const LibrarySetup* maze = nullptr;
+    for (const LibrarySetup& s : libs) {
+      if (maze == nullptr && s.kind == "maze") maze = &s;
+    }
+    if (maze == nullptr) throw std::runtime_error("--procs needs a maze library (--pairs)");
+    RunRobots(opt, sides, *maze, seconds, &results, &floors);
+    b_participant.Reset();
+    if (b_server.running()) (void)b_server.Stop();
   }
   SecuredComparison secured;
   if (!opt.security.empty()) {
@@ -1277,6 +1618,85 @@ int Run(const Options& opt) {
                "warm-up included; foreign: max over clients, must be 0;\n"
                "   srv/cli cpu: CPU time per call of the server process and of this process, "
                "in us)\n\n");
+
+  if (!opt.procs.empty()) {
+    std::string b_text;
+    if (!opt.ab_config.empty()) b_text += ", side B: profile " + opt.ab_config;
+    if (!opt.ab_server.empty()) b_text += (b_text.empty() ? ", side B: " : ", ") + opt.ab_server;
+    std::fprintf(out,
+                 "robot processes at %g Hz (each a process and participant; %.0f s a case; "
+                 "side A: CYCLONEDDS_URI%s), beside bench-udp-floor's paced UDP round trips\n",
+                 opt.hz, seconds, b_text.c_str());
+    std::fprintf(out, "  %5s %-4s %8s %8s %8s %9s %9s %9s %5s %5s %8s %6s %6s %7s %7s %7s %13s\n",
+                 "procs", "side", "p50 us", "p90 us", "p99 us", "p99.9 us", "max us", "p99/cli",
+                 "lost", "err", "srv cpu", "retry", "drops", ">1 ms", "half", "before",
+                 "before/after");
+    for (const int n : opt.procs) {
+      for (const CaseResult& r : results) {
+        if (r.side.empty() || r.c.clients != n) continue;
+        std::fprintf(out,
+                     "  %5d %-4s %8.1f %8.1f %8.1f %9.1f %9.1f %9.1f %5" PRIu64 " %5" PRIu64
+                     " %8.1f %6" PRIu64 " %6" PRId64 " %7" PRIu64 " %7" PRIu64 " %7" PRIu64
+                     " %6.0f/%-6.0f\n",
+                     n, r.side.c_str(), r.latency.p50_ns / 1e3, r.latency.p90_ns / 1e3,
+                     r.latency.p99_ns / 1e3, r.latency.p999_ns / 1e3, r.latency.max_ns / 1e3,
+                     r.client_p99_median_us, r.lost, r.errors, r.server_cpu_us, r.retries,
+                     r.udp_rcvbuf_errors, r.slow, r.slow_shared_half, r.slow_before_reply,
+                     r.slow_before_reply_median_us, r.slow_after_reply_median_us);
+        if (!r.first_error.empty())
+          std::fprintf(out, "        first error: %s\n", r.first_error.c_str());
+      }
+      for (const UdpFloor& f : floors) {
+        if (f.clients != n) continue;
+        if (f.ok) {
+          std::fprintf(out,
+                       "  %5d %-4s %8.1f %8.1f %8.1f %9.1f %9.1f %29s %8.1f   (per call: echo "
+                       "%.1f us waiting to run; clients %.1f us CPU, %.1f us waiting)\n",
+                       n, "UDP", f.p50_us, f.p90_us, f.p99_us, f.p999_us, f.max_us, "",
+                       f.echo_cpu_us, f.echo_wait_us, f.client_cpu_us, f.client_wait_us);
+        } else {
+          std::fprintf(out, "  %5d UDP  %s\n", n, f.note.c_str());
+        }
+      }
+    }
+    // Where the time went, thread by thread: per call of each case, summed over the threads of
+    // one name (clients: over all client processes).
+    std::fprintf(out,
+                 "  threads over the window, per call: us on a CPU / us runnable waiting for one / "
+                 "times run\n");
+    const auto print_threads = [&](const char* who, const std::map<std::string, ThreadSched>& m,
+                                   uint64_t calls) {
+      std::vector<std::pair<std::string, ThreadSched>> v(m.begin(), m.end());
+      std::sort(v.begin(), v.end(),
+                [](const auto& a, const auto& b) { return a.second.cpu_ns > b.second.cpu_ns; });
+      std::string line;
+      for (const auto& [name, t] : v) {
+        if (t.cpu_ns <= 0 && t.runs == 0) continue;
+        char buf[160];
+        std::snprintf(buf, sizeof(buf), "  %s(%d) %.1f/%.1f/%.2f", name.c_str(), t.threads,
+                      t.cpu_ns / 1e3 / static_cast<double>(calls),
+                      t.wait_ns / 1e3 / static_cast<double>(calls),
+                      static_cast<double>(t.runs) / static_cast<double>(calls));
+        line += buf;
+      }
+      std::fprintf(out, "    %-7s%s\n", who, line.c_str());
+    };
+    for (const CaseResult& r : results) {
+      if (r.side.empty() || r.calls == 0) continue;
+      std::fprintf(out, "  %d procs, side %s, round %d:\n", r.c.clients, r.side.c_str(),
+                   r.round + 1);
+      print_threads("server", r.server_threads, r.calls);
+      print_threads("clients", r.client_threads, r.calls);
+    }
+    std::fprintf(out,
+                 "  (p99/cli: the median over the clients of each one's p99; srv cpu: server CPU "
+                 "per call, us; retry: requests sent again after 0.5 s without a reply; drops: "
+                 "the host's UDP receive-buffer drops over the window, anyone's; "
+                 ">1 ms: calls over 1 ms, half: of those overlapping a slow call "
+                 "of at least half the other clients, before: mostly spent before the server "
+                 "wrote the reply; before/after: their medians of the time before and after "
+                 "the reply was written, us)\n\n");
+  }
 
   if (!opt.security.empty()) {
     std::fprintf(out,
@@ -1483,16 +1903,62 @@ int Run(const Options& opt) {
                  {"calls_over_1ms_overlapping_half_the_clients", r.slow_shared_half},
                  {"calls_over_1ms_mostly_before_the_reply_was_written", r.slow_before_reply},
                  {"server_cpu_us_per_call", r.server_cpu_us},
+                 {"client_p99_median_us", r.client_p99_median_us},
+                 {"host_udp_datagrams_in", r.udp_in},
+                 {"host_udp_rcvbuf_errors", r.udp_rcvbuf_errors},
+                 {"slow_before_reply_median_us", r.slow_before_reply_median_us},
+                 {"slow_after_reply_median_us", r.slow_after_reply_median_us},
                  {"bench_cpu_us_per_call", r.bench_cpu_us},
                  {"replies_taken_min", r.taken_min},
                  {"replies_taken_max", r.taken_max},
                  {"foreign_replies_max", r.foreign_max},
                  {"per_client", per_client}};
       if (!r.first_error.empty()) cj["first_error"] = r.first_error;
+      if (!r.side.empty()) cj["side"] = r.side;
+      const auto threads_json = [](const std::map<std::string, ThreadSched>& m) {
+        json t = json::object();
+        for (const auto& [name, x] : m) {
+          t[name] = {{"threads", x.threads},
+                     {"cpu_ns", x.cpu_ns},
+                     {"runqueue_wait_ns", x.wait_ns},
+                     {"runs", x.runs}};
+        }
+        return t;
+      };
+      if (!r.server_threads.empty()) {
+        cj["window_threads"] = {{"server", threads_json(r.server_threads)},
+                                {"clients", threads_json(r.client_threads)}};
+      }
       dds_cases.push_back(cj);
     }
     j["dds"] = dds_cases;
     j["ratios_vs_ddsperf"] = ratios;
+    if (!opt.procs.empty()) {
+      json fl = json::array();
+      for (const UdpFloor& f : floors) {
+        json fj = {{"clients", f.clients}, {"ok", f.ok}};
+        if (!f.note.empty()) fj["note"] = f.note;
+        if (f.ok) {
+          fj["round_trips"] = f.round_trips;
+          fj["p50_us"] = f.p50_us;
+          fj["p90_us"] = f.p90_us;
+          fj["p99_us"] = f.p99_us;
+          fj["p999_us"] = f.p999_us;
+          fj["max_us"] = f.max_us;
+          fj["echo_cpu_us_per_call"] = f.echo_cpu_us;
+          fj["echo_runqueue_wait_us_per_call"] = f.echo_wait_us;
+          fj["client_cpu_us_per_call"] = f.client_cpu_us;
+          fj["client_runqueue_wait_us_per_call"] = f.client_wait_us;
+        }
+        fl.push_back(fj);
+      }
+      j["robots"] = {{"procs", opt.procs},
+                     {"hz", opt.hz},
+                     {"rounds_per_side", side_b ? opt.ab_rounds : 1},
+                     {"side_b_config", opt.ab_config},
+                     {"side_b_server", opt.ab_server},
+                     {"udp_floor", fl}};
+    }
     j["behaviour_vs_step"] = dog_kinds;
     if (!opt.security.empty()) {
       json rounds = json::array();
@@ -1608,6 +2074,33 @@ int main(int argc, char** argv) {
                  "rounds of each dog case per library, in turn, --seconds / rounds each")
       ->capture_default_str()
       ->check(CLI::Range(1, 100));
+  app.add_option("--procs", opt.procs,
+                 "run the robots cases instead of the others: for each N, N client processes "
+                 "at --hz, each its own DDS participant, on the first maze library, then "
+                 "bench-udp-floor for the same N, rate and --seconds (e.g. --procs 16,32,64,128)")
+      ->delimiter(',')
+      ->check(CLI::Range(1, 140));
+  app.add_option("--hz", opt.hz, "query rate of each process of the robots cases")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  app.add_option("--warmup", opt.warmup,
+                 "unmeasured seconds of each robots case after all its processes matched the "
+                 "server")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  app.add_flag(
+      "--no-udp-floor", [&opt](int64_t) { opt.udp_floor = false; },
+      "robots cases without bench-udp-floor");
+  app.add_option("--ab-config", opt.ab_config,
+                 "robots cases against a second server too (side B, a copy of the store, a "
+                 "domain of its own) whose server and client processes use this Cyclone "
+                 "profile, alternating with side A (CYCLONEDDS_URI) round by round");
+  app.add_option("--ab-server", opt.ab_server,
+                 "side B's trajlib-server executable (default: side A's)");
+  app.add_option("--ab-rounds", opt.ab_rounds,
+                 "rounds of each robots case per side with --ab-config or --ab-server")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100));
   app.add_option("--only", opt.only,
                  "run only the DDS cases of these names (\"1 flat out\", \"4 flat out\", "
                  "\"16 @ 100 Hz\", \"16 flat out\", \"16 procs @ 100 Hz\", \"16 procs flat "
@@ -1618,10 +2111,10 @@ int main(int argc, char** argv) {
   app.add_option("--worker-library", w.library)->group("");
   app.add_option("--worker-rate", w.rate_hz)->group("");
   app.add_option("--worker-phase-ns", w.phase_ns)->group("");
-  app.add_option("--worker-start-ns", w.start_ns)->group("");
-  app.add_option("--worker-measure-from-ns", w.measure_from_ns)->group("");
-  app.add_option("--worker-end-ns", w.end_ns)->group("");
+  app.add_option("--worker-ready", w.ready)->group("");
+  app.add_option("--worker-go", w.go)->group("");
   app.add_option("--worker-seed", w.seed)->group("");
+  app.add_option("--worker-config", w.config)->group("");
   CLI11_PARSE(app, argc, argv);
   trajlib::bench::g_spin_us = opt.spin_us;
   trajlib::bench::InstallInterruptHandler();

@@ -183,6 +183,40 @@ double ProcessCpuSeconds(pid_t pid) {
   return (utime + stime) / static_cast<double>(sysconf(_SC_CLK_TCK));
 }
 
+std::map<std::string, ThreadSched> ThreadsByName(pid_t pid) {
+  std::map<std::string, ThreadSched> out;
+  const std::filesystem::path tasks = "/proc/" + std::to_string(pid) + "/task";
+  std::error_code ec;
+  for (const auto& task : std::filesystem::directory_iterator(tasks, ec)) {
+    std::string name;
+    double cpu = 0, wait = 0;
+    uint64_t runs = 0;
+    std::ifstream comm(task.path() / "comm"), sched(task.path() / "schedstat");
+    if (!std::getline(comm, name) || !(sched >> cpu >> wait >> runs)) continue;
+    ThreadSched& t = out[name];
+    t.cpu_ns += cpu;
+    t.wait_ns += wait;
+    t.runs += runs;
+    ++t.threads;
+  }
+  return out;
+}
+
+std::map<std::string, ThreadSched> ThreadsDelta(const std::map<std::string, ThreadSched>& before,
+                                                const std::map<std::string, ThreadSched>& after) {
+  std::map<std::string, ThreadSched> out;
+  for (const auto& [name, a] : after) {
+    ThreadSched d = a;
+    if (auto b = before.find(name); b != before.end()) {
+      d.cpu_ns -= b->second.cpu_ns;
+      d.wait_ns -= b->second.wait_ns;
+      d.runs -= std::min(d.runs, b->second.runs);
+    }
+    out[name] = d;
+  }
+  return out;
+}
+
 uint32_t PrivateDomainId() { return 1 + static_cast<uint32_t>(getpid() % 200); }
 
 namespace {

@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cstdint>
 #include <filesystem>
+#include <map>
 #include <random>
 #include <string>
 #include <thread>
@@ -84,6 +85,22 @@ std::string UseLoopbackProfile();
 double SelfCpuSeconds();
 /// CPU time of another running process from /proc/<pid>/stat (clock-tick resolution), or -1.
 double ProcessCpuSeconds(pid_t pid);
+
+/// What the scheduler counted for a thread, or for threads summed
+/// (/proc/<pid>/task/<tid>/schedstat): time on a CPU and time runnable but waiting for one, in
+/// ns, and how many times it was put on a CPU (about its wake-ups).
+struct ThreadSched {
+  double cpu_ns = 0;
+  double wait_ns = 0;
+  uint64_t runs = 0;
+  int threads = 0;
+};
+/// The threads of process `pid` summed by name (their comm, e.g. Cyclone DDS's "recv" and
+/// "tev"); empty when the process is gone. Threads that end meanwhile are simply missing.
+std::map<std::string, ThreadSched> ThreadsByName(pid_t pid);
+/// `after` minus `before`, name by name (a name only in `after` counts from zero).
+std::map<std::string, ThreadSched> ThreadsDelta(const std::map<std::string, ThreadSched>& before,
+                                                const std::map<std::string, ThreadSched>& after);
 
 /// A DDS domain id derived from the process id, in 1..200 (as the tests do).
 uint32_t PrivateDomainId();

@@ -137,6 +137,29 @@ int Run(const Options& o) {
     pids.push_back(pid);
     pipes.push_back(fds[0]);
   }
+  // What the scheduler counted over the measured window for the echo process and the clients:
+  // CPU, run-queue waits and runs per round trip, for comparison with bench-policy-query's.
+  ThreadSched echo_use, client_use;
+  std::thread sampler([&] {
+    const auto sum = [](const std::vector<pid_t>& ps) {
+      ThreadSched s;
+      for (const pid_t p : ps) {
+        for (const auto& [name, t] : ThreadsByName(p)) {
+          s.cpu_ns += t.cpu_ns;
+          s.wait_ns += t.wait_ns;
+          s.runs += t.runs;
+          s.threads += t.threads;
+        }
+      }
+      return s;
+    };
+    std::this_thread::sleep_until(measure_from);
+    const ThreadSched e0 = sum({echo}), c0 = sum(pids);
+    std::this_thread::sleep_until(end);
+    const ThreadSched e1 = sum({echo}), c1 = sum(pids);
+    echo_use = {e1.cpu_ns - e0.cpu_ns, e1.wait_ns - e0.wait_ns, e1.runs - e0.runs, e1.threads};
+    client_use = {c1.cpu_ns - c0.cpu_ns, c1.wait_ns - c0.wait_ns, c1.runs - c0.runs, c1.threads};
+  });
   std::vector<uint32_t> all;
   for (size_t k = 0; k < pids.size(); ++k) {
     uint32_t buf[1024];
@@ -153,26 +176,34 @@ int Run(const Options& o) {
                                std::to_string(status) + ")");
     }
   }
+  sampler.join();
   // An empty datagram stops the echo process.
   const int stop = Socket();
   const sockaddr_in server = Loopback(port);
   (void)sendto(stop, "", 0, 0, reinterpret_cast<const sockaddr*>(&server), sizeof(server));
   waitpid(echo, nullptr, 0);
   const LatencySummary s = Summarise(&all);
+  const double calls = std::max<double>(1, static_cast<double>(s.count));
   if (o.json) {
-    std::printf("%s\n", nlohmann::json{{"clients", o.clients},
-                                       {"rate_hz", o.rate_hz},
-                                       {"seconds", o.seconds},
-                                       {"round_trips", s.count},
-                                       {"p50_us", s.p50_ns / 1e3},
-                                       {"p90_us", s.p90_ns / 1e3},
-                                       {"p99_us", s.p99_ns / 1e3},
-                                       {"p999_us", s.p999_ns / 1e3},
-                                       {"max_us", s.max_ns / 1e3},
-                                       {"cpus", machine.nproc},
-                                       {"cpu", machine.cpu}}
-                            .dump()
-                            .c_str());
+    std::printf(
+        "%s\n",
+        nlohmann::json{{"clients", o.clients},
+                       {"rate_hz", o.rate_hz},
+                       {"seconds", o.seconds},
+                       {"round_trips", s.count},
+                       {"p50_us", s.p50_ns / 1e3},
+                       {"p90_us", s.p90_ns / 1e3},
+                       {"p99_us", s.p99_ns / 1e3},
+                       {"p999_us", s.p999_ns / 1e3},
+                       {"max_us", s.max_ns / 1e3},
+                       {"echo_cpu_us_per_call", echo_use.cpu_ns / 1e3 / calls},
+                       {"echo_runqueue_wait_us_per_call", echo_use.wait_ns / 1e3 / calls},
+                       {"client_cpu_us_per_call", client_use.cpu_ns / 1e3 / calls},
+                       {"client_runqueue_wait_us_per_call", client_use.wait_ns / 1e3 / calls},
+                       {"cpus", machine.nproc},
+                       {"cpu", machine.cpu}}
+            .dump()
+            .c_str());
   } else {
     std::printf("machine: %u cpus, %s, %s\n", machine.nproc, machine.cpu.c_str(),
                 machine.kernel.c_str());
@@ -181,6 +212,11 @@ int Run(const Options& o) {
         " round trips\n  p50 %.1f us  p90 %.1f us  p99 %.1f us  p99.9 %.1f us  max %.1f us\n",
         o.clients, o.rate_hz, o.seconds, s.count, s.p50_ns / 1e3, s.p90_ns / 1e3, s.p99_ns / 1e3,
         s.p999_ns / 1e3, s.max_ns / 1e3);
+    std::printf(
+        "  per round trip over the window: echo %.1f us CPU, %.1f us waiting to run; clients "
+        "%.1f us CPU, %.1f us waiting to run\n",
+        echo_use.cpu_ns / 1e3 / calls, echo_use.wait_ns / 1e3 / calls,
+        client_use.cpu_ns / 1e3 / calls, client_use.wait_ns / 1e3 / calls);
   }
   return 0;
 }
