@@ -208,6 +208,9 @@ struct CaseResult {
   /// Client processes only: what the scheduler counted over the measured window for the
   /// server's threads and for the client processes' threads, summed by thread name.
   std::map<std::string, ThreadSched> server_threads, client_threads;
+  /// The part of the measured window they cover (from its start; per-call figures count the
+  /// calls as that part of the window's).
+  double threads_fraction = 1;
   /// The robots cases' side ("A": CYCLONEDDS_URI and the bench's server, "B": --ab-config /
   /// --ab-server); empty in the other cases.
   std::string side;
@@ -798,12 +801,17 @@ CaseResult RunCase(const Options& opt, uint32_t domain, pid_t server, dds_entity
     const auto [in0, drops0] = UdpCounters();
     const auto server0 = worker_pids.empty() ? decltype(clients()){} : ThreadsByName(server);
     const auto clients0 = clients();
-    std::this_thread::sleep_until(end);
-    const auto [in1, drops1] = UdpCounters();
+    // The threads are read again a little before the end, while every client still runs.
+    const auto threads_end = end - std::min<Clock::duration>(1s, (end - measure_from) / 10);
+    std::this_thread::sleep_until(threads_end);
     if (!worker_pids.empty()) {
       r.server_threads = ThreadsDelta(server0, ThreadsByName(server));
       r.client_threads = ThreadsDelta(clients0, clients());
+      r.threads_fraction = std::chrono::duration<double>(threads_end - measure_from) /
+                           std::chrono::duration<double>(end - measure_from);
     }
+    std::this_thread::sleep_until(end);
+    const auto [in1, drops1] = UdpCounters();
     if (in0 >= 0 && in1 >= 0) r.udp_in = in1 - in0;
     if (drops0 >= 0 && drops1 >= 0) r.udp_rcvbuf_errors = drops1 - drops0;
   });
@@ -1665,7 +1673,7 @@ int Run(const Options& opt) {
                  "  threads over the window, per call: us on a CPU / us runnable waiting for one / "
                  "times run\n");
     const auto print_threads = [&](const char* who, const std::map<std::string, ThreadSched>& m,
-                                   uint64_t calls) {
+                                   double calls) {
       std::vector<std::pair<std::string, ThreadSched>> v(m.begin(), m.end());
       std::sort(v.begin(), v.end(),
                 [](const auto& a, const auto& b) { return a.second.cpu_ns > b.second.cpu_ns; });
@@ -1674,9 +1682,8 @@ int Run(const Options& opt) {
         if (t.cpu_ns <= 0 && t.runs == 0) continue;
         char buf[160];
         std::snprintf(buf, sizeof(buf), "  %s(%d) %.1f/%.1f/%.2f", name.c_str(), t.threads,
-                      t.cpu_ns / 1e3 / static_cast<double>(calls),
-                      t.wait_ns / 1e3 / static_cast<double>(calls),
-                      static_cast<double>(t.runs) / static_cast<double>(calls));
+                      t.cpu_ns / 1e3 / calls, t.wait_ns / 1e3 / calls,
+                      static_cast<double>(t.runs) / calls);
         line += buf;
       }
       std::fprintf(out, "    %-7s%s\n", who, line.c_str());
@@ -1685,8 +1692,9 @@ int Run(const Options& opt) {
       if (r.side.empty() || r.calls == 0) continue;
       std::fprintf(out, "  %d procs, side %s, round %d:\n", r.c.clients, r.side.c_str(),
                    r.round + 1);
-      print_threads("server", r.server_threads, r.calls);
-      print_threads("clients", r.client_threads, r.calls);
+      const double calls = static_cast<double>(r.calls) * r.threads_fraction;
+      print_threads("server", r.server_threads, calls);
+      print_threads("clients", r.client_threads, calls);
     }
     std::fprintf(out,
                  "  (p99/cli: the median over the clients of each one's p99; srv cpu: server CPU "
@@ -1926,7 +1934,8 @@ int Run(const Options& opt) {
         return t;
       };
       if (!r.server_threads.empty()) {
-        cj["window_threads"] = {{"server", threads_json(r.server_threads)},
+        cj["window_threads"] = {{"part_of_window", r.threads_fraction},
+                                {"server", threads_json(r.server_threads)},
                                 {"clients", threads_json(r.client_threads)}};
       }
       dds_cases.push_back(cj);
