@@ -138,7 +138,7 @@ void PrintMetrics(const records::ServerMetrics& m) {
     if (line.back() == ',') line.pop_back();
     std::printf("%s\n", line.c_str());
     constexpr double kMiB = 1 << 20;
-    std::printf("requests in flight: %.1f MiB of %s; refused over the bound: %llu\n",
+    std::printf("requests in flight: %.1f MiB of %s (%llu answered RESOURCE_EXHAUSTED over it)\n",
                 static_cast<double>(m.request_bytes_held()) / kMiB,
                 m.request_bytes_max() == 0
                     ? "no bound"
