@@ -787,13 +787,7 @@ CaseResult RunCase(const Options& opt, uint32_t domain, pid_t server, dds_entity
     const auto clients = [&worker_pids] {
       std::map<std::string, ThreadSched> sum;
       for (const pid_t pid : worker_pids) {
-        for (const auto& [name, t] : ThreadsByName(pid)) {
-          ThreadSched& s = sum[name];
-          s.cpu_ns += t.cpu_ns;
-          s.wait_ns += t.wait_ns;
-          s.runs += t.runs;
-          s.threads += t.threads;
-        }
+        for (const auto& [name, t] : ThreadsByName(pid)) sum[name] += t;
       }
       return sum;
     };

@@ -94,6 +94,14 @@ struct ThreadSched {
   double wait_ns = 0;
   uint64_t runs = 0;
   int threads = 0;
+  /// Adds `t`'s figures to these (threads of one name in several processes, say).
+  ThreadSched& operator+=(const ThreadSched& t) {
+    cpu_ns += t.cpu_ns;
+    wait_ns += t.wait_ns;
+    runs += t.runs;
+    threads += t.threads;
+    return *this;
+  }
 };
 /// The threads of process `pid` summed by name (their comm, e.g. Cyclone DDS's "recv" and
 /// "tev"); empty when the process is gone. Threads that end meanwhile are simply missing.

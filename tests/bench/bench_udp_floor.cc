@@ -144,12 +144,7 @@ int Run(const Options& o) {
     const auto sum = [](const std::vector<pid_t>& ps) {
       ThreadSched s;
       for (const pid_t p : ps) {
-        for (const auto& [name, t] : ThreadsByName(p)) {
-          s.cpu_ns += t.cpu_ns;
-          s.wait_ns += t.wait_ns;
-          s.runs += t.runs;
-          s.threads += t.threads;
-        }
+        for (const auto& [name, t] : ThreadsByName(p)) s += t;
       }
       return s;
     };
