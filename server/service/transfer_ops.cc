@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <optional>
 #include <set>
 #include <string>
 #include <tuple>
@@ -116,7 +117,7 @@ std::size_t MarkUnusableSteps(const dog::FootstepPlanner& planner,
     if (!s.usable) continue;
     s.plannable_start = s.plannable_start && landable(s.start) && plannable(s.start);
     s.plannable_end = s.plannable_end && plannable(s.end);
-    usable += s.usable ? 1 : 0;
+    ++usable;
   }
   return usable;
 }
@@ -253,13 +254,15 @@ std::vector<records::Trajectory> PathTrajectories(const dog::Stance& start,
     }
     if (e.step >= 0 && static_cast<std::size_t>(e.step) < steps.size()) {
       const LibraryStep& s = steps[static_cast<std::size_t>(e.step)];
-      StatusOr<std::vector<dog::BehaviourStep>> b =
-          s.single.behaviours_size() == 1 && s.single.transfers_size() == 1
-              ? dog::TrajectoryBehaviours(s.single)
-              : StatusOr<std::vector<dog::BehaviourStep>>(Status::InvalidArgument("not one"));
-      if (b.ok() && b->size() == 1) {
+      // One demonstrated behaviour with its one origin joins the run; anything else stands alone.
+      std::optional<dog::BehaviourStep> behaviour;
+      if (s.single.behaviours_size() == 1 && s.single.transfers_size() == 1) {
+        StatusOr<std::vector<dog::BehaviourStep>> b = dog::TrajectoryBehaviours(s.single);
+        if (b.ok() && b->size() == 1) behaviour = std::move(b->front());
+      }
+      if (behaviour) {
         if (first == nullptr) first = &s.single;
-        run.push_back(std::move(b->front()));
+        run.push_back(std::move(*behaviour));
         origins.push_back(s.single.transfers(0));
       } else {
         flush();

@@ -1,7 +1,8 @@
 # The fault experiments: the server killed, starved of disk, and on a lossy network.
 
 # trajlib_fault_experiments: a server child process to kill and restart, and the cases.
-# May depend on: trajlib_client, trajlib_storage, trajlib_records, SQLite, nlohmann_json.
+# May depend on: trajlib_client, trajlib_storage, trajlib_records, trajlib_bench_support, SQLite,
+# nlohmann_json.
 add_library(trajlib_fault_experiments STATIC
   call_counts.h
   disk_full.cc
@@ -24,7 +25,8 @@ add_library(trajlib_fault_experiments STATIC
   server_child.h
 )
 target_link_libraries(trajlib_fault_experiments PUBLIC trajlib_client trajlib_records
-                                                PRIVATE trajlib_storage SQLite::SQLite3
+                                                PRIVATE trajlib_storage trajlib_bench_support
+                                                        SQLite::SQLite3
                                                         nlohmann_json::nlohmann_json)
 trajlib_warnings(trajlib_fault_experiments)
 

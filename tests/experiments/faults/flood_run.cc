@@ -11,6 +11,7 @@
 #include <thread>
 
 #include "clients/common/client.h"
+#include "tests/bench/bench_support.h"
 #include "tests/experiments/faults/call_counts.h"
 #include "tests/experiments/faults/maze_data.h"
 #include "tests/experiments/faults/proc_usage.h"
@@ -125,8 +126,8 @@ StatusOr<FloodResult> RunFlood(const std::string& dir, uint32_t domain,
   std::thread sampler([&] {
     while (MonotonicSeconds() < flood_start)
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    const ProcessUsage before = UsageOf(server.pid());
-    result.rss_before_mib = before.rss_mib;
+    const double cpu_before = bench::ProcessCpuSeconds(server.pid());
+    result.rss_before_mib = UsageOf(server.pid()).rss_mib;
     while (!senders_done.load()) {
       result.rss_peak_mib = std::max(result.rss_peak_mib, UsageOf(server.pid()).rss_mib);
       std::this_thread::sleep_for(std::chrono::milliseconds(100));
@@ -134,7 +135,7 @@ StatusOr<FloodResult> RunFlood(const std::string& dir, uint32_t domain,
     const ProcessUsage after = UsageOf(server.pid());
     result.rss_after_mib = after.rss_mib;
     result.rss_peak_mib = std::max(result.rss_peak_mib, after.rss_mib);
-    result.server_cpu_s = after.cpu_s - before.cpu_s;
+    result.server_cpu_s = bench::ProcessCpuSeconds(server.pid()) - cpu_before;
   });
   for (std::thread& t : senders) t.join();
   senders_done = true;
@@ -147,7 +148,7 @@ StatusOr<FloodResult> RunFlood(const std::string& dir, uint32_t domain,
   result.flood = Phase(reports, 1, 1 + flood_minutes);
   result.imports = imports.Counts();
   result.refused = refused.load();
-  // The server serves on: a query and a small add after the flood.
+  // The server serves on: a query after the flood.
   client::PolicyResult out;
   const double state[4] = {0.1, 0.1, 0, 0};
   TRAJLIB_RETURN_IF_ERROR(setup->Query("policy", state, &out).WithContext("after the flood"));
