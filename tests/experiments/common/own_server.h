@@ -28,6 +28,8 @@ class OwnServer {
   /// kUnavailable when the directory or the process cannot be made.
   Status Start(const std::string& tag, uint32_t domain, const std::vector<std::string>& extra = {});
   const std::string& log_path() const { return log_; }
+  /// The server's process id; -1 before Start.
+  pid_t pid() const { return pid_; }
   /// Ok while the server runs; once it has exited, kUnavailable with its exit status and the
   /// last line of its log (what a server refusing its flags printed), on this and every later
   /// call.

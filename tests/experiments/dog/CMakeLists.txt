@@ -73,7 +73,8 @@ trajlib_warnings(exp-transfer)
 # server of its own, timed against the same work as separate requests one terrain after another.
 add_executable(exp-transfer-batch exp_transfer_batch_main.cc transfer_demos.cc transfer_demos.h)
 target_link_libraries(exp-transfer-batch PRIVATE trajlib_dog_sim trajlib_service trajlib_client
-                                                 trajlib_experiment_support CLI11::CLI11
+                                                 trajlib_experiment_support trajlib_bench_support
+                                                 CLI11::CLI11
                                                  nlohmann_json::nlohmann_json)
 target_compile_definitions(exp-transfer-batch PRIVATE TRAJLIB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(exp-transfer-batch trajlib-server)

@@ -7,13 +7,17 @@
 // gap plans cached. Prints the batch's per-terrain table and the ratio, or with --json
 // {"terrains", "sources", "steps", "batch": {"seconds", "threads", "rows": [...]}, "sequential":
 // {"seconds", "rows": [{"terrain", "matches", "found", "demonstrated", "planned", "seconds"}]},
-// "speedup"}.
+// "speedup"}; with its own server also each run's "server_cpu_s" and "cores_busy" (the server's
+// CPU seconds over the run's wall seconds), "cores", and "speedup_bound" (cores ÷ the cores one
+// terrain after another keeps busy: what no schedule of the same work here can beat).
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "clients/common/client.h"
@@ -24,6 +28,7 @@
 #include "drivers/dog/terrain_record.h"
 #include "server/core/metric.h"
 #include "server/service/transfer_batch.h"
+#include "tests/bench/bench_support.h"
 #include "tests/experiments/common/own_server.h"
 #include "tests/experiments/dog/transfer_demos.h"
 
@@ -69,6 +74,11 @@ StatusOr<std::vector<std::pair<std::string, dog::Heightmap>>> Terrains(const Opt
                      std::move(map));
   }
   return out;
+}
+
+/// The server's CPU seconds so far when this program started it, else -1.
+double ServerCpu(const trajlib::client::OwnServer& own) {
+  return own.pid() > 0 ? trajlib::bench::ProcessCpuSeconds(own.pid()) : -1.0;
 }
 
 StatusOr<json> Run(const Options& o) {
@@ -129,8 +139,10 @@ StatusOr<json> Run(const Options& o) {
   spec.set_algorithm(1);
   std::fprintf(stderr, "exp-transfer-batch: the batch onto %zu terrains ...\n", terrains.size());
   const auto b0 = Clock::now();
+  const double b_cpu0 = ServerCpu(own);
   TRAJLIB_ASSIGN_OR_RETURN(const records::TransferBatchReport batch, c->TransferBatch(spec));
   const double batch_s = Since(b0);
+  const double batch_cpu = ServerCpu(own) - b_cpu0;
   json batch_rows = json::array();
   for (const records::TransferBatchRow& r : batch.rows()) {
     batch_rows.push_back(json{{"terrain", r.terrain()},
@@ -147,6 +159,7 @@ StatusOr<json> Run(const Options& o) {
   std::fprintf(stderr, "exp-transfer-batch: one terrain after another ...\n");
   json seq_rows = json::array();
   const auto s0 = Clock::now();
+  const double s_cpu0 = ServerCpu(own);
   for (std::size_t i = 0; i < terrains.size(); ++i) {
     const std::string terrain = "s-" + terrains[i].first;
     const std::string out = trajlib::service::BatchLibraryName("x", terrain);
@@ -175,12 +188,26 @@ StatusOr<json> Run(const Options& o) {
     seq_rows.push_back(row);
   }
   const double seq_s = Since(s0);
-  return json{{"terrains", terrains.size()},
-              {"sources", libraries},
-              {"steps", steps},
-              {"batch", {{"seconds", batch_s}, {"threads", batch.threads()}, {"rows", batch_rows}}},
-              {"sequential", {{"seconds", seq_s}, {"rows", seq_rows}}},
-              {"speedup", batch_s > 0 ? seq_s / batch_s : 0.0}};
+  const double seq_cpu = ServerCpu(own) - s_cpu0;
+  json out{{"terrains", terrains.size()},
+           {"sources", libraries},
+           {"steps", steps},
+           {"batch", {{"seconds", batch_s}, {"threads", batch.threads()}, {"rows", batch_rows}}},
+           {"sequential", {{"seconds", seq_s}, {"rows", seq_rows}}},
+           {"speedup", batch_s > 0 ? seq_s / batch_s : 0.0}};
+  // What bounds the speed-up: the cores one terrain after another already keeps busy. No
+  // schedule of the same work on this machine's cores can be faster than cores / that.
+  if (own.pid() > 0 && batch_cpu >= 0 && seq_cpu >= 0) {
+    const double cores = static_cast<double>(std::max(1u, std::thread::hardware_concurrency()));
+    const double seq_busy = seq_s > 0 ? seq_cpu / seq_s : 0.0;
+    out["batch"]["server_cpu_s"] = batch_cpu;
+    out["batch"]["cores_busy"] = batch_s > 0 ? batch_cpu / batch_s : 0.0;
+    out["sequential"]["server_cpu_s"] = seq_cpu;
+    out["sequential"]["cores_busy"] = seq_busy;
+    out["cores"] = cores;
+    out["speedup_bound"] = seq_busy > 0 ? cores / seq_busy : 0.0;
+  }
+  return out;
 }
 
 }  // namespace
@@ -233,5 +260,12 @@ int main(int argc, char** argv) {
   std::printf("batch %.2f s (%d at once), one after another %.2f s: %.2fx\n",
               (*r)["batch"]["seconds"].get<double>(), (*r)["batch"]["threads"].get<int>(),
               (*r)["sequential"]["seconds"].get<double>(), (*r)["speedup"].get<double>());
+  if (r->contains("speedup_bound")) {
+    std::printf(
+        "server cores busy: batch %.2f, one after another %.2f of %.0f: no schedule of this work "
+        "beats %.2fx here\n",
+        (*r)["batch"]["cores_busy"].get<double>(), (*r)["sequential"]["cores_busy"].get<double>(),
+        (*r)["cores"].get<double>(), (*r)["speedup_bound"].get<double>());
+  }
   return 0;
 }
