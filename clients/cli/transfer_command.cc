@@ -379,10 +379,11 @@ Status RunTransfer(client::Client& client, const TransferArgs& a, bool as_json) 
   }
   TRAJLIB_RETURN_IF_ERROR(r.status());
   const bool second = a.algorithm == 2;
-  int modified = 0, fallbacks = 0;
+  int modified = 0, fallbacks = 0, chained = 0;
   for (const records::TransferOrigin& m : r->matches()) {
     modified += m.modified() ? 1 : 0;
     fallbacks += m.fallback() ? 1 : 0;
+    chained += m.chained() ? 1 : 0;
   }
   if (as_json) {
     json matches = json::array();
@@ -405,6 +406,7 @@ Status RunTransfer(client::Client& client, const TransferArgs& a, bool as_json) 
         match["modified"] = m.modified();
         match["deltas"] = deltas;
         match["fallback"] = m.fallback();
+        match["chained"] = m.chained();
       }
       matches.push_back(std::move(match));
     }
@@ -419,6 +421,7 @@ Status RunTransfer(client::Client& client, const TransferArgs& a, bool as_json) 
       out["algorithm"] = 2;
       out["modified"] = modified;
       out["fallbacks"] = fallbacks;
+      out["chained"] = chained;
     }
     client::PrintJson(out);
     return Status::Ok();
@@ -426,11 +429,11 @@ Status RunTransfer(client::Client& client, const TransferArgs& a, bool as_json) 
   if (second) {
     std::printf(
         "transferred %s onto %s as %s with algorithm 2: %s of %s (%d modified, %d by the "
-        "variance fallback; %u steps without a match, %u unplaceable) in %.2f s, version "
-        "%llu\n",
+        "variance fallback, %d chained from a neighbour's; %u steps without a match, %u "
+        "unplaceable) in %.2f s, version %llu\n",
         a.sources.c_str(), a.terrain.c_str(), r->library().c_str(),
         Plural(r->matches_size(), "match", "matches").c_str(),
-        Plural(r->source_steps(), "step").c_str(), modified, fallbacks, r->discarded(),
+        Plural(r->source_steps(), "step").c_str(), modified, fallbacks, chained, r->discarded(),
         r->unplaceable(), r->seconds(), static_cast<unsigned long long>(r->version()));
   } else {
     std::printf(
@@ -445,8 +448,9 @@ Status RunTransfer(client::Client& client, const TransferArgs& a, bool as_json) 
                 m.library().c_str(), static_cast<unsigned long long>(m.trajectory()), m.step(),
                 m.x(), m.y(), m.yaw(), m.error());
     if (second) {
-      std::printf(" foot error %.4f clearance %.4f%s%s", m.foot_error(), m.clearance_margin(),
-                  m.modified() ? " modified" : "", m.fallback() ? " by clearance" : "");
+      std::printf(" foot error %.4f clearance %.4f%s%s%s", m.foot_error(), m.clearance_margin(),
+                  m.modified() ? " modified" : "", m.fallback() ? " by clearance" : "",
+                  m.chained() ? " chained" : "");
     }
     std::printf("\n");
   }

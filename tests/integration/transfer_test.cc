@@ -236,6 +236,7 @@ TEST_F(TransferTest, Algorithm2MatchesAtBothGapsAndStoresModifiedSteps) {
   EXPECT_EQ(second.at("algorithm"), 2);
   EXPECT_EQ(second.at("modified"), 0);
   EXPECT_EQ(second.at("fallbacks"), 0);
+  EXPECT_EQ(second.at("chained"), 0);  // one step: no recorded neighbour
   const nlohmann::json& matches = second.at("matches");
   ASSERT_GE(matches.size(), 2u) << second;
   int at_first = 0, at_second = 0;

@@ -242,7 +242,14 @@ Algorithm2Matcher::Algorithm2Matcher(const Heightmap& target, TargetFeatures fea
     : target_(&target),
       features_(std::move(features)),
       params_(params),
-      offsets_(SearchOffsets(params)) {}
+      offsets_(SearchOffsets(params)) {
+  Algorithm2Params around = params;
+  around.search_radius = params.chain_search_radius;
+  around.search_yaw = params.chain_search_yaw;
+  for (const Eigen::Vector3d& o : SearchOffsets(around)) {
+    if (!o.isZero(0)) chain_offsets_.push_back(o);
+  }
+}
 
 StatusOr<Algorithm2Matcher> Algorithm2Matcher::Create(const Heightmap& target,
                                                       const PcaBasis& basis,
@@ -252,10 +259,12 @@ StatusOr<Algorithm2Matcher> Algorithm2Matcher::Create(const Heightmap& target,
       !(p.search_radius >= 0) || !(p.search_yaw_step > 0) || !(p.search_yaw >= 0) ||
       !(p.max_foot_change >= 0) || !(p.clearance_tolerance >= 0) || !(p.informative_spread >= 0) ||
       !(p.exclusion_radius >= 0) || !std::isfinite(p.search_radius) ||
-      !std::isfinite(p.search_yaw)) {
+      !std::isfinite(p.search_yaw) || !(p.chain_follow >= 0) || !(p.chain_follow_yaw >= 0) ||
+      !(p.chain_search_radius >= 0) || !(p.chain_search_yaw >= 0) ||
+      !std::isfinite(p.chain_search_radius) || !std::isfinite(p.chain_search_yaw)) {
     return Status::InvalidArgument(
-        "algorithm 2 parameters: components >= 1, search steps > 0, radii, thresholds and the "
-        "exclusion radius >= 0 and finite");
+        "algorithm 2 parameters: components >= 1, search steps > 0, radii, thresholds, the "
+        "exclusion radius and the chain's tolerances >= 0 and finite");
   }
   MatchParams sampling = p.sampling;
   sampling.components = p.components;
@@ -268,6 +277,30 @@ StatusOr<Algorithm2Matcher> Algorithm2Matcher::Create(const Heightmap& target,
 
 void Algorithm2Matcher::Prepare(const std::vector<double>& step_yaws, int threads) {
   features_.Prepare(step_yaws, threads);
+}
+
+LocalFrame ChainedFrame(const PreparedStep& step, const Eigen::Isometry3d& motion) {
+  const LocalFrame& own = step.source.frame;
+  LocalFrame f;
+  f.origin = motion * own.origin;
+  f.yaw = own.yaw + std::atan2(motion.linear()(1, 0), motion.linear()(0, 0));
+  return f;
+}
+
+LocalSearch Algorithm2Matcher::Chain(const PreparedStep& step, const Eigen::Isometry3d& motion,
+                                     double error) const {
+  const LocalFrame at = ChainedFrame(step, motion);
+  static const std::vector<Eigen::Vector3d> kThisPose = {Eigen::Vector3d::Zero()};
+  LocalSearch s =
+      Search(step, *target_, at.origin.x(), at.origin.y(), at.yaw, error, params_, {}, kThisPose);
+  if (!s.match.has_value() && !chain_offsets_.empty()) {
+    const std::size_t exact = s.poses;
+    s = Search(step, *target_, at.origin.x(), at.origin.y(), at.yaw, error, params_, {},
+               chain_offsets_);
+    s.poses += exact;
+  }
+  if (s.match.has_value()) s.match->chained = true;
+  return s;
 }
 
 StepMatches Algorithm2Matcher::Match(const PreparedStep& step) {

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <cstddef>
 #include <memory>
 #include <optional>
@@ -75,6 +76,30 @@ struct Algorithm2Params {
   /// also weighs, at every pose that fails the foot check, the modified step its deltas
   /// explain). Off by default.
   bool modify = false;
+  /// Chained placement (not in the thesis; TransferLibraries): each match of a demonstrated
+  /// step proposes its recorded neighbours (the steps before and after it in the same
+  /// recording) at the place the same rigid motion takes them, so that where a match was found
+  /// the recording's next and previous steps follow on from it exactly, as recorded. Each such
+  /// pose is checked as it is (Algorithm2Matcher::Chain: the foot and clearance checks, and
+  /// modification, of a local search of that one pose). Matches placed one step at a time do
+  /// not follow on where a feature fits along a line (a trench or wall turned on the target
+  /// fits anywhere along it): without this, the search can only join them with planner steps,
+  /// which cannot cross what the demonstration crosses.
+  bool chain = true;
+  /// A neighbour's match whose frame lies within chain_follow (m, horizontally) and
+  /// chain_follow_yaw (rad) of the chained pose already follows on (the search joins it): no
+  /// chained match is added there. 1 cm and 2.5°: each foot then lies within about 1.7 cm of
+  /// the chained place.
+  double chain_follow = 0.01;
+  double chain_follow_yaw = 0.04363323129985824;
+  /// Where the chained pose itself fails the checks, a local search around it within
+  /// ±chain_search_radius (m, at search_step) and ±chain_search_yaw (rad, at search_yaw_step),
+  /// so that a match's own pose error (up to half a local-search step) growing along a chain
+  /// does not end it. 0 and 0 (the default): the pose alone. 1 cm and 2.5° were measured worse
+  /// on the rotated gap (server/dog/transfer/README.md): more chains reach across the course,
+  /// and the path found began with a step recorded beyond the trench.
+  double chain_search_radius = 0;
+  double chain_search_yaw = 0;
 };
 
 /// What Algorithm 2 precomputes for a source step: its feature (proposals), its foot points
@@ -109,6 +134,9 @@ struct CheckedMatch {
   double clearance_margin = 0;
   /// True when the variance fallback chose it (by clearance alone).
   bool by_clearance = false;
+  /// True when a recorded neighbour's match proposed it (Algorithm2Params::chain); `match.error`
+  /// is then that match's.
+  bool chained = false;
   /// True when the step is matched modified (Algorithm2Params::modify): `feet` and
   /// `clearance_margin` are then the modified step's, and `deltas` says how.
   bool modified = false;
@@ -160,6 +188,11 @@ LocalSearch SearchAround(const PreparedStep& step, const Heightmap& target, doub
                          double yaw, double pca_error, const Algorithm2Params& params,
                          const std::vector<Eigen::Vector2d>& taken);
 
+/// Where `motion` (a match's rigid motion of its step's states, Match::motion) takes `step`'s
+/// own frame: origin moved, yaw turned by the motion's turn about z. Chained placement's pose.
+/// Pure.
+LocalFrame ChainedFrame(const PreparedStep& step, const Eigen::Isometry3d& motion);
+
 /// What Algorithm 2 made of one step.
 struct StepMatches {
   /// Accepted matches in the order they were found (their proposals' ascending PCA error).
@@ -172,6 +205,9 @@ struct StepMatches {
   std::size_t fallback_matches = 0;       ///< matches the fallback found
   std::size_t modified_matches = 0;       ///< matches of the step modified
   std::size_t modification_refusals = 0;  ///< searches whose modification was refused
+  /// Matches chained placement added (TransferLibraries, Algorithm2Params::chain), after the
+  /// others in `matches`.
+  std::size_t chained_matches = 0;
 };
 
 /// Algorithm 2 on one target terrain: the target's features (TargetFeatures with the
@@ -195,6 +231,13 @@ class Algorithm2Matcher {
   /// proposals end or max_matches are found. Deterministic.
   StepMatches Match(const PreparedStep& step);
 
+  /// Chained placement (Algorithm2Params::chain): `step` placed by `motion` (the rigid motion
+  /// of a match of its recorded neighbour, Match::motion; ChainedFrame) and checked there as
+  /// SearchAround checks the pose of least foot error, that pose alone (no exclusion); when it
+  /// fails, SearchAround's local search around it within chain_search_radius and
+  /// chain_search_yaw. A match gets `chained` and the error `error`. Thread-safe.
+  LocalSearch Chain(const PreparedStep& step, const Eigen::Isometry3d& motion, double error) const;
+
   const Algorithm2Params& params() const { return params_; }
 
  private:
@@ -213,6 +256,7 @@ class Algorithm2Matcher {
   TargetFeatures features_;
   Algorithm2Params params_;
   std::vector<Eigen::Vector3d> offsets_;
+  std::vector<Eigen::Vector3d> chain_offsets_;  // the chained pose's local search (no (0,0,0))
 };
 
 }  // namespace trajlib::dog::transfer

@@ -3,7 +3,10 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cmath>
+#include <deque>
 #include <limits>
+#include <numbers>
 #include <optional>
 #include <thread>
 #include <utility>
@@ -80,6 +83,7 @@ void SetAlgorithm2(const CheckedMatch& c, std::size_t index, records::TransferOr
   o->set_modified(c.modified);
   for (double d : c.deltas) o->add_deltas(d);
   o->set_fallback(c.by_clearance);
+  o->set_chained(c.chained);
 }
 
 // The modified behaviour of `step` with per-stance `deltas`: ModifyRows, and the start and end
@@ -128,6 +132,62 @@ PlacedSteps PlaceSourceSteps(const std::vector<Pending>& pending) {
   return placed;
 }
 
+// Demonstrated steps i and n are recorded neighbours: steps next to each other in one
+// behaviour trajectory of one source.
+bool RecordedNeighbours(const std::vector<Pending>& pending, std::size_t i, std::size_t n) {
+  const Pending& a = pending[i];
+  const Pending& b = pending[n];
+  return a.behaviour && b.behaviour && a.source == b.source && a.trajectory == b.trajectory &&
+         (a.index + 1 == b.index || b.index + 1 == a.index);
+}
+
+// Whether one of `matches` lies within chain_follow and chain_follow_yaw of `at`.
+bool FollowsOn(const std::vector<CheckedMatch>& matches, const LocalFrame& at,
+               const Algorithm2Params& params) {
+  for (const CheckedMatch& m : matches) {
+    const double turn = std::remainder(m.match.frame.yaw - at.yaw, 2 * std::numbers::pi);
+    if ((m.match.frame.origin.head<2>() - at.origin.head<2>()).norm() <= params.chain_follow &&
+        std::abs(turn) <= params.chain_follow_yaw) {
+      return true;
+    }
+  }
+  return false;
+}
+
+// Chained placement (Algorithm2Params::chain): from each step's first match, and from every
+// match chained from one, its recorded neighbours placed by the same motion where no match of
+// theirs follows on already and the checks pass there. Appends the matches to `found`.
+// Sequential, in source order, breadth first: deterministic.
+void ChainMatches(const std::vector<Pending>& pending,
+                         const std::vector<std::optional<PreparedStep>>& prepared,
+                         const Algorithm2Matcher& matcher,
+                         std::vector<std::optional<StepMatches>>* found) {
+  std::deque<std::pair<std::size_t, std::size_t>> work;  // (step, match)
+  for (std::size_t i = 0; i < pending.size(); ++i) {
+    if ((*found)[i].has_value() && !(*found)[i]->matches.empty()) work.emplace_back(i, 0);
+  }
+  while (!work.empty()) {
+    const auto [i, k] = work.front();
+    work.pop_front();
+    const Match from = (*found)[i]->matches[k].match;
+    for (const std::size_t n : {i - 1, i + 1}) {
+      if (n >= pending.size() || !RecordedNeighbours(pending, i, n)) continue;
+      if (!(*found)[n].has_value() || !prepared[n].has_value()) continue;
+      StepMatches& there = *(*found)[n];
+      if (FollowsOn(there.matches, ChainedFrame(*prepared[n], from.motion), matcher.params())) {
+        continue;
+      }
+      const LocalSearch s = matcher.Chain(*prepared[n], from.motion, from.error);
+      if (s.outcome != LocalSearch::Outcome::kMatched) continue;
+      if (s.match->modified) ++there.modified_matches;
+      if (s.match->by_clearance) ++there.fallback_matches;
+      ++there.chained_matches;
+      there.matches.push_back(*s.match);
+      work.emplace_back(n, there.matches.size() - 1);
+    }
+  }
+}
+
 StatusOr<TransferResult> TransferAlgorithm2(const std::vector<Pending>& pending,
                                             const Heightmap& target, const std::string& target_name,
                                             const PcaBasis& basis, const TransferOptions& options,
@@ -150,7 +210,7 @@ StatusOr<TransferResult> TransferAlgorithm2(const std::vector<Pending>& pending,
   const std::optional<ModificationParams> modification =
       params.modify ? std::optional<ModificationParams>(options.modification) : std::nullopt;
   std::vector<std::optional<StepMatches>> found(pending.size());
-  r.best_errors.assign(pending.size(), std::numeric_limits<double>::infinity());
+  std::vector<std::optional<PreparedStep>> prepared(pending.size());
   // Fewer steps per batch than Algorithm 1's: a step's local searches take long.
   const size_t batch = 2 * static_cast<size_t>(threads);
   for (size_t begin = 0; begin < pending.size(); begin += batch) {
@@ -159,44 +219,50 @@ StatusOr<TransferResult> TransferAlgorithm2(const std::vector<Pending>& pending,
       if (!placed.steps[i].has_value()) return;
       const Pending& p = pending[i];
       const Heightmap& source = *p.source->terrain;
-      StatusOr<PreparedStep> prepared = p.behaviour
-                                            ? PrepareBehaviourStep(source, p.step, {}, modification)
-                                            : PreparePlannerStep(source, p.start, p.planned);
-      if (prepared.ok()) found[i] = matcher.Match(*prepared);
+      StatusOr<PreparedStep> step = p.behaviour
+                                        ? PrepareBehaviourStep(source, p.step, {}, modification)
+                                        : PreparePlannerStep(source, p.start, p.planned);
+      if (!step.ok()) return;
+      found[i] = matcher.Match(*step);
+      prepared[i] = std::move(step).value();
     });
-    for (size_t i = begin; i < end; ++i) {
-      if (!found[i].has_value()) {
-        ++r.unplaceable;
-        continue;
-      }
-      const StepMatches& m = *found[i];
-      r.refusals += m.modification_refusals;
-      if (m.matches.empty()) {
-        ++r.discarded;
-        continue;
-      }
-      r.best_errors[i] = m.matches.front().match.error;
-      for (size_t k = 0; k < m.matches.size(); ++k) {
-        const CheckedMatch& c = m.matches[k];
-        records::Trajectory t;
-        if (c.modified && pending[i].behaviour) {
-          StatusOr<BehaviourStep> modified =
-              ModifiedBehaviour(pending[i].step, c.deltas, options.modification);
-          if (!modified.ok()) {
-            ++r.refusals;
-            continue;
-          }
-          t = MovedTrajectory(pending[i], c.match, target_name, &*modified);
-          ++r.modified;
-        } else {
-          t = MovedTrajectory(pending[i], c.match, target_name);
-        }
-        if (c.by_clearance) ++r.fallbacks;
-        SetAlgorithm2(c, k, t.mutable_transfers(0));
-        r.trajectories.push_back(std::move(t));
-      }
-    }
     if (cancelled(end)) return r;
+  }
+  if (params.chain) ChainMatches(pending, prepared, matcher, &found);
+
+  r.best_errors.assign(pending.size(), std::numeric_limits<double>::infinity());
+  for (size_t i = 0; i < pending.size(); ++i) {
+    if (!found[i].has_value()) {
+      ++r.unplaceable;
+      continue;
+    }
+    const StepMatches& m = *found[i];
+    r.refusals += m.modification_refusals;
+    if (m.matches.empty()) {
+      ++r.discarded;
+      continue;
+    }
+    r.best_errors[i] = m.matches.front().match.error;
+    for (size_t k = 0; k < m.matches.size(); ++k) {
+      const CheckedMatch& c = m.matches[k];
+      records::Trajectory t;
+      if (c.modified && pending[i].behaviour) {
+        StatusOr<BehaviourStep> modified =
+            ModifiedBehaviour(pending[i].step, c.deltas, options.modification);
+        if (!modified.ok()) {
+          ++r.refusals;
+          continue;
+        }
+        t = MovedTrajectory(pending[i], c.match, target_name, &*modified);
+        ++r.modified;
+      } else {
+        t = MovedTrajectory(pending[i], c.match, target_name);
+      }
+      if (c.by_clearance) ++r.fallbacks;
+      if (c.chained) ++r.chained;
+      SetAlgorithm2(c, k, t.mutable_transfers(0));
+      r.trajectories.push_back(std::move(t));
+    }
   }
   return r;
 }

@@ -67,13 +67,20 @@ struct TransferResult {
   std::size_t modified = 0;
   std::size_t fallbacks = 0;
   std::size_t refusals = 0;
+  /// Algorithm 2: matches stored that chained placement added (Algorithm2Params::chain).
+  std::size_t chained = 0;
   bool cancelled = false;
 };
 
 /// Matches and moves every step of `sources` onto `target` (named `target_name`). A behaviour's
 /// rows keep their joint angles (they are the step's own motion) and their times; trunk poses and
 /// feet move with the match's rigid motion. Algorithm 2 writes one trajectory per accepted match
-/// (Algorithm2Matcher::Match, the step's matches in their order); a modified match's rows have
+/// (Algorithm2Matcher::Match, the step's matches in their order; then, with
+/// Algorithm2Params::chain, the matches chained placement added: from each demonstrated step's
+/// first match, and from each match chained from one, breadth first in source order, the steps
+/// before and after it in its recording moved by the same motion, checked with
+/// Algorithm2Matcher::Chain, where no match of theirs lies within chain_follow and
+/// chain_follow_yaw already); a modified match's rows have
 /// the joint angles of ModifyRows with its deltas (the feet at the shifted heights, trunk poses
 /// and times kept) before the move, its start and end feet by forward kinematics of its first
 /// and last rows; its TransferOrigin says what Algorithm 2 decided (records.proto). A step

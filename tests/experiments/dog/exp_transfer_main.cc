@@ -79,6 +79,7 @@ struct Options {
   transfer::MatchParams match;
   int algorithm = 1;              ///< --algorithm
   bool modify_behaviours = true;  ///< Algorithm 2 modifies behaviours (--no-modify: not)
+  bool chain = true;              ///< Algorithm 2's chained placement (--no-chain: not)
   std::string cases;              ///< --cases: "all" or names (transfer_cases.h)
   double goal_beyond = 0.25;
 };
@@ -90,6 +91,7 @@ transfer::TransferOptions TransferOptionsOf(const Options& o) {
   t.algorithm = o.algorithm;
   t.algorithm2.sampling = o.match;
   t.algorithm2.modify = o.modify_behaviours;
+  t.algorithm2.chain = o.chain;
   return t;
 }
 
@@ -137,6 +139,7 @@ Status RunCourse(Options o, const dog::Heightmap& terrain, const std::vector<Sou
   o.course.match = o.match;
   o.course.algorithm = o.algorithm;
   o.course.algorithm2.modify = o.modify_behaviours;
+  o.course.algorithm2.chain = o.chain;
   o.course.verbose = o.verbose;
   std::vector<trajlib::records::Trajectory> path;
   TRAJLIB_ASSIGN_OR_RETURN(
@@ -173,6 +176,7 @@ Status RunCases(const Options& o, const std::vector<trajlib::experiments::Transf
     opts.course.start_yaw = o.start[2];
   }
   opts.course.search = o.course.search;
+  opts.course.algorithm2.chain = o.chain;
   opts.course.gap_time_s = o.course.gap_time_s;
   opts.course.gap_improve_s = o.course.gap_improve_s;
   opts.course.threads = o.course.threads;
@@ -291,6 +295,7 @@ int main(int argc, char** argv) {
       ->capture_default_str()
       ->check(CLI::Range(1, 2));
   app.add_flag("!--no-modify", o.modify_behaviours, "Algorithm 2 without behaviour modification");
+  app.add_flag("!--no-chain", o.chain, "Algorithm 2 without chained placement");
   app.add_option("--cases", o.cases,
                  "the thesis's Algorithm 2 cases, `all` or NAME[,NAME...]: gap-rotated, "
                  "barrier-taller, barrier-thinner, barrier-angled, gap-raised, barrier-raised "

@@ -17,7 +17,7 @@ json Summary(const json& course) {
   json s;
   for (const char* k :
        {"algorithm", "match_count", "steps_matched", "most_matches", "modified", "fallbacks",
-        "source_steps", "transfer_seconds", "usable_steps", "search"}) {
+        "chained", "source_steps", "transfer_seconds", "usable_steps", "search"}) {
     if (course.contains(k)) s[k] = course[k];
   }
   return s;

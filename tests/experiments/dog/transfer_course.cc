@@ -60,6 +60,7 @@ StatusOr<json> SearchOnCourse(const std::vector<dog::transfer::TransferSource>& 
       match["foot_error"] = m.foot_error();
       match["modified"] = m.modified();
       match["fallback"] = m.fallback();
+      match["chained"] = m.chained();
     }
     matches.push_back(std::move(match));
     ++per_step[{m.library(), m.step()}];
@@ -73,6 +74,7 @@ StatusOr<json> SearchOnCourse(const std::vector<dog::transfer::TransferSource>& 
   out["most_matches"] = most;
   out["modified"] = transferred.modified;
   out["fallbacks"] = transferred.fallbacks;
+  out["chained"] = transferred.chained;
   out["source_steps"] = transferred.source_steps;
   if (o.verbose) {
     // Where each source step ends against where the next one starts, as recorded.

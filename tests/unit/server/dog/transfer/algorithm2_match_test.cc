@@ -215,6 +215,67 @@ TEST(Algorithm2MatchTest, AStepLandsOnTheShiftOfItsTerrain) {
   }
 }
 
+TEST(Algorithm2MatchTest, AChainedPoseIsCheckedWhereTheMotionPutsIt) {
+  // On a copy of its rocks turned by 15° and shifted, the terrain's own motion puts a step
+  // exactly on its ground: matched there, at that frame, with the neighbour's error.
+  const Heightmap source = testing::RocksCourse(3);
+  const double yaw = 15 * std::numbers::pi / 180;
+  const Eigen::Vector2d shift(0.1, 0.05);
+  const Heightmap target = testing::MovedTerrain(source, yaw, shift);
+  const PcaBasis basis = PcaBasis::Fit(FeaturesOnGrid(source, 0.03), 0.95).value();
+  const Algorithm2Matcher matcher = Algorithm2Matcher::Create(target, basis, {}).value();
+  const PreparedStep step = PrepareBehaviourStep(source, StandingStep(source, 0.6, 0, 0)).value();
+  Eigen::Isometry3d motion = Eigen::Isometry3d::Identity();
+  motion.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  motion.translation() = Eigen::Vector3d(shift.x(), shift.y(), 0);
+  const LocalFrame at = ChainedFrame(step, motion);
+  EXPECT_LT((at.origin - motion * step.source.frame.origin).norm(), 1e-12);
+  EXPECT_NEAR(at.yaw, step.source.frame.yaw + yaw, 1e-12);
+  const LocalSearch s = matcher.Chain(step, motion, 1e-6);
+  EXPECT_EQ(s.poses, 1u);
+  ASSERT_EQ(s.outcome, LocalSearch::Outcome::kMatched);
+  ASSERT_TRUE(s.match.has_value());
+  EXPECT_TRUE(s.match->chained);
+  EXPECT_EQ(s.match->match.error, 1e-6);
+  EXPECT_LT((s.match->match.frame.origin.head<2>() - at.origin.head<2>()).norm(), 1e-12);
+  EXPECT_NEAR(s.match->match.frame.yaw, at.yaw, 1e-12);
+  EXPECT_LT(s.match->feet.error, 0.003);
+
+  // On flat ground with a post, the one pose is all that is checked (the default): a step moved
+  // onto the post fails, where a local search would have stepped aside (the test above); moved
+  // beside it, it passes. With the chain's local search (1 cm, 2.5°) the step moved onto the
+  // post is matched within 1 cm of there, clear of it.
+  const Heightmap flat = Flat();
+  const PreparedStep standing = PrepareBehaviourStep(flat, StandingStep(flat, 0.5, 0, 0)).value();
+  Heightmap posted = flat;
+  AddPost(&posted, 0.9);
+  const Algorithm2Matcher exact = Algorithm2Matcher::Create(posted, basis, {}).value();
+  const Eigen::Isometry3d onto(Eigen::Translation3d(0.4, 0, 0));
+  const LocalSearch hit = exact.Chain(standing, onto, 0);
+  EXPECT_EQ(hit.poses, 1u);
+  EXPECT_NE(hit.outcome, LocalSearch::Outcome::kMatched);
+  EXPECT_FALSE(hit.match.has_value());
+  const Eigen::Isometry3d beside(Eigen::Translation3d(0.2, 0, 0));
+  const LocalSearch clear = exact.Chain(standing, beside, 0);
+  ASSERT_EQ(clear.outcome, LocalSearch::Outcome::kMatched);
+  EXPECT_NEAR(clear.match->match.frame.origin.x(), standing.source.frame.origin.x() + 0.2, 1e-12);
+
+  Algorithm2Params wider;
+  wider.chain_search_radius = 0.01;
+  wider.chain_search_yaw = 2.5 * std::numbers::pi / 180;
+  const Algorithm2Matcher around = Algorithm2Matcher::Create(posted, basis, wider).value();
+  const LocalSearch aside = around.Chain(standing, onto, 0);
+  EXPECT_GT(aside.poses, 1u);
+  ASSERT_EQ(aside.outcome, LocalSearch::Outcome::kMatched);
+  EXPECT_TRUE(aside.match->chained);
+  const LocalFrame there = ChainedFrame(standing, onto);
+  const double moved = (aside.match->match.frame.origin.head<2>() - there.origin.head<2>()).norm();
+  EXPECT_GT(moved, 0.001);
+  EXPECT_LE(moved, std::sqrt(2.0) * 0.01 + 1e-9);
+  EXPECT_TRUE(
+      ClearancePasses(aside.match->clearance_margin, Algorithm2Params{}.clearance_tolerance));
+}
+
 TEST(Algorithm2MatchTest, CandidatesAreTheSampledPosesInAscendingError) {
   const Heightmap source = testing::RocksCourse(3);
   const Heightmap target = testing::MovedTerrain(source, 0, Eigen::Vector2d(0.1, 0));
@@ -263,6 +324,8 @@ TEST(Algorithm2MatchTest, RefusesBadParameters) {
            [](Algorithm2Params* p) { p->search_yaw_step = -1; },
            [](Algorithm2Params* p) { p->max_foot_change = -0.01; },
            [](Algorithm2Params* p) { p->exclusion_radius = -1; },
+           [](Algorithm2Params* p) { p->chain_search_radius = -0.01; },
+           [](Algorithm2Params* p) { p->chain_follow_yaw = std::nan(""); },
            [](Algorithm2Params* p) { p->sampling.position_step = 0; }}) {
     Algorithm2Params p;
     spoil(&p);

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 #include "drivers/dog/behaviour_record.h"
 #include "drivers/dog/recording.h"
@@ -225,6 +226,71 @@ TEST(LibraryTransferTest, Algorithm2MatchesAGapStepAtBothGaps) {
   two.algorithm = 3;
   const StatusOr<TransferResult> bad = TransferLibraries(sources, target, "x", basis, two);
   EXPECT_EQ(bad.status().code(), StatusCode::kInvalidArgument) << bad.status().ToString();
+}
+
+TEST(LibraryTransferTest, Algorithm2ChainsOnlyWhereNoMatchFollowsOn) {
+  // Two demonstrated steps recorded one after the other (the second starts where the first
+  // ends) onto their rocks turned by 15° and shifted. (Algorithm2MatchTest has the chained
+  // pose's check; exp-transfer --cases gap-rotated the chains a turned trench needs.)
+  const Heightmap source = testing::RocksCourse(3);
+  const Heightmap target =
+      testing::MovedTerrain(source, 15 * std::numbers::pi / 180, Eigen::Vector2d(0.1, 0.05));
+  const PcaBasis basis = PcaBasis::Fit(FeaturesOnGrid(source, 0.03), 0.95).value();
+  const std::vector<records::Trajectory> demo = {Behaviours()};
+  const std::vector<TransferSource> sources = {{"demos", "rocks-3", &source, &demo}};
+  TransferOptions options;
+  options.algorithm = 2;
+  options.algorithm2.sampling = options.match;
+  options.algorithm2.sampling.yaw_range = 0.3;  // the turn and a little: a shorter test
+  options.algorithm2.max_matches = 2;
+  const TransferResult chained = TransferLibraries(sources, target, "t", basis, options).value();
+  options.algorithm2.chain = false;
+  const TransferResult alone = TransferLibraries(sources, target, "t", basis, options).value();
+  EXPECT_EQ(alone.chained, 0u);
+  for (const records::Trajectory& t : alone.trajectories) EXPECT_FALSE(t.transfers(0).chained());
+  EXPECT_EQ(chained.trajectories.size(), alone.trajectories.size() + chained.chained);
+  // Here each step's first match lies at its true place, so the first matches already follow
+  // on and nothing is chained: a chained copy of a match that is there is not added.
+  EXPECT_EQ(chained.chained, 0u);
+
+  // The first match of each step, and every chained match, has a match of its neighbour that
+  // follows on from it: the second step's start at the first's end (the same motion moved both).
+  struct Placed {
+    BehaviourStep step;
+    bool seed = false;  // a first match or a chained one
+  };
+  std::vector<Placed> first, second;
+  std::size_t marked = 0;
+  for (const records::Trajectory& t : chained.trajectories) {
+    const records::TransferOrigin& o = t.transfers(0);
+    const Placed p{TrajectoryBehaviours(t).value().front(), o.match() == 0 || o.chained()};
+    (o.step() == 0 ? first : second).push_back(p);
+    marked += o.chained() ? 1 : 0;
+  }
+  EXPECT_EQ(marked, chained.chained);
+  ASSERT_FALSE(first.empty());
+  ASSERT_FALSE(second.empty());
+  auto follows = [](const Stance& at, const std::vector<Placed>& steps, bool starts) {
+    for (const Placed& s : steps) {
+      double apart = 0;
+      for (Leg leg : kAllLegs) {
+        apart += ((starts ? s.step.start : s.step.end).foot_xy(leg) - at.foot_xy(leg)).norm();
+      }
+      // Within what chain_follow and chain_follow_yaw leave (about 1.7 cm a foot).
+      if (apart < 0.07) return true;
+    }
+    return false;
+  };
+  for (const Placed& a : first) {
+    if (a.seed) {
+      EXPECT_TRUE(follows(a.step.end, second, true));
+    }
+  }
+  for (const Placed& b : second) {
+    if (b.seed) {
+      EXPECT_TRUE(follows(b.step.start, first, false));
+    }
+  }
 }
 
 TEST(LibraryTransferTest, Algorithm2StoresAModifiedStepWithItsFeetAtTheShiftedHeights) {
