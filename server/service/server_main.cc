@@ -74,6 +74,11 @@ int main(int argc, char** argv) {
                  "matching threads of each terrain of a batch (0: the cores shared out)")
       ->capture_default_str()
       ->check(CLI::Range(0, 64));
+  app.add_option("--gap-time", options.handlers.transfer.gap_time_s,
+                 "seconds per 0.1 m of a gap's length that the footstep planner may take to "
+                 "fill one gap of a transfer search")
+      ->capture_default_str()
+      ->check(CLI::Range(0.001, 60.0));
   app.add_option("--discount-step", options.handlers.feedback.default_discount_step,
                  "discount added to a segment used in a failed trial")
       ->capture_default_str()

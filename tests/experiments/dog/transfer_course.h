@@ -29,7 +29,7 @@ struct CourseSearchOptions {
     return p;
   }();
   dog::transfer::SearchParams search;
-  double gap_time_s = 0.1;     ///< time limit of one gap plan (s; the server's default)
+  double gap_time_s = 0.03;    ///< time limit of one gap plan (s; the server's default)
   double gap_improve_s = 0.0;  ///< how long a gap plan improves its first plan (s)
   int threads = 0;             ///< gap-planning threads (0: the machine's cores)
   bool verbose = false;  ///< on stderr: the source steps, graph nodes, every gap plan, the path
