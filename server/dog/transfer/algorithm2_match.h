@@ -76,12 +76,12 @@ struct Algorithm2Params {
   /// also weighs, at every pose that fails the foot check, the modified step its deltas
   /// explain). Off by default.
   bool modify = false;
-  /// Chained placement (not in the thesis; TransferLibraries): each match of a demonstrated
-  /// step proposes its recorded neighbours (the steps before and after it in the same
-  /// recording) at the place the same rigid motion takes them, so that where a match was found
-  /// the recording's next and previous steps follow on from it exactly, as recorded. Each such
-  /// pose is checked as it is (Algorithm2Matcher::Chain: the foot and clearance checks, and
-  /// modification, of a local search of that one pose). Matches placed one step at a time do
+  /// Chained placement (not in the thesis; TransferLibraries): a demonstrated step's first
+  /// match, and every match chained from one, proposes its recorded neighbours (the steps
+  /// before and after it in the same recording) at the place the same rigid motion takes them,
+  /// so that where a match was found the recording's next and previous steps follow on from it
+  /// exactly, as recorded. Each such pose is checked as it is (Algorithm2Matcher::Chain: the
+  /// foot and clearance checks, and modification, of a local search of that one pose). Matches placed one step at a time do
   /// not follow on where a feature fits along a line (a trench or wall turned on the target
   /// fits anywhere along it): without this, the search can only join them with planner steps,
   /// which cannot cross what the demonstration crosses.
