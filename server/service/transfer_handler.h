@@ -52,8 +52,8 @@ struct TransferServiceOptions {
   /// Time limit of one gap plan of a search (s; trajlib-server --gap-time). A gap that fails
   /// takes all of it. 0.1 s found the same path as 1 s on the demonstrations' own rocks course,
   /// and 0.03 s the same paths as 0.1 s on that course, its modified version, the gap's own
-  /// course, the six Algorithm 2 cases and 19 of the batch figure's 20 terrains, in a third to a
-  /// half of the time (server/dog/transfer/README.md).
+  /// course, the six Algorithm 2 cases and 19 of the batch figure's 20 terrains, in 0.3–0.66 of
+  /// the time (server/dog/transfer/README.md).
   double gap_time_s = 0.03;
   /// How long a gap plan goes on improving its first plan (s; PlannerGapFiller): a filler only
   /// needs to be feasible.

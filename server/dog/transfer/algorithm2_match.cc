@@ -259,12 +259,13 @@ StatusOr<Algorithm2Matcher> Algorithm2Matcher::Create(const Heightmap& target,
       !(p.search_radius >= 0) || !(p.search_yaw_step > 0) || !(p.search_yaw >= 0) ||
       !(p.max_foot_change >= 0) || !(p.clearance_tolerance >= 0) || !(p.informative_spread >= 0) ||
       !(p.exclusion_radius >= 0) || !std::isfinite(p.search_radius) ||
-      !std::isfinite(p.search_yaw) || !(p.chain_follow >= 0) || !(p.chain_follow_yaw >= 0) ||
+      !std::isfinite(p.search_yaw) || !(p.chain_follow > 0) || !(p.chain_follow_yaw > 0) ||
       !(p.chain_search_radius >= 0) || !(p.chain_search_yaw >= 0) ||
       !std::isfinite(p.chain_search_radius) || !std::isfinite(p.chain_search_yaw)) {
     return Status::InvalidArgument(
         "algorithm 2 parameters: components >= 1, search steps > 0, radii, thresholds, the "
-        "exclusion radius and the chain's tolerances >= 0 and finite");
+        "exclusion radius and the chain's search >= 0 and finite, the chain's follow-on "
+        "tolerances > 0");
   }
   MatchParams sampling = p.sampling;
   sampling.components = p.components;

@@ -65,7 +65,9 @@ struct Algorithm2Params {
   /// After a match, proposals and local-search poses whose origin lies within this (m,
   /// horizontally, any yaw) of it are excluded: about half a body length.
   double exclusion_radius = 0.15;
-  /// Matches of one step at most (0: no limit).
+  /// Matches of one step at most (0: no limit); Algorithm2Matcher::Match's, not the chained
+  /// ones TransferLibraries adds after it (`chain`), which neither this nor exclusion_radius
+  /// limits.
   std::size_t max_matches = 0;
   /// Behaviour modification (thesis 4.5.1): when the pose of least foot error fails the foot
   /// check and a step has a modification cache (PrepareBehaviourStep with modification
@@ -81,15 +83,16 @@ struct Algorithm2Params {
   /// before and after it in the same recording) at the place the same rigid motion takes them,
   /// so that where a match was found the recording's next and previous steps follow on from it
   /// exactly, as recorded. Each such pose is checked as it is (Algorithm2Matcher::Chain: the
-  /// foot and clearance checks, and modification, of a local search of that one pose). Matches placed one step at a time do
-  /// not follow on where a feature fits along a line (a trench or wall turned on the target
-  /// fits anywhere along it): without this, the search can only join them with planner steps,
-  /// which cannot cross what the demonstration crosses.
+  /// foot and clearance checks, and modification, of a local search of that one pose). Matches
+  /// placed one step at a time do not follow on where a feature fits along a line (a trench or wall
+  /// turned on the target fits anywhere along it): without this, the search can only join them with
+  /// planner steps, which cannot cross what the demonstration crosses.
   bool chain = true;
   /// A neighbour's match whose frame lies within chain_follow (m, horizontally) and
   /// chain_follow_yaw (rad) of the chained pose already follows on (the search joins it): no
   /// chained match is added there. 1 cm and 2.5°: each foot then lies within about 1.7 cm of
-  /// the chained place.
+  /// the chained place. Both > 0: a chained match's own neighbour back towards where it came
+  /// from lands on that match again (to rounding), and must count as following on.
   double chain_follow = 0.01;
   double chain_follow_yaw = 0.04363323129985824;
   /// Where the chained pose itself fails the checks, a local search around it within

@@ -156,12 +156,14 @@ bool FollowsOn(const std::vector<CheckedMatch>& matches, const LocalFrame& at,
 
 // Chained placement (Algorithm2Params::chain): from each step's first match, and from every
 // match chained from one, its recorded neighbours placed by the same motion where no match of
-// theirs follows on already and the checks pass there. Appends the matches to `found`.
-// Sequential, in source order, breadth first: deterministic.
+// theirs follows on already and the checks pass there. Appends the matches to `found`. A
+// neighbour's match that follows on already is not chained from in turn unless it is itself a
+// first or a chained match (the search joins it; whether continuing from it helps is not yet
+// measured). Sequential, in source order, breadth first: deterministic.
 void ChainMatches(const std::vector<Pending>& pending,
-                         const std::vector<std::optional<PreparedStep>>& prepared,
-                         const Algorithm2Matcher& matcher,
-                         std::vector<std::optional<StepMatches>>* found) {
+                  const std::vector<std::optional<PreparedStep>>& prepared,
+                  const Algorithm2Matcher& matcher,
+                  std::vector<std::optional<StepMatches>>* found) {
   std::deque<std::pair<std::size_t, std::size_t>> work;  // (step, match)
   for (std::size_t i = 0; i < pending.size(); ++i) {
     if ((*found)[i].has_value() && !(*found)[i]->matches.empty()) work.emplace_back(i, 0);
@@ -178,6 +180,7 @@ void ChainMatches(const std::vector<Pending>& pending,
         continue;
       }
       const LocalSearch s = matcher.Chain(*prepared[n], from.motion, from.error);
+      if (s.outcome == LocalSearch::Outcome::kModificationRefused) ++there.modification_refusals;
       if (s.outcome != LocalSearch::Outcome::kMatched) continue;
       if (s.match->modified) ++there.modified_matches;
       if (s.match->by_clearance) ++there.fallback_matches;
@@ -224,7 +227,7 @@ StatusOr<TransferResult> TransferAlgorithm2(const std::vector<Pending>& pending,
                                         : PreparePlannerStep(source, p.start, p.planned);
       if (!step.ok()) return;
       found[i] = matcher.Match(*step);
-      prepared[i] = std::move(step).value();
+      if (params.chain) prepared[i] = std::move(step).value();  // kept for ChainMatches
     });
     if (cancelled(end)) return r;
   }

@@ -80,7 +80,8 @@ struct TransferResult {
 /// first match, and from each match chained from one, breadth first in source order, the steps
 /// before and after it in its recording moved by the same motion, checked with
 /// Algorithm2Matcher::Chain, where no match of theirs lies within chain_follow and
-/// chain_follow_yaw already); a modified match's rows have
+/// chain_follow_yaw already; chaining and writing the trajectories come after the last progress
+/// call); a modified match's rows have
 /// the joint angles of ModifyRows with its deltas (the feet at the shifted heights, trunk poses
 /// and times kept) before the move, its start and end feet by forward kinematics of its first
 /// and last rows; its TransferOrigin says what Algorithm 2 decided (records.proto). A step

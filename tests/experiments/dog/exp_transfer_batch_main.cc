@@ -197,7 +197,7 @@ StatusOr<json> Run(const Options& o) {
            {"speedup", batch_s > 0 ? seq_s / batch_s : 0.0}};
   // What bounds the speed-up: the cores one terrain after another already keeps busy. No
   // schedule of the same work on this machine's cores can be faster than cores / that.
-  if (own.pid() > 0 && batch_cpu >= 0 && seq_cpu >= 0) {
+  if (own.pid() > 0 && b_cpu0 >= 0 && s_cpu0 >= 0 && batch_cpu >= 0 && seq_cpu >= 0) {
     const double cores = static_cast<double>(std::max(1u, std::thread::hardware_concurrency()));
     const double seq_busy = seq_s > 0 ? seq_cpu / seq_s : 0.0;
     out["batch"]["server_cpu_s"] = batch_cpu;

@@ -325,6 +325,7 @@ TEST(Algorithm2MatchTest, RefusesBadParameters) {
            [](Algorithm2Params* p) { p->max_foot_change = -0.01; },
            [](Algorithm2Params* p) { p->exclusion_radius = -1; },
            [](Algorithm2Params* p) { p->chain_search_radius = -0.01; },
+           [](Algorithm2Params* p) { p->chain_follow = 0; },
            [](Algorithm2Params* p) { p->chain_follow_yaw = std::nan(""); },
            [](Algorithm2Params* p) { p->sampling.position_step = 0; }}) {
     Algorithm2Params p;
