@@ -161,9 +161,9 @@ class TransferHandler : public TerrainObserver {
   struct Matched {
     records::LibraryFile file;
     records::TransferReport report;
-    int algorithm = 1;           ///< the algorithm that matched
-    std::size_t modified = 0;    ///< Algorithm 2: matches whose behaviour was modified
-    std::size_t fallbacks = 0;   ///< Algorithm 2: matches found by clearance alone
+    int algorithm = 1;          ///< the algorithm that matched
+    std::size_t modified = 0;   ///< Algorithm 2: matches whose behaviour was modified
+    std::size_t fallbacks = 0;  ///< Algorithm 2: matches found by clearance alone
     bool cancelled = false;
   };
   /// Every step of `src` matched onto `target` as library `out` with `algorithm` on `threads`

@@ -288,9 +288,8 @@ LocalFrame ChainedFrame(const PreparedStep& step, const Eigen::Isometry3d& motio
   return f;
 }
 
-LocalSearch Algorithm2Matcher::Chain(const PreparedStep& step, const Eigen::Isometry3d& motion,
+LocalSearch Algorithm2Matcher::Chain(const PreparedStep& step, const LocalFrame& at,
                                      double error) const {
-  const LocalFrame at = ChainedFrame(step, motion);
   static const std::vector<Eigen::Vector3d> kThisPose = {Eigen::Vector3d::Zero()};
   LocalSearch s =
       Search(step, *target_, at.origin.x(), at.origin.y(), at.yaw, error, params_, {}, kThisPose);

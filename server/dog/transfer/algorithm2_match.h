@@ -234,12 +234,12 @@ class Algorithm2Matcher {
   /// proposals end or max_matches are found. Deterministic.
   StepMatches Match(const PreparedStep& step);
 
-  /// Chained placement (Algorithm2Params::chain): `step` placed by `motion` (the rigid motion
-  /// of a match of its recorded neighbour, Match::motion; ChainedFrame) and checked there as
-  /// SearchAround checks the pose of least foot error, that pose alone (no exclusion); when it
-  /// fails, SearchAround's local search around it within chain_search_radius and
-  /// chain_search_yaw. A match gets `chained` and the error `error`. Thread-safe.
-  LocalSearch Chain(const PreparedStep& step, const Eigen::Isometry3d& motion, double error) const;
+  /// Chained placement (Algorithm2Params::chain): `step` at the frame `at` (ChainedFrame of the
+  /// rigid motion of a match of its recorded neighbour) checked as SearchAround checks the pose
+  /// of least foot error, that pose alone (no exclusion); when it fails, SearchAround's local
+  /// search around it within chain_search_radius and chain_search_yaw. A match gets `chained`
+  /// and the error `error`. Thread-safe.
+  LocalSearch Chain(const PreparedStep& step, const LocalFrame& at, double error) const;
 
   const Algorithm2Params& params() const { return params_; }
 

@@ -6,12 +6,12 @@
 #include <cmath>
 #include <deque>
 #include <limits>
-#include <numbers>
 #include <optional>
 #include <thread>
 #include <utility>
 
 #include "drivers/dog/behaviour_record.h"
+#include "drivers/dog/kinematics.h"
 #include "drivers/dog/recording.h"
 #include "drivers/dog/segmentation.h"
 #include "drivers/dog/step_record.h"
@@ -145,7 +145,7 @@ bool RecordedNeighbours(const std::vector<Pending>& pending, std::size_t i, std:
 bool FollowsOn(const std::vector<CheckedMatch>& matches, const LocalFrame& at,
                const Algorithm2Params& params) {
   for (const CheckedMatch& m : matches) {
-    const double turn = std::remainder(m.match.frame.yaw - at.yaw, 2 * std::numbers::pi);
+    const double turn = WrapToPi(m.match.frame.yaw - at.yaw);
     if ((m.match.frame.origin.head<2>() - at.origin.head<2>()).norm() <= params.chain_follow &&
         std::abs(turn) <= params.chain_follow_yaw) {
       return true;
@@ -176,10 +176,9 @@ void ChainMatches(const std::vector<Pending>& pending,
       if (n >= pending.size() || !RecordedNeighbours(pending, i, n)) continue;
       if (!(*found)[n].has_value() || !prepared[n].has_value()) continue;
       StepMatches& there = *(*found)[n];
-      if (FollowsOn(there.matches, ChainedFrame(*prepared[n], from.motion), matcher.params())) {
-        continue;
-      }
-      const LocalSearch s = matcher.Chain(*prepared[n], from.motion, from.error);
+      const LocalFrame at = ChainedFrame(*prepared[n], from.motion);
+      if (FollowsOn(there.matches, at, matcher.params())) continue;
+      const LocalSearch s = matcher.Chain(*prepared[n], at, from.error);
       if (s.outcome == LocalSearch::Outcome::kModificationRefused) ++there.modification_refusals;
       if (s.outcome != LocalSearch::Outcome::kMatched) continue;
       if (s.match->modified) ++there.modified_matches;

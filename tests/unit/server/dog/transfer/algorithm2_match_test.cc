@@ -231,7 +231,7 @@ TEST(Algorithm2MatchTest, AChainedPoseIsCheckedWhereTheMotionPutsIt) {
   const LocalFrame at = ChainedFrame(step, motion);
   EXPECT_LT((at.origin - motion * step.source.frame.origin).norm(), 1e-12);
   EXPECT_NEAR(at.yaw, step.source.frame.yaw + yaw, 1e-12);
-  const LocalSearch s = matcher.Chain(step, motion, 1e-6);
+  const LocalSearch s = matcher.Chain(step, at, 1e-6);
   EXPECT_EQ(s.poses, 1u);
   ASSERT_EQ(s.outcome, LocalSearch::Outcome::kMatched);
   ASSERT_TRUE(s.match.has_value());
@@ -251,12 +251,12 @@ TEST(Algorithm2MatchTest, AChainedPoseIsCheckedWhereTheMotionPutsIt) {
   AddPost(&posted, 0.9);
   const Algorithm2Matcher exact = Algorithm2Matcher::Create(posted, basis, {}).value();
   const Eigen::Isometry3d onto(Eigen::Translation3d(0.4, 0, 0));
-  const LocalSearch hit = exact.Chain(standing, onto, 0);
+  const LocalSearch hit = exact.Chain(standing, ChainedFrame(standing, onto), 0);
   EXPECT_EQ(hit.poses, 1u);
   EXPECT_NE(hit.outcome, LocalSearch::Outcome::kMatched);
   EXPECT_FALSE(hit.match.has_value());
   const Eigen::Isometry3d beside(Eigen::Translation3d(0.2, 0, 0));
-  const LocalSearch clear = exact.Chain(standing, beside, 0);
+  const LocalSearch clear = exact.Chain(standing, ChainedFrame(standing, beside), 0);
   ASSERT_EQ(clear.outcome, LocalSearch::Outcome::kMatched);
   EXPECT_NEAR(clear.match->match.frame.origin.x(), standing.source.frame.origin.x() + 0.2, 1e-12);
 
@@ -264,7 +264,7 @@ TEST(Algorithm2MatchTest, AChainedPoseIsCheckedWhereTheMotionPutsIt) {
   wider.chain_search_radius = 0.01;
   wider.chain_search_yaw = 2.5 * std::numbers::pi / 180;
   const Algorithm2Matcher around = Algorithm2Matcher::Create(posted, basis, wider).value();
-  const LocalSearch aside = around.Chain(standing, onto, 0);
+  const LocalSearch aside = around.Chain(standing, ChainedFrame(standing, onto), 0);
   EXPECT_GT(aside.poses, 1u);
   ASSERT_EQ(aside.outcome, LocalSearch::Outcome::kMatched);
   EXPECT_TRUE(aside.match->chained);
