@@ -44,6 +44,12 @@ constexpr int32_t kHistoryDepth = 8;
 // thread polls a fresh writer's match every millisecond).
 constexpr auto kRouteWait = std::chrono::milliseconds(500);
 constexpr auto kRouteSettle = std::chrono::milliseconds(20);
+// How often the request writer announces what it has written. A request written before the
+// server's reader has matched this writer is dropped there, and the server's reader waits for
+// it before it delivers the later ones (they are one writer's sequence); only a heartbeat tells
+// it the first is gone. Fast DDS's default of 3 s made a client's first query outlive its
+// timeout; Cyclone's own writers announce every 100 ms.
+constexpr int32_t kHeartbeatNs = 50'000'000;
 
 // The contract's QoS (idl/README.md, "QoS"), shared by the request writer and the reply reader.
 template <typename Qos>
@@ -119,6 +125,8 @@ class PolicyClient::Impl : public dds::DomainParticipantListener {
     dds::DataWriterQos wqos = dds::DATAWRITER_QOS_DEFAULT;
     ContractQos(&wqos);
     Xcdr1(&wqos.representation());
+    wqos.reliable_writer_qos().times.heartbeatPeriod =
+        eprosima::fastrtps::Duration_t(0, kHeartbeatNs);
     writer_ = publisher_->create_datawriter(request_topic_, wqos);
     if (writer_ == nullptr) return Status::Internal("Fast DDS: create_datawriter failed");
     // The opt-in: the reply reader's subscriber in "" and this client's reply partition.

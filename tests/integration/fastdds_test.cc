@@ -115,15 +115,21 @@ TEST_F(FastDdsTest, ClientsInTheDefaultPartitionOnlyReceiveEachOthersReplies) {
   const nlohmann::json expected = CycloneAnswer();
   const std::vector<nlohmann::json> docs = RunTwoClients("--no-partition");
   ASSERT_EQ(docs.size(), 2u);
+  int foreign = 0;
   for (const nlohmann::json& doc : docs) {
     SCOPED_TRACE(doc.value("client_id", "?"));
     ASSERT_TRUE(doc.contains("counts")) << doc.dump();
     EXPECT_FALSE(doc["routed"].get<bool>());
     EXPECT_EQ(doc["counts"]["own"], kQueries);
     EXPECT_EQ(doc["counts"]["via_route"], 0);
-    EXPECT_GE(doc["counts"]["foreign"].get<int>(), kQueries / 2);
+    EXPECT_GT(doc["counts"]["foreign"].get<int>(), 0);
+    foreign += doc["counts"]["foreign"].get<int>();
     ExpectAnswers(doc, expected);
   }
+  // How many each takes depends on how far apart the two processes started; the one that
+  // started first lingers long enough to take all the other's replies, the later one takes
+  // those sent while it was there: at least kQueries between them.
+  EXPECT_GE(foreign, kQueries);
 }
 
 TEST_F(FastDdsTest, UnknownLibraryIsAnErrorReply) {
