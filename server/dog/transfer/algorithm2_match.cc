@@ -167,11 +167,36 @@ LocalSearch Algorithm2Matcher::Search(const PreparedStep& step, const Heightmap&
         std::abs(std::remainder(p.frame.yaw - step.source.frame.yaw, 2 * std::numbers::pi));
     return (p.frame.origin.head<2>() - home).norm() + 1e-3 * turn;
   };
+  // With `tie_by_feature`, before that: the pose whose terrain looks most like the source's
+  // (the whole feature's squared error, computed only for tied poses).
+  Feature sampled;
+  auto feature_error = [&](const Pose& p) {
+    SampleFeature(target, p.frame, &sampled);
+    return (sampled - step.source.feature).squaredNorm();
+  };
   const Pose* best = &poses.front();
+  double best_feature = -1;  // best's feature error, once computed
   for (const Pose& p : poses) {
-    if (p.feet.error < best->feet.error - kTie ||
-        (p.feet.error <= best->feet.error + kTie && away(p) < away(*best) - 1e-12)) {
+    if (&p == best) continue;
+    if (p.feet.error < best->feet.error - kTie) {
       best = &p;
+      best_feature = -1;
+      continue;
+    }
+    if (p.feet.error > best->feet.error + kTie) continue;
+    if (params.tie_by_feature) {
+      if (best_feature < 0) best_feature = feature_error(*best);
+      const double e = feature_error(p);
+      if (e < best_feature - params.feature_tie) {
+        best = &p;
+        best_feature = e;
+        continue;
+      }
+      if (e > best_feature + params.feature_tie) continue;
+    }
+    if (away(p) < away(*best) - 1e-12) {
+      best = &p;
+      best_feature = -1;
     }
   }
   if (!FootCheckPasses(best->feet, params.max_foot_change)) {
@@ -261,11 +286,12 @@ StatusOr<Algorithm2Matcher> Algorithm2Matcher::Create(const Heightmap& target,
       !(p.exclusion_radius >= 0) || !std::isfinite(p.search_radius) ||
       !std::isfinite(p.search_yaw) || !(p.chain_follow > 0) || !(p.chain_follow_yaw > 0) ||
       !(p.chain_search_radius >= 0) || !(p.chain_search_yaw >= 0) ||
-      !std::isfinite(p.chain_search_radius) || !std::isfinite(p.chain_search_yaw)) {
+      !std::isfinite(p.chain_search_radius) || !std::isfinite(p.chain_search_yaw) ||
+      !(p.feature_tie >= 0) || !std::isfinite(p.feature_tie)) {
     return Status::InvalidArgument(
         "algorithm 2 parameters: components >= 1, search steps > 0, radii, thresholds, the "
-        "exclusion radius and the chain's search >= 0 and finite, the chain's follow-on "
-        "tolerances > 0");
+        "exclusion radius, the chain's search and the feature tie >= 0 and finite, the chain's "
+        "follow-on tolerances > 0");
   }
   MatchParams sampling = p.sampling;
   sampling.components = p.components;

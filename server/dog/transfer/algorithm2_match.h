@@ -50,6 +50,16 @@ struct Algorithm2Params {
   double search_step = 0.005;
   double search_yaw = 0.08726646259971647;       ///< 5°
   double search_yaw_step = 0.04363323129985824;  ///< 2.5°
+  /// Of local-search poses whose foot errors tie, the one whose whole feature (the target's
+  /// heights around it, mean-subtracted) lies nearest the source step's, when the two differ by
+  /// more than feature_tie (m², squared error over the 464 samples); then, of those still tied,
+  /// the one nearest the step's recorded pose. Without it (the default), only the latter: where
+  /// the feet find flat ground across the local search (a trench's two sides), the recorded
+  /// heading wins, not the one that lines the step up with what it crosses. Measured on the
+  /// rotated gap (server/dog/transfer/README.md): the chains then turn with the trench, but the
+  /// path found crossed in MuJoCo on 0 of 10 seeds against 4 of 10 without it.
+  bool tie_by_feature = false;
+  double feature_tie = 464 * 0.0005 * 0.0005;
   /// The foot check fails when any foot point's height over the terrain changes by more than
   /// this (m) after the best vertical offset (FootEvaluation). 1 cm: about the foot radius.
   double max_foot_change = 0.01;

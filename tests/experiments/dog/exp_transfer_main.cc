@@ -80,6 +80,7 @@ struct Options {
   int algorithm = 1;              ///< --algorithm
   bool modify_behaviours = true;  ///< Algorithm 2 modifies behaviours (--no-modify: not)
   bool chain = true;              ///< Algorithm 2's chained placement (--no-chain: not)
+  bool tie_by_feature = false;    ///< Algorithm 2's feature tie-break (--feature-ties)
   std::string cases;              ///< --cases: "all" or names (transfer_cases.h)
   double goal_beyond = 0.25;
 };
@@ -92,6 +93,7 @@ transfer::TransferOptions TransferOptionsOf(const Options& o) {
   t.algorithm2.sampling = o.match;
   t.algorithm2.modify = o.modify_behaviours;
   t.algorithm2.chain = o.chain;
+  t.algorithm2.tie_by_feature = o.tie_by_feature;
   return t;
 }
 
@@ -140,6 +142,7 @@ Status RunCourse(Options o, const dog::Heightmap& terrain, const std::vector<Sou
   o.course.algorithm = o.algorithm;
   o.course.algorithm2.modify = o.modify_behaviours;
   o.course.algorithm2.chain = o.chain;
+  o.course.algorithm2.tie_by_feature = o.tie_by_feature;
   o.course.verbose = o.verbose;
   std::vector<trajlib::records::Trajectory> path;
   TRAJLIB_ASSIGN_OR_RETURN(
@@ -177,6 +180,7 @@ Status RunCases(const Options& o, const std::vector<trajlib::experiments::Transf
   }
   opts.course.search = o.course.search;
   opts.course.algorithm2.chain = o.chain;
+  opts.course.algorithm2.tie_by_feature = o.tie_by_feature;
   opts.course.gap_time_s = o.course.gap_time_s;
   opts.course.gap_improve_s = o.course.gap_improve_s;
   opts.course.threads = o.course.threads;
@@ -296,6 +300,9 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 2));
   app.add_flag("!--no-modify", o.modify_behaviours, "Algorithm 2 without behaviour modification");
   app.add_flag("!--no-chain", o.chain, "Algorithm 2 without chained placement");
+  app.add_flag("--feature-ties", o.tie_by_feature,
+               "Algorithm 2's local search breaks foot-error ties first by the whole feature's "
+               "error, then by the recorded pose (Algorithm2Params::tie_by_feature)");
   app.add_option("--cases", o.cases,
                  "the thesis's Algorithm 2 cases, `all` or NAME[,NAME...]: gap-rotated, "
                  "barrier-taller, barrier-thinner, barrier-angled, gap-raised, barrier-raised "

@@ -122,6 +122,7 @@ StatusOr<json> RunOnCourse(const dog::Heightmap& terrain,
                                        file.library().name(), static_cast<uint64_t>(k)));
       std::fprintf(stderr, "  path seed %d: %s after %d steps (%d behaviours, %d plans)\n", k,
                    r.end.c_str(), r.steps, r.behaviours, r.planner_invocations);
+      for (const std::string& why : r.rejections) std::fprintf(stderr, "    %s\n", why.c_str());
       runs.push_back(RunJson(static_cast<uint64_t>(k), r));
     }
     out["library"] = Tally(runs);

@@ -44,6 +44,8 @@ TEST(Algorithm2MatchTest, WhenTheFeetTellNothingTheSearchGoesByClearance) {
   const PreparedStep step = PrepareBehaviourStep(source, StandingStep(source, 0.6, 0, 0)).value();
   Heightmap target = source;
   AddPost(&target, 0.6);
+  // The foot-error ties broken by the recorded pose alone (the default): the whole feature's
+  // tie-break would step aside from the post by itself (below), before any clearance check.
   const Algorithm2Params params = WideSearch();
   const LocalSearch s = SearchAround(step, target, 0.6, 0.0, 0.0, 0.0, params, {});
   EXPECT_LT(s.foot_spread, 1e-6);
@@ -60,6 +62,14 @@ TEST(Algorithm2MatchTest, WhenTheFeetTellNothingTheSearchGoesByClearance) {
   EXPECT_EQ(f.outcome, LocalSearch::Outcome::kClearanceFailed);
   EXPECT_FALSE(f.fallback);
   EXPECT_FALSE(f.match.has_value());
+  // With it, the pose of least foot error is already one whose terrain has no post in it.
+  Algorithm2Params by_feature = params;
+  by_feature.tie_by_feature = true;
+  const LocalSearch d = SearchAround(step, target, 0.6, 0.0, 0.0, 0.0, by_feature, {});
+  ASSERT_EQ(d.outcome, LocalSearch::Outcome::kMatched);
+  EXPECT_FALSE(d.fallback);
+  EXPECT_TRUE(ClearancePasses(d.match->clearance_margin, params.clearance_tolerance));
+  EXPECT_LE(d.match->match.frame.origin.y(), -0.01 + 1e-9);
 }
 
 TEST(Algorithm2MatchTest, WhenTheFeetAreInformedAFailedClearanceIsFinal) {
@@ -183,6 +193,30 @@ TEST(Algorithm2MatchTest, OnItsOwnCourseAStepsFirstMatchIsWhereItWasRecorded) {
         << x << ": " << first.origin.x() << ", " << first.origin.y() << ", " << first.yaw;
     EXPECT_NEAR(first.yaw, step.source.frame.yaw, 1e-6) << x;
   }
+}
+
+TEST(Algorithm2MatchTest, WhereTheFeetTieTheTerrainTurnsTheStepWithWhatItCrosses) {
+  // A trench 4 cm wide and 10 cm deep across the course between the fore and hind feet; the
+  // target is the same course turned 5° about the step's place. Every pose of the local search
+  // finds the feet on flat ground; only the turned heading lines the trench up as recorded.
+  Heightmap source = Flat();
+  const double x = 0.6;
+  AddBlock(&source, x - 0.02, -0.5, x + 0.02, 0.5, -0.10);
+  const PreparedStep step = PrepareBehaviourStep(source, StandingStep(source, x, 0, 0)).value();
+  const Eigen::Vector2d o = step.source.frame.origin.head<2>();
+  const double turn = 5 * std::numbers::pi / 180;
+  const Heightmap target = testing::MovedTerrain(source, turn, o - Eigen::Rotation2Dd(turn) * o);
+  Algorithm2Params params;
+  params.tie_by_feature = true;
+  const LocalSearch s = SearchAround(step, target, o.x(), o.y(), 0.0, 0.0, params, {});
+  ASSERT_EQ(s.outcome, LocalSearch::Outcome::kMatched);
+  EXPECT_LT(s.foot_spread, 1e-6);  // the feet told nothing
+  EXPECT_NEAR(s.match->match.frame.yaw, turn, 1e-9);
+  EXPECT_LT((s.match->match.frame.origin.head<2>() - o).norm(), 1e-9);
+  // Without the feature's tie-break (the default) the recorded heading wins.
+  const LocalSearch t = SearchAround(step, target, o.x(), o.y(), 0.0, 0.0, Algorithm2Params{}, {});
+  ASSERT_EQ(t.outcome, LocalSearch::Outcome::kMatched);
+  EXPECT_NEAR(t.match->match.frame.yaw, 0.0, 1e-9);
 }
 
 TEST(Algorithm2MatchTest, AStepLandsOnTheShiftOfItsTerrain) {
@@ -327,6 +361,7 @@ TEST(Algorithm2MatchTest, RefusesBadParameters) {
            [](Algorithm2Params* p) { p->chain_search_radius = -0.01; },
            [](Algorithm2Params* p) { p->chain_follow = 0; },
            [](Algorithm2Params* p) { p->chain_follow_yaw = std::nan(""); },
+           [](Algorithm2Params* p) { p->feature_tie = -1e-6; },
            [](Algorithm2Params* p) { p->sampling.position_step = 0; }}) {
     Algorithm2Params p;
     spoil(&p);
