@@ -93,11 +93,15 @@ class ReplyCache {
 /// (security.h): the request reader listens in `partitions` instead of the default partition,
 /// and a request that `admit` refuses, given the role of its writer (RequestRole; empty when
 /// the writer has none), is answered with that Status and never handled nor cached. An empty
-/// `admit`: no check, the default partition.
+/// `admit`: no check, the default partition. `refused` (may be empty) is told of each refusal,
+/// after its answer is written, on the server's worker thread under its lock (so it must be
+/// quick and must not call the server): the handler never sees these requests, so this is
+/// where they can be counted.
 template <typename Request>
 struct Admission {
   std::vector<std::string> partitions;
   std::function<Status(const Request&, std::string_view role)> admit;
+  std::function<void(const Status&)> refused;
 };
 
 /// Answers requests of service S (see services.h).
@@ -438,6 +442,7 @@ bool RpcServer<S>::Refused(const Request& request, dds_instance_handle_t publica
   if (verdict.ok()) return false;
   std::lock_guard<std::mutex> lock(mutex_);
   RefuseLocked(request, verdict);
+  if (admission_.refused) admission_.refused(verdict);
   return true;
 }
 

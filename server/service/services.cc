@@ -109,6 +109,14 @@ H* Services::Register(Args&&... args) {
     const auto mode =
         H::kDispatch == Dispatch::kInline ? RpcServer::Mode::kInline : RpcServer::Mode::kWorker;
     const size_t threads = H::kDispatch == Dispatch::kPlanner ? planner_threads : 1;
+    dds::Admission<typename S::Request> admission =
+        by_role ? RoleAdmission<S>() : dds::Admission<typename S::Request>{};
+    if (admission.admit) {
+      // A refused request is a request of this service answered with its refusal's code.
+      admission.refused = [metrics, index](const Status& s) {
+        metrics->Count(index, static_cast<int32_t>(s.code()));
+      };
+    }
     TRAJLIB_ASSIGN_OR_RETURN(
         std::unique_ptr<RpcServer> server,
         RpcServer::Create(
@@ -116,8 +124,7 @@ H* Services::Register(Args&&... args) {
             [h, index, metrics](const auto& req, auto* rep) {
               Counted(h, metrics, index, req, rep);
             },
-            threads, by_role ? RoleAdmission<S>() : dds::Admission<typename S::Request>{},
-            mode == RpcServer::Mode::kWorker ? budget : nullptr));
+            threads, std::move(admission), mode == RpcServer::Mode::kWorker ? budget : nullptr));
     if constexpr (H::kDispatch != Dispatch::kPlanner) {
       return Endpoint(std::move(server));
     } else {

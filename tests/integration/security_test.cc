@@ -88,6 +88,14 @@ class SecurityTest : public ::testing::Test {
     if (r.code != 0) return 0;
     return nlohmann::json::parse(r.out).at(0).at("policy_queries").get<uint64_t>();
   }
+  // Requests the server has answered with error `code` ("PERMISSION_DENIED"), as an admin asks.
+  uint64_t Errors(const std::string& code) {
+    const ProgramRun r = Cli(Pki("admin"), "--json status");
+    EXPECT_EQ(r.code, 0) << r.err;
+    if (r.code != 0) return 0;
+    const nlohmann::json errors = nlohmann::json::parse(r.out).at(0).at("metrics").at("errors");
+    return errors.value(code, uint64_t{0});
+  }
 
   static TempDir* pki_;
   TempDir dir_;
@@ -143,6 +151,11 @@ TEST_F(SecurityTest, ARobotsUploadOrDeleteIsNotServedAnOperatorsUploadIs) {
   r = Import(Pki("operator"), "lib", /*replace=*/true);
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.err.find("PERMISSION_DENIED"), std::string::npos) << r.err;
+  // Each of the server's refusals is counted in its metrics, though no handler saw it: the
+  // robot's import and delete, the operator's delete and replace (the robot's add never left
+  // it: its permissions do not let it write trajectories requests). At least: a client that
+  // sent its request again before the refusal came back is refused (and counted) again.
+  EXPECT_GE(Errors("PERMISSION_DENIED"), 4u);
   r = Cli(Pki("operator"), "add lib " + dir_.path() + "/lib.csv");
   EXPECT_EQ(r.code, 0) << r.err;
   r = Cli(Pki("admin"), "--json show lib");
