@@ -30,6 +30,7 @@
 #include "idl/dds/reply_routes.h"
 #include "idl/dds/request_budget.h"
 #include "idl/dds/security.h"
+#include "idl/dds/thread_priority.h"
 #include "idl/status.h"
 
 namespace trajlib::dds {
@@ -152,10 +153,14 @@ class RpcServer {
   /// `admission`: kWorker mode only (kInvalidArgument in kInline mode).
   /// `budget`: kWorker mode only (kInvalidArgument in kInline mode); null: no bound. It must
   /// outlive this server; several servers may share one.
+  /// `worker_nice`: kWorker mode: the worker thread and the handler threads raise their nice
+  /// value by this much (0..19; LowerThisThreadPriority), and so do the threads a handler
+  /// starts; kInline handlers run on DDS's threads, which keep theirs.
   static StatusOr<std::unique_ptr<RpcServer>> Create(dds_entity_t participant, Mode mode,
                                                      Handler handler, size_t workers = 1,
                                                      Admission<Request> admission = {},
-                                                     RequestBudget* budget = nullptr);
+                                                     RequestBudget* budget = nullptr,
+                                                     int worker_nice = 0);
 
   /// Stops answering; returns when the requests in hand (if any) have been answered. Requests
   /// queued for the worker pool and not begun are dropped.
@@ -245,8 +250,12 @@ template <typename S>
 StatusOr<std::unique_ptr<RpcServer<S>>> RpcServer<S>::Create(dds_entity_t participant, Mode mode,
                                                              Handler handler, size_t workers,
                                                              Admission<Request> admission,
-                                                             RequestBudget* budget) {
+                                                             RequestBudget* budget,
+                                                             int worker_nice) {
   if (workers == 0) return Status::InvalidArgument("an RpcServer needs at least one worker");
+  if (worker_nice < 0 || worker_nice > 19) {
+    return Status::InvalidArgument("an RpcServer's worker nice value is 0..19");
+  }
   if (admission.admit && mode == Mode::kInline) {
     return Status::InvalidArgument("an RpcServer checks requests by role in kWorker mode only");
   }
@@ -312,10 +321,17 @@ StatusOr<std::unique_ptr<RpcServer<S>>> RpcServer<S>::Create(dds_entity_t partic
       dds_waitset_attach(s->waitset_.get(), s->stop_condition_.get(), 1), "dds_waitset_attach"));
   // With a budget, the worker thread only takes requests; handler threads answer them.
   if (workers > 1 || budget != nullptr) {
-    for (size_t k = 0; k < workers; ++k)
-      s->pool_.emplace_back([srv = s.get()] { srv->PoolLoop(); });
+    for (size_t k = 0; k < workers; ++k) {
+      s->pool_.emplace_back([srv = s.get(), worker_nice] {
+        LowerThisThreadPriority(worker_nice);
+        srv->PoolLoop();
+      });
+    }
   }
-  s->worker_ = std::thread([srv = s.get()] { srv->WorkerLoop(); });
+  s->worker_ = std::thread([srv = s.get(), worker_nice] {
+    LowerThisThreadPriority(worker_nice);
+    srv->WorkerLoop();
+  });
   return s;
 }
 

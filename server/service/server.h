@@ -35,6 +35,10 @@ struct ServerOptions {
   /// at once with kResourceExhausted. Default: four requests of the wire's largest (64 MiB),
   /// one being handled and three waiting behind it.
   size_t max_request_bytes_in_flight = size_t{256} << 20;
+  /// How much nicer (0..19) than the process the threads of every service but the policy
+  /// queries run (dds::RpcServer's worker_nice): imports, growth, footstep plans and transfer
+  /// then give way to the DDS threads that answer the robots' queries inline.
+  int worker_nice = 0;
   /// How long Start listens for other servers on the domain before it goes on (kListenFor).
   std::chrono::milliseconds listen_for = kListenFor;
 

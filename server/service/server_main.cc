@@ -59,6 +59,12 @@ int main(int argc, char** argv) {
                  "requests on at once (default: one per core but one)")
       ->capture_default_str()
       ->check(CLI::Range(size_t{1}, size_t{64}));
+  app.add_option("--worker-nice", options.worker_nice,
+                 "how much nicer than the server's policy queries (answered on DDS's threads) "
+                 "its other services' threads run: imports, growth, plans and transfer give way "
+                 "to the robots when cores are short")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 19));
   size_t max_request_mib = options.max_request_bytes_in_flight >> 20;
   app.add_option("--max-request-mib", max_request_mib,
                  "MiB of requests (imports, uploads, plans) the server holds at once, taken and "

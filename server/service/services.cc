@@ -101,7 +101,7 @@ H* Services::Register(Args&&... args) {
   const size_t index = metrics_.AddService(ServiceName(H::Service::kRequestTopic));
   servers_.push_back([h, index, metrics = &metrics_](
                          dds_entity_t participant, size_t planner_threads, bool by_role,
-                         dds::RequestBudget* budget) -> StatusOr<Endpoint> {
+                         dds::RequestBudget* budget, int worker_nice) -> StatusOr<Endpoint> {
     using S = typename H::Service;
     using RpcServer = dds::RpcServer<S>;
     static_assert(!S::kByRole || H::kDispatch != Dispatch::kInline,
@@ -124,7 +124,8 @@ H* Services::Register(Args&&... args) {
             [h, index, metrics](const auto& req, auto* rep) {
               Counted(h, metrics, index, req, rep);
             },
-            threads, std::move(admission), mode == RpcServer::Mode::kWorker ? budget : nullptr));
+            threads, std::move(admission), mode == RpcServer::Mode::kWorker ? budget : nullptr,
+            mode == RpcServer::Mode::kWorker ? worker_nice : 0));
     if constexpr (H::kDispatch != Dispatch::kPlanner) {
       return Endpoint(std::move(server));
     } else {
@@ -145,11 +146,12 @@ H* Services::Register(Args&&... args) {
 
 StatusOr<std::vector<Services::Endpoint>> Services::Serve(dds_entity_t participant,
                                                           size_t planner_threads, bool by_role,
-                                                          dds::RequestBudget* budget) {
+                                                          dds::RequestBudget* budget,
+                                                          int worker_nice) {
   std::vector<Endpoint> endpoints;
   endpoints.reserve(servers_.size());
   for (const auto& serve : servers_) {
-    auto endpoint = serve(participant, planner_threads, by_role, budget);
+    auto endpoint = serve(participant, planner_threads, by_role, budget, worker_nice);
     if (!endpoint.ok()) {
       while (!endpoints.empty()) endpoints.pop_back();  // the latest first, as Server::Stop
       return endpoint.status();

@@ -77,9 +77,11 @@ class Services {
   /// secured server): the library and terrain services take requests from the client role
   /// partitions only and check each against its sender's role (roles.h). `budget` (null: no
   /// bound; else it must outlive the endpoints) bounds the request bytes every service but
-  /// the policy queries holds at once (dds::RpcServer).
+  /// the policy queries holds at once (dds::RpcServer). `worker_nice`: every service but the
+  /// policy queries runs its threads that much nicer (dds::RpcServer's worker_nice).
   StatusOr<std::vector<Endpoint>> Serve(dds_entity_t participant, size_t planner_threads,
-                                        bool by_role = false, dds::RequestBudget* budget = nullptr);
+                                        bool by_role = false, dds::RequestBudget* budget = nullptr,
+                                        int worker_nice = 0);
 
   /// The server's bound on requests in flight, reported in metrics(); it must outlive this
   /// object (Serve takes it too).
@@ -117,7 +119,8 @@ class Services {
   TransferJobs transfer_jobs_;
   TerrainObservers terrain_observers_;
   std::vector<std::shared_ptr<void>> handlers_;  // in registration order
-  std::vector<std::function<StatusOr<Endpoint>(dds_entity_t, size_t, bool, dds::RequestBudget*)>>
+  std::vector<
+      std::function<StatusOr<Endpoint>(dds_entity_t, size_t, bool, dds::RequestBudget*, int)>>
       servers_;  // same
   PolicyHandler* policy_ = nullptr;
   StatusHandler* status_ = nullptr;

@@ -399,6 +399,7 @@ int RunLoadCase(const Common& common, const faults::LoadOptions& options) {
                r->first_error.empty() ? "" : "; first error: ", r->first_error.c_str());
   if (common.as_json) {
     trajlib::client::PrintJson({{"case", "load"},
+                                {"server_args", options.server_args},
                                 {"robots", r->robots},
                                 {"robots_reported", r->robots_reported},
                                 {"hz", options.hz},
@@ -610,6 +611,10 @@ int main(int argc, char** argv) {
                    "a query's deadline (s): a later reply counts as lost")
       ->capture_default_str()
       ->check(CLI::Range(0.001, 10.0));
+  load_app
+      ->add_option("--server-arg", load.server_args,
+                   "a trajlib-server option for the run, e.g. --server-arg=--worker-nice=10")
+      ->allow_extra_args(false);
 
   faults::FloodOptions flood;
   CLI::App* flood_app = app.add_subcommand(

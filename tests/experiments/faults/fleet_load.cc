@@ -17,7 +17,7 @@ namespace trajlib::faults {
 
 StatusOr<LoadResult> RunLoad(const std::string& dir, uint32_t domain, const std::string& board_json,
                              const LoadOptions& options) {
-  ServerChild server(dir + "/store.db", domain, dir + "/server.log");
+  ServerChild server(dir + "/store.db", domain, dir + "/server.log", options.server_args);
   TRAJLIB_RETURN_IF_ERROR(server.Start().status());
   TRAJLIB_ASSIGN_OR_RETURN(std::unique_ptr<client::Client> setup,
                            server.Connect(std::chrono::seconds(30)));

@@ -18,6 +18,7 @@ struct LoadOptions {
   double minutes = 10;
   double policy_deadline_s = 0.05;  ///< a robot's deadline per query; later is lost
   double warmup_s = 20;             ///< robots connect before the first minute counts
+  std::vector<std::string> server_args;  ///< more trajlib-server options (--worker-nice N)
 };
 
 struct LoadMinute {

@@ -1,5 +1,8 @@
 // Tests of the request/reply layer over real Cyclone DDS, in one process on a private domain.
 #include <gtest/gtest.h>
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
@@ -348,6 +351,43 @@ TEST_F(RpcTest, ZeroWorkersIsAnError) {
       [](const trajlib_StatusRequest&, trajlib_StatusReply*) {}, 0);
   ASSERT_FALSE(server.ok());
   EXPECT_EQ(server.status().code(), StatusCode::kInvalidArgument);
+}
+
+// The handler threads run nicer by worker_nice than the thread that made the server; an
+// inline handler keeps DDS's thread as it is.
+TEST_F(RpcTest, WorkerThreadsRunAsMuchNicerAsAsked) {
+  auto nice_of_this_thread = [] {
+    return getpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)));
+  };
+  const int base = nice_of_this_thread();
+  ASSERT_LE(base, 14);
+  for (const size_t workers : {size_t{1}, size_t{2}}) {
+    SCOPED_TRACE(workers);
+    std::atomic<int> seen{-100};
+    auto server = RpcServer<StatusService>::Create(
+        server_participant_.get(), RpcServer<StatusService>::Mode::kWorker,
+        [&](const trajlib_StatusRequest&, trajlib_StatusReply* rep) {
+          seen = nice_of_this_thread();
+          SetReplyStatus(rep, Status::Ok());
+        },
+        workers, {}, nullptr, 5);
+    ASSERT_TRUE(server.ok()) << server.status().ToString();
+    auto client = RpcClient<StatusService>::Create(client_participant_.get());
+    ASSERT_TRUE(client.ok());
+    ASSERT_TRUE((*client)->WaitForServer(5s).ok());
+    Sample<trajlib_StatusRequest> req(&trajlib_StatusRequest_desc);
+    Sample<trajlib_StatusReply> rep(&trajlib_StatusReply_desc);
+    ASSERT_TRUE((*client)->Call(req.get(), rep.get()).ok());
+    EXPECT_EQ(seen.load(), base + 5);
+  }
+  EXPECT_EQ(nice_of_this_thread(), base);  // the caller's own priority is untouched
+  for (const int bad : {-1, 20}) {
+    auto refused = RpcServer<StatusService>::Create(
+        server_participant_.get(), RpcServer<StatusService>::Mode::kWorker,
+        [](const trajlib_StatusRequest&, trajlib_StatusReply*) {}, 1, {}, nullptr, bad);
+    ASSERT_FALSE(refused.ok());
+    EXPECT_EQ(refused.status().code(), StatusCode::kInvalidArgument);
+  }
 }
 
 TEST_F(RpcTest, HandlerExceptionBecomesInternalReply) {
