@@ -25,6 +25,8 @@ add_library(trajlib_dds STATIC
   server_match.h
   service_traits.h
   services.h
+  thread_priority.cc
+  thread_priority.h
 )
 # idlc's target is an INTERFACE library carrying the generated trajlib.c: linked PRIVATE so that
 # it is compiled once, here, and not again in every target that uses trajlib_dds.

@@ -95,8 +95,8 @@ class ReplyCache {
 /// and a request that `admit` refuses, given the role of its writer (RequestRole; empty when
 /// the writer has none), is answered with that Status and never handled nor cached. An empty
 /// `admit`: no check, the default partition. `refused` (may be empty) is told of each refusal,
-/// after its answer is written, on the server's worker thread under its lock (so it must be
-/// quick and must not call the server): the handler never sees these requests, so this is
+/// just before its answer is written, on the server's worker thread under its lock (so it must
+/// be quick and must not call the server): the handler never sees these requests, so this is
 /// where they can be counted.
 template <typename Request>
 struct Admission {
@@ -153,14 +153,14 @@ class RpcServer {
   /// `admission`: kWorker mode only (kInvalidArgument in kInline mode).
   /// `budget`: kWorker mode only (kInvalidArgument in kInline mode); null: no bound. It must
   /// outlive this server; several servers may share one.
-  /// `worker_nice`: kWorker mode: the worker thread and the handler threads raise their nice
-  /// value by this much (0..19; LowerThisThreadPriority), and so do the threads a handler
-  /// starts; kInline handlers run on DDS's threads, which keep theirs.
+  /// `worker_priority`: kWorker mode: the worker thread and the handler threads run at it
+  /// (LowerThisThreadPriority; nice 0..19, else kInvalidArgument), and so do the threads a
+  /// handler starts; kInline handlers run on DDS's threads, which keep theirs.
   static StatusOr<std::unique_ptr<RpcServer>> Create(dds_entity_t participant, Mode mode,
                                                      Handler handler, size_t workers = 1,
                                                      Admission<Request> admission = {},
                                                      RequestBudget* budget = nullptr,
-                                                     int worker_nice = 0);
+                                                     ThreadPriority worker_priority = {});
 
   /// Stops answering; returns when the requests in hand (if any) have been answered. Requests
   /// queued for the worker pool and not begun are dropped.
@@ -251,9 +251,9 @@ StatusOr<std::unique_ptr<RpcServer<S>>> RpcServer<S>::Create(dds_entity_t partic
                                                              Handler handler, size_t workers,
                                                              Admission<Request> admission,
                                                              RequestBudget* budget,
-                                                             int worker_nice) {
+                                                             ThreadPriority worker_priority) {
   if (workers == 0) return Status::InvalidArgument("an RpcServer needs at least one worker");
-  if (worker_nice < 0 || worker_nice > 19) {
+  if (!worker_priority.valid()) {
     return Status::InvalidArgument("an RpcServer's worker nice value is 0..19");
   }
   if (admission.admit && mode == Mode::kInline) {
@@ -322,14 +322,14 @@ StatusOr<std::unique_ptr<RpcServer<S>>> RpcServer<S>::Create(dds_entity_t partic
   // With a budget, the worker thread only takes requests; handler threads answer them.
   if (workers > 1 || budget != nullptr) {
     for (size_t k = 0; k < workers; ++k) {
-      s->pool_.emplace_back([srv = s.get(), worker_nice] {
-        LowerThisThreadPriority(worker_nice);
+      s->pool_.emplace_back([srv = s.get(), worker_priority] {
+        LowerThisThreadPriority(worker_priority);
         srv->PoolLoop();
       });
     }
   }
-  s->worker_ = std::thread([srv = s.get(), worker_nice] {
-    LowerThisThreadPriority(worker_nice);
+  s->worker_ = std::thread([srv = s.get(), worker_priority] {
+    LowerThisThreadPriority(worker_priority);
     srv->WorkerLoop();
   });
   return s;
@@ -457,8 +457,8 @@ bool RpcServer<S>::Refused(const Request& request, dds_instance_handle_t publica
   const Status verdict = admission_.admit(request, RequestRole(reader_.get(), publication));
   if (verdict.ok()) return false;
   std::lock_guard<std::mutex> lock(mutex_);
+  if (admission_.refused) admission_.refused(verdict);  // counted before the client can see it
   RefuseLocked(request, verdict);
-  if (admission_.refused) admission_.refused(verdict);
   return true;
 }
 

@@ -2,24 +2,24 @@
 // DDS threads that answer policy queries inline when both want the same few cores.
 #pragma once
 
-#include <sys/resource.h>
-#include <sys/syscall.h>
-#include <unistd.h>
-
-#include <cerrno>
-
 namespace trajlib::dds {
 
-/// Raises the calling thread's nice value by `increment` (0: nothing; Linux keeps a nice value
-/// per thread, and threads it starts later inherit it). Needs no privilege: a thread may always
-/// lower its own priority. Returns false when the kernel refused (the thread keeps its priority).
-inline bool LowerThisThreadPriority(int increment) {
-  if (increment <= 0) return true;
-  const auto tid = static_cast<id_t>(syscall(SYS_gettid));
-  errno = 0;
-  const int now = getpriority(PRIO_PROCESS, tid);
-  if (now == -1 && errno != 0) return false;
-  return setpriority(PRIO_PROCESS, tid, now + increment) == 0;
-}
+/// How a thread runs against the others of its process. Linux keeps both per thread, and the
+/// threads a thread starts later inherit them.
+struct ThreadPriority {
+  /// Raise the thread's nice value by this (0..19): under contention it gets a smaller share.
+  int nice = 0;
+  /// Linux's SCHED_IDLE class: the thread runs only when no thread of the normal class wants
+  /// the CPU, and a waking normal thread preempts it at once. A busy machine can starve it.
+  bool idle = false;
+
+  bool valid() const { return nice >= 0 && nice <= 19; }
+  bool lowered() const { return nice > 0 || idle; }
+};
+
+/// Applies `priority` to the calling thread (nothing for the default). Needs no privilege: a
+/// thread may always lower its own priority. Returns false when the kernel refused (the
+/// thread then keeps what it had: it only yields less).
+bool LowerThisThreadPriority(const ThreadPriority& priority);
 
 }  // namespace trajlib::dds

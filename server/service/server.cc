@@ -187,10 +187,10 @@ StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& options) {
   impl->budget = std::make_unique<dds::RequestBudget>(options.max_request_bytes_in_flight);
   impl->services->SetRequestBudget(impl->budget.get());
   const size_t loaded = impl->services->LoadAll();
-  TRAJLIB_ASSIGN_OR_RETURN(
-      impl->endpoints,
-      impl->services->Serve(impl->participant.get(), options.planner_threads,
-                            !options.security.empty(), impl->budget.get(), options.worker_nice));
+  TRAJLIB_ASSIGN_OR_RETURN(impl->endpoints,
+                           impl->services->Serve(impl->participant.get(), options.planner_threads,
+                                                 !options.security.empty(), impl->budget.get(),
+                                                 options.worker_priority));
   if (impl->metrics_http != nullptr) {
     const StatusHandler* status = &impl->services->status();
     impl->metrics_http->Serve([status] { return PrometheusText(status->Snapshot()); });

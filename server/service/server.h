@@ -6,6 +6,7 @@
 #include <memory>
 #include <string>
 
+#include "idl/dds/thread_priority.h"
 #include "idl/status.h"
 #include "server/service/services.h"
 
@@ -35,10 +36,15 @@ struct ServerOptions {
   /// at once with kResourceExhausted. Default: four requests of the wire's largest (64 MiB),
   /// one being handled and three waiting behind it.
   size_t max_request_bytes_in_flight = size_t{256} << 20;
-  /// How much nicer (0..19) than the process the threads of every service but the policy
-  /// queries run (dds::RpcServer's worker_nice): imports, growth, footstep plans and transfer
-  /// then give way to the DDS threads that answer the robots' queries inline.
-  int worker_nice = 0;
+  /// How the threads of every service but the policy queries, the status and the transfer
+  /// control run against the DDS threads that answer the robots' queries inline
+  /// (dds::RpcServer's worker_priority): nicer by `nice` (0..19), or in Linux's SCHED_IDLE
+  /// class (`idle`: only when the CPU has nothing else to do). The default, the process's own
+  /// priority, starves nothing. With a fleet on few cores `idle` keeps imports, growth, plans
+  /// and transfer out of the robots' way (tests/experiments/RESULTS.md, "Load"); the plans,
+  /// which stop at a time limit, then get less CPU within it and may come back shorter, and
+  /// a busy machine can hold every lowered service up.
+  dds::ThreadPriority worker_priority;
   /// How long Start listens for other servers on the domain before it goes on (kListenFor).
   std::chrono::milliseconds listen_for = kListenFor;
 

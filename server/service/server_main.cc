@@ -59,12 +59,16 @@ int main(int argc, char** argv) {
                  "requests on at once (default: one per core but one)")
       ->capture_default_str()
       ->check(CLI::Range(size_t{1}, size_t{64}));
-  app.add_option("--worker-nice", options.worker_nice,
+  app.add_option("--worker-nice", options.worker_priority.nice,
                  "how much nicer than the server's policy queries (answered on DDS's threads) "
-                 "its other services' threads run: imports, growth, plans and transfer give way "
-                 "to the robots when cores are short")
+                 "its other services' threads run (not status or transfer control): imports, "
+                 "growth, plans and transfer give way to the robots when cores are short, and "
+                 "time-limited plans get less CPU within their limit")
       ->capture_default_str()
       ->check(CLI::Range(0, 19));
+  app.add_flag("--worker-idle", options.worker_priority.idle,
+               "run those threads in Linux's SCHED_IDLE class: only when no other thread wants "
+               "the CPU (a fleet on few cores; a busy machine can starve them)");
   size_t max_request_mib = options.max_request_bytes_in_flight >> 20;
   app.add_option("--max-request-mib", max_request_mib,
                  "MiB of requests (imports, uploads, plans) the server holds at once, taken and "

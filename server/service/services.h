@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "idl/dds/request_budget.h"
+#include "idl/dds/thread_priority.h"
 #include "idl/status.h"
 #include "server/service/feedback_handler.h"
 #include "server/service/footstep_handler.h"
@@ -77,11 +78,12 @@ class Services {
   /// secured server): the library and terrain services take requests from the client role
   /// partitions only and check each against its sender's role (roles.h). `budget` (null: no
   /// bound; else it must outlive the endpoints) bounds the request bytes every service but
-  /// the policy queries holds at once (dds::RpcServer). `worker_nice`: every service but the
-  /// policy queries runs its threads that much nicer (dds::RpcServer's worker_nice).
+  /// the policy queries holds at once (dds::RpcServer). `worker_priority`: every service but
+  /// the policy queries, the status and the transfer control runs its threads at it
+  /// (dds::RpcServer's worker_priority).
   StatusOr<std::vector<Endpoint>> Serve(dds_entity_t participant, size_t planner_threads,
                                         bool by_role = false, dds::RequestBudget* budget = nullptr,
-                                        int worker_nice = 0);
+                                        dds::ThreadPriority worker_priority = {});
 
   /// The server's bound on requests in flight, reported in metrics(); it must outlive this
   /// object (Serve takes it too).
@@ -119,8 +121,8 @@ class Services {
   TransferJobs transfer_jobs_;
   TerrainObservers terrain_observers_;
   std::vector<std::shared_ptr<void>> handlers_;  // in registration order
-  std::vector<
-      std::function<StatusOr<Endpoint>(dds_entity_t, size_t, bool, dds::RequestBudget*, int)>>
+  std::vector<std::function<StatusOr<Endpoint>(dds_entity_t, size_t, bool, dds::RequestBudget*,
+                                               dds::ThreadPriority)>>
       servers_;  // same
   PolicyHandler* policy_ = nullptr;
   StatusHandler* status_ = nullptr;

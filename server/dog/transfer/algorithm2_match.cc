@@ -184,9 +184,10 @@ LocalSearch Algorithm2Matcher::Search(const PreparedStep& step, const Heightmap&
       continue;
     }
     if (p.feet.error > best->feet.error + kTie) continue;
+    double e = -1;  // p's feature error, once computed
     if (params.tie_by_feature) {
       if (best_feature < 0) best_feature = feature_error(*best);
-      const double e = feature_error(p);
+      e = feature_error(p);
       if (e < best_feature - params.feature_tie) {
         best = &p;
         best_feature = e;
@@ -196,7 +197,7 @@ LocalSearch Algorithm2Matcher::Search(const PreparedStep& step, const Heightmap&
     }
     if (away(p) < away(*best) - 1e-12) {
       best = &p;
-      best_feature = -1;
+      best_feature = e;
     }
   }
   if (!FootCheckPasses(best->feet, params.max_foot_change)) {

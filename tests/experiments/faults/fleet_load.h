@@ -16,9 +16,9 @@ struct LoadOptions {
   int robots = 64;
   double hz = 100;
   double minutes = 10;
-  double policy_deadline_s = 0.05;  ///< a robot's deadline per query; later is lost
-  double warmup_s = 20;             ///< robots connect before the first minute counts
-  std::vector<std::string> server_args;  ///< more trajlib-server options (--worker-nice N)
+  double policy_deadline_s = 0.05;       ///< a robot's deadline per query; later is lost
+  double warmup_s = 20;                  ///< robots connect before the first minute counts
+  std::vector<std::string> server_args;  ///< more trajlib-server options (--worker-nice=N)
 };
 
 struct LoadMinute {

@@ -1,5 +1,6 @@
 // Tests of the request/reply layer over real Cyclone DDS, in one process on a private domain.
 #include <gtest/gtest.h>
+#include <sched.h>
 #include <sys/resource.h>
 #include <sys/syscall.h>
 #include <unistd.h>
@@ -20,6 +21,7 @@
 #include "idl/dds/rpc_client.h"
 #include "idl/dds/rpc_server.h"
 #include "idl/dds/services.h"
+#include "idl/dds/thread_priority.h"
 #include "tests/support/dds_env.h"
 
 namespace trajlib::dds {
@@ -353,24 +355,27 @@ TEST_F(RpcTest, ZeroWorkersIsAnError) {
   EXPECT_EQ(server.status().code(), StatusCode::kInvalidArgument);
 }
 
-// The handler threads run nicer by worker_nice than the thread that made the server; an
-// inline handler keeps DDS's thread as it is.
-TEST_F(RpcTest, WorkerThreadsRunAsMuchNicerAsAsked) {
+// The handler threads run at worker_priority (nicer by its nice), the thread that made the
+// server as it was. (Not `idle` here: on a machine busy with other tests a SCHED_IDLE handler
+// might not run before the call's deadline; LowerThisThreadPriorityTest checks that part.)
+TEST_F(RpcTest, WorkerThreadsRunAtTheirPriority) {
   auto nice_of_this_thread = [] {
     return getpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)));
   };
   const int base = nice_of_this_thread();
-  ASSERT_LE(base, 14);
+  if (base > 14) GTEST_SKIP() << "running at nice " << base << ": no room for 5 more";
   for (const size_t workers : {size_t{1}, size_t{2}}) {
     SCOPED_TRACE(workers);
     std::atomic<int> seen{-100};
+    std::atomic<int> policy{-1};
     auto server = RpcServer<StatusService>::Create(
         server_participant_.get(), RpcServer<StatusService>::Mode::kWorker,
         [&](const trajlib_StatusRequest&, trajlib_StatusReply* rep) {
           seen = nice_of_this_thread();
+          policy = sched_getscheduler(0);
           SetReplyStatus(rep, Status::Ok());
         },
-        workers, {}, nullptr, 5);
+        workers, {}, nullptr, ThreadPriority{.nice = 5});
     ASSERT_TRUE(server.ok()) << server.status().ToString();
     auto client = RpcClient<StatusService>::Create(client_participant_.get());
     ASSERT_TRUE(client.ok());
@@ -379,15 +384,39 @@ TEST_F(RpcTest, WorkerThreadsRunAsMuchNicerAsAsked) {
     Sample<trajlib_StatusReply> rep(&trajlib_StatusReply_desc);
     ASSERT_TRUE((*client)->Call(req.get(), rep.get()).ok());
     EXPECT_EQ(seen.load(), base + 5);
+    EXPECT_EQ(policy.load(), SCHED_OTHER);
   }
+  EXPECT_EQ(sched_getscheduler(0), SCHED_OTHER);
   EXPECT_EQ(nice_of_this_thread(), base);  // the caller's own priority is untouched
   for (const int bad : {-1, 20}) {
     auto refused = RpcServer<StatusService>::Create(
         server_participant_.get(), RpcServer<StatusService>::Mode::kWorker,
-        [](const trajlib_StatusRequest&, trajlib_StatusReply*) {}, 1, {}, nullptr, bad);
+        [](const trajlib_StatusRequest&, trajlib_StatusReply*) {}, 1, {}, nullptr,
+        ThreadPriority{.nice = bad});
     ASSERT_FALSE(refused.ok());
     EXPECT_EQ(refused.status().code(), StatusCode::kInvalidArgument);
   }
+}
+
+// A thread put in SCHED_IDLE is there, with its nice value, and the thread that started it
+// is not.
+TEST(LowerThisThreadPriorityTest, IdleAndNicePerThread) {
+  const int base = getpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)));
+  if (base > 16) GTEST_SKIP() << "running at nice " << base << ": no room for 3 more";
+  int policy = -1, nice = -100;
+  bool ok = false;
+  std::thread t([&] {
+    ok = LowerThisThreadPriority(ThreadPriority{.nice = 3, .idle = true});
+    policy = sched_getscheduler(0);
+    nice = getpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)));
+  });
+  t.join();
+  EXPECT_TRUE(ok);
+  EXPECT_EQ(policy, SCHED_IDLE);
+  EXPECT_EQ(nice, base + 3);
+  EXPECT_EQ(sched_getscheduler(0), SCHED_OTHER);
+  EXPECT_TRUE(LowerThisThreadPriority(ThreadPriority{}));  // the default changes nothing
+  EXPECT_EQ(getpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid))), base);
 }
 
 TEST_F(RpcTest, HandlerExceptionBecomesInternalReply) {

@@ -62,7 +62,8 @@ TEST(Algorithm2MatchTest, WhenTheFeetTellNothingTheSearchGoesByClearance) {
   EXPECT_EQ(f.outcome, LocalSearch::Outcome::kClearanceFailed);
   EXPECT_FALSE(f.fallback);
   EXPECT_FALSE(f.match.has_value());
-  // With it, the pose of least foot error is already one whose terrain has no post in it.
+  // With it, the pose of least foot error is already one whose terrain (mostly) leaves the
+  // post out, and clear of it.
   Algorithm2Params by_feature = params;
   by_feature.tie_by_feature = true;
   const LocalSearch d = SearchAround(step, target, 0.6, 0.0, 0.0, 0.0, by_feature, {});
