@@ -81,20 +81,22 @@ class SecurityTest : public ::testing::Test {
     for (const auto& l : nlohmann::json::parse(r.out)) names.push_back(l["name"]);
     return names;
   }
-  // Policy queries the server has answered, errors included (its status, as an admin asks).
-  uint64_t PolicyQueries() {
+  // The server's status row, as an admin asks (null when the call fails).
+  nlohmann::json StatusRow() {
     const ProgramRun r = Cli(Pki("admin"), "--json status");
     EXPECT_EQ(r.code, 0) << r.err;
-    if (r.code != 0) return 0;
-    return nlohmann::json::parse(r.out).at(0).at("policy_queries").get<uint64_t>();
+    if (r.code != 0) return nullptr;
+    return nlohmann::json::parse(r.out).at(0);
   }
-  // Requests the server has answered with error `code` ("PERMISSION_DENIED"), as an admin asks.
+  // Policy queries the server has answered, errors included.
+  uint64_t PolicyQueries() {
+    const nlohmann::json s = StatusRow();
+    return s.is_null() ? 0 : s.at("policy_queries").get<uint64_t>();
+  }
+  // Requests the server has answered with error `code` ("PERMISSION_DENIED").
   uint64_t Errors(const std::string& code) {
-    const ProgramRun r = Cli(Pki("admin"), "--json status");
-    EXPECT_EQ(r.code, 0) << r.err;
-    if (r.code != 0) return 0;
-    const nlohmann::json errors = nlohmann::json::parse(r.out).at(0).at("metrics").at("errors");
-    return errors.value(code, uint64_t{0});
+    const nlohmann::json s = StatusRow();
+    return s.is_null() ? 0 : s.at("metrics").at("errors").value(code, uint64_t{0});
   }
 
   static TempDir* pki_;

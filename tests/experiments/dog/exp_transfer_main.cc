@@ -85,6 +85,13 @@ struct Options {
   double goal_beyond = 0.25;
 };
 
+/// The Algorithm 2 flags every run takes (--no-chain, --feature-ties); modification is set
+/// where it applies (--cases runs both with and without it).
+void SetAlgorithm2Flags(const Options& o, transfer::Algorithm2Params* p) {
+  p->chain = o.chain;
+  p->tie_by_feature = o.tie_by_feature;
+}
+
 /// Algorithm 1's or 2's options as the flags give them.
 transfer::TransferOptions TransferOptionsOf(const Options& o) {
   transfer::TransferOptions t;
@@ -92,8 +99,7 @@ transfer::TransferOptions TransferOptionsOf(const Options& o) {
   t.algorithm = o.algorithm;
   t.algorithm2.sampling = o.match;
   t.algorithm2.modify = o.modify_behaviours;
-  t.algorithm2.chain = o.chain;
-  t.algorithm2.tie_by_feature = o.tie_by_feature;
+  SetAlgorithm2Flags(o, &t.algorithm2);
   return t;
 }
 
@@ -141,8 +147,7 @@ Status RunCourse(Options o, const dog::Heightmap& terrain, const std::vector<Sou
   o.course.match = o.match;
   o.course.algorithm = o.algorithm;
   o.course.algorithm2.modify = o.modify_behaviours;
-  o.course.algorithm2.chain = o.chain;
-  o.course.algorithm2.tie_by_feature = o.tie_by_feature;
+  SetAlgorithm2Flags(o, &o.course.algorithm2);
   o.course.verbose = o.verbose;
   std::vector<trajlib::records::Trajectory> path;
   TRAJLIB_ASSIGN_OR_RETURN(
@@ -179,8 +184,7 @@ Status RunCases(const Options& o, const std::vector<trajlib::experiments::Transf
     opts.course.start_yaw = o.start[2];
   }
   opts.course.search = o.course.search;
-  opts.course.algorithm2.chain = o.chain;
-  opts.course.algorithm2.tie_by_feature = o.tie_by_feature;
+  SetAlgorithm2Flags(o, &opts.course.algorithm2);
   opts.course.gap_time_s = o.course.gap_time_s;
   opts.course.gap_improve_s = o.course.gap_improve_s;
   opts.course.threads = o.course.threads;

@@ -50,9 +50,21 @@ class RpcTest : public ::testing::Test {
     }
   }
 
+  /// One status call from a fresh client on the client participant, once it matched a server.
+  void CallStatus(trajlib_StatusReply* rep) {
+    auto client = RpcClient<StatusService>::Create(client_participant_.get());
+    ASSERT_TRUE(client.ok()) << client.status().ToString();
+    ASSERT_TRUE((*client)->WaitForServer(5s).ok());
+    Sample<trajlib_StatusRequest> req(&trajlib_StatusRequest_desc);
+    const Status s = (*client)->Call(req.get(), rep);
+    ASSERT_TRUE(s.ok()) << s.ToString();
+  }
+
   Entity server_participant_;
   Entity client_participant_;
 };
+
+int NiceOfThisThread() { return getpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid))); }
 
 TEST_F(RpcTest, CallGetsItsReply) {
   auto server = RpcServer<StatusService>::Create(
@@ -359,10 +371,7 @@ TEST_F(RpcTest, ZeroWorkersIsAnError) {
 // server as it was. (Not `idle` here: on a machine busy with other tests a SCHED_IDLE handler
 // might not run before the call's deadline; LowerThisThreadPriorityTest checks that part.)
 TEST_F(RpcTest, WorkerThreadsRunAtTheirPriority) {
-  auto nice_of_this_thread = [] {
-    return getpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)));
-  };
-  const int base = nice_of_this_thread();
+  const int base = NiceOfThisThread();
   if (base > 14) GTEST_SKIP() << "running at nice " << base << ": no room for 5 more";
   for (const size_t workers : {size_t{1}, size_t{2}}) {
     SCOPED_TRACE(workers);
@@ -371,23 +380,19 @@ TEST_F(RpcTest, WorkerThreadsRunAtTheirPriority) {
     auto server = RpcServer<StatusService>::Create(
         server_participant_.get(), RpcServer<StatusService>::Mode::kWorker,
         [&](const trajlib_StatusRequest&, trajlib_StatusReply* rep) {
-          seen = nice_of_this_thread();
+          seen = NiceOfThisThread();
           policy = sched_getscheduler(0);
           SetReplyStatus(rep, Status::Ok());
         },
         workers, {}, nullptr, ThreadPriority{.nice = 5});
     ASSERT_TRUE(server.ok()) << server.status().ToString();
-    auto client = RpcClient<StatusService>::Create(client_participant_.get());
-    ASSERT_TRUE(client.ok());
-    ASSERT_TRUE((*client)->WaitForServer(5s).ok());
-    Sample<trajlib_StatusRequest> req(&trajlib_StatusRequest_desc);
     Sample<trajlib_StatusReply> rep(&trajlib_StatusReply_desc);
-    ASSERT_TRUE((*client)->Call(req.get(), rep.get()).ok());
+    ASSERT_NO_FATAL_FAILURE(CallStatus(rep.get()));
     EXPECT_EQ(seen.load(), base + 5);
     EXPECT_EQ(policy.load(), SCHED_OTHER);
   }
   EXPECT_EQ(sched_getscheduler(0), SCHED_OTHER);
-  EXPECT_EQ(nice_of_this_thread(), base);  // the caller's own priority is untouched
+  EXPECT_EQ(NiceOfThisThread(), base);  // the caller's own priority is untouched
   for (const int bad : {-1, 20}) {
     auto refused = RpcServer<StatusService>::Create(
         server_participant_.get(), RpcServer<StatusService>::Mode::kWorker,
@@ -401,14 +406,14 @@ TEST_F(RpcTest, WorkerThreadsRunAtTheirPriority) {
 // A thread put in SCHED_IDLE is there, with its nice value, and the thread that started it
 // is not.
 TEST(LowerThisThreadPriorityTest, IdleAndNicePerThread) {
-  const int base = getpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)));
+  const int base = NiceOfThisThread();
   if (base > 16) GTEST_SKIP() << "running at nice " << base << ": no room for 3 more";
   int policy = -1, nice = -100;
   bool ok = false;
   std::thread t([&] {
     ok = LowerThisThreadPriority(ThreadPriority{.nice = 3, .idle = true});
     policy = sched_getscheduler(0);
-    nice = getpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)));
+    nice = NiceOfThisThread();
   });
   t.join();
   EXPECT_TRUE(ok);
@@ -416,7 +421,7 @@ TEST(LowerThisThreadPriorityTest, IdleAndNicePerThread) {
   EXPECT_EQ(nice, base + 3);
   EXPECT_EQ(sched_getscheduler(0), SCHED_OTHER);
   EXPECT_TRUE(LowerThisThreadPriority(ThreadPriority{}));  // the default changes nothing
-  EXPECT_EQ(getpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid))), base);
+  EXPECT_EQ(NiceOfThisThread(), base);
 }
 
 TEST_F(RpcTest, HandlerExceptionBecomesInternalReply) {
@@ -424,12 +429,8 @@ TEST_F(RpcTest, HandlerExceptionBecomesInternalReply) {
       server_participant_.get(), RpcServer<StatusService>::Mode::kInline,
       [](const trajlib_StatusRequest&, trajlib_StatusReply*) { throw std::runtime_error("boom"); });
   ASSERT_TRUE(server.ok());
-  auto client = RpcClient<StatusService>::Create(client_participant_.get());
-  ASSERT_TRUE(client.ok());
-  ASSERT_TRUE((*client)->WaitForServer(5s).ok());
-  Sample<trajlib_StatusRequest> req(&trajlib_StatusRequest_desc);
   Sample<trajlib_StatusReply> rep(&trajlib_StatusReply_desc);
-  ASSERT_TRUE((*client)->Call(req.get(), rep.get()).ok());
+  ASSERT_NO_FATAL_FAILURE(CallStatus(rep.get()));
   EXPECT_EQ(rep->status, static_cast<int32_t>(StatusCode::kInternal));
   EXPECT_NE(std::string(rep->error).find("boom"), std::string::npos);
 }
