@@ -44,6 +44,7 @@ find_package(nlohmann_json REQUIRED)
 find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)  # pictures (trajlib render)
+pkg_check_modules(PQXX REQUIRED IMPORTED_TARGET libpqxx)  # the PostgreSQL store (storage/)
 # The metrics endpoint (trajlib-server --metrics-port). Debian's libcpp-httplib-dev ships the
 # header with its implementation compiled into libcpp-httplib.so; its .pc file gives the
 # defines the library was built with, which the header's classes depend on.

@@ -20,7 +20,10 @@
 #include <utility>
 
 #include "storage/checksum.h"
+#include "storage/clock.h"
+#include "storage/sql_verify.h"
 #include "storage/sqlite_handles.h"
+#include "storage/sqlite_session.h"
 #include "storage/sqlite_store.h"
 #include "storage/store.h"
 
@@ -72,18 +75,6 @@ StatusOr<StmtPtr> Prepare(sqlite3* db, const char* sql, const std::string& conte
   StmtPtr stmt(raw);
   if (rc != SQLITE_OK) return SqliteError(db, rc, context + ": preparing \"" + sql + "\"");
   return stmt;
-}
-
-std::string_view Blob(sqlite3_stmt* stmt, int column) {
-  const auto* p = static_cast<const char*>(sqlite3_column_blob(stmt, column));
-  const int n = sqlite3_column_bytes(stmt, column);
-  return p == nullptr ? std::string_view() : std::string_view(p, static_cast<size_t>(n));
-}
-
-std::string Text(sqlite3_stmt* stmt, int column) {
-  const auto* p = reinterpret_cast<const char*>(sqlite3_column_text(stmt, column));
-  return p == nullptr ? std::string()
-                      : std::string(p, static_cast<size_t>(sqlite3_column_bytes(stmt, column)));
 }
 
 // Removes a file when destroyed unless released: the half-written copy of a failed backup.
@@ -144,8 +135,9 @@ Status Describe(const std::string& copy, records::BackupReport* report) {
 
 }  // namespace
 
-StatusOr<records::BackupReport> BackupSqliteFile(const std::string& store_path,
-                                                 const std::string& dest, bool replace) {
+StatusOr<records::BackupReport> WriteSqliteBackup(const std::string& dest, bool replace,
+                                                  const std::string& sqlite_store_path,
+                                                  const BackupWriter& write) {
   const auto started = std::chrono::steady_clock::now();
   const fs::path target(dest);
   if (dest.empty() || !target.is_absolute()) {
@@ -161,7 +153,9 @@ StatusOr<records::BackupReport> BackupSqliteFile(const std::string& store_path,
     return Status::Io("cannot write backup '" + dest + "': folder '" + folder.string() +
                       "' does not exist");
   }
-  TRAJLIB_RETURN_IF_ERROR(CheckNotTheStore(store_path, target));
+  if (!sqlite_store_path.empty()) {
+    TRAJLIB_RETURN_IF_ERROR(CheckNotTheStore(sqlite_store_path, target));
+  }
   const fs::file_status existing = fs::symlink_status(target, ec);
   if (fs::exists(existing)) {
     if (fs::is_directory(existing)) {
@@ -176,16 +170,7 @@ StatusOr<records::BackupReport> BackupSqliteFile(const std::string& store_path,
       dest + ".partial-" + std::to_string(::getpid()) + "-" + std::to_string(counter.fetch_add(1));
   RemoveUnlessReleased cleanup{partial};
   records::BackupReport report;
-  {
-    TRAJLIB_ASSIGN_OR_RETURN(DbPtr db, OpenReader(store_path));
-    TRAJLIB_ASSIGN_OR_RETURN(StmtPtr vacuum, Prepare(db.get(), "VACUUM INTO ?1", "backup"));
-    sqlite3_bind_text(vacuum.get(), 1, partial.c_str(), -1, SQLITE_TRANSIENT);
-    report.set_taken_unix_ms(NowUnixMs());
-    const int rc = sqlite3_step(vacuum.get());
-    if (rc != SQLITE_DONE) {
-      return SqliteError(db.get(), rc, "cannot write backup '" + dest + "'");
-    }
-  }
+  TRAJLIB_RETURN_IF_ERROR(write(partial, &report));
   TRAJLIB_RETURN_IF_ERROR(SyncPath(partial, false));
   TRAJLIB_RETURN_IF_ERROR(Describe(partial, &report));
   if (replace) {
@@ -211,238 +196,60 @@ StatusOr<records::BackupReport> BackupSqliteFile(const std::string& store_path,
   return report;
 }
 
-namespace {
-
-// One pass over every record, inside one read transaction of `db`.
-class Verifier {
- public:
-  Verifier(sqlite3* db, records::VerifyReport* report) : db_(db), report_(report) {}
-
-  void Run() {
-    QuickCheck();
-    Libraries();
-    Trajectories();
-    Observations();
-    Terrains();
-    Answers();
-    TransferBases();
-  }
-
- private:
-  records::StoreDamage* Damage(const char* kind, std::string message) {
-    records::StoreDamage* d = report_->add_damage();
-    d->set_kind(kind);
-    d->set_message(std::move(message));
-    return d;
-  }
-
-  // Steps `sql` and calls `row` per row; a table that cannot be read (a damaged page) is damage
-  // of the database, and the check goes on with the next table.
-  template <typename Row>
-  void ForEachRow(const char* sql, const char* table, Row&& row) {
-    auto stmt = Prepare(db_, sql, std::string("reading ") + table);
-    if (!stmt.ok()) {
-      Damage("database", stmt.status().message());
-      return;
-    }
-    while (true) {
-      const int rc = sqlite3_step(stmt->get());
-      if (rc == SQLITE_DONE) return;
-      if (rc != SQLITE_ROW) {
-        Damage("database", SqliteError(db_, rc, std::string("reading table ") + table).message());
-        return;
-      }
-      row(stmt->get());
-    }
-  }
-
-  void QuickCheck() {
-    ForEachRow("PRAGMA quick_check(100)", "quick_check", [&](sqlite3_stmt* s) {
-      const std::string line = Text(s, 0);
-      if (line != "ok") Damage("database", "PRAGMA quick_check: " + line);
-    });
-  }
-
-  void Libraries() {
-    ForEachRow("SELECT name, checksum, record FROM libraries ORDER BY name", "libraries",
-               [&](sqlite3_stmt* s) {
-                 report_->set_libraries(report_->libraries() + 1);
-                 const std::string name = Text(s, 0);
-                 const std::string context = "library '" + name + "'";
-                 const std::string_view blob = Blob(s, 2);
-                 std::string error;
-                 records::Library library;
-                 if (Checksum(blob) != sqlite3_column_int64(s, 1)) {
-                   error = context + ": library record checksum mismatch";
-                 } else if (!library.ParseFromArray(blob.data(), static_cast<int>(blob.size())) ||
-                            library.name() != name) {
-                   error = context + ": library record does not parse";
-                 }
-                 if (!error.empty()) {
-                   Damage("library", std::move(error))->set_library(name);
-                   return;
-                 }
-                 libraries_.emplace(name, std::move(library));
-               });
-  }
-
-  void Trajectories() {
-    ForEachRow(
-        "SELECT library, id, pairs, checksum, record FROM trajectories ORDER BY library, id",
-        "trajectories", [&](sqlite3_stmt* s) {
-          report_->set_trajectories(report_->trajectories() + 1);
-          const std::string library = Text(s, 0);
-          const auto id = static_cast<uint64_t>(sqlite3_column_int64(s, 1));
-          const std::string context = "library '" + library + "' trajectory " + std::to_string(id);
-          const std::string_view blob = Blob(s, 4);
-          std::string error;
-          records::Trajectory t;
-          if (Checksum(blob) != sqlite3_column_int64(s, 3)) {
-            error = context + ": checksum mismatch";
-          } else if (!t.ParseFromArray(blob.data(), static_cast<int>(blob.size())) ||
-                     t.id() != id) {
-            error = context + ": does not parse";
-          } else if (const auto it = libraries_.find(library); it != libraries_.end()) {
-            const Status valid =
-                ValidateTrajectory(t, it->second.state_dim(), it->second.action_dim());
-            const uint64_t segments = t.state_dim() == 0 ? 0 : t.states_size() / t.state_dim();
-            if (!valid.ok()) {
-              error = context + ": stored record is invalid: " + valid.message();
-            } else if (static_cast<int64_t>(segments) != sqlite3_column_int64(s, 2)) {
-              error = context + ": holds " + std::to_string(segments) + " pairs, its row says " +
-                      std::to_string(sqlite3_column_int64(s, 2));
-            }
-          }
-          if (!error.empty()) {
-            records::StoreDamage* d = Damage("trajectory", std::move(error));
-            d->set_library(library);
-            d->set_trajectory(id);
-          }
-        });
-  }
-
-  void Observations() {
-    ForEachRow(
-        "SELECT library, id, count, checksum, record FROM observations ORDER BY library, id",
-        "observations", [&](sqlite3_stmt* s) {
-          report_->set_observation_batches(report_->observation_batches() + 1);
-          const std::string library = Text(s, 0);
-          const auto id = static_cast<uint64_t>(sqlite3_column_int64(s, 1));
-          const std::string context =
-              "library '" + library + "' observation batch " + std::to_string(id);
-          const std::string_view blob = Blob(s, 4);
-          std::string error;
-          records::ObservationBatch batch;
-          if (Checksum(blob) != sqlite3_column_int64(s, 3)) {
-            error = context + ": checksum mismatch";
-          } else if (!batch.ParseFromArray(blob.data(), static_cast<int>(blob.size())) ||
-                     batch.width() == 0 || batch.values_size() % batch.width() != 0 ||
-                     static_cast<int64_t>(batch.values_size() / batch.width()) !=
-                         sqlite3_column_int64(s, 2)) {
-            error = context + ": does not parse";
-          } else if (const auto it = libraries_.find(library);
-                     it != libraries_.end() && ObservationWidth(it->second) != batch.width()) {
-            error = context + ": observations of " + std::to_string(batch.width()) +
-                    " numbers, the library's have " + std::to_string(ObservationWidth(it->second));
-          }
-          if (!error.empty()) {
-            records::StoreDamage* d = Damage("observations", std::move(error));
-            d->set_library(library);
-            d->set_trajectory(id);
-          }
-        });
-  }
-
-  void Terrains() {
-    ForEachRow(
-        "SELECT name, checksum, summary_checksum, summary, record FROM terrains ORDER BY name",
-        "terrains", [&](sqlite3_stmt* s) {
-          report_->set_terrains(report_->terrains() + 1);
-          const std::string name = Text(s, 0);
-          const std::string context = "terrain '" + name + "'";
-          const std::string_view summary = Blob(s, 3);
-          const std::string_view blob = Blob(s, 4);
-          std::string error;
-          records::TerrainSummary parsed_summary;
-          records::Terrain terrain;
-          if (Checksum(summary) != sqlite3_column_int64(s, 2)) {
-            error = context + ": summary checksum mismatch";
-          } else if (!parsed_summary.ParseFromArray(summary.data(),
-                                                    static_cast<int>(summary.size())) ||
-                     parsed_summary.name() != name) {
-            error = context + ": summary does not parse";
-          } else if (Checksum(blob) != sqlite3_column_int64(s, 1)) {
-            error = context + ": checksum mismatch";
-          } else if (!terrain.ParseFromArray(blob.data(), static_cast<int>(blob.size())) ||
-                     terrain.name() != name) {
-            error = context + ": does not parse";
-          } else if (const Status valid = ValidateTerrain(terrain); !valid.ok()) {
-            error = context + ": stored record is invalid: " + valid.message();
-          }
-          if (!error.empty()) Damage("terrain", std::move(error))->set_name(name);
-        });
-  }
-
-  void Answers() {
-    ForEachRow(
-        "SELECT client, request, checksum, record FROM answers", "answers", [&](sqlite3_stmt* s) {
-          report_->set_answers(report_->answers() + 1);
-          const std::string_view blob = Blob(s, 3);
-          records::MutationAnswer answer;
-          if (Checksum(blob) != sqlite3_column_int64(s, 2) ||
-              !answer.ParseFromArray(blob.data(), static_cast<int>(blob.size()))) {
-            Damage("answer", "the recorded answer to request " +
-                                 std::to_string(static_cast<uint64_t>(sqlite3_column_int64(s, 1))) +
-                                 " of client " +
-                                 std::to_string(static_cast<uint64_t>(sqlite3_column_int64(s, 0))) +
-                                 " is damaged");
-          }
-        });
-  }
-
-  void TransferBases() {
-    ForEachRow("SELECT name, checksum, record FROM transfer_bases ORDER BY name", "transfer_bases",
-               [&](sqlite3_stmt* s) {
-                 report_->set_transfer_bases(report_->transfer_bases() + 1);
-                 const std::string name = Text(s, 0);
-                 const std::string context = "transfer basis '" + name + "'";
-                 const std::string_view blob = Blob(s, 2);
-                 std::string error;
-                 records::TransferBasis basis;
-                 if (Checksum(blob) != sqlite3_column_int64(s, 1)) {
-                   error = context + ": checksum mismatch";
-                 } else if (!basis.ParseFromArray(blob.data(), static_cast<int>(blob.size())) ||
-                            basis.name() != name) {
-                   error = context + ": does not parse";
-                 } else if (const Status valid = ValidateTransferBasis(basis); !valid.ok()) {
-                   error = context + ": stored record is invalid: " + valid.message();
-                 }
-                 if (!error.empty()) Damage("transfer_basis", std::move(error))->set_name(name);
-               });
-  }
-
-  sqlite3* db_;
-  records::VerifyReport* report_;
-  std::map<std::string, records::Library> libraries_;  // the readable ones, by name
-};
-
-}  // namespace
+StatusOr<records::BackupReport> BackupSqliteFile(const std::string& store_path,
+                                                 const std::string& dest, bool replace) {
+  return WriteSqliteBackup(
+      dest, replace, store_path,
+      [&](const std::string& partial, records::BackupReport* report) -> Status {
+        TRAJLIB_ASSIGN_OR_RETURN(DbPtr db, OpenReader(store_path));
+        TRAJLIB_ASSIGN_OR_RETURN(StmtPtr vacuum, Prepare(db.get(), "VACUUM INTO ?1", "backup"));
+        sqlite3_bind_text(vacuum.get(), 1, partial.c_str(), -1, SQLITE_TRANSIENT);
+        report->set_taken_unix_ms(NowUnixMs());
+        const int rc = sqlite3_step(vacuum.get());
+        if (rc != SQLITE_DONE) {
+          return SqliteError(db.get(), rc, "cannot write backup '" + dest + "'");
+        }
+        return Status::Ok();
+      });
+}
 
 StatusOr<records::VerifyReport> VerifySqliteFile(const std::string& store_path) {
   TRAJLIB_ASSIGN_OR_RETURN(DbPtr db, OpenReader(store_path));
+  SqliteSession session(store_path, std::move(db));
   records::VerifyReport report;
-  report.set_store("sqlite:" + store_path);
+  report.set_store(session.Describe());
   // One read transaction: every table as of one committed version.
-  int rc = sqlite3_exec(db.get(), "BEGIN", nullptr, nullptr, nullptr);
-  if (rc == SQLITE_OK) {
-    // BEGIN is deferred: the snapshot is taken by the first read.
-    rc = sqlite3_exec(db.get(), "SELECT count(*) FROM sqlite_master", nullptr, nullptr, nullptr);
+  TRAJLIB_RETURN_IF_ERROR(session.Begin(false));
+  // BEGIN is deferred: the snapshot is taken by the first read.
+  if (const Status read = session.Run("SELECT count(*) FROM sqlite_master"); !read.ok()) {
+    return Status(read.code(),
+                  report.store() + ": cannot read the file as a database: " + read.message());
   }
-  if (rc != SQLITE_OK) {
-    return SqliteError(db.get(), rc, report.store() + ": cannot read the file as a database");
+  // The database's own check first; then every record.
+  StatusOr<Query> check = session.Prepare("PRAGMA quick_check(100)");
+  if (!check.ok()) {
+    records::StoreDamage* d = report.add_damage();
+    d->set_kind("database");
+    d->set_message(check.status().message());
+  } else {
+    while (true) {
+      StatusOr<bool> row = check->Step("PRAGMA quick_check");
+      if (!row.ok()) {
+        records::StoreDamage* d = report.add_damage();
+        d->set_kind("database");
+        d->set_message(row.status().message());
+        break;
+      }
+      if (!*row) break;
+      if (check->Text(0) != "ok") {
+        records::StoreDamage* d = report.add_damage();
+        d->set_kind("database");
+        d->set_message("PRAGMA quick_check: " + std::string(check->Text(0)));
+      }
+    }
   }
-  Verifier(db.get(), &report).Run();
-  (void)sqlite3_exec(db.get(), "COMMIT", nullptr, nullptr, nullptr);
+  VerifyRecords(session, &report);
+  session.RollbackQuietly();  // read only: nothing to commit
   return report;
 }
 

@@ -1,12 +1,10 @@
-// Owning handles of SQLite connections and statements, and the clock the store stamps records
-// with; shared by the store (sqlite_store.cc) and its backup and verification (sqlite_check.cc).
+// Owning handles of SQLite connections and statements; shared by the store (sqlite_store.cc)
+// and its backup and verification (sqlite_check.cc).
 // Internal to trajlib_storage.
 #pragma once
 
 #include <sqlite3.h>
 
-#include <chrono>
-#include <cstdint>
 #include <memory>
 
 namespace trajlib::storage {
@@ -22,12 +20,5 @@ struct StmtFinalizer {
   void operator()(sqlite3_stmt* stmt) const { sqlite3_finalize(stmt); }
 };
 using StmtPtr = std::unique_ptr<sqlite3_stmt, StmtFinalizer>;
-
-/// Wall-clock time, ms since the Unix epoch.
-inline int64_t NowUnixMs() {
-  using std::chrono::duration_cast;
-  using std::chrono::milliseconds;
-  return duration_cast<milliseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
-}
 
 }  // namespace trajlib::storage

@@ -19,10 +19,6 @@ using nlohmann::json;
 // Walls measured off physical boards end exactly on the edge; rounding may put them a hair
 // outside.
 constexpr double kOnBoardTolerance = 1e-9;
-// The reachability check builds a 2 mm grid over the board; beyond this side length its memory
-// and time stop being negligible, and no tilt maze is that large.
-constexpr double kMaxBoardSide = 5.0;
-
 // "%g" is enough to recognise a value in a message; the files hold the exact ones.
 std::string Num(double v) {
   char buf[32];

@@ -64,6 +64,12 @@ struct Layout {
 /// "brio.json: walls[3][2] is not a number", "start (0.01, 0.5) is off the board".
 StatusOr<Layout> ParseLayout(std::string_view json_text, std::string_view source);
 
+/// The longest board side ValidateLayout accepts (m): four times the BRIO board's. Its
+/// reachability check builds a 2 mm grid over the board, so this bounds what a board from
+/// anyone costs to check: at most 500 x 500 cells, about 0.1 s (a 5 m side took 2 s, 37 s
+/// under the sanitizers). No tilt maze is that large.
+inline constexpr double kMaxBoardSide = 1.0;
+
 /// The checks of ParseLayout after the JSON has been read (finite numbers, sizes, positions,
 /// reachability), for layouts built in code. kInvalidArgument naming the field, after `source: `.
 Status ValidateLayout(const Layout& layout, std::string_view source);

@@ -20,7 +20,6 @@ constexpr double kGoalRadius = 0.008;  // as on the BRIO boards
 // few of its cells wide however small the marble.
 constexpr double kGridResolution = 0.002;
 constexpr int kMaxCount = 1000;
-constexpr double kMaxBoardSide = 5.0;  // ValidateLayout's limit
 constexpr int kAttemptsPerItem = 200;
 constexpr int kLayoutAttempts = 20;
 

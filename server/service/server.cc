@@ -21,6 +21,7 @@
 #include "idl/plural.h"
 #include "server/service/metrics_http.h"
 #include "server/service/metrics_text.h"
+#include "storage/postgres_store.h"
 #include "storage/sqlite_store.h"
 
 namespace trajlib::service {
@@ -37,6 +38,7 @@ struct Server::Impl {
   std::unique_ptr<MetricsHttpServer> metrics_http;  // --metrics-port; reads services
   bool stopped = false;
   int store_lock = -1;  // an exclusive flock(2) on the store file, held while the server lives
+  std::unique_ptr<storage::ExclusiveHold> store_hold;  // the same for a PostgreSQL store
   uint64_t server_id = 0;
   ~Impl() {
     if (store_lock >= 0) ::close(store_lock);
@@ -147,15 +149,24 @@ StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& options) {
     TRAJLIB_ASSIGN_OR_RETURN(impl->metrics_http, MetricsHttpServer::Bind(options.metrics_port));
   }
   std::error_code ec;
-  const bool existed = std::filesystem::exists(options.store_path, ec);
-  const bool fresh = !existed || std::filesystem::file_size(options.store_path, ec) == 0;
-  // The store first: a second server on the same file is refused at once, before it listens.
-  TRAJLIB_ASSIGN_OR_RETURN(impl->store, storage::OpenSqliteStore(options.store_path));
-  TRAJLIB_ASSIGN_OR_RETURN(impl->store_lock, LockStore(options.store_path));
+  const bool postgres = storage::IsPostgresUrl(options.store_path);
+  const bool existed = postgres || std::filesystem::exists(options.store_path, ec);
+  const bool fresh =
+      !postgres && (!existed || std::filesystem::file_size(options.store_path, ec) == 0);
+  // The store first: a second server on the same store is refused at once, before it listens.
+  if (postgres) {
+    TRAJLIB_ASSIGN_OR_RETURN(impl->store, storage::OpenPostgresStore(options.store_path));
+    TRAJLIB_ASSIGN_OR_RETURN(impl->store_hold, storage::HoldPostgresStore(options.store_path));
+  } else {
+    TRAJLIB_ASSIGN_OR_RETURN(impl->store, storage::OpenSqliteStore(options.store_path));
+    TRAJLIB_ASSIGN_OR_RETURN(impl->store_lock, LockStore(options.store_path));
+  }
   TRAJLIB_ASSIGN_OR_RETURN(impl->participant, dds::CreateParticipant(options.domain));
   dds::ServerInfo self = dds::ThisProcess();
   self.id = dds::RandomClientId();
-  self.store = std::filesystem::absolute(options.store_path, ec).lexically_normal().string();
+  self.store = postgres
+                   ? impl->store->Describe()
+                   : std::filesystem::absolute(options.store_path, ec).lexically_normal().string();
   self.version = kServerVersion;
   self.shared_store = options.shared_store;
   if (const Status claimed =
@@ -217,6 +228,7 @@ void Server::Stop() {
   impl_->directory.reset();
   impl_->participant.Reset();
   impl_->store.reset();
+  impl_->store_hold.reset();
   if (impl_->store_lock >= 0) {
     ::close(impl_->store_lock);
     impl_->store_lock = -1;

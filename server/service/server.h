@@ -13,6 +13,8 @@
 namespace trajlib::service {
 
 struct ServerOptions {
+  /// A SQLite store file, or a PostgreSQL connection URL (storage::IsPostgresUrl; the server
+  /// holds it alone, storage::HoldPostgresStore).
   std::string store_path = "var/trajlib.db";
   uint32_t domain = 0;
   HandlerOptions handlers;

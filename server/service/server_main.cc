@@ -40,7 +40,9 @@ int main(int argc, char** argv) {
       "                               journalctl -u trajlib-server: its log)\n"
       "SEE ALSO\n"
       "  trajlib --help; /usr/share/doc/trajlib/README.md");
-  app.add_option("--store", options.store_path, "SQLite store file (created when missing)")
+  app.add_option("--store", options.store_path,
+                 "SQLite store file (created when missing), or a PostgreSQL URL "
+                 "(postgresql://[user@]host/db or postgresql:///db?host=SOCKET_DIR)")
       ->capture_default_str();
   app.add_option("--domain", options.domain, "DDS domain id")->capture_default_str();
   app.add_flag("--shared-store", options.shared_store,

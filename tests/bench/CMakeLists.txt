@@ -50,3 +50,6 @@ trajlib_bench(bench-udp-floor SOURCES bench_udp_floor.cc)
 
 # Transfer algorithm 2 with behaviour modification, with and without the swept-volume cache.
 trajlib_bench(bench-alg2-cache SOURCES bench_alg2_cache.cc LIBS trajlib_dog_transfer)
+
+# The two Store backends side by side: durable commits, import and load of a large library.
+trajlib_bench(bench-store SOURCES bench_store.cc LIBS trajlib_storage PkgConfig::PQXX)

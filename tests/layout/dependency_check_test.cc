@@ -59,6 +59,7 @@ const std::vector<External>& Externals() {
       {"CycloneDDS", {"CycloneDDS::ddsc"}, {"dds/"}},
       {"protobuf", {"protobuf::libprotobuf", "protobuf::protoc"}, {"google/protobuf/"}},
       {"SQLite", {"SQLite::SQLite3"}, {"sqlite3.h"}},
+      {"libpqxx", {"PkgConfig::PQXX"}, {"pqxx/", "libpq-fe.h"}},
       {"Eigen", {"Eigen3::Eigen"}, {"Eigen/"}},
       {"nanoflann", {"nanoflann::nanoflann"}, {"nanoflann.hpp"}},
       // ${OMPL_LIBRARIES}: OMPL and the Boost and ODE libraries it is linked with.

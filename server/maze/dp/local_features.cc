@@ -71,7 +71,7 @@ LocalFeatures::LocalFeatures(const Layout& layout, const FeatureParams& params)
     : layout_(layout),
       walls_(layout.AllWalls()),
       params_(params),
-      // A valid layout's board (at most 5 m a side) always fits a 2 mm grid.
+      // A valid layout's board (at most kMaxBoardSide, 1 m, a side) always fits a 2 mm grid.
       cspace_(std::make_unique<CSpaceGrid>(CSpaceGrid::Create(layout, 0.002).value())) {}
 
 int LocalFeatures::dim() const { return FeatureDimension(params_.description); }

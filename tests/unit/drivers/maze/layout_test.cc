@@ -305,7 +305,7 @@ TEST(LayoutTest, SizesMustBePositive) {
   ExpectError(j, "goal.radius must be positive, not 0");
   j = BaseLayout();
   j["board"]["width"] = 6.0;
-  ExpectError(j, "board 6 x 0.1 m is larger than 5 m a side");
+  ExpectError(j, "board 6 x 0.1 m is larger than 1 m a side");
 }
 
 TEST(LayoutTest, ZeroWallRadiusIsAllowed) {

@@ -1,0 +1,529 @@
+// The PostgreSQL Store: its session over libpqxx, its schema and opening (the SQL is SqlStore's).
+#include "storage/postgres_store.h"
+
+#include <sqlite3.h>
+
+#include <algorithm>
+#include <charconv>
+#include <cstdint>
+#include <cstdlib>
+#include <cstring>
+#include <exception>
+#include <iterator>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <pqxx/pqxx>
+#include <regex>
+#include <string>
+#include <string_view>
+#include <unordered_map>
+#include <utility>
+#include <vector>
+
+#include "storage/clock.h"
+#include "storage/sql_copy.h"
+#include "storage/sql_session.h"
+#include "storage/sql_store.h"
+#include "storage/sql_verify.h"
+#include "storage/sqlite_check.h"
+#include "storage/sqlite_handles.h"
+#include "storage/sqlite_session.h"
+#include "storage/sqlite_store.h"
+
+namespace trajlib::storage {
+namespace {
+
+// The schema's migrations (Migration), version for version SQLite's: kMigrations[i] takes
+// trajlib_schema.version from i to i + 1. Integers are BIGINT (the store's are 64-bit), blobs
+// BYTEA, names sort bytewise.
+constexpr Migration kMigrations[] = {
+    {"create libraries and trajectories", R"sql(
+CREATE TABLE libraries (
+  name TEXT COLLATE "C" PRIMARY KEY NOT NULL,
+  version BIGINT NOT NULL,
+  checksum BIGINT NOT NULL,   -- FNV-1a 64 of record, as a signed integer
+  record BYTEA NOT NULL,      -- records::Library; its version field is this row's version
+  next_trajectory_id BIGINT NOT NULL
+);
+CREATE TABLE trajectories (
+  library TEXT COLLATE "C" NOT NULL REFERENCES libraries(name) ON DELETE CASCADE,
+  id BIGINT NOT NULL,
+  pairs BIGINT NOT NULL,
+  checksum BIGINT NOT NULL,
+  record BYTEA NOT NULL,      -- records::Trajectory
+  PRIMARY KEY (library, id)
+);
+)sql"},
+    {"create observations", R"sql(
+CREATE TABLE observations (
+  library TEXT COLLATE "C" NOT NULL REFERENCES libraries(name) ON DELETE CASCADE,
+  id BIGINT NOT NULL,         -- 1, 2, ... per library, in the order recorded
+  count BIGINT NOT NULL,      -- observations in the batch
+  checksum BIGINT NOT NULL,
+  record BYTEA NOT NULL,      -- records::ObservationBatch
+  PRIMARY KEY (library, id)
+);
+)sql"},
+    {"create terrains", R"sql(
+-- Listing reads every column but record; PostgreSQL keeps large values out of line (TOAST), so
+-- it never reads the heights.
+CREATE TABLE terrains (
+  name TEXT COLLATE "C" PRIMARY KEY NOT NULL,
+  checksum BIGINT NOT NULL,
+  nx BIGINT NOT NULL,
+  ny BIGINT NOT NULL,
+  min_height DOUBLE PRECISION NOT NULL,
+  max_height DOUBLE PRECISION NOT NULL,
+  summary_checksum BIGINT NOT NULL,
+  summary BYTEA NOT NULL,             -- records::TerrainSummary, error empty
+  record_bytes BIGINT NOT NULL,       -- size of record as written, checked by listings
+  record BYTEA NOT NULL               -- records::Terrain
+);
+)sql"},
+    {"create the request journal", R"sql(
+CREATE TABLE answers (
+  client BIGINT NOT NULL,             -- the wire's client_id, as a signed integer
+  request BIGINT NOT NULL,            -- its request_id, likewise
+  applied_unix_ms BIGINT NOT NULL,
+  checksum BIGINT NOT NULL,
+  record BYTEA NOT NULL,              -- records::MutationAnswer
+  PRIMARY KEY (client, request)
+);
+CREATE INDEX answers_by_age ON answers (applied_unix_ms);
+)sql"},
+    {"create transfer bases", R"sql(
+CREATE TABLE transfer_bases (
+  name TEXT COLLATE "C" PRIMARY KEY NOT NULL,
+  version BIGINT NOT NULL,
+  checksum BIGINT NOT NULL,
+  record BYTEA NOT NULL               -- records::TransferBasis
+);
+)sql"},
+};
+static_assert(std::size(kMigrations) == kPostgresSchemaVersion, "one migration per schema version");
+
+// Advisory locks are the database's, and a store is a schema of it (its search_path): each lock
+// is the pair (kind, hashtext(current_schema())), so that stores in other schemas of the same
+// database neither wait for nor refuse each other (two schemas whose names hash alike share
+// their locks: harmless for writers, who only wait; a server would be refused wrongly, about
+// once in 2^32 pairs of schemas).
+// The lock every write transaction holds ("trjw" in ASCII): one writer at a time on a store,
+// whichever connection, server or host it comes from.
+constexpr int32_t kWriteLock = 0x74726a77;
+// The lock a server holds on its store for its life ("trjs").
+constexpr int32_t kServerLock = 0x74726a73;
+
+// The SQL of an advisory lock function on lock `kind` of the current schema's store.
+std::string LockCall(const char* function, int32_t kind) {
+  return std::string("SELECT ") + function + "(" + std::to_string(kind) +
+         ", hashtext(current_schema()))";
+}
+
+// The URL without its password, for messages and logs.
+std::string Redact(const std::string& url) {
+  static const std::regex kUserPassword(R"(^(postgres(ql)?://[^:/@?]*):[^@/?]*@)");
+  static const std::regex kPasswordParameter(R"(([?&]password=)[^&]*)");
+  std::string out = std::regex_replace(url, kUserPassword, "$1:***@");
+  return std::regex_replace(out, kPasswordParameter, "$1***");
+}
+
+// PostgreSQL's SQLSTATE as the store's codes (Store's contract: a full disk is
+// kResourceExhausted, a held lock or a lost server kUnavailable).
+Status ErrorOf(const std::exception& e, const std::string& describe, std::string_view what) {
+  std::string message = e.what();
+  while (!message.empty() && (message.back() == '\n' || message.back() == ' ')) message.pop_back();
+  for (char& c : message) c = c == '\n' ? ' ' : c;  // one log line
+  const std::string context = describe + ": " + std::string(what) + ": ";
+  if (const auto* sql = dynamic_cast<const pqxx::sql_error*>(&e)) {
+    const std::string& state = sql->sqlstate();
+    if (state == "53100") {
+      return Status::ResourceExhausted(context + "the store's disk is full (" + message + ")");
+    }
+    if (state.rfind("53", 0) == 0 || state == "54000") {
+      return Status::ResourceExhausted(context + message);
+    }
+    // Lock timeout, statement timeout, serialization failure, deadlock, shutdown.
+    if (state == "55P03" || state == "57014" || state.rfind("40", 0) == 0 ||
+        state.rfind("57P", 0) == 0 || state.rfind("08", 0) == 0) {
+      return Status::Unavailable(context + message);
+    }
+    if (state == "25006") return Status::FailedPrecondition(context + message);
+    return Status::Internal(context + message + " (SQLSTATE " + state + ")");
+  }
+  if (dynamic_cast<const pqxx::broken_connection*>(&e) != nullptr) {
+    return Status::Unavailable(context + "the connection to PostgreSQL is lost: " + message);
+  }
+  if (dynamic_cast<const std::bad_alloc*>(&e) != nullptr) {
+    return Status::ResourceExhausted(context + "out of memory");
+  }
+  return Status::Internal(context + message);
+}
+
+// `sql` with SQLite's ?N parameters written as PostgreSQL's $N (the store's statements have no
+// '?' elsewhere).
+std::string Dialect(const char* sql) {
+  std::string out;
+  for (const char* p = sql; *p != '\0'; ++p) out += *p == '?' ? '$' : *p;
+  return out;
+}
+
+void PutBigEndian(uint64_t v, std::string* out) {
+  out->resize(8);
+  for (int i = 7; i >= 0; --i) {
+    (*out)[static_cast<size_t>(i)] = static_cast<char>(v & 0xff);
+    v >>= 8;
+  }
+}
+
+class PostgresSession;
+
+// One execution of a prepared statement. Parameters travel in binary (int8 and float8 in
+// network order, text and bytea as bytes); the statement's context gives their types. Results
+// come as text: integers and doubles parsed, bytea decoded once per row and column read.
+class PostgresCursor final : public SqlCursor {
+ public:
+  PostgresCursor(PostgresSession* session, const std::string* name)
+      : session_(session), name_(name) {}
+
+  void Bind(int index, int64_t value) override {
+    PutBigEndian(static_cast<uint64_t>(value), Slot(index));
+  }
+  void BindDouble(int index, double value) override {
+    uint64_t bits = 0;
+    std::memcpy(&bits, &value, sizeof bits);
+    PutBigEndian(bits, Slot(index));
+  }
+  void BindText(int index, std::string_view text) override { Slot(index)->assign(text); }
+  void BindBlob(int index, std::string_view blob) override { Slot(index)->assign(blob); }
+
+  StatusOr<bool> Step(std::string_view what) override;
+
+  int64_t Int(int column) const override {
+    const pqxx::field f = Field(column);
+    int64_t v = 0;
+    const char* begin = f.c_str();
+    std::from_chars(begin, begin + f.size(), v);
+    return v;
+  }
+  double Double(int column) const override { return std::strtod(Field(column).c_str(), nullptr); }
+  std::string_view Text(int column) const override {
+    const pqxx::field f = Field(column);
+    return std::string_view(f.c_str(), f.size());
+  }
+  std::string_view Blob(int column) const override {
+    auto& decoded = decoded_[static_cast<size_t>(column)];
+    if (!decoded) decoded.emplace(Field(column));
+    return std::string_view(decoded->get(), decoded->size());
+  }
+
+ private:
+  std::string* Slot(int index) {
+    if (index > static_cast<int>(params_.size())) params_.resize(static_cast<size_t>(index));
+    return &params_[static_cast<size_t>(index - 1)];
+  }
+  pqxx::field Field(int column) const {
+    return result_[static_cast<pqxx::result::size_type>(row_)][column];
+  }
+
+  PostgresSession* session_;
+  const std::string* name_;
+  std::vector<std::string> params_;
+  bool ran_ = false;
+  pqxx::result result_;
+  long row_ = -1;
+  mutable std::vector<std::optional<pqxx::binarystring>> decoded_;
+};
+
+// The connection. SqlStore serialises its calls; the transactions are the store's own (BEGIN,
+// COMMIT, SAVEPOINT as statements), run through one long-lived nontransaction, which is
+// libpqxx's way of sending statements as they are.
+class PostgresSession final : public SqlSession {
+ public:
+  PostgresSession(std::unique_ptr<pqxx::connection> conn, std::string describe)
+      : describe_(std::move(describe)),
+        conn_(std::move(conn)),
+        work_(std::make_unique<pqxx::nontransaction>(*conn_)) {}
+  ~PostgresSession() override {
+    work_.reset();  // before the connection it runs on
+  }
+
+  StatusOr<Query> Prepare(const char* sql) override {
+    auto it = names_.find(sql);
+    if (it == names_.end()) {
+      std::string name = "trajlib_" + std::to_string(names_.size());
+      try {
+        conn_->prepare(name, Dialect(sql));
+      } catch (const std::exception& e) {
+        return ErrorOf(e, describe_, std::string("preparing \"") + sql + "\"");
+      }
+      it = names_.emplace(sql, std::move(name)).first;
+    }
+    return Query(std::make_unique<PostgresCursor>(this, &it->second));
+  }
+
+  Status Begin(bool write) override {
+    if (!write) return Run("BEGIN ISOLATION LEVEL REPEATABLE READ READ ONLY", "BEGIN");
+    TRAJLIB_RETURN_IF_ERROR(Run("BEGIN", "BEGIN"));
+    const Status locked =
+        Run(LockCall("pg_advisory_xact_lock", kWriteLock), "waiting for the store's write lock");
+    if (!locked.ok()) RollbackQuietly();
+    return locked;
+  }
+  Status Commit() override {
+    const Status s = Run("COMMIT", "COMMIT");
+    in_transaction_ = false;  // committed, or (on an error) rolled back by the server
+    return s;
+  }
+  void RollbackQuietly() override {
+    if (in_transaction_) (void)Run("ROLLBACK", "ROLLBACK");
+    in_transaction_ = false;
+  }
+  bool TransactionOpen() const override { return in_transaction_; }
+  std::string Describe() const override { return describe_; }
+
+  // Runs `sql` (no parameters; several statements allowed) for its effect.
+  Status Run(const std::string& sql, std::string_view what) {
+    try {
+      work_->exec(sql);
+    } catch (const std::exception& e) {
+      return ErrorOf(e, describe_, what);
+    }
+    if (sql.rfind("BEGIN", 0) == 0) in_transaction_ = true;
+    if (sql == "ROLLBACK") in_transaction_ = false;
+    return Status::Ok();
+  }
+
+  StatusOr<pqxx::result> Execute(const std::string& name, const std::vector<std::string>& params,
+                                 std::string_view what) {
+    try {
+      std::vector<pqxx::binarystring> binary;
+      binary.reserve(params.size());
+      for (const std::string& p : params) binary.emplace_back(p);
+      return work_->exec_prepared(name, pqxx::prepare::make_dynamic_params(binary));
+    } catch (const std::exception& e) {
+      return ErrorOf(e, describe_, what);
+    }
+  }
+
+ private:
+  const std::string describe_;
+  std::unique_ptr<pqxx::connection> conn_;
+  std::unique_ptr<pqxx::nontransaction> work_;
+  std::unordered_map<const char*, std::string> names_;
+  bool in_transaction_ = false;
+};
+
+StatusOr<bool> PostgresCursor::Step(std::string_view what) {
+  if (!ran_) {
+    ran_ = true;
+    TRAJLIB_ASSIGN_OR_RETURN(result_, session_->Execute(*name_, params_, what));
+    decoded_.assign(static_cast<size_t>(result_.columns()), std::nullopt);
+  }
+  ++row_;
+  for (auto& d : decoded_) d.reset();
+  return row_ < static_cast<long>(result_.size());
+}
+
+class PostgresStore final : public SqlStore {
+ public:
+  PostgresStore(std::unique_ptr<pqxx::connection> conn, std::string url, bool read_only)
+      : SqlStore(std::make_unique<PostgresSession>(std::move(conn), Redact(url)), read_only),
+        url_(std::move(url)) {}
+
+  // Creates or migrates the schema to kPostgresSchemaVersion.
+  Status Initialize();
+
+  StatusOr<records::BackupReport> Backup(const std::string& path, bool replace) override;
+  StatusOr<records::VerifyReport> Verify() override;
+  StatusOr<uint64_t> SizeBytes() const override;
+
+ private:
+  PostgresSession& pg() { return static_cast<PostgresSession&>(session()); }
+  // A read-only session on a connection of its own, in a read transaction (one snapshot).
+  StatusOr<std::unique_ptr<PostgresSession>> ReaderSession() const;
+  StatusOr<int64_t> SchemaVersion();
+
+  const std::string url_;
+  // SizeBytes is const and waits for no call of the store's: it asks on a connection of its own.
+  mutable std::mutex size_mu_;
+  mutable std::unique_ptr<pqxx::connection> size_conn_;
+};
+
+constexpr char kSchemaTableExists[] =
+    "SELECT count(*) FROM pg_tables WHERE schemaname = current_schema()"
+    " AND tablename = 'trajlib_schema'";
+constexpr char kCountTables[] =
+    "SELECT count(*) FROM pg_tables WHERE schemaname = current_schema()";
+constexpr char kSelectSchemaVersion[] = "SELECT version FROM trajlib_schema";
+
+StatusOr<int64_t> PostgresStore::SchemaVersion() {
+  TRAJLIB_ASSIGN_OR_RETURN(const int64_t has_schema,
+                           QueryInt(kSchemaTableExists, "reading the schema"));
+  if (has_schema == 0) {
+    TRAJLIB_ASSIGN_OR_RETURN(const int64_t tables, QueryInt(kCountTables, "listing tables"));
+    if (tables > 0) {
+      return Status::FailedPrecondition(
+          Describe() + ": a schema with " + std::to_string(tables) +
+          " tables but no trajlib_schema (another application's?); give the store a database or "
+          "schema of its own");
+    }
+    return int64_t{0};
+  }
+  return QueryInt(kSelectSchemaVersion, "reading the schema version");
+}
+
+Status PostgresStore::Initialize() {
+  std::lock_guard<std::recursive_mutex> lock(mu_);
+  // Read first (a read-only store must not write), then, when a migration is needed, again
+  // under the write lock: another server may have migrated in between.
+  TRAJLIB_ASSIGN_OR_RETURN(const int64_t seen,
+                           InTransaction(false, [&] { return SchemaVersion(); }));
+  if (seen > kPostgresSchemaVersion) {
+    return Status::FailedPrecondition(
+        Describe() + ": schema version " + std::to_string(seen) + " is newer than version " +
+        std::to_string(kPostgresSchemaVersion) + " of this trajlib; open it with a newer trajlib");
+  }
+  if (seen == kPostgresSchemaVersion) return Status::Ok();
+  if (read_only()) {
+    return Status::FailedPrecondition(
+        Describe() + ": schema version " + std::to_string(seen) + " needs migrating to " +
+        std::to_string(kPostgresSchemaVersion) + ", which a read-only store cannot do");
+  }
+  return InTransaction(true, [&]() -> Status {
+    TRAJLIB_ASSIGN_OR_RETURN(const int64_t version, SchemaVersion());
+    if (version > kPostgresSchemaVersion) {
+      return Status::FailedPrecondition(Describe() + ": schema version changed from " +
+                                        std::to_string(seen) + " to " + std::to_string(version) +
+                                        " while opening");
+    }
+    if (version == 0) {
+      TRAJLIB_RETURN_IF_ERROR(
+          pg().Run("CREATE TABLE trajlib_schema (version BIGINT NOT NULL); "
+                   "INSERT INTO trajlib_schema VALUES (0)",
+                   "creating the schema"));
+    }
+    for (auto v = static_cast<size_t>(version); v < std::size(kMigrations); ++v) {
+      TRAJLIB_RETURN_IF_ERROR(pg().Run(
+          kMigrations[v].sql, "migrating schema version " + std::to_string(v) + " to " +
+                                  std::to_string(v + 1) + " (" + kMigrations[v].description + ")"));
+    }
+    return pg().Run("UPDATE trajlib_schema SET version = " + std::to_string(kPostgresSchemaVersion),
+                    "setting the schema version");
+  });
+}
+
+StatusOr<std::unique_ptr<PostgresSession>> PostgresStore::ReaderSession() const {
+  try {
+    auto conn = std::make_unique<pqxx::connection>(url_);
+    pqxx::nontransaction(*conn).exec("SET default_transaction_read_only = on");
+    auto session = std::make_unique<PostgresSession>(std::move(conn), Describe());
+    TRAJLIB_RETURN_IF_ERROR(session->Begin(false));
+    return session;
+  } catch (const std::exception& e) {
+    return ErrorOf(e, Describe(), "cannot connect");
+  }
+}
+
+StatusOr<records::BackupReport> PostgresStore::Backup(const std::string& path, bool replace) {
+  // A SQLite store file that `trajlib-server --store FILE` serves as it is: written from one
+  // snapshot of a connection of its own, so the store's other calls and every server's writes
+  // go on meanwhile.
+  return WriteSqliteBackup(
+      path, replace, /*sqlite_store_path=*/"",
+      [&](const std::string& partial, records::BackupReport* report) -> Status {
+        TRAJLIB_ASSIGN_OR_RETURN(std::unique_ptr<PostgresSession> from, ReaderSession());
+        report->set_taken_unix_ms(NowUnixMs());
+        {
+          // The schema, made as any new SQLite store's is; then the rows, in one transaction.
+          TRAJLIB_ASSIGN_OR_RETURN(std::unique_ptr<Store> created, OpenSqliteStore(partial));
+        }
+        sqlite3* raw = nullptr;
+        const int rc = sqlite3_open_v2(partial.c_str(), &raw,
+                                       SQLITE_OPEN_READWRITE | SQLITE_OPEN_NOMUTEX, nullptr);
+        SqliteSession to(partial, DbPtr(raw));
+        if (rc != SQLITE_OK) return to.Error(rc, "cannot open the backup's copy");
+        TRAJLIB_RETURN_IF_ERROR(to.Begin(true));
+        TRAJLIB_RETURN_IF_ERROR(CopyRecords(*from, to));
+        TRAJLIB_RETURN_IF_ERROR(to.Commit());
+        // One file, like a SQLite backup (VACUUM INTO): no write-ahead log beside it.
+        return to.Run("PRAGMA journal_mode=DELETE");
+      });
+}
+
+StatusOr<records::VerifyReport> PostgresStore::Verify() {
+  TRAJLIB_ASSIGN_OR_RETURN(std::unique_ptr<PostgresSession> session, ReaderSession());
+  records::VerifyReport report;
+  report.set_store(Describe());
+  VerifyRecords(*session, &report);
+  return report;
+}
+
+StatusOr<uint64_t> PostgresStore::SizeBytes() const {
+  std::lock_guard<std::mutex> lock(size_mu_);
+  try {
+    if (!size_conn_) size_conn_ = std::make_unique<pqxx::connection>(url_);
+    pqxx::nontransaction w(*size_conn_);
+    const pqxx::row r = w.exec1(
+        "SELECT coalesce(sum(pg_total_relation_size(c.oid)), 0) FROM pg_class c"
+        " JOIN pg_namespace n ON n.oid = c.relnamespace"
+        " WHERE n.nspname = current_schema() AND c.relkind = 'r'");
+    return static_cast<uint64_t>(r[0].as<int64_t>());
+  } catch (const std::exception& e) {
+    size_conn_.reset();
+    return ErrorOf(e, Describe(), "telling its size");
+  }
+}
+
+// A connection holding the session-level advisory lock kServerLock.
+class PostgresHold final : public ExclusiveHold {
+ public:
+  explicit PostgresHold(std::unique_ptr<pqxx::connection> conn) : conn_(std::move(conn)) {}
+
+ private:
+  std::unique_ptr<pqxx::connection> conn_;
+};
+
+}  // namespace
+
+StatusOr<std::unique_ptr<ExclusiveHold>> HoldPostgresStore(const std::string& url) {
+  try {
+    auto conn = std::make_unique<pqxx::connection>(url);
+    pqxx::nontransaction w(*conn);
+    const pqxx::row r = w.exec1(LockCall("pg_try_advisory_lock", kServerLock));
+    if (!r[0].as<bool>()) {
+      return Status::FailedPrecondition("the store '" + Redact(url) +
+                                        "' is in use by another trajlib-server (one server per "
+                                        "store)");
+    }
+    return std::unique_ptr<ExclusiveHold>(std::make_unique<PostgresHold>(std::move(conn)));
+  } catch (const std::exception& e) {
+    return ErrorOf(e, Redact(url), "cannot hold the store");
+  }
+}
+
+bool IsPostgresUrl(std::string_view spec) {
+  return spec.rfind("postgresql://", 0) == 0 || spec.rfind("postgres://", 0) == 0;
+}
+
+StatusOr<std::unique_ptr<Store>> OpenPostgresStore(const std::string& url,
+                                                   const PostgresOptions& options) {
+  if (!IsPostgresUrl(url)) {
+    return Status::InvalidArgument("'" + Redact(url) +
+                                   "' is not a PostgreSQL URL (postgresql://...)");
+  }
+  std::unique_ptr<pqxx::connection> conn;
+  try {
+    conn = std::make_unique<pqxx::connection>(url);
+    pqxx::nontransaction setup(*conn);
+    setup.exec("SET lock_timeout = " + std::to_string(std::max(0, options.lock_timeout_ms)));
+    if (options.read_only) setup.exec("SET default_transaction_read_only = on");
+  } catch (const std::exception& e) {
+    return ErrorOf(e, Redact(url), "cannot connect");
+  }
+  auto store = std::make_unique<PostgresStore>(std::move(conn), url, options.read_only);
+  TRAJLIB_RETURN_IF_ERROR(store->Initialize());
+  return std::unique_ptr<Store>(std::move(store));
+}
+
+}  // namespace trajlib::storage

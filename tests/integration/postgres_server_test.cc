@@ -1,0 +1,193 @@
+// trajlib-server on a PostgreSQL store, as real processes: what a server on SQLite promises holds
+// there too (a kill -9 during adds loses no acknowledged add, one server per store), and its
+// backup is a SQLite file another server serves. The database is TRAJLIB_TEST_POSTGRESQL's
+// (deploy/test starts a throw-away cluster); each test works in a schema of its own.
+#include <gtest/gtest.h>
+#include <signal.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstdlib>
+#include <functional>
+#include <memory>
+#include <pqxx/pqxx>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "clients/common/client.h"
+#include "tests/support/server_process.h"
+
+namespace trajlib {
+namespace {
+
+using client::Client;
+using client::ClientOptions;
+using testing::ServerProcess;
+using testing::TempDir;
+
+records::Trajectory Walk(int pairs, double base) {
+  records::Trajectory t;
+  t.set_state_dim(4);
+  t.set_action_dim(2);
+  for (int i = 0; i < pairs; ++i) {
+    for (double v : {base + 0.001 * i, 0.1, 0.0, 0.0}) t.add_states(v);
+    for (double v : {0.001, 0.0}) t.add_actions(v);
+  }
+  return t;
+}
+
+class PostgresServerTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const char* base = std::getenv("TRAJLIB_TEST_POSTGRESQL");
+    if (base == nullptr || *base == '\0') {
+      GTEST_SKIP() << "TRAJLIB_TEST_POSTGRESQL is not set (deploy/test starts a cluster and sets "
+                      "it; or deploy/pg-scratch start DIR)";
+    }
+    base_ = base;
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    schema_ = "it_" + std::to_string(::getpid()) + "_" +
+              std::to_string(std::hash<std::string>{}(info->name()) % 100000000);
+    pqxx::connection admin(base_);
+    pqxx::nontransaction(admin).exec("CREATE SCHEMA " + schema_);
+    url_ = base_ + (base_.find('?') == std::string::npos ? "?" : "&") + "options=-csearch_path%3D" +
+           schema_;
+    testing::UseLoopbackProfile();
+    domain_ = testing::PrivateDomainId();
+    log_ = dir_.path() + "/server.log";
+    server_ = std::make_unique<ServerProcess>(url_, domain_, log_);
+    ASSERT_TRUE(server_->Start());
+    client_ = Connect();
+    ASSERT_NE(client_, nullptr);
+  }
+
+  void TearDown() override {
+    client_.reset();
+    if (server_ != nullptr && server_->running()) {
+      EXPECT_EQ(server_->Stop(SIGTERM), 0);
+    }
+    if (HasFailure()) std::printf("---- server log ----\n%s\n", testing::Slurp(log_).c_str());
+    if (!schema_.empty()) {
+      try {
+        pqxx::connection admin(base_);
+        pqxx::nontransaction(admin).exec("DROP SCHEMA IF EXISTS " + schema_ + " CASCADE");
+      } catch (const std::exception&) {
+      }
+    }
+  }
+
+  std::unique_ptr<Client> Connect() {
+    ClientOptions opts;
+    opts.domain = domain_;
+    opts.call_timeout = std::chrono::seconds(5);
+    auto c = Client::Connect(opts);
+    EXPECT_TRUE(c.ok()) << c.status().ToString();
+    return c.ok() ? std::move(c).value() : nullptr;
+  }
+
+  void CreateMaze(const std::string& name) {
+    records::Library lib;
+    lib.set_name(name);
+    lib.set_robot(records::ROBOT_MAZE);
+    ASSERT_TRUE(client_->CreateLibrary(lib).ok());
+  }
+
+  TempDir dir_;
+  std::string base_;
+  std::string schema_;
+  std::string url_;
+  uint32_t domain_ = 0;
+  std::string log_;
+  std::unique_ptr<ServerProcess> server_;
+  std::unique_ptr<Client> client_;
+};
+
+// kill -9 while a client adds trajectories as fast as it is answered: after a restart every
+// acknowledged add is there (at most the one in flight too), whole.
+TEST_F(PostgresServerTest, KillNineDuringAddsLosesNoAcknowledgedAdd) {
+  CreateMaze("busy");
+  std::unique_ptr<Client> writer = Connect();
+  ASSERT_NE(writer, nullptr);
+  std::atomic<int> acknowledged{0};
+  std::thread adder([&] {
+    const records::Trajectory t = Walk(200, 0.01);
+    while (writer->AddTrajectories("busy", {t}).ok()) ++acknowledged;
+  });
+  while (acknowledged.load() < 20) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  server_->Signal(SIGKILL);
+  server_->Wait();
+  adder.join();
+  const int acked = acknowledged.load();
+  ASSERT_TRUE(server_->Start());
+  client_ = Connect();
+  ASSERT_NE(client_, nullptr);
+  auto info = client_->GetLibrary("busy");
+  ASSERT_TRUE(info.ok()) << info.status().ToString();
+  EXPECT_GE(info->trajectories(), static_cast<uint64_t>(acked));
+  EXPECT_LE(info->trajectories(), static_cast<uint64_t>(acked) + 1);
+  EXPECT_EQ(info->pairs(), info->trajectories() * 200);
+}
+
+// One server per store on PostgreSQL too: a second one on the same database refuses at once,
+// and once the first is gone (even by kill -9: PostgreSQL drops its lock with its connection)
+// the store is free again.
+TEST_F(PostgresServerTest, ASecondServerOnTheSameStoreRefusesToStart) {
+  CreateMaze("lib");
+  ASSERT_TRUE(client_->AddTrajectories("lib", {Walk(50, 0.02)}).ok());
+  // The store is locked before the domain is claimed: this is the refusal a second server on
+  // the same store gets whatever its domain.
+  const testing::ProgramRun second =
+      testing::RunProgram(dir_.path(), "trajlib-server",
+                          "--store '" + url_ + "' --domain " + std::to_string(domain_));
+  EXPECT_NE(second.code, 0);
+  EXPECT_NE(second.err.find("in use by another trajlib-server"), std::string::npos) << second.err;
+  EXPECT_EQ(second.err.find("password"), std::string::npos);
+  server_->Signal(SIGKILL);
+  server_->Wait();
+  client_.reset();
+  ASSERT_TRUE(server_->Start());
+  client_ = Connect();
+  ASSERT_NE(client_, nullptr);
+  auto info = client_->GetLibrary("lib");
+  ASSERT_TRUE(info.ok()) << info.status().ToString();
+  EXPECT_EQ(info->pairs(), 50u);
+  auto answer = client_->Query("lib", std::vector<double>{0.03, 0.1, 0, 0});
+  ASSERT_TRUE(answer.ok()) << answer.status().ToString();
+}
+
+// `trajlib backup` of a PostgreSQL store writes a SQLite file, which a second server serves with
+// the same libraries; `trajlib verify` checks the PostgreSQL store through the server.
+TEST_F(PostgresServerTest, ItsBackupIsASqliteFileAnotherServerServes) {
+  CreateMaze("kept");
+  ASSERT_TRUE(client_->AddTrajectories("kept", {Walk(30, 0.05), Walk(40, 0.1)}).ok());
+  const std::string copy = dir_.path() + "/copy.db";
+  auto report = client_->Backup(copy, false);
+  ASSERT_TRUE(report.ok()) << report.status().ToString();
+  ASSERT_EQ(report->libraries_size(), 1);
+  EXPECT_EQ(report->libraries(0).pairs(), 70u);
+  auto verified = client_->Verify();
+  ASSERT_TRUE(verified.ok()) << verified.status().ToString();
+  EXPECT_EQ(verified->damage_size(), 0);
+  EXPECT_EQ(verified->trajectories(), 2u);
+  EXPECT_NE(verified->store().find("postgresql://"), std::string::npos) << verified->store();
+
+  // The copy served in the PostgreSQL server's place, on the same domain.
+  client_.reset();
+  ASSERT_EQ(server_->Stop(SIGTERM), 0);
+  ServerProcess restored(copy, domain_, dir_.path() + "/restored.log");
+  ASSERT_TRUE(restored.Start());
+  std::unique_ptr<Client> reader = Connect();
+  ASSERT_NE(reader, nullptr);
+  auto info = reader->GetLibrary("kept");
+  ASSERT_TRUE(info.ok()) << info.status().ToString();
+  EXPECT_EQ(info->pairs(), 70u);
+  EXPECT_EQ(info->library().version(), 2u);
+  auto answer = reader->Query("kept", std::vector<double>{0.06, 0.1, 0, 0});
+  ASSERT_TRUE(answer.ok()) << answer.status().ToString();
+  reader.reset();
+  EXPECT_EQ(restored.Stop(SIGTERM), 0);
+}
+
+}  // namespace
+}  // namespace trajlib
