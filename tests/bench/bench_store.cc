@@ -131,7 +131,8 @@ class ScratchCluster {
  public:
   ScratchCluster() : dir_("trajlib-bench-pg") {
     script_ = (SelfDir() / ".." / ".." / "deploy" / "pg-scratch").lexically_normal().string();
-    folder_ = (dir_.path() / "pg").string();
+    // The folder itself: pg-scratch hands it to the postgres user when run as root.
+    folder_ = dir_.path().string();
     const std::string cmd = script_ + " start " + folder_;
     FILE* p = ::popen(cmd.c_str(), "r");
     if (p == nullptr) return;

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <iterator>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <numbers>
@@ -306,6 +307,29 @@ TEST(LayoutTest, SizesMustBePositive) {
   j = BaseLayout();
   j["board"]["width"] = 6.0;
   ExpectError(j, "board 6 x 0.1 m is larger than 1 m a side");
+}
+
+// Found by fuzz-maze-board-json (tests/fuzz/crashes-fixed/maze-board-json/): a BRIO board
+// stretched to 2.3 x 4.2 m, whose reachability grid (2.4 M cells at 2 mm) took 37 s under the
+// sanitizers and 1 s in Release for every such board anyone sends. Boards are at most 1 m a side
+// now (500 x 500 cells), refused before a grid is built.
+TEST(LayoutTest, ABoardLargerThanAMetreASideIsRefusedBeforeItsGridIsBuilt) {
+  std::ifstream f(std::string(TRAJLIB_SOURCE_DIR) +
+                  "/tests/fuzz/crashes-fixed/maze-board-json/"
+                  "timeout-29c2543228cb5ecd34551061557ea32f36f7135c");
+  const std::string text((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  ASSERT_FALSE(text.empty());
+  auto layout = ParseLayout(text, "fuzz.json");
+  ASSERT_FALSE(layout.ok());
+  EXPECT_EQ(layout.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(layout.status().message().find("board 2.276 x 4.231 m is larger than 1 m a side"),
+            std::string::npos)
+      << layout.status().ToString();
+  // A board at the limit is checked as any other.
+  json j = BaseLayout();
+  j["board"]["width"] = kMaxBoardSide;
+  j["board"]["height"] = kMaxBoardSide;
+  EXPECT_TRUE(ParseLayout(j.dump(), "largest.json").ok());
 }
 
 TEST(LayoutTest, ZeroWallRadiusIsAllowed) {
