@@ -4,19 +4,24 @@
 #include <sqlite3.h>
 
 #include <algorithm>
+#include <atomic>
 #include <charconv>
+#include <chrono>
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
 #include <exception>
+#include <functional>
 #include <iterator>
 #include <memory>
 #include <mutex>
 #include <optional>
 #include <pqxx/pqxx>
+#include <random>
 #include <regex>
 #include <string>
 #include <string_view>
+#include <thread>
 #include <unordered_map>
 #include <utility>
 #include <vector>
@@ -176,6 +181,37 @@ void PutBigEndian(uint64_t v, std::string* out) {
   }
 }
 
+// Store::Watch's channel. A notification's payload is "SCHEMA\tORIGIN\tKIND\tNAME": the store
+// (a schema of the database), the Store object that made the change (its random id), the kind
+// (StoreChange::Kind as a number) and the name. NOTIFY inside a transaction is delivered at
+// its commit, and not at all when it (or the savepoint it is in) rolls back.
+constexpr char kChannel[] = "trajlib_changes";
+constexpr char kNotify[] = "SELECT pg_notify('trajlib_changes', current_schema() || chr(9) || ?1)";
+
+std::string ChangePayload(uint64_t origin, const StoreChange& change) {
+  return std::to_string(origin) + "\t" + std::to_string(static_cast<int>(change.kind)) + "\t" +
+         change.name;
+}
+
+// The change a payload names, when it is of `schema` and not of `origin`.
+std::optional<StoreChange> ParsePayload(const std::string& payload, const std::string& schema,
+                                        uint64_t origin) {
+  const size_t a = payload.find('\t');
+  const size_t b = a == std::string::npos ? a : payload.find('\t', a + 1);
+  const size_t c = b == std::string::npos ? b : payload.find('\t', b + 1);
+  if (c == std::string::npos || payload.compare(0, a, schema) != 0 || a != schema.size()) {
+    return std::nullopt;
+  }
+  uint64_t from = 0;
+  int kind = -1;
+  std::from_chars(payload.data() + a + 1, payload.data() + b, from);
+  std::from_chars(payload.data() + b + 1, payload.data() + c, kind);
+  if (from == origin || kind < 0 || kind > static_cast<int>(StoreChange::Kind::kAll)) {
+    return std::nullopt;
+  }
+  return StoreChange{static_cast<StoreChange::Kind>(kind), payload.substr(c + 1)};
+}
+
 class PostgresSession;
 
 // One execution of a prepared statement. Parameters travel in binary (int8 and float8 in
@@ -240,8 +276,11 @@ class PostgresCursor final : public SqlCursor {
 // libpqxx's way of sending statements as they are.
 class PostgresSession final : public SqlSession {
  public:
-  PostgresSession(std::unique_ptr<pqxx::connection> conn, std::string describe)
+  /// `origin`: the Store object's id, which its notifications carry (0: this session writes
+  /// none).
+  PostgresSession(std::unique_ptr<pqxx::connection> conn, std::string describe, uint64_t origin = 0)
       : describe_(std::move(describe)),
+        origin_(origin),
         conn_(std::move(conn)),
         work_(std::make_unique<pqxx::nontransaction>(*conn_)) {}
   ~PostgresSession() override {
@@ -282,6 +321,14 @@ class PostgresSession final : public SqlSession {
   bool TransactionOpen() const override { return in_transaction_; }
   std::string Describe() const override { return describe_; }
 
+  Status Notify(const StoreChange& change) override {
+    TRAJLIB_ASSIGN_OR_RETURN(Query notify, Prepare(kNotify));
+    notify.BindText(1, ChangePayload(origin_, change));
+    TRAJLIB_ASSIGN_OR_RETURN(const bool row, notify.Step("notifying the store's watchers"));
+    (void)row;
+    return Status::Ok();
+  }
+
   // Runs `sql` (no parameters; several statements allowed) for its effect.
   Status Run(const std::string& sql, std::string_view what) {
     try {
@@ -308,6 +355,7 @@ class PostgresSession final : public SqlSession {
 
  private:
   const std::string describe_;
+  const uint64_t origin_;
   std::unique_ptr<pqxx::connection> conn_;
   std::unique_ptr<pqxx::nontransaction> work_;
   std::unordered_map<const char*, std::string> names_;
@@ -325,11 +373,91 @@ StatusOr<bool> PostgresCursor::Step(std::string_view what) {
   return row_ < static_cast<long>(result_.size());
 }
 
+// LISTENs on a connection of its own, on a thread of its own; reconnects after a lost
+// connection (then reports kAll: notices may have been missed meanwhile).
+class PostgresWatch final : public StoreWatch {
+ public:
+  PostgresWatch(std::string url, std::string describe, uint64_t origin,
+                std::function<void(const StoreChange&)> on_change)
+      : url_(std::move(url)),
+        describe_(std::move(describe)),
+        origin_(origin),
+        on_change_(std::move(on_change)) {}
+  ~PostgresWatch() override {
+    stop_.store(true);
+    if (thread_.joinable()) thread_.join();
+  }
+
+  // Connects and listens; then the thread waits for notices.
+  Status Start() {
+    TRAJLIB_RETURN_IF_ERROR(Connect());
+    thread_ = std::thread([this] { Run(); });
+    return Status::Ok();
+  }
+
+ private:
+  class Receiver final : public pqxx::notification_receiver {
+   public:
+    Receiver(pqxx::connection_base& c, PostgresWatch* watch)
+        : pqxx::notification_receiver(c, kChannel), watch_(watch) {}
+    void operator()(const std::string& payload, int) override {
+      if (auto change = ParsePayload(payload, watch_->schema_, watch_->origin_)) {
+        watch_->on_change_(*change);
+      }
+    }
+
+   private:
+    PostgresWatch* watch_;
+  };
+
+  Status Connect() {
+    try {
+      receiver_.reset();
+      conn_ = std::make_unique<pqxx::connection>(url_);
+      schema_ = pqxx::nontransaction(*conn_).exec1("SELECT current_schema()")[0].c_str();
+      receiver_ = std::make_unique<Receiver>(*conn_, this);  // LISTENs
+      return Status::Ok();
+    } catch (const std::exception& e) {
+      return ErrorOf(e, describe_, "watching the store");
+    }
+  }
+
+  void Run() {
+    while (!stop_.load()) {
+      try {
+        conn_->await_notification(0, 200'000);  // wakes at least every 0.2 s to see stop_
+      } catch (const std::exception&) {
+        // Lost: listen again, then say that anything may have changed meanwhile.
+        while (!stop_.load()) {
+          if (Connect().ok()) {
+            on_change_(StoreChange{StoreChange::Kind::kAll, {}});
+            break;
+          }
+          std::this_thread::sleep_for(std::chrono::seconds(1));
+        }
+      }
+    }
+  }
+
+  const std::string url_;
+  const std::string describe_;
+  const uint64_t origin_;
+  const std::function<void(const StoreChange&)> on_change_;
+  std::string schema_;
+  std::unique_ptr<pqxx::connection> conn_;
+  std::unique_ptr<Receiver> receiver_;  // after conn_: destroyed before it
+  std::atomic<bool> stop_{false};
+  std::thread thread_;
+};
+
 class PostgresStore final : public SqlStore {
  public:
-  PostgresStore(std::unique_ptr<pqxx::connection> conn, std::string url, bool read_only)
-      : SqlStore(std::make_unique<PostgresSession>(std::move(conn), Redact(url)), read_only),
-        url_(std::move(url)) {}
+  PostgresStore(std::unique_ptr<pqxx::connection> conn, std::string url, bool read_only,
+                uint64_t origin)
+      : SqlStore(std::make_unique<PostgresSession>(std::move(conn), Redact(url), origin),
+                 read_only),
+        url_(std::move(url)),
+        origin_(origin) {}
 
   // Creates or migrates the schema to kPostgresSchemaVersion.
   Status Initialize();
@@ -337,6 +465,12 @@ class PostgresStore final : public SqlStore {
   StatusOr<records::BackupReport> Backup(const std::string& path, bool replace) override;
   StatusOr<records::VerifyReport> Verify() override;
   StatusOr<uint64_t> SizeBytes() const override;
+  StatusOr<std::unique_ptr<StoreWatch>> Watch(
+      std::function<void(const StoreChange&)> on_change) override {
+    auto watch = std::make_unique<PostgresWatch>(url_, Describe(), origin_, std::move(on_change));
+    TRAJLIB_RETURN_IF_ERROR(watch->Start());
+    return std::unique_ptr<StoreWatch>(std::move(watch));
+  }
 
  private:
   PostgresSession& pg() { return static_cast<PostgresSession&>(session()); }
@@ -345,6 +479,7 @@ class PostgresStore final : public SqlStore {
   StatusOr<int64_t> SchemaVersion();
 
   const std::string url_;
+  const uint64_t origin_;  // this object's changes carry it; its watch leaves them out
   // SizeBytes is const and waits for no call of the store's: it asks on a connection of its own.
   mutable std::mutex size_mu_;
   mutable std::unique_ptr<pqxx::connection> size_conn_;
@@ -521,7 +656,10 @@ StatusOr<std::unique_ptr<Store>> OpenPostgresStore(const std::string& url,
   } catch (const std::exception& e) {
     return ErrorOf(e, Redact(url), "cannot connect");
   }
-  auto store = std::make_unique<PostgresStore>(std::move(conn), url, options.read_only);
+  // Random per Store object, never 0 (0 is a session that notifies no one).
+  std::random_device entropy;
+  const uint64_t origin = ((static_cast<uint64_t>(entropy()) << 32) ^ entropy()) | 1;
+  auto store = std::make_unique<PostgresStore>(std::move(conn), url, options.read_only, origin);
   TRAJLIB_RETURN_IF_ERROR(store->Initialize());
   return std::unique_ptr<Store>(std::move(store));
 }

@@ -10,6 +10,7 @@
 #include <utility>
 
 #include "idl/status.h"
+#include "storage/store.h"
 
 namespace trajlib::storage {
 
@@ -104,6 +105,14 @@ class SqlSession {
   /// Whether a transaction is open. SQLite rolls one back by itself after some errors (a full
   /// disk); then its later calls must not run on their own.
   virtual bool TransactionOpen() const = 0;
+
+  /// Tells watchers of the store (Store::Watch) that `change` is part of the open write
+  /// transaction: they hear of it when, and only if, it commits. The default does nothing (a
+  /// backend nobody watches).
+  virtual Status Notify(const StoreChange& change) {
+    (void)change;
+    return Status::Ok();
+  }
 
   /// What the store is, for messages: "sqlite:PATH", "postgresql://HOST/DB" (no password).
   virtual std::string Describe() const = 0;

@@ -214,7 +214,8 @@ Status SqlStore::WriteLibrary(const char* sql, const records::Library& record, i
       .Bind(3, Checksum(blob))
       .BindBlob(4, blob)
       .Bind(5, next_id);
-  return StepDone(query, "writing library '" + record.name() + "'");
+  TRAJLIB_RETURN_IF_ERROR(StepDone(query, "writing library '" + record.name() + "'"));
+  return session_->Notify({StoreChange::Kind::kLibrary, record.name()});
 }
 
 StatusOr<records::Trajectory> SqlStore::ReadTrajectory(std::string_view library, uint64_t id) {
@@ -378,7 +379,8 @@ Status SqlStore::DeleteLibrary(std::string_view name) {
     TRAJLIB_RETURN_IF_ERROR(DeleteObservations(name));
     TRAJLIB_ASSIGN_OR_RETURN(Query library, session_->Prepare(kDeleteLibrary));
     library.BindText(1, name);
-    return StepDone(library, "deleting library");
+    TRAJLIB_RETURN_IF_ERROR(StepDone(library, "deleting library"));
+    return session_->Notify({StoreChange::Kind::kLibrary, std::string(name)});
   });
 }
 
@@ -637,7 +639,8 @@ Status SqlStore::WriteTerrain(const char* sql, const records::Terrain& record) {
       .BindBlob(8, summary_blob)
       .Bind(9, static_cast<int64_t>(blob.size()))
       .BindBlob(10, blob);
-  return StepDone(query, "writing " + context);
+  TRAJLIB_RETURN_IF_ERROR(StepDone(query, "writing " + context));
+  return session_->Notify({StoreChange::Kind::kTerrain, record.name()});
 }
 
 Status SqlStore::CheckTerrainUnused(std::string_view terrain) {
@@ -757,7 +760,8 @@ Status SqlStore::DeleteTerrain(std::string_view name) {
     TRAJLIB_RETURN_IF_ERROR(CheckTerrainUnused(name));
     TRAJLIB_ASSIGN_OR_RETURN(Query query, session_->Prepare(kDeleteTerrain));
     query.BindText(1, name);
-    return StepDone(query, "deleting " + TerrainContext(name));
+    TRAJLIB_RETURN_IF_ERROR(StepDone(query, "deleting " + TerrainContext(name)));
+    return session_->Notify({StoreChange::Kind::kTerrain, std::string(name)});
   });
 }
 
@@ -785,6 +789,7 @@ StatusOr<uint64_t> SqlStore::PutTransferBasis(const records::TransferBasis& basi
         .Bind(3, Checksum(blob))
         .BindBlob(4, blob);
     TRAJLIB_RETURN_IF_ERROR(StepDone(query, "writing " + context));
+    TRAJLIB_RETURN_IF_ERROR(session_->Notify({StoreChange::Kind::kTransferBasis, record.name()}));
     return version;
   });
 }

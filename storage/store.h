@@ -92,6 +92,26 @@ struct RequestKey {
 /// deadline (the longest, a growth request, waits 300 s), so that a retry never outlives it.
 inline constexpr int64_t kAnswerRetentionMs = 3'600'000;
 
+/// A change committed to a store through another Store object (another server, perhaps on
+/// another host), as Store::Watch reports it.
+struct StoreChange {
+  enum class Kind {
+    kLibrary,        ///< the library `name` was created, changed, replaced or deleted
+    kTerrain,        ///< the terrain `name` was stored or deleted
+    kTransferBasis,  ///< the transfer basis `name` was stored
+    kAll,            ///< changes may have been missed (the watch lost its connection): reread all
+  };
+  Kind kind = Kind::kAll;
+  std::string name;  ///< empty for kAll
+};
+
+/// A running Store::Watch; destroying it stops the watch (its callback is not called after the
+/// destructor returns).
+class StoreWatch {
+ public:
+  virtual ~StoreWatch() = default;
+};
+
 /// The persistent store of libraries and terrains.
 ///
 /// Every mutation is one transaction: it is applied whole or not at all, and is durable when it
@@ -235,6 +255,17 @@ class Store {
   /// result, by library and trajectory (or terrain, basis), not as an error; an error (kIo,
   /// kUnavailable) means the check could not run. Holds up no other call while it reads.
   virtual StatusOr<records::VerifyReport> Verify() = 0;
+
+  /// Calls `on_change` for every change committed through any other Store object on this store
+  /// (other servers, any host), in commit order, soon after each commit, on a thread of the
+  /// watch's own, until the watch is destroyed; changes made through this object are not
+  /// reported. kUnimplemented for a backend one server serves alone (SQLite: a file, held by
+  /// one server), kUnavailable when the watch cannot start. `on_change` must not call Watch.
+  virtual StatusOr<std::unique_ptr<StoreWatch>> Watch(
+      std::function<void(const StoreChange&)> on_change) {
+    (void)on_change;
+    return Status::Unimplemented(Describe() + ": changes are not watched (one server per store)");
+  }
 
   /// Where the store lives (a file path for SQLite), for logs and status replies.
   virtual std::string Describe() const = 0;

@@ -39,6 +39,7 @@ struct Server::Impl {
   bool stopped = false;
   int store_lock = -1;  // an exclusive flock(2) on the store file, held while the server lives
   std::unique_ptr<storage::ExclusiveHold> store_hold;  // the same for a PostgreSQL store
+  std::unique_ptr<storage::StoreWatch> store_watch;    // a shared PostgreSQL store: others' changes
   uint64_t server_id = 0;
   ~Impl() {
     if (store_lock >= 0) ::close(store_lock);
@@ -156,7 +157,11 @@ StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& options) {
   // The store first: a second server on the same store is refused at once, before it listens.
   if (postgres) {
     TRAJLIB_ASSIGN_OR_RETURN(impl->store, storage::OpenPostgresStore(options.store_path));
-    TRAJLIB_ASSIGN_OR_RETURN(impl->store_hold, storage::HoldPostgresStore(options.store_path));
+    // Servers of one shared store hear of each other's changes (below); otherwise one server
+    // holds the store.
+    if (!options.shared_store) {
+      TRAJLIB_ASSIGN_OR_RETURN(impl->store_hold, storage::HoldPostgresStore(options.store_path));
+    }
   } else {
     TRAJLIB_ASSIGN_OR_RETURN(impl->store, storage::OpenSqliteStore(options.store_path));
     TRAJLIB_ASSIGN_OR_RETURN(impl->store_lock, LockStore(options.store_path));
@@ -197,7 +202,21 @@ StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& options) {
   impl->services = std::make_unique<Services>(impl->store.get(), &impl->registry, handlers);
   impl->budget = std::make_unique<dds::RequestBudget>(options.max_request_bytes_in_flight);
   impl->services->SetRequestBudget(impl->budget.get());
-  const size_t loaded = impl->services->LoadAll();
+  size_t loaded = 0;
+  if (postgres && options.shared_store) {
+    // Watching before loading, so that no change committed meanwhile is missed: one that comes
+    // during the load waits for it (ApplyStoreChange takes the mutations lock) and is applied
+    // after.
+    Services* services = impl->services.get();
+    std::lock_guard<std::mutex> lock(services->libraries().mutations());
+    TRAJLIB_ASSIGN_OR_RETURN(impl->store_watch,
+                             impl->store->Watch([services](const storage::StoreChange& c) {
+                               services->ApplyStoreChange(c);
+                             }));
+    loaded = impl->services->LoadAll();
+  } else {
+    loaded = impl->services->LoadAll();
+  }
   TRAJLIB_ASSIGN_OR_RETURN(impl->endpoints,
                            impl->services->Serve(impl->participant.get(), options.planner_threads,
                                                  !options.security.empty(), impl->budget.get(),
@@ -227,6 +246,7 @@ void Server::Stop() {
   impl_->announcer.reset();  // disposes the announcement: clients and servers see it go
   impl_->directory.reset();
   impl_->participant.Reset();
+  impl_->store_watch.reset();  // before the services it calls and the store
   impl_->store.reset();
   impl_->store_hold.reset();
   if (impl_->store_lock >= 0) {

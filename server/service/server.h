@@ -23,7 +23,10 @@ struct ServerOptions {
   /// the DDS threads and the policy queries (1 on a 2-core machine).
   size_t planner_threads = DefaultPlannerThreads();
   /// Started for a store that other servers on the domain serve too (the only case in which
-  /// several servers may share a domain; every one of them needs it).
+  /// several servers may share a domain; every one of them needs it). On a PostgreSQL store the
+  /// server then does not hold the store alone (storage::HoldPostgresStore) and watches it
+  /// (storage::Store::Watch): what another server of it commits, this one reloads
+  /// (Services::ApplyStoreChange), whatever domain or host that server is on.
   bool shared_store = false;
   /// The server's security folder (deploy/security/make-certs DIR/server); empty: no DDS
   /// Security. Start turns it on for this process (dds::UseSecurity) before it creates its

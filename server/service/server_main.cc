@@ -48,7 +48,8 @@ int main(int argc, char** argv) {
   app.add_flag("--shared-store", options.shared_store,
                "let this server share its DDS domain with other servers started with this flag "
                "for one shared store (without it a server refuses to start while another serves "
-               "the domain)");
+               "the domain); on a PostgreSQL store, the servers of it (on any domain or host) "
+               "reload what each other changes");
   app.add_option("--config", config,
                  "Cyclone DDS XML configuration file (default: $CYCLONEDDS_URI, else Cyclone's "
                  "defaults)");

@@ -1,11 +1,17 @@
 // Every service the server answers.
 #include "server/service/services.h"
 
+#include <spdlog/spdlog.h>
+
 #include <chrono>
 #include <exception>
+#include <mutex>
+#include <set>
+#include <string>
 #include <string_view>
 #include <type_traits>
 #include <utility>
+#include <vector>
 
 #include "idl/dds/rpc_server.h"
 #include "idl/dds/security.h"
@@ -53,6 +59,61 @@ Services::Services(storage::Store* store, LibraryRegistry* registry, const Handl
 }
 
 Services::~Services() = default;
+
+void Services::ApplyStoreChange(const storage::StoreChange& change) {
+  using Kind = storage::StoreChange::Kind;
+  storage::Store& store = libraries_.store();
+  std::lock_guard<std::mutex> lock(libraries_.mutations());
+  const auto library = [&](const std::string& name) {
+    StatusOr<records::LibrarySummary> there = store.GetLibrary(name);
+    if (!there.ok() && there.status().code() == StatusCode::kNotFound) {
+      libraries_.registry().Erase(name);
+      libraries_.SetObservations(name, nullptr);
+      spdlog::info("library '{}' deleted on another server: dropped", name);
+      return;
+    }
+    if (const Status st = libraries_.Reload(name); !st.ok()) {
+      spdlog::error(
+          "library '{}' changed on another server, not reloaded (the old copy serves "
+          "on): {}",
+          name, st.ToString());
+      return;
+    }
+    spdlog::debug("library '{}' changed on another server: reloaded, version {}", name,
+                  there.ok() ? there->library().version() : 0);
+  };
+  switch (change.kind) {
+    case Kind::kLibrary:
+      library(change.name);
+      return;
+    case Kind::kTerrain:
+      terrain_observers_.TerrainChanged(change.name);
+      return;
+    case Kind::kTransferBasis:
+      return;  // read from the store by each transfer job
+    case Kind::kAll: {
+      spdlog::warn("changes of other servers may have been missed: reloading every library");
+      StatusOr<std::vector<records::LibrarySummary>> list = store.ListLibraries();
+      if (!list.ok()) {
+        spdlog::error("listing the libraries of {} failed: {}", store.Describe(),
+                      list.status().ToString());
+        return;
+      }
+      std::set<std::string> names;
+      for (const records::LibrarySummary& s : *list) names.insert(s.library().name());
+      for (const auto& loaded : libraries_.registry().All()) {
+        if (names.count(loaded->name()) == 0) library(loaded->name());
+      }
+      for (const std::string& name : names) library(name);
+      if (StatusOr<std::vector<records::TerrainSummary>> terrains = store.ListTerrains();
+          terrains.ok()) {
+        for (const records::TerrainSummary& t : *terrains)
+          terrain_observers_.TerrainChanged(t.name());
+      }
+      return;
+    }
+  }
+}
 
 template <typename H>
 void Services::Counted(H* h, Metrics* metrics, size_t index,

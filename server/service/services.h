@@ -67,6 +67,13 @@ class Services {
 
   /// Loads every library of the store into memory (LibraryState::LoadAll); returns how many.
   size_t LoadAll() { return libraries_.LoadAll(); }
+
+  /// Brings memory up to a change another server committed to the shared store
+  /// (storage::Store::Watch's callback): a library reloaded, or dropped when it is gone; a
+  /// terrain's planners and gap caches dropped; kAll: every library reloaded (and those gone
+  /// dropped) and every terrain's caches dropped. Takes LibraryState::mutations(), so it is
+  /// ordered with this server's own mutations. Failures are logged; the old copy serves on.
+  void ApplyStoreChange(const storage::StoreChange& change);
   /// Ends every plan in progress and every later one at once (LibraryState::StopPlanning).
   void StopPlanning() { libraries_.StopPlanning(); }
 

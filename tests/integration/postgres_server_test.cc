@@ -137,9 +137,8 @@ TEST_F(PostgresServerTest, ASecondServerOnTheSameStoreRefusesToStart) {
   ASSERT_TRUE(client_->AddTrajectories("lib", {Walk(50, 0.02)}).ok());
   // The store is locked before the domain is claimed: this is the refusal a second server on
   // the same store gets whatever its domain.
-  const testing::ProgramRun second =
-      testing::RunProgram(dir_.path(), "trajlib-server",
-                          "--store '" + url_ + "' --domain " + std::to_string(domain_));
+  const testing::ProgramRun second = testing::RunProgram(
+      dir_.path(), "trajlib-server", "--store '" + url_ + "' --domain " + std::to_string(domain_));
   EXPECT_NE(second.code, 0);
   EXPECT_NE(second.err.find("in use by another trajlib-server"), std::string::npos) << second.err;
   EXPECT_EQ(second.err.find("password"), std::string::npos);
@@ -187,6 +186,71 @@ TEST_F(PostgresServerTest, ItsBackupIsASqliteFileAnotherServerServes) {
   ASSERT_TRUE(answer.ok()) << answer.status().ToString();
   reader.reset();
   EXPECT_EQ(restored.Stop(SIGTERM), 0);
+}
+
+// Two servers of one shared PostgreSQL store (--shared-store), each on a domain of its own: what
+// a client changes through one, the other serves within seconds (it hears of the commit and
+// reloads), deletes included; both answer a query alike.
+TEST_F(PostgresServerTest, TwoServersOfOneSharedStoreServeEachOthersChanges) {
+  // The fixture's server holds the store alone: these two share it. (Stopped once it answers,
+  // so that its signal handler is in place.)
+  ASSERT_TRUE(client_->ListLibraries().ok());
+  client_.reset();
+  ASSERT_EQ(server_->Stop(SIGTERM), 0);
+  const uint32_t domain_b = testing::SecondPrivateDomainId();
+  ServerProcess a(url_, domain_, dir_.path() + "/a.log", {"--shared-store"});
+  ServerProcess b(url_, domain_b, dir_.path() + "/b.log", {"--shared-store"});
+  ASSERT_TRUE(a.Start());
+  ASSERT_TRUE(b.Start());
+  std::unique_ptr<Client> on_a = Connect();
+  ClientOptions opts;
+  opts.domain = domain_b;
+  opts.call_timeout = std::chrono::seconds(5);
+  auto made = Client::Connect(opts);
+  ASSERT_TRUE(made.ok()) << made.status().ToString();
+  std::unique_ptr<Client> on_b = std::move(made).value();
+  ASSERT_NE(on_a, nullptr);
+
+  // Waits (up to 5 s) until `pred` holds.
+  const auto eventually = [](const std::function<bool()>& pred) {
+    const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+    while (!pred()) {
+      if (std::chrono::steady_clock::now() > until) return false;
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    return true;
+  };
+  records::Library lib;
+  lib.set_name("shared");
+  lib.set_robot(records::ROBOT_MAZE);
+  ASSERT_TRUE(on_a->CreateLibrary(lib).ok());
+  ASSERT_TRUE(on_a->AddTrajectories("shared", {Walk(40, 0.05)}).ok());
+  const std::vector<double> state = {0.06, 0.1, 0, 0};
+  EXPECT_TRUE(eventually([&] {
+    auto r = on_b->GetLibrary("shared");
+    return r.ok() && r->pairs() == 40u;
+  })) << testing::Slurp(dir_.path() + "/b.log");
+  auto from_a = on_a->Query("shared", state);
+  auto from_b = on_b->Query("shared", state);
+  ASSERT_TRUE(from_a.ok() && from_b.ok());
+  EXPECT_EQ(from_b->action, from_a->action);
+  EXPECT_EQ(from_b->segment, from_a->segment);
+
+  // The other way, then a delete.
+  ASSERT_TRUE(on_b->AddTrajectories("shared", {Walk(60, 0.2)}).ok());
+  EXPECT_TRUE(eventually([&] {
+    auto r = on_a->Query("shared", std::vector<double>{0.21, 0.1, 0, 0});
+    return r.ok() && r->distance < 0.05;
+  }));
+  ASSERT_TRUE(on_a->DeleteLibrary("shared").ok());
+  EXPECT_TRUE(eventually([&] {
+    auto r = on_b->Query("shared", state);
+    return !r.ok() && r.status().code() == StatusCode::kNotFound;
+  }));
+  on_a.reset();
+  on_b.reset();
+  EXPECT_EQ(a.Stop(SIGTERM), 0);
+  EXPECT_EQ(b.Stop(SIGTERM), 0);
 }
 
 }  // namespace

@@ -8,12 +8,15 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
+#include <condition_variable>
 #include <cstdint>
 #include <cstdlib>
 #include <filesystem>
 #include <iterator>
 #include <limits>
 #include <memory>
+#include <mutex>
 #include <ostream>
 #include <pqxx/pqxx>
 #include <random>
@@ -1390,6 +1393,67 @@ TEST_P(StoreContractTest, ABackupIsASqliteStoreHoldingEveryRecordAsItWas) {
   auto verified = restored.Verify();
   ASSERT_TRUE(verified.ok());
   EXPECT_EQ(verified->damage_size(), 0) << verified->DebugString();
+}
+
+// Several servers on one store (PostgreSQL) hear of each other's changes; SQLite, one server's
+// file, has no watch.
+TEST_P(StoreContractTest, AWatchHearsOfEveryChangeCommittedThroughAnotherStoreObject) {
+  auto watched = Open();
+  auto other = Open();
+  ASSERT_NE(watched, nullptr);
+  ASSERT_NE(other, nullptr);
+  std::mutex mu;
+  std::condition_variable cv;
+  std::vector<StoreChange> heard;
+  auto watch = watched->Watch([&](const StoreChange& c) {
+    std::lock_guard<std::mutex> lock(mu);
+    heard.push_back(c);
+    cv.notify_all();
+  });
+  if (GetParam() == Backend::kSqlite) {
+    EXPECT_EQ(watch.status().code(), StatusCode::kUnimplemented) << watch.status().ToString();
+    return;
+  }
+  ASSERT_TRUE(watch.ok()) << watch.status().ToString();
+  // Its own changes are not reported; a change rolled back is not either.
+  Fill(*watched, "own", {2});
+  EXPECT_FALSE(other
+                   ->Journaled({3, 3},
+                               [&]() -> StatusOr<records::MutationAnswer> {
+                                 TRAJLIB_RETURN_IF_ERROR(
+                                     other->CreateLibrary(MazeLibrary("rolled-back")).status());
+                                 return Status::Internal("injected");
+                               })
+                   .ok());
+  Fill(*other, "maze", {2, 3});
+  ASSERT_TRUE(other->PutTerrain(TestTerrain("rocks"), false).ok());
+  ASSERT_TRUE(other->PutTransferBasis(SmallBasis("default")).ok());
+  ASSERT_TRUE(other->DeleteLibrary("maze").ok());
+  using Kind = StoreChange::Kind;
+  const std::vector<std::pair<Kind, std::string>> want = {{Kind::kLibrary, "maze"},
+                                                          {Kind::kLibrary, "maze"},
+                                                          {Kind::kTerrain, "rocks"},
+                                                          {Kind::kTransferBasis, "default"},
+                                                          {Kind::kLibrary, "maze"}};
+  std::unique_lock<std::mutex> lock(mu);
+  ASSERT_TRUE(
+      cv.wait_for(lock, std::chrono::seconds(5), [&] { return heard.size() >= want.size(); }))
+      << heard.size() << " changes heard";
+  lock.unlock();
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // nothing more comes
+  lock.lock();
+  ASSERT_EQ(heard.size(), want.size());
+  for (size_t i = 0; i < want.size(); ++i) {
+    EXPECT_EQ(heard[i].kind, want[i].first) << i;
+    EXPECT_EQ(heard[i].name, want[i].second) << i;
+  }
+  lock.unlock();
+  // Destroyed: nothing is reported after.
+  watch->reset();
+  Fill(*other, "later", {1});
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  lock.lock();
+  EXPECT_EQ(heard.size(), want.size());
 }
 
 INSTANTIATE_TEST_SUITE_P(Backends, StoreContractTest,
