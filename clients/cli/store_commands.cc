@@ -13,6 +13,7 @@
 #include "clients/common/json_output.h"
 #include "clients/common/progress.h"
 #include "idl/plural.h"
+#include "storage/postgres_store.h"
 #include "storage/sqlite_store.h"
 
 namespace trajlib::cli {
@@ -143,14 +144,21 @@ Command VerifyCommand(CLI::App& app) {
       "check every stored record's checksum (the server's store, or --store FILE without a "
       "server); exit 1 naming each damaged record by library and trajectory");
   c.app->add_option("--store", args->store,
-                    "a store file to check here, read-only, without a server (a backup, say)");
+                    "a store file (a backup, say) or a PostgreSQL URL to check here, read-only, "
+                    "without a server");
   c.run_local = [args](bool as_json) -> std::optional<Status> {
     if (args->store.empty()) return std::nullopt;
-    storage::SqliteOptions options;
-    options.read_only = true;
-    options.create_if_missing = false;
-    StatusOr<std::unique_ptr<storage::Store>> store =
-        storage::OpenSqliteStore(args->store, options);
+    StatusOr<std::unique_ptr<storage::Store>> store = Status::Internal("no store");
+    if (storage::IsPostgresUrl(args->store)) {
+      storage::PostgresOptions options;
+      options.read_only = true;
+      store = storage::OpenPostgresStore(args->store, options);
+    } else {
+      storage::SqliteOptions options;
+      options.read_only = true;
+      options.create_if_missing = false;
+      store = storage::OpenSqliteStore(args->store, options);
+    }
     if (!store.ok()) return store.status();
     StatusOr<records::VerifyReport> report = (*store)->Verify();
     if (!report.ok()) return report.status();

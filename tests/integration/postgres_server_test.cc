@@ -170,6 +170,12 @@ TEST_F(PostgresServerTest, ItsBackupIsASqliteFileAnotherServerServes) {
   EXPECT_EQ(verified->damage_size(), 0);
   EXPECT_EQ(verified->trajectories(), 2u);
   EXPECT_NE(verified->store().find("postgresql://"), std::string::npos) << verified->store();
+  // And without a server: `trajlib verify --store URL` reads it on a connection of its own.
+  const testing::ProgramRun local =
+      testing::RunProgram(dir_.path(), "trajlib", "verify --store '" + url_ + "'");
+  EXPECT_EQ(local.code, 0) << local.err;
+  EXPECT_NE(local.out.find("no damage in 1 library, 2 trajectories"), std::string::npos)
+      << local.out;
 
   // The copy served in the PostgreSQL server's place, on the same domain.
   client_.reset();
