@@ -247,6 +247,16 @@ StatusOr<std::unique_ptr<Client>> Client::Connect(const ClientOptions& options) 
 
 uint64_t Client::client_id() const { return impl_->client_id; }
 
+Client::PolicyCounters Client::policy_counters() const {
+  PolicyCounters c;
+  if (impl_->policy != nullptr) {
+    c.replies_taken = impl_->policy->replies_taken();
+    c.stale_replies = impl_->policy->stale_replies();
+    c.retries = impl_->policy->retries();
+  }
+  return c;
+}
+
 StatusOr<ServerStatus> Client::GetStatus() {
   Sample<trajlib_StatusRequest> req(&trajlib_StatusRequest_desc);
   Sample<trajlib_StatusReply> rep(&trajlib_StatusReply_desc);

@@ -321,6 +321,16 @@ class Client {
 
   uint64_t client_id() const;
 
+  /// What the policy queries' replies have been, for measuring: replies taken, replies to an
+  /// earlier request (a second answer to one request, or a late answer to a retried one), and
+  /// requests sent again. Zeros before the first query.
+  struct PolicyCounters {
+    uint64_t replies_taken = 0;
+    uint64_t stale_replies = 0;
+    uint64_t retries = 0;
+  };
+  PolicyCounters policy_counters() const;
+
  private:
   struct Impl;
   explicit Client(std::unique_ptr<Impl> impl);

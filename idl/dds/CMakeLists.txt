@@ -13,6 +13,8 @@ add_library(trajlib_dds STATIC
   qos.h
   reply_routes.cc
   reply_routes.h
+  request_router.cc
+  request_router.h
   rpc.cc
   payload.h
   rpc_client.h

@@ -29,6 +29,7 @@
 #include "idl/dds/qos.h"
 #include "idl/dds/reply_routes.h"
 #include "idl/dds/request_budget.h"
+#include "idl/dds/request_router.h"
 #include "idl/dds/security.h"
 #include "idl/dds/thread_priority.h"
 #include "idl/status.h"
@@ -156,11 +157,16 @@ class RpcServer {
   /// `worker_priority`: kWorker mode: the worker thread and the handler threads run at it
   /// (LowerThisThreadPriority; nice 0..19, else kInvalidArgument), and so do the threads a
   /// handler starts; kInline handlers run on DDS's threads, which keep theirs.
+  /// `router`: on a domain several servers share, the requests of clients it does not give to
+  /// this server (RequestRouter::Mine) are taken and dropped unanswered, in either mode, before
+  /// anything else is done with them; null: every request is this server's. It must outlive
+  /// this server.
   static StatusOr<std::unique_ptr<RpcServer>> Create(dds_entity_t participant, Mode mode,
                                                      Handler handler, size_t workers = 1,
                                                      Admission<Request> admission = {},
                                                      RequestBudget* budget = nullptr,
-                                                     ThreadPriority worker_priority = {});
+                                                     ThreadPriority worker_priority = {},
+                                                     const RequestRouter* router = nullptr);
 
   /// Stops answering; returns when the requests in hand (if any) have been answered. Requests
   /// queued for the worker pool and not begun are dropped.
@@ -169,6 +175,8 @@ class RpcServer {
   uint64_t handled() const { return handled_.load(std::memory_order_relaxed); }
   /// Retried requests answered from the cache or dropped because their first copy was in hand.
   uint64_t duplicates() const { return duplicates_.load(std::memory_order_relaxed); }
+  /// Requests left to another server of the domain (the router gave their client to it).
+  uint64_t routed_away() const { return routed_away_.load(std::memory_order_relaxed); }
   /// Requests refused because the budget was spent.
   uint64_t over_budget() const { return over_budget_.load(std::memory_order_relaxed); }
   /// Clients answered through a writer of their own.
@@ -214,6 +222,7 @@ class RpcServer {
   Handler handler_;
   Admission<Request> admission_;
   RequestBudget* budget_ = nullptr;
+  const RequestRouter* router_ = nullptr;
   Entity request_topic_;
   Entity reply_topic_;
   Entity writer_;
@@ -242,6 +251,13 @@ class RpcServer {
   std::atomic<uint64_t> handled_{0};
   std::atomic<uint64_t> duplicates_{0};
   std::atomic<uint64_t> over_budget_{0};
+  std::atomic<uint64_t> routed_away_{0};
+  /// True (and counted) when the router gives `client` to another server.
+  bool RoutedAway(uint64_t client) {
+    if (router_ == nullptr || router_->Mine(client)) return false;
+    routed_away_.fetch_add(1, std::memory_order_relaxed);
+    return true;
+  }
 };
 
 // ---- implementation ---------------------------------------------------------------------------
@@ -251,7 +267,8 @@ StatusOr<std::unique_ptr<RpcServer<S>>> RpcServer<S>::Create(dds_entity_t partic
                                                              Handler handler, size_t workers,
                                                              Admission<Request> admission,
                                                              RequestBudget* budget,
-                                                             ThreadPriority worker_priority) {
+                                                             ThreadPriority worker_priority,
+                                                             const RequestRouter* router) {
   if (workers == 0) return Status::InvalidArgument("an RpcServer needs at least one worker");
   if (!worker_priority.valid()) {
     return Status::InvalidArgument("an RpcServer's worker nice value is 0..19");
@@ -268,6 +285,7 @@ StatusOr<std::unique_ptr<RpcServer<S>>> RpcServer<S>::Create(dds_entity_t partic
   s->handler_ = std::move(handler);
   s->admission_ = std::move(admission);
   s->budget_ = budget;
+  s->router_ = router;
   QosPtr qos = RequestReplyQos();
   TRAJLIB_ASSIGN_OR_RETURN(s->request_topic_,
                            MakeEntity(dds_create_topic(participant, S::RequestDescriptor(),
@@ -387,6 +405,7 @@ void RpcServer<S>::ServeInline(dds_entity_t reader) {
     const dds_return_t n = dds_take(reader, buffers, &info, 1, 1);
     if (n <= 0) return;
     if (!info.valid_data) continue;
+    if (RoutedAway(request_->client_id)) continue;
     HandleOne(*request_, reply_.get());
     // A failed write (the client vanished) is the client's loss; the server goes on.
     (void)dds_write(routes_->Writer(reply_->client_id), reply_.get());
@@ -405,6 +424,7 @@ void RpcServer<S>::WorkerLoop() {
       const dds_return_t n = dds_take(read_condition_.get(), buffers, &info, 1, 1);
       if (n <= 0) break;
       if (!info.valid_data) continue;
+      if (RoutedAway((*request)->client_id)) continue;
       if (Refused(**request, info.publication_handle)) continue;
       const Key key((*request)->client_id, (*request)->request_id);
       {

@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
@@ -15,6 +16,7 @@
 
 #include "idl/dds/participant.h"
 #include "idl/dds/reply_routes.h"
+#include "idl/dds/request_router.h"
 #include "idl/dds/rpc_client.h"
 #include "idl/dds/security.h"
 #include "idl/dds/server_announce.h"
@@ -26,14 +28,62 @@
 
 namespace trajlib::service {
 
+// Keeps a router's servers those of the domain's shared servers that serve now (announced, not
+// listening, their process alive): refreshed on every announcement and every 50 ms, so that a
+// server killed on this host drops out within that (MayBeAlive) and one on another host when
+// DDS's lease of its participant ends.
+class RouterRefresh {
+ public:
+  RouterRefresh(const dds::ServerDirectory* directory, dds::RequestRouter* router)
+      : directory_(directory), router_(router) {
+    Refresh();
+    thread_ = std::thread([this] {
+      while (!stop_.load()) {
+        (void)directory_->WaitForNews(dds_time() + DDS_MSECS(50));
+        Refresh();
+      }
+    });
+  }
+  ~RouterRefresh() {
+    stop_.store(true);
+    thread_.join();
+  }
+
+ private:
+  void Refresh() {
+    StatusOr<std::vector<dds::ServerInfo>> servers = directory_->Servers();
+    if (!servers.ok()) return;
+    std::vector<uint64_t> ids;
+    for (const dds::ServerInfo& s : *servers) {
+      if (s.shared_store && !s.listening) ids.push_back(s.id);
+    }
+    router_->SetServers(ids);
+    const std::vector<uint64_t> now = router_->Servers();
+    if (now != last_) {
+      std::string list;
+      for (uint64_t id : now) list += (list.empty() ? "" : ", ") + std::to_string(id);
+      spdlog::info("the domain's shared servers are now {}: {}", now.size(), list);
+      last_ = now;
+    }
+  }
+
+  const dds::ServerDirectory* directory_;
+  dds::RequestRouter* router_;
+  std::vector<uint64_t> last_;
+  std::atomic<bool> stop_{false};
+  std::thread thread_;
+};
+
 struct Server::Impl {
   std::unique_ptr<storage::Store> store;
   LibraryRegistry registry;
   std::unique_ptr<dds::RequestBudget> budget;  // outlives the services' metrics and endpoints
+  std::unique_ptr<dds::RequestRouter> router;  // shared store: outlives the endpoints
   std::unique_ptr<Services> services;
   dds::Entity participant;
   std::unique_ptr<dds::ServerDirectory> directory;  // the other servers on the domain
   std::unique_ptr<dds::ServerAnnouncer> announcer;  // this one, disposed when it is deleted
+  std::unique_ptr<RouterRefresh> router_refresh;    // goes before the directory it reads
   std::vector<Services::Endpoint> endpoints;        // as Services::Serve returns them
   std::unique_ptr<MetricsHttpServer> metrics_http;  // --metrics-port; reads services
   bool stopped = false;
@@ -217,10 +267,17 @@ StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& options) {
   } else {
     loaded = impl->services->LoadAll();
   }
+  if (options.shared_store) {
+    // Servers of one store on one domain: each request is answered by the server its client
+    // belongs to (dds::RequestRouter), the others drop it.
+    impl->router = std::make_unique<dds::RequestRouter>(self.id);
+    impl->router_refresh =
+        std::make_unique<RouterRefresh>(impl->directory.get(), impl->router.get());
+  }
   TRAJLIB_ASSIGN_OR_RETURN(impl->endpoints,
                            impl->services->Serve(impl->participant.get(), options.planner_threads,
                                                  !options.security.empty(), impl->budget.get(),
-                                                 options.worker_priority));
+                                                 options.worker_priority, impl->router.get()));
   if (impl->metrics_http != nullptr) {
     const StatusHandler* status = &impl->services->status();
     impl->metrics_http->Serve([status] { return PrometheusText(status->Snapshot()); });
@@ -244,6 +301,7 @@ void Server::Stop() {
   // on until the end.
   while (!impl_->endpoints.empty()) impl_->endpoints.pop_back();
   impl_->announcer.reset();  // disposes the announcement: clients and servers see it go
+  impl_->router_refresh.reset();
   impl_->directory.reset();
   impl_->participant.Reset();
   impl_->store_watch.reset();  // before the services it calls and the store

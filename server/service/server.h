@@ -77,7 +77,10 @@ struct ServerOptions {
 /// to start (kFailedPrecondition naming the other's store, host and pid) when it hears another
 /// server that has gone on, or one still listening with a smaller id (of two started at once,
 /// the smaller id goes on), unless both have `shared_store`. A refused server leaves no store
-/// file behind that it created.
+/// file behind that it created. Servers of a shared store on one domain share its clients:
+/// each answers the requests of the clients dds::RequestRouter gives it among the serving
+/// shared servers it hears (refreshed on every announcement and every 50 ms), so each request
+/// is answered once.
 class Server {
  public:
   Server(const Server&) = delete;

@@ -160,65 +160,66 @@ H* Services::Register(Args&&... args) {
   H* h = handler.get();
   handlers_.push_back(std::move(handler));
   const size_t index = metrics_.AddService(ServiceName(H::Service::kRequestTopic));
-  servers_.push_back(
-      [h, index, metrics = &metrics_](dds_entity_t participant, size_t planner_threads,
-                                      bool by_role, dds::RequestBudget* budget,
-                                      dds::ThreadPriority worker_priority) -> StatusOr<Endpoint> {
-        using S = typename H::Service;
-        using RpcServer = dds::RpcServer<S>;
-        static_assert(!S::kByRole || H::kDispatch != Dispatch::kInline,
-                      "requests checked by role are answered on a worker");
-        const auto mode =
-            H::kDispatch == Dispatch::kInline ? RpcServer::Mode::kInline : RpcServer::Mode::kWorker;
-        const size_t threads = H::kDispatch == Dispatch::kPlanner ? planner_threads : 1;
-        // The status and the progress and cancelling of transfers stay at the process's
-        // priority: an operator's look at a busy server, or its cancel, must not wait.
-        constexpr bool kControl =
-            std::is_same_v<H, StatusHandler> || std::is_same_v<H, TransferControlHandler>;
-        dds::Admission<typename S::Request> admission =
-            by_role ? RoleAdmission<S>() : dds::Admission<typename S::Request>{};
-        if (admission.admit) {
-          // A refused request is a request of this service answered with its refusal's code.
-          admission.refused = [metrics, index](const Status& s) {
-            metrics->Count(index, static_cast<int32_t>(s.code()));
-          };
-        }
-        TRAJLIB_ASSIGN_OR_RETURN(
-            std::unique_ptr<RpcServer> server,
-            RpcServer::Create(
-                participant, mode,
-                [h, index, metrics](const auto& req, auto* rep) {
-                  Counted(h, metrics, index, req, rep);
-                },
-                threads, std::move(admission), mode == RpcServer::Mode::kWorker ? budget : nullptr,
-                mode == RpcServer::Mode::kWorker && !kControl ? worker_priority
-                                                              : dds::ThreadPriority{}));
-        if constexpr (H::kDispatch != Dispatch::kPlanner) {
-          return Endpoint(std::move(server));
-        } else {
-          // Its queue is reported until the endpoint goes: cleared before the server is.
-          RpcServer* raw = server.release();
-          metrics->SetQueue(index, [raw] {
-            const typename RpcServer::Queue q = raw->Queued();
-            return QueueDepth{q.length, q.max_last_minute};
-          });
-          return Endpoint(raw, [metrics, index](void* p) {
-            metrics->ClearQueue(index);
-            delete static_cast<RpcServer*>(p);
-          });
-        }
+  servers_.push_back([h, index, metrics = &metrics_](
+                         dds_entity_t participant, size_t planner_threads, bool by_role,
+                         dds::RequestBudget* budget, dds::ThreadPriority worker_priority,
+                         const dds::RequestRouter* router) -> StatusOr<Endpoint> {
+    using S = typename H::Service;
+    using RpcServer = dds::RpcServer<S>;
+    static_assert(!S::kByRole || H::kDispatch != Dispatch::kInline,
+                  "requests checked by role are answered on a worker");
+    const auto mode =
+        H::kDispatch == Dispatch::kInline ? RpcServer::Mode::kInline : RpcServer::Mode::kWorker;
+    const size_t threads = H::kDispatch == Dispatch::kPlanner ? planner_threads : 1;
+    // The status and the progress and cancelling of transfers stay at the process's
+    // priority: an operator's look at a busy server, or its cancel, must not wait.
+    constexpr bool kControl =
+        std::is_same_v<H, StatusHandler> || std::is_same_v<H, TransferControlHandler>;
+    dds::Admission<typename S::Request> admission =
+        by_role ? RoleAdmission<S>() : dds::Admission<typename S::Request>{};
+    if (admission.admit) {
+      // A refused request is a request of this service answered with its refusal's code.
+      admission.refused = [metrics, index](const Status& s) {
+        metrics->Count(index, static_cast<int32_t>(s.code()));
+      };
+    }
+    TRAJLIB_ASSIGN_OR_RETURN(
+        std::unique_ptr<RpcServer> server,
+        RpcServer::Create(
+            participant, mode,
+            [h, index, metrics](const auto& req, auto* rep) {
+              Counted(h, metrics, index, req, rep);
+            },
+            threads, std::move(admission), mode == RpcServer::Mode::kWorker ? budget : nullptr,
+            mode == RpcServer::Mode::kWorker && !kControl ? worker_priority : dds::ThreadPriority{},
+            router));
+    if constexpr (H::kDispatch != Dispatch::kPlanner) {
+      return Endpoint(std::move(server));
+    } else {
+      // Its queue is reported until the endpoint goes: cleared before the server is.
+      RpcServer* raw = server.release();
+      metrics->SetQueue(index, [raw] {
+        const typename RpcServer::Queue q = raw->Queued();
+        return QueueDepth{q.length, q.max_last_minute};
       });
+      return Endpoint(raw, [metrics, index](void* p) {
+        metrics->ClearQueue(index);
+        delete static_cast<RpcServer*>(p);
+      });
+    }
+  });
   return h;
 }
 
 StatusOr<std::vector<Services::Endpoint>> Services::Serve(dds_entity_t participant,
                                                           size_t planner_threads, bool by_role,
                                                           dds::RequestBudget* budget,
-                                                          dds::ThreadPriority worker_priority) {
+                                                          dds::ThreadPriority worker_priority,
+                                                          const dds::RequestRouter* router) {
   std::vector<Endpoint> endpoints;
   endpoints.reserve(servers_.size());
   for (const auto& serve : servers_) {
-    auto endpoint = serve(participant, planner_threads, by_role, budget, worker_priority);
+    auto endpoint = serve(participant, planner_threads, by_role, budget, worker_priority, router);
     if (!endpoint.ok()) {
       while (!endpoints.empty()) endpoints.pop_back();  // the latest first, as Server::Stop
       return endpoint.status();

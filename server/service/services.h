@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "idl/dds/request_budget.h"
+#include "idl/dds/request_router.h"
 #include "idl/dds/thread_priority.h"
 #include "idl/status.h"
 #include "server/service/feedback_handler.h"
@@ -87,10 +88,13 @@ class Services {
   /// bound; else it must outlive the endpoints) bounds the request bytes every service but
   /// the policy queries holds at once (dds::RpcServer). `worker_priority`: every service but
   /// the policy queries, the status and the transfer control runs its threads at it
-  /// (dds::RpcServer's worker_priority).
+  /// (dds::RpcServer's worker_priority). `router` (null: none; else it must outlive the
+  /// endpoints): on a domain several servers share, every service answers only the clients
+  /// the router gives this server (dds::RpcServer's router).
   StatusOr<std::vector<Endpoint>> Serve(dds_entity_t participant, size_t planner_threads,
                                         bool by_role = false, dds::RequestBudget* budget = nullptr,
-                                        dds::ThreadPriority worker_priority = {});
+                                        dds::ThreadPriority worker_priority = {},
+                                        const dds::RequestRouter* router = nullptr);
 
   /// The server's bound on requests in flight, reported in metrics(); it must outlive this
   /// object (Serve takes it too).
@@ -129,7 +133,7 @@ class Services {
   TerrainObservers terrain_observers_;
   std::vector<std::shared_ptr<void>> handlers_;  // in registration order
   std::vector<std::function<StatusOr<Endpoint>(dds_entity_t, size_t, bool, dds::RequestBudget*,
-                                               dds::ThreadPriority)>>
+                                               dds::ThreadPriority, const dds::RequestRouter*)>>
       servers_;  // same
   PolicyHandler* policy_ = nullptr;
   StatusHandler* status_ = nullptr;

@@ -259,5 +259,58 @@ TEST_F(PostgresServerTest, TwoServersOfOneSharedStoreServeEachOthersChanges) {
   EXPECT_EQ(b.Stop(SIGTERM), 0);
 }
 
+// Two servers of one shared store on one domain: each request is answered by exactly one of
+// them (each client is routed to one: dds::RequestRouter), a mutation is applied once and
+// answered ok, and when one server is killed its clients are answered by the other.
+TEST_F(PostgresServerTest, TwoServersOnOneDomainAnswerEachRequestOnce) {
+  ASSERT_TRUE(client_->ListLibraries().ok());
+  client_.reset();
+  ASSERT_EQ(server_->Stop(SIGTERM), 0);
+  ServerProcess a(url_, domain_, dir_.path() + "/a.log", {"--shared-store"});
+  ServerProcess b(url_, domain_, dir_.path() + "/b.log", {"--shared-store"});
+  ASSERT_TRUE(a.Start());
+  ASSERT_TRUE(b.Start());
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));  // both serve, routers settled
+  std::vector<std::unique_ptr<Client>> clients;
+  for (int i = 0; i < 6; ++i) {
+    clients.push_back(Connect());
+    ASSERT_NE(clients.back(), nullptr);
+  }
+  records::Library lib;
+  lib.set_name("once");
+  lib.set_robot(records::ROBOT_MAZE);
+  ASSERT_TRUE(clients[0]->CreateLibrary(lib).ok());
+  // Every client adds (a mutation, answered ok: not a second server's refusal), then queries.
+  for (size_t i = 0; i < clients.size(); ++i) {
+    const Status added =
+        clients[i]->AddTrajectories("once", {Walk(10, 0.01 * static_cast<double>(i))}).status();
+    ASSERT_TRUE(added.ok()) << added.ToString();
+  }
+  const std::vector<double> state = {0.02, 0.1, 0, 0};
+  const auto query_all = [&](int rounds) {
+    for (int k = 0; k < rounds; ++k) {
+      for (auto& c : clients) {
+        auto r = c->Query("once", state);
+        ASSERT_TRUE(r.ok()) << r.status().ToString();
+      }
+    }
+  };
+  query_all(30);
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));  // a second answer would be here
+  query_all(1);
+  for (auto& c : clients) {
+    EXPECT_EQ(c->policy_counters().stale_replies, 0u) << "a query answered twice";
+  }
+  auto info = clients[0]->GetLibrary("once");
+  ASSERT_TRUE(info.ok());
+  EXPECT_EQ(info->trajectories(), clients.size());  // each add applied once
+  // One server gone: its clients are answered by the other (after a resend).
+  b.Stop(SIGKILL);
+  query_all(5);
+  for (auto& c : clients) EXPECT_EQ(c->policy_counters().stale_replies, 0u);
+  clients.clear();
+  EXPECT_EQ(a.Stop(SIGTERM), 0);
+}
+
 }  // namespace
 }  // namespace trajlib

@@ -117,6 +117,13 @@ StatusOr<RobotReport> RunRobot(uint32_t domain, double end, double hz, double de
   if (!minute_ms.empty() || minute_failed > 0) {
     report.minutes.push_back(Summarise(minute_ms, minute_failed));
   }
+  // A second answer to the last query is taken (and counted) by one more query, not counted
+  // itself, once it has had time to come.
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  (void)c->Query("policy", states[0], &out);
+  const client::Client::PolicyCounters counters = c->policy_counters();
+  report.stale_replies = counters.stale_replies;
+  report.retries = counters.retries;
   return report;
 }
 
@@ -129,6 +136,8 @@ std::string RobotReportJson(const RobotReport& r) {
   return json{{"answered", r.answered},
               {"failed", r.failed},
               {"changed", r.changed},
+              {"stale_replies", r.stale_replies},
+              {"retries", r.retries},
               {"outages", outages},
               {"minutes", minutes}}
       .dump();
@@ -141,6 +150,8 @@ StatusOr<RobotReport> ParseRobotReport(const std::string& line) {
     r.answered = doc.at("answered").get<uint64_t>();
     r.failed = doc.at("failed").get<uint64_t>();
     r.changed = doc.at("changed").get<uint64_t>();
+    r.stale_replies = doc.value("stale_replies", uint64_t{0});
+    r.retries = doc.value("retries", uint64_t{0});
     for (const json& o : doc.at("outages")) {
       r.outages.push_back({o[0].get<double>(), o[1].get<double>()});
     }

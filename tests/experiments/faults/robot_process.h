@@ -27,6 +27,10 @@ struct RobotReport {
   uint64_t answered = 0;
   uint64_t failed = 0;
   uint64_t changed = 0;  ///< queries of a state answered with another segment than before
+  /// Replies to an earlier query than the one waited for: a query answered twice (two servers),
+  /// or a late answer to a query sent again; and the queries sent again.
+  uint64_t stale_replies = 0;
+  uint64_t retries = 0;
   /// Outages: spans with no answer longer than 10 periods, as CLOCK_MONOTONIC seconds.
   std::vector<std::pair<double, double>> outages;
   std::vector<RobotMinute> minutes;

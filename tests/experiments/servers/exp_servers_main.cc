@@ -25,6 +25,7 @@
 #include "clients/common/client.h"
 #include "tests/experiments/common/own_server.h"
 #include "tests/experiments/faults/maze_data.h"
+#include "tests/experiments/faults/robot_process.h"
 #include "tests/experiments/faults/server_child.h"
 
 namespace trajlib {
@@ -140,36 +141,56 @@ struct ConsistencyOptions {
   bool keep = false;
 };
 
+// The store of a run: a schema of its own in `base` (or in a throw-away cluster when `base` is
+// empty), dropped at the end. url() is what the servers get.
+class RunStore {
+ public:
+  RunStore(RunPlace* place, const std::string& base) : base_(base) {
+    if (base_.empty()) {
+      StatusOr<std::string> url = place->StartCluster();
+      if (!url.ok()) {
+        status_ = url.status();
+        return;
+      }
+      base_ = *url;
+    }
+    schema_ = "exp_servers_" + std::to_string(::getpid());
+    try {
+      pqxx::connection admin(base_);
+      pqxx::nontransaction(admin).exec("CREATE SCHEMA " + schema_);
+    } catch (const std::exception& e) {
+      status_ = Status::Unavailable("cannot make schema " + schema_ + ": " + e.what());
+      schema_.clear();
+      return;
+    }
+    url_ = base_ + (base_.find('?') == std::string::npos ? "?" : "&") + "options=-csearch_path%3D" +
+           schema_;
+  }
+  ~RunStore() {
+    if (schema_.empty()) return;
+    try {
+      pqxx::connection admin(base_);
+      pqxx::nontransaction(admin).exec("DROP SCHEMA IF EXISTS " + schema_ + " CASCADE");
+    } catch (const std::exception&) {
+    }
+  }
+  const Status& status() const { return status_; }
+  const std::string& url() const { return url_; }
+
+ private:
+  Status status_;
+  std::string base_;
+  std::string schema_;
+  std::string url_;
+};
+
 int RunConsistency(const ConsistencyOptions& o) {
   client::UseLoopbackProfileIfUnset();
   RunPlace place(o.keep);
   if (place.path().empty()) return Fail(Status::Unavailable("cannot make a run folder"), o.as_json);
-  std::string base = o.postgresql;
-  if (base.empty()) {
-    StatusOr<std::string> url = place.StartCluster();
-    if (!url.ok()) return Fail(url.status(), o.as_json);
-    base = *url;
-  }
-  const std::string schema = "exp_servers_" + std::to_string(::getpid());
-  try {
-    pqxx::connection admin(base);
-    pqxx::nontransaction(admin).exec("CREATE SCHEMA " + schema);
-  } catch (const std::exception& e) {
-    return Fail(Status::Unavailable(std::string("cannot make schema ") + schema + ": " + e.what()),
-                o.as_json);
-  }
-  struct DropSchema {
-    std::string base, schema;
-    ~DropSchema() {
-      try {
-        pqxx::connection admin(base);
-        pqxx::nontransaction(admin).exec("DROP SCHEMA IF EXISTS " + schema + " CASCADE");
-      } catch (const std::exception&) {
-      }
-    }
-  } drop{base, schema};
-  const std::string url = base + (base.find('?') == std::string::npos ? "?" : "&") +
-                          "options=-csearch_path%3D" + schema;
+  RunStore store(&place, o.postgresql);
+  if (!store.status().ok()) return Fail(store.status(), o.as_json);
+  const std::string& url = store.url();
 
   // Two servers of the store, each on a domain of its own.
   client::OwnServer domain_a_lock, domain_b_lock;
@@ -265,6 +286,144 @@ int RunConsistency(const ConsistencyOptions& o) {
   return missed == 0 ? 0 : 1;
 }
 
+struct ExactlyOnceOptions {
+  int servers = 3;
+  int robots = 16;
+  double hz = 100;
+  double seconds = 60;
+  double warmup = 5;
+  double adds_hz = 2;
+  /// > 0: kill -9 the last server this long into the measured time (failover).
+  double kill_after = 0;
+  std::string postgresql;
+  bool as_json = false;
+  bool keep = false;
+};
+
+int RunExactlyOnce(const ExactlyOnceOptions& o) {
+  client::UseLoopbackProfileIfUnset();
+  RunPlace place(o.keep);
+  if (place.path().empty()) return Fail(Status::Unavailable("cannot make a run folder"), o.as_json);
+  RunStore store(&place, o.postgresql);
+  if (!store.status().ok()) return Fail(store.status(), o.as_json);
+  client::OwnServer domain_lock;
+  StatusOr<uint32_t> domain = domain_lock.ReserveDomain();
+  if (!domain.ok()) return Fail(domain.status(), o.as_json);
+  std::vector<std::unique_ptr<faults::ServerChild>> servers;
+  for (int k = 0; k < o.servers; ++k) {
+    servers.push_back(std::make_unique<faults::ServerChild>(
+        store.url(), *domain, place.path() + "/server-" + std::to_string(k) + ".log",
+        std::vector<std::string>{"--shared-store"}));
+    if (auto started = servers.back()->Start(); !started.ok()) {
+      return Fail(started.status(), o.as_json);
+    }
+  }
+  auto op = servers.front()->Connect(std::chrono::seconds(10));
+  if (!op.ok()) return Fail(op.status(), o.as_json);
+  if (auto v = (*op)->ImportLibrary(faults::PolicyLibrary(), true); !v.ok()) {
+    return Fail(v.status(), o.as_json);
+  }
+  auto before = (*op)->GetLibrary("policy");
+  if (!before.ok()) return Fail(before.status(), o.as_json);
+  std::this_thread::sleep_for(std::chrono::seconds(1));  // every server has it, routers settled
+  std::FILE* out = o.as_json ? stderr : stdout;
+  std::fprintf(out,
+               "%s exactly-once: %d servers of one PostgreSQL store on DDS domain %u, %d robot "
+               "processes at %.0f Hz for %.0f s (after %.0f s), an operator adding %.1f "
+               "trajectories/s; logs in %s\n",
+               kProgram, o.servers, *domain, o.robots, o.hz, o.seconds, o.warmup, o.adds_hz,
+               place.path().c_str());
+  const double start = faults::MonotonicSeconds();
+  const double epoch = start + o.warmup;
+  const double end = epoch + o.seconds;
+  StatusOr<std::vector<pid_t>> robots =
+      faults::SpawnRobots(place.path(), o.robots, *domain, end, o.hz, 0.5, epoch);
+  if (!robots.ok()) return Fail(robots.status(), o.as_json);
+  // The operator's adds, journaled; each acknowledged one must be in the library once.
+  uint64_t acked = 0, add_failed = 0;
+  std::mt19937_64 rng(11);
+  double killed_at = 0;
+  while (faults::MonotonicSeconds() < end) {
+    if (o.kill_after > 0 && killed_at == 0 && faults::MonotonicSeconds() >= epoch + o.kill_after) {
+      servers.back()->Kill();
+      killed_at = faults::MonotonicSeconds();
+      std::fprintf(out, "killed server %d (pid gone) at %.1f s\n", o.servers - 1,
+                   killed_at - epoch);
+    }
+    if ((*op)->AddTrajectories("policy", {faults::RandomMazeTrajectory(20, rng)}).ok()) {
+      ++acked;
+    } else {
+      ++add_failed;
+    }
+    std::this_thread::sleep_for(std::chrono::duration<double>(1.0 / o.adds_hz));
+  }
+  const std::vector<faults::RobotReport> reports = faults::CollectRobots(place.path(), *robots);
+  auto after = (*op)->GetLibrary("policy");
+  if (!after.ok()) return Fail(after.status(), o.as_json);
+  uint64_t answered = 0, failed = 0, stale = 0, retries = 0;
+  std::vector<double> p99s;
+  int interrupted = 0;       // robots with a span of no answers longer than 10 periods
+  double longest_gap = 0;    // s, the longest such span
+  double resumed_after = 0;  // s, the latest answer again after the kill
+  for (const faults::RobotReport& r : reports) {
+    answered += r.answered;
+    failed += r.failed;
+    stale += r.stale_replies;
+    retries += r.retries;
+    for (const faults::RobotMinute& m : r.minutes) p99s.push_back(m.p99_ms);
+    if (!r.outages.empty()) ++interrupted;
+    for (const auto& [from, to] : r.outages) {
+      longest_gap = std::max(longest_gap, to - from);
+      if (killed_at > 0 && to >= killed_at) resumed_after = std::max(resumed_after, to - killed_at);
+    }
+  }
+  std::sort(p99s.begin(), p99s.end());
+  const double p99_median = p99s.empty() ? 0 : p99s[p99s.size() / 2];
+  const uint64_t stored = after->trajectories() - before->trajectories();
+  const json doc = {{"program", kProgram},
+                    {"case", "exactly-once"},
+                    {"servers", o.servers},
+                    {"robots", o.robots},
+                    {"reports", reports.size()},
+                    {"hz", o.hz},
+                    {"seconds", o.seconds},
+                    {"answered", answered},
+                    {"lost", failed},
+                    {"duplicates", stale},
+                    {"retries", retries},
+                    {"p99_ms_median_over_robot_minutes", p99_median},
+                    {"killed_after_s", killed_at > 0 ? killed_at - epoch : 0.0},
+                    {"robots_interrupted", interrupted},
+                    {"longest_gap_s", longest_gap},
+                    {"last_resumed_after_kill_s", resumed_after},
+                    {"adds_acknowledged", acked},
+                    {"adds_failed", add_failed},
+                    {"trajectories_added", stored}};
+  if (o.as_json) {
+    std::printf("%s\n", doc.dump(2).c_str());
+  } else {
+    std::printf(
+        "robots: %zu reports, %llu answered, %llu lost, %llu answered twice (stale "
+        "replies), %llu sent again; p99 %.2f ms (median over robot-minutes)\n",
+        reports.size(), static_cast<unsigned long long>(answered),
+        static_cast<unsigned long long>(failed), static_cast<unsigned long long>(stale),
+        static_cast<unsigned long long>(retries), p99_median);
+    std::printf(
+        "operator: %llu adds acknowledged (%llu failed), %llu trajectories added to the "
+        "library\n",
+        static_cast<unsigned long long>(acked), static_cast<unsigned long long>(add_failed),
+        static_cast<unsigned long long>(stored));
+  }
+  op->reset();
+  for (auto& s : servers) s->Terminate();
+  // With a kill the queries of the killed server's robots in flight are lost; what must hold is
+  // that they are answered again within 3 s, and that no acknowledged add is lost or doubled.
+  const bool ok = stale == 0 && stored == acked &&
+                  reports.size() == static_cast<size_t>(o.robots) &&
+                  (killed_at > 0 ? resumed_after <= 3.0 : failed == 0);
+  return ok ? 0 : 1;
+}
+
 int Main(int argc, char** argv) {
   CLI::App app{"exp-servers: several trajlib-servers sharing one PostgreSQL store"};
   app.require_subcommand(1);
@@ -281,8 +440,44 @@ int Main(int argc, char** argv) {
   consistency->add_option("--seed", c.seed, "seed of the libraries")->capture_default_str();
   consistency->add_flag("--json", c.as_json, "one JSON document on stdout");
   consistency->add_flag("--keep", c.keep, "keep the run folder (the servers' logs)");
+  ExactlyOnceOptions e;
+  CLI::App* once = app.add_subcommand(
+      "exactly-once",
+      "N servers of one store on one DDS domain, robot processes querying at a rate: every "
+      "query answered once (lost, answered twice), every acknowledged add stored once");
+  once->add_option("--servers", e.servers, "servers on the domain")->capture_default_str();
+  once->add_option("--robots", e.robots, "robot processes")->capture_default_str();
+  once->add_option("--hz", e.hz, "each robot's query rate")->capture_default_str();
+  once->add_option("--seconds", e.seconds, "measured time")->capture_default_str();
+  once->add_option("--warmup", e.warmup, "seconds before it")->capture_default_str();
+  once->add_option("--adds-hz", e.adds_hz, "the operator's adds per second")->capture_default_str();
+  once->add_option("--kill-after", e.kill_after,
+                   "failover: kill -9 the last server this many seconds into the measured time")
+      ->capture_default_str();
+  once->add_option("--postgresql", e.postgresql, "as for consistency");
+  once->add_flag("--json", e.as_json, "one JSON document on stdout");
+  once->add_flag("--keep", e.keep, "keep the run folder (logs, robots' reports)");
+  // One robot process of exactly-once (faults::SpawnRobots starts this executable so).
+  uint32_t robot_domain = 0;
+  double robot_until = 0, robot_epoch = 0, robot_hz = 100, robot_deadline = 0.5;
+  CLI::App* robot = app.add_subcommand("robot", "one robot process");
+  robot->group("");  // hidden from --help
+  robot->add_option("--domain", robot_domain)->required();
+  robot->add_option("--until", robot_until)->required();
+  robot->add_option("--epoch", robot_epoch);
+  robot->add_option("--hz", robot_hz);
+  robot->add_option("--policy-deadline", robot_deadline);
   CLI11_PARSE(app, argc, argv);
   if (consistency->parsed()) return RunConsistency(c);
+  if (once->parsed()) return RunExactlyOnce(e);
+  if (robot->parsed()) {
+    client::UseLoopbackProfileIfUnset();
+    auto report =
+        faults::RunRobot(robot_domain, robot_until, robot_hz, robot_deadline, robot_epoch);
+    if (!report.ok()) return Fail(report.status(), false);
+    std::printf("%s\n", faults::RobotReportJson(*report).c_str());
+    return 0;
+  }
   return 1;
 }
 

@@ -19,6 +19,7 @@
 #include "idl/dds/reply_routes.h"
 #include "idl/dds/request_budget.h"
 #include "idl/dds/rpc_client.h"
+#include "idl/dds/request_router.h"
 #include "idl/dds/rpc_server.h"
 #include "idl/dds/services.h"
 #include "idl/dds/thread_priority.h"
@@ -405,6 +406,61 @@ TEST_F(RpcTest, WorkerThreadsRunAtTheirPriority) {
 
 // A thread put in SCHED_IDLE is there, with its nice value, and the thread that started it
 // is not.
+// Two servers of one domain with routers that see both: each client's requests are answered by
+// exactly one of them, its owner, in either mode; the other takes and drops them.
+TEST_F(RpcTest, RoutedServersAnswerEachClientOnce) {
+  constexpr uint64_t kIds[2] = {11, 22};
+  RequestRouter first(kIds[0]), second(kIds[1]);
+  first.SetServers({kIds[0], kIds[1]});
+  second.SetServers({kIds[0], kIds[1]});
+  const auto answer_as = [](uint64_t id) {
+    return [id](const trajlib_PolicyRequest&, trajlib_PolicyReply* rep) {
+      SetReplyStatus(rep, Status::Ok());
+      rep->segment = id;
+    };
+  };
+  using Policy = RpcServer<PolicyService>;
+  auto a = Policy::Create(server_participant_.get(), Policy::Mode::kInline, answer_as(kIds[0]), 1,
+                          {}, nullptr, {}, &first);
+  auto b = Policy::Create(server_participant_.get(), Policy::Mode::kWorker, answer_as(kIds[1]), 1,
+                          {}, nullptr, {}, &second);
+  ASSERT_TRUE(a.ok() && b.ok());
+  constexpr int kClients = 12;
+  constexpr int kCalls = 40;
+  uint64_t answered = 0;
+  for (int i = 0; i < kClients; ++i) {
+    auto c = RpcClient<PolicyService>::Create(client_participant_.get());
+    ASSERT_TRUE(c.ok());
+    ASSERT_TRUE((*c)->WaitForServer(5s).ok());
+    const uint64_t owner = RequestRouter::Owner((*c)->client_id(), first.Servers());
+    Sample<trajlib_PolicyRequest> req(&trajlib_PolicyRequest_desc);
+    Sample<trajlib_PolicyReply> rep(&trajlib_PolicyReply_desc);
+    for (int k = 0; k < kCalls; ++k) {
+      const Status s = (*c)->Call(req.get(), rep.get());
+      ASSERT_TRUE(s.ok()) << s.ToString();
+      EXPECT_EQ(rep->segment, owner);
+      ++answered;
+    }
+    std::this_thread::sleep_for(20ms);  // a second answer would have come by now
+    Sample<trajlib_PolicyRequest> last(&trajlib_PolicyRequest_desc);
+    ASSERT_TRUE((*c)->Call(last.get(), rep.get()).ok());
+    ++answered;
+    EXPECT_EQ((*c)->stale_replies(), 0u) << "a request answered twice";
+    EXPECT_EQ((*c)->retries(), 0u);
+  }
+  EXPECT_EQ((*a)->handled() + (*b)->handled(), answered)
+      << (*a)->handled() << " " << (*b)->handled() << " " << (*a)->routed_away() << " "
+      << (*b)->routed_away();
+  // Each dropped what the other answered (as much of it as reached its reader before the
+  // client's next request replaced it: the request reader keeps the last one per client).
+  EXPECT_GT((*a)->routed_away(), 0u);
+  EXPECT_GT((*b)->routed_away(), 0u);
+  EXPECT_LE((*a)->routed_away(), (*b)->handled());
+  EXPECT_LE((*b)->routed_away(), (*a)->handled());
+  EXPECT_GT((*a)->handled(), 0u);
+  EXPECT_GT((*b)->handled(), 0u);
+}
+
 TEST(LowerThisThreadPriorityTest, IdleAndNicePerThread) {
   const int base = NiceOfThisThread();
   if (base > 16) GTEST_SKIP() << "running at nice " << base << ": no room for 3 more";
