@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "clients/common/client.h"
+#include "tests/bench/bench_support.h"
 #include "tests/experiments/common/own_server.h"
 #include "tests/experiments/faults/maze_data.h"
 #include "tests/experiments/faults/robot_process.h"
@@ -95,6 +96,12 @@ class RunPlace {
   std::string path_;
   std::string cluster_;
 };
+
+// "CPU, N cores, kernel" of this machine.
+std::string ThisMachine() {
+  const bench::MachineInfo m = bench::Machine();
+  return m.cpu + ", " + std::to_string(m.nproc) + " cores, " + m.kernel;
+}
 
 struct Summary {
   size_t count = 0;
@@ -424,6 +431,104 @@ int RunExactlyOnce(const ExactlyOnceOptions& o) {
   return ok ? 0 : 1;
 }
 
+struct ThroughputOptions {
+  std::vector<int> servers = {1, 2, 3};
+  int clients = 8;
+  double seconds = 10;
+  double warmup = 3;
+  std::string postgresql;
+  bool as_json = false;
+  bool keep = false;
+};
+
+// Flat-out policy queries of `clients` robot processes against 1, 2, 3... servers of one store on
+// one domain: queries per second, and the servers' CPU per query (each request reaches every
+// server; each answers its share and drops the rest).
+int RunThroughput(const ThroughputOptions& o) {
+  client::UseLoopbackProfileIfUnset();
+  RunPlace place(o.keep);
+  if (place.path().empty()) return Fail(Status::Unavailable("cannot make a run folder"), o.as_json);
+  RunStore store(&place, o.postgresql);
+  if (!store.status().ok()) return Fail(store.status(), o.as_json);
+  std::FILE* out = o.as_json ? stderr : stdout;
+  std::fprintf(out,
+               "%s throughput: %d robot processes querying flat out for %.0f s (after %.0f s) "
+               "against N servers of one store on one DDS domain; logs in %s\n",
+               kProgram, o.clients, o.seconds, o.warmup, place.path().c_str());
+  json cases = json::array();
+  bool imported = false;
+  for (const int n : o.servers) {
+    client::OwnServer domain_lock;
+    StatusOr<uint32_t> domain = domain_lock.ReserveDomain();
+    if (!domain.ok()) return Fail(domain.status(), o.as_json);
+    std::vector<std::unique_ptr<faults::ServerChild>> servers;
+    for (int k = 0; k < n; ++k) {
+      servers.push_back(std::make_unique<faults::ServerChild>(
+          store.url(), *domain,
+          place.path() + "/n" + std::to_string(n) + "-server-" + std::to_string(k) + ".log",
+          std::vector<std::string>{"--shared-store"}));
+      if (auto started = servers.back()->Start(); !started.ok()) {
+        return Fail(started.status(), o.as_json);
+      }
+    }
+    if (!imported) {
+      auto op = servers.front()->Connect(std::chrono::seconds(10));
+      if (!op.ok()) return Fail(op.status(), o.as_json);
+      if (auto v = (*op)->ImportLibrary(faults::PolicyLibrary(), true); !v.ok()) {
+        return Fail(v.status(), o.as_json);
+      }
+      imported = true;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(1500));  // routers settled
+    const std::string dir = place.path() + "/n" + std::to_string(n);
+    std::filesystem::create_directories(dir);
+    const double epoch = faults::MonotonicSeconds() + o.warmup;
+    const double end = epoch + o.seconds;
+    StatusOr<std::vector<pid_t>> robots =
+        faults::SpawnRobots(dir, o.clients, *domain, end, 1e6, 0.5, epoch);
+    if (!robots.ok()) return Fail(robots.status(), o.as_json);
+    // The servers' CPU over the measured window.
+    while (faults::MonotonicSeconds() < epoch)
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    std::vector<double> cpu0;
+    for (const auto& s : servers) cpu0.push_back(bench::ProcessCpuSeconds(s->pid()));
+    while (faults::MonotonicSeconds() < end)
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    double server_cpu = 0;
+    for (size_t k = 0; k < servers.size(); ++k) {
+      server_cpu += bench::ProcessCpuSeconds(servers[k]->pid()) - cpu0[k];
+    }
+    const std::vector<faults::RobotReport> reports = faults::CollectRobots(dir, *robots);
+    uint64_t answered = 0, failed = 0, stale = 0;
+    for (const faults::RobotReport& r : reports) {
+      for (const faults::RobotMinute& m : r.minutes) {
+        answered += m.answered;
+        failed += m.failed;
+      }
+      stale += r.stale_replies;
+    }
+    const double qps = static_cast<double>(answered) / o.seconds;
+    const double cpu_us = answered == 0 ? 0 : 1e6 * server_cpu / static_cast<double>(answered);
+    std::fprintf(out,
+                 "%d server%s: %.0f queries/s, servers' CPU %.1f us per query (%.2f cores), "
+                 "%llu lost, %llu answered twice\n",
+                 n, n == 1 ? "" : "s", qps, cpu_us, server_cpu / o.seconds,
+                 static_cast<unsigned long long>(failed), static_cast<unsigned long long>(stale));
+    cases.push_back({{"servers", n},
+                     {"queries_per_s", qps},
+                     {"server_cpu_us_per_query", cpu_us},
+                     {"server_cores", server_cpu / o.seconds},
+                     {"lost", failed},
+                     {"duplicates", stale},
+                     {"reports", reports.size()}});
+    for (auto& s : servers) s->Terminate();
+  }
+  const json doc = {{"program", kProgram},  {"case", "throughput"},     {"clients", o.clients},
+                    {"seconds", o.seconds}, {"machine", ThisMachine()}, {"cases", cases}};
+  if (o.as_json) std::printf("%s\n", doc.dump(2).c_str());
+  return 0;
+}
+
 int Main(int argc, char** argv) {
   CLI::App app{"exp-servers: several trajlib-servers sharing one PostgreSQL store"};
   app.require_subcommand(1);
@@ -457,6 +562,20 @@ int Main(int argc, char** argv) {
   once->add_option("--postgresql", e.postgresql, "as for consistency");
   once->add_flag("--json", e.as_json, "one JSON document on stdout");
   once->add_flag("--keep", e.keep, "keep the run folder (logs, robots' reports)");
+  ThroughputOptions t;
+  CLI::App* throughput = app.add_subcommand(
+      "throughput",
+      "robot processes querying flat out against 1, 2, 3... servers of one store on one domain: "
+      "queries per second and the servers' CPU per query");
+  throughput->add_option("--servers", t.servers, "server counts, comma-separated")
+      ->delimiter(',')
+      ->capture_default_str();
+  throughput->add_option("--clients", t.clients, "robot processes")->capture_default_str();
+  throughput->add_option("--seconds", t.seconds, "measured time per count")->capture_default_str();
+  throughput->add_option("--warmup", t.warmup, "seconds before it")->capture_default_str();
+  throughput->add_option("--postgresql", t.postgresql, "as for consistency");
+  throughput->add_flag("--json", t.as_json, "one JSON document on stdout");
+  throughput->add_flag("--keep", t.keep, "keep the run folder");
   // One robot process of exactly-once (faults::SpawnRobots starts this executable so).
   uint32_t robot_domain = 0;
   double robot_until = 0, robot_epoch = 0, robot_hz = 100, robot_deadline = 0.5;
@@ -470,6 +589,7 @@ int Main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   if (consistency->parsed()) return RunConsistency(c);
   if (once->parsed()) return RunExactlyOnce(e);
+  if (throughput->parsed()) return RunThroughput(t);
   if (robot->parsed()) {
     client::UseLoopbackProfileIfUnset();
     auto report =
