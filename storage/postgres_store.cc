@@ -274,14 +274,20 @@ class PostgresCursor final : public SqlCursor {
 // The connection. SqlStore serialises its calls; the transactions are the store's own (BEGIN,
 // COMMIT, SAVEPOINT as statements), run through one long-lived nontransaction, which is
 // libpqxx's way of sending statements as they are.
+// Makes a connection set up for a session (throws pqxx's errors).
+using Connector = std::function<std::unique_ptr<pqxx::connection>()>;
+
 class PostgresSession final : public SqlSession {
  public:
-  /// `origin`: the Store object's id, which its notifications carry (0: this session writes
-  /// none).
-  PostgresSession(std::unique_ptr<pqxx::connection> conn, std::string describe, uint64_t origin = 0)
+  /// `connect` makes the connection, and a new one after it is lost (PostgreSQL restarted,
+  /// the backend terminated): the next transaction begins on a new connection, its statements
+  /// prepared again. `origin`: the Store object's id, which its notifications carry (0: this
+  /// session writes none).
+  PostgresSession(Connector connect, std::string describe, uint64_t origin = 0)
       : describe_(std::move(describe)),
         origin_(origin),
-        conn_(std::move(conn)),
+        connect_(std::move(connect)),
+        conn_(connect_()),
         work_(std::make_unique<pqxx::nontransaction>(*conn_)) {}
   ~PostgresSession() override {
     work_.reset();  // before the connection it runs on
@@ -294,6 +300,7 @@ class PostgresSession final : public SqlSession {
       try {
         conn_->prepare(name, Dialect(sql));
       } catch (const std::exception& e) {
+        NoteLost(e);
         return ErrorOf(e, describe_, std::string("preparing \"") + sql + "\"");
       }
       it = names_.emplace(sql, std::move(name)).first;
@@ -302,6 +309,7 @@ class PostgresSession final : public SqlSession {
   }
 
   Status Begin(bool write) override {
+    if (lost_) TRAJLIB_RETURN_IF_ERROR(Reconnect());
     if (!write) return Run("BEGIN ISOLATION LEVEL REPEATABLE READ READ ONLY", "BEGIN");
     TRAJLIB_RETURN_IF_ERROR(Run("BEGIN", "BEGIN"));
     const Status locked =
@@ -334,6 +342,7 @@ class PostgresSession final : public SqlSession {
     try {
       work_->exec(sql);
     } catch (const std::exception& e) {
+      NoteLost(e);
       return ErrorOf(e, describe_, what);
     }
     if (sql.rfind("BEGIN", 0) == 0) in_transaction_ = true;
@@ -349,17 +358,43 @@ class PostgresSession final : public SqlSession {
       for (const std::string& p : params) binary.emplace_back(p);
       return work_->exec_prepared(name, pqxx::prepare::make_dynamic_params(binary));
     } catch (const std::exception& e) {
+      NoteLost(e);
       return ErrorOf(e, describe_, what);
     }
   }
 
  private:
+  // After an error: anything but an error of a statement (pqxx::sql_error) means the connection
+  // may be gone (libpqxx reports a lost one in more than one way), and with it any transaction
+  // on it: the next Begin connects again.
+  void NoteLost(const std::exception& e) {
+    if (dynamic_cast<const pqxx::sql_error*>(&e) == nullptr || !conn_->is_open()) {
+      lost_ = true;
+      in_transaction_ = false;
+    }
+  }
+  Status Reconnect() {
+    try {
+      work_.reset();
+      conn_.reset();
+      names_.clear();  // prepared statements were the old connection's
+      conn_ = connect_();
+      work_ = std::make_unique<pqxx::nontransaction>(*conn_);
+      lost_ = false;
+      return Status::Ok();
+    } catch (const std::exception& e) {
+      return ErrorOf(e, describe_, "connecting again");
+    }
+  }
+
   const std::string describe_;
   const uint64_t origin_;
-  std::unique_ptr<pqxx::connection> conn_;
+  const Connector connect_;
+  std::unique_ptr<pqxx::connection> conn_;  // null only while Reconnect fails
   std::unique_ptr<pqxx::nontransaction> work_;
   std::unordered_map<const char*, std::string> names_;
   bool in_transaction_ = false;
+  bool lost_ = false;
 };
 
 StatusOr<bool> PostgresCursor::Step(std::string_view what) {
@@ -452,9 +487,8 @@ class PostgresWatch final : public StoreWatch {
 
 class PostgresStore final : public SqlStore {
  public:
-  PostgresStore(std::unique_ptr<pqxx::connection> conn, std::string url, bool read_only,
-                uint64_t origin)
-      : SqlStore(std::make_unique<PostgresSession>(std::move(conn), Redact(url), origin),
+  PostgresStore(Connector connect, std::string url, bool read_only, uint64_t origin)
+      : SqlStore(std::make_unique<PostgresSession>(std::move(connect), Redact(url), origin),
                  read_only),
         url_(std::move(url)),
         origin_(origin) {}
@@ -550,9 +584,13 @@ Status PostgresStore::Initialize() {
 
 StatusOr<std::unique_ptr<PostgresSession>> PostgresStore::ReaderSession() const {
   try {
-    auto conn = std::make_unique<pqxx::connection>(url_);
-    pqxx::nontransaction(*conn).exec("SET default_transaction_read_only = on");
-    auto session = std::make_unique<PostgresSession>(std::move(conn), Describe());
+    auto session = std::make_unique<PostgresSession>(
+        [url = url_] {
+          auto conn = std::make_unique<pqxx::connection>(url);
+          pqxx::nontransaction(*conn).exec("SET default_transaction_read_only = on");
+          return conn;
+        },
+        Describe());
     TRAJLIB_RETURN_IF_ERROR(session->Begin(false));
     return session;
   } catch (const std::exception& e) {
@@ -647,19 +685,24 @@ StatusOr<std::unique_ptr<Store>> OpenPostgresStore(const std::string& url,
     return Status::InvalidArgument("'" + Redact(url) +
                                    "' is not a PostgreSQL URL (postgresql://...)");
   }
-  std::unique_ptr<pqxx::connection> conn;
-  try {
-    conn = std::make_unique<pqxx::connection>(url);
+  const int lock_timeout_ms = std::max(0, options.lock_timeout_ms);
+  const bool read_only = options.read_only;
+  Connector connect = [url, lock_timeout_ms, read_only] {
+    auto conn = std::make_unique<pqxx::connection>(url);
     pqxx::nontransaction setup(*conn);
-    setup.exec("SET lock_timeout = " + std::to_string(std::max(0, options.lock_timeout_ms)));
-    if (options.read_only) setup.exec("SET default_transaction_read_only = on");
-  } catch (const std::exception& e) {
-    return ErrorOf(e, Redact(url), "cannot connect");
-  }
+    setup.exec("SET lock_timeout = " + std::to_string(lock_timeout_ms));
+    if (read_only) setup.exec("SET default_transaction_read_only = on");
+    return conn;
+  };
   // Random per Store object, never 0 (0 is a session that notifies no one).
   std::random_device entropy;
   const uint64_t origin = ((static_cast<uint64_t>(entropy()) << 32) ^ entropy()) | 1;
-  auto store = std::make_unique<PostgresStore>(std::move(conn), url, options.read_only, origin);
+  std::unique_ptr<PostgresStore> store;
+  try {
+    store = std::make_unique<PostgresStore>(std::move(connect), url, options.read_only, origin);
+  } catch (const std::exception& e) {
+    return ErrorOf(e, Redact(url), "cannot connect");
+  }
   TRAJLIB_RETURN_IF_ERROR(store->Initialize());
   return std::unique_ptr<Store>(std::move(store));
 }

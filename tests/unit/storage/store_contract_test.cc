@@ -85,8 +85,9 @@ class StoreContractTest : public testing::TestWithParam<Backend> {
     } catch (const std::exception& e) {
       FAIL() << "cannot make schema " << schema_ << " on " << base_ << ": " << e.what();
     }
+    // The application name lets a test find this store's connections (and cut them).
     spec_ = base_ + (base_.find('?') == std::string::npos ? "?" : "&") +
-            "options=-csearch_path%3D" + schema_;
+            "options=-csearch_path%3D" + schema_ + "&application_name=" + schema_;
   }
 
   void TearDown() override {
@@ -1454,6 +1455,33 @@ TEST_P(StoreContractTest, AWatchHearsOfEveryChangeCommittedThroughAnotherStoreOb
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   lock.lock();
   EXPECT_EQ(heard.size(), want.size());
+}
+
+// PostgreSQL restarted, or the store's backend terminated: the call that meets the lost
+// connection fails (kUnavailable), the next ones connect again and go on; SQLite has no
+// connection to lose.
+TEST_P(StoreContractTest, ALostConnectionIsMadeAgainByTheNextCall) {
+  if (GetParam() == Backend::kSqlite) GTEST_SKIP() << "a file: no connection to lose";
+  auto store = Open();
+  ASSERT_NE(store, nullptr);
+  Fill(*store, "maze", {2});
+  auto raw = Raw();
+  const int64_t cut = raw->Int(
+      "SELECT count(pg_terminate_backend(pid)) FROM pg_stat_activity WHERE application_name = '" +
+      schema_ + "' AND pid <> pg_backend_pid()");
+  ASSERT_GE(cut, 1);
+  const Status first = store->GetLibrary("maze").status();
+  if (!first.ok()) {
+    EXPECT_EQ(first.code(), StatusCode::kUnavailable) << first.ToString();
+  }
+  auto again = store->GetLibrary("maze");
+  ASSERT_TRUE(again.ok()) << again.status().ToString();
+  EXPECT_EQ(again->trajectories(), 1u);
+  // Writes too, with their statements prepared again on the new connection.
+  std::vector<records::Trajectory> ts = {MazeTrajectory(3, 7)};
+  auto version = store->AddTrajectories("maze", &ts);
+  ASSERT_TRUE(version.ok()) << version.status().ToString();
+  EXPECT_EQ(*version, 3u);
 }
 
 INSTANTIATE_TEST_SUITE_P(Backends, StoreContractTest,
