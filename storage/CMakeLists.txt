@@ -16,6 +16,7 @@ add_library(trajlib_storage STATIC
   sql_copy.h
   sql_session.h
   sql_store.cc
+  sql_work.cc
   sql_verify.cc
   sql_verify.h
   sql_store.h

@@ -105,6 +105,36 @@ CREATE TABLE transfer_bases (
   record BYTEA NOT NULL               -- records::TransferBasis
 );
 )sql"},
+    {"create shared batch work", R"sql(
+CREATE TABLE work_batches (
+  client BIGINT NOT NULL,             -- the opening request's client_id, as a signed integer
+  request BIGINT NOT NULL,            -- its request_id, likewise
+  kind TEXT NOT NULL,
+  owner TEXT NOT NULL,                -- the server that opened it
+  items BIGINT NOT NULL,
+  created_unix_ms BIGINT NOT NULL,
+  cancelled BIGINT NOT NULL,          -- 0 or 1
+  checksum BIGINT NOT NULL,
+  spec BYTEA NOT NULL,                -- e.g. records::TransferBatchSpec
+  PRIMARY KEY (client, request)
+);
+CREATE TABLE work_items (
+  client BIGINT NOT NULL,
+  request BIGINT NOT NULL,
+  idx BIGINT NOT NULL,
+  state BIGINT NOT NULL,              -- WorkItem::State
+  owner TEXT NOT NULL,
+  lease_until_unix_ms BIGINT NOT NULL,
+  attempts BIGINT NOT NULL,
+  started_unix_ms BIGINT NOT NULL,
+  finished_unix_ms BIGINT NOT NULL,
+  checksum BIGINT NOT NULL,
+  result BYTEA NOT NULL,              -- e.g. records::TransferBatchRow
+  PRIMARY KEY (client, request, idx),
+  FOREIGN KEY (client, request) REFERENCES work_batches (client, request) ON DELETE CASCADE
+);
+CREATE INDEX work_items_by_state ON work_items (state);
+)sql"},
 };
 static_assert(std::size(kMigrations) == kPostgresSchemaVersion, "one migration per schema version");
 
@@ -317,6 +347,11 @@ class PostgresSession final : public SqlSession {
     if (!locked.ok()) RollbackQuietly();
     return locked;
   }
+  Status BeginRowLocking() override {
+    if (lost_) TRAJLIB_RETURN_IF_ERROR(Reconnect());
+    return Run("BEGIN ISOLATION LEVEL READ COMMITTED", "BEGIN");
+  }
+  bool SkipsLockedRows() const override { return true; }
   Status Commit() override {
     const Status s = Run("COMMIT", "COMMIT");
     in_transaction_ = false;  // committed, or (on an error) rolled back by the server

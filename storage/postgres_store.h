@@ -32,8 +32,8 @@ bool IsPostgresUrl(std::string_view spec);
 /// holds other tables but no trajlib_schema (another application's). Mutations hold one
 /// transaction-scoped advisory lock of the store (keyed by the schema) for their whole
 /// transaction (the SQLite store's one writer), so ids and versions are assigned the same way
-/// by any number of connections; reads are REPEATABLE READ snapshots (one committed version). Names sort
-/// bytewise (COLLATE "C"), as in SQLite.
+/// by any number of connections; reads are REPEATABLE READ snapshots (one committed version). Names
+/// sort bytewise (COLLATE "C"), as in SQLite.
 ///
 /// Errors: kInvalidArgument for a spec that is not such a URL, kUnavailable when the server
 /// cannot be reached or the URL not parsed (the message is libpq's; messages never show the
@@ -48,12 +48,12 @@ class ExclusiveHold {
 };
 
 /// Holds the PostgreSQL store at `url` for one server: a session-level advisory lock (keyed by
-/// the schema) on a connection of its own, which PostgreSQL also releases when the process dies (its connection
-/// closes). kFailedPrecondition when another process holds it (one server per store until
-/// servers reload each other's mutations), kUnavailable when the server cannot be reached.
+/// the schema) on a connection of its own, which PostgreSQL also releases when the process dies
+/// (its connection closes). kFailedPrecondition when another process holds it (one server per store
+/// until servers reload each other's mutations), kUnavailable when the server cannot be reached.
 StatusOr<std::unique_ptr<ExclusiveHold>> HoldPostgresStore(const std::string& url);
 
 /// The schema version this build writes; the same numbering as kSqliteSchemaVersion.
-inline constexpr int kPostgresSchemaVersion = 5;
+inline constexpr int kPostgresSchemaVersion = 6;
 
 }  // namespace trajlib::storage

@@ -98,6 +98,13 @@ class SqlSession {
   /// writers on any connection never interleave (what it reads is the newest version).
   /// kUnavailable when the lock is not had within the backend's timeout.
   virtual Status Begin(bool write) = 0;
+  /// Begins a write transaction that does not take the store's write lock: it locks the rows
+  /// it updates alone, and its statements read the newest committed rows each (a work claim,
+  /// Store::ClaimWork). The default is Begin(true), the write lock (SQLite: one writer anyway).
+  virtual Status BeginRowLocking() { return Begin(true); }
+  /// Whether a SELECT may end with FOR UPDATE SKIP LOCKED (PostgreSQL): a row another
+  /// transaction has locked is then passed over instead of waited for.
+  virtual bool SkipsLockedRows() const { return false; }
   virtual Status Commit() = 0;
   /// Rolls back the open transaction, if one is open. Errors are dropped: the caller already
   /// has the first one to report.

@@ -28,6 +28,10 @@ namespace trajlib::storage {
 ///            record_bytes, record)
 ///   answers(client, request, applied_unix_ms, checksum, record; PK client, request)
 ///   transfer_bases(name PK, version, checksum, record)
+///   work_batches(client, request, kind, owner, items, created_unix_ms, cancelled, checksum,
+///                spec; PK client, request)
+///   work_items(client, request FK, idx, state, owner, lease_until_unix_ms, attempts,
+///              started_unix_ms, finished_unix_ms, checksum, result; PK client, request, idx)
 /// Every record is protobuf bytes with its 64-bit FNV-1a checksum (checksum.h) as a signed
 /// integer.
 ///
@@ -62,6 +66,17 @@ class SqlStore : public Store {
   Status Journaled(RequestKey key,
                    const std::function<StatusOr<records::MutationAnswer>()>& body) override;
   StatusOr<std::optional<records::MutationAnswer>> FindAnswer(RequestKey key) override;
+  StatusOr<bool> OpenWorkBatch(const WorkBatch& batch) override;
+  StatusOr<std::optional<WorkItem>> ClaimWork(std::string_view owner, int64_t lease_ms,
+                                              RequestKey only) override;
+  StatusOr<bool> RenewWork(RequestKey batch, uint32_t index, std::string_view owner,
+                           int64_t lease_ms) override;
+  Status FinishWork(RequestKey batch, uint32_t index, std::string_view owner, WorkItem::State state,
+                    std::string_view result) override;
+  Status CancelWorkBatch(RequestKey batch) override;
+  StatusOr<WorkBatch> LoadWorkBatch(RequestKey batch) override;
+  StatusOr<std::vector<WorkBatch>> ListWorkBatches() override;
+  StatusOr<std::vector<WorkItem>> ListWork(RequestKey batch) override;
   std::string Describe() const override { return session_->Describe(); }
 
  protected:
@@ -73,8 +88,11 @@ class SqlStore : public Store {
   /// body's mutation) it is a savepoint of that one: released when `body` returns ok, rolled
   /// back to otherwise, and committed or rolled back with the outer transaction. The caller
   /// holds mu_.
+  /// `kind`: false (0) a read transaction, true (1) a write transaction, kRowLocking one that
+  /// locks the rows it updates alone (SqlSession::BeginRowLocking).
+  static constexpr int kRowLocking = 2;
   template <typename Body>
-  auto InTransaction(bool write, Body&& body) -> decltype(body());
+  auto InTransaction(int kind, Body&& body) -> decltype(body());
 
   /// Runs a statement that returns no rows of interest.
   Status Exec(const char* sql, std::string_view what);
@@ -88,6 +106,8 @@ class SqlStore : public Store {
  private:
   struct LibraryRow;
 
+  // Counts of a batch's items by state (work; sql_work.cc).
+  Status CountWork(WorkBatch* batch);
   // kIo when the database rolled back the transaction this call runs in.
   Status CheckTransactionOpen() const;
 
@@ -119,7 +139,7 @@ records::TerrainSummary SummarizeTerrain(const records::Terrain& t);
 // ---- implementation ---------------------------------------------------------------------------
 
 template <typename Body>
-auto SqlStore::InTransaction(bool write, Body&& body) -> decltype(body()) {
+auto SqlStore::InTransaction(int kind, Body&& body) -> decltype(body()) {
   static constexpr char kSavepoint[] = "SAVEPOINT nested";
   static constexpr char kRelease[] = "RELEASE SAVEPOINT nested";
   static constexpr char kRollbackTo[] = "ROLLBACK TO SAVEPOINT nested";
@@ -149,7 +169,8 @@ auto SqlStore::InTransaction(bool write, Body&& body) -> decltype(body()) {
     nested_guard.released = true;
     return result;
   }
-  TRAJLIB_RETURN_IF_ERROR(session_->Begin(write));
+  TRAJLIB_RETURN_IF_ERROR(kind == kRowLocking ? session_->BeginRowLocking()
+                                              : session_->Begin(kind != 0));
   ++depth_;
   struct RollbackUnlessCommitted {
     SqlStore* store;

@@ -99,6 +99,38 @@ CREATE TABLE transfer_bases (
   record BLOB NOT NULL        -- records::TransferBasis
 );
 )sql"},
+    {"create shared batch work", R"sql(
+-- Shared batch work (Store::OpenWorkBatch): a request's work split into items any server of the
+-- store may claim; one server serves a SQLite file, so here it claims them all.
+CREATE TABLE work_batches (
+  client INTEGER NOT NULL,           -- the opening request's client_id, as a signed integer
+  request INTEGER NOT NULL,          -- its request_id, likewise
+  kind TEXT NOT NULL,
+  owner TEXT NOT NULL,               -- the server that opened it
+  items INTEGER NOT NULL,
+  created_unix_ms INTEGER NOT NULL,
+  cancelled INTEGER NOT NULL,        -- 0 or 1
+  checksum INTEGER NOT NULL,         -- FNV-1a 64 of spec, as a signed integer
+  spec BLOB NOT NULL,                -- e.g. records::TransferBatchSpec
+  PRIMARY KEY (client, request)
+);
+CREATE TABLE work_items (
+  client INTEGER NOT NULL,
+  request INTEGER NOT NULL,
+  idx INTEGER NOT NULL,
+  state INTEGER NOT NULL,            -- WorkItem::State
+  owner TEXT NOT NULL,
+  lease_until_unix_ms INTEGER NOT NULL,
+  attempts INTEGER NOT NULL,
+  started_unix_ms INTEGER NOT NULL,
+  finished_unix_ms INTEGER NOT NULL,
+  checksum INTEGER NOT NULL,         -- FNV-1a 64 of result
+  result BLOB NOT NULL,              -- e.g. records::TransferBatchRow
+  PRIMARY KEY (client, request, idx),
+  FOREIGN KEY (client, request) REFERENCES work_batches (client, request) ON DELETE CASCADE
+);
+CREATE INDEX work_items_by_state ON work_items (state);
+)sql"},
 };
 static_assert(std::size(kMigrations) == kSqliteSchemaVersion, "one migration per schema version");
 

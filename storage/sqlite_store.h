@@ -38,6 +38,6 @@ StatusOr<std::unique_ptr<Store>> OpenSqliteStore(const std::string& path,
 /// The schema version this build writes.
 /// 1: libraries and trajectories; 2: observations (model update); 3: terrains; 4: the request
 /// journal (Store::Journaled).
-inline constexpr int kSqliteSchemaVersion = 5;
+inline constexpr int kSqliteSchemaVersion = 6;
 
 }  // namespace trajlib::storage

@@ -112,6 +112,48 @@ class StoreWatch {
   virtual ~StoreWatch() = default;
 };
 
+/// Shared batch work (Store::OpenWorkBatch and the calls after it): a request's work split into
+/// items that every server on the store may claim and do, each item held by one server at a
+/// time for a lease it renews while it works; an item whose server stops renewing (it died) is
+/// claimed again by another once its lease has run out. A batch is named by the request that
+/// opened it.
+struct WorkItem {
+  enum class State : int {
+    kPending = 0,    ///< not claimed yet
+    kRunning = 1,    ///< claimed by `owner` until lease_until_unix_ms
+    kDone = 2,       ///< finished: `result` holds what it made
+    kFailed = 3,     ///< finished without its work: `result` says why
+    kCancelled = 4,  ///< its batch was cancelled before it finished
+  };
+  RequestKey batch;
+  uint32_t index = 0;  ///< 0 .. WorkBatch::items - 1
+  State state = State::kPending;
+  std::string owner;  ///< the server holding it (running) or that finished it; empty when pending
+  int64_t lease_until_unix_ms = 0;  ///< running: when another server may claim it
+  uint32_t attempts = 0;            ///< claims so far (more than 1: taken over)
+  int64_t started_unix_ms = 0;      ///< the last claim
+  int64_t finished_unix_ms = 0;     ///< 0 until finished
+  std::string result;               ///< done or failed: the worker's record
+};
+
+/// A batch of shared work and what it is done from.
+struct WorkBatch {
+  RequestKey key;    ///< the request that opened it
+  std::string kind;  ///< what its items are ("transfer-batch")
+  std::string spec;  ///< the record its items are done from (a TransferBatchSpec)
+  uint32_t items = 0;
+  std::string owner;  ///< the server that opened it
+  int64_t created_unix_ms = 0;
+  bool cancelled = false;
+  /// Items by state (ListWorkBatches): pending, running, done, failed, cancelled.
+  uint32_t counts[5] = {0, 0, 0, 0, 0};
+};
+
+/// Most items of one work batch.
+inline constexpr uint32_t kMaxWorkItems = 4096;
+/// Most bytes of a batch's spec, and of an item's result.
+inline constexpr size_t kMaxWorkRecordBytes = 1 << 20;
+
 /// The persistent store of libraries and terrains.
 ///
 /// Every mutation is one transaction: it is applied whole or not at all, and is durable when it
@@ -255,6 +297,49 @@ class Store {
   /// result, by library and trajectory (or terrain, basis), not as an error; an error (kIo,
   /// kUnavailable) means the check could not run. Holds up no other call while it reads.
   virtual StatusOr<records::VerifyReport> Verify() = 0;
+
+  /// Opens batch `batch.key` with `batch.items` pending items (1..kMaxWorkItems; kind, spec,
+  /// owner as given; created now; not cancelled), unless a batch of that key is open already
+  /// (a retry of its request, perhaps on another server): then nothing changes. Returns whether
+  /// it was opened now. Batches created more than kAnswerRetentionMs ago with no item pending
+  /// or running are deleted. kInvalidArgument for a zero key, no items or too many, a spec of
+  /// more than kMaxWorkRecordBytes.
+  virtual StatusOr<bool> OpenWorkBatch(const WorkBatch& batch) = 0;
+
+  /// Claims one item for `owner` until now + `lease_ms`: a pending item, or a running one whose
+  /// lease has run out, of a batch not cancelled (of batch `only` alone when it names one; of
+  /// the oldest batch first otherwise, in index order). Other servers' claims at the same time
+  /// never take the same item (PostgreSQL: SELECT ... FOR UPDATE SKIP LOCKED, outside the
+  /// store's write lock). Running items of cancelled batches whose lease has run out are set
+  /// cancelled on the way. Returns the claimed item (its spec: LoadWorkBatch), or nullopt when
+  /// there is none to claim.
+  virtual StatusOr<std::optional<WorkItem>> ClaimWork(std::string_view owner, int64_t lease_ms,
+                                                      RequestKey only = {}) = 0;
+
+  /// Extends `owner`'s lease of a running item to now + `lease_ms`. Returns whether its batch
+  /// was cancelled (the worker should stop). kFailedPrecondition when the item is not running for
+  /// `owner` any more (its lease ran out and another server took it).
+  virtual StatusOr<bool> RenewWork(RequestKey batch, uint32_t index, std::string_view owner,
+                                   int64_t lease_ms) = 0;
+
+  /// Finishes `owner`'s running item as `state` (done, failed or cancelled) with `result` (at
+  /// most kMaxWorkRecordBytes). May be called within a Journaled body, so that the item
+  /// finishes in the transaction that stores what it made. kFailedPrecondition when it is not
+  /// running for `owner` (taken over: what the body stored is rolled back with it),
+  /// kInvalidArgument for a state that is not final.
+  virtual Status FinishWork(RequestKey batch, uint32_t index, std::string_view owner,
+                            WorkItem::State state, std::string_view result) = 0;
+
+  /// Marks a batch cancelled and its pending items cancelled; running items finish or are
+  /// cancelled by their workers (RenewWork tells them). kNotFound when there is no such batch.
+  virtual Status CancelWorkBatch(RequestKey batch) = 0;
+
+  /// A batch with its spec and counts. kNotFound, kDataLoss for a damaged spec.
+  virtual StatusOr<WorkBatch> LoadWorkBatch(RequestKey batch) = 0;
+  /// Every batch kept, oldest first, with counts but without specs.
+  virtual StatusOr<std::vector<WorkBatch>> ListWorkBatches() = 0;
+  /// A batch's items in index order, with results. kNotFound, kDataLoss for a damaged result.
+  virtual StatusOr<std::vector<WorkItem>> ListWork(RequestKey batch) = 0;
 
   /// Calls `on_change` for every change committed through any other Store object on this store
   /// (other servers, any host), in commit order, soon after each commit, on a thread of the

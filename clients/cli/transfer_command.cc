@@ -300,6 +300,18 @@ Status RunJobs(client::Client& client, bool as_json) {
                           {"finished_unix_ms", j.finished_unix_ms()},
                           {"status", j.status()},
                           {"cancelled", j.cancelled()}});
+      if (!j.server().empty()) {
+        json items = json::array();
+        for (const records::TransferJobItem& i : j.items()) {
+          items.push_back(json{{"index", i.index()},
+                               {"terrain", i.terrain()},
+                               {"state", i.state()},
+                               {"server", i.server()},
+                               {"attempts", i.attempts()}});
+        }
+        jobs.back()["server"] = j.server();
+        jobs.back()["items"] = std::move(items);
+      }
     }
     client::PrintJson(json{{"jobs", jobs}});
     return Status::Ok();
@@ -323,6 +335,16 @@ Status RunJobs(client::Client& client, bool as_json) {
                 done.c_str(), terrains.c_str(), static_cast<unsigned long long>(j.steps_matched()),
                 UnixTime(j.started_unix_ms()).c_str(), UnixTime(j.finished_unix_ms()).c_str(),
                 j.status().c_str(), j.cancelled() ? " (cancel received)" : "");
+    if (!j.server().empty()) {
+      // The batch's work in the store: who opened it, and each terrain's state and server.
+      std::printf("  opened by server %s\n", j.server().c_str());
+      for (const records::TransferJobItem& i : j.items()) {
+        std::printf(
+            "  %3u %-32s %-9s %s%s\n", i.index(), i.terrain().c_str(), i.state().c_str(),
+            i.server().empty() ? "-" : i.server().c_str(),
+            i.attempts() > 1 ? (" (claim " + std::to_string(i.attempts()) + ")").c_str() : "");
+      }
+    }
   }
   return Status::Ok();
 }
@@ -516,7 +538,8 @@ Command TransferCommand(CLI::App& app) {
       "transfer dog behaviour or step libraries onto a stored terrain (SRC: comma-separated "
       "library names); `transfer basis` fits the PCA basis the transfer compares terrain in; "
       "`transfer batch SRC --terrains T1,T2,...` transfers (and searches) onto many terrains "
-      "at once as PREFIX-TERRAIN; `transfer jobs` lists the server's transfer jobs");
+      "at once as PREFIX-TERRAIN; `transfer jobs` lists the server's transfer jobs and the batches "
+      "of every server of its store");
   c.app
       ->add_option("SRC", a->words,
                    "source libraries A[,B...], or `basis`, `jobs`, or `batch` and the sources")

@@ -5,6 +5,8 @@
 add_library(trajlib_service STATIC
   answers.cc
   answers.h
+  batch_workers.cc
+  batch_workers.h
   demo_handler.cc
   demo_handler.h
   dispatch.h

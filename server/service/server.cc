@@ -2,6 +2,7 @@
 #include "server/service/server.h"
 
 #include <fcntl.h>
+#include <spdlog/fmt/fmt.h>
 #include <spdlog/spdlog.h>
 #include <sys/file.h>
 #include <unistd.h>
@@ -9,6 +10,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cerrno>
+#include <chrono>
 #include <cstring>
 #include <filesystem>
 #include <thread>
@@ -27,6 +29,9 @@
 #include "storage/sqlite_store.h"
 
 namespace trajlib::service {
+
+// How often the idle batch workers of a server on a shared store look for other servers' work.
+constexpr std::chrono::milliseconds kSharedWorkPoll{250};
 
 // Keeps a router's servers those of the domain's shared servers that serve now (announced, not
 // listening, their process alive): refreshed on every announcement and every 50 ms, so that a
@@ -248,6 +253,10 @@ StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& options) {
   });
   HandlerOptions handlers = options.handlers;
   handlers.status.server_id = self.id;
+  // Batch work items are claimed under the server's id; on a shared store the idle workers look
+  // for every server's work (batch_workers.h).
+  handlers.transfer.worker_name = fmt::format("{:016x}", self.id);
+  if (options.shared_store) handlers.transfer.work_poll = kSharedWorkPoll;
   impl->server_id = self.id;
   impl->services = std::make_unique<Services>(impl->store.get(), &impl->registry, handlers);
   impl->budget = std::make_unique<dds::RequestBudget>(options.max_request_bytes_in_flight);
@@ -300,6 +309,9 @@ void Server::Stop() {
   // hand, so nothing acknowledged is lost and nothing half-applied remains. Policy queries go
   // on until the end.
   while (!impl_->endpoints.empty()) impl_->endpoints.pop_back();
+  // The batch workers' items not finished stay claimed in the store until their leases run
+  // out: then another server (or this one, restarted) takes them over.
+  impl_->services->transfer().StopBatchWork();
   impl_->announcer.reset();  // disposes the announcement: clients and servers see it go
   impl_->router_refresh.reset();
   impl_->directory.reset();

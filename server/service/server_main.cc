@@ -5,6 +5,8 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <chrono>
+#include <cstdint>
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -80,13 +82,21 @@ int main(int argc, char** argv) {
       ->capture_default_str()
       ->check(CLI::Range(size_t{0}, size_t{1} << 20));
   app.add_option("--batch-terrains", options.handlers.transfer.batch_terrains,
-                 "terrains a batch transfer works on at once (0: one per core)")
+                 "terrains of batch transfers this server works on at once, its batch workers "
+                 "(0: one per core); on a shared store they work on every server's batches")
       ->capture_default_str()
       ->check(CLI::Range(0, 64));
   app.add_option("--batch-match-threads", options.handlers.transfer.batch_match_threads,
                  "matching threads of each terrain of a batch (0: the cores shared out)")
       ->capture_default_str()
       ->check(CLI::Range(0, 64));
+  double work_lease_s = 10;
+  app.add_option("--work-lease", work_lease_s,
+                 "seconds a batch worker holds a terrain without renewing it (every quarter of "
+                 "it): a server that dies leaves its terrains to the others of a shared store "
+                 "this long after")
+      ->capture_default_str()
+      ->check(CLI::Range(0.2, 3600.0));
   app.add_option("--gap-time", options.handlers.transfer.gap_time_s,
                  "seconds per 0.1 m of a gap's length that the footstep planner may take to "
                  "fill one gap of a transfer search")
@@ -180,6 +190,8 @@ int main(int argc, char** argv) {
 
   options.handlers.metrics = !no_metrics;
   options.max_request_bytes_in_flight = max_request_mib << 20;
+  options.handlers.transfer.work_lease =
+      std::chrono::milliseconds(static_cast<int64_t>(work_lease_s * 1000));
   spdlog::set_level(spdlog::level::from_str(log_level));
   spdlog::set_pattern("%Y-%m-%d %H:%M:%S.%e %^%l%$ trajlib-server: %v");
   if (!config.empty()) {

@@ -50,7 +50,7 @@ Services::Services(storage::Store* store, LibraryRegistry* registry, const Handl
   grow_ = Register<GrowHandler>(&libraries_, options.grow);
   footstep_ = Register<FootstepHandler>(&libraries_, options.footstep);
   transfer_ = Register<TransferHandler>(&libraries_, footstep_, &transfer_jobs_, options.transfer);
-  transfer_control_ = Register<TransferControlHandler>(&transfer_jobs_);
+  transfer_control_ = Register<TransferControlHandler>(&transfer_jobs_, store);
   // A terrain replaced or deleted drops the footstep planners and the gap plans built on it.
   terrain_observers_.Add(footstep_);
   terrain_observers_.Add(transfer_);

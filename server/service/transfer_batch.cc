@@ -18,6 +18,7 @@
 #include "idl/dds/payload.h"
 #include "idl/plural.h"
 #include "server/service/answers.h"
+#include "server/service/batch_workers.h"
 #include "server/service/transfer_handler.h"
 #include "server/service/transfer_ops.h"
 #include "storage/store.h"
@@ -113,43 +114,36 @@ Status TransferHandler::Batch(const trajlib_TransferRequest& req, trajlib_Transf
   }
   TRAJLIB_RETURN_IF_ERROR(CheckBatchSpec(spec));
   TRAJLIB_RETURN_IF_ERROR(CheckAlgorithm(spec.algorithm()));
+  storage::Store& store = libraries_->store();
+  const storage::RequestKey key{req.client_id, req.request_id};
+  // A retry of a batch whose server stopped (or died) joins its work: what it stored already
+  // exists then, and is not refused.
+  StatusOr<storage::WorkBatch> open = store.LoadWorkBatch(key);
+  if (!open.ok() && open.status().code() != StatusCode::kNotFound) return open.status();
+  const bool joining = open.ok();
   std::string list;
   for (const std::string& s : spec.sources()) list += (list.empty() ? "" : ",") + s;
   TRAJLIB_ASSIGN_OR_RETURN(const std::unique_ptr<Sources> src, LoadSources(list));
 
   // Every target, its ends and names checked before anything is done.
-  struct Target {
-    std::string terrain, out, path;
-    dog::Heightmap map;
-    bool search = false;
-    BatchEnds ends;
-    dog::Stance start;
-  };
-  std::vector<Target> targets;
   for (const records::TransferBatchTarget& t : spec.targets()) {
-    Target target;
-    target.terrain = t.terrain();
-    target.out = BatchLibraryName(spec.out_prefix(), t.terrain());
-    target.path = BatchPathName(spec.out_prefix(), t.terrain());
-    TRAJLIB_ASSIGN_OR_RETURN(target.map, LoadTarget(t.terrain()));
-    target.search = t.search();
-    target.ends = ResolveBatchEnds(t, target.map);
-    if (target.search) {
-      StatusOr<dog::Stance> start = StandingStance(target.map, target.ends.start_x,
-                                                   target.ends.start_y, target.ends.start_yaw);
+    TRAJLIB_ASSIGN_OR_RETURN(const dog::Heightmap map, LoadTarget(t.terrain()));
+    if (t.search()) {
+      const BatchEnds ends = ResolveBatchEnds(t, map);
+      StatusOr<dog::Stance> start = StandingStance(map, ends.start_x, ends.start_y, ends.start_yaw);
       if (!start.ok()) return start.status().WithContext("terrain '" + t.terrain() + "'");
-      target.start = *start;
     }
-    if (!spec.replace()) {
-      TRAJLIB_RETURN_IF_ERROR(CheckAbsent(target.out));
-      if (target.search) TRAJLIB_RETURN_IF_ERROR(CheckAbsent(target.path));
+    if (!spec.replace() && !joining) {
+      TRAJLIB_RETURN_IF_ERROR(CheckAbsent(BatchLibraryName(spec.out_prefix(), t.terrain())));
+      if (t.search()) {
+        TRAJLIB_RETURN_IF_ERROR(CheckAbsent(BatchPathName(spec.out_prefix(), t.terrain())));
+      }
     }
-    targets.push_back(std::move(target));
   }
-  const std::size_t n = targets.size();
-  storage::Store& store = libraries_->store();
+  const auto n = static_cast<std::size_t>(spec.targets_size());
 
-  // The basis, fitted now when none is stored, stored in a transaction of its own.
+  // The basis, fitted now when none is stored, stored in a transaction of its own before the
+  // work is opened: every server's workers transfer in the stored one.
   records::TransferBasis fitted;
   TRAJLIB_ASSIGN_OR_RETURN(const Basis basis, CurrentBasis(job, &fitted));
   if (Stopped(job)) return Status::Cancelled("the batch was cancelled; nothing was stored");
@@ -163,120 +157,71 @@ Status TransferHandler::Batch(const trajlib_TransferRequest& req, trajlib_Transf
     KeepBasis(basis, version);
   }
 
-  const int cores = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
-  const std::size_t at_once = std::min<std::size_t>(
-      n, static_cast<std::size_t>(options_.batch_terrains > 0 ? options_.batch_terrains : cores));
-  const int match_threads = options_.batch_match_threads > 0
-                                ? options_.batch_match_threads
-                                : std::max(1, cores / static_cast<int>(at_once));
-
-  records::TransferBatchReport report;
-  for (const Target& t : targets) {
-    records::TransferBatchRow* row = report.add_rows();
-    row->set_terrain(t.terrain);
-    row->set_library(t.out);
-    row->set_searched(t.search);
-    row->set_status("cancelled");
+  // The terrains as items of shared work: this server's workers and, on a shared store, every
+  // other server's claim them (batch_workers.h); this request waits for them all.
+  if (!joining) {
+    storage::WorkBatch batch;
+    batch.key = key;
+    batch.kind = kBatchWorkKind;
+    batch.owner = workers_->options().owner;
+    batch.items = static_cast<uint32_t>(n);
+    if (!spec.SerializeToString(&batch.spec)) return Status::Internal("cannot serialise a spec");
+    TRAJLIB_RETURN_IF_ERROR(store.OpenWorkBatch(batch).status());
   }
-  std::atomic<std::size_t> next{0};
-  std::atomic<std::size_t> finished{0};
-  std::atomic<uint64_t> matched_steps{0};
+  workers_->Wake();
   job.Report("batch", 0, n);
   job.ReportBatch(0, n, 0);
-
-  // One terrain: matched, searched, and stored (OUT-TERRAIN and its path in one transaction).
-  auto one = [&](std::size_t i, records::TransferBatchRow* row) -> Status {
-    const Target& t = targets[i];
-    const auto started = Clock::now();
-    TRAJLIB_ASSIGN_OR_RETURN(
-        Matched m, MatchOnto(*src, t.map, t.terrain, t.out, basis, spec.algorithm(), match_threads,
-                             [&](std::size_t, std::size_t) { return !Stopped(job); }));
-    if (m.cancelled || Stopped(job)) return Status::Cancelled("cancelled");
-    row->set_source_steps(m.report.source_steps());
-    row->set_matches(static_cast<uint32_t>(m.report.matches_size()));
-    row->set_discarded(m.report.discarded());
-    Searched s;
-    if (t.search) {
-      TRAJLIB_ASSIGN_OR_RETURN(s, SearchOver(m.file, t.path, t.start, t.ends.goal_x, t.ends.goal_y,
-                                             match_threads, job, [](std::size_t, std::size_t) {}));
-      if (s.cancelled) return Status::Cancelled("cancelled");
-      row->set_found(s.report.found());
-      row->set_demonstrated(s.report.demonstrated());
-      row->set_planned(s.report.planned());
+  bool cancel_sent = false;
+  std::vector<storage::WorkItem> items;
+  for (;;) {
+    if (job.cancelled() && !cancel_sent) {
+      TRAJLIB_RETURN_IF_ERROR(store.CancelWorkBatch(key));
+      workers_->StopBatch(key);
+      cancel_sent = true;
     }
-    std::unique_ptr<core::PolicyLibrary> built, built_path;
-    {
-      std::lock_guard<std::mutex> lock(libraries_->mutations());
-      // The last moment a cancel stops this terrain: after this it is stored.
-      if (Stopped(job)) return Status::Cancelled("cancelled");
-      TRAJLIB_RETURN_IF_ERROR(store.Journaled({}, [&]() -> StatusOr<records::MutationAnswer> {
-        TRAJLIB_ASSIGN_OR_RETURN(const uint64_t version,
-                                 ImportBuilt(m.file, spec.replace(), &built));
-        row->set_version(version);
-        if (s.report.found()) {
-          TRAJLIB_ASSIGN_OR_RETURN(const uint64_t pv,
-                                   ImportBuilt(s.path, spec.replace(), &built_path));
-          row->set_path_library(t.path);
-          row->set_path_version(pv);
-        }
-        return records::MutationAnswer{};
-      }));
-    }
-    libraries_->Install(std::move(built));
-    if (built_path != nullptr) libraries_->Install(std::move(built_path));
-    row->set_seconds(SecondsSince(started));
-    return Status::Ok();
-  };
-  auto work = [&] {
-    for (;;) {
-      const std::size_t i = next.fetch_add(1);
-      if (i >= n) return;
-      records::TransferBatchRow* row = report.mutable_rows(static_cast<int>(i));
-      if (Stopped(job)) continue;  // stays "cancelled"
-      const Status st = one(i, row);
-      if (st.code() == StatusCode::kCancelled) {
-        records::TransferBatchRow fresh;
-        fresh.set_terrain(row->terrain());
-        fresh.set_library(row->library());
-        fresh.set_searched(row->searched());
-        fresh.set_status("cancelled");
-        *row = std::move(fresh);
-        continue;
+    TRAJLIB_ASSIGN_OR_RETURN(items, store.ListWork(key));
+    std::size_t finished = 0;
+    uint64_t matched = 0;
+    for (const storage::WorkItem& item : items) {
+      if (item.state >= storage::WorkItem::State::kDone) ++finished;
+      records::TransferBatchRow row;
+      if (item.state == storage::WorkItem::State::kDone && row.ParseFromString(item.result)) {
+        matched += row.matches();
       }
-      if (st.ok()) {
-        row->set_status("done");
-        matched_steps += row->matches();
-      } else {
-        row->set_status("failed");
-        row->set_error(st.message());
-        row->set_version(0);
-        row->set_path_version(0);
-        row->clear_path_library();
-        spdlog::warn("batch transfer onto '{}': {}", row->terrain(), st.ToString());
-      }
-      const std::size_t done = ++finished;
-      job.Report("batch", done, n);
-      job.ReportBatch(done, n, matched_steps.load());
     }
-  };
-  std::vector<std::thread> pool;
-  for (std::size_t k = 1; k < at_once; ++k) pool.emplace_back(work);
-  work();
-  for (std::thread& th : pool) th.join();
-
-  uint32_t stored = 0;
-  for (const records::TransferBatchRow& row : report.rows()) {
-    if (row.status() == "done") ++stored;
+    job.Report("batch", finished, n);
+    job.ReportBatch(finished, n, matched);
+    if (finished == items.size()) break;
+    if (libraries_->stop_planning()->load(std::memory_order_relaxed)) {
+      // Not journaled: a retry joins the batch's work (above); its unfinished terrains are
+      // taken over by whichever server claims them.
+      return Status::Cancelled("the server stopped during the batch; " +
+                               Plural(finished, "finished terrain") + " stored or failed");
+    }
+    std::this_thread::sleep_for(kBatchPoll);
   }
-  if (libraries_->stop_planning()->load(std::memory_order_relaxed)) {
-    // Not journaled: a retry after the restart does the batch again (the terrains stored now
-    // exist then: it needs replace).
-    return Status::Cancelled("the server stopped during the batch; " +
-                             Plural(stored, "finished terrain") + " stored");
+
+  records::TransferBatchReport report;
+  uint32_t stored = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const records::TransferBatchTarget& t = spec.targets(static_cast<int>(i));
+    records::TransferBatchRow* row = report.add_rows();
+    const storage::WorkItem& item = items[i];
+    if ((item.state == storage::WorkItem::State::kDone ||
+         item.state == storage::WorkItem::State::kFailed) &&
+        row->ParseFromString(item.result)) {
+      if (row->status() == "done") ++stored;
+      continue;
+    }
+    row->Clear();
+    row->set_terrain(t.terrain());
+    row->set_library(BatchLibraryName(spec.out_prefix(), t.terrain()));
+    row->set_searched(t.search());
+    row->set_status("cancelled");
   }
   report.set_terrains_done(stored);
   report.set_cancelled(job.cancelled());
-  report.set_threads(static_cast<uint32_t>(at_once));
+  report.set_threads(static_cast<uint32_t>(workers_->options().threads));
   std::lock_guard<std::mutex> lock(libraries_->mutations());
   report.set_seconds(SecondsSince(t0));
   TRAJLIB_RETURN_IF_ERROR(
@@ -284,9 +229,138 @@ Status TransferHandler::Batch(const trajlib_TransferRequest& req, trajlib_Transf
         TRAJLIB_RETURN_IF_ERROR(dds::SetPayload(report, &rep->payload));
         return ToAnswer(*rep);
       }));
-  spdlog::info("batch transfer of {} onto {}: {} stored{}, {} at once, {:.2f} s", src->joined,
+  spdlog::info("batch transfer of {} onto {}: {} stored{}, {:.2f} s", src->joined,
                Plural(n, "terrain"), Plural(stored, "terrain"),
-               report.cancelled() ? " (cancelled)" : "", at_once, report.seconds());
+               report.cancelled() ? " (cancelled)" : "", report.seconds());
+  return Status::Ok();
+}
+
+void TransferHandler::RunBatchItem(HeldWork& held) {
+  storage::Store& store = libraries_->store();
+  const storage::WorkItem& item = held.item;
+  const std::string& owner = workers_->options().owner;
+  records::TransferBatchRow row;
+  TransferJob job;  // this item's alone: cancelled when the item must stop
+  const auto stopped = [&] {
+    if (held.stop) job.Cancel();
+    return Stopped(job);
+  };
+  const Status st = BatchTerrain(held, stopped, job, &row);
+  if (held.lost) return;  // another server's now
+  if (st.ok()) return;    // finished in the transaction that stored it
+  storage::WorkItem::State state = storage::WorkItem::State::kFailed;
+  if (st.code() == StatusCode::kCancelled) {
+    if (libraries_->stop_planning()->load(std::memory_order_relaxed) && !job.cancelled()) {
+      return;  // the server stops: left running, taken over when its lease runs out
+    }
+    state = storage::WorkItem::State::kCancelled;
+    records::TransferBatchRow fresh;
+    fresh.set_terrain(row.terrain());
+    fresh.set_library(row.library());
+    fresh.set_searched(row.searched());
+    fresh.set_status("cancelled");
+    row = std::move(fresh);
+  } else {
+    row.set_status("failed");
+    row.set_error(st.message());
+    row.set_version(0);
+    row.set_path_version(0);
+    row.clear_path_library();
+    spdlog::warn("batch transfer onto '{}': {}", row.terrain(), st.ToString());
+  }
+  std::string bytes;
+  row.SerializeToString(&bytes);
+  const Status finished = store.FinishWork(item.batch, item.index, owner, state, bytes);
+  if (!finished.ok()) spdlog::warn("batch transfer: {}", finished.ToString());
+}
+
+Status TransferHandler::BatchTerrain(HeldWork& held, const std::function<bool()>& stopped,
+                                     TransferJob& job, records::TransferBatchRow* row) {
+  const auto started = Clock::now();
+  const storage::WorkItem& item = held.item;
+  storage::Store& store = libraries_->store();
+  TRAJLIB_ASSIGN_OR_RETURN(const storage::WorkBatch batch, store.LoadWorkBatch(item.batch));
+  records::TransferBatchSpec spec;
+  if (batch.kind != kBatchWorkKind || !spec.ParseFromString(batch.spec) ||
+      item.index >= static_cast<uint32_t>(spec.targets_size())) {
+    return Status::DataLoss("work batch " + std::to_string(item.batch.client) + ":" +
+                            std::to_string(item.batch.request) + " is not a batch transfer's");
+  }
+  const records::TransferBatchTarget& t = spec.targets(static_cast<int>(item.index));
+  const std::string out = BatchLibraryName(spec.out_prefix(), t.terrain());
+  const std::string path = BatchPathName(spec.out_prefix(), t.terrain());
+  row->set_terrain(t.terrain());
+  row->set_library(out);
+  row->set_searched(t.search());
+  std::string list;
+  for (const std::string& s : spec.sources()) list += (list.empty() ? "" : ",") + s;
+  TRAJLIB_ASSIGN_OR_RETURN(const std::unique_ptr<Sources> src, LoadSources(list));
+  TRAJLIB_ASSIGN_OR_RETURN(const dog::Heightmap map, LoadTarget(t.terrain()));
+  const BatchEnds ends = ResolveBatchEnds(t, map);
+  dog::Stance start;
+  if (t.search()) {
+    TRAJLIB_ASSIGN_OR_RETURN(start,
+                             StandingStance(map, ends.start_x, ends.start_y, ends.start_yaw));
+  }
+  records::TransferBasis unused;
+  TRAJLIB_ASSIGN_OR_RETURN(const Basis basis, CurrentBasis(job, &unused));
+  if (basis.version == 0) {
+    return Status::FailedPrecondition("the batch's transfer basis is not in the store");
+  }
+  if (stopped()) return Status::Cancelled("cancelled");
+
+  const int cores = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  // The cores shared out among the workers that can be busy with this batch at once.
+  const int busy =
+      std::max(1, std::min(workers_->options().threads, static_cast<int>(batch.items)));
+  const int match_threads =
+      options_.batch_match_threads > 0 ? options_.batch_match_threads : std::max(1, cores / busy);
+  TRAJLIB_ASSIGN_OR_RETURN(
+      Matched m, MatchOnto(*src, map, t.terrain(), out, basis, spec.algorithm(), match_threads,
+                           [&](std::size_t, std::size_t) { return !stopped(); }));
+  if (m.cancelled || stopped()) return Status::Cancelled("cancelled");
+  row->set_source_steps(m.report.source_steps());
+  row->set_matches(static_cast<uint32_t>(m.report.matches_size()));
+  row->set_discarded(m.report.discarded());
+  Searched s;
+  if (t.search()) {
+    TRAJLIB_ASSIGN_OR_RETURN(
+        s, SearchOver(m.file, path, start, ends.goal_x, ends.goal_y, match_threads, job,
+                      [&](std::size_t, std::size_t) { (void)stopped(); }));
+    if (s.cancelled) return Status::Cancelled("cancelled");
+    row->set_found(s.report.found());
+    row->set_demonstrated(s.report.demonstrated());
+    row->set_planned(s.report.planned());
+  }
+  // OUT-TERRAIN, its path and the item's end in one transaction: a terrain is stored once, by
+  // the server that still holds its item.
+  std::unique_ptr<core::PolicyLibrary> built, built_path;
+  {
+    std::lock_guard<std::mutex> lock(libraries_->mutations());
+    // The last moment a cancel stops this terrain: after this it is stored.
+    if (stopped()) return Status::Cancelled("cancelled");
+    TRAJLIB_RETURN_IF_ERROR(store.Journaled({}, [&]() -> StatusOr<records::MutationAnswer> {
+      TRAJLIB_ASSIGN_OR_RETURN(const uint64_t version, ImportBuilt(m.file, spec.replace(), &built));
+      row->set_version(version);
+      if (s.report.found()) {
+        TRAJLIB_ASSIGN_OR_RETURN(const uint64_t pv,
+                                 ImportBuilt(s.path, spec.replace(), &built_path));
+        row->set_path_library(path);
+        row->set_path_version(pv);
+      }
+      row->set_status("done");
+      row->set_seconds(SecondsSince(started));
+      std::string bytes;
+      row->SerializeToString(&bytes);
+      const Status finished = store.FinishWork(item.batch, item.index, workers_->options().owner,
+                                               storage::WorkItem::State::kDone, bytes);
+      if (finished.code() == StatusCode::kFailedPrecondition) held.lost = true;
+      TRAJLIB_RETURN_IF_ERROR(finished);
+      return records::MutationAnswer{};
+    }));
+  }
+  libraries_->Install(std::move(built));
+  if (built_path != nullptr) libraries_->Install(std::move(built_path));
   return Status::Ok();
 }
 

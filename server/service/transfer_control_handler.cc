@@ -4,10 +4,12 @@
 #include <algorithm>
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "idl/dds/entity.h"
 #include "idl/dds/payload.h"
 #include "idl/dds/rpc_server.h"
+#include "server/service/transfer_handler.h"
 
 namespace trajlib::service {
 
@@ -25,13 +27,22 @@ void TransferControlHandler::Handle(const trajlib_TransferControlRequest& req,
     case trajlib_TransferControlProgress:
       job = jobs_->Find(key);
       break;
-    case trajlib_TransferControlCancel:
+    case trajlib_TransferControlCancel: {
       job = jobs_->Cancel(key);
       rep->cancelled = true;
+      const Status st = store_->CancelWorkBatch({key.first, key.second});
+      if (!st.ok() && st.code() != StatusCode::kNotFound) {
+        dds::SetReplyStatus(rep, st);
+        return;
+      }
       break;
-    case trajlib_TransferControlList:
-      dds::SetReplyStatus(rep, dds::SetPayload(jobs_->List(), &rep->payload));
+    }
+    case trajlib_TransferControlList: {
+      records::TransferJobList list = jobs_->List();
+      const Status st = WithStoreWork(*store_, &list);
+      dds::SetReplyStatus(rep, st.ok() ? dds::SetPayload(list, &rep->payload) : st);
       return;
+    }
     default:
       dds::SetReplyStatus(
           rep, Status::InvalidArgument("unknown transfer control op " + std::to_string(req.op)));
@@ -54,6 +65,52 @@ void TransferControlHandler::Handle(const trajlib_TransferControlRequest& req,
     }
   }
   dds::SetReplyStatus(rep, Status::Ok());
+}
+
+Status WithStoreWork(storage::Store& store, records::TransferJobList* list) {
+  using State = storage::WorkItem::State;
+  static constexpr const char* kStateNames[] = {"pending", "running", "done", "failed",
+                                                "cancelled"};
+  TRAJLIB_ASSIGN_OR_RETURN(const std::vector<storage::WorkBatch> batches, store.ListWorkBatches());
+  for (const storage::WorkBatch& b : batches) {
+    if (b.kind != kBatchWorkKind) continue;
+    records::TransferJobEntry* entry = nullptr;
+    for (records::TransferJobEntry& e : *list->mutable_jobs()) {
+      if (e.client_id() == b.key.client && e.request_id() == b.key.request) entry = &e;
+    }
+    const uint32_t open =
+        b.counts[static_cast<int>(State::kPending)] + b.counts[static_cast<int>(State::kRunning)];
+    if (entry == nullptr) {
+      entry = list->add_jobs();
+      entry->set_client_id(b.key.client);
+      entry->set_request_id(b.key.request);
+      entry->set_op(trajlib_TransferOpBatch);
+      entry->set_stage("batch");
+      entry->set_started_unix_ms(b.created_unix_ms);
+      entry->set_status(open > 0 ? "running" : "finished");
+      entry->set_cancelled(b.cancelled);
+      entry->set_terrains_total(b.items);
+      entry->set_terrains_done(b.items - open);
+      entry->set_total(b.items);
+      entry->set_done(b.items - open);
+    }
+    entry->set_server(b.owner);
+    TRAJLIB_ASSIGN_OR_RETURN(const storage::WorkBatch full, store.LoadWorkBatch(b.key));
+    records::TransferBatchSpec spec;
+    (void)spec.ParseFromString(full.spec);
+    TRAJLIB_ASSIGN_OR_RETURN(const std::vector<storage::WorkItem> items, store.ListWork(b.key));
+    for (const storage::WorkItem& item : items) {
+      records::TransferJobItem* out = entry->add_items();
+      out->set_index(item.index);
+      if (item.index < static_cast<uint32_t>(spec.targets_size())) {
+        out->set_terrain(spec.targets(static_cast<int>(item.index)).terrain());
+      }
+      out->set_state(kStateNames[static_cast<int>(item.state)]);
+      out->set_server(item.owner);
+      out->set_attempts(item.attempts);
+    }
+  }
+  return Status::Ok();
 }
 
 }  // namespace trajlib::service

@@ -3,10 +3,12 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
 #include <string>
+#include <thread>
 #include <utility>
 #include <vector>
 
@@ -86,9 +88,19 @@ Status CheckFinite(double v, const char* name) {
 
 TransferHandler::TransferHandler(LibraryState* libraries, FootstepHandler* footsteps,
                                  TransferJobs* jobs, const TransferServiceOptions& options)
-    : libraries_(libraries), footsteps_(footsteps), jobs_(jobs), options_(options) {}
+    : libraries_(libraries), footsteps_(footsteps), jobs_(jobs), options_(options) {
+  BatchWorkerOptions workers;
+  workers.threads = options_.batch_terrains > 0
+                        ? options_.batch_terrains
+                        : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  workers.owner = options_.worker_name;
+  workers.lease = options_.work_lease;
+  workers.poll = options_.work_poll;
+  workers_ = std::make_unique<BatchWorkers>(&libraries_->store(), workers,
+                                            [this](HeldWork& held) { RunBatchItem(held); });
+}
 
-TransferHandler::~TransferHandler() = default;
+TransferHandler::~TransferHandler() { workers_->Stop(); }
 
 bool TransferHandler::Stopped(const TransferJob& job) const {
   return job.cancelled() || libraries_->stop_planning()->load(std::memory_order_relaxed);

@@ -3,6 +3,7 @@
 // search over a transferred library (4.4.1).
 #pragma once
 
+#include <chrono>
 #include <cstddef>
 #include <cstdint>
 #include <functional>
@@ -22,6 +23,7 @@
 #include "server/dog/transfer/library_transfer.h"
 #include "server/dog/transfer/pca_basis.h"
 #include "server/dog/transfer/topological_search.h"
+#include "server/service/batch_workers.h"
 #include "server/service/dispatch.h"
 #include "server/service/footstep_handler.h"
 #include "server/service/libraries.h"
@@ -64,13 +66,25 @@ struct TransferServiceOptions {
   /// Threads that match one transfer's steps (TransferOptions::threads; 0: the machine's
   /// cores). The result does not depend on it.
   int match_threads = 0;
-  /// A batch (TransferOpBatch): terrains worked on at once, each on a thread of the batch's own
+  /// Batches (TransferOpBatch): terrains this server works on at once, each on a batch worker
   /// (0: the machine's cores), and the matching threads of each (0: the machine's cores divided
-  /// by the terrains at once, at least 1; a terrain's search plans its gaps on as many). What the
-  /// default gave on 2 cores: server/service/README.md, "Batch".
+  /// by the workers, or by the batch's terrains when fewer, at least 1; a terrain's search plans
+  /// its gaps on as many). What the default gave on 2 cores: server/service/README.md, "Batch".
   int batch_terrains = 0;
   int batch_match_threads = 0;
+  /// The batch workers (batch_workers.h; batch_terrains is their number): the name this server
+  /// claims under (unique among the store's servers: the server id), the lease of a claim, and
+  /// how often idle workers look for other servers' work (0: only this server's, a store it
+  /// serves alone).
+  std::string worker_name = "local";
+  std::chrono::milliseconds work_lease{10'000};
+  std::chrono::milliseconds work_poll{0};
 };
+
+/// WorkBatch::kind of a batch transfer's work.
+inline constexpr const char* kBatchWorkKind = "transfer-batch";
+/// How often a batch request reads its work's progress from the store.
+inline constexpr std::chrono::milliseconds kBatchPoll{100};
 
 /// The name of the basis the server keeps in the store and transfers with.
 inline constexpr const char* kDefaultBasisName = "default";
@@ -117,6 +131,10 @@ class TransferHandler : public TerrainObserver {
   /// Gap plans cached for that terrain now.
   std::size_t cached_gaps(const std::string& terrain) const;
 
+  /// Stops the batch workers (BatchWorkers::Stop): before the store goes.
+  void StopBatchWork() { workers_->Stop(); }
+  const BatchWorkers& batch_workers() const { return *workers_; }
+
  private:
   struct Basis {
     std::shared_ptr<const dog::transfer::PcaBasis> basis;
@@ -130,8 +148,18 @@ class TransferHandler : public TerrainObserver {
   Status FitBasis(const trajlib_TransferRequest& req, trajlib_TransferReply* rep, TransferJob& job);
   Status Transfer(const trajlib_TransferRequest& req, trajlib_TransferReply* rep, TransferJob& job);
   Status Search(const trajlib_TransferRequest& req, trajlib_TransferReply* rep, TransferJob& job);
-  /// TransferOpBatch (transfer_batch.cc).
+  /// TransferOpBatch (transfer_batch.cc): the batch checked, its basis stored, its terrains
+  /// opened as shared work items (Store::OpenWorkBatch; a retry joins the open batch), and the
+  /// answer made from the items' results once every one is finished.
   Status Batch(const trajlib_TransferRequest& req, trajlib_TransferReply* rep, TransferJob& job);
+  /// A batch worker's item (WorkRunner): one terrain of a batch, however it ends, finished in
+  /// the store unless it was lost or the server stops.
+  void RunBatchItem(HeldWork& held);
+  /// The terrain of `held`: matched, searched and stored (OUT-TERRAIN, its path and the item's
+  /// end in one transaction: held.lost is set when another server took the item). kCancelled
+  /// when `stopped` turned true; `job` is the item's own (the stage it reports is nobody's).
+  Status BatchTerrain(HeldWork& held, const std::function<bool()>& stopped, TransferJob& job,
+                      records::TransferBatchRow* row);
 
   /// The source libraries of a transfer, loaded and checked, with their terrains.
   struct Sources {
@@ -208,6 +236,7 @@ class TransferHandler : public TerrainObserver {
   mutable std::mutex mutex_;
   Basis basis_;                                               // under mutex_
   std::map<std::string, std::shared_ptr<TerrainGaps>> gaps_;  // by terrain, under mutex_
+  std::unique_ptr<BatchWorkers> workers_;  // last: stopped before the members they use go
 };
 
 }  // namespace trajlib::service

@@ -6,7 +6,7 @@ add_dependencies(integration_tests trajlib-server trajlib)
 # Backup under load and verification: the server, a second server on the copy, the CLI, and
 # copies damaged with SQLite's API. The server on a PostgreSQL store (TRAJLIB_TEST_POSTGRESQL).
 trajlib_test(store_integration_tests SOURCES backup_test.cc postgres_server_test.cc
-             LIBS trajlib_client SQLite::SQLite3 PkgConfig::PQXX nlohmann_json::nlohmann_json)
+             LIBS trajlib_client trajlib_dog SQLite::SQLite3 PkgConfig::PQXX nlohmann_json::nlohmann_json)
 add_dependencies(store_integration_tests trajlib-server trajlib)
 trajlib_test(maze_integration_tests SOURCES maze_test.cc
              LIBS trajlib_maze_client trajlib_client nlohmann_json::nlohmann_json)

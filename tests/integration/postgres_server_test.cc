@@ -7,15 +7,21 @@
 
 #include <atomic>
 #include <chrono>
+#include <cinttypes>
+#include <cstdio>
 #include <cstdlib>
 #include <functional>
 #include <memory>
 #include <pqxx/pqxx>
+#include <set>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include "clients/common/client.h"
+#include "drivers/dog/terrain_record.h"
+#include "tests/support/dog_behaviours.h"
+#include "tests/support/dog_terrains.h"
 #include "tests/support/server_process.h"
 
 namespace trajlib {
@@ -310,6 +316,149 @@ TEST_F(PostgresServerTest, TwoServersOnOneDomainAnswerEachRequestOnce) {
   for (auto& c : clients) EXPECT_EQ(c->policy_counters().stale_replies, 0u);
   clients.clear();
   EXPECT_EQ(a.Stop(SIGTERM), 0);
+}
+
+// The worker name a server claims batch work under: its id (logged as "server id N") in hex.
+std::string WorkerName(const std::string& log) {
+  const std::string text = testing::Slurp(log);
+  const size_t at = text.find("server id ");
+  if (at == std::string::npos) return "";
+  const uint64_t id = std::strtoull(text.c_str() + at + 10, nullptr, 10);
+  char name[24];
+  std::snprintf(name, sizeof name, "%016" PRIx64, id);
+  return name;
+}
+
+records::TransferBatchSpec SearchingBatch(const std::string& prefix, int terrains) {
+  records::TransferBatchSpec spec;
+  spec.add_sources("demos");
+  for (int i = 0; i < terrains; ++i) {
+    records::TransferBatchTarget* t = spec.add_targets();
+    std::string name = "t";  // not "t" + ...: GCC 12's -Wrestrict misfires on it
+    name += std::to_string(i);
+    t->set_terrain(name);
+    t->set_search(true);
+    t->set_has_start(true);
+    t->set_start_x(0.7);
+    t->set_has_goal(true);
+    t->set_goal_x(0.85);
+  }
+  spec.set_out_prefix(prefix);
+  spec.set_algorithm(1);
+  return spec;
+}
+
+// A batch opened on one server of a shared store is worked on by both servers' batch workers;
+// a server killed with a terrain in hand loses it to the other once its lease has run out, and
+// every terrain is stored once. `trajlib transfer jobs` shows each terrain's server.
+TEST_F(PostgresServerTest, SharedServersSplitABatchAndTakeOverADeadServersTerrain) {
+  ASSERT_TRUE(
+      client_->ImportTerrain(dog::TerrainToRecord(testing::RocksCourse(3), "rocks", "test"), false)
+          .ok());
+  constexpr int kTerrains = 8;
+  for (int i = 0; i < kTerrains; ++i) {
+    const dog::Heightmap moved = testing::MovedTerrain(
+        testing::RocksCourse(3), 0, Eigen::Vector2d(0.02 * (i % 4), 0.01 * (i / 4)));
+    std::string name = "t";
+    name += std::to_string(i);
+    ASSERT_TRUE(client_->ImportTerrain(dog::TerrainToRecord(moved, name, "test"), false).ok());
+  }
+  records::LibraryFile demos = testing::EmptyBehaviourLibrary("demos", "rocks");
+  testing::AddDemonstration(&demos, testing::CrawlRecording(0.7, 0, 0.0002, 0, 4), "crawl");
+  ASSERT_TRUE(client_->ImportLibrary(demos, false).ok());
+  ASSERT_TRUE(client_->FitTransferBasis({}).ok());
+  client_.reset();
+  ASSERT_EQ(server_->Stop(SIGTERM), 0);
+  const std::vector<std::string> flags = {"--shared-store", "--batch-terrains", "1", "--work-lease",
+                                          "2"};
+  const std::string a_log = dir_.path() + "/a.log", b_log = dir_.path() + "/b.log";
+  ServerProcess a(url_, domain_, a_log, flags);
+  ServerProcess b(url_, domain_, b_log, flags);
+  ASSERT_TRUE(a.Start());
+  ASSERT_TRUE(b.Start());
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));  // both serve, routers settled
+  const std::string a_name = WorkerName(a_log), b_name = WorkerName(b_log);
+  ASSERT_FALSE(a_name.empty());
+  ASSERT_FALSE(b_name.empty());
+  client_ = Connect();
+  ASSERT_NE(client_, nullptr);
+  auto watcher = Connect();
+  ASSERT_NE(watcher, nullptr);
+
+  // Split: both servers' workers stored terrains of the one batch.
+  auto first = client_->TransferBatch(SearchingBatch("b", kTerrains));
+  ASSERT_TRUE(first.ok()) << first.status().ToString();
+  EXPECT_EQ(first->terrains_done(), static_cast<uint32_t>(kTerrains));
+  auto jobs = watcher->TransferJobs();
+  ASSERT_TRUE(jobs.ok()) << jobs.status().ToString();
+  std::set<std::string> workers;
+  for (const records::TransferJobEntry& j : jobs->jobs()) {
+    if (j.server().empty()) continue;
+    ASSERT_EQ(j.items_size(), kTerrains);
+    for (const records::TransferJobItem& i : j.items()) {
+      EXPECT_EQ(i.state(), "done") << i.terrain();
+      workers.insert(i.server());
+    }
+  }
+  EXPECT_EQ(workers, (std::set<std::string>{a_name, b_name}));
+
+  // Takeover: the server that did not open the batch is killed while it holds a terrain.
+  std::atomic<bool> finished{false};
+  StatusOr<records::TransferBatchReport> second = Status::Internal("not run");
+  std::thread run([&] {
+    second = client_->TransferBatch(SearchingBatch("c", kTerrains));
+    finished = true;
+  });
+  std::string opener, victim_terrain;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (victim_terrain.empty() && !finished && std::chrono::steady_clock::now() < deadline) {
+    auto now = watcher->TransferJobs();
+    ASSERT_TRUE(now.ok()) << now.status().ToString();
+    for (const records::TransferJobEntry& j : now->jobs()) {
+      if (j.server().empty() || j.items_size() == 0 || j.status() != "running") continue;
+      for (const records::TransferJobItem& i : j.items()) {
+        if (i.state() == "running" && i.server() != j.server()) {
+          opener = j.server();
+          victim_terrain = i.terrain();
+        }
+      }
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  ASSERT_FALSE(victim_terrain.empty()) << "no terrain ran on the server that did not open it";
+  ServerProcess& victim = opener == a_name ? b : a;
+  victim.Stop(SIGKILL);
+  run.join();
+  ASSERT_TRUE(second.ok()) << second.status().ToString();
+  EXPECT_EQ(second->terrains_done(), static_cast<uint32_t>(kTerrains));
+  for (const records::TransferBatchRow& row : second->rows()) {
+    EXPECT_EQ(row.status(), "done") << row.terrain() << ": " << row.error();
+    auto lib = watcher->GetLibrary(row.library());
+    ASSERT_TRUE(lib.ok()) << row.library() << ": " << lib.status().ToString();
+    EXPECT_EQ(lib->library().version(), 1u) << row.library();  // stored once
+  }
+  jobs = watcher->TransferJobs();
+  ASSERT_TRUE(jobs.ok());
+  bool taken_over = false;
+  for (const records::TransferJobEntry& j : jobs->jobs()) {
+    for (const records::TransferJobItem& i : j.items()) {
+      if (i.terrain() == victim_terrain && j.server() == opener && i.attempts() >= 2) {
+        EXPECT_EQ(i.server(), opener);
+        taken_over = true;
+      }
+    }
+  }
+  EXPECT_TRUE(taken_over) << victim_terrain << " was not taken over";
+  // The table of `trajlib transfer jobs`: each terrain's state and server.
+  const testing::ProgramRun table = testing::RunProgram(
+      dir_.path(), "trajlib", "transfer jobs --domain " + std::to_string(domain_));
+  ASSERT_EQ(table.code, 0) << table.err;
+  EXPECT_NE(table.out.find("opened by server " + opener), std::string::npos) << table.out;
+  EXPECT_NE(table.out.find("(claim 2)"), std::string::npos) << table.out;
+  watcher.reset();
+  client_.reset();
+  ServerProcess& survivor = opener == a_name ? a : b;
+  EXPECT_EQ(survivor.Stop(SIGTERM), 0);
 }
 
 }  // namespace

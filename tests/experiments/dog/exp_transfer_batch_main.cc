@@ -7,7 +7,8 @@
 // gap plans cached. Prints the batch's per-terrain table and the ratio, or with --json
 // {"terrains", "sources", "steps", "batch": {"seconds", "threads", "rows": [...]}, "sequential":
 // {"seconds", "rows": [{"terrain", "matches", "found", "demonstrated", "planned", "seconds"}]},
-// "speedup"}; with its own server also each run's "server_cpu_s" and "cores_busy" (the server's
+// "speedup"} (with --batch-only the batch alone, and the terrains each server of a shared store
+// did); with its own server also each run's "server_cpu_s" and "cores_busy" (the server's
 // CPU seconds over the run's wall seconds), "cores", and "speedup_bound" (cores ÷ the cores one
 // terrain after another keeps busy: what no schedule of the same work here can beat).
 #include <CLI/CLI.hpp>
@@ -50,6 +51,7 @@ struct Options {
   int64_t domain = -1;
   std::vector<std::string> server_flags;
   bool no_search = false;
+  bool batch_only = false;
   bool as_json = false;
 };
 
@@ -119,6 +121,7 @@ StatusOr<json> Run(const Options& o) {
   TRAJLIB_ASSIGN_OR_RETURN(const auto terrains, Terrains(o));
   for (const auto& [name, map] : terrains) {
     for (const char* run : {"b-", "s-"}) {
+      if (o.batch_only && run[0] == 's') continue;
       TRAJLIB_RETURN_IF_ERROR(
           c->ImportTerrain(dog::TerrainToRecord(map, run + name, "exp-transfer-batch"), true));
     }
@@ -155,6 +158,33 @@ StatusOr<json> Run(const Options& o) {
                               {"error", r.error()}});
   }
 
+  // Which server's batch workers did each terrain (several servers on one shared store): the
+  // newest batch in the store's work.
+  json servers = json::object();
+  uint32_t taken_over = 0;
+  TRAJLIB_ASSIGN_OR_RETURN(const records::TransferJobList jobs, c->TransferJobs());
+  const records::TransferJobEntry* newest = nullptr;
+  for (const records::TransferJobEntry& j : jobs.jobs()) {
+    if (j.server().empty()) continue;
+    if (newest == nullptr || j.started_unix_ms() > newest->started_unix_ms()) newest = &j;
+  }
+  if (newest != nullptr) {
+    for (const records::TransferJobItem& i : newest->items()) {
+      servers[i.server()] = servers.value(i.server(), 0) + 1;
+      if (i.attempts() > 1) ++taken_over;
+    }
+  }
+  json out{{"terrains", terrains.size()},
+           {"sources", libraries},
+           {"steps", steps},
+           {"batch",
+            {{"seconds", batch_s},
+             {"threads", batch.threads()},
+             {"rows", batch_rows},
+             {"terrains_by_server", servers},
+             {"taken_over", taken_over}}}};
+  if (o.batch_only) return out;
+
   // The same work one terrain after another.
   std::fprintf(stderr, "exp-transfer-batch: one terrain after another ...\n");
   json seq_rows = json::array();
@@ -189,12 +219,8 @@ StatusOr<json> Run(const Options& o) {
   }
   const double seq_s = Since(s0);
   const double seq_cpu = ServerCpu(own) - s_cpu0;
-  json out{{"terrains", terrains.size()},
-           {"sources", libraries},
-           {"steps", steps},
-           {"batch", {{"seconds", batch_s}, {"threads", batch.threads()}, {"rows", batch_rows}}},
-           {"sequential", {{"seconds", seq_s}, {"rows", seq_rows}}},
-           {"speedup", batch_s > 0 ? seq_s / batch_s : 0.0}};
+  out["sequential"] = {{"seconds", seq_s}, {"rows", seq_rows}};
+  out["speedup"] = batch_s > 0 ? seq_s / batch_s : 0.0;
   // What bounds the speed-up: the cores one terrain after another already keeps busy. No
   // schedule of the same work on this machine's cores can be faster than cores / that.
   if (own.pid() > 0 && b_cpu0 >= 0 && s_cpu0 >= 0 && batch_cpu >= 0 && seq_cpu >= 0) {
@@ -229,6 +255,9 @@ int main(int argc, char** argv) {
   app.add_option("--server-flag", o.server_flags,
                  "a flag for the server it starts (repeat), e.g. --server-flag=--batch-terrains=1");
   app.add_flag("--no-search", o.no_search, "transfer only");
+  app.add_flag("--batch-only", o.batch_only,
+               "time the batch alone (no run one terrain after another), e.g. on servers of a "
+               "shared store started beside it (tests/experiments/servers/batch-split)");
   app.add_flag("--json", o.as_json, "print one JSON document");
   if (const auto exit = trajlib::client::ParseCommandLine(app, argc, argv, "exp-transfer-batch")) {
     return *exit;
@@ -242,7 +271,7 @@ int main(int argc, char** argv) {
   std::printf("%-26s %7s %5s %12s %8s %8s  %s\n", "terrain", "matches", "path", "demo/planned",
               "batch s", "alone s", "status");
   const json& rows = (*r)["batch"]["rows"];
-  const json& alone = (*r)["sequential"]["rows"];
+  const json alone = o.batch_only ? json::array() : (*r)["sequential"]["rows"];
   for (std::size_t i = 0; i < rows.size(); ++i) {
     const json& row = rows[i];
     const bool found = row["found"].get<bool>();
@@ -254,8 +283,16 @@ int main(int argc, char** argv) {
                 o.no_search ? "-"
                 : found     ? "found"
                             : "none",
-                steps.c_str(), row["seconds"].get<double>(), alone[i]["seconds"].get<double>(),
+                steps.c_str(), row["seconds"].get<double>(),
+                o.batch_only ? 0.0 : alone[i]["seconds"].get<double>(),
                 row["status"].get<std::string>().c_str());
+  }
+  for (const auto& [server, count] : (*r)["batch"]["terrains_by_server"].items()) {
+    std::printf("server %s: %d terrains\n", server.c_str(), count.get<int>());
+  }
+  if (o.batch_only) {
+    std::printf("batch %.2f s\n", (*r)["batch"]["seconds"].get<double>());
+    return 0;
   }
   std::printf("batch %.2f s (%d at once), one after another %.2f s: %.2fx\n",
               (*r)["batch"]["seconds"].get<double>(), (*r)["batch"]["threads"].get<int>(),

@@ -213,6 +213,8 @@ TEST_F(SqliteStoreTest, FailedMigrationIsRolledBack) {
   {
     // A version-3 file whose index name clashes with the second statement of step 3.
     auto raw = testing_support::RawSqlite(path_);
+    raw->Exec("DROP TABLE work_items");
+    raw->Exec("DROP TABLE work_batches");
     raw->Exec("DROP TABLE transfer_bases");
     raw->Exec("DROP TABLE answers");
     raw->Exec("CREATE INDEX answers_by_age ON libraries (name)");
@@ -321,6 +323,8 @@ TEST_F(SqliteStoreTest, MigratesVersionOneFileKeepingItsLibraries) {
   {
     // What a version 1 trajlib left: no observations, terrains, answers or transfer bases.
     auto raw = testing_support::RawSqlite(path_);
+    raw->Exec("DROP TABLE work_items");
+    raw->Exec("DROP TABLE work_batches");
     raw->Exec("DROP TABLE transfer_bases");
     raw->Exec("DROP TABLE answers");
     raw->Exec("DROP TABLE terrains");
@@ -345,6 +349,33 @@ TEST_F(SqliteStoreTest, MigratesVersionOneFileKeepingItsLibraries) {
   EXPECT_EQ(loaded->size(), 40u);
 }
 
+TEST_F(SqliteStoreTest, MigratesVersionFiveFileAddingSharedWork) {
+  {
+    auto store = Open();
+    ASSERT_NE(store, nullptr);
+    Fill(*store, "maze", {2, 3});
+  }
+  {
+    // What a version 5 trajlib left: no work tables.
+    auto raw = testing_support::RawSqlite(path_);
+    raw->Exec("DROP TABLE work_items");
+    raw->Exec("DROP TABLE work_batches");
+    raw->Exec("PRAGMA user_version = 5");
+  }
+  auto store = Open();
+  ASSERT_NE(store, nullptr);
+  EXPECT_EQ(testing_support::RawSqlite(path_)->Int("PRAGMA user_version"), kSqliteSchemaVersion);
+  EXPECT_EQ(store->LoadLibrary("maze")->trajectories_size(), 2);
+  WorkBatch batch;
+  batch.key = {1, 2};
+  batch.kind = "test";
+  batch.items = 2;
+  ASSERT_TRUE(store->OpenWorkBatch(batch).ok());
+  auto item = store->ClaimWork("me", 1000);
+  ASSERT_TRUE(item.ok()) << item.status().ToString();
+  EXPECT_TRUE(item->has_value());
+}
+
 TEST_F(SqliteStoreTest, MigratesVersionTwoFileAddingTerrains) {
   {
     auto store = Open();
@@ -355,6 +386,8 @@ TEST_F(SqliteStoreTest, MigratesVersionTwoFileAddingTerrains) {
   {
     // What a version 2 trajlib left: no terrains table.
     auto raw = testing_support::RawSqlite(path_);
+    raw->Exec("DROP TABLE work_items");
+    raw->Exec("DROP TABLE work_batches");
     raw->Exec("DROP TABLE transfer_bases");
     raw->Exec("DROP TABLE terrains");
     raw->Exec("DROP TABLE answers");

@@ -1484,6 +1484,227 @@ TEST_P(StoreContractTest, ALostConnectionIsMadeAgainByTheNextCall) {
   EXPECT_EQ(*version, 3u);
 }
 
+// ---- shared batch work ------------------------------------------------------------------------
+
+WorkBatch Batch(RequestKey key, uint32_t items, const std::string& owner = "server-a") {
+  WorkBatch b;
+  b.key = key;
+  b.kind = "test";
+  b.spec = std::string("spec\0bytes", 10);
+  b.items = items;
+  b.owner = owner;
+  return b;
+}
+
+TEST_P(StoreContractTest, AWorkBatchIsOpenedOnceAndEachItemClaimedOnce) {
+  auto store = Open();
+  ASSERT_NE(store, nullptr);
+  const RequestKey key{0x51, 7};
+  auto opened = store->OpenWorkBatch(Batch(key, 3));
+  ASSERT_TRUE(opened.ok()) << opened.status().ToString();
+  EXPECT_TRUE(*opened);
+  // A retry of its request, perhaps through another server: nothing changes.
+  auto again = store->OpenWorkBatch(Batch(key, 5, "server-b"));
+  ASSERT_TRUE(again.ok()) << again.status().ToString();
+  EXPECT_FALSE(*again);
+  std::vector<uint32_t> claimed;
+  for (int i = 0; i < 3; ++i) {
+    auto item = store->ClaimWork("server-a", 60'000);
+    ASSERT_TRUE(item.ok()) << item.status().ToString();
+    ASSERT_TRUE(item->has_value());
+    EXPECT_EQ((*item)->batch.client, key.client);
+    EXPECT_EQ((*item)->batch.request, key.request);
+    EXPECT_EQ((*item)->state, WorkItem::State::kRunning);
+    EXPECT_EQ((*item)->attempts, 1u);
+    claimed.push_back((*item)->index);
+  }
+  EXPECT_EQ(claimed, (std::vector<uint32_t>{0, 1, 2}));
+  auto none = store->ClaimWork("server-a", 60'000);
+  ASSERT_TRUE(none.ok());
+  EXPECT_FALSE(none->has_value());
+  ASSERT_TRUE(store->FinishWork(key, 0, "server-a", WorkItem::State::kDone, "row 0").ok());
+  ASSERT_TRUE(store->FinishWork(key, 1, "server-a", WorkItem::State::kFailed, "why").ok());
+  // Finished once: not again, and not as a state that is not final.
+  EXPECT_TRUE(HasError(store->FinishWork(key, 0, "server-a", WorkItem::State::kDone, "x"),
+                       StatusCode::kFailedPrecondition, "no longer running"));
+  EXPECT_TRUE(HasError(store->FinishWork(key, 2, "server-a", WorkItem::State::kRunning, ""),
+                       StatusCode::kInvalidArgument, "not final"));
+  auto items = store->ListWork(key);
+  ASSERT_TRUE(items.ok()) << items.status().ToString();
+  ASSERT_EQ(items->size(), 3u);
+  EXPECT_EQ((*items)[0].state, WorkItem::State::kDone);
+  EXPECT_EQ((*items)[0].result, "row 0");
+  EXPECT_EQ((*items)[0].owner, "server-a");
+  EXPECT_GE((*items)[0].finished_unix_ms, (*items)[0].started_unix_ms);
+  EXPECT_EQ((*items)[1].state, WorkItem::State::kFailed);
+  EXPECT_EQ((*items)[1].result, "why");
+  EXPECT_EQ((*items)[2].state, WorkItem::State::kRunning);
+  auto batch = store->LoadWorkBatch(key);
+  ASSERT_TRUE(batch.ok()) << batch.status().ToString();
+  EXPECT_EQ(batch->spec, std::string("spec\0bytes", 10));
+  EXPECT_EQ(batch->owner, "server-a");
+  EXPECT_EQ(batch->items, 3u);
+  EXPECT_EQ(batch->counts[static_cast<int>(WorkItem::State::kDone)], 1u);
+  EXPECT_EQ(batch->counts[static_cast<int>(WorkItem::State::kFailed)], 1u);
+  EXPECT_EQ(batch->counts[static_cast<int>(WorkItem::State::kRunning)], 1u);
+  // Another store object (another server) lists it the same.
+  auto other = Open();
+  ASSERT_NE(other, nullptr);
+  auto listed = other->ListWorkBatches();
+  ASSERT_TRUE(listed.ok()) << listed.status().ToString();
+  ASSERT_EQ(listed->size(), 1u);
+  EXPECT_EQ((*listed)[0].kind, "test");
+  EXPECT_TRUE((*listed)[0].spec.empty());
+  EXPECT_EQ((*listed)[0].counts[static_cast<int>(WorkItem::State::kRunning)], 1u);
+  // Refusals.
+  EXPECT_TRUE(HasError(store->OpenWorkBatch(Batch({0, 1}, 1)).status(),
+                       StatusCode::kInvalidArgument, "key"));
+  EXPECT_TRUE(HasError(store->OpenWorkBatch(Batch({1, 1}, 0)).status(),
+                       StatusCode::kInvalidArgument, "items"));
+  EXPECT_TRUE(HasError(store->OpenWorkBatch(Batch({1, 1}, kMaxWorkItems + 1)).status(),
+                       StatusCode::kInvalidArgument, "items"));
+  EXPECT_TRUE(HasError(store->LoadWorkBatch({9, 9}).status(), StatusCode::kNotFound, "9:9"));
+  EXPECT_TRUE(HasError(store->ListWork({9, 9}).status(), StatusCode::kNotFound, "9:9"));
+}
+
+// A server that stops renewing (it died) loses its item once the lease runs out: another
+// claims it, and the first can neither renew nor finish it any more.
+TEST_P(StoreContractTest, AnItemWhoseLeaseRanOutIsTakenOverAndItsFormerOwnerCannotFinishIt) {
+  auto a = Open();
+  auto b = Open();
+  ASSERT_NE(a, nullptr);
+  ASSERT_NE(b, nullptr);
+  const RequestKey key{0x52, 1};
+  ASSERT_TRUE(a->OpenWorkBatch(Batch(key, 1)).ok());
+  auto first = a->ClaimWork("server-a", 50);
+  ASSERT_TRUE(first.ok() && first->has_value()) << first.status().ToString();
+  // Renewed while it lasts: still a's.
+  auto renewed = a->RenewWork(key, 0, "server-a", 50);
+  ASSERT_TRUE(renewed.ok()) << renewed.status().ToString();
+  EXPECT_FALSE(*renewed);
+  auto held = b->ClaimWork("server-b", 60'000);
+  ASSERT_TRUE(held.ok());
+  EXPECT_FALSE(held->has_value());
+  std::this_thread::sleep_for(std::chrono::milliseconds(120));
+  auto taken = b->ClaimWork("server-b", 60'000);
+  ASSERT_TRUE(taken.ok()) << taken.status().ToString();
+  ASSERT_TRUE(taken->has_value());
+  EXPECT_EQ((*taken)->index, 0u);
+  EXPECT_EQ((*taken)->attempts, 2u);
+  EXPECT_TRUE(HasError(a->RenewWork(key, 0, "server-a", 50).status(),
+                       StatusCode::kFailedPrecondition, "no longer running"));
+  // What a's late finish stored with it is rolled back with it.
+  Fill(*a, "maze", {2});
+  const Status late = a->Journaled({}, [&]() -> StatusOr<records::MutationAnswer> {
+    std::vector<records::Trajectory> ts = {MazeTrajectory(3, 1)};
+    TRAJLIB_RETURN_IF_ERROR(a->AddTrajectories("maze", &ts).status());
+    TRAJLIB_RETURN_IF_ERROR(a->FinishWork(key, 0, "server-a", WorkItem::State::kDone, "a"));
+    return records::MutationAnswer{};
+  });
+  EXPECT_EQ(late.code(), StatusCode::kFailedPrecondition) << late.ToString();
+  EXPECT_EQ(b->GetLibrary("maze")->trajectories(), 1u);
+  ASSERT_TRUE(b->FinishWork(key, 0, "server-b", WorkItem::State::kDone, "b").ok());
+  auto items = a->ListWork(key);
+  ASSERT_TRUE(items.ok());
+  EXPECT_EQ((*items)[0].owner, "server-b");
+  EXPECT_EQ((*items)[0].result, "b");
+}
+
+// Several servers claiming at once (two store objects, two threads each) take every item
+// exactly once between them.
+TEST_P(StoreContractTest, ServersClaimingAtOnceTakeEveryItemOnce) {
+  auto a = Open();
+  auto b = Open();
+  ASSERT_NE(a, nullptr);
+  ASSERT_NE(b, nullptr);
+  constexpr uint32_t kItems = 60;
+  ASSERT_TRUE(a->OpenWorkBatch(Batch({0x53, 1}, kItems / 2)).ok());
+  ASSERT_TRUE(b->OpenWorkBatch(Batch({0x53, 2}, kItems / 2)).ok());
+  std::mutex mutex;
+  std::vector<int> taken(kItems, 0);
+  auto run = [&](Store* store, const std::string& owner) {
+    for (;;) {
+      auto item = store->ClaimWork(owner, 60'000);
+      ASSERT_TRUE(item.ok()) << item.status().ToString();
+      if (!item->has_value()) return;
+      const uint32_t slot = ((*item)->batch.request - 1) * (kItems / 2) + (*item)->index;
+      {
+        std::lock_guard<std::mutex> lock(mutex);
+        ++taken[slot];
+      }
+      ASSERT_TRUE(
+          store->FinishWork((*item)->batch, (*item)->index, owner, WorkItem::State::kDone, owner)
+              .ok());
+    }
+  };
+  std::thread t1(run, a.get(), "a1"), t2(run, a.get(), "a2"), t3(run, b.get(), "b1"),
+      t4(run, b.get(), "b2");
+  t1.join();
+  t2.join();
+  t3.join();
+  t4.join();
+  for (uint32_t i = 0; i < kItems; ++i) EXPECT_EQ(taken[i], 1) << "item " << i;
+  auto listed = a->ListWorkBatches();
+  ASSERT_TRUE(listed.ok());
+  ASSERT_EQ(listed->size(), 2u);
+  // The oldest batch first.
+  EXPECT_EQ((*listed)[0].key.request, 1u);
+  for (const WorkBatch& w : *listed) {
+    EXPECT_EQ(w.counts[static_cast<int>(WorkItem::State::kDone)], kItems / 2);
+  }
+}
+
+// A cancelled batch has nothing to claim; its pending items are cancelled, the worker of a
+// running one hears of it at its renewal, and a running item abandoned by its worker is
+// cancelled once its lease has run out.
+TEST_P(StoreContractTest, ACancelledBatchHasNothingToClaimAndItsWorkersAreTold) {
+  auto store = Open();
+  ASSERT_NE(store, nullptr);
+  const RequestKey key{0x54, 3};
+  ASSERT_TRUE(store->OpenWorkBatch(Batch(key, 4)).ok());
+  auto kept = store->ClaimWork("server-a", 60'000, key);
+  auto abandoned = store->ClaimWork("server-b", 30, key);
+  ASSERT_TRUE(kept.ok() && kept->has_value());
+  ASSERT_TRUE(abandoned.ok() && abandoned->has_value());
+  ASSERT_TRUE(store->CancelWorkBatch(key).ok());
+  EXPECT_TRUE(HasError(store->CancelWorkBatch({7, 7}), StatusCode::kNotFound, "7:7"));
+  auto renewed = store->RenewWork(key, (*kept)->index, "server-a", 60'000);
+  ASSERT_TRUE(renewed.ok()) << renewed.status().ToString();
+  EXPECT_TRUE(*renewed);
+  std::this_thread::sleep_for(std::chrono::milliseconds(80));
+  auto none = store->ClaimWork("server-c", 60'000);
+  ASSERT_TRUE(none.ok());
+  EXPECT_FALSE(none->has_value());
+  ASSERT_TRUE(
+      store->FinishWork(key, (*kept)->index, "server-a", WorkItem::State::kCancelled, "").ok());
+  auto batch = store->LoadWorkBatch(key);
+  ASSERT_TRUE(batch.ok());
+  EXPECT_TRUE(batch->cancelled);
+  EXPECT_EQ(batch->counts[static_cast<int>(WorkItem::State::kCancelled)], 4u);
+  // Claims of one batch alone leave the others.
+  ASSERT_TRUE(store->OpenWorkBatch(Batch({0x54, 4}, 1)).ok());
+  auto other = store->ClaimWork("server-a", 60'000, {0x54, 5});
+  ASSERT_TRUE(other.ok());
+  EXPECT_FALSE(other->has_value());
+}
+
+// The work tables belong to the store: a read-only store claims nothing.
+TEST_P(StoreContractTest, AReadOnlyStoreOpensAndClaimsNoWork) {
+  {
+    auto store = Open();
+    ASSERT_NE(store, nullptr);
+    ASSERT_TRUE(store->OpenWorkBatch(Batch({0x55, 1}, 1)).ok());
+  }
+  auto reader = Open(kReadOnly);
+  ASSERT_NE(reader, nullptr);
+  EXPECT_EQ(reader->OpenWorkBatch(Batch({0x55, 2}, 1)).status().code(),
+            StatusCode::kFailedPrecondition);
+  EXPECT_EQ(reader->ClaimWork("r", 1000).status().code(), StatusCode::kFailedPrecondition);
+  auto listed = reader->ListWorkBatches();
+  ASSERT_TRUE(listed.ok()) << listed.status().ToString();
+  EXPECT_EQ(listed->size(), 1u);
+}
+
 INSTANTIATE_TEST_SUITE_P(Backends, StoreContractTest,
                          testing::Values(Backend::kSqlite, Backend::kPostgres),
                          [](const testing::TestParamInfo<Backend>& info) {

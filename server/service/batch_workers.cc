@@ -1,0 +1,115 @@
+// The server's batch workers (see batch_workers.h).
+#include "server/service/batch_workers.h"
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <optional>
+
+namespace trajlib::service {
+
+BatchWorkers::BatchWorkers(storage::Store* store, const BatchWorkerOptions& options, WorkRunner run)
+    : store_(store), options_(options), run_(std::move(run)) {
+  for (int i = 0; i < std::max(1, options_.threads); ++i) threads_.emplace_back([this] { Work(); });
+  threads_.emplace_back([this] { KeepLeases(); });
+}
+
+void BatchWorkers::Wake() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  ++generation_;
+  wake_.notify_all();
+}
+
+void BatchWorkers::StopBatch(storage::RequestKey batch) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  for (const auto& h : held_) {
+    if (h->item.batch.client == batch.client && h->item.batch.request == batch.request) {
+      h->stop = true;
+    }
+  }
+}
+
+void BatchWorkers::Stop() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (stopping_ && threads_.empty()) return;
+    stopping_ = true;
+    for (const auto& h : held_) h->stop = true;
+    wake_.notify_all();
+  }
+  for (std::thread& t : threads_) t.join();
+  threads_.clear();
+}
+
+std::size_t BatchWorkers::held() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return held_.size();
+}
+
+void BatchWorkers::Work() {
+  uint64_t seen = 0;
+  for (;;) {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (stopping_) return;
+      seen = generation_;
+    }
+    StatusOr<std::optional<storage::WorkItem>> claimed =
+        store_->ClaimWork(options_.owner, options_.lease.count());
+    if (!claimed.ok()) {
+      spdlog::warn("batch work: cannot claim: {}", claimed.status().ToString());
+    } else if (claimed->has_value()) {
+      auto held = std::make_shared<HeldWork>();
+      held->item = std::move(**claimed);
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        if (stopping_) held->stop = true;
+        held_.push_back(held);
+      }
+      if (held->item.attempts > 1) {
+        spdlog::info("batch work {}:{} item {}: taken over (claim {})", held->item.batch.client,
+                     held->item.batch.request, held->item.index, held->item.attempts);
+      }
+      run_(*held);
+      std::lock_guard<std::mutex> lock(mutex_);
+      held_.erase(std::find(held_.begin(), held_.end(), held));
+      continue;  // more work, perhaps
+    }
+    std::unique_lock<std::mutex> lock(mutex_);
+    const auto woken = [&] { return stopping_ || generation_ != seen; };
+    if (options_.poll.count() > 0) {
+      wake_.wait_for(lock, options_.poll, woken);
+    } else {
+      wake_.wait(lock, woken);
+    }
+  }
+}
+
+void BatchWorkers::KeepLeases() {
+  const auto period = std::max(std::chrono::milliseconds(1), options_.lease / 4);
+  std::unique_lock<std::mutex> lock(mutex_);
+  while (!stopping_) {
+    wake_.wait_for(lock, period, [&] { return stopping_; });
+    if (stopping_) return;
+    const std::vector<std::shared_ptr<HeldWork>> held = held_;
+    lock.unlock();
+    for (const auto& h : held) {
+      if (h->stop) continue;
+      StatusOr<bool> cancelled =
+          store_->RenewWork(h->item.batch, h->item.index, options_.owner, options_.lease.count());
+      if (cancelled.ok()) {
+        if (*cancelled) h->stop = true;
+      } else if (cancelled.status().code() == StatusCode::kFailedPrecondition) {
+        spdlog::warn("batch work: {}", cancelled.status().message());
+        h->lost = true;
+        h->stop = true;
+      } else {
+        // The store is away for now (a lost connection): renewed at the next turn, or lost.
+        spdlog::warn("batch work: cannot renew a lease: {}", cancelled.status().ToString());
+      }
+    }
+    lock.lock();
+  }
+}
+
+}  // namespace trajlib::service

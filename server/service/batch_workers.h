@@ -1,0 +1,90 @@
+// The server's batch workers: threads that claim the items of shared work batches from the
+// store (storage::Store::ClaimWork) and do them, renewing each held item's lease while it runs.
+// On a store several servers share, they take every server's items, so a batch opened on one
+// server is worked on by all, and an item whose server died is taken over once its lease has
+// run out.
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <utility>
+#include <vector>
+
+#include "storage/store.h"
+
+namespace trajlib::service {
+
+struct BatchWorkerOptions {
+  /// Worker threads: items worked on at once by this server.
+  int threads = 1;
+  /// The name this server claims under (WorkItem::owner): unique among the store's servers.
+  std::string owner = "local";
+  /// How long a claim holds an item without renewal; renewed every lease / 4. A server that
+  /// dies leaves its items to the others this long after its last renewal.
+  std::chrono::milliseconds lease{10'000};
+  /// How often idle workers look for work in the store (0: only when woken, Wake: one server
+  /// per store, which opens every batch itself).
+  std::chrono::milliseconds poll{0};
+};
+
+/// One claimed item while its worker does it.
+struct HeldWork {
+  storage::WorkItem item;
+  /// Set when the item must stop: its batch was cancelled, its lease was lost to another
+  /// server, or the workers are stopping. The work polls it.
+  std::atomic<bool> stop{false};
+  /// Set with stop when the lease was lost: the item is another server's now, and this one
+  /// must not finish it.
+  std::atomic<bool> lost{false};
+};
+
+/// Does one claimed item and finishes it (Store::FinishWork, done, failed or cancelled), unless
+/// it was lost. Called on a worker thread; may run on all of them at once.
+using WorkRunner = std::function<void(HeldWork& held)>;
+
+/// The worker threads and the lease keeper. Thread-safe.
+class BatchWorkers {
+ public:
+  /// Starts the threads. `store` must outlive this object (Stop before it goes).
+  BatchWorkers(storage::Store* store, const BatchWorkerOptions& options, WorkRunner run);
+  BatchWorkers(const BatchWorkers&) = delete;
+  BatchWorkers& operator=(const BatchWorkers&) = delete;
+  ~BatchWorkers() { Stop(); }
+
+  /// Work was opened: idle workers look for it now.
+  void Wake();
+  /// Stops the held items of `batch` now (a cancel received here) rather than at their next
+  /// renewal.
+  void StopBatch(storage::RequestKey batch);
+  /// Stops every held item and joins the threads; items not finished are left running in the
+  /// store, to be taken over when their leases run out. Idempotent.
+  void Stop();
+
+  const BatchWorkerOptions& options() const { return options_; }
+  /// Items held now.
+  std::size_t held() const;
+
+ private:
+  void Work();
+  void KeepLeases();
+
+  storage::Store* store_;
+  const BatchWorkerOptions options_;
+  const WorkRunner run_;
+  mutable std::mutex mutex_;
+  std::condition_variable wake_;
+  bool stopping_ = false;                        // under mutex_
+  uint64_t generation_ = 0;                      // Wake calls, under mutex_
+  std::vector<std::shared_ptr<HeldWork>> held_;  // under mutex_
+  std::vector<std::thread> threads_;
+};
+
+}  // namespace trajlib::service
