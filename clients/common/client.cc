@@ -144,7 +144,8 @@ struct Client::Impl {
   /// payload's record in the error when it does not parse; `work` as Call's (0: grow_timeout).
   template <typename Record>
   StatusOr<Record> TransferCall(trajlib_TransferRequest* req, const TransferWatch& watch,
-                                const char* what, std::chrono::nanoseconds work = {}) {
+                                const char* what, std::chrono::nanoseconds work = {},
+                                std::chrono::nanoseconds resend = {}) {
     Sample<trajlib_TransferReply> rep(&trajlib_TransferReply_desc);
     TRAJLIB_ASSIGN_OR_RETURN(RpcClient<dds::TransferService> * c, Endpoint(&transfer));
     const bool watched = watch.progress || watch.cancel != nullptr;
@@ -193,7 +194,11 @@ struct Client::Impl {
         }
       });
     }
-    const dds::CallOptions call = CallTiming(dds::TransferService::kRetry, options, work);
+    dds::CallOptions call = CallTiming(dds::TransferService::kRetry, options, work);
+    if (resend.count() > 0) {
+      call.first_attempt = std::min(call.first_attempt, resend);
+      call.max_attempt = resend;
+    }
     Status st = c->Call(req, rep.get(), call);
     if (watched) {
       {
@@ -740,7 +745,11 @@ StatusOr<records::TransferBatchReport> Client::TransferBatch(const records::Tran
   TRAJLIB_RETURN_IF_ERROR(dds::SetPayload(spec, &req->spec));
   // A batch is as long as its terrains: each may take a whole planning call's deadline.
   const auto work = impl_->options.grow_timeout * std::max(1, spec.targets_size());
-  return impl_->TransferCall<records::TransferBatchReport>(req.get(), watch, "batch report", work);
+  // Sent again every kBatchResend while it runs: a copy reaching the server that has it is
+  // dropped there (it is in hand), one reaching another server of a shared store after the
+  // first died joins the batch's work there (its terrains are taken over) and is answered.
+  return impl_->TransferCall<records::TransferBatchReport>(req.get(), watch, "batch report", work,
+                                                           kBatchResend);
 }
 
 StatusOr<records::TransferJobList> Client::TransferJobs() {

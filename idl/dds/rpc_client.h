@@ -29,6 +29,10 @@ struct CallOptions {
   /// The first attempt waits this long for its reply before the request is sent again with the
   /// same request_id; each further attempt waits twice as long as the one before.
   std::chrono::nanoseconds first_attempt = std::chrono::milliseconds(200);
+  /// The longest an attempt waits (0: no bound, each twice the one before). A long call that
+  /// another server may have to take over (a batch transfer whose server died) is sent again
+  /// at least this often.
+  std::chrono::nanoseconds max_attempt = std::chrono::nanoseconds(0);
   /// After sending, poll for the reply this long (yielding the CPU between polls) before
   /// blocking in a waitset. Saves the thread wake-up on a fast reply at the cost of CPU; meant
   /// for a robot's control loop. 0: block at once.
@@ -261,6 +265,7 @@ Status RpcClient<S>::Call(Request* request, Reply* reply, const CallOptions& opt
     const dds_time_t spin_end =
         std::min<dds_time_t>(attempt_end, dds_time() + options.spin.count());
     attempt *= 2;
+    if (options.max_attempt.count() > 0) attempt = std::min(attempt, options.max_attempt.count());
     for (;;) {
       void* buffers[1] = {reply};
       dds_sample_info_t info;

@@ -350,7 +350,8 @@ records::TransferBatchSpec SearchingBatch(const std::string& prefix, int terrain
 
 // A batch opened on one server of a shared store is worked on by both servers' batch workers;
 // a server killed with a terrain in hand loses it to the other once its lease has run out, and
-// every terrain is stored once. `trajlib transfer jobs` shows each terrain's server.
+// every terrain is stored once. `trajlib transfer jobs` shows each terrain's server. When the
+// server that opened a batch dies, the request's next copy reaches another, which finishes it.
 TEST_F(PostgresServerTest, SharedServersSplitABatchAndTakeOverADeadServersTerrain) {
   ASSERT_TRUE(
       client_->ImportTerrain(dog::TerrainToRecord(testing::RocksCourse(3), "rocks", "test"), false)
@@ -455,10 +456,52 @@ TEST_F(PostgresServerTest, SharedServersSplitABatchAndTakeOverADeadServersTerrai
   ASSERT_EQ(table.code, 0) << table.err;
   EXPECT_NE(table.out.find("opened by server " + opener), std::string::npos) << table.out;
   EXPECT_NE(table.out.find("(claim 2)"), std::string::npos) << table.out;
+
+  // The server that opened a batch dies: the client's request, sent again (kBatchResend),
+  // reaches the other server, which joins the batch's work, takes the dead server's terrains
+  // over and answers.
+  ServerProcess& survivor = opener == a_name ? a : b;
+  const std::string c_log = dir_.path() + "/c.log";
+  ServerProcess c(url_, domain_, c_log, flags);
+  ASSERT_TRUE(c.Start());
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  const std::string c_name = WorkerName(c_log);
+  ASSERT_FALSE(c_name.empty());
+  std::atomic<bool> third_done{false};
+  StatusOr<records::TransferBatchReport> third = Status::Internal("not run");
+  std::thread run_third([&] {
+    third = client_->TransferBatch(SearchingBatch("d", kTerrains));
+    third_done = true;
+  });
+  std::string third_opener;
+  const auto third_deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (third_opener.empty() && !third_done && std::chrono::steady_clock::now() < third_deadline) {
+    auto now = watcher->TransferJobs();
+    ASSERT_TRUE(now.ok()) << now.status().ToString();
+    for (const records::TransferJobEntry& j : now->jobs()) {
+      if (j.server().empty() || j.status() != "running") continue;
+      for (const records::TransferJobItem& i : j.items()) {
+        if (i.state() == "running" && i.server() == j.server()) third_opener = j.server();
+      }
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  ASSERT_FALSE(third_opener.empty()) << "the third batch's opener never held a terrain";
+  ServerProcess& opener_process = third_opener == c_name ? c : survivor;
+  ServerProcess& last = third_opener == c_name ? survivor : c;
+  opener_process.Stop(SIGKILL);
+  run_third.join();
+  ASSERT_TRUE(third.ok()) << third.status().ToString();
+  EXPECT_EQ(third->terrains_done(), static_cast<uint32_t>(kTerrains));
+  for (const records::TransferBatchRow& row : third->rows()) {
+    EXPECT_EQ(row.status(), "done") << row.terrain() << ": " << row.error();
+    auto lib = watcher->GetLibrary(row.library());
+    ASSERT_TRUE(lib.ok()) << row.library() << ": " << lib.status().ToString();
+    EXPECT_EQ(lib->library().version(), 1u) << row.library();
+  }
   watcher.reset();
   client_.reset();
-  ServerProcess& survivor = opener == a_name ? a : b;
-  EXPECT_EQ(survivor.Stop(SIGTERM), 0);
+  EXPECT_EQ(last.Stop(SIGTERM), 0);
 }
 
 }  // namespace

@@ -18,8 +18,8 @@
 #include "idl/dds/qos.h"
 #include "idl/dds/reply_routes.h"
 #include "idl/dds/request_budget.h"
-#include "idl/dds/rpc_client.h"
 #include "idl/dds/request_router.h"
+#include "idl/dds/rpc_client.h"
 #include "idl/dds/rpc_server.h"
 #include "idl/dds/services.h"
 #include "idl/dds/thread_priority.h"
@@ -100,6 +100,26 @@ TEST_F(RpcTest, NoServerIsDeadlineExceeded) {
   opts.first_attempt = 50ms;
   EXPECT_EQ((*client)->Call(req.get(), rep.get(), opts).code(), StatusCode::kDeadlineExceeded);
   EXPECT_GE((*client)->retries(), 1u);
+}
+
+// Attempts double until max_attempt bounds them: 50 ms then every 100 ms sends about 7 copies
+// in 700 ms; unbounded (50, 100, 200, 400 ms) only 3 resends fit.
+TEST_F(RpcTest, MaxAttemptBoundsTheTimeBetweenResends) {
+  Sample<trajlib_StatusRequest> req(&trajlib_StatusRequest_desc);
+  Sample<trajlib_StatusReply> rep(&trajlib_StatusReply_desc);
+  CallOptions opts;
+  opts.deadline = 700ms;
+  opts.first_attempt = 50ms;
+  auto doubling = RpcClient<StatusService>::Create(client_participant_.get());
+  ASSERT_TRUE(doubling.ok());
+  EXPECT_EQ((*doubling)->Call(req.get(), rep.get(), opts).code(), StatusCode::kDeadlineExceeded);
+  EXPECT_LE((*doubling)->retries(), 3u);
+  opts.max_attempt = 100ms;
+  auto bounded = RpcClient<StatusService>::Create(client_participant_.get());
+  ASSERT_TRUE(bounded.ok());
+  EXPECT_EQ((*bounded)->Call(req.get(), rep.get(), opts).code(), StatusCode::kDeadlineExceeded);
+  EXPECT_GE((*bounded)->retries(), 5u);  // 7 on time; a loaded machine may send one or two late
+  EXPECT_LE((*bounded)->retries(), 7u);
 }
 
 // 16 clients call concurrently; each must get exactly its own replies, never another's.
