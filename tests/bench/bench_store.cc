@@ -14,7 +14,6 @@
 #include <cstdlib>
 #include <memory>
 #include <nlohmann/json.hpp>
-#include <pqxx/pqxx>
 #include <random>
 #include <string>
 #include <vector>
@@ -22,6 +21,7 @@
 #include "storage/postgres_store.h"
 #include "storage/sqlite_store.h"
 #include "tests/bench/bench_support.h"
+#include "tests/support/pg_scratch.h"
 
 namespace trajlib::bench {
 namespace {
@@ -126,35 +126,6 @@ json Summary(const Side& s) {
           {"rounds", s.load_s.size()}};
 }
 
-// A throw-away cluster of deploy/pg-scratch, stopped on destruction.
-class ScratchCluster {
- public:
-  ScratchCluster() : dir_("trajlib-bench-pg") {
-    script_ = (SelfDir() / ".." / ".." / "deploy" / "pg-scratch").lexically_normal().string();
-    // The folder itself: pg-scratch hands it to the postgres user when run as root.
-    folder_ = dir_.path().string();
-    const std::string cmd = script_ + " start " + folder_;
-    FILE* p = ::popen(cmd.c_str(), "r");
-    if (p == nullptr) return;
-    std::array<char, 512> line{};
-    if (std::fgets(line.data(), line.size(), p) != nullptr) url_ = line.data();
-    ::pclose(p);
-    while (!url_.empty() && (url_.back() == '\n' || url_.back() == ' ')) url_.pop_back();
-  }
-  ~ScratchCluster() {
-    const std::string cmd = script_ + " stop " + folder_ + " >/dev/null 2>&1";
-    if (std::system(cmd.c_str()) != 0)
-      std::fprintf(stderr, "bench-store: %s failed\n", cmd.c_str());
-  }
-  const std::string& url() const { return url_; }
-
- private:
-  TempDir dir_;
-  std::string script_;
-  std::string folder_;
-  std::string url_;
-};
-
 int Main(int argc, char** argv) {
   Options o;
   CLI::App app{
@@ -170,23 +141,22 @@ int Main(int argc, char** argv) {
   app.add_flag("--json", o.json, "one JSON document on stdout");
   CLI11_PARSE(app, argc, argv);
 
-  std::unique_ptr<ScratchCluster> cluster;
+  std::unique_ptr<trajlib::scratch::ScratchCluster> cluster;
   if (o.postgresql.empty()) {
-    cluster = std::make_unique<ScratchCluster>();
+    cluster = std::make_unique<trajlib::scratch::ScratchCluster>("trajlib-bench");
     o.postgresql = cluster->url();
     if (o.postgresql.empty()) {
       std::fprintf(stderr, "bench-store: deploy/pg-scratch gave no URL; pass --postgresql\n");
       return 1;
     }
   }
-  const std::string schema = "bench_store_" + std::to_string(::getpid());
-  {
-    pqxx::connection admin(o.postgresql);
-    pqxx::nontransaction(admin).exec("CREATE SCHEMA " + schema);
+  const trajlib::scratch::ScratchSchema schema(o.postgresql,
+                                               "bench_store_" + std::to_string(::getpid()));
+  if (schema.url().empty()) {
+    std::fprintf(stderr, "bench-store: %s\n", schema.error().c_str());
+    return 1;
   }
-  const std::string pg_url = o.postgresql +
-                             (o.postgresql.find('?') == std::string::npos ? "?" : "&") +
-                             "options=-csearch_path%3D" + schema;
+  const std::string& pg_url = schema.url();
   TempDir dir("trajlib-bench-store");
   const std::string sqlite_path = (dir.path() / "store.db").string();
 
@@ -213,10 +183,7 @@ int Main(int argc, char** argv) {
       Round(*stores[b], big, o, &request, &sides[b]);
     }
   }
-  {
-    pqxx::connection admin(o.postgresql);
-    pqxx::nontransaction(admin).exec("DROP SCHEMA " + schema + " CASCADE");
-  }
+  // The schema is dropped when `schema` goes, after the stores.
 
   const MachineInfo m = Machine();
   json out = {{"machine", {{"cpu", m.cpu}, {"cores", m.nproc}, {"kernel", m.kernel}}},

@@ -12,7 +12,6 @@
 #include <cstdlib>
 #include <functional>
 #include <memory>
-#include <pqxx/pqxx>
 #include <set>
 #include <string>
 #include <thread>
@@ -22,6 +21,7 @@
 #include "drivers/dog/terrain_record.h"
 #include "tests/support/dog_behaviours.h"
 #include "tests/support/dog_terrains.h"
+#include "tests/support/pg_scratch.h"
 #include "tests/support/server_process.h"
 
 namespace trajlib {
@@ -55,10 +55,9 @@ class PostgresServerTest : public ::testing::Test {
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
     schema_ = "it_" + std::to_string(::getpid()) + "_" +
               std::to_string(std::hash<std::string>{}(info->name()) % 100000000);
-    pqxx::connection admin(base_);
-    pqxx::nontransaction(admin).exec("CREATE SCHEMA " + schema_);
-    url_ = base_ + (base_.find('?') == std::string::npos ? "?" : "&") + "options=-csearch_path%3D" +
-           schema_;
+    scratch_ = std::make_unique<scratch::ScratchSchema>(base_, schema_);
+    ASSERT_FALSE(scratch_->url().empty()) << scratch_->error();
+    url_ = scratch_->url();
     testing::UseLoopbackProfile();
     domain_ = testing::PrivateDomainId();
     log_ = dir_.path() + "/server.log";
@@ -74,13 +73,7 @@ class PostgresServerTest : public ::testing::Test {
       EXPECT_EQ(server_->Stop(SIGTERM), 0);
     }
     if (HasFailure()) std::printf("---- server log ----\n%s\n", testing::Slurp(log_).c_str());
-    if (!schema_.empty()) {
-      try {
-        pqxx::connection admin(base_);
-        pqxx::nontransaction(admin).exec("DROP SCHEMA IF EXISTS " + schema_ + " CASCADE");
-      } catch (const std::exception&) {
-      }
-    }
+    scratch_.reset();  // drops the schema
   }
 
   std::unique_ptr<Client> Connect() {
@@ -102,6 +95,7 @@ class PostgresServerTest : public ::testing::Test {
   TempDir dir_;
   std::string base_;
   std::string schema_;
+  std::unique_ptr<scratch::ScratchSchema> scratch_;
   std::string url_;
   uint32_t domain_ = 0;
   std::string log_;

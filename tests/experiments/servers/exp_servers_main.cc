@@ -16,7 +16,6 @@
 #include <filesystem>
 #include <memory>
 #include <nlohmann/json.hpp>
-#include <pqxx/pqxx>
 #include <random>
 #include <string>
 #include <thread>
@@ -28,6 +27,7 @@
 #include "tests/experiments/faults/maze_data.h"
 #include "tests/experiments/faults/robot_process.h"
 #include "tests/experiments/faults/server_child.h"
+#include "tests/support/pg_scratch.h"
 
 namespace trajlib {
 namespace {
@@ -47,8 +47,7 @@ int Fail(const Status& s, bool as_json) {
   return 1;
 }
 
-// A folder under /tmp, removed at the end unless kept; with a throw-away PostgreSQL cluster of
-// deploy/pg-scratch in it when no URL was given.
+// A folder under /tmp for a run's logs, removed at the end unless kept.
 class RunPlace {
  public:
   RunPlace(bool keep) : keep_(keep) {
@@ -56,45 +55,14 @@ class RunPlace {
     if (mkdtemp(pattern.data()) != nullptr) path_ = pattern;
   }
   ~RunPlace() {
-    if (!cluster_.empty()) {
-      const std::string cmd = Script() + " stop " + cluster_ + " >/dev/null 2>&1";
-      if (std::system(cmd.c_str()) != 0)
-        std::fprintf(stderr, "%s: %s failed\n", kProgram, cmd.c_str());
-    }
     std::error_code ignored;
     if (!path_.empty() && !keep_) std::filesystem::remove_all(path_, ignored);
   }
   const std::string& path() const { return path_; }
 
-  // Starts a cluster (in a folder of its own under /tmp: pg-scratch hands it to the postgres
-  // user when run as root) and returns its URL.
-  StatusOr<std::string> StartCluster() {
-    std::string pattern = "/tmp/exp-servers-pg-XXXXXX";
-    if (mkdtemp(pattern.data()) == nullptr) return Status::Unavailable("cannot make " + pattern);
-    cluster_ = pattern;
-    const std::string cmd = Script() + " start " + cluster_;
-    FILE* p = ::popen(cmd.c_str(), "r");
-    if (p == nullptr) return Status::Unavailable("cannot run " + cmd);
-    std::array<char, 512> line{};
-    std::string url;
-    if (std::fgets(line.data(), line.size(), p) != nullptr) url = line.data();
-    ::pclose(p);
-    while (!url.empty() && (url.back() == '\n' || url.back() == ' ')) url.pop_back();
-    if (url.empty()) return Status::Unavailable(cmd + " gave no URL");
-    return url;
-  }
-
  private:
-  static std::string Script() {
-    return (std::filesystem::read_symlink("/proc/self/exe").parent_path() / ".." / ".." / "deploy" /
-            "pg-scratch")
-        .lexically_normal()
-        .string();
-  }
-
   bool keep_;
   std::string path_;
-  std::string cluster_;
 };
 
 // "CPU, N cores, kernel" of this machine.
@@ -148,54 +116,38 @@ struct ConsistencyOptions {
   bool keep = false;
 };
 
-// The store of a run: a schema of its own in `base` (or in a throw-away cluster when `base` is
-// empty), dropped at the end. url() is what the servers get.
+// The store of a run: a schema of its own in `base` (or in a throw-away cluster of
+// deploy/pg-scratch when `base` is empty), dropped at the end. url() is what the servers get.
 class RunStore {
  public:
-  RunStore(RunPlace* place, const std::string& base) : base_(base) {
-    if (base_.empty()) {
-      StatusOr<std::string> url = place->StartCluster();
-      if (!url.ok()) {
-        status_ = url.status();
+  explicit RunStore(const std::string& base) {
+    std::string db = base;
+    if (db.empty()) {
+      cluster_ = std::make_unique<scratch::ScratchCluster>("exp-servers");
+      db = cluster_->url();
+      if (db.empty()) {
+        status_ = Status::Unavailable(cluster_->script() + " start gave no URL");
         return;
       }
-      base_ = *url;
     }
-    schema_ = "exp_servers_" + std::to_string(::getpid());
-    try {
-      pqxx::connection admin(base_);
-      pqxx::nontransaction(admin).exec("CREATE SCHEMA " + schema_);
-    } catch (const std::exception& e) {
-      status_ = Status::Unavailable("cannot make schema " + schema_ + ": " + e.what());
-      schema_.clear();
-      return;
-    }
-    url_ = base_ + (base_.find('?') == std::string::npos ? "?" : "&") + "options=-csearch_path%3D" +
-           schema_;
-  }
-  ~RunStore() {
-    if (schema_.empty()) return;
-    try {
-      pqxx::connection admin(base_);
-      pqxx::nontransaction(admin).exec("DROP SCHEMA IF EXISTS " + schema_ + " CASCADE");
-    } catch (const std::exception&) {
-    }
+    schema_ =
+        std::make_unique<scratch::ScratchSchema>(db, "exp_servers_" + std::to_string(::getpid()));
+    if (schema_->url().empty()) status_ = Status::Unavailable(schema_->error());
   }
   const Status& status() const { return status_; }
-  const std::string& url() const { return url_; }
+  const std::string& url() const { return schema_->url(); }
 
  private:
   Status status_;
-  std::string base_;
-  std::string schema_;
-  std::string url_;
+  std::unique_ptr<scratch::ScratchCluster> cluster_;  // before schema_: dropped after it
+  std::unique_ptr<scratch::ScratchSchema> schema_;
 };
 
 int RunConsistency(const ConsistencyOptions& o) {
   client::UseLoopbackProfileIfUnset();
   RunPlace place(o.keep);
   if (place.path().empty()) return Fail(Status::Unavailable("cannot make a run folder"), o.as_json);
-  RunStore store(&place, o.postgresql);
+  RunStore store(o.postgresql);
   if (!store.status().ok()) return Fail(store.status(), o.as_json);
   const std::string& url = store.url();
 
@@ -311,7 +263,7 @@ int RunExactlyOnce(const ExactlyOnceOptions& o) {
   client::UseLoopbackProfileIfUnset();
   RunPlace place(o.keep);
   if (place.path().empty()) return Fail(Status::Unavailable("cannot make a run folder"), o.as_json);
-  RunStore store(&place, o.postgresql);
+  RunStore store(o.postgresql);
   if (!store.status().ok()) return Fail(store.status(), o.as_json);
   client::OwnServer domain_lock;
   StatusOr<uint32_t> domain = domain_lock.ReserveDomain();
@@ -448,7 +400,7 @@ int RunThroughput(const ThroughputOptions& o) {
   client::UseLoopbackProfileIfUnset();
   RunPlace place(o.keep);
   if (place.path().empty()) return Fail(Status::Unavailable("cannot make a run folder"), o.as_json);
-  RunStore store(&place, o.postgresql);
+  RunStore store(o.postgresql);
   if (!store.status().ok()) return Fail(store.status(), o.as_json);
   std::FILE* out = o.as_json ? stderr : stdout;
   std::fprintf(out,

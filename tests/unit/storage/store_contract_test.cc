@@ -18,7 +18,6 @@
 #include <memory>
 #include <mutex>
 #include <ostream>
-#include <pqxx/pqxx>
 #include <random>
 #include <string>
 #include <thread>
@@ -26,6 +25,7 @@
 
 #include "storage/postgres_store.h"
 #include "storage/sqlite_store.h"
+#include "tests/support/pg_scratch.h"
 #include "tests/unit/storage/store_test_support.h"
 
 namespace trajlib::storage {
@@ -77,29 +77,15 @@ class StoreContractTest : public testing::TestWithParam<Backend> {
     base_ = base;
     // One schema per test: tests run in parallel on one database.
     schema_ = "t_" + std::to_string(std::hash<std::string>{}(name) % 1000000000000ULL);
-    try {
-      pqxx::connection admin(base_);
-      pqxx::nontransaction w(admin);
-      w.exec("DROP SCHEMA IF EXISTS " + schema_ + " CASCADE");
-      w.exec("CREATE SCHEMA " + schema_);
-    } catch (const std::exception& e) {
-      FAIL() << "cannot make schema " << schema_ << " on " << base_ << ": " << e.what();
-    }
+    scratch_ = std::make_unique<trajlib::scratch::ScratchSchema>(base_, schema_);
+    if (scratch_->url().empty()) FAIL() << scratch_->error();
     // The application name lets a test find this store's connections (and cut them).
-    spec_ = base_ + (base_.find('?') == std::string::npos ? "?" : "&") +
-            "options=-csearch_path%3D" + schema_ + "&application_name=" + schema_;
+    spec_ = scratch_->url() + "&application_name=" + schema_;
   }
 
   void TearDown() override {
     if (!dir_.empty()) fs::remove_all(dir_);
-    if (!schema_.empty()) {
-      try {
-        pqxx::connection admin(base_);
-        pqxx::nontransaction w(admin);
-        w.exec("DROP SCHEMA IF EXISTS " + schema_ + " CASCADE");
-      } catch (const std::exception&) {
-      }
-    }
+    scratch_.reset();  // drops the schema
   }
 
   std::unique_ptr<Store> Open(bool read_only = false) {
@@ -125,6 +111,7 @@ class StoreContractTest : public testing::TestWithParam<Backend> {
   fs::path dir_;
   std::string base_;
   std::string schema_;
+  std::unique_ptr<trajlib::scratch::ScratchSchema> scratch_;
   std::string spec_;  // the SQLite path or the PostgreSQL URL
 };
 
