@@ -69,10 +69,9 @@ class SqlStore : public Store {
   StatusOr<bool> OpenWorkBatch(const WorkBatch& batch) override;
   StatusOr<std::optional<WorkItem>> ClaimWork(std::string_view owner, int64_t lease_ms,
                                               RequestKey only) override;
-  StatusOr<bool> RenewWork(RequestKey batch, uint32_t index, std::string_view owner,
-                           int64_t lease_ms) override;
-  Status FinishWork(RequestKey batch, uint32_t index, std::string_view owner, WorkItem::State state,
-                    std::string_view result) override;
+  StatusOr<bool> RenewWork(const WorkItem& claim, int64_t lease_ms) override;
+  Status FinishWork(const WorkItem& claim, WorkItem::State state, std::string_view result) override;
+  Status ExpireWorkLeases() override;
   Status CancelWorkBatch(RequestKey batch) override;
   StatusOr<WorkBatch> LoadWorkBatch(RequestKey batch) override;
   StatusOr<std::vector<WorkBatch>> ListWorkBatches() override;

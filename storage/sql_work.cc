@@ -28,11 +28,16 @@ constexpr char kSelectBatchExists[] =
 constexpr char kDeleteOldBatches[] =
     "DELETE FROM work_batches WHERE created_unix_ms < ?1 AND NOT EXISTS (SELECT 1 FROM work_items"
     " i WHERE i.client = work_batches.client AND i.request = work_batches.request AND i.state < 2)";
-// Running items of cancelled batches whose worker is gone.
-constexpr char kCancelAbandoned[] =
-    "UPDATE work_items SET state = 4, finished_unix_ms = ?1 WHERE state = 1 AND"
-    " lease_until_unix_ms < ?1 AND EXISTS (SELECT 1 FROM work_batches b WHERE b.client ="
-    " work_items.client AND b.request = work_items.request AND b.cancelled = 1)";
+// Running items of cancelled batches whose worker is gone. The second form passes over rows
+// another transaction has locked (a worker finishing its item), rather than waiting for them.
+#define TRAJLIB_ABANDONED                                                                    \
+  "UPDATE work_items SET state = 4, finished_unix_ms = ?1 WHERE (client, request, idx) IN"   \
+  " (SELECT i.client, i.request, i.idx FROM work_items i JOIN work_batches b ON b.client ="  \
+  " i.client AND b.request = i.request WHERE i.state = 1 AND i.lease_until_unix_ms < ?1 AND" \
+  " b.cancelled = 1"
+constexpr char kCancelAbandoned[] = TRAJLIB_ABANDONED ")";
+constexpr char kCancelAbandonedSkipLocked[] = TRAJLIB_ABANDONED " FOR UPDATE OF i SKIP LOCKED)";
+#undef TRAJLIB_ABANDONED
 // The item a claim takes: pending, or running with its lease run out, of a batch not cancelled;
 // ?2 = 0 for any batch. The second form passes over rows another claim has locked.
 #define TRAJLIB_CLAIM_CANDIDATE                                                              \
@@ -50,12 +55,14 @@ constexpr char kClaimItem[] =
     " attempts";
 constexpr char kRenewItem[] =
     "UPDATE work_items SET lease_until_unix_ms = ?5 WHERE client = ?1 AND request = ?2 AND idx ="
-    " ?3 AND owner = ?4 AND state = 1 RETURNING idx";
+    " ?3 AND owner = ?4 AND attempts = ?6 AND state = 1 RETURNING idx";
 constexpr char kSelectCancelled[] =
     "SELECT cancelled FROM work_batches WHERE client = ?1 AND request = ?2";
 constexpr char kFinishItem[] =
     "UPDATE work_items SET state = ?5, finished_unix_ms = ?6, checksum = ?7, result = ?8 WHERE"
-    " client = ?1 AND request = ?2 AND idx = ?3 AND owner = ?4 AND state = 1 RETURNING idx";
+    " client = ?1 AND request = ?2 AND idx = ?3 AND owner = ?4 AND attempts = ?9 AND state = 1"
+    " RETURNING idx";
+constexpr char kExpireLeases[] = "UPDATE work_items SET lease_until_unix_ms = 0 WHERE state = 1";
 constexpr char kCancelBatch[] =
     "UPDATE work_batches SET cancelled = 1 WHERE client = ?1 AND request = ?2 RETURNING items";
 constexpr char kCancelPending[] =
@@ -77,6 +84,12 @@ std::string BatchContext(RequestKey key) {
   return "work batch " + std::to_string(key.client) + ":" + std::to_string(key.request);
 }
 
+// "work batch C:R item I (claim N of OWNER)".
+std::string ClaimContext(const WorkItem& claim) {
+  return BatchContext(claim.batch) + " item " + std::to_string(claim.index) + " (claim " +
+         std::to_string(claim.attempts) + " of " + claim.owner + ")";
+}
+
 Query& BindKey(Query& q, RequestKey key) {
   return q.Bind(1, static_cast<int64_t>(key.client)).Bind(2, static_cast<int64_t>(key.request));
 }
@@ -89,7 +102,9 @@ StatusOr<bool> SqlStore::OpenWorkBatch(const WorkBatch& batch) {
   std::lock_guard<std::recursive_mutex> lock(mu_);
   TRAJLIB_RETURN_IF_ERROR(CheckWritable());
   const std::string context = BatchContext(batch.key);
-  if (batch.key.client == 0) return Status::InvalidArgument("a work batch needs a request's key");
+  if (batch.key.client == 0) {
+    return Status::InvalidArgument("a work batch needs a request's key (client 0 names none)");
+  }
   if (batch.items == 0 || batch.items > kMaxWorkItems) {
     return Status::InvalidArgument(context + ": " + std::to_string(batch.items) +
                                    " items; a batch has 1.." + std::to_string(kMaxWorkItems));
@@ -140,7 +155,9 @@ StatusOr<std::optional<WorkItem>> SqlStore::ClaimWork(std::string_view owner, in
   return InTransaction(kRowLocking, [&]() -> StatusOr<std::optional<WorkItem>> {
     const int64_t now = NowUnixMs();
     {
-      TRAJLIB_ASSIGN_OR_RETURN(Query abandoned, session_->Prepare(kCancelAbandoned));
+      TRAJLIB_ASSIGN_OR_RETURN(Query abandoned, session_->Prepare(session_->SkipsLockedRows()
+                                                                      ? kCancelAbandonedSkipLocked
+                                                                      : kCancelAbandoned));
       abandoned.Bind(1, now);
       TRAJLIB_RETURN_IF_ERROR(StepDone(abandoned, "cancelling abandoned work"));
     }
@@ -176,34 +193,34 @@ StatusOr<std::optional<WorkItem>> SqlStore::ClaimWork(std::string_view owner, in
   });
 }
 
-StatusOr<bool> SqlStore::RenewWork(RequestKey batch, uint32_t index, std::string_view owner,
-                                   int64_t lease_ms) {
+StatusOr<bool> SqlStore::RenewWork(const WorkItem& claim, int64_t lease_ms) {
   std::lock_guard<std::recursive_mutex> lock(mu_);
   TRAJLIB_RETURN_IF_ERROR(CheckWritable());
   return InTransaction(kRowLocking, [&]() -> StatusOr<bool> {
-    const std::string context = BatchContext(batch) + " item " + std::to_string(index);
+    const std::string context = ClaimContext(claim);
+    const int64_t now = NowUnixMs();
     {
       TRAJLIB_ASSIGN_OR_RETURN(Query renew, session_->Prepare(kRenewItem));
-      BindKey(renew, batch).Bind(3, index).BindText(4, owner).Bind(5, NowUnixMs() + lease_ms);
+      BindKey(renew, claim.batch)
+          .Bind(3, claim.index)
+          .BindText(4, claim.owner)
+          .Bind(5, lease_ms > 0 ? now + lease_ms : 0)
+          .Bind(6, claim.attempts);
       TRAJLIB_ASSIGN_OR_RETURN(const bool renewed, renew.Step("renewing " + context));
-      if (!renewed) {
-        return Status::FailedPrecondition(context + " is no longer running for " +
-                                          std::string(owner));
-      }
+      if (!renewed) return Status::FailedPrecondition(context + " is no longer running under it");
       TRAJLIB_RETURN_IF_ERROR(StepDone(renew, "renewing " + context));
     }
     TRAJLIB_ASSIGN_OR_RETURN(Query cancelled, session_->Prepare(kSelectCancelled));
-    BindKey(cancelled, batch);
+    BindKey(cancelled, claim.batch);
     TRAJLIB_ASSIGN_OR_RETURN(const bool row, cancelled.Step("reading " + context));
     return row && cancelled.Int(0) != 0;
   });
 }
 
-Status SqlStore::FinishWork(RequestKey batch, uint32_t index, std::string_view owner,
-                            WorkItem::State state, std::string_view result) {
+Status SqlStore::FinishWork(const WorkItem& claim, WorkItem::State state, std::string_view result) {
   std::lock_guard<std::recursive_mutex> lock(mu_);
   TRAJLIB_RETURN_IF_ERROR(CheckWritable());
-  const std::string context = BatchContext(batch) + " item " + std::to_string(index);
+  const std::string context = ClaimContext(claim);
   if (state != WorkItem::State::kDone && state != WorkItem::State::kFailed &&
       state != WorkItem::State::kCancelled) {
     return Status::InvalidArgument(context + ": finished as a state that is not final");
@@ -214,20 +231,29 @@ Status SqlStore::FinishWork(RequestKey batch, uint32_t index, std::string_view o
   }
   return InTransaction(true, [&]() -> Status {
     TRAJLIB_ASSIGN_OR_RETURN(Query finish, session_->Prepare(kFinishItem));
-    BindKey(finish, batch)
-        .Bind(3, index)
-        .BindText(4, owner)
+    BindKey(finish, claim.batch)
+        .Bind(3, claim.index)
+        .BindText(4, claim.owner)
         .Bind(5, static_cast<int>(state))
         .Bind(6, NowUnixMs())
         .Bind(7, Checksum(result))
-        .BindBlob(8, result);
+        .BindBlob(8, result)
+        .Bind(9, claim.attempts);
     TRAJLIB_ASSIGN_OR_RETURN(const bool finished, finish.Step("finishing " + context));
     if (!finished) {
-      return Status::FailedPrecondition(context + " is no longer running for " +
-                                        std::string(owner) +
-                                        " (its lease ran out and another server took it)");
+      return Status::FailedPrecondition(
+          context + " is no longer running under it (its lease ran out and another claim took it)");
     }
     return StepDone(finish, "finishing " + context);
+  });
+}
+
+Status SqlStore::ExpireWorkLeases() {
+  std::lock_guard<std::recursive_mutex> lock(mu_);
+  TRAJLIB_RETURN_IF_ERROR(CheckWritable());
+  return InTransaction(true, [&]() -> Status {
+    TRAJLIB_ASSIGN_OR_RETURN(Query expire, session_->Prepare(kExpireLeases));
+    return StepDone(expire, "ending the leases of running work");
   });
 }
 

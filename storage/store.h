@@ -302,8 +302,8 @@ class Store {
   /// owner as given; created now; not cancelled), unless a batch of that key is open already
   /// (a retry of its request, perhaps on another server): then nothing changes. Returns whether
   /// it was opened now. Batches created more than kAnswerRetentionMs ago with no item pending
-  /// or running are deleted. kInvalidArgument for a zero key, no items or too many, a spec of
-  /// more than kMaxWorkRecordBytes.
+  /// or running are deleted. kInvalidArgument for a key of client 0 (it names no request), no items
+  /// or too many, a spec of more than kMaxWorkRecordBytes.
   virtual StatusOr<bool> OpenWorkBatch(const WorkBatch& batch) = 0;
 
   /// Claims one item for `owner` until now + `lease_ms`: a pending item, or a running one whose
@@ -316,19 +316,26 @@ class Store {
   virtual StatusOr<std::optional<WorkItem>> ClaimWork(std::string_view owner, int64_t lease_ms,
                                                       RequestKey only = {}) = 0;
 
-  /// Extends `owner`'s lease of a running item to now + `lease_ms`. Returns whether its batch
-  /// was cancelled (the worker should stop). kFailedPrecondition when the item is not running for
-  /// `owner` any more (its lease ran out and another server took it).
-  virtual StatusOr<bool> RenewWork(RequestKey batch, uint32_t index, std::string_view owner,
-                                   int64_t lease_ms) = 0;
+  /// Extends the lease of a running item `claim` (ClaimWork's answer: its batch, index, owner
+  /// and attempts name the claim) to now + `lease_ms` (0 or less: ends it now, so that the next
+  /// claim takes the item: a server that stops hands its items on). Returns whether the item's
+  /// batch was cancelled (the worker should stop). kFailedPrecondition when the item is not
+  /// running under that claim any more (its lease ran out and another claim took it, perhaps
+  /// of the same server).
+  virtual StatusOr<bool> RenewWork(const WorkItem& claim, int64_t lease_ms) = 0;
 
-  /// Finishes `owner`'s running item as `state` (done, failed or cancelled) with `result` (at
+  /// Finishes the running item `claim` as `state` (done, failed or cancelled) with `result` (at
   /// most kMaxWorkRecordBytes). May be called within a Journaled body, so that the item
-  /// finishes in the transaction that stores what it made. kFailedPrecondition when it is not
-  /// running for `owner` (taken over: what the body stored is rolled back with it),
-  /// kInvalidArgument for a state that is not final.
-  virtual Status FinishWork(RequestKey batch, uint32_t index, std::string_view owner,
-                            WorkItem::State state, std::string_view result) = 0;
+  /// finishes in the transaction that stores what it made. kFailedPrecondition when the item
+  /// is not running under that claim (taken over: what the body stored is rolled back with
+  /// it), kInvalidArgument for a state that is not final.
+  virtual Status FinishWork(const WorkItem& claim, WorkItem::State state,
+                            std::string_view result) = 0;
+
+  /// Ends every running item's lease now, so that the next claim takes it: for a store one
+  /// server holds alone, at that server's start, when every claim left running is its dead
+  /// predecessor's.
+  virtual Status ExpireWorkLeases() = 0;
 
   /// Marks a batch cancelled and its pending items cancelled; running items finish or are
   /// cancelled by their workers (RenewWork tells them). kNotFound when there is no such batch.

@@ -91,6 +91,16 @@ class ReplyCache {
   std::unordered_map<uint64_t, typename std::list<Entry>::iterator> index_;
 };
 
+namespace rpc_internal {
+inline thread_local bool leave_unanswered = false;
+}  // namespace rpc_internal
+
+/// Called by a handler on the worker pool (Dispatch::kPlanner, kWorker), on the thread that
+/// handles the request: the request gets no reply and none is cached, as if it had never
+/// arrived. For work that outlives its server (a batch transfer whose server stops): the
+/// client's next copy reaches another server, or this one restarted, and is answered there.
+inline void LeaveUnanswered() { rpc_internal::leave_unanswered = true; }
+
 /// A secured server's check of each request of a service against its writer's role
 /// (security.h): the request reader listens in `partitions` instead of the default partition,
 /// and a request that `admit` refuses, given the role of its writer (RequestRole; empty when
@@ -380,6 +390,7 @@ template <typename S>
 void RpcServer<S>::HandleOne(const Request& request, Reply* reply) {
   reply->client_id = request.client_id;
   reply->request_id = request.request_id;
+  rpc_internal::leave_unanswered = false;
   try {
     handler_(request, reply);
   } catch (const std::exception& e) {
@@ -542,9 +553,12 @@ void RpcServer<S>::Serve(std::unique_ptr<Sample<Request>> request) {
   const size_t bytes = budget_ != nullptr ? BytesOf(**request) : 0;
   request.reset();  // its memory is given back before its share of the budget is
   if (budget_ != nullptr) budget_->Release(bytes);
+  const bool unanswered = rpc_internal::leave_unanswered;
+  rpc_internal::leave_unanswered = false;
   std::lock_guard<std::mutex> lock(mutex_);
-  WriteLocked(reply->get());
   in_hand_.erase(key);
+  if (unanswered) return;
+  WriteLocked(reply->get());
   if (mutation) cache_.Insert(key.first, key.second, std::move(reply));
 }
 

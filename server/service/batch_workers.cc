@@ -9,36 +9,48 @@
 namespace trajlib::service {
 
 BatchWorkers::BatchWorkers(storage::Store* store, const BatchWorkerOptions& options, WorkRunner run)
-    : store_(store), options_(options), run_(std::move(run)) {
-  for (int i = 0; i < std::max(1, options_.threads); ++i) threads_.emplace_back([this] { Work(); });
-  threads_.emplace_back([this] { KeepLeases(); });
-}
+    : store_(store), options_(options), run_(std::move(run)) {}
 
 void BatchWorkers::Wake() {
   std::lock_guard<std::mutex> lock(mutex_);
+  if (stopping_) return;
+  if (!started_) {
+    started_ = true;
+    for (int i = 0; i < std::max(1, options_.threads); ++i) {
+      threads_.emplace_back([this] { Work(); });
+    }
+    threads_.emplace_back([this] { KeepLeases(); });
+  }
   ++generation_;
   wake_.notify_all();
+}
+
+void BatchWorkers::HandOn(const HeldWork& held) {
+  const StatusOr<bool> ended = store_->RenewWork(held.item, 0);
+  if (!ended.ok())
+    spdlog::warn("batch work: cannot hand an item on: {}", ended.status().ToString());
 }
 
 void BatchWorkers::StopBatch(storage::RequestKey batch) {
   std::lock_guard<std::mutex> lock(mutex_);
   for (const auto& h : held_) {
     if (h->item.batch.client == batch.client && h->item.batch.request == batch.request) {
+      h->cancelled = true;
       h->stop = true;
     }
   }
 }
 
 void BatchWorkers::Stop() {
+  std::vector<std::thread> threads;
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    if (stopping_ && threads_.empty()) return;
     stopping_ = true;
     for (const auto& h : held_) h->stop = true;
     wake_.notify_all();
+    threads.swap(threads_);
   }
-  for (std::thread& t : threads_) t.join();
-  threads_.clear();
+  for (std::thread& t : threads) t.join();
 }
 
 std::size_t BatchWorkers::held() const {
@@ -53,6 +65,9 @@ void BatchWorkers::Work() {
       std::lock_guard<std::mutex> lock(mutex_);
       if (stopping_) return;
       seen = generation_;
+    }
+    if (options_.stopping != nullptr && options_.stopping->load(std::memory_order_relaxed)) {
+      return;  // the server stops: its workers take nothing more
     }
     StatusOr<std::optional<storage::WorkItem>> claimed =
         store_->ClaimWork(options_.owner, options_.lease.count());
@@ -95,10 +110,12 @@ void BatchWorkers::KeepLeases() {
     lock.unlock();
     for (const auto& h : held) {
       if (h->stop) continue;
-      StatusOr<bool> cancelled =
-          store_->RenewWork(h->item.batch, h->item.index, options_.owner, options_.lease.count());
+      StatusOr<bool> cancelled = store_->RenewWork(h->item, options_.lease.count());
       if (cancelled.ok()) {
-        if (*cancelled) h->stop = true;
+        if (*cancelled) {
+          h->cancelled = true;
+          h->stop = true;
+        }
       } else if (cancelled.status().code() == StatusCode::kFailedPrecondition) {
         spdlog::warn("batch work: {}", cancelled.status().message());
         h->lost = true;

@@ -30,42 +30,52 @@ struct BatchWorkerOptions {
   /// How long a claim holds an item without renewal; renewed every lease / 4. A server that
   /// dies leaves its items to the others this long after its last renewal.
   std::chrono::milliseconds lease{10'000};
-  /// How often idle workers look for work in the store (0: only when woken, Wake: one server
-  /// per store, which opens every batch itself).
+  /// How often idle workers look for work in the store (0: only when woken, Wake).
   std::chrono::milliseconds poll{0};
+  /// When set (the server stops), workers claim nothing more (may be null).
+  const std::atomic<bool>* stopping = nullptr;
 };
 
 /// One claimed item while its worker does it.
 struct HeldWork {
-  storage::WorkItem item;
-  /// Set when the item must stop: its batch was cancelled, its lease was lost to another
-  /// server, or the workers are stopping. The work polls it.
+  storage::WorkItem item;  ///< the claim (Store::RenewWork, FinishWork take it)
+  /// Set when the item must stop: its batch was cancelled (`cancelled`), its lease was lost to
+  /// another claim (`lost`), or the workers are stopping (neither). The work polls it.
   std::atomic<bool> stop{false};
-  /// Set with stop when the lease was lost: the item is another server's now, and this one
-  /// must not finish it.
+  /// Set with stop when the batch was cancelled: the item is finished as cancelled.
+  std::atomic<bool> cancelled{false};
+  /// Set with stop when the lease was lost: the item is another claim's now, and this one must
+  /// not finish it.
   std::atomic<bool> lost{false};
 };
 
-/// Does one claimed item and finishes it (Store::FinishWork, done, failed or cancelled), unless
-/// it was lost. Called on a worker thread; may run on all of them at once.
+/// Does one claimed item and finishes it (Store::FinishWork: done, failed, or cancelled when
+/// held.cancelled), unless it was lost; an item stopped for neither reason (the workers or the
+/// server stop) is handed on unfinished (BatchWorkers::HandOn). Called on a worker thread; may
+/// run on all of them at once.
 using WorkRunner = std::function<void(HeldWork& held)>;
 
 /// The worker threads and the lease keeper. Thread-safe.
 class BatchWorkers {
  public:
-  /// Starts the threads. `store` must outlive this object (Stop before it goes).
+  /// The threads start at the first Wake. `store` must outlive this object (Stop before it
+  /// goes).
   BatchWorkers(storage::Store* store, const BatchWorkerOptions& options, WorkRunner run);
   BatchWorkers(const BatchWorkers&) = delete;
   BatchWorkers& operator=(const BatchWorkers&) = delete;
   ~BatchWorkers() { Stop(); }
 
-  /// Work was opened: idle workers look for it now.
+  /// Work was opened (or may have become claimable): idle workers look for it now. The first
+  /// call starts the threads (after the server has loaded its libraries).
   void Wake();
-  /// Stops the held items of `batch` now (a cancel received here) rather than at their next
-  /// renewal.
+  /// Ends the lease of `held`'s item now, unfinished, so that the next claim (another server's,
+  /// or this one's after a restart) takes it over at once.
+  void HandOn(const HeldWork& held);
+  /// Stops the held items of `batch` as cancelled now (a cancel received here) rather than at
+  /// their next renewal.
   void StopBatch(storage::RequestKey batch);
-  /// Stops every held item and joins the threads; items not finished are left running in the
-  /// store, to be taken over when their leases run out. Idempotent.
+  /// Stops every held item and joins the threads; the runner hands the unfinished ones on
+  /// (HandOn). No thread starts after it. Idempotent.
   void Stop();
 
   const BatchWorkerOptions& options() const { return options_; }
@@ -82,6 +92,7 @@ class BatchWorkers {
   mutable std::mutex mutex_;
   std::condition_variable wake_;
   bool stopping_ = false;                        // under mutex_
+  bool started_ = false;                         // under mutex_
   uint64_t generation_ = 0;                      // Wake calls, under mutex_
   std::vector<std::shared_ptr<HeldWork>> held_;  // under mutex_
   std::vector<std::thread> threads_;

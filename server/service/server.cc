@@ -256,8 +256,18 @@ StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& options) {
   // Batch work items are claimed under the server's id; on a shared store the idle workers look
   // for every server's work (batch_workers.h).
   handlers.transfer.worker_name = fmt::format("{:016x}", self.id);
-  if (options.shared_store) handlers.transfer.work_poll = kSharedWorkPoll;
+  // Alone on its store, they look once a lease: for an item whose finish failed (the store
+  // away for a moment), done again once its lease has run out.
+  handlers.transfer.work_poll =
+      options.shared_store
+          ? kSharedWorkPoll
+          : std::chrono::duration_cast<std::chrono::milliseconds>(handlers.transfer.work_lease);
   impl->server_id = self.id;
+  if (!options.shared_store) {
+    // This server holds the store alone: batch work left running was its predecessor's (a
+    // crash, a kill), to be done again now rather than after its lease.
+    TRAJLIB_RETURN_IF_ERROR(impl->store->ExpireWorkLeases());
+  }
   impl->services = std::make_unique<Services>(impl->store.get(), &impl->registry, handlers);
   impl->budget = std::make_unique<dds::RequestBudget>(options.max_request_bytes_in_flight);
   impl->services->SetRequestBudget(impl->budget.get());
@@ -287,6 +297,9 @@ StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& options) {
                            impl->services->Serve(impl->participant.get(), options.planner_threads,
                                                  !options.security.empty(), impl->budget.get(),
                                                  options.worker_priority, impl->router.get()));
+  // Batch work opened before (by a predecessor of this server, or by another server of the
+  // store) is taken up now, whether or not its request is sent again.
+  impl->services->transfer().WakeBatchWork();
   if (impl->metrics_http != nullptr) {
     const StatusHandler* status = &impl->services->status();
     impl->metrics_http->Serve([status] { return PrometheusText(status->Snapshot()); });

@@ -58,7 +58,10 @@ Services::Services(storage::Store* store, LibraryRegistry* registry, const Handl
   store_ = Register<StoreHandler>(&libraries_);
 }
 
-Services::~Services() = default;
+Services::~Services() {
+  // The batch workers first: they call the other handlers (the footstep service's planners).
+  transfer_->StopBatchWork();
+}
 
 void Services::ApplyStoreChange(const storage::StoreChange& change) {
   using Kind = storage::StoreChange::Kind;
@@ -90,9 +93,11 @@ void Services::ApplyStoreChange(const storage::StoreChange& change) {
       terrain_observers_.TerrainChanged(change.name);
       return;
     case Kind::kTransferBasis:
-      return;  // read from the store by each transfer job
+      transfer_->BasisChanged();
+      return;
     case Kind::kAll: {
       spdlog::warn("changes of other servers may have been missed: reloading every library");
+      transfer_->BasisChanged();
       StatusOr<std::vector<records::LibrarySummary>> list = store.ListLibraries();
       if (!list.ok()) {
         spdlog::error("listing the libraries of {} failed: {}", store.Describe(),

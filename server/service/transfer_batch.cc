@@ -16,6 +16,7 @@
 
 #include "idl/dds/entity.h"
 #include "idl/dds/payload.h"
+#include "idl/dds/rpc_server.h"
 #include "idl/plural.h"
 #include "server/service/answers.h"
 #include "server/service/batch_workers.h"
@@ -192,9 +193,14 @@ Status TransferHandler::Batch(const trajlib_TransferRequest& req, trajlib_Transf
     job.Report("batch", finished, n);
     job.ReportBatch(finished, n, matched);
     if (finished == items.size()) break;
+    // Idle workers look again: an item whose lease ran out (its server died) is claimable now,
+    // also on a store whose workers do not poll.
+    workers_->Wake();
     if (libraries_->stop_planning()->load(std::memory_order_relaxed)) {
-      // Not journaled: a retry joins the batch's work (above); its unfinished terrains are
-      // taken over by whichever server claims them.
+      // Not answered: the client's next copy of the request (Client::TransferBatch sends one
+      // every kBatchResend) reaches another server of the store, or this one restarted, and
+      // joins the batch's work (above); its unfinished terrains are handed on.
+      dds::LeaveUnanswered();
       return Status::Cancelled("the server stopped during the batch; " +
                                Plural(finished, "finished terrain") + " stored or failed");
     }
@@ -220,7 +226,9 @@ Status TransferHandler::Batch(const trajlib_TransferRequest& req, trajlib_Transf
     row->set_status("cancelled");
   }
   report.set_terrains_done(stored);
-  report.set_cancelled(job.cancelled());
+  // Cancelled here, or (a retry that joined it) before.
+  StatusOr<storage::WorkBatch> ended = store.LoadWorkBatch(key);
+  report.set_cancelled(job.cancelled() || (ended.ok() && ended->cancelled));
   report.set_threads(static_cast<uint32_t>(workers_->options().threads));
   std::lock_guard<std::mutex> lock(libraries_->mutations());
   report.set_seconds(SecondsSince(t0));
@@ -238,7 +246,6 @@ Status TransferHandler::Batch(const trajlib_TransferRequest& req, trajlib_Transf
 void TransferHandler::RunBatchItem(HeldWork& held) {
   storage::Store& store = libraries_->store();
   const storage::WorkItem& item = held.item;
-  const std::string& owner = workers_->options().owner;
   records::TransferBatchRow row;
   TransferJob job;  // this item's alone: cancelled when the item must stop
   const auto stopped = [&] {
@@ -246,12 +253,14 @@ void TransferHandler::RunBatchItem(HeldWork& held) {
     return Stopped(job);
   };
   const Status st = BatchTerrain(held, stopped, job, &row);
-  if (held.lost) return;  // another server's now
+  if (held.lost) return;  // another claim's now
   if (st.ok()) return;    // finished in the transaction that stored it
   storage::WorkItem::State state = storage::WorkItem::State::kFailed;
   if (st.code() == StatusCode::kCancelled) {
-    if (libraries_->stop_planning()->load(std::memory_order_relaxed) && !job.cancelled()) {
-      return;  // the server stops: left running, taken over when its lease runs out
+    if (!held.cancelled) {
+      // Not the batch's cancel: the server or its workers stop. The next claim takes it.
+      workers_->HandOn(held);
+      return;
     }
     state = storage::WorkItem::State::kCancelled;
     records::TransferBatchRow fresh;
@@ -270,7 +279,7 @@ void TransferHandler::RunBatchItem(HeldWork& held) {
   }
   std::string bytes;
   row.SerializeToString(&bytes);
-  const Status finished = store.FinishWork(item.batch, item.index, owner, state, bytes);
+  const Status finished = store.FinishWork(item, state, bytes);
   if (!finished.ok()) spdlog::warn("batch transfer: {}", finished.ToString());
 }
 
@@ -352,15 +361,14 @@ Status TransferHandler::BatchTerrain(HeldWork& held, const std::function<bool()>
       row->set_seconds(SecondsSince(started));
       std::string bytes;
       row->SerializeToString(&bytes);
-      const Status finished = store.FinishWork(item.batch, item.index, workers_->options().owner,
-                                               storage::WorkItem::State::kDone, bytes);
+      const Status finished = store.FinishWork(item, storage::WorkItem::State::kDone, bytes);
       if (finished.code() == StatusCode::kFailedPrecondition) held.lost = true;
       TRAJLIB_RETURN_IF_ERROR(finished);
       return records::MutationAnswer{};
     }));
+    libraries_->Install(std::move(built));
+    if (built_path != nullptr) libraries_->Install(std::move(built_path));
   }
-  libraries_->Install(std::move(built));
-  if (built_path != nullptr) libraries_->Install(std::move(built_path));
   return Status::Ok();
 }
 

@@ -95,11 +95,16 @@ Status WithStoreWork(storage::Store& store, records::TransferJobList* list) {
       entry->set_done(b.items - open);
     }
     entry->set_server(b.owner);
-    TRAJLIB_ASSIGN_OR_RETURN(const storage::WorkBatch full, store.LoadWorkBatch(b.key));
+    // A batch deleted since it was listed (past its retention) is left out.
+    StatusOr<storage::WorkBatch> full = store.LoadWorkBatch(b.key);
+    if (!full.ok() && full.status().code() == StatusCode::kNotFound) continue;
+    TRAJLIB_RETURN_IF_ERROR(full.status());
     records::TransferBatchSpec spec;
-    (void)spec.ParseFromString(full.spec);
-    TRAJLIB_ASSIGN_OR_RETURN(const std::vector<storage::WorkItem> items, store.ListWork(b.key));
-    for (const storage::WorkItem& item : items) {
+    (void)spec.ParseFromString(full->spec);
+    StatusOr<std::vector<storage::WorkItem>> items = store.ListWork(b.key);
+    if (!items.ok() && items.status().code() == StatusCode::kNotFound) continue;
+    TRAJLIB_RETURN_IF_ERROR(items.status());
+    for (const storage::WorkItem& item : *items) {
       records::TransferJobItem* out = entry->add_items();
       out->set_index(item.index);
       if (item.index < static_cast<uint32_t>(spec.targets_size())) {

@@ -96,6 +96,7 @@ TransferHandler::TransferHandler(LibraryState* libraries, FootstepHandler* foots
   workers.owner = options_.worker_name;
   workers.lease = options_.work_lease;
   workers.poll = options_.work_poll;
+  workers.stopping = libraries_->stop_planning();
   workers_ = std::make_unique<BatchWorkers>(&libraries_->store(), workers,
                                             [this](HeldWork& held) { RunBatchItem(held); });
 }
@@ -141,6 +142,11 @@ void TransferHandler::Handle(const trajlib_TransferRequest& req, trajlib_Transfe
                  req.client_id, st.ToString());
   }
   dds::SetReplyStatus(rep, st);
+}
+
+void TransferHandler::BasisChanged() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  basis_ = {};
 }
 
 StatusOr<TransferHandler::Basis> TransferHandler::CurrentBasis(TransferJob& job,

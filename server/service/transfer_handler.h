@@ -131,6 +131,10 @@ class TransferHandler : public TerrainObserver {
   /// Gap plans cached for that terrain now.
   std::size_t cached_gaps(const std::string& terrain) const;
 
+  /// Idle batch workers look for work now (BatchWorkers::Wake; the first call starts them).
+  void WakeBatchWork() { workers_->Wake(); }
+  /// The stored basis changed (another server stored one): the next transfer reads it again.
+  void BasisChanged();
   /// Stops the batch workers (BatchWorkers::Stop): before the store goes.
   void StopBatchWork() { workers_->Stop(); }
   const BatchWorkers& batch_workers() const { return *workers_; }

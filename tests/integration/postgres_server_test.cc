@@ -345,7 +345,7 @@ records::TransferBatchSpec SearchingBatch(const std::string& prefix, int terrain
 // A batch opened on one server of a shared store is worked on by both servers' batch workers;
 // a server killed with a terrain in hand loses it to the other once its lease has run out, and
 // every terrain is stored once. `trajlib transfer jobs` shows each terrain's server. When the
-// server that opened a batch dies, the request's next copy reaches another, which finishes it.
+// server that opened a batch stops, the request's next copy reaches another, which finishes it.
 TEST_F(PostgresServerTest, SharedServersSplitABatchAndTakeOverADeadServersTerrain) {
   ASSERT_TRUE(
       client_->ImportTerrain(dog::TerrainToRecord(testing::RocksCourse(3), "rocks", "test"), false)
@@ -451,9 +451,9 @@ TEST_F(PostgresServerTest, SharedServersSplitABatchAndTakeOverADeadServersTerrai
   EXPECT_NE(table.out.find("opened by server " + opener), std::string::npos) << table.out;
   EXPECT_NE(table.out.find("(claim 2)"), std::string::npos) << table.out;
 
-  // The server that opened a batch dies: the client's request, sent again (kBatchResend),
-  // reaches the other server, which joins the batch's work, takes the dead server's terrains
-  // over and answers.
+  // The server that opened a batch stops: the client's request, sent again (kBatchResend),
+  // reaches the other server, which joins the batch's work, takes the stopped server's
+  // terrains over and answers.
   ServerProcess& survivor = opener == a_name ? a : b;
   const std::string c_log = dir_.path() + "/c.log";
   ServerProcess c(url_, domain_, c_log, flags);
@@ -483,7 +483,9 @@ TEST_F(PostgresServerTest, SharedServersSplitABatchAndTakeOverADeadServersTerrai
   ASSERT_FALSE(third_opener.empty()) << "the third batch's opener never held a terrain";
   ServerProcess& opener_process = third_opener == c_name ? c : survivor;
   ServerProcess& last = third_opener == c_name ? survivor : c;
-  opener_process.Stop(SIGKILL);
+  // Stopped the way an operator stops it (SIGTERM): the batch request in hand is left
+  // unanswered and the terrains it holds are handed on at once.
+  EXPECT_EQ(opener_process.Stop(SIGTERM), 0);
   run_third.join();
   ASSERT_TRUE(third.ok()) << third.status().ToString();
   EXPECT_EQ(third->terrains_done(), static_cast<uint32_t>(kTerrains));

@@ -591,6 +591,42 @@ TEST_F(TransferTest, ABatchCancelledHalfWayKeepsTheFinishedTerrainsOnly) {
   EXPECT_EQ(Libraries(), before + done);
 }
 
+// kill -9 of the server half-way through a batch: after the restart the client's next copy of
+// the request (kBatchResend) joins the batch's work in the store, the terrains the dead server
+// held are done again, and every terrain is stored once.
+TEST_F(TransferTest, ABatchWhoseServerWasKilledIsFinishedAfterTheRestart) {
+  ASSERT_TRUE(
+      client_->ImportLibrary(BehaviourLibrary("long", "rocks", Behaviours(60)), false).ok());
+  ASSERT_TRUE(client_->FitTransferBasis({}).ok());
+  const std::vector<std::string> terrains = ImportShifted(*client_, rocks_, 6);
+  std::atomic<bool> half_way{false};
+  client::TransferWatch watch;
+  watch.interval = std::chrono::milliseconds(10);
+  watch.progress = [&](const client::TransferProgress& p) {
+    if (p.terrains_done >= 2) half_way = true;
+  };
+  StatusOr<records::TransferBatchReport> r = Status::Internal("not run");
+  std::thread run([&] { r = client_->TransferBatch(BatchSpec({"long"}, terrains, false), watch); });
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  while (!half_way && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  ASSERT_TRUE(half_way.load());
+  server_->Stop(SIGKILL);
+  ASSERT_TRUE(server_->Start());
+  run.join();
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  EXPECT_FALSE(r->cancelled());
+  EXPECT_EQ(r->terrains_done(), 6u);
+  for (const records::TransferBatchRow& row : r->rows()) {
+    EXPECT_EQ(row.status(), "done") << row.terrain() << ": " << row.error();
+    auto lib = client_->GetLibrary(row.library());
+    ASSERT_TRUE(lib.ok()) << row.library() << ": " << lib.status().ToString();
+    EXPECT_EQ(lib->library().version(), 1u) << row.library();  // stored once
+    EXPECT_EQ(lib->trajectories(), row.matches());
+  }
+}
+
 // A batch request retried with the same request id (while it runs, and after it finished) is
 // applied once: the terrains' libraries keep version 1 and the retry gets the first answer.
 // Raw DDS endpoints, so that the test chooses the request id.

@@ -1495,6 +1495,7 @@ TEST_P(StoreContractTest, AWorkBatchIsOpenedOnceAndEachItemClaimedOnce) {
   ASSERT_TRUE(again.ok()) << again.status().ToString();
   EXPECT_FALSE(*again);
   std::vector<uint32_t> claimed;
+  std::vector<WorkItem> claims;
   for (int i = 0; i < 3; ++i) {
     auto item = store->ClaimWork("server-a", 60'000);
     ASSERT_TRUE(item.ok()) << item.status().ToString();
@@ -1504,18 +1505,28 @@ TEST_P(StoreContractTest, AWorkBatchIsOpenedOnceAndEachItemClaimedOnce) {
     EXPECT_EQ((*item)->state, WorkItem::State::kRunning);
     EXPECT_EQ((*item)->attempts, 1u);
     claimed.push_back((*item)->index);
+    claims.push_back(**item);
   }
   EXPECT_EQ(claimed, (std::vector<uint32_t>{0, 1, 2}));
   auto none = store->ClaimWork("server-a", 60'000);
   ASSERT_TRUE(none.ok());
   EXPECT_FALSE(none->has_value());
-  ASSERT_TRUE(store->FinishWork(key, 0, "server-a", WorkItem::State::kDone, "row 0").ok());
-  ASSERT_TRUE(store->FinishWork(key, 1, "server-a", WorkItem::State::kFailed, "why").ok());
+  ASSERT_TRUE(store->FinishWork(claims[0], WorkItem::State::kDone, "row 0").ok());
+  ASSERT_TRUE(store->FinishWork(claims[1], WorkItem::State::kFailed, "why").ok());
   // Finished once: not again, and not as a state that is not final.
-  EXPECT_TRUE(HasError(store->FinishWork(key, 0, "server-a", WorkItem::State::kDone, "x"),
+  EXPECT_TRUE(HasError(store->FinishWork(claims[0], WorkItem::State::kDone, "x"),
                        StatusCode::kFailedPrecondition, "no longer running"));
-  EXPECT_TRUE(HasError(store->FinishWork(key, 2, "server-a", WorkItem::State::kRunning, ""),
+  EXPECT_TRUE(HasError(store->FinishWork(claims[2], WorkItem::State::kRunning, ""),
                        StatusCode::kInvalidArgument, "not final"));
+  // Only its own claim finishes an item: not another server's name, not another claim's number.
+  WorkItem forged = claims[2];
+  forged.owner = "server-b";
+  EXPECT_TRUE(HasError(store->FinishWork(forged, WorkItem::State::kDone, ""),
+                       StatusCode::kFailedPrecondition, "no longer running"));
+  forged = claims[2];
+  forged.attempts = 2;
+  EXPECT_TRUE(HasError(store->RenewWork(forged, 1000).status(), StatusCode::kFailedPrecondition,
+                       "no longer running"));
   auto items = store->ListWork(key);
   ASSERT_TRUE(items.ok()) << items.status().ToString();
   ASSERT_EQ(items->size(), 3u);
@@ -1566,7 +1577,7 @@ TEST_P(StoreContractTest, AnItemWhoseLeaseRanOutIsTakenOverAndItsFormerOwnerCann
   auto first = a->ClaimWork("server-a", 50);
   ASSERT_TRUE(first.ok() && first->has_value()) << first.status().ToString();
   // Renewed while it lasts: still a's.
-  auto renewed = a->RenewWork(key, 0, "server-a", 50);
+  auto renewed = a->RenewWork(**first, 50);
   ASSERT_TRUE(renewed.ok()) << renewed.status().ToString();
   EXPECT_FALSE(*renewed);
   auto held = b->ClaimWork("server-b", 60'000);
@@ -1578,19 +1589,35 @@ TEST_P(StoreContractTest, AnItemWhoseLeaseRanOutIsTakenOverAndItsFormerOwnerCann
   ASSERT_TRUE(taken->has_value());
   EXPECT_EQ((*taken)->index, 0u);
   EXPECT_EQ((*taken)->attempts, 2u);
-  EXPECT_TRUE(HasError(a->RenewWork(key, 0, "server-a", 50).status(),
-                       StatusCode::kFailedPrecondition, "no longer running"));
+  EXPECT_TRUE(HasError(a->RenewWork(**first, 50).status(), StatusCode::kFailedPrecondition,
+                       "no longer running"));
   // What a's late finish stored with it is rolled back with it.
   Fill(*a, "maze", {2});
   const Status late = a->Journaled({}, [&]() -> StatusOr<records::MutationAnswer> {
     std::vector<records::Trajectory> ts = {MazeTrajectory(3, 1)};
     TRAJLIB_RETURN_IF_ERROR(a->AddTrajectories("maze", &ts).status());
-    TRAJLIB_RETURN_IF_ERROR(a->FinishWork(key, 0, "server-a", WorkItem::State::kDone, "a"));
+    TRAJLIB_RETURN_IF_ERROR(a->FinishWork(**first, WorkItem::State::kDone, "a"));
     return records::MutationAnswer{};
   });
   EXPECT_EQ(late.code(), StatusCode::kFailedPrecondition) << late.ToString();
   EXPECT_EQ(b->GetLibrary("maze")->trajectories(), 1u);
-  ASSERT_TRUE(b->FinishWork(key, 0, "server-b", WorkItem::State::kDone, "b").ok());
+  ASSERT_TRUE(b->FinishWork(**taken, WorkItem::State::kDone, "b").ok());
+  // A restarted server's first act on a store it holds alone: its predecessor's claims end.
+  const RequestKey second{0x52, 2};
+  ASSERT_TRUE(a->OpenWorkBatch(Batch(second, 1)).ok());
+  ASSERT_TRUE(a->ClaimWork("dead", 3'600'000).ok());
+  auto blocked = b->ClaimWork("server-b", 60'000);
+  ASSERT_TRUE(blocked.ok());
+  EXPECT_FALSE(blocked->has_value());
+  ASSERT_TRUE(b->ExpireWorkLeases().ok());
+  auto again = b->ClaimWork("server-b", 60'000);
+  ASSERT_TRUE(again.ok() && again->has_value()) << again.status().ToString();
+  EXPECT_EQ((*again)->attempts, 2u);
+  // A server that stops hands its item on: renewed with no lease, the next claim takes it.
+  ASSERT_TRUE(b->RenewWork(**again, 0).ok());
+  auto handed = a->ClaimWork("server-a", 60'000);
+  ASSERT_TRUE(handed.ok() && handed->has_value()) << handed.status().ToString();
+  EXPECT_EQ((*handed)->attempts, 3u);
   auto items = a->ListWork(key);
   ASSERT_TRUE(items.ok());
   EXPECT_EQ((*items)[0].owner, "server-b");
@@ -1619,9 +1646,7 @@ TEST_P(StoreContractTest, ServersClaimingAtOnceTakeEveryItemOnce) {
         std::lock_guard<std::mutex> lock(mutex);
         ++taken[slot];
       }
-      ASSERT_TRUE(
-          store->FinishWork((*item)->batch, (*item)->index, owner, WorkItem::State::kDone, owner)
-              .ok());
+      ASSERT_TRUE(store->FinishWork(**item, WorkItem::State::kDone, owner).ok());
     }
   };
   std::thread t1(run, a.get(), "a1"), t2(run, a.get(), "a2"), t3(run, b.get(), "b1"),
@@ -1655,15 +1680,14 @@ TEST_P(StoreContractTest, ACancelledBatchHasNothingToClaimAndItsWorkersAreTold) 
   ASSERT_TRUE(abandoned.ok() && abandoned->has_value());
   ASSERT_TRUE(store->CancelWorkBatch(key).ok());
   EXPECT_TRUE(HasError(store->CancelWorkBatch({7, 7}), StatusCode::kNotFound, "7:7"));
-  auto renewed = store->RenewWork(key, (*kept)->index, "server-a", 60'000);
+  auto renewed = store->RenewWork(**kept, 60'000);
   ASSERT_TRUE(renewed.ok()) << renewed.status().ToString();
   EXPECT_TRUE(*renewed);
   std::this_thread::sleep_for(std::chrono::milliseconds(80));
   auto none = store->ClaimWork("server-c", 60'000);
   ASSERT_TRUE(none.ok());
   EXPECT_FALSE(none->has_value());
-  ASSERT_TRUE(
-      store->FinishWork(key, (*kept)->index, "server-a", WorkItem::State::kCancelled, "").ok());
+  ASSERT_TRUE(store->FinishWork(**kept, WorkItem::State::kCancelled, "").ok());
   auto batch = store->LoadWorkBatch(key);
   ASSERT_TRUE(batch.ok());
   EXPECT_TRUE(batch->cancelled);
