@@ -21,7 +21,7 @@
 #include "storage/postgres_store.h"
 #include "storage/sqlite_store.h"
 #include "tests/bench/bench_support.h"
-#include "tests/support/pg_scratch.h"
+#include "tests/bench/pg_scratch.h"
 
 namespace trajlib::bench {
 namespace {

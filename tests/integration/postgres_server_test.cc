@@ -21,7 +21,7 @@
 #include "drivers/dog/terrain_record.h"
 #include "tests/support/dog_behaviours.h"
 #include "tests/support/dog_terrains.h"
-#include "tests/support/pg_scratch.h"
+#include "tests/bench/pg_scratch.h"
 #include "tests/support/server_process.h"
 
 namespace trajlib {

@@ -27,7 +27,7 @@
 #include "tests/experiments/faults/maze_data.h"
 #include "tests/experiments/faults/robot_process.h"
 #include "tests/experiments/faults/server_child.h"
-#include "tests/support/pg_scratch.h"
+#include "tests/bench/pg_scratch.h"
 
 namespace trajlib {
 namespace {

@@ -25,7 +25,7 @@
 
 #include "storage/postgres_store.h"
 #include "storage/sqlite_store.h"
-#include "tests/support/pg_scratch.h"
+#include "tests/bench/pg_scratch.h"
 #include "tests/unit/storage/store_test_support.h"
 
 namespace trajlib::storage {

@@ -1,4 +1,4 @@
-// Test support: PostgreSQL for the store's tests, benchmarks and experiments: a throw-away
+// PostgreSQL for the store's tests, benchmarks and experiments: a throw-away
 // cluster of deploy/pg-scratch, and a schema of its own in a database that a store URL points
 // into (each test or run its own, so that they share one database without seeing each other).
 #pragma once
