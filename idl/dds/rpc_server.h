@@ -95,10 +95,12 @@ namespace rpc_internal {
 inline thread_local bool leave_unanswered = false;
 }  // namespace rpc_internal
 
-/// Called by a handler on the worker pool (Dispatch::kPlanner, kWorker), on the thread that
-/// handles the request: the request gets no reply and none is cached, as if it had never
-/// arrived. For work that outlives its server (a batch transfer whose server stops): the
-/// client's next copy reaches another server, or this one restarted, and is answered there.
+/// Called by a handler in kWorker mode (Dispatch::kPlanner, kWorker), on the thread that
+/// handles the request: no reply is written and none is cached, so a later copy of the request
+/// is handled afresh (the request still counts as handled, and the service's metrics count the
+/// status the handler set). For work that outlives its server (a batch transfer whose server
+/// stops): the client's next copy reaches another server, or this one restarted, and is
+/// answered there. Ignored in kListener mode (no handler there may leave a request so).
 inline void LeaveUnanswered() { rpc_internal::leave_unanswered = true; }
 
 /// A secured server's check of each request of a service against its writer's role
@@ -129,8 +131,9 @@ struct Admission {
 ///   With `workers` > 1 (long jobs: planners), that thread hands each request to one of
 ///   `workers` handler threads, so that many clients' jobs run at once; the handler must then
 ///   be thread-safe. A request retried while its first copy is still being handled is dropped:
-///   the first copy's reply answers it. At Stop, requests still queued are dropped unanswered
-///   (never applied), the ones being handled are finished.
+///   the first copy's reply answers it (unless the handler leaves it unanswered,
+///   LeaveUnanswered: then a later copy is handled afresh). At Stop, requests still queued are
+///   dropped unanswered (never applied), the ones being handled are finished.
 ///
 /// With a RequestBudget (kWorker mode), the worker thread takes every request as it arrives,
 /// even while the handler is busy, and holds sizeof(Request) + S::RequestBytes(r) of the budget
@@ -178,8 +181,9 @@ class RpcServer {
                                                      ThreadPriority worker_priority = {},
                                                      const RequestRouter* router = nullptr);
 
-  /// Stops answering; returns when the requests in hand (if any) have been answered. Requests
-  /// queued for the worker pool and not begun are dropped.
+  /// Stops answering; returns when the requests in hand (if any) have been handled (answered,
+  /// or left unanswered by their handler). Requests queued for the worker pool and not begun
+  /// are dropped.
   void Stop();
 
   uint64_t handled() const { return handled_.load(std::memory_order_relaxed); }

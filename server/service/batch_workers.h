@@ -75,7 +75,8 @@ class BatchWorkers {
   /// their next renewal.
   void StopBatch(storage::RequestKey batch);
   /// Stops every held item and joins the threads; the runner hands the unfinished ones on
-  /// (HandOn). No thread starts after it. Idempotent.
+  /// (HandOn). No thread starts after it. Idempotent; not to be called from two threads at once
+  /// (the second might return before the first has joined).
   void Stop();
 
   const BatchWorkerOptions& options() const { return options_; }
@@ -95,7 +96,7 @@ class BatchWorkers {
   bool started_ = false;                         // under mutex_
   uint64_t generation_ = 0;                      // Wake calls, under mutex_
   std::vector<std::shared_ptr<HeldWork>> held_;  // under mutex_
-  std::vector<std::thread> threads_;
+  std::vector<std::thread> threads_;             // under mutex_
 };
 
 }  // namespace trajlib::service

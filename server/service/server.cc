@@ -322,8 +322,8 @@ void Server::Stop() {
   // hand, so nothing acknowledged is lost and nothing half-applied remains. Policy queries go
   // on until the end.
   while (!impl_->endpoints.empty()) impl_->endpoints.pop_back();
-  // The batch workers' items not finished stay claimed in the store until their leases run
-  // out: then another server (or this one, restarted) takes them over.
+  // The batch workers hand their unfinished items on (their leases end now): another server of
+  // the store, or this one restarted, takes them over.
   impl_->services->transfer().StopBatchWork();
   impl_->announcer.reset();  // disposes the announcement: clients and servers see it go
   impl_->router_refresh.reset();

@@ -22,6 +22,7 @@
 #include "server/service/batch_workers.h"
 #include "server/service/transfer_handler.h"
 #include "server/service/transfer_ops.h"
+#include "storage/clock.h"
 #include "storage/store.h"
 
 namespace trajlib::service {
@@ -176,15 +177,33 @@ Status TransferHandler::Batch(const trajlib_TransferRequest& req, trajlib_Transf
   std::vector<storage::WorkItem> items;
   for (;;) {
     if (job.cancelled() && !cancel_sent) {
-      TRAJLIB_RETURN_IF_ERROR(store.CancelWorkBatch(key));
       workers_->StopBatch(key);
-      cancel_sent = true;
+      const Status cancelled = store.CancelWorkBatch(key);
+      if (cancelled.ok()) {
+        cancel_sent = true;
+      } else {
+        spdlog::warn("batch transfer: cannot cancel its work yet: {}", cancelled.ToString());
+      }
     }
-    TRAJLIB_ASSIGN_OR_RETURN(items, store.ListWork(key));
+    StatusOr<std::vector<storage::WorkItem>> listed = store.ListWork(key);
+    if (!listed.ok()) {
+      // The store away for a moment (a lost connection): the work goes on; so does the wait.
+      spdlog::warn("batch transfer: cannot read its work: {}", listed.status().ToString());
+      if (libraries_->stop_planning()->load(std::memory_order_relaxed)) return listed.status();
+      std::this_thread::sleep_for(kBatchPoll);
+      continue;
+    }
+    items = std::move(*listed);
     std::size_t finished = 0;
     uint64_t matched = 0;
+    bool claimable = false;
+    const int64_t now = storage::NowUnixMs();
     for (const storage::WorkItem& item : items) {
       if (item.state >= storage::WorkItem::State::kDone) ++finished;
+      if (item.state == storage::WorkItem::State::kPending ||
+          (item.state == storage::WorkItem::State::kRunning && item.lease_until_unix_ms < now)) {
+        claimable = true;
+      }
       records::TransferBatchRow row;
       if (item.state == storage::WorkItem::State::kDone && row.ParseFromString(item.result)) {
         matched += row.matches();
@@ -193,14 +212,11 @@ Status TransferHandler::Batch(const trajlib_TransferRequest& req, trajlib_Transf
     job.Report("batch", finished, n);
     job.ReportBatch(finished, n, matched);
     if (finished == items.size()) break;
-    // Idle workers look again: an item whose lease ran out (its server died) is claimable now,
-    // also on a store whose workers do not poll.
-    workers_->Wake();
+    // Idle workers look again when an item waits: pending, or its lease run out (its server
+    // died), also on a store whose workers poll seldom.
+    if (claimable) workers_->Wake();
     if (libraries_->stop_planning()->load(std::memory_order_relaxed)) {
-      // Not answered: the client's next copy of the request (Client::TransferBatch sends one
-      // every kBatchResend) reaches another server of the store, or this one restarted, and
-      // joins the batch's work (above); its unfinished terrains are handed on.
-      dds::LeaveUnanswered();
+      // Left unanswered (Handle): the client's next copy joins the batch's work elsewhere.
       return Status::Cancelled("the server stopped during the batch; " +
                                Plural(finished, "finished terrain") + " stored or failed");
     }

@@ -129,6 +129,13 @@ void TransferHandler::Handle(const trajlib_TransferRequest& req, trajlib_Transfe
         break;
       case trajlib_TransferOpBatch:
         st = Batch(req, rep, scope.job());
+        if (st.code() == StatusCode::kCancelled && !scope.job().cancelled() &&
+            libraries_->stop_planning()->load(std::memory_order_relaxed)) {
+          // The server stops, not the client: no answer, so that the client's next copy
+          // (Client::TransferBatch sends one every kBatchResend) reaches another server of the
+          // store, or this one restarted, and joins the batch's work there.
+          dds::LeaveUnanswered();
+        }
         break;
       default:
         st = Status::InvalidArgument("unknown transfer op " + std::to_string(req.op));

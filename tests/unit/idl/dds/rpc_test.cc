@@ -342,6 +342,36 @@ TEST_F(RpcTest, RetryOfARequestInHandIsNotHandledTwice) {
   EXPECT_GE((*server)->duplicates(), 2u);
 }
 
+// A handler that leaves its request unanswered (LeaveUnanswered): no reply goes out, and the
+// next copy of the request is handled (not dropped as in hand) and answered; the thread's next
+// request is answered as usual.
+TEST_F(RpcTest, ARequestLeftUnansweredIsHandledAgainWhenItComesAgain) {
+  std::atomic<int> calls{0};
+  auto server = RpcServer<StatusService>::Create(
+      server_participant_.get(), RpcServer<StatusService>::Mode::kWorker,
+      [&](const trajlib_StatusRequest&, trajlib_StatusReply* rep) {
+        const int call = ++calls;
+        rep->libraries = static_cast<uint32_t>(call);
+        if (call == 1) LeaveUnanswered();
+        SetReplyStatus(rep, Status::Ok());
+      },
+      1);
+  ASSERT_TRUE(server.ok());
+  auto client = RpcClient<StatusService>::Create(client_participant_.get());
+  ASSERT_TRUE(client.ok());
+  ASSERT_TRUE((*client)->WaitForServer(5s).ok());
+  Sample<trajlib_StatusRequest> req(&trajlib_StatusRequest_desc);
+  Sample<trajlib_StatusReply> rep(&trajlib_StatusReply_desc);
+  CallOptions opts;
+  opts.first_attempt = 100ms;
+  ASSERT_TRUE((*client)->Call(req.get(), rep.get(), opts).ok());
+  EXPECT_EQ(rep->libraries, 2u);  // the second copy's answer
+  EXPECT_GE((*client)->retries(), 1u);
+  ASSERT_TRUE((*client)->Call(req.get(), rep.get(), opts).ok());
+  EXPECT_EQ(rep->libraries, 3u);
+  EXPECT_EQ(calls.load(), 3);
+}
+
 // Stop with a pool: the request in hand is finished, the queued ones are dropped unhandled.
 TEST_F(RpcTest, StopFinishesRequestsInHandAndDropsQueuedOnes) {
   std::atomic<int> started{0}, finished{0};
