@@ -38,6 +38,24 @@ Status CheckName(const std::string& name, const char* what) {
   return storage::ValidateLibraryName(name).WithContext(std::string(what) + " '" + name + "'");
 }
 
+/// The spec's sources as LoadSources takes them: "a,b".
+std::string JoinedSources(const records::TransferBatchSpec& spec) {
+  std::string list;
+  for (const std::string& s : spec.sources()) list += (list.empty() ? "" : ",") + s;
+  return list;
+}
+
+/// The row of a terrain that was not stored because the batch was cancelled.
+records::TransferBatchRow CancelledRow(const std::string& terrain, const std::string& library,
+                                       bool searched) {
+  records::TransferBatchRow row;
+  row.set_terrain(terrain);
+  row.set_library(library);
+  row.set_searched(searched);
+  row.set_status("cancelled");
+  return row;
+}
+
 }  // namespace
 
 std::string BatchLibraryName(const std::string& prefix, const std::string& terrain) {
@@ -123,9 +141,7 @@ Status TransferHandler::Batch(const trajlib_TransferRequest& req, trajlib_Transf
   StatusOr<storage::WorkBatch> open = store.LoadWorkBatch(key);
   if (!open.ok() && open.status().code() != StatusCode::kNotFound) return open.status();
   const bool joining = open.ok();
-  std::string list;
-  for (const std::string& s : spec.sources()) list += (list.empty() ? "" : ",") + s;
-  TRAJLIB_ASSIGN_OR_RETURN(const std::unique_ptr<Sources> src, LoadSources(list));
+  TRAJLIB_ASSIGN_OR_RETURN(const std::unique_ptr<Sources> src, LoadSources(JoinedSources(spec)));
 
   // Every target, its ends and names checked before anything is done.
   for (const records::TransferBatchTarget& t : spec.targets()) {
@@ -235,11 +251,7 @@ Status TransferHandler::Batch(const trajlib_TransferRequest& req, trajlib_Transf
       if (row->status() == "done") ++stored;
       continue;
     }
-    row->Clear();
-    row->set_terrain(t.terrain());
-    row->set_library(BatchLibraryName(spec.out_prefix(), t.terrain()));
-    row->set_searched(t.search());
-    row->set_status("cancelled");
+    *row = CancelledRow(t.terrain(), BatchLibraryName(spec.out_prefix(), t.terrain()), t.search());
   }
   report.set_terrains_done(stored);
   // Cancelled here, or (a retry that joined it) before.
@@ -279,12 +291,7 @@ void TransferHandler::RunBatchItem(HeldWork& held) {
       return;
     }
     state = storage::WorkItem::State::kCancelled;
-    records::TransferBatchRow fresh;
-    fresh.set_terrain(row.terrain());
-    fresh.set_library(row.library());
-    fresh.set_searched(row.searched());
-    fresh.set_status("cancelled");
-    row = std::move(fresh);
+    row = CancelledRow(row.terrain(), row.library(), row.searched());
   } else {
     row.set_status("failed");
     row.set_error(st.message());
@@ -317,9 +324,7 @@ Status TransferHandler::BatchTerrain(HeldWork& held, const std::function<bool()>
   row->set_terrain(t.terrain());
   row->set_library(out);
   row->set_searched(t.search());
-  std::string list;
-  for (const std::string& s : spec.sources()) list += (list.empty() ? "" : ",") + s;
-  TRAJLIB_ASSIGN_OR_RETURN(const std::unique_ptr<Sources> src, LoadSources(list));
+  TRAJLIB_ASSIGN_OR_RETURN(const std::unique_ptr<Sources> src, LoadSources(JoinedSources(spec)));
   TRAJLIB_ASSIGN_OR_RETURN(const dog::Heightmap map, LoadTarget(t.terrain()));
   const BatchEnds ends = ResolveBatchEnds(t, map);
   dog::Stance start;

@@ -19,9 +19,9 @@
 
 #include "clients/common/client.h"
 #include "drivers/dog/terrain_record.h"
+#include "tests/bench/pg_scratch.h"
 #include "tests/support/dog_behaviours.h"
 #include "tests/support/dog_terrains.h"
-#include "tests/bench/pg_scratch.h"
 #include "tests/support/server_process.h"
 
 namespace trajlib {

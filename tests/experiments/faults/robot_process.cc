@@ -133,12 +133,9 @@ std::string RobotReportJson(const RobotReport& r) {
   for (const RobotMinute& m : r.minutes) {
     minutes.push_back({m.answered, m.failed, m.p50_ms, m.p99_ms, m.max_ms});
   }
-  return json{{"answered", r.answered},
-              {"failed", r.failed},
-              {"changed", r.changed},
-              {"stale_replies", r.stale_replies},
-              {"retries", r.retries},
-              {"outages", outages},
+  return json{{"answered", r.answered}, {"failed", r.failed},
+              {"changed", r.changed},   {"stale_replies", r.stale_replies},
+              {"retries", r.retries},   {"outages", outages},
               {"minutes", minutes}}
       .dump();
 }

@@ -23,11 +23,11 @@
 
 #include "clients/common/client.h"
 #include "tests/bench/bench_support.h"
+#include "tests/bench/pg_scratch.h"
 #include "tests/experiments/common/own_server.h"
 #include "tests/experiments/faults/maze_data.h"
 #include "tests/experiments/faults/robot_process.h"
 #include "tests/experiments/faults/server_child.h"
-#include "tests/bench/pg_scratch.h"
 
 namespace trajlib {
 namespace {
