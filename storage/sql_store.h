@@ -68,7 +68,7 @@ class SqlStore : public Store {
   StatusOr<std::optional<records::MutationAnswer>> FindAnswer(RequestKey key) override;
   StatusOr<bool> OpenWorkBatch(const WorkBatch& batch) override;
   StatusOr<std::optional<WorkItem>> ClaimWork(std::string_view owner, int64_t lease_ms,
-                                              RequestKey only) override;
+                                              RequestKey only, std::string_view kind) override;
   StatusOr<bool> RenewWork(const WorkItem& claim, int64_t lease_ms) override;
   Status FinishWork(const WorkItem& claim, WorkItem::State state, std::string_view result) override;
   Status ExpireWorkLeases() override;

@@ -39,12 +39,14 @@ constexpr char kCancelAbandoned[] = TRAJLIB_ABANDONED ")";
 constexpr char kCancelAbandonedSkipLocked[] = TRAJLIB_ABANDONED " FOR UPDATE OF i SKIP LOCKED)";
 #undef TRAJLIB_ABANDONED
 // The item a claim takes: pending, or running with its lease run out, of a batch not cancelled;
-// ?2 = 0 for any batch. The second form passes over rows another claim has locked.
+// ?2 = 0 for any batch, ?4 = '' for any kind. The second form passes over rows another claim has
+// locked.
 #define TRAJLIB_CLAIM_CANDIDATE                                                              \
   "SELECT i.client, i.request, i.idx FROM work_items i JOIN work_batches b ON b.client ="    \
   " i.client AND b.request = i.request WHERE b.cancelled = 0 AND (i.state = 0 OR (i.state =" \
   " 1 AND i.lease_until_unix_ms < ?1)) AND (CAST(?2 AS BIGINT) = 0 OR (i.client = ?2 AND"    \
-  " i.request = ?3)) ORDER BY b.created_unix_ms, i.client, i.request, i.idx LIMIT 1"
+  " i.request = ?3)) AND (CAST(?4 AS TEXT) = '' OR b.kind = ?4) ORDER BY b.created_unix_ms," \
+  " i.client, i.request, i.idx LIMIT 1"
 constexpr char kSelectCandidate[] = TRAJLIB_CLAIM_CANDIDATE;
 constexpr char kSelectCandidateSkipLocked[] =
     TRAJLIB_CLAIM_CANDIDATE " FOR UPDATE OF i SKIP LOCKED";
@@ -148,7 +150,7 @@ StatusOr<bool> SqlStore::OpenWorkBatch(const WorkBatch& batch) {
 }
 
 StatusOr<std::optional<WorkItem>> SqlStore::ClaimWork(std::string_view owner, int64_t lease_ms,
-                                                      RequestKey only) {
+                                                      RequestKey only, std::string_view kind) {
   std::lock_guard<std::recursive_mutex> lock(mu_);
   TRAJLIB_RETURN_IF_ERROR(CheckWritable());
   if (owner.empty()) return Status::InvalidArgument("a work claim needs its server's name");
@@ -168,7 +170,8 @@ StatusOr<std::optional<WorkItem>> SqlStore::ClaimWork(std::string_view owner, in
                                                                       : kSelectCandidate));
       candidate.Bind(1, now)
           .Bind(2, static_cast<int64_t>(only.client))
-          .Bind(3, static_cast<int64_t>(only.request));
+          .Bind(3, static_cast<int64_t>(only.request))
+          .BindText(4, kind);
       TRAJLIB_ASSIGN_OR_RETURN(const bool found, candidate.Step("finding work to claim"));
       if (!found) return std::optional<WorkItem>();
       item.batch = {static_cast<uint64_t>(candidate.Int(0)),

@@ -72,8 +72,9 @@ class SqliteCursor final : public SqlCursor {
     Keep(sqlite3_bind_double(stmt_, index, value));
   }
   void BindText(int index, std::string_view text) override {
-    Keep(
-        sqlite3_bind_text64(stmt_, index, text.data(), text.size(), SQLITE_TRANSIENT, SQLITE_UTF8));
+    // An empty view may have no data: bound as such it would be NULL, not ''.
+    Keep(sqlite3_bind_text64(stmt_, index, text.data() != nullptr ? text.data() : "", text.size(),
+                             SQLITE_TRANSIENT, SQLITE_UTF8));
   }
   void BindBlob(int index, std::string_view blob) override {
     Keep(sqlite3_bind_blob64(stmt_, index, blob.data(), blob.size(), SQLITE_STATIC));

@@ -308,13 +308,15 @@ class Store {
 
   /// Claims one item for `owner` until now + `lease_ms`: a pending item, or a running one whose
   /// lease has run out, of a batch not cancelled (of batch `only` alone when it names one; of
-  /// the oldest batch first otherwise, in index order). Other servers' claims at the same time
-  /// never take the same item (PostgreSQL: SELECT ... FOR UPDATE SKIP LOCKED, outside the
+  /// the oldest batch first otherwise, in index order; of batches of `kind` alone when it is not
+  /// empty: a server's pool of workers for one kind of work). Other servers' claims at the same
+  /// time never take the same item (PostgreSQL: SELECT ... FOR UPDATE SKIP LOCKED, outside the
   /// store's write lock). Running items of cancelled batches whose lease has run out are set
   /// cancelled on the way. Returns the claimed item (its spec: LoadWorkBatch), or nullopt when
   /// there is none to claim.
   virtual StatusOr<std::optional<WorkItem>> ClaimWork(std::string_view owner, int64_t lease_ms,
-                                                      RequestKey only = {}) = 0;
+                                                      RequestKey only = {},
+                                                      std::string_view kind = {}) = 0;
 
   /// Extends the lease of a running item `claim` (ClaimWork's answer: its batch, index, owner
   /// and attempts name the claim) to now + `lease_ms` (0 or less: ends it now, so that the next

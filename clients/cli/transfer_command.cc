@@ -289,7 +289,7 @@ Status RunJobs(client::Client& client, bool as_json) {
     for (const records::TransferJobEntry& j : list.jobs()) {
       jobs.push_back(json{{"client", client::IdJson(j.client_id())},
                           {"request", client::IdJson(j.request_id())},
-                          {"op", OpName(j.op())},
+                          {"op", j.kind() == "growth" ? "grow" : OpName(j.op())},
                           {"stage", j.stage()},
                           {"done", j.done()},
                           {"total", j.total()},
@@ -311,13 +311,15 @@ Status RunJobs(client::Client& client, bool as_json) {
         }
         jobs.back()["server"] = j.server();
         jobs.back()["items"] = std::move(items);
+        if (!j.kind().empty()) jobs.back()["kind"] = j.kind();
+        if (!j.library().empty()) jobs.back()["library"] = j.library();
       }
     }
     client::PrintJson(json{{"jobs", jobs}});
     return Status::Ok();
   }
   if (list.jobs().empty()) {
-    std::printf("no transfer jobs running or finished lately\n");
+    std::printf("no transfer or growth jobs running or finished lately\n");
     return Status::Ok();
   }
   std::printf("%-16s %-20s %-8s %-10s %-11s %-9s %-8s %-20s %-20s %s\n", "client", "request", "op",
@@ -331,16 +333,19 @@ Status RunJobs(client::Client& client, bool as_json) {
                                                               std::to_string(j.terrains_total())
                                                         : "-";
     std::printf("%-16s %-20llu %-8s %-10s %-11s %-9s %-8llu %-20s %-20s %s%s\n", client_id,
-                static_cast<unsigned long long>(j.request_id()), OpName(j.op()), j.stage().c_str(),
-                done.c_str(), terrains.c_str(), static_cast<unsigned long long>(j.steps_matched()),
+                static_cast<unsigned long long>(j.request_id()),
+                j.kind() == "growth" ? "grow" : OpName(j.op()), j.stage().c_str(), done.c_str(),
+                terrains.c_str(), static_cast<unsigned long long>(j.steps_matched()),
                 UnixTime(j.started_unix_ms()).c_str(), UnixTime(j.finished_unix_ms()).c_str(),
                 j.status().c_str(), j.cancelled() ? " (cancel received)" : "");
     if (!j.server().empty()) {
       // The batch's work in the store: who opened it, and each terrain's state and server.
       std::printf("  opened by server %s\n", j.server().c_str());
       for (const records::TransferJobItem& i : j.items()) {
+        // A growth request's one item: its library.
+        const std::string& what = j.kind() == "growth" ? j.library() : i.terrain();
         std::printf(
-            "  %3u %-32s %-9s %s%s\n", i.index(), i.terrain().c_str(), i.state().c_str(),
+            "  %3u %-32s %-9s %s%s\n", i.index(), what.c_str(), i.state().c_str(),
             i.server().empty() ? "-" : i.server().c_str(),
             i.attempts() > 1 ? (" (claim " + std::to_string(i.attempts()) + ")").c_str() : "");
       }
@@ -538,8 +543,8 @@ Command TransferCommand(CLI::App& app) {
       "transfer dog behaviour or step libraries onto a stored terrain (SRC: comma-separated "
       "library names); `transfer basis` fits the PCA basis the transfer compares terrain in; "
       "`transfer batch SRC --terrains T1,T2,...` transfers (and searches) onto many terrains "
-      "at once as PREFIX-TERRAIN; `transfer jobs` lists the server's transfer jobs and the batches "
-      "of every server of its store");
+      "at once as PREFIX-TERRAIN; `transfer jobs` lists the server's transfer jobs, and the "
+      "batches and growth requests of every server of its store");
   c.app
       ->add_option("SRC", a->words,
                    "source libraries A[,B...], or `basis`, `jobs`, or `batch` and the sources")

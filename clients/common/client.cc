@@ -72,6 +72,13 @@ dds::CallOptions CallTiming(dds::RetryKind kind, const ClientOptions& options,
   return call;
 }
 
+/// A call sent again at least every `resend` (0: as it was timed).
+void ResendAtLeastEvery(std::chrono::nanoseconds resend, dds::CallOptions* call) {
+  if (resend.count() <= 0) return;
+  call->first_attempt = std::min(call->first_attempt, resend);
+  call->max_attempt = resend;
+}
+
 template <typename Reply>
 Status ReplyStatus(const Reply& rep) {
   if (rep.status == 0) return Status::Ok();
@@ -129,12 +136,14 @@ struct Client::Impl {
 
   /// Timed as S's RetryKind says (CallTiming). `work`: how long the server is asked to work on
   /// the request (a footstep plan's time limit), when known; for a planning service the
-  /// deadline is that plus call_timeout.
+  /// deadline is that plus call_timeout. `resend` (0: as the RetryKind says): the request is
+  /// sent again at least this often.
   template <typename S>
   Status Call(std::unique_ptr<RpcClient<S>>* slot, typename S::Request* req, typename S::Reply* rep,
-              std::chrono::nanoseconds work = {}) {
+              std::chrono::nanoseconds work = {}, std::chrono::nanoseconds resend = {}) {
     TRAJLIB_ASSIGN_OR_RETURN(RpcClient<S> * c, Endpoint(slot));
-    const dds::CallOptions call = CallTiming(S::kRetry, options, work);
+    dds::CallOptions call = CallTiming(S::kRetry, options, work);
+    ResendAtLeastEvery(resend, &call);
     TRAJLIB_RETURN_IF_ERROR(c->Call(req, rep, call));
     return ReplyStatus(*rep);
   }
@@ -195,10 +204,7 @@ struct Client::Impl {
       });
     }
     dds::CallOptions call = CallTiming(dds::TransferService::kRetry, options, work);
-    if (resend.count() > 0) {
-      call.first_attempt = std::min(call.first_attempt, resend);
-      call.max_attempt = resend;
-    }
+    ResendAtLeastEvery(resend, &call);
     Status st = c->Call(req, rep.get(), call);
     if (watched) {
       {
@@ -509,7 +515,10 @@ StatusOr<GrowResult> Client::Grow(std::string_view library, GrowMode mode,
   req->seed = seed;
   req->time_limit_s = time_limit_s;
   req->model_update = model_update;
-  TRAJLIB_RETURN_IF_ERROR(impl_->Call(&impl_->grow, req.get(), rep.get()));
+  // Sent again every kBatchResend while it is planned: a copy reaching the server that has it is
+  // dropped there (it is in hand), one reaching another server of a shared store after the
+  // first died joins its work there (taken over after its lease) and is answered.
+  TRAJLIB_RETURN_IF_ERROR(impl_->Call(&impl_->grow, req.get(), rep.get(), {}, kBatchResend));
   GrowResult r;
   r.version = rep->version;
   r.added = rep->added;

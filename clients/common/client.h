@@ -178,9 +178,9 @@ struct SearchQuery {
 inline constexpr size_t kMaxFeedbackObservationNumbers =
     dds::FeedbackBounds::kMaxObservationNumbers;
 
-/// How often a batch transfer request (Client::TransferBatch) is sent again while it runs, so
-/// that after its server dies another server of a shared store hears it, joins the batch's work
-/// and answers (server/service/README.md, "Batch").
+/// How often a batch transfer or growth request (Client::TransferBatch, Client::Grow) is sent
+/// again while it runs, so that after its server dies another server of a shared store hears it,
+/// joins its work and answers (server/service/README.md, "Batch", "Growth").
 inline constexpr std::chrono::seconds kBatchResend{5};
 
 /// A connection to the trajlib server on one DDS domain.

@@ -41,6 +41,13 @@ void BatchWorkers::StopBatch(storage::RequestKey batch) {
   }
 }
 
+void BatchWorkers::Halt() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  halted_ = true;
+  for (const auto& h : held_) h->stop = true;
+  wake_.notify_all();
+}
+
 void BatchWorkers::Stop() {
   std::vector<std::thread> threads;
   {
@@ -58,19 +65,37 @@ std::size_t BatchWorkers::held() const {
   return held_.size();
 }
 
+bool BatchWorkers::Holds(storage::RequestKey batch, uint32_t index) const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return std::any_of(held_.begin(), held_.end(), [&](const std::shared_ptr<HeldWork>& h) {
+    return h->item.batch.client == batch.client && h->item.batch.request == batch.request &&
+           h->item.index == index;
+  });
+}
+
+uint64_t BatchWorkers::ended() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return ended_;
+}
+
+void BatchWorkers::WaitEnded(uint64_t seen, std::chrono::milliseconds timeout) const {
+  std::unique_lock<std::mutex> lock(mutex_);
+  ended_cv_.wait_for(lock, timeout, [&] { return ended_ != seen; });
+}
+
 void BatchWorkers::Work() {
   uint64_t seen = 0;
   for (;;) {
     {
       std::lock_guard<std::mutex> lock(mutex_);
-      if (stopping_) return;
+      if (stopping_ || halted_) return;  // claims nothing more (Stop joins the thread)
       seen = generation_;
     }
     if (options_.stopping != nullptr && options_.stopping->load(std::memory_order_relaxed)) {
       return;  // the server stops: its workers take nothing more
     }
     StatusOr<std::optional<storage::WorkItem>> claimed =
-        store_->ClaimWork(options_.owner, options_.lease.count());
+        store_->ClaimWork(options_.claims.owner, options_.claims.lease.count(), {}, options_.kind);
     if (!claimed.ok()) {
       spdlog::warn("batch work: cannot claim: {}", claimed.status().ToString());
     } else if (claimed->has_value()) {
@@ -78,7 +103,7 @@ void BatchWorkers::Work() {
       held->item = std::move(**claimed);
       {
         std::lock_guard<std::mutex> lock(mutex_);
-        if (stopping_) held->stop = true;
+        if (stopping_ || halted_) held->stop = true;
         held_.push_back(held);
       }
       if (held->item.attempts > 1) {
@@ -88,12 +113,14 @@ void BatchWorkers::Work() {
       run_(*held);
       std::lock_guard<std::mutex> lock(mutex_);
       held_.erase(std::find(held_.begin(), held_.end(), held));
+      ++ended_;
+      ended_cv_.notify_all();
       continue;  // more work, perhaps
     }
     std::unique_lock<std::mutex> lock(mutex_);
-    const auto woken = [&] { return stopping_ || generation_ != seen; };
-    if (options_.poll.count() > 0) {
-      wake_.wait_for(lock, options_.poll, woken);
+    const auto woken = [&] { return stopping_ || halted_ || generation_ != seen; };
+    if (options_.claims.poll.count() > 0) {
+      wake_.wait_for(lock, options_.claims.poll, woken);
     } else {
       wake_.wait(lock, woken);
     }
@@ -101,7 +128,7 @@ void BatchWorkers::Work() {
 }
 
 void BatchWorkers::KeepLeases() {
-  const auto period = std::max(std::chrono::milliseconds(1), options_.lease / 4);
+  const auto period = std::max(std::chrono::milliseconds(1), options_.claims.lease / 4);
   std::unique_lock<std::mutex> lock(mutex_);
   while (!stopping_) {
     wake_.wait_for(lock, period, [&] { return stopping_; });
@@ -110,7 +137,7 @@ void BatchWorkers::KeepLeases() {
     lock.unlock();
     for (const auto& h : held) {
       if (h->stop) continue;
-      StatusOr<bool> cancelled = store_->RenewWork(h->item, options_.lease.count());
+      StatusOr<bool> cancelled = store_->RenewWork(h->item, options_.claims.lease.count());
       if (cancelled.ok()) {
         if (*cancelled) {
           h->cancelled = true;

@@ -22,9 +22,8 @@
 
 namespace trajlib::service {
 
-struct BatchWorkerOptions {
-  /// Worker threads: items worked on at once by this server.
-  int threads = 1;
+/// How a server claims shared work: the same for each of its pools of workers.
+struct WorkClaims {
   /// The name this server claims under (WorkItem::owner): unique among the store's servers.
   std::string owner = "local";
   /// How long a claim holds an item without renewal; renewed every lease / 4. A server that
@@ -32,6 +31,14 @@ struct BatchWorkerOptions {
   std::chrono::milliseconds lease{10'000};
   /// How often idle workers look for work in the store (0: only when woken, Wake).
   std::chrono::milliseconds poll{0};
+};
+
+struct BatchWorkerOptions {
+  /// The kind of work the pool claims (WorkBatch::kind; empty: any).
+  std::string kind;
+  /// Worker threads: items worked on at once by this server.
+  int threads = 1;
+  WorkClaims claims;
   /// When set (the server stops), workers claim nothing more (may be null).
   const std::atomic<bool>* stopping = nullptr;
 };
@@ -74,6 +81,12 @@ class BatchWorkers {
   /// Stops the held items of `batch` as cancelled now (a cancel received here) rather than at
   /// their next renewal.
   void StopBatch(storage::RequestKey batch);
+  /// Stops every item held now and every one a claim in flight brings (HeldWork::stop, neither
+  /// cancelled nor lost), and claims nothing more; the threads stay until Stop. What a server
+  /// does as it begins to stop, before its endpoints finish the requests in hand: a runner that
+  /// ends its work with what it has (a growth adds what it planned) lets the request waiting
+  /// for it be answered.
+  void Halt();
   /// Stops every held item and joins the threads; the runner hands the unfinished ones on
   /// (HandOn). No thread starts after it. Idempotent; not to be called from two threads at once
   /// (the second might return before the first has joined).
@@ -82,6 +95,13 @@ class BatchWorkers {
   const BatchWorkerOptions& options() const { return options_; }
   /// Items held now.
   std::size_t held() const;
+  /// Whether this server holds `batch`'s item `index` now.
+  bool Holds(storage::RequestKey batch, uint32_t index) const;
+  /// Items this server's workers have ended (finished, handed on or lost) since it began: with
+  /// WaitEnded, how a request waiting for its work hears of a local end at once.
+  uint64_t ended() const;
+  /// Returns when ended() is no longer `seen`, or after `timeout`.
+  void WaitEnded(uint64_t seen, std::chrono::milliseconds timeout) const;
 
  private:
   void Work();
@@ -92,7 +112,10 @@ class BatchWorkers {
   const WorkRunner run_;
   mutable std::mutex mutex_;
   std::condition_variable wake_;
+  mutable std::condition_variable ended_cv_;
   bool stopping_ = false;                        // under mutex_
+  bool halted_ = false;                          // under mutex_
+  uint64_t ended_ = 0;                           // under mutex_
   bool started_ = false;                         // under mutex_
   uint64_t generation_ = 0;                      // Wake calls, under mutex_
   std::vector<std::shared_ptr<HeldWork>> held_;  // under mutex_

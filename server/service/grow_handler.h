@@ -2,6 +2,7 @@
 // (thesis 3.3.1) and added to the library.
 #pragma once
 
+#include <chrono>
 #include <cstddef>
 #include <memory>
 #include <mutex>
@@ -9,10 +10,12 @@
 
 #include "idl/dds/services.h"
 #include "idl/status.h"
+#include "records.pb.h"
 #include "server/core/policy_library.h"
 #include "server/maze/astar_planner.h"
 #include "server/maze/planner_presets.h"
 #include "server/maze/updated_model.h"
+#include "server/service/batch_workers.h"
 #include "server/service/dispatch.h"
 #include "server/service/libraries.h"
 #include "server/service/lru_cache.h"
@@ -22,6 +25,12 @@ class MazeGrower;
 }
 
 namespace trajlib::service {
+
+/// WorkBatch::kind of a growth request's work.
+inline constexpr const char* kGrowWorkKind = "grow";
+/// How often a growth request reads its work's state from the store (sooner when this server's
+/// own worker ends it: BatchWorkers::WaitEnded).
+inline constexpr std::chrono::milliseconds kGrowPoll{100};
 
 struct GrowOptions {
   /// Time limit of one plan in a growth request, when the request gives 0 (s): the default
@@ -39,6 +48,9 @@ struct GrowOptions {
   /// Maze planning contexts kept (one per layout a growing library has, built at its first
   /// growth request). The least recently used is dropped beyond this.
   size_t max_maze_growers = 8;
+  /// Growth requests this server plans at once, its grow workers (0: the machine's cores;
+  /// trajlib-server gives its planner threads). On a shared store they plan every server's.
+  int workers = 0;
 };
 
 /// Plans new trajectories for a maze library with a layout (from its start, or from given
@@ -46,8 +58,18 @@ struct GrowOptions {
 /// plans; then adds them like the trajectories service (LibraryState::Append). With
 /// model_update it plans on an UpdatedModel over the library's observed transitions (built for
 /// the request: a k-d tree over at most max_observations points takes well under the seconds a
-/// plan takes). Plans end at their time limit, the request's max_growth_request_s, or
-/// LibraryState::StopPlanning, and what was planned is added.
+/// plan takes). Plans end at their time limit, the request's max_growth_request_s, or the
+/// server's stop (HaltWork), and what was planned is added.
+///
+/// A growth request is shared work (batch_workers.h, kind kGrowWorkKind): checked where it
+/// arrives, it is opened in the store as a batch of one item named by the request, which a
+/// grow worker claims, this server's at once or (shared store) any server's, and plans. The
+/// trajectories, the request's journaled answer and the item's end commit in one transaction;
+/// the request waits for the item and is answered from its outcome (records::GrowOutcome). A
+/// server that dies while planning leaves the item to another after its lease, and the
+/// client's next copy of the request, wherever it lands, joins the open item. A server that
+/// stops adds what it planned and answers; an item it had not begun is handed on and its
+/// request left unanswered (dds::LeaveUnanswered) for the next copy.
 ///
 /// Thread-safety: Handle may run concurrently with itself and every other handler.
 class GrowHandler {
@@ -55,7 +77,8 @@ class GrowHandler {
   using Service = dds::GrowService;
   static constexpr Dispatch kDispatch = Dispatch::kPlanner;
 
-  GrowHandler(LibraryState* libraries, const GrowOptions& options);
+  /// The grow workers claim under `claims`.
+  GrowHandler(LibraryState* libraries, const GrowOptions& options, const WorkClaims& claims);
   GrowHandler(const GrowHandler&) = delete;
   GrowHandler& operator=(const GrowHandler&) = delete;
   ~GrowHandler();
@@ -65,8 +88,30 @@ class GrowHandler {
   /// Planning contexts held now (at most max_maze_growers).
   size_t maze_growers() const;
 
+  /// Idle grow workers look for work now (BatchWorkers::Wake; the first call starts them).
+  void WakeWork() { workers_->Wake(); }
+  /// The server begins to stop: plans in progress end, what they planned is added and their
+  /// requests answered (BatchWorkers::Halt). Before the endpoints stop.
+  void HaltWork() { workers_->Halt(); }
+  /// Joins the grow workers (BatchWorkers::Stop): before the store goes.
+  void StopWork() { workers_->Stop(); }
+  const BatchWorkers& workers() const { return *workers_; }
+
  private:
-  Status Grow(const trajlib_GrowRequest& req, trajlib_GrowReply* rep);
+  /// What can be refused where the request arrives, before any work is opened: the library
+  /// unknown or not growable, numbers out of range, an unknown mode.
+  Status Check(const trajlib_GrowRequest& req) const;
+  /// The request's work opened (or joined: a copy of a request whose item is open), waited
+  /// for and its outcome set in `rep`; kCancelled, left unanswered, when the server stops
+  /// before the item is begun here.
+  Status Request(const trajlib_GrowRequest& req, trajlib_GrowReply* rep);
+  /// A grow worker's item (WorkRunner): planned and finished, however it ends, unless it was
+  /// lost or handed on.
+  void RunItem(HeldWork& held);
+  /// The item's growth: planned and, when anything was, added with the item's end in one
+  /// transaction (`*finished` set then). `rep` gets the reply's fields.
+  Status Grow(HeldWork& held, const records::GrowSpec& spec, trajlib_GrowReply* rep,
+              bool* finished);
   /// The planning context of a maze library, built from its environment once and kept among
   /// the max_maze_growers most recently used. Built outside the cache's lock.
   StatusOr<std::shared_ptr<const maze::MazeGrower>> Grower(const core::PolicyLibrary& lib);
@@ -75,6 +120,7 @@ class GrowHandler {
   GrowOptions options_;
   mutable std::mutex growers_mutex_;
   LruCache<std::string, maze::MazeGrower> growers_;  // by environment (the layout's JSON)
+  std::unique_ptr<BatchWorkers> workers_;            // last: stopped before the members they use go
 };
 
 }  // namespace trajlib::service

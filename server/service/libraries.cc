@@ -138,7 +138,8 @@ Status CheckDogRecords(const records::Library& library, const records::Trajector
 
 StatusOr<uint64_t> LibraryState::Append(
     core::PolicyLibrary* lib, std::vector<records::Trajectory>* trajectories,
-    storage::RequestKey key, const std::function<records::MutationAnswer(uint64_t)>& answer) {
+    storage::RequestKey key, const std::function<records::MutationAnswer(uint64_t)>& answer,
+    const std::function<Status(const records::MutationAnswer&)>& within) {
   std::lock_guard<std::mutex> lock(mutations_);
   const std::shared_ptr<core::PolicyLibrary> current = registry_->Find(lib->name());
   // What memory would refuse after the store took it is refused before, and so is what an
@@ -167,7 +168,9 @@ StatusOr<uint64_t> LibraryState::Append(
   uint64_t version = 0;
   TRAJLIB_RETURN_IF_ERROR(store_->Journaled(key, [&]() -> StatusOr<records::MutationAnswer> {
     TRAJLIB_ASSIGN_OR_RETURN(version, store_->AddTrajectories(lib->name(), trajectories));
-    return answer(version);
+    records::MutationAnswer made = answer(version);
+    if (within) TRAJLIB_RETURN_IF_ERROR(within(made));
+    return made;
   }));
   if (current.get() != lib) {
     // Replaced (imported again) while this request planned outside the lock: the store added

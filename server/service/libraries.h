@@ -69,10 +69,14 @@ class LibraryState {
   /// store's change is journaled as request `key`'s (Store::Journaled), with the answer that
   /// `answer` makes from the library's new version once the ids are set. Takes mutations().
   /// A library replaced meanwhile (imported again) gets them when it is for the same planning
-  /// context (kFailedPrecondition otherwise, nothing added). Returns the library's version.
-  StatusOr<uint64_t> Append(core::PolicyLibrary* lib, std::vector<records::Trajectory>* ts,
-                            storage::RequestKey key,
-                            const std::function<records::MutationAnswer(uint64_t)>& answer);
+  /// context (kFailedPrecondition otherwise, nothing added). `within` (when set) runs in the
+  /// store's transaction with the answer made: its error rolls the whole change back and is
+  /// returned (a growth item finished with what it added: Store::FinishWork). Returns the
+  /// library's version.
+  StatusOr<uint64_t> Append(
+      core::PolicyLibrary* lib, std::vector<records::Trajectory>* ts, storage::RequestKey key,
+      const std::function<records::MutationAnswer(uint64_t)>& answer,
+      const std::function<Status(const records::MutationAnswer&)>& within = {});
   /// (Re)loads one library, and its observations, from the store into memory; a library that
   /// fails to load is remembered with the reason (LibraryRegistry::PutLoadError).
   /// Requires mutations() (or no other thread yet, as in LoadAll).

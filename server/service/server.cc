@@ -253,15 +253,14 @@ StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& options) {
   });
   HandlerOptions handlers = options.handlers;
   handlers.status.server_id = self.id;
-  // Batch work items are claimed under the server's id; on a shared store the idle workers look
-  // for every server's work (batch_workers.h).
-  handlers.transfer.worker_name = fmt::format("{:016x}", self.id);
+  // Shared work (growth requests, batch transfers' terrains) is claimed under the server's id; on
+  // a shared store the idle workers look for every server's work (batch_workers.h).
+  handlers.work.owner = fmt::format("{:016x}", self.id);
   // Alone on its store, they look once a lease: for an item whose finish failed (the store
   // away for a moment), done again once its lease has run out.
-  handlers.transfer.work_poll =
-      options.shared_store
-          ? kSharedWorkPoll
-          : std::chrono::duration_cast<std::chrono::milliseconds>(handlers.transfer.work_lease);
+  handlers.work.poll = options.shared_store ? kSharedWorkPoll : handlers.work.lease;
+  // Growth requests planned at once: as many as the planning services' threads.
+  if (handlers.grow.workers <= 0) handlers.grow.workers = static_cast<int>(options.planner_threads);
   impl->server_id = self.id;
   if (!options.shared_store) {
     // This server holds the store alone: batch work left running was its predecessor's (a
@@ -297,9 +296,9 @@ StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& options) {
                            impl->services->Serve(impl->participant.get(), options.planner_threads,
                                                  !options.security.empty(), impl->budget.get(),
                                                  options.worker_priority, impl->router.get()));
-  // Batch work opened before (by a predecessor of this server, or by another server of the
+  // Shared work opened before (by a predecessor of this server, or by another server of the
   // store) is taken up now, whether or not its request is sent again.
-  impl->services->transfer().WakeBatchWork();
+  impl->services->WakeWork();
   if (impl->metrics_http != nullptr) {
     const StatusHandler* status = &impl->services->status();
     impl->metrics_http->Serve([status] { return PrometheusText(status->Snapshot()); });
@@ -322,9 +321,9 @@ void Server::Stop() {
   // hand, so nothing acknowledged is lost and nothing half-applied remains. Policy queries go
   // on until the end.
   while (!impl_->endpoints.empty()) impl_->endpoints.pop_back();
-  // The batch workers hand their unfinished items on (their leases end now): another server of
-  // the store, or this one restarted, takes them over.
-  impl_->services->transfer().StopBatchWork();
+  // The workers hand their unfinished items on (their leases end now): another server of the
+  // store, or this one restarted, takes them over.
+  impl_->services->StopWork();
   impl_->announcer.reset();  // disposes the announcement: clients and servers see it go
   impl_->router_refresh.reset();
   impl_->directory.reset();

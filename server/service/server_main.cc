@@ -92,9 +92,9 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0, 64));
   double work_lease_s = 10;
   app.add_option("--work-lease", work_lease_s,
-                 "seconds a batch worker holds a terrain without renewing it (every quarter of "
-                 "it): a server that dies leaves its terrains to the others of a shared store "
-                 "this long after")
+                 "seconds a worker holds shared work (a growth request, a batch's terrain) "
+                 "without renewing it (every quarter of it): a server that dies leaves its work "
+                 "to the others of a shared store this long after")
       ->capture_default_str()
       ->check(CLI::Range(0.2, 3600.0));
   app.add_option("--gap-time", options.handlers.transfer.gap_time_s,
@@ -190,7 +190,7 @@ int main(int argc, char** argv) {
 
   options.handlers.metrics = !no_metrics;
   options.max_request_bytes_in_flight = max_request_mib << 20;
-  options.handlers.transfer.work_lease =
+  options.handlers.work.lease =
       std::chrono::milliseconds(static_cast<int64_t>(work_lease_s * 1000));
   spdlog::set_level(spdlog::level::from_str(log_level));
   spdlog::set_pattern("%Y-%m-%d %H:%M:%S.%e %^%l%$ trajlib-server: %v");

@@ -47,9 +47,10 @@ Services::Services(storage::Store* store, LibraryRegistry* registry, const Handl
   library_ = Register<LibraryHandler>(&libraries_);
   trajectories_ = Register<TrajectoriesHandler>(&libraries_);
   feedback_ = Register<FeedbackHandler>(&libraries_, options.feedback);
-  grow_ = Register<GrowHandler>(&libraries_, options.grow);
+  grow_ = Register<GrowHandler>(&libraries_, options.grow, options.work);
   footstep_ = Register<FootstepHandler>(&libraries_, options.footstep);
-  transfer_ = Register<TransferHandler>(&libraries_, footstep_, &transfer_jobs_, options.transfer);
+  transfer_ = Register<TransferHandler>(&libraries_, footstep_, &transfer_jobs_, options.transfer,
+                                        options.work);
   transfer_control_ = Register<TransferControlHandler>(&transfer_jobs_, store);
   // A terrain replaced or deleted drops the footstep planners and the gap plans built on it.
   terrain_observers_.Add(footstep_);
@@ -59,8 +60,8 @@ Services::Services(storage::Store* store, LibraryRegistry* registry, const Handl
 }
 
 Services::~Services() {
-  // The batch workers first: they call the other handlers (the footstep service's planners).
-  transfer_->StopBatchWork();
+  // The workers first: they call the other handlers (the footstep service's planners).
+  StopWork();
 }
 
 void Services::ApplyStoreChange(const storage::StoreChange& change) {

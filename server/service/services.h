@@ -39,6 +39,11 @@ struct HandlerOptions {
   GrowOptions grow;
   FootstepOptions footstep;
   TransferServiceOptions transfer;
+  /// How the server claims shared work (growth requests, batch transfers' terrains): the name it
+  /// claims under (unique among the store's servers: the server id), the lease of a claim, and
+  /// how often idle workers look for other servers' work (0: only this server's, a store it
+  /// serves alone).
+  WorkClaims work;
   /// Count requests per service, errors per status code and the policy service time (Metrics).
   /// Off only to measure what the counting costs (bench-policy-query --metrics-ab); the status
   /// reply's metrics then say `enabled: false` and hold no counts.
@@ -75,8 +80,24 @@ class Services {
   /// dropped) and every terrain's caches dropped. Takes LibraryState::mutations(), so it is
   /// ordered with this server's own mutations. Failures are logged; the old copy serves on.
   void ApplyStoreChange(const storage::StoreChange& change);
-  /// Ends every plan in progress and every later one at once (LibraryState::StopPlanning).
-  void StopPlanning() { libraries_.StopPlanning(); }
+  /// Ends every plan in progress and every later one at once (LibraryState::StopPlanning;
+  /// growth requests being planned add what they planned: GrowHandler::HaltWork).
+  void StopPlanning() {
+    libraries_.StopPlanning();
+    grow_->HaltWork();
+  }
+  /// Idle workers of shared work (growth requests, batch transfers' terrains) look for it now;
+  /// the first call starts them. After LoadAll.
+  void WakeWork() {
+    grow_->WakeWork();
+    transfer_->WakeBatchWork();
+  }
+  /// Joins the workers of shared work; the batch transfers' hand their terrains on. After the
+  /// endpoints stop, before the store goes.
+  void StopWork() {
+    transfer_->StopBatchWork();
+    grow_->StopWork();
+  }
 
   /// Serves every service on `participant`, each as its handler's kDispatch says (kPlanner on
   /// `planner_threads` threads). Returns the endpoints in the order the services were

@@ -181,7 +181,7 @@ Status TransferHandler::Batch(const trajlib_TransferRequest& req, trajlib_Transf
     storage::WorkBatch batch;
     batch.key = key;
     batch.kind = kBatchWorkKind;
-    batch.owner = workers_->options().owner;
+    batch.owner = workers_->options().claims.owner;
     batch.items = static_cast<uint32_t>(n);
     if (!spec.SerializeToString(&batch.spec)) return Status::Internal("cannot serialise a spec");
     TRAJLIB_RETURN_IF_ERROR(store.OpenWorkBatch(batch).status());

@@ -9,6 +9,7 @@
 #include "idl/dds/entity.h"
 #include "idl/dds/payload.h"
 #include "idl/dds/rpc_server.h"
+#include "server/service/grow_handler.h"
 #include "server/service/transfer_handler.h"
 
 namespace trajlib::service {
@@ -73,7 +74,8 @@ Status WithStoreWork(storage::Store& store, records::TransferJobList* list) {
                                                 "cancelled"};
   TRAJLIB_ASSIGN_OR_RETURN(const std::vector<storage::WorkBatch> batches, store.ListWorkBatches());
   for (const storage::WorkBatch& b : batches) {
-    if (b.kind != kBatchWorkKind) continue;
+    const bool growth = b.kind == kGrowWorkKind;
+    if (b.kind != kBatchWorkKind && !growth) continue;
     records::TransferJobEntry* entry = nullptr;
     for (records::TransferJobEntry& e : *list->mutable_jobs()) {
       if (e.client_id() == b.key.client && e.request_id() == b.key.request) entry = &e;
@@ -84,13 +86,16 @@ Status WithStoreWork(storage::Store& store, records::TransferJobList* list) {
       entry = list->add_jobs();
       entry->set_client_id(b.key.client);
       entry->set_request_id(b.key.request);
-      entry->set_op(trajlib_TransferOpBatch);
-      entry->set_stage("batch");
+      entry->set_op(growth ? 0 : trajlib_TransferOpBatch);
+      entry->set_stage(growth ? "growth" : "batch");
+      if (growth) entry->set_kind("growth");
       entry->set_started_unix_ms(b.created_unix_ms);
       entry->set_status(open > 0 ? "running" : "finished");
       entry->set_cancelled(b.cancelled);
-      entry->set_terrains_total(b.items);
-      entry->set_terrains_done(b.items - open);
+      if (!growth) {
+        entry->set_terrains_total(b.items);
+        entry->set_terrains_done(b.items - open);
+      }
       entry->set_total(b.items);
       entry->set_done(b.items - open);
     }
@@ -100,7 +105,12 @@ Status WithStoreWork(storage::Store& store, records::TransferJobList* list) {
     if (!full.ok() && full.status().code() == StatusCode::kNotFound) continue;
     TRAJLIB_RETURN_IF_ERROR(full.status());
     records::TransferBatchSpec spec;
-    (void)spec.ParseFromString(full->spec);
+    if (growth) {
+      records::GrowSpec grown;
+      if (grown.ParseFromString(full->spec)) entry->set_library(grown.library());
+    } else {
+      (void)spec.ParseFromString(full->spec);
+    }
     StatusOr<std::vector<storage::WorkItem>> items = store.ListWork(b.key);
     if (!items.ok() && items.status().code() == StatusCode::kNotFound) continue;
     TRAJLIB_RETURN_IF_ERROR(items.status());

@@ -16,9 +16,9 @@ namespace trajlib::service {
 /// running false; a cancel of a batch also cancels its work in the store (Store::CancelWorkBatch),
 /// so that it reaches the batch whichever server of a shared store runs it.
 /// TransferControlList: payload = TransferJobs::List (every client's jobs on this server) and
-/// the store's batch work (Store::ListWorkBatches: every server's batches, each terrain's state
-/// and server; WithStoreWork). On a worker of its own, so that it answers while every planner
-/// thread works.
+/// the store's shared work (Store::ListWorkBatches: every server's batches, each terrain's state
+/// and server, and growth requests; WithStoreWork). On a worker of its own, so that it answers
+/// while every planner thread works.
 ///
 /// Thread-safety: Handle may run concurrently with every other handler.
 class TransferControlHandler {
@@ -36,10 +36,11 @@ class TransferControlHandler {
   storage::Store* store_;
 };
 
-/// `list` with the store's batch transfers: a job of the list that is a batch gets its batch's
-/// server and items; a batch no job of the list names (another server's, or one that outlived
-/// its server) is added as a job of its own, "running" while an item is pending or running,
-/// else "finished". kDataLoss, kIo as the store's listing.
+/// `list` with the store's batch transfers and growth requests: a job of the list that is a
+/// batch gets its batch's server and items; a batch no job of the list names (another server's,
+/// or one that outlived its server) is added as a job of its own, "running" while an item is
+/// pending or running, else "finished"; a growth request is added as a job of kind "growth"
+/// (op 0, its library, its one item). kDataLoss, kIo as the store's listing.
 Status WithStoreWork(storage::Store& store, records::TransferJobList* list);
 
 }  // namespace trajlib::service

@@ -87,15 +87,15 @@ Status CheckFinite(double v, const char* name) {
 }  // namespace
 
 TransferHandler::TransferHandler(LibraryState* libraries, FootstepHandler* footsteps,
-                                 TransferJobs* jobs, const TransferServiceOptions& options)
+                                 TransferJobs* jobs, const TransferServiceOptions& options,
+                                 const WorkClaims& claims)
     : libraries_(libraries), footsteps_(footsteps), jobs_(jobs), options_(options) {
   BatchWorkerOptions workers;
+  workers.kind = kBatchWorkKind;
   workers.threads = options_.batch_terrains > 0
                         ? options_.batch_terrains
                         : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
-  workers.owner = options_.worker_name;
-  workers.lease = options_.work_lease;
-  workers.poll = options_.work_poll;
+  workers.claims = claims;
   workers.stopping = libraries_->stop_planning();
   workers_ = std::make_unique<BatchWorkers>(&libraries_->store(), workers,
                                             [this](HeldWork& held) { RunBatchItem(held); });

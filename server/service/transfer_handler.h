@@ -72,13 +72,6 @@ struct TransferServiceOptions {
   /// its gaps on as many). What the default gave on 2 cores: server/service/README.md, "Batch".
   int batch_terrains = 0;
   int batch_match_threads = 0;
-  /// The batch workers (batch_workers.h; batch_terrains is their number): the name this server
-  /// claims under (unique among the store's servers: the server id), the lease of a claim, and
-  /// how often idle workers look for other servers' work (0: only this server's, a store it
-  /// serves alone).
-  std::string worker_name = "local";
-  std::chrono::milliseconds work_lease{10'000};
-  std::chrono::milliseconds work_poll{0};
 };
 
 /// WorkBatch::kind of a batch transfer's work.
@@ -116,9 +109,10 @@ class TransferHandler : public TerrainObserver {
   using Service = dds::TransferService;
   static constexpr Dispatch kDispatch = Dispatch::kPlanner;
 
-  /// `footsteps` and `jobs` must outlive this handler.
+  /// `footsteps` and `jobs` must outlive this handler. The batch workers (batch_terrains of
+  /// them) claim under `claims`.
   TransferHandler(LibraryState* libraries, FootstepHandler* footsteps, TransferJobs* jobs,
-                  const TransferServiceOptions& options);
+                  const TransferServiceOptions& options, const WorkClaims& claims);
   TransferHandler(const TransferHandler&) = delete;
   TransferHandler& operator=(const TransferHandler&) = delete;
   ~TransferHandler() override;

@@ -10,7 +10,9 @@
 #include <cinttypes>
 #include <cstdio>
 #include <cstdlib>
+#include <fstream>
 #include <functional>
+#include <iterator>
 #include <memory>
 #include <set>
 #include <string>
@@ -20,6 +22,7 @@
 #include "clients/common/client.h"
 #include "drivers/dog/terrain_record.h"
 #include "tests/bench/pg_scratch.h"
+#include "tests/support/dds_env.h"
 #include "tests/support/dog_behaviours.h"
 #include "tests/support/dog_terrains.h"
 #include "tests/support/server_process.h"
@@ -498,6 +501,88 @@ TEST_F(PostgresServerTest, SharedServersSplitABatchAndTakeOverADeadServersTerrai
   watcher.reset();
   client_.reset();
   EXPECT_EQ(last.Stop(SIGTERM), 0);
+}
+
+// A growth request is shared work too: its server is killed -9 while it plans; the client's next
+// copy of the request reaches the other server, whose worker has taken the request over after its
+// lease, and is answered once, the trajectories added once.
+TEST_F(PostgresServerTest, AGrowthWhoseServerWasKilledIsPlannedByAnotherAndAnsweredOnce) {
+  std::ifstream f(testing::SourceDir() + "/drivers/maze/data/brio-8-holes.json");
+  records::Library lib;
+  lib.set_name("grown");
+  lib.set_robot(records::ROBOT_MAZE);
+  lib.set_environment(std::string((std::istreambuf_iterator<char>(f)), {}));
+  ASSERT_TRUE(client_->CreateLibrary(lib).ok());
+  client_.reset();
+  ASSERT_EQ(server_->Stop(SIGTERM), 0);
+  // Each growth plans for 3 s at most and adds what it planned.
+  const std::vector<std::string> flags = {"--shared-store", "--work-lease", "1",
+                                          "--max-growth-time", "3"};
+  const std::string a_log = dir_.path() + "/a.log", b_log = dir_.path() + "/b.log";
+  ServerProcess a(url_, domain_, a_log, flags);
+  ServerProcess b(url_, domain_, b_log, flags);
+  ASSERT_TRUE(a.Start());
+  ASSERT_TRUE(b.Start());
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));  // both serve, routers settled
+  const std::string a_name = WorkerName(a_log);
+  ASSERT_FALSE(a_name.empty());
+  ClientOptions opts;
+  opts.domain = domain_;
+  opts.call_timeout = std::chrono::seconds(5);
+  opts.grow_timeout = std::chrono::seconds(90);
+  auto grower = Client::Connect(opts);
+  ASSERT_TRUE(grower.ok()) << grower.status().ToString();
+  auto watcher = Connect();
+  ASSERT_NE(watcher, nullptr);
+  std::atomic<bool> finished{false};
+  StatusOr<client::GrowResult> grown = Status::Internal("not run");
+  std::thread run([&] {
+    grown = (*grower)->Grow("grown", client::GrowMode::kInitial, {}, 1000, 7, 60);
+    finished = true;
+  });
+  std::string holder;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (holder.empty() && !finished && std::chrono::steady_clock::now() < deadline) {
+    auto jobs = watcher->TransferJobs();
+    ASSERT_TRUE(jobs.ok()) << jobs.status().ToString();
+    for (const records::TransferJobEntry& j : jobs->jobs()) {
+      if (j.kind() != "growth" || j.items_size() != 1) continue;
+      EXPECT_EQ(j.library(), "grown");
+      if (j.items(0).state() == "running") holder = j.items(0).server();
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  ASSERT_FALSE(holder.empty()) << "the growth was never seen running";
+  ServerProcess& victim = holder == a_name ? a : b;
+  ServerProcess& survivor = holder == a_name ? b : a;
+  victim.Stop(SIGKILL);
+  run.join();
+  ASSERT_TRUE(grown.ok()) << grown.status().ToString();
+  EXPECT_GE(grown->added, 1u);
+  auto info = watcher->GetLibrary("grown");
+  ASSERT_TRUE(info.ok()) << info.status().ToString();
+  EXPECT_EQ(info->trajectories(), grown->added);  // added once, by the server that took it over
+  EXPECT_EQ(info->pairs(), grown->pairs);
+  auto jobs = watcher->TransferJobs();
+  ASSERT_TRUE(jobs.ok()) << jobs.status().ToString();
+  bool taken_over = false;
+  for (const records::TransferJobEntry& j : jobs->jobs()) {
+    if (j.kind() != "growth" || j.items_size() != 1) continue;
+    EXPECT_EQ(j.items(0).state(), "done");
+    EXPECT_NE(j.items(0).server(), holder);
+    taken_over = j.items(0).attempts() >= 2;
+  }
+  EXPECT_TRUE(taken_over) << "the growth was not taken over";
+  // The table of `trajlib transfer jobs` shows it, with its library.
+  const testing::ProgramRun table = testing::RunProgram(
+      dir_.path(), "trajlib", "transfer jobs --domain " + std::to_string(domain_));
+  ASSERT_EQ(table.code, 0) << table.err;
+  EXPECT_NE(table.out.find("grow"), std::string::npos) << table.out;
+  EXPECT_NE(table.out.find("grown"), std::string::npos) << table.out;
+  EXPECT_NE(table.out.find("(claim 2)"), std::string::npos) << table.out;
+  watcher.reset();
+  grower->reset();
+  EXPECT_EQ(survivor.Stop(SIGTERM), 0);
 }
 
 }  // namespace

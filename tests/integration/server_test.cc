@@ -524,6 +524,63 @@ TEST_F(ServerTest, SigtermEndsALongGrowthRequestAtOnce) {
   EXPECT_LT(info->trajectories(), 1001u);
 }
 
+// A growth request outlives its server: killed -9 while it plans, the restarted server takes
+// the request's work over (it held the store alone, so the lease left running was its
+// predecessor's) and answers the client's next copy of the request; the trajectories are added
+// once.
+TEST_F(ServerTest, AGrowthWhoseServerWasKilledIsAnsweredByTheRestartedServer) {
+  std::ifstream f(testing::SourceDir() + "/drivers/maze/data/brio-8-holes.json");
+  records::Library lib;
+  lib.set_name("long");
+  lib.set_robot(records::ROBOT_MAZE);
+  lib.set_environment(std::string((std::istreambuf_iterator<char>(f)), {}));
+  ASSERT_TRUE(client_->CreateLibrary(lib).ok());
+  client_.reset();
+  ASSERT_EQ(server_->Stop(SIGTERM), 0);
+  // Each growth plans for 2 s at most and adds what it planned.
+  server_ = std::make_unique<ServerProcess>(store_, domain_, log_,
+                                            std::vector<std::string>{"--max-growth-time", "2"});
+  ASSERT_TRUE(server_->Start());
+  ClientOptions opts;
+  opts.domain = domain_;
+  opts.grow_timeout = std::chrono::seconds(60);
+  auto grower = Client::Connect(opts);
+  ASSERT_TRUE(grower.ok()) << grower.status().ToString();
+  StatusOr<client::GrowResult> grown = Status::Internal("not run");
+  std::thread grow([&] {
+    grown = (*grower)->Grow("long", client::GrowMode::kInitial, {}, 1000, 3, /*time_limit_s=*/60);
+  });
+  // Killed once it plans (`trajlib transfer jobs` lists the growth's item running).
+  auto watcher = Client::Connect(opts);
+  ASSERT_TRUE(watcher.ok()) << watcher.status().ToString();
+  bool running = false;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  while (!running && std::chrono::steady_clock::now() < deadline) {
+    auto jobs = (*watcher)->TransferJobs();
+    ASSERT_TRUE(jobs.ok()) << jobs.status().ToString();
+    for (const records::TransferJobEntry& j : jobs->jobs()) {
+      running = running ||
+                (j.kind() == "growth" && j.items_size() == 1 && j.items(0).state() == "running");
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  ASSERT_TRUE(running) << "the growth was never seen running";
+  watcher->reset();
+  server_->Stop(SIGKILL);
+  ASSERT_TRUE(server_->Start());
+  grow.join();
+  ASSERT_TRUE(grown.ok()) << grown.status().ToString();
+  EXPECT_GE(grown->added, 1u);
+  grower->reset();
+  auto reconnected = Client::Connect(opts);
+  ASSERT_TRUE(reconnected.ok()) << reconnected.status().ToString();
+  client_ = std::move(reconnected).value();
+  auto info = client_->GetLibrary("long");
+  ASSERT_TRUE(info.ok()) << info.status().ToString();
+  EXPECT_EQ(info->trajectories(), grown->added);
+  EXPECT_NE(testing::Slurp(log_).find("taken over (claim 2)"), std::string::npos);
+}
+
 TEST_F(ServerTest, GrowthPlansOnTheServerAndServesThePlans) {
   std::ifstream f(testing::SourceDir() + "/drivers/maze/data/brio-8-holes.json");
   const std::string layout((std::istreambuf_iterator<char>(f)), {});

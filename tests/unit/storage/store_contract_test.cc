@@ -1483,6 +1483,32 @@ WorkBatch Batch(RequestKey key, uint32_t items, const std::string& owner = "serv
   return b;
 }
 
+TEST_P(StoreContractTest, AClaimOfOneKindTakesThatKindsItemsAlone) {
+  auto store = Open();
+  ASSERT_NE(store, nullptr);
+  // The older batch is of the other kind: a claim of any kind would take it first.
+  WorkBatch transfer = Batch({0x52, 1}, 2);
+  transfer.kind = "transfer-batch";
+  WorkBatch grow = Batch({0x52, 2}, 1);
+  grow.kind = "grow";
+  ASSERT_TRUE(store->OpenWorkBatch(transfer).ok());
+  ASSERT_TRUE(store->OpenWorkBatch(grow).ok());
+  auto g = store->ClaimWork("server-a", 60'000, {}, "grow");
+  ASSERT_TRUE(g.ok()) << g.status().ToString();
+  ASSERT_TRUE(g->has_value());
+  EXPECT_EQ((*g)->batch.request, 2u);
+  auto none = store->ClaimWork("server-a", 60'000, {}, "grow");
+  ASSERT_TRUE(none.ok()) << none.status().ToString();
+  EXPECT_FALSE(none->has_value());
+  EXPECT_FALSE(store->ClaimWork("server-a", 60'000, {}, "other")->has_value());
+  for (uint32_t i = 0; i < 2; ++i) {
+    auto t = store->ClaimWork("server-a", 60'000);  // any kind
+    ASSERT_TRUE(t.ok() && t->has_value());
+    EXPECT_EQ((*t)->batch.request, 1u);
+    EXPECT_EQ((*t)->index, i);
+  }
+}
+
 TEST_P(StoreContractTest, AWorkBatchIsOpenedOnceAndEachItemClaimedOnce) {
   auto store = Open();
   ASSERT_NE(store, nullptr);
