@@ -67,6 +67,7 @@ std::size_t BatchWorkers::held() const {
 
 bool BatchWorkers::Holds(storage::RequestKey batch, uint32_t index) const {
   std::lock_guard<std::mutex> lock(mutex_);
+  if (claiming_ > 0) return true;  // the claim in flight may be of it
   return std::any_of(held_.begin(), held_.end(), [&](const std::shared_ptr<HeldWork>& h) {
     return h->item.batch.client == batch.client && h->item.batch.request == batch.request &&
            h->item.index == index;
@@ -90,12 +91,17 @@ void BatchWorkers::Work() {
       std::lock_guard<std::mutex> lock(mutex_);
       if (stopping_ || halted_) return;  // claims nothing more (Stop joins the thread)
       seen = generation_;
-    }
-    if (options_.stopping != nullptr && options_.stopping->load(std::memory_order_relaxed)) {
-      return;  // the server stops: its workers take nothing more
+      if (options_.stopping != nullptr && options_.stopping->load(std::memory_order_relaxed)) {
+        return;  // the server stops: its workers take nothing more
+      }
+      ++claiming_;
     }
     StatusOr<std::optional<storage::WorkItem>> claimed =
         store_->ClaimWork(options_.claims.owner, options_.claims.lease.count(), {}, options_.kind);
+    if (!claimed.ok() || !claimed->has_value()) {
+      std::lock_guard<std::mutex> lock(mutex_);
+      --claiming_;
+    }
     if (!claimed.ok()) {
       spdlog::warn("batch work: cannot claim: {}", claimed.status().ToString());
     } else if (claimed->has_value()) {
@@ -105,6 +111,7 @@ void BatchWorkers::Work() {
         std::lock_guard<std::mutex> lock(mutex_);
         if (stopping_ || halted_) held->stop = true;
         held_.push_back(held);
+        --claiming_;
       }
       if (held->item.attempts > 1) {
         spdlog::info("batch work {}:{} item {}: taken over (claim {})", held->item.batch.client,

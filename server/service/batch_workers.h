@@ -58,8 +58,9 @@ struct HeldWork {
 
 /// Does one claimed item and finishes it (Store::FinishWork: done, failed, or cancelled when
 /// held.cancelled), unless it was lost; an item stopped for neither reason (the workers or the
-/// server stop) is handed on unfinished (BatchWorkers::HandOn). Called on a worker thread; may
-/// run on all of them at once.
+/// server stop) is handed on unfinished (BatchWorkers::HandOn), or finished with what it made
+/// when its kind says so (a growth adds what it planned). Called on a worker thread; may run on
+/// all of them at once.
 using WorkRunner = std::function<void(HeldWork& held)>;
 
 /// The worker threads and the lease keeper. Thread-safe.
@@ -95,7 +96,7 @@ class BatchWorkers {
   const BatchWorkerOptions& options() const { return options_; }
   /// Items held now.
   std::size_t held() const;
-  /// Whether this server holds `batch`'s item `index` now.
+  /// Whether this server holds `batch`'s item `index` now, or may (a claim is in flight).
   bool Holds(storage::RequestKey batch, uint32_t index) const;
   /// Items this server's workers have ended (finished, handed on or lost) since it began: with
   /// WaitEnded, how a request waiting for its work hears of a local end at once.
@@ -115,6 +116,7 @@ class BatchWorkers {
   mutable std::condition_variable ended_cv_;
   bool stopping_ = false;                        // under mutex_
   bool halted_ = false;                          // under mutex_
+  int claiming_ = 0;                             // claims in flight, under mutex_
   uint64_t ended_ = 0;                           // under mutex_
   bool started_ = false;                         // under mutex_
   uint64_t generation_ = 0;                      // Wake calls, under mutex_

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "idl/dds/entity.h"
+#include "idl/dds/rpc_client.h"
 #include "idl/dds/rpc_server.h"
 #include "idl/plural.h"
 #include "server/maze/library_growth.h"
@@ -85,7 +86,10 @@ std::string WorkName(storage::RequestKey key) {
 
 GrowHandler::GrowHandler(LibraryState* libraries, const GrowOptions& options,
                          const WorkClaims& claims)
-    : libraries_(libraries), options_(options), growers_(options.max_maze_growers) {
+    : libraries_(libraries),
+      options_(options),
+      growers_(options.max_maze_growers),
+      anonymous_client_(dds::RandomClientId()) {
   BatchWorkerOptions workers;
   workers.kind = kGrowWorkKind;
   workers.threads = options_.workers > 0
@@ -131,7 +135,7 @@ void GrowHandler::Handle(const trajlib_GrowRequest& req, trajlib_GrowReply* rep)
   SetReplyStatus(rep, st);
 }
 
-Status GrowHandler::Check(const trajlib_GrowRequest& req) const {
+Status GrowHandler::Check(const trajlib_GrowRequest& req) {
   TRAJLIB_ASSIGN_OR_RETURN(auto lib, libraries_->Loaded(ViewString(req.library)));
   if (!std::isfinite(req.time_limit_s) || req.time_limit_s < 0 ||
       req.time_limit_s > Service::kMaxTimeLimitS) {
@@ -146,30 +150,33 @@ Status GrowHandler::Check(const trajlib_GrowRequest& req) const {
       return Status::InvalidArgument("states[" + std::to_string(i) + "] is not finite");
     }
   }
-  constexpr uint32_t kStateNumbers = Service::kMaxStateNumbers / Service::kMaxStates;
-  if (req.states._length > Service::kMaxStateNumbers || req.states._length % kStateNumbers != 0) {
-    return Status::InvalidArgument("states hold " + std::to_string(req.states._length) +
-                                   " numbers; maze states have " + std::to_string(kStateNumbers) +
-                                   " each, at most " + std::to_string(Service::kMaxStates));
-  }
-  TRAJLIB_RETURN_IF_ERROR(CheckGrowable(*lib));
+  // The planning context, built (or found) here: a layout it cannot be built from is refused
+  // before any work is opened, and this server's worker finds it built.
+  TRAJLIB_RETURN_IF_ERROR(Grower(*lib).status());
   if (req.mode != trajlib_GrowInitial && req.mode != trajlib_GrowFrom) {
     return Status::InvalidArgument("mode " + std::to_string(req.mode) +
                                    " is neither initial (1) nor from (2)");
   }
-  if (req.mode == trajlib_GrowFrom && req.states._length == 0) {
-    return Status::InvalidArgument("no states to plan from");
+  if (req.mode == trajlib_GrowFrom) {
+    if (req.states._length == 0) return Status::InvalidArgument("no states to plan from");
+    constexpr uint32_t kStateNumbers = Service::kMaxStateNumbers / Service::kMaxStates;
+    if (req.states._length % kStateNumbers != 0) {
+      return Status::InvalidArgument("states hold " + std::to_string(req.states._length) +
+                                     " numbers; maze states have " + std::to_string(kStateNumbers) +
+                                     " each");
+    }
   }
   return Status::Ok();
 }
 
 Status GrowHandler::Request(const trajlib_GrowRequest& req, trajlib_GrowReply* rep) {
   TRAJLIB_RETURN_IF_ERROR(Check(req));
-  if (req.client_id == 0) {
-    return Status::InvalidArgument("a growth request needs its client's id (0 names no client)");
-  }
   storage::Store& store = libraries_->store();
-  const storage::RequestKey key{req.client_id, req.request_id};
+  // A request of client 0 (no trajlib client sends one) names no request to journal or join:
+  // its work gets a key of this server's own, which no copy of it will name.
+  const storage::RequestKey key =
+      req.client_id != 0 ? storage::RequestKey{req.client_id, req.request_id}
+                         : storage::RequestKey{anonymous_client_, ++anonymous_requests_};
   storage::WorkBatch batch;
   batch.key = key;
   batch.kind = kGrowWorkKind;
@@ -191,6 +198,12 @@ Status GrowHandler::Request(const trajlib_GrowRequest& req, trajlib_GrowReply* r
 
   storage::WorkItem item;
   bool last_look = false;
+  // The longest a request waits: a whole growth's limit and two leases (a takeover) with time
+  // to spare. Its client gave up long before (a growth call's default deadline is 300 s).
+  const auto give_up = std::chrono::steady_clock::now() +
+                       std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                           std::chrono::duration<double>(options_.max_growth_request_s) +
+                           2 * workers_->options().claims.lease + std::chrono::seconds(60));
   for (;;) {
     const uint64_t seen = workers_->ended();
     StatusOr<std::vector<storage::WorkItem>> listed = store.ListWork(key);
@@ -202,6 +215,8 @@ Status GrowHandler::Request(const trajlib_GrowRequest& req, trajlib_GrowReply* r
         workers_->Wake();
       }
     } else if (!listed.ok()) {
+      const StatusCode c = listed.status().code();
+      if (c == StatusCode::kNotFound || c == StatusCode::kDataLoss) return listed.status();
       // The store away for a moment (a lost connection): the work goes on; so does the wait.
       spdlog::warn("{}: cannot read its work: {}", WorkName(key), listed.status().ToString());
     } else {
@@ -220,29 +235,44 @@ Status GrowHandler::Request(const trajlib_GrowRequest& req, trajlib_GrowReply* r
       last_look = !workers_->Holds(key, 0);
       if (last_look) continue;
     }
+    if (std::chrono::steady_clock::now() >= give_up) {
+      // The work goes on (some server finishes it); a later copy of the request joins it.
+      dds::LeaveUnanswered();
+      return Status::DeadlineExceeded(WorkName(key) + " was not planned within " +
+                                      fmt::format("{:.0f} s", options_.max_growth_request_s) +
+                                      " and two leases");
+    }
     workers_->WaitEnded(seen, kGrowPoll);
   }
-  if (item.state == State::kCancelled) return Status::Cancelled("the growth was cancelled");
   records::GrowOutcome outcome;
   if (!outcome.ParseFromString(item.result)) {
+    if (item.state == State::kCancelled) return Status::Cancelled("the growth was cancelled");
     return Status::DataLoss(WorkName(key) + ": its outcome in the store does not parse");
   }
   FromAnswer(outcome.answer(), rep);
   const auto code = static_cast<StatusCode>(outcome.status());
-  if (code == StatusCode::kOk && rep->added > 0) {
-    // Planned on another server of the store: memory here has the trajectories before the
-    // client that asked hears of them (the store's watch brings them too, later).
-    std::lock_guard<std::mutex> lock(libraries_->mutations());
-    const auto here = libraries_->registry().Find(std::string(ViewString(req.library)));
-    if (here != nullptr && here->version() < rep->version) {
-      const Status reloaded = libraries_->Reload(here->name());
-      if (!reloaded.ok()) {
-        spdlog::warn("{}: grown elsewhere, not reloaded here: {}", WorkName(key),
-                     reloaded.ToString());
-      }
-    }
-  }
+  if (code == StatusCode::kOk && rep->added > 0) CatchUp(ViewString(req.library), rep->version);
   return Status(code, outcome.error());
+}
+
+void GrowHandler::CatchUp(std::string_view library, uint64_t version) {
+  const auto behind = [&] {
+    const auto here = libraries_->registry().Find(library);
+    return here != nullptr && here->version() < version;
+  };
+  // The store's watch brings another server's change within milliseconds.
+  const auto deadline = std::chrono::steady_clock::now() + kCatchUpWait;
+  while (behind() && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  if (!behind()) return;
+  std::lock_guard<std::mutex> lock(libraries_->mutations());
+  if (!behind()) return;
+  const Status reloaded = libraries_->Reload(std::string(library));
+  if (!reloaded.ok()) {
+    spdlog::warn("library '{}' grown on another server, not reloaded here: {}", library,
+                 reloaded.ToString());
+  }
 }
 
 void GrowHandler::RunItem(HeldWork& held) {
@@ -261,6 +291,13 @@ void GrowHandler::RunItem(HeldWork& held) {
     st = Grow(held, spec, &rep, &finished);
   }
   if (held.lost || finished) return;  // another claim's now, or finished with what it added
+  if ((st.code() == StatusCode::kUnavailable || st.code() == StatusCode::kIo) &&
+      held.item.attempts < kMaxGrowClaims) {
+    // The store away for a moment (nothing was committed): the next claim plans it again.
+    spdlog::warn("{}: {}; handed on", WorkName(held.item.batch), st.ToString());
+    workers_->HandOn(held);
+    return;
+  }
   State state = st.ok() ? State::kDone : State::kFailed;
   if (st.ok() && rep.added == 0 && held.stop) {
     if (!held.cancelled) {

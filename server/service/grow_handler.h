@@ -2,11 +2,13 @@
 // (thesis 3.3.1) and added to the library.
 #pragma once
 
+#include <atomic>
 #include <chrono>
 #include <cstddef>
 #include <memory>
 #include <mutex>
 #include <string>
+#include <string_view>
 
 #include "idl/dds/services.h"
 #include "idl/status.h"
@@ -31,6 +33,12 @@ inline constexpr const char* kGrowWorkKind = "grow";
 /// How often a growth request reads its work's state from the store (sooner when this server's
 /// own worker ends it: BatchWorkers::WaitEnded).
 inline constexpr std::chrono::milliseconds kGrowPoll{100};
+/// How long a growth request planned on another server of the store waits for the store's watch
+/// to bring the trajectories here before it reloads the library itself.
+inline constexpr std::chrono::milliseconds kCatchUpWait{1000};
+/// Claims of a growth request that end in a store error (kUnavailable, kIo) before it fails:
+/// each hands it on to be planned again.
+inline constexpr uint32_t kMaxGrowClaims = 3;
 
 struct GrowOptions {
   /// Time limit of one plan in a growth request, when the request gives 0 (s): the default
@@ -58,8 +66,9 @@ struct GrowOptions {
 /// plans; then adds them like the trajectories service (LibraryState::Append). With
 /// model_update it plans on an UpdatedModel over the library's observed transitions (built for
 /// the request: a k-d tree over at most max_observations points takes well under the seconds a
-/// plan takes). Plans end at their time limit, the request's max_growth_request_s, or the
-/// server's stop (HaltWork), and what was planned is added.
+/// plan takes). Plans end at their time limit, the request's max_growth_request_s, the server's
+/// stop (HaltWork) or its work's cancel, and what was planned is added; a worker whose claim
+/// was lost adds nothing.
 ///
 /// A growth request is shared work (batch_workers.h, kind kGrowWorkKind): checked where it
 /// arrives, it is opened in the store as a batch of one item named by the request, which a
@@ -68,8 +77,10 @@ struct GrowOptions {
 /// the request waits for the item and is answered from its outcome (records::GrowOutcome). A
 /// server that dies while planning leaves the item to another after its lease, and the
 /// client's next copy of the request, wherever it lands, joins the open item. A server that
-/// stops adds what it planned and answers; an item it had not begun is handed on and its
-/// request left unanswered (dds::LeaveUnanswered) for the next copy.
+/// stops adds what its workers planned and answers those requests; an item of which nothing
+/// was planned is handed on, and a request whose item this server does not hold is left
+/// unanswered (dds::LeaveUnanswered) for the next copy. Every growth costs a few small store
+/// transactions (open, claim, renewals, finish) besides what it adds.
 ///
 /// Thread-safety: Handle may run concurrently with itself and every other handler.
 class GrowHandler {
@@ -99,12 +110,17 @@ class GrowHandler {
 
  private:
   /// What can be refused where the request arrives, before any work is opened: the library
-  /// unknown or not growable, numbers out of range, an unknown mode.
-  Status Check(const trajlib_GrowRequest& req) const;
+  /// unknown or not growable (its planning context is built here), numbers out of range, an
+  /// unknown mode, states that are not whole.
+  Status Check(const trajlib_GrowRequest& req);
   /// The request's work opened (or joined: a copy of a request whose item is open), waited
-  /// for and its outcome set in `rep`; kCancelled, left unanswered, when the server stops
-  /// before the item is begun here.
+  /// for and its outcome set in `rep`. Left unanswered (dds::LeaveUnanswered) with kCancelled
+  /// when the server stops and this server does not hold the item (another does, or nobody
+  /// began it), and with kDeadlineExceeded past max_growth_request_s and two leases.
   Status Request(const trajlib_GrowRequest& req, trajlib_GrowReply* rep);
+  /// Memory here at least at `version` of `library` (grown on another server): waits up to
+  /// kCatchUpWait for the store's watch, then reloads it.
+  void CatchUp(std::string_view library, uint64_t version);
   /// A grow worker's item (WorkRunner): planned and finished, however it ends, unless it was
   /// lost or handed on.
   void RunItem(HeldWork& held);
@@ -120,7 +136,10 @@ class GrowHandler {
   GrowOptions options_;
   mutable std::mutex growers_mutex_;
   LruCache<std::string, maze::MazeGrower> growers_;  // by environment (the layout's JSON)
-  std::unique_ptr<BatchWorkers> workers_;            // last: stopped before the members they use go
+  // The key of requests of client 0 (GrowHandler::Request): a client id of this server's own.
+  const uint64_t anonymous_client_;
+  std::atomic<uint64_t> anonymous_requests_{0};
+  std::unique_ptr<BatchWorkers> workers_;  // last: stopped before the members they use go
 };
 
 }  // namespace trajlib::service

@@ -92,7 +92,7 @@ class Services {
     grow_->WakeWork();
     transfer_->WakeBatchWork();
   }
-  /// Joins the workers of shared work; the batch transfers' hand their terrains on. After the
+  /// Joins the workers of shared work; what they hold unfinished is handed on. After the
   /// endpoints stop, before the store goes.
   void StopWork() {
     transfer_->StopBatchWork();

@@ -100,6 +100,25 @@ StatusOr<records::LibrarySummary> Summary(client::Client& client, const std::str
   return client.GetLibrary(name);
 }
 
+/// Waits (at most `limit`) until no growth request's work is pending or running in the store:
+/// a growth the killed server was planning is planned again by the restarted one whether or not
+/// its request is answered, and counts once it is added.
+Status WaitForGrowthWork(client::Client& client, std::chrono::seconds limit) {
+  const auto deadline = std::chrono::steady_clock::now() + limit;
+  for (;;) {
+    TRAJLIB_ASSIGN_OR_RETURN(const records::TransferJobList jobs, client.TransferJobs());
+    const bool open = std::any_of(jobs.jobs().begin(), jobs.jobs().end(), [](const auto& j) {
+      return j.kind() == "growth" && j.status() == "running";
+    });
+    if (!open) return Status::Ok();
+    if (std::chrono::steady_clock::now() >= deadline) {
+      return Status::DeadlineExceeded("a growth request's work is still open after " +
+                                      std::to_string(limit.count()) + " s");
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+}
+
 }  // namespace
 
 const char* KindName(MutationKind kind) {
@@ -218,6 +237,7 @@ StatusOr<std::vector<KillRound>> RunKillRounds(ServerChild& server, const KillOp
           break;
         }
         case MutationKind::kGrow: {
+          TRAJLIB_RETURN_IF_ERROR(WaitForGrowthWork(*checker, std::chrono::seconds(60)));
           TRAJLIB_ASSIGN_OR_RETURN(records::LibrarySummary lib, Summary(*checker, kGrowLibrary));
           // An unresolved call added 0 .. 1 + kGrowExtra.
           const uint64_t low = grown_expected + stream.grown,

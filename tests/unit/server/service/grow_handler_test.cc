@@ -2,8 +2,9 @@
 // workers under it (batch_workers.cc), called directly on a real SQLite store: a growth request
 // is one work item planned by a grow worker and answered from its outcome; a copy of it is
 // answered alike; a request whose dead server left its item running is planned again by the
-// next server and answered once; a request with no client id opens nothing; workers claim their
-// kind of work alone, and a halt stops what they hold and claims nothing more.
+// next server and answered once; refusals open nothing, a request of client 0 is planned under a
+// key of the server's own; workers claim their kind of work alone, and a halt stops what they hold
+// and claims nothing more.
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -188,15 +189,18 @@ TEST_F(GrowHandlerTest, AGrowthItsDeadServerLeftRunningIsPlannedByTheNextAndAnsw
 
 TEST_F(GrowHandlerTest, RefusalsOpenNoWork) {
   Start();
-  Answer no_client = Grow({0, 3});
-  EXPECT_EQ(no_client.status, trajlib_StatusInvalidArgument);
-  EXPECT_NE(no_client.error.find("client"), std::string::npos) << no_client.error;
   Sample<trajlib_GrowRequest> req(&trajlib_GrowRequest_desc);
   Sample<trajlib_GrowReply> rep(&trajlib_GrowReply_desc);
   Fill(req.get(), {0x73, 1}, 1);
   req->mode = 9;
   services_->grow().Handle(*req, rep.get());
   EXPECT_EQ(rep->status, trajlib_StatusInvalidArgument);
+  req->mode = trajlib_GrowFrom;
+  const std::vector<double> five = {0.1, 0.1, 0, 0, 0.1};
+  dds::AssignSequence(req->states, five.data(), static_cast<uint32_t>(five.size()));
+  services_->grow().Handle(*req, rep.get());
+  EXPECT_EQ(rep->status, trajlib_StatusInvalidArgument);
+  EXPECT_NE(std::string(dds::ViewString(rep->error)).find("5 numbers"), std::string::npos);
   dds::CopyString(req->library, "nope");
   req->mode = trajlib_GrowInitial;
   services_->grow().Handle(*req, rep.get());
@@ -205,6 +209,21 @@ TEST_F(GrowHandlerTest, RefusalsOpenNoWork) {
   ASSERT_TRUE(batches.ok());
   EXPECT_TRUE(batches->empty());
   EXPECT_EQ(Trajectories(), 0u);
+}
+
+TEST_F(GrowHandlerTest, AGrowthOfClientZeroIsPlannedUnderAKeyOfTheServersOwn) {
+  Start();
+  const Answer a = Grow({0, 3});
+  ASSERT_EQ(a.status, trajlib_StatusOk) << a.error;
+  EXPECT_GE(a.added, 1u);
+  auto batches = store_->ListWorkBatches();
+  ASSERT_TRUE(batches.ok());
+  ASSERT_EQ(batches->size(), 1u);
+  EXPECT_NE((*batches)[0].key.client, 0u);
+  // Its request names nothing to join: a second one is planned again.
+  const Answer b = Grow({0, 3});
+  ASSERT_EQ(b.status, trajlib_StatusOk) << b.error;
+  EXPECT_EQ(Trajectories(), uint64_t{a.added} + b.added);
 }
 
 // ---- the batch workers ------------------------------------------------------------------------
