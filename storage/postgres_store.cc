@@ -236,7 +236,7 @@ std::optional<StoreChange> ParsePayload(const std::string& payload, const std::s
   int kind = -1;
   std::from_chars(payload.data() + a + 1, payload.data() + b, from);
   std::from_chars(payload.data() + b + 1, payload.data() + c, kind);
-  if (from == origin || kind < 0 || kind > static_cast<int>(StoreChange::Kind::kAll)) {
+  if (from == origin || kind < 0 || kind > static_cast<int>(StoreChange::Kind::kWork)) {
     return std::nullopt;
   }
   return StoreChange{static_cast<StoreChange::Kind>(kind), payload.substr(c + 1)};

@@ -58,6 +58,8 @@ constexpr char kClaimItem[] =
 constexpr char kRenewItem[] =
     "UPDATE work_items SET lease_until_unix_ms = ?5 WHERE client = ?1 AND request = ?2 AND idx ="
     " ?3 AND owner = ?4 AND attempts = ?6 AND state = 1 RETURNING idx";
+constexpr char kSelectBatchKind[] =
+    "SELECT kind FROM work_batches WHERE client = ?1 AND request = ?2";
 constexpr char kSelectCancelled[] =
     "SELECT cancelled FROM work_batches WHERE client = ?1 AND request = ?2";
 constexpr char kFinishItem[] =
@@ -145,6 +147,8 @@ StatusOr<bool> SqlStore::OpenWorkBatch(const WorkBatch& batch) {
       BindKey(insert, batch.key).Bind(3, i).Bind(4, Checksum(empty)).BindBlob(5, empty);
       TRAJLIB_RETURN_IF_ERROR(StepDone(insert, "opening " + context));
     }
+    // The other servers' idle workers hear of it at the commit.
+    TRAJLIB_RETURN_IF_ERROR(session_->Notify({StoreChange::Kind::kWork, batch.kind}));
     return true;
   });
 }
@@ -212,6 +216,16 @@ StatusOr<bool> SqlStore::RenewWork(const WorkItem& claim, int64_t lease_ms) {
       TRAJLIB_ASSIGN_OR_RETURN(const bool renewed, renew.Step("renewing " + context));
       if (!renewed) return Status::FailedPrecondition(context + " is no longer running under it");
       TRAJLIB_RETURN_IF_ERROR(StepDone(renew, "renewing " + context));
+    }
+    if (lease_ms <= 0) {
+      // Handed on: the other servers' idle workers hear of it at the commit.
+      TRAJLIB_ASSIGN_OR_RETURN(Query kind, session_->Prepare(kSelectBatchKind));
+      BindKey(kind, claim.batch);
+      TRAJLIB_ASSIGN_OR_RETURN(const bool found, kind.Step("reading " + context));
+      if (found) {
+        TRAJLIB_RETURN_IF_ERROR(
+            session_->Notify({StoreChange::Kind::kWork, std::string(kind.Text(0))}));
+      }
     }
     TRAJLIB_ASSIGN_OR_RETURN(Query cancelled, session_->Prepare(kSelectCancelled));
     BindKey(cancelled, claim.batch);

@@ -100,6 +100,8 @@ struct StoreChange {
     kTerrain,        ///< the terrain `name` was stored or deleted
     kTransferBasis,  ///< the transfer basis `name` was stored
     kAll,            ///< changes may have been missed (the watch lost its connection): reread all
+    kWork,           ///< shared work of kind `name` waits to be claimed: a batch was opened, or
+                     ///< an item handed on (its lease ended by its holder)
   };
   Kind kind = Kind::kAll;
   std::string name;  ///< empty for kAll

@@ -30,8 +30,10 @@
 
 namespace trajlib::service {
 
-// How often the idle batch workers of a server on a shared store look for other servers' work.
-constexpr std::chrono::milliseconds kSharedWorkPoll{250};
+// How often the idle workers of a server on a shared store look for other servers' work besides
+// being woken by the store's watch (StoreChange::kWork: work opened or handed on elsewhere): for
+// an item whose server died, claimable once its lease has run out.
+constexpr std::chrono::milliseconds kSharedWorkPoll{1000};
 
 // Keeps a router's servers those of the domain's shared servers that serve now (announced, not
 // listening, their process alive): refreshed on every announcement and every 50 ms, so that a

@@ -96,9 +96,16 @@ void Services::ApplyStoreChange(const storage::StoreChange& change) {
     case Kind::kTransferBasis:
       transfer_->BasisChanged();
       return;
+    case Kind::kWork:
+      // Another server opened work or handed an item on: idle workers claim it now rather than
+      // at their next look (after LoadAll: this runs under the lock LoadAll holds).
+      if (change.name == kGrowWorkKind) grow_->WakeWork();
+      if (change.name == kBatchWorkKind) transfer_->WakeBatchWork();
+      return;
     case Kind::kAll: {
       spdlog::warn("changes of other servers may have been missed: reloading every library");
       transfer_->BasisChanged();
+      WakeWork();
       StatusOr<std::vector<records::LibrarySummary>> list = store.ListLibraries();
       if (!list.ok()) {
         spdlog::error("listing the libraries of {} failed: {}", store.Describe(),

@@ -76,8 +76,9 @@ class Services {
 
   /// Brings memory up to a change another server committed to the shared store
   /// (storage::Store::Watch's callback): a library reloaded, or dropped when it is gone; a
-  /// terrain's planners and gap caches dropped; kAll: every library reloaded (and those gone
-  /// dropped) and every terrain's caches dropped. Takes LibraryState::mutations(), so it is
+  /// terrain's planners and gap caches dropped; kWork: the idle workers of that kind woken;
+  /// kAll: every library reloaded (and those gone dropped), every terrain's caches dropped and
+  /// the idle workers woken. Takes LibraryState::mutations(), so it is
   /// ordered with this server's own mutations. Failures are logged; the old copy serves on.
   void ApplyStoreChange(const storage::StoreChange& change);
   /// Ends every plan in progress and every later one at once (LibraryState::StopPlanning;

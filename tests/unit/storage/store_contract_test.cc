@@ -1417,12 +1417,24 @@ TEST_P(StoreContractTest, AWatchHearsOfEveryChangeCommittedThroughAnotherStoreOb
   ASSERT_TRUE(other->PutTerrain(TestTerrain("rocks"), false).ok());
   ASSERT_TRUE(other->PutTransferBasis(SmallBasis("default")).ok());
   ASSERT_TRUE(other->DeleteLibrary("maze").ok());
+  // Work opened, claimed (not told), handed on (told), opened again (nothing changes: not told).
+  WorkBatch work;
+  work.key = {0x61, 1};
+  work.kind = "grow";
+  work.items = 1;
+  work.owner = "other";
+  ASSERT_TRUE(other->OpenWorkBatch(work).ok());
+  auto claim = other->ClaimWork("other", 60'000);
+  ASSERT_TRUE(claim.ok() && claim->has_value());
+  ASSERT_TRUE(other->RenewWork(**claim, 60'000).ok());
+  ASSERT_TRUE(other->RenewWork(**claim, 0).ok());
+  ASSERT_TRUE(other->OpenWorkBatch(work).ok());
   using Kind = StoreChange::Kind;
-  const std::vector<std::pair<Kind, std::string>> want = {{Kind::kLibrary, "maze"},
-                                                          {Kind::kLibrary, "maze"},
-                                                          {Kind::kTerrain, "rocks"},
-                                                          {Kind::kTransferBasis, "default"},
-                                                          {Kind::kLibrary, "maze"}};
+  const std::vector<std::pair<Kind, std::string>> want = {
+      {Kind::kLibrary, "maze"},  {Kind::kLibrary, "maze"},
+      {Kind::kTerrain, "rocks"}, {Kind::kTransferBasis, "default"},
+      {Kind::kLibrary, "maze"},  {Kind::kWork, "grow"},
+      {Kind::kWork, "grow"}};
   std::unique_lock<std::mutex> lock(mu);
   ASSERT_TRUE(
       cv.wait_for(lock, std::chrono::seconds(5), [&] { return heard.size() >= want.size(); }))
