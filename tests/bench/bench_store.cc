@@ -1,6 +1,8 @@
 // bench-store: the two Store backends on the same work, side by side in one run: the latency of a
-// durable commit (an add of one trajectory, journaled as the server journals it; trial feedback),
-// and the import and load of a large maze library (a server's start). SQLite on a file in a
+// durable commit (an add of one trajectory, journaled as the server journals it; trial feedback;
+// the same add as a growth request's shared work: the item opened, claimed, read by the waiting
+// request, finished in the add's transaction and read again), and the import and load of a large
+// maze library (a server's start). SQLite on a file in a
 // temporary folder; PostgreSQL in a schema of its own in --postgresql URL's database, or in a
 // throw-away cluster (deploy/pg-scratch) when none is given. Rounds alternate the backends
 // (A B, B A, ...) so that a change in the machine's load meets both.
@@ -14,6 +16,7 @@
 #include <cstdlib>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <random>
 #include <string>
 #include <vector>
@@ -45,6 +48,7 @@ struct Side {
   std::string store;
   std::vector<uint32_t> add_ns;       // journaled add of one trajectory
   std::vector<uint32_t> feedback_ns;  // RecordFeedback of 5 segment changes
+  std::vector<uint32_t> work_ns;      // the add as a growth's work item (WorkAdd)
   std::vector<double> import_s;       // ImportLibrary (replace) of the large library
   std::vector<double> load_s;         // LoadLibrary of it
 };
@@ -102,6 +106,39 @@ void Round(Store& store, const records::LibraryFile& big, const Options& o, uint
             "add");
     }));
   }
+  // The same add as a growth request's shared work (server/service/grow_handler.cc): its item
+  // opened, claimed by a grow worker, read by the waiting request, finished in the add's
+  // transaction, and read again by the request, which answers from it.
+  for (int i = 0; i < o.commits; ++i) {
+    const RequestKey key{0x5eed, ++*request};
+    side->work_ns.push_back(TimeNs([&] {
+      storage::WorkBatch batch;
+      batch.key = key;
+      batch.kind = "grow";
+      batch.owner = "bench";
+      batch.items = 1;
+      batch.spec = "a growth request's fields";
+      Check(store.OpenWorkBatch(batch).status(), "open work");
+      StatusOr<std::optional<storage::WorkItem>> claim =
+          store.ClaimWork("bench", 10'000, {}, "grow");
+      Check(claim.status(), "claim work");
+      if (!claim->has_value()) Check(Status::Internal("nothing to claim"), "claim work");
+      Check(store.ListWork(key).status(), "list work");
+      Check(store.Journaled(
+                key,
+                [&]() -> StatusOr<records::MutationAnswer> {
+                  std::vector<records::Trajectory> ts = {RandomMazeTrajectory(rng, 0, 10)};
+                  TRAJLIB_ASSIGN_OR_RETURN(const uint64_t v, store.AddTrajectories("small", &ts));
+                  records::MutationAnswer a;
+                  a.set_version(v);
+                  TRAJLIB_RETURN_IF_ERROR(store.FinishWork(**claim, storage::WorkItem::State::kDone,
+                                                           a.SerializeAsString()));
+                  return a;
+                }),
+            "add as work");
+      Check(store.ListWork(key).status(), "list work");
+    }));
+  }
   for (int i = 0; i < o.commits; ++i) {
     std::vector<storage::SegmentChange> changes;
     for (uint32_t k = 0; k < 5; ++k) changes.push_back({1, k, 0.9, 0.0});
@@ -113,13 +150,17 @@ void Round(Store& store, const records::LibraryFile& big, const Options& o, uint
 json Summary(const Side& s) {
   std::vector<uint32_t> add = s.add_ns;
   std::vector<uint32_t> feedback = s.feedback_ns;
+  std::vector<uint32_t> work = s.work_ns;
   const LatencySummary a = Summarise(&add);
   const LatencySummary f = Summarise(&feedback);
+  const LatencySummary w = Summarise(&work);
   return {{"backend", s.name},
           {"store", s.store},
           {"add_ms", {{"p50", a.p50_ns / 1e6}, {"p99", a.p99_ns / 1e6}, {"mean", a.mean_ns / 1e6}}},
           {"feedback_ms",
            {{"p50", f.p50_ns / 1e6}, {"p99", f.p99_ns / 1e6}, {"mean", f.mean_ns / 1e6}}},
+          {"add_as_work_ms",
+           {{"p50", w.p50_ns / 1e6}, {"p99", w.p99_ns / 1e6}, {"mean", w.mean_ns / 1e6}}},
           {"import_s_median", Median(s.import_s)},
           {"load_s_median", Median(s.load_s)},
           {"commits", a.count},
@@ -198,12 +239,13 @@ int Main(int argc, char** argv) {
   std::printf("bench-store on %s (%u cores), seed %llu: %zu-pair library, %d commits x %d rounds\n",
               m.cpu.c_str(), m.nproc, static_cast<unsigned long long>(o.seed), o.pairs, o.commits,
               o.rounds);
-  std::printf("%-11s %22s %22s %10s %10s\n", "backend", "journaled add p50/p99", "feedback p50/p99",
-              "import", "load");
+  std::printf("%-11s %22s %22s %22s %10s %10s\n", "backend", "journaled add p50/p99",
+              "add as work p50/p99", "feedback p50/p99", "import", "load");
   for (const json& s : out["backends"]) {
-    std::printf("%-11s %9.2f / %7.2f ms %9.2f / %7.2f ms %8.2f s %8.3f s\n",
+    std::printf("%-11s %9.2f / %7.2f ms %9.2f / %7.2f ms %9.2f / %7.2f ms %8.2f s %8.3f s\n",
                 s["backend"].get<std::string>().c_str(), s["add_ms"]["p50"].get<double>(),
-                s["add_ms"]["p99"].get<double>(), s["feedback_ms"]["p50"].get<double>(),
+                s["add_ms"]["p99"].get<double>(), s["add_as_work_ms"]["p50"].get<double>(),
+                s["add_as_work_ms"]["p99"].get<double>(), s["feedback_ms"]["p50"].get<double>(),
                 s["feedback_ms"]["p99"].get<double>(), s["import_s_median"].get<double>(),
                 s["load_s_median"].get<double>());
   }
