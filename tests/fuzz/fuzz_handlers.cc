@@ -4,11 +4,12 @@
 // at most its bound and NUL-terminated, every sequence within its bound (the DDS type's bounds,
 // idl/trajlib.idl). Each field is read off the input in order (FuzzInput); payloads take the
 // rest of it. The handlers run on one store in a temporary directory (in /dev/shm when there is
-// one) that holds a maze library `maze`, a terrain `flat` and a dog step library `steps` on
-// it and the default transfer basis; after a request that may have changed the store was answered
-// OK, the store is put back as it was (a copy of the fixture's file), so that every input starts
-// from the same state. Plans are kept short (5 ms per plan; a request's longer limit is cut to
-// that), so that each input is answered quickly; the planners' code paths are the same.
+// one) that holds a maze library `maze`, a maze library `board` with a small layout (for
+// growth), a terrain `flat` and a dog step library `steps` on it and the default transfer basis;
+// after a request that may have changed the store was answered OK, the store is put back as it was
+// (a copy of the fixture's file), so that every input starts from the same state. Plans are kept
+// short (5 ms per plan; a request's longer limit is cut to that), so that each input is answered
+// quickly; the planners' code paths are the same.
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
@@ -37,6 +38,14 @@ namespace fs = std::filesystem;
 using dds::Sample;
 
 constexpr double kPlanTimeS = 0.005;
+// A whole growth request's limit: a few plans (a request may ask for 1,001).
+constexpr double kGrowthTimeS = 0.02;
+
+// A small maze layout: a board with one wall and one hole, for growth requests to plan in.
+constexpr char kBoardJson[] = R"({"name": "fuzz-board", "units": "m",
+  "board": {"width": 0.2, "height": 0.15}, "ball_radius": 0.00635, "wall_radius": 0.0025,
+  "walls": [[0.05, 0.075, 0.15, 0.075]], "holes": [[0.15, 0.11, 0.0075]],
+  "start": [0.02, 0.13], "goal": {"center": [0.18, 0.02], "radius": 0.008}})";
 
 // A plan's time limit as the request gives it, cut to kPlanTimeS when finite and longer (a
 // non-finite or negative limit goes through as it came, for the handler to refuse).
@@ -70,6 +79,9 @@ class World {
     fs::remove_all(dir_, ec);
     fs::create_directories(dir_);
     options_.footstep.default_footstep_time_s = kPlanTimeS;
+    options_.grow.default_plan_time_s = kPlanTimeS;
+    options_.grow.max_growth_request_s = kGrowthTimeS;
+    options_.grow.workers = 1;
     options_.transfer.gap_time_s = kPlanTimeS;
     options_.transfer.gap_threads = 1;
     options_.transfer.basis_spacing = 0.1;  // the fixture's basis: fewer training features
@@ -136,6 +148,18 @@ class World {
       AssignBytes(req->payload, file.SerializeAsString());
       services_->library().Handle(*req, rep.get());
       Check(rep->status, rep->error, "the fixture's maze library");
+    }
+    {
+      Sample<trajlib_LibraryRequest> req(&trajlib_LibraryRequest_desc);
+      Sample<trajlib_LibraryReply> rep(&trajlib_LibraryReply_desc);
+      req->op = trajlib_LibraryCreate;
+      dds::CopyString(req->name, "board");
+      req->robot = trajlib_RobotMaze;
+      records::Library layout;
+      layout.set_environment(kBoardJson);
+      AssignBytes(req->payload, layout.SerializeAsString());
+      services_->library().Handle(*req, rep.get());
+      Check(rep->status, rep->error, "the fixture's board library");
     }
     {  // 1.2 m x 0.6 m of flat ground at 1 cm.
       Sample<trajlib_TerrainRequest> req(&trajlib_TerrainRequest_desc);
@@ -240,6 +264,23 @@ bool Feedback(World& w, FuzzInput& in) {
   return rep->status == trajlib_StatusOk;
 }
 
+bool Grow(World& w, FuzzInput& in) {
+  Sample<trajlib_GrowRequest> req(&trajlib_GrowRequest_desc);
+  Sample<trajlib_GrowReply> rep(&trajlib_GrowReply_desc);
+  req->client_id = in.U64();
+  req->request_id = in.U64();
+  dds::CopyString(req->library, in.String(64));
+  req->mode = static_cast<int8_t>(in.Byte());
+  AssignValues(req->states, in.Doubles(64));
+  req->extra = in.U32();
+  req->seed = in.U64();
+  req->time_limit_s = ShortLimit(in.Double());
+  req->model_update = in.Bool();
+  w.services().grow().Handle(*req, rep.get());
+  // Its work item stays in the store whatever the answer: put the store back either way.
+  return true;
+}
+
 bool Footstep(World& w, FuzzInput& in) {
   Sample<trajlib_FootstepRequest> req(&trajlib_FootstepRequest_desc);
   Sample<trajlib_FootstepReply> rep(&trajlib_FootstepReply_desc);
@@ -314,7 +355,14 @@ int FuzzHandlers(const uint8_t* data, size_t size) {
   } cleanup;
   FuzzInput in(data, size);
   bool changed = false;
-  switch (in.Byte() % 8) {
+  // Bytes 0..247 pick the services as before the grow service joined (the corpus keeps its
+  // meaning), 248..255 the grow service.
+  const uint8_t service = in.Byte();
+  if (service >= 248) {
+    if (Grow(*world, in)) world->Reset();
+    return 0;
+  }
+  switch (service % 8) {
     case 0:
       changed = Policy(*world, in);
       break;
