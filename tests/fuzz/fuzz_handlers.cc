@@ -277,8 +277,9 @@ bool Grow(World& w, FuzzInput& in) {
   req->time_limit_s = ShortLimit(in.Double());
   req->model_update = in.Bool();
   w.services().grow().Handle(*req, rep.get());
-  // Its work item stays in the store whatever the answer: put the store back either way.
-  return true;
+  // A refusal opens nothing; a growth that failed while planned leaves its finished work item,
+  // as on a server (a later input with the same ids is answered from it).
+  return rep->status == trajlib_StatusOk;
 }
 
 bool Footstep(World& w, FuzzInput& in) {
