@@ -179,7 +179,10 @@ PlanResult AStarPlanner::Plan(const MazeState& from, const PlannerLimits& limits
 
   auto bin = [&](const MazeState& s) {
     const auto q = [](double v, double r) {
-      return static_cast<uint64_t>(static_cast<int64_t>(std::floor(v / r)) & 0xffff);
+      // Clamped before the conversion: a state of absurd speed (finite, as a request may give it)
+      // must not overflow int64 (undefined); such bins wrap like any other.
+      const double cell = std::clamp(std::floor(v / r), -0x1p62, 0x1p62);
+      return static_cast<uint64_t>(static_cast<int64_t>(cell) & 0xffff);
     };
     return q(s.position.x(), params_.position_bin) | q(s.position.y(), params_.position_bin) << 16 |
            q(s.velocity.x(), params_.velocity_bin) << 32 |

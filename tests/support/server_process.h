@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -69,13 +70,24 @@ struct ProgramRun {
   std::string err;
 };
 
-/// Runs `BinDir()/program args` through the shell, its output captured in files under `dir`.
+/// How long a program RunProgram runs may take before it is killed (coreutils `timeout`): a hung
+/// program fails its test naming itself instead of running into ctest's limit unnamed.
+inline constexpr int kProgramLimitS = 240;
+
+/// Runs `BinDir()/program args` through the shell, its output captured in files under `dir`. A
+/// program still running after kProgramLimitS is killed: code 124 (or 137), and `err` says so.
 inline ProgramRun RunProgram(const std::string& dir, const std::string& program,
                              const std::string& args) {
   const std::string out = dir + "/" + program + ".out", err = dir + "/" + program + ".err";
-  const std::string cmd = BinDir() + "/" + program + " " + args + " >" + out + " 2>" + err;
+  const std::string cmd = "timeout -k 10 " + std::to_string(kProgramLimitS) + " " + BinDir() + "/" +
+                          program + " " + args + " >" + out + " 2>" + err;
   const int status = std::system(cmd.c_str());
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, Slurp(out), Slurp(err)};
+  ProgramRun run{WIFEXITED(status) ? WEXITSTATUS(status) : -1, Slurp(out), Slurp(err)};
+  if (run.code == 124 || run.code == 137) {
+    run.err += "\n[test support] " + program + " " + args + ": still running after " +
+               std::to_string(kProgramLimitS) + " s; killed\n";
+  }
+  return run;
 }
 
 /// A trajlib-server child process. Stop() sends a signal and returns the exit code.
@@ -109,14 +121,30 @@ class ServerProcess {
   void Signal(int sig) {
     if (pid_ > 0) kill(pid_, sig);
   }
-  /// Waits for the process to end; returns its exit status as Stop does.
+  /// Waits for the process to end; returns its exit status as Stop does. One that has not ended
+  /// kStopLimitS after the call is killed (SIGKILL; 137), saying so on stderr: a server that
+  /// hangs at its stop fails the test naming it instead of running into ctest's limit.
   int Wait() {
     if (pid_ <= 0) return -1;
     int status = 0;
-    waitpid(pid_, &status, 0);
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(kStopLimitS);
+    while (waitpid(pid_, &status, WNOHANG) == 0) {
+      if (std::chrono::steady_clock::now() >= deadline) {
+        std::fprintf(stderr,
+                     "[test support] trajlib-server (pid %d, log %s) still running %d s "
+                     "after it was told to stop; killed\n",
+                     static_cast<int>(pid_), log_.c_str(), kStopLimitS);
+        kill(pid_, SIGKILL);
+        waitpid(pid_, &status, 0);
+        break;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
     pid_ = -1;
     return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
   }
+  /// How long Wait waits for the process (s).
+  static constexpr int kStopLimitS = 120;
 
   bool running() const { return pid_ > 0 && waitpid(pid_, nullptr, WNOHANG) == 0; }
   /// The process id while it runs (-1 before Start and after Stop or Wait).

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <memory>
@@ -68,6 +69,23 @@ TEST(AStarPlannerTest, PlansReachTheGoalWithAndWithoutTheMultiplier) {
     for (const PlannedStep& s : plan.steps) max_y = std::max(max_y, s.state.position.y());
     EXPECT_GT(max_y, 0.08);
   }
+}
+
+// A growth request may plan from any finite state: one of absurd speed (a fuzzer's, 3.6e281 m/s)
+// ends with a status, its search bins clamped (the fixed crash fuzz-handlers found is in
+// tests/fuzz/crashes-fixed/handlers and runs under UBSan in the fuzz build).
+TEST(AStarPlannerTest, AStartOfAbsurdSpeedEndsWithAStatus) {
+  const Layout layout = SmallMaze();
+  const MazeSimulator sim(layout, SimParams{});
+  const CSpaceGrid grid = CSpaceGrid::Create(layout).value();
+  const std::unique_ptr<AStarPlanner> planner = MakePlanner(&sim, &grid, AStarParams{});
+  ASSERT_NE(planner, nullptr);
+  MazeState fast = AtRest(layout.start);
+  fast.velocity = Eigen::Vector2d(3.6e281, -1e300);
+  PlannerLimits limits;
+  limits.time = std::chrono::milliseconds(200);
+  const PlanResult plan = planner->Plan(fast, limits);
+  EXPECT_NE(plan.status, PlannerStatus::kExactSolution) << plan.message;
 }
 
 TEST(AStarPlannerTest, ActionsAreTheTwentyFiveOfTheThesis) {
