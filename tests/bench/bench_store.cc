@@ -75,6 +75,24 @@ void Check(const Status& s, const std::string& what) {
   }
 }
 
+// One trajectory of 10 pairs added to "small" as the server adds it, journaled as `key` with
+// its answer; when `claim` is set, its work item finished with the answer in the same
+// transaction (a growth request's end).
+Status JournaledAdd(Store& store, RequestKey key, std::mt19937_64& rng,
+                    const storage::WorkItem* claim) {
+  return store.Journaled(key, [&]() -> StatusOr<records::MutationAnswer> {
+    std::vector<records::Trajectory> ts = {RandomMazeTrajectory(rng, 0, 10)};
+    TRAJLIB_ASSIGN_OR_RETURN(const uint64_t v, store.AddTrajectories("small", &ts));
+    records::MutationAnswer a;
+    a.set_version(v);
+    if (claim != nullptr) {
+      TRAJLIB_RETURN_IF_ERROR(
+          store.FinishWork(*claim, storage::WorkItem::State::kDone, a.SerializeAsString()));
+    }
+    return a;
+  });
+}
+
 void Round(Store& store, const records::LibraryFile& big, const Options& o, uint64_t* request,
            Side* side) {
   // A server's start: the large library imported (replacing the last round's), then loaded.
@@ -93,18 +111,7 @@ void Round(Store& store, const records::LibraryFile& big, const Options& o, uint
   std::mt19937_64 rng(o.seed);
   for (int i = 0; i < o.commits; ++i) {
     const RequestKey key{0x5eed, ++*request};
-    side->add_ns.push_back(TimeNs([&] {
-      Check(store.Journaled(
-                key,
-                [&]() -> StatusOr<records::MutationAnswer> {
-                  std::vector<records::Trajectory> ts = {RandomMazeTrajectory(rng, 0, 10)};
-                  TRAJLIB_ASSIGN_OR_RETURN(const uint64_t v, store.AddTrajectories("small", &ts));
-                  records::MutationAnswer a;
-                  a.set_version(v);
-                  return a;
-                }),
-            "add");
-    }));
+    side->add_ns.push_back(TimeNs([&] { Check(JournaledAdd(store, key, rng, nullptr), "add"); }));
   }
   // The same add as a growth request's shared work (server/service/grow_handler.cc): its item
   // opened, claimed by a grow worker, read by the waiting request, finished in the add's
@@ -124,18 +131,7 @@ void Round(Store& store, const records::LibraryFile& big, const Options& o, uint
       Check(claim.status(), "claim work");
       if (!claim->has_value()) Check(Status::Internal("nothing to claim"), "claim work");
       Check(store.ListWork(key).status(), "list work");
-      Check(store.Journaled(
-                key,
-                [&]() -> StatusOr<records::MutationAnswer> {
-                  std::vector<records::Trajectory> ts = {RandomMazeTrajectory(rng, 0, 10)};
-                  TRAJLIB_ASSIGN_OR_RETURN(const uint64_t v, store.AddTrajectories("small", &ts));
-                  records::MutationAnswer a;
-                  a.set_version(v);
-                  TRAJLIB_RETURN_IF_ERROR(store.FinishWork(**claim, storage::WorkItem::State::kDone,
-                                                           a.SerializeAsString()));
-                  return a;
-                }),
-            "add as work");
+      Check(JournaledAdd(store, key, rng, &**claim), "add as work");
       Check(store.ListWork(key).status(), "list work");
     }));
   }

@@ -10,9 +10,7 @@
 #include <cinttypes>
 #include <cstdio>
 #include <cstdlib>
-#include <fstream>
 #include <functional>
-#include <iterator>
 #include <memory>
 #include <set>
 #include <string>
@@ -22,9 +20,9 @@
 #include "clients/common/client.h"
 #include "drivers/dog/terrain_record.h"
 #include "tests/bench/pg_scratch.h"
-#include "tests/support/dds_env.h"
 #include "tests/support/dog_behaviours.h"
 #include "tests/support/dog_terrains.h"
+#include "tests/support/maze_libraries.h"
 #include "tests/support/server_process.h"
 
 namespace trajlib {
@@ -507,12 +505,7 @@ TEST_F(PostgresServerTest, SharedServersSplitABatchAndTakeOverADeadServersTerrai
 // copy of the request reaches the other server, whose worker has taken the request over after its
 // lease, and is answered once, the trajectories added once.
 TEST_F(PostgresServerTest, AGrowthWhoseServerWasKilledIsPlannedByAnotherAndAnsweredOnce) {
-  std::ifstream f(testing::SourceDir() + "/drivers/maze/data/brio-8-holes.json");
-  records::Library lib;
-  lib.set_name("grown");
-  lib.set_robot(records::ROBOT_MAZE);
-  lib.set_environment(std::string((std::istreambuf_iterator<char>(f)), {}));
-  ASSERT_TRUE(client_->CreateLibrary(lib).ok());
+  ASSERT_TRUE(client_->CreateLibrary(testing::Brio8HolesLibrary("grown")).ok());
   client_.reset();
   ASSERT_EQ(server_->Stop(SIGTERM), 0);
   // Each growth plans for 3 s at most and adds what it planned.

@@ -20,6 +20,7 @@
 #include "idl/dds/qos.h"
 #include "idl/dds/rpc_client.h"
 #include "idl/dds/services.h"
+#include "tests/support/maze_libraries.h"
 #include "tests/support/server_process.h"
 
 namespace trajlib {
@@ -495,12 +496,7 @@ TEST_F(ServerTest, ASecondServerOnTheSameStoreRefusesToStart) {
 }
 
 TEST_F(ServerTest, SigtermEndsALongGrowthRequestAtOnce) {
-  std::ifstream f(testing::SourceDir() + "/drivers/maze/data/brio-8-holes.json");
-  records::Library lib;
-  lib.set_name("long");
-  lib.set_robot(records::ROBOT_MAZE);
-  lib.set_environment(std::string((std::istreambuf_iterator<char>(f)), {}));
-  ASSERT_TRUE(client_->CreateLibrary(lib).ok());
+  ASSERT_TRUE(client_->CreateLibrary(testing::Brio8HolesLibrary("long")).ok());
   ClientOptions opts;
   opts.domain = domain_;
   opts.call_timeout = std::chrono::seconds(120);
@@ -529,12 +525,7 @@ TEST_F(ServerTest, SigtermEndsALongGrowthRequestAtOnce) {
 // predecessor's) and answers the client's next copy of the request; the trajectories are added
 // once.
 TEST_F(ServerTest, AGrowthWhoseServerWasKilledIsAnsweredByTheRestartedServer) {
-  std::ifstream f(testing::SourceDir() + "/drivers/maze/data/brio-8-holes.json");
-  records::Library lib;
-  lib.set_name("long");
-  lib.set_robot(records::ROBOT_MAZE);
-  lib.set_environment(std::string((std::istreambuf_iterator<char>(f)), {}));
-  ASSERT_TRUE(client_->CreateLibrary(lib).ok());
+  ASSERT_TRUE(client_->CreateLibrary(testing::Brio8HolesLibrary("long")).ok());
   client_.reset();
   ASSERT_EQ(server_->Stop(SIGTERM), 0);
   // Each growth plans for 2 s at most and adds what it planned.

@@ -9,8 +9,6 @@
 
 #include <atomic>
 #include <chrono>
-#include <fstream>
-#include <iterator>
 #include <memory>
 #include <string>
 #include <thread>
@@ -21,7 +19,7 @@
 #include "server/service/services.h"
 #include "storage/clock.h"
 #include "storage/sqlite_store.h"
-#include "tests/support/dds_env.h"
+#include "tests/support/maze_libraries.h"
 #include "tests/support/server_process.h"
 
 namespace trajlib::service {
@@ -36,13 +34,9 @@ class GrowHandlerTest : public ::testing::Test {
     auto s = storage::OpenSqliteStore(dir_.path() + "/store.db");
     ASSERT_TRUE(s.ok()) << s.status().ToString();
     store_ = std::move(s).value();
-    std::ifstream f(testing::SourceDir() + "/drivers/maze/data/brio-8-holes.json");
-    records::Library lib;
-    lib.set_name("maze");
-    lib.set_robot(records::ROBOT_MAZE);
+    records::Library lib = testing::Brio8HolesLibrary("maze");
     lib.set_state_dim(4);
     lib.set_action_dim(2);
-    lib.set_environment(std::string((std::istreambuf_iterator<char>(f)), {}));
     lib.set_environment_id("brio-8-holes");
     ASSERT_TRUE(store_->CreateLibrary(lib).ok());
   }
