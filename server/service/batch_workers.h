@@ -43,6 +43,15 @@ struct BatchWorkerOptions {
   const std::atomic<bool>* stopping = nullptr;
 };
 
+/// Whether a claim at `now_unix_ms` could take `item` (Store::ClaimWork's rule, its batch not
+/// cancelled): pending, or running with its lease run out (its server died). A request waiting
+/// for its work wakes the idle workers when one is.
+inline bool Claimable(const storage::WorkItem& item, int64_t now_unix_ms) {
+  return item.state == storage::WorkItem::State::kPending ||
+         (item.state == storage::WorkItem::State::kRunning &&
+          item.lease_until_unix_ms < now_unix_ms);
+}
+
 /// One claimed item while its worker does it.
 struct HeldWork {
   storage::WorkItem item;  ///< the claim (Store::RenewWork, FinishWork take it)

@@ -211,9 +211,7 @@ Status GrowHandler::Request(const trajlib_GrowRequest& req, trajlib_GrowReply* r
       item = std::move(listed->front());
       if (item.state >= State::kDone) break;
       // Pending, or its lease run out (its server died): idle workers look again.
-      if (item.state == State::kPending || item.lease_until_unix_ms < storage::NowUnixMs()) {
-        workers_->Wake();
-      }
+      if (Claimable(item, storage::NowUnixMs())) workers_->Wake();
     } else if (!listed.ok()) {
       const StatusCode c = listed.status().code();
       if (c == StatusCode::kNotFound || c == StatusCode::kDataLoss) return listed.status();

@@ -216,10 +216,7 @@ Status TransferHandler::Batch(const trajlib_TransferRequest& req, trajlib_Transf
     const int64_t now = storage::NowUnixMs();
     for (const storage::WorkItem& item : items) {
       if (item.state >= storage::WorkItem::State::kDone) ++finished;
-      if (item.state == storage::WorkItem::State::kPending ||
-          (item.state == storage::WorkItem::State::kRunning && item.lease_until_unix_ms < now)) {
-        claimable = true;
-      }
+      claimable = claimable || Claimable(item, now);
       records::TransferBatchRow row;
       if (item.state == storage::WorkItem::State::kDone && row.ParseFromString(item.result)) {
         matched += row.matches();
