@@ -41,10 +41,13 @@ int ImportFile(const uint8_t* data, size_t size, const char* extension) {
     out.write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(size));
     if (!out) return 0;
   }
-  // The import's defaults but for the grid: at most 2^20 nodes (8 MB of heights), so that an
-  // input's execution stays quick; the refusal beyond it is the same code path.
+  // The import's defaults but for the grid: at most 2^12 nodes (64 × 64). The time of
+  // an input is the grid's (hole filling visits every node), and no code path depends on the
+  // grid being larger: at 2^20 nodes a few far-apart points made an input take milliseconds
+  // (600 executions/s) and 10 M executions would take five hours. The refusal beyond the bound
+  // is the same code path as the import's.
   dog::RasterOptions options;
-  options.max_nodes = 1 << 20;
+  options.max_nodes = 1 << 12;
   (void)dog::ImportPointCloud(path, options);
   return 0;
 }

@@ -4,6 +4,8 @@
 # May depend on: trajlib_dog, trajlib_records; PCL and nlohmann_json privately (only in the .cc
 # files). No DDS, no SQLite, no MuJoCo.
 add_library(trajlib_dog_io STATIC
+  point_cloud_headers.cc
+  point_cloud_headers.h
   point_cloud_io.cc
   point_cloud_io.h
   run_trace.cc

@@ -24,6 +24,8 @@
 #include <string>
 #include <utility>
 
+#include "drivers/dog/io/point_cloud_headers.h"
+
 namespace trajlib::dog {
 
 namespace {
@@ -164,103 +166,6 @@ std::size_t FillHoles(int nx, int ny, std::vector<double>* h, std::vector<char>*
   return filled;
 }
 
-// PCL 1.13's PCDReader::read crashes on some malformed files (an empty file, garbage, a header
-// with no points), so the header is checked here first: known keywords only, FIELDS / SIZE /
-// TYPE / COUNT consistent, a DATA line, at least one point, and for binary data a file long
-// enough to hold the points. Returns the problem, or "" when PCL may read the file.
-std::string CheckPcdHeader(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  std::string line;
-  std::size_t fields = 0, sizes = 0, types = 0, counts = 0;
-  long long width = -1, height = 1, points = -1;
-  std::size_t point_bytes = 0;
-  std::string data;
-  int line_no = 0;
-  std::streamoff header_end = 0;
-  auto words = [](const std::string& l) {
-    std::vector<std::string> w;
-    std::size_t i = 0;
-    while (i < l.size()) {
-      while (i < l.size() && std::isspace(static_cast<unsigned char>(l[i]))) ++i;
-      std::size_t j = i;
-      while (j < l.size() && !std::isspace(static_cast<unsigned char>(l[j]))) ++j;
-      if (j > i) w.push_back(l.substr(i, j - i));
-      i = j;
-    }
-    return w;
-  };
-  auto number = [](const std::string& w, long long* out) {
-    try {
-      std::size_t used = 0;
-      *out = std::stoll(w, &used);
-      return used == w.size() && *out >= 0;
-    } catch (...) {
-      return false;
-    }
-  };
-  std::vector<long long> size_values, count_values;
-  while (data.empty() && std::getline(f, line)) {
-    ++line_no;
-    if (line_no > 100) return "not a PCD file (no DATA line in its first 100 lines)";
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    const auto w = words(line);
-    if (w.empty() || w[0][0] == '#') continue;
-    const std::string& key = w[0];
-    const std::size_t n = w.size() - 1;
-    if (key == "VERSION" || key == "VIEWPOINT") continue;
-    if (key == "FIELDS") {
-      fields = n;
-    } else if (key == "SIZE" || key == "COUNT") {
-      auto& values = key == "SIZE" ? size_values : count_values;
-      for (std::size_t i = 1; i < w.size(); ++i) {
-        long long v = 0;
-        if (!number(w[i], &v)) return "not a PCD file (bad " + key + " line)";
-        values.push_back(v);
-      }
-      (key == "SIZE" ? sizes : counts) = n;
-    } else if (key == "TYPE") {
-      types = n;
-    } else if (key == "WIDTH" || key == "HEIGHT" || key == "POINTS") {
-      long long v = 0;
-      if (n != 1 || !number(w[1], &v)) return "not a PCD file (bad " + key + " line)";
-      (key == "WIDTH" ? width : key == "HEIGHT" ? height : points) = v;
-    } else if (key == "DATA") {
-      if (n != 1) return "not a PCD file (bad DATA line)";
-      data = w[1];
-      header_end = f.tellg();
-    } else {
-      std::string what("not a PCD file (line ");
-      what.append(std::to_string(line_no)).append(" is not a PCD header line)");
-      return what;
-    }
-  }
-  if (data.empty()) return "not a PCD file (no DATA line)";
-  if (data != "ascii" && data != "binary" && data != "binary_compressed") {
-    return "not a PCD file (unknown DATA kind '" + data + "')";
-  }
-  if (fields == 0 || sizes != fields || types != fields || (counts != 0 && counts != fields)) {
-    return "not a PCD file (FIELDS, SIZE, TYPE and COUNT disagree)";
-  }
-  if (width < 0) return "not a PCD file (no WIDTH)";
-  if (points < 0) points = width * height;
-  if (points != width * height) return "not a PCD file (POINTS is not WIDTH x HEIGHT)";
-  if (points == 0) return "the cloud has no points";
-  for (std::size_t i = 0; i < fields; ++i) {
-    point_bytes += static_cast<std::size_t>(size_values[i]) *
-                   static_cast<std::size_t>(counts == 0 ? 1 : count_values[i]);
-  }
-  if (data == "binary") {
-    std::error_code ec;
-    const auto file_size = std::filesystem::file_size(path, ec);
-    if (ec || header_end < 0 ||
-        static_cast<double>(file_size) <
-            static_cast<double>(header_end) + static_cast<double>(points) * point_bytes) {
-      return "truncated PCD file (fewer bytes than its POINTS need)";
-    }
-  }
-  return "";
-}
-
 // What is wrong with the layout of a cloud PCL read, "" when pcl::fromPCLPointCloud2 may
 // convert it: PCL's readers give back the header's counts as they are (a PLY file of
 // `element vertex 0` followed by data, say), and the conversion indexes the data by them
@@ -305,9 +210,9 @@ StatusOr<std::vector<Eigen::Vector3d>> LoadPointCloud(const std::string& path, b
     return Status::InvalidArgument(
         Prefixed(path, "unknown point-cloud format (expected a .pcd or .ply file)"));
   }
-  if (ext == ".pcd") {
-    const std::string problem = CheckPcdHeader(path);
-    if (!problem.empty()) return Status::InvalidArgument(Prefixed(path, problem));
+  if (const std::string problem = ext == ".pcd" ? CheckPcdHeader(path) : CheckPlyHeader(path);
+      !problem.empty()) {
+    return Status::InvalidArgument(Prefixed(path, problem));
   }
   pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
   pcl::PCLPointCloud2 blob;

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <fstream>
 #include <string>
+#include <tuple>
 
 #include "drivers/dog/terrain_generators.h"
 #include "tests/support/server_process.h"
@@ -247,6 +248,136 @@ TEST(PointCloudIoTest, CloudsWhoseDataDoesNotMatchTheirHeaderAreRefused) {
   r = ImportPointCloud(d + "/two.ply", options);
   ASSERT_TRUE(r.ok()) << r.status().ToString();
   EXPECT_EQ(r->points, 2u);
+}
+
+// Found by fuzz-terrain-pcd (tests/fuzz/crashes-fixed/terrain-pcd/crash-69dd...): PCL's header
+// reader goes on reading after DATA, and binary data whose first bytes read as a FIELDS line
+// made it re-size the fields and use freed memory. Such files are refused before PCL reads
+// them; binary data that does not read as a header line still imports.
+TEST(PointCloudIoTest, DataThatReadsAsAHeaderLineIsRefused) {
+  TempDir dir;
+  const std::string d = dir.path();
+  const std::string crash = trajlib::testing::Slurp(
+      std::string(TRAJLIB_SOURCE_DIR) +
+      "/tests/fuzz/crashes-fixed/terrain-pcd/crash-69ddeb22daf3a8d78a4614513a5a7536d34f8cdf");
+  ASSERT_FALSE(crash.empty());
+  Write(d + "/fuzz.pcd", crash);
+  auto r = ImportPointCloud(d + "/fuzz.pcd");
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().code(), StatusCode::kInvalidArgument) << r.status().ToString();
+  EXPECT_NE(r.status().message().find("after DATA, reads as a header line: FIELDS"),
+            std::string::npos)
+      << r.status().ToString();
+
+  // The same by hand: three points of binary data that begin "FIELDS z\n", after an empty line
+  // and a comment-like line that PCL skips too; then "WIDTH" and "DATA" at the data's start.
+  const std::string header =
+      "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 3\n"
+      "HEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 3\nDATA binary\n";
+  for (const std::string start : {"\n#c\nFIELDS z\n", "WIDTH 1\n", "DATA ascii\n"}) {
+    std::string data = start;
+    data.resize(36, '\x01');
+    Write(d + "/hand.pcd", header + data);
+    r = ImportPointCloud(d + "/hand.pcd");
+    ASSERT_FALSE(r.ok()) << start;
+    EXPECT_NE(r.status().message().find("reads as a header line"), std::string::npos)
+        << r.status().ToString();
+  }
+
+  // Found the same way (crash-6b30...): PCL's header ends at a line of white space alone (a
+  // carriage return here, before FIELDS), and PCL then read the data through a null pointer.
+  const std::string blank = trajlib::testing::Slurp(
+      std::string(TRAJLIB_SOURCE_DIR) +
+      "/tests/fuzz/crashes-fixed/terrain-pcd/crash-6b3091b91fc1e6616dd51b32442a2ca1333b43c9");
+  ASSERT_FALSE(blank.empty());
+  Write(d + "/blank.pcd", blank);
+  r = ImportPointCloud(d + "/blank.pcd");
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.status().message().find("line 1 of the header is blank"), std::string::npos)
+      << r.status().ToString();
+  Write(d + "/spaces.pcd", "  \n" + header + std::string(36, '\x01'));
+  r = ImportPointCloud(d + "/spaces.pcd");
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.status().message().find("is blank"), std::string::npos) << r.status().ToString();
+
+  // Binary data of three points whose bytes are no header line imports, with CRLF line ends and
+  // empty lines in its header too.
+  std::string crlf = header;
+  for (std::size_t at = crlf.find('\n'); at != std::string::npos; at = crlf.find('\n', at + 2)) {
+    crlf.insert(at, "\r");
+  }
+  crlf.insert(0, "\n\n");
+  const float xyz[9] = {0.0f, 0.0f, 0.0f, 0.01f, 0.0f, 0.0f, 0.02f, 0.0f, 0.0f};
+  Write(d + "/good.pcd", crlf + std::string(reinterpret_cast<const char*>(xyz), sizeof xyz));
+  RasterOptions options;
+  options.resolution = 0.01;
+  r = ImportPointCloud(d + "/good.pcd", options);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  EXPECT_EQ(r->points, 3u);
+}
+
+// Found by fuzz-terrain-ply (tests/fuzz/crashes-fixed/terrain-ply/oom-ddde...): PCL allocates
+// what a PLY header's element count needs before it reads the data, and this 235-byte file
+// declares 1.8 billion vertices (22 GB). A count the file's data cannot hold is refused first.
+TEST(PointCloudIoTest, APlyFileDeclaringMoreVerticesThanItHoldsIsRefused) {
+  TempDir dir;
+  const std::string d = dir.path();
+  const std::string oom = trajlib::testing::Slurp(
+      std::string(TRAJLIB_SOURCE_DIR) +
+      "/tests/fuzz/crashes-fixed/terrain-ply/oom-ddde9f2706dec89cfe115176a0bccf2c4cf3371f");
+  ASSERT_FALSE(oom.empty());
+  Write(d + "/oom.ply", oom);
+  auto r = ImportPointCloud(d + "/oom.ply");
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().code(), StatusCode::kInvalidArgument) << r.status().ToString();
+  EXPECT_NE(r.status().message().find("truncated PLY file"), std::string::npos)
+      << r.status().ToString();
+
+  // By hand, binary: three vertices of 12 bytes hold 36 bytes; 4 declared need 48.
+  const std::string header =
+      "ply\nformat binary_little_endian 1.0\ncomment c\nelement vertex 4\nproperty float x\n"
+      "property float y\nproperty float z\nend_header\n";
+  const float xyz[12] = {0.0f, 0.0f, 0.0f, 0.01f, 0.0f, 0.0f, 0.02f, 0.0f, 0.0f, 0.03f, 0, 0};
+  Write(d + "/short.ply", header + std::string(reinterpret_cast<const char*>(xyz), 36));
+  r = ImportPointCloud(d + "/short.ply");
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.status().message().find("need at least 48 bytes of data, the file holds 36"),
+            std::string::npos)
+      << r.status().ToString();
+  // ... and the four vertices' 48 bytes import.
+  Write(d + "/four.ply", header + std::string(reinterpret_cast<const char*>(xyz), 48));
+  RasterOptions options;
+  options.resolution = 0.01;
+  r = ImportPointCloud(d + "/four.ply", options);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  EXPECT_EQ(r->points, 4u);
+
+  // Text: 2 vertices of "0 0 0" are 11 bytes at the least; an element count that does not fit
+  // a 64-bit integer, an unknown property type and an unknown keyword are refused too.
+  const std::string text =
+      "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+      "property float z\nend_header\n";
+  Write(d + "/text.ply", text + "0 0 0\n0 0 0");
+  r = ImportPointCloud(d + "/text.ply");
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.status().message().find("truncated PLY file"), std::string::npos)
+      << r.status().ToString();
+  Write(d + "/text.ply", text + "0 0 0\n0.01 0 0\n0.02 0 0");
+  r = ImportPointCloud(d + "/text.ply", options);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  EXPECT_EQ(r->points, 3u);
+  for (const auto& [from, to, what] :
+       {std::tuple<std::string, std::string, std::string>{"vertex 3", "vertex 99999999999999999999",
+                                                          "an element needs a name and a count"},
+        {"property float y", "property quad y", "a property needs a known type"},
+        {"element vertex 3", "elephant vertex 3", "'elephant' is not a PLY header keyword"}}) {
+    std::string bad = text;
+    bad.replace(bad.find(from), from.size(), to);
+    Write(d + "/bad.ply", bad + "0 0 0\n0 0 0\n0 0 0\n");
+    r = ImportPointCloud(d + "/bad.ply");
+    ASSERT_FALSE(r.ok()) << to;
+    EXPECT_NE(r.status().message().find(what), std::string::npos) << r.status().ToString();
+  }
 }
 
 // Found by fuzz-terrain-pcd (tests/fuzz/crashes-fixed/terrain-pcd/): points far apart leave a
