@@ -201,6 +201,9 @@ Status TransferHandler::Batch(const trajlib_TransferRequest& req, trajlib_Transf
         spdlog::warn("batch transfer: cannot cancel its work yet: {}", cancelled.ToString());
       }
     }
+    // Read before the look, so that a terrain this server's workers end after it wakes the
+    // wait below at once (its progress and, for the last, the answer without a poll's delay).
+    const uint64_t seen = workers_->ended();
     StatusOr<std::vector<storage::WorkItem>> listed = store.ListWork(key);
     if (!listed.ok()) {
       // The store away for a moment (a lost connection): the work goes on; so does the wait.
@@ -233,7 +236,8 @@ Status TransferHandler::Batch(const trajlib_TransferRequest& req, trajlib_Transf
       return Status::Cancelled("the server stopped during the batch; " +
                                Plural(finished, "finished terrain") + " stored or failed");
     }
-    std::this_thread::sleep_for(kBatchPoll);
+    // Another server's ends are seen at the next look, within kBatchPoll.
+    workers_->WaitEnded(seen, kBatchPoll);
   }
 
   records::TransferBatchReport report;

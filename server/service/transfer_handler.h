@@ -76,7 +76,8 @@ struct TransferServiceOptions {
 
 /// WorkBatch::kind of a batch transfer's work.
 inline constexpr const char* kBatchWorkKind = "transfer-batch";
-/// How often a batch request reads its work's progress from the store.
+/// How often a batch request reads its work's progress from the store, at the latest (an end by
+/// this server's own workers wakes it at once).
 inline constexpr std::chrono::milliseconds kBatchPoll{100};
 
 /// The name of the basis the server keeps in the store and transfers with.
