@@ -36,6 +36,9 @@ bool Count(const std::string& w, long long* out) {
   }
 }
 
+// PCL's WIDTH and HEIGHT: 32-bit unsigned integers.
+constexpr long long kMaxPcdDimension = 4294967295LL;
+
 // The bytes of a PLY scalar type, 0 for a name that is none.
 int PlyTypeBytes(const std::string& type) {
   if (type == "char" || type == "uchar" || type == "int8" || type == "uint8") return 1;
@@ -55,7 +58,6 @@ std::string CheckPcdHeader(const std::string& path) {
   std::string line;
   std::size_t fields = 0, sizes = 0, types = 0, counts = 0;
   long long width = -1, height = 1, points = -1;
-  std::size_t point_bytes = 0;
   std::string data;
   int line_no = 0;
   std::streamoff header_end = 0;
@@ -70,6 +72,14 @@ std::string CheckPcdHeader(const std::string& path) {
              " of the header is blank: PCL's reader would end the header there)";
     }
     if (w[0][0] == '#') continue;
+    // PCL splits a header line at spaces, tabs and carriage returns only, keeping an empty first
+    // word when the line begins with one: another line begins or splits otherwise there than
+    // here (and its FIELDS, say, would count otherwise), so it is refused.
+    if (std::isspace(static_cast<unsigned char>(line[0])) ||
+        line.find_first_of("\v\f") != std::string::npos) {
+      return "not a PCD file (line " + std::to_string(line_no) +
+             " begins with white space or holds a vertical tab or form feed)";
+    }
     const std::string& key = w[0];
     const std::size_t n = w.size() - 1;
     if (key == "VERSION" || key == "VIEWPOINT") continue;
@@ -129,12 +139,22 @@ std::string CheckPcdHeader(const std::string& path) {
     return "not a PCD file (FIELDS, SIZE, TYPE and COUNT disagree)";
   }
   if (width < 0) return "not a PCD file (no WIDTH)";
-  if (points < 0) points = width * height;
-  if (points != width * height) return "not a PCD file (POINTS is not WIDTH x HEIGHT)";
+  // PCL keeps WIDTH and HEIGHT as 32-bit unsigned integers, and a field's SIZE is 1, 2, 4 or 8.
+  if (width > kMaxPcdDimension || height > kMaxPcdDimension) {
+    return "not a PCD file (WIDTH or HEIGHT above " + std::to_string(kMaxPcdDimension) + ")";
+  }
+  const long long cells = width * height;  // both at most 2^32 - 1: no overflow
+  if (points < 0) points = cells;
+  if (points != cells) return "not a PCD file (POINTS is not WIDTH x HEIGHT)";
   if (points == 0) return "the cloud has no points";
+  double point_bytes = 0;  // a COUNT may be any integer: no integer product to overflow
   for (std::size_t i = 0; i < fields; ++i) {
-    point_bytes += static_cast<std::size_t>(size_values[i]) *
-                   static_cast<std::size_t>(counts == 0 ? 1 : count_values[i]);
+    const long long size = size_values[i];
+    if (size != 1 && size != 2 && size != 4 && size != 8) {
+      return "not a PCD file (a SIZE of " + std::to_string(size) + ", not 1, 2, 4 or 8)";
+    }
+    point_bytes +=
+        static_cast<double>(size) * static_cast<double>(counts == 0 ? 1 : count_values[i]);
   }
   if (data == "binary") {
     std::error_code ec;
@@ -173,6 +193,10 @@ std::string CheckPlyHeader(const std::string& path) {
       continue;
     }
     if (w.empty()) continue;  // PCL's parser ignores blank lines
+    // PCL's parser finds the keyword after leading white space, but its obj_info handler splits
+    // the line itself and asserts that it begins with the keyword (an abort, found by
+    // fuzz-terrain-ply with a vertical tab before obj_info).
+    if (std::isspace(static_cast<unsigned char>(line[0]))) return at("begins with white space");
     const std::string& key = w[0];
     if (key == "comment" || key == "obj_info") continue;
     if (key == "format") {

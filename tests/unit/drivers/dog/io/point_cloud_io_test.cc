@@ -300,6 +300,28 @@ TEST(PointCloudIoTest, DataThatReadsAsAHeaderLineIsRefused) {
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.status().message().find("is blank"), std::string::npos) << r.status().ToString();
 
+  // A HEIGHT of 22 digits (found the same way, crash-4488...: WIDTH x HEIGHT overflowed), a line
+  // that begins with a space (PCL would count its words otherwise) and a SIZE of 3.
+  for (const auto& [from, to, what] :
+       {std::tuple<std::string, std::string, std::string>{
+            "HEIGHT 1\n", "HEIGHT 1111111111111111111111\n", "bad HEIGHT line"},
+        {"HEIGHT 1\n", "HEIGHT 4294967296\n", "WIDTH or HEIGHT above 4294967295"},
+        {"FIELDS", " FIELDS", "line 3 begins with white space"},
+        {"SIZE 4 4 4", "SIZE 4 3 4", "a SIZE of 3"}}) {
+    std::string bad = header;
+    bad.replace(bad.find(from), from.size(), to);
+    Write(d + "/bad.pcd", bad + std::string(36, '\x01'));
+    r = ImportPointCloud(d + "/bad.pcd");
+    ASSERT_FALSE(r.ok()) << to;
+    EXPECT_NE(r.status().message().find(what), std::string::npos) << r.status().ToString();
+  }
+  const std::string overflow = trajlib::testing::Slurp(
+      std::string(TRAJLIB_SOURCE_DIR) +
+      "/tests/fuzz/crashes-fixed/terrain-pcd/crash-4488843e59ba21ba0260a1a6731d63e63379cd51");
+  ASSERT_FALSE(overflow.empty());
+  Write(d + "/overflow.pcd", overflow);
+  EXPECT_FALSE(ImportPointCloud(d + "/overflow.pcd").ok());
+
   // Binary data of three points whose bytes are no header line imports, with CRLF line ends and
   // empty lines in its header too.
   std::string crlf = header;
@@ -318,7 +340,8 @@ TEST(PointCloudIoTest, DataThatReadsAsAHeaderLineIsRefused) {
 
 // Found by fuzz-terrain-ply (tests/fuzz/crashes-fixed/terrain-ply/oom-ddde...): PCL allocates
 // what a PLY header's element count needs before it reads the data, and this 235-byte file
-// declares 1.8 billion vertices (22 GB). A count the file's data cannot hold is refused first.
+// declares 1.8 billion vertices (22 GB). A count the file's data cannot hold is refused first;
+// so is a header line PCL would abort on.
 TEST(PointCloudIoTest, APlyFileDeclaringMoreVerticesThanItHoldsIsRefused) {
   TempDir dir;
   const std::string d = dir.path();
@@ -331,6 +354,15 @@ TEST(PointCloudIoTest, APlyFileDeclaringMoreVerticesThanItHoldsIsRefused) {
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.status().code(), StatusCode::kInvalidArgument) << r.status().ToString();
   EXPECT_NE(r.status().message().find("truncated PLY file"), std::string::npos)
+      << r.status().ToString();
+  const std::string abort = trajlib::testing::Slurp(
+      std::string(TRAJLIB_SOURCE_DIR) +
+      "/tests/fuzz/crashes-fixed/terrain-ply/crash-91d2f275b65cf503662b41c69b89781130622cd9");
+  ASSERT_FALSE(abort.empty());
+  Write(d + "/abort.ply", abort);
+  r = ImportPointCloud(d + "/abort.ply");
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.status().message().find("begins with white space"), std::string::npos)
       << r.status().ToString();
 
   // By hand, binary: three vertices of 12 bytes hold 36 bytes; 4 declared need 48.
@@ -370,7 +402,11 @@ TEST(PointCloudIoTest, APlyFileDeclaringMoreVerticesThanItHoldsIsRefused) {
        {std::tuple<std::string, std::string, std::string>{"vertex 3", "vertex 99999999999999999999",
                                                           "an element needs a name and a count"},
         {"property float y", "property quad y", "a property needs a known type"},
-        {"element vertex 3", "elephant vertex 3", "'elephant' is not a PLY header keyword"}}) {
+        {"element vertex 3", "elephant vertex 3", "'elephant' is not a PLY header keyword"},
+        // Found by fuzz-terrain-ply (crash-91d2...): PCL's obj_info handler asserts that its
+        // line begins with the keyword, and PCL's parser had found it after a vertical tab.
+        {"element vertex 3", "\vobj_info num_cols 3\nelement vertex 3",
+         "line 3: begins with white space"}}) {
     std::string bad = text;
     bad.replace(bad.find(from), from.size(), to);
     Write(d + "/bad.ply", bad + "0 0 0\n0 0 0\n0 0 0\n");
