@@ -4,6 +4,7 @@
 #include <cctype>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -62,6 +63,7 @@ std::string CheckPcdHeader(const std::string& path) {
   int line_no = 0;
   std::streamoff header_end = 0;
   std::vector<long long> size_values, count_values;
+  std::set<std::string> seen;  // the header's keywords so far
   while (data.empty() && std::getline(f, line)) {
     ++line_no;
     if (line_no > 100) return "not a PCD file (no DATA line in its first 100 lines)";
@@ -82,6 +84,10 @@ std::string CheckPcdHeader(const std::string& path) {
     }
     const std::string& key = w[0];
     const std::size_t n = w.size() - 1;
+    // PCL takes a keyword's second line over its first, after what the first set up: not meant.
+    if (!seen.insert(key).second) {
+      return "not a PCD file (line " + std::to_string(line_no) + " repeats " + key + ")";
+    }
     if (key == "VERSION" || key == "VIEWPOINT") continue;
     if (key == "FIELDS") {
       fields = n;

@@ -307,7 +307,8 @@ TEST(PointCloudIoTest, DataThatReadsAsAHeaderLineIsRefused) {
             "HEIGHT 1\n", "HEIGHT 1111111111111111111111\n", "bad HEIGHT line"},
         {"HEIGHT 1\n", "HEIGHT 4294967296\n", "WIDTH or HEIGHT above 4294967295"},
         {"FIELDS", " FIELDS", "line 3 begins with white space"},
-        {"SIZE 4 4 4", "SIZE 4 3 4", "a SIZE of 3"}}) {
+        {"SIZE 4 4 4", "SIZE 4 3 4", "a SIZE of 3"},
+        {"COUNT 1 1 1\n", "COUNT 1 1 1\nFIELDS a b c\n", "line 7 repeats FIELDS"}}) {
     std::string bad = header;
     bad.replace(bad.find(from), from.size(), to);
     Write(d + "/bad.pcd", bad + std::string(36, '\x01'));
