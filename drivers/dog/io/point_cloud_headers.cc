@@ -154,22 +154,32 @@ std::string CheckPcdHeader(const std::string& path) {
   if (points != cells) return "not a PCD file (POINTS is not WIDTH x HEIGHT)";
   if (points == 0) return "the cloud has no points";
   double point_bytes = 0;  // a COUNT may be any integer: no integer product to overflow
+  double values = 0;       // numbers per point
   for (std::size_t i = 0; i < fields; ++i) {
     const long long size = size_values[i];
     if (size != 1 && size != 2 && size != 4 && size != 8) {
       return "not a PCD file (a SIZE of " + std::to_string(size) + ", not 1, 2, 4 or 8)";
     }
-    point_bytes +=
-        static_cast<double>(size) * static_cast<double>(counts == 0 ? 1 : count_values[i]);
+    const double count = static_cast<double>(counts == 0 ? 1 : count_values[i]);
+    point_bytes += static_cast<double>(size) * count;
+    values += count;
   }
-  if (data == "binary") {
-    std::error_code ec;
-    const auto file_size = std::filesystem::file_size(path, ec);
-    if (ec || header_end < 0 ||
-        static_cast<double>(file_size) <
-            static_cast<double>(header_end) + static_cast<double>(points) * point_bytes) {
-      return "truncated PCD file (fewer bytes than its POINTS need)";
-    }
+  // What the points need of the file at the least, since PCL allocates what the header declares
+  // before it reads the data: their bytes in binary; in text a character and a separator per
+  // value (the last line may lack its line end); compressed, their bytes over LZF's largest
+  // ratio (a back reference of 3 bytes stands for at most 264), after 8 bytes of sizes.
+  std::error_code ec;
+  const auto file_size = std::filesystem::file_size(path, ec);
+  if (ec || header_end < 0) return "cannot read its size";
+  const double data_bytes = static_cast<double>(file_size) - static_cast<double>(header_end);
+  const double least = data == "binary"  ? static_cast<double>(points) * point_bytes
+                       : data == "ascii" ? static_cast<double>(points) * values * 2 - 1
+                                         : 8 + static_cast<double>(points) * point_bytes / 88;
+  if (data_bytes < least) {
+    return "truncated PCD file (fewer bytes than its POINTS need: at least " +
+           std::to_string(static_cast<long long>(std::min(least, 9.2e18))) + " of " + data +
+           " data, the file holds " +
+           std::to_string(static_cast<long long>(std::max(data_bytes, 0.0))) + ")";
   }
   return "";
 }

@@ -316,6 +316,26 @@ TEST(PointCloudIoTest, DataThatReadsAsAHeaderLineIsRefused) {
     ASSERT_FALSE(r.ok()) << to;
     EXPECT_NE(r.status().message().find(what), std::string::npos) << r.status().ToString();
   }
+  // Found the same way (crash-df93...): a COUNT of 777777777771 in a text file of 9 points. PCL
+  // allocates the points' bytes (38 GB here) before it reads the data; a file of fewer bytes
+  // than the points need (in text, two characters per number) is refused first.
+  const std::string count = trajlib::testing::Slurp(
+      std::string(TRAJLIB_SOURCE_DIR) +
+      "/tests/fuzz/crashes-fixed/terrain-pcd/crash-df93e9ad1423e0d1c60c7c5aa94867528dac4b50");
+  ASSERT_FALSE(count.empty());
+  Write(d + "/count.pcd", count);
+  r = ImportPointCloud(d + "/count.pcd");
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.status().message().find("truncated PCD file"), std::string::npos)
+      << r.status().ToString();
+  std::string text = header;
+  text.replace(text.find("DATA binary"), 11, "DATA ascii");
+  Write(d + "/text.pcd", text + "0 0 0\n0 0 0\n0 0");  // 3 points need 17 bytes at the least
+  r = ImportPointCloud(d + "/text.pcd");
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.status().message().find("at least 17 of ascii data, the file holds 15"),
+            std::string::npos)
+      << r.status().ToString();
   const std::string overflow = trajlib::testing::Slurp(
       std::string(TRAJLIB_SOURCE_DIR) +
       "/tests/fuzz/crashes-fixed/terrain-pcd/crash-4488843e59ba21ba0260a1a6731d63e63379cd51");
