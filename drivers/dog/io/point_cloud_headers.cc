@@ -1,3 +1,4 @@
+// Checks of PCD and PLY headers made before PCL reads a file (see the header for why).
 #include "drivers/dog/io/point_cloud_headers.h"
 
 #include <algorithm>
