@@ -37,6 +37,21 @@ void ExpectSameMap(const Heightmap& a, const Heightmap& b, double tol) {
   EXPECT_LT(worst, tol);
 }
 
+// The import of the kept fuzz input tests/fuzz/crashes-fixed/<target>/<file>, copied into `dir`
+// under its format's extension: refused with kInvalidArgument, the message holding `what`.
+void ExpectKeptInputRefused(const std::string& dir, const std::string& target,
+                            const std::string& file, const std::string& what) {
+  const std::string input = trajlib::testing::Slurp(
+      std::string(TRAJLIB_SOURCE_DIR) + "/tests/fuzz/crashes-fixed/" + target + "/" + file);
+  ASSERT_FALSE(input.empty()) << file;
+  const std::string path = dir + "/" + file + (target == "terrain-ply" ? ".ply" : ".pcd");
+  Write(path, input);
+  auto r = ImportPointCloud(path);
+  ASSERT_FALSE(r.ok()) << file;
+  EXPECT_EQ(r.status().code(), StatusCode::kInvalidArgument) << r.status().ToString();
+  EXPECT_NE(r.status().message().find(what), std::string::npos) << r.status().ToString();
+}
+
 TEST(PointCloudIoTest, PcdRoundTripOfEveryTerrainKind) {
   TempDir dir;
   for (TerrainKind kind :
@@ -218,22 +233,15 @@ TEST(PointCloudIoTest, BadFilesAreRejectedWithTheirName) {
 TEST(PointCloudIoTest, CloudsWhoseDataDoesNotMatchTheirHeaderAreRefused) {
   TempDir dir;
   const std::string d = dir.path();
-  const std::string crash = trajlib::testing::Slurp(
-      std::string(TRAJLIB_SOURCE_DIR) +
-      "/tests/fuzz/crashes-fixed/terrain-ply/crash-95ccf472d3e14521f9f44b4048f5ac372bde0779");
-  ASSERT_FALSE(crash.empty());
-  Write(d + "/fuzz.ply", crash);
-  auto r = ImportPointCloud(d + "/fuzz.ply");
-  ASSERT_FALSE(r.ok());
-  EXPECT_EQ(r.status().code(), StatusCode::kInvalidArgument) << r.status().ToString();
-  EXPECT_NE(r.status().message().find("no points"), std::string::npos) << r.status().ToString();
+  ExpectKeptInputRefused(d, "terrain-ply", "crash-95ccf472d3e14521f9f44b4048f5ac372bde0779",
+                         "no points");
 
   // The same shape by hand: a binary PLY of no vertices followed by two vertices' bytes.
   const std::string header =
       "ply\nformat binary_little_endian 1.0\nelement vertex 0\nproperty float x\n"
       "property float y\nproperty float z\nend_header\n";
   Write(d + "/zero.ply", header + std::string(24, '\x01'));
-  r = ImportPointCloud(d + "/zero.ply");
+  auto r = ImportPointCloud(d + "/zero.ply");
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.status().code(), StatusCode::kInvalidArgument) << r.status().ToString();
 
@@ -257,17 +265,9 @@ TEST(PointCloudIoTest, CloudsWhoseDataDoesNotMatchTheirHeaderAreRefused) {
 TEST(PointCloudIoTest, DataThatReadsAsAHeaderLineIsRefused) {
   TempDir dir;
   const std::string d = dir.path();
-  const std::string crash = trajlib::testing::Slurp(
-      std::string(TRAJLIB_SOURCE_DIR) +
-      "/tests/fuzz/crashes-fixed/terrain-pcd/crash-69ddeb22daf3a8d78a4614513a5a7536d34f8cdf");
-  ASSERT_FALSE(crash.empty());
-  Write(d + "/fuzz.pcd", crash);
-  auto r = ImportPointCloud(d + "/fuzz.pcd");
-  ASSERT_FALSE(r.ok());
-  EXPECT_EQ(r.status().code(), StatusCode::kInvalidArgument) << r.status().ToString();
-  EXPECT_NE(r.status().message().find("after DATA, reads as a header line: FIELDS"),
-            std::string::npos)
-      << r.status().ToString();
+  ExpectKeptInputRefused(d, "terrain-pcd", "crash-69ddeb22daf3a8d78a4614513a5a7536d34f8cdf",
+                         "after DATA, reads as a header line: FIELDS");
+  StatusOr<PointCloudImport> r = Status::Internal("not imported yet");
 
   // The same by hand: three points of binary data that begin "FIELDS z\n", after an empty line
   // and a comment-like line that PCL skips too; then "WIDTH" and "DATA" at the data's start.
@@ -286,22 +286,16 @@ TEST(PointCloudIoTest, DataThatReadsAsAHeaderLineIsRefused) {
 
   // Found the same way (crash-6b30...): PCL's header ends at a line of white space alone (a
   // carriage return here, before FIELDS), and PCL then read the data through a null pointer.
-  const std::string blank = trajlib::testing::Slurp(
-      std::string(TRAJLIB_SOURCE_DIR) +
-      "/tests/fuzz/crashes-fixed/terrain-pcd/crash-6b3091b91fc1e6616dd51b32442a2ca1333b43c9");
-  ASSERT_FALSE(blank.empty());
-  Write(d + "/blank.pcd", blank);
-  r = ImportPointCloud(d + "/blank.pcd");
-  ASSERT_FALSE(r.ok());
-  EXPECT_NE(r.status().message().find("line 1 of the header is blank"), std::string::npos)
-      << r.status().ToString();
+  ExpectKeptInputRefused(d, "terrain-pcd", "crash-6b3091b91fc1e6616dd51b32442a2ca1333b43c9",
+                         "line 1 of the header is blank");
   Write(d + "/spaces.pcd", "  \n" + header + std::string(36, '\x01'));
   r = ImportPointCloud(d + "/spaces.pcd");
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.status().message().find("is blank"), std::string::npos) << r.status().ToString();
 
-  // A HEIGHT of 22 digits (found the same way, crash-4488...: WIDTH x HEIGHT overflowed), a line
-  // that begins with a space (PCL would count its words otherwise) and a SIZE of 3.
+  // A HEIGHT of 22 digits (no 64-bit integer), one of 2^32 (the crash-4488... input below, found
+  // the same way, had 19 digits: WIDTH x HEIGHT overflowed), a line that begins with a space (PCL
+  // would count its words otherwise), a SIZE of 3 and a repeated keyword.
   for (const auto& [from, to, what] :
        {std::tuple<std::string, std::string, std::string>{
             "HEIGHT 1\n", "HEIGHT 1111111111111111111111\n", "bad HEIGHT line"},
@@ -319,15 +313,8 @@ TEST(PointCloudIoTest, DataThatReadsAsAHeaderLineIsRefused) {
   // Found the same way (crash-df93...): a COUNT of 777777777771 in a text file of 9 points. PCL
   // allocates the points' bytes (38 GB here) before it reads the data; a file of fewer bytes
   // than the points need (in text, two characters per number) is refused first.
-  const std::string count = trajlib::testing::Slurp(
-      std::string(TRAJLIB_SOURCE_DIR) +
-      "/tests/fuzz/crashes-fixed/terrain-pcd/crash-df93e9ad1423e0d1c60c7c5aa94867528dac4b50");
-  ASSERT_FALSE(count.empty());
-  Write(d + "/count.pcd", count);
-  r = ImportPointCloud(d + "/count.pcd");
-  ASSERT_FALSE(r.ok());
-  EXPECT_NE(r.status().message().find("truncated PCD file"), std::string::npos)
-      << r.status().ToString();
+  ExpectKeptInputRefused(d, "terrain-pcd", "crash-df93e9ad1423e0d1c60c7c5aa94867528dac4b50",
+                         "truncated PCD file");
   std::string text = header;
   text.replace(text.find("DATA binary"), 11, "DATA ascii");
   Write(d + "/text.pcd", text + "0 0 0\n0 0 0\n0 0");  // 3 points need 17 bytes at the least
@@ -336,12 +323,8 @@ TEST(PointCloudIoTest, DataThatReadsAsAHeaderLineIsRefused) {
   EXPECT_NE(r.status().message().find("at least 17 of ascii data, the file holds 15"),
             std::string::npos)
       << r.status().ToString();
-  const std::string overflow = trajlib::testing::Slurp(
-      std::string(TRAJLIB_SOURCE_DIR) +
-      "/tests/fuzz/crashes-fixed/terrain-pcd/crash-4488843e59ba21ba0260a1a6731d63e63379cd51");
-  ASSERT_FALSE(overflow.empty());
-  Write(d + "/overflow.pcd", overflow);
-  EXPECT_FALSE(ImportPointCloud(d + "/overflow.pcd").ok());
+  ExpectKeptInputRefused(d, "terrain-pcd", "crash-4488843e59ba21ba0260a1a6731d63e63379cd51",
+                         "WIDTH or HEIGHT above 4294967295");
 
   // Binary data of three points whose bytes are no header line imports, with CRLF line ends and
   // empty lines in its header too.
@@ -366,25 +349,10 @@ TEST(PointCloudIoTest, DataThatReadsAsAHeaderLineIsRefused) {
 TEST(PointCloudIoTest, APlyFileDeclaringMoreVerticesThanItHoldsIsRefused) {
   TempDir dir;
   const std::string d = dir.path();
-  const std::string oom = trajlib::testing::Slurp(
-      std::string(TRAJLIB_SOURCE_DIR) +
-      "/tests/fuzz/crashes-fixed/terrain-ply/oom-ddde9f2706dec89cfe115176a0bccf2c4cf3371f");
-  ASSERT_FALSE(oom.empty());
-  Write(d + "/oom.ply", oom);
-  auto r = ImportPointCloud(d + "/oom.ply");
-  ASSERT_FALSE(r.ok());
-  EXPECT_EQ(r.status().code(), StatusCode::kInvalidArgument) << r.status().ToString();
-  EXPECT_NE(r.status().message().find("truncated PLY file"), std::string::npos)
-      << r.status().ToString();
-  const std::string abort = trajlib::testing::Slurp(
-      std::string(TRAJLIB_SOURCE_DIR) +
-      "/tests/fuzz/crashes-fixed/terrain-ply/crash-91d2f275b65cf503662b41c69b89781130622cd9");
-  ASSERT_FALSE(abort.empty());
-  Write(d + "/abort.ply", abort);
-  r = ImportPointCloud(d + "/abort.ply");
-  ASSERT_FALSE(r.ok());
-  EXPECT_NE(r.status().message().find("begins with white space"), std::string::npos)
-      << r.status().ToString();
+  ExpectKeptInputRefused(d, "terrain-ply", "oom-ddde9f2706dec89cfe115176a0bccf2c4cf3371f",
+                         "truncated PLY file");
+  ExpectKeptInputRefused(d, "terrain-ply", "crash-91d2f275b65cf503662b41c69b89781130622cd9",
+                         "begins with white space");
 
   // By hand, binary: three vertices of 12 bytes hold 36 bytes; 4 declared need 48.
   const std::string header =
@@ -392,7 +360,7 @@ TEST(PointCloudIoTest, APlyFileDeclaringMoreVerticesThanItHoldsIsRefused) {
       "property float y\nproperty float z\nend_header\n";
   const float xyz[12] = {0.0f, 0.0f, 0.0f, 0.01f, 0.0f, 0.0f, 0.02f, 0.0f, 0.0f, 0.03f, 0, 0};
   Write(d + "/short.ply", header + std::string(reinterpret_cast<const char*>(xyz), 36));
-  r = ImportPointCloud(d + "/short.ply");
+  auto r = ImportPointCloud(d + "/short.ply");
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.status().message().find("need at least 48 bytes of data, the file holds 36"),
             std::string::npos)
