@@ -190,9 +190,8 @@ std::string CheckPlyHeader(const std::string& path) {
   std::string line;
   int line_no = 0;
   std::string format;
-  // Per element: its name, its declared count, the least bytes one instance takes.
+  // Per element: its declared count, the least bytes one instance takes.
   struct Element {
-    std::string name;
     long long count = 0;
     long long least_bytes = 0;
   };
@@ -223,9 +222,10 @@ std::string CheckPlyHeader(const std::string& path) {
       }
       format = w[1];
     } else if (key == "element") {
+      // The format first: an element's least bytes depend on it.
+      if (format.empty()) return at("an element before the format line");
       Element e;
       if (w.size() != 3 || !Count(w[2], &e.count)) return at("an element needs a name and a count");
-      e.name = w[1];
       elements.push_back(e);
     } else if (key == "property") {
       if (elements.empty()) return at("a property before any element");

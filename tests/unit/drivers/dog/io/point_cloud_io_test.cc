@@ -392,6 +392,8 @@ TEST(PointCloudIoTest, APlyFileDeclaringMoreVerticesThanItHoldsIsRefused) {
                                                           "an element needs a name and a count"},
         {"property float y", "property quad y", "a property needs a known type"},
         {"element vertex 3", "elephant vertex 3", "'elephant' is not a PLY header keyword"},
+        {"format ascii 1.0\nelement vertex 3", "element vertex 3\nformat ascii 1.0",
+         "an element before the format line"},
         // Found by fuzz-terrain-ply (crash-91d2...): PCL's obj_info handler asserts that its
         // line begins with the keyword, and PCL's parser had found it after a vertical tab.
         {"element vertex 3", "\vobj_info num_cols 3\nelement vertex 3",
