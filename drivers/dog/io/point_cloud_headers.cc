@@ -171,7 +171,9 @@ std::string CheckPcdHeader(const std::string& path) {
   // ratio (a back reference of 3 bytes stands for at most 264), after 8 bytes of sizes.
   std::error_code ec;
   const auto file_size = std::filesystem::file_size(path, ec);
-  if (ec || header_end < 0) return "cannot read its size";
+  if (ec) return "cannot read its size: " + ec.message();
+  // A DATA line the file ends on, with no line end: the stream is past its end, and no data.
+  if (header_end < 0) return "truncated PCD file (nothing after its DATA line)";
   const double data_bytes = static_cast<double>(file_size) - static_cast<double>(header_end);
   const double least = data == "binary"  ? static_cast<double>(points) * point_bytes
                        : data == "ascii" ? static_cast<double>(points) * values * 2 - 1

@@ -317,6 +317,11 @@ TEST(PointCloudIoTest, DataThatReadsAsAHeaderLineIsRefused) {
                          "truncated PCD file");
   std::string text = header;
   text.replace(text.find("DATA binary"), 11, "DATA ascii");
+  Write(d + "/end.pcd", text.substr(0, text.size() - 1));  // ends on "DATA ascii"
+  r = ImportPointCloud(d + "/end.pcd");
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.status().message().find("nothing after its DATA line"), std::string::npos)
+      << r.status().ToString();
   Write(d + "/text.pcd", text + "0 0 0\n0 0 0\n0 0");  // 3 points need 17 bytes at the least
   r = ImportPointCloud(d + "/text.pcd");
   ASSERT_FALSE(r.ok());
