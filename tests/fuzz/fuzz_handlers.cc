@@ -38,8 +38,8 @@ namespace fs = std::filesystem;
 using dds::Sample;
 
 constexpr double kPlanTimeS = 0.005;
-// A whole growth request's limit: a few plans (a request may ask for 1,001).
-constexpr double kGrowthTimeS = 0.02;
+// A whole growth request's limit: two plans (a request may ask for 1,001).
+constexpr double kGrowthTimeS = 0.01;
 
 // A small maze layout: a board with one wall and one hole, for growth requests to plan in.
 constexpr char kBoardJson[] = R"({"name": "fuzz-board", "units": "m",
