@@ -223,6 +223,25 @@ void CentroidStyle(cairo_t* cr) {
   cairo_set_line_width(cr, 1.3);
 }
 
+// The path of the centroid of the four feet of a step trajectory (12 foot coordinates per
+// state), as one open line in the current source and width.
+void CentroidTrace(cairo_t* cr, const records::Trajectory& t, const Frame& f) {
+  for (int i = 0; i < t.states_size() / 12; ++i) {
+    double cx = 0, cy = 0;
+    for (int leg = 0; leg < dog::kNumLegs; ++leg) {
+      cx += t.states(12 * i + 3 * leg) / dog::kNumLegs;
+      cy += t.states(12 * i + 3 * leg + 1) / dog::kNumLegs;
+    }
+    const Eigen::Vector2d p = f.Px(cx, cy);
+    if (i == 0) {
+      cairo_move_to(cr, p.x(), p.y());
+    } else {
+      cairo_line_to(cr, p.x(), p.y());
+    }
+  }
+  cairo_stroke(cr);
+}
+
 void BodyPathStyle(cairo_t* cr) {
   cairo_set_source_rgb(cr, 0, 0, 0);
   cairo_set_line_width(cr, 1.8);
@@ -694,23 +713,8 @@ void DrawLibrary(cairo_t* cr, const records::LibraryFile& library,
   // The plans' body centroids first, under the crosses.
   for (int k = 0; k < library.trajectories_size(); ++k) {
     if (!planned(k)) continue;
-    const records::Trajectory& t = library.trajectories(k);
-    const int n = t.states_size() / 12;
     CentroidStyle(cr);
-    for (int i = 0; i < n; ++i) {
-      double cx = 0, cy = 0;
-      for (int leg = 0; leg < dog::kNumLegs; ++leg) {
-        cx += t.states(12 * i + 3 * leg) / dog::kNumLegs;
-        cy += t.states(12 * i + 3 * leg + 1) / dog::kNumLegs;
-      }
-      const Eigen::Vector2d p = f.Px(cx, cy);
-      if (i == 0) {
-        cairo_move_to(cr, p.x(), p.y());
-      } else {
-        cairo_line_to(cr, p.x(), p.y());
-      }
-    }
-    cairo_stroke(cr);
+    CentroidTrace(cr, library.trajectories(k), f);
   }
   for (int k = 0; k < library.trajectories_size(); ++k) {
     if (!planned(k)) continue;
@@ -853,20 +857,7 @@ void DrawTransferred(cairo_t* cr, const records::LibraryFile& library,
     if (filler) {
       CentroidStyle(cr);
       SetColour(cr, kPlannedColour, 0.6);
-      for (int i = 0; i < t.states_size() / 12; ++i) {
-        double cx = 0, cy = 0;
-        for (int leg = 0; leg < dog::kNumLegs; ++leg) {
-          cx += t.states(12 * i + 3 * leg) / dog::kNumLegs;
-          cy += t.states(12 * i + 3 * leg + 1) / dog::kNumLegs;
-        }
-        const Eigen::Vector2d p = f.Px(cx, cy);
-        if (i == 0) {
-          cairo_move_to(cr, p.x(), p.y());
-        } else {
-          cairo_line_to(cr, p.x(), p.y());
-        }
-      }
-      cairo_stroke(cr);
+      CentroidTrace(cr, t, f);
     }
     for (int i = 0; i < t.actions_size() / 4; ++i) {
       Cross(cr, f.Px(t.actions(4 * i + 1), t.actions(4 * i + 2)), half, filler, colour);

@@ -10,12 +10,12 @@
 #include <fstream>
 #include <memory>
 #include <nlohmann/json.hpp>
-#include <random>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include "clients/common/client.h"
+#include "tests/support/random_maze_libraries.h"
 #include "tests/support/server_process.h"
 
 namespace trajlib {
@@ -26,26 +26,6 @@ using client::ClientOptions;
 using nlohmann::json;
 using testing::ServerProcess;
 using testing::TempDir;
-
-records::LibraryFile MazeLibrary(const std::string& name, int trajectories, int per,
-                                 uint64_t seed) {
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> pos(0, 0.3), vel(-0.1, 0.1), act(-0.007, 0.007);
-  records::LibraryFile file;
-  file.mutable_library()->set_name(name);
-  file.mutable_library()->set_robot(records::ROBOT_MAZE);
-  for (int k = 0; k < trajectories; ++k) {
-    records::Trajectory* t = file.add_trajectories();
-    t->set_state_dim(4);
-    t->set_action_dim(2);
-    t->set_origin(records::ORIGIN_PLANNER);
-    for (int i = 0; i < per; ++i) {
-      for (double v : {pos(rng), pos(rng), vel(rng), vel(rng)}) t->add_states(v);
-      for (double v : {act(rng), act(rng)}) t->add_actions(v);
-    }
-  }
-  return file;
-}
 
 std::string LoadName(int i) {
   char name[16];
@@ -130,8 +110,10 @@ class BackupTest : public ::testing::Test {
 TEST_F(BackupTest, ABackupWhileLibrariesAreAddedServesOneCommittedVersion) {
   // Some megabytes, so that each copy takes a while next to the imports.
   for (int i = 0; i < 12; ++i) {
-    ASSERT_TRUE(
-        client_->ImportLibrary(MazeLibrary("seed-" + std::to_string(i), 40, 100, i), false).ok());
+    ASSERT_TRUE(client_
+                    ->ImportLibrary(
+                        testing::SeededMazeLibrary("seed-" + std::to_string(i), 40, 100, i), false)
+                    .ok());
   }
   std::atomic<bool> stop{false};
   std::atomic<int> added{0};
@@ -140,7 +122,9 @@ TEST_F(BackupTest, ABackupWhileLibrariesAreAddedServesOneCommittedVersion) {
     if (other == nullptr) return;
     for (int i = 0; !stop.load(); ++i) {
       const Status st =
-          other->ImportLibrary(MazeLibrary(LoadName(i), LoadTrajectories(i), 50, 1000 + i), false)
+          other
+              ->ImportLibrary(
+                  testing::SeededMazeLibrary(LoadName(i), LoadTrajectories(i), 50, 1000 + i), false)
               .status();
       if (!st.ok()) {
         ADD_FAILURE() << st.ToString();
@@ -205,8 +189,8 @@ TEST_F(BackupTest, ABackupWhileLibrariesAreAddedServesOneCommittedVersion) {
 }
 
 TEST_F(BackupTest, VerifyNamesTheDamagedLibraryAndTrajectoryOfACopy) {
-  ASSERT_TRUE(client_->ImportLibrary(MazeLibrary("good", 3, 10, 1), false).ok());
-  ASSERT_TRUE(client_->ImportLibrary(MazeLibrary("hurt", 3, 10, 2), false).ok());
+  ASSERT_TRUE(client_->ImportLibrary(testing::SeededMazeLibrary("good", 3, 10, 1), false).ok());
+  ASSERT_TRUE(client_->ImportLibrary(testing::SeededMazeLibrary("hurt", 3, 10, 2), false).ok());
   const testing::ProgramRun clean = Cli("verify --json");
   ASSERT_EQ(clean.code, 0) << clean.err;
   const json doc = json::parse(clean.out);
@@ -243,7 +227,7 @@ TEST_F(BackupTest, VerifyNamesTheDamagedLibraryAndTrajectoryOfACopy) {
 }
 
 TEST_F(BackupTest, BadBackupPathsAreClearErrorsAndLoseNothing) {
-  ASSERT_TRUE(client_->ImportLibrary(MazeLibrary("kept", 2, 10, 1), false).ok());
+  ASSERT_TRUE(client_->ImportLibrary(testing::SeededMazeLibrary("kept", 2, 10, 1), false).ok());
   const std::string existing = dir_.path() + "/existing.db";
   { std::ofstream(existing) << "an earlier backup"; }
   struct Case {

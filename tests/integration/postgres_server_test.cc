@@ -44,6 +44,23 @@ records::Trajectory Walk(int pairs, double base) {
   return t;
 }
 
+// Reads the jobs list every 20 ms until `find` names something, `done` is set or `limit` has
+// passed; returns what `find` named ("" when it never did). A jobs list the server does not give
+// fails the test.
+std::string PollJobs(Client& watcher, const std::atomic<bool>& done, std::chrono::seconds limit,
+                     const std::function<std::string(const records::TransferJobList&)>& find) {
+  const auto until = std::chrono::steady_clock::now() + limit;
+  while (!done && std::chrono::steady_clock::now() < until) {
+    auto jobs = watcher.TransferJobs();
+    EXPECT_TRUE(jobs.ok()) << jobs.status().ToString();
+    if (!jobs.ok()) return "";
+    std::string found = find(*jobs);
+    if (!found.empty()) return found;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return "";
+}
+
 class PostgresServerTest : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -405,22 +422,20 @@ TEST_F(PostgresServerTest, SharedServersSplitABatchAndTakeOverADeadServersTerrai
     second = client_->TransferBatch(SearchingBatch("c", kTerrains));
     finished = true;
   });
-  std::string opener, victim_terrain;
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-  while (victim_terrain.empty() && !finished && std::chrono::steady_clock::now() < deadline) {
-    auto now = watcher->TransferJobs();
-    ASSERT_TRUE(now.ok()) << now.status().ToString();
-    for (const records::TransferJobEntry& j : now->jobs()) {
-      if (j.server().empty() || j.items_size() == 0 || j.status() != "running") continue;
-      for (const records::TransferJobItem& i : j.items()) {
-        if (i.state() == "running" && i.server() != j.server()) {
-          opener = j.server();
-          victim_terrain = i.terrain();
+  std::string opener;
+  const std::string victim_terrain = PollJobs(
+      *watcher, finished, std::chrono::seconds(60), [&](const records::TransferJobList& now) {
+        for (const records::TransferJobEntry& j : now.jobs()) {
+          if (j.server().empty() || j.status() != "running") continue;
+          for (const records::TransferJobItem& i : j.items()) {
+            if (i.state() == "running" && i.server() != j.server()) {
+              opener = j.server();
+              return i.terrain();
+            }
+          }
         }
-      }
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
+        return std::string();
+      });
   ASSERT_FALSE(victim_terrain.empty()) << "no terrain ran on the server that did not open it";
   ServerProcess& victim = opener == a_name ? b : a;
   victim.Stop(SIGKILL);
@@ -468,19 +483,16 @@ TEST_F(PostgresServerTest, SharedServersSplitABatchAndTakeOverADeadServersTerrai
     third = client_->TransferBatch(SearchingBatch("d", kTerrains));
     third_done = true;
   });
-  std::string third_opener;
-  const auto third_deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-  while (third_opener.empty() && !third_done && std::chrono::steady_clock::now() < third_deadline) {
-    auto now = watcher->TransferJobs();
-    ASSERT_TRUE(now.ok()) << now.status().ToString();
-    for (const records::TransferJobEntry& j : now->jobs()) {
-      if (j.server().empty() || j.status() != "running") continue;
-      for (const records::TransferJobItem& i : j.items()) {
-        if (i.state() == "running" && i.server() == j.server()) third_opener = j.server();
-      }
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
+  const std::string third_opener = PollJobs(
+      *watcher, third_done, std::chrono::seconds(60), [](const records::TransferJobList& now) {
+        for (const records::TransferJobEntry& j : now.jobs()) {
+          if (j.server().empty() || j.status() != "running") continue;
+          for (const records::TransferJobItem& i : j.items()) {
+            if (i.state() == "running" && i.server() == j.server()) return j.server();
+          }
+        }
+        return std::string();
+      });
   ASSERT_FALSE(third_opener.empty()) << "the third batch's opener never held a terrain";
   ServerProcess& opener_process = third_opener == c_name ? c : survivor;
   ServerProcess& last = third_opener == c_name ? survivor : c;
@@ -533,18 +545,16 @@ TEST_F(PostgresServerTest, AGrowthWhoseServerWasKilledIsPlannedByAnotherAndAnswe
     grown = (*grower)->Grow("grown", client::GrowMode::kInitial, {}, 1000, 7, 60);
     finished = true;
   });
-  std::string holder;
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
-  while (holder.empty() && !finished && std::chrono::steady_clock::now() < deadline) {
-    auto jobs = watcher->TransferJobs();
-    ASSERT_TRUE(jobs.ok()) << jobs.status().ToString();
-    for (const records::TransferJobEntry& j : jobs->jobs()) {
-      if (j.kind() != "growth" || j.items_size() != 1) continue;
-      EXPECT_EQ(j.library(), "grown");
-      if (j.items(0).state() == "running") holder = j.items(0).server();
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
+  const std::string holder = PollJobs(*watcher, finished, std::chrono::seconds(30),
+                                      [](const records::TransferJobList& now) {
+                                        for (const records::TransferJobEntry& j : now.jobs()) {
+                                          if (j.kind() != "growth" || j.items_size() != 1) continue;
+                                          EXPECT_EQ(j.library(), "grown");
+                                          if (j.items(0).state() == "running")
+                                            return j.items(0).server();
+                                        }
+                                        return std::string();
+                                      });
   ASSERT_FALSE(holder.empty()) << "the growth was never seen running";
   ServerProcess& victim = holder == a_name ? a : b;
   ServerProcess& survivor = holder == a_name ? b : a;

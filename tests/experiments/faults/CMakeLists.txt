@@ -15,7 +15,6 @@ add_library(trajlib_fault_experiments STATIC
   kill_rounds.h
   loss_run.cc
   loss_run.h
-  maze_data.h
   proc_usage.h
   restart_run.cc
   restart_run.h

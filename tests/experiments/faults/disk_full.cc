@@ -10,10 +10,12 @@
 
 #include "clients/common/client.h"
 #include "records.pb.h"
-#include "tests/experiments/faults/maze_data.h"
 #include "tests/experiments/faults/server_child.h"
+#include "tests/support/random_maze_libraries.h"
 
 namespace trajlib::faults {
+
+using testing::RandomMazeLibrary;
 namespace {
 
 /// Unmounts the tmpfs when the run ends, however it ends.

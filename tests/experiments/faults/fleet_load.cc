@@ -8,12 +8,14 @@
 #include <thread>
 
 #include "clients/common/client.h"
-#include "tests/experiments/faults/maze_data.h"
 #include "tests/experiments/faults/proc_usage.h"
 #include "tests/experiments/faults/robot_process.h"
 #include "tests/experiments/faults/server_child.h"
+#include "tests/support/random_maze_libraries.h"
 
 namespace trajlib::faults {
+
+using testing::RandomMazeTrajectory;
 
 StatusOr<LoadResult> RunLoad(const std::string& dir, uint32_t domain, const std::string& board_json,
                              const LoadOptions& options) {

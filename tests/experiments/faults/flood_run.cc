@@ -13,12 +13,15 @@
 #include "clients/common/client.h"
 #include "tests/bench/bench_support.h"
 #include "tests/experiments/faults/call_counts.h"
-#include "tests/experiments/faults/maze_data.h"
 #include "tests/experiments/faults/proc_usage.h"
 #include "tests/experiments/faults/robot_process.h"
 #include "tests/experiments/faults/server_child.h"
+#include "tests/support/random_maze_libraries.h"
 
 namespace trajlib::faults {
+
+using testing::RandomMazeLibrary;
+using testing::RandomMazeTrajectory;
 namespace {
 
 using Clock = std::chrono::steady_clock;

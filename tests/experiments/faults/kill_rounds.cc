@@ -12,9 +12,11 @@
 
 #include "clients/common/client.h"
 #include "records.pb.h"
-#include "tests/experiments/faults/maze_data.h"
+#include "tests/support/random_maze_libraries.h"
 
 namespace trajlib::faults {
+
+using testing::RandomMazeTrajectory;
 namespace {
 
 using Clock = std::chrono::steady_clock;

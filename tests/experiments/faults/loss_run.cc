@@ -11,10 +11,12 @@
 #include "clients/common/client.h"
 #include "records.pb.h"
 #include "tests/experiments/faults/call_counts.h"
-#include "tests/experiments/faults/maze_data.h"
 #include "tests/experiments/faults/server_child.h"
+#include "tests/support/random_maze_libraries.h"
 
 namespace trajlib::faults {
+
+using testing::RandomMazeTrajectory;
 namespace {
 
 using Clock = std::chrono::steady_clock;

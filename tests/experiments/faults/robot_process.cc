@@ -18,11 +18,13 @@
 #include <thread>
 
 #include "clients/common/client.h"
-#include "tests/experiments/faults/maze_data.h"
+#include "tests/support/random_maze_libraries.h"
 
 extern char** environ;
 
 namespace trajlib::faults {
+
+using testing::RandomMazeLibrary;
 namespace {
 
 using json = nlohmann::json;

@@ -1,12 +1,14 @@
-// Random maze trajectories and libraries: the data the fault experiments add, import and query.
+// Test support: random maze trajectories and libraries, the data tests and experiments add,
+// import and query.
 #pragma once
 
+#include <cstdint>
 #include <random>
 #include <string>
 
 #include "records.pb.h"
 
-namespace trajlib::faults {
+namespace trajlib::testing {
 
 /// A maze trajectory of `pairs` random state/action pairs drawn from `rng`: positions in
 /// [0, 0.3] m, speeds in [-0.1, 0.1] m/s, actions in [-0.007, 0.007] rad.
@@ -30,9 +32,17 @@ inline records::LibraryFile RandomMazeLibrary(const std::string& name, int traje
   records::LibraryFile file;
   file.mutable_library()->set_name(name);
   file.mutable_library()->set_robot(records::ROBOT_MAZE);
-  for (int k = 0; k < trajectories; ++k)
+  for (int k = 0; k < trajectories; ++k) {
     *file.add_trajectories() = RandomMazeTrajectory(pairs, rng);
+  }
   return file;
 }
 
-}  // namespace trajlib::faults
+/// The same from a generator seeded with `seed`.
+inline records::LibraryFile SeededMazeLibrary(const std::string& name, int trajectories, int pairs,
+                                              uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  return RandomMazeLibrary(name, trajectories, pairs, rng);
+}
+
+}  // namespace trajlib::testing
