@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <nlohmann/json.hpp>
 
@@ -41,17 +42,34 @@ StatusOr<std::map<int, double>> ReadCurve(const json& j, const std::string& file
   return out;
 }
 
-std::string SettingsLabel(const json& j) {
-  std::string label;
-  label.append(j.value("description", std::string("motion")) == "goal" ? "goal-aligned" : "motion");
-  label.append(", ");
-  label.append(std::to_string(j.value("actions", 9)));
-  label.append(" actions, ");
+// The label of a run's settings ("motion, 9 actions, 0.5 % full updates"), each setting its
+// default when absent; kInvalidArgument naming the field when one is of the wrong kind.
+StatusOr<std::string> SettingsLabel(const json& j, const std::string& file) {
+  std::string description = "motion";
+  if (j.contains("description")) {
+    if (!j["description"].is_string()) return Bad(file, "description is not a string");
+    description = j["description"].get<std::string>();
+  }
+  int64_t actions = 9;
+  if (j.contains("actions")) {
+    const json& a = j["actions"];
+    if (!a.is_number_integer() || a.get<int64_t>() < 1 || a.get<int64_t>() > 1000000) {
+      return Bad(file, "actions is not a number of actions");
+    }
+    actions = a.get<int64_t>();
+  }
+  double fraction = 0.005;
+  if (j.contains("full_update_fraction")) {
+    const json& f = j["full_update_fraction"];
+    if (!f.is_number() || !(f.get<double>() >= 0 && f.get<double>() <= 1)) {
+      return Bad(file, "full_update_fraction is not a fraction in [0, 1]");
+    }
+    fraction = f.get<double>();
+  }
   char frac[32];
-  std::snprintf(frac, sizeof(frac), "%g %%", 100 * j.value("full_update_fraction", 0.005));
-  label.append(frac);
-  label.append(" full updates");
-  return label;
+  std::snprintf(frac, sizeof(frac), "%g %%", 100 * fraction);
+  return std::string(description == "goal" ? "goal-aligned" : "motion") + ", " +
+         std::to_string(actions) + " actions, " + frac + " full updates";
 }
 
 constexpr double kDash[] = {6, 4}, kDot[] = {2, 3};
@@ -89,7 +107,10 @@ StatusOr<std::vector<TransferCurve>> TransferCurvesFromJson(const std::string& t
   }
   TRAJLIB_ASSIGN_OR_RETURN(auto mean,
                            ReadCurve(j["relative_computation"], file, "relative_computation"));
-  std::string name = label.empty() ? SettingsLabel(j) : label;
+  std::string name = label;
+  if (name.empty()) {
+    TRAJLIB_ASSIGN_OR_RETURN(name, SettingsLabel(j, file));
+  }
   if (!curves.empty() && label.empty()) name = kMeanLabel;
   curves.push_back({std::move(name), std::move(mean)});
   return curves;

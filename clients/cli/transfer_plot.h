@@ -22,7 +22,9 @@ struct TransferCurve {
 /// `label` names the mean curve; empty: made from the run's settings (description, actions,
 /// fraction of full updates). kInvalidArgument, naming the file and the field, for a document
 /// that is not such a result (not JSON, no relative_computation, a count that is not a number,
-/// a value that is not a finite number ≥ 0).
+/// a value that is not a finite number ≥ 0, and, when the label is made from them, a setting of
+/// the wrong kind: a description that is not a string, actions that are not a positive integer,
+/// a fraction outside [0, 1]).
 StatusOr<std::vector<TransferCurve>> TransferCurvesFromJson(const std::string& text,
                                                             const std::string& file,
                                                             bool per_sequence,

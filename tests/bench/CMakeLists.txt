@@ -2,7 +2,7 @@
 # trajlib-server, which bench-policy-query and bench-library-append start.
 
 # Seeded maze libraries, latency statistics, child processes and temporary folders.
-add_library(trajlib_bench_support STATIC bench_support.cc bench_support.h pg_scratch.h)
+add_library(trajlib_bench_support STATIC bench_support.cc bench_support.h pg_scratch.h uniform_maze.h)
 target_link_libraries(trajlib_bench_support PUBLIC trajlib_core trajlib_records Threads::Threads)
 target_include_directories(trajlib_bench_support PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(trajlib_bench_support PRIVATE TRAJLIB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

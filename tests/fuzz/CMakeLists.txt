@@ -4,14 +4,17 @@
 # entry functions.
 add_library(trajlib_fuzz_decoders STATIC
   fuzz_entries.h
+  fuzz_json_files.cc
   fuzz_maze.cc
   fuzz_records.cc
   fuzz_recording.cc
+  fuzz_require.h
   fuzz_terrain.cc
 )
 target_include_directories(trajlib_fuzz_decoders PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(trajlib_fuzz_decoders PRIVATE trajlib_storage trajlib_cli trajlib_dog_io
-                      trajlib_dog trajlib_maze_driver trajlib_records protobuf::libprotobuf)
+                      trajlib_dog_sim trajlib_dog trajlib_maze_driver trajlib_records
+                      protobuf::libprotobuf)
 trajlib_warnings(trajlib_fuzz_decoders)
 
 add_library(trajlib_fuzz_handlers STATIC fuzz_entries.h fuzz_handlers.cc fuzz_input.h)
@@ -25,6 +28,7 @@ set(TRAJLIB_FUZZERS
   "records:FuzzRecords:decoders" "maze-csv:FuzzMazeCsv:decoders"
   "maze-board-json:FuzzMazeBoardJson:decoders" "terrain-pcd:FuzzTerrainPcd:decoders"
   "terrain-ply:FuzzTerrainPly:decoders" "demo-recording:FuzzDemoRecording:decoders"
+  "json-files:FuzzJsonFiles:decoders"
   "handlers:FuzzHandlers:handlers")
 if(TRAJLIB_FUZZ)
   foreach(pair IN LISTS TRAJLIB_FUZZERS)

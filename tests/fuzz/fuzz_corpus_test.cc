@@ -31,6 +31,7 @@ const Target kTargets[] = {
     {"terrain-pcd", FuzzTerrainPcd},
     {"terrain-ply", FuzzTerrainPly},
     {"demo-recording", FuzzDemoRecording},
+    {"json-files", FuzzJsonFiles},
     {"handlers", FuzzHandlers},
 };
 

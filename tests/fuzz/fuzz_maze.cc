@@ -1,7 +1,5 @@
 // FuzzMazeCsv and FuzzMazeBoardJson: the maze's two text formats, each written back and read
 // again when it parses.
-#include <cstdio>
-#include <cstdlib>
 #include <sstream>
 #include <string>
 #include <string_view>
@@ -9,18 +7,9 @@
 #include "clients/cli/library_file.h"
 #include "drivers/maze/layout.h"
 #include "tests/fuzz/fuzz_entries.h"
+#include "tests/fuzz/fuzz_require.h"
 
 namespace trajlib::fuzz {
-namespace {
-
-// A property a decoder promises that failed: a bug, reported as a crash.
-void Require(bool ok, const char* what, const Status& status) {
-  if (ok) return;
-  std::fprintf(stderr, "fuzz: %s: %s\n", what, status.ToString().c_str());
-  std::abort();
-}
-
-}  // namespace
 
 int FuzzMazeCsv(const uint8_t* data, size_t size) {
   std::istringstream in(std::string(reinterpret_cast<const char*>(data), size));

@@ -15,7 +15,7 @@
 #include <vector>
 
 #include "clients/common/client.h"
-#include "tests/support/random_maze_libraries.h"
+#include "tests/bench/uniform_maze.h"
 #include "tests/support/server_process.h"
 
 namespace trajlib {
@@ -110,10 +110,11 @@ class BackupTest : public ::testing::Test {
 TEST_F(BackupTest, ABackupWhileLibrariesAreAddedServesOneCommittedVersion) {
   // Some megabytes, so that each copy takes a while next to the imports.
   for (int i = 0; i < 12; ++i) {
-    ASSERT_TRUE(client_
-                    ->ImportLibrary(
-                        testing::SeededMazeLibrary("seed-" + std::to_string(i), 40, 100, i), false)
-                    .ok());
+    ASSERT_TRUE(
+        client_
+            ->ImportLibrary(
+                bench::SeededUniformMazeLibrary("seed-" + std::to_string(i), 40, 100, i), false)
+            .ok());
   }
   std::atomic<bool> stop{false};
   std::atomic<int> added{0};
@@ -121,11 +122,11 @@ TEST_F(BackupTest, ABackupWhileLibrariesAreAddedServesOneCommittedVersion) {
     std::unique_ptr<Client> other = Connect();  // a client of its own, as another user's
     if (other == nullptr) return;
     for (int i = 0; !stop.load(); ++i) {
-      const Status st =
-          other
-              ->ImportLibrary(
-                  testing::SeededMazeLibrary(LoadName(i), LoadTrajectories(i), 50, 1000 + i), false)
-              .status();
+      const Status st = other
+                            ->ImportLibrary(bench::SeededUniformMazeLibrary(
+                                                LoadName(i), LoadTrajectories(i), 50, 1000 + i),
+                                            false)
+                            .status();
       if (!st.ok()) {
         ADD_FAILURE() << st.ToString();
         return;
@@ -189,8 +190,10 @@ TEST_F(BackupTest, ABackupWhileLibrariesAreAddedServesOneCommittedVersion) {
 }
 
 TEST_F(BackupTest, VerifyNamesTheDamagedLibraryAndTrajectoryOfACopy) {
-  ASSERT_TRUE(client_->ImportLibrary(testing::SeededMazeLibrary("good", 3, 10, 1), false).ok());
-  ASSERT_TRUE(client_->ImportLibrary(testing::SeededMazeLibrary("hurt", 3, 10, 2), false).ok());
+  ASSERT_TRUE(
+      client_->ImportLibrary(bench::SeededUniformMazeLibrary("good", 3, 10, 1), false).ok());
+  ASSERT_TRUE(
+      client_->ImportLibrary(bench::SeededUniformMazeLibrary("hurt", 3, 10, 2), false).ok());
   const testing::ProgramRun clean = Cli("verify --json");
   ASSERT_EQ(clean.code, 0) << clean.err;
   const json doc = json::parse(clean.out);
@@ -227,7 +230,8 @@ TEST_F(BackupTest, VerifyNamesTheDamagedLibraryAndTrajectoryOfACopy) {
 }
 
 TEST_F(BackupTest, BadBackupPathsAreClearErrorsAndLoseNothing) {
-  ASSERT_TRUE(client_->ImportLibrary(testing::SeededMazeLibrary("kept", 2, 10, 1), false).ok());
+  ASSERT_TRUE(
+      client_->ImportLibrary(bench::SeededUniformMazeLibrary("kept", 2, 10, 1), false).ok());
   const std::string existing = dir_.path() + "/existing.db";
   { std::ofstream(existing) << "an earlier backup"; }
   struct Case {

@@ -20,8 +20,8 @@
 #include "idl/dds/qos.h"
 #include "idl/dds/rpc_client.h"
 #include "idl/dds/services.h"
+#include "tests/bench/uniform_maze.h"
 #include "tests/support/maze_libraries.h"
-#include "tests/support/random_maze_libraries.h"
 #include "tests/support/server_process.h"
 
 namespace trajlib {
@@ -127,7 +127,7 @@ class ServerTest : public ::testing::Test {
 };
 
 TEST_F(ServerTest, QueriesEqualBruteForceAndSurviveRestart) {
-  auto v = client_->ImportLibrary(testing::SeededMazeLibrary("maze-a", 40, 100, 1), false);
+  auto v = client_->ImportLibrary(bench::SeededUniformMazeLibrary("maze-a", 40, 100, 1), false);
   ASSERT_TRUE(v.ok()) << v.status().ToString();
   EXPECT_EQ(*v, 1u);
   auto stored = client_->ExportLibrary("maze-a");
@@ -162,7 +162,8 @@ TEST_F(ServerTest, QueriesEqualBruteForceAndSurviveRestart) {
 }
 
 TEST_F(ServerTest, BadQueriesGetErrorsAndTheServerKeepsServing) {
-  ASSERT_TRUE(client_->ImportLibrary(testing::SeededMazeLibrary("good", 5, 20, 3), false).ok());
+  ASSERT_TRUE(
+      client_->ImportLibrary(bench::SeededUniformMazeLibrary("good", 5, 20, 3), false).ok());
   records::Library empty;
   empty.set_name("empty");
   empty.set_robot(records::ROBOT_MAZE);
@@ -204,7 +205,7 @@ TEST_F(ServerTest, BadQueriesGetErrorsAndTheServerKeepsServing) {
 // empty. The store's request journal answers it with the first answer; the trajectory is added
 // once. Raw DDS endpoints, so that the test chooses the request id (a typed client draws its own).
 TEST_F(ServerTest, ARetryReachingARestartedServerIsAnsweredFromTheJournal) {
-  ASSERT_TRUE(client_->ImportLibrary(testing::SeededMazeLibrary("lib", 3, 10, 5), false).ok());
+  ASSERT_TRUE(client_->ImportLibrary(bench::SeededUniformMazeLibrary("lib", 3, 10, 5), false).ok());
   auto participant = dds::CreateParticipant(domain_);
   ASSERT_TRUE(participant.ok()) << participant.status().ToString();
   const dds_entity_t p = participant->get();
@@ -227,7 +228,7 @@ TEST_F(ServerTest, ARetryReachingARestartedServerIsAnsweredFromTheJournal) {
   req->request_id = 77;
   dds::CopyString(req->library, "lib");
   records::TrajectoryList list;
-  *list.add_trajectories() = testing::SeededMazeLibrary("x", 1, 5, 9).trajectories(0);
+  *list.add_trajectories() = bench::SeededUniformMazeLibrary("x", 1, 5, 9).trajectories(0);
   ASSERT_TRUE(dds::SetPayload(list, &req->trajectories).ok());
 
   // Sends the request once a server has matched (the `matched`-th server reader and reply
@@ -278,7 +279,8 @@ TEST_F(ServerTest, ARetryReachingARestartedServerIsAnsweredFromTheJournal) {
 }
 
 TEST_F(ServerTest, MalformedRequestsChangeNothing) {
-  ASSERT_TRUE(client_->ImportLibrary(testing::SeededMazeLibrary("keep", 3, 10, 4), false).ok());
+  ASSERT_TRUE(
+      client_->ImportLibrary(bench::SeededUniformMazeLibrary("keep", 3, 10, 4), false).ok());
   auto before = client_->GetLibrary("keep");
   ASSERT_TRUE(before.ok());
 
@@ -463,7 +465,7 @@ TEST_F(ServerTest, SigtermKeepsEveryAcknowledgedMutation) {
 // One server per store: a second one on the same file refuses to start (it would serve stale
 // libraries); the first serves on. Once the first has stopped, the store is free again.
 TEST_F(ServerTest, ASecondServerOnTheSameStoreRefusesToStart) {
-  ASSERT_TRUE(client_->ImportLibrary(testing::SeededMazeLibrary("lib", 2, 10, 5), false).ok());
+  ASSERT_TRUE(client_->ImportLibrary(bench::SeededUniformMazeLibrary("lib", 2, 10, 5), false).ok());
   const testing::ProgramRun second =
       testing::RunProgram(dir_.path(), "trajlib-server",
                           "--store " + dir_.path() + "/store.db --domain " +
@@ -663,7 +665,8 @@ TEST_F(ServerTest, CliImportsCsvAndPrintsJson) {
 // refuses (unknown library, wrong dimension, a malformed file) changes nothing.
 TEST_F(ServerTest, CliAddsDemonstrationsToALibraryItServes) {
   const std::string d = "--domain " + std::to_string(domain_) + " ";
-  ASSERT_TRUE(client_->ImportLibrary(testing::SeededMazeLibrary("demo", 3, 20, 7), false).ok());
+  ASSERT_TRUE(
+      client_->ImportLibrary(bench::SeededUniformMazeLibrary("demo", 3, 20, 7), false).ok());
   {
     std::ofstream csv(dir_.path() + "/demo.csv");
     csv << "trajectory,x,y,dx,dy,fx,fy\n"

@@ -10,12 +10,12 @@
 
 #include "clients/common/client.h"
 #include "records.pb.h"
+#include "tests/bench/uniform_maze.h"
 #include "tests/experiments/faults/server_child.h"
-#include "tests/support/random_maze_libraries.h"
 
 namespace trajlib::faults {
 
-using testing::RandomMazeLibrary;
+using bench::UniformMazeLibrary;
 namespace {
 
 /// Unmounts the tmpfs when the run ends, however it ends.
@@ -54,10 +54,10 @@ StatusOr<DiskFullResult> RunDiskFull(const std::string& dir, uint32_t domain,
   std::mt19937_64 rng(1);
   // A library that fits, then one half again as large as the disk (48 bytes a pair).
   TRAJLIB_RETURN_IF_ERROR(
-      client->ImportLibrary(RandomMazeLibrary("keep", 10, 100, rng), false).status());
+      client->ImportLibrary(UniformMazeLibrary("keep", 10, 100, rng), false).status());
   const int pairs = 1000;
   const int trajectories = static_cast<int>(options.bytes * 3 / 2 / (48 * pairs)) + 1;
-  const records::LibraryFile big = RandomMazeLibrary("big", trajectories, pairs, rng);
+  const records::LibraryFile big = UniformMazeLibrary("big", trajectories, pairs, rng);
   result.import_bytes = big.ByteSizeLong();
   const Status imported = client->ImportLibrary(big, false).status();
   result.import_error = imported.ok() ? "" : imported.ToString();
@@ -67,7 +67,7 @@ StatusOr<DiskFullResult> RunDiskFull(const std::string& dir, uint32_t domain,
   }
   const double state[4] = {0.1, 0.1, 0, 0};
   result.served_after = client->Query("keep", state).ok();
-  const records::LibraryFile small = RandomMazeLibrary("small", 1, 50, rng);
+  const records::LibraryFile small = UniformMazeLibrary("small", 1, 50, rng);
   const Status added = client->AddTrajectories("keep", {small.trajectories(0)}).status();
   result.small_add_after = added.ok();
   result.small_add_error = added.ok() ? "" : added.ToString();

@@ -8,14 +8,14 @@
 #include <thread>
 
 #include "clients/common/client.h"
+#include "tests/bench/uniform_maze.h"
 #include "tests/experiments/faults/proc_usage.h"
 #include "tests/experiments/faults/robot_process.h"
 #include "tests/experiments/faults/server_child.h"
-#include "tests/support/random_maze_libraries.h"
 
 namespace trajlib::faults {
 
-using testing::RandomMazeTrajectory;
+using bench::UniformMazeTrajectory;
 
 StatusOr<LoadResult> RunLoad(const std::string& dir, uint32_t domain, const std::string& board_json,
                              const LoadOptions& options) {
@@ -60,11 +60,11 @@ StatusOr<LoadResult> RunLoad(const std::string& dir, uint32_t domain, const std:
         file.mutable_library()->set_name("upload-" + std::to_string(k));
         file.mutable_library()->set_robot(records::ROBOT_MAZE);
         for (int i = 0; i < 20; ++i)
-          *file.add_trajectories() = RandomMazeTrajectory(200, rng, records::ORIGIN_DEMONSTRATION);
+          *file.add_trajectories() = UniformMazeTrajectory(200, rng, records::ORIGIN_DEMONSTRATION);
         note((*c)->ImportLibrary(file, false).status(), &result.uploads, &result.upload_errors);
       } else {
         note((*c)->AddTrajectories("uploads",
-                                   {RandomMazeTrajectory(200, rng, records::ORIGIN_DEMONSTRATION)})
+                                   {UniformMazeTrajectory(200, rng, records::ORIGIN_DEMONSTRATION)})
                  .status(),
              &result.uploads, &result.upload_errors);
       }

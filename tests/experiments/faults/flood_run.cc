@@ -12,16 +12,16 @@
 
 #include "clients/common/client.h"
 #include "tests/bench/bench_support.h"
+#include "tests/bench/uniform_maze.h"
 #include "tests/experiments/faults/call_counts.h"
 #include "tests/experiments/faults/proc_usage.h"
 #include "tests/experiments/faults/robot_process.h"
 #include "tests/experiments/faults/server_child.h"
-#include "tests/support/random_maze_libraries.h"
 
 namespace trajlib::faults {
 
-using testing::RandomMazeLibrary;
-using testing::RandomMazeTrajectory;
+using bench::UniformMazeLibrary;
+using bench::UniformMazeTrajectory;
 namespace {
 
 using Clock = std::chrono::steady_clock;
@@ -29,10 +29,10 @@ using Clock = std::chrono::steady_clock;
 /// A maze library "flood" whose records.LibraryFile is about `mib` MiB.
 records::LibraryFile FloodLibrary(double mib) {
   std::mt19937_64 rng(5);
-  const records::Trajectory one = RandomMazeTrajectory(1000, rng);
+  const records::Trajectory one = UniformMazeTrajectory(1000, rng);
   const double per = static_cast<double>(one.ByteSizeLong()) + 4;  // the field's tag and length
   const int count = std::max(1, static_cast<int>(mib * (1 << 20) / per));
-  return RandomMazeLibrary("flood", count, 1000, rng);
+  return UniformMazeLibrary("flood", count, 1000, rng);
 }
 
 /// The robots' minutes [first, last) as one phase.

@@ -12,11 +12,11 @@
 
 #include "clients/common/client.h"
 #include "records.pb.h"
-#include "tests/support/random_maze_libraries.h"
+#include "tests/bench/uniform_maze.h"
 
 namespace trajlib::faults {
 
-using testing::RandomMazeTrajectory;
+using bench::UniformMazeTrajectory;
 namespace {
 
 using Clock = std::chrono::steady_clock;
@@ -56,7 +56,7 @@ void RunStream(client::Client& client, MutationKind kind, int round, uint64_t se
     Status status = Status::Ok();
     switch (kind) {
       case MutationKind::kAdd: {
-        auto r = client.AddTrajectories(kAddLibrary, {RandomMazeTrajectory(kAddPairs, rng)});
+        auto r = client.AddTrajectories(kAddLibrary, {UniformMazeTrajectory(kAddPairs, rng)});
         status = r.status();
         break;
       }
@@ -65,7 +65,7 @@ void RunStream(client::Client& client, MutationKind kind, int round, uint64_t se
         file.mutable_library()->set_name(ImportName(round, k));
         file.mutable_library()->set_robot(records::ROBOT_MAZE);
         for (int i = 0; i < kImportTrajectories; ++i) {
-          *file.add_trajectories() = RandomMazeTrajectory(kImportPairs, rng);
+          *file.add_trajectories() = UniformMazeTrajectory(kImportPairs, rng);
         }
         auto r = client.ImportLibrary(file, false);
         status = r.status();

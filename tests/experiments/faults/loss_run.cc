@@ -10,13 +10,13 @@
 
 #include "clients/common/client.h"
 #include "records.pb.h"
+#include "tests/bench/uniform_maze.h"
 #include "tests/experiments/faults/call_counts.h"
 #include "tests/experiments/faults/server_child.h"
-#include "tests/support/random_maze_libraries.h"
 
 namespace trajlib::faults {
 
-using testing::RandomMazeTrajectory;
+using bench::UniformMazeTrajectory;
 namespace {
 
 using Clock = std::chrono::steady_clock;
@@ -47,7 +47,7 @@ StatusOr<LossResult> RunLoss(const std::string& dir, uint32_t domain, const Loss
     records::LibraryFile policy;
     policy.mutable_library()->set_name("policy");
     policy.mutable_library()->set_robot(records::ROBOT_MAZE);
-    for (int i = 0; i < 100; ++i) *policy.add_trajectories() = RandomMazeTrajectory(100, rng);
+    for (int i = 0; i < 100; ++i) *policy.add_trajectories() = UniformMazeTrajectory(100, rng);
     TRAJLIB_RETURN_IF_ERROR(setup->ImportLibrary(policy, false).status());
     records::Library busy;
     busy.set_name("busy");
@@ -100,7 +100,7 @@ StatusOr<LossResult> RunLoss(const std::string& dir, uint32_t domain, const Loss
     if (!c) return;
     std::mt19937_64 r(options.seed * 7);
     while (!stop.load()) {
-      const records::Trajectory t = RandomMazeTrajectory(200, r);
+      const records::Trajectory t = UniformMazeTrajectory(200, r);
       const auto t0 = Clock::now();
       const Status added = c->AddTrajectories("busy", {t}).status();
       adds.Add(added, MsSince(t0));
@@ -116,7 +116,7 @@ StatusOr<LossResult> RunLoss(const std::string& dir, uint32_t domain, const Loss
       records::LibraryFile file;
       file.mutable_library()->set_name("imp-" + std::to_string(k));
       file.mutable_library()->set_robot(records::ROBOT_MAZE);
-      for (int i = 0; i < 20; ++i) *file.add_trajectories() = RandomMazeTrajectory(1000, r);
+      for (int i = 0; i < 20; ++i) *file.add_trajectories() = UniformMazeTrajectory(1000, r);
       const auto t0 = Clock::now();
       const Status s = c->ImportLibrary(file, false).status();
       imports.Add(s, MsSince(t0));

@@ -18,13 +18,13 @@
 #include <thread>
 
 #include "clients/common/client.h"
-#include "tests/support/random_maze_libraries.h"
+#include "tests/bench/uniform_maze.h"
 
 extern char** environ;
 
 namespace trajlib::faults {
 
-using testing::RandomMazeLibrary;
+using bench::UniformMazeLibrary;
 namespace {
 
 using json = nlohmann::json;
@@ -62,7 +62,7 @@ double MonotonicSeconds() {
 
 records::LibraryFile PolicyLibrary() {
   std::mt19937_64 rng(3);
-  return RandomMazeLibrary("policy", 200, 100, rng);
+  return UniformMazeLibrary("policy", 200, 100, rng);
 }
 
 StatusOr<RobotReport> RunRobot(uint32_t domain, double end, double hz, double deadline_s,

@@ -24,10 +24,10 @@
 #include "clients/common/client.h"
 #include "tests/bench/bench_support.h"
 #include "tests/bench/pg_scratch.h"
+#include "tests/bench/uniform_maze.h"
 #include "tests/experiments/common/own_server.h"
 #include "tests/experiments/faults/robot_process.h"
 #include "tests/experiments/faults/server_child.h"
-#include "tests/support/random_maze_libraries.h"
 
 namespace trajlib {
 namespace {
@@ -182,7 +182,7 @@ int RunConsistency(const ConsistencyOptions& o) {
   int missed = 0;
   for (int i = 0; i < o.adds; ++i) {
     const std::string name = "c" + std::to_string(i);
-    const records::LibraryFile file = testing::RandomMazeLibrary(name, 2, 50, rng);
+    const records::LibraryFile file = bench::UniformMazeLibrary(name, 2, 50, rng);
     if (auto v = (*on_a)->ImportLibrary(file, false); !v.ok()) return Fail(v.status(), o.as_json);
     const Clock::time_point acked = Clock::now();
     const double ms =
@@ -309,7 +309,7 @@ int RunExactlyOnce(const ExactlyOnceOptions& o) {
       std::fprintf(out, "killed server %d (pid gone) at %.1f s\n", o.servers - 1,
                    killed_at - epoch);
     }
-    if ((*op)->AddTrajectories("policy", {testing::RandomMazeTrajectory(20, rng)}).ok()) {
+    if ((*op)->AddTrajectories("policy", {bench::UniformMazeTrajectory(20, rng)}).ok()) {
       ++acked;
     } else {
       ++add_failed;

@@ -7,6 +7,8 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "tests/support/png_pixels.h"
 #include "tests/support/server_process.h"
@@ -54,6 +56,28 @@ TEST(TransferPlotTest, RefusesWhatIsNotAResult) {
     ASSERT_FALSE(c.ok()) << bad;
     EXPECT_EQ(c.status().code(), StatusCode::kInvalidArgument) << bad;
     EXPECT_NE(c.status().message().find("bad.json"), std::string::npos) << c.status().message();
+  }
+}
+
+// The settings the label is made of, of the wrong kind: refused naming the field (fuzz-json-files
+// found the first: `trajlib render --transfer-results` ended in an uncaught exception).
+TEST(TransferPlotTest, RefusesSettingsOfTheWrongKindWhenTheyMakeTheLabel) {
+  const std::string curve = R"("relative_computation": {"1": 0.3})";
+  for (const auto& [setting, field] : std::vector<std::pair<std::string, std::string>>{
+           {R"("description": 5)", "description"},
+           {R"("actions": "nine")", "actions"},
+           {R"("actions": 0)", "actions"},
+           {R"("actions": 1e3)", "actions"},
+           {R"("full_update_fraction": "0.5")", "full_update_fraction"},
+           {R"("full_update_fraction": 2)", "full_update_fraction"}}) {
+    const std::string doc = "{" + curve + ", " + setting + "}";
+    auto c = TransferCurvesFromJson(doc, "bad.json", false);
+    ASSERT_FALSE(c.ok()) << doc;
+    EXPECT_EQ(c.status().code(), StatusCode::kInvalidArgument) << doc;
+    EXPECT_NE(c.status().message().find("bad.json': " + field), std::string::npos)
+        << c.status().message();
+    // A label of the caller's needs none of them.
+    EXPECT_TRUE(TransferCurvesFromJson(doc, "bad.json", false, "mine").ok()) << doc;
   }
 }
 

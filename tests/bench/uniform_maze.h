@@ -1,5 +1,6 @@
-// Test support: random maze trajectories and libraries, the data tests and experiments add,
-// import and query.
+// Maze trajectories and libraries of independent uniform random pairs: the data the fault
+// experiments and the server tests add, import and query (header only, part of
+// trajlib_bench_support; bench_support.h's RandomMazeTrajectory is a random walk instead).
 #pragma once
 
 #include <cstdint>
@@ -8,12 +9,12 @@
 
 #include "records.pb.h"
 
-namespace trajlib::testing {
+namespace trajlib::bench {
 
 /// A maze trajectory of `pairs` random state/action pairs drawn from `rng`: positions in
 /// [0, 0.3] m, speeds in [-0.1, 0.1] m/s, actions in [-0.007, 0.007] rad.
-inline records::Trajectory RandomMazeTrajectory(int pairs, std::mt19937_64& rng,
-                                                records::Origin origin = records::ORIGIN_PLANNER) {
+inline records::Trajectory UniformMazeTrajectory(int pairs, std::mt19937_64& rng,
+                                                 records::Origin origin = records::ORIGIN_PLANNER) {
   std::uniform_real_distribution<double> pos(0, 0.3), vel(-0.1, 0.1), act(-0.007, 0.007);
   records::Trajectory t;
   t.set_state_dim(4);
@@ -27,22 +28,22 @@ inline records::Trajectory RandomMazeTrajectory(int pairs, std::mt19937_64& rng,
 }
 
 /// A maze library `name` of `trajectories` such trajectories of `pairs` pairs each.
-inline records::LibraryFile RandomMazeLibrary(const std::string& name, int trajectories, int pairs,
-                                              std::mt19937_64& rng) {
+inline records::LibraryFile UniformMazeLibrary(const std::string& name, int trajectories, int pairs,
+                                               std::mt19937_64& rng) {
   records::LibraryFile file;
   file.mutable_library()->set_name(name);
   file.mutable_library()->set_robot(records::ROBOT_MAZE);
   for (int k = 0; k < trajectories; ++k) {
-    *file.add_trajectories() = RandomMazeTrajectory(pairs, rng);
+    *file.add_trajectories() = UniformMazeTrajectory(pairs, rng);
   }
   return file;
 }
 
 /// The same from a generator seeded with `seed`.
-inline records::LibraryFile SeededMazeLibrary(const std::string& name, int trajectories, int pairs,
-                                              uint64_t seed) {
+inline records::LibraryFile SeededUniformMazeLibrary(const std::string& name, int trajectories,
+                                                     int pairs, uint64_t seed) {
   std::mt19937_64 rng(seed);
-  return RandomMazeLibrary(name, trajectories, pairs, rng);
+  return UniformMazeLibrary(name, trajectories, pairs, rng);
 }
 
-}  // namespace trajlib::testing
+}  // namespace trajlib::bench

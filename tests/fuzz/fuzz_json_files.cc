@@ -1,0 +1,65 @@
+// FuzzJsonFiles: the JSON files the command lines read from their users, the first byte choosing
+// the format: a joystick script (`trajlib-dog demo --script`), a dog run trace (`trajlib render
+// --run`), maze trial traces (`trajlib render --trace`) and value-function transfer results
+// (`trajlib render --transfer-results`). Each format with a writer is written back when it
+// parses, and must parse again to what writes the same text.
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "clients/cli/transfer_plot.h"
+#include "drivers/dog/io/run_trace.h"
+#include "drivers/dog/sim/demo_script.h"
+#include "drivers/maze/trace.h"
+#include "tests/fuzz/fuzz_entries.h"
+#include "tests/fuzz/fuzz_require.h"
+
+namespace trajlib::fuzz {
+namespace {
+
+// Parse, write, parse again, write again: the second parse succeeds and both writes agree.
+template <typename Parse, typename Write>
+void RoundTrip(std::string_view text, Parse parse, Write write, const char* format) {
+  auto first = parse(text);
+  if (!first.ok()) return;
+  const std::string written = write(*first);
+  auto second = parse(written);
+  Require(second.ok(), format, second.status());
+  Require(write(*second) == written, format, Status::Internal("reads back to another document"));
+}
+
+}  // namespace
+
+int FuzzJsonFiles(const uint8_t* data, size_t size) {
+  if (size == 0) return 0;
+  const std::string_view text(reinterpret_cast<const char*>(data) + 1, size - 1);
+  switch (data[0] % 4) {
+    case 0:
+      RoundTrip(
+          text, [](std::string_view t) { return dog::sim::ParseDemoScript(t); },
+          [](const dog::sim::DemoScript& s) { return dog::sim::DemoScriptToJson(s); },
+          "a joystick script written by DemoScriptToJson");
+      break;
+    case 1:
+      RoundTrip(
+          text, [](std::string_view t) { return dog::ParseDogRunTrace(t, "fuzz.json"); },
+          [](const dog::DogRunTrace& t) { return dog::DogRunTraceToJson(t); },
+          "a dog run trace written by DogRunTraceToJson");
+      break;
+    case 2:
+      RoundTrip(
+          text, [](std::string_view t) { return maze::ParseTraces(t, "fuzz.json"); },
+          [](const std::vector<maze::TrialTrace>& t) { return maze::TracesToJson(t); },
+          "maze trial traces written by TracesToJson");
+      break;
+    default:
+      // No writer: the results are exp-dp-transfer's. Both readings of the document.
+      for (bool per_sequence : {false, true}) {
+        (void)cli::TransferCurvesFromJson(std::string(text), "fuzz.json", per_sequence);
+      }
+      break;
+  }
+  return 0;
+}
+
+}  // namespace trajlib::fuzz
