@@ -34,7 +34,8 @@ int FuzzDemoRecording(const uint8_t* data, size_t size);
 /// A JSON file a command line reads, data[0] choosing the format (modulo 4, fuzz_json_files.cc):
 /// a joystick script (dog::sim::ParseDemoScript), a dog run trace (dog::ParseDogRunTrace), maze
 /// trial traces (maze::ParseTraces), exp-dp-transfer results (cli::TransferCurvesFromJson). One
-/// that parses and has a writer is written back, and must parse again to the same text.
+/// that parses and has a writer is written back, and must parse again to the same text; a script
+/// of at most a minute is then checked and played by dog::sim::DemoPlayer on flat ground.
 int FuzzJsonFiles(const uint8_t* data, size_t size);
 /// A request sample of one service (data[0] picks it: fuzz_handlers.cc) built from the bytes and
 /// handed to its handler as trajlib-server's RpcServer would after DDS deserialisation, on a

@@ -8,7 +8,11 @@
 #include <vector>
 
 #include "clients/cli/transfer_plot.h"
+#include "drivers/dog/heightmap.h"
 #include "drivers/dog/io/run_trace.h"
+#include "drivers/dog/kinematics.h"
+#include "drivers/dog/model.h"
+#include "drivers/dog/sim/demo_player.h"
 #include "drivers/dog/sim/demo_script.h"
 #include "drivers/maze/trace.h"
 #include "tests/fuzz/fuzz_entries.h"
@@ -28,18 +32,44 @@ void RoundTrip(std::string_view text, Parse parse, Write write, const char* form
   Require(write(*second) == written, format, Status::Internal("reads back to another document"));
 }
 
+// Scripts longer than this are only parsed: the player checks reachability every 10 ms of a
+// script, so an input's time would be its script's length (up to an hour per command).
+constexpr double kMaxPlayedS = 60;
+
+// A parsed script bound to the dog standing in its home pose at the script's start (the origin
+// when it has none) on flat ground from -1 to 3 m in x and -1 to 1 m in y, and played with the
+// measured state always the commanded one.
+void Play(const dog::sim::DemoScript& script) {
+  double length = 0;
+  for (const dog::sim::DemoCommand& c : script.commands) length += c.duration;
+  if (!(length <= kMaxPlayedS)) return;
+  static const dog::Heightmap* const flat = new dog::Heightmap(-1, -1, 0.01, 401, 201, 0.0);
+  const dog::sim::DemoStart start = script.start.value_or(dog::sim::DemoStart{});
+  Eigen::Isometry3d trunk = Eigen::Isometry3d::Identity();
+  trunk.linear() = Eigen::AngleAxisd(start.yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  trunk.translation() = Eigen::Vector3d(start.x, start.y, dog::kHomeTrunkHeight - 0.0003);
+  const dog::Vector12d feet = dog::FootPositions(trunk, dog::HomeJointAngles());
+  StatusOr<dog::sim::DemoPlayer> player = dog::sim::DemoPlayer::Create(script, *flat, trunk, feet);
+  if (!player.ok()) return;
+  dog::Vector12d q = player->joint_targets();
+  while (!player->done()) q = player->Update(player->desired().trunk, q, 0.01);
+}
+
 }  // namespace
 
 int FuzzJsonFiles(const uint8_t* data, size_t size) {
   if (size == 0) return 0;
   const std::string_view text(reinterpret_cast<const char*>(data) + 1, size - 1);
   switch (data[0] % 4) {
-    case 0:
+    case 0: {
       RoundTrip(
           text, [](std::string_view t) { return dog::sim::ParseDemoScript(t); },
           [](const dog::sim::DemoScript& s) { return dog::sim::DemoScriptToJson(s); },
           "a joystick script written by DemoScriptToJson");
+      StatusOr<dog::sim::DemoScript> script = dog::sim::ParseDemoScript(text);
+      if (script.ok()) Play(*script);
       break;
+    }
     case 1:
       RoundTrip(
           text, [](std::string_view t) { return dog::ParseDogRunTrace(t, "fuzz.json"); },
