@@ -7,6 +7,8 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "drivers/dog/recording.h"
 #include "drivers/dog/recording_csv.h"
@@ -95,6 +97,32 @@ TEST(TrajlibDogCliTest, WalkFollowsAStepsFile) {
   EXPECT_EQ(j.at("steps").get<int>(), 2);
   std::ofstream(steps) << R"([{"leg": "XX", "x": 0.1, "y": 0.0}])";
   EXPECT_EQ(RunDog(args).status, 1);
+  std::remove(steps.c_str());
+}
+
+// A steps file the robot cannot follow is refused before the walk, naming the step and why
+// (before, a foothold off the terrain or out of reach stood the robot still until the time
+// limit and reported "reached": false).
+TEST(TrajlibDogCliTest, WalkRefusesABadStepBeforeTheRobotMoves) {
+  const std::string steps = Temp("dog_bad_steps.json");
+  const std::string args = "walk --terrain flat --steps " + steps + " --json --ideal";
+  for (const auto& [file, says] : std::vector<std::pair<std::string, std::string>>{
+           {R"([{"leg": "FL", "x": 50, "y": 0.07}])", "steps[0]: (50, 0.07) is off the terrain"},
+           {R"([{"leg": "FL", "x": 0.12, "y": 0.07},
+                {"leg": "HR", "x": 0.0, "y": -0.07, "z": 0.5}])",
+            "steps[1] (HR to 0, -0.07, 0.5): out of reach"},
+           {R"([{"leg": "FL", "x": 0.12}])", "steps[0].y is missing"},
+           {R"([{"leg": 3, "x": 0.1, "y": 0}])", "steps[0].leg must be a leg name"},
+           {R"({"step": []})", "expected an array of steps"},
+           {"[{", "not valid JSON"}}) {
+    std::ofstream(steps) << file;
+    const Output o = RunDog(args);
+    EXPECT_EQ(o.status, 1) << file;
+    const nlohmann::json j = nlohmann::json::parse(o.out, nullptr, false);
+    ASSERT_TRUE(j.is_object()) << o.out;
+    EXPECT_EQ(j["error"]["code"], "INVALID_ARGUMENT") << o.out;
+    EXPECT_NE(j["error"]["message"].get<std::string>().find(says), std::string::npos) << o.out;
+  }
   std::remove(steps.c_str());
 }
 
