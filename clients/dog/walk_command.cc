@@ -68,14 +68,17 @@ StatusOr<std::vector<sim::Footstep>> LoadSteps(const std::string& path, const He
   if (!in) return Status::NotFound(prefix + "cannot open");
   const json doc = json::parse(in, nullptr, /*allow_exceptions=*/false);
   if (doc.is_discarded()) return Status::InvalidArgument(prefix + "not valid JSON");
-  const auto listed = doc.is_object() ? doc.find("steps") : doc.end();
-  const json& list = doc.is_object() ? (listed == doc.end() ? json() : *listed) : doc;
-  if (!list.is_array()) {
+  const json* list = &doc;
+  if (doc.is_object()) {
+    const auto listed = doc.find("steps");
+    list = listed == doc.end() ? nullptr : &*listed;
+  }
+  if (list == nullptr || !list->is_array()) {
     return Status::InvalidArgument(prefix + "expected an array of steps, or {\"steps\": [...]}");
   }
   std::vector<sim::Footstep> steps;
-  for (size_t i = 0; i < list.size(); ++i) {
-    const json& s = list[i];
+  for (size_t i = 0; i < list->size(); ++i) {
+    const json& s = (*list)[i];
     const std::string at = prefix + "steps[" + std::to_string(i) + "]";
     if (!s.is_object()) return Status::InvalidArgument(at + " must be an object");
     const auto leg_field = s.find("leg");
