@@ -2,7 +2,9 @@
 // the format: a joystick script (`trajlib-dog demo --script`), a dog run trace (`trajlib render
 // --run`), maze trial traces (`trajlib render --trace`) and value-function transfer results
 // (`trajlib render --transfer-results`). Each format with a writer is written back when it
-// parses, and must parse again to what writes the same text.
+// parses, and must parse again to what writes the same text. A script that parses and lasts at
+// most a minute is then bound to the dog standing on flat ground (DemoPlayer::Create, as
+// `trajlib-dog demo` checks it) and, when accepted, played with the robot following exactly.
 #include <string>
 #include <string_view>
 #include <vector>
@@ -22,14 +24,16 @@ namespace trajlib::fuzz {
 namespace {
 
 // Parse, write, parse again, write again: the second parse succeeds and both writes agree.
+// Returns the first parse.
 template <typename Parse, typename Write>
-void RoundTrip(std::string_view text, Parse parse, Write write, const char* format) {
+auto RoundTrip(std::string_view text, Parse parse, Write write, const char* format) {
   auto first = parse(text);
-  if (!first.ok()) return;
+  if (!first.ok()) return first;
   const std::string written = write(*first);
   auto second = parse(written);
   Require(second.ok(), format, second.status());
   Require(write(*second) == written, format, Status::Internal("reads back to another document"));
+  return first;
 }
 
 // Scripts longer than this are only parsed: the player checks reachability every 10 ms of a
@@ -62,22 +66,21 @@ int FuzzJsonFiles(const uint8_t* data, size_t size) {
   const std::string_view text(reinterpret_cast<const char*>(data) + 1, size - 1);
   switch (data[0] % 4) {
     case 0: {
-      RoundTrip(
+      const StatusOr<dog::sim::DemoScript> script = RoundTrip(
           text, [](std::string_view t) { return dog::sim::ParseDemoScript(t); },
           [](const dog::sim::DemoScript& s) { return dog::sim::DemoScriptToJson(s); },
           "a joystick script written by DemoScriptToJson");
-      StatusOr<dog::sim::DemoScript> script = dog::sim::ParseDemoScript(text);
       if (script.ok()) Play(*script);
       break;
     }
     case 1:
-      RoundTrip(
+      (void)RoundTrip(
           text, [](std::string_view t) { return dog::ParseDogRunTrace(t, "fuzz.json"); },
           [](const dog::DogRunTrace& t) { return dog::DogRunTraceToJson(t); },
           "a dog run trace written by DogRunTraceToJson");
       break;
     case 2:
-      RoundTrip(
+      (void)RoundTrip(
           text, [](std::string_view t) { return maze::ParseTraces(t, "fuzz.json"); },
           [](const std::vector<maze::TrialTrace>& t) { return maze::TracesToJson(t); },
           "maze trial traces written by TracesToJson");
