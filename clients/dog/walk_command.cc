@@ -189,9 +189,12 @@ void PrintWalk(const WalkCommandArgs& a, const sim::WalkResult& r, const sim::Wa
                size_t planned_steps, const Eigen::Vector3d& end) {
   const double sim_s = r.time_s + wo.settle_time;
   const double speed = sim::RealtimeFactor(sim_s, r.cpu_s);
+  // Why the walk ended: every step done, a fall, or the time limit with steps left.
+  const char* ended = r.reached ? "reached" : (r.fell ? "fell" : "time-limit");
   if (a.json) {
     json j{{"reached", r.reached},
            {"fell", r.fell},
+           {"end", ended},
            {"time_s", r.time_s},
            {"steps", r.steps},
            {"max_foot_error_m", r.max_foot_error_m},
@@ -207,7 +210,7 @@ void PrintWalk(const WalkCommandArgs& a, const sim::WalkResult& r, const sim::Wa
     std::printf(
         "%s after %.2f s: %d of %s, max foot error %.4f m (median %.4f), trunk at "
         "(%.3f, %.3f, %.3f); %.1fx real time\n",
-        r.reached ? "reached" : (r.fell ? "fell" : "stopped"), r.time_s, r.steps,
+        r.reached || r.fell ? ended : "stopped at the time limit", r.time_s, r.steps,
         Plural(planned_steps, "step").c_str(), r.max_foot_error_m, r.median_foot_error_m, end.x(),
         end.y(), end.z(), speed);
   }

@@ -58,6 +58,7 @@ TEST(TrajlibDogCliTest, WalkPrintsTheResultAsJsonAndRecordsTheRun) {
   const nlohmann::json j = nlohmann::json::parse(o.out);
   EXPECT_TRUE(j.at("reached").get<bool>());
   EXPECT_FALSE(j.at("fell").get<bool>());
+  EXPECT_EQ(j.at("end"), "reached");
   EXPECT_EQ(j.at("steps").get<int>(), 4);
   EXPECT_GT(j.at("time_s").get<double>(), 0.5);
   EXPECT_LT(j.at("max_foot_error_m").get<double>(), 0.02);
@@ -124,6 +125,16 @@ TEST(TrajlibDogCliTest, WalkRefusesABadStepBeforeTheRobotMoves) {
     EXPECT_NE(j["error"]["message"].get<std::string>().find(says), std::string::npos) << o.out;
   }
   std::remove(steps.c_str());
+}
+
+TEST(TrajlibDogCliTest, AWalkStoppedByTheTimeLimitSaysSo) {
+  const Output o = RunDog("walk --terrain flat --distance 0.5 --time-limit 0.5 --json --ideal");
+  ASSERT_EQ(o.status, 0) << o.out;
+  const nlohmann::json j = nlohmann::json::parse(o.out);
+  EXPECT_FALSE(j.at("reached").get<bool>());
+  EXPECT_FALSE(j.at("fell").get<bool>());
+  EXPECT_EQ(j.at("end"), "time-limit");
+  EXPECT_LT(j.at("steps").get<int>(), j.at("planned_steps").get<int>());
 }
 
 TEST(TrajlibDogCliTest, BadArgumentsFail) {
