@@ -139,26 +139,48 @@ StatusOr<std::unique_ptr<FootstepPlanner>> FootstepPlanner::Create(
     Heightmap terrain, const FootstepPlannerParams& params) {
   TRAJLIB_RETURN_IF_ERROR(terrain.Validate("FootstepPlanner terrain"));
   TRAJLIB_RETURN_IF_ERROR(params.Validate());
-  return std::unique_ptr<FootstepPlanner>(new FootstepPlanner(std::move(terrain), params));
+  return std::unique_ptr<FootstepPlanner>(
+      new FootstepPlanner(std::make_shared<const Heightmap>(std::move(terrain)), params, nullptr));
 }
 
-FootstepPlanner::FootstepPlanner(Heightmap terrain, const FootstepPlannerParams& params)
+StatusOr<std::unique_ptr<FootstepPlanner>> FootstepPlanner::WithParams(
+    const FootstepPlannerParams& params) const {
+  TRAJLIB_RETURN_IF_ERROR(params.Validate());
+  // The features depend on the lattice's points and on the two radii alone.
+  const bool same_features = params.lattice == params_.lattice &&
+                             params.foothold.plane_radius == params_.foothold.plane_radius &&
+                             params.foothold.edge_radius == params_.foothold.edge_radius;
+  return std::unique_ptr<FootstepPlanner>(
+      new FootstepPlanner(terrain_, params, same_features ? lattice_features_ : nullptr));
+}
+
+FootstepPlanner::FootstepPlanner(std::shared_ptr<const Heightmap> terrain,
+                                 const FootstepPlannerParams& params,
+                                 std::shared_ptr<const LatticeFeatures> features)
     : terrain_(std::move(terrain)),
       params_(params),
       // Cannot fail: Create validated the terrain (not empty) and params.foothold.
-      cost_(FootholdCost::Create(&terrain_, params.foothold).value()) {
+      cost_(FootholdCost::Create(terrain_.get(), params.foothold).value()),
+      lattice_features_(std::move(features)) {
   const FootstepPlannerParams& p = params_;
-  lx0_ = static_cast<int>(std::ceil(terrain_.x0() / p.lattice - 1e-9));
-  ly0_ = static_cast<int>(std::ceil(terrain_.y0() / p.lattice - 1e-9));
-  lnx_ = std::max(0, static_cast<int>(std::floor(terrain_.x_max() / p.lattice + 1e-9)) - lx0_ + 1);
-  lny_ = std::max(0, static_cast<int>(std::floor(terrain_.y_max() / p.lattice + 1e-9)) - ly0_ + 1);
-  lattice_cost_.resize(static_cast<std::size_t>(lnx_) * static_cast<std::size_t>(lny_));
-  for (int j = 0; j < lny_; ++j) {
-    for (int i = 0; i < lnx_; ++i) {
-      lattice_cost_[static_cast<std::size_t>(j) * lnx_ + i] =
-          cost_.Cost((lx0_ + i) * p.lattice, (ly0_ + j) * p.lattice);
+  const Heightmap& t = *terrain_;
+  lx0_ = static_cast<int>(std::ceil(t.x0() / p.lattice - 1e-9));
+  ly0_ = static_cast<int>(std::ceil(t.y0() / p.lattice - 1e-9));
+  lnx_ = std::max(0, static_cast<int>(std::floor(t.x_max() / p.lattice + 1e-9)) - lx0_ + 1);
+  lny_ = std::max(0, static_cast<int>(std::floor(t.y_max() / p.lattice + 1e-9)) - ly0_ + 1);
+  const std::size_t n = static_cast<std::size_t>(lnx_) * static_cast<std::size_t>(lny_);
+  if (lattice_features_ == nullptr) {
+    auto computed = std::make_shared<LatticeFeatures>(n);
+    for (int j = 0; j < lny_; ++j) {
+      for (int i = 0; i < lnx_; ++i) {
+        (*computed)[static_cast<std::size_t>(j) * lnx_ + i] =
+            cost_.Features((lx0_ + i) * p.lattice, (ly0_ + j) * p.lattice);
+      }
     }
+    lattice_features_ = std::move(computed);
   }
+  lattice_cost_.resize(n);
+  for (std::size_t k = 0; k < n; ++k) lattice_cost_[k] = cost_.CostOf((*lattice_features_)[k]);
 }
 
 double FootstepPlanner::LatticeCost(double x, double y) const {
@@ -170,7 +192,7 @@ double FootstepPlanner::LatticeCost(double x, double y) const {
 }
 
 Eigen::Vector3d FootstepPlanner::FootholdAt(double x, double y) const {
-  return {x, y, terrain_.Height(x, y) + kFootRadius};
+  return {x, y, terrain_->Height(x, y) + kFootRadius};
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -348,16 +370,16 @@ Status FootstepPlanner::CheckStartFeet(const Stance& s) const {
       name.append(" has a non-finite coordinate");
       return Status::InvalidArgument(name);
     }
-    if (!terrain_.Contains(f.x(), f.y())) {
+    if (!terrain_->Contains(f.x(), f.y())) {
       name.append(" is off the terrain");
       return Status::InvalidArgument(name);
     }
     // The terrain under the ball: its lowest and highest point within the foot radius.
-    double low = terrain_.Height(f.x(), f.y()), high = low;
+    double low = terrain_->Height(f.x(), f.y()), high = low;
     for (int i = 0; i < 8; ++i) {
       const double a = i * std::numbers::pi / 4;
       const double h =
-          terrain_.Height(f.x() + kFootRadius * std::cos(a), f.y() + kFootRadius * std::sin(a));
+          terrain_->Height(f.x() + kFootRadius * std::cos(a), f.y() + kFootRadius * std::sin(a));
       low = std::min(low, h);
       high = std::max(high, h);
     }
@@ -379,7 +401,7 @@ Status FootstepPlanner::Search::CheckStart() const {
   TRAJLIB_RETURN_IF_ERROR(pl_.CheckStartFeet(s));
   BodyPoseParams standing = p_.body;
   standing.max_leg_extension = std::max(p_.body.max_leg_extension, p_.start_leg_extension);
-  return CheckReachable(ImpliedBodyPose(pl_.terrain_, s, p_.body), s, standing);
+  return CheckReachable(ImpliedBodyPose(*pl_.terrain_, s, p_.body), s, standing);
 }
 
 void FootstepPlanner::Search::Reach(const Stance& s, int phase, const Step& step, double cost,
@@ -447,7 +469,7 @@ void FootstepPlanner::Search::Expand(int index) {
   e.b1 = B1(e.s, e.leg, p_);
   // The stance's orientation, once (UprightFrame is a fifth of an expansion when recomputed).
   e.q_before = StanceOrientation(e.s);
-  e.swing = BodyPoseAt(pl_.terrain_, e.q_before, e.b1, p_.body);
+  e.swing = BodyPoseAt(*pl_.terrain_, e.q_before, e.b1, p_.body);
   e.support_triangle = SupportTriangle(e.s, e.leg);
   e.from = e.s.foot(e.leg);
   e.swing_reach = p_.body;
@@ -487,7 +509,7 @@ FootstepPlanner::Search::Window FootstepPlanner::Search::CandidateWindow(const E
   // The candidate window: around the foot's home place under the current body, along a heading
   // turned from the body's towards the goal.
   const Eigen::Isometry3d body =
-      BodyPoseAt(pl_.terrain_, e.q_before, Centroid(e.s).head<2>(), p_.body);
+      BodyPoseAt(*pl_.terrain_, e.q_before, Centroid(e.s).head<2>(), p_.body);
   const Eigen::Vector2d centre = body.translation().head<2>();
   const Eigen::Vector2d body_x = body.linear().col(0).head<2>();
   const double yaw = std::atan2(body_x.y(), body_x.x());
@@ -513,7 +535,7 @@ FootstepPlanner::Search::Window FootstepPlanner::Search::CandidateWindow(const E
 
 void FootstepPlanner::Search::TryTarget(const Expansion& e, const Eigen::Vector3d& target,
                                         double foothold_cost) {
-  const Heightmap& terrain = pl_.terrain_;
+  const Heightmap& terrain = *pl_.terrain_;
   const Leg leg = e.leg;
   const Eigen::Vector3d& from = e.from;
   if (e.first != nullptr) ++e.first->candidates;
@@ -562,7 +584,7 @@ bool FootstepPlanner::Search::FlightPathReachable(const Expansion& e, const Eige
   // it (as far as B2' is towards B2) by the same fraction; the path is checked from that body.
   // Checking only the highest point let a plan through whose hind foot, rising towards a
   // rock, met its hip-roll limit on the way while the body turned (the demo's course).
-  const Heightmap& terrain = pl_.terrain_;
+  const Heightmap& terrain = *pl_.terrain_;
   const Eigen::Vector2d& b1 = e.b1;
   const std::vector<Eigen::Vector3d> path =
       FlightPathPoints(terrain, e.from, target, p_.swing_clearance, p_.swing_sample);
@@ -642,7 +664,7 @@ FootstepPlan FootstepPlanner::Search::Run() {
   const double start_distance = GoalDistance(req_.start);
   if (start_distance <= 0) return Finish(PlannerStatus::kExactSolution, "");
   // The goal region must overlap the terrain (the centroid lies within the feet's hull).
-  const Heightmap& t = pl_.terrain_;
+  const Heightmap& t = *pl_.terrain_;
   const double gx = std::clamp(goal.center.x(), t.x0(), t.x_max());
   const double gy = std::clamp(goal.center.y(), t.y0(), t.y_max());
   if ((Eigen::Vector2d(gx, gy) - goal.center).norm() > goal.radius) {

@@ -184,9 +184,10 @@ struct FootstepPlannerParams {
 /// the next search reuses its states with a smaller inflation, and so on to 1, until the budget
 /// runs out: the best plan so far is returned (anytime), with the bound it was found under.
 ///
-/// Holds a copy of the terrain and the foothold cost of every lattice point on it, computed in
-/// the constructor (one FootholdCost query per lattice point). Plan is const and keeps its search
-/// on its stack: several threads may plan on one planner at once.
+/// Holds the terrain (shared with the planners WithParams makes from it), the foothold features of
+/// every lattice point on it (one FootholdCost query per lattice point, computed when the planner
+/// is made; shared likewise) and their costs under its own parameters. Plan is const and keeps
+/// its search on its stack: several threads may plan on one planner at once.
 class FootstepPlanner {
  public:
   FootstepPlanner(const FootstepPlanner&) = delete;
@@ -198,6 +199,13 @@ class FootstepPlanner {
   /// do not Validate(). Not movable (the foothold cost points into it): held by pointer.
   static StatusOr<std::unique_ptr<FootstepPlanner>> Create(
       Heightmap terrain, const FootstepPlannerParams& params = {});
+
+  /// A planner on this one's terrain with other parameters, e.g. another slope limit: it shares
+  /// the terrain (no copy) and, when `params` keeps the lattice spacing and the foothold cost's
+  /// plane_radius and edge_radius, the lattice's foothold features, so that only their costs are
+  /// computed again. Plans exactly as Create(terrain(), params) would. kInvalidArgument if
+  /// params do not Validate(). Thread-safe.
+  StatusOr<std::unique_ptr<FootstepPlanner>> WithParams(const FootstepPlannerParams& params) const;
 
   /// Plans from request.start into request.goal. Statuses: kInvalidStart (a foot not finite, off
   /// the terrain, more than start_height_tolerance from resting on it, or out of reach from the
@@ -219,17 +227,20 @@ class FootstepPlanner {
   /// The foot centre resting on the terrain at (x, y): terrain height + kFootRadius.
   Eigen::Vector3d FootholdAt(double x, double y) const;
 
-  const Heightmap& terrain() const { return terrain_; }
+  const Heightmap& terrain() const { return *terrain_; }
   const FootstepPlannerParams& params() const { return params_; }
   const FootholdCost& foothold_cost() const { return cost_; }
 
  private:
   class Search;
 
-  // Checks nothing: Create does.
-  FootstepPlanner(Heightmap terrain, const FootstepPlannerParams& params);
+  using LatticeFeatures = std::vector<FootholdFeatures>;  // row-major, x fastest
 
-  Heightmap terrain_;
+  // Checks nothing: Create and WithParams do. `features` null: computed here.
+  FootstepPlanner(std::shared_ptr<const Heightmap> terrain, const FootstepPlannerParams& params,
+                  std::shared_ptr<const LatticeFeatures> features);
+
+  std::shared_ptr<const Heightmap> terrain_;
   FootstepPlannerParams params_;
   FootholdCost cost_;
   // Lattice points (ix, iy) at (ix * lattice, iy * lattice), ix in [lx0_, lx0_ + lnx_).
@@ -237,6 +248,7 @@ class FootstepPlanner {
   int ly0_ = 0;
   int lnx_ = 0;
   int lny_ = 0;
+  std::shared_ptr<const LatticeFeatures> lattice_features_;
   std::vector<double> lattice_cost_;  // row-major, x fastest
 };
 

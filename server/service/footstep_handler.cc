@@ -171,25 +171,32 @@ StatusOr<std::shared_ptr<const dog::FootstepPlanner>> FootstepHandler::PlannerFo
     const std::string& terrain, double max_slope) {
   auto key = std::make_pair(terrain, max_slope);
   uint64_t generation = 0;
+  std::shared_ptr<const dog::FootstepPlanner> sibling;  // the same terrain, another slope limit
   {
     std::lock_guard<std::mutex> lock(planners_mutex_);
     if (auto kept = planners_.Find(key)) return kept;
     generation = generation_;
+    sibling = planners_.FindIf([&](const auto& k) { return k.first == terrain; });
   }
   // Built outside the lock (a large terrain takes a while): other footstep requests go on.
-  StatusOr<records::Terrain> record = libraries_->store().LoadTerrain(terrain);
-  if (!record.ok()) {
-    if (record.status().code() == StatusCode::kNotFound) {
-      return Status::FailedPrecondition("terrain '" + terrain +
-                                        "' is not in the store (trajlib terrain import)");
-    }
-    return record.status();
-  }
-  TRAJLIB_ASSIGN_OR_RETURN(dog::Heightmap map, dog::TerrainFromRecord(*record));
   dog::FootstepPlannerParams params;
   params.foothold.max_slope = max_slope;
-  StatusOr<std::unique_ptr<dog::FootstepPlanner>> made =
-      dog::FootstepPlanner::Create(std::move(map), params);
+  StatusOr<std::unique_ptr<dog::FootstepPlanner>> made = Status::Internal("not built");
+  if (sibling != nullptr) {
+    // Its terrain and foothold features serve: only the lattice's costs are computed again.
+    made = sibling->WithParams(params);
+  } else {
+    StatusOr<records::Terrain> record = libraries_->store().LoadTerrain(terrain);
+    if (!record.ok()) {
+      if (record.status().code() == StatusCode::kNotFound) {
+        return Status::FailedPrecondition("terrain '" + terrain +
+                                          "' is not in the store (trajlib terrain import)");
+      }
+      return record.status();
+    }
+    TRAJLIB_ASSIGN_OR_RETURN(dog::Heightmap map, dog::TerrainFromRecord(*record));
+    made = dog::FootstepPlanner::Create(std::move(map), params);
+  }
   if (!made.ok()) {
     return Status::FailedPrecondition("terrain '" + terrain + "': " + made.status().ToString());
   }

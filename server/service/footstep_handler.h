@@ -29,9 +29,10 @@ struct FootstepOptions {
   /// Largest foothold slope the footstep planner accepts when the request gives 0 (rad): 20°,
   /// measured on seeded rocks courses (exp-dog-rocks) where steeper footholds slipped.
   double default_max_slope = 0.35;
-  /// Footstep planners kept (one per terrain and slope limit a request named; each holds a copy
-  /// of its terrain's heightmap and its foothold costs, hundreds of MB for the largest terrain
-  /// the store takes). The least recently used is dropped beyond this.
+  /// Footstep planners kept (one per terrain and slope limit a request named; the planners of
+  /// one terrain share its heightmap and foothold features, hundreds of MB for the largest
+  /// terrain the store takes, and each holds its own lattice costs). The least recently used is
+  /// dropped beyond this.
   size_t max_footstep_planners = 4;
 };
 
@@ -71,9 +72,11 @@ class FootstepHandler : public TerrainObserver {
 
  private:
   Status Footstep(const trajlib_FootstepRequest& req, trajlib_FootstepReply* rep);
-  /// The footstep planner of a terrain, built from the store once per terrain and maximum slope
-  /// and kept (among the max_footstep_planners most recently used) until the terrain changes.
-  /// Built outside the cache's lock.
+  /// The footstep planner of a terrain, built once per terrain and maximum slope and kept
+  /// (among the max_footstep_planners most recently used) until the terrain changes: from the
+  /// store when no planner of the terrain is kept, otherwise from a kept one with another slope
+  /// limit (FootstepPlanner::WithParams: its terrain and features shared). Built outside the
+  /// cache's lock.
   StatusOr<std::shared_ptr<const dog::FootstepPlanner>> PlannerFor(const std::string& terrain,
                                                                    double max_slope);
 

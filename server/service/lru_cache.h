@@ -29,6 +29,16 @@ class LruCache {
     return nullptr;
   }
 
+  /// A value whose key satisfies `pred`, the most recently used such, left where it is in the
+  /// order; nullptr when there is none.
+  template <typename Pred>
+  std::shared_ptr<const Value> FindIf(Pred pred) const {
+    for (const auto& e : entries_) {
+      if (pred(e.first)) return e.second;
+    }
+    return nullptr;
+  }
+
   /// Stores `value` under `key` unless a value is there already; returns the one kept (so that
   /// two threads that built the same value at once end up sharing the first).
   std::shared_ptr<const Value> Insert(Key key, std::shared_ptr<const Value> value) {

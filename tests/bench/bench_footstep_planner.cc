@@ -66,11 +66,13 @@ int main(int argc, char** argv) {
     std::printf("seeds %llu..%llu, budget %.2f s, goal %.2f m ahead\n",
                 static_cast<unsigned long long>(first_seed),
                 static_cast<unsigned long long>(first_seed + seeds - 1), budget, distance);
-    std::printf("%-16s %6s %14s %12s %12s %11s %8s %14s\n", "terrain", "exact", "first plan s",
-                "first steps", "final steps", "search eps", "bound", "expansions/s");
+    std::printf("%-16s %6s %14s %12s %12s %11s %8s %14s %9s %12s\n", "terrain", "exact",
+                "first plan s", "first steps", "final steps", "search eps", "bound", "expansions/s",
+                "build s", "new slope s");
   }
   for (TerrainKind kind : kinds) {
     std::vector<double> first_s, first_steps, final_steps, final_eps, search_eps, final_cost, rate;
+    std::vector<double> build_s, slope_s;
     int exact = 0;
     for (int k = 0; k < seeds; ++k) {
       const uint64_t seed = first_seed + static_cast<uint64_t>(k);
@@ -79,11 +81,25 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "%s\n", terrain.status().ToString().c_str());
         return 1;
       }
+      const auto built = std::chrono::steady_clock::now();
       const auto planner = FootstepPlanner::Create(*terrain);
       if (!planner.ok()) {
         std::fprintf(stderr, "%s\n", planner.status().ToString().c_str());
         return 1;
       }
+      // A planner for another slope limit from this one (what the server does when a request
+      // names a new limit on a terrain it has a planner of): the terrain and features shared.
+      const auto derived = std::chrono::steady_clock::now();
+      trajlib::dog::FootstepPlannerParams other;
+      other.foothold.max_slope = 0.35;
+      const auto sibling = (*planner)->WithParams(other);
+      const auto end = std::chrono::steady_clock::now();
+      if (!sibling.ok()) {
+        std::fprintf(stderr, "%s\n", sibling.status().ToString().c_str());
+        return 1;
+      }
+      build_s.push_back(std::chrono::duration<double>(derived - built).count());
+      slope_s.push_back(std::chrono::duration<double>(end - derived).count());
       const Eigen::Vector2d start = trajlib::dog::CourseStart();
       trajlib::dog::FootstepRequest request;
       request.start = HomeStance(*terrain, start);
@@ -123,11 +139,14 @@ int main(int argc, char** argv) {
                                {"median_final_epsilon", Median(final_eps)},
                                {"median_search_epsilon", Median(search_eps)},
                                {"median_final_cost", Median(final_cost)},
-                               {"median_expansions_per_s", Median(rate)}});
+                               {"median_expansions_per_s", Median(rate)},
+                               {"median_build_s", Median(build_s)},
+                               {"median_other_slope_s", Median(slope_s)}});
     if (!json) {
-      std::printf("%-16s %3d/%-2d %14.4f %12.1f %12.1f %11.2f %8.2f %14.0f\n", name.c_str(), exact,
-                  seeds, Median(first_s), Median(first_steps), Median(final_steps),
-                  Median(search_eps), Median(final_eps), Median(rate));
+      std::printf("%-16s %3d/%-2d %14.4f %12.1f %12.1f %11.2f %8.2f %14.0f %9.4f %12.5f\n",
+                  name.c_str(), exact, seeds, Median(first_s), Median(first_steps),
+                  Median(final_steps), Median(search_eps), Median(final_eps), Median(rate),
+                  Median(build_s), Median(slope_s));
     }
   }
   if (json) std::printf("%s\n", out.dump().c_str());

@@ -218,6 +218,43 @@ TEST(FootstepPlannerTest, FootholdsOnRocksAvoidSteepCells) {
   EXPECT_GT(on_rock, 0);
 }
 
+// A planner made from another with a new slope limit shares its terrain and plans exactly as one
+// built afresh with that limit; so does one whose radii change (its features are computed anew).
+TEST(FootstepPlannerTest, APlannerWithOtherParamsPlansAsOneBuiltAfresh) {
+  const Heightmap rocks = Generate(TerrainKind::kModularRocks, 1);
+  const std::unique_ptr<FootstepPlanner> base = MakePlanner(rocks);
+  ASSERT_NE(base, nullptr);
+  FootstepPlannerParams steep;
+  steep.foothold.max_slope = 0.35;
+  FootstepPlannerParams wide = steep;
+  wide.foothold.edge_radius = 0.04;
+  for (const FootstepPlannerParams& params : {steep, wide}) {
+    StatusOr<std::unique_ptr<FootstepPlanner>> derived = base->WithParams(params);
+    ASSERT_TRUE(derived.ok()) << derived.status().ToString();
+    EXPECT_EQ(&(*derived)->terrain(), &base->terrain());  // shared, not copied
+    const std::unique_ptr<FootstepPlanner> fresh = MakePlanner(rocks, params);
+    ASSERT_NE(fresh, nullptr);
+    for (double x = rocks.x0(); x <= rocks.x_max(); x += 0.05) {
+      for (double y = rocks.y0(); y <= rocks.y_max(); y += 0.05) {
+        ASSERT_EQ((*derived)->LatticeCost(x, y), fresh->LatticeCost(x, y)) << x << ", " << y;
+      }
+    }
+    const FootstepPlan a = (*derived)->Plan(Forward(rocks, 0.6), Expansions(10000));
+    const FootstepPlan b = fresh->Plan(Forward(rocks, 0.6), Expansions(10000));
+    EXPECT_EQ(a.status, b.status) << a.message;
+    EXPECT_FALSE(a.steps.empty()) << a.message;
+    EXPECT_EQ(a.cost, b.cost);
+    ASSERT_EQ(a.steps.size(), b.steps.size());
+    for (size_t i = 0; i < a.steps.size(); ++i) {
+      EXPECT_EQ(a.steps[i].leg, b.steps[i].leg) << i;
+      EXPECT_EQ(a.steps[i].to, b.steps[i].to) << i;
+    }
+  }
+  FootstepPlannerParams bad;
+  bad.foothold.max_slope = -1;
+  EXPECT_EQ(base->WithParams(bad).status().code(), StatusCode::kInvalidArgument);
+}
+
 // Without the margin the plans sit on the monitor's limits (which is why it exists: measured
 // feet land a millimetre or two off and the monitor then objects); with it none comes closer.
 TEST(FootstepPlannerTest, PlansKeepTheSafetyMarginOnTheSupportTheyCreate) {

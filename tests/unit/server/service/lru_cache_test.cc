@@ -42,6 +42,21 @@ TEST(LruCacheTest, ADroppedValueLivesOnWhileHeld) {
   EXPECT_EQ(*held, "held");
 }
 
+TEST(LruCacheTest, FindIfGivesTheMostRecentMatchAndKeepsTheOrder) {
+  LruCache<std::pair<std::string, double>, std::string> cache(2);
+  cache.Insert({"flat", 0.3}, Value("a"));
+  cache.Insert({"flat", 0.4}, Value("b"));
+  auto is_flat = [](const auto& key) { return key.first == "flat"; };
+  ASSERT_NE(cache.FindIf(is_flat), nullptr);
+  EXPECT_EQ(*cache.FindIf(is_flat), "b");
+  EXPECT_EQ(cache.FindIf([](const auto& key) { return key.first == "rocks"; }), nullptr);
+  // Not made the most recently used: the next insert drops ("flat", 0.3), the least recent.
+  EXPECT_EQ(*cache.FindIf([](const auto& key) { return key.second == 0.3; }), "a");
+  cache.Insert({"rocks", 0.3}, Value("c"));
+  EXPECT_EQ(cache.Find({"flat", 0.3}), nullptr);
+  EXPECT_NE(cache.Find({"flat", 0.4}), nullptr);
+}
+
 TEST(LruCacheTest, EraseIfAndAZeroCapacityHoldingOne) {
   LruCache<std::pair<std::string, double>, std::string> cache(0);
   EXPECT_EQ(cache.capacity(), 1u);
