@@ -108,10 +108,10 @@ StatusOr<std::vector<TransferCurve>> TransferCurvesFromJson(const std::string& t
   TRAJLIB_ASSIGN_OR_RETURN(auto mean,
                            ReadCurve(j["relative_computation"], file, "relative_computation"));
   std::string name = label;
+  if (name.empty() && !curves.empty()) name = kMeanLabel;
   if (name.empty()) {
     TRAJLIB_ASSIGN_OR_RETURN(name, SettingsLabel(j, file));
   }
-  if (!curves.empty() && label.empty()) name = kMeanLabel;
   curves.push_back({std::move(name), std::move(mean)});
   return curves;
 }
