@@ -260,7 +260,10 @@ PlanResult AStarPlanner::Plan(const MazeState& from, const PlannerLimits& limits
           break;
         }
       }
-      if (lost) continue;
+      // A step the model could not take finitely (from a state of absurd speed a request may
+      // give, the positions overflow and meet as inf - inf) leads nowhere, like a lost marble;
+      // dropped before it is binned (a NaN converts to no integer).
+      if (lost || !s.position.allFinite() || !s.velocity.allFinite()) continue;
       Node child;
       child.state = s;
       child.action = action;

@@ -86,6 +86,17 @@ TEST(AStarPlannerTest, AStartOfAbsurdSpeedEndsWithAStatus) {
   limits.time = std::chrono::milliseconds(200);
   const PlanResult plan = planner->Plan(fast, limits);
   EXPECT_NE(plan.status, PlannerStatus::kExactSolution) << plan.message;
+  // Faster still (fuzz-handlers, a "from" growth request): the model's steps overflow to
+  // inf - inf, and such a successor is dropped, not binned (UBSan: a NaN converted to an
+  // integer). The gcc build did not trap on it: the input kept in
+  // tests/fuzz/crashes-fixed/handlers/ under the fuzz build is what fails without the fix.
+  MazeState faster = AtRest(layout.start);
+  faster.velocity = Eigen::Vector2d(-1.741518656579445e+308, 8.742026348942032e+245);
+  const PlanResult overflow = planner->Plan(faster, limits);
+  EXPECT_NE(overflow.status, PlannerStatus::kExactSolution) << overflow.message;
+  for (const PlannedStep& s : overflow.steps) {
+    EXPECT_TRUE(s.state.position.allFinite() && s.state.velocity.allFinite());
+  }
 }
 
 TEST(AStarPlannerTest, ActionsAreTheTwentyFiveOfTheThesis) {
