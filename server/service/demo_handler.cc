@@ -14,7 +14,6 @@
 #include "drivers/dog/heightmap.h"
 #include "drivers/dog/recording_check.h"
 #include "drivers/dog/segmentation.h"
-#include "drivers/dog/terrain_record.h"
 #include "idl/dds/entity.h"
 #include "idl/dds/payload.h"
 #include "idl/plural.h"
@@ -86,15 +85,8 @@ Status AddDemonstration(LibraryState* libraries, const trajlib_LibraryRequest& r
   const std::string who = "recording '" + record.name() + "'";
 
   // The feet against the terrain the library is for (as the store holds it now).
-  StatusOr<records::Terrain> terrain = libraries->store().LoadTerrain(terrain_name);
-  if (!terrain.ok()) {
-    if (terrain.status().code() == StatusCode::kNotFound) {
-      return Status::FailedPrecondition("terrain '" + terrain_name +
-                                        "' is not in the store (trajlib terrain import)");
-    }
-    return terrain.status();
-  }
-  TRAJLIB_ASSIGN_OR_RETURN(const dog::Heightmap map, dog::TerrainFromRecord(*terrain));
+  TRAJLIB_ASSIGN_OR_RETURN(const dog::Heightmap map,
+                           LoadStoredHeightmap(libraries->store(), terrain_name));
   TRAJLIB_RETURN_IF_ERROR(
       dog::CheckOnTerrain(recording, map).WithContext(who + " on terrain '" + terrain_name + "'"));
 

@@ -11,7 +11,6 @@
 #include <vector>
 
 #include "drivers/dog/step_record.h"
-#include "drivers/dog/terrain_record.h"
 #include "idl/dds/entity.h"
 #include "idl/dds/rpc_server.h"
 #include "idl/plural.h"
@@ -186,15 +185,7 @@ StatusOr<std::shared_ptr<const dog::FootstepPlanner>> FootstepHandler::PlannerFo
     // Its terrain and foothold features serve: only the lattice's costs are computed again.
     made = sibling->WithParams(params);
   } else {
-    StatusOr<records::Terrain> record = libraries_->store().LoadTerrain(terrain);
-    if (!record.ok()) {
-      if (record.status().code() == StatusCode::kNotFound) {
-        return Status::FailedPrecondition("terrain '" + terrain +
-                                          "' is not in the store (trajlib terrain import)");
-      }
-      return record.status();
-    }
-    TRAJLIB_ASSIGN_OR_RETURN(dog::Heightmap map, dog::TerrainFromRecord(*record));
+    TRAJLIB_ASSIGN_OR_RETURN(dog::Heightmap map, LoadStoredHeightmap(libraries_->store(), terrain));
     made = dog::FootstepPlanner::Create(std::move(map), params);
   }
   if (!made.ok()) {

@@ -9,6 +9,7 @@
 
 #include "drivers/dog/behaviour_record.h"
 #include "drivers/dog/step_record.h"
+#include "drivers/dog/terrain_record.h"
 #include "idl/plural.h"
 
 namespace trajlib::service {
@@ -117,6 +118,18 @@ void LibraryState::NoteLoadError(records::LibrarySummary* s) const {
   if (!s->error().empty()) return;  // the store's own finding (a damaged record) comes first
   const Status load = registry_->LoadError(s->library().name());
   if (!load.ok()) s->set_error("not served: " + load.ToString());
+}
+
+StatusOr<dog::Heightmap> LoadStoredHeightmap(storage::Store& store, const std::string& name) {
+  StatusOr<records::Terrain> record = store.LoadTerrain(name);
+  if (!record.ok()) {
+    if (record.status().code() == StatusCode::kNotFound) {
+      return Status::FailedPrecondition("terrain '" + name +
+                                        "' is not in the store (trajlib terrain import)");
+    }
+    return record.status();
+  }
+  return dog::TerrainFromRecord(*record);
 }
 
 Status CheckDogRecords(const records::Library& library, const records::Trajectory& trajectory,

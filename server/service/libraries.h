@@ -11,6 +11,7 @@
 #include <string_view>
 #include <vector>
 
+#include "drivers/dog/heightmap.h"
 #include "idl/status.h"
 #include "server/core/policy_library.h"
 #include "server/service/library_registry.h"
@@ -27,6 +28,11 @@ namespace trajlib::service {
 /// trajectories both check, so that a library that was added to can be exported and imported.
 Status CheckDogRecords(const records::Library& library, const records::Trajectory& trajectory,
                        std::string_view label);
+
+/// The heightmap of stored terrain `name` (dog::TerrainFromRecord of the store's record):
+/// kFailedPrecondition "terrain 'NAME' is not in the store (trajlib terrain import)" when the
+/// store has none; the store's and the decoder's other errors as they are.
+StatusOr<dog::Heightmap> LoadStoredHeightmap(storage::Store& store, const std::string& name);
 
 /// The store and the libraries in memory, as every handler sees them.
 ///
