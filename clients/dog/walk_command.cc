@@ -7,13 +7,13 @@
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "clients/common/command_line.h"
 #include "clients/common/json_output.h"
-#include "drivers/dog/body_pose.h"
 #include "drivers/dog/heightmap.h"
 #include "drivers/dog/io/point_cloud_io.h"
 #include "drivers/dog/model.h"
@@ -21,9 +21,9 @@
 #include "drivers/dog/recording_csv.h"
 #include "drivers/dog/sim/crawl_gait.h"
 #include "drivers/dog/sim/dog_world.h"
+#include "drivers/dog/sim/footsteps_file.h"
 #include "drivers/dog/sim/step_execution.h"
 #include "drivers/dog/sim/walk_run.h"
-#include "drivers/dog/stance.h"
 #include "idl/plural.h"
 
 namespace trajlib::dog {
@@ -36,95 +36,6 @@ Heightmap FlatFor(double distance) {
   const double res = 0.01;
   const int nx = static_cast<int>(std::ceil((std::max(distance, 0.0) + 0.8) / res)) + 1;
   return Heightmap(-0.3, -0.3, res, nx, 61, 0.0);
-}
-
-StatusOr<Leg> ParseLeg(const std::string& name) {
-  for (Leg leg : kAllLegs) {
-    if (name == LegName(leg)) return leg;
-  }
-  std::string m("unknown leg '");
-  m.append(name);
-  m.append("' (FL, FR, HL, HR)");
-  return Status::InvalidArgument(std::move(m));
-}
-
-// A step's number, finite; kInvalidArgument "PREFIXsteps[i].KEY ..." otherwise.
-StatusOr<double> StepNumber(const json& s, const char* key, const std::string& at) {
-  const auto it = s.find(key);
-  if (it == s.end()) return Status::InvalidArgument(at + "." + key + " is missing");
-  if (!it->is_number() || !std::isfinite(it->get<double>())) {
-    return Status::InvalidArgument(at + "." + key + " must be a finite number (m)");
-  }
-  return it->get<double>();
-}
-
-// Steps file: JSON, either an array or {"steps": [...]}, of {"leg": "FL", "x": .., "y": ..} with
-// an optional "z" (foot-centre height; by default the terrain height plus the foot radius).
-// kInvalidArgument naming the step and the field for a malformed step or a foothold off the
-// terrain.
-StatusOr<std::vector<sim::Footstep>> LoadSteps(const std::string& path, const Heightmap& terrain) {
-  std::ifstream in(path);
-  const std::string prefix = path + ": ";
-  if (!in) return Status::NotFound(prefix + "cannot open");
-  const json doc = json::parse(in, nullptr, /*allow_exceptions=*/false);
-  if (doc.is_discarded()) return Status::InvalidArgument(prefix + "not valid JSON");
-  const json* list = &doc;
-  if (doc.is_object()) {
-    const auto listed = doc.find("steps");
-    list = listed == doc.end() ? nullptr : &*listed;
-  }
-  if (list == nullptr || !list->is_array()) {
-    return Status::InvalidArgument(prefix + "expected an array of steps, or {\"steps\": [...]}");
-  }
-  std::vector<sim::Footstep> steps;
-  for (size_t i = 0; i < list->size(); ++i) {
-    const json& s = (*list)[i];
-    const std::string at = prefix + "steps[" + std::to_string(i) + "]";
-    if (!s.is_object()) return Status::InvalidArgument(at + " must be an object");
-    const auto leg_field = s.find("leg");
-    if (leg_field == s.end() || !leg_field->is_string()) {
-      return Status::InvalidArgument(at + ".leg must be a leg name (FL, FR, HL, HR)");
-    }
-    StatusOr<Leg> leg = ParseLeg(leg_field->get<std::string>());
-    if (!leg.ok()) return leg.status().WithContext(at);
-    TRAJLIB_ASSIGN_OR_RETURN(const double x, StepNumber(s, "x", at));
-    TRAJLIB_ASSIGN_OR_RETURN(const double y, StepNumber(s, "y", at));
-    if (!terrain.Contains(x, y)) {
-      char m[160];
-      std::snprintf(m, sizeof m, ": (%g, %g) is off the terrain (x %g..%g, y %g..%g m)", x, y,
-                    terrain.x0(), terrain.x_max(), terrain.y0(), terrain.y_max());
-      return Status::InvalidArgument(at + m);
-    }
-    sim::Footstep f{*leg, sim::FootholdOn(terrain, x, y)};
-    if (s.contains("z")) {
-      TRAJLIB_ASSIGN_OR_RETURN(f.target.z(), StepNumber(s, "z", at));
-    }
-    steps.push_back(f);
-  }
-  return steps;
-}
-
-// Each step from the stance the ones before it leave (the feet exactly on their targets): every
-// foot within the leg's reach from the body pose that stance implies (the robot client's check
-// of a step, without the footstep planner's limits). kInvalidArgument naming the step and the
-// leg; the robot has not moved.
-Status CheckSteps(const std::string& path, const Heightmap& terrain, const Vector12d& start,
-                  const std::vector<sim::Footstep>& steps) {
-  Stance stance(start);
-  for (size_t i = 0; i < steps.size(); ++i) {
-    const sim::Footstep& f = steps[i];
-    stance.feet.segment<3>(3 * f.leg) = f.target;
-    const Status reach = CheckReachable(ImpliedBodyPose(terrain, stance), stance);
-    if (!reach.ok()) {
-      char target[96];
-      std::snprintf(target, sizeof target, " (%s to %.4g, %.4g, %.4g)",
-                    std::string(LegName(f.leg)).c_str(), f.target.x(), f.target.y(), f.target.z());
-      return Status::InvalidArgument(
-          path + ": steps[" + std::to_string(i) + "]" + target +
-          ": out of reach from the body pose after it: " + reach.message());
-    }
-  }
-  return Status::Ok();
 }
 
 // Record: CSV, one row per 10 ms command period (see clients/dog/README.md).
@@ -263,11 +174,16 @@ int RunWalkCommand(const WalkCommandArgs& a) {
   if (!world.ok()) return fail(world.status());
   std::vector<sim::Footstep> steps;
   if (!a.steps_file.empty()) {
-    StatusOr<std::vector<sim::Footstep>> loaded = LoadSteps(a.steps_file, ground->terrain);
+    std::ifstream in(a.steps_file);
+    if (!in) return fail(Status::NotFound(a.steps_file + ": cannot open"));
+    std::ostringstream text;
+    text << in.rdbuf();
+    StatusOr<std::vector<sim::Footstep>> loaded =
+        sim::ParseFootsteps(text.str(), a.steps_file, ground->terrain);
     if (!loaded.ok()) return fail(loaded.status());
     steps = std::move(loaded).value();
     const Status reachable =
-        CheckSteps(a.steps_file, ground->terrain, world->FootPositions(), steps);
+        sim::CheckFootstepsReachable(a.steps_file, ground->terrain, world->FootPositions(), steps);
     if (!reachable.ok()) return fail(reachable);
   } else {
     steps = sim::CrawlSteps(ground->terrain, world->FootPositions(), a.distance);

@@ -2,7 +2,7 @@
 # disturbances), step execution and its controllers (thesis 1.2.2, appendices A–E), and the
 # scripted joystick that records demonstrations (thesis 4.3).
 # May depend on: trajlib_dog, trajlib_records (Status), Eigen; MuJoCo, FCL and nlohmann_json
-# (demonstration scripts) privately (only in .cc files). No DDS, no SQLite.
+# (demonstration scripts, footsteps files) privately (only in .cc files). No DDS, no SQLite.
 add_library(trajlib_dog_sim STATIC
   behaviour_playback.cc
   behaviour_playback.h
@@ -18,6 +18,8 @@ add_library(trajlib_dog_sim STATIC
   demo_script.h
   dog_world.cc
   dog_world.h
+  footsteps_file.cc
+  footsteps_file.h
   mjcf_model.cc
   mjcf_model.h
   step_execution.cc

@@ -9,7 +9,8 @@ trajlib_test(dog_sim_step_tests
   LIBS trajlib_dog_sim)
 trajlib_test(dog_sim_walk_tests SOURCES walk_run_test.cc LIBS trajlib_dog_sim)
 # The scripted joystick: script parsing and refusals, each command's targets (no simulator), and
-# a short demonstration in MuJoCo.
+# a short demonstration in MuJoCo; footsteps files.
 trajlib_test(dog_sim_demo_tests
   SOURCES demo_script_test.cc demo_player_test.cc demo_run_test.cc behaviour_playback_test.cc
+          footsteps_file_test.cc
   LIBS trajlib_dog_sim)
