@@ -7,22 +7,13 @@
 #include <utility>
 
 #include "drivers/dog/body_pose.h"
+#include "drivers/dog/sim/demo_script.h"
 #include "drivers/dog/stance.h"
 
 namespace trajlib::dog::sim {
 namespace {
 
 using json = nlohmann::json;
-
-StatusOr<Leg> ParseLeg(const std::string& name) {
-  for (Leg leg : kAllLegs) {
-    if (name == LegName(leg)) return leg;
-  }
-  std::string m("unknown leg '");
-  m.append(name);
-  m.append("' (FL, FR, HL, HR)");
-  return Status::InvalidArgument(std::move(m));
-}
 
 // A step's number, finite; kInvalidArgument "AT.KEY ..." otherwise.
 StatusOr<double> StepNumber(const json& s, const char* key, const std::string& at) {
@@ -59,7 +50,7 @@ StatusOr<std::vector<Footstep>> ParseFootsteps(std::string_view text, const std:
     if (leg_field == s.end() || !leg_field->is_string()) {
       return Status::InvalidArgument(at + ".leg must be a leg name (FL, FR, HL, HR)");
     }
-    StatusOr<Leg> leg = ParseLeg(leg_field->get<std::string>());
+    StatusOr<Leg> leg = ParseLegName(leg_field->get<std::string>());
     if (!leg.ok()) return leg.status().WithContext(at);
     TRAJLIB_ASSIGN_OR_RETURN(const double x, StepNumber(s, "x", at));
     TRAJLIB_ASSIGN_OR_RETURN(const double y, StepNumber(s, "y", at));
