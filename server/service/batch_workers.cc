@@ -8,6 +8,23 @@
 
 namespace trajlib::service {
 
+Status CheckJoinedWork(const storage::WorkBatch& open, std::string_view kind, std::string_view spec,
+                       uint32_t items, std::string_view what) {
+  std::string name(what);
+  name.push_back(' ');
+  name.append(std::to_string(open.key.client));
+  name.push_back(':');
+  name.append(std::to_string(open.key.request));
+  if (open.kind != kind) {
+    return Status::FailedPrecondition(name + " names work of another kind (" + open.kind + ")");
+  }
+  if (open.spec != spec || open.items != items) {
+    return Status::FailedPrecondition(
+        name + " names work of another request (another spec); a new request needs a new id");
+  }
+  return Status::Ok();
+}
+
 BatchWorkers::BatchWorkers(storage::Store* store, const BatchWorkerOptions& options, WorkRunner run)
     : store_(store), options_(options), run_(std::move(run)) {}
 

@@ -14,6 +14,7 @@
 #include <memory>
 #include <mutex>
 #include <string>
+#include <string_view>
 #include <thread>
 #include <utility>
 #include <vector>
@@ -51,6 +52,14 @@ inline bool Claimable(const storage::WorkItem& item, int64_t now_unix_ms) {
          (item.state == storage::WorkItem::State::kRunning &&
           item.lease_until_unix_ms < now_unix_ms);
 }
+
+/// Whether `open`, the work batch a request's key (client id, request id) already names, is that
+/// request's own: of `kind`, with `spec` as its spec and `items` items. A copy of a request
+/// (its server stopped or died before it answered) joins its work only then; a request id reused
+/// for another request would otherwise wait for, and answer from, work it did not ask for.
+/// kFailedPrecondition "WHAT C:R names ..." otherwise.
+Status CheckJoinedWork(const storage::WorkBatch& open, std::string_view kind, std::string_view spec,
+                       uint32_t items, std::string_view what);
 
 /// One claimed item while its worker does it.
 struct HeldWork {

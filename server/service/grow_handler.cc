@@ -189,10 +189,8 @@ Status GrowHandler::Request(const trajlib_GrowRequest& req, trajlib_GrowReply* r
   TRAJLIB_ASSIGN_OR_RETURN(const bool opened, store.OpenWorkBatch(batch));
   if (!opened) {
     TRAJLIB_ASSIGN_OR_RETURN(const storage::WorkBatch open, store.LoadWorkBatch(key));
-    if (open.kind != kGrowWorkKind) {
-      return Status::FailedPrecondition(WorkName(key) + " names work of another kind (" +
-                                        open.kind + ")");
-    }
+    TRAJLIB_RETURN_IF_ERROR(
+        CheckJoinedWork(open, kGrowWorkKind, batch.spec, batch.items, "growth request"));
   }
   workers_->Wake();
 

@@ -141,6 +141,13 @@ Status TransferHandler::Batch(const trajlib_TransferRequest& req, trajlib_Transf
   StatusOr<storage::WorkBatch> open = store.LoadWorkBatch(key);
   if (!open.ok() && open.status().code() != StatusCode::kNotFound) return open.status();
   const bool joining = open.ok();
+  std::string spec_bytes;
+  if (!spec.SerializeToString(&spec_bytes)) return Status::Internal("cannot serialise a spec");
+  if (joining) {
+    TRAJLIB_RETURN_IF_ERROR(CheckJoinedWork(*open, kBatchWorkKind, spec_bytes,
+                                            static_cast<uint32_t>(spec.targets_size()),
+                                            "batch transfer"));
+  }
   TRAJLIB_ASSIGN_OR_RETURN(const std::unique_ptr<Sources> src, LoadSources(JoinedSources(spec)));
 
   // Every target, its ends and names checked before anything is done.
@@ -183,7 +190,7 @@ Status TransferHandler::Batch(const trajlib_TransferRequest& req, trajlib_Transf
     batch.kind = kBatchWorkKind;
     batch.owner = workers_->options().claims.owner;
     batch.items = static_cast<uint32_t>(n);
-    if (!spec.SerializeToString(&batch.spec)) return Status::Internal("cannot serialise a spec");
+    batch.spec = spec_bytes;
     TRAJLIB_RETURN_IF_ERROR(store.OpenWorkBatch(batch).status());
   }
   workers_->Wake();
@@ -245,10 +252,11 @@ Status TransferHandler::Batch(const trajlib_TransferRequest& req, trajlib_Transf
   for (std::size_t i = 0; i < n; ++i) {
     const records::TransferBatchTarget& t = spec.targets(static_cast<int>(i));
     records::TransferBatchRow* row = report.add_rows();
-    const storage::WorkItem& item = items[i];
-    if ((item.state == storage::WorkItem::State::kDone ||
-         item.state == storage::WorkItem::State::kFailed) &&
-        row->ParseFromString(item.result)) {
+    // The batch's items are the spec's targets (CheckJoinedWork); a missing one is not done.
+    if (i < items.size() &&
+        (items[i].state == storage::WorkItem::State::kDone ||
+         items[i].state == storage::WorkItem::State::kFailed) &&
+        row->ParseFromString(items[i].result)) {
       if (row->status() == "done") ++stored;
       continue;
     }

@@ -181,6 +181,37 @@ TEST_F(GrowHandlerTest, AGrowthItsDeadServerLeftRunningIsPlannedByTheNextAndAnsw
   EXPECT_EQ(Trajectories(), answer.added);
 }
 
+// A request id that names open work of another growth (another library, count or seed) is
+// refused: it would answer from work it did not ask for.
+TEST_F(GrowHandlerTest, AGrowthWhoseIdNamesOtherWorkIsRefusedAndPlansNothing) {
+  Start();
+  storage::WorkBatch batch;
+  batch.key = {0x76, 1};
+  batch.kind = kGrowWorkKind;
+  batch.owner = "other";
+  batch.items = 1;
+  records::GrowSpec spec;
+  spec.set_library("maze");
+  spec.set_mode(trajlib_GrowInitial);
+  spec.set_extra(5);
+  spec.set_seed(7);
+  batch.spec = spec.SerializeAsString();
+  ASSERT_TRUE(store_->OpenWorkBatch(batch).ok());
+  const Answer a = Grow({0x76, 1}, /*extra=*/1);
+  EXPECT_EQ(a.status, trajlib_StatusFailedPrecondition) << a.error;
+  EXPECT_NE(a.error.find("growth request 118:1 names work of another request"), std::string::npos)
+      << a.error;
+  EXPECT_EQ(Trajectories(), 0u);
+  // Work of another kind under a growth's key is refused too, whatever its spec.
+  batch.key = {0x76, 2};
+  batch.kind = "transfer-batch";
+  ASSERT_TRUE(store_->OpenWorkBatch(batch).ok());
+  const Answer b = Grow({0x76, 2}, /*extra=*/5);
+  EXPECT_EQ(b.status, trajlib_StatusFailedPrecondition) << b.error;
+  EXPECT_NE(b.error.find("names work of another kind (transfer-batch)"), std::string::npos)
+      << b.error;
+}
+
 TEST_F(GrowHandlerTest, RefusalsOpenNoWork) {
   Start();
   Sample<trajlib_GrowRequest> req(&trajlib_GrowRequest_desc);

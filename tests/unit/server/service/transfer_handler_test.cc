@@ -285,6 +285,37 @@ TEST_F(TransferHandlerTest, ABatchIsStoredPerTerrainAndItsRetryAnsweredFromTheJo
   dds_free(list.payload._buffer);
 }
 
+// A request id that names open work of another request is refused before anything is done: a
+// growth's one-item work (the batch would wait for it and read rows of two terrains from it), or
+// a batch of other terrains.
+TEST_F(TransferHandlerTest, ABatchWhoseIdNamesOtherWorkIsRefused) {
+  storage::WorkBatch grow;
+  grow.key = {6, 5};
+  grow.kind = "grow";
+  grow.owner = "test";
+  grow.items = 1;
+  ASSERT_TRUE(store_->OpenWorkBatch(grow).ok());
+  ASSERT_TRUE(store_->PutTerrain(dog::TerrainToRecord(rocks_, "rocks2", "test"), false).ok());
+  const records::TransferBatchSpec spec = Spec({"demos"}, {"rocks", "rocks2"});
+  const Answer a = Batch(spec, {6, 5});
+  EXPECT_EQ(a.status, trajlib_StatusFailedPrecondition) << a.error;
+  EXPECT_NE(a.error.find("batch transfer 6:5 names work of another kind (grow)"), std::string::npos)
+      << a.error;
+
+  storage::WorkBatch other;
+  other.key = {6, 6};
+  other.kind = kBatchWorkKind;
+  other.owner = "test";
+  other.items = 1;
+  other.spec = Spec({"demos"}, {"rocks2"}).SerializeAsString();
+  ASSERT_TRUE(store_->OpenWorkBatch(other).ok());
+  const Answer b = Batch(spec, {6, 6});
+  EXPECT_EQ(b.status, trajlib_StatusFailedPrecondition) << b.error;
+  EXPECT_NE(b.error.find("names work of another request"), std::string::npos) << b.error;
+  EXPECT_FALSE(store_->GetLibrary("b-rocks").ok());
+  EXPECT_FALSE(store_->GetLibrary("b-rocks2").ok());
+}
+
 // A batch with Algorithm 2 matches as a single transfer with it does: every stored step says it
 // came from Algorithm 2, and there are at least as many matches as Algorithm 1 finds.
 TEST_F(TransferHandlerTest, ABatchTransfersWithAlgorithmTwo) {
