@@ -132,17 +132,22 @@ Status LibraryHandler::Create(const trajlib_LibraryRequest& req, trajlib_Library
   lib.set_created_unix_ms(NowUnixMs());
   std::lock_guard<std::mutex> lock(libraries_->mutations());
   records::Library stored;
+  std::unique_ptr<core::PolicyLibrary> built;
   TRAJLIB_RETURN_IF_ERROR(store().Journaled(
       {req.client_id, req.request_id}, [&]() -> StatusOr<records::MutationAnswer> {
         TRAJLIB_ASSIGN_OR_RETURN(stored, store().CreateLibrary(lib));
+        // Built inside the creation's transaction, as an import is: a library the server could
+        // not serve (a tracking gain over a tiny weight overflows, say) is not stored at all.
+        records::LibraryFile file;
+        *file.mutable_library() = stored;
+        auto policy = core::PolicyLibrary::Build(file);
+        if (!policy.ok()) return policy.status().WithContext("the library would not load");
+        built = std::move(policy).value();
         rep->version = stored.version();
         return ToAnswer(*rep);
       }));
-  records::LibraryFile file;
-  *file.mutable_library() = stored;
-  TRAJLIB_ASSIGN_OR_RETURN(auto policy, core::PolicyLibrary::Build(file));
   libraries_->SetObservations(stored.name(), nullptr);
-  libraries_->registry().Put(std::shared_ptr<core::PolicyLibrary>(std::move(policy)));
+  libraries_->registry().Put(std::shared_ptr<core::PolicyLibrary>(std::move(built)));
   spdlog::info("created library '{}' ({})", stored.name(),
                robot == records::ROBOT_MAZE ? "maze" : "dog");
   return Status::Ok();

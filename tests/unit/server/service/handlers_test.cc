@@ -261,6 +261,27 @@ TEST_F(HandlersTest, BadTrackingIsRefusedAndStoresNothing) {
   ASSERT_TRUE(stored.ok());
   EXPECT_EQ(stored->library().tracking().gains_size(), 8);
   EXPECT_EQ(registry_->Find("c")->info().tracking().gains(0), 0.3);
+
+  // Gains each valid, and a metric of valid weights, that cannot be served together (a gain over
+  // a weight of 1e-300 overflows): refused, nothing stored, and its retry refused alike.
+  dds::CopyString(req->name, "d");
+  req->client_id = 0x44;
+  req->request_id = 1;
+  const std::vector<double> tiny(4, 1e-300);
+  dds::AssignSequence(req->weights, tiny.data(), static_cast<uint32_t>(tiny.size()));
+  req->group_size = 4;
+  *extra.mutable_tracking() = MazePd(1e10, 1e10);
+  const std::string huge = extra.SerializeAsString();
+  dds::AssignSequence(req->payload, reinterpret_cast<const uint8_t*>(huge.data()),
+                      static_cast<uint32_t>(huge.size()));
+  for (int attempt = 0; attempt < 2; ++attempt) {
+    services_->library().Handle(*req, rep.get());
+    EXPECT_EQ(rep->status, trajlib_StatusInvalidArgument) << rep->error;
+    EXPECT_NE(std::string(rep->error).find("the library would not load"), std::string::npos)
+        << rep->error;
+    EXPECT_FALSE(store_->GetLibrary("d").ok());
+    EXPECT_EQ(registry_->Find("d"), nullptr);
+  }
 }
 
 TEST_F(HandlersTest, PolicyErrorsNameTheProblem) {
