@@ -51,9 +51,18 @@ Status ValidateLibrary(const records::Library& library);
 /// course at 5 mm has 361 x 121).
 inline constexpr uint64_t kMaxTerrainNodes = 16'000'000;
 
+/// Farthest a terrain's corner may lie from the origin, in x and in y (m): a course's own frame,
+/// not a map's (the planners index their lattices from it in integers).
+inline constexpr double kMaxTerrainCoordinate = 1e6;
+/// Longest a terrain may be along x or y (m): (nx - 1) * resolution, (ny - 1) * resolution. 4000
+/// nodes at 5 mm; an 8-board course is 4.8 m. What the planners hold per terrain grows with its
+/// area (the footstep planner's features every 2 cm).
+inline constexpr double kMaxTerrainExtent = 20.0;
+
 /// Checks a terrain record (thesis 3.4, drivers/dog/heightmap.h): valid name (ValidateTerrainName),
-/// resolution finite and in (0, 1] m, x0 and y0 finite, nx and ny at least 2 with nx * ny at most
-/// kMaxTerrainNodes, heights holding exactly nx * ny values, every one finite.
+/// resolution finite and in (0, 1] m, x0 and y0 finite and within kMaxTerrainCoordinate of 0, nx
+/// and ny at least 2 with nx * ny at most kMaxTerrainNodes and each side at most
+/// kMaxTerrainExtent, heights holding exactly nx * ny values, every one finite.
 /// kInvalidArgument says what is wrong, naming the first bad index ("heights[1234] is not
 /// finite").
 Status ValidateTerrain(const records::Terrain& terrain);

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <string>
 #include <string_view>
+#include <utility>
 
 #include "storage/store.h"
 
@@ -234,12 +235,26 @@ Status ValidateTerrain(const records::Terrain& terrain) {
   if (!std::isfinite(terrain.y0())) {
     return bad("y0 is not finite (" + FormatDouble(terrain.y0()) + ")");
   }
+  for (const auto& [axis, corner] :
+       {std::pair{"x0", terrain.x0()}, std::pair{"y0", terrain.y0()}}) {
+    if (std::abs(corner) > kMaxTerrainCoordinate) {
+      return bad(std::string(axis) + " is " + FormatDouble(corner) + " m; must be within " +
+                 FormatDouble(kMaxTerrainCoordinate) + " m of 0 (a course's own frame)");
+    }
+  }
   if (terrain.nx() < 2) return bad("nx is " + std::to_string(terrain.nx()) + "; must be >= 2");
   if (terrain.ny() < 2) return bad("ny is " + std::to_string(terrain.ny()) + "; must be >= 2");
   const uint64_t nodes = static_cast<uint64_t>(terrain.nx()) * terrain.ny();
   if (nodes > kMaxTerrainNodes) {
     return bad("nx * ny is " + std::to_string(nodes) + " nodes; at most " +
                std::to_string(kMaxTerrainNodes));
+  }
+  for (const auto& [axis, n] : {std::pair{"x", terrain.nx()}, std::pair{"y", terrain.ny()}}) {
+    const double extent = (static_cast<double>(n) - 1) * resolution;
+    if (extent > kMaxTerrainExtent) {
+      return bad("it is " + FormatDouble(extent) + " m long along " + axis + "; at most " +
+                 FormatDouble(kMaxTerrainExtent) + " m");
+    }
   }
   const auto heights = static_cast<uint64_t>(terrain.heights_size());
   if (heights != nodes) {

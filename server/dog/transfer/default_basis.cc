@@ -4,6 +4,7 @@
 #include <Eigen/Core>
 
 #include "drivers/dog/terrain_generators.h"
+#include "server/dog/transfer/local_feature.h"
 
 namespace trajlib::dog::transfer {
 
@@ -25,6 +26,14 @@ std::vector<BasisTerrain> DefaultBasisTerrains() {
 StatusOr<PcaBasis> FitBasis(const std::vector<BasisTerrain>& terrains, double energy,
                             double spacing) {
   if (!(spacing > 0)) return Status::InvalidArgument("the feature spacing must be > 0");
+  std::size_t windows = 0;
+  for (const BasisTerrain& t : terrains) windows += OriginGrid(t.terrain, spacing).count();
+  if (windows > kMaxBasisFeatures) {
+    return Status::InvalidArgument("the training terrains hold up to " + std::to_string(windows) +
+                                   " feature windows at " + std::to_string(spacing) +
+                                   " m; at most " + std::to_string(kMaxBasisFeatures) +
+                                   " (name fewer or smaller terrains)");
+  }
   std::vector<Eigen::MatrixXd> parts;
   Eigen::Index columns = 0;
   for (const BasisTerrain& t : terrains) {

@@ -2,6 +2,7 @@
 // terrain kind, in one orientation (thesis 4.4.1: the basis comes from "all terrain kinds").
 #pragma once
 
+#include <cstddef>
 #include <string>
 #include <vector>
 
@@ -16,6 +17,11 @@ inline constexpr double kBasisEnergy = 0.95;
 /// Spacing (m) of the frame origins the training features are sampled at.
 inline constexpr double kBasisSampleSpacing = 0.02;
 
+/// Most frame origins (OriginGrid, feature windows or not) the training terrains may hold: a fit
+/// holds a 464-number feature for each, 186 MB at the most. The default terrains hold 16,926 at
+/// kBasisSampleSpacing.
+inline constexpr std::size_t kMaxBasisFeatures = 50'000;
+
 /// A named training terrain.
 struct BasisTerrain {
   std::string name;
@@ -27,8 +33,9 @@ struct BasisTerrain {
 std::vector<BasisTerrain> DefaultBasisTerrains();
 
 /// The features of `terrains` at yaw 0 on a grid of origins `spacing` m apart (FeaturesOnGrid),
-/// all in one matrix, fitted to `energy`. kInvalidArgument for a spacing that is not > 0, when no
-/// terrain holds a whole feature window, and PcaBasis::Fit's refusals.
+/// all in one matrix, fitted to `energy`. kInvalidArgument for a spacing that is not > 0, for
+/// terrains holding more than kMaxBasisFeatures origins, when no terrain holds a whole feature
+/// window, and PcaBasis::Fit's refusals.
 StatusOr<PcaBasis> FitBasis(const std::vector<BasisTerrain>& terrains, double energy = kBasisEnergy,
                             double spacing = kBasisSampleSpacing);
 

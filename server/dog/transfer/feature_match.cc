@@ -13,6 +13,8 @@
 #include <tuple>
 #include <utility>
 
+#include "server/dog/transfer/local_feature.h"
+
 namespace trajlib::dog::transfer {
 
 StatusOr<SourceStep> MakeSourceStep(const Heightmap& terrain, const Stance& start) {
@@ -87,8 +89,19 @@ StatusOr<TargetFeatures> TargetFeatures::Create(const Heightmap& terrain, const 
   auto impl = std::make_unique<Impl>(Impl{terrain, basis, params});
   impl->k = params.components <= 0 || params.components > basis.components() ? basis.components()
                                                                              : params.components;
-  for (double y = terrain.y0(); y <= terrain.y_max() + 1e-9; y += params.position_step) {
-    for (double x = terrain.x0(); x <= terrain.x_max() + 1e-9; x += params.position_step) {
+  const GridSize grid = OriginGrid(terrain, params.position_step);
+  if (grid.count() > kMaxTargetOrigins) {
+    return Status::InvalidArgument("the target terrain holds " + std::to_string(grid.count()) +
+                                   " frame origins at " + std::to_string(params.position_step) +
+                                   " m; at most " + std::to_string(kMaxTargetOrigins) +
+                                   " (about 10 m x 4 m at 2 cm)");
+  }
+  impl->origins.reserve(grid.count());
+  // Counted, the coordinates summed step by step (as FeaturesOnGrid's).
+  double y = terrain.y0();
+  for (std::size_t iy = 0; iy < grid.ny; ++iy, y += params.position_step) {
+    double x = terrain.x0();
+    for (std::size_t ix = 0; ix < grid.nx; ++ix, x += params.position_step) {
       impl->origins.emplace_back(x, y);
     }
   }

@@ -72,13 +72,18 @@ struct Match {
   Eigen::Isometry3d motion = Eigen::Isometry3d::Identity();
 };
 
+/// Most frame origins a target's grid may have (a 10 m x 4 m terrain at 2 cm): each sampled yaw's
+/// table holds the origins' projections, 25.6 MB for 32 components.
+inline constexpr std::size_t kMaxTargetOrigins = 100'000;
+
 /// A target terrain's features, sampled on MatchParams's grid of origins (every grid point on the
 /// terrain; windows past its edge see the edge heights) for each yaw and projected into the basis,
 /// computed per yaw on first need or all at once by Prepare. Thread-compatible; Best is also
 /// thread-safe once Prepare has built the tables it needs. The terrain and basis must outlive it.
 class TargetFeatures {
  public:
-  /// kInvalidArgument for non-positive steps or a negative range or threshold.
+  /// kInvalidArgument for non-positive steps or a negative range or threshold, and for a grid of
+  /// more than kMaxTargetOrigins origins.
   static StatusOr<TargetFeatures> Create(const Heightmap& terrain, const PcaBasis& basis,
                                          const MatchParams& params);
   TargetFeatures(TargetFeatures&&) noexcept;

@@ -40,10 +40,23 @@ bool FeatureInside(const Heightmap& terrain, double x, double y, double yaw) {
   return true;
 }
 
+GridSize OriginGrid(const Heightmap& terrain, double spacing) {
+  // Counted, not stepped: x += spacing would not move x far from the origin.
+  auto count = [spacing](double from, double to) {
+    return static_cast<std::size_t>(std::floor((to - from) / spacing + 1e-9)) + 1;
+  };
+  return {count(terrain.x0(), terrain.x_max()), count(terrain.y0(), terrain.y_max())};
+}
+
 Eigen::MatrixXd FeaturesOnGrid(const Heightmap& terrain, double spacing, double yaw) {
   std::vector<Eigen::Vector2d> origins;
-  for (double y = terrain.y0(); y <= terrain.y_max() + 1e-9; y += spacing) {
-    for (double x = terrain.x0(); x <= terrain.x_max() + 1e-9; x += spacing) {
+  // Counted (OriginGrid), the coordinates summed step by step as they always were: the
+  // matches are sensitive to the last bit of an origin (ties between equal errors).
+  const GridSize grid = OriginGrid(terrain, spacing);
+  double y = terrain.y0();
+  for (std::size_t iy = 0; iy < grid.ny; ++iy, y += spacing) {
+    double x = terrain.x0();
+    for (std::size_t ix = 0; ix < grid.nx; ++ix, x += spacing) {
       if (FeatureInside(terrain, x, y, yaw)) origins.emplace_back(x, y);
     }
   }

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cstddef>
 #include <vector>
 
 #include "drivers/dog/heightmap.h"
@@ -37,6 +38,14 @@ double SampleFeature(const Heightmap& terrain, const LocalFrame& frame, Feature*
 /// True when every grid point of the frame at (x, y, yaw) lies on the terrain
 /// (Heightmap::Contains).
 bool FeatureInside(const Heightmap& terrain, double x, double y, double yaw);
+
+/// Frame origins along x and y of a square grid `spacing` m apart from the terrain's corner to its
+/// far edges (those within 1e-9 m of an edge included). `spacing` must be > 0.
+struct GridSize {
+  std::size_t nx = 0, ny = 0;
+  std::size_t count() const { return nx * ny; }
+};
+GridSize OriginGrid(const Heightmap& terrain, double spacing);
 
 /// The features of `terrain` at yaw `yaw` for frame origins on a square grid `spacing` m apart
 /// (from the terrain's corner), those whose grid lies wholly on the terrain, one per column

@@ -293,6 +293,28 @@ TEST(ValidateTerrainTest, RejectsResolutionOutOfRange) {
   EXPECT_TRUE(IsInvalid(ValidateTerrain(t), "resolution is 1.5"));
 }
 
+TEST(ValidateTerrainTest, RejectsAnOriginFarAwayAndASideTooLong) {
+  records::Terrain t = Terrain();
+  t.set_x0(1e17);  // x += 0.02 would not move x there
+  EXPECT_TRUE(IsInvalid(ValidateTerrain(t), "x0 is 1e+17 m; must be within 1e+06 m of 0"));
+  t = Terrain();
+  t.set_y0(-2e6);
+  EXPECT_TRUE(IsInvalid(ValidateTerrain(t), "y0 is -2e+06 m; must be within"));
+  t = Terrain();
+  t.set_x0(-1e6);  // at the bound
+  EXPECT_TRUE(ValidateTerrain(t).ok());
+  // 21 m along x at 1 m; 20 m is the most.
+  t = Terrain(22, 2);
+  t.set_resolution(1.0);
+  EXPECT_TRUE(IsInvalid(ValidateTerrain(t), "it is 21 m long along x; at most 20 m"));
+  t = Terrain(21, 2);
+  t.set_resolution(1.0);
+  EXPECT_TRUE(ValidateTerrain(t).ok());
+  t = Terrain(2, 30);
+  t.set_resolution(1.0);
+  EXPECT_TRUE(IsInvalid(ValidateTerrain(t), "it is 29 m long along y"));
+}
+
 TEST(ValidateTerrainTest, RejectsNonFiniteOrigin) {
   records::Terrain t = Terrain();
   t.set_x0(kNaN);

@@ -112,6 +112,13 @@ TEST(FeatureMatchTest, RefusesBadParamsAndStepsOffTheirTerrain) {
   MatchParams bad;
   bad.position_step = 0;
   EXPECT_FALSE(TargetFeatures::Create(source, basis, bad).ok());
+  // A target of more than kMaxTargetOrigins origins: 20 m x 4 m at 2 cm is 1001 x 201.
+  const StatusOr<TargetFeatures> large =
+      TargetFeatures::Create(Heightmap(0, 0, 0.05, 401, 81, 0.0), basis, MatchParams{});
+  ASSERT_FALSE(large.ok());
+  EXPECT_EQ(large.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(large.status().message().find("201201 frame origins"), std::string::npos)
+      << large.status().ToString();
   EXPECT_FALSE(MakeSourceStep(source, StanceAt(source, -0.05, 0.0, 0.0)).ok());  // origin off
   EXPECT_TRUE(
       MakeSourceStep(source, StanceAt(source, 0.05, 0.0, 0.0)).ok());  // window past the edge

@@ -80,5 +80,20 @@ TEST(LocalFeatureTest, FeaturesOnGridKeepOnlyWindowsOnTheTerrain) {
   EXPECT_EQ(f.cols(), 5 * 3);
 }
 
+// The grid is counted, not stepped: far from the origin, where x + 0.05 == x, it still ends.
+TEST(LocalFeatureTest, TheGridOfOriginsIsCountedAlsoFarFromTheOrigin) {
+  const Heightmap m(0, 0, 0.01, 61, 31);
+  const GridSize g = OriginGrid(m, 0.05);
+  EXPECT_EQ(g.nx, 13u);  // 0, 0.05, ..., 0.6
+  EXPECT_EQ(g.ny, 7u);   // 0, 0.05, ..., 0.3
+  EXPECT_EQ(g.count(), 13u * 7u);
+  // 2 m across, which at 1e17 m (a double's spacing there is 16 m) is no distance at all.
+  const Heightmap far(1e17, 1e17, 1.0, 3, 3);
+  const GridSize f = OriginGrid(far, 0.05);
+  EXPECT_GE(f.nx, 1u);
+  EXPECT_LE(f.nx, 41u);
+  EXPECT_LE(static_cast<std::size_t>(FeaturesOnGrid(far, 0.05).cols()), f.count());
+}
+
 }  // namespace
 }  // namespace trajlib::dog::transfer

@@ -7,6 +7,7 @@
 
 #include "server/dog/transfer/basis_record.h"
 #include "server/dog/transfer/default_basis.h"
+#include "server/dog/transfer/local_feature.h"
 
 namespace trajlib::dog::transfer {
 namespace {
@@ -146,6 +147,18 @@ TEST(PcaBasisTest, TheDefaultBasisIsFittedOnEveryTerrainKind) {
   EXPECT_EQ(FitBasis({{"tiny", Heightmap(0, 0, 0.01, 5, 5, 0.0)}}).status().code(),
             StatusCode::kInvalidArgument);
   EXPECT_EQ(FitBasis(terrains, 0.95, 0).status().code(), StatusCode::kInvalidArgument);
+  // The default terrains at the default spacing are well within the bound on training origins.
+  std::size_t origins = 0;
+  for (const BasisTerrain& t : terrains)
+    origins += OriginGrid(t.terrain, kBasisSampleSpacing).count();
+  EXPECT_LT(origins, kMaxBasisFeatures / 2) << origins;
+  // Terrains holding more are refused before any feature is sampled: 5 m x 5 m at 2 cm.
+  const StatusOr<PcaBasis> big =
+      FitBasis({{"big", Heightmap(0, 0, 0.05, 101, 101, 0.0)}}, 0.95, 0.02);
+  ASSERT_FALSE(big.ok());
+  EXPECT_EQ(big.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(big.status().message().find("63001 feature windows"), std::string::npos)
+      << big.status().ToString();
 }
 
 }  // namespace
