@@ -157,6 +157,7 @@ Status TransferHandler::Batch(const trajlib_TransferRequest& req, trajlib_Transf
       const BatchEnds ends = ResolveBatchEnds(t, map);
       StatusOr<dog::Stance> start = StandingStance(map, ends.start_x, ends.start_y, ends.start_yaw);
       if (!start.ok()) return start.status().WithContext("terrain '" + t.terrain() + "'");
+      TRAJLIB_RETURN_IF_ERROR(CheckGoalOn(map, t.terrain(), ends.goal_x, ends.goal_y));
     }
     if (!spec.replace() && !joining) {
       TRAJLIB_RETURN_IF_ERROR(CheckAbsent(BatchLibraryName(spec.out_prefix(), t.terrain())));

@@ -491,6 +491,9 @@ StatusOr<TransferHandler::Searched> TransferHandler::SearchOver(
     s.cancelled = true;
     return s;
   }
+  // Each search from another start or to another goal adds its own gaps: past kMaxCachedGaps
+  // plans the terrain's cache is dropped, and the next search plans afresh.
+  if (cache.size() > kMaxCachedGaps) cache = dog::transfer::GapCache();
   gaps->cache = std::move(cache);
   gaps_lock.unlock();
 
@@ -533,6 +536,7 @@ Status TransferHandler::Search(const trajlib_TransferRequest& req, trajlib_Trans
                            LoadHeightmap(store, terrain_name, "library '" + out + "'"));
   TRAJLIB_ASSIGN_OR_RETURN(const dog::Stance start,
                            StandingStance(terrain, req.start_x, req.start_y, req.start_yaw));
+  TRAJLIB_RETURN_IF_ERROR(CheckGoalOn(terrain, terrain_name, req.goal_x, req.goal_y));
   if (!req.replace) TRAJLIB_RETURN_IF_ERROR(CheckAbsent(path_name));
   TRAJLIB_ASSIGN_OR_RETURN(
       Searched searched,

@@ -76,6 +76,9 @@ struct TransferServiceOptions {
 
 /// WorkBatch::kind of a batch transfer's work.
 inline constexpr const char* kBatchWorkKind = "transfer-batch";
+/// Most gap plans a terrain's cache keeps between searches (each search adds at most its
+/// SearchParams::max_gap_plans).
+inline constexpr std::size_t kMaxCachedGaps = 20'000;
 /// How often a batch request reads its work's progress from the store, at the latest (an end by
 /// this server's own workers wakes it at once).
 inline constexpr std::chrono::milliseconds kBatchPoll{100};

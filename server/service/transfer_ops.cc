@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <map>
 #include <optional>
@@ -124,7 +125,15 @@ std::size_t MarkUnusableSteps(const dog::FootstepPlanner& planner,
 
 double GapTimeLimit(double time_s, const dog::Stance& from, const dog::transfer::GapTarget& to) {
   const double d = (dog::Centroid(from).head<2>() - to.centre).norm();
-  return time_s * std::max(1.0, d / kGapTimeLength);
+  return time_s * std::clamp(d / kGapTimeLength, 1.0, kMaxGapTimeDistance / kGapTimeLength);
+}
+
+Status CheckGoalOn(const dog::Heightmap& terrain, const std::string& name, double x, double y) {
+  if (terrain.Contains(x, y)) return Status::Ok();
+  char m[200];
+  std::snprintf(m, sizeof m, "goal (%g, %g) is off terrain '%s' (x %g..%g, y %g..%g m)", x, y,
+                name.c_str(), terrain.x0(), terrain.x_max(), terrain.y0(), terrain.y_max());
+  return Status::InvalidArgument(m);
 }
 
 dog::transfer::GapFiller PlannerGapFiller(std::shared_ptr<const dog::FootstepPlanner> planner,

@@ -80,9 +80,15 @@ using GapObserver = std::function<void(const dog::Stance& from, const dog::trans
 
 /// The time limit (s) of a gap plan from `from` to `to`: `time_s` per kGapTimeLength of the
 /// centroid's distance to the target centre, at least `time_s` (a long gap, e.g. across new
-/// ground to the goal, needs more than the short ones between steps).
-inline constexpr double kGapTimeLength = 0.1;  ///< m
+/// ground to the goal, needs more than the short ones between steps), and at most `time_s` per
+/// kGapTimeLength of kMaxGapTimeDistance (a terrain's diagonal at its longest).
+inline constexpr double kGapTimeLength = 0.1;        ///< m
+inline constexpr double kMaxGapTimeDistance = 30.0;  ///< m
 double GapTimeLimit(double time_s, const dog::Stance& from, const dog::transfer::GapTarget& to);
+
+/// Ok when the search goal (x, y) lies on `terrain`; kInvalidArgument "goal (x, y) is off
+/// terrain 'NAME' (x a..b, y c..d m)" otherwise.
+Status CheckGoalOn(const dog::Heightmap& terrain, const std::string& name, double x, double y);
 
 /// The search's gap filler on `planner`: a plan from the gap's start into its target (the
 /// GoalRegion of its centre, radius and stance), within GapTimeLimit(time_s, ...), improving a

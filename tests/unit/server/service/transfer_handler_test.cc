@@ -228,6 +228,29 @@ TEST_F(TransferHandlerTest, ASearchCachesItsGapsUntilTheTerrainChanges) {
   EXPECT_EQ(services_->transfer().cached_gaps("rocks"), 0u);
 }
 
+// A goal the terrain does not hold is refused before any gap is planned (its gap's time limit
+// grew with the distance: 1e12 m gave a plan of 3e11 s).
+TEST_F(TransferHandlerTest, ASearchToAGoalOffItsTerrainIsRefused) {
+  ASSERT_EQ(Transfer(trajlib_TransferOpLibraries, "demos", "rocks", "out", {1, 1}).status,
+            trajlib_StatusOk);
+  Sample<trajlib_TransferRequest> req(&trajlib_TransferRequest_desc);
+  Sample<trajlib_TransferReply> rep(&trajlib_TransferReply_desc);
+  req->client_id = 1;
+  req->request_id = 2;
+  req->op = trajlib_TransferOpSearch;
+  dds::CopyString(req->name, "path");
+  dds::CopyString(req->library, "out");
+  req->start_x = 0.7;
+  req->goal_x = 1e12;
+  services_->transfer().Handle(*req, rep.get());
+  EXPECT_EQ(rep->status, trajlib_StatusInvalidArgument);
+  EXPECT_NE(std::string(dds::ViewString(rep->error)).find("goal (1e+12, 0) is off terrain 'rocks'"),
+            std::string::npos)
+      << dds::ViewString(rep->error);
+  EXPECT_FALSE(store_->GetLibrary("path").ok());
+  EXPECT_EQ(services_->transfer().cached_gaps("rocks"), 0u);
+}
+
 /// A batch of `sources` onto `terrains` as OUT prefix "b", without search.
 records::TransferBatchSpec Spec(const std::vector<std::string>& sources,
                                 const std::vector<std::string>& terrains) {

@@ -249,6 +249,9 @@ TEST(TransferOpsTest, AGapsTimeLimitGrowsWithItsLength) {
   EXPECT_DOUBLE_EQ(GapTimeLimit(0.1, from, to), 0.1);  // short gaps: the limit itself
   to.centre = dog::Centroid(from).head<2>() + Eigen::Vector2d(0.7, 0);
   EXPECT_NEAR(GapTimeLimit(0.1, from, to), 0.7, 1e-9);  // 0.1 s per 0.1 m
+  // No further than a terrain's longest diagonal.
+  to.centre = dog::Centroid(from).head<2>() + Eigen::Vector2d(1e12, 0);
+  EXPECT_NEAR(GapTimeLimit(0.1, from, to), 0.1 * kMaxGapTimeDistance / kGapTimeLength, 1e-9);
 }
 
 // Two demonstrated steps as one trajectory and one planner step trajectory of two steps: four
