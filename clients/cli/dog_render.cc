@@ -385,13 +385,13 @@ void Font(cairo_t* cr, double size) {
 
 double TextWidth(cairo_t* cr, const std::string& s) {
   cairo_text_extents_t e;
-  cairo_text_extents(cr, s.c_str(), &e);
+  cairo_text_extents(cr, PictureText(s).c_str(), &e);
   return e.x_advance;
 }
 
 void Text(cairo_t* cr, double x, double y, const std::string& s) {
   cairo_move_to(cr, x, y);
-  cairo_show_text(cr, s.c_str());
+  cairo_show_text(cr, PictureText(s).c_str());
 }
 
 std::string Format(const char* format, double v) {

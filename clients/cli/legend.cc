@@ -5,6 +5,8 @@
 
 #include <memory>
 
+#include "clients/cli/picture.h"
+
 namespace trajlib::cli {
 namespace {
 
@@ -23,7 +25,7 @@ struct Placed {
 
 double Advance(cairo_t* cr, const std::string& s) {
   cairo_text_extents_t e;
-  cairo_text_extents(cr, s.c_str(), &e);
+  cairo_text_extents(cr, PictureText(s).c_str(), &e);
   return e.x_advance;
 }
 
@@ -90,7 +92,7 @@ void DrawLegend(cairo_t* cr, const std::vector<LegendItem>& items, double left, 
     }
     cairo_set_source_rgb(cr, 0, 0, 0);
     cairo_move_to(cr, text_x, y + 4);
-    cairo_show_text(cr, at[i].label.c_str());
+    cairo_show_text(cr, PictureText(at[i].label).c_str());
   }
   cairo_restore(cr);
 }

@@ -3,6 +3,7 @@
 
 #include <functional>
 #include <string>
+#include <string_view>
 
 #include "idl/status.h"
 
@@ -18,11 +19,17 @@ bool EndsWith(const std::string& s, const std::string& suffix);
 /// otherwise. Lets a caller refuse a file name before it draws anything.
 Status CheckPictureExtension(const std::string& path);
 
+/// `text` with every byte that is not part of a well-formed UTF-8 sequence replaced by '?': what
+/// Cairo can show (it stops drawing altogether at the first invalid string). For titles and
+/// labels that come from users (file names, --title, --label).
+std::string PictureText(std::string_view text);
+
 /// Creates a `width` × `height` picture (pixels; PNG when `path` ends in ".png", SVG when it
 /// ends in ".svg"), paints it white, calls `draw` with the context in pixel coordinates (origin
 /// top left, y down) and writes the file. CheckPictureExtension's error for another
 /// extension; kIo, naming the file, when the surface cannot be created or the file cannot be
-/// written. `draw` must leave the context's save/restore stack balanced.
+/// written; kInternal, naming Cairo's error, when drawing failed (no file is left then). `draw`
+/// must leave the context's save/restore stack balanced.
 Status WritePicture(const std::string& path, double width, double height,
                     const std::function<void(cairo_t*)>& draw);
 

@@ -150,7 +150,8 @@ std::vector<ArrowAt> Thin(const std::vector<ArrowAt>& arrows, const maze::Layout
   const int ny = static_cast<int>(std::ceil(layout.height / spacing)) + 1;
   std::vector<std::vector<Eigen::Vector2d>> cells(static_cast<size_t>(nx) * ny);
   auto cell = [&](double v, int n) {
-    return std::clamp(static_cast<int>(std::floor(v / spacing)), 0, n - 1);
+    // Clamped as a double first: a state far off the board is not cast beyond int.
+    return static_cast<int>(std::clamp(std::floor(v / spacing), 0.0, n - 1.0));
   };
   std::vector<ArrowAt> kept;
   for (const ArrowAt& a : arrows) {
@@ -285,14 +286,14 @@ Status WriteBoardPicture(const maze::Layout& layout, const std::string& path,
     cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
     cairo_set_font_size(cr, kTitleFont);
     cairo_text_extents_t e;
-    cairo_text_extents(cr, title.c_str(), &e);
+    cairo_text_extents(cr, PictureText(title).c_str(), &e);
     if (e.x_advance > w - 2 * kSide) {  // shrunk to fit the width
       cairo_set_font_size(cr,
                           std::max(8.0, kTitleFont * (w - 2 * kSide) / std::max(1.0, e.x_advance)));
     }
     cairo_set_source_rgb(cr, 0, 0, 0);
     cairo_move_to(cr, kSide, 26);
-    cairo_show_text(cr, title.c_str());
+    cairo_show_text(cr, PictureText(title).c_str());
     cairo_save(cr);
     BoardTransform(cr, layout, o);
     cairo_rectangle(cr, 0, 0, layout.width, layout.height);
@@ -625,7 +626,7 @@ Status RenderLearningCurves(const std::vector<std::vector<bool>>& sequences,
     cairo_show_text(cr, "successes in the last 10 starts");
     cairo_set_font_size(cr, kTitleFont);
     cairo_move_to(cr, 8, 20);
-    cairo_show_text(cr, title.c_str());
+    cairo_show_text(cr, PictureText(title).c_str());
     cairo_set_line_width(cr, 2);
     for (size_t k = 0; k < sequences.size(); ++k) {
       SetColour(cr, TrajectoryColour(k));

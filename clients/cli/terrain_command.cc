@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "clients/common/client.h"
+#include "clients/common/command_line.h"
 #include "clients/common/json_output.h"
 #include "clients/common/progress.h"
 #include "drivers/dog/io/point_cloud_io.h"
@@ -114,7 +115,9 @@ CLI::App* AddTerrainOptions(CLI::App& app, TerrainGenerateArgs* args) {
   gen->add_option("--resolution", args->resolution, "grid spacing in m")->capture_default_str();
   gen->add_option("--runout", args->runout,
                   "m of flat ground after the last board, so that a goal beyond it has room")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(client::FiniteNumber())
+      ->check(CLI::Range(0.0, dog::kMaxRunout));
   CLI::Option* after = gen->add_option(
       "--replace-after", args->replace_after,
       "replace the course from this x (m) on, run-out included, by new ground (thesis fig 4.10; "

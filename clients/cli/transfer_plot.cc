@@ -33,8 +33,10 @@ StatusOr<std::map<int, double>> ReadCurve(const json& j, const std::string& file
     if (key.empty() || *end != '\0' || n < 1 || n > 1000) {
       return Bad(file, field + ": \"" + key + "\" is not a number of training mazes");
     }
-    if (!value.is_number() || !std::isfinite(value.get<double>()) || value.get<double>() < 0) {
-      return Bad(file, field + "[\"" + key + "\"] is not a finite number >= 0");
+    // Computation relative to learning from scratch: 1 is no saving. The plot's grid is drawn
+    // every 0.2 up to the largest value.
+    if (!value.is_number() || !(value.get<double>() >= 0) || !(value.get<double>() <= 100)) {
+      return Bad(file, field + "[\"" + key + "\"] is not a number in 0..100");
     }
     out[static_cast<int>(n)] = value.get<double>();
   }
@@ -191,7 +193,7 @@ Status RenderTransferCurves(const std::vector<TransferCurve>& curves, const std:
     cairo_show_text(cr, "relative computation (transfer / value iteration)");
     cairo_set_font_size(cr, 14);
     cairo_move_to(cr, 10, 24);
-    cairo_show_text(cr, title.c_str());
+    cairo_show_text(cr, PictureText(title).c_str());
     // Value iteration (1.0) and the target (0.3), named in the legend.
     cairo_set_source_rgb(cr, 0.3, 0.3, 0.3);
     cairo_set_dash(cr, kDash, 2, 0);

@@ -33,12 +33,16 @@ inline CLI::Validator FiniteNumber() {
       "FINITE");
 }
 
-/// Empty when a file can be written at `path` (its directory exists and is writable); otherwise
-/// "<flag>: cannot write into '<dir>'". For output files of a run, checked before the run so
-/// that its work (and what it changed on the server) is not lost at the end.
+/// Empty when a file can be written at `path` (its directory exists and is writable, and `path`
+/// is not a directory itself); otherwise "<flag>: cannot write into '<dir>'" or "<flag>: '<path>'
+/// is a directory". For output files of a run, checked before the run so that its work (and what
+/// it changed on the server) is not lost at the end.
 inline std::string UnwritableOutput(const std::string& path, const std::string& flag) {
-  const std::filesystem::path dir = std::filesystem::absolute(path).parent_path();
   std::error_code ec;
+  if (!path.empty() && std::filesystem::is_directory(path, ec)) {
+    return flag + ": '" + path + "' is a directory, not a file";
+  }
+  const std::filesystem::path dir = std::filesystem::absolute(path).parent_path();
   if (std::filesystem::is_directory(dir, ec) && ::access(dir.c_str(), W_OK) == 0) return {};
   return flag + ": cannot write into '" + dir.string() + "'";
 }

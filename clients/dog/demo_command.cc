@@ -98,11 +98,17 @@ Status WriteRecording(const Recording& rec, const std::string& path) {
       std::remove(part.c_str());
       return written.WithContext(part);
     }
-    if (!out) return Status::Io(part + ": write failed");
+    if (!out) {
+      std::remove(part.c_str());
+      return Status::Io(part + ": write failed");
+    }
   }
   std::error_code ec;
   std::filesystem::rename(part, path, ec);
-  if (ec) return Status::Io(path + ": " + ec.message());
+  if (ec) {
+    std::remove(part.c_str());
+    return Status::Io(path + ": " + ec.message());
+  }
   return Status::Ok();
 }
 

@@ -205,9 +205,10 @@ CLI::App* AddRunCommand(CLI::App& app, RunCommandArgs* a) {
   run->add_option("--seed", a->seed, "seed of the disturbances")->capture_default_str();
   run->add_flag("--slip", a->slip, "also seeded foot slips");
   run->add_option("--physics-resolution", a->physics_resolution,
-                  "spacing of MuJoCo's heightfield, m (0: the terrain's own)")
+                  "spacing of MuJoCo's heightfield, m (0: the terrain's own; at most 1)")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(client::FiniteNumber())
+      ->check(CLI::Range(0.0, 1.0));
   run->add_option("--slip-rate", a->slip_rate, "with --slip: slips per second")
       ->capture_default_str()
       ->check(client::FiniteNumber())

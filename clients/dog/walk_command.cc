@@ -3,12 +3,14 @@
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
+#include <system_error>
 #include <utility>
 #include <vector>
 
@@ -142,9 +144,10 @@ CLI::App* AddWalkCommand(CLI::App& app, WalkCommandArgs* a) {
   steps_opt->excludes(dist_opt);
   walk->add_option("--seed", a->seed, "seed of the disturbances (servo and motion-capture noise)");
   walk->add_option("--physics-resolution", a->physics_resolution,
-                   "spacing of MuJoCo's heightfield, m (0: the terrain's own)")
+                   "spacing of MuJoCo's heightfield, m (0: the terrain's own; at most 1)")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(client::FiniteNumber())
+      ->check(CLI::Range(0.0, 1.0));
   walk->add_flag("--slip", a->slip,
                  "also seeded foot slips (friction loss, pushes on stance feet)");
   walk->add_flag("--ideal", a->ideal, "no disturbances at all");
@@ -198,18 +201,31 @@ int RunWalkCommand(const WalkCommandArgs& a) {
     if (std::abs(world->command_period() - kRecordingPeriod) > 1e-9) {
       return fail(Status::FailedPrecondition("--record needs a 10 ms command period"));
     }
-    record.open(a.record_file);
-    if (!record) return fail(Status::Io(a.record_file + ": cannot write"));
+    if (const std::string why = client::UnwritableOutput(a.record_file, "--record"); !why.empty()) {
+      return fail(Status::InvalidArgument(why));
+    }
+    record.open(a.record_file + ".part");
+    if (!record) return fail(Status::Io(a.record_file + ".part: cannot write"));
     recorder = std::make_unique<Recorder>();
     wo.on_sample = [&](const sim::WalkSample& s) { (*recorder)(s); };
   }
   std::fprintf(stderr, "trajlib-dog: seed %llu\n", static_cast<unsigned long long>(a.seed));
   const sim::WalkResult r = sim::RunWalk(*world, steps, wo);
   if (record.is_open()) {
+    // Written beside the file and renamed over it: a failed write leaves no half recording.
+    const std::string part = a.record_file + ".part";
     const Status written = WriteRecordingCsv(recorder->recording(), record);
-    if (!written.ok()) return fail(written);
     record.close();
-    if (!record) return fail(Status::Io(a.record_file + ": write failed"));
+    std::error_code ec;
+    if (!written.ok() || !record) {
+      std::filesystem::remove(part, ec);
+      return fail(written.ok() ? Status::Io(part + ": write failed") : written);
+    }
+    std::filesystem::rename(part, a.record_file, ec);
+    if (ec) {
+      std::filesystem::remove(part, ec);
+      return fail(Status::Io(a.record_file + ": " + ec.message()));
+    }
   }
   PrintWalk(a, r, wo, steps.size(), world->TrueTrunk().pose.translation());
   return 0;

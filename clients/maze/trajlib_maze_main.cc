@@ -215,7 +215,10 @@ Status CheckInputs(Args* a, std::optional<maze::Layout>* layout) {
   if (!std::isfinite(a->noise) || a->noise < 0) {
     return invalid("--noise must be finite and not negative");
   }
-  if (run.max_steps < 1) return invalid("--max-steps must be at least 1");
+  // 10^6 control periods are 4.6 h of a trial at 60 Hz; a trial's states are held in memory.
+  if (run.max_steps < 1 || run.max_steps > 1'000'000) {
+    return invalid("--max-steps must be in 1..1000000");
+  }
   if (run.stall_steps < 0) return invalid("--stall-steps must not be negative");
   if (a->no_tracking) a->tracking = {0, 0};
   if (!a->tracking.empty()) {

@@ -197,8 +197,9 @@ Eigen::Vector2d CourseStart(const TerrainOptions& options) {
 
 StatusOr<Heightmap> GenerateTerrain(TerrainKind kind, uint64_t seed,
                                     const TerrainOptions& options) {
-  if (options.boards < 1 || options.boards > 8) {
-    return Bad("boards " + std::to_string(options.boards) + " is not in 1..8");
+  if (options.boards < 1 || options.boards > kMaxBoards) {
+    return Bad("boards " + std::to_string(options.boards) + " is not in 1.." +
+               std::to_string(kMaxBoards));
   }
   if (!std::isfinite(options.board_size) || options.board_size < 0.2 || options.board_size > 2.0) {
     return Bad("board_size must be within 0.2..2 m");
@@ -254,8 +255,9 @@ StatusOr<Heightmap> GenerateTerrain(TerrainKind kind, uint64_t seed,
 }
 
 StatusOr<Heightmap> AppendRunout(const Heightmap& course, double length) {
-  if (!(length >= 0) || !std::isfinite(length)) {
-    return Status::InvalidArgument("runout must be finite and not negative");
+  if (!(length >= 0) || !(length <= kMaxRunout)) {
+    return Status::InvalidArgument("runout must be finite and within 0.." +
+                                   std::to_string(static_cast<int>(kMaxRunout)) + " m");
   }
   const int extra = static_cast<int>(std::lround(length / course.resolution()));
   Heightmap out(course.x0(), course.y0(), course.resolution(), course.nx() + extra, course.ny(),

@@ -28,8 +28,13 @@ std::string_view TerrainKindName(TerrainKind kind);
 /// The inverse of TerrainKindName; kInvalidArgument listing the valid names otherwise.
 StatusOr<TerrainKind> ParseTerrainKind(std::string_view name);
 
+/// Most boards a course has.
+inline constexpr int kMaxBoards = 8;
+/// Longest flat run-out AppendRunout appends (m).
+inline constexpr double kMaxRunout = 5.0;
+
 struct TerrainOptions {
-  int boards = 3;             ///< boards along +x, 1…8 (the thesis's courses are 2–4)
+  int boards = 3;             ///< boards along +x, 1…kMaxBoards (the thesis's courses are 2–4)
   double board_size = 0.6;    ///< edge of a square board (m)
   double resolution = 0.005;  ///< grid spacing (m), 0.001…0.05
   /// The course begins with a flat area this long (m) at z = 0, where the robot stands. Rocks,
@@ -49,7 +54,7 @@ StatusOr<Heightmap> GenerateTerrain(TerrainKind kind, uint64_t seed,
 
 /// `course` with `length` m of flat ground (z = 0, the level of the boards' edges) appended
 /// along +x, so that a goal can lie beyond the last board with every foot on the terrain.
-/// kInvalidArgument for a negative or non-finite length.
+/// kInvalidArgument for a length that is not finite and within 0..kMaxRunout.
 StatusOr<Heightmap> AppendRunout(const Heightmap& course, double length);
 
 /// Where the trunk should stand at the start of a course: the middle of the start area,

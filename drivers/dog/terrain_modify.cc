@@ -59,10 +59,20 @@ StatusOr<Heightmap> ReplaceWithNewTerrain(const Heightmap& base, TerrainKind kin
   if (!std::isfinite(o.board_size) || o.board_size <= 0) {
     return Status::InvalidArgument("terrain options: board_size must be within 0.2..2 m");
   }
-  // Boards from x = 0 up to the base's last node (a node on a joint needs no further board).
-  o.boards = std::max(1, static_cast<int>(std::ceil(base.x_max() / o.board_size - 1e-9)));
+  // Boards from x = 0 up to the base's last node (a node on a joint needs no further board), at
+  // most kMaxBoards; beyond them the new ground is flat, as a run-out.
+  const double boards = std::ceil(base.x_max() / o.board_size - 1e-9);
+  o.boards = boards > kMaxBoards ? kMaxBoards : std::max(1, static_cast<int>(boards));
   TRAJLIB_ASSIGN_OR_RETURN(const Heightmap fresh, GenerateTerrain(kind, seed, o));
-  return ReplaceRegion(base, fresh, x_from, blend);
+  if (fresh.x_max() >= base.x_max() - 0.5 * base.resolution()) {
+    return ReplaceRegion(base, fresh, x_from, blend);
+  }
+  const int nx = static_cast<int>(std::ceil((base.x_max() - fresh.x0()) / fresh.resolution())) + 1;
+  Heightmap longer(fresh.x0(), fresh.y0(), fresh.resolution(), nx, fresh.ny(), 0.0);
+  for (int iy = 0; iy < fresh.ny(); ++iy) {
+    for (int ix = 0; ix < fresh.nx(); ++ix) longer.at(ix, iy) = fresh.at(ix, iy);
+  }
+  return ReplaceRegion(base, longer, x_from, blend);
 }
 
 }  // namespace trajlib::dog

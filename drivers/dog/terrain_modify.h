@@ -31,11 +31,11 @@ StatusOr<Heightmap> ReplaceRegion(const Heightmap& base, const Heightmap& replac
 
 /// `base` (a course from x = 0, as GenerateTerrain makes them, a run-out appended or not) with its
 /// part from x_from on replaced by new ground of `kind` and `seed`: a course GenerateTerrain(kind,
-/// seed) of options.board_size boards, as many as cover base along x (at most 8), at base's
-/// resolution, with no flat start area (the new ground is rough right up to the seam; a run-out
-/// after the last board gets new ground too, as the thesis's flat end did), then ReplaceRegion
-/// with `blend`. Only options.board_size is read. Errors: GenerateTerrain's (kInvalidArgument
-/// naming the board count when base is longer than 8 boards) and ReplaceRegion's.
+/// seed) of options.board_size boards, as many as cover base along x (at most kMaxBoards; beyond
+/// them flat ground at z = 0), at base's resolution, with no flat start area (the new ground is
+/// rough right up to the seam; a run-out after the last board gets new ground too, as the
+/// thesis's flat end did), then ReplaceRegion with `blend`. Only options.board_size is read.
+/// Errors: GenerateTerrain's and ReplaceRegion's.
 StatusOr<Heightmap> ReplaceWithNewTerrain(const Heightmap& base, TerrainKind kind, uint64_t seed,
                                           double x_from, double blend = 0.0,
                                           const TerrainOptions& options = {});

@@ -330,6 +330,17 @@ TEST_F(CliJsonTest, EveryClientCommandPrintsOneDocumentOnSuccessAndOnError) {
       {"trajlib-maze", "--maze " + Brio8() + " --library maze --starts 0 --json",
        "INVALID_ARGUMENT"},
       {"trajlib-maze", "--maze " + Brio8() + " --json", "INVALID_ARGUMENT"},  // no --library
+      {"trajlib-maze", "--maze " + Brio8() + " --library maze --max-steps 2000000000 --json",
+       "INVALID_ARGUMENT"},
+      {"trajlib-maze", "--maze " + Brio8() + " --library maze --trace " + d + " --json",
+       "INVALID_ARGUMENT"},  // a directory
+      {"trajlib terrain generate",
+       "terrain generate --kind flat --runout 1.1e7 -o " + d + "/long.pcd --json",
+       "INVALID_ARGUMENT"},
+      {"trajlib-dog walk", "walk --terrain flat --distance 0.1 --physics-resolution 1e12 --json",
+       "INVALID_ARGUMENT"},
+      {"trajlib-dog walk", "walk --terrain flat --distance 0.1 --record " + d + " --json",
+       "INVALID_ARGUMENT"},  // a directory
       {"trajlib-dog walk",
        "walk --terrain flat --distance 0.1 --seed " + kMaxSeed + " --json",
        "",

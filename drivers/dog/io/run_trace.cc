@@ -2,10 +2,12 @@
 #include "drivers/dog/io/run_trace.h"
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <system_error>
 
 namespace trajlib::dog {
 namespace {
@@ -231,11 +233,25 @@ StatusOr<DogRunTrace> ReadDogRunTrace(const std::string& path) {
 }
 
 Status WriteDogRunTrace(const DogRunTrace& trace, const std::string& path) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  if (!out) return Status::Io("cannot write '" + path + "'");
-  out << DogRunTraceToJson(trace) << "\n";
-  out.close();
-  if (!out) return Status::Io("cannot write '" + path + "'");
+  // Written beside `path` and renamed over it: a failed write leaves neither half a trace nor
+  // the file it would have replaced changed.
+  const std::string part = path + ".part";
+  {
+    std::ofstream out(part, std::ios::binary | std::ios::trunc);
+    if (!out) return Status::Io("cannot write '" + part + "'");
+    out << DogRunTraceToJson(trace) << "\n";
+    out.close();
+    if (!out) {
+      std::remove(part.c_str());
+      return Status::Io("cannot write '" + part + "'");
+    }
+  }
+  std::error_code ec;
+  std::filesystem::rename(part, path, ec);
+  if (ec) {
+    std::remove(part.c_str());
+    return Status::Io("cannot write '" + path + "': " + ec.message());
+  }
   return Status::Ok();
 }
 

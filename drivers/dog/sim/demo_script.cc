@@ -8,6 +8,8 @@
 #include <sstream>
 #include <utility>
 
+#include "drivers/dog/terrain_generators.h"
+
 namespace trajlib::dog::sim {
 namespace {
 
@@ -214,7 +216,10 @@ StatusOr<DemoTerrain> ParseTerrain(const json& t) {
   if (!seed->is_number_unsigned()) return Bad(Field(where, "seed"), "not a whole number >= 0");
   d.seed = seed->get<uint64_t>();
   TRAJLIB_ASSIGN_OR_RETURN(d.runout, Number(t, where, "runout", 0.3));
-  if (d.runout < 0) return Bad(Field(where, "runout"), "negative");
+  if (d.runout < 0 || d.runout > kMaxRunout) {
+    return Bad(Field(where, "runout"),
+               "not within 0.." + std::to_string(static_cast<int>(kMaxRunout)) + " m");
+  }
   TRAJLIB_ASSIGN_OR_RETURN(d.resolution, Number(t, where, "resolution", 0.005));
   return d;
 }

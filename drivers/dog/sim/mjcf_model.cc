@@ -98,7 +98,10 @@ std::string FootGeomName(dog::Leg leg) {
 
 Heightmap PhysicsTerrain(const Heightmap& terrain, double resolution) {
   if (!(resolution > 0) || terrain.resolution() <= 0) return terrain;
-  int k = static_cast<int>(std::floor(resolution / terrain.resolution() + 1e-9));
+  // Coarser than the whole terrain is the whole terrain's k (a double beyond int is not cast).
+  const double cells = std::floor(resolution / terrain.resolution() + 1e-9);
+  int k = cells >= std::max(terrain.nx(), terrain.ny()) ? std::max(terrain.nx(), terrain.ny())
+                                                        : static_cast<int>(cells);
   while (k > 1 && ((terrain.nx() - 1) % k != 0 || (terrain.ny() - 1) % k != 0)) --k;
   if (k <= 1) return terrain;
   const int nx = (terrain.nx() - 1) / k + 1, ny = (terrain.ny() - 1) / k + 1;

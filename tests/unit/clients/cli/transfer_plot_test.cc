@@ -2,14 +2,17 @@
 // --transfer-results`, run as the built program (no server).
 #include "clients/cli/transfer_plot.h"
 
+#include <cairo.h>
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "clients/cli/picture.h"
 #include "tests/support/png_pixels.h"
 #include "tests/support/server_process.h"
 
@@ -51,7 +54,9 @@ TEST(TransferPlotTest, RefusesWhatIsNotAResult) {
   for (const char* bad :
        {"not json", "{}", R"({"relative_computation": []})", R"({"relative_computation": {}})",
         R"({"relative_computation": {"one": 0.2}})", R"({"relative_computation": {"0": 0.2}})",
-        R"({"relative_computation": {"1": "x"}})", R"({"relative_computation": {"1": -0.5}})"}) {
+        R"({"relative_computation": {"1": "x"}})", R"({"relative_computation": {"1": -0.5}})",
+        // The plot's grid is every 0.2: 1e9 would be 5e9 lines.
+        R"({"relative_computation": {"1": 1e9}})"}) {
     auto c = TransferCurvesFromJson(bad, "bad.json", true);
     ASSERT_FALSE(c.ok()) << bad;
     EXPECT_EQ(c.status().code(), StatusCode::kInvalidArgument) << bad;
@@ -59,8 +64,9 @@ TEST(TransferPlotTest, RefusesWhatIsNotAResult) {
   }
 }
 
-// The settings the label is made of, of the wrong kind: refused naming the field (fuzz-json-files
-// found the first: `trajlib render --transfer-results` ended in an uncaught exception).
+// The settings the label is made of, of the wrong kind: refused naming the field (the first was
+// found while writing fuzz-json-files: `trajlib render --transfer-results` ended in an uncaught
+// exception).
 TEST(TransferPlotTest, RefusesSettingsOfTheWrongKindWhenTheyMakeTheLabel) {
   const std::string curve = R"("relative_computation": {"1": 0.3})";
   for (const auto& [setting, field] : std::vector<std::pair<std::string, std::string>>{
@@ -78,6 +84,38 @@ TEST(TransferPlotTest, RefusesSettingsOfTheWrongKindWhenTheyMakeTheLabel) {
         << c.status().message();
     // A label of the caller's needs none of them.
     EXPECT_TRUE(TransferCurvesFromJson(doc, "bad.json", false, "mine").ok()) << doc;
+  }
+}
+
+// Cairo stops drawing at the first string that is not UTF-8: a title from a Latin-1 file name
+// left a picture with axes only. Such bytes are drawn as '?'.
+TEST(TransferPlotTest, ATitleThatIsNotUtf8IsDrawnWithQuestionMarks) {
+  EXPECT_EQ(PictureText("gel\xe4nde \xff"), "gel?nde ?");
+  EXPECT_EQ(PictureText("Gel\xc3\xa4nde \xe2\x86\x92 \xf0\x9f\x90\x95"),
+            "Gel\xc3\xa4nde \xe2\x86\x92 \xf0\x9f\x90\x95");  // ä, an arrow, a dog
+  EXPECT_EQ(PictureText("\xc0\xaf \xed\xa0\x80 \xf4\x90\x80\x80 \xe2\x86"),
+            "?? ??? ???? ??");  // overlong, a surrogate, past U+10FFFF, cut short
+  TempDir dir;
+  auto curves = TransferCurvesFromJson(kTwoSequences, "a.json", true);
+  ASSERT_TRUE(curves.ok());
+  const std::string bad = dir.path() + "/bad.png", asked = dir.path() + "/asked.png";
+  ASSERT_TRUE(RenderTransferCurves(*curves, "bad \xff title", bad).ok());
+  ASSERT_TRUE(RenderTransferCurves(*curves, "bad ? title", asked).ok());
+  std::ifstream a(bad, std::ios::binary), b(asked, std::ios::binary);
+  const std::string pa((std::istreambuf_iterator<char>(a)), {});
+  const std::string pb((std::istreambuf_iterator<char>(b)), {});
+  EXPECT_GT(pa.size(), 5000u);
+  EXPECT_EQ(pa, pb);
+  // Drawing that fails anyway is an error, and leaves no file.
+  for (const char* name : {"/raw.png", "/raw.svg"}) {
+    const std::string raw = dir.path() + name;
+    const Status st = WritePicture(raw, 100, 100, [](cairo_t* cr) {
+      cairo_move_to(cr, 10, 10);
+      cairo_show_text(cr, "\xff");
+    });
+    EXPECT_EQ(st.code(), StatusCode::kInternal) << st.ToString();
+    EXPECT_NE(st.message().find("cannot draw '" + raw + "'"), std::string::npos) << st.ToString();
+    EXPECT_FALSE(std::filesystem::exists(raw)) << raw;
   }
 }
 

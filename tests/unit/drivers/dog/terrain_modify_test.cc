@@ -116,10 +116,48 @@ TEST(TerrainModifyTest, NewRocksOnTheLastBoardAndRunout) {
   for (int iy = 0; iy < base.ny(); ++iy) EXPECT_EQ(out->at(seam, iy), 0.0) << iy;
 }
 
-TEST(TerrainModifyTest, NewTerrainRefusesABaseLongerThanEightBoards) {
-  const Heightmap base(0, -0.3, 0.05, 121, 13, 0.0);  // 6 m
-  EXPECT_EQ(ReplaceWithNewTerrain(base, TerrainKind::kModularRocks, 1, 1.0).status().code(),
-            StatusCode::kInvalidArgument);
+// The generator makes at most kMaxBoards boards; a base longer than that (8 boards and their
+// run-out, say) gets new ground of 8 boards and flat ground at z = 0 beyond them.
+TEST(TerrainModifyTest, NewTerrainBeyondEightBoardsIsFlat) {
+  const Heightmap base(0, -0.3, 0.01, 601, 61, 0.02);  // 6 m at 2 cm high
+  auto out = ReplaceWithNewTerrain(base, TerrainKind::kModularRocks, 1, 1.0);
+  ASSERT_TRUE(out.ok()) << out.status().ToString();
+  ASSERT_EQ(out->nx(), base.nx());
+  int rocky = 0, flat_beyond = 0, beyond = 0;
+  for (int iy = 0; iy < base.ny(); ++iy) {
+    for (int ix = 0; ix < base.nx(); ++ix) {
+      const double x = base.NodePosition(ix, iy).x();
+      if (x < 1.0 - 1e-9) {
+        ASSERT_EQ(out->at(ix, iy), base.at(ix, iy)) << x;
+      } else if (x < 4.8 - 1e-9) {
+        rocky += out->at(ix, iy) > 0.03 ? 1 : 0;
+      } else if (x > 4.8 + 1e-9) {
+        ++beyond;
+        flat_beyond += out->at(ix, iy) == 0.0 ? 1 : 0;
+      }
+    }
+  }
+  EXPECT_GT(rocky, 1000);
+  EXPECT_EQ(flat_beyond, beyond);
+  // An 8-board course with its run-out, as `trajlib terrain generate --boards 8 --runout 0.3
+  // --replace-after 2.4` makes it.
+  TerrainOptions o;
+  o.boards = 8;
+  const Heightmap eight =
+      AppendRunout(GenerateTerrain(TerrainKind::kModularRocks, 3, o).value(), 0.3).value();
+  EXPECT_TRUE(ReplaceWithNewTerrain(eight, TerrainKind::kModularRocks, 5, 2.4).ok());
+}
+
+TEST(TerrainModifyTest, ARunoutIsFiniteAndAtMostFiveMetres) {
+  const Heightmap course(0, -0.3, 0.01, 61, 61, 0.0);
+  EXPECT_TRUE(AppendRunout(course, kMaxRunout).ok());
+  for (double bad : {-0.1, 5.01, 1.1e7, std::nan(""), HUGE_VAL}) {
+    const StatusOr<Heightmap> r = AppendRunout(course, bad);
+    ASSERT_FALSE(r.ok()) << bad;
+    EXPECT_NE(r.status().message().find("runout must be finite and within 0..5 m"),
+              std::string::npos)
+        << r.status().ToString();
+  }
 }
 
 }  // namespace

@@ -150,6 +150,14 @@ TEST(DemoScriptTest, RefusalsNameTheCommandAndTheField) {
   ASSERT_FALSE(t.ok());
   EXPECT_NE(t.status().message().find("terrain.boards"), std::string::npos)
       << t.status().ToString();
+  // A run-out of 10,000 km would be a grid of 2e11 heights.
+  const StatusOr<DemoScript> r = ParseDemoScript(
+      R"({"terrain": {"kind": "gap", "boards": 2, "seed": 1, "runout": 1e7}, "commands": [{"cmd": "wait", "duration": 1}]})");
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.status().message().find("terrain.runout"), std::string::npos)
+      << r.status().ToString();
+  EXPECT_NE(r.status().message().find("not within 0..5 m"), std::string::npos)
+      << r.status().ToString();
 }
 
 }  // namespace
