@@ -3,13 +3,16 @@
 // The sample is what Cyclone's deserialiser gives the server's RpcServer: every bounded string
 // at most its bound and NUL-terminated, every sequence within its bound (the DDS type's bounds,
 // idl/trajlib.idl). Each field is read off the input in order (FuzzInput); payloads take the
-// rest of it. The handlers run on one store in a temporary directory (in /dev/shm when there is
-// one) that holds a maze library `maze`, a maze library `board` with a small layout (for
-// growth), a terrain `flat` and a dog step library `steps` on it and the default transfer basis;
-// after a request that may have changed the store was answered OK, the store is put back as it was
-// (a copy of the fixture's file), so that every input starts from the same state. Plans are kept
-// short (5 ms per plan; a request's longer limit is cut to that), so that each input is answered
-// quickly; the planners' code paths are the same.
+// rest of it. An input holds up to kMaxRequests requests separated by kNextRequest, handed to the
+// handlers in order, so that a request meets what the ones before it stored (a terrain imported,
+// then planned on; a growth's work, then a batch naming its request id). The handlers run on one
+// store in a temporary directory (in /dev/shm when there is one) that holds a maze library
+// `maze`, a maze library `board` with a small layout (for growth), a terrain `flat` and a dog step
+// library `steps` on it and the default transfer basis; after an input one of whose requests may
+// have changed the store was answered OK, the store is put back as it was (a copy of the
+// fixture's file), so that every input starts from the same state. Plans are kept short (5 ms per
+// plan; a request's longer limit is cut to that), so that each input is answered quickly; the
+// planners' code paths are the same.
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
@@ -19,6 +22,7 @@
 #include <filesystem>
 #include <memory>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "drivers/dog/heightmap.h"
@@ -36,6 +40,11 @@ namespace {
 
 namespace fs = std::filesystem;
 using dds::Sample;
+
+// What separates the requests of one input (tests/fuzz/dict/handlers.dict has it), and the most
+// requests an input holds (the rest of a longer one is not read).
+constexpr std::string_view kNextRequest("\xfe\xedNEXT\xfe\xed", 8);
+constexpr int kMaxRequests = 4;
 
 constexpr double kPlanTimeS = 0.005;
 // A whole growth request's limit: two plans (a request may ask for 1,001).
@@ -71,7 +80,8 @@ class World {
  public:
   World() {
     // The handlers log every mutation and refusal; an input a microsecond needs no log line.
-    spdlog::set_level(spdlog::level::off);
+    // TRAJLIB_FUZZ_LOG=1 keeps them, to read what an input (a crash's, say) did.
+    if (std::getenv("TRAJLIB_FUZZ_LOG") == nullptr) spdlog::set_level(spdlog::level::off);
     std::error_code ec;
     const fs::path base =
         fs::is_directory("/dev/shm", ec) ? fs::path("/dev/shm") : fs::temp_directory_path();
@@ -347,6 +357,33 @@ bool TransferControl(World& w, FuzzInput& in) {
   return false;
 }
 
+// One request of an input; whether the store may have changed.
+bool Request(World& w, std::string_view bytes) {
+  FuzzInput in(reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size());
+  // Bytes 0..247 pick the services as before the grow service joined (the corpus keeps its
+  // meaning), 248..255 the grow service.
+  const uint8_t service = in.Byte();
+  if (service >= 248) return Grow(w, in);
+  switch (service % 8) {
+    case 0:
+      return Policy(w, in);
+    case 1:
+      return Library(w, in);
+    case 2:
+      return Trajectories(w, in);
+    case 3:
+      return Feedback(w, in);
+    case 4:
+      return Footstep(w, in);
+    case 5:
+      return Terrain(w, in);
+    case 6:
+      return Transfer(w, in);
+    default:
+      return TransferControl(w, in);
+  }
+}
+
 }  // namespace
 
 int FuzzHandlers(const uint8_t* data, size_t size) {
@@ -354,40 +391,13 @@ int FuzzHandlers(const uint8_t* data, size_t size) {
   static const struct Cleanup {
     ~Cleanup() { delete world; }
   } cleanup;
-  FuzzInput in(data, size);
+  std::string_view rest(reinterpret_cast<const char*>(data), size);
   bool changed = false;
-  // Bytes 0..247 pick the services as before the grow service joined (the corpus keeps its
-  // meaning), 248..255 the grow service.
-  const uint8_t service = in.Byte();
-  if (service >= 248) {
-    if (Grow(*world, in)) world->Reset();
-    return 0;
-  }
-  switch (service % 8) {
-    case 0:
-      changed = Policy(*world, in);
-      break;
-    case 1:
-      changed = Library(*world, in);
-      break;
-    case 2:
-      changed = Trajectories(*world, in);
-      break;
-    case 3:
-      changed = Feedback(*world, in);
-      break;
-    case 4:
-      changed = Footstep(*world, in);
-      break;
-    case 5:
-      changed = Terrain(*world, in);
-      break;
-    case 6:
-      changed = Transfer(*world, in);
-      break;
-    default:
-      changed = TransferControl(*world, in);
-      break;
+  for (int k = 0; k < kMaxRequests; ++k) {
+    const size_t next = rest.find(kNextRequest);
+    changed = Request(*world, rest.substr(0, next)) || changed;
+    if (next == std::string_view::npos) break;
+    rest.remove_prefix(next + kNextRequest.size());
   }
   if (changed) world->Reset();
   return 0;
