@@ -985,6 +985,18 @@ TEST_F(HostileInputTest, EveryBadRequestIsAnsweredAsDocumentedAndTheStoreStaysUn
          }));
        },
        StatusCode::kInvalidArgument, "at most 16000000"},
+      {"terrain", "an origin so far away that a 2 cm step does not move it",
+       [&] { return Of(terrain_with([](records::Terrain* t) { t->set_x0(1e17); })); },
+       StatusCode::kInvalidArgument, "x0 is 1e+17 m; must be within"},
+      {"terrain", "a side longer than 20 m (1000 nodes at 1 m)",
+       [&] {
+         return Of(terrain_with([](records::Terrain* t) {
+           t->set_resolution(1.0);
+           t->set_nx(1000);
+           t->mutable_heights()->Resize(static_cast<int>(t->nx() * t->ny()), 0.0f);
+         }));
+       },
+       StatusCode::kInvalidArgument, "long along x; at most 20 m"},
       {"terrain", "a payload named other than the request",
        [&] { return terrain_raw(1, "other", good_terrain); }, StatusCode::kInvalidArgument,
        "rocks2"},
@@ -1017,6 +1029,14 @@ TEST_F(HostileInputTest, EveryBadRequestIsAnsweredAsDocumentedAndTheStoreStaysUn
          return Of(client_->SearchTransferred("demos", q, "path"));
        },
        StatusCode::kInvalidArgument, "start x is not finite"},
+      {"transfer", "a search to a goal 1e12 m off its terrain",
+       [&] {
+         client::SearchQuery q;
+         q.start_x = 0.7;
+         q.goal_x = 1e12;
+         return Of(client_->SearchTransferred("demos", q, "path"));
+       },
+       StatusCode::kInvalidArgument, "is off terrain"},
       // ---- files the CLI reads (refused before anything is sent) ----
       {"terrain (CLI)", "a PCD file of garbage",
        [&] {
