@@ -28,11 +28,15 @@ bool Better(const SegmentBlock& block, size_t i, double eff, const Nearest& best
 }
 
 /// The squared bound below which nanoflann offers points: just above the best distance, so that
-/// ties reach addPoint (nanoflann offers only points strictly closer than worstDist()).
+/// ties reach addPoint (nanoflann offers only points strictly closer than worstDist()). A
+/// distance is sqrt(dist_sq), whose square may round below dist_sq (sqrt(3)^2 is 3 - 4.4e-16):
+/// the bound is a few ulps wider than the square, so that a point at the same dist_sq is offered.
+/// A point offered beyond the best is then refused by Better: the bound only prunes.
 double BoundSq(double distance) {
-  return std::isinf(distance)
-             ? distance
-             : std::nextafter(distance * distance, std::numeric_limits<double>::infinity());
+  return std::isinf(distance) ? distance
+                              : std::nextafter(distance * distance *
+                                                   (1 + 8 * std::numeric_limits<double>::epsilon()),
+                                               std::numeric_limits<double>::infinity());
 }
 
 /// A nanoflann result set that keeps the one segment with the smallest effective distance.

@@ -388,5 +388,44 @@ TEST(PolicyLibraryTest, OfEquallyCloseSegmentsTheLaterAnswers) {
   EXPECT_EQ(excluding.segment, SegmentId(1, 0));
 }
 
+// The same, at a distance whose square root squares back one ulp low (sqrt(3)^2 <
+// 3): the tree's bound must still let the tie through, within a block and from the base block
+// to a later block of appended trajectories.
+TEST(PolicyLibraryTest, OfEquallyCloseSegmentsTheLaterAnswersAlsoAtADistance) {
+  auto stance = [](records::Trajectory* t, double offset) {
+    t->set_state_dim(12);
+    t->set_action_dim(4);
+    for (int i = 0; i < 2; ++i) {
+      for (int d = 0; d < 12; ++d) t->add_states(0.01 * d + offset);
+      for (int d = 0; d < 4; ++d) t->add_actions(static_cast<double>(i));
+    }
+  };
+  records::LibraryFile file;
+  *file.mutable_library() = MakeInfo(records::ROBOT_DOG);
+  records::Trajectory* first = file.add_trajectories();
+  first->set_id(1);
+  stance(first, 0.0);
+  auto lib = PolicyLibrary::Build(file);
+  ASSERT_TRUE(lib.ok());
+  std::vector<double> s(12);
+  for (int d = 0; d < 12; ++d) s[d] = 0.01 * d;
+  for (int d = 0; d < 3; ++d) s[d] += 1.0;  // FL moved by (1, 1, 1): distance sqrt(3)
+  PolicyAnswer tree, linear;
+  ASSERT_TRUE((*lib)->Query(s, &tree).ok());
+  ASSERT_TRUE((*lib)->QueryLinear(s, &linear).ok());
+  EXPECT_EQ(linear.segment, SegmentId(1, 1));
+  EXPECT_EQ(tree.segment, linear.segment);
+  EXPECT_EQ(tree.distance, linear.distance);
+  // A later trajectory standing the same: it answers, from its own block.
+  records::Trajectory later;
+  later.set_id(2);
+  stance(&later, 0.0);
+  ASSERT_TRUE((*lib)->Append({later}, 2).ok());
+  ASSERT_TRUE((*lib)->Query(s, &tree).ok());
+  ASSERT_TRUE((*lib)->QueryLinear(s, &linear).ok());
+  EXPECT_EQ(linear.segment, SegmentId(2, 1));
+  EXPECT_EQ(tree.segment, linear.segment);
+}
+
 }  // namespace
 }  // namespace trajlib::core
