@@ -8,6 +8,7 @@ add_library(trajlib_records STATIC
   segment_id.h
   status.cc
   status.h
+  utf8.h
   ${TRAJLIB_PROTO_SRCS}
   ${TRAJLIB_PROTO_HDRS}
 )

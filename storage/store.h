@@ -44,7 +44,7 @@ Status ValidateTrajectory(const records::Trajectory& t, uint32_t state_dim, uint
 /// Checks a library record: valid name, robot known, state_dim/action_dim positive and at most
 /// 64, metric weights empty or one finite positive value per state coordinate, group_size
 /// dividing state_dim, kind, environment id, description and environment within their
-/// kMax...Bytes.
+/// kMax...Bytes and UTF-8 (the records' text is protobuf strings).
 Status ValidateLibrary(const records::Library& library);
 
 /// Most nodes a terrain may have: 16 million, 64 MB of heights (4000 x 4000 nodes; a 3-board

@@ -3,10 +3,13 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <cstdio>
+#include <limits>
 #include <string>
 #include <string_view>
 #include <utility>
 
+#include "idl/utf8.h"
 #include "storage/store.h"
 
 namespace trajlib::storage {
@@ -84,10 +87,19 @@ Status CheckDim(uint32_t dim, std::string_view field) {
   return Status::Ok();
 }
 
-Status CheckLength(const std::string& text, size_t max_bytes, const char* what) {
-  if (text.size() <= max_bytes) return Status::Ok();
-  return Status::InvalidArgument(std::string(what) + " has " + std::to_string(text.size()) +
-                                 " bytes; at most " + std::to_string(max_bytes));
+// A text field of a record: at most `max_bytes`, and UTF-8 (a protobuf string that is not is
+// refused when the record is read back: the library would be stored and then "damaged").
+Status CheckText(const std::string& text, size_t max_bytes, const char* what) {
+  if (text.size() > max_bytes) {
+    return Status::InvalidArgument(std::string(what) + " has " + std::to_string(text.size()) +
+                                   " bytes; at most " + std::to_string(max_bytes));
+  }
+  const size_t bad = FirstNonUtf8(text);
+  if (bad == std::string::npos) return Status::Ok();
+  char byte[8];
+  std::snprintf(byte, sizeof byte, "0x%02x", static_cast<unsigned char>(text[bad]));
+  return Status::InvalidArgument(std::string(what) + " is not UTF-8 (byte " + byte +
+                                 " at position " + std::to_string(bad) + ")");
 }
 
 // The rules of ValidateLibraryName; `what` ("library name") starts every message.
@@ -168,8 +180,8 @@ Status ValidateTrajectory(const records::Trajectory& t, uint32_t state_dim, uint
   TRAJLIB_RETURN_IF_ERROR(CheckFinite(t.actions(), "actions"));
   TRAJLIB_RETURN_IF_ERROR(CheckNonNegative(t.discounts(), "discounts"));
   TRAJLIB_RETURN_IF_ERROR(CheckNonNegative(t.penalties(), "penalties"));
-  TRAJLIB_RETURN_IF_ERROR(CheckLength(t.note(), kMaxNoteBytes, "note"));
-  TRAJLIB_RETURN_IF_ERROR(CheckLength(t.label(), kMaxLabelBytes, "label"));
+  TRAJLIB_RETURN_IF_ERROR(CheckText(t.note(), kMaxNoteBytes, "note"));
+  TRAJLIB_RETURN_IF_ERROR(CheckText(t.label(), kMaxLabelBytes, "label"));
   return Status::Ok();
 }
 
@@ -201,14 +213,14 @@ Status ValidateLibrary(const records::Library& library) {
       }
     }
   }
-  TRAJLIB_RETURN_IF_ERROR(CheckLength(library.kind(), kMaxKindBytes, "kind").WithContext(context));
+  TRAJLIB_RETURN_IF_ERROR(CheckText(library.kind(), kMaxKindBytes, "kind").WithContext(context));
   TRAJLIB_RETURN_IF_ERROR(
-      CheckLength(library.environment_id(), kMaxEnvironmentIdBytes, "environment_id")
+      CheckText(library.environment_id(), kMaxEnvironmentIdBytes, "environment_id")
           .WithContext(context));
   TRAJLIB_RETURN_IF_ERROR(
-      CheckLength(library.description(), kMaxDescriptionBytes, "description").WithContext(context));
+      CheckText(library.description(), kMaxDescriptionBytes, "description").WithContext(context));
   TRAJLIB_RETURN_IF_ERROR(
-      CheckLength(library.environment(), kMaxEnvironmentBytes, "environment").WithContext(context));
+      CheckText(library.environment(), kMaxEnvironmentBytes, "environment").WithContext(context));
   // group_size 0 means one group of all coordinates.
   if (metric.group_size() != 0 && library.state_dim() % metric.group_size() != 0) {
     return Status::InvalidArgument(
@@ -256,6 +268,11 @@ Status ValidateTerrain(const records::Terrain& terrain) {
                  FormatDouble(kMaxTerrainExtent) + " m");
     }
   }
+  // Text of any length (a source is a file path), but UTF-8.
+  constexpr size_t kAnyLength = std::numeric_limits<size_t>::max();
+  TRAJLIB_RETURN_IF_ERROR(CheckText(terrain.source(), kAnyLength, "source").WithContext(context));
+  TRAJLIB_RETURN_IF_ERROR(
+      CheckText(terrain.description(), kAnyLength, "description").WithContext(context));
   const auto heights = static_cast<uint64_t>(terrain.heights_size());
   if (heights != nodes) {
     return bad("heights has " + std::to_string(heights) + " values but nx * ny is " +

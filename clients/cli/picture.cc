@@ -4,10 +4,11 @@
 #include <cairo-svg.h>
 #include <cairo.h>
 
-#include <cstddef>
 #include <filesystem>
 #include <memory>
 #include <system_error>
+
+#include "idl/utf8.h"
 
 namespace trajlib::cli {
 
@@ -21,45 +22,7 @@ Status CheckPictureExtension(const std::string& path) {
   return Status::InvalidArgument("'" + path + "': write .png or .svg");
 }
 
-std::string PictureText(std::string_view text) {
-  std::string out;
-  out.reserve(text.size());
-  const auto* b = reinterpret_cast<const unsigned char*>(text.data());
-  const std::size_t n = text.size();
-  for (std::size_t i = 0; i < n;) {
-    const unsigned char c = b[i];
-    // The sequence's length and the range of its second byte (RFC 3629: no overlong forms, no
-    // surrogates, nothing past U+10FFFF).
-    std::size_t len = 0;
-    unsigned char lo = 0x80, hi = 0xBF;
-    if (c < 0x80) {
-      len = 1;
-    } else if (c >= 0xC2 && c <= 0xDF) {
-      len = 2;
-    } else if (c >= 0xE0 && c <= 0xEF) {
-      len = 3;
-      if (c == 0xE0) lo = 0xA0;
-      if (c == 0xED) hi = 0x9F;
-    } else if (c >= 0xF0 && c <= 0xF4) {
-      len = 4;
-      if (c == 0xF0) lo = 0x90;
-      if (c == 0xF4) hi = 0x8F;
-    }
-    bool ok = len > 0 && i + len <= n;
-    for (std::size_t k = 1; ok && k < len; ++k) {
-      const unsigned char f = b[i + k];
-      ok = k == 1 ? f >= lo && f <= hi : f >= 0x80 && f <= 0xBF;
-    }
-    if (!ok) {
-      out.push_back('?');
-      ++i;
-      continue;
-    }
-    out.append(text.substr(i, len));
-    i += len;
-  }
-  return out;
-}
+std::string PictureText(std::string_view text) { return ReplaceNonUtf8(text, '?'); }
 
 Status WritePicture(const std::string& path, double width, double height,
                     const std::function<void(cairo_t*)>& draw) {

@@ -496,6 +496,15 @@ TEST_F(HostileInputTest, EveryBadRequestIsAnsweredAsDocumentedAndTheStoreStaysUn
          return Of(client_->CreateLibrary(l));
        },
        StatusCode::kInvalidArgument, "name"},
+      {"library", "create with a description that is not UTF-8 (Latin-1)",
+       [&] {
+         records::Library l;
+         l.set_name("latin1");
+         l.set_robot(records::ROBOT_MAZE);
+         l.set_description("Gel\xe4nde");
+         return Of(client_->CreateLibrary(l));
+       },
+       StatusCode::kInvalidArgument, "description is not UTF-8"},
       {"library", "create with a NaN metric weight",
        [&] {
          records::Library l;

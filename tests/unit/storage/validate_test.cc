@@ -293,6 +293,32 @@ TEST(ValidateTerrainTest, RejectsResolutionOutOfRange) {
   EXPECT_TRUE(IsInvalid(ValidateTerrain(t), "resolution is 1.5"));
 }
 
+// The records' text is protobuf strings: bytes that are not UTF-8 would be stored with a logged
+// error and then refused when read back, the library "damaged".
+TEST(ValidateTextTest, RecordTextMustBeUtf8) {
+  records::Library lib;
+  lib.set_name("maze");
+  lib.set_robot(records::ROBOT_MAZE);
+  lib.set_state_dim(4);
+  lib.set_action_dim(2);
+  lib.set_description("Gel\xc3\xa4nde");  // UTF-8
+  EXPECT_TRUE(ValidateLibrary(lib).ok()) << ValidateLibrary(lib).ToString();
+  lib.set_description("Gel\xe4nde");  // Latin-1
+  EXPECT_TRUE(IsInvalid(ValidateLibrary(lib),
+                        "library 'maze': description is not UTF-8 (byte 0xe4 at position 3)"));
+  lib.set_description("");
+  lib.set_kind("step\xff");
+  EXPECT_TRUE(IsInvalid(ValidateLibrary(lib), "kind is not UTF-8 (byte 0xff at position 4)"));
+  lib.set_kind("step");
+  lib.set_environment_id("\xc0\xaf");  // an overlong '/'
+  EXPECT_TRUE(IsInvalid(ValidateLibrary(lib), "environment_id is not UTF-8"));
+  records::Terrain t = Terrain();
+  t.set_source("/home/me/gel\xe4nde.pcd");
+  EXPECT_TRUE(IsInvalid(ValidateTerrain(t), "terrain 'rocks-3': source is not UTF-8 (byte 0xe4"));
+  t.set_source(std::string(1000, 'a'));  // a long path is fine
+  EXPECT_TRUE(ValidateTerrain(t).ok());
+}
+
 TEST(ValidateTerrainTest, RejectsAnOriginFarAwayAndASideTooLong) {
   records::Terrain t = Terrain();
   t.set_x0(1e17);  // x += 0.02 would not move x there
