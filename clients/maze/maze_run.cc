@@ -151,6 +151,19 @@ StatusOr<PrepareResult> MazeRun::Prepare() {
     return Status::FailedPrecondition("library '" + options_.library + "' was made for maze '" +
                                       info.environment_id() + "', not '" + layout_.name + "'");
   }
+  // Nor would one planned on a board of the same name whose file was edited since: the server
+  // grows on the stored board.
+  if (!info.environment().empty()) {
+    StatusOr<maze::Layout> stored =
+        maze::ParseLayout(info.environment(), "library '" + options_.library + "'");
+    if (!stored.ok()) return stored.status();
+    if (!maze::SameBoard(*stored, layout_)) {
+      return Status::FailedPrecondition(
+          "library '" + options_.library + "' was planned on another board named '" + layout_.name +
+          "' (its size, walls, holes, start or goal differ from --maze's): remove " +
+          "it (trajlib rm " + options_.library + ") or name another --library");
+    }
+  }
   // --tracking sets the gains of a library the run creates; a stored library answers with its
   // own, so a run asking for other gains (none included) would measure something else than it
   // says.

@@ -204,6 +204,12 @@ Status CheckLayout(const Layout& l) {
     return Status::InvalidArgument("board " + Num(l.width) + " x " + Num(l.height) +
                                    " m is larger than " + Num(kMaxBoardSide) + " m a side");
   }
+  if (l.walls.size() > kMaxLayoutWalls || l.holes.size() > kMaxLayoutHoles) {
+    return Status::InvalidArgument(std::to_string(l.walls.size()) + " walls and " +
+                                   std::to_string(l.holes.size()) + " holes: at most " +
+                                   std::to_string(kMaxLayoutWalls) + " walls and " +
+                                   std::to_string(kMaxLayoutHoles) + " holes");
+  }
   TRAJLIB_RETURN_IF_ERROR(RequirePositive(l.ball_radius, "ball_radius"));
   TRAJLIB_RETURN_IF_ERROR(RequireFinite(l.wall_radius, "wall_radius"));
   if (l.wall_radius < 0) {
@@ -338,6 +344,24 @@ std::string LayoutToJson(const Layout& layout) {
   // nlohmann prints the shortest decimal that reads back to the same double, so the round trip
   // is exact; invalid UTF-8 in a name is replaced rather than thrown about.
   return j.dump(2, ' ', false, ojson::error_handler_t::replace) + "\n";
+}
+
+bool SameBoard(const Layout& a, const Layout& b) {
+  if (a.width != b.width || a.height != b.height || a.ball_radius != b.ball_radius ||
+      a.wall_radius != b.wall_radius || a.start != b.start || a.goal_center != b.goal_center ||
+      a.goal_radius != b.goal_radius || a.walls.size() != b.walls.size() ||
+      a.holes.size() != b.holes.size()) {
+    return false;
+  }
+  for (size_t i = 0; i < a.walls.size(); ++i) {
+    if (a.walls[i].a != b.walls[i].a || a.walls[i].b != b.walls[i].b) return false;
+  }
+  for (size_t i = 0; i < a.holes.size(); ++i) {
+    if (a.holes[i].center != b.holes[i].center || a.holes[i].radius != b.holes[i].radius) {
+      return false;
+    }
+  }
+  return true;
 }
 
 }  // namespace trajlib::maze

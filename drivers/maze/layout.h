@@ -2,6 +2,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cstddef>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -70,6 +71,13 @@ StatusOr<Layout> ParseLayout(std::string_view json_text, std::string_view source
 /// under the sanitizers). No tilt maze is that large.
 inline constexpr double kMaxBoardSide = 1.0;
 
+/// The most inner walls and holes ValidateLayout accepts: ten times the BRIO 40-hole board's (53
+/// walls, 40 holes). Every simulated step and every A* expansion looks at each of them, and the
+/// planner checks its time limit between blocks of expansions, so their number bounds how far a
+/// plan can overrun its limit.
+inline constexpr std::size_t kMaxLayoutWalls = 500;
+inline constexpr std::size_t kMaxLayoutHoles = 400;
+
 /// The checks of ParseLayout after the JSON has been read (finite numbers, sizes, positions,
 /// reachability), for layouts built in code. kInvalidArgument naming the field, after `source: `.
 Status ValidateLayout(const Layout& layout, std::string_view source);
@@ -79,5 +87,9 @@ StatusOr<Layout> LoadLayout(const std::string& path);
 
 /// The layout as JSON in the same format (round trip: ParseLayout(LayoutToJson(l)) == l).
 std::string LayoutToJson(const Layout& layout);
+
+/// Whether `a` and `b` are the same board for planning: size, marble and wall radii, walls,
+/// holes, start and goal exactly equal (names, descriptions and waypoints aside).
+bool SameBoard(const Layout& a, const Layout& b);
 
 }  // namespace trajlib::maze

@@ -262,8 +262,12 @@ PlanResult AStarPlanner::Plan(const MazeState& from, const PlannerLimits& limits
       }
       // A step the model could not take finitely (from a state of absurd speed a request may
       // give, the positions overflow and meet as inf - inf) leads nowhere, like a lost marble;
-      // dropped before it is binned (a NaN converts to no integer).
-      if (lost || !s.position.allFinite() || !s.velocity.allFinite()) continue;
+      // dropped before it is binned (a NaN converts to no integer). So is one whose cost is not
+      // finite (an infinite speed's hole term, inf * 0 on a board without holes): a NaN cost in
+      // the open list would break its ordering.
+      if (lost || !s.position.allFinite() || !s.velocity.allFinite() || !std::isfinite(g)) {
+        continue;
+      }
       Node child;
       child.state = s;
       child.action = action;

@@ -127,6 +127,17 @@ TEST_F(MazeTest, InProcessRunCreatesTheLibraryGrowsItAndSucceedsWithoutNoise) {
   ASSERT_FALSE(refused.ok());
   EXPECT_EQ(refused.status().code(), StatusCode::kFailedPrecondition);
   EXPECT_NE(refused.status().message().find("brio-8-holes"), std::string::npos);
+
+  // So is one planned on the board of this name before its file was edited (a hole moved).
+  maze::Layout edited = layout_;
+  edited.holes[0].center.x() += 0.002;
+  maze_client::MazeRun stale(*client_, edited, options);
+  auto stale_refused = stale.Prepare();
+  ASSERT_FALSE(stale_refused.ok());
+  EXPECT_EQ(stale_refused.status().code(), StatusCode::kFailedPrecondition);
+  EXPECT_NE(stale_refused.status().message().find("planned on another board named 'brio-8-holes'"),
+            std::string::npos)
+      << stale_refused.status().ToString();
 }
 
 // Model update (thesis 3.3.2) end to end: a trial's observed transitions reach the server with

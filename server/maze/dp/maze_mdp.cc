@@ -24,8 +24,9 @@ uint16_t Quantize(float f) {
 }  // namespace
 
 StatusOr<std::vector<Eigen::Vector2d>> MakeActions(double max_force, int levels) {
-  if (levels < 3 || levels % 2 == 0) {
-    return Status::InvalidArgument("MakeActions: levels must be odd and at least 3");
+  // levels^2 actions, indexed by a byte in the stored policies: at most 15 levels (225).
+  if (levels < 3 || levels % 2 == 0 || levels > 15) {
+    return Status::InvalidArgument("MakeActions: levels must be odd and within 3..15");
   }
   if (!std::isfinite(max_force) || max_force <= 0) {
     return Status::InvalidArgument("MakeActions: max_force must be positive");

@@ -46,7 +46,8 @@ struct Transition {
 };
 
 /// The actions as forces (N), zero force first: levels^2 of them, row-major in (fx, fy) after
-/// the zero. kInvalidArgument for an even or < 3 level count or a non-positive force.
+/// the zero. kInvalidArgument for an even level count or one outside 3..15 (a policy stores an
+/// action's index in a byte), or a non-positive force.
 StatusOr<std::vector<Eigen::Vector2d>> MakeActions(double max_force, int levels);
 
 /// The marble maze MDP on one layout. Construction simulates every (node, action) once with the

@@ -170,6 +170,38 @@ TEST(LayoutTest, BaseLayoutIsValid) {
   EXPECT_EQ(l->waypoints.size(), 3u);
 }
 
+// Each simulated step and A* expansion looks at every wall and hole: their number is bounded.
+TEST(LayoutTest, RefusesMoreWallsOrHolesThanItsBounds) {
+  json walls = BaseLayout();
+  for (size_t i = 0; i < kMaxLayoutWalls; ++i) walls["walls"].push_back({0.19, 0.09, 0.19, 0.095});
+  ExpectError(walls, "502 walls and 2 holes: at most 500 walls and 400 holes");
+  json holes = BaseLayout();
+  for (size_t i = 0; i < kMaxLayoutHoles; ++i) holes["holes"].push_back({0.19, 0.095, 0.001});
+  ExpectError(holes, "2 walls and 402 holes: at most 500 walls and 400 holes");
+}
+
+TEST(LayoutTest, SameBoardComparesWhatPlanningSees) {
+  const Layout a = Parse(BaseLayout()).value();
+  Layout b = a;
+  b.name = "renamed";
+  b.description = "another text";
+  b.waypoints.clear();
+  EXPECT_TRUE(SameBoard(a, b));
+  EXPECT_TRUE(SameBoard(a, ParseLayout(LayoutToJson(a), "again").value()));
+  b = a;
+  b.holes[1].radius += 1e-6;
+  EXPECT_FALSE(SameBoard(a, b));
+  b = a;
+  b.walls.pop_back();
+  EXPECT_FALSE(SameBoard(a, b));
+  b = a;
+  b.walls[0].b.y() += 0.001;
+  EXPECT_FALSE(SameBoard(a, b));
+  b = a;
+  b.goal_radius = 0.01;
+  EXPECT_FALSE(SameBoard(a, b));
+}
+
 TEST(LayoutTest, OptionalFieldsMayBeLeftOut) {
   json j = BaseLayout();
   j.erase("description");

@@ -15,7 +15,10 @@ TEST(MazeMdpTest, ActionsAreZeroAndTheForceGrid) {
   EXPECT_EQ(MakeActions(0.001475, 5).value().size(), 25u);
   const auto even = MakeActions(0.001475, 4);
   EXPECT_EQ(even.status().code(), StatusCode::kInvalidArgument);
-  EXPECT_EQ(even.status().message(), "MakeActions: levels must be odd and at least 3");
+  EXPECT_EQ(even.status().message(), "MakeActions: levels must be odd and within 3..15");
+  // A policy holds an action's index in a byte: 17 levels (289 actions) would wrap.
+  EXPECT_EQ(MakeActions(0.001475, 15).value().size(), 225u);
+  EXPECT_EQ(MakeActions(0.001475, 17).status().code(), StatusCode::kInvalidArgument);
   const auto no_force = MakeActions(0.0, 3);
   EXPECT_EQ(no_force.status().code(), StatusCode::kInvalidArgument);
   EXPECT_EQ(no_force.status().message(), "MakeActions: max_force must be positive");
