@@ -60,7 +60,7 @@ inline constexpr double kMaxTerrainCoordinate = 1e6;
 inline constexpr double kMaxTerrainExtent = 20.0;
 
 /// Checks a terrain record (thesis 3.4, drivers/dog/heightmap.h): valid name (ValidateTerrainName),
-/// resolution finite and in (0, 1] m, x0 and y0 finite and within kMaxTerrainCoordinate of 0, nx
+/// resolution finite and in [1e-4, 1] m, x0 and y0 finite and within kMaxTerrainCoordinate of 0, nx
 /// and ny at least 2 with nx * ny at most kMaxTerrainNodes and each side at most
 /// kMaxTerrainExtent, heights holding exactly nx * ny values, every one finite.
 /// kInvalidArgument says what is wrong, naming the first bad index ("heights[1234] is not

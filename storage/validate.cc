@@ -19,6 +19,9 @@ constexpr size_t kMaxNameBytes = 64;
 constexpr uint32_t kMaxDim = 64;
 // m; a coarser grid says nothing about where a foot lands.
 constexpr double kMaxTerrainResolution = 1.0;
+// A tenth of a millimetre: finer is no terrain a robot stands on, and the planners divide their
+// reach by it into grid indices.
+constexpr double kMinTerrainResolution = 1e-4;
 
 bool IsNameByte(char c) {
   return (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '.' ||
@@ -237,9 +240,11 @@ Status ValidateTerrain(const records::Terrain& terrain) {
     return Status::InvalidArgument(context + ": " + what);
   };
   const double resolution = terrain.resolution();
-  if (!std::isfinite(resolution) || !(resolution > 0) || resolution > kMaxTerrainResolution) {
-    return bad("resolution is " + FormatDouble(resolution) + "; must be finite and in (0, " +
-               FormatDouble(kMaxTerrainResolution) + "] m");
+  if (!std::isfinite(resolution) || !(resolution >= kMinTerrainResolution) ||
+      resolution > kMaxTerrainResolution) {
+    return bad("resolution is " + FormatDouble(resolution) + "; must be finite and in [" +
+               FormatDouble(kMinTerrainResolution) + ", " + FormatDouble(kMaxTerrainResolution) +
+               "] m");
   }
   if (!std::isfinite(terrain.x0())) {
     return bad("x0 is not finite (" + FormatDouble(terrain.x0()) + ")");

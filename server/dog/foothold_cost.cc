@@ -40,10 +40,13 @@ FootholdFeatures FootholdCost::Features(double x, double y) const {
   const double res = map.resolution();
   const double plane_r = std::max(params_.plane_radius, 1.01 * res);
   const double reach = std::max(plane_r, params_.edge_radius);
-  const int ix0 = std::max(0, static_cast<int>(std::floor((x - reach - map.x0()) / res)));
-  const int ix1 = std::min(map.nx() - 1, static_cast<int>(std::ceil((x + reach - map.x0()) / res)));
-  const int iy0 = std::max(0, static_cast<int>(std::floor((y - reach - map.y0()) / res)));
-  const int iy1 = std::min(map.ny() - 1, static_cast<int>(std::ceil((y + reach - map.y0()) / res)));
+  // Clamped to the grid as doubles, before any conversion: a reach of many cells on a fine map
+  // is beyond an int.
+  auto node = [](double v, int n) { return static_cast<int>(std::clamp(v, 0.0, n - 1.0)); };
+  const int ix0 = node(std::floor((x - reach - map.x0()) / res), map.nx());
+  const int ix1 = node(std::ceil((x + reach - map.x0()) / res), map.nx());
+  const int iy0 = node(std::floor((y - reach - map.y0()) / res), map.ny());
+  const int iy1 = node(std::ceil((y + reach - map.y0()) / res), map.ny());
 
   Eigen::Matrix3d ata = Eigen::Matrix3d::Zero();
   Eigen::Vector3d atb = Eigen::Vector3d::Zero();

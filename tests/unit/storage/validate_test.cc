@@ -282,11 +282,11 @@ TEST(ValidateTerrainTest, RejectsBadNameSayingTerrain) {
 }
 
 TEST(ValidateTerrainTest, RejectsResolutionOutOfRange) {
-  for (double bad : {0.0, -0.005, 1.5, kNaN, kInf}) {
+  for (double bad : {0.0, -0.005, 1.5, kNaN, kInf, 1.4e-136, 9e-5}) {
     records::Terrain t = Terrain();
     t.set_resolution(bad);
     EXPECT_TRUE(IsInvalid(ValidateTerrain(t), "terrain 'rocks-3': resolution is ")) << bad;
-    EXPECT_TRUE(IsInvalid(ValidateTerrain(t), "must be finite and in (0, 1] m")) << bad;
+    EXPECT_TRUE(IsInvalid(ValidateTerrain(t), "must be finite and in [1e-04, 1] m")) << bad;
   }
   records::Terrain t = Terrain();
   t.set_resolution(1.5);
