@@ -341,7 +341,10 @@ class PostgresSession final : public SqlSession {
   Status Begin(bool write) override {
     if (lost_) TRAJLIB_RETURN_IF_ERROR(Reconnect());
     if (!write) return Run("BEGIN ISOLATION LEVEL REPEATABLE READ READ ONLY", "BEGIN");
-    TRAJLIB_RETURN_IF_ERROR(Run("BEGIN", "BEGIN"));
+    // READ COMMITTED whatever the database's default: each statement after the write lock sees
+    // what the writer before committed (under REPEATABLE READ the snapshot would be taken by the
+    // lock's own statement, before the wait ends).
+    TRAJLIB_RETURN_IF_ERROR(Run("BEGIN ISOLATION LEVEL READ COMMITTED", "BEGIN"));
     const Status locked =
         Run(LockCall("pg_advisory_xact_lock", kWriteLock), "waiting for the store's write lock");
     if (!locked.ok()) RollbackQuietly();
@@ -587,6 +590,12 @@ Status PostgresStore::Initialize() {
     return Status::FailedPrecondition(
         Describe() + ": schema version " + std::to_string(seen) + " is newer than version " +
         std::to_string(kPostgresSchemaVersion) + " of this trajlib; open it with a newer trajlib");
+  }
+  if (seen < 0) {
+    // As the SQLite store: a damaged or hand-edited version would skip every migration and be
+    // marked current over no tables.
+    return Status::FailedPrecondition(Describe() + ": unknown schema version " +
+                                      std::to_string(seen));
   }
   if (seen == kPostgresSchemaVersion) return Status::Ok();
   if (read_only()) {

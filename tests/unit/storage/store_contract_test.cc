@@ -186,6 +186,26 @@ TEST_P(StoreContractTest, ADamagedTransferBasisIsDataLossAndCanBeReplaced) {
   EXPECT_TRUE(store->LoadTransferBasis("default").ok());
 }
 
+// A damaged or hand-edited schema version below 0 is refused, not migrated from (a migration
+// from it would mark the store current over no tables).
+TEST_P(StoreContractTest, ANegativeSchemaVersionIsRefused) {
+  {
+    auto store = Open();
+    ASSERT_NE(store, nullptr);
+  }
+  {
+    auto raw = Raw();
+    raw->Exec(GetParam() == Backend::kSqlite ? "PRAGMA user_version = -1"
+                                             : "UPDATE trajlib_schema SET version = -1");
+  }
+  const StatusOr<std::unique_ptr<Store>> store =
+      GetParam() == Backend::kSqlite ? OpenSqliteStore(spec_) : OpenPostgresStore(spec_, {});
+  ASSERT_FALSE(store.ok());
+  EXPECT_EQ(store.status().code(), StatusCode::kFailedPrecondition);
+  EXPECT_NE(store.status().message().find("unknown schema version -1"), std::string::npos)
+      << store.status().ToString();
+}
+
 TEST_P(StoreContractTest, CreateDuplicateIsAlreadyExists) {
   auto store = Open();
   ASSERT_NE(store, nullptr);
