@@ -51,7 +51,10 @@ struct PolicyLibraryOptions {
 /// the segment's action corrected towards its state.
 ///
 /// Thread-safety: Query and the accessors may be called from any number of threads at once,
-/// also while one writer calls Append or SetSegments; they take no lock and allocate nothing.
+/// also while one writer calls Append or SetSegments; they take no mutex and allocate nothing.
+/// (Loading the snapshot, std::atomic<std::shared_ptr>, is not lock-free in GCC 12's libstdc++:
+/// it spins on a lock bit in the pointer for the few instructions of the load and the count's
+/// increment, so concurrent queries share one cache line there.)
 /// Writers are serialised by an internal mutex. A query sees either the library before an
 /// append or after it, never part of it. SetSegments writes discounts and penalties in place,
 /// segment by segment (SegmentBlock), and then publishes the new version: a query that runs
