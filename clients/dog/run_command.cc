@@ -1,6 +1,7 @@
 // `trajlib-dog run` (see run_command.h).
 #include "clients/dog/run_command.h"
 
+#include <Eigen/Core>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -38,6 +39,25 @@ bool SameTerrain(const Heightmap& a, const Heightmap& b) {
   return true;
 }
 
+// The run's start (x, y, yaw; by default 0.15 m into the terrain, mid y) and whether it and the
+// goal lie on `terrain`: kInvalidArgument naming the flag otherwise.
+StatusOr<Eigen::Vector3d> StartOn(const RunCommandArgs& a, const Heightmap& terrain) {
+  Eigen::Vector3d start(terrain.x0() + 0.15, 0.5 * (terrain.y0() + terrain.y_max()), 0);
+  if (a.start.size() == 3) start = {a.start[0], a.start[1], a.start[2]};
+  auto on_terrain = [&](double x, double y) {
+    return x >= terrain.x0() && x <= terrain.x_max() && y >= terrain.y0() && y <= terrain.y_max();
+  };
+  if (!on_terrain(start.x(), start.y())) {
+    return Status::InvalidArgument("--start " + std::to_string(start.x()) + "," +
+                                   std::to_string(start.y()) + " is off the terrain");
+  }
+  if (!on_terrain(a.goal[0], a.goal[1])) {
+    return Status::InvalidArgument("--goal " + std::to_string(a.goal[0]) + "," +
+                                   std::to_string(a.goal[1]) + " is off the terrain");
+  }
+  return start;
+}
+
 // The terrain to walk on: the stored one, checked against --terrain-file when given; a file
 // whose terrain the store lacks is imported first.
 StatusOr<Heightmap> TerrainFor(client::Client& client, const RunCommandArgs& a) {
@@ -51,6 +71,8 @@ StatusOr<Heightmap> TerrainFor(client::Client& client, const RunCommandArgs& a) 
   }
   StatusOr<records::Terrain> stored = client.GetTerrain(a.terrain);
   if (!stored.ok() && stored.status().code() == StatusCode::kNotFound && from_file) {
+    // Checked before the import: a run refused for its ends changes nothing on the server.
+    TRAJLIB_RETURN_IF_ERROR(StartOn(a, *from_file).status());
     records::Terrain t = TerrainToRecord(*from_file, a.terrain, a.terrain_file);
     TRAJLIB_RETURN_IF_ERROR(client.ImportTerrain(t, false));
     std::fprintf(stderr, "trajlib-dog: imported %s as terrain '%s'\n", a.terrain_file.c_str(),
@@ -96,6 +118,7 @@ Status EnsureLibrary(client::Client& client, const RunCommandArgs& a) {
 // The world on `terrain`, its trunk Reset at --start (default: 0.15 m into the terrain, middle
 // of y). kInvalidArgument for a start or goal off the terrain.
 StatusOr<sim::DogWorld> WorldFor(const RunCommandArgs& a, const Heightmap& terrain) {
+  TRAJLIB_ASSIGN_OR_RETURN(const Eigen::Vector3d start, StartOn(a, terrain));
   sim::WorldOptions wo;
   wo.seed = a.seed;
   wo.disturbances.servo_noise = !a.ideal;
@@ -104,24 +127,7 @@ StatusOr<sim::DogWorld> WorldFor(const RunCommandArgs& a, const Heightmap& terra
   wo.disturbances.slip_rate = a.slip_rate;
   wo.model.hfield_resolution = a.physics_resolution;
   TRAJLIB_ASSIGN_OR_RETURN(sim::DogWorld world, sim::DogWorld::Create(terrain, wo));
-  double sx = terrain.x0() + 0.15, sy = 0.5 * (terrain.y0() + terrain.y_max()), yaw = 0;
-  if (a.start.size() == 3) {
-    sx = a.start[0];
-    sy = a.start[1];
-    yaw = a.start[2];
-  }
-  auto on_terrain = [&](double x, double y) {
-    return x >= terrain.x0() && x <= terrain.x_max() && y >= terrain.y0() && y <= terrain.y_max();
-  };
-  if (!on_terrain(sx, sy)) {
-    return Status::InvalidArgument("--start " + std::to_string(sx) + "," + std::to_string(sy) +
-                                   " is off the terrain");
-  }
-  if (!on_terrain(a.goal[0], a.goal[1])) {
-    return Status::InvalidArgument("--goal " + std::to_string(a.goal[0]) + "," +
-                                   std::to_string(a.goal[1]) + " is off the terrain");
-  }
-  world.Reset(sx, sy, yaw);
+  world.Reset(start.x(), start.y(), start.z());
   return world;
 }
 
@@ -261,10 +267,11 @@ int RunRunCommand(const RunCommandArgs& a) {
   if (!client.ok()) return fail(client.status());
   StatusOr<Heightmap> terrain = TerrainFor(**client, a);
   if (!terrain.ok()) return fail(terrain.status());
-  const Status lib = EnsureLibrary(**client, a);
-  if (!lib.ok()) return fail(lib);
+  // The world (and the run's ends) before the library: a refused run creates no library.
   StatusOr<sim::DogWorld> world = WorldFor(a, *terrain);
   if (!world.ok()) return fail(world.status());
+  const Status lib = EnsureLibrary(**client, a);
+  if (!lib.ok()) return fail(lib);
   std::fprintf(stderr, "trajlib-dog: seed %llu, %s mode on '%s'\n",
                static_cast<unsigned long long>(a.seed), RunModeName(*mode), a.library.c_str());
   DogRunOptions options = RunOptionsFor(a, *mode);

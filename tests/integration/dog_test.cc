@@ -245,6 +245,17 @@ TEST_F(DogTest, TrajlibDogRunCrossesAStoredTerrainAndWritesItsTrace) {
   const std::string pcd = dir_.path() + "/flat.pcd";
   ASSERT_TRUE(dog::SaveHeightmapPcd(terrain_, pcd).ok());
   const std::string trace = dir_.path() + "/run.json";
+  // A run refused for a goal off the terrain changes nothing on the server: neither the file's
+  // terrain nor the library is stored.
+  const testing::ProgramRun off = testing::RunProgram(dir_.path(), "trajlib-dog",
+                                                      "run --domain " + std::to_string(domain_) +
+                                                          " --terrain flat2 --terrain-file " + pcd +
+                                                          " --goal 45,0 --library steps2");
+  EXPECT_EQ(off.code, 1);
+  EXPECT_NE(off.err.find("--goal 45.000000,0.000000 is off the terrain"), std::string::npos)
+      << off.err;
+  EXPECT_EQ(client_->GetTerrain("flat2").status().code(), StatusCode::kNotFound);
+  EXPECT_EQ(client_->GetLibrary("steps2").status().code(), StatusCode::kNotFound);
   const testing::ProgramRun run = testing::RunProgram(
       dir_.path(), "trajlib-dog",
       "run --domain " + std::to_string(domain_) + " --terrain flat2 --terrain-file " + pcd +
