@@ -42,8 +42,13 @@ bool FeatureInside(const Heightmap& terrain, double x, double y, double yaw) {
 
 GridSize OriginGrid(const Heightmap& terrain, double spacing) {
   // Counted, not stepped: x += spacing would not move x far from the origin.
-  auto count = [spacing](double from, double to) {
-    return static_cast<std::size_t>(std::floor((to - from) / spacing + 1e-9)) + 1;
+  // At most 2^31 a side (beyond any bound a caller checks), so that the count's product cannot
+  // wrap and no double beyond size_t is cast.
+  auto count = [spacing](double from, double to) -> std::size_t {
+    const double n = std::floor((to - from) / spacing + 1e-9) + 1;
+    return !(n >= 1)           ? 1
+           : n >= 2147483648.0 ? std::size_t{2147483648}
+                               : static_cast<std::size_t>(n);
   };
   return {count(terrain.x0(), terrain.x_max()), count(terrain.y0(), terrain.y_max())};
 }

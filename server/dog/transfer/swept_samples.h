@@ -11,11 +11,13 @@
 #include <cmath>
 #include <cstddef>
 #include <limits>
+#include <string>
 #include <utility>
 #include <vector>
 
 #include "drivers/dog/kinematics.h"
 #include "drivers/dog/model.h"
+#include "idl/status.h"
 #include "server/dog/transfer/swept_volume.h"
 
 namespace trajlib::dog::transfer {
@@ -60,6 +62,20 @@ void ForEachLegSample(const Eigen::Isometry3d& trunk, Leg leg, const Eigen::Vect
     }
   }
   fn(trunk * p.foot, params.foot_radius);
+}
+
+/// The longest span (m) along x or y a step's swept volume may cover: a step moves the robot by
+/// centimetres, its body is 0.3 m long. A behaviour record whose rows lie further apart (a trunk
+/// at 1e7 m) would size a grid of 1e9 cells.
+inline constexpr double kMaxSweptSpan = 5.0;
+
+/// Ok when the samples' extent `lo`..`hi` spans at most kMaxSweptSpan along x and y;
+/// kInvalidArgument "swept volume: the step's samples span X m; at most 5 m" otherwise.
+inline Status CheckSweptSpan(const Eigen::Vector2d& lo, const Eigen::Vector2d& hi) {
+  const double span = (hi - lo).maxCoeff();
+  if (span <= kMaxSweptSpan) return Status::Ok();  // false for NaN
+  return Status::InvalidArgument("swept volume: the step's samples span " + std::to_string(span) +
+                                 " m; at most " + std::to_string(kMaxSweptSpan) + " m");
 }
 
 /// A grid in a step's frame (x fastest) holding the lowest frame z anything reached above each

@@ -59,6 +59,7 @@ StatusOr<SweptVolume> SweptVolume::OfBehaviour(const BehaviourStep& step, const 
     lo = lo.cwiseMin(c.head<2>() - Eigen::Vector2d::Constant(r));
     hi = hi.cwiseMax(c.head<2>() + Eigen::Vector2d::Constant(r));
   });
+  TRAJLIB_RETURN_IF_ERROR(CheckSweptSpan(lo, hi));
   LowestGrid grid =
       LowestGrid::Empty(lo.x() + 0.5 * params.cell, lo.y() + 0.5 * params.cell, params.cell,
                         static_cast<int>(std::ceil((hi.x() - lo.x()) / params.cell)) + 1,

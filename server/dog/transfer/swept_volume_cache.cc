@@ -73,6 +73,7 @@ StatusOr<std::unique_ptr<SweptVolumeCache>> SweptVolumeCache::Create(
                        extent);
     }
   });
+  TRAJLIB_RETURN_IF_ERROR(CheckSweptSpan(lo, hi));
   const double pad = modification.max_delta + 2 * volume.cell;
   lo -= Eigen::Vector2d::Constant(pad);
   hi += Eigen::Vector2d::Constant(pad);

@@ -84,6 +84,14 @@ TEST(SweptVolumeTest, RefusesStepsWithoutRowsAndBadParameters) {
   BehaviourStep nan = step;
   nan.rows[3].q[4] = std::nan("");
   EXPECT_FALSE(SweptVolume::OfBehaviour(nan, frame, ground).ok());
+  // A row 10,000 km away (a record's rows are finite, not bounded) would size a grid of 1e9
+  // cells: refused.
+  BehaviourStep far = step;
+  far.rows[3].trunk_position.x() = 1e7;
+  const StatusOr<SweptVolume> refused = SweptVolume::OfBehaviour(far, frame, ground);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.status().message().find("samples span"), std::string::npos)
+      << refused.status().ToString();
   // A coarser stride sees the same standing robot.
   SweptVolumeParams coarse;
   coarse.row_stride = 7;
