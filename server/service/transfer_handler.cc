@@ -465,9 +465,11 @@ StatusOr<TransferHandler::Searched> TransferHandler::SearchOver(
   std::vector<dog::transfer::GraphStep> nodes;
   nodes.reserve(steps.size());
   for (const LibraryStep& s : steps) nodes.push_back(s.node);
+  // The gaps before the planner: a terrain replaced between the two drops the gaps taken (this
+  // search then fills an orphaned cache), never the fresh cache with plans on the old terrain.
+  const std::shared_ptr<TerrainGaps> gaps = GapsOf(terrain_name);
   TRAJLIB_ASSIGN_OR_RETURN(auto planner, footsteps_->DefaultPlanner(terrain_name));
 
-  const std::shared_ptr<TerrainGaps> gaps = GapsOf(terrain_name);
   std::unique_lock<std::mutex> gaps_lock(gaps->mutex);
   dog::transfer::GapCache cache = gaps->cache;
   std::atomic<int> planned_gaps{0};
