@@ -97,14 +97,8 @@ StatusOr<TargetFeatures> TargetFeatures::Create(const Heightmap& terrain, const 
                                    " (about 10 m x 4 m at 2 cm)");
   }
   impl->origins.reserve(grid.count());
-  // Counted, the coordinates summed step by step (as FeaturesOnGrid's).
-  double y = terrain.y0();
-  for (std::size_t iy = 0; iy < grid.ny; ++iy, y += params.position_step) {
-    double x = terrain.x0();
-    for (std::size_t ix = 0; ix < grid.nx; ++ix, x += params.position_step) {
-      impl->origins.emplace_back(x, y);
-    }
-  }
+  ForEachOrigin(terrain, params.position_step,
+                [&](double x, double y) { impl->origins.emplace_back(x, y); });
   return TargetFeatures(std::move(impl));
 }
 

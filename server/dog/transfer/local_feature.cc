@@ -55,16 +55,9 @@ GridSize OriginGrid(const Heightmap& terrain, double spacing) {
 
 Eigen::MatrixXd FeaturesOnGrid(const Heightmap& terrain, double spacing, double yaw) {
   std::vector<Eigen::Vector2d> origins;
-  // Counted (OriginGrid), the coordinates summed step by step as they always were: the
-  // matches are sensitive to the last bit of an origin (ties between equal errors).
-  const GridSize grid = OriginGrid(terrain, spacing);
-  double y = terrain.y0();
-  for (std::size_t iy = 0; iy < grid.ny; ++iy, y += spacing) {
-    double x = terrain.x0();
-    for (std::size_t ix = 0; ix < grid.nx; ++ix, x += spacing) {
-      if (FeatureInside(terrain, x, y, yaw)) origins.emplace_back(x, y);
-    }
-  }
+  ForEachOrigin(terrain, spacing, [&](double x, double y) {
+    if (FeatureInside(terrain, x, y, yaw)) origins.emplace_back(x, y);
+  });
   Eigen::MatrixXd features(kFeatureSize, static_cast<Eigen::Index>(origins.size()));
   Feature f;
   for (size_t k = 0; k < origins.size(); ++k) {

@@ -47,6 +47,19 @@ struct GridSize {
 };
 GridSize OriginGrid(const Heightmap& terrain, double spacing);
 
+/// Calls fn(x, y) for each origin of OriginGrid(terrain, spacing), rows of y outermost, the
+/// coordinates summed step by step from the corner (the matches are sensitive to an origin's
+/// last bit: ties between equal errors).
+template <typename Fn>
+void ForEachOrigin(const Heightmap& terrain, double spacing, Fn&& fn) {
+  const GridSize grid = OriginGrid(terrain, spacing);
+  double y = terrain.y0();
+  for (std::size_t iy = 0; iy < grid.ny; ++iy, y += spacing) {
+    double x = terrain.x0();
+    for (std::size_t ix = 0; ix < grid.nx; ++ix, x += spacing) fn(x, y);
+  }
+}
+
 /// The features of `terrain` at yaw `yaw` for frame origins on a square grid `spacing` m apart
 /// (from the terrain's corner), those whose grid lies wholly on the terrain, one per column
 /// (kFeatureSize rows); an empty matrix when none fits. What a PCA basis is trained on
