@@ -10,7 +10,7 @@
 // `maze`, a maze library `board` with a small layout (for growth), a terrain `flat` and a dog step
 // library `steps` on it and the default transfer basis; after an input one of whose requests may
 // have changed the store was answered OK, the store is put back as it was (a copy of the
-// fixture's file), so that every input starts from the same state. Plans are kept short (5 ms per
+// fixture's file), so that every input starts from the same state. Plans are kept short (1 ms per
 // plan; a request's longer limit is cut to that), so that each input is answered quickly; the
 // planners' code paths are the same.
 #include <spdlog/spdlog.h>
@@ -46,15 +46,16 @@ using dds::Sample;
 constexpr std::string_view kNextRequest("\xfe\xedNEXT\xfe\xed", 8);
 constexpr int kMaxRequests = 4;
 
-constexpr double kPlanTimeS = 0.005;
+constexpr double kPlanTimeS = 0.001;
 // A whole growth request's limit: two plans (a request may ask for 1,001).
-constexpr double kGrowthTimeS = 0.01;
+constexpr double kGrowthTimeS = 0.002;
 
-// A small maze layout: a board with one wall and one hole, for growth requests to plan in.
+// A small maze layout: a board with one wall and one hole, for growth requests to plan in (its
+// grids, built by the first growth request after a reset, are most of such a request's time).
 constexpr char kBoardJson[] = R"({"name": "fuzz-board", "units": "m",
-  "board": {"width": 0.2, "height": 0.15}, "ball_radius": 0.00635, "wall_radius": 0.0025,
-  "walls": [[0.05, 0.075, 0.15, 0.075]], "holes": [[0.15, 0.11, 0.0075]],
-  "start": [0.02, 0.13], "goal": {"center": [0.18, 0.02], "radius": 0.008}})";
+  "board": {"width": 0.1, "height": 0.075}, "ball_radius": 0.00635, "wall_radius": 0.0025,
+  "walls": [[0.025, 0.0375, 0.075, 0.0375]], "holes": [[0.075, 0.058, 0.0075]],
+  "start": [0.01, 0.065], "goal": {"center": [0.09, 0.01], "radius": 0.008}})";
 
 // A plan's time limit as the request gives it, cut to kPlanTimeS when finite and longer (a
 // non-finite or negative limit goes through as it came, for the handler to refuse).
@@ -171,12 +172,13 @@ class World {
       services_->library().Handle(*req, rep.get());
       Check(rep->status, rep->error, "the fixture's board library");
     }
-    {  // 1.2 m x 0.6 m of flat ground at 1 cm.
+    {  // 1.2 m x 0.6 m of flat ground at 2 cm (the foothold features of a finer one are most of
+       // the time of a footstep request after a reset).
       Sample<trajlib_TerrainRequest> req(&trajlib_TerrainRequest_desc);
       Sample<trajlib_TerrainReply> rep(&trajlib_TerrainReply_desc);
       req->op = trajlib_TerrainImport;
       dds::CopyString(req->name, "flat");
-      const dog::Heightmap map(0.0, -0.3, 0.01, 121, 61, 0.0);
+      const dog::Heightmap map(0.0, -0.3, 0.02, 61, 31, 0.0);
       AssignBytes(req->payload, dog::TerrainToRecord(map, "flat", "fuzz").SerializeAsString());
       services_->terrain().Handle(*req, rep.get());
       Check(rep->status, rep->error, "the fixture's terrain");
