@@ -18,6 +18,7 @@ add_library(trajlib_dds STATIC
   rpc.cc
   payload.h
   rpc_client.h
+  rpc_faults.h
   rpc_server.h
   security.cc
   security.h

@@ -8,6 +8,7 @@
 
 #include "idl/dds/dds_status.h"
 #include "idl/dds/qos.h"
+#include "idl/dds/rpc_faults.h"
 
 namespace trajlib::dds {
 namespace {
@@ -159,10 +160,20 @@ void ReplyRoutes::Loop() {
     // Poll quickly while a fresh writer waits for its match; otherwise wake on discovery.
     bool waiting = false;
     const int64_t now = dds_time();
-    for (const auto& [handle, route] : by_instance_) {
+    for (const auto& [client, route] : by_client_) {
       waiting |= !route.published && now - route.created_ns < DDS_SECS(10);
     }
-    (void)dds_waitset_wait(waitset_.get(), nullptr, 0, waiting ? DDS_MSECS(1) : DDS_SECS(1));
+    const dds_return_t rc =
+        dds_waitset_wait(waitset_.get(), nullptr, 0, waiting ? DDS_MSECS(1) : DDS_SECS(1));
+    if (rc < 0) {
+      // Not a busy loop: look again in a second (new clients get no route meanwhile).
+      if (!wait_failed_) {
+        wait_failed_ = true;
+        ReportRpcFault(topic_name_, 0,
+                       FromDds(rc, "dds_waitset_wait: reply routes are looked for once a second"));
+      }
+      dds_sleepfor(DDS_SECS(1));
+    }
   }
 }
 
@@ -176,23 +187,15 @@ void ReplyRoutes::OnSubscriptions() {
     if (n <= 0) return;
     for (dds_return_t i = 0; i < n; ++i) {
       const dds_sample_info_t& info = infos[i];
-      const auto it = by_instance_.find(info.instance_handle);
-      if (info.instance_state != DDS_IST_ALIVE && unrouted_.erase(info.instance_handle) > 0) {
-        unrouted_size_.store(unrouted_.size(), std::memory_order_relaxed);
-        continue;
-      }
       if (info.instance_state != DDS_IST_ALIVE) {
-        // The reader is gone: drop its route (the writer goes once the serving thread knows).
-        if (it == by_instance_.end()) continue;
-        if (it->second.published) {
-          Publish({it->second.client, 0});
-          std::lock_guard<std::mutex> lock(mu_);
-          retired_.emplace_back(published_, std::move(it->second.publisher));
+        if (unrouted_.erase(info.instance_handle) > 0) {
+          unrouted_size_.store(unrouted_.size(), std::memory_order_relaxed);
+        } else {
+          RemoveReader(info.instance_handle);
         }
-        by_instance_.erase(it);
         continue;
       }
-      if (!info.valid_data || it != by_instance_.end()) continue;
+      if (!info.valid_data || client_of_.count(info.instance_handle) > 0) continue;
       const auto* ep = static_cast<const dds_builtintopic_endpoint_t*>(samples[i]);
       if (ep->topic_name == nullptr || topic_name_ != ep->topic_name) continue;
       const uint64_t client = ClientIdOfEndpoint(*ep);
@@ -200,22 +203,56 @@ void ReplyRoutes::OnSubscriptions() {
         NoteUnrouted(info.instance_handle);
         continue;
       }
-      if (by_instance_.size() >= max_routes_) continue;
-      QosPtr pub_qos(dds_create_qos());
-      const std::string partition = ReplyPartition(client);
-      dds_qset_partition1(pub_qos.get(), partition.c_str());
-      Route route;
-      route.client = client;
-      route.created_ns = dds_time();
-      route.publisher = Entity(dds_create_publisher(participant_, pub_qos.get(), nullptr));
-      if (!route.publisher.valid()) continue;
-      route.writer =
-          dds_create_writer(route.publisher.get(), reply_topic_, RequestReplyQos().get(), nullptr);
-      if (route.writer <= 0) continue;  // the publisher goes with `route`
-      by_instance_.emplace(info.instance_handle, std::move(route));
+      AddReader(info.instance_handle, client);
     }
     (void)dds_return_loan(builtin_reader_.get(), samples, n);
   }
+}
+
+void ReplyRoutes::AddReader(dds_instance_handle_t reader, uint64_t client) {
+  if (const auto it = by_client_.find(client); it != by_client_.end()) {
+    ++it->second.readers;  // its writer, in the client's partition, matches this reader too
+    client_of_.emplace(reader, client);
+    return;
+  }
+  if (by_client_.size() >= max_routes_) return;
+  QosPtr pub_qos(dds_create_qos());
+  const std::string partition = ReplyPartition(client);
+  dds_qset_partition1(pub_qos.get(), partition.c_str());
+  Route route;
+  route.readers = 1;
+  route.created_ns = dds_time();
+  route.publisher = Entity(dds_create_publisher(participant_, pub_qos.get(), nullptr));
+  if (!route.publisher.valid()) {
+    ReportRpcFault(topic_name_, client,
+                   FromDds(route.publisher.get(), "dds_create_publisher(reply route)"));
+    return;
+  }
+  route.writer =
+      dds_create_writer(route.publisher.get(), reply_topic_, RequestReplyQos().get(), nullptr);
+  if (route.writer <= 0) {  // the publisher goes with `route`
+    ReportRpcFault(topic_name_, client, FromDds(route.writer, "dds_create_writer(reply route)"));
+    return;
+  }
+  by_client_.emplace(client, std::move(route));
+  client_of_.emplace(reader, client);
+}
+
+void ReplyRoutes::RemoveReader(dds_instance_handle_t reader) {
+  const auto of = client_of_.find(reader);
+  if (of == client_of_.end()) return;
+  const uint64_t client = of->second;
+  client_of_.erase(of);
+  const auto it = by_client_.find(client);
+  if (it == by_client_.end() || --it->second.readers > 0) return;
+  // The client's last reader is gone: drop its route (the writer goes once the serving thread
+  // knows).
+  if (it->second.published) {
+    Publish({client, 0});
+    std::lock_guard<std::mutex> lock(mu_);
+    retired_.emplace_back(published_, std::move(it->second.publisher));
+  }
+  by_client_.erase(it);
 }
 
 void ReplyRoutes::NoteUnrouted(dds_instance_handle_t reader) {
@@ -227,11 +264,11 @@ void ReplyRoutes::NoteUnrouted(dds_instance_handle_t reader) {
 }
 
 void ReplyRoutes::CheckMatches() {
-  for (auto& [handle, route] : by_instance_) {
+  for (auto& [client, route] : by_client_) {
     if (route.published) continue;
     dds_publication_matched_status_t st{};
     if (dds_get_publication_matched_status(route.writer, &st) == 0 && st.current_count > 0) {
-      Publish({route.client, route.writer});
+      Publish({client, route.writer});
       route.published = true;
     }
   }

@@ -55,8 +55,11 @@ void SetUnroutedReadersHook(UnroutedReadersHook hook);
 /// watches the DCPSSubscription built-in topic from a thread of its own, gives each such reader a
 /// writer of its own in that partition, and hands the writer to the serving thread once it has
 /// matched the reader. Replies to other clients — not matched yet, other DDS stacks, beyond
-/// `max_routes` clients — go through the shared writer in the default partition. A client whose
-/// reader disappears loses its writer.
+/// `max_routes` clients — go through the shared writer in the default partition. One writer
+/// serves every reader of one client id (a client restarted with its id, or two processes of
+/// one id: the writer's partition is the client's, so it matches them all); the client loses
+/// its writer when the last of its readers disappears. A writer that cannot be made, or a route
+/// thread whose wait fails, is told to the RpcFaultHook (rpc_faults.h).
 ///
 /// Thread-safety: Writer() is called by one thread at a time (the RpcServer's listener, or its
 /// worker threads under the server's mutex). It takes no lock and allocates only when it takes in
@@ -94,11 +97,11 @@ class ReplyRoutes {
     uint64_t client = 0;
     dds_entity_t writer = 0;  // 0: remove the client's route
   };
-  /// A client reader seen on the built-in topic, and the writer made for it.
+  /// A client's writer, and how many of the client's readers are on the built-in topic.
   struct Route {
-    uint64_t client = 0;
     Entity publisher;  // owns the writer
     dds_entity_t writer = 0;
+    size_t readers = 0;
     bool published = false;  // handed to the serving thread
     int64_t created_ns = 0;
   };
@@ -107,6 +110,11 @@ class ReplyRoutes {
   void TakeUpdates();
   void Loop();
   void OnSubscriptions();
+  /// A reader of `client`'s ReplyPartition (instance `reader`) appeared: it joins the client's
+  /// route, made now if the client has none.
+  void AddReader(dds_instance_handle_t reader, uint64_t client);
+  /// A routed reader disappeared: the client's route goes with its last reader.
+  void RemoveReader(dds_instance_handle_t reader);
   void Publish(Update update);
   void CheckMatches();
   /// A reader of the topic in no ReplyPartition: counted, and the hook told as it documents.
@@ -136,9 +144,11 @@ class ReplyRoutes {
   uint64_t applied_ = 0;         // updates the serving thread has taken in, guarded by mu_
 
   // Route thread only.
-  std::unordered_map<dds_instance_handle_t, Route> by_instance_;
-  std::unordered_set<dds_instance_handle_t> unrouted_;  // readers in no ReplyPartition
-  size_t unrouted_told_ = kFewUnroutedReaders;          // the hook is told above this
+  std::unordered_map<uint64_t, Route> by_client_;
+  std::unordered_map<dds_instance_handle_t, uint64_t> client_of_;  // routed readers' clients
+  bool wait_failed_ = false;                                       // told once
+  std::unordered_set<dds_instance_handle_t> unrouted_;             // readers in no ReplyPartition
+  size_t unrouted_told_ = kFewUnroutedReaders;                     // the hook is told above this
   UnroutedReadersHook unrouted_hook_;
   std::atomic<size_t> unrouted_size_{0};
   /// Writers whose removal was published as update number `first`: deleted once applied_ passes it.

@@ -30,6 +30,7 @@
 #include "idl/dds/reply_routes.h"
 #include "idl/dds/request_budget.h"
 #include "idl/dds/request_router.h"
+#include "idl/dds/rpc_faults.h"
 #include "idl/dds/security.h"
 #include "idl/dds/thread_priority.h"
 #include "idl/status.h"
@@ -143,7 +144,10 @@ struct Admission {
 /// the DDS reader's history, which is bounded per client only.
 ///
 /// Replies go to their requester only: through a writer of its own once ReplyRoutes has made
-/// one, through the shared writer until then (see reply_routes.h).
+/// one, through the shared writer until then (see reply_routes.h). A reply that cannot be
+/// written (a DDS error, or a write blocked past the reliability QoS's max_blocking_time) is
+/// counted (write_failures) and told to the process's RpcFaultHook (rpc_faults.h), and so is a
+/// worker thread that stops on a DDS error: the requester times out, the server's log says why.
 ///
 /// The handler gets the request and a reply whose client_id and request_id are set by the
 /// server; it sets every other field. In kInline mode the reply sample is reused between
@@ -193,6 +197,8 @@ class RpcServer {
   uint64_t routed_away() const { return routed_away_.load(std::memory_order_relaxed); }
   /// Requests refused because the budget was spent.
   uint64_t over_budget() const { return over_budget_.load(std::memory_order_relaxed); }
+  /// Replies that could not be written (each told to the RpcFaultHook).
+  uint64_t write_failures() const { return write_failures_.load(std::memory_order_relaxed); }
   /// Clients answered through a writer of their own.
   size_t routed_clients() const { return routes_->routes(); }
 
@@ -222,9 +228,16 @@ class RpcServer {
   static size_t BytesOf(const Request& request) {
     return sizeof(Request) + S::RequestBytes(request);
   }
-  /// Writes `reply` to its requester. Requires mutex_.
-  void WriteLocked(const Reply* reply) {
-    (void)dds_write(routes_->Writer(reply->client_id), reply);
+  /// Writes `reply` to its requester. Requires mutex_ in kWorker mode (routes_); in kInline
+  /// mode the listener is the only caller.
+  void WriteReply(const Reply* reply) {
+    const dds_return_t rc = dds_write(routes_->Writer(reply->client_id), reply);
+    if (rc < 0) WriteFailed(reply->client_id, rc);
+  }
+  /// Counts and reports a reply that `dds_write` refused with `rc`. Off the serving path.
+  void WriteFailed(uint64_t client_id, dds_return_t rc) {
+    write_failures_.fetch_add(1, std::memory_order_relaxed);
+    ReportRpcFault(S::kReplyTopic, client_id, FromDds(rc, "dds_write(reply)"));
   }
 
   using Key = std::pair<uint64_t, uint64_t>;  // (client_id, request_id)
@@ -266,6 +279,7 @@ class RpcServer {
   std::atomic<uint64_t> duplicates_{0};
   std::atomic<uint64_t> over_budget_{0};
   std::atomic<uint64_t> routed_away_{0};
+  std::atomic<uint64_t> write_failures_{0};
   /// True (and counted) when the router gives `client` to another server.
   bool RoutedAway(uint64_t client) {
     if (router_ == nullptr || router_->Mine(client)) return false;
@@ -422,8 +436,8 @@ void RpcServer<S>::ServeInline(dds_entity_t reader) {
     if (!info.valid_data) continue;
     if (RoutedAway(request_->client_id)) continue;
     HandleOne(*request_, reply_.get());
-    // A failed write (the client vanished) is the client's loss; the server goes on.
-    (void)dds_write(routes_->Writer(reply_->client_id), reply_.get());
+    // A failed write is the client's loss (counted and told); the server goes on.
+    WriteReply(reply_.get());
   }
 }
 
@@ -447,7 +461,7 @@ void RpcServer<S>::WorkerLoop() {
         if (S::IsMutation(**request)) {
           if (const Reply* cached = cache_.Find(key.first, key.second)) {
             duplicates_.fetch_add(1, std::memory_order_relaxed);
-            WriteLocked(cached);
+            WriteReply(cached);
             continue;
           }
         }
@@ -482,7 +496,14 @@ void RpcServer<S>::WorkerLoop() {
       }
     }
     const dds_return_t rc = dds_waitset_wait(waitset_.get(), nullptr, 0, DDS_INFINITY);
-    if (rc < 0) return;
+    if (rc < 0) {
+      // Nothing more is taken: this service is silent from now on. Not a stop, so say so.
+      ReportRpcFault(S::kRequestTopic, 0,
+                     FromDds(rc,
+                             "dds_waitset_wait: the worker thread stops; requests of this "
+                             "service are no longer answered"));
+      return;
+    }
   }
 }
 
@@ -503,7 +524,7 @@ void RpcServer<S>::RefuseLocked(const Request& request, const Status& status) {
   reply->client_id = request.client_id;
   reply->request_id = request.request_id;
   SetReplyStatus(reply.get(), status);
-  WriteLocked(reply.get());
+  WriteReply(reply.get());
 }
 
 template <typename S>
@@ -562,7 +583,7 @@ void RpcServer<S>::Serve(std::unique_ptr<Sample<Request>> request) {
   std::lock_guard<std::mutex> lock(mutex_);
   in_hand_.erase(key);
   if (unanswered) return;
-  WriteLocked(reply->get());
+  WriteReply(reply->get());
   if (mutation) cache_.Insert(key.first, key.second, std::move(reply));
 }
 

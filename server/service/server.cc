@@ -13,13 +13,17 @@
 #include <chrono>
 #include <cstring>
 #include <filesystem>
+#include <memory>
+#include <mutex>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include "idl/dds/participant.h"
 #include "idl/dds/reply_routes.h"
 #include "idl/dds/request_router.h"
 #include "idl/dds/rpc_client.h"
+#include "idl/dds/rpc_faults.h"
 #include "idl/dds/security.h"
 #include "idl/dds/server_announce.h"
 #include "idl/plural.h"
@@ -183,6 +187,34 @@ Status ClaimDomain(dds_entity_t participant, const ServerOptions& options, dds::
 
 /// Removes the store file at `path` and SQLite's files beside it (a store this server created
 /// and then did not serve).
+// The request/reply layer's faults (dds::RpcFaultHook: a reply not written, a serving thread
+// stopped), logged at most once a second with the number left out since the last line: a client
+// that vanished in the middle of a flood would otherwise cost a line per reply.
+dds::RpcFaultHook FaultLog() {
+  struct State {
+    std::mutex mu;
+    std::chrono::steady_clock::time_point last{};
+    uint64_t left_out = 0;  // guarded by mu
+  };
+  auto state = std::make_shared<State>();
+  return [state](std::string_view topic, uint64_t client, const Status& fault) {
+    const auto now = std::chrono::steady_clock::now();
+    std::lock_guard<std::mutex> lock(state->mu);
+    if (state->last != std::chrono::steady_clock::time_point{} &&
+        now - state->last < std::chrono::seconds(1)) {
+      ++state->left_out;
+      return;
+    }
+    state->last = now;
+    const uint64_t left_out = std::exchange(state->left_out, 0);
+    spdlog::warn("{}{}: {}{}", topic,
+                 client != 0 ? fmt::format(" (client {:016x})", client) : std::string(),
+                 fault.ToString(),
+                 left_out > 0 ? fmt::format(" ({} more such faults in the last second)", left_out)
+                              : std::string());
+  };
+}
+
 void RemoveStoreFiles(const std::string& path) {
   std::error_code ec;
   for (const char* suffix : {"", "-wal", "-shm", "-journal"}) {
@@ -253,6 +285,7 @@ StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& options) {
         "replies to all the others without a route of their own",
         readers, topic);
   });
+  dds::SetRpcFaultHook(FaultLog());
   HandlerOptions handlers = options.handlers;
   handlers.status.server_id = self.id;
   // Shared work (growth requests, batch transfers' terrains) is claimed under the server's id; on

@@ -20,6 +20,7 @@
 #include "idl/dds/request_budget.h"
 #include "idl/dds/request_router.h"
 #include "idl/dds/rpc_client.h"
+#include "idl/dds/rpc_faults.h"
 #include "idl/dds/rpc_server.h"
 #include "idl/dds/services.h"
 #include "idl/dds/thread_priority.h"
@@ -29,6 +30,15 @@ namespace trajlib::dds {
 namespace {
 
 using namespace std::chrono_literals;
+
+/// A policy server on `participant` that answers every request OK, from its listener.
+StatusOr<std::unique_ptr<RpcServer<PolicyService>>> OkPolicyServer(dds_entity_t participant) {
+  return RpcServer<PolicyService>::Create(
+      participant, RpcServer<PolicyService>::Mode::kInline,
+      [](const trajlib_PolicyRequest&, trajlib_PolicyReply* rep) {
+        SetReplyStatus(rep, Status::Ok());
+      });
+}
 
 class RpcTest : public ::testing::Test {
  protected:
@@ -592,11 +602,7 @@ class PlainPolicyPeer {
 // readers of the reply topic; a client without a route (another stack) is still answered, and
 // a client that goes away loses its route.
 TEST_F(RpcTest, EachClientGetsAReplyRouteOfItsOwn) {
-  auto server = RpcServer<PolicyService>::Create(
-      server_participant_.get(), RpcServer<PolicyService>::Mode::kInline,
-      [](const trajlib_PolicyRequest&, trajlib_PolicyReply* rep) {
-        SetReplyStatus(rep, Status::Ok());
-      });
+  auto server = OkPolicyServer(server_participant_.get());
   ASSERT_TRUE(server.ok()) << server.status().ToString();
   auto peer_participant = CreateParticipant(trajlib::testing::PrivateDomainId());
   ASSERT_TRUE(peer_participant.ok());
@@ -662,11 +668,7 @@ TEST_F(RpcTest, ReadersWithoutAReplyPartitionAreCountedAndReported) {
     std::lock_guard<std::mutex> lock(mutex);
     told.emplace_back(topic, readers);
   });
-  auto server = RpcServer<PolicyService>::Create(
-      server_participant_.get(), RpcServer<PolicyService>::Mode::kInline,
-      [](const trajlib_PolicyRequest&, trajlib_PolicyReply* rep) {
-        SetReplyStatus(rep, Status::Ok());
-      });
+  auto server = OkPolicyServer(server_participant_.get());
   SetUnroutedReadersHook(nullptr);  // servers made later are not told; this one keeps its hook
   ASSERT_TRUE(server.ok()) << server.status().ToString();
   auto told_now = [&] {
@@ -706,6 +708,115 @@ TEST_F(RpcTest, ReadersWithoutAReplyPartitionAreCountedAndReported) {
   wait_for(2);
   ASSERT_EQ(told_now().size(), 2u);
   EXPECT_EQ(told_now()[1].second, 11u);
+}
+
+// Two readers of one client id (a robot restarted with its id while the server still knows the
+// old process): one route serves both, and it stays while either is there. Before, each reader
+// had a writer of its own and the first one to go took the client's route with it, so the other
+// was answered through the shared writer, to every plain reader of the topic.
+TEST_F(RpcTest, AClientsRouteStaysWhileAnyOfItsReadersIsThere) {
+  auto server = OkPolicyServer(server_participant_.get());
+  ASSERT_TRUE(server.ok()) << server.status().ToString();
+  auto peer_participant = CreateParticipant(trajlib::testing::PrivateDomainId());
+  ASSERT_TRUE(peer_participant.ok());
+  PlainPolicyPeer peer(peer_participant->get());
+  ASSERT_TRUE(peer.ok());
+  auto other_participant = CreateParticipant(trajlib::testing::PrivateDomainId());
+  ASSERT_TRUE(other_participant.ok());
+  constexpr uint64_t kId = 0x0123456789abcdefULL;
+  auto old_process = RpcClient<PolicyService>::Create(client_participant_.get(), kId);
+  auto new_process = RpcClient<PolicyService>::Create(other_participant->get(), kId);
+  ASSERT_TRUE(old_process.ok() && new_process.ok());
+  ASSERT_TRUE((*old_process)->WaitForServer(5s).ok());
+  ASSERT_TRUE((*new_process)->WaitForServer(5s).ok());
+  Sample<trajlib_PolicyRequest> req(&trajlib_PolicyRequest_desc);
+  Sample<trajlib_PolicyReply> rep(&trajlib_PolicyReply_desc);
+  const auto give_up = std::chrono::steady_clock::now() + 5s;
+  while ((*server)->routed_clients() < 1u && std::chrono::steady_clock::now() < give_up) {
+    ASSERT_TRUE((*new_process)->Call(req.get(), rep.get()).ok());
+    std::this_thread::sleep_for(10ms);
+  }
+  ASSERT_EQ((*server)->routed_clients(), 1u);
+
+  // The old process goes; the server sees its reader disposed within milliseconds (a deleted
+  // participant says so). For the next 1.5 s the new one is answered, through the route.
+  old_process = Status::Cancelled("gone");
+  client_participant_.Reset();
+  std::this_thread::sleep_for(100ms);
+  (void)peer.Take();
+  const auto until = std::chrono::steady_clock::now() + 1500ms;
+  while (std::chrono::steady_clock::now() < until) {
+    ASSERT_TRUE((*new_process)->Call(req.get(), rep.get()).ok());
+    std::this_thread::sleep_for(10ms);
+  }
+  EXPECT_EQ((*server)->routed_clients(), 1u);
+  std::this_thread::sleep_for(100ms);
+  EXPECT_EQ(peer.Take(), std::vector<uint64_t>{}) << "the client's replies reached every reader";
+
+  // The last reader goes: so does the route.
+  new_process = Status::Cancelled("gone");
+  other_participant->Reset();
+  constexpr uint64_t kPeerId = 0x5eed;
+  bool dropped = false;
+  for (int i = 0; i < 500 && !dropped; ++i) {
+    peer.Send(kPeerId, static_cast<uint64_t>(i) + 1);  // a reply makes the server look
+    std::this_thread::sleep_for(10ms);
+    dropped = (*server)->routed_clients() == 0;
+  }
+  EXPECT_TRUE(dropped);
+}
+
+// A reply that Cyclone will not write (here: a sequence over its IDL bound) is counted and told
+// to the fault hook, naming the topic and the client; the server goes on answering.
+TEST_F(RpcTest, AReplyThatCannotBeWrittenIsCountedAndTold) {
+  std::mutex mutex;
+  std::vector<std::pair<std::string, uint64_t>> told;
+  SetRpcFaultHook([&](std::string_view topic, uint64_t client, const Status& fault) {
+    std::lock_guard<std::mutex> lock(mutex);
+    told.emplace_back(std::string(topic) + ": " + fault.ToString(), client);
+  });
+  std::vector<double> too_long(65, 1.0);  // sequence<double, 64> action
+  auto server = RpcServer<PolicyService>::Create(
+      server_participant_.get(), RpcServer<PolicyService>::Mode::kInline,
+      [&](const trajlib_PolicyRequest& req, trajlib_PolicyReply* rep) {
+        if (req.state._length == 1) {  // the bad one
+          rep->action._buffer = too_long.data();
+          rep->action._length = static_cast<uint32_t>(too_long.size());
+          rep->action._maximum = static_cast<uint32_t>(too_long.size());
+          rep->action._release = false;
+        } else {
+          rep->action._length = 0;
+        }
+        SetReplyStatus(rep, Status::Ok());
+      });
+  ASSERT_TRUE(server.ok()) << server.status().ToString();
+  auto client = RpcClient<PolicyService>::Create(client_participant_.get());
+  ASSERT_TRUE(client.ok());
+  ASSERT_TRUE((*client)->WaitForServer(5s).ok());
+  Sample<trajlib_PolicyRequest> req(&trajlib_PolicyRequest_desc);
+  Sample<trajlib_PolicyReply> rep(&trajlib_PolicyReply_desc);
+  double one = 0.5;
+  req->state._buffer = &one;
+  req->state._length = 1;
+  req->state._maximum = 1;
+  req->state._release = false;
+  CallOptions options;
+  options.deadline = 300ms;
+  options.first_attempt = 300ms;
+  const Status lost = (*client)->Call(req.get(), rep.get(), options);
+  req->state._buffer = nullptr;
+  req->state._length = 0;
+  req->state._maximum = 0;
+  EXPECT_EQ(lost.code(), StatusCode::kDeadlineExceeded) << lost.ToString();
+  const Status fine = (*client)->Call(req.get(), rep.get());
+  EXPECT_TRUE(fine.ok()) << fine.ToString();
+  SetRpcFaultHook(nullptr);
+  // At least one: the client sent its request again within its deadline, maybe more than once.
+  EXPECT_GE((*server)->write_failures(), 1u);
+  std::lock_guard<std::mutex> lock(mutex);
+  ASSERT_FALSE(told.empty());
+  EXPECT_NE(told[0].first.find(PolicyService::kReplyTopic), std::string::npos) << told[0].first;
+  EXPECT_EQ(told[0].second, (*client)->client_id());
 }
 
 TEST(RequestBudgetTest, AdmitsWhatFitsAndOneOfAnySizeWhenEmpty) {
