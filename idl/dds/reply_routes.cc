@@ -161,18 +161,24 @@ void ReplyRoutes::Loop() {
     bool waiting = false;
     const int64_t now = dds_time();
     for (const auto& [client, route] : by_client_) {
-      waiting |= !route.published && now - route.created_ns < DDS_SECS(10);
+      waiting |= route.writer > 0 && !route.published && now - route.created_ns < DDS_SECS(10);
     }
     const dds_return_t rc =
         dds_waitset_wait(waitset_.get(), nullptr, 0, waiting ? DDS_MSECS(1) : DDS_SECS(1));
-    if (rc < 0) {
-      // Not a busy loop: look again in a second (new clients get no route meanwhile).
-      if (!wait_failed_) {
-        wait_failed_ = true;
-        ReportRpcFault(topic_name_, 0,
-                       FromDds(rc, "dds_waitset_wait: reply routes are looked for once a second"));
-      }
-      dds_sleepfor(DDS_SECS(1));
+    if (rc >= 0) {
+      wait_failed_ = false;
+      continue;
+    }
+    // Not a busy loop: look again in a second (new clients get no route meanwhile), stopping
+    // within 0.1 s when told to.
+    if (!wait_failed_) {
+      wait_failed_ = true;
+      ReportRpcFault(RpcFaultKind::kRoute, topic_name_, 0,
+                     FromDds(rc, "dds_waitset_wait: reply routes are looked for once a second"));
+    }
+    for (int k = 0; k < 10 && !(dds_read_guardcondition(stop_condition_.get(), &stop) == 0 && stop);
+         ++k) {
+      dds_sleepfor(DDS_MSECS(100));
     }
   }
 }
@@ -210,32 +216,45 @@ void ReplyRoutes::OnSubscriptions() {
 }
 
 void ReplyRoutes::AddReader(dds_instance_handle_t reader, uint64_t client) {
-  if (const auto it = by_client_.find(client); it != by_client_.end()) {
-    ++it->second.readers;  // its writer, in the client's partition, matches this reader too
-    client_of_.emplace(reader, client);
+  Route& route = by_client_[client];
+  ++route.readers;  // a writer the client has, in its partition, matches this reader too
+  client_of_.emplace(reader, client);
+  routed_readers_.store(client_of_.size(), std::memory_order_relaxed);
+  if (route.writer <= 0) MakeWriter(client, &route);
+}
+
+void ReplyRoutes::MakeWriter(uint64_t client, Route* route) {
+  if (writers_ >= max_routes_) {
+    if (!route->told) {
+      route->told = true;
+      ReportRpcFault(RpcFaultKind::kRoute, topic_name_, client,
+                     Status::ResourceExhausted(
+                         "more than " + std::to_string(max_routes_) +
+                         " clients have reply routes: this one is answered through the shared "
+                         "writer, to every reader in the default partition, until one goes"));
+    }
     return;
   }
-  if (by_client_.size() >= max_routes_) return;
   QosPtr pub_qos(dds_create_qos());
   const std::string partition = ReplyPartition(client);
   dds_qset_partition1(pub_qos.get(), partition.c_str());
-  Route route;
-  route.readers = 1;
-  route.created_ns = dds_time();
-  route.publisher = Entity(dds_create_publisher(participant_, pub_qos.get(), nullptr));
-  if (!route.publisher.valid()) {
-    ReportRpcFault(topic_name_, client,
-                   FromDds(route.publisher.get(), "dds_create_publisher(reply route)"));
+  Entity publisher(dds_create_publisher(participant_, pub_qos.get(), nullptr));
+  dds_entity_t writer = publisher.get();
+  if (publisher.valid()) {
+    writer = dds_create_writer(publisher.get(), reply_topic_, RequestReplyQos().get(), nullptr);
+  }
+  if (writer <= 0) {  // tried again on the next pass of the route thread; told once
+    if (!route->told) {
+      route->told = true;
+      ReportRpcFault(RpcFaultKind::kRoute, topic_name_, client,
+                     FromDds(writer, "dds_create_publisher/writer(reply route)"));
+    }
     return;
   }
-  route.writer =
-      dds_create_writer(route.publisher.get(), reply_topic_, RequestReplyQos().get(), nullptr);
-  if (route.writer <= 0) {  // the publisher goes with `route`
-    ReportRpcFault(topic_name_, client, FromDds(route.writer, "dds_create_writer(reply route)"));
-    return;
-  }
-  by_client_.emplace(client, std::move(route));
-  client_of_.emplace(reader, client);
+  route->publisher = std::move(publisher);
+  route->writer = writer;
+  route->created_ns = dds_time();
+  ++writers_;
 }
 
 void ReplyRoutes::RemoveReader(dds_instance_handle_t reader) {
@@ -243,10 +262,12 @@ void ReplyRoutes::RemoveReader(dds_instance_handle_t reader) {
   if (of == client_of_.end()) return;
   const uint64_t client = of->second;
   client_of_.erase(of);
+  routed_readers_.store(client_of_.size(), std::memory_order_relaxed);
   const auto it = by_client_.find(client);
   if (it == by_client_.end() || --it->second.readers > 0) return;
   // The client's last reader is gone: drop its route (the writer goes once the serving thread
   // knows).
+  if (it->second.writer > 0) --writers_;
   if (it->second.published) {
     Publish({client, 0});
     std::lock_guard<std::mutex> lock(mu_);
@@ -266,6 +287,10 @@ void ReplyRoutes::NoteUnrouted(dds_instance_handle_t reader) {
 void ReplyRoutes::CheckMatches() {
   for (auto& [client, route] : by_client_) {
     if (route.published) continue;
+    if (route.writer <= 0) {
+      MakeWriter(client, &route);  // a route went, or the last try failed
+      if (route.writer <= 0) continue;
+    }
     dds_publication_matched_status_t st{};
     if (dds_get_publication_matched_status(route.writer, &st) == 0 && st.current_count > 0) {
       Publish({client, route.writer});

@@ -52,14 +52,15 @@ void SetUnroutedReadersHook(UnroutedReadersHook hook);
 /// every client process — with 16 robots in 16 processes, 16 packets and 16 process wake-ups per
 /// reply, 15 of them discarded (bench-policy-query, "16 procs" cases). A trajlib client's reply
 /// reader is in the default partition and in ReplyPartition(its id) (see RpcClient); this class
-/// watches the DCPSSubscription built-in topic from a thread of its own, gives each such reader a
-/// writer of its own in that partition, and hands the writer to the serving thread once it has
-/// matched the reader. Replies to other clients — not matched yet, other DDS stacks, beyond
-/// `max_routes` clients — go through the shared writer in the default partition. One writer
-/// serves every reader of one client id (a client restarted with its id, or two processes of
-/// one id: the writer's partition is the client's, so it matches them all); the client loses
-/// its writer when the last of its readers disappears. A writer that cannot be made, or a route
-/// thread whose wait fails, is told to the RpcFaultHook (rpc_faults.h).
+/// watches the DCPSSubscription built-in topic from a thread of its own, gives each client with
+/// such a reader a writer of its own in that partition, and hands the writer to the serving
+/// thread once it has matched one of the client's readers. Replies to other clients — not matched
+/// yet, other DDS stacks, beyond `max_routes` clients — go through the shared writer in the
+/// default partition. One writer serves every reader of one client id (a client restarted with
+/// its id, or two processes of one id: the writer's partition is the client's, so it matches them
+/// all); the client loses its writer when the last of its readers disappears. A client beyond
+/// `max_routes`, or whose writer cannot be made, is tried again on each pass of the route thread
+/// and told once to the RpcFaultHook (rpc_faults.h), as is a route thread whose wait fails.
 ///
 /// Thread-safety: Writer() is called by one thread at a time (the RpcServer's listener, or its
 /// worker threads under the server's mutex). It takes no lock and allocates only when it takes in
@@ -91,18 +92,24 @@ class ReplyRoutes {
   /// Readers of the topic in no ReplyPartition now (as the route thread last saw them).
   size_t unrouted_readers() const { return unrouted_size_.load(std::memory_order_relaxed); }
 
+  /// Readers of the topic in a ReplyPartition now (as the route thread last saw them), whether
+  /// or not their client has a writer yet.
+  size_t client_readers() const { return routed_readers_.load(std::memory_order_relaxed); }
+
  private:
   /// One change of the route table, from the route thread to the serving thread.
   struct Update {
     uint64_t client = 0;
     dds_entity_t writer = 0;  // 0: remove the client's route
   };
-  /// A client's writer, and how many of the client's readers are on the built-in topic.
+  /// A client's writer (0 until made), and how many of the client's readers are on the
+  /// built-in topic.
   struct Route {
     Entity publisher;  // owns the writer
     dds_entity_t writer = 0;
     size_t readers = 0;
     bool published = false;  // handed to the serving thread
+    bool told = false;       // a failure to make its writer was told to the fault hook
     int64_t created_ns = 0;
   };
 
@@ -115,6 +122,8 @@ class ReplyRoutes {
   void AddReader(dds_instance_handle_t reader, uint64_t client);
   /// A routed reader disappeared: the client's route goes with its last reader.
   void RemoveReader(dds_instance_handle_t reader);
+  /// Makes `route`'s writer unless `max_routes` clients have one; a failure is told once.
+  void MakeWriter(uint64_t client, Route* route);
   void Publish(Update update);
   void CheckMatches();
   /// A reader of the topic in no ReplyPartition: counted, and the hook told as it documents.
@@ -145,10 +154,12 @@ class ReplyRoutes {
 
   // Route thread only.
   std::unordered_map<uint64_t, Route> by_client_;
-  std::unordered_map<dds_instance_handle_t, uint64_t> client_of_;  // routed readers' clients
-  bool wait_failed_ = false;                                       // told once
-  std::unordered_set<dds_instance_handle_t> unrouted_;             // readers in no ReplyPartition
-  size_t unrouted_told_ = kFewUnroutedReaders;                     // the hook is told above this
+  std::unordered_map<dds_instance_handle_t, uint64_t> client_of_;  // client readers' clients
+  size_t writers_ = 0;        // routes with a writer (at most max_routes_)
+  bool wait_failed_ = false;  // told, until a wait succeeds again
+  std::atomic<size_t> routed_readers_{0};
+  std::unordered_set<dds_instance_handle_t> unrouted_;  // readers in no ReplyPartition
+  size_t unrouted_told_ = kFewUnroutedReaders;          // the hook is told above this
   UnroutedReadersHook unrouted_hook_;
   std::atomic<size_t> unrouted_size_{0};
   /// Writers whose removal was published as update number `first`: deleted once applied_ passes it.

@@ -19,9 +19,10 @@ void SetRpcFaultHook(RpcFaultHook hook) {
   fault_hook = std::move(hook);
 }
 
-void ReportRpcFault(std::string_view topic, uint64_t client_id, const Status& fault) {
+void ReportRpcFault(RpcFaultKind kind, std::string_view topic, uint64_t client_id,
+                    const Status& fault) {
   std::lock_guard<std::mutex> lock(fault_hook_mutex);
-  if (fault_hook) fault_hook(topic, client_id, fault);
+  if (fault_hook) fault_hook(kind, topic, client_id, fault);
 }
 
 uint64_t RandomClientId() {

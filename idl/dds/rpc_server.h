@@ -201,6 +201,8 @@ class RpcServer {
   uint64_t write_failures() const { return write_failures_.load(std::memory_order_relaxed); }
   /// Clients answered through a writer of their own.
   size_t routed_clients() const { return routes_->routes(); }
+  /// Reply readers in a client's reply partition, as the route thread last saw them.
+  size_t client_readers() const { return routes_->client_readers(); }
 
   /// The requests waiting for a handler thread (kWorker with workers > 1 or a budget; none
   /// otherwise).
@@ -237,7 +239,8 @@ class RpcServer {
   /// Counts and reports a reply that `dds_write` refused with `rc`. Off the serving path.
   void WriteFailed(uint64_t client_id, dds_return_t rc) {
     write_failures_.fetch_add(1, std::memory_order_relaxed);
-    ReportRpcFault(S::kReplyTopic, client_id, FromDds(rc, "dds_write(reply)"));
+    ReportRpcFault(RpcFaultKind::kReplyWrite, S::kReplyTopic, client_id,
+                   FromDds(rc, "dds_write(reply)"));
   }
 
   using Key = std::pair<uint64_t, uint64_t>;  // (client_id, request_id)
@@ -498,7 +501,7 @@ void RpcServer<S>::WorkerLoop() {
     const dds_return_t rc = dds_waitset_wait(waitset_.get(), nullptr, 0, DDS_INFINITY);
     if (rc < 0) {
       // Nothing more is taken: this service is silent from now on. Not a stop, so say so.
-      ReportRpcFault(S::kRequestTopic, 0,
+      ReportRpcFault(RpcFaultKind::kWorker, S::kRequestTopic, 0,
                      FromDds(rc,
                              "dds_waitset_wait: the worker thread stops; requests of this "
                              "service are no longer answered"));

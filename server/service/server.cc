@@ -185,36 +185,40 @@ Status ClaimDomain(dds_entity_t participant, const ServerOptions& options, dds::
   return (*announcer)->Update(*self);
 }
 
-/// Removes the store file at `path` and SQLite's files beside it (a store this server created
-/// and then did not serve).
-// The request/reply layer's faults (dds::RpcFaultHook: a reply not written, a serving thread
-// stopped), logged at most once a second with the number left out since the last line: a client
-// that vanished in the middle of a flood would otherwise cost a line per reply.
+// The request/reply layer's faults (dds::RpcFaultHook: a reply not written, a worker thread
+// stopped, a reply route not made), each logged; reply-write faults at most once a second, with
+// the number left out since the last such line: a client that vanished in the middle of a flood
+// would otherwise cost a line per reply. (ReportRpcFault calls the hook under its own mutex.)
 dds::RpcFaultHook FaultLog() {
   struct State {
-    std::mutex mu;
     std::chrono::steady_clock::time_point last{};
-    uint64_t left_out = 0;  // guarded by mu
+    uint64_t left_out = 0;
   };
   auto state = std::make_shared<State>();
-  return [state](std::string_view topic, uint64_t client, const Status& fault) {
-    const auto now = std::chrono::steady_clock::now();
-    std::lock_guard<std::mutex> lock(state->mu);
-    if (state->last != std::chrono::steady_clock::time_point{} &&
-        now - state->last < std::chrono::seconds(1)) {
-      ++state->left_out;
-      return;
+  return [state](dds::RpcFaultKind kind, std::string_view topic, uint64_t client,
+                 const Status& fault) {
+    std::string left_out;
+    if (kind == dds::RpcFaultKind::kReplyWrite) {
+      const auto now = std::chrono::steady_clock::now();
+      if (state->last != std::chrono::steady_clock::time_point{} &&
+          now - state->last < std::chrono::seconds(1)) {
+        ++state->left_out;
+        return;
+      }
+      state->last = now;
+      if (state->left_out > 0) {
+        left_out = fmt::format(" ({} more replies not written since the last such line)",
+                               std::exchange(state->left_out, 0));
+      }
     }
-    state->last = now;
-    const uint64_t left_out = std::exchange(state->left_out, 0);
     spdlog::warn("{}{}: {}{}", topic,
                  client != 0 ? fmt::format(" (client {:016x})", client) : std::string(),
-                 fault.ToString(),
-                 left_out > 0 ? fmt::format(" ({} more such faults in the last second)", left_out)
-                              : std::string());
+                 fault.ToString(), left_out);
   };
 }
 
+/// Removes the store file at `path` and SQLite's files beside it (a store this server created
+/// and then did not serve).
 void RemoveStoreFiles(const std::string& path) {
   std::error_code ec;
   for (const char* suffix : {"", "-wal", "-shm", "-journal"}) {

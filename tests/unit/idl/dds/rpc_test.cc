@@ -9,6 +9,7 @@
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
+#include <functional>
 #include <mutex>
 #include <string>
 #include <thread>
@@ -732,22 +733,26 @@ TEST_F(RpcTest, AClientsRouteStaysWhileAnyOfItsReadersIsThere) {
   Sample<trajlib_PolicyRequest> req(&trajlib_PolicyRequest_desc);
   Sample<trajlib_PolicyReply> rep(&trajlib_PolicyReply_desc);
   const auto give_up = std::chrono::steady_clock::now() + 5s;
-  while ((*server)->routed_clients() < 1u && std::chrono::steady_clock::now() < give_up) {
+  while (((*server)->routed_clients() < 1u || (*server)->client_readers() < 2u) &&
+         std::chrono::steady_clock::now() < give_up) {
     ASSERT_TRUE((*new_process)->Call(req.get(), rep.get()).ok());
     std::this_thread::sleep_for(10ms);
   }
   ASSERT_EQ((*server)->routed_clients(), 1u);
+  ASSERT_EQ((*server)->client_readers(), 2u);
 
-  // The old process goes; the server sees its reader disposed within milliseconds (a deleted
-  // participant says so). For the next 1.5 s the new one is answered, through the route.
+  // The old process goes (a deleted participant disposes its reader at once); once the server
+  // has seen it go, the new one is still answered through the route.
   old_process = Status::Cancelled("gone");
   client_participant_.Reset();
-  std::this_thread::sleep_for(100ms);
-  (void)peer.Take();
-  const auto until = std::chrono::steady_clock::now() + 1500ms;
-  while (std::chrono::steady_clock::now() < until) {
-    ASSERT_TRUE((*new_process)->Call(req.get(), rep.get()).ok());
+  const auto seen_by = std::chrono::steady_clock::now() + 5s;
+  while ((*server)->client_readers() > 1u && std::chrono::steady_clock::now() < seen_by) {
     std::this_thread::sleep_for(10ms);
+  }
+  ASSERT_EQ((*server)->client_readers(), 1u);
+  (void)peer.Take();
+  for (int i = 0; i < 20; ++i) {
+    ASSERT_TRUE((*new_process)->Call(req.get(), rep.get()).ok());
   }
   EXPECT_EQ((*server)->routed_clients(), 1u);
   std::this_thread::sleep_for(100ms);
@@ -766,15 +771,76 @@ TEST_F(RpcTest, AClientsRouteStaysWhileAnyOfItsReadersIsThere) {
   EXPECT_TRUE(dropped);
 }
 
+// Beyond max_routes clients a client is answered through the shared writer, the fault hook is
+// told once, and the client gets a route when another client's goes.
+TEST_F(RpcTest, AClientBeyondTheRouteLimitIsToldAndRoutedWhenOneGoes) {
+  std::mutex mutex;
+  std::vector<uint64_t> told;  // clients of kRoute faults
+  SetRpcFaultHook([&](RpcFaultKind kind, std::string_view, uint64_t client, const Status&) {
+    if (kind != RpcFaultKind::kRoute) return;
+    std::lock_guard<std::mutex> lock(mutex);
+    told.push_back(client);
+  });
+  struct Unset {
+    ~Unset() { SetRpcFaultHook(nullptr); }
+  } unset;
+  QosPtr qos = RequestReplyQos();
+  Entity topic(dds_create_topic(server_participant_.get(), &trajlib_PolicyReply_desc,
+                                PolicyService::kReplyTopic, qos.get(), nullptr));
+  Entity shared(dds_create_writer(server_participant_.get(), topic.get(), qos.get(), nullptr));
+  ASSERT_TRUE(topic.valid() && shared.valid());
+  auto routes = ReplyRoutes::Create(server_participant_.get(), topic.get(),
+                                    PolicyService::kReplyTopic, shared.get(), /*max_routes=*/1);
+  ASSERT_TRUE(routes.ok()) << routes.status().ToString();
+  // The test thread is the serving thread: Writer() takes in what the route thread made.
+  auto routed = [&](uint64_t client) { return (*routes)->Writer(client) != shared.get(); };
+  auto wait_for = [](const std::function<bool()>& done) {
+    const auto give_up = std::chrono::steady_clock::now() + 5s;
+    while (!done() && std::chrono::steady_clock::now() < give_up) {
+      std::this_thread::sleep_for(5ms);
+    }
+    return done();
+  };
+  auto a = RpcClient<PolicyService>::Create(client_participant_.get());
+  ASSERT_TRUE(a.ok());
+  const uint64_t a_id = (*a)->client_id();
+  ASSERT_TRUE(wait_for([&] { return routed(a_id); }));
+  auto other_participant = CreateParticipant(trajlib::testing::PrivateDomainId());
+  ASSERT_TRUE(other_participant.ok());
+  auto b = RpcClient<PolicyService>::Create(other_participant->get());
+  ASSERT_TRUE(b.ok());
+  const uint64_t b_id = (*b)->client_id();
+  ASSERT_TRUE(wait_for([&] { return (*routes)->client_readers() == 2; }));
+  ASSERT_TRUE(wait_for([&] {
+    std::lock_guard<std::mutex> lock(mutex);
+    return !told.empty();
+  }));
+  EXPECT_FALSE(routed(b_id));
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    EXPECT_EQ(told, std::vector<uint64_t>{b_id});  // once, though tried on every pass
+  }
+  a = Status::Cancelled("gone");
+  client_participant_.Reset();
+  EXPECT_TRUE(wait_for([&] { return routed(b_id); }));
+  EXPECT_FALSE(routed(a_id));
+}
+
 // A reply that Cyclone will not write (here: a sequence over its IDL bound) is counted and told
 // to the fault hook, naming the topic and the client; the server goes on answering.
 TEST_F(RpcTest, AReplyThatCannotBeWrittenIsCountedAndTold) {
   std::mutex mutex;
   std::vector<std::pair<std::string, uint64_t>> told;
-  SetRpcFaultHook([&](std::string_view topic, uint64_t client, const Status& fault) {
-    std::lock_guard<std::mutex> lock(mutex);
-    told.emplace_back(std::string(topic) + ": " + fault.ToString(), client);
-  });
+  SetRpcFaultHook(
+      [&](RpcFaultKind kind, std::string_view topic, uint64_t client, const Status& fault) {
+        if (kind != RpcFaultKind::kReplyWrite) return;
+        std::lock_guard<std::mutex> lock(mutex);
+        told.emplace_back(std::string(topic) + ": " + fault.ToString(), client);
+      });
+  // Unset however the test ends: the hook refers to this test's locals.
+  struct Unset {
+    ~Unset() { SetRpcFaultHook(nullptr); }
+  } unset;
   std::vector<double> too_long(65, 1.0);  // sequence<double, 64> action
   auto server = RpcServer<PolicyService>::Create(
       server_participant_.get(), RpcServer<PolicyService>::Mode::kInline,
@@ -810,7 +876,6 @@ TEST_F(RpcTest, AReplyThatCannotBeWrittenIsCountedAndTold) {
   EXPECT_EQ(lost.code(), StatusCode::kDeadlineExceeded) << lost.ToString();
   const Status fine = (*client)->Call(req.get(), rep.get());
   EXPECT_TRUE(fine.ok()) << fine.ToString();
-  SetRpcFaultHook(nullptr);
   // At least one: the client sent its request again within its deadline, maybe more than once.
   EXPECT_GE((*server)->write_failures(), 1u);
   std::lock_guard<std::mutex> lock(mutex);
