@@ -219,7 +219,7 @@ void ReplyRoutes::AddReader(dds_instance_handle_t reader, uint64_t client) {
   Route& route = by_client_[client];
   ++route.readers;  // a writer the client has, in its partition, matches this reader too
   client_of_.emplace(reader, client);
-  routed_readers_.store(client_of_.size(), std::memory_order_relaxed);
+  client_readers_size_.store(client_of_.size(), std::memory_order_relaxed);
   if (route.writer <= 0) MakeWriter(client, &route);
 }
 
@@ -262,7 +262,7 @@ void ReplyRoutes::RemoveReader(dds_instance_handle_t reader) {
   if (of == client_of_.end()) return;
   const uint64_t client = of->second;
   client_of_.erase(of);
-  routed_readers_.store(client_of_.size(), std::memory_order_relaxed);
+  client_readers_size_.store(client_of_.size(), std::memory_order_relaxed);
   const auto it = by_client_.find(client);
   if (it == by_client_.end() || --it->second.readers > 0) return;
   // The client's last reader is gone: drop its route (the writer goes once the serving thread

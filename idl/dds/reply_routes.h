@@ -94,7 +94,7 @@ class ReplyRoutes {
 
   /// Readers of the topic in a ReplyPartition now (as the route thread last saw them), whether
   /// or not their client has a writer yet.
-  size_t client_readers() const { return routed_readers_.load(std::memory_order_relaxed); }
+  size_t client_readers() const { return client_readers_size_.load(std::memory_order_relaxed); }
 
  private:
   /// One change of the route table, from the route thread to the serving thread.
@@ -157,7 +157,7 @@ class ReplyRoutes {
   std::unordered_map<dds_instance_handle_t, uint64_t> client_of_;  // client readers' clients
   size_t writers_ = 0;        // routes with a writer (at most max_routes_)
   bool wait_failed_ = false;  // told, until a wait succeeds again
-  std::atomic<size_t> routed_readers_{0};
+  std::atomic<size_t> client_readers_size_{0};
   std::unordered_set<dds_instance_handle_t> unrouted_;  // readers in no ReplyPartition
   size_t unrouted_told_ = kFewUnroutedReaders;          // the hook is told above this
   UnroutedReadersHook unrouted_hook_;
